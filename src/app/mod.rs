@@ -1,0 +1,174 @@
+//! The Bevy application: a thin ECS shell over the geometry core, one plugin per feature.
+//!
+//! - [`scene::ScenePlugin`]: loads a scene's models, sun and collision world.
+//! - [`navigation::NavigationPlugin`]: orbit, walk and fly; viewpoints.
+//! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
+//! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
+//! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
+//!
+//! [`run_walkthrough`] opens the window; [`render_to_png`] draws one frame offscreen, with no
+//! window and no X server, on any Vulkan driver including Mesa's software lavapipe.
+
+pub mod capture;
+pub mod navigation;
+pub mod scene;
+pub mod textures;
+pub mod ui;
+
+use crate::scene::SceneDef;
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::asset::{AssetMetaCheck, UnapprovedPathMode};
+use bevy::camera::RenderTarget;
+use bevy::prelude::*;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::window::{ExitCondition, WindowResolution};
+use bevy::winit::WinitPlugin;
+use bevy_egui::PrimaryEguiContext;
+use navigation::{NavCamera, NavMode};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Options of the windowed walkthrough.
+#[derive(Clone, Debug, Default)]
+pub struct ViewOptions {
+    /// Capture the window to this PNG once the scene is ready, then exit.
+    pub screenshot: Option<PathBuf>,
+    pub size: Option<(u32, u32)>,
+}
+
+/// Sky and ambient light shared by the window and offscreen renders.
+fn environment(app: &mut App) {
+    app.insert_resource(ClearColor(Color::srgb(0.56, 0.71, 0.86)))
+        .insert_resource(GlobalAmbientLight {
+            // Warm: until baked lighting lands, ambient stands in for light bounced off limestone.
+            color: Color::srgb(1.0, 0.95, 0.88),
+            brightness: 900.0,
+            ..default()
+        });
+}
+
+fn asset_plugin() -> AssetPlugin {
+    AssetPlugin {
+        // Scenes and models are opened by absolute path from anywhere on disk.
+        unapproved_path_mode: UnapprovedPathMode::Allow,
+        meta_check: AssetMetaCheck::Never,
+        ..default()
+    }
+}
+
+/// Opens the walkthrough window on `scene`.
+pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
+    let (w, h) = options.size.unwrap_or((1600, 900));
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: format!("Cupola — {}", scene.name),
+                    resolution: WindowResolution::new(w, h),
+                    ..default()
+                }),
+                ..default()
+            })
+            .set(asset_plugin()),
+    );
+    environment(&mut app);
+    let start_mode = if scene.viewpoints.is_empty() {
+        NavMode::Orbit
+    } else {
+        NavMode::Walk
+    };
+    app.add_plugins((
+        scene::ScenePlugin,
+        navigation::NavigationPlugin,
+        textures::TextureMipsPlugin,
+        ui::UiPlugin,
+    ))
+    .insert_resource(scene::CurrentScene(scene))
+    .add_systems(Startup, move |mut commands: Commands| {
+        commands.spawn((
+            Camera3d::default(),
+            NavCamera {
+                mode: start_mode,
+                ..default()
+            },
+            PrimaryEguiContext,
+            Transform::default(),
+        ));
+    });
+    if let Some(path) = options.screenshot {
+        app.add_plugins(capture::CapturePlugin { path })
+            .insert_resource(capture::CaptureTarget(RenderTarget::Window(
+                bevy::window::WindowRef::Primary,
+            )));
+    }
+    app.run()
+}
+
+/// Renders the scene from a viewpoint (the spawn viewpoint when `None`; a framing of the
+/// whole scene when it has none) to a PNG, offscreen.
+pub fn render_to_png(
+    mut scene: SceneDef,
+    viewpoint: Option<String>,
+    size: (u32, u32),
+    out: PathBuf,
+) -> Result<(), String> {
+    if let Some(name) = viewpoint {
+        if scene.viewpoint(&name).is_none() {
+            let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
+            return Err(format!(
+                "the scene has no viewpoint `{name}` (it has: {})",
+                known.join(", ")
+            ));
+        }
+        // The camera is placed at the spawn viewpoint, so make the requested one the spawn.
+        scene.spawn = Some(name);
+    }
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                primary_cursor_options: None,
+                exit_condition: ExitCondition::DontExit,
+                close_when_requested: false,
+            })
+            .set(asset_plugin())
+            .disable::<WinitPlugin>(),
+        ScheduleRunnerPlugin::run_loop(Duration::from_secs_f64(1.0 / 60.0)),
+    ));
+    environment(&mut app);
+    app.add_plugins((
+        scene::ScenePlugin,
+        navigation::NavigationPlugin,
+        textures::TextureMipsPlugin,
+        capture::CapturePlugin { path: out },
+    ))
+    .insert_resource(scene::CurrentScene(scene))
+    .add_systems(
+        Startup,
+        move |mut commands: Commands, mut images: ResMut<Assets<Image>>| {
+            let mut image =
+                Image::new_target_texture(size.0, size.1, TextureFormat::Rgba8UnormSrgb, None);
+            image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+            let handle = images.add(image);
+            let target = RenderTarget::Image(handle.into());
+            // Orbit mode holds the camera exactly where the viewpoint puts it.
+            commands.spawn((
+                Camera3d::default(),
+                target.clone(),
+                NavCamera {
+                    mode: NavMode::Orbit,
+                    ..default()
+                },
+            ));
+            commands.insert_resource(capture::CaptureTarget(target));
+        },
+    );
+    match app.run() {
+        AppExit::Success => Ok(()),
+        AppExit::Error(code) => Err(format!(
+            "rendering failed (exit code {code}); see the log above"
+        )),
+    }
+}

@@ -1,0 +1,298 @@
+//! The scene plugin: puts a [`SceneDef`] on screen and keeps its collision geometry.
+//!
+//! Insert a [`CurrentScene`] (or send [`OpenScene`] with a `.ron` or `.glb`/`.gltf` path) and
+//! the plugin loads every model through Bevy's asset server, places it relative to the
+//! scene's local origin (georeferenced coordinates never reach `f32` unreduced, see
+//! [`crate::georef`]), hides the nodes the scene hides, lights it with the scene's sun, and
+//! once the meshes are in place builds the [`CollisionWorld`] (a BVH over every visible
+//! triangle) on the async compute pool. [`SceneStatus`] tells the rest of the app where
+//! loading stands; a model that fails to load is reported there, never by a panic.
+
+use crate::bvh::Bvh;
+use crate::mesh::Mesh as CoreMesh;
+use crate::scene::SceneDef;
+use bevy::asset::{LoadState, RecursiveDependencyLoadState};
+use bevy::light::CascadeShadowConfigBuilder;
+use bevy::mesh::{Indices, VertexAttributeValues};
+use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
+use bevy::world_serialization::WorldInstanceReady;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+pub struct ScenePlugin;
+
+impl Plugin for ScenePlugin {
+    fn build(&self, app: &mut App) {
+        app.add_message::<OpenScene>()
+            .init_resource::<SceneStatus>()
+            .add_observer(hide_scene_nodes)
+            .add_systems(
+                Update,
+                (
+                    open_requested_scene,
+                    spawn_scene.run_if(resource_exists_and_changed::<CurrentScene>),
+                    track_loading,
+                    start_collision_build,
+                    finish_collision_build,
+                )
+                    .chain(),
+            );
+    }
+}
+
+/// The scene on show.
+#[derive(Resource, Clone, Debug)]
+pub struct CurrentScene(pub SceneDef);
+
+/// Request to open a scene file (`.ron`) or a bare glTF model (`.glb`, `.gltf`).
+#[derive(Message, Clone, Debug)]
+pub struct OpenScene(pub PathBuf);
+
+/// Where loading the current scene stands.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub enum SceneStatus {
+    #[default]
+    Empty,
+    /// Models are loading; `ready` of `total` are spawned.
+    Loading {
+        ready: usize,
+        total: usize,
+    },
+    /// Everything is spawned; collision geometry is being built.
+    BuildingCollision,
+    /// Everything is in place.
+    Ready {
+        triangles: usize,
+    },
+    Failed(String),
+}
+
+impl SceneStatus {
+    pub fn is_ready(&self) -> bool {
+        matches!(self, SceneStatus::Ready { .. })
+    }
+}
+
+/// The BVH over every visible triangle of the scene, in the local frame.
+#[derive(Resource, Clone, Debug)]
+pub struct CollisionWorld(pub Arc<Bvh>);
+
+/// Marks the root entity of one of the scene's models.
+#[derive(Component, Clone, Debug)]
+pub struct SceneModel {
+    pub handle: Handle<WorldAsset>,
+    pub path: PathBuf,
+    pub spawned: bool,
+}
+
+/// Marks the scene's lights, replaced with the scene.
+#[derive(Component)]
+pub struct SceneLight;
+
+#[derive(Component)]
+struct CollisionTask(Task<Bvh>);
+
+/// Opens what the user asked for; a bad file leaves the current scene and says why.
+fn open_requested_scene(
+    mut requests: MessageReader<OpenScene>,
+    mut commands: Commands,
+    mut status: ResMut<SceneStatus>,
+) {
+    for OpenScene(path) in requests.read() {
+        match crate::cli::scene_for_path(path) {
+            Ok(scene) => commands.insert_resource(CurrentScene(scene)),
+            Err(e) => *status = SceneStatus::Failed(e),
+        }
+    }
+}
+
+fn spawn_scene(
+    scene: Res<CurrentScene>,
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    old: Query<Entity, Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>>,
+    mut status: ResMut<SceneStatus>,
+) {
+    for e in &old {
+        commands.entity(e).despawn();
+    }
+    commands.remove_resource::<CollisionWorld>();
+    let def = &scene.0;
+    for m in &def.models {
+        let path = def.resolve(&m.path);
+        let abs = std::path::absolute(&path).unwrap_or(path.clone());
+        let handle: Handle<WorldAsset> =
+            assets.load(GltfAssetLabel::Scene(0).from_asset(abs.clone()));
+        let position = m
+            .position
+            .map_or(Vec3::ZERO, |p| def.georeference.to_local(p));
+        // Heading is clockwise from north; Bevy's rotation about +Y is counter-clockwise from above.
+        let rotation = Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32));
+        commands.spawn((
+            WorldAssetRoot(handle.clone()),
+            Transform::from_translation(position)
+                .with_rotation(rotation)
+                .with_scale(Vec3::splat(m.scale as f32)),
+            SceneModel {
+                handle,
+                path: abs,
+                spawned: false,
+            },
+            Name::new(format!("model {}", m.path.display())),
+        ));
+    }
+    let sun = def.sun;
+    let (az, el) = (
+        sun.azimuth_deg.to_radians() as f32,
+        sun.elevation_deg.to_radians() as f32,
+    );
+    let to_sun = Vec3::new(az.sin() * el.cos(), el.sin(), -az.cos() * el.cos());
+    commands.spawn((
+        DirectionalLight {
+            illuminance: sun.illuminance_lux as f32,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::default().looking_to(-to_sun, Vec3::Y),
+        CascadeShadowConfigBuilder {
+            num_cascades: 3,
+            maximum_distance: 120.0,
+            first_cascade_far_bound: 12.0,
+            ..default()
+        }
+        .build(),
+        SceneLight,
+    ));
+    *status = SceneStatus::Loading {
+        ready: 0,
+        total: def.models.len(),
+    };
+}
+
+/// Hides the nodes the scene wants hidden as soon as a model's instance exists.
+fn hide_scene_nodes(
+    ready: On<WorldInstanceReady>,
+    scene: Option<Res<CurrentScene>>,
+    mut models: Query<&mut SceneModel>,
+    children: Query<&Children>,
+    mut nodes: Query<(&Name, &mut Visibility)>,
+) {
+    let Ok(mut model) = models.get_mut(ready.entity) else {
+        return;
+    };
+    model.spawned = true;
+    let Some(scene) = scene else { return };
+    for e in children.iter_descendants(ready.entity) {
+        if let Ok((name, mut vis)) = nodes.get_mut(e)
+            && scene.0.hidden_nodes.iter().any(|h| h == name.as_str())
+        {
+            *vis = Visibility::Hidden;
+        }
+    }
+}
+
+fn track_loading(
+    assets: Res<AssetServer>,
+    models: Query<&SceneModel>,
+    mut status: ResMut<SceneStatus>,
+) {
+    let SceneStatus::Loading { total, .. } = *status else {
+        return;
+    };
+    let mut ready = 0;
+    for m in &models {
+        if let Some(LoadState::Failed(e)) = assets.get_load_state(&m.handle) {
+            *status = SceneStatus::Failed(format!("{}: {e}", m.path.display()));
+            return;
+        }
+        if let Some(RecursiveDependencyLoadState::Failed(e)) =
+            assets.get_recursive_dependency_load_state(&m.handle)
+        {
+            *status = SceneStatus::Failed(format!("{}: {e}", m.path.display()));
+            return;
+        }
+        if m.spawned && assets.is_loaded_with_dependencies(&m.handle) {
+            ready += 1;
+        }
+    }
+    *status = if ready == total {
+        SceneStatus::BuildingCollision
+    } else {
+        SceneStatus::Loading { ready, total }
+    };
+}
+
+/// Collects the visible meshes in the local frame and builds their BVH in the background.
+/// Runs once transforms and visibility have propagated (the frame after spawning).
+fn start_collision_build(
+    mut commands: Commands,
+    status: Res<SceneStatus>,
+    mut waited: Local<u32>,
+    tasks: Query<(), With<CollisionTask>>,
+    meshes: Res<Assets<Mesh>>,
+    parts: Query<(&Mesh3d, &GlobalTransform, &InheritedVisibility)>,
+) {
+    if *status != SceneStatus::BuildingCollision || !tasks.is_empty() {
+        *waited = 0;
+        return;
+    }
+    *waited += 1;
+    if *waited < 2 {
+        return;
+    }
+    let mut collected = Vec::new();
+    for (mesh, transform, visible) in &parts {
+        if !visible.get() {
+            continue;
+        }
+        if let Some(m) = meshes.get(&mesh.0).and_then(core_mesh) {
+            collected.push(m.transformed(&transform.to_matrix()));
+        }
+    }
+    let task = AsyncComputeTaskPool::get().spawn(async move {
+        let refs: Vec<&CoreMesh> = collected.iter().collect();
+        Bvh::build(&refs)
+    });
+    commands.spawn(CollisionTask(task));
+}
+
+fn finish_collision_build(
+    mut commands: Commands,
+    mut tasks: Query<(Entity, &mut CollisionTask)>,
+    mut status: ResMut<SceneStatus>,
+) {
+    for (e, mut task) in &mut tasks {
+        if let Some(bvh) = check_ready(&mut task.0) {
+            commands.entity(e).despawn();
+            *status = SceneStatus::Ready {
+                triangles: bvh.triangle_count(),
+            };
+            commands.insert_resource(CollisionWorld(Arc::new(bvh)));
+        }
+    }
+}
+
+/// Positions and triangles of a Bevy triangle-list mesh; `None` for other topologies or
+/// meshes whose data lives only on the GPU.
+pub fn core_mesh(mesh: &Mesh) -> Option<CoreMesh> {
+    if mesh.primitive_topology() != bevy::mesh::PrimitiveTopology::TriangleList {
+        return None;
+    }
+    let Ok(VertexAttributeValues::Float32x3(pos)) = mesh.try_attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        return None;
+    };
+    let positions: Vec<Vec3> = pos.iter().map(|p| Vec3::from_array(*p)).collect();
+    let indices: Vec<u32> = match mesh.indices() {
+        Some(Indices::U32(i)) => i.clone(),
+        Some(Indices::U16(i)) => i.iter().map(|&i| i as u32).collect(),
+        None => (0..positions.len() as u32).collect(),
+    };
+    let m = CoreMesh {
+        positions,
+        indices,
+        ..Default::default()
+    };
+    m.validate().ok().map(|_| m)
+}

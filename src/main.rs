@@ -1,0 +1,58 @@
+use clap::Parser;
+use cupola::app::{self, ViewOptions};
+use cupola::cli::{Cli, Command, default_scene_path, scene_for_path};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => view(None, ViewOptions::default()),
+        Some(Command::View {
+            path,
+            screenshot,
+            size,
+        }) => view(path, ViewOptions { screenshot, size }),
+        Some(Command::Generate { root }) => cupola::generate::write_all(&root)
+            .map(|files| {
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+            })
+            .map_err(|e| e.to_string()),
+        Some(Command::Render {
+            scene,
+            viewpoint,
+            size,
+            output,
+        }) => {
+            let start = std::time::Instant::now();
+            scene_for_path(&scene)
+                .and_then(|s| app::render_to_png(s, viewpoint, size, output.clone()))
+                .map(|()| {
+                    println!(
+                        "wrote {} in {:.1} s",
+                        output.display(),
+                        start.elapsed().as_secs_f32()
+                    );
+                })
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn view(path: Option<std::path::PathBuf>, options: ViewOptions) -> Result<(), String> {
+    let path = path.unwrap_or_else(default_scene_path);
+    let scene = scene_for_path(&path)?;
+    match app::run_walkthrough(scene, options) {
+        bevy::app::AppExit::Success => Ok(()),
+        bevy::app::AppExit::Error(code) => {
+            Err(format!("the walkthrough stopped with exit code {code}"))
+        }
+    }
+}

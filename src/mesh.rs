@@ -1,0 +1,175 @@
+//! The plain triangle mesh every geometry function works on.
+//!
+//! Positions are in the scene's local frame (metres, `f32`, see [`crate::georef`]).
+//! `uv0` carries the material's texture coordinates, `uv1` the lightmap atlas; either may be
+//! empty when a mesh has none. Indices are a flat triangle list.
+
+use glam::{Mat4, Vec2, Vec3};
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub uv0: Vec<Vec2>,
+    pub uv1: Vec<Vec2>,
+    pub indices: Vec<u32>,
+}
+
+/// Axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    /// The empty box: the identity of [`Aabb::union`].
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+
+    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Aabb {
+        points.into_iter().fold(Aabb::EMPTY, |b, p| b.grow(p))
+    }
+
+    pub fn grow(self, p: Vec3) -> Aabb {
+        Aabb {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
+    }
+
+    pub fn union(self, o: Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    pub fn size(&self) -> Vec3 {
+        self.max - self.min
+    }
+
+    /// Half the surface area, the quantity the surface-area heuristic compares.
+    pub fn half_area(&self) -> f32 {
+        if self.is_empty() {
+            return 0.0;
+        }
+        let d = self.size();
+        d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// The three corner positions of triangle `t`.
+    pub fn triangle(&self, t: usize) -> [Vec3; 3] {
+        let i = &self.indices[3 * t..3 * t + 3];
+        [
+            self.positions[i[0] as usize],
+            self.positions[i[1] as usize],
+            self.positions[i[2] as usize],
+        ]
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(self.positions.iter().copied())
+    }
+
+    /// Appends `other`, offsetting its indices. An attribute survives only if both meshes
+    /// have it for every vertex, so attributes always stay in step with the positions.
+    pub fn append(&mut self, other: &Mesh) {
+        fn merge<T: Copy>(mine: &mut Vec<T>, my_len: usize, theirs: &[T], their_len: usize) {
+            let mine_ok = mine.len() == my_len && (my_len > 0 || !theirs.is_empty());
+            if mine_ok && theirs.len() == their_len {
+                mine.extend_from_slice(theirs);
+            } else if my_len == 0 && theirs.len() == their_len {
+                *mine = theirs.to_vec();
+            } else {
+                mine.clear();
+            }
+        }
+        let (mine, theirs) = (self.positions.len(), other.positions.len());
+        merge(&mut self.normals, mine, &other.normals, theirs);
+        merge(&mut self.uv0, mine, &other.uv0, theirs);
+        merge(&mut self.uv1, mine, &other.uv1, theirs);
+        self.positions.extend_from_slice(&other.positions);
+        let base = mine as u32;
+        self.indices.extend(other.indices.iter().map(|i| i + base));
+    }
+
+    /// The mesh with every position and normal moved by `m`.
+    pub fn transformed(&self, m: &Mat4) -> Mesh {
+        let normal_m = m.inverse().transpose();
+        Mesh {
+            positions: self
+                .positions
+                .iter()
+                .map(|p| m.transform_point3(*p))
+                .collect(),
+            normals: self
+                .normals
+                .iter()
+                .map(|n| normal_m.transform_vector3(*n).normalize_or_zero())
+                .collect(),
+            uv0: self.uv0.clone(),
+            uv1: self.uv1.clone(),
+            indices: self.indices.clone(),
+        }
+    }
+
+    /// Area-weighted vertex normals from the triangles.
+    pub fn compute_normals(&mut self) {
+        let mut n = vec![Vec3::ZERO; self.positions.len()];
+        for t in 0..self.triangle_count() {
+            let [a, b, c] = self.triangle(t);
+            let face = (b - a).cross(c - a);
+            for k in 0..3 {
+                n[self.indices[3 * t + k] as usize] += face;
+            }
+        }
+        self.normals = n.into_iter().map(|v| v.normalize_or(Vec3::Y)).collect();
+    }
+
+    /// Checks that indices are in range and every position is finite; names the first fault.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.indices.len() % 3 != 0 {
+            return Err(format!(
+                "index count {} is not a multiple of 3",
+                self.indices.len()
+            ));
+        }
+        if let Some((k, i)) = self
+            .indices
+            .iter()
+            .enumerate()
+            .find(|(_, i)| **i as usize >= self.positions.len())
+        {
+            return Err(format!(
+                "index {k} refers to vertex {i}, but the mesh has {} vertices",
+                self.positions.len()
+            ));
+        }
+        if let Some((k, p)) = self
+            .positions
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !p.is_finite())
+        {
+            return Err(format!("vertex {k} has a non-finite position {p}"));
+        }
+        Ok(())
+    }
+}

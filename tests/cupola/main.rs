@@ -1,0 +1,30 @@
+//! Cupola's integration tests, one binary (every test binary links Bevy again).
+
+mod cli;
+mod generate;
+mod navigation;
+mod render;
+mod scene_files;
+mod scene_plugin;
+
+use std::path::{Path, PathBuf};
+
+/// The repository root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh temporary directory for one test.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cupola-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Where render tests keep their PNGs for people to look at.
+pub fn render_dir() -> PathBuf {
+    let d = root().join("target/render-tests");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

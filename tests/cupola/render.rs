@@ -1,0 +1,224 @@
+//! Rendering for real: the binary draws the bundled scene on the machine's Vulkan driver
+//! (Mesa's software lavapipe in CI) and the tests read the pixels. The PNGs stay under
+//! target/render-tests/ for people to look at.
+
+use super::{render_dir, root};
+use std::path::Path;
+use std::process::Command;
+
+struct Shot {
+    w: u32,
+    h: u32,
+    rgb: Vec<u8>,
+}
+
+impl Shot {
+    fn load(path: &Path) -> Shot {
+        let img = image::open(path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .to_rgb8();
+        Shot {
+            w: img.width(),
+            h: img.height(),
+            rgb: img.into_raw(),
+        }
+    }
+
+    fn px(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = 3 * (y * self.w + x) as usize;
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+
+    /// Fraction of the pixels in the rectangle (fractions of the frame) for which `f` holds.
+    fn fraction(&self, x0: f32, y0: f32, x1: f32, y1: f32, f: impl Fn([u8; 3]) -> bool) -> f32 {
+        let (xa, xb) = ((x0 * self.w as f32) as u32, (x1 * self.w as f32) as u32);
+        let (ya, yb) = ((y0 * self.h as f32) as u32, (y1 * self.h as f32) as u32);
+        let mut n = 0;
+        let mut hit = 0;
+        for y in ya..yb {
+            for x in xa..xb {
+                n += 1;
+                hit += f(self.px(x, y)) as u32;
+            }
+        }
+        hit as f32 / n.max(1) as f32
+    }
+
+    fn luminance_spread(&self) -> f32 {
+        let l: Vec<f32> = self
+            .rgb
+            .chunks(3)
+            .map(|c| 0.3 * c[0] as f32 + 0.59 * c[1] as f32 + 0.11 * c[2] as f32)
+            .collect();
+        let mean = l.iter().sum::<f32>() / l.len() as f32;
+        (l.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / l.len() as f32).sqrt()
+    }
+}
+
+/// The sky: the clear colour, sRGB (143, 181, 219).
+fn sky(c: [u8; 3]) -> bool {
+    (c[0] as i32 - 143).abs() < 12
+        && (c[1] as i32 - 181).abs() < 12
+        && (c[2] as i32 - 219).abs() < 12
+}
+
+/// Lit limestone or paving: warm, neither black nor blown out.
+fn stone(c: [u8; 3]) -> bool {
+    let (r, g, b) = (c[0] as i32, c[1] as i32, c[2] as i32);
+    r >= b && r + g + b > 60 && r + g + b < 740 && !sky(c)
+}
+
+/// Proposed restorations are drawn in red.
+fn restoration_red(c: [u8; 3]) -> bool {
+    c[0] as f32 > 1.5 * c[1] as f32 + 20.0 && c[0] as f32 > 1.5 * c[2] as f32 + 20.0
+}
+
+fn render_file(scene: &str, viewpoint: Option<&str>, name: &str) -> Shot {
+    let out = render_dir().join(name);
+    let _ = std::fs::remove_file(&out);
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_cupola"));
+    cmd.current_dir(root())
+        .args(["render", scene, "--size", "640x360", "-o"])
+        .arg(&out);
+    if let Some(v) = viewpoint {
+        cmd.args(["--viewpoint", v]);
+    }
+    let status = cmd.status().expect("run cupola render");
+    assert!(status.success(), "cupola render failed: {status}");
+    Shot::load(&out)
+}
+
+fn render(viewpoint: &str, name: &str) -> Shot {
+    render_file("scenes/neoria.ron", Some(viewpoint), name)
+}
+
+#[test]
+fn the_collapsed_crown_shows_the_sky_and_the_restorations_stay_hidden() {
+    let shot = render("collapse", "neoria_collapse.png");
+    let sky_up = shot.fraction(0.2, 0.0, 0.8, 0.5, sky);
+    assert!(
+        sky_up > 0.03,
+        "no sky through the collapsed crown: {sky_up:.3}"
+    );
+    let red = shot.fraction(0.0, 0.0, 1.0, 1.0, restoration_red);
+    assert!(
+        red < 0.001,
+        "a hidden restoration is drawn: {red:.4} of the frame is red"
+    );
+}
+
+#[test]
+fn a_bare_gltf_model_is_framed_in_a_default_scene() {
+    let shot = render_file("assets/neoria/hall_truth.glb", None, "bare_model.png");
+    assert!(
+        shot.luminance_spread() > 12.0,
+        "the frame is nearly one colour"
+    );
+    let model = shot.fraction(0.3, 0.3, 0.7, 0.7, |c| !sky(c));
+    assert!(
+        model > 0.5,
+        "the model is not in the middle of the frame: {model:.2}"
+    );
+    let around = shot.fraction(0.0, 0.0, 1.0, 0.05, sky);
+    assert!(
+        around > 0.3,
+        "the model should be framed with sky around it: {around:.2}"
+    );
+}
+
+#[test]
+fn the_entrance_view_shows_the_hall_down_its_length() {
+    let shot = render("entrance", "neoria_entrance.png");
+    assert_eq!((shot.w, shot.h), (640, 360));
+    assert!(
+        shot.luminance_spread() > 12.0,
+        "the frame is nearly one colour"
+    );
+    // Inside the hall: walls fill the sides, the vault the top, the floor the bottom.
+    for (what, rect) in [
+        ("left wall", (0.0, 0.3, 0.15, 0.7)),
+        ("right wall", (0.85, 0.3, 1.0, 0.7)),
+        ("vault", (0.3, 0.0, 0.7, 0.12)),
+        ("floor", (0.3, 0.88, 0.7, 1.0)),
+    ] {
+        let f = shot.fraction(rect.0, rect.1, rect.2, rect.3, stone);
+        assert!(f > 0.8, "{what}: only {f:.2} of it looks like stone");
+    }
+    // Far down the hall the sea arch opens onto the sky: some sky near the centre, little overall.
+    let centre = shot.fraction(0.4, 0.3, 0.6, 0.6, sky);
+    let all = shot.fraction(0.0, 0.0, 1.0, 1.0, sky);
+    assert!(all < 0.2, "too much sky inside a hall: {all:.2}");
+    assert!(
+        centre > 0.0 || shot.fraction(0.4, 0.3, 0.6, 0.6, |c| c[2] > c[0]) > 0.02,
+        "the sea arch is not visible"
+    );
+}
+
+#[test]
+fn the_quay_view_shows_the_building_against_the_sky() {
+    let shot = render("quay", "neoria_quay.png");
+    let top_sky = shot.fraction(0.0, 0.0, 1.0, 0.08, sky);
+    assert!(
+        top_sky > 0.6,
+        "the sky is missing above the hall: {top_sky:.2}"
+    );
+    let building = shot.fraction(0.35, 0.35, 0.65, 0.75, stone);
+    assert!(
+        building > 0.8,
+        "the gable is missing in the centre: {building:.2}"
+    );
+}
+
+#[test]
+fn a_bad_viewpoint_is_an_error_not_a_crash() {
+    let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .current_dir(root())
+        .args([
+            "render",
+            "scenes/neoria.ron",
+            "--viewpoint",
+            "nowhere",
+            "-o",
+            "/tmp/never.png",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no viewpoint `nowhere`") && err.contains("entrance"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_window_shows_the_panel_and_the_help_under_xvfb() {
+    let out = render_dir().join("neoria_window.png");
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new("xvfb-run")
+        .current_dir(root())
+        .args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(env!("CARGO_BIN_EXE_cupola"))
+        .args([
+            "view",
+            "scenes/neoria.ron",
+            "--size",
+            "1280x720",
+            "--screenshot",
+        ])
+        .arg(&out)
+        .status()
+        .expect("xvfb-run is needed for this test: apt-get install xvfb xauth");
+    assert!(
+        status.success(),
+        "cupola view --screenshot failed: {status}"
+    );
+    let shot = Shot::load(&out);
+    assert_eq!((shot.w, shot.h), (1280, 720));
+    // The scene panel on the left is egui's dark grey, the 3D view beside it is stone.
+    let grey = |c: [u8; 3]| c.iter().all(|&v| v < 70) && (c[0] as i32 - c[2] as i32).abs() < 8;
+    let panel = shot.fraction(0.01, 0.2, 0.15, 0.9, grey);
+    assert!(panel > 0.6, "no scene panel: {panel:.2}");
+    let view = shot.fraction(0.3, 0.3, 0.6, 0.9, stone);
+    assert!(view > 0.5, "no hall in the 3D view: {view:.2}");
+}
