@@ -185,9 +185,7 @@ impl Bvh {
         let mut stack = [0u32; 64];
         let mut sp = 0usize;
         let mut node = 0usize;
-        if slab(&self.nodes[0].bounds, ray, t_min, best_t).is_none() {
-            return None;
-        }
+        slab(&self.nodes[0].bounds, ray, t_min, best_t)?;
         loop {
             let n = self.nodes[node];
             if n.count > 0 {

@@ -103,7 +103,7 @@ mod tests {
             crs: "GGRS87".into(),
             origin: Enh::new(502_000.0, 3_929_000.0, 2.0),
         };
-        let p = Enh::new(502_345.6789, 3_929_012.3456, 7.891);
+        let p = Enh::new(502_345.678_9, 3_929_012.345_6, 7.891);
         let local = g.to_local(p);
         let back = g.to_crs(local);
         assert!((back.e - p.e).abs() < 5e-5, "{back:?}");

@@ -57,7 +57,7 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
     let mut accessors: Vec<Value> = Vec::new();
 
     let mut push_view = |bin: &mut Vec<u8>, bytes: &[u8], target: Option<u32>| -> usize {
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let mut v = json!({ "buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len() });
@@ -161,7 +161,7 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
     nodes.push(
         json!({ "name": doc.root_name, "children": (0..doc.nodes.len()).collect::<Vec<_>>() }),
     );
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let mut root = json!({
@@ -183,7 +183,7 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
             json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]);
     }
     let mut json_bytes = serde_json::to_vec(&root).expect("glTF JSON is always serialisable");
-    while json_bytes.len() % 4 != 0 {
+    while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
     }
     let total = 12 + 8 + json_bytes.len() + 8 + bin.len();

@@ -145,7 +145,7 @@ impl Mesh {
 
     /// Checks that indices are in range and every position is finite; names the first fault.
     pub fn validate(&self) -> Result<(), String> {
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(format!(
                 "index count {} is not a multiple of 3",
                 self.indices.len()

@@ -147,7 +147,7 @@ mod tests {
     fn round_trips_and_names_bad_lines() {
         let pts = vec![SurveyPoint {
             id: "P1".into(),
-            position: Enh::new(502_345.6789, 3_929_001.25, 3.5),
+            position: Enh::new(502_345.678_9, 3_929_001.25, 3.5),
             code: "WALL_E".into(),
         }];
         let text = to_csv(&pts);

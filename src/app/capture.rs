@@ -29,15 +29,13 @@ pub struct CapturePlugin {
 #[derive(Resource, Clone, Debug)]
 pub struct CaptureTarget(pub RenderTarget);
 
-#[derive(Resource, Clone, Debug)]
-struct CapturePath(PathBuf);
-
 /// Pipelines still compiling, mirrored from the render world.
 #[derive(Resource, Clone, Default)]
 struct PipelinesWaiting(Arc<AtomicUsize>);
 
-#[derive(Resource, Default)]
+#[derive(Resource)]
 struct CaptureProgress {
+    path: PathBuf,
     settled: u32,
     requested: bool,
     elapsed: f32,
@@ -47,8 +45,12 @@ impl Plugin for CapturePlugin {
     fn build(&self, app: &mut App) {
         let waiting = PipelinesWaiting::default();
         app.insert_resource(waiting.clone())
-            .insert_resource(CapturePath(self.path.clone()))
-            .init_resource::<CaptureProgress>()
+            .insert_resource(CaptureProgress {
+                path: self.path.clone(),
+                settled: 0,
+                requested: false,
+                elapsed: 0.0,
+            })
             .add_systems(Update, capture_when_ready);
         if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
             render_app.insert_resource(waiting).add_systems(
@@ -71,7 +73,6 @@ fn capture_when_ready(
     status: Res<SceneStatus>,
     waiting: Res<PipelinesWaiting>,
     target: Option<Res<CaptureTarget>>,
-    path: Res<CapturePath>,
     mut progress: ResMut<CaptureProgress>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -99,7 +100,7 @@ fn capture_when_ready(
         return;
     }
     progress.requested = true;
-    let out = path.0.clone();
+    let out = progress.path.clone();
     commands.spawn(Screenshot(target.0.clone())).observe(
         move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| match save_png(
             &shot.image,

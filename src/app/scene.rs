@@ -93,6 +93,9 @@ pub struct SceneLight;
 #[derive(Component)]
 struct CollisionTask(Task<Bvh>);
 
+/// Entities that belong to the current scene and go with it.
+type OwnedByScene = Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>;
+
 /// Opens what the user asked for; a bad file leaves the current scene and says why.
 fn open_requested_scene(
     mut requests: MessageReader<OpenScene>,
@@ -111,7 +114,7 @@ fn spawn_scene(
     scene: Res<CurrentScene>,
     mut commands: Commands,
     assets: Res<AssetServer>,
-    old: Query<Entity, Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>>,
+    old: Query<Entity, OwnedByScene>,
     mut status: ResMut<SceneStatus>,
 ) {
     for e in &old {

@@ -312,3 +312,63 @@ fn mode_keys_switch_modes_and_orbit_turns_around_its_target() {
     app.update();
     assert_eq!(camera(&mut app).0.mode, NavMode::Fly);
 }
+
+/// The bundled hall as a collision world, as the app builds it (restorations hidden).
+fn hall_world() -> Bvh {
+    let meshes =
+        cupola::gltf_io::read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
+    let refs: Vec<&Mesh> = meshes
+        .iter()
+        .filter(|m| !m.name.starts_with("restoration_"))
+        .map(|m| &m.mesh)
+        .collect();
+    Bvh::build(&refs)
+}
+
+fn walk_for(world: &Bvh, feet: Vec3, dir: Vec3, seconds: f32) -> cupola::walk::Walker {
+    let p = cupola::walk::WalkParams::default();
+    let mut w = cupola::walk::Walker {
+        feet,
+        vertical_speed: 0.0,
+        grounded: false,
+    };
+    for _ in 0..(seconds / DT) as usize {
+        w = cupola::walk::step(world, &p, w, dir * 1.4 * DT, DT);
+    }
+    w
+}
+
+#[test]
+fn in_the_bundled_hall_walls_and_the_blocked_door_stop_the_visitor() {
+    let world = hall_world();
+    let spec = cupola::generate::arsenal::HallSpec::default();
+    let r = cupola::walk::WalkParams::default().radius;
+    // West from the entrance: the west wall.
+    let w = walk_for(&world, Vec3::new(0.0, 0.0, -3.0), Vec3::NEG_X, 8.0);
+    assert!(
+        (w.feet.x - (-spec.half_width + r)).abs() < 0.05,
+        "{:?}",
+        w.feet
+    );
+    assert!(w.feet.y.abs() < 1e-3 && w.grounded);
+    // West at the cemented door: the cement, 0.1 m into the doorway.
+    let w = walk_for(
+        &world,
+        Vec3::new(0.0, 0.0, spec.west_door.center),
+        Vec3::NEG_X,
+        8.0,
+    );
+    assert!(
+        (w.feet.x - (-spec.half_width - 0.1 + r)).abs() < 0.05,
+        "{:?}",
+        w.feet
+    );
+    // From the quay through the open south door into the hall.
+    let w = walk_for(&world, Vec3::new(0.0, 0.0, 6.0), Vec3::NEG_Z, 8.0);
+    assert!(
+        w.feet.z < -3.0,
+        "could not pass the south door: {:?}",
+        w.feet
+    );
+    assert!(w.feet.y.abs() < 1e-3);
+}

@@ -149,8 +149,8 @@ fn the_entrance_view_shows_the_hall_down_its_length() {
     let all = shot.fraction(0.0, 0.0, 1.0, 1.0, sky);
     assert!(all < 0.2, "too much sky inside a hall: {all:.2}");
     assert!(
-        centre > 0.0 || shot.fraction(0.4, 0.3, 0.6, 0.6, |c| c[2] > c[0]) > 0.02,
-        "the sea arch is not visible"
+        centre > 0.1,
+        "the sea arch is not visible: {centre:.2} of the centre is sky"
     );
 }
 
