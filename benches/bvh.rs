@@ -1,6 +1,9 @@
-//! Ray queries and BVH builds on the arsenal demo and on a dense dome-like grid.
+//! Ray queries and BVH builds on the arsenal demo and on a dense dome-like grid, and Bevy's
+//! `MeshRayCast` (brute force per triangle) on the same dome for comparison.
 //! Run with `cargo bench --bench bvh`; figures are per ray, one thread.
 
+use bevy::camera::primitives::MeshAabb;
+use bevy::prelude::AssetApp;
 use criterion::{Criterion, criterion_group, criterion_main};
 use cupola::bvh::{Bvh, Ray};
 use cupola::generate::rng::Rng;
@@ -90,6 +93,54 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    // Bevy's MeshRayCast on the same dome: one entity, the same rays.
+    let mut app = bevy::app::App::new();
+    app.add_plugins((bevy::MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<bevy::mesh::Mesh>();
+    let bevy_mesh = bevy::mesh::Mesh::new(
+        bevy::mesh::PrimitiveTopology::TriangleList,
+        bevy::asset::RenderAssetUsages::default(),
+    )
+    .with_inserted_attribute(bevy::mesh::Mesh::ATTRIBUTE_POSITION, big.positions.clone())
+    .with_inserted_indices(bevy::mesh::Indices::U32(big.indices.clone()));
+    let aabb = bevy_mesh.compute_aabb().expect("the dome has positions");
+    let handle = app
+        .world_mut()
+        .resource_mut::<bevy::asset::Assets<bevy::mesh::Mesh>>()
+        .add(bevy_mesh);
+    app.world_mut().spawn((
+        bevy::mesh::Mesh3d(handle),
+        bevy::transform::components::GlobalTransform::IDENTITY,
+        bevy::camera::visibility::InheritedVisibility::VISIBLE,
+        bevy::camera::visibility::ViewVisibility::default(),
+        aabb,
+    ));
+    let shared = std::sync::Arc::new(dome_rays.clone());
+    let system = app.world_mut().register_system(
+        move |mut ray_cast: bevy::picking::mesh_picking::ray_cast::MeshRayCast,
+              mut k: bevy::ecs::system::Local<usize>| {
+            *k = (*k + 1) % shared.len();
+            let r = shared[*k];
+            let ray = bevy::math::Ray3d::new(
+                r.origin,
+                bevy::math::Dir3::new(r.dir).expect("unit direction"),
+            );
+            let settings = bevy::picking::mesh_picking::ray_cast::MeshRayCastSettings::default()
+                .with_visibility(bevy::picking::mesh_picking::ray_cast::RayCastVisibility::Any);
+            ray_cast
+                .cast_ray(ray, &settings)
+                .first()
+                .map(|h| h.1.distance)
+        },
+    );
+    let mut group = c.benchmark_group("bevy");
+    group.sample_size(10);
+    group.bench_function(
+        format!("MeshRayCast/dome ({} triangles)", big_bvh.triangle_count()),
+        |b| b.iter(|| black_box(app.world_mut().run_system(system).expect("the system runs"))),
+    );
+    group.finish();
+
     let mut group = c.benchmark_group("build");
     group.sample_size(10);
     group.bench_function("dome 2M triangles", |b| {

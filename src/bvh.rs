@@ -55,6 +55,8 @@ pub struct Hit {
     pub v: f32,
     /// Unit geometric normal of the triangle, facing the ray's origin.
     pub normal: Vec3,
+    /// The triangle's corners, for snapping to vertices and judging the mesh's resolution.
+    pub corners: [Vec3; 3],
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -249,6 +251,7 @@ impl Bvh {
             u,
             v,
             normal,
+            corners: [tri.a, tri.a + tri.e1, tri.a + tri.e2],
         }
     }
 }
@@ -278,6 +281,7 @@ pub fn cast_brute_force(meshes: &[&Mesh], ray: &Ray, t_min: f32, t_max: f32) -> 
                     u,
                     v,
                     normal,
+                    corners: [a, b, c],
                 });
             }
         }

@@ -10,6 +10,7 @@ pub mod files;
 pub mod generate;
 pub mod georef;
 pub mod gltf_io;
+pub mod measure;
 pub mod mesh;
 pub mod mips;
 pub mod progress;

@@ -2,6 +2,8 @@
 //!
 //! - [`scene::ScenePlugin`]: loads a scene's models, sun and collision world.
 //! - [`navigation::NavigationPlugin`]: orbit, walk and fly; viewpoints.
+//! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements, session.
+//! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green.
 //! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
 //! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
@@ -10,8 +12,10 @@
 //! window and no X server, on any Vulkan driver including Mesa's software lavapipe.
 
 pub mod capture;
+pub mod measure;
 pub mod navigation;
 pub mod scene;
+pub mod survey;
 pub mod textures;
 pub mod ui;
 
@@ -81,6 +85,8 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     app.add_plugins((
         scene::ScenePlugin,
         navigation::NavigationPlugin,
+        survey::SurveyPlugin,
+        measure::MeasurePlugin,
         textures::TextureMipsPlugin,
         ui::UiPlugin,
     ))

@@ -2,6 +2,7 @@
 
 mod cli;
 mod generate;
+mod measure;
 mod navigation;
 mod render;
 mod scene_files;

@@ -197,6 +197,7 @@ fn the_window_shows_the_panel_and_the_help_under_xvfb() {
     let _ = std::fs::remove_file(&out);
     let status = Command::new("xvfb-run")
         .current_dir(root())
+        .env("CUPOLA_SESSION_DIR", super::temp_dir("window-session"))
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_cupola"))
         .args([

@@ -1,0 +1,228 @@
+//! Headless ECS tests of measuring: MinimalPlugins + the measure and survey plugins on the
+//! bundled hall, picks sent as `PickAt` messages the way a click sends them.
+
+use super::{root, temp_dir};
+use bevy::prelude::*;
+use cupola::app::measure::{
+    MeasurePlugin, MeasureStatus, MeasureTool, Measurements, PickAt, SessionDir, ToolMode,
+};
+use cupola::app::navigation::NavCamera;
+use cupola::app::scene::{CollisionWorld, CurrentScene};
+use cupola::app::survey::{SceneSurvey, SurveyPlugin};
+use cupola::bvh::Bvh;
+use cupola::georef::format_mm;
+use cupola::measure::{MeasurementKind, PointSource};
+use std::path::Path;
+use std::sync::Arc;
+
+const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
+
+fn hall_world() -> CollisionWorld {
+    let meshes = cupola::gltf_io::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let refs: Vec<&cupola::mesh::Mesh> = meshes
+        .iter()
+        .filter(|m| !m.name.starts_with("restoration_"))
+        .map(|m| &m.mesh)
+        .collect();
+    CollisionWorld(Arc::new(Bvh::build(&refs)))
+}
+
+fn app(session: &Path, eye: Vec3, target: Vec3) -> App {
+    let scene = cupola::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .add_plugins((SurveyPlugin, MeasurePlugin))
+        .insert_resource(SessionDir(session.to_owned()))
+        .insert_resource(CurrentScene(scene))
+        .insert_resource(hall_world());
+    let mut nav = NavCamera::default();
+    nav.look(eye, target);
+    app.world_mut().spawn((
+        nav.transform(),
+        nav,
+        Projection::Perspective(PerspectiveProjection::default()),
+    ));
+    app.update();
+    app
+}
+
+fn camera_matrix(app: &mut App) -> Mat4 {
+    let mut q = app
+        .world_mut()
+        .query_filtered::<&Transform, With<NavCamera>>();
+    q.single(app.world()).unwrap().to_matrix()
+}
+
+fn click(app: &mut App, pixel: Vec2) {
+    app.world_mut().write_message(PickAt {
+        pixel,
+        viewport: VIEWPORT,
+    });
+    app.update();
+}
+
+fn set_tool(app: &mut App, mode: ToolMode, snapping: bool) {
+    let mut tool = app.world_mut().resource_mut::<MeasureTool>();
+    tool.mode = mode;
+    tool.snapping = snapping;
+}
+
+/// In front of the cemented west door, looking at it.
+const DOOR_EYE: Vec3 = Vec3::new(-1.0, 1.7, -20.0);
+const DOOR_TARGET: Vec3 = Vec3::new(-5.0, 1.6, -20.0);
+
+#[test]
+fn a_click_on_the_wall_stores_its_coordinates_to_the_millimetre() {
+    let dir = temp_dir("measure-point");
+    let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+    set_tool(&mut app, ToolMode::Point, false);
+    click(&mut app, VIEWPORT / 2.0);
+    let list = app.world().resource::<Measurements>().clone();
+    assert_eq!(
+        list.items.len(),
+        1,
+        "{:?}",
+        app.world().resource::<MeasureStatus>()
+    );
+    let MeasurementKind::Point(p) = &list.items[0].kind else {
+        panic!("not a point")
+    };
+    assert_eq!(p.source, PointSource::Surface);
+    // The cement face stands 0.1 m inside the west wall's inner face, at local x = -5.1:
+    // E = 502 130 - 5.1, exact to well under a millimetre.
+    assert!((p.crs.e - 502_124.9).abs() < 1e-4, "E = {}", p.crs.e);
+    assert_eq!(format_mm(p.crs.e), "502124.900");
+    assert!((p.crs.n - 3_929_260.0).abs() < 1e-3, "N = {}", p.crs.n);
+    // The mesh there is a 0.5 m grid: the reading says so.
+    assert!(
+        p.uncertainty_m > 0.1 && p.uncertainty_m < 0.5,
+        "±{}",
+        p.uncertainty_m
+    );
+}
+
+#[test]
+fn the_distance_between_two_survey_points_is_the_surveyed_one() {
+    let dir = temp_dir("measure-distance");
+    let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+    set_tool(&mut app, ToolMode::Distance, true);
+    let survey = app.world().resource::<SceneSurvey>().clone();
+    assert!(survey.points.len() > 700);
+    let door: Vec<usize> = (0..survey.points.len())
+        .filter(|&i| survey.points[i].code == "WEST_DOOR_IN")
+        .collect();
+    assert!(door.len() >= 4, "door survey points: {door:?}");
+    let (ia, ib) = (door[0], door[door.len() / 2]);
+    let cam = camera_matrix(&mut app);
+    let fov = std::f32::consts::FRAC_PI_4;
+    for i in [ia, ib] {
+        let pixel =
+            cupola::measure::project(&cam, fov, VIEWPORT, survey.local[i]).expect("in view");
+        // A click a few pixels off still snaps.
+        click(&mut app, pixel + Vec2::new(3.0, -2.0));
+    }
+    let list = app.world().resource::<Measurements>().clone();
+    assert_eq!(
+        list.items.len(),
+        1,
+        "{:?}",
+        app.world().resource::<MeasureStatus>()
+    );
+    let MeasurementKind::Distance { a, b, reading } = &list.items[0].kind else {
+        panic!("not a distance")
+    };
+    assert_eq!(
+        a.source,
+        PointSource::SurveyPoint {
+            id: survey.points[ia].id.clone()
+        }
+    );
+    assert_eq!(
+        b.source,
+        PointSource::SurveyPoint {
+            id: survey.points[ib].id.clone()
+        }
+    );
+    let (pa, pb) = (survey.points[ia].position, survey.points[ib].position);
+    let want = ((pb.e - pa.e).powi(2) + (pb.n - pa.n).powi(2) + (pb.h - pa.h).powi(2)).sqrt();
+    assert!(
+        (reading.distance_3d - want).abs() < 1e-3,
+        "{} vs {want}",
+        reading.distance_3d
+    );
+    assert!((reading.delta_h - (pb.h - pa.h)).abs() < 1e-6);
+    assert!(reading.horizontal <= reading.distance_3d);
+    assert!(
+        (reading.uncertainty_m - 0.005 * 2f64.sqrt()).abs() < 1e-9,
+        "survey accuracy ±5 mm each"
+    );
+}
+
+#[test]
+fn a_pick_into_the_sky_stores_nothing_and_says_so() {
+    let dir = temp_dir("measure-sky");
+    // Under the collapsed crown, looking straight up through the hole.
+    let mut app = app(
+        &dir,
+        Vec3::new(0.0, 1.7, -29.0),
+        Vec3::new(0.0, 30.0, -29.01),
+    );
+    set_tool(&mut app, ToolMode::Point, true);
+    click(&mut app, VIEWPORT / 2.0);
+    assert!(app.world().resource::<Measurements>().items.is_empty());
+    let status = app.world().resource::<MeasureStatus>().0.clone();
+    assert!(status.contains("Nothing under the cursor"), "{status}");
+}
+
+#[test]
+fn measurements_are_kept_in_the_session_and_exported_as_csv() {
+    let dir = temp_dir("measure-session");
+    {
+        let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+        set_tool(&mut app, ToolMode::Distance, false);
+        click(&mut app, Vec2::new(500.0, 300.0));
+        click(&mut app, Vec2::new(800.0, 420.0));
+        set_tool(&mut app, ToolMode::Point, false);
+        click(&mut app, Vec2::new(640.0, 500.0));
+        app.world_mut().resource_mut::<Measurements>().items[0].name = "door width".into();
+        app.update();
+        assert_eq!(app.world().resource::<Measurements>().items.len(), 2);
+    }
+    let session = dir.join("neoria_arsenal_hall.session.ron");
+    assert!(session.exists(), "no session file in {}", dir.display());
+    // A new run on the same scene starts with the same measurements.
+    let mut again = app(&dir, DOOR_EYE, DOOR_TARGET);
+    let list = again.world().resource::<Measurements>().clone();
+    assert_eq!(list.items.len(), 2);
+    assert_eq!(list.items[0].name, "door width");
+    // And they export with every value.
+    let csv_path = dir.join("out/measurements.csv");
+    cupola::app::measure::export_csv(&list, &csv_path).unwrap();
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(lines[0].starts_with("name,kind,distance_3d,horizontal,delta_h,depth"));
+    assert!(
+        lines[1].starts_with("\"door width\",distance,") && lines[1].contains("5021"),
+        "{}",
+        lines[1]
+    );
+    assert_eq!(lines[1].split(',').count(), 15);
+    // A broken session file is set aside, not overwritten.
+    std::fs::write(&session, "this is not RON").unwrap();
+    again.insert_resource(CurrentScene(
+        cupola::scene::load(&root().join("scenes/neoria.ron")).unwrap(),
+    ));
+    again.update();
+    assert!(
+        dir.join("neoria_arsenal_hall.session.ron.unreadable")
+            .exists()
+    );
+    assert!(
+        again
+            .world()
+            .resource::<MeasureStatus>()
+            .0
+            .contains("starting a new session")
+    );
+}
