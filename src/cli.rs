@@ -48,6 +48,12 @@ pub enum Command {
         /// Output PNG.
         #[arg(short, long)]
         output: PathBuf,
+        /// Draw the survey points (green).
+        #[arg(long)]
+        survey_points: bool,
+        /// Colour the surfaces by survey points per m².
+        #[arg(long)]
+        density: bool,
     },
 }
 

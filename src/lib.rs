@@ -6,6 +6,7 @@
 pub mod app;
 pub mod bvh;
 pub mod cli;
+pub mod density;
 pub mod files;
 pub mod generate;
 pub mod georef;

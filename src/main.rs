@@ -24,10 +24,16 @@ fn main() -> ExitCode {
             viewpoint,
             size,
             output,
+            survey_points,
+            density,
         }) => {
             let start = std::time::Instant::now();
+            let overlays = app::RenderOverlays {
+                survey_points,
+                density,
+            };
             scene_for_path(&scene)
-                .and_then(|s| app::render_to_png(s, viewpoint, size, output.clone()))
+                .and_then(|s| app::render_to_png(s, viewpoint, size, output.clone(), overlays))
                 .map(|()| {
                     println!(
                         "wrote {} in {:.1} s",

@@ -145,7 +145,16 @@ fn pick_points(
     mut tool: ResMut<MeasureTool>,
     mut list: ResMut<Measurements>,
     mut status: ResMut<MeasureStatus>,
+    names: Query<(&Name, Option<&ChildOf>)>,
 ) {
+    // The glTF node a primitive belongs to (its parent), in the users' words: `wall_west`.
+    let node_name = |e: Entity| -> Option<String> {
+        let (own, parent) = names.get(e).ok()?;
+        let parent_name = parent
+            .and_then(|p| names.get(p.parent()).ok())
+            .map(|(n, _)| n.as_str().to_owned());
+        Some(parent_name.unwrap_or_else(|| own.as_str().to_owned()))
+    };
     for pick in picks.read() {
         let (Some(world), Some(scene), Some((transform, projection))) =
             (&world, &scene, cameras.iter().next())
@@ -157,7 +166,7 @@ fn pick_points(
         let cam = transform.to_matrix();
         let fov = fov_y(projection);
         let ray = measure::pixel_ray(&cam, fov, pick.viewport, pick.pixel);
-        let hit = measure::pick(&world.0, georef, &ray);
+        let hit = measure::pick(&world.bvh, georef, &ray);
         let mut point = hit.as_ref().map(|(p, _)| p.clone());
         if tool.snapping {
             let hit_t = hit.as_ref().map_or(f32::INFINITY, |(_, h)| h.t);
@@ -202,8 +211,13 @@ fn pick_points(
             status.0 = "Nothing under the cursor: pick a point on the model".into();
             continue;
         };
+        let on = hit
+            .as_ref()
+            .and_then(|(_, h)| world.entity(h))
+            .and_then(node_name)
+            .map_or_else(String::new, |n| format!(" on {n}"));
         let what = match &point.source {
-            PointSource::Surface => "surface".to_owned(),
+            PointSource::Surface => format!("surface{on}"),
             PointSource::Vertex => "snapped to a vertex".to_owned(),
             PointSource::SurveyPoint { id } => format!("snapped to survey point {id}"),
         };

@@ -32,6 +32,15 @@ use navigation::{NavCamera, NavMode};
 use std::path::PathBuf;
 use std::time::Duration;
 
+/// What `render` draws over the model.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderOverlays {
+    /// The survey points, in green.
+    pub survey_points: bool,
+    /// Surfaces coloured by survey points per m².
+    pub density: bool,
+}
+
 /// Options of the windowed walkthrough.
 #[derive(Clone, Debug, Default)]
 pub struct ViewOptions {
@@ -118,6 +127,7 @@ pub fn render_to_png(
     viewpoint: Option<String>,
     size: (u32, u32),
     out: PathBuf,
+    overlays: RenderOverlays,
 ) -> Result<(), String> {
     if let Some(name) = viewpoint {
         if scene.viewpoint(&name).is_none() {
@@ -148,8 +158,14 @@ pub fn render_to_png(
         scene::ScenePlugin,
         navigation::NavigationPlugin,
         textures::TextureMipsPlugin,
+        survey::SurveyPlugin,
         capture::CapturePlugin { path: out },
     ))
+    .insert_resource(survey::SurveyDisplay {
+        show: overlays.survey_points,
+        density: overlays.density,
+        ..default()
+    })
     .insert_resource(scene::CurrentScene(scene))
     .add_systems(
         Startup,

@@ -319,7 +319,7 @@ pub fn set_mode(
         NavMode::Orbit => {
             let ray = crate::bvh::Ray::new(cam.eye, cam.forward());
             let d = world
-                .and_then(|w| w.0.cast(&ray, 0.0, 500.0))
+                .and_then(|w| w.bvh.cast(&ray, 0.0, 500.0))
                 .map_or(cam.distance, |h| h.t);
             cam.distance = d.max(0.5);
             cam.target = cam.eye + cam.forward() * cam.distance;
@@ -328,7 +328,7 @@ pub fn set_mode(
         NavMode::Walk => {
             let p = settings.walk;
             let down = crate::bvh::Ray::new(cam.eye, Vec3::NEG_Y);
-            let feet = match world.and_then(|w| w.0.cast(&down, 0.0, 1000.0)) {
+            let feet = match world.and_then(|w| w.bvh.cast(&down, 0.0, 1000.0)) {
                 Some(hit) => down.at(hit.t),
                 None => cam.eye - Vec3::Y * p.eye_height,
             };
@@ -425,7 +425,7 @@ fn frame_scene(
 
 /// Orbit view of the whole scene from the south-east, above.
 pub fn frame_bounds(cam: &mut NavCamera, world: &CollisionWorld) {
-    let b = world.0.bounds();
+    let b = world.bvh.bounds();
     if b.is_empty() {
         return;
     }
@@ -499,7 +499,7 @@ fn navigate(
                         .clamp_length_max(1.0)
                         * speed
                         * dt;
-                    let next = walk::step(&world.0, &p, walker, wish, dt);
+                    let next = walk::step(&world.bvh, &p, walker, wish, dt);
                     cam.walker = Some(next);
                     cam.eye = next.eye(&p);
                 }

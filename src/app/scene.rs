@@ -76,7 +76,26 @@ impl SceneStatus {
 
 /// The BVH over every visible triangle of the scene, in the local frame.
 #[derive(Resource, Clone, Debug)]
-pub struct CollisionWorld(pub Arc<Bvh>);
+pub struct CollisionWorld {
+    pub bvh: Arc<Bvh>,
+    /// The entity of each mesh the BVH was built from, so a hit names what it hit.
+    pub entities: Vec<Entity>,
+}
+
+impl CollisionWorld {
+    /// A collision world not tied to entities (tests, tools).
+    pub fn new(bvh: Bvh) -> CollisionWorld {
+        CollisionWorld {
+            bvh: Arc::new(bvh),
+            entities: Vec::new(),
+        }
+    }
+
+    /// The entity a hit belongs to.
+    pub fn entity(&self, hit: &crate::bvh::Hit) -> Option<Entity> {
+        self.entities.get(hit.mesh as usize).copied()
+    }
+}
 
 /// Marks the root entity of one of the scene's models.
 #[derive(Component, Clone, Debug)]
@@ -91,7 +110,7 @@ pub struct SceneModel {
 pub struct SceneLight;
 
 #[derive(Component)]
-struct CollisionTask(Task<Bvh>);
+struct CollisionTask(Task<(Bvh, Vec<Entity>)>);
 
 /// Entities that belong to the current scene and go with it.
 type OwnedByScene = Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>;
@@ -234,7 +253,7 @@ fn start_collision_build(
     mut waited: Local<u32>,
     tasks: Query<(), With<CollisionTask>>,
     meshes: Res<Assets<Mesh>>,
-    parts: Query<(&Mesh3d, &GlobalTransform, &InheritedVisibility)>,
+    parts: Query<(Entity, &Mesh3d, &GlobalTransform, &InheritedVisibility)>,
 ) {
     if *status != SceneStatus::BuildingCollision || !tasks.is_empty() {
         *waited = 0;
@@ -245,17 +264,19 @@ fn start_collision_build(
         return;
     }
     let mut collected = Vec::new();
-    for (mesh, transform, visible) in &parts {
+    let mut entities = Vec::new();
+    for (entity, mesh, transform, visible) in &parts {
         if !visible.get() {
             continue;
         }
         if let Some(m) = meshes.get(&mesh.0).and_then(core_mesh) {
             collected.push(m.transformed(&transform.to_matrix()));
+            entities.push(entity);
         }
     }
     let task = AsyncComputeTaskPool::get().spawn(async move {
         let refs: Vec<&CoreMesh> = collected.iter().collect();
-        Bvh::build(&refs)
+        (Bvh::build(&refs), entities)
     });
     commands.spawn(CollisionTask(task));
 }
@@ -266,12 +287,15 @@ fn finish_collision_build(
     mut status: ResMut<SceneStatus>,
 ) {
     for (e, mut task) in &mut tasks {
-        if let Some(bvh) = check_ready(&mut task.0) {
+        if let Some((bvh, entities)) = check_ready(&mut task.0) {
             commands.entity(e).despawn();
             *status = SceneStatus::Ready {
                 triangles: bvh.triangle_count(),
             };
-            commands.insert_resource(CollisionWorld(Arc::new(bvh)));
+            commands.insert_resource(CollisionWorld {
+                bvh: Arc::new(bvh),
+                entities,
+            });
         }
     }
 }

@@ -3,6 +3,10 @@
 //! The plugin loads the scene's survey file into [`SceneSurvey`] (coordinates in `f64`, as
 //! surveyed) and, while [`SurveyDisplay::show`] is on, draws every point as a green marker in
 //! the local frame. The UI lists them (filterable by code) and names the one under the cursor.
+//!
+//! The density view ([`SurveyDisplay::density`]) recolours every surface of the scene by
+//! survey points per m² ([`crate::density`]) within [`DENSITY_RADIUS_M`], unlit, and puts
+//! the original meshes and materials back when it is turned off.
 
 use super::scene::CurrentScene;
 use crate::georef::Georef;
@@ -10,15 +14,23 @@ use crate::survey::SurveyPoint;
 use bevy::gizmos::config::GizmoConfigStore;
 use bevy::prelude::*;
 
+/// Radius of the disc survey points are counted in for the density view, metres.
+pub const DENSITY_RADIUS_M: f32 = 2.0;
+
 pub struct SurveyPlugin;
 
 impl Plugin for SurveyPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<SceneSurvey>()
             .init_resource::<SurveyDisplay>()
+            .init_resource::<DensityLegend>()
             .add_systems(
                 Update,
-                load_survey.run_if(resource_exists_and_changed::<CurrentScene>),
+                (
+                    load_survey.run_if(resource_exists_and_changed::<CurrentScene>),
+                    apply_density_view.run_if(resource_exists::<Assets<StandardMaterial>>),
+                )
+                    .chain(),
             )
             .add_systems(
                 Update,
@@ -50,6 +62,8 @@ impl SceneSurvey {
 #[derive(Resource, Clone, Debug, Default)]
 pub struct SurveyDisplay {
     pub show: bool,
+    /// Colour the surfaces by survey density.
+    pub density: bool,
     /// Only points whose code contains this text are listed and drawn.
     pub code_filter: String,
 }
@@ -88,5 +102,112 @@ fn draw_survey_points(survey: Res<SceneSurvey>, display: Res<SurveyDisplay>, mut
                 .sphere(Isometry3d::from_translation(*local), 0.04, green)
                 .resolution(8);
         }
+    }
+}
+
+/// The top of the density colour ramp, points per m² (the 95th percentile of the scene's
+/// vertex densities, so a few dense corners do not wash out the rest).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct DensityLegend {
+    pub full: f32,
+}
+
+/// What a surface showed before the density view replaced it.
+#[derive(Component, Clone, Debug)]
+pub struct DensityOriginal {
+    pub mesh: Handle<Mesh>,
+    pub material: Handle<StandardMaterial>,
+}
+
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+fn apply_density_view(
+    mut commands: Commands,
+    display: Res<SurveyDisplay>,
+    survey: Res<SceneSurvey>,
+    mut legend: ResMut<DensityLegend>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut plain: Query<
+        (
+            Entity,
+            &mut Mesh3d,
+            &mut MeshMaterial3d<StandardMaterial>,
+            &GlobalTransform,
+        ),
+        Without<DensityOriginal>,
+    >,
+    mut shown: Query<(
+        Entity,
+        &mut Mesh3d,
+        &mut MeshMaterial3d<StandardMaterial>,
+        &DensityOriginal,
+    )>,
+) {
+    if !display.density {
+        for (e, mut mesh, mut material, original) in &mut shown {
+            mesh.0 = original.mesh.clone();
+            material.0 = original.material.clone();
+            commands.entity(e).remove::<DensityOriginal>();
+        }
+        return;
+    }
+    if plain.is_empty() {
+        return;
+    }
+    // Densities of every surface first, so the ramp is shared.
+    let mut found = Vec::new();
+    for (e, mesh, _, transform) in &plain {
+        let Some(m) = meshes.get(&mesh.0) else {
+            continue;
+        };
+        let Some(core) = super::scene::core_mesh(m) else {
+            continue;
+        };
+        let world: Vec<Vec3> = core
+            .positions
+            .iter()
+            .map(|p| transform.transform_point(*p))
+            .collect();
+        found.push((
+            e,
+            crate::density::survey_density(&world, &survey.local, DENSITY_RADIUS_M),
+        ));
+    }
+    let mut all: Vec<f32> = found.iter().flat_map(|(_, d)| d.iter().copied()).collect();
+    all.sort_by(f32::total_cmp);
+    let full = all
+        .get(all.len() * 95 / 100)
+        .copied()
+        .unwrap_or(0.0)
+        .max(0.05);
+    legend.full = full;
+    let unlit = materials.add(StandardMaterial {
+        base_color: Color::WHITE,
+        unlit: true,
+        ..default()
+    });
+    for (e, density) in found {
+        let Ok((_, mut mesh, mut material, _)) = plain.get_mut(e) else {
+            continue;
+        };
+        let Some(original) = meshes.get(&mesh.0) else {
+            continue;
+        };
+        let colours: Vec<[f32; 4]> = density
+            .iter()
+            .map(|d| {
+                let [r, g, b] = crate::density::colour(*d, full);
+                [r, g, b, 1.0]
+            })
+            .collect();
+        let mut coloured = original.clone();
+        coloured.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        let original = DensityOriginal {
+            mesh: mesh.0.clone(),
+            material: material.0.clone(),
+        };
+        mesh.0 = meshes.add(coloured);
+        material.0 = unlit.clone();
+        commands.entity(e).insert(original);
     }
 }

@@ -332,6 +332,7 @@ pub struct MeasureUi<'w, 's> {
     status: ResMut<'w, super::measure::MeasureStatus>,
     survey: Res<'w, super::survey::SceneSurvey>,
     display: ResMut<'w, super::survey::SurveyDisplay>,
+    legend: Res<'w, super::survey::DensityLegend>,
     export: Local<'s, String>,
 }
 
@@ -370,6 +371,23 @@ fn draw_measure_ui(
             });
             ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
             ui.checkbox(&mut m.display.show, format!("Show survey points ({})", m.survey.points.len()));
+            ui.checkbox(&mut m.display.density, "Density view: survey points per m²");
+            if m.display.density {
+                ui.horizontal(|ui| {
+                    for k in 0..=4 {
+                        let d = m.legend.full * k as f32 / 4.0;
+                        let [r, g, b] = crate::density::colour(d, m.legend.full);
+                        let c = egui::Color32::from_rgb(
+                            (linear_to_srgb(r) * 255.0) as u8,
+                            (linear_to_srgb(g) * 255.0) as u8,
+                            (linear_to_srgb(b) * 255.0) as u8,
+                        );
+                        ui.colored_label(c, "■");
+                        ui.small(format!("{d:.2}"));
+                    }
+                    ui.small("pts/m²");
+                });
+            }
             if !m.status.0.is_empty() {
                 ui.label(egui::RichText::new(&m.status.0).italics());
             }
@@ -519,4 +537,13 @@ fn draw_measure_ui(
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
+}
+
+fn linear_to_srgb(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
 }

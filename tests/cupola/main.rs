@@ -7,6 +7,7 @@ mod navigation;
 mod render;
 mod scene_files;
 mod scene_plugin;
+mod survey;
 
 use std::path::{Path, PathBuf};
 

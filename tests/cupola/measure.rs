@@ -13,7 +13,6 @@ use cupola::bvh::Bvh;
 use cupola::georef::format_mm;
 use cupola::measure::{MeasurementKind, PointSource};
 use std::path::Path;
-use std::sync::Arc;
 
 const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
 
@@ -24,7 +23,7 @@ fn hall_world() -> CollisionWorld {
         .filter(|m| !m.name.starts_with("restoration_"))
         .map(|m| &m.mesh)
         .collect();
-    CollisionWorld(Arc::new(Bvh::build(&refs)))
+    CollisionWorld::new(Bvh::build(&refs))
 }
 
 fn app(session: &Path, eye: Vec3, target: Vec3) -> App {

@@ -11,7 +11,6 @@ use cupola::bvh::Bvh;
 use cupola::georef::{Enh, Georef};
 use cupola::mesh::Mesh;
 use cupola::scene::{SceneDef, Sun, Viewpoint};
-use std::sync::Arc;
 use std::time::Duration;
 
 const DT: f32 = 1.0 / 60.0;
@@ -80,7 +79,7 @@ fn test_world() -> CollisionWorld {
     meshes.extend(block(4.0, 8.0, -3.0, 3.0, 0.25));
     meshes.extend(block(-8.0, -4.0, -3.0, 3.0, 0.5));
     let refs: Vec<&Mesh> = meshes.iter().collect();
-    CollisionWorld(Arc::new(Bvh::build(&refs)))
+    CollisionWorld::new(Bvh::build(&refs))
 }
 
 fn test_scene() -> SceneDef {

@@ -74,6 +74,10 @@ fn restoration_red(c: [u8; 3]) -> bool {
 }
 
 fn render_file(scene: &str, viewpoint: Option<&str>, name: &str) -> Shot {
+    render_with(scene, viewpoint, name, &[])
+}
+
+fn render_with(scene: &str, viewpoint: Option<&str>, name: &str, extra: &[&str]) -> Shot {
     let out = render_dir().join(name);
     let _ = std::fs::remove_file(&out);
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_cupola"));
@@ -83,6 +87,7 @@ fn render_file(scene: &str, viewpoint: Option<&str>, name: &str) -> Shot {
     if let Some(v) = viewpoint {
         cmd.args(["--viewpoint", v]);
     }
+    cmd.args(extra);
     let status = cmd.status().expect("run cupola render");
     assert!(status.success(), "cupola render failed: {status}");
     Shot::load(&out)
@@ -90,6 +95,34 @@ fn render_file(scene: &str, viewpoint: Option<&str>, name: &str) -> Shot {
 
 fn render(viewpoint: &str, name: &str) -> Shot {
     render_file("scenes/neoria.ron", Some(viewpoint), name)
+}
+
+#[test]
+fn the_density_view_shows_where_the_model_rests_on_few_points() {
+    let shot = render_with(
+        "scenes/neoria.ron",
+        Some("entrance"),
+        "neoria_density.png",
+        &["--density", "--survey-points"],
+    );
+    // Sparse: the dark blue bottom of the ramp; dense (around the openings): yellow.
+    let sparse = shot.fraction(0.0, 0.0, 1.0, 1.0, |c| {
+        c[2] as i32 > c[0] as i32 + 30 && c[0] < 110 && !sky(c)
+    });
+    let dense = shot.fraction(0.0, 0.0, 1.0, 1.0, |c| {
+        c[0] > 150 && c[1] > 150 && c[2] < 120
+    });
+    let markers = shot.fraction(0.0, 0.0, 1.0, 1.0, |c| {
+        c[1] > 200 && c[0] < 120 && c[2] < 140
+    });
+    assert!(sparse > 0.3, "sparse areas: {sparse:.3}");
+    assert!(dense > 0.01, "dense areas: {dense:.3}");
+    assert!(markers > 0.0005, "survey point markers: {markers:.4}");
+    // No stone colours remain: every surface is on the ramp.
+    let stone_left = shot.fraction(0.0, 0.3, 0.15, 0.7, |c| {
+        c[0] as i32 > c[2] as i32 + 25 && c[1] < 150
+    });
+    assert!(stone_left < 0.05, "stone still shows: {stone_left:.3}");
 }
 
 #[test]

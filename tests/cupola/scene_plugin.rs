@@ -61,7 +61,9 @@ fn the_collision_world_is_built_in_the_background_from_visible_meshes_only() {
         *app.world().resource::<SceneStatus>(),
         SceneStatus::Ready { triangles: 2 }
     );
-    let world = app.world().resource::<CollisionWorld>().0.clone();
+    let collision = app.world().resource::<CollisionWorld>();
+    assert_eq!(collision.entities.len(), 2, "one entity per visible mesh");
+    let world = collision.bvh.clone();
     // The transform is applied: the first triangle stands at z = -2.
     let hit = world
         .cast(
