@@ -81,9 +81,22 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    let dome_rays = rays(4096, 2);
+    for n in [707, 1414] {
+        let m = dome(n);
+        let bvh = Bvh::build(&[&m]);
+        c.bench_function(
+            &format!("ray/dome ({} triangles)", bvh.triangle_count()),
+            |b| {
+                b.iter(|| {
+                    i = (i + 1) % dome_rays.len();
+                    black_box(bvh.cast(&dome_rays[i], 0.0, f32::INFINITY))
+                })
+            },
+        );
+    }
     let big = dome(1000);
     let big_bvh = Bvh::build(&[&big]);
-    let dome_rays = rays(4096, 2);
     c.bench_function(
         &format!("ray/dome ({} triangles)", big_bvh.triangle_count()),
         |b| {

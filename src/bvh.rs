@@ -117,49 +117,10 @@ impl Bvh {
             .collect();
         let centroids: Vec<Vec3> = boxes.iter().map(|b| b.center()).collect();
         let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * n);
-        nodes.push(Node {
-            bounds: Aabb::EMPTY,
-            first: 0,
-            count: n as u32,
-        });
-        // Explicit stack of nodes still to split.
-        let mut stack = vec![0usize];
-        while let Some(ni) = stack.pop() {
-            let (first, count) = (nodes[ni].first as usize, nodes[ni].count as usize);
-            let items = &mut order[first..first + count];
-            let bounds = items
-                .iter()
-                .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
-            nodes[ni].bounds = bounds;
-            if count <= 2 {
-                continue;
-            }
-            let Some(split) = best_split(items, &boxes, &centroids, bounds, count) else {
-                continue;
-            };
-            let mid = partition(items, |i| split.goes_left(centroids[i as usize]));
-            let mid = if mid == 0 || mid == count {
-                count / 2
-            } else {
-                mid
-            };
-            let left = nodes.len();
-            nodes.push(Node {
-                bounds: Aabb::EMPTY,
-                first: first as u32,
-                count: mid as u32,
-            });
-            nodes.push(Node {
-                bounds: Aabb::EMPTY,
-                first: (first + mid) as u32,
-                count: (count - mid) as u32,
-            });
-            nodes[ni].first = left as u32;
-            nodes[ni].count = 0;
-            stack.push(left + 1);
-            stack.push(left);
-        }
+        // Split the top levels across the cores: two subtrees per core keeps them busy.
+        let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+        let depth = (2 * threads).next_power_of_two().trailing_zeros() as usize;
+        let nodes = build_parallel(&mut order, &boxes, &centroids, 0, depth);
         let tris_ordered = order.iter().map(|&i| tris[i as usize]).collect();
         let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
         Bvh {
@@ -254,6 +215,115 @@ impl Bvh {
             corners: [tri.a, tri.a + tri.e1, tri.a + tri.e2],
         }
     }
+}
+
+/// Below this many triangles a subtree is not worth a thread of its own.
+const PARALLEL_MIN: usize = 50_000;
+
+/// Builds the subtree over `order` (whose first element is at `base` in the whole order),
+/// splitting the first `depth` levels in parallel.
+fn build_parallel(
+    order: &mut [u32],
+    boxes: &[Aabb],
+    centroids: &[Vec3],
+    base: usize,
+    depth: usize,
+) -> Vec<Node> {
+    let count = order.len();
+    if depth == 0 || count < PARALLEL_MIN {
+        return build_subtree(order, boxes, centroids, base);
+    }
+    let bounds = order
+        .iter()
+        .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
+    let Some(split) = best_split(order, boxes, centroids, bounds, count) else {
+        return build_subtree(order, boxes, centroids, base);
+    };
+    let mid = partition(order, |i| split.goes_left(centroids[i as usize]));
+    let mid = if mid == 0 || mid == count {
+        count / 2
+    } else {
+        mid
+    };
+    let (l, r) = order.split_at_mut(mid);
+    let (left, right) = std::thread::scope(|s| {
+        let left = s.spawn(|| build_parallel(l, boxes, centroids, base, depth - 1));
+        let right = build_parallel(r, boxes, centroids, base + mid, depth - 1);
+        (left.join().expect("a BVH build thread panicked"), right)
+    });
+    // Lay out [root, left root, right root, rest of left, rest of right] so the root's
+    // children stay adjacent, renumbering the child links of inner nodes.
+    let nl = left.len();
+    let map_left = |i: u32| if i == 0 { 1 } else { i + 2 };
+    let map_right = |j: u32| if j == 0 { 2 } else { nl as u32 + 1 + j };
+    let remap = |n: &Node, f: &dyn Fn(u32) -> u32| Node {
+        first: if n.count == 0 { f(n.first) } else { n.first },
+        ..*n
+    };
+    let mut nodes = Vec::with_capacity(1 + nl + right.len());
+    nodes.push(Node {
+        bounds,
+        first: 1,
+        count: 0,
+    });
+    nodes.push(remap(&left[0], &map_left));
+    nodes.push(remap(&right[0], &map_right));
+    nodes.extend(left[1..].iter().map(|n| remap(n, &map_left)));
+    nodes.extend(right[1..].iter().map(|n| remap(n, &map_right)));
+    nodes
+}
+
+/// Builds the subtree over `order` on this thread; leaves index the whole order (`base`).
+fn build_subtree(order: &mut [u32], boxes: &[Aabb], centroids: &[Vec3], base: usize) -> Vec<Node> {
+    let mut nodes = Vec::with_capacity(2 * order.len() / 3 + 1);
+    nodes.push(Node {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: order.len() as u32,
+    });
+    // Explicit stack of nodes still to split; `first` is local to `order` until the end.
+    let mut stack = vec![0usize];
+    while let Some(ni) = stack.pop() {
+        let (first, count) = (nodes[ni].first as usize, nodes[ni].count as usize);
+        let items = &mut order[first..first + count];
+        let bounds = items
+            .iter()
+            .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
+        nodes[ni].bounds = bounds;
+        if count <= 2 {
+            continue;
+        }
+        let Some(split) = best_split(items, boxes, centroids, bounds, count) else {
+            continue;
+        };
+        let mid = partition(items, |i| split.goes_left(centroids[i as usize]));
+        let mid = if mid == 0 || mid == count {
+            count / 2
+        } else {
+            mid
+        };
+        let left = nodes.len();
+        nodes.push(Node {
+            bounds: Aabb::EMPTY,
+            first: first as u32,
+            count: mid as u32,
+        });
+        nodes.push(Node {
+            bounds: Aabb::EMPTY,
+            first: (first + mid) as u32,
+            count: (count - mid) as u32,
+        });
+        nodes[ni].first = left as u32;
+        nodes[ni].count = 0;
+        stack.push(left + 1);
+        stack.push(left);
+    }
+    for n in &mut nodes {
+        if n.count > 0 {
+            n.first += base as u32;
+        }
+    }
+    nodes
 }
 
 /// Brute force reference for tests and benchmarks: the closest hit over all triangles.
@@ -492,6 +562,34 @@ mod tests {
                     other => panic!("case {case}: bvh and brute force disagree: {other:?}"),
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_bvh_built_in_parallel_finds_the_same_hits() {
+        // Large enough to be split across threads.
+        let mut rng = Rng::new(11);
+        let big = random_mesh(&mut rng, 3 * PARALLEL_MIN);
+        let bvh = Bvh::build(&[&big]);
+        assert_eq!(bvh.triangle_count(), 3 * PARALLEL_MIN);
+        for _ in 0..200 {
+            let o = Vec3::new(
+                rng.range(-15.0, 15.0),
+                rng.range(-15.0, 15.0),
+                rng.range(-15.0, 15.0),
+            );
+            let d = Vec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            let ray = Ray::new(o, d);
+            let fast = bvh
+                .cast(&ray, 0.0, f32::INFINITY)
+                .map(|h| (h.triangle, h.t));
+            let slow =
+                cast_brute_force(&[&big], &ray, 0.0, f32::INFINITY).map(|h| (h.triangle, h.t));
+            assert_eq!(fast.map(|f| f.0), slow.map(|s| s.0));
         }
     }
 

@@ -193,12 +193,24 @@ fn pick_points(
                     source: PointSource::SurveyPoint { id: sp.id.clone() },
                     uncertainty_m: survey.accuracy_mm / 1000.0,
                 });
-            } else if let Some((p, h)) = &hit
-                && let Some(corner) = h
-                    .corners
-                    .iter()
-                    .filter_map(|c| on_screen(*c).filter(|d| *d <= SNAP_PIXELS).map(|d| (*c, d)))
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
+            } else if let Some((p, _)) = &hit
+                && let Some(corner) = {
+                    // Vertices of every triangle seen within the snap radius, not only of the
+                    // one under the cursor: a corner is shared by triangles on all its sides.
+                    let ring = (0..8).map(|k| {
+                        let a = k as f32 * std::f32::consts::FRAC_PI_4;
+                        Vec2::new(a.cos(), a.sin()) * SNAP_PIXELS * 0.7
+                    });
+                    std::iter::once(Vec2::ZERO)
+                        .chain(ring)
+                        .filter_map(|o| {
+                            let r = measure::pixel_ray(&cam, fov, pick.viewport, pick.pixel + o);
+                            world.bvh.cast(&r, 0.0, f32::INFINITY)
+                        })
+                        .flat_map(|h| h.corners)
+                        .filter_map(|c| on_screen(c).filter(|d| *d <= SNAP_PIXELS).map(|d| (c, d)))
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                }
             {
                 point = Some(PickedPoint {
                     crs: georef.to_crs(corner.0),

@@ -225,3 +225,125 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
             .contains("starting a new session")
     );
 }
+
+#[test]
+fn a_simulated_mouse_click_becomes_a_stored_measurement_and_a_drag_does_not() {
+    let dir = temp_dir("measure-click");
+    let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+    app.init_resource::<ButtonInput<MouseButton>>()
+        .init_resource::<cupola::app::navigation::PointerOverUi>();
+    let window = app
+        .world_mut()
+        .spawn((
+            Window {
+                resolution: bevy::window::WindowResolution::new(1280, 720),
+                ..default()
+            },
+            bevy::window::PrimaryWindow,
+        ))
+        .id();
+    set_tool(&mut app, ToolMode::Point, false);
+    let press = |app: &mut App, at: Vec2, pressed: bool| {
+        app.world_mut()
+            .get_mut::<Window>(window)
+            .unwrap()
+            .set_cursor_position(Some(at));
+        let mut buttons = app.world_mut().resource_mut::<ButtonInput<MouseButton>>();
+        buttons.clear();
+        if pressed {
+            buttons.press(MouseButton::Left);
+        } else {
+            buttons.release(MouseButton::Left);
+        }
+        app.update();
+    };
+    // A click: press and release at the same place.
+    press(&mut app, Vec2::new(640.0, 360.0), true);
+    press(&mut app, Vec2::new(641.0, 360.0), false);
+    assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
+    let status = app.world().resource::<MeasureStatus>().0.clone();
+    assert!(status.contains("Point 1"), "{status}");
+    // A drag (looking around) is not a pick.
+    press(&mut app, Vec2::new(300.0, 300.0), true);
+    press(&mut app, Vec2::new(420.0, 330.0), false);
+    assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
+}
+
+#[test]
+fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
+    let dir = temp_dir("measure-window");
+    let spec = cupola::generate::arsenal::HallSpec::default();
+    let z = spec.windows[2];
+    // Inside, facing the third east window.
+    let mut app = app(
+        &dir,
+        Vec3::new(1.0, 1.7, z),
+        Vec3::new(spec.half_width, 4.0, z),
+    );
+    // Snap to the model's vertices, not to the (noisy) survey points.
+    app.insert_resource(SceneSurvey::default());
+    set_tool(&mut app, ToolMode::Distance, true);
+    let cam = camera_matrix(&mut app);
+    let fov = std::f32::consts::FRAC_PI_4;
+    let corner = |dz: f32, y: f32| Vec3::new(spec.half_width, y, z + dz);
+    let (w, sill, spring) = (spec.window_half_width, spec.window_sill, spec.window_spring);
+    for (a, b) in [
+        (corner(-w, sill), corner(w, sill)),
+        (corner(w, sill), corner(w, spring)),
+    ] {
+        for p in [a, b] {
+            let pixel = cupola::measure::project(&cam, fov, VIEWPORT, p).expect("in view");
+            click(&mut app, pixel + Vec2::new(2.0, 2.0));
+        }
+    }
+    let list = app.world().resource::<Measurements>().clone();
+    assert_eq!(
+        list.items.len(),
+        2,
+        "{:?}",
+        app.world().resource::<MeasureStatus>()
+    );
+    let readings: Vec<_> = list
+        .items
+        .iter()
+        .map(|m| match &m.kind {
+            MeasurementKind::Distance { a, b, reading } => {
+                assert_eq!(
+                    (&a.source, &b.source),
+                    (&PointSource::Vertex, &PointSource::Vertex)
+                );
+                *reading
+            }
+            _ => panic!("not a distance"),
+        })
+        .collect();
+    // Width along the sill: horizontal, 1.2 m; jamb: vertical, 1.4 m; to the millimetre.
+    assert!(
+        (readings[0].distance_3d - 2.0 * w as f64).abs() < 1e-3,
+        "width {:?}",
+        readings[0]
+    );
+    assert!(
+        (readings[0].horizontal - 2.0 * w as f64).abs() < 1e-3 && readings[0].delta_h.abs() < 1e-3
+    );
+    assert!(
+        (readings[1].delta_h - (spring - sill) as f64).abs() < 1e-3,
+        "height {:?}",
+        readings[1]
+    );
+    assert!(readings[1].horizontal < 1e-3);
+    // The corner's coordinates are the generator's: E = E0 + 5 m at the wall's inner face.
+    let MeasurementKind::Distance { a, .. } = &list.items[0].kind else {
+        unreachable!()
+    };
+    assert!(
+        (a.crs.e - (502_130.0 + spec.half_width as f64)).abs() < 1e-4,
+        "E {}",
+        a.crs.e
+    );
+    assert!(
+        (a.crs.h - (0.6 + sill as f64)).abs() < 1e-4,
+        "H {}",
+        a.crs.h
+    );
+}
