@@ -30,11 +30,13 @@ impl Plugin for MeasurePlugin {
             .init_resource::<MeasureTool>()
             .init_resource::<Measurements>()
             .init_resource::<MeasureStatus>()
+            .init_resource::<super::navigation::PointerOverUi>()
             .insert_resource(SessionDir(session_dir()))
             .add_systems(
                 Update,
                 (
                     restore_session.run_if(resource_exists_and_changed::<CurrentScene>),
+                    measure_shortcuts.run_if(resource_exists::<ButtonInput<KeyCode>>),
                     detect_clicks.run_if(resource_exists::<ButtonInput<MouseButton>>),
                     pick_points,
                     save_session.run_if(resource_changed::<Measurements>),
@@ -94,6 +96,34 @@ pub struct MeasureStatus(pub String);
 pub struct PickAt {
     pub pixel: Vec2,
     pub viewport: Vec2,
+}
+
+/// M cycles the tool (off, point, distance); Escape drops a half-measured distance.
+fn measure_shortcuts(
+    keys: Res<ButtonInput<KeyCode>>,
+    over_ui: Res<super::navigation::PointerOverUi>,
+    mut tool: ResMut<MeasureTool>,
+    mut status: ResMut<MeasureStatus>,
+) {
+    if over_ui.keyboard {
+        return;
+    }
+    if keys.just_pressed(KeyCode::KeyM) {
+        tool.mode = match tool.mode {
+            ToolMode::Off => ToolMode::Point,
+            ToolMode::Point => ToolMode::Distance,
+            ToolMode::Distance => ToolMode::Off,
+        };
+        tool.pending = None;
+        status.0 = match tool.mode {
+            ToolMode::Off => "Measuring off".into(),
+            ToolMode::Point => "Point tool: click a point on the model".into(),
+            ToolMode::Distance => "Distance tool: click the first point".into(),
+        };
+    }
+    if keys.just_pressed(KeyCode::Escape) && tool.pending.take().is_some() {
+        status.0 = "Distance cancelled".into();
+    }
 }
 
 /// Where a mouse press started, to tell a click from a drag.

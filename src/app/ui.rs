@@ -62,6 +62,8 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ("Page Down / Page Up", "Next / previous viewpoint"),
     ("Home", "Back to the spawn viewpoint"),
     ("F", "Frame the whole scene (orbit)"),
+    ("M", "Measuring tool: off / point / distance"),
+    ("Click", "Pick a point (with a measuring tool on)"),
     (
         "Ctrl+O, drop a file",
         "Open a scene (.ron) or a glTF model (.glb, .gltf)",
