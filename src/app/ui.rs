@@ -25,10 +25,15 @@ impl Plugin for UiPlugin {
                 ..default()
             })
             .init_resource::<UiState>()
+            .init_resource::<ViewRect>()
             .add_systems(Update, (open_dropped_files, ui_shortcuts))
             .add_systems(EguiPrimaryContextPass, (draw_ui, draw_measure_ui).chain());
     }
 }
+
+/// The part of the window the 3D view shows through, between the panels.
+#[derive(Resource, Clone, Copy, Debug, Default)]
+struct ViewRect(Option<egui::Rect>);
 
 #[derive(Resource, Clone, Debug)]
 pub struct UiState {
@@ -142,6 +147,7 @@ fn draw_ui(
     mut modes: MessageWriter<SetNavMode>,
     mut frame: MessageWriter<FrameScene>,
     mut exit: MessageWriter<AppExit>,
+    mut view_rect: ResMut<ViewRect>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let mut root = egui::Ui::new(
@@ -267,6 +273,7 @@ fn draw_ui(
             ui.small("F1: help");
         });
     let free = root.available_rect_before_wrap();
+    view_rect.0 = Some(free);
 
     let mut show_help = state.show_help;
     egui::Window::new("Controls")
@@ -346,6 +353,7 @@ fn draw_measure_ui(
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
     cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
+    view_rect: Res<ViewRect>,
 ) -> Result {
     use super::measure::ToolMode;
     use crate::measure::{MeasurementKind, PickedPoint};
@@ -477,10 +485,13 @@ fn draw_measure_ui(
     let screen = |p: crate::georef::Enh| {
         crate::measure::project(&cam, fov, size, g.to_local(p)).map(|s| egui::pos2(s.x, s.y))
     };
-    let painter = ctx.layer_painter(egui::LayerId::new(
-        egui::Order::Background,
-        egui::Id::new("measure_labels"),
-    ));
+    // Labels stay inside the 3D view, never over the panels.
+    let painter = ctx
+        .layer_painter(egui::LayerId::new(
+            egui::Order::Background,
+            egui::Id::new("measure_labels"),
+        ))
+        .with_clip_rect(view_rect.0.unwrap_or(viewport));
     let label = |at: egui::Pos2, text: String| {
         painter.text(
             at,
