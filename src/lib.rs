@@ -6,6 +6,8 @@
 pub mod app;
 pub mod bvh;
 pub mod cli;
+pub mod contour;
+pub mod curvature;
 pub mod density;
 pub mod files;
 pub mod generate;

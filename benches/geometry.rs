@@ -1,6 +1,7 @@
 //! Ray queries and BVH builds on the arsenal demo and on a dense dome-like grid, and Bevy's
 //! `MeshRayCast` (brute force per triangle) on the same dome for comparison.
-//! Run with `cargo bench --bench bvh`; figures are per ray, one thread.
+//! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), to check that it grows
+//! linearly. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -162,5 +163,18 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn bench_curvature(c: &mut Criterion) {
+    let mut group = c.benchmark_group("curvature");
+    group.sample_size(10);
+    for n in [500, 1000, 2000] {
+        let m = dome(n);
+        let options = cupola::curvature::CurvatureOptions::default();
+        group.bench_function(format!("dome {} vertices", m.positions.len()), |b| {
+            b.iter(|| black_box(cupola::curvature::curvature(&m, &options).expect("a valid dome")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_curvature);
 criterion_main!(benches);

@@ -1,0 +1,571 @@
+//! Discrete curvature of a triangle mesh: Gaussian, mean, principal curvatures and
+//! principal directions at every vertex.
+//!
+//! Formulas after Meyer, Desbrun, Schröder and Barr, "Discrete Differential-Geometry
+//! Operators for Triangulated 2-Manifolds" (VisMath 2003):
+//!
+//! - mixed Voronoi area `A` of vertex i: Voronoi cell ⅛·Σ(cot γ·|e|²) in non-obtuse
+//!   triangles, half (obtuse at i) or a quarter (obtuse elsewhere) of the area otherwise;
+//! - Gaussian curvature (angle deficit) `K = (2π − Σθ) / A`, with `π` in place of `2π` at
+//!   boundary vertices (the surface's boundary turns by π there, not 2π);
+//! - mean curvature normal `𝐊 = 1/(2A)·Σ(cot α + cot β)(xᵢ − xⱼ) = 2H·n` (cotangent
+//!   Laplacian), H signed by the area-weighted vertex normal (positive on a sphere whose
+//!   normals point outwards);
+//! - principal curvatures `κ₁,₂ = H ± √max(H² − K, 0)`;
+//! - principal directions from a least-squares fit of the normal-curvature tensor to the
+//!   edges' normal curvatures `κₙ = −2·(xⱼ − xᵢ)·n / |xⱼ − xᵢ|²` (Meyer et al. §5.3).
+//!
+//! Degenerate (zero-area) triangles are skipped; vertices with no area get zeros and are
+//! counted in [`Curvature::degenerate`]. Non-manifold edges and holes give finite results.
+//! For noisy scans [`CurvatureOptions::smoothing_m`] averages each field over a neighbourhood
+//! of about that radius (repeated area-weighted one-ring averaging). Work is split over all
+//! cores by vertex; every step is linear in the mesh size.
+
+use crate::mesh::Mesh;
+use glam::{DVec3, Vec3};
+use std::f64::consts::PI;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvatureOptions {
+    /// Radius of the smoothing neighbourhood, metres; 0 for none.
+    pub smoothing_m: f64,
+}
+
+impl Default for CurvatureOptions {
+    fn default() -> Self {
+        CurvatureOptions { smoothing_m: 0.0 }
+    }
+}
+
+/// Per-vertex curvature fields, in the mesh's units (1/m, 1/m²).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Curvature {
+    pub gaussian: Vec<f64>,
+    pub mean: Vec<f64>,
+    /// Larger and smaller principal curvature.
+    pub k1: Vec<f64>,
+    pub k2: Vec<f64>,
+    /// Unit tangent direction of `k1` (zero where it is undefined).
+    pub dir1: Vec<Vec3>,
+    /// Mixed Voronoi area of each vertex, m².
+    pub area: Vec<f64>,
+    /// Whether the vertex lies on a boundary (an edge used by one triangle only).
+    pub boundary: Vec<bool>,
+    /// Number of vertices without area (isolated, or only in degenerate triangles).
+    pub degenerate: usize,
+}
+
+/// Vertex → incident triangles, compressed (CSR).
+struct Incidence {
+    start: Vec<u32>,
+    tris: Vec<u32>,
+}
+
+impl Incidence {
+    fn new(mesh: &Mesh) -> Incidence {
+        let n = mesh.positions.len();
+        let mut count = vec![0u32; n + 1];
+        for &i in &mesh.indices {
+            count[i as usize + 1] += 1;
+        }
+        for v in 0..n {
+            count[v + 1] += count[v];
+        }
+        let mut fill = count.clone();
+        let mut tris = vec![0u32; mesh.indices.len()];
+        for (k, &i) in mesh.indices.iter().enumerate() {
+            let slot = &mut fill[i as usize];
+            tris[*slot as usize] = (k / 3) as u32;
+            *slot += 1;
+        }
+        Incidence { start: count, tris }
+    }
+
+    fn of(&self, v: usize) -> &[u32] {
+        &self.tris[self.start[v] as usize..self.start[v + 1] as usize]
+    }
+}
+
+/// The triangle `t` rotated so that vertex `v` comes first.
+fn rotated(mesh: &Mesh, t: u32, v: u32) -> [u32; 3] {
+    let i = &mesh.indices[3 * t as usize..3 * t as usize + 3];
+    if i[0] == v {
+        [i[0], i[1], i[2]]
+    } else if i[1] == v {
+        [i[1], i[2], i[0]]
+    } else {
+        [i[2], i[0], i[1]]
+    }
+}
+
+/// Runs `f` over every vertex index on all cores, collecting the results in order.
+fn per_vertex<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |t| t.get())
+        .min(n.max(1));
+    let mut out = vec![T::default(); n];
+    let chunk = n.div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|s| {
+        for (c, slice) in out.chunks_mut(chunk).enumerate() {
+            let f = &f;
+            s.spawn(move || {
+                for (k, slot) in slice.iter_mut().enumerate() {
+                    *slot = f(c * chunk + k);
+                }
+            });
+        }
+    });
+    out
+}
+
+#[derive(Clone, Default)]
+struct VertexResult {
+    gaussian: f64,
+    mean: f64,
+    area: f64,
+    normal: DVec3,
+    boundary: bool,
+}
+
+/// Curvature of every vertex of `mesh`. Fails only on an invalid mesh (indices out of range,
+/// non-finite positions), naming the fault.
+pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, String> {
+    mesh.validate()?;
+    let n = mesh.positions.len();
+    let inc = Incidence::new(mesh);
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    let base = per_vertex(n, |v| {
+        let vi = v as u32;
+        let xi = p(vi);
+        let (mut angle, mut area, mut lap, mut normal) = (0.0, 0.0, DVec3::ZERO, DVec3::ZERO);
+        for &t in inc.of(v) {
+            let [_, j, k] = rotated(mesh, t, vi);
+            let (xj, xk) = (p(j), p(k));
+            let (eij, eik, ejk) = (xj - xi, xk - xi, xk - xj);
+            let cross = eij.cross(eik);
+            let twice_area = cross.length();
+            if twice_area < 1e-18 {
+                continue;
+            }
+            let tri_area = 0.5 * twice_area;
+            let theta_i = twice_area.atan2(eij.dot(eik));
+            // cot of the angles at j and k.
+            let cot_j = (-eij).dot(ejk) / twice_area;
+            let cot_k = (-eik).dot(-ejk) / twice_area;
+            let obtuse_j = (-eij).dot(ejk) < 0.0;
+            let obtuse_k = (-eik).dot(-ejk) < 0.0;
+            angle += theta_i;
+            area += if theta_i > PI / 2.0 {
+                tri_area / 2.0
+            } else if obtuse_j || obtuse_k {
+                tri_area / 4.0
+            } else {
+                (cot_k * eij.length_squared() + cot_j * eik.length_squared()) / 8.0
+            };
+            lap += cot_k * (xi - xj) + cot_j * (xi - xk);
+            normal += cross;
+        }
+        // A boundary edge from v is used by one of v's triangles only.
+        let mut boundary = false;
+        let tris = inc.of(v);
+        for &t in tris {
+            let [_, j, k] = rotated(mesh, t, vi);
+            for w in [j, k] {
+                let uses = tris
+                    .iter()
+                    .filter(|&&u| mesh.indices[3 * u as usize..3 * u as usize + 3].contains(&w))
+                    .count();
+                boundary |= uses == 1;
+            }
+        }
+        if area <= 0.0 {
+            return VertexResult {
+                boundary,
+                ..Default::default()
+            };
+        }
+        let nrm = normal.normalize_or_zero();
+        let full = if boundary { PI } else { 2.0 * PI };
+        VertexResult {
+            gaussian: (full - angle) / area,
+            mean: 0.5 * (lap / (2.0 * area)).dot(nrm),
+            area,
+            normal: nrm,
+            boundary,
+        }
+    });
+    let mut gaussian: Vec<f64> = base.iter().map(|b| b.gaussian).collect();
+    let mut mean: Vec<f64> = base.iter().map(|b| b.mean).collect();
+    let area: Vec<f64> = base.iter().map(|b| b.area).collect();
+    if options.smoothing_m > 0.0 {
+        let iterations = smoothing_iterations(mesh, options.smoothing_m);
+        gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
+        mean = smooth(mesh, &inc, &area, mean, iterations);
+    }
+    let k1: Vec<f64> = (0..n)
+        .map(|v| mean[v] + (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt())
+        .collect();
+    let k2: Vec<f64> = (0..n)
+        .map(|v| mean[v] - (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt())
+        .collect();
+    let dir1 = per_vertex(n, |v| principal_direction(mesh, &inc, v, base[v].normal));
+    Ok(Curvature {
+        gaussian,
+        mean,
+        k1,
+        k2,
+        dir1,
+        degenerate: area.iter().filter(|a| **a <= 0.0).count(),
+        boundary: base.iter().map(|b| b.boundary).collect(),
+        area,
+    })
+}
+
+/// Gaussian curvature only, unsmoothed: `K = (2π − Σθ) / A` at every vertex.
+pub fn gaussian_curvature(mesh: &Mesh) -> Result<Vec<f64>, String> {
+    curvature(mesh, &CurvatureOptions::default()).map(|c| c.gaussian)
+}
+
+/// One-ring averaging passes for a smoothing radius: diffusion spreads about one mean edge
+/// length times √(passes).
+fn smoothing_iterations(mesh: &Mesh, radius: f64) -> usize {
+    let tris = mesh.triangle_count().max(1);
+    let total: f64 = (0..tris)
+        .map(|t| {
+            let [a, b, c] = mesh.triangle(t);
+            (a.distance(b) + b.distance(c) + c.distance(a)) as f64 / 3.0
+        })
+        .sum();
+    let edge = (total / tris as f64).max(1e-9);
+    ((radius / edge).powi(2).ceil() as usize).clamp(1, 400)
+}
+
+fn smooth(
+    mesh: &Mesh,
+    inc: &Incidence,
+    area: &[f64],
+    mut values: Vec<f64>,
+    iterations: usize,
+) -> Vec<f64> {
+    for _ in 0..iterations {
+        let prev = values;
+        values = per_vertex(prev.len(), |v| {
+            let (mut sum, mut weight) = (prev[v] * area[v], area[v]);
+            for &t in inc.of(v) {
+                for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
+                    if j as usize != v {
+                        // Each neighbour appears in two triangles; the double count is uniform.
+                        sum += prev[j as usize] * area[j as usize];
+                        weight += area[j as usize];
+                    }
+                }
+            }
+            if weight > 0.0 { sum / weight } else { prev[v] }
+        });
+    }
+    values
+}
+
+/// Direction of the larger principal curvature from a least-squares fit of the curvature
+/// tensor [[a, b], [b, c]] to the normal curvatures along the edges from `v`.
+fn principal_direction(mesh: &Mesh, inc: &Incidence, v: usize, n: DVec3) -> Vec3 {
+    if n == DVec3::ZERO {
+        return Vec3::ZERO;
+    }
+    let xi = mesh.positions[v].as_dvec3();
+    let u = n.any_orthonormal_vector();
+    let w = n.cross(u);
+    // Normal equations of min Σ(a·x² + 2b·x·y + c·y² − κ)².
+    let (mut m, mut r) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
+    let mut edges = 0;
+    for &t in inc.of(v) {
+        for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
+            if j as usize == v {
+                continue;
+            }
+            let d = mesh.positions[j as usize].as_dvec3() - xi;
+            let len2 = d.length_squared();
+            let tangent = (d - n * d.dot(n)).normalize_or_zero();
+            if len2 < 1e-18 || tangent == DVec3::ZERO {
+                continue;
+            }
+            let kappa = -2.0 * d.dot(n) / len2;
+            let (x, y) = (tangent.dot(u), tangent.dot(w));
+            let row = [x * x, 2.0 * x * y, y * y];
+            for a in 0..3 {
+                for b in 0..3 {
+                    m[a][b] += row[a] * row[b];
+                }
+                r[a] += row[a] * kappa;
+            }
+            edges += 1;
+        }
+    }
+    let Some([a, b, c]) = (edges >= 3).then(|| solve3(m, r)).flatten() else {
+        return Vec3::ZERO;
+    };
+    // Eigenvector of the larger eigenvalue of [[a, b], [b, c]].
+    let angle = 0.5 * (2.0 * b).atan2(a - c);
+    (u * angle.cos() + w * angle.sin()).as_vec3()
+}
+
+/// Solves a 3×3 linear system by Cramer's rule; `None` when it is singular.
+fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(m);
+    if d.abs() < 1e-12 * (1.0 + m.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max)).powi(3) {
+        return None;
+    }
+    let mut out = [0.0; 3];
+    for (k, slot) in out.iter_mut().enumerate() {
+        let mut mk = m;
+        for row in 0..3 {
+            mk[row][k] = r[row];
+        }
+        *slot = det(mk) / d;
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An icosphere of radius `r` subdivided `levels` times.
+    pub fn icosphere(r: f32, levels: usize) -> Mesh {
+        let t = (1.0 + 5f32.sqrt()) / 2.0;
+        let mut pos: Vec<Vec3> = [
+            (-1.0, t, 0.0),
+            (1.0, t, 0.0),
+            (-1.0, -t, 0.0),
+            (1.0, -t, 0.0),
+            (0.0, -1.0, t),
+            (0.0, 1.0, t),
+            (0.0, -1.0, -t),
+            (0.0, 1.0, -t),
+            (t, 0.0, -1.0),
+            (t, 0.0, 1.0),
+            (-t, 0.0, -1.0),
+            (-t, 0.0, 1.0),
+        ]
+        .iter()
+        .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
+        .collect();
+        let mut tris: Vec<[u32; 3]> = vec![
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ];
+        for _ in 0..levels {
+            let mut mid = std::collections::HashMap::new();
+            let mut next = Vec::new();
+            for [a, b, c] in tris {
+                let mut m = |x: u32, y: u32| {
+                    *mid.entry((x.min(y), x.max(y))).or_insert_with(|| {
+                        pos.push(((pos[x as usize] + pos[y as usize]) * 0.5).normalize());
+                        pos.len() as u32 - 1
+                    })
+                };
+                let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
+                next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+            }
+            tris = next;
+        }
+        Mesh {
+            positions: pos.into_iter().map(|p| p * r).collect(),
+            indices: tris.into_iter().flatten().collect(),
+            ..Default::default()
+        }
+    }
+
+    /// A height field z = f(x, y) over [-s, s]² sampled n × n.
+    fn height_field(n: usize, s: f32, f: impl Fn(f32, f32) -> f32) -> Mesh {
+        let mut m = Mesh::default();
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = (
+                    -s + 2.0 * s * i as f32 / (n - 1) as f32,
+                    -s + 2.0 * s * j as f32 / (n - 1) as f32,
+                );
+                m.positions.push(Vec3::new(x, y, f(x, y)));
+            }
+        }
+        for i in 0..n - 1 {
+            for j in 0..n - 1 {
+                let a = (i * n + j) as u32;
+                let (b, c, d) = (a + n as u32, a + n as u32 + 1, a + 1);
+                m.indices.extend([a, b, c, a, c, d]);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn a_sphere_has_k_one_over_r_squared_at_every_resolution() {
+        for (levels, r) in [(3, 1.0f32), (4, 17.0), (5, 5.0)] {
+            let c = curvature(&icosphere(r, levels), &CurvatureOptions::default()).unwrap();
+            let want = 1.0 / (r as f64 * r as f64);
+            for (v, k) in c.gaussian.iter().enumerate() {
+                assert!(
+                    (k - want).abs() / want < 0.01,
+                    "level {levels}: K[{v}] = {k}, want {want}"
+                );
+                assert!(
+                    (c.mean[v] - 1.0 / r as f64).abs() * r as f64 <= 0.01,
+                    "H[{v}] = {}",
+                    c.mean[v]
+                );
+            }
+            assert!(c.boundary.iter().all(|b| !b));
+            // Gauss–Bonnet: the total curvature of a sphere is 4π.
+            let total: f64 = c.gaussian.iter().zip(&c.area).map(|(k, a)| k * a).sum();
+            assert!((total - 4.0 * PI).abs() < 1e-6, "∫K = {total}");
+        }
+    }
+
+    #[test]
+    fn a_cylinder_is_developable_and_curves_around_its_axis() {
+        for n in [24usize, 64] {
+            let (r, len, rings) = (2.0f32, 6.0f32, 20usize);
+            let mut m = Mesh::default();
+            for i in 0..=rings {
+                for j in 0..n {
+                    let a = std::f32::consts::TAU * j as f32 / n as f32;
+                    m.positions.push(Vec3::new(
+                        r * a.cos(),
+                        len * i as f32 / rings as f32,
+                        r * a.sin(),
+                    ));
+                }
+            }
+            for i in 0..rings {
+                for j in 0..n {
+                    let (a, b) = ((i * n + j) as u32, (i * n + (j + 1) % n) as u32);
+                    let (c, d) = (b + n as u32, a + n as u32);
+                    m.indices.extend([a, d, c, a, c, b]);
+                }
+            }
+            let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+            for v in 0..m.positions.len() {
+                if c.boundary[v] {
+                    continue;
+                }
+                assert!(c.gaussian[v].abs() < 1e-6, "K = {}", c.gaussian[v]);
+                assert!(
+                    (c.k1[v].abs() - 1.0 / r as f64).abs() < 0.02 / r as f64,
+                    "k1 = {}",
+                    c.k1[v]
+                );
+                assert!(c.k2[v].abs() < 1e-3, "k2 = {}", c.k2[v]);
+                // The curved direction runs around the axis, not along it.
+                assert!(c.dir1[v].y.abs() < 0.05, "dir1 = {}", c.dir1[v]);
+            }
+            assert_eq!(c.boundary.iter().filter(|b| **b).count(), 2 * n);
+        }
+    }
+
+    #[test]
+    fn a_saddle_has_negative_gaussian_curvature() {
+        for n in [21usize, 41, 81] {
+            // z = x² − y² has K = −4 at the origin.
+            let m = height_field(n, 0.2, |x, y| x * x - y * y);
+            let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+            let centre = (n / 2) * n + n / 2;
+            assert!(
+                (c.gaussian[centre] + 4.0).abs() < 0.2,
+                "n {n}: K = {}",
+                c.gaussian[centre]
+            );
+            assert!(
+                c.k1[centre] > 1.8 && c.k2[centre] < -1.8,
+                "{} {}",
+                c.k1[centre],
+                c.k2[centre]
+            );
+        }
+    }
+
+    #[test]
+    fn smoothing_tames_noise() {
+        let mut m = icosphere(5.0, 4);
+        let mut rng = crate::generate::rng::Rng::new(3);
+        for p in &mut m.positions {
+            *p *= 1.0 + 0.004 * (rng.unit() as f32 - 0.5);
+        }
+        let spread = |c: &Curvature| {
+            let mean = c.gaussian.iter().sum::<f64>() / c.gaussian.len() as f64;
+            (c.gaussian.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / c.gaussian.len() as f64)
+                .sqrt()
+        };
+        let raw = curvature(&m, &CurvatureOptions::default()).unwrap();
+        let smooth = curvature(&m, &CurvatureOptions { smoothing_m: 1.0 }).unwrap();
+        assert!(
+            spread(&smooth) < 0.3 * spread(&raw),
+            "{} vs {}",
+            spread(&smooth),
+            spread(&raw)
+        );
+        let mean = smooth.gaussian.iter().sum::<f64>() / smooth.gaussian.len() as f64;
+        assert!((mean - 0.04).abs() < 0.004, "mean K {mean}");
+    }
+
+    #[test]
+    fn holes_non_manifold_edges_and_degenerate_triangles_give_finite_results() {
+        let mut m = icosphere(1.0, 2);
+        // A hole: drop ten triangles.
+        m.indices.drain(0..30);
+        // A non-manifold fin on an existing edge and a degenerate (zero-area) triangle.
+        let (a, b) = (m.indices[0], m.indices[1]);
+        m.positions.push(Vec3::new(3.0, 3.0, 3.0));
+        let fin = m.positions.len() as u32 - 1;
+        m.indices.extend([a, b, fin, a, a, b]);
+        // An isolated vertex.
+        m.positions.push(Vec3::ZERO);
+        let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+        for f in [&c.gaussian, &c.mean, &c.k1, &c.k2] {
+            assert!(f.iter().all(|v| v.is_finite()));
+        }
+        assert!(c.boundary.iter().any(|b| *b), "the hole has a boundary");
+        let isolated = m.positions.len() - 1;
+        assert_eq!(c.area[isolated], 0.0);
+        assert_eq!((c.gaussian[isolated], c.mean[isolated]), (0.0, 0.0));
+        assert!(c.degenerate >= 1, "the isolated vertex is counted");
+        // Invalid meshes are refused with a reason, not a panic.
+        let mut bad = m.clone();
+        bad.indices.push(99_999);
+        bad.indices.extend([0, 1]);
+        assert!(
+            curvature(&bad, &CurvatureOptions::default())
+                .unwrap_err()
+                .contains("refers to vertex")
+        );
+        let mut nan = m.clone();
+        nan.positions[0].x = f32::NAN;
+        assert!(
+            curvature(&nan, &CurvatureOptions::default())
+                .unwrap_err()
+                .contains("non-finite")
+        );
+    }
+}
