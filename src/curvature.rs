@@ -226,6 +226,43 @@ pub fn gaussian_curvature(mesh: &Mesh) -> Result<Vec<f64>, String> {
     curvature(mesh, &CurvatureOptions::default()).map(|c| c.gaussian)
 }
 
+/// Heights where a field changes sign: `values` are averaged, weighted by `weights` (the
+/// vertices' areas), in horizontal bands `band` high, and the zero crossings between
+/// neighbouring bands interpolated linearly. Used to find the contour where a dome's Gaussian
+/// curvature changes sign: the area-weighted mean of the angle-deficit curvature is the band's
+/// total curvature over its area, which by Gauss–Bonnet does not depend on how irregular the
+/// triangles are and in which noise largely cancels.
+pub fn sign_change_heights(
+    heights: &[f64],
+    values: &[f64],
+    weights: &[f64],
+    band: f64,
+) -> Vec<f64> {
+    let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    // Per band: Σw·h, Σw·v, Σw.
+    let mut bins: std::collections::BTreeMap<i64, (f64, f64, f64)> =
+        std::collections::BTreeMap::new();
+    for ((h, v), w) in heights.iter().zip(values).zip(weights) {
+        let e = bins.entry(((h - lo) / band).floor() as i64).or_default();
+        e.0 += w * h;
+        e.1 += w * v;
+        e.2 += w;
+    }
+    let means: Vec<(f64, f64)> = bins
+        .values()
+        .filter(|b| b.2 > 0.0)
+        .map(|(h, v, w)| (h / w, v / w))
+        .collect();
+    means
+        .windows(2)
+        .filter(|w| w[0].1 * w[1].1 < 0.0)
+        .map(|w| {
+            let ((h0, v0), (h1, v1)) = (w[0], w[1]);
+            h0 + (h1 - h0) * v0 / (v0 - v1)
+        })
+        .collect()
+}
+
 /// One-ring averaging passes for a smoothing radius: diffusion spreads about one mean edge
 /// length times √(passes).
 fn smoothing_iterations(mesh: &Mesh, radius: f64) -> usize {

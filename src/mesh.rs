@@ -143,6 +143,35 @@ impl Mesh {
         self.normals = n.into_iter().map(|v| v.normalize_or(Vec3::Y)).collect();
     }
 
+    /// The mesh with coincident vertices merged (within `tolerance`), e.g. the vertices a
+    /// texture seam splits: what geometry analysis needs, as glTF meshes are split at every
+    /// seam. Keeps positions and triangles only; returns the map from old to new vertices.
+    pub fn welded(&self, tolerance: f32) -> (Mesh, Vec<u32>) {
+        let mut index: std::collections::HashMap<glam::IVec3, u32> =
+            std::collections::HashMap::new();
+        let mut positions = Vec::new();
+        let map: Vec<u32> = self
+            .positions
+            .iter()
+            .map(|p| {
+                let key = (*p / tolerance).round().as_ivec3();
+                *index.entry(key).or_insert_with(|| {
+                    positions.push(*p);
+                    positions.len() as u32 - 1
+                })
+            })
+            .collect();
+        let indices = self.indices.iter().map(|&i| map[i as usize]).collect();
+        (
+            Mesh {
+                positions,
+                indices,
+                ..Default::default()
+            },
+            map,
+        )
+    }
+
     /// Checks that indices are in range and every position is finite; names the first fault.
     pub fn validate(&self) -> Result<(), String> {
         if !self.indices.len().is_multiple_of(3) {

@@ -7,6 +7,7 @@
 
 pub mod arsenal;
 pub mod atlas;
+pub mod dome;
 pub mod rng;
 pub mod surface;
 pub mod texture;
@@ -66,12 +67,85 @@ pub fn outputs(step: &mut dyn FnMut(usize, &str)) -> Vec<Output> {
         path: dir.join("survey.csv"),
         bytes: crate::survey::to_csv(&points).into_bytes(),
     });
-    step(5, "done");
+    step(5, "dome fresco");
+    let dome_spec = dome::DomeSpec::default();
+    let pisa = PathBuf::from("assets/pisa");
+    out.push(Output {
+        path: pisa.join("fresco.png"),
+        bytes: dome::fresco(&dome_spec, FRESCO_PX).to_png(),
+    });
+    for (i, (variant, name)) in [
+        (dome::Variant::Quads, "dome_quads.glb"),
+        (dome::Variant::Irregular, "dome_irregular.glb"),
+        (dome::Variant::Noisy, "dome_noisy.glb"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        step(6 + i, name);
+        out.push(Output {
+            path: pisa.join(name),
+            bytes: gltf_io::write_glb(&dome_document(&dome_spec, variant)),
+        });
+    }
+    step(STEPS, "done");
     out
 }
 
+/// Width of the dome's fresco texture, pixels.
+pub const FRESCO_PX: u32 = 4096;
+
 /// Number of steps [`outputs`] reports.
-pub const STEPS: usize = 5;
+pub const STEPS: usize = 9;
+
+/// The georeference of the dome demo: ETRS89 / UTM 32N, about the crossing of Pisa Cathedral.
+pub fn pisa_georef() -> Georef {
+    Georef {
+        crs: "ETRS89 / UTM zone 32N (EPSG:25832)".to_owned(),
+        origin: Enh::new(612_560.0, 4_843_830.0, 3.0),
+    }
+}
+
+/// One variant of the dome with its drum and floor.
+fn dome_document(spec: &dome::DomeSpec, variant: dome::Variant) -> Document {
+    let (drum, floor) = dome::drum_and_floor(spec);
+    let plain = |name: &str, base: [f32; 4], tex: Option<usize>, double_sided: bool| Material {
+        name: name.to_owned(),
+        base_color: base,
+        metallic: 0.0,
+        roughness: 0.9,
+        base_color_texture: tex,
+        normal_texture: None,
+        double_sided,
+    };
+    Document {
+        root_name: "pisa_dome".into(),
+        nodes: vec![
+            Node {
+                name: "dome_intrados".into(),
+                mesh: dome::shell(spec, variant),
+                material: 0,
+            },
+            Node {
+                name: "drum".into(),
+                mesh: drum,
+                material: 1,
+            },
+            Node {
+                name: "floor".into(),
+                mesh: floor,
+                material: 2,
+            },
+        ],
+        materials: vec![
+            // The fresco is seen from inside and the shell has no thickness: both faces show.
+            plain("fresco", [1.0; 4], Some(0), true),
+            plain("drum", [0.80, 0.76, 0.68, 1.0], None, true),
+            plain("floor", [0.55, 0.52, 0.48, 1.0], None, false),
+        ],
+        images: vec![Image::Uri("fresco.png".into())],
+    }
+}
 
 /// The hall as a glTF document; the ground truth keeps positions only.
 fn hall_document(spec: &arsenal::HallSpec, detail: arsenal::Detail, textured: bool) -> Document {

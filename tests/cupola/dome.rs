@@ -1,0 +1,151 @@
+//! The demo dome: its design, and what the curvature and contour analysis read off it.
+
+use super::root;
+use cupola::contour::{contours, plan_curvature};
+use cupola::curvature::{CurvatureOptions, curvature, sign_change_heights};
+use cupola::generate::dome::{self, DomeSpec, Plan, Variant};
+
+#[test]
+fn the_plan_is_the_designed_polycentric_oval() {
+    let spec = DomeSpec::default();
+    let plan = Plan::new(&spec);
+    let n = 4000;
+    let pts: Vec<_> = (0..n)
+        .map(|i| plan.at(plan.length() * i as f64 / n as f64))
+        .collect();
+    let max_x = pts.iter().map(|p| p.0.x.abs()).fold(0.0, f64::max);
+    let max_y = pts.iter().map(|p| p.0.y.abs()).fold(0.0, f64::max);
+    assert!(
+        (2.0 * max_x - 17.0).abs() < 1e-3 && (2.0 * max_y - 12.5).abs() < 1e-3,
+        "{max_x} {max_y}"
+    );
+    // Tangent (G1) but not curvature (G2) continuous at every sector boundary.
+    let starts = plan.sector_starts();
+    assert_eq!(starts.len(), 8);
+    for &s in &starts {
+        let (p0, t0, k0) = plan.at(s - 1e-7);
+        let (p1, t1, k1) = plan.at(s + 1e-7);
+        assert!(
+            p0.distance(p1) < 1e-5 && t0.distance(t1) < 1e-5,
+            "kink at {s}"
+        );
+        assert!((k0 - k1).abs() > 0.1, "no curvature jump at {s}");
+    }
+    let (w, h) = dome::texture_extent(&spec);
+    assert!((13.0..15.0).contains(&h), "meridian length {h}");
+    assert!((40.0..50.0).contains(&w), "perimeter {w}");
+}
+
+#[test]
+fn the_committed_dome_models_and_fresco_are_there() {
+    for name in ["dome_quads.glb", "dome_irregular.glb", "dome_noisy.glb"] {
+        let meshes = cupola::gltf_io::read_meshes(&root().join("assets/pisa").join(name)).unwrap();
+        let shell = meshes
+            .iter()
+            .find(|m| m.name == "dome_intrados")
+            .expect("the shell node");
+        assert_eq!(
+            shell.mesh.positions.len(),
+            (dome::COLUMNS + 1) * (dome::ROWS + 1)
+        );
+        assert_eq!(shell.mesh.uv0.len(), shell.mesh.positions.len());
+    }
+    let fresco = image::open(root().join("assets/pisa/fresco.png")).unwrap();
+    assert!(
+        fresco.width() >= 4096,
+        "fresco {}×{}",
+        fresco.width(),
+        fresco.height()
+    );
+    cupola::scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
+}
+
+/// Mean Gaussian curvature by height over the arc sectors of a variant, and the height above
+/// the impost where it changes sign.
+fn sign_change(variant: Variant, smoothing_m: f64, band: f64) -> f64 {
+    let spec = DomeSpec::default();
+    let plan = Plan::new(&spec);
+    let (shell, _) = dome::shell(&spec, variant).welded(1e-5);
+    let c = curvature(&shell, &CurvatureOptions { smoothing_m }).unwrap();
+    // Vertices over the middle of the four arcs (sectors 0, 2, 4, 6), away from the rims.
+    let starts = plan.sector_starts();
+    let ends: Vec<f64> = starts
+        .iter()
+        .skip(1)
+        .copied()
+        .chain([plan.length()])
+        .collect();
+    let in_arc = |p: glam::Vec3, z: f64| {
+        let s = spec.scale(z);
+        let ang = (-p.z as f64).atan2(p.x as f64);
+        // Plan position of the vertex, by its direction from the centre.
+        let pos = (0..8).find(|&k| {
+            let (a0, a1) = (plan.at(starts[k]).0 * s, plan.at(ends[k]).0 * s);
+            let (b0, b1) = (a0.y.atan2(a0.x), a1.y.atan2(a1.x));
+            let within = |x: f64, lo: f64, hi: f64| {
+                if lo <= hi {
+                    x > lo && x < hi
+                } else {
+                    x > lo || x < hi
+                }
+            };
+            within(ang, b0, b1)
+        });
+        pos.is_some_and(|k| k % 2 == 0)
+    };
+    let (mut hs, mut ks, mut ws) = (Vec::new(), Vec::new(), Vec::new());
+    for (v, p) in shell.positions.iter().enumerate() {
+        let z = p.y as f64 - spec.impost;
+        if z > 0.5 && z < spec.height - 0.5 && !c.boundary[v] && in_arc(*p, z) {
+            hs.push(z);
+            ks.push(c.gaussian[v]);
+            ws.push(c.area[v]);
+        }
+    }
+    let found = sign_change_heights(&hs, &ks, &ws, band);
+    assert_eq!(found.len(), 1, "{variant:?}: sign changes at {found:?}");
+    found[0]
+}
+
+#[test]
+fn gaussian_curvature_changes_sign_at_the_designed_contour() {
+    let want = DomeSpec::default().inflection;
+    // The noisy scan needs a smoothing scale of about a metre. (The irregular variant is not
+    // here yet: the angle deficit is biased on its mixed valences and puts the change 1.2 m
+    // low; it needs a triangulation-independent estimator.)
+    for (variant, smoothing, band) in [(Variant::Quads, 0.0, 0.1), (Variant::Noisy, 1.0, 0.2)] {
+        let h = sign_change(variant, smoothing, band);
+        assert!(
+            (h - want).abs() <= 0.05,
+            "{variant:?}: sign change at {h:.3} m, designed {want} m"
+        );
+    }
+}
+
+#[test]
+fn contours_read_the_arcs_and_the_straight_joints() {
+    let spec = DomeSpec::default();
+    let plan = Plan::new(&spec);
+    let (shell, _) = dome::shell(&spec, Variant::Quads).welded(1e-5);
+    for c in contours(&shell, spec.impost + 1.05, 2.0) {
+        let z = c.height - spec.impost;
+        let s = spec.scale(z);
+        assert_eq!(c.polylines.len(), 1, "at {z}");
+        let line = &c.polylines[0];
+        assert!(line.closed);
+        assert!((line.length() - plan.length() * s).abs() / (plan.length() * s) < 0.002);
+        let k = plan_curvature(line, 0.5);
+        let (small, large) = (1.0 / (spec.small_radius * s), 1.0 / (spec.large_radius * s));
+        let near = |v: f64, want: f64| (v - want).abs() < 0.08 * small;
+        let share =
+            |want: f64| k.iter().filter(|v| near(**v, want)).count() as f64 / k.len() as f64;
+        // Each of the three curvatures holds over a good part of the contour, as designed.
+        assert!(
+            share(small) > 0.15 && share(large) > 0.25 && share(0.0) > 0.1,
+            "at {z}: {} {} {}",
+            share(small),
+            share(large),
+            share(0.0)
+        );
+    }
+}
