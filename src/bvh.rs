@@ -529,39 +529,40 @@ mod tests {
         m
     }
 
+    fn random_ray(rng: &mut Rng) -> Ray {
+        let mut v = |r: f32| Vec3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-r, r));
+        let origin = v(15.0);
+        Ray::new(origin, v(1.0))
+    }
+
+    /// Casts `rays` random rays with the BVH and by brute force; the closest hits must agree.
+    fn check_against_brute_force(meshes: &[&Mesh], rng: &mut Rng, rays: usize, case: usize) {
+        let bvh = Bvh::build(meshes);
+        for _ in 0..rays {
+            let ray = random_ray(rng);
+            let fast = bvh.cast(&ray, 0.0, f32::INFINITY);
+            let slow = cast_brute_force(meshes, &ray, 0.0, f32::INFINITY);
+            match (fast, slow) {
+                (None, None) => {}
+                (Some(f), Some(s)) => {
+                    assert!(
+                        (f.t - s.t).abs() <= 1e-5 * s.t.max(1.0),
+                        "case {case}: {f:?} vs {s:?}"
+                    );
+                    assert_eq!((f.mesh, f.triangle), (s.mesh, s.triangle), "case {case}");
+                }
+                other => panic!("case {case}: bvh and brute force disagree: {other:?}"),
+            }
+        }
+    }
+
     #[test]
     fn bvh_hits_equal_brute_force_hits_on_random_meshes() {
         let mut rng = Rng::new(7);
         for case in 0..20 {
             let a = random_mesh(&mut rng, 1 + case * 37);
             let b = random_mesh(&mut rng, 50);
-            let meshes = [&a, &b];
-            let bvh = Bvh::build(&meshes);
-            for _ in 0..300 {
-                let o = Vec3::new(
-                    rng.range(-15.0, 15.0),
-                    rng.range(-15.0, 15.0),
-                    rng.range(-15.0, 15.0),
-                );
-                let d = Vec3::new(
-                    rng.range(-1.0, 1.0),
-                    rng.range(-1.0, 1.0),
-                    rng.range(-1.0, 1.0),
-                );
-                let ray = Ray::new(o, d);
-                let fast = bvh.cast(&ray, 0.0, f32::INFINITY);
-                let slow = cast_brute_force(&meshes, &ray, 0.0, f32::INFINITY);
-                match (fast, slow) {
-                    (None, None) => {}
-                    (Some(f), Some(s)) => {
-                        assert!(
-                            (f.t - s.t).abs() <= 1e-5 * s.t.max(1.0),
-                            "case {case}: {f:?} vs {s:?}"
-                        );
-                    }
-                    other => panic!("case {case}: bvh and brute force disagree: {other:?}"),
-                }
-            }
+            check_against_brute_force(&[&a, &b], &mut rng, 300, case);
         }
     }
 
@@ -570,27 +571,8 @@ mod tests {
         // Large enough to be split across threads.
         let mut rng = Rng::new(11);
         let big = random_mesh(&mut rng, 3 * PARALLEL_MIN);
-        let bvh = Bvh::build(&[&big]);
-        assert_eq!(bvh.triangle_count(), 3 * PARALLEL_MIN);
-        for _ in 0..200 {
-            let o = Vec3::new(
-                rng.range(-15.0, 15.0),
-                rng.range(-15.0, 15.0),
-                rng.range(-15.0, 15.0),
-            );
-            let d = Vec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
-            let ray = Ray::new(o, d);
-            let fast = bvh
-                .cast(&ray, 0.0, f32::INFINITY)
-                .map(|h| (h.triangle, h.t));
-            let slow =
-                cast_brute_force(&[&big], &ray, 0.0, f32::INFINITY).map(|h| (h.triangle, h.t));
-            assert_eq!(fast.map(|f| f.0), slow.map(|s| s.0));
-        }
+        assert_eq!(Bvh::build(&[&big]).triangle_count(), 3 * PARALLEL_MIN);
+        check_against_brute_force(&[&big], &mut rng, 200, 0);
     }
 
     #[test]

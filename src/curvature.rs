@@ -123,8 +123,38 @@ struct VertexResult {
     gaussian: f64,
     mean: f64,
     area: f64,
-    normal: DVec3,
+    dir1: Vec3,
     boundary: bool,
+}
+
+/// A vertex's neighbours, without allocating for the usual valences.
+#[derive(Default)]
+struct Ring {
+    fixed: [u32; 32],
+    len: usize,
+    spill: Vec<u32>,
+}
+
+impl Ring {
+    fn push(&mut self, v: u32) {
+        if self.len < self.fixed.len() {
+            self.fixed[self.len] = v;
+        } else {
+            if self.spill.is_empty() {
+                self.spill.extend_from_slice(&self.fixed);
+            }
+            self.spill.push(v);
+        }
+        self.len += 1;
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [u32] {
+        if self.spill.is_empty() {
+            &mut self.fixed[..self.len]
+        } else {
+            &mut self.spill[..]
+        }
+    }
 }
 
 /// Curvature of every vertex of `mesh`. Fails only on an invalid mesh (indices out of range,
@@ -165,19 +195,30 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             lap += cot_k * (xi - xj) + cot_j * (xi - xk);
             normal += cross;
         }
-        // A boundary edge from v is used by one of v's triangles only.
-        let mut boundary = false;
-        let tris = inc.of(v);
-        for &t in tris {
+        // The fan's neighbours, each listed once per triangle: on a manifold an interior
+        // edge is shared by two of v's triangles, a boundary edge belongs to one only.
+        let mut ring = Ring::default();
+        for &t in inc.of(v) {
             let [_, j, k] = rotated(mesh, t, vi);
-            for w in [j, k] {
-                let uses = tris
-                    .iter()
-                    .filter(|&&u| mesh.indices[3 * u as usize..3 * u as usize + 3].contains(&w))
-                    .count();
-                boundary |= uses == 1;
-            }
+            ring.push(j);
+            ring.push(k);
         }
+        let ring = ring.as_mut_slice();
+        ring.sort_unstable();
+        let mut boundary = false;
+        let mut unique = 0;
+        let mut i = 0;
+        while i < ring.len() {
+            let mut run = 1;
+            while i + run < ring.len() && ring[i + run] == ring[i] {
+                run += 1;
+            }
+            boundary |= run == 1;
+            ring[unique] = ring[i];
+            unique += 1;
+            i += run;
+        }
+        let neighbours = &ring[..unique];
         if area <= 0.0 {
             return VertexResult {
                 boundary,
@@ -190,7 +231,7 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             gaussian: (full - angle) / area,
             mean: 0.5 * (lap / (2.0 * area)).dot(nrm),
             area,
-            normal: nrm,
+            dir1: principal_direction(mesh, xi, neighbours, nrm),
             boundary,
         }
     });
@@ -208,7 +249,7 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
     let k2: Vec<f64> = (0..n)
         .map(|v| mean[v] - (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt())
         .collect();
-    let dir1 = per_vertex(n, |v| principal_direction(mesh, &inc, v, base[v].normal));
+    let dir1 = base.iter().map(|b| b.dir1).collect();
     Ok(Curvature {
         gaussian,
         mean,
@@ -305,38 +346,32 @@ fn smooth(
 
 /// Direction of the larger principal curvature from a least-squares fit of the curvature
 /// tensor [[a, b], [b, c]] to the normal curvatures along the edges from `v`.
-fn principal_direction(mesh: &Mesh, inc: &Incidence, v: usize, n: DVec3) -> Vec3 {
+fn principal_direction(mesh: &Mesh, xi: DVec3, neighbours: &[u32], n: DVec3) -> Vec3 {
     if n == DVec3::ZERO {
         return Vec3::ZERO;
     }
-    let xi = mesh.positions[v].as_dvec3();
     let u = n.any_orthonormal_vector();
     let w = n.cross(u);
     // Normal equations of min Σ(a·x² + 2b·x·y + c·y² − κ)².
     let (mut m, mut r) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
     let mut edges = 0;
-    for &t in inc.of(v) {
-        for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
-            if j as usize == v {
-                continue;
-            }
-            let d = mesh.positions[j as usize].as_dvec3() - xi;
-            let len2 = d.length_squared();
-            let tangent = (d - n * d.dot(n)).normalize_or_zero();
-            if len2 < 1e-18 || tangent == DVec3::ZERO {
-                continue;
-            }
-            let kappa = -2.0 * d.dot(n) / len2;
-            let (x, y) = (tangent.dot(u), tangent.dot(w));
-            let row = [x * x, 2.0 * x * y, y * y];
-            for a in 0..3 {
-                for b in 0..3 {
-                    m[a][b] += row[a] * row[b];
-                }
-                r[a] += row[a] * kappa;
-            }
-            edges += 1;
+    for &j in neighbours {
+        let d = mesh.positions[j as usize].as_dvec3() - xi;
+        let len2 = d.length_squared();
+        let tangent = (d - n * d.dot(n)).normalize_or_zero();
+        if len2 < 1e-18 || tangent == DVec3::ZERO {
+            continue;
         }
+        let kappa = -2.0 * d.dot(n) / len2;
+        let (x, y) = (tangent.dot(u), tangent.dot(w));
+        let row = [x * x, 2.0 * x * y, y * y];
+        for a in 0..3 {
+            for b in 0..3 {
+                m[a][b] += row[a] * row[b];
+            }
+            r[a] += row[a] * kappa;
+        }
+        edges += 1;
     }
     let Some([a, b, c]) = (edges >= 3).then(|| solve3(m, r)).flatten() else {
         return Vec3::ZERO;

@@ -190,6 +190,7 @@ pub struct FrameScene;
 
 #[allow(clippy::too_many_arguments)]
 fn read_input(
+    time: Res<Time>,
     keys: Res<ButtonInput<KeyCode>>,
     mouse: Option<Res<ButtonInput<MouseButton>>>,
     motion: Option<Res<AccumulatedMouseMotion>>,
@@ -217,7 +218,8 @@ fn read_input(
             ),
             axis(&[KeyCode::KeyW], &[KeyCode::KeyS]),
         );
-        let turn = 1.6 * 1.0 / 60.0;
+        // Arrow keys turn at 1.6 rad/s whatever the frame rate; mouse drags turn by distance.
+        let turn = 1.6 * time.delta_secs().min(0.1);
         next.look += Vec2::new(
             axis(&[KeyCode::ArrowLeft], &[KeyCode::ArrowRight]),
             axis(&[KeyCode::ArrowUp], &[KeyCode::ArrowDown]),
