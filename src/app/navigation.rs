@@ -10,7 +10,7 @@
 //! UI), so headless tests and scripted tours drive the camera the same way a user does.
 //! [`GoToViewpoint`] glides the camera to a named viewpoint in [`TRANSITION_SECS`].
 
-use super::scene::{CollisionWorld, CurrentScene, SceneStatus};
+use super::scene::{CollisionWorld, CurrentScene, SceneStatus, SceneSystems};
 use crate::walk::{self, WalkParams, Walker};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
@@ -25,6 +25,8 @@ impl Plugin for NavigationPlugin {
             .init_resource::<NavInput>()
             .init_resource::<NavSettings>()
             .init_resource::<PointerOverUi>()
+            // A new scene's state (status, collision world) is in place before the camera reads it.
+            .configure_sets(Update, NavigationSystems.after(SceneSystems))
             .add_systems(
                 Update,
                 (

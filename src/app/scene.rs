@@ -36,10 +36,15 @@ impl Plugin for ScenePlugin {
                     start_collision_build,
                     finish_collision_build,
                 )
-                    .chain(),
+                    .chain()
+                    .in_set(SceneSystems),
             );
     }
 }
+
+/// The scene plugin's systems; features that read the scene run after them.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct SceneSystems;
 
 /// The scene on show.
 #[derive(Resource, Clone, Debug)]
