@@ -16,24 +16,12 @@ pub fn mip_chain_rgba8(width: u32, height: u32, level0: &[u8], srgb: bool) -> (V
     let to_linear: Vec<f32> = (0..256)
         .map(|v| {
             let c = v as f32 / 255.0;
-            if !srgb {
-                c
-            } else if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
+            if srgb { srgb_to_linear(c) } else { c }
         })
         .collect();
     let encode = |c: f32| -> u8 {
         let c = c.clamp(0.0, 1.0);
-        let e = if !srgb {
-            c
-        } else if c <= 0.003_130_8 {
-            c * 12.92
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        };
+        let e = if srgb { linear_to_srgb(c) } else { c };
         (e * 255.0 + 0.5) as u8
     };
     let mut out = level0.to_vec();
@@ -69,6 +57,25 @@ pub fn mip_chain_rgba8(width: u32, height: u32, level0: &[u8], srgb: bool) -> (V
         levels += 1;
     }
     (out, levels)
+}
+
+/// The sRGB transfer function (IEC 61966-2-1), decoding: encoded 0..1 to linear light.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The sRGB transfer function, encoding: linear light 0..1 to encoded.
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
 }
 
 #[cfg(test)]

@@ -388,9 +388,9 @@ fn draw_measure_ui(
                         let d = m.legend.full * k as f32 / 4.0;
                         let [r, g, b] = crate::density::colour(d, m.legend.full);
                         let c = egui::Color32::from_rgb(
-                            (linear_to_srgb(r) * 255.0) as u8,
-                            (linear_to_srgb(g) * 255.0) as u8,
-                            (linear_to_srgb(b) * 255.0) as u8,
+                            (crate::mips::linear_to_srgb(r) * 255.0) as u8,
+                            (crate::mips::linear_to_srgb(g) * 255.0) as u8,
+                            (crate::mips::linear_to_srgb(b) * 255.0) as u8,
                         );
                         ui.colored_label(c, "■");
                         ui.small(format!("{d:.2}"));
@@ -550,13 +550,4 @@ fn draw_measure_ui(
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
-}
-
-fn linear_to_srgb(c: f32) -> f32 {
-    let c = c.clamp(0.0, 1.0);
-    if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
 }

@@ -31,3 +31,15 @@ pub fn render_dir() -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The bundled hall as it stands today (proposed restorations left out), as one BVH: what
+/// the app walks on and picks against.
+pub fn hall_today() -> cupola::bvh::Bvh {
+    let meshes = cupola::gltf_io::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let refs: Vec<&cupola::mesh::Mesh> = meshes
+        .iter()
+        .filter(|m| !m.name.starts_with("restoration_"))
+        .map(|m| &m.mesh)
+        .collect();
+    cupola::bvh::Bvh::build(&refs)
+}

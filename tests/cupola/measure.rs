@@ -9,22 +9,11 @@ use cupola::app::measure::{
 use cupola::app::navigation::NavCamera;
 use cupola::app::scene::{CollisionWorld, CurrentScene};
 use cupola::app::survey::{SceneSurvey, SurveyPlugin};
-use cupola::bvh::Bvh;
 use cupola::georef::format_mm;
 use cupola::measure::{MeasurementKind, PointSource};
 use std::path::Path;
 
 const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
-
-fn hall_world() -> CollisionWorld {
-    let meshes = cupola::gltf_io::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
-    let refs: Vec<&cupola::mesh::Mesh> = meshes
-        .iter()
-        .filter(|m| !m.name.starts_with("restoration_"))
-        .map(|m| &m.mesh)
-        .collect();
-    CollisionWorld::new(Bvh::build(&refs))
-}
 
 fn app(session: &Path, eye: Vec3, target: Vec3) -> App {
     let scene = cupola::scene::load(&root().join("scenes/neoria.ron")).unwrap();
@@ -33,7 +22,7 @@ fn app(session: &Path, eye: Vec3, target: Vec3) -> App {
         .add_plugins((SurveyPlugin, MeasurePlugin))
         .insert_resource(SessionDir(session.to_owned()))
         .insert_resource(CurrentScene(scene))
-        .insert_resource(hall_world());
+        .insert_resource(CollisionWorld::new(super::hall_today()));
     let mut nav = NavCamera::default();
     nav.look(eye, target);
     app.world_mut().spawn((

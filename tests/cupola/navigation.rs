@@ -312,18 +312,6 @@ fn mode_keys_switch_modes_and_orbit_turns_around_its_target() {
     assert_eq!(camera(&mut app).0.mode, NavMode::Fly);
 }
 
-/// The bundled hall as a collision world, as the app builds it (restorations hidden).
-fn hall_world() -> Bvh {
-    let meshes =
-        cupola::gltf_io::read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
-    let refs: Vec<&Mesh> = meshes
-        .iter()
-        .filter(|m| !m.name.starts_with("restoration_"))
-        .map(|m| &m.mesh)
-        .collect();
-    Bvh::build(&refs)
-}
-
 fn walk_for(world: &Bvh, feet: Vec3, dir: Vec3, seconds: f32) -> cupola::walk::Walker {
     let p = cupola::walk::WalkParams::default();
     let mut w = cupola::walk::Walker {
@@ -339,7 +327,7 @@ fn walk_for(world: &Bvh, feet: Vec3, dir: Vec3, seconds: f32) -> cupola::walk::W
 
 #[test]
 fn in_the_bundled_hall_walls_and_the_blocked_door_stop_the_visitor() {
-    let world = hall_world();
+    let world = super::hall_today();
     let spec = cupola::generate::arsenal::HallSpec::default();
     let r = cupola::walk::WalkParams::default().radius;
     // West from the entrance: the west wall.
