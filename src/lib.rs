@@ -18,5 +18,6 @@ pub mod mesh;
 pub mod mips;
 pub mod progress;
 pub mod scene;
+pub mod segment;
 pub mod survey;
 pub mod walk;

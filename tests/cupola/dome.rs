@@ -149,3 +149,46 @@ fn contours_read_the_arcs_and_the_straight_joints() {
         );
     }
 }
+
+#[test]
+fn the_main_sectors_are_found_at_the_designed_transitions() {
+    let spec = DomeSpec::default();
+    let plan = Plan::new(&spec);
+    let designed: Vec<f64> = plan
+        .sector_starts()
+        .iter()
+        .map(|&s| {
+            let p = plan.at(s).0;
+            p.y.atan2(p.x)
+        })
+        .collect();
+    for (variant, window) in [
+        (Variant::Quads, 0.5),
+        (Variant::Noisy, 1.0),
+        (Variant::Irregular, 1.0),
+    ] {
+        let (shell, _) = dome::shell(&spec, variant).welded(1e-5);
+        // Contours from 1 m above the impost to just below the sign change.
+        let cs = contours(&shell, spec.impost + 1.05, 1.0);
+        let cs: Vec<_> = cs
+            .into_iter()
+            .filter(|c| c.height - spec.impost < spec.inflection)
+            .collect();
+        let cuts = cupola::segment::main_sectors(&cs, window, 0.3);
+        assert_eq!(cuts.len(), 8, "{variant:?}: {cuts:?}");
+        for d in &designed {
+            let nearest = cuts
+                .iter()
+                .map(|c| {
+                    let e = (c.angle - d).rem_euclid(std::f64::consts::TAU);
+                    e.min(std::f64::consts::TAU - e)
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 2f64.to_radians(),
+                "{variant:?}: no cut near {:.1}°: {cuts:?}",
+                d.to_degrees()
+            );
+        }
+    }
+}
