@@ -262,6 +262,103 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
     })
 }
 
+/// Gaussian curvature from a local height-field fit, for irregular triangulations.
+///
+/// The angle deficit is exact in total but biased point by point where valences vary; this
+/// estimator does not depend on how the surface is triangulated. For each vertex, the
+/// neighbours up to two rings away are expressed in the tangent frame of the area-weighted
+/// normal and `h = a·x² + b·x·y + c·y² + d·x + e·y` is fitted by least squares; then
+/// `K = (4ac − b²) / (1 + d² + e²)²` (the Gaussian curvature of the graph at the origin).
+pub fn gaussian_curvature_fitted(mesh: &Mesh) -> Result<Vec<f64>, String> {
+    mesh.validate()?;
+    let inc = Incidence::new(mesh);
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    let ring = |v: usize, out: &mut Vec<u32>| {
+        for &t in inc.of(v) {
+            out.extend_from_slice(&mesh.indices[3 * t as usize..3 * t as usize + 3]);
+        }
+    };
+    Ok(per_vertex(mesh.positions.len(), |v| {
+        let xi = p(v as u32);
+        let mut normal = DVec3::ZERO;
+        for &t in inc.of(v) {
+            let [_, j, k] = rotated(mesh, t, v as u32);
+            normal += (p(j) - xi).cross(p(k) - xi);
+        }
+        let n = normal.normalize_or_zero();
+        if n == DVec3::ZERO {
+            return 0.0;
+        }
+        let mut near = Vec::with_capacity(64);
+        ring(v, &mut near);
+        let first: Vec<u32> = near.clone();
+        for &j in &first {
+            ring(j as usize, &mut near);
+        }
+        near.sort_unstable();
+        near.dedup();
+        let u = n.any_orthonormal_vector();
+        let w = n.cross(u);
+        let (mut m, mut r) = ([[0.0f64; 5]; 5], [0.0f64; 5]);
+        let mut count = 0;
+        for &j in &near {
+            if j as usize == v {
+                continue;
+            }
+            let d = p(j) - xi;
+            let (x, y, h) = (d.dot(u), d.dot(w), d.dot(n));
+            let row = [x * x, x * y, y * y, x, y];
+            for a in 0..5 {
+                for b in 0..5 {
+                    m[a][b] += row[a] * row[b];
+                }
+                r[a] += row[a] * h;
+            }
+            count += 1;
+        }
+        if count < 5 {
+            return 0.0;
+        }
+        match solve5(m, r) {
+            Some([a, b, c, d, e]) => (4.0 * a * c - b * b) / (1.0 + d * d + e * e).powi(2),
+            None => 0.0,
+        }
+    }))
+}
+
+/// Gaussian elimination with partial pivoting for a 5×5 system; `None` when singular.
+fn solve5(mut m: [[f64; 5]; 5], mut r: [f64; 5]) -> Option<[f64; 5]> {
+    let scale = m
+        .iter()
+        .flatten()
+        .map(|v| v.abs())
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    for col in 0..5 {
+        let pivot = (col..5).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+        if m[pivot][col].abs() < 1e-12 * scale {
+            return None;
+        }
+        m.swap(col, pivot);
+        r.swap(col, pivot);
+        let (top, rest) = m.split_at_mut(col + 1);
+        let pivot_row = top[col];
+        for (offset, row) in rest.iter_mut().enumerate() {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row.iter_mut().zip(pivot_row).skip(col) {
+                *x -= f * p;
+            }
+            r[col + 1 + offset] -= f * r[col];
+        }
+    }
+    let mut x = [0.0; 5];
+    for row in (0..5).rev() {
+        let s: f64 = (row + 1..5).map(|k| m[row][k] * x[k]).sum();
+        x[row] = (r[row] - s) / m[row][row];
+    }
+    Some(x)
+}
+
 /// Gaussian curvature only, unsmoothed: `K = (2π − Σθ) / A` at every vertex.
 pub fn gaussian_curvature(mesh: &Mesh) -> Result<Vec<f64>, String> {
     curvature(mesh, &CurvatureOptions::default()).map(|c| c.gaussian)
@@ -514,6 +611,20 @@ mod tests {
             let total: f64 = c.gaussian.iter().zip(&c.area).map(|(k, a)| k * a).sum();
             assert!((total - 4.0 * PI).abs() < 1e-6, "∫K = {total}");
         }
+    }
+
+    #[test]
+    fn the_fitted_estimator_agrees_on_a_sphere_and_a_saddle() {
+        let k = gaussian_curvature_fitted(&icosphere(5.0, 4)).unwrap();
+        assert!(
+            k.iter().all(|k| (k - 0.04).abs() < 0.04 * 0.02),
+            "{:?}",
+            &k[..5]
+        );
+        let m = height_field(41, 0.2, |x, y| x * x - y * y);
+        let k = gaussian_curvature_fitted(&m).unwrap();
+        let centre = 20 * 41 + 20;
+        assert!((k[centre] + 4.0).abs() < 0.1, "K = {}", k[centre]);
     }
 
     #[test]

@@ -62,11 +62,14 @@ fn the_committed_dome_models_and_fresco_are_there() {
 
 /// Mean Gaussian curvature by height over the arc sectors of a variant, and the height above
 /// the impost where it changes sign.
-fn sign_change(variant: Variant, smoothing_m: f64, band: f64) -> f64 {
+fn sign_change(variant: Variant, smoothing_m: f64, band: f64, fitted: bool) -> f64 {
     let spec = DomeSpec::default();
     let plan = Plan::new(&spec);
     let (shell, _) = dome::shell(&spec, variant).welded(1e-5);
-    let c = curvature(&shell, &CurvatureOptions { smoothing_m }).unwrap();
+    let mut c = curvature(&shell, &CurvatureOptions { smoothing_m }).unwrap();
+    if fitted {
+        c.gaussian = cupola::curvature::gaussian_curvature_fitted(&shell).unwrap();
+    }
     // Vertices over the middle of the four arcs (sectors 0, 2, 4, 6), away from the rims.
     let starts = plan.sector_starts();
     let ends: Vec<f64> = starts
@@ -110,11 +113,14 @@ fn sign_change(variant: Variant, smoothing_m: f64, band: f64) -> f64 {
 #[test]
 fn gaussian_curvature_changes_sign_at_the_designed_contour() {
     let want = DomeSpec::default().inflection;
-    // The noisy scan needs a smoothing scale of about a metre. (The irregular variant is not
-    // here yet: the angle deficit is biased on its mixed valences and puts the change 1.2 m
-    // low; it needs a triangulation-independent estimator.)
-    for (variant, smoothing, band) in [(Variant::Quads, 0.0, 0.1), (Variant::Noisy, 1.0, 0.2)] {
-        let h = sign_change(variant, smoothing, band);
+    // The noisy scan needs a smoothing scale of about a metre; the irregular triangles the
+    // fitted estimator (the angle deficit is biased on their mixed valences).
+    for (variant, smoothing, band, fitted) in [
+        (Variant::Quads, 0.0, 0.1, false),
+        (Variant::Noisy, 1.0, 0.2, false),
+        (Variant::Irregular, 0.0, 0.2, true),
+    ] {
+        let h = sign_change(variant, smoothing, band, fitted);
         assert!(
             (h - want).abs() <= 0.05,
             "{variant:?}: sign change at {h:.3} m, designed {want} m"
