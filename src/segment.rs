@@ -11,14 +11,6 @@
 use crate::contour::{Contour, plan_curvature};
 use glam::DVec2;
 
-/// What a stretch of contour is made of.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Stretch {
-    Joint,
-    LowCurvature,
-    HighCurvature,
-}
-
 /// A meridian cut between two main sectors.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SectorCut {
@@ -26,6 +18,13 @@ pub struct SectorCut {
     pub angle: f64,
     /// On how many contours the cut was found.
     pub support: usize,
+}
+
+/// Which of the three centres `v` is nearest to.
+fn nearest(v: f64, c: &[f64; 3]) -> usize {
+    (0..3)
+        .min_by(|&a, &b| (v - c[a]).abs().total_cmp(&(v - c[b]).abs()))
+        .unwrap_or(0)
 }
 
 /// The three kinds' curvature centres of a contour, by 1-D k-means on |κ|.
@@ -37,9 +36,7 @@ fn centres(values: &[f64]) -> [f64; 3] {
     for _ in 0..50 {
         let mut acc = [(0.0, 0usize); 3];
         for v in &sorted {
-            let k = (0..3)
-                .min_by(|&a, &b| (v - c[a]).abs().total_cmp(&(v - c[b]).abs()))
-                .unwrap_or(0);
+            let k = nearest(*v, &c);
             acc[k].0 += v;
             acc[k].1 += 1;
         }
@@ -73,14 +70,8 @@ pub fn contour_cuts(contour: &Contour, window_m: f64, min_run_m: f64) -> Vec<f64
         return Vec::new();
     }
     let c = centres(&k);
-    let kind: Vec<usize> = k
-        .iter()
-        .map(|v| {
-            (0..3)
-                .min_by(|&a, &b| (v.abs() - c[a]).abs().total_cmp(&(v.abs() - c[b]).abs()))
-                .unwrap_or(0)
-        })
-        .collect();
+    // 0: joint, 1: lower curvature, 2: higher curvature (the centres stay in ascending order).
+    let kind: Vec<usize> = k.iter().map(|v| nearest(v.abs(), &c)).collect();
     let pts: Vec<DVec2> = line.points.iter().map(|p| DVec2::new(p.x, -p.z)).collect();
     let centre = pts.iter().fold(DVec2::ZERO, |a, p| a + *p) / pts.len() as f64;
     let n = pts.len();
