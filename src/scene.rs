@@ -86,6 +86,9 @@ pub struct SurveyDef {
     /// Stated accuracy of a survey point, millimetres.
     #[serde(deserialize_with = "positive")]
     pub accuracy_mm: f64,
+    /// The points, read from `file` by [`load`]; not in the scene file.
+    #[serde(skip)]
+    pub points: Vec<crate::survey::SurveyPoint>,
 }
 
 /// The sun, for the walkthrough's direct light until baked lighting replaces it.
@@ -224,6 +227,19 @@ pub fn load(path: &Path) -> Result<SceneDef, SceneError> {
     let mut scene = parse(&text, path)?;
     scene.base_dir = path.parent().map(Path::to_owned).unwrap_or_default();
     validate(&scene, &text, path)?;
+    // The survey is read once, here, and travels with the scene.
+    let survey_path = scene
+        .survey
+        .as_ref()
+        .map(|s| (scene.resolve(&s.file), s.file.clone()));
+    if let (Some(survey), Some((resolved, written))) = (scene.survey.as_mut(), survey_path) {
+        survey.points = crate::survey::read_csv(&resolved).map_err(|e| SceneError {
+            file: path.to_owned(),
+            position: locate(&text, "survey.file", Some(&written.to_string_lossy())),
+            field: "survey.file".into(),
+            message: e.to_string(),
+        })?;
+    }
     Ok(scene)
 }
 
@@ -321,16 +337,6 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<(), SceneError>
                 format!("no node of the scene's models is named `{n}`"),
             ));
         }
-    }
-    if let Some(s) = &scene.survey {
-        let path = scene.resolve(&s.file);
-        crate::survey::read_csv(&path).map_err(|e| {
-            fail(
-                "survey.file".into(),
-                Some(&s.file.to_string_lossy()),
-                e.to_string(),
-            )
-        })?;
     }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! Survey points: the scene's total-station points, the measurements the model rests on.
 //!
-//! The plugin loads the scene's survey file into [`SceneSurvey`] (coordinates in `f64`, as
-//! surveyed) and, while [`SurveyDisplay::show`] is on, draws every point as a green marker in
+//! The plugin takes the survey points the scene was loaded with into [`SceneSurvey`]
+//! (coordinates in `f64`, as surveyed) and, while [`SurveyDisplay::show`] is on, draws every point as a green marker in
 //! the local frame. The UI lists them (filterable by code) and names the one under the cursor.
 //!
 //! The density view ([`SurveyDisplay::density`]) recolours every surface of the scene by
@@ -77,16 +77,11 @@ impl SurveyDisplay {
     }
 }
 
+/// Takes the points [`crate::scene::load`] read with the scene.
 fn load_survey(scene: Res<CurrentScene>, mut survey: ResMut<SceneSurvey>) {
     let def = &scene.0;
     *survey = match &def.survey {
-        Some(s) => match crate::survey::read_csv(&def.resolve(&s.file)) {
-            Ok(points) => SceneSurvey::new(points, s.accuracy_mm, &def.georeference),
-            Err(e) => {
-                error!("{e}");
-                SceneSurvey::default()
-            }
-        },
+        Some(s) => SceneSurvey::new(s.points.clone(), s.accuracy_mm, &def.georeference),
         None => SceneSurvey::default(),
     };
 }
