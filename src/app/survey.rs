@@ -1,8 +1,9 @@
 //! Survey points: the scene's total-station points, the measurements the model rests on.
 //!
 //! The plugin takes the survey points the scene was loaded with into [`SceneSurvey`]
-//! (coordinates in `f64`, as surveyed) and, while [`SurveyDisplay::show`] is on, draws every point as a green marker in
-//! the local frame. The UI lists them (filterable by code) and names the one under the cursor.
+//! (coordinates in `f64`, as surveyed) and, while [`SurveyDisplay::show`] is on, draws every
+//! point as a green marker in the local frame. The UI lists them (filterable by code) and
+//! names the one under the cursor.
 //!
 //! The density view ([`SurveyDisplay::density`]) recolours every surface of the scene by
 //! survey points per m² ([`crate::density`]) within [`DENSITY_RADIUS_M`], unlit, and puts
