@@ -55,6 +55,108 @@ pub enum Command {
         #[arg(long)]
         density: bool,
     },
+    /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
+    Segment {
+        /// The dome (.glb, .gltf), Y up.
+        model: PathBuf,
+        /// Drawing scale denominator N (1:N).
+        #[arg(long, default_value_t = 100.0)]
+        scale: f64,
+        /// Graphic tolerance on paper, mm; the tolerance on the dome is this × N.
+        #[arg(long, default_value_t = 0.2)]
+        tolerance_mm: f64,
+        /// Height of the projection bands, m.
+        #[arg(long, default_value_t = 0.25)]
+        band: f64,
+        /// The mesh node to segment; the one with the most triangles when absent.
+        #[arg(long)]
+        node: Option<String>,
+        /// Output folder for zones.ron, zones.csv and the images.
+        #[arg(short, long, default_value = "zones")]
+        output: PathBuf,
+    },
+}
+
+/// Reads the dome mesh to segment from a glTF: the node named `node`, else the mesh with the
+/// most triangles (the shell, not its drum or floor).
+pub fn dome_mesh(path: &Path, node: Option<&str>) -> Result<(String, crate::mesh::Mesh), String> {
+    let meshes =
+        crate::gltf_io::read_meshes(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let chosen = match node {
+        Some(name) => meshes
+            .into_iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| format!("{}: no mesh node named `{name}`", path.display()))?,
+        None => meshes
+            .into_iter()
+            .max_by_key(|m| m.mesh.triangle_count())
+            .ok_or_else(|| format!("{}: the file has no triangle mesh", path.display()))?,
+    };
+    Ok((chosen.name, chosen.mesh))
+}
+
+/// `cupola segment`: segments the dome, draws the progress bar, writes the outputs and a
+/// summary. Returns the segmentation for callers that go on with it.
+pub fn segment(
+    model: &Path,
+    node: Option<&str>,
+    options: &crate::zones::SegmentOptions,
+    out: &Path,
+) -> Result<crate::zones::Segmentation, String> {
+    let start = std::time::Instant::now();
+    let (name, mesh) = dome_mesh(model, node)?;
+    println!(
+        "{}: node `{name}`, {} vertices, {} triangles; 1:{} → tolerance {:.1} mm",
+        model.display(),
+        mesh.positions.len(),
+        mesh.triangle_count(),
+        options.scale,
+        options.tolerance_m() * 1e3
+    );
+    let progress = crate::progress::Progress::default();
+    let bar = crate::progress::Bar::new("segment", 1000);
+    let seg = std::thread::scope(|s| {
+        let job = s.spawn(|| crate::zones::segment_dome(&mesh, options, &progress));
+        while !job.is_finished() {
+            bar.step(
+                (progress.fraction() * 1000.0) as usize,
+                "curvature, sectors, zones",
+            );
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        job.join()
+            .map_err(|_| "the segmentation stopped unexpectedly".to_string())
+    })?
+    .map_err(|e| format!("{}: {e}", model.display()))?;
+    let seconds = bar.finish();
+    let written = crate::zone_report::write_all(&mesh, &seg, out)?;
+    let c = &seg.curvature_options;
+    println!(
+        "curvature: {:?}, smoothing {:.2} m; {} main sectors; K changes sign at {}",
+        c.gaussian,
+        c.smoothing_m,
+        seg.sectors.len(),
+        if seg.sign_change_heights.is_empty() {
+            "no height".to_string()
+        } else {
+            seg.sign_change_heights
+                .iter()
+                .map(|h| format!("y = {h:.3} m"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    );
+    let worst = seg.zones.iter().map(|z| z.delta_max_mm).fold(0.0, f64::max);
+    println!(
+        "{} zones, largest predicted error {worst:.2} mm of {:.1} mm; segmented in {seconds:.2} s, {:.2} s in all",
+        seg.zones.len(),
+        seg.tolerance_mm,
+        start.elapsed().as_secs_f32()
+    );
+    for f in written {
+        println!("wrote {}", f.display());
+    }
+    Ok(seg)
 }
 
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {

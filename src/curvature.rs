@@ -25,16 +25,129 @@ use crate::mesh::Mesh;
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CurvatureOptions {
     /// Radius of the smoothing neighbourhood, metres; 0 for none.
     pub smoothing_m: f64,
+    /// How the Gaussian curvature is estimated.
+    pub gaussian: GaussianEstimator,
 }
 
 impl Default for CurvatureOptions {
     fn default() -> Self {
-        CurvatureOptions { smoothing_m: 0.0 }
+        CurvatureOptions {
+            smoothing_m: 0.0,
+            gaussian: GaussianEstimator::AngleDeficit,
+        }
     }
+}
+
+/// The Gaussian curvature estimators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum GaussianEstimator {
+    /// `K = (2π − Σθ) / A`: exact in total, sound on regular triangulations.
+    AngleDeficit,
+    /// The two-ring height-field fit of [`gaussian_curvature_fitted`], for irregular ones.
+    Fitted,
+}
+
+/// What [`CurvatureOptions::for_mesh`] read off a mesh to choose its options.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MeshCharacter {
+    /// Share of interior vertices whose valence is not the most common one.
+    pub irregular_valence: f64,
+    /// Median RMS residual of the two-ring quadric fits, metres: scan noise.
+    pub roughness_m: f64,
+    /// Mean edge length, metres.
+    pub mean_edge_m: f64,
+}
+
+/// Above this share of off-valence vertices the angle deficit is biased (mixed valences).
+pub const IRREGULAR_VALENCE: f64 = 0.2;
+/// Above this fit residual a mesh is a noisy scan and its curvature is smoothed.
+pub const NOISY_ROUGHNESS_M: f64 = 0.0008;
+/// Smoothing radius for noisy scans, in mean edge lengths.
+pub const NOISY_SMOOTHING_EDGES: f64 = 8.0;
+
+impl CurvatureOptions {
+    /// Options chosen from the mesh itself: the fitted estimator when valences are mixed,
+    /// smoothing over [`NOISY_SMOOTHING_EDGES`] edge lengths when the surface is rough.
+    pub fn for_mesh(mesh: &Mesh) -> Result<(CurvatureOptions, MeshCharacter), String> {
+        let character = mesh_character(mesh)?;
+        let options = CurvatureOptions {
+            smoothing_m: if character.roughness_m > NOISY_ROUGHNESS_M {
+                NOISY_SMOOTHING_EDGES * character.mean_edge_m
+            } else {
+                0.0
+            },
+            gaussian: if character.irregular_valence > IRREGULAR_VALENCE {
+                GaussianEstimator::Fitted
+            } else {
+                GaussianEstimator::AngleDeficit
+            },
+        };
+        Ok((options, character))
+    }
+}
+
+/// Valence spread, roughness (on a sample of about 20 000 vertices) and edge length.
+pub fn mesh_character(mesh: &Mesh) -> Result<MeshCharacter, String> {
+    mesh.validate()?;
+    let inc = Incidence::new(mesh);
+    let n = mesh.positions.len();
+    // Valence = distinct neighbours; boundary vertices (an edge used once) are left out.
+    let mut valences: Vec<usize> = Vec::new();
+    let mut ring: Vec<u32> = Vec::new();
+    for v in 0..n {
+        ring.clear();
+        for &t in inc.of(v) {
+            let [_, j, k] = rotated(mesh, t, v as u32);
+            ring.push(j);
+            ring.push(k);
+        }
+        ring.sort_unstable();
+        let interior = ring.chunk_by(|a, b| a == b).all(|run| run.len() == 2);
+        if interior && !ring.is_empty() {
+            valences.push(ring.len() / 2);
+        }
+    }
+    let mut counts = std::collections::BTreeMap::<usize, usize>::new();
+    for v in &valences {
+        *counts.entry(*v).or_default() += 1;
+    }
+    let mode = counts.values().copied().max().unwrap_or(0);
+    let irregular_valence = if valences.is_empty() {
+        0.0
+    } else {
+        1.0 - mode as f64 / valences.len() as f64
+    };
+    let stride = (n / 20_000).max(1);
+    let sample: Vec<usize> = (0..n).step_by(stride).collect();
+    let mut residuals: Vec<f64> = per_vertex(sample.len(), |i| {
+        quadric_fit(mesh, &inc, sample[i]).map_or(f64::NAN, |f| f.1)
+    })
+    .into_iter()
+    .filter(|r| r.is_finite())
+    .collect();
+    residuals.sort_by(f64::total_cmp);
+    let roughness_m = residuals.get(residuals.len() / 2).copied().unwrap_or(0.0);
+    let tris = mesh.triangle_count();
+    let mean_edge_m = if tris == 0 {
+        0.0
+    } else {
+        (0..tris)
+            .map(|t| {
+                let [a, b, c] = mesh.triangle(t);
+                (a.distance(b) + b.distance(c) + c.distance(a)) as f64 / 3.0
+            })
+            .sum::<f64>()
+            / tris as f64
+    };
+    Ok(MeshCharacter {
+        irregular_valence,
+        roughness_m,
+        mean_edge_m,
+    })
 }
 
 /// Per-vertex curvature fields, in the mesh's units (1/m, 1/m²).
@@ -235,7 +348,10 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             boundary,
         }
     });
-    let mut gaussian: Vec<f64> = base.iter().map(|b| b.gaussian).collect();
+    let mut gaussian: Vec<f64> = match options.gaussian {
+        GaussianEstimator::AngleDeficit => base.iter().map(|b| b.gaussian).collect(),
+        GaussianEstimator::Fitted => fitted(mesh, &inc),
+    };
     let mut mean: Vec<f64> = base.iter().map(|b| b.mean).collect();
     let area: Vec<f64> = base.iter().map(|b| b.area).collect();
     if options.smoothing_m > 0.0 {
@@ -272,58 +388,75 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
 pub fn gaussian_curvature_fitted(mesh: &Mesh) -> Result<Vec<f64>, String> {
     mesh.validate()?;
     let inc = Incidence::new(mesh);
+    Ok(fitted(mesh, &inc))
+}
+
+fn fitted(mesh: &Mesh, inc: &Incidence) -> Vec<f64> {
+    per_vertex(mesh.positions.len(), |v| {
+        quadric_fit(mesh, inc, v).map_or(0.0, |([a, b, c, d, e], _)| {
+            (4.0 * a * c - b * b) / (1.0 + d * d + e * e).powi(2)
+        })
+    })
+}
+
+/// The two-ring fit `h = a·x² + b·x·y + c·y² + d·x + e·y` around vertex `v` in the tangent
+/// frame of its area-weighted normal: the coefficients and the RMS residual of `h`.
+fn quadric_fit(mesh: &Mesh, inc: &Incidence, v: usize) -> Option<([f64; 5], f64)> {
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
     let ring = |v: usize, out: &mut Vec<u32>| {
         for &t in inc.of(v) {
             out.extend_from_slice(&mesh.indices[3 * t as usize..3 * t as usize + 3]);
         }
     };
-    Ok(per_vertex(mesh.positions.len(), |v| {
-        let xi = p(v as u32);
-        let mut normal = DVec3::ZERO;
-        for &t in inc.of(v) {
-            let [_, j, k] = rotated(mesh, t, v as u32);
-            normal += (p(j) - xi).cross(p(k) - xi);
-        }
-        let n = normal.normalize_or_zero();
-        if n == DVec3::ZERO {
-            return 0.0;
-        }
-        let mut near = Vec::with_capacity(64);
-        ring(v, &mut near);
-        let first: Vec<u32> = near.clone();
-        for &j in &first {
-            ring(j as usize, &mut near);
-        }
-        near.sort_unstable();
-        near.dedup();
-        let u = n.any_orthonormal_vector();
-        let w = n.cross(u);
-        let (mut m, mut r) = ([[0.0f64; 5]; 5], [0.0f64; 5]);
-        let mut count = 0;
-        for &j in &near {
-            if j as usize == v {
-                continue;
+    let xi = p(v as u32);
+    let mut normal = DVec3::ZERO;
+    for &t in inc.of(v) {
+        let [_, j, k] = rotated(mesh, t, v as u32);
+        normal += (p(j) - xi).cross(p(k) - xi);
+    }
+    let n = normal.normalize_or_zero();
+    if n == DVec3::ZERO {
+        return None;
+    }
+    let mut near = Vec::with_capacity(64);
+    ring(v, &mut near);
+    let first: Vec<u32> = near.clone();
+    for &j in &first {
+        ring(j as usize, &mut near);
+    }
+    near.sort_unstable();
+    near.dedup();
+    near.retain(|&j| j as usize != v);
+    if near.len() < 5 {
+        return None;
+    }
+    let u = n.any_orthonormal_vector();
+    let w = n.cross(u);
+    let local = |j: u32| {
+        let d = p(j) - xi;
+        (d.dot(u), d.dot(w), d.dot(n))
+    };
+    let (mut m, mut r) = ([[0.0f64; 5]; 5], [0.0f64; 5]);
+    for &j in &near {
+        let (x, y, h) = local(j);
+        let row = [x * x, x * y, y * y, x, y];
+        for a in 0..5 {
+            for b in 0..5 {
+                m[a][b] += row[a] * row[b];
             }
-            let d = p(j) - xi;
-            let (x, y, h) = (d.dot(u), d.dot(w), d.dot(n));
-            let row = [x * x, x * y, y * y, x, y];
-            for a in 0..5 {
-                for b in 0..5 {
-                    m[a][b] += row[a] * row[b];
-                }
-                r[a] += row[a] * h;
-            }
-            count += 1;
+            r[a] += row[a] * h;
         }
-        if count < 5 {
-            return 0.0;
-        }
-        match solve5(m, r) {
-            Some([a, b, c, d, e]) => (4.0 * a * c - b * b) / (1.0 + d * d + e * e).powi(2),
-            None => 0.0,
-        }
-    }))
+    }
+    let c = solve5(m, r)?;
+    let sq: f64 = near
+        .iter()
+        .map(|&j| {
+            let (x, y, h) = local(j);
+            let fit = c[0] * x * x + c[1] * x * y + c[2] * y * y + c[3] * x + c[4] * y;
+            (h - fit).powi(2)
+        })
+        .sum();
+    Some((c, (sq / near.len() as f64).sqrt()))
 }
 
 /// Gaussian elimination with partial pivoting for a 5×5 system; `None` when singular.
@@ -702,7 +835,14 @@ mod tests {
                 .sqrt()
         };
         let raw = curvature(&m, &CurvatureOptions::default()).unwrap();
-        let smooth = curvature(&m, &CurvatureOptions { smoothing_m: 1.0 }).unwrap();
+        let smooth = curvature(
+            &m,
+            &CurvatureOptions {
+                smoothing_m: 1.0,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert!(
             spread(&smooth) < 0.3 * spread(&raw),
             "{} vs {}",

@@ -19,6 +19,22 @@ fn main() -> ExitCode {
                 }
             })
             .map_err(|e| e.to_string()),
+        Some(Command::Segment {
+            model,
+            scale,
+            tolerance_mm,
+            band,
+            node,
+            output,
+        }) => {
+            let options = cupola::zones::SegmentOptions {
+                scale,
+                graphic_tolerance_mm: tolerance_mm,
+                band_m: band,
+                ..Default::default()
+            };
+            cupola::cli::segment(&model, node.as_deref(), &options, &output).map(|_| ())
+        }
         Some(Command::Render {
             scene,
             viewpoint,

@@ -55,6 +55,15 @@ fn centres(values: &[f64]) -> [f64; 3] {
     c
 }
 
+/// Each value's kind by 1-D k-means on |v| with three centres: 0 lowest, 2 highest.
+pub fn kinds(values: &[f64]) -> Vec<usize> {
+    if values.is_empty() {
+        return Vec::new();
+    }
+    let c = centres(values);
+    values.iter().map(|v| nearest(v.abs(), &c)).collect()
+}
+
 /// Plan angles where the kind of stretch changes along one closed contour.
 pub fn contour_cuts(contour: &Contour, window_m: f64, min_run_m: f64) -> Vec<f64> {
     let Some(line) = contour

@@ -2,7 +2,7 @@
 
 use super::root;
 use cupola::contour::{contours, plan_curvature};
-use cupola::curvature::{CurvatureOptions, curvature, sign_change_heights};
+use cupola::curvature::{CurvatureOptions, GaussianEstimator, curvature, sign_change_heights};
 use cupola::generate::dome::{self, DomeSpec, Plan, Variant};
 
 #[test]
@@ -62,14 +62,13 @@ fn the_committed_dome_models_and_fresco_are_there() {
 
 /// Mean Gaussian curvature by height over the arc sectors of a variant, and the height above
 /// the impost where it changes sign.
-fn sign_change(variant: Variant, smoothing_m: f64, band: f64, fitted: bool) -> f64 {
+/// The curvature options are the ones Cupola chooses from the mesh itself.
+fn sign_change(variant: Variant, band: f64) -> f64 {
     let spec = DomeSpec::default();
     let plan = Plan::new(&spec);
     let (shell, _) = dome::shell(&spec, variant).welded(1e-5);
-    let mut c = curvature(&shell, &CurvatureOptions { smoothing_m }).unwrap();
-    if fitted {
-        c.gaussian = cupola::curvature::gaussian_curvature_fitted(&shell).unwrap();
-    }
+    let (options, _) = CurvatureOptions::for_mesh(&shell).unwrap();
+    let c = curvature(&shell, &options).unwrap();
     // Vertices over the middle of the four arcs (sectors 0, 2, 4, 6), away from the rims.
     let starts = plan.sector_starts();
     let ends: Vec<f64> = starts
@@ -113,18 +112,41 @@ fn sign_change(variant: Variant, smoothing_m: f64, band: f64, fitted: bool) -> f
 #[test]
 fn gaussian_curvature_changes_sign_at_the_designed_contour() {
     let want = DomeSpec::default().inflection;
-    // The noisy scan needs a smoothing scale of about a metre; the irregular triangles the
-    // fitted estimator (the angle deficit is biased on their mixed valences).
-    for (variant, smoothing, band, fitted) in [
-        (Variant::Quads, 0.0, 0.1, false),
-        (Variant::Noisy, 1.0, 0.2, false),
-        (Variant::Irregular, 0.0, 0.2, true),
+    for (variant, band) in [
+        (Variant::Quads, 0.1),
+        (Variant::Noisy, 0.2),
+        (Variant::Irregular, 0.2),
     ] {
-        let h = sign_change(variant, smoothing, band, fitted);
+        let h = sign_change(variant, band);
         assert!(
             (h - want).abs() <= 0.05,
             "{variant:?}: sign change at {h:.3} m, designed {want} m"
         );
+    }
+}
+
+#[test]
+fn the_curvature_estimator_is_chosen_from_the_mesh() {
+    // The noisy scan needs a smoothing scale of about a metre; the irregular triangles the
+    // fitted estimator (the angle deficit is biased on their mixed valences).
+    let spec = DomeSpec::default();
+    for (variant, estimator, smoothed) in [
+        (Variant::Quads, GaussianEstimator::AngleDeficit, false),
+        (Variant::Irregular, GaussianEstimator::Fitted, false),
+        (Variant::Noisy, GaussianEstimator::AngleDeficit, true),
+    ] {
+        let (shell, _) = dome::shell(&spec, variant).welded(1e-5);
+        let (options, character) = CurvatureOptions::for_mesh(&shell).unwrap();
+        println!("{variant:?}: {character:?} -> {options:?}");
+        assert_eq!(options.gaussian, estimator, "{variant:?}: {character:?}");
+        if smoothed {
+            assert!(
+                (0.7..1.5).contains(&options.smoothing_m),
+                "{variant:?}: {options:?}"
+            );
+        } else {
+            assert_eq!(options.smoothing_m, 0.0, "{variant:?}: {character:?}");
+        }
     }
 }
 
@@ -196,5 +218,67 @@ fn the_main_sectors_are_found_at_the_designed_transitions() {
                 d.to_degrees()
             );
         }
+    }
+}
+
+#[test]
+fn every_variant_segments_into_zones_within_the_tolerance_of_1_100() {
+    let spec = DomeSpec::default();
+    let options = cupola::zones::SegmentOptions::default();
+    for variant in [Variant::Quads, Variant::Noisy, Variant::Irregular] {
+        let shell = dome::shell(&spec, variant);
+        let progress = cupola::progress::Progress::default();
+        let seg = cupola::zones::segment_dome(&shell, &options, &progress).unwrap();
+        println!(
+            "{variant:?}: {} zones, options {:?}",
+            seg.zones.len(),
+            seg.curvature_options
+        );
+        for z in &seg.zones {
+            println!(
+                "  {:7} {:4} faces {:6.2} m² R {:6.2} m α {:5.2}° Δ {:5.2} mm",
+                z.name, z.faces, z.area_m2, z.radius_m, z.alpha_max_deg, z.delta_max_mm
+            );
+        }
+        // The sign-change contour, within ±5 cm of the design.
+        assert_eq!(seg.sign_change_heights.len(), 1, "{variant:?}");
+        let h = seg.sign_change_heights[0] - spec.impost;
+        assert!((h - spec.inflection).abs() <= 0.05, "{variant:?}: {h}");
+        // The eight main sectors: four joints, two of each curvature.
+        let kinds: Vec<_> = seg.sectors.iter().map(|s| s.kind).collect();
+        assert_eq!(kinds.len(), 8, "{variant:?}: {kinds:?}");
+        use cupola::zones::SectorKind::*;
+        for (kind, count) in [(Joint, 4), (LowerCurvature, 2), (HigherCurvature, 2)] {
+            assert_eq!(
+                kinds.iter().filter(|k| **k == kind).count(),
+                count,
+                "{variant:?}: {kinds:?}"
+            );
+        }
+        // Every zone within tolerance; every face in a zone; areas add up.
+        assert!((seg.tolerance_mm - 20.0).abs() < 1e-9);
+        for z in &seg.zones {
+            assert!(z.delta_max_mm <= seg.tolerance_mm, "{variant:?}: {z:?}");
+            assert!(!z.boundary.is_empty(), "{}", z.name);
+        }
+        assert_eq!(seg.zone_of_face.len(), shell.triangle_count());
+        assert!(
+            seg.zone_of_face
+                .iter()
+                .all(|z| (*z as usize) < seg.zones.len())
+        );
+        let total: f64 = (0..shell.triangle_count())
+            .map(|t| {
+                let [a, b, c] = shell.triangle(t);
+                0.5 * (b - a).cross(c - a).length() as f64
+            })
+            .sum();
+        let zoned: f64 = seg.zones.iter().map(|z| z.area_m2).sum();
+        assert!((total - zoned).abs() < 1e-6 * total, "{total} {zoned}");
+        assert!(
+            (18..=40).contains(&seg.zones.len()),
+            "{variant:?}: {} zones",
+            seg.zones.len()
+        );
     }
 }

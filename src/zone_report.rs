@@ -1,0 +1,262 @@
+//! What `cupola segment` writes: the zone file (RON), the zone table (CSV) and the
+//! false-colour images (Gaussian and mean curvature, zones; top view and unrolled).
+//!
+//! The zone file is the whole [`Segmentation`] but the per-vertex fields: options, sectors,
+//! sign-change heights, tiers, every zone with its boundary loops, and the zone of every
+//! triangle of the input mesh, so AMOP (or another program) can take the zones without
+//! segmenting again. Every file is written atomically.
+
+use crate::contour::contours;
+use crate::falsecolour::{Canvas, ColourScale, zone_colour};
+use crate::files::write_atomic;
+use crate::mesh::Mesh;
+use crate::zones::{ArcParam, Segmentation, longest_closed, plan_angle};
+use glam::{DVec2, DVec3};
+use std::path::{Path, PathBuf};
+
+/// The zone table: one row per zone.
+pub fn zone_table_csv(seg: &Segmentation) -> String {
+    let mut out = String::from(
+        "zone,sector,sector_kind,tier,faces,area_m2,radius_m,alpha_max_deg,delta_max_mm,tolerance_mm\n",
+    );
+    for z in &seg.zones {
+        let kind = seg
+            .sectors
+            .get(z.sector)
+            .map_or("?".to_string(), |s| format!("{:?}", s.kind));
+        let radius = if z.radius_m.is_finite() {
+            format!("{:.3}", z.radius_m)
+        } else {
+            "inf".into()
+        };
+        out += &format!(
+            "{},{},{},{},{},{:.3},{},{:.3},{:.3},{:.3}\n",
+            z.name,
+            z.sector + 1,
+            kind,
+            z.tier + 1,
+            z.faces,
+            z.area_m2,
+            radius,
+            z.alpha_max_deg,
+            z.delta_max_mm,
+            seg.tolerance_mm
+        );
+    }
+    out
+}
+
+/// The zone file's text.
+pub fn zone_file_ron(seg: &Segmentation) -> Result<String, String> {
+    ron::ser::to_string_pretty(seg, ron::ser::PrettyConfig::default())
+        .map_err(|e| format!("cannot write the zone file: {e}"))
+}
+
+/// Which picture an image shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Picture {
+    Gaussian,
+    Mean,
+    Zones,
+}
+
+/// Which way it is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// Plan seen from above, north up.
+    Top,
+    /// Arc length along the lowest contour across (from the east), height up.
+    Unrolled,
+}
+
+const MARGIN: f64 = 40.0;
+const LEGEND: f64 = 110.0;
+
+/// Draws one picture of `mesh` (the mesh that was segmented) and its segmentation.
+pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width: u32) -> Canvas {
+    let positions: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    let (lo, hi) = (seg.tiers[0], seg.tiers[seg.tiers.len() - 1]);
+    // Sections need shared vertices across seams.
+    let (welded, _) = mesh.welded(1e-5);
+    let lowest = contours(&welded, lo + 0.5 * seg.options.contour_spacing_m, 1e6)
+        .first()
+        .and_then(|c| longest_closed(c).cloned());
+    let param = lowest
+        .as_ref()
+        .map(|l| ArcParam::new(&l.points, seg.centre));
+    let perimeter = param.as_ref().map_or(1.0, |p| p.length);
+    // From the east, anticlockwise.
+    let east = param.as_ref().map_or(0.0, |a| a.at(0.0));
+    let unrolled_u = |p: DVec3| {
+        param.as_ref().map_or(0.0, |a| {
+            (a.at(plan_angle(p, seg.centre)) - east).rem_euclid(a.length)
+        })
+    };
+    // Frame: world → pixel.
+    let (min, max) = positions.iter().fold(
+        (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)),
+        |(a, b), p| {
+            let q = DVec2::new(p.x, -p.z);
+            (a.min(q), b.max(q))
+        },
+    );
+    let (extent, top_scale) = match view {
+        View::Top => {
+            let e = (max - min).max(DVec2::splat(1e-6));
+            (e, (width as f64 - 2.0 * MARGIN) / e.x)
+        }
+        View::Unrolled => {
+            let e = DVec2::new(perimeter, (hi - lo).max(1e-6));
+            (e, (width as f64 - 2.0 * MARGIN) / e.x)
+        }
+    };
+    let height = (extent.y * top_scale + 2.0 * MARGIN + LEGEND).ceil() as u32;
+    let to_px = |p: DVec3, u: f64| match view {
+        View::Top => DVec2::new(
+            MARGIN + (p.x - min.x) * top_scale,
+            MARGIN + (max.y - -p.z) * top_scale,
+        ),
+        View::Unrolled => DVec2::new(MARGIN + u * top_scale, MARGIN + (hi - p.y) * top_scale),
+    };
+    let mut canvas = Canvas::new(width, height, [1.0, 1.0, 1.0]);
+    let scale = |values: &[f64]| ColourScale::for_values(values, &seg.curvature.area);
+    let (field, colour_scale): (Option<&[f64]>, Option<ColourScale>) = match picture {
+        Picture::Gaussian => (
+            Some(&seg.curvature.gaussian),
+            Some(scale(&seg.curvature.gaussian)),
+        ),
+        Picture::Mean => (Some(&seg.curvature.mean), Some(scale(&seg.curvature.mean))),
+        Picture::Zones => (None, None),
+    };
+    let us: Vec<f64> = positions.iter().map(|p| unrolled_u(*p)).collect();
+    for t in 0..mesh.triangle_count() {
+        let idx = [0, 1, 2].map(|k| mesh.indices[3 * t + k] as usize);
+        let colours = match (field, colour_scale) {
+            (Some(f), Some(s)) => idx.map(|v| s.colour(f[v])),
+            _ => [zone_colour(seg.zone_of_face[t] as usize); 3],
+        };
+        let depth = idx.map(|v| positions[v].y as f32);
+        match view {
+            View::Top => {
+                canvas.triangle(idx.map(|v| to_px(positions[v], 0.0)), depth, colours);
+            }
+            View::Unrolled => {
+                // Keep the triangle together across the seam, and draw it on both sides.
+                let u0 = us[idx[0]];
+                let u = idx.map(|v| {
+                    let d = us[v] - u0;
+                    us[v] - perimeter * (d / perimeter).round()
+                });
+                for shift in [0.0, perimeter, -perimeter] {
+                    let px = [0, 1, 2].map(|k| to_px(positions[idx[k]], u[k] + shift));
+                    canvas.triangle(px, [0.0; 3], colours);
+                }
+            }
+        }
+    }
+    if view == View::Unrolled {
+        // The copies drawn across the seam end at the frame.
+        let white = [1.0, 1.0, 1.0];
+        canvas.rect(DVec2::ZERO, DVec2::new(MARGIN, height as f64), white);
+        let right = width as f64 - MARGIN;
+        canvas.rect(
+            DVec2::new(right, 0.0),
+            DVec2::new(width as f64, height as f64),
+            white,
+        );
+    }
+    let black = [0.0, 0.0, 0.0];
+    let path = |canvas: &mut Canvas, points: &[DVec3], closed: bool, thick: u32, dash: u32, c| {
+        let n = points.len();
+        let segments = if closed { n } else { n.saturating_sub(1) };
+        for i in 0..segments {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            let (ua, ub) = (unrolled_u(a), unrolled_u(b));
+            if view == View::Unrolled && (ua - ub).abs() > 0.5 * perimeter {
+                continue;
+            }
+            canvas.line(to_px(a, ua), to_px(b, ub), thick, dash, c);
+        }
+    };
+    if picture != Picture::Zones {
+        for c in &seg.contours {
+            for l in &c.polylines {
+                path(&mut canvas, &l.points, l.closed, 1, 0, [0.25, 0.25, 0.25]);
+            }
+        }
+    }
+    let thick = if picture == Picture::Zones { 2 } else { 1 };
+    for z in &seg.zones {
+        for l in &z.boundary {
+            path(&mut canvas, l, true, thick, 0, black);
+        }
+    }
+    for &h in &seg.sign_change_heights {
+        for c in contours(&welded, h, 1e6) {
+            for l in &c.polylines {
+                path(&mut canvas, &l.points, l.closed, 3, 6, [1.0, 1.0, 1.0]);
+            }
+        }
+    }
+    if picture == Picture::Zones {
+        for z in &seg.zones {
+            let at = to_px(z.label_at, unrolled_u(z.label_at));
+            canvas.text(at, &z.name, 2, true, black, Some([1.0, 1.0, 1.0]));
+        }
+    }
+    let legend_origin = DVec2::new(MARGIN, height as f64 - LEGEND + 30.0);
+    match (picture, colour_scale) {
+        (Picture::Gaussian, Some(s)) => canvas.legend(
+            legend_origin,
+            DVec2::new(width as f64 - 2.0 * MARGIN, 18.0),
+            &s,
+            "GAUSSIAN CURVATURE K (1/M²)  GREEN: |K| NEAR 0, DEVELOPABLE  DASHED: K CHANGES SIGN",
+        ),
+        (Picture::Mean, Some(s)) => canvas.legend(
+            legend_origin,
+            DVec2::new(width as f64 - 2.0 * MARGIN, 18.0),
+            &s,
+            "MEAN CURVATURE H (1/M)  DASHED: K CHANGES SIGN",
+        ),
+        _ => canvas.text(
+            DVec2::new(width as f64 / 2.0, legend_origin.y + 20.0),
+            &format!(
+                "{} ZONES AT 1:{}  EVERY PREDICTED ERROR WITHIN {:.1} MM",
+                seg.zones.len(),
+                seg.options.scale,
+                seg.tolerance_mm
+            ),
+            2,
+            true,
+            black,
+            None,
+        ),
+    }
+    canvas
+}
+
+/// Writes the zone file, the zone table and the six images into `dir`; returns the paths.
+pub fn write_all(mesh: &Mesh, seg: &Segmentation, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut written = Vec::new();
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), String> {
+        let path = dir.join(name);
+        write_atomic(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push(path);
+        Ok(())
+    };
+    put("zones.ron", zone_file_ron(seg)?.as_bytes())?;
+    put("zones.csv", zone_table_csv(seg).as_bytes())?;
+    for (picture, name) in [
+        (Picture::Gaussian, "gaussian"),
+        (Picture::Mean, "mean"),
+        (Picture::Zones, "zones"),
+    ] {
+        for (view, suffix, width) in [(View::Top, "top", 1600), (View::Unrolled, "unrolled", 2400)]
+        {
+            let canvas = draw(mesh, seg, picture, view, width);
+            put(&format!("{name}_{suffix}.png"), &canvas.png())?;
+        }
+    }
+    Ok(written)
+}

@@ -1,0 +1,859 @@
+//! Zones of a dome fit for a drawing scale: the whole segmentation of the Pisa study (§3.4),
+//! from a mesh to named zones.
+//!
+//! [`segment_dome`] runs, in order:
+//! 1. curvature, with the estimator and smoothing chosen from the mesh
+//!    ([`CurvatureOptions::for_mesh`]) unless the caller fixes them;
+//! 2. the horizontal cut(s) where the area-weighted Gaussian curvature changes sign
+//!    ([`sign_change_heights`]), which split the dome into tiers;
+//! 3. the main sectors from the contours' plan curvature ([`main_sectors`]), each of a kind:
+//!    joint, lower or higher curvature;
+//! 4. the division of every sector × tier cell into fuses of equal contour arc length, as few
+//!    as keep every fuse within the tolerance of the drawing scale: `0.2 mm × N` at 1:N.
+//!
+//! The error of a fuse is predicted with the study's equation (3), `Δ = R·sin α·(1 − cos α)`,
+//! for an orthographic projection onto the plane of a mean normal. AMOP projects each band
+//! of a zone (a horizontal slab `band_m` high) onto the plane of the band's own mean normal,
+//! so the prediction is made band by band: across the band, bins `band_m` wide give the
+//! normal's deviation α from the band's mean normal and the projected distance w from the
+//! tangent point; eq. (2), `w = R·sin α·cos α`, gives the radius of the section R, and eq. (3)
+//! the loss Δ. Along the meridian the band's own height bounds α the same way; the two are
+//! added. A zone's R, α max and Δ max are those of its worst point.
+//!
+//! Limits: Y is up and the dome is star-shaped in plan about the centre of its lowest
+//! contour (each ray from the centre meets each contour once), as a dome on an oval or
+//! polygonal drum is. Zones follow mesh edges, so their boundaries step with the
+//! triangulation.
+
+use crate::contour::{Contour, contours, plan_curvature};
+use crate::curvature::{
+    Curvature, CurvatureOptions, MeshCharacter, curvature, mesh_character, sign_change_heights,
+};
+use crate::mesh::Mesh;
+use crate::progress::Progress;
+use crate::segment::{kinds, main_sectors};
+use glam::{DVec2, DVec3};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{PI, TAU};
+
+/// What the user asks of a segmentation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SegmentOptions {
+    /// The drawing scale's denominator N (1:N).
+    pub scale: f64,
+    /// Graphic tolerance on paper, millimetres (0.2 mm: a fine pen line).
+    pub graphic_tolerance_mm: f64,
+    /// Height of AMOP's bands, metres.
+    pub band_m: f64,
+    /// Spacing of the contours read for the main sectors, metres.
+    pub contour_spacing_m: f64,
+    /// Curvature estimator and smoothing; chosen from the mesh when `None`.
+    pub curvature: Option<CurvatureOptions>,
+    /// Most fuses in one sector × tier cell.
+    pub max_fuses: usize,
+}
+
+impl Default for SegmentOptions {
+    fn default() -> Self {
+        SegmentOptions {
+            scale: 100.0,
+            graphic_tolerance_mm: 0.2,
+            band_m: 0.25,
+            contour_spacing_m: 1.0,
+            curvature: None,
+            max_fuses: 64,
+        }
+    }
+}
+
+impl SegmentOptions {
+    /// The tolerance on the monument, metres: `graphic tolerance × N`.
+    pub fn tolerance_m(&self) -> f64 {
+        self.graphic_tolerance_mm * 1e-3 * self.scale
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let positive = |v: f64, what: &str| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{what} must be a positive number, not {v}"))
+            }
+        };
+        positive(self.scale, "the scale")?;
+        positive(self.graphic_tolerance_mm, "the graphic tolerance")?;
+        positive(self.band_m, "the band height")?;
+        positive(self.contour_spacing_m, "the contour spacing")?;
+        if self.max_fuses == 0 {
+            return Err("at least one fuse per sector is needed".into());
+        }
+        Ok(())
+    }
+}
+
+/// The three kinds of main sector the study reads in the contours.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SectorKind {
+    /// Contours close to straight lines.
+    Joint,
+    LowerCurvature,
+    HigherCurvature,
+}
+
+/// A main sector: the plan angles (from east, anticlockwise, radians) it runs between.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sector {
+    pub kind: SectorKind,
+    pub from_angle: f64,
+    pub to_angle: f64,
+}
+
+/// One zone: a fuse of a sector within a tier.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Zone {
+    /// `S<sector>-<fuse letter><tier>`, e.g. `S2-B1`: sector 2, its second fuse, lowest tier.
+    pub name: String,
+    pub sector: usize,
+    pub tier: usize,
+    pub fuse: usize,
+    pub faces: usize,
+    pub area_m2: f64,
+    /// Section radius at the point that governs Δ, metres (infinite where flat).
+    pub radius_m: f64,
+    /// Largest deviation of a normal from its band's projection normal, degrees.
+    pub alpha_max_deg: f64,
+    /// Predicted largest projection error, millimetres.
+    pub delta_max_mm: f64,
+    /// Where to write the zone's name: the centre of its face nearest its centroid.
+    pub label_at: DVec3,
+    /// Boundary loops along mesh edges, in the mesh's frame.
+    pub boundary: Vec<Vec<DVec3>>,
+}
+
+/// A finished segmentation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Segmentation {
+    pub options: SegmentOptions,
+    /// The options the curvature was computed with, and what they were chosen from.
+    pub curvature_options: CurvatureOptions,
+    pub mesh_character: MeshCharacter,
+    pub tolerance_mm: f64,
+    /// Plan centre (east, north in the local frame: x, −z).
+    pub centre: DVec2,
+    /// Heights (local y) of the contours where the Gaussian curvature changes sign.
+    pub sign_change_heights: Vec<f64>,
+    /// Heights of the tier boundaries: the mesh's lowest y, the sign changes, its highest y.
+    pub tiers: Vec<f64>,
+    pub sectors: Vec<Sector>,
+    pub zones: Vec<Zone>,
+    /// Zone of every triangle of the input mesh.
+    pub zone_of_face: Vec<u32>,
+    /// Curvature per vertex of the input mesh (not written to the zone file).
+    #[serde(skip)]
+    pub curvature: Curvature,
+    /// Contours every `contour_spacing_m` (not written to the zone file).
+    #[serde(skip)]
+    pub contours: Vec<Contour>,
+}
+
+/// Why a segmentation did not finish.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SegmentError {
+    Cancelled,
+    Failed(String),
+}
+
+impl std::fmt::Display for SegmentError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SegmentError::Cancelled => write!(f, "cancelled"),
+            SegmentError::Failed(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl From<String> for SegmentError {
+    fn from(e: String) -> Self {
+        SegmentError::Failed(e)
+    }
+}
+
+/// `Δ = R·sin α·(1 − cos α)`: the study's equation (3).
+pub fn projection_error(radius_m: f64, alpha: f64) -> f64 {
+    radius_m * alpha.sin() * (1.0 - alpha.cos())
+}
+
+/// Segments `mesh` (a dome's intrados, Y up) into zones. Reports through `progress` and stops
+/// with [`SegmentError::Cancelled`] soon after it is cancelled.
+pub fn segment_dome(
+    mesh: &Mesh,
+    options: &SegmentOptions,
+    progress: &Progress,
+) -> Result<Segmentation, SegmentError> {
+    options.check()?;
+    mesh.validate()?;
+    if mesh.triangle_count() == 0 {
+        return Err(SegmentError::Failed("the mesh has no triangles".into()));
+    }
+    let step = |f: f32| {
+        progress.set(f);
+        if progress.is_cancelled() {
+            Err(SegmentError::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
+    step(0.0)?;
+    // Curvature and contours need shared vertices; seams and split normals are welded.
+    let (welded, map) = mesh.welded(1e-5);
+    let (curvature_options, character) = match options.curvature {
+        Some(c) => (c, mesh_character(&welded)?),
+        None => CurvatureOptions::for_mesh(&welded)?,
+    };
+    step(0.05)?;
+    let k = curvature(&welded, &curvature_options)?;
+    step(0.4)?;
+
+    let (lo, hi) = welded
+        .positions
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| {
+            (a.min(p.y as f64), b.max(p.y as f64))
+        });
+    if hi - lo < 4.0 * options.band_m {
+        return Err(SegmentError::Failed(format!(
+            "the mesh is {:.2} m high: too low to be a dome read in bands of {} m",
+            hi - lo,
+            options.band_m
+        )));
+    }
+    let signs = sign_changes(&welded, &k, lo, hi);
+    step(0.45)?;
+    let spacing = options.contour_spacing_m;
+    let all_contours = contours(&welded, lo + 0.5 * spacing, spacing);
+    let lowest = all_contours
+        .first()
+        .and_then(longest_closed)
+        .ok_or_else(|| "no closed horizontal section: is Y up, and is this a dome?".to_string())?;
+    let centre = plan_centroid(&lowest.points);
+    let top = signs.first().copied().unwrap_or(lo + 0.75 * (hi - lo));
+    let below: Vec<Contour> = contours(&welded, lo + 0.05 * (hi - lo), spacing)
+        .into_iter()
+        .filter(|c| c.height < top && longest_closed(c).is_some())
+        .collect();
+    // Plan curvature is a second difference: noise and irregular sections need a wider window.
+    let clean = curvature_options.smoothing_m == 0.0
+        && character.irregular_valence <= crate::curvature::IRREGULAR_VALENCE;
+    let window = if clean { 0.5 } else { 1.0 };
+    let cuts = main_sectors(&below, window, 0.3);
+    step(0.55)?;
+    let mut sectors = sectors_from_cuts(&cuts, &lowest, centre, window);
+
+    let mut tiers = vec![lo];
+    tiers.extend(signs.iter().copied());
+    tiers.push(hi);
+    let faces = face_samples(&welded, centre, lo, options.band_m);
+    // One arc-length parametrisation per tier, from its middle section.
+    let params: Vec<ArcParam> = tiers
+        .windows(2)
+        .map(|w| {
+            let at = 0.5 * (w[0] + w[1]);
+            crate::contour::contours(&welded, at, 10.0 * (hi - lo))
+                .first()
+                .and_then(longest_closed)
+                .map(|l| ArcParam::new(&l.points, centre))
+                .unwrap_or_else(|| ArcParam::new(&lowest.points, centre))
+        })
+        .collect();
+    let tier_of = |y: f64| tiers[1..tiers.len() - 1].iter().filter(|h| y > **h).count();
+    let tolerance = options.tolerance_m();
+    let tier_count = tiers.len() - 1;
+    let cells = sectors.len() * tier_count;
+    // Faces by cell (sector-major), each with its place along the sector's arc in [0, 1).
+    let mut by_cell: Vec<Vec<(usize, f64)>> = vec![Vec::new(); cells];
+    for (i, f) in faces.iter().enumerate() {
+        if f.area <= 0.0 {
+            continue;
+        }
+        let tier = tier_of(f.anchor_y);
+        let Some(sector) = sectors
+            .iter()
+            .position(|s| within(f.angle, s.from_angle, s.to_angle))
+        else {
+            continue;
+        };
+        let param = &params[tier];
+        let (l0, span) = param.span(sectors[sector].from_angle, sectors[sector].to_angle);
+        let t = (param.at(f.angle) - l0).rem_euclid(param.length) / span;
+        by_cell[sector * tier_count + tier].push((i, t.min(1.0)));
+    }
+    let mut zone_of_face = vec![u32::MAX; faces.len()];
+    let mut zones: Vec<Zone> = Vec::new();
+    for (cell, members) in by_cell.iter().enumerate() {
+        let (sector, tier) = (cell / tier_count, cell % tier_count);
+        step(0.55 + 0.35 * cell as f32 / cells as f32)?;
+        if members.is_empty() {
+            continue;
+        }
+        let mut chosen = None;
+        for n in 1..=options.max_fuses {
+            let fuse_of = |t: f64| ((t * n as f64).floor() as usize).min(n - 1);
+            let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
+            for &(i, t) in members {
+                groups[fuse_of(t)].push(i);
+            }
+            let errors: Vec<FuseError> = groups
+                .iter()
+                .map(|g| fuse_error(&faces, g, options.band_m))
+                .collect();
+            let fits = errors.iter().all(|e| e.delta <= tolerance);
+            if fits || n == options.max_fuses {
+                chosen = Some((groups, errors, fits));
+                break;
+            }
+        }
+        let (groups, errors, fits) = chosen.expect("max_fuses is at least 1");
+        if !fits {
+            return Err(SegmentError::Failed(format!(
+                "sector {} (tier {}) needs more than {} fuses to stay within {:.1} mm",
+                sector + 1,
+                tier + 1,
+                options.max_fuses,
+                tolerance * 1e3
+            )));
+        }
+        for (fuse, (group, error)) in groups.iter().zip(errors).enumerate() {
+            if group.is_empty() {
+                continue;
+            }
+            let id = zones.len() as u32;
+            for &f in group {
+                zone_of_face[f] = id;
+            }
+            let area: f64 = group.iter().map(|&f| faces[f].area).sum();
+            let mean = group
+                .iter()
+                .fold(DVec3::ZERO, |a, &f| a + faces[f].centroid * faces[f].area)
+                / area;
+            let label_at = group
+                .iter()
+                .map(|&f| faces[f].centroid)
+                .min_by(|a, b| a.distance(mean).total_cmp(&b.distance(mean)))
+                .unwrap_or(mean);
+            zones.push(Zone {
+                name: format!("S{}-{}{}", sector + 1, fuse_letter(fuse), tier + 1),
+                sector,
+                tier,
+                fuse,
+                faces: group.len(),
+                area_m2: area,
+                radius_m: error.radius,
+                alpha_max_deg: error.alpha_max.to_degrees(),
+                delta_max_mm: error.delta * 1e3,
+                label_at,
+                boundary: Vec::new(),
+            });
+        }
+    }
+    // Degenerate triangles (no area) join the zone of a neighbour, or the first zone.
+    fill_unassigned(&welded, &mut zone_of_face);
+    step(0.92)?;
+    for (z, loops) in zone_boundaries(&welded, &zone_of_face, zones.len())
+        .into_iter()
+        .enumerate()
+    {
+        zones[z].boundary = loops;
+    }
+    for s in &mut sectors {
+        s.from_angle = wrap(s.from_angle);
+        s.to_angle = wrap(s.to_angle);
+    }
+    // Fields back onto the input's vertices.
+    let unweld = |v: &[f64]| map.iter().map(|&w| v[w as usize]).collect::<Vec<f64>>();
+    let curvature = Curvature {
+        gaussian: unweld(&k.gaussian),
+        mean: unweld(&k.mean),
+        k1: unweld(&k.k1),
+        k2: unweld(&k.k2),
+        dir1: map.iter().map(|&w| k.dir1[w as usize]).collect(),
+        area: unweld(&k.area),
+        boundary: map.iter().map(|&w| k.boundary[w as usize]).collect(),
+        degenerate: k.degenerate,
+    };
+    step(1.0)?;
+    Ok(Segmentation {
+        options: options.clone(),
+        curvature_options,
+        mesh_character: character,
+        tolerance_mm: tolerance * 1e3,
+        centre,
+        sign_change_heights: signs,
+        tiers,
+        sectors,
+        zones,
+        zone_of_face,
+        curvature,
+        contours: all_contours,
+    })
+}
+
+fn fuse_letter(i: usize) -> String {
+    let letters = b"ABCDEFGHIJKLMNOPQRSTUVWXYZ";
+    if i < 26 {
+        (letters[i] as char).to_string()
+    } else {
+        format!("{}{}", fuse_letter(i / 26 - 1), letters[i % 26] as char)
+    }
+}
+
+/// Angle into (−π, π].
+fn wrap(a: f64) -> f64 {
+    let w = (a + PI).rem_euclid(TAU) - PI;
+    if w <= -PI { w + TAU } else { w }
+}
+
+/// Whether angle `x` lies in the anticlockwise span from `lo` to `hi`.
+fn within(x: f64, lo: f64, hi: f64) -> bool {
+    let span = (hi - lo).rem_euclid(TAU);
+    let span = if span == 0.0 { TAU } else { span };
+    (x - lo).rem_euclid(TAU) < span
+}
+
+pub(crate) fn longest_closed(c: &Contour) -> Option<&crate::contour::Polyline> {
+    c.polylines
+        .iter()
+        .filter(|p| p.closed && p.points.len() >= 3)
+        .max_by(|a, b| a.length().total_cmp(&b.length()))
+}
+
+/// Area centroid of a closed polygon in plan (x, −z).
+fn plan_centroid(points: &[DVec3]) -> DVec2 {
+    let pts: Vec<DVec2> = points.iter().map(|p| DVec2::new(p.x, -p.z)).collect();
+    let (mut a, mut c) = (0.0, DVec2::ZERO);
+    for i in 0..pts.len() {
+        let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
+        let cross = p.perp_dot(q);
+        a += cross;
+        c += (p + q) * cross;
+    }
+    if a.abs() < 1e-12 {
+        pts.iter().fold(DVec2::ZERO, |s, p| s + *p) / pts.len() as f64
+    } else {
+        c / (3.0 * a)
+    }
+}
+
+pub(crate) fn plan_angle(p: DVec3, centre: DVec2) -> f64 {
+    let d = DVec2::new(p.x, -p.z) - centre;
+    d.y.atan2(d.x)
+}
+
+/// Sign changes of the area-weighted Gaussian curvature by height, half a metre clear of
+/// the rims (where boundary vertices and the lantern ring disturb it).
+fn sign_changes(mesh: &Mesh, k: &Curvature, lo: f64, hi: f64) -> Vec<f64> {
+    let (mut hs, mut ks, mut ws) = (Vec::new(), Vec::new(), Vec::new());
+    for (v, p) in mesh.positions.iter().enumerate() {
+        let y = p.y as f64;
+        if y > lo + 0.5 && y < hi - 0.5 && !k.boundary[v] && k.area[v] > 0.0 {
+            hs.push(y);
+            ks.push(k.gaussian[v]);
+            ws.push(k.area[v]);
+        }
+    }
+    if hs.is_empty() {
+        return Vec::new();
+    }
+    sign_change_heights(&hs, &ks, &ws, 0.2)
+}
+
+/// Sectors between consecutive cuts, each classified by the mean |plan curvature| of the
+/// lowest contour over it. No cuts: one sector all round.
+fn sectors_from_cuts(
+    cuts: &[crate::segment::SectorCut],
+    lowest: &crate::contour::Polyline,
+    centre: DVec2,
+    window: f64,
+) -> Vec<Sector> {
+    let mut angles: Vec<f64> = cuts.iter().map(|c| c.angle).collect();
+    angles.sort_by(f64::total_cmp);
+    // Sector 1 is the one the east (angle 0) lies in; the rest follow anticlockwise.
+    match angles.iter().rposition(|a| *a <= 0.0) {
+        Some(first) => angles.rotate_left(first),
+        None if !angles.is_empty() => angles.rotate_right(1),
+        None => {}
+    }
+    if angles.len() < 2 {
+        let a = angles.first().copied().unwrap_or(0.0);
+        return vec![Sector {
+            kind: SectorKind::LowerCurvature,
+            from_angle: a,
+            to_angle: a + TAU,
+        }];
+    }
+    let kappa = plan_curvature(lowest, window);
+    let spans: Vec<(f64, f64)> = (0..angles.len())
+        .map(|i| {
+            let next = angles[(i + 1) % angles.len()];
+            (angles[i], if next > angles[i] { next } else { next + TAU })
+        })
+        .collect();
+    let means: Vec<f64> = spans
+        .iter()
+        .map(|&(a0, a1)| {
+            let vals: Vec<f64> = lowest
+                .points
+                .iter()
+                .zip(&kappa)
+                .filter(|(p, _)| within(plan_angle(**p, centre), a0, a1))
+                .map(|(_, k)| k.abs())
+                .collect();
+            vals.iter().sum::<f64>() / vals.len().max(1) as f64
+        })
+        .collect();
+    let kind = if means.len() >= 3 {
+        kinds(&means)
+    } else {
+        vec![1; means.len()]
+    };
+    spans
+        .iter()
+        .zip(kind)
+        .map(|(&(from_angle, to_angle), k)| Sector {
+            kind: match k {
+                0 => SectorKind::Joint,
+                1 => SectorKind::LowerCurvature,
+                _ => SectorKind::HigherCurvature,
+            },
+            from_angle,
+            to_angle,
+        })
+        .collect()
+}
+
+/// Arc length along a closed contour as a function of plan angle about the centre.
+pub(crate) struct ArcParam {
+    /// (unwrapped angle, arc length from the first point), angles increasing.
+    table: Vec<(f64, f64)>,
+    pub(crate) length: f64,
+}
+
+impl ArcParam {
+    pub(crate) fn new(points: &[DVec3], centre: DVec2) -> ArcParam {
+        let mut table = Vec::with_capacity(points.len() + 1);
+        let (mut s, mut prev_angle) = (0.0, plan_angle(points[0], centre));
+        table.push((prev_angle, 0.0));
+        for i in 1..=points.len() {
+            let p = points[i % points.len()];
+            s += p.distance(points[i - 1]);
+            let mut a = plan_angle(p, centre);
+            // Contours run anticlockwise: unwrap so angles keep increasing.
+            while a < prev_angle - PI {
+                a += TAU;
+            }
+            while a > prev_angle + PI {
+                a -= TAU;
+            }
+            table.push((a, s));
+            prev_angle = a;
+        }
+        ArcParam { table, length: s }
+    }
+
+    /// Arc length at plan angle `a`, in [0, length).
+    pub(crate) fn at(&self, a: f64) -> f64 {
+        let first = self.table[0].0;
+        let a = first + (a - first).rem_euclid(TAU);
+        let i = self.table.partition_point(|e| e.0 <= a);
+        let s = if i == 0 {
+            0.0
+        } else if i >= self.table.len() {
+            self.length
+        } else {
+            let ((a0, s0), (a1, s1)) = (self.table[i - 1], self.table[i]);
+            if a1 > a0 {
+                s0 + (s1 - s0) * (a - a0) / (a1 - a0)
+            } else {
+                s0
+            }
+        };
+        s.rem_euclid(self.length.max(1e-12))
+    }
+
+    /// Start and length of the arc from angle `a0` anticlockwise to `a1`.
+    fn span(&self, a0: f64, a1: f64) -> (f64, f64) {
+        let l0 = self.at(a0);
+        if (a1 - a0 - TAU).abs() < 1e-9 {
+            return (l0, self.length);
+        }
+        let span = (self.at(a1) - l0).rem_euclid(self.length);
+        (l0, if span > 0.0 { span } else { self.length })
+    }
+}
+
+/// What the segmentation needs of each triangle.
+struct FaceSample {
+    centroid: DVec3,
+    normal: DVec3,
+    area: f64,
+    /// Plan angle and height the triangle is placed by.
+    angle: f64,
+    anchor_y: f64,
+    band: i64,
+}
+
+fn face_samples(mesh: &Mesh, centre: DVec2, lo: f64, band_m: f64) -> Vec<FaceSample> {
+    (0..mesh.triangle_count())
+        .map(|t| {
+            let corners = mesh.triangle(t).map(|p| p.as_dvec3());
+            let [a, b, c] = corners;
+            let cross = (b - a).cross(c - a);
+            let centroid = (a + b + c) / 3.0;
+            let mid = plan_angle(centroid, centre);
+            // A triangle is placed by its most clockwise and its lowest corner, not by its
+            // centroid: the two triangles of a quad then fall on the same side of a cut, and
+            // zone boundaries run along mesh lines instead of zigzagging across them.
+            let angle = corners
+                .iter()
+                .map(|p| mid + wrap(plan_angle(*p, centre) - mid))
+                .fold(f64::INFINITY, f64::min);
+            let lowest = corners.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+            FaceSample {
+                centroid,
+                normal: cross.normalize_or_zero(),
+                area: 0.5 * cross.length(),
+                angle: wrap(angle + 1e-9),
+                anchor_y: lowest + 1e-6,
+                band: ((centroid.y - lo) / band_m).floor() as i64,
+            }
+        })
+        .collect()
+}
+
+/// A fuse's predicted projection error at its worst point.
+#[derive(Clone, Copy, Debug, Default)]
+struct FuseError {
+    delta: f64,
+    alpha_max: f64,
+    radius: f64,
+}
+
+/// Eq. (2)–(3) at one point: normal deviation `alpha`, projected distance `w` from the
+/// tangent point. Returns (R, Δ).
+fn point_error(alpha: f64, w: f64) -> (f64, f64) {
+    if alpha >= PI / 2.0 {
+        return (f64::INFINITY, f64::INFINITY);
+    }
+    if alpha < 1e-9 {
+        return (f64::INFINITY, 0.0);
+    }
+    let radius = w / (alpha.sin() * alpha.cos());
+    (radius, projection_error(radius, alpha))
+}
+
+/// Mean normal of some faces, area-weighted.
+fn mean_normal(faces: &[FaceSample], of: impl Iterator<Item = usize>) -> DVec3 {
+    of.fold(DVec3::ZERO, |a, f| a + faces[f].normal * faces[f].area)
+        .normalize_or_zero()
+}
+
+/// The predicted error of a fuse, band by band (see the module doc).
+fn fuse_error(faces: &[FaceSample], group: &[usize], band_m: f64) -> FuseError {
+    let mut bands: std::collections::BTreeMap<i64, Vec<usize>> = Default::default();
+    for &f in group {
+        bands.entry(faces[f].band).or_default().push(f);
+    }
+    let mut worst = FuseError::default();
+    fn consider(worst: &mut FuseError, alpha: f64, w: f64) -> f64 {
+        let (radius, delta) = point_error(alpha, w);
+        worst.alpha_max = worst.alpha_max.max(alpha);
+        if delta > worst.delta || worst.radius == 0.0 {
+            worst.delta = worst.delta.max(delta);
+            worst.radius = radius;
+        }
+        delta
+    }
+    for members in bands.values() {
+        let n = mean_normal(faces, members.iter().copied());
+        if n == DVec3::ZERO {
+            continue;
+        }
+        // Across the band: bins band_m wide along the horizontal direction of the plane.
+        let up = DVec3::Y;
+        let across = {
+            let t = up.cross(n);
+            if t.length() < 1e-6 {
+                n.any_orthonormal_vector()
+            } else {
+                t.normalize()
+            }
+        };
+        let along = n.cross(across);
+        let mut bins: std::collections::BTreeMap<i64, (DVec3, f64, f64, f64)> = Default::default();
+        for &f in members {
+            let s = faces[f].centroid.dot(across);
+            let e = bins.entry((s / band_m).floor() as i64).or_insert((
+                DVec3::ZERO,
+                0.0,
+                f64::MAX,
+                f64::MIN,
+            ));
+            e.0 += faces[f].normal * faces[f].area;
+            e.1 += s * faces[f].area;
+            e.2 = e.2.min(s);
+            e.3 = e.3.max(s);
+        }
+        let bins: Vec<(f64, f64, f64, f64)> = bins
+            .values()
+            .filter(|b| b.0.length() > 0.0)
+            .map(|b| {
+                let area = b.0.length();
+                let alpha = b.0.normalize().dot(n).clamp(-1.0, 1.0).acos();
+                (alpha, b.1 / area, b.2, b.3)
+            })
+            .collect();
+        // The tangent point: the bin whose normal is closest to the band's.
+        let Some(tangent) = bins.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map(|b| b.1) else {
+            continue;
+        };
+        let mut across_delta: f64 = 0.0;
+        for &(alpha, _, min_s, max_s) in &bins {
+            let w = (max_s - tangent).abs().max((min_s - tangent).abs());
+            across_delta = across_delta.max(consider(&mut worst, alpha, w));
+        }
+        // Along the meridian: the upper and lower halves of the band.
+        let mid = members
+            .iter()
+            .map(|&f| faces[f].centroid.dot(along))
+            .sum::<f64>()
+            / members.len() as f64;
+        let half = |upper: bool| {
+            mean_normal(
+                faces,
+                members
+                    .iter()
+                    .copied()
+                    .filter(|&f| (faces[f].centroid.dot(along) > mid) == upper),
+            )
+        };
+        let (nu, nl) = (half(true), half(false));
+        if nu != DVec3::ZERO && nl != DVec3::ZERO {
+            let alpha = nu.dot(nl).clamp(-1.0, 1.0).acos();
+            let (_, meridian_delta) = point_error(alpha, 0.5 * band_m);
+            let total = across_delta + meridian_delta;
+            if total > worst.delta {
+                worst.delta = total;
+            }
+        }
+    }
+    worst
+}
+
+/// Triangles left without a zone (degenerate ones) take a neighbour's.
+fn fill_unassigned(mesh: &Mesh, zone_of_face: &mut [u32]) {
+    if !zone_of_face.contains(&u32::MAX) {
+        return;
+    }
+    let mut by_vertex = vec![u32::MAX; mesh.positions.len()];
+    for (t, z) in zone_of_face.iter().enumerate() {
+        if *z != u32::MAX {
+            for &v in &mesh.indices[3 * t..3 * t + 3] {
+                by_vertex[v as usize] = *z;
+            }
+        }
+    }
+    for t in 0..zone_of_face.len() {
+        if zone_of_face[t] == u32::MAX {
+            zone_of_face[t] = mesh.indices[3 * t..3 * t + 3]
+                .iter()
+                .map(|&v| by_vertex[v as usize])
+                .find(|z| *z != u32::MAX)
+                .unwrap_or(0);
+        }
+    }
+}
+
+/// Boundary loops of every zone: the edges of its triangles that no other triangle of the
+/// zone shares, chained in the triangles' winding.
+pub fn zone_boundaries(mesh: &Mesh, zone_of_face: &[u32], zones: usize) -> Vec<Vec<Vec<DVec3>>> {
+    // Every directed edge with its zone; an edge is inner when its reverse is in the same zone.
+    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.indices.len());
+    for (t, &z) in zone_of_face.iter().enumerate() {
+        let i = &mesh.indices[3 * t..3 * t + 3];
+        for k in 0..3 {
+            edges.push((i[k], i[(k + 1) % 3], z));
+        }
+    }
+    let mut keys: Vec<(u32, u32, u32)> = edges.iter().map(|&(a, b, z)| (z, a, b)).collect();
+    keys.sort_unstable();
+    let inner = |z: u32, a: u32, b: u32| keys.binary_search(&(z, b, a)).is_ok();
+    let mut per_zone: Vec<Vec<(u32, u32)>> = vec![Vec::new(); zones];
+    for &(a, b, z) in &edges {
+        if (z as usize) < zones && a != b && !inner(z, a, b) {
+            per_zone[z as usize].push((a, b));
+        }
+    }
+    per_zone
+        .into_iter()
+        .map(|mut list| {
+            list.sort_unstable();
+            let mut used = vec![false; list.len()];
+            let mut loops = Vec::new();
+            for start in 0..list.len() {
+                if used[start] {
+                    continue;
+                }
+                used[start] = true;
+                let first = list[start].0;
+                let mut chain = vec![first];
+                let mut at = list[start].1;
+                while at != first {
+                    chain.push(at);
+                    let from = list.partition_point(|e| e.0 < at);
+                    let next = (from..list.len())
+                        .take_while(|&i| list[i].0 == at)
+                        .find(|&i| !used[i]);
+                    match next {
+                        Some(i) => {
+                            used[i] = true;
+                            at = list[i].1;
+                        }
+                        None => break,
+                    }
+                }
+                loops.push(
+                    chain
+                        .into_iter()
+                        .map(|v| mesh.positions[v as usize].as_dvec3())
+                        .collect(),
+                );
+            }
+            loops
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_error_formula_is_the_studys() {
+        // R = 17 m, α = 0.1 rad: 17·sin 0.1·(1 − cos 0.1).
+        let d = projection_error(17.0, 0.1);
+        assert!((d - 17.0 * 0.1f64.sin() * (1.0 - 0.1f64.cos())).abs() < 1e-15);
+        // Eq. (2) inverted: on a circle of radius R the point at α is w = R·sin α·cos α away.
+        let (r, delta) = point_error(0.2, 5.0 * 0.2f64.sin() * 0.2f64.cos());
+        assert!((r - 5.0).abs() < 1e-12 && (delta - projection_error(5.0, 0.2)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn angles_wrap_and_spans_go_anticlockwise() {
+        assert!(within(3.0, 2.5, -2.5));
+        assert!(within(-3.0, 2.5, -2.5));
+        assert!(!within(0.0, 2.5, -2.5));
+        assert!(within(0.1, 0.0, TAU));
+        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
+        assert_eq!(fuse_letter(0), "A");
+        assert_eq!(fuse_letter(27), "AB");
+    }
+}
