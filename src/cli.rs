@@ -54,6 +54,9 @@ pub enum Command {
         /// Colour the surfaces by survey points per m².
         #[arg(long)]
         density: bool,
+        /// Segment the dome and show its Gaussian or mean curvature, or its zones.
+        #[arg(long, value_enum)]
+        dome: Option<DomeViewArg>,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {
@@ -75,6 +78,24 @@ pub enum Command {
         #[arg(short, long, default_value = "zones")]
         output: PathBuf,
     },
+}
+
+/// The dome views `render --dome` can show.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DomeViewArg {
+    Gaussian,
+    Mean,
+    Zones,
+}
+
+impl From<DomeViewArg> for crate::app::dome::DomeView {
+    fn from(v: DomeViewArg) -> Self {
+        match v {
+            DomeViewArg::Gaussian => crate::app::dome::DomeView::Gaussian,
+            DomeViewArg::Mean => crate::app::dome::DomeView::Mean,
+            DomeViewArg::Zones => crate::app::dome::DomeView::Zones,
+        }
+    }
 }
 
 /// Reads the dome mesh to segment from a glTF: the node named `node`, else the mesh with the

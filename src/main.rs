@@ -42,11 +42,13 @@ fn main() -> ExitCode {
             output,
             survey_points,
             density,
+            dome,
         }) => {
             let start = std::time::Instant::now();
             let overlays = app::RenderOverlays {
                 survey_points,
                 density,
+                dome: dome.map(Into::into),
             };
             scene_for_path(&scene)
                 .and_then(|s| app::render_to_png(s, viewpoint, size, output.clone(), overlays))

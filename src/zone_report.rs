@@ -78,9 +78,10 @@ pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width
     let (lo, hi) = (seg.tiers[0], seg.tiers[seg.tiers.len() - 1]);
     // Sections need shared vertices across seams.
     let (welded, _) = mesh.welded(1e-5);
-    let lowest = contours(&welded, lo + 0.5 * seg.options.contour_spacing_m, 1e6)
-        .first()
-        .and_then(|c| longest_closed(c).cloned());
+    let spacing = seg.options.contour_spacing_m;
+    let lowest = contours(&welded, lo + 0.5 * spacing, spacing)
+        .iter()
+        .find_map(|c| longest_closed(c).cloned());
     let param = lowest
         .as_ref()
         .map(|l| ArcParam::new(&l.points, seg.centre));

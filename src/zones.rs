@@ -231,9 +231,10 @@ pub fn segment_dome(
     step(0.45)?;
     let spacing = options.contour_spacing_m;
     let all_contours = contours(&welded, lo + 0.5 * spacing, spacing);
+    // The lowest section that closes (a hole at the springing opens the first ones).
     let lowest = all_contours
-        .first()
-        .and_then(longest_closed)
+        .iter()
+        .find_map(longest_closed)
         .ok_or_else(|| "no closed horizontal section: is Y up, and is this a dome?".to_string())?;
     let centre = plan_centroid(&lowest.points);
     let top = signs.first().copied().unwrap_or(lo + 0.75 * (hi - lo));

@@ -73,6 +73,8 @@ fn capture_when_ready(
     status: Res<SceneStatus>,
     waiting: Res<PipelinesWaiting>,
     target: Option<Res<CaptureTarget>>,
+    dome: Option<Res<super::dome::DomeAnalysis>>,
+    overlay: Option<Res<super::dome::DomeOverlay>>,
     mut progress: ResMut<CaptureProgress>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -89,6 +91,19 @@ fn capture_when_ready(
     }
     if progress.requested || !status.is_ready() {
         return;
+    }
+    // A dome view waits for its segmentation.
+    if let (Some(dome), Some(overlay)) = (&dome, &overlay)
+        && overlay.view != super::dome::DomeView::Surface
+    {
+        if let super::dome::DomeStatus::Failed(e) = &dome.status {
+            error!("cannot segment the dome: {e}");
+            exit.write(AppExit::error());
+            return;
+        }
+        if dome.is_running() || dome.result.is_none() {
+            return;
+        }
     }
     let Some(target) = target else { return };
     if waiting.0.load(Ordering::Relaxed) == 0 {

@@ -4,6 +4,8 @@
 //! - [`navigation::NavigationPlugin`]: orbit, walk and fly; viewpoints.
 //! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements, session.
 //! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green.
+//! - [`dome::DomePlugin`]: curvature and zones of a dome in the background, false-colour
+//!   overlays, contours and zone boundaries ([`dome_ui`] is its window).
 //! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
 //! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
@@ -12,6 +14,8 @@
 //! window and no X server, on any Vulkan driver including Mesa's software lavapipe.
 
 pub mod capture;
+pub mod dome;
+pub mod dome_ui;
 pub mod measure;
 pub mod navigation;
 pub mod scene;
@@ -39,6 +43,8 @@ pub struct RenderOverlays {
     pub survey_points: bool,
     /// Surfaces coloured by survey points per m².
     pub density: bool,
+    /// Segment the dome first and show this view of it.
+    pub dome: Option<dome::DomeView>,
 }
 
 /// Options of the windowed walkthrough.
@@ -96,6 +102,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         navigation::NavigationPlugin,
         survey::SurveyPlugin,
         measure::MeasurePlugin,
+        dome::DomePlugin,
         textures::TextureMipsPlugin,
         ui::UiPlugin,
     ))
@@ -166,6 +173,11 @@ pub fn render_to_png(
         density: overlays.density,
         ..default()
     })
+    .add_plugins(dome::DomePlugin)
+    .insert_resource(dome::DomeOverlay {
+        view: overlays.dome.unwrap_or_default(),
+        ..default()
+    })
     .insert_resource(scene::CurrentScene(scene))
     .add_systems(
         Startup,
@@ -187,6 +199,20 @@ pub fn render_to_png(
             commands.insert_resource(capture::CaptureTarget(target));
         },
     );
+    if overlays.dome.is_some() {
+        // Segment once the scene is in place; the capture waits for the result.
+        app.add_systems(
+            Update,
+            |status: Res<scene::SceneStatus>,
+             mut sent: Local<bool>,
+             mut run: MessageWriter<dome::RunSegmentation>| {
+                if !*sent && status.is_ready() {
+                    *sent = true;
+                    run.write(dome::RunSegmentation);
+                }
+            },
+        );
+    }
     match app.run() {
         AppExit::Success => Ok(()),
         AppExit::Error(code) => Err(format!(

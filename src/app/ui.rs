@@ -27,7 +27,10 @@ impl Plugin for UiPlugin {
             .init_resource::<UiState>()
             .init_resource::<ViewRect>()
             .add_systems(Update, (open_dropped_files, ui_shortcuts))
-            .add_systems(EguiPrimaryContextPass, (draw_ui, draw_measure_ui).chain());
+            .add_systems(
+                EguiPrimaryContextPass,
+                (draw_ui, draw_measure_ui, super::dome_ui::draw_dome_ui).chain(),
+            );
     }
 }
 

@@ -282,3 +282,145 @@ fn every_variant_segments_into_zones_within_the_tolerance_of_1_100() {
         );
     }
 }
+
+#[test]
+fn a_coarser_scale_needs_fewer_zones_and_each_stays_within_its_tolerance() {
+    let spec = DomeSpec::default();
+    let shell = dome::shell(&spec, Variant::Quads);
+    let progress = cupola::progress::Progress::default();
+    let count = |scale: f64| {
+        let options = cupola::zones::SegmentOptions {
+            scale,
+            ..Default::default()
+        };
+        let seg = cupola::zones::segment_dome(&shell, &options, &progress).unwrap();
+        assert!((seg.tolerance_mm - 0.2 * scale).abs() < 1e-9);
+        for z in &seg.zones {
+            assert!(z.delta_max_mm <= seg.tolerance_mm, "1:{scale}: {z:?}");
+            // The table's Δ is eq. (3) at the zone's worst point.
+            if z.radius_m.is_finite() && z.delta_max_mm > 1.0 {
+                let alpha = z.alpha_max_deg.to_radians();
+                let bound = cupola::zones::projection_error(z.radius_m, alpha) * 1e3;
+                assert!(bound > 0.0 && z.delta_max_mm <= 1.5 * bound + 0.5, "{z:?}");
+            }
+        }
+        seg.zones.len()
+    };
+    let (fine, standard, coarse) = (count(50.0), count(100.0), count(200.0));
+    println!("zones at 1:50 {fine}, 1:100 {standard}, 1:200 {coarse}");
+    assert!(
+        fine > standard && standard > coarse,
+        "{fine} {standard} {coarse}"
+    );
+}
+
+#[test]
+fn bad_meshes_give_errors_or_results_never_a_panic() {
+    use cupola::zones::{SegmentOptions, segment_dome};
+    let progress = cupola::progress::Progress::default();
+    let options = SegmentOptions::default();
+    // A flat floor is no dome.
+    let (_, floor) = dome::drum_and_floor(&DomeSpec::default());
+    let e = segment_dome(&floor, &options, &progress).unwrap_err();
+    assert!(e.to_string().contains("too low"), "{e}");
+    // NaN and bad indices are named.
+    let mut shell = dome::shell(&DomeSpec::default(), Variant::Quads);
+    let mut nan = shell.clone();
+    nan.positions[10].x = f32::NAN;
+    assert!(segment_dome(&nan, &options, &progress).is_err());
+    let mut bad = shell.clone();
+    bad.indices[5] = 10_000_000;
+    assert!(segment_dome(&bad, &options, &progress).is_err());
+    // Bad options are refused.
+    let zero = SegmentOptions {
+        scale: 0.0,
+        ..Default::default()
+    };
+    assert!(segment_dome(&shell, &zero, &progress).is_err());
+    // A hole (a window in the fresco), and degenerate triangles, still segment.
+    let tris = shell.indices.len() / 3;
+    shell.indices.drain(3 * (tris / 3)..3 * (tris / 3 + 40));
+    let k = shell.indices[0];
+    shell.indices.extend([k, k, k]);
+    let seg = segment_dome(&shell, &options, &progress).unwrap();
+    assert_eq!(seg.zone_of_face.len(), shell.triangle_count());
+    assert!(seg.zones.iter().all(|z| z.delta_max_mm <= seg.tolerance_mm));
+    // Cancelled before it starts: no result.
+    let cancelled = cupola::progress::Progress::default();
+    cancelled.cancel();
+    assert_eq!(
+        segment_dome(&shell, &options, &cancelled).unwrap_err(),
+        cupola::zones::SegmentError::Cancelled
+    );
+}
+
+#[test]
+fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
+    let dir = super::temp_dir("segment");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .args(["segment"])
+        .arg(root().join("assets/pisa/dome_irregular.glb"))
+        .args(["--scale", "100", "-o"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("zones, largest predicted error"),
+        "{stdout}"
+    );
+    let text = std::fs::read_to_string(dir.join("zones.ron")).unwrap();
+    let seg: cupola::zones::Segmentation = ron::from_str(&text).unwrap();
+    assert_eq!(seg.sectors.len(), 8);
+    let csv = std::fs::read_to_string(dir.join("zones.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(rows[0].starts_with(
+        "zone,sector,sector_kind,tier,faces,area_m2,radius_m,alpha_max_deg,delta_max_mm"
+    ));
+    assert_eq!(rows.len(), seg.zones.len() + 1);
+    for (row, z) in rows[1..].iter().zip(&seg.zones) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[0], z.name);
+        let delta: f64 = cells[8].parse().unwrap();
+        assert!(delta <= 20.0, "{row}");
+    }
+    // The curvature map shows developable green, positive red and negative blue; the zone
+    // map one colour per zone.
+    let img = image::open(dir.join("gaussian_top.png")).unwrap().to_rgb8();
+    let share = |f: &dyn Fn(&image::Rgb<u8>) -> bool| {
+        img.pixels().filter(|p| f(p)).count() as f64 / (img.width() * img.height()) as f64
+    };
+    let green = share(&|p| p[1] as i32 > p[0] as i32 + 60 && p[1] as i32 > p[2] as i32 + 60);
+    let red = share(&|p| p[0] as i32 > p[1] as i32 + 80 && p[0] as i32 > p[2] as i32 + 80);
+    let blue = share(&|p| p[2] as i32 > p[0] as i32 + 60 && p[2] as i32 > p[1] as i32 + 20);
+    assert!(
+        green > 0.05 && red > 0.005 && blue > 0.01,
+        "{green} {red} {blue}"
+    );
+    let zones = image::open(dir.join("zones_unrolled.png"))
+        .unwrap()
+        .to_rgb8();
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for p in zones.pixels() {
+        *counts.entry(p.0).or_default() += 1;
+    }
+    let areas = counts.values().filter(|c| **c > 500).count();
+    assert!(
+        areas > seg.zones.len(),
+        "{areas} colour areas for {} zones",
+        seg.zones.len()
+    );
+    for name in [
+        "gaussian_unrolled.png",
+        "mean_top.png",
+        "mean_unrolled.png",
+        "zones_top.png",
+    ] {
+        assert!(dir.join(name).exists(), "{name}");
+    }
+}

@@ -2,6 +2,7 @@
 
 mod cli;
 mod dome;
+mod dome_plugin;
 mod generate;
 mod measure;
 mod navigation;

@@ -256,3 +256,40 @@ fn the_window_shows_the_panel_and_the_help_under_xvfb() {
     let view = shot.fraction(0.3, 0.3, 0.6, 0.9, stone);
     assert!(view > 0.5, "no hall in the 3D view: {view:.2}");
 }
+
+#[test]
+fn the_dome_shows_its_curvature_map_and_its_zones() {
+    // Looking up into the east arc: developable green joints either side of the arc's red
+    // (positive K), blue above the sign-change contour.
+    let k = render_with(
+        "scenes/pisa_dome.ron",
+        Some("east arc"),
+        "dome_gaussian.png",
+        &["--dome", "gaussian"],
+    );
+    let green = k.fraction(0.0, 0.0, 1.0, 1.0, |c| {
+        c[1] as i32 > c[0] as i32 + 40 && c[1] as i32 > c[2] as i32 + 40
+    });
+    let red = k.fraction(0.0, 0.0, 1.0, 1.0, |c| {
+        c[0] as i32 > c[1] as i32 + 60 && c[0] as i32 > c[2] as i32 + 60
+    });
+    assert!(green > 0.05 && red > 0.02, "green {green}, red {red}");
+    // Looking up to the lantern: the zones in distinct colours with black boundaries.
+    let z = render_with(
+        "scenes/pisa_dome.ron",
+        Some("lantern"),
+        "dome_zones.png",
+        &["--dome", "zones"],
+    );
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for y in 0..z.h {
+        for x in 0..z.w {
+            let c = z.px(x, y).map(|v| v >> 3);
+            *counts.entry(c).or_default() += 1;
+        }
+    }
+    let areas = counts.values().filter(|n| **n > 300).count();
+    let lines = z.fraction(0.0, 0.0, 1.0, 1.0, |c| c.iter().all(|v| *v < 40));
+    assert!(areas >= 20, "{areas} colour areas");
+    assert!(lines > 0.005, "boundary lines {lines}");
+}

@@ -1,0 +1,429 @@
+//! The dome plugin: curvature and zones of a frescoed dome, computed in the background and
+//! shown on the model.
+//!
+//! Send [`RunSegmentation`] and the plugin takes the dome's surface (the entity marked
+//! [`DomeSurface`], else the mesh with the most triangles: the shell, not its drum), copies
+//! it into the scene's local frame and runs [`crate::zones::segment_dome`] on the
+//! [`AsyncComputeTaskPool`], so the walkthrough keeps its frame rate. [`DomeAnalysis`] holds
+//! the options, the task's progress and the last finished result; [`CancelSegmentation`]
+//! stops a run, and a cancelled or failed run leaves the previous result as it was, never a
+//! partial one.
+//!
+//! [`DomeOverlay`] chooses what the surface shows: its own material, the Gaussian or mean
+//! curvature in the study's diverging map ([`crate::falsecolour::ColourScale`], |v|≈0 in
+//! green), or the zones in distinct colours; and whether the contours, the sign-change
+//! contour and the zone boundaries are drawn (retained gizmos, no per-frame cost). The
+//! Dome window in [`super::dome_ui`] drives all of it and writes the zone names.
+//!
+//! Limits: one dome at a time; colours are per vertex, so the curvature map is as fine as
+//! the mesh.
+
+use super::scene::SceneSystems;
+use crate::contour::{Polyline, contours};
+use crate::falsecolour::{ColourScale, rgba, zone_colour};
+use crate::progress::Progress;
+use crate::zones::{SegmentError, SegmentOptions, Segmentation, segment_dome};
+use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
+use std::sync::Arc;
+
+pub struct DomePlugin;
+
+impl Plugin for DomePlugin {
+    fn build(&self, app: &mut App) {
+        app.add_message::<RunSegmentation>()
+            .add_message::<CancelSegmentation>()
+            .init_resource::<DomeAnalysis>()
+            .init_resource::<DomeOverlay>()
+            .add_systems(
+                Update,
+                (
+                    start_segmentation,
+                    cancel_segmentation,
+                    finish_segmentation,
+                    apply_overlay.run_if(resource_exists::<Assets<StandardMaterial>>),
+                    draw_lines.run_if(resource_exists::<Assets<GizmoAsset>>),
+                )
+                    .chain()
+                    .after(SceneSystems),
+            );
+    }
+}
+
+/// Marks the surface to segment when a scene has several large meshes.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct DomeSurface;
+
+/// Segment the dome (with [`DomeAnalysis::options`]); a run in progress is replaced.
+#[derive(Message, Clone, Copy, Debug, Default)]
+pub struct RunSegmentation;
+
+/// Stop the run in progress; its partial work is dropped.
+#[derive(Message, Clone, Copy, Debug, Default)]
+pub struct CancelSegmentation;
+
+/// A finished analysis, in the scene's local frame.
+#[derive(Debug)]
+pub struct DomeResult {
+    /// The entity whose mesh was segmented, and its name.
+    pub entity: Entity,
+    pub name: String,
+    pub segmentation: Segmentation,
+    pub gaussian_scale: ColourScale,
+    pub mean_scale: ColourScale,
+    /// The contours where the Gaussian curvature changes sign.
+    pub sign_change_lines: Vec<Polyline>,
+    /// Seconds the background task took.
+    pub seconds: f32,
+}
+
+/// Where the analysis stands.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum DomeStatus {
+    #[default]
+    Idle,
+    Running,
+    Done,
+    Cancelled,
+    Failed(String),
+}
+
+/// The analysis: options, the run in progress, the last result.
+#[derive(Resource, Default)]
+pub struct DomeAnalysis {
+    pub options: SegmentOptions,
+    pub status: DomeStatus,
+    pub result: Option<Arc<DomeResult>>,
+    /// Counts finished results, so views know when to redraw.
+    pub generation: u64,
+    running: Option<Running>,
+}
+
+struct Running {
+    progress: Progress,
+    task: Task<Result<DomeResult, SegmentError>>,
+}
+
+impl DomeAnalysis {
+    /// Progress of the run in progress, 0–1.
+    pub fn progress(&self) -> Option<f32> {
+        self.running.as_ref().map(|r| r.progress.fraction())
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.running.is_some()
+    }
+}
+
+/// What the dome's surface shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DomeView {
+    /// Its own material (the fresco).
+    #[default]
+    Surface,
+    Gaussian,
+    Mean,
+    Zones,
+}
+
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct DomeOverlay {
+    pub view: DomeView,
+    pub contours: bool,
+    pub boundaries: bool,
+    pub labels: bool,
+}
+
+impl Default for DomeOverlay {
+    fn default() -> Self {
+        DomeOverlay {
+            view: DomeView::Surface,
+            contours: true,
+            boundaries: true,
+            labels: true,
+        }
+    }
+}
+
+/// The surface's own mesh and material while an overlay replaces them.
+#[derive(Component, Clone, Debug)]
+pub struct DomeOriginal {
+    pub mesh: Handle<Mesh>,
+    pub material: Handle<StandardMaterial>,
+}
+
+/// The lines drawn over the dome.
+#[derive(Component)]
+pub struct DomeLines;
+
+/// The surface to segment: the marked one, else the mesh with the most triangles.
+fn dome_surface(
+    surfaces: &Query<(Entity, &Mesh3d, &GlobalTransform, Has<DomeSurface>)>,
+    meshes: &Assets<Mesh>,
+) -> Option<(Entity, crate::mesh::Mesh)> {
+    let mut best: Option<(Entity, crate::mesh::Mesh, bool)> = None;
+    for (e, mesh, transform, marked) in surfaces {
+        let Some(m) = meshes.get(&mesh.0) else {
+            continue;
+        };
+        let Some(mut core) = super::scene::core_mesh(m) else {
+            continue;
+        };
+        for p in &mut core.positions {
+            *p = transform.transform_point(*p);
+        }
+        let better = match &best {
+            None => true,
+            Some((_, b, b_marked)) => {
+                (marked && !b_marked)
+                    || (marked == *b_marked && core.triangle_count() > b.triangle_count())
+            }
+        };
+        if better {
+            best = Some((e, core, marked));
+        }
+    }
+    best.map(|(e, m, _)| (e, m))
+}
+
+fn start_segmentation(
+    mut requests: MessageReader<RunSegmentation>,
+    mut analysis: ResMut<DomeAnalysis>,
+    surfaces: Query<(Entity, &Mesh3d, &GlobalTransform, Has<DomeSurface>)>,
+    names: Query<&Name>,
+    parents: Query<&ChildOf>,
+    meshes: Option<Res<Assets<Mesh>>>,
+) {
+    if requests.read().count() == 0 {
+        return;
+    }
+    if let Some(old) = analysis.running.take() {
+        old.progress.cancel();
+    }
+    let Some((entity, mesh)) = meshes.as_deref().and_then(|m| dome_surface(&surfaces, m)) else {
+        analysis.status = DomeStatus::Failed("no surface to segment in this scene".into());
+        return;
+    };
+    // glTF primitives are unnamed children of the named node.
+    let name = std::iter::once(entity)
+        .chain(parents.iter_ancestors(entity))
+        .find_map(|e| names.get(e).ok())
+        .map_or_else(|| format!("{entity}"), |n| n.as_str().to_owned());
+    let options = analysis.options.clone();
+    let progress = Progress::default();
+    let shared = progress.clone();
+    let task = AsyncComputeTaskPool::get().spawn(async move {
+        let start = std::time::Instant::now();
+        let segmentation = segment_dome(&mesh, &options, &shared)?;
+        let (welded, _) = mesh.welded(1e-5);
+        let span =
+            10.0 * (segmentation.tiers[segmentation.tiers.len() - 1] - segmentation.tiers[0]);
+        let sign_change_lines = segmentation
+            .sign_change_heights
+            .iter()
+            .flat_map(|&h| contours(&welded, h, span.max(1.0)))
+            .flat_map(|c| c.polylines)
+            .collect();
+        let area = &segmentation.curvature.area;
+        Ok(DomeResult {
+            entity,
+            name,
+            gaussian_scale: ColourScale::for_values(&segmentation.curvature.gaussian, area),
+            mean_scale: ColourScale::for_values(&segmentation.curvature.mean, area),
+            segmentation,
+            sign_change_lines,
+            seconds: start.elapsed().as_secs_f32(),
+        })
+    });
+    analysis.running = Some(Running { progress, task });
+    analysis.status = DomeStatus::Running;
+}
+
+fn cancel_segmentation(
+    mut requests: MessageReader<CancelSegmentation>,
+    analysis: ResMut<DomeAnalysis>,
+) {
+    if requests.read().count() > 0
+        && let Some(r) = &analysis.running
+    {
+        r.progress.cancel();
+    }
+}
+
+fn finish_segmentation(mut analysis: ResMut<DomeAnalysis>) {
+    let Some(running) = analysis.running.as_mut() else {
+        return;
+    };
+    let Some(outcome) = check_ready(&mut running.task) else {
+        return;
+    };
+    analysis.running = None;
+    match outcome {
+        Ok(result) => {
+            analysis.result = Some(Arc::new(result));
+            analysis.generation += 1;
+            analysis.status = DomeStatus::Done;
+        }
+        Err(SegmentError::Cancelled) => analysis.status = DomeStatus::Cancelled,
+        Err(SegmentError::Failed(e)) => analysis.status = DomeStatus::Failed(e),
+    }
+}
+
+/// Vertex colours of the mesh for a view; zones are per triangle, so the mesh is unshared.
+fn coloured(original: &Mesh, result: &DomeResult, view: DomeView) -> Option<Mesh> {
+    let seg = &result.segmentation;
+    let field = |values: &[f64], scale: &ColourScale| -> Vec<[f32; 4]> {
+        values.iter().map(|v| rgba(scale.colour(*v))).collect()
+    };
+    let mut mesh = original.clone();
+    let count = mesh.count_vertices();
+    match view {
+        DomeView::Surface => return None,
+        DomeView::Gaussian | DomeView::Mean => {
+            let colours = if view == DomeView::Gaussian {
+                field(&seg.curvature.gaussian, &result.gaussian_scale)
+            } else {
+                field(&seg.curvature.mean, &result.mean_scale)
+            };
+            if colours.len() != count {
+                return None;
+            }
+            mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        }
+        DomeView::Zones => {
+            mesh.duplicate_vertices();
+            let colours: Vec<[f32; 4]> = (0..mesh.count_vertices())
+                .map(|v| {
+                    let zone = seg.zone_of_face.get(v / 3).copied().unwrap_or(0);
+                    rgba(zone_colour(zone as usize))
+                })
+                .collect();
+            mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        }
+    }
+    Some(mesh)
+}
+
+#[allow(clippy::type_complexity)]
+fn apply_overlay(
+    mut commands: Commands,
+    analysis: Res<DomeAnalysis>,
+    overlay: Res<DomeOverlay>,
+    mut applied: Local<Option<(DomeView, u64)>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut surfaces: Query<(
+        &mut Mesh3d,
+        &mut MeshMaterial3d<StandardMaterial>,
+        Option<&DomeOriginal>,
+    )>,
+) {
+    let want = (overlay.view, analysis.generation);
+    if *applied == Some(want) {
+        return;
+    }
+    // Back to the surface's own look first.
+    for (mut mesh, mut material, original) in &mut surfaces {
+        if let Some(o) = original {
+            mesh.0 = o.mesh.clone();
+            material.0 = o.material.clone();
+        }
+    }
+    let Some(result) = &analysis.result else {
+        *applied = Some(want);
+        return;
+    };
+    let Ok((mut mesh, mut material, _)) = surfaces.get_mut(result.entity) else {
+        *applied = Some(want);
+        return;
+    };
+    if overlay.view == DomeView::Surface {
+        commands.entity(result.entity).remove::<DomeOriginal>();
+        *applied = Some(want);
+        return;
+    }
+    let Some(original) = meshes.get(&mesh.0) else {
+        return;
+    };
+    let Some(colours) = coloured(original, result, overlay.view) else {
+        *applied = Some(want);
+        return;
+    };
+    let keep = DomeOriginal {
+        mesh: mesh.0.clone(),
+        material: material.0.clone(),
+    };
+    mesh.0 = meshes.add(colours);
+    // Unlit and two-sided: the colours read the same from inside and from above.
+    material.0 = materials.add(StandardMaterial {
+        base_color: Color::WHITE,
+        unlit: true,
+        double_sided: true,
+        cull_mode: None,
+        ..default()
+    });
+    commands.entity(result.entity).insert(keep);
+    *applied = Some(want);
+}
+
+fn draw_lines(
+    mut commands: Commands,
+    analysis: Res<DomeAnalysis>,
+    overlay: Res<DomeOverlay>,
+    mut drawn: Local<Option<(DomeOverlay, u64)>>,
+    mut gizmo_assets: ResMut<Assets<GizmoAsset>>,
+    old: Query<Entity, With<DomeLines>>,
+) {
+    let want = (*overlay, analysis.generation);
+    if *drawn == Some(want) {
+        return;
+    }
+    *drawn = Some(want);
+    for e in &old {
+        commands.entity(e).despawn();
+    }
+    let Some(result) = &analysis.result else {
+        return;
+    };
+    let seg = &result.segmentation;
+    let strip = |g: &mut GizmoAsset, points: &[glam::DVec3], closed: bool, colour: Color| {
+        let mut pts: Vec<Vec3> = points.iter().map(|p| p.as_vec3()).collect();
+        if closed && let Some(first) = pts.first().copied() {
+            pts.push(first);
+        }
+        g.linestrip(pts, colour);
+    };
+    let mut spawn = |g: GizmoAsset, width: f32| {
+        commands.spawn((
+            Gizmo {
+                handle: gizmo_assets.add(g),
+                line_config: GizmoLineConfig { width, ..default() },
+                depth_bias: -0.02,
+            },
+            DomeLines,
+        ));
+    };
+    if overlay.contours {
+        let mut g = GizmoAsset::default();
+        for c in &seg.contours {
+            for l in &c.polylines {
+                strip(&mut g, &l.points, l.closed, Color::srgb(0.2, 0.2, 0.2));
+            }
+        }
+        spawn(g, 1.5);
+        let mut g = GizmoAsset::default();
+        for l in &result.sign_change_lines {
+            strip(&mut g, &l.points, l.closed, Color::WHITE);
+        }
+        spawn(g, 4.0);
+    }
+    if overlay.boundaries {
+        let mut g = GizmoAsset::default();
+        for z in &seg.zones {
+            for l in &z.boundary {
+                strip(&mut g, l, true, Color::BLACK);
+            }
+        }
+        spawn(g, 2.5);
+    }
+}

@@ -1,0 +1,176 @@
+//! Headless ECS tests of the dome plugin: MinimalPlugins + assets + the plugin, on the demo
+//! dome's shell and drum.
+
+use bevy::prelude::*;
+use cupola::app::dome::{
+    CancelSegmentation, DomeAnalysis, DomeOriginal, DomeOverlay, DomePlugin, DomeStatus, DomeView,
+    RunSegmentation,
+};
+use cupola::generate::dome::{self, DomeSpec, Variant};
+
+fn bevy_mesh(m: &cupola::mesh::Mesh) -> Mesh {
+    Mesh::new(
+        bevy::mesh::PrimitiveTopology::TriangleList,
+        bevy::asset::RenderAssetUsages::default(),
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, m.positions.clone())
+    .with_inserted_indices(bevy::mesh::Indices::U32(m.indices.clone()))
+}
+
+/// The app, the shell's entity and its mesh handle.
+fn app() -> (App, Entity, Handle<Mesh>) {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .add_plugins(DomePlugin);
+    let spec = DomeSpec::default();
+    let (drum, floor) = dome::drum_and_floor(&spec);
+    let shell = dome::shell(&spec, Variant::Quads);
+    let material = app
+        .world_mut()
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    let spawn = |app: &mut App, m: &cupola::mesh::Mesh| {
+        let handle = app
+            .world_mut()
+            .resource_mut::<Assets<Mesh>>()
+            .add(bevy_mesh(m));
+        let e = app
+            .world_mut()
+            .spawn((
+                Mesh3d(handle.clone()),
+                MeshMaterial3d(material.clone()),
+                GlobalTransform::IDENTITY,
+            ))
+            .id();
+        (e, handle)
+    };
+    spawn(&mut app, &drum);
+    spawn(&mut app, &floor);
+    let (e, handle) = spawn(&mut app, &shell);
+    (app, e, handle)
+}
+
+/// Updates until the run ends; returns the frames that passed while it ran.
+fn run_until_finished(app: &mut App) -> usize {
+    let mut frames = 0;
+    while app.world().resource::<DomeAnalysis>().is_running() {
+        app.update();
+        frames += 1;
+        std::thread::sleep(std::time::Duration::from_millis(2));
+        assert!(frames < 20_000, "the segmentation never finished");
+    }
+    frames
+}
+
+#[test]
+fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
+    let (mut app, shell, handle) = app();
+    app.update();
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+    assert!(app.world().resource::<DomeAnalysis>().is_running());
+    assert_eq!(
+        app.world().resource::<DomeAnalysis>().status,
+        DomeStatus::Running
+    );
+    let frames = run_until_finished(&mut app);
+    // The work took many frames: it ran beside them, not inside one.
+    assert!(frames > 3, "finished within {frames} frames");
+    let analysis = app.world().resource::<DomeAnalysis>();
+    assert_eq!(analysis.status, DomeStatus::Done);
+    let result = analysis.result.clone().expect("a result");
+    assert_eq!(
+        result.entity, shell,
+        "the shell, the largest surface, was segmented"
+    );
+    let seg = &result.segmentation;
+    assert_eq!(seg.sectors.len(), 8);
+    assert!(seg.zones.len() >= 18, "{} zones", seg.zones.len());
+    assert!(seg.zones.iter().all(|z| z.delta_max_mm <= seg.tolerance_mm));
+    assert!(!result.sign_change_lines.is_empty());
+
+    // The zones view colours each triangle by its zone, and the fresco comes back after.
+    app.world_mut().resource_mut::<DomeOverlay>().view = DomeView::Zones;
+    app.update();
+    let shown = app.world().get::<Mesh3d>(shell).unwrap().0.clone();
+    assert_ne!(shown, handle);
+    assert!(app.world().get::<DomeOriginal>(shell).is_some());
+    let meshes = app.world().resource::<Assets<Mesh>>();
+    let coloured = meshes.get(&shown).unwrap();
+    let Some(bevy::mesh::VertexAttributeValues::Float32x4(colours)) =
+        coloured.attribute(Mesh::ATTRIBUTE_COLOR)
+    else {
+        panic!("no vertex colours");
+    };
+    assert_eq!(colours.len(), 3 * seg.zone_of_face.len());
+    let distinct: std::collections::HashSet<[u32; 4]> =
+        colours.iter().map(|c| c.map(f32::to_bits)).collect();
+    assert_eq!(distinct.len(), seg.zones.len(), "one colour per zone");
+    app.world_mut().resource_mut::<DomeOverlay>().view = DomeView::Gaussian;
+    app.update();
+    let shown = app.world().get::<Mesh3d>(shell).unwrap().0.clone();
+    let meshes = app.world().resource::<Assets<Mesh>>();
+    assert_eq!(
+        meshes.get(&shown).unwrap().count_vertices(),
+        meshes.get(&handle).unwrap().count_vertices(),
+        "the curvature map colours the shared vertices"
+    );
+    app.world_mut().resource_mut::<DomeOverlay>().view = DomeView::Surface;
+    app.update();
+    app.update();
+    assert_eq!(app.world().get::<Mesh3d>(shell).unwrap().0, handle);
+    assert!(app.world().get::<DomeOriginal>(shell).is_none());
+}
+
+#[test]
+fn a_cancelled_segmentation_leaves_no_partial_result() {
+    let (mut app, _, _) = app();
+    app.update();
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+    app.world_mut().write_message(CancelSegmentation);
+    run_until_finished(&mut app);
+    let analysis = app.world().resource::<DomeAnalysis>();
+    assert_eq!(analysis.status, DomeStatus::Cancelled);
+    assert!(analysis.result.is_none());
+    assert_eq!(analysis.generation, 0);
+
+    // After a finished run, a cancelled one keeps the finished result as it was.
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+    run_until_finished(&mut app);
+    let first = app
+        .world()
+        .resource::<DomeAnalysis>()
+        .result
+        .clone()
+        .unwrap();
+    app.world_mut().resource_mut::<DomeAnalysis>().options.scale = 50.0;
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+    app.world_mut().write_message(CancelSegmentation);
+    run_until_finished(&mut app);
+    let analysis = app.world().resource::<DomeAnalysis>();
+    assert_eq!(analysis.status, DomeStatus::Cancelled);
+    assert!(std::sync::Arc::ptr_eq(
+        analysis.result.as_ref().unwrap(),
+        &first
+    ));
+    assert_eq!(analysis.generation, 1);
+}
+
+#[test]
+fn a_scene_without_surfaces_reports_it() {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .add_plugins(DomePlugin);
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+    let analysis = app.world().resource::<DomeAnalysis>();
+    assert!(matches!(analysis.status, DomeStatus::Failed(_)));
+    assert!(!analysis.is_running());
+}
