@@ -1,7 +1,7 @@
 //! Ray queries and BVH builds on the arsenal demo and on a dense dome-like grid, and Bevy's
 //! `MeshRayCast` (brute force per triangle) on the same dome for comparison.
-//! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), to check that it grows
-//! linearly. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
+//! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), and the whole segmentation
+//! of the demo dome at those sizes, to check that both grow linearly. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -168,13 +168,47 @@ fn bench_curvature(c: &mut Criterion) {
     group.sample_size(10);
     for n in [500, 1000, 2000] {
         let m = dome(n);
-        let options = cupola::curvature::CurvatureOptions::default();
-        group.bench_function(format!("dome {} vertices", m.positions.len()), |b| {
-            b.iter(|| black_box(cupola::curvature::curvature(&m, &options).expect("a valid dome")))
+        let all = cupola::curvature::CurvatureOptions::default();
+        let fields = cupola::curvature::CurvatureOptions {
+            directions: false,
+            ..all
+        };
+        for (options, what) in [(all, "K, H, k1, k2, directions"), (fields, "K, H, k1, k2")] {
+            group.bench_function(
+                format!("dome {} vertices, {what}", m.positions.len()),
+                |b| {
+                    b.iter(|| {
+                        black_box(cupola::curvature::curvature(&m, &options).expect("a valid dome"))
+                    })
+                },
+            );
+        }
+    }
+    group.finish();
+}
+
+/// The whole segmentation (curvature, sectors, zones at 1:100) of the demo dome on finer
+/// grids: about 250 k, 1 M and 4 M vertices.
+fn bench_segmentation(c: &mut Criterion) {
+    use cupola::generate::dome::{DomeSpec, Variant, shell_with};
+    let mut group = c.benchmark_group("segmentation");
+    group.sample_size(10);
+    let spec = DomeSpec::default();
+    let options = cupola::zones::SegmentOptions::default();
+    for (columns, rows) in [(1000, 250), (2000, 500), (4000, 1000)] {
+        let m = shell_with(&spec, Variant::Quads, columns, rows);
+        let progress = cupola::progress::Progress::default();
+        group.bench_function(format!("demo dome {} vertices", m.positions.len()), |b| {
+            b.iter(|| {
+                black_box(
+                    cupola::zones::segment_dome(&m, &options, &progress)
+                        .expect("the demo dome segments"),
+                )
+            })
         });
     }
     group.finish();
 }
 
-criterion_group!(benches, bench, bench_curvature);
+criterion_group!(benches, bench, bench_curvature, bench_segmentation);
 criterion_main!(benches);

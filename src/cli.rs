@@ -174,6 +174,14 @@ pub fn segment(
         seg.tolerance_mm,
         start.elapsed().as_secs_f32()
     );
+    println!(
+        "timings: {}",
+        seg.timings
+            .iter()
+            .map(|(what, s)| format!("{what} {s:.3} s"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     for f in written {
         println!("wrote {}", f.display());
     }

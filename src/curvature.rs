@@ -22,6 +22,7 @@
 //! cores by vertex; every step is linear in the mesh size.
 
 use crate::mesh::Mesh;
+use crate::topology::{Incidence, per_vertex, rotated};
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
@@ -31,6 +32,9 @@ pub struct CurvatureOptions {
     pub smoothing_m: f64,
     /// How the Gaussian curvature is estimated.
     pub gaussian: GaussianEstimator,
+    /// Whether to fit the principal directions (about a third of the time; zero vectors
+    /// when off).
+    pub directions: bool,
 }
 
 impl Default for CurvatureOptions {
@@ -38,6 +42,7 @@ impl Default for CurvatureOptions {
         CurvatureOptions {
             smoothing_m: 0.0,
             gaussian: GaussianEstimator::AngleDeficit,
+            directions: true,
         }
     }
 }
@@ -85,6 +90,7 @@ impl CurvatureOptions {
             } else {
                 GaussianEstimator::AngleDeficit
             },
+            directions: true,
         };
         Ok((options, character))
     }
@@ -96,21 +102,25 @@ pub fn mesh_character(mesh: &Mesh) -> Result<MeshCharacter, String> {
     let inc = Incidence::new(mesh);
     let n = mesh.positions.len();
     // Valence = distinct neighbours; boundary vertices (an edge used once) are left out.
-    let mut valences: Vec<usize> = Vec::new();
-    let mut ring: Vec<u32> = Vec::new();
-    for v in 0..n {
-        ring.clear();
+    let valences: Vec<usize> = per_vertex(n, |v| {
+        let mut ring = Ring::default();
         for &t in inc.of(v) {
             let [_, j, k] = rotated(mesh, t, v as u32);
             ring.push(j);
             ring.push(k);
         }
+        let ring = ring.as_mut_slice();
         ring.sort_unstable();
         let interior = ring.chunk_by(|a, b| a == b).all(|run| run.len() == 2);
         if interior && !ring.is_empty() {
-            valences.push(ring.len() / 2);
+            ring.len() / 2
+        } else {
+            0
         }
-    }
+    })
+    .into_iter()
+    .filter(|v| *v > 0)
+    .collect();
     let mut counts = std::collections::BTreeMap::<usize, usize>::new();
     for v in &valences {
         *counts.entry(*v).or_default() += 1;
@@ -166,69 +176,6 @@ pub struct Curvature {
     pub boundary: Vec<bool>,
     /// Number of vertices without area (isolated, or only in degenerate triangles).
     pub degenerate: usize,
-}
-
-/// Vertex → incident triangles, compressed (CSR).
-struct Incidence {
-    start: Vec<u32>,
-    tris: Vec<u32>,
-}
-
-impl Incidence {
-    fn new(mesh: &Mesh) -> Incidence {
-        let n = mesh.positions.len();
-        let mut count = vec![0u32; n + 1];
-        for &i in &mesh.indices {
-            count[i as usize + 1] += 1;
-        }
-        for v in 0..n {
-            count[v + 1] += count[v];
-        }
-        let mut fill = count.clone();
-        let mut tris = vec![0u32; mesh.indices.len()];
-        for (k, &i) in mesh.indices.iter().enumerate() {
-            let slot = &mut fill[i as usize];
-            tris[*slot as usize] = (k / 3) as u32;
-            *slot += 1;
-        }
-        Incidence { start: count, tris }
-    }
-
-    fn of(&self, v: usize) -> &[u32] {
-        &self.tris[self.start[v] as usize..self.start[v + 1] as usize]
-    }
-}
-
-/// The triangle `t` rotated so that vertex `v` comes first.
-fn rotated(mesh: &Mesh, t: u32, v: u32) -> [u32; 3] {
-    let i = &mesh.indices[3 * t as usize..3 * t as usize + 3];
-    if i[0] == v {
-        [i[0], i[1], i[2]]
-    } else if i[1] == v {
-        [i[1], i[2], i[0]]
-    } else {
-        [i[2], i[0], i[1]]
-    }
-}
-
-/// Runs `f` over every vertex index on all cores, collecting the results in order.
-fn per_vertex<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |t| t.get())
-        .min(n.max(1));
-    let mut out = vec![T::default(); n];
-    let chunk = n.div_ceil(threads.max(1)).max(1);
-    std::thread::scope(|s| {
-        for (c, slice) in out.chunks_mut(chunk).enumerate() {
-            let f = &f;
-            s.spawn(move || {
-                for (k, slot) in slice.iter_mut().enumerate() {
-                    *slot = f(c * chunk + k);
-                }
-            });
-        }
-    });
-    out
 }
 
 #[derive(Clone, Default)]
@@ -344,7 +291,11 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             gaussian: (full - angle) / area,
             mean: 0.5 * (lap / (2.0 * area)).dot(nrm),
             area,
-            dir1: principal_direction(mesh, xi, neighbours, nrm),
+            dir1: if options.directions {
+                principal_direction(mesh, xi, neighbours, nrm)
+            } else {
+                Vec3::ZERO
+            },
             boundary,
         }
     });

@@ -75,8 +75,8 @@ impl ColourScale {
 /// A distinct hue per zone (golden-ratio steps round the colour wheel), linear RGB.
 pub fn zone_colour(zone: usize) -> [f32; 3] {
     let h = (zone as f32 * 0.618_034).fract();
-    let s = if zone % 2 == 0 { 0.55 } else { 0.38 };
-    let v = if zone % 3 == 0 { 0.92 } else { 0.78 };
+    let s = if zone.is_multiple_of(2) { 0.55 } else { 0.38 };
+    let v = if zone.is_multiple_of(3) { 0.92 } else { 0.78 };
     hsv(h, s, v)
 }
 
@@ -200,9 +200,9 @@ impl Canvas {
         let mut draw = |colour: [f32; 3], offset: (i64, i64)| {
             for (i, ch) in s.chars().enumerate() {
                 let bits = glyph(ch);
-                for row in 0..5 {
+                for (row, bits) in bits.iter().enumerate() {
                     for col in 0..3 {
-                        if bits[row] >> (2 - col) & 1 == 1 {
+                        if bits >> (2 - col) & 1 == 1 {
                             for dy in 0..scale {
                                 for dx in 0..scale {
                                     self.put(

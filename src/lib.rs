@@ -21,6 +21,7 @@ pub mod progress;
 pub mod scene;
 pub mod segment;
 pub mod survey;
+pub mod topology;
 pub mod walk;
 pub mod zone_report;
 pub mod zones;

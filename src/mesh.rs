@@ -147,8 +147,8 @@ impl Mesh {
     /// texture seam splits: what geometry analysis needs, as glTF meshes are split at every
     /// seam. Keeps positions and triangles only; returns the map from old to new vertices.
     pub fn welded(&self, tolerance: f32) -> (Mesh, Vec<u32>) {
-        let mut index: std::collections::HashMap<glam::IVec3, u32> =
-            std::collections::HashMap::new();
+        let mut index: std::collections::HashMap<glam::IVec3, u32, CellHash> =
+            std::collections::HashMap::with_capacity_and_hasher(self.positions.len(), CellHash);
         let mut positions = Vec::new();
         let map: Vec<u32> = self
             .positions
@@ -200,5 +200,37 @@ impl Mesh {
             return Err(format!("vertex {k} has a non-finite position {p}"));
         }
         Ok(())
+    }
+}
+
+/// A fast hasher for grid cells: the three coordinates mixed by multiplication (the keys are
+/// not chosen by an adversary, so SipHash's protection is not needed here).
+#[derive(Clone, Copy, Default)]
+struct CellHash;
+
+impl std::hash::BuildHasher for CellHash {
+    type Hasher = CellHasher;
+    fn build_hasher(&self) -> CellHasher {
+        CellHasher(0)
+    }
+}
+
+struct CellHasher(u64);
+
+impl std::hash::Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        // Final avalanche (from splitmix64) so the low bits the table uses are mixed.
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ *b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+    }
+    fn write_i32(&mut self, v: i32) {
+        self.0 = (self.0.rotate_left(21) ^ v as u32 as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
     }
 }

@@ -48,6 +48,9 @@ pub struct SceneDef {
     pub survey: Option<SurveyDef>,
     #[serde(default)]
     pub sun: Sun,
+    /// The frescoed dome to analyse, when the scene has one.
+    #[serde(default)]
+    pub dome: Option<DomeDef>,
     /// The directory relative paths are resolved against (the scene file's); not in the file.
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -76,6 +79,21 @@ pub struct Viewpoint {
     pub name: String,
     pub eye: Enh,
     pub target: Enh,
+}
+
+/// A dome of the scene: its intrados node, segmented as soon as the scene is in place.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomeDef {
+    /// The glTF node of the intrados (the frescoed surface).
+    pub node: String,
+    /// Drawing scale denominator N (1:N) of the development.
+    #[serde(default = "default_dome_scale")]
+    pub scale: f64,
+}
+
+fn default_dome_scale() -> f64 {
+    100.0
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -209,6 +227,7 @@ impl SceneDef {
             viewpoints: Vec::new(),
             spawn: None,
             hidden_nodes: Vec::new(),
+            dome: None,
             survey: None,
             sun: Sun::default(),
             base_dir: abs.parent().map(Path::to_owned).unwrap_or_default(),
@@ -335,6 +354,22 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<(), SceneError>
                 format!("hidden_nodes[{i}]"),
                 Some(n),
                 format!("no node of the scene's models is named `{n}`"),
+            ));
+        }
+    }
+    if let Some(dome) = &scene.dome {
+        if !node_names.contains(&dome.node) {
+            return Err(fail(
+                "dome.node".into(),
+                Some(&dome.node),
+                format!("no node of the scene's models is named `{}`", dome.node),
+            ));
+        }
+        if !(dome.scale.is_finite() && dome.scale >= 1.0) {
+            return Err(fail(
+                "dome.scale".into(),
+                None,
+                format!("the drawing scale 1:{} is not a scale", dome.scale),
             ));
         }
     }

@@ -32,6 +32,7 @@ use crate::curvature::{
 use crate::mesh::Mesh;
 use crate::progress::Progress;
 use crate::segment::{kinds, main_sectors};
+use crate::topology::{Incidence, per_vertex, rotated};
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
@@ -154,6 +155,9 @@ pub struct Segmentation {
     /// Contours every `contour_spacing_m` (not written to the zone file).
     #[serde(skip)]
     pub contours: Vec<Contour>,
+    /// Seconds each phase took (not written to the zone file).
+    #[serde(skip)]
+    pub timings: Vec<(String, f64)>,
 }
 
 /// Why a segmentation did not finish.
@@ -203,15 +207,26 @@ pub fn segment_dome(
             Ok(())
         }
     };
+    let mut timings: Vec<(String, f64)> = Vec::new();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |what: &str| {
+        timings.push((what.to_owned(), clock.elapsed().as_secs_f64()));
+        clock = std::time::Instant::now();
+    };
     step(0.0)?;
     // Curvature and contours need shared vertices; seams and split normals are welded.
     let (welded, map) = mesh.welded(1e-5);
-    let (curvature_options, character) = match options.curvature {
+    lap("weld");
+    let (mut curvature_options, character) = match options.curvature {
         Some(c) => (c, mesh_character(&welded)?),
         None => CurvatureOptions::for_mesh(&welded)?,
     };
+    // Zones need no principal directions; they are a third of the curvature's time.
+    curvature_options.directions = false;
+    lap("read the mesh");
     step(0.05)?;
     let k = curvature(&welded, &curvature_options)?;
+    lap("curvature");
     step(0.4)?;
 
     let (lo, hi) = welded
@@ -228,6 +243,7 @@ pub fn segment_dome(
         )));
     }
     let signs = sign_changes(&welded, &k, lo, hi);
+    lap("sign change");
     step(0.45)?;
     let spacing = options.contour_spacing_m;
     let all_contours = contours(&welded, lo + 0.5 * spacing, spacing);
@@ -247,8 +263,9 @@ pub fn segment_dome(
         && character.irregular_valence <= crate::curvature::IRREGULAR_VALENCE;
     let window = if clean { 0.5 } else { 1.0 };
     let cuts = main_sectors(&below, window, 0.3);
+    lap("contours and main sectors");
     step(0.55)?;
-    let mut sectors = sectors_from_cuts(&cuts, &lowest, centre, window);
+    let mut sectors = sectors_from_cuts(&cuts, lowest, centre, window);
 
     let mut tiers = vec![lo];
     tiers.extend(signs.iter().copied());
@@ -271,64 +288,66 @@ pub fn segment_dome(
     let tier_count = tiers.len() - 1;
     let cells = sectors.len() * tier_count;
     // Faces by cell (sector-major), each with its place along the sector's arc in [0, 1).
-    let mut by_cell: Vec<Vec<(usize, f64)>> = vec![Vec::new(); cells];
-    for (i, f) in faces.iter().enumerate() {
+    let spans: Vec<(f64, f64)> = (0..cells)
+        .map(|c| {
+            let (sector, tier) = (c / tier_count, c % tier_count);
+            params[tier].span(sectors[sector].from_angle, sectors[sector].to_angle)
+        })
+        .collect();
+    let placed: Vec<Option<(usize, f64)>> = per_vertex(faces.len(), |i| {
+        let f = &faces[i];
         if f.area <= 0.0 {
-            continue;
+            return None;
         }
         let tier = tier_of(f.anchor_y);
-        let Some(sector) = sectors
+        let sector = sectors
             .iter()
-            .position(|s| within(f.angle, s.from_angle, s.to_angle))
-        else {
-            continue;
-        };
+            .position(|s| within(f.angle, s.from_angle, s.to_angle))?;
+        let cell = sector * tier_count + tier;
         let param = &params[tier];
-        let (l0, span) = param.span(sectors[sector].from_angle, sectors[sector].to_angle);
+        let (l0, span) = spans[cell];
         let t = (param.at(f.angle) - l0).rem_euclid(param.length) / span;
-        by_cell[sector * tier_count + tier].push((i, t.min(1.0)));
+        Some((cell, t.min(1.0)))
+    });
+    let mut by_cell: Vec<Vec<(usize, f64)>> = vec![Vec::new(); cells];
+    for (i, p) in placed.into_iter().enumerate() {
+        if let Some((cell, t)) = p {
+            by_cell[cell].push((i, t));
+        }
     }
     let mut zone_of_face = vec![u32::MAX; faces.len()];
     let mut zones: Vec<Zone> = Vec::new();
-    for (cell, members) in by_cell.iter().enumerate() {
-        let (sector, tier) = (cell / tier_count, cell % tier_count);
-        step(0.55 + 0.35 * cell as f32 / cells as f32)?;
+    // Cells are independent: all cores take them in turn.
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let divided: Vec<Option<Result<Fuses, SegmentError>>> = per_vertex(cells, |cell| {
+        let members = &by_cell[cell];
         if members.is_empty() {
-            continue;
+            return None;
         }
-        let mut chosen = None;
-        for n in 1..=options.max_fuses {
-            let fuse_of = |t: f64| ((t * n as f64).floor() as usize).min(n - 1);
-            let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
-            for &(i, t) in members {
-                groups[fuse_of(t)].push(i);
-            }
-            let errors: Vec<FuseError> = groups
-                .iter()
-                .map(|g| fuse_error(&faces, g, options.band_m))
-                .collect();
-            let fits = errors.iter().all(|e| e.delta <= tolerance);
-            if fits || n == options.max_fuses {
-                chosen = Some((groups, errors, fits));
-                break;
-            }
+        if progress.is_cancelled() {
+            return Some(Err(SegmentError::Cancelled));
         }
-        let (groups, errors, fits) = chosen.expect("max_fuses is at least 1");
-        if !fits {
-            return Err(SegmentError::Failed(format!(
-                "sector {} (tier {}) needs more than {} fuses to stay within {:.1} mm",
-                sector + 1,
-                tier + 1,
-                options.max_fuses,
+        let out = divide_cell(&faces, members, options, tolerance).map_err(|n| {
+            SegmentError::Failed(format!(
+                "sector {} (tier {}) needs more than {n} fuses to stay within {:.1} mm",
+                cell / tier_count + 1,
+                cell % tier_count + 1,
                 tolerance * 1e3
-            )));
-        }
-        for (fuse, (group, error)) in groups.iter().zip(errors).enumerate() {
+            ))
+        });
+        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress.set(0.55 + 0.35 * d as f32 / cells as f32);
+        Some(out)
+    });
+    for (cell, outcome) in divided.into_iter().enumerate() {
+        let Some(outcome) = outcome else { continue };
+        let (sector, tier) = (cell / tier_count, cell % tier_count);
+        for (fuse, (group, error)) in outcome?.into_iter().enumerate() {
             if group.is_empty() {
                 continue;
             }
             let id = zones.len() as u32;
-            for &f in group {
+            for &f in &group {
                 zone_of_face[f] = id;
             }
             let area: f64 = group.iter().map(|&f| faces[f].area).sum();
@@ -356,8 +375,10 @@ pub fn segment_dome(
             });
         }
     }
+    step(0.9)?;
     // Degenerate triangles (no area) join the zone of a neighbour, or the first zone.
     fill_unassigned(&welded, &mut zone_of_face);
+    lap("zones");
     step(0.92)?;
     for (z, loops) in zone_boundaries(&welded, &zone_of_face, zones.len())
         .into_iter()
@@ -381,8 +402,10 @@ pub fn segment_dome(
         boundary: map.iter().map(|&w| k.boundary[w as usize]).collect(),
         degenerate: k.degenerate,
     };
+    lap("boundaries");
     step(1.0)?;
     Ok(Segmentation {
+        timings,
         options: options.clone(),
         curvature_options,
         mesh_character: character,
@@ -396,6 +419,36 @@ pub fn segment_dome(
         curvature,
         contours: all_contours,
     })
+}
+
+/// A cell's fuses: each one's triangles and predicted error.
+type Fuses = Vec<(Vec<usize>, FuseError)>;
+
+/// The fewest fuses of equal arc length that keep a cell within `tolerance`: each fuse's
+/// faces and predicted error. Fails with the most fuses tried.
+fn divide_cell(
+    faces: &[FaceSample],
+    members: &[(usize, f64)],
+    options: &SegmentOptions,
+    tolerance: f64,
+) -> Result<Fuses, usize> {
+    // In band order once, so every fuse's faces come out in band order too.
+    let mut members = members.to_vec();
+    members.sort_unstable_by_key(|&(i, _)| faces[i].band);
+    for n in 1..=options.max_fuses {
+        let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &(i, t) in &members {
+            groups[((t * n as f64).floor() as usize).min(n - 1)].push(i);
+        }
+        let errors: Vec<FuseError> = groups
+            .iter()
+            .map(|g| fuse_error(faces, g, options.band_m))
+            .collect();
+        if errors.iter().all(|e| e.delta <= tolerance) {
+            return Ok(groups.into_iter().zip(errors).collect());
+        }
+    }
+    Err(options.max_fuses)
 }
 
 fn fuse_letter(i: usize) -> String {
@@ -592,6 +645,7 @@ impl ArcParam {
 }
 
 /// What the segmentation needs of each triangle.
+#[derive(Clone, Default)]
 struct FaceSample {
     centroid: DVec3,
     normal: DVec3,
@@ -603,20 +657,28 @@ struct FaceSample {
 }
 
 fn face_samples(mesh: &Mesh, centre: DVec2, lo: f64, band_m: f64) -> Vec<FaceSample> {
-    (0..mesh.triangle_count())
-        .map(|t| {
+    per_vertex(mesh.triangle_count(), |t| {
+        {
             let corners = mesh.triangle(t).map(|p| p.as_dvec3());
             let [a, b, c] = corners;
             let cross = (b - a).cross(c - a);
             let centroid = (a + b + c) / 3.0;
-            let mid = plan_angle(centroid, centre);
             // A triangle is placed by its most clockwise and its lowest corner, not by its
             // centroid: the two triangles of a quad then fall on the same side of a cut, and
-            // zone boundaries run along mesh lines instead of zigzagging across them.
-            let angle = corners
+            // zone boundaries run along mesh lines instead of zigzagging across them. The
+            // most clockwise corner has the least sine of its angle from the centroid's
+            // direction (triangles are small next to the dome: that angle stays under 90°).
+            let plan = |p: DVec3| DVec2::new(p.x, -p.z) - centre;
+            let mid = plan(centroid).normalize_or_zero();
+            let clockwise = corners
                 .iter()
-                .map(|p| mid + wrap(plan_angle(*p, centre) - mid))
-                .fold(f64::INFINITY, f64::min);
+                .copied()
+                .min_by(|a, b| {
+                    let sin = |p: DVec3| mid.perp_dot(plan(p).normalize_or_zero());
+                    sin(*a).total_cmp(&sin(*b))
+                })
+                .unwrap_or(centroid);
+            let angle = plan_angle(clockwise, centre);
             let lowest = corners.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
             FaceSample {
                 centroid,
@@ -626,8 +688,8 @@ fn face_samples(mesh: &Mesh, centre: DVec2, lo: f64, band_m: f64) -> Vec<FaceSam
                 anchor_y: lowest + 1e-6,
                 band: ((centroid.y - lo) / band_m).floor() as i64,
             }
-        })
-        .collect()
+        }
+    })
 }
 
 /// A fuse's predicted projection error at its worst point.
@@ -657,12 +719,10 @@ fn mean_normal(faces: &[FaceSample], of: impl Iterator<Item = usize>) -> DVec3 {
         .normalize_or_zero()
 }
 
-/// The predicted error of a fuse, band by band (see the module doc).
+/// The predicted error of a fuse, band by band (see the module doc); `group` is in band
+/// order.
 fn fuse_error(faces: &[FaceSample], group: &[usize], band_m: f64) -> FuseError {
-    let mut bands: std::collections::BTreeMap<i64, Vec<usize>> = Default::default();
-    for &f in group {
-        bands.entry(faces[f].band).or_default().push(f);
-    }
+    let sorted = group;
     let mut worst = FuseError::default();
     fn consider(worst: &mut FuseError, alpha: f64, w: f64) -> f64 {
         let (radius, delta) = point_error(alpha, w);
@@ -673,7 +733,7 @@ fn fuse_error(faces: &[FaceSample], group: &[usize], band_m: f64) -> FuseError {
         }
         delta
     }
-    for members in bands.values() {
+    for members in sorted.chunk_by(|a, b| faces[*a].band == faces[*b].band) {
         let n = mean_normal(faces, members.iter().copied());
         if n == DVec3::ZERO {
             continue;
@@ -689,22 +749,25 @@ fn fuse_error(faces: &[FaceSample], group: &[usize], band_m: f64) -> FuseError {
             }
         };
         let along = n.cross(across);
-        let mut bins: std::collections::BTreeMap<i64, (DVec3, f64, f64, f64)> = Default::default();
+        let first = members
+            .iter()
+            .map(|&f| faces[f].centroid.dot(across))
+            .fold(f64::INFINITY, f64::min);
+        let mut bins: Vec<(DVec3, f64, f64, f64)> = Vec::new();
         for &f in members {
             let s = faces[f].centroid.dot(across);
-            let e = bins.entry((s / band_m).floor() as i64).or_insert((
-                DVec3::ZERO,
-                0.0,
-                f64::MAX,
-                f64::MIN,
-            ));
+            let k = ((s - first) / band_m).floor() as usize;
+            if bins.len() <= k {
+                bins.resize(k + 1, (DVec3::ZERO, 0.0, f64::MAX, f64::MIN));
+            }
+            let e = &mut bins[k];
             e.0 += faces[f].normal * faces[f].area;
             e.1 += s * faces[f].area;
             e.2 = e.2.min(s);
             e.3 = e.3.max(s);
         }
         let bins: Vec<(f64, f64, f64, f64)> = bins
-            .values()
+            .iter()
             .filter(|b| b.0.length() > 0.0)
             .map(|b| {
                 let area = b.0.length();
@@ -762,9 +825,9 @@ fn fill_unassigned(mesh: &Mesh, zone_of_face: &mut [u32]) {
             }
         }
     }
-    for t in 0..zone_of_face.len() {
-        if zone_of_face[t] == u32::MAX {
-            zone_of_face[t] = mesh.indices[3 * t..3 * t + 3]
+    for (t, zone) in zone_of_face.iter_mut().enumerate() {
+        if *zone == u32::MAX {
+            *zone = mesh.indices[3 * t..3 * t + 3]
                 .iter()
                 .map(|&v| by_vertex[v as usize])
                 .find(|z| *z != u32::MAX)
@@ -776,21 +839,30 @@ fn fill_unassigned(mesh: &Mesh, zone_of_face: &mut [u32]) {
 /// Boundary loops of every zone: the edges of its triangles that no other triangle of the
 /// zone shares, chained in the triangles' winding.
 pub fn zone_boundaries(mesh: &Mesh, zone_of_face: &[u32], zones: usize) -> Vec<Vec<Vec<DVec3>>> {
-    // Every directed edge with its zone; an edge is inner when its reverse is in the same zone.
-    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.indices.len());
-    for (t, &z) in zone_of_face.iter().enumerate() {
-        let i = &mesh.indices[3 * t..3 * t + 3];
-        for k in 0..3 {
-            edges.push((i[k], i[(k + 1) % 3], z));
-        }
-    }
-    let mut keys: Vec<(u32, u32, u32)> = edges.iter().map(|&(a, b, z)| (z, a, b)).collect();
-    keys.sort_unstable();
-    let inner = |z: u32, a: u32, b: u32| keys.binary_search(&(z, b, a)).is_ok();
+    let inc = Incidence::new(mesh);
+    let tri = |t: u32| &mesh.indices[3 * t as usize..3 * t as usize + 3];
+    // Edge a→b of triangle t is inner when a triangle of the same zone around a has b→a.
+    let edges_of = |t: usize| -> Vec<(u32, u32)> {
+        let z = zone_of_face[t];
+        let i = tri(t as u32);
+        (0..3)
+            .filter_map(|k| {
+                let (a, b) = (i[k], i[(k + 1) % 3]);
+                if a == b {
+                    return None;
+                }
+                let inner = inc.of(a as usize).iter().any(|&u| {
+                    u as usize != t && zone_of_face[u as usize] == z && rotated(mesh, u, a)[2] == b
+                });
+                (!inner).then_some((a, b))
+            })
+            .collect()
+    };
+    let found: Vec<Vec<(u32, u32)>> = per_vertex(zone_of_face.len(), edges_of);
     let mut per_zone: Vec<Vec<(u32, u32)>> = vec![Vec::new(); zones];
-    for &(a, b, z) in &edges {
-        if (z as usize) < zones && a != b && !inner(z, a, b) {
-            per_zone[z as usize].push((a, b));
+    for (t, list) in found.into_iter().enumerate() {
+        if let Some(z) = per_zone.get_mut(zone_of_face[t] as usize) {
+            z.extend(list);
         }
     }
     per_zone

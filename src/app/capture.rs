@@ -67,6 +67,7 @@ fn count_waiting_pipelines(cache: Res<PipelineCache>, waiting: Res<PipelinesWait
         .store(cache.waiting_pipelines().count(), Ordering::Relaxed);
 }
 
+#[allow(clippy::too_many_arguments)]
 fn capture_when_ready(
     mut commands: Commands,
     time: Res<Time<Real>>,

@@ -1,8 +1,10 @@
 //! The dome plugin: curvature and zones of a frescoed dome, computed in the background and
 //! shown on the model.
 //!
-//! Send [`RunSegmentation`] and the plugin takes the dome's surface (the entity marked
-//! [`DomeSurface`], else the mesh with the most triangles: the shell, not its drum), copies
+//! A scene that names its dome (`dome: (node: "…", scale: 100.0)`) is segmented as soon as
+//! its models are in place. Otherwise send [`RunSegmentation`] and the plugin takes the
+//! dome's surface (the entity marked [`DomeSurface`], else the mesh with the most
+//! triangles: the shell, not its drum), copies
 //! it into the scene's local frame and runs [`crate::zones::segment_dome`] on the
 //! [`AsyncComputeTaskPool`], so the walkthrough keeps its frame rate. [`DomeAnalysis`] holds
 //! the options, the task's progress and the last finished result; [`CancelSegmentation`]
@@ -38,6 +40,7 @@ impl Plugin for DomePlugin {
             .add_systems(
                 Update,
                 (
+                    follow_scene_dome,
                     start_segmentation,
                     cancel_segmentation,
                     finish_segmentation,
@@ -156,6 +159,53 @@ pub struct DomeOriginal {
 #[derive(Component)]
 pub struct DomeLines;
 
+/// A scene that names its dome has it marked and segmented once its models are in place,
+/// at the scene's drawing scale.
+#[allow(clippy::too_many_arguments)]
+fn follow_scene_dome(
+    mut commands: Commands,
+    scene: Option<Res<super::scene::CurrentScene>>,
+    status: Option<Res<super::scene::SceneStatus>>,
+    mut analysis: ResMut<DomeAnalysis>,
+    mut run: MessageWriter<RunSegmentation>,
+    mut started_for: Local<Option<String>>,
+    surfaces: Query<Entity, (With<Mesh3d>, Without<DomeSurface>)>,
+    names: Query<&Name>,
+    parents: Query<&ChildOf>,
+) {
+    let (Some(scene), Some(status)) = (scene, status) else {
+        return;
+    };
+    if scene.is_changed() {
+        // Another scene: the last one's dome analysis no longer applies.
+        if let Some(old) = analysis.running.take() {
+            old.progress.cancel();
+        }
+        if analysis.result.take().is_some() {
+            analysis.generation += 1;
+        }
+        analysis.status = DomeStatus::Idle;
+    }
+    let Some(dome) = &scene.0.dome else {
+        return;
+    };
+    let key = format!("{}#{}", scene.0.base_dir.display(), scene.0.name);
+    if !status.is_ready() || started_for.as_deref() == Some(key.as_str()) {
+        return;
+    }
+    for e in &surfaces {
+        let named = std::iter::once(e)
+            .chain(parents.iter_ancestors(e))
+            .any(|a| names.get(a).is_ok_and(|n| n.as_str() == dome.node));
+        if named {
+            commands.entity(e).insert(DomeSurface);
+        }
+    }
+    analysis.options.scale = dome.scale;
+    *started_for = Some(key);
+    run.write(RunSegmentation);
+}
+
 /// The surface to segment: the marked one, else the mesh with the most triangles.
 fn dome_surface(
     surfaces: &Query<(Entity, &Mesh3d, &GlobalTransform, Has<DomeSurface>)>,
@@ -204,9 +254,10 @@ fn start_segmentation(
         analysis.status = DomeStatus::Failed("no surface to segment in this scene".into());
         return;
     };
-    // glTF primitives are unnamed children of the named node.
-    let name = std::iter::once(entity)
-        .chain(parents.iter_ancestors(entity))
+    // glTF primitives are children of the named node ("node.material" names the primitive).
+    let name = parents
+        .iter_ancestors(entity)
+        .chain(std::iter::once(entity))
         .find_map(|e| names.get(e).ok())
         .map_or_else(|| format!("{entity}"), |n| n.as_str().to_owned());
     let options = analysis.options.clone();

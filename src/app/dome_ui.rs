@@ -55,11 +55,13 @@ pub fn draw_dome_ui(
     mut cancel: MessageWriter<CancelSegmentation>,
     mut over: ResMut<PointerOverUi>,
     cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
+    scene: Option<Res<super::scene::CurrentScene>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
+    let has_dome = scene.is_some_and(|s| s.0.dome.is_some());
     egui::Window::new("Dome")
         .default_pos(egui::pos2(285.0, 80.0))
-        .default_open(false)
+        .default_open(has_dome)
         .resizable(true)
         .show(&ctx, |ui| {
             ui.horizontal(|ui| {

@@ -204,9 +204,11 @@ pub fn render_to_png(
         app.add_systems(
             Update,
             |status: Res<scene::SceneStatus>,
+             scene: Res<scene::CurrentScene>,
              mut sent: Local<bool>,
              mut run: MessageWriter<dome::RunSegmentation>| {
-                if !*sent && status.is_ready() {
+                // A scene that names its dome segments it by itself.
+                if !*sent && status.is_ready() && scene.0.dome.is_none() {
                     *sent = true;
                     run.write(dome::RunSegmentation);
                 }

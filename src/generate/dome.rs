@@ -258,6 +258,11 @@ pub fn texture_extent(spec: &DomeSpec) -> (f64, f64) {
 /// The shell (intrados), UV0 in arc length, normals facing the centre (the fresco is seen
 /// from inside).
 pub fn shell(spec: &DomeSpec, variant: Variant) -> Mesh {
+    shell_with(spec, variant, COLUMNS, ROWS)
+}
+
+/// The shell on a grid of `columns` × `rows` cells (benchmarks use finer grids).
+pub fn shell_with(spec: &DomeSpec, variant: Variant, columns: usize, rows: usize) -> Mesh {
     let plan = Plan::new(spec);
     let (tex_w, tex_h) = texture_extent(spec);
     let perimeter = plan.length();
@@ -265,19 +270,19 @@ pub fn shell(spec: &DomeSpec, variant: Variant) -> Mesh {
     // Per grid point, so that the seam column (which repeats column 0 for the texture) moves
     // exactly as column 0 does.
     let random = |i: usize, j: usize, salt: u64| {
-        Rng::new(0xD0_4E ^ salt ^ ((i % COLUMNS) as u64) << 20 ^ j as u64)
+        Rng::new(0xD0_4E ^ salt ^ ((i % columns) as u64) << 20 ^ j as u64)
     };
-    for i in 0..=COLUMNS {
-        for j in 0..=ROWS {
+    for i in 0..=columns {
+        for j in 0..=rows {
             // Irregular: interior vertices move within their cell (the rim rows stay exact).
-            let (di, dj) = if variant == Variant::Irregular && j > 0 && j < ROWS {
+            let (di, dj) = if variant == Variant::Irregular && j > 0 && j < rows {
                 let mut r = random(i, j, 1);
                 (0.7 * (r.unit() - 0.5), 0.7 * (r.unit() - 0.5))
             } else {
                 (0.0, 0.0)
             };
-            let s = perimeter * (i as f64 + di) / COLUMNS as f64;
-            let z = spec.height * (j as f64 + dj) / ROWS as f64;
+            let s = perimeter * (i as f64 + di) / columns as f64;
+            let z = spec.height * (j as f64 + dj) / rows as f64;
             let (q, _, _) = plan.at(s);
             let mut p = spec.point(&plan, s, z);
             if variant == Variant::Noisy {
@@ -292,9 +297,9 @@ pub fn shell(spec: &DomeSpec, variant: Variant) -> Mesh {
         }
     }
     let mut rng = Rng::new(0xD0_4F);
-    let id = |i: usize, j: usize| (i * (ROWS + 1) + j) as u32;
-    for i in 0..COLUMNS {
-        for j in 0..ROWS {
+    let id = |i: usize, j: usize| (i * (rows + 1) + j) as u32;
+    for i in 0..columns {
+        for j in 0..rows {
             let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
             // Facing the centre: anticlockwise seen from inside.
             if variant == Variant::Irregular && rng.unit() < 0.5 {

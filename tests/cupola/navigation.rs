@@ -108,6 +108,7 @@ fn test_scene() -> SceneDef {
         spawn: Some("start".into()),
         hidden_nodes: vec![],
         survey: None,
+        dome: None,
         sun: Sun::default(),
         base_dir: Default::default(),
     }

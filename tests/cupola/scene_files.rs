@@ -199,3 +199,23 @@ fn a_missing_scene_file_is_named() {
     assert!(e.to_string().starts_with("/no/such/scene.ron"), "{e}");
     assert!(e.message.contains("cannot read"), "{e}");
 }
+
+#[test]
+fn the_dome_node_must_exist_and_its_scale_be_a_scale() {
+    let text = template().replace(
+        "spawn: \"a\",",
+        "spawn: \"a\",\n    dome: (node: \"no_dome_here\"),",
+    );
+    let e = expect_error("dome-node", &text);
+    assert_eq!(e.field, "dome.node");
+    assert!(e.message.contains("no_dome_here"), "{e}");
+    let text = template().replace(
+        "spawn: \"a\",",
+        "spawn: \"a\",\n    dome: (node: \"vault\", scale: 0.0),",
+    );
+    let e = expect_error("dome-scale", &text);
+    assert_eq!(e.field, "dome.scale");
+    let pisa = scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
+    let dome = pisa.dome.expect("the bundled dome scene names its dome");
+    assert_eq!((dome.node.as_str(), dome.scale), ("dome_intrados", 100.0));
+}

@@ -1,0 +1,68 @@
+//! Mesh topology shared by the geometry functions: which triangles meet at each vertex, and
+//! a parallel map over vertices (or any index range) on all cores.
+
+use crate::mesh::Mesh;
+
+/// Vertex → incident triangles, compressed (CSR).
+pub struct Incidence {
+    start: Vec<u32>,
+    tris: Vec<u32>,
+}
+
+impl Incidence {
+    pub fn new(mesh: &Mesh) -> Incidence {
+        let n = mesh.positions.len();
+        let mut count = vec![0u32; n + 1];
+        for &i in &mesh.indices {
+            count[i as usize + 1] += 1;
+        }
+        for v in 0..n {
+            count[v + 1] += count[v];
+        }
+        let mut fill = count.clone();
+        let mut tris = vec![0u32; mesh.indices.len()];
+        for (k, &i) in mesh.indices.iter().enumerate() {
+            let slot = &mut fill[i as usize];
+            tris[*slot as usize] = (k / 3) as u32;
+            *slot += 1;
+        }
+        Incidence { start: count, tris }
+    }
+
+    /// The triangles around vertex `v`.
+    pub fn of(&self, v: usize) -> &[u32] {
+        &self.tris[self.start[v] as usize..self.start[v + 1] as usize]
+    }
+}
+
+/// The triangle `t` rotated so that vertex `v` comes first.
+pub fn rotated(mesh: &Mesh, t: u32, v: u32) -> [u32; 3] {
+    let i = &mesh.indices[3 * t as usize..3 * t as usize + 3];
+    if i[0] == v {
+        [i[0], i[1], i[2]]
+    } else if i[1] == v {
+        [i[1], i[2], i[0]]
+    } else {
+        [i[2], i[0], i[1]]
+    }
+}
+
+/// Runs `f` over every vertex index on all cores, collecting the results in order.
+pub fn per_vertex<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |t| t.get())
+        .min(n.max(1));
+    let mut out = vec![T::default(); n];
+    let chunk = n.div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|s| {
+        for (c, slice) in out.chunks_mut(chunk).enumerate() {
+            let f = &f;
+            s.spawn(move || {
+                for (k, slot) in slice.iter_mut().enumerate() {
+                    *slot = f(c * chunk + k);
+                }
+            });
+        }
+    });
+    out
+}
