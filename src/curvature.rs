@@ -227,9 +227,17 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
     let base = per_vertex(n, |v| {
         let vi = v as u32;
         let xi = p(vi);
-        let (mut angle, mut area, mut lap, mut normal) = (0.0, 0.0, DVec3::ZERO, DVec3::ZERO);
+        let (mut area, mut lap, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
+        // The corner angles are summed as the argument of the product of (cos θ, sin θ)·r:
+        // one atan2 per vertex instead of one per corner (see `angle_sum`).
+        let (mut re, mut im) = (1.0f64, 0.0f64);
+        // The fan's neighbours, each listed once per triangle: on a manifold an interior
+        // edge is shared by two of v's triangles, a boundary edge belongs to one only.
+        let mut ring = Ring::default();
         for &t in inc.of(v) {
             let [_, j, k] = rotated(mesh, t, vi);
+            ring.push(j);
+            ring.push(k);
             let (xj, xk) = (p(j), p(k));
             let (eij, eik, ejk) = (xj - xi, xk - xi, xk - xj);
             let cross = eij.cross(eik);
@@ -238,16 +246,19 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
                 continue;
             }
             let tri_area = 0.5 * twice_area;
-            let theta_i = twice_area.atan2(eij.dot(eik));
+            let cos_i = eij.dot(eik);
+            let (r, i) = (re * cos_i - im * twice_area, re * twice_area + im * cos_i);
+            // Rescale so the product neither overflows nor underflows; only its argument counts.
+            let scale = 1.0 / (r.abs() + i.abs());
+            (re, im) = (r * scale, i * scale);
             // cot of the angles at j and k.
-            let cot_j = (-eij).dot(ejk) / twice_area;
-            let cot_k = (-eik).dot(-ejk) / twice_area;
-            let obtuse_j = (-eij).dot(ejk) < 0.0;
-            let obtuse_k = (-eik).dot(-ejk) < 0.0;
-            angle += theta_i;
-            area += if theta_i > PI / 2.0 {
+            let dot_j = (-eij).dot(ejk);
+            let dot_k = eik.dot(ejk);
+            let inv = 1.0 / twice_area;
+            let (cot_j, cot_k) = (dot_j * inv, dot_k * inv);
+            area += if cos_i < 0.0 {
                 tri_area / 2.0
-            } else if obtuse_j || obtuse_k {
+            } else if dot_j < 0.0 || dot_k < 0.0 {
                 tri_area / 4.0
             } else {
                 (cot_k * eij.length_squared() + cot_j * eik.length_squared()) / 8.0
@@ -255,17 +266,10 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             lap += cot_k * (xi - xj) + cot_j * (xi - xk);
             normal += cross;
         }
-        // The fan's neighbours, each listed once per triangle: on a manifold an interior
-        // edge is shared by two of v's triangles, a boundary edge belongs to one only.
-        let mut ring = Ring::default();
-        for &t in inc.of(v) {
-            let [_, j, k] = rotated(mesh, t, vi);
-            ring.push(j);
-            ring.push(k);
-        }
         let ring = ring.as_mut_slice();
         ring.sort_unstable();
         let mut boundary = false;
+        let mut manifold = true;
         let mut unique = 0;
         let mut i = 0;
         while i < ring.len() {
@@ -274,10 +278,12 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
                 run += 1;
             }
             boundary |= run == 1;
+            manifold &= run <= 2;
             ring[unique] = ring[i];
             unique += 1;
             i += run;
         }
+        let angle = angle_sum(mesh, &inc, v, boundary || !manifold, re, im);
         let neighbours = &ring[..unique];
         if area <= 0.0 {
             return VertexResult {
@@ -300,33 +306,54 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         }
     });
     let mut gaussian: Vec<f64> = match options.gaussian {
-        GaussianEstimator::AngleDeficit => base.iter().map(|b| b.gaussian).collect(),
+        GaussianEstimator::AngleDeficit => per_vertex(n, |v| base[v].gaussian),
         GaussianEstimator::Fitted => fitted(mesh, &inc),
     };
-    let mut mean: Vec<f64> = base.iter().map(|b| b.mean).collect();
-    let area: Vec<f64> = base.iter().map(|b| b.area).collect();
+    let mut mean: Vec<f64> = per_vertex(n, |v| base[v].mean);
+    let area: Vec<f64> = per_vertex(n, |v| base[v].area);
     if options.smoothing_m > 0.0 {
         let iterations = smoothing_iterations(mesh, options.smoothing_m);
         gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
         mean = smooth(mesh, &inc, &area, mean, iterations);
     }
-    let k1: Vec<f64> = (0..n)
-        .map(|v| mean[v] + (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt())
-        .collect();
-    let k2: Vec<f64> = (0..n)
-        .map(|v| mean[v] - (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt())
-        .collect();
-    let dir1 = base.iter().map(|b| b.dir1).collect();
+    let root = |v: usize| (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt();
+    let k1: Vec<f64> = per_vertex(n, |v| mean[v] + root(v));
+    let k2: Vec<f64> = per_vertex(n, |v| mean[v] - root(v));
     Ok(Curvature {
-        gaussian,
-        mean,
         k1,
         k2,
-        dir1,
+        dir1: per_vertex(n, |v| base[v].dir1),
         degenerate: area.iter().filter(|a| **a <= 0.0).count(),
-        boundary: base.iter().map(|b| b.boundary).collect(),
+        boundary: per_vertex(n, |v| base[v].boundary),
+        gaussian,
+        mean,
         area,
     })
+}
+
+/// Σθ, the sum of the corner angles at vertex `v`, from the product `re + i·im` of its
+/// corners' `(cos θ, sin θ)`: at an interior manifold vertex Σθ = 2π − δ with |δ| < π, so
+/// the product's argument (in (−π, π]) is −δ. Boundary and non-manifold vertices, where Σθ
+/// may be anything, sum the angles one by one.
+fn angle_sum(mesh: &Mesh, inc: &Incidence, v: usize, irregular: bool, re: f64, im: f64) -> f64 {
+    if !irregular {
+        return 2.0 * PI + im.atan2(re);
+    }
+    let xi = mesh.positions[v].as_dvec3();
+    inc.of(v)
+        .iter()
+        .map(|&t| {
+            let [_, j, k] = rotated(mesh, t, v as u32);
+            let eij = mesh.positions[j as usize].as_dvec3() - xi;
+            let eik = mesh.positions[k as usize].as_dvec3() - xi;
+            let cross = eij.cross(eik).length();
+            if cross < 1e-18 {
+                0.0
+            } else {
+                cross.atan2(eij.dot(eik))
+            }
+        })
+        .sum()
 }
 
 /// Gaussian curvature from a local height-field fit, for irregular triangulations.

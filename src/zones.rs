@@ -223,12 +223,6 @@ pub fn segment_dome(
     };
     // Zones need no principal directions; they are a third of the curvature's time.
     curvature_options.directions = false;
-    lap("read the mesh");
-    step(0.05)?;
-    let k = curvature(&welded, &curvature_options)?;
-    lap("curvature");
-    step(0.4)?;
-
     let (lo, hi) = welded
         .positions
         .iter()
@@ -242,6 +236,11 @@ pub fn segment_dome(
             options.band_m
         )));
     }
+    lap("read the mesh");
+    step(0.05)?;
+    let k = curvature(&welded, &curvature_options)?;
+    lap("curvature");
+    step(0.4)?;
     let signs = sign_changes(&welded, &k, lo, hi);
     lap("sign change");
     step(0.45)?;

@@ -168,7 +168,7 @@ fn follow_scene_dome(
     status: Option<Res<super::scene::SceneStatus>>,
     mut analysis: ResMut<DomeAnalysis>,
     mut run: MessageWriter<RunSegmentation>,
-    mut started_for: Local<Option<String>>,
+    mut started: Local<bool>,
     surfaces: Query<Entity, (With<Mesh3d>, Without<DomeSurface>)>,
     names: Query<&Name>,
     parents: Query<&ChildOf>,
@@ -185,12 +185,12 @@ fn follow_scene_dome(
             analysis.generation += 1;
         }
         analysis.status = DomeStatus::Idle;
+        *started = false;
     }
     let Some(dome) = &scene.0.dome else {
         return;
     };
-    let key = format!("{}#{}", scene.0.base_dir.display(), scene.0.name);
-    if !status.is_ready() || started_for.as_deref() == Some(key.as_str()) {
+    if !status.is_ready() || *started {
         return;
     }
     for e in &surfaces {
@@ -202,7 +202,7 @@ fn follow_scene_dome(
         }
     }
     analysis.options.scale = dome.scale;
-    *started_for = Some(key);
+    *started = true;
     run.write(RunSegmentation);
 }
 

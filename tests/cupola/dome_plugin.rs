@@ -174,3 +174,48 @@ fn a_scene_without_surfaces_reports_it() {
     assert!(matches!(analysis.status, DomeStatus::Failed(_)));
     assert!(!analysis.is_running());
 }
+
+#[test]
+fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
+    use cupola::app::dome::DomeSurface;
+    use cupola::app::scene::{CurrentScene, SceneStatus};
+    let (mut app, _, _) = app();
+    // The largest surface is not the named one: a big floor beside a small named shell.
+    let spec = DomeSpec::default();
+    let small = dome::shell_with(&spec, Variant::Quads, 180, 50);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(bevy_mesh(&small));
+    let node = app.world_mut().spawn(Name::new("dome_intrados")).id();
+    let primitive = app
+        .world_mut()
+        .spawn((Mesh3d(handle), GlobalTransform::IDENTITY, ChildOf(node)))
+        .id();
+    let mut scene = cupola::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
+    scene.dome.as_mut().unwrap().scale = 200.0;
+    app.insert_resource(CurrentScene(scene))
+        .insert_resource(SceneStatus::Loading { ready: 0, total: 1 });
+    app.update();
+    assert!(
+        !app.world().resource::<DomeAnalysis>().is_running(),
+        "not before it is loaded"
+    );
+    app.insert_resource(SceneStatus::Ready { triangles: 1 });
+    app.update();
+    assert!(app.world().get::<DomeSurface>(primitive).is_some());
+    assert!(app.world().resource::<DomeAnalysis>().is_running());
+    assert_eq!(app.world().resource::<DomeAnalysis>().options.scale, 200.0);
+    run_until_finished(&mut app);
+    let analysis = app.world().resource::<DomeAnalysis>();
+    let result = analysis.result.as_ref().expect("a result");
+    assert_eq!(
+        result.entity, primitive,
+        "the named node, not the largest mesh"
+    );
+    assert_eq!(result.name, "dome_intrados");
+    assert_eq!(result.segmentation.options.scale, 200.0);
+    // It runs once, not every frame.
+    app.update();
+    assert!(!app.world().resource::<DomeAnalysis>().is_running());
+}
