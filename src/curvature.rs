@@ -224,7 +224,7 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
     let n = mesh.positions.len();
     let inc = Incidence::new(mesh);
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
-    let base = per_vertex(n, |v| {
+    let kernel = |v: usize| {
         let vi = v as u32;
         let xi = p(vi);
         let (mut area, mut lap, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
@@ -304,27 +304,53 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             },
             boundary,
         }
-    });
-    let mut gaussian: Vec<f64> = match options.gaussian {
-        GaussianEstimator::AngleDeficit => per_vertex(n, |v| base[v].gaussian),
-        GaussianEstimator::Fitted => fitted(mesh, &inc),
     };
-    let mut mean: Vec<f64> = per_vertex(n, |v| base[v].mean);
-    let area: Vec<f64> = per_vertex(n, |v| base[v].area);
+    // Every field straight into its own column, each thread over its own run of vertices.
+    let (mut gaussian, mut mean, mut area) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut k1, mut k2) = (vec![0.0; n], vec![0.0; n]);
+    let mut dir1 = vec![Vec3::ZERO; n];
+    let mut boundary = vec![false; n];
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    let chunk = n.div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|s| {
+        let columns = gaussian
+            .chunks_mut(chunk)
+            .zip(mean.chunks_mut(chunk))
+            .zip(area.chunks_mut(chunk))
+            .zip(k1.chunks_mut(chunk).zip(k2.chunks_mut(chunk)))
+            .zip(dir1.chunks_mut(chunk).zip(boundary.chunks_mut(chunk)));
+        for (c, ((((g, m), a), (p1, p2)), (d, b))) in columns.enumerate() {
+            let kernel = &kernel;
+            s.spawn(move || {
+                for k in 0..g.len() {
+                    let r = kernel(c * chunk + k);
+                    let root = (r.mean * r.mean - r.gaussian).max(0.0).sqrt();
+                    (g[k], m[k], a[k]) = (r.gaussian, r.mean, r.area);
+                    (p1[k], p2[k]) = (r.mean + root, r.mean - root);
+                    (d[k], b[k]) = (r.dir1, r.boundary);
+                }
+            });
+        }
+    });
+    if options.gaussian == GaussianEstimator::Fitted {
+        gaussian = fitted(mesh, &inc);
+    }
     if options.smoothing_m > 0.0 {
         let iterations = smoothing_iterations(mesh, options.smoothing_m);
         gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
         mean = smooth(mesh, &inc, &area, mean, iterations);
     }
-    let root = |v: usize| (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt();
-    let k1: Vec<f64> = per_vertex(n, |v| mean[v] + root(v));
-    let k2: Vec<f64> = per_vertex(n, |v| mean[v] - root(v));
+    if options.gaussian == GaussianEstimator::Fitted || options.smoothing_m > 0.0 {
+        let root = |v: usize| (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt();
+        k1 = per_vertex(n, |v| mean[v] + root(v));
+        k2 = per_vertex(n, |v| mean[v] - root(v));
+    }
     Ok(Curvature {
         k1,
         k2,
-        dir1: per_vertex(n, |v| base[v].dir1),
+        dir1,
         degenerate: area.iter().filter(|a| **a <= 0.0).count(),
-        boundary: per_vertex(n, |v| base[v].boundary),
+        boundary,
         gaussian,
         mean,
         area,
@@ -560,33 +586,48 @@ fn principal_direction(mesh: &Mesh, xi: DVec3, neighbours: &[u32], n: DVec3) -> 
     }
     let u = n.any_orthonormal_vector();
     let w = n.cross(u);
-    // Normal equations of min Σ(a·x² + 2b·x·y + c·y² − κ)².
-    let (mut m, mut r) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
+    // Normal equations of min Σ(a·x² + 2b·x·y + c·y² − κ)², (x, y) the unit tangent of the
+    // edge in the (u, w) frame; the matrix is symmetric, so six sums suffice.
+    let (mut s, mut r) = ([0.0f64; 6], [0.0f64; 3]);
     let mut edges = 0;
     for &j in neighbours {
         let d = mesh.positions[j as usize].as_dvec3() - xi;
         let len2 = d.length_squared();
-        let tangent = (d - n * d.dot(n)).normalize_or_zero();
-        if len2 < 1e-18 || tangent == DVec3::ZERO {
+        // The edge's projection on the tangent plane, unnormalised: d·u, d·w.
+        let (x, y) = (d.dot(u), d.dot(w));
+        let t2 = x * x + y * y;
+        if len2 < 1e-18 || t2 < 1e-18 * len2 {
             continue;
         }
         let kappa = -2.0 * d.dot(n) / len2;
-        let (x, y) = (tangent.dot(u), tangent.dot(w));
-        let row = [x * x, 2.0 * x * y, y * y];
-        for a in 0..3 {
-            for b in 0..3 {
-                m[a][b] += row[a] * row[b];
-            }
-            r[a] += row[a] * kappa;
+        let inv = 1.0 / t2;
+        let row = [x * x * inv, 2.0 * x * y * inv, y * y * inv];
+        s[0] += row[0] * row[0];
+        s[1] += row[0] * row[1];
+        s[2] += row[0] * row[2];
+        s[3] += row[1] * row[1];
+        s[4] += row[1] * row[2];
+        s[5] += row[2] * row[2];
+        for k in 0..3 {
+            r[k] += row[k] * kappa;
         }
         edges += 1;
     }
+    let m = [[s[0], s[1], s[2]], [s[1], s[3], s[4]], [s[2], s[4], s[5]]];
     let Some([a, b, c]) = (edges >= 3).then(|| solve3(m, r)).flatten() else {
         return Vec3::ZERO;
     };
-    // Eigenvector of the larger eigenvalue of [[a, b], [b, c]].
-    let angle = 0.5 * (2.0 * b).atan2(a - c);
-    (u * angle.cos() + w * angle.sin()).as_vec3()
+    // Eigenvector of the larger eigenvalue of [[a, b], [b, c]]: at half the angle φ with
+    // (cos 2φ, sin 2φ) ∝ (a − c, 2b), by the half-angle formulas (no trigonometry).
+    let (p, q) = (a - c, 2.0 * b);
+    let h = p.hypot(q);
+    if h < 1e-300 {
+        return u.as_vec3();
+    }
+    let cos2 = p / h;
+    let cos = (0.5 * (1.0 + cos2)).max(0.0).sqrt();
+    let sin = (0.5 * (1.0 - cos2)).max(0.0).sqrt().copysign(q);
+    (u * cos + w * sin).as_vec3()
 }
 
 /// Solves a 3×3 linear system by Cramer's rule; `None` when it is singular.
