@@ -28,6 +28,9 @@ pub enum Command {
         /// Window size, e.g. 1600x900.
         #[arg(long, value_parser = parse_size)]
         size: Option<(u32, u32)>,
+        /// Start on the dome's Gaussian or mean curvature, or its zones.
+        #[arg(long, value_enum)]
+        dome: Option<DomeViewArg>,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {

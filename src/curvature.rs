@@ -22,7 +22,7 @@
 //! cores by vertex; every step is linear in the mesh size.
 
 use crate::mesh::Mesh;
-use crate::topology::{Incidence, per_vertex, rotated};
+use crate::topology::{Incidence, fan, per_vertex, rotated};
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
@@ -104,7 +104,7 @@ pub fn mesh_character(mesh: &Mesh) -> Result<MeshCharacter, String> {
     // Valence = distinct neighbours; boundary vertices (an edge used once) are left out.
     let valences: Vec<usize> = per_vertex(n, |v| {
         let mut ring = Ring::default();
-        for &t in inc.of(v) {
+        for t in inc.of(v) {
             let [_, j, k] = rotated(mesh, t, v as u32);
             ring.push(j);
             ring.push(k);
@@ -234,8 +234,8 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         // The fan's neighbours, each listed once per triangle: on a manifold an interior
         // edge is shared by two of v's triangles, a boundary edge belongs to one only.
         let mut ring = Ring::default();
-        for &t in inc.of(v) {
-            let [_, j, k] = rotated(mesh, t, vi);
+        for &c in inc.corners(v) {
+            let (j, k) = fan(mesh, c);
             ring.push(j);
             ring.push(k);
             let (xj, xk) = (p(j), p(k));
@@ -367,8 +367,7 @@ fn angle_sum(mesh: &Mesh, inc: &Incidence, v: usize, irregular: bool, re: f64, i
     }
     let xi = mesh.positions[v].as_dvec3();
     inc.of(v)
-        .iter()
-        .map(|&t| {
+        .map(|t| {
             let [_, j, k] = rotated(mesh, t, v as u32);
             let eij = mesh.positions[j as usize].as_dvec3() - xi;
             let eik = mesh.positions[k as usize].as_dvec3() - xi;
@@ -408,13 +407,13 @@ fn fitted(mesh: &Mesh, inc: &Incidence) -> Vec<f64> {
 fn quadric_fit(mesh: &Mesh, inc: &Incidence, v: usize) -> Option<([f64; 5], f64)> {
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
     let ring = |v: usize, out: &mut Vec<u32>| {
-        for &t in inc.of(v) {
+        for t in inc.of(v) {
             out.extend_from_slice(&mesh.indices[3 * t as usize..3 * t as usize + 3]);
         }
     };
     let xi = p(v as u32);
     let mut normal = DVec3::ZERO;
-    for &t in inc.of(v) {
+    for t in inc.of(v) {
         let [_, j, k] = rotated(mesh, t, v as u32);
         normal += (p(j) - xi).cross(p(k) - xi);
     }
@@ -563,7 +562,7 @@ fn smooth(
         let prev = values;
         values = per_vertex(prev.len(), |v| {
             let (mut sum, mut weight) = (prev[v] * area[v], area[v]);
-            for &t in inc.of(v) {
+            for t in inc.of(v) {
                 for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
                     if j as usize != v {
                         // Each neighbour appears in two triangles; the double count is uniform.

@@ -11,7 +11,15 @@ fn main() -> ExitCode {
             path,
             screenshot,
             size,
-        }) => view(path, ViewOptions { screenshot, size }),
+            dome,
+        }) => view(
+            path,
+            ViewOptions {
+                screenshot,
+                size,
+                dome: dome.map(Into::into),
+            },
+        ),
         Some(Command::Generate { root }) => cupola::generate::write_all(&root)
             .map(|files| {
                 for f in files {

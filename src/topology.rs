@@ -6,7 +6,7 @@ use crate::mesh::Mesh;
 /// Vertex → incident triangles, compressed (CSR).
 pub struct Incidence {
     start: Vec<u32>,
-    tris: Vec<u32>,
+    corners: Vec<u32>,
 }
 
 impl Incidence {
@@ -20,19 +20,34 @@ impl Incidence {
             count[v + 1] += count[v];
         }
         let mut fill = count.clone();
-        let mut tris = vec![0u32; mesh.indices.len()];
+        let mut corners = vec![0u32; mesh.indices.len()];
         for (k, &i) in mesh.indices.iter().enumerate() {
             let slot = &mut fill[i as usize];
-            tris[*slot as usize] = (k / 3) as u32;
+            corners[*slot as usize] = k as u32;
             *slot += 1;
         }
-        Incidence { start: count, tris }
+        Incidence {
+            start: count,
+            corners,
+        }
+    }
+
+    /// The corners at vertex `v`: positions in the mesh's index list (triangle = corner / 3).
+    pub fn corners(&self, v: usize) -> &[u32] {
+        &self.corners[self.start[v] as usize..self.start[v + 1] as usize]
     }
 
     /// The triangles around vertex `v`.
-    pub fn of(&self, v: usize) -> &[u32] {
-        &self.tris[self.start[v] as usize..self.start[v + 1] as usize]
+    pub fn of(&self, v: usize) -> impl Iterator<Item = u32> + '_ {
+        self.corners(v).iter().map(|c| c / 3)
     }
+}
+
+/// The two other vertices of a corner's triangle, in winding order after the corner.
+pub fn fan(mesh: &Mesh, corner: u32) -> (u32, u32) {
+    let t = corner as usize / 3 * 3;
+    let r = corner as usize % 3;
+    (mesh.indices[t + (r + 1) % 3], mesh.indices[t + (r + 2) % 3])
 }
 
 /// The triangle `t` rotated so that vertex `v` comes first.

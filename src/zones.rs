@@ -850,7 +850,7 @@ pub fn zone_boundaries(mesh: &Mesh, zone_of_face: &[u32], zones: usize) -> Vec<V
                 if a == b {
                     return None;
                 }
-                let inner = inc.of(a as usize).iter().any(|&u| {
+                let inner = inc.of(a as usize).any(|u| {
                     u as usize != t && zone_of_face[u as usize] == z && rotated(mesh, u, a)[2] == b
                 });
                 (!inner).then_some((a, b))

@@ -78,6 +78,8 @@ pub struct DomeResult {
     pub sign_change_lines: Vec<Polyline>,
     /// Seconds the background task took.
     pub seconds: f32,
+    /// The surface as it was segmented (local frame), for exports.
+    pub mesh: Arc<crate::mesh::Mesh>,
 }
 
 /// Where the analysis stands.
@@ -116,6 +118,29 @@ impl DomeAnalysis {
     pub fn is_running(&self) -> bool {
         self.running.is_some()
     }
+}
+
+/// Writes the result's zone file, zone table and images into `dir` on the async compute
+/// pool; `status` says where it stands ("writing…", the folder, or the error).
+pub fn export_zones(
+    result: Arc<DomeResult>,
+    dir: std::path::PathBuf,
+    status: Arc<std::sync::Mutex<String>>,
+) {
+    if let Ok(mut s) = status.lock() {
+        *s = format!("writing {}…", dir.display());
+    }
+    AsyncComputeTaskPool::get()
+        .spawn(async move {
+            let outcome = crate::zone_report::write_all(&result.mesh, &result.segmentation, &dir);
+            if let Ok(mut s) = status.lock() {
+                *s = match outcome {
+                    Ok(files) => format!("wrote {} files to {}", files.len(), dir.display()),
+                    Err(e) => format!("could not export: {e}"),
+                };
+            }
+        })
+        .detach();
 }
 
 /// What the dome's surface shows.
@@ -266,6 +291,7 @@ fn start_segmentation(
     let task = AsyncComputeTaskPool::get().spawn(async move {
         let start = std::time::Instant::now();
         let segmentation = segment_dome(&mesh, &options, &shared)?;
+        let mesh = Arc::new(mesh);
         let (welded, _) = mesh.welded(1e-5);
         let span =
             10.0 * (segmentation.tiers[segmentation.tiers.len() - 1] - segmentation.tiers[0]);
@@ -284,6 +310,7 @@ fn start_segmentation(
             segmentation,
             sign_change_lines,
             seconds: start.elapsed().as_secs_f32(),
+            mesh,
         })
     });
     analysis.running = Some(Running { progress, task });

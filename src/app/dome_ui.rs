@@ -46,9 +46,17 @@ fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
     });
 }
 
+/// Where the last export stands, shown under the Export button.
+#[derive(Default)]
+pub struct ExportStatus(std::sync::Arc<std::sync::Mutex<String>>);
+
 #[allow(clippy::too_many_arguments)]
-pub fn draw_dome_ui(
+pub(super) fn draw_dome_ui(
     mut contexts: EguiContexts,
+    export: Local<ExportStatus>,
+    session: Option<Res<super::measure::SessionDir>>,
+    collision: Option<Res<super::scene::CollisionWorld>>,
+    view_rect: Res<super::ui::ViewRect>,
     mut analysis: ResMut<DomeAnalysis>,
     mut overlay: ResMut<DomeOverlay>,
     mut run: MessageWriter<RunSegmentation>,
@@ -58,7 +66,14 @@ pub fn draw_dome_ui(
     scene: Option<Res<super::scene::CurrentScene>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
-    let has_dome = scene.is_some_and(|s| s.0.dome.is_some());
+    let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
+    let export_dir = {
+        let base = session.map_or_else(super::measure::session_dir, |d| d.0.clone());
+        let name = scene.as_ref().map_or("dome".to_string(), |s| {
+            s.0.name.replace([' ', '/'], "_").to_lowercase()
+        });
+        base.join(format!("{name}-zones"))
+    };
     egui::Window::new("Dome")
         .default_pos(egui::pos2(285.0, 80.0))
         .default_open(has_dome)
@@ -155,6 +170,18 @@ pub fn draw_dome_ui(
                 DomeView::Mean => legend(ui, &result.mean_scale, "1/m"),
                 _ => {}
             }
+            ui.horizontal(|ui| {
+                if ui
+                    .button("Export zones")
+                    .on_hover_text("zones.ron, zones.csv and the false-colour images")
+                    .clicked()
+                {
+                    super::dome::export_zones(result.clone(), export_dir.clone(), export.0.clone());
+                }
+                if let Ok(s) = export.0.lock() {
+                    ui.small(s.as_str());
+                }
+            });
             egui::CollapsingHeader::new("Zone table").show(ui, |ui| {
                 egui::ScrollArea::vertical().max_height(240.0).show(ui, |ui| {
                     egui::Grid::new("zones").striped(true).show(ui, |ui| {
@@ -189,12 +216,32 @@ pub fn draw_dome_ui(
         let size = Vec2::new(viewport.width(), viewport.height());
         let cam = transform.to_matrix();
         let fov = super::measure::fov_y(projection);
-        let painter = ctx.layer_painter(egui::LayerId::new(
-            egui::Order::Background,
-            egui::Id::new("zone_labels"),
-        ));
+        // Inside the 3D view only, and only where the dome itself does not hide the zone.
+        let painter = ctx
+            .layer_painter(egui::LayerId::new(
+                egui::Order::Background,
+                egui::Id::new("zone_labels"),
+            ))
+            .with_clip_rect(view_rect.0.unwrap_or(viewport));
+        let eye = transform.translation;
+        let visible = |p: Vec3| {
+            let Some(world) = &collision else {
+                return true;
+            };
+            let d = p - eye;
+            let ray = crate::bvh::Ray::new(eye, d);
+            // Hit distances are in units of d: anything before 0.98 of the way is in front.
+            world
+                .bvh
+                .cast(&ray, 1e-4, 1.0)
+                .is_none_or(|h| h.t > 1.0 - 0.05 / d.length().max(0.05))
+        };
         for z in &result.segmentation.zones {
-            if let Some(s) = crate::measure::project(&cam, fov, size, z.label_at.as_vec3()) {
+            let at = z.label_at.as_vec3();
+            if !visible(at) {
+                continue;
+            }
+            if let Some(s) = crate::measure::project(&cam, fov, size, at) {
                 painter.text(
                     egui::pos2(s.x, s.y),
                     egui::Align2::CENTER_CENTER,

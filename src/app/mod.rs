@@ -53,6 +53,22 @@ pub struct ViewOptions {
     /// Capture the window to this PNG once the scene is ready, then exit.
     pub screenshot: Option<PathBuf>,
     pub size: Option<(u32, u32)>,
+    /// Start on this view of the dome (segmenting it once the scene is in place).
+    pub dome: Option<dome::DomeView>,
+}
+
+/// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
+/// not name their dome (those that do are segmented by the dome plugin itself).
+fn segment_once_ready(
+    status: Res<scene::SceneStatus>,
+    scene: Res<scene::CurrentScene>,
+    mut sent: Local<bool>,
+    mut run: MessageWriter<dome::RunSegmentation>,
+) {
+    if !*sent && status.is_ready() && scene.0.dome.is_none() {
+        *sent = true;
+        run.write(dome::RunSegmentation);
+    }
 }
 
 /// Sky and ambient light shared by the window and offscreen renders.
@@ -107,6 +123,10 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         ui::UiPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
+    .insert_resource(dome::DomeOverlay {
+        view: options.dome.unwrap_or_default(),
+        ..default()
+    })
     .add_systems(Startup, move |mut commands: Commands| {
         commands.spawn((
             Camera3d::default(),
@@ -118,6 +138,9 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
             Transform::default(),
         ));
     });
+    if options.dome.is_some() {
+        app.add_systems(Update, segment_once_ready);
+    }
     if let Some(path) = options.screenshot {
         app.add_plugins(capture::CapturePlugin { path })
             .insert_resource(capture::CaptureTarget(RenderTarget::Window(
@@ -200,20 +223,8 @@ pub fn render_to_png(
         },
     );
     if overlays.dome.is_some() {
-        // Segment once the scene is in place; the capture waits for the result.
-        app.add_systems(
-            Update,
-            |status: Res<scene::SceneStatus>,
-             scene: Res<scene::CurrentScene>,
-             mut sent: Local<bool>,
-             mut run: MessageWriter<dome::RunSegmentation>| {
-                // A scene that names its dome segments it by itself.
-                if !*sent && status.is_ready() && scene.0.dome.is_none() {
-                    *sent = true;
-                    run.write(dome::RunSegmentation);
-                }
-            },
-        );
+        // The capture waits for the result.
+        app.add_systems(Update, segment_once_ready);
     }
     match app.run() {
         AppExit::Success => Ok(()),

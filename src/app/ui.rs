@@ -36,7 +36,7 @@ impl Plugin for UiPlugin {
 
 /// The part of the window the 3D view shows through, between the panels.
 #[derive(Resource, Clone, Copy, Debug, Default)]
-struct ViewRect(Option<egui::Rect>);
+pub(super) struct ViewRect(pub(super) Option<egui::Rect>);
 
 #[derive(Resource, Clone, Debug)]
 pub struct UiState {

@@ -91,6 +91,23 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     assert!(seg.zones.iter().all(|z| z.delta_max_mm <= seg.tolerance_mm));
     assert!(!result.sign_change_lines.is_empty());
 
+    // Export writes the zone file, the table and the images in the background.
+    let dir = super::temp_dir("dome-export");
+    let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    cupola::app::dome::export_zones(result.clone(), dir.clone(), status.clone());
+    for _ in 0..3000 {
+        if status.lock().unwrap().starts_with("wrote") {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(
+        status.lock().unwrap().starts_with("wrote 8 files"),
+        "{}",
+        status.lock().unwrap()
+    );
+    assert!(dir.join("zones.csv").exists() && dir.join("zones_top.png").exists());
+
     // The zones view colours each triangle by its zone, and the fresco comes back after.
     app.world_mut().resource_mut::<DomeOverlay>().view = DomeView::Zones;
     app.update();

@@ -293,3 +293,37 @@ fn the_dome_shows_its_curvature_map_and_its_zones() {
     assert!(areas >= 20, "{areas} colour areas");
     assert!(lines > 0.005, "boundary lines {lines}");
 }
+
+#[test]
+fn the_dome_window_and_the_zones_show_in_the_walkthrough_under_xvfb() {
+    let out = render_dir().join("dome_window.png");
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new("xvfb-run")
+        .current_dir(root())
+        .env("CUPOLA_SESSION_DIR", super::temp_dir("dome-window-session"))
+        .args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(env!("CARGO_BIN_EXE_cupola"))
+        .args(["view", "scenes/pisa_dome.ron", "--dome", "zones"])
+        .args(["--size", "1280x720", "--screenshot"])
+        .arg(&out)
+        .status()
+        .expect("xvfb-run is needed for this test: apt-get install xvfb xauth");
+    assert!(
+        status.success(),
+        "cupola view --screenshot failed: {status}"
+    );
+    let shot = Shot::load(&out);
+    // The Dome window opens with a scene that names its dome (egui's dark grey, top left of
+    // the 3D view), and the 3D view shows the zones in their colours.
+    let grey = |c: [u8; 3]| c.iter().all(|&v| v < 70) && (c[0] as i32 - c[2] as i32).abs() < 8;
+    let window = shot.fraction(0.23, 0.13, 0.42, 0.33, grey);
+    assert!(window > 0.5, "no Dome window: {window:.2}");
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for y in (shot.h / 2)..shot.h {
+        for x in (shot.w / 4)..shot.w {
+            *counts.entry(shot.px(x, y).map(|v| v >> 3)).or_default() += 1;
+        }
+    }
+    let areas = counts.values().filter(|n| **n > 400).count();
+    assert!(areas >= 12, "{areas} zone colours in the lower view");
+}
