@@ -6,7 +6,6 @@
 //! triangle of the input mesh, so AMOP (or another program) can take the zones without
 //! segmenting again. Every file is written atomically.
 
-use crate::contour::contours;
 use crate::falsecolour::{Canvas, ColourScale, zone_colour};
 use crate::files::write_atomic;
 use crate::mesh::Mesh;
@@ -76,15 +75,8 @@ const LEGEND: f64 = 110.0;
 pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width: u32) -> Canvas {
     let positions: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
     let (lo, hi) = (seg.tiers[0], seg.tiers[seg.tiers.len() - 1]);
-    // Sections need shared vertices across seams.
-    let (welded, _) = mesh.welded(1e-5);
-    let spacing = seg.options.contour_spacing_m;
-    let lowest = contours(&welded, lo + 0.5 * spacing, spacing)
-        .iter()
-        .find_map(|c| longest_closed(c).cloned());
-    let param = lowest
-        .as_ref()
-        .map(|l| ArcParam::new(&l.points, seg.centre));
+    let lowest = seg.contours.iter().find_map(longest_closed);
+    let param = lowest.map(|l| ArcParam::new(&l.points, seg.centre));
     let perimeter = param.as_ref().map_or(1.0, |p| p.length);
     // From the east, anticlockwise.
     let east = param.as_ref().map_or(0.0, |a| a.at(0.0));
@@ -192,12 +184,8 @@ pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width
             path(&mut canvas, l, true, thick, 0, black);
         }
     }
-    for &h in &seg.sign_change_heights {
-        for c in contours(&welded, h, 1e6) {
-            for l in &c.polylines {
-                path(&mut canvas, &l.points, l.closed, 3, 6, [1.0, 1.0, 1.0]);
-            }
-        }
+    for l in &seg.sign_change_lines {
+        path(&mut canvas, &l.points, l.closed, 3, 6, [1.0, 1.0, 1.0]);
     }
     if picture == Picture::Zones {
         for z in &seg.zones {

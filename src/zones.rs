@@ -155,6 +155,9 @@ pub struct Segmentation {
     /// Contours every `contour_spacing_m` (not written to the zone file).
     #[serde(skip)]
     pub contours: Vec<Contour>,
+    /// The contours where the Gaussian curvature changes sign (not written to the zone file).
+    #[serde(skip)]
+    pub sign_change_lines: Vec<crate::contour::Polyline>,
     /// Seconds each phase took (not written to the zone file).
     #[serde(skip)]
     pub timings: Vec<(String, f64)>,
@@ -242,6 +245,11 @@ pub fn segment_dome(
     lap("curvature");
     step(0.4)?;
     let signs = sign_changes(&welded, &k, lo, hi);
+    let sign_change_lines = signs
+        .iter()
+        .flat_map(|&h| contours(&welded, h, 10.0 * (hi - lo)))
+        .flat_map(|c| c.polylines)
+        .collect();
     lap("sign change");
     step(0.45)?;
     let spacing = options.contour_spacing_m;
@@ -417,6 +425,7 @@ pub fn segment_dome(
         zone_of_face,
         curvature,
         contours: all_contours,
+        sign_change_lines,
     })
 }
 

@@ -21,7 +21,6 @@
 //! the mesh.
 
 use super::scene::SceneSystems;
-use crate::contour::{Polyline, contours};
 use crate::falsecolour::{ColourScale, rgba, zone_colour};
 use crate::progress::Progress;
 use crate::zones::{SegmentError, SegmentOptions, Segmentation, segment_dome};
@@ -74,8 +73,6 @@ pub struct DomeResult {
     pub segmentation: Segmentation,
     pub gaussian_scale: ColourScale,
     pub mean_scale: ColourScale,
-    /// The contours where the Gaussian curvature changes sign.
-    pub sign_change_lines: Vec<Polyline>,
     /// Seconds the background task took.
     pub seconds: f32,
     /// The surface as it was segmented (local frame), for exports.
@@ -291,16 +288,6 @@ fn start_segmentation(
     let task = AsyncComputeTaskPool::get().spawn(async move {
         let start = std::time::Instant::now();
         let segmentation = segment_dome(&mesh, &options, &shared)?;
-        let mesh = Arc::new(mesh);
-        let (welded, _) = mesh.welded(1e-5);
-        let span =
-            10.0 * (segmentation.tiers[segmentation.tiers.len() - 1] - segmentation.tiers[0]);
-        let sign_change_lines = segmentation
-            .sign_change_heights
-            .iter()
-            .flat_map(|&h| contours(&welded, h, span.max(1.0)))
-            .flat_map(|c| c.polylines)
-            .collect();
         let area = &segmentation.curvature.area;
         Ok(DomeResult {
             entity,
@@ -308,9 +295,8 @@ fn start_segmentation(
             gaussian_scale: ColourScale::for_values(&segmentation.curvature.gaussian, area),
             mean_scale: ColourScale::for_values(&segmentation.curvature.mean, area),
             segmentation,
-            sign_change_lines,
             seconds: start.elapsed().as_secs_f32(),
-            mesh,
+            mesh: Arc::new(mesh),
         })
     });
     analysis.running = Some(Running { progress, task });
@@ -490,7 +476,7 @@ fn draw_lines(
         }
         spawn(g, 1.5);
         let mut g = GizmoAsset::default();
-        for l in &result.sign_change_lines {
+        for l in &seg.sign_change_lines {
             strip(&mut g, &l.points, l.closed, Color::WHITE);
         }
         spawn(g, 4.0);

@@ -89,7 +89,7 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     assert_eq!(seg.sectors.len(), 8);
     assert!(seg.zones.len() >= 18, "{} zones", seg.zones.len());
     assert!(seg.zones.iter().all(|z| z.delta_max_mm <= seg.tolerance_mm));
-    assert!(!result.sign_change_lines.is_empty());
+    assert!(!seg.sign_change_lines.is_empty());
 
     // Export writes the zone file, the table and the images in the background.
     let dir = super::temp_dir("dome-export");
