@@ -247,10 +247,13 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             }
             let tri_area = 0.5 * twice_area;
             let cos_i = eij.dot(eik);
-            let (r, i) = (re * cos_i - im * twice_area, re * twice_area + im * cos_i);
-            // Rescale so the product neither overflows nor underflows; only its argument counts.
-            let scale = 1.0 / (r.abs() + i.abs());
-            (re, im) = (r * scale, i * scale);
+            (re, im) = (re * cos_i - im * twice_area, re * twice_area + im * cos_i);
+            // Only the product's argument counts: rescale it before it could overflow or
+            // underflow (rarely, so the division stays off the usual path).
+            let size = re.abs() + im.abs();
+            if !(1e-120..=1e120).contains(&size) && size > 0.0 {
+                (re, im) = (re / size, im / size);
+            }
             // cot of the angles at j and k.
             let dot_j = (-eij).dot(ejk);
             let dot_k = eik.dot(ejk);
@@ -869,6 +872,37 @@ mod tests {
         );
         let mean = smooth.gaussian.iter().sum::<f64>() / smooth.gaussian.len() as f64;
         assert!((mean - 0.04).abs() < 0.004, "mean K {mean}");
+    }
+
+    #[test]
+    fn the_angle_sum_holds_at_high_valence_on_tiny_triangles() {
+        // A closed fan of 60 triangles, 0.1 mm across, on a cone of known angle deficit: the
+        // product of the corners' (cos θ, sin θ)·|a||b| would underflow without rescaling.
+        for (n, height) in [(60usize, 0.0f32), (60, 2e-5)] {
+            let r = 1e-4f32;
+            let mut m = Mesh {
+                positions: vec![Vec3::new(0.0, height, 0.0)],
+                ..Default::default()
+            };
+            for k in 0..n {
+                let a = std::f32::consts::TAU * k as f32 / n as f32;
+                m.positions.push(Vec3::new(r * a.cos(), 0.0, r * a.sin()));
+            }
+            for k in 0..n as u32 {
+                m.indices.extend([0, 1 + (k + 1) % n as u32, 1 + k]);
+            }
+            let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+            let slant = ((r * r + height * height) as f64).sqrt();
+            let chord = 2.0 * r as f64 * (PI / n as f64).sin();
+            let theta = 2.0 * (0.5 * chord / slant).asin();
+            let deficit = 2.0 * PI - n as f64 * theta;
+            assert!(!c.boundary[0]);
+            let got = c.gaussian[0] * c.area[0];
+            assert!(
+                (got - deficit).abs() < 1e-6 * (1.0 + deficit.abs()),
+                "deficit {got} vs {deficit}"
+            );
+        }
     }
 
     #[test]
