@@ -228,9 +228,13 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         let vi = v as u32;
         let xi = p(vi);
         let (mut area, mut lap, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
-        // The corner angles are summed as the argument of the product of (cos θ, sin θ)·r:
-        // one atan2 per vertex instead of one per corner (see `angle_sum`).
+        // The corner angles are summed as the argument of the product of their
+        // (cos θ, sin θ)·|a||b|: one atan2 per vertex instead of one per corner. Each corner
+        // turns the product by θ ∈ [0, π], so it passes the negative real axis exactly when
+        // its imaginary part goes from ≥ 0 to < 0; counting those turns makes the sum exact
+        // for any total (boundaries, high valence, two fans pinched at one vertex).
         let (mut re, mut im) = (1.0f64, 0.0f64);
+        let mut turns = 0u32;
         // The fan's neighbours, each listed once per triangle: on a manifold an interior
         // edge is shared by two of v's triangles, a boundary edge belongs to one only.
         let mut ring = Ring::default();
@@ -247,7 +251,9 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
             }
             let tri_area = 0.5 * twice_area;
             let cos_i = eij.dot(eik);
+            let before = im;
             (re, im) = (re * cos_i - im * twice_area, re * twice_area + im * cos_i);
+            turns += (before >= 0.0 && im < 0.0) as u32;
             // Only the product's argument counts: rescale it before it could overflow or
             // underflow (rarely, so the division stays off the usual path).
             let size = re.abs() + im.abs();
@@ -272,7 +278,6 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         let ring = ring.as_mut_slice();
         ring.sort_unstable();
         let mut boundary = false;
-        let mut manifold = true;
         let mut unique = 0;
         let mut i = 0;
         while i < ring.len() {
@@ -281,12 +286,13 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
                 run += 1;
             }
             boundary |= run == 1;
-            manifold &= run <= 2;
             ring[unique] = ring[i];
             unique += 1;
             i += run;
         }
-        let angle = angle_sum(mesh, &inc, v, boundary || !manifold, re, im);
+        let angle = im.atan2(re) + 2.0 * PI * turns as f64;
+        // Σθ ≥ 0: a product ending exactly on the negative real axis reads π, not −π.
+        let angle = if angle < 0.0 { angle + 2.0 * PI } else { angle };
         let neighbours = &ring[..unique];
         if area <= 0.0 {
             return VertexResult {
@@ -358,30 +364,6 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         mean,
         area,
     })
-}
-
-/// Σθ, the sum of the corner angles at vertex `v`, from the product `re + i·im` of its
-/// corners' `(cos θ, sin θ)`: at an interior manifold vertex Σθ = 2π − δ with |δ| < π, so
-/// the product's argument (in (−π, π]) is −δ. Boundary and non-manifold vertices, where Σθ
-/// may be anything, sum the angles one by one.
-fn angle_sum(mesh: &Mesh, inc: &Incidence, v: usize, irregular: bool, re: f64, im: f64) -> f64 {
-    if !irregular {
-        return 2.0 * PI + im.atan2(re);
-    }
-    let xi = mesh.positions[v].as_dvec3();
-    inc.of(v)
-        .map(|t| {
-            let [_, j, k] = rotated(mesh, t, v as u32);
-            let eij = mesh.positions[j as usize].as_dvec3() - xi;
-            let eik = mesh.positions[k as usize].as_dvec3() - xi;
-            let cross = eij.cross(eik).length();
-            if cross < 1e-18 {
-                0.0
-            } else {
-                cross.atan2(eij.dot(eik))
-            }
-        })
-        .sum()
 }
 
 /// Gaussian curvature from a local height-field fit, for irregular triangulations.
@@ -903,6 +885,33 @@ mod tests {
                 "deficit {got} vs {deficit}"
             );
         }
+    }
+
+    #[test]
+    fn two_fans_pinched_at_one_vertex_sum_both_fans_angles() {
+        // Two flat hexagonal discs meeting only at their centre: Σθ = 4π there, so the
+        // angle deficit is 2π − 4π, whatever order the corners come in.
+        let mut m = Mesh {
+            positions: vec![Vec3::ZERO],
+            ..Default::default()
+        };
+        for plane in 0..2 {
+            let base = m.positions.len() as u32;
+            for k in 0..6 {
+                let a = std::f32::consts::TAU * k as f32 / 6.0;
+                m.positions.push(if plane == 0 {
+                    Vec3::new(a.cos(), 0.0, a.sin())
+                } else {
+                    Vec3::new(a.cos(), a.sin(), 0.0)
+                });
+            }
+            for k in 0..6u32 {
+                m.indices.extend([0, base + (k + 1) % 6, base + k]);
+            }
+        }
+        let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+        let deficit = c.gaussian[0] * c.area[0];
+        assert!((deficit + 2.0 * PI).abs() < 1e-9, "{deficit}");
     }
 
     #[test]
