@@ -935,6 +935,24 @@ mod tests {
         assert_eq!(c.area[isolated], 0.0);
         assert_eq!((c.gaussian[isolated], c.mean[isolated]), (0.0, 0.0));
         assert!(c.degenerate >= 1, "the isolated vertex is counted");
+        // With or without directions, and with a flipped triangle, every field agrees.
+        let mut flipped = m.clone();
+        flipped.indices.swap(40, 41);
+        for mesh in [&m, &flipped] {
+            let with = curvature(mesh, &CurvatureOptions::default()).unwrap();
+            let without = curvature(
+                mesh,
+                &CurvatureOptions {
+                    directions: false,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(with.boundary, without.boundary);
+            assert_eq!(with.gaussian, without.gaussian);
+            assert_eq!((&with.mean, &with.k1), (&without.mean, &without.k1));
+            assert!(without.dir1.iter().all(|d| *d == Vec3::ZERO));
+        }
         // Invalid meshes are refused with a reason, not a panic.
         let mut bad = m.clone();
         bad.indices.push(99_999);
