@@ -3,7 +3,7 @@
 
 use crate::mesh::Mesh;
 
-/// Vertex → incident triangles, compressed (CSR).
+/// Vertex → the corners at it (positions in the index list), compressed (CSR).
 pub struct Incidence {
     start: Vec<u32>,
     corners: Vec<u32>,
