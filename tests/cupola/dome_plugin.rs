@@ -52,6 +52,13 @@ fn app() -> (App, Entity, Handle<Mesh>) {
     (app, e, handle)
 }
 
+/// Lets the scene settle for a frame, then asks for a segmentation and starts it.
+fn request(app: &mut App) {
+    app.update();
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+}
+
 /// Updates until the run ends; returns the frames that passed while it ran.
 fn run_until_finished(app: &mut App) -> usize {
     let mut frames = 0;
@@ -67,9 +74,7 @@ fn run_until_finished(app: &mut App) -> usize {
 #[test]
 fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     let (mut app, shell, handle) = app();
-    app.update();
-    app.world_mut().write_message(RunSegmentation);
-    app.update();
+    request(&mut app);
     assert!(app.world().resource::<DomeAnalysis>().is_running());
     assert_eq!(
         app.world().resource::<DomeAnalysis>().status,
@@ -144,9 +149,7 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
 #[test]
 fn a_cancelled_segmentation_leaves_no_partial_result() {
     let (mut app, _, _) = app();
-    app.update();
-    app.world_mut().write_message(RunSegmentation);
-    app.update();
+    request(&mut app);
     app.world_mut().write_message(CancelSegmentation);
     run_until_finished(&mut app);
     let analysis = app.world().resource::<DomeAnalysis>();

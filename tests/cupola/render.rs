@@ -224,22 +224,21 @@ fn a_bad_viewpoint_is_an_error_not_a_crash() {
     );
 }
 
-#[test]
-fn the_window_shows_the_panel_and_the_help_under_xvfb() {
-    let out = render_dir().join("neoria_window.png");
+/// The real window under Xvfb at 1280×720, captured once the scene is ready.
+fn window_shot(scene: &str, name: &str, extra: &[&str]) -> Shot {
+    let out = render_dir().join(name);
     let _ = std::fs::remove_file(&out);
     let status = Command::new("xvfb-run")
         .current_dir(root())
-        .env("CUPOLA_SESSION_DIR", super::temp_dir("window-session"))
+        .env(
+            "CUPOLA_SESSION_DIR",
+            super::temp_dir(&format!("window-{name}")),
+        )
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_cupola"))
-        .args([
-            "view",
-            "scenes/neoria.ron",
-            "--size",
-            "1280x720",
-            "--screenshot",
-        ])
+        .args(["view", scene])
+        .args(extra)
+        .args(["--size", "1280x720", "--screenshot"])
         .arg(&out)
         .status()
         .expect("xvfb-run is needed for this test: apt-get install xvfb xauth");
@@ -247,11 +246,20 @@ fn the_window_shows_the_panel_and_the_help_under_xvfb() {
         status.success(),
         "cupola view --screenshot failed: {status}"
     );
-    let shot = Shot::load(&out);
+    Shot::load(&out)
+}
+
+/// egui's dark grey panels.
+fn egui_grey(c: [u8; 3]) -> bool {
+    c.iter().all(|&v| v < 70) && (c[0] as i32 - c[2] as i32).abs() < 8
+}
+
+#[test]
+fn the_window_shows_the_panel_and_the_help_under_xvfb() {
+    let shot = window_shot("scenes/neoria.ron", "neoria_window.png", &[]);
     assert_eq!((shot.w, shot.h), (1280, 720));
     // The scene panel on the left is egui's dark grey, the 3D view beside it is stone.
-    let grey = |c: [u8; 3]| c.iter().all(|&v| v < 70) && (c[0] as i32 - c[2] as i32).abs() < 8;
-    let panel = shot.fraction(0.01, 0.2, 0.15, 0.9, grey);
+    let panel = shot.fraction(0.01, 0.2, 0.15, 0.9, egui_grey);
     assert!(panel > 0.6, "no scene panel: {panel:.2}");
     let view = shot.fraction(0.3, 0.3, 0.6, 0.9, stone);
     assert!(view > 0.5, "no hall in the 3D view: {view:.2}");
@@ -296,27 +304,14 @@ fn the_dome_shows_its_curvature_map_and_its_zones() {
 
 #[test]
 fn the_dome_window_and_the_zones_show_in_the_walkthrough_under_xvfb() {
-    let out = render_dir().join("dome_window.png");
-    let _ = std::fs::remove_file(&out);
-    let status = Command::new("xvfb-run")
-        .current_dir(root())
-        .env("CUPOLA_SESSION_DIR", super::temp_dir("dome-window-session"))
-        .args(["-a", "-s", "-screen 0 1280x800x24"])
-        .arg(env!("CARGO_BIN_EXE_cupola"))
-        .args(["view", "scenes/pisa_dome.ron", "--dome", "zones"])
-        .args(["--size", "1280x720", "--screenshot"])
-        .arg(&out)
-        .status()
-        .expect("xvfb-run is needed for this test: apt-get install xvfb xauth");
-    assert!(
-        status.success(),
-        "cupola view --screenshot failed: {status}"
+    let shot = window_shot(
+        "scenes/pisa_dome.ron",
+        "dome_window.png",
+        &["--dome", "zones"],
     );
-    let shot = Shot::load(&out);
     // The Dome window opens with a scene that names its dome (egui's dark grey, top left of
     // the 3D view), and the 3D view shows the zones in their colours.
-    let grey = |c: [u8; 3]| c.iter().all(|&v| v < 70) && (c[0] as i32 - c[2] as i32).abs() < 8;
-    let window = shot.fraction(0.23, 0.13, 0.42, 0.33, grey);
+    let window = shot.fraction(0.23, 0.13, 0.42, 0.33, egui_grey);
     assert!(window > 0.5, "no Dome window: {window:.2}");
     let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
     for y in (shot.h / 2)..shot.h {
