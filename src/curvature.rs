@@ -141,18 +141,7 @@ pub fn mesh_character(mesh: &Mesh) -> Result<MeshCharacter, String> {
     .collect();
     residuals.sort_by(f64::total_cmp);
     let roughness_m = residuals.get(residuals.len() / 2).copied().unwrap_or(0.0);
-    let tris = mesh.triangle_count();
-    let mean_edge_m = if tris == 0 {
-        0.0
-    } else {
-        (0..tris)
-            .map(|t| {
-                let [a, b, c] = mesh.triangle(t);
-                (a.distance(b) + b.distance(c) + c.distance(a)) as f64 / 3.0
-            })
-            .sum::<f64>()
-            / tris as f64
-    };
+    let mean_edge_m = mesh.mean_edge_length();
     Ok(MeshCharacter {
         irregular_valence,
         roughness_m,
@@ -525,14 +514,7 @@ pub fn sign_change_heights(
 /// One-ring averaging passes for a smoothing radius: diffusion spreads about one mean edge
 /// length times √(passes).
 fn smoothing_iterations(mesh: &Mesh, radius: f64) -> usize {
-    let tris = mesh.triangle_count().max(1);
-    let total: f64 = (0..tris)
-        .map(|t| {
-            let [a, b, c] = mesh.triangle(t);
-            (a.distance(b) + b.distance(c) + c.distance(a)) as f64 / 3.0
-        })
-        .sum();
-    let edge = (total / tris as f64).max(1e-9);
+    let edge = mesh.mean_edge_length().max(1e-9);
     ((radius / edge).powi(2).ceil() as usize).clamp(1, 400)
 }
 

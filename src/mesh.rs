@@ -172,6 +172,22 @@ impl Mesh {
         )
     }
 
+    /// Mean edge length over all triangles (each triangle's three edges averaged); 0 without
+    /// triangles.
+    pub fn mean_edge_length(&self) -> f64 {
+        let tris = self.triangle_count();
+        if tris == 0 {
+            return 0.0;
+        }
+        let total: f64 = (0..tris)
+            .map(|t| {
+                let [a, b, c] = self.triangle(t);
+                (a.distance(b) + b.distance(c) + c.distance(a)) as f64 / 3.0
+            })
+            .sum();
+        total / tris as f64
+    }
+
     /// Checks that indices are in range and every position is finite; names the first fault.
     pub fn validate(&self) -> Result<(), String> {
         if !self.indices.len().is_multiple_of(3) {
