@@ -191,7 +191,7 @@ fn signed_area(points: &[DVec3]) -> f64 {
 }
 
 /// Plan coordinates: east and north (x and −z in the local frame).
-fn plan(p: DVec3) -> DVec2 {
+pub fn plan(p: DVec3) -> DVec2 {
     DVec2::new(p.x, -p.z)
 }
 

@@ -8,7 +8,7 @@
 //! meridian cuts that recur at the same plan angle on most contours, so the sectors are
 //! consistent over height.
 
-use crate::contour::{Contour, plan_curvature};
+use crate::contour::{Contour, plan, plan_curvature};
 use glam::DVec2;
 
 /// A meridian cut between two main sectors.
@@ -81,7 +81,7 @@ pub fn contour_cuts(contour: &Contour, window_m: f64, min_run_m: f64) -> Vec<f64
     let c = centres(&k);
     // 0: joint, 1: lower curvature, 2: higher curvature (the centres stay in ascending order).
     let kind: Vec<usize> = k.iter().map(|v| nearest(v.abs(), &c)).collect();
-    let pts: Vec<DVec2> = line.points.iter().map(|p| DVec2::new(p.x, -p.z)).collect();
+    let pts: Vec<DVec2> = line.points.iter().map(|p| plan(*p)).collect();
     let centre = pts.iter().fold(DVec2::ZERO, |a, p| a + *p) / pts.len() as f64;
     let n = pts.len();
     let seg = |i: usize| pts[i].distance(pts[(i + 1) % n]);

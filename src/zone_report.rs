@@ -89,7 +89,7 @@ pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width
     let (min, max) = positions.iter().fold(
         (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)),
         |(a, b), p| {
-            let q = DVec2::new(p.x, -p.z);
+            let q = crate::contour::plan(*p);
             (a.min(q), b.max(q))
         },
     );

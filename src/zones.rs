@@ -25,7 +25,7 @@
 //! polygonal drum is. Zones follow mesh edges, so their boundaries step with the
 //! triangulation.
 
-use crate::contour::{Contour, contours, plan_curvature};
+use crate::contour::{Contour, contours, plan, plan_curvature};
 use crate::curvature::{
     Curvature, CurvatureOptions, MeshCharacter, curvature, mesh_character, sign_change_heights,
 };
@@ -490,7 +490,7 @@ pub(crate) fn longest_closed(c: &Contour) -> Option<&crate::contour::Polyline> {
 
 /// Area centroid of a closed polygon in plan (x, −z).
 fn plan_centroid(points: &[DVec3]) -> DVec2 {
-    let pts: Vec<DVec2> = points.iter().map(|p| DVec2::new(p.x, -p.z)).collect();
+    let pts: Vec<DVec2> = points.iter().map(|p| plan(*p)).collect();
     let (mut a, mut c) = (0.0, DVec2::ZERO);
     for i in 0..pts.len() {
         let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
@@ -506,7 +506,7 @@ fn plan_centroid(points: &[DVec3]) -> DVec2 {
 }
 
 pub(crate) fn plan_angle(p: DVec3, centre: DVec2) -> f64 {
-    let d = DVec2::new(p.x, -p.z) - centre;
+    let d = plan(p) - centre;
     d.y.atan2(d.x)
 }
 
@@ -676,13 +676,13 @@ fn face_samples(mesh: &Mesh, centre: DVec2, lo: f64, band_m: f64) -> Vec<FaceSam
             // zone boundaries run along mesh lines instead of zigzagging across them. The
             // most clockwise corner has the least sine of its angle from the centroid's
             // direction (triangles are small next to the dome: that angle stays under 90°).
-            let plan = |p: DVec3| DVec2::new(p.x, -p.z) - centre;
-            let mid = plan(centroid).normalize_or_zero();
+            let from_centre = |p: DVec3| plan(p) - centre;
+            let mid = from_centre(centroid).normalize_or_zero();
             let clockwise = corners
                 .iter()
                 .copied()
                 .min_by(|a, b| {
-                    let sin = |p: DVec3| mid.perp_dot(plan(p).normalize_or_zero());
+                    let sin = |p: DVec3| mid.perp_dot(from_centre(p).normalize_or_zero());
                     sin(*a).total_cmp(&sin(*b))
                 })
                 .unwrap_or(centroid);
