@@ -13,16 +13,26 @@
 //!   normals point outwards);
 //! - principal curvatures `κ₁,₂ = H ± √max(H² − K, 0)`;
 //! - principal directions from a least-squares fit of the normal-curvature tensor to the
-//!   edges' normal curvatures `κₙ = −2·(xⱼ − xᵢ)·n / |xⱼ − xᵢ|²` (Meyer et al. §5.3).
+//!   edges' normal curvatures `κₙ = −2·(xⱼ − xᵢ)·n / |xⱼ − xᵢ|²` (Meyer et al. §5.3), each
+//!   edge's equation weighted by how flat it lies in the tangent plane (see [`TensorSums`]).
 //!
-//! Degenerate (zero-area) triangles are skipped; vertices with no area get zeros and are
-//! counted in [`Curvature::degenerate`]. Non-manifold edges and holes give finite results.
-//! For noisy scans [`CurvatureOptions::smoothing_m`] averages each field over a neighbourhood
-//! of about that radius (repeated area-weighted one-ring averaging). Work is split over all
-//! cores by vertex; every step is linear in the mesh size.
+//! A vertex is on a boundary when one of its edges is used by an odd number of triangles
+//! (once, at a hole or the rim). Degenerate (zero-area) triangles are skipped; vertices with
+//! no area get zeros and are counted in [`Curvature::degenerate`]. Non-manifold edges and
+//! holes give finite results. For noisy scans [`CurvatureOptions::smoothing_m`] averages each
+//! field over a neighbourhood of about that radius (repeated area-weighted one-ring
+//! averaging).
+//!
+//! How the work is laid out: the vertices are cut into blocks of a few thousand and each
+//! block's triangles listed. A block is then one job on any free core: every triangle of
+//! its list is computed once (cross product, cotangents, mixed areas) and added to those of
+//! its corners in the block, with running sums small enough to stay in the core's cache;
+//! the directions go over the same list a second time, once the normals are known. Every
+//! vertex sums its triangles in triangle order, so the results do not depend on the number
+//! of cores. Every step is linear in the mesh size.
 
 use crate::mesh::Mesh;
-use crate::topology::{Incidence, fan, per_vertex, rotated};
+use crate::topology::{Incidence, per_vertex, rotated};
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
@@ -161,19 +171,11 @@ pub struct Curvature {
     pub dir1: Vec<Vec3>,
     /// Mixed Voronoi area of each vertex, m².
     pub area: Vec<f64>,
-    /// Whether the vertex lies on a boundary (an edge used by one triangle only).
+    /// Whether the vertex lies on a boundary: one of its edges is used by an odd number of
+    /// triangles (one, at a hole or the rim).
     pub boundary: Vec<bool>,
     /// Number of vertices without area (isolated, or only in degenerate triangles).
     pub degenerate: usize,
-}
-
-#[derive(Clone, Default)]
-struct VertexResult {
-    gaussian: f64,
-    mean: f64,
-    area: f64,
-    dir1: Vec3,
-    boundary: bool,
 }
 
 /// A vertex's neighbours, without allocating for the usual valences.
@@ -206,139 +208,422 @@ impl Ring {
     }
 }
 
-/// Curvature of every vertex of `mesh`. Fails only on an invalid mesh (indices out of range,
-/// non-finite positions), naming the fault.
+/// Vertices per block: a block's running sums (under 1 MB) stay in one core's cache.
+const BLOCK: usize = 8192;
+
+/// What the triangles at one vertex add up to.
+#[derive(Clone, Copy)]
+struct FanSums {
+    /// Product of the corners' (cos θ, sin θ)·|a||b|: its argument is Σθ modulo 2π.
+    re: f64,
+    im: f64,
+    /// How often the product passed the negative real axis: the whole turns of Σθ.
+    turns: u32,
+    area: f64,
+    /// Σ(cot α + cot β)(xᵢ − xⱼ): the mean curvature normal times 2A.
+    lap: DVec3,
+    /// Σ of the triangles' cross products: the area-weighted normal.
+    normal: DVec3,
+    /// XOR over the fan of the keys of each triangle's two other vertices: a neighbour
+    /// across an edge used twice cancels, so it is non-zero where an edge is used an odd
+    /// number of times, at a boundary.
+    ring: u64,
+}
+
+impl FanSums {
+    const EMPTY: FanSums = FanSums {
+        re: 1.0,
+        im: 0.0,
+        turns: 0,
+        area: 0.0,
+        lap: DVec3::ZERO,
+        normal: DVec3::ZERO,
+        ring: 0,
+    };
+
+    /// Turns the product by a corner of `cos_ab` = a·b and `twice_area` = |a × b|.
+    fn corner(&mut self, cos_ab: f64, twice_area: f64) {
+        let (re, im) = (self.re, self.im);
+        (self.re, self.im) = (re * cos_ab - im * twice_area, re * twice_area + im * cos_ab);
+        // Each corner turns the product by θ ∈ [0, π], so it passes the negative real axis
+        // exactly when its imaginary part goes from ≥ 0 to < 0.
+        self.turns += (im >= 0.0 && self.im < 0.0) as u32;
+        // Only the argument counts: rescale before it could overflow or underflow (rarely,
+        // so the division stays off the usual path).
+        let size = self.re.abs() + self.im.abs();
+        if !(1e-120..=1e120).contains(&size) && size > 0.0 {
+            (self.re, self.im) = (self.re / size, self.im / size);
+        }
+    }
+}
+
+/// A 64-bit key per vertex: the index times an odd constant (a bijection), so the XOR of
+/// two different vertices' keys is never zero, and of more only by rare accident.
+fn vertex_key(v: u32) -> u64 {
+    (v as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
+
+/// Adds triangle `t` to the sums of those of its corners that lie in `lo..lo + sums.len()`.
+/// The triangle's cross product, cotangents and mixed areas are computed once for all three.
+fn add_triangle(mesh: &Mesh, t: usize, lo: u32, sums: &mut [FanSums]) {
+    let v = [
+        mesh.indices[3 * t],
+        mesh.indices[3 * t + 1],
+        mesh.indices[3 * t + 2],
+    ];
+    let own = v.map(|v| v.wrapping_sub(lo) < sums.len() as u32);
+    let key = v.map(vertex_key);
+    let others = [key[1] ^ key[2], key[2] ^ key[0], key[0] ^ key[1]];
+    for c in 0..3 {
+        if own[c] {
+            sums[(v[c] - lo) as usize].ring ^= others[c];
+        }
+    }
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    let (x0, x1, x2) = (p(v[0]), p(v[1]), p(v[2]));
+    let (e01, e02, e12) = (x1 - x0, x2 - x0, x2 - x1);
+    let cross = e01.cross(e02);
+    let twice_area = cross.length();
+    if twice_area < 1e-18 {
+        return;
+    }
+    // |a||b|·cos θ at each corner, and the corners' cotangents.
+    let dot = [e01.dot(e02), -e01.dot(e12), e02.dot(e12)];
+    let inv = 1.0 / twice_area;
+    let cot = dot.map(|d| d * inv);
+    let (l01, l02, l12) = (
+        e01.length_squared(),
+        e02.length_squared(),
+        e12.length_squared(),
+    );
+    // Mixed Voronoi areas: the Voronoi cells in a non-obtuse triangle; otherwise half the
+    // triangle to the obtuse corner and a quarter to each other one.
+    let area = match dot.iter().position(|d| *d < 0.0) {
+        Some(obtuse) => {
+            let mut a = [0.125 * twice_area; 3];
+            a[obtuse] = 0.25 * twice_area;
+            a
+        }
+        None => [
+            (cot[2] * l01 + cot[1] * l02) / 8.0,
+            (cot[0] * l12 + cot[2] * l01) / 8.0,
+            (cot[1] * l02 + cot[0] * l12) / 8.0,
+        ],
+    };
+    // Σ cot(opposite angle)·(xᵢ − xⱼ) over the corner's two edges.
+    let lap = [
+        -(cot[2] * e01 + cot[1] * e02),
+        cot[2] * e01 - cot[0] * e12,
+        cot[1] * e02 + cot[0] * e12,
+    ];
+    for c in 0..3 {
+        if own[c] {
+            let s = &mut sums[(v[c] - lo) as usize];
+            s.corner(dot[c], twice_area);
+            s.area += area[c];
+            s.lap += lap[c];
+            s.normal += cross;
+        }
+    }
+}
+
+/// The normal equations of one vertex's curvature-tensor fit: `a·x̂² + 2b·x̂ŷ + c·ŷ² = κₙ` for
+/// every edge, (x̂, ŷ) the unit tangent of the edge's projection on the tangent plane in the
+/// frame (u, w) of the vertex normal n, and `κₙ = −2·d·n / |d|²` (Meyer et al. §5.3).
+///
+/// Each edge's equation is weighted by `s = t²/|d|²`, t the length of the projection: the
+/// equation times s reads `(a·x² + 2b·xy + c·y²)/|d|² = κₙ·s`, with (x, y) = t·(x̂, ŷ), so it
+/// needs one division per edge instead of two, and it gives less say to an edge steep to the
+/// tangent plane, whose tangent direction is the least certain. On a fine mesh s ≈ 1.
+#[derive(Clone, Copy, Default)]
+struct TensorSums {
+    s: [f64; 6],
+    r: [f64; 3],
+    edges: u32,
+}
+
+impl TensorSums {
+    /// Adds the edge `d` from the vertex, in the vertex's frame.
+    fn add(&mut self, d: DVec3, (n, u, w): (DVec3, DVec3, DVec3)) {
+        let len2 = d.length_squared();
+        if len2 < 1e-18 {
+            return;
+        }
+        let inv_len2 = 1.0 / len2;
+        let (x, y) = (d.dot(u), d.dot(w));
+        let row = [x * x * inv_len2, 2.0 * x * y * inv_len2, y * y * inv_len2];
+        // κₙ·s = −2·(d·n)/|d|² · (x² + y²)/|d|².
+        let target = -2.0 * d.dot(n) * inv_len2 * (row[0] + row[2]);
+        self.s[0] += row[0] * row[0];
+        self.s[1] += row[0] * row[1];
+        self.s[2] += row[0] * row[2];
+        self.s[3] += row[1] * row[1];
+        self.s[4] += row[1] * row[2];
+        self.s[5] += row[2] * row[2];
+        for (r, x) in self.r.iter_mut().zip(row) {
+            *r += x * target;
+        }
+        self.edges += 1;
+    }
+
+    /// The unit direction of the larger principal curvature; zero when the fit is singular.
+    fn direction(&self, (_, u, w): (DVec3, DVec3, DVec3)) -> Vec3 {
+        let Some([a, b, c]) = (self.edges >= 3)
+            .then(|| solve_symmetric3(self.s, self.r))
+            .flatten()
+        else {
+            return Vec3::ZERO;
+        };
+        // Eigenvector of the larger eigenvalue of [[a, b], [b, c]]: at half the angle φ with
+        // (cos 2φ, sin 2φ) ∝ (a − c, 2b), by the half-angle formulas (no trigonometry).
+        let (p, q) = (a - c, 2.0 * b);
+        // p and q are curvatures (1/m): their squares neither overflow nor underflow.
+        let h = (p * p + q * q).sqrt();
+        if h < 1e-150 {
+            return u.as_vec3();
+        }
+        let cos2 = p / h;
+        let cos = (0.5 * (1.0 + cos2)).max(0.0).sqrt();
+        let sin = (0.5 * (1.0 - cos2)).max(0.0).sqrt().copysign(q);
+        (u * cos + w * sin).as_vec3()
+    }
+}
+
+/// The triangles of every block of [`BLOCK`] vertices, a triangle listed in each block one of
+/// its corners lies in. Built on all cores, each over its own run of triangles; a block's
+/// triangles are the block's lists of every run, in run order, so in triangle order.
+struct BlockTriangles {
+    /// Per run: where each block's list starts in `triangles`, and the lists.
+    runs: Vec<(Vec<u32>, Vec<u32>)>,
+}
+
+impl BlockTriangles {
+    fn new(mesh: &Mesh) -> BlockTriangles {
+        let blocks = mesh.positions.len().div_ceil(BLOCK);
+        let count = mesh.triangle_count();
+        let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+        let span = count.div_ceil(threads).max(1);
+        let blocks_of = |t: usize| {
+            let b = [0, 1, 2].map(|c| mesh.indices[3 * t + c] as usize / BLOCK);
+            let second = b[1] != b[0];
+            let third = b[2] != b[0] && b[2] != b[1];
+            (b, [true, second, third])
+        };
+        let runs = std::thread::scope(|s| {
+            let workers: Vec<_> = (0..count)
+                .step_by(span)
+                .map(|first| {
+                    s.spawn(move || {
+                        let run = first..(first + span).min(count);
+                        let mut start = vec![0u32; blocks + 1];
+                        for t in run.clone() {
+                            let (b, listed) = blocks_of(t);
+                            for c in 0..3 {
+                                start[b[c] + 1] += listed[c] as u32;
+                            }
+                        }
+                        for b in 0..blocks {
+                            start[b + 1] += start[b];
+                        }
+                        let mut fill = start.clone();
+                        let mut triangles = vec![0u32; start[blocks] as usize];
+                        for t in run {
+                            let (b, listed) = blocks_of(t);
+                            for c in 0..3 {
+                                if listed[c] {
+                                    triangles[fill[b[c]] as usize] = t as u32;
+                                    fill[b[c]] += 1;
+                                }
+                            }
+                        }
+                        (start, triangles)
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .map(|w| w.join().expect("a block worker panicked"))
+                .collect()
+        });
+        BlockTriangles { runs }
+    }
+
+    /// The triangles at block `b`, in triangle order: one slice per run.
+    fn of(&self, b: usize) -> impl Iterator<Item = &[u32]> + '_ {
+        self.runs
+            .iter()
+            .map(move |(start, triangles)| &triangles[start[b] as usize..start[b + 1] as usize])
+    }
+}
+
+/// One block's slices of the output fields.
+struct BlockFields<'a> {
+    first: usize,
+    gaussian: &'a mut [f64],
+    mean: &'a mut [f64],
+    area: &'a mut [f64],
+    k1: &'a mut [f64],
+    k2: &'a mut [f64],
+    dir1: &'a mut [Vec3],
+    boundary: &'a mut [bool],
+}
+
+/// A worker's running sums for one block at a time.
+struct Scratch {
+    fans: Vec<FanSums>,
+    frames: Vec<(DVec3, DVec3, DVec3)>,
+    tensors: Vec<TensorSums>,
+}
+
+/// The curvature fields of one block: its triangles' sums, then each vertex's values, then
+/// (when asked) the principal directions from its edges.
+fn block_fields(
+    mesh: &Mesh,
+    triangles: &BlockTriangles,
+    out: BlockFields,
+    scratch: &mut Scratch,
+    directions: bool,
+) {
+    let (first, len) = (out.first, out.gaussian.len());
+    let lo = first as u32;
+    let fans = &mut scratch.fans[..len];
+    fans.fill(FanSums::EMPTY);
+    for run in triangles.of(first / BLOCK) {
+        for &t in run {
+            add_triangle(mesh, t as usize, lo, fans);
+        }
+    }
+    let frames = &mut scratch.frames[..len];
+    for (k, f) in fans.iter().enumerate() {
+        let boundary = f.ring != 0;
+        out.boundary[k] = boundary;
+        frames[k] = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        if f.area <= 0.0 {
+            continue;
+        }
+        let angle = f.im.atan2(f.re) + 2.0 * PI * f.turns as f64;
+        // Σθ ≥ 0: a product ending exactly on the negative real axis reads π, not −π.
+        let angle = if angle < 0.0 { angle + 2.0 * PI } else { angle };
+        let n = f.normal.normalize_or_zero();
+        let full = if boundary { PI } else { 2.0 * PI };
+        let gaussian = (full - angle) / f.area;
+        let mean = 0.5 * (f.lap / (2.0 * f.area)).dot(n);
+        let root = (mean * mean - gaussian).max(0.0).sqrt();
+        out.gaussian[k] = gaussian;
+        out.mean[k] = mean;
+        out.area[k] = f.area;
+        out.k1[k] = mean + root;
+        out.k2[k] = mean - root;
+        if n != DVec3::ZERO {
+            let u = n.any_orthonormal_vector();
+            frames[k] = (n, u, n.cross(u));
+        }
+    }
+    if !directions {
+        return;
+    }
+    // The edges from each vertex of the block, in its own tangent frame.
+    let tensors = &mut scratch.tensors[..len];
+    tensors.fill(TensorSums::default());
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    for &t in triangles.of(first / BLOCK).flatten() {
+        let t = t as usize;
+        let v = [
+            mesh.indices[3 * t],
+            mesh.indices[3 * t + 1],
+            mesh.indices[3 * t + 2],
+        ];
+        let x = v.map(p);
+        for c in 0..3 {
+            let k = v[c].wrapping_sub(lo) as usize;
+            if k >= len {
+                continue;
+            }
+            // In a closed fan every neighbour follows the vertex in exactly one triangle, so
+            // the edge to the next corner takes each edge once; an open fan's last edge
+            // follows it in none, so at a boundary the edge to the previous corner is taken
+            // too (interior edges twice there, boundary edges once).
+            let (next, prev) = (x[(c + 1) % 3] - x[c], x[(c + 2) % 3] - x[c]);
+            tensors[k].add(next, frames[k]);
+            if out.boundary[k] {
+                tensors[k].add(prev, frames[k]);
+            }
+        }
+    }
+    for k in 0..len {
+        if frames[k].0 != DVec3::ZERO {
+            out.dir1[k] = tensors[k].direction(frames[k]);
+        }
+    }
+}
+
+/// Curvature of every vertex of `mesh`, on all cores, block by block (see the module doc).
+/// Fails only on an invalid mesh (indices out of range, non-finite positions), naming the
+/// fault.
 pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, String> {
     mesh.validate()?;
     let n = mesh.positions.len();
-    let inc = Incidence::new(mesh);
-    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
-    let kernel = |v: usize| {
-        let vi = v as u32;
-        let xi = p(vi);
-        let (mut area, mut lap, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
-        // The corner angles are summed as the argument of the product of their
-        // (cos θ, sin θ)·|a||b|: one atan2 per vertex instead of one per corner. Each corner
-        // turns the product by θ ∈ [0, π], so it passes the negative real axis exactly when
-        // its imaginary part goes from ≥ 0 to < 0; counting those turns makes the sum exact
-        // for any total (boundaries, high valence, two fans pinched at one vertex).
-        let (mut re, mut im) = (1.0f64, 0.0f64);
-        let mut turns = 0u32;
-        // The fan's neighbours, each listed once per triangle: on a manifold an interior
-        // edge is shared by two of v's triangles, a boundary edge belongs to one only.
-        let mut ring = Ring::default();
-        for &c in inc.corners(v) {
-            let (j, k) = fan(mesh, c);
-            ring.push(j);
-            ring.push(k);
-            let (xj, xk) = (p(j), p(k));
-            let (eij, eik, ejk) = (xj - xi, xk - xi, xk - xj);
-            let cross = eij.cross(eik);
-            let twice_area = cross.length();
-            if twice_area < 1e-18 {
-                continue;
-            }
-            let tri_area = 0.5 * twice_area;
-            let cos_i = eij.dot(eik);
-            let before = im;
-            (re, im) = (re * cos_i - im * twice_area, re * twice_area + im * cos_i);
-            turns += (before >= 0.0 && im < 0.0) as u32;
-            // Only the product's argument counts: rescale it before it could overflow or
-            // underflow (rarely, so the division stays off the usual path).
-            let size = re.abs() + im.abs();
-            if !(1e-120..=1e120).contains(&size) && size > 0.0 {
-                (re, im) = (re / size, im / size);
-            }
-            // cot of the angles at j and k.
-            let dot_j = (-eij).dot(ejk);
-            let dot_k = eik.dot(ejk);
-            let inv = 1.0 / twice_area;
-            let (cot_j, cot_k) = (dot_j * inv, dot_k * inv);
-            area += if cos_i < 0.0 {
-                tri_area / 2.0
-            } else if dot_j < 0.0 || dot_k < 0.0 {
-                tri_area / 4.0
-            } else {
-                (cot_k * eij.length_squared() + cot_j * eik.length_squared()) / 8.0
-            };
-            lap += cot_k * (xi - xj) + cot_j * (xi - xk);
-            normal += cross;
-        }
-        let ring = ring.as_mut_slice();
-        ring.sort_unstable();
-        let mut boundary = false;
-        let mut unique = 0;
-        let mut i = 0;
-        while i < ring.len() {
-            let mut run = 1;
-            while i + run < ring.len() && ring[i + run] == ring[i] {
-                run += 1;
-            }
-            boundary |= run == 1;
-            ring[unique] = ring[i];
-            unique += 1;
-            i += run;
-        }
-        let angle = im.atan2(re) + 2.0 * PI * turns as f64;
-        // Σθ ≥ 0: a product ending exactly on the negative real axis reads π, not −π.
-        let angle = if angle < 0.0 { angle + 2.0 * PI } else { angle };
-        let neighbours = &ring[..unique];
-        if area <= 0.0 {
-            return VertexResult {
-                boundary,
-                ..Default::default()
-            };
-        }
-        let nrm = normal.normalize_or_zero();
-        let full = if boundary { PI } else { 2.0 * PI };
-        VertexResult {
-            gaussian: (full - angle) / area,
-            mean: 0.5 * (lap / (2.0 * area)).dot(nrm),
-            area,
-            dir1: if options.directions {
-                principal_direction(mesh, xi, neighbours, nrm)
-            } else {
-                Vec3::ZERO
-            },
-            boundary,
-        }
-    };
-    // Every field straight into its own column, each thread over its own run of vertices.
+    let triangles = BlockTriangles::new(mesh);
     let (mut gaussian, mut mean, mut area) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut k1, mut k2) = (vec![0.0; n], vec![0.0; n]);
     let mut dir1 = vec![Vec3::ZERO; n];
     let mut boundary = vec![false; n];
-    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-    let chunk = n.div_ceil(threads.max(1)).max(1);
-    std::thread::scope(|s| {
-        let columns = gaussian
-            .chunks_mut(chunk)
-            .zip(mean.chunks_mut(chunk))
-            .zip(area.chunks_mut(chunk))
-            .zip(k1.chunks_mut(chunk).zip(k2.chunks_mut(chunk)))
-            .zip(dir1.chunks_mut(chunk).zip(boundary.chunks_mut(chunk)));
-        for (c, ((((g, m), a), (p1, p2)), (d, b))) in columns.enumerate() {
-            let kernel = &kernel;
-            s.spawn(move || {
-                for k in 0..g.len() {
-                    let r = kernel(c * chunk + k);
-                    let root = (r.mean * r.mean - r.gaussian).max(0.0).sqrt();
-                    (g[k], m[k], a[k]) = (r.gaussian, r.mean, r.area);
-                    (p1[k], p2[k]) = (r.mean + root, r.mean - root);
-                    (d[k], b[k]) = (r.dir1, r.boundary);
-                }
-            });
-        }
-    });
-    if options.gaussian == GaussianEstimator::Fitted {
-        gaussian = fitted(mesh, &inc);
-    }
-    if options.smoothing_m > 0.0 {
-        let iterations = smoothing_iterations(mesh, options.smoothing_m);
-        gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
-        mean = smooth(mesh, &inc, &area, mean, iterations);
+    {
+        let blocks = gaussian
+            .chunks_mut(BLOCK)
+            .zip(mean.chunks_mut(BLOCK))
+            .zip(area.chunks_mut(BLOCK))
+            .zip(k1.chunks_mut(BLOCK).zip(k2.chunks_mut(BLOCK)))
+            .zip(dir1.chunks_mut(BLOCK).zip(boundary.chunks_mut(BLOCK)))
+            .enumerate()
+            .map(
+                |(b, ((((gaussian, mean), area), (k1, k2)), (dir1, boundary)))| BlockFields {
+                    first: b * BLOCK,
+                    gaussian,
+                    mean,
+                    area,
+                    k1,
+                    k2,
+                    dir1,
+                    boundary,
+                },
+            );
+        let work = std::sync::Mutex::new(blocks);
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |t| t.get())
+            .min(n.div_ceil(BLOCK));
+        std::thread::scope(|s| {
+            for _ in 0..threads {
+                s.spawn(|| {
+                    let size = BLOCK.min(n);
+                    let mut scratch = Scratch {
+                        fans: vec![FanSums::EMPTY; size],
+                        frames: vec![(DVec3::ZERO, DVec3::ZERO, DVec3::ZERO); size],
+                        tensors: vec![
+                            TensorSums::default();
+                            if options.directions { size } else { 0 }
+                        ],
+                    };
+                    loop {
+                        // Taking the next block, not a fixed share, keeps all cores busy.
+                        let next = work.lock().map(|mut w| w.next());
+                        let Ok(Some(out)) = next else { break };
+                        block_fields(mesh, &triangles, out, &mut scratch, options.directions);
+                    }
+                });
+            }
+        });
     }
     if options.gaussian == GaussianEstimator::Fitted || options.smoothing_m > 0.0 {
+        let inc = Incidence::new(mesh);
+        if options.gaussian == GaussianEstimator::Fitted {
+            gaussian = fitted(mesh, &inc);
+        }
+        if options.smoothing_m > 0.0 {
+            let iterations = smoothing_iterations(mesh, options.smoothing_m);
+            gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
+            mean = smooth(mesh, &inc, &area, mean, iterations);
+        }
         let root = |v: usize| (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt();
         k1 = per_vertex(n, |v| mean[v] + root(v));
         k2 = per_vertex(n, |v| mean[v] - root(v));
@@ -544,78 +829,30 @@ fn smooth(
     values
 }
 
-/// Direction of the larger principal curvature from a least-squares fit of the curvature
-/// tensor [[a, b], [b, c]] to the normal curvatures along the edges from `v`.
-fn principal_direction(mesh: &Mesh, xi: DVec3, neighbours: &[u32], n: DVec3) -> Vec3 {
-    if n == DVec3::ZERO {
-        return Vec3::ZERO;
-    }
-    let u = n.any_orthonormal_vector();
-    let w = n.cross(u);
-    // Normal equations of min Σ(a·x² + 2b·x·y + c·y² − κ)², (x, y) the unit tangent of the
-    // edge in the (u, w) frame; the matrix is symmetric, so six sums suffice.
-    let (mut s, mut r) = ([0.0f64; 6], [0.0f64; 3]);
-    let mut edges = 0;
-    for &j in neighbours {
-        let d = mesh.positions[j as usize].as_dvec3() - xi;
-        let len2 = d.length_squared();
-        // The edge's projection on the tangent plane, unnormalised: d·u, d·w.
-        let (x, y) = (d.dot(u), d.dot(w));
-        let t2 = x * x + y * y;
-        if len2 < 1e-18 || t2 < 1e-18 * len2 {
-            continue;
-        }
-        let kappa = -2.0 * d.dot(n) / len2;
-        let inv = 1.0 / t2;
-        let row = [x * x * inv, 2.0 * x * y * inv, y * y * inv];
-        s[0] += row[0] * row[0];
-        s[1] += row[0] * row[1];
-        s[2] += row[0] * row[2];
-        s[3] += row[1] * row[1];
-        s[4] += row[1] * row[2];
-        s[5] += row[2] * row[2];
-        for k in 0..3 {
-            r[k] += row[k] * kappa;
-        }
-        edges += 1;
-    }
-    let m = [[s[0], s[1], s[2]], [s[1], s[3], s[4]], [s[2], s[4], s[5]]];
-    let Some([a, b, c]) = (edges >= 3).then(|| solve3(m, r)).flatten() else {
-        return Vec3::ZERO;
-    };
-    // Eigenvector of the larger eigenvalue of [[a, b], [b, c]]: at half the angle φ with
-    // (cos 2φ, sin 2φ) ∝ (a − c, 2b), by the half-angle formulas (no trigonometry).
-    let (p, q) = (a - c, 2.0 * b);
-    let h = p.hypot(q);
-    if h < 1e-300 {
-        return u.as_vec3();
-    }
-    let cos2 = p / h;
-    let cos = (0.5 * (1.0 + cos2)).max(0.0).sqrt();
-    let sin = (0.5 * (1.0 - cos2)).max(0.0).sqrt().copysign(q);
-    (u * cos + w * sin).as_vec3()
-}
-
-/// Solves a 3×3 linear system by Cramer's rule; `None` when it is singular.
-fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |m: [[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let d = det(m);
-    if d.abs() < 1e-12 * (1.0 + m.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max)).powi(3) {
+/// Solves the symmetric system [[s0, s1, s2], [s1, s3, s4], [s2, s4, s5]]·x = r by its
+/// adjugate (six cofactors, one division); `None` when it is singular.
+fn solve_symmetric3(s: [f64; 6], r: [f64; 3]) -> Option<[f64; 3]> {
+    let [a, b, c, d, e, f] = s;
+    // Cofactors of [[a, b, c], [b, d, e], [c, e, f]].
+    let (c00, c01, c02) = (d * f - e * e, c * e - b * f, b * e - c * d);
+    let (c11, c12, c22) = (a * f - c * c, b * c - a * e, a * d - b * b);
+    let det = a * c00 + b * c01 + c * c02;
+    let scale = a
+        .abs()
+        .max(d.abs())
+        .max(f.abs())
+        .max(b.abs())
+        .max(c.abs())
+        .max(e.abs());
+    if det.is_nan() || det.abs() < 1e-12 * (1.0 + scale).powi(3) {
         return None;
     }
-    let mut out = [0.0; 3];
-    for (k, slot) in out.iter_mut().enumerate() {
-        let mut mk = m;
-        for row in 0..3 {
-            mk[row][k] = r[row];
-        }
-        *slot = det(mk) / d;
-    }
-    Some(out)
+    let inv = 1.0 / det;
+    Some([
+        (c00 * r[0] + c01 * r[1] + c02 * r[2]) * inv,
+        (c01 * r[0] + c11 * r[1] + c12 * r[2]) * inv,
+        (c02 * r[0] + c12 * r[1] + c22 * r[2]) * inv,
+    ])
 }
 
 #[cfg(test)]
@@ -894,6 +1131,61 @@ mod tests {
         let c = curvature(&m, &CurvatureOptions::default()).unwrap();
         let deficit = c.gaussian[0] * c.area[0];
         assert!((deficit + 2.0 * PI).abs() < 1e-9, "{deficit}");
+    }
+
+    #[test]
+    fn the_result_does_not_depend_on_vertex_or_triangle_order() {
+        // 40 962 vertices, several blocks. Shuffled, nearly every triangle has its corners in
+        // different blocks, and each vertex meets its triangles in another order.
+        let m = icosphere(3.0, 6);
+        let n = m.positions.len();
+        let mut rng = crate::generate::rng::Rng::new(11);
+        let mut order: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            order.swap(i, (rng.unit() * (i + 1) as f64) as usize % (i + 1));
+        }
+        // Vertex v of the original is vertex new_of[v] of the shuffled mesh.
+        let mut new_of = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of[old] = new as u32;
+        }
+        let mut triangles: Vec<[u32; 3]> = m
+            .indices
+            .chunks_exact(3)
+            .map(|t| {
+                [
+                    new_of[t[1] as usize],
+                    new_of[t[2] as usize],
+                    new_of[t[0] as usize],
+                ]
+            })
+            .collect();
+        for i in (1..triangles.len()).rev() {
+            triangles.swap(i, (rng.unit() * (i + 1) as f64) as usize % (i + 1));
+        }
+        let shuffled = Mesh {
+            positions: order.iter().map(|&old| m.positions[old]).collect(),
+            indices: triangles.into_iter().flatten().collect(),
+            ..Default::default()
+        };
+        let (a, b) = (
+            curvature(&m, &CurvatureOptions::default()).unwrap(),
+            curvature(&shuffled, &CurvatureOptions::default()).unwrap(),
+        );
+        for (v, &w) in new_of.iter().enumerate() {
+            let w = w as usize;
+            assert!((a.gaussian[v] - b.gaussian[w]).abs() < 1e-9 * a.gaussian[v].abs());
+            assert!((a.mean[v] - b.mean[w]).abs() < 1e-9 * a.mean[v].abs());
+            assert!((a.area[v] - b.area[w]).abs() < 1e-12 * a.area[v]);
+            assert_eq!(a.boundary[v], b.boundary[w]);
+            // On a sphere the direction is arbitrary; it must still be a unit tangent (to the
+            // vertex normal, within 2e-3 of the radius here).
+            let (d, p) = (b.dir1[w], shuffled.positions[w].normalize());
+            assert!(
+                (d.length() - 1.0).abs() < 1e-5 && d.dot(p).abs() < 2e-3,
+                "{d}"
+            );
+        }
     }
 
     #[test]

@@ -196,23 +196,35 @@ impl Mesh {
                 self.indices.len()
             ));
         }
-        if let Some((k, i)) = self
-            .indices
-            .iter()
-            .enumerate()
-            .find(|(_, i)| **i as usize >= self.positions.len())
-        {
+        // The usual answer is "valid": a branch-free maximum and finiteness test over the
+        // whole lists, and a search for the first fault only when there is one.
+        let n = self.positions.len();
+        let largest =
+            crate::topology::per_chunk(&self.indices, |c| c.iter().copied().max().unwrap_or(0))
+                .into_iter()
+                .max()
+                .unwrap_or(0) as usize;
+        if !self.indices.is_empty() && largest >= n {
+            let (k, i) = self
+                .indices
+                .iter()
+                .enumerate()
+                .find(|(_, i)| **i as usize >= n)
+                .expect("an index beyond the vertices");
             return Err(format!(
-                "index {k} refers to vertex {i}, but the mesh has {} vertices",
-                self.positions.len()
+                "index {k} refers to vertex {i}, but the mesh has {n} vertices"
             ));
         }
-        if let Some((k, p)) = self
-            .positions
-            .iter()
-            .enumerate()
-            .find(|(_, p)| !p.is_finite())
-        {
+        let finite = crate::topology::per_chunk(&self.positions, |c| {
+            c.iter().fold(true, |all, p| all & p.is_finite())
+        });
+        if !finite.iter().all(|f| *f) {
+            let (k, p) = self
+                .positions
+                .iter()
+                .enumerate()
+                .find(|(_, p)| !p.is_finite())
+                .expect("a non-finite position");
             return Err(format!("vertex {k} has a non-finite position {p}"));
         }
         Ok(())

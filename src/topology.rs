@@ -43,13 +43,6 @@ impl Incidence {
     }
 }
 
-/// The two other vertices of a corner's triangle, in winding order after the corner.
-pub fn fan(mesh: &Mesh, corner: u32) -> (u32, u32) {
-    let t = corner as usize / 3 * 3;
-    let r = corner as usize % 3;
-    (mesh.indices[t + (r + 1) % 3], mesh.indices[t + (r + 2) % 3])
-}
-
 /// The triangle `t` rotated so that vertex `v` comes first.
 pub fn rotated(mesh: &Mesh, t: u32, v: u32) -> [u32; 3] {
     let i = &mesh.indices[3 * t as usize..3 * t as usize + 3];
@@ -80,4 +73,22 @@ pub fn per_vertex<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + 
         }
     });
     out
+}
+
+/// Runs `f` over about equal runs of `items`, one per core, collecting the runs' results in
+/// order. For cheap whole-list scans (maxima, checks) that are worth splitting when long.
+pub fn per_chunk<T: Sync, R: Send>(items: &[T], f: impl Fn(&[T]) -> R + Sync) -> Vec<R> {
+    const SERIAL_BELOW: usize = 1 << 16;
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    if items.len() < SERIAL_BELOW || threads == 1 {
+        return vec![f(items)];
+    }
+    let chunk = items.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        let f = &f;
+        let runs: Vec<_> = items.chunks(chunk).map(|c| s.spawn(move || f(c))).collect();
+        runs.into_iter()
+            .map(|r| r.join().expect("a scan worker panicked"))
+            .collect()
+    })
 }
