@@ -17,10 +17,16 @@
 //! contour and the zone boundaries are drawn (retained gizmos, no per-frame cost). The
 //! Dome window in [`super::dome_ui`] drives all of it and writes the zone names.
 //!
+//! On the dome the overlay comes before the density view ([`super::survey`]): turned on over
+//! it, the overlay takes the surface's own look from it and keeps it; turned back to the
+//! surface, it hands the surface back and the density view, if still on, colours it again.
+//! Whatever order the two are turned on and off in, the surface ends with its own look.
+//!
 //! Limits: one dome at a time; colours are per vertex, so the curvature map is as fine as
 //! the mesh.
 
 use super::scene::SceneSystems;
+use super::survey::DensityOriginal;
 use crate::falsecolour::{ColourScale, rgba, zone_colour};
 use crate::progress::Progress;
 use crate::zones::{SegmentError, SegmentOptions, Segmentation, segment_dome};
@@ -380,6 +386,7 @@ fn apply_overlay(
         &mut Mesh3d,
         &mut MeshMaterial3d<StandardMaterial>,
         Option<&DomeOriginal>,
+        Option<&DensityOriginal>,
     )>,
 ) {
     let want = (overlay.view, analysis.generation);
@@ -387,7 +394,7 @@ fn apply_overlay(
         return;
     }
     // Back to the surface's own look first.
-    for (mut mesh, mut material, original) in &mut surfaces {
+    for (mut mesh, mut material, original, _) in &mut surfaces {
         if let Some(o) = original {
             mesh.0 = o.mesh.clone();
             material.0 = o.material.clone();
@@ -397,25 +404,34 @@ fn apply_overlay(
         *applied = Some(want);
         return;
     };
-    let Ok((mut mesh, mut material, _)) = surfaces.get_mut(result.entity) else {
+    let Ok((mut mesh, mut material, _, density)) = surfaces.get_mut(result.entity) else {
         *applied = Some(want);
         return;
     };
     if overlay.view == DomeView::Surface {
+        // Handing the surface back: the density view, if on, colours it again next frame.
         commands.entity(result.entity).remove::<DomeOriginal>();
         *applied = Some(want);
         return;
     }
-    let Some(original) = meshes.get(&mesh.0) else {
+    // The surface's own look: under the density view, the one that view is keeping. The
+    // overlay takes the surface over from it, so only one of them ever holds the original.
+    let keep = match density {
+        Some(d) => DomeOriginal {
+            mesh: d.mesh.clone(),
+            material: d.material.clone(),
+        },
+        None => DomeOriginal {
+            mesh: mesh.0.clone(),
+            material: material.0.clone(),
+        },
+    };
+    let Some(original) = meshes.get(&keep.mesh) else {
         return;
     };
     let Some(colours) = coloured(original, result, overlay.view) else {
         *applied = Some(want);
         return;
-    };
-    let keep = DomeOriginal {
-        mesh: mesh.0.clone(),
-        material: material.0.clone(),
     };
     mesh.0 = meshes.add(colours);
     // Unlit and two-sided: the colours read the same from inside and from above.
@@ -426,7 +442,10 @@ fn apply_overlay(
         cull_mode: None,
         ..default()
     });
-    commands.entity(result.entity).insert(keep);
+    commands
+        .entity(result.entity)
+        .insert(keep)
+        .remove::<DensityOriginal>();
     *applied = Some(want);
 }
 

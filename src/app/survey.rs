@@ -7,8 +7,12 @@
 //!
 //! The density view ([`SurveyDisplay::density`]) recolours every surface of the scene by
 //! survey points per m² ([`crate::density`]) within [`DENSITY_RADIUS_M`], unlit, and puts
-//! the original meshes and materials back when it is turned off.
+//! the original meshes and materials back when it is turned off. A dome overlay
+//! ([`super::dome::DomeOverlay`]) comes first on the dome: the density view leaves that
+//! surface alone while the overlay shows, and colours it, on the ramp it started with, once
+//! the overlay hands it back.
 
+use super::dome::DomeOriginal;
 use super::scene::CurrentScene;
 use crate::georef::Georef;
 use crate::survey::SurveyPoint;
@@ -130,7 +134,7 @@ fn apply_density_view(
             &mut MeshMaterial3d<StandardMaterial>,
             &GlobalTransform,
         ),
-        Without<DensityOriginal>,
+        (Without<DensityOriginal>, Without<DomeOriginal>),
     >,
     mut shown: Query<(
         Entity,
@@ -169,13 +173,18 @@ fn apply_density_view(
             crate::density::survey_density(&world, &survey.local, DENSITY_RADIUS_M),
         ));
     }
-    let mut all: Vec<f32> = found.iter().flat_map(|(_, d)| d.iter().copied()).collect();
-    all.sort_by(f32::total_cmp);
-    let full = all
-        .get(all.len() * 95 / 100)
-        .copied()
-        .unwrap_or(0.0)
-        .max(0.05);
+    // The ramp is set when the view is turned on; a surface coloured later (the dome, handed
+    // back by its overlay) joins it on the same ramp.
+    let full = if shown.is_empty() {
+        let mut all: Vec<f32> = found.iter().flat_map(|(_, d)| d.iter().copied()).collect();
+        all.sort_by(f32::total_cmp);
+        all.get(all.len() * 95 / 100)
+            .copied()
+            .unwrap_or(0.0)
+            .max(0.05)
+    } else {
+        legend.full
+    };
     legend.full = full;
     let unlit = materials.add(StandardMaterial {
         base_color: Color::WHITE,

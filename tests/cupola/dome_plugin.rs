@@ -147,6 +147,85 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
 }
 
 #[test]
+fn the_density_view_and_the_dome_overlay_hand_the_surface_back_in_any_order() {
+    use cupola::app::survey::{DensityOriginal, SceneSurvey, SurveyDisplay, SurveyPlugin};
+    let (mut app, shell, own) = app();
+    app.add_plugins(SurveyPlugin);
+    let points: Vec<cupola::survey::SurveyPoint> = (0..12)
+        .map(|k| cupola::survey::SurveyPoint {
+            id: format!("P{k}"),
+            position: cupola::georef::Enh::new(k as f64 - 6.0, 0.0, 4.0),
+            code: "DOME".into(),
+        })
+        .collect();
+    app.insert_resource(SceneSurvey::new(
+        points,
+        5.0,
+        &cupola::georef::Georef::local(),
+    ));
+    let own_material = app
+        .world()
+        .get::<MeshMaterial3d<StandardMaterial>>(shell)
+        .unwrap()
+        .0
+        .clone();
+    request(&mut app);
+    run_until_finished(&mut app);
+    let mesh_of = |app: &App| app.world().get::<Mesh3d>(shell).unwrap().0.clone();
+    let set = |app: &mut App, density: bool, view: DomeView| {
+        app.world_mut().resource_mut::<SurveyDisplay>().density = density;
+        app.world_mut().resource_mut::<DomeOverlay>().view = view;
+        app.update();
+        app.update();
+    };
+    let back_to_own = |app: &App| {
+        assert_eq!(mesh_of(app), own, "the shell's own mesh");
+        assert_eq!(
+            app.world()
+                .get::<MeshMaterial3d<StandardMaterial>>(shell)
+                .unwrap()
+                .0,
+            own_material
+        );
+        assert!(app.world().get::<DomeOriginal>(shell).is_none());
+        assert!(app.world().get::<DensityOriginal>(shell).is_none());
+    };
+
+    // Density first, then the overlay over it: the overlay takes the own look over.
+    set(&mut app, true, DomeView::Surface);
+    assert_ne!(mesh_of(&app), own);
+    assert!(app.world().get::<DensityOriginal>(shell).is_some());
+    set(&mut app, true, DomeView::Gaussian);
+    let gaussian = mesh_of(&app);
+    assert_eq!(app.world().get::<DomeOriginal>(shell).unwrap().mesh, own);
+    assert!(app.world().get::<DensityOriginal>(shell).is_none());
+    // Density off: the overlay stays; overlay off: the own look is back.
+    set(&mut app, false, DomeView::Gaussian);
+    assert_eq!(mesh_of(&app), gaussian);
+    set(&mut app, false, DomeView::Surface);
+    back_to_own(&app);
+
+    // The overlay first: the density view leaves the shell alone and colours the rest,
+    // then colours the shell once the overlay hands it back.
+    set(&mut app, false, DomeView::Zones);
+    let zones = mesh_of(&app);
+    set(&mut app, true, DomeView::Zones);
+    assert_eq!(mesh_of(&app), zones);
+    assert!(app.world().get::<DensityOriginal>(shell).is_none());
+    let others = app
+        .world_mut()
+        .query::<&DensityOriginal>()
+        .iter(app.world())
+        .count();
+    assert_eq!(others, 2, "the drum and the floor");
+    set(&mut app, true, DomeView::Surface);
+    assert_eq!(app.world().get::<DensityOriginal>(shell).unwrap().mesh, own);
+    assert_ne!(mesh_of(&app), own);
+    set(&mut app, false, DomeView::Surface);
+    back_to_own(&app);
+}
+
+#[test]
 fn a_cancelled_segmentation_leaves_no_partial_result() {
     let (mut app, _, _) = app();
     request(&mut app);
