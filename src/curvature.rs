@@ -393,8 +393,8 @@ impl TensorSums {
 /// its corners lies in. Built on all cores, each over its own run of triangles; a block's
 /// triangles are the block's lists of every run, in run order, so in triangle order.
 struct BlockTriangles {
-    /// Per run: where each block's list starts in `triangles`, and the lists.
-    runs: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Per run, per block: the run's triangles at the block.
+    runs: Vec<Vec<Vec<u32>>>,
 }
 
 impl BlockTriangles {
@@ -403,40 +403,30 @@ impl BlockTriangles {
         let count = mesh.triangle_count();
         let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
         let span = count.div_ceil(threads).max(1);
-        let blocks_of = |t: usize| {
-            let b = [0, 1, 2].map(|c| mesh.indices[3 * t + c] as usize / BLOCK);
-            let second = b[1] != b[0];
-            let third = b[2] != b[0] && b[2] != b[1];
-            (b, [true, second, third])
-        };
         let runs = std::thread::scope(|s| {
             let workers: Vec<_> = (0..count)
                 .step_by(span)
                 .map(|first| {
                     s.spawn(move || {
                         let run = first..(first + span).min(count);
-                        let mut start = vec![0u32; blocks + 1];
-                        for t in run.clone() {
-                            let (b, listed) = blocks_of(t);
-                            for c in 0..3 {
-                                start[b[c] + 1] += listed[c] as u32;
+                        // Room for an even share each; lists grow where a mesh is uneven.
+                        let share = run.len() / blocks.max(1) + run.len() / (8 * blocks.max(1));
+                        let mut lists = vec![Vec::with_capacity(share); blocks];
+                        for (t, v) in mesh.indices[3 * run.start..3 * run.end]
+                            .chunks_exact(3)
+                            .enumerate()
+                        {
+                            let t = (run.start + t) as u32;
+                            let b = [v[0], v[1], v[2]].map(|v| v as usize / BLOCK);
+                            lists[b[0]].push(t);
+                            if b[1] != b[0] {
+                                lists[b[1]].push(t);
+                            }
+                            if b[2] != b[0] && b[2] != b[1] {
+                                lists[b[2]].push(t);
                             }
                         }
-                        for b in 0..blocks {
-                            start[b + 1] += start[b];
-                        }
-                        let mut fill = start.clone();
-                        let mut triangles = vec![0u32; start[blocks] as usize];
-                        for t in run {
-                            let (b, listed) = blocks_of(t);
-                            for c in 0..3 {
-                                if listed[c] {
-                                    triangles[fill[b[c]] as usize] = t as u32;
-                                    fill[b[c]] += 1;
-                                }
-                            }
-                        }
-                        (start, triangles)
+                        lists
                     })
                 })
                 .collect();
@@ -450,9 +440,7 @@ impl BlockTriangles {
 
     /// The triangles at block `b`, in triangle order: one slice per run.
     fn of(&self, b: usize) -> impl Iterator<Item = &[u32]> + '_ {
-        self.runs
-            .iter()
-            .map(move |(start, triangles)| &triangles[start[b] as usize..start[b + 1] as usize])
+        self.runs.iter().map(move |lists| lists[b].as_slice())
     }
 }
 
