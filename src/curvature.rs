@@ -27,7 +27,8 @@
 //! block's triangles listed. A block is then one job on any free core: every triangle of
 //! its list is computed once (cross product, cotangents, mixed areas) and added to those of
 //! its corners in the block, with running sums small enough to stay in the core's cache;
-//! the directions go over the same list a second time, once the normals are known. Every
+//! the directions go over the block's triangle edges, kept from that pass, a second time
+//! once the normals are known. Every
 //! vertex sums its triangles in triangle order, so the results do not depend on the number
 //! of cores. Every step is linear in the mesh size.
 
@@ -265,7 +266,15 @@ fn vertex_key(v: u32) -> u64 {
 
 /// Adds triangle `t` to the sums of those of its corners that lie in `lo..lo + sums.len()`.
 /// The triangle's cross product, cotangents and mixed areas are computed once for all three.
-fn add_triangle(mesh: &Mesh, t: usize, lo: u32, sums: &mut [FanSums]) {
+/// When `edges` is given, the triangle's corners and edges are kept there for the direction
+/// fit, which then need not read the mesh again.
+fn add_triangle(
+    mesh: &Mesh,
+    t: usize,
+    lo: u32,
+    sums: &mut [FanSums],
+    edges: Option<&mut Vec<TriangleEdges>>,
+) {
     let v = [
         mesh.indices[3 * t],
         mesh.indices[3 * t + 1],
@@ -282,6 +291,14 @@ fn add_triangle(mesh: &Mesh, t: usize, lo: u32, sums: &mut [FanSums]) {
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
     let (x0, x1, x2) = (p(v[0]), p(v[1]), p(v[2]));
     let (e01, e02, e12) = (x1 - x0, x2 - x0, x2 - x1);
+    if let Some(edges) = edges {
+        edges.push(TriangleEdges {
+            slot: v.map(|v| v.wrapping_sub(lo)),
+            e01,
+            e02,
+            e12,
+        });
+    }
     let cross = e01.cross(e02);
     let twice_area = cross.length();
     if twice_area < 1e-18 {
@@ -337,14 +354,31 @@ fn add_triangle(mesh: &Mesh, t: usize, lo: u32, sums: &mut [FanSums]) {
 /// tangent plane, whose tangent direction is the least certain. On a fine mesh s ≈ 1.
 #[derive(Clone, Copy, Default)]
 struct TensorSums {
+    /// The vertex normal n and its tangent frame (u, w); all zero where there is no normal.
+    frame: (DVec3, DVec3, DVec3),
     s: [f64; 6],
     r: [f64; 3],
     edges: u32,
 }
 
 impl TensorSums {
-    /// Adds the edge `d` from the vertex, in the vertex's frame.
-    fn add(&mut self, d: DVec3, (n, u, w): (DVec3, DVec3, DVec3)) {
+    /// Empty sums in the tangent frame of the unit normal `n` (or of none, when zero).
+    fn at(n: DVec3) -> TensorSums {
+        let frame = if n == DVec3::ZERO {
+            (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO)
+        } else {
+            let u = n.any_orthonormal_vector();
+            (n, u, n.cross(u))
+        };
+        TensorSums {
+            frame,
+            ..Default::default()
+        }
+    }
+
+    /// Adds the edge `d` from the vertex.
+    fn add(&mut self, d: DVec3) {
+        let (n, u, w) = self.frame;
         let len2 = d.length_squared();
         if len2 < 1e-18 {
             return;
@@ -367,7 +401,11 @@ impl TensorSums {
     }
 
     /// The unit direction of the larger principal curvature; zero when the fit is singular.
-    fn direction(&self, (_, u, w): (DVec3, DVec3, DVec3)) -> Vec3 {
+    fn direction(&self) -> Vec3 {
+        let (n, u, w) = self.frame;
+        if n == DVec3::ZERO {
+            return Vec3::ZERO;
+        }
         let Some([a, b, c]) = (self.edges >= 3)
             .then(|| solve_symmetric3(self.s, self.r))
             .flatten()
@@ -459,8 +497,18 @@ struct BlockFields<'a> {
 /// A worker's running sums for one block at a time.
 struct Scratch {
     fans: Vec<FanSums>,
-    frames: Vec<(DVec3, DVec3, DVec3)>,
     tensors: Vec<TensorSums>,
+    edges: Vec<TriangleEdges>,
+}
+
+/// A triangle of the block as the direction fit reads it: its corners' places in the block
+/// (out of range for corners outside it) and its edges.
+#[derive(Clone, Copy)]
+struct TriangleEdges {
+    slot: [u32; 3],
+    e01: DVec3,
+    e02: DVec3,
+    e12: DVec3,
 }
 
 /// The curvature fields of one block: its triangles' sums, then each vertex's values, then
@@ -476,16 +524,27 @@ fn block_fields(
     let lo = first as u32;
     let fans = &mut scratch.fans[..len];
     fans.fill(FanSums::EMPTY);
+    let edges = &mut scratch.edges;
+    edges.clear();
     for run in triangles.of(first / BLOCK) {
         for &t in run {
-            add_triangle(mesh, t as usize, lo, fans);
+            add_triangle(
+                mesh,
+                t as usize,
+                lo,
+                fans,
+                directions.then_some(&mut *edges),
+            );
         }
     }
-    let frames = &mut scratch.frames[..len];
+    // Each vertex's fit starts in the tangent frame of its normal (directions only).
+    let tensors = &mut scratch.tensors[..if directions { len } else { 0 }];
     for (k, f) in fans.iter().enumerate() {
         let boundary = f.ring != 0;
         out.boundary[k] = boundary;
-        frames[k] = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        if directions {
+            tensors[k] = TensorSums::default();
+        }
         if f.area <= 0.0 {
             continue;
         }
@@ -502,28 +561,19 @@ fn block_fields(
         out.area[k] = f.area;
         out.k1[k] = mean + root;
         out.k2[k] = mean - root;
-        if n != DVec3::ZERO {
-            let u = n.any_orthonormal_vector();
-            frames[k] = (n, u, n.cross(u));
+        if directions {
+            tensors[k] = TensorSums::at(n);
         }
     }
     if !directions {
         return;
     }
     // The edges from each vertex of the block, in its own tangent frame.
-    let tensors = &mut scratch.tensors[..len];
-    tensors.fill(TensorSums::default());
-    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
-    for &t in triangles.of(first / BLOCK).flatten() {
-        let t = t as usize;
-        let v = [
-            mesh.indices[3 * t],
-            mesh.indices[3 * t + 1],
-            mesh.indices[3 * t + 2],
-        ];
-        let x = v.map(p);
+    for t in edges.iter() {
+        let next = [t.e01, t.e12, -t.e02];
+        let prev = [t.e02, -t.e01, -t.e12];
         for c in 0..3 {
-            let k = v[c].wrapping_sub(lo) as usize;
+            let k = t.slot[c] as usize;
             if k >= len {
                 continue;
             }
@@ -531,17 +581,14 @@ fn block_fields(
             // the edge to the next corner takes each edge once; an open fan's last edge
             // follows it in none, so at a boundary the edge to the previous corner is taken
             // too (interior edges twice there, boundary edges once).
-            let (next, prev) = (x[(c + 1) % 3] - x[c], x[(c + 2) % 3] - x[c]);
-            tensors[k].add(next, frames[k]);
+            tensors[k].add(next[c]);
             if out.boundary[k] {
-                tensors[k].add(prev, frames[k]);
+                tensors[k].add(prev[c]);
             }
         }
     }
-    for k in 0..len {
-        if frames[k].0 != DVec3::ZERO {
-            out.dir1[k] = tensors[k].direction(frames[k]);
-        }
+    for (d, t) in out.dir1.iter_mut().zip(tensors.iter()) {
+        *d = t.direction();
     }
 }
 
@@ -586,11 +633,11 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
                     let size = BLOCK.min(n);
                     let mut scratch = Scratch {
                         fans: vec![FanSums::EMPTY; size],
-                        frames: vec![(DVec3::ZERO, DVec3::ZERO, DVec3::ZERO); size],
                         tensors: vec![
                             TensorSums::default();
                             if options.directions { size } else { 0 }
                         ],
+                        edges: Vec::new(),
                     };
                     loop {
                         // Taking the next block, not a fixed share, keeps all cores busy.
