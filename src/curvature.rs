@@ -27,10 +27,9 @@
 //! block's triangles listed. A block is then one job on any free core: every triangle of
 //! its list is computed once (cross product, cotangents, mixed areas) and added to those of
 //! its corners in the block, with running sums small enough to stay in the core's cache;
-//! the directions go over the block's triangle edges, kept from that pass, a second time
-//! once the normals are known. Every
-//! vertex sums its triangles in triangle order, so the results do not depend on the number
-//! of cores. Every step is linear in the mesh size.
+//! the directions then go over the block's triangle edges, kept from that pass, once the
+//! normals are known. Every vertex sums its triangles in triangle order, so the results do
+//! not depend on the number of cores. Every step is linear in the mesh size.
 
 use crate::mesh::Mesh;
 use crate::topology::{Incidence, per_vertex, rotated};
