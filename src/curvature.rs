@@ -257,6 +257,20 @@ impl FanSums {
     }
 }
 
+/// The argument of re + i·im, as `atan2(im, re)`. Near the positive real axis, where an
+/// interior vertex's angle product ends (its deficit is small), by the series
+/// atan x = x − x³/3 + x⁵/5 − …, whose first omitted term is below 10⁻²¹·x there: as exact
+/// as atan2, at a fraction of its cost.
+fn argument(re: f64, im: f64) -> f64 {
+    if re > 0.0 && im.abs() <= 0.01 * re {
+        let x = im / re;
+        let x2 = x * x;
+        x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0)))))
+    } else {
+        im.atan2(re)
+    }
+}
+
 /// A 64-bit key per vertex: the index times an odd constant (a bijection), so the XOR of
 /// two different vertices' keys is never zero, and of more only by rare accident.
 fn vertex_key(v: u32) -> u64 {
@@ -541,13 +555,13 @@ fn block_fields(
     for (k, f) in fans.iter().enumerate() {
         let boundary = f.ring != 0;
         out.boundary[k] = boundary;
-        if directions {
-            tensors[k] = TensorSums::default();
-        }
         if f.area <= 0.0 {
+            if directions {
+                tensors[k] = TensorSums::default();
+            }
             continue;
         }
-        let angle = f.im.atan2(f.re) + 2.0 * PI * f.turns as f64;
+        let angle = argument(f.re, f.im) + 2.0 * PI * f.turns as f64;
         // Σθ ≥ 0: a product ending exactly on the negative real axis reads π, not −π.
         let angle = if angle < 0.0 { angle + 2.0 * PI } else { angle };
         let n = f.normal.normalize_or_zero();
@@ -1165,6 +1179,23 @@ mod tests {
         let c = curvature(&m, &CurvatureOptions::default()).unwrap();
         let deficit = c.gaussian[0] * c.area[0];
         assert!((deficit + 2.0 * PI).abs() < 1e-9, "{deficit}");
+    }
+
+    #[test]
+    fn the_argument_agrees_with_atan2() {
+        let mut rng = crate::generate::rng::Rng::new(5);
+        for _ in 0..100_000 {
+            let (re, im) = (rng.unit() * 2.0 - 1.0, (rng.unit() * 2.0 - 1.0) * 0.02);
+            let scale = 10f64.powi((rng.unit() * 40.0) as i32 - 20);
+            let (re, im) = (re * scale, im * scale);
+            let (a, b) = (argument(re, im), im.atan2(re));
+            assert!(
+                (a - b).abs() <= 4.0 * f64::EPSILON * b.abs(),
+                "{re} {im}: {a} vs {b}"
+            );
+        }
+        assert_eq!(argument(-1.0, 0.0), PI);
+        assert_eq!(argument(1.0, 0.0), 0.0);
     }
 
     #[test]
