@@ -204,13 +204,16 @@ impl Mesh {
                 .into_iter()
                 .max()
                 .unwrap_or(0) as usize;
-        if !self.indices.is_empty() && largest >= n {
-            let (k, i) = self
-                .indices
-                .iter()
-                .enumerate()
-                .find(|(_, i)| **i as usize >= n)
-                .expect("an index beyond the vertices");
+        let beyond = !self.indices.is_empty() && largest >= n;
+        if let Some((k, i)) = beyond
+            .then(|| {
+                self.indices
+                    .iter()
+                    .enumerate()
+                    .find(|(_, i)| **i as usize >= n)
+            })
+            .flatten()
+        {
             return Err(format!(
                 "index {k} refers to vertex {i}, but the mesh has {n} vertices"
             ));
@@ -218,13 +221,15 @@ impl Mesh {
         let finite = crate::topology::per_chunk(&self.positions, |c| {
             c.iter().fold(true, |all, p| all & p.is_finite())
         });
-        if !finite.iter().all(|f| *f) {
-            let (k, p) = self
-                .positions
-                .iter()
-                .enumerate()
-                .find(|(_, p)| !p.is_finite())
-                .expect("a non-finite position");
+        if let Some((k, p)) = (!finite.iter().all(|f| *f))
+            .then(|| {
+                self.positions
+                    .iter()
+                    .enumerate()
+                    .find(|(_, p)| !p.is_finite())
+            })
+            .flatten()
+        {
             return Err(format!("vertex {k} has a non-finite position {p}"));
         }
         Ok(())
