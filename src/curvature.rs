@@ -208,7 +208,8 @@ impl Ring {
     }
 }
 
-/// Vertices per block: a block's running sums (under 1 MB) stay in one core's cache.
+/// Vertices per block: a block's running sums (0.7 MB for the fields, 2 to 3 MB with the
+/// directions' edges and fits) stay in one core's cache. Larger blocks measured no faster.
 const BLOCK: usize = 8192;
 
 /// What the triangles at one vertex add up to.
