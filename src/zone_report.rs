@@ -48,8 +48,10 @@ pub fn zone_table_csv(seg: &Segmentation) -> String {
 
 /// The zone file's text.
 pub fn zone_file_ron(seg: &Segmentation) -> Result<String, String> {
-    ron::ser::to_string_pretty(seg, ron::ser::PrettyConfig::default())
-        .map_err(|e| format!("cannot write the zone file: {e}"))
+    // Lists on one line each: a boundary loop's points or the zone runs would otherwise
+    // take a line per number.
+    let config = ron::ser::PrettyConfig::default().compact_arrays(true);
+    ron::ser::to_string_pretty(seg, config).map_err(|e| format!("cannot write the zone file: {e}"))
 }
 
 /// Which picture an image shows.

@@ -131,6 +131,38 @@ pub struct Zone {
     pub boundary: Vec<Vec<DVec3>>,
 }
 
+/// `zone_of_face` as runs of equal zones, `[(zone, count), …]`, in the zone file.
+pub mod face_runs {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(zones: &[u32], s: S) -> Result<S::Ok, S::Error> {
+        let mut runs: Vec<(u32, u32)> = Vec::new();
+        for &z in zones {
+            match runs.last_mut() {
+                Some((zone, count)) if *zone == z && *count < u32::MAX => *count += 1,
+                _ => runs.push((z, 1)),
+            }
+        }
+        runs.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u32>, D::Error> {
+        let runs = Vec::<(u32, u32)>::deserialize(d)?;
+        let total: u64 = runs.iter().map(|r| r.1 as u64).sum();
+        // A corrupt count must not ask for more memory than any mesh could need.
+        if total > u32::MAX as u64 {
+            return Err(serde::de::Error::custom(format!(
+                "zone runs cover {total} triangles, more than a mesh can hold"
+            )));
+        }
+        let mut zones = Vec::with_capacity(total as usize);
+        for (zone, count) in runs {
+            zones.extend(std::iter::repeat_n(zone, count as usize));
+        }
+        Ok(zones)
+    }
+}
+
 /// A finished segmentation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Segmentation {
@@ -147,7 +179,10 @@ pub struct Segmentation {
     pub tiers: Vec<f64>,
     pub sectors: Vec<Sector>,
     pub zones: Vec<Zone>,
-    /// Zone of every triangle of the input mesh.
+    /// Zone of every triangle of the input mesh. The zone file holds it as runs
+    /// `(zone, triangles)` in triangle order ([`face_runs`]): meshes list neighbouring
+    /// triangles together, so a dome of millions of triangles takes a few thousand runs.
+    #[serde(with = "face_runs")]
     pub zone_of_face: Vec<u32>,
     /// Curvature per vertex of the input mesh (not written to the zone file).
     #[serde(skip)]
@@ -936,5 +971,28 @@ mod tests {
         assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
         assert_eq!(fuse_letter(0), "A");
         assert_eq!(fuse_letter(27), "AB");
+    }
+
+    #[test]
+    fn zone_runs_round_trip_and_refuse_impossible_counts() {
+        #[derive(Debug, PartialEq, Serialize, Deserialize)]
+        struct File {
+            #[serde(with = "face_runs")]
+            zones: Vec<u32>,
+        }
+        let file = File {
+            zones: vec![3, 3, 3, 1, 1, 2, 3],
+        };
+        let text = ron::to_string(&file).unwrap();
+        assert_eq!(text, "(zones:[(3,3),(1,2),(2,1),(3,1)])");
+        assert_eq!(ron::from_str::<File>(&text).unwrap(), file);
+        let empty = File { zones: Vec::new() };
+        assert_eq!(
+            ron::from_str::<File>(&ron::to_string(&empty).unwrap()).unwrap(),
+            empty
+        );
+        let corrupt = "(zones:[(1,4294967295),(2,4294967295)])";
+        let error = ron::from_str::<File>(corrupt).unwrap_err().to_string();
+        assert!(error.contains("more than a mesh can hold"), "{error}");
     }
 }

@@ -377,6 +377,24 @@ fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
     let text = std::fs::read_to_string(dir.join("zones.ron")).unwrap();
     let seg: cupola::zones::Segmentation = ron::from_str(&text).unwrap();
     assert_eq!(seg.sectors.len(), 8);
+    // The zone of every triangle comes back from its runs: as many as the dome has, each
+    // zone with the triangles its row of the table counts.
+    let dome = cupola::gltf_io::read_meshes(&root().join("assets/pisa/dome_irregular.glb"))
+        .unwrap()
+        .into_iter()
+        .map(|m| m.mesh)
+        .max_by_key(|m| m.triangle_count())
+        .unwrap();
+    assert_eq!(seg.zone_of_face.len(), dome.triangle_count());
+    for (i, z) in seg.zones.iter().enumerate() {
+        let faces = seg
+            .zone_of_face
+            .iter()
+            .filter(|f| **f as usize == i)
+            .count();
+        assert_eq!(faces, z.faces, "{}", z.name);
+    }
+    assert!(text.len() < 1_000_000, "zone file of {} bytes", text.len());
     let csv = std::fs::read_to_string(dir.join("zones.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert!(rows[0].starts_with(
