@@ -463,7 +463,9 @@ impl BlockTriangles {
                         let run = first..(first + span).min(count);
                         // Room for an even share each; lists grow where a mesh is uneven.
                         let share = run.len() / blocks.max(1) + run.len() / (8 * blocks.max(1));
-                        let mut lists = vec![Vec::with_capacity(share); blocks];
+                        // (Built one by one: a cloned Vec would not keep the capacity.)
+                        let mut lists: Vec<Vec<u32>> =
+                            (0..blocks).map(|_| Vec::with_capacity(share)).collect();
                         for (t, v) in mesh.indices[3 * run.start..3 * run.end]
                             .chunks_exact(3)
                             .enumerate()
