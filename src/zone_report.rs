@@ -110,11 +110,9 @@ impl MeridianLength {
         let meridians = (0..MERIDIANS)
             .map(|b| {
                 let radius: Vec<f64> = levels.iter().map(|l| l.1[b]).collect();
-                let slope =
-                    |i: usize, j: usize| (radius[j] - radius[i]) / (heights[j] - heights[i]);
-                let last = heights.len() - 1;
-                let mut length = vec![(heights[0] - lo) * slope(0, 1).hypot(1.0)];
-                for i in 1..=last {
+                let slope = (radius[1] - radius[0]) / (heights[1] - heights[0]);
+                let mut length = vec![(heights[0] - lo) * slope.hypot(1.0)];
+                for i in 1..heights.len() {
                     let chord = (heights[i] - heights[i - 1]).hypot(radius[i] - radius[i - 1]);
                     length.push(length[i - 1] + chord);
                 }
@@ -131,10 +129,9 @@ impl MeridianLength {
 
     /// Length along the meridian from the impost up to `p`, at its azimuth.
     pub fn at(&self, p: DVec3) -> f64 {
-        let d = crate::contour::plan(p) - self.centre;
-        let r = d.length();
+        let r = (crate::contour::plan(p) - self.centre).length();
         let step = TAU / MERIDIANS as f64;
-        let f = (d.y.atan2(d.x) + PI) / step;
+        let f = (plan_angle(p, self.centre) + PI) / step;
         let b0 = (f.floor() as usize) % MERIDIANS;
         let t = f - f.floor();
         let h = p.y.max(self.lo);
@@ -161,8 +158,8 @@ fn radii(points: &[DVec3], centre: DVec2) -> Vec<f64> {
     let mut polar: Vec<(f64, f64)> = points
         .iter()
         .map(|p| {
-            let d = crate::contour::plan(*p) - centre;
-            (d.y.atan2(d.x), d.length())
+            let r = (crate::contour::plan(*p) - centre).length();
+            (plan_angle(*p, centre), r)
         })
         .collect();
     polar.sort_by(|a, b| a.0.total_cmp(&b.0));
