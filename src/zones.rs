@@ -181,7 +181,8 @@ pub struct Segmentation {
     pub zones: Vec<Zone>,
     /// Zone of every triangle of the input mesh. The zone file holds it as runs
     /// `(zone, triangles)` in triangle order ([`face_runs`]): meshes list neighbouring
-    /// triangles together, so a dome of millions of triangles takes a few thousand runs.
+    /// triangles together, so a dome of millions of triangles takes some thousands of runs,
+    /// not millions of numbers.
     #[serde(with = "face_runs")]
     pub zone_of_face: Vec<u32>,
     /// Curvature per vertex of the input mesh (not written to the zone file).
