@@ -31,6 +31,9 @@ pub enum Command {
         /// Start on the dome's Gaussian or mean curvature, or its zones.
         #[arg(long, value_enum)]
         dome: Option<DomeViewArg>,
+        /// Start with strokes along the dome's principal directions (larger curvature).
+        #[arg(long)]
+        directions: bool,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
@@ -60,6 +63,9 @@ pub enum Command {
         /// Segment the dome and show its Gaussian or mean curvature, or its zones.
         #[arg(long, value_enum)]
         dome: Option<DomeViewArg>,
+        /// Segment the dome and draw strokes along its principal directions.
+        #[arg(long)]
+        directions: bool,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {

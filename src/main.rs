@@ -12,12 +12,14 @@ fn main() -> ExitCode {
             screenshot,
             size,
             dome,
+            directions,
         }) => view(
             path,
             ViewOptions {
                 screenshot,
                 size,
                 dome: dome.map(Into::into),
+                directions,
             },
         ),
         Some(Command::Generate { root }) => cupola::generate::write_all(&root)
@@ -51,12 +53,14 @@ fn main() -> ExitCode {
             survey_points,
             density,
             dome,
+            directions,
         }) => {
             let start = std::time::Instant::now();
             let overlays = app::RenderOverlays {
                 survey_points,
                 density,
                 dome: dome.map(Into::into),
+                directions,
             };
             scene_for_path(&scene)
                 .and_then(|s| app::render_to_png(s, viewpoint, size, output.clone(), overlays))

@@ -52,6 +52,9 @@ pub struct SegmentOptions {
     pub curvature: Option<CurvatureOptions>,
     /// Most fuses in one sector × tier cell.
     pub max_fuses: usize,
+    /// Also fit the principal directions, to show them; the zones do not need them.
+    #[serde(default)]
+    pub directions: bool,
 }
 
 impl Default for SegmentOptions {
@@ -63,6 +66,7 @@ impl Default for SegmentOptions {
             contour_spacing_m: 1.0,
             curvature: None,
             max_fuses: 64,
+            directions: false,
         }
     }
 }
@@ -260,8 +264,8 @@ pub fn segment_dome(
         Some(c) => (c, mesh_character(&welded)?),
         None => CurvatureOptions::for_mesh(&welded)?,
     };
-    // Zones need no principal directions; they are a third of the curvature's time.
-    curvature_options.directions = false;
+    // Zones need no principal directions (they would add a half to the curvature's time).
+    curvature_options.directions = options.directions;
     let (lo, hi) = welded
         .positions
         .iter()

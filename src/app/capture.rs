@@ -93,9 +93,9 @@ fn capture_when_ready(
     if progress.requested || !status.is_ready() {
         return;
     }
-    // A dome view waits for its segmentation.
+    // A dome view, or its principal directions, waits for the segmentation.
     if let (Some(dome), Some(overlay)) = (&dome, &overlay)
-        && overlay.view != super::dome::DomeView::Surface
+        && (overlay.view != super::dome::DomeView::Surface || overlay.directions)
     {
         if let super::dome::DomeStatus::Failed(e) = &dome.status {
             error!("cannot segment the dome: {e}");

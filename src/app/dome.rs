@@ -163,6 +163,8 @@ pub struct DomeOverlay {
     pub contours: bool,
     pub boundaries: bool,
     pub labels: bool,
+    /// Short strokes along the principal direction of strongest bending.
+    pub directions: bool,
 }
 
 impl Default for DomeOverlay {
@@ -172,6 +174,7 @@ impl Default for DomeOverlay {
             contours: true,
             boundaries: true,
             labels: true,
+            directions: false,
         }
     }
 }
@@ -288,7 +291,11 @@ fn start_segmentation(
         .chain(std::iter::once(entity))
         .find_map(|e| names.get(e).ok())
         .map_or_else(|| format!("{entity}"), |n| n.as_str().to_owned());
-    let options = analysis.options.clone();
+    // With the principal directions, for the Dome window to show.
+    let options = SegmentOptions {
+        directions: true,
+        ..analysis.options.clone()
+    };
     let progress = Progress::default();
     let shared = progress.clone();
     let task = AsyncComputeTaskPool::get().spawn(async move {
@@ -509,4 +516,51 @@ fn draw_lines(
         }
         spawn(g, 2.5);
     }
+    if overlay.directions {
+        spawn(direction_strokes(&result.mesh, &seg.curvature), 2.0);
+    }
+}
+
+/// About this many strokes show the principal directions, whatever the mesh's size.
+pub const DIRECTION_STROKES: usize = 3000;
+
+/// A stroke through every so many vertices along the principal direction of strongest
+/// bending (the larger |κ|), as long as about two thirds of the spacing between strokes.
+/// Near-umbilic vertices (|κ₁ − κ₂| under a tenth of |κ₁| + |κ₂|), where the direction means
+/// nothing, get none.
+fn direction_strokes(mesh: &crate::mesh::Mesh, k: &crate::curvature::Curvature) -> GizmoAsset {
+    let mut g = GizmoAsset::default();
+    let n = k.dir1.len().min(mesh.positions.len());
+    let stride = (n / DIRECTION_STROKES).max(1);
+    // Normals of the vertices with a stroke, to turn a stroke a right angle where the other
+    // principal curvature is the stronger one.
+    let mut normals = vec![Vec3::ZERO; n];
+    for t in mesh.indices.chunks_exact(3) {
+        let v = [t[0], t[1], t[2]].map(|v| v as usize);
+        if v.iter().all(|v| v % stride != 0 || *v >= n) {
+            continue;
+        }
+        let p = v.map(|v| mesh.positions[v]);
+        let cross = (p[1] - p[0]).cross(p[2] - p[0]);
+        for v in v.into_iter().filter(|v| *v < n) {
+            normals[v] += cross;
+        }
+    }
+    let area: f64 = k.area.iter().sum();
+    let half = (0.35 * (area * stride as f64 / n.max(1) as f64).sqrt()) as f32;
+    let orange = Color::srgb(1.0, 0.55, 0.1);
+    for v in (0..n).step_by(stride) {
+        let (d, k1, k2) = (k.dir1[v], k.k1[v], k.k2[v]);
+        if d == Vec3::ZERO || (k1 - k2).abs() < 0.1 * (k1.abs() + k2.abs()) {
+            continue;
+        }
+        let d = if k2.abs() > k1.abs() {
+            normals[v].cross(d).normalize_or_zero()
+        } else {
+            d
+        };
+        let p = mesh.positions[v];
+        g.line(p - d * half, p + d * half, orange);
+    }
+    g
 }

@@ -165,6 +165,8 @@ pub(super) fn draw_dome_ui(
                 ui.checkbox(&mut overlay.boundaries, "Zone boundaries");
                 ui.checkbox(&mut overlay.labels, "Zone names");
             });
+            ui.checkbox(&mut overlay.directions, "Principal directions")
+                .on_hover_text("Strokes along the principal direction of strongest bending");
             match overlay.view {
                 DomeView::Gaussian => legend(ui, &result.gaussian_scale, "1/m²"),
                 DomeView::Mean => legend(ui, &result.mean_scale, "1/m"),

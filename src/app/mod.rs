@@ -45,6 +45,8 @@ pub struct RenderOverlays {
     pub density: bool,
     /// Segment the dome first and show this view of it.
     pub dome: Option<dome::DomeView>,
+    /// Segment the dome first and draw its principal directions.
+    pub directions: bool,
 }
 
 /// Options of the windowed walkthrough.
@@ -55,6 +57,8 @@ pub struct ViewOptions {
     pub size: Option<(u32, u32)>,
     /// Start on this view of the dome (segmenting it once the scene is in place).
     pub dome: Option<dome::DomeView>,
+    /// Start with the dome's principal directions drawn (segmenting it likewise).
+    pub directions: bool,
 }
 
 /// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
@@ -125,6 +129,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     .insert_resource(scene::CurrentScene(scene))
     .insert_resource(dome::DomeOverlay {
         view: options.dome.unwrap_or_default(),
+        directions: options.directions,
         ..default()
     })
     .add_systems(Startup, move |mut commands: Commands| {
@@ -138,7 +143,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
             Transform::default(),
         ));
     });
-    if options.dome.is_some() {
+    if options.dome.is_some() || options.directions {
         app.add_systems(Update, segment_once_ready);
     }
     if let Some(path) = options.screenshot {
@@ -199,6 +204,7 @@ pub fn render_to_png(
     .add_plugins(dome::DomePlugin)
     .insert_resource(dome::DomeOverlay {
         view: overlays.dome.unwrap_or_default(),
+        directions: overlays.directions,
         ..default()
     })
     .insert_resource(scene::CurrentScene(scene))
@@ -222,7 +228,7 @@ pub fn render_to_png(
             commands.insert_resource(capture::CaptureTarget(target));
         },
     );
-    if overlays.dome.is_some() {
+    if overlays.dome.is_some() || overlays.directions {
         // The capture waits for the result.
         app.add_systems(Update, segment_once_ready);
     }

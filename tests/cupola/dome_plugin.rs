@@ -147,6 +147,70 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
 }
 
 #[test]
+fn the_principal_directions_are_fitted_and_drawn_on_request() {
+    use cupola::app::dome::{DIRECTION_STROKES, DomeLines};
+    let (mut app, _, _) = app();
+    // The lines are retained gizmos: their assets, without a renderer.
+    app.init_asset::<bevy::gizmos::GizmoAsset>();
+    request(&mut app);
+    run_until_finished(&mut app);
+    let result = app
+        .world()
+        .resource::<DomeAnalysis>()
+        .result
+        .clone()
+        .unwrap();
+    let k = &result.segmentation.curvature;
+    let fitted = k.dir1.iter().filter(|d| **d != Vec3::ZERO).count();
+    assert!(
+        fitted > 9 * k.dir1.len() / 10,
+        "{fitted} of {}",
+        k.dir1.len()
+    );
+    assert!(
+        k.dir1
+            .iter()
+            .all(|d| *d == Vec3::ZERO || (d.length() - 1.0).abs() < 1e-4)
+    );
+    let lines = |app: &mut App| {
+        app.update();
+        app.world_mut()
+            .query_filtered::<&Gizmo, With<DomeLines>>()
+            .iter(app.world())
+            .count()
+    };
+    // Contours and boundaries are line strips; the strokes are the only separate lines.
+    let strokes = |app: &mut App| {
+        let handles: Vec<Handle<bevy::gizmos::GizmoAsset>> = app
+            .world_mut()
+            .query_filtered::<&Gizmo, With<DomeLines>>()
+            .iter(app.world())
+            .map(|g| g.handle.clone())
+            .collect();
+        let assets = app.world().resource::<Assets<bevy::gizmos::GizmoAsset>>();
+        handles
+            .iter()
+            .map(|h| assets.get(h).unwrap().list_positions.len() / 2)
+            .sum::<usize>()
+    };
+    let without = lines(&mut app);
+    assert_eq!(strokes(&mut app), 0);
+    app.world_mut().resource_mut::<DomeOverlay>().directions = true;
+    assert_eq!(
+        lines(&mut app),
+        without + 1,
+        "one more set of lines: the strokes"
+    );
+    let drawn = strokes(&mut app);
+    assert!(
+        drawn > DIRECTION_STROKES / 3 && drawn < DIRECTION_STROKES * 6 / 5,
+        "{drawn} strokes"
+    );
+    app.world_mut().resource_mut::<DomeOverlay>().directions = false;
+    assert_eq!(lines(&mut app), without);
+}
+
+#[test]
 fn the_density_view_and_the_dome_overlay_hand_the_surface_back_in_any_order() {
     use cupola::app::survey::{DensityOriginal, SceneSurvey, SurveyDisplay, SurveyPlugin};
     let (mut app, shell, own) = app();

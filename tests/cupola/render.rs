@@ -303,6 +303,32 @@ fn the_dome_shows_its_curvature_map_and_its_zones() {
 }
 
 #[test]
+fn the_dome_shows_its_principal_directions_as_strokes() {
+    // The strokes' orange, which the fresco's ochres do not reach.
+    let orange = |c: [u8; 3]| c[0] > 220 && (110..175).contains(&c[1]) && c[2] < 70;
+    let with = render_with(
+        "scenes/pisa_dome.ron",
+        Some("east arc"),
+        "dome_directions.png",
+        &["--directions"],
+    );
+    let without = render_with(
+        "scenes/pisa_dome.ron",
+        Some("east arc"),
+        "dome_fresco.png",
+        &[],
+    );
+    let (a, b) = (
+        with.fraction(0.0, 0.0, 1.0, 1.0, orange),
+        without.fraction(0.0, 0.0, 1.0, 1.0, orange),
+    );
+    assert!(
+        a > 0.01 && b < 0.1 * a,
+        "orange with strokes {a}, without {b}"
+    );
+}
+
+#[test]
 fn the_dome_window_and_the_zones_show_in_the_walkthrough_under_xvfb() {
     let shot = window_shot(
         "scenes/pisa_dome.ron",
