@@ -535,9 +535,10 @@ fn direction_strokes(mesh: &crate::mesh::Mesh, k: &crate::curvature::Curvature) 
     // Normals of the vertices with a stroke, to turn a stroke a right angle where the other
     // principal curvature is the stronger one.
     let mut normals = vec![Vec3::ZERO; n];
+    let sampled: Vec<bool> = (0..n).map(|v| v % stride == 0).collect();
     for t in mesh.indices.chunks_exact(3) {
         let v = [t[0], t[1], t[2]].map(|v| v as usize);
-        if v.iter().all(|v| v % stride != 0 || *v >= n) {
+        if !v.iter().any(|v| sampled.get(*v) == Some(&true)) {
             continue;
         }
         let p = v.map(|v| mesh.positions[v]);
