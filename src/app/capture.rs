@@ -95,7 +95,7 @@ fn capture_when_ready(
     }
     // A dome view, or its principal directions, waits for the segmentation.
     if let (Some(dome), Some(overlay)) = (&dome, &overlay)
-        && (overlay.view != super::dome::DomeView::Surface || overlay.directions)
+        && overlay.needs_segmentation()
     {
         if let super::dome::DomeStatus::Failed(e) = &dome.status {
             error!("cannot segment the dome: {e}");

@@ -167,6 +167,14 @@ pub struct DomeOverlay {
     pub directions: bool,
 }
 
+impl DomeOverlay {
+    /// Whether it shows anything of a segmentation (a curvature or zone view, the
+    /// directions), so that a render or a start-up view has to wait for one.
+    pub fn needs_segmentation(&self) -> bool {
+        self.view != DomeView::Surface || self.directions
+    }
+}
+
 impl Default for DomeOverlay {
     fn default() -> Self {
         DomeOverlay {

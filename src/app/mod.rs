@@ -98,6 +98,11 @@ fn asset_plugin() -> AssetPlugin {
 /// Opens the walkthrough window on `scene`.
 pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     let (w, h) = options.size.unwrap_or((1600, 900));
+    let overlay = dome::DomeOverlay {
+        view: options.dome.unwrap_or_default(),
+        directions: options.directions,
+        ..default()
+    };
     let mut app = App::new();
     app.add_plugins(
         DefaultPlugins
@@ -127,11 +132,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         ui::UiPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
-    .insert_resource(dome::DomeOverlay {
-        view: options.dome.unwrap_or_default(),
-        directions: options.directions,
-        ..default()
-    })
+    .insert_resource(overlay)
     .add_systems(Startup, move |mut commands: Commands| {
         commands.spawn((
             Camera3d::default(),
@@ -143,7 +144,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
             Transform::default(),
         ));
     });
-    if options.dome.is_some() || options.directions {
+    if overlay.needs_segmentation() {
         app.add_systems(Update, segment_once_ready);
     }
     if let Some(path) = options.screenshot {
@@ -164,6 +165,11 @@ pub fn render_to_png(
     out: PathBuf,
     overlays: RenderOverlays,
 ) -> Result<(), String> {
+    let overlay = dome::DomeOverlay {
+        view: overlays.dome.unwrap_or_default(),
+        directions: overlays.directions,
+        ..default()
+    };
     if let Some(name) = viewpoint {
         if scene.viewpoint(&name).is_none() {
             let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
@@ -202,11 +208,7 @@ pub fn render_to_png(
         ..default()
     })
     .add_plugins(dome::DomePlugin)
-    .insert_resource(dome::DomeOverlay {
-        view: overlays.dome.unwrap_or_default(),
-        directions: overlays.directions,
-        ..default()
-    })
+    .insert_resource(overlay)
     .insert_resource(scene::CurrentScene(scene))
     .add_systems(
         Startup,
@@ -228,7 +230,7 @@ pub fn render_to_png(
             commands.insert_resource(capture::CaptureTarget(target));
         },
     );
-    if overlays.dome.is_some() || overlays.directions {
+    if overlay.needs_segmentation() {
         // The capture waits for the result.
         app.add_systems(Update, segment_once_ready);
     }
