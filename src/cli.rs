@@ -31,7 +31,7 @@ pub enum Command {
         /// Start on the dome's Gaussian or mean curvature, or its zones.
         #[arg(long, value_enum)]
         dome: Option<DomeViewArg>,
-        /// Start with strokes along the dome's principal directions (larger curvature).
+        /// Start with strokes along the dome's principal directions (strongest bending).
         #[arg(long)]
         directions: bool,
     },
