@@ -9,12 +9,19 @@
 //! - Gaussian curvature (angle deficit) `K = (2π − Σθ) / A`, with `π` in place of `2π` at
 //!   boundary vertices (the surface's boundary turns by π there, not 2π);
 //! - mean curvature normal `𝐊 = 1/(2A)·Σ(cot α + cot β)(xᵢ − xⱼ) = 2H·n` (cotangent
-//!   Laplacian), H signed by the area-weighted vertex normal (positive on a sphere whose
-//!   normals point outwards);
+//!   Laplacian), H signed by the vertex normal (positive on a sphere whose normals point
+//!   outwards);
+//! - the vertex normal after Max, "Weights for computing vertex normals from facet normals"
+//!   (JGT 1999): `n ∝ Σ (a × b) / (|a|²·|b|²)` over the corners' edges a, b, exact on a
+//!   sphere whatever the triangulation. Area weights tilt it by O(h·κ) on an irregular mesh,
+//!   and every edge's normal curvature below reads that tilt divided by the edge's length
+//!   (on a grid jittered by ±30 % of a cell the directions were 10° off on average with area
+//!   weights, 2° with Max's);
 //! - principal curvatures `κ₁,₂ = H ± √max(H² − K, 0)`;
 //! - principal directions from a least-squares fit of the normal-curvature tensor to the
 //!   edges' normal curvatures `κₙ = −2·(xⱼ − xᵢ)·n / |xⱼ − xᵢ|²` (Meyer et al. §5.3), each
-//!   edge's equation weighted by how flat it lies in the tangent plane (see [`TensorSums`]).
+//!   edge's equation weighted by how flat it lies in the tangent plane (see [`TensorSums`]);
+//!   with smoothing, the directions are smoothed too (see [`smooth_directions`]).
 //!
 //! A vertex is on a boundary when one of its edges is used by an odd number of triangles
 //! (once, at a hole or the rim). Degenerate (zero-area) triangles are skipped; vertices with
@@ -223,7 +230,7 @@ struct FanSums {
     area: f64,
     /// Σ(cot α + cot β)(xᵢ − xⱼ): the mean curvature normal times 2A.
     lap: DVec3,
-    /// Σ of the triangles' cross products: the area-weighted normal.
+    /// Σ of the corners' (a × b) / (|a|²·|b|²): Max's vertex normal.
     normal: DVec3,
     /// XOR over the fan of the keys of each triangle's two other vertices: a neighbour
     /// across an edge used twice cancels, so it is non-zero where an edge is used an odd
@@ -320,13 +327,18 @@ fn add_triangle(
     }
     // |a||b|·cos θ at each corner, and the corners' cotangents.
     let dot = [e01.dot(e02), -e01.dot(e12), e02.dot(e12)];
-    let inv = 1.0 / twice_area;
-    let cot = dot.map(|d| d * inv);
     let (l01, l02, l12) = (
         e01.length_squared(),
         e02.length_squared(),
         e12.length_squared(),
     );
+    // Max's normal weights 1/(|a|²·|b|²) of the three corners, from one division. (Folding
+    // it into 1/|a × b| needs a range check, and measured slower.) With |a × b| ≥ 10⁻¹⁸,
+    // every pair of edges is that long, so the product of all three is ≥ 10⁻⁵⁴.
+    let inv = 1.0 / twice_area;
+    let q = 1.0 / (l01 * l02 * l12);
+    let max_w = [l12 * q, l02 * q, l01 * q];
+    let cot = dot.map(|d| d * inv);
     // Mixed Voronoi areas: the Voronoi cells in a non-obtuse triangle; otherwise half the
     // triangle to the obtuse corner and a quarter to each other one.
     let area = match dot.iter().position(|d| *d < 0.0) {
@@ -353,7 +365,7 @@ fn add_triangle(
             s.corner(dot[c], twice_area);
             s.area += area[c];
             s.lap += lap[c];
-            s.normal += cross;
+            s.normal += cross * max_w[c];
         }
     }
 }
@@ -426,19 +438,24 @@ impl TensorSums {
         else {
             return Vec3::ZERO;
         };
-        // Eigenvector of the larger eigenvalue of [[a, b], [b, c]]: at half the angle φ with
-        // (cos 2φ, sin 2φ) ∝ (a − c, 2b), by the half-angle formulas (no trigonometry).
-        let (p, q) = (a - c, 2.0 * b);
-        // p and q are curvatures (1/m): their squares neither overflow nor underflow.
-        let h = (p * p + q * q).sqrt();
-        if h < 1e-150 {
-            return u.as_vec3();
-        }
-        let cos2 = p / h;
-        let cos = (0.5 * (1.0 + cos2)).max(0.0).sqrt();
-        let sin = (0.5 * (1.0 - cos2)).max(0.0).sqrt().copysign(q);
-        (u * cos + w * sin).as_vec3()
+        major_axis([a, b, c], u, w)
     }
+}
+
+/// The unit eigenvector of the larger eigenvalue of the symmetric [[a, b], [b, c]] in the
+/// frame (u, w): at half the angle φ with (cos 2φ, sin 2φ) ∝ (a − c, 2b), by the half-angle
+/// formulas (no trigonometry). Any direction (u) where the two eigenvalues are equal.
+fn major_axis([a, b, c]: [f64; 3], u: DVec3, w: DVec3) -> Vec3 {
+    let (p, q) = (a - c, 2.0 * b);
+    // p and q are curvatures (1/m): their squares neither overflow nor underflow.
+    let h = (p * p + q * q).sqrt();
+    if h < 1e-150 {
+        return u.as_vec3();
+    }
+    let cos2 = p / h;
+    let cos = (0.5 * (1.0 + cos2)).max(0.0).sqrt();
+    let sin = (0.5 * (1.0 - cos2)).max(0.0).sqrt().copysign(q);
+    (u * cos + w * sin).as_vec3()
 }
 
 /// The triangles of every block of [`BLOCK`] vertices, a triangle listed in each block one of
@@ -672,6 +689,9 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         }
         if options.smoothing_m > 0.0 {
             let iterations = smoothing_iterations(mesh, options.smoothing_m);
+            if options.directions {
+                dir1 = smooth_directions(mesh, &inc, &area, (&k1, &k2, &dir1), iterations);
+            }
             gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
             mean = smooth(mesh, &inc, &area, mean, iterations);
         }
@@ -854,13 +874,17 @@ fn smoothing_iterations(mesh: &Mesh, radius: f64) -> usize {
     ((radius / edge).powi(2).ceil() as usize).clamp(1, 400)
 }
 
-fn smooth(
+/// `iterations` rounds of area-weighted one-ring averaging of a field.
+fn smooth<T>(
     mesh: &Mesh,
     inc: &Incidence,
     area: &[f64],
-    mut values: Vec<f64>,
+    mut values: Vec<T>,
     iterations: usize,
-) -> Vec<f64> {
+) -> Vec<T>
+where
+    T: Copy + Default + Send + Sync + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
+{
     for _ in 0..iterations {
         let prev = values;
         values = per_vertex(prev.len(), |v| {
@@ -869,15 +893,102 @@ fn smooth(
                 for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
                     if j as usize != v {
                         // Each neighbour appears in two triangles; the double count is uniform.
-                        sum += prev[j as usize] * area[j as usize];
+                        sum = sum + prev[j as usize] * area[j as usize];
                         weight += area[j as usize];
                     }
                 }
             }
-            if weight > 0.0 { sum / weight } else { prev[v] }
+            if weight > 0.0 {
+                sum * (1.0 / weight)
+            } else {
+                prev[v]
+            }
         });
     }
     values
+}
+
+/// A symmetric 3 × 3 matrix by its entries xx, xy, xz, yy, yz, zz, to be averaged.
+#[derive(Clone, Copy, Default)]
+struct Symmetric3([f64; 6]);
+
+impl Symmetric3 {
+    /// `weight·d dᵀ`.
+    fn outer(d: DVec3, weight: f64) -> Symmetric3 {
+        let a = d * weight;
+        Symmetric3([
+            a.x * d.x,
+            a.x * d.y,
+            a.x * d.z,
+            a.y * d.y,
+            a.y * d.z,
+            a.z * d.z,
+        ])
+    }
+
+    fn times(&self, v: DVec3) -> DVec3 {
+        let [xx, xy, xz, yy, yz, zz] = self.0;
+        DVec3::new(
+            xx * v.x + xy * v.y + xz * v.z,
+            xy * v.x + yy * v.y + yz * v.z,
+            xz * v.x + yz * v.y + zz * v.z,
+        )
+    }
+}
+
+impl std::ops::Add for Symmetric3 {
+    type Output = Symmetric3;
+    fn add(self, other: Symmetric3) -> Symmetric3 {
+        Symmetric3(std::array::from_fn(|i| self.0[i] + other.0[i]))
+    }
+}
+
+impl std::ops::Mul<f64> for Symmetric3 {
+    type Output = Symmetric3;
+    fn mul(self, s: f64) -> Symmetric3 {
+        Symmetric3(self.0.map(|x| x * s))
+    }
+}
+
+/// The principal directions averaged over the smoothing neighbourhood, for noisy scans whose
+/// one-ring directions are mostly noise.
+///
+/// A direction has no sign, so each vertex's is averaged as the tensor `(κ₁ − κ₂)·d dᵀ`: a
+/// vertex bends the more clearly one way the more it counts, and d and −d count alike. The
+/// average at a vertex is read in its tangent plane (of Max's normal), its major axis the
+/// smoothed direction.
+fn smooth_directions(
+    mesh: &Mesh,
+    inc: &Incidence,
+    area: &[f64],
+    (k1, k2, dir1): (&[f64], &[f64], &[Vec3]),
+    iterations: usize,
+) -> Vec<Vec3> {
+    let tensors = (0..dir1.len())
+        .map(|v| Symmetric3::outer(dir1[v].as_dvec3(), k1[v] - k2[v]))
+        .collect();
+    let tensors = smooth(mesh, inc, area, tensors, iterations);
+    let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+    per_vertex(dir1.len(), |v| {
+        let mut normal = DVec3::ZERO;
+        for t in inc.of(v) {
+            let [i, j, k] = rotated(mesh, t, v as u32);
+            let (a, b) = (p(j) - p(i), p(k) - p(i));
+            let weight = 1.0 / (a.length_squared() * b.length_squared());
+            if weight.is_finite() {
+                normal += a.cross(b) * weight;
+            }
+        }
+        let n = normal.normalize_or_zero();
+        if n == DVec3::ZERO {
+            return Vec3::ZERO;
+        }
+        let u = n.any_orthonormal_vector();
+        let w = n.cross(u);
+        let t = &tensors[v];
+        let (tu, tw) = (t.times(u), t.times(w));
+        major_axis([u.dot(tu), u.dot(tw), w.dot(tw)], u, w)
+    })
 }
 
 /// Solves the symmetric system [[s0, s1, s2], [s1, s3, s4], [s2, s4, s5]]·x = r by its
@@ -1033,28 +1144,35 @@ mod tests {
         assert!((k[centre] + 4.0).abs() < 0.1, "K = {}", k[centre]);
     }
 
+    /// A cylinder of radius `r` around y, 6 m long: `n` vertices around, `rings` + 1 rings.
+    fn cylinder(r: f32, n: usize, rings: usize) -> Mesh {
+        let len = 6.0f32;
+        let mut m = Mesh::default();
+        for i in 0..=rings {
+            for j in 0..n {
+                let a = std::f32::consts::TAU * j as f32 / n as f32;
+                m.positions.push(Vec3::new(
+                    r * a.cos(),
+                    len * i as f32 / rings as f32,
+                    r * a.sin(),
+                ));
+            }
+        }
+        for i in 0..rings {
+            for j in 0..n {
+                let (a, b) = ((i * n + j) as u32, (i * n + (j + 1) % n) as u32);
+                let (c, d) = (b + n as u32, a + n as u32);
+                m.indices.extend([a, d, c, a, c, b]);
+            }
+        }
+        m
+    }
+
     #[test]
     fn a_cylinder_is_developable_and_curves_around_its_axis() {
         for n in [24usize, 64] {
-            let (r, len, rings) = (2.0f32, 6.0f32, 20usize);
-            let mut m = Mesh::default();
-            for i in 0..=rings {
-                for j in 0..n {
-                    let a = std::f32::consts::TAU * j as f32 / n as f32;
-                    m.positions.push(Vec3::new(
-                        r * a.cos(),
-                        len * i as f32 / rings as f32,
-                        r * a.sin(),
-                    ));
-                }
-            }
-            for i in 0..rings {
-                for j in 0..n {
-                    let (a, b) = ((i * n + j) as u32, (i * n + (j + 1) % n) as u32);
-                    let (c, d) = (b + n as u32, a + n as u32);
-                    m.indices.extend([a, d, c, a, c, b]);
-                }
-            }
+            let r = 2.0f32;
+            let m = cylinder(r, n, 20);
             let c = curvature(&m, &CurvatureOptions::default()).unwrap();
             for v in 0..m.positions.len() {
                 if c.boundary[v] {
@@ -1071,6 +1189,81 @@ mod tests {
                 assert!(c.dir1[v].y.abs() < 0.05, "dir1 = {}", c.dir1[v]);
             }
             assert_eq!(c.boundary.iter().filter(|b| **b).count(), 2 * n);
+        }
+    }
+
+    /// The unit direction of the larger principal curvature (normals up, as [`curvature`]
+    /// signs it) of the graph z = ½·pᵀA·p at p = (x, y): the eigenvector of the smaller
+    /// eigenvalue of the shape operator I⁻¹·II, I = 1 + ∇z∇zᵀ and II = A/√(1 + |∇z|²), lifted
+    /// onto the surface as (v, ∇z·v).
+    fn graph_direction(a: [[f64; 2]; 2], x: f64, y: f64) -> glam::DVec3 {
+        let g = [a[0][0] * x + a[0][1] * y, a[1][0] * x + a[1][1] * y];
+        let g2 = 1.0 + g[0] * g[0] + g[1] * g[1];
+        // I⁻¹ = 1 − ∇z∇zᵀ/(1 + |∇z|²); the common factor 1/√(1 + |∇z|²) keeps eigenvectors.
+        let inv = |i: usize, j: usize| (i == j) as u8 as f64 - g[i] * g[j] / g2;
+        let s = |i: usize, j: usize| inv(i, 0) * a[0][j] + inv(i, 1) * a[1][j];
+        let (tr, det) = (s(0, 0) + s(1, 1), s(0, 0) * s(1, 1) - s(0, 1) * s(1, 0));
+        let small = 0.5 * (tr - (tr * tr - 4.0 * det).max(0.0).sqrt());
+        let (v0, v1) = if (s(0, 0) - small).abs() > (s(1, 1) - small).abs() {
+            (s(0, 1), small - s(0, 0))
+        } else {
+            (small - s(1, 1), s(1, 0))
+        };
+        glam::DVec3::new(v0, v1, g[0] * v0 + g[1] * v1).normalize()
+    }
+
+    #[test]
+    fn the_principal_direction_follows_the_surface_on_regular_and_irregular_grids() {
+        // z = ½(κa·x′² + κb·y′²) in axes (x′, y′) turned by β: an ellipsoid-like and a
+        // saddle-like patch, each on a regular grid and on one whose inner vertices moved by
+        // up to ±30 % of a cell, compared with the exact direction at every vertex near the
+        // middle.
+        let beta = 0.5f64;
+        let (cb, sb) = (beta.cos(), beta.sin());
+        for (ka, kb) in [(2.0f64, 0.5f64), (1.5, -0.5)] {
+            // A = R·diag(κa, κb)·Rᵀ.
+            let a = [
+                [ka * cb * cb + kb * sb * sb, (ka - kb) * cb * sb],
+                [(ka - kb) * cb * sb, ka * sb * sb + kb * cb * cb],
+            ];
+            let z = move |x: f32, y: f32| {
+                let (x, y) = (x as f64, y as f64);
+                (0.5 * (a[0][0] * x * x + 2.0 * a[0][1] * x * y + a[1][1] * y * y)) as f32
+            };
+            for (jitter, mean_limit, worst_limit) in [(0.0f32, 0.1, 0.2), (0.3, 3.5, 25.0)] {
+                let (n, s) = (61usize, 0.6f32);
+                let mut m = height_field(n, s, z);
+                let cell = 2.0 * s / (n - 1) as f32;
+                let mut rng = crate::generate::rng::Rng::new(5);
+                for (k, p) in m.positions.iter_mut().enumerate() {
+                    let (i, j) = (k / n, k % n);
+                    if i > 0 && j > 0 && i < n - 1 && j < n - 1 {
+                        p.x += jitter * cell * rng.range(-1.0, 1.0);
+                        p.y += jitter * cell * rng.range(-1.0, 1.0);
+                        p.z = z(p.x, p.y);
+                    }
+                }
+                let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+                let mut off = Vec::new();
+                for (v, p) in m.positions.iter().enumerate() {
+                    if p.truncate().length() > 0.3 {
+                        continue;
+                    }
+                    let d = c.dir1[v];
+                    assert!((d.length() - 1.0).abs() < 1e-5, "dir1 = {d}");
+                    let want = graph_direction(a, p.x as f64, p.y as f64);
+                    // A direction: either sign.
+                    off.push(d.as_dvec3().dot(want).abs().min(1.0).acos().to_degrees());
+                }
+                let mean = off.iter().sum::<f64>() / off.len() as f64;
+                let worst = off.iter().copied().fold(0.0, f64::max);
+                assert!(
+                    off.len() > 500 && mean < mean_limit && worst < worst_limit,
+                    "κ = ({ka}, {kb}), jitter {jitter}: over {} vertices {mean:.2}° off on \
+                     average, {worst:.2}° at worst",
+                    off.len()
+                );
+            }
         }
     }
 
@@ -1124,6 +1317,45 @@ mod tests {
         );
         let mean = smooth.gaussian.iter().sum::<f64>() / smooth.gaussian.len() as f64;
         assert!((mean - 0.04).abs() < 0.004, "mean K {mean}");
+    }
+
+    #[test]
+    fn smoothing_recovers_the_directions_of_a_noisy_scan() {
+        // A cylinder of 10 cm cells with ±4 mm of radial noise: one ring's directions are
+        // mostly noise; smoothed over half a metre they run around the axis again.
+        let mut m = cylinder(2.0, 126, 60);
+        let mut rng = crate::generate::rng::Rng::new(8);
+        for p in &mut m.positions {
+            let radial = Vec3::new(p.x, 0.0, p.z).normalize();
+            *p += radial * 0.004 * rng.range(-1.0, 1.0);
+        }
+        // The share of vertices away from the rims whose direction leans over 10° off the
+        // circle around the axis.
+        let astray = |c: &Curvature| {
+            let inner: Vec<usize> = (0..m.positions.len())
+                .filter(|&v| (0.6..5.4).contains(&m.positions[v].y))
+                .collect();
+            // (Counted as the complement, so that a NaN counts as astray.)
+            let around = inner
+                .iter()
+                .filter(|&&v| c.dir1[v].y.abs() < 10f32.to_radians().sin())
+                .count();
+            1.0 - around as f64 / inner.len() as f64
+        };
+        let raw = curvature(&m, &CurvatureOptions::default()).unwrap();
+        let smoothed = curvature(
+            &m,
+            &CurvatureOptions {
+                smoothing_m: 0.5,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let (raw, smoothed) = (astray(&raw), astray(&smoothed));
+        assert!(
+            raw > 0.3 && smoothed < 0.02,
+            "{raw} astray raw, {smoothed} smoothed"
+        );
     }
 
     #[test]
