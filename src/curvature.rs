@@ -49,8 +49,8 @@ pub struct CurvatureOptions {
     pub smoothing_m: f64,
     /// How the Gaussian curvature is estimated.
     pub gaussian: GaussianEstimator,
-    /// Whether to fit the principal directions (about a third of the time; zero vectors
-    /// when off).
+    /// Whether to fit the principal directions (about 40 % of the time with them; zero
+    /// vectors when off).
     pub directions: bool,
 }
 
