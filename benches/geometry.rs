@@ -1,6 +1,7 @@
 //! Ray queries and BVH builds on the arsenal demo and on a dense dome-like grid, and Bevy's
 //! `MeshRayCast` (brute force per triangle) on the same dome for comparison.
-//! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), and the whole segmentation
+//! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), of a noisy 1 M-vertex scan
+//! with its smoothing, and the whole segmentation
 //! of the demo dome at those sizes, to check that both grow linearly. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
 
 use bevy::camera::primitives::MeshAabb;
@@ -183,6 +184,39 @@ fn bench_curvature(c: &mut Criterion) {
                 },
             );
         }
+    }
+    // A noisy scan of the demo dome (2 mm) at 1 M vertices, with the smoothing radius
+    // `for_mesh` chooses for it (8 edge lengths: 64 rounds of one-ring averaging).
+    let noisy = cupola::generate::dome::shell_with(
+        &cupola::generate::dome::DomeSpec::default(),
+        cupola::generate::dome::Variant::Noisy,
+        2000,
+        500,
+    );
+    let (smoothed, _) =
+        cupola::curvature::CurvatureOptions::for_mesh(&noisy).expect("a valid dome");
+    for (options, what) in [
+        (smoothed, "K, H, k1, k2, directions"),
+        (
+            cupola::curvature::CurvatureOptions {
+                directions: false,
+                ..smoothed
+            },
+            "K, H, k1, k2",
+        ),
+    ] {
+        group.bench_function(
+            format!(
+                "noisy dome {} vertices smoothed over {:.2} m, {what}",
+                noisy.positions.len(),
+                options.smoothing_m
+            ),
+            |b| {
+                b.iter(|| {
+                    black_box(cupola::curvature::curvature(&noisy, &options).expect("a valid dome"))
+                })
+            },
+        );
     }
     group.finish();
 }

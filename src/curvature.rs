@@ -39,7 +39,7 @@
 //! not depend on the number of cores. Every step is linear in the mesh size.
 
 use crate::mesh::Mesh;
-use crate::topology::{Incidence, per_vertex, rotated};
+use crate::topology::{Incidence, fill_per_vertex, per_run, per_vertex, rotated};
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
@@ -689,11 +689,16 @@ pub fn curvature(mesh: &Mesh, options: &CurvatureOptions) -> Result<Curvature, S
         }
         if options.smoothing_m > 0.0 {
             let iterations = smoothing_iterations(mesh, options.smoothing_m);
+            let averaging = Averaging::new(mesh, &inc, &area);
             if options.directions {
-                dir1 = smooth_directions(mesh, &inc, &area, (&k1, &k2, &dir1), iterations);
+                dir1 = smooth_directions(mesh, &inc, &averaging, (&k1, &k2, &dir1), iterations);
             }
-            gaussian = smooth(mesh, &inc, &area, gaussian, iterations);
-            mean = smooth(mesh, &inc, &area, mean, iterations);
+            let fields = (0..n)
+                .map(|v| glam::DVec2::new(gaussian[v], mean[v]))
+                .collect();
+            let fields = averaging.repeat(fields, iterations);
+            gaussian = fields.iter().map(|f| f.x).collect();
+            mean = fields.iter().map(|f| f.y).collect();
         }
         let root = |v: usize| (mean[v] * mean[v] - gaussian[v]).max(0.0).sqrt();
         k1 = per_vertex(n, |v| mean[v] + root(v));
@@ -874,60 +879,143 @@ fn smoothing_iterations(mesh: &Mesh, radius: f64) -> usize {
     ((radius / edge).powi(2).ceil() as usize).clamp(1, 400)
 }
 
-/// `iterations` rounds of area-weighted one-ring averaging of a field.
-fn smooth<T>(
-    mesh: &Mesh,
-    inc: &Incidence,
-    area: &[f64],
-    mut values: Vec<T>,
-    iterations: usize,
-) -> Vec<T>
-where
-    T: Copy + Default + Send + Sync + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
-{
-    for _ in 0..iterations {
-        let prev = values;
-        values = per_vertex(prev.len(), |v| {
-            let (mut sum, mut weight) = (prev[v] * area[v], area[v]);
-            for t in inc.of(v) {
-                for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
-                    if j as usize != v {
-                        // Each neighbour appears in two triangles; the double count is uniform.
-                        sum = sum + prev[j as usize] * area[j as usize];
-                        weight += area[j as usize];
-                    }
-                }
-            }
-            if weight > 0.0 {
-                sum * (1.0 / weight)
-            } else {
-                prev[v]
-            }
-        });
-    }
-    values
+/// Area-weighted one-ring averaging, the smoothing step: a vertex's new value is
+/// `Σ m·A·value / Σ m·A` over itself and its neighbours, A their mixed areas and m how many of
+/// the vertex's triangles a neighbour shares (two across an interior edge, one at a boundary;
+/// one for the vertex itself).
+///
+/// The neighbours are found once, so that each of the many rounds is one pass over a compact
+/// list (five bytes a neighbour) rather than over the incidence and the triangles again.
+struct Averaging<'a> {
+    area: &'a [f64],
+    /// Where each vertex's neighbours start (n + 1 entries).
+    start: Vec<usize>,
+    neighbour: Vec<u32>,
+    /// m of each neighbour (at most 255: more triangles at one edge count as 255).
+    shared: Vec<u8>,
+    /// 1 / Σ m·A of each vertex; zero where there is no area around, and the value stays.
+    inv_total: Vec<f64>,
 }
 
-/// A symmetric 3 × 3 matrix by its entries xx, xy, xz, yy, yz, zz, to be averaged.
+impl<'a> Averaging<'a> {
+    fn new(mesh: &Mesh, inc: &Incidence, area: &'a [f64]) -> Averaging<'a> {
+        // Each core lists a run of vertices' neighbours, one vertex after another in one
+        // scratch list (no allocation per vertex); the runs are then joined.
+        let runs = per_run(area.len(), |run| {
+            let mut count = Vec::with_capacity(run.len());
+            let (mut neighbour, mut shared) = (Vec::new(), Vec::new());
+            let mut list: Vec<(u32, u8)> = Vec::new();
+            for v in run {
+                list.clear();
+                list.push((v as u32, 1));
+                for t in inc.of(v) {
+                    for &j in &mesh.indices[3 * t as usize..3 * t as usize + 3] {
+                        if j as usize != v {
+                            list.push((j, 1));
+                        }
+                    }
+                }
+                list.sort_unstable_by_key(|term| term.0);
+                list.dedup_by(|next, kept| {
+                    let same = next.0 == kept.0;
+                    if same {
+                        kept.1 = kept.1.saturating_add(next.1);
+                    }
+                    same
+                });
+                count.push(list.len());
+                neighbour.extend(list.iter().map(|term| term.0));
+                shared.extend(list.iter().map(|term| term.1));
+            }
+            (count, neighbour, shared)
+        });
+        let mut start = Vec::with_capacity(area.len() + 1);
+        start.push(0);
+        for (count, _, _) in &runs {
+            for c in count {
+                start.push(start[start.len() - 1] + c);
+            }
+        }
+        let neighbour: Vec<u32> = runs.iter().flat_map(|r| r.1.iter().copied()).collect();
+        let shared: Vec<u8> = runs.iter().flat_map(|r| r.2.iter().copied()).collect();
+        let inv_total = per_vertex(area.len(), |v| {
+            let terms = start[v]..start[v + 1];
+            let total: f64 = neighbour[terms.clone()]
+                .iter()
+                .zip(&shared[terms])
+                .map(|(&j, &m)| m as f64 * area[j as usize])
+                .sum();
+            if total > 0.0 { 1.0 / total } else { 0.0 }
+        });
+        Averaging {
+            area,
+            start,
+            neighbour,
+            shared,
+            inv_total,
+        }
+    }
+
+    /// `rounds` rounds of averaging of a field (on all cores).
+    fn repeat<T>(&self, mut values: Vec<T>, rounds: usize) -> Vec<T>
+    where
+        T: Copy
+            + Default
+            + Send
+            + Sync
+            + std::ops::Add<Output = T>
+            + std::ops::Mul<f64, Output = T>,
+    {
+        // Three lists for all rounds: fresh ones each round would cost more in page faults
+        // than the averaging itself.
+        let mut weighted = vec![T::default(); values.len()];
+        let mut next = vec![T::default(); values.len()];
+        for _ in 0..rounds {
+            fill_per_vertex(&mut weighted, |v| values[v] * self.area[v]);
+            fill_per_vertex(&mut next, |v| {
+                if self.inv_total[v] == 0.0 {
+                    return values[v];
+                }
+                let terms = self.start[v]..self.start[v + 1];
+                let sum = self.neighbour[terms.clone()]
+                    .iter()
+                    .zip(&self.shared[terms])
+                    .fold(T::default(), |sum, (&j, &m)| {
+                        sum + weighted[j as usize] * m as f64
+                    });
+                sum * self.inv_total[v]
+            });
+            std::mem::swap(&mut values, &mut next);
+        }
+        values
+    }
+}
+
+/// A symmetric 3 × 3 matrix by its entries xx, xy, xz, yy, yz, zz, to be averaged. In `f32`:
+/// it only carries a direction, and at half the size the many rounds of averaging (which
+/// stream the whole field each time) take half as long.
 #[derive(Clone, Copy, Default)]
-struct Symmetric3([f64; 6]);
+struct Symmetric3([f32; 6]);
 
 impl Symmetric3 {
     /// `weight·d dᵀ`.
     fn outer(d: DVec3, weight: f64) -> Symmetric3 {
         let a = d * weight;
-        Symmetric3([
-            a.x * d.x,
-            a.x * d.y,
-            a.x * d.z,
-            a.y * d.y,
-            a.y * d.z,
-            a.z * d.z,
-        ])
+        Symmetric3(
+            [
+                a.x * d.x,
+                a.x * d.y,
+                a.x * d.z,
+                a.y * d.y,
+                a.y * d.z,
+                a.z * d.z,
+            ]
+            .map(|x| x as f32),
+        )
     }
 
     fn times(&self, v: DVec3) -> DVec3 {
-        let [xx, xy, xz, yy, yz, zz] = self.0;
+        let [xx, xy, xz, yy, yz, zz] = self.0.map(f64::from);
         DVec3::new(
             xx * v.x + xy * v.y + xz * v.z,
             xy * v.x + yy * v.y + yz * v.z,
@@ -946,6 +1034,7 @@ impl std::ops::Add for Symmetric3 {
 impl std::ops::Mul<f64> for Symmetric3 {
     type Output = Symmetric3;
     fn mul(self, s: f64) -> Symmetric3 {
+        let s = s as f32;
         Symmetric3(self.0.map(|x| x * s))
     }
 }
@@ -960,14 +1049,14 @@ impl std::ops::Mul<f64> for Symmetric3 {
 fn smooth_directions(
     mesh: &Mesh,
     inc: &Incidence,
-    area: &[f64],
+    averaging: &Averaging,
     (k1, k2, dir1): (&[f64], &[f64], &[Vec3]),
     iterations: usize,
 ) -> Vec<Vec3> {
     let tensors = (0..dir1.len())
         .map(|v| Symmetric3::outer(dir1[v].as_dvec3(), k1[v] - k2[v]))
         .collect();
-    let tensors = smooth(mesh, inc, area, tensors, iterations);
+    let tensors = averaging.repeat(tensors, iterations);
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
     per_vertex(dir1.len(), |v| {
         let mut normal = DVec3::ZERO;
@@ -1317,6 +1406,25 @@ mod tests {
         );
         let mean = smooth.gaussian.iter().sum::<f64>() / smooth.gaussian.len() as f64;
         assert!((mean - 0.04).abs() < 0.004, "mean K {mean}");
+    }
+
+    #[test]
+    fn averaging_keeps_a_constant_field_and_a_vertex_without_area() {
+        // A sphere's vertices plus one in no triangle: a constant stays constant; a ramp is
+        // pulled towards its neighbours; the lone vertex keeps its value.
+        let mut m = icosphere(2.0, 3);
+        m.positions.push(Vec3::new(9.0, 9.0, 9.0));
+        let c = curvature(&m, &CurvatureOptions::default()).unwrap();
+        let inc = Incidence::new(&m);
+        let averaging = Averaging::new(&m, &inc, &c.area);
+        let n = m.positions.len();
+        let constant = averaging.repeat(vec![3.5f64; n], 10);
+        assert!(constant.iter().all(|v| (v - 3.5).abs() < 1e-12));
+        let ramp: Vec<f64> = (0..n).map(|v| m.positions[v].y as f64).collect();
+        let smoothed = averaging.repeat(ramp.clone(), 10);
+        assert_eq!(smoothed[n - 1], 9.0);
+        let spread = |f: &[f64]| f[..n - 1].iter().map(|v| v * v).sum::<f64>();
+        assert!(spread(&smoothed) < spread(&ramp));
     }
 
     #[test]

@@ -57,10 +57,19 @@ pub fn rotated(mesh: &Mesh, t: u32, v: u32) -> [u32; 3] {
 
 /// Runs `f` over every vertex index on all cores, collecting the results in order.
 pub fn per_vertex<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let mut out = vec![T::default(); n];
+    fill_per_vertex(&mut out, f);
+    out
+}
+
+/// Sets `out[v] = f(v)` for every index on all cores: [`per_vertex`] into a list that is
+/// already there, for loops that would otherwise take fresh memory (and its page faults)
+/// every round.
+pub fn fill_per_vertex<T: Send>(out: &mut [T], f: impl Fn(usize) -> T + Sync) {
+    let n = out.len();
     let threads = std::thread::available_parallelism()
         .map_or(1, |t| t.get())
         .min(n.max(1));
-    let mut out = vec![T::default(); n];
     let chunk = n.div_ceil(threads.max(1)).max(1);
     std::thread::scope(|s| {
         for (c, slice) in out.chunks_mut(chunk).enumerate() {
@@ -72,21 +81,29 @@ pub fn per_vertex<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + 
             });
         }
     });
-    out
 }
 
 /// Runs `f` over about equal runs of `items`, one per core, collecting the runs' results in
 /// order. For cheap whole-list scans (maxima, checks) that are worth splitting when long.
 pub fn per_chunk<T: Sync, R: Send>(items: &[T], f: impl Fn(&[T]) -> R + Sync) -> Vec<R> {
+    per_run(items.len(), |run| f(&items[run]))
+}
+
+/// Runs `f` over about equal runs of the indices `0..n`, one per core (one run in all when
+/// `n` is too small to be worth splitting), collecting the runs' results in order.
+pub fn per_run<R: Send>(n: usize, f: impl Fn(std::ops::Range<usize>) -> R + Sync) -> Vec<R> {
     const SERIAL_BELOW: usize = 1 << 16;
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-    if items.len() < SERIAL_BELOW || threads == 1 {
-        return vec![f(items)];
+    if n < SERIAL_BELOW || threads == 1 {
+        return vec![f(0..n)];
     }
-    let chunk = items.len().div_ceil(threads);
+    let chunk = n.div_ceil(threads);
     std::thread::scope(|s| {
         let f = &f;
-        let runs: Vec<_> = items.chunks(chunk).map(|c| s.spawn(move || f(c))).collect();
+        let runs: Vec<_> = (0..n)
+            .step_by(chunk)
+            .map(|first| s.spawn(move || f(first..(first + chunk).min(n))))
+            .collect();
         runs.into_iter()
             .map(|r| r.join().expect("a scan worker panicked"))
             .collect()
