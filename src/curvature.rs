@@ -992,8 +992,8 @@ impl<'a> Averaging<'a> {
 }
 
 /// A symmetric 3 × 3 matrix by its entries xx, xy, xz, yy, yz, zz, to be averaged. In `f32`:
-/// it only carries a direction, and at half the size the many rounds of averaging (which
-/// stream the whole field each time) take half as long.
+/// it only carries a direction, and the rounds of averaging, which stream the whole field
+/// each time, measured a third faster at half the size.
 #[derive(Clone, Copy, Default)]
 struct Symmetric3([f32; 6]);
 
