@@ -1057,6 +1057,8 @@ fn smooth_directions(
         .map(|v| Symmetric3::outer(dir1[v].as_dvec3(), k1[v] - k2[v]))
         .collect();
     let tensors = averaging.repeat(tensors, iterations);
+    // The normals again, as the block pass sums them: keeping them from there would cost
+    // every run, smoothed or not, another field written.
     let p = |i: u32| mesh.positions[i as usize].as_dvec3();
     per_vertex(dir1.len(), |v| {
         let mut normal = DVec3::ZERO;
