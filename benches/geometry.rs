@@ -164,26 +164,36 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
+/// Curvature of `m` with `options`, once with the principal directions and once without.
+fn bench_fields(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    m: &Mesh,
+    options: cupola::curvature::CurvatureOptions,
+) {
+    for directions in [true, false] {
+        let options = cupola::curvature::CurvatureOptions {
+            directions,
+            ..options
+        };
+        let what = if directions {
+            "K, H, k1, k2, directions"
+        } else {
+            "K, H, k1, k2"
+        };
+        group.bench_function(format!("{name}, {what}"), |b| {
+            b.iter(|| black_box(cupola::curvature::curvature(m, &options).expect("a valid dome")))
+        });
+    }
+}
+
 fn bench_curvature(c: &mut Criterion) {
     let mut group = c.benchmark_group("curvature");
     group.sample_size(10);
     for n in [500, 1000, 2000] {
         let m = dome(n);
-        let all = cupola::curvature::CurvatureOptions::default();
-        let fields = cupola::curvature::CurvatureOptions {
-            directions: false,
-            ..all
-        };
-        for (options, what) in [(all, "K, H, k1, k2, directions"), (fields, "K, H, k1, k2")] {
-            group.bench_function(
-                format!("dome {} vertices, {what}", m.positions.len()),
-                |b| {
-                    b.iter(|| {
-                        black_box(cupola::curvature::curvature(&m, &options).expect("a valid dome"))
-                    })
-                },
-            );
-        }
+        let name = format!("dome {} vertices", m.positions.len());
+        bench_fields(&mut group, &name, &m, Default::default());
     }
     // A noisy scan of the demo dome (2 mm) at 1 M vertices, with the smoothing radius
     // `for_mesh` chooses for it (8 edge lengths: 64 rounds of one-ring averaging).
@@ -195,29 +205,12 @@ fn bench_curvature(c: &mut Criterion) {
     );
     let (smoothed, _) =
         cupola::curvature::CurvatureOptions::for_mesh(&noisy).expect("a valid dome");
-    for (options, what) in [
-        (smoothed, "K, H, k1, k2, directions"),
-        (
-            cupola::curvature::CurvatureOptions {
-                directions: false,
-                ..smoothed
-            },
-            "K, H, k1, k2",
-        ),
-    ] {
-        group.bench_function(
-            format!(
-                "noisy dome {} vertices smoothed over {:.2} m, {what}",
-                noisy.positions.len(),
-                options.smoothing_m
-            ),
-            |b| {
-                b.iter(|| {
-                    black_box(cupola::curvature::curvature(&noisy, &options).expect("a valid dome"))
-                })
-            },
-        );
-    }
+    let name = format!(
+        "noisy dome {} vertices smoothed over {:.2} m",
+        noisy.positions.len(),
+        smoothed.smoothing_m
+    );
+    bench_fields(&mut group, &name, &noisy, smoothed);
     group.finish();
 }
 

@@ -1379,6 +1379,18 @@ mod tests {
         }
     }
 
+    /// The curvature of `m` as it is and smoothed over `radius_m`.
+    fn raw_and_smoothed(m: &Mesh, radius_m: f64) -> (Curvature, Curvature) {
+        let smoothed = CurvatureOptions {
+            smoothing_m: radius_m,
+            ..Default::default()
+        };
+        (
+            curvature(m, &CurvatureOptions::default()).unwrap(),
+            curvature(m, &smoothed).unwrap(),
+        )
+    }
+
     #[test]
     fn smoothing_tames_noise() {
         let mut m = icosphere(5.0, 4);
@@ -1391,15 +1403,7 @@ mod tests {
             (c.gaussian.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / c.gaussian.len() as f64)
                 .sqrt()
         };
-        let raw = curvature(&m, &CurvatureOptions::default()).unwrap();
-        let smooth = curvature(
-            &m,
-            &CurvatureOptions {
-                smoothing_m: 1.0,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let (raw, smooth) = raw_and_smoothed(&m, 1.0);
         assert!(
             spread(&smooth) < 0.3 * spread(&raw),
             "{} vs {}",
@@ -1452,15 +1456,7 @@ mod tests {
                 .count();
             1.0 - around as f64 / inner.len() as f64
         };
-        let raw = curvature(&m, &CurvatureOptions::default()).unwrap();
-        let smoothed = curvature(
-            &m,
-            &CurvatureOptions {
-                smoothing_m: 0.5,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let (raw, smoothed) = raw_and_smoothed(&m, 0.5);
         let (raw, smoothed) = (astray(&raw), astray(&smoothed));
         assert!(
             raw > 0.3 && smoothed < 0.02,
