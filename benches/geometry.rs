@@ -7,9 +7,9 @@
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
 use criterion::{Criterion, criterion_group, criterion_main};
-use cupola::bvh::{Bvh, Ray};
-use cupola::generate::rng::Rng;
-use cupola::mesh::Mesh;
+use cupola_core::generate::rng::Rng;
+use cupola_core::geometry::bvh::{Bvh, Ray};
+use cupola_core::geometry::mesh::Mesh;
 use glam::Vec3;
 use std::hint::black_box;
 
@@ -62,7 +62,7 @@ fn rays(count: usize, seed: u64) -> Vec<Ray> {
 
 fn bench(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let hall: Vec<Mesh> = cupola::gltf_io::read_meshes(&root.join("assets/neoria/hall.glb"))
+    let hall: Vec<Mesh> = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall.glb"))
         .expect("the bundled hall")
         .into_iter()
         .map(|m| m.mesh)
@@ -169,10 +169,10 @@ fn bench_fields(
     group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: &str,
     m: &Mesh,
-    options: cupola::curvature::CurvatureOptions,
+    options: cupola_core::dome::curvature::CurvatureOptions,
 ) {
     for directions in [true, false] {
-        let options = cupola::curvature::CurvatureOptions {
+        let options = cupola_core::dome::curvature::CurvatureOptions {
             directions,
             ..options
         };
@@ -182,7 +182,11 @@ fn bench_fields(
             "K, H, k1, k2"
         };
         group.bench_function(format!("{name}, {what}"), |b| {
-            b.iter(|| black_box(cupola::curvature::curvature(m, &options).expect("a valid dome")))
+            b.iter(|| {
+                black_box(
+                    cupola_core::dome::curvature::curvature(m, &options).expect("a valid dome"),
+                )
+            })
         });
     }
 }
@@ -197,14 +201,14 @@ fn bench_curvature(c: &mut Criterion) {
     }
     // A noisy scan of the demo dome (2 mm) at 1 M vertices, with the smoothing radius
     // `for_mesh` chooses for it (8 edge lengths: 64 rounds of one-ring averaging).
-    let noisy = cupola::generate::dome::shell_with(
-        &cupola::generate::dome::DomeSpec::default(),
-        cupola::generate::dome::Variant::Noisy,
+    let noisy = cupola_core::generate::dome::shell_with(
+        &cupola_core::generate::dome::DomeSpec::default(),
+        cupola_core::generate::dome::Variant::Noisy,
         2000,
         500,
     );
     let (smoothed, _) =
-        cupola::curvature::CurvatureOptions::for_mesh(&noisy).expect("a valid dome");
+        cupola_core::dome::curvature::CurvatureOptions::for_mesh(&noisy).expect("a valid dome");
     let name = format!(
         "noisy dome {} vertices smoothed over {:.2} m",
         noisy.positions.len(),
@@ -217,18 +221,18 @@ fn bench_curvature(c: &mut Criterion) {
 /// The whole segmentation (curvature, sectors, zones at 1:100) of the demo dome on finer
 /// grids: about 250 k, 1 M and 4 M vertices.
 fn bench_segmentation(c: &mut Criterion) {
-    use cupola::generate::dome::{DomeSpec, Variant, shell_with};
+    use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
     let mut group = c.benchmark_group("segmentation");
     group.sample_size(10);
     let spec = DomeSpec::default();
-    let options = cupola::zones::SegmentOptions::default();
+    let options = cupola_core::dome::zones::SegmentOptions::default();
     for (columns, rows) in [(1000, 250), (2000, 500), (4000, 1000)] {
         let m = shell_with(&spec, Variant::Quads, columns, rows);
-        let progress = cupola::progress::Progress::default();
+        let progress = cupola_core::progress::Progress::default();
         group.bench_function(format!("demo dome {} vertices", m.positions.len()), |b| {
             b.iter(|| {
                 black_box(
-                    cupola::zones::segment_dome(&m, &options, &progress)
+                    cupola_core::dome::zones::segment_dome(&m, &options, &progress)
                         .expect("the demo dome segments"),
                 )
             })

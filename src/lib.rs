@@ -1,27 +1,32 @@
-//! Cupola: walkthroughs of surveyed monuments and planar developments of frescoed domes.
+//! Cupola, the app: a thin Bevy ECS shell over the geometry core ([`cupola_core`]), one
+//! plugin per user feature, and the command line that drives both.
 //!
-//! The geometry core (everything but [`app`]) is plain Rust over plain data and never imports
-//! Bevy; [`app`] is the thin ECS shell that shows it. See ARCHITECTURE.md for the map.
+//! - [`scene::ScenePlugin`]: loads a scene's models, sun and collision world.
+//! - [`navigation::NavigationPlugin`]: orbit, walk and fly; viewpoints.
+//! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements, session.
+//! - [`picking::BvhPickingPlugin`]: bevy_picking's pointer events from Cupola's BVH.
+//! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green.
+//! - [`dome::DomePlugin`]: curvature and zones of a dome in the background, false-colour
+//!   overlays, contours and zone boundaries ([`dome::window`] is its window).
+//! - [`look::LookPlugin`]: the one owner of a surface's look; features ask it for overrides.
+//! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
+//! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
+//! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
+//!
+//! [`run_walkthrough`] opens the window; [`render_to_png`] draws one frame offscreen, with no
+//! window and no X server, on any Vulkan driver including Mesa's software lavapipe.
 
-pub mod app;
-pub mod bvh;
+pub mod capture;
 pub mod cli;
-pub mod contour;
-pub mod curvature;
-pub mod density;
-pub mod falsecolour;
-pub mod files;
-pub mod generate;
-pub mod georef;
-pub mod gltf_io;
+pub mod dome;
+pub mod look;
 pub mod measure;
-pub mod mesh;
-pub mod mips;
-pub mod progress;
+pub mod navigation;
+pub mod picking;
 pub mod scene;
-pub mod segment;
 pub mod survey;
-pub mod topology;
-pub mod walk;
-pub mod zone_report;
-pub mod zones;
+pub mod textures;
+pub mod ui;
+mod walkthrough;
+
+pub use walkthrough::{RenderOverlays, ViewOptions, render_to_png, run_walkthrough};

@@ -1,6 +1,8 @@
 use clap::Parser;
-use cupola::app::{self, ViewOptions};
-use cupola::cli::{Cli, Command, default_scene_path, scene_for_path};
+use cupola::{self as app, ViewOptions};
+use cupola::cli::progress_bar::Bar;
+use cupola::cli::{Cli, Command, default_scene_path};
+use cupola_core::io::scene::scene_for_path;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -22,13 +24,18 @@ fn main() -> ExitCode {
                 directions,
             },
         ),
-        Some(Command::Generate { root }) => cupola::generate::write_all(&root)
-            .map(|files| {
-                for f in files {
-                    println!("wrote {}", f.display());
-                }
-            })
-            .map_err(|e| e.to_string()),
+        Some(Command::Generate { root }) => {
+            let bar = Bar::new("generate", cupola_core::generate::STEPS);
+            let written = cupola_core::generate::write_all(&root, &mut |i, what| bar.step(i, what));
+            bar.finish();
+            written
+                .map(|files| {
+                    for f in files {
+                        println!("wrote {}", f.display());
+                    }
+                })
+                .map_err(|e| e.to_string())
+        }
         Some(Command::Segment {
             model,
             scale,
@@ -37,7 +44,7 @@ fn main() -> ExitCode {
             node,
             output,
         }) => {
-            let options = cupola::zones::SegmentOptions {
+            let options = cupola_core::dome::zones::SegmentOptions {
                 scale,
                 graphic_tolerance_mm: tolerance_mm,
                 band_m: band,

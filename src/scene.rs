@@ -1,436 +1,330 @@
-//! Scenes are data: a monument, where it stands, and how to look at it.
+//! The scene plugin: puts a [`SceneDef`] on screen and keeps its collision geometry.
 //!
-//! A scene file (`scenes/*.ron`, RON via serde) names the models (glTF 2.0 files placed in the
-//! scene's CRS), the georeference, the viewpoints, the spawn viewpoint, nodes hidden at start
-//! (proposed restorations until a hotspot shows them), the survey point file and the sun.
-//! Paths are relative to the scene file. [`load`] parses and validates in one go and every
-//! error names the file, line, column and field:
-//!
-//! ```text
-//! scenes/neoria.ron:12:20: field `viewpoints[1].eye.n`: expected a finite number, found NaN
-//! ```
-//!
-//! Example:
-//! ```ron
-//! (
-//!     name: "Neoria arsenal hall",
-//!     georeference: (crs: "GGRS87 / Greek Grid", origin: (e: 502000.0, n: 3929000.0, h: 2.0)),
-//!     models: [(path: "../assets/neoria/hall.glb")],
-//!     viewpoints: [(name: "entrance", eye: (e: 502000.0, n: 3928998.0, h: 3.7),
-//!                   target: (e: 502000.0, n: 3929020.0, h: 5.0))],
-//!     spawn: "entrance",
-//! )
-//! ```
+//! Insert a [`CurrentScene`] (or send [`OpenScene`] with a `.ron` or `.glb`/`.gltf` path) and
+//! the plugin loads every model through Bevy's asset server, places it relative to the
+//! scene's local origin (georeferenced coordinates never reach `f32` unreduced, see
+//! [`cupola_core::georef`]), hides the nodes the scene hides, lights it with the scene's sun, and
+//! once the meshes are in place builds the [`CollisionWorld`] (a BVH over every visible
+//! triangle) on the async compute pool. [`SceneStatus`] tells the rest of the app where
+//! loading stands; a model that fails to load is reported there, never by a panic.
 
-use crate::georef::{Enh, Georef};
-use serde::{Deserialize, Deserializer, Serialize};
-use std::fmt;
-use std::path::{Path, PathBuf};
+use bevy::asset::{LoadState, RecursiveDependencyLoadState};
+use bevy::light::CascadeShadowConfigBuilder;
+use bevy::mesh::{Indices, VertexAttributeValues};
+use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
+use bevy::world_serialization::WorldInstanceReady;
+use cupola_core::geometry::bvh::Bvh;
+use cupola_core::geometry::mesh::Mesh as CoreMesh;
+use cupola_core::io::scene::SceneDef;
+use std::path::PathBuf;
+use std::sync::Arc;
 
-/// A validated scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SceneDef {
-    /// Name shown to users.
-    pub name: String,
-    pub georeference: Georef,
-    /// At least one model.
-    pub models: Vec<ModelDef>,
-    #[serde(default)]
-    pub viewpoints: Vec<Viewpoint>,
-    /// The viewpoint the walkthrough starts at; the first viewpoint when absent.
-    #[serde(default)]
-    pub spawn: Option<String>,
-    /// glTF node names hidden at start, e.g. the proposed restorations.
-    #[serde(default)]
-    pub hidden_nodes: Vec<String>,
-    #[serde(default)]
-    pub survey: Option<SurveyDef>,
-    #[serde(default)]
-    pub sun: Sun,
-    /// The frescoed dome to analyse, when the scene has one.
-    #[serde(default)]
-    pub dome: Option<DomeDef>,
-    /// The directory relative paths are resolved against (the scene file's); not in the file.
-    #[serde(skip)]
-    pub base_dir: PathBuf,
+pub struct ScenePlugin;
+
+impl Plugin for ScenePlugin {
+    fn build(&self, app: &mut App) {
+        app.add_message::<OpenScene>()
+            .init_resource::<SceneStatus>()
+            .add_observer(hide_scene_nodes)
+            .add_systems(
+                Update,
+                (
+                    open_requested_scene,
+                    spawn_scene.run_if(resource_exists_and_changed::<CurrentScene>),
+                    track_loading,
+                    start_collision_build,
+                    finish_collision_build,
+                )
+                    .chain()
+                    .in_set(SceneSystems),
+            );
+    }
 }
 
-/// One glTF model placed in the scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ModelDef {
-    /// Path of the `.glb` or `.gltf` file, relative to the scene file.
+/// The scene plugin's systems; features that read the scene run after them.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct SceneSystems;
+
+/// The scene on show.
+#[derive(Resource, Clone, Debug)]
+pub struct CurrentScene(pub SceneDef);
+
+/// Request to open a scene file (`.ron`) or a bare glTF model (`.glb`, `.gltf`).
+#[derive(Message, Clone, Debug)]
+pub struct OpenScene(pub PathBuf);
+
+/// Where loading the current scene stands.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub enum SceneStatus {
+    #[default]
+    Empty,
+    /// Models are loading; `ready` of `total` are spawned.
+    Loading {
+        ready: usize,
+        total: usize,
+    },
+    /// Everything is spawned; collision geometry is being built.
+    BuildingCollision,
+    /// Everything is in place.
+    Ready {
+        triangles: usize,
+    },
+    Failed(String),
+}
+
+impl SceneStatus {
+    pub fn is_ready(&self) -> bool {
+        matches!(self, SceneStatus::Ready { .. })
+    }
+}
+
+/// The BVH over every visible triangle of the scene, in the local frame.
+#[derive(Resource, Clone, Debug)]
+pub struct CollisionWorld {
+    pub bvh: Arc<Bvh>,
+    /// The entity of each mesh the BVH was built from, so a hit names what it hit.
+    pub entities: Vec<Entity>,
+}
+
+impl CollisionWorld {
+    /// A collision world not tied to entities (tests, tools).
+    pub fn new(bvh: Bvh) -> CollisionWorld {
+        CollisionWorld {
+            bvh: Arc::new(bvh),
+            entities: Vec::new(),
+        }
+    }
+
+    /// The entity a hit belongs to.
+    pub fn entity(&self, hit: &cupola_core::geometry::bvh::Hit) -> Option<Entity> {
+        self.entities.get(hit.mesh as usize).copied()
+    }
+}
+
+/// Marks the root entity of one of the scene's models.
+#[derive(Component, Clone, Debug)]
+pub struct SceneModel {
+    pub handle: Handle<WorldAsset>,
     pub path: PathBuf,
-    /// CRS position of the model's own origin; the scene's origin when absent.
-    #[serde(default)]
-    pub position: Option<Enh>,
-    /// Rotation about the vertical, degrees, clockwise from north as surveyors count.
-    #[serde(default, deserialize_with = "finite")]
-    pub heading_deg: f64,
-    #[serde(default = "one", deserialize_with = "positive")]
-    pub scale: f64,
+    pub spawned: bool,
 }
 
-/// A named place to look from.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Viewpoint {
-    pub name: String,
-    pub eye: Enh,
-    pub target: Enh,
-}
+/// Marks the scene's lights, replaced with the scene.
+#[derive(Component)]
+pub struct SceneLight;
 
-/// A dome of the scene: its intrados node, segmented as soon as the scene is in place.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DomeDef {
-    /// The glTF node of the intrados (the frescoed surface).
-    pub node: String,
-    /// Drawing scale denominator N (1:N) of the development.
-    #[serde(default = "default_dome_scale")]
-    pub scale: f64,
-}
+#[derive(Component)]
+struct CollisionTask(Task<(Bvh, Vec<Entity>)>);
 
-fn default_dome_scale() -> f64 {
-    100.0
-}
+/// Entities that belong to the current scene and go with it.
+type OwnedByScene = Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>;
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SurveyDef {
-    /// CSV file `id,E,N,H,code` (see [`crate::survey`]).
-    pub file: PathBuf,
-    /// Stated accuracy of a survey point, millimetres.
-    #[serde(deserialize_with = "positive")]
-    pub accuracy_mm: f64,
-    /// The points, read from `file` by [`load`]; not in the scene file.
-    #[serde(skip)]
-    pub points: Vec<crate::survey::SurveyPoint>,
-}
-
-/// The sun, for the walkthrough's direct light until baked lighting replaces it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Sun {
-    /// Degrees clockwise from north.
-    #[serde(deserialize_with = "finite")]
-    pub azimuth_deg: f64,
-    /// Degrees above the horizon.
-    #[serde(deserialize_with = "finite")]
-    pub elevation_deg: f64,
-    /// Illuminance on a surface facing the sun, lux.
-    #[serde(deserialize_with = "positive")]
-    pub illuminance_lux: f64,
-}
-
-impl Default for Sun {
-    fn default() -> Self {
-        Sun {
-            azimuth_deg: 200.0,
-            elevation_deg: 45.0,
-            illuminance_lux: 20_000.0,
+/// Opens what the user asked for; a bad file leaves the current scene and says why.
+fn open_requested_scene(
+    mut requests: MessageReader<OpenScene>,
+    mut commands: Commands,
+    mut status: ResMut<SceneStatus>,
+) {
+    for OpenScene(path) in requests.read() {
+        match cupola_core::io::scene::scene_for_path(path) {
+            Ok(scene) => commands.insert_resource(CurrentScene(scene)),
+            Err(e) => *status = SceneStatus::Failed(e),
         }
     }
 }
 
-fn one() -> f64 {
-    1.0
-}
-
-/// Deserializes an `f64` that must be finite (RON accepts `inf` and `NaN`).
-pub fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    let v = f64::deserialize(d)?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(serde::de::Error::custom(format!(
-            "expected a finite number, found {v}"
-        )))
+fn spawn_scene(
+    scene: Res<CurrentScene>,
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    old: Query<Entity, OwnedByScene>,
+    mut status: ResMut<SceneStatus>,
+) {
+    for e in &old {
+        commands.entity(e).despawn();
     }
-}
-
-fn positive<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    let v = finite(d)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(serde::de::Error::custom(format!(
-            "expected a positive number, found {v}"
-        )))
-    }
-}
-
-/// A scene file that cannot be used: where, which field, and why.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SceneError {
-    pub file: PathBuf,
-    /// 1-based line and column; `None` when the fault is not at one place (e.g. unreadable file).
-    pub position: Option<(usize, usize)>,
-    /// Dotted path of the field, e.g. `viewpoints[1].eye.n`; empty for the whole file.
-    pub field: String,
-    pub message: String,
-}
-
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
-        if let Some((l, c)) = self.position {
-            write!(f, ":{l}:{c}")?;
-        }
-        if !self.field.is_empty() {
-            write!(f, ": field `{}`", self.field)?;
-        }
-        write!(f, ": {}", self.message)
-    }
-}
-
-impl std::error::Error for SceneError {}
-
-impl SceneDef {
-    /// Resolves a path from the scene file against the scene's directory.
-    pub fn resolve(&self, p: &Path) -> PathBuf {
-        if p.is_absolute() {
-            p.to_owned()
-        } else {
-            self.base_dir.join(p)
-        }
-    }
-
-    /// The spawn viewpoint, if the scene has any viewpoint.
-    pub fn spawn_viewpoint(&self) -> Option<&Viewpoint> {
-        match &self.spawn {
-            Some(name) => self.viewpoint(name),
-            None => self.viewpoints.first(),
-        }
-    }
-
-    pub fn viewpoint(&self, name: &str) -> Option<&Viewpoint> {
-        self.viewpoints.iter().find(|v| v.name == name)
-    }
-
-    /// A default scene around a user's own glTF model: no CRS, no viewpoints (the app frames
-    /// the model once it is loaded).
-    pub fn for_model(model: &Path) -> SceneDef {
-        let abs = std::path::absolute(model).unwrap_or_else(|_| model.to_owned());
-        SceneDef {
-            name: model
-                .file_name()
-                .map_or_else(|| "model".to_owned(), |n| n.to_string_lossy().into_owned()),
-            georeference: Georef::local(),
-            models: vec![ModelDef {
-                path: abs.clone(),
-                position: None,
-                heading_deg: 0.0,
-                scale: 1.0,
-            }],
-            viewpoints: Vec::new(),
-            spawn: None,
-            hidden_nodes: Vec::new(),
-            dome: None,
-            survey: None,
-            sun: Sun::default(),
-            base_dir: abs.parent().map(Path::to_owned).unwrap_or_default(),
-        }
-    }
-}
-
-/// Reads, parses and validates a scene file.
-pub fn load(path: &Path) -> Result<SceneDef, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-        file: path.to_owned(),
-        position: None,
-        field: String::new(),
-        message: format!("cannot read the scene file: {e}"),
-    })?;
-    let mut scene = parse(&text, path)?;
-    scene.base_dir = path.parent().map(Path::to_owned).unwrap_or_default();
-    validate(&scene, &text, path)?;
-    // The survey is read once, here, and travels with the scene.
-    let survey_path = scene
-        .survey
-        .as_ref()
-        .map(|s| (scene.resolve(&s.file), s.file.clone()));
-    if let (Some(survey), Some((resolved, written))) = (scene.survey.as_mut(), survey_path) {
-        survey.points = crate::survey::read_csv(&resolved).map_err(|e| SceneError {
-            file: path.to_owned(),
-            position: locate(&text, "survey.file", Some(&written.to_string_lossy())),
-            field: "survey.file".into(),
-            message: e.to_string(),
-        })?;
-    }
-    Ok(scene)
-}
-
-/// Parses scene text; `file` names the source in errors. Does not touch the disk.
-pub fn parse(text: &str, file: &Path) -> Result<SceneDef, SceneError> {
-    let err = |pos: ron::error::Position, field: String, message: String| SceneError {
-        file: file.to_owned(),
-        position: Some((pos.line, pos.col)),
-        field,
-        message,
-    };
-    // Optional fields are written bare (`spawn: "entrance"`, not `Some("entrance")`).
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let mut de = ron::Deserializer::from_str_with_options(text, &options)
-        .map_err(|e| err(e.span.start, String::new(), e.code.to_string()))?;
-    let parsed: Result<SceneDef, _> = serde_path_to_error::deserialize(&mut de);
-    match parsed {
-        Ok(scene) => {
-            de.end().map_err(|e| {
-                let spanned = de.span_error(e);
-                err(spanned.span.start, String::new(), spanned.code.to_string())
-            })?;
-            Ok(scene)
-        }
-        Err(e) => {
-            let field = e.path().to_string();
-            let field = if field == "." { String::new() } else { field };
-            let spanned = de.span_error(e.into_inner());
-            Err(err(spanned.span.start, field, spanned.code.to_string()))
-        }
-    }
-}
-
-/// Checks what the parser cannot: references between fields and to files.
-fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<(), SceneError> {
-    let fail = |field: String, needle: Option<&str>, message: String| SceneError {
-        file: file.to_owned(),
-        position: locate(text, &field, needle),
-        field,
-        message,
-    };
-    if scene.models.is_empty() {
-        return Err(fail("models".into(), None, "the scene has no model".into()));
-    }
-    let mut node_names = std::collections::BTreeSet::new();
-    for (i, m) in scene.models.iter().enumerate() {
-        let path = scene.resolve(&m.path);
-        let shown = m.path.to_string_lossy();
-        let field = format!("models[{i}].path");
-        let names = crate::gltf_io::node_names(&path).map_err(|e| {
-            fail(
-                field.clone(),
-                Some(&shown),
-                format!("model `{}`: {e}", path.display()),
-            )
-        })?;
-        node_names.extend(names);
-    }
-    let mut seen = std::collections::BTreeSet::new();
-    for (i, v) in scene.viewpoints.iter().enumerate() {
-        if !seen.insert(v.name.as_str()) {
-            return Err(fail(
-                format!("viewpoints[{i}].name"),
-                Some(&v.name),
-                format!("viewpoint `{}` is defined twice", v.name),
-            ));
-        }
-        if (v.eye.to_dvec3() - v.target.to_dvec3()).length() < 1e-3 {
-            return Err(fail(
-                format!("viewpoints[{i}].target"),
-                None,
-                format!("viewpoint `{}` looks at its own eye point", v.name),
-            ));
-        }
-    }
-    if let Some(spawn) = &scene.spawn
-        && scene.viewpoint(spawn).is_none()
-    {
-        let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
-        return Err(fail(
-            "spawn".into(),
-            Some(spawn),
-            format!(
-                "no viewpoint is named `{spawn}` (the scene has: {})",
-                known.join(", ")
-            ),
+    commands.remove_resource::<CollisionWorld>();
+    let def = &scene.0;
+    for m in &def.models {
+        let path = def.resolve(&m.path);
+        let abs = std::path::absolute(&path).unwrap_or(path.clone());
+        let handle: Handle<WorldAsset> =
+            assets.load(GltfAssetLabel::Scene(0).from_asset(abs.clone()));
+        let position = m
+            .position
+            .map_or(Vec3::ZERO, |p| def.georeference.to_local(p));
+        // Heading is clockwise from north; Bevy's rotation about +Y is counter-clockwise from above.
+        let rotation = Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32));
+        commands.spawn((
+            WorldAssetRoot(handle.clone()),
+            Transform::from_translation(position)
+                .with_rotation(rotation)
+                .with_scale(Vec3::splat(m.scale as f32)),
+            SceneModel {
+                handle,
+                path: abs,
+                spawned: false,
+            },
+            Name::new(format!("model {}", m.path.display())),
         ));
     }
-    for (i, n) in scene.hidden_nodes.iter().enumerate() {
-        if !node_names.contains(n) {
-            return Err(fail(
-                format!("hidden_nodes[{i}]"),
-                Some(n),
-                format!("no node of the scene's models is named `{n}`"),
-            ));
+    let sun = def.sun;
+    let (az, el) = (
+        sun.azimuth_deg.to_radians() as f32,
+        sun.elevation_deg.to_radians() as f32,
+    );
+    let to_sun = Vec3::new(az.sin() * el.cos(), el.sin(), -az.cos() * el.cos());
+    commands.spawn((
+        DirectionalLight {
+            illuminance: sun.illuminance_lux as f32,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::default().looking_to(-to_sun, Vec3::Y),
+        CascadeShadowConfigBuilder {
+            num_cascades: 3,
+            maximum_distance: 120.0,
+            first_cascade_far_bound: 12.0,
+            ..default()
         }
-    }
-    if let Some(dome) = &scene.dome {
-        if !node_names.contains(&dome.node) {
-            return Err(fail(
-                "dome.node".into(),
-                Some(&dome.node),
-                format!("no node of the scene's models is named `{}`", dome.node),
-            ));
-        }
-        if !(dome.scale.is_finite() && dome.scale >= 1.0) {
-            return Err(fail(
-                "dome.scale".into(),
-                None,
-                format!("the drawing scale 1:{} is not a scale", dome.scale),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Best-effort position of a field (and of a value inside it) in the scene text, for errors
-/// found after parsing. With a value, prefers `key: "value"` (the last such, which is the
-/// offending one for duplicates), then the value anywhere after the key; else the key.
-fn locate(text: &str, field: &str, needle: Option<&str>) -> Option<(usize, usize)> {
-    let key = field
-        .rsplit('.')
-        .next()
-        .map(|k| k.split('[').next().unwrap_or(k))
-        .filter(|k| !k.is_empty())?;
-    let bytes = text.as_bytes();
-    let keys: Vec<usize> = text
-        .match_indices(key)
-        .map(|(at, _)| at)
-        .filter(|&at| {
-            let boundary =
-                at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
-            boundary && text[at + key.len()..].trim_start().starts_with(':')
-        })
-        .collect();
-    let offset = match needle {
-        Some(n) => {
-            let quoted = format!("\"{n}\"");
-            let value_after = |at: usize| {
-                let rest = &text[at + key.len()..];
-                let rest_trim = rest.trim_start().strip_prefix(':')?.trim_start();
-                rest_trim
-                    .starts_with(&quoted)
-                    .then(|| text.len() - rest_trim.len())
-            };
-            keys.iter()
-                .filter_map(|&at| value_after(at))
-                .next_back()
-                .or_else(|| {
-                    keys.first()
-                        .and_then(|&at| text[at..].find(&quoted).map(|p| at + p))
-                })
-                .or_else(|| keys.first().copied())?
-        }
-        None => *keys.first()?,
+        .build(),
+        SceneLight,
+    ));
+    *status = SceneStatus::Loading {
+        ready: 0,
+        total: def.models.len(),
     };
-    let line = text[..offset].matches('\n').count() + 1;
-    let col = offset - text[..offset].rfind('\n').map_or(0, |p| p + 1) + 1;
-    Some((line, col))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn locate_finds_the_named_value() {
-        let text = "(\n  spawn: \"x\",\n  viewpoints: [(name: \"a\"), (name: \"b\")],\n)";
-        assert_eq!(locate(text, "spawn", Some("x")), Some((2, 10)));
-        assert_eq!(locate(text, "viewpoints[1].name", Some("b")), Some((3, 36)));
-        let dup = "(\n  viewpoints: [\n    (name: \"a\"),\n    (name: \"a\"),\n  ],\n)";
-        assert_eq!(locate(dup, "viewpoints[1].name", Some("a")), Some((4, 12)));
+/// Hides the nodes the scene wants hidden as soon as a model's instance exists.
+fn hide_scene_nodes(
+    ready: On<WorldInstanceReady>,
+    scene: Option<Res<CurrentScene>>,
+    mut models: Query<&mut SceneModel>,
+    children: Query<&Children>,
+    mut nodes: Query<(&Name, &mut Visibility)>,
+) {
+    let Ok(mut model) = models.get_mut(ready.entity) else {
+        return;
+    };
+    model.spawned = true;
+    let Some(scene) = scene else { return };
+    for e in children.iter_descendants(ready.entity) {
+        if let Ok((name, mut vis)) = nodes.get_mut(e)
+            && scene.0.hidden_nodes.iter().any(|h| h == name.as_str())
+        {
+            *vis = Visibility::Hidden;
+        }
     }
+}
+
+fn track_loading(
+    assets: Res<AssetServer>,
+    models: Query<&SceneModel>,
+    mut status: ResMut<SceneStatus>,
+) {
+    let SceneStatus::Loading { total, .. } = *status else {
+        return;
+    };
+    let mut ready = 0;
+    for m in &models {
+        if let Some(LoadState::Failed(e)) = assets.get_load_state(&m.handle) {
+            *status = SceneStatus::Failed(format!("{}: {e}", m.path.display()));
+            return;
+        }
+        if let Some(RecursiveDependencyLoadState::Failed(e)) =
+            assets.get_recursive_dependency_load_state(&m.handle)
+        {
+            *status = SceneStatus::Failed(format!("{}: {e}", m.path.display()));
+            return;
+        }
+        if m.spawned && assets.is_loaded_with_dependencies(&m.handle) {
+            ready += 1;
+        }
+    }
+    *status = if ready == total {
+        SceneStatus::BuildingCollision
+    } else {
+        SceneStatus::Loading { ready, total }
+    };
+}
+
+/// Collects the visible meshes in the local frame and builds their BVH in the background.
+/// Runs once transforms and visibility have propagated (the frame after spawning).
+fn start_collision_build(
+    mut commands: Commands,
+    status: Res<SceneStatus>,
+    mut waited: Local<u32>,
+    tasks: Query<(), With<CollisionTask>>,
+    meshes: Res<Assets<Mesh>>,
+    parts: Query<(Entity, &Mesh3d, &GlobalTransform, &InheritedVisibility)>,
+) {
+    if *status != SceneStatus::BuildingCollision || !tasks.is_empty() {
+        *waited = 0;
+        return;
+    }
+    *waited += 1;
+    if *waited < 2 {
+        return;
+    }
+    let mut collected = Vec::new();
+    let mut entities = Vec::new();
+    for (entity, mesh, transform, visible) in &parts {
+        if !visible.get() {
+            continue;
+        }
+        if let Some(m) = meshes.get(&mesh.0).and_then(core_mesh) {
+            collected.push(m.transformed(&transform.to_matrix()));
+            entities.push(entity);
+        }
+    }
+    let task = AsyncComputeTaskPool::get().spawn(async move {
+        let refs: Vec<&CoreMesh> = collected.iter().collect();
+        (Bvh::build(&refs), entities)
+    });
+    commands.spawn(CollisionTask(task));
+}
+
+fn finish_collision_build(
+    mut commands: Commands,
+    mut tasks: Query<(Entity, &mut CollisionTask)>,
+    mut status: ResMut<SceneStatus>,
+) {
+    for (e, mut task) in &mut tasks {
+        if let Some((bvh, entities)) = check_ready(&mut task.0) {
+            commands.entity(e).despawn();
+            *status = SceneStatus::Ready {
+                triangles: bvh.triangle_count(),
+            };
+            commands.insert_resource(CollisionWorld {
+                bvh: Arc::new(bvh),
+                entities,
+            });
+        }
+    }
+}
+
+/// Positions and triangles of a Bevy triangle-list mesh; `None` for other topologies or
+/// meshes whose data lives only on the GPU.
+pub fn core_mesh(mesh: &Mesh) -> Option<CoreMesh> {
+    if mesh.primitive_topology() != bevy::mesh::PrimitiveTopology::TriangleList {
+        return None;
+    }
+    let Ok(VertexAttributeValues::Float32x3(pos)) = mesh.try_attribute(Mesh::ATTRIBUTE_POSITION)
+    else {
+        return None;
+    };
+    let positions: Vec<Vec3> = pos.iter().map(|p| Vec3::from_array(*p)).collect();
+    let indices: Vec<u32> = match mesh.indices() {
+        Some(Indices::U32(i)) => i.clone(),
+        Some(Indices::U16(i)) => i.iter().map(|&i| i as u32).collect(),
+        None => (0..positions.len() as u32).collect(),
+    };
+    let m = CoreMesh {
+        positions,
+        indices,
+        ..Default::default()
+    };
+    m.validate().ok().map(|_| m)
 }

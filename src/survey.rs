@@ -1,172 +1,203 @@
-//! Total-station survey points: the measured points a monument's model rests on.
+//! Survey points: the scene's total-station points, the measurements the model rests on.
 //!
-//! File format: CSV with the header `id,E,N,H,code`, one point a line, coordinates in metres
-//! in the scene's CRS (kept in `f64`: see [`crate::georef`]). `code` says what the point
-//! measures (a wall, an opening, the vault), as surveyors code points in the field. Blank
-//! lines and lines starting with `#` are ignored.
+//! The plugin takes the survey points the scene was loaded with into [`SceneSurvey`]
+//! (coordinates in `f64`, as surveyed) and, while [`SurveyDisplay::show`] is on, draws every
+//! point as a green marker in the local frame. The UI lists them (filterable by code) and
+//! names the one under the cursor.
+//!
+//! The density view ([`SurveyDisplay::density`]) recolours every surface of the scene by
+//! survey points per m² ([`cupola_core::survey::density`]) within [`DENSITY_RADIUS_M`],
+//! unlit, as the [`LookLayer::Density`] layer of the look plugin ([`crate::look`]), which
+//! puts each surface's own look back when the view is turned off and decides what shows
+//! where other views colour the same surface (a dome overlay wins on the dome).
 
-use crate::georef::Enh;
-use std::fmt;
-use std::path::{Path, PathBuf};
+use crate::look::{Look, LookLayer, LookRequest, original_mesh};
+use crate::scene::CurrentScene;
+use bevy::gizmos::config::GizmoConfigStore;
+use bevy::prelude::*;
+use cupola_core::georef::Georef;
+use cupola_core::survey::points::SurveyPoint;
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct SurveyPoint {
-    pub id: String,
-    pub position: Enh,
-    pub code: String,
-}
+/// Radius of the disc survey points are counted in for the density view, metres.
+pub const DENSITY_RADIUS_M: f32 = 2.0;
 
-/// A survey file that could not be read, naming the file, the line and the column.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SurveyError {
-    pub file: PathBuf,
-    pub line: usize,
-    pub column: Option<&'static str>,
-    pub message: String,
-}
+pub struct SurveyPlugin;
 
-impl fmt::Display for SurveyError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}", self.file.display(), self.line)?;
-        if let Some(c) = self.column {
-            write!(f, ": column `{c}`")?;
+impl Plugin for SurveyPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<crate::look::LookPlugin>() {
+            app.add_plugins(crate::look::LookPlugin);
         }
-        write!(f, ": {}", self.message)
+        app.init_resource::<SceneSurvey>()
+            .init_resource::<SurveyDisplay>()
+            .init_resource::<DensityLegend>()
+            .add_systems(
+                Update,
+                (
+                    load_survey.run_if(resource_exists_and_changed::<CurrentScene>),
+                    apply_density_view.run_if(resource_exists::<Assets<StandardMaterial>>),
+                )
+                    .chain(),
+            )
+            .add_systems(
+                Update,
+                draw_survey_points.run_if(resource_exists::<GizmoConfigStore>),
+            );
     }
 }
 
-impl std::error::Error for SurveyError {}
-
-pub const HEADER: &str = "id,E,N,H,code";
-
-/// Reads a survey CSV file.
-pub fn read_csv(path: &Path) -> Result<Vec<SurveyPoint>, SurveyError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SurveyError {
-        file: path.to_owned(),
-        line: 0,
-        column: None,
-        message: format!("cannot read the file: {e}"),
-    })?;
-    parse_csv(&text, path)
+/// The current scene's survey points and their stated accuracy.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct SceneSurvey {
+    pub points: Vec<SurveyPoint>,
+    pub accuracy_mm: f64,
+    /// Local positions, for drawing and snapping.
+    pub local: Vec<Vec3>,
 }
 
-/// Parses survey CSV text; `file` is only used to name the source in errors.
-pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<SurveyPoint>, SurveyError> {
-    let err = |line: usize, column: Option<&'static str>, message: String| SurveyError {
-        file: file.to_owned(),
-        line,
-        column,
-        message,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
-        return Err(err(
-            1,
-            None,
-            "the file has no header line `id,E,N,H,code`".into(),
-        ));
-    };
-    let names: Vec<String> = header
-        .split(',')
-        .map(|c| c.trim().to_ascii_lowercase())
-        .collect();
-    if names != ["id", "e", "n", "h", "code"] {
-        return Err(err(
-            hl,
-            None,
-            format!("the header is `{header}`, expected `{HEADER}`"),
-        ));
-    }
-    let mut points = Vec::new();
-    let mut seen = std::collections::HashMap::new();
-    for (ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != 5 {
-            return Err(err(
-                ln,
-                None,
-                format!("expected 5 values (id,E,N,H,code), found {}", cells.len()),
-            ));
+impl SceneSurvey {
+    pub fn new(points: Vec<SurveyPoint>, accuracy_mm: f64, georef: &Georef) -> SceneSurvey {
+        let local = points.iter().map(|p| georef.to_local(p.position)).collect();
+        SceneSurvey {
+            points,
+            accuracy_mm,
+            local,
         }
-        let num = |i: usize, name: &'static str| -> Result<f64, SurveyError> {
-            let v: f64 = cells[i]
-                .parse()
-                .map_err(|_| err(ln, Some(name), format!("`{}` is not a number", cells[i])))?;
-            if !v.is_finite() {
-                return Err(err(
-                    ln,
-                    Some(name),
-                    format!("`{}` is not a finite number", cells[i]),
-                ));
-            }
-            Ok(v)
+    }
+}
+
+#[derive(Resource, Clone, Debug, Default)]
+pub struct SurveyDisplay {
+    pub show: bool,
+    /// Colour the surfaces by survey density.
+    pub density: bool,
+    /// Only points whose code contains this text are listed and drawn.
+    pub code_filter: String,
+}
+
+impl SurveyDisplay {
+    pub fn shows(&self, p: &SurveyPoint) -> bool {
+        self.code_filter.is_empty()
+            || p.code
+                .to_lowercase()
+                .contains(&self.code_filter.to_lowercase())
+    }
+}
+
+/// Takes the points [`cupola_core::io::scene::load`] read with the scene.
+fn load_survey(scene: Res<CurrentScene>, mut survey: ResMut<SceneSurvey>) {
+    let def = &scene.0;
+    *survey = match &def.survey {
+        Some(s) => SceneSurvey::new(s.points.clone(), s.accuracy_mm, &def.georeference),
+        None => SceneSurvey::default(),
+    };
+}
+
+fn draw_survey_points(survey: Res<SceneSurvey>, display: Res<SurveyDisplay>, mut gizmos: Gizmos) {
+    if !display.show {
+        return;
+    }
+    let green = Color::srgb(0.1, 0.95, 0.2);
+    for (p, local) in survey.points.iter().zip(&survey.local) {
+        if display.shows(p) {
+            gizmos
+                .sphere(Isometry3d::from_translation(*local), 0.04, green)
+                .resolution(8);
+        }
+    }
+}
+
+/// The top of the density colour ramp, points per m² (the 95th percentile of the scene's
+/// vertex densities, so a few dense corners do not wash out the rest).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct DensityLegend {
+    pub full: f32,
+}
+
+#[allow(clippy::type_complexity)]
+fn apply_density_view(
+    display: Res<SurveyDisplay>,
+    survey: Res<SceneSurvey>,
+    mut legend: ResMut<DensityLegend>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    surfaces: Query<
+        (Entity, &Mesh3d, Option<&Look>, &GlobalTransform),
+        With<MeshMaterial3d<StandardMaterial>>,
+    >,
+    mut was_on: Local<bool>,
+    mut looks: MessageWriter<LookRequest>,
+) {
+    if !display.density {
+        if std::mem::take(&mut *was_on) {
+            looks.write(LookRequest::clear_layer(LookLayer::Density));
+        }
+        return;
+    }
+    let turned_on = !std::mem::replace(&mut *was_on, true);
+    let uncoloured = |look: Option<&Look>| !look.is_some_and(|l| l.has(LookLayer::Density));
+    if !surfaces.iter().any(|(_, _, look, _)| uncoloured(look)) {
+        return;
+    }
+    // Densities of every surface first, so the ramp is shared; from each surface's own mesh,
+    // whatever another view shows on it now.
+    let mut found = Vec::new();
+    for (e, mesh, look, transform) in &surfaces {
+        if !uncoloured(look) {
+            continue;
+        }
+        let original = original_mesh(mesh, look);
+        let Some(m) = meshes.get(original) else {
+            continue;
         };
-        let id = cells[0].to_owned();
-        if id.is_empty() {
-            return Err(err(ln, Some("id"), "the point has no id".into()));
-        }
-        if let Some(first) = seen.insert(id.clone(), ln) {
-            return Err(err(
-                ln,
-                Some("id"),
-                format!("point id `{id}` was already used on line {first}"),
-            ));
-        }
-        points.push(SurveyPoint {
-            position: Enh::new(num(1, "E")?, num(2, "N")?, num(3, "H")?),
-            id,
-            code: cells[4].to_owned(),
-        });
+        let Some(core) = crate::scene::core_mesh(m) else {
+            continue;
+        };
+        let world: Vec<Vec3> = core
+            .positions
+            .iter()
+            .map(|p| transform.transform_point(*p))
+            .collect();
+        let density =
+            cupola_core::survey::density::survey_density(&world, &survey.local, DENSITY_RADIUS_M);
+        found.push((e, original.clone(), density));
     }
-    Ok(points)
-}
-
-/// Writes points as survey CSV text, coordinates to the tenth of a millimetre.
-pub fn to_csv(points: &[SurveyPoint]) -> String {
-    let mut s = String::with_capacity(points.len() * 48);
-    s.push_str(HEADER);
-    s.push('\n');
-    for p in points {
-        s.push_str(&format!(
-            "{},{:.4},{:.4},{:.4},{}\n",
-            p.id, p.position.e, p.position.n, p.position.h, p.code
+    // The ramp is set when the view is turned on; a surface that appears later (a model
+    // still loading) joins it on the same ramp.
+    if turned_on {
+        let mut all: Vec<f32> = found.iter().flat_map(|(.., d)| d.iter().copied()).collect();
+        all.sort_by(f32::total_cmp);
+        legend.full = all
+            .get(all.len() * 95 / 100)
+            .copied()
+            .unwrap_or(0.0)
+            .max(0.05);
+    }
+    let full = legend.full;
+    let unlit = materials.add(StandardMaterial {
+        base_color: Color::WHITE,
+        unlit: true,
+        ..default()
+    });
+    for (e, original, density) in found {
+        let Some(original) = meshes.get(&original) else {
+            continue;
+        };
+        let colours: Vec<[f32; 4]> = density
+            .iter()
+            .map(|d| {
+                let [r, g, b] = cupola_core::survey::density::colour(*d, full);
+                [r, g, b, 1.0]
+            })
+            .collect();
+        let mut coloured = original.clone();
+        coloured.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        let coloured = meshes.add(coloured);
+        looks.write(LookRequest::set(
+            e,
+            LookLayer::Density,
+            Some(coloured),
+            unlit.clone(),
         ));
-    }
-    s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn round_trips_and_names_bad_lines() {
-        let pts = vec![SurveyPoint {
-            id: "P1".into(),
-            position: Enh::new(502_345.678_9, 3_929_001.25, 3.5),
-            code: "WALL_E".into(),
-        }];
-        let text = to_csv(&pts);
-        assert_eq!(parse_csv(&text, Path::new("s.csv")).unwrap(), pts);
-        let bad = "id,E,N,H,code\nP1,502000.0,3929000.0,1.0,W\nP2,50x,3929000.0,1.0,W\n";
-        let e = parse_csv(bad, Path::new("s.csv")).unwrap_err();
-        assert_eq!((e.line, e.column), (3, Some("E")));
-        assert!(e.to_string().starts_with("s.csv:3: column `E`"), "{e}");
-        let dup = "id,E,N,H,code\nP1,1,2,3,W\nP1,1,2,3,W\n";
-        assert!(
-            parse_csv(dup, Path::new("s.csv"))
-                .unwrap_err()
-                .message
-                .contains("already used on line 2")
-        );
-        let nan = "id,E,N,H,code\nP1,NaN,2,3,W\n";
-        assert_eq!(
-            parse_csv(nan, Path::new("s.csv")).unwrap_err().column,
-            Some("E")
-        );
     }
 }

@@ -1,6 +1,6 @@
 //! The command line refuses bad input with a message naming the file, and never panics.
 
-use super::temp_dir;
+use super::{root, temp_dir};
 use std::process::Command;
 
 fn cupola(args: &[&str]) -> (bool, String) {
@@ -16,7 +16,7 @@ fn cupola(args: &[&str]) -> (bool, String) {
 #[test]
 fn bad_files_are_refused_by_name() {
     let dir = temp_dir("cli");
-    let broken = dir.join("broken.glb");
+    let broken = dir.path().join("broken.glb");
     std::fs::write(&broken, b"not a model at all").unwrap();
     let (ok, err) = cupola(&["view", broken.to_str().unwrap()]);
     assert!(
@@ -24,13 +24,13 @@ fn bad_files_are_refused_by_name() {
         "{err}"
     );
 
-    let bad_scene = dir.join("bad.ron");
+    let bad_scene = dir.path().join("bad.ron");
     std::fs::write(
         &bad_scene,
         "(name: \"x\", georeference: (crs: \"c\", origin: (e: 1.0, n: 2.0, h: oops)))",
     )
     .unwrap();
-    let (ok, err) = cupola(&["render", bad_scene.to_str().unwrap(), "-o", "/tmp/x.png"]);
+    let (ok, err) = cupola(&["render", bad_scene.to_str().unwrap(), "-o", dir.path().join("x.png").to_str().unwrap()]);
     assert!(!ok && err.contains("bad.ron:1:"), "{err}");
 
     let (ok, err) = cupola(&["view", "/no/such/model.glb"]);
@@ -48,7 +48,7 @@ fn bad_files_are_refused_by_name() {
         "--size",
         "12x9000",
         "-o",
-        "/tmp/x.png",
+        dir.path().join("x.png").to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("outside"), "{err}");
 }
@@ -58,7 +58,7 @@ fn generate_writes_the_demo_files() {
     let dir = temp_dir("generate-cli");
     let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
         .args(["generate", "--root"])
-        .arg(&dir)
+        .arg(dir.path())
         .output()
         .unwrap();
     assert!(
@@ -73,7 +73,7 @@ fn generate_writes_the_demo_files() {
         "ashlar_color.png",
         "ashlar_normal.png",
     ] {
-        let p = dir.join("assets/neoria").join(f);
+        let p = dir.path().join("assets/neoria").join(f);
         assert!(
             p.metadata().map(|m| m.len() > 0).unwrap_or(false),
             "{} missing",
@@ -81,7 +81,7 @@ fn generate_writes_the_demo_files() {
         );
     }
     // Nothing half-written is left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(dir.join("assets/neoria"))
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path().join("assets/neoria"))
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
@@ -92,11 +92,100 @@ fn generate_writes_the_demo_files() {
 #[test]
 fn the_readme_lists_every_control_of_the_help_overlay() {
     let readme = std::fs::read_to_string(super::root().join("README.md")).unwrap();
-    for (keys, what) in cupola::app::ui::CONTROLS {
+    for (keys, what) in cupola::ui::CONTROLS {
         let row = format!("| {keys} | {what} |");
         assert!(
             readme.contains(&row),
             "README lacks the control row `{row}`"
         );
+    }
+}
+
+#[test]
+fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
+    let dir = temp_dir("segment");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .args(["segment"])
+        .arg(root().join("assets/pisa/dome_irregular.glb"))
+        .args(["--scale", "100", "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("zones, largest predicted error"),
+        "{stdout}"
+    );
+    let text = std::fs::read_to_string(dir.path().join("zones.ron")).unwrap();
+    let seg: cupola_core::dome::zones::Segmentation = ron::from_str(&text).unwrap();
+    assert_eq!(seg.sectors.len(), 8);
+    // The zone of every triangle comes back from its runs: as many as the dome has, each
+    // zone with the triangles its row of the table counts.
+    let dome = cupola_core::io::gltf::read_meshes(&root().join("assets/pisa/dome_irregular.glb"))
+        .unwrap()
+        .into_iter()
+        .map(|m| m.mesh)
+        .max_by_key(|m| m.triangle_count())
+        .unwrap();
+    assert_eq!(seg.zone_of_face.len(), dome.triangle_count());
+    for (i, z) in seg.zones.iter().enumerate() {
+        let faces = seg
+            .zone_of_face
+            .iter()
+            .filter(|f| **f as usize == i)
+            .count();
+        assert_eq!(faces, z.faces, "{}", z.name);
+    }
+    assert!(text.len() < 1_000_000, "zone file of {} bytes", text.len());
+    let csv = std::fs::read_to_string(dir.path().join("zones.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(rows[0].starts_with(
+        "zone,sector,sector_kind,tier,faces,area_m2,radius_m,alpha_max_deg,delta_max_mm"
+    ));
+    assert_eq!(rows.len(), seg.zones.len() + 1);
+    for (row, z) in rows[1..].iter().zip(&seg.zones) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[0], z.name);
+        let delta: f64 = cells[8].parse().unwrap();
+        assert!(delta <= 20.0, "{row}");
+    }
+    // The curvature map shows developable green, positive red and negative blue; the zone
+    // map one colour per zone.
+    let img = image::open(dir.path().join("gaussian_top.png")).unwrap().to_rgb8();
+    let share = |f: &dyn Fn(&image::Rgb<u8>) -> bool| {
+        img.pixels().filter(|p| f(p)).count() as f64 / (img.width() * img.height()) as f64
+    };
+    let green = share(&|p| p[1] as i32 > p[0] as i32 + 60 && p[1] as i32 > p[2] as i32 + 60);
+    let red = share(&|p| p[0] as i32 > p[1] as i32 + 80 && p[0] as i32 > p[2] as i32 + 80);
+    let blue = share(&|p| p[2] as i32 > p[0] as i32 + 60 && p[2] as i32 > p[1] as i32 + 20);
+    assert!(
+        green > 0.05 && red > 0.005 && blue > 0.01,
+        "{green} {red} {blue}"
+    );
+    let zones = image::open(dir.path().join("zones_unrolled.png"))
+        .unwrap()
+        .to_rgb8();
+    let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
+    for p in zones.pixels() {
+        *counts.entry(p.0).or_default() += 1;
+    }
+    let areas = counts.values().filter(|c| **c > 500).count();
+    assert!(
+        areas > seg.zones.len(),
+        "{areas} colour areas for {} zones",
+        seg.zones.len()
+    );
+    for name in [
+        "gaussian_unrolled.png",
+        "mean_top.png",
+        "mean_unrolled.png",
+        "zones_top.png",
+    ] {
+        assert!(dir.path().join(name).exists(), "{name}");
     }
 }

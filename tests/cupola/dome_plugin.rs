@@ -2,13 +2,14 @@
 //! dome's shell and drum.
 
 use bevy::prelude::*;
-use cupola::app::dome::{
-    CancelSegmentation, DomeAnalysis, DomeOriginal, DomeOverlay, DomePlugin, DomeStatus, DomeView,
+use cupola::look::{Look, LookLayer};
+use cupola::dome::{
+    CancelSegmentation, DomeAnalysis, DomeOverlay, DomePlugin, DomeStatus, DomeView,
     RunSegmentation,
 };
-use cupola::generate::dome::{self, DomeSpec, Variant};
+use cupola_core::generate::dome::{self, DomeSpec, Variant};
 
-fn bevy_mesh(m: &cupola::mesh::Mesh) -> Mesh {
+fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
     Mesh::new(
         bevy::mesh::PrimitiveTopology::TriangleList,
         bevy::asset::RenderAssetUsages::default(),
@@ -31,7 +32,7 @@ fn app() -> (App, Entity, Handle<Mesh>) {
         .world_mut()
         .resource_mut::<Assets<StandardMaterial>>()
         .add(StandardMaterial::default());
-    let spawn = |app: &mut App, m: &cupola::mesh::Mesh| {
+    let spawn = |app: &mut App, m: &cupola_core::geometry::mesh::Mesh| {
         let handle = app
             .world_mut()
             .resource_mut::<Assets<Mesh>>()
@@ -99,7 +100,7 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     // Export writes the zone file, the table and the images in the background.
     let dir = super::temp_dir("dome-export");
     let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
-    cupola::app::dome::export_zones(result.clone(), dir.clone(), status.clone());
+    cupola::dome::export_zones(result.clone(), dir.path().to_path_buf(), status.clone());
     for _ in 0..3000 {
         if status.lock().unwrap().starts_with("wrote") {
             break;
@@ -111,14 +112,16 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
         "{}",
         status.lock().unwrap()
     );
-    assert!(dir.join("zones.csv").exists() && dir.join("zones_top.png").exists());
+    assert!(dir.path().join("zones.csv").exists() && dir.path().join("zones_top.png").exists());
 
     // The zones view colours each triangle by its zone, and the fresco comes back after.
     app.world_mut().resource_mut::<DomeOverlay>().view = DomeView::Zones;
     app.update();
     let shown = app.world().get::<Mesh3d>(shell).unwrap().0.clone();
     assert_ne!(shown, handle);
-    assert!(app.world().get::<DomeOriginal>(shell).is_some());
+    let look = app.world().get::<Look>(shell).expect("the look plugin keeps the fresco");
+    assert_eq!(look.showing(), Some(LookLayer::DomeOverlay));
+    assert_eq!(*look.original_mesh(), handle);
     let meshes = app.world().resource::<Assets<Mesh>>();
     let coloured = meshes.get(&shown).unwrap();
     let Some(bevy::mesh::VertexAttributeValues::Float32x4(colours)) =
@@ -143,12 +146,12 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     app.update();
     app.update();
     assert_eq!(app.world().get::<Mesh3d>(shell).unwrap().0, handle);
-    assert!(app.world().get::<DomeOriginal>(shell).is_none());
+    assert!(app.world().get::<Look>(shell).is_none());
 }
 
 #[test]
 fn the_principal_directions_are_fitted_and_drawn_on_request() {
-    use cupola::app::dome::{DIRECTION_STROKES, DomeLines};
+    use cupola::dome::{DIRECTION_STROKES, DomeLines};
     let (mut app, _, _) = app();
     // The lines are retained gizmos: their assets, without a renderer.
     app.init_asset::<bevy::gizmos::GizmoAsset>();
@@ -212,20 +215,20 @@ fn the_principal_directions_are_fitted_and_drawn_on_request() {
 
 #[test]
 fn the_density_view_and_the_dome_overlay_hand_the_surface_back_in_any_order() {
-    use cupola::app::survey::{DensityOriginal, SceneSurvey, SurveyDisplay, SurveyPlugin};
+    use cupola::survey::{SceneSurvey, SurveyDisplay, SurveyPlugin};
     let (mut app, shell, own) = app();
     app.add_plugins(SurveyPlugin);
-    let points: Vec<cupola::survey::SurveyPoint> = (0..12)
-        .map(|k| cupola::survey::SurveyPoint {
+    let points: Vec<cupola_core::survey::points::SurveyPoint> = (0..12)
+        .map(|k| cupola_core::survey::points::SurveyPoint {
             id: format!("P{k}"),
-            position: cupola::georef::Enh::new(k as f64 - 6.0, 0.0, 4.0),
+            position: cupola_core::georef::Enh::new(k as f64 - 6.0, 0.0, 4.0),
             code: "DOME".into(),
         })
         .collect();
     app.insert_resource(SceneSurvey::new(
         points,
         5.0,
-        &cupola::georef::Georef::local(),
+        &cupola_core::georef::Georef::local(),
     ));
     let own_material = app
         .world()
@@ -251,39 +254,49 @@ fn the_density_view_and_the_dome_overlay_hand_the_surface_back_in_any_order() {
                 .0,
             own_material
         );
-        assert!(app.world().get::<DomeOriginal>(shell).is_none());
-        assert!(app.world().get::<DensityOriginal>(shell).is_none());
+        assert!(app.world().get::<Look>(shell).is_none(), "no override left");
+    };
+    let layers = |app: &App| {
+        let look = app.world().get::<Look>(shell).unwrap();
+        (
+            look.showing(),
+            look.has(LookLayer::Density),
+            look.has(LookLayer::DomeOverlay),
+        )
     };
 
-    // Density first, then the overlay over it: the overlay takes the own look over.
+    // Density first, then the overlay over it: the overlay shows, the density waits under it.
     set(&mut app, true, DomeView::Surface);
     assert_ne!(mesh_of(&app), own);
-    assert!(app.world().get::<DensityOriginal>(shell).is_some());
+    assert_eq!(layers(&app), (Some(LookLayer::Density), true, false));
+    let density = mesh_of(&app);
     set(&mut app, true, DomeView::Gaussian);
     let gaussian = mesh_of(&app);
-    assert_eq!(app.world().get::<DomeOriginal>(shell).unwrap().mesh, own);
-    assert!(app.world().get::<DensityOriginal>(shell).is_none());
+    assert_ne!(gaussian, density);
+    assert_eq!(layers(&app), (Some(LookLayer::DomeOverlay), true, true));
+    assert_eq!(*app.world().get::<Look>(shell).unwrap().original_mesh(), own);
     // Density off: the overlay stays; overlay off: the own look is back.
     set(&mut app, false, DomeView::Gaussian);
     assert_eq!(mesh_of(&app), gaussian);
     set(&mut app, false, DomeView::Surface);
     back_to_own(&app);
 
-    // The overlay first: the density view leaves the shell alone and colours the rest,
-    // then colours the shell once the overlay hands it back.
+    // The overlay first: the density view colours everything, but the shell shows the
+    // overlay until it hands the shell back, and then the density it kept under it.
     set(&mut app, false, DomeView::Zones);
     let zones = mesh_of(&app);
     set(&mut app, true, DomeView::Zones);
     assert_eq!(mesh_of(&app), zones);
-    assert!(app.world().get::<DensityOriginal>(shell).is_none());
+    assert_eq!(layers(&app), (Some(LookLayer::DomeOverlay), true, true));
     let others = app
         .world_mut()
-        .query::<&DensityOriginal>()
+        .query::<&Look>()
         .iter(app.world())
+        .filter(|l| l.showing() == Some(LookLayer::Density))
         .count();
     assert_eq!(others, 2, "the drum and the floor");
     set(&mut app, true, DomeView::Surface);
-    assert_eq!(app.world().get::<DensityOriginal>(shell).unwrap().mesh, own);
+    assert_eq!(layers(&app), (Some(LookLayer::Density), true, false));
     assert_ne!(mesh_of(&app), own);
     set(&mut app, false, DomeView::Surface);
     back_to_own(&app);
@@ -340,8 +353,8 @@ fn a_scene_without_surfaces_reports_it() {
 
 #[test]
 fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
-    use cupola::app::dome::DomeSurface;
-    use cupola::app::scene::{CurrentScene, SceneStatus};
+    use cupola::dome::DomeSurface;
+    use cupola::scene::{CurrentScene, SceneStatus};
     let (mut app, _, _) = app();
     // The largest surface is not the named one: a big floor beside a small named shell.
     let spec = DomeSpec::default();
@@ -355,7 +368,8 @@ fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
         .world_mut()
         .spawn((Mesh3d(handle), GlobalTransform::IDENTITY, ChildOf(node)))
         .id();
-    let mut scene = cupola::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
+    let mut scene =
+        cupola_core::io::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
     scene.dome.as_mut().unwrap().scale = 200.0;
     app.insert_resource(CurrentScene(scene))
         .insert_resource(SceneStatus::Loading { ready: 0, total: 1 });

@@ -1,13 +1,11 @@
 //! Cupola's integration tests, one binary (every test binary links Bevy again).
 
 mod cli;
-mod dome;
 mod dome_plugin;
-mod generate;
+mod look;
 mod measure;
 mod navigation;
 mod render;
-mod scene_files;
 mod scene_plugin;
 mod survey;
 
@@ -18,12 +16,13 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// A fresh temporary directory for one test.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cupola-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh temporary directory for one test (its name starts with `name`), removed when
+/// dropped.
+pub fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("cupola-{name}-"))
+        .tempdir()
+        .expect("a temporary directory")
 }
 
 /// Where render tests keep their PNGs for people to look at.
@@ -35,12 +34,13 @@ pub fn render_dir() -> PathBuf {
 
 /// The bundled hall as it stands today (proposed restorations left out), as one BVH: what
 /// the app walks on and picks against.
-pub fn hall_today() -> cupola::bvh::Bvh {
-    let meshes = cupola::gltf_io::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
-    let refs: Vec<&cupola::mesh::Mesh> = meshes
+pub fn hall_today() -> cupola_core::geometry::bvh::Bvh {
+    let meshes =
+        cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let refs: Vec<&cupola_core::geometry::mesh::Mesh> = meshes
         .iter()
         .filter(|m| !m.name.starts_with("restoration_"))
         .map(|m| &m.mesh)
         .collect();
-    cupola::bvh::Bvh::build(&refs)
+    cupola_core::geometry::bvh::Bvh::build(&refs)
 }

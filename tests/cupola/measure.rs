@@ -3,20 +3,20 @@
 
 use super::{root, temp_dir};
 use bevy::prelude::*;
-use cupola::app::measure::{
+use cupola::measure::{
     MeasurePlugin, MeasureStatus, MeasureTool, Measurements, PickAt, SessionDir, ToolMode,
 };
-use cupola::app::navigation::NavCamera;
-use cupola::app::scene::{CollisionWorld, CurrentScene};
-use cupola::app::survey::{SceneSurvey, SurveyPlugin};
-use cupola::georef::format_mm;
-use cupola::measure::{MeasurementKind, PointSource};
+use cupola::navigation::NavCamera;
+use cupola::scene::{CollisionWorld, CurrentScene};
+use cupola::survey::{SceneSurvey, SurveyPlugin};
+use cupola_core::georef::format_mm;
+use cupola_core::visit::measurement::{MeasurementKind, PointSource};
 use std::path::Path;
 
 const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
 
 fn app(session: &Path, eye: Vec3, target: Vec3) -> App {
-    let scene = cupola::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     let mut app = App::new();
     app.add_plugins(MinimalPlugins)
         .add_plugins((SurveyPlugin, MeasurePlugin))
@@ -62,7 +62,7 @@ const DOOR_TARGET: Vec3 = Vec3::new(-5.0, 1.6, -20.0);
 #[test]
 fn a_click_on_the_wall_stores_its_coordinates_to_the_millimetre() {
     let dir = temp_dir("measure-point");
-    let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+    let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
     set_tool(&mut app, ToolMode::Point, false);
     click(&mut app, VIEWPORT / 2.0);
     let list = app.world().resource::<Measurements>().clone();
@@ -92,7 +92,7 @@ fn a_click_on_the_wall_stores_its_coordinates_to_the_millimetre() {
 #[test]
 fn the_distance_between_two_survey_points_is_the_surveyed_one() {
     let dir = temp_dir("measure-distance");
-    let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+    let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
     set_tool(&mut app, ToolMode::Distance, true);
     let survey = app.world().resource::<SceneSurvey>().clone();
     assert!(survey.points.len() > 700);
@@ -104,8 +104,8 @@ fn the_distance_between_two_survey_points_is_the_surveyed_one() {
     let cam = camera_matrix(&mut app);
     let fov = std::f32::consts::FRAC_PI_4;
     for i in [ia, ib] {
-        let pixel =
-            cupola::measure::project(&cam, fov, VIEWPORT, survey.local[i]).expect("in view");
+        let pixel = cupola_core::visit::camera::project(&cam, fov, VIEWPORT, survey.local[i])
+            .expect("in view");
         // A click a few pixels off still snaps.
         click(&mut app, pixel + Vec2::new(3.0, -2.0));
     }
@@ -151,7 +151,7 @@ fn a_pick_into_the_sky_stores_nothing_and_says_so() {
     let dir = temp_dir("measure-sky");
     // Under the collapsed crown, looking straight up through the hole.
     let mut app = app(
-        &dir,
+        dir.path(),
         Vec3::new(0.0, 1.7, -29.0),
         Vec3::new(0.0, 30.0, -29.01),
     );
@@ -166,7 +166,7 @@ fn a_pick_into_the_sky_stores_nothing_and_says_so() {
 fn measurements_are_kept_in_the_session_and_exported_as_csv() {
     let dir = temp_dir("measure-session");
     {
-        let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
+        let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
         set_tool(&mut app, ToolMode::Distance, false);
         click(&mut app, Vec2::new(500.0, 300.0));
         click(&mut app, Vec2::new(800.0, 420.0));
@@ -176,16 +176,16 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
         app.update();
         assert_eq!(app.world().resource::<Measurements>().items.len(), 2);
     }
-    let session = dir.join("neoria_arsenal_hall.session.ron");
-    assert!(session.exists(), "no session file in {}", dir.display());
+    let session = dir.path().join("neoria_arsenal_hall.session.ron");
+    assert!(session.exists(), "no session file in {}", dir.path().display());
     // A new run on the same scene starts with the same measurements.
-    let mut again = app(&dir, DOOR_EYE, DOOR_TARGET);
+    let mut again = app(dir.path(), DOOR_EYE, DOOR_TARGET);
     let list = again.world().resource::<Measurements>().clone();
     assert_eq!(list.items.len(), 2);
     assert_eq!(list.items[0].name, "door width");
     // And they export with every value.
-    let csv_path = dir.join("out/measurements.csv");
-    cupola::app::measure::export_csv(&list, &csv_path).unwrap();
+    let csv_path = dir.path().join("out/measurements.csv");
+    cupola::measure::export_csv(&list, &csv_path).unwrap();
     let csv = std::fs::read_to_string(&csv_path).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 3, "{csv}");
@@ -199,11 +199,11 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
     // A broken session file is set aside, not overwritten.
     std::fs::write(&session, "this is not RON").unwrap();
     again.insert_resource(CurrentScene(
-        cupola::scene::load(&root().join("scenes/neoria.ron")).unwrap(),
+        cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap(),
     ));
     again.update();
     assert!(
-        dir.join("neoria_arsenal_hall.session.ron.unreadable")
+        dir.path().join("neoria_arsenal_hall.session.ron.unreadable")
             .exists()
     );
     assert!(
@@ -216,11 +216,23 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
 }
 
 #[test]
-fn a_simulated_mouse_click_becomes_a_stored_measurement_and_a_drag_does_not() {
+fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_not() {
+    use bevy::camera::NormalizedRenderTarget;
+    use bevy::picking::pointer::{
+        Location, PointerAction, PointerButton, PointerId, PointerInput, PointerLocation,
+    };
+    use bevy::window::WindowRef;
     let dir = temp_dir("measure-click");
-    let mut app = app(&dir, DOOR_EYE, DOOR_TARGET);
-    app.init_resource::<ButtonInput<MouseButton>>()
-        .init_resource::<cupola::app::navigation::PointerOverUi>();
+    let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
+    app.add_plugins((bevy::picking::PickingPlugin, bevy::picking::InteractionPlugin));
+    // One entity stands for every surface of the hall, so the backend's hits name it.
+    let wall = app.world_mut().spawn(Mesh3d(Handle::default())).id();
+    let bvh = super::hall_today();
+    let meshes = bvh.mesh_count();
+    app.insert_resource(CollisionWorld {
+        bvh: std::sync::Arc::new(bvh),
+        entities: vec![wall; meshes],
+    });
     let window = app
         .world_mut()
         .spawn((
@@ -231,41 +243,59 @@ fn a_simulated_mouse_click_becomes_a_stored_measurement_and_a_drag_does_not() {
             bevy::window::PrimaryWindow,
         ))
         .id();
+    let target =
+        NormalizedRenderTarget::Window(WindowRef::Entity(window).normalize(None).unwrap());
+    let at = |position: Vec2| Location {
+        target: target.clone(),
+        position,
+    };
+    app.world_mut()
+        .spawn((PointerId::Mouse, PointerLocation::new(at(Vec2::new(640.0, 360.0)))));
     set_tool(&mut app, ToolMode::Point, false);
-    let press = |app: &mut App, at: Vec2, pressed: bool| {
+    let send = |app: &mut App, position: Vec2, action: PointerAction| {
         app.world_mut()
-            .get_mut::<Window>(window)
-            .unwrap()
-            .set_cursor_position(Some(at));
-        let mut buttons = app.world_mut().resource_mut::<ButtonInput<MouseButton>>();
-        buttons.clear();
-        if pressed {
-            buttons.press(MouseButton::Left);
-        } else {
-            buttons.release(MouseButton::Left);
-        }
+            .write_message(PointerInput::new(PointerId::Mouse, at(position), action));
         app.update();
     };
-    // A click: press and release at the same place.
-    press(&mut app, Vec2::new(640.0, 360.0), true);
-    press(&mut app, Vec2::new(641.0, 360.0), false);
+    let mv = |app: &mut App, from: Vec2, to: Vec2| {
+        send(app, to, PointerAction::Move { delta: to - from });
+        app.update();
+    };
+    // A click: press and release at the same place, over the hall.
+    let centre = Vec2::new(640.0, 360.0);
+    mv(&mut app, centre, centre + Vec2::X);
+    mv(&mut app, centre + Vec2::X, centre);
+    send(&mut app, centre, PointerAction::Press(PointerButton::Primary));
+    send(&mut app, centre, PointerAction::Release(PointerButton::Primary));
+    app.update();
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
     let status = app.world().resource::<MeasureStatus>().0.clone();
     assert!(status.contains("Point 1"), "{status}");
     // A drag (looking around) is not a pick.
-    press(&mut app, Vec2::new(300.0, 300.0), true);
-    press(&mut app, Vec2::new(420.0, 330.0), false);
+    let (from, to) = (Vec2::new(300.0, 300.0), Vec2::new(420.0, 330.0));
+    mv(&mut app, centre, from);
+    send(&mut app, from, PointerAction::Press(PointerButton::Primary));
+    mv(&mut app, from, to);
+    mv(&mut app, to, to + Vec2::ONE);
+    send(&mut app, to + Vec2::ONE, PointerAction::Release(PointerButton::Primary));
+    app.update();
+    assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
+    // With the tool off, a click picks nothing.
+    set_tool(&mut app, ToolMode::Off, false);
+    send(&mut app, to + Vec2::ONE, PointerAction::Press(PointerButton::Primary));
+    send(&mut app, to + Vec2::ONE, PointerAction::Release(PointerButton::Primary));
+    app.update();
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
 }
 
 #[test]
 fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
     let dir = temp_dir("measure-window");
-    let spec = cupola::generate::arsenal::HallSpec::default();
+    let spec = cupola_core::generate::arsenal::HallSpec::default();
     let z = spec.windows[2];
     // Inside, facing the third east window.
     let mut app = app(
-        &dir,
+        dir.path(),
         Vec3::new(1.0, 1.7, z),
         Vec3::new(spec.half_width, 4.0, z),
     );
@@ -281,7 +311,8 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
         (corner(w, sill), corner(w, spring)),
     ] {
         for p in [a, b] {
-            let pixel = cupola::measure::project(&cam, fov, VIEWPORT, p).expect("in view");
+            let pixel =
+                cupola_core::visit::camera::project(&cam, fov, VIEWPORT, p).expect("in view");
             click(&mut app, pixel + Vec2::new(2.0, 2.0));
         }
     }

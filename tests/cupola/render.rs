@@ -204,6 +204,8 @@ fn the_quay_view_shows_the_building_against_the_sky() {
 
 #[test]
 fn a_bad_viewpoint_is_an_error_not_a_crash() {
+    let dir = super::temp_dir("bad-viewpoint");
+    let never = dir.path().join("never.png");
     let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
         .current_dir(root())
         .args([
@@ -212,7 +214,7 @@ fn a_bad_viewpoint_is_an_error_not_a_crash() {
             "--viewpoint",
             "nowhere",
             "-o",
-            "/tmp/never.png",
+            never.to_str().unwrap(),
         ])
         .output()
         .unwrap();
@@ -228,12 +230,10 @@ fn a_bad_viewpoint_is_an_error_not_a_crash() {
 fn window_shot(scene: &str, name: &str, extra: &[&str]) -> Shot {
     let out = render_dir().join(name);
     let _ = std::fs::remove_file(&out);
+    let session = super::temp_dir(&format!("window-{name}"));
     let status = Command::new("xvfb-run")
         .current_dir(root())
-        .env(
-            "CUPOLA_SESSION_DIR",
-            super::temp_dir(&format!("window-{name}")),
-        )
+        .env("CUPOLA_SESSION_DIR", session.path())
         .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_cupola"))
         .args(["view", scene])

@@ -2,7 +2,7 @@
 
 use bevy::asset::AssetPlugin;
 use bevy::prelude::*;
-use cupola::app::scene::{CollisionWorld, OpenScene, ScenePlugin, SceneStatus};
+use cupola::scene::{CollisionWorld, OpenScene, ScenePlugin, SceneStatus};
 
 fn app() -> App {
     let mut app = App::new();
@@ -67,7 +67,7 @@ fn the_collision_world_is_built_in_the_background_from_visible_meshes_only() {
     // The transform is applied: the first triangle stands at z = -2.
     let hit = world
         .cast(
-            &cupola::bvh::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::NEG_Z),
+            &cupola_core::geometry::bvh::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::NEG_Z),
             0.0,
             10.0,
         )
@@ -77,7 +77,7 @@ fn the_collision_world_is_built_in_the_background_from_visible_meshes_only() {
     assert!(
         world
             .cast(
-                &cupola::bvh::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::Z),
+                &cupola_core::geometry::bvh::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::Z),
                 0.0,
                 10.0
             )

@@ -1,11 +1,10 @@
 //! Headless ECS test of the survey plugin's density view.
 
 use bevy::prelude::*;
-use cupola::app::survey::{
-    DensityLegend, DensityOriginal, SceneSurvey, SurveyDisplay, SurveyPlugin,
-};
-use cupola::georef::{Enh, Georef};
-use cupola::survey::SurveyPoint;
+use cupola::look::{Look, LookLayer};
+use cupola::survey::{DensityLegend, SceneSurvey, SurveyDisplay, SurveyPlugin};
+use cupola_core::georef::{Enh, Georef};
+use cupola_core::survey::points::SurveyPoint;
 
 #[test]
 fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
@@ -54,7 +53,9 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
 
     let shown = app.world().get::<Mesh3d>(wall).unwrap().0.clone();
     assert_ne!(shown, mesh, "the density view did not replace the mesh");
-    assert!(app.world().get::<DensityOriginal>(wall).is_some());
+    let look = app.world().get::<Look>(wall).expect("the look plugin keeps the original");
+    assert_eq!(look.showing(), Some(LookLayer::Density));
+    assert_eq!(*look.original_mesh(), mesh);
     assert!(app.world().resource::<DensityLegend>().full > 0.0);
     let colours = match app
         .world()
@@ -89,5 +90,5 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
             .0,
         material
     );
-    assert!(app.world().get::<DensityOriginal>(wall).is_none());
+    assert!(app.world().get::<Look>(wall).is_none(), "no override left");
 }

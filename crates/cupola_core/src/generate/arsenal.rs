@@ -1,0 +1,672 @@
+//! The Neoria-like arsenal hall: a long barrel-vaulted stone hall on a harbour quay.
+//!
+//! Local frame (see [`crate::georef`]): x east, y up, z south. The hall's long axis runs
+//! north–south; its great arched opening faces the sea to the north, as the Venetian
+//! arsenals of Chania do. Interior 10 m × 50 m, walls 1 m thick, vault springing at 7 m with
+//! a semicircular intrados of 5 m radius (crown at 12 m). Side walls have five arched windows
+//! each; the south gable a door and an oculus; the west wall a door.
+//!
+//! Today's state carries two damages, each its own node so a hotspot can swap it for its
+//! restoration: a collapsed stretch of the vault crown (the hole is in `vault`, the broken
+//! edges and the rubble under it in `damage_vault_collapse`, the rebuilt masonry in
+//! `restoration_vault_crown`), and the west door blocked with modern cement
+//! (`damage_cement_west_door`, reopened with new timber leaves in `restoration_west_door`).
+//!
+//! Everything is a pure function of [`HallSpec`]; [`survey_points`] measures the same
+//! analytic surfaces the meshes are built from, so tests know the ground truth.
+
+use super::rng::{Rng, hash01};
+use super::surface::{
+    Curve, Opening, Part, TEXTURE_TILE_M, WallFrame, cuboid, layout_lightmaps, reveal, wall_face,
+};
+use crate::georef::Georef;
+use crate::survey::points::SurveyPoint;
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+
+/// Material slots of the hall's glTF, in order.
+pub const MATERIALS: [&str; 5] = ["stone", "paving", "cement", "sea", "restoration"];
+const STONE: usize = 0;
+const PAVING: usize = 1;
+const CEMENT: usize = 2;
+const SEA: usize = 3;
+const RESTORATION: usize = 4;
+
+/// The hall's dimensions, metres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HallSpec {
+    pub half_width: f32,
+    pub length: f32,
+    pub wall: f32,
+    pub spring: f32,
+    pub sea_arch: Opening,
+    pub south_door: Opening,
+    pub south_oculus: Opening,
+    pub west_door: Opening,
+    /// Window centres along z, both side walls.
+    pub windows: Vec<f32>,
+    pub window_half_width: f32,
+    pub window_sill: f32,
+    pub window_spring: f32,
+    /// Centre (z) and half extents (z, angle from the crown in radians) of the vault collapse.
+    pub collapse_z: f32,
+    pub collapse_half_z: f32,
+    pub collapse_half_angle: f32,
+    /// Water level below the quay.
+    pub sea_level: f32,
+}
+
+impl Default for HallSpec {
+    fn default() -> Self {
+        HallSpec {
+            half_width: 5.0,
+            length: 50.0,
+            wall: 1.0,
+            spring: 7.0,
+            sea_arch: Opening {
+                center: 0.0,
+                half_width: 3.5,
+                sill: 0.0,
+                spring: 4.5,
+            },
+            south_door: Opening {
+                center: 0.0,
+                half_width: 1.2,
+                sill: 0.0,
+                spring: 2.6,
+            },
+            south_oculus: Opening {
+                center: 0.0,
+                half_width: 0.8,
+                sill: 6.4,
+                spring: 7.2,
+            },
+            west_door: Opening {
+                center: -20.0,
+                half_width: 1.0,
+                sill: 0.0,
+                spring: 2.4,
+            },
+            windows: vec![-45.0, -35.0, -25.0, -15.0, -5.0],
+            window_half_width: 0.6,
+            window_sill: 3.4,
+            window_spring: 4.8,
+            collapse_z: -29.0,
+            collapse_half_z: 3.2,
+            collapse_half_angle: 0.42,
+            sea_level: -0.6,
+        }
+    }
+}
+
+/// Mesh resolution of the shipped model and of the ground truth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Detail {
+    /// Grid spacing of walls and vault, metres.
+    pub cell: f32,
+    /// Grid spacing of the floor and the quay.
+    pub ground_cell: f32,
+}
+
+pub const MODEL_DETAIL: Detail = Detail {
+    cell: 0.5,
+    ground_cell: 2.0,
+};
+pub const TRUTH_DETAIL: Detail = Detail {
+    cell: 0.25,
+    ground_cell: 2.0,
+};
+
+/// A side or gable wall: its faces and openings.
+struct WallDef {
+    name: &'static str,
+    inner: WallFrame,
+    outer: WallFrame,
+    inner_range: (f32, f32),
+    outer_range: (f32, f32),
+    inner_top: Curve,
+    outer_top: Curve,
+    openings: Vec<(String, Opening)>,
+}
+
+impl HallSpec {
+    fn walls(&self) -> Vec<WallDef> {
+        let (hw, t, l, s) = (self.half_width, self.wall, self.length, self.spring);
+        let window = |z: f32| Opening {
+            center: z,
+            half_width: self.window_half_width,
+            sill: self.window_sill,
+            spring: self.window_spring,
+        };
+        let side = |name: &'static str, sign: f32, extra: Vec<(String, Opening)>| {
+            let mut openings: Vec<(String, Opening)> = self
+                .windows
+                .iter()
+                .enumerate()
+                .map(|(i, &z)| {
+                    (
+                        format!(
+                            "window_{}_{}",
+                            if sign > 0.0 { "east" } else { "west" },
+                            i + 1
+                        ),
+                        window(z),
+                    )
+                })
+                .collect();
+            openings.extend(extra);
+            WallDef {
+                name,
+                inner: WallFrame {
+                    origin: Vec3::new(sign * hw, 0.0, 0.0),
+                    u_axis: Vec3::Z,
+                    normal: Vec3::X * -sign,
+                },
+                outer: WallFrame {
+                    origin: Vec3::new(sign * (hw + t), 0.0, 0.0),
+                    u_axis: Vec3::Z,
+                    normal: Vec3::X * sign,
+                },
+                inner_range: (-l, 0.0),
+                outer_range: (-l - t, t),
+                inner_top: Curve::Flat(s),
+                outer_top: Curve::Flat(s),
+                openings,
+            }
+        };
+        let vault_top = |r: f32| Curve::Arch {
+            center: 0.0,
+            radius: r,
+            spring: s,
+        };
+        let gable = |name: &'static str,
+                     z_inner: f32,
+                     dir: f32,
+                     openings: Vec<(String, Opening)>| WallDef {
+            name,
+            inner: WallFrame {
+                origin: Vec3::new(0.0, 0.0, z_inner),
+                u_axis: Vec3::X,
+                normal: Vec3::Z * -dir,
+            },
+            outer: WallFrame {
+                origin: Vec3::new(0.0, 0.0, z_inner + dir * t),
+                u_axis: Vec3::X,
+                normal: Vec3::Z * dir,
+            },
+            inner_range: (-hw, hw),
+            outer_range: (-hw - t, hw + t),
+            inner_top: vault_top(hw),
+            outer_top: vault_top(hw + t),
+            openings,
+        };
+        vec![
+            side("wall_east", 1.0, vec![]),
+            side(
+                "wall_west",
+                -1.0,
+                vec![("opening_west_door".into(), self.west_door)],
+            ),
+            gable(
+                "gable_north",
+                -l,
+                -1.0,
+                vec![("opening_sea_arch".into(), self.sea_arch)],
+            ),
+            gable(
+                "gable_south",
+                0.0,
+                1.0,
+                vec![
+                    ("opening_south_door".into(), self.south_door),
+                    ("opening_south_oculus".into(), self.south_oculus),
+                ],
+            ),
+        ]
+    }
+
+    /// Point on the vault: `psi` from the east springing (0) over the crown (π/2) to the west.
+    pub fn vault_point(&self, psi: f32, z: f32, r: f32) -> Vec3 {
+        Vec3::new(r * psi.cos(), self.spring + r * psi.sin(), z)
+    }
+
+    /// Whether the vault cell around (psi, z) has fallen, with a ragged, deterministic edge.
+    fn collapsed(&self, psi: f32, z: f32, cell_id: (i64, i64)) -> bool {
+        let a = (psi - PI / 2.0) / self.collapse_half_angle;
+        let b = (z - self.collapse_z) / self.collapse_half_z;
+        a * a + b * b < 1.0 + 0.45 * (hash01(cell_id.0, cell_id.1, 0xC011A) - 0.5)
+    }
+}
+
+/// Builds the hall's nodes at the given detail, with lightmap UVs laid out.
+pub fn build(spec: &HallSpec, detail: Detail) -> Vec<Part> {
+    let cell = detail.cell;
+    let mut parts = Vec::new();
+    for w in spec.walls() {
+        let mut part = Part::new(w.name, STONE);
+        let openings: Vec<Opening> = w.openings.iter().map(|o| o.1).collect();
+        wall_face(
+            &mut part,
+            &w.inner,
+            w.inner_range.0,
+            w.inner_range.1,
+            w.inner_top,
+            &openings,
+            cell,
+        );
+        wall_face(
+            &mut part,
+            &w.outer,
+            w.outer_range.0,
+            w.outer_range.1,
+            w.outer_top,
+            &openings,
+            cell,
+        );
+        parts.push(part);
+        for (name, o) in &w.openings {
+            let mut part = Part::new(name, STONE);
+            reveal(&mut part, &w.inner, o, spec.wall, cell);
+            parts.push(part);
+        }
+    }
+    let [vault, patch, mut damage] = vault(spec, cell);
+    rubble(&mut damage, spec);
+    parts.extend([vault, patch, damage]);
+    parts.push(floor(spec, detail.ground_cell));
+    parts.extend(quay_and_sea(spec, detail.ground_cell));
+    parts.extend(west_door_states(spec, cell));
+    layout_lightmaps(&mut parts);
+    parts
+}
+
+/// Vault intrados and extrados with the collapse cut out; its broken edges; its restoration.
+fn vault(spec: &HallSpec, cell: f32) -> [Part; 3] {
+    let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
+    let n_psi = ((PI * hw / cell).ceil() as usize).max(8);
+    let psi = |i: usize| PI * i as f32 / n_psi as f32;
+    // The intrados runs between the gables' inner faces, the extrados over them.
+    let z_cells = |z0: f32, z1: f32| ((z1 - z0) / cell).round().max(1.0) as usize;
+    let mut vault = Part::new("vault", STONE);
+    let mut patch = Part::new("restoration_vault_crown", RESTORATION);
+    for (r, z0, z1, sign) in [(hw, -l, 0.0, -1.0), (hw + t, -l - t, t, 1.0)] {
+        let nz = z_cells(z0, z1);
+        let z = |j: usize| z0 + (z1 - z0) * j as f32 / nz as f32;
+        for target in [&mut vault, &mut patch] {
+            target.begin_chart();
+        }
+        for i in 0..n_psi {
+            for j in 0..nz {
+                let (pc, zc) = (0.5 * (psi(i) + psi(i + 1)), 0.5 * (z(j) + z(j + 1)));
+                let zid = (zc / cell).floor() as i64;
+                let target = if spec.collapsed(pc, zc, (i as i64, zid)) {
+                    &mut patch
+                } else {
+                    &mut vault
+                };
+                let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(a, b)| {
+                    let p = spec.vault_point(psi(a), z(b), r);
+                    let n = Vec3::new(psi(a).cos(), psi(a).sin(), 0.0) * sign;
+                    let local = Vec2::new(r * psi(a), z(b) - z0);
+                    target.vertex(p, n, local / TEXTURE_TILE_M, local)
+                });
+                target.triangle(corners[0], corners[1], corners[2]);
+                target.triangle(corners[0], corners[2], corners[3]);
+            }
+        }
+    }
+    // Broken edges: wherever a fallen cell of the intrados meets a standing one, the wall of
+    // the vault shows between intrados and extrados.
+    let mut damage = Part::new("damage_vault_collapse", STONE);
+    let nz = z_cells(-l, 0.0);
+    let z = |j: usize| -l + l * j as f32 / nz as f32;
+    let fallen = |i: i64, j: i64| {
+        if i < 0 || j < 0 || i >= n_psi as i64 || j >= nz as i64 {
+            return false;
+        }
+        let (i, j) = (i as usize, j as usize);
+        let (pc, zc) = (0.5 * (psi(i) + psi(i + 1)), 0.5 * (z(j) + z(j + 1)));
+        spec.collapsed(pc, zc, (i as i64, (zc / cell).floor() as i64))
+    };
+    damage.begin_chart();
+    let mut along = 0.0f32;
+    for i in 0..n_psi as i64 {
+        for j in 0..nz as i64 {
+            if !fallen(i, j) {
+                continue;
+            }
+            // (neighbour, edge endpoints in grid coordinates)
+            let edges = [
+                ((i - 1, j), (i, j), (i, j + 1)),
+                ((i + 1, j), (i + 1, j), (i + 1, j + 1)),
+                ((i, j - 1), (i, j), (i + 1, j)),
+                ((i, j + 1), (i, j + 1), (i + 1, j + 1)),
+            ];
+            for (nb, a, b) in edges {
+                if fallen(nb.0, nb.1) {
+                    continue;
+                }
+                let (a, b) = ((a.0 as usize, a.1 as usize), (b.0 as usize, b.1 as usize));
+                let inward = {
+                    let here = spec.vault_point(
+                        0.5 * (psi(i as usize) + psi(i as usize + 1)),
+                        0.5 * (z(j as usize) + z(j as usize + 1)),
+                        hw,
+                    );
+                    let mid = 0.5
+                        * (spec.vault_point(psi(a.0), z(a.1), hw)
+                            + spec.vault_point(psi(b.0), z(b.1), hw));
+                    (here - mid).normalize_or_zero()
+                };
+                let pa_in = spec.vault_point(psi(a.0), z(a.1), hw);
+                let pb_in = spec.vault_point(psi(b.0), z(b.1), hw);
+                let pa_out = spec.vault_point(psi(a.0), z(a.1), hw + t);
+                let pb_out = spec.vault_point(psi(b.0), z(b.1), hw + t);
+                let len = (pb_in - pa_in).length();
+                let v = [
+                    damage.vertex(
+                        pa_in,
+                        inward,
+                        Vec2::new(along, 0.0) / TEXTURE_TILE_M,
+                        Vec2::new(along, 0.0),
+                    ),
+                    damage.vertex(
+                        pb_in,
+                        inward,
+                        Vec2::new(along + len, 0.0) / TEXTURE_TILE_M,
+                        Vec2::new(along + len, 0.0),
+                    ),
+                    damage.vertex(
+                        pb_out,
+                        inward,
+                        Vec2::new(along + len, t) / TEXTURE_TILE_M,
+                        Vec2::new(along + len, t),
+                    ),
+                    damage.vertex(
+                        pa_out,
+                        inward,
+                        Vec2::new(along, t) / TEXTURE_TILE_M,
+                        Vec2::new(along, t),
+                    ),
+                ];
+                damage.triangle(v[0], v[1], v[2]);
+                damage.triangle(v[0], v[2], v[3]);
+                along += len + 0.1;
+            }
+        }
+    }
+    [vault, patch, damage]
+}
+
+fn floor(spec: &HallSpec, cell: f32) -> Part {
+    let mut part = Part::new("floor", PAVING);
+    let (hw, l) = (spec.half_width, spec.length);
+    part.quad(
+        [
+            Vec3::new(-hw, 0.0, -l),
+            Vec3::new(hw, 0.0, -l),
+            Vec3::new(hw, 0.0, 0.0),
+            Vec3::new(-hw, 0.0, 0.0),
+        ],
+        Vec3::Y,
+        cell,
+    );
+    part
+}
+
+/// Quay edges (metres): the building footprint is cut out of the quay to avoid z-fighting.
+const QUAY_X: f32 = 30.0;
+const QUAY_SOUTH: f32 = 25.0;
+const QUAY_NORTH_MARGIN: f32 = 5.0;
+
+fn quay_and_sea(spec: &HallSpec, cell: f32) -> Vec<Part> {
+    let (hw, t, l) = (spec.half_width + spec.wall, spec.wall, spec.length);
+    let north = -l - t - QUAY_NORTH_MARGIN;
+    let mut quay = Part::new("quay", PAVING);
+    quay.lightmap_density = 0.25;
+    let rect = |quay: &mut Part, x0: f32, x1: f32, z0: f32, z1: f32| {
+        quay.quad(
+            [
+                Vec3::new(x0, 0.0, z0),
+                Vec3::new(x1, 0.0, z0),
+                Vec3::new(x1, 0.0, z1),
+                Vec3::new(x0, 0.0, z1),
+            ],
+            Vec3::Y,
+            cell,
+        );
+    };
+    rect(&mut quay, -QUAY_X, QUAY_X, t, QUAY_SOUTH);
+    rect(&mut quay, -QUAY_X, QUAY_X, north, -l - t);
+    rect(&mut quay, -QUAY_X, -hw, -l - t, t);
+    rect(&mut quay, hw, QUAY_X, -l - t, t);
+    let low = spec.sea_level - 0.9;
+    let side = |quay: &mut Part, a: Vec3, b: Vec3, n: Vec3| {
+        quay.quad([a, b, b + Vec3::Y * -low, a + Vec3::Y * -low], n, cell);
+    };
+    side(
+        &mut quay,
+        Vec3::new(-QUAY_X, low, north),
+        Vec3::new(QUAY_X, low, north),
+        Vec3::NEG_Z,
+    );
+    side(
+        &mut quay,
+        Vec3::new(-QUAY_X, low, QUAY_SOUTH),
+        Vec3::new(-QUAY_X, low, north),
+        Vec3::NEG_X,
+    );
+    side(
+        &mut quay,
+        Vec3::new(QUAY_X, low, north),
+        Vec3::new(QUAY_X, low, QUAY_SOUTH),
+        Vec3::X,
+    );
+    let mut sea = Part::new("sea", SEA);
+    sea.lightmap_density = 0.02;
+    let y = spec.sea_level;
+    sea.quad(
+        [
+            Vec3::new(-400.0, y, -500.0),
+            Vec3::new(400.0, y, -500.0),
+            Vec3::new(400.0, y, 150.0),
+            Vec3::new(-400.0, y, 150.0),
+        ],
+        Vec3::Y,
+        50.0,
+    );
+    vec![quay, sea]
+}
+
+/// The collapsed masonry heaped on the floor under the hole, deterministic.
+fn rubble(part: &mut Part, spec: &HallSpec) {
+    let mut rng = Rng::new(0x5EED_0001);
+    for k in 0..48 {
+        let ang = rng.range(0.0, 2.0 * PI);
+        let rad = rng.unit().sqrt() as f32;
+        let x = ang.cos() * rad * 2.4;
+        let z = spec.collapse_z + ang.sin() * rad * spec.collapse_half_z * 0.8;
+        let mound = 0.55 * (1.0 - rad * rad);
+        let half = Vec3::new(
+            rng.range(0.18, 0.4),
+            rng.range(0.1, 0.22),
+            rng.range(0.15, 0.3),
+        );
+        let centre = Vec3::new(x, mound + half.y * 0.6, z);
+        let seed = k as i64;
+        cuboid(part, centre, half, rng.range(0.0, PI), |p| {
+            let h = |s: u64| {
+                hash01(
+                    (p.x * 97.0) as i64 + seed * 13,
+                    (p.y * 89.0 + p.z * 83.0) as i64,
+                    s,
+                ) - 0.5
+            };
+            Vec3::new(h(1), h(2), h(3)) * 0.12
+        });
+    }
+}
+
+/// The west door today (blocked with cement) and restored (reopened, new timber leaves).
+fn west_door_states(spec: &HallSpec, cell: f32) -> Vec<Part> {
+    let o = spec.west_door;
+    let (hw, t) = (spec.half_width, spec.wall);
+    let mut cement = Part::new("damage_cement_west_door", CEMENT);
+    let recess = 0.1;
+    let faces = [
+        WallFrame {
+            origin: Vec3::new(-hw - recess, 0.0, 0.0),
+            u_axis: Vec3::Z,
+            normal: Vec3::X,
+        },
+        WallFrame {
+            origin: Vec3::new(-hw - t + recess, 0.0, 0.0),
+            u_axis: Vec3::Z,
+            normal: Vec3::NEG_X,
+        },
+    ];
+    for f in &faces {
+        wall_face(
+            &mut cement,
+            f,
+            o.center - o.half_width,
+            o.center + o.half_width,
+            o.head(),
+            &[],
+            cell,
+        );
+    }
+    let mut leaves = Part::new("restoration_west_door", RESTORATION);
+    let leaf = o.half_width - 0.02;
+    for side in [-1.0f32, 1.0] {
+        // Each leaf hinges at the inner face and stands open against the hall.
+        let hinge_z = o.center + side * (o.half_width - 0.03);
+        let centre = Vec3::new(-hw + leaf * 0.5, o.spring * 0.5, hinge_z);
+        cuboid(
+            &mut leaves,
+            centre,
+            Vec3::new(leaf * 0.5, o.spring * 0.5, 0.03),
+            0.0,
+            |_| Vec3::ZERO,
+        );
+    }
+    vec![cement, leaves]
+}
+
+/// A total-station survey of the hall as a surveyor would shoot it: the outline of every
+/// wall face, every opening's contour on both faces, vault cross-sections, the floor and the
+/// collapse. Coordinates in the CRS of `georef`, with the instrument's noise: each point gets
+/// a standard deviation between 2 and 5 mm (3D), truncated at 2.5σ.
+pub fn survey_points(spec: &HallSpec, georef: &Georef) -> Vec<SurveyPoint> {
+    let mut truth: Vec<(Vec3, String)> = Vec::new();
+    for w in spec.walls() {
+        let tag = w
+            .name
+            .trim_start_matches("wall_")
+            .trim_start_matches("gable_")
+            .to_uppercase();
+        let kind = if w.name.starts_with("gable") {
+            "GABLE"
+        } else {
+            "WALL"
+        };
+        for (face, frame, range, top, step) in [
+            ("IN", &w.inner, w.inner_range, w.inner_top, 2.5),
+            ("OUT", &w.outer, w.outer_range, w.outer_top, 3.5),
+        ] {
+            let code = format!("{kind}_{tag}_{face}");
+            let n = ((range.1 - range.0) / step).ceil() as usize;
+            for i in 0..=n {
+                let u = range.0 + (range.1 - range.0) * i as f32 / n as f32;
+                if !w.openings.iter().any(|(_, o)| o.contains(u, 0.01)) {
+                    truth.push((frame.at(u, 0.0), code.clone()));
+                }
+                truth.push((frame.at(u, top.at(u)), code.clone()));
+            }
+            for (name, o) in &w.openings {
+                let code = name.trim_start_matches("opening_").to_uppercase();
+                for p in contour(o, 0.8) {
+                    truth.push((frame.at(p.x, p.y), format!("{code}_{face}")));
+                }
+            }
+        }
+    }
+    let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
+    let fallen = |psi: f32, z: f32| {
+        let a = (psi - PI / 2.0) / spec.collapse_half_angle;
+        let b = (z - spec.collapse_z) / spec.collapse_half_z;
+        a * a + b * b < 1.25
+    };
+    for (r, z0, z1, sections, code) in [
+        (hw, -l, 0.0, 12, "VAULT_IN"),
+        (hw + t, -l - t, t, 6, "VAULT_OUT"),
+    ] {
+        for s in 0..sections {
+            let z = z0 + (z1 - z0) * (s as f32 + 0.5) / sections as f32;
+            for k in 0..=12 {
+                let psi = PI * k as f32 / 12.0;
+                if !fallen(psi, z) {
+                    truth.push((spec.vault_point(psi, z, r), code.to_owned()));
+                }
+            }
+        }
+    }
+    for i in 0..=2 {
+        for j in 0..=10 {
+            let p = Vec3::new(-hw + hw * i as f32, 0.0, -l + l * j as f32 / 10.0);
+            truth.push((p, "FLOOR".to_owned()));
+        }
+    }
+    // The rim of the collapse, shot from the floor on the intrados.
+    for k in 0..24 {
+        let a = 2.0 * PI * k as f32 / 24.0;
+        let psi = PI / 2.0 + a.cos() * spec.collapse_half_angle * 1.2;
+        let z = spec.collapse_z + a.sin() * spec.collapse_half_z * 1.2;
+        truth.push((spec.vault_point(psi, z, hw), "COLLAPSE_RIM".to_owned()));
+    }
+    let mut rng = Rng::new(0x5_0EE4);
+    truth
+        .into_iter()
+        .enumerate()
+        .map(|(i, (p, code))| {
+            let sigma = 0.002 + 0.003 * rng.unit();
+            let mut noise = || rng.gaussian().clamp(-2.5, 2.5) * sigma / 3f64.sqrt();
+            let exact = georef.to_crs(p);
+            SurveyPoint {
+                id: format!("P{:04}", i + 1),
+                position: crate::georef::Enh::new(
+                    exact.e + noise(),
+                    exact.n + noise(),
+                    exact.h + noise(),
+                ),
+                code,
+            }
+        })
+        .collect()
+}
+
+/// Points every `spacing` metres around an opening's contour, corners included.
+fn contour(o: &Opening, spacing: f32) -> Vec<Vec2> {
+    let mut pts = Vec::new();
+    let jamb = |x: f32, pts: &mut Vec<Vec2>| {
+        let h = o.spring - o.sill;
+        let n = (h / spacing).ceil().max(1.0) as usize;
+        for i in 0..n {
+            pts.push(Vec2::new(x, o.sill + h * i as f32 / n as f32));
+        }
+    };
+    jamb(o.center - o.half_width, &mut pts);
+    let n = ((PI * o.half_width / spacing).ceil() as usize).max(2);
+    for i in 0..=n {
+        let phi = PI * (1.0 - i as f32 / n as f32);
+        pts.push(Vec2::new(
+            o.center + o.half_width * phi.cos(),
+            o.spring + o.half_width * phi.sin(),
+        ));
+    }
+    jamb(o.center + o.half_width, &mut pts);
+    if o.sill > 0.0 {
+        pts.push(Vec2::new(o.center + o.half_width, o.sill));
+    }
+    pts
+}

@@ -1,0 +1,610 @@
+//! Bounding volume hierarchy for exact ray queries against every triangle of a scene.
+//!
+//! Built top-down with the binned surface-area heuristic (Wald 2007, "On fast Construction
+//! of SAH-based Bounding Volume Hierarchies"): at each node the triangles' centroids are
+//! dropped into [`BINS`] bins along the widest axis and the split minimising
+//! `C = A_left·N_left + A_right·N_right` (areas of the child boxes) is taken, unless a leaf
+//! is cheaper. Queries use Möller–Trumbore ray/triangle tests (two-sided) and visit the nearer
+//! child first, so the closest hit prunes the rest of the tree.
+//!
+//! The BVH knows meshes only by index: a [`Hit`] names the mesh and its triangle, and the
+//! caller maps that back to an entity, a wall or a zone.
+
+use crate::geometry::mesh::{Aabb, Mesh};
+use glam::Vec3;
+
+const BINS: usize = 12;
+const MAX_LEAF: usize = 8;
+/// Cost of visiting a node relative to one triangle test.
+const TRAVERSAL_COST: f32 = 1.0;
+
+/// A ray with its direction's reciprocal precomputed for the slab test.
+#[derive(Clone, Copy, Debug)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    inv_dir: Vec3,
+}
+
+impl Ray {
+    /// A ray; `dir` need not be unit length, and hit distances are in units of `dir`.
+    pub fn new(origin: Vec3, dir: Vec3) -> Ray {
+        Ray {
+            origin,
+            dir,
+            inv_dir: dir.recip(),
+        }
+    }
+
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + self.dir * t
+    }
+}
+
+/// The closest intersection of a ray with the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Index of the mesh in the slice the BVH was built from.
+    pub mesh: u32,
+    /// Triangle index within that mesh.
+    pub triangle: u32,
+    /// Ray parameter: the hit is at `origin + t·dir`.
+    pub t: f32,
+    /// Barycentric weights of the triangle's second and third corners.
+    pub u: f32,
+    pub v: f32,
+    /// Unit geometric normal of the triangle, facing the ray's origin.
+    pub normal: Vec3,
+    /// The triangle's corners, for snapping to vertices and judging the mesh's resolution.
+    pub corners: [Vec3; 3],
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    bounds: Aabb,
+    /// For a leaf the first triangle, otherwise the left child (the right one follows it).
+    first: u32,
+    /// Number of triangles; zero for an inner node.
+    count: u32,
+}
+
+/// A triangle stored for Möller–Trumbore: a corner and its two edges.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    a: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    tris: Vec<Tri>,
+    /// (mesh, triangle) of each stored triangle.
+    owners: Vec<(u32, u32)>,
+}
+
+impl Bvh {
+    /// Builds the hierarchy over every triangle of `meshes`. Triangles with non-finite corners
+    /// are left out, so a damaged scan cannot poison the tree.
+    pub fn build(meshes: &[&Mesh]) -> Bvh {
+        let mut tris = Vec::new();
+        let mut owners = Vec::new();
+        for (m, mesh) in meshes.iter().enumerate() {
+            for t in 0..mesh.triangle_count() {
+                let [a, b, c] = mesh.triangle(t);
+                if a.is_finite() && b.is_finite() && c.is_finite() {
+                    tris.push(Tri {
+                        a,
+                        e1: b - a,
+                        e2: c - a,
+                    });
+                    owners.push((m as u32, t as u32));
+                }
+            }
+        }
+        Self::from_tris(tris, owners)
+    }
+
+    fn from_tris(tris: Vec<Tri>, owners: Vec<(u32, u32)>) -> Bvh {
+        let n = tris.len();
+        if n == 0 {
+            return Bvh::default();
+        }
+        let boxes: Vec<Aabb> = tris
+            .iter()
+            .map(|t| Aabb::from_points([t.a, t.a + t.e1, t.a + t.e2]))
+            .collect();
+        let centroids: Vec<Vec3> = boxes.iter().map(|b| b.center()).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        // The top levels are split as rayon tasks, to a fixed depth so the tree's layout does
+        // not depend on the number of threads.
+        let nodes = build_parallel(&mut order, &boxes, &centroids, 0, PARALLEL_DEPTH);
+        let tris_ordered = order.iter().map(|&i| tris[i as usize]).collect();
+        let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
+        Bvh {
+            nodes,
+            tris: tris_ordered,
+            owners: owners_ordered,
+        }
+    }
+
+    /// How many meshes the BVH was built from (one more than the highest mesh index hit).
+    pub fn mesh_count(&self) -> usize {
+        self.owners
+            .iter()
+            .map(|o| o.0 as usize + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
+    }
+
+    /// The closest hit with `t_min < t < t_max`, if any.
+    pub fn cast(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let mut best_t = t_max;
+        let mut best: Option<(usize, f32, f32)> = None;
+        let mut stack = [0u32; 64];
+        let mut sp = 0usize;
+        let mut node = 0usize;
+        slab(&self.nodes[0].bounds, ray, t_min, best_t)?;
+        loop {
+            let n = self.nodes[node];
+            if n.count > 0 {
+                for i in n.first as usize..(n.first + n.count) as usize {
+                    if let Some((t, u, v)) = intersect(&self.tris[i], ray, t_min, best_t) {
+                        best_t = t;
+                        best = Some((i, u, v));
+                    }
+                }
+            } else {
+                let (l, r) = (n.first as usize, n.first as usize + 1);
+                let tl = slab(&self.nodes[l].bounds, ray, t_min, best_t);
+                let tr = slab(&self.nodes[r].bounds, ray, t_min, best_t);
+                match (tl, tr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
+                        if sp < stack.len() {
+                            stack[sp] = far as u32;
+                            sp += 1;
+                        }
+                        node = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        node = l;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        node = r;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop the next node whose box is still nearer than the best hit.
+            loop {
+                if sp == 0 {
+                    return best.map(|(i, u, v)| self.hit(i, ray, best_t, u, v));
+                }
+                sp -= 1;
+                let cand = stack[sp] as usize;
+                if slab(&self.nodes[cand].bounds, ray, t_min, best_t).is_some() {
+                    node = cand;
+                    break;
+                }
+            }
+        }
+    }
+
+    fn hit(&self, i: usize, ray: &Ray, t: f32, u: f32, v: f32) -> Hit {
+        let tri = &self.tris[i];
+        let mut normal = tri.e1.cross(tri.e2).normalize_or_zero();
+        if normal.dot(ray.dir) > 0.0 {
+            normal = -normal;
+        }
+        let (mesh, triangle) = self.owners[i];
+        Hit {
+            mesh,
+            triangle,
+            t,
+            u,
+            v,
+            normal,
+            corners: [tri.a, tri.a + tri.e1, tri.a + tri.e2],
+        }
+    }
+}
+
+/// Below this many triangles a subtree is not worth a task of its own.
+const PARALLEL_MIN: usize = 50_000;
+/// Levels split as parallel tasks: up to 16 subtrees, enough to keep a workstation's cores
+/// busy while the build stays the same on any machine.
+const PARALLEL_DEPTH: usize = 4;
+
+/// Builds the subtree over `order` (whose first element is at `base` in the whole order),
+/// splitting the first `depth` levels in parallel.
+fn build_parallel(
+    order: &mut [u32],
+    boxes: &[Aabb],
+    centroids: &[Vec3],
+    base: usize,
+    depth: usize,
+) -> Vec<Node> {
+    let count = order.len();
+    if depth == 0 || count < PARALLEL_MIN {
+        return build_subtree(order, boxes, centroids, base);
+    }
+    let bounds = order
+        .iter()
+        .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
+    let Some(split) = best_split(order, boxes, centroids, bounds, count) else {
+        return build_subtree(order, boxes, centroids, base);
+    };
+    let mid = partition(order, |i| split.goes_left(centroids[i as usize]));
+    let mid = if mid == 0 || mid == count {
+        count / 2
+    } else {
+        mid
+    };
+    let (l, r) = order.split_at_mut(mid);
+    let (left, right) = rayon::join(
+        || build_parallel(l, boxes, centroids, base, depth - 1),
+        || build_parallel(r, boxes, centroids, base + mid, depth - 1),
+    );
+    // Lay out [root, left root, right root, rest of left, rest of right] so the root's
+    // children stay adjacent, renumbering the child links of inner nodes.
+    let nl = left.len();
+    let map_left = |i: u32| if i == 0 { 1 } else { i + 2 };
+    let map_right = |j: u32| if j == 0 { 2 } else { nl as u32 + 1 + j };
+    let remap = |n: &Node, f: &dyn Fn(u32) -> u32| Node {
+        first: if n.count == 0 { f(n.first) } else { n.first },
+        ..*n
+    };
+    let mut nodes = Vec::with_capacity(1 + nl + right.len());
+    nodes.push(Node {
+        bounds,
+        first: 1,
+        count: 0,
+    });
+    nodes.push(remap(&left[0], &map_left));
+    nodes.push(remap(&right[0], &map_right));
+    nodes.extend(left[1..].iter().map(|n| remap(n, &map_left)));
+    nodes.extend(right[1..].iter().map(|n| remap(n, &map_right)));
+    nodes
+}
+
+/// Builds the subtree over `order` on this thread; leaves index the whole order (`base`).
+fn build_subtree(order: &mut [u32], boxes: &[Aabb], centroids: &[Vec3], base: usize) -> Vec<Node> {
+    let mut nodes = Vec::with_capacity(2 * order.len() / 3 + 1);
+    nodes.push(Node {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: order.len() as u32,
+    });
+    // Explicit stack of nodes still to split; `first` is local to `order` until the end.
+    let mut stack = vec![0usize];
+    while let Some(ni) = stack.pop() {
+        let (first, count) = (nodes[ni].first as usize, nodes[ni].count as usize);
+        let items = &mut order[first..first + count];
+        let bounds = items
+            .iter()
+            .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
+        nodes[ni].bounds = bounds;
+        if count <= 2 {
+            continue;
+        }
+        let Some(split) = best_split(items, boxes, centroids, bounds, count) else {
+            continue;
+        };
+        let mid = partition(items, |i| split.goes_left(centroids[i as usize]));
+        let mid = if mid == 0 || mid == count {
+            count / 2
+        } else {
+            mid
+        };
+        let left = nodes.len();
+        nodes.push(Node {
+            bounds: Aabb::EMPTY,
+            first: first as u32,
+            count: mid as u32,
+        });
+        nodes.push(Node {
+            bounds: Aabb::EMPTY,
+            first: (first + mid) as u32,
+            count: (count - mid) as u32,
+        });
+        nodes[ni].first = left as u32;
+        nodes[ni].count = 0;
+        stack.push(left + 1);
+        stack.push(left);
+    }
+    for n in &mut nodes {
+        if n.count > 0 {
+            n.first += base as u32;
+        }
+    }
+    nodes
+}
+
+/// Brute force reference for tests and benchmarks: the closest hit over all triangles.
+pub fn cast_brute_force(meshes: &[&Mesh], ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    let mut best_t = t_max;
+    for (m, mesh) in meshes.iter().enumerate() {
+        for t in 0..mesh.triangle_count() {
+            let [a, b, c] = mesh.triangle(t);
+            let tri = Tri {
+                a,
+                e1: b - a,
+                e2: c - a,
+            };
+            if let Some((th, u, v)) = intersect(&tri, ray, t_min, best_t) {
+                best_t = th;
+                let mut normal = tri.e1.cross(tri.e2).normalize_or_zero();
+                if normal.dot(ray.dir) > 0.0 {
+                    normal = -normal;
+                }
+                best = Some(Hit {
+                    mesh: m as u32,
+                    triangle: t as u32,
+                    t: th,
+                    u,
+                    v,
+                    normal,
+                    corners: [a, b, c],
+                });
+            }
+        }
+    }
+    best
+}
+
+#[derive(Clone, Copy)]
+struct Split {
+    axis: usize,
+    lo: f32,
+    scale: f32,
+    bin: usize,
+}
+
+impl Split {
+    fn bin_of(axis: usize, lo: f32, scale: f32, c: Vec3) -> usize {
+        (((c[axis] - lo) * scale) as usize).min(BINS - 1)
+    }
+
+    fn goes_left(&self, c: Vec3) -> bool {
+        Self::bin_of(self.axis, self.lo, self.scale, c) <= self.bin
+    }
+}
+
+/// The cheapest binned SAH split of `items`, or `None` when a leaf is cheaper.
+fn best_split(
+    items: &[u32],
+    boxes: &[Aabb],
+    centroids: &[Vec3],
+    bounds: Aabb,
+    count: usize,
+) -> Option<Split> {
+    let cb = Aabb::from_points(items.iter().map(|&i| centroids[i as usize]));
+    let extent = cb.size();
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    if extent[axis] <= 0.0 || !extent[axis].is_finite() {
+        // Every centroid coincides: split by count if the leaf would be too big.
+        return (count > MAX_LEAF).then_some(Split {
+            axis,
+            lo: cb.min[axis],
+            scale: 0.0,
+            bin: BINS,
+        });
+    }
+    let lo = cb.min[axis];
+    let scale = BINS as f32 / extent[axis];
+    let mut bin_box = [Aabb::EMPTY; BINS];
+    let mut bin_n = [0usize; BINS];
+    for &i in items {
+        let b = Split::bin_of(axis, lo, scale, centroids[i as usize]);
+        bin_box[b] = bin_box[b].union(boxes[i as usize]);
+        bin_n[b] += 1;
+    }
+    // Sweep from the right to get every suffix's area and count.
+    let mut right_area = [0.0f32; BINS];
+    let mut right_n = [0usize; BINS];
+    let (mut acc, mut accn) = (Aabb::EMPTY, 0);
+    for b in (1..BINS).rev() {
+        acc = acc.union(bin_box[b]);
+        accn += bin_n[b];
+        right_area[b] = acc.half_area();
+        right_n[b] = accn;
+    }
+    let (mut acc, mut accn) = (Aabb::EMPTY, 0);
+    let mut best = (f32::INFINITY, 0usize);
+    for b in 0..BINS - 1 {
+        acc = acc.union(bin_box[b]);
+        accn += bin_n[b];
+        if accn == 0 || right_n[b + 1] == 0 {
+            continue;
+        }
+        let cost = acc.half_area() * accn as f32 + right_area[b + 1] * right_n[b + 1] as f32;
+        if cost < best.0 {
+            best = (cost, b);
+        }
+    }
+    let leaf_cost = bounds.half_area() * count as f32;
+    let split_cost = TRAVERSAL_COST * bounds.half_area() + best.0;
+    if best.0.is_finite() && (split_cost < leaf_cost || count > MAX_LEAF) {
+        Some(Split {
+            axis,
+            lo,
+            scale,
+            bin: best.1,
+        })
+    } else if count > MAX_LEAF {
+        Some(Split {
+            axis,
+            lo,
+            scale: 0.0,
+            bin: BINS,
+        })
+    } else {
+        None
+    }
+}
+
+/// Moves the items for which `left` holds to the front; returns how many there are.
+fn partition(items: &mut [u32], left: impl Fn(u32) -> bool) -> usize {
+    let mut i = 0;
+    for j in 0..items.len() {
+        if left(items[j]) {
+            items.swap(i, j);
+            i += 1;
+        }
+    }
+    i
+}
+
+/// Entry distance of the ray into the box within `[t_min, t_max]`, if it enters.
+#[inline]
+fn slab(b: &Aabb, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
+    let t1 = (b.min - ray.origin) * ray.inv_dir;
+    let t2 = (b.max - ray.origin) * ray.inv_dir;
+    let near = t1.min(t2).max_element().max(t_min);
+    let far = t1.max(t2).min_element().min(t_max);
+    // NaN (a zero direction component on the slab plane) compares false and is treated as a hit.
+    if near <= far { Some(near) } else { None }
+}
+
+/// Möller–Trumbore: `(t, u, v)` of a hit with `t_min < t < t_max`, two-sided.
+#[inline]
+fn intersect(tri: &Tri, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
+    let p = ray.dir.cross(tri.e2);
+    let det = tri.e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - tri.a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(tri.e1);
+    let v = ray.dir.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = tri.e2.dot(q) * inv;
+    (t > t_min && t < t_max).then_some((t, u, v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::rng::Rng;
+
+    fn random_mesh(rng: &mut Rng, n: usize) -> Mesh {
+        let mut m = Mesh::default();
+        for _ in 0..n {
+            let c = Vec3::new(
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+            );
+            for _ in 0..3 {
+                m.indices.push(m.positions.len() as u32);
+                m.positions.push(
+                    c + Vec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ),
+                );
+            }
+        }
+        m
+    }
+
+    fn random_ray(rng: &mut Rng) -> Ray {
+        let mut v = |r: f32| Vec3::new(rng.range(-r, r), rng.range(-r, r), rng.range(-r, r));
+        let origin = v(15.0);
+        Ray::new(origin, v(1.0))
+    }
+
+    /// Casts `rays` random rays with the BVH and by brute force; the closest hits must agree.
+    fn check_against_brute_force(meshes: &[&Mesh], rng: &mut Rng, rays: usize, case: usize) {
+        let bvh = Bvh::build(meshes);
+        for _ in 0..rays {
+            let ray = random_ray(rng);
+            let fast = bvh.cast(&ray, 0.0, f32::INFINITY);
+            let slow = cast_brute_force(meshes, &ray, 0.0, f32::INFINITY);
+            match (fast, slow) {
+                (None, None) => {}
+                (Some(f), Some(s)) => {
+                    assert!(
+                        (f.t - s.t).abs() <= 1e-5 * s.t.max(1.0),
+                        "case {case}: {f:?} vs {s:?}"
+                    );
+                    assert_eq!((f.mesh, f.triangle), (s.mesh, s.triangle), "case {case}");
+                }
+                other => panic!("case {case}: bvh and brute force disagree: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn bvh_hits_equal_brute_force_hits_on_random_meshes() {
+        let mut rng = Rng::new(7);
+        for case in 0..20 {
+            let a = random_mesh(&mut rng, 1 + case * 37);
+            let b = random_mesh(&mut rng, 50);
+            check_against_brute_force(&[&a, &b], &mut rng, 300, case);
+        }
+    }
+
+    #[test]
+    fn a_bvh_built_in_parallel_finds_the_same_hits() {
+        // Large enough to be split across threads.
+        let mut rng = Rng::new(11);
+        let big = random_mesh(&mut rng, 3 * PARALLEL_MIN);
+        assert_eq!(Bvh::build(&[&big]).triangle_count(), 3 * PARALLEL_MIN);
+        check_against_brute_force(&[&big], &mut rng, 200, 0);
+    }
+
+    #[test]
+    fn axis_aligned_rays_hit_a_wall_at_the_right_distance() {
+        let wall = Mesh {
+            positions: vec![
+                Vec3::new(2.0, -1.0, -1.0),
+                Vec3::new(2.0, 1.0, -1.0),
+                Vec3::new(2.0, 1.0, 1.0),
+                Vec3::new(2.0, -1.0, 1.0),
+            ],
+            indices: vec![0, 1, 2, 0, 2, 3],
+            ..Default::default()
+        };
+        let bvh = Bvh::build(&[&wall]);
+        let hit = bvh.cast(&Ray::new(Vec3::ZERO, Vec3::X), 0.0, 10.0).unwrap();
+        assert!((hit.t - 2.0).abs() < 1e-6);
+        assert!((hit.normal - Vec3::NEG_X).length() < 1e-6);
+        assert!(
+            bvh.cast(&Ray::new(Vec3::ZERO, Vec3::NEG_X), 0.0, 10.0)
+                .is_none()
+        );
+        assert!(bvh.cast(&Ray::new(Vec3::ZERO, Vec3::X), 0.0, 1.5).is_none());
+    }
+}

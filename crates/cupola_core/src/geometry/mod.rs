@@ -1,0 +1,6 @@
+//! Triangle meshes and what is built over them: the vertex → triangle incidence and the
+//! bounding-volume hierarchy that picking, walking and the dome labels cast rays against.
+
+pub mod bvh;
+pub mod incidence;
+pub mod mesh;

@@ -1,0 +1,328 @@
+//! Reading and writing glTF 2.0 binary files (`.glb`) for the geometry core.
+//!
+//! The app loads models through Bevy's asset server; the core reads them here to validate
+//! scenes (node names), to measure against ground truth and to build acceleration structures
+//! in tests and on the command line. [`write_glb`] is how `cupola generate` ships the demo
+//! monuments: one mesh per named node, PBR materials, external or embedded PNG textures,
+//! `TEXCOORD_0` for materials and `TEXCOORD_1` for lightmaps. The output is byte-for-byte
+//! deterministic (JSON keys are sorted, buffers laid out in node order).
+
+use crate::geometry::mesh::Mesh;
+use glam::{Mat4, Vec2, Vec3};
+use serde_json::{Value, json};
+use std::path::Path;
+
+/// A named node with one mesh and one material.
+#[derive(Clone, Debug)]
+pub struct Node {
+    pub name: String,
+    pub mesh: Mesh,
+    /// Index into [`Document::materials`].
+    pub material: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    pub base_color: [f32; 4],
+    pub metallic: f32,
+    pub roughness: f32,
+    /// Index into [`Document::images`].
+    pub base_color_texture: Option<usize>,
+    pub normal_texture: Option<usize>,
+    pub double_sided: bool,
+}
+
+#[derive(Clone, Debug)]
+pub enum Image {
+    /// A PNG file beside the `.glb`, by relative URI.
+    Uri(String),
+    /// PNG bytes stored in the binary chunk.
+    Embedded(Vec<u8>),
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Document {
+    /// Name of the scene's root node, parent of every node.
+    pub root_name: String,
+    pub nodes: Vec<Node>,
+    pub materials: Vec<Material>,
+    pub images: Vec<Image>,
+}
+
+/// Serialises a document as a `.glb`.
+pub fn write_glb(doc: &Document) -> Vec<u8> {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views: Vec<Value> = Vec::new();
+    let mut accessors: Vec<Value> = Vec::new();
+
+    let mut push_view = |bin: &mut Vec<u8>, bytes: &[u8], target: Option<u32>| -> usize {
+        while !bin.len().is_multiple_of(4) {
+            bin.push(0);
+        }
+        let mut v = json!({ "buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len() });
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        bin.extend_from_slice(bytes);
+        views.push(v);
+        views.len() - 1
+    };
+    const ARRAY_BUFFER: u32 = 34962;
+    const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+    const FLOAT: u32 = 5126;
+    const UNSIGNED_INT: u32 = 5125;
+
+    let mut meshes = Vec::new();
+    for node in &doc.nodes {
+        let m = &node.mesh;
+        let mut attributes = serde_json::Map::new();
+        let pos_bytes: Vec<u8> = m
+            .positions
+            .iter()
+            .flat_map(|p| p.to_array())
+            .flat_map(f32::to_le_bytes)
+            .collect();
+        let b = m.bounds();
+        let view = push_view(&mut bin, &pos_bytes, Some(ARRAY_BUFFER));
+        accessors.push(json!({
+            "bufferView": view, "componentType": FLOAT, "count": m.positions.len(), "type": "VEC3",
+            "min": b.min.to_array(), "max": b.max.to_array(),
+        }));
+        attributes.insert("POSITION".into(), json!(accessors.len() - 1));
+        let mut attr = |name: &str, bytes: Vec<u8>, ty: &str, count: usize| {
+            let view = push_view(&mut bin, &bytes, Some(ARRAY_BUFFER));
+            accessors.push(
+                json!({ "bufferView": view, "componentType": FLOAT, "count": count, "type": ty }),
+            );
+            attributes.insert(name.into(), json!(accessors.len() - 1));
+        };
+        if m.normals.len() == m.positions.len() {
+            let bytes = m
+                .normals
+                .iter()
+                .flat_map(|p| p.to_array())
+                .flat_map(f32::to_le_bytes)
+                .collect();
+            attr("NORMAL", bytes, "VEC3", m.normals.len());
+        }
+        for (name, uv) in [("TEXCOORD_0", &m.uv0), ("TEXCOORD_1", &m.uv1)] {
+            if uv.len() == m.positions.len() {
+                let bytes = uv
+                    .iter()
+                    .flat_map(|p| p.to_array())
+                    .flat_map(f32::to_le_bytes)
+                    .collect();
+                attr(name, bytes, "VEC2", uv.len());
+            }
+        }
+        let idx_bytes: Vec<u8> = m.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let view = push_view(&mut bin, &idx_bytes, Some(ELEMENT_ARRAY_BUFFER));
+        accessors.push(json!({ "bufferView": view, "componentType": UNSIGNED_INT, "count": m.indices.len(), "type": "SCALAR" }));
+        meshes.push(json!({
+            "name": node.name,
+            "primitives": [{ "attributes": attributes, "indices": accessors.len() - 1, "material": node.material, "mode": 4 }],
+        }));
+    }
+    let mut images = Vec::new();
+    for img in &doc.images {
+        match img {
+            Image::Uri(uri) => images.push(json!({ "uri": uri })),
+            Image::Embedded(png) => {
+                let view = push_view(&mut bin, png, None);
+                images.push(json!({ "bufferView": view, "mimeType": "image/png" }));
+            }
+        }
+    }
+    let textures: Vec<Value> = (0..doc.images.len())
+        .map(|i| json!({ "sampler": 0, "source": i }))
+        .collect();
+    let materials: Vec<Value> = doc
+        .materials
+        .iter()
+        .map(|m| {
+            let mut pbr = json!({ "baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness });
+            if let Some(t) = m.base_color_texture {
+                pbr["baseColorTexture"] = json!({ "index": t, "texCoord": 0 });
+            }
+            let mut mat = json!({ "name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": m.double_sided });
+            if let Some(t) = m.normal_texture {
+                mat["normalTexture"] = json!({ "index": t, "texCoord": 0 });
+            }
+            mat
+        })
+        .collect();
+    let mut nodes: Vec<Value> = doc
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(i, n)| json!({ "name": n.name, "mesh": i }))
+        .collect();
+    nodes.push(
+        json!({ "name": doc.root_name, "children": (0..doc.nodes.len()).collect::<Vec<_>>() }),
+    );
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let mut root = json!({
+        "asset": { "version": "2.0", "generator": "cupola" },
+        "scene": 0,
+        "scenes": [{ "name": doc.root_name, "nodes": [doc.nodes.len()] }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{ "byteLength": bin.len() }],
+        "materials": materials,
+    });
+    if !images.is_empty() {
+        root["images"] = json!(images);
+        root["textures"] = json!(textures);
+        // Repeat wrapping (the default) with trilinear filtering.
+        root["samplers"] =
+            json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]);
+    }
+    let mut json_bytes = serde_json::to_vec(&root).expect("glTF JSON is always serialisable");
+    while !json_bytes.len().is_multiple_of(4) {
+        json_bytes.push(b' ');
+    }
+    let total = 12 + 8 + json_bytes.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json_bytes.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json_bytes);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+/// Names of every node in a glTF file; fails with a message saying what is wrong with it.
+pub fn node_names(path: &Path) -> Result<Vec<String>, String> {
+    let gltf = open(path)?;
+    Ok(gltf
+        .nodes()
+        .filter_map(|n| n.name().map(str::to_owned))
+        .collect())
+}
+
+fn open(path: &Path) -> Result<gltf::Gltf, String> {
+    if !path.exists() {
+        return Err("the file does not exist".into());
+    }
+    gltf::Gltf::open(path).map_err(|e| format!("not a valid glTF 2.0 file: {e}"))
+}
+
+/// A mesh read from a file, in the file's scene frame, with the name of its node.
+#[derive(Clone, Debug)]
+pub struct NamedMesh {
+    pub name: String,
+    pub mesh: Mesh,
+}
+
+/// Every triangle mesh of the file's default scene, with node transforms applied. Fails on
+/// broken files, out-of-range indices and non-finite positions, naming the node.
+pub fn read_meshes(path: &Path) -> Result<Vec<NamedMesh>, String> {
+    let gltf = open(path)?;
+    let base = path.parent();
+    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
+        .map_err(|e| format!("cannot read the buffers: {e}"))?;
+    let mut out = Vec::new();
+    let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
+    let Some(scene) = scene else {
+        return Ok(out);
+    };
+    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    while let Some((node, parent)) = stack.pop() {
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        for child in node.children() {
+            stack.push((child, world));
+        }
+        let Some(mesh) = node.mesh() else { continue };
+        let name = node.name().unwrap_or("").to_owned();
+        let mut m = Mesh::default();
+        for prim in mesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let Some(pos) = reader.read_positions() else {
+                continue;
+            };
+            let mut part = Mesh {
+                positions: pos.map(Vec3::from).collect(),
+                ..Default::default()
+            };
+            if let Some(n) = reader.read_normals() {
+                part.normals = n.map(Vec3::from).collect();
+            }
+            if let Some(uv) = reader.read_tex_coords(0) {
+                part.uv0 = uv.into_f32().map(Vec2::from).collect();
+            }
+            if let Some(uv) = reader.read_tex_coords(1) {
+                part.uv1 = uv.into_f32().map(Vec2::from).collect();
+            }
+            part.indices = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..part.positions.len() as u32).collect(),
+            };
+            part.validate().map_err(|e| format!("node `{name}`: {e}"))?;
+            m.append(&part.transformed(&world));
+        }
+        out.push(NamedMesh { name, mesh: m });
+    }
+    out.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn written_glb_reads_back() {
+        let mesh = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            uv0: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+            uv1: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+            indices: vec![0, 1, 2],
+        };
+        let doc = Document {
+            root_name: "root".into(),
+            nodes: vec![Node {
+                name: "wall".into(),
+                mesh: mesh.clone(),
+                material: 0,
+            }],
+            materials: vec![Material {
+                name: "stone".into(),
+                base_color: [1.0; 4],
+                metallic: 0.0,
+                roughness: 0.9,
+                base_color_texture: None,
+                normal_texture: None,
+                double_sided: false,
+            }],
+            images: vec![],
+        };
+        let dir = std::env::temp_dir().join(format!("cupola-gltf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.glb");
+        std::fs::write(&path, write_glb(&doc)).unwrap();
+        let back = read_meshes(&path).unwrap();
+        assert_eq!(back.len(), 1);
+        assert_eq!(back[0].name, "wall");
+        assert_eq!(back[0].mesh, mesh);
+        assert_eq!(
+            node_names(&path).unwrap(),
+            vec!["wall".to_string(), "root".to_string()]
+        );
+        std::fs::write(&path, b"glTF\x02\0\0\0garbage").unwrap();
+        assert!(read_meshes(&path).unwrap_err().contains("not a valid glTF"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

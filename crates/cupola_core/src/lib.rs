@@ -1,0 +1,29 @@
+//! Cupola's geometry core: plain Rust over plain data, with no Bevy anywhere in its
+//! dependency tree (a test runs `cargo tree` to hold that). The app (`cupola`) is a thin ECS
+//! shell over it; everything a test can check without a window lives here.
+//!
+//! The rooms, by the users' domains:
+//! - [`geometry`]: triangle meshes, their incidence, the BVH that every pick and walk casts on;
+//! - [`survey`]: total-station points, their CSV files, survey density;
+//! - [`visit`]: walking physics, the camera model, picking with snapping, measurements;
+//! - [`dome`]: curvature, contours, sectors, zones and their report;
+//! - [`lighting`]: the lightmap atlas;
+//! - [`raster`]: printed images — canvas, colour scales, font, mip chains;
+//! - [`io`]: glTF, scene files, atomic writes;
+//! - [`generate`]: the bundled demo monuments;
+//! - [`georef`]: the CRS and the `f64` local origin; [`progress`]: progress and cancel of
+//!   long jobs.
+//!
+//! Parallel work goes through rayon, and every result is the same whatever the number of
+//! threads and, where stated, whatever the order of the input.
+
+pub mod dome;
+pub mod generate;
+pub mod geometry;
+pub mod georef;
+pub mod io;
+pub mod lighting;
+pub mod progress;
+pub mod raster;
+pub mod survey;
+pub mod visit;

@@ -1,0 +1,24 @@
+//! The core's integration tests, over the bundled demo files: no Bevy, so
+//! `cargo test -p cupola_core` runs them without compiling it.
+
+mod dome;
+mod generate;
+mod no_bevy;
+mod scene_files;
+mod threads;
+
+use std::path::Path;
+
+/// The repository root (the workspace's, where `assets/` and `scenes/` are).
+pub fn root() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// A fresh temporary directory for one test (its name starts with `name`), removed when
+/// dropped.
+pub fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("cupola-{name}-"))
+        .tempdir()
+        .expect("a temporary directory")
+}

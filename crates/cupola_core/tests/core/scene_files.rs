@@ -1,0 +1,221 @@
+//! Scene files: the bundled ones load, and each kind of bad file gets a precise message.
+
+use super::{root, temp_dir};
+use cupola_core::io::scene::{self, SceneError};
+use std::path::PathBuf;
+
+#[test]
+fn the_bundled_scene_loads_and_matches_the_generator() {
+    let s = scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    assert_eq!(s.name, "Neoria arsenal hall");
+    assert_eq!(s.georeference, cupola_core::generate::neoria_georef());
+    assert_eq!(s.spawn_viewpoint().unwrap().name, "entrance");
+    assert!(s.viewpoints.len() >= 5);
+    assert!(s.resolve(&s.models[0].path).exists());
+    assert_eq!(
+        s.hidden_nodes,
+        ["restoration_vault_crown", "restoration_west_door"]
+    );
+    assert_eq!(s.survey.as_ref().unwrap().accuracy_mm, 5.0);
+}
+
+/// A valid scene text with `{model}` for the model path; tests break one thing in it.
+fn template() -> String {
+    let model = root().join("assets/neoria/hall.glb");
+    format!(
+        r#"(
+    name: "test",
+    georeference: (crs: "GGRS87", origin: (e: 502130.0, n: 3929240.0, h: 0.6)),
+    models: [(path: "{}")],
+    viewpoints: [
+        (name: "a", eye: (e: 502130.0, n: 3929243.0, h: 2.3), target: (e: 502130.0, n: 3929290.0, h: 5.1)),
+        (name: "b", eye: (e: 502144.0, n: 3929224.0, h: 2.3), target: (e: 502130.0, n: 3929240.0, h: 5.6)),
+    ],
+    spawn: "a",
+)"#,
+        model.display()
+    )
+}
+
+fn load_text(name: &str, text: &str) -> Result<scene::SceneDef, SceneError> {
+    let dir = temp_dir(&format!("scene-{name}"));
+    let path = dir.path().join(format!("{name}.ron"));
+    std::fs::write(&path, text).unwrap();
+    scene::load(&path)
+}
+
+fn expect_error(name: &str, text: &str) -> SceneError {
+    let e = load_text(name, text).expect_err("the scene should be rejected");
+    let shown = e.to_string();
+    assert!(
+        shown.contains(&format!("{name}.ron")),
+        "the message must name the file: {shown}"
+    );
+    e
+}
+
+#[test]
+fn the_template_is_valid() {
+    load_text("valid", &template()).unwrap();
+}
+
+#[test]
+fn a_syntax_error_names_line_and_column() {
+    let text = template().replace("spawn: \"a\",", "spawn: \"a\" name2");
+    let e = expect_error("syntax", &text);
+    assert_eq!(e.position.map(|p| p.0), Some(9), "{e}");
+}
+
+#[test]
+fn an_unknown_field_is_named_where_it_stands() {
+    let text = template().replace("name: \"test\",", "name: \"test\",\n    colour: \"red\",");
+    let e = expect_error("unknown", &text);
+    assert!(e.message.contains("colour"), "{e}");
+    assert_eq!(e.position.map(|p| p.0), Some(3), "{e}");
+}
+
+#[test]
+fn a_missing_field_is_named() {
+    let text = template().replace(
+        "georeference: (crs: \"GGRS87\", origin: (e: 502130.0, n: 3929240.0, h: 0.6)),",
+        "",
+    );
+    let e = expect_error("missing", &text);
+    assert!(e.message.contains("georeference"), "{e}");
+}
+
+#[test]
+fn a_wrong_type_names_the_field_path() {
+    let text = template().replace(".glb\")]", ".glb\", scale: \"big\")]");
+    let e = expect_error("wrongtype", &text);
+    assert_eq!(e.field, "models[0].scale", "{e}");
+    assert_eq!(e.position.map(|p| p.0), Some(4), "{e}");
+}
+
+#[test]
+fn a_non_finite_coordinate_is_rejected_with_its_path() {
+    let text = template().replace("n: 3929243.0", "n: NaN");
+    let e = expect_error("nan", &text);
+    assert_eq!(e.field, "viewpoints[0].eye.n", "{e}");
+    assert!(e.message.contains("finite"), "{e}");
+    assert_eq!(e.position.map(|p| p.0), Some(6), "{e}");
+}
+
+#[test]
+fn a_negative_scale_is_rejected() {
+    let text = template().replace(".glb\")]", ".glb\", scale: -2.0)]");
+    let e = expect_error("negscale", &text);
+    assert_eq!(e.field, "models[0].scale", "{e}");
+    assert!(e.message.contains("positive"), "{e}");
+}
+
+#[test]
+fn an_unknown_spawn_viewpoint_is_located() {
+    let text = template().replace("spawn: \"a\"", "spawn: \"nowhere\"");
+    let e = expect_error("spawn", &text);
+    assert_eq!(e.field, "spawn");
+    assert!(
+        e.message.contains("nowhere") && e.message.contains("a, b"),
+        "{e}"
+    );
+    assert_eq!(e.position, Some((9, 12)), "{e}");
+}
+
+#[test]
+fn duplicate_viewpoints_are_rejected() {
+    let text = template().replace("(name: \"b\"", "(name: \"a\"");
+    let e = expect_error("dup", &text);
+    assert_eq!(e.field, "viewpoints[1].name");
+    assert_eq!(e.position.map(|p| p.0), Some(7), "{e}");
+}
+
+#[test]
+fn a_missing_model_file_is_named() {
+    let text = template().replace("hall.glb", "no_such_model.glb");
+    let e = expect_error("nomodel", &text);
+    assert_eq!(e.field, "models[0].path");
+    assert!(
+        e.message.contains("no_such_model.glb") && e.message.contains("does not exist"),
+        "{e}"
+    );
+    assert_eq!(e.position.map(|p| p.0), Some(4), "{e}");
+}
+
+#[test]
+fn a_malformed_gltf_is_named() {
+    let dir = temp_dir("badglb");
+    let bad = dir.path().join("broken.glb");
+    std::fs::write(&bad, b"glTF\x02\x00\x00\x00this is not a model").unwrap();
+    let text = template().replace(
+        &root().join("assets/neoria/hall.glb").display().to_string(),
+        &bad.display().to_string(),
+    );
+    let e = expect_error("badglb", &text);
+    assert!(
+        e.message.contains("broken.glb") && e.message.contains("not a valid glTF"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_hidden_node_must_exist() {
+    let text = template().replace(
+        "spawn: \"a\",",
+        "spawn: \"a\",\n    hidden_nodes: [\"vault\", \"no_such_node\"],",
+    );
+    let e = expect_error("nodes", &text);
+    assert_eq!(e.field, "hidden_nodes[1]");
+    assert!(e.message.contains("no_such_node"), "{e}");
+    assert_eq!(e.position.map(|p| p.0), Some(10), "{e}");
+}
+
+#[test]
+fn a_broken_survey_file_names_its_line() {
+    let dir = temp_dir("badsurvey");
+    let csv = dir.path().join("points.csv");
+    std::fs::write(
+        &csv,
+        "id,E,N,H,code\nP1,502130.0,3929240.0,1.0,W\nP2,oops,3929240.0,1.0,W\n",
+    )
+    .unwrap();
+    let text = template().replace(
+        "spawn: \"a\",",
+        &format!(
+            "spawn: \"a\",\n    survey: (file: \"{}\", accuracy_mm: 5.0),",
+            csv.display()
+        ),
+    );
+    let e = expect_error("survey", &text);
+    assert_eq!(e.field, "survey.file");
+    assert!(
+        e.message.contains("points.csv:3") && e.message.contains("`E`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_missing_scene_file_is_named() {
+    let e = scene::load(&PathBuf::from("/no/such/scene.ron")).unwrap_err();
+    assert!(e.to_string().starts_with("/no/such/scene.ron"), "{e}");
+    assert!(e.message.contains("cannot read"), "{e}");
+}
+
+#[test]
+fn the_dome_node_must_exist_and_its_scale_be_a_scale() {
+    let text = template().replace(
+        "spawn: \"a\",",
+        "spawn: \"a\",\n    dome: (node: \"no_dome_here\"),",
+    );
+    let e = expect_error("dome-node", &text);
+    assert_eq!(e.field, "dome.node");
+    assert!(e.message.contains("no_dome_here"), "{e}");
+    let text = template().replace(
+        "spawn: \"a\",",
+        "spawn: \"a\",\n    dome: (node: \"vault\", scale: 0.0),",
+    );
+    let e = expect_error("dome-scale", &text);
+    assert_eq!(e.field, "dome.scale");
+    let pisa = scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
+    let dome = pisa.dome.expect("the bundled dome scene names its dome");
+    assert_eq!((dome.node.as_str(), dome.scale), ("dome_intrados", 100.0));
+}

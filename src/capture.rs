@@ -1,0 +1,150 @@
+//! Screenshots once the scene is really on screen: the base of `cupola render`, of
+//! `cupola view --screenshot` and of every render test.
+//!
+//! "Ready" means: every model loaded and spawned, collision built, and the render world's
+//! pipeline cache with nothing left to compile for [`SETTLE_FRAMES`] frames in a row. A fixed
+//! frame count is not enough: software Vulkan (lavapipe) compiles pipelines for seconds and
+//! draws black until it is done. The PNG is written atomically, then the app exits; a scene
+//! that fails to load, or never gets ready within [`TIMEOUT_SECS`], exits with an error.
+
+use crate::scene::SceneStatus;
+use bevy::camera::RenderTarget;
+use bevy::prelude::*;
+use bevy::render::render_resource::PipelineCache;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::render::{Render, RenderApp, RenderSystems};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub const SETTLE_FRAMES: u32 = 8;
+pub const TIMEOUT_SECS: f32 = 240.0;
+
+/// Captures one screenshot of `target` to `path` when the scene is ready, then exits.
+pub struct CapturePlugin {
+    pub path: PathBuf,
+}
+
+/// What to capture; the app inserts it (the primary window, or the offscreen image).
+#[derive(Resource, Clone, Debug)]
+pub struct CaptureTarget(pub RenderTarget);
+
+/// Pipelines still compiling, mirrored from the render world.
+#[derive(Resource, Clone, Default)]
+struct PipelinesWaiting(Arc<AtomicUsize>);
+
+#[derive(Resource)]
+struct CaptureProgress {
+    path: PathBuf,
+    settled: u32,
+    requested: bool,
+    elapsed: f32,
+}
+
+impl Plugin for CapturePlugin {
+    fn build(&self, app: &mut App) {
+        let waiting = PipelinesWaiting::default();
+        app.insert_resource(waiting.clone())
+            .insert_resource(CaptureProgress {
+                path: self.path.clone(),
+                settled: 0,
+                requested: false,
+                elapsed: 0.0,
+            })
+            .add_systems(Update, capture_when_ready);
+        if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
+            render_app.insert_resource(waiting).add_systems(
+                Render,
+                count_waiting_pipelines.in_set(RenderSystems::Cleanup),
+            );
+        }
+    }
+}
+
+fn count_waiting_pipelines(cache: Res<PipelineCache>, waiting: Res<PipelinesWaiting>) {
+    waiting
+        .0
+        .store(cache.waiting_pipelines().count(), Ordering::Relaxed);
+}
+
+#[allow(clippy::too_many_arguments)]
+fn capture_when_ready(
+    mut commands: Commands,
+    time: Res<Time<Real>>,
+    status: Res<SceneStatus>,
+    waiting: Res<PipelinesWaiting>,
+    target: Option<Res<CaptureTarget>>,
+    dome: Option<Res<crate::dome::DomeAnalysis>>,
+    overlay: Option<Res<crate::dome::DomeOverlay>>,
+    mut progress: ResMut<CaptureProgress>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    progress.elapsed += time.delta_secs();
+    if let SceneStatus::Failed(e) = &*status {
+        error!("cannot render: {e}");
+        exit.write(AppExit::error());
+        return;
+    }
+    if progress.elapsed > TIMEOUT_SECS {
+        error!("the scene was not ready after {TIMEOUT_SECS} s ({status:?})");
+        exit.write(AppExit::error());
+        return;
+    }
+    if progress.requested || !status.is_ready() {
+        return;
+    }
+    // A dome view, or its principal directions, waits for the segmentation.
+    if let (Some(dome), Some(overlay)) = (&dome, &overlay)
+        && overlay.needs_segmentation()
+    {
+        if let crate::dome::DomeStatus::Failed(e) = &dome.status {
+            error!("cannot segment the dome: {e}");
+            exit.write(AppExit::error());
+            return;
+        }
+        if dome.is_running() || dome.result.is_none() {
+            return;
+        }
+    }
+    let Some(target) = target else { return };
+    if waiting.0.load(Ordering::Relaxed) == 0 {
+        progress.settled += 1;
+    } else {
+        progress.settled = 0;
+    }
+    if progress.settled < SETTLE_FRAMES {
+        return;
+    }
+    progress.requested = true;
+    let out = progress.path.clone();
+    commands.spawn(Screenshot(target.0.clone())).observe(
+        move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| match save_png(
+            &shot.image,
+            &out,
+        ) {
+            Ok(()) => {
+                info!("wrote {}", out.display());
+                exit.write(AppExit::Success);
+            }
+            Err(e) => {
+                error!("{e}");
+                exit.write(AppExit::error());
+            }
+        },
+    );
+}
+
+fn save_png(image: &Image, path: &std::path::Path) -> Result<(), String> {
+    let rgb = image
+        .clone()
+        .try_into_dynamic()
+        .map_err(|e| format!("cannot convert the screenshot: {e}"))?
+        .to_rgb8();
+    let img = cupola_core::generate::texture::Rgb8 {
+        width: rgb.width(),
+        height: rgb.height(),
+        data: rgb.into_raw(),
+    };
+    cupola_core::io::atomic::write_atomic(path, &img.to_png())
+        .map_err(|e| format!("cannot write the screenshot: {e}"))
+}

@@ -1,0 +1,231 @@
+//! The command line: `cupola [SUBCOMMAND]`. With no subcommand it opens the walkthrough on
+//! the bundled default scene, `scenes/neoria.ron`.
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+
+pub mod progress_bar;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "cupola",
+    version,
+    about = "Walkthroughs of surveyed monuments and planar developments of frescoed domes"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Open the walkthrough on a scene (.ron) or on any glTF 2.0 model (.glb, .gltf).
+    View {
+        /// Scene or model; the bundled Neoria scene when absent.
+        path: Option<PathBuf>,
+        /// Capture the window to this PNG once the scene is ready, then exit.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Window size, e.g. 1600x900.
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+        /// Start on the dome's Gaussian or mean curvature, or its zones.
+        #[arg(long, value_enum)]
+        dome: Option<DomeViewArg>,
+        /// Start with strokes along the dome's principal directions (strongest bending).
+        #[arg(long)]
+        directions: bool,
+    },
+    /// Rebuild the bundled demo assets deterministically (byte for byte).
+    Generate {
+        /// Repository root to write assets/ under.
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+    },
+    /// Render one frame of a scene offscreen (no window needed) to a PNG.
+    Render {
+        /// Scene (.ron) or model (.glb, .gltf).
+        scene: PathBuf,
+        /// Viewpoint name; the spawn viewpoint when absent.
+        #[arg(long)]
+        viewpoint: Option<String>,
+        /// Image size, e.g. 1280x720.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Draw the survey points (green).
+        #[arg(long)]
+        survey_points: bool,
+        /// Colour the surfaces by survey points per m².
+        #[arg(long)]
+        density: bool,
+        /// Segment the dome and show its Gaussian or mean curvature, or its zones.
+        #[arg(long, value_enum)]
+        dome: Option<DomeViewArg>,
+        /// Segment the dome and draw strokes along its principal directions.
+        #[arg(long)]
+        directions: bool,
+    },
+    /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
+    Segment {
+        /// The dome (.glb, .gltf), Y up.
+        model: PathBuf,
+        /// Drawing scale denominator N (1:N).
+        #[arg(long, default_value_t = 100.0)]
+        scale: f64,
+        /// Graphic tolerance on paper, mm; the tolerance on the dome is this × N.
+        #[arg(long, default_value_t = 0.2)]
+        tolerance_mm: f64,
+        /// Height of the projection bands, m.
+        #[arg(long, default_value_t = 0.25)]
+        band: f64,
+        /// The mesh node to segment; the one with the most triangles when absent.
+        #[arg(long)]
+        node: Option<String>,
+        /// Output folder for zones.ron, zones.csv and the images.
+        #[arg(short, long, default_value = "zones")]
+        output: PathBuf,
+    },
+}
+
+/// The dome views `render --dome` can show.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DomeViewArg {
+    Gaussian,
+    Mean,
+    Zones,
+}
+
+impl From<DomeViewArg> for crate::dome::DomeView {
+    fn from(v: DomeViewArg) -> Self {
+        match v {
+            DomeViewArg::Gaussian => crate::dome::DomeView::Gaussian,
+            DomeViewArg::Mean => crate::dome::DomeView::Mean,
+            DomeViewArg::Zones => crate::dome::DomeView::Zones,
+        }
+    }
+}
+
+/// Reads the dome mesh to segment from a glTF: the node named `node`, else the mesh with the
+/// most triangles (the shell, not its drum or floor).
+pub fn dome_mesh(
+    path: &Path,
+    node: Option<&str>,
+) -> Result<(String, cupola_core::geometry::mesh::Mesh), String> {
+    let meshes =
+        cupola_core::io::gltf::read_meshes(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let chosen = match node {
+        Some(name) => meshes
+            .into_iter()
+            .find(|m| m.name == name)
+            .ok_or_else(|| format!("{}: no mesh node named `{name}`", path.display()))?,
+        None => meshes
+            .into_iter()
+            .max_by_key(|m| m.mesh.triangle_count())
+            .ok_or_else(|| format!("{}: the file has no triangle mesh", path.display()))?,
+    };
+    Ok((chosen.name, chosen.mesh))
+}
+
+/// `cupola segment`: segments the dome, draws the progress bar, writes the outputs and a
+/// summary. Returns the segmentation for callers that go on with it.
+pub fn segment(
+    model: &Path,
+    node: Option<&str>,
+    options: &cupola_core::dome::zones::SegmentOptions,
+    out: &Path,
+) -> Result<cupola_core::dome::zones::Segmentation, String> {
+    let start = std::time::Instant::now();
+    let (name, mesh) = dome_mesh(model, node)?;
+    println!(
+        "{}: node `{name}`, {} vertices, {} triangles; 1:{} → tolerance {:.1} mm",
+        model.display(),
+        mesh.positions.len(),
+        mesh.triangle_count(),
+        options.scale,
+        options.tolerance_m() * 1e3
+    );
+    let progress = cupola_core::progress::Progress::default();
+    let bar = progress_bar::Bar::new("segment", 1000);
+    let seg = std::thread::scope(|s| {
+        let job = s.spawn(|| cupola_core::dome::zones::segment_dome(&mesh, options, &progress));
+        while !job.is_finished() {
+            bar.step(
+                (progress.fraction() * 1000.0) as usize,
+                "curvature, sectors, zones",
+            );
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        job.join()
+            .map_err(|_| "the segmentation stopped unexpectedly".to_string())
+    })?
+    .map_err(|e| format!("{}: {e}", model.display()))?;
+    let seconds = bar.finish();
+    let written = cupola_core::dome::report::write_all(&mesh, &seg, out)?;
+    let c = &seg.curvature_options;
+    println!(
+        "curvature: {:?}, smoothing {:.2} m; {} main sectors; K changes sign at {}",
+        c.gaussian,
+        c.smoothing_m,
+        seg.sectors.len(),
+        if seg.sign_change_heights.is_empty() {
+            "no height".to_string()
+        } else {
+            seg.sign_change_heights
+                .iter()
+                .map(|h| format!("y = {h:.3} m"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    );
+    let worst = seg.zones.iter().map(|z| z.delta_max_mm).fold(0.0, f64::max);
+    println!(
+        "{} zones, largest predicted error {worst:.2} mm of {:.1} mm; segmented in {seconds:.2} s, {:.2} s in all",
+        seg.zones.len(),
+        seg.tolerance_mm,
+        start.elapsed().as_secs_f32()
+    );
+    println!(
+        "timings: {}",
+        seg.timings
+            .iter()
+            .map(|(what, s)| format!("{what} {s:.3} s"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for f in written {
+        println!("wrote {}", f.display());
+    }
+    Ok(seg)
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| -> Result<u32, String> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{v}` is not a whole number"))?;
+        if (16..=8192).contains(&n) {
+            Ok(n)
+        } else {
+            Err(format!("{n} is outside 16..8192"))
+        }
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// The bundled default scene: `scenes/neoria.ron` under the working directory, else under the
+/// source tree the binary was built from.
+pub fn default_scene_path() -> PathBuf {
+    let local = PathBuf::from("scenes/neoria.ron");
+    if local.exists() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/neoria.ron")
+    }
+}

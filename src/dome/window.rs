@@ -1,0 +1,274 @@
+//! The Dome window: scale and tolerance, the segmentation run with its progress and Cancel,
+//! the overlay with its legend, the zone table, and the zone names written on the model.
+
+use crate::dome::{
+    CancelSegmentation, DomeAnalysis, DomeOverlay, DomeStatus, DomeView, RunSegmentation,
+};
+use crate::navigation::{NavCamera, PointerOverUi};
+use crate::ui::UiSystems;
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use cupola_core::raster::colour::ColourScale;
+
+/// Adds the Dome window to the UI.
+pub struct DomeWindowPlugin;
+
+impl Plugin for DomeWindowPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            EguiPrimaryContextPass,
+            draw_dome_ui.in_set(UiSystems::Windows),
+        );
+    }
+}
+
+fn colour32(c: [f32; 3]) -> egui::Color32 {
+    let s = c.map(|v| {
+        (cupola_core::raster::mips::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0).round() as u8
+    });
+    egui::Color32::from_rgb(s[0], s[1], s[2])
+}
+
+/// The diverging ramp with its ends and the developable band.
+fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(240.0, 14.0), egui::Sense::hover());
+    let steps = 120;
+    for i in 0..steps {
+        let v = scale.max * (2.0 * (i as f64 + 0.5) / steps as f64 - 1.0);
+        let x0 = rect.left() + rect.width() * i as f32 / steps as f32;
+        let x1 = rect.left() + rect.width() * (i + 1) as f32 / steps as f32;
+        ui.painter().rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(x0, rect.top()),
+                egui::pos2(x1 + 0.5, rect.bottom()),
+            ),
+            0.0,
+            colour32(scale.colour(v)),
+        );
+    }
+    ui.horizontal(|ui| {
+        ui.small(cupola_core::raster::canvas::format_value(-scale.max));
+        ui.add_space(40.0);
+        ui.small(format!(
+            "green |v| ≤ {}",
+            cupola_core::raster::canvas::format_value(scale.developable)
+        ));
+        ui.add_space(20.0);
+        ui.small(format!(
+            "{} {unit}",
+            cupola_core::raster::canvas::format_value(scale.max)
+        ));
+    });
+}
+
+/// Where the last export stands, shown under the Export button.
+#[derive(Default)]
+pub struct ExportStatus(std::sync::Arc<std::sync::Mutex<String>>);
+
+#[allow(clippy::too_many_arguments)]
+fn draw_dome_ui(
+    mut contexts: EguiContexts,
+    export: Local<ExportStatus>,
+    session: Option<Res<crate::measure::SessionDir>>,
+    collision: Option<Res<crate::scene::CollisionWorld>>,
+    view_rect: Res<crate::ui::ViewRect>,
+    mut analysis: ResMut<DomeAnalysis>,
+    mut overlay: ResMut<DomeOverlay>,
+    mut run: MessageWriter<RunSegmentation>,
+    mut cancel: MessageWriter<CancelSegmentation>,
+    mut over: ResMut<PointerOverUi>,
+    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
+    scene: Option<Res<crate::scene::CurrentScene>>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?.clone();
+    let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
+    let export_dir = {
+        let base = session.map_or_else(crate::measure::session_dir, |d| d.0.clone());
+        let name = scene.as_ref().map_or("dome".to_string(), |s| {
+            s.0.name.replace([' ', '/'], "_").to_lowercase()
+        });
+        base.join(format!("{name}-zones"))
+    };
+    egui::Window::new("Dome")
+        .default_pos(egui::pos2(285.0, 80.0))
+        .default_open(has_dome)
+        .resizable(true)
+        .show(&ctx, |ui| {
+            ui.horizontal(|ui| {
+                ui.label("Drawing scale 1:");
+                ui.add(egui::DragValue::new(&mut analysis.options.scale).range(1.0..=10000.0).speed(1.0));
+                ui.label("graphic tolerance");
+                ui.add(
+                    egui::DragValue::new(&mut analysis.options.graphic_tolerance_mm)
+                        .range(0.01..=5.0)
+                        .speed(0.01)
+                        .suffix(" mm"),
+                );
+            });
+            ui.small(format!(
+                "Every zone's projection error Δ = R·sin α·(1 − cos α) stays within {:.1} mm on the dome.",
+                analysis.options.tolerance_m() * 1e3
+            ));
+            ui.horizontal(|ui| {
+                if let Some(f) = analysis.progress() {
+                    ui.add(egui::ProgressBar::new(f).desired_width(160.0).show_percentage());
+                    if ui.button("Cancel").clicked() {
+                        cancel.write(CancelSegmentation);
+                    }
+                } else if ui.button("Segment the dome").clicked() {
+                    run.write(RunSegmentation);
+                }
+            });
+            match &analysis.status {
+                DomeStatus::Idle => {
+                    ui.weak("Curvature, sectors and zones of the largest surface, in the background.");
+                }
+                DomeStatus::Running => {
+                    ui.weak("Working in the background; the walkthrough stays live.");
+                }
+                DomeStatus::Cancelled => {
+                    ui.weak("Cancelled; nothing was kept from that run.");
+                }
+                DomeStatus::Failed(e) => {
+                    ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e);
+                }
+                DomeStatus::Done => {}
+            }
+            let Some(result) = analysis.result.clone() else {
+                return;
+            };
+            let seg = &result.segmentation;
+            let worst = seg.zones.iter().map(|z| z.delta_max_mm).fold(0.0, f64::max);
+            ui.separator();
+            ui.label(format!(
+                "{}: {} zones in {} sectors at 1:{}; largest Δ {worst:.1} mm of {:.1} mm ({:.2} s)",
+                result.name,
+                seg.zones.len(),
+                seg.sectors.len(),
+                seg.options.scale,
+                seg.tolerance_mm,
+                result.seconds
+            ));
+            ui.small(format!(
+                "Curvature: {:?}, smoothing {:.2} m. K changes sign at {}.",
+                seg.curvature_options.gaussian,
+                seg.curvature_options.smoothing_m,
+                if seg.sign_change_heights.is_empty() {
+                    "no height".to_string()
+                } else {
+                    seg.sign_change_heights
+                        .iter()
+                        .map(|h| format!("{:.2} m above the springing", h - seg.tiers[0]))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            ));
+            ui.horizontal(|ui| {
+                for (view, label) in [
+                    (DomeView::Surface, "Fresco"),
+                    (DomeView::Gaussian, "Gaussian K"),
+                    (DomeView::Mean, "Mean H"),
+                    (DomeView::Zones, "Zones"),
+                ] {
+                    if ui.selectable_label(overlay.view == view, label).clicked() {
+                        overlay.view = view;
+                    }
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut overlay.contours, "Contours");
+                ui.checkbox(&mut overlay.boundaries, "Zone boundaries");
+                ui.checkbox(&mut overlay.labels, "Zone names");
+            });
+            ui.checkbox(&mut overlay.directions, "Principal directions")
+                .on_hover_text("Strokes along the principal direction of strongest bending");
+            match overlay.view {
+                DomeView::Gaussian => legend(ui, &result.gaussian_scale, "1/m²"),
+                DomeView::Mean => legend(ui, &result.mean_scale, "1/m"),
+                _ => {}
+            }
+            ui.horizontal(|ui| {
+                if ui
+                    .button("Export zones")
+                    .on_hover_text("zones.ron, zones.csv and the false-colour images")
+                    .clicked()
+                {
+                    crate::dome::export_zones(result.clone(), export_dir.clone(), export.0.clone());
+                }
+                if let Ok(s) = export.0.lock() {
+                    ui.small(s.as_str());
+                }
+            });
+            egui::CollapsingHeader::new("Zone table").show(ui, |ui| {
+                egui::ScrollArea::vertical().max_height(240.0).show(ui, |ui| {
+                    egui::Grid::new("zones").striped(true).show(ui, |ui| {
+                        for h in ["zone", "sector", "area m²", "R m", "α max °", "Δ max mm"] {
+                            ui.strong(h);
+                        }
+                        ui.end_row();
+                        for z in &seg.zones {
+                            ui.monospace(&z.name);
+                            ui.monospace(format!("{:?}", seg.sectors[z.sector].kind));
+                            ui.monospace(format!("{:.2}", z.area_m2));
+                            ui.monospace(if z.radius_m.is_finite() {
+                                format!("{:.2}", z.radius_m)
+                            } else {
+                                "∞".into()
+                            });
+                            ui.monospace(format!("{:.2}", z.alpha_max_deg));
+                            ui.monospace(format!("{:.2}", z.delta_max_mm));
+                            ui.end_row();
+                        }
+                    });
+                });
+            });
+        });
+    // Zone names on the model.
+    if overlay.labels
+        && overlay.view != DomeView::Surface
+        && let Some(result) = &analysis.result
+        && let Some((transform, projection)) = cameras.iter().next()
+    {
+        let viewport = ctx.content_rect();
+        let size = Vec2::new(viewport.width(), viewport.height());
+        let cam = transform.to_matrix();
+        let fov = crate::picking::fov_y(projection);
+        // Inside the 3D view only, and only where the dome itself does not hide the zone.
+        let painter = ctx
+            .layer_painter(egui::LayerId::new(
+                egui::Order::Background,
+                egui::Id::new("zone_labels"),
+            ))
+            .with_clip_rect(view_rect.0.unwrap_or(viewport));
+        let eye = transform.translation;
+        let visible = |p: Vec3| {
+            let Some(world) = &collision else {
+                return true;
+            };
+            let d = p - eye;
+            let ray = cupola_core::geometry::bvh::Ray::new(eye, d);
+            // Hit distances are in units of d: anything before 0.98 of the way is in front.
+            world
+                .bvh
+                .cast(&ray, 1e-4, 1.0)
+                .is_none_or(|h| h.t > 1.0 - 0.05 / d.length().max(0.05))
+        };
+        for z in &result.segmentation.zones {
+            let at = z.label_at.as_vec3();
+            if !visible(at) {
+                continue;
+            }
+            if let Some(s) = cupola_core::visit::camera::project(&cam, fov, size, at) {
+                painter.text(
+                    egui::pos2(s.x, s.y),
+                    egui::Align2::CENTER_CENTER,
+                    &z.name,
+                    egui::FontId::monospace(13.0),
+                    egui::Color32::BLACK,
+                );
+            }
+        }
+    }
+    over.pointer |= ctx.is_pointer_over_egui();
+    Ok(())
+}

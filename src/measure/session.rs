@@ -1,0 +1,113 @@
+//! The session file: the measurements of a scene, kept between runs.
+//!
+//! One RON file per scene (`<scene>.session.ron`) under the user's state directory
+//! ([`session_dir`]), written atomically whenever the measurements change and read back when
+//! the scene opens. An unreadable file is set aside (`.ron.unreadable`) rather than saved
+//! over, and the user is told.
+
+use super::{MeasureStatus, MeasureTool, Measurements};
+use crate::scene::CurrentScene;
+use bevy::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// The session file: what Cupola keeps of a scene between runs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Session {
+    scene: String,
+    measurements: Measurements,
+}
+
+/// Where session files are kept; tests point it at a temporary directory.
+#[derive(Resource, Clone, Debug)]
+pub struct SessionDir(pub PathBuf);
+
+/// The user's directory for session files.
+pub fn session_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("CUPOLA_SESSION_DIR") {
+        return PathBuf::from(d);
+    }
+    if let Some(d) = std::env::var_os("XDG_STATE_HOME") {
+        return PathBuf::from(d).join("cupola");
+    }
+    let home = std::env::var_os("HOME")
+        .map(PathBuf::from)
+        .unwrap_or_else(std::env::temp_dir);
+    home.join(".local/state/cupola")
+}
+
+/// The session file of a scene, named after it.
+pub fn session_path(dir: &std::path::Path, scene_name: &str) -> PathBuf {
+    let stem: String = scene_name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    dir.join(format!("{stem}.session.ron"))
+}
+
+pub(super) fn restore_session(
+    scene: Res<CurrentScene>,
+    dir: Res<SessionDir>,
+    mut list: ResMut<Measurements>,
+    mut tool: ResMut<MeasureTool>,
+    mut status: ResMut<MeasureStatus>,
+) {
+    tool.pending = None;
+    let path = session_path(&dir.0, &scene.0.name);
+    *list = match std::fs::read_to_string(&path) {
+        Ok(text) => match ron::from_str::<Session>(&text) {
+            Ok(s) => s.measurements,
+            Err(e) => {
+                // Keep the unreadable file for the user instead of saving over it.
+                let aside = path.with_extension("ron.unreadable");
+                let kept = std::fs::rename(&path, &aside).is_ok();
+                status.0 = format!(
+                    "{}: {e}; {}starting a new session",
+                    path.display(),
+                    if kept {
+                        format!("kept it as {}, ", aside.display())
+                    } else {
+                        String::new()
+                    }
+                );
+                Measurements::default()
+            }
+        },
+        Err(_) => Measurements::default(),
+    };
+}
+
+pub(super) fn save_session(
+    scene: Option<Res<CurrentScene>>,
+    dir: Res<SessionDir>,
+    list: Res<Measurements>,
+    mut status: ResMut<MeasureStatus>,
+) {
+    let Some(scene) = scene else { return };
+    if list.is_added() {
+        return;
+    }
+    let session = Session {
+        scene: scene.0.name.clone(),
+        measurements: list.clone(),
+    };
+    let text = match ron::ser::to_string_pretty(&session, ron::ser::PrettyConfig::default()) {
+        Ok(t) => t,
+        Err(e) => {
+            status.0 = format!("cannot save the session: {e}");
+            return;
+        }
+    };
+    if let Err(e) =
+        cupola_core::io::atomic::write_atomic(&session_path(&dir.0, &scene.0.name), text.as_bytes())
+    {
+        status.0 = format!("cannot save the session: {e}");
+    }
+}
+

@@ -1,0 +1,139 @@
+//! The picking backend: bevy_picking's pointer events, fed by Cupola's own BVH.
+//!
+//! Every frame, for each pointer over a window, [`bvh_backend`] casts the ray through the
+//! pointer's pixel against the scene's [`CollisionWorld`] and reports the surface hit as
+//! `PointerHits`. bevy_picking then turns hits into `Pointer<Over>`, `Pointer<Click>`,
+//! `Pointer<Drag>` … events that features observe (the measure tool, hotspot markers next);
+//! bevy_egui reports its windows as hits of a higher order, so the UI blocks the model
+//! under it. The rays use the core camera model ([`cupola_core::visit::camera`]), so they
+//! match the picks the measure tool reads exactly.
+//!
+//! [`DragDistance`] keeps how far the pointer has moved with a button down since its last
+//! press (from bevy_picking's `Pointer<Drag>`): a `Pointer<Click>` after a drag of more than
+//! [`CLICK_SLOP_PX`] is a drag, not a click.
+//!
+//! Limits: one BVH for the whole scene; cameras are taken to fill their window.
+
+use crate::navigation::NavCamera;
+use crate::scene::CollisionWorld;
+use bevy::camera::NormalizedRenderTarget;
+use bevy::ecs::entity::ContainsEntity;
+use bevy::picking::backend::{HitData, PointerHits};
+use bevy::picking::events::{Drag, Pointer, Press};
+use bevy::picking::pointer::{PointerId, PointerLocation};
+use bevy::picking::PickingSystems;
+use bevy::prelude::*;
+use cupola_core::visit::camera::CameraView;
+
+/// How far, in pixels, a pointer may move between press and release for a click.
+pub const CLICK_SLOP_PX: f32 = 4.0;
+
+pub struct BvhPickingPlugin;
+
+impl Plugin for BvhPickingPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<DragDistance>()
+            .add_systems(PreUpdate, bvh_backend.in_set(PickingSystems::Backend))
+            .add_observer(track_press)
+            .add_observer(track_drag);
+    }
+}
+
+/// How far each pointer has been dragged since its last press, pixels.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct DragDistance(pub Vec<(PointerId, f32)>);
+
+impl DragDistance {
+    /// Whether the pointer's last press-and-release was a click rather than a drag.
+    pub fn is_click(&self, pointer: PointerId) -> bool {
+        self.0
+            .iter()
+            .find(|(p, _)| *p == pointer)
+            .is_none_or(|(_, d)| *d <= CLICK_SLOP_PX)
+    }
+
+    fn set(&mut self, pointer: PointerId, d: f32) {
+        match self.0.iter_mut().find(|(p, _)| *p == pointer) {
+            Some(slot) => slot.1 = d,
+            None => self.0.push((pointer, d)),
+        }
+    }
+}
+
+fn track_press(press: On<Pointer<Press>>, mut drags: ResMut<DragDistance>) {
+    if press.entity == press.original_event_target() {
+        drags.set(press.pointer_id, 0.0);
+    }
+}
+
+fn track_drag(drag: On<Pointer<Drag>>, mut drags: ResMut<DragDistance>) {
+    if drag.entity == drag.original_event_target() {
+        let d = drag.distance.length();
+        let longest = drags
+            .0
+            .iter()
+            .find(|(p, _)| *p == drag.pointer_id)
+            .map_or(d, |(_, old)| old.max(d));
+        drags.set(drag.pointer_id, longest);
+    }
+}
+
+/// Vertical field of view of a camera's projection (Bevy's default when not perspective).
+pub fn fov_y(projection: Option<&Projection>) -> f32 {
+    match projection {
+        Some(Projection::Perspective(p)) => p.fov,
+        _ => std::f32::consts::FRAC_PI_4,
+    }
+}
+
+/// The core camera model of a navigation camera (camera-to-world `camera`) filling a
+/// viewport of `size` pixels.
+pub fn camera_view(camera: Mat4, projection: Option<&Projection>, size: Vec2) -> CameraView {
+    CameraView {
+        camera,
+        fov_y: fov_y(projection),
+        viewport: size,
+    }
+}
+
+/// Reports, for every pointer over a window, the surface its ray meets first.
+pub fn bvh_backend(
+    pointers: Query<(&PointerId, &PointerLocation)>,
+    cameras: Query<(Entity, &Camera, &GlobalTransform, Option<&Projection>), With<NavCamera>>,
+    windows: Query<&Window>,
+    world: Option<Res<CollisionWorld>>,
+    mut hits: MessageWriter<PointerHits>,
+) {
+    let Some(world) = world else { return };
+    for (pointer, location) in &pointers {
+        let Some(location) = &location.location else {
+            continue;
+        };
+        let NormalizedRenderTarget::Window(window_ref) = &location.target else {
+            continue;
+        };
+        let Ok(window) = windows.get(window_ref.entity()) else {
+            continue;
+        };
+        let size = Vec2::new(window.width(), window.height());
+        for (entity, camera, transform, projection) in &cameras {
+            if !camera.is_active {
+                continue;
+            }
+            let view = camera_view(transform.to_matrix(), projection, size);
+            let ray = view.ray(location.position);
+            let Some(hit) = world.bvh.cast(&ray, 0.0, f32::INFINITY) else {
+                continue;
+            };
+            let Some(surface) = world.entity(&hit) else {
+                continue;
+            };
+            let data = HitData::new(entity, hit.t, Some(ray.at(hit.t)), Some(hit.normal));
+            hits.write(PointerHits::new(
+                *pointer,
+                vec![(surface, data)],
+                camera.order as f32,
+            ));
+        }
+    }
+}

@@ -1,0 +1,347 @@
+//! The user interface: menu bar, scene panel with georeferenced camera coordinates, status
+//! bar, help overlay and the Open dialog; dropping a `.glb`/`.gltf`/`.ron` file on the window
+//! opens it.
+//!
+//! Built with egui (bevy_egui). The UI only reads state and sends messages
+//! ([`OpenScene`], [`GoToViewpoint`], [`SetNavMode`]); it owns no behaviour a headless test
+//! would need. It tells navigation when it holds the pointer or keyboard ([`PointerOverUi`]),
+//! because bevy_egui does not report pointers over panels.
+
+use crate::navigation::{FrameScene, GoToViewpoint, NavCamera, NavMode, PointerOverUi, SetNavMode};
+use crate::scene::{CurrentScene, OpenScene, SceneStatus};
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, egui};
+use cupola_core::georef::format_mm;
+use std::path::PathBuf;
+
+pub struct UiPlugin;
+
+impl Plugin for UiPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_plugins(EguiPlugin::default())
+            // The walkthrough camera gets the context explicitly (see app::spawn_window_camera).
+            .insert_resource(EguiGlobalSettings {
+                auto_create_primary_context: false,
+                ..default()
+            })
+            .init_resource::<UiState>()
+            .init_resource::<ViewRect>()
+            .add_systems(Update, (open_dropped_files, ui_shortcuts))
+            .configure_sets(
+                EguiPrimaryContextPass,
+                (UiSystems::Panels, UiSystems::Windows).chain(),
+            )
+            .add_systems(EguiPrimaryContextPass, draw_ui.in_set(UiSystems::Panels));
+    }
+}
+
+/// The order the UI is drawn in: the panels first (they set [`ViewRect`]), then each
+/// feature's windows over the 3D view, each feature scheduling its own.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum UiSystems {
+    Panels,
+    Windows,
+}
+
+/// The part of the window the 3D view shows through, between the panels.
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct ViewRect(pub Option<egui::Rect>);
+
+#[derive(Resource, Clone, Debug)]
+pub struct UiState {
+    pub show_help: bool,
+    pub show_open: bool,
+    pub open_path: String,
+}
+
+impl Default for UiState {
+    fn default() -> Self {
+        UiState {
+            show_help: true,
+            show_open: false,
+            open_path: String::new(),
+        }
+    }
+}
+
+/// Every control, shown in the help overlay (and in the README).
+pub const CONTROLS: &[(&str, &str)] = &[
+    ("1 / 2 / 3, Tab", "Orbit / Walk / Fly mode; Tab cycles"),
+    ("W A S D", "Move (orbit: move the target)"),
+    ("E / Space, Q / C", "Up, down (fly and orbit)"),
+    ("Shift", "Run / fly faster"),
+    (
+        "Left drag, arrow keys",
+        "Look around (orbit: turn around the target)",
+    ),
+    ("Right or middle drag", "Pan (orbit)"),
+    ("Mouse wheel", "Zoom (orbit)"),
+    ("Page Down / Page Up", "Next / previous viewpoint"),
+    ("Home", "Back to the spawn viewpoint"),
+    ("F", "Frame the whole scene (orbit)"),
+    ("M", "Measuring tool: off / point / distance"),
+    ("Click", "Pick a point (with a measuring tool on)"),
+    (
+        "Ctrl+O, drop a file",
+        "Open a scene (.ron) or a glTF model (.glb, .gltf)",
+    ),
+    ("F1 or H", "Show or hide the help"),
+    ("Ctrl+Q", "Quit"),
+];
+
+fn open_dropped_files(
+    mut drops: MessageReader<FileDragAndDrop>,
+    mut open: MessageWriter<OpenScene>,
+) {
+    for d in drops.read() {
+        if let FileDragAndDrop::DroppedFile { path_buf, .. } = d {
+            open.write(OpenScene(path_buf.clone()));
+        }
+    }
+}
+
+fn ui_shortcuts(
+    keys: Res<ButtonInput<KeyCode>>,
+    over: Res<PointerOverUi>,
+    mut state: ResMut<UiState>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    let ctrl = keys.any_pressed([KeyCode::ControlLeft, KeyCode::ControlRight]);
+    if keys.just_pressed(KeyCode::F1)
+        || (!over.keyboard && !ctrl && keys.just_pressed(KeyCode::KeyH))
+    {
+        state.show_help = !state.show_help;
+    }
+    if ctrl && keys.just_pressed(KeyCode::KeyO) {
+        state.show_open = true;
+    }
+    if ctrl && keys.just_pressed(KeyCode::KeyQ) {
+        exit.write(AppExit::Success);
+    }
+    if keys.just_pressed(KeyCode::Escape) {
+        state.show_open = false;
+        state.show_help = false;
+    }
+}
+
+/// Scene files and models a user is likely to want, for the Open dialog.
+fn bundled_files() -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for dir in [
+        PathBuf::from("scenes"),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+    ] {
+        if let Ok(rd) = std::fs::read_dir(&dir) {
+            let mut found: Vec<PathBuf> = rd
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+                .collect();
+            found.sort();
+            if !found.is_empty() {
+                out = found;
+                break;
+            }
+        }
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_ui(
+    mut contexts: EguiContexts,
+    mut state: ResMut<UiState>,
+    mut over: ResMut<PointerOverUi>,
+    scene: Option<Res<CurrentScene>>,
+    status: Res<SceneStatus>,
+    cameras: Query<&NavCamera>,
+    mut open: MessageWriter<OpenScene>,
+    mut goto: MessageWriter<GoToViewpoint>,
+    mut modes: MessageWriter<SetNavMode>,
+    mut frame: MessageWriter<FrameScene>,
+    mut exit: MessageWriter<AppExit>,
+    mut view_rect: ResMut<ViewRect>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?.clone();
+    let mut root = egui::Ui::new(
+        ctx.clone(),
+        egui::Id::new("cupola_root"),
+        egui::UiBuilder::new()
+            .layer_id(egui::LayerId::background())
+            .max_rect(ctx.viewport_rect()),
+    );
+    let cam = cameras.iter().next();
+    egui::Panel::top("menu").show(&mut root, |ui| {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…  (Ctrl+O)").clicked() {
+                    state.show_open = true;
+                }
+                if ui.button("Quit  (Ctrl+Q)").clicked() {
+                    exit.write(AppExit::Success);
+                }
+            });
+            ui.menu_button("View", |ui| {
+                for m in NavMode::ALL {
+                    if ui
+                        .selectable_label(cam.is_some_and(|c| c.mode == m), m.label())
+                        .clicked()
+                    {
+                        modes.write(SetNavMode(m));
+                    }
+                }
+                ui.separator();
+                if ui.button("Frame all  (F)").clicked() {
+                    frame.write(FrameScene);
+                }
+                if ui.button("Help  (F1)").clicked() {
+                    state.show_help = !state.show_help;
+                }
+            });
+            if let Some(scene) = &scene {
+                ui.menu_button("Viewpoints", |ui| {
+                    for v in &scene.0.viewpoints {
+                        if ui.button(&v.name).clicked() {
+                            goto.write(GoToViewpoint(v.name.clone()));
+                        }
+                    }
+                    if scene.0.viewpoints.is_empty() {
+                        ui.weak("This scene has no viewpoints");
+                    }
+                });
+            }
+        });
+    });
+    egui::Panel::bottom("status").show(&mut root, |ui| {
+        ui.horizontal(|ui| {
+            let text = match &*status {
+                SceneStatus::Empty => "No scene".to_owned(),
+                SceneStatus::Loading { ready, total } => format!("Loading models… {ready}/{total}"),
+                SceneStatus::BuildingCollision => "Preparing collision geometry…".to_owned(),
+                SceneStatus::Ready { triangles } => format!("Ready · {triangles} triangles"),
+                SceneStatus::Failed(e) => format!("Error: {e}"),
+            };
+            if matches!(*status, SceneStatus::Failed(_)) {
+                ui.colored_label(egui::Color32::from_rgb(230, 90, 80), text);
+            } else {
+                ui.label(text);
+            }
+        });
+    });
+    egui::Panel::left("scene")
+        .default_size(270.0)
+        .show(&mut root, |ui| {
+            let Some(scene) = &scene else {
+                ui.label("No scene open");
+                return;
+            };
+            let def = &scene.0;
+            ui.heading(&def.name);
+            ui.label(egui::RichText::new(&def.georeference.crs).weak());
+            ui.separator();
+            if let Some(cam) = cam {
+                ui.strong("Camera position");
+                let p = def.georeference.to_crs(cam.eye);
+                egui::Grid::new("camera_grid")
+                    .num_columns(2)
+                    .show(ui, |ui| {
+                        for (axis, v) in [("E", p.e), ("N", p.n), ("H", p.h)] {
+                            ui.label(axis);
+                            ui.monospace(format!("{} m", format_mm(v)));
+                            ui.end_row();
+                        }
+                    });
+                if ui.button("Copy coordinates").clicked() {
+                    ctx.copy_text(format!(
+                        "{}\t{}\t{}",
+                        format_mm(p.e),
+                        format_mm(p.n),
+                        format_mm(p.h)
+                    ));
+                }
+                ui.separator();
+                ui.horizontal(|ui| {
+                    ui.label("Mode:");
+                    for m in NavMode::ALL {
+                        if ui.selectable_label(cam.mode == m, m.label()).clicked() {
+                            modes.write(SetNavMode(m));
+                        }
+                    }
+                });
+            }
+            ui.separator();
+            ui.strong("Viewpoints");
+            for v in &def.viewpoints {
+                if ui.button(&v.name).clicked() {
+                    goto.write(GoToViewpoint(v.name.clone()));
+                }
+            }
+            ui.separator();
+            ui.small(format!(
+                "Local origin: E {} N {} H {}",
+                format_mm(def.georeference.origin.e),
+                format_mm(def.georeference.origin.n),
+                format_mm(def.georeference.origin.h)
+            ));
+            ui.small("F1: help");
+        });
+    let free = root.available_rect_before_wrap();
+    view_rect.0 = Some(free);
+
+    let mut show_help = state.show_help;
+    egui::Window::new("Controls")
+        .open(&mut show_help)
+        .anchor(egui::Align2::RIGHT_TOP, egui::vec2(-12.0, 36.0))
+        .resizable(false)
+        .collapsible(false)
+        .show(&ctx, |ui| {
+            egui::Grid::new("controls")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    for (k, what) in CONTROLS {
+                        ui.monospace(*k);
+                        ui.label(*what);
+                        ui.end_row();
+                    }
+                });
+        });
+    state.show_help = show_help;
+
+    let mut show_open = state.show_open;
+    let mut chosen: Option<PathBuf> = None;
+    egui::Window::new("Open")
+        .open(&mut show_open)
+        .collapsible(false)
+        .show(&ctx, |ui| {
+            ui.label("A scene (.ron) or a glTF 2.0 model (.glb, .gltf):");
+            let edit = ui.text_edit_singleline(&mut state.open_path);
+            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if (ui.button("Open").clicked() || enter) && !state.open_path.trim().is_empty() {
+                chosen = Some(PathBuf::from(state.open_path.trim()));
+            }
+            let files = bundled_files();
+            if !files.is_empty() {
+                ui.separator();
+                ui.label("Bundled scenes:");
+                for f in files {
+                    if ui.button(f.display().to_string()).clicked() {
+                        chosen = Some(f);
+                    }
+                }
+            }
+            ui.separator();
+            ui.weak("You can also drop a file on the window.");
+        });
+    if let Some(path) = chosen {
+        open.write(OpenScene(path));
+        show_open = false;
+    }
+    state.show_open = show_open;
+
+    over.pointer = ctx.egui_wants_pointer_input()
+        || ctx.is_pointer_over_egui()
+        || ctx.pointer_latest_pos().is_some_and(|p| !free.contains(p));
+    over.keyboard = ctx.egui_wants_keyboard_input();
+    Ok(())
+}
+

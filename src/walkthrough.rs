@@ -1,0 +1,225 @@
+//! Starting the app: the windowed walkthrough ([`run_walkthrough`]) and one frame drawn
+//! offscreen with no window and no X server ([`render_to_png`]), on any Vulkan driver
+//! including Mesa's software lavapipe. Both add the same feature plugins.
+
+use crate::navigation::{NavCamera, NavMode};
+use crate::{capture, dome, measure, navigation, scene, survey, textures, ui};
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::asset::{AssetMetaCheck, UnapprovedPathMode};
+use bevy::camera::RenderTarget;
+use bevy::prelude::*;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::window::{ExitCondition, WindowResolution};
+use bevy::winit::WinitPlugin;
+use bevy_egui::PrimaryEguiContext;
+use cupola_core::io::scene::SceneDef;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// What `render` draws over the model.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderOverlays {
+    /// The survey points, in green.
+    pub survey_points: bool,
+    /// Surfaces coloured by survey points per m².
+    pub density: bool,
+    /// Segment the dome first and show this view of it.
+    pub dome: Option<dome::DomeView>,
+    /// Segment the dome first and draw its principal directions.
+    pub directions: bool,
+}
+
+/// Options of the windowed walkthrough.
+#[derive(Clone, Debug, Default)]
+pub struct ViewOptions {
+    /// Capture the window to this PNG once the scene is ready, then exit.
+    pub screenshot: Option<PathBuf>,
+    pub size: Option<(u32, u32)>,
+    /// Start on this view of the dome (segmenting it once the scene is in place).
+    pub dome: Option<dome::DomeView>,
+    /// Start with the dome's principal directions drawn (segmenting it likewise).
+    pub directions: bool,
+}
+
+/// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
+/// not name their dome (those that do are segmented by the dome plugin itself).
+fn segment_once_ready(
+    status: Res<scene::SceneStatus>,
+    scene: Res<scene::CurrentScene>,
+    mut sent: Local<bool>,
+    mut run: MessageWriter<dome::RunSegmentation>,
+) {
+    if !*sent && status.is_ready() && scene.0.dome.is_none() {
+        *sent = true;
+        run.write(dome::RunSegmentation);
+    }
+}
+
+/// Sky and ambient light shared by the window and offscreen renders.
+fn environment(app: &mut App) {
+    app.insert_resource(ClearColor(Color::srgb(0.56, 0.71, 0.86)))
+        .insert_resource(GlobalAmbientLight {
+            // Warm: until baked lighting lands, ambient stands in for light bounced off limestone.
+            color: Color::srgb(1.0, 0.95, 0.88),
+            brightness: 900.0,
+            ..default()
+        });
+}
+
+fn asset_plugin() -> AssetPlugin {
+    AssetPlugin {
+        // Scenes and models are opened by absolute path from anywhere on disk.
+        unapproved_path_mode: UnapprovedPathMode::Allow,
+        meta_check: AssetMetaCheck::Never,
+        ..default()
+    }
+}
+
+/// Opens the walkthrough window on `scene`.
+pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
+    let (w, h) = options.size.unwrap_or((1600, 900));
+    let overlay = dome::DomeOverlay {
+        view: options.dome.unwrap_or_default(),
+        directions: options.directions,
+        ..default()
+    };
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: format!("Cupola — {}", scene.name),
+                    resolution: WindowResolution::new(w, h),
+                    ..default()
+                }),
+                ..default()
+            })
+            .set(asset_plugin()),
+    );
+    environment(&mut app);
+    let start_mode = if scene.viewpoints.is_empty() {
+        NavMode::Orbit
+    } else {
+        NavMode::Walk
+    };
+    app.add_plugins((
+        scene::ScenePlugin,
+        navigation::NavigationPlugin,
+        survey::SurveyPlugin,
+        measure::MeasurePlugin,
+        dome::DomePlugin,
+        textures::TextureMipsPlugin,
+        ui::UiPlugin,
+        measure::window::MeasureWindowPlugin,
+        dome::window::DomeWindowPlugin,
+    ))
+    .insert_resource(scene::CurrentScene(scene))
+    .insert_resource(overlay)
+    .add_systems(Startup, move |mut commands: Commands| {
+        commands.spawn((
+            Camera3d::default(),
+            NavCamera {
+                mode: start_mode,
+                ..default()
+            },
+            PrimaryEguiContext,
+            Transform::default(),
+        ));
+    });
+    if overlay.needs_segmentation() {
+        app.add_systems(Update, segment_once_ready);
+    }
+    if let Some(path) = options.screenshot {
+        app.add_plugins(capture::CapturePlugin { path })
+            .insert_resource(capture::CaptureTarget(RenderTarget::Window(
+                bevy::window::WindowRef::Primary,
+            )));
+    }
+    app.run()
+}
+
+/// Renders the scene from a viewpoint (the spawn viewpoint when `None`; a framing of the
+/// whole scene when it has none) to a PNG, offscreen.
+pub fn render_to_png(
+    mut scene: SceneDef,
+    viewpoint: Option<String>,
+    size: (u32, u32),
+    out: PathBuf,
+    overlays: RenderOverlays,
+) -> Result<(), String> {
+    let overlay = dome::DomeOverlay {
+        view: overlays.dome.unwrap_or_default(),
+        directions: overlays.directions,
+        ..default()
+    };
+    if let Some(name) = viewpoint {
+        if scene.viewpoint(&name).is_none() {
+            let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
+            return Err(format!(
+                "the scene has no viewpoint `{name}` (it has: {})",
+                known.join(", ")
+            ));
+        }
+        // The camera is placed at the spawn viewpoint, so make the requested one the spawn.
+        scene.spawn = Some(name);
+    }
+    let mut app = App::new();
+    app.add_plugins((
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                primary_cursor_options: None,
+                exit_condition: ExitCondition::DontExit,
+                close_when_requested: false,
+            })
+            .set(asset_plugin())
+            .disable::<WinitPlugin>(),
+        ScheduleRunnerPlugin::run_loop(Duration::from_secs_f64(1.0 / 60.0)),
+    ));
+    environment(&mut app);
+    app.add_plugins((
+        scene::ScenePlugin,
+        navigation::NavigationPlugin,
+        textures::TextureMipsPlugin,
+        survey::SurveyPlugin,
+        capture::CapturePlugin { path: out },
+    ))
+    .insert_resource(survey::SurveyDisplay {
+        show: overlays.survey_points,
+        density: overlays.density,
+        ..default()
+    })
+    .add_plugins(dome::DomePlugin)
+    .insert_resource(overlay)
+    .insert_resource(scene::CurrentScene(scene))
+    .add_systems(
+        Startup,
+        move |mut commands: Commands, mut images: ResMut<Assets<Image>>| {
+            let mut image =
+                Image::new_target_texture(size.0, size.1, TextureFormat::Rgba8UnormSrgb, None);
+            image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+            let handle = images.add(image);
+            let target = RenderTarget::Image(handle.into());
+            // Orbit mode holds the camera exactly where the viewpoint puts it.
+            commands.spawn((
+                Camera3d::default(),
+                target.clone(),
+                NavCamera {
+                    mode: NavMode::Orbit,
+                    ..default()
+                },
+            ));
+            commands.insert_resource(capture::CaptureTarget(target));
+        },
+    );
+    if overlay.needs_segmentation() {
+        // The capture waits for the result.
+        app.add_systems(Update, segment_once_ready);
+    }
+    match app.run() {
+        AppExit::Success => Ok(()),
+        AppExit::Error(code) => Err(format!(
+            "rendering failed (exit code {code}); see the log above"
+        )),
+    }
+}
