@@ -1,7 +1,7 @@
 use clap::Parser;
-use cupola::{self as app, ViewOptions};
 use cupola::cli::progress_bar::Bar;
 use cupola::cli::{Cli, Command, default_scene_path};
+use cupola::{self as app, ViewOptions};
 use cupola_core::io::scene::scene_for_path;
 use std::process::ExitCode;
 

@@ -18,10 +18,10 @@ use crate::navigation::NavCamera;
 use crate::scene::CollisionWorld;
 use bevy::camera::NormalizedRenderTarget;
 use bevy::ecs::entity::ContainsEntity;
+use bevy::picking::PickingSystems;
 use bevy::picking::backend::{HitData, PointerHits};
 use bevy::picking::events::{Drag, Pointer, Press};
 use bevy::picking::pointer::{PointerId, PointerLocation};
-use bevy::picking::PickingSystems;
 use bevy::prelude::*;
 use cupola_core::visit::camera::CameraView;
 
@@ -33,7 +33,13 @@ pub struct BvhPickingPlugin;
 impl Plugin for BvhPickingPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<DragDistance>()
-            .add_systems(PreUpdate, bvh_backend.in_set(PickingSystems::Backend))
+            // Only where bevy_picking runs (headless tests of other features leave it out).
+            .add_systems(
+                PreUpdate,
+                bvh_backend
+                    .in_set(PickingSystems::Backend)
+                    .run_if(resource_exists::<Messages<PointerHits>>),
+            )
             .add_observer(track_press)
             .add_observer(track_drag);
     }
@@ -96,10 +102,19 @@ pub fn camera_view(camera: Mat4, projection: Option<&Projection>, size: Vec2) ->
     }
 }
 
+/// What the backend reads of a camera. The navigation camera has no parent: its
+/// `Transform` is where it is this frame.
+type PickingCamera = (
+    Entity,
+    Option<&'static Camera>,
+    &'static Transform,
+    Option<&'static Projection>,
+);
+
 /// Reports, for every pointer over a window, the surface its ray meets first.
 pub fn bvh_backend(
     pointers: Query<(&PointerId, &PointerLocation)>,
-    cameras: Query<(Entity, &Camera, &GlobalTransform, Option<&Projection>), With<NavCamera>>,
+    cameras: Query<PickingCamera, With<NavCamera>>,
     windows: Query<&Window>,
     world: Option<Res<CollisionWorld>>,
     mut hits: MessageWriter<PointerHits>,
@@ -117,7 +132,7 @@ pub fn bvh_backend(
         };
         let size = Vec2::new(window.width(), window.height());
         for (entity, camera, transform, projection) in &cameras {
-            if !camera.is_active {
+            if camera.is_some_and(|c| !c.is_active) {
                 continue;
             }
             let view = camera_view(transform.to_matrix(), projection, size);
@@ -132,7 +147,7 @@ pub fn bvh_backend(
             hits.write(PointerHits::new(
                 *pointer,
                 vec![(surface, data)],
-                camera.order as f32,
+                camera.map_or(0, |c| c.order) as f32,
             ));
         }
     }

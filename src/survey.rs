@@ -125,25 +125,25 @@ fn apply_density_view(
         (Entity, &Mesh3d, Option<&Look>, &GlobalTransform),
         With<MeshMaterial3d<StandardMaterial>>,
     >,
-    mut was_on: Local<bool>,
     mut looks: MessageWriter<LookRequest>,
 ) {
+    // Requests take effect the frame they are sent, so the looks say what is coloured.
+    let coloured = |look: Option<&Look>| look.is_some_and(|l| l.has(LookLayer::Density));
+    let any_coloured = surfaces.iter().any(|(_, _, look, _)| coloured(look));
     if !display.density {
-        if std::mem::take(&mut *was_on) {
+        if any_coloured {
             looks.write(LookRequest::clear_layer(LookLayer::Density));
         }
         return;
     }
-    let turned_on = !std::mem::replace(&mut *was_on, true);
-    let uncoloured = |look: Option<&Look>| !look.is_some_and(|l| l.has(LookLayer::Density));
-    if !surfaces.iter().any(|(_, _, look, _)| uncoloured(look)) {
+    if surfaces.iter().all(|(_, _, look, _)| coloured(look)) {
         return;
     }
     // Densities of every surface first, so the ramp is shared; from each surface's own mesh,
     // whatever another view shows on it now.
     let mut found = Vec::new();
     for (e, mesh, look, transform) in &surfaces {
-        if !uncoloured(look) {
+        if coloured(look) {
             continue;
         }
         let original = original_mesh(mesh, look);
@@ -162,9 +162,12 @@ fn apply_density_view(
             cupola_core::survey::density::survey_density(&world, &survey.local, DENSITY_RADIUS_M);
         found.push((e, original.clone(), density));
     }
-    // The ramp is set when the view is turned on; a surface that appears later (a model
-    // still loading) joins it on the same ramp.
-    if turned_on {
+    // The ramp is set by the first surfaces coloured once the view is on; a surface that
+    // appears later (a model still loading) joins it on the same ramp.
+    if found.is_empty() {
+        return;
+    }
+    if !any_coloured {
         let mut all: Vec<f32> = found.iter().flat_map(|(.., d)| d.iter().copied()).collect();
         all.sort_by(f32::total_cmp);
         legend.full = all

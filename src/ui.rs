@@ -12,6 +12,7 @@ use crate::scene::{CurrentScene, OpenScene, SceneStatus};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
+use cupola_core::io::scene::SceneDef;
 use std::path::PathBuf;
 
 pub struct UiPlugin;
@@ -146,20 +147,28 @@ fn bundled_files() -> Vec<PathBuf> {
     out
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What the panels change: messages to the other features (no state of theirs), and where
+/// the 3D view and the pointer are for the features drawn after them.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct UiRequests<'w> {
+    over: ResMut<'w, PointerOverUi>,
+    view_rect: ResMut<'w, ViewRect>,
+    open: MessageWriter<'w, OpenScene>,
+    goto: MessageWriter<'w, GoToViewpoint>,
+    modes: MessageWriter<'w, SetNavMode>,
+    frame: MessageWriter<'w, FrameScene>,
+    exit: MessageWriter<'w, AppExit>,
+}
+
+/// The menu bar, status bar and scene panel; the help and Open windows. Sets [`ViewRect`]
+/// and [`PointerOverUi`] for the features drawn after it.
 fn draw_ui(
     mut contexts: EguiContexts,
     mut state: ResMut<UiState>,
-    mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
     status: Res<SceneStatus>,
     cameras: Query<&NavCamera>,
-    mut open: MessageWriter<OpenScene>,
-    mut goto: MessageWriter<GoToViewpoint>,
-    mut modes: MessageWriter<SetNavMode>,
-    mut frame: MessageWriter<FrameScene>,
-    mut exit: MessageWriter<AppExit>,
-    mut view_rect: ResMut<ViewRect>,
+    mut requests: UiRequests,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let mut root = egui::Ui::new(
@@ -170,130 +179,165 @@ fn draw_ui(
             .max_rect(ctx.viewport_rect()),
     );
     let cam = cameras.iter().next();
+    let scene = scene.as_deref().map(|s| &s.0);
     egui::Panel::top("menu").show(&mut root, |ui| {
-        egui::MenuBar::new().ui(ui, |ui| {
-            ui.menu_button("File", |ui| {
-                if ui.button("Open…  (Ctrl+O)").clicked() {
-                    state.show_open = true;
-                }
-                if ui.button("Quit  (Ctrl+Q)").clicked() {
-                    exit.write(AppExit::Success);
-                }
-            });
-            ui.menu_button("View", |ui| {
-                for m in NavMode::ALL {
-                    if ui
-                        .selectable_label(cam.is_some_and(|c| c.mode == m), m.label())
-                        .clicked()
-                    {
-                        modes.write(SetNavMode(m));
-                    }
-                }
-                ui.separator();
-                if ui.button("Frame all  (F)").clicked() {
-                    frame.write(FrameScene);
-                }
-                if ui.button("Help  (F1)").clicked() {
-                    state.show_help = !state.show_help;
-                }
-            });
-            if let Some(scene) = &scene {
-                ui.menu_button("Viewpoints", |ui| {
-                    for v in &scene.0.viewpoints {
-                        if ui.button(&v.name).clicked() {
-                            goto.write(GoToViewpoint(v.name.clone()));
-                        }
-                    }
-                    if scene.0.viewpoints.is_empty() {
-                        ui.weak("This scene has no viewpoints");
-                    }
-                });
-            }
-        });
+        menu_bar(ui, &mut state, cam, scene, &mut requests)
     });
-    egui::Panel::bottom("status").show(&mut root, |ui| {
-        ui.horizontal(|ui| {
-            let text = match &*status {
-                SceneStatus::Empty => "No scene".to_owned(),
-                SceneStatus::Loading { ready, total } => format!("Loading models… {ready}/{total}"),
-                SceneStatus::BuildingCollision => "Preparing collision geometry…".to_owned(),
-                SceneStatus::Ready { triangles } => format!("Ready · {triangles} triangles"),
-                SceneStatus::Failed(e) => format!("Error: {e}"),
-            };
-            if matches!(*status, SceneStatus::Failed(_)) {
-                ui.colored_label(egui::Color32::from_rgb(230, 90, 80), text);
-            } else {
-                ui.label(text);
-            }
-        });
-    });
+    egui::Panel::bottom("status").show(&mut root, |ui| status_bar(ui, &status));
     egui::Panel::left("scene")
         .default_size(270.0)
         .show(&mut root, |ui| {
-            let Some(scene) = &scene else {
-                ui.label("No scene open");
-                return;
-            };
-            let def = &scene.0;
-            ui.heading(&def.name);
-            ui.label(egui::RichText::new(&def.georeference.crs).weak());
-            ui.separator();
-            if let Some(cam) = cam {
-                ui.strong("Camera position");
-                let p = def.georeference.to_crs(cam.eye);
-                egui::Grid::new("camera_grid")
-                    .num_columns(2)
-                    .show(ui, |ui| {
-                        for (axis, v) in [("E", p.e), ("N", p.n), ("H", p.h)] {
-                            ui.label(axis);
-                            ui.monospace(format!("{} m", format_mm(v)));
-                            ui.end_row();
-                        }
-                    });
-                if ui.button("Copy coordinates").clicked() {
-                    ctx.copy_text(format!(
-                        "{}\t{}\t{}",
-                        format_mm(p.e),
-                        format_mm(p.n),
-                        format_mm(p.h)
-                    ));
-                }
-                ui.separator();
-                ui.horizontal(|ui| {
-                    ui.label("Mode:");
-                    for m in NavMode::ALL {
-                        if ui.selectable_label(cam.mode == m, m.label()).clicked() {
-                            modes.write(SetNavMode(m));
-                        }
-                    }
-                });
-            }
-            ui.separator();
-            ui.strong("Viewpoints");
-            for v in &def.viewpoints {
-                if ui.button(&v.name).clicked() {
-                    goto.write(GoToViewpoint(v.name.clone()));
-                }
-            }
-            ui.separator();
-            ui.small(format!(
-                "Local origin: E {} N {} H {}",
-                format_mm(def.georeference.origin.e),
-                format_mm(def.georeference.origin.n),
-                format_mm(def.georeference.origin.h)
-            ));
-            ui.small("F1: help");
+            scene_panel(ui, &ctx, scene, cam, &mut requests)
         });
     let free = root.available_rect_before_wrap();
-    view_rect.0 = Some(free);
+    requests.view_rect.0 = Some(free);
+    help_window(&ctx, &mut state);
+    if let Some(path) = open_window(&ctx, &mut state) {
+        requests.open.write(OpenScene(path));
+    }
+    requests.over.pointer = ctx.egui_wants_pointer_input()
+        || ctx.is_pointer_over_egui()
+        || ctx.pointer_latest_pos().is_some_and(|p| !free.contains(p));
+    requests.over.keyboard = ctx.egui_wants_keyboard_input();
+    Ok(())
+}
 
+fn menu_bar(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    cam: Option<&NavCamera>,
+    scene: Option<&SceneDef>,
+    requests: &mut UiRequests,
+) {
+    egui::MenuBar::new().ui(ui, |ui| {
+        ui.menu_button("File", |ui| {
+            if ui.button("Open…  (Ctrl+O)").clicked() {
+                state.show_open = true;
+            }
+            if ui.button("Quit  (Ctrl+Q)").clicked() {
+                requests.exit.write(AppExit::Success);
+            }
+        });
+        ui.menu_button("View", |ui| {
+            for m in NavMode::ALL {
+                if ui
+                    .selectable_label(cam.is_some_and(|c| c.mode == m), m.label())
+                    .clicked()
+                {
+                    requests.modes.write(SetNavMode(m));
+                }
+            }
+            ui.separator();
+            if ui.button("Frame all  (F)").clicked() {
+                requests.frame.write(FrameScene);
+            }
+            if ui.button("Help  (F1)").clicked() {
+                state.show_help = !state.show_help;
+            }
+        });
+        if let Some(scene) = scene {
+            ui.menu_button("Viewpoints", |ui| {
+                for v in &scene.viewpoints {
+                    if ui.button(&v.name).clicked() {
+                        requests.goto.write(GoToViewpoint(v.name.clone()));
+                    }
+                }
+                if scene.viewpoints.is_empty() {
+                    ui.weak("This scene has no viewpoints");
+                }
+            });
+        }
+    });
+}
+
+fn status_bar(ui: &mut egui::Ui, status: &SceneStatus) {
+    ui.horizontal(|ui| {
+        let text = match status {
+            SceneStatus::Empty => "No scene".to_owned(),
+            SceneStatus::Loading { ready, total } => format!("Loading models… {ready}/{total}"),
+            SceneStatus::BuildingCollision => "Preparing collision geometry…".to_owned(),
+            SceneStatus::Ready { triangles } => format!("Ready · {triangles} triangles"),
+            SceneStatus::Failed(e) => format!("Error: {e}"),
+        };
+        if matches!(status, SceneStatus::Failed(_)) {
+            ui.colored_label(egui::Color32::from_rgb(230, 90, 80), text);
+        } else {
+            ui.label(text);
+        }
+    });
+}
+
+/// The scene, its CRS, the camera's position in it (to the millimetre, with Copy), the
+/// navigation mode and the viewpoints.
+fn scene_panel(
+    ui: &mut egui::Ui,
+    ctx: &egui::Context,
+    scene: Option<&SceneDef>,
+    cam: Option<&NavCamera>,
+    requests: &mut UiRequests,
+) {
+    let Some(def) = scene else {
+        ui.label("No scene open");
+        return;
+    };
+    ui.heading(&def.name);
+    ui.label(egui::RichText::new(&def.georeference.crs).weak());
+    ui.separator();
+    if let Some(cam) = cam {
+        ui.strong("Camera position");
+        let p = def.georeference.to_crs(cam.eye);
+        egui::Grid::new("camera_grid")
+            .num_columns(2)
+            .show(ui, |ui| {
+                for (axis, v) in [("E", p.e), ("N", p.n), ("H", p.h)] {
+                    ui.label(axis);
+                    ui.monospace(format!("{} m", format_mm(v)));
+                    ui.end_row();
+                }
+            });
+        if ui.button("Copy coordinates").clicked() {
+            ctx.copy_text(format!(
+                "{}\t{}\t{}",
+                format_mm(p.e),
+                format_mm(p.n),
+                format_mm(p.h)
+            ));
+        }
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label("Mode:");
+            for m in NavMode::ALL {
+                if ui.selectable_label(cam.mode == m, m.label()).clicked() {
+                    requests.modes.write(SetNavMode(m));
+                }
+            }
+        });
+    }
+    ui.separator();
+    ui.strong("Viewpoints");
+    for v in &def.viewpoints {
+        if ui.button(&v.name).clicked() {
+            requests.goto.write(GoToViewpoint(v.name.clone()));
+        }
+    }
+    ui.separator();
+    ui.small(format!(
+        "Local origin: E {} N {} H {}",
+        format_mm(def.georeference.origin.e),
+        format_mm(def.georeference.origin.n),
+        format_mm(def.georeference.origin.h)
+    ));
+    ui.small("F1: help");
+}
+
+fn help_window(ctx: &egui::Context, state: &mut UiState) {
     let mut show_help = state.show_help;
     egui::Window::new("Controls")
         .open(&mut show_help)
         .anchor(egui::Align2::RIGHT_TOP, egui::vec2(-12.0, 36.0))
         .resizable(false)
         .collapsible(false)
-        .show(&ctx, |ui| {
+        .show(ctx, |ui| {
             egui::Grid::new("controls")
                 .num_columns(2)
                 .striped(true)
@@ -306,13 +350,16 @@ fn draw_ui(
                 });
         });
     state.show_help = show_help;
+}
 
+/// The Open dialog; the file chosen, if any (the dialog then closes).
+fn open_window(ctx: &egui::Context, state: &mut UiState) -> Option<PathBuf> {
     let mut show_open = state.show_open;
     let mut chosen: Option<PathBuf> = None;
     egui::Window::new("Open")
         .open(&mut show_open)
         .collapsible(false)
-        .show(&ctx, |ui| {
+        .show(ctx, |ui| {
             ui.label("A scene (.ron) or a glTF 2.0 model (.glb, .gltf):");
             let edit = ui.text_edit_singleline(&mut state.open_path);
             let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
@@ -332,16 +379,9 @@ fn draw_ui(
             ui.separator();
             ui.weak("You can also drop a file on the window.");
         });
-    if let Some(path) = chosen {
-        open.write(OpenScene(path));
+    if chosen.is_some() {
         show_open = false;
     }
     state.show_open = show_open;
-
-    over.pointer = ctx.egui_wants_pointer_input()
-        || ctx.is_pointer_over_egui()
-        || ctx.pointer_latest_pos().is_some_and(|p| !free.contains(p));
-    over.keyboard = ctx.egui_wants_keyboard_input();
-    Ok(())
+    chosen
 }
-

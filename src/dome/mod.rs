@@ -387,34 +387,40 @@ fn coloured(original: &Mesh, result: &DomeResult, view: DomeView) -> Option<Mesh
     Some(mesh)
 }
 
+/// What the overlay last showed, and on which surface.
+#[derive(Default)]
+struct Applied {
+    view: Option<(DomeView, u64)>,
+    shown_on: Option<Entity>,
+}
+
 fn apply_overlay(
     analysis: Res<DomeAnalysis>,
     overlay: Res<DomeOverlay>,
-    mut applied: Local<Option<(DomeView, u64)>>,
-    mut shown_on: Local<Option<Entity>>,
+    mut applied: Local<Applied>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
     surfaces: Query<(&Mesh3d, Option<&Look>)>,
     mut looks: MessageWriter<LookRequest>,
 ) {
     let want = (overlay.view, analysis.generation);
-    if *applied == Some(want) {
+    if applied.view == Some(want) {
         return;
     }
     // Hand back the surface shown before (the result may be of another surface now).
-    if let Some(e) = shown_on.take() {
+    if let Some(e) = applied.shown_on.take() {
         looks.write(LookRequest::clear(e, LookLayer::DomeOverlay));
     }
     let Some(result) = &analysis.result else {
-        *applied = Some(want);
+        applied.view = Some(want);
         return;
     };
     let Ok((mesh, look)) = surfaces.get(result.entity) else {
-        *applied = Some(want);
+        applied.view = Some(want);
         return;
     };
     if overlay.view == DomeView::Surface {
-        *applied = Some(want);
+        applied.view = Some(want);
         return;
     }
     let Some(original) = meshes.get(original_mesh(mesh, look)) else {
@@ -422,7 +428,7 @@ fn apply_overlay(
         return;
     };
     let Some(colours) = coloured(original, result, overlay.view) else {
-        *applied = Some(want);
+        applied.view = Some(want);
         return;
     };
     let colours = meshes.add(colours);
@@ -440,8 +446,8 @@ fn apply_overlay(
         Some(colours),
         material,
     ));
-    *shown_on = Some(result.entity);
-    *applied = Some(want);
+    applied.shown_on = Some(result.entity);
+    applied.view = Some(want);
 }
 
 fn draw_lines(

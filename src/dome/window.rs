@@ -65,20 +65,32 @@ fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
 #[derive(Default)]
 pub struct ExportStatus(std::sync::Arc<std::sync::Mutex<String>>);
 
-#[allow(clippy::too_many_arguments)]
+/// The dome's state the window shows and edits, and the requests it sends.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct DomeUi<'w> {
+    analysis: ResMut<'w, DomeAnalysis>,
+    overlay: ResMut<'w, DomeOverlay>,
+    run: MessageWriter<'w, RunSegmentation>,
+    cancel: MessageWriter<'w, CancelSegmentation>,
+}
+
+/// What the zone names drawn on the model need: the camera, the dome's BVH (to hide names
+/// behind the dome) and the part of the window the 3D view shows through.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct ZoneNameView<'w, 's> {
+    cameras: Query<'w, 's, (&'static Transform, Option<&'static Projection>), With<NavCamera>>,
+    collision: Option<Res<'w, crate::scene::CollisionWorld>>,
+    view_rect: Res<'w, crate::ui::ViewRect>,
+}
+
 fn draw_dome_ui(
     mut contexts: EguiContexts,
     export: Local<ExportStatus>,
     session: Option<Res<crate::measure::SessionDir>>,
-    collision: Option<Res<crate::scene::CollisionWorld>>,
-    view_rect: Res<crate::ui::ViewRect>,
-    mut analysis: ResMut<DomeAnalysis>,
-    mut overlay: ResMut<DomeOverlay>,
-    mut run: MessageWriter<RunSegmentation>,
-    mut cancel: MessageWriter<CancelSegmentation>,
-    mut over: ResMut<PointerOverUi>,
-    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
     scene: Option<Res<crate::scene::CurrentScene>>,
+    mut dome: DomeUi,
+    names: ZoneNameView,
+    mut over: ResMut<PointerOverUi>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
@@ -94,99 +106,12 @@ fn draw_dome_ui(
         .default_open(has_dome)
         .resizable(true)
         .show(&ctx, |ui| {
-            ui.horizontal(|ui| {
-                ui.label("Drawing scale 1:");
-                ui.add(egui::DragValue::new(&mut analysis.options.scale).range(1.0..=10000.0).speed(1.0));
-                ui.label("graphic tolerance");
-                ui.add(
-                    egui::DragValue::new(&mut analysis.options.graphic_tolerance_mm)
-                        .range(0.01..=5.0)
-                        .speed(0.01)
-                        .suffix(" mm"),
-                );
-            });
-            ui.small(format!(
-                "Every zone's projection error Δ = R·sin α·(1 − cos α) stays within {:.1} mm on the dome.",
-                analysis.options.tolerance_m() * 1e3
-            ));
-            ui.horizontal(|ui| {
-                if let Some(f) = analysis.progress() {
-                    ui.add(egui::ProgressBar::new(f).desired_width(160.0).show_percentage());
-                    if ui.button("Cancel").clicked() {
-                        cancel.write(CancelSegmentation);
-                    }
-                } else if ui.button("Segment the dome").clicked() {
-                    run.write(RunSegmentation);
-                }
-            });
-            match &analysis.status {
-                DomeStatus::Idle => {
-                    ui.weak("Curvature, sectors and zones of the largest surface, in the background.");
-                }
-                DomeStatus::Running => {
-                    ui.weak("Working in the background; the walkthrough stays live.");
-                }
-                DomeStatus::Cancelled => {
-                    ui.weak("Cancelled; nothing was kept from that run.");
-                }
-                DomeStatus::Failed(e) => {
-                    ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e);
-                }
-                DomeStatus::Done => {}
-            }
-            let Some(result) = analysis.result.clone() else {
+            segmentation_controls(ui, &mut dome);
+            let Some(result) = dome.analysis.result.clone() else {
                 return;
             };
-            let seg = &result.segmentation;
-            let worst = seg.zones.iter().map(|z| z.delta_max_mm).fold(0.0, f64::max);
-            ui.separator();
-            ui.label(format!(
-                "{}: {} zones in {} sectors at 1:{}; largest Δ {worst:.1} mm of {:.1} mm ({:.2} s)",
-                result.name,
-                seg.zones.len(),
-                seg.sectors.len(),
-                seg.options.scale,
-                seg.tolerance_mm,
-                result.seconds
-            ));
-            ui.small(format!(
-                "Curvature: {:?}, smoothing {:.2} m. K changes sign at {}.",
-                seg.curvature_options.gaussian,
-                seg.curvature_options.smoothing_m,
-                if seg.sign_change_heights.is_empty() {
-                    "no height".to_string()
-                } else {
-                    seg.sign_change_heights
-                        .iter()
-                        .map(|h| format!("{:.2} m above the springing", h - seg.tiers[0]))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                }
-            ));
-            ui.horizontal(|ui| {
-                for (view, label) in [
-                    (DomeView::Surface, "Fresco"),
-                    (DomeView::Gaussian, "Gaussian K"),
-                    (DomeView::Mean, "Mean H"),
-                    (DomeView::Zones, "Zones"),
-                ] {
-                    if ui.selectable_label(overlay.view == view, label).clicked() {
-                        overlay.view = view;
-                    }
-                }
-            });
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut overlay.contours, "Contours");
-                ui.checkbox(&mut overlay.boundaries, "Zone boundaries");
-                ui.checkbox(&mut overlay.labels, "Zone names");
-            });
-            ui.checkbox(&mut overlay.directions, "Principal directions")
-                .on_hover_text("Strokes along the principal direction of strongest bending");
-            match overlay.view {
-                DomeView::Gaussian => legend(ui, &result.gaussian_scale, "1/m²"),
-                DomeView::Mean => legend(ui, &result.mean_scale, "1/m"),
-                _ => {}
-            }
+            result_summary(ui, &result);
+            view_controls(ui, &mut dome.overlay, &result);
             ui.horizontal(|ui| {
                 if ui
                     .button("Export zones")
@@ -199,76 +124,200 @@ fn draw_dome_ui(
                     ui.small(s.as_str());
                 }
             });
-            egui::CollapsingHeader::new("Zone table").show(ui, |ui| {
-                egui::ScrollArea::vertical().max_height(240.0).show(ui, |ui| {
-                    egui::Grid::new("zones").striped(true).show(ui, |ui| {
-                        for h in ["zone", "sector", "area m²", "R m", "α max °", "Δ max mm"] {
-                            ui.strong(h);
-                        }
-                        ui.end_row();
-                        for z in &seg.zones {
-                            ui.monospace(&z.name);
-                            ui.monospace(format!("{:?}", seg.sectors[z.sector].kind));
-                            ui.monospace(format!("{:.2}", z.area_m2));
-                            ui.monospace(if z.radius_m.is_finite() {
-                                format!("{:.2}", z.radius_m)
-                            } else {
-                                "∞".into()
-                            });
-                            ui.monospace(format!("{:.2}", z.alpha_max_deg));
-                            ui.monospace(format!("{:.2}", z.delta_max_mm));
-                            ui.end_row();
-                        }
-                    });
-                });
-            });
+            egui::CollapsingHeader::new("Zone table").show(ui, |ui| zone_table(ui, &result));
         });
-    // Zone names on the model.
-    if overlay.labels
-        && overlay.view != DomeView::Surface
-        && let Some(result) = &analysis.result
-        && let Some((transform, projection)) = cameras.iter().next()
+    if dome.overlay.labels
+        && dome.overlay.view != DomeView::Surface
+        && let Some(result) = &dome.analysis.result
     {
-        let viewport = ctx.content_rect();
-        let size = Vec2::new(viewport.width(), viewport.height());
-        let cam = transform.to_matrix();
-        let fov = crate::picking::fov_y(projection);
-        // Inside the 3D view only, and only where the dome itself does not hide the zone.
-        let painter = ctx
-            .layer_painter(egui::LayerId::new(
-                egui::Order::Background,
-                egui::Id::new("zone_labels"),
-            ))
-            .with_clip_rect(view_rect.0.unwrap_or(viewport));
-        let eye = transform.translation;
-        let visible = |p: Vec3| {
-            let Some(world) = &collision else {
-                return true;
-            };
-            let d = p - eye;
-            let ray = cupola_core::geometry::bvh::Ray::new(eye, d);
-            // Hit distances are in units of d: anything before 0.98 of the way is in front.
-            world
-                .bvh
-                .cast(&ray, 1e-4, 1.0)
-                .is_none_or(|h| h.t > 1.0 - 0.05 / d.length().max(0.05))
-        };
-        for z in &result.segmentation.zones {
-            let at = z.label_at.as_vec3();
-            if !visible(at) {
-                continue;
-            }
-            if let Some(s) = cupola_core::visit::camera::project(&cam, fov, size, at) {
-                painter.text(
-                    egui::pos2(s.x, s.y),
-                    egui::Align2::CENTER_CENTER,
-                    &z.name,
-                    egui::FontId::monospace(13.0),
-                    egui::Color32::BLACK,
-                );
-            }
-        }
+        zone_names(&ctx, &names, result);
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
+}
+
+/// Scale, tolerance, the run with its progress and Cancel, and how the last run ended.
+fn segmentation_controls(ui: &mut egui::Ui, dome: &mut DomeUi) {
+    let analysis = &mut dome.analysis;
+    ui.horizontal(|ui| {
+        ui.label("Drawing scale 1:");
+        ui.add(
+            egui::DragValue::new(&mut analysis.options.scale)
+                .range(1.0..=10000.0)
+                .speed(1.0),
+        );
+        ui.label("graphic tolerance");
+        ui.add(
+            egui::DragValue::new(&mut analysis.options.graphic_tolerance_mm)
+                .range(0.01..=5.0)
+                .speed(0.01)
+                .suffix(" mm"),
+        );
+    });
+    ui.small(format!(
+        "Every zone's projection error Δ = R·sin α·(1 − cos α) stays within {:.1} mm on the dome.",
+        analysis.options.tolerance_m() * 1e3
+    ));
+    ui.horizontal(|ui| {
+        if let Some(f) = analysis.progress() {
+            ui.add(
+                egui::ProgressBar::new(f)
+                    .desired_width(160.0)
+                    .show_percentage(),
+            );
+            if ui.button("Cancel").clicked() {
+                dome.cancel.write(CancelSegmentation);
+            }
+        } else if ui.button("Segment the dome").clicked() {
+            dome.run.write(RunSegmentation);
+        }
+    });
+    match &analysis.status {
+        DomeStatus::Idle => {
+            ui.weak("Curvature, sectors and zones of the largest surface, in the background.");
+        }
+        DomeStatus::Running => {
+            ui.weak("Working in the background; the walkthrough stays live.");
+        }
+        DomeStatus::Cancelled => {
+            ui.weak("Cancelled; nothing was kept from that run.");
+        }
+        DomeStatus::Failed(e) => {
+            ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e);
+        }
+        DomeStatus::Done => {}
+    }
+}
+
+/// What the last run found: zones, sectors, the largest error, the estimator, the sign change.
+fn result_summary(ui: &mut egui::Ui, result: &crate::dome::DomeResult) {
+    let seg = &result.segmentation;
+    let worst = seg.zones.iter().map(|z| z.delta_max_mm).fold(0.0, f64::max);
+    ui.separator();
+    ui.label(format!(
+        "{}: {} zones in {} sectors at 1:{}; largest Δ {worst:.1} mm of {:.1} mm ({:.2} s)",
+        result.name,
+        seg.zones.len(),
+        seg.sectors.len(),
+        seg.options.scale,
+        seg.tolerance_mm,
+        result.seconds
+    ));
+    ui.small(format!(
+        "Curvature: {:?}, smoothing {:.2} m. K changes sign at {}.",
+        seg.curvature_options.gaussian,
+        seg.curvature_options.smoothing_m,
+        if seg.sign_change_heights.is_empty() {
+            "no height".to_string()
+        } else {
+            seg.sign_change_heights
+                .iter()
+                .map(|h| format!("{:.2} m above the springing", h - seg.tiers[0]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    ));
+}
+
+/// The overlay's view, lines, names and strokes, with the legend of the map shown.
+fn view_controls(ui: &mut egui::Ui, overlay: &mut DomeOverlay, result: &crate::dome::DomeResult) {
+    ui.horizontal(|ui| {
+        for (view, label) in [
+            (DomeView::Surface, "Fresco"),
+            (DomeView::Gaussian, "Gaussian K"),
+            (DomeView::Mean, "Mean H"),
+            (DomeView::Zones, "Zones"),
+        ] {
+            if ui.selectable_label(overlay.view == view, label).clicked() {
+                overlay.view = view;
+            }
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut overlay.contours, "Contours");
+        ui.checkbox(&mut overlay.boundaries, "Zone boundaries");
+        ui.checkbox(&mut overlay.labels, "Zone names");
+    });
+    ui.checkbox(&mut overlay.directions, "Principal directions")
+        .on_hover_text("Strokes along the principal direction of strongest bending");
+    match overlay.view {
+        DomeView::Gaussian => legend(ui, &result.gaussian_scale, "1/m²"),
+        DomeView::Mean => legend(ui, &result.mean_scale, "1/m"),
+        _ => {}
+    }
+}
+
+/// Every zone's sector kind, area, radius, largest angle and predicted error.
+fn zone_table(ui: &mut egui::Ui, result: &crate::dome::DomeResult) {
+    let seg = &result.segmentation;
+    egui::ScrollArea::vertical()
+        .max_height(240.0)
+        .show(ui, |ui| {
+            egui::Grid::new("zones").striped(true).show(ui, |ui| {
+                for h in ["zone", "sector", "area m²", "R m", "α max °", "Δ max mm"] {
+                    ui.strong(h);
+                }
+                ui.end_row();
+                for z in &seg.zones {
+                    ui.monospace(&z.name);
+                    ui.monospace(format!("{:?}", seg.sectors[z.sector].kind));
+                    ui.monospace(format!("{:.2}", z.area_m2));
+                    ui.monospace(if z.radius_m.is_finite() {
+                        format!("{:.2}", z.radius_m)
+                    } else {
+                        "∞".into()
+                    });
+                    ui.monospace(format!("{:.2}", z.alpha_max_deg));
+                    ui.monospace(format!("{:.2}", z.delta_max_mm));
+                    ui.end_row();
+                }
+            });
+        });
+}
+
+/// The zone names written on the model, inside the 3D view only, and only where the dome
+/// itself does not hide the zone.
+fn zone_names(ctx: &egui::Context, names: &ZoneNameView, result: &crate::dome::DomeResult) {
+    let Some((transform, projection)) = names.cameras.iter().next() else {
+        return;
+    };
+    let viewport = ctx.content_rect();
+    let size = Vec2::new(viewport.width(), viewport.height());
+    let cam = transform.to_matrix();
+    let fov = crate::picking::fov_y(projection);
+    // Inside the 3D view only, and only where the dome itself does not hide the zone.
+    let painter = ctx
+        .layer_painter(egui::LayerId::new(
+            egui::Order::Background,
+            egui::Id::new("zone_labels"),
+        ))
+        .with_clip_rect(names.view_rect.0.unwrap_or(viewport));
+    let eye = transform.translation;
+    let visible = |p: Vec3| {
+        let Some(world) = &names.collision else {
+            return true;
+        };
+        let d = p - eye;
+        let ray = cupola_core::geometry::bvh::Ray::new(eye, d);
+        // Hit distances are in units of d: anything before 0.98 of the way is in front.
+        world
+            .bvh
+            .cast(&ray, 1e-4, 1.0)
+            .is_none_or(|h| h.t > 1.0 - 0.05 / d.length().max(0.05))
+    };
+    for z in &result.segmentation.zones {
+        let at = z.label_at.as_vec3();
+        if !visible(at) {
+            continue;
+        }
+        if let Some(s) = cupola_core::visit::camera::project(&cam, fov, size, at) {
+            painter.text(
+                egui::pos2(s.x, s.y),
+                egui::Align2::CENTER_CENTER,
+                &z.name,
+                egui::FontId::monospace(13.0),
+                egui::Color32::BLACK,
+            );
+        }
+    }
 }

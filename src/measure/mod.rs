@@ -13,15 +13,15 @@
 //! `~/.local/state/cupola`) and restored when the scene opens again.
 
 use crate::navigation::NavCamera;
+use crate::picking::{BvhPickingPlugin, DragDistance, camera_view};
 use crate::scene::{CollisionWorld, CurrentScene};
 use crate::survey::SceneSurvey;
-use bevy::gizmos::config::GizmoConfigStore;
-use bevy::prelude::*;
-use crate::picking::{BvhPickingPlugin, DragDistance, camera_view};
 use bevy::camera::NormalizedRenderTarget;
 use bevy::ecs::entity::ContainsEntity;
+use bevy::gizmos::config::GizmoConfigStore;
 use bevy::picking::events::{Click, Pointer};
 use bevy::picking::pointer::PointerButton;
+use bevy::prelude::*;
 use cupola_core::visit::measurement::{
     self, Measurement, MeasurementKind, PickedPoint, PointSource,
 };
@@ -205,13 +205,9 @@ fn pick_points(
             local: &survey.local,
             accuracy_mm: survey.accuracy_mm,
         });
-        let Some(Pick { point, hit }) = pick_at(
-            &world.bvh,
-            &scene.0.georeference,
-            &view,
-            pick.pixel,
-            snap,
-        ) else {
+        let Some(Pick { point, hit }) =
+            pick_at(&world.bvh, &scene.0.georeference, &view, pick.pixel, snap)
+        else {
             status.0 = "Nothing under the cursor: pick a point on the model".into();
             continue;
         };

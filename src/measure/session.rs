@@ -110,4 +110,3 @@ pub(super) fn save_session(
         status.0 = format!("cannot save the session: {e}");
     }
 }
-

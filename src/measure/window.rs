@@ -5,12 +5,14 @@
 //! Part of the UI, so left out of headless tests; everything it does goes through the
 //! measure and survey resources it edits.
 
+use crate::measure::ToolMode;
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::CurrentScene;
 use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
+use cupola_core::visit::measurement::{MeasurementKind, PickedPoint};
 use std::path::PathBuf;
 
 /// Adds the Measure window to the UI.
@@ -47,11 +49,8 @@ fn draw_measure_ui(
     cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
     view_rect: Res<ViewRect>,
 ) -> Result {
-    use crate::measure::ToolMode;
-    use cupola_core::visit::measurement::{MeasurementKind, PickedPoint};
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
-    let g = &scene.0.georeference;
     if m.export.is_empty() {
         *m.export = format!(
             "{}-measurements.csv",
@@ -63,128 +62,190 @@ fn draw_measure_ui(
         .default_open(false)
         .resizable(true)
         .show(&ctx, |ui| {
-            ui.horizontal(|ui| {
-                for (mode, label) in [(ToolMode::Off, "Off"), (ToolMode::Point, "Point"), (ToolMode::Distance, "Distance")] {
-                    if ui.selectable_label(m.tool.mode == mode, label).clicked() {
-                        m.tool.mode = mode;
-                        m.tool.pending = None;
-                    }
-                }
-            });
-            ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
-            ui.checkbox(&mut m.display.show, format!("Show survey points ({})", m.survey.points.len()));
-            ui.checkbox(&mut m.display.density, "Density view: survey points per m²");
-            if m.display.density {
-                ui.horizontal(|ui| {
-                    for k in 0..=4 {
-                        let d = m.legend.full * k as f32 / 4.0;
-                        let [r, g, b] = cupola_core::survey::density::colour(d, m.legend.full);
-                        let c = egui::Color32::from_rgb(
-                            (cupola_core::raster::mips::linear_to_srgb(r) * 255.0) as u8,
-                            (cupola_core::raster::mips::linear_to_srgb(g) * 255.0) as u8,
-                            (cupola_core::raster::mips::linear_to_srgb(b) * 255.0) as u8,
-                        );
-                        ui.colored_label(c, "■");
-                        ui.small(format!("{d:.2}"));
-                    }
-                    ui.small("pts/m²");
-                });
-            }
+            tool_controls(ui, &mut m);
             if !m.status.0.is_empty() {
                 ui.label(egui::RichText::new(&m.status.0).italics());
             }
             ui.separator();
-            let mut delete = None;
-            egui::ScrollArea::vertical().max_height(260.0).show(ui, |ui| {
-                for (i, item) in m.list.items.iter_mut().enumerate() {
-                    ui.horizontal(|ui| {
-                        ui.add(egui::TextEdit::singleline(&mut item.name).desired_width(120.0));
-                        if ui.small_button("Delete").clicked() {
-                            delete = Some(i);
-                        }
-                    });
-                    let point = |ui: &mut egui::Ui, p: &PickedPoint| {
-                        ui.monospace(format!(
-                            "E {}  N {}  H {}  ±{:.0} mm",
-                            format_mm(p.crs.e),
-                            format_mm(p.crs.n),
-                            format_mm(p.crs.h),
-                            p.uncertainty_m * 1000.0
-                        ));
-                    };
-                    match &item.kind {
-                        MeasurementKind::Point(p) => point(ui, p),
-                        MeasurementKind::Distance { a, b, reading: r } => {
-                            ui.monospace(format!(
-                                "3D {:.3} m   horizontal {:.3} m\nΔH {:+.3} m   depth {:+.3} m   ±{:.0} mm",
-                                r.distance_3d,
-                                r.horizontal,
-                                r.delta_h,
-                                r.depth,
-                                r.uncertainty_m * 1000.0
-                            ));
-                            point(ui, a);
-                            point(ui, b);
-                        }
-                    }
-                    ui.separator();
-                }
-            });
-            if let Some(i) = delete {
-                m.list.items.remove(i);
-            }
-            ui.horizontal(|ui| {
-                ui.add(egui::TextEdit::singleline(&mut *m.export).desired_width(180.0));
-                if ui.button("Export CSV").clicked() {
-                    let path = PathBuf::from(m.export.trim());
-                    m.status.0 = match crate::measure::export_csv(&m.list, &path) {
-                        Ok(()) => format!("Exported {} measurements to {}", m.list.items.len(), path.display()),
-                        Err(e) => format!("Export failed: {e}"),
-                    };
-                }
-            });
-            egui::CollapsingHeader::new("Survey points").show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    ui.label("Code contains:");
-                    ui.text_edit_singleline(&mut m.display.code_filter);
-                });
-                egui::ScrollArea::vertical().max_height(200.0).show(ui, |ui| {
-                    egui::Grid::new("survey_points").striped(true).show(ui, |ui| {
-                        for p in m.survey.points.iter().filter(|p| m.display.shows(p)) {
-                            ui.monospace(&p.id);
-                            ui.label(&p.code);
-                            ui.monospace(format!(
-                                "{} {} {}",
-                                format_mm(p.position.e),
-                                format_mm(p.position.n),
-                                format_mm(p.position.h)
-                            ));
-                            ui.end_row();
-                        }
-                    });
-                });
-            });
+            measurement_list(ui, &mut m);
+            export_row(ui, &mut m);
+            egui::CollapsingHeader::new("Survey points").show(ui, |ui| survey_list(ui, &mut m));
         });
+    if let Some((transform, projection)) = cameras.iter().next() {
+        let view = InView {
+            ctx: &ctx,
+            georef: &scene.0.georeference,
+            camera: transform.to_matrix(),
+            fov: crate::picking::fov_y(projection),
+        };
+        measurement_labels(&view, &m, view_rect.0);
+        if m.display.show
+            && let Some(pointer) = ctx.pointer_hover_pos()
+            && !over.pointer
+        {
+            survey_point_under(&view, &m, pointer);
+        }
+    }
+    over.pointer |= ctx.is_pointer_over_egui();
+    Ok(())
+}
 
-    // Labels in the 3D view, and the survey point under the cursor.
-    let Some((transform, projection)) = cameras.iter().next() else {
-        return Ok(());
-    };
-    let viewport = ctx.content_rect();
-    let size = bevy::math::Vec2::new(viewport.width(), viewport.height());
-    let cam = transform.to_matrix();
-    let fov = crate::picking::fov_y(projection);
-    let screen = |p: cupola_core::georef::Enh| {
-        cupola_core::visit::camera::project(&cam, fov, size, g.to_local(p))
+/// The tool, snapping, the survey points' display and the density view with its legend.
+fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
+    ui.horizontal(|ui| {
+        for (mode, label) in [
+            (ToolMode::Off, "Off"),
+            (ToolMode::Point, "Point"),
+            (ToolMode::Distance, "Distance"),
+        ] {
+            if ui.selectable_label(m.tool.mode == mode, label).clicked() {
+                m.tool.mode = mode;
+                m.tool.pending = None;
+            }
+        }
+    });
+    ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
+    ui.checkbox(
+        &mut m.display.show,
+        format!("Show survey points ({})", m.survey.points.len()),
+    );
+    ui.checkbox(&mut m.display.density, "Density view: survey points per m²");
+    if m.display.density {
+        ui.horizontal(|ui| {
+            for k in 0..=4 {
+                let d = m.legend.full * k as f32 / 4.0;
+                let [r, g, b] = cupola_core::survey::density::colour(d, m.legend.full);
+                let c = egui::Color32::from_rgb(
+                    (cupola_core::raster::mips::linear_to_srgb(r) * 255.0) as u8,
+                    (cupola_core::raster::mips::linear_to_srgb(g) * 255.0) as u8,
+                    (cupola_core::raster::mips::linear_to_srgb(b) * 255.0) as u8,
+                );
+                ui.colored_label(c, "■");
+                ui.small(format!("{d:.2}"));
+            }
+            ui.small("pts/m²");
+        });
+    }
+}
+
+/// Every measurement: its name (editable), its readings and points, Delete.
+fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
+    let mut delete = None;
+    egui::ScrollArea::vertical()
+        .max_height(260.0)
+        .show(ui, |ui| {
+            for (i, item) in m.list.items.iter_mut().enumerate() {
+                ui.horizontal(|ui| {
+                    ui.add(egui::TextEdit::singleline(&mut item.name).desired_width(120.0));
+                    if ui.small_button("Delete").clicked() {
+                        delete = Some(i);
+                    }
+                });
+                let point = |ui: &mut egui::Ui, p: &PickedPoint| {
+                    ui.monospace(format!(
+                        "E {}  N {}  H {}  ±{:.0} mm",
+                        format_mm(p.crs.e),
+                        format_mm(p.crs.n),
+                        format_mm(p.crs.h),
+                        p.uncertainty_m * 1000.0
+                    ));
+                };
+                match &item.kind {
+                    MeasurementKind::Point(p) => point(ui, p),
+                    MeasurementKind::Distance { a, b, reading: r } => {
+                        ui.monospace(format!(
+                        "3D {:.3} m   horizontal {:.3} m\nΔH {:+.3} m   depth {:+.3} m   ±{:.0} mm",
+                        r.distance_3d,
+                        r.horizontal,
+                        r.delta_h,
+                        r.depth,
+                        r.uncertainty_m * 1000.0
+                    ));
+                        point(ui, a);
+                        point(ui, b);
+                    }
+                }
+                ui.separator();
+            }
+        });
+    if let Some(i) = delete {
+        m.list.items.remove(i);
+    }
+}
+
+/// The CSV export: a path and the button.
+fn export_row(ui: &mut egui::Ui, m: &mut MeasureUi) {
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut *m.export).desired_width(180.0));
+        if ui.button("Export CSV").clicked() {
+            let path = PathBuf::from(m.export.trim());
+            m.status.0 = match crate::measure::export_csv(&m.list, &path) {
+                Ok(()) => format!(
+                    "Exported {} measurements to {}",
+                    m.list.items.len(),
+                    path.display()
+                ),
+                Err(e) => format!("Export failed: {e}"),
+            };
+        }
+    });
+}
+
+/// The survey points whose code contains the filter, with their coordinates.
+fn survey_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
+    ui.horizontal(|ui| {
+        ui.label("Code contains:");
+        ui.text_edit_singleline(&mut m.display.code_filter);
+    });
+    egui::ScrollArea::vertical()
+        .max_height(200.0)
+        .show(ui, |ui| {
+            egui::Grid::new("survey_points")
+                .striped(true)
+                .show(ui, |ui| {
+                    for p in m.survey.points.iter().filter(|p| m.display.shows(p)) {
+                        ui.monospace(&p.id);
+                        ui.label(&p.code);
+                        ui.monospace(format!(
+                            "{} {} {}",
+                            format_mm(p.position.e),
+                            format_mm(p.position.n),
+                            format_mm(p.position.h)
+                        ));
+                        ui.end_row();
+                    }
+                });
+        });
+}
+
+/// How CRS points land on the screen this frame.
+struct InView<'a> {
+    ctx: &'a egui::Context,
+    georef: &'a cupola_core::georef::Georef,
+    camera: Mat4,
+    fov: f32,
+}
+
+impl InView<'_> {
+    fn screen(&self, p: cupola_core::georef::Enh) -> Option<egui::Pos2> {
+        let viewport = self.ctx.content_rect();
+        let size = Vec2::new(viewport.width(), viewport.height());
+        cupola_core::visit::camera::project(&self.camera, self.fov, size, self.georef.to_local(p))
             .map(|s| egui::pos2(s.x, s.y))
-    };
-    // Labels stay inside the 3D view, never over the panels.
-    let painter = ctx
+    }
+}
+
+/// Each measurement's name, or a distance's length at its middle, in the 3D view (never
+/// over the panels).
+fn measurement_labels(view: &InView, m: &MeasureUi, view_rect: Option<egui::Rect>) {
+    let viewport = view.ctx.content_rect();
+    let painter = view
+        .ctx
         .layer_painter(egui::LayerId::new(
             egui::Order::Background,
             egui::Id::new("measure_labels"),
         ))
-        .with_clip_rect(view_rect.0.unwrap_or(viewport));
+        .with_clip_rect(view_rect.unwrap_or(viewport));
     let label = |at: egui::Pos2, text: String| {
         painter.text(
             at,
@@ -197,7 +258,7 @@ fn draw_measure_ui(
     for item in &m.list.items {
         match &item.kind {
             MeasurementKind::Point(p) => {
-                if let Some(s) = screen(p.crs) {
+                if let Some(s) = view.screen(p.crs) {
                     label(s, item.name.clone());
                 }
             }
@@ -207,40 +268,39 @@ fn draw_measure_ui(
                     0.5 * (a.crs.n + b.crs.n),
                     0.5 * (a.crs.h + b.crs.h),
                 );
-                if let Some(s) = screen(mid) {
+                if let Some(s) = view.screen(mid) {
                     label(s, format!("{:.3} m", reading.distance_3d));
                 }
             }
         }
     }
-    if m.display.show
-        && let Some(pointer) = ctx.pointer_hover_pos()
-        && !over.pointer
-    {
-        let near = m
-            .survey
-            .points
-            .iter()
-            .filter(|p| m.display.shows(p))
-            .filter_map(|p| screen(p.position).map(|s| (p, s.distance(pointer))))
-            .filter(|(_, d)| *d <= cupola_core::visit::picking::SNAP_PIXELS)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((p, _)) = near {
-            egui::Area::new(egui::Id::new("survey_hover"))
-                .fixed_pos(pointer + egui::vec2(14.0, 10.0))
-                .show(&ctx, |ui| {
-                    egui::Frame::popup(ui.style()).show(ui, |ui| {
-                        ui.strong(format!("{} · {}", p.id, p.code));
-                        ui.monospace(format!(
-                            "E {}\nN {}\nH {}",
-                            format_mm(p.position.e),
-                            format_mm(p.position.n),
-                            format_mm(p.position.h)
-                        ));
-                    });
+}
+
+/// The id, code and coordinates of the survey point under the cursor, in a tooltip.
+fn survey_point_under(view: &InView, m: &MeasureUi, pointer: egui::Pos2) {
+    let ctx = view.ctx;
+    let screen = |p| view.screen(p);
+    let near = m
+        .survey
+        .points
+        .iter()
+        .filter(|p| m.display.shows(p))
+        .filter_map(|p| screen(p.position).map(|s| (p, s.distance(pointer))))
+        .filter(|(_, d)| *d <= cupola_core::visit::picking::SNAP_PIXELS)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((p, _)) = near {
+        egui::Area::new(egui::Id::new("survey_hover"))
+            .fixed_pos(pointer + egui::vec2(14.0, 10.0))
+            .show(ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.strong(format!("{} · {}", p.id, p.code));
+                    ui.monospace(format!(
+                        "E {}\nN {}\nH {}",
+                        format_mm(p.position.e),
+                        format_mm(p.position.n),
+                        format_mm(p.position.h)
+                    ));
                 });
-        }
+            });
     }
-    over.pointer |= ctx.is_pointer_over_egui();
-    Ok(())
 }

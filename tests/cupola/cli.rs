@@ -30,7 +30,12 @@ fn bad_files_are_refused_by_name() {
         "(name: \"x\", georeference: (crs: \"c\", origin: (e: 1.0, n: 2.0, h: oops)))",
     )
     .unwrap();
-    let (ok, err) = cupola(&["render", bad_scene.to_str().unwrap(), "-o", dir.path().join("x.png").to_str().unwrap()]);
+    let (ok, err) = cupola(&[
+        "render",
+        bad_scene.to_str().unwrap(),
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+    ]);
     assert!(!ok && err.contains("bad.ron:1:"), "{err}");
 
     let (ok, err) = cupola(&["view", "/no/such/model.glb"]);
@@ -156,7 +161,9 @@ fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
     }
     // The curvature map shows developable green, positive red and negative blue; the zone
     // map one colour per zone.
-    let img = image::open(dir.path().join("gaussian_top.png")).unwrap().to_rgb8();
+    let img = image::open(dir.path().join("gaussian_top.png"))
+        .unwrap()
+        .to_rgb8();
     let share = |f: &dyn Fn(&image::Rgb<u8>) -> bool| {
         img.pixels().filter(|p| f(p)).count() as f64 / (img.width() * img.height()) as f64
     };

@@ -2,11 +2,11 @@
 //! dome's shell and drum.
 
 use bevy::prelude::*;
-use cupola::look::{Look, LookLayer};
 use cupola::dome::{
     CancelSegmentation, DomeAnalysis, DomeOverlay, DomePlugin, DomeStatus, DomeView,
     RunSegmentation,
 };
+use cupola::look::{Look, LookLayer};
 use cupola_core::generate::dome::{self, DomeSpec, Variant};
 
 fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
@@ -119,7 +119,10 @@ fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     app.update();
     let shown = app.world().get::<Mesh3d>(shell).unwrap().0.clone();
     assert_ne!(shown, handle);
-    let look = app.world().get::<Look>(shell).expect("the look plugin keeps the fresco");
+    let look = app
+        .world()
+        .get::<Look>(shell)
+        .expect("the look plugin keeps the fresco");
     assert_eq!(look.showing(), Some(LookLayer::DomeOverlay));
     assert_eq!(*look.original_mesh(), handle);
     let meshes = app.world().resource::<Assets<Mesh>>();
@@ -274,7 +277,10 @@ fn the_density_view_and_the_dome_overlay_hand_the_surface_back_in_any_order() {
     let gaussian = mesh_of(&app);
     assert_ne!(gaussian, density);
     assert_eq!(layers(&app), (Some(LookLayer::DomeOverlay), true, true));
-    assert_eq!(*app.world().get::<Look>(shell).unwrap().original_mesh(), own);
+    assert_eq!(
+        *app.world().get::<Look>(shell).unwrap().original_mesh(),
+        own
+    );
     // Density off: the overlay stays; overlay off: the own look is back.
     set(&mut app, false, DomeView::Gaussian);
     assert_eq!(mesh_of(&app), gaussian);

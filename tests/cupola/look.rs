@@ -84,13 +84,28 @@ fn the_highest_layer_shows_and_each_clears_on_its_own_in_any_order() {
     assert_eq!(shown(&app, &s), (coloured.clone(), green.clone()));
     ask(
         &mut app,
-        vec![LookRequest::set(s.entity, LookLayer::DomeOverlay, None, red.clone())],
+        vec![LookRequest::set(
+            s.entity,
+            LookLayer::DomeOverlay,
+            None,
+            red.clone(),
+        )],
     );
-    assert_eq!(shown(&app, &s), (s.mesh.clone(), red.clone()), "no mesh: the own mesh");
+    assert_eq!(
+        shown(&app, &s),
+        (s.mesh.clone(), red.clone()),
+        "no mesh: the own mesh"
+    );
     // Clearing the low one changes nothing on screen; clearing the high one, the own look.
-    ask(&mut app, vec![LookRequest::clear(s.entity, LookLayer::Density)]);
+    ask(
+        &mut app,
+        vec![LookRequest::clear(s.entity, LookLayer::Density)],
+    );
     assert_eq!(shown(&app, &s), (s.mesh.clone(), red.clone()));
-    ask(&mut app, vec![LookRequest::clear(s.entity, LookLayer::DomeOverlay)]);
+    ask(
+        &mut app,
+        vec![LookRequest::clear(s.entity, LookLayer::DomeOverlay)],
+    );
     assert_eq!(shown(&app, &s), (s.mesh.clone(), s.material.clone()));
     assert!(app.world().get::<Look>(s.entity).is_none());
 
@@ -99,14 +114,26 @@ fn the_highest_layer_shows_and_each_clears_on_its_own_in_any_order() {
         &mut app,
         vec![
             LookRequest::set(s.entity, LookLayer::DomeOverlay, None, red.clone()),
-            LookRequest::set(s.entity, LookLayer::Density, Some(coloured.clone()), green.clone()),
+            LookRequest::set(
+                s.entity,
+                LookLayer::Density,
+                Some(coloured.clone()),
+                green.clone(),
+            ),
         ],
     );
     assert_eq!(shown(&app, &s), (s.mesh.clone(), red.clone()));
     let look = app.world().get::<Look>(s.entity).unwrap();
-    assert_eq!(*look.original_mesh(), s.mesh, "the original survives two requests in a frame");
+    assert_eq!(
+        *look.original_mesh(),
+        s.mesh,
+        "the original survives two requests in a frame"
+    );
     assert_eq!(*look.original_material(), s.material);
-    ask(&mut app, vec![LookRequest::clear(s.entity, LookLayer::DomeOverlay)]);
+    ask(
+        &mut app,
+        vec![LookRequest::clear(s.entity, LookLayer::DomeOverlay)],
+    );
     assert_eq!(shown(&app, &s), (coloured, green));
     // A layer cleared everywhere at once.
     ask(&mut app, vec![LookRequest::clear_layer(LookLayer::Density)]);
@@ -130,5 +157,8 @@ fn clearing_what_was_never_set_touches_nothing() {
     let gone = app.world_mut().spawn_empty().id();
     app.world_mut().despawn(gone);
     let red = material(&mut app, Color::srgb(1.0, 0.0, 0.0));
-    ask(&mut app, vec![LookRequest::set(gone, LookLayer::Density, None, red)]);
+    ask(
+        &mut app,
+        vec![LookRequest::set(gone, LookLayer::Density, None, red)],
+    );
 }

@@ -177,7 +177,11 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
         assert_eq!(app.world().resource::<Measurements>().items.len(), 2);
     }
     let session = dir.path().join("neoria_arsenal_hall.session.ron");
-    assert!(session.exists(), "no session file in {}", dir.path().display());
+    assert!(
+        session.exists(),
+        "no session file in {}",
+        dir.path().display()
+    );
     // A new run on the same scene starts with the same measurements.
     let mut again = app(dir.path(), DOOR_EYE, DOOR_TARGET);
     let list = again.world().resource::<Measurements>().clone();
@@ -191,7 +195,7 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
     assert_eq!(lines.len(), 3, "{csv}");
     assert!(lines[0].starts_with("name,kind,distance_3d,horizontal,delta_h,depth"));
     assert!(
-        lines[1].starts_with("\"door width\",distance,") && lines[1].contains("5021"),
+        lines[1].starts_with("door width,distance,") && lines[1].contains(",5021"),
         "{}",
         lines[1]
     );
@@ -203,7 +207,8 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
     ));
     again.update();
     assert!(
-        dir.path().join("neoria_arsenal_hall.session.ron.unreadable")
+        dir.path()
+            .join("neoria_arsenal_hall.session.ron.unreadable")
             .exists()
     );
     assert!(
@@ -224,7 +229,10 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
     use bevy::window::WindowRef;
     let dir = temp_dir("measure-click");
     let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
-    app.add_plugins((bevy::picking::PickingPlugin, bevy::picking::InteractionPlugin));
+    app.add_plugins((
+        bevy::picking::PickingPlugin,
+        bevy::picking::InteractionPlugin,
+    ));
     // One entity stands for every surface of the hall, so the backend's hits name it.
     let wall = app.world_mut().spawn(Mesh3d(Handle::default())).id();
     let bvh = super::hall_today();
@@ -243,14 +251,15 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
             bevy::window::PrimaryWindow,
         ))
         .id();
-    let target =
-        NormalizedRenderTarget::Window(WindowRef::Entity(window).normalize(None).unwrap());
+    let target = NormalizedRenderTarget::Window(WindowRef::Entity(window).normalize(None).unwrap());
     let at = |position: Vec2| Location {
         target: target.clone(),
         position,
     };
-    app.world_mut()
-        .spawn((PointerId::Mouse, PointerLocation::new(at(Vec2::new(640.0, 360.0)))));
+    app.world_mut().spawn((
+        PointerId::Mouse,
+        PointerLocation::new(at(Vec2::new(640.0, 360.0))),
+    ));
     set_tool(&mut app, ToolMode::Point, false);
     let send = |app: &mut App, position: Vec2, action: PointerAction| {
         app.world_mut()
@@ -265,8 +274,23 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
     let centre = Vec2::new(640.0, 360.0);
     mv(&mut app, centre, centre + Vec2::X);
     mv(&mut app, centre + Vec2::X, centre);
-    send(&mut app, centre, PointerAction::Press(PointerButton::Primary));
-    send(&mut app, centre, PointerAction::Release(PointerButton::Primary));
+    // The BVH backend reports the wall under the pointer (not only the window behind it).
+    let hovered = app
+        .world()
+        .resource::<bevy::picking::hover::HoverMap>()
+        .get(&PointerId::Mouse)
+        .is_some_and(|hits| hits.contains_key(&wall));
+    assert!(hovered, "the wall is not hovered");
+    send(
+        &mut app,
+        centre,
+        PointerAction::Press(PointerButton::Primary),
+    );
+    send(
+        &mut app,
+        centre,
+        PointerAction::Release(PointerButton::Primary),
+    );
     app.update();
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
     let status = app.world().resource::<MeasureStatus>().0.clone();
@@ -277,13 +301,25 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
     send(&mut app, from, PointerAction::Press(PointerButton::Primary));
     mv(&mut app, from, to);
     mv(&mut app, to, to + Vec2::ONE);
-    send(&mut app, to + Vec2::ONE, PointerAction::Release(PointerButton::Primary));
+    send(
+        &mut app,
+        to + Vec2::ONE,
+        PointerAction::Release(PointerButton::Primary),
+    );
     app.update();
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
     // With the tool off, a click picks nothing.
     set_tool(&mut app, ToolMode::Off, false);
-    send(&mut app, to + Vec2::ONE, PointerAction::Press(PointerButton::Primary));
-    send(&mut app, to + Vec2::ONE, PointerAction::Release(PointerButton::Primary));
+    send(
+        &mut app,
+        to + Vec2::ONE,
+        PointerAction::Press(PointerButton::Primary),
+    );
+    send(
+        &mut app,
+        to + Vec2::ONE,
+        PointerAction::Release(PointerButton::Primary),
+    );
     app.update();
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
 }

@@ -53,7 +53,10 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
 
     let shown = app.world().get::<Mesh3d>(wall).unwrap().0.clone();
     assert_ne!(shown, mesh, "the density view did not replace the mesh");
-    let look = app.world().get::<Look>(wall).expect("the look plugin keeps the original");
+    let look = app
+        .world()
+        .get::<Look>(wall)
+        .expect("the look plugin keeps the original");
     assert_eq!(look.showing(), Some(LookLayer::Density));
     assert_eq!(*look.original_mesh(), mesh);
     assert!(app.world().resource::<DensityLegend>().full > 0.0);
@@ -91,4 +94,52 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
         material
     );
     assert!(app.world().get::<Look>(wall).is_none(), "no override left");
+}
+
+#[test]
+fn the_density_ramp_waits_for_the_surfaces_when_the_view_is_on_before_they_load() {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .add_plugins(SurveyPlugin);
+    let points: Vec<SurveyPoint> = (0..8)
+        .map(|k| SurveyPoint {
+            id: format!("P{k}"),
+            position: Enh::new(0.25 * k as f64, 0.0, 1.5),
+            code: "WALL".into(),
+        })
+        .collect();
+    app.insert_resource(SceneSurvey::new(points, 5.0, &Georef::local()));
+    app.world_mut().resource_mut::<SurveyDisplay>().density = true;
+    // Frames with nothing loaded yet.
+    app.update();
+    app.update();
+    let positions: Vec<Vec3> = (0..=20)
+        .flat_map(|i| [Vec3::new(i as f32, 0.0, 0.0), Vec3::new(i as f32, 3.0, 0.0)])
+        .collect();
+    let indices: Vec<u32> = (0..20u32)
+        .flat_map(|i| [2 * i, 2 * i + 2, 2 * i + 3, 2 * i, 2 * i + 3, 2 * i + 1])
+        .collect();
+    let mesh = Mesh::new(
+        bevy::mesh::PrimitiveTopology::TriangleList,
+        bevy::asset::RenderAssetUsages::default(),
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
+    .with_inserted_indices(bevy::mesh::Indices::U32(indices));
+    let mesh = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
+    let material = app
+        .world_mut()
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    app.world_mut().spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(material),
+        GlobalTransform::IDENTITY,
+    ));
+    app.update();
+    // The ramp comes from the wall's densities (about 0.6 points per m² near its start),
+    // not from the empty frames before it.
+    let full = app.world().resource::<DensityLegend>().full;
+    assert!(full > 0.3 && full < 1.0, "ramp top {full}");
 }

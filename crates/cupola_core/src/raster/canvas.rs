@@ -10,7 +10,7 @@ use crate::raster::font;
 use glam::DVec2;
 
 /// Em size of legend labels and titles, pixels.
-pub const LABEL_SIZE: f32 = 15.0;
+pub const LABEL_SIZE: f32 = 18.0;
 
 /// An RGB image being drawn, with a depth buffer for triangles.
 pub struct Canvas {

@@ -126,25 +126,39 @@ pub struct MeasurementRow {
     pub name: String,
     /// `point` or `distance`.
     pub kind: String,
+    #[serde(serialize_with = "fixed_4")]
     pub distance_3d: Option<f64>,
+    #[serde(serialize_with = "fixed_4")]
     pub horizontal: Option<f64>,
+    #[serde(serialize_with = "fixed_4")]
     pub delta_h: Option<f64>,
+    #[serde(serialize_with = "fixed_4")]
     pub depth: Option<f64>,
+    #[serde(serialize_with = "fixed_4")]
     pub uncertainty: Option<f64>,
-    #[serde(rename = "a_E")]
+    #[serde(rename = "a_E", serialize_with = "fixed_4")]
     pub a_e: Option<f64>,
-    #[serde(rename = "a_N")]
+    #[serde(rename = "a_N", serialize_with = "fixed_4")]
     pub a_n: Option<f64>,
-    #[serde(rename = "a_H")]
+    #[serde(rename = "a_H", serialize_with = "fixed_4")]
     pub a_h: Option<f64>,
     pub a_source: String,
-    #[serde(rename = "b_E")]
+    #[serde(rename = "b_E", serialize_with = "fixed_4")]
     pub b_e: Option<f64>,
-    #[serde(rename = "b_N")]
+    #[serde(rename = "b_N", serialize_with = "fixed_4")]
     pub b_n: Option<f64>,
-    #[serde(rename = "b_H")]
+    #[serde(rename = "b_H", serialize_with = "fixed_4")]
     pub b_h: Option<f64>,
     pub b_source: String,
+}
+
+/// Writes a value with four decimals (`502124.9000`), so columns line up in a spreadsheet;
+/// nothing for a value a row does not have.
+fn fixed_4<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(v) => s.serialize_str(&format!("{v:.4}")),
+        None => s.serialize_none(),
+    }
 }
 
 /// A value as the CSV writes it: rounded to the tenth of a millimetre.
@@ -306,7 +320,8 @@ mod tests {
         let want: Vec<MeasurementRow> = items.iter().map(MeasurementRow::of).collect();
         assert_eq!(rows, want);
         assert_eq!(rows[0].name, "Door, west");
-        assert_eq!(rows[0].a_e, Some(502_345.6789));
+        assert_eq!(rows[0].a_e, Some(502_345.678_9));
+        assert!(text.contains(",502348.1000,"), "{text}");
         assert_eq!(rows[0].a_source, "survey P \"12\", east");
         assert_eq!(rows[1].b_source, "vertex");
         assert_eq!(

@@ -522,7 +522,7 @@ fn holes_non_manifold_edges_and_degenerate_triangles_give_finite_results() {
     let mut nan = m.clone();
     nan.positions[0].x = f32::NAN;
     assert!(matches!(
-            curvature(&nan, &CurvatureOptions::default()).unwrap_err(),
-            MeshError::NonFinite { vertex: 0, .. }
-        ));
+        curvature(&nan, &CurvatureOptions::default()).unwrap_err(),
+        MeshError::NonFinite { vertex: 0, .. }
+    ));
 }
