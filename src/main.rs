@@ -1,3 +1,6 @@
+//! The `cupola` binary: parses the command line ([`cupola::cli`]) and runs the walkthrough,
+//! an offscreen render, or one of the core's jobs with a progress bar and a summary.
+
 use clap::Parser;
 use cupola::cli::progress_bar::Bar;
 use cupola::cli::{Cli, Command, default_scene_path};

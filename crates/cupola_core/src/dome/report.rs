@@ -15,36 +15,66 @@ use glam::{DVec2, DVec3};
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
-/// The zone table: one row per zone.
+/// One row of the zone table (`zones.csv`), as written: lengths in metres, angles in
+/// degrees, errors in millimetres.
+#[derive(serde::Serialize)]
+struct ZoneRow<'a> {
+    zone: &'a str,
+    /// Counted from 1, as the zone names count.
+    sector: usize,
+    sector_kind: String,
+    tier: usize,
+    faces: usize,
+    area_m2: String,
+    /// `inf` where the zone is flat.
+    radius_m: String,
+    alpha_max_deg: String,
+    delta_max_mm: String,
+    tolerance_mm: String,
+}
+
+/// The zone table: one row per zone, through the `csv` crate (quoted where a field needs it).
 pub fn zone_table_csv(seg: &Segmentation) -> String {
-    let mut out = String::from(
-        "zone,sector,sector_kind,tier,faces,area_m2,radius_m,alpha_max_deg,delta_max_mm,tolerance_mm\n",
-    );
-    for z in &seg.zones {
-        let kind = seg
-            .sectors
-            .get(z.sector)
-            .map_or("?".to_string(), |s| format!("{:?}", s.kind));
-        let radius = if z.radius_m.is_finite() {
-            format!("{:.3}", z.radius_m)
-        } else {
-            "inf".into()
-        };
-        out += &format!(
-            "{},{},{},{},{},{:.3},{},{:.3},{:.3},{:.3}\n",
-            z.name,
-            z.sector + 1,
-            kind,
-            z.tier + 1,
-            z.faces,
-            z.area_m2,
-            radius,
-            z.alpha_max_deg,
-            z.delta_max_mm,
-            seg.tolerance_mm
-        );
+    let mut w = csv::Writer::from_writer(Vec::new());
+    if seg.zones.is_empty() {
+        w.write_record([
+            "zone",
+            "sector",
+            "sector_kind",
+            "tier",
+            "faces",
+            "area_m2",
+            "radius_m",
+            "alpha_max_deg",
+            "delta_max_mm",
+            "tolerance_mm",
+        ])
+        .expect("a header writes into memory");
     }
-    out
+    for z in &seg.zones {
+        w.serialize(ZoneRow {
+            zone: &z.name,
+            sector: z.sector + 1,
+            sector_kind: seg
+                .sectors
+                .get(z.sector)
+                .map_or("?".to_string(), |s| format!("{:?}", s.kind)),
+            tier: z.tier + 1,
+            faces: z.faces,
+            area_m2: format!("{:.3}", z.area_m2),
+            radius_m: if z.radius_m.is_finite() {
+                format!("{:.3}", z.radius_m)
+            } else {
+                "inf".into()
+            },
+            alpha_max_deg: format!("{:.3}", z.alpha_max_deg),
+            delta_max_mm: format!("{:.3}", z.delta_max_mm),
+            tolerance_mm: format!("{:.3}", seg.tolerance_mm),
+        })
+        .expect("a zone row serializes into memory");
+    }
+    let bytes = w.into_inner().expect("writing into memory cannot fail");
+    String::from_utf8(bytes).expect("the CSV writer writes the UTF-8 it is given")
 }
 
 /// The zone file's text.

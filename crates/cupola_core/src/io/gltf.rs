@@ -309,9 +309,8 @@ mod tests {
             }],
             images: vec![],
         };
-        let dir = std::env::temp_dir().join(format!("cupola-gltf-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("t.glb");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.glb");
         std::fs::write(&path, write_glb(&doc)).unwrap();
         let back = read_meshes(&path).unwrap();
         assert_eq!(back.len(), 1);
@@ -323,6 +322,5 @@ mod tests {
         );
         std::fs::write(&path, b"glTF\x02\0\0\0garbage").unwrap();
         assert!(read_meshes(&path).unwrap_err().contains("not a valid glTF"));
-        std::fs::remove_dir_all(&dir).ok();
     }
 }

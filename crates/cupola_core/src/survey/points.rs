@@ -65,15 +65,7 @@ pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<SurveyPoint>, SurveyErro
         message,
     };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let header_line = text
-        .lines()
-        .map(str::trim)
-        .find(|l| !l.is_empty() && !l.starts_with('#'))
-        .unwrap_or("");
-    let delimiter = [b',', b';', b'\t']
-        .into_iter()
-        .max_by_key(|d| (header_line.bytes().filter(|b| b == d).count(), *d == b','))
-        .unwrap_or(b',');
+    let delimiter = sniff_delimiter(text);
     let decimal_comma = delimiter == b';';
     let mut reader = csv::ReaderBuilder::new()
         .delimiter(delimiter)
@@ -82,19 +74,7 @@ pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<SurveyPoint>, SurveyErro
         .flexible(true)
         .has_headers(true)
         .from_reader(text.as_bytes());
-    // The line a record starts on, counted from its byte offset (the reader's own count
-    // does not follow CRLF files and skipped comment lines).
-    let line_of = |p: Option<&csv::Position>| {
-        p.map_or(1, |p| {
-            let bytes = text.as_bytes();
-            let mut at = (p.byte() as usize).min(bytes.len());
-            // A record read after a CRLF may start at the LF the reader left.
-            while at < bytes.len() && (bytes[at] == b'\n' || bytes[at] == b'\r') {
-                at += 1;
-            }
-            1 + bytes[..at].iter().filter(|b| **b == b'\n').count()
-        })
-    };
+    let line_of = |p: Option<&csv::Position>| p.map_or(1, |p| line_at(text, p.byte()));
     let csv_error = |e: csv::Error| {
         let line = line_of(e.position());
         err(line, None, format!("not readable as CSV: {e}"))
@@ -153,22 +133,15 @@ pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<SurveyPoint>, SurveyErro
         let cell = |k: usize| record.get(columns[k]).unwrap_or("");
         let num = |k: usize, name: &'static str| -> Result<f64, SurveyError> {
             let raw = cell(k);
-            let text = if decimal_comma {
-                std::borrow::Cow::Owned(raw.replace(',', "."))
-            } else {
-                std::borrow::Cow::Borrowed(raw)
-            };
-            let v: f64 = text
-                .parse()
-                .map_err(|_| err(ln, Some(name), format!("`{raw}` is not a number")))?;
-            if !v.is_finite() {
-                return Err(err(
+            match parse_number(raw, decimal_comma) {
+                None => Err(err(ln, Some(name), format!("`{raw}` is not a number"))),
+                Some(v) if !v.is_finite() => Err(err(
                     ln,
                     Some(name),
                     format!("`{raw}` is not a finite number"),
-                ));
+                )),
+                Some(v) => Ok(v),
             }
-            Ok(v)
         };
         let id = cell(0).to_owned();
         if id.is_empty() {
@@ -189,6 +162,40 @@ pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<SurveyPoint>, SurveyErro
         });
     }
     Ok(points)
+}
+
+/// The delimiter the header line uses most: `,` (also on a tie), `;` or a tab.
+fn sniff_delimiter(text: &str) -> u8 {
+    let header = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("");
+    [b',', b';', b'\t']
+        .into_iter()
+        .max_by_key(|d| (header.bytes().filter(|b| b == d).count(), *d == b','))
+        .unwrap_or(b',')
+}
+
+/// The line (from 1) a record starting at byte `byte` is on, counted in the text itself:
+/// the reader's own count does not follow CRLF files, and a record read after a CRLF may
+/// start at the LF the reader left.
+fn line_at(text: &str, byte: u64) -> usize {
+    let bytes = text.as_bytes();
+    let mut at = (byte as usize).min(bytes.len());
+    while at < bytes.len() && (bytes[at] == b'\n' || bytes[at] == b'\r') {
+        at += 1;
+    }
+    1 + bytes[..at].iter().filter(|b| **b == b'\n').count()
+}
+
+/// A number as written, with a decimal comma where the file uses `;` between fields.
+fn parse_number(raw: &str, decimal_comma: bool) -> Option<f64> {
+    if decimal_comma {
+        raw.replace(',', ".").parse().ok()
+    } else {
+        raw.parse().ok()
+    }
 }
 
 /// One row of a survey CSV as written (coordinates to the tenth of a millimetre).

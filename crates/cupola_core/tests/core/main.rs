@@ -3,6 +3,7 @@
 
 mod dome;
 mod generate;
+mod modules;
 mod no_bevy;
 mod scene_files;
 mod threads;

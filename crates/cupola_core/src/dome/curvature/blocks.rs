@@ -241,6 +241,29 @@ struct Scratch {
     edges: Vec<TriangleEdges>,
 }
 
+impl Scratch {
+    /// Room for a block of `size` vertices (every slot is overwritten before it is read).
+    fn fit(&mut self, size: usize, directions: bool) {
+        if self.fans.len() < size {
+            self.fans.resize(size, FanSums::EMPTY);
+        }
+        if directions && self.tensors.len() < size {
+            self.tensors.resize(size, TensorSums::default());
+        }
+    }
+}
+
+thread_local! {
+    /// Each worker's scratch, kept between blocks and calls: at most one block's worth.
+    static SCRATCH: std::cell::RefCell<Scratch> = const {
+        std::cell::RefCell::new(Scratch {
+            fans: Vec::new(),
+            tensors: Vec::new(),
+            edges: Vec::new(),
+        })
+    };
+}
+
 /// A triangle of the block as the direction fit reads it: its corners' places in the block
 /// (out of range for corners outside it) and its edges.
 #[derive(Clone, Copy)]
@@ -363,17 +386,17 @@ pub(super) fn one_ring_fields(mesh: &Mesh, directions: bool) -> Curvature {
                     boundary,
                 },
             );
-        // One task per block, each with scratch sums of its own worker; rayon hands the
-        // next block to whichever core is free.
+        // One task per block; rayon hands the next block to whichever core is free, and
+        // each worker thread keeps its scratch sums from one block (and one call) to the next.
         let size = BLOCK.min(n);
-        blocks.collect::<Vec<_>>().into_par_iter().for_each_init(
-            || Scratch {
-                fans: vec![FanSums::EMPTY; size],
-                tensors: vec![TensorSums::default(); if directions { size } else { 0 }],
-                edges: Vec::new(),
-            },
-            |scratch, out| block_fields(mesh, &triangles, out, scratch, directions),
-        );
+        blocks.collect::<Vec<_>>().into_par_iter().for_each(|out| {
+            // block_fields starts no parallel work, so no other task runs on this thread
+            // while the scratch is borrowed.
+            SCRATCH.with_borrow_mut(|scratch| {
+                scratch.fit(size, directions);
+                block_fields(mesh, &triangles, out, scratch, directions);
+            })
+        });
     }
     Curvature {
         k1,
