@@ -270,6 +270,11 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
         send(app, to, PointerAction::Move { delta: to - from });
         app.update();
     };
+    let press_release = |app: &mut App, at: Vec2| {
+        send(app, at, PointerAction::Press(PointerButton::Primary));
+        send(app, at, PointerAction::Release(PointerButton::Primary));
+        app.update();
+    };
     // A click: press and release at the same place, over the hall.
     let centre = Vec2::new(640.0, 360.0);
     mv(&mut app, centre, centre + Vec2::X);
@@ -281,17 +286,7 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
         .get(&PointerId::Mouse)
         .is_some_and(|hits| hits.contains_key(&wall));
     assert!(hovered, "the wall is not hovered");
-    send(
-        &mut app,
-        centre,
-        PointerAction::Press(PointerButton::Primary),
-    );
-    send(
-        &mut app,
-        centre,
-        PointerAction::Release(PointerButton::Primary),
-    );
-    app.update();
+    press_release(&mut app, centre);
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
     let status = app.world().resource::<MeasureStatus>().0.clone();
     assert!(status.contains("Point 1"), "{status}");
@@ -310,17 +305,7 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
     // With the tool off, a click picks nothing.
     set_tool(&mut app, ToolMode::Off, false);
-    send(
-        &mut app,
-        to + Vec2::ONE,
-        PointerAction::Press(PointerButton::Primary),
-    );
-    send(
-        &mut app,
-        to + Vec2::ONE,
-        PointerAction::Release(PointerButton::Primary),
-    );
-    app.update();
+    press_release(&mut app, to + Vec2::ONE);
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
 }
 

@@ -6,14 +6,8 @@ use cupola::survey::{DensityLegend, SceneSurvey, SurveyDisplay, SurveyPlugin};
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::survey::points::SurveyPoint;
 
-#[test]
-fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .add_plugins(SurveyPlugin);
-    // A 20 m strip of wall along x with survey points only on its first metres.
+/// A 20 m strip of wall along x, 3 m high, as a Bevy mesh, and a plain material.
+fn wall_strip(app: &mut App) -> (Handle<Mesh>, Handle<StandardMaterial>) {
     let positions: Vec<Vec3> = (0..=20)
         .flat_map(|i| [Vec3::new(i as f32, 0.0, 0.0), Vec3::new(i as f32, 3.0, 0.0)])
         .collect();
@@ -31,6 +25,34 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
         .world_mut()
         .resource_mut::<Assets<StandardMaterial>>()
         .add(StandardMaterial::default());
+    (mesh, material)
+}
+
+/// Eight survey points on the wall's first two metres.
+fn points_near_the_start() -> Vec<SurveyPoint> {
+    (0..8)
+        .map(|k| SurveyPoint {
+            id: format!("P{k}"),
+            position: Enh::new(0.25 * k as f64, 0.0, 1.5),
+            code: "WALL".into(),
+        })
+        .collect()
+}
+
+fn app() -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .add_plugins(SurveyPlugin);
+    app
+}
+
+#[test]
+fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
+    let mut app = app();
+    // A strip of wall with survey points only on its first metres.
+    let (mesh, material) = wall_strip(&mut app);
     let wall = app
         .world_mut()
         .spawn((
@@ -39,15 +61,11 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
             GlobalTransform::IDENTITY,
         ))
         .id();
-    let georef = Georef::local();
-    let points: Vec<SurveyPoint> = (0..8)
-        .map(|k| SurveyPoint {
-            id: format!("P{k}"),
-            position: Enh::new(0.25 * k as f64, 0.0, 1.5),
-            code: "WALL".into(),
-        })
-        .collect();
-    app.insert_resource(SceneSurvey::new(points, 5.0, &georef));
+    app.insert_resource(SceneSurvey::new(
+        points_near_the_start(),
+        5.0,
+        &Georef::local(),
+    ));
     app.world_mut().resource_mut::<SurveyDisplay>().density = true;
     app.update();
 
@@ -98,40 +116,17 @@ fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
 
 #[test]
 fn the_density_ramp_waits_for_the_surfaces_when_the_view_is_on_before_they_load() {
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .add_plugins(SurveyPlugin);
-    let points: Vec<SurveyPoint> = (0..8)
-        .map(|k| SurveyPoint {
-            id: format!("P{k}"),
-            position: Enh::new(0.25 * k as f64, 0.0, 1.5),
-            code: "WALL".into(),
-        })
-        .collect();
-    app.insert_resource(SceneSurvey::new(points, 5.0, &Georef::local()));
+    let mut app = app();
+    app.insert_resource(SceneSurvey::new(
+        points_near_the_start(),
+        5.0,
+        &Georef::local(),
+    ));
     app.world_mut().resource_mut::<SurveyDisplay>().density = true;
     // Frames with nothing loaded yet.
     app.update();
     app.update();
-    let positions: Vec<Vec3> = (0..=20)
-        .flat_map(|i| [Vec3::new(i as f32, 0.0, 0.0), Vec3::new(i as f32, 3.0, 0.0)])
-        .collect();
-    let indices: Vec<u32> = (0..20u32)
-        .flat_map(|i| [2 * i, 2 * i + 2, 2 * i + 3, 2 * i, 2 * i + 3, 2 * i + 1])
-        .collect();
-    let mesh = Mesh::new(
-        bevy::mesh::PrimitiveTopology::TriangleList,
-        bevy::asset::RenderAssetUsages::default(),
-    )
-    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
-    .with_inserted_indices(bevy::mesh::Indices::U32(indices));
-    let mesh = app.world_mut().resource_mut::<Assets<Mesh>>().add(mesh);
-    let material = app
-        .world_mut()
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::default());
+    let (mesh, material) = wall_strip(&mut app);
     app.world_mut().spawn((
         Mesh3d(mesh),
         MeshMaterial3d(material),

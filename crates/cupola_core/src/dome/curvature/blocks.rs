@@ -187,10 +187,15 @@ impl BlockTriangles {
     fn new(mesh: &Mesh) -> BlockTriangles {
         let blocks = mesh.positions.len().div_ceil(BLOCK);
         let count = mesh.triangle_count();
-        let runs = (0..count.div_ceil(RUN))
+        // One run per thread: a run then spans many blocks, so an even share of it is about
+        // what each block's list gets (short runs would fill a few lists far past their
+        // share). The lists of a block are read in run order, that is in triangle order,
+        // so the results are the same for any number of runs.
+        let span = count.div_ceil(rayon::current_num_threads().max(1)).max(1);
+        let runs = (0..count.div_ceil(span))
             .into_par_iter()
             .map(|r| {
-                let run = r * RUN..(r * RUN + RUN).min(count);
+                let run = r * span..(r * span + span).min(count);
                 // Room for an even share each; lists grow where a mesh is uneven. (Built one
                 // by one: a cloned Vec would not keep the capacity.)
                 let share = run.len() / blocks.max(1) + run.len() / (8 * blocks.max(1));
