@@ -220,58 +220,8 @@ const LEGEND: f64 = 110.0;
 /// Draws one picture of `mesh` (the mesh that was segmented) and its segmentation.
 pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width: u32) -> Canvas {
     let positions: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
-    let lo = seg.tiers[0];
-    let lowest = seg.contours.iter().find_map(longest_closed);
-    let param = lowest.map(|l| ArcParam::new(&l.points, seg.centre));
-    let perimeter = param.as_ref().map_or(1.0, |p| p.length);
-    // From the east, anticlockwise.
-    let east = param.as_ref().map_or(0.0, |a| a.at(0.0));
-    let unrolled_u = |p: DVec3| {
-        param.as_ref().map_or(0.0, |a| {
-            (a.at(plan_angle(p, seg.centre)) - east).rem_euclid(a.length)
-        })
-    };
-    // Up the unrolled view: length along the meridian (height where it cannot be read).
-    let closed: Vec<(f64, &[DVec3])> = seg
-        .contours
-        .iter()
-        .filter_map(|c| longest_closed(c).map(|l| (c.height, l.points.as_slice())))
-        .collect();
-    let meridian = MeridianLength::new(&closed, seg.centre, lo);
-    let up = |p: DVec3| meridian.as_ref().map_or(p.y - lo, |m| m.at(p));
-    let ups: Vec<f64> = match view {
-        View::Top => Vec::new(),
-        View::Unrolled => positions.iter().map(|p| up(*p)).collect(),
-    };
-    let top = ups.iter().copied().fold(0.0, f64::max);
-    // Frame: world → pixel.
-    let (min, max) = positions.iter().fold(
-        (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)),
-        |(a, b), p| {
-            let q = crate::dome::contour::plan(*p);
-            (a.min(q), b.max(q))
-        },
-    );
-    let (extent, top_scale) = match view {
-        View::Top => {
-            let e = (max - min).max(DVec2::splat(1e-6));
-            (e, (width as f64 - 2.0 * MARGIN) / e.x)
-        }
-        View::Unrolled => {
-            let e = DVec2::new(perimeter, top.max(1e-6));
-            (e, (width as f64 - 2.0 * MARGIN) / e.x)
-        }
-    };
-    let height = (extent.y * top_scale + 2.0 * MARGIN + LEGEND).ceil() as u32;
-    // A point in pixels, given its arc `u` across and (unrolled) its length `v` up.
-    let to_px = |p: DVec3, u: f64, v: f64| match view {
-        View::Top => DVec2::new(
-            MARGIN + (p.x - min.x) * top_scale,
-            MARGIN + (max.y - -p.z) * top_scale,
-        ),
-        View::Unrolled => DVec2::new(MARGIN + u * top_scale, MARGIN + (top - v) * top_scale),
-    };
-    let mut canvas = Canvas::new(width, height, [1.0, 1.0, 1.0]);
+    let frame = Frame::new(seg, view, &positions, width);
+    let mut canvas = Canvas::new(width, frame.height, [1.0, 1.0, 1.0]);
     let scale = |values: &[f64]| ColourScale::for_values(values, &seg.curvature.area);
     let (field, colour_scale): (Option<&[f64]>, Option<ColourScale>) = match picture {
         Picture::Gaussian => (
@@ -281,94 +231,245 @@ pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width
         Picture::Mean => (Some(&seg.curvature.mean), Some(scale(&seg.curvature.mean))),
         Picture::Zones => (None, None),
     };
-    let us: Vec<f64> = positions.iter().map(|p| unrolled_u(*p)).collect();
+    let colours = |t: usize, idx: [usize; 3]| match (field, colour_scale) {
+        (Some(f), Some(s)) => idx.map(|v| s.colour(f[v])),
+        _ => [zone_colour(seg.zone_of_face[t] as usize); 3],
+    };
+    fill_surface(&mut canvas, mesh, &positions, &frame, colours);
+    draw_lines(&mut canvas, seg, &frame, picture);
+    draw_legend(&mut canvas, seg, &frame, picture, colour_scale);
+    canvas
+}
+
+/// Where a point of the dome lands in the picture: the plan (top view), or arc length along
+/// the lowest contour across and length along the meridian up (unrolled view).
+struct Frame {
+    view: View,
+    centre: DVec2,
+    lo: f64,
+    param: Option<ArcParam>,
+    /// Arc length round the lowest contour, metres.
+    perimeter: f64,
+    /// Arc length of the east (the unrolled view's left edge).
+    east: f64,
+    meridian: Option<MeridianLength>,
+    /// The unrolled view's height, metres.
+    top: f64,
+    /// Plan extent of the mesh (top view).
+    min: DVec2,
+    max: DVec2,
+    /// Pixels per metre.
+    scale: f64,
+    width: u32,
+    height: u32,
+}
+
+impl Frame {
+    fn new(seg: &Segmentation, view: View, positions: &[DVec3], width: u32) -> Frame {
+        let lo = seg.tiers[0];
+        let param = seg
+            .contours
+            .iter()
+            .find_map(longest_closed)
+            .map(|l| ArcParam::new(&l.points, seg.centre));
+        let perimeter = param.as_ref().map_or(1.0, |p| p.length);
+        // From the east, anticlockwise.
+        let east = param.as_ref().map_or(0.0, |a| a.at(0.0));
+        let closed: Vec<(f64, &[DVec3])> = seg
+            .contours
+            .iter()
+            .filter_map(|c| longest_closed(c).map(|l| (c.height, l.points.as_slice())))
+            .collect();
+        let meridian = MeridianLength::new(&closed, seg.centre, lo);
+        let mut frame = Frame {
+            view,
+            centre: seg.centre,
+            lo,
+            param,
+            perimeter,
+            east,
+            meridian,
+            top: 0.0,
+            min: DVec2::splat(f64::MAX),
+            max: DVec2::splat(f64::MIN),
+            scale: 1.0,
+            width,
+            height: 0,
+        };
+        if view == View::Unrolled {
+            frame.top = positions.iter().map(|p| frame.up(*p)).fold(0.0, f64::max);
+        }
+        for p in positions {
+            let q = crate::dome::contour::plan(*p);
+            frame.min = frame.min.min(q);
+            frame.max = frame.max.max(q);
+        }
+        let extent = match view {
+            View::Top => (frame.max - frame.min).max(DVec2::splat(1e-6)),
+            View::Unrolled => DVec2::new(perimeter, frame.top.max(1e-6)),
+        };
+        frame.scale = (width as f64 - 2.0 * MARGIN) / extent.x;
+        frame.height = (extent.y * frame.scale + 2.0 * MARGIN + LEGEND).ceil() as u32;
+        frame
+    }
+
+    /// Arc length across, from the east, anticlockwise.
+    fn u(&self, p: DVec3) -> f64 {
+        self.param.as_ref().map_or(0.0, |a| {
+            (a.at(plan_angle(p, self.centre)) - self.east).rem_euclid(a.length)
+        })
+    }
+
+    /// Up the unrolled view: length along the meridian (height where it cannot be read).
+    fn up(&self, p: DVec3) -> f64 {
+        self.meridian.as_ref().map_or(p.y - self.lo, |m| m.at(p))
+    }
+
+    /// A point in pixels, given its arc `u` across and (unrolled) its length `v` up.
+    fn px(&self, p: DVec3, u: f64, v: f64) -> DVec2 {
+        match self.view {
+            View::Top => DVec2::new(
+                MARGIN + (p.x - self.min.x) * self.scale,
+                MARGIN + (self.max.y - -p.z) * self.scale,
+            ),
+            View::Unrolled => DVec2::new(
+                MARGIN + u * self.scale,
+                MARGIN + (self.top - v) * self.scale,
+            ),
+        }
+    }
+
+    /// A point in pixels, wherever it is on the dome.
+    fn at(&self, p: DVec3) -> DVec2 {
+        self.px(p, self.u(p), self.up(p))
+    }
+}
+
+/// The surface, each triangle in `colours(triangle, corners)`: depth-tested from above in
+/// the top view; in the unrolled view kept together across the seam and drawn on both sides
+/// of it, the copies cut off at the frame.
+fn fill_surface(
+    canvas: &mut Canvas,
+    mesh: &Mesh,
+    positions: &[DVec3],
+    frame: &Frame,
+    colours: impl Fn(usize, [usize; 3]) -> [[f32; 3]; 3],
+) {
+    let (us, ups): (Vec<f64>, Vec<f64>) = match frame.view {
+        View::Top => (Vec::new(), Vec::new()),
+        View::Unrolled => positions
+            .iter()
+            .map(|p| (frame.u(*p), frame.up(*p)))
+            .unzip(),
+    };
+    let perimeter = frame.perimeter;
     for t in 0..mesh.triangle_count() {
         let idx = [0, 1, 2].map(|k| mesh.indices[3 * t + k] as usize);
-        let colours = match (field, colour_scale) {
-            (Some(f), Some(s)) => idx.map(|v| s.colour(f[v])),
-            _ => [zone_colour(seg.zone_of_face[t] as usize); 3],
-        };
-        let depth = idx.map(|v| positions[v].y as f32);
-        match view {
+        let colours = colours(t, idx);
+        match frame.view {
             View::Top => {
-                canvas.triangle(idx.map(|v| to_px(positions[v], 0.0, 0.0)), depth, colours);
+                let depth = idx.map(|v| positions[v].y as f32);
+                canvas.triangle(
+                    idx.map(|v| frame.px(positions[v], 0.0, 0.0)),
+                    depth,
+                    colours,
+                );
             }
             View::Unrolled => {
-                // Keep the triangle together across the seam, and draw it on both sides.
                 let u0 = us[idx[0]];
                 let u = idx.map(|v| {
                     let d = us[v] - u0;
                     us[v] - perimeter * (d / perimeter).round()
                 });
                 for shift in [0.0, perimeter, -perimeter] {
-                    let px = [0, 1, 2].map(|k| to_px(positions[idx[k]], u[k] + shift, ups[idx[k]]));
+                    let px =
+                        [0, 1, 2].map(|k| frame.px(positions[idx[k]], u[k] + shift, ups[idx[k]]));
                     canvas.triangle(px, [0.0; 3], colours);
                 }
             }
         }
     }
-    if view == View::Unrolled {
-        // The copies drawn across the seam end at the frame.
+    if frame.view == View::Unrolled {
+        let (width, height) = (frame.width as f64, frame.height as f64);
         let white = [1.0, 1.0, 1.0];
-        canvas.rect(DVec2::ZERO, DVec2::new(MARGIN, height as f64), white);
-        let right = width as f64 - MARGIN;
+        canvas.rect(DVec2::ZERO, DVec2::new(MARGIN, height), white);
         canvas.rect(
-            DVec2::new(right, 0.0),
-            DVec2::new(width as f64, height as f64),
+            DVec2::new(width - MARGIN, 0.0),
+            DVec2::new(width, height),
             white,
         );
     }
+}
+
+/// Contours (on the curvature maps), zone boundaries, the dashed sign-change contour, and
+/// the zone names (on the zone map).
+fn draw_lines(canvas: &mut Canvas, seg: &Segmentation, frame: &Frame, picture: Picture) {
     let black = [0.0, 0.0, 0.0];
     let path = |canvas: &mut Canvas, points: &[DVec3], closed: bool, thick: u32, dash: u32, c| {
         let n = points.len();
         let segments = if closed { n } else { n.saturating_sub(1) };
         for i in 0..segments {
             let (a, b) = (points[i], points[(i + 1) % n]);
-            let (ua, ub) = (unrolled_u(a), unrolled_u(b));
-            if view == View::Unrolled && (ua - ub).abs() > 0.5 * perimeter {
+            let (ua, ub) = (frame.u(a), frame.u(b));
+            // A segment across the unrolled view's seam would cross the whole picture.
+            if frame.view == View::Unrolled && (ua - ub).abs() > 0.5 * frame.perimeter {
                 continue;
             }
-            canvas.line(to_px(a, ua, up(a)), to_px(b, ub, up(b)), thick, dash, c);
+            let (pa, pb) = (frame.px(a, ua, frame.up(a)), frame.px(b, ub, frame.up(b)));
+            canvas.line(pa, pb, thick, dash, c);
         }
     };
     if picture != Picture::Zones {
         for c in &seg.contours {
             for l in &c.polylines {
-                path(&mut canvas, &l.points, l.closed, 1, 0, [0.25, 0.25, 0.25]);
+                path(canvas, &l.points, l.closed, 1, 0, [0.25, 0.25, 0.25]);
             }
         }
     }
     let thick = if picture == Picture::Zones { 2 } else { 1 };
     for z in &seg.zones {
         for l in &z.boundary {
-            path(&mut canvas, l, true, thick, 0, black);
+            path(canvas, l, true, thick, 0, black);
         }
     }
     for l in &seg.sign_change_lines {
-        path(&mut canvas, &l.points, l.closed, 3, 6, [1.0, 1.0, 1.0]);
+        path(canvas, &l.points, l.closed, 3, 6, [1.0, 1.0, 1.0]);
     }
     if picture == Picture::Zones {
         for z in &seg.zones {
-            let at = to_px(z.label_at, unrolled_u(z.label_at), up(z.label_at));
+            let at = frame.at(z.label_at);
             canvas.text(at, &z.name, LABEL_SIZE, true, black, Some([1.0, 1.0, 1.0]));
         }
     }
-    let legend_origin = DVec2::new(MARGIN, height as f64 - LEGEND + 30.0);
+}
+
+/// The colour scale's legend under a curvature map, or the zone count and tolerance under
+/// the zone map.
+fn draw_legend(
+    canvas: &mut Canvas,
+    seg: &Segmentation,
+    frame: &Frame,
+    picture: Picture,
+    colour_scale: Option<ColourScale>,
+) {
+    let (width, height) = (frame.width as f64, frame.height as f64);
+    let origin = DVec2::new(MARGIN, height - LEGEND + 30.0);
+    let size = DVec2::new(width - 2.0 * MARGIN, 18.0);
     match (picture, colour_scale) {
         (Picture::Gaussian, Some(s)) => canvas.legend(
-            legend_origin,
-            DVec2::new(width as f64 - 2.0 * MARGIN, 18.0),
+            origin,
+            size,
             &s,
             "Gaussian curvature K (m⁻²) · green: |K| near 0, developable · dashed: K changes sign",
         ),
         (Picture::Mean, Some(s)) => canvas.legend(
-            legend_origin,
-            DVec2::new(width as f64 - 2.0 * MARGIN, 18.0),
+            origin,
+            size,
             &s,
             "Mean curvature H (m⁻¹) · dashed: K changes sign",
         ),
         _ => canvas.text(
-            DVec2::new(width as f64 / 2.0, legend_origin.y + 20.0),
+            DVec2::new(width / 2.0, origin.y + 20.0),
             &format!(
                 "{} zones at 1:{} · every predicted error within {:.1} mm",
                 seg.zones.len(),
@@ -377,11 +478,10 @@ pub fn draw(mesh: &Mesh, seg: &Segmentation, picture: Picture, view: View, width
             ),
             LABEL_SIZE,
             true,
-            black,
+            [0.0, 0.0, 0.0],
             None,
         ),
     }
-    canvas
 }
 
 /// Writes the zone file, the zone table and the six images into `dir`; returns the paths.

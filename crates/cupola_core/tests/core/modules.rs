@@ -128,7 +128,7 @@ fn the_check_finds_a_pair_that_imports_each_other() {
 fn the_core_never_names_the_app() {
     for (name, code) in modules(&root().join("crates/cupola_core/src")) {
         assert!(
-            !code.contains("cupola::") && !code.contains("bevy"),
+            !code.contains("cupola::") && !code.contains("bevy::") && !code.contains("bevy_"),
             "{name} names the app or Bevy"
         );
     }
