@@ -52,106 +52,22 @@ pub struct Document {
 
 /// Serialises a document as a `.glb`.
 pub fn write_glb(doc: &Document) -> Vec<u8> {
-    let mut bin: Vec<u8> = Vec::new();
-    let mut views: Vec<Value> = Vec::new();
-    let mut accessors: Vec<Value> = Vec::new();
-
-    let mut push_view = |bin: &mut Vec<u8>, bytes: &[u8], target: Option<u32>| -> usize {
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
-        }
-        let mut v = json!({ "buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len() });
-        if let Some(t) = target {
-            v["target"] = json!(t);
-        }
-        bin.extend_from_slice(bytes);
-        views.push(v);
-        views.len() - 1
-    };
-    const ARRAY_BUFFER: u32 = 34962;
-    const ELEMENT_ARRAY_BUFFER: u32 = 34963;
-    const FLOAT: u32 = 5126;
-    const UNSIGNED_INT: u32 = 5125;
-
-    let mut meshes = Vec::new();
-    for node in &doc.nodes {
-        let m = &node.mesh;
-        let mut attributes = serde_json::Map::new();
-        let pos_bytes: Vec<u8> = m
-            .positions
-            .iter()
-            .flat_map(|p| p.to_array())
-            .flat_map(f32::to_le_bytes)
-            .collect();
-        let b = m.bounds();
-        let view = push_view(&mut bin, &pos_bytes, Some(ARRAY_BUFFER));
-        accessors.push(json!({
-            "bufferView": view, "componentType": FLOAT, "count": m.positions.len(), "type": "VEC3",
-            "min": b.min.to_array(), "max": b.max.to_array(),
-        }));
-        attributes.insert("POSITION".into(), json!(accessors.len() - 1));
-        let mut attr = |name: &str, bytes: Vec<u8>, ty: &str, count: usize| {
-            let view = push_view(&mut bin, &bytes, Some(ARRAY_BUFFER));
-            accessors.push(
-                json!({ "bufferView": view, "componentType": FLOAT, "count": count, "type": ty }),
-            );
-            attributes.insert(name.into(), json!(accessors.len() - 1));
-        };
-        if m.normals.len() == m.positions.len() {
-            let bytes = m
-                .normals
-                .iter()
-                .flat_map(|p| p.to_array())
-                .flat_map(f32::to_le_bytes)
-                .collect();
-            attr("NORMAL", bytes, "VEC3", m.normals.len());
-        }
-        for (name, uv) in [("TEXCOORD_0", &m.uv0), ("TEXCOORD_1", &m.uv1)] {
-            if uv.len() == m.positions.len() {
-                let bytes = uv
-                    .iter()
-                    .flat_map(|p| p.to_array())
-                    .flat_map(f32::to_le_bytes)
-                    .collect();
-                attr(name, bytes, "VEC2", uv.len());
-            }
-        }
-        let idx_bytes: Vec<u8> = m.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-        let view = push_view(&mut bin, &idx_bytes, Some(ELEMENT_ARRAY_BUFFER));
-        accessors.push(json!({ "bufferView": view, "componentType": UNSIGNED_INT, "count": m.indices.len(), "type": "SCALAR" }));
-        meshes.push(json!({
-            "name": node.name,
-            "primitives": [{ "attributes": attributes, "indices": accessors.len() - 1, "material": node.material, "mode": 4 }],
-        }));
-    }
-    let mut images = Vec::new();
-    for img in &doc.images {
-        match img {
-            Image::Uri(uri) => images.push(json!({ "uri": uri })),
+    let mut buffer = Buffer::default();
+    let meshes: Vec<Value> = doc.nodes.iter().map(|n| buffer.mesh(n)).collect();
+    let images: Vec<Value> = doc
+        .images
+        .iter()
+        .map(|img| match img {
+            Image::Uri(uri) => json!({ "uri": uri }),
             Image::Embedded(png) => {
-                let view = push_view(&mut bin, png, None);
-                images.push(json!({ "bufferView": view, "mimeType": "image/png" }));
+                json!({ "bufferView": buffer.view(png, None), "mimeType": "image/png" })
             }
-        }
-    }
+        })
+        .collect();
     let textures: Vec<Value> = (0..doc.images.len())
         .map(|i| json!({ "sampler": 0, "source": i }))
         .collect();
-    let materials: Vec<Value> = doc
-        .materials
-        .iter()
-        .map(|m| {
-            let mut pbr = json!({ "baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness });
-            if let Some(t) = m.base_color_texture {
-                pbr["baseColorTexture"] = json!({ "index": t, "texCoord": 0 });
-            }
-            let mut mat = json!({ "name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": m.double_sided });
-            if let Some(t) = m.normal_texture {
-                mat["normalTexture"] = json!({ "index": t, "texCoord": 0 });
-            }
-            mat
-        })
-        .collect();
+    let materials: Vec<Value> = doc.materials.iter().map(material).collect();
     let mut nodes: Vec<Value> = doc
         .nodes
         .iter()
@@ -161,18 +77,16 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
     nodes.push(
         json!({ "name": doc.root_name, "children": (0..doc.nodes.len()).collect::<Vec<_>>() }),
     );
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
+    buffer.align();
     let mut root = json!({
         "asset": { "version": "2.0", "generator": "cupola" },
         "scene": 0,
         "scenes": [{ "name": doc.root_name, "nodes": [doc.nodes.len()] }],
         "nodes": nodes,
         "meshes": meshes,
-        "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{ "byteLength": bin.len() }],
+        "accessors": buffer.accessors,
+        "bufferViews": buffer.views,
+        "buffers": [{ "byteLength": buffer.bin.len() }],
         "materials": materials,
     });
     if !images.is_empty() {
@@ -182,7 +96,116 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
         root["samplers"] =
             json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]);
     }
-    let mut json_bytes = serde_json::to_vec(&root).expect("glTF JSON is always serialisable");
+    container(&root, &buffer.bin)
+}
+
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+const FLOAT: u32 = 5126;
+const UNSIGNED_INT: u32 = 5125;
+
+/// The binary chunk being laid out, with its buffer views and accessors.
+#[derive(Default)]
+struct Buffer {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+}
+
+impl Buffer {
+    /// Pads the chunk to four bytes, as glTF requires of every view's start and of its end.
+    fn align(&mut self) {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
+        }
+    }
+
+    /// A buffer view of `bytes`; its index.
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        self.align();
+        let mut v = json!({ "buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len() });
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        self.bin.extend_from_slice(bytes);
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    /// An accessor over a new view of `bytes`, with `fields` added; its index.
+    fn accessor(&mut self, bytes: &[u8], target: u32, mut fields: Value) -> usize {
+        fields["bufferView"] = json!(self.view(bytes, Some(target)));
+        self.accessors.push(fields);
+        self.accessors.len() - 1
+    }
+
+    /// A float attribute (`VEC2`, `VEC3`) of `count` elements; its accessor's index.
+    fn attribute(&mut self, floats: impl Iterator<Item = f32>, ty: &str, count: usize) -> usize {
+        let bytes: Vec<u8> = floats.flat_map(f32::to_le_bytes).collect();
+        self.accessor(
+            &bytes,
+            ARRAY_BUFFER,
+            json!({ "componentType": FLOAT, "count": count, "type": ty }),
+        )
+    }
+
+    /// The mesh of a node: its attributes and indices in the chunk, one primitive.
+    fn mesh(&mut self, node: &Node) -> Value {
+        let m = &node.mesh;
+        let mut attributes = serde_json::Map::new();
+        let b = m.bounds();
+        let positions = self.attribute(
+            m.positions.iter().flat_map(|p| p.to_array()),
+            "VEC3",
+            m.positions.len(),
+        );
+        self.accessors[positions]["min"] = json!(b.min.to_array());
+        self.accessors[positions]["max"] = json!(b.max.to_array());
+        attributes.insert("POSITION".into(), json!(positions));
+        if m.normals.len() == m.positions.len() {
+            let normals = self.attribute(
+                m.normals.iter().flat_map(|p| p.to_array()),
+                "VEC3",
+                m.normals.len(),
+            );
+            attributes.insert("NORMAL".into(), json!(normals));
+        }
+        for (name, uv) in [("TEXCOORD_0", &m.uv0), ("TEXCOORD_1", &m.uv1)] {
+            if uv.len() == m.positions.len() {
+                let uvs = self.attribute(uv.iter().flat_map(|p| p.to_array()), "VEC2", uv.len());
+                attributes.insert(name.into(), json!(uvs));
+            }
+        }
+        let idx_bytes: Vec<u8> = m.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let indices = self.accessor(
+            &idx_bytes,
+            ELEMENT_ARRAY_BUFFER,
+            json!({ "componentType": UNSIGNED_INT, "count": m.indices.len(), "type": "SCALAR" }),
+        );
+        json!({
+            "name": node.name,
+            "primitives": [{ "attributes": attributes, "indices": indices, "material": node.material, "mode": 4 }],
+        })
+    }
+}
+
+/// A PBR metallic-roughness material, its textures read through UV0.
+fn material(m: &Material) -> Value {
+    let mut pbr = json!({ "baseColorFactor": m.base_color, "metallicFactor": m.metallic, "roughnessFactor": m.roughness });
+    if let Some(t) = m.base_color_texture {
+        pbr["baseColorTexture"] = json!({ "index": t, "texCoord": 0 });
+    }
+    let mut mat =
+        json!({ "name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": m.double_sided });
+    if let Some(t) = m.normal_texture {
+        mat["normalTexture"] = json!({ "index": t, "texCoord": 0 });
+    }
+    mat
+}
+
+/// The `.glb` container: header, JSON chunk (padded with spaces), binary chunk.
+fn container(root: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut json_bytes = serde_json::to_vec(root).expect("glTF JSON is always serialisable");
     while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
     }
@@ -196,7 +219,7 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
     out.extend_from_slice(&json_bytes);
     out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
+    out.extend_from_slice(bin);
     out
 }
 
