@@ -4,7 +4,7 @@
 use clap::Parser;
 use cupola::cli::progress_bar::Bar;
 use cupola::cli::{Cli, Command, default_scene_path};
-use cupola::{self as app, ViewOptions};
+use cupola::{RenderOverlays, ViewOptions, render_to_png, run_walkthrough};
 use cupola_core::io::scene::scene_for_path;
 use std::process::ExitCode;
 
@@ -66,14 +66,14 @@ fn main() -> ExitCode {
             directions,
         }) => {
             let start = std::time::Instant::now();
-            let overlays = app::RenderOverlays {
+            let overlays = RenderOverlays {
                 survey_points,
                 density,
                 dome: dome.map(Into::into),
                 directions,
             };
             scene_for_path(&scene)
-                .and_then(|s| app::render_to_png(s, viewpoint, size, output.clone(), overlays))
+                .and_then(|s| render_to_png(s, viewpoint, size, output.clone(), overlays))
                 .map(|()| {
                     println!(
                         "wrote {} in {:.1} s",
@@ -95,7 +95,7 @@ fn main() -> ExitCode {
 fn view(path: Option<std::path::PathBuf>, options: ViewOptions) -> Result<(), String> {
     let path = path.unwrap_or_else(default_scene_path);
     let scene = scene_for_path(&path)?;
-    match app::run_walkthrough(scene, options) {
+    match run_walkthrough(scene, options) {
         bevy::app::AppExit::Success => Ok(()),
         bevy::app::AppExit::Error(code) => {
             Err(format!("the walkthrough stopped with exit code {code}"))

@@ -20,7 +20,8 @@ pub struct UiPlugin;
 impl Plugin for UiPlugin {
     fn build(&self, app: &mut App) {
         app.add_plugins(EguiPlugin::default())
-            // The walkthrough camera gets the context explicitly (see app::spawn_window_camera).
+            // The walkthrough camera gets the context explicitly (`PrimaryEguiContext` in
+            // `walkthrough::run_walkthrough`).
             .insert_resource(EguiGlobalSettings {
                 auto_create_primary_context: false,
                 ..default()
