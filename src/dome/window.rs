@@ -283,9 +283,7 @@ fn zone_names(ctx: &egui::Context, names: &ZoneNameView, result: &crate::dome::D
     };
     let viewport = ctx.content_rect();
     let size = Vec2::new(viewport.width(), viewport.height());
-    let cam = transform.to_matrix();
-    let fov = crate::picking::fov_y(projection);
-    // Inside the 3D view only, and only where the dome itself does not hide the zone.
+    let view = crate::picking::camera_view(transform.to_matrix(), projection, size);
     let painter = ctx
         .layer_painter(egui::LayerId::new(
             egui::Order::Background,
@@ -310,7 +308,7 @@ fn zone_names(ctx: &egui::Context, names: &ZoneNameView, result: &crate::dome::D
         if !visible(at) {
             continue;
         }
-        if let Some(s) = cupola_core::visit::camera::project(&cam, fov, size, at) {
+        if let Some(s) = view.project(at) {
             painter.text(
                 egui::pos2(s.x, s.y),
                 egui::Align2::CENTER_CENTER,

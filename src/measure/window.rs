@@ -72,11 +72,12 @@ fn draw_measure_ui(
             egui::CollapsingHeader::new("Survey points").show(ui, |ui| survey_list(ui, &mut m));
         });
     if let Some((transform, projection)) = cameras.iter().next() {
+        let viewport = ctx.content_rect();
+        let size = Vec2::new(viewport.width(), viewport.height());
         let view = InView {
             ctx: &ctx,
             georef: &scene.0.georeference,
-            camera: transform.to_matrix(),
-            fov: crate::picking::fov_y(projection),
+            camera: crate::picking::camera_view(transform.to_matrix(), projection, size),
         };
         measurement_labels(&view, &m, view_rect.0);
         if m.display.show
@@ -222,15 +223,13 @@ fn survey_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
 struct InView<'a> {
     ctx: &'a egui::Context,
     georef: &'a cupola_core::georef::Georef,
-    camera: Mat4,
-    fov: f32,
+    camera: cupola_core::visit::camera::CameraView,
 }
 
 impl InView<'_> {
     fn screen(&self, p: cupola_core::georef::Enh) -> Option<egui::Pos2> {
-        let viewport = self.ctx.content_rect();
-        let size = Vec2::new(viewport.width(), viewport.height());
-        cupola_core::visit::camera::project(&self.camera, self.fov, size, self.georef.to_local(p))
+        self.camera
+            .project(self.georef.to_local(p))
             .map(|s| egui::pos2(s.x, s.y))
     }
 }

@@ -6,8 +6,9 @@ use cupola::survey::{DensityLegend, SceneSurvey, SurveyDisplay, SurveyPlugin};
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::survey::points::SurveyPoint;
 
-/// A 20 m strip of wall along x, 3 m high, as a Bevy mesh, and a plain material.
-fn wall_strip(app: &mut App) -> (Handle<Mesh>, Handle<StandardMaterial>) {
+/// A 20 m strip of wall along x, 3 m high, spawned at the origin: the entity, its mesh and
+/// its plain material.
+fn spawn_wall(app: &mut App) -> (Entity, Handle<Mesh>, Handle<StandardMaterial>) {
     let positions: Vec<Vec3> = (0..=20)
         .flat_map(|i| [Vec3::new(i as f32, 0.0, 0.0), Vec3::new(i as f32, 3.0, 0.0)])
         .collect();
@@ -25,7 +26,15 @@ fn wall_strip(app: &mut App) -> (Handle<Mesh>, Handle<StandardMaterial>) {
         .world_mut()
         .resource_mut::<Assets<StandardMaterial>>()
         .add(StandardMaterial::default());
-    (mesh, material)
+    let wall = app
+        .world_mut()
+        .spawn((
+            Mesh3d(mesh.clone()),
+            MeshMaterial3d(material.clone()),
+            GlobalTransform::IDENTITY,
+        ))
+        .id();
+    (wall, mesh, material)
 }
 
 /// Eight survey points on the wall's first two metres.
@@ -52,15 +61,7 @@ fn app() -> App {
 fn the_density_view_colours_surfaces_by_survey_points_and_restores_them() {
     let mut app = app();
     // A strip of wall with survey points only on its first metres.
-    let (mesh, material) = wall_strip(&mut app);
-    let wall = app
-        .world_mut()
-        .spawn((
-            Mesh3d(mesh.clone()),
-            MeshMaterial3d(material.clone()),
-            GlobalTransform::IDENTITY,
-        ))
-        .id();
+    let (wall, mesh, material) = spawn_wall(&mut app);
     app.insert_resource(SceneSurvey::new(
         points_near_the_start(),
         5.0,
@@ -126,12 +127,7 @@ fn the_density_ramp_waits_for_the_surfaces_when_the_view_is_on_before_they_load(
     // Frames with nothing loaded yet.
     app.update();
     app.update();
-    let (mesh, material) = wall_strip(&mut app);
-    app.world_mut().spawn((
-        Mesh3d(mesh),
-        MeshMaterial3d(material),
-        GlobalTransform::IDENTITY,
-    ));
+    spawn_wall(&mut app);
     app.update();
     // The ramp comes from the wall's densities (about 0.6 points per m² near its start),
     // not from the empty frames before it.

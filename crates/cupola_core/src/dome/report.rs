@@ -33,11 +33,30 @@ struct ZoneRow<'a> {
     tolerance_mm: String,
 }
 
-/// The zone table: one row per zone, through the `csv` crate (quoted where a field needs it).
+/// The zone table: one row per zone ([`crate::io::table`]).
 pub fn zone_table_csv(seg: &Segmentation) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    if seg.zones.is_empty() {
-        w.write_record([
+    let rows = seg.zones.iter().map(|z| ZoneRow {
+        zone: &z.name,
+        sector: z.sector + 1,
+        sector_kind: seg
+            .sectors
+            .get(z.sector)
+            .map_or("?".to_string(), |s| format!("{:?}", s.kind)),
+        tier: z.tier + 1,
+        faces: z.faces,
+        area_m2: format!("{:.3}", z.area_m2),
+        radius_m: if z.radius_m.is_finite() {
+            format!("{:.3}", z.radius_m)
+        } else {
+            "inf".into()
+        },
+        alpha_max_deg: format!("{:.3}", z.alpha_max_deg),
+        delta_max_mm: format!("{:.3}", z.delta_max_mm),
+        tolerance_mm: format!("{:.3}", seg.tolerance_mm),
+    });
+    crate::io::table::csv_text(
+        rows,
+        &[
             "zone",
             "sector",
             "sector_kind",
@@ -48,33 +67,8 @@ pub fn zone_table_csv(seg: &Segmentation) -> String {
             "alpha_max_deg",
             "delta_max_mm",
             "tolerance_mm",
-        ])
-        .expect("a header writes into memory");
-    }
-    for z in &seg.zones {
-        w.serialize(ZoneRow {
-            zone: &z.name,
-            sector: z.sector + 1,
-            sector_kind: seg
-                .sectors
-                .get(z.sector)
-                .map_or("?".to_string(), |s| format!("{:?}", s.kind)),
-            tier: z.tier + 1,
-            faces: z.faces,
-            area_m2: format!("{:.3}", z.area_m2),
-            radius_m: if z.radius_m.is_finite() {
-                format!("{:.3}", z.radius_m)
-            } else {
-                "inf".into()
-            },
-            alpha_max_deg: format!("{:.3}", z.alpha_max_deg),
-            delta_max_mm: format!("{:.3}", z.delta_max_mm),
-            tolerance_mm: format!("{:.3}", seg.tolerance_mm),
-        })
-        .expect("a zone row serializes into memory");
-    }
-    let bytes = w.into_inner().expect("writing into memory cannot fail");
-    String::from_utf8(bytes).expect("the CSV writer writes the UTF-8 it is given")
+        ],
+    )
 }
 
 /// The zone file's text.

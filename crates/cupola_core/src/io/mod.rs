@@ -1,6 +1,7 @@
-//! Files: glTF models, scene files, and the atomic write every file Cupola writes goes
-//! through.
+//! Files: glTF models, scene files, the CSV tables Cupola writes, and the atomic write every
+//! file Cupola writes goes through.
 
 pub mod atomic;
 pub mod gltf;
 pub mod scene;
+pub mod table;

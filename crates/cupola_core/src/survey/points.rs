@@ -214,22 +214,14 @@ struct Row<'a> {
 /// Writes points as survey CSV text, coordinates to the tenth of a millimetre; ids and codes
 /// with commas or quotes are quoted.
 pub fn to_csv(points: &[SurveyPoint]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(points.len() * 48));
-    for p in points {
-        w.serialize(Row {
-            id: &p.id,
-            e: format!("{:.4}", p.position.e),
-            n: format!("{:.4}", p.position.n),
-            h: format!("{:.4}", p.position.h),
-            code: &p.code,
-        })
-        .expect("a CSV row of strings serializes into memory");
-    }
-    if points.is_empty() {
-        return format!("{HEADER}\n");
-    }
-    let bytes = w.into_inner().expect("writing into memory cannot fail");
-    String::from_utf8(bytes).expect("the CSV writer writes the UTF-8 it is given")
+    let rows = points.iter().map(|p| Row {
+        id: &p.id,
+        e: format!("{:.4}", p.position.e),
+        n: format!("{:.4}", p.position.n),
+        h: format!("{:.4}", p.position.h),
+        code: &p.code,
+    });
+    crate::io::table::csv_text(rows, &HEADER.split(',').collect::<Vec<_>>())
 }
 
 #[cfg(test)]

@@ -206,13 +206,9 @@ impl MeasurementRow {
 
 /// Measurements as CSV: one row each ([`MeasurementRow`]), text fields quoted where needed.
 pub fn to_csv(items: &[Measurement]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for m in items {
-        w.serialize(MeasurementRow::of(m))
-            .expect("a measurement row serializes into memory");
-    }
-    if items.is_empty() {
-        w.write_record([
+    crate::io::table::csv_text(
+        items.iter().map(MeasurementRow::of),
+        &[
             "name",
             "kind",
             "distance_3d",
@@ -228,11 +224,8 @@ pub fn to_csv(items: &[Measurement]) -> String {
             "b_N",
             "b_H",
             "b_source",
-        ])
-        .expect("a header writes into memory");
-    }
-    let bytes = w.into_inner().expect("writing into memory cannot fail");
-    String::from_utf8(bytes).expect("the CSV writer writes the UTF-8 it is given")
+        ],
+    )
 }
 
 /// A measurement CSV that cannot be read: the line and what is wrong there.
