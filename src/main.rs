@@ -55,6 +55,47 @@ fn main() -> ExitCode {
             };
             cupola::cli::segment(&model, node.as_deref(), &options, &output).map(|_| ())
         }
+        Some(Command::Develop {
+            model,
+            scale,
+            dpi,
+            tolerance_mm,
+            band,
+            method,
+            cap_above,
+            cap_projection,
+            fresco,
+            node,
+            no_zone_sheets,
+            output,
+        }) => {
+            use cupola_core::dome::development::{CapOptions, DevelopOptions};
+            cupola::cli::develop::run(&cupola::cli::develop::Request {
+                model: &model,
+                node: node.as_deref(),
+                fresco: fresco.as_deref(),
+                segment: cupola_core::dome::zones::SegmentOptions {
+                    scale,
+                    graphic_tolerance_mm: tolerance_mm,
+                    band_m: band,
+                    ..Default::default()
+                },
+                develop: DevelopOptions {
+                    band_m: None,
+                    method: method.into(),
+                    cap: cap_above.map(|above_m| CapOptions {
+                        above_m,
+                        projection: cap_projection.into(),
+                    }),
+                },
+                print: cupola_core::dome::development::sheets::Print { scale, dpi },
+                outputs: cupola_core::dome::development::files::Outputs {
+                    zone_sheets: !no_zone_sheets,
+                    collage: true,
+                },
+                output: &output,
+            })
+        }
         Some(Command::Render {
             scene,
             viewpoint,

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
+pub mod develop;
 pub mod progress_bar;
 
 #[derive(Parser, Debug)]
@@ -88,6 +89,79 @@ pub enum Command {
         #[arg(short, long, default_value = "zones")]
         output: PathBuf,
     },
+    /// Develop a dome into a true-size, printable plan (AMOP): zone sheets, the collage, the
+    /// developed model and the accuracy report.
+    Develop {
+        /// The dome (.glb, .gltf), Y up, textured with its fresco.
+        model: PathBuf,
+        /// Drawing scale denominator N (1:N).
+        #[arg(long, default_value_t = 100.0)]
+        scale: f64,
+        /// Print resolution, dots per inch.
+        #[arg(long, default_value_t = 300.0)]
+        dpi: f64,
+        /// Graphic tolerance on paper, mm; the zones keep within this × N.
+        #[arg(long, default_value_t = 0.2)]
+        tolerance_mm: f64,
+        /// Height of the projection bands, m.
+        #[arg(long, default_value_t = 0.25)]
+        band: f64,
+        /// How bands are projected and joined.
+        #[arg(long, value_enum, default_value = "true-length")]
+        method: MethodArg,
+        /// Develop the summit cap above this height over the impost (m) in one piece.
+        #[arg(long)]
+        cap_above: Option<f64>,
+        /// The cap's projection.
+        #[arg(long, value_enum, default_value = "stereographic")]
+        cap_projection: CapArg,
+        /// The fresco image; the model's own base-colour texture when absent.
+        #[arg(long)]
+        fresco: Option<PathBuf>,
+        /// The mesh node to develop; the one with the most triangles when absent.
+        #[arg(long)]
+        node: Option<String>,
+        /// Write only the collage, not one sheet per zone.
+        #[arg(long)]
+        no_zone_sheets: bool,
+        /// Output folder.
+        #[arg(short, long, default_value = "development")]
+        output: PathBuf,
+    },
+}
+
+/// How `develop` projects and joins the bands.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodArg {
+    /// Each band unrolled to true length and sewn meridian by meridian (Cupola's).
+    TrueLength,
+    /// Orthographic projection, rigid fit, shared vertices merged at their mean (the study's).
+    Study,
+}
+
+impl From<MethodArg> for cupola_core::dome::development::stitch::Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::TrueLength => Self::TrueLength,
+            MethodArg::Study => Self::Study,
+        }
+    }
+}
+
+/// How `develop --cap-above` develops the summit cap.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CapArg {
+    Stereographic,
+    Orthographic,
+}
+
+impl From<CapArg> for cupola_core::dome::development::cap::CapProjection {
+    fn from(c: CapArg) -> Self {
+        match c {
+            CapArg::Stereographic => Self::Stereographic,
+            CapArg::Orthographic => Self::Orthographic,
+        }
+    }
 }
 
 /// The dome views `render --dome` can show.
@@ -148,21 +222,11 @@ pub fn segment(
         options.tolerance_m() * 1e3
     );
     let progress = cupola_core::progress::Progress::default();
-    let bar = progress_bar::Bar::new("segment", 1000);
-    let seg = std::thread::scope(|s| {
-        let job = s.spawn(|| cupola_core::dome::zones::segment_dome(&mesh, options, &progress));
-        while !job.is_finished() {
-            bar.step(
-                (progress.fraction() * 1000.0) as usize,
-                "curvature, sectors, zones",
-            );
-            std::thread::sleep(std::time::Duration::from_millis(100));
-        }
-        job.join()
-            .map_err(|_| "the segmentation stopped unexpectedly".to_string())
-    })?
-    .map_err(|e| format!("{}: {e}", model.display()))?;
-    let seconds = bar.finish();
+    let (seg, seconds) =
+        progress_bar::run_with_bar("segment", "curvature, sectors, zones", &progress, || {
+            cupola_core::dome::zones::segment_dome(&mesh, options, &progress)
+        })?;
+    let seg = seg.map_err(|e| format!("{}: {e}", model.display()))?;
     let written = cupola_core::dome::report::write_all(&mesh, &seg, out)?;
     let c = &seg.curvature_options;
     println!(

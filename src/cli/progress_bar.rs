@@ -45,3 +45,31 @@ impl Bar {
         self.start.elapsed().as_secs_f32()
     }
 }
+
+/// Runs `job` on its own thread while a bar named `label` follows `progress` (a fraction of
+/// 1), naming the step `what`; returns the job's result and the seconds it took. A job that
+/// panics is reported as an error, not passed on.
+pub fn run_with_bar<T: Send>(
+    label: &str,
+    what: &str,
+    progress: &cupola_core::progress::Progress,
+    job: impl FnOnce() -> T + Send,
+) -> Result<(T, f32), String> {
+    let bar = Bar::new(label, 1000);
+    let out = std::thread::scope(|s| {
+        let handle = s.spawn(job);
+        // Checked often, so that the time printed is the job's; redrawn ten times a second.
+        let mut polls = 0u32;
+        while !handle.is_finished() {
+            if polls.is_multiple_of(10) {
+                bar.step((progress.fraction() * 1000.0) as usize, what);
+            }
+            polls += 1;
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        handle
+            .join()
+            .map_err(|_| format!("{label}: the job stopped unexpectedly"))
+    })?;
+    Ok((out, bar.finish()))
+}

@@ -4,6 +4,7 @@
 
 pub mod contour;
 pub mod curvature;
+pub mod development;
 pub mod report;
 pub mod sectors;
 pub mod zones;

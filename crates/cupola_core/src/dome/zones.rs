@@ -18,11 +18,12 @@
 //! The error of a fuse is predicted with the study's equation (3), `Δ = R·sin α·(1 − cos α)`,
 //! for an orthographic projection onto the plane of a mean normal. AMOP projects each band
 //! of a zone (a horizontal slab `band_m` high) onto the plane of the band's own mean normal,
-//! so the prediction is made band by band: across the band, bins `band_m` wide give the
-//! normal's deviation α from the band's mean normal and the projected distance w from the
-//! tangent point; eq. (2), `w = R·sin α·cos α`, gives the radius of the section R, and eq. (3)
-//! the loss Δ. Along the meridian the band's own height bounds α the same way; the two are
-//! added. A zone's R, α max and Δ max are those of its worst point.
+//! so the prediction is made band by band: across the band, a least-squares fit over all its
+//! faces of how their normals turn with their place gives the radius R of the section and the
+//! tangent point ([`band_section`]); the farthest face from the tangent point gives α by
+//! eq. (1), `w = R·sin α`, and eq. (3) the loss Δ. Along the meridian the band's own height
+//! bounds α the same way; the two are added. A zone's Δ max is that of its worst band, its R
+//! the largest of its bands' radii.
 //!
 //! Limits: Y is up and the dome is star-shaped in plan about the centre of its lowest
 //! contour (each ray from the centre meets each contour once), as a dome on an oval or
@@ -919,34 +920,8 @@ fn face_samples(mesh: &Mesh, centre: DVec2, lo: f64, band_m: f64) -> Vec<FaceSam
 struct FuseError {
     delta: f64,
     alpha_max: f64,
+    /// The largest of its bands' fitted section radii ([`band_section`]).
     radius: f64,
-}
-
-impl FuseError {
-    /// Takes in the point at normal deviation `alpha` and projected distance `w` from the
-    /// tangent point; returns its Δ.
-    fn consider(&mut self, alpha: f64, w: f64) -> f64 {
-        let (radius, delta) = point_error(alpha, w);
-        self.alpha_max = self.alpha_max.max(alpha);
-        if delta > self.delta || self.radius == 0.0 {
-            self.delta = self.delta.max(delta);
-            self.radius = radius;
-        }
-        delta
-    }
-}
-
-/// Eq. (2)–(3) at one point: normal deviation `alpha`, projected distance `w` from the
-/// tangent point. Returns (R, Δ).
-fn point_error(alpha: f64, w: f64) -> (f64, f64) {
-    if alpha >= PI / 2.0 {
-        return (f64::INFINITY, f64::INFINITY);
-    }
-    if alpha < 1e-9 {
-        return (f64::INFINITY, 0.0);
-    }
-    let radius = w / (alpha.sin() * alpha.cos());
-    (radius, projection_error(radius, alpha))
 }
 
 /// Mean normal of some faces, area-weighted.
@@ -965,27 +940,21 @@ fn fuse_error(faces: &[FaceSample], group: &[usize], band_m: f64) -> FuseError {
             continue;
         }
         let (across, along) = band_axes(n);
-        let bins = across_bins(faces, members, n, across, band_m);
-        // The tangent point: the bin whose normal is closest to the band's.
-        let Some(tangent) = bins
-            .iter()
-            .min_by(|a, b| a.alpha.total_cmp(&b.alpha))
-            .map(|b| b.mean_s)
-        else {
+        let Some(section) = band_section(faces, members, across) else {
             continue;
         };
-        let mut across_delta: f64 = 0.0;
-        for bin in &bins {
-            let w = (bin.max_s - tangent).abs().max((bin.min_s - tangent).abs());
-            across_delta = across_delta.max(worst.consider(bin.alpha, w));
+        if section.radius.is_finite() {
+            worst.radius = worst.radius.max(section.radius);
+        } else if worst.radius == 0.0 {
+            worst.radius = f64::INFINITY;
         }
+        let (alpha, across_delta) = section.worst();
+        worst.alpha_max = worst.alpha_max.max(alpha);
+        let mut total = across_delta;
         if let Some(alpha) = meridian_alpha(faces, members, along) {
-            let (_, meridian_delta) = point_error(alpha, 0.5 * band_m);
-            let total = across_delta + meridian_delta;
-            if total > worst.delta {
-                worst.delta = total;
-            }
+            total += projection_error(band_m / (2.0 * alpha.sin().max(1e-12)), alpha);
         }
+        worst.delta = worst.delta.max(total);
     }
     worst
 }
@@ -1002,56 +971,72 @@ fn band_axes(n: DVec3) -> (DVec3, DVec3) {
     (across, n.cross(across))
 }
 
-/// A bin of a band, `band_m` wide across it.
-struct Bin {
-    /// Deviation of the bin's mean normal from the band's.
-    alpha: f64,
-    /// Place of its faces along `across`: summed by area over the length of the summed
-    /// area-weighted normal (their mean, where the bin is flat); least and greatest.
-    mean_s: f64,
-    min_s: f64,
-    max_s: f64,
+/// A band's section across it, fitted over all its faces.
+#[derive(Clone, Copy, Debug)]
+struct BandSection {
+    /// Radius of the section, metres (infinite where it is straight).
+    radius: f64,
+    /// Greatest projected distance of a face from the tangent point, metres.
+    reach: f64,
 }
 
-/// The faces `members` of one band, of mean normal `n`, in bins `band_m` wide along
-/// `across`; bins without faces are left out.
-fn across_bins(
-    faces: &[FaceSample],
-    members: &[usize],
-    n: DVec3,
-    across: DVec3,
-    band_m: f64,
-) -> Vec<Bin> {
-    let first = members
-        .iter()
-        .map(|&f| faces[f].centroid.dot(across))
-        .fold(f64::INFINITY, f64::min);
-    // Per bin: area-weighted normal, area-weighted place, least and greatest place.
-    let mut sums: Vec<(DVec3, f64, f64, f64)> = Vec::new();
-    for &f in members {
-        let s = faces[f].centroid.dot(across);
-        let k = ((s - first) / band_m).floor() as usize;
-        if sums.len() <= k {
-            sums.resize(k + 1, (DVec3::ZERO, 0.0, f64::MAX, f64::MIN));
+impl BandSection {
+    /// Deviation α of the normal at the band's farthest point, and its Δ (eq. 3), from
+    /// eq. (1) on the fitted circle: `reach = R·sin α`.
+    fn worst(&self) -> (f64, f64) {
+        if !self.radius.is_finite() {
+            return (0.0, 0.0);
         }
-        let e = &mut sums[k];
-        e.0 += faces[f].normal * faces[f].area;
-        e.1 += s * faces[f].area;
-        e.2 = e.2.min(s);
-        e.3 = e.3.max(s);
+        if self.reach >= self.radius {
+            return (PI / 2.0, f64::INFINITY);
+        }
+        let alpha = (self.reach / self.radius).asin();
+        (alpha, projection_error(self.radius, alpha))
     }
-    sums.iter()
-        .filter(|b| b.0.length() > 0.0)
-        .map(|b| {
-            let area = b.0.length();
-            Bin {
-                alpha: b.0.normalize().dot(n).clamp(-1.0, 1.0).acos(),
-                mean_s: b.1 / area,
-                min_s: b.2,
-                max_s: b.3,
-            }
-        })
-        .collect()
+}
+
+/// The circle that best explains how the normals of a band's faces turn across it.
+///
+/// On a circle of radius R tangent to the projection plane at place `s0`, the point whose
+/// normal has turned by β lies at `s = s0 + R·sin β`, and `sin β` is the normal's component
+/// `q = n·across`. So `q` is linear in the place `s` with slope 1/R: an area-weighted
+/// least-squares line of `q` on `s` over every face of the band gives R and `s0` at once.
+/// The relation holds exactly on any surface of revolution (R is then the length of the
+/// normal to the axis) and is linear in the normals, so averaging over faces loses nothing;
+/// noise in the normals (scan noise) falls in `q` and leaves the slope unbiased. Reading R
+/// from single points instead, as the extreme of a per-point estimate, inflates it.
+/// `None` for a band without area.
+fn band_section(faces: &[FaceSample], members: &[usize], across: DVec3) -> Option<BandSection> {
+    let (mut a, mut ms, mut mq) = (0.0, 0.0, 0.0);
+    for &f in members {
+        let w = faces[f].area;
+        a += w;
+        ms += w * faces[f].centroid.dot(across);
+        mq += w * faces[f].normal.dot(across);
+    }
+    if a <= 0.0 {
+        return None;
+    }
+    let (ms, mq) = (ms / a, mq / a);
+    let (mut sss, mut ssq) = (0.0, 0.0);
+    for &f in members {
+        let w = faces[f].area;
+        let ds = faces[f].centroid.dot(across) - ms;
+        sss += w * ds * ds;
+        ssq += w * ds * (faces[f].normal.dot(across) - mq);
+    }
+    // Slope of q on s: the section's curvature. A band one face wide has no spread to fit.
+    let curvature = if sss > 0.0 { (ssq / sss).abs() } else { 0.0 };
+    let (radius, tangent) = if curvature > 1e-9 {
+        (1.0 / curvature, ms - mq / (ssq / sss))
+    } else {
+        (f64::INFINITY, ms)
+    };
+    let reach = members
+        .iter()
+        .map(|&f| (faces[f].centroid.dot(across) - tangent).abs())
+        .fold(0.0, f64::max);
+    Some(BandSection { radius, reach })
 }
 
 /// The angle between the mean normals of the band's upper and lower halves along the
@@ -1184,9 +1169,46 @@ mod tests {
         // R = 17 m, α = 0.1 rad: 17·sin 0.1·(1 − cos 0.1).
         let d = projection_error(17.0, 0.1);
         assert!((d - 17.0 * 0.1f64.sin() * (1.0 - 0.1f64.cos())).abs() < 1e-15);
-        // Eq. (2) inverted: on a circle of radius R the point at α is w = R·sin α·cos α away.
-        let (r, delta) = point_error(0.2, 5.0 * 0.2f64.sin() * 0.2f64.cos());
-        assert!((r - 5.0).abs() < 1e-12 && (delta - projection_error(5.0, 0.2)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_band_on_a_circle_gives_its_radius_and_reach() {
+        // Faces on a vertical cylinder of radius 5 m, normals inward, spanning ±0.3 rad about
+        // the x axis, unevenly spaced and weighted.
+        let faces: Vec<FaceSample> = (0..40)
+            .map(|i| {
+                let t = -0.3 + 0.6 * (i as f64 / 39.0).powf(1.3);
+                let radial = DVec3::new(t.cos(), 0.0, t.sin());
+                FaceSample {
+                    centroid: radial * 5.0,
+                    normal: -radial,
+                    area: 1.0 + (i % 3) as f64,
+                    ..Default::default()
+                }
+            })
+            .collect();
+        let members: Vec<usize> = (0..faces.len()).collect();
+        let n = mean_normal(&faces, members.iter().copied());
+        let (across, _) = band_axes(n);
+        let section = band_section(&faces, &members, across).unwrap();
+        assert!((section.radius - 5.0).abs() < 1e-9, "{section:?}");
+        // The tangent point is where the mean normal meets the circle, not the middle face.
+        let tangent = (n.dot(DVec3::Z) / -1.0).asin();
+        let reach = 5.0 * (0.3 + tangent.abs()).sin();
+        assert!((section.reach - reach).abs() < 1e-3, "{section:?} {reach}");
+        let (alpha, delta) = section.worst();
+        assert!((delta - projection_error(5.0, alpha)).abs() < 1e-12);
+        // A straight band has no radius and no loss across.
+        let flat: Vec<FaceSample> = (0..5)
+            .map(|i| FaceSample {
+                centroid: DVec3::new(0.0, 0.0, i as f64),
+                normal: -DVec3::X,
+                area: 1.0,
+                ..Default::default()
+            })
+            .collect();
+        let s = band_section(&flat, &[0, 1, 2, 3, 4], DVec3::Z).unwrap();
+        assert!(s.radius.is_infinite() && s.worst() == (0.0, 0.0));
     }
 
     #[test]

@@ -301,6 +301,45 @@ pub fn read_meshes(path: &Path) -> Result<Vec<NamedMesh>, String> {
     Ok(out)
 }
 
+/// The base-colour texture of the material on node `node`'s mesh, decoded: from a file beside
+/// the model or from its binary chunk. `None` when the material has no texture.
+pub fn base_color_texture(path: &Path, node: &str) -> Result<Option<image::RgbImage>, String> {
+    let gltf = open(path)?;
+    let Some(found) = gltf.nodes().find(|n| n.name() == Some(node)) else {
+        return Err(format!("no node named `{node}`"));
+    };
+    let texture = found.mesh().and_then(|m| {
+        m.primitives().find_map(|p| {
+            p.material()
+                .pbr_metallic_roughness()
+                .base_color_texture()
+                .map(|t| t.texture().source().source())
+        })
+    });
+    let bytes = match texture {
+        None => return Ok(None),
+        Some(gltf::image::Source::Uri { uri, .. }) => {
+            let file = path.parent().unwrap_or(Path::new(".")).join(uri);
+            std::fs::read(&file).map_err(|e| format!("texture {}: {e}", file.display()))?
+        }
+        Some(gltf::image::Source::View { view, .. }) => {
+            let blob = gltf.blob.as_deref().unwrap_or(&[]);
+            let (start, len) = (view.offset(), view.length());
+            blob.get(start..start.saturating_add(len))
+                .ok_or_else(|| {
+                    format!(
+                        "texture in buffer view {}: outside the binary chunk",
+                        view.index()
+                    )
+                })?
+                .to_vec()
+        }
+    };
+    image::load_from_memory(&bytes)
+        .map(|i| Some(i.to_rgb8()))
+        .map_err(|e| format!("the texture of node `{node}` is not an image Cupola can read: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

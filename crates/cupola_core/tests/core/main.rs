@@ -1,6 +1,8 @@
 //! The core's integration tests, over the bundled demo files: no Bevy, so
 //! `cargo test -p cupola_core` runs them without compiling it.
 
+mod analytic;
+mod development;
 mod dome;
 mod generate;
 mod modules;

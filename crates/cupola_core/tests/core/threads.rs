@@ -76,6 +76,24 @@ fn segmentation_is_the_same_on_one_thread_and_on_several() {
 }
 
 #[test]
+fn the_development_is_the_same_on_one_thread_and_on_several() {
+    use cupola_core::dome::development::{DevelopOptions, develop};
+    let m = dome(Variant::Irregular);
+    let seg = segment_dome(&m, &SegmentOptions::default(), &Progress::default()).unwrap();
+    let run = || {
+        let d = develop(&m, &seg, &DevelopOptions::default(), &Progress::default()).unwrap();
+        d.islands
+            .iter()
+            .flat_map(|i| i.plane.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]))
+            .collect::<Vec<u64>>()
+    };
+    assert!(
+        on_threads(1, run) == on_threads(3, run),
+        "the developments differ"
+    );
+}
+
+#[test]
 fn the_bvh_answers_the_same_built_on_one_thread_or_several() {
     let m = dome(Variant::Irregular);
     let one = on_threads(1, || Bvh::build(&[&m]));

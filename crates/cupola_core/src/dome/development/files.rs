@@ -1,0 +1,377 @@
+//! What `cupola develop` writes: the accuracy report (CSV and Markdown, lengths in metres
+//! as in the study's Table 1), the developed model (`.glb`), the development file (RON) and
+//! the printed sheets ([`super::sheets`]). Every file is written atomically.
+//!
+//! The developed model has one node per zone: the zone's banded faces in the dome's frame,
+//! TEXCOORD_0 mapping the collage image (so the model shows the printed development painted
+//! back on the dome) and TEXCOORD_1 the zone's own development fitted into [0, 1]² with its
+//! aspect kept (`uv.fit`): times `metres_per_uv` from the development file it gives back the
+//! development in metres. The development file names, for every zone, the vertices of its
+//! four sides in the model's vertex order, so anyone can measure La, Las, Ld and Lds again.
+
+use super::sheets::{Fresco, Layout, Print, collage_layout, sheet_size, write_sheet, zone_layout};
+use super::{Development, Island};
+use crate::geometry::mesh::Mesh;
+use crate::io::atomic::write_atomic;
+use crate::io::gltf::{Document, Image, Material, Node, write_glb};
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// One row of the report, as in the study's Table 1 plus the checks.
+#[derive(Serialize)]
+struct ReportRow<'a> {
+    zone: &'a str,
+    #[serde(rename = "La")]
+    la: String,
+    #[serde(rename = "Las")]
+    las: String,
+    #[serde(rename = "La-Las")]
+    dla: String,
+    #[serde(rename = "Ld")]
+    ld: String,
+    #[serde(rename = "Lds")]
+    lds: String,
+    #[serde(rename = "Ld-Lds")]
+    dld: String,
+    bands: usize,
+    area_m2: String,
+    max_linear_pct: String,
+    rms_linear_pct: String,
+    area_ratio: String,
+    max_angle_deg: String,
+    stitch_rms_mm: String,
+    inverted: usize,
+    folded_on_dome: usize,
+    crossings: usize,
+}
+
+const HEADER: [&str; 17] = [
+    "zone",
+    "La",
+    "Las",
+    "La-Las",
+    "Ld",
+    "Lds",
+    "Ld-Lds",
+    "bands",
+    "area_m2",
+    "max_linear_pct",
+    "rms_linear_pct",
+    "area_ratio",
+    "max_angle_deg",
+    "stitch_rms_mm",
+    "inverted",
+    "folded_on_dome",
+    "crossings",
+];
+
+fn row(i: &Island) -> ReportRow<'_> {
+    let l = i.lengths;
+    let d = i.distortion;
+    ReportRow {
+        zone: &i.name,
+        la: format!("{:.4}", l.la),
+        las: format!("{:.4}", l.las),
+        dla: format!("{:.4}", l.la - l.las),
+        ld: format!("{:.4}", l.ld),
+        lds: format!("{:.4}", l.lds),
+        dld: format!("{:.4}", l.ld - l.lds),
+        bands: i.stitching.bands,
+        area_m2: format!("{:.3}", i.area_m2),
+        max_linear_pct: format!("{:.3}", d.max_linear * 100.0),
+        rms_linear_pct: format!("{:.3}", d.rms_linear * 100.0),
+        area_ratio: format!("{:.5}", d.area_ratio),
+        max_angle_deg: format!("{:.2}", d.max_angle_deg),
+        stitch_rms_mm: format!("{:.2}", i.stitching.rms_m * 1e3),
+        inverted: i.check.inverted,
+        folded_on_dome: i.check.folded_on_dome,
+        crossings: i.check.crossings,
+    }
+}
+
+/// The report as CSV: one row per zone (the cap last, if developed).
+pub fn report_csv(dev: &Development) -> String {
+    crate::io::table::csv_text(dev.islands.iter().map(row), &HEADER)
+}
+
+/// The report as Markdown: the boundary table, then the distortion and the checks.
+pub fn report_markdown(dev: &Development, print: &Print) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let tolerance_mm = 0.2 * print.scale;
+    let worst = dev.worst_boundary_error();
+    let d = dev.distortion();
+    let _ = writeln!(s, "# Development of the dome: accuracy\n");
+    let _ = writeln!(
+        s,
+        "Method `{:?}`, bands {:.3} m, printed at 1:{} and {} dpi. Lengths in metres: La the \
+         left side of a zone along the meridian and Ld its bottom side along the section, on \
+         the dome; Las and Lds the same in the development.\n",
+        dev.options.method, dev.band_m, print.scale, print.dpi
+    );
+    let _ = writeln!(
+        s,
+        "| Zone | La | Las | La−Las | Ld | Lds | Ld−Lds |\n|---|---:|---:|---:|---:|---:|---:|"
+    );
+    for i in &dev.islands {
+        let l = i.lengths;
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {:.3} | {:+.4} | {:.3} | {:.3} | {:+.4} |",
+            i.name,
+            l.la,
+            l.las,
+            l.la - l.las,
+            l.ld,
+            l.lds,
+            l.ld - l.lds
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nLargest |ΔL| over the zones: **{:.1} mm** ({:.2} mm on paper at 1:{}; a 0.2 mm line is \
+         {:.0} mm on the dome).\n",
+        worst * 1e3,
+        worst * 1e3 / print.scale,
+        print.scale,
+        tolerance_mm
+    );
+    let _ = writeln!(
+        s,
+        "Over all {} edges: largest linear distortion {:.3} %, RMS {:.3} %; area in the plane \
+         over area on the dome {:.5}; largest change of a corner angle {:.2}°.\n",
+        d.edges,
+        d.max_linear * 100.0,
+        d.rms_linear * 100.0,
+        d.area_ratio,
+        d.max_angle_deg
+    );
+    let inverted: usize = dev.islands.iter().map(|i| i.check.inverted).sum();
+    let crossings: usize = dev.islands.iter().map(|i| i.check.crossings).sum();
+    let folded: usize = dev.islands.iter().map(|i| i.check.folded_on_dome).sum();
+    let unlinked: usize = dev.islands.iter().map(|i| i.stitching.unlinked).sum();
+    let _ = writeln!(
+        s,
+        "Checks: {inverted} triangles turned over by the development, {crossings} crossings of \
+         an island's boundary ({}); {folded} triangles already folded on the dome itself; \
+         {unlinked} bands that shared no vertex with the band below.",
+        if inverted + crossings == 0 {
+            "no island overlaps itself"
+        } else {
+            "see the CSV for the zones"
+        }
+    );
+    if dev.islands.iter().any(|i| i.zone.is_none()) {
+        let _ = writeln!(
+            s,
+            "\nThe row CAP is the summit cap, developed in one piece ({:?}); its La is its inner \
+             (eye) boundary and its Ld its outer one.",
+            dev.options.cap.map(|c| c.projection)
+        );
+    }
+    s
+}
+
+/// The development file: what a zone's lengths are measured along.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DevelopmentFile {
+    pub scale: f64,
+    pub dpi: f64,
+    pub band_m: f64,
+    pub islands: Vec<IslandFile>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IslandFile {
+    /// The node of the developed model.
+    pub name: String,
+    /// TEXCOORD_1 × this = the development in metres.
+    pub metres_per_uv: f64,
+    pub size_m: (f64, f64),
+    /// Vertices of the outer boundary's sides, in the node's vertex order.
+    pub left: Vec<u32>,
+    pub bottom: Vec<u32>,
+    pub right: Vec<u32>,
+    pub top: Vec<u32>,
+    pub la: f64,
+    pub las: f64,
+    pub ld: f64,
+    pub lds: f64,
+}
+
+pub fn development_file(dev: &Development, print: &Print) -> DevelopmentFile {
+    DevelopmentFile {
+        scale: print.scale,
+        dpi: print.dpi,
+        band_m: dev.band_m,
+        islands: dev
+            .islands
+            .iter()
+            .map(|i| IslandFile {
+                name: i.name.clone(),
+                metres_per_uv: metres_per_uv(i),
+                size_m: (i.size_m.x, i.size_m.y),
+                left: i.sides.left.clone(),
+                bottom: i.sides.bottom.clone(),
+                right: i.sides.right.clone(),
+                top: i.sides.top.clone(),
+                la: i.lengths.la,
+                las: i.lengths.las,
+                ld: i.lengths.ld,
+                lds: i.lengths.lds,
+            })
+            .collect(),
+    }
+}
+
+fn metres_per_uv(i: &Island) -> f64 {
+    i.size_m.x.max(i.size_m.y).max(1e-9)
+}
+
+/// The developed model: one node per island, UV0 into the collage image `collage_png`
+/// (laid out by `layout` over `size_px`), UV1 the island fitted into [0, 1]².
+pub fn developed_model(
+    dev: &Development,
+    layout: &Layout,
+    print: &Print,
+    collage_png: &str,
+) -> Vec<u8> {
+    let (w, h) = sheet_size(layout, print);
+    let ppm = print.px_per_m();
+    let mut nodes = Vec::new();
+    for place in &layout.placements {
+        let i = &dev.islands[place.island];
+        let fit = metres_per_uv(i);
+        let mut mesh = Mesh {
+            positions: i.mesh.positions.iter().map(|p| p.as_vec3()).collect(),
+            uv0: i
+                .plane
+                .iter()
+                .map(|p| {
+                    let px = super::sheets::drawing_to_px(*p + place.offset, layout, ppm);
+                    Vec2::new((px.x / w as f64) as f32, (px.y / h as f64) as f32)
+                })
+                .collect(),
+            uv1: i.plane.iter().map(|p| (*p / fit).as_vec2()).collect(),
+            indices: i.mesh.triangles.iter().flatten().copied().collect(),
+            ..Default::default()
+        };
+        mesh.compute_normals();
+        nodes.push(Node {
+            name: i.name.clone(),
+            mesh,
+            material: 0,
+        });
+    }
+    write_glb(&Document {
+        root_name: "development".into(),
+        nodes,
+        materials: vec![Material {
+            name: "development".into(),
+            base_color: [1.0; 4],
+            metallic: 0.0,
+            roughness: 0.9,
+            base_color_texture: Some(0),
+            normal_texture: None,
+            double_sided: true,
+        }],
+        images: vec![Image::Uri(collage_png.into())],
+    })
+}
+
+/// The UV0 of every corner of every triangle of `mesh` (zero where it has none).
+pub fn corner_uvs(mesh: &Mesh) -> Vec<Vec2> {
+    mesh.indices
+        .iter()
+        .map(|&v| mesh.uv0.get(v as usize).copied().unwrap_or(Vec2::ZERO))
+        .collect()
+}
+
+/// Which sheets to print.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    /// One image per zone.
+    pub zone_sheets: bool,
+    pub collage: bool,
+}
+
+impl Outputs {
+    /// How many files [`write_all`] writes for `dev`.
+    pub fn count(&self, dev: &Development) -> usize {
+        4 + usize::from(self.collage)
+            + if self.zone_sheets {
+                dev.islands.len()
+            } else {
+                0
+            }
+    }
+}
+
+/// Writes the report, the development file, the developed model and the sheets into `dir`,
+/// reporting each file to `wrote` as it is done (for a progress bar). The fresco is the
+/// texture `image` on `mesh`'s UV0.
+pub fn write_all(
+    dev: &Development,
+    mesh: &Mesh,
+    image: &image::RgbImage,
+    print: &Print,
+    outputs: Outputs,
+    dir: &Path,
+    mut wrote: impl FnMut(&Path, usize, usize),
+) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let total = outputs.count(dev);
+    let mut written: Vec<PathBuf> = Vec::new();
+    let mut done = |path: PathBuf, written: &mut Vec<PathBuf>| {
+        wrote(&path, written.len() + 1, total);
+        written.push(path);
+    };
+    let put = |name: &str, bytes: &[u8]| -> Result<PathBuf, String> {
+        let path = dir.join(name);
+        write_atomic(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(path)
+    };
+    done(
+        put("development.csv", report_csv(dev).as_bytes())?,
+        &mut written,
+    );
+    done(
+        put("development.md", report_markdown(dev, print).as_bytes())?,
+        &mut written,
+    );
+    let file = ron::ser::to_string_pretty(&development_file(dev, print), Default::default())
+        .map_err(|e| format!("the development file: {e}"))?;
+    done(put("development.ron", file.as_bytes())?, &mut written);
+    let collage = collage_layout(dev, print);
+    done(
+        put(
+            "developed.glb",
+            &developed_model(dev, &collage, print, "collage.png"),
+        )?,
+        &mut written,
+    );
+    let corner_uv = corner_uvs(mesh);
+    let fresco = Fresco {
+        image,
+        corner_uv: &corner_uv,
+    };
+    let sheet = |name: String, layout: &Layout| -> Result<PathBuf, String> {
+        let path = dir.join(name);
+        write_sheet(&path, dev, layout, &fresco, print).map_err(|e| e.to_string())?;
+        Ok(path)
+    };
+    if outputs.collage {
+        done(sheet("collage.png".into(), &collage)?, &mut written);
+    }
+    if outputs.zone_sheets {
+        for k in 0..dev.islands.len() {
+            let layout = zone_layout(dev, k, print);
+            done(
+                sheet(format!("zone_{}.png", dev.islands[k].name), &layout)?,
+                &mut written,
+            );
+        }
+    }
+    Ok(written)
+}

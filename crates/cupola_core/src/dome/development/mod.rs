@@ -1,0 +1,470 @@
+//! AMOP: the automatic multicentre orthographic projection of the Pisa study (§3.5), from a
+//! segmented dome to a true-size planar development, zone by zone.
+//!
+//! Call [`develop`] with the dome's mesh, its [`Segmentation`] and [`DevelopOptions`]; every
+//! zone becomes one [`Island`]: its faces cut into horizontal bands ([`bands`]), each band
+//! projected onto the plane of its own mean normal and the bands stitched upwards into one
+//! island, meridian up, in metres ([`stitch`]); optionally the summit cap above a height is
+//! developed in one piece by an azimuthal projection ([`cap`]). Each island carries its checks
+//! and accuracy ([`quality`]): no triangle turned over, a boundary that does not cross itself,
+//! the boundary lengths La, Las, Ld, Lds of the study's Table 1, and the distortion of every
+//! edge and corner. [`sheets`] prints them and [`files`] writes the report and the model; every island keeps, for each of its
+//! vertices, the point of the dome it came from, so a point of the development and a point of
+//! the dome can always be found from each other.
+//!
+//! Limits: zones follow the segmentation's mesh edges, so their left and right sides step
+//! with the triangulation; a band that shares no vertex with those below is placed through the
+//! plane below and counted in [`Stitching::unlinked`].
+
+pub mod bands;
+pub mod cap;
+pub mod files;
+pub mod quality;
+pub mod sheets;
+pub mod stitch;
+
+use crate::dome::zones::{Segmentation, plan_angle};
+use crate::geometry::mesh::{Mesh, MeshError};
+use crate::progress::Progress;
+use bands::{BandMesh, Piece, band_levels, slice};
+use cap::{CapProjection, develop_cap};
+use glam::{DVec2, DVec3};
+use quality::{
+    Distortion, Sides, boundary_crossings, boundary_loops, chain_length, distortion, inverted,
+    signed_area,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+use stitch::{Method, Stitching, develop_bands};
+
+/// What the user asks of a development.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DevelopOptions {
+    /// Height of the bands, metres; the segmentation's `band_m` when `None`.
+    pub band_m: Option<f64>,
+    /// The study's projection and merge, or Cupola's true-length one ([`stitch`]).
+    #[serde(default)]
+    pub method: Method,
+    /// Develop the summit cap in one piece.
+    pub cap: Option<CapOptions>,
+}
+
+impl Default for DevelopOptions {
+    fn default() -> Self {
+        DevelopOptions {
+            band_m: None,
+            method: Method::TrueLength,
+            cap: None,
+        }
+    }
+}
+
+/// The summit cap: everything above `above_m` over the dome's lowest point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CapOptions {
+    pub above_m: f64,
+    pub projection: CapProjection,
+}
+
+/// Why a development gave no result.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DevelopError {
+    #[error("cancelled")]
+    Cancelled,
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// The segmentation was made for another mesh, or an option is out of range.
+    #[error("{0}")]
+    Input(String),
+}
+
+/// The boundary lengths of the study's Table 1, metres: the left side along the meridian (La
+/// on the dome, Las in the development) and the bottom side along the section (Ld, Lds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Lengths {
+    pub la: f64,
+    pub las: f64,
+    pub ld: f64,
+    pub lds: f64,
+}
+
+/// Whether the island lies flat without overlapping itself ([`quality`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Check {
+    /// Triangles the development turned over or flattened to nothing.
+    pub inverted: usize,
+    /// Triangles already turned over on the dome (folds of the model), left as they are.
+    pub folded_on_dome: usize,
+    /// Pairs of boundary segments that cross.
+    pub crossings: usize,
+}
+
+impl Check {
+    /// Whether the development itself introduced no fault.
+    pub fn is_clean(&self) -> bool {
+        self.inverted == 0 && self.crossings == 0
+    }
+}
+
+/// One zone (or the cap) developed.
+#[derive(Clone, Debug)]
+pub struct Island {
+    /// The zone's name, or `CAP`.
+    pub name: String,
+    /// Index into the segmentation's zones; `None` for the cap.
+    pub zone: Option<usize>,
+    /// Tier of the zone (the cap: one above the last).
+    pub tier: usize,
+    /// Plan angle of the island's centre about the dome's axis, radians.
+    pub angle: f64,
+    /// The banded faces, in the dome's frame.
+    pub mesh: BandMesh,
+    /// The development of every vertex of `mesh`, metres, meridian up, from the origin.
+    pub plane: Vec<DVec2>,
+    /// Width and height of the development, metres.
+    pub size_m: DVec2,
+    pub stitching: Stitching,
+    pub check: Check,
+    /// Sides of the outer boundary, as chains of vertices.
+    pub sides: Sides,
+    pub lengths: Lengths,
+    pub distortion: Distortion,
+    /// Area on the dome, m².
+    pub area_m2: f64,
+}
+
+impl Island {
+    /// The place in the development of a point of the dome on triangle `t` with barycentric
+    /// coordinates `w`, and back.
+    pub fn to_plane(&self, t: usize, w: DVec3) -> DVec2 {
+        let [a, b, c] = self.mesh.triangles[t].map(|v| self.plane[v as usize]);
+        a * w.x + b * w.y + c * w.z
+    }
+
+    pub fn to_dome(&self, t: usize, w: DVec3) -> DVec3 {
+        let [a, b, c] = self.mesh.triangles[t].map(|v| self.mesh.positions[v as usize]);
+        a * w.x + b * w.y + c * w.z
+    }
+
+    /// The triangle of the development under `p` (metres) and its barycentric coordinates.
+    pub fn locate(&self, p: DVec2) -> Option<(usize, DVec3)> {
+        self.mesh.triangles.iter().enumerate().find_map(|(t, tri)| {
+            let [a, b, c] = tri.map(|v| self.plane[v as usize]);
+            let w = barycentric(a, b, c, p)?;
+            (w.min_element() >= -1e-9).then_some((t, w))
+        })
+    }
+}
+
+/// Barycentric coordinates of `p` in triangle `abc`; `None` when it has no area.
+pub fn barycentric(a: DVec2, b: DVec2, c: DVec2, p: DVec2) -> Option<DVec3> {
+    let area = (b - a).perp_dot(c - a);
+    if area.abs() < 1e-18 {
+        return None;
+    }
+    let w0 = (c - b).perp_dot(p - b) / area;
+    let w1 = (a - c).perp_dot(p - c) / area;
+    Some(DVec3::new(w0, w1, 1.0 - w0 - w1))
+}
+
+/// A finished development.
+#[derive(Clone, Debug)]
+pub struct Development {
+    pub options: DevelopOptions,
+    pub band_m: f64,
+    /// Heights of the band boundaries.
+    pub levels: Vec<f64>,
+    /// One island per zone, in the segmentation's order, then the cap.
+    pub islands: Vec<Island>,
+    /// Seconds each phase took.
+    pub timings: Vec<(String, f64)>,
+}
+
+impl Development {
+    /// Distortion over every island together.
+    pub fn distortion(&self) -> Distortion {
+        let mut d = Distortion::default();
+        let (mut sum_sq, mut a2, mut a3) = (0.0, 0.0, 0.0);
+        for i in &self.islands {
+            d.max_linear = d.max_linear.max(i.distortion.max_linear);
+            d.max_angle_deg = d.max_angle_deg.max(i.distortion.max_angle_deg);
+            sum_sq += i.distortion.rms_linear.powi(2) * i.distortion.edges as f64;
+            d.edges += i.distortion.edges;
+            a3 += i.area_m2;
+            a2 += i.area_m2 * i.distortion.area_ratio;
+        }
+        if d.edges > 0 {
+            d.rms_linear = (sum_sq / d.edges as f64).sqrt();
+        }
+        d.area_ratio = if a3 > 0.0 { a2 / a3 } else { 0.0 };
+        d
+    }
+
+    /// Largest |La − Las| and |Ld − Lds| over the zones (the cap left out), metres.
+    pub fn worst_boundary_error(&self) -> f64 {
+        self.islands
+            .iter()
+            .filter(|i| i.zone.is_some())
+            .map(|i| {
+                (i.lengths.la - i.lengths.las)
+                    .abs()
+                    .max((i.lengths.ld - i.lengths.lds).abs())
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Develops every zone of `seg`, made from `mesh`. Reports through `progress` and stops with
+/// [`DevelopError::Cancelled`] soon after it is cancelled; nothing partial is returned.
+pub fn develop(
+    mesh: &Mesh,
+    seg: &Segmentation,
+    options: &DevelopOptions,
+    progress: &Progress,
+) -> Result<Development, DevelopError> {
+    mesh.validate()?;
+    if seg.zone_of_face.len() != mesh.triangle_count() {
+        return Err(DevelopError::Input(format!(
+            "the segmentation is of a mesh of {} triangles, this one has {}",
+            seg.zone_of_face.len(),
+            mesh.triangle_count()
+        )));
+    }
+    let band_m = options.band_m.unwrap_or(seg.options.band_m);
+    if !(band_m.is_finite() && band_m > 0.0) {
+        return Err(DevelopError::Input(format!(
+            "the band height must be a positive number, not {band_m}"
+        )));
+    }
+    let mut timings = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |what: &str, timings: &mut Vec<(String, f64)>| {
+        timings.push((what.to_owned(), clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+    };
+    progress.set(0.0);
+    let (welded, _) = mesh.welded(1e-5);
+    let lo = welded
+        .positions
+        .iter()
+        .map(|p| p.y as f64)
+        .fold(f64::MAX, f64::min);
+    let cap_height = options.cap.map(|c| lo + c.above_m);
+    let levels = band_levels(&welded, band_m, cap_height.as_slice());
+    // The cap starts at the level nearest its height (a row, on a quad grid).
+    let cap_band = cap_height.map(|h| {
+        (0..levels.len())
+            .min_by(|&a, &b| (levels[a] - h).abs().total_cmp(&(levels[b] - h).abs()))
+            .unwrap_or(levels.len() - 1) as u32
+    });
+    let mut by_zone: Vec<Vec<u32>> = vec![Vec::new(); seg.zones.len()];
+    for (t, &z) in seg.zone_of_face.iter().enumerate() {
+        if let Some(list) = by_zone.get_mut(z as usize) {
+            list.push(t as u32);
+        }
+    }
+    lap("bands", &mut timings);
+    let done = AtomicUsize::new(0);
+    let count = seg.zones.len();
+    // Per zone: its island, and its pieces above the cap's line.
+    type Developed = Result<(Option<Island>, Vec<Piece>), DevelopError>;
+    let results: Vec<Developed> = (0..count)
+        .into_par_iter()
+        .map(|z| {
+            if progress.is_cancelled() {
+                return Err(DevelopError::Cancelled);
+            }
+            let pieces = slice(&welded, &levels, &by_zone[z]);
+            let (zone_pieces, cap_pieces): (Vec<Piece>, Vec<Piece>) = match cap_band {
+                Some(b) => pieces.into_iter().partition(|p| p.band < b),
+                None => (pieces, Vec::new()),
+            };
+            let zone = &seg.zones[z];
+            let island = (!zone_pieces.is_empty()).then(|| {
+                let banded = BandMesh::gather(&welded, &levels, &zone_pieces);
+                let around = meridians(&banded, seg.centre);
+                let (plane, planes, stitching) = develop_bands(&banded, &around, options.method);
+                let facing = band_normals(&banded, &planes);
+                let raw = Flat {
+                    mesh: banded,
+                    plane,
+                    facing,
+                    stitching,
+                };
+                finish(zone.name.clone(), Some(z), zone.tier, raw, seg.centre)
+            });
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.set(0.95 * d as f32 / count.max(1) as f32);
+            Ok((island, cap_pieces))
+        })
+        .collect();
+    let mut islands = Vec::with_capacity(count + 1);
+    let mut cap_pieces = Vec::new();
+    for r in results {
+        let (island, pieces) = r?;
+        islands.extend(island);
+        cap_pieces.extend(pieces);
+    }
+    lap("zones", &mut timings);
+    if let (Some(cap), false) = (options.cap, cap_pieces.is_empty()) {
+        let banded = BandMesh::gather(&welded, &levels, &cap_pieces);
+        if let Some((plane, at)) = develop_cap(&banded, cap.projection) {
+            let tier = seg.tiers.len().saturating_sub(1);
+            let stitching = Stitching {
+                bands: 1,
+                ..Default::default()
+            };
+            let raw = Flat {
+                facing: vec![at.normal; banded.triangles.len()],
+                mesh: banded,
+                plane,
+                stitching,
+            };
+            islands.push(finish("CAP".into(), None, tier, raw, seg.centre));
+        }
+        lap("cap", &mut timings);
+    }
+    if progress.is_cancelled() {
+        return Err(DevelopError::Cancelled);
+    }
+    progress.set(1.0);
+    Ok(Development {
+        options: options.clone(),
+        band_m,
+        levels,
+        islands,
+        timings,
+    })
+}
+
+/// Plan angle of the area centroid of a band mesh about `centre`.
+fn mesh_angle(mesh: &BandMesh, centre: DVec2) -> f64 {
+    let (mut area, mut centroid) = (0.0, DVec3::ZERO);
+    for t in &mesh.triangles {
+        let p = t.map(|v| mesh.positions[v as usize]);
+        let a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        area += a;
+        centroid += (p[0] + p[1] + p[2]) / 3.0 * a;
+    }
+    if area > 0.0 {
+        plan_angle(centroid / area, centre)
+    } else {
+        0.0
+    }
+}
+
+/// The meridian of every vertex: its plan angle about `centre`, unwrapped about the mesh's
+/// own so that a zone across west (±π) gets no jump.
+fn meridians(mesh: &BandMesh, centre: DVec2) -> Vec<f64> {
+    let angle = mesh_angle(mesh, centre);
+    mesh.positions
+        .iter()
+        .map(|p| angle + wrap_pi(plan_angle(*p, centre) - angle))
+        .collect()
+}
+
+/// Angle into [−π, π).
+fn wrap_pi(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+/// The normal each triangle's band was projected along.
+fn band_normals(mesh: &BandMesh, planes: &[(u32, stitch::Plane)]) -> Vec<DVec3> {
+    mesh.band
+        .iter()
+        .map(|b| {
+            planes
+                .binary_search_by_key(b, |p| p.0)
+                .map(|i| planes[i].1.normal)
+                .unwrap_or(DVec3::ZERO)
+        })
+        .collect()
+}
+
+/// A developed island before its checks: the banded mesh, where each vertex went, the
+/// normal each triangle was seen along, and how the stitching went.
+struct Flat {
+    mesh: BandMesh,
+    plane: Vec<DVec2>,
+    facing: Vec<DVec3>,
+    stitching: Stitching,
+}
+
+/// An island from its developed bands: its checks, sides, lengths and distortion.
+fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DVec2) -> Island {
+    let Flat {
+        mesh,
+        plane,
+        facing,
+        stitching,
+    } = flat;
+    let loops = boundary_loops(&mesh.triangles);
+    let outer = loops
+        .iter()
+        .max_by(|a, b| {
+            let area = |l: &Vec<u32>| {
+                signed_area(&l.iter().map(|&v| plane[v as usize]).collect::<Vec<_>>())
+            };
+            area(a).total_cmp(&area(b))
+        })
+        .cloned()
+        .unwrap_or_default();
+    let (folded_on_dome, turned) =
+        inverted(&mesh.positions, &plane, &mesh.triangles, |t| facing[t]);
+    let check = Check {
+        inverted: turned,
+        folded_on_dome,
+        crossings: boundary_crossings(&plane, &loops),
+    };
+    // Where each vertex lies on the dome: its place around (clockwise seen from above, to the
+    // right seen from inside) and its height.
+    let angle = mesh_angle(&mesh, centre);
+    let frame: Vec<DVec2> = meridians(&mesh, centre)
+        .iter()
+        .zip(&mesh.positions)
+        .map(|(a, p)| DVec2::new(-a, p.y))
+        .collect();
+    let sides = Sides::of(&frame, &outer);
+    let in_3d = |chain: &[u32]| {
+        chain_length(
+            chain,
+            |v| mesh.positions[v as usize],
+            |a: DVec3, b| a.distance(b),
+        )
+    };
+    let in_2d =
+        |chain: &[u32]| chain_length(chain, |v| plane[v as usize], |a: DVec2, b| a.distance(b));
+    let lengths = Lengths {
+        la: in_3d(&sides.left),
+        las: in_2d(&sides.left),
+        ld: in_3d(&sides.bottom),
+        lds: in_2d(&sides.bottom),
+    };
+    let distortion = distortion(&mesh.positions, &plane, &mesh.triangles);
+    let area = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let p = t.map(|v| mesh.positions[v as usize]);
+            0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length()
+        })
+        .sum();
+    let size_m = plane.iter().fold(DVec2::ZERO, |m, p| m.max(*p));
+    Island {
+        name,
+        zone,
+        tier,
+        angle,
+        mesh,
+        plane,
+        size_m,
+        stitching,
+        check,
+        sides,
+        lengths,
+        distortion,
+        area_m2: area,
+    }
+}

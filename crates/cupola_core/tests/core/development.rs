@@ -1,0 +1,587 @@
+//! AMOP developments: of surfaces with known geometry, of the demo dome, and what
+//! `cupola develop` writes.
+
+use super::analytic::{revolution, segment, spheroid};
+use super::temp_dir;
+use cupola_core::dome::development::cap::CapProjection;
+use cupola_core::dome::development::files::{DevelopmentFile, Outputs, write_all};
+use cupola_core::dome::development::sheets::Print;
+use cupola_core::dome::development::stitch::Method;
+use cupola_core::dome::development::{
+    CapOptions, DevelopError, DevelopOptions, Development, develop,
+};
+use cupola_core::generate::dome::{self, DomeSpec, Variant};
+use cupola_core::geometry::mesh::Mesh;
+use cupola_core::progress::Progress;
+use glam::DVec2;
+
+fn developed(mesh: &Mesh, method: Method) -> Development {
+    let seg = segment(mesh);
+    let options = DevelopOptions {
+        method,
+        ..Default::default()
+    };
+    develop(mesh, &seg, &options, &Progress::default()).unwrap()
+}
+
+/// The table of a development, for a person reading the test's output.
+fn print(name: &str, d: &Development) {
+    println!(
+        "{name}: {} islands, worst |ΔL| {:.2} mm, {:?}",
+        d.islands.len(),
+        d.worst_boundary_error() * 1e3,
+        d.distortion()
+    );
+    for i in &d.islands {
+        let l = i.lengths;
+        println!(
+            "  {:7} bands {:3} La {:7.3} Las {:7.3} Δ {:+6.2} mm  Ld {:6.3} Lds {:6.3} Δ {:+6.2} mm  {:?}",
+            i.name,
+            i.stitching.bands,
+            l.la,
+            l.las,
+            (l.la - l.las) * 1e3,
+            l.ld,
+            l.lds,
+            (l.ld - l.lds) * 1e3,
+            i.check
+        );
+    }
+}
+
+#[test]
+fn a_cylindrical_band_develops_with_no_length_error() {
+    let (radius, height) = (5.0, 8.0);
+    let cylinder = revolution(|t| (radius, height * t), 360, 80);
+    let d = developed(&cylinder, Method::TrueLength);
+    print("cylinder, true length", &d);
+    assert!(d.islands.len() > 4);
+    for i in &d.islands {
+        let l = i.lengths;
+        assert!((l.la - height).abs() < 1e-6, "{}: {l:?}", i.name);
+        assert!((l.la - l.las).abs() < 1e-4, "{}: {l:?}", i.name);
+        assert!((l.ld - l.lds).abs() < 1e-4, "{}: {l:?}", i.name);
+        assert!(
+            i.distortion.max_linear < 1e-4 && i.check.is_clean(),
+            "{}",
+            i.name
+        );
+    }
+    // The study's orthographic projection shortens each bottom arc to its projection on the
+    // tangent plane at its middle: 2R·sin(Ld / 2R). Its sides, the cylinder's straight
+    // generators, stay exact.
+    let study = developed(&cylinder, Method::Study);
+    for i in &study.islands {
+        let l = i.lengths;
+        let chord = 2.0 * radius * (l.ld / (2.0 * radius)).sin();
+        assert!((l.lds - chord).abs() < 2e-4, "{}: {l:?} {chord}", i.name);
+        assert!((l.la - l.las).abs() < 1e-4, "{}: {l:?}", i.name);
+    }
+}
+
+#[test]
+fn a_spherical_zone_loses_what_equation_3_predicts() {
+    // A hemisphere of 10 m with an eye; the zones of its lowest tier stand on the equator,
+    // so each bottom side is an arc of a great circle of angle 2β, projected by the study's
+    // method onto the plane tangent at its middle: the loss is 2R(β − sin β) exactly, and
+    // eq. (3) at the arc's end, R·sin β·(1 − cos β), bounds each half of it.
+    let radius = 10.0;
+    let sphere = spheroid(radius, radius, 0.95, 720, 160);
+    let seg = segment(&sphere);
+    let options = DevelopOptions {
+        method: Method::Study,
+        ..Default::default()
+    };
+    let d = develop(&sphere, &seg, &options, &Progress::default()).unwrap();
+    print("sphere, the study's method", &d);
+    let lowest = d.islands.iter().filter(|i| {
+        i.sides
+            .bottom
+            .iter()
+            .all(|&v| i.mesh.positions[v as usize].y.abs() < 1e-6)
+    });
+    let mut checked = 0;
+    for i in lowest {
+        let l = i.lengths;
+        let beta = l.ld / (2.0 * radius);
+        let loss = 2.0 * radius * (beta - beta.sin());
+        let measured = l.ld - l.lds;
+        assert!(
+            (measured - loss).abs() <= 0.03 * loss + 2e-5,
+            "{}: {measured} vs {loss}",
+            i.name
+        );
+        let eq3 = cupola_core::dome::zones::projection_error(radius, beta);
+        assert!(
+            measured / 2.0 <= eq3,
+            "{}: {measured} vs eq. 3 {eq3}",
+            i.name
+        );
+        // And the segmentation's own prediction for the zone bounds it too.
+        let zone = &seg.zones[i.zone.unwrap()];
+        assert!(
+            measured / 2.0 <= zone.delta_max_mm * 1e-3,
+            "{}: {zone:?}",
+            i.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 4, "{checked} zones on the equator");
+}
+
+#[test]
+fn the_demo_dome_develops_within_two_millimetres_at_1_100() {
+    let spec = DomeSpec::default();
+    for (variant, target_mm) in [(Variant::Quads, 2.0), (Variant::Noisy, 5.0)] {
+        let shell = dome::shell(&spec, variant);
+        let d = developed(&shell, Method::TrueLength);
+        print(&format!("{variant:?}"), &d);
+        assert!(
+            d.worst_boundary_error() * 1e3 <= target_mm,
+            "{variant:?}: {:.2} mm",
+            d.worst_boundary_error() * 1e3
+        );
+        // Every zone is there, once.
+        assert_eq!(d.islands.len(), segment(&shell).zones.len());
+        let area: f64 = d.islands.iter().map(|i| i.area_m2).sum();
+        let total: f64 = (0..shell.triangle_count())
+            .map(|t| {
+                let [a, b, c] = shell.triangle(t);
+                0.5 * (b - a).cross(c - a).length() as f64
+            })
+            .sum();
+        assert!((area - total).abs() < 1e-6 * total, "{area} {total}");
+    }
+}
+
+#[test]
+fn stitched_islands_never_overlap_and_their_shared_vertices_are_one() {
+    let spec = DomeSpec::default();
+    // The study's merge moves shared vertices half way, which can turn over the slivers that
+    // cutting an irregular mesh at the levels leaves: it is checked on the structured meshes.
+    for (variant, methods) in [
+        (Variant::Quads, &[Method::Study, Method::TrueLength][..]),
+        (Variant::Noisy, &[Method::Study, Method::TrueLength][..]),
+        (Variant::Irregular, &[Method::TrueLength][..]),
+    ] {
+        let shell = dome::shell(&spec, variant);
+        for &method in methods {
+            let d = developed(&shell, method);
+            for i in &d.islands {
+                assert!(
+                    i.check.is_clean(),
+                    "{variant:?} {method:?} {}: {:?}",
+                    i.name,
+                    i.check
+                );
+                assert_eq!(i.stitching.unlinked, 0, "{}", i.name);
+                // Merged: no two vertices of an island at one point of the dome, and the bands
+                // below and above a contour use the same vertices on it.
+                let mut keys = i.mesh.keys.clone();
+                keys.sort_unstable();
+                keys.dedup();
+                assert_eq!(keys.len(), i.mesh.keys.len(), "{}", i.name);
+                let mut points: Vec<[u64; 3]> = i
+                    .mesh
+                    .positions
+                    .iter()
+                    .map(|p| p.to_array().map(f64::to_bits))
+                    .collect();
+                points.sort_unstable();
+                points.dedup();
+                assert_eq!(points.len(), i.mesh.positions.len(), "{}", i.name);
+                let bands: Vec<Vec<u32>> = (0..=*i.mesh.band.iter().max().unwrap())
+                    .map(|b| {
+                        let mut v: Vec<u32> = i
+                            .mesh
+                            .triangles
+                            .iter()
+                            .zip(&i.mesh.band)
+                            .filter(|(_, band)| **band == b)
+                            .flat_map(|(t, _)| *t)
+                            .collect();
+                        v.sort_unstable();
+                        v.dedup();
+                        v
+                    })
+                    .filter(|v| !v.is_empty())
+                    .collect();
+                for pair in bands.windows(2) {
+                    assert!(
+                        pair[1].iter().any(|v| pair[0].binary_search(v).is_ok()),
+                        "{}: two bands without a shared contour",
+                        i.name
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_report_agrees_with_the_files_it_describes() {
+    let shell = dome::shell(&DomeSpec::default(), Variant::Quads);
+    let d = developed(&shell, Method::TrueLength);
+    let image = image::open(super::root().join("assets/pisa/fresco.png"))
+        .unwrap()
+        .to_rgb8();
+    let dir = temp_dir("develop-files");
+    let print = Print {
+        scale: 100.0,
+        dpi: 100.0,
+    };
+    let outputs = Outputs {
+        zone_sheets: true,
+        collage: true,
+    };
+    let mut reported = 0;
+    let written = write_all(
+        &d,
+        &shell,
+        &image,
+        &print,
+        outputs,
+        dir.path(),
+        |_, k, n| {
+            assert!(k <= n);
+            reported += 1;
+        },
+    )
+    .unwrap();
+    assert_eq!(reported, written.len());
+    assert_eq!(written.len(), 5 + d.islands.len());
+    for name in [
+        "development.csv",
+        "development.md",
+        "development.ron",
+        "developed.glb",
+        "collage.png",
+    ] {
+        assert!(dir.path().join(name).is_file(), "{name}");
+    }
+    // Lengths measured again from the model (positions, TEXCOORD_1) and the sides named in
+    // the development file, against the CSV.
+    let file: DevelopmentFile =
+        ron::from_str(&std::fs::read_to_string(dir.path().join("development.ron")).unwrap())
+            .unwrap();
+    let model = cupola_core::io::gltf::read_meshes(&dir.path().join("developed.glb")).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("development.csv")).unwrap();
+    let mut rows = csv::Reader::from_reader(csv.as_bytes());
+    let header = rows.headers().unwrap().clone();
+    assert_eq!(
+        &header.iter().take(7).collect::<Vec<_>>(),
+        &["zone", "La", "Las", "La-Las", "Ld", "Lds", "Ld-Lds"]
+    );
+    let mut checked = 0;
+    for record in rows.records() {
+        let record = record.unwrap();
+        let zone = &record[0];
+        let island = file.islands.iter().find(|i| i.name == zone).unwrap();
+        let node = model.iter().find(|m| m.name == zone).unwrap();
+        let length = |chain: &[u32]| {
+            chain.windows(2).fold((0.0, 0.0), |(a, b), w| {
+                let (p, q) = (w[0] as usize, w[1] as usize);
+                let m = &node.mesh;
+                (
+                    a + m.positions[p]
+                        .as_dvec3()
+                        .distance(m.positions[q].as_dvec3()),
+                    b + m.uv1[p].as_dvec2().distance(m.uv1[q].as_dvec2()) * island.metres_per_uv,
+                )
+            })
+        };
+        let (la, las) = length(&island.left);
+        let (ld, lds) = length(&island.bottom);
+        let value = |k: usize| record[k].parse::<f64>().unwrap();
+        // f32 in the model: within a tenth of a millimetre.
+        for (mine, theirs) in [
+            (la, value(1)),
+            (las, value(2)),
+            (ld, value(4)),
+            (lds, value(5)),
+        ] {
+            assert!((mine - theirs).abs() < 1e-4, "{zone}: {mine} vs {theirs}");
+        }
+        assert!((value(1) - value(2) - value(3)).abs() < 2e-4);
+        checked += 1;
+    }
+    assert_eq!(checked, d.islands.len());
+    let markdown = std::fs::read_to_string(dir.path().join("development.md")).unwrap();
+    assert!(markdown.contains("| S1-A1 |") && markdown.contains("no island overlaps itself"));
+}
+
+/// Centres of the dark runs along a line of pixels, where `dark` says a pixel is a grid line.
+fn line_centres(dark: impl Fn(u32) -> bool, len: u32) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for k in 0..=len {
+        match (k < len && dark(k), start) {
+            (true, None) => start = Some(k),
+            (false, Some(s)) => {
+                out.push(0.5 * (s + k - 1) as f64);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn the_fresco_grid_keeps_ten_centimetres_in_the_developed_sheet() {
+    // The zone across the east meridian, where the fresco's vertical grid lines (constant arc
+    // length along the section from east) run along the meridians, printed large: 1:10 at
+    // 150 dpi is 590 px per metre, 59 px per 10 cm.
+    let shell = dome::shell(&DomeSpec::default(), Variant::Quads);
+    let d = developed(&shell, Method::TrueLength);
+    let k = d
+        .islands
+        .iter()
+        .position(|i| i.tier == 0 && i.angle.abs() < 0.2)
+        .expect("a zone across east");
+    let island = &d.islands[k];
+    let print = Print {
+        scale: 10.0,
+        dpi: 150.0,
+    };
+    let image = image::open(super::root().join("assets/pisa/fresco.png"))
+        .unwrap()
+        .to_rgb8();
+    let corner_uv = cupola_core::dome::development::files::corner_uvs(&shell);
+    let fresco = cupola_core::dome::development::sheets::Fresco {
+        image: &image,
+        corner_uv: &corner_uv,
+    };
+    let layout = cupola_core::dome::development::sheets::zone_layout(&d, k, &print);
+    let dir = temp_dir("develop-grid");
+    let path = dir.path().join("zone.png");
+    cupola_core::dome::development::sheets::write_sheet(&path, &d, &layout, &fresco, &print)
+        .unwrap();
+    let sheet = image::open(&path).unwrap().to_rgb8();
+
+    let ppm = print.px_per_m();
+    // A point inside a cell (off the 1 m lines) 2 m up the island, at its middle.
+    let middle = cupola_core::dome::development::sheets::drawing_to_px(
+        DVec2::new(0.5 * island.size_m.x + 0.05, 2.05),
+        &layout,
+        ppm,
+    );
+    // Grid lines are darker than the paint around them (the fine ones × 0.7, bold × 0.35);
+    // the figures are soft, so a line is a pixel darker than both pixels 12 px away (a line is
+    // some 7 px wide here, a cell 59 px).
+    let luma = |x: u32, y: u32| {
+        let p = sheet.get_pixel(x, y).0;
+        0.3 * p[0] as f64 + 0.59 * p[1] as f64 + 0.11 * p[2] as f64
+    };
+    let (cx, cy) = (middle.x as u32, middle.y as u32);
+    let dark_row = |y: u32| {
+        move |x: u32| {
+            let x = cx - 200 + x;
+            luma(x, y) < 0.85 * luma(x - 12, y).min(luma(x + 12, y))
+        }
+    };
+    let dark_column = |x: u32| {
+        move |y: u32| {
+            let y = cy - 200 + y;
+            luma(x, y) < 0.85 * luma(x, y - 12).min(luma(x, y + 12))
+        }
+    };
+    let (row, column) = (
+        line_centres(dark_row(cy), 400),
+        line_centres(dark_column(cx), 400),
+    );
+    let spacing = |c: &[f64]| {
+        assert!(c.len() >= 5, "{c:?}");
+        (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64 / ppm
+    };
+    let (across, up) = (spacing(&row), spacing(&column));
+    // Square as on the dome: how far each family of lines moves between two crossings 30 cm
+    // apart gives its slope, the two slopes the angle between the families.
+    let step = 0.3 * ppm;
+    let shift = |a: &[f64], b: &[f64]| {
+        let moved: Vec<f64> = a
+            .iter()
+            .map(|c| {
+                b.iter()
+                    .map(|d| d - c)
+                    .min_by(|x, y| x.abs().total_cmp(&y.abs()))
+                    .unwrap()
+            })
+            .collect();
+        moved.iter().sum::<f64>() / moved.len() as f64
+    };
+    let vertical = shift(&row, &line_centres(dark_row(cy - step as u32), 400)) / step;
+    let horizontal = shift(&column, &line_centres(dark_column(cx + step as u32), 400)) / step;
+    // The angle between the two families of lines in the image: vertical lines go up by
+    // `step` and across by `vertical·step`; horizontal ones go across by `step` and down
+    // the image by `horizontal·step`.
+    let acute = |a: DVec2, b: DVec2| {
+        let c = (a.dot(b) / (a.length() * b.length())).abs().min(1.0);
+        c.acos().to_degrees()
+    };
+    let in_image = acute(DVec2::new(vertical, 1.0), DVec2::new(1.0, -horizontal));
+    // The same angle on the dome: in the dome's triangle under that point, the directions
+    // along which the fresco's v (a horizontal line) and u (a vertical one) stay constant.
+    let (t, _) = island
+        .locate(DVec2::new(0.5 * island.size_m.x + 0.05, 2.05))
+        .unwrap();
+    let parent = island.mesh.parent[t] as usize;
+    let [p0, p1, p2] = shell.triangle(parent).map(|p| p.as_dvec3());
+    let uv = &corner_uv[3 * parent..3 * parent + 3];
+    let (d1, d2) = ((uv[1] - uv[0]).as_dvec2(), (uv[2] - uv[0]).as_dvec2());
+    let (e1, e2) = (p1 - p0, p2 - p0);
+    let along_v = e1 * d2.y - e2 * d1.y; // v constant
+    let along_u = e1 * d2.x - e2 * d1.x; // u constant
+    let on_dome = (along_v.dot(along_u) / (along_v.length() * along_u.length()))
+        .abs()
+        .min(1.0)
+        .acos()
+        .to_degrees();
+    println!(
+        "grid: {across:.4} m across, {up:.4} m up ({} and {} lines); lines at {in_image:.2}° \
+         in the sheet, {on_dome:.2}° on the dome",
+        row.len(),
+        column.len()
+    );
+    assert!((across - 0.1).abs() < 0.002, "{across} m across");
+    assert!((up - 0.1).abs() < 0.002, "{up} m up");
+    assert!(
+        (in_image - on_dome).abs() < 1.0,
+        "{in_image:.2}° in the sheet, {on_dome:.2}° on the dome"
+    );
+}
+
+#[test]
+fn the_summit_cap_develops_in_one_piece() {
+    // A sphere of 10 m up to 0.95 of its height: the cap above 9 m is a ring round the eye.
+    let radius = 10.0;
+    let sphere = spheroid(radius, radius, 0.95, 720, 160);
+    let seg = segment(&sphere);
+    for projection in [CapProjection::Orthographic, CapProjection::Stereographic] {
+        let options = DevelopOptions {
+            cap: Some(CapOptions {
+                above_m: 9.0,
+                projection,
+            }),
+            ..Default::default()
+        };
+        let d = develop(&sphere, &seg, &options, &Progress::default()).unwrap();
+        let cap = d.islands.last().unwrap();
+        assert_eq!(cap.name, "CAP");
+        assert!(cap.check.is_clean(), "{projection:?}: {:?}", cap.check);
+        // Nothing above the cap's line is left in a zone.
+        for i in &d.islands[..d.islands.len() - 1] {
+            assert!(
+                i.mesh.positions.iter().all(|p| p.y <= 9.0 + 0.07),
+                "{}",
+                i.name
+            );
+        }
+        // The outer circle, at colatitude θ: its length 2πR·sin θ on the sphere; orthographic
+        // keeps it (the circle lies in a plane parallel to the projection's), stereographic
+        // makes it 2π·2R·tan(θ/2).
+        let l = cap.lengths;
+        let theta = (cap
+            .mesh
+            .positions
+            .iter()
+            .map(|p| p.y)
+            .fold(f64::MAX, f64::min)
+            / radius)
+            .acos();
+        let (outer, inner) = (l.ld, l.la);
+        assert!(outer > inner, "{l:?}");
+        let circle = std::f64::consts::TAU * radius * theta.sin();
+        assert!((outer - circle).abs() < 0.01 * circle, "{outer} {circle}");
+        let expected = match projection {
+            CapProjection::Orthographic => outer,
+            CapProjection::Stereographic => outer * 2.0 * (theta / 2.0).tan() / theta.sin(),
+        };
+        assert!(
+            (l.lds - expected).abs() < 0.005 * expected,
+            "{projection:?}: {l:?} {expected}"
+        );
+    }
+}
+
+#[test]
+fn holes_single_face_bands_and_non_manifold_edges_give_results_or_errors() {
+    let spec = DomeSpec::default();
+    let mut shell = dome::shell(&spec, Variant::Irregular);
+    let seg0 = segment(&shell);
+    let progress = Progress::default();
+    // A window in the fresco: a hole in some zone.
+    let tris = shell.indices.len() / 3;
+    shell.indices.drain(3 * (tris / 3)..3 * (tris / 3 + 60));
+    // A fin on an edge: a third triangle on an edge of the first, non-manifold.
+    let (a, b) = (shell.indices[0], shell.indices[1]);
+    shell
+        .positions
+        .push(shell.positions[a as usize] + glam::Vec3::new(0.0, 0.05, 0.3));
+    let fin = shell.positions.len() as u32 - 1;
+    shell.indices.extend([b, a, fin]);
+    let seg = segment(&shell);
+    let d = develop(&shell, &seg, &DevelopOptions::default(), &progress).unwrap();
+    assert_eq!(d.islands.len(), seg.zones.len());
+    // A segmentation of another mesh is refused with its reason.
+    let e = develop(&shell, &seg0, &DevelopOptions::default(), &progress).unwrap_err();
+    assert!(e.to_string().contains("triangles"), "{e}");
+    // Bands as tall as the dome: every zone is one band; bands so thin that many hold a single
+    // row or face.
+    for band_m in [20.0, 0.05] {
+        let options = DevelopOptions {
+            band_m: Some(band_m),
+            ..Default::default()
+        };
+        let d = develop(&shell, &seg, &options, &progress).unwrap();
+        assert!(
+            d.islands
+                .iter()
+                .all(|i| i.plane.iter().all(|p| p.is_finite()))
+        );
+    }
+    let bad = DevelopOptions {
+        band_m: Some(f64::NAN),
+        ..Default::default()
+    };
+    assert!(matches!(
+        develop(&shell, &seg, &bad, &progress),
+        Err(DevelopError::Input(_))
+    ));
+    // A single triangle, as a zone of its own, develops.
+    let one = Mesh {
+        positions: vec![glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Y],
+        indices: vec![0, 1, 2],
+        ..Default::default()
+    };
+    let mut tiny = seg.clone();
+    tiny.zone_of_face = vec![0];
+    tiny.zones.truncate(1);
+    let d = develop(&one, &tiny, &DevelopOptions::default(), &progress).unwrap();
+    let i = &d.islands[0];
+    assert!(!i.mesh.triangles.is_empty());
+    assert!((i.area_m2 - 0.5).abs() < 1e-9 && i.check.is_clean());
+    assert!(
+        i.distortion.max_linear < 1e-9,
+        "a flat triangle develops as it is"
+    );
+    // A NaN is named.
+    let mut nan = one.clone();
+    nan.positions[1].x = f32::NAN;
+    assert!(matches!(
+        develop(&nan, &tiny, &DevelopOptions::default(), &progress),
+        Err(DevelopError::Mesh(_))
+    ));
+}
+
+#[test]
+fn a_cancelled_development_returns_nothing() {
+    let shell = dome::shell(&DomeSpec::default(), Variant::Quads);
+    let seg = segment(&shell);
+    let cancelled = Progress::default();
+    cancelled.cancel();
+    assert_eq!(
+        develop(&shell, &seg, &DevelopOptions::default(), &cancelled).unwrap_err(),
+        DevelopError::Cancelled
+    );
+}
