@@ -2,7 +2,8 @@
 //! `MeshRayCast` (brute force per triangle) on the same dome for comparison.
 //! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), of a noisy 1 M-vertex scan
 //! with its smoothing, and the whole segmentation
-//! of the demo dome at those sizes, to check that both grow linearly. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
+//! of the demo dome at those sizes, to check that both grow linearly; segmentation and AMOP
+//! together at 250 k, 1 M and 4 M quads. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -241,5 +242,45 @@ fn bench_segmentation(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, bench_curvature, bench_segmentation);
+/// Segmentation and AMOP together (`cupola develop` without the printing) of the demo dome
+/// as quad grids of about 250 k, 1 M and 4 M quads, to check the growth is linear; and the
+/// development alone at 1 M.
+fn bench_development(c: &mut Criterion) {
+    use cupola_core::dome::development::{DevelopOptions, develop};
+    use cupola_core::dome::zones::{SegmentOptions, segment_dome};
+    use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
+    let mut group = c.benchmark_group("development");
+    group.sample_size(10);
+    let spec = DomeSpec::default();
+    let progress = cupola_core::progress::Progress::default();
+    for (columns, rows) in [(1000, 250), (2000, 500), (4000, 1000)] {
+        let m = shell_with(&spec, Variant::Quads, columns, rows);
+        let quads = columns * rows;
+        group.bench_function(format!("segmentation + AMOP, {quads} quads"), |b| {
+            b.iter(|| {
+                let seg = segment_dome(&m, &SegmentOptions::default(), &progress)
+                    .expect("the demo dome segments");
+                black_box(
+                    develop(&m, &seg, &DevelopOptions::default(), &progress)
+                        .expect("the demo dome develops"),
+                )
+            })
+        });
+        if quads == 1_000_000 {
+            let seg = segment_dome(&m, &SegmentOptions::default(), &progress).unwrap();
+            group.bench_function(format!("AMOP alone, {quads} quads"), |b| {
+                b.iter(|| black_box(develop(&m, &seg, &DevelopOptions::default(), &progress)))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench,
+    bench_curvature,
+    bench_segmentation,
+    bench_development
+);
 criterion_main!(benches);

@@ -76,6 +76,10 @@ fn capture_when_ready(
     target: Option<Res<CaptureTarget>>,
     dome: Option<Res<crate::dome::DomeAnalysis>>,
     overlay: Option<Res<crate::dome::DomeOverlay>>,
+    development: Option<(
+        Res<crate::dome::development::Developments>,
+        Res<crate::dome::development::DevelopOnStart>,
+    )>,
     mut progress: ResMut<CaptureProgress>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -103,6 +107,17 @@ fn capture_when_ready(
             return;
         }
         if dome.is_running() || dome.result.is_none() {
+            return;
+        }
+    }
+    // A development asked for at start waits for it, likewise.
+    if let Some((developments, _)) = &development {
+        if let crate::dome::DomeStatus::Failed(e) = &developments.status {
+            error!("cannot develop the dome: {e}");
+            exit.write(AppExit::error());
+            return;
+        }
+        if developments.is_running() || developments.result.is_none() {
             return;
         }
     }

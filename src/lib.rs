@@ -8,6 +8,8 @@
 //! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green.
 //! - [`dome::DomePlugin`]: curvature and zones of a dome in the background, false-colour
 //!   overlays, contours and zone boundaries ([`dome::window`] is its window).
+//! - [`dome::development::DevelopmentPlugin`]: the dome's development (AMOP) in the
+//!   background, linked point for point to the dome ([`dome::development_window`]).
 //! - [`look::LookPlugin`]: the one owner of a surface's look; features ask it for overrides.
 //! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).

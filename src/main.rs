@@ -18,6 +18,7 @@ fn main() -> ExitCode {
             size,
             dome,
             directions,
+            develop,
         }) => view(
             path,
             ViewOptions {
@@ -25,6 +26,7 @@ fn main() -> ExitCode {
                 size,
                 dome: dome.map(Into::into),
                 directions,
+                develop,
             },
         ),
         Some(Command::Generate { root }) => {

@@ -321,9 +321,17 @@ pub fn core_mesh(mesh: &Mesh) -> Option<CoreMesh> {
         Some(Indices::U16(i)) => i.iter().map(|&i| i as u32).collect(),
         None => (0..positions.len() as u32).collect(),
     };
+    // Texture coordinates travel with the surface, for the dome's development.
+    let uv0 = match mesh.try_attribute(Mesh::ATTRIBUTE_UV_0) {
+        Ok(VertexAttributeValues::Float32x2(uv)) if uv.len() == positions.len() => {
+            uv.iter().map(|u| Vec2::from_array(*u)).collect()
+        }
+        _ => Vec::new(),
+    };
     let m = CoreMesh {
         positions,
         indices,
+        uv0,
         ..Default::default()
     };
     m.validate().ok().map(|_| m)

@@ -39,6 +39,8 @@ pub struct ViewOptions {
     pub dome: Option<dome::DomeView>,
     /// Start with the dome's principal directions drawn (segmenting it likewise).
     pub directions: bool,
+    /// Develop the dome once it is segmented (segmenting it likewise).
+    pub develop: bool,
 }
 
 /// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
@@ -108,10 +110,12 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         survey::SurveyPlugin,
         measure::MeasurePlugin,
         dome::DomePlugin,
+        dome::development::DevelopmentPlugin,
         textures::TextureMipsPlugin,
         ui::UiPlugin,
         measure::window::MeasureWindowPlugin,
         dome::window::DomeWindowPlugin,
+        dome::development_window::DevelopmentWindowPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
     .insert_resource(overlay)
@@ -126,8 +130,11 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
             Transform::default(),
         ));
     });
-    if overlay.needs_segmentation() {
+    if overlay.needs_segmentation() || options.develop {
         app.add_systems(Update, segment_once_ready);
+    }
+    if options.develop {
+        app.insert_resource(dome::development::DevelopOnStart::default());
     }
     if let Some(path) = options.screenshot {
         app.add_plugins(capture::CapturePlugin { path })

@@ -36,6 +36,9 @@ pub enum Command {
         /// Start with strokes along the dome's principal directions (strongest bending).
         #[arg(long)]
         directions: bool,
+        /// Develop the dome (AMOP) once it is segmented, and show the development.
+        #[arg(long)]
+        develop: bool,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {

@@ -21,9 +21,14 @@
 //! the highest: over the density view on the dome, and handing the surface back to whatever
 //! lies under it (the density view, or the surface's own look) when set back to the surface.
 //!
+//! [`development`] develops the segmented dome (AMOP) in the background and links the
+//! development to the dome; [`development_window`] is its window.
+//!
 //! Limits: one dome at a time; colours are per vertex, so the curvature map is as fine as
 //! the mesh.
 
+pub mod development;
+pub mod development_window;
 pub mod window;
 
 use crate::look::{Look, LookLayer, LookRequest, original_mesh};
@@ -108,12 +113,33 @@ pub struct DomeAnalysis {
     pub result: Option<Arc<DomeResult>>,
     /// Counts finished results, so views know when to redraw.
     pub generation: u64,
-    running: Option<Running>,
+    running: Option<Job<Result<DomeResult, SegmentError>>>,
 }
 
-struct Running {
-    progress: Progress,
-    task: Task<Result<DomeResult, SegmentError>>,
+/// A run on the [`AsyncComputeTaskPool`]: its progress (which carries the cancel flag) and
+/// its task.
+pub(crate) struct Job<T> {
+    pub(crate) progress: Progress,
+    task: Task<T>,
+}
+
+impl<T: Send + 'static> Job<T> {
+    pub(crate) fn spawn(
+        progress: Progress,
+        work: impl Future<Output = T> + Send + 'static,
+    ) -> Self {
+        Job {
+            progress,
+            task: AsyncComputeTaskPool::get().spawn(work),
+        }
+    }
+
+    /// The outcome of the job in `slot` once it is done; the slot is then empty.
+    pub(crate) fn poll(slot: &mut Option<Job<T>>) -> Option<T> {
+        let outcome = check_ready(&mut slot.as_mut()?.task)?;
+        *slot = None;
+        Some(outcome)
+    }
 }
 
 impl DomeAnalysis {
@@ -304,7 +330,7 @@ fn start_segmentation(
     };
     let progress = Progress::default();
     let shared = progress.clone();
-    let task = AsyncComputeTaskPool::get().spawn(async move {
+    let job = Job::spawn(progress, async move {
         let start = std::time::Instant::now();
         let segmentation = segment_dome(&mesh, &options, &shared)?;
         let area = &segmentation.curvature.area;
@@ -318,7 +344,7 @@ fn start_segmentation(
             mesh: Arc::new(mesh),
         })
     });
-    analysis.running = Some(Running { progress, task });
+    analysis.running = Some(job);
     analysis.status = DomeStatus::Running;
 }
 
@@ -334,13 +360,9 @@ fn cancel_segmentation(
 }
 
 fn finish_segmentation(mut analysis: ResMut<DomeAnalysis>) {
-    let Some(running) = analysis.running.as_mut() else {
+    let Some(outcome) = Job::poll(&mut analysis.running) else {
         return;
     };
-    let Some(outcome) = check_ready(&mut running.task) else {
-        return;
-    };
-    analysis.running = None;
     match outcome {
         Ok(result) => {
             analysis.result = Some(Arc::new(result));

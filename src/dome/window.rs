@@ -94,13 +94,7 @@ fn draw_dome_ui(
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
-    let export_dir = {
-        let base = session.map_or_else(crate::measure::session_dir, |d| d.0.clone());
-        let name = scene.as_ref().map_or("dome".to_string(), |s| {
-            s.0.name.replace([' ', '/'], "_").to_lowercase()
-        });
-        base.join(format!("{name}-zones"))
-    };
+    let export_dir = export_folder(session.as_deref(), scene.as_deref(), "zones");
     egui::Window::new("Dome")
         .default_pos(egui::pos2(285.0, 80.0))
         .default_open(has_dome)
@@ -158,23 +152,60 @@ fn segmentation_controls(ui: &mut egui::Ui, dome: &mut DomeUi) {
         "Every zone's projection error Δ = R·sin α·(1 − cos α) stays within {:.1} mm on the dome.",
         analysis.options.tolerance_m() * 1e3
     ));
+    let (progress, status) = (analysis.progress(), analysis.status.clone());
     ui.horizontal(|ui| {
-        if let Some(f) = analysis.progress() {
+        if progress_or_start(ui, progress, "Segment the dome", true) {
+            dome.run.write(RunSegmentation);
+        } else if progress.is_some() && ui.button("Cancel").clicked() {
+            dome.cancel.write(CancelSegmentation);
+        }
+    });
+    run_status(
+        ui,
+        &status,
+        "Curvature, sectors and zones of the largest surface, in the background.",
+    );
+}
+
+/// Where a window's exports go: `<session folder>/<scene>-<what>`.
+pub fn export_folder(
+    session: Option<&crate::measure::SessionDir>,
+    scene: Option<&crate::scene::CurrentScene>,
+    what: &str,
+) -> std::path::PathBuf {
+    let base = session.map_or_else(crate::measure::session_dir, |d| d.0.clone());
+    let name = scene.map_or("dome".to_string(), |s| {
+        s.0.name.replace([' ', '/'], "_").to_lowercase()
+    });
+    base.join(format!("{name}-{what}"))
+}
+
+/// A background run's row: its progress bar while it runs (the caller adds Cancel beside
+/// it), else the button that starts it. Returns whether the button was clicked.
+pub fn progress_or_start(
+    ui: &mut egui::Ui,
+    progress: Option<f32>,
+    start: &str,
+    enabled: bool,
+) -> bool {
+    match progress {
+        Some(f) => {
             ui.add(
                 egui::ProgressBar::new(f)
                     .desired_width(160.0)
                     .show_percentage(),
             );
-            if ui.button("Cancel").clicked() {
-                dome.cancel.write(CancelSegmentation);
-            }
-        } else if ui.button("Segment the dome").clicked() {
-            dome.run.write(RunSegmentation);
+            false
         }
-    });
-    match &analysis.status {
+        None => ui.add_enabled(enabled, egui::Button::new(start)).clicked(),
+    }
+}
+
+/// How a background run stands or ended, in a line.
+pub fn run_status(ui: &mut egui::Ui, status: &DomeStatus, idle: &str) {
+    match status {
         DomeStatus::Idle => {
-            ui.weak("Curvature, sectors and zones of the largest surface, in the background.");
+            ui.weak(idle);
         }
         DomeStatus::Running => {
             ui.weak("Working in the background; the walkthrough stays live.");

@@ -196,3 +196,70 @@ fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
         assert!(dir.path().join(name).exists(), "{name}");
     }
 }
+
+#[test]
+fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
+    let dir = temp_dir("develop");
+    let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .args(["develop"])
+        .arg(root().join("assets/pisa/dome_quads.glb"))
+        .args(["--scale", "100", "--dpi", "60", "--cap-above", "10.8", "-o"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stdout}{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // The summary, with its phase timings; the fresco was found through the model.
+    for said in [
+        "largest |La − Las|",
+        "overlaps: none",
+        "timings: segmentation",
+        "fresco 4096",
+    ] {
+        assert!(stdout.contains(said), "{said}: {stdout}");
+    }
+    // Every zone and the cap in the report; the zones within 2 mm at 1:100.
+    let csv = std::fs::read_to_string(dir.path().join("development.csv")).unwrap();
+    let mut zones = 0;
+    let mut cap = false;
+    // Zone names have no commas: the rows split plainly.
+    for row in csv.lines().skip(1) {
+        let r: Vec<&str> = row.split(',').collect();
+        let (dla, dld): (f64, f64) = (r[3].parse().unwrap(), r[6].parse().unwrap());
+        if r[0] == "CAP" {
+            cap = true;
+            continue;
+        }
+        assert!(dla.abs() <= 0.002 && dld.abs() <= 0.002, "{:?}", r);
+        assert!(dir.path().join(format!("zone_{}.png", r[0])).is_file());
+        zones += 1;
+    }
+    assert!(cap && zones >= 18, "{zones} zones, cap {cap}");
+    let collage = image::open(dir.path().join("collage.png"))
+        .unwrap()
+        .to_rgb8();
+    assert!(
+        collage.width() > 2 * collage.height(),
+        "{:?}",
+        collage.dimensions()
+    );
+    let model = cupola_core::io::gltf::read_meshes(&dir.path().join("developed.glb")).unwrap();
+    assert_eq!(model.len(), zones + 1);
+    assert!(
+        model
+            .iter()
+            .all(|m| m.mesh.uv0.len() == m.mesh.positions.len())
+    );
+    // A model without a texture needs --fresco, and says so.
+    let (ok, err) = cupola(&[
+        "develop",
+        root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
+        "--node",
+        "drum",
+        "-o",
+        dir.path().join("drum").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("--fresco"), "{err}");
+}

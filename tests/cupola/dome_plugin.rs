@@ -10,28 +10,43 @@ use cupola::look::{Look, LookLayer};
 use cupola_core::generate::dome::{self, DomeSpec, Variant};
 
 fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
-    Mesh::new(
+    let mesh = Mesh::new(
         bevy::mesh::PrimitiveTopology::TriangleList,
         bevy::asset::RenderAssetUsages::default(),
     )
     .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, m.positions.clone())
-    .with_inserted_indices(bevy::mesh::Indices::U32(m.indices.clone()))
+    .with_inserted_indices(bevy::mesh::Indices::U32(m.indices.clone()));
+    if m.uv0.len() == m.positions.len() {
+        mesh.with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, m.uv0.clone())
+    } else {
+        mesh
+    }
 }
 
 /// The app, the shell's entity and its mesh handle.
 fn app() -> (App, Entity, Handle<Mesh>) {
+    app_with(None)
+}
+
+/// [`app`], its surfaces painted with `fresco` (an RGBA8 sRGB image) where one is given.
+pub fn app_with(fresco: Option<Image>) -> (App, Entity, Handle<Mesh>) {
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
+        .init_asset::<Image>()
         .add_plugins(DomePlugin);
     let spec = DomeSpec::default();
     let (drum, floor) = dome::drum_and_floor(&spec);
     let shell = dome::shell(&spec, Variant::Quads);
+    let texture = fresco.map(|i| app.world_mut().resource_mut::<Assets<Image>>().add(i));
     let material = app
         .world_mut()
         .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::default());
+        .add(StandardMaterial {
+            base_color_texture: texture,
+            ..default()
+        });
     let spawn = |app: &mut App, m: &cupola_core::geometry::mesh::Mesh| {
         let handle = app
             .world_mut()
@@ -54,20 +69,28 @@ fn app() -> (App, Entity, Handle<Mesh>) {
 }
 
 /// Lets the scene settle for a frame, then asks for a segmentation and starts it.
-fn request(app: &mut App) {
+pub fn request(app: &mut App) {
     app.update();
     app.world_mut().write_message(RunSegmentation);
     app.update();
 }
 
 /// Updates until the run ends; returns the frames that passed while it ran.
-fn run_until_finished(app: &mut App) -> usize {
+pub fn run_until_finished(app: &mut App) -> usize {
+    update_while(app, "the segmentation", |w| {
+        w.resource::<DomeAnalysis>().is_running()
+    })
+}
+
+/// Updates while `busy` says a background job of `what` runs; returns the frames that
+/// passed.
+pub fn update_while(app: &mut App, what: &str, busy: impl Fn(&World) -> bool) -> usize {
     let mut frames = 0;
-    while app.world().resource::<DomeAnalysis>().is_running() {
+    while busy(app.world()) {
         app.update();
         frames += 1;
         std::thread::sleep(std::time::Duration::from_millis(2));
-        assert!(frames < 20_000, "the segmentation never finished");
+        assert!(frames < 20_000, "{what} never finished");
     }
     frames
 }

@@ -157,15 +157,9 @@ fn the_demo_dome_develops_within_two_millimetres_at_1_100() {
 #[test]
 fn stitched_islands_never_overlap_and_their_shared_vertices_are_one() {
     let spec = DomeSpec::default();
-    // The study's merge moves shared vertices half way, which can turn over the slivers that
-    // cutting an irregular mesh at the levels leaves: it is checked on the structured meshes.
-    for (variant, methods) in [
-        (Variant::Quads, &[Method::Study, Method::TrueLength][..]),
-        (Variant::Noisy, &[Method::Study, Method::TrueLength][..]),
-        (Variant::Irregular, &[Method::TrueLength][..]),
-    ] {
+    for variant in [Variant::Quads, Variant::Irregular, Variant::Noisy] {
         let shell = dome::shell(&spec, variant);
-        for &method in methods {
+        for method in [Method::Study, Method::TrueLength] {
             let d = developed(&shell, method);
             for i in &d.islands {
                 assert!(
@@ -493,6 +487,15 @@ fn the_summit_cap_develops_in_one_piece() {
         assert!(outer > inner, "{l:?}");
         let circle = std::f64::consts::TAU * radius * theta.sin();
         assert!((outer - circle).abs() < 0.01 * circle, "{outer} {circle}");
+        // The eye: the circle at the top, 0.95 R high.
+        let top = cap
+            .mesh
+            .positions
+            .iter()
+            .map(|p| p.y)
+            .fold(f64::MIN, f64::max);
+        let eye = std::f64::consts::TAU * (radius * radius - top * top).sqrt();
+        assert!((inner - eye).abs() < 0.01 * eye, "{inner} {eye}");
         let expected = match projection {
             CapProjection::Orthographic => outer,
             CapProjection::Stereographic => outer * 2.0 * (theta / 2.0).tan() / theta.sin(),
@@ -584,4 +587,38 @@ fn a_cancelled_development_returns_nothing() {
         develop(&shell, &seg, &DevelopOptions::default(), &cancelled).unwrap_err(),
         DevelopError::Cancelled
     );
+}
+
+#[test]
+fn a_point_of_the_development_and_its_point_on_the_dome_find_each_other() {
+    use cupola_core::dome::development::sheets::{collage_layout, drawing_to_px, px_to_drawing};
+    // The scan with noise: no two triangles of it overlap on the dome (the irregular mesh has
+    // folds, where one point of the dome has two places).
+    let shell = dome::shell(&DomeSpec::default(), Variant::Noisy);
+    let d = developed(&shell, Method::TrueLength);
+    let print = Print {
+        scale: 100.0,
+        dpi: 150.0,
+    };
+    let layout = collage_layout(&d, &print);
+    let mut checked = 0;
+    for (k, island) in d.islands.iter().enumerate() {
+        for t in (0..island.mesh.triangles.len()).step_by(97) {
+            let w = glam::DVec3::new(0.2, 0.3, 0.5);
+            let (plan, dome) = (island.to_plane(t, w), island.to_dome(t, w));
+            // Dome → development.
+            let (found, at) = d.plan_point(dome).unwrap();
+            assert_eq!(found, k);
+            assert!(at.distance(plan) < 1e-6, "{}: {at} vs {plan}", island.name);
+            // Development → the sheet's pixels → the drawing → the island again.
+            let on_sheet = layout.on_drawing(k, plan).unwrap();
+            let px = drawing_to_px(on_sheet, &layout, print.px_per_m());
+            let back = px_to_drawing(px, &layout, print.px_per_m());
+            let (again, local) = layout.island_at(&d, back).unwrap();
+            assert_eq!(again, k);
+            assert!(local.distance(plan) < 1e-9);
+            checked += 1;
+        }
+    }
+    assert!(checked > 100);
 }

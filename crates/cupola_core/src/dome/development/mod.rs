@@ -148,6 +148,44 @@ impl Island {
         a * w.x + b * w.y + c * w.z
     }
 
+    /// [`Development::plan_point`] within this island: how well it holds `p` (how far outside
+    /// its best triangle, then how far off its plane), and the place.
+    fn plan_point(&self, p: DVec3) -> Option<((f64, f64), DVec2)> {
+        let (vertex, _) = self
+            .mesh
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(v, q)| (v, q.distance_squared(p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let touching = |vertices: &[u32]| -> Vec<usize> {
+            (0..self.mesh.triangles.len())
+                .filter(|&t| self.mesh.triangles[t].iter().any(|v| vertices.contains(v)))
+                .collect()
+        };
+        let mut ring: Vec<u32> = touching(&[vertex as u32])
+            .into_iter()
+            .flat_map(|t| self.mesh.triangles[t])
+            .collect();
+        ring.sort_unstable();
+        ring.dedup();
+        let mut best: Option<((f64, f64), usize, DVec3)> = None;
+        for t in touching(&ring) {
+            let [a, b, c] = self.mesh.triangles[t].map(|v| self.mesh.positions[v as usize]);
+            let Some(w) = barycentric_3d(a, b, c, p) else {
+                continue;
+            };
+            let outside = (-w.min_element()).max(0.0);
+            let off_plane = (p - (a * w.x + b * w.y + c * w.z)).length();
+            let key = (if outside <= 1e-9 { 0.0 } else { outside }, off_plane);
+            if best.is_none_or(|b| key < b.0) {
+                let clamped = w.max(DVec3::ZERO);
+                best = Some((key, t, clamped / clamped.element_sum()));
+            }
+        }
+        best.map(|(key, t, w)| (key, self.to_plane(t, w)))
+    }
+
     /// The triangle of the development under `p` (metres) and its barycentric coordinates.
     pub fn locate(&self, p: DVec2) -> Option<(usize, DVec3)> {
         self.mesh.triangles.iter().enumerate().find_map(|(t, tri)| {
@@ -167,6 +205,21 @@ pub fn barycentric(a: DVec2, b: DVec2, c: DVec2, p: DVec2) -> Option<DVec3> {
     let w0 = (c - b).perp_dot(p - b) / area;
     let w1 = (a - c).perp_dot(p - c) / area;
     Some(DVec3::new(w0, w1, 1.0 - w0 - w1))
+}
+
+/// Barycentric coordinates of the foot of `p` on the plane of triangle `abc`; `None` when it
+/// has no area.
+fn barycentric_3d(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> Option<DVec3> {
+    let (e1, e2, d) = (b - a, c - a, p - a);
+    let (d11, d12, d22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let det = d11 * d22 - d12 * d12;
+    if det.abs() <= 1e-24 {
+        return None;
+    }
+    let (d1, d2) = (d.dot(e1), d.dot(e2));
+    let v = (d22 * d1 - d12 * d2) / det;
+    let w = (d11 * d2 - d12 * d1) / det;
+    Some(DVec3::new(1.0 - v - w, v, w))
 }
 
 /// A finished development.
@@ -200,6 +253,23 @@ impl Development {
         }
         d.area_ratio = if a3 > 0.0 { a2 / a3 } else { 0.0 };
         d
+    }
+
+    /// Where a point of the dome (on or near its surface, in the mesh's frame) lies in the
+    /// development: the island and the place in it. In every island the triangles within two
+    /// rings of its vertex nearest the point are tried; the one that holds the point (nearest
+    /// its plane among those), else the one it lies least outside of, carries it over. Islands
+    /// share their boundary vertices on the dome, so each is tried.
+    pub fn plan_point(&self, p: DVec3) -> Option<(usize, DVec2)> {
+        let mut best: Option<((f64, f64), usize, DVec2)> = None;
+        for (k, i) in self.islands.iter().enumerate() {
+            if let Some((key, at)) = i.plan_point(p)
+                && best.is_none_or(|b| key < b.0)
+            {
+                best = Some((key, k, at));
+            }
+        }
+        best.map(|(_, k, at)| (k, at))
     }
 
     /// Largest |La − Las| and |Ld − Lds| over the zones (the cap left out), metres.
@@ -401,15 +471,20 @@ fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DV
         stitching,
     } = flat;
     let loops = boundary_loops(&mesh.triangles);
-    let outer = loops
+    // Loops by the area they enclose, largest first: the outer boundary, then holes (which
+    // wind the other way, so by magnitude).
+    let mut by_area: Vec<(f64, &Vec<u32>)> = loops
         .iter()
-        .max_by(|a, b| {
-            let area = |l: &Vec<u32>| {
-                signed_area(&l.iter().map(|&v| plane[v as usize]).collect::<Vec<_>>())
-            };
-            area(a).total_cmp(&area(b))
+        .map(|l| {
+            let pts: Vec<DVec2> = l.iter().map(|&v| plane[v as usize]).collect();
+            (signed_area(&pts), l)
         })
-        .cloned()
+        .collect();
+    by_area.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+    let outer = by_area
+        .iter()
+        .find(|(a, _)| *a > 0.0)
+        .map(|(_, l)| (*l).clone())
         .unwrap_or_default();
     let (folded_on_dome, turned) =
         inverted(&mesh.positions, &plane, &mesh.triangles, |t| facing[t]);
@@ -426,7 +501,22 @@ fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DV
         .zip(&mesh.positions)
         .map(|(a, p)| DVec2::new(-a, p.y))
         .collect();
-    let sides = Sides::of(&frame, &outer);
+    let sides = if zone.is_some() {
+        Sides::of(&frame, &outer)
+    } else {
+        // The cap has no meridian sides: its outer circle stands for Ld, its eye for La.
+        let closed = |l: &Vec<u32>| l.iter().chain(l.first()).copied().collect::<Vec<u32>>();
+        let eye = by_area
+            .iter()
+            .find(|(a, l)| *a < 0.0 && **l != outer)
+            .map(|(_, l)| closed(l))
+            .unwrap_or_default();
+        Sides {
+            bottom: closed(&outer),
+            left: eye,
+            ..Default::default()
+        }
+    };
     let in_3d = |chain: &[u32]| {
         chain_length(
             chain,

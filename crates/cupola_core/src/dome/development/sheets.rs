@@ -14,6 +14,7 @@
 use super::quality::boundary_loops;
 use super::{Development, Island};
 use crate::io::atomic::write_atomic_with;
+use crate::raster::colour::zone_colour;
 use crate::raster::font;
 use glam::{DVec2, DVec3, Vec2};
 use std::io::Write;
@@ -219,6 +220,139 @@ pub fn drawing_to_px(p: DVec2, layout: &Layout, ppm: f64) -> DVec2 {
     )
 }
 
+/// A sheet being rendered: every triangle in pixels, binned by the strips of rows it touches,
+/// and what is drawn over the fresco.
+struct Renderer<'a> {
+    dev: &'a Development,
+    layout: &'a Layout,
+    fresco: Option<&'a Fresco<'a>>,
+    print: Print,
+    width: u32,
+    height: u32,
+    lut: [f32; 256],
+    bins: Vec<Vec<(u32, u32)>>,
+    corners: Vec<Vec<[DVec2; 3]>>,
+    outlines: Vec<(DVec2, DVec2, [f32; 3])>,
+    labels: Vec<(DVec2, String, f32)>,
+    /// Title and scale bar: for print, not for the screen.
+    furniture: bool,
+}
+
+impl<'a> Renderer<'a> {
+    fn new(
+        dev: &'a Development,
+        layout: &'a Layout,
+        fresco: Option<&'a Fresco<'a>>,
+        print: &Print,
+        furniture: bool,
+    ) -> std::io::Result<Renderer<'a>> {
+        let (width, height) = sheet_size(layout, print);
+        if width as u64 * height as u64 > 1 << 31 {
+            return Err(std::io::Error::other(format!(
+                "a sheet of {width} × {height} pixels is too large: lower the DPI or the scale"
+            )));
+        }
+        let ppm = print.px_per_m();
+        let strips = height.div_ceil(STRIP_ROWS) as usize;
+        let mut bins: Vec<Vec<(u32, u32)>> = vec![Vec::new(); strips];
+        let mut corners: Vec<Vec<[DVec2; 3]>> = Vec::with_capacity(layout.placements.len());
+        for (k, place) in layout.placements.iter().enumerate() {
+            let island = &dev.islands[place.island];
+            let px: Vec<[DVec2; 3]> = island
+                .mesh
+                .triangles
+                .iter()
+                .map(|t| {
+                    t.map(|v| drawing_to_px(island.plane[v as usize] + place.offset, layout, ppm))
+                })
+                .collect();
+            for (t, p) in px.iter().enumerate() {
+                let lo = p[0].y.min(p[1].y).min(p[2].y).floor().max(0.0) as u32 / STRIP_ROWS;
+                let hi = (p[0].y.max(p[1].y).max(p[2].y).ceil().max(0.0) as u32 / STRIP_ROWS)
+                    .min(strips as u32 - 1);
+                for s in lo..=hi {
+                    bins[s as usize].push((k as u32, t as u32));
+                }
+            }
+            corners.push(px);
+        }
+        Ok(Renderer {
+            dev,
+            layout,
+            fresco,
+            print: *print,
+            width,
+            height,
+            lut: srgb_to_linear(),
+            bins,
+            corners,
+            outlines: outlines(dev, layout, ppm),
+            labels: if furniture {
+                labels(dev, layout, ppm)
+            } else {
+                Vec::new()
+            },
+            furniture,
+        })
+    }
+
+    /// Strip `s`, drawn.
+    fn strip(&self, s: usize) -> Strip {
+        let top = s as u32 * STRIP_ROWS;
+        let rows = STRIP_ROWS.min(self.height - top);
+        let mut strip = Strip::new(self.width, top, rows);
+        for &(k, t) in &self.bins[s] {
+            let place = &self.layout.placements[k as usize];
+            let island = &self.dev.islands[place.island];
+            let corners = self.corners[k as usize][t as usize];
+            match self.fresco {
+                Some(fresco) => strip.texture(corners, island, t as usize, fresco, &self.lut),
+                None => strip.fill(corners, zone_colour(island.zone.unwrap_or(usize::MAX))),
+            }
+        }
+        for &(a, b, c) in &self.outlines {
+            strip.line(a, b, c);
+        }
+        if self.furniture {
+            draw_furniture(&mut strip, self.layout, &self.print, self.height);
+        }
+        for (at, text, size) in &self.labels {
+            strip.text(*at, text, *size, true);
+        }
+        strip
+    }
+}
+
+/// The point of the drawing (metres from its lower left) at pixel `px` of the sheet: the
+/// inverse of [`drawing_to_px`].
+pub fn px_to_drawing(px: DVec2, layout: &Layout, ppm: f64) -> DVec2 {
+    DVec2::new(
+        (px.x - MARGIN_PX as f64) / ppm,
+        layout.size_m.y - (px.y - HEADER_PX as f64) / ppm,
+    )
+}
+
+impl Layout {
+    /// The island under a point of the drawing, and the place in it: the placed island whose
+    /// triangles hold the point.
+    pub fn island_at(&self, dev: &Development, p: DVec2) -> Option<(usize, DVec2)> {
+        self.placements.iter().find_map(|place| {
+            let island = &dev.islands[place.island];
+            let local = p - place.offset;
+            let inside = local.cmpge(DVec2::ZERO).all() && local.cmple(island.size_m).all();
+            (inside && island.locate(local).is_some()).then_some((place.island, local))
+        })
+    }
+
+    /// Where a place in island `island` lies on the drawing.
+    pub fn on_drawing(&self, island: usize, local: DVec2) -> Option<DVec2> {
+        self.placements
+            .iter()
+            .find(|p| p.island == island)
+            .map(|p| p.offset + local)
+    }
+}
+
 /// Renders `layout` and writes it as an 8-bit sRGB PNG at `path` (atomically), strip by
 /// strip. Returns its size in pixels.
 pub fn write_sheet(
@@ -228,73 +362,35 @@ pub fn write_sheet(
     fresco: &Fresco,
     print: &Print,
 ) -> std::io::Result<(u32, u32)> {
-    let (width, height) = sheet_size(layout, print);
-    if width as u64 * height as u64 > 1 << 31 {
-        return Err(std::io::Error::other(format!(
-            "a sheet of {width} × {height} pixels is too large: lower the DPI or the scale"
-        )));
-    }
-    let ppm = print.px_per_m();
-    let lut = srgb_to_linear();
-    // Every triangle, in pixels, binned by the strips it touches.
-    let strips = height.div_ceil(STRIP_ROWS) as usize;
-    let mut bins: Vec<Vec<(u32, u32)>> = vec![Vec::new(); strips];
-    let mut corners: Vec<Vec<[DVec2; 3]>> = Vec::with_capacity(layout.placements.len());
-    for (k, place) in layout.placements.iter().enumerate() {
-        let island = &dev.islands[place.island];
-        let px: Vec<[DVec2; 3]> = island
-            .mesh
-            .triangles
-            .iter()
-            .map(|t| t.map(|v| drawing_to_px(island.plane[v as usize] + place.offset, layout, ppm)))
-            .collect();
-        for (t, p) in px.iter().enumerate() {
-            let lo = p[0].y.min(p[1].y).min(p[2].y).floor().max(0.0) as u32 / STRIP_ROWS;
-            let hi = (p[0].y.max(p[1].y).max(p[2].y).ceil().max(0.0) as u32 / STRIP_ROWS)
-                .min(strips as u32 - 1);
-            for s in lo..=hi {
-                bins[s as usize].push((k as u32, t as u32));
-            }
-        }
-        corners.push(px);
-    }
-    let outlines = outlines(dev, layout, ppm);
-    let labels = labels(dev, layout, ppm);
+    let r = Renderer::new(dev, layout, Some(fresco), print, true)?;
     write_atomic_with(path, |file| {
-        let mut encoder = png::Encoder::new(file, width, height);
+        let mut encoder = png::Encoder::new(file, r.width, r.height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
         let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
-        for (s, bin) in bins.iter().enumerate() {
-            let top = s as u32 * STRIP_ROWS;
-            let rows = STRIP_ROWS.min(height - top);
-            let mut strip = Strip::new(width, top, rows);
-            for &(k, t) in bin {
-                let place = &layout.placements[k as usize];
-                let island = &dev.islands[place.island];
-                strip.texture(
-                    corners[k as usize][t as usize],
-                    island,
-                    t as usize,
-                    fresco,
-                    &lut,
-                );
-            }
-            for &(a, b, c) in &outlines {
-                strip.line(a, b, c);
-            }
-            draw_furniture(&mut strip, layout, print, height);
-            for (at, text, size) in &labels {
-                strip.text(*at, text, *size, true);
-            }
-            stream.write_all(&strip.bytes())?;
+        for s in 0..r.bins.len() {
+            stream.write_all(&r.strip(s).bytes())?;
         }
         stream.finish().map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)
     })?;
-    Ok((width, height))
+    Ok((r.width, r.height))
+}
+
+/// `layout` rendered in memory for a screen: the fresco (or, without one, each zone in its
+/// colour) and the islands' outlines, without title, names or scale bar, which a viewer draws
+/// itself. sRGB bytes, row after row; `(width, height, bytes)`.
+pub fn render_image(
+    dev: &Development,
+    layout: &Layout,
+    fresco: Option<&Fresco>,
+    print: &Print,
+) -> std::io::Result<(u32, u32, Vec<u8>)> {
+    let r = Renderer::new(dev, layout, fresco, print, false)?;
+    let bytes = (0..r.bins.len()).flat_map(|s| r.strip(s).bytes()).collect();
+    Ok((r.width, r.height, bytes))
 }
 
 /// The outer outline of every placed island, pixel segments with their colour.
@@ -388,15 +484,9 @@ impl Strip {
             .then(|| &mut self.pixels[(y as u32 * self.width + x as u32) as usize])
     }
 
-    /// Fills the pixels of triangle `t` of `island` (its corners `p` in pixels) with the fresco.
-    fn texture(
-        &mut self,
-        p: [DVec2; 3],
-        island: &Island,
-        t: usize,
-        fresco: &Fresco,
-        lut: &[f32; 256],
-    ) {
+    /// Calls `paint` with every pixel of this strip whose centre lies in triangle `p`
+    /// (pixels), and its barycentric coordinates there.
+    fn cover(&mut self, p: [DVec2; 3], mut paint: impl FnMut(DVec3) -> [f32; 3]) {
         let area = (p[1] - p[0]).perp_dot(p[2] - p[0]);
         if area.abs() < 1e-12 {
             return;
@@ -406,9 +496,6 @@ impl Strip {
             (p[0].y.max(p[1].y).max(p[2].y).ceil() as i64).min((self.top + self.rows) as i64 - 1);
         let x_lo = (p[0].x.min(p[1].x).min(p[2].x).floor() as i64).max(0);
         let x_hi = (p[0].x.max(p[1].x).max(p[2].x).ceil() as i64).min(self.width as i64 - 1);
-        let parent = island.mesh.parent[t] as usize;
-        let bary = island.mesh.bary[t];
-        let uv = &fresco.corner_uv[3 * parent..3 * parent + 3];
         for y in y_lo..=y_hi {
             for x in x_lo..=x_hi {
                 let q = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
@@ -418,16 +505,37 @@ impl Strip {
                 if w.min_element() < -1e-9 {
                     continue;
                 }
-                let w = w.as_vec3();
-                // Barycentric in the band's triangle → in the dome's triangle → on the fresco.
-                let b = bary[0] * w.x + bary[1] * w.y + bary[2] * w.z;
-                let at = uv[0] * b.x + uv[1] * b.y + uv[2] * b.z;
-                let c = fresco.sample(at, lut);
+                let c = paint(w);
                 if let Some(px) = self.slot(x, y) {
                     *px = c;
                 }
             }
         }
+    }
+
+    /// Fills the pixels of triangle `t` of `island` (its corners `p` in pixels) with the fresco.
+    fn texture(
+        &mut self,
+        p: [DVec2; 3],
+        island: &Island,
+        t: usize,
+        fresco: &Fresco,
+        lut: &[f32; 256],
+    ) {
+        let parent = island.mesh.parent[t] as usize;
+        let bary = island.mesh.bary[t];
+        let uv = &fresco.corner_uv[3 * parent..3 * parent + 3];
+        self.cover(p, |w| {
+            let w = w.as_vec3();
+            // Barycentric in the band's triangle → in the dome's triangle → on the fresco.
+            let b = bary[0] * w.x + bary[1] * w.y + bary[2] * w.z;
+            fresco.sample(uv[0] * b.x + uv[1] * b.y + uv[2] * b.z, lut)
+        });
+    }
+
+    /// Fills triangle `p` (pixels) in one colour.
+    fn fill(&mut self, p: [DVec2; 3], c: [f32; 3]) {
+        self.cover(p, |_| c);
     }
 
     fn rect(&mut self, min: DVec2, max: DVec2, c: [f32; 3]) {

@@ -1,0 +1,396 @@
+//! The development plugin: AMOP of the segmented dome in the background, and the link
+//! between each point of the development and its point on the dome.
+//!
+//! Send [`RunDevelopment`] once the dome plugin has a segmentation ([`DomeAnalysis`]): the
+//! plugin takes the segmented surface, its fresco (the base-colour texture of the surface's
+//! own material, when it has one in memory) and runs
+//! [`cupola_core::dome::development::develop`] on the [`AsyncComputeTaskPool`], then renders
+//! the collage for the screen in the same task. [`Developments`] holds the options, the run's
+//! progress and the last finished result; [`CancelDevelopment`] stops a run, and a cancelled
+//! or failed run keeps the previous result, never a partial one.
+//!
+//! [`DevelopmentHover`] links the two views: the Development window
+//! ([`crate::dome::development_window`]) sets the point of the dome under the pointer on the
+//! development, and pointing at the dome sets the point of the development under it; both are
+//! marked, on the dome by a sphere and on the development by a ring.
+//!
+//! Limits: one development at a time, of the last segmentation; without a fresco in memory
+//! the zones are shown in their colours.
+
+use crate::dome::{DomeAnalysis, DomeResult, DomeStatus, Job};
+use bevy::prelude::*;
+use bevy::tasks::AsyncComputeTaskPool;
+use cupola_core::dome::development::files::corner_uvs;
+use cupola_core::dome::development::sheets::{Fresco, Layout, Print, collage_layout, render_image};
+use cupola_core::dome::development::{DevelopError, DevelopOptions, Development, develop};
+use cupola_core::progress::Progress;
+use glam::DVec2;
+use std::sync::Arc;
+
+pub struct DevelopmentPlugin;
+
+impl Plugin for DevelopmentPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_message::<RunDevelopment>()
+            .add_message::<CancelDevelopment>()
+            .init_resource::<Developments>()
+            .init_resource::<DevelopmentHover>()
+            .add_observer(hover_on_dome)
+            .add_observer(leave_dome)
+            .add_systems(
+                Update,
+                (
+                    forget_stale,
+                    develop_on_start,
+                    start_development,
+                    cancel_development,
+                    finish_development,
+                    mark_on_dome.run_if(resource_exists::<GizmoConfigStore>),
+                )
+                    .chain(),
+            );
+    }
+}
+
+/// Develop the last segmentation (with [`Developments::options`]); a run in progress is
+/// replaced.
+#[derive(Message, Clone, Copy, Debug, Default)]
+pub struct RunDevelopment;
+
+/// Stop the run in progress; its partial work is dropped.
+#[derive(Message, Clone, Copy, Debug, Default)]
+pub struct CancelDevelopment;
+
+/// Pixels per metre of the on-screen collage.
+pub const SCREEN_PX_PER_M: f64 = 60.0;
+
+/// A finished development, with the collage rendered for the screen.
+pub struct DevelopedDome {
+    pub development: Development,
+    /// The segmentation it was made from ([`DomeAnalysis::generation`]).
+    pub of_segmentation: u64,
+    pub layout: Layout,
+    /// The print the screen image stands for (its pixels per metre).
+    pub screen: Print,
+    /// The collage: width, height, sRGB bytes.
+    pub image: (u32, u32, Vec<u8>),
+    /// Whether the image shows the fresco (else the zones' colours).
+    pub textured: bool,
+    pub seconds: f32,
+    /// The segmented surface and its fresco, for exports.
+    pub dome: Arc<DomeResult>,
+    pub fresco: Option<Arc<image::RgbImage>>,
+}
+
+/// The development: options, the run in progress, the last result.
+#[derive(Resource, Default)]
+pub struct Developments {
+    pub options: DevelopOptions,
+    pub status: DomeStatus,
+    pub result: Option<Arc<DevelopedDome>>,
+    /// Counts finished results, so views know when to redraw.
+    pub generation: u64,
+    running: Option<Job<Result<DevelopedDome, DevelopError>>>,
+}
+
+impl Developments {
+    /// Progress of the run in progress, 0–1.
+    pub fn progress(&self) -> Option<f32> {
+        self.running.as_ref().map(|r| r.progress.fraction())
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.running.is_some()
+    }
+}
+
+/// The point both views mark: on the development (metres on the collage's drawing) and on
+/// the dome (the scene's local frame).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct DevelopmentHover {
+    pub on_plan: Option<DVec2>,
+    pub on_dome: Option<Vec3>,
+}
+
+impl DevelopmentHover {
+    /// The point of the dome under drawing point `p` of `result`'s collage, if `p` is on an
+    /// island.
+    pub fn dome_point(result: &DevelopedDome, p: DVec2) -> Option<Vec3> {
+        let dev = &result.development;
+        let (island, local) = result.layout.island_at(dev, p)?;
+        let i = &dev.islands[island];
+        let (t, w) = i.locate(local)?;
+        Some(i.to_dome(t, w).as_vec3())
+    }
+
+    /// The drawing point of `result`'s collage over point `p` of the dome.
+    pub fn plan_point(result: &DevelopedDome, p: Vec3) -> Option<DVec2> {
+        let (island, local) = result.development.plan_point(p.as_dvec3())?;
+        result.layout.on_drawing(island, local)
+    }
+}
+
+/// With this resource the dome is developed as soon as it is first segmented (`cupola view
+/// --develop`); the flag turns true once asked.
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct DevelopOnStart(pub bool);
+
+fn develop_on_start(
+    start: Option<ResMut<DevelopOnStart>>,
+    analysis: Res<DomeAnalysis>,
+    mut run: MessageWriter<RunDevelopment>,
+) {
+    if let Some(mut start) = start
+        && !start.0
+        && analysis.result.is_some()
+    {
+        start.0 = true;
+        run.write(RunDevelopment);
+    }
+}
+
+/// A new segmentation makes the development of the old one stale: it is dropped.
+fn forget_stale(
+    analysis: Res<DomeAnalysis>,
+    mut developments: ResMut<Developments>,
+    mut hover: ResMut<DevelopmentHover>,
+) {
+    let stale = developments
+        .result
+        .as_ref()
+        .is_some_and(|r| r.of_segmentation != analysis.generation);
+    if stale {
+        developments.result = None;
+        developments.generation += 1;
+        developments.status = DomeStatus::Idle;
+        *hover = DevelopmentHover::default();
+    }
+}
+
+/// The fresco of the dome's surface: the base-colour texture of its own material, level 0,
+/// as 8-bit RGB; `None` when it has none in memory in that format.
+fn fresco_of(
+    entity: Entity,
+    surfaces: &Query<(
+        Option<&MeshMaterial3d<StandardMaterial>>,
+        Option<&crate::look::Look>,
+    )>,
+    materials: Option<&Assets<StandardMaterial>>,
+    images: Option<&Assets<Image>>,
+) -> Option<image::RgbImage> {
+    let (material, look) = surfaces.get(entity).ok()?;
+    let handle = match look {
+        Some(l) => l.original_material().clone(),
+        None => material?.0.clone(),
+    };
+    let texture = materials?.get(&handle)?.base_color_texture.clone()?;
+    let image = images?.get(&texture)?;
+    let (w, h) = (image.width(), image.height());
+    let data = image.data.as_ref()?;
+    use bevy::render::render_resource::TextureFormat as F;
+    if !matches!(
+        image.texture_descriptor.format,
+        F::Rgba8UnormSrgb | F::Rgba8Unorm
+    ) || data.len() < (w * h * 4) as usize
+    {
+        return None;
+    }
+    let rgb: Vec<u8> = data[..(w * h * 4) as usize]
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    image::RgbImage::from_raw(w, h, rgb)
+}
+
+/// What a start needs besides the request: the surface's look and the assets.
+#[derive(bevy::ecs::system::SystemParam)]
+struct FrescoSource<'w, 's> {
+    surfaces: Query<
+        'w,
+        's,
+        (
+            Option<&'static MeshMaterial3d<StandardMaterial>>,
+            Option<&'static crate::look::Look>,
+        ),
+    >,
+    materials: Option<Res<'w, Assets<StandardMaterial>>>,
+    images: Option<Res<'w, Assets<Image>>>,
+}
+
+fn start_development(
+    mut requests: MessageReader<RunDevelopment>,
+    analysis: Res<DomeAnalysis>,
+    mut developments: ResMut<Developments>,
+    source: FrescoSource,
+) {
+    if requests.read().count() == 0 {
+        return;
+    }
+    if let Some(old) = developments.running.take() {
+        old.progress.cancel();
+    }
+    let Some(dome) = analysis.result.clone() else {
+        developments.status = DomeStatus::Failed("segment the dome first".into());
+        return;
+    };
+    let fresco = fresco_of(
+        dome.entity,
+        &source.surfaces,
+        source.materials.as_deref(),
+        source.images.as_deref(),
+    )
+    .filter(|_| dome.mesh.uv0.len() == dome.mesh.positions.len())
+    .map(Arc::new);
+    let options = developments.options.clone();
+    let of_segmentation = analysis.generation;
+    let progress = Progress::default();
+    let shared = progress.clone();
+    let job = Job::spawn(progress, async move {
+        let start = std::time::Instant::now();
+        let development = develop(&dome.mesh, &dome.segmentation, &options, &shared)?;
+        // A print whose pixels per metre are the screen's.
+        let screen = Print {
+            scale: 300.0 / 0.0254 / SCREEN_PX_PER_M,
+            dpi: 300.0,
+        };
+        let layout = collage_layout(&development, &screen);
+        let corner_uv = corner_uvs(&dome.mesh);
+        let painted = fresco.as_deref().map(|image| Fresco {
+            image,
+            corner_uv: &corner_uv,
+        });
+        let image = render_image(&development, &layout, painted.as_ref(), &screen)
+            .map_err(|e| DevelopError::Input(e.to_string()))?;
+        if shared.is_cancelled() {
+            return Err(DevelopError::Cancelled);
+        }
+        Ok(DevelopedDome {
+            development,
+            of_segmentation,
+            layout,
+            screen,
+            image,
+            textured: painted.is_some(),
+            seconds: start.elapsed().as_secs_f32(),
+            dome,
+            fresco,
+        })
+    });
+    developments.running = Some(job);
+    developments.status = DomeStatus::Running;
+}
+
+fn cancel_development(
+    mut requests: MessageReader<CancelDevelopment>,
+    developments: Res<Developments>,
+) {
+    if requests.read().count() > 0
+        && let Some(r) = &developments.running
+    {
+        r.progress.cancel();
+    }
+}
+
+fn finish_development(mut developments: ResMut<Developments>) {
+    let Some(outcome) = Job::poll(&mut developments.running) else {
+        return;
+    };
+    match outcome {
+        Ok(result) => {
+            developments.result = Some(Arc::new(result));
+            developments.generation += 1;
+            developments.status = DomeStatus::Done;
+        }
+        Err(DevelopError::Cancelled) => developments.status = DomeStatus::Cancelled,
+        Err(e) => developments.status = DomeStatus::Failed(e.to_string()),
+    }
+}
+
+/// Pointing at the dome marks the point of the development under it.
+fn hover_on_dome(
+    moved: On<bevy::picking::events::Pointer<bevy::picking::events::Move>>,
+    developments: Res<Developments>,
+    mut hover: ResMut<DevelopmentHover>,
+) {
+    let Some(result) = &developments.result else {
+        return;
+    };
+    if moved.entity != result.dome.entity {
+        return;
+    }
+    let Some(p) = moved.hit.position else {
+        return;
+    };
+    hover.on_dome = Some(p);
+    hover.on_plan = DevelopmentHover::plan_point(result, p);
+}
+
+fn leave_dome(
+    out: On<bevy::picking::events::Pointer<bevy::picking::events::Out>>,
+    developments: Res<Developments>,
+    mut hover: ResMut<DevelopmentHover>,
+) {
+    if developments
+        .result
+        .as_ref()
+        .is_some_and(|r| r.dome.entity == out.entity)
+    {
+        *hover = DevelopmentHover::default();
+    }
+}
+
+/// The marked point on the dome: a small sphere, drawn each frame it is set.
+fn mark_on_dome(hover: Res<DevelopmentHover>, mut gizmos: Gizmos) {
+    if let Some(p) = hover.on_dome {
+        gizmos.sphere(
+            Isometry3d::from_translation(p),
+            0.06,
+            Color::srgb(1.0, 0.1, 0.6),
+        );
+        gizmos.sphere(Isometry3d::from_translation(p), 0.12, Color::WHITE);
+    }
+}
+
+/// Writes the development's report, model, collage and zone sheets at `print` into `dir` on
+/// the async compute pool; `status` says where it stands ("writing…", what was written, or
+/// the error).
+pub fn export_development(
+    result: Arc<DevelopedDome>,
+    print: Print,
+    dir: std::path::PathBuf,
+    status: Arc<std::sync::Mutex<String>>,
+) {
+    let say = |s: String| {
+        if let Ok(mut status) = status.lock() {
+            *status = s;
+        }
+    };
+    let Some(fresco) = result.fresco.clone() else {
+        say("no fresco in memory to print: use `cupola develop` on the model".into());
+        return;
+    };
+    say(format!("writing {}…", dir.display()));
+    AsyncComputeTaskPool::get()
+        .spawn(async move {
+            let outputs = cupola_core::dome::development::files::Outputs {
+                zone_sheets: true,
+                collage: true,
+            };
+            let outcome = cupola_core::dome::development::files::write_all(
+                &result.development,
+                &result.dome.mesh,
+                &fresco,
+                &print,
+                outputs,
+                &dir,
+                |_, _, _| {},
+            );
+            if let Ok(mut s) = status.lock() {
+                *s = match outcome {
+                    Ok(files) => format!("wrote {} files to {}", files.len(), dir.display()),
+                    Err(e) => format!("could not export: {e}"),
+                };
+            }
+        })
+        .detach();
+}

@@ -1,0 +1,207 @@
+//! Headless ECS tests of the development plugin: MinimalPlugins + assets + the dome and
+//! development plugins, on the demo dome's shell (painted with a small fresco, or not).
+
+use super::dome_plugin::{app_with, request, run_until_finished, update_while};
+use bevy::prelude::*;
+use cupola::dome::DomeStatus;
+use cupola::dome::development::{
+    CancelDevelopment, DevelopmentHover, DevelopmentPlugin, Developments, RunDevelopment,
+};
+use glam::DVec3;
+
+/// A 64 × 32 fresco in two colours, RGBA8 sRGB.
+fn fresco() -> Image {
+    let (w, h) = (64u32, 32u32);
+    let data: Vec<u8> = (0..w * h)
+        .flat_map(|i| {
+            if (i % w) < w / 2 {
+                [200, 40, 30, 255]
+            } else {
+                [30, 60, 200, 255]
+            }
+        })
+        .collect();
+    Image::new(
+        bevy::render::render_resource::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        bevy::render::render_resource::TextureDimension::D2,
+        data,
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        bevy::asset::RenderAssetUsages::default(),
+    )
+}
+
+/// Updates until the development ends; returns the frames that passed while it ran.
+fn develop_until_finished(app: &mut App) -> usize {
+    update_while(app, "the development", |w| {
+        w.resource::<Developments>().is_running()
+    })
+}
+
+#[test]
+fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
+    let (mut app, shell, _) = app_with(Some(fresco()));
+    app.add_plugins(DevelopmentPlugin);
+    // Nothing to develop before a segmentation: said so.
+    app.update();
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    assert_eq!(
+        app.world().resource::<Developments>().status,
+        DomeStatus::Failed("segment the dome first".into())
+    );
+    request(&mut app);
+    run_until_finished(&mut app);
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    assert!(app.world().resource::<Developments>().is_running());
+    let frames = develop_until_finished(&mut app);
+    assert!(frames > 1, "finished within {frames} frames");
+    let developments = app.world().resource::<Developments>();
+    assert_eq!(developments.status, DomeStatus::Done);
+    let result = developments.result.clone().expect("a development");
+    assert_eq!(result.dome.entity, shell);
+    let dev = &result.development;
+    assert_eq!(dev.islands.len(), result.dome.segmentation.zones.len());
+    assert!(
+        dev.worst_boundary_error() < 0.002,
+        "{}",
+        dev.worst_boundary_error()
+    );
+    // The collage on screen shows the fresco: both of its colours, and white paper.
+    assert!(result.textured);
+    let (w, h, bytes) = &result.image;
+    assert_eq!(bytes.len(), (*w * *h * 3) as usize);
+    let has = |c: [u8; 3]| {
+        bytes.chunks_exact(3).any(|p| {
+            p.iter()
+                .zip(c)
+                .all(|(a, b)| (*a as i32 - b as i32).abs() < 12)
+        })
+    };
+    assert!(has([200, 40, 30]) && has([30, 60, 200]) && has([255, 255, 255]));
+
+    // A point of the development marks its point of the dome, and back.
+    let island = &dev.islands[3];
+    let t = island.mesh.triangles.len() / 2;
+    let w3 = DVec3::new(0.3, 0.3, 0.4);
+    let on_drawing = result.layout.on_drawing(3, island.to_plane(t, w3)).unwrap();
+    let on_dome = DevelopmentHover::dome_point(&result, on_drawing).unwrap();
+    assert!(on_dome.as_dvec3().distance(island.to_dome(t, w3)) < 1e-4);
+    let back = DevelopmentHover::plan_point(&result, on_dome).unwrap();
+    assert!(back.distance(on_drawing) < 1e-3, "{back} {on_drawing}");
+    // Off the islands, nothing.
+    assert!(DevelopmentHover::dome_point(&result, glam::DVec2::new(-5.0, -5.0)).is_none());
+
+    // Measuring on the development reads true metres within a zone.
+    let a = result.layout.on_drawing(3, island.to_plane(0, w3)).unwrap();
+    let text = cupola::dome::development_window::measurement_text(&result, &[a, on_drawing]);
+    assert!(
+        text.contains(&format!(
+            "{:.3} m on the development",
+            a.distance(on_drawing)
+        )),
+        "{text}"
+    );
+    let other = result
+        .layout
+        .on_drawing(5, dev.islands[5].to_plane(0, w3))
+        .unwrap();
+    let text = cupola::dome::development_window::measurement_text(&result, &[a, other]);
+    assert!(text.contains("different zones"), "{text}");
+
+    // Export: the report, the model, the collage and every zone's sheet, in the background.
+    let dir = super::temp_dir("development-export");
+    let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let print = cupola_core::dome::development::sheets::Print {
+        scale: 100.0,
+        dpi: 50.0,
+    };
+    cupola::dome::development::export_development(
+        result.clone(),
+        print,
+        dir.path().to_path_buf(),
+        status.clone(),
+    );
+    for _ in 0..6000 {
+        if status.lock().unwrap().starts_with("wrote") {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let said = status.lock().unwrap().clone();
+    assert_eq!(
+        said,
+        format!(
+            "wrote {} files to {}",
+            5 + dev.islands.len(),
+            dir.path().display()
+        )
+    );
+    assert!(
+        dir.path().join("development.md").is_file() && dir.path().join("collage.png").is_file()
+    );
+}
+
+#[test]
+fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it() {
+    let (mut app, _, _) = app_with(None);
+    app.add_plugins(DevelopmentPlugin);
+    request(&mut app);
+    run_until_finished(&mut app);
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    develop_until_finished(&mut app);
+    let first = app
+        .world()
+        .resource::<Developments>()
+        .result
+        .clone()
+        .unwrap();
+    // Without a fresco in memory the zones show in their colours.
+    assert!(!first.textured);
+    // Run again and cancel at once: nothing partial, the first result stays.
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    app.world_mut().write_message(CancelDevelopment);
+    app.update();
+    develop_until_finished(&mut app);
+    let developments = app.world().resource::<Developments>();
+    assert_eq!(developments.status, DomeStatus::Cancelled);
+    assert!(std::sync::Arc::ptr_eq(
+        developments.result.as_ref().unwrap(),
+        &first
+    ));
+    // Export without a fresco says why it cannot print.
+    let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let print = cupola_core::dome::development::sheets::Print {
+        scale: 100.0,
+        dpi: 50.0,
+    };
+    let dir = super::temp_dir("development-no-fresco");
+    cupola::dome::development::export_development(
+        first.clone(),
+        print,
+        dir.path().to_path_buf(),
+        status.clone(),
+    );
+    assert!(
+        status.lock().unwrap().contains("no fresco"),
+        "{}",
+        status.lock().unwrap()
+    );
+    // A new segmentation makes the development stale: dropped, and the marks with it.
+    app.world_mut().resource_mut::<DevelopmentHover>().on_dome = Some(Vec3::ONE);
+    request(&mut app);
+    run_until_finished(&mut app);
+    app.update();
+    let developments = app.world().resource::<Developments>();
+    assert!(developments.result.is_none());
+    assert_eq!(
+        *app.world().resource::<DevelopmentHover>(),
+        DevelopmentHover::default()
+    );
+}
