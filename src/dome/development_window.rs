@@ -82,9 +82,9 @@ fn draw_development_ui(
     let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
     let export_dir = export_folder(session.as_deref(), scene.as_deref(), "development");
     egui::Window::new("Development")
-        // Below the Dome window and clear of the help, on a 1600 × 900 window.
-        .default_pos(egui::pos2(620.0, 430.0))
-        .default_size(egui::vec2(760.0, 380.0))
+        // Below the Dome window, within a 1280 × 720 window.
+        .default_pos(egui::pos2(285.0, 368.0))
+        .default_size(egui::vec2(740.0, 330.0))
         .default_open(has_dome)
         .resizable(true)
         .show(&ctx, |ui| {
@@ -245,10 +245,8 @@ fn view(
     let Some((_, texture)) = &viewer.texture else {
         return;
     };
-    let size = egui::vec2(
-        ui.available_width().max(200.0),
-        ui.available_height().max(220.0),
-    );
+    // A resizable window offers all the screen below it: the viewer keeps a fixed height.
+    let size = egui::vec2(ui.available_width().max(200.0), 190.0);
     let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
     let fit = rect.width() / *w as f32;
     // Scroll zooms about the pointer; dragging pans.
@@ -304,6 +302,14 @@ fn view(
     let metres = nice_length(80.0 / (ppm * s as f64));
     let bar = egui::pos2(rect.left() + 12.0, rect.bottom() - 16.0);
     let length = (metres * ppm * s as f64) as f32;
+    painter.rect_filled(
+        egui::Rect::from_min_max(
+            bar - egui::vec2(6.0, 10.0),
+            bar + egui::vec2(length + 52.0, 10.0),
+        ),
+        3.0,
+        egui::Color32::from_white_alpha(220),
+    );
     painter.line_segment(
         [bar, bar + egui::vec2(length, 0.0)],
         egui::Stroke::new(3.0, egui::Color32::BLACK),

@@ -348,3 +348,24 @@ fn the_dome_window_and_the_zones_show_in_the_walkthrough_under_xvfb() {
     let areas = counts.values().filter(|n| **n > 400).count();
     assert!(areas >= 12, "{areas} zone colours in the lower view");
 }
+
+#[test]
+fn the_development_window_shows_the_unrolled_fresco_under_xvfb() {
+    let shot = window_shot(
+        "scenes/pisa_dome.ron",
+        "development_window.png",
+        &["--develop"],
+    );
+    // The Development window's viewer, under the Dome window: the collage on white paper,
+    // its zones painted with the fresco (ochre near the impost, blue towards the lantern).
+    let (x0, y0, x1, y1) = (0.24, 0.72, 0.78, 0.94);
+    let paper = shot.fraction(x0, y0, x1, y1, |c| c.iter().all(|&v| v > 245));
+    let ochre = shot.fraction(x0, y0, x1, y1, |c| {
+        c[0] as i32 > c[2] as i32 + 40 && c[1] as i32 > c[2] as i32 + 20
+    });
+    let blue = shot.fraction(x0, y0, x1, y1, |c| c[2] as i32 > c[0] as i32 + 30);
+    assert!(
+        paper > 0.05 && ochre > 0.05 && blue > 0.02,
+        "paper {paper:.2}, ochre {ochre:.2}, blue {blue:.2}"
+    );
+}
