@@ -255,10 +255,9 @@ fn start_development(
         };
         let layout = collage_layout(&development, &screen);
         let corner_uv = corner_uvs(&dome.mesh);
-        let painted = fresco.as_deref().map(|image| Fresco {
-            image,
-            corner_uv: &corner_uv,
-        });
+        let painted = fresco
+            .as_deref()
+            .map(|image| Fresco::new(image, &corner_uv));
         let image = render_image(&development, &layout, painted.as_ref(), &screen)
             .map_err(|e| DevelopError::Input(e.to_string()))?;
         if shared.is_cancelled() {

@@ -342,10 +342,7 @@ fn the_fresco_grid_keeps_ten_centimetres_in_the_developed_sheet() {
         .unwrap()
         .to_rgb8();
     let corner_uv = cupola_core::dome::development::files::corner_uvs(&shell);
-    let fresco = cupola_core::dome::development::sheets::Fresco {
-        image: &image,
-        corner_uv: &corner_uv,
-    };
+    let fresco = cupola_core::dome::development::sheets::Fresco::new(&image, &corner_uv);
     let layout = cupola_core::dome::development::sheets::zone_layout(&d, k, &print);
     let dir = temp_dir("develop-grid");
     let path = dir.path().join("zone.png");
@@ -621,4 +618,53 @@ fn a_point_of_the_development_and_its_point_on_the_dome_find_each_other() {
         }
     }
     assert!(checked > 100);
+}
+
+#[test]
+fn a_coarse_print_averages_the_fresco_instead_of_aliasing_its_grid() {
+    // At 1:100 and 40 dpi a pixel covers about six texels of the fresco across: the 10 cm
+    // grid's lines (a texel wide, every 8.7 texels) must blur into the paint, not come out as
+    // scattered dark pixels.
+    let shell = dome::shell(&DomeSpec::default(), Variant::Quads);
+    let d = developed(&shell, Method::TrueLength);
+    let image = image::open(super::root().join("assets/pisa/fresco.png"))
+        .unwrap()
+        .to_rgb8();
+    let corner_uv = cupola_core::dome::development::files::corner_uvs(&shell);
+    let fresco = cupola_core::dome::development::sheets::Fresco::new(&image, &corner_uv);
+    let print = Print {
+        scale: 100.0,
+        dpi: 40.0,
+    };
+    let k = d.islands.iter().position(|i| i.name == "S3-B1").unwrap();
+    let layout = cupola_core::dome::development::sheets::zone_layout(&d, k, &print);
+    let dir = temp_dir("develop-filter");
+    let path = dir.path().join("zone.png");
+    cupola_core::dome::development::sheets::write_sheet(&path, &d, &layout, &fresco, &print)
+        .unwrap();
+    let sheet = image::open(&path).unwrap().to_rgb8();
+    // The island's lower third, inside its outline: ochre paint under the grid.
+    let ppm = print.px_per_m();
+    let island = &d.islands[k];
+    let luma: Vec<f64> = (0..40)
+        .flat_map(|j| (0..12).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let p = DVec2::new(
+                island.size_m.x * (0.3 + 0.4 * i as f64 / 12.0),
+                1.0 + 2.0 * j as f64 / 40.0,
+            );
+            let px = cupola_core::dome::development::sheets::drawing_to_px(p, &layout, ppm);
+            let c = sheet.get_pixel(px.x as u32, px.y as u32).0;
+            0.3 * c[0] as f64 + 0.59 * c[1] as f64 + 0.11 * c[2] as f64
+        })
+        .collect();
+    let mut sorted = luma.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let dark = luma.iter().filter(|l| **l < 0.85 * median).count() as f64 / luma.len() as f64;
+    assert!(
+        dark < 0.03,
+        "{:.1} % of the pixels are grid-dark",
+        dark * 100.0
+    );
 }

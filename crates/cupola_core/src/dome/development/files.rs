@@ -352,10 +352,7 @@ pub fn write_all(
         &mut written,
     );
     let corner_uv = corner_uvs(mesh);
-    let fresco = Fresco {
-        image,
-        corner_uv: &corner_uv,
-    };
+    let fresco = Fresco::new(image, &corner_uv);
     let sheet = |name: String, layout: &Layout| -> Result<PathBuf, String> {
         let path = dir.join(name);
         write_sheet(&path, dev, layout, &fresco, print).map_err(|e| e.to_string())?;

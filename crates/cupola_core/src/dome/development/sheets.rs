@@ -4,8 +4,10 @@
 //!
 //! For every pixel of a sheet the island's triangle under it is found by rasterising the
 //! triangles; its barycentric coordinates carry it to the point of the dome's triangle it came
-//! from, and that point's texture coordinates to the fresco, which is sampled bilinearly in
-//! linear light. Sheets are rendered and written in strips of rows, so a collage of any size
+//! from, and that point's texture coordinates to the fresco, which is sampled in linear light,
+//! bilinearly from the mip level whose texels match the pixel's size there (blended between
+//! two levels), so a coarse print averages the paint rather than aliasing fine lines. Sheets
+//! are rendered and written in strips of rows, so a collage of any size
 //! never needs more than a strip of pixels at once.
 //!
 //! Seen from inside: a sheet shows the fresco as a person standing under it sees it, so it is
@@ -16,7 +18,7 @@ use super::{Development, Island};
 use crate::io::atomic::write_atomic_with;
 use crate::raster::colour::zone_colour;
 use crate::raster::font;
-use glam::{DVec2, DVec3, Vec2};
+use glam::{DVec2, DVec3, Vec2, Vec3};
 use std::io::Write;
 use std::path::Path;
 
@@ -36,23 +38,86 @@ impl Print {
     }
 }
 
-/// The fresco and where each corner of the dome's triangles lies on it.
+/// The fresco and where each corner of the dome's triangles lies on it, with the fresco's
+/// mip levels (2 × 2 box averages in linear light), so that a sheet printed coarser than the
+/// fresco averages the texels under each pixel instead of picking some and aliasing its grid.
 pub struct Fresco<'a> {
-    pub image: &'a image::RgbImage,
+    image: &'a image::RgbImage,
     /// UV0 of the three corners of every triangle of the dome's mesh, in triangle order.
-    pub corner_uv: &'a [Vec2],
+    corner_uv: &'a [Vec2],
+    /// Levels 1, 2, …: width, height, linear RGB.
+    levels: Vec<(u32, u32, Vec<[f32; 3]>)>,
 }
 
-impl Fresco<'_> {
-    /// Linear-light colour at texture coordinates `uv` (glTF: v down), bilinear, clamped.
-    fn sample(&self, uv: Vec2, lut: &[f32; 256]) -> [f32; 3] {
-        let (w, h) = (self.image.width(), self.image.height());
+impl<'a> Fresco<'a> {
+    pub fn new(image: &'a image::RgbImage, corner_uv: &'a [Vec2]) -> Fresco<'a> {
+        let lut = srgb_to_linear();
+        let mut levels: Vec<(u32, u32, Vec<[f32; 3]>)> = Vec::new();
+        let (mut w, mut h) = (image.width(), image.height());
+        let texel0 = |x: u32, y: u32| image.get_pixel(x, y).0.map(|c| lut[c as usize]);
+        while w > 1 || h > 1 {
+            let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+            let mut next = Vec::with_capacity((nw * nh) as usize);
+            for y in 0..nh {
+                for x in 0..nw {
+                    let mut acc = [0.0f32; 3];
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
+                        let t = match levels.last() {
+                            Some((pw, _, p)) => p[(sy * pw + sx) as usize],
+                            None => texel0(sx, sy),
+                        };
+                        for k in 0..3 {
+                            acc[k] += 0.25 * t[k];
+                        }
+                    }
+                    next.push(acc);
+                }
+            }
+            levels.push((nw, nh, next));
+            (w, h) = (nw, nh);
+        }
+        Fresco {
+            image,
+            corner_uv,
+            levels,
+        }
+    }
+
+    /// Width and height of the fresco, texels.
+    fn size(&self) -> Vec2 {
+        Vec2::new(self.image.width() as f32, self.image.height() as f32)
+    }
+
+    /// Linear-light colour at texture coordinates `uv` (glTF: v down) where one pixel covers
+    /// `texels` texels across: bilinear within a level, blended between the two levels
+    /// around it.
+    fn sample(&self, uv: Vec2, texels: f32, lut: &[f32; 256]) -> [f32; 3] {
+        let lod = texels.max(1.0).log2().min(self.levels.len() as f32);
+        let (lo, t) = (lod.floor() as usize, lod.fract());
+        let a = self.bilinear(lo, uv, lut);
+        if t <= 1e-3 || lo >= self.levels.len() {
+            return a;
+        }
+        let b = self.bilinear(lo + 1, uv, lut);
+        [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * t)
+    }
+
+    /// Bilinear sample of level `level` (0: the image itself), clamped at the edges.
+    fn bilinear(&self, level: usize, uv: Vec2, lut: &[f32; 256]) -> [f32; 3] {
+        let (w, h) = match level {
+            0 => (self.image.width(), self.image.height()),
+            l => (self.levels[l - 1].0, self.levels[l - 1].1),
+        };
         let x = (uv.x * w as f32 - 0.5).clamp(0.0, w as f32 - 1.0);
         let y = (uv.y * h as f32 - 0.5).clamp(0.0, h as f32 - 1.0);
         let (x0, y0) = (x.floor() as u32, y.floor() as u32);
         let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
         let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-        let px = |x: u32, y: u32| self.image.get_pixel(x, y).0.map(|c| lut[c as usize]);
+        let px = |x: u32, y: u32| match level {
+            0 => self.image.get_pixel(x, y).0.map(|c| lut[c as usize]),
+            l => self.levels[l - 1].2[(y * w + x) as usize],
+        };
         let (a, b, c, d) = (px(x0, y0), px(x1, y0), px(x0, y1), px(x1, y1));
         [0, 1, 2].map(|k| {
             let top = a[k] + (b[k] - a[k]) * fx;
@@ -411,8 +476,9 @@ fn outlines(dev: &Development, layout: &Layout, ppm: f64) -> Vec<(DVec2, DVec2, 
 }
 
 /// Each island's name at its centre, pixels, with its size.
+/// Each as large as fits across its island, and left out where it would be too small to read.
 fn labels(dev: &Development, layout: &Layout, ppm: f64) -> Vec<(DVec2, String, f32)> {
-    let size = if layout.placements.len() > 1 {
+    let largest: f32 = if layout.placements.len() > 1 {
         22.0
     } else {
         30.0
@@ -420,10 +486,13 @@ fn labels(dev: &Development, layout: &Layout, ppm: f64) -> Vec<(DVec2, String, f
     layout
         .placements
         .iter()
-        .map(|place| {
+        .filter_map(|place| {
             let island = &dev.islands[place.island];
             let centre = drawing_to_px(place.offset + island.size_m * 0.5, layout, ppm);
-            (centre, island.name.clone(), size)
+            let width = font::layout(&island.name, largest).width as f64;
+            let fits = (island.size_m.x * ppm * 0.9 / width.max(1.0)) as f32;
+            let size = largest * fits.min(1.0);
+            (size >= 9.0).then(|| (centre, island.name.clone(), size))
         })
         .collect()
 }
@@ -525,11 +594,18 @@ impl Strip {
         let parent = island.mesh.parent[t] as usize;
         let bary = island.mesh.bary[t];
         let uv = &fresco.corner_uv[3 * parent..3 * parent + 3];
+        let at = |b: Vec3| uv[0] * b.x + uv[1] * b.y + uv[2] * b.z;
+        // Texels under one pixel, across: the square root of the triangle's area on the
+        // fresco (in texels) over its area on the sheet (in pixels).
+        let texel = bary.map(|b| at(b) * fresco.size());
+        let on_fresco = (texel[1] - texel[0]).perp_dot(texel[2] - texel[0]).abs();
+        let on_sheet = (p[1] - p[0]).perp_dot(p[2] - p[0]).abs() as f32;
+        let texels = (on_fresco / on_sheet.max(1e-12)).sqrt();
         self.cover(p, |w| {
             let w = w.as_vec3();
             // Barycentric in the band's triangle → in the dome's triangle → on the fresco.
             let b = bary[0] * w.x + bary[1] * w.y + bary[2] * w.z;
-            fresco.sample(uv[0] * b.x + uv[1] * b.y + uv[2] * b.z, lut)
+            fresco.sample(at(b), texels, lut)
         });
     }
 
