@@ -93,9 +93,10 @@ pub fn run(r: &Request) -> Result<(), String> {
         dev.band_m
     );
     println!(
-        "largest |La − Las| or |Ld − Lds| {:.2} mm ({:.3} mm on paper); edges: largest linear distortion {:.3} %, RMS {:.3} %; area ratio {:.5}; largest angle change {:.2}°",
+        "largest |La − Las| or |Ld − Lds| {:.2} mm ({:.3} mm on paper), over all four sides {:.2} mm; edges: largest linear distortion {:.3} %, RMS {:.3} %; area ratio {:.5}; largest angle change {:.2}°",
         dev.worst_boundary_error() * 1e3,
         dev.worst_boundary_error() * 1e3 / r.print.scale,
+        dev.worst_side_error() * 1e3,
         d.max_linear * 100.0,
         d.rms_linear * 100.0,
         d.area_ratio,

@@ -138,6 +138,9 @@ pub enum Command {
 pub enum MethodArg {
     /// Each band unrolled to true length and sewn meridian by meridian (Cupola's).
     TrueLength,
+    /// True length, sewn from each zone's middle band: a third of the shear, sides within a few
+    /// millimetres.
+    Balanced,
     /// Orthographic projection, rigid fit, shared vertices merged at their mean (the study's).
     Study,
 }
@@ -146,6 +149,7 @@ impl From<MethodArg> for cupola_core::dome::development::stitch::Method {
     fn from(m: MethodArg) -> Self {
         match m {
             MethodArg::TrueLength => Self::TrueLength,
+            MethodArg::Balanced => Self::Balanced,
             MethodArg::Study => Self::Study,
         }
     }

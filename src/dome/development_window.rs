@@ -134,6 +134,8 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi) {
         ui.label("Bands:");
         ui.radio_value(&mut options.method, Method::TrueLength, "true length")
             .on_hover_text("Each band unrolled to true length and sewn meridian by meridian");
+        ui.radio_value(&mut options.method, Method::Balanced, "balanced")
+            .on_hover_text("True length, sewn from each zone's middle band: less shear");
         ui.radio_value(&mut options.method, Method::Study, "as in the study")
             .on_hover_text("Orthographic projection, rigid fit, shared vertices merged");
     });
@@ -190,10 +192,11 @@ fn summary(ui: &mut egui::Ui, result: &DevelopedDome) {
         .sum();
     ui.separator();
     ui.label(format!(
-        "{} islands ({:?}); largest |La − Las|, |Ld − Lds| {:.1} mm; {} ({:.2} s)",
+        "{} islands ({:?}); largest |La − Las|, |Ld − Lds| {:.1} mm (all sides {:.1} mm); {} ({:.2} s)",
         dev.islands.len(),
         dev.options.method,
         dev.worst_boundary_error() * 1e3,
+        dev.worst_side_error() * 1e3,
         if faults == 0 {
             "no overlaps".to_string()
         } else {

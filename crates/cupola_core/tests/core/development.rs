@@ -141,6 +141,26 @@ fn the_demo_dome_develops_within_two_millimetres_at_1_100() {
             "{variant:?}: {:.2} mm",
             d.worst_boundary_error() * 1e3
         );
+        // The sides the study's table leaves out keep their lengths too.
+        if variant == Variant::Quads {
+            assert!(d.worst_side_error() <= 0.002, "{}", d.worst_side_error());
+            // Sewn from the middle, the same zones shear a third as much.
+            let balanced = developed(&shell, Method::Balanced);
+            let (sewn, mid) = (d.distortion(), balanced.distortion());
+            println!(
+                "shear: {:.1}° sewn from the impost, {:.1}° from the middle",
+                sewn.max_angle_deg, mid.max_angle_deg
+            );
+            assert!(
+                mid.max_angle_deg < 0.5 * sewn.max_angle_deg,
+                "{sewn:?} {mid:?}"
+            );
+            assert!(
+                balanced.worst_side_error() <= 0.005,
+                "{}",
+                balanced.worst_side_error()
+            );
+        }
         // Every zone is there, once.
         assert_eq!(d.islands.len(), segment(&shell).zones.len());
         let area: f64 = d.islands.iter().map(|i| i.area_m2).sum();
@@ -159,7 +179,7 @@ fn stitched_islands_never_overlap_and_their_shared_vertices_are_one() {
     let spec = DomeSpec::default();
     for variant in [Variant::Quads, Variant::Irregular, Variant::Noisy] {
         let shell = dome::shell(&spec, variant);
-        for method in [Method::Study, Method::TrueLength] {
+        for method in [Method::Study, Method::TrueLength, Method::Balanced] {
             let d = developed(&shell, method);
             for i in &d.islands {
                 assert!(

@@ -34,6 +34,10 @@ struct ReportRow<'a> {
     lds: String,
     #[serde(rename = "Ld-Lds")]
     dld: String,
+    #[serde(rename = "Lr-Lrs")]
+    dlr: String,
+    #[serde(rename = "Lt-Lts")]
+    dlt: String,
     bands: usize,
     area_m2: String,
     max_linear_pct: String,
@@ -46,7 +50,7 @@ struct ReportRow<'a> {
     crossings: usize,
 }
 
-const HEADER: [&str; 17] = [
+const HEADER: [&str; 19] = [
     "zone",
     "La",
     "Las",
@@ -54,6 +58,8 @@ const HEADER: [&str; 17] = [
     "Ld",
     "Lds",
     "Ld-Lds",
+    "Lr-Lrs",
+    "Lt-Lts",
     "bands",
     "area_m2",
     "max_linear_pct",
@@ -77,6 +83,8 @@ fn row(i: &Island) -> ReportRow<'_> {
         ld: format!("{:.4}", l.ld),
         lds: format!("{:.4}", l.lds),
         dld: format!("{:.4}", l.ld - l.lds),
+        dlr: format!("{:.4}", l.lr - l.lrs),
+        dlt: format!("{:.4}", l.lt - l.lts),
         bands: i.stitching.bands,
         area_m2: format!("{:.3}", i.area_m2),
         max_linear_pct: format!("{:.3}", d.max_linear * 100.0),
@@ -131,11 +139,13 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     let _ = writeln!(
         s,
         "\nLargest |ΔL| over the zones: **{:.1} mm** ({:.2} mm on paper at 1:{}; a 0.2 mm line is \
-         {:.0} mm on the dome).\n",
+         {:.0} mm on the dome). Over all four sides of every zone (the right and top sides too, \
+         `Lr-Lrs` and `Lt-Lts` in the CSV): {:.1} mm.\n",
         worst * 1e3,
         worst * 1e3 / print.scale,
         print.scale,
-        tolerance_mm
+        tolerance_mm,
+        dev.worst_side_error() * 1e3
     );
     let _ = writeln!(
         s,

@@ -81,13 +81,32 @@ pub enum DevelopError {
 }
 
 /// The boundary lengths of the study's Table 1, metres: the left side along the meridian (La
-/// on the dome, Las in the development) and the bottom side along the section (Ld, Lds).
+/// on the dome, Las in the development) and the bottom side along the section (Ld, Lds);
+/// and the two sides the study left out, right (Lr, Lrs) and top (Lt, Lts).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Lengths {
     pub la: f64,
     pub las: f64,
     pub ld: f64,
     pub lds: f64,
+    pub lr: f64,
+    pub lrs: f64,
+    pub lt: f64,
+    pub lts: f64,
+}
+
+impl Lengths {
+    /// Largest |on the dome − in the development| of the four sides, metres.
+    pub fn worst_side(&self) -> f64 {
+        [
+            self.la - self.las,
+            self.ld - self.lds,
+            self.lr - self.lrs,
+            self.lt - self.lts,
+        ]
+        .iter()
+        .fold(0.0, |m, d| m.max(d.abs()))
+    }
 }
 
 /// Whether the island lies flat without overlapping itself ([`quality`]).
@@ -270,6 +289,15 @@ impl Development {
             }
         }
         best.map(|(_, k, at)| (k, at))
+    }
+
+    /// Largest error of any of the four sides of any zone (the cap left out), metres.
+    pub fn worst_side_error(&self) -> f64 {
+        self.islands
+            .iter()
+            .filter(|i| i.zone.is_some())
+            .map(|i| i.lengths.worst_side())
+            .fold(0.0, f64::max)
     }
 
     /// Largest |La − Las| and |Ld − Lds| over the zones (the cap left out), metres.
@@ -531,6 +559,10 @@ fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DV
         las: in_2d(&sides.left),
         ld: in_3d(&sides.bottom),
         lds: in_2d(&sides.bottom),
+        lr: in_3d(&sides.right),
+        lrs: in_2d(&sides.right),
+        lt: in_3d(&sides.top),
+        lts: in_2d(&sides.top),
     };
     let distortion = distortion(&mesh.positions, &plane, &mesh.triangles);
     let area = mesh

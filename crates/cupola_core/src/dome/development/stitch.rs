@@ -8,7 +8,7 @@
 //! Finally the whole island is turned so that its meridians point up on average. Lengths stay
 //! in metres throughout.
 //!
-//! The two [`Method`]s differ in two steps:
+//! The [`Method`]s differ in two steps:
 //! - [`Method::Study`] does what the study's script does: the orthographic projection as it
 //!   is, and the shared vertices merged at the mean of their two places. Across a band the
 //!   projection shortens the section by eq. (3); along the meridian, because a doubly curved
@@ -18,11 +18,14 @@
 //! - [`Method::TrueLength`] unrolls each band across: the band's section (its depth behind
 //!   the plane against the place across it) is fitted with a circle and each point moved to
 //!   its arc length along it, so a cylindrical band develops exactly. And it sews rather than
-//!   merges: after the rigid fit, what is left between the two places of each shared vertex is
-//!   carried by the whole meridian of the new band through it (interpolated along the
-//!   contour by plan angle), so every band keeps its own lengths up every meridian, the seam
-//!   closes exactly, and what the surface's curvature forbids goes into a slight shear and
-//!   bending of the contours instead of into the lengths of the zone's sides.
+//!   merges: after the shift that best fits the shared vertices, what is left between their two
+//!   places up the meridian is carried by the whole meridian of the new band through it
+//!   (interpolated along the contour by plan angle), and across the two places meet half way.
+//!   Every band keeps its lengths up every meridian and along every contour, the seam closes,
+//!   and what the surface's curvature forbids goes into a shear and bending of the contours
+//!   instead of into the lengths of the zone's sides.
+//! - [`Method::Balanced`] sews the same way from the zone's middle band, upwards and then
+//!   downwards, so the shear builds up half as far each way.
 
 use super::bands::BandMesh;
 use glam::{DMat2, DVec2, DVec3};
@@ -33,9 +36,13 @@ use serde::{Deserialize, Serialize};
 pub enum Method {
     /// Orthographic projection, rigid fit, shared vertices merged at their mean.
     Study,
-    /// Each band unrolled across to true length, rigid fit, the seam sewn column by column.
+    /// Each band unrolled across to true length, rigid fit, the seam sewn meridian by
+    /// meridian, from the impost up.
     #[default]
     TrueLength,
+    /// As [`Method::TrueLength`], sewn from the zone's middle band up and then down: a third
+    /// of the shear, at the cost of a few millimetres on the sides.
+    Balanced,
 }
 
 /// A projection plane: where it is, its normal and its axes (right, up) as seen from the side
@@ -150,7 +157,9 @@ impl Rigid {
     }
 }
 
-/// Develops a banded zone: every band onto its own plane, stitched upwards into one island.
+/// Develops a banded zone: every band onto its own plane, stitched into one island (from the
+/// impost up for [`Method::Study`], from the middle band up and then down for
+/// [`Method::TrueLength`]).
 /// `around` gives the meridian of every vertex (its plan angle about the dome's axis,
 /// unwrapped): [`Method::TrueLength`] moves each meridian of a band as one when it sews.
 /// Returns the place of every vertex in the development (metres, meridian up, the lower left
@@ -169,7 +178,21 @@ pub fn develop_bands(
     let mut previous: Option<(Plane, Rigid)> = None;
     let mut turns: Vec<(f64, f64)> = Vec::new();
     let mut vertices: Vec<u32> = Vec::new();
-    for group in by_band.chunk_by(|a, b| a.0 == b.0) {
+    let groups: Vec<&[(u32, usize)]> = by_band.chunk_by(|a, b| a.0 == b.0).collect();
+    // From the impost up, as the study goes; balanced, from the middle up, then down, so that
+    // what the sewing carries from band to band builds up half as far each way.
+    let middle = match method {
+        Method::Study | Method::TrueLength => 0,
+        Method::Balanced => groups.len() / 2,
+    };
+    let order = (middle..groups.len()).chain((0..middle).rev());
+    let mut first: Option<(Plane, Rigid)> = None;
+    for (k, g) in order.enumerate() {
+        if k > 0 && g + 1 == middle {
+            // Turning down: the band next above is the middle one.
+            previous = first;
+        }
+        let group = groups[g];
         let band = group[0].0;
         let triangles = || group.iter().map(|g| g.1);
         let Some(plane) = fit_plane(mesh, triangles()).or(previous.map(|p| p.0)) else {
@@ -183,7 +206,8 @@ pub fn develop_bands(
             .iter()
             .map(|&v| plane.project(mesh.positions[v as usize]))
             .collect();
-        if method == Method::TrueLength {
+        let sewn = method != Method::Study;
+        if sewn {
             unroll(&plane, &vertices, mesh, &mut local);
         }
         let (from, to): (Vec<DVec2>, Vec<DVec2>) = vertices
@@ -194,10 +218,10 @@ pub fn develop_bands(
         let motion = match (&previous, from.is_empty()) {
             (None, _) => Rigid::fit(&[DVec2::ZERO], &[DVec2::ZERO]),
             // The planes' axes already agree (up is up); sewing takes what a turn would.
-            (Some(_), false) if method == Method::TrueLength => Rigid::shift(&from, &to),
+            (Some(_), false) if sewn => Rigid::shift(&from, &to),
             (Some(_), false) => Rigid::fit(&from, &to),
             (Some((below, motion)), true) => {
-                // Nothing shared: through the plane below, as if this band were part of it.
+                // Nothing shared: through the plane next to it, as if it were part of it.
                 stitching.unlinked += 1;
                 let offset = motion.apply(below.project(plane.origin));
                 Rigid { offset, ..*motion }
@@ -220,17 +244,23 @@ pub fn develop_bands(
         seam.sort_by(|a, b| a.0.total_cmp(&b.0));
         for (&v, p) in vertices.iter().zip(&moved) {
             let slot = &mut placed[v as usize];
-            *slot = Some(match (*slot, method) {
-                (Some(q), Method::Study) => (*p + q) * 0.5,
-                (Some(q), Method::TrueLength) => q,
-                (None, Method::Study) => *p,
-                (None, Method::TrueLength) => *p + along(&seam, around[v as usize]),
+            *slot = Some(match (*slot, sewn) {
+                (Some(q), false) => (*p + q) * 0.5,
+                // Up the meridians the new band follows the seam; across, both bands' true
+                // lengths meet half way, which moves a meridian's vertices sideways only.
+                (Some(q), true) => DVec2::new(0.5 * (p.x + q.x), q.y),
+                (None, false) => *p,
+                (None, true) => *p + DVec2::new(0.0, along(&seam, around[v as usize]).y),
             });
         }
         planes.push((band, plane));
         previous = Some((plane, motion));
+        if first.is_none() {
+            first = previous;
+        }
         stitching.bands += 1;
     }
+    planes.sort_by_key(|p| p.0);
     if shared_count > 0 {
         stitching.rms_m = (sum_sq / shared_count as f64).sqrt();
     }
