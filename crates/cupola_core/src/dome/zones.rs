@@ -37,6 +37,7 @@ use crate::dome::curvature::{
     sign_change_heights,
 };
 use crate::dome::sectors::{SectorCut, kinds, main_sectors};
+use crate::geometry::boundary::chain_loops;
 use crate::geometry::incidence::{Incidence, rotated};
 use crate::geometry::mesh::{Mesh, MeshError};
 use crate::progress::Progress;
@@ -1122,42 +1123,16 @@ pub fn zone_boundaries(mesh: &Mesh, zone_of_face: &[u32], zones: usize) -> Vec<V
         .collect()
 }
 
-/// Chains directed boundary edges into loops, each edge used once: from a→b, on along an
-/// unused edge from b, until the loop closes or no edge goes on.
-fn edge_loops(mesh: &Mesh, mut list: Vec<(u32, u32)>) -> Vec<Vec<DVec3>> {
-    list.sort_unstable();
-    let mut used = vec![false; list.len()];
-    let mut loops = Vec::new();
-    for start in 0..list.len() {
-        if used[start] {
-            continue;
-        }
-        used[start] = true;
-        let first = list[start].0;
-        let mut chain = vec![first];
-        let mut at = list[start].1;
-        while at != first {
-            chain.push(at);
-            let from = list.partition_point(|e| e.0 < at);
-            let next = (from..list.len())
-                .take_while(|&i| list[i].0 == at)
-                .find(|&i| !used[i]);
-            match next {
-                Some(i) => {
-                    used[i] = true;
-                    at = list[i].1;
-                }
-                None => break,
-            }
-        }
-        loops.push(
-            chain
-                .into_iter()
+/// Chains directed boundary edges into loops of points ([`chain_loops`]).
+fn edge_loops(mesh: &Mesh, list: Vec<(u32, u32)>) -> Vec<Vec<DVec3>> {
+    chain_loops(list)
+        .into_iter()
+        .map(|l| {
+            l.into_iter()
                 .map(|v| mesh.positions[v as usize].as_dvec3())
-                .collect(),
-        );
-    }
-    loops
+                .collect()
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -109,29 +109,10 @@ impl Canvas {
         halo: Option<[f32; 3]>,
     ) {
         let line = font::layout(s, size);
-        let height = line.ascent + line.descent;
-        let (x0, top) = if centred {
-            (at.x as f32 - line.width / 2.0, at.y as f32 - height / 2.0)
-        } else {
-            (at.x as f32, at.y as f32)
-        };
-        let baseline = top + line.ascent;
+        let (x0, baseline) = line.placed((at.x as f32, at.y as f32), centred);
         if let Some(h) = halo {
             let r = (size / 10.0).round().max(1.0) as i64;
-            let mut cover = std::collections::HashMap::new();
-            line.draw(x0, baseline, |x, y, a| {
-                for dy in -r..=r {
-                    for dx in -r..=r {
-                        let slot = cover.entry((x + dx, y + dy)).or_insert(0.0f32);
-                        *slot = slot.max(a);
-                    }
-                }
-            });
-            let mut cover: Vec<_> = cover.into_iter().collect();
-            cover.sort_by_key(|(p, _)| *p);
-            for ((x, y), a) in cover {
-                self.blend(x, y, h, a);
-            }
+            line.draw_halo(x0, baseline, r, |x, y, a| self.blend(x, y, h, a));
         }
         line.draw(x0, baseline, |x, y, a| self.blend(x, y, c, a));
     }

@@ -55,6 +55,38 @@ pub fn layout(text: &str, size_px: f32) -> Line {
 }
 
 impl Line {
+    /// Where to draw the line so that `at` is its top left, or its centre when `centred`:
+    /// the start of its baseline.
+    pub fn placed(&self, at: (f32, f32), centred: bool) -> (f32, f32) {
+        let height = self.ascent + self.descent;
+        let (x0, top) = if centred {
+            (at.0 - self.width / 2.0, at.1 - height / 2.0)
+        } else {
+            at
+        };
+        (x0, top + self.ascent)
+    }
+
+    /// Calls `put(x, y, coverage)` for the pixels of a halo `radius` pixels round the line's
+    /// ink (each pixel once, with its greatest coverage, in row order), the baseline's start
+    /// at `(x0, y0)`: drawn under the text, it keeps a label readable on any colour.
+    pub fn draw_halo(&self, x0: f32, y0: f32, radius: i64, mut put: impl FnMut(i64, i64, f32)) {
+        let mut cover = std::collections::HashMap::new();
+        self.draw(x0, y0, |x, y, a| {
+            for dy in -radius..=radius {
+                for dx in -radius..=radius {
+                    let slot = cover.entry((x + dx, y + dy)).or_insert(0.0f32);
+                    *slot = slot.max(a);
+                }
+            }
+        });
+        let mut cover: Vec<_> = cover.into_iter().collect();
+        cover.sort_by_key(|(p, _)| (p.1, p.0));
+        for ((x, y), a) in cover {
+            put(x, y, a);
+        }
+    }
+
     /// Calls `put(x, y, coverage)` for every pixel the line covers, the baseline's start at
     /// pixel `(x0, y0)`.
     pub fn draw(&self, x0: f32, y0: f32, mut put: impl FnMut(i64, i64, f32)) {

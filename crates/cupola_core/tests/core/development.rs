@@ -324,6 +324,30 @@ fn the_report_agrees_with_the_files_it_describes() {
     assert!(markdown.contains("| S1-A1 |") && markdown.contains("no island overlaps itself"));
 }
 
+/// The sheet of island `k` of `d` (of the demo dome `shell`, with the bundled fresco) as
+/// printed at `print`, and its layout.
+fn zone_sheet(
+    shell: &Mesh,
+    d: &Development,
+    k: usize,
+    print: &Print,
+) -> (
+    cupola_core::dome::development::sheets::Layout,
+    image::RgbImage,
+) {
+    use cupola_core::dome::development::sheets::{Fresco, write_sheet, zone_layout};
+    let image = image::open(super::root().join("assets/pisa/fresco.png"))
+        .unwrap()
+        .to_rgb8();
+    let corner_uv = cupola_core::dome::development::files::corner_uvs(shell);
+    let fresco = Fresco::new(&image, &corner_uv);
+    let layout = zone_layout(d, k, print);
+    let dir = temp_dir("develop-sheet");
+    let path = dir.path().join("zone.png");
+    write_sheet(&path, d, &layout, &fresco, print).unwrap();
+    (layout, image::open(&path).unwrap().to_rgb8())
+}
+
 /// Centres of the dark runs along a line of pixels, where `dark` says a pixel is a grid line.
 fn line_centres(dark: impl Fn(u32) -> bool, len: u32) -> Vec<f64> {
     let mut out = Vec::new();
@@ -358,17 +382,8 @@ fn the_fresco_grid_keeps_ten_centimetres_in_the_developed_sheet() {
         scale: 10.0,
         dpi: 150.0,
     };
-    let image = image::open(super::root().join("assets/pisa/fresco.png"))
-        .unwrap()
-        .to_rgb8();
+    let (layout, sheet) = zone_sheet(&shell, &d, k, &print);
     let corner_uv = cupola_core::dome::development::files::corner_uvs(&shell);
-    let fresco = cupola_core::dome::development::sheets::Fresco::new(&image, &corner_uv);
-    let layout = cupola_core::dome::development::sheets::zone_layout(&d, k, &print);
-    let dir = temp_dir("develop-grid");
-    let path = dir.path().join("zone.png");
-    cupola_core::dome::development::sheets::write_sheet(&path, &d, &layout, &fresco, &print)
-        .unwrap();
-    let sheet = image::open(&path).unwrap().to_rgb8();
 
     let ppm = print.px_per_m();
     // A point inside a cell (off the 1 m lines) 2 m up the island, at its middle.
@@ -647,22 +662,12 @@ fn a_coarse_print_averages_the_fresco_instead_of_aliasing_its_grid() {
     // scattered dark pixels.
     let shell = dome::shell(&DomeSpec::default(), Variant::Quads);
     let d = developed(&shell, Method::TrueLength);
-    let image = image::open(super::root().join("assets/pisa/fresco.png"))
-        .unwrap()
-        .to_rgb8();
-    let corner_uv = cupola_core::dome::development::files::corner_uvs(&shell);
-    let fresco = cupola_core::dome::development::sheets::Fresco::new(&image, &corner_uv);
     let print = Print {
         scale: 100.0,
         dpi: 40.0,
     };
     let k = d.islands.iter().position(|i| i.name == "S3-B1").unwrap();
-    let layout = cupola_core::dome::development::sheets::zone_layout(&d, k, &print);
-    let dir = temp_dir("develop-filter");
-    let path = dir.path().join("zone.png");
-    cupola_core::dome::development::sheets::write_sheet(&path, &d, &layout, &fresco, &print)
-        .unwrap();
-    let sheet = image::open(&path).unwrap().to_rgb8();
+    let (layout, sheet) = zone_sheet(&shell, &d, k, &print);
     // The island's lower third, inside its outline: ochre paint under the grid.
     let ppm = print.px_per_m();
     let island = &d.islands[k];

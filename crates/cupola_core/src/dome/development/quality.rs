@@ -7,6 +7,7 @@
 //! one, and with a simple boundary it is one to one everywhere. Both are checked rather than
 //! every pair of triangles.
 
+use crate::geometry::boundary::chain_loops;
 use glam::{DVec2, DVec3};
 
 /// Boundary loops of a triangle mesh: its edges that no triangle shares in the opposite
@@ -22,33 +23,7 @@ pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     let inner = |(a, b): (u32, u32)| edges.binary_search(&(b, a)).is_ok();
     let mut list: Vec<(u32, u32)> = edges.iter().copied().filter(|e| !inner(*e)).collect();
     list.dedup();
-    let mut used = vec![false; list.len()];
-    let mut loops = Vec::new();
-    for start in 0..list.len() {
-        if used[start] {
-            continue;
-        }
-        used[start] = true;
-        let first = list[start].0;
-        let mut chain = vec![first];
-        let mut at = list[start].1;
-        while at != first {
-            chain.push(at);
-            let from = list.partition_point(|e| e.0 < at);
-            let next = (from..list.len())
-                .take_while(|&i| list[i].0 == at)
-                .find(|&i| !used[i]);
-            match next {
-                Some(i) => {
-                    used[i] = true;
-                    at = list[i].1;
-                }
-                None => break,
-            }
-        }
-        loops.push(chain);
-    }
-    loops
+    chain_loops(list)
 }
 
 /// Signed area of a closed polygon.

@@ -643,29 +643,16 @@ impl Strip {
     /// centre when `centred`.
     fn text(&mut self, at: DVec2, s: &str, size: f32, centred: bool) {
         let line = font::layout(s, size);
-        let height = line.ascent + line.descent;
-        let (x0, top) = if centred {
-            (at.x as f32 - line.width / 2.0, at.y as f32 - height / 2.0)
-        } else {
-            (at.x as f32, at.y as f32)
-        };
-        if (top + height + 4.0) < self.top as f32 || top - 4.0 > (self.top + self.rows) as f32 {
+        let (x0, baseline) = line.placed((at.x as f32, at.y as f32), centred);
+        let (top, bottom) = (baseline - line.ascent - 4.0, baseline + line.descent + 4.0);
+        if bottom < self.top as f32 || top > (self.top + self.rows) as f32 {
             return;
         }
-        let baseline = top + line.ascent;
         let r = (size / 10.0).round().max(1.0) as i64;
-        let mut halo: Vec<(i64, i64, f32)> = Vec::new();
-        line.draw(x0, baseline, |x, y, a| halo.push((x, y, a)));
-        for &(x, y, a) in &halo {
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    self.blend(x + dx, y + dy, [1.0; 3], a);
-                }
-            }
-        }
-        for (x, y, a) in halo {
-            self.blend(x, y, [0.08, 0.06, 0.05], a);
-        }
+        line.draw_halo(x0, baseline, r, |x, y, a| self.blend(x, y, [1.0; 3], a));
+        line.draw(x0, baseline, |x, y, a| {
+            self.blend(x, y, [0.08, 0.06, 0.05], a)
+        });
     }
 
     fn blend(&mut self, x: i64, y: i64, c: [f32; 3], a: f32) {
