@@ -112,6 +112,12 @@ fn capture_when_ready(
     }
     // A development asked for at start waits for it, likewise.
     if let Some((developments, _)) = &development {
+        let segmentation = dome.as_ref().map(|d| &d.status);
+        if let Some(crate::dome::DomeStatus::Failed(e)) = segmentation {
+            error!("cannot segment the dome to develop it: {e}");
+            exit.write(AppExit::error());
+            return;
+        }
         if let crate::dome::DomeStatus::Failed(e) = &developments.status {
             error!("cannot develop the dome: {e}");
             exit.write(AppExit::error());

@@ -37,7 +37,7 @@ pub fn run(r: &Request) -> Result<(), String> {
             .map(|i| i.to_rgb8())
             .map_err(|e| format!("{}: {e}", path.display()))?,
         None => cupola_core::io::gltf::base_color_texture(r.model, &name)
-            .map_err(|e| format!("{}: {e}", r.model.display()))?
+            .map_err(|e| format!("{}: {e}; name the fresco with --fresco", r.model.display()))?
             .ok_or_else(|| {
                 format!(
                     "{}: node `{name}` has no base-colour texture; name the fresco with --fresco",

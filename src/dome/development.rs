@@ -186,7 +186,7 @@ fn fresco_of(
     let texture = materials?.get(&handle)?.base_color_texture.clone()?;
     let image = images?.get(&texture)?;
     let (w, h) = (image.width(), image.height());
-    let data = image.data.as_ref()?;
+    let data = image.data.as_ref().filter(|_| w > 0 && h > 0)?;
     use bevy::render::render_resource::TextureFormat as F;
     if !matches!(
         image.texture_descriptor.format,

@@ -318,6 +318,12 @@ pub fn base_color_texture(path: &Path, node: &str) -> Result<Option<image::RgbIm
     });
     let bytes = match texture {
         None => return Ok(None),
+        Some(gltf::image::Source::Uri { uri, .. }) if uri.starts_with("data:") => {
+            return Err(format!(
+                "the texture of node `{node}` is embedded as a data URI, which Cupola does not \
+                 read"
+            ));
+        }
         Some(gltf::image::Source::Uri { uri, .. }) => {
             let file = path.parent().unwrap_or(Path::new(".")).join(uri);
             std::fs::read(&file).map_err(|e| format!("texture {}: {e}", file.display()))?
@@ -343,6 +349,66 @@ pub fn base_color_texture(path: &Path, node: &str) -> Result<Option<image::RgbIm
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_nodes_base_colour_texture_is_read_from_beside_the_file_or_from_inside_it() {
+        let png = {
+            let mut bytes = Vec::new();
+            image::RgbImage::from_pixel(3, 2, image::Rgb([200, 100, 50]))
+                .write_to(
+                    &mut std::io::Cursor::new(&mut bytes),
+                    image::ImageFormat::Png,
+                )
+                .unwrap();
+            bytes
+        };
+        let mesh = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            uv0: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+            indices: vec![0, 1, 2],
+            ..Default::default()
+        };
+        let material = |texture: Option<usize>| Material {
+            name: "m".into(),
+            base_color: [1.0; 4],
+            metallic: 0.0,
+            roughness: 0.9,
+            base_color_texture: texture,
+            normal_texture: None,
+            double_sided: true,
+        };
+        let node = |name: &str, material: usize| Node {
+            name: name.into(),
+            mesh: mesh.clone(),
+            material,
+        };
+        let doc = Document {
+            root_name: "root".into(),
+            nodes: vec![node("inside", 0), node("beside", 1), node("bare", 2)],
+            materials: vec![material(Some(0)), material(Some(1)), material(None)],
+            images: vec![Image::Embedded(png.clone()), Image::Uri("tex.png".into())],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.glb");
+        std::fs::write(&path, write_glb(&doc)).unwrap();
+        let inside = base_color_texture(&path, "inside").unwrap().unwrap();
+        assert_eq!(
+            (inside.dimensions(), inside.get_pixel(1, 1).0),
+            ((3, 2), [200, 100, 50])
+        );
+        // The file beside it is missing, then there.
+        let missing = base_color_texture(&path, "beside").unwrap_err();
+        assert!(missing.contains("tex.png"), "{missing}");
+        std::fs::write(dir.path().join("tex.png"), &png).unwrap();
+        assert!(base_color_texture(&path, "beside").unwrap().is_some());
+        assert!(base_color_texture(&path, "bare").unwrap().is_none());
+        assert!(
+            base_color_texture(&path, "nowhere")
+                .unwrap_err()
+                .contains("no node")
+        );
+    }
 
     #[test]
     fn written_glb_reads_back() {

@@ -222,7 +222,8 @@ impl BandMesh {
     }
 }
 
-/// A fast hash for keys (ids, not adversarial input).
+/// A multiplicative hash for keys: they are mesh ids, not adversarial input, and the band
+/// index is AMOP's busiest map (the README gives the gain over the standard SipHash).
 #[derive(Default)]
 pub struct KeyHasher(u64);
 

@@ -109,6 +109,9 @@ impl<'a> Fresco<'a> {
             0 => (self.image.width(), self.image.height()),
             l => (self.levels[l - 1].0, self.levels[l - 1].1),
         };
+        if w == 0 || h == 0 {
+            return [1.0; 3];
+        }
         let x = (uv.x * w as f32 - 0.5).clamp(0.0, w as f32 - 1.0);
         let y = (uv.y * h as f32 - 0.5).clamp(0.0, h as f32 - 1.0);
         let (x0, y0) = (x.floor() as u32, y.floor() as u32);
