@@ -14,6 +14,7 @@
 //! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
 //! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
+//! - [`tasks::Job`]: background work with progress, cancel and a contained panic.
 //!
 //! [`run_walkthrough`] opens the window; [`render_to_png`] draws one frame offscreen, with no
 //! window and no X server, on any Vulkan driver including Mesa's software lavapipe.
@@ -27,6 +28,7 @@ pub mod navigation;
 pub mod picking;
 pub mod scene;
 pub mod survey;
+pub mod tasks;
 pub mod textures;
 pub mod ui;
 mod walkthrough;

@@ -17,7 +17,8 @@
 //! Limits: one development at a time, of the last segmentation; without a fresco in memory
 //! the zones are shown in their colours.
 
-use crate::dome::{DomeAnalysis, DomeResult, DomeStatus, Job};
+use crate::dome::{DomeAnalysis, DomeResult, DomeStatus};
+use crate::tasks::Job;
 use bevy::prelude::*;
 use bevy::tasks::AsyncComputeTaskPool;
 use cupola_core::dome::development::files::corner_uvs;
@@ -245,7 +246,7 @@ fn start_development(
     let of_segmentation = analysis.generation;
     let progress = Progress::default();
     let shared = progress.clone();
-    let job = Job::spawn(progress, async move {
+    let job = Job::spawn(progress, move || {
         let start = std::time::Instant::now();
         let development = develop(&dome.mesh, &dome.segmentation, &options, &shared)?;
         // A print whose pixels per metre are the screen's.
@@ -295,13 +296,14 @@ fn finish_development(mut developments: ResMut<Developments>) {
         return;
     };
     match outcome {
-        Ok(result) => {
+        Ok(Ok(result)) => {
             developments.result = Some(Arc::new(result));
             developments.generation += 1;
             developments.status = DomeStatus::Done;
         }
-        Err(DevelopError::Cancelled) => developments.status = DomeStatus::Cancelled,
-        Err(e) => developments.status = DomeStatus::Failed(e.to_string()),
+        Ok(Err(DevelopError::Cancelled)) => developments.status = DomeStatus::Cancelled,
+        Ok(Err(e)) => developments.status = DomeStatus::Failed(e.to_string()),
+        Err(panicked) => developments.status = DomeStatus::Failed(panicked.to_string()),
     }
 }
 

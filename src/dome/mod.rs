@@ -33,8 +33,9 @@ pub mod window;
 
 use crate::look::{Look, LookLayer, LookRequest, original_mesh};
 use crate::scene::SceneSystems;
+use crate::tasks::Job;
 use bevy::prelude::*;
-use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
+use bevy::tasks::AsyncComputeTaskPool;
 use cupola_core::dome::zones::{SegmentError, SegmentOptions, Segmentation, segment_dome};
 use cupola_core::progress::Progress;
 use cupola_core::raster::colour::{ColourScale, rgba, zone_colour};
@@ -114,32 +115,6 @@ pub struct DomeAnalysis {
     /// Counts finished results, so views know when to redraw.
     pub generation: u64,
     running: Option<Job<Result<DomeResult, SegmentError>>>,
-}
-
-/// A run on the [`AsyncComputeTaskPool`]: its progress (which carries the cancel flag) and
-/// its task.
-pub(crate) struct Job<T> {
-    pub(crate) progress: Progress,
-    task: Task<T>,
-}
-
-impl<T: Send + 'static> Job<T> {
-    pub(crate) fn spawn(
-        progress: Progress,
-        work: impl Future<Output = T> + Send + 'static,
-    ) -> Self {
-        Job {
-            progress,
-            task: AsyncComputeTaskPool::get().spawn(work),
-        }
-    }
-
-    /// The outcome of the job in `slot` once it is done; the slot is then empty.
-    pub(crate) fn poll(slot: &mut Option<Job<T>>) -> Option<T> {
-        let outcome = check_ready(&mut slot.as_mut()?.task)?;
-        *slot = None;
-        Some(outcome)
-    }
 }
 
 impl DomeAnalysis {
@@ -330,7 +305,7 @@ fn start_segmentation(
     };
     let progress = Progress::default();
     let shared = progress.clone();
-    let job = Job::spawn(progress, async move {
+    let job = Job::spawn(progress, move || {
         let start = std::time::Instant::now();
         let segmentation = segment_dome(&mesh, &options, &shared)?;
         let area = &segmentation.curvature.area;
@@ -364,13 +339,14 @@ fn finish_segmentation(mut analysis: ResMut<DomeAnalysis>) {
         return;
     };
     match outcome {
-        Ok(result) => {
+        Ok(Ok(result)) => {
             analysis.result = Some(Arc::new(result));
             analysis.generation += 1;
             analysis.status = DomeStatus::Done;
         }
-        Err(SegmentError::Cancelled) => analysis.status = DomeStatus::Cancelled,
-        Err(e) => analysis.status = DomeStatus::Failed(e.to_string()),
+        Ok(Err(SegmentError::Cancelled)) => analysis.status = DomeStatus::Cancelled,
+        Ok(Err(e)) => analysis.status = DomeStatus::Failed(e.to_string()),
+        Err(panicked) => analysis.status = DomeStatus::Failed(panicked.to_string()),
     }
 }
 

@@ -9,6 +9,7 @@ mod navigation;
 mod render;
 mod scene_plugin;
 mod survey;
+mod tasks;
 
 use std::path::{Path, PathBuf};
 
