@@ -274,11 +274,62 @@ pub fn parse(text: &str, file: &Path) -> Result<SceneDef, SceneError> {
         }
         Err(e) => {
             let field = e.path().to_string();
-            let field = if field == "." { String::new() } else { field };
+            // A key that could not be read at all shows as `?`: the field is the one above.
+            let field = field.trim_end_matches(".?");
+            let field = if field == "." || field == "?" {
+                String::new()
+            } else {
+                field.to_owned()
+            };
             let spanned = de.span_error(e.into_inner());
-            Err(err(spanned.span.start, field, spanned.code.to_string()))
+            let said = spanned.code.to_string();
+            // RON's words name its grammar; say first what the field takes, in the user's.
+            let message = match expected_form(&field) {
+                Some(form) if !said.starts_with("expected a") => {
+                    format!("expected {form} ({said})")
+                }
+                _ => said,
+            };
+            Err(err(spanned.span.start, field, message))
         }
     }
+}
+
+/// What a scene field takes, in one line, by its name (the last part of its path): the form
+/// a parse error names when the text there is not of it.
+pub fn expected_form(field: &str) -> Option<&'static str> {
+    let leaf = field
+        .rsplit('.')
+        .next()
+        .unwrap_or(field)
+        .split('[')
+        .next()
+        .unwrap_or("");
+    Some(match leaf {
+        "origin" | "position" | "eye" | "target" => {
+            "a point in the scene's CRS, in metres: `(e: 502130.0, n: 3929240.0, h: 0.6)`"
+        }
+        "georeference" => {
+            "`(crs: \"GGRS87 / Greek Grid (EPSG:2100)\", origin: (e: …, n: …, h: …))`"
+        }
+        "path" | "file" => {
+            "a file path in quotes, relative to the scene file: `\"../assets/neoria/hall.glb\"`"
+        }
+        "models" => "a list of models: `[(path: \"…\"), …]`",
+        "viewpoints" => {
+            "a list of viewpoints: `[(name: \"…\", eye: (e: …, n: …, h: …), target: (e: …, n: …, h: …)), …]`"
+        }
+        "hidden_nodes" => "a list of node names in quotes: `[\"restoration_west_door\", …]`",
+        "heading_deg" | "azimuth_deg" | "elevation_deg" => "an angle in degrees: `90.0`",
+        "scale" => "a positive number: `1.0`",
+        "accuracy_mm" => "a positive number of millimetres: `5.0`",
+        "illuminance_lux" => "a positive number of lux: `22000.0`",
+        "name" | "spawn" | "node" | "crs" => "text in quotes: `\"entrance\"`",
+        "survey" => "`(file: \"…csv\", accuracy_mm: 5.0)`",
+        "sun" => "`(azimuth_deg: 235.0, elevation_deg: 38.0, illuminance_lux: 22000.0)`",
+        "dome" => "`(node: \"…\", scale: 100.0)`",
+        _ => return None,
+    })
 }
 
 /// Checks what the parser cannot: references between fields and to files.

@@ -93,6 +93,56 @@ fn a_wrong_type_names_the_field_path() {
 }
 
 #[test]
+fn a_malformed_field_says_what_it_takes_in_the_users_words() {
+    // The origin written as a tuple: RON would speak of identifiers.
+    let text = template().replace(
+        "origin: (e: 502130.0, n: 3929240.0, h: 0.6)",
+        "origin: (502130.0, 3929240.0, 0.6)",
+    );
+    let e = expect_error("tuple", &text);
+    assert_eq!(e.field, "georeference.origin", "{e}");
+    assert!(
+        e.message.starts_with("expected a point in the scene's CRS"),
+        "{e}"
+    );
+    assert!(
+        e.message.contains("(e: 502130.0, n: 3929240.0, h: 0.6)"),
+        "{e}"
+    );
+    assert_eq!(e.position.map(|p| p.0), Some(3), "{e}");
+    // A path that is no text, and an angle that is no number.
+    let text = template().replace(
+        &format!(
+            "(path: \"{}\")",
+            root().join("assets/neoria/hall.glb").display()
+        ),
+        "(path: 12)",
+    );
+    let e = expect_error("path", &text);
+    assert!(
+        e.message.starts_with("expected a file path in quotes"),
+        "{e}"
+    );
+    let text = template().replace("spawn: \"a\",", "spawn: \"a\", sun: (azimuth_deg: west),");
+    let e = expect_error("angle", &text);
+    assert_eq!(e.field, "sun.azimuth_deg", "{e}");
+    assert!(e.message.starts_with("expected an angle in degrees"), "{e}");
+    // Every field of the scene has its form.
+    for field in [
+        "georeference.origin",
+        "models[0].position",
+        "viewpoints[1].eye",
+        "viewpoints[1].target",
+        "survey.file",
+        "models[0].heading_deg",
+        "dome.scale",
+        "spawn",
+    ] {
+        assert!(scene::expected_form(field).is_some(), "{field}");
+    }
+}
+
+#[test]
 fn a_non_finite_coordinate_is_rejected_with_its_path() {
     let text = template().replace("n: 3929243.0", "n: NaN");
     let e = expect_error("nan", &text);
