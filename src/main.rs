@@ -115,7 +115,7 @@ fn main() -> ExitCode {
                 dome: dome.map(Into::into),
                 directions,
             };
-            scene_for_path(&scene)
+            scene_with_warnings(&scene)
                 .and_then(|s| render_to_png(s, viewpoint, size, output.clone(), overlays))
                 .map(|()| {
                     println!(
@@ -137,11 +137,20 @@ fn main() -> ExitCode {
 
 fn view(path: Option<std::path::PathBuf>, options: ViewOptions) -> Result<(), String> {
     let path = path.unwrap_or_else(default_scene_path);
-    let scene = scene_for_path(&path)?;
+    let scene = scene_with_warnings(&path)?;
     match run_walkthrough(scene, options) {
         bevy::app::AppExit::Success => Ok(()),
         bevy::app::AppExit::Error(code) => {
             Err(format!("the walkthrough stopped with exit code {code}"))
         }
     }
+}
+
+/// The scene or model at `path`, its warnings printed on stderr.
+fn scene_with_warnings(path: &std::path::Path) -> Result<cupola_core::io::scene::SceneDef, String> {
+    let scene = scene_for_path(path)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
 }

@@ -184,7 +184,8 @@ fn draw_ui(
     egui::Panel::top("menu").show(&mut root, |ui| {
         menu_bar(ui, &mut state, cam, scene, &mut requests)
     });
-    egui::Panel::bottom("status").show(&mut root, |ui| status_bar(ui, &status));
+    let warnings = scene.map_or(&[][..], |s| &s.warnings[..]);
+    egui::Panel::bottom("status").show(&mut root, |ui| status_bar(ui, &status, warnings));
     egui::Panel::left("scene")
         .default_size(270.0)
         .show(&mut root, |ui| {
@@ -251,7 +252,8 @@ fn menu_bar(
     });
 }
 
-fn status_bar(ui: &mut egui::Ui, status: &SceneStatus) {
+/// Where loading stands, and what it warned of (the first warning in full, the rest counted).
+fn status_bar(ui: &mut egui::Ui, status: &SceneStatus, warnings: &[String]) {
     ui.horizontal(|ui| {
         let text = match status {
             SceneStatus::Empty => "No scene".to_owned(),
@@ -264,6 +266,17 @@ fn status_bar(ui: &mut egui::Ui, status: &SceneStatus) {
             ui.colored_label(egui::Color32::from_rgb(230, 90, 80), text);
         } else {
             ui.label(text);
+        }
+        if let Some(first) = warnings.first() {
+            let more = match warnings.len() {
+                1 => String::new(),
+                n => format!(" (and {} more)", n - 1),
+            };
+            ui.colored_label(
+                egui::Color32::from_rgb(230, 180, 60),
+                format!("· warning: {first}{more}"),
+            )
+            .on_hover_text(warnings.join("\n"));
         }
     });
 }

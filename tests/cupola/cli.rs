@@ -263,3 +263,40 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     ]);
     assert!(!ok && err.contains("--fresco"), "{err}");
 }
+
+#[test]
+fn an_empty_survey_is_a_warning_that_names_the_file() {
+    let dir = temp_dir("empty-survey");
+    let csv = dir.path().join("none.csv");
+    std::fs::write(&csv, "id,E,N,H,code\n").unwrap();
+    let scene = dir.path().join("scene.ron");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"(
+    name: "empty survey",
+    georeference: (crs: "GGRS87", origin: (e: 502130.0, n: 3929240.0, h: 0.6)),
+    models: [(path: "{}")],
+    survey: (file: "{}", accuracy_mm: 5.0),
+)"#,
+            root().join("assets/neoria/hall.glb").display(),
+            csv.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("shot.png");
+    let (ok, err) = cupola(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("none.csv"),
+        "{err}"
+    );
+    assert!(out.is_file());
+}

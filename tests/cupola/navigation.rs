@@ -111,6 +111,7 @@ fn test_scene() -> SceneDef {
         dome: None,
         sun: Sun::default(),
         base_dir: Default::default(),
+        warnings: Vec::new(),
     }
 }
 

@@ -54,6 +54,10 @@ pub struct SceneDef {
     /// The directory relative paths are resolved against (the scene file's); not in the file.
     #[serde(skip)]
     pub base_dir: PathBuf,
+    /// What loading found that a user can live with (an empty survey, …), each naming its
+    /// file; the CLI prints them and the app shows them in its status bar. Not in the file.
+    #[serde(skip)]
+    pub warnings: Vec<String>,
 }
 
 /// One glTF model placed in the scene.
@@ -219,6 +223,7 @@ impl SceneDef {
             survey: None,
             sun: Sun::default(),
             base_dir: abs.parent().map(Path::to_owned).unwrap_or_default(),
+            warnings: Vec::new(),
         }
     }
 }
@@ -246,6 +251,12 @@ pub fn load(path: &Path) -> Result<SceneDef, SceneError> {
             field: "survey.file".into(),
             message: e.to_string(),
         })?;
+        if survey.points.is_empty() {
+            scene.warnings.push(format!(
+                "{}: the survey holds no points (a header and no rows)",
+                resolved.display()
+            ));
+        }
     }
     Ok(scene)
 }

@@ -220,6 +220,30 @@ fn a_hidden_node_must_exist() {
 }
 
 #[test]
+fn an_empty_survey_loads_with_a_warning_naming_its_file() {
+    let dir = temp_dir("emptysurvey");
+    let csv = dir.path().join("none.csv");
+    std::fs::write(&csv, "id,E,N,H,code\n").unwrap();
+    let text = template().replace(
+        "spawn: \"a\",",
+        &format!(
+            "spawn: \"a\",\n    survey: (file: \"{}\", accuracy_mm: 5.0),",
+            csv.display()
+        ),
+    );
+    let scene = load_text("emptysurvey", &text).unwrap();
+    assert_eq!(scene.survey.as_ref().unwrap().points.len(), 0);
+    assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
+    assert!(
+        scene.warnings[0].contains("none.csv") && scene.warnings[0].contains("no points"),
+        "{:?}",
+        scene.warnings
+    );
+    // A scene with points warns of nothing.
+    assert!(load_text("valid", &template()).unwrap().warnings.is_empty());
+}
+
+#[test]
 fn a_broken_survey_file_names_its_line() {
     let dir = temp_dir("badsurvey");
     let csv = dir.path().join("points.csv");
