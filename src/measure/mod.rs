@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 pub mod session;
 pub mod window;
 
-pub use session::{SessionDir, session_dir, session_path};
+pub use session::{SessionDir, read_session, session_dir, session_path, write_session};
 use session::{restore_session, save_session};
 
 pub struct MeasurePlugin;

@@ -18,6 +18,34 @@ struct Session {
     measurements: Measurements,
 }
 
+/// Writes the session of scene `scene` with `measurements` to `path`, atomically: a crash or
+/// a kill at any moment leaves the previous session or this one, never half of one.
+pub fn write_session(
+    path: &std::path::Path,
+    scene: &str,
+    measurements: &Measurements,
+) -> Result<(), String> {
+    let session = Session {
+        scene: scene.to_owned(),
+        measurements: measurements.clone(),
+    };
+    let text = ron::ser::to_string_pretty(&session, ron::ser::PrettyConfig::default())
+        .map_err(|e| e.to_string())?;
+    cupola_core::io::atomic::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// The measurements of the session file at `path`; `Ok(None)` when there is none, an error
+/// saying why when it cannot be read.
+pub fn read_session(path: &std::path::Path) -> Result<Option<Measurements>, String> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => ron::from_str::<Session>(&text)
+            .map(|s| Some(s.measurements))
+            .map_err(|e| e.to_string()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// Where session files are kept; tests point it at a temporary directory.
 #[derive(Resource, Clone, Debug)]
 pub struct SessionDir(pub PathBuf);
@@ -60,26 +88,23 @@ pub(super) fn restore_session(
 ) {
     tool.pending = None;
     let path = session_path(&dir.0, &scene.0.name);
-    *list = match std::fs::read_to_string(&path) {
-        Ok(text) => match ron::from_str::<Session>(&text) {
-            Ok(s) => s.measurements,
-            Err(e) => {
-                // Keep the unreadable file for the user instead of saving over it.
-                let aside = path.with_extension("ron.unreadable");
-                let kept = std::fs::rename(&path, &aside).is_ok();
-                status.0 = format!(
-                    "{}: {e}; {}starting a new session",
-                    path.display(),
-                    if kept {
-                        format!("kept it as {}, ", aside.display())
-                    } else {
-                        String::new()
-                    }
-                );
-                Measurements::default()
-            }
-        },
-        Err(_) => Measurements::default(),
+    *list = match read_session(&path) {
+        Ok(found) => found.unwrap_or_default(),
+        Err(e) => {
+            // Keep the unreadable file for the user instead of saving over it.
+            let aside = path.with_extension("ron.unreadable");
+            let kept = std::fs::rename(&path, &aside).is_ok();
+            status.0 = format!(
+                "{}: {e}; {}starting a new session",
+                path.display(),
+                if kept {
+                    format!("kept it as {}, ", aside.display())
+                } else {
+                    String::new()
+                }
+            );
+            Measurements::default()
+        }
     };
 }
 
@@ -93,20 +118,8 @@ pub(super) fn save_session(
     if list.is_added() {
         return;
     }
-    let session = Session {
-        scene: scene.0.name.clone(),
-        measurements: list.clone(),
-    };
-    let text = match ron::ser::to_string_pretty(&session, ron::ser::PrettyConfig::default()) {
-        Ok(t) => t,
-        Err(e) => {
-            status.0 = format!("cannot save the session: {e}");
-            return;
-        }
-    };
-    if let Err(e) =
-        cupola_core::io::atomic::write_atomic(&session_path(&dir.0, &scene.0.name), text.as_bytes())
-    {
+    let path = session_path(&dir.0, &scene.0.name);
+    if let Err(e) = write_session(&path, &scene.0.name, &list) {
         status.0 = format!("cannot save the session: {e}");
     }
 }

@@ -388,3 +388,76 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
         a.crs.h
     );
 }
+
+/// A session of `count` point measurements, each named by its number.
+fn numbered_session(count: u32) -> Measurements {
+    use cupola_core::visit::measurement::{Measurement, PickedPoint};
+    Measurements {
+        items: (0..count)
+            .map(|k| Measurement {
+                name: format!("P{k}"),
+                kind: MeasurementKind::Point(PickedPoint {
+                    crs: cupola_core::georef::Enh::new(502_130.0 + k as f64, 3_929_240.0, 1.0),
+                    normal: [0.0, 1.0, 0.0],
+                    source: PointSource::Surface,
+                    uncertainty_m: 0.002,
+                }),
+            })
+            .collect(),
+        next: count,
+    }
+}
+
+/// Not a test of its own: the kill test runs it in a child process, where it saves a growing
+/// session over and over until it is killed.
+#[test]
+#[ignore = "run by a_session_survives_a_kill_at_any_moment_of_a_save"]
+fn session_writer_until_killed() {
+    let Some(path) = std::env::var_os("CUPOLA_SESSION_WRITER") else {
+        return;
+    };
+    for count in 1.. {
+        cupola::measure::write_session(Path::new(&path), "kill test", &numbered_session(count))
+            .unwrap();
+    }
+}
+
+#[test]
+fn a_session_survives_a_kill_at_any_moment_of_a_save() {
+    let dir = temp_dir("session-kill");
+    let path = dir.path().join("kill.session.ron");
+    cupola::measure::write_session(&path, "kill test", &numbered_session(0)).unwrap();
+    let mut seen = Vec::new();
+    for round in 0..10u64 {
+        let mut child = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([
+                "--ignored",
+                "--exact",
+                "measure::session_writer_until_killed",
+            ])
+            .env("CUPOLA_SESSION_WRITER", &path)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Killed at moments that fall anywhere in a save (each takes well under a millisecond
+        // to a few milliseconds as the session grows).
+        std::thread::sleep(std::time::Duration::from_millis(150 + 37 * round));
+        child.kill().unwrap();
+        child.wait().unwrap();
+        // Whole, and consistent with itself: the last save that finished, never half of one.
+        let m = cupola::measure::read_session(&path)
+            .expect("the session reads after a kill")
+            .expect("the session is there");
+        assert_eq!(m.next as usize, m.items.len());
+        assert!(
+            m.items
+                .iter()
+                .enumerate()
+                .all(|(k, i)| i.name == format!("P{k}"))
+        );
+        seen.push(m.items.len());
+    }
+    // The writer got going between kills: the session grew.
+    assert!(seen.iter().any(|n| *n > 0), "{seen:?}");
+}
