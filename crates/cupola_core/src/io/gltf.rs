@@ -259,7 +259,17 @@ pub fn read_meshes(path: &Path) -> Result<Vec<NamedMesh>, String> {
         return Ok(out);
     };
     let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    // A node met twice is a cycle (or a node shared by two parents): refused, not walked
+    // forever.
+    let mut seen = vec![false; gltf.nodes().len()];
     while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[node.index()], true) {
+            return Err(format!(
+                "node {} (`{}`) appears twice in the scene's hierarchy",
+                node.index(),
+                node.name().unwrap_or("")
+            ));
+        }
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         for child in node.children() {
             stack.push((child, world));

@@ -6,6 +6,7 @@ mod development;
 mod dome;
 mod generate;
 mod modules;
+mod mutations;
 mod no_bevy;
 mod scene_files;
 mod threads;
