@@ -22,11 +22,11 @@ fn chunks(glb: &[u8]) -> (Value, Vec<u8>) {
 /// A `.glb` from a JSON chunk and a binary chunk (padded as the format wants).
 fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut j = serde_json::to_vec(json).unwrap();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut b = bin.to_vec();
-    while b.len() % 4 != 0 {
+    while !b.len().is_multiple_of(4) {
         b.push(0);
     }
     let mut out = Vec::new();
@@ -54,6 +54,9 @@ fn survive<T>(what: &str, read: impl FnOnce() -> T) -> T {
     );
     out
 }
+
+/// A change made to a model's JSON.
+type Edit = Box<dyn Fn(&mut Value)>;
 
 /// The mutated models: (what was done, the file's bytes).
 fn model_cases() -> Vec<(String, Vec<u8>)> {
@@ -87,7 +90,7 @@ fn model_cases() -> Vec<(String, Vec<u8>)> {
     // bounds, references to nothing, files that are not there.
     let accessors = json["accessors"].as_array().map_or(0, Vec::len);
     let views = json["bufferViews"].as_array().map_or(0, Vec::len);
-    let edits: Vec<(String, Box<dyn Fn(&mut Value)>)> = vec![
+    let edits: Vec<(String, Edit)> = vec![
         (
             "every count × 1000".into(),
             Box::new(|j: &mut Value| {
