@@ -239,6 +239,67 @@ fn open(path: &Path) -> Result<gltf::Gltf, String> {
     gltf::Gltf::open(path).map_err(|e| format!("not a valid glTF 2.0 file: {e}"))
 }
 
+/// What [`check_model`] found in a model that can be shown.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelCheck {
+    pub node_names: Vec<String>,
+    pub triangles: usize,
+    /// Faults a user can live with, each in a sentence: degenerate triangles, textures that
+    /// are not there.
+    pub warnings: Vec<String>,
+}
+
+/// Reads a model through Cupola's own reader before anything else does (the app's asset
+/// server included): accessor bounds, index ranges, finite positions, the buffers, at least
+/// one triangle with an area. Fails with what is wrong and where; what a user can live with
+/// comes back as warnings.
+pub fn check_model(path: &Path) -> Result<ModelCheck, String> {
+    let node_names = node_names(path)?;
+    let meshes = read_meshes(path)?;
+    let (mut triangles, mut degenerate) = (0, 0);
+    for m in &meshes {
+        for t in 0..m.mesh.triangle_count() {
+            let [a, b, c] = m.mesh.triangle(t);
+            triangles += 1;
+            if (b - a).cross(c - a).length_squared() <= 0.0 {
+                degenerate += 1;
+            }
+        }
+    }
+    if triangles == 0 {
+        return Err("the model has no triangles".into());
+    }
+    if degenerate == triangles {
+        return Err(format!(
+            "all {triangles} triangles of the model are degenerate (no area)"
+        ));
+    }
+    let mut warnings = Vec::new();
+    if degenerate > 0 {
+        warnings.push(format!(
+            "{degenerate} of {triangles} triangles are degenerate (no area): they show nothing \
+             and cannot be picked"
+        ));
+    }
+    let gltf = open(path)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    for image in gltf.images() {
+        if let gltf::image::Source::Uri { uri, .. } = image.source()
+            && !uri.starts_with("data:")
+            && !base.join(uri).is_file()
+        {
+            warnings.push(format!(
+                "texture `{uri}` is not there: the surfaces it paints show their base colour"
+            ));
+        }
+    }
+    Ok(ModelCheck {
+        node_names,
+        triangles,
+        warnings,
+    })
+}
+
 /// A mesh read from a file, in the file's scene frame, with the name of its node.
 #[derive(Clone, Debug)]
 pub struct NamedMesh {

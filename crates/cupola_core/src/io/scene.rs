@@ -238,7 +238,7 @@ pub fn load(path: &Path) -> Result<SceneDef, SceneError> {
     })?;
     let mut scene = parse(&text, path)?;
     scene.base_dir = path.parent().map(Path::to_owned).unwrap_or_default();
-    validate(&scene, &text, path)?;
+    scene.warnings = validate(&scene, &text, path)?;
     // The survey is read once, here, and travels with the scene.
     let survey_path = scene
         .survey
@@ -343,8 +343,9 @@ pub fn expected_form(field: &str) -> Option<&'static str> {
     })
 }
 
-/// Checks what the parser cannot: references between fields and to files.
-fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<(), SceneError> {
+/// Checks what the parser cannot: references between fields and to files, and every model
+/// through Cupola's reader ([`crate::io::gltf::check_model`]). Returns the models' warnings.
+fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<Vec<String>, SceneError> {
     let fail = |field: String, needle: Option<&str>, message: String| SceneError {
         file: file.to_owned(),
         position: locate(text, &field, needle),
@@ -355,18 +356,25 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<(), SceneError>
         return Err(fail("models".into(), None, "the scene has no model".into()));
     }
     let mut node_names = std::collections::BTreeSet::new();
+    let mut warnings = Vec::new();
     for (i, m) in scene.models.iter().enumerate() {
         let path = scene.resolve(&m.path);
         let shown = m.path.to_string_lossy();
         let field = format!("models[{i}].path");
-        let names = crate::io::gltf::node_names(&path).map_err(|e| {
+        let checked = crate::io::gltf::check_model(&path).map_err(|e| {
             fail(
                 field.clone(),
                 Some(&shown),
                 format!("model `{}`: {e}", path.display()),
             )
         })?;
-        node_names.extend(names);
+        warnings.extend(
+            checked
+                .warnings
+                .into_iter()
+                .map(|w| format!("{}: {w}", path.display())),
+        );
+        node_names.extend(checked.node_names);
     }
     let mut seen = std::collections::BTreeSet::new();
     for (i, v) in scene.viewpoints.iter().enumerate() {
@@ -423,7 +431,7 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<(), SceneError>
             ));
         }
     }
-    Ok(())
+    Ok(warnings)
 }
 
 /// Best-effort position of a field (and of a value inside it) in the scene text, for errors
@@ -481,8 +489,15 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
     match ext.as_deref() {
         Some("ron") => load(path).map_err(|e| e.to_string()),
         Some("glb") | Some("gltf") => {
-            crate::io::gltf::node_names(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            Ok(SceneDef::for_model(path))
+            let checked = crate::io::gltf::check_model(path)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            let mut scene = SceneDef::for_model(path);
+            scene.warnings = checked
+                .warnings
+                .into_iter()
+                .map(|w| format!("{}: {w}", path.display()))
+                .collect();
+            Ok(scene)
         }
         _ => Err(format!(
             "{}: not a scene (.ron) or a glTF 2.0 model (.glb, .gltf)",

@@ -293,3 +293,139 @@ fn the_dome_node_must_exist_and_its_scale_be_a_scale() {
     let dome = pisa.dome.expect("the bundled dome scene names its dome");
     assert_eq!((dome.node.as_str(), dome.scale), ("dome_intrados", 100.0));
 }
+
+/// A scene of one model made of `mesh` (textured with `texture` when given), in its own
+/// temporary folder; the folder and the scene file.
+fn scene_of(
+    name: &str,
+    mesh: cupola_core::geometry::mesh::Mesh,
+    texture: Option<&str>,
+) -> (tempfile::TempDir, std::path::PathBuf) {
+    use cupola_core::io::gltf::{Document, Image, Material, Node, write_glb};
+    let dir = temp_dir(name);
+    let doc = Document {
+        root_name: "root".into(),
+        nodes: vec![Node {
+            name: "wall".into(),
+            mesh,
+            material: 0,
+        }],
+        materials: vec![Material {
+            name: "stone".into(),
+            base_color: [1.0; 4],
+            metallic: 0.0,
+            roughness: 0.9,
+            base_color_texture: texture.map(|_| 0),
+            normal_texture: None,
+            double_sided: false,
+        }],
+        images: texture.map(|t| Image::Uri(t.into())).into_iter().collect(),
+    };
+    std::fs::write(dir.path().join("model.glb"), write_glb(&doc)).unwrap();
+    let scene = dir.path().join(format!("{name}.ron"));
+    std::fs::write(
+        &scene,
+        r#"(name: "t", georeference: (crs: "local", origin: (e: 0.0, n: 0.0, h: 0.0)), models: [(path: "model.glb")])"#,
+    )
+    .unwrap();
+    (dir, scene)
+}
+
+fn triangles(points: &[[f32; 3]], indices: &[u32]) -> cupola_core::geometry::mesh::Mesh {
+    cupola_core::geometry::mesh::Mesh {
+        positions: points.iter().map(|p| glam::Vec3::from_array(*p)).collect(),
+        uv0: points.iter().map(|_| glam::Vec2::ZERO).collect(),
+        indices: indices.to_vec(),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn every_model_goes_through_cupolas_reader_when_the_scene_loads() {
+    let square = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    // A NaN vertex: refused, naming the model file, the node and the vertex.
+    let mut nan = square;
+    nan[1][0] = f32::NAN;
+    let (_d, path) = scene_of("nanvertex", triangles(&nan, &[0, 1, 2, 0, 2, 3]), None);
+    let e = scene::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("model.glb") && e.contains("`wall`") && e.contains("vertex 1"),
+        "{e}"
+    );
+    // Only degenerate triangles: refused; some degenerate: a warning with the count.
+    let line = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [3.0, 0.0, 0.0],
+    ];
+    let (_d, path) = scene_of("degenerate", triangles(&line, &[0, 1, 2, 1, 2, 3]), None);
+    let e = scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("degenerate"), "{e}");
+    let mut some = square.to_vec();
+    some.push([2.0, 0.0, 0.0]);
+    let (_d, path) = scene_of(
+        "somedegenerate",
+        triangles(&some, &[0, 1, 2, 0, 1, 4]),
+        None,
+    );
+    let s = scene::load(&path).unwrap();
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("1 of 2 triangles are degenerate")),
+        "{:?}",
+        s.warnings
+    );
+    // A texture that is not there: a warning naming it; the scene loads.
+    let (_d, path) = scene_of(
+        "notexture",
+        triangles(&square, &[0, 1, 2, 0, 2, 3]),
+        Some("gone.png"),
+    );
+    let s = scene::load(&path).unwrap();
+    assert!(
+        s.warnings.iter().any(|w| w.contains("gone.png")),
+        "{:?}",
+        s.warnings
+    );
+    // The same checks for a bare model opened on its own.
+    let model = path.with_file_name("model.glb");
+    let bare = scene::scene_for_path(&model).unwrap();
+    assert!(
+        bare.warnings.iter().any(|w| w.contains("gone.png")),
+        "{:?}",
+        bare.warnings
+    );
+    // An accessor that claims more than its buffer holds (what made Bevy's loader panic):
+    // refused before anything else reads it.
+    let original = std::fs::read(root().join("assets/neoria/hall.glb")).unwrap();
+    let json_len = u32::from_le_bytes(original[12..16].try_into().unwrap()) as usize;
+    let mut json: serde_json::Value = serde_json::from_slice(&original[20..20 + json_len]).unwrap();
+    for a in json["accessors"].as_array_mut().unwrap() {
+        let c = a["count"].as_u64().unwrap();
+        a["count"] = (c * 1000).into();
+    }
+    let mut text = serde_json::to_vec(&json).unwrap();
+    while !text.len().is_multiple_of(4) {
+        text.push(b' ');
+    }
+    let bin = &original[20 + json_len..];
+    let mut lying = Vec::new();
+    lying.extend_from_slice(b"glTF");
+    lying.extend_from_slice(&2u32.to_le_bytes());
+    lying.extend_from_slice(&((12 + 8 + text.len() + bin.len()) as u32).to_le_bytes());
+    lying.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    lying.extend_from_slice(b"JSON");
+    lying.extend_from_slice(&text);
+    lying.extend_from_slice(bin);
+    std::fs::write(&model, &lying).unwrap();
+    let e = scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("model.glb"), "{e}");
+    assert!(scene::scene_for_path(&model).is_err());
+}
