@@ -8,11 +8,11 @@
 //! triangle) on the async compute pool. [`SceneStatus`] tells the rest of the app where
 //! loading stands; a model that fails to load is reported there, never by a panic.
 
+use crate::tasks::Job;
 use bevy::asset::{LoadState, RecursiveDependencyLoadState};
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
-use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use bevy::world_serialization::WorldInstanceReady;
 use cupola_core::geometry::bvh::Bvh;
 use cupola_core::geometry::mesh::Mesh as CoreMesh;
@@ -115,7 +115,7 @@ pub struct SceneModel {
 pub struct SceneLight;
 
 #[derive(Component)]
-struct CollisionTask(Task<(Bvh, Vec<Entity>)>);
+struct CollisionTask(Option<Job<(Bvh, Vec<Entity>)>>);
 
 /// Entities that belong to the current scene and go with it.
 type OwnedByScene = Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>;
@@ -279,11 +279,11 @@ fn start_collision_build(
             entities.push(entity);
         }
     }
-    let task = AsyncComputeTaskPool::get().spawn(async move {
+    let job = Job::spawn(cupola_core::progress::Progress::default(), move || {
         let refs: Vec<&CoreMesh> = collected.iter().collect();
         (Bvh::build(&refs), entities)
     });
-    commands.spawn(CollisionTask(task));
+    commands.spawn(CollisionTask(Some(job)));
 }
 
 fn finish_collision_build(
@@ -292,15 +292,23 @@ fn finish_collision_build(
     mut status: ResMut<SceneStatus>,
 ) {
     for (e, mut task) in &mut tasks {
-        if let Some((bvh, entities)) = check_ready(&mut task.0) {
-            commands.entity(e).despawn();
-            *status = SceneStatus::Ready {
-                triangles: bvh.triangle_count(),
-            };
-            commands.insert_resource(CollisionWorld {
-                bvh: Arc::new(bvh),
-                entities,
-            });
+        let Some(outcome) = Job::poll(&mut task.0) else {
+            continue;
+        };
+        commands.entity(e).despawn();
+        match outcome {
+            Ok((bvh, entities)) => {
+                *status = SceneStatus::Ready {
+                    triangles: bvh.triangle_count(),
+                };
+                commands.insert_resource(CollisionWorld {
+                    bvh: Arc::new(bvh),
+                    entities,
+                });
+            }
+            Err(panicked) => {
+                *status = SceneStatus::Failed(format!("building the collision world: {panicked}"))
+            }
         }
     }
 }
