@@ -15,6 +15,7 @@
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
 //! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
 //! - [`tasks::Job`]: background work with progress, cancel and a contained panic.
+//! - [`placement::WindowPlacementPlugin`]: the window within its screen, where it was left.
 //!
 //! [`run_walkthrough`] opens the window; [`render_to_png`] draws one frame offscreen, with no
 //! window and no X server, on any Vulkan driver including Mesa's software lavapipe.
@@ -26,6 +27,7 @@ pub mod look;
 pub mod measure;
 pub mod navigation;
 pub mod picking;
+pub mod placement;
 pub mod scene;
 pub mod survey;
 pub mod tasks;

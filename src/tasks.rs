@@ -4,7 +4,8 @@
 //! [`Job::spawn`] takes plain synchronous work (the core's functions are); [`Job::poll`]
 //! gives its outcome once it is done. Work that panics does not take the app down: its
 //! outcome is [`JobPanicked`] with the panic's message, which the feature reports in its
-//! window as a failed run. The dome's segmentation and development run as jobs.
+//! window as a failed run. The scene's collision world and the dome's segmentation and
+//! development run as jobs.
 
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use cupola_core::progress::Progress;

@@ -136,6 +136,10 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     if options.develop {
         app.insert_resource(dome::development::DevelopOnStart::default());
     }
+    // A size asked for is taken as it is; the default one is fitted to the screen and kept.
+    if options.size.is_none() {
+        app.add_plugins(crate::placement::WindowPlacementPlugin);
+    }
     if let Some(path) = options.screenshot {
         app.add_plugins(capture::CapturePlugin { path })
             .insert_resource(capture::CaptureTarget(RenderTarget::Window(

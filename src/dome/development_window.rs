@@ -81,6 +81,10 @@ fn draw_development_ui(
     let ctx = contexts.ctx_mut()?.clone();
     let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
     let export_dir = export_folder(session.as_deref(), scene.as_deref(), "development");
+    // Only where there is a dome to develop: a scene that names one, or a segmented surface.
+    if !has_dome && dev.analysis.result.is_none() {
+        return Ok(());
+    }
     egui::Window::new("Development")
         // Below the Dome window, within a 1280 × 720 window.
         .default_pos(egui::pos2(285.0, 368.0))

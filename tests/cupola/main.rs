@@ -6,6 +6,7 @@ mod dome_plugin;
 mod look;
 mod measure;
 mod navigation;
+mod placement;
 mod render;
 mod scene_plugin;
 mod survey;
