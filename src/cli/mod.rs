@@ -195,6 +195,12 @@ pub fn dome_mesh(
     path: &Path,
     node: Option<&str>,
 ) -> Result<(String, cupola_core::geometry::mesh::Mesh), String> {
+    // The model as a whole first, as the walkthrough reads it: its faults, and its warnings.
+    let checked =
+        cupola_core::io::gltf::check_model(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    for w in &checked.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     let meshes =
         cupola_core::io::gltf::read_meshes(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let chosen = match node {
