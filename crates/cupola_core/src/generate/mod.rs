@@ -107,15 +107,6 @@ pub fn pisa_georef() -> Georef {
 /// One variant of the dome with its drum and floor.
 fn dome_document(spec: &dome::DomeSpec, variant: dome::Variant) -> Document {
     let (drum, floor) = dome::drum_and_floor(spec);
-    let plain = |name: &str, base: [f32; 4], tex: Option<usize>, double_sided: bool| Material {
-        name: name.to_owned(),
-        base_color: base,
-        metallic: 0.0,
-        roughness: 0.9,
-        base_color_texture: tex,
-        normal_texture: None,
-        double_sided,
-    };
     Document {
         root_name: "pisa_dome".into(),
         nodes: vec![
@@ -137,9 +128,9 @@ fn dome_document(spec: &dome::DomeSpec, variant: dome::Variant) -> Document {
         ],
         materials: vec![
             // The fresco is seen from inside and the shell has no thickness: both faces show.
-            plain("fresco", [1.0; 4], Some(0), true),
-            plain("drum", [0.80, 0.76, 0.68, 1.0], None, true),
-            plain("floor", [0.55, 0.52, 0.48, 1.0], None, false),
+            Material::matte("fresco", [1.0; 4], Some(0), true),
+            Material::matte("drum", [0.80, 0.76, 0.68, 1.0], None, true),
+            Material::matte("floor", [0.55, 0.52, 0.48, 1.0], None, false),
         ],
         images: vec![Image::Uri("fresco.png".into())],
     }

@@ -33,6 +33,27 @@ pub struct Material {
     pub double_sided: bool,
 }
 
+impl Material {
+    /// A rough, non-metallic material of colour `base_color`, painted with image
+    /// `base_color_texture` where given.
+    pub fn matte(
+        name: &str,
+        base_color: [f32; 4],
+        base_color_texture: Option<usize>,
+        double_sided: bool,
+    ) -> Material {
+        Material {
+            name: name.to_owned(),
+            base_color,
+            metallic: 0.0,
+            roughness: 0.9,
+            base_color_texture,
+            normal_texture: None,
+            double_sided,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub enum Image {
     /// A PNG file beside the `.glb`, by relative URI.
@@ -440,15 +461,7 @@ mod tests {
             indices: vec![0, 1, 2],
             ..Default::default()
         };
-        let material = |texture: Option<usize>| Material {
-            name: "m".into(),
-            base_color: [1.0; 4],
-            metallic: 0.0,
-            roughness: 0.9,
-            base_color_texture: texture,
-            normal_texture: None,
-            double_sided: true,
-        };
+        let material = |texture: Option<usize>| Material::matte("m", [1.0; 4], texture, true);
         let node = |name: &str, material: usize| Node {
             name: name.into(),
             mesh: mesh.clone(),
@@ -497,15 +510,7 @@ mod tests {
                 mesh: mesh.clone(),
                 material: 0,
             }],
-            materials: vec![Material {
-                name: "stone".into(),
-                base_color: [1.0; 4],
-                metallic: 0.0,
-                roughness: 0.9,
-                base_color_texture: None,
-                normal_texture: None,
-                double_sided: false,
-            }],
+            materials: vec![Material::matte("stone", [1.0; 4], None, false)],
             images: vec![],
         };
         let dir = tempfile::tempdir().unwrap();

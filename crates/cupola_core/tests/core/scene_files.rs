@@ -310,15 +310,12 @@ fn scene_of(
             mesh,
             material: 0,
         }],
-        materials: vec![Material {
-            name: "stone".into(),
-            base_color: [1.0; 4],
-            metallic: 0.0,
-            roughness: 0.9,
-            base_color_texture: texture.map(|_| 0),
-            normal_texture: None,
-            double_sided: false,
-        }],
+        materials: vec![Material::matte(
+            "stone",
+            [1.0; 4],
+            texture.map(|_| 0),
+            false,
+        )],
         images: texture.map(|t| Image::Uri(t.into())).into_iter().collect(),
     };
     std::fs::write(dir.path().join("model.glb"), write_glb(&doc)).unwrap();
