@@ -246,11 +246,13 @@ fn container(root: &Value, bin: &[u8]) -> Vec<u8> {
 
 /// Names of every node in a glTF file; fails with a message saying what is wrong with it.
 pub fn node_names(path: &Path) -> Result<Vec<String>, String> {
-    let gltf = open(path)?;
-    Ok(gltf
-        .nodes()
+    Ok(names_of(&open(path)?))
+}
+
+fn names_of(gltf: &gltf::Gltf) -> Vec<String> {
+    gltf.nodes()
         .filter_map(|n| n.name().map(str::to_owned))
-        .collect())
+        .collect()
 }
 
 fn open(path: &Path) -> Result<gltf::Gltf, String> {
@@ -275,8 +277,10 @@ pub struct ModelCheck {
 /// one triangle with an area. Fails with what is wrong and where; what a user can live with
 /// comes back as warnings.
 pub fn check_model(path: &Path) -> Result<ModelCheck, String> {
-    let node_names = node_names(path)?;
-    let meshes = read_meshes(path)?;
+    // Parsed once for all three looks.
+    let gltf = open(path)?;
+    let node_names = names_of(&gltf);
+    let meshes = meshes_of(&gltf, path)?;
     let (mut triangles, mut degenerate) = (0, 0);
     for m in &meshes {
         for t in 0..m.mesh.triangle_count() {
@@ -302,7 +306,6 @@ pub fn check_model(path: &Path) -> Result<ModelCheck, String> {
              and cannot be picked"
         ));
     }
-    let gltf = open(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     for image in gltf.images() {
         if let gltf::image::Source::Uri { uri, .. } = image.source()
@@ -331,7 +334,11 @@ pub struct NamedMesh {
 /// Every triangle mesh of the file's default scene, with node transforms applied. Fails on
 /// broken files, out-of-range indices and non-finite positions, naming the node.
 pub fn read_meshes(path: &Path) -> Result<Vec<NamedMesh>, String> {
-    let gltf = open(path)?;
+    meshes_of(&open(path)?, path)
+}
+
+/// [`read_meshes`] of a parsed file; `path` locates its external buffers.
+fn meshes_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<NamedMesh>, String> {
     let base = path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| format!("cannot read the buffers: {e}"))?;
