@@ -201,8 +201,7 @@ pub fn dome_mesh(
     for w in &checked.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
-    let meshes =
-        cupola_core::io::gltf::read_meshes(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let meshes = checked.meshes;
     let chosen = match node {
         Some(name) => meshes
             .into_iter()

@@ -266,6 +266,8 @@ fn open(path: &Path) -> Result<gltf::Gltf, String> {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ModelCheck {
     pub node_names: Vec<String>,
+    /// Its meshes as [`read_meshes`] reads them.
+    pub meshes: Vec<NamedMesh>,
     pub triangles: usize,
     /// Faults a user can live with, each in a sentence: degenerate triangles, textures that
     /// are not there.
@@ -319,13 +321,14 @@ pub fn check_model(path: &Path) -> Result<ModelCheck, String> {
     }
     Ok(ModelCheck {
         node_names,
+        meshes,
         triangles,
         warnings,
     })
 }
 
 /// A mesh read from a file, in the file's scene frame, with the name of its node.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct NamedMesh {
     pub name: String,
     pub mesh: Mesh,
