@@ -3,6 +3,7 @@
 mod cli;
 mod development;
 mod dome_plugin;
+mod loader;
 mod look;
 mod measure;
 mod navigation;

@@ -373,9 +373,34 @@ fn meshes_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<NamedMesh>, String> {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
+            // The spec's vertex formats, which renderers rely on (Bevy's loader panics on
+            // positions of bytes, for one): POSITION and NORMAL three floats a vertex.
+            for (semantic, what) in [
+                (gltf::Semantic::Positions, "POSITION"),
+                (gltf::Semantic::Normals, "NORMAL"),
+            ] {
+                let accessor = prim.get(&semantic);
+                let required = semantic == gltf::Semantic::Positions;
+                match accessor {
+                    None if required => {
+                        return Err(format!("node `{name}`: a primitive has no {what}"));
+                    }
+                    Some(a)
+                        if a.data_type() != gltf::accessor::DataType::F32
+                            || a.dimensions() != gltf::accessor::Dimensions::Vec3 =>
+                    {
+                        return Err(format!(
+                            "node `{name}`: {what} must be three floats a vertex, not {:?} {:?}",
+                            a.dimensions(),
+                            a.data_type()
+                        ));
+                    }
+                    _ => {}
+                }
+            }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let Some(pos) = reader.read_positions() else {
-                continue;
+                return Err(format!("node `{name}`: its positions cannot be read"));
             };
             let mut part = Mesh {
                 positions: pos.map(Vec3::from).collect(),
