@@ -97,34 +97,35 @@ fn capture_when_ready(
     if progress.requested || !status.is_ready() {
         return;
     }
-    // A dome view, or its principal directions, waits for the segmentation.
-    if let (Some(dome), Some(overlay)) = (&dome, &overlay)
-        && overlay.needs_segmentation()
-    {
-        if let crate::dome::DomeStatus::Failed(e) = &dome.status {
-            error!("cannot segment the dome: {e}");
-            exit.write(AppExit::error());
-            return;
-        }
-        if dome.is_running() || dome.result.is_none() {
-            return;
+    // A dome view (or its principal directions) waits for the segmentation, a development
+    // asked for at start for the development and the segmentation under it.
+    let mut runs = Vec::new();
+    if let Some(dome) = &dome {
+        let shown = overlay.as_ref().is_some_and(|o| o.needs_segmentation());
+        if shown || development.is_some() {
+            runs.push(run_done(
+                &dome.status,
+                dome.is_running() || dome.result.is_none(),
+                "segment the dome",
+            ));
         }
     }
-    // A development asked for at start waits for it, likewise.
     if let Some((developments, _)) = &development {
-        let segmentation = dome.as_ref().map(|d| &d.status);
-        if let Some(crate::dome::DomeStatus::Failed(e)) = segmentation {
-            error!("cannot segment the dome to develop it: {e}");
-            exit.write(AppExit::error());
-            return;
-        }
-        if let crate::dome::DomeStatus::Failed(e) = &developments.status {
-            error!("cannot develop the dome: {e}");
-            exit.write(AppExit::error());
-            return;
-        }
-        if developments.is_running() || developments.result.is_none() {
-            return;
+        runs.push(run_done(
+            &developments.status,
+            developments.is_running() || developments.result.is_none(),
+            "develop the dome",
+        ));
+    }
+    for run in runs {
+        match run {
+            Err(e) => {
+                error!("{e}");
+                exit.write(AppExit::error());
+                return;
+            }
+            Ok(false) => return,
+            Ok(true) => {}
         }
     }
     let Some(target) = target else { return };
@@ -153,6 +154,15 @@ fn capture_when_ready(
             }
         },
     );
+}
+
+/// Whether a background run the shot waits for is done: what to say when it failed, else
+/// whether it has finished with a result (`pending` while it runs or has none yet).
+fn run_done(status: &crate::dome::DomeStatus, pending: bool, what: &str) -> Result<bool, String> {
+    match status {
+        crate::dome::DomeStatus::Failed(e) => Err(format!("cannot {what}: {e}")),
+        _ => Ok(!pending),
+    }
 }
 
 fn save_png(image: &Image, path: &std::path::Path) -> Result<(), String> {
