@@ -5,7 +5,8 @@
 //! gives its outcome once it is done. Work that panics does not take the app down: its
 //! outcome is [`JobPanicked`] with the panic's message, which the feature reports in its
 //! window as a failed run. The scene's collision world and the dome's segmentation and
-//! development run as jobs.
+//! development run as jobs; exports, which nobody waits on, run through
+//! [`export_in_background`], which contains a panic the same way.
 
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use cupola_core::progress::Progress;
@@ -20,6 +21,45 @@ impl std::fmt::Display for JobPanicked {
     }
 }
 
+/// Runs `work`, its panic caught and returned with its message.
+fn contained<T>(work: impl FnOnce() -> T) -> Result<T, JobPanicked> {
+    // The work owns everything it touches and is dropped whole if it panics: no state it
+    // shares with the app is left half-updated (progress and status are behind atomics and a
+    // mutex).
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).map_err(|e| {
+        JobPanicked(
+            e.downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| e.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "no message".into()),
+        )
+    })
+}
+
+/// Writes files into `dir` in the background, nobody waiting on it: `status` says "writing…",
+/// then what `write` wrote or why it could not (a panic included).
+pub fn export_in_background(
+    dir: std::path::PathBuf,
+    status: std::sync::Arc<std::sync::Mutex<String>>,
+    write: impl FnOnce(&std::path::Path) -> Result<Vec<std::path::PathBuf>, String> + Send + 'static,
+) {
+    let say = move |s: String| {
+        if let Ok(mut status) = status.lock() {
+            *status = s;
+        }
+    };
+    say(format!("writing {}…", dir.display()));
+    AsyncComputeTaskPool::get()
+        .spawn(async move {
+            say(match contained(|| write(&dir)) {
+                Ok(Ok(files)) => format!("wrote {} files to {}", files.len(), dir.display()),
+                Ok(Err(e)) => format!("could not export: {e}"),
+                Err(panicked) => format!("could not export: {panicked}"),
+            });
+        })
+        .detach();
+}
+
 /// A run on the [`AsyncComputeTaskPool`]: its progress (which carries the cancel flag) and
 /// its task.
 pub struct Job<T> {
@@ -30,18 +70,7 @@ pub struct Job<T> {
 impl<T: Send + 'static> Job<T> {
     /// Starts `work` in the background; `progress` is what it reports through.
     pub fn spawn(progress: Progress, work: impl FnOnce() -> T + Send + 'static) -> Self {
-        let task = AsyncComputeTaskPool::get().spawn(async move {
-            // The work owns everything it touches and is dropped whole if it panics: no
-            // state it shares with the app is left half-updated (the progress is atomics).
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).map_err(|e| {
-                JobPanicked(
-                    e.downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| e.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "no message".into()),
-                )
-            })
-        });
+        let task = AsyncComputeTaskPool::get().spawn(async move { contained(work) });
         Job { progress, task }
     }
 

@@ -4,7 +4,7 @@
 //! Send [`RunDevelopment`] once the dome plugin has a segmentation ([`DomeAnalysis`]): the
 //! plugin takes the segmented surface, its fresco (the base-colour texture of the surface's
 //! own material, when it has one in memory) and runs
-//! [`cupola_core::dome::development::develop`] on the [`AsyncComputeTaskPool`], then renders
+//! [`cupola_core::dome::development::develop`] on the `AsyncComputeTaskPool`, then renders
 //! the collage for the screen in the same task. [`Developments`] holds the options, the run's
 //! progress and the last finished result; [`CancelDevelopment`] stops a run, and a cancelled
 //! or failed run keeps the previous result, never a partial one.
@@ -20,7 +20,6 @@
 use crate::dome::{DomeAnalysis, DomeResult, DomeStatus};
 use crate::tasks::Job;
 use bevy::prelude::*;
-use bevy::tasks::AsyncComputeTaskPool;
 use cupola_core::dome::development::files::corner_uvs;
 use cupola_core::dome::development::sheets::{Fresco, Layout, Print, collage_layout, render_image};
 use cupola_core::dome::development::{DevelopError, DevelopOptions, Development, develop};
@@ -370,28 +369,19 @@ pub fn export_development(
         say("no fresco in memory to print: use `cupola develop` on the model".into());
         return;
     };
-    say(format!("writing {}…", dir.display()));
-    AsyncComputeTaskPool::get()
-        .spawn(async move {
-            let outputs = cupola_core::dome::development::files::Outputs {
-                zone_sheets: true,
-                collage: true,
-            };
-            let outcome = cupola_core::dome::development::files::write_all(
-                &result.development,
-                &result.dome.mesh,
-                &fresco,
-                &print,
-                outputs,
-                &dir,
-                |_, _, _| {},
-            );
-            if let Ok(mut s) = status.lock() {
-                *s = match outcome {
-                    Ok(files) => format!("wrote {} files to {}", files.len(), dir.display()),
-                    Err(e) => format!("could not export: {e}"),
-                };
-            }
-        })
-        .detach();
+    crate::tasks::export_in_background(dir, status, move |dir| {
+        let outputs = cupola_core::dome::development::files::Outputs {
+            zone_sheets: true,
+            collage: true,
+        };
+        cupola_core::dome::development::files::write_all(
+            &result.development,
+            &result.dome.mesh,
+            &fresco,
+            &print,
+            outputs,
+            dir,
+            |_, _, _| {},
+        )
+    });
 }

@@ -6,7 +6,7 @@
 //! dome's surface (the entity marked [`DomeSurface`], else the mesh with the most
 //! triangles: the shell, not its drum), copies
 //! it into the scene's local frame and runs [`cupola_core::dome::zones::segment_dome`] on the
-//! [`AsyncComputeTaskPool`], so the walkthrough keeps its frame rate. [`DomeAnalysis`] holds
+//! `AsyncComputeTaskPool`, so the walkthrough keeps its frame rate. [`DomeAnalysis`] holds
 //! the options, the task's progress and the last finished result; [`CancelSegmentation`]
 //! stops a run, and a cancelled or failed run leaves the previous result as it was, never a
 //! partial one.
@@ -35,7 +35,6 @@ use crate::look::{Look, LookLayer, LookRequest, original_mesh};
 use crate::scene::SceneSystems;
 use crate::tasks::Job;
 use bevy::prelude::*;
-use bevy::tasks::AsyncComputeTaskPool;
 use cupola_core::dome::zones::{SegmentError, SegmentOptions, Segmentation, segment_dome};
 use cupola_core::progress::Progress;
 use cupola_core::raster::colour::{ColourScale, rgba, zone_colour};
@@ -135,21 +134,9 @@ pub fn export_zones(
     dir: std::path::PathBuf,
     status: Arc<std::sync::Mutex<String>>,
 ) {
-    if let Ok(mut s) = status.lock() {
-        *s = format!("writing {}…", dir.display());
-    }
-    AsyncComputeTaskPool::get()
-        .spawn(async move {
-            let outcome =
-                cupola_core::dome::report::write_all(&result.mesh, &result.segmentation, &dir);
-            if let Ok(mut s) = status.lock() {
-                *s = match outcome {
-                    Ok(files) => format!("wrote {} files to {}", files.len(), dir.display()),
-                    Err(e) => format!("could not export: {e}"),
-                };
-            }
-        })
-        .detach();
+    crate::tasks::export_in_background(dir, status, move |dir| {
+        cupola_core::dome::report::write_all(&result.mesh, &result.segmentation, dir)
+    });
 }
 
 /// What the dome's surface shows.

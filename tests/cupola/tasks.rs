@@ -76,3 +76,41 @@ fn a_development_that_fails_is_reported_in_its_window_and_keeps_nothing() {
     assert!(developments.result.is_none());
     app.update();
 }
+
+#[test]
+fn an_export_that_panics_says_so_and_one_that_works_counts_its_files() {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins);
+    app.update();
+    let dir = super::temp_dir("export-in-background");
+    let wait = |status: &std::sync::Arc<std::sync::Mutex<String>>| {
+        for _ in 0..5000 {
+            let s = status.lock().unwrap().clone();
+            if !s.starts_with("writing") {
+                return s;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        panic!("the export never ended");
+    };
+    let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    cupola::tasks::export_in_background(dir.path().to_owned(), status.clone(), |_| {
+        panic!("injected fault")
+    });
+    let said = wait(&status);
+    assert!(
+        said.contains("could not export") && said.contains("injected fault"),
+        "{said}"
+    );
+    let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    cupola::tasks::export_in_background(dir.path().to_owned(), status.clone(), |d| {
+        let file = d.join("one.txt");
+        std::fs::write(&file, "1").map_err(|e| e.to_string())?;
+        Ok(vec![file])
+    });
+    assert_eq!(
+        wait(&status),
+        format!("wrote 1 files to {}", dir.path().display())
+    );
+    app.update();
+}
