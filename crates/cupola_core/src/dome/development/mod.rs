@@ -146,6 +146,8 @@ pub struct Island {
     pub size_m: DVec2,
     pub stitching: Stitching,
     pub check: Check,
+    /// Boundary loops (the outer one and any holes), as vertex chains.
+    pub loops: Vec<Vec<u32>>,
     /// Sides of the outer boundary, as chains of vertices.
     pub sides: Sides,
     pub lengths: Lengths,
@@ -584,6 +586,7 @@ fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DV
         size_m,
         stitching,
         check,
+        loops,
         sides,
         lengths,
         distortion,

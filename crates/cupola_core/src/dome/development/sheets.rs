@@ -13,7 +13,6 @@
 //! Seen from inside: a sheet shows the fresco as a person standing under it sees it, so it is
 //! the mirror image of the texture file, which is laid out as the model's UVs run.
 
-use super::quality::boundary_loops;
 use super::{Development, Island};
 use crate::io::atomic::write_atomic_with;
 use crate::raster::colour::zone_colour;
@@ -461,12 +460,13 @@ pub fn render_image(
     Ok((r.width, r.height, bytes))
 }
 
-/// The outer outline of every placed island, pixel segments with their colour.
+/// The outlines of every placed island (its outer boundary and any holes), pixel segments
+/// with their colour.
 fn outlines(dev: &Development, layout: &Layout, ppm: f64) -> Vec<(DVec2, DVec2, [f32; 3])> {
     let mut out = Vec::new();
     for place in &layout.placements {
         let island = &dev.islands[place.island];
-        for l in boundary_loops(&island.mesh.triangles) {
+        for l in &island.loops {
             for i in 0..l.len() {
                 let (a, b) = (l[i], l[(i + 1) % l.len()]);
                 let p =
