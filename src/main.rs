@@ -98,6 +98,27 @@ fn main() -> ExitCode {
                 output: &output,
             })
         }
+        Some(Command::Reconstruct {
+            survey,
+            output,
+            subdivide,
+            truth,
+            lenient,
+            scene,
+            origin,
+            texture,
+            tile,
+        }) => cupola::cli::reconstruct::run(&cupola::cli::reconstruct::Request {
+            survey: &survey,
+            output: &output,
+            subdivide,
+            truth: truth.as_deref(),
+            lenient,
+            scene: scene.as_deref(),
+            origin: origin.as_deref(),
+            texture: texture.as_deref(),
+            tile_m: tile,
+        }),
         Some(Command::Render {
             scene,
             viewpoint,

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 pub mod develop;
 pub mod progress_bar;
+pub mod reconstruct;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -45,6 +46,36 @@ pub enum Command {
         /// Repository root to write assets/ under.
         #[arg(long, default_value = ".")]
         root: PathBuf,
+    },
+    /// Reconstruct a model from total-station points: a TIN per wall, openings as holes,
+    /// reveals, midpoint subdivision; one glTF node per wall.
+    Reconstruct {
+        /// Survey CSV (id, E, N, H, code; see "Survey codes" in the README).
+        survey: PathBuf,
+        /// The model to write (.glb).
+        #[arg(short, long, default_value = "reconstruction.glb")]
+        output: PathBuf,
+        /// Levels of midpoint subdivision (each triangle into four).
+        #[arg(long, default_value_t = 2)]
+        subdivide: u32,
+        /// Report the model's distance (RMS, max) to this true surface (.glb, same frame).
+        #[arg(long)]
+        truth: Option<PathBuf>,
+        /// Leave out rows that cannot be read (they are listed) instead of failing.
+        #[arg(long)]
+        lenient: bool,
+        /// Write the model in this scene's frame (its georeference's origin).
+        #[arg(long, conflicts_with = "origin")]
+        scene: Option<PathBuf>,
+        /// The frame's origin as E,N,H in metres; the survey's middle when neither is given.
+        #[arg(long)]
+        origin: Option<String>,
+        /// An image tiled over every surface through UV0 (embedded in the .glb).
+        #[arg(long)]
+        texture: Option<PathBuf>,
+        /// Metres of surface per repeat of the texture (UV0 = metres / this).
+        #[arg(long, default_value_t = 1.0)]
+        tile: f64,
     },
     /// Render one frame of a scene offscreen (no window needed) to a PNG.
     Render {

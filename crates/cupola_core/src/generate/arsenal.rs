@@ -13,14 +13,20 @@
 //! (`damage_cement_west_door`, reopened with new timber leaves in `restoration_west_door`).
 //!
 //! Everything is a pure function of [`HallSpec`]; [`survey_points`] measures the same
-//! analytic surfaces the meshes are built from, so tests know the ground truth.
+//! analytic surfaces the meshes are built from, so tests know the ground truth. [`build`] makes
+//! that truth procedurally; the shipped model ([`model`]) is reconstructed from the survey, as
+//! a user's would be, with only what a survey does not outline made procedurally.
 
 use super::rng::{Rng, hash01};
 use super::surface::{
     Curve, Opening, Part, TEXTURE_TILE_M, WallFrame, cuboid, layout_lightmaps, reveal, wall_face,
 };
 use crate::georef::Georef;
+use crate::progress::Progress;
 use crate::survey::points::SurveyPoint;
+use crate::survey::reconstruct::{
+    ReconstructError, ReconstructOptions, Reconstruction, reconstruct,
+};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
@@ -230,16 +236,160 @@ impl HallSpec {
         Vec3::new(r * psi.cos(), self.spring + r * psi.sin(), z)
     }
 
-    /// Whether the vault cell around (psi, z) has fallen, with a ragged, deterministic edge.
-    fn collapsed(&self, psi: f32, z: f32, cell_id: (i64, i64)) -> bool {
+    /// Whether the masonry of collapse cell `(i, j)` has fallen: `i` counts [`COLLAPSE_ARC_CELLS`]
+    /// steps of the vault's angle from the east springing, `j` metres along z from the north
+    /// gable. The hole's edge is ragged but deterministic, and lies on this coarse grid at every
+    /// mesh detail, so the model, the ground truth and the surveyor see the same hole.
+    pub fn collapse_cell_fallen(&self, i: i64, j: i64) -> bool {
+        if i < 0 || j < 0 || i >= COLLAPSE_ARC_CELLS as i64 || j >= self.length as i64 {
+            return false;
+        }
+        let psi = PI * (i as f32 + 0.5) / COLLAPSE_ARC_CELLS as f32;
+        let z = -self.length + j as f32 + 0.5;
         let a = (psi - PI / 2.0) / self.collapse_half_angle;
         let b = (z - self.collapse_z) / self.collapse_half_z;
-        a * a + b * b < 1.0 + 0.45 * (hash01(cell_id.0, cell_id.1, 0xC011A) - 0.5)
+        let phi = b.atan2(a);
+        let rho = 1.0 + 0.14 * (3.0 * phi + 0.7).sin() + 0.08 * (5.0 * phi + 2.1).sin();
+        a * a + b * b < rho * rho
+    }
+
+    /// The collapse cell holding the point (psi, z) of the vault.
+    pub fn collapse_cell(&self, psi: f32, z: f32) -> (i64, i64) {
+        (
+            (psi / PI * COLLAPSE_ARC_CELLS as f32).floor() as i64,
+            (z + self.length).floor() as i64,
+        )
+    }
+
+    fn collapsed(&self, psi: f32, z: f32) -> bool {
+        let (i, j) = self.collapse_cell(psi, z);
+        self.collapse_cell_fallen(i, j)
+    }
+
+    /// The edge of the collapse: the corners of its staircase outline on the collapse grid, as
+    /// (psi, z), in order around it (counter-clockwise in (psi, z)).
+    pub fn collapse_outline(&self) -> Vec<(f32, f32)> {
+        // Directed boundary edges with the fallen cell on their left, in grid corners.
+        let mut next: std::collections::BTreeMap<(i64, i64), (i64, i64)> = Default::default();
+        for i in 0..COLLAPSE_ARC_CELLS as i64 {
+            for j in 0..self.length as i64 {
+                if !self.collapse_cell_fallen(i, j) {
+                    continue;
+                }
+                for (nb, from, to) in [
+                    ((i, j - 1), (i, j), (i + 1, j)),
+                    ((i + 1, j), (i + 1, j), (i + 1, j + 1)),
+                    ((i, j + 1), (i + 1, j + 1), (i, j + 1)),
+                    ((i - 1, j), (i, j + 1), (i, j)),
+                ] {
+                    if !self.collapse_cell_fallen(nb.0, nb.1) {
+                        next.insert(from, to);
+                    }
+                }
+            }
+        }
+        let Some(&start) = next.keys().next() else {
+            return Vec::new();
+        };
+        let mut ring = vec![start];
+        let mut at = next[&start];
+        while at != start && ring.len() <= next.len() {
+            ring.push(at);
+            at = next[&at];
+        }
+        // Only the corners: a surveyor shoots where the edge turns.
+        let n = ring.len();
+        let corners: Vec<(i64, i64)> = (0..n)
+            .filter(|&k| {
+                let (p, c, q) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+                (c.0 - p.0, c.1 - p.1) != (q.0 - c.0, q.1 - c.1)
+            })
+            .map(|k| ring[k])
+            .collect();
+        corners
+            .into_iter()
+            .map(|(i, j)| {
+                (
+                    PI * i as f32 / COLLAPSE_ARC_CELLS as f32,
+                    -self.length + j as f32,
+                )
+            })
+            .collect()
     }
 }
 
-/// Builds the hall's nodes at the given detail, with lightmap UVs laid out.
+/// Steps of the collapse grid over the vault's half turn (the grid is 1 m along z).
+pub const COLLAPSE_ARC_CELLS: usize = 16;
+
+/// Builds the hall's nodes at the given detail, with lightmap UVs laid out: the ground truth.
 pub fn build(spec: &HallSpec, detail: Detail) -> Vec<Part> {
+    let mut parts = procedural_parts(spec, detail);
+    layout_lightmaps(&mut parts);
+    parts
+}
+
+/// Levels of midpoint subdivision of the shipped model's survey TIN.
+pub const MODEL_SUBDIVISION: u32 = 2;
+
+/// The shipped model: today's fabric reconstructed from the survey (walls, gables, vault, floor,
+/// reveals, the collapse's broken edge), and, made procedurally, what a survey does not outline:
+/// the quay and the sea, the rubble, the cement in the west door, and the proposed restorations.
+/// Lightmap UVs laid out over all of it.
+pub fn model(
+    spec: &HallSpec,
+    survey: &[SurveyPoint],
+    georef: &Georef,
+) -> Result<(Vec<Part>, Reconstruction), ReconstructError> {
+    let options = ReconstructOptions {
+        subdivide: MODEL_SUBDIVISION,
+        texture_tile_m: TEXTURE_TILE_M as f64,
+        ..ReconstructOptions::default()
+    };
+    let rec = reconstruct(survey, georef, &options, &Progress::default())?;
+    let mut parts: Vec<Part> = rec
+        .nodes
+        .iter()
+        .map(|n| Part {
+            name: n.name.clone(),
+            material: if n.name == "floor" { PAVING } else { STONE },
+            mesh: n.mesh.clone(),
+            charts: n.charts.clone(),
+            lightmap_density: 1.0,
+        })
+        .collect();
+    let mut rubble_part = Part::new("damage_vault_collapse", STONE);
+    rubble(&mut rubble_part, spec);
+    match parts.iter_mut().find(|p| p.name == rubble_part.name) {
+        Some(edge) => {
+            let offset = edge.mesh.positions.len() as u32;
+            edge.mesh.append(&rubble_part.mesh);
+            edge.charts.extend(
+                rubble_part
+                    .charts
+                    .iter()
+                    .map(|c| c.start + offset..c.end + offset),
+            );
+        }
+        None => parts.push(rubble_part),
+    }
+    let keep = [
+        "quay",
+        "sea",
+        "restoration_vault_crown",
+        "damage_cement_west_door",
+        "restoration_west_door",
+    ];
+    parts.extend(
+        procedural_parts(spec, MODEL_DETAIL)
+            .into_iter()
+            .filter(|p| keep.contains(&p.name.as_str())),
+    );
+    layout_lightmaps(&mut parts);
+    Ok((parts, rec))
+}
+
+/// The hall made procedurally at the given detail, charts not yet packed.
+fn procedural_parts(spec: &HallSpec, detail: Detail) -> Vec<Part> {
     let cell = detail.cell;
     let mut parts = Vec::new();
     for w in spec.walls() {
@@ -276,14 +426,15 @@ pub fn build(spec: &HallSpec, detail: Detail) -> Vec<Part> {
     parts.push(floor(spec, detail.ground_cell));
     parts.extend(quay_and_sea(spec, detail.ground_cell));
     parts.extend(west_door_states(spec, cell));
-    layout_lightmaps(&mut parts);
     parts
 }
 
 /// Vault intrados and extrados with the collapse cut out; its broken edges; its restoration.
 fn vault(spec: &HallSpec, cell: f32) -> [Part; 3] {
     let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
-    let n_psi = ((PI * hw / cell).ceil() as usize).max(8);
+    // A whole number of mesh columns per collapse cell, so the hole's edge is a mesh edge.
+    let n_psi =
+        (PI * hw / cell / COLLAPSE_ARC_CELLS as f32).ceil().max(1.0) as usize * COLLAPSE_ARC_CELLS;
     let psi = |i: usize| PI * i as f32 / n_psi as f32;
     // The intrados runs between the gables' inner faces, the extrados over them.
     let z_cells = |z0: f32, z1: f32| ((z1 - z0) / cell).round().max(1.0) as usize;
@@ -298,8 +449,7 @@ fn vault(spec: &HallSpec, cell: f32) -> [Part; 3] {
         for i in 0..n_psi {
             for j in 0..nz {
                 let (pc, zc) = (0.5 * (psi(i) + psi(i + 1)), 0.5 * (z(j) + z(j + 1)));
-                let zid = (zc / cell).floor() as i64;
-                let target = if spec.collapsed(pc, zc, (i as i64, zid)) {
+                let target = if spec.collapsed(pc, zc) {
                     &mut patch
                 } else {
                     &mut vault
@@ -326,7 +476,7 @@ fn vault(spec: &HallSpec, cell: f32) -> [Part; 3] {
         }
         let (i, j) = (i as usize, j as usize);
         let (pc, zc) = (0.5 * (psi(i) + psi(i + 1)), 0.5 * (z(j) + z(j + 1)));
-        spec.collapsed(pc, zc, (i as i64, (zc / cell).floor() as i64))
+        spec.collapsed(pc, zc)
     };
     damage.begin_chart();
     let mut along = 0.0f32;
@@ -553,79 +703,134 @@ fn west_door_states(spec: &HallSpec, cell: f32) -> Vec<Part> {
     vec![cement, leaves]
 }
 
-/// A total-station survey of the hall as a surveyor would shoot it: the outline of every
-/// wall face, every opening's contour on both faces, vault cross-sections, the floor and the
-/// collapse. Coordinates in the CRS of `georef`, with the instrument's noise: each point gets
-/// a standard deviation between 2 and 5 mm (3D), truncated at 2.5σ.
+/// A total-station survey of the hall as a surveyor would shoot it, coded as
+/// [`crate::survey::codes`] reads: every wall face's outline, every opening's outline on both
+/// faces in the order it was walked round, vault sections every 5 m inside and 10 m outside,
+/// the corners of the collapse's edge on both faces, a few floor points. A point where
+/// surfaces meet — a corner, a wall's foot on the floor, the springing of the vault, a gable's
+/// arch — is shot once with every surface's code, so the reconstruction joins them there.
+/// Coordinates in the CRS of `georef`, with the instrument's noise: each point gets a standard
+/// deviation between 2 and 5 mm (3D), truncated at 2.5σ.
 pub fn survey_points(spec: &HallSpec, georef: &Georef) -> Vec<SurveyPoint> {
-    let mut truth: Vec<(Vec3, String)> = Vec::new();
+    let (hw, t, l, s) = (spec.half_width, spec.wall, spec.length, spec.spring);
+    let mut shots: Vec<(Vec3, String)> = Vec::new();
+    let mut shoot = |p: Vec3, code: String| shots.push((p, code));
+    let join = |codes: &[&str]| codes.join("+");
+    // Vault sections: inside every 5 m (the gables' arches at the ends), outside every 10 m and
+    // every 5 m around the collapse, as a surveyor densifies round a damage.
+    let inner_z: Vec<f32> = (0..=10).map(|k| -l + 5.0 * k as f32).collect();
+    let outer_z: Vec<f32> = [-l - t, -40.0, -35.0, -30.0, -25.0, -20.0, -10.0, t].to_vec();
+    let arc = |k: usize| PI * k as f32 / 12.0;
     for w in spec.walls() {
+        let is_gable = w.name.starts_with("gable");
         let tag = w
             .name
             .trim_start_matches("wall_")
             .trim_start_matches("gable_")
             .to_uppercase();
-        let kind = if w.name.starts_with("gable") {
-            "GABLE"
-        } else {
-            "WALL"
-        };
-        for (face, frame, range, top, step) in [
-            ("IN", &w.inner, w.inner_range, w.inner_top, 2.5),
-            ("OUT", &w.outer, w.outer_range, w.outer_top, 3.5),
+        let kind = if is_gable { "GABLE" } else { "WALL" };
+        for (face, frame, range) in [
+            ("IN", &w.inner, w.inner_range),
+            ("OUT", &w.outer, w.outer_range),
         ] {
             let code = format!("{kind}_{tag}_{face}");
-            let n = ((range.1 - range.0) / step).ceil() as usize;
-            for i in 0..=n {
-                let u = range.0 + (range.1 - range.0) * i as f32 / n as f32;
-                if !w.openings.iter().any(|(_, o)| o.contains(u, 0.01)) {
-                    truth.push((frame.at(u, 0.0), code.clone()));
+            let vault = format!("VAULT_{face}");
+            let floor_too = face == "IN";
+            // Neighbouring faces at this face's two ends (u = range.0 and range.1).
+            let ends = neighbours(&w.name, face);
+            let inside_opening = |u: f32| w.openings.iter().any(|(_, o)| o.contains(u, 0.01));
+            let on_floor = |u: f32| floor_too && !inside_opening(u);
+            // Along the bottom and the top: the side walls' samples match the vault's sections
+            // and springing points; the gables' top is the vault's end section.
+            let us: Vec<f32> = if is_gable {
+                vec![range.0, range.0 * 0.5, 0.0, range.1 * 0.5, range.1]
+            } else if face == "IN" {
+                (0..=20).map(|k| range.0 + 2.5 * k as f32).collect()
+            } else {
+                let mut v = vec![range.0];
+                v.extend((0..=10).map(|k| -l + 5.0 * k as f32));
+                v.push(range.1);
+                v
+            };
+            for (k, &u) in us.iter().enumerate() {
+                let end = if k == 0 {
+                    Some(ends.0)
+                } else if k + 1 == us.len() {
+                    Some(ends.1)
+                } else {
+                    None
+                };
+                // The side walls shoot the corners they share with the gables.
+                let shot_by_wall = is_gable && end.is_some();
+                if !inside_opening(u) && !shot_by_wall {
+                    let mut codes = vec![code.as_str()];
+                    codes.extend(end);
+                    if on_floor(u) {
+                        codes.push("FLOOR");
+                    }
+                    shoot(frame.at(u, 0.0), join(&codes));
                 }
-                truth.push((frame.at(u, top.at(u)), code.clone()));
+                if !is_gable {
+                    let mut codes = vec![code.as_str(), vault.as_str()];
+                    codes.extend(end);
+                    shoot(frame.at(u, s), join(&codes));
+                }
+            }
+            if is_gable {
+                // The gable's arch is the vault's end section (its springing points are the
+                // side walls' top corners, shot with them).
+                let r = if face == "IN" { hw } else { hw + t };
+                for k in 1..12 {
+                    let p = Vec3::new(r * arc(k).cos(), s + r * arc(k).sin(), frame.origin.z);
+                    shoot(p, join(&[&code, &vault]));
+                }
             }
             for (name, o) in &w.openings {
-                let code = name.trim_start_matches("opening_").to_uppercase();
-                for p in contour(o, 0.8) {
-                    truth.push((frame.at(p.x, p.y), format!("{code}_{face}")));
+                let opening = name.trim_start_matches("opening_").to_uppercase();
+                let opening = if name.starts_with("opening_") {
+                    format!("OPENING_{opening}")
+                } else {
+                    opening
+                };
+                let outline = contour(o);
+                for p in outline {
+                    let mut codes = vec![code.as_str()];
+                    if p.y <= 0.0 && floor_too {
+                        codes.push("FLOOR");
+                    }
+                    shoot(frame.at(p.x, p.y), format!("{}/{opening}", join(&codes)));
                 }
             }
         }
     }
-    let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
-    let fallen = |psi: f32, z: f32| {
-        let a = (psi - PI / 2.0) / spec.collapse_half_angle;
-        let b = (z - spec.collapse_z) / spec.collapse_half_z;
-        a * a + b * b < 1.25
-    };
-    for (r, z0, z1, sections, code) in [
-        (hw, -l, 0.0, 12, "VAULT_IN"),
-        (hw + t, -l - t, t, 6, "VAULT_OUT"),
-    ] {
-        for s in 0..sections {
-            let z = z0 + (z1 - z0) * (s as f32 + 0.5) / sections as f32;
-            for k in 0..=12 {
-                let psi = PI * k as f32 / 12.0;
-                if !fallen(psi, z) {
-                    truth.push((spec.vault_point(psi, z, r), code.to_owned()));
+    // Vault sections between the walls (their springing points are the walls' tops, their
+    // ends the gables' arches); none where the vault has fallen.
+    for (r, zs, code) in [(hw, &inner_z, "VAULT_IN"), (hw + t, &outer_z, "VAULT_OUT")] {
+        for &z in &zs[1..zs.len() - 1] {
+            for k in 1..12 {
+                if !spec.collapsed(arc(k), z) {
+                    shoot(spec.vault_point(arc(k), z, r), code.to_owned());
                 }
             }
         }
     }
-    for i in 0..=2 {
-        for j in 0..=10 {
-            let p = Vec3::new(-hw + hw * i as f32, 0.0, -l + l * j as f32 / 10.0);
-            truth.push((p, "FLOOR".to_owned()));
+    // The collapse's edge, corner by corner, inside and out.
+    for (r, code) in [(hw, "VAULT_IN"), (hw + t, "VAULT_OUT")] {
+        for (psi, z) in spec.collapse_outline() {
+            shoot(
+                spec.vault_point(psi, z, r),
+                format!("{code}/DAMAGE_VAULT_COLLAPSE"),
+            );
         }
     }
-    // The rim of the collapse, shot from the floor on the intrados.
-    for k in 0..24 {
-        let a = 2.0 * PI * k as f32 / 24.0;
-        let psi = PI / 2.0 + a.cos() * spec.collapse_half_angle * 1.2;
-        let z = spec.collapse_z + a.sin() * spec.collapse_half_z * 1.2;
-        truth.push((spec.vault_point(psi, z, hw), "COLLAPSE_RIM".to_owned()));
+    for k in 0..5 {
+        shoot(
+            Vec3::new(0.0, 0.0, -45.0 + 10.0 * k as f32),
+            "FLOOR".to_owned(),
+        );
     }
     let mut rng = Rng::new(0x5_0EE4);
-    truth
+    shots
         .into_iter()
         .enumerate()
         .map(|(i, (p, code))| {
@@ -645,28 +850,31 @@ pub fn survey_points(spec: &HallSpec, georef: &Georef) -> Vec<SurveyPoint> {
         .collect()
 }
 
-/// Points every `spacing` metres around an opening's contour, corners included.
-fn contour(o: &Opening, spacing: f32) -> Vec<Vec2> {
-    let mut pts = Vec::new();
-    let jamb = |x: f32, pts: &mut Vec<Vec2>| {
-        let h = o.spring - o.sill;
-        let n = (h / spacing).ceil().max(1.0) as usize;
-        for i in 0..n {
-            pts.push(Vec2::new(x, o.sill + h * i as f32 / n as f32));
-        }
-    };
-    jamb(o.center - o.half_width, &mut pts);
-    let n = ((PI * o.half_width / spacing).ceil() as usize).max(2);
-    for i in 0..=n {
-        let phi = PI * (1.0 - i as f32 / n as f32);
+/// The faces that meet a wall face at its two ends (`u` low, `u` high).
+fn neighbours(wall: &str, face: &str) -> (&'static str, &'static str) {
+    match (wall, face) {
+        ("wall_east", "IN") | ("wall_west", "IN") => ("GABLE_NORTH_IN", "GABLE_SOUTH_IN"),
+        ("wall_east", _) | ("wall_west", _) => ("GABLE_NORTH_OUT", "GABLE_SOUTH_OUT"),
+        (_, "IN") => ("WALL_WEST_IN", "WALL_EAST_IN"),
+        _ => ("WALL_WEST_OUT", "WALL_EAST_OUT"),
+    }
+}
+
+/// An opening's outline as a surveyor shoots it, in order: the foot of the left jamb (on the
+/// sill, or the floor for a door), round the semicircular head from springing to springing
+/// every 15° (7.5° on a head wider than 3 m, so no chord strays more than a centimetre from
+/// the arch), down to the right jamb's foot. Jambs are straight: their ends are enough. The
+/// sill (or the floor) closes it.
+fn contour(o: &Opening) -> Vec<Vec2> {
+    let steps = if o.half_width > 1.5 { 24 } else { 12 };
+    let mut pts = vec![Vec2::new(o.center - o.half_width, o.sill)];
+    for i in 0..=steps {
+        let phi = PI * (1.0 - i as f32 / steps as f32);
         pts.push(Vec2::new(
             o.center + o.half_width * phi.cos(),
             o.spring + o.half_width * phi.sin(),
         ));
     }
-    jamb(o.center + o.half_width, &mut pts);
-    if o.sill > 0.0 {
-        pts.push(Vec2::new(o.center + o.half_width, o.sill));
-    }
+    pts.push(Vec2::new(o.center + o.half_width, o.sill));
     pts
 }

@@ -49,21 +49,31 @@ pub fn outputs(step: &mut dyn FnMut(usize, &str)) -> Vec<Output> {
         });
     }
     let spec = arsenal::HallSpec::default();
-    step(2, "hall model");
+    step(2, "survey");
+    let survey_csv =
+        crate::survey::points::to_csv(&arsenal::survey_points(&spec, &neoria_georef()));
+    // The model is reconstructed from the survey as written, so `cupola reconstruct` on the
+    // shipped file rebuilds exactly the shipped fabric.
+    let survey = crate::survey::points::parse_csv(&survey_csv, Path::new("survey.csv"))
+        .expect("the generated survey reads back");
+    step(3, "hall model, reconstructed from the survey");
+    let (parts, _) = arsenal::model(&spec, &survey, &neoria_georef())
+        .expect("the generated survey reconstructs");
     out.push(Output {
         path: dir.join("hall.glb"),
-        bytes: gltf::write_glb(&hall_document(&spec, arsenal::MODEL_DETAIL, true)),
+        bytes: gltf::write_glb(&hall_document(parts, true)),
     });
-    step(3, "hall ground truth");
+    step(4, "hall ground truth");
     out.push(Output {
         path: dir.join("hall_truth.glb"),
-        bytes: gltf::write_glb(&hall_document(&spec, arsenal::TRUTH_DETAIL, false)),
+        bytes: gltf::write_glb(&hall_document(
+            arsenal::build(&spec, arsenal::TRUTH_DETAIL),
+            false,
+        )),
     });
-    step(4, "survey");
-    let points = arsenal::survey_points(&spec, &neoria_georef());
     out.push(Output {
         path: dir.join("survey.csv"),
-        bytes: crate::survey::points::to_csv(&points).into_bytes(),
+        bytes: survey_csv.into_bytes(),
     });
     step(5, "dome fresco");
     let dome_spec = dome::DomeSpec::default();
@@ -136,9 +146,8 @@ fn dome_document(spec: &dome::DomeSpec, variant: dome::Variant) -> Document {
     }
 }
 
-/// The hall as a glTF document; the ground truth keeps positions only.
-fn hall_document(spec: &arsenal::HallSpec, detail: arsenal::Detail, textured: bool) -> Document {
-    let parts = arsenal::build(spec, detail);
+/// The hall's parts as a glTF document; the ground truth keeps positions only.
+fn hall_document(parts: Vec<surface::Part>, textured: bool) -> Document {
     let material = |name: &str, base: [f32; 4], rough: f32, tex: Option<(usize, usize)>| Material {
         name: name.to_owned(),
         base_color: base,

@@ -427,35 +427,13 @@ pub fn cuboid(part: &mut Part, center: Vec3, half: Vec3, yaw: f32, jitter: impl 
 
 /// Packs every chart of `parts` into one lightmap atlas and rewrites their `uv1`.
 pub fn layout_lightmaps(parts: &mut [Part]) {
-    let mut sizes = Vec::new();
-    let mut origins = Vec::new();
-    for part in parts.iter() {
-        for c in &part.charts {
-            let uv = &part.mesh.uv1[c.start as usize..c.end as usize];
-            let lo = uv.iter().fold(Vec2::splat(f32::INFINITY), |m, p| m.min(*p));
-            let hi = uv
-                .iter()
-                .fold(Vec2::splat(f32::NEG_INFINITY), |m, p| m.max(*p));
-            let size = if c.is_empty() {
-                Vec2::ZERO
-            } else {
-                (hi - lo) * part.lightmap_density
-            };
-            sizes.push((size.x, size.y));
-            origins.push(lo);
-        }
-    }
-    let placements = atlas::pack(&sizes);
-    let mut k = 0;
-    for part in parts.iter_mut() {
-        let density = part.lightmap_density;
-        for c in part.charts.clone() {
-            let p = placements[k];
-            let lo = origins[k];
-            for uv in &mut part.mesh.uv1[c.start as usize..c.end as usize] {
-                *uv = (Vec2::new(p.x, p.y) / p.scale + (*uv - lo) * density) * p.scale;
-            }
-            k += 1;
-        }
-    }
+    let mut charts: Vec<atlas::Charts<'_>> = parts
+        .iter_mut()
+        .map(|p| atlas::Charts {
+            uv1: &mut p.mesh.uv1,
+            ranges: &p.charts,
+            density: p.lightmap_density,
+        })
+        .collect();
+    atlas::layout(&mut charts);
 }

@@ -5,7 +5,8 @@
 //! dropped into [`BINS`] bins along the widest axis and the split minimising
 //! `C = A_left·N_left + A_right·N_right` (areas of the child boxes) is taken, unless a leaf
 //! is cheaper. Queries use Möller–Trumbore ray/triangle tests (two-sided) and visit the nearer
-//! child first, so the closest hit prunes the rest of the tree.
+//! child first, so the closest hit prunes the rest of the tree. [`Bvh::closest_point`] answers
+//! the nearest point of the triangles to a point (deviation maps, distance to a ground truth).
 //!
 //! The BVH knows meshes only by index: a [`Hit`] names the mesh and its triangle, and the
 //! caller maps that back to an entity, a wall or a zone.
@@ -57,6 +58,17 @@ pub struct Hit {
     pub normal: Vec3,
     /// The triangle's corners, for snapping to vertices and judging the mesh's resolution.
     pub corners: [Vec3; 3],
+}
+
+/// The nearest point of a hierarchy's triangles to a query point ([`Bvh::closest_point`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nearest {
+    pub point: Vec3,
+    pub distance: f32,
+    pub mesh: u32,
+    pub triangle: u32,
+    /// Unit normal of the triangle as it is wound (right hand), for signed distances.
+    pub normal: Vec3,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -204,6 +216,61 @@ impl Bvh {
                 }
             }
         }
+    }
+
+    /// The point of the hierarchy's triangles nearest to `p` within `max_distance`, if any:
+    /// a best-first descent that skips every box farther than the best point found so far.
+    pub fn closest_point(&self, p: Vec3, max_distance: f32) -> Option<Nearest> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let box_d2 = |b: &Aabb| {
+            let d = (b.min - p).max(p - b.max).max(Vec3::ZERO);
+            d.length_squared()
+        };
+        let mut best_d2 = max_distance * max_distance;
+        let mut best: Option<(usize, Vec3)> = None;
+        let mut stack: Vec<(f32, u32)> = vec![(box_d2(&self.nodes[0].bounds), 0)];
+        while let Some((d2, node)) = stack.pop() {
+            if d2 > best_d2 {
+                continue;
+            }
+            let n = self.nodes[node as usize];
+            if n.count > 0 {
+                for i in n.first as usize..(n.first + n.count) as usize {
+                    let t = &self.tris[i];
+                    let q = super::triangle::closest_point(p, [t.a, t.a + t.e1, t.a + t.e2]);
+                    let d2 = q.distance_squared(p);
+                    if d2 <= best_d2 {
+                        best_d2 = d2;
+                        best = Some((i, q));
+                    }
+                }
+            } else {
+                let (l, r) = (n.first, n.first + 1);
+                let (dl, dr) = (
+                    box_d2(&self.nodes[l as usize].bounds),
+                    box_d2(&self.nodes[r as usize].bounds),
+                );
+                // The nearer child is popped first.
+                if dl <= dr {
+                    stack.extend([(dr, r), (dl, l)]);
+                } else {
+                    stack.extend([(dl, l), (dr, r)]);
+                }
+            }
+        }
+        best.map(|(i, point)| {
+            let (mesh, triangle) = self.owners[i];
+            let t = &self.tris[i];
+            Nearest {
+                point,
+                distance: best_d2.sqrt(),
+                mesh,
+                triangle,
+                normal: t.e1.cross(t.e2).normalize_or_zero(),
+            }
+        })
     }
 
     fn hit(&self, i: usize, ray: &Ray, t: f32, u: f32, v: f32) -> Hit {

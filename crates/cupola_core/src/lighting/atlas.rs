@@ -47,6 +47,49 @@ pub fn pack(sizes: &[(f32, f32)]) -> Vec<Placement> {
     }
 }
 
+/// One model's charts: a mesh's `uv1` in chart-local metres, the vertex range of each chart
+/// (disjoint), and the texel density relative to the model's walls.
+pub struct Charts<'a> {
+    pub uv1: &'a mut [glam::Vec2],
+    pub ranges: &'a [std::ops::Range<u32>],
+    pub density: f32,
+}
+
+/// Packs every chart of every mesh into one atlas and rewrites their `uv1` from chart-local
+/// metres to atlas coordinates.
+pub fn layout(meshes: &mut [Charts<'_>]) {
+    use glam::Vec2;
+    let mut sizes = Vec::new();
+    let mut origins = Vec::new();
+    for m in meshes.iter() {
+        for c in m.ranges {
+            let uv = &m.uv1[c.start as usize..c.end as usize];
+            let lo = uv.iter().fold(Vec2::splat(f32::INFINITY), |a, p| a.min(*p));
+            let hi = uv
+                .iter()
+                .fold(Vec2::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
+            let size = if c.is_empty() {
+                Vec2::ZERO
+            } else {
+                (hi - lo) * m.density
+            };
+            sizes.push((size.x, size.y));
+            origins.push(if c.is_empty() { Vec2::ZERO } else { lo });
+        }
+    }
+    let placements = pack(&sizes);
+    let mut k = 0;
+    for m in meshes.iter_mut() {
+        for c in m.ranges {
+            let (p, lo) = (placements[k], origins[k]);
+            for uv in &mut m.uv1[c.start as usize..c.end as usize] {
+                *uv = (Vec2::new(p.x, p.y) / p.scale + (*uv - lo) * m.density) * p.scale;
+            }
+            k += 1;
+        }
+    }
+}
+
 fn try_pack(
     sizes: &[(f32, f32)],
     order: &[usize],

@@ -9,6 +9,7 @@ mod generate;
 mod modules;
 mod mutations;
 mod no_bevy;
+mod reconstruct;
 mod scene_files;
 mod threads;
 

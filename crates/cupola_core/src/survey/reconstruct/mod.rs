@@ -1,0 +1,882 @@
+//! Survey reconstruction: from a few hundred total-station points to a textured model with
+//! one node per wall, as the seed study did in Civil 3D and 3ds Max.
+//!
+//! For every surface the points' codes name ([`crate::survey::codes`]):
+//!
+//! 1. **Fit** ([`fit`]): the PCA plane, and its RMS. A surface that is not flat within
+//!    [`ReconstructOptions::flat_tolerance_m`] is tried as a cylinder (a barrel vault); one that is
+//!    neither is triangulated in its mean plane, with a warning.
+//! 2. **Triangulate** ([`tin`]): constrained Delaunay in the surface's own coordinates — the
+//!    plane's, or arc length × length on a cylinder, so a vault is not flattened — each opening
+//!    outline a hole.
+//! 3. **Reveals**: an opening outlined on both faces of a wall gets its reveal, a strip zipped
+//!    between the two outlines by arc length; outlined on one face only, the outline is pushed
+//!    through the wall's thickness (the distance to the other face's surface).
+//! 4. **Join**: points shot once for several surfaces are one vertex of each, so walls, floor and
+//!    vault meet without cracks.
+//! 5. **Subdivide** ([`subdivide`]) `n` levels, every measured vertex bit-exact.
+//! 6. **Normals and UVs**: each face towards the side its name says (`_IN` the inside, `_OUT` the
+//!    outside; a floor up), the fitted surface's normal on walls and vaults and crease-split face
+//!    normals on reveals; UV0 in metres over [`ReconstructOptions::texture_tile_m`] for tiling
+//!    textures; UV1 one lightmap chart per surface and reveal, in metres until
+//!    [`crate::lighting::atlas::layout`] packs them.
+//!
+//! Coordinates stay `f64` in the scene's local frame until the mesh is written, in `f32`,
+//! relative to the georeference's origin.
+//!
+//! Limits: a surface's outer edge is its convex hull (openings that reach the edge make it
+//! concave); a curved surface is a cylinder or is flattened; rubble, mouldings and anything the
+//! survey does not outline are not made.
+
+pub mod fit;
+pub mod subdivide;
+pub mod tin;
+
+use crate::geometry::mesh::Mesh;
+use crate::georef::Georef;
+use crate::progress::Progress;
+use crate::survey::codes::{self, Facing, PointCode};
+use crate::survey::points::SurveyPoint;
+use fit::{Cylinder, Plane};
+use glam::{DVec2, DVec3, Vec2, Vec3};
+use rayon::prelude::*;
+use std::collections::{BTreeMap, HashMap};
+use std::ops::Range;
+use subdivide::{Midpoint, Patch};
+
+/// How to reconstruct.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReconstructOptions {
+    /// Levels of midpoint subdivision.
+    pub subdivide: u32,
+    /// Metres of surface per unit of UV0 (1: UV0 in metres).
+    pub texture_tile_m: f64,
+    /// A surface whose plane fit has a larger RMS is tried as a cylinder.
+    pub flat_tolerance_m: f64,
+    /// Points this close to the surface's hull edge lie on it.
+    pub edge_tolerance_m: f64,
+    /// Points of one surface this close are one point.
+    pub merge_distance_m: f64,
+}
+
+impl Default for ReconstructOptions {
+    fn default() -> Self {
+        ReconstructOptions {
+            subdivide: 2,
+            texture_tile_m: 1.0,
+            flat_tolerance_m: 0.01,
+            edge_tolerance_m: 0.02,
+            merge_distance_m: 0.001,
+        }
+    }
+}
+
+/// One node of the reconstructed model: a wall (both its faces), the vault, the floor, a
+/// reveal. `uv1` holds chart-local metres per chart until the lightmap atlas is laid out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReconstructedNode {
+    pub name: String,
+    pub mesh: Mesh,
+    pub charts: Vec<Range<u32>>,
+}
+
+/// The surface a fit found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FittedShape {
+    Plane {
+        rms: f64,
+        max: f64,
+    },
+    Cylinder {
+        radius: f64,
+        rms: f64,
+        max: f64,
+        plane_rms: f64,
+    },
+    /// Neither flat nor a cylinder: triangulated in its mean plane.
+    Free {
+        plane_rms: f64,
+    },
+}
+
+impl FittedShape {
+    /// RMS of the points about the surface the triangulation used, metres.
+    pub fn rms(&self) -> f64 {
+        match *self {
+            FittedShape::Plane { rms, .. } | FittedShape::Cylinder { rms, .. } => rms,
+            FittedShape::Free { plane_rms } => plane_rms,
+        }
+    }
+}
+
+/// What was made of one surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfaceReport {
+    pub surface: String,
+    pub node: String,
+    pub points: usize,
+    pub shape: FittedShape,
+    pub openings: Vec<String>,
+    /// Triangles of the TIN, before subdivision.
+    pub tin_triangles: usize,
+}
+
+/// A survey point that is not part of the model, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LeftOut {
+    pub id: String,
+    pub reason: String,
+}
+
+/// The reconstructed model and its account.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reconstruction {
+    pub nodes: Vec<ReconstructedNode>,
+    pub surfaces: Vec<SurfaceReport>,
+    /// Names of the reveal nodes made.
+    pub reveals: Vec<String>,
+    /// Survey points that are vertices of the model.
+    pub points_used: usize,
+    pub left_out: Vec<LeftOut>,
+    /// `(id, kept id)`: points merged into an earlier one of the same surface.
+    pub merged: Vec<(String, String)>,
+    pub warnings: Vec<String>,
+    pub triangles: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReconstructError {
+    #[error(
+        "none of the {0} points has a surface code (such as WALL_EAST_IN): see \"Survey codes\" in the README"
+    )]
+    NoSurfaces(usize),
+    #[error("surface {surface}: {message}")]
+    Surface { surface: String, message: String },
+    #[error("no surface could be triangulated ({0})")]
+    NothingBuilt(String),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// The points of one surface, in file order, and its openings' outlines.
+#[derive(Default)]
+struct SurfaceInput {
+    members: Vec<usize>,
+    openings: BTreeMap<String, Vec<usize>>,
+}
+
+/// A surface after its fit and triangulation.
+struct Built {
+    name: String,
+    node: String,
+    facing: Facing,
+    shape: Shape,
+    /// Members and their surface coordinates.
+    members: Vec<usize>,
+    params: Vec<DVec2>,
+    openings: BTreeMap<String, Vec<usize>>,
+    /// Triangles over global point indices.
+    triangles: Vec<[usize; 3]>,
+    merged: Vec<(usize, usize)>,
+    /// Normal sign: +1 when the surface faces along its shape's normal (plane normal, away from
+    /// the cylinder's axis).
+    sign: f64,
+    report: SurfaceReport,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Shape {
+    Plane(Plane),
+    Cylinder(Cylinder),
+}
+
+impl Shape {
+    fn param(&self, p: DVec3) -> DVec2 {
+        match self {
+            Shape::Plane(pl) => pl.to_plane(p),
+            Shape::Cylinder(c) => c.to_surface(p),
+        }
+    }
+
+    /// The unoriented normal at `p` (the plane's, or away from the axis).
+    fn normal(&self, p: DVec3) -> DVec3 {
+        match self {
+            Shape::Plane(pl) => pl.normal,
+            Shape::Cylinder(c) => c.outward(p),
+        }
+    }
+
+    /// Signed distance of `p` from the surface along its normal.
+    fn offset(&self, p: DVec3) -> f64 {
+        match self {
+            Shape::Plane(pl) => pl.distance(p),
+            Shape::Cylinder(c) => c.to_cylinder(p).z - c.radius,
+        }
+    }
+}
+
+/// Reconstructs the surfaces `points` outline; positions in the frame of `georef`.
+pub fn reconstruct(
+    points: &[SurveyPoint],
+    georef: &Georef,
+    options: &ReconstructOptions,
+    progress: &Progress,
+) -> Result<Reconstruction, ReconstructError> {
+    let local: Vec<DVec3> = points
+        .iter()
+        .map(|p| georef.to_local_f64(p.position))
+        .collect();
+    let mut left_out = Vec::new();
+    let mut inputs: BTreeMap<String, SurfaceInput> = BTreeMap::new();
+    for (i, p) in points.iter().enumerate() {
+        let Some(code) = PointCode::parse(&p.code) else {
+            left_out.push(LeftOut {
+                id: p.id.clone(),
+                reason: format!("its code `{}` names no surface", p.code),
+            });
+            continue;
+        };
+        for (k, s) in code.surfaces.iter().enumerate() {
+            let input = inputs.entry(s.clone()).or_default();
+            if input.members.last() != Some(&i) {
+                input.members.push(i);
+            }
+            if k == 0
+                && let Some(o) = &code.opening
+            {
+                input.openings.entry(o.clone()).or_default().push(i);
+            }
+        }
+    }
+    if inputs.is_empty() {
+        return Err(ReconstructError::NoSurfaces(points.len()));
+    }
+    // The monument's middle, which `_IN` faces look towards.
+    let coded: Vec<usize> = inputs
+        .values()
+        .flat_map(|s| s.members.iter().copied())
+        .collect();
+    let centre = coded.iter().map(|&i| local[i]).sum::<DVec3>() / coded.len() as f64;
+    progress.set(0.05);
+    let inputs: Vec<(String, SurfaceInput)> = inputs.into_iter().collect();
+    let results: Vec<Result<Option<Built>, ReconstructError>> = inputs
+        .par_iter()
+        .map(|(name, input)| {
+            if progress.is_cancelled() {
+                return Err(ReconstructError::Cancelled);
+            }
+            build_surface(name, input, &local, points, centre, options)
+        })
+        .collect();
+    if progress.is_cancelled() {
+        return Err(ReconstructError::Cancelled);
+    }
+    progress.set(0.4);
+    let mut warnings = Vec::new();
+    let mut built = Vec::new();
+    for ((name, input), r) in inputs.iter().zip(results) {
+        match r? {
+            Some(b) => built.push(b),
+            None => {
+                warnings.push(format!(
+                    "surface {name}: its {} point{} span no area; left out",
+                    input.members.len(),
+                    if input.members.len() == 1 { "" } else { "s" }
+                ));
+                for &i in &input.members {
+                    left_out.push(LeftOut {
+                        id: points[i].id.clone(),
+                        reason: format!("surface {name} spans no area"),
+                    });
+                }
+            }
+        }
+    }
+    if built.is_empty() {
+        return Err(ReconstructError::NothingBuilt(warnings.join("; ")));
+    }
+    for b in &built {
+        if let FittedShape::Free { plane_rms } = b.report.shape {
+            warnings.push(format!(
+                "surface {}: neither flat nor a cylinder (plane RMS {:.1} mm); triangulated in its mean plane",
+                b.name,
+                plane_rms * 1e3
+            ));
+        }
+    }
+    // Global vertices: one per survey point (merged points share their first point's).
+    let mut vertex_of: HashMap<usize, u32> = HashMap::new();
+    let mut vertices: Vec<DVec3> = Vec::new();
+    let mut merged_ids = Vec::new();
+    let mut representative: HashMap<usize, usize> = HashMap::new();
+    for b in &built {
+        for &(m, k) in &b.merged {
+            representative.insert(m, k);
+            merged_ids.push((points[m].id.clone(), points[k].id.clone()));
+        }
+    }
+    merged_ids.sort();
+    merged_ids.dedup();
+    let mut vid = |i: usize, vertices: &mut Vec<DVec3>| -> u32 {
+        *vertex_of.entry(i).or_insert_with(|| {
+            vertices.push(local[i]);
+            (vertices.len() - 1) as u32
+        })
+    };
+    // Patches: cylinders first (their midpoints win on shared edges), then planes, then reveals.
+    let mut order: Vec<usize> = (0..built.len()).collect();
+    order.sort_by_key(|&k| (!matches!(built[k].shape, Shape::Cylinder(_)), k));
+    let mut patches: Vec<(String, Kind, Patch)> = Vec::new();
+    for &k in &order {
+        let b = &built[k];
+        let mut chart = HashMap::new();
+        let triangles: Vec<[u32; 3]> = b
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| vid(i, &mut vertices)))
+            .collect();
+        for (j, &i) in b.members.iter().enumerate() {
+            chart.insert(vid(i, &mut vertices), b.params[j]);
+        }
+        let rule = match b.shape {
+            Shape::Cylinder(c) => Midpoint::Cylinder(c),
+            Shape::Plane(_) => Midpoint::Linear,
+        };
+        patches.push((
+            b.node.clone(),
+            Kind::Surface(k),
+            Patch {
+                triangles,
+                rule,
+                chart,
+            },
+        ));
+    }
+    // Reveals.
+    let by_name: HashMap<&str, usize> = built
+        .iter()
+        .enumerate()
+        .map(|(k, b)| (b.name.as_str(), k))
+        .collect();
+    let mut reveals = Vec::new();
+    for (k, b) in built.iter().enumerate() {
+        for (opening, ring) in &b.openings {
+            let other = codes::other_face(&b.name).and_then(|o| by_name.get(o.as_str()).copied());
+            let Some(o) = other else {
+                if codes::other_face(&b.name).is_some() {
+                    warnings.push(format!(
+                        "opening {opening} in {}: the wall's other face is not surveyed, so it has no reveal",
+                        b.name
+                    ));
+                }
+                continue;
+            };
+            let other_ring = built[o].openings.get(opening);
+            if other_ring.is_some() && b.facing == Facing::Outside {
+                continue; // made from the inside face
+            }
+            let ring: Vec<usize> = dedup_ring(ring, &representative);
+            if ring.len() < 3 {
+                continue;
+            }
+            let made = match other_ring {
+                Some(r2) => {
+                    let r2 = dedup_ring(r2, &representative);
+                    if r2.len() < 3 {
+                        continue;
+                    }
+                    let a: Vec<u32> = ring.iter().map(|&i| vid(i, &mut vertices)).collect();
+                    let c: Vec<u32> = r2.iter().map(|&i| vid(i, &mut vertices)).collect();
+                    loft(&vertices, &a, &c, &b.shape)
+                }
+                None => {
+                    let other = &built[o];
+                    let a: Vec<u32> = ring.iter().map(|&i| vid(i, &mut vertices)).collect();
+                    let thickness = ring
+                        .iter()
+                        .map(|&i| other.shape.offset(local[i]).abs())
+                        .sum::<f64>()
+                        / ring.len() as f64;
+                    let c: Vec<u32> = ring
+                        .iter()
+                        .map(|&i| {
+                            let p = local[i];
+                            let n = b.shape.normal(p) * b.sign;
+                            vertices.push(p - n * thickness);
+                            (vertices.len() - 1) as u32
+                        })
+                        .collect();
+                    loft(&vertices, &a, &c, &b.shape)
+                }
+            };
+            let name = opening.to_ascii_lowercase();
+            reveals.push(name.clone());
+            patches.push((
+                name,
+                Kind::Reveal {
+                    surface: k,
+                    axis_through: ring.iter().map(|&i| local[i]).sum::<DVec3>() / ring.len() as f64,
+                },
+                made,
+            ));
+        }
+    }
+    if progress.is_cancelled() {
+        return Err(ReconstructError::Cancelled);
+    }
+    // Wind every triangle to face its side.
+    for (_, kind, patch) in &mut patches {
+        for t in &mut patch.triangles {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            let face = (b - a).cross(c - a);
+            let want = facing_at(*kind, &built, (a + b + c) / 3.0);
+            if face.dot(want) < 0.0 {
+                t.swap(1, 2);
+            }
+        }
+    }
+    progress.set(0.5);
+    let mut plain: Vec<Patch> = patches.iter().map(|p| p.2.clone()).collect();
+    subdivide::subdivide(&mut vertices, &mut plain, options.subdivide);
+    for (p, s) in patches.iter_mut().zip(plain) {
+        p.2 = s;
+    }
+    if progress.is_cancelled() {
+        return Err(ReconstructError::Cancelled);
+    }
+    progress.set(0.8);
+    // Nodes, in the order their first patch was made.
+    let mut nodes: Vec<ReconstructedNode> = Vec::new();
+    for (name, kind, patch) in &patches {
+        let mesh = patch_mesh(*kind, patch, &vertices, &built, options);
+        let node = match nodes.iter_mut().position(|n| &n.name == name) {
+            Some(k) => &mut nodes[k],
+            None => {
+                nodes.push(ReconstructedNode {
+                    name: name.clone(),
+                    mesh: Mesh::default(),
+                    charts: Vec::new(),
+                });
+                nodes.last_mut().expect("just pushed")
+            }
+        };
+        let start = node.mesh.positions.len() as u32;
+        node.mesh.append(&mesh);
+        node.charts.push(start..node.mesh.positions.len() as u32);
+    }
+    let mut surfaces: Vec<SurfaceReport> = built.iter().map(|b| b.report.clone()).collect();
+    for s in &mut surfaces {
+        s.openings.sort();
+    }
+    // Points inside an opening's outline, or otherwise not on any triangle.
+    let on_triangle: std::collections::HashSet<u32> = patches
+        .iter()
+        .flat_map(|(_, _, p)| p.triangles.iter().flatten().copied())
+        .collect();
+    let mut used = vec![false; points.len()];
+    for (&i, &v) in &vertex_of {
+        used[i] = on_triangle.contains(&v);
+    }
+    for b in &built {
+        for &i in &b.members {
+            if !used[i]
+                && !representative.contains_key(&i)
+                && !left_out.iter().any(|l| l.id == points[i].id)
+            {
+                left_out.push(LeftOut {
+                    id: points[i].id.clone(),
+                    reason: format!(
+                        "it lies inside an opening of {} and is on no triangle",
+                        b.name
+                    ),
+                });
+            }
+        }
+    }
+    let triangles = nodes.iter().map(|n| n.mesh.triangle_count()).sum();
+    progress.set(1.0);
+    Ok(Reconstruction {
+        nodes,
+        surfaces,
+        reveals,
+        points_used: used.iter().filter(|u| **u).count(),
+        left_out,
+        merged: merged_ids,
+        warnings,
+        triangles,
+    })
+}
+
+/// What a patch is, for its normals.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Surface(usize),
+    Reveal { surface: usize, axis_through: DVec3 },
+}
+
+/// The direction a triangle at `p` should face.
+fn facing_at(kind: Kind, built: &[Built], p: DVec3) -> DVec3 {
+    match kind {
+        Kind::Surface(k) => built[k].shape.normal(p) * built[k].sign,
+        Kind::Reveal {
+            surface,
+            axis_through,
+        } => {
+            // Into the opening: towards its axis, across the wall.
+            let n = built[surface].shape.normal(p);
+            let to_axis = axis_through - p;
+            to_axis - n * to_axis.dot(n)
+        }
+    }
+}
+
+fn dedup_ring(ring: &[usize], representative: &HashMap<usize, usize>) -> Vec<usize> {
+    let mut r: Vec<usize> = ring
+        .iter()
+        .map(|i| *representative.get(i).unwrap_or(i))
+        .collect();
+    r.dedup();
+    while r.len() > 1 && r.first() == r.last() {
+        r.pop();
+    }
+    r
+}
+
+/// Fits, orients and triangulates one surface; `None` if it spans no area.
+fn build_surface(
+    name: &str,
+    input: &SurfaceInput,
+    local: &[DVec3],
+    points: &[SurveyPoint],
+    centre: DVec3,
+    options: &ReconstructOptions,
+) -> Result<Option<Built>, ReconstructError> {
+    let pts: Vec<DVec3> = input.members.iter().map(|&i| local[i]).collect();
+    let Some(mut plane) = fit::fit_plane(&pts) else {
+        return Ok(None);
+    };
+    let (node, facing) = codes::node_of(name);
+    let toward_centre = |n: DVec3, p: DVec3| n.dot(centre - p);
+    let mut shape = Shape::Plane(plane);
+    let mut fitted = FittedShape::Plane {
+        rms: plane.rms,
+        max: plane.max,
+    };
+    if plane.rms > options.flat_tolerance_m {
+        fitted = FittedShape::Free {
+            plane_rms: plane.rms,
+        };
+        if let Some(c) = fit::fit_cylinder(&pts)
+            && c.rms <= options.flat_tolerance_m
+        {
+            shape = Shape::Cylinder(c);
+            fitted = FittedShape::Cylinder {
+                radius: c.radius,
+                rms: c.rms,
+                max: c.max,
+                plane_rms: plane.rms,
+            };
+        }
+    }
+    // Which way the surface faces: summed over its points, so one odd point cannot turn it.
+    let score: f64 = pts.iter().map(|&p| toward_centre(shape.normal(p), p)).sum();
+    let mut sign = match facing {
+        Facing::Inside => score.signum(),
+        Facing::Outside => -score.signum(),
+        Facing::Unsaid => match shape {
+            Shape::Plane(p) if p.normal.y.abs() > 0.7 => p.normal.y.signum(),
+            _ => score.signum(),
+        },
+    };
+    if sign == 0.0 {
+        sign = 1.0;
+    }
+    if let Shape::Plane(p) = shape
+        && sign < 0.0
+    {
+        plane = p.flipped();
+        shape = Shape::Plane(plane);
+        sign = 1.0;
+    }
+    let params: Vec<DVec2> = pts.iter().map(|&p| shape.param(p)).collect();
+    let index_of: HashMap<usize, usize> = input
+        .members
+        .iter()
+        .enumerate()
+        .map(|(j, &i)| (i, j))
+        .collect();
+    let openings: Vec<Vec<usize>> = input
+        .openings
+        .values()
+        .map(|ring| ring.iter().map(|i| index_of[i]).collect())
+        .collect();
+    let tin = tin::triangulate(
+        &params,
+        &openings,
+        options.edge_tolerance_m,
+        options.merge_distance_m,
+    )
+    .map_err(|e| ReconstructError::Surface {
+        surface: name.to_owned(),
+        message: match e {
+            tin::TinError::Crossing(a, b) => {
+                let (ga, gb) = (input.members[a], input.members[b]);
+                let of = input
+                    .openings
+                    .iter()
+                    .find(|(_, r)| r.contains(&ga) && r.contains(&gb))
+                    .map_or(String::new(), |(o, _)| format!(" of {o}"));
+                format!(
+                    "the outline edge{of} from {} to {} crosses another outline or the surface's edge; check the order the points were shot in",
+                    points[ga].id, points[gb].id
+                )
+            }
+            tin::TinError::Coordinate(p) => format!("a point cannot be triangulated at {p:?}"),
+        },
+    })?;
+    let mut tin = tin;
+    if let Shape::Cylinder(_) = shape {
+        // On a vault a chord strays from the arch by its span across it (arc length), not
+        // along it.
+        tin::flip_edges(&params, &mut tin, &openings, |a, b| {
+            (params[a].x - params[b].x).abs()
+        });
+    }
+    if tin.triangles.is_empty() {
+        return Ok(None);
+    }
+    let triangles: Vec<[usize; 3]> = tin
+        .triangles
+        .iter()
+        .map(|t| t.map(|j| input.members[j]))
+        .collect();
+    let merged = tin
+        .merged
+        .iter()
+        .map(|&(m, k)| (input.members[m], input.members[k]))
+        .collect();
+    Ok(Some(Built {
+        name: name.to_owned(),
+        report: SurfaceReport {
+            surface: name.to_owned(),
+            node: node.clone(),
+            points: input.members.len(),
+            shape: fitted,
+            openings: input.openings.keys().cloned().collect(),
+            tin_triangles: triangles.len(),
+        },
+        node,
+        facing,
+        shape,
+        members: input.members.clone(),
+        params,
+        openings: input.openings.clone(),
+        triangles,
+        merged,
+        sign,
+    }))
+}
+
+/// The reveal between two closed outlines `a` (this face) and `b` (the other face), zipped by
+/// arc length: at each step the outline whose next point is nearer, as a fraction of its
+/// length, advances. Both are oriented alike in `shape`'s coordinates and `b` starts at its
+/// point nearest `a`'s first.
+fn loft(vertices: &[DVec3], a: &[u32], b: &[u32], shape: &Shape) -> Patch {
+    let flat = |ring: &[u32]| -> Vec<DVec2> {
+        ring.iter()
+            .map(|&v| shape.param(vertices[v as usize]))
+            .collect()
+    };
+    let area = |q: &[DVec2]| {
+        (0..q.len())
+            .map(|k| q[k].perp_dot(q[(k + 1) % q.len()]))
+            .sum::<f64>()
+    };
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    if area(&flat(&a)) < 0.0 {
+        a.reverse();
+    }
+    if area(&flat(&b)) < 0.0 {
+        b.reverse();
+    }
+    let a0 = shape.param(vertices[a[0] as usize]);
+    let start = flat(&b)
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.distance(a0).total_cmp(&y.1.distance(a0)))
+        .map_or(0, |(k, _)| k);
+    b.rotate_left(start);
+    let lengths = |ring: &[u32]| -> Vec<f64> {
+        let mut acc = vec![0.0];
+        for k in 0..ring.len() {
+            let (p, q) = (
+                vertices[ring[k] as usize],
+                vertices[ring[(k + 1) % ring.len()] as usize],
+            );
+            acc.push(acc[k] + p.distance(q));
+        }
+        acc
+    };
+    let (la, lb) = (lengths(&a), lengths(&b));
+    let (ta, tb) = (la[a.len()].max(1e-12), lb[b.len()].max(1e-12));
+    let depth = a
+        .iter()
+        .zip(b.iter())
+        .map(|(&x, &y)| vertices[x as usize].distance(vertices[y as usize]))
+        .sum::<f64>()
+        / a.len().min(b.len()) as f64;
+    let mut chart = HashMap::new();
+    for (k, &v) in a.iter().enumerate() {
+        chart.insert(v, DVec2::new(la[k], 0.0));
+    }
+    for (k, &v) in b.iter().enumerate() {
+        chart.entry(v).or_insert(DVec2::new(lb[k] * ta / tb, depth));
+    }
+    let (mut i, mut j) = (0usize, 0usize);
+    let mut triangles = Vec::with_capacity(a.len() + b.len());
+    let (n, m) = (a.len(), b.len());
+    while i < n || j < m {
+        let advance_a = j >= m || (i < n && la[i + 1] / ta <= lb[j + 1] / tb);
+        let (ai, bj) = (a[i % n], b[j % m]);
+        if advance_a {
+            triangles.push([ai, a[(i + 1) % n], bj]);
+            i += 1;
+        } else {
+            triangles.push([ai, b[(j + 1) % m], bj]);
+            j += 1;
+        }
+    }
+    triangles.retain(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);
+    Patch {
+        triangles,
+        rule: Midpoint::Linear,
+        chart,
+    }
+}
+
+/// The patch's own vertices, normals and UVs.
+fn patch_mesh(
+    kind: Kind,
+    patch: &Patch,
+    vertices: &[DVec3],
+    built: &[Built],
+    options: &ReconstructOptions,
+) -> Mesh {
+    let mut local_of: HashMap<u32, u32> = HashMap::new();
+    let mut mesh = Mesh::default();
+    let tile = options.texture_tile_m.max(1e-6);
+    for t in &patch.triangles {
+        for &v in t {
+            local_of.entry(v).or_insert_with(|| {
+                let p = vertices[v as usize];
+                let c = patch.chart.get(&v).copied().unwrap_or_default();
+                mesh.positions.push(p.as_vec3());
+                mesh.uv0
+                    .push(Vec2::new((c.x / tile) as f32, (-c.y / tile) as f32));
+                mesh.uv1.push(c.as_vec2());
+                mesh.normals.push(match kind {
+                    Kind::Surface(k) => (built[k].shape.normal(p) * built[k].sign).as_vec3(),
+                    Kind::Reveal { .. } => Vec3::ZERO,
+                });
+                (mesh.positions.len() - 1) as u32
+            });
+        }
+        mesh.indices.extend(t.iter().map(|v| local_of[v]));
+    }
+    if let Kind::Reveal { .. } = kind {
+        mesh = crease_normals(&mesh, 35f32.to_radians().cos());
+    }
+    mesh
+}
+
+/// Face normals averaged over the faces round a vertex that bend less than the crease
+/// (`cos_crease`) from each other; a vertex is split where they bend more (a jamb meeting a sill).
+fn crease_normals(mesh: &Mesh, cos_crease: f32) -> Mesh {
+    let faces: Vec<Vec3> = (0..mesh.triangle_count())
+        .map(|t| {
+            let [a, b, c] = mesh.triangle(t);
+            (b - a).cross(c - a)
+        })
+        .collect();
+    let mut around: Vec<Vec<usize>> = vec![Vec::new(); mesh.positions.len()];
+    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+        for &v in tri {
+            around[v as usize].push(t);
+        }
+    }
+    let mut out = Mesh::default();
+    let mut made: HashMap<(u32, [i32; 3]), u32> = HashMap::new();
+    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+        let own = faces[t].normalize_or_zero();
+        for &v in tri {
+            let n = around[v as usize]
+                .iter()
+                .filter(|&&f| faces[f].normalize_or_zero().dot(own) >= cos_crease)
+                .map(|&f| faces[f])
+                .sum::<Vec3>()
+                .normalize_or(own);
+            let key = (v, (n * 1e4).round().as_ivec3().to_array());
+            let id = *made.entry(key).or_insert_with(|| {
+                out.positions.push(mesh.positions[v as usize]);
+                out.normals.push(n);
+                out.uv0.push(mesh.uv0[v as usize]);
+                out.uv1.push(mesh.uv1[v as usize]);
+                (out.positions.len() - 1) as u32
+            });
+            out.indices.push(id);
+        }
+    }
+    out
+}
+
+impl Reconstruction {
+    /// Packs every node's lightmap charts into one atlas (`uv1` from chart metres to atlas
+    /// coordinates). Call once, before writing.
+    pub fn lay_out_lightmaps(&mut self) {
+        let mut charts: Vec<crate::lighting::atlas::Charts<'_>> = self
+            .nodes
+            .iter_mut()
+            .map(|n| crate::lighting::atlas::Charts {
+                uv1: &mut n.mesh.uv1,
+                ranges: &n.charts,
+                density: 1.0,
+            })
+            .collect();
+        crate::lighting::atlas::layout(&mut charts);
+    }
+
+    /// The model as a glTF document: one node per wall, vault, floor and reveal, in one matte
+    /// stone material, textured by `texture_png` (through UV0) when given.
+    pub fn to_document(
+        &self,
+        root_name: &str,
+        texture_png: Option<Vec<u8>>,
+    ) -> crate::io::gltf::Document {
+        use crate::io::gltf::{Document, Image, Material, Node};
+        let textured = texture_png.is_some();
+        Document {
+            root_name: root_name.to_owned(),
+            nodes: self
+                .nodes
+                .iter()
+                .map(|n| Node {
+                    name: n.name.clone(),
+                    mesh: n.mesh.clone(),
+                    material: 0,
+                })
+                .collect(),
+            materials: vec![Material::matte(
+                "surveyed",
+                if textured {
+                    [1.0; 4]
+                } else {
+                    [0.78, 0.74, 0.66, 1.0]
+                },
+                textured.then_some(0),
+                false,
+            )],
+            images: texture_png.map(Image::Embedded).into_iter().collect(),
+        }
+    }
+}

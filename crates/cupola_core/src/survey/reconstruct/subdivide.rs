@@ -1,0 +1,114 @@
+//! Midpoint subdivision: every triangle into four, the new vertices at its edges' midpoints,
+//! `n` times over.
+//!
+//! Measured points are never moved: a vertex, once made, keeps its position bit for bit, so
+//! the model still passes through every point the surveyor shot. What a midpoint is depends on
+//! the surface ([`Midpoint`]): on a plane it is the straight midpoint, so the surface does not
+//! change at all and only gains vertices (for lightmaps and deformation); on a vault it is the
+//! midpoint in the fitted cylinder's own coordinates (angle, length, distance from the axis),
+//! so the facets of a sparse TIN round out towards the vault they sample.
+//!
+//! Patches share vertices. An edge two patches share (the springing of a vault on its wall,
+//! a window's outline on its reveal) gets one midpoint, made by the first patch in the list
+//! that has it: callers put curved surfaces first, so a wall meeting a vault follows the
+//! vault's curve and neither opens a crack.
+
+use super::fit::Cylinder;
+use glam::{DVec2, DVec3};
+use std::collections::HashMap;
+
+/// How a patch places the midpoint of one of its edges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Midpoint {
+    /// The straight midpoint: the piecewise-planar surface is unchanged.
+    Linear,
+    /// The midpoint in the cylinder's coordinates.
+    Cylinder(Cylinder),
+}
+
+impl Midpoint {
+    pub fn between(&self, a: DVec3, b: DVec3) -> DVec3 {
+        match self {
+            Midpoint::Linear => (a + b) * 0.5,
+            Midpoint::Cylinder(c) => {
+                let (ca, cb) = (c.to_cylinder(a), c.to_cylinder(b));
+                c.from_cylinder((ca + cb) * 0.5)
+            }
+        }
+    }
+}
+
+/// Triangles over shared vertices, with each vertex's chart coordinates in this patch
+/// (metres: texture and lightmap coordinates are made from them).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Patch {
+    pub triangles: Vec<[u32; 3]>,
+    pub rule: Midpoint,
+    pub chart: HashMap<u32, DVec2>,
+}
+
+/// Subdivides every patch `levels` times, adding vertices to `vertices`.
+pub fn subdivide(vertices: &mut Vec<DVec3>, patches: &mut [Patch], levels: u32) {
+    for _ in 0..levels {
+        let mut midpoints: HashMap<(u32, u32), u32> = HashMap::new();
+        for patch in patches.iter_mut() {
+            let mut out = Vec::with_capacity(patch.triangles.len() * 4);
+            for &[a, b, c] in &patch.triangles {
+                let mut mid = |x: u32, y: u32| {
+                    let key = (x.min(y), x.max(y));
+                    let m = *midpoints.entry(key).or_insert_with(|| {
+                        let (p, q) = (vertices[key.0 as usize], vertices[key.1 as usize]);
+                        vertices.push(patch.rule.between(p, q));
+                        (vertices.len() - 1) as u32
+                    });
+                    if !patch.chart.contains_key(&m) {
+                        let (cx, cy) = (patch.chart[&x], patch.chart[&y]);
+                        patch.chart.insert(m, (cx + cy) * 0.5);
+                    }
+                    m
+                };
+                let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+                out.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+            }
+            patch.triangles = out;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn measured_vertices_stay_and_shared_edges_get_one_midpoint() {
+        let mut v = vec![
+            DVec3::new(0.1, 0.0, 0.0),
+            DVec3::new(1.0, 0.3, 0.0),
+            DVec3::new(0.0, 1.0, 0.7),
+            DVec3::new(1.0, 1.0, 1.0),
+        ];
+        let original = v.clone();
+        let chart: HashMap<u32, DVec2> = (0..4).map(|i| (i, DVec2::new(i as f64, 0.0))).collect();
+        let mut patches = vec![
+            Patch {
+                triangles: vec![[0, 1, 2]],
+                rule: Midpoint::Linear,
+                chart: chart.clone(),
+            },
+            Patch {
+                triangles: vec![[1, 3, 2]],
+                rule: Midpoint::Linear,
+                chart,
+            },
+        ];
+        subdivide(&mut v, &mut patches, 2);
+        assert_eq!(&v[..4], &original[..]);
+        assert_eq!(patches[0].triangles.len(), 16);
+        // Each triangle is now a grid of 15 vertices; the shared edge's 5 exist once.
+        let mut used: Vec<u32> = patches.iter().flat_map(|p| p.triangles.concat()).collect();
+        used.sort_unstable();
+        used.dedup();
+        assert_eq!(used.len(), v.len());
+        assert_eq!(v.len(), 15 + 15 - 5);
+    }
+}
