@@ -80,6 +80,10 @@ fn capture_when_ready(
         Res<crate::dome::development::Developments>,
         Res<crate::dome::development::DevelopOnStart>,
     )>,
+    reconstruction: Option<(
+        Res<crate::reconstruction::Reconstructions>,
+        Res<crate::reconstruction::ReconstructOnStart>,
+    )>,
     mut progress: ResMut<CaptureProgress>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -115,6 +119,13 @@ fn capture_when_ready(
             &developments.status,
             developments.is_running() || developments.result.is_none(),
             "develop the dome",
+        ));
+    }
+    if let Some((r, _)) = &reconstruction {
+        runs.push(run_done(
+            &r.status,
+            r.is_running() || !r.shown,
+            "reconstruct the survey",
         ));
     }
     for run in runs {

@@ -6,6 +6,8 @@
 //! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements, session.
 //! - [`picking::BvhPickingPlugin`]: bevy_picking's pointer events from Cupola's BVH.
 //! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green.
+//! - [`reconstruction::ReconstructionPlugin`]: a survey CSV rebuilt into the model in the
+//!   background and swapped in ([`reconstruction::window`] is the Survey window).
 //! - [`dome::DomePlugin`]: curvature and zones of a dome in the background, false-colour
 //!   overlays, contours and zone boundaries ([`dome::window`] is its window).
 //! - [`dome::development::DevelopmentPlugin`]: the dome's development (AMOP) in the
@@ -28,6 +30,7 @@ pub mod measure;
 pub mod navigation;
 pub mod picking;
 pub mod placement;
+pub mod reconstruction;
 pub mod scene;
 pub mod survey;
 pub mod tasks;

@@ -19,6 +19,7 @@ fn main() -> ExitCode {
             dome,
             directions,
             develop,
+            reconstruct,
         }) => view(
             path,
             ViewOptions {
@@ -27,6 +28,7 @@ fn main() -> ExitCode {
                 dome: dome.map(Into::into),
                 directions,
                 develop,
+                reconstruct,
             },
         ),
         Some(Command::Generate { root }) => {
@@ -128,6 +130,7 @@ fn main() -> ExitCode {
             density,
             dome,
             directions,
+            reconstruct,
         }) => {
             let start = std::time::Instant::now();
             let overlays = RenderOverlays {
@@ -135,6 +138,7 @@ fn main() -> ExitCode {
                 density,
                 dome: dome.map(Into::into),
                 directions,
+                reconstruct,
             };
             scene_with_warnings(&scene)
                 .and_then(|s| render_to_png(s, viewpoint, size, output.clone(), overlays))

@@ -60,6 +60,17 @@ pub fn export_in_background(
         .detach();
 }
 
+/// Where a background run stands, as a window shows it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum RunStatus {
+    #[default]
+    Idle,
+    Running,
+    Done,
+    Cancelled,
+    Failed(String),
+}
+
 /// A run on the [`AsyncComputeTaskPool`]: its progress (which carries the cancel flag) and
 /// its task.
 pub struct Job<T> {

@@ -3,7 +3,7 @@
 //! including Mesa's software lavapipe. Both add the same feature plugins.
 
 use crate::navigation::{NavCamera, NavMode};
-use crate::{capture, dome, measure, navigation, scene, survey, textures, ui};
+use crate::{capture, dome, measure, navigation, reconstruction, scene, survey, textures, ui};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::asset::{AssetMetaCheck, UnapprovedPathMode};
 use bevy::camera::RenderTarget;
@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 /// What `render` draws over the model.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct RenderOverlays {
     /// The survey points, in green.
     pub survey_points: bool,
@@ -27,6 +27,8 @@ pub struct RenderOverlays {
     pub dome: Option<dome::DomeView>,
     /// Segment the dome first and draw its principal directions.
     pub directions: bool,
+    /// Rebuild the model from this survey CSV first and show the reconstruction.
+    pub reconstruct: Option<PathBuf>,
 }
 
 /// Options of the windowed walkthrough.
@@ -41,6 +43,8 @@ pub struct ViewOptions {
     pub directions: bool,
     /// Develop the dome once it is segmented (segmenting it likewise).
     pub develop: bool,
+    /// Rebuild the model from this survey CSV once the scene is in place.
+    pub reconstruct: Option<PathBuf>,
 }
 
 /// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
@@ -111,11 +115,13 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         measure::MeasurePlugin,
         dome::DomePlugin,
         dome::development::DevelopmentPlugin,
+        reconstruction::ReconstructionPlugin,
         textures::TextureMipsPlugin,
         ui::UiPlugin,
         measure::window::MeasureWindowPlugin,
         dome::window::DomeWindowPlugin,
         dome::development_window::DevelopmentWindowPlugin,
+        reconstruction::window::SurveyWindowPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
     .insert_resource(overlay)
@@ -135,6 +141,9 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     }
     if options.develop {
         app.insert_resource(dome::development::DevelopOnStart::default());
+    }
+    if let Some(csv) = options.reconstruct {
+        app.insert_resource(reconstruction::ReconstructOnStart(csv));
     }
     // A size asked for is taken as it is; the default one is fitted to the screen and kept.
     if options.size.is_none() {
@@ -200,7 +209,7 @@ pub fn render_to_png(
         density: overlays.density,
         ..default()
     })
-    .add_plugins(dome::DomePlugin)
+    .add_plugins((dome::DomePlugin, reconstruction::ReconstructionPlugin))
     .insert_resource(overlay)
     .insert_resource(scene::CurrentScene(scene))
     .add_systems(
@@ -226,6 +235,9 @@ pub fn render_to_png(
     if overlay.needs_segmentation() {
         // The capture waits for the result.
         app.add_systems(Update, segment_once_ready);
+    }
+    if let Some(csv) = overlays.reconstruct {
+        app.insert_resource(reconstruction::ReconstructOnStart(csv));
     }
     match app.run() {
         AppExit::Success => Ok(()),

@@ -40,6 +40,10 @@ pub enum Command {
         /// Develop the dome (AMOP) once it is segmented, and show the development.
         #[arg(long)]
         develop: bool,
+        /// Rebuild the model from this survey CSV once the scene is in place (as the Survey
+        /// window's Reconstruct does).
+        #[arg(long)]
+        reconstruct: Option<PathBuf>,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
@@ -102,6 +106,9 @@ pub enum Command {
         /// Segment the dome and draw strokes along its principal directions.
         #[arg(long)]
         directions: bool,
+        /// Rebuild the model from this survey CSV first and render the reconstruction.
+        #[arg(long)]
+        reconstruct: Option<PathBuf>,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {

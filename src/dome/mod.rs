@@ -95,15 +95,7 @@ pub struct DomeResult {
 }
 
 /// Where the analysis stands.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub enum DomeStatus {
-    #[default]
-    Idle,
-    Running,
-    Done,
-    Cancelled,
-    Failed(String),
-}
+pub use crate::tasks::RunStatus as DomeStatus;
 
 /// The analysis: options, the run in progress, the last result.
 #[derive(Resource, Default)]

@@ -8,6 +8,7 @@ mod look;
 mod measure;
 mod navigation;
 mod placement;
+mod reconstruction;
 mod render;
 mod scene_plugin;
 mod survey;

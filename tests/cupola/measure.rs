@@ -97,7 +97,10 @@ fn the_distance_between_two_survey_points_is_the_surveyed_one() {
     let survey = app.world().resource::<SceneSurvey>().clone();
     assert!(survey.points.len() > 700);
     let door: Vec<usize> = (0..survey.points.len())
-        .filter(|&i| survey.points[i].code == "WEST_DOOR_IN")
+        .filter(|&i| {
+            let code = &survey.points[i].code;
+            code.starts_with("WALL_WEST_IN") && code.ends_with("/OPENING_WEST_DOOR")
+        })
         .collect();
     assert!(door.len() >= 4, "door survey points: {door:?}");
     let (ia, ib) = (door[0], door[door.len() / 2]);
@@ -358,35 +361,64 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
             _ => panic!("not a distance"),
         })
         .collect();
-    // Width along the sill: horizontal, 1.2 m; jamb: vertical, 1.4 m; to the millimetre.
+    // The model is reconstructed from the survey, so each corner is a surveyed point: the
+    // reading is the distance between the two surveyed corners to a tenth of a millimetre, and
+    // the design's 1.2 m and 1.4 m within the survey's accuracy (5 mm a point).
+    let survey =
+        cupola_core::survey::points::read_csv(&super::root().join("assets/neoria/survey.csv"))
+            .unwrap();
+    let g = cupola_core::generate::neoria_georef();
+    let surveyed = |p: Vec3| {
+        survey
+            .iter()
+            .map(|s| s.position)
+            .min_by(|a, b| {
+                let d = |e: cupola_core::georef::Enh| g.to_local(e).distance(p);
+                d(*a).total_cmp(&d(*b))
+            })
+            .unwrap()
+    };
+    let between = |a: Vec3, b: Vec3| {
+        let (a, b) = (surveyed(a), surveyed(b));
+        (a.to_dvec3() - b.to_dvec3()).length()
+    };
+    let width = between(corner(-w, sill), corner(w, sill));
+    let jamb = between(corner(w, sill), corner(w, spring));
     assert!(
-        (readings[0].distance_3d - 2.0 * w as f64).abs() < 1e-3,
+        (readings[0].distance_3d - width).abs() < 1e-4,
+        "width {:?} against the survey's {width}",
+        readings[0]
+    );
+    assert!(
+        (readings[1].distance_3d - jamb).abs() < 1e-4,
+        "{:?}",
+        readings[1]
+    );
+    assert!(
+        (readings[0].distance_3d - 2.0 * w as f64).abs() < 0.01,
         "width {:?}",
         readings[0]
     );
     assert!(
-        (readings[0].horizontal - 2.0 * w as f64).abs() < 1e-3 && readings[0].delta_h.abs() < 1e-3
+        (readings[0].horizontal - 2.0 * w as f64).abs() < 0.01 && readings[0].delta_h.abs() < 0.01
     );
     assert!(
-        (readings[1].delta_h - (spring - sill) as f64).abs() < 1e-3,
+        (readings[1].delta_h - (spring - sill) as f64).abs() < 0.01,
         "height {:?}",
         readings[1]
     );
-    assert!(readings[1].horizontal < 1e-3);
-    // The corner's coordinates are the generator's: E = E0 + 5 m at the wall's inner face.
+    assert!(readings[1].horizontal < 0.01);
+    // The corner's coordinates are the surveyed point's.
     let MeasurementKind::Distance { a, .. } = &list.items[0].kind else {
         unreachable!()
     };
+    let want = surveyed(corner(-w, sill));
     assert!(
-        (a.crs.e - (502_130.0 + spec.half_width as f64)).abs() < 1e-4,
-        "E {}",
-        a.crs.e
+        (a.crs.e - want.e).abs() < 1e-4 && (a.crs.h - want.h).abs() < 1e-4,
+        "{:?} against {want:?}",
+        a.crs
     );
-    assert!(
-        (a.crs.h - (0.6 + sill as f64)).abs() < 1e-4,
-        "H {}",
-        a.crs.h
-    );
+    assert!((a.crs.e - (502_130.0 + spec.half_width as f64)).abs() < 0.008);
 }
 
 /// A session of `count` point measurements, each named by its number.

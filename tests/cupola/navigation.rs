@@ -339,7 +339,8 @@ fn in_the_bundled_hall_walls_and_the_blocked_door_stop_the_visitor() {
         "{:?}",
         w.feet
     );
-    assert!(w.feet.y.abs() < 1e-3 && w.grounded);
+    // The floor is the survey's TIN: level within the survey's noise.
+    assert!(w.feet.y.abs() < 0.008 && w.grounded, "{:?}", w.feet);
     // West at the cemented door: the cement, 0.1 m into the doorway.
     let w = walk_for(
         &world,
@@ -359,5 +360,5 @@ fn in_the_bundled_hall_walls_and_the_blocked_door_stop_the_visitor() {
         "could not pass the south door: {:?}",
         w.feet
     );
-    assert!(w.feet.y.abs() < 1e-3);
+    assert!(w.feet.y.abs() < 0.008, "{:?}", w.feet);
 }
