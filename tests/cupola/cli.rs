@@ -300,3 +300,130 @@ fn an_empty_survey_is_a_warning_that_names_the_file() {
     );
     assert!(out.is_file());
 }
+
+fn cupola_out(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!err.contains("panicked"), "cupola panicked: {err}");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        err,
+    )
+}
+
+#[test]
+fn cupola_reconstruct_rebuilds_the_hall_and_reports_its_accuracy() {
+    let dir = temp_dir("cli-reconstruct");
+    let model = dir.path().join("hall.glb");
+    let (ok, out, err) = cupola_out(&[
+        "reconstruct",
+        "assets/neoria/survey.csv",
+        "--scene",
+        "scenes/neoria.ron",
+        "--subdivide",
+        "2",
+        "--truth",
+        "assets/neoria/hall_truth.glb",
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}\n{err}");
+    // Points, triangles, each wall's fit and the distance to the truth, with units.
+    for want in [
+        "810 points",
+        "WALL_EAST_IN",
+        "plane",
+        "VAULT_IN",
+        "cylinder R 5.000 m",
+        "810 of 810 points are vertices",
+        "triangles after 2 subdivision levels",
+        "against assets/neoria/hall_truth.glb: RMS ",
+    ] {
+        assert!(out.contains(want), "{want:?} missing from:\n{out}");
+    }
+    let rms: f64 = out
+        .split("RMS ")
+        .last()
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .expect("an RMS figure");
+    assert!(rms <= 10.0, "RMS {rms} mm");
+    assert!(err.contains("reconstruct"), "no progress bar: {err}");
+    let nodes = cupola_core::io::gltf::read_meshes(&model).unwrap();
+    for want in [
+        "wall_east",
+        "gable_north",
+        "vault",
+        "floor",
+        "window_west_3",
+        "opening_west_door",
+        "damage_vault_collapse",
+    ] {
+        assert!(nodes.iter().any(|n| n.name == want), "no node {want}");
+    }
+    // The model is in the scene's frame: the same vertices as the shipped hall's wall.
+    let shipped =
+        cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let wall = |m: &[cupola_core::io::gltf::NamedMesh]| {
+        m.iter()
+            .find(|n| n.name == "wall_east")
+            .unwrap()
+            .mesh
+            .positions
+            .clone()
+    };
+    assert_eq!(wall(&nodes), wall(&shipped));
+}
+
+#[test]
+fn cupola_reconstruct_refuses_bad_surveys_by_line_unless_lenient() {
+    let dir = temp_dir("cli-reconstruct-bad");
+    let csv = dir.path().join("field.csv");
+    std::fs::write(
+        &csv,
+        "id;E;N;H;code\nA1;0,0;0,0;0,0;WALL_A_IN\nA2;4,0;0,0;0,0;WALL_A_IN\nA3;4,0;0,0;3,0;WALL_A_IN\nA4;0,0;0,0;3,0;WALL_A_IN\nA5;2,0;x;1,0;WALL_A_IN\nA6;2,0;0,0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("m.glb");
+    let (ok, _, err) = cupola_out(&[
+        "reconstruct",
+        csv.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("field.csv:6") && err.contains("line 7"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a failed run wrote a model");
+    let (ok, stdout, err) = cupola_out(&[
+        "reconstruct",
+        csv.to_str().unwrap(),
+        "--lenient",
+        "--origin",
+        "0,0,0",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}\n{err}");
+    assert!(
+        err.contains("field.csv:6: left out") && err.contains("field.csv:7: left out"),
+        "{err}"
+    );
+    assert!(stdout.contains("4 of 4 points are vertices"), "{stdout}");
+    let (ok, _, err) = cupola_out(&["reconstruct", "/no/such/survey.csv"]);
+    assert!(!ok && err.contains("/no/such/survey.csv"), "{err}");
+    let (ok, _, err) = cupola_out(&[
+        "reconstruct",
+        csv.to_str().unwrap(),
+        "--lenient",
+        "--origin",
+        "1,2",
+    ]);
+    assert!(!ok && err.contains("--origin"), "{err}");
+}

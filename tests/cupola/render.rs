@@ -369,3 +369,66 @@ fn the_development_window_shows_the_unrolled_fresco_under_xvfb() {
         "paper {paper:.2}, ochre {ochre:.2}, blue {blue:.2}"
     );
 }
+
+#[test]
+fn a_survey_whose_crown_stands_closes_the_sky_once_reconstructed() {
+    // The bundled survey as if the crown had not fallen: the collapse's outline left out and
+    // the crown shot where the hole is, on the vault's true surfaces.
+    let dir = super::temp_dir("reconstruct-render");
+    let text = std::fs::read_to_string(root().join("assets/neoria/survey.csv")).unwrap();
+    let mut csv: String = text
+        .lines()
+        .filter(|l| !l.contains("/DAMAGE_VAULT_COLLAPSE"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let g = cupola_core::generate::neoria_georef();
+    let spec = cupola_core::generate::arsenal::HallSpec::default();
+    let mut id = 0;
+    for (r, code) in [(5.0f32, "VAULT_IN"), (6.0, "VAULT_OUT")] {
+        for z in (0..6).map(|k| -34.0 + 2.0 * k as f32) {
+            for k in 3..=9 {
+                let psi = std::f32::consts::PI * k as f32 / 12.0;
+                let p = g.to_crs(spec.vault_point(psi, z, r));
+                id += 1;
+                csv.push_str(&format!("C{id},{:.4},{:.4},{:.4},{code}\n", p.e, p.n, p.h));
+            }
+        }
+    }
+    let survey = dir.path().join("crown_standing.csv");
+    std::fs::write(&survey, csv).unwrap();
+    let out = render_dir().join("neoria_reconstructed_crown.png");
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .current_dir(root())
+        .env("CUPOLA_SESSION_DIR", dir.path())
+        .args(["render", "scenes/neoria.ron", "--viewpoint", "collapse"])
+        .args(["--size", "640x360", "--survey-points", "--reconstruct"])
+        .arg(&survey)
+        .arg("-o")
+        .arg(&out)
+        .status()
+        .expect("run cupola render");
+    assert!(
+        status.success(),
+        "cupola render --reconstruct failed: {status}"
+    );
+    let shot = Shot::load(&out);
+    // The same view shows the sky through the crown on the shipped model (test above); the
+    // reconstruction of this survey closes it, and its points sit on the new crown.
+    let sky_up = shot.fraction(0.2, 0.0, 0.8, 0.5, sky);
+    assert!(sky_up < 0.002, "the sky still shows: {sky_up:.4}");
+    let vault = shot.fraction(0.2, 0.0, 0.8, 0.5, stone);
+    assert!(vault > 0.7, "no vault where the crown was: {vault:.3}");
+    let markers = shot.fraction(0.2, 0.0, 0.8, 0.5, |c| {
+        c[1] > 200 && c[0] < 120 && c[2] < 140
+    });
+    assert!(
+        markers > 0.0005,
+        "no survey markers on the crown: {markers:.4}"
+    );
+    assert!(
+        dir.path()
+            .join("neoria_arsenal_hall-reconstruction.glb")
+            .exists()
+    );
+}

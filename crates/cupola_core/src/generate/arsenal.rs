@@ -737,7 +737,7 @@ pub fn survey_points(spec: &HallSpec, georef: &Georef) -> Vec<SurveyPoint> {
             let vault = format!("VAULT_{face}");
             let floor_too = face == "IN";
             // Neighbouring faces at this face's two ends (u = range.0 and range.1).
-            let ends = neighbours(&w.name, face);
+            let ends = neighbours(w.name, face);
             let inside_opening = |u: f32| w.openings.iter().any(|(_, o)| o.contains(u, 0.01));
             let on_floor = |u: f32| floor_too && !inside_opening(u);
             // Along the bottom and the top: the side walls' samples match the vault's sections

@@ -118,3 +118,28 @@ fn the_bvh_answers_the_same_built_on_one_thread_or_several() {
         );
     }
 }
+
+#[test]
+fn the_reconstruction_and_its_deviation_are_the_same_on_one_thread_and_on_several() {
+    let survey =
+        cupola_core::survey::points::read_csv(&super::root().join("assets/neoria/survey.csv"))
+            .unwrap();
+    let georef = cupola_core::generate::neoria_georef();
+    let run = || {
+        let rec = cupola_core::survey::reconstruct::reconstruct(
+            &survey,
+            &georef,
+            &Default::default(),
+            &Progress::default(),
+        )
+        .unwrap();
+        let meshes: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
+        let bvh = Bvh::build(&meshes);
+        let d = cupola_core::geometry::deviation::deviation(&meshes, &bvh, 0.5, 1.0);
+        (rec, d.rms.to_bits(), d.area.to_bits())
+    };
+    let one = on_threads(1, run);
+    let three = on_threads(3, run);
+    assert!(one.0 == three.0, "the reconstruction differs");
+    assert_eq!((one.1, one.2), (three.1, three.2));
+}

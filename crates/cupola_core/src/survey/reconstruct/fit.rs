@@ -71,7 +71,7 @@ pub fn fit_plane(points: &[DVec3]) -> Option<Plane> {
     let (values, vectors) = symmetric_eigen(c);
     let extent = values[2].max(0.0).sqrt();
     // Points on a line: the middle spread vanishes next to the largest.
-    if !(extent > 0.0) || values[1].max(0.0).sqrt() < 1e-6 * extent.max(1e-3) {
+    if extent.is_nan() || extent <= 0.0 || values[1].max(0.0).sqrt() < 1e-6 * extent.max(1e-3) {
         return None;
     }
     let normal = vectors[0];
@@ -207,7 +207,7 @@ fn circle_about(points: &[DVec3], centroid: DVec3, axis: DVec3) -> Option<Cylind
     let [d, e, f] = solve3(a, b)?;
     let centre = DVec2::new(-d / 2.0, -e / 2.0);
     let r2 = centre.length_squared() - f;
-    if !(r2 > 0.0) || !r2.is_finite() {
+    if r2.is_nan() || r2 <= 0.0 || !r2.is_finite() {
         return None;
     }
     let radius = r2.sqrt();
@@ -314,8 +314,9 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
         b.swap(col, pivot);
         for row in col + 1..3 {
             let k = a[row][col] / a[col][col];
-            for j in col..3 {
-                a[row][j] -= k * a[col][j];
+            let pivot_row = a[col];
+            for (x, p) in a[row].iter_mut().zip(pivot_row).skip(col) {
+                *x -= k * p;
             }
             b[row] -= k * b[col];
         }
@@ -347,16 +348,14 @@ pub fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [DVec3; 3]) {
             let t = if theta == 0.0 { 1.0 } else { t };
             let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
+            for row in a.iter_mut() {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
             }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
+            let (rp, rq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * rp[k] - s * rq[k]);
+            a[q] = std::array::from_fn(|k| s * rp[k] + c * rq[k]);
             for row in &mut v {
                 let (vp, vq) = (row[p], row[q]);
                 row[p] = c * vp - s * vq;
