@@ -42,6 +42,7 @@ fn draw_survey_window(
     mut s: SurveyUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
+    on_start: Option<Res<super::ReconstructOnStart>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
@@ -52,14 +53,16 @@ fn draw_survey_window(
             .0
             .survey
             .as_ref()
-            .map(|v| scene.0.resolve(&v.file).display().to_string())
+            .map(|v| tidy(&scene.0.resolve(&v.file)).display().to_string())
             .unwrap_or_default();
     }
+    // Open from the start when the command line asked for a reconstruction.
     egui::Window::new("Survey")
-        .default_pos(egui::pos2(285.0, 80.0))
-        .default_open(false)
+        .default_pos(egui::pos2(285.0, 120.0))
+        .default_open(on_start.is_some())
         .resizable(true)
         .show(&ctx, |ui| {
+            ui.set_min_width(500.0);
             ui.label("Rebuild the model from total-station points: a TIN per wall, openings as holes, reveals, midpoint subdivision.");
             ui.horizontal(|ui| {
                 ui.label("Survey CSV:");
@@ -98,7 +101,10 @@ fn draw_survey_window(
                     Ok(p) => ui.weak(format!("written to {}", p.display())),
                     Err(e) => ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e),
                 };
-                egui::ScrollArea::vertical().max_height(220.0).show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .max_height(220.0)
+                    .auto_shrink([false, true])
+                    .show(ui, |ui| {
                     egui::Grid::new("surfaces").striped(true).show(ui, |ui| {
                         for h in ["surface", "points", "fit", "RMS", "max"] {
                             ui.strong(h);
@@ -155,4 +161,22 @@ fn draw_survey_window(
         });
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
+}
+
+/// `scenes/../assets/x.csv` as `assets/x.csv`: `..` taken out against the folder before it.
+fn tidy(path: &std::path::Path) -> std::path::PathBuf {
+    use std::path::Component;
+    let mut out = std::path::PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::ParentDir
+                if matches!(out.components().next_back(), Some(Component::Normal(_))) =>
+            {
+                out.pop();
+            }
+            Component::CurDir => {}
+            other => out.push(other),
+        }
+    }
+    out
 }

@@ -432,3 +432,18 @@ fn a_survey_whose_crown_stands_closes_the_sky_once_reconstructed() {
             .exists()
     );
 }
+
+#[test]
+fn the_survey_window_shows_the_reconstruction_under_xvfb() {
+    let shot = window_shot(
+        "scenes/neoria.ron",
+        "survey_window.png",
+        &["--reconstruct", "assets/neoria/survey.csv"],
+    );
+    // The Survey window (egui's grey, in the 3D view's top left) with its table of surfaces,
+    // and the reconstructed hall around it.
+    let window = shot.fraction(0.24, 0.2, 0.6, 0.75, egui_grey);
+    assert!(window > 0.5, "no Survey window: {window:.2}");
+    let view = shot.fraction(0.65, 0.6, 0.95, 0.9, stone);
+    assert!(view > 0.5, "no hall beside the window: {view:.2}");
+}
