@@ -3,7 +3,8 @@
 //! Curvature of domes of 250 k, 1 M and 4 M vertices (all cores), of a noisy 1 M-vertex scan
 //! with its smoothing, and the whole segmentation
 //! of the demo dome at those sizes, to check that both grow linearly; segmentation and AMOP
-//! together at 250 k, 1 M and 4 M quads. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
+//! together at 250 k, 1 M and 4 M quads; survey reconstruction and the distance to a ground
+//! truth. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -276,11 +277,76 @@ fn bench_development(c: &mut Criterion) {
     group.finish();
 }
 
+/// Survey reconstruction of the bundled hall (810 points) at 0, 2 and 3 levels of
+/// subdivision, of a dense survey (a 100 × 100 grid of points on one wall), and the hall's
+/// distance to its ground truth as `cupola reconstruct --truth` measures it.
+fn bench_reconstruction(c: &mut Criterion) {
+    use cupola_core::survey::points::SurveyPoint;
+    use cupola_core::survey::reconstruct::{ReconstructOptions, reconstruct};
+    let mut group = c.benchmark_group("reconstruction");
+    group.sample_size(20);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let survey = cupola_core::survey::points::read_csv(&root.join("assets/neoria/survey.csv"))
+        .expect("the bundled survey");
+    let georef = cupola_core::generate::neoria_georef();
+    let progress = cupola_core::progress::Progress::default();
+    let options = |subdivide| ReconstructOptions {
+        subdivide,
+        ..ReconstructOptions::default()
+    };
+    for levels in [0, 2, 3] {
+        group.bench_function(format!("hall, 810 points, {levels} levels"), |b| {
+            b.iter(|| black_box(reconstruct(&survey, &georef, &options(levels), &progress)))
+        });
+    }
+    let mut rng = Rng::new(5);
+    let dense: Vec<SurveyPoint> = (0..10_000)
+        .map(|k| SurveyPoint {
+            id: format!("D{k}"),
+            position: cupola_core::georef::Enh::new(
+                (k % 100) as f64 * 0.2 + 0.001 * rng.unit(),
+                0.002 * rng.unit(),
+                (k / 100) as f64 * 0.1 + 0.001 * rng.unit(),
+            ),
+            code: "WALL_DENSE_IN".to_owned(),
+        })
+        .collect();
+    group.bench_function("one wall, 10 000 points, 0 levels", |b| {
+        b.iter(|| {
+            black_box(reconstruct(
+                &dense,
+                &cupola_core::georef::Georef::local(),
+                &options(0),
+                &progress,
+            ))
+        })
+    });
+    let rec = reconstruct(&survey, &georef, &options(2), &progress).expect("the hall");
+    let truth = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall_truth.glb"))
+        .expect("the truth");
+    let today: Vec<&Mesh> = truth
+        .iter()
+        .filter(|m| !m.name.starts_with("restoration_"))
+        .map(|m| &m.mesh)
+        .collect();
+    let bvh = Bvh::build(&today);
+    let model: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
+    group.bench_function("hall against its truth, every 10 cm", |b| {
+        b.iter(|| {
+            black_box(cupola_core::geometry::deviation::deviation(
+                &model, &bvh, 0.1, 1.0,
+            ))
+        })
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
     bench_curvature,
     bench_segmentation,
-    bench_development
+    bench_development,
+    bench_reconstruction
 );
 criterion_main!(benches);

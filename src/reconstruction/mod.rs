@@ -44,6 +44,7 @@ impl Plugin for ReconstructionPlugin {
             .add_systems(
                 Update,
                 (
+                    forget_on_new_scene.run_if(resource_exists_and_changed::<CurrentScene>),
                     reconstruct_on_start.run_if(resource_exists::<ReconstructOnStart>),
                     start_reconstruction,
                     cancel_reconstruction,
@@ -129,16 +130,41 @@ pub struct ReconstructedPart;
 #[derive(Component)]
 pub struct ReplacedByReconstruction;
 
+/// A new scene drops the last one's reconstruction (its replaced nodes go with it).
+fn forget_on_new_scene(
+    mut runs: ResMut<Reconstructions>,
+    mut commands: Commands,
+    added: Query<Entity, With<ReconstructedPart>>,
+) {
+    if let Some(job) = runs.job.take() {
+        job.progress.cancel();
+    }
+    for e in &added {
+        commands.entity(e).despawn();
+    }
+    runs.shown = false;
+    runs.last = None;
+    runs.status = RunStatus::Idle;
+}
+
 fn start_reconstruction(
     mut requests: MessageReader<RunReconstruction>,
     mut runs: ResMut<Reconstructions>,
     scene: Option<Res<CurrentScene>>,
+    status: Res<SceneStatus>,
     session: Option<Res<crate::measure::SessionDir>>,
 ) {
     let Some(RunReconstruction(path)) = requests.read().last().cloned() else {
         return;
     };
     let Some(scene) = scene else { return };
+    // The swap replaces nodes that exist: the model must be in place first.
+    if !status.is_ready() {
+        runs.status = RunStatus::Failed(
+            "wait until the scene is ready (its models loaded and its collision built)".into(),
+        );
+        return;
+    }
     if let Some(old) = runs.job.take() {
         old.progress.cancel();
     }
@@ -293,8 +319,15 @@ fn show(result: &ReconstructionResult, scene: &CurrentScene, targets: &mut SwapT
     }
     let accuracy = scene.0.survey.as_ref().map_or(5.0, |s| s.accuracy_mm);
     *targets.survey = SceneSurvey::new(result.points.clone(), accuracy, &scene.0.georeference);
-    // Walking, picking and measuring follow the new surface.
-    *targets.status = SceneStatus::BuildingCollision;
+    rebuild_collision(&mut targets.status);
+}
+
+/// Walking, picking and measuring follow the surfaces now shown (a build under way picks
+/// them up anyway).
+fn rebuild_collision(status: &mut SceneStatus) {
+    if status.is_ready() {
+        *status = SceneStatus::BuildingCollision;
+    }
 }
 
 fn revert_reconstruction(
@@ -314,7 +347,7 @@ fn revert_reconstruction(
         };
     }
     runs.shown = false;
-    *targets.status = SceneStatus::BuildingCollision;
+    rebuild_collision(&mut targets.status);
 }
 
 /// A core mesh as a Bevy mesh, kept in main memory too (the collision world reads it).

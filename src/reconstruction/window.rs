@@ -43,6 +43,7 @@ fn draw_survey_window(
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
     on_start: Option<Res<super::ReconstructOnStart>>,
+    status: Res<crate::scene::SceneStatus>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
@@ -76,7 +77,9 @@ fn draw_survey_window(
             ui.horizontal(|ui| {
                 let progress = s.runs.progress();
                 let path = s.path.0.trim().to_owned();
-                if progress_or_start(ui, progress, "Reconstruct", !path.is_empty()) {
+                // The swap replaces the model's nodes: they must be in place.
+                let ready = status.is_ready() && !path.is_empty();
+                if progress_or_start(ui, progress, "Reconstruct", ready) {
                     s.run.write(RunReconstruction(path.into()));
                 }
                 if progress.is_some() && ui.button("Cancel").clicked() {

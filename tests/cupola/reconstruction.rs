@@ -19,7 +19,8 @@ fn app(session: &std::path::Path) -> (App, Entity, Handle<StandardMaterial>, Ent
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
         .add_plugins(ReconstructionPlugin)
-        .insert_resource(SessionDir(session.to_owned()));
+        .insert_resource(SessionDir(session.to_owned()))
+        .insert_resource(SceneStatus::Ready { triangles: 0 });
     let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     app.insert_resource(CurrentScene(scene));
     let material = app
@@ -137,6 +138,37 @@ fn a_survey_is_rebuilt_in_the_background_and_swapped_in_then_out() {
     );
     assert!(app.world().get::<ReplacedByReconstruction>(wall).is_none());
     assert!(!app.world().resource::<Reconstructions>().shown);
+    // Swapped in again, then another scene opens: the reconstruction goes with the old one.
+    *app.world_mut().resource_mut::<SceneStatus>() = SceneStatus::Ready { triangles: 0 };
+    app.world_mut().write_message(RunReconstruction(csv));
+    app.update();
+    run_until_done(&mut app);
+    assert!(!parts(&mut app).is_empty());
+    let other = cupola_core::io::scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
+    app.insert_resource(CurrentScene(other));
+    app.update();
+    app.update();
+    assert!(parts(&mut app).is_empty());
+    assert!(!app.world().resource::<Reconstructions>().shown);
+    assert!(app.world().resource::<Reconstructions>().last.is_none());
+}
+
+#[test]
+fn a_run_asked_for_before_the_scene_is_ready_says_so() {
+    let dir = temp_dir("reconstruction-early");
+    let (mut app, _, _, _) = app(dir.path());
+    *app.world_mut().resource_mut::<SceneStatus>() = SceneStatus::Loading { ready: 0, total: 1 };
+    app.update();
+    app.world_mut()
+        .write_message(RunReconstruction(root().join("assets/neoria/survey.csv")));
+    app.update();
+    let runs = app.world().resource::<Reconstructions>();
+    assert!(!runs.is_running());
+    assert!(
+        matches!(&runs.status, RunStatus::Failed(e) if e.contains("ready")),
+        "{:?}",
+        runs.status
+    );
 }
 
 #[test]
