@@ -470,3 +470,19 @@ fn georeferenced_points_keep_their_millimetres() {
         wall.positions[0]
     );
 }
+
+#[test]
+fn a_wall_of_three_points_is_one_triangle_at_any_level() {
+    let survey: Vec<SurveyPoint> = [(0.0, 0.0), (3.0, 0.0), (1.0, 2.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, &(u, v))| shot(i, DVec3::new(u, v, 0.0), "WALL_T_OUT"))
+        .collect();
+    for levels in 0..4 {
+        let rec = run(&survey, levels).unwrap();
+        let m = node(&rec, "wall_t");
+        assert_eq!(m.triangle_count(), 4usize.pow(levels));
+        assert!((area(m) - 3.0).abs() < 1e-9);
+        assert_eq!(rec.points_used, 3);
+    }
+}
