@@ -12,6 +12,8 @@
 //!   overlays, contours and zone boundaries ([`dome::window`] is its window).
 //! - [`dome::development::DevelopmentPlugin`]: the dome's development (AMOP) in the
 //!   background, linked point for point to the dome ([`dome::development_window`]).
+//! - [`hotspots::HotspotPlugin`]: today's fabric and the proposed restorations at each
+//!   hotspot, shown in turn ([`hotspots::window`]: the Hotspots window and the markers).
 //! - [`look::LookPlugin`]: the one owner of a surface's look; features ask it for overrides.
 //! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
@@ -25,6 +27,7 @@
 pub mod capture;
 pub mod cli;
 pub mod dome;
+pub mod hotspots;
 pub mod look;
 pub mod measure;
 pub mod navigation;

@@ -121,6 +121,9 @@ fn main() -> ExitCode {
             texture: texture.as_deref(),
             tile_m: tile,
         }),
+        Some(Command::Hotspots { scene }) => {
+            scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
+        }
         Some(Command::Render {
             scene,
             viewpoint,
@@ -131,17 +134,30 @@ fn main() -> ExitCode {
             dome,
             directions,
             reconstruct,
+            hotspot,
+            state,
         }) => {
             let start = std::time::Instant::now();
-            let overlays = RenderOverlays {
+            let mut overlays = RenderOverlays {
                 survey_points,
                 density,
                 dome: dome.map(Into::into),
                 directions,
                 reconstruct,
+                ..Default::default()
             };
             scene_with_warnings(&scene)
-                .and_then(|s| render_to_png(s, viewpoint, size, output.clone(), overlays))
+                .and_then(|mut s| {
+                    let viewpoint = match &hotspot {
+                        Some(id) => {
+                            let name = cupola::cli::hotspot_view(&mut s, id, &state)?;
+                            overlays.hotspot_states.insert(id.clone(), state.clone());
+                            Some(name)
+                        }
+                        None => viewpoint,
+                    };
+                    render_to_png(s, viewpoint, size, output.clone(), overlays)
+                })
                 .map(|()| {
                     println!(
                         "wrote {} in {:.1} s",

@@ -20,6 +20,7 @@ pub struct NavigationPlugin;
 impl Plugin for NavigationPlugin {
     fn build(&self, app: &mut App) {
         app.add_message::<GoToViewpoint>()
+            .add_message::<GlideTo>()
             .add_message::<SetNavMode>()
             .add_message::<FrameScene>()
             .init_resource::<NavInput>()
@@ -182,6 +183,13 @@ pub struct PointerOverUi {
 /// Glide to the named viewpoint of the current scene.
 #[derive(Message, Clone, Debug)]
 pub struct GoToViewpoint(pub String);
+
+/// Glide to a view given in the scene's CRS (a hotspot's).
+#[derive(Message, Clone, Copy, Debug)]
+pub struct GlideTo {
+    pub eye: cupola_core::georef::Enh,
+    pub target: cupola_core::georef::Enh,
+}
 
 #[derive(Message, Clone, Copy, Debug)]
 pub struct SetNavMode(pub NavMode);
@@ -351,16 +359,24 @@ pub fn set_mode(
 
 fn start_transition(
     mut requests: MessageReader<GoToViewpoint>,
+    mut glides: MessageReader<GlideTo>,
     scene: Option<Res<CurrentScene>>,
     mut commands: Commands,
     cameras: Query<(Entity, &NavCamera)>,
 ) {
     let Some(scene) = scene else { return };
+    let mut views: Vec<GlideTo> = Vec::new();
     for GoToViewpoint(name) in requests.read() {
-        let Some(vp) = scene.0.viewpoint(name) else {
-            warn!("no viewpoint named `{name}`");
-            continue;
-        };
+        match scene.0.viewpoint(name) {
+            Some(vp) => views.push(GlideTo {
+                eye: vp.eye,
+                target: vp.target,
+            }),
+            None => warn!("no viewpoint named `{name}`"),
+        }
+    }
+    views.extend(glides.read().copied());
+    for vp in views {
         let g = &scene.0.georeference;
         for (e, cam) in &cameras {
             commands.entity(e).insert(CameraTransition {

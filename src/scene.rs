@@ -210,9 +210,10 @@ fn hide_scene_nodes(
     };
     model.spawned = true;
     let Some(scene) = scene else { return };
+    let hidden = scene.0.hidden_at_start();
     for e in children.iter_descendants(ready.entity) {
         if let Ok((name, mut vis)) = nodes.get_mut(e)
-            && scene.0.hidden_nodes.iter().any(|h| h == name.as_str())
+            && hidden.contains(name.as_str())
         {
             *vis = Visibility::Hidden;
         }

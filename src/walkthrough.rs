@@ -3,7 +3,9 @@
 //! including Mesa's software lavapipe. Both add the same feature plugins.
 
 use crate::navigation::{NavCamera, NavMode};
-use crate::{capture, dome, measure, navigation, reconstruction, scene, survey, textures, ui};
+use crate::{
+    capture, dome, hotspots, measure, navigation, reconstruction, scene, survey, textures, ui,
+};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::asset::{AssetMetaCheck, UnapprovedPathMode};
 use bevy::camera::RenderTarget;
@@ -29,6 +31,8 @@ pub struct RenderOverlays {
     pub directions: bool,
     /// Rebuild the model from this survey CSV first and show the reconstruction.
     pub reconstruct: Option<PathBuf>,
+    /// The state shown at each hotspot, by id (the others show today).
+    pub hotspot_states: std::collections::BTreeMap<String, String>,
 }
 
 /// Options of the windowed walkthrough.
@@ -116,12 +120,14 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         dome::DomePlugin,
         dome::development::DevelopmentPlugin,
         reconstruction::ReconstructionPlugin,
+        hotspots::HotspotPlugin,
         textures::TextureMipsPlugin,
         ui::UiPlugin,
         measure::window::MeasureWindowPlugin,
         dome::window::DomeWindowPlugin,
         dome::development_window::DevelopmentWindowPlugin,
         reconstruction::window::SurveyWindowPlugin,
+        hotspots::window::HotspotWindowPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
     .insert_resource(overlay)
@@ -209,7 +215,14 @@ pub fn render_to_png(
         density: overlays.density,
         ..default()
     })
-    .add_plugins((dome::DomePlugin, reconstruction::ReconstructionPlugin))
+    .add_plugins((
+        dome::DomePlugin,
+        reconstruction::ReconstructionPlugin,
+        hotspots::HotspotPlugin,
+    ))
+    .insert_resource(measure::session::SessionHotspotStates(
+        overlays.hotspot_states.clone(),
+    ))
     .insert_resource(overlay)
     .insert_resource(scene::CurrentScene(scene))
     .add_systems(

@@ -81,6 +81,11 @@ pub enum Command {
         #[arg(long, default_value_t = 1.0)]
         tile: f64,
     },
+    /// List a scene's hotspots: ids, titles and state names.
+    Hotspots {
+        /// Scene (.ron).
+        scene: PathBuf,
+    },
     /// Render one frame of a scene offscreen (no window needed) to a PNG.
     Render {
         /// Scene (.ron) or model (.glb, .gltf).
@@ -109,6 +114,12 @@ pub enum Command {
         /// Rebuild the model from this survey CSV first and render the reconstruction.
         #[arg(long)]
         reconstruct: Option<PathBuf>,
+        /// Render from this hotspot's view (its id; `cupola hotspots SCENE` lists them).
+        #[arg(long)]
+        hotspot: Option<String>,
+        /// The state to show at the hotspot (`today` or an alternative's name).
+        #[arg(long, requires = "hotspot", default_value = "today")]
+        state: String,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {
@@ -342,4 +353,53 @@ pub fn default_scene_path() -> PathBuf {
     } else {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/neoria.ron")
     }
+}
+
+/// The hotspots of a scene as `cupola hotspots` prints them: number, id, title, states.
+pub fn hotspot_list(scene: &cupola_core::io::scene::SceneDef) -> String {
+    if scene.hotspots.is_empty() {
+        return format!("{}: no hotspots\n", scene.name);
+    }
+    let mut out = String::new();
+    for (i, h) in scene.hotspots.iter().enumerate() {
+        out.push_str(&format!("{:>2}  {:<16} {}\n", i + 1, h.id, h.title));
+        for s in h.state_names() {
+            out.push_str(&format!("      state: {s}\n"));
+        }
+    }
+    out
+}
+
+/// Adds hotspot `id`'s view to the scene as a viewpoint and checks `state` is one of its
+/// states; returns the viewpoint's name.
+pub fn hotspot_view(
+    scene: &mut cupola_core::io::scene::SceneDef,
+    id: &str,
+    state: &str,
+) -> Result<String, String> {
+    let Some(h) = scene.hotspot(id) else {
+        let known: Vec<&str> = scene.hotspots.iter().map(|h| h.id.as_str()).collect();
+        return Err(format!(
+            "the scene has no hotspot `{id}` (it has: {})",
+            if known.is_empty() {
+                "none".to_owned()
+            } else {
+                known.join(", ")
+            }
+        ));
+    };
+    if h.state_index(state).is_none() {
+        return Err(format!(
+            "hotspot `{id}` has no state `{state}` (it has: {})",
+            h.state_names().join(", ")
+        ));
+    }
+    let name = format!("hotspot {id}");
+    let view = cupola_core::io::scene::Viewpoint {
+        name: name.clone(),
+        eye: h.view.eye,
+        target: h.view.target,
+    };
+    scene.viewpoints.push(view);
+    Ok(name)
 }

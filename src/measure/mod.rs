@@ -44,6 +44,7 @@ impl Plugin for MeasurePlugin {
         app.add_message::<PickAt>()
             .init_resource::<MeasureTool>()
             .init_resource::<Measurements>()
+            .init_resource::<session::SessionHotspotStates>()
             .init_resource::<MeasureStatus>()
             .init_resource::<crate::navigation::PointerOverUi>()
             .add_observer(click_to_pick)
@@ -54,7 +55,10 @@ impl Plugin for MeasurePlugin {
                     restore_session.run_if(resource_exists_and_changed::<CurrentScene>),
                     measure_shortcuts.run_if(resource_exists::<ButtonInput<KeyCode>>),
                     pick_points,
-                    save_session.run_if(resource_changed::<Measurements>),
+                    save_session.run_if(
+                        resource_changed::<Measurements>
+                            .or_eager(resource_changed::<session::SessionHotspotStates>),
+                    ),
                 )
                     .chain(),
             )

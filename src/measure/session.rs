@@ -1,8 +1,9 @@
-//! The session file: the measurements of a scene, kept between runs.
+//! The session file: the measurements of a scene and the state chosen at each of its hotspots,
+//! kept between runs.
 //!
 //! One RON file per scene (`<scene>.session.ron`) under the user's state directory
-//! ([`session_dir`]), written atomically whenever the measurements change and read back when
-//! the scene opens. An unreadable file is set aside (`.ron.unreadable`) rather than saved
+//! ([`session_dir`]), written atomically whenever the measurements or a hotspot's state change
+//! and read back when the scene opens. An unreadable file is set aside (`.ron.unreadable`) rather than saved
 //! over, and the user is told.
 
 use super::{MeasureStatus, MeasureTool, Measurements};
@@ -16,7 +17,15 @@ use std::path::PathBuf;
 struct Session {
     scene: String,
     measurements: Measurements,
+    /// The state shown at each hotspot, by hotspot id (older sessions have none).
+    #[serde(default)]
+    hotspot_states: std::collections::BTreeMap<String, String>,
 }
+
+/// The state chosen at each hotspot (id → state name), kept in the session file with the
+/// measurements; the hotspot plugin reads and sets it.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct SessionHotspotStates(pub std::collections::BTreeMap<String, String>);
 
 /// Writes the session of scene `scene` with `measurements` to `path`, atomically: a crash or
 /// a kill at any moment leaves the previous session or this one, never half of one.
@@ -25,9 +34,20 @@ pub fn write_session(
     scene: &str,
     measurements: &Measurements,
 ) -> Result<(), String> {
+    write_session_with(path, scene, measurements, &SessionHotspotStates::default())
+}
+
+/// [`write_session`] with the hotspots' states.
+pub fn write_session_with(
+    path: &std::path::Path,
+    scene: &str,
+    measurements: &Measurements,
+    hotspots: &SessionHotspotStates,
+) -> Result<(), String> {
     let session = Session {
         scene: scene.to_owned(),
         measurements: measurements.clone(),
+        hotspot_states: hotspots.0.clone(),
     };
     let text = ron::ser::to_string_pretty(&session, ron::ser::PrettyConfig::default())
         .map_err(|e| e.to_string())?;
@@ -37,9 +57,16 @@ pub fn write_session(
 /// The measurements of the session file at `path`; `Ok(None)` when there is none, an error
 /// saying why when it cannot be read.
 pub fn read_session(path: &std::path::Path) -> Result<Option<Measurements>, String> {
+    read_session_with(path).map(|s| s.map(|s| s.0))
+}
+
+/// The measurements and hotspot states of the session file at `path`.
+pub fn read_session_with(
+    path: &std::path::Path,
+) -> Result<Option<(Measurements, SessionHotspotStates)>, String> {
     match std::fs::read_to_string(path) {
         Ok(text) => ron::from_str::<Session>(&text)
-            .map(|s| Some(s.measurements))
+            .map(|s| Some((s.measurements, SessionHotspotStates(s.hotspot_states))))
             .map_err(|e| e.to_string()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(e.to_string()),
@@ -83,12 +110,18 @@ pub(super) fn restore_session(
     scene: Res<CurrentScene>,
     dir: Res<SessionDir>,
     mut list: ResMut<Measurements>,
+    mut hotspots: ResMut<SessionHotspotStates>,
     mut tool: ResMut<MeasureTool>,
     mut status: ResMut<MeasureStatus>,
 ) {
     tool.pending = None;
     let path = session_path(&dir.0, &scene.0.name);
-    *list = match read_session(&path) {
+    let found = read_session_with(&path);
+    *hotspots = match &found {
+        Ok(Some((_, h))) => h.clone(),
+        _ => SessionHotspotStates::default(),
+    };
+    *list = match found.map(|f| f.map(|f| f.0)) {
         Ok(found) => found.unwrap_or_default(),
         Err(e) => {
             // Keep the unreadable file for the user instead of saving over it.
@@ -112,14 +145,15 @@ pub(super) fn save_session(
     scene: Option<Res<CurrentScene>>,
     dir: Res<SessionDir>,
     list: Res<Measurements>,
+    hotspots: Res<SessionHotspotStates>,
     mut status: ResMut<MeasureStatus>,
 ) {
     let Some(scene) = scene else { return };
-    if list.is_added() {
+    if list.is_added() && hotspots.is_added() {
         return;
     }
     let path = session_path(&dir.0, &scene.0.name);
-    if let Err(e) = write_session(&path, &scene.0.name, &list) {
+    if let Err(e) = write_session_with(&path, &scene.0.name, &list, &hotspots) {
         status.0 = format!("cannot save the session: {e}");
     }
 }

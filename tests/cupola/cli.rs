@@ -427,3 +427,48 @@ fn cupola_reconstruct_refuses_bad_surveys_by_line_unless_lenient() {
     ]);
     assert!(!ok && err.contains("--origin"), "{err}");
 }
+
+#[test]
+fn cupola_hotspots_lists_ids_titles_and_states_and_render_checks_them() {
+    let (ok, out, err) = cupola_out(&["hotspots", "scenes/neoria.ron"]);
+    assert!(ok, "{err}");
+    for want in [
+        "vault_crown",
+        "The collapsed vault crown",
+        "state: today",
+        "state: Rebuilt crown in stone",
+        "west_door",
+        "east_patches",
+        "state: Stone masonry (drawing)",
+    ] {
+        assert!(out.contains(want), "{want:?} missing from:\n{out}");
+    }
+    let dir = temp_dir("cli-hotspot");
+    let png = dir.path().join("x.png");
+    let (ok, _, err) = cupola_out(&[
+        "render",
+        "scenes/neoria.ron",
+        "--hotspot",
+        "nave",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("no hotspot `nave`") && err.contains("vault_crown"),
+        "{err}"
+    );
+    let (ok, _, err) = cupola_out(&[
+        "render",
+        "scenes/neoria.ron",
+        "--hotspot",
+        "west_door",
+        "--state",
+        "bricked",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("no state `bricked`") && err.contains("Reopened (drawing)"),
+        "{err}"
+    );
+}

@@ -3,6 +3,7 @@
 mod cli;
 mod development;
 mod dome_plugin;
+mod hotspots;
 mod loader;
 mod look;
 mod measure;

@@ -106,7 +106,7 @@ fn test_scene() -> SceneDef {
             },
         ],
         spawn: Some("start".into()),
-        hidden_nodes: vec![],
+        hotspots: vec![],
         survey: None,
         dome: None,
         sun: Sun::default(),

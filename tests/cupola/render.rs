@@ -263,6 +263,17 @@ fn the_window_shows_the_panel_and_the_help_under_xvfb() {
     assert!(panel > 0.6, "no scene panel: {panel:.2}");
     let view = shot.fraction(0.3, 0.3, 0.6, 0.9, stone);
     assert!(view > 0.5, "no hall in the 3D view: {view:.2}");
+    // The Hotspots window is open, and the numbered markers stand in the view: the crown's
+    // in the gap, the west door's and the east wall's lower down.
+    let window = shot.fraction(0.24, 0.23, 0.52, 0.4, egui_grey);
+    assert!(window > 0.5, "no Hotspots window: {window:.2}");
+    let marker = |c: [u8; 3]| c[0] > 170 && c[1] < 70 && c[2] < 60;
+    let upper = shot.fraction(0.45, 0.05, 0.55, 0.15, marker);
+    let lower = shot.fraction(0.25, 0.5, 0.7, 0.7, marker);
+    assert!(
+        upper > 0.01 && lower > 0.001,
+        "markers: {upper:.4} {lower:.4}"
+    );
 }
 
 #[test]
@@ -446,4 +457,64 @@ fn the_survey_window_shows_the_reconstruction_under_xvfb() {
     assert!(window > 0.5, "no Survey window: {window:.2}");
     let view = shot.fraction(0.65, 0.6, 0.95, 0.9, stone);
     assert!(view > 0.5, "no hall beside the window: {view:.2}");
+}
+
+#[test]
+fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
+    let today = render_with(
+        "scenes/neoria.ron",
+        None,
+        "hotspot_crown_today.png",
+        &["--hotspot", "vault_crown", "--state", "today"],
+    );
+    let drawn = render_with(
+        "scenes/neoria.ron",
+        None,
+        "hotspot_crown_drawing.png",
+        &[
+            "--hotspot",
+            "vault_crown",
+            "--state",
+            "Rebuilt crown (drawing)",
+        ],
+    );
+    let built = render_with(
+        "scenes/neoria.ron",
+        None,
+        "hotspot_crown_stone.png",
+        &[
+            "--hotspot",
+            "vault_crown",
+            "--state",
+            "Rebuilt crown in stone",
+        ],
+    );
+    let (mut gap, mut filled_red, mut filled_stone, mut red_elsewhere) = (0, 0, 0, 0);
+    for y in 0..today.h {
+        for x in 0..today.w {
+            let (t, d, s) = (today.px(x, y), drawn.px(x, y), built.px(x, y));
+            if sky(t) {
+                gap += 1;
+                filled_red += restoration_red(d) as u32;
+                filled_stone += stone(s) as u32;
+            } else if restoration_red(d) {
+                red_elsewhere += 1;
+            }
+        }
+    }
+    let n = (today.w * today.h) as f32;
+    assert!(gap as f32 / n > 0.03, "no gap in today's crown");
+    assert!(
+        filled_red as f32 > 0.95 * gap as f32,
+        "{filled_red} of {gap} gap pixels red"
+    );
+    assert!(
+        filled_stone as f32 > 0.95 * gap as f32,
+        "{filled_stone} of {gap} in stone"
+    );
+    // Off the gap only the broken edge, which the new crown covers too.
+    assert!(
+        (red_elsewhere as f32) < 0.5 * gap as f32,
+        "{red_elsewhere} red pixels off a gap of {gap}"
+    );
 }

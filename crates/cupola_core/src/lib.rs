@@ -4,7 +4,9 @@
 //!
 //! The rooms, by the users' domains:
 //! - [`geometry`]: triangle meshes, their incidence, the BVH that every pick and walk casts on;
-//! - [`survey`]: total-station points, their CSV files, survey density;
+//! - [`survey`]: total-station points, their CSV files and codes, survey density, and the model
+//!   reconstructed from them;
+//! - [`restoration`]: hotspots and the states of their proposed restorations;
 //! - [`visit`]: walking physics, the camera model, picking with snapping, measurements;
 //! - [`dome`]: curvature, contours, sectors, zones and their report;
 //! - [`lighting`]: the lightmap atlas;
@@ -25,5 +27,6 @@ pub mod io;
 pub mod lighting;
 pub mod progress;
 pub mod raster;
+pub mod restoration;
 pub mod survey;
 pub mod visit;

@@ -30,13 +30,15 @@ use crate::survey::reconstruct::{
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
-/// Material slots of the hall's glTF, in order.
-pub const MATERIALS: [&str; 5] = ["stone", "paving", "cement", "sea", "restoration"];
+/// Material slots of the hall's glTF, in order. Proposed restorations are in the materials they
+/// would be built in (new stone, timber); the app draws them red when a hotspot says so.
+pub const MATERIALS: [&str; 6] = ["stone", "paving", "cement", "sea", "restoration", "timber"];
 const STONE: usize = 0;
 const PAVING: usize = 1;
 const CEMENT: usize = 2;
 const SEA: usize = 3;
 const RESTORATION: usize = 4;
+const TIMBER: usize = 5;
 
 /// The hall's dimensions, metres.
 #[derive(Clone, Debug, PartialEq)]
@@ -378,6 +380,8 @@ pub fn model(
         "restoration_vault_crown",
         "damage_cement_west_door",
         "restoration_west_door",
+        "damage_cement_patches_east",
+        "restoration_masonry_patches_east",
     ];
     parts.extend(
         procedural_parts(spec, MODEL_DETAIL)
@@ -426,6 +430,7 @@ fn procedural_parts(spec: &HallSpec, detail: Detail) -> Vec<Part> {
     parts.push(floor(spec, detail.ground_cell));
     parts.extend(quay_and_sea(spec, detail.ground_cell));
     parts.extend(west_door_states(spec, cell));
+    parts.extend(cement_patches(spec));
     parts
 }
 
@@ -657,6 +662,38 @@ fn rubble(part: &mut Part, spec: &HallSpec) {
     }
 }
 
+/// Patches of cement on the east wall's inner face (today) and the stone masonry that would
+/// replace them (restored), each a few centimetres proud of the wall so neither fights it.
+fn cement_patches(spec: &HallSpec) -> Vec<Part> {
+    // (z centre, bottom, width, height), metres.
+    let patches = [
+        (-41.2, 0.9, 1.6, 1.1),
+        (-39.0, 2.2, 1.1, 0.8),
+        (-37.4, 0.5, 1.3, 1.5),
+    ];
+    let x = spec.half_width;
+    let mut today = Part::new("damage_cement_patches_east", CEMENT);
+    let mut restored = Part::new("restoration_masonry_patches_east", RESTORATION);
+    // The new masonry stands in front of the cement, so a see-through drawing of it shows over
+    // the patches it replaces.
+    for (part, proud) in [(&mut today, 0.015), (&mut restored, 0.03)] {
+        for &(z, y0, w, h) in &patches {
+            let (z0, z1) = (z - w / 2.0, z + w / 2.0);
+            part.quad(
+                [
+                    Vec3::new(x - proud, y0, z1),
+                    Vec3::new(x - proud, y0, z0),
+                    Vec3::new(x - proud, y0 + h, z0),
+                    Vec3::new(x - proud, y0 + h, z1),
+                ],
+                Vec3::NEG_X,
+                0.5,
+            );
+        }
+    }
+    vec![today, restored]
+}
+
 /// The west door today (blocked with cement) and restored (reopened, new timber leaves).
 fn west_door_states(spec: &HallSpec, cell: f32) -> Vec<Part> {
     let o = spec.west_door;
@@ -686,7 +723,7 @@ fn west_door_states(spec: &HallSpec, cell: f32) -> Vec<Part> {
             cell,
         );
     }
-    let mut leaves = Part::new("restoration_west_door", RESTORATION);
+    let mut leaves = Part::new("restoration_west_door", TIMBER);
     let leaf = o.half_width - 0.02;
     for side in [-1.0f32, 1.0] {
         // Each leaf hinges at the inner face and stands open against the hall.

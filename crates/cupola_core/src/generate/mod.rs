@@ -167,8 +167,9 @@ fn hall_document(parts: Vec<surface::Part>, textured: bool) -> Document {
         material(arsenal::MATERIALS[1], [1.0, 1.0, 1.0, 1.0], 0.9, paving),
         material(arsenal::MATERIALS[2], [0.62, 0.62, 0.60, 1.0], 0.95, None),
         material(arsenal::MATERIALS[3], [0.06, 0.20, 0.30, 1.0], 0.12, None),
-        // Proposed restorations are drawn in red, as the restoration drawings are.
-        material(arsenal::MATERIALS[4], [1.0, 0.32, 0.26, 1.0], 0.8, stone),
+        // New masonry: the same stone, a shade fresher than the old.
+        material(arsenal::MATERIALS[4], [1.0, 0.97, 0.92, 1.0], 0.8, stone),
+        material(arsenal::MATERIALS[5], [0.42, 0.27, 0.15, 1.0], 0.7, None),
     ];
     let images = if textured {
         [

@@ -1,8 +1,9 @@
 //! Scenes are data: a monument, where it stands, and how to look at it.
 //!
 //! A scene file (`scenes/*.ron`, RON via serde) names the models (glTF 2.0 files placed in the
-//! scene's CRS), the georeference, the viewpoints, the spawn viewpoint, nodes hidden at start
-//! (proposed restorations until a hotspot shows them), the survey point file and the sun.
+//! scene's CRS), the georeference, the viewpoints, the spawn viewpoint, the hotspots (today's
+//! nodes and each proposed restoration's: those start hidden, see
+//! [`crate::restoration::hotspots`]), the survey point file and the sun.
 //! Paths are relative to the scene file. [`load`] parses and validates in one go and every
 //! error names the file, line, column and field:
 //!
@@ -23,6 +24,7 @@
 //! ```
 
 use crate::georef::{Enh, Georef, finite};
+use crate::restoration::hotspots::Presentation;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -41,9 +43,9 @@ pub struct SceneDef {
     /// The viewpoint the walkthrough starts at; the first viewpoint when absent.
     #[serde(default)]
     pub spawn: Option<String>,
-    /// glTF node names hidden at start, e.g. the proposed restorations.
+    /// Places where today's fabric and proposed restorations are shown in turn.
     #[serde(default)]
-    pub hidden_nodes: Vec<String>,
+    pub hotspots: Vec<crate::restoration::hotspots::Hotspot>,
     #[serde(default)]
     pub survey: Option<SurveyDef>,
     #[serde(default)]
@@ -201,6 +203,15 @@ impl SceneDef {
         self.viewpoints.iter().find(|v| v.name == name)
     }
 
+    /// The glTF nodes hidden at start: the proposed restorations of every hotspot.
+    pub fn hidden_at_start(&self) -> std::collections::BTreeSet<String> {
+        crate::restoration::hotspots::hidden_at_start(&self.hotspots)
+    }
+
+    pub fn hotspot(&self, id: &str) -> Option<&crate::restoration::hotspots::Hotspot> {
+        self.hotspots.iter().find(|h| h.id == id)
+    }
+
     /// A default scene around a user's own glTF model: no CRS, no viewpoints (the app frames
     /// the model once it is loaded).
     pub fn for_model(model: &Path) -> SceneDef {
@@ -218,7 +229,7 @@ impl SceneDef {
             }],
             viewpoints: Vec::new(),
             spawn: None,
-            hidden_nodes: Vec::new(),
+            hotspots: Vec::new(),
             dome: None,
             survey: None,
             sun: Sun::default(),
@@ -330,7 +341,17 @@ pub fn expected_form(field: &str) -> Option<&'static str> {
         "viewpoints" => {
             "a list of viewpoints: `[(name: \"…\", eye: (e: …, n: …, h: …), target: (e: …, n: …, h: …)), …]`"
         }
-        "hidden_nodes" => "a list of node names in quotes: `[\"restoration_west_door\", …]`",
+        "today" | "nodes" => "a list of node names in quotes: `[\"restoration_west_door\", …]`",
+        "hotspots" => {
+            "a list of hotspots: `[(id: \"…\", title: \"…\", anchor: (e: …, n: …, h: …), view: (eye: …, target: …), today: [\"…\"], alternatives: [(name: \"…\", nodes: [\"…\"])]), …]`"
+        }
+        "alternatives" => {
+            "a list of alternatives: `[(name: \"Restored\", nodes: [\"…\"], presentation: AsBuilt), …]`"
+        }
+        "presentation" => "`Highlighted(colour: (0.9, 0.08, 0.05), opacity: 1.0)` or `AsBuilt`",
+        "anchor" => "a point in the scene's CRS, in metres: `(e: 502130.0, n: 3929240.0, h: 0.6)`",
+        "view" => "`(eye: (e: …, n: …, h: …), target: (e: …, n: …, h: …))`",
+        "id" | "title" | "description" => "text in quotes: `\"west_door\"`",
         "heading_deg" | "azimuth_deg" | "elevation_deg" => "an angle in degrees: `90.0`",
         "scale" => "a positive number: `1.0`",
         "accuracy_mm" => "a positive number of millimetres: `5.0`",
@@ -406,12 +427,120 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<Vec<String>, Sc
             ),
         ));
     }
-    for (i, n) in scene.hidden_nodes.iter().enumerate() {
-        if !node_names.contains(n) {
+    let mut ids = std::collections::BTreeSet::new();
+    for (i, h) in scene.hotspots.iter().enumerate() {
+        // Errors inside a hotspot are located from its id on: the offending value, else the
+        // field's key, else the id.
+        let fail_at = |field: String, needle: Option<&str>, message: String| {
+            let start = text.find(&format!("\"{}\"", h.id)).unwrap_or(0);
+            let rest = &text[start..];
+            let at_offset = |offset: usize| {
+                let before = &text[..offset];
+                let line = before.matches('\n').count() + 1;
+                (line, offset - before.rfind('\n').map_or(0, |p| p + 1) + 1)
+            };
+            let position = needle
+                .and_then(|n| rest.find(&format!("\"{n}\"")).map(|p| at_offset(start + p)))
+                .or_else(|| {
+                    let before = &text[..start];
+                    let (line0, col0) = (
+                        before.matches('\n').count(),
+                        start - before.rfind('\n').map_or(0, |p| p + 1),
+                    );
+                    locate(rest, &field, None)
+                        .map(|(l, c)| (l + line0, if l == 1 { c + col0 } else { c }))
+                })
+                .or(Some(at_offset(start)));
+            SceneError {
+                file: file.to_owned(),
+                position,
+                field,
+                message,
+            }
+        };
+        if !ids.insert(h.id.as_str()) {
             return Err(fail(
-                format!("hidden_nodes[{i}]"),
-                Some(n),
-                format!("no node of the scene's models is named `{n}`"),
+                format!("hotspots[{i}].id"),
+                Some(&h.id),
+                format!("hotspot `{}` is defined twice", h.id),
+            ));
+        }
+        if h.alternatives.is_empty() {
+            return Err(fail_at(
+                format!("hotspots[{i}].alternatives"),
+                None,
+                format!(
+                    "hotspot `{}` has no alternative to compare with today",
+                    h.id
+                ),
+            ));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for (k, a) in h.alternatives.iter().enumerate() {
+            if a.nodes.is_empty() {
+                return Err(fail_at(
+                    format!("hotspots[{i}].alternatives[{k}].nodes"),
+                    None,
+                    format!(
+                        "alternative `{}` of hotspot `{}` names no node",
+                        a.name, h.id
+                    ),
+                ));
+            }
+            if a.name
+                .eq_ignore_ascii_case(crate::restoration::hotspots::TODAY)
+                || !names.insert(a.name.to_lowercase())
+            {
+                return Err(fail_at(
+                    format!("hotspots[{i}].alternatives[{k}].name"),
+                    Some(&a.name),
+                    format!(
+                        "hotspot `{}` has two states named `{}` (`today` is always the first)",
+                        h.id, a.name
+                    ),
+                ));
+            }
+            if let Presentation::Highlighted { colour, opacity } = a.presentation
+                && !(colour.iter().all(|c| (0.0..=1.0).contains(c))
+                    && opacity > 0.0
+                    && opacity <= 1.0)
+            {
+                return Err(fail_at(
+                    format!("hotspots[{i}].alternatives[{k}].presentation"),
+                    None,
+                    format!(
+                        "a highlight takes colour channels in 0–1 and an opacity in (0, 1], not {colour:?} and {opacity}"
+                    ),
+                ));
+            }
+        }
+        let unknown: Vec<&str> = h
+            .nodes()
+            .into_iter()
+            .filter(|n| !node_names.contains(*n))
+            .collect();
+        if let Some(first) = unknown.first() {
+            let quoted: Vec<String> = unknown.iter().map(|n| format!("`{n}`")).collect();
+            return Err(fail_at(
+                format!("hotspots[{i}]"),
+                Some(first),
+                format!(
+                    "hotspot `{}` names {} that no model of the scene has: {}",
+                    h.id,
+                    if unknown.len() == 1 {
+                        "a node"
+                    } else {
+                        "nodes"
+                    },
+                    quoted.join(", ")
+                ),
+            ));
+        }
+        if (h.view.eye.to_dvec3() - h.view.target.to_dvec3()).length() < 1e-3 {
+            return Err(fail_at(
+                format!("hotspots[{i}].view.target"),
+                None,
+                format!("hotspot `{}` looks at its own eye point", h.id),
             ));
         }
     }

@@ -50,6 +50,8 @@ fn the_hall_has_every_named_node_with_lightmap_uvs() {
         "damage_cement_west_door",
         "restoration_vault_crown",
         "restoration_west_door",
+        "damage_cement_patches_east",
+        "restoration_masonry_patches_east",
     ] {
         assert!(
             names.contains(&want),

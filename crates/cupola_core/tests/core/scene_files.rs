@@ -12,10 +12,22 @@ fn the_bundled_scene_loads_and_matches_the_generator() {
     assert_eq!(s.spawn_viewpoint().unwrap().name, "entrance");
     assert!(s.viewpoints.len() >= 5);
     assert!(s.resolve(&s.models[0].path).exists());
+    // What starts hidden follows from the hotspots: every proposal, and nothing else.
     assert_eq!(
-        s.hidden_nodes,
-        ["restoration_vault_crown", "restoration_west_door"]
+        s.hidden_at_start(),
+        [
+            "restoration_masonry_patches_east",
+            "restoration_vault_crown",
+            "restoration_west_door"
+        ]
+        .map(String::from)
+        .into()
     );
+    assert_eq!(s.hotspots.len(), 3);
+    for h in &s.hotspots {
+        assert!(h.description.contains("\n\n"), "{}: one paragraph", h.id);
+        assert!(h.state_names().len() >= 3, "{}", h.id);
+    }
     assert_eq!(s.survey.as_ref().unwrap().accuracy_mm, 5.0);
 }
 
@@ -207,16 +219,103 @@ fn a_malformed_gltf_is_named() {
     );
 }
 
-#[test]
-fn a_hidden_node_must_exist() {
-    let text = template().replace(
+/// The template with one hotspot; `today` and `alternatives` as given.
+fn with_hotspot(id: &str, today: &str, alternatives: &str) -> String {
+    template().replace(
         "spawn: \"a\",",
-        "spawn: \"a\",\n    hidden_nodes: [\"vault\", \"no_such_node\"],",
+        &format!(
+            r#"spawn: "a",
+    hotspots: [
+        (
+            id: "crown",
+            title: "Crown",
+            anchor: (e: 502130.0, n: 3929269.0, h: 12.6),
+            view: (eye: (e: 502133.0, n: 3929262.0, h: 2.3), target: (e: 502130.0, n: 3929269.0, h: 11.6)),
+            today: ["damage_vault_collapse"],
+            alternatives: [(name: "Rebuilt", nodes: ["restoration_vault_crown"])],
+        ),
+        (
+            id: "{id}",
+            title: "Second",
+            anchor: (e: 502130.0, n: 3929269.0, h: 1.0),
+            view: (eye: (e: 502133.0, n: 3929262.0, h: 2.3), target: (e: 502130.0, n: 3929269.0, h: 1.6)),
+            today: {today},
+            alternatives: {alternatives},
+        ),
+    ],"#
+        ),
+    )
+}
+
+#[test]
+fn hotspots_must_name_nodes_that_exist_once_each_with_an_alternative() {
+    let good = with_hotspot(
+        "door",
+        r#"["damage_cement_west_door"]"#,
+        r#"[(name: "Open", nodes: ["restoration_west_door"], presentation: AsBuilt)]"#,
     );
-    let e = expect_error("nodes", &text);
-    assert_eq!(e.field, "hidden_nodes[1]");
-    assert!(e.message.contains("no_such_node"), "{e}");
-    assert_eq!(e.position.map(|p| p.0), Some(10), "{e}");
+    let s = load_text("hotspots-good", &good).unwrap();
+    assert_eq!(s.hotspots[1].state_names(), ["today", "Open"]);
+    // Unknown nodes: every one named, at the line of the first.
+    let text = with_hotspot(
+        "door",
+        r#"["damage_cement_west_door", "no_such_infill"]"#,
+        r#"[(name: "Open", nodes: ["restoration_west_door", "no_such_leaf"])]"#,
+    );
+    let e = expect_error("hotspots-nodes", &text);
+    assert_eq!(e.field, "hotspots[1]");
+    assert!(
+        e.message.contains("`no_such_infill`, `no_such_leaf`") && e.message.contains("door"),
+        "{e}"
+    );
+    let line = text
+        .lines()
+        .position(|l| l.contains("no_such_infill"))
+        .unwrap()
+        + 1;
+    assert_eq!(e.position.map(|p| p.0), Some(line), "{e}");
+    // A second hotspot with the same id.
+    let e = expect_error(
+        "hotspots-dup",
+        &with_hotspot("crown", "[]", r#"[(name: "X", nodes: ["vault"])]"#),
+    );
+    assert!(e.message.contains("`crown` is defined twice"), "{e}");
+    assert_eq!(e.field, "hotspots[1].id");
+    // No alternative, or one that names nothing, or one called `today`.
+    let e = expect_error("hotspots-none", &with_hotspot("door", "[]", "[]"));
+    assert!(e.message.contains("no alternative"), "{e}");
+    let e = expect_error(
+        "hotspots-empty",
+        &with_hotspot("door", "[]", r#"[(name: "Open", nodes: [])]"#),
+    );
+    assert!(
+        e.message.contains("names no node") && e.field.ends_with("nodes"),
+        "{e}"
+    );
+    let e = expect_error(
+        "hotspots-today",
+        &with_hotspot("door", "[]", r#"[(name: "Today", nodes: ["vault"])]"#),
+    );
+    assert!(e.message.contains("two states named"), "{e}");
+    // A colour out of range.
+    let e = expect_error(
+        "hotspots-colour",
+        &with_hotspot(
+            "door",
+            "[]",
+            r#"[(name: "Open", nodes: ["vault"], presentation: Highlighted(colour: (2.0, 0.0, 0.0), opacity: 1.0))]"#,
+        ),
+    );
+    assert!(e.message.contains("colour"), "{e}");
+    // `hidden_nodes` is gone: one way to say what starts hidden.
+    let e = expect_error(
+        "hidden",
+        &template().replace(
+            "spawn: \"a\",",
+            "spawn: \"a\",\n    hidden_nodes: [\"vault\"],",
+        ),
+    );
+    assert!(e.message.contains("hidden_nodes"), "{e}");
 }
 
 #[test]

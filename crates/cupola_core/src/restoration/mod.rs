@@ -1,0 +1,3 @@
+//! Restoration proposals: hotspots on the monument and the states an authority compares.
+
+pub mod hotspots;

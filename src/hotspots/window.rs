@@ -1,0 +1,175 @@
+//! The Hotspots window and the numbered markers: the list of the scene's hotspots, the card
+//! of the open one (its title, description and states), the global toggles, and a numbered
+//! marker at each anchor in the 3D view — a fixed size on screen, so readable at any
+//! distance, dimmed when the fabric hides it. Clicking a marker or a list entry glides to the
+//! hotspot's view and opens its card.
+//!
+//! Part of the UI, so left out of headless tests; everything it does goes through the hotspot
+//! plugin's messages and resources.
+
+use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
+use crate::navigation::{NavCamera, PointerOverUi};
+use crate::scene::{CollisionWorld, CurrentScene};
+use crate::ui::{UiSystems, ViewRect};
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+
+/// Adds the Hotspots window and the markers to the UI.
+pub struct HotspotWindowPlugin;
+
+impl Plugin for HotspotWindowPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            EguiPrimaryContextPass,
+            draw_hotspots_ui.in_set(UiSystems::Windows),
+        );
+    }
+}
+
+/// What the window shows and the requests it sends.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct HotspotUi<'w> {
+    states: Res<'w, HotspotStates>,
+    display: ResMut<'w, HotspotDisplay>,
+    choose: MessageWriter<'w, ChooseState>,
+    all: MessageWriter<'w, AllStates>,
+    fly: MessageWriter<'w, FlyToHotspot>,
+}
+
+/// Restoration red for the markers and the card's accent.
+const RED: egui::Color32 = egui::Color32::from_rgb(200, 40, 30);
+
+fn draw_hotspots_ui(
+    mut contexts: EguiContexts,
+    mut h: HotspotUi,
+    mut over: ResMut<PointerOverUi>,
+    scene: Option<Res<CurrentScene>>,
+    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
+    world: Option<Res<CollisionWorld>>,
+    view_rect: Res<ViewRect>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?.clone();
+    let Some(scene) = scene else { return Ok(()) };
+    let hotspots = &scene.0.hotspots;
+    if hotspots.is_empty() {
+        return Ok(());
+    }
+    // Open from the start: hotspots are what a scene that has them is presented for.
+    egui::Window::new("Hotspots")
+        .default_pos(egui::pos2(285.0, 160.0))
+        .default_open(true)
+        .resizable(true)
+        .show(&ctx, |ui| {
+            ui.set_min_width(380.0);
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut h.display.markers, "markers");
+                if ui.button("Everything as today").clicked() {
+                    h.all.write(AllStates::Today);
+                }
+                if ui.button("Everything restored").clicked() {
+                    h.all.write(AllStates::Restored);
+                }
+            });
+            ui.separator();
+            for (i, spot) in hotspots.iter().enumerate() {
+                let state = h.states.choices.get(i).copied().unwrap_or(0);
+                let label = format!(
+                    "{}  {}  — {}",
+                    i + 1,
+                    spot.title,
+                    spot.state_names()[state.min(spot.alternatives.len())]
+                );
+                if ui
+                    .selectable_label(h.states.open == Some(i), label)
+                    .clicked()
+                {
+                    h.fly.write(FlyToHotspot(i));
+                }
+            }
+            if let Some(i) = h.states.open
+                && let Some(spot) = hotspots.get(i)
+            {
+                ui.separator();
+                ui.heading(egui::RichText::new(&spot.title).color(RED));
+                for paragraph in spot.description.split("\n\n") {
+                    let text = paragraph.split_whitespace().collect::<Vec<_>>().join(" ");
+                    if !text.is_empty() {
+                        ui.label(text);
+                    }
+                }
+                ui.horizontal_wrapped(|ui| {
+                    let current = h.states.choices.get(i).copied().unwrap_or(0);
+                    for (k, name) in spot.state_names().iter().enumerate() {
+                        let label = if k == 0 { "Today" } else { name };
+                        if ui.selectable_label(current == k, label).clicked() {
+                            h.choose.write(ChooseState {
+                                hotspot: i,
+                                state: k,
+                            });
+                        }
+                    }
+                });
+            }
+        });
+    if h.display.markers
+        && let Some((transform, projection)) = cameras.iter().next()
+    {
+        let viewport = ctx.content_rect();
+        let size = Vec2::new(viewport.width(), viewport.height());
+        let camera = crate::picking::camera_view(transform.to_matrix(), projection, size);
+        let eye = transform.translation;
+        let clip = view_rect.0.unwrap_or(viewport);
+        for (i, spot) in hotspots.iter().enumerate() {
+            let anchor = scene.0.georeference.to_local(spot.anchor);
+            let Some(s) = camera.project(anchor) else {
+                continue;
+            };
+            let at = egui::pos2(s.x, s.y);
+            if !clip.contains(at) {
+                continue;
+            }
+            // Hidden behind the fabric (a little short of the anchor, which sits on it).
+            let hidden = world.as_deref().is_some_and(|w| {
+                let to = anchor - eye;
+                let d = to.length();
+                d > 0.5
+                    && w.bvh
+                        .cast(
+                            &cupola_core::geometry::bvh::Ray::new(eye, to / d),
+                            0.0,
+                            d - 0.3,
+                        )
+                        .is_some()
+            });
+            let clicked = egui::Area::new(egui::Id::new(("hotspot_marker", i)))
+                .fixed_pos(at - egui::vec2(13.0, 13.0))
+                .order(egui::Order::Middle)
+                .show(&ctx, |ui| {
+                    let (rect, response) =
+                        ui.allocate_exact_size(egui::vec2(26.0, 26.0), egui::Sense::click());
+                    let alpha = if hidden { 90 } else { 255 };
+                    let fill = egui::Color32::from_rgba_unmultiplied(200, 40, 30, alpha);
+                    ui.painter().circle(
+                        rect.center(),
+                        12.0,
+                        fill,
+                        egui::Stroke::new(2.0, egui::Color32::from_white_alpha(alpha)),
+                    );
+                    ui.painter().text(
+                        rect.center(),
+                        egui::Align2::CENTER_CENTER,
+                        (i + 1).to_string(),
+                        egui::FontId::proportional(15.0),
+                        egui::Color32::from_white_alpha(alpha),
+                    );
+                    response.on_hover_text(&spot.title).clicked()
+                })
+                .inner;
+            if clicked {
+                h.fly.write(FlyToHotspot(i));
+            }
+        }
+    }
+    over.pointer |= ctx.is_pointer_over_egui();
+    Ok(())
+}

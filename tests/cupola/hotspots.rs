@@ -1,0 +1,198 @@
+//! Headless ECS tests of the hotspot plugin: MinimalPlugins + assets + the plugin (with
+//! navigation for the glide, the measure plugin for the session), over node entities named as
+//! the hall's glTF nodes are.
+
+use super::{root, temp_dir};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use cupola::hotspots::{AllStates, ChooseState, FlyToHotspot, HotspotPlugin, HotspotStates};
+use cupola::measure::SessionDir;
+use cupola::navigation::{NavCamera, NavMode, NavigationPlugin, TRANSITION_SECS};
+use cupola::scene::{CollisionWorld, CurrentScene, SceneStatus};
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+const DT: f32 = 1.0 / 60.0;
+
+/// The app and each hall node's entity (a named node with one child surface).
+fn app(session: Option<&std::path::Path>) -> (App, BTreeMap<String, Entity>) {
+    let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+            DT,
+        )))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .add_plugins((HotspotPlugin, NavigationPlugin))
+        .insert_resource(SceneStatus::Ready { triangles: 0 })
+        .insert_resource(CollisionWorld::new(super::hall_today()));
+    if let Some(dir) = session {
+        app.add_plugins((cupola::survey::SurveyPlugin, cupola::measure::MeasurePlugin))
+            .insert_resource(SessionDir(dir.to_owned()));
+    }
+    app.insert_resource(CurrentScene(scene));
+    app.world_mut().spawn((
+        NavCamera {
+            mode: NavMode::Orbit,
+            ..default()
+        },
+        Transform::default(),
+    ));
+    let names = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb"))
+        .unwrap()
+        .into_iter()
+        .map(|m| m.name);
+    let stone = app
+        .world_mut()
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    let mut nodes = BTreeMap::new();
+    for name in names {
+        let world = app.world_mut();
+        let mesh = world.resource_mut::<Assets<Mesh>>().add(Cuboid::default());
+        let surface = world
+            .spawn((Mesh3d(mesh), MeshMaterial3d(stone.clone())))
+            .id();
+        let node = world
+            .spawn((Name::new(name.clone()), Visibility::Inherited))
+            .add_child(surface)
+            .id();
+        nodes.insert(name, node);
+    }
+    app.update();
+    app.update();
+    (app, nodes)
+}
+
+fn visible(app: &App, nodes: &BTreeMap<String, Entity>) -> BTreeMap<String, bool> {
+    nodes
+        .iter()
+        .map(|(n, e)| {
+            (
+                n.clone(),
+                app.world().get::<Visibility>(*e) != Some(&Visibility::Hidden),
+            )
+        })
+        .collect()
+}
+
+fn surface_material(app: &App, node: Entity) -> Handle<StandardMaterial> {
+    let child = app.world().get::<Children>(node).unwrap()[0];
+    app.world()
+        .get::<MeshMaterial3d<StandardMaterial>>(child)
+        .unwrap()
+        .0
+        .clone()
+}
+
+#[test]
+fn choosing_a_state_changes_exactly_the_nodes_it_lists_in_one_frame() {
+    let (mut app, nodes) = app(None);
+    let today = visible(&app, &nodes);
+    // Today: the damage shows, every proposal is hidden.
+    assert!(today["damage_vault_collapse"] && today["damage_cement_west_door"]);
+    assert!(!today["restoration_vault_crown"] && !today["restoration_west_door"]);
+    assert!(!today["restoration_masonry_patches_east"]);
+    let plain = surface_material(&app, nodes["restoration_vault_crown"]);
+    // The crown rebuilt, drawn in red: two nodes change, in the next frame, nothing else.
+    app.world_mut().write_message(ChooseState {
+        hotspot: 0,
+        state: 1,
+    });
+    app.update();
+    let after = visible(&app, &nodes);
+    let changed: Vec<&String> = after
+        .iter()
+        .filter(|(n, v)| today[*n] != **v)
+        .map(|(n, _)| n)
+        .collect();
+    assert_eq!(
+        changed,
+        ["damage_vault_collapse", "restoration_vault_crown"],
+        "{after:?}"
+    );
+    let red = surface_material(&app, nodes["restoration_vault_crown"]);
+    assert_ne!(red, plain, "the drawing is not highlighted");
+    let colour = app
+        .world()
+        .resource::<Assets<StandardMaterial>>()
+        .get(&red)
+        .unwrap()
+        .base_color
+        .to_linear();
+    assert!(colour.red > 0.8 && colour.green < 0.2, "{colour:?}");
+    // In stone: the same node, its own material.
+    app.world_mut().write_message(ChooseState {
+        hotspot: 0,
+        state: 2,
+    });
+    app.update();
+    app.update();
+    assert_eq!(
+        surface_material(&app, nodes["restoration_vault_crown"]),
+        plain
+    );
+    assert!(visible(&app, &nodes)["restoration_vault_crown"]);
+    // Everything restored, then everything as today again.
+    app.world_mut().write_message(AllStates::Restored);
+    app.update();
+    let all = visible(&app, &nodes);
+    assert!(all["restoration_west_door"] && !all["damage_cement_west_door"]);
+    assert!(all["restoration_masonry_patches_east"] && !all["damage_cement_patches_east"]);
+    app.world_mut().write_message(AllStates::Today);
+    app.update();
+    assert_eq!(visible(&app, &nodes), today);
+    // A state that does not exist changes nothing.
+    app.world_mut().write_message(ChooseState {
+        hotspot: 0,
+        state: 9,
+    });
+    app.update();
+    assert_eq!(app.world().resource::<HotspotStates>().choices, [0, 0, 0]);
+}
+
+#[test]
+fn flying_to_a_hotspot_glides_to_its_view_and_opens_its_card() {
+    let (mut app, _) = app(None);
+    app.world_mut().write_message(FlyToHotspot(1));
+    for _ in 0..((TRANSITION_SECS + 0.2) / DT) as usize {
+        app.update();
+    }
+    let scene = app.world().resource::<CurrentScene>().0.clone();
+    let h = &scene.hotspots[1];
+    let g = &scene.georeference;
+    let mut q = app.world_mut().query::<(&NavCamera, &Transform)>();
+    let (_, t) = q.single(app.world()).unwrap();
+    assert!(
+        t.translation.distance(g.to_local(h.view.eye)) < 1e-3,
+        "{t:?}"
+    );
+    let want = (g.to_local(h.view.target) - g.to_local(h.view.eye)).normalize();
+    assert!(t.forward().as_vec3().dot(want) > 0.9999, "{t:?}");
+    assert_eq!(app.world().resource::<HotspotStates>().open, Some(1));
+}
+
+#[test]
+fn the_chosen_states_survive_a_restart() {
+    let dir = temp_dir("hotspot-session");
+    {
+        let (mut app, _) = app(Some(dir.path()));
+        app.world_mut().write_message(ChooseState {
+            hotspot: 1,
+            state: 2,
+        });
+        app.update();
+        app.update();
+    }
+    let session =
+        std::fs::read_to_string(dir.path().join("neoria_arsenal_hall.session.ron")).unwrap();
+    assert!(
+        session.contains("\"west_door\": \"Reopened, timber leaves\""),
+        "{session}"
+    );
+    let (app, nodes) = app(Some(dir.path()));
+    assert_eq!(app.world().resource::<HotspotStates>().choices, [0, 2, 0]);
+    let v = visible(&app, &nodes);
+    assert!(v["restoration_west_door"] && !v["damage_cement_west_door"]);
+}
