@@ -9,10 +9,13 @@
 //! [`ChooseState`] picks a state, [`AllStates`] sets every hotspot to today or to its first
 //! alternative, [`FlyToHotspot`] glides the camera to a hotspot's view. The choices are kept
 //! in the session file ([`crate::measure::session::SessionHotspotStates`]) and restored when
-//! the scene opens. The Hotspots window and the numbered markers are in [`window`].
+//! the scene opens. [`deviation::ShowDeviation`] colours an alternative by how far it departs
+//! from today's fabric ([`deviation`]). The Hotspots window and the numbered markers are in
+//! [`window`].
 //!
 //! Limits: a state shows or hides whole nodes; a node two hotspots name follows the later one.
 
+pub mod deviation;
 pub mod window;
 
 use crate::look::{LookLayer, LookRequest};
@@ -30,6 +33,9 @@ impl Plugin for HotspotPlugin {
             app.add_plugins(crate::look::LookPlugin);
         }
         app.add_message::<ChooseState>()
+            .add_message::<deviation::ShowDeviation>()
+            .add_message::<deviation::HideDeviation>()
+            .init_resource::<deviation::Deviations>()
             .add_message::<AllStates>()
             .add_message::<FlyToHotspot>()
             .init_resource::<HotspotStates>()
@@ -45,6 +51,18 @@ impl Plugin for HotspotPlugin {
                 )
                     .chain()
                     .after(crate::scene::SceneSystems),
+            )
+            .add_systems(
+                Update,
+                (
+                    hide_deviation_on_change,
+                    deviation::start_deviation,
+                    deviation::finish_deviation,
+                )
+                    .chain()
+                    .after(apply_states)
+                    .run_if(resource_exists::<Assets<Mesh>>)
+                    .run_if(resource_exists::<Assets<StandardMaterial>>),
             );
     }
 }
@@ -248,6 +266,20 @@ fn apply_states(
                 }
             }
         }
+    }
+}
+
+/// A map is of the state it was made for: another choice takes it off.
+fn hide_deviation_on_change(
+    states: Res<HotspotStates>,
+    runs: Res<deviation::Deviations>,
+    mut hide: MessageWriter<deviation::HideDeviation>,
+) {
+    if let Some(((h, s), _)) = &runs.shown
+        && states.is_changed()
+        && states.choices.get(*h) != Some(s)
+    {
+        hide.write(deviation::HideDeviation);
     }
 }
 

@@ -7,6 +7,7 @@
 //! Part of the UI, so left out of headless tests; everything it does goes through the hotspot
 //! plugin's messages and resources.
 
+use super::deviation::{Deviations, HideDeviation, ShowDeviation};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::{CollisionWorld, CurrentScene};
@@ -34,6 +35,9 @@ pub struct HotspotUi<'w> {
     choose: MessageWriter<'w, ChooseState>,
     all: MessageWriter<'w, AllStates>,
     fly: MessageWriter<'w, FlyToHotspot>,
+    deviations: Res<'w, Deviations>,
+    show_map: MessageWriter<'w, ShowDeviation>,
+    hide_map: MessageWriter<'w, HideDeviation>,
 }
 
 /// Restoration red for the markers and the card's accent.
@@ -97,8 +101,8 @@ fn draw_hotspots_ui(
                         ui.label(text);
                     }
                 }
+                let current = h.states.choices.get(i).copied().unwrap_or(0);
                 ui.horizontal_wrapped(|ui| {
-                    let current = h.states.choices.get(i).copied().unwrap_or(0);
                     for (k, name) in spot.state_names().iter().enumerate() {
                         let label = if k == 0 { "Today" } else { name };
                         if ui.selectable_label(current == k, label).clicked() {
@@ -109,6 +113,9 @@ fn draw_hotspots_ui(
                         }
                     }
                 });
+                if current > 0 {
+                    deviation_row(ui, &mut h, i, current);
+                }
             }
         });
     if h.display.markers
@@ -172,4 +179,82 @@ fn draw_hotspots_ui(
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
+}
+
+/// The deviation map of the state shown: the button (or the run's progress), the figures and
+/// the legend in centimetres.
+fn deviation_row(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: usize) {
+    let key = (hotspot, state);
+    ui.horizontal(|ui| match h.deviations.progress() {
+        Some((k, f)) if k == key => {
+            ui.add(
+                egui::ProgressBar::new(f)
+                    .desired_width(160.0)
+                    .show_percentage(),
+            );
+            if ui.button("Cancel").clicked() {
+                h.hide_map.write(HideDeviation);
+            }
+        }
+        _ => {
+            let shown = h.deviations.shown.as_ref().is_some_and(|(k, _)| *k == key);
+            if shown {
+                if ui.button("Hide the deviation map").clicked() {
+                    h.hide_map.write(HideDeviation);
+                }
+            } else if ui
+                .button("Deviation map")
+                .on_hover_text("Colour this proposal by its distance to today's fabric")
+                .clicked()
+            {
+                h.show_map.write(ShowDeviation { hotspot, state });
+            }
+        }
+    });
+    if let crate::tasks::RunStatus::Failed(e) = &h.deviations.status {
+        ui.colored_label(RED, e);
+    }
+    let Some((k, map)) = &h.deviations.shown else {
+        return;
+    };
+    if *k != key {
+        return;
+    }
+    let f = map.figures;
+    ui.label(format!(
+        "Departs from today by up to {:.1} cm, {:.1} cm on average; {:.1} of {:.1} m² changed by more than {:.0} cm.",
+        f.max_m * 100.0,
+        f.mean_m * 100.0,
+        f.changed_m2,
+        f.area_m2,
+        cupola_core::restoration::deviation::CHANGED_M * 100.0
+    ));
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(260.0, 14.0), egui::Sense::hover());
+    let steps = 100;
+    for s in 0..steps {
+        let v = map.scale.max * (2.0 * (s as f64 + 0.5) / steps as f64 - 1.0);
+        let c = map.scale.colour(v).map(|x| {
+            (cupola_core::raster::mips::linear_to_srgb(x.clamp(0.0, 1.0)) * 255.0).round() as u8
+        });
+        let x0 = rect.left() + rect.width() * s as f32 / steps as f32;
+        let x1 = rect.left() + rect.width() * (s + 1) as f32 / steps as f32;
+        ui.painter().rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(x0, rect.top()),
+                egui::pos2(x1 + 0.5, rect.bottom()),
+            ),
+            0.0,
+            egui::Color32::from_rgb(c[0], c[1], c[2]),
+        );
+    }
+    ui.horizontal(|ui| {
+        ui.small(format!("−{:.1} cm (behind)", map.scale.max * 100.0));
+        ui.add_space(30.0);
+        ui.small(format!(
+            "green within {:.1} cm",
+            map.scale.developable * 100.0
+        ));
+        ui.add_space(20.0);
+        ui.small(format!("+{:.1} cm (in front)", map.scale.max * 100.0));
+    });
 }

@@ -5,6 +5,7 @@
 use super::{root, temp_dir};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use cupola::hotspots::deviation::{Deviations, ShowDeviation};
 use cupola::hotspots::{AllStates, ChooseState, FlyToHotspot, HotspotPlugin, HotspotStates};
 use cupola::measure::SessionDir;
 use cupola::navigation::{NavCamera, NavMode, NavigationPlugin, TRANSITION_SECS};
@@ -39,18 +40,18 @@ fn app(session: Option<&std::path::Path>) -> (App, BTreeMap<String, Entity>) {
         },
         Transform::default(),
     ));
-    let names = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb"))
-        .unwrap()
-        .into_iter()
-        .map(|m| m.name);
+    let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
     let stone = app
         .world_mut()
         .resource_mut::<Assets<StandardMaterial>>()
         .add(StandardMaterial::default());
     let mut nodes = BTreeMap::new();
-    for name in names {
+    for m in hall {
+        let name = m.name;
         let world = app.world_mut();
-        let mesh = world.resource_mut::<Assets<Mesh>>().add(Cuboid::default());
+        let mesh = world
+            .resource_mut::<Assets<Mesh>>()
+            .add(cupola::reconstruction::bevy_mesh(&m.mesh));
         let surface = world
             .spawn((Mesh3d(mesh), MeshMaterial3d(stone.clone())))
             .id();
@@ -195,4 +196,59 @@ fn the_chosen_states_survive_a_restart() {
     assert_eq!(app.world().resource::<HotspotStates>().choices, [0, 2, 0]);
     let v = visible(&app, &nodes);
     assert!(v["restoration_west_door"] && !v["damage_cement_west_door"]);
+}
+
+#[test]
+fn the_deviation_map_measures_how_far_the_new_masonry_stands_from_the_cement() {
+    let (mut app, nodes) = app(None);
+    app.world_mut().write_message(ChooseState {
+        hotspot: 2,
+        state: 1,
+    });
+    app.update();
+    let plain = surface_material(&app, nodes["restoration_masonry_patches_east"]);
+    app.world_mut().write_message(ShowDeviation {
+        hotspot: 2,
+        state: 1,
+    });
+    app.update();
+    assert!(
+        app.world().resource::<Deviations>().is_running(),
+        "{:?}",
+        app.world().resource::<Deviations>().status
+    );
+    let mut frames = 0;
+    while app.world().resource::<Deviations>().is_running() {
+        app.update();
+        std::thread::sleep(Duration::from_millis(2));
+        frames += 1;
+        assert!(frames < 5000, "the deviation map never finished");
+    }
+    app.update();
+    let runs = app.world().resource::<Deviations>();
+    let ((h, s), map) = runs.shown.clone().expect("a map");
+    assert_eq!((h, s), (2, 1));
+    // The new masonry stands 3 cm proud of the wall, today's cement 1.5 cm: 1.5 cm in front.
+    let f = map.figures;
+    assert!((f.max_m - 0.015).abs() < 0.002, "{f:?}");
+    assert!((f.mean_m - 0.015).abs() < 0.002, "{f:?}");
+    // Three patches: 1.6 × 1.1 + 1.1 × 0.8 + 1.3 × 1.5 m², all changed by more than 1 cm.
+    assert!(
+        (f.area_m2 - 4.59).abs() < 0.01 && (f.changed_m2 - f.area_m2).abs() < 0.01,
+        "{f:?}"
+    );
+    assert!(
+        map.per_vertex.iter().flatten().all(|d| *d > 0.0),
+        "in front of today, not behind"
+    );
+    // Drawn unlit in the map's colours, and taken off when another state is chosen.
+    let coloured = surface_material(&app, nodes["restoration_masonry_patches_east"]);
+    assert_ne!(coloured, plain);
+    app.world_mut().write_message(ChooseState {
+        hotspot: 2,
+        state: 0,
+    });
+    app.update();
+    app.update();
+    assert!(app.world().resource::<Deviations>().shown.is_none());
 }

@@ -1,0 +1,213 @@
+//! The deviation map of a hotspot's alternative: its surfaces coloured by their signed
+//! distance to today's fabric ([`cupola_core::restoration::deviation`]), computed as a
+//! background job with progress, shown as the [`LookLayer::DeviationMap`] look layer, its
+//! figures and colour scale kept for the card.
+//!
+//! Today's fabric is every surface that shows when the hotspot shows today: the hotspot's own
+//! today nodes and every other visible surface, less the nodes only its alternatives name.
+
+use crate::look::{Look, LookLayer, LookRequest, original_mesh};
+use crate::scene::CurrentScene;
+use crate::tasks::{Job, RunStatus};
+use bevy::prelude::*;
+use cupola_core::geometry::bvh::Bvh;
+use cupola_core::geometry::mesh::Mesh as CoreMesh;
+use cupola_core::progress::Progress;
+use cupola_core::restoration::deviation::{DeviationMap, deviation_map};
+
+/// Colour an alternative by its distance to today (`state` ≥ 1 of hotspot `hotspot`).
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct ShowDeviation {
+    pub hotspot: usize,
+    pub state: usize,
+}
+
+/// Take the deviation colours off (and stop a run).
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct HideDeviation;
+
+/// The run and the map shown.
+#[derive(Resource, Default)]
+pub struct Deviations {
+    pub status: RunStatus,
+    /// `(hotspot, state)` of the map shown, and the map.
+    pub shown: Option<((usize, usize), DeviationMap)>,
+    /// The run's alternative and the surfaces it colours.
+    pending: Option<((usize, usize), Vec<Entity>)>,
+    job: Option<Job<Option<DeviationMap>>>,
+}
+
+impl Deviations {
+    pub fn is_running(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// The run's progress, and which alternative it is for.
+    pub fn progress(&self) -> Option<((usize, usize), f32)> {
+        let (key, _) = self.pending.as_ref()?;
+        self.job.as_ref().map(|j| (*key, j.progress.fraction()))
+    }
+}
+
+/// The node a surface belongs to among `names`: itself or its nearest named ancestor.
+fn node_of<'a>(
+    e: Entity,
+    names: &'a Query<&Name>,
+    parents: &Query<&ChildOf>,
+    wanted: &std::collections::BTreeSet<&str>,
+) -> Option<&'a str> {
+    let mut at = Some(e);
+    while let Some(x) = at {
+        if let Ok(n) = names.get(x)
+            && wanted.contains(n.as_str())
+        {
+            return Some(n.as_str());
+        }
+        at = parents.get(x).ok().map(|p| p.parent());
+    }
+    None
+}
+
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub(super) fn start_deviation(
+    mut requests: MessageReader<ShowDeviation>,
+    mut hide: MessageReader<HideDeviation>,
+    scene: Option<Res<CurrentScene>>,
+    mut runs: ResMut<Deviations>,
+    meshes: Res<Assets<Mesh>>,
+    surfaces: Query<(
+        Entity,
+        &Mesh3d,
+        Option<&Look>,
+        Option<&GlobalTransform>,
+        Option<&InheritedVisibility>,
+    )>,
+    names: Query<&Name>,
+    parents: Query<&ChildOf>,
+    mut looks: MessageWriter<LookRequest>,
+) {
+    if hide.read().last().is_some() {
+        if let Some(job) = runs.job.take() {
+            job.progress.cancel();
+        }
+        runs.pending = None;
+        runs.shown = None;
+        runs.status = RunStatus::Idle;
+        looks.write(LookRequest::clear_layer(LookLayer::DeviationMap));
+    }
+    let Some(&ShowDeviation { hotspot, state }) = requests.read().last() else {
+        return;
+    };
+    let Some(scene) = scene else { return };
+    let Some(h) = scene.0.hotspots.get(hotspot) else {
+        return;
+    };
+    let Some(alt) = state.checked_sub(1).and_then(|k| h.alternatives.get(k)) else {
+        runs.status = RunStatus::Failed("choose an alternative: today has no deviation".into());
+        return;
+    };
+    let today_nodes: std::collections::BTreeSet<&str> =
+        h.today.iter().map(String::as_str).collect();
+    let proposal: std::collections::BTreeSet<&str> = alt
+        .nodes
+        .iter()
+        .map(String::as_str)
+        .filter(|n| !today_nodes.contains(n))
+        .collect();
+    let named = h.nodes();
+    let (mut today, mut mine, mut entities) = (Vec::new(), Vec::new(), Vec::new());
+    for (e, mesh, look, transform, visible) in &surfaces {
+        let Some(core) = meshes
+            .get(original_mesh(mesh, look))
+            .and_then(crate::scene::core_mesh)
+        else {
+            continue;
+        };
+        let world = match transform {
+            Some(t) => core.transformed(&t.to_matrix()),
+            None => core,
+        };
+        let visible = visible.is_none_or(|v| v.get());
+        match node_of(e, &names, &parents, &named) {
+            Some(n) if proposal.contains(n) => {
+                mine.push(world);
+                entities.push(e);
+            }
+            Some(n) if today_nodes.contains(n) => today.push(world),
+            Some(_) => {}
+            None if visible => today.push(world),
+            None => {}
+        }
+    }
+    if mine.is_empty() {
+        runs.status = RunStatus::Failed(format!("`{}` has no surface loaded", alt.name));
+        return;
+    }
+    let progress = Progress::default();
+    let p = progress.clone();
+    let job = Job::spawn(progress, move || {
+        let refs: Vec<&CoreMesh> = today.iter().collect();
+        let bvh = Bvh::build(&refs);
+        deviation_map(&mine, &bvh, &p)
+    });
+    if let Some(old) = runs.job.replace(job) {
+        old.progress.cancel();
+    }
+    runs.status = RunStatus::Running;
+    runs.pending = Some(((hotspot, state), entities));
+}
+
+pub(super) fn finish_deviation(
+    mut runs: ResMut<Deviations>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    surfaces: Query<(&Mesh3d, Option<&Look>)>,
+    mut looks: MessageWriter<LookRequest>,
+) {
+    let Some(outcome) = Job::poll(&mut runs.job) else {
+        return;
+    };
+    let Some((key, entities)) = runs.pending.take() else {
+        return;
+    };
+    let map = match outcome {
+        Ok(Some(map)) => map,
+        Ok(None) => {
+            runs.status = RunStatus::Cancelled;
+            return;
+        }
+        Err(panicked) => {
+            runs.status = RunStatus::Failed(panicked.to_string());
+            return;
+        }
+    };
+    looks.write(LookRequest::clear_layer(LookLayer::DeviationMap));
+    let unlit = materials.add(StandardMaterial {
+        base_color: Color::WHITE,
+        unlit: true,
+        ..default()
+    });
+    for (e, d) in entities.iter().zip(&map.per_vertex) {
+        let Ok((mesh, look)) = surfaces.get(*e) else {
+            continue;
+        };
+        let Some(original) = meshes.get(original_mesh(mesh, look)) else {
+            continue;
+        };
+        let colours: Vec<[f32; 4]> = d
+            .iter()
+            .map(|v| cupola_core::raster::colour::rgba(map.scale.colour(*v as f64)))
+            .collect();
+        let mut coloured = original.clone();
+        coloured.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        let coloured = meshes.add(coloured);
+        looks.write(LookRequest::set(
+            *e,
+            LookLayer::DeviationMap,
+            Some(coloured),
+            unlit.clone(),
+        ));
+    }
+    runs.status = RunStatus::Done;
+    runs.shown = Some((key, map));
+}
