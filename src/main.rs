@@ -121,6 +121,12 @@ fn main() -> ExitCode {
             texture: texture.as_deref(),
             tile_m: tile,
         }),
+        Some(Command::Report {
+            scene,
+            output,
+            size,
+        }) => scene_with_warnings(&scene)
+            .and_then(|s| cupola::cli::report::run(&scene, &s, &output, size)),
         Some(Command::Hotspots { scene }) => {
             scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
         }

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 pub mod develop;
 pub mod progress_bar;
 pub mod reconstruct;
+pub mod report;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -80,6 +81,18 @@ pub enum Command {
         /// Metres of surface per repeat of the texture (UV0 = metres / this).
         #[arg(long, default_value_t = 1.0)]
         tile: f64,
+    },
+    /// Write an HTML report of a scene's hotspots: each state rendered from its view, with
+    /// how far each proposal departs from today.
+    Report {
+        /// Scene (.ron).
+        scene: PathBuf,
+        /// Output folder (index.html and the images).
+        #[arg(short, long, default_value = "report")]
+        output: PathBuf,
+        /// Size of each image, e.g. 960x540.
+        #[arg(long, default_value = "960x540", value_parser = parse_size)]
+        size: (u32, u32),
     },
     /// List a scene's hotspots: ids, titles and state names.
     Hotspots {

@@ -472,3 +472,60 @@ fn cupola_hotspots_lists_ids_titles_and_states_and_render_checks_them() {
         "{err}"
     );
 }
+
+#[test]
+fn cupola_report_writes_a_page_that_references_only_its_own_files() {
+    let dir = temp_dir("cli-report");
+    let out = dir.path().join("report");
+    let (ok, stdout, err) = cupola_out(&[
+        "report",
+        "scenes/neoria.ron",
+        "--size",
+        "320x180",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}\n{err}");
+    assert!(stdout.contains("9 images"), "{stdout}");
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    // Every hotspot with its description, every state with its image.
+    for want in [
+        "The collapsed vault crown",
+        "The west door, blocked with cement",
+        "Cement repairs on the east wall",
+        "trap moisture",
+        "Rebuilt crown in stone",
+        "departs from today by up to 1.5 cm",
+    ] {
+        assert!(html.contains(want), "{want:?} missing from the report");
+    }
+    // Nothing from elsewhere: no address, no stylesheet or script file, no link.
+    assert!(!html.contains("://") && !html.contains("href=") && !html.contains("<script"));
+    let sources: Vec<&str> = html
+        .split("src=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert_eq!(sources.len(), 9, "{sources:?}");
+    for s in sources {
+        assert!(
+            !s.contains("://") && !s.contains('/') && !s.contains(".."),
+            "{s} is not beside the page"
+        );
+        let img = image::open(out.join(s)).unwrap_or_else(|e| panic!("{s}: {e}"));
+        assert_eq!((img.width(), img.height()), (320, 180));
+    }
+    let written: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
+    assert_eq!(
+        written.len(),
+        10,
+        "index.html and nine images, nothing else"
+    );
+    let (ok, _, err) = cupola_out(&[
+        "report",
+        "scenes/pisa_dome.ron",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("no hotspots"), "{err}");
+}

@@ -140,3 +140,54 @@ mod tests {
         assert!(deviation_map(&[square(1.0, false)], &today, &p).is_none());
     }
 }
+
+/// The deviation of alternative `state` (≥ 1) of hotspot `hotspot`, read from the scene's
+/// model files as placed in the scene: what `cupola report` gives for each alternative.
+/// Today's fabric is every node shown at start, the hotspot's today nodes included, less the
+/// nodes only the alternative names.
+pub fn scene_deviation(
+    scene: &crate::io::scene::SceneDef,
+    hotspot: usize,
+    state: usize,
+) -> Result<DeviationMap, String> {
+    let h = scene
+        .hotspots
+        .get(hotspot)
+        .ok_or_else(|| format!("the scene has no hotspot {hotspot}"))?;
+    let alt = state
+        .checked_sub(1)
+        .and_then(|k| h.alternatives.get(k))
+        .ok_or_else(|| format!("hotspot `{}` has no alternative {state}", h.id))?;
+    let hidden = scene.hidden_at_start();
+    let is_today = |n: &str| h.today.iter().any(|t| t == n);
+    let mut today = Vec::new();
+    let mut proposal = Vec::new();
+    for m in &scene.models {
+        let path = scene.resolve(&m.path);
+        let placed = glam::Mat4::from_scale_rotation_translation(
+            glam::Vec3::splat(m.scale as f32),
+            glam::Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32)),
+            m.position
+                .map_or(glam::Vec3::ZERO, |p| scene.georeference.to_local(p)),
+        );
+        for named in
+            crate::io::gltf::read_meshes(&path).map_err(|e| format!("{}: {e}", path.display()))?
+        {
+            let mesh = named.mesh.transformed(&placed);
+            if alt.nodes.contains(&named.name) && !is_today(&named.name) {
+                proposal.push(mesh);
+            } else if is_today(&named.name) || !hidden.contains(&named.name) {
+                today.push(mesh);
+            }
+        }
+    }
+    if proposal.is_empty() {
+        return Err(format!(
+            "`{}` of hotspot `{}` has no surface",
+            alt.name, h.id
+        ));
+    }
+    let refs: Vec<&Mesh> = today.iter().collect();
+    deviation_map(&proposal, &Bvh::build(&refs), &Progress::default())
+        .ok_or_else(|| "cancelled".to_owned())
+}
