@@ -97,50 +97,6 @@ pub fn deviation_map(proposal: &[Mesh], today: &Bvh, progress: &Progress) -> Opt
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::Vec3;
-
-    fn square(z: f32, flip: bool) -> Mesh {
-        Mesh {
-            positions: vec![
-                Vec3::new(0.0, 0.0, z),
-                Vec3::new(2.0, 0.0, z),
-                Vec3::new(2.0, 2.0, z),
-                Vec3::new(0.0, 2.0, z),
-            ],
-            indices: if flip {
-                vec![0, 2, 1, 0, 3, 2]
-            } else {
-                vec![0, 1, 2, 0, 2, 3]
-            },
-            ..Default::default()
-        }
-    }
-
-    #[test]
-    fn a_proposal_in_front_of_today_reads_its_offset_with_the_sign_of_the_side() {
-        // Today faces +z (counter-clockwise seen from +z).
-        let today = Bvh::build(&[&square(0.0, false)]);
-        let map = deviation_map(&[square(0.03, false)], &today, &Progress::default()).unwrap();
-        assert!(map.per_vertex[0].iter().all(|d| (d - 0.03).abs() < 1e-6));
-        assert!((map.figures.max_m - 0.03).abs() < 1e-6);
-        assert!((map.figures.mean_m - 0.03).abs() < 1e-6);
-        assert!((map.figures.changed_m2 - 4.0).abs() < 1e-6);
-        let behind = deviation_map(&[square(-0.005, false)], &today, &Progress::default()).unwrap();
-        assert!(
-            behind.per_vertex[0]
-                .iter()
-                .all(|d| (d + 0.005).abs() < 1e-6)
-        );
-        assert_eq!(behind.figures.changed_m2, 0.0);
-        let p = Progress::default();
-        p.cancel();
-        assert!(deviation_map(&[square(1.0, false)], &today, &p).is_none());
-    }
-}
-
 /// The deviation of alternative `state` (≥ 1) of hotspot `hotspot`, read from the scene's
 /// model files as placed in the scene: what `cupola report` gives for each alternative.
 /// Today's fabric is every node shown at start, the hotspot's today nodes included, less the
@@ -190,4 +146,48 @@ pub fn scene_deviation(
     let refs: Vec<&Mesh> = today.iter().collect();
     deviation_map(&proposal, &Bvh::build(&refs), &Progress::default())
         .ok_or_else(|| "cancelled".to_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn square(z: f32, flip: bool) -> Mesh {
+        Mesh {
+            positions: vec![
+                Vec3::new(0.0, 0.0, z),
+                Vec3::new(2.0, 0.0, z),
+                Vec3::new(2.0, 2.0, z),
+                Vec3::new(0.0, 2.0, z),
+            ],
+            indices: if flip {
+                vec![0, 2, 1, 0, 3, 2]
+            } else {
+                vec![0, 1, 2, 0, 2, 3]
+            },
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_proposal_in_front_of_today_reads_its_offset_with_the_sign_of_the_side() {
+        // Today faces +z (counter-clockwise seen from +z).
+        let today = Bvh::build(&[&square(0.0, false)]);
+        let map = deviation_map(&[square(0.03, false)], &today, &Progress::default()).unwrap();
+        assert!(map.per_vertex[0].iter().all(|d| (d - 0.03).abs() < 1e-6));
+        assert!((map.figures.max_m - 0.03).abs() < 1e-6);
+        assert!((map.figures.mean_m - 0.03).abs() < 1e-6);
+        assert!((map.figures.changed_m2 - 4.0).abs() < 1e-6);
+        let behind = deviation_map(&[square(-0.005, false)], &today, &Progress::default()).unwrap();
+        assert!(
+            behind.per_vertex[0]
+                .iter()
+                .all(|d| (d + 0.005).abs() < 1e-6)
+        );
+        assert_eq!(behind.figures.changed_m2, 0.0);
+        let p = Progress::default();
+        p.cancel();
+        assert!(deviation_map(&[square(1.0, false)], &today, &p).is_none());
+    }
 }
