@@ -20,6 +20,7 @@ fn main() -> ExitCode {
             directions,
             develop,
             reconstruct,
+            tour,
         }) => view(
             path,
             ViewOptions {
@@ -29,6 +30,7 @@ fn main() -> ExitCode {
                 directions,
                 develop,
                 reconstruct,
+                tour,
             },
         ),
         Some(Command::Generate { root }) => {

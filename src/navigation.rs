@@ -21,6 +21,7 @@ impl Plugin for NavigationPlugin {
     fn build(&self, app: &mut App) {
         app.add_message::<GoToViewpoint>()
             .add_message::<GlideTo>()
+            .init_resource::<NavigationKeys>()
             .add_message::<SetNavMode>()
             .add_message::<FrameScene>()
             .init_resource::<NavInput>()
@@ -184,6 +185,17 @@ pub struct PointerOverUi {
 #[derive(Message, Clone, Debug)]
 pub struct GoToViewpoint(pub String);
 
+/// Whether navigation reads the keyboard (moving, turning, stepping through viewpoints); a
+/// presentation takes the keyboard for its stops while it plays.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct NavigationKeys(pub bool);
+
+impl Default for NavigationKeys {
+    fn default() -> Self {
+        NavigationKeys(true)
+    }
+}
+
 /// Glide to a view given in the scene's CRS (a hotspot's).
 #[derive(Message, Clone, Copy, Debug)]
 pub struct GlideTo {
@@ -208,6 +220,7 @@ fn read_input(
     ui: Res<PointerOverUi>,
     settings: Res<NavSettings>,
     scene: Option<Res<CurrentScene>>,
+    navigation_keys: Res<NavigationKeys>,
     cameras: Query<&NavCamera>,
     mut input: ResMut<NavInput>,
     mut modes: MessageWriter<SetNavMode>,
@@ -215,7 +228,7 @@ fn read_input(
     mut frame: MessageWriter<FrameScene>,
 ) {
     let mut next = NavInput::default();
-    if !ui.keyboard {
+    if !ui.keyboard && navigation_keys.0 {
         let axis = |pos: &[KeyCode], neg: &[KeyCode]| {
             (keys.any_pressed(pos.iter().copied()) as i32
                 - keys.any_pressed(neg.iter().copied()) as i32) as f32

@@ -88,6 +88,11 @@ pub const CONTROLS: &[(&str, &str)] = &[
         "Open a scene (.ron) or a glTF model (.glb, .gltf)",
     ),
     ("F1 or H", "Show or hide the help"),
+    (
+        "In a tour: Page Down, →, Space / Page Up, ←",
+        "Next / previous stop",
+    ),
+    ("In a tour: Esc", "Leave the tour"),
     ("Ctrl+Q", "Quit"),
 ];
 

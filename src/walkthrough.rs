@@ -49,6 +49,8 @@ pub struct ViewOptions {
     pub develop: bool,
     /// Rebuild the model from this survey CSV once the scene is in place.
     pub reconstruct: Option<PathBuf>,
+    /// Play the scene's tour full screen once the scene is in place.
+    pub tour: bool,
 }
 
 /// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
@@ -62,6 +64,18 @@ fn segment_once_ready(
     if !*sent && status.is_ready() && scene.0.dome.is_none() {
         *sent = true;
         run.write(dome::RunSegmentation);
+    }
+}
+
+/// Starts the tour once the scene is in place (`cupola view --tour`).
+fn tour_once_ready(
+    status: Res<scene::SceneStatus>,
+    mut sent: Local<bool>,
+    mut start: MessageWriter<hotspots::tour::StartTour>,
+) {
+    if !*sent && status.is_ready() {
+        *sent = true;
+        start.write(hotspots::tour::StartTour);
     }
 }
 
@@ -150,6 +164,9 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     }
     if let Some(csv) = options.reconstruct {
         app.insert_resource(reconstruction::ReconstructOnStart(csv));
+    }
+    if options.tour {
+        app.add_systems(Update, tour_once_ready);
     }
     // A size asked for is taken as it is; the default one is fitted to the screen and kept.
     if options.size.is_none() {

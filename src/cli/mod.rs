@@ -45,6 +45,9 @@ pub enum Command {
         /// window's Reconstruct does).
         #[arg(long)]
         reconstruct: Option<PathBuf>,
+        /// Play the scene's tour, full screen, once the scene is in place.
+        #[arg(long)]
+        tour: bool,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {

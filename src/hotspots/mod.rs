@@ -11,11 +11,12 @@
 //! in the session file ([`crate::measure::session::SessionHotspotStates`]) and restored when
 //! the scene opens. [`deviation::ShowDeviation`] colours an alternative by how far it departs
 //! from today's fabric ([`deviation`]). The Hotspots window and the numbered markers are in
-//! [`window`].
+//! [`window`]; the guided presentation of the scene's tour in [`tour`].
 //!
 //! Limits: a state shows or hides whole nodes; a node two hotspots name follows the later one.
 
 pub mod deviation;
+pub mod tour;
 pub mod window;
 
 use crate::look::{LookLayer, LookRequest};
@@ -33,6 +34,12 @@ impl Plugin for HotspotPlugin {
             app.add_plugins(crate::look::LookPlugin);
         }
         app.add_message::<ChooseState>()
+            .add_message::<crate::navigation::GlideTo>()
+            .init_resource::<crate::navigation::NavigationKeys>()
+            .add_message::<tour::StartTour>()
+            .add_message::<tour::TourStep>()
+            .add_message::<tour::EndTour>()
+            .init_resource::<tour::Presentation>()
             .add_message::<deviation::ShowDeviation>()
             .add_message::<deviation::HideDeviation>()
             .init_resource::<deviation::Deviations>()
@@ -44,6 +51,8 @@ impl Plugin for HotspotPlugin {
             .add_systems(
                 Update,
                 (
+                    tour::tour_keys,
+                    tour::run_tour,
                     take_session_states,
                     choose_states,
                     apply_states,

@@ -8,6 +8,7 @@
 //! plugin's messages and resources.
 
 use super::deviation::{Deviations, HideDeviation, ShowDeviation};
+use super::tour::{Presentation, StartTour};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::{CollisionWorld, CurrentScene};
@@ -20,9 +21,17 @@ pub struct HotspotWindowPlugin;
 
 impl Plugin for HotspotWindowPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(
+        // A presentation hides the walkthrough's panels and windows, and shows its caption.
+        app.configure_sets(
             EguiPrimaryContextPass,
-            draw_hotspots_ui.in_set(UiSystems::Windows),
+            (UiSystems::Panels, UiSystems::Windows).run_if(super::tour::not_presenting),
+        )
+        .add_systems(
+            EguiPrimaryContextPass,
+            (
+                draw_hotspots_ui.in_set(UiSystems::Windows),
+                draw_caption.run_if(|p: Res<Presentation>| p.is_on()),
+            ),
         );
     }
 }
@@ -38,6 +47,7 @@ pub struct HotspotUi<'w> {
     deviations: Res<'w, Deviations>,
     show_map: MessageWriter<'w, ShowDeviation>,
     hide_map: MessageWriter<'w, HideDeviation>,
+    start_tour: MessageWriter<'w, StartTour>,
 }
 
 /// Restoration red for the markers and the card's accent.
@@ -65,6 +75,17 @@ fn draw_hotspots_ui(
         .resizable(true)
         .show(&ctx, |ui| {
             ui.set_min_width(380.0);
+            if !scene.0.tour.is_empty()
+                && ui
+                    .button(format!(
+                        "▶ Play the tour ({} stops, full screen)",
+                        scene.0.tour.len()
+                    ))
+                    .on_hover_text("Page Down / Page Up (or a clicker) to move, Esc to leave")
+                    .clicked()
+            {
+                h.start_tour.write(StartTour);
+            }
             ui.horizontal(|ui| {
                 ui.checkbox(&mut h.display.markers, "markers");
                 if ui.button("Everything as today").clicked() {
@@ -257,4 +278,45 @@ fn deviation_row(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: us
         ui.add_space(20.0);
         ui.small(format!("+{:.1} cm (in front)", map.scale.max * 100.0));
     });
+}
+
+/// The stop's caption at the foot of the screen, and how to move on.
+fn draw_caption(
+    mut contexts: EguiContexts,
+    presentation: Res<Presentation>,
+    scene: Option<Res<CurrentScene>>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?.clone();
+    let (Some(scene), Some(s)) = (scene, presentation.stop) else {
+        return Ok(());
+    };
+    let Some(stop) = scene.0.tour.get(s) else {
+        return Ok(());
+    };
+    egui::Area::new(egui::Id::new("tour_caption"))
+        .anchor(egui::Align2::CENTER_BOTTOM, egui::vec2(0.0, -40.0))
+        .show(&ctx, |ui| {
+            egui::Frame::new()
+                .fill(egui::Color32::from_black_alpha(170))
+                .corner_radius(6.0)
+                .inner_margin(egui::Margin::symmetric(24, 14))
+                .show(ui, |ui| {
+                    ui.set_max_width(ctx.content_rect().width() * 0.7);
+                    ui.label(
+                        egui::RichText::new(&stop.caption)
+                            .size(24.0)
+                            .color(egui::Color32::WHITE),
+                    );
+                    ui.label(
+                        egui::RichText::new(format!(
+                            "{} of {} · Page Down next · Page Up back · Esc leaves",
+                            s + 1,
+                            scene.0.tour.len()
+                        ))
+                        .size(13.0)
+                        .color(egui::Color32::from_gray(190)),
+                    );
+                });
+        });
+    Ok(())
 }

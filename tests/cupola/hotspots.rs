@@ -252,3 +252,66 @@ fn the_deviation_map_measures_how_far_the_new_masonry_stands_from_the_cement() {
     app.update();
     assert!(app.world().resource::<Deviations>().shown.is_none());
 }
+
+#[test]
+fn the_tour_steps_forwards_and_back_and_gives_the_keys_back() {
+    use cupola::hotspots::tour::{EndTour, Presentation, StartTour, TourStep};
+    use cupola::navigation::NavigationKeys;
+    let (mut app, nodes) = app(None);
+    let scene = app.world().resource::<CurrentScene>().0.clone();
+    let g = scene.georeference.clone();
+    let eye = |app: &mut App| {
+        let mut q = app.world_mut().query::<(&NavCamera, &Transform)>();
+        q.single(app.world()).unwrap().1.translation
+    };
+    let settle = |app: &mut App| {
+        for _ in 0..((TRANSITION_SECS + 0.2) / DT) as usize {
+            app.update();
+        }
+    };
+    app.world_mut().write_message(StartTour);
+    app.update();
+    assert_eq!(app.world().resource::<Presentation>().stop, Some(0));
+    assert!(
+        !app.world().resource::<NavigationKeys>().0,
+        "Page Down belongs to the tour"
+    );
+    settle(&mut app);
+    let quay = scene.viewpoint("quay").unwrap();
+    assert!(eye(&mut app).distance(g.to_local(quay.eye)) < 1e-3);
+    // Page Down, as a clicker sends it, three times: the crown drawn in red, from its view.
+    for _ in 0..3 {
+        let mut keys = ButtonInput::<KeyCode>::default();
+        keys.press(KeyCode::PageDown);
+        app.insert_resource(keys);
+        app.update();
+        app.insert_resource(ButtonInput::<KeyCode>::default());
+        app.update();
+    }
+    assert_eq!(app.world().resource::<Presentation>().stop, Some(3));
+    assert_eq!(app.world().resource::<HotspotStates>().choices[0], 1);
+    settle(&mut app);
+    let crown = &scene.hotspots[0];
+    assert!(eye(&mut app).distance(g.to_local(crown.view.eye)) < 1e-3);
+    assert!(visible(&app, &nodes)["restoration_vault_crown"]);
+    // Back one: the crown as it is today.
+    app.world_mut().write_message(TourStep(-1));
+    app.update();
+    app.update();
+    assert_eq!(app.world().resource::<Presentation>().stop, Some(2));
+    assert_eq!(app.world().resource::<HotspotStates>().choices[0], 0);
+    assert!(!visible(&app, &nodes)["restoration_vault_crown"]);
+    // Past the end it stays at the last stop; Esc leaves.
+    for _ in 0..20 {
+        app.world_mut().write_message(TourStep(1));
+    }
+    app.update();
+    assert_eq!(
+        app.world().resource::<Presentation>().stop,
+        Some(scene.tour.len() - 1)
+    );
+    app.world_mut().write_message(EndTour);
+    app.update();
+    assert_eq!(app.world().resource::<Presentation>().stop, None);
+    assert!(app.world().resource::<NavigationKeys>().0);
+}

@@ -107,6 +107,7 @@ fn test_scene() -> SceneDef {
         ],
         spawn: Some("start".into()),
         hotspots: vec![],
+        tour: vec![],
         survey: None,
         dome: None,
         sun: Sun::default(),

@@ -518,3 +518,21 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
         "{red_elsewhere} red pixels off a gap of {gap}"
     );
 }
+
+#[test]
+fn the_tour_plays_full_screen_with_its_caption_and_no_panels_under_xvfb() {
+    let shot = window_shot("scenes/neoria.ron", "tour.png", &["--tour"]);
+    // No scene panel on the left: the 3D view fills the window.
+    let panel = shot.fraction(0.01, 0.2, 0.15, 0.8, egui_grey);
+    assert!(
+        panel < 0.05,
+        "the panels show during the presentation: {panel:.2}"
+    );
+    // The caption: white text on a dark band at the foot of the screen.
+    let band = shot.fraction(0.2, 0.86, 0.8, 0.92, |c| c.iter().all(|&v| v < 150));
+    let text = shot.fraction(0.2, 0.86, 0.8, 0.92, |c| c.iter().all(|&v| v > 220));
+    assert!(
+        band > 0.4 && text > 0.01,
+        "no caption: band {band:.2}, text {text:.3}"
+    );
+}

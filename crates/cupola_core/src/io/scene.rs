@@ -46,6 +46,9 @@ pub struct SceneDef {
     /// Places where today's fabric and proposed restorations are shown in turn.
     #[serde(default)]
     pub hotspots: Vec<crate::restoration::hotspots::Hotspot>,
+    /// The guided presentation: viewpoints and hotspot states in order, with captions.
+    #[serde(default)]
+    pub tour: Vec<crate::restoration::hotspots::TourStop>,
     #[serde(default)]
     pub survey: Option<SurveyDef>,
     #[serde(default)]
@@ -230,6 +233,7 @@ impl SceneDef {
             viewpoints: Vec::new(),
             spawn: None,
             hotspots: Vec::new(),
+            tour: Vec::new(),
             dome: None,
             survey: None,
             sun: Sun::default(),
@@ -351,7 +355,12 @@ pub fn expected_form(field: &str) -> Option<&'static str> {
         "presentation" => "`Highlighted(colour: (0.9, 0.08, 0.05), opacity: 1.0)` or `AsBuilt`",
         "anchor" => "a point in the scene's CRS, in metres: `(e: 502130.0, n: 3929240.0, h: 0.6)`",
         "view" => "`(eye: (e: …, n: …, h: …), target: (e: …, n: …, h: …))`",
-        "id" | "title" | "description" => "text in quotes: `\"west_door\"`",
+        "id" | "title" | "description" | "caption" | "hotspot" | "state" | "viewpoint" => {
+            "text in quotes: `\"west_door\"`"
+        }
+        "tour" => {
+            "a list of stops: `[(viewpoint: \"entrance\", caption: \"…\"), (hotspot: \"…\", state: \"…\", caption: \"…\"), …]`"
+        }
         "heading_deg" | "azimuth_deg" | "elevation_deg" => "an angle in degrees: `90.0`",
         "scale" => "a positive number: `1.0`",
         "accuracy_mm" => "a positive number of millimetres: `5.0`",
@@ -542,6 +551,64 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<Vec<String>, Sc
                 None,
                 format!("hotspot `{}` looks at its own eye point", h.id),
             ));
+        }
+    }
+    for (i, stop) in scene.tour.iter().enumerate() {
+        let field = format!("tour[{i}]");
+        match (&stop.viewpoint, &stop.hotspot) {
+            (Some(v), None) => {
+                if scene.viewpoint(v).is_none() {
+                    return Err(fail(
+                        format!("{field}.viewpoint"),
+                        Some(v),
+                        format!("tour stop {}: no viewpoint is named `{v}`", i + 1),
+                    ));
+                }
+                if stop.state.is_some() {
+                    return Err(fail(
+                        format!("{field}.state"),
+                        None,
+                        format!(
+                            "tour stop {}: a state belongs to a hotspot, not a viewpoint",
+                            i + 1
+                        ),
+                    ));
+                }
+            }
+            (None, Some(id)) => {
+                let Some(h) = scene.hotspot(id) else {
+                    let known: Vec<&str> = scene.hotspots.iter().map(|h| h.id.as_str()).collect();
+                    return Err(fail(
+                        format!("{field}.hotspot"),
+                        Some(id),
+                        format!(
+                            "tour stop {}: no hotspot is named `{id}` (the scene has: {})",
+                            i + 1,
+                            known.join(", ")
+                        ),
+                    ));
+                };
+                if let Some(state) = &stop.state
+                    && h.state_index(state).is_none()
+                {
+                    return Err(fail(
+                        format!("{field}.state"),
+                        Some(state),
+                        format!(
+                            "tour stop {}: hotspot `{id}` has no state `{state}` (it has: {})",
+                            i + 1,
+                            h.state_names().join(", ")
+                        ),
+                    ));
+                }
+            }
+            _ => {
+                return Err(fail(
+                    field.clone(),
+                    None,
+                    format!("tour stop {} must name one viewpoint or one hotspot", i + 1),
+                ));
+            }
         }
     }
     if let Some(dome) = &scene.dome {

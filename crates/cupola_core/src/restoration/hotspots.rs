@@ -133,6 +133,24 @@ impl Hotspot {
     }
 }
 
+/// One stop of a scene's guided tour: a viewpoint, or a hotspot shown in one of its states,
+/// with the caption read out to the room.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TourStop {
+    /// A viewpoint of the scene to glide to…
+    #[serde(default)]
+    pub viewpoint: Option<String>,
+    /// …or a hotspot, whose view the tour glides to.
+    #[serde(default)]
+    pub hotspot: Option<String>,
+    /// The hotspot's state to show (today when absent).
+    #[serde(default)]
+    pub state: Option<String>,
+    #[serde(default)]
+    pub caption: String,
+}
+
 /// The nodes hidden when every hotspot shows today.
 pub fn hidden_at_start(hotspots: &[Hotspot]) -> BTreeSet<String> {
     let mut hidden = BTreeSet::new();

@@ -542,3 +542,49 @@ fn the_bundled_hotspots_depart_from_today_as_designed() {
     assert!(crown.per_vertex[0].iter().any(|d| d.abs() < 0.01));
     assert!(scene_deviation(&s, 0, 0).is_err() && scene_deviation(&s, 7, 1).is_err());
 }
+
+#[test]
+fn a_tour_names_viewpoints_and_hotspot_states_that_exist() {
+    let s = scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    assert!(s.tour.len() >= 6 && s.tour.iter().all(|t| !t.caption.is_empty()));
+    let with_tour = |stops: &str| {
+        with_hotspot(
+            "door",
+            r#"["damage_cement_west_door"]"#,
+            r#"[(name: "Open", nodes: ["restoration_west_door"])]"#,
+        )
+        .replace(
+            "spawn: \"a\",",
+            &format!("spawn: \"a\",\n    tour: [{stops}],"),
+        )
+    };
+    let ok = load_text(
+        "tour-ok",
+        &with_tour(r#"(viewpoint: "b", caption: "x"), (hotspot: "door", state: "open")"#),
+    )
+    .unwrap();
+    assert_eq!(ok.tour.len(), 2);
+    for (stops, want) in [
+        (
+            r#"(viewpoint: "nowhere")"#,
+            "no viewpoint is named `nowhere`",
+        ),
+        (r#"(hotspot: "nave")"#, "no hotspot is named `nave`"),
+        (
+            r#"(hotspot: "door", state: "Bricked")"#,
+            "has no state `Bricked`",
+        ),
+        (
+            r#"(viewpoint: "a", hotspot: "door")"#,
+            "one viewpoint or one hotspot",
+        ),
+        (r#"(caption: "lost")"#, "one viewpoint or one hotspot"),
+        (r#"(viewpoint: "a", state: "Open")"#, "belongs to a hotspot"),
+    ] {
+        let e = expect_error("tour", &with_tour(stops));
+        assert!(
+            e.message.contains(want) && e.field.starts_with("tour[0]"),
+            "{stops}: {e}"
+        );
+    }
+}
