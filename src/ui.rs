@@ -88,11 +88,8 @@ pub const CONTROLS: &[(&str, &str)] = &[
         "Open a scene (.ron) or a glTF model (.glb, .gltf)",
     ),
     ("F1 or H", "Show or hide the help"),
-    (
-        "In a tour: Page Down, →, Space / Page Up, ←",
-        "Next / previous stop",
-    ),
-    ("In a tour: Esc", "Leave the tour"),
+    ("Page Down / Page Up (tour)", "Next / previous stop"),
+    ("Esc (tour)", "Leave the tour"),
     ("Ctrl+Q", "Quit"),
 ];
 

@@ -228,11 +228,13 @@ impl Highlights {
 }
 
 /// Shows each hotspot's chosen state: the visibility of the nodes the hotspots name, and
-/// the highlight of their surfaces. Runs when a choice changes and when nodes appear.
+/// the highlight of their surfaces. Runs when a choice changes, when nodes appear and when
+/// the scene's loading moves on.
 #[allow(clippy::too_many_arguments)]
 fn apply_states(
     scene: Option<Res<CurrentScene>>,
     states: Res<HotspotStates>,
+    status: Option<Res<crate::scene::SceneStatus>>,
     mut nodes: Query<(Entity, &Name, &mut Visibility)>,
     added: Query<(), Added<Name>>,
     children: Query<&Children>,
@@ -242,7 +244,10 @@ fn apply_states(
     mut looks: MessageWriter<LookRequest>,
 ) {
     let Some(scene) = scene else { return };
-    let nothing_new = !states.is_changed() && added.is_empty();
+    // Also once the models are in place: the scene hides its proposals when each model's
+    // instance is ready, which may come after its nodes appeared.
+    let loaded = status.is_some_and(|s| s.is_changed());
+    let nothing_new = !states.is_changed() && added.is_empty() && !loaded;
     if scene.0.hotspots.is_empty() || nothing_new {
         return;
     }

@@ -171,7 +171,8 @@ fn draw_hotspots_ui(
             });
             let clicked = egui::Area::new(egui::Id::new(("hotspot_marker", i)))
                 .fixed_pos(at - egui::vec2(13.0, 13.0))
-                .order(egui::Order::Middle)
+                // Under the windows: a marker never covers a panel.
+                .order(egui::Order::Background)
                 .show(&ctx, |ui| {
                     let (rect, response) =
                         ui.allocate_exact_size(egui::vec2(26.0, 26.0), egui::Sense::click());
