@@ -345,3 +345,24 @@ pub fn core_mesh(mesh: &Mesh) -> Option<CoreMesh> {
     };
     m.validate().ok().map(|_| m)
 }
+
+/// A core mesh as a Bevy mesh ([`core_mesh`] the other way), kept in main memory too (the
+/// collision world reads it).
+pub fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
+    let mut mesh = Mesh::new(
+        bevy::mesh::PrimitiveTopology::TriangleList,
+        bevy::asset::RenderAssetUsages::default(),
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, m.positions.clone());
+    if m.normals.len() == m.positions.len() {
+        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, m.normals.clone());
+    }
+    if m.uv0.len() == m.positions.len() {
+        mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, m.uv0.clone());
+    }
+    if m.uv1.len() == m.positions.len() {
+        mesh.insert_attribute(Mesh::ATTRIBUTE_UV_1, m.uv1.clone());
+    }
+    mesh.insert_indices(bevy::mesh::Indices::U32(m.indices.clone()));
+    mesh
+}

@@ -8,7 +8,7 @@ use cupola_core::geometry::deviation::deviation;
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::progress::Progress;
 use cupola_core::survey::points::read_survey;
-use cupola_core::survey::reconstruct::{FittedShape, ReconstructOptions, reconstruct};
+use cupola_core::survey::reconstruct::{ReconstructOptions, reconstruct};
 use std::path::Path;
 
 /// What `cupola reconstruct` was asked for.
@@ -85,15 +85,7 @@ pub fn run(r: &Request) -> Result<(), String> {
         "surface", "points", "fit", "RMS", "max", "TIN"
     );
     for s in &rec.surfaces {
-        let (fit, rms, max) = match s.shape {
-            FittedShape::Plane { rms, max } => ("plane".to_owned(), rms, max),
-            FittedShape::Cylinder {
-                radius, rms, max, ..
-            } => (format!("cylinder R {radius:.3} m"), rms, max),
-            FittedShape::Free { plane_rms } => {
-                ("mean plane (curved)".to_owned(), plane_rms, f64::NAN)
-            }
-        };
+        let (fit, rms, max) = s.shape.describe();
         println!(
             "{:<22} {:>6}  {:<22} {:>6.1} mm {:>6.1} mm {:>6}",
             s.surface,

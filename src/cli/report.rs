@@ -7,7 +7,7 @@
 
 use super::progress_bar::Bar;
 use cupola_core::io::scene::SceneDef;
-use cupola_core::restoration::deviation::{CHANGED_M, scene_deviation};
+use cupola_core::restoration::deviation::scene_deviation;
 use std::path::Path;
 use std::process::Command;
 
@@ -89,15 +89,7 @@ pub fn run(
                 "Today".to_owned()
             } else {
                 let d = scene_deviation(scene, i, k)?.figures;
-                format!(
-                    "{} — departs from today by up to {:.1} cm, {:.1} cm on average; {:.1} of {:.1} m² changed by more than {:.0} cm",
-                    escape(state),
-                    d.max_m * 100.0,
-                    d.mean_m * 100.0,
-                    d.changed_m2,
-                    d.area_m2,
-                    CHANGED_M * 100.0
-                )
+                format!("{} — departs from today {}", escape(state), d.summary())
             };
             figures.push_str(&format!(
                 "<figure><img src=\"{file}\" width=\"{shown_w}\" height=\"{shown_h}\" alt=\"{}\"><figcaption>{caption}</figcaption></figure>\n",
@@ -105,11 +97,9 @@ pub fn run(
             ));
         }
         let paragraphs: String = h
-            .description
-            .split("\n\n")
-            .map(|p| p.split_whitespace().collect::<Vec<_>>().join(" "))
-            .filter(|p| !p.is_empty())
-            .map(|p| format!("<p>{}</p>\n", escape(&p)))
+            .paragraphs()
+            .iter()
+            .map(|p| format!("<p>{}</p>\n", escape(p)))
             .collect();
         let a = h.anchor;
         sections.push_str(&format!(

@@ -22,16 +22,17 @@ impl Plugin for DomeWindowPlugin {
     }
 }
 
-fn colour32(c: [f32; 3]) -> egui::Color32 {
+/// A linear colour as egui's sRGB.
+pub fn colour32(c: [f32; 3]) -> egui::Color32 {
     let s = c.map(|v| {
         (cupola_core::raster::mips::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0).round() as u8
     });
     egui::Color32::from_rgb(s[0], s[1], s[2])
 }
 
-/// The diverging ramp with its ends and the developable band.
-fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(240.0, 14.0), egui::Sense::hover());
+/// The diverging ramp from −max to +max, `width` points wide (the labels are the caller's).
+pub fn colour_ramp(ui: &mut egui::Ui, scale: &ColourScale, width: f32) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 14.0), egui::Sense::hover());
     let steps = 120;
     for i in 0..steps {
         let v = scale.max * (2.0 * (i as f64 + 0.5) / steps as f64 - 1.0);
@@ -46,6 +47,11 @@ fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
             colour32(scale.colour(v)),
         );
     }
+}
+
+/// The diverging ramp with its ends and the developable band.
+fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
+    colour_ramp(ui, scale, 240.0);
     ui.horizontal(|ui| {
         ui.small(cupola_core::raster::canvas::format_value(-scale.max));
         ui.add_space(40.0);

@@ -116,11 +116,8 @@ fn draw_hotspots_ui(
             {
                 ui.separator();
                 ui.heading(egui::RichText::new(&spot.title).color(RED));
-                for paragraph in spot.description.split("\n\n") {
-                    let text = paragraph.split_whitespace().collect::<Vec<_>>().join(" ");
-                    if !text.is_empty() {
-                        ui.label(text);
-                    }
+                for paragraph in spot.paragraphs() {
+                    ui.label(paragraph);
                 }
                 let current = h.states.choices.get(i).copied().unwrap_or(0);
                 ui.horizontal_wrapped(|ui| {
@@ -242,33 +239,8 @@ fn deviation_row(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: us
     if *k != key {
         return;
     }
-    let f = map.figures;
-    ui.label(format!(
-        "Departs from today by up to {:.1} cm, {:.1} cm on average; {:.1} of {:.1} m² changed by more than {:.0} cm.",
-        f.max_m * 100.0,
-        f.mean_m * 100.0,
-        f.changed_m2,
-        f.area_m2,
-        cupola_core::restoration::deviation::CHANGED_M * 100.0
-    ));
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(260.0, 14.0), egui::Sense::hover());
-    let steps = 100;
-    for s in 0..steps {
-        let v = map.scale.max * (2.0 * (s as f64 + 0.5) / steps as f64 - 1.0);
-        let c = map.scale.colour(v).map(|x| {
-            (cupola_core::raster::mips::linear_to_srgb(x.clamp(0.0, 1.0)) * 255.0).round() as u8
-        });
-        let x0 = rect.left() + rect.width() * s as f32 / steps as f32;
-        let x1 = rect.left() + rect.width() * (s + 1) as f32 / steps as f32;
-        ui.painter().rect_filled(
-            egui::Rect::from_min_max(
-                egui::pos2(x0, rect.top()),
-                egui::pos2(x1 + 0.5, rect.bottom()),
-            ),
-            0.0,
-            egui::Color32::from_rgb(c[0], c[1], c[2]),
-        );
-    }
+    ui.label(format!("Departs from today {}.", map.figures.summary()));
+    crate::dome::window::colour_ramp(ui, &map.scale, 260.0);
     ui.horizontal(|ui| {
         ui.small(format!("−{:.1} cm (behind)", map.scale.max * 100.0));
         ui.add_space(30.0);

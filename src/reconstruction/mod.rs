@@ -22,8 +22,6 @@ use crate::scene::{CurrentScene, SceneStatus};
 use crate::survey::SceneSurvey;
 use crate::tasks::Job;
 use crate::tasks::RunStatus;
-use bevy::asset::RenderAssetUsages;
-use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use cupola_core::progress::Progress;
 use cupola_core::survey::points::{SkippedRow, SurveyPoint, read_survey};
@@ -310,7 +308,7 @@ fn show(result: &ReconstructionResult, scene: &CurrentScene, targets: &mut SwapT
                 .insert(ReplacedByReconstruction);
         }
         targets.commands.spawn((
-            Mesh3d(targets.meshes.add(bevy_mesh(&node.mesh))),
+            Mesh3d(targets.meshes.add(crate::scene::bevy_mesh(&node.mesh))),
             MeshMaterial3d(material.unwrap_or_else(|| stone.clone())),
             Transform::IDENTITY,
             Name::new(node.name.clone()),
@@ -348,24 +346,4 @@ fn revert_reconstruction(
     }
     runs.shown = false;
     rebuild_collision(&mut targets.status);
-}
-
-/// A core mesh as a Bevy mesh, kept in main memory too (the collision world reads it).
-pub fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
-    let mut mesh = Mesh::new(
-        PrimitiveTopology::TriangleList,
-        RenderAssetUsages::default(),
-    )
-    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, m.positions.clone());
-    if m.normals.len() == m.positions.len() {
-        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, m.normals.clone());
-    }
-    if m.uv0.len() == m.positions.len() {
-        mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, m.uv0.clone());
-    }
-    if m.uv1.len() == m.positions.len() {
-        mesh.insert_attribute(Mesh::ATTRIBUTE_UV_1, m.uv1.clone());
-    }
-    mesh.insert_indices(Indices::U32(m.indices.clone()));
-    mesh
 }

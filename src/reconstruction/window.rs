@@ -12,7 +12,6 @@ use crate::scene::CurrentScene;
 use crate::ui::UiSystems;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
-use cupola_core::survey::reconstruct::FittedShape;
 
 /// Adds the Survey window to the UI.
 pub struct SurveyWindowPlugin;
@@ -114,15 +113,7 @@ fn draw_survey_window(
                         }
                         ui.end_row();
                         for f in &m.surfaces {
-                            let (fit, rms, max) = match f.shape {
-                                FittedShape::Plane { rms, max } => ("plane".to_owned(), rms, max),
-                                FittedShape::Cylinder { radius, rms, max, .. } => {
-                                    (format!("cylinder R {radius:.3} m"), rms, max)
-                                }
-                                FittedShape::Free { plane_rms } => {
-                                    ("curved (mean plane)".to_owned(), plane_rms, f64::NAN)
-                                }
-                            };
+                            let (fit, rms, max) = f.shape.describe();
                             ui.monospace(&f.surface);
                             ui.label(f.points.to_string());
                             ui.label(fit);

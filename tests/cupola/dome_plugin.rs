@@ -9,20 +9,6 @@ use cupola::dome::{
 use cupola::look::{Look, LookLayer};
 use cupola_core::generate::dome::{self, DomeSpec, Variant};
 
-fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
-    let mesh = Mesh::new(
-        bevy::mesh::PrimitiveTopology::TriangleList,
-        bevy::asset::RenderAssetUsages::default(),
-    )
-    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, m.positions.clone())
-    .with_inserted_indices(bevy::mesh::Indices::U32(m.indices.clone()));
-    if m.uv0.len() == m.positions.len() {
-        mesh.with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, m.uv0.clone())
-    } else {
-        mesh
-    }
-}
-
 /// The app, the shell's entity and its mesh handle.
 fn app() -> (App, Entity, Handle<Mesh>) {
     app_with(None)
@@ -51,7 +37,7 @@ pub fn app_with(fresco: Option<Image>) -> (App, Entity, Handle<Mesh>) {
         let handle = app
             .world_mut()
             .resource_mut::<Assets<Mesh>>()
-            .add(bevy_mesh(m));
+            .add(cupola::scene::bevy_mesh(m));
         let e = app
             .world_mut()
             .spawn((
@@ -391,7 +377,7 @@ fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
     let handle = app
         .world_mut()
         .resource_mut::<Assets<Mesh>>()
-        .add(bevy_mesh(&small));
+        .add(cupola::scene::bevy_mesh(&small));
     let node = app.world_mut().spawn(Name::new("dome_intrados")).id();
     let primitive = app
         .world_mut()

@@ -51,7 +51,7 @@ fn app(session: Option<&std::path::Path>) -> (App, BTreeMap<String, Entity>) {
         let world = app.world_mut();
         let mesh = world
             .resource_mut::<Assets<Mesh>>()
-            .add(cupola::reconstruction::bevy_mesh(&m.mesh));
+            .add(cupola::scene::bevy_mesh(&m.mesh));
         let surface = world
             .spawn((Mesh3d(mesh), MeshMaterial3d(stone.clone())))
             .id();

@@ -27,6 +27,21 @@ pub struct DeviationFigures {
     pub changed_m2: f64,
 }
 
+impl DeviationFigures {
+    /// The figures in words, for a card or a report: "by up to 1.5 cm, 1.5 cm on average;
+    /// 4.6 of 4.6 m² changed by more than 1 cm".
+    pub fn summary(&self) -> String {
+        format!(
+            "by up to {:.1} cm, {:.1} cm on average; {:.1} of {:.1} m² changed by more than {:.0} cm",
+            self.max_m * 100.0,
+            self.mean_m * 100.0,
+            self.changed_m2,
+            self.area_m2,
+            CHANGED_M * 100.0
+        )
+    }
+}
+
 /// Signed distances of every vertex of every proposal mesh, their figures and a colour scale.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeviationMap {

@@ -90,6 +90,15 @@ impl Hotspot {
             .position(|s| s.eq_ignore_ascii_case(name))
     }
 
+    /// The description's paragraphs (split at blank lines), each on one line.
+    pub fn paragraphs(&self) -> Vec<String> {
+        self.description
+            .split("\n\n")
+            .map(|p| p.split_whitespace().collect::<Vec<_>>().join(" "))
+            .filter(|p| !p.is_empty())
+            .collect()
+    }
+
     /// Every node the hotspot names.
     pub fn nodes(&self) -> BTreeSet<&str> {
         self.today

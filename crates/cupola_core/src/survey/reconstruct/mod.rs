@@ -100,6 +100,20 @@ pub enum FittedShape {
 }
 
 impl FittedShape {
+    /// What was fitted, in words ("plane", "cylinder R 5.000 m"), the RMS and the largest
+    /// distance of the points from it (NaN when not a fit), metres.
+    pub fn describe(&self) -> (String, f64, f64) {
+        match *self {
+            FittedShape::Plane { rms, max } => ("plane".to_owned(), rms, max),
+            FittedShape::Cylinder {
+                radius, rms, max, ..
+            } => (format!("cylinder R {radius:.3} m"), rms, max),
+            FittedShape::Free { plane_rms } => {
+                ("curved (mean plane)".to_owned(), plane_rms, f64::NAN)
+            }
+        }
+    }
+
     /// RMS of the points about the surface the triangulation used, metres.
     pub fn rms(&self) -> f64 {
         match *self {
