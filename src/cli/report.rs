@@ -7,7 +7,7 @@
 
 use super::progress_bar::Bar;
 use cupola_core::io::scene::SceneDef;
-use cupola_core::restoration::deviation::scene_deviation;
+use cupola_core::restoration::deviation::{placed_meshes, scene_deviation};
 use std::path::Path;
 use std::process::Command;
 
@@ -78,6 +78,7 @@ pub fn run(
             bar.step(done, &format!("{id} — {state}"));
         }
     }
+    let meshes = placed_meshes(scene)?;
     let shown_w = size.0.min(480);
     let shown_h = size.1 * shown_w / size.0.max(1);
     let mut sections = String::new();
@@ -88,7 +89,7 @@ pub fn run(
             let caption = if k == 0 {
                 "Today".to_owned()
             } else {
-                let d = scene_deviation(scene, i, k)?.figures;
+                let d = scene_deviation(scene, &meshes, i, k)?.figures;
                 format!("{} — departs from today {}", escape(state), d.summary())
             };
             figures.push_str(&format!(

@@ -112,12 +112,39 @@ pub fn deviation_map(proposal: &[Mesh], today: &Bvh, progress: &Progress) -> Opt
     })
 }
 
-/// The deviation of alternative `state` (≥ 1) of hotspot `hotspot`, read from the scene's
-/// model files as placed in the scene: what `cupola report` gives for each alternative.
-/// Today's fabric is every node shown at start, the hotspot's today nodes included, less the
-/// nodes only the alternative names.
+/// Every mesh of the scene's models, named by its node and placed as the scene places its
+/// model: read once, then given to [`scene_deviation`] for each alternative.
+pub fn placed_meshes(
+    scene: &crate::io::scene::SceneDef,
+) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
+    let mut out = Vec::new();
+    for m in &scene.models {
+        let path = scene.resolve(&m.path);
+        let placed = glam::Mat4::from_scale_rotation_translation(
+            glam::Vec3::splat(m.scale as f32),
+            glam::Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32)),
+            m.position
+                .map_or(glam::Vec3::ZERO, |p| scene.georeference.to_local(p)),
+        );
+        for named in
+            crate::io::gltf::read_meshes(&path).map_err(|e| format!("{}: {e}", path.display()))?
+        {
+            out.push(crate::io::gltf::NamedMesh {
+                mesh: named.mesh.transformed(&placed),
+                name: named.name,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The deviation of alternative `state` (≥ 1) of hotspot `hotspot` among the scene's
+/// [`placed_meshes`]: what `cupola report` gives for each alternative. Today's fabric is every
+/// node shown at start, the hotspot's today nodes included, less the nodes only the
+/// alternative names.
 pub fn scene_deviation(
     scene: &crate::io::scene::SceneDef,
+    meshes: &[crate::io::gltf::NamedMesh],
     hotspot: usize,
     state: usize,
 ) -> Result<DeviationMap, String> {
@@ -133,23 +160,11 @@ pub fn scene_deviation(
     let is_today = |n: &str| h.today.iter().any(|t| t == n);
     let mut today = Vec::new();
     let mut proposal = Vec::new();
-    for m in &scene.models {
-        let path = scene.resolve(&m.path);
-        let placed = glam::Mat4::from_scale_rotation_translation(
-            glam::Vec3::splat(m.scale as f32),
-            glam::Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32)),
-            m.position
-                .map_or(glam::Vec3::ZERO, |p| scene.georeference.to_local(p)),
-        );
-        for named in
-            crate::io::gltf::read_meshes(&path).map_err(|e| format!("{}: {e}", path.display()))?
-        {
-            let mesh = named.mesh.transformed(&placed);
-            if alt.nodes.contains(&named.name) && !is_today(&named.name) {
-                proposal.push(mesh);
-            } else if is_today(&named.name) || !hidden.contains(&named.name) {
-                today.push(mesh);
-            }
+    for named in meshes {
+        if alt.nodes.contains(&named.name) && !is_today(&named.name) {
+            proposal.push(named.mesh.clone());
+        } else if is_today(&named.name) || !hidden.contains(&named.name) {
+            today.push(&named.mesh);
         }
     }
     if proposal.is_empty() {
@@ -158,8 +173,7 @@ pub fn scene_deviation(
             alt.name, h.id
         ));
     }
-    let refs: Vec<&Mesh> = today.iter().collect();
-    deviation_map(&proposal, &Bvh::build(&refs), &Progress::default())
+    deviation_map(&proposal, &Bvh::build(&today), &Progress::default())
         .ok_or_else(|| "cancelled".to_owned())
 }
 

@@ -528,19 +528,22 @@ fn every_model_goes_through_cupolas_reader_when_the_scene_loads() {
 
 #[test]
 fn the_bundled_hotspots_depart_from_today_as_designed() {
-    use cupola_core::restoration::deviation::scene_deviation;
+    use cupola_core::restoration::deviation::{placed_meshes, scene_deviation};
     let s = scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let meshes = placed_meshes(&s).unwrap();
     // The new masonry 1.5 cm in front of today's cement, over the patches' 4.59 m².
-    let f = scene_deviation(&s, 2, 1).unwrap().figures;
+    let f = scene_deviation(&s, &meshes, 2, 1).unwrap().figures;
     assert!(
         (f.max_m - 0.015).abs() < 0.002 && (f.area_m2 - 4.59).abs() < 0.01,
         "{f:?}"
     );
     // The rebuilt crown closes a gap: far from today's fabric in its middle, on it at its rim.
-    let crown = scene_deviation(&s, 0, 1).unwrap();
+    let crown = scene_deviation(&s, &meshes, 0, 1).unwrap();
     assert!(crown.figures.max_m > 0.3, "{:?}", crown.figures);
     assert!(crown.per_vertex[0].iter().any(|d| d.abs() < 0.01));
-    assert!(scene_deviation(&s, 0, 0).is_err() && scene_deviation(&s, 7, 1).is_err());
+    assert!(
+        scene_deviation(&s, &meshes, 0, 0).is_err() && scene_deviation(&s, &meshes, 7, 1).is_err()
+    );
 }
 
 #[test]
