@@ -322,14 +322,9 @@ fn bench_reconstruction(c: &mut Criterion) {
         })
     });
     let rec = reconstruct(&survey, &georef, &options(2), &progress).expect("the hall");
-    let truth = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall_truth.glb"))
-        .expect("the truth");
-    let today: Vec<&Mesh> = truth
-        .iter()
-        .filter(|m| !m.name.starts_with("restoration_"))
-        .map(|m| &m.mesh)
-        .collect();
-    let bvh = Bvh::build(&today);
+    let bvh =
+        cupola_core::survey::reconstruct::truth_today(&root.join("assets/neoria/hall_truth.glb"))
+            .expect("the truth");
     let model: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
     group.bench_function("hall against its truth, every 10 cm", |b| {
         b.iter(|| {

@@ -3,7 +3,6 @@
 //! The same core function runs in the app's Survey window.
 
 use super::progress_bar::run_with_bar;
-use cupola_core::geometry::bvh::Bvh;
 use cupola_core::geometry::deviation::deviation;
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::progress::Progress;
@@ -129,15 +128,7 @@ pub fn run(r: &Request) -> Result<(), String> {
         seconds
     );
     if let Some(truth) = r.truth {
-        let meshes = cupola_core::io::gltf::read_meshes(truth)
-            .map_err(|e| format!("{}: {e}", truth.display()))?;
-        // Today's fabric: proposed restorations are not what was surveyed.
-        let today: Vec<&cupola_core::geometry::mesh::Mesh> = meshes
-            .iter()
-            .filter(|m| !m.name.starts_with("restoration_"))
-            .map(|m| &m.mesh)
-            .collect();
-        let bvh = Bvh::build(&today);
+        let bvh = cupola_core::survey::reconstruct::truth_today(truth)?;
         let model: Vec<&cupola_core::geometry::mesh::Mesh> =
             rec.nodes.iter().map(|n| &n.mesh).collect();
         let d = deviation(&model, &bvh, TRUTH_STEP_M, TRUTH_SEARCH_M);

@@ -41,12 +41,5 @@ pub fn render_dir() -> PathBuf {
 /// The bundled hall as it stands today (proposed restorations left out), as one BVH: what
 /// the app walks on and picks against.
 pub fn hall_today() -> cupola_core::geometry::bvh::Bvh {
-    let meshes =
-        cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
-    let refs: Vec<&cupola_core::geometry::mesh::Mesh> = meshes
-        .iter()
-        .filter(|m| !m.name.starts_with("restoration_"))
-        .map(|m| &m.mesh)
-        .collect();
-    cupola_core::geometry::bvh::Bvh::build(&refs)
+    cupola_core::survey::reconstruct::truth_today(&root().join("assets/neoria/hall.glb")).unwrap()
 }

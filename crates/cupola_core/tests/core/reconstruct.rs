@@ -87,13 +87,9 @@ fn the_bundled_hall_is_rebuilt_from_its_survey_within_a_centimetre() {
         }
     }
     // Against the procedural truth (today: no restorations): the README's figures.
-    let truth = gltf::read_meshes(&root().join("assets/neoria/hall_truth.glb")).unwrap();
-    let today: Vec<&Mesh> = truth
-        .iter()
-        .filter(|m| !m.name.starts_with("restoration_"))
-        .map(|m| &m.mesh)
-        .collect();
-    let bvh = Bvh::build(&today);
+    let bvh =
+        cupola_core::survey::reconstruct::truth_today(&root().join("assets/neoria/hall_truth.glb"))
+            .unwrap();
     let meshes: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
     let d = deviation(&meshes, &bvh, 0.1, 1.0);
     assert!(d.rms <= 0.01, "{d:?}");

@@ -844,6 +844,20 @@ fn crease_normals(mesh: &Mesh, cos_crease: f32) -> Mesh {
     out
 }
 
+/// The BVH of a true surface to measure a reconstruction against: every triangle of the
+/// glTF file at `path` but those of proposed restorations (nodes named `restoration_…`),
+/// which are not what was surveyed.
+pub fn truth_today(path: &std::path::Path) -> Result<crate::geometry::bvh::Bvh, String> {
+    let meshes =
+        crate::io::gltf::read_meshes(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let today: Vec<&Mesh> = meshes
+        .iter()
+        .filter(|m| !m.name.starts_with("restoration_"))
+        .map(|m| &m.mesh)
+        .collect();
+    Ok(crate::geometry::bvh::Bvh::build(&today))
+}
+
 impl Reconstruction {
     /// Packs every node's lightmap charts into one atlas (`uv1` from chart metres to atlas
     /// coordinates). Call once, before writing.
