@@ -41,4 +41,4 @@ pub mod textures;
 pub mod ui;
 mod walkthrough;
 
-pub use walkthrough::{RenderOverlays, ViewOptions, render_to_png, run_walkthrough};
+pub use walkthrough::{HotspotStart, RenderOverlays, ViewOptions, render_to_png, run_walkthrough};

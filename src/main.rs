@@ -11,7 +11,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => view(None, ViewOptions::default()),
+        None => view(None, ViewOptions::default(), None),
         Some(Command::View {
             path,
             screenshot,
@@ -21,6 +21,10 @@ fn main() -> ExitCode {
             develop,
             reconstruct,
             tour,
+            hotspot,
+            state,
+            compare,
+            side_by_side,
         }) => view(
             path,
             ViewOptions {
@@ -31,7 +35,14 @@ fn main() -> ExitCode {
                 develop,
                 reconstruct,
                 tour,
+                hotspot: None,
             },
+            hotspot.map(|id| StartAt {
+                id,
+                state,
+                compare,
+                side_by_side,
+            }),
         ),
         Some(Command::Generate { root }) => {
             let bar = Bar::new("generate", cupola_core::generate::STEPS);
@@ -184,9 +195,54 @@ fn main() -> ExitCode {
     }
 }
 
-fn view(path: Option<std::path::PathBuf>, options: ViewOptions) -> Result<(), String> {
+/// `view --hotspot ID --state S [--compare T [--side-by-side]]`, before the scene is read.
+struct StartAt {
+    id: String,
+    state: String,
+    compare: Option<String>,
+    side_by_side: bool,
+}
+
+fn view(
+    path: Option<std::path::PathBuf>,
+    mut options: ViewOptions,
+    start: Option<StartAt>,
+) -> Result<(), String> {
     let path = path.unwrap_or_else(default_scene_path);
-    let scene = scene_with_warnings(&path)?;
+    let mut scene = scene_with_warnings(&path)?;
+    if let Some(at) = start {
+        // Starts at the hotspot's view (a viewpoint made for it), then opens its card.
+        let name = cupola::cli::hotspot_view(&mut scene, &at.id, &at.state)?;
+        scene.spawn = Some(name);
+        let hotspot = scene
+            .hotspots
+            .iter()
+            .position(|h| h.id == at.id)
+            .ok_or_else(|| format!("the scene has no hotspot `{}`", at.id))?;
+        let h = &scene.hotspots[hotspot];
+        let index = |s: &str| {
+            h.state_index(s).ok_or_else(|| {
+                format!(
+                    "hotspot `{}` has no state `{s}` (it has: {})",
+                    at.id,
+                    h.state_names().join(", ")
+                )
+            })
+        };
+        let layout = if at.side_by_side {
+            cupola::hotspots::compare::CompareLayout::SideBySide
+        } else {
+            cupola::hotspots::compare::CompareLayout::Swipe
+        };
+        options.hotspot = Some(cupola::HotspotStart {
+            hotspot,
+            state: index(&at.state)?,
+            compare: match &at.compare {
+                Some(c) => Some((index(c)?, layout)),
+                None => None,
+            },
+        });
+    }
     match run_walkthrough(scene, options) {
         bevy::app::AppExit::Success => Ok(()),
         bevy::app::AppExit::Error(code) => {

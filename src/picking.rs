@@ -12,7 +12,10 @@
 //! press (from bevy_picking's `Pointer<Drag>`): a `Pointer<Click>` after a drag of more than
 //! [`CLICK_SLOP_PX`] is a drag, not a click.
 //!
-//! Limits: one BVH for the whole scene; cameras are taken to fill their window.
+//! The navigated camera and any camera marked [`PickFrom`] (the left view of a comparison)
+//! pick, each over the part of the window it draws ([`view_area`]).
+//!
+//! Limits: one BVH for the whole scene.
 
 use crate::navigation::NavCamera;
 use crate::scene::CollisionWorld;
@@ -102,6 +105,53 @@ pub fn camera_view(camera: Mat4, projection: Option<&Projection>, size: Vec2) ->
     }
 }
 
+/// A camera other than the navigated one that picks too, over its viewport.
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct PickFrom;
+
+/// Where a camera draws in its window and the frame its rays span, in logical pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewArea {
+    /// The pixels it draws: its viewport, or the whole window.
+    pub drawn: Rect,
+    /// The frame its projection spans: the whole window for a camera that draws a part of a
+    /// whole-window frame (`sub_camera_view`), else what it draws.
+    pub frame: Rect,
+}
+
+impl ViewArea {
+    /// The pixel and frame size a camera ray is cast through for window position `at`, if
+    /// the camera draws there.
+    pub fn pixel(&self, at: Vec2) -> Option<(Vec2, Vec2)> {
+        let d = self.drawn;
+        (at.x >= d.min.x && at.x <= d.max.x && at.y >= d.min.y && at.y <= d.max.y)
+            .then(|| (at - self.frame.min, self.frame.size()))
+    }
+}
+
+/// The part of `window` a camera draws and the frame of its rays (a camera with no `Camera`,
+/// as in headless tests, fills its window).
+pub fn view_area(camera: Option<&Camera>, window: &Window) -> ViewArea {
+    let whole = Rect::new(0.0, 0.0, window.width(), window.height());
+    let Some(viewport) = camera.and_then(|c| c.viewport.as_ref()) else {
+        return ViewArea {
+            drawn: whole,
+            frame: whole,
+        };
+    };
+    let scale = window.scale_factor();
+    let min = viewport.physical_position.as_vec2() / scale;
+    let drawn = Rect::from_corners(min, min + viewport.physical_size.as_vec2() / scale);
+    let sub = camera.is_some_and(|c| c.sub_camera_view.is_some());
+    ViewArea {
+        drawn,
+        frame: if sub { whole } else { drawn },
+    }
+}
+
+/// The cameras that pick: the navigated one and those marked [`PickFrom`].
+pub type Picking = Or<(With<NavCamera>, With<PickFrom>)>;
+
 /// What the backend reads of a camera. The navigation camera has no parent: its
 /// `Transform` is where it is this frame.
 type PickingCamera = (
@@ -111,32 +161,40 @@ type PickingCamera = (
     Option<&'static Projection>,
 );
 
+/// Each pointer that is over a window: its id, its position there and the window.
+pub fn pointers_on_windows<'a>(
+    pointers: &'a Query<(&PointerId, &PointerLocation)>,
+    windows: &'a Query<&Window>,
+) -> impl Iterator<Item = (PointerId, Vec2, &'a Window)> {
+    pointers.iter().filter_map(|(pointer, location)| {
+        let location = location.location.as_ref()?;
+        let NormalizedRenderTarget::Window(window_ref) = &location.target else {
+            return None;
+        };
+        let window = windows.get(window_ref.entity()).ok()?;
+        Some((*pointer, location.position, window))
+    })
+}
+
 /// Reports, for every pointer over a window, the surface its ray meets first.
 pub fn bvh_backend(
     pointers: Query<(&PointerId, &PointerLocation)>,
-    cameras: Query<PickingCamera, With<NavCamera>>,
+    cameras: Query<PickingCamera, Picking>,
     windows: Query<&Window>,
     world: Option<Res<CollisionWorld>>,
     mut hits: MessageWriter<PointerHits>,
 ) {
     let Some(world) = world else { return };
-    for (pointer, location) in &pointers {
-        let Some(location) = &location.location else {
-            continue;
-        };
-        let NormalizedRenderTarget::Window(window_ref) = &location.target else {
-            continue;
-        };
-        let Ok(window) = windows.get(window_ref.entity()) else {
-            continue;
-        };
-        let size = Vec2::new(window.width(), window.height());
+    for (pointer, position, window) in pointers_on_windows(&pointers, &windows) {
         for (entity, camera, transform, projection) in &cameras {
             if camera.is_some_and(|c| !c.is_active) {
                 continue;
             }
+            let Some((pixel, size)) = view_area(camera, window).pixel(position) else {
+                continue;
+            };
             let view = camera_view(transform.to_matrix(), projection, size);
-            let ray = view.ray(location.position);
+            let ray = view.ray(pixel);
             let Some(hit) = world.bvh.cast(&ray, 0.0, f32::INFINITY) else {
                 continue;
             };
@@ -145,7 +203,7 @@ pub fn bvh_backend(
             };
             let data = HitData::new(entity, hit.t, Some(ray.at(hit.t)), Some(hit.normal));
             hits.write(PointerHits::new(
-                *pointer,
+                pointer,
                 vec![(surface, data)],
                 camera.map_or(0, |c| c.order) as f32,
             ));

@@ -51,6 +51,44 @@ pub struct ViewOptions {
     pub reconstruct: Option<PathBuf>,
     /// Play the scene's tour full screen once the scene is in place.
     pub tour: bool,
+    /// Open this hotspot's card in a state, perhaps compared with another.
+    pub hotspot: Option<HotspotStart>,
+}
+
+/// `cupola view --hotspot ID --state S [--compare T]`: the hotspot (its index), the state
+/// chosen, and the state compared with it, and how.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct HotspotStart {
+    pub hotspot: usize,
+    pub state: usize,
+    pub compare: Option<(usize, hotspots::compare::CompareLayout)>,
+}
+
+/// Opens the hotspot's card in its state (and the comparison) once the scene is in place.
+fn hotspot_once_ready(
+    status: Res<scene::SceneStatus>,
+    start: Res<HotspotStart>,
+    mut sent: Local<bool>,
+    mut choose: MessageWriter<hotspots::ChooseState>,
+    mut fly: MessageWriter<hotspots::FlyToHotspot>,
+    mut compare: MessageWriter<hotspots::compare::StartCompare>,
+) {
+    if *sent || !status.is_ready() {
+        return;
+    }
+    *sent = true;
+    choose.write(hotspots::ChooseState {
+        hotspot: start.hotspot,
+        state: start.state,
+    });
+    fly.write(hotspots::FlyToHotspot(start.hotspot));
+    if let Some((right, layout)) = start.compare {
+        compare.write(hotspots::compare::StartCompare {
+            hotspot: start.hotspot,
+            right,
+            layout,
+        });
+    }
 }
 
 /// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
@@ -152,10 +190,38 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
                 mode: start_mode,
                 ..default()
             },
-            PrimaryEguiContext,
             Transform::default(),
         ));
+        // The UI has a camera of its own, drawn over every 3D view and drawing no model:
+        // the 3D view may be split (a comparison) while the panels span the window.
+        commands.spawn((
+            Camera3d::default(),
+            Camera {
+                order: 10,
+                output_mode: bevy::camera::CameraOutputMode::Write {
+                    blend_state: Some(
+                        bevy::render::render_resource::BlendState::PREMULTIPLIED_ALPHA_BLENDING,
+                    ),
+                    clear_color: ClearColorConfig::None,
+                },
+                clear_color: ClearColorConfig::Custom(Color::NONE),
+                ..default()
+            },
+            bevy::camera::visibility::RenderLayers::none(),
+            bevy::core_pipeline::tonemapping::Tonemapping::None,
+            Msaa::Off,
+            PrimaryEguiContext,
+        ));
     });
+    if let Some(start) = options.hotspot {
+        // Asked for a hotspot: its view and card, not the help over them.
+        app.insert_resource(start)
+            .insert_resource(ui::UiState {
+                show_help: false,
+                ..default()
+            })
+            .add_systems(Update, hotspot_once_ready);
+    }
     if overlay.needs_segmentation() || options.develop {
         app.add_systems(Update, segment_once_ready);
     }

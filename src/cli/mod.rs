@@ -48,6 +48,19 @@ pub enum Command {
         /// Play the scene's tour, full screen, once the scene is in place.
         #[arg(long)]
         tour: bool,
+        /// Start at this hotspot's view with its card open (its id; `cupola hotspots SCENE`
+        /// lists them).
+        #[arg(long)]
+        hotspot: Option<String>,
+        /// The state to show at the hotspot (`today` or an alternative's name).
+        #[arg(long, requires = "hotspot", default_value = "today")]
+        state: String,
+        /// Compare the state with this one: the view split at a divider (a swipe).
+        #[arg(long, requires = "hotspot")]
+        compare: Option<String>,
+        /// Show the comparison as two whole views side by side instead of a swipe.
+        #[arg(long, requires = "compare")]
+        side_by_side: bool,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {

@@ -10,12 +10,16 @@
 //! alternative, [`FlyToHotspot`] glides the camera to a hotspot's view. The choices are kept
 //! in the session file ([`crate::measure::session::SessionHotspotStates`]) and restored when
 //! the scene opens. [`deviation::ShowDeviation`] colours an alternative by how far it departs
-//! from today's fabric ([`deviation`]). The Hotspots window and the numbered markers are in
+//! from today's fabric ([`deviation`]). [`compare`] splits the view between two states of a
+//! hotspot, from one camera. Each hotspot's marker is a bevy_picking target ([`markers`]): a
+//! click on it flies there. The Hotspots window and the drawing of the markers are in
 //! [`window`]; the guided presentation of the scene's tour in [`tour`].
 //!
 //! Limits: a state shows or hides whole nodes; a node two hotspots name follows the later one.
 
+pub mod compare;
 pub mod deviation;
+pub mod markers;
 pub mod tour;
 pub mod window;
 
@@ -48,6 +52,10 @@ impl Plugin for HotspotPlugin {
             .init_resource::<HotspotStates>()
             .init_resource::<SessionHotspotStates>()
             .init_resource::<HotspotDisplay>()
+            .init_resource::<HighlightMaterials>()
+            .add_message::<compare::StartCompare>()
+            .add_message::<compare::EndCompare>()
+            .init_resource::<compare::Compare>()
             .add_systems(
                 Update,
                 (
@@ -57,10 +65,25 @@ impl Plugin for HotspotPlugin {
                     choose_states,
                     apply_states,
                     fly_to_hotspot,
+                    compare::start_end_compare,
+                    compare::split_surfaces,
                 )
                     .chain()
                     .after(crate::scene::SceneSystems),
             )
+            .add_systems(
+                PostUpdate,
+                compare::follow_camera.before(bevy::transform::TransformSystems::Propagate),
+            )
+            .add_systems(Update, markers::place_markers)
+            // Only where bevy_picking runs.
+            .add_systems(
+                PreUpdate,
+                markers::marker_backend
+                    .in_set(bevy::picking::PickingSystems::Backend)
+                    .run_if(resource_exists::<Messages<bevy::picking::backend::PointerHits>>),
+            )
+            .add_observer(markers::click_marker)
             .add_systems(
                 Update,
                 (
@@ -192,10 +215,10 @@ fn choose_states(
 type HighlightKey = ([u32; 3], u32);
 
 /// The highlight materials, by colour and opacity, made once.
-#[derive(Default)]
-struct Highlights(Vec<(HighlightKey, Handle<StandardMaterial>)>);
+#[derive(Resource, Default)]
+pub struct HighlightMaterials(Vec<(HighlightKey, Handle<StandardMaterial>)>);
 
-impl Highlights {
+impl HighlightMaterials {
     fn get(
         &mut self,
         colour: [f32; 3],
@@ -240,7 +263,7 @@ fn apply_states(
     children: Query<&Children>,
     surfaces: Query<(), With<Mesh3d>>,
     materials: Option<ResMut<Assets<StandardMaterial>>>,
-    mut highlights: Local<Highlights>,
+    mut highlights: ResMut<HighlightMaterials>,
     mut looks: MessageWriter<LookRequest>,
 ) {
     let Some(scene) = scene else { return };

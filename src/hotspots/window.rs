@@ -1,12 +1,15 @@
 //! The Hotspots window and the numbered markers: the list of the scene's hotspots, the card
-//! of the open one (its title, description and states), the global toggles, and a numbered
-//! marker at each anchor in the 3D view — a fixed size on screen, so readable at any
-//! distance, dimmed when the fabric hides it. Clicking a marker or a list entry glides to the
-//! hotspot's view and opens its card.
+//! of the open one (its title, description, states, deviation map and comparison), the
+//! global toggles, and a numbered marker at each anchor in the 3D view — a fixed size on
+//! screen, so readable at any distance, dimmed when the fabric hides it. Clicking a list
+//! entry, or a marker (through bevy_picking, [`super::markers`]), glides to the hotspot's view
+//! and opens its card. A comparison draws its divider (dragged in a swipe) and each side's
+//! label.
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through the hotspot
 //! plugin's messages and resources.
 
+use super::compare::{Compare, CompareLayout, EndCompare, StartCompare};
 use super::deviation::{Deviations, HideDeviation, ShowDeviation};
 use super::tour::{Presentation, StartTour};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
@@ -48,6 +51,10 @@ pub struct HotspotUi<'w> {
     show_map: MessageWriter<'w, ShowDeviation>,
     hide_map: MessageWriter<'w, HideDeviation>,
     start_tour: MessageWriter<'w, StartTour>,
+    presentation: Res<'w, Presentation>,
+    compare: ResMut<'w, Compare>,
+    start_compare: MessageWriter<'w, StartCompare>,
+    end_compare: MessageWriter<'w, EndCompare>,
 }
 
 /// Restoration red for the markers and the card's accent.
@@ -134,70 +141,234 @@ fn draw_hotspots_ui(
                 if current > 0 {
                     deviation_row(ui, &mut h, i, current);
                 }
+                compare_row(ui, &mut h, i, current, &spot.state_names());
             }
         });
-    if h.display.markers
-        && let Some((transform, projection)) = cameras.iter().next()
-    {
-        let viewport = ctx.content_rect();
-        let size = Vec2::new(viewport.width(), viewport.height());
-        let camera = crate::picking::camera_view(transform.to_matrix(), projection, size);
-        let eye = transform.translation;
-        let clip = view_rect.0.unwrap_or(viewport);
-        for (i, spot) in hotspots.iter().enumerate() {
-            let anchor = scene.0.georeference.to_local(spot.anchor);
-            let Some(s) = camera.project(anchor) else {
-                continue;
-            };
-            let at = egui::pos2(s.x, s.y);
-            if !clip.contains(at) {
-                continue;
-            }
-            // Hidden behind the fabric (a little short of the anchor, which sits on it).
-            let hidden = world.as_deref().is_some_and(|w| {
-                let to = anchor - eye;
-                let d = to.length();
-                d > 0.5
-                    && w.bvh
-                        .cast(
-                            &cupola_core::geometry::bvh::Ray::new(eye, to / d),
-                            0.0,
-                            d - 0.3,
-                        )
-                        .is_some()
-            });
-            let clicked = egui::Area::new(egui::Id::new(("hotspot_marker", i)))
-                .fixed_pos(at - egui::vec2(13.0, 13.0))
-                // Under the windows: a marker never covers a panel.
-                .order(egui::Order::Background)
-                .show(&ctx, |ui| {
-                    let (rect, response) =
-                        ui.allocate_exact_size(egui::vec2(26.0, 26.0), egui::Sense::click());
-                    let alpha = if hidden { 90 } else { 255 };
-                    let fill = egui::Color32::from_rgba_unmultiplied(200, 40, 30, alpha);
-                    ui.painter().circle(
-                        rect.center(),
-                        12.0,
-                        fill,
-                        egui::Stroke::new(2.0, egui::Color32::from_white_alpha(alpha)),
-                    );
-                    ui.painter().text(
-                        rect.center(),
-                        egui::Align2::CENTER_CENTER,
-                        (i + 1).to_string(),
-                        egui::FontId::proportional(15.0),
-                        egui::Color32::from_white_alpha(alpha),
-                    );
-                    response.on_hover_text(&spot.title).clicked()
-                })
-                .inner;
-            if clicked {
-                h.fly.write(FlyToHotspot(i));
-            }
-        }
+    let markers = super::markers::markers_shown(&h.display, &h.presentation, &h.compare);
+    if markers && let Some((transform, projection)) = cameras.iter().next() {
+        draw_markers(
+            &ctx,
+            &scene.0,
+            transform,
+            projection,
+            world.as_deref(),
+            &view_rect,
+        );
+    }
+    let area = view_rect
+        .0
+        .map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
+    if h.compare.area != area {
+        h.compare.area = area;
+    }
+    if h.compare.on.is_some() {
+        draw_compare(&ctx, &mut h, &scene.0);
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
+}
+
+/// The numbered disc at each anchor, painted under every window and taking no input: the
+/// clicks are bevy_picking's ([`super::markers`]). The title shows while the pointer is on it.
+fn draw_markers(
+    ctx: &egui::Context,
+    scene: &cupola_core::io::scene::SceneDef,
+    transform: &Transform,
+    projection: Option<&Projection>,
+    world: Option<&CollisionWorld>,
+    view_rect: &ViewRect,
+) {
+    let viewport = ctx.content_rect();
+    let size = Vec2::new(viewport.width(), viewport.height());
+    let camera = crate::picking::camera_view(transform.to_matrix(), projection, size);
+    let eye = transform.translation;
+    let clip = view_rect.0.unwrap_or(viewport);
+    let painter = ctx.layer_painter(egui::LayerId::background());
+    let pointer = ctx.input(|i| i.pointer.hover_pos());
+    let radius = super::markers::MARKER_RADIUS_PX;
+    for (i, spot) in scene.hotspots.iter().enumerate() {
+        let anchor = scene.georeference.to_local(spot.anchor);
+        let Some(s) = camera.project(anchor) else {
+            continue;
+        };
+        let at = egui::pos2(s.x, s.y);
+        if !clip.contains(at) {
+            continue;
+        }
+        // Hidden behind the fabric (a little short of the anchor, which sits on it).
+        let hidden = world.is_some_and(|w| {
+            let to = anchor - eye;
+            let d = to.length();
+            d > 0.5
+                && w.bvh
+                    .cast(
+                        &cupola_core::geometry::bvh::Ray::new(eye, to / d),
+                        0.0,
+                        d - 0.3,
+                    )
+                    .is_some()
+        });
+        let alpha = if hidden { 90 } else { 255 };
+        let fill = egui::Color32::from_rgba_unmultiplied(200, 40, 30, alpha);
+        let white = egui::Color32::from_white_alpha(alpha);
+        painter.circle(at, radius - 1.0, fill, egui::Stroke::new(2.0, white));
+        painter.text(
+            at,
+            egui::Align2::CENTER_CENTER,
+            (i + 1).to_string(),
+            egui::FontId::proportional(15.0),
+            white,
+        );
+        if pointer.is_some_and(|p| p.distance(at) <= radius) {
+            let text = painter.layout_no_wrap(
+                spot.title.clone(),
+                egui::FontId::proportional(14.0),
+                egui::Color32::WHITE,
+            );
+            let corner = at + egui::vec2(radius + 6.0, -text.size().y / 2.0);
+            let back = egui::Rect::from_min_size(corner, text.size()).expand(4.0);
+            painter.rect_filled(back, 4.0, egui::Color32::from_black_alpha(190));
+            painter.galley(corner, text, egui::Color32::WHITE);
+        }
+    }
+}
+
+/// The card's comparison: the state to set beside the chosen one, the layout, start and end.
+fn compare_row(
+    ui: &mut egui::Ui,
+    h: &mut HotspotUi,
+    hotspot: usize,
+    current: usize,
+    states: &[&str],
+) {
+    let label = |k: usize| if k == 0 { "Today" } else { states[k] };
+    let on = h.compare.on.filter(|c| c.hotspot == hotspot);
+    let mut right = on.map_or(if current == 0 { 1 } else { 0 }, |c| c.right);
+    let mut layout = on.map_or(CompareLayout::Swipe, |c| c.layout);
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Compare with");
+        egui::ComboBox::from_id_salt(("compare_with", hotspot))
+            .selected_text(label(right))
+            .show_ui(ui, |ui| {
+                for k in 0..states.len() {
+                    ui.selectable_value(&mut right, k, label(k));
+                }
+            });
+        ui.selectable_value(&mut layout, CompareLayout::Swipe, "swipe");
+        ui.selectable_value(&mut layout, CompareLayout::SideBySide, "side by side");
+        let start = StartCompare {
+            hotspot,
+            right,
+            layout,
+        };
+        match on {
+            Some(c) => {
+                if ui.button("End compare").clicked() {
+                    h.end_compare.write(EndCompare);
+                } else if c.right != right || c.layout != layout {
+                    h.start_compare.write(start);
+                }
+            }
+            None => {
+                if ui
+                    .button("Compare")
+                    .on_hover_text(
+                        "Split the view: the chosen state on the left, this one on the right",
+                    )
+                    .clicked()
+                {
+                    h.start_compare.write(start);
+                }
+            }
+        }
+    });
+}
+
+/// The comparison's divider (dragged in a swipe) and each side's label.
+fn draw_compare(ctx: &egui::Context, h: &mut HotspotUi, scene: &cupola_core::io::scene::SceneDef) {
+    let Some(c) = h.compare.on else { return };
+    let Some(spot) = scene.hotspots.get(c.hotspot) else {
+        return;
+    };
+    let screen = ctx.content_rect();
+    let Some((left, right)) = h
+        .compare
+        .viewports(Vec2::new(screen.width(), screen.height()))
+    else {
+        return;
+    };
+    let names = spot.state_names();
+    let name = |k: usize| if k == 0 { "Today" } else { names[k] };
+    let chosen = h.states.choices.get(c.hotspot).copied().unwrap_or(0);
+    let x = left.max.x;
+    let painter = ctx.layer_painter(egui::LayerId::background());
+    painter.line_segment(
+        [egui::pos2(x, left.min.y), egui::pos2(x, left.max.y)],
+        egui::Stroke::new(3.0, egui::Color32::WHITE),
+    );
+    if c.layout == CompareLayout::Swipe {
+        let grip = egui::Rect::from_center_size(
+            egui::pos2(x, (left.min.y + left.max.y) / 2.0),
+            egui::vec2(22.0, 56.0),
+        );
+        let dragged = egui::Area::new(egui::Id::new("compare_divider"))
+            .fixed_pos(grip.min)
+            .order(egui::Order::Middle)
+            .show(ctx, |ui| {
+                let (rect, response) = ui.allocate_exact_size(grip.size(), egui::Sense::drag());
+                ui.painter()
+                    .rect_filled(rect, 8.0, egui::Color32::from_black_alpha(200));
+                ui.painter().text(
+                    rect.center(),
+                    egui::Align2::CENTER_CENTER,
+                    "◀▶",
+                    egui::FontId::proportional(12.0),
+                    egui::Color32::WHITE,
+                );
+                let response = response.on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+                response.dragged().then(|| response.drag_delta().x)
+            })
+            .inner;
+        let width = right.max.x - left.min.x;
+        if let (Some(dx), Some(on)) = (dragged, h.compare.on.as_mut())
+            && width > 0.0
+        {
+            on.divide = (on.divide + dx / width).clamp(0.0, 1.0);
+        }
+    }
+    let tag = |id: &str, at: egui::Pos2, pivot: egui::Align2, text: String| {
+        egui::Area::new(egui::Id::new(("compare_label", id.to_owned())))
+            .fixed_pos(at)
+            .pivot(pivot)
+            .order(egui::Order::Middle)
+            .interactable(false)
+            .show(ctx, |ui| {
+                egui::Frame::new()
+                    .fill(egui::Color32::from_black_alpha(180))
+                    .corner_radius(5.0)
+                    .inner_margin(egui::Margin::symmetric(12, 6))
+                    .show(ui, |ui| {
+                        ui.label(
+                            egui::RichText::new(text)
+                                .size(18.0)
+                                .color(egui::Color32::WHITE),
+                        );
+                    });
+            });
+    };
+    // At the foot of each side, where the windows seldom are.
+    tag(
+        "left",
+        egui::pos2(left.min.x + 12.0, left.max.y - 12.0),
+        egui::Align2::LEFT_BOTTOM,
+        format!("{}: {}", c.hotspot + 1, name(chosen)),
+    );
+    tag(
+        "right",
+        egui::pos2(right.max.x - 12.0, right.max.y - 12.0),
+        egui::Align2::RIGHT_BOTTOM,
+        format!("{}: {}", c.hotspot + 1, name(c.right)),
+    );
 }
 
 /// The deviation map of the state shown: the button (or the run's progress), the figures and

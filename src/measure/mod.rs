@@ -149,6 +149,7 @@ fn click_to_pick(
     tool: Res<MeasureTool>,
     drags: Res<DragDistance>,
     windows: Query<&Window>,
+    cameras: Query<&Camera>,
     surfaces: Query<(), With<Mesh3d>>,
     mut picks: MessageWriter<PickAt>,
 ) {
@@ -170,10 +171,12 @@ fn click_to_pick(
     if !(surfaces.contains(click.entity) || click.entity == window_ref.entity()) {
         return;
     }
-    picks.write(PickAt {
-        pixel: click.pointer_location.position,
-        viewport: Vec2::new(window.width(), window.height()),
-    });
+    // Through the part of the window the clicked view draws (one side of a comparison).
+    let area = crate::picking::view_area(cameras.get(click.hit.camera).ok(), window);
+    let Some((pixel, viewport)) = area.pixel(click.pointer_location.position) else {
+        return;
+    };
+    picks.write(PickAt { pixel, viewport });
 }
 
 #[allow(clippy::too_many_arguments)]

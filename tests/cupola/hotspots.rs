@@ -3,9 +3,14 @@
 //! the hall's glTF nodes are.
 
 use super::{root, temp_dir};
+use bevy::camera::visibility::RenderLayers;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
+use cupola::hotspots::compare::{
+    self, Compare, CompareCamera, CompareCopy, CompareLayout, Comparison, EndCompare, StartCompare,
+};
 use cupola::hotspots::deviation::{Deviations, ShowDeviation};
+use cupola::hotspots::markers::MARKER_RADIUS_PX;
 use cupola::hotspots::{AllStates, ChooseState, FlyToHotspot, HotspotPlugin, HotspotStates};
 use cupola::measure::SessionDir;
 use cupola::navigation::{NavCamera, NavMode, NavigationPlugin, TRANSITION_SECS};
@@ -314,4 +319,283 @@ fn the_tour_steps_forwards_and_back_and_gives_the_keys_back() {
     app.update();
     assert_eq!(app.world().resource::<Presentation>().stop, None);
     assert!(app.world().resource::<NavigationKeys>().0);
+}
+
+/// The render layers of each surface of `node`.
+fn surface_layers(app: &App, node: Entity) -> Vec<Option<RenderLayers>> {
+    app.world()
+        .get::<Children>(node)
+        .unwrap()
+        .iter()
+        .map(|c| app.world().get::<RenderLayers>(c).cloned())
+        .collect()
+}
+
+/// The copies the comparison made, by the node of the surface each copies.
+fn copies(
+    app: &mut App,
+    nodes: &BTreeMap<String, Entity>,
+) -> BTreeMap<String, Handle<StandardMaterial>> {
+    let mut q = app.world_mut().query::<(
+        &CompareCopy,
+        &RenderLayers,
+        &MeshMaterial3d<StandardMaterial>,
+    )>();
+    let world = app.world();
+    q.iter(world)
+        .map(|(c, layers, m)| {
+            assert_eq!(*layers, RenderLayers::layer(compare::RIGHT));
+            let parent = world.get::<ChildOf>(c.of).unwrap().parent();
+            let name = nodes.iter().find(|(_, e)| **e == parent).unwrap().0;
+            (name.clone(), m.0.clone())
+        })
+        .collect()
+}
+
+/// Compares the crown's chosen state with `right`, and lets two frames pass.
+fn compare_crown(app: &mut App, right: usize, layout: CompareLayout) {
+    app.world_mut().write_message(StartCompare {
+        hotspot: 0,
+        right,
+        layout,
+    });
+    app.update();
+    app.update();
+}
+
+#[test]
+fn a_comparison_draws_each_state_on_its_own_layer_from_one_camera() {
+    let (mut app, nodes) = app(None);
+    let stone = surface_material(&app, nodes["restoration_vault_crown"]);
+    compare_crown(&mut app, 1, CompareLayout::Swipe);
+    let on = app.world().resource::<Compare>().on.unwrap();
+    assert_eq!((on.hotspot, on.right, on.divide), (0, 1, 0.5));
+    assert_eq!(app.world().resource::<HotspotStates>().open, Some(0));
+    // The hotspot's nodes draw on the left layer only; every other surface stays on layer 0.
+    for (name, &node) in &nodes {
+        let layers = surface_layers(&app, node);
+        let ours = ["damage_vault_collapse", "restoration_vault_crown"].contains(&name.as_str());
+        let want = ours.then(|| RenderLayers::layer(compare::LEFT));
+        assert!(layers.iter().all(|l| *l == want), "{name}: {layers:?}");
+    }
+    // The right (the crown rebuilt, in red) is a copy of exactly the nodes it shows.
+    let right = copies(&mut app, &nodes);
+    assert_eq!(
+        right.keys().collect::<Vec<_>>(),
+        ["restoration_vault_crown"]
+    );
+    let red = app
+        .world()
+        .resource::<Assets<StandardMaterial>>()
+        .get(&right["restoration_vault_crown"])
+        .unwrap()
+        .base_color
+        .to_linear();
+    assert!(red.red > 0.8 && red.green < 0.2, "{red:?}");
+    // Today stays on the left: the collapse shows, the crown is hidden there.
+    let v = visible(&app, &nodes);
+    assert!(v["damage_vault_collapse"] && !v["restoration_vault_crown"]);
+    // One camera per side, the left following the navigated one.
+    let mut cams = app
+        .world_mut()
+        .query_filtered::<(&Transform, &RenderLayers), With<CompareCamera>>();
+    let (left_at, left_layers) = cams.single(app.world()).unwrap();
+    assert_eq!(*left_layers, RenderLayers::from_layers(&[0, compare::LEFT]));
+    let left_at = *left_at;
+    let mut nav = app
+        .world_mut()
+        .query_filtered::<(&Transform, &RenderLayers), With<NavCamera>>();
+    let (nav_at, nav_layers) = nav.single(app.world()).unwrap();
+    assert_eq!(*nav_layers, RenderLayers::from_layers(&[0, compare::RIGHT]));
+    assert_eq!(left_at, *nav_at);
+    // Navigating moves both.
+    app.world_mut().write_message(FlyToHotspot(0));
+    for _ in 0..((TRANSITION_SECS + 0.2) / DT) as usize {
+        app.update();
+    }
+    let mut nav = app
+        .world_mut()
+        .query_filtered::<&Transform, With<NavCamera>>();
+    let nav_at = *nav.single(app.world()).unwrap();
+    let mut cams = app
+        .world_mut()
+        .query_filtered::<&Transform, With<CompareCamera>>();
+    assert_eq!(*cams.single(app.world()).unwrap(), nav_at);
+    assert!(nav_at.translation.distance(left_at.translation) > 1.0);
+    // The stone alternative on the right: the copy takes the node's own material.
+    compare_crown(&mut app, 2, CompareLayout::SideBySide);
+    let right = copies(&mut app, &nodes);
+    assert_eq!(right["restoration_vault_crown"], stone);
+    // A new choice on the left leaves the right as it is.
+    app.world_mut().write_message(ChooseState {
+        hotspot: 0,
+        state: 1,
+    });
+    app.update();
+    app.update();
+    assert_eq!(copies(&mut app, &nodes).len(), 1);
+    let v = visible(&app, &nodes);
+    assert!(!v["damage_vault_collapse"] && v["restoration_vault_crown"]);
+    // Ended: one view, every layer back.
+    app.world_mut().write_message(EndCompare);
+    app.update();
+    app.update();
+    assert!(app.world().resource::<Compare>().on.is_none());
+    assert!(copies(&mut app, &nodes).is_empty());
+    for &node in nodes.values() {
+        assert!(surface_layers(&app, node).iter().all(Option::is_none));
+    }
+    let mut cams = app.world_mut().query_filtered::<(), With<CompareCamera>>();
+    assert_eq!(cams.iter(app.world()).count(), 0);
+    let mut nav = app
+        .world_mut()
+        .query_filtered::<Option<&RenderLayers>, With<NavCamera>>();
+    assert!(nav.single(app.world()).unwrap().is_none());
+}
+
+#[test]
+fn flying_to_another_hotspot_or_starting_the_tour_ends_the_comparison() {
+    let (mut app, _) = app(None);
+    let start = StartCompare {
+        hotspot: 0,
+        right: 1,
+        layout: CompareLayout::Swipe,
+    };
+    app.world_mut().write_message(start);
+    app.update();
+    assert!(app.world().resource::<Compare>().on.is_some());
+    app.world_mut().write_message(FlyToHotspot(1));
+    app.update();
+    assert!(app.world().resource::<Compare>().on.is_none());
+    app.world_mut().write_message(start);
+    app.update();
+    app.world_mut()
+        .write_message(cupola::hotspots::tour::StartTour);
+    app.update();
+    app.update();
+    assert!(app.world().resource::<Compare>().on.is_none());
+    // A state the hotspot does not have starts nothing.
+    app.world_mut()
+        .write_message(cupola::hotspots::tour::EndTour);
+    app.world_mut()
+        .write_message(StartCompare { right: 9, ..start });
+    app.update();
+    assert!(app.world().resource::<Compare>().on.is_none());
+}
+
+#[test]
+fn the_divider_cuts_the_view_and_each_camera_draws_its_side_of_one_frame() {
+    let mut compare = Compare {
+        on: Some(Comparison {
+            hotspot: 0,
+            right: 1,
+            layout: CompareLayout::Swipe,
+            divide: 0.25,
+        }),
+        area: Some(Rect::new(270.0, 22.0, 1280.0, 697.0)),
+    };
+    let (l, r) = compare.viewports(Vec2::new(1280.0, 720.0)).unwrap();
+    assert_eq!(l, Rect::new(270.0, 22.0, 522.5, 697.0));
+    assert_eq!(r, Rect::new(522.5, 22.0, 1280.0, 697.0));
+    // Dragged to an edge, each side keeps a pixel.
+    compare.on.as_mut().unwrap().divide = 0.0;
+    let (l, _) = compare.viewports(Vec2::new(1280.0, 720.0)).unwrap();
+    assert_eq!(l.width(), 1.0);
+    compare.on.as_mut().unwrap().layout = CompareLayout::SideBySide;
+    let (l, r) = compare.viewports(Vec2::new(1280.0, 720.0)).unwrap();
+    assert_eq!(l.width(), r.width());
+    // In the app: the cameras' viewports and, in a swipe, the frame each draws part of.
+    let (mut app, _) = app(None);
+    super::spawn_window(&mut app);
+    let mut nav = app.world_mut().query_filtered::<Entity, With<NavCamera>>();
+    let nav = nav.single(app.world()).unwrap();
+    app.world_mut().entity_mut(nav).insert(Camera::default());
+    app.world_mut().resource_mut::<Compare>().area = Some(Rect::new(200.0, 0.0, 1280.0, 720.0));
+    compare_crown(&mut app, 1, CompareLayout::Swipe);
+    let right = app.world().get::<Camera>(nav).unwrap().clone();
+    let viewport = right.viewport.clone().unwrap();
+    assert_eq!(viewport.physical_position, UVec2::new(740, 0));
+    assert_eq!(viewport.physical_size, UVec2::new(540, 720));
+    let sub = right.sub_camera_view.unwrap();
+    assert_eq!(sub.full_size, UVec2::new(1280, 720));
+    assert_eq!(sub.offset, Vec2::new(740.0, 0.0));
+    let mut left = app
+        .world_mut()
+        .query_filtered::<&Camera, With<CompareCamera>>();
+    let left = left.single(app.world()).unwrap().clone();
+    let lv = left.viewport.unwrap();
+    assert_eq!(
+        (lv.physical_position, lv.physical_size),
+        (UVec2::new(200, 0), UVec2::new(540, 720))
+    );
+    assert_eq!(left.sub_camera_view.unwrap().offset, Vec2::new(200.0, 0.0));
+    assert!(left.order < right.order);
+    // Side by side: two whole views, no shared frame.
+    compare_crown(&mut app, 1, CompareLayout::SideBySide);
+    let right = app.world().get::<Camera>(nav).unwrap();
+    assert!(right.sub_camera_view.is_none());
+    assert_eq!(right.viewport.as_ref().unwrap().physical_position.x, 740);
+    app.world_mut().write_message(EndCompare);
+    app.update();
+    app.update();
+    let right = app.world().get::<Camera>(nav).unwrap();
+    assert!(right.viewport.is_none() && right.sub_camera_view.is_none());
+}
+
+#[test]
+fn a_click_on_a_marker_through_bevy_picking_flies_to_its_hotspot() {
+    use bevy::picking::pointer::{PointerAction, PointerButton, PointerId, PointerInput};
+    let (mut app, _) = app(None);
+    app.add_plugins((
+        bevy::picking::PickingPlugin,
+        bevy::picking::InteractionPlugin,
+        cupola::picking::BvhPickingPlugin,
+    ));
+    let window = super::window_with_pointer(&mut app);
+    let at = |position: Vec2| super::pointer_at(window, position);
+    // Stand at the west door's view, then find its marker on the screen.
+    let scene = app.world().resource::<CurrentScene>().0.clone();
+    let h = &scene.hotspots[1];
+    app.world_mut().write_message(cupola::navigation::GlideTo {
+        eye: h.view.eye,
+        target: h.view.target,
+    });
+    for _ in 0..((TRANSITION_SECS + 0.2) / DT) as usize {
+        app.update();
+    }
+    let mut q = app
+        .world_mut()
+        .query_filtered::<&Transform, With<NavCamera>>();
+    let eye = *q.single(app.world()).unwrap();
+    let view = cupola::picking::camera_view(eye.to_matrix(), None, Vec2::new(1280.0, 720.0));
+    let marker = view
+        .project(scene.georeference.to_local(h.anchor))
+        .expect("the marker is in front of the camera");
+    assert!(marker.x > 0.0 && marker.x < 1280.0 && marker.y > 0.0 && marker.y < 720.0);
+    let click = |app: &mut App, p: Vec2| {
+        for action in [
+            PointerAction::Move { delta: Vec2::X },
+            PointerAction::Press(PointerButton::Primary),
+            PointerAction::Release(PointerButton::Primary),
+        ] {
+            app.world_mut()
+                .write_message(PointerInput::new(PointerId::Mouse, at(p), action));
+            app.update();
+        }
+        app.update();
+    };
+    // Beside the marker: nothing opens.
+    let beside = marker + Vec2::new(3.0 * MARKER_RADIUS_PX, 0.0);
+    click(&mut app, beside);
+    assert_eq!(app.world().resource::<HotspotStates>().open, None);
+    // On it (off its centre, within the disc): its card opens and the camera glides there.
+    click(&mut app, marker + Vec2::new(0.6 * MARKER_RADIUS_PX, 0.0));
+    assert_eq!(app.world().resource::<HotspotStates>().open, Some(1));
+    // Hidden markers take no clicks.
+    app.world_mut().resource_mut::<HotspotStates>().open = None;
+    app.world_mut()
+        .resource_mut::<cupola::hotspots::HotspotDisplay>()
+        .markers = false;
+    click(&mut app, marker);
+    assert_eq!(app.world().resource::<HotspotStates>().open, None);
 }

@@ -31,6 +31,45 @@ pub fn temp_dir(name: &str) -> tempfile::TempDir {
         .expect("a temporary directory")
 }
 
+/// A 1280×720 primary window and the mouse pointer on it, for bevy_picking's input; returns
+/// the window.
+pub fn window_with_pointer(app: &mut bevy::app::App) -> bevy::prelude::Entity {
+    let window = spawn_window(app);
+    let at = pointer_at(window, bevy::math::Vec2::new(640.0, 360.0));
+    app.world_mut().spawn((
+        bevy::picking::pointer::PointerId::Mouse,
+        bevy::picking::pointer::PointerLocation::new(at),
+    ));
+    window
+}
+
+/// A 1280×720 primary window.
+pub fn spawn_window(app: &mut bevy::app::App) -> bevy::prelude::Entity {
+    app.world_mut()
+        .spawn((
+            bevy::window::Window {
+                resolution: bevy::window::WindowResolution::new(1280, 720),
+                ..Default::default()
+            },
+            bevy::window::PrimaryWindow,
+        ))
+        .id()
+}
+
+/// A pointer's location at `position` on `window`.
+pub fn pointer_at(
+    window: bevy::prelude::Entity,
+    position: bevy::math::Vec2,
+) -> bevy::picking::pointer::Location {
+    let window = bevy::window::WindowRef::Entity(window)
+        .normalize(None)
+        .unwrap();
+    bevy::picking::pointer::Location {
+        target: bevy::camera::NormalizedRenderTarget::Window(window),
+        position,
+    }
+}
+
 /// Where render tests keep their PNGs for people to look at.
 pub fn render_dir() -> PathBuf {
     let d = root().join("target/render-tests");

@@ -225,11 +225,7 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
 
 #[test]
 fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_not() {
-    use bevy::camera::NormalizedRenderTarget;
-    use bevy::picking::pointer::{
-        Location, PointerAction, PointerButton, PointerId, PointerInput, PointerLocation,
-    };
-    use bevy::window::WindowRef;
+    use bevy::picking::pointer::{PointerAction, PointerButton, PointerId, PointerInput};
     let dir = temp_dir("measure-click");
     let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
     app.add_plugins((
@@ -244,25 +240,8 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
         bvh: std::sync::Arc::new(bvh),
         entities: vec![wall; meshes],
     });
-    let window = app
-        .world_mut()
-        .spawn((
-            Window {
-                resolution: bevy::window::WindowResolution::new(1280, 720),
-                ..default()
-            },
-            bevy::window::PrimaryWindow,
-        ))
-        .id();
-    let target = NormalizedRenderTarget::Window(WindowRef::Entity(window).normalize(None).unwrap());
-    let at = |position: Vec2| Location {
-        target: target.clone(),
-        position,
-    };
-    app.world_mut().spawn((
-        PointerId::Mouse,
-        PointerLocation::new(at(Vec2::new(640.0, 360.0))),
-    ));
+    let window = super::window_with_pointer(&mut app);
+    let at = |position: Vec2| super::pointer_at(window, position);
     set_tool(&mut app, ToolMode::Point, false);
     let send = |app: &mut App, position: Vec2, action: PointerAction| {
         app.world_mut()

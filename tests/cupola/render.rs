@@ -536,3 +536,56 @@ fn the_tour_plays_full_screen_with_its_caption_and_no_panels_under_xvfb() {
         "no caption: band {band:.2}, text {text:.3}"
     );
 }
+
+#[test]
+fn the_compare_view_shows_both_states_with_their_labels_under_xvfb() {
+    let args = |layout: &'static [&'static str]| {
+        let mut a = vec![
+            "--hotspot",
+            "vault_crown",
+            "--state",
+            "today",
+            "--compare",
+            "Rebuilt crown (drawing)",
+        ];
+        a.extend_from_slice(layout);
+        a
+    };
+    // The view between the panels is x 270–1280; its halves meet at x 775 (0.605).
+    let side = window_shot(
+        "scenes/neoria.ron",
+        "compare_side_by_side.png",
+        &args(&["--side-by-side"]),
+    );
+    // Left, today: the sky through the gap. Right, the drawing: red where the gap is, no sky.
+    let sky_left = side.fraction(0.33, 0.15, 0.46, 0.22, sky);
+    let sky_right = side.fraction(0.62, 0.04, 0.99, 0.9, sky);
+    let red_right = side.fraction(0.65, 0.15, 0.95, 0.65, restoration_red);
+    assert!(
+        sky_left > 0.3 && sky_right < 0.005 && red_right > 0.2,
+        "sky left {sky_left:.2}, sky right {sky_right:.3}, red right {red_right:.2}"
+    );
+    let divider = side.fraction(0.6047, 0.1, 0.6063, 0.9, |c| c.iter().all(|&v| v > 220));
+    assert!(divider > 0.8, "no divider: {divider:.2}");
+    // Each side's label at its foot: white words on a dark tag.
+    let label = |shot: &Shot, x0: f32, x1: f32| {
+        let white = shot.fraction(x0, 0.91, x1, 0.95, |c| c.iter().all(|&v| v > 200));
+        let dark = shot.fraction(x0, 0.91, x1, 0.95, |c| c.iter().all(|&v| v < 90));
+        white > 0.05 && dark > 0.3
+    };
+    assert!(label(&side, 0.225, 0.285), "no label on the left");
+    assert!(label(&side, 0.82, 0.98), "no label on the right");
+    // A swipe: one picture cut at the divider, the gap's sky on its left and the new crown's
+    // red on its right, in the same rows.
+    let swipe = window_shot("scenes/neoria.ron", "compare_swipe.png", &args(&[]));
+    let sky_before = swipe.fraction(0.56, 0.3, 0.6, 0.45, sky);
+    let red_after = swipe.fraction(0.608, 0.46, 0.63, 0.54, restoration_red);
+    assert!(
+        sky_before > 0.3 && red_after > 0.2,
+        "sky before the divider {sky_before:.2}, red after it {red_after:.2}"
+    );
+    assert!(
+        label(&swipe, 0.225, 0.285) && label(&swipe, 0.82, 0.98),
+        "no labels"
+    );
+}
