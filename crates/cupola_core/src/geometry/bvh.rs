@@ -218,6 +218,57 @@ impl Bvh {
         }
     }
 
+    /// Whether anything lies on the ray with `t_min < t < t_max`: the any-hit query of
+    /// shadow rays, which stops at the first triangle found instead of the nearest.
+    pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if self.nodes.is_empty() || slab(&self.nodes[0].bounds, ray, t_min, t_max).is_none() {
+            return false;
+        }
+        let mut stack = [0u32; 64];
+        let mut sp = 0usize;
+        let mut node = 0usize;
+        loop {
+            let n = self.nodes[node];
+            if n.count > 0 {
+                let tris = &self.tris[n.first as usize..(n.first + n.count) as usize];
+                if tris
+                    .iter()
+                    .any(|t| intersect(t, ray, t_min, t_max).is_some())
+                {
+                    return true;
+                }
+            } else {
+                let (l, r) = (n.first as usize, n.first as usize + 1);
+                let hit_l = slab(&self.nodes[l].bounds, ray, t_min, t_max).is_some();
+                let hit_r = slab(&self.nodes[r].bounds, ray, t_min, t_max).is_some();
+                match (hit_l, hit_r) {
+                    (true, true) => {
+                        if sp < stack.len() {
+                            stack[sp] = r as u32;
+                            sp += 1;
+                        }
+                        node = l;
+                        continue;
+                    }
+                    (true, false) => {
+                        node = l;
+                        continue;
+                    }
+                    (false, true) => {
+                        node = r;
+                        continue;
+                    }
+                    (false, false) => {}
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            node = stack[sp] as usize;
+        }
+    }
+
     /// The point of the hierarchy's triangles nearest to `p` within `max_distance`, if any:
     /// a best-first descent that skips every box farther than the best point found so far.
     pub fn closest_point(&self, p: Vec3, max_distance: f32) -> Option<Nearest> {

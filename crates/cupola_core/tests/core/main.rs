@@ -6,6 +6,7 @@ mod corpus;
 mod development;
 mod dome;
 mod generate;
+mod lighting;
 mod modules;
 mod mutations;
 mod no_bevy;

@@ -1,0 +1,521 @@
+//! The baker: direct and bounced light on every texel of a lightmap.
+//!
+//! For each texel ([`super::texels`]) it estimates the irradiance `E` (lux) arriving at the
+//! surface point it stands for:
+//!
+//! - **the sun**: shadow rays towards points spread over its 0.53° disc
+//!   ([`super::sun::ANGULAR_RADIUS`]), so shadows have their true penumbra;
+//!   `E = E⊥ · cos θ` where unoccluded;
+//! - **point and spot lights**: one shadow ray each, `E = I cos θ / d²` (spots fade between
+//!   their inner and outer cone);
+//! - **the sky and the bounced light**: paths traced from the texel, cosine-weighted
+//!   (`E ≈ π/N Σ L`). A path that escapes sees the sky ([`super::sky`]); one that meets the
+//!   model gathers there the surface's emission and, by its albedo, the light arriving at
+//!   that point (`L = Le + ρ/π · E`: the sun and the lights by shadow rays, the rest by the
+//!   next bounce), for [`BakeOptions::bounces`] bounces.
+//!
+//! The first direction of each path is stratified across the texel's samples (the R2
+//! low-discrepancy sequence, Roberts 2018, turned by a hash of the texel), later ones drawn
+//! from a PCG stream seeded by the texel and the sample, so a bake depends on its seed only:
+//! not on the number of threads or their order. Rows of texels run in parallel on rayon.
+//!
+//! Then the bounced part (indirect light is the noisy one) is filtered with a joint
+//! bilateral filter that only averages texels of the same surface with like normals and
+//! positions, so creases and shadow edges stay sharp ([`denoise`]); and every chart is
+//! dilated into the empty texels round it ([`dilate`]), so filtering across a chart's edge
+//! never reads black.
+//!
+//! Limits: surfaces are Lambertian, each mesh of one albedo (its base colour, times its
+//! texture's mean colour when it has one); no participating media.
+
+use super::sky::Sky;
+use super::texels::TexelMap;
+use crate::geometry::bvh::{Bvh, Ray};
+use crate::progress::Progress;
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+/// How a mesh reflects and emits light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface {
+    /// Diffuse reflectance per channel, linear, 0–1.
+    pub albedo: Vec3,
+    /// Emitted radiance, cd/m².
+    pub emission: Vec3,
+}
+
+impl Default for Surface {
+    fn default() -> Self {
+        Surface {
+            albedo: Vec3::splat(0.5),
+            emission: Vec3::ZERO,
+        }
+    }
+}
+
+/// The sun as a light: the unit vector towards it and the illuminance it gives a surface
+/// facing it (lux, linear RGB).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SunLight {
+    pub to_sun: Vec3,
+    pub illuminance: Vec3,
+    /// Radius of its disc, radians.
+    pub angular_radius: f32,
+}
+
+/// A point light (a lamp), or a spot when it has a cone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointLight {
+    pub position: Vec3,
+    /// Luminous intensity, candela, linear RGB.
+    pub intensity: Vec3,
+    /// A spot's axis (unit) and its inner and outer half-angles (radians).
+    pub spot: Option<(Vec3, f32, f32)>,
+}
+
+/// Everything that lights a bake.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Lights {
+    pub sun: Option<SunLight>,
+    pub sky: Option<Sky>,
+    pub points: Vec<PointLight>,
+}
+
+/// How hard the baker works.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BakeOptions {
+    /// Paths per texel (sky and bounced light).
+    pub samples: u32,
+    /// Bounces after the first hit of a path.
+    pub bounces: u32,
+    /// Shadow rays to the sun's disc per texel.
+    pub sun_samples: u32,
+    pub seed: u64,
+    /// Joint bilateral filter of the bounced light (texels of radius); 0 leaves it raw.
+    pub denoise_radius: u32,
+    /// Rings of empty texels filled round each chart.
+    pub dilate: u32,
+}
+
+impl BakeOptions {
+    /// A quick look: enough to judge the light, noisy in the shade.
+    pub fn draft() -> BakeOptions {
+        BakeOptions {
+            samples: 32,
+            bounces: 2,
+            sun_samples: 4,
+            seed: 1,
+            denoise_radius: 3,
+            dilate: 3,
+        }
+    }
+
+    /// What ships.
+    pub fn final_quality() -> BakeOptions {
+        BakeOptions {
+            samples: 256,
+            bounces: 3,
+            sun_samples: 16,
+            ..BakeOptions::draft()
+        }
+    }
+}
+
+/// A baked lightmap: irradiance per texel (lux, linear RGB), row by row from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lightmap {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Vec<Vec3>,
+}
+
+/// What a bake cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BakeStats {
+    pub rays: u64,
+    pub texels: usize,
+}
+
+/// The bake was cancelled through its [`Progress`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the bake was cancelled")]
+pub struct Cancelled;
+
+/// Ray origins are lifted this far off the surface (metres), so a ray does not meet the
+/// triangle it leaves.
+const EPSILON: f32 = 1e-3;
+
+/// Bakes the lightmap of `map` (texels over meshes of `bvh`, `surfaces` by mesh index).
+pub fn bake(
+    bvh: &Bvh,
+    surfaces: &[Surface],
+    map: &TexelMap,
+    lights: &Lights,
+    options: &BakeOptions,
+    progress: &Progress,
+) -> Result<(Lightmap, BakeStats), Cancelled> {
+    let w = map.width as usize;
+    let rays = AtomicU64::new(0);
+    let rows_done = AtomicUsize::new(0);
+    let rows = map.height as usize;
+    let tracer = Tracer {
+        bvh,
+        surfaces,
+        lights,
+        options,
+    };
+    let parts: Vec<Option<Vec<(Vec3, Vec3)>>> = (0..rows)
+        .into_par_iter()
+        .map(|y| {
+            if progress.is_cancelled() {
+                return None;
+            }
+            let mut n = 0u64;
+            let row: Vec<(Vec3, Vec3)> = (0..w)
+                .map(|x| match &map.texels[y * w + x] {
+                    Some(t) => tracer.texel(t, (y * w + x) as u64, &mut n),
+                    None => (Vec3::ZERO, Vec3::ZERO),
+                })
+                .collect();
+            rays.fetch_add(n, Ordering::Relaxed);
+            let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.set(0.95 * done as f32 / rows as f32);
+            Some(row)
+        })
+        .collect();
+    let mut direct = Vec::with_capacity(w * rows);
+    let mut indirect = Vec::with_capacity(w * rows);
+    for row in parts {
+        for (d, i) in row.ok_or(Cancelled)? {
+            direct.push(d);
+            indirect.push(i);
+        }
+    }
+    let indirect = denoise(map, &indirect, options.denoise_radius);
+    let mut lightmap = Lightmap {
+        width: map.width,
+        height: map.height,
+        texels: direct.iter().zip(&indirect).map(|(d, i)| *d + *i).collect(),
+    };
+    dilate(map, &mut lightmap, options.dilate);
+    progress.set(1.0);
+    Ok((
+        lightmap,
+        BakeStats {
+            rays: rays.into_inner(),
+            texels: map.covered(),
+        },
+    ))
+}
+
+struct Tracer<'a> {
+    bvh: &'a Bvh,
+    surfaces: &'a [Surface],
+    lights: &'a Lights,
+    options: &'a BakeOptions,
+}
+
+impl Tracer<'_> {
+    /// The direct (sun and lamps) and the bounced (sky and surfaces) irradiance of a texel.
+    fn texel(&self, t: &super::texels::Texel, index: u64, rays: &mut u64) -> (Vec3, Vec3) {
+        let o = self.options;
+        let origin = t.position + t.face_normal * EPSILON;
+        let mut rng = Pcg::new(o.seed, index);
+        let lift = t.face_normal * EPSILON;
+        let direct = self.direct(
+            t.position,
+            lift,
+            t.normal,
+            &mut rng,
+            o.sun_samples.max(1),
+            rays,
+        );
+        let mut bounced = Vec3::ZERO;
+        let turn = Vec2::new(rng.next_f32(), rng.next_f32());
+        let frame = Frame::new(t.normal);
+        let n = o.samples.max(1);
+        for s in 0..n {
+            let u = r2(s, turn);
+            let dir = frame.to_world(cosine_hemisphere(u));
+            // Below the face (a shading normal tilted past it): no light from there.
+            if dir.dot(t.face_normal) <= 0.0 {
+                continue;
+            }
+            let mut path = Pcg::new(o.seed ^ 0x9e37_79b9_7f4a_7c15, index * 65_537 + s as u64);
+            bounced += self.radiance(origin, dir, 0, &mut path, rays);
+        }
+        (direct, bounced * (std::f32::consts::PI / n as f32))
+    }
+
+    /// Irradiance at surface point `p` (normal `n`) from the sun (over `sun_samples` points
+    /// of its disc) and from the lamps; shadow rays leave from `p + lift`.
+    fn direct(
+        &self,
+        p: Vec3,
+        lift: Vec3,
+        n: Vec3,
+        rng: &mut Pcg,
+        sun_samples: u32,
+        rays: &mut u64,
+    ) -> Vec3 {
+        let mut e = Vec3::ZERO;
+        let origin = p + lift;
+        if let Some(sun) = &self.lights.sun {
+            let frame = Frame::new(sun.to_sun);
+            let turn = Vec2::new(rng.next_f32(), rng.next_f32());
+            let mut sum = 0.0;
+            for s in 0..sun_samples {
+                let d = frame.to_world(disc_direction(r2(s, turn), sun.angular_radius));
+                let cos = n.dot(d);
+                if cos <= 0.0 {
+                    continue;
+                }
+                *rays += 1;
+                if !self.bvh.occluded(&Ray::new(origin, d), 0.0, f32::INFINITY) {
+                    sum += cos;
+                }
+            }
+            e += sun.illuminance * (sum / sun_samples as f32);
+        }
+        for l in &self.lights.points {
+            let to = l.position - p;
+            let d2 = to.length_squared();
+            if d2 < 1e-8 {
+                continue;
+            }
+            let d = to / d2.sqrt();
+            let cos = n.dot(d);
+            if cos <= 0.0 {
+                continue;
+            }
+            let cone = match l.spot {
+                Some((axis, inner, outer)) => {
+                    let a = (-d).dot(axis).clamp(-1.0, 1.0).acos();
+                    ((outer - a) / (outer - inner).max(1e-6)).clamp(0.0, 1.0)
+                }
+                None => 1.0,
+            };
+            if cone <= 0.0 {
+                continue;
+            }
+            *rays += 1;
+            if !self
+                .bvh
+                .occluded(&Ray::new(origin, d), 0.0, d2.sqrt() - 2.0 * EPSILON)
+            {
+                e += l.intensity * (cos * cone / d2);
+            }
+        }
+        e
+    }
+
+    /// Radiance arriving at `p` from direction `dir`, through `depth` bounces so far.
+    fn radiance(&self, p: Vec3, dir: Vec3, depth: u32, rng: &mut Pcg, rays: &mut u64) -> Vec3 {
+        *rays += 1;
+        let ray = Ray::new(p, dir);
+        let Some(hit) = self.bvh.cast(&ray, 0.0, f32::INFINITY) else {
+            let to_sun = self.lights.sun.map_or(Vec3::Y, |s| s.to_sun);
+            return self
+                .lights
+                .sky
+                .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun));
+        };
+        let surface = self
+            .surfaces
+            .get(hit.mesh as usize)
+            .copied()
+            .unwrap_or_default();
+        let mut l = surface.emission;
+        if depth >= self.options.bounces || surface.albedo.max_element() <= 0.0 {
+            return l;
+        }
+        let n = hit.normal;
+        let point = ray.at(hit.t);
+        let at = point + n * EPSILON;
+        let mut e = self.direct(point, n * EPSILON, n, rng, 1, rays);
+        let d =
+            Frame::new(n).to_world(cosine_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32())));
+        e += self.radiance(at, d, depth + 1, rng, rays) * std::f32::consts::PI;
+        l += surface.albedo * e * std::f32::consts::FRAC_1_PI;
+        l
+    }
+}
+
+/// An orthonormal frame round a unit normal.
+struct Frame {
+    t: Vec3,
+    b: Vec3,
+    n: Vec3,
+}
+
+impl Frame {
+    fn new(n: Vec3) -> Frame {
+        let (t, b) = n.any_orthonormal_pair();
+        Frame { t, b, n }
+    }
+
+    fn to_world(&self, v: Vec3) -> Vec3 {
+        self.t * v.x + self.b * v.y + self.n * v.z
+    }
+}
+
+/// A cosine-weighted direction about +Z for a point of the unit square (Malley's method).
+fn cosine_hemisphere(u: Vec2) -> Vec3 {
+    let r = u.x.sqrt();
+    let phi = std::f32::consts::TAU * u.y;
+    Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u.x).max(0.0).sqrt())
+}
+
+/// A direction about +Z uniform over a disc of angular radius `radius`.
+fn disc_direction(u: Vec2, radius: f32) -> Vec3 {
+    let r = radius * u.x.sqrt();
+    let phi = std::f32::consts::TAU * u.y;
+    Vec3::new(r * phi.cos(), r * phi.sin(), 1.0).normalize()
+}
+
+/// Point `i` of the R2 sequence (Roberts 2018), turned by `turn` (Cranley–Patterson).
+fn r2(i: u32, turn: Vec2) -> Vec2 {
+    const A1: f64 = 0.754_877_666_246_692_7;
+    const A2: f64 = 0.569_840_290_998_053_3;
+    let i = i as f64 + 1.0;
+    Vec2::new(
+        ((turn.x as f64 + i * A1).fract()) as f32,
+        ((turn.y as f64 + i * A2).fract()) as f32,
+    )
+}
+
+/// PCG32 (O'Neill 2014): a small, fast stream of random numbers, one per (seed, stream).
+struct Pcg {
+    state: u64,
+    inc: u64,
+}
+
+impl Pcg {
+    fn new(seed: u64, stream: u64) -> Pcg {
+        let mut p = Pcg {
+            state: 0,
+            inc: (stream << 1) | 1,
+        };
+        p.next_u32();
+        p.state = p.state.wrapping_add(seed);
+        p.next_u32();
+        p
+    }
+
+    fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(self.inc);
+        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+        xorshifted.rotate_right((old >> 59) as u32)
+    }
+
+    /// Uniform in [0, 1).
+    fn next_f32(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+    }
+}
+
+/// Joint bilateral filter of `values` over the texels of `map`: each covered texel becomes
+/// the weighted mean of the covered texels within `radius` on the same mesh, weighted by
+/// distance in the atlas, by how alike their normals are and by how far one lies off the
+/// other's plane — so light does not leak across a crease or between surfaces that meet.
+pub fn denoise(map: &TexelMap, values: &[Vec3], radius: u32) -> Vec<Vec3> {
+    if radius == 0 {
+        return values.to_vec();
+    }
+    let (w, h) = (map.width as i64, map.height as i64);
+    let r = radius as i64;
+    let sigma_s = (radius as f32 / 2.0).max(0.5);
+    (0..map.texels.len())
+        .into_par_iter()
+        .map(|i| {
+            let Some(c) = &map.texels[i] else {
+                return values[i];
+            };
+            let (x, y) = (i as i64 % w, i as i64 / w);
+            // The texel's size on the surface, from its neighbour's distance (or 1 cm).
+            let mut sum = Vec3::ZERO;
+            let mut total = 0.0;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                        continue;
+                    }
+                    let j = (ny * w + nx) as usize;
+                    let Some(t) = &map.texels[j] else { continue };
+                    if t.mesh != c.mesh {
+                        continue;
+                    }
+                    let alike = c.normal.dot(t.normal);
+                    if alike < 0.9 {
+                        continue;
+                    }
+                    let off_plane = c.normal.dot(t.position - c.position).abs();
+                    let apart = t.position.distance(c.position).max(1e-6);
+                    if off_plane > 0.2 * apart + 0.01 {
+                        continue;
+                    }
+                    let d2 = (dx * dx + dy * dy) as f32;
+                    let weight =
+                        (-d2 / (2.0 * sigma_s * sigma_s)).exp() * ((alike - 0.9) / 0.1).powi(2);
+                    sum += values[j] * weight;
+                    total += weight;
+                }
+            }
+            if total > 0.0 { sum / total } else { values[i] }
+        })
+        .collect()
+}
+
+/// Fills `rings` rings of empty texels round every chart with the mean of their covered (or
+/// already filled) neighbours, so bilinear and bicubic filtering at a chart's edge read the
+/// chart's own light.
+pub fn dilate(map: &TexelMap, lightmap: &mut Lightmap, rings: u32) {
+    let (w, h) = (map.width as i64, map.height as i64);
+    let mut filled: Vec<bool> = map.texels.iter().map(Option::is_some).collect();
+    for _ in 0..rings {
+        let mut next = Vec::new();
+        for i in 0..filled.len() {
+            if filled[i] {
+                continue;
+            }
+            let (x, y) = (i as i64 % w, i as i64 / w);
+            let mut sum = Vec3::ZERO;
+            let mut n = 0;
+            for (dx, dy) in [
+                (-1, 0),
+                (1, 0),
+                (0, -1),
+                (0, 1),
+                (-1, -1),
+                (1, -1),
+                (-1, 1),
+                (1, 1),
+            ] {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    continue;
+                }
+                let j = (ny * w + nx) as usize;
+                if filled[j] {
+                    sum += lightmap.texels[j];
+                    n += 1;
+                }
+            }
+            if n > 0 {
+                next.push((i, sum / n as f32));
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        for (i, v) in next {
+            lightmap.texels[i] = v;
+            filled[i] = true;
+        }
+    }
+}

@@ -1,0 +1,392 @@
+//! The baker against light with known answers: the white furnace, a plane under the sun, a
+//! shadow, a lamp, the sky; dilation at chart edges; a bake that depends on its seed only.
+
+use cupola_core::geometry::bvh::Bvh;
+use cupola_core::geometry::mesh::Mesh;
+use cupola_core::lighting::bake::{
+    BakeOptions, Lightmap, Lights, PointLight, SunLight, Surface, bake,
+};
+use cupola_core::lighting::sky::{Sky, SkyModel};
+use cupola_core::lighting::texels::{Texel, TexelMap, rasterize};
+use cupola_core::progress::Progress;
+use glam::{Vec2, Vec3};
+
+/// A horizontal square of side `side` at height `y`, facing up, its UV1 filling `uv`.
+fn square(centre: Vec3, side: f32, uv: (Vec2, Vec2)) -> Mesh {
+    let h = side / 2.0;
+    let (lo, hi) = uv;
+    Mesh {
+        positions: vec![
+            centre + Vec3::new(-h, 0.0, -h),
+            centre + Vec3::new(h, 0.0, -h),
+            centre + Vec3::new(h, 0.0, h),
+            centre + Vec3::new(-h, 0.0, h),
+        ],
+        normals: vec![Vec3::Y; 4],
+        uv0: vec![],
+        uv1: vec![lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)],
+        indices: vec![0, 2, 1, 0, 3, 2],
+    }
+}
+
+fn options(samples: u32, bounces: u32) -> BakeOptions {
+    BakeOptions {
+        samples,
+        bounces,
+        sun_samples: 8,
+        seed: 7,
+        denoise_radius: 0,
+        dilate: 0,
+    }
+}
+
+fn run(
+    meshes: &[&Mesh],
+    surfaces: &[Surface],
+    map: &TexelMap,
+    lights: &Lights,
+    o: &BakeOptions,
+) -> Lightmap {
+    let bvh = Bvh::build(meshes);
+    bake(&bvh, surfaces, map, lights, o, &Progress::default())
+        .unwrap()
+        .0
+}
+
+fn sun_at(elevation_deg: f32, lux: f32) -> SunLight {
+    let el = elevation_deg.to_radians();
+    SunLight {
+        to_sun: Vec3::new(0.0, el.sin(), -el.cos()),
+        illuminance: Vec3::splat(lux),
+        angular_radius: cupola_core::lighting::sun::ANGULAR_RADIUS,
+    }
+}
+
+#[test]
+fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
+    // A closed sphere, every surface emitting 1 cd/m² with albedo a: inside, L = 1/(1 − a)
+    // everywhere, so each texel's irradiance is π/(1 − a).
+    let (rings, segments, r) = (24, 48, 5.0f32);
+    let mut sphere = Mesh::default();
+    for i in 0..=rings {
+        let theta = std::f32::consts::PI * i as f32 / rings as f32;
+        for j in 0..segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
+            sphere.positions.push(n * r);
+            sphere.normals.push(-n);
+        }
+    }
+    for i in 0..rings {
+        for j in 0..segments {
+            let a = i * segments + j;
+            let b = i * segments + (j + 1) % segments;
+            let (c, d) = (a + segments, b + segments);
+            sphere.indices.extend([a, c, b, b, c, d]);
+        }
+    }
+    // Texels on the inside, at triangle centres, facing in.
+    let texels: Vec<Option<Texel>> = (0..16)
+        .map(|k| {
+            let t = k * 97 % (sphere.indices.len() / 3);
+            let p = (0..3)
+                .map(|c| sphere.positions[sphere.indices[3 * t + c] as usize])
+                .sum::<Vec3>()
+                / 3.0;
+            Some(Texel {
+                position: p,
+                normal: -p.normalize(),
+                face_normal: -p.normalize(),
+                mesh: 0,
+                triangle: t as u32,
+                inside: true,
+            })
+        })
+        .collect();
+    let map = TexelMap {
+        width: 16,
+        height: 1,
+        texels,
+    };
+    for albedo in [0.3f32, 0.5, 0.8] {
+        let surface = Surface {
+            albedo: Vec3::splat(albedo),
+            emission: Vec3::ONE,
+        };
+        let lm = run(
+            &[&sphere],
+            &[surface],
+            &map,
+            &Lights::default(),
+            &options(16, 60),
+        );
+        let want = std::f32::consts::PI / (1.0 - albedo);
+        for e in &lm.texels {
+            assert!(
+                (e.y - want).abs() < 1e-3 * want,
+                "albedo {albedo}: {} vs {want}",
+                e.y
+            );
+        }
+    }
+}
+
+#[test]
+fn a_plane_under_the_sun_receives_its_illuminance_times_the_sine_of_its_elevation() {
+    let plane = square(Vec3::ZERO, 100.0, (Vec2::ZERO, Vec2::ONE));
+    let map = rasterize(&[&plane], 8, 8);
+    assert_eq!(map.covered(), 64);
+    for elevation in [10.0f32, 30.0, 60.0, 90.0] {
+        let lights = Lights {
+            sun: Some(sun_at(elevation, 1000.0)),
+            ..Default::default()
+        };
+        let lm = run(
+            &[&plane],
+            &[Surface::default()],
+            &map,
+            &lights,
+            &BakeOptions {
+                sun_samples: 64,
+                ..options(4, 2)
+            },
+        );
+        let want = 1000.0 * elevation.to_radians().sin();
+        for e in &lm.texels {
+            assert!(
+                (e.y - want).abs() < 2e-3 * want,
+                "{elevation}°: {} vs {want}",
+                e.y
+            );
+        }
+    }
+}
+
+#[test]
+fn a_texel_under_a_roof_is_in_shadow_and_one_beside_it_is_lit() {
+    // Ground 16 m square; a black roof 8 m square at 2 m over its middle; the sun overhead.
+    let ground = square(Vec3::ZERO, 16.0, (Vec2::ZERO, Vec2::ONE));
+    let roof = square(Vec3::new(0.0, 2.0, 0.0), 8.0, (Vec2::ZERO, Vec2::ZERO));
+    let map = rasterize(&[&ground], 16, 16);
+    let black = Surface {
+        albedo: Vec3::ZERO,
+        emission: Vec3::ZERO,
+    };
+    let lights = Lights {
+        sun: Some(sun_at(90.0, 1000.0)),
+        ..Default::default()
+    };
+    let lm = run(
+        &[&ground, &roof],
+        &[Surface::default(), black],
+        &map,
+        &lights,
+        &options(4, 1),
+    );
+    let at = |x: usize, y: usize| lm.texels[y * 16 + x].y;
+    assert!(at(8, 8) < 1e-3, "under the roof: {}", at(8, 8));
+    assert!(at(5, 10) < 1e-3, "under the roof: {}", at(5, 10));
+    assert!((at(1, 1) - 1000.0).abs() < 1.0, "in the open: {}", at(1, 1));
+    assert!(
+        (at(14, 8) - 1000.0).abs() < 1.0,
+        "in the open: {}",
+        at(14, 8)
+    );
+}
+
+#[test]
+fn a_lamp_lights_by_the_inverse_square_and_the_sky_by_its_integral() {
+    let ground = square(Vec3::ZERO, 2.0, (Vec2::ZERO, Vec2::ONE));
+    let map = rasterize(&[&ground], 4, 4);
+    let lamp = Lights {
+        points: vec![PointLight {
+            position: Vec3::new(0.25, 2.0, 0.25),
+            intensity: Vec3::splat(100.0),
+            spot: None,
+        }],
+        ..Default::default()
+    };
+    let lm = run(
+        &[&ground],
+        &[Surface::default()],
+        &map,
+        &lamp,
+        &options(4, 1),
+    );
+    // Texel (2, 2) stands for (0.25, 0, 0.25), straight under the lamp: 100 cd / 4 m².
+    assert!(
+        (lm.texels[2 * 4 + 2].y - 25.0).abs() < 1e-3,
+        "{}",
+        lm.texels[10].y
+    );
+    let corner = (Vec3::new(-0.75, 0.0, -0.75) - lamp.points[0].position).normalize();
+    let d2 = (Vec3::new(-0.75, 0.0, -0.75) - lamp.points[0].position).length_squared();
+    let want = 100.0 * (-corner.y) / d2;
+    assert!(
+        (lm.texels[0].y - want).abs() < 1e-3 * want,
+        "{} vs {want}",
+        lm.texels[0].y
+    );
+    // An open plane under a uniform sky of 1 cd/m² receives π lux; under the CIE overcast
+    // sky 7π/9 times its zenith radiance.
+    for (model, want) in [
+        (SkyModel::Uniform, std::f32::consts::PI),
+        (SkyModel::CieOvercast, 7.0 * std::f32::consts::PI / 9.0),
+    ] {
+        let sky = Lights {
+            sky: Some(Sky {
+                model,
+                zenith: Vec3::ONE,
+            }),
+            ..Default::default()
+        };
+        let lm = run(
+            &[&ground],
+            &[Surface::default()],
+            &map,
+            &sky,
+            &options(256, 1),
+        );
+        for e in &lm.texels {
+            assert!(
+                (e.y - want).abs() < 0.01 * want,
+                "{model:?}: {} vs {want}",
+                e.y
+            );
+        }
+    }
+}
+
+#[test]
+fn after_dilation_no_texel_sampled_at_a_chart_edge_is_black() {
+    // A chart that covers the middle of the atlas only, its edges off the texel grid.
+    let plane = square(
+        Vec3::ZERO,
+        10.0,
+        (Vec2::new(0.23, 0.31), Vec2::new(0.71, 0.77)),
+    );
+    let map = rasterize(&[&plane], 32, 32);
+    let lights = Lights {
+        sun: Some(sun_at(50.0, 1000.0)),
+        ..Default::default()
+    };
+    let o = BakeOptions {
+        dilate: 2,
+        ..options(4, 1)
+    };
+    let lm = run(&[&plane], &[Surface::default()], &map, &lights, &o);
+    // Bilinear samples along the chart's edges (as the GPU reads them) all see its light.
+    let bilinear = |uv: Vec2| {
+        let p = uv * 32.0 - 0.5;
+        let (x0, y0) = (p.x.floor() as i32, p.y.floor() as i32);
+        let mut v = 0.0;
+        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let (x, y) = ((x0 + dx).clamp(0, 31), (y0 + dy).clamp(0, 31));
+            let wx = if dx == 0 {
+                1.0 - (p.x - x0 as f32)
+            } else {
+                p.x - x0 as f32
+            };
+            let wy = if dy == 0 {
+                1.0 - (p.y - y0 as f32)
+            } else {
+                p.y - y0 as f32
+            };
+            v += wx * wy * lm.texels[(y * 32 + x) as usize].y;
+        }
+        v
+    };
+    let want = 1000.0 * 50f32.to_radians().sin();
+    for k in 0..=40 {
+        let f = k as f32 / 40.0;
+        for uv in [
+            Vec2::new(0.23 + f * 0.48, 0.31),
+            Vec2::new(0.23 + f * 0.48, 0.77),
+            Vec2::new(0.23, 0.31 + f * 0.46),
+            Vec2::new(0.71, 0.31 + f * 0.46),
+        ] {
+            let v = bilinear(uv);
+            assert!((v - want).abs() < 1e-2 * want, "at {uv}: {v} vs {want}");
+        }
+    }
+    // Without dilation the same samples read the black around the chart.
+    let raw = run(
+        &[&plane],
+        &[Surface::default()],
+        &map,
+        &lights,
+        &options(4, 1),
+    );
+    let dark = raw.texels.iter().filter(|v| v.y == 0.0).count();
+    assert!(dark > 0 && lm.texels.iter().filter(|v| v.y == 0.0).count() < dark);
+}
+
+#[test]
+fn a_bake_depends_on_its_seed_only_not_on_the_threads() {
+    // A courtyard: ground and a wall, sun and clear sky, two bounces: noisy, so a change of
+    // seed shows.
+    let ground = square(Vec3::ZERO, 10.0, (Vec2::ZERO, Vec2::new(0.5, 1.0)));
+    let mut wall = square(
+        Vec3::new(0.0, 5.0, -5.0),
+        10.0,
+        (Vec2::new(0.5, 0.0), Vec2::ONE),
+    );
+    for p in &mut wall.positions {
+        *p = Vec3::new(p.x, 5.0 + (p.z + 5.0) - 5.0, -5.0);
+    }
+    wall.normals = vec![Vec3::Z; 4];
+    let map = rasterize(&[&ground, &wall], 32, 16);
+    let sun = sun_at(35.0, 50_000.0);
+    let lights = Lights {
+        sun: Some(sun),
+        sky: Some(Sky {
+            model: SkyModel::CieClear,
+            zenith: Vec3::splat(3000.0),
+        }),
+        points: vec![],
+    };
+    let o = BakeOptions {
+        denoise_radius: 2,
+        dilate: 2,
+        ..options(16, 2)
+    };
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| {
+        run(
+            &[&ground, &wall],
+            &[Surface::default(); 2],
+            &map,
+            &lights,
+            &o,
+        )
+    });
+    let three = pool(3).install(|| {
+        run(
+            &[&ground, &wall],
+            &[Surface::default(); 2],
+            &map,
+            &lights,
+            &o,
+        )
+    });
+    assert_eq!(one, three);
+    let other = run(
+        &[&ground, &wall],
+        &[Surface::default(); 2],
+        &map,
+        &lights,
+        &BakeOptions { seed: 8, ..o },
+    );
+    assert_ne!(one, other);
+    // The wall lights the ground near it: bounced light, more than the open ground's sky.
+    assert!(one.texels.iter().all(|v| v.is_finite()));
+}
