@@ -28,6 +28,7 @@ pub mod capture;
 pub mod cli;
 pub mod dome;
 pub mod hotspots;
+pub mod lighting;
 pub mod look;
 pub mod measure;
 pub mod navigation;

@@ -11,7 +11,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => view(None, ViewOptions::default(), None),
+        None => view(None, ViewOptions::default(), None, None),
         Some(Command::View {
             path,
             screenshot,
@@ -25,6 +25,8 @@ fn main() -> ExitCode {
             state,
             compare,
             side_by_side,
+            lighting,
+            realtime,
         }) => view(
             path,
             ViewOptions {
@@ -36,7 +38,9 @@ fn main() -> ExitCode {
                 reconstruct,
                 tour,
                 hotspot: None,
+                lighting: None,
             },
+            lighting.map(|name| (name, !realtime)),
             hotspot.map(|id| StartAt {
                 id,
                 state,
@@ -140,6 +144,13 @@ fn main() -> ExitCode {
             size,
         }) => scene_with_warnings(&scene)
             .and_then(|s| cupola::cli::report::run(&scene, &s, &output, size)),
+        Some(Command::Bake {
+            scene,
+            preset,
+            all: _,
+            quality,
+        }) => scene_with_warnings(&scene)
+            .and_then(|s| cupola::cli::bake::run(&s, preset.as_deref(), quality)),
         Some(Command::Hotspots { scene }) => {
             scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
         }
@@ -155,6 +166,8 @@ fn main() -> ExitCode {
             reconstruct,
             hotspot,
             state,
+            lighting,
+            realtime,
         }) => {
             let start = std::time::Instant::now();
             let mut overlays = RenderOverlays {
@@ -167,6 +180,10 @@ fn main() -> ExitCode {
             };
             scene_with_warnings(&scene)
                 .and_then(|mut s| {
+                    if let Some(name) = &lighting {
+                        overlays.lighting =
+                            Some((cupola::cli::lighting_preset(&s, name)?, !realtime));
+                    }
                     let viewpoint = match &hotspot {
                         Some(id) => {
                             let name = cupola::cli::hotspot_view(&mut s, id, &state)?;
@@ -206,10 +223,14 @@ struct StartAt {
 fn view(
     path: Option<std::path::PathBuf>,
     mut options: ViewOptions,
+    lighting: Option<(String, bool)>,
     start: Option<StartAt>,
 ) -> Result<(), String> {
     let path = path.unwrap_or_else(default_scene_path);
     let mut scene = scene_with_warnings(&path)?;
+    if let Some((name, baked)) = lighting {
+        options.lighting = Some((cupola::cli::lighting_preset(&scene, &name)?, baked));
+    }
     if let Some(at) = start {
         // Starts at the hotspot's view (a viewpoint made for it), then opens its card.
         let name = cupola::cli::hotspot_view(&mut scene, &at.id, &at.state)?;

@@ -105,6 +105,8 @@ impl CollisionWorld {
 /// Marks the root entity of one of the scene's models.
 #[derive(Component, Clone, Debug)]
 pub struct SceneModel {
+    /// The model's index in the scene's `models`.
+    pub index: usize,
     pub handle: Handle<WorldAsset>,
     pub path: PathBuf,
     pub spawned: bool,
@@ -146,7 +148,7 @@ fn spawn_scene(
     }
     commands.remove_resource::<CollisionWorld>();
     let def = &scene.0;
-    for m in &def.models {
+    for (index, m) in def.models.iter().enumerate() {
         let path = def.resolve(&m.path);
         let abs = std::path::absolute(&path).unwrap_or(path.clone());
         let handle: Handle<WorldAsset> =
@@ -162,6 +164,7 @@ fn spawn_scene(
                 .with_rotation(rotation)
                 .with_scale(Vec3::splat(m.scale as f32)),
             SceneModel {
+                index,
                 handle,
                 path: abs,
                 spawned: false,
@@ -197,9 +200,18 @@ fn spawn_scene(
     };
 }
 
+/// A model's instance (its nodes and meshes) has just been spawned, and is not drawn yet:
+/// what features that must set a mesh up before its first frame observe.
+#[derive(EntityEvent, Clone, Copy, Debug)]
+pub struct ModelInstanced {
+    /// The model's root (its [`SceneModel`]).
+    pub entity: Entity,
+}
+
 /// Hides the nodes the scene wants hidden as soon as a model's instance exists.
 fn hide_scene_nodes(
     ready: On<WorldInstanceReady>,
+    mut commands: Commands,
     scene: Option<Res<CurrentScene>>,
     mut models: Query<&mut SceneModel>,
     children: Query<&Children>,
@@ -209,6 +221,9 @@ fn hide_scene_nodes(
         return;
     };
     model.spawned = true;
+    commands.trigger(ModelInstanced {
+        entity: ready.entity,
+    });
     let Some(scene) = scene else { return };
     let hidden = scene.0.hidden_at_start();
     for e in children.iter_descendants(ready.entity) {

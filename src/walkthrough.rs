@@ -4,7 +4,8 @@
 
 use crate::navigation::{NavCamera, NavMode};
 use crate::{
-    capture, dome, hotspots, measure, navigation, reconstruction, scene, survey, textures, ui,
+    capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, survey,
+    textures, ui,
 };
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::asset::{AssetMetaCheck, UnapprovedPathMode};
@@ -33,6 +34,8 @@ pub struct RenderOverlays {
     pub reconstruct: Option<PathBuf>,
     /// The state shown at each hotspot, by id (the others show today).
     pub hotspot_states: std::collections::BTreeMap<String, String>,
+    /// The lighting preset (its index) and whether baked; the scene's first, baked, if `None`.
+    pub lighting: Option<(usize, bool)>,
 }
 
 /// Options of the windowed walkthrough.
@@ -53,6 +56,26 @@ pub struct ViewOptions {
     pub tour: bool,
     /// Open this hotspot's card in a state, perhaps compared with another.
     pub hotspot: Option<HotspotStart>,
+    /// The lighting preset (its index) and whether baked; the scene's first, baked, if `None`.
+    pub lighting: Option<(usize, bool)>,
+}
+
+/// The lighting asked for on the command line.
+#[derive(Resource, Clone, Copy, Debug)]
+struct StartLighting(usize, bool);
+
+fn lighting_at_start(
+    start: Res<StartLighting>,
+    mut sent: Local<bool>,
+    mut choose: MessageWriter<lighting::ChooseLighting>,
+) {
+    if !*sent {
+        *sent = true;
+        choose.write(lighting::ChooseLighting {
+            preset: start.0,
+            baked: start.1,
+        });
+    }
 }
 
 /// `cupola view --hotspot ID --state S [--compare T]`: the hotspot (its index), the state
@@ -181,9 +204,17 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         reconstruction::window::SurveyWindowPlugin,
         hotspots::window::HotspotWindowPlugin,
     ))
+    .add_plugins((
+        lighting::LightingPlugin,
+        lighting::window::LightingWindowPlugin,
+    ))
     .insert_resource(scene::CurrentScene(scene))
-    .insert_resource(overlay)
-    .add_systems(Startup, move |mut commands: Commands| {
+    .insert_resource(overlay);
+    if let Some((preset, baked)) = options.lighting {
+        app.insert_resource(StartLighting(preset, baked))
+            .add_systems(Update, lighting_at_start);
+    }
+    app.add_systems(Startup, move |mut commands: Commands| {
         commands.spawn((
             Camera3d::default(),
             NavCamera {
@@ -302,13 +333,18 @@ pub fn render_to_png(
         dome::DomePlugin,
         reconstruction::ReconstructionPlugin,
         hotspots::HotspotPlugin,
+        lighting::LightingPlugin,
     ))
     .insert_resource(measure::session::SessionHotspotStates(
         overlays.hotspot_states.clone(),
     ))
     .insert_resource(overlay)
-    .insert_resource(scene::CurrentScene(scene))
-    .add_systems(
+    .insert_resource(scene::CurrentScene(scene));
+    if let Some((preset, baked)) = overlays.lighting {
+        app.insert_resource(StartLighting(preset, baked))
+            .add_systems(Update, lighting_at_start);
+    }
+    app.add_systems(
         Startup,
         move |mut commands: Commands, mut images: ResMut<Assets<Image>>| {
             let mut image =

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
+pub mod bake;
 pub mod develop;
 pub mod progress_bar;
 pub mod reconstruct;
@@ -61,6 +62,12 @@ pub enum Command {
         /// Show the comparison as two whole views side by side instead of a swipe.
         #[arg(long, requires = "compare")]
         side_by_side: bool,
+        /// Start under this lighting preset (its name; the scene's first when absent).
+        #[arg(long)]
+        lighting: Option<String>,
+        /// Light the preset in real time instead of with its baked lightmaps.
+        #[arg(long)]
+        realtime: bool,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
@@ -110,6 +117,21 @@ pub enum Command {
         #[arg(long, default_value = "960x540", value_parser = parse_size)]
         size: (u32, u32),
     },
+    /// Bake a scene's lightmaps: sun, sky, lamps and bounced light, for one lighting preset
+    /// or all of them.
+    Bake {
+        /// Scene (.ron) with `lighting` presets.
+        scene: PathBuf,
+        /// The preset to bake (its name); every preset when absent.
+        #[arg(long, conflicts_with = "all")]
+        preset: Option<String>,
+        /// Bake every preset (the default).
+        #[arg(long)]
+        all: bool,
+        /// Draft (quick, noisier) or final (what ships).
+        #[arg(long, value_enum, default_value = "final")]
+        quality: bake::Quality,
+    },
     /// List a scene's hotspots: ids, titles and state names.
     Hotspots {
         /// Scene (.ron).
@@ -149,6 +171,12 @@ pub enum Command {
         /// The state to show at the hotspot (`today` or an alternative's name).
         #[arg(long, requires = "hotspot", default_value = "today")]
         state: String,
+        /// Render under this lighting preset (its name; the scene's first when absent).
+        #[arg(long)]
+        lighting: Option<String>,
+        /// Light the preset in real time instead of with its baked lightmaps.
+        #[arg(long)]
+        realtime: bool,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {
@@ -382,6 +410,28 @@ pub fn default_scene_path() -> PathBuf {
     } else {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/neoria.ron")
     }
+}
+
+/// The index of lighting preset `name` in `scene` (`--lighting`), or why there is none.
+pub fn lighting_preset(
+    scene: &cupola_core::io::scene::SceneDef,
+    name: &str,
+) -> Result<usize, String> {
+    let presets = scene.lighting.as_ref().map_or(&[][..], |l| &l.presets);
+    presets
+        .iter()
+        .position(|p| p.name.eq_ignore_ascii_case(name) || p.file_name() == name)
+        .ok_or_else(|| {
+            let known: Vec<&str> = presets.iter().map(|p| p.name.as_str()).collect();
+            format!(
+                "the scene has no lighting preset `{name}` (it has: {})",
+                if known.is_empty() {
+                    "none".to_owned()
+                } else {
+                    known.join(", ")
+                }
+            )
+        })
 }
 
 /// The hotspots of a scene as `cupola hotspots` prints them: number, id, title, states.

@@ -163,12 +163,7 @@ pub(super) fn split_surfaces(
     nodes: Query<(Entity, &Name)>,
     added: Query<(), Added<Name>>,
     children: Query<&Children>,
-    surfaces: Query<(
-        &Mesh3d,
-        &MeshMaterial3d<StandardMaterial>,
-        &GlobalTransform,
-        Option<&Look>,
-    )>,
+    surfaces: Query<CopiedSurface>,
     on_left: Query<Entity, With<OnLeftLayer>>,
     copies: Query<Entity, With<CompareCopy>>,
     lights: Query<Entity, (Light, Without<RenderLayers>)>,
@@ -210,7 +205,7 @@ pub(super) fn split_surfaces(
         }
         let right_look = shown.get(name.as_str()).copied().flatten();
         for s in std::iter::once(node).chain(children.iter_descendants(node)) {
-            let Ok((mesh, material, at, look)) = surfaces.get(s) else {
+            let Ok((mesh, material, at, look, lightmap)) = surfaces.get(s) else {
                 continue;
             };
             commands
@@ -225,16 +220,29 @@ pub(super) fn split_surfaces(
                 }
                 _ => look.map_or(material.0.clone(), |l| l.original_material().clone()),
             };
-            commands.spawn((
+            let mut copy = commands.spawn((
                 Mesh3d(crate::look::original_mesh(mesh, look).clone()),
                 MeshMaterial3d(material),
                 at.compute_transform(),
                 RenderLayers::layer(RIGHT),
                 CompareCopy { of: s },
             ));
+            // Its baked light too, from its first frame (the only time Bevy takes it in).
+            if let Some(lightmap) = lightmap {
+                copy.insert(lightmap.clone());
+            }
         }
     }
 }
+
+/// What a copy takes of the surface it copies.
+type CopiedSurface = (
+    &'static Mesh3d,
+    &'static MeshMaterial3d<StandardMaterial>,
+    &'static GlobalTransform,
+    Option<&'static Look>,
+    Option<&'static bevy::pbr::Lightmap>,
+);
 
 /// The lights, which light both sides.
 type Light = Or<(With<DirectionalLight>, With<PointLight>, With<SpotLight>)>;

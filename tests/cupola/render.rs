@@ -29,19 +29,20 @@ impl Shot {
         [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
     }
 
-    /// Fraction of the pixels in the rectangle (fractions of the frame) for which `f` holds.
-    fn fraction(&self, x0: f32, y0: f32, x1: f32, y1: f32, f: impl Fn([u8; 3]) -> bool) -> f32 {
+    /// The pixels in a rectangle given in fractions of the frame.
+    fn pixels_in(&self, x0: f32, y0: f32, x1: f32, y1: f32) -> Vec<[u8; 3]> {
         let (xa, xb) = ((x0 * self.w as f32) as u32, (x1 * self.w as f32) as u32);
         let (ya, yb) = ((y0 * self.h as f32) as u32, (y1 * self.h as f32) as u32);
-        let mut n = 0;
-        let mut hit = 0;
-        for y in ya..yb {
-            for x in xa..xb {
-                n += 1;
-                hit += f(self.px(x, y)) as u32;
-            }
-        }
-        hit as f32 / n.max(1) as f32
+        (ya..yb)
+            .flat_map(|y| (xa..xb).map(move |x| (x, y)))
+            .map(|(x, y)| self.px(x, y))
+            .collect()
+    }
+
+    /// Fraction of the pixels in the rectangle (fractions of the frame) for which `f` holds.
+    fn fraction(&self, x0: f32, y0: f32, x1: f32, y1: f32, f: impl Fn([u8; 3]) -> bool) -> f32 {
+        let px = self.pixels_in(x0, y0, x1, y1);
+        px.iter().filter(|c| f(**c)).count() as f32 / px.len().max(1) as f32
     }
 
     fn luminance_spread(&self) -> f32 {
@@ -161,7 +162,14 @@ fn a_bare_gltf_model_is_framed_in_a_default_scene() {
 
 #[test]
 fn the_entrance_view_shows_the_hall_down_its_length() {
-    let shot = render("entrance", "neoria_entrance.png");
+    // The hall's shape and fabric, lit in real time (the baked light has its own test below:
+    // inside it is, rightly, much darker than the quay).
+    let shot = render_with(
+        "scenes/neoria.ron",
+        Some("entrance"),
+        "neoria_entrance.png",
+        &["--lighting", "noon", "--realtime"],
+    );
     assert_eq!((shot.w, shot.h), (640, 360));
     assert!(
         shot.luminance_spread() > 12.0,
@@ -587,5 +595,52 @@ fn the_compare_view_shows_both_states_with_their_labels_under_xvfb() {
     assert!(
         label(&swipe, 0.225, 0.285) && label(&swipe, 0.82, 0.98),
         "no labels"
+    );
+}
+
+/// Mean luminance (0–255) over a rectangle given in fractions of the frame.
+fn luminance(shot: &Shot, x0: f32, y0: f32, x1: f32, y1: f32) -> f32 {
+    let px = shot.pixels_in(x0, y0, x1, y1);
+    let sum: f32 = px
+        .iter()
+        .map(|c| 0.2126 * c[0] as f32 + 0.7152 * c[1] as f32 + 0.0722 * c[2] as f32)
+        .sum();
+    sum / px.len().max(1) as f32
+}
+
+#[test]
+fn baked_light_shows_the_sun_of_the_hour_and_the_shade_inside_the_hall() {
+    let quay =
+        |name: &str, extra: &[&str]| render_with("scenes/neoria.ron", Some("quay"), name, extra);
+    let noon = quay("lit_quay_noon.png", &["--lighting", "noon"]);
+    let evening = quay("lit_quay_evening.png", &["--lighting", "evening"]);
+    let realtime = quay(
+        "lit_quay_noon_realtime.png",
+        &["--lighting", "noon", "--realtime"],
+    );
+    let inside = render_with(
+        "scenes/neoria.ron",
+        Some("entrance"),
+        "lit_entrance_noon.png",
+        &["--lighting", "noon"],
+    );
+    // The south gable, left of the door: in the noon sun, in the evening sun grazing it.
+    let gable = |s: &Shot| luminance(s, 0.37, 0.55, 0.44, 0.75);
+    let (g_noon, g_evening, g_realtime) = (gable(&noon), gable(&evening), gable(&realtime));
+    assert!(
+        g_noon > 1.2 * g_evening,
+        "the gable at noon {g_noon:.0}, in the evening {g_evening:.0}"
+    );
+    // Baked and real-time light read alike on a sunlit wall (same sun, same exposure).
+    assert!(
+        (g_noon - g_realtime).abs() < 0.25 * g_realtime,
+        "the gable baked {g_noon:.0}, in real time {g_realtime:.0}"
+    );
+    // Inside the hall, at noon, it is darker than on the quay in the sun.
+    let ground = luminance(&noon, 0.05, 0.85, 0.3, 0.98);
+    let hall = luminance(&inside, 0.3, 0.55, 0.7, 0.95);
+    assert!(
+        hall < 0.5 * ground,
+        "inside {hall:.0}, the quay {ground:.0}"
     );
 }

@@ -473,6 +473,63 @@ pub fn base_color_texture(path: &Path, node: &str) -> Result<Option<image::RgbIm
         .map_err(|e| format!("the texture of node `{node}` is not an image Cupola can read: {e}"))
 }
 
+/// The diffuse colour of each node's surface, linear RGB: its material's base colour
+/// factor times the mean colour of its base-colour texture (when it has one), by node name.
+/// What the baker bounces light with.
+pub fn surface_colours(
+    path: &Path,
+) -> Result<std::collections::BTreeMap<String, [f32; 3]>, String> {
+    let gltf = open(path)?;
+    let mut out = std::collections::BTreeMap::new();
+    let mut means: std::collections::BTreeMap<usize, [f32; 3]> = std::collections::BTreeMap::new();
+    for node in gltf.nodes() {
+        let (Some(name), Some(mesh)) = (node.name(), node.mesh()) else {
+            continue;
+        };
+        let Some(prim) = mesh.primitives().next() else {
+            continue;
+        };
+        let pbr = prim.material().pbr_metallic_roughness();
+        let f = pbr.base_color_factor();
+        let mut colour = [f[0], f[1], f[2]];
+        if let Some(t) = pbr.base_color_texture() {
+            let key = t.texture().source().index();
+            let mean = match means.get(&key) {
+                Some(m) => *m,
+                None => {
+                    let m =
+                        base_color_texture(path, name)?.map_or([1.0; 3], |img| mean_linear(&img));
+                    means.insert(key, m);
+                    m
+                }
+            };
+            colour = [
+                colour[0] * mean[0],
+                colour[1] * mean[1],
+                colour[2] * mean[2],
+            ];
+        }
+        out.insert(name.to_owned(), colour.map(|c| c.clamp(0.0, 1.0)));
+    }
+    Ok(out)
+}
+
+/// The mean of an sRGB image in linear light (every fourth pixel each way).
+fn mean_linear(img: &image::RgbImage) -> [f32; 3] {
+    let mut sum = [0.0f64; 3];
+    let mut n = 0u64;
+    for y in (0..img.height()).step_by(4) {
+        for x in (0..img.width()).step_by(4) {
+            let p = img.get_pixel(x, y).0;
+            for c in 0..3 {
+                sum[c] += crate::raster::mips::srgb_to_linear(p[c] as f32 / 255.0) as f64;
+            }
+            n += 1;
+        }
+    }
+    sum.map(|s| (s / n.max(1) as f64) as f32)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -56,6 +56,9 @@ pub struct SceneDef {
     /// The frescoed dome to analyse, when the scene has one.
     #[serde(default)]
     pub dome: Option<DomeDef>,
+    /// Baked lighting: the site and the presets (see [`crate::lighting::presets`]).
+    #[serde(default)]
+    pub lighting: Option<crate::lighting::presets::LightingDef>,
     /// The directory relative paths are resolved against (the scene file's); not in the file.
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -235,6 +238,7 @@ impl SceneDef {
             hotspots: Vec::new(),
             tour: Vec::new(),
             dome: None,
+            lighting: None,
             survey: None,
             sun: Sun::default(),
             base_dir: abs.parent().map(Path::to_owned).unwrap_or_default(),
@@ -435,6 +439,30 @@ fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<Vec<String>, Sc
                 known.join(", ")
             ),
         ));
+    }
+    if let Some(l) = &scene.lighting {
+        let mut names = std::collections::BTreeSet::new();
+        for (i, p) in l.presets.iter().enumerate() {
+            if p.file_name().is_empty() || !names.insert(p.file_name()) {
+                return Err(fail(
+                    format!("lighting.presets[{i}].name"),
+                    Some(&p.name),
+                    format!("preset `{}` is unnamed or named twice", p.name),
+                ));
+            }
+            p.sun_position(l.site)
+                .map_err(|e| fail(format!("lighting.presets[{i}].sun"), None, e))?;
+        }
+        if !(l.texels_per_metre > 0.0 && l.texels_per_metre <= 200.0) {
+            return Err(fail(
+                "lighting.texels_per_metre".into(),
+                None,
+                format!(
+                    "expected 0 < texels per metre ≤ 200, found {}",
+                    l.texels_per_metre
+                ),
+            ));
+        }
     }
     let mut ids = std::collections::BTreeSet::new();
     for (i, h) in scene.hotspots.iter().enumerate() {

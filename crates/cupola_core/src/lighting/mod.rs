@@ -5,6 +5,8 @@
 pub mod atlas;
 pub mod bake;
 pub mod files;
+pub mod presets;
+pub mod scene_bake;
 pub mod sky;
 pub mod sun;
 pub mod texels;

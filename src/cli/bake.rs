@@ -1,0 +1,75 @@
+//! `cupola bake`: a scene's lightmaps under one preset or all, on every core with a progress
+//! bar; prints each lightmap's size, the share of the atlas its charts use, and the rays
+//! traced per second. The app's Bake action runs the same core function.
+
+use super::progress_bar::run_with_bar;
+use cupola_core::io::scene::SceneDef;
+use cupola_core::lighting::bake::BakeOptions;
+use cupola_core::lighting::files::write_lightmap;
+use cupola_core::lighting::scene_bake::bake_scene;
+use cupola_core::progress::Progress;
+
+/// The quality of a bake.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Quality {
+    Draft,
+    Final,
+}
+
+impl Quality {
+    pub fn options(self) -> BakeOptions {
+        match self {
+            Quality::Draft => BakeOptions::draft(),
+            Quality::Final => BakeOptions::final_quality(),
+        }
+    }
+}
+
+/// Bakes the named preset (or every preset) of `scene` and writes its lightmaps.
+pub fn run(scene: &SceneDef, preset: Option<&str>, quality: Quality) -> Result<(), String> {
+    let lighting = scene
+        .lighting
+        .as_ref()
+        .ok_or_else(|| format!("scene `{}` has no `lighting` presets to bake", scene.name))?;
+    let presets: Vec<_> = match preset {
+        Some(name) => vec![lighting.preset(name).ok_or_else(|| {
+            let known: Vec<&str> = lighting.presets.iter().map(|p| p.name.as_str()).collect();
+            format!(
+                "the scene has no lighting preset `{name}` (it has: {})",
+                known.join(", ")
+            )
+        })?],
+        None => lighting.presets.iter().collect(),
+    };
+    let options = quality.options();
+    let mut total = 0.0;
+    for p in presets {
+        let progress = Progress::default();
+        let (baked, seconds) =
+            run_with_bar(&format!("bake {}", p.name), "trace", &progress, || {
+                bake_scene(scene, p, &options, &progress)
+            })?;
+        total += seconds;
+        for m in baked? {
+            write_lightmap(&m.path, &m.lightmap)?;
+            println!(
+                "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit, {:.1} M rays in {:.1} s ({:.2} M rays/s)",
+                m.path.display(),
+                m.lightmap.width,
+                m.lightmap.height,
+                100.0 * m.utilisation,
+                m.stats.texels,
+                m.stats.rays as f64 / 1e6,
+                seconds,
+                m.stats.rays as f64 / 1e6 / seconds.max(1e-3) as f64
+            );
+        }
+    }
+    println!(
+        "baked in {total:.1} s on {} threads ({} samples a texel, {} bounces)",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        options.samples,
+        options.bounces
+    );
+    Ok(())
+}

@@ -1,0 +1,420 @@
+//! Baked lighting in the walkthrough: the scene's lighting presets (morning, noon, evening,
+//! overcast …) shown through Bevy's `Lightmap`, switched at once, compared with real-time
+//! light, and baked again in the background.
+//!
+//! [`ChooseLighting`] picks a preset and whether its baked light or the real-time one shows.
+//! Baked: every mesh of a model that has lightmap coordinates gets the model's lightmap for
+//! the preset (the `.hdr` files `cupola bake` writes, read by the core, converted to
+//! Rgba16Float: the value is `E/π`, the radiance a white Lambertian surface under `E` lux
+//! shows, which Bevy multiplies by the surface's colour and the camera's exposure as it does
+//! its lights, so a lightmapped wall reads as the same wall under the same sun in real time). The sun stays, for specular light, but no
+//! longer lights lightmapped diffuse (`affects_lightmapped_mesh_diffuse`), nor does the
+//! ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional light
+//! and its sky as ambient light. The camera takes the preset's exposure either way.
+//!
+//! Swapping: Bevy 0.19 takes a `Lightmap` in only when it first draws an entity; one changed
+//! or inserted later is ignored, or worse, drawn with a pipeline made without it (bevy
+//! issue 20299). So each model has one lightmap image from the moment its instance appears
+//! ([`light_new_instance`]), and a switch of preset writes the new light into that image in
+//! place, at the same size and format; real time is the same image, black, with the sun and
+//! the ambient light lighting the lightmapped meshes again.
+//!
+//! [`RunBake`] bakes a preset on the `AsyncComputeTaskPool` ([`crate::tasks::Job`]) with
+//! progress and cancel ([`CancelBake`]); its lightmaps are written where `cupola bake` writes
+//! them and appear when it ends.
+//!
+//! Limits: one lightmap per model (its whole UV1 atlas); the light is today's fabric's (see
+//! [`cupola_core::lighting::scene_bake`]).
+
+pub mod window;
+
+use crate::navigation::NavCamera;
+use crate::scene::{CurrentScene, SceneLight, SceneModel};
+use crate::tasks::{Job, RunStatus};
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::Exposure;
+use bevy::pbr::Lightmap;
+use bevy::prelude::*;
+use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
+use cupola_core::lighting::bake::{BakeOptions, Lightmap as CoreLightmap};
+use cupola_core::lighting::presets::LightingPreset;
+use cupola_core::progress::Progress;
+
+pub struct LightingPlugin;
+
+impl Plugin for LightingPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_message::<ChooseLighting>()
+            .add_message::<RunBake>()
+            .add_message::<CancelBake>()
+            .init_resource::<BakedLighting>()
+            .init_resource::<Bakes>()
+            .add_observer(light_new_instance)
+            .add_systems(
+                Update,
+                (
+                    choose_lighting,
+                    start_bake,
+                    finish_bake,
+                    swap_lightmaps,
+                    place_lights,
+                )
+                    .chain()
+                    .after(crate::scene::SceneSystems)
+                    .run_if(resource_exists::<Assets<Image>>)
+                    .run_if(resource_exists::<Assets<Mesh>>),
+            );
+    }
+}
+
+/// Show preset `preset` (its index in the scene's lighting), baked or in real time.
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct ChooseLighting {
+    pub preset: usize,
+    pub baked: bool,
+}
+
+/// Bake preset `preset` again, in the background.
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct RunBake {
+    pub preset: usize,
+    pub options: BakeOptions,
+}
+
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct CancelBake;
+
+/// The lighting shown.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct BakedLighting {
+    /// The preset shown, and whether baked; `None` until the scene has presets.
+    pub choice: Option<(usize, bool)>,
+    /// Each model's lightmap for the preset shown (baked), by model index.
+    pub images: Vec<Option<Handle<Image>>>,
+    /// The entities that carry a lightmap now.
+    pub lit: Vec<Entity>,
+    /// What the user should know: a preset without lightmaps, a file that cannot be read.
+    pub message: Option<String>,
+    /// How many models show baked light (0 when any of the preset's lightmaps is missing:
+    /// then everything is lit in real time, alike).
+    pub baked_models: usize,
+    /// The choice whose light the images hold.
+    applied: Option<(usize, bool)>,
+}
+
+/// The bake under way, and how the last one ended.
+#[derive(Resource, Default)]
+pub struct Bakes {
+    pub job: Option<Job<Result<Vec<cupola_core::lighting::scene_bake::ModelLightmap>, String>>>,
+    pub preset: Option<usize>,
+    pub status: RunStatus,
+    /// The last bake's summary (rays per second, texels, seconds).
+    pub summary: Option<String>,
+    started: Option<std::time::Instant>,
+}
+
+/// The scene's presets, if it has any.
+fn presets(scene: &CurrentScene) -> &[LightingPreset] {
+    scene.0.lighting.as_ref().map_or(&[], |l| &l.presets)
+}
+
+fn choose_lighting(
+    mut choose: MessageReader<ChooseLighting>,
+    scene: Option<Res<CurrentScene>>,
+    mut lighting: ResMut<BakedLighting>,
+) {
+    let Some(scene) = scene else { return };
+    let n = presets(&scene).len();
+    if scene.is_changed() {
+        // A scene's first preset, baked, is what it opens with.
+        lighting.choice = (n > 0).then_some((0, true));
+        lighting.applied = None;
+        lighting.message = None;
+    }
+    for c in choose.read() {
+        if c.preset < n && lighting.choice != Some((c.preset, c.baked)) {
+            lighting.choice = Some((c.preset, c.baked));
+        }
+    }
+}
+
+/// Converts a baked lightmap (irradiance, lux) to what Bevy multiplies by a surface's
+/// diffuse colour (and then, as all light, by the camera's exposure): `E/π`, half floats.
+pub fn lightmap_image(map: &CoreLightmap) -> Image {
+    let scale = 1.0 / std::f32::consts::PI;
+    let mut data = Vec::with_capacity(map.texels.len() * 8);
+    for t in &map.texels {
+        for c in [t.x * scale, t.y * scale, t.z * scale, 1.0] {
+            data.extend_from_slice(&half::f16::from_f32(c).to_le_bytes());
+        }
+    }
+    Image::new(
+        Extent3d {
+            width: map.width,
+            height: map.height,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        data,
+        TextureFormat::Rgba16Float,
+        RenderAssetUsages::RENDER_WORLD,
+    )
+}
+
+/// The lightmap image of each model, made when the scene opens, at the size of any of its
+/// baked presets (all are baked at the scene's resolution); `None` for a model none is baked
+/// for. It starts black: real-time light.
+fn make_images(scene: &CurrentScene, images: &mut Assets<Image>) -> Vec<Option<Handle<Image>>> {
+    let Some(l) = &scene.0.lighting else {
+        return Vec::new();
+    };
+    scene
+        .0
+        .models
+        .iter()
+        .map(|m| {
+            let size = l.presets.iter().find_map(|p| {
+                let path = l.lightmap_path(&scene.0.base_dir, p, &m.path);
+                cupola_core::lighting::files::read_lightmap(&path)
+                    .ok()
+                    .map(|map| (map.width, map.height))
+            })?;
+            let black = CoreLightmap {
+                width: size.0,
+                height: size.1,
+                texels: vec![Vec3::ZERO; (size.0 * size.1) as usize],
+            };
+            Some(images.add(lightmap_image(&black)))
+        })
+        .collect()
+}
+
+/// Gives every mesh of a model instance with lightmap coordinates the model's lightmap, as
+/// it appears: before Bevy first draws it, which is the only time Bevy 0.19 takes a
+/// `Lightmap` in (bevy issue 20299). Presets change the image's texels, not the component.
+#[allow(clippy::too_many_arguments)]
+fn light_new_instance(
+    ready: On<crate::scene::ModelInstanced>,
+    mut commands: Commands,
+    scene: Option<Res<CurrentScene>>,
+    mut lighting: ResMut<BakedLighting>,
+    models: Query<&SceneModel>,
+    children: Query<&Children>,
+    surfaces: Query<&Mesh3d>,
+    meshes: Res<Assets<Mesh>>,
+    mut images: ResMut<Assets<Image>>,
+) {
+    let (Some(scene), Ok(model)) = (scene, models.get(ready.entity)) else {
+        return;
+    };
+    if lighting.images.len() != scene.0.models.len() {
+        lighting.images = make_images(&scene, &mut images);
+        lighting.applied = None;
+    }
+    let Some(Some(image)) = lighting.images.get(model.index).cloned() else {
+        return;
+    };
+    for e in children.iter_descendants(ready.entity) {
+        let Ok(mesh) = surfaces.get(e) else { continue };
+        let has_uv1 = meshes
+            .get(&mesh.0)
+            .is_some_and(|m| m.attribute(Mesh::ATTRIBUTE_UV_1).is_some());
+        if has_uv1 {
+            commands.entity(e).insert(Lightmap {
+                image: image.clone(),
+                uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
+                bicubic_sampling: true,
+            });
+            lighting.lit.push(e);
+        }
+    }
+}
+
+/// Puts the chosen preset's light into every model's lightmap image, in place (same size and
+/// format), when the choice changes or a bake of it ends.
+fn swap_lightmaps(
+    scene: Option<Res<CurrentScene>>,
+    mut lighting: ResMut<BakedLighting>,
+    mut images: ResMut<Assets<Image>>,
+) {
+    let Some(scene) = scene else { return };
+    if scene.is_changed() {
+        lighting.images = make_images(&scene, &mut images);
+        lighting.lit.clear();
+        lighting.applied = None;
+    }
+    let Some(choice) = lighting.choice else {
+        return;
+    };
+    if lighting.applied == Some(choice) {
+        return;
+    }
+    let Some(l) = &scene.0.lighting else { return };
+    let preset = &l.presets[choice.0];
+    let mut missing = Vec::new();
+    let mut shown = 0;
+    for (m, handle) in scene.0.models.iter().zip(lighting.images.clone()) {
+        let path = l.lightmap_path(&scene.0.base_dir, preset, &m.path);
+        let Some(mut image) = handle.and_then(|h| images.get_mut(&h)) else {
+            if choice.1 {
+                missing.push(format!("{} is not baked yet", path.display()));
+            }
+            continue;
+        };
+        let size = image.texture_descriptor.size;
+        let texels = (size.width * size.height) as usize;
+        let map = if choice.1 {
+            match cupola_core::lighting::files::read_lightmap(&path) {
+                Ok(map) if (map.width, map.height) == (size.width, size.height) => Some(map),
+                Ok(map) => {
+                    missing.push(format!(
+                        "{} is {}×{}, the others {}×{}: reopen the scene",
+                        path.display(),
+                        map.width,
+                        map.height,
+                        size.width,
+                        size.height
+                    ));
+                    None
+                }
+                Err(e) => {
+                    missing.push(if path.exists() {
+                        e
+                    } else {
+                        format!("{} is not baked yet", path.display())
+                    });
+                    None
+                }
+            }
+        } else {
+            None
+        };
+        let map = map.unwrap_or_else(|| CoreLightmap {
+            width: size.width,
+            height: size.height,
+            texels: vec![Vec3::ZERO; texels],
+        });
+        shown += choice.1 as usize;
+        image.data = lightmap_image(&map).data;
+    }
+    lighting.baked_models = if missing.is_empty() { shown } else { 0 };
+    lighting.message = (!missing.is_empty()).then(|| {
+        format!(
+            "{}: run `cupola bake` or Bake (lit in real time meanwhile)",
+            missing.join("; ")
+        )
+    });
+    lighting.applied = Some(choice);
+}
+
+/// The sun, the ambient light and the exposure of the chosen preset.
+fn place_lights(
+    scene: Option<Res<CurrentScene>>,
+    lighting: Res<BakedLighting>,
+    mut suns: Query<(&mut DirectionalLight, &mut Transform), With<SceneLight>>,
+    ambient: Option<ResMut<GlobalAmbientLight>>,
+    mut cameras: Query<(Entity, Option<&mut Exposure>), With<NavCamera>>,
+    mut commands: Commands,
+) {
+    let Some(scene) = scene else { return };
+    if !(lighting.is_changed() || scene.is_changed()) {
+        return;
+    }
+    let Some((i, baked)) = lighting.choice else {
+        return;
+    };
+    let Some(l) = &scene.0.lighting else { return };
+    let preset = &l.presets[i];
+    let sun = preset.sun_position(l.site).ok().flatten();
+    // Baked where the lightmaps hold the preset: the models' diffuse light is in them.
+    let lightmapped = baked && lighting.baked_models > 0;
+    for (mut light, mut at) in &mut suns {
+        match sun.filter(|p| p.elevation_deg > 0.0) {
+            Some(p) => {
+                let c = preset.sun_colour;
+                light.illuminance = preset.sun_lux as f32;
+                light.color = Color::linear_rgb(c[0], c[1], c[2]);
+                *at = Transform::default().looking_to(-p.direction(), Vec3::Y);
+            }
+            None => light.illuminance = 0.0,
+        }
+        light.affects_lightmapped_mesh_diffuse = !lightmapped;
+    }
+    if let Some(mut ambient) = ambient {
+        // Real time: the sky's light as an even ambient radiance, E/π.
+        let sky = preset.sky.map_or(0.0, |s| s.horizontal_lux) as f32;
+        ambient.brightness = sky / std::f32::consts::PI;
+        ambient.affects_lightmapped_meshes = !lightmapped;
+    }
+    for (e, exposure) in &mut cameras {
+        let want = Exposure {
+            ev100: preset.exposure_ev100 as f32,
+        };
+        match exposure {
+            Some(mut x) => *x = want,
+            None => {
+                commands.entity(e).insert(want);
+            }
+        }
+    }
+}
+
+fn start_bake(
+    mut runs: MessageReader<RunBake>,
+    mut cancel: MessageReader<CancelBake>,
+    scene: Option<Res<CurrentScene>>,
+    mut bakes: ResMut<Bakes>,
+) {
+    if cancel.read().count() > 0
+        && let Some(job) = &bakes.job
+    {
+        job.progress.cancel();
+    }
+    let Some(scene) = scene else { return };
+    for r in runs.read() {
+        if bakes.job.is_some() || r.preset >= presets(&scene).len() {
+            continue;
+        }
+        let def = scene.0.clone();
+        let options = r.options;
+        let i = r.preset;
+        let progress = Progress::default();
+        let p = progress.clone();
+        bakes.job = Some(Job::spawn(progress, move || {
+            let preset = &def.lighting.as_ref().expect("checked above").presets[i];
+            let baked = cupola_core::lighting::scene_bake::bake_scene(&def, preset, &options, &p)?;
+            for m in &baked {
+                cupola_core::lighting::files::write_lightmap(&m.path, &m.lightmap)?;
+            }
+            Ok(baked)
+        }));
+        bakes.preset = Some(i);
+        bakes.status = RunStatus::Running;
+        bakes.started = Some(std::time::Instant::now());
+    }
+}
+
+fn finish_bake(mut bakes: ResMut<Bakes>, mut lighting: ResMut<BakedLighting>) {
+    let Some(outcome) = Job::poll(&mut bakes.job) else {
+        return;
+    };
+    let seconds = bakes.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+    bakes.status = match outcome {
+        Ok(Ok(models)) => {
+            let rays: u64 = models.iter().map(|m| m.stats.rays).sum();
+            bakes.summary = Some(format!(
+                "{:.1} M rays in {seconds:.1} s ({:.2} M rays/s)",
+                rays as f64 / 1e6,
+                rays as f64 / 1e6 / seconds.max(1e-3)
+            ));
+            // Shown at once if it is the preset on screen.
+            if lighting.choice.map(|c| c.0) == bakes.preset {
+                lighting.applied = None;
+            }
+            RunStatus::Done
+        }
+        Ok(Err(e)) if e.contains("cancelled") => RunStatus::Cancelled,
+        Ok(Err(e)) => RunStatus::Failed(e),
+        Err(panic) => RunStatus::Failed(panic.to_string()),
+    };
+}

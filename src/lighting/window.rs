@@ -1,0 +1,143 @@
+//! The Lighting window: the scene's presets (one click swaps every lightmap), baked or real
+//! time, and Bake with its progress, Cancel and the rays per second of the last bake.
+//!
+//! Part of the UI, so left out of headless tests; everything it does goes through the lighting
+//! plugin's messages and resources.
+
+use super::{BakedLighting, Bakes, CancelBake, ChooseLighting, RunBake};
+use crate::navigation::PointerOverUi;
+use crate::scene::CurrentScene;
+use crate::tasks::RunStatus;
+use crate::ui::UiSystems;
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use cupola_core::lighting::bake::BakeOptions;
+
+/// Adds the Lighting window to the UI.
+pub struct LightingWindowPlugin;
+
+impl Plugin for LightingWindowPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            EguiPrimaryContextPass,
+            draw_lighting_window.in_set(UiSystems::Windows),
+        );
+    }
+}
+
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct LightingUi<'w> {
+    lighting: Res<'w, BakedLighting>,
+    bakes: Res<'w, Bakes>,
+    choose: MessageWriter<'w, ChooseLighting>,
+    run: MessageWriter<'w, RunBake>,
+    cancel: MessageWriter<'w, CancelBake>,
+}
+
+fn draw_lighting_window(
+    mut contexts: EguiContexts,
+    mut l: LightingUi,
+    mut over: ResMut<PointerOverUi>,
+    scene: Option<Res<CurrentScene>>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?.clone();
+    let Some(scene) = scene else { return Ok(()) };
+    let Some(lighting) = &scene.0.lighting else {
+        return Ok(());
+    };
+    egui::Window::new("Lighting")
+        .default_pos(egui::pos2(285.0, 200.0))
+        .default_open(false)
+        .resizable(true)
+        .show(&ctx, |ui| {
+            let (shown, baked) = l.lighting.choice.unwrap_or((0, true));
+            ui.horizontal_wrapped(|ui| {
+                for (i, p) in lighting.presets.iter().enumerate() {
+                    if ui.selectable_label(shown == i, &p.name).clicked() {
+                        l.choose.write(ChooseLighting { preset: i, baked });
+                    }
+                }
+            });
+            ui.horizontal(|ui| {
+                if ui.selectable_label(baked, "baked").clicked() {
+                    l.choose.write(ChooseLighting {
+                        preset: shown,
+                        baked: true,
+                    });
+                }
+                if ui
+                    .selectable_label(!baked, "real time")
+                    .on_hover_text("The same sun and sky, lit by Bevy's lights, to compare")
+                    .clicked()
+                {
+                    l.choose.write(ChooseLighting {
+                        preset: shown,
+                        baked: false,
+                    });
+                }
+            });
+            if let Some(p) = lighting.presets.get(shown)
+                && let Ok(Some(sun)) = p.sun_position(lighting.site)
+            {
+                ui.small(format!(
+                    "Sun at azimuth {:.1}°, elevation {:.1}° · exposure EV {:.1}",
+                    sun.azimuth_deg, sun.elevation_deg, p.exposure_ev100
+                ));
+            }
+            if let Some(m) = &l.lighting.message {
+                ui.colored_label(egui::Color32::from_rgb(220, 160, 60), m);
+            }
+            ui.separator();
+            match (&l.bakes.job, &l.bakes.status) {
+                (Some(job), _) => {
+                    ui.horizontal(|ui| {
+                        ui.add(
+                            egui::ProgressBar::new(job.progress.fraction())
+                                .desired_width(220.0)
+                                .show_percentage(),
+                        );
+                        if ui.button("Cancel").clicked() {
+                            l.cancel.write(CancelBake);
+                        }
+                    });
+                }
+                (None, status) => {
+                    ui.horizontal(|ui| {
+                        if ui
+                            .button("Bake (draft)")
+                            .on_hover_text("This preset, quickly: enough to judge the light")
+                            .clicked()
+                        {
+                            l.run.write(RunBake {
+                                preset: shown,
+                                options: BakeOptions::draft(),
+                            });
+                        }
+                        if ui.button("Bake (final)").clicked() {
+                            l.run.write(RunBake {
+                                preset: shown,
+                                options: BakeOptions::final_quality(),
+                            });
+                        }
+                    });
+                    match status {
+                        RunStatus::Done => {
+                            ui.label(format!(
+                                "Baked: {}",
+                                l.bakes.summary.as_deref().unwrap_or("")
+                            ));
+                        }
+                        RunStatus::Cancelled => {
+                            ui.label("The bake was cancelled.");
+                        }
+                        RunStatus::Failed(e) => {
+                            ui.colored_label(egui::Color32::from_rgb(200, 40, 30), e);
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        });
+    over.pointer |= ctx.is_pointer_over_egui();
+    Ok(())
+}
