@@ -4,7 +4,10 @@
 //! with its smoothing, and the whole segmentation
 //! of the demo dome at those sizes, to check that both grow linearly; segmentation and AMOP
 //! together at 250 k, 1 M and 4 M quads; survey reconstruction and the distance to a ground
-//! truth. Run with `cargo bench --bench geometry`; ray figures are per ray, one thread.
+//! truth; the baker's closest-hit and any-hit rays, incoherent, on the arsenal and a
+//! 2 M-triangle oval dome, and a draft bake of the arsenal (`cargo bench --bench geometry --
+//! lighting` / `-- bake`). Run with `cargo bench --bench geometry`; ray figures are per ray,
+//! one thread, unless they say all cores.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -336,12 +339,153 @@ fn bench_reconstruction(c: &mut Criterion) {
     group.finish();
 }
 
+/// An oval dome of `n` × `n` quads (2·n² triangles), semi-axes 12 × 9 m, 10 m high.
+fn oval_dome(n: usize) -> Mesh {
+    let mut m = dome(n);
+    for p in &mut m.positions {
+        *p = Vec3::new(p.x * 1.2, p.y, p.z * 0.9);
+    }
+    m
+}
+
+/// Incoherent rays as a baker casts them: from random points inside the dome (or round the
+/// hall), in random directions over the whole sphere.
+fn incoherent_rays(count: usize, seed: u64, lo: Vec3, hi: Vec3) -> Vec<Ray> {
+    let mut rng = Rng::new(seed);
+    (0..count)
+        .map(|_| {
+            let o = Vec3::new(
+                rng.range(lo.x, hi.x),
+                rng.range(lo.y, hi.y),
+                rng.range(lo.z, hi.z),
+            );
+            let d = loop {
+                let d = Vec3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                if d.length_squared() > 1e-3 && d.length_squared() <= 1.0 {
+                    break d.normalize();
+                }
+            };
+            Ray::new(o, d)
+        })
+        .collect()
+}
+
+/// Rays per second of the baker's two queries, one thread: closest hit (paths) and any hit
+/// (shadow rays), incoherent, on the arsenal and on a 2 M-triangle oval dome; and a whole
+/// draft bake of the arsenal at noon on all cores (rays counted by the baker).
+fn bench_lighting(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let hall: Vec<Mesh> = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall.glb"))
+        .expect("the bundled hall")
+        .into_iter()
+        .map(|m| m.mesh)
+        .collect();
+    let refs: Vec<&Mesh> = hall.iter().collect();
+    let hall_bvh = Bvh::build(&refs);
+    let b = hall_bvh.bounds();
+    let hall_rays = incoherent_rays(1 << 16, 3, b.min, b.max);
+    let oval = oval_dome(1000);
+    let oval_bvh = Bvh::build(&[&oval]);
+    let oval_rays = incoherent_rays(
+        1 << 16,
+        4,
+        Vec3::new(-6.0, 0.5, -4.5),
+        Vec3::new(6.0, 8.0, 4.5),
+    );
+    let mut group = c.benchmark_group("lighting");
+    group.throughput(criterion::Throughput::Elements(1024));
+    for (name, bvh, rays) in [
+        (
+            format!("arsenal ({} triangles)", hall_bvh.triangle_count()),
+            &hall_bvh,
+            &hall_rays,
+        ),
+        (
+            format!("oval dome ({} triangles)", oval_bvh.triangle_count()),
+            &oval_bvh,
+            &oval_rays,
+        ),
+    ] {
+        let mut k = 0;
+        group.bench_function(format!("closest hit, 1024 incoherent rays, {name}"), |b| {
+            b.iter(|| {
+                let mut hits = 0;
+                for _ in 0..1024 {
+                    k = (k + 1) % rays.len();
+                    hits += bvh.cast(&rays[k], 0.0, f32::INFINITY).is_some() as u32;
+                }
+                black_box(hits)
+            })
+        });
+        group.bench_function(format!("any hit, 1024 incoherent rays, {name}"), |b| {
+            b.iter(|| {
+                let mut hits = 0;
+                for _ in 0..1024 {
+                    k = (k + 1) % rays.len();
+                    hits += bvh.occluded(&rays[k], 0.0, f32::INFINITY) as u32;
+                }
+                black_box(hits)
+            })
+        });
+        // The same rays down the two-way tree, for the ratio.
+        group.bench_function(format!("closest hit, two-way tree, {name}"), |b| {
+            b.iter(|| {
+                let mut hits = 0;
+                for _ in 0..1024 {
+                    k = (k + 1) % rays.len();
+                    hits += bvh.cast_binary(&rays[k], 0.0, f32::INFINITY).is_some() as u32;
+                }
+                black_box(hits)
+            })
+        });
+        group.bench_function(format!("any hit, two-way tree, {name}"), |b| {
+            b.iter(|| {
+                let mut hits = 0;
+                for _ in 0..1024 {
+                    k = (k + 1) % rays.len();
+                    hits += bvh.occluded_binary(&rays[k], 0.0, f32::INFINITY) as u32;
+                }
+                black_box(hits)
+            })
+        });
+    }
+    group.finish();
+    let scene =
+        cupola_core::io::scene::load(&root.join("scenes/neoria.ron")).expect("the bundled scene");
+    let lighting = scene.lighting.clone().expect("the hall has presets");
+    let noon = lighting.preset("noon").expect("a noon preset");
+    let options = cupola_core::lighting::bake::BakeOptions::draft();
+    let progress = cupola_core::progress::Progress::default();
+    let rays = cupola_core::lighting::scene_bake::bake_scene(&scene, noon, &options, &progress)
+        .expect("the bake")
+        .iter()
+        .map(|m| m.stats.rays)
+        .sum::<u64>();
+    let mut group = c.benchmark_group("bake");
+    group.sample_size(10);
+    group.throughput(criterion::Throughput::Elements(rays));
+    group.bench_function("arsenal at noon, draft, all cores (rays)", |b| {
+        b.iter(|| {
+            black_box(
+                cupola_core::lighting::scene_bake::bake_scene(&scene, noon, &options, &progress)
+                    .expect("the bake"),
+            )
+        })
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
     bench_curvature,
     bench_segmentation,
     bench_development,
-    bench_reconstruction
+    bench_reconstruction,
+    bench_lighting
 );
 criterion_main!(benches);

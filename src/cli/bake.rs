@@ -53,12 +53,13 @@ pub fn run(scene: &SceneDef, preset: Option<&str>, quality: Quality) -> Result<(
         for m in baked? {
             write_lightmap(&m.path, &m.lightmap)?;
             println!(
-                "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit, {:.1} M rays in {:.1} s ({:.2} M rays/s)",
+                "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit ({} inside the geometry, filled), {:.1} M rays in {:.1} s ({:.2} M rays/s)",
                 m.path.display(),
                 m.lightmap.width,
                 m.lightmap.height,
                 100.0 * m.utilisation,
                 m.stats.texels,
+                m.stats.inside,
                 m.stats.rays as f64 / 1e6,
                 seconds,
                 m.stats.rays as f64 / 1e6 / seconds.max(1e-3) as f64

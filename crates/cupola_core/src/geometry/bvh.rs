@@ -30,10 +30,13 @@ pub struct Ray {
 impl Ray {
     /// A ray; `dir` need not be unit length, and hit distances are in units of `dir`.
     pub fn new(origin: Vec3, dir: Vec3) -> Ray {
+        // A zero component's reciprocal is taken huge but finite: `0 × ∞` would be NaN in the
+        // slab test when the origin lies on a box's face, and miss a box the ray runs along.
+        let huge = Vec3::splat(1e30).copysign(dir);
         Ray {
             origin,
             dir,
-            inv_dir: dir.recip(),
+            inv_dir: Vec3::select(dir.abs().cmpgt(Vec3::splat(1e-30)), dir.recip(), huge),
         }
     }
 
@@ -88,9 +91,27 @@ struct Tri {
     e2: Vec3,
 }
 
+/// A wide node's slot that holds no child.
+const EMPTY_SLOT: u32 = u32::MAX;
+
+/// Four children's boxes side by side (structure of arrays), so one pass of the slab test
+/// runs on all four in SIMD lanes. An empty slot is marked [`EMPTY_SLOT`].
+#[derive(Clone, Copy, Debug)]
+struct Node4 {
+    /// `min[axis]` holds the four children's minima on that axis (SIMD lanes), and so on.
+    min: [glam::Vec4; 3],
+    max: [glam::Vec4; 3],
+    /// For a leaf the first triangle, otherwise the child's `Node4` index.
+    first: [u32; 4],
+    /// Triangles of a leaf; 0 for an inner child.
+    count: [u32; 4],
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
+    /// The same tree with every other level folded in: four children a node, for rays.
+    wide: Vec<Node4>,
     tris: Vec<Tri>,
     /// (mesh, triangle) of each stored triangle.
     owners: Vec<(u32, u32)>,
@@ -134,8 +155,10 @@ impl Bvh {
         let nodes = build_parallel(&mut order, &boxes, &centroids, 0, PARALLEL_DEPTH);
         let tris_ordered = order.iter().map(|&i| tris[i as usize]).collect();
         let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
+        let wide = widen(&nodes);
         Bvh {
             nodes,
+            wide,
             tris: tris_ordered,
             owners: owners_ordered,
         }
@@ -158,8 +181,60 @@ impl Bvh {
         self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
     }
 
-    /// The closest hit with `t_min < t < t_max`, if any.
+    /// The closest hit with `t_min < t < t_max`, if any: down the four-wide tree, nearest
+    /// boxes first, each box tested against the best hit so far.
     pub fn cast(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        if self.wide.is_empty() {
+            return None;
+        }
+        let mut best_t = t_max;
+        let mut best: Option<(usize, f32, f32)> = None;
+        let mut stack = [(0u32, 0f32); 96];
+        let mut sp = 1usize;
+        stack[0] = (0, t_min);
+        while sp > 0 {
+            sp -= 1;
+            let (node, near) = stack[sp];
+            if near > best_t {
+                continue;
+            }
+            let n = &self.wide[node as usize];
+            let (hit, dist) = slab4(n, ray, t_min, best_t);
+            // The hit inner children, pushed farthest first so the nearest comes off first.
+            let mut inner = [(0u32, 0f32); 4];
+            let mut k = 0;
+            for c in 0..4 {
+                if !hit[c] {
+                    continue;
+                }
+                if n.count[c] > 0 {
+                    let first = n.first[c] as usize;
+                    for i in first..first + n.count[c] as usize {
+                        if let Some((t, u, v)) = intersect(&self.tris[i], ray, t_min, best_t) {
+                            best_t = t;
+                            best = Some((i, u, v));
+                        }
+                    }
+                } else {
+                    inner[k] = (n.first[c], dist[c]);
+                    k += 1;
+                }
+            }
+            let inner = &mut inner[..k];
+            inner.sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
+            for &(child, d) in inner.iter() {
+                if d <= best_t && sp < stack.len() {
+                    stack[sp] = (child, d);
+                    sp += 1;
+                }
+            }
+        }
+        best.map(|(i, u, v)| self.hit(i, ray, best_t, u, v))
+    }
+
+    /// [`Bvh::cast`] down the two-way tree: the reference the four-wide one is benched and
+    /// tested against.
+    pub fn cast_binary(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         if self.nodes.is_empty() {
             return None;
         }
@@ -219,8 +294,42 @@ impl Bvh {
     }
 
     /// Whether anything lies on the ray with `t_min < t < t_max`: the any-hit query of
-    /// shadow rays, which stops at the first triangle found instead of the nearest.
+    /// shadow rays, which stops at the first triangle found instead of the nearest; down the
+    /// four-wide tree.
     pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if self.wide.is_empty() {
+            return false;
+        }
+        let mut stack = [0u32; 96];
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let n = &self.wide[stack[sp] as usize];
+            let (hit, _) = slab4(n, ray, t_min, t_max);
+            for c in 0..4 {
+                if !hit[c] {
+                    continue;
+                }
+                if n.count[c] > 0 {
+                    let first = n.first[c] as usize;
+                    let tris = &self.tris[first..first + n.count[c] as usize];
+                    if tris
+                        .iter()
+                        .any(|t| intersect(t, ray, t_min, t_max).is_some())
+                    {
+                        return true;
+                    }
+                } else if sp < stack.len() {
+                    stack[sp] = n.first[c];
+                    sp += 1;
+                }
+            }
+        }
+        false
+    }
+
+    /// [`Bvh::occluded`] down the two-way tree, the benches' reference.
+    pub fn occluded_binary(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if self.nodes.is_empty() || slab(&self.nodes[0].bounds, ray, t_min, t_max).is_none() {
             return false;
         }
@@ -597,18 +706,97 @@ fn partition(items: &mut [u32], left: impl Fn(u32) -> bool) -> usize {
 }
 
 /// Entry distance of the ray into the box within `[t_min, t_max]`, if it enters.
+/// The slab test of a wide node's four boxes at once: which are hit within `[t_min, t_max]`,
+/// and where each is entered.
 #[inline]
+fn slab4(n: &Node4, ray: &Ray, t_min: f32, t_max: f32) -> ([bool; 4], [f32; 4]) {
+    use glam::Vec4;
+    let mut near = Vec4::splat(t_min);
+    let mut far = Vec4::splat(t_max);
+    for a in 0..3 {
+        let o = Vec4::splat(ray.origin[a]);
+        let inv = Vec4::splat(ray.inv_dir[a]);
+        let t1 = (n.min[a] - o) * inv;
+        let t2 = (n.max[a] - o) * inv;
+        near = near.max(t1.min(t2));
+        far = far.min(t1.max(t2));
+    }
+    let bits = near.cmple(far).bitmask();
+    let mut hit = [false; 4];
+    for (c, h) in hit.iter_mut().enumerate() {
+        *h = bits & (1 << c) != 0 && n.first[c] != EMPTY_SLOT;
+    }
+    (hit, near.to_array())
+}
+
+/// Folds the two-way tree into a four-wide one: each wide node takes its binary node's
+/// children, and opens the inner child with the largest box until it has four.
+fn widen(nodes: &[Node]) -> Vec<Node4> {
+    if nodes.is_empty() {
+        return Vec::new();
+    }
+    let empty = Node4 {
+        min: [glam::Vec4::INFINITY; 3],
+        max: [glam::Vec4::NEG_INFINITY; 3],
+        first: [EMPTY_SLOT; 4],
+        count: [0; 4],
+    };
+    let area = |b: &Aabb| {
+        let d = (b.max - b.min).max(Vec3::ZERO);
+        d.x * d.y + d.y * d.z + d.z * d.x
+    };
+    let mut wide = vec![empty];
+    // (binary node, wide slot to fill)
+    let mut todo = vec![(0usize, 0usize)];
+    while let Some((b, w)) = todo.pop() {
+        let root = nodes[b];
+        let mut kids: Vec<usize> = if root.count > 0 {
+            vec![b]
+        } else {
+            vec![root.first as usize, root.first as usize + 1]
+        };
+        while kids.len() < 4 {
+            let open = kids
+                .iter()
+                .enumerate()
+                .filter(|(_, k)| nodes[**k].count == 0)
+                .max_by(|a, b| area(&nodes[*a.1].bounds).total_cmp(&area(&nodes[*b.1].bounds)));
+            let Some((i, &k)) = open else { break };
+            let n = nodes[k];
+            kids.swap_remove(i);
+            kids.push(n.first as usize);
+            kids.push(n.first as usize + 1);
+        }
+        for (c, &k) in kids.iter().enumerate() {
+            let n = nodes[k];
+            for a in 0..3 {
+                wide[w].min[a][c] = n.bounds.min[a];
+                wide[w].max[a][c] = n.bounds.max[a];
+            }
+            if n.count > 0 {
+                wide[w].first[c] = n.first;
+                wide[w].count[c] = n.count;
+            } else {
+                wide.push(empty);
+                let child = wide.len() - 1;
+                wide[w].first[c] = child as u32;
+                wide[w].count[c] = 0;
+                todo.push((k, child));
+            }
+        }
+    }
+    wide
+}
+
 fn slab(b: &Aabb, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
     let t1 = (b.min - ray.origin) * ray.inv_dir;
     let t2 = (b.max - ray.origin) * ray.inv_dir;
     let near = t1.min(t2).max_element().max(t_min);
     let far = t1.max(t2).min_element().min(t_max);
-    // NaN (a zero direction component on the slab plane) compares false and is treated as a hit.
     if near <= far { Some(near) } else { None }
 }
 
 /// Möller–Trumbore: `(t, u, v)` of a hit with `t_min < t < t_max`, two-sided.
-#[inline]
 fn intersect(tri: &Tri, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
     let p = ray.dir.cross(tri.e2);
     let det = tri.e1.dot(p);
@@ -670,6 +858,23 @@ mod tests {
             let ray = random_ray(rng);
             let fast = bvh.cast(&ray, 0.0, f32::INFINITY);
             let slow = cast_brute_force(meshes, &ray, 0.0, f32::INFINITY);
+            // The two-way tree agrees exactly, and so do both any-hit queries, to the hit and
+            // short of it.
+            assert_eq!(
+                bvh.cast_binary(&ray, 0.0, f32::INFINITY),
+                fast,
+                "case {case}"
+            );
+            let t = slow.map_or(f32::INFINITY, |h| h.t);
+            for t_max in [f32::INFINITY, t * 1.001, t * 0.999] {
+                let want = slow.is_some_and(|h| h.t < t_max);
+                assert_eq!(
+                    bvh.occluded(&ray, 0.0, t_max),
+                    want,
+                    "case {case}, t_max {t_max}"
+                );
+                assert_eq!(bvh.occluded_binary(&ray, 0.0, t_max), want, "case {case}");
+            }
             match (fast, slow) {
                 (None, None) => {}
                 (Some(f), Some(s)) => {

@@ -134,7 +134,11 @@ pub struct Lightmap {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BakeStats {
     pub rays: u64,
+    /// Texels lit.
     pub texels: usize,
+    /// Texels found inside the geometry (under a wall's foot, say), filled from their
+    /// neighbours instead.
+    pub inside: usize,
 }
 
 /// The bake was cancelled through its [`Progress`].
@@ -145,6 +149,10 @@ pub struct Cancelled;
 /// Ray origins are lifted this far off the surface (metres), so a ray does not meet the
 /// triangle it leaves.
 const EPSILON: f32 = 1e-3;
+
+/// A texel more than this share of whose paths meet the back of a surface first is inside the
+/// geometry (Unity's "backface tolerance" is the same idea).
+pub const INSIDE_SHARE: f32 = 0.25;
 
 /// Bakes the lightmap of `map` (texels over meshes of `bvh`, `surfaces` by mesh index).
 pub fn bake(
@@ -165,17 +173,17 @@ pub fn bake(
         lights,
         options,
     };
-    let parts: Vec<Option<Vec<(Vec3, Vec3)>>> = (0..rows)
+    let parts: Vec<Option<Vec<Option<(Vec3, Vec3)>>>> = (0..rows)
         .into_par_iter()
         .map(|y| {
             if progress.is_cancelled() {
                 return None;
             }
             let mut n = 0u64;
-            let row: Vec<(Vec3, Vec3)> = (0..w)
-                .map(|x| match &map.texels[y * w + x] {
-                    Some(t) => tracer.texel(t, (y * w + x) as u64, &mut n),
-                    None => (Vec3::ZERO, Vec3::ZERO),
+            let row: Vec<Option<(Vec3, Vec3)>> = (0..w)
+                .map(|x| {
+                    let t = map.texels[y * w + x].as_ref()?;
+                    tracer.texel(t, (y * w + x) as u64, &mut n)
                 })
                 .collect();
             rays.fetch_add(n, Ordering::Relaxed);
@@ -186,25 +194,30 @@ pub fn bake(
         .collect();
     let mut direct = Vec::with_capacity(w * rows);
     let mut indirect = Vec::with_capacity(w * rows);
+    let mut valid = Vec::with_capacity(w * rows);
     for row in parts {
-        for (d, i) in row.ok_or(Cancelled)? {
+        for texel in row.ok_or(Cancelled)? {
+            let (d, i) = texel.unwrap_or((Vec3::ZERO, Vec3::ZERO));
             direct.push(d);
             indirect.push(i);
+            valid.push(texel.is_some());
         }
     }
-    let indirect = denoise(map, &indirect, options.denoise_radius);
+    let indirect = denoise(map, &valid, &indirect, options.denoise_radius);
     let mut lightmap = Lightmap {
         width: map.width,
         height: map.height,
         texels: direct.iter().zip(&indirect).map(|(d, i)| *d + *i).collect(),
     };
-    dilate(map, &mut lightmap, options.dilate);
+    dilate(&valid, &mut lightmap, options.dilate);
     progress.set(1.0);
+    let lit = valid.iter().filter(|v| **v).count();
     Ok((
         lightmap,
         BakeStats {
             rays: rays.into_inner(),
-            texels: map.covered(),
+            texels: lit,
+            inside: map.covered() - lit,
         },
     ))
 }
@@ -217,8 +230,11 @@ struct Tracer<'a> {
 }
 
 impl Tracer<'_> {
-    /// The direct (sun and lamps) and the bounced (sky and surfaces) irradiance of a texel.
-    fn texel(&self, t: &super::texels::Texel, index: u64, rays: &mut u64) -> (Vec3, Vec3) {
+    /// The direct (sun and lamps) and the bounced (sky and surfaces) irradiance of a texel;
+    /// `None` for a texel inside the geometry: one more than [`INSIDE_SHARE`] of whose paths
+    /// meet the back of a surface first (a floor's texel under a wall, say), whose light would
+    /// leak into its neighbours'.
+    fn texel(&self, t: &super::texels::Texel, index: u64, rays: &mut u64) -> Option<(Vec3, Vec3)> {
         let o = self.options;
         let origin = t.position + t.face_normal * EPSILON;
         let mut rng = Pcg::new(o.seed, index);
@@ -235,6 +251,7 @@ impl Tracer<'_> {
         let turn = Vec2::new(rng.next_f32(), rng.next_f32());
         let frame = Frame::new(t.normal);
         let n = o.samples.max(1);
+        let mut backs = 0;
         for s in 0..n {
             let u = r2(s, turn);
             let dir = frame.to_world(cosine_hemisphere(u));
@@ -243,9 +260,14 @@ impl Tracer<'_> {
                 continue;
             }
             let mut path = Pcg::new(o.seed ^ 0x9e37_79b9_7f4a_7c15, index * 65_537 + s as u64);
-            bounced += self.radiance(origin, dir, 0, &mut path, rays);
+            let mut back = false;
+            bounced += self.radiance(origin, dir, 0, &mut path, rays, &mut back);
+            backs += back as u32;
         }
-        (direct, bounced * (std::f32::consts::PI / n as f32))
+        if backs as f32 > INSIDE_SHARE * n as f32 {
+            return None;
+        }
+        Some((direct, bounced * (std::f32::consts::PI / n as f32)))
     }
 
     /// Irradiance at surface point `p` (normal `n`) from the sun (over `sun_samples` points
@@ -310,8 +332,18 @@ impl Tracer<'_> {
         e
     }
 
-    /// Radiance arriving at `p` from direction `dir`, through `depth` bounces so far.
-    fn radiance(&self, p: Vec3, dir: Vec3, depth: u32, rng: &mut Pcg, rays: &mut u64) -> Vec3 {
+    /// Radiance arriving at `p` from direction `dir`, through `depth` bounces so far. A path
+    /// that meets the back of a surface (its winding's back; glTF's front faces are
+    /// counter-clockwise) is inside the geometry: no light, and `back` is set.
+    fn radiance(
+        &self,
+        p: Vec3,
+        dir: Vec3,
+        depth: u32,
+        rng: &mut Pcg,
+        rays: &mut u64,
+        back: &mut bool,
+    ) -> Vec3 {
         *rays += 1;
         let ray = Ray::new(p, dir);
         let Some(hit) = self.bvh.cast(&ray, 0.0, f32::INFINITY) else {
@@ -321,6 +353,11 @@ impl Tracer<'_> {
                 .sky
                 .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun));
         };
+        let [a, b, c] = hit.corners;
+        if (b - a).cross(c - a).dot(dir) > 0.0 {
+            *back = true;
+            return Vec3::ZERO;
+        }
         let surface = self
             .surfaces
             .get(hit.mesh as usize)
@@ -336,7 +373,8 @@ impl Tracer<'_> {
         let mut e = self.direct(point, n * EPSILON, n, rng, 1, rays);
         let d =
             Frame::new(n).to_world(cosine_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32())));
-        e += self.radiance(at, d, depth + 1, rng, rays) * std::f32::consts::PI;
+        let mut deeper = false;
+        e += self.radiance(at, d, depth + 1, rng, rays, &mut deeper) * std::f32::consts::PI;
         l += surface.albedo * e * std::f32::consts::FRAC_1_PI;
         l
     }
@@ -422,7 +460,7 @@ impl Pcg {
 /// the weighted mean of the covered texels within `radius` on the same mesh, weighted by
 /// distance in the atlas, by how alike their normals are and by how far one lies off the
 /// other's plane — so light does not leak across a crease or between surfaces that meet.
-pub fn denoise(map: &TexelMap, values: &[Vec3], radius: u32) -> Vec<Vec3> {
+pub fn denoise(map: &TexelMap, valid: &[bool], values: &[Vec3], radius: u32) -> Vec<Vec3> {
     if radius == 0 {
         return values.to_vec();
     }
@@ -432,7 +470,7 @@ pub fn denoise(map: &TexelMap, values: &[Vec3], radius: u32) -> Vec<Vec3> {
     (0..map.texels.len())
         .into_par_iter()
         .map(|i| {
-            let Some(c) = &map.texels[i] else {
+            let Some(c) = map.texels[i].as_ref().filter(|_| valid[i]) else {
                 return values[i];
             };
             let (x, y) = (i as i64 % w, i as i64 / w);
@@ -446,7 +484,9 @@ pub fn denoise(map: &TexelMap, values: &[Vec3], radius: u32) -> Vec<Vec3> {
                         continue;
                     }
                     let j = (ny * w + nx) as usize;
-                    let Some(t) = &map.texels[j] else { continue };
+                    let Some(t) = map.texels[j].as_ref().filter(|_| valid[j]) else {
+                        continue;
+                    };
                     if t.mesh != c.mesh {
                         continue;
                     }
@@ -471,12 +511,12 @@ pub fn denoise(map: &TexelMap, values: &[Vec3], radius: u32) -> Vec<Vec3> {
         .collect()
 }
 
-/// Fills `rings` rings of empty texels round every chart with the mean of their covered (or
-/// already filled) neighbours, so bilinear and bicubic filtering at a chart's edge read the
-/// chart's own light.
-pub fn dilate(map: &TexelMap, lightmap: &mut Lightmap, rings: u32) {
-    let (w, h) = (map.width as i64, map.height as i64);
-    let mut filled: Vec<bool> = map.texels.iter().map(Option::is_some).collect();
+/// Fills `rings` rings of texels round every chart — empty, or inside the geometry (not
+/// `valid`) — with the mean of their lit (or already filled) neighbours, so bilinear and
+/// bicubic filtering at a chart's edge read the chart's own light.
+pub fn dilate(valid: &[bool], lightmap: &mut Lightmap, rings: u32) {
+    let (w, h) = (lightmap.width as i64, lightmap.height as i64);
+    let mut filled: Vec<bool> = valid.to_vec();
     for _ in 0..rings {
         let mut next = Vec::new();
         for i in 0..filled.len() {

@@ -29,6 +29,16 @@ fn square(centre: Vec3, side: f32, uv: (Vec2, Vec2)) -> Mesh {
     }
 }
 
+/// Turns a mesh's faces the other way (winding and normals).
+fn flip(m: &mut Mesh) {
+    for t in m.indices.chunks_exact_mut(3) {
+        t.swap(1, 2);
+    }
+    for n in &mut m.normals {
+        *n = -*n;
+    }
+}
+
 fn options(samples: u32, bounces: u32) -> BakeOptions {
     BakeOptions {
         samples,
@@ -170,7 +180,9 @@ fn a_plane_under_the_sun_receives_its_illuminance_times_the_sine_of_its_elevatio
 fn a_texel_under_a_roof_is_in_shadow_and_one_beside_it_is_lit() {
     // Ground 16 m square; a black roof 8 m square at 2 m over its middle; the sun overhead.
     let ground = square(Vec3::ZERO, 16.0, (Vec2::ZERO, Vec2::ONE));
-    let roof = square(Vec3::new(0.0, 2.0, 0.0), 8.0, (Vec2::ZERO, Vec2::ZERO));
+    // Its underside is its face (winding and normal down), as a ceiling's is.
+    let mut roof = square(Vec3::new(0.0, 2.0, 0.0), 8.0, (Vec2::ZERO, Vec2::ZERO));
+    flip(&mut roof);
     let map = rasterize(&[&ground], 16, 16);
     let black = Surface {
         albedo: Vec3::ZERO,
@@ -389,4 +401,70 @@ fn a_bake_depends_on_its_seed_only_not_on_the_threads() {
     assert_ne!(one, other);
     // The wall lights the ground near it: bounced light, more than the open ground's sky.
     assert!(one.texels.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_wall_s_foot_keeps_the_light_of_its_own_side() {
+    // Ground 16 m square; a wall 1 m thick across it (two faces and a top, no bottom: the
+    // ground runs under it, as a floor under a surveyed wall does), the sun low from +x.
+    let ground = square(Vec3::ZERO, 16.0, (Vec2::ZERO, Vec2::ONE));
+    let face = |x: f32, facing: f32| {
+        let mut m = Mesh {
+            positions: vec![
+                Vec3::new(x, 0.0, -8.0),
+                Vec3::new(x, 0.0, 8.0),
+                Vec3::new(x, 4.0, 8.0),
+                Vec3::new(x, 4.0, -8.0),
+            ],
+            normals: vec![Vec3::X; 4],
+            uv0: vec![],
+            uv1: vec![Vec2::ZERO; 4],
+            indices: vec![0, 2, 1, 0, 3, 2],
+        };
+        let n = (m.positions[2] - m.positions[0]).cross(m.positions[1] - m.positions[0]);
+        if n.x * facing < 0.0 {
+            flip(&mut m);
+        }
+        m.normals = vec![Vec3::X * facing; 4];
+        m
+    };
+    let outer = face(0.5, 1.0);
+    let inner = face(-0.5, -1.0);
+    let top = square(Vec3::new(0.0, 4.0, 0.0), 1.0, (Vec2::ZERO, Vec2::ZERO));
+    let map = rasterize(&[&ground], 64, 64);
+    let lights = Lights {
+        sun: Some(SunLight {
+            to_sun: Vec3::new(1.0, 1.0, 0.0).normalize(),
+            illuminance: Vec3::splat(1000.0),
+            angular_radius: cupola_core::lighting::sun::ANGULAR_RADIUS,
+        }),
+        ..Default::default()
+    };
+    let o = BakeOptions {
+        dilate: 3,
+        ..options(64, 1)
+    };
+    let bvh = Bvh::build(&[&ground, &outer, &inner, &top]);
+    let (lm, stats) = bake(
+        &bvh,
+        &[Surface::default(); 4],
+        &map,
+        &lights,
+        &o,
+        &Progress::default(),
+    )
+    .unwrap();
+    // The four texels a row under the wall are inside it, and filled from either side.
+    assert_eq!(stats.inside, 4 * 64, "{stats:?}");
+    let at = |x: f32| {
+        // Bilinear along a row, as the GPU samples it; x in metres.
+        let u = (x + 8.0) / 16.0 * 64.0 - 0.5;
+        let (i, f) = (u.floor() as usize, u.fract());
+        let row = 32 * 64;
+        lm.texels[row + i].y * (1.0 - f) + lm.texels[row + i + 1].y * f
+    };
+    let lit = 1000.0 * std::f32::consts::FRAC_1_SQRT_2;
+    // Right at the sunlit foot, the light of the sunlit side; at the shaded foot, shade.
+    assert!(at(0.55) > 0.9 * lit, "sunlit foot {} of {lit}", at(0.55));
+    assert!(at(-0.55) < 0.1 * lit, "shaded foot {}", at(-0.55));
 }
