@@ -306,10 +306,7 @@ impl Bvh {
             sp -= 1;
             let n = &self.wide[stack[sp] as usize];
             let (hit, _) = slab4(n, ray, t_min, t_max);
-            for c in 0..4 {
-                if !hit[c] {
-                    continue;
-                }
+            for (c, _) in hit.iter().enumerate().filter(|(_, h)| **h) {
                 if n.count[c] > 0 {
                     let first = n.first[c] as usize;
                     let tris = &self.tris[first..first + n.count[c] as usize];

@@ -173,7 +173,9 @@ pub fn bake(
         lights,
         options,
     };
-    let parts: Vec<Option<Vec<Option<(Vec3, Vec3)>>>> = (0..rows)
+    // Each row (`None` once cancelled) of texels (`None` inside the geometry).
+    type Row = Option<Vec<Option<(Vec3, Vec3)>>>;
+    let parts: Vec<Row> = (0..rows)
         .into_par_iter()
         .map(|y| {
             if progress.is_cancelled() {
