@@ -46,7 +46,8 @@ fn draw_lighting_window(
         return Ok(());
     };
     egui::Window::new("Lighting")
-        .default_pos(egui::pos2(285.0, 200.0))
+        // Beside the Measure window's title, clear of the Hotspots window below.
+        .default_pos(egui::pos2(425.0, 40.0))
         .default_open(false)
         .resizable(true)
         .show(&ctx, |ui| {

@@ -6,10 +6,11 @@
 //! grown until everything fits; a gutter of [`GUTTER_TEXELS`] texels separates charts at the
 //! intended resolution so bilinear filtering stays inside each chart.
 
-/// Texels of empty space around each chart at [`ATLAS_TEXELS`].
-pub const GUTTER_TEXELS: f32 = 2.0;
-/// The atlas resolution the gutters are sized for.
-pub const ATLAS_TEXELS: f32 = 2048.0;
+/// Texels of empty space around each chart at [`ATLAS_TEXELS`]: dilation fills half of it
+/// from either side, and Bevy's bicubic lightmap filter reads two texels past a chart's edge.
+pub const GUTTER_TEXELS: f32 = 4.0;
+/// The atlas resolution the gutters are sized for (the bundled hall bakes at 476 texels).
+pub const ATLAS_TEXELS: f32 = 512.0;
 
 /// A chart's placement: UV1 = (offset + local metres × density) / side.
 #[derive(Clone, Copy, Debug, PartialEq)]
