@@ -25,6 +25,12 @@ pub struct CapturePlugin {
     pub path: PathBuf,
 }
 
+/// More shots of the same view after the first, each under a lighting preset (its index and
+/// whether baked), switched in place in the running app (`cupola render --lighting a,b`):
+/// each shot's file, and the lighting to show for it.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct LightingShots(pub Vec<(PathBuf, (usize, bool))>);
+
 /// What to capture; the app inserts it (the primary window, or the offscreen image).
 #[derive(Resource, Clone, Debug)]
 pub struct CaptureTarget(pub RenderTarget);
@@ -39,6 +45,8 @@ struct CaptureProgress {
     settled: u32,
     requested: bool,
     elapsed: f32,
+    /// Shots written so far.
+    done: usize,
 }
 
 impl Plugin for CapturePlugin {
@@ -50,8 +58,13 @@ impl Plugin for CapturePlugin {
                 settled: 0,
                 requested: false,
                 elapsed: 0.0,
+                done: 0,
             })
-            .add_systems(Update, capture_when_ready);
+            .init_resource::<LightingShots>()
+            .add_systems(
+                Update,
+                (switch_lighting_for_next_shot, capture_when_ready).chain(),
+            );
         if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
             render_app.insert_resource(waiting).add_systems(
                 Render,
@@ -84,7 +97,7 @@ fn capture_when_ready(
         Res<crate::reconstruction::Reconstructions>,
         Res<crate::reconstruction::ReconstructOnStart>,
     )>,
-    mut progress: ResMut<CaptureProgress>,
+    (mut progress, shots): (ResMut<CaptureProgress>, Res<LightingShots>),
     mut exit: MessageWriter<AppExit>,
 ) {
     progress.elapsed += time.delta_secs();
@@ -149,15 +162,26 @@ fn capture_when_ready(
         return;
     }
     progress.requested = true;
-    let out = progress.path.clone();
+    let out = if progress.done == 0 {
+        progress.path.clone()
+    } else {
+        shots.0[progress.done - 1].0.clone()
+    };
+    let last = progress.done == shots.0.len();
     commands.spawn(Screenshot(target.0.clone())).observe(
-        move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| match save_png(
-            &shot.image,
-            &out,
-        ) {
+        move |shot: On<ScreenshotCaptured>,
+              mut exit: MessageWriter<AppExit>,
+              mut progress: ResMut<CaptureProgress>| match save_png(&shot.image, &out) {
             Ok(()) => {
                 info!("wrote {}", out.display());
-                exit.write(AppExit::Success);
+                if last {
+                    exit.write(AppExit::Success);
+                } else {
+                    // The next shot once its light is in and has settled.
+                    progress.done += 1;
+                    progress.requested = false;
+                    progress.settled = 0;
+                }
             }
             Err(e) => {
                 error!("{e}");
@@ -165,6 +189,24 @@ fn capture_when_ready(
             }
         },
     );
+}
+
+/// Asks for the next shot's lighting as soon as the previous shot is written.
+fn switch_lighting_for_next_shot(
+    progress: Res<CaptureProgress>,
+    shots: Res<LightingShots>,
+    mut asked: Local<usize>,
+    mut choose: MessageWriter<crate::lighting::ChooseLighting>,
+) {
+    if progress.done > *asked
+        && let Some((_, (preset, baked))) = shots.0.get(progress.done - 1)
+    {
+        *asked = progress.done;
+        choose.write(crate::lighting::ChooseLighting {
+            preset: *preset,
+            baked: *baked,
+        });
+    }
 }
 
 /// Whether a background run the shot waits for is done: what to say when it failed, else

@@ -180,9 +180,9 @@ fn main() -> ExitCode {
             };
             scene_with_warnings(&scene)
                 .and_then(|mut s| {
-                    if let Some(name) = &lighting {
+                    if let Some(names) = &lighting {
                         overlays.lighting =
-                            Some((cupola::cli::lighting_preset(&s, name)?, !realtime));
+                            cupola::cli::lighting_shots(&s, names, &output, !realtime)?;
                     }
                     let viewpoint = match &hotspot {
                         Some(id) => {
@@ -192,14 +192,22 @@ fn main() -> ExitCode {
                         }
                         None => viewpoint,
                     };
-                    render_to_png(s, viewpoint, size, output.clone(), overlays)
+                    // Under several presets, each shot has its own file, the first included.
+                    let files: Vec<std::path::PathBuf> = match overlays.lighting.len() {
+                        0 => vec![output.clone()],
+                        _ => overlays.lighting.iter().map(|(p, _)| p.clone()).collect(),
+                    };
+                    render_to_png(s, viewpoint, size, files[0].clone(), overlays)?;
+                    Ok(files)
                 })
-                .map(|()| {
-                    println!(
-                        "wrote {} in {:.1} s",
-                        output.display(),
-                        start.elapsed().as_secs_f32()
-                    );
+                .map(|files| {
+                    for f in files {
+                        println!(
+                            "wrote {} in {:.1} s",
+                            f.display(),
+                            start.elapsed().as_secs_f32()
+                        );
+                    }
                 })
         }
     };

@@ -34,8 +34,9 @@ pub struct RenderOverlays {
     pub reconstruct: Option<PathBuf>,
     /// The state shown at each hotspot, by id (the others show today).
     pub hotspot_states: std::collections::BTreeMap<String, String>,
-    /// The lighting preset (its index) and whether baked; the scene's first, baked, if `None`.
-    pub lighting: Option<(usize, bool)>,
+    /// The lighting presets (index, baked) to render under, in turn, each to its file (the
+    /// first to the output itself); the scene's first, baked, when empty.
+    pub lighting: Vec<(PathBuf, (usize, bool))>,
 }
 
 /// Options of the windowed walkthrough.
@@ -340,9 +341,10 @@ pub fn render_to_png(
     ))
     .insert_resource(overlay)
     .insert_resource(scene::CurrentScene(scene));
-    if let Some((preset, baked)) = overlays.lighting {
-        app.insert_resource(StartLighting(preset, baked))
-            .add_systems(Update, lighting_at_start);
+    if let Some((_, (preset, baked))) = overlays.lighting.first() {
+        app.insert_resource(StartLighting(*preset, *baked))
+            .add_systems(Update, lighting_at_start)
+            .insert_resource(capture::LightingShots(overlays.lighting[1..].to_vec()));
     }
     app.add_systems(
         Startup,

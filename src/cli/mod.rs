@@ -171,7 +171,9 @@ pub enum Command {
         /// The state to show at the hotspot (`today` or an alternative's name).
         #[arg(long, requires = "hotspot", default_value = "today")]
         state: String,
-        /// Render under this lighting preset (its name; the scene's first when absent).
+        /// Render under this lighting preset (its name; the scene's first when absent); several,
+        /// comma-separated, render one after another in the same run, switched in place, each
+        /// to `OUTPUT-<preset>.png`.
         #[arg(long)]
         lighting: Option<String>,
         /// Light the preset in real time instead of with its baked lightmaps.
@@ -432,6 +434,37 @@ pub fn lighting_preset(
                 }
             )
         })
+}
+
+/// `render --lighting a,b,…`: each preset's index and its file — `output` itself for one
+/// preset, `output` with `-<preset>` before its extension for several.
+pub fn lighting_shots(
+    scene: &cupola_core::io::scene::SceneDef,
+    names: &str,
+    output: &std::path::Path,
+    baked: bool,
+) -> Result<Vec<(PathBuf, (usize, bool))>, String> {
+    let names: Vec<&str> = names.split(',').map(str::trim).collect();
+    let one = names.len() == 1;
+    names
+        .into_iter()
+        .map(|name| {
+            let i = lighting_preset(scene, name)?;
+            let path = if one {
+                output.to_owned()
+            } else {
+                let preset = &scene.lighting.as_ref().expect("found above").presets[i];
+                let stem = output
+                    .file_stem()
+                    .map_or_else(|| "shot".into(), |s| s.to_string_lossy().into_owned());
+                let ext = output
+                    .extension()
+                    .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
+                output.with_file_name(format!("{stem}-{}.{ext}", preset.file_name()))
+            };
+            Ok((path, (i, baked)))
+        })
+        .collect()
 }
 
 /// The hotspots of a scene as `cupola hotspots` prints them: number, id, title, states.

@@ -7,10 +7,12 @@
 //! the preset (the `.hdr` files `cupola bake` writes, read by the core, converted to
 //! Rgba16Float: the value is `E/π`, the radiance a white Lambertian surface under `E` lux
 //! shows, which Bevy multiplies by the surface's colour and the camera's exposure as it does
-//! its lights, so a lightmapped wall reads as the same wall under the same sun in real time). The sun stays, for specular light, but no
-//! longer lights lightmapped diffuse (`affects_lightmapped_mesh_diffuse`), nor does the
-//! ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional light
-//! and its sky as ambient light. The camera takes the preset's exposure either way.
+//! its lights, so a lightmapped wall reads as the same wall under the same sun in real time).
+//! The sun stays, for specular light, but no longer lights lightmapped diffuse
+//! (`affects_lightmapped_mesh_diffuse`), nor does the ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional light
+//! and its sky as ambient light. The preset's lamps are Bevy point and spot lights either way
+//! ([`PresetLamp`]; over baked light they add only their highlights). The camera takes the
+//! preset's exposure either way.
 //!
 //! Swapping: Bevy 0.19 takes a `Lightmap` in only when it first draws an entity; one changed
 //! or inserted later is ignored, or worse, drawn with a pipeline made without it (bevy
@@ -66,6 +68,10 @@ impl Plugin for LightingPlugin {
             );
     }
 }
+
+/// A lamp of the preset shown, as a Bevy light (replaced with the preset or the scene).
+#[derive(Component, Clone, Copy, Debug)]
+pub struct PresetLamp;
 
 /// Show preset `preset` (its index in the scene's lighting), baked or in real time.
 #[derive(Message, Clone, Copy, Debug, PartialEq)]
@@ -308,10 +314,12 @@ fn swap_lightmaps(
 }
 
 /// The sun, the ambient light and the exposure of the chosen preset.
+#[allow(clippy::too_many_arguments)]
 fn place_lights(
     scene: Option<Res<CurrentScene>>,
     lighting: Res<BakedLighting>,
     mut suns: Query<(&mut DirectionalLight, &mut Transform), With<SceneLight>>,
+    lamps: Query<Entity, With<PresetLamp>>,
     ambient: Option<ResMut<GlobalAmbientLight>>,
     mut cameras: Query<(Entity, Option<&mut Exposure>), With<NavCamera>>,
     mut commands: Commands,
@@ -339,6 +347,53 @@ fn place_lights(
             None => light.illuminance = 0.0,
         }
         light.affects_lightmapped_mesh_diffuse = !lightmapped;
+    }
+    // The preset's lamps as Bevy's lights: all of their light in real time, only their
+    // highlights over baked light. Bevy's intensity is the lumens of an isotropic source,
+    // 4π × the candela.
+    for e in &lamps {
+        commands.entity(e).despawn();
+    }
+    for lamp in &preset.lamps {
+        let at = scene.0.georeference.to_local(lamp.position);
+        let [r, g, b] = lamp.colour;
+        let intensity = 4.0 * std::f32::consts::PI * lamp.intensity_cd as f32;
+        let place = Transform::from_translation(at);
+        match lamp.spot {
+            Some(spot) => {
+                let target = scene.0.georeference.to_local(spot.target);
+                commands.spawn((
+                    SpotLight {
+                        intensity,
+                        color: Color::linear_rgb(r, g, b),
+                        range: 60.0,
+                        inner_angle: spot.inner_deg.to_radians() as f32,
+                        outer_angle: spot.outer_deg.to_radians() as f32,
+                        shadow_maps_enabled: true,
+                        affects_lightmapped_mesh_diffuse: !lightmapped,
+                        ..default()
+                    },
+                    place.looking_at(target, Vec3::Y),
+                    PresetLamp,
+                    SceneLight,
+                ));
+            }
+            None => {
+                commands.spawn((
+                    PointLight {
+                        intensity,
+                        color: Color::linear_rgb(r, g, b),
+                        range: 60.0,
+                        shadow_maps_enabled: true,
+                        affects_lightmapped_mesh_diffuse: !lightmapped,
+                        ..default()
+                    },
+                    place,
+                    PresetLamp,
+                    SceneLight,
+                ));
+            }
+        }
     }
     if let Some(mut ambient) = ambient {
         // Real time: the sky's light as an even ambient radiance, E/π.

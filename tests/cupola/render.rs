@@ -81,6 +81,8 @@ fn render_file(scene: &str, viewpoint: Option<&str>, name: &str) -> Shot {
 fn render_with(scene: &str, viewpoint: Option<&str>, name: &str, extra: &[&str]) -> Shot {
     let out = render_dir().join(name);
     let _ = std::fs::remove_file(&out);
+    // Several presets write one file each (`name-<preset>.png`), not `name` itself.
+    let several = extra.iter().any(|a| a.contains(','));
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_cupola"));
     cmd.current_dir(root())
         .args(["render", scene, "--size", "640x360", "-o"])
@@ -91,6 +93,13 @@ fn render_with(scene: &str, viewpoint: Option<&str>, name: &str, extra: &[&str])
     cmd.args(extra);
     let status = cmd.status().expect("run cupola render");
     assert!(status.success(), "cupola render failed: {status}");
+    if several {
+        return Shot {
+            w: 0,
+            h: 0,
+            rgb: Vec::new(),
+        };
+    }
     Shot::load(&out)
 }
 
@@ -612,8 +621,27 @@ fn luminance(shot: &Shot, x0: f32, y0: f32, x1: f32, y1: f32) -> f32 {
 fn baked_light_shows_the_sun_of_the_hour_and_the_shade_inside_the_hall() {
     let quay =
         |name: &str, extra: &[&str]| render_with("scenes/neoria.ron", Some("quay"), name, extra);
-    let noon = quay("lit_quay_noon.png", &["--lighting", "noon"]);
-    let evening = quay("lit_quay_evening.png", &["--lighting", "evening"]);
+    // Noon, then evening switched in place in the same run (the lightmap image rewritten, as
+    // the Lighting window does), and evening alone from the start: the switch shows the same.
+    quay("lit_quay.png", &["--lighting", "noon,evening"]);
+    let noon = Shot::load(&render_dir().join("lit_quay-noon.png"));
+    let evening = Shot::load(&render_dir().join("lit_quay-evening.png"));
+    let alone = quay("lit_quay_evening_alone.png", &["--lighting", "evening"]);
+    let differ = |a: &Shot, b: &Shot| {
+        let d: f32 = a
+            .rgb
+            .iter()
+            .zip(&b.rgb)
+            .map(|(x, y)| (*x as f32 - *y as f32).abs())
+            .sum();
+        d / a.rgb.len() as f32
+    };
+    let (switched, apart) = (differ(&evening, &alone), differ(&noon, &evening));
+    assert!(
+        switched < 1.0,
+        "the switched evening differs from a fresh one by {switched:.2}"
+    );
+    assert!(apart > 5.0, "noon and evening look alike: {apart:.2}");
     let realtime = quay(
         "lit_quay_noon_realtime.png",
         &["--lighting", "noon", "--realtime"],
