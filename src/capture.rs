@@ -29,7 +29,10 @@ pub struct CapturePlugin {
 /// whether baked), switched in place in the running app (`cupola render --lighting a,b`):
 /// each shot's file, and the lighting to show for it.
 #[derive(Resource, Clone, Debug, Default)]
-pub struct LightingShots(pub Vec<(PathBuf, (usize, bool))>);
+pub struct LightingShots(pub Vec<LightingShot>);
+
+/// A shot's file and its lighting preset (index, baked).
+pub type LightingShot = (PathBuf, (usize, bool));
 
 /// What to capture; the app inserts it (the primary window, or the offscreen image).
 #[derive(Resource, Clone, Debug)]

@@ -36,7 +36,7 @@ pub struct RenderOverlays {
     pub hotspot_states: std::collections::BTreeMap<String, String>,
     /// The lighting presets (index, baked) to render under, in turn, each to its file (the
     /// first to the output itself); the scene's first, baked, when empty.
-    pub lighting: Vec<(PathBuf, (usize, bool))>,
+    pub lighting: Vec<capture::LightingShot>,
 }
 
 /// Options of the windowed walkthrough.

@@ -443,7 +443,7 @@ pub fn lighting_shots(
     names: &str,
     output: &std::path::Path,
     baked: bool,
-) -> Result<Vec<(PathBuf, (usize, bool))>, String> {
+) -> Result<Vec<crate::capture::LightingShot>, String> {
     let names: Vec<&str> = names.split(',').map(str::trim).collect();
     let one = names.len() == 1;
     names
