@@ -468,3 +468,27 @@ fn a_wall_s_foot_keeps_the_light_of_its_own_side() {
     assert!(at(0.55) > 0.9 * lit, "sunlit foot {} of {lit}", at(0.55));
     assert!(at(-0.55) < 0.1 * lit, "shaded foot {}", at(-0.55));
 }
+
+#[test]
+fn the_bundled_hall_s_lightmap_atlas_uses_four_fifths_of_its_texels() {
+    // Its charts are packed by MaxRects; xatlas reaches 0.79 on a dome.
+    let hall =
+        cupola_core::io::gltf::read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
+    let meshes: Vec<&Mesh> = hall.iter().map(|m| &m.mesh).collect();
+    let scene = cupola_core::io::scene::load(&super::root().join("scenes/neoria.ron")).unwrap();
+    let tpm = scene.lighting.unwrap().texels_per_metre;
+    let metres = cupola_core::lighting::texels::atlas_metres(&meshes).unwrap();
+    let side = cupola_core::lighting::scene_bake::lightmap_side(metres, tpm);
+    let map = rasterize(&meshes, side, side);
+    assert!(
+        map.utilisation() >= 0.79,
+        "{:.3} of {side}² texels",
+        map.utilisation()
+    );
+    // The shipped lightmaps are of this atlas.
+    let lm = cupola_core::lighting::files::read_lightmap(
+        &super::root().join("assets/neoria/lightmaps/noon/hall.hdr"),
+    )
+    .unwrap();
+    assert_eq!((lm.width, lm.height), (side, side));
+}
