@@ -46,6 +46,17 @@ fn dome(n: usize) -> Mesh {
     m
 }
 
+/// The BVH of the bundled hall, every node.
+fn hall_bvh(root: &std::path::Path) -> Bvh {
+    let hall: Vec<Mesh> = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall.glb"))
+        .expect("the bundled hall")
+        .into_iter()
+        .map(|m| m.mesh)
+        .collect();
+    let refs: Vec<&Mesh> = hall.iter().collect();
+    Bvh::build(&refs)
+}
+
 fn rays(count: usize, seed: u64) -> Vec<Ray> {
     let mut rng = Rng::new(seed);
     (0..count)
@@ -67,13 +78,7 @@ fn rays(count: usize, seed: u64) -> Vec<Ray> {
 
 fn bench(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let hall: Vec<Mesh> = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall.glb"))
-        .expect("the bundled hall")
-        .into_iter()
-        .map(|m| m.mesh)
-        .collect();
-    let refs: Vec<&Mesh> = hall.iter().collect();
-    let hall_bvh = Bvh::build(&refs);
+    let hall_bvh = hall_bvh(root);
     let hall_rays: Vec<Ray> = rays(4096, 1)
         .into_iter()
         .map(|r| Ray::new(r.origin + Vec3::new(0.0, 0.0, -25.0), r.dir))
@@ -379,13 +384,7 @@ fn incoherent_rays(count: usize, seed: u64, lo: Vec3, hi: Vec3) -> Vec<Ray> {
 /// draft bake of the arsenal at noon on all cores (rays counted by the baker).
 fn bench_lighting(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let hall: Vec<Mesh> = cupola_core::io::gltf::read_meshes(&root.join("assets/neoria/hall.glb"))
-        .expect("the bundled hall")
-        .into_iter()
-        .map(|m| m.mesh)
-        .collect();
-    let refs: Vec<&Mesh> = hall.iter().collect();
-    let hall_bvh = Bvh::build(&refs);
+    let hall_bvh = hall_bvh(root);
     let b = hall_bvh.bounds();
     let hall_rays = incoherent_rays(1 << 16, 3, b.min, b.max);
     let oval = oval_dome(1000);
@@ -410,48 +409,36 @@ fn bench_lighting(c: &mut Criterion) {
             &oval_rays,
         ),
     ] {
-        let mut k = 0;
-        group.bench_function(format!("closest hit, 1024 incoherent rays, {name}"), |b| {
-            b.iter(|| {
-                let mut hits = 0;
-                for _ in 0..1024 {
-                    k = (k + 1) % rays.len();
-                    hits += bvh.cast(&rays[k], 0.0, f32::INFINITY).is_some() as u32;
-                }
-                black_box(hits)
-            })
-        });
-        group.bench_function(format!("any hit, 1024 incoherent rays, {name}"), |b| {
-            b.iter(|| {
-                let mut hits = 0;
-                for _ in 0..1024 {
-                    k = (k + 1) % rays.len();
-                    hits += bvh.occluded(&rays[k], 0.0, f32::INFINITY) as u32;
-                }
-                black_box(hits)
-            })
-        });
-        // The same rays down the two-way tree, for the ratio.
-        group.bench_function(format!("closest hit, two-way tree, {name}"), |b| {
-            b.iter(|| {
-                let mut hits = 0;
-                for _ in 0..1024 {
-                    k = (k + 1) % rays.len();
-                    hits += bvh.cast_binary(&rays[k], 0.0, f32::INFINITY).is_some() as u32;
-                }
-                black_box(hits)
-            })
-        });
-        group.bench_function(format!("any hit, two-way tree, {name}"), |b| {
-            b.iter(|| {
-                let mut hits = 0;
-                for _ in 0..1024 {
-                    k = (k + 1) % rays.len();
-                    hits += bvh.occluded_binary(&rays[k], 0.0, f32::INFINITY) as u32;
-                }
-                black_box(hits)
-            })
-        });
+        // 1024 rays an iteration, through one of the four queries.
+        type Query = fn(&Bvh, &Ray) -> bool;
+        let queries: [(&str, Query); 4] = [
+            ("closest hit, 1024 incoherent rays", |b, r| {
+                b.cast(r, 0.0, f32::INFINITY).is_some()
+            }),
+            ("any hit, 1024 incoherent rays", |b, r| {
+                b.occluded(r, 0.0, f32::INFINITY)
+            }),
+            // The same rays down the two-way tree, for the ratio.
+            ("closest hit, two-way tree", |b, r| {
+                b.cast_binary(r, 0.0, f32::INFINITY).is_some()
+            }),
+            ("any hit, two-way tree", |b, r| {
+                b.occluded_binary(r, 0.0, f32::INFINITY)
+            }),
+        ];
+        for (what, query) in queries {
+            let mut k = 0;
+            group.bench_function(format!("{what}, {name}"), |b| {
+                b.iter(|| {
+                    let mut hits = 0;
+                    for _ in 0..1024 {
+                        k = (k + 1) % rays.len();
+                        hits += query(bvh, &rays[k]) as u32;
+                    }
+                    black_box(hits)
+                })
+            });
+        }
     }
     group.finish();
     let scene =

@@ -63,6 +63,22 @@ fn run(
         .0
 }
 
+/// A bake of one surface of the default colour, alone in the world.
+fn alone(mesh: &Mesh, map: &TexelMap, lights: &Lights, o: &BakeOptions) -> Lightmap {
+    run(&[mesh], &[Surface::default()], map, lights, o)
+}
+
+/// Every texel's irradiance (green) within `tolerance` (relative) of `want`.
+fn all_near(lm: &Lightmap, want: f32, tolerance: f32, what: &str) {
+    for e in &lm.texels {
+        assert!(
+            (e.y - want).abs() < tolerance * want,
+            "{what}: {} vs {want}",
+            e.y
+        );
+    }
+}
+
 fn sun_at(elevation_deg: f32, lux: f32) -> SunLight {
     let el = elevation_deg.to_radians();
     SunLight {
@@ -135,13 +151,7 @@ fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
             &options(16, 60),
         );
         let want = std::f32::consts::PI / (1.0 - albedo);
-        for e in &lm.texels {
-            assert!(
-                (e.y - want).abs() < 1e-3 * want,
-                "albedo {albedo}: {} vs {want}",
-                e.y
-            );
-        }
+        all_near(&lm, want, 1e-3, &format!("albedo {albedo}"));
     }
 }
 
@@ -166,13 +176,7 @@ fn a_plane_under_the_sun_receives_its_illuminance_times_the_sine_of_its_elevatio
             },
         );
         let want = 1000.0 * elevation.to_radians().sin();
-        for e in &lm.texels {
-            assert!(
-                (e.y - want).abs() < 2e-3 * want,
-                "{elevation}°: {} vs {want}",
-                e.y
-            );
-        }
+        all_near(&lm, want, 2e-3, &format!("{elevation}°"));
     }
 }
 
@@ -222,13 +226,7 @@ fn a_lamp_lights_by_the_inverse_square_and_the_sky_by_its_integral() {
         }],
         ..Default::default()
     };
-    let lm = run(
-        &[&ground],
-        &[Surface::default()],
-        &map,
-        &lamp,
-        &options(4, 1),
-    );
+    let lm = alone(&ground, &map, &lamp, &options(4, 1));
     // Texel (2, 2) stands for (0.25, 0, 0.25), straight under the lamp: 100 cd / 4 m².
     assert!(
         (lm.texels[2 * 4 + 2].y - 25.0).abs() < 1e-3,
@@ -256,20 +254,8 @@ fn a_lamp_lights_by_the_inverse_square_and_the_sky_by_its_integral() {
             }),
             ..Default::default()
         };
-        let lm = run(
-            &[&ground],
-            &[Surface::default()],
-            &map,
-            &sky,
-            &options(256, 1),
-        );
-        for e in &lm.texels {
-            assert!(
-                (e.y - want).abs() < 0.01 * want,
-                "{model:?}: {} vs {want}",
-                e.y
-            );
-        }
+        let lm = alone(&ground, &map, &sky, &options(256, 1));
+        all_near(&lm, want, 0.01, &format!("{model:?}"));
     }
 }
 
@@ -326,13 +312,7 @@ fn after_dilation_no_texel_sampled_at_a_chart_edge_is_black() {
         }
     }
     // Without dilation the same samples read the black around the chart.
-    let raw = run(
-        &[&plane],
-        &[Surface::default()],
-        &map,
-        &lights,
-        &options(4, 1),
-    );
+    let raw = alone(&plane, &map, &lights, &options(4, 1));
     let dark = raw.texels.iter().filter(|v| v.y == 0.0).count();
     assert!(dark > 0 && lm.texels.iter().filter(|v| v.y == 0.0).count() < dark);
 }
@@ -372,34 +352,20 @@ fn a_bake_depends_on_its_seed_only_not_on_the_threads() {
             .build()
             .unwrap()
     };
-    let one = pool(1).install(|| {
+    let courtyard = |o: &BakeOptions| {
         run(
             &[&ground, &wall],
             &[Surface::default(); 2],
             &map,
             &lights,
-            &o,
+            o,
         )
-    });
-    let three = pool(3).install(|| {
-        run(
-            &[&ground, &wall],
-            &[Surface::default(); 2],
-            &map,
-            &lights,
-            &o,
-        )
-    });
+    };
+    let one = pool(1).install(|| courtyard(&o));
+    let three = pool(3).install(|| courtyard(&o));
     assert_eq!(one, three);
-    let other = run(
-        &[&ground, &wall],
-        &[Surface::default(); 2],
-        &map,
-        &lights,
-        &BakeOptions { seed: 8, ..o },
-    );
+    let other = courtyard(&BakeOptions { seed: 8, ..o });
     assert_ne!(one, other);
-    // The wall lights the ground near it: bounced light, more than the open ground's sky.
     assert!(one.texels.iter().all(|v| v.is_finite()));
 }
 
