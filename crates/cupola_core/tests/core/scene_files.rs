@@ -591,3 +591,56 @@ fn a_tour_names_viewpoints_and_hotspot_states_that_exist() {
         );
     }
 }
+
+/// The template with a `lighting` block of these presets (and this site, if any).
+fn with_lighting(site: &str, presets: &str) -> String {
+    template().replace(
+        "    spawn: \"a\",",
+        &format!("    spawn: \"a\",\n    lighting: ({site}presets: [\n{presets}\n    ]),"),
+    )
+}
+
+#[test]
+fn bad_lighting_presets_are_named_with_their_reason() {
+    let noon = r#"        (name: "Noon", sun: At((year: 2026, month: 10, day: 15, hour: 13, minute: 10, utc_offset_h: 3.0)))"#;
+    let site = "site: (latitude: 35.5, longitude: 24.0), ";
+    // A valid block: the sun placed by SPA over the site.
+    let ok = load_text("lit", &with_lighting(site, noon)).unwrap();
+    let l = ok.lighting.unwrap();
+    let sun = l.presets[0].sun_position(l.site).unwrap().unwrap();
+    assert!(
+        sun.elevation_deg > 35.0 && sun.elevation_deg < 50.0,
+        "{sun:?}"
+    );
+    assert_eq!(l.presets[0].file_name(), "noon");
+    // A date and time with nowhere to stand.
+    let e = expect_error("nosite", &with_lighting("", noon));
+    assert_eq!(e.field, "lighting.presets[0].sun");
+    assert!(e.message.contains("needs a `site`"), "{e}");
+    // No such day.
+    let bad_day = noon
+        .replace("day: 15", "day: 31")
+        .replace("month: 10", "month: 11");
+    let e = expect_error("badday", &with_lighting(site, &bad_day));
+    assert!(e.message.contains("not a date"), "{e}");
+    // Two presets of one name.
+    let twice = format!("{noon},\n{}", noon.replace("\"Noon\"", "\"noon\""));
+    let e = expect_error("twice", &with_lighting(site, &twice));
+    assert_eq!(e.field, "lighting.presets[1].name");
+    // A resolution out of range.
+    let e = expect_error(
+        "tpm",
+        &with_lighting(&format!("{site}texels_per_metre: 0.0, "), noon),
+    );
+    assert_eq!(e.field, "lighting.texels_per_metre");
+    // A malformed lightmap file is refused with its name, not read as light.
+    let dir = temp_dir("badhdr");
+    let path = dir.path().join("hall.hdr");
+    std::fs::write(
+        &path,
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 4\n\x02",
+    )
+    .unwrap();
+    let e = cupola_core::lighting::files::read_lightmap(&path).unwrap_err();
+    assert!(e.contains("hall.hdr"), "{e}");
+}
