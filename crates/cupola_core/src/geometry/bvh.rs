@@ -107,11 +107,23 @@ struct Node4 {
     count: [u32; 4],
 }
 
+/// Four triangles side by side (structure of arrays) for one Möller–Trumbore test in SIMD
+/// lanes; `index` is each lane's triangle (in `Bvh::tris`), [`EMPTY_SLOT`] for padding.
+#[derive(Clone, Copy, Debug)]
+struct Tri4 {
+    a: [glam::Vec4; 3],
+    e1: [glam::Vec4; 3],
+    e2: [glam::Vec4; 3],
+    index: [u32; 4],
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
-    /// The same tree with every other level folded in: four children a node, for rays.
+    /// The same tree with every other level folded in: four children a node, for rays. A
+    /// leaf child's `first` and `count` are its packets in `packets`.
     wide: Vec<Node4>,
+    packets: Vec<Tri4>,
     tris: Vec<Tri>,
     /// (mesh, triangle) of each stored triangle.
     owners: Vec<(u32, u32)>,
@@ -153,12 +165,13 @@ impl Bvh {
         // The top levels are split as rayon tasks, to a fixed depth so the tree's layout does
         // not depend on the number of threads.
         let nodes = build_parallel(&mut order, &boxes, &centroids, 0, PARALLEL_DEPTH);
-        let tris_ordered = order.iter().map(|&i| tris[i as usize]).collect();
+        let tris_ordered: Vec<Tri> = order.iter().map(|&i| tris[i as usize]).collect();
         let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
-        let wide = widen(&nodes);
+        let (wide, packets) = widen(&nodes, &tris_ordered);
         Bvh {
             nodes,
             wide,
+            packets,
             tris: tris_ordered,
             owners: owners_ordered,
         }
@@ -209,10 +222,14 @@ impl Bvh {
                 }
                 if n.count[c] > 0 {
                     let first = n.first[c] as usize;
-                    for i in first..first + n.count[c] as usize {
-                        if let Some((t, u, v)) = intersect(&self.tris[i], ray, t_min, best_t) {
-                            best_t = t;
-                            best = Some((i, u, v));
+                    for p in &self.packets[first..first + n.count[c] as usize] {
+                        let (bits, t, u, v) = intersect4(p, ray, t_min, best_t);
+                        // In lane order, as one triangle after another would.
+                        for l in 0..4 {
+                            if bits & (1 << l) != 0 && t[l] < best_t {
+                                best_t = t[l];
+                                best = Some((p.index[l] as usize, u[l], v[l]));
+                            }
                         }
                     }
                 } else {
@@ -309,10 +326,10 @@ impl Bvh {
             for (c, _) in hit.iter().enumerate().filter(|(_, h)| **h) {
                 if n.count[c] > 0 {
                     let first = n.first[c] as usize;
-                    let tris = &self.tris[first..first + n.count[c] as usize];
-                    if tris
+                    let packets = &self.packets[first..first + n.count[c] as usize];
+                    if packets
                         .iter()
-                        .any(|t| intersect(t, ray, t_min, t_max).is_some())
+                        .any(|p| intersect4(p, ray, t_min, t_max).0 != 0)
                     {
                         return true;
                     }
@@ -728,10 +745,11 @@ fn slab4(n: &Node4, ray: &Ray, t_min: f32, t_max: f32) -> ([bool; 4], [f32; 4]) 
 
 /// Folds the two-way tree into a four-wide one: each wide node takes its binary node's
 /// children, and opens the inner child with the largest box until it has four.
-fn widen(nodes: &[Node]) -> Vec<Node4> {
+fn widen(nodes: &[Node], tris: &[Tri]) -> (Vec<Node4>, Vec<Tri4>) {
     if nodes.is_empty() {
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     }
+    let mut packets = Vec::new();
     let empty = Node4 {
         min: [glam::Vec4::INFINITY; 3],
         max: [glam::Vec4::NEG_INFINITY; 3],
@@ -771,8 +789,12 @@ fn widen(nodes: &[Node]) -> Vec<Node4> {
                 wide[w].max[a][c] = n.bounds.max[a];
             }
             if n.count > 0 {
-                wide[w].first[c] = n.first;
-                wide[w].count[c] = n.count;
+                let leaf = &tris[n.first as usize..(n.first + n.count) as usize];
+                wide[w].first[c] = packets.len() as u32;
+                wide[w].count[c] = leaf.len().div_ceil(4) as u32;
+                for (k, four) in leaf.chunks(4).enumerate() {
+                    packets.push(pack4(four, n.first + 4 * k as u32));
+                }
             } else {
                 wide.push(empty);
                 let child = wide.len() - 1;
@@ -782,7 +804,70 @@ fn widen(nodes: &[Node]) -> Vec<Node4> {
             }
         }
     }
-    wide
+    (wide, packets)
+}
+
+/// Up to four triangles (the first is triangle `first`) as one packet; missing lanes are
+/// degenerate and never hit.
+fn pack4(four: &[Tri], first: u32) -> Tri4 {
+    let lane = |k: usize, f: fn(&Tri) -> Vec3| four.get(k).map_or(Vec3::ZERO, f);
+    let axes = |f: fn(&Tri) -> Vec3| {
+        let v: [Vec3; 4] = [lane(0, f), lane(1, f), lane(2, f), lane(3, f)];
+        [
+            glam::Vec4::new(v[0].x, v[1].x, v[2].x, v[3].x),
+            glam::Vec4::new(v[0].y, v[1].y, v[2].y, v[3].y),
+            glam::Vec4::new(v[0].z, v[1].z, v[2].z, v[3].z),
+        ]
+    };
+    let mut index = [EMPTY_SLOT; 4];
+    for (k, slot) in index.iter_mut().enumerate().take(four.len()) {
+        *slot = first + k as u32;
+    }
+    Tri4 {
+        a: axes(|t| t.a),
+        e1: axes(|t| t.e1),
+        e2: axes(|t| t.e2),
+        index,
+    }
+}
+
+/// [`intersect`] on four triangles at once, the same operations in the same order in each
+/// lane (so the same hits, bit for bit): the lanes hit (bits), and each lane's `t`, `u`, `v`.
+#[inline]
+fn intersect4(p: &Tri4, ray: &Ray, t_min: f32, t_max: f32) -> (u32, [f32; 4], [f32; 4], [f32; 4]) {
+    use glam::Vec4;
+    let [dx, dy, dz] = ray.dir.to_array().map(Vec4::splat);
+    let [ox, oy, oz] = ray.origin.to_array().map(Vec4::splat);
+    let [e1x, e1y, e1z] = p.e1;
+    let [e2x, e2y, e2z] = p.e2;
+    // p = dir × e2, as glam's cross.
+    let px = dy * e2z - e2y * dz;
+    let py = dz * e2x - e2z * dx;
+    let pz = dx * e2y - e2x * dy;
+    let det = e1x * px + e1y * py + e1z * pz;
+    let inv = Vec4::ONE / det;
+    let (sx, sy, sz) = (ox - p.a[0], oy - p.a[1], oz - p.a[2]);
+    let u = (sx * px + sy * py + sz * pz) * inv;
+    // q = s × e1
+    let qx = sy * e1z - e1y * sz;
+    let qy = sz * e1x - e1z * sx;
+    let qz = sx * e1y - e1x * sy;
+    let v = (dx * qx + dy * qy + dz * qz) * inv;
+    let t = (e2x * qx + e2y * qy + e2z * qz) * inv;
+    let ok = det.abs().cmpge(Vec4::splat(1e-12))
+        & u.cmpge(Vec4::ZERO)
+        & u.cmple(Vec4::ONE)
+        & v.cmpge(Vec4::ZERO)
+        & (u + v).cmple(Vec4::ONE)
+        & t.cmpgt(Vec4::splat(t_min))
+        & t.cmplt(Vec4::splat(t_max));
+    let mut bits = ok.bitmask();
+    for (l, i) in p.index.iter().enumerate() {
+        if *i == EMPTY_SLOT {
+            bits &= !(1 << l);
+        }
+    }
+    (bits, t.to_array(), u.to_array(), v.to_array())
 }
 
 fn slab(b: &Aabb, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
