@@ -5,8 +5,12 @@
 //! dropped into [`BINS`] bins along the widest axis and the split minimising
 //! `C = A_left·N_left + A_right·N_right` (areas of the child boxes) is taken, unless a leaf
 //! is cheaper. Queries use Möller–Trumbore ray/triangle tests (two-sided) and visit the nearer
-//! child first, so the closest hit prunes the rest of the tree. [`Bvh::closest_point`] answers
-//! the nearest point of the triangles to a point (deviation maps, distance to a ground truth).
+//! child first, so the closest hit prunes the rest of the tree. Rays ([`Bvh::cast`], and
+//! [`Bvh::occluded`], the any-hit query of shadow rays) go down the same tree folded four-wide
+//! (every other level opened), four boxes a SIMD slab test and four triangles a SIMD packet, with
+//! the same hits bit for bit as the two-way walk ([`Bvh::cast_binary`]). [`Bvh::closest_point`]
+//! answers the nearest point of the triangles to a point (deviation maps, distance to a ground
+//! truth).
 //!
 //! The BVH knows meshes only by index: a [`Hit`] names the mesh and its triangle, and the
 //! caller maps that back to an entity, a wall or a zone.
