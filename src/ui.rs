@@ -82,6 +82,7 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ("Home", "Back to the spawn viewpoint"),
     ("F", "Frame the whole scene (orbit)"),
     ("M", "Measuring tool: off / point / distance"),
+    ("L, Shift+L", "Next lighting preset; baked / real time"),
     ("Click", "Pick a point (with a measuring tool on)"),
     (
         "Ctrl+O, drop a file",

@@ -2,7 +2,8 @@
 //! overcast …) shown through Bevy's `Lightmap`, switched at once, compared with real-time
 //! light, and baked again in the background.
 //!
-//! [`ChooseLighting`] picks a preset and whether its baked light or the real-time one shows.
+//! [`ChooseLighting`] picks a preset and whether its baked light or the real-time one shows
+//! (the Lighting window, or L for the next preset and Shift+L for baked / real time).
 //! Baked: every mesh of a model that has lightmap coordinates gets the model's lightmap for
 //! the preset (the `.hdr` files `cupola bake` writes, read by the core, converted to
 //! Rgba16Float: the value is `E/π`, the radiance a white Lambertian surface under `E` lux
@@ -55,6 +56,7 @@ impl Plugin for LightingPlugin {
             .add_systems(
                 Update,
                 (
+                    lighting_keys.run_if(resource_exists::<ButtonInput<KeyCode>>),
                     choose_lighting,
                     start_bake,
                     finish_bake,
@@ -122,6 +124,35 @@ pub struct Bakes {
 /// The scene's presets, if it has any.
 fn presets(scene: &CurrentScene) -> &[LightingPreset] {
     scene.0.lighting.as_ref().map_or(&[], |l| &l.presets)
+}
+
+/// L steps to the next preset, Shift+L turns baked and real-time light over.
+fn lighting_keys(
+    keys: Res<ButtonInput<KeyCode>>,
+    over_ui: Option<Res<crate::navigation::PointerOverUi>>,
+    scene: Option<Res<CurrentScene>>,
+    lighting: Res<BakedLighting>,
+    mut choose: MessageWriter<ChooseLighting>,
+) {
+    let (Some(scene), Some((preset, baked))) = (scene, lighting.choice) else {
+        return;
+    };
+    if over_ui.is_some_and(|o| o.keyboard) || !keys.just_pressed(KeyCode::KeyL) {
+        return;
+    }
+    let shift = keys.any_pressed([KeyCode::ShiftLeft, KeyCode::ShiftRight]);
+    let n = presets(&scene).len().max(1);
+    choose.write(if shift {
+        ChooseLighting {
+            preset,
+            baked: !baked,
+        }
+    } else {
+        ChooseLighting {
+            preset: (preset + 1) % n,
+            baked,
+        }
+    });
 }
 
 fn choose_lighting(

@@ -167,3 +167,31 @@ fn switching_preset_changes_the_lightmap_of_every_lightmapped_surface() {
             .affects_lightmapped_meshes
     );
 }
+
+#[test]
+fn l_steps_through_the_presets_and_shift_l_turns_to_real_time() {
+    let (mut app, _) = app();
+    app.init_resource::<ButtonInput<KeyCode>>();
+    let press = |app: &mut App, keys: &[KeyCode]| {
+        for k in keys {
+            app.world_mut()
+                .resource_mut::<ButtonInput<KeyCode>>()
+                .press(*k);
+        }
+        app.update();
+        let mut input = app.world_mut().resource_mut::<ButtonInput<KeyCode>>();
+        input.release_all();
+        input.clear();
+        app.update();
+    };
+    let choice = |app: &App| app.world().resource::<BakedLighting>().choice;
+    press(&mut app, &[KeyCode::KeyL]);
+    assert_eq!(choice(&app), Some((1, true)));
+    press(&mut app, &[KeyCode::ShiftLeft, KeyCode::KeyL]);
+    assert_eq!(choice(&app), Some((1, false)));
+    for _ in 0..3 {
+        press(&mut app, &[KeyCode::KeyL]);
+    }
+    // Round the four presets, back to the first, still in real time.
+    assert_eq!(choice(&app), Some((0, false)));
+}
