@@ -99,8 +99,6 @@ pub struct BakedLighting {
     pub choice: Option<(usize, bool)>,
     /// Each model's lightmap for the preset shown (baked), by model index.
     pub images: Vec<Option<Handle<Image>>>,
-    /// The entities that carry a lightmap now.
-    pub lit: Vec<Entity>,
     /// What the user should know: a preset without lightmaps, a file that cannot be read.
     pub message: Option<String>,
     /// How many models show baked light (0 when any of the preset's lightmaps is missing:
@@ -175,9 +173,9 @@ fn choose_lighting(
     }
 }
 
-/// Converts a baked lightmap (irradiance, lux) to what Bevy multiplies by a surface's
-/// diffuse colour (and then, as all light, by the camera's exposure): `E/π`, half floats.
-pub fn lightmap_image(map: &CoreLightmap) -> Image {
+/// A baked lightmap (irradiance, lux) as what Bevy multiplies by a surface's diffuse colour
+/// (and then, as all light, by the camera's exposure): `E/π`, Rgba16Float texels.
+pub fn lightmap_texels(map: &CoreLightmap) -> Vec<u8> {
     let scale = 1.0 / std::f32::consts::PI;
     let mut data = Vec::with_capacity(map.texels.len() * 8);
     for t in &map.texels {
@@ -185,6 +183,11 @@ pub fn lightmap_image(map: &CoreLightmap) -> Image {
             data.extend_from_slice(&half::f16::from_f32(c).to_le_bytes());
         }
     }
+    data
+}
+
+/// [`lightmap_texels`] as an image.
+pub fn lightmap_image(map: &CoreLightmap) -> Image {
     Image::new(
         Extent3d {
             width: map.width,
@@ -192,7 +195,7 @@ pub fn lightmap_image(map: &CoreLightmap) -> Image {
             depth_or_array_layers: 1,
         },
         TextureDimension::D2,
-        data,
+        lightmap_texels(map),
         TextureFormat::Rgba16Float,
         RenderAssetUsages::RENDER_WORLD,
     )
@@ -212,9 +215,7 @@ fn make_images(scene: &CurrentScene, images: &mut Assets<Image>) -> Vec<Option<H
         .map(|m| {
             let size = l.presets.iter().find_map(|p| {
                 let path = l.lightmap_path(&scene.0.base_dir, p, &m.path);
-                cupola_core::lighting::files::read_lightmap(&path)
-                    .ok()
-                    .map(|map| (map.width, map.height))
+                cupola_core::lighting::files::lightmap_size(&path).ok()
             })?;
             let black = CoreLightmap {
                 width: size.0,
@@ -262,7 +263,6 @@ fn light_new_instance(
                 uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
                 bicubic_sampling: true,
             });
-            lighting.lit.push(e);
         }
     }
 }
@@ -277,7 +277,6 @@ fn swap_lightmaps(
     let Some(scene) = scene else { return };
     if scene.is_changed() {
         lighting.images = make_images(&scene, &mut images);
-        lighting.lit.clear();
         lighting.applied = None;
     }
     let Some(choice) = lighting.choice else {
@@ -332,7 +331,7 @@ fn swap_lightmaps(
             texels: vec![Vec3::ZERO; texels],
         });
         shown += choice.1 as usize;
-        image.data = lightmap_image(&map).data;
+        image.data = Some(lightmap_texels(&map));
     }
     lighting.baked_models = if missing.is_empty() { shown } else { 0 };
     lighting.message = (!missing.is_empty()).then(|| {

@@ -144,10 +144,7 @@ fn switching_preset_changes_the_lightmap_of_every_lightmapped_surface() {
             std::path::Path::new("../assets/neoria/hall.glb"),
         );
         let file = cupola_core::lighting::files::read_lightmap(&path).unwrap();
-        assert_eq!(
-            after[0],
-            cupola::lighting::lightmap_image(&file).data.unwrap()
-        );
+        assert_eq!(after[0], cupola::lighting::lightmap_texels(&file));
     }
     // Noon has its own exposure on the camera.
     choose(&mut app, 1, true);

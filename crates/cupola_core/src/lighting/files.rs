@@ -19,6 +19,15 @@ pub fn write_lightmap(path: &Path, lightmap: &Lightmap) -> Result<(), String> {
     crate::io::atomic::write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// The width and height of a lightmap file, from its header alone.
+pub fn lightmap_size(path: &Path) -> Result<(u32, u32), String> {
+    use image::ImageDecoder;
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let decoder = image::codecs::hdr::HdrDecoder::new(std::io::BufReader::new(file))
+        .map_err(|e| format!("{}: not a Radiance .hdr lightmap: {e}", path.display()))?;
+    Ok(decoder.dimensions())
+}
+
 /// Reads a lightmap written by [`write_lightmap`] (or any Radiance `.hdr`).
 pub fn read_lightmap(path: &Path) -> Result<Lightmap, String> {
     let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
