@@ -153,16 +153,10 @@ fn spawn_scene(
         let abs = std::path::absolute(&path).unwrap_or(path.clone());
         let handle: Handle<WorldAsset> =
             assets.load(GltfAssetLabel::Scene(0).from_asset(abs.clone()));
-        let position = m
-            .position
-            .map_or(Vec3::ZERO, |p| def.georeference.to_local(p));
-        // Heading is clockwise from north; Bevy's rotation about +Y is counter-clockwise from above.
-        let rotation = Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32));
         commands.spawn((
             WorldAssetRoot(handle.clone()),
-            Transform::from_translation(position)
-                .with_rotation(rotation)
-                .with_scale(Vec3::splat(m.scale as f32)),
+            // Where the core places it too (the bake, the deviation maps).
+            Transform::from_matrix(def.placement(m)),
             SceneModel {
                 index,
                 handle,

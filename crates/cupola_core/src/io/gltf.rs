@@ -431,7 +431,15 @@ fn meshes_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<NamedMesh>, String> {
 /// The base-colour texture of the material on node `node`'s mesh, decoded: from a file beside
 /// the model or from its binary chunk. `None` when the material has no texture.
 pub fn base_color_texture(path: &Path, node: &str) -> Result<Option<image::RgbImage>, String> {
-    let gltf = open(path)?;
+    texture_of(&open(path)?, path, node)
+}
+
+/// [`base_color_texture`] of an open file; `path` locates the files beside it.
+fn texture_of(
+    gltf: &gltf::Gltf,
+    path: &Path,
+    node: &str,
+) -> Result<Option<image::RgbImage>, String> {
     let Some(found) = gltf.nodes().find(|n| n.name() == Some(node)) else {
         return Err(format!("no node named `{node}`"));
     };
@@ -498,7 +506,7 @@ pub fn surface_colours(
                 Some(m) => *m,
                 None => {
                     let m =
-                        base_color_texture(path, name)?.map_or([1.0; 3], |img| mean_linear(&img));
+                        texture_of(&gltf, path, name)?.map_or([1.0; 3], |img| mean_linear(&img));
                     means.insert(key, m);
                     m
                 }

@@ -188,6 +188,31 @@ impl fmt::Display for SceneError {
 impl std::error::Error for SceneError {}
 
 impl SceneDef {
+    /// Where the scene puts model `m`, in the local frame: scaled, turned by its heading
+    /// (clockwise from north, so negative about +Y) and moved to its position.
+    pub fn placement(&self, m: &ModelDef) -> glam::Mat4 {
+        glam::Mat4::from_scale_rotation_translation(
+            glam::Vec3::splat(m.scale as f32),
+            glam::Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32)),
+            m.position
+                .map_or(glam::Vec3::ZERO, |p| self.georeference.to_local(p)),
+        )
+    }
+
+    /// Every mesh of model `m`, named by its node, placed as the scene places it.
+    pub fn placed_model(&self, m: &ModelDef) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
+        let path = self.resolve(&m.path);
+        let placed = self.placement(m);
+        Ok(crate::io::gltf::read_meshes(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .into_iter()
+            .map(|named| crate::io::gltf::NamedMesh {
+                mesh: named.mesh.transformed(&placed),
+                name: named.name,
+            })
+            .collect())
+    }
+
     /// Resolves a path from the scene file against the scene's directory.
     pub fn resolve(&self, p: &Path) -> PathBuf {
         if p.is_absolute() {

@@ -58,22 +58,16 @@ pub fn bake_scene(
     let mut occluders: Vec<(usize, usize)> = Vec::new();
     for (mi, m) in scene.models.iter().enumerate() {
         let path = scene.resolve(&m.path);
-        let at = |e: String| format!("{}: {e}", path.display());
-        let placed = glam::Mat4::from_scale_rotation_translation(
-            Vec3::splat(m.scale as f32),
-            glam::Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32)),
-            m.position
-                .map_or(Vec3::ZERO, |p| scene.georeference.to_local(p)),
-        );
-        let colours = crate::io::gltf::surface_colours(&path).map_err(at)?;
+        let colours = crate::io::gltf::surface_colours(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let mut meshes = Vec::new();
-        for named in crate::io::gltf::read_meshes(&path).map_err(at)? {
+        for named in scene.placed_model(m)? {
             let albedo = colours.get(&named.name).copied().unwrap_or([0.5; 3]);
             if !hidden.contains(&named.name) {
                 occluders.push((mi, meshes.len()));
             }
             meshes.push((
-                named.mesh.transformed(&placed),
+                named.mesh,
                 Surface {
                     albedo: Vec3::from(albedo),
                     emission: Vec3::ZERO,

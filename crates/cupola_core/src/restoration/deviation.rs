@@ -119,21 +119,7 @@ pub fn placed_meshes(
 ) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
     let mut out = Vec::new();
     for m in &scene.models {
-        let path = scene.resolve(&m.path);
-        let placed = glam::Mat4::from_scale_rotation_translation(
-            glam::Vec3::splat(m.scale as f32),
-            glam::Quat::from_rotation_y(-(m.heading_deg.to_radians() as f32)),
-            m.position
-                .map_or(glam::Vec3::ZERO, |p| scene.georeference.to_local(p)),
-        );
-        for named in
-            crate::io::gltf::read_meshes(&path).map_err(|e| format!("{}: {e}", path.display()))?
-        {
-            out.push(crate::io::gltf::NamedMesh {
-                mesh: named.mesh.transformed(&placed),
-                name: named.name,
-            });
-        }
+        out.extend(scene.placed_model(m)?);
     }
     Ok(out)
 }
