@@ -52,6 +52,12 @@ pub fn run(scene: &SceneDef, preset: Option<&str>, quality: Quality) -> Result<(
         total += seconds;
         for m in baked? {
             write_lightmap(&m.path, &m.lightmap)?;
+            if let Some(charts) = m.unwrapped_charts {
+                println!(
+                    "{}: no lightmap coordinates of its own, unwrapped into {charts} charts",
+                    scene.models[m.model].path.display()
+                );
+            }
             println!(
                 "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit ({} inside the geometry, filled), {:.1} M rays in {:.1} s ({:.2} M rays/s)",
                 m.path.display(),

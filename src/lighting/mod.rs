@@ -29,6 +29,7 @@
 //! Limits: one lightmap per model (its whole UV1 atlas); the light is today's fabric's (see
 //! [`cupola_core::lighting::scene_bake`]).
 
+pub mod unwrap;
 pub mod window;
 
 use crate::navigation::NavCamera;
@@ -227,9 +228,10 @@ fn make_images(scene: &CurrentScene, images: &mut Assets<Image>) -> Vec<Option<H
         .collect()
 }
 
-/// Gives every mesh of a model instance with lightmap coordinates the model's lightmap, as
-/// it appears: before Bevy first draws it, which is the only time Bevy 0.19 takes a
-/// `Lightmap` in (bevy issue 20299). Presets change the image's texels, not the component.
+/// Gives every mesh of a model instance the model's lightmap, as it appears: before Bevy
+/// first draws it, which is the only time Bevy 0.19 takes a `Lightmap` in (bevy issue
+/// 20299). Presets change the image's texels, not the component. A model without lightmap
+/// coordinates gets those `cupola bake` unwrapped it with first ([`unwrap`]).
 #[allow(clippy::too_many_arguments)]
 fn light_new_instance(
     ready: On<crate::scene::ModelInstanced>,
@@ -238,8 +240,10 @@ fn light_new_instance(
     mut lighting: ResMut<BakedLighting>,
     models: Query<&SceneModel>,
     children: Query<&Children>,
-    surfaces: Query<&Mesh3d>,
-    meshes: Res<Assets<Mesh>>,
+    surfaces: Query<(&Mesh3d, Option<&ChildOf>)>,
+    names: Query<&Name>,
+    asset_server: Option<Res<AssetServer>>,
+    mut meshes: ResMut<Assets<Mesh>>,
     mut images: ResMut<Assets<Image>>,
 ) {
     let (Some(scene), Ok(model)) = (scene, models.get(ready.entity)) else {
@@ -252,18 +256,55 @@ fn light_new_instance(
     let Some(Some(image)) = lighting.images.get(model.index).cloned() else {
         return;
     };
+    let lightmap = Lightmap {
+        image: image.clone(),
+        uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
+        bicubic_sampling: true,
+    };
+    let mut unwrapped: Option<Result<Option<unwrap::ModelUnwrap>, String>> = None;
+    let mut left = 0;
     for e in children.iter_descendants(ready.entity) {
-        let Ok(mesh) = surfaces.get(e) else { continue };
-        let has_uv1 = meshes
-            .get(&mesh.0)
-            .is_some_and(|m| m.attribute(Mesh::ATTRIBUTE_UV_1).is_some());
-        if has_uv1 {
-            commands.entity(e).insert(Lightmap {
-                image: image.clone(),
-                uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
-                bicubic_sampling: true,
-            });
+        let Ok((mesh, parent)) = surfaces.get(e) else {
+            continue;
+        };
+        let Some(m) = meshes.get(&mesh.0) else {
+            continue;
+        };
+        if m.attribute(Mesh::ATTRIBUTE_UV_1).is_some() {
+            commands.entity(e).insert(lightmap.clone());
+            continue;
         }
+        let model_uv = unwrapped.get_or_insert_with(|| unwrap::unwrap_model(&scene.0, model.index));
+        let Ok(Some(model_uv)) = model_uv else {
+            continue;
+        };
+        let key = parent
+            .and_then(|p| names.get(p.parent()).ok())
+            .zip(asset_server.as_ref().and_then(|s| s.get_path(mesh.0.id())))
+            .and_then(|(node, path)| {
+                let (mesh, primitive) = unwrap::primitive_indices(&path)?;
+                Some((node.as_str().to_owned(), mesh, primitive))
+            });
+        let made = key
+            .and_then(|k| model_uv.corners(&k))
+            .and_then(|corners| unwrap::with_corner_uv1(m, corners));
+        let Some(made) = made else {
+            left += 1;
+            continue;
+        };
+        commands
+            .entity(e)
+            .insert((Mesh3d(meshes.add(made)), lightmap.clone()));
+    }
+    match unwrapped {
+        Some(Err(e)) => lighting.message = Some(format!("real-time light only: {e}")),
+        _ if left > 0 => {
+            lighting.message = Some(format!(
+                "{left} meshes of {} could not be matched with its unwrap (two nodes of one name?): they are lit in real time",
+                model.path.display()
+            ))
+        }
+        _ => {}
     }
 }
 

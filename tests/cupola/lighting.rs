@@ -192,3 +192,150 @@ fn l_steps_through_the_presets_and_shift_l_turns_to_real_time() {
     // Round the four presets, back to the first, still in real time.
     assert_eq!(choice(&app), Some((0, false)));
 }
+
+#[test]
+fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap() {
+    use bevy::asset::{AssetPlugin, UnapprovedPathMode};
+    use bevy::mesh::{Indices, VertexAttributeValues};
+    use cupola_core::io::gltf::{Document, Material, Node, read_primitives, write_glb};
+    let dir = super::temp_dir("unwrap-app");
+    // The hall as a user's model might come: no TEXCOORD_1, and half its nodes without
+    // normals too (Bevy then gives each triangle its own vertices).
+    let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let nodes: Vec<Node> = hall
+        .iter()
+        .filter(|n| n.name != "sea")
+        .enumerate()
+        .map(|(i, n)| {
+            let mut mesh = n.mesh.clone();
+            mesh.uv1.clear();
+            if i % 2 == 0 {
+                mesh.normals.clear();
+            }
+            Node {
+                name: n.name.clone(),
+                mesh,
+                material: 0,
+            }
+        })
+        .collect();
+    let doc = Document {
+        root_name: "hall".into(),
+        nodes,
+        materials: vec![Material::matte(
+            "stone",
+            [0.7, 0.65, 0.55, 1.0],
+            None,
+            false,
+        )],
+        images: Vec::new(),
+    };
+    let model = dir.path().join("plain.glb");
+    std::fs::write(&model, write_glb(&doc)).unwrap();
+    let text = std::fs::read_to_string(root().join("scenes/neoria.ron"))
+        .unwrap()
+        .replace("../assets/neoria/hall.glb", &model.display().to_string())
+        .replace(
+            "../assets/neoria/lightmaps",
+            &dir.path().display().to_string(),
+        )
+        .replace("\"../", &format!("\"{}/", root().display()));
+    let scene_path = dir.path().join("plain.ron");
+    std::fs::write(&scene_path, text).unwrap();
+    let scene = cupola_core::io::scene::load(&scene_path).unwrap();
+    // What `cupola bake` unwraps, and lightmaps of its size for every preset.
+    let prims = read_primitives(&model).unwrap();
+    let lighting = scene.lighting.clone().unwrap();
+    let uv = cupola_core::lighting::unwrap::unwrap(
+        &prims,
+        1.0,
+        lighting.texels_per_metre,
+        &cupola_core::progress::Progress::default(),
+    )
+    .unwrap();
+    for p in &lighting.presets {
+        let map = cupola_core::lighting::bake::Lightmap {
+            width: uv.width,
+            height: uv.height,
+            texels: vec![Vec3::new(2000.0, 1800.0, 1500.0); (uv.width * uv.height) as usize],
+        };
+        let path = lighting.lightmap_path(&scene.base_dir, p, &scene.models[0].path);
+        cupola_core::lighting::files::write_lightmap(&path, &map).unwrap();
+    }
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin {
+            unapproved_path_mode: UnapprovedPathMode::Allow,
+            ..default()
+        },
+        TransformPlugin,
+    ))
+    .init_asset::<Mesh>()
+    .init_asset::<StandardMaterial>()
+    .init_asset::<Image>()
+    .init_asset::<bevy::mesh::skinning::SkinnedMeshInverseBindposes>()
+    .init_resource::<GlobalAmbientLight>()
+    .add_plugins((
+        bevy::world_serialization::WorldSerializationPlugin,
+        bevy::gltf::GltfPlugin::default(),
+        cupola::scene::ScenePlugin,
+        LightingPlugin,
+    ))
+    .insert_resource(CurrentScene(scene));
+    app.finish();
+    app.cleanup();
+    let mut frames = 0;
+    loop {
+        app.update();
+        let mut q = app.world_mut().query::<&SceneModel>();
+        if q.iter(app.world()).all(|m| m.spawned) {
+            break;
+        }
+        frames += 1;
+        assert!(frames < 5000, "the model never appeared");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    app.update();
+    assert_eq!(app.world().resource::<BakedLighting>().message, None);
+    // Every primitive Bevy drew has the unwrap's coordinates at each corner, and the lightmap.
+    let mut q = app
+        .world_mut()
+        .query::<(&Mesh3d, &ChildOf, Option<&Lightmap>)>();
+    let found: Vec<_> = q
+        .iter(app.world())
+        .map(|(m, p, l)| (m.0.clone(), p.parent(), l.is_some()))
+        .collect();
+    assert_eq!(found.len(), prims.len(), "one entity per primitive");
+    let meshes = app.world().resource::<Assets<Mesh>>();
+    for (handle, parent, lit) in found {
+        let node = app.world().get::<Name>(parent).unwrap().as_str().to_owned();
+        assert!(lit, "`{node}` has no lightmap");
+        let i = prims.iter().position(|p| p.entity_name() == node).unwrap();
+        let mesh = meshes.get(&handle).unwrap();
+        let Some(VertexAttributeValues::Float32x2(uv1)) = mesh.attribute(Mesh::ATTRIBUTE_UV_1)
+        else {
+            panic!("`{node}` has no UV1");
+        };
+        let Some(Indices::U32(indices)) = mesh.indices() else {
+            panic!("`{node}` has no indices");
+        };
+        let corners: Vec<Vec2> = indices
+            .iter()
+            .map(|&v| Vec2::from(uv1[v as usize]))
+            .collect();
+        assert!(corners == uv.corners[i], "`{node}`: other coordinates");
+        // Its triangles are those of the file, in order.
+        let Some(VertexAttributeValues::Float32x3(p)) = mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+        else {
+            panic!("positions");
+        };
+        let file = &prims[i].mesh;
+        for (k, &v) in indices.iter().enumerate().step_by(97) {
+            assert_eq!(
+                Vec3::from(p[v as usize]),
+                file.positions[file.indices[k] as usize]
+            );
+        }
+    }
+}

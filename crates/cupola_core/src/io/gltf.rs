@@ -282,7 +282,7 @@ pub fn check_model(path: &Path) -> Result<ModelCheck, String> {
     // Parsed once for all three looks.
     let gltf = open(path)?;
     let node_names = names_of(&gltf);
-    let meshes = meshes_of(&gltf, path)?;
+    let meshes = node_meshes(&primitives_of(&gltf, path)?, |_, p| p.mesh.clone());
     let (mut triangles, mut degenerate) = (0, 0);
     for m in &meshes {
         for t in 0..m.mesh.triangle_count() {
@@ -334,14 +334,71 @@ pub struct NamedMesh {
     pub mesh: Mesh,
 }
 
-/// Every triangle mesh of the file's default scene, with node transforms applied. Fails on
-/// broken files, out-of-range indices and non-finite positions, naming the node.
+/// Every triangle mesh of the file's default scene, with node transforms applied (a node's
+/// primitives merged into one mesh), sorted by node name. Fails on broken files,
+/// out-of-range indices and non-finite positions, naming the node.
 pub fn read_meshes(path: &Path) -> Result<Vec<NamedMesh>, String> {
-    meshes_of(&open(path)?, path)
+    Ok(node_meshes(&read_primitives(path)?, |_, p| p.mesh.clone()))
 }
 
-/// [`read_meshes`] of a parsed file; `path` locates its external buffers.
-fn meshes_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<NamedMesh>, String> {
+/// One triangle primitive of a node, as the file holds it: the unit a renderer draws
+/// (Bevy spawns an entity for each, its mesh labelled `Mesh{mesh}/Primitive{primitive}`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Primitive {
+    /// The node's name (empty when it has none).
+    pub node: String,
+    pub node_index: usize,
+    /// The glTF mesh and the primitive's index in it.
+    pub mesh_index: usize,
+    pub primitive: usize,
+    /// The primitive in its node's frame.
+    pub mesh: Mesh,
+    /// The node's transform to the file's scene frame.
+    pub world: Mat4,
+}
+
+/// Every triangle primitive of the file's default scene, node by node in the order of the
+/// scene's hierarchy, with the same checks as [`read_meshes`].
+pub fn read_primitives(path: &Path) -> Result<Vec<Primitive>, String> {
+    primitives_of(&open(path)?, path)
+}
+
+/// One mesh per node in the scene frame, sorted by name: each primitive made by `part`
+/// (from the primitive's index and itself, in its node's frame), then transformed and merged.
+pub fn node_meshes(
+    prims: &[Primitive],
+    part: impl Fn(usize, &Primitive) -> Mesh,
+) -> Vec<NamedMesh> {
+    let mut out: Vec<NamedMesh> = Vec::new();
+    let mut last = None;
+    for (i, p) in prims.iter().enumerate() {
+        if last != Some(p.node_index) {
+            out.push(NamedMesh {
+                name: p.node.clone(),
+                mesh: Mesh::default(),
+            });
+            last = Some(p.node_index);
+        }
+        let m = part(i, p).transformed(&p.world);
+        out.last_mut().expect("pushed above").mesh.append(&m);
+    }
+    out.sort_by(|a, b| a.name.cmp(&b.name));
+    out
+}
+
+impl Primitive {
+    /// The name Bevy gives the node's entity: its own, or `GltfNode{index}`.
+    pub fn entity_name(&self) -> String {
+        if self.node.is_empty() {
+            format!("GltfNode{}", self.node_index)
+        } else {
+            self.node.clone()
+        }
+    }
+}
+
+/// [`read_primitives`] of a parsed file; `path` locates its external buffers.
+fn primitives_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<Primitive>, String> {
     let base = path.parent();
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| format!("cannot read the buffers: {e}"))?;
@@ -368,7 +425,6 @@ fn meshes_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<NamedMesh>, String> {
         }
         let Some(mesh) = node.mesh() else { continue };
         let name = node.name().unwrap_or("").to_owned();
-        let mut m = Mesh::default();
         for prim in mesh.primitives() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
@@ -420,11 +476,16 @@ fn meshes_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<NamedMesh>, String> {
                 None => (0..part.positions.len() as u32).collect(),
             };
             part.validate().map_err(|e| format!("node `{name}`: {e}"))?;
-            m.append(&part.transformed(&world));
+            out.push(Primitive {
+                node: name.clone(),
+                node_index: node.index(),
+                mesh_index: mesh.index(),
+                primitive: prim.index(),
+                mesh: part,
+                world,
+            });
         }
-        out.push(NamedMesh { name, mesh: m });
     }
-    out.sort_by(|a, b| a.name.cmp(&b.name));
     Ok(out)
 }
 

@@ -1,4 +1,5 @@
-//! Lighting of a monument: the lightmap atlas (UV1 charts packed into one texture), the
+//! Lighting of a monument: the lightmap atlas (UV1 charts packed into one texture, or
+//! unwrapped for a model that brings none), the
 //! sun and sky, the texels of a lightmap on the model, and the baker that fills them with
 //! direct and bounced light.
 
@@ -10,3 +11,4 @@ pub mod scene_bake;
 pub mod sky;
 pub mod sun;
 pub mod texels;
+pub mod unwrap;

@@ -5,7 +5,8 @@
 //! included — has texels in the model's atlas, so a proposal shown later is lit too. Each
 //! mesh bounces light with its own colour ([`crate::io::gltf::surface_colours`]). The
 //! atlas's resolution follows the scene's texels per metre on the walls
-//! ([`super::texels::atlas_metres`]).
+//! ([`super::texels::atlas_metres`]); a model without lightmap coordinates is unwrapped
+//! first, at that density ([`lightmapped_model`]).
 //!
 //! Limits: a proposal does not change the light round it (the floor under a rebuilt crown
 //! keeps the sun that falls through today's gap).
@@ -13,9 +14,11 @@
 use super::bake::{BakeOptions, BakeStats, Lightmap, Surface, bake};
 use super::presets::LightingPreset;
 use super::texels::{TexelMap, atlas_metres, rasterize};
+use super::unwrap::{LightmapUv, brings_uv1, unwrap, with_corner_uv1};
 use crate::geometry::bvh::Bvh;
 use crate::geometry::mesh::Mesh;
-use crate::io::scene::SceneDef;
+use crate::io::gltf::{node_meshes, read_primitives};
+use crate::io::scene::{ModelDef, SceneDef};
 use crate::progress::Progress;
 use glam::Vec3;
 use std::path::PathBuf;
@@ -29,6 +32,8 @@ pub struct ModelLightmap {
     pub lightmap: Lightmap,
     /// Share of the atlas's texels the charts cover.
     pub utilisation: f32,
+    /// How many charts Cupola unwrapped the model into, when it brings no UV1.
+    pub unwrapped_charts: Option<u32>,
     pub stats: BakeStats,
 }
 
@@ -55,13 +60,21 @@ pub fn bake_scene(
     let lights = preset.lights(lighting.site, &scene.georeference)?;
     let hidden = scene.hidden_at_start();
     let mut models: Vec<Vec<(Mesh, Surface)>> = Vec::new();
+    let mut sizes = Vec::new();
     let mut occluders: Vec<(usize, usize)> = Vec::new();
+    let n = scene.models.len() as f32;
     for (mi, m) in scene.models.iter().enumerate() {
         let path = scene.resolve(&m.path);
         let colours = crate::io::gltf::surface_colours(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
+        // Unwrapping takes the first tenth of a model's share of the progress.
+        let lo = mi as f32 / n;
+        let model = forward(progress, lo, lo + 0.1 / n, |part| {
+            lightmapped_model(scene, m, lighting.texels_per_metre, part)
+        })?;
+        sizes.push((model.size, model.unwrapped.map(|u| u.charts)));
         let mut meshes = Vec::new();
-        for named in scene.placed_model(m)? {
+        for named in model.meshes {
             let albedo = colours.get(&named.name).copied().unwrap_or([0.5; 3]);
             if !hidden.contains(&named.name) {
                 occluders.push((mi, meshes.len()));
@@ -80,44 +93,129 @@ pub fn bake_scene(
     let surfaces: Vec<Surface> = occluders.iter().map(|&(m, i)| models[m][i].1).collect();
     let bvh = Bvh::build(&world);
     let mut out = Vec::new();
-    let n = models.len() as f32;
     for (mi, meshes) in models.iter().enumerate() {
-        if progress.is_cancelled() {
-            return Err("the bake was cancelled".into());
-        }
         let refs: Vec<&Mesh> = meshes.iter().map(|(m, _)| m).collect();
-        let model_path = scene.resolve(&scene.models[mi].path);
-        let Some(metres) = atlas_metres(&refs) else {
-            return Err(format!(
-                "{}: no mesh has lightmap coordinates (TEXCOORD_1)",
-                model_path.display()
-            ));
-        };
-        let side = lightmap_side(metres, lighting.texels_per_metre);
-        let map: TexelMap = rasterize(&refs, side, side);
-        let part = Progress::default();
-        let (lightmap, stats) = std::thread::scope(|s| {
-            let job = s.spawn(|| bake(&bvh, &surfaces, &map, &lights, options, &part));
-            // Forward this model's share of the progress, and a cancel.
-            while !job.is_finished() {
-                if progress.is_cancelled() {
-                    part.cancel();
-                }
-                progress.set((mi as f32 + part.fraction()) / n);
-                std::thread::sleep(std::time::Duration::from_millis(50));
-            }
-            job.join()
-        })
-        .map_err(|_| "the baker stopped on an internal error".to_owned())?
-        .map_err(|e| e.to_string())?;
+        let ((width, height), unwrapped_charts) = sizes[mi];
+        let map: TexelMap = rasterize(&refs, width, height);
+        let lo = (mi as f32 + 0.1) / n;
+        let (lightmap, stats) = forward(progress, lo, (mi + 1) as f32 / n, |part| {
+            bake(&bvh, &surfaces, &map, &lights, options, part).map_err(|e| e.to_string())
+        })?;
         out.push(ModelLightmap {
             model: mi,
             path: lighting.lightmap_path(&scene.base_dir, preset, &scene.models[mi].path),
             utilisation: map.utilisation(),
+            unwrapped_charts,
             lightmap,
             stats,
         });
     }
     progress.set(1.0);
     Ok(out)
+}
+
+/// A model's meshes ready to bake, and the lightmap's size.
+pub struct LightmappedModel {
+    /// Every node's mesh placed in the scene, with UV1.
+    pub meshes: Vec<crate::io::gltf::NamedMesh>,
+    /// The lightmap's width and height in texels.
+    pub size: (u32, u32),
+    /// The unwrap, when the model brings no lightmap coordinates of its own.
+    pub unwrapped: Option<LightmapUv>,
+}
+
+/// Model `m` of `scene` with its lightmap coordinates: its own `TEXCOORD_1`, on an atlas
+/// sized by the texel density on its walls ([`atlas_metres`]), or else unwrapped
+/// ([`super::unwrap`]) at `texels_per_metre`.
+pub fn lightmapped_model(
+    scene: &SceneDef,
+    m: &ModelDef,
+    texels_per_metre: f64,
+    progress: &Progress,
+) -> Result<LightmappedModel, String> {
+    let path = scene.resolve(&m.path);
+    let at = |e: String| format!("{}: {e}", path.display());
+    let prims = read_primitives(&path).map_err(at)?;
+    let placed = scene.placement(m);
+    let place = |meshes: Vec<crate::io::gltf::NamedMesh>| {
+        meshes
+            .into_iter()
+            .map(|n| crate::io::gltf::NamedMesh {
+                mesh: n.mesh.transformed(&placed),
+                name: n.name,
+            })
+            .collect::<Vec<_>>()
+    };
+    if brings_uv1(&prims) {
+        let meshes = place(node_meshes(&prims, |_, p| shaded(p.mesh.clone())));
+        let refs: Vec<&Mesh> = meshes.iter().map(|n| &n.mesh).collect();
+        let metres = atlas_metres(&refs)
+            .ok_or_else(|| at("its lightmap coordinates (TEXCOORD_1) cover no area".into()))?;
+        let side = lightmap_side(metres, texels_per_metre);
+        return Ok(LightmappedModel {
+            meshes,
+            size: (side, side),
+            unwrapped: None,
+        });
+    }
+    let uv = unwrap(&prims, m.scale as f32, texels_per_metre, progress).map_err(at)?;
+    let meshes = place(node_meshes(&prims, |i, p| {
+        shaded(with_corner_uv1(&p.mesh, &uv.corners[i]).expect("one coordinate per corner"))
+    }));
+    Ok(LightmappedModel {
+        meshes,
+        size: (uv.width, uv.height),
+        unwrapped: Some(uv),
+    })
+}
+
+/// A mesh with normals: its own, or, as Bevy shows a primitive without them, flat ones (each
+/// triangle's vertices its own).
+fn shaded(mesh: Mesh) -> Mesh {
+    let n = mesh.positions.len();
+    if mesh.normals.len() == n {
+        return mesh;
+    }
+    fn corners<T: Copy>(v: &[T], indices: &[u32], n: usize) -> Vec<T> {
+        if v.len() == n {
+            indices.iter().map(|&i| v[i as usize]).collect()
+        } else {
+            Vec::new()
+        }
+    }
+    let mut flat = Mesh {
+        positions: corners(&mesh.positions, &mesh.indices, n),
+        normals: Vec::new(),
+        uv0: corners(&mesh.uv0, &mesh.indices, n),
+        uv1: corners(&mesh.uv1, &mesh.indices, n),
+        indices: (0..mesh.indices.len() as u32).collect(),
+    };
+    flat.compute_normals();
+    flat
+}
+
+/// Runs `work` with a progress of its own, shown as `lo`..`hi` of `progress`, and passes a
+/// cancel of `progress` on to it.
+fn forward<T: Send>(
+    progress: &Progress,
+    lo: f32,
+    hi: f32,
+    work: impl FnOnce(&Progress) -> Result<T, String> + Send,
+) -> Result<T, String> {
+    if progress.is_cancelled() {
+        return Err("the bake was cancelled".into());
+    }
+    let part = Progress::default();
+    std::thread::scope(|s| {
+        let job = s.spawn(|| work(&part));
+        while !job.is_finished() {
+            if progress.is_cancelled() {
+                part.cancel();
+            }
+            progress.set(lo + (hi - lo) * part.fraction());
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        job.join()
+    })
+    .map_err(|_| "the baker stopped on an internal error".to_owned())?
 }

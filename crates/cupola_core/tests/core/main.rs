@@ -13,6 +13,7 @@ mod no_bevy;
 mod reconstruct;
 mod scene_files;
 mod threads;
+mod unwrap;
 
 use std::path::Path;
 

@@ -1,0 +1,233 @@
+//! Lightmap coordinates (UV1) for a model that brings none.
+//!
+//! A model whose every triangle primitive carries `TEXCOORD_1` keeps it. Any other model is
+//! unwrapped whole by [`uvunwrap`], a pure-Rust unwrapper in the manner of xatlas:
+//! - charts grow over the surface within a cone of normals, so they split at creases and
+//!   where the surface turns;
+//! - each chart is flattened by least-squares conformal maps refined as-rigid-as-possible
+//!   (projected when flat), and split again where it would fold, overlap itself or stretch;
+//! - the charts are packed by their rasterised shape, nesting into each other's
+//!   concavities, at the scene's texels per metre, [`PADDING_TEXELS`] from one another; a
+//!   chart wider than [`MAX_CHART_TEXELS`] (a ground plane, the sea) gets fewer.
+//!
+//! The result is one UV per triangle corner of each primitive ([`LightmapUv::corners`]), in
+//! the order of the primitive's indices. So the walkthrough gives the same coordinates to
+//! the meshes Bevy loaded (whose vertices Bevy may have split for flat normals), and the bake
+//! to the core's meshes, each splitting vertices where a corner's coordinate differs
+//! ([`with_corner_uv1`]). The unwrap is bit-identical from run to run and machine to machine
+//! (no platform maths, no thread-order effects), so both sides agree.
+//!
+//! Limits: the atlas is one page, at most [`MAX_SIDE`](super::scene_bake::MAX_SIDE) texels
+//! a side, and a model too large for that at its density gets a lower one. A model with
+//! `TEXCOORD_1` on some primitives but not all is unwrapped whole, its own UV1 ignored.
+
+use crate::geometry::mesh::Mesh;
+use crate::io::gltf::Primitive;
+use crate::progress::Progress;
+use glam::Vec2;
+use std::collections::HashMap;
+
+/// Empty texels round each chart (charts are twice this apart): the gap that dilation fills
+/// and that Bevy's bicubic lightmap filter reads into, as the atlas's gutters.
+pub const PADDING_TEXELS: u32 = 2;
+
+/// The largest chart side in texels: a larger chart (a ground plane, the sea) is scaled down
+/// to it, so that it does not take most of the atlas at the walls' density.
+pub const MAX_CHART_TEXELS: u32 = 512;
+
+/// The lightmap coordinates of a model's primitives in one atlas.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightmapUv {
+    /// The atlas's size in texels (the lightmap to bake at).
+    pub width: u32,
+    pub height: u32,
+    /// The share of the atlas's texels the charts cover.
+    pub utilisation: f32,
+    pub charts: u32,
+    /// For each primitive (in [`crate::io::gltf::read_primitives`] order), one UV1 per entry
+    /// of its index list, in `[0, 1]²` with v down.
+    pub corners: Vec<Vec<Vec2>>,
+}
+
+/// Whether the model's own lightmap coordinates are used: every primitive has `TEXCOORD_1`.
+pub fn brings_uv1(prims: &[Primitive]) -> bool {
+    !prims.is_empty()
+        && prims
+            .iter()
+            .all(|p| p.mesh.uv1.len() == p.mesh.positions.len())
+}
+
+/// Unwraps the primitives of a model placed at `scale` into one atlas at `texels_per_metre`.
+/// Progress runs from 0 to 1; a cancel stops it with an error.
+pub fn unwrap(
+    prims: &[Primitive],
+    scale: f32,
+    texels_per_metre: f64,
+    progress: &Progress,
+) -> Result<LightmapUv, String> {
+    // Charts are flattened in the model's frame so that node scales count, and sized in
+    // metres of the scene through `scale`.
+    let positions: Vec<Vec<[f32; 3]>> = prims
+        .iter()
+        .map(|p| {
+            p.mesh
+                .positions
+                .iter()
+                .map(|v| p.world.transform_point3(*v).to_array())
+                .collect()
+        })
+        .collect();
+    let inputs: Vec<uvunwrap::MeshInput> = prims
+        .iter()
+        .zip(&positions)
+        .map(|(p, pos)| uvunwrap::MeshInput {
+            scale,
+            ..uvunwrap::MeshInput::new(pos, &p.mesh.indices)
+        })
+        .collect();
+    let run = |density| {
+        let options = uvunwrap::Options {
+            density,
+            padding: PADDING_TEXELS,
+            max_chart_size: MAX_CHART_TEXELS,
+            ..uvunwrap::Options::default()
+        };
+        uvunwrap::generate_with_progress(&inputs, &options, |p| {
+            let (stage, share) = match p.stage {
+                uvunwrap::Stage::Segmenting => (0.0, 0.2),
+                uvunwrap::Stage::Parameterizing => (0.2, 0.5),
+                uvunwrap::Stage::Packing => (0.7, 0.0),
+                _ => (0.9, 0.1),
+            };
+            let within = p
+                .total
+                .map_or(0.0, |t| p.done as f32 / t.max(1) as f32)
+                .min(1.0);
+            progress.set(stage + share * within);
+            !progress.is_cancelled()
+        })
+        .map_err(|e| match e {
+            uvunwrap::Error::Cancelled => "the unwrap was cancelled".to_owned(),
+            e => format!("cannot unwrap the model's lightmap coordinates: {e}"),
+        })
+    };
+    let max = super::scene_bake::MAX_SIDE;
+    let mut atlas = run(uvunwrap::Density::Fixed {
+        texels_per_unit: texels_per_metre as f32,
+        page_size: None,
+    })?;
+    if atlas.width > max || atlas.height > max {
+        atlas = run(uvunwrap::Density::Auto { page_size: max })?;
+    }
+    if atlas.page_count > 1 {
+        return Err(format!(
+            "the model's lightmap charts need {} atlases of {max}² texels; Cupola bakes one",
+            atlas.page_count
+        ));
+    }
+    let corners = atlas
+        .meshes
+        .iter()
+        .map(|m| {
+            m.indices
+                .iter()
+                .map(|&i| Vec2::from(m.vertices[i as usize].uv))
+                .collect()
+        })
+        .collect();
+    progress.set(1.0);
+    Ok(LightmapUv {
+        width: atlas.width,
+        height: atlas.height,
+        utilisation: atlas.utilization,
+        charts: atlas.chart_count,
+        corners,
+    })
+}
+
+/// `mesh` with `uv1` set from one coordinate per entry of its index list: a vertex whose
+/// corners have different coordinates (a chart's seam) is split, the copies keeping its
+/// position, normal and `uv0`. `None` when `corners` does not match the index list.
+pub fn with_corner_uv1(mesh: &Mesh, corners: &[Vec2]) -> Option<Mesh> {
+    let (sources, indices) = corner_vertices(&mesh.indices, corners)?;
+    fn pick<T: Copy>(v: &[T], sources: &[u32], n: usize) -> Vec<T> {
+        if v.len() == n {
+            sources.iter().map(|&s| v[s as usize]).collect()
+        } else {
+            Vec::new()
+        }
+    }
+    let n = mesh.positions.len();
+    let mut out = Mesh {
+        positions: pick(&mesh.positions, &sources, n),
+        normals: pick(&mesh.normals, &sources, n),
+        uv0: pick(&mesh.uv0, &sources, n),
+        uv1: vec![Vec2::ZERO; sources.len()],
+        indices,
+    };
+    for (k, &i) in out.indices.iter().enumerate() {
+        out.uv1[i as usize] = corners[k];
+    }
+    Some(out)
+}
+
+/// The vertices of a mesh whose corners carry `corners`: for each new vertex the old one it
+/// copies, and the new index list. One new vertex per distinct (old vertex, coordinate).
+pub fn corner_vertices(indices: &[u32], corners: &[Vec2]) -> Option<(Vec<u32>, Vec<u32>)> {
+    if corners.len() != indices.len() {
+        return None;
+    }
+    let mut made: HashMap<(u32, [u32; 2]), u32> = HashMap::with_capacity(indices.len());
+    let mut sources = Vec::new();
+    let out = indices
+        .iter()
+        .zip(corners)
+        .map(|(&i, uv)| {
+            let key = (i, [uv.x.to_bits(), uv.y.to_bits()]);
+            *made.entry(key).or_insert_with(|| {
+                sources.push(i);
+                sources.len() as u32 - 1
+            })
+        })
+        .collect();
+    Some((sources, out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn a_seam_splits_the_vertices_on_it_and_no_other() {
+        // Two triangles sharing the edge 1–2, each on a chart of its own.
+        let mesh = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)],
+            normals: vec![Vec3::Z; 4],
+            uv0: vec![Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE],
+            uv1: Vec::new(),
+            indices: vec![0, 1, 2, 2, 1, 3],
+        };
+        let (a, b) = (Vec2::splat(0.1), Vec2::splat(0.6));
+        let corners = [
+            a,
+            a + Vec2::X * 0.1,
+            a + Vec2::Y * 0.1,
+            b,
+            b + Vec2::X * 0.1,
+            b + Vec2::Y * 0.1,
+        ];
+        let out = with_corner_uv1(&mesh, &corners).unwrap();
+        assert_eq!(out.positions.len(), 6);
+        for (k, &i) in out.indices.iter().enumerate() {
+            let was = mesh.indices[k] as usize;
+            assert_eq!(out.uv1[i as usize], corners[k]);
+            assert_eq!(out.positions[i as usize], mesh.positions[was]);
+            assert_eq!(out.uv0[i as usize], mesh.uv0[was]);
+        }
+        // The same coordinate on both sides of the edge: no split.
+        let joined = [a, b, a + Vec2::Y, a + Vec2::Y, b, Vec2::ONE * 0.9];
+        assert_eq!(with_corner_uv1(&mesh, &joined).unwrap().positions.len(), 4);
+        assert!(with_corner_uv1(&mesh, &corners[..3]).is_none());
+    }
+}
