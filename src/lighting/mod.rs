@@ -107,7 +107,11 @@ pub struct BakedLighting {
     pub baked_models: usize,
     /// The choice whose light the images hold.
     applied: Option<(usize, bool)>,
+    /// Each model's unwrap, when it brings no lightmap coordinates (made with its image).
+    unwraps: Vec<Option<std::sync::Arc<ModelUnwrapResult>>>,
 }
+
+type ModelUnwrapResult = Result<Option<unwrap::ModelUnwrap>, String>;
 
 /// The bake under way, and how the last one ended.
 #[derive(Resource, Default)]
@@ -203,29 +207,52 @@ pub fn lightmap_image(map: &CoreLightmap) -> Image {
 }
 
 /// The lightmap image of each model, made when the scene opens, at the size of any of its
-/// baked presets (all are baked at the scene's resolution); `None` for a model none is baked
-/// for. It starts black: real-time light.
-fn make_images(scene: &CurrentScene, images: &mut Assets<Image>) -> Vec<Option<Handle<Image>>> {
+/// baked presets (all are baked at the scene's resolution), or, for a model none is baked for
+/// yet, at the size a bake will give it, so that a first bake shows without reopening the
+/// scene; `None` for a model that cannot be baked. It starts black: real-time light. The
+/// unwraps made on the way are kept for the meshes.
+fn make_images(scene: &CurrentScene, lighting: &mut BakedLighting, images: &mut Assets<Image>) {
+    lighting.images.clear();
+    lighting.unwraps.clear();
+    lighting.applied = None;
     let Some(l) = &scene.0.lighting else {
-        return Vec::new();
+        return;
     };
-    scene
-        .0
-        .models
-        .iter()
-        .map(|m| {
-            let size = l.presets.iter().find_map(|p| {
-                let path = l.lightmap_path(&scene.0.base_dir, p, &m.path);
-                cupola_core::lighting::files::lightmap_size(&path).ok()
-            })?;
+    for (mi, m) in scene.0.models.iter().enumerate() {
+        let baked = l.presets.iter().find_map(|p| {
+            let path = l.lightmap_path(&scene.0.base_dir, p, &m.path);
+            cupola_core::lighting::files::lightmap_size(&path).ok()
+        });
+        let mut unwrapped = None;
+        let size = baked.or_else(|| match unwrap::unwrap_model(&scene.0, mi) {
+            Ok(Some(u)) => {
+                let size = (u.uv.width, u.uv.height);
+                unwrapped = Some(std::sync::Arc::new(Ok(Some(u))));
+                Some(size)
+            }
+            Ok(None) => cupola_core::lighting::scene_bake::lightmapped_model(
+                &scene.0,
+                m,
+                l.texels_per_metre,
+                &Progress::default(),
+            )
+            .ok()
+            .map(|lm| lm.size),
+            Err(e) => {
+                unwrapped = Some(std::sync::Arc::new(Err(e)));
+                None
+            }
+        });
+        lighting.unwraps.push(unwrapped);
+        lighting.images.push(size.map(|size| {
             let black = CoreLightmap {
                 width: size.0,
                 height: size.1,
                 texels: vec![Vec3::ZERO; (size.0 * size.1) as usize],
             };
-            Some(images.add(lightmap_image(&black)))
-        })
-        .collect()
+            images.add(lightmap_image(&black))
+        }));
+    }
 }
 
 /// Gives every mesh of a model instance the model's lightmap, as it appears: before Bevy
@@ -250,8 +277,7 @@ fn light_new_instance(
         return;
     };
     if lighting.images.len() != scene.0.models.len() {
-        lighting.images = make_images(&scene, &mut images);
-        lighting.applied = None;
+        make_images(&scene, &mut lighting, &mut images);
     }
     let Some(Some(image)) = lighting.images.get(model.index).cloned() else {
         return;
@@ -261,7 +287,7 @@ fn light_new_instance(
         uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
         bicubic_sampling: true,
     };
-    let mut unwrapped: Option<Result<Option<unwrap::ModelUnwrap>, String>> = None;
+    let mut unwrapped = lighting.unwraps.get(model.index).cloned().flatten();
     let mut left = 0;
     for e in children.iter_descendants(ready.entity) {
         let Ok((mesh, parent)) = surfaces.get(e) else {
@@ -274,8 +300,10 @@ fn light_new_instance(
             commands.entity(e).insert(lightmap.clone());
             continue;
         }
-        let model_uv = unwrapped.get_or_insert_with(|| unwrap::unwrap_model(&scene.0, model.index));
-        let Ok(Some(model_uv)) = model_uv else {
+        let model_uv = unwrapped.get_or_insert_with(|| {
+            std::sync::Arc::new(unwrap::unwrap_model(&scene.0, model.index))
+        });
+        let Ok(Some(model_uv)) = model_uv.as_ref() else {
             continue;
         };
         let key = parent
@@ -296,7 +324,7 @@ fn light_new_instance(
             .entity(e)
             .insert((Mesh3d(meshes.add(made)), lightmap.clone()));
     }
-    match unwrapped {
+    match unwrapped.as_deref() {
         Some(Err(e)) => lighting.message = Some(format!("real-time light only: {e}")),
         _ if left > 0 => {
             lighting.message = Some(format!(
@@ -317,8 +345,7 @@ fn swap_lightmaps(
 ) {
     let Some(scene) = scene else { return };
     if scene.is_changed() {
-        lighting.images = make_images(&scene, &mut images);
-        lighting.applied = None;
+        make_images(&scene, &mut lighting, &mut images);
     }
     let Some(choice) = lighting.choice else {
         return;

@@ -25,6 +25,7 @@ use std::collections::HashMap;
 pub type PrimitiveKey = (String, usize, usize);
 
 /// The unwrap of one model of the scene, by primitive.
+#[derive(Debug)]
 pub struct ModelUnwrap {
     pub uv: LightmapUv,
     /// The primitive's index in [`LightmapUv::corners`]; keys met twice are left out.

@@ -193,14 +193,11 @@ fn l_steps_through_the_presets_and_shift_l_turns_to_real_time() {
     assert_eq!(choice(&app), Some((0, false)));
 }
 
-#[test]
-fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap() {
-    use bevy::asset::{AssetPlugin, UnapprovedPathMode};
-    use bevy::mesh::{Indices, VertexAttributeValues};
-    use cupola_core::io::gltf::{Document, Material, Node, read_primitives, write_glb};
-    let dir = super::temp_dir("unwrap-app");
-    // The hall as a user's model might come: no TEXCOORD_1, and half its nodes without
-    // normals too (Bevy then gives each triangle its own vertices).
+/// A scene in `dir` whose one model is the hall as a user's model might come: no
+/// TEXCOORD_1, and half its nodes without normals too (Bevy then gives each triangle its own
+/// vertices); its lightmaps go to `dir`, none baked yet.
+fn plain_hall_scene(dir: &std::path::Path) -> cupola_core::io::scene::SceneDef {
+    use cupola_core::io::gltf::{Document, Material, Node, write_glb};
     let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
     let nodes: Vec<Node> = hall
         .iter()
@@ -230,38 +227,22 @@ fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap()
         )],
         images: Vec::new(),
     };
-    let model = dir.path().join("plain.glb");
+    let model = dir.join("plain.glb");
     std::fs::write(&model, write_glb(&doc)).unwrap();
     let text = std::fs::read_to_string(root().join("scenes/neoria.ron"))
         .unwrap()
         .replace("../assets/neoria/hall.glb", &model.display().to_string())
-        .replace(
-            "../assets/neoria/lightmaps",
-            &dir.path().display().to_string(),
-        )
+        .replace("../assets/neoria/lightmaps", &dir.display().to_string())
         .replace("\"../", &format!("\"{}/", root().display()));
-    let scene_path = dir.path().join("plain.ron");
+    let scene_path = dir.join("plain.ron");
     std::fs::write(&scene_path, text).unwrap();
-    let scene = cupola_core::io::scene::load(&scene_path).unwrap();
-    // What `cupola bake` unwraps, and lightmaps of its size for every preset.
-    let prims = read_primitives(&model).unwrap();
-    let lighting = scene.lighting.clone().unwrap();
-    let uv = cupola_core::lighting::unwrap::unwrap(
-        &prims,
-        1.0,
-        lighting.texels_per_metre,
-        &cupola_core::progress::Progress::default(),
-    )
-    .unwrap();
-    for p in &lighting.presets {
-        let map = cupola_core::lighting::bake::Lightmap {
-            width: uv.width,
-            height: uv.height,
-            texels: vec![Vec3::new(2000.0, 1800.0, 1500.0); (uv.width * uv.height) as usize],
-        };
-        let path = lighting.lightmap_path(&scene.base_dir, p, &scene.models[0].path);
-        cupola_core::lighting::files::write_lightmap(&path, &map).unwrap();
-    }
+    cupola_core::io::scene::load(&scene_path).unwrap()
+}
+
+/// The scene and lighting plugins over Bevy's own glTF loader, headless, once the scene's
+/// models have appeared.
+fn gltf_app(scene: cupola_core::io::scene::SceneDef) -> App {
+    use bevy::asset::{AssetPlugin, UnapprovedPathMode};
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -297,20 +278,60 @@ fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap()
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     app.update();
-    assert_eq!(app.world().resource::<BakedLighting>().message, None);
-    // Every primitive Bevy drew has the unwrap's coordinates at each corner, and the lightmap.
+    app
+}
+
+/// Every surface Bevy drew: its mesh, its node's name, and its lightmap's image.
+fn drawn(app: &mut App) -> Vec<(Handle<Mesh>, String, Option<Handle<Image>>)> {
     let mut q = app
         .world_mut()
         .query::<(&Mesh3d, &ChildOf, Option<&Lightmap>)>();
     let found: Vec<_> = q
         .iter(app.world())
-        .map(|(m, p, l)| (m.0.clone(), p.parent(), l.is_some()))
+        .map(|(m, p, l)| (m.0.clone(), p.parent(), l.map(|l| l.image.clone())))
         .collect();
+    found
+        .into_iter()
+        .map(|(m, p, l)| {
+            let node = app.world().get::<Name>(p).unwrap().as_str().to_owned();
+            (m, node, l)
+        })
+        .collect()
+}
+
+#[test]
+fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap() {
+    use bevy::mesh::{Indices, VertexAttributeValues};
+    let dir = super::temp_dir("unwrap-app");
+    let scene = plain_hall_scene(dir.path());
+    // What `cupola bake` unwraps, and lightmaps of its size for every preset.
+    let model = scene.resolve(&scene.models[0].path);
+    let prims = cupola_core::io::gltf::read_primitives(&model).unwrap();
+    let lighting = scene.lighting.clone().unwrap();
+    let uv = cupola_core::lighting::unwrap::unwrap(
+        &prims,
+        1.0,
+        lighting.texels_per_metre,
+        &cupola_core::progress::Progress::default(),
+    )
+    .unwrap();
+    for p in &lighting.presets {
+        let map = cupola_core::lighting::bake::Lightmap {
+            width: uv.width,
+            height: uv.height,
+            texels: vec![Vec3::new(2000.0, 1800.0, 1500.0); (uv.width * uv.height) as usize],
+        };
+        let path = lighting.lightmap_path(&scene.base_dir, p, &scene.models[0].path);
+        cupola_core::lighting::files::write_lightmap(&path, &map).unwrap();
+    }
+    let mut app = gltf_app(scene);
+    assert_eq!(app.world().resource::<BakedLighting>().message, None);
+    // Every primitive Bevy drew has the unwrap's coordinates at each corner, and the lightmap.
+    let found = drawn(&mut app);
     assert_eq!(found.len(), prims.len(), "one entity per primitive");
     let meshes = app.world().resource::<Assets<Mesh>>();
-    for (handle, parent, lit) in found {
-        let node = app.world().get::<Name>(parent).unwrap().as_str().to_owned();
-        assert!(lit, "`{node}` has no lightmap");
+    for (handle, node, lightmap) in found {
+        assert!(lightmap.is_some(), "`{node}` has no lightmap");
         let i = prims.iter().position(|p| p.entity_name() == node).unwrap();
         let mesh = meshes.get(&handle).unwrap();
         let Some(VertexAttributeValues::Float32x2(uv1)) = mesh.attribute(Mesh::ATTRIBUTE_UV_1)
@@ -337,5 +358,70 @@ fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap()
                 file.positions[file.indices[k] as usize]
             );
         }
+    }
+}
+
+#[test]
+fn the_first_bake_of_a_scene_shows_without_reopening_it() {
+    let dir = super::temp_dir("first-bake");
+    let mut app = gltf_app(plain_hall_scene(dir.path()));
+    // Nothing baked yet: every surface already has its (black) lightmap, and the user is told.
+    let before = drawn(&mut app);
+    assert!(
+        before.iter().all(|(_, _, l)| l.is_some()),
+        "a surface without lightmap"
+    );
+    let message = app.world().resource::<BakedLighting>().message.clone();
+    assert!(
+        message
+            .as_deref()
+            .is_some_and(|m| m.contains("not baked yet")),
+        "{message:?}"
+    );
+    assert_eq!(app.world().resource::<BakedLighting>().baked_models, 0);
+    // A quick bake of the preset shown, in the background.
+    app.world_mut().write_message(cupola::lighting::RunBake {
+        preset: 0,
+        options: cupola_core::lighting::bake::BakeOptions {
+            samples: 4,
+            bounces: 0,
+            sun_samples: 1,
+            ..cupola_core::lighting::bake::BakeOptions::draft()
+        },
+    });
+    let mut frames = 0;
+    loop {
+        app.update();
+        let status = app
+            .world()
+            .resource::<cupola::lighting::Bakes>()
+            .status
+            .clone();
+        match status {
+            cupola::tasks::RunStatus::Done => break,
+            cupola::tasks::RunStatus::Failed(e) => panic!("the bake failed: {e}"),
+            _ => {}
+        }
+        frames += 1;
+        assert!(frames < 20_000, "the bake never ended");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    app.update();
+    app.update();
+    let lighting = app.world().resource::<BakedLighting>();
+    assert_eq!(lighting.message, None);
+    assert_eq!(lighting.baked_models, 1);
+    // The same images, now holding light, on the same surfaces.
+    let after = drawn(&mut app);
+    let images = app.world().resource::<Assets<Image>>();
+    for ((_, node, was), (_, _, now)) in before.iter().zip(&after) {
+        assert_eq!(was, now, "`{node}` has another lightmap");
+        let data = images
+            .get(now.as_ref().unwrap())
+            .unwrap()
+            .data
+            .as_ref()
+            .unwrap();
+        assert!(data.iter().any(|&b| b != 0), "`{node}`: a black lightmap");
     }
 }
