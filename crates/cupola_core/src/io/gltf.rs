@@ -542,15 +542,23 @@ fn texture_of(
         .map_err(|e| format!("the texture of node `{node}` is not an image Cupola can read: {e}"))
 }
 
-/// The diffuse colour of each node's surface, linear RGB: its material's base colour
-/// factor times the mean colour of its base-colour texture (when it has one), by node name.
-/// What the baker bounces light with.
-pub fn surface_colours(
+/// A node's surface as the baker bounces light off it: its material's base colour factor
+/// (linear RGB) and its base-colour texture (sRGB, decoded once for every node that shares
+/// it), if it has one.
+#[derive(Clone, Debug)]
+pub struct SurfaceMaterial {
+    pub base_colour: [f32; 3],
+    pub texture: Option<std::sync::Arc<image::RgbImage>>,
+}
+
+/// The material of each node's surface, by node name (its first primitive's).
+pub fn surface_materials(
     path: &Path,
-) -> Result<std::collections::BTreeMap<String, [f32; 3]>, String> {
+) -> Result<std::collections::BTreeMap<String, SurfaceMaterial>, String> {
     let gltf = open(path)?;
     let mut out = std::collections::BTreeMap::new();
-    let mut means: std::collections::BTreeMap<usize, [f32; 3]> = std::collections::BTreeMap::new();
+    let mut decoded: std::collections::BTreeMap<usize, Option<std::sync::Arc<image::RgbImage>>> =
+        std::collections::BTreeMap::new();
     for node in gltf.nodes() {
         let (Some(name), Some(mesh)) = (node.name(), node.mesh()) else {
             continue;
@@ -560,43 +568,27 @@ pub fn surface_colours(
         };
         let pbr = prim.material().pbr_metallic_roughness();
         let f = pbr.base_color_factor();
-        let mut colour = [f[0], f[1], f[2]];
-        if let Some(t) = pbr.base_color_texture() {
-            let key = t.texture().source().index();
-            let mean = match means.get(&key) {
-                Some(m) => *m,
-                None => {
-                    let m =
-                        texture_of(&gltf, path, name)?.map_or([1.0; 3], |img| mean_linear(&img));
-                    means.insert(key, m);
-                    m
+        let texture = match pbr.base_color_texture() {
+            None => None,
+            Some(t) => {
+                let key = t.texture().source().index();
+                match decoded.entry(key) {
+                    std::collections::btree_map::Entry::Occupied(e) => e.get().clone(),
+                    std::collections::btree_map::Entry::Vacant(e) => e
+                        .insert(texture_of(&gltf, path, name)?.map(std::sync::Arc::new))
+                        .clone(),
                 }
-            };
-            colour = [
-                colour[0] * mean[0],
-                colour[1] * mean[1],
-                colour[2] * mean[2],
-            ];
-        }
-        out.insert(name.to_owned(), colour.map(|c| c.clamp(0.0, 1.0)));
+            }
+        };
+        out.insert(
+            name.to_owned(),
+            SurfaceMaterial {
+                base_colour: [f[0], f[1], f[2]].map(|c| c.clamp(0.0, 1.0)),
+                texture,
+            },
+        );
     }
     Ok(out)
-}
-
-/// The mean of an sRGB image in linear light (every fourth pixel each way).
-fn mean_linear(img: &image::RgbImage) -> [f32; 3] {
-    let mut sum = [0.0f64; 3];
-    let mut n = 0u64;
-    for y in (0..img.height()).step_by(4) {
-        for x in (0..img.width()).step_by(4) {
-            let p = img.get_pixel(x, y).0;
-            for c in 0..3 {
-                sum[c] += crate::raster::mips::srgb_to_linear(p[c] as f32 / 255.0) as f64;
-            }
-            n += 1;
-        }
-    }
-    sum.map(|s| (s / n.max(1) as f64) as f32)
 }
 
 #[cfg(test)]

@@ -25,8 +25,10 @@
 //! dilated into the empty texels round it ([`dilate`]), so filtering across a chart's edge
 //! never reads black.
 //!
-//! Limits: surfaces are Lambertian, each mesh of one albedo (its base colour, times its
-//! texture's mean colour when it has one); no participating media.
+//! Each surface reflects with its base colour times its texture at the point a path meets
+//! it ([`Surface::albedo_at`]), so a fresco's colours tint the light it bounces.
+//!
+//! Limits: surfaces are Lambertian; no participating media.
 
 use super::sky::Sky;
 use super::texels::TexelMap;
@@ -37,12 +39,14 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 /// How a mesh reflects and emits light.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Surface {
-    /// Diffuse reflectance per channel, linear, 0–1.
+    /// Diffuse reflectance per channel, linear, 0–1: the base colour, times the texture at
+    /// the point when there is one.
     pub albedo: Vec3,
     /// Emitted radiance, cd/m².
     pub emission: Vec3,
+    pub texture: Option<AlbedoTexture>,
 }
 
 impl Default for Surface {
@@ -50,7 +54,98 @@ impl Default for Surface {
         Surface {
             albedo: Vec3::splat(0.5),
             emission: Vec3::ZERO,
+            texture: None,
         }
+    }
+}
+
+impl Surface {
+    /// A surface of one colour that emits nothing.
+    pub fn of(albedo: Vec3) -> Surface {
+        Surface {
+            albedo,
+            ..Surface::default()
+        }
+    }
+
+    /// The reflectance at barycentric `(u, v)` of triangle `triangle`.
+    pub fn albedo_at(&self, triangle: u32, u: f32, v: f32) -> Vec3 {
+        match &self.texture {
+            Some(t) => self.albedo * t.at(triangle, u, v),
+            None => self.albedo,
+        }
+    }
+}
+
+/// A base-colour texture as reflectance over a mesh: the image in linear light, and the
+/// texture coordinates of each triangle's corners. Sampled at the nearest texel, repeating
+/// (the bounce's many paths average it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlbedoTexture {
+    pub image: std::sync::Arc<LinearImage>,
+    /// `TEXCOORD_0` of the mesh's triangle corners, three a triangle.
+    pub corners: Vec<Vec2>,
+}
+
+/// An image in linear RGB, row by row from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearImage {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Vec<Vec3>,
+}
+
+impl LinearImage {
+    /// An sRGB image in linear light.
+    pub fn from_srgb(img: &image::RgbImage) -> LinearImage {
+        let table: Vec<f32> = (0..=255)
+            .map(|c| crate::raster::mips::srgb_to_linear(c as f32 / 255.0))
+            .collect();
+        LinearImage {
+            width: img.width(),
+            height: img.height(),
+            texels: img
+                .pixels()
+                .map(|p| {
+                    Vec3::new(
+                        table[p[0] as usize],
+                        table[p[1] as usize],
+                        table[p[2] as usize],
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+impl AlbedoTexture {
+    /// The texture for a mesh with `TEXCOORD_0` (`None` without).
+    pub fn new(
+        image: std::sync::Arc<LinearImage>,
+        mesh: &crate::geometry::mesh::Mesh,
+    ) -> Option<Self> {
+        if mesh.uv0.len() != mesh.positions.len() || image.texels.is_empty() {
+            return None;
+        }
+        let corners = mesh.indices.iter().map(|&i| mesh.uv0[i as usize]).collect();
+        Some(AlbedoTexture { image, corners })
+    }
+
+    /// The texel under barycentric `(u, v)` of triangle `triangle` (white past the mesh).
+    pub fn at(&self, triangle: u32, u: f32, v: f32) -> Vec3 {
+        let k = 3 * triangle as usize;
+        let Some(c) = self.corners.get(k..k + 3) else {
+            return Vec3::ONE;
+        };
+        let uv = c[0] * (1.0 - u - v) + c[1] * u + c[2] * v;
+        let img = &*self.image;
+        let x = (uv.x - uv.x.floor()) * img.width as f32;
+        let y = (uv.y - uv.y.floor()) * img.height as f32;
+        let (x, y) = (
+            (x as u32).min(img.width - 1),
+            (y as u32).min(img.height - 1),
+        );
+        img.texels[(y * img.width + x) as usize]
     }
 }
 
@@ -360,11 +455,12 @@ impl Tracer<'_> {
             *back = true;
             return Vec3::ZERO;
         }
-        let surface = self
-            .surfaces
-            .get(hit.mesh as usize)
-            .copied()
-            .unwrap_or_default();
+        const GREY: Surface = Surface {
+            albedo: Vec3::splat(0.5),
+            emission: Vec3::ZERO,
+            texture: None,
+        };
+        let surface = self.surfaces.get(hit.mesh as usize).unwrap_or(&GREY);
         let mut l = surface.emission;
         if depth >= self.options.bounces || surface.albedo.max_element() <= 0.0 {
             return l;
@@ -377,7 +473,7 @@ impl Tracer<'_> {
             Frame::new(n).to_world(cosine_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32())));
         let mut deeper = false;
         e += self.radiance(at, d, depth + 1, rng, rays, &mut deeper) * std::f32::consts::PI;
-        l += surface.albedo * e * std::f32::consts::FRAC_1_PI;
+        l += surface.albedo_at(hit.triangle, hit.u, hit.v) * e * std::f32::consts::FRAC_1_PI;
         l
     }
 }

@@ -3,7 +3,7 @@
 //! The light is cast by the fabric as it stands today (every node shown at start; the
 //! proposals a scene's hotspots hide do not shadow it). Every node of a model — proposals
 //! included — has texels in the model's atlas, so a proposal shown later is lit too. Each
-//! mesh bounces light with its own colour ([`crate::io::gltf::surface_colours`]). The
+//! mesh bounces light with its own colour and texture ([`crate::io::gltf::surface_materials`]). The
 //! atlas's resolution follows the scene's texels per metre on the walls
 //! ([`super::texels::atlas_metres`]); a model without lightmap coordinates is unwrapped
 //! first, at that density ([`lightmapped_model`]).
@@ -11,7 +11,7 @@
 //! Limits: a proposal does not change the light round it (the floor under a rebuilt crown
 //! keeps the sun that falls through today's gap).
 
-use super::bake::{BakeOptions, BakeStats, Lightmap, Surface, bake};
+use super::bake::{AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, Surface, bake};
 use super::presets::LightingPreset;
 use super::texels::{TexelMap, atlas_metres, rasterize};
 use super::unwrap::{LightmapUv, brings_uv1, unwrap, with_corner_uv1};
@@ -62,10 +62,12 @@ pub fn bake_scene(
     let mut models: Vec<Vec<(Mesh, Surface)>> = Vec::new();
     let mut sizes = Vec::new();
     let mut occluders: Vec<(usize, usize)> = Vec::new();
+    // Each texture in linear light once, for every surface it paints.
+    let mut linear: Vec<(*const image::RgbImage, std::sync::Arc<LinearImage>)> = Vec::new();
     let n = scene.models.len() as f32;
     for (mi, m) in scene.models.iter().enumerate() {
         let path = scene.resolve(&m.path);
-        let colours = crate::io::gltf::surface_colours(&path)
+        let materials = crate::io::gltf::surface_materials(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         // Unwrapping takes the first tenth of a model's share of the progress.
         let lo = mi as f32 / n;
@@ -75,22 +77,36 @@ pub fn bake_scene(
         sizes.push((model.size, model.unwrapped.map(|u| u.charts)));
         let mut meshes = Vec::new();
         for named in model.meshes {
-            let albedo = colours.get(&named.name).copied().unwrap_or([0.5; 3]);
+            let surface = match materials.get(&named.name) {
+                None => Surface::of(Vec3::splat(0.5)),
+                Some(m) => Surface {
+                    texture: m.texture.as_ref().and_then(|t| {
+                        let key = std::sync::Arc::as_ptr(t);
+                        let image = match linear.iter().find(|(k, _)| *k == key) {
+                            Some((_, image)) => image.clone(),
+                            None => {
+                                let image = std::sync::Arc::new(LinearImage::from_srgb(t));
+                                linear.push((key, image.clone()));
+                                image
+                            }
+                        };
+                        AlbedoTexture::new(image, &named.mesh)
+                    }),
+                    ..Surface::of(Vec3::from(m.base_colour))
+                },
+            };
             if !hidden.contains(&named.name) {
                 occluders.push((mi, meshes.len()));
             }
-            meshes.push((
-                named.mesh,
-                Surface {
-                    albedo: Vec3::from(albedo),
-                    emission: Vec3::ZERO,
-                },
-            ));
+            meshes.push((named.mesh, surface));
         }
         models.push(meshes);
     }
     let world: Vec<&Mesh> = occluders.iter().map(|&(m, i)| &models[m][i].0).collect();
-    let surfaces: Vec<Surface> = occluders.iter().map(|&(m, i)| models[m][i].1).collect();
+    let surfaces: Vec<Surface> = occluders
+        .iter()
+        .map(|&(m, i)| models[m][i].1.clone())
+        .collect();
     let bvh = Bvh::build(&world);
     let mut out = Vec::new();
     for (mi, meshes) in models.iter().enumerate() {

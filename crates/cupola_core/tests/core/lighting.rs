@@ -142,6 +142,7 @@ fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
         let surface = Surface {
             albedo: Vec3::splat(albedo),
             emission: Vec3::ONE,
+            texture: None,
         };
         let lm = run(
             &[&sphere],
@@ -188,10 +189,7 @@ fn a_texel_under_a_roof_is_in_shadow_and_one_beside_it_is_lit() {
     let mut roof = square(Vec3::new(0.0, 2.0, 0.0), 8.0, (Vec2::ZERO, Vec2::ZERO));
     flip(&mut roof);
     let map = rasterize(&[&ground], 16, 16);
-    let black = Surface {
-        albedo: Vec3::ZERO,
-        emission: Vec3::ZERO,
-    };
+    let black = Surface::of(Vec3::ZERO);
     let lights = Lights {
         sun: Some(sun_at(90.0, 1000.0)),
         ..Default::default()
@@ -355,7 +353,7 @@ fn a_bake_depends_on_its_seed_only_not_on_the_threads() {
     let courtyard = |o: &BakeOptions| {
         run(
             &[&ground, &wall],
-            &[Surface::default(); 2],
+            &[Surface::default(), Surface::default()],
             &map,
             &lights,
             o,
@@ -413,7 +411,7 @@ fn a_wall_s_foot_keeps_the_light_of_its_own_side() {
     let bvh = Bvh::build(&[&ground, &outer, &inner, &top]);
     let (lm, stats) = bake(
         &bvh,
-        &[Surface::default(); 4],
+        &vec![Surface::default(); 4],
         &map,
         &lights,
         &o,
@@ -457,4 +455,50 @@ fn the_bundled_hall_s_lightmap_atlas_uses_four_fifths_of_its_texels() {
     )
     .unwrap();
     assert_eq!((lm.width, lm.height), (side, side));
+}
+
+#[test]
+fn bounced_light_takes_the_colour_of_the_texture_where_it_bounces() {
+    use cupola_core::lighting::bake::{AlbedoTexture, LinearImage};
+    // A floor under a ceiling painted red on its west half and blue on its east, a lamp
+    // between them.
+    let floor = square(Vec3::ZERO, 4.0, (Vec2::ZERO, Vec2::ONE));
+    let mut ceiling = square(Vec3::new(0.0, 1.0, 0.0), 4.0, (Vec2::ZERO, Vec2::ZERO));
+    ceiling.uv0 = vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
+    flip(&mut ceiling);
+    let paint = std::sync::Arc::new(LinearImage {
+        width: 2,
+        height: 1,
+        texels: vec![Vec3::new(0.9, 0.05, 0.05), Vec3::new(0.05, 0.05, 0.9)],
+    });
+    let painted = Surface {
+        texture: AlbedoTexture::new(paint, &ceiling),
+        ..Surface::of(Vec3::ONE)
+    };
+    let map = rasterize(&[&floor], 8, 8);
+    let lamp = Lights {
+        points: vec![PointLight {
+            position: Vec3::new(0.0, 0.5, 0.0),
+            intensity: Vec3::splat(100.0),
+            spot: None,
+        }],
+        ..Default::default()
+    };
+    let lm = run(
+        &[&floor, &ceiling],
+        &[Surface::of(Vec3::ZERO), painted],
+        &map,
+        &lamp,
+        &options(512, 1),
+    );
+    // Red over blue on the floor's west (x < 0, the first columns) and east.
+    let ratio = |x: usize| {
+        let e = lm.texels[3 * 8 + x] + lm.texels[4 * 8 + x];
+        e.x / e.z
+    };
+    let (west, east) = (ratio(1), ratio(6));
+    assert!(
+        west > 1.2 && east < 1.0 / 1.2,
+        "red / blue: {west:.2} west, {east:.2} east"
+    );
 }
