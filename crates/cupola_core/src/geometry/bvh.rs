@@ -2,15 +2,18 @@
 //!
 //! Built top-down with the binned surface-area heuristic (Wald 2007, "On fast Construction
 //! of SAH-based Bounding Volume Hierarchies"): at each node the triangles' centroids are
-//! dropped into [`BINS`] bins along the widest axis and the split minimising
-//! `C = A_left·N_left + A_right·N_right` (areas of the child boxes) is taken, unless a leaf
-//! is cheaper. Queries use Möller–Trumbore ray/triangle tests (two-sided) and visit the nearer
+//! dropped into [`BINS`] bins along each axis and the split minimising
+//! `C = A_left·P_left + A_right·P_right` is taken (areas of the child boxes, `P` the packets
+//! of four triangles each side takes, as leaves test four at once), unless a leaf is
+//! cheaper. Queries use Möller–Trumbore ray/triangle tests (two-sided) and visit the nearer
 //! child first, so the closest hit prunes the rest of the tree. Rays ([`Bvh::cast`], and
 //! [`Bvh::occluded`], the any-hit query of shadow rays) go down the same tree folded four-wide
-//! (every other level opened), four boxes a SIMD slab test and four triangles a SIMD packet, with
-//! the same hits bit for bit as the two-way walk ([`Bvh::cast_binary`]). [`Bvh::closest_point`]
-//! answers the nearest point of the triangles to a point (deviation maps, distance to a ground
-//! truth).
+//! (every other level opened), four boxes a SIMD slab test and four triangles a SIMD packet,
+//! the ray splatted across the lanes once; the closest-hit walk keeps leaves on its stack
+//! with the nodes, nearest first, so a leaf behind a nearer hit is never tested. The packet
+//! test is the two-way walk's ([`Bvh::cast_binary`]) lane by lane, bit for bit.
+//! [`Bvh::closest_point`] answers the nearest point of the triangles to a point (deviation
+//! maps, distance to a ground truth).
 //!
 //! The BVH knows meshes only by index: a [`Hit`] names the mesh and its triangle, and the
 //! caller maps that back to an entity, a wall or a zone.
@@ -20,8 +23,15 @@ use glam::Vec3;
 
 const BINS: usize = 12;
 const MAX_LEAF: usize = 8;
-/// Cost of visiting a node relative to one triangle test.
-const TRAVERSAL_COST: f32 = 1.0;
+/// Cost of visiting a node relative to one test of a packet of triangles.
+const TRAVERSAL_COST: f32 = 0.5;
+/// Triangles a leaf tests at once ([`Tri4`]).
+const PACKET: usize = 4;
+
+/// The packets `n` triangles take: what a leaf costs to test, for the SAH.
+fn packets(n: usize) -> f32 {
+    n.div_ceil(PACKET) as f32
+}
 
 /// A ray with its direction's reciprocal precomputed for the slab test.
 #[derive(Clone, Copy, Debug)]
@@ -204,48 +214,57 @@ impl Bvh {
         if self.wide.is_empty() {
             return None;
         }
+        let lanes = Lanes::new(ray);
         let mut best_t = t_max;
         let mut best: Option<(usize, f32, f32)> = None;
-        let mut stack = [(0u32, 0f32); 96];
+        // (wide node, or first packet of a leaf; the leaf's packets, 0 for a node; entry).
+        let mut stack = [(0u32, 0u32, 0f32); 96];
         let mut sp = 1usize;
-        stack[0] = (0, t_min);
+        stack[0] = (0, 0, t_min);
         while sp > 0 {
             sp -= 1;
-            let (node, near) = stack[sp];
+            let (index, count, near) = stack[sp];
             if near > best_t {
                 continue;
             }
-            let n = &self.wide[node as usize];
-            let (hit, dist) = slab4(n, ray, t_min, best_t);
-            // The hit inner children, pushed farthest first so the nearest comes off first.
-            let mut inner = [(0u32, 0f32); 4];
-            let mut k = 0;
-            for c in 0..4 {
-                if !hit[c] {
-                    continue;
-                }
-                if n.count[c] > 0 {
-                    let first = n.first[c] as usize;
-                    for p in &self.packets[first..first + n.count[c] as usize] {
-                        let (bits, t, u, v) = intersect4(p, ray, t_min, best_t);
-                        // In lane order, as one triangle after another would.
-                        for l in 0..4 {
-                            if bits & (1 << l) != 0 && t[l] < best_t {
-                                best_t = t[l];
-                                best = Some((p.index[l] as usize, u[l], v[l]));
-                            }
+            if count > 0 {
+                let first = index as usize;
+                for p in &self.packets[first..first + count as usize] {
+                    let (bits, t, u, v) = intersect4(p, &lanes, t_min, best_t);
+                    // In lane order, as one triangle after another would.
+                    for l in 0..4 {
+                        if bits & (1 << l) != 0 && t[l] < best_t {
+                            best_t = t[l];
+                            best = Some((p.index[l] as usize, u[l], v[l]));
                         }
                     }
-                } else {
-                    inner[k] = (n.first[c], dist[c]);
+                }
+                continue;
+            }
+            let n = &self.wide[index as usize];
+            let (hit, dist) = slab4(n, &lanes, t_min, best_t);
+            let dist = dist.to_array();
+            // The children hit, leaves and nodes alike, pushed farthest first so that the
+            // nearest comes off first.
+            let mut kids = [(0u32, 0u32, 0f32); 4];
+            let mut k = 0;
+            for c in 0..4 {
+                if hit & (1 << c) != 0 {
+                    kids[k] = (n.first[c], n.count[c], dist[c]);
                     k += 1;
                 }
             }
-            let inner = &mut inner[..k];
-            inner.sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
-            for &(child, d) in inner.iter() {
-                if d <= best_t && sp < stack.len() {
-                    stack[sp] = (child, d);
+            // Insertion sort, farthest first (at most four).
+            for i in 1..k {
+                let mut j = i;
+                while j > 0 && kids[j - 1].2 < kids[j].2 {
+                    kids.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
+            for &kid in &kids[..k] {
+                if sp < stack.len() {
+                    stack[sp] = kid;
                     sp += 1;
                 }
             }
@@ -321,19 +340,20 @@ impl Bvh {
         if self.wide.is_empty() {
             return false;
         }
+        let lanes = Lanes::new(ray);
         let mut stack = [0u32; 96];
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
             let n = &self.wide[stack[sp] as usize];
-            let (hit, _) = slab4(n, ray, t_min, t_max);
-            for (c, _) in hit.iter().enumerate().filter(|(_, h)| **h) {
+            let (hit, _) = slab4(n, &lanes, t_min, t_max);
+            for c in (0..4).filter(|c| hit & (1 << c) != 0) {
                 if n.count[c] > 0 {
                     let first = n.first[c] as usize;
                     let packets = &self.packets[first..first + n.count[c] as usize];
                     if packets
                         .iter()
-                        .any(|p| intersect4(p, ray, t_min, t_max).0 != 0)
+                        .any(|p| intersect4(p, &lanes, t_min, t_max).0 != 0)
                     {
                         return true;
                     }
@@ -632,7 +652,8 @@ impl Split {
     }
 }
 
-/// The cheapest binned SAH split of `items`, or `None` when a leaf is cheaper.
+/// The cheapest binned SAH split of `items` over the three axes, or `None` when a leaf is
+/// cheaper. Leaves cost by the packets they test ([`packets`]).
 fn best_split(
     items: &[u32],
     boxes: &[Aabb],
@@ -642,72 +663,86 @@ fn best_split(
 ) -> Option<Split> {
     let cb = Aabb::from_points(items.iter().map(|&i| centroids[i as usize]));
     let extent = cb.size();
-    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+    let longest = if extent.x >= extent.y && extent.x >= extent.z {
         0
     } else if extent.y >= extent.z {
         1
     } else {
         2
     };
-    if extent[axis] <= 0.0 || !extent[axis].is_finite() {
-        // Every centroid coincides: split by count if the leaf would be too big.
-        return (count > MAX_LEAF).then_some(Split {
-            axis,
-            lo: cb.min[axis],
+    // Split by count, on the longest axis, when no binned split exists.
+    let by_count = || {
+        (count > MAX_LEAF).then_some(Split {
+            axis: longest,
+            lo: cb.min[longest],
             scale: 0.0,
             bin: BINS,
-        });
+        })
+    };
+    if extent[longest] <= 0.0 || !extent[longest].is_finite() {
+        // Every centroid coincides.
+        return by_count();
     }
-    let lo = cb.min[axis];
-    let scale = BINS as f32 / extent[axis];
-    let mut bin_box = [Aabb::EMPTY; BINS];
-    let mut bin_n = [0usize; BINS];
+    let scales = extent.to_array().map(|e| {
+        if e > 0.0 && e.is_finite() {
+            BINS as f32 / e
+        } else {
+            0.0
+        }
+    });
+    let mut bin_box = [[Aabb::EMPTY; BINS]; 3];
+    let mut bin_n = [[0usize; BINS]; 3];
     for &i in items {
-        let b = Split::bin_of(axis, lo, scale, centroids[i as usize]);
-        bin_box[b] = bin_box[b].union(boxes[i as usize]);
-        bin_n[b] += 1;
+        let c = centroids[i as usize];
+        let b = boxes[i as usize];
+        for axis in 0..3 {
+            let k = Split::bin_of(axis, cb.min[axis], scales[axis], c);
+            bin_box[axis][k] = bin_box[axis][k].union(b);
+            bin_n[axis][k] += 1;
+        }
     }
-    // Sweep from the right to get every suffix's area and count.
-    let mut right_area = [0.0f32; BINS];
-    let mut right_n = [0usize; BINS];
-    let (mut acc, mut accn) = (Aabb::EMPTY, 0);
-    for b in (1..BINS).rev() {
-        acc = acc.union(bin_box[b]);
-        accn += bin_n[b];
-        right_area[b] = acc.half_area();
-        right_n[b] = accn;
-    }
-    let (mut acc, mut accn) = (Aabb::EMPTY, 0);
-    let mut best = (f32::INFINITY, 0usize);
-    for b in 0..BINS - 1 {
-        acc = acc.union(bin_box[b]);
-        accn += bin_n[b];
-        if accn == 0 || right_n[b + 1] == 0 {
+    // (cost, axis, bin)
+    let mut best = (f32::INFINITY, longest, 0usize);
+    for axis in 0..3 {
+        if scales[axis] == 0.0 {
             continue;
         }
-        let cost = acc.half_area() * accn as f32 + right_area[b + 1] * right_n[b + 1] as f32;
-        if cost < best.0 {
-            best = (cost, b);
+        let (boxes, counts) = (&bin_box[axis], &bin_n[axis]);
+        // Sweep from the right to get every suffix's area and count.
+        let mut right_area = [0.0f32; BINS];
+        let mut right_n = [0usize; BINS];
+        let (mut acc, mut accn) = (Aabb::EMPTY, 0);
+        for b in (1..BINS).rev() {
+            acc = acc.union(boxes[b]);
+            accn += counts[b];
+            right_area[b] = acc.half_area();
+            right_n[b] = accn;
+        }
+        let (mut acc, mut accn) = (Aabb::EMPTY, 0);
+        for b in 0..BINS - 1 {
+            acc = acc.union(boxes[b]);
+            accn += counts[b];
+            if accn == 0 || right_n[b + 1] == 0 {
+                continue;
+            }
+            let cost =
+                acc.half_area() * packets(accn) + right_area[b + 1] * packets(right_n[b + 1]);
+            if cost < best.0 {
+                best = (cost, axis, b);
+            }
         }
     }
-    let leaf_cost = bounds.half_area() * count as f32;
+    let leaf_cost = bounds.half_area() * packets(count);
     let split_cost = TRAVERSAL_COST * bounds.half_area() + best.0;
     if best.0.is_finite() && (split_cost < leaf_cost || count > MAX_LEAF) {
         Some(Split {
-            axis,
-            lo,
-            scale,
-            bin: best.1,
-        })
-    } else if count > MAX_LEAF {
-        Some(Split {
-            axis,
-            lo,
-            scale: 0.0,
-            bin: BINS,
+            axis: best.1,
+            lo: cb.min[best.1],
+            scale: scales[best.1],
+            bin: best.2,
         })
     } else {
-        None
+        by_count()
     }
 }
 
@@ -723,28 +758,51 @@ fn partition(items: &mut [u32], left: impl Fn(u32) -> bool) -> usize {
     i
 }
 
-/// Entry distance of the ray into the box within `[t_min, t_max]`, if it enters.
-/// The slab test of a wide node's four boxes at once: which are hit within `[t_min, t_max]`,
-/// and where each is entered.
+/// A ray splatted across SIMD lanes once, for the wide tree's box and packet tests: its
+/// origin and direction, `origin / dir`, and which box face it enters first on each axis.
+struct Lanes {
+    origin: [glam::Vec4; 3],
+    dir: [glam::Vec4; 3],
+    inv: [glam::Vec4; 3],
+    origin_inv: [glam::Vec4; 3],
+    /// The axes on which the ray runs towards lower values (it enters at a box's maximum).
+    negative: [bool; 3],
+}
+
+impl Lanes {
+    fn new(ray: &Ray) -> Lanes {
+        use glam::Vec4;
+        let o = ray.origin.to_array();
+        let d = ray.dir.to_array();
+        let i = ray.inv_dir.to_array();
+        Lanes {
+            origin: o.map(Vec4::splat),
+            dir: d.map(Vec4::splat),
+            inv: i.map(Vec4::splat),
+            origin_inv: [0, 1, 2].map(|a| Vec4::splat(o[a] * i[a])),
+            negative: i.map(|v| v < 0.0),
+        }
+    }
+}
+
+/// The slab test of a wide node's four boxes at once: the bits of those hit within
+/// `[t_min, t_max]` (empty slots never are), and where each is entered.
 #[inline]
-fn slab4(n: &Node4, ray: &Ray, t_min: f32, t_max: f32) -> ([bool; 4], [f32; 4]) {
+fn slab4(n: &Node4, ray: &Lanes, t_min: f32, t_max: f32) -> (u32, glam::Vec4) {
     use glam::Vec4;
     let mut near = Vec4::splat(t_min);
     let mut far = Vec4::splat(t_max);
     for a in 0..3 {
-        let o = Vec4::splat(ray.origin[a]);
-        let inv = Vec4::splat(ray.inv_dir[a]);
-        let t1 = (n.min[a] - o) * inv;
-        let t2 = (n.max[a] - o) * inv;
-        near = near.max(t1.min(t2));
-        far = far.min(t1.max(t2));
+        let (enter, leave) = if ray.negative[a] {
+            (n.max[a], n.min[a])
+        } else {
+            (n.min[a], n.max[a])
+        };
+        near = near.max(enter * ray.inv[a] - ray.origin_inv[a]);
+        far = far.min(leave * ray.inv[a] - ray.origin_inv[a]);
     }
-    let bits = near.cmple(far).bitmask();
-    let mut hit = [false; 4];
-    for (c, h) in hit.iter_mut().enumerate() {
-        *h = bits & (1 << c) != 0 && n.first[c] != EMPTY_SLOT;
-    }
-    (hit, near.to_array())
+    // Empty slots have inverted boxes (min +∞, max −∞), so they are never hit.
+    (near.cmple(far).bitmask(), near)
 }
 
 /// Folds the two-way tree into a four-wide one: each wide node takes its binary node's
@@ -838,10 +896,15 @@ fn pack4(four: &[Tri], first: u32) -> Tri4 {
 /// [`intersect`] on four triangles at once, the same operations in the same order in each
 /// lane (so the same hits, bit for bit): the lanes hit (bits), and each lane's `t`, `u`, `v`.
 #[inline]
-fn intersect4(p: &Tri4, ray: &Ray, t_min: f32, t_max: f32) -> (u32, [f32; 4], [f32; 4], [f32; 4]) {
+fn intersect4(
+    p: &Tri4,
+    ray: &Lanes,
+    t_min: f32,
+    t_max: f32,
+) -> (u32, [f32; 4], [f32; 4], [f32; 4]) {
     use glam::Vec4;
-    let [dx, dy, dz] = ray.dir.to_array().map(Vec4::splat);
-    let [ox, oy, oz] = ray.origin.to_array().map(Vec4::splat);
+    let [dx, dy, dz] = ray.dir;
+    let [ox, oy, oz] = ray.origin;
     let [e1x, e1y, e1z] = p.e1;
     let [e2x, e2y, e2z] = p.e2;
     // p = dir × e2, as glam's cross.

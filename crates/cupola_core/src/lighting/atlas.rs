@@ -14,6 +14,9 @@ pub const GUTTER_TEXELS: f32 = 4.0;
 /// The atlas resolution the gutters are sized for (the bundled hall bakes at 476 texels).
 pub const ATLAS_TEXELS: f32 = 512.0;
 
+/// The largest lightmap side Cupola bakes.
+pub const MAX_SIDE: u32 = 4096;
+
 /// A chart's placement: UV1 = (offset + local metres × density) / side, the local axes
 /// swapped first when `swapped`.
 #[derive(Clone, Copy, Debug, PartialEq)]

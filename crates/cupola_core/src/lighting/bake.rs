@@ -95,27 +95,55 @@ pub struct LinearImage {
     pub texels: Vec<Vec3>,
 }
 
+/// The longest side of a texture as the baker reads it: bounced light needs the texture's
+/// colours, not its finest detail, and a small image stays in the cache.
+pub const ALBEDO_TEXELS: u32 = 256;
+
 impl LinearImage {
-    /// An sRGB image in linear light.
+    /// An sRGB image in linear light, box-filtered down to at most [`ALBEDO_TEXELS`] a side.
     pub fn from_srgb(img: &image::RgbImage) -> LinearImage {
         let table: Vec<f32> = (0..=255)
             .map(|c| crate::raster::mips::srgb_to_linear(c as f32 / 255.0))
             .collect();
+        let (w, h) = (img.width().max(1), img.height().max(1));
+        let step = w.max(h).div_ceil(ALBEDO_TEXELS).max(1);
+        let (width, height) = (w.div_ceil(step), h.div_ceil(step));
+        let mut texels = vec![Vec3::ZERO; (width * height) as usize];
+        let mut counts = vec![0u32; texels.len()];
+        for (x, y, p) in img.enumerate_pixels() {
+            let k = ((y / step) * width + x / step) as usize;
+            texels[k] += Vec3::new(
+                table[p[0] as usize],
+                table[p[1] as usize],
+                table[p[2] as usize],
+            );
+            counts[k] += 1;
+        }
+        for (t, n) in texels.iter_mut().zip(counts) {
+            *t /= n.max(1) as f32;
+        }
         LinearImage {
-            width: img.width(),
-            height: img.height(),
-            texels: img
-                .pixels()
-                .map(|p| {
-                    Vec3::new(
-                        table[p[0] as usize],
-                        table[p[1] as usize],
-                        table[p[2] as usize],
-                    )
-                })
-                .collect(),
+            width,
+            height,
+            texels,
         }
     }
+}
+
+/// The fractional part of a non-negative `x` below 2⁶³, without a call to the maths library.
+#[inline]
+fn fract64(x: f64) -> f64 {
+    x - (x as u64) as f64
+}
+
+/// `x − ⌊x⌋` without a call to the maths library (baseline x86-64 has no rounding instruction).
+#[inline]
+fn fract(x: f32) -> f32 {
+    if !(x.abs() < 8.0e6) {
+        return if x.is_finite() { 0.0 } else { 0.5 };
+    }
+    let f = x - (x as i32) as f32;
+    if f < 0.0 { f + 1.0 } else { f }
 }
 
 impl AlbedoTexture {
@@ -139,8 +167,8 @@ impl AlbedoTexture {
         };
         let uv = c[0] * (1.0 - u - v) + c[1] * u + c[2] * v;
         let img = &*self.image;
-        let x = (uv.x - uv.x.floor()) * img.width as f32;
-        let y = (uv.y - uv.y.floor()) * img.height as f32;
+        let x = fract(uv.x) * img.width as f32;
+        let y = fract(uv.y) * img.height as f32;
         let (x, y) = (
             (x as u32).min(img.width - 1),
             (y as u32).min(img.height - 1),
@@ -516,8 +544,8 @@ fn r2(i: u32, turn: Vec2) -> Vec2 {
     const A2: f64 = 0.569_840_290_998_053_3;
     let i = i as f64 + 1.0;
     Vec2::new(
-        ((turn.x as f64 + i * A1).fract()) as f32,
-        ((turn.y as f64 + i * A2).fract()) as f32,
+        fract64(turn.x as f64 + i * A1) as f32,
+        fract64(turn.y as f64 + i * A2) as f32,
     )
 }
 

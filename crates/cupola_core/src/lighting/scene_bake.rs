@@ -37,8 +37,7 @@ pub struct ModelLightmap {
     pub stats: BakeStats,
 }
 
-/// The largest lightmap side Cupola bakes.
-pub const MAX_SIDE: u32 = 4096;
+pub use super::atlas::MAX_SIDE;
 
 /// The lightmap side for an atlas `metres` across at `texels_per_metre` (a multiple of 4).
 pub fn lightmap_side(metres: f32, texels_per_metre: f64) -> u32 {

@@ -17,7 +17,7 @@
 //! ([`with_corner_uv1`]). The unwrap is bit-identical from run to run and machine to machine
 //! (no platform maths, no thread-order effects), so both sides agree.
 //!
-//! Limits: the atlas is one page, at most [`MAX_SIDE`](super::scene_bake::MAX_SIDE) texels
+//! Limits: the atlas is one page, at most [`MAX_SIDE`](super::atlas::MAX_SIDE) texels
 //! a side, and a model too large for that at its density gets a lower one. A model with
 //! `TEXCOORD_1` on some primitives but not all is unwrapped whole, its own UV1 ignored.
 
@@ -111,7 +111,7 @@ pub fn unwrap(
             e => format!("cannot unwrap the model's lightmap coordinates: {e}"),
         })
     };
-    let max = super::scene_bake::MAX_SIDE;
+    let max = super::atlas::MAX_SIDE;
     let mut atlas = run(uvunwrap::Density::Fixed {
         texels_per_unit: texels_per_metre as f32,
         page_size: None,
