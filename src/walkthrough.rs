@@ -143,7 +143,7 @@ fn tour_once_ready(
 
 /// Sky and ambient light shared by the window and offscreen renders.
 fn environment(app: &mut App) {
-    app.insert_resource(ClearColor(Color::srgb(0.56, 0.71, 0.86)))
+    app.insert_resource(ClearColor(crate::lighting::DAY_SKY))
         .insert_resource(GlobalAmbientLight {
             // Warm: until baked lighting lands, ambient stands in for light bounced off limestone.
             color: Color::srgb(1.0, 0.95, 0.88),

@@ -436,7 +436,7 @@ pub fn lighting_preset(
         })
 }
 
-/// `render --lighting a,b,…`: each preset's index and its file — `output` itself for one
+/// `render --lighting a,b,…` (a name, or names split at commas): each preset's index and its file — `output` itself for one
 /// preset, `output` with `-<preset>` before its extension for several.
 pub fn lighting_shots(
     scene: &cupola_core::io::scene::SceneDef,
@@ -444,7 +444,12 @@ pub fn lighting_shots(
     output: &std::path::Path,
     baked: bool,
 ) -> Result<Vec<crate::capture::LightingShot>, String> {
-    let names: Vec<&str> = names.split(',').map(str::trim).collect();
+    // A preset's own name may hold a comma ("Interior, lamps"): the whole text first.
+    let names: Vec<&str> = if lighting_preset(scene, names.trim()).is_ok() {
+        vec![names.trim()]
+    } else {
+        names.split(',').map(str::trim).collect()
+    };
     let one = names.len() == 1;
     names
         .into_iter()

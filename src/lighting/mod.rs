@@ -413,6 +413,25 @@ fn swap_lightmaps(
 
 /// The sun, the ambient light and the exposure of the chosen preset.
 #[allow(clippy::too_many_arguments)]
+/// The clear sky of the walkthrough's days.
+pub const DAY_SKY: Color = Color::srgb(0.56, 0.71, 0.86);
+
+/// What shows beyond the model under `preset`: the day's blue under a clear sky, grey under
+/// an overcast one (each tinted by the sky's colour), and the night's dark blue when neither
+/// the sun is up nor a sky is given.
+pub fn background(preset: &LightingPreset, sun_up: bool) -> Color {
+    use cupola_core::lighting::sky::SkyModel;
+    let tint = |base: [f32; 3], c: [f32; 3]| {
+        let m = c.iter().copied().fold(f32::MIN, f32::max).max(1e-3);
+        Color::srgb(base[0] * c[0] / m, base[1] * c[1] / m, base[2] * c[2] / m)
+    };
+    match &preset.sky {
+        None if !sun_up => Color::srgb(0.02, 0.025, 0.05),
+        Some(s) if s.model != SkyModel::CieClear => tint([0.74, 0.75, 0.77], s.colour),
+        _ => DAY_SKY,
+    }
+}
+
 fn place_lights(
     scene: Option<Res<CurrentScene>>,
     lighting: Res<BakedLighting>,
@@ -420,6 +439,7 @@ fn place_lights(
     lamps: Query<Entity, With<PresetLamp>>,
     ambient: Option<ResMut<GlobalAmbientLight>>,
     mut cameras: Query<(Entity, Option<&mut Exposure>), With<NavCamera>>,
+    clear: Option<ResMut<ClearColor>>,
     mut commands: Commands,
 ) {
     let Some(scene) = scene else { return };
@@ -432,6 +452,9 @@ fn place_lights(
     let Some(l) = &scene.0.lighting else { return };
     let preset = &l.presets[i];
     let sun = preset.sun_position(l.site).ok().flatten();
+    if let Some(mut clear) = clear {
+        clear.0 = background(preset, sun.is_some_and(|p| p.elevation_deg > 0.0));
+    }
     // Baked where the lightmaps hold the preset: the models' diffuse light is in them.
     let lightmapped = baked && lighting.baked_models > 0;
     for (mut light, mut at) in &mut suns {

@@ -529,3 +529,25 @@ fn cupola_report_writes_a_page_that_references_only_its_own_files() {
     ]);
     assert!(!ok && err.contains("no hotspots"), "{err}");
 }
+
+#[test]
+fn render_lighting_takes_a_preset_whose_name_holds_a_comma_and_lists_of_presets() {
+    let scene = cupola_core::io::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
+    let out = std::path::Path::new("/tmp/dome.png");
+    let one = cupola::cli::lighting_shots(&scene, "Interior, lamps", out, true).unwrap();
+    assert_eq!(one.len(), 1);
+    assert_eq!(one[0].0, out);
+    assert_eq!(one[0].1, (1, true));
+    let both =
+        cupola::cli::lighting_shots(&scene, "interior-midday,interior-lamps", out, false).unwrap();
+    let files: Vec<_> = both.iter().map(|s| s.0.display().to_string()).collect();
+    assert_eq!(
+        files,
+        [
+            "/tmp/dome-interior-midday.png",
+            "/tmp/dome-interior-lamps.png"
+        ]
+    );
+    let e = cupola::cli::lighting_shots(&scene, "Interior, moon", out, true).unwrap_err();
+    assert!(e.contains("Interior"), "{e}");
+}

@@ -425,3 +425,36 @@ fn the_first_bake_of_a_scene_shows_without_reopening_it() {
         assert!(data.iter().any(|&b| b != 0), "`{node}`: a black lightmap");
     }
 }
+
+#[test]
+fn the_sky_beyond_the_model_follows_the_preset() {
+    let (mut app, _) = app();
+    app.world_mut().insert_resource(ClearColor(Color::WHITE));
+    // A night preset: no sun, no sky, a lamp.
+    {
+        let mut scene = app.world_mut().resource_mut::<CurrentScene>();
+        let l = scene.0.lighting.as_mut().unwrap();
+        let mut night = l.presets[1].clone();
+        night.name = "Night".into();
+        night.sun = cupola_core::lighting::presets::SunDef::Off;
+        night.sky = None;
+        l.presets.push(night);
+    }
+    app.update();
+    let sky = |app: &mut App, preset: usize| {
+        choose(app, preset, false);
+        app.world().resource::<ClearColor>().0.to_srgba()
+    };
+    let noon = sky(&mut app, 1);
+    assert!(noon.blue > noon.red + 0.2, "noon {noon:?}");
+    let overcast = sky(&mut app, 3);
+    assert!(
+        (overcast.blue - overcast.red).abs() < 0.1 && overcast.red > 0.5,
+        "overcast {overcast:?}"
+    );
+    let night = sky(&mut app, 4);
+    assert!(
+        night.red.max(night.green).max(night.blue) < 0.1,
+        "night {night:?}"
+    );
+}
