@@ -54,7 +54,7 @@ pub fn run(scene: &SceneDef, preset: Option<&str>, quality: Quality) -> Result<(
             write_lightmap(&m.path, &m.lightmap)?;
             if let Some(charts) = m.unwrapped_charts {
                 println!(
-                    "{}: no lightmap coordinates of its own, unwrapped into {charts} charts",
+                    "{}: lightmap coordinates unwrapped into {charts} charts (not every mesh brings its own)",
                     scene.models[m.model].path.display()
                 );
             }

@@ -287,24 +287,40 @@ fn light_new_instance(
         uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
         bicubic_sampling: true,
     };
+    let drawn: Vec<(Entity, &Mesh3d, Option<&ChildOf>)> = children
+        .iter_descendants(ready.entity)
+        .filter_map(|e| surfaces.get(e).ok().map(|(m, p)| (e, m, p)))
+        .collect();
+    let own_uv1 = |m: &Mesh3d| {
+        meshes
+            .get(&m.0)
+            .is_some_and(|m| m.attribute(Mesh::ATTRIBUTE_UV_1).is_some())
+    };
     let mut unwrapped = lighting.unwraps.get(model.index).cloned().flatten();
+    // A model whose every mesh brings UV1 is lit on it; any other takes the bake's unwrap on
+    // every mesh (the charts it brings repacked with the new ones).
+    if unwrapped.is_none() && drawn.iter().all(|(_, m, _)| own_uv1(m)) {
+        for (e, _, _) in &drawn {
+            commands.entity(*e).insert(lightmap.clone());
+        }
+        return;
+    }
+    let model_uv = unwrapped
+        .get_or_insert_with(|| std::sync::Arc::new(unwrap::unwrap_model(&scene.0, model.index)))
+        .clone();
     let mut left = 0;
-    for e in children.iter_descendants(ready.entity) {
-        let Ok((mesh, parent)) = surfaces.get(e) else {
-            continue;
-        };
+    for (e, mesh, parent) in drawn {
         let Some(m) = meshes.get(&mesh.0) else {
             continue;
         };
-        if m.attribute(Mesh::ATTRIBUTE_UV_1).is_some() {
-            commands.entity(e).insert(lightmap.clone());
-            continue;
-        }
-        let model_uv = unwrapped.get_or_insert_with(|| {
-            std::sync::Arc::new(unwrap::unwrap_model(&scene.0, model.index))
-        });
-        let Ok(Some(model_uv)) = model_uv.as_ref() else {
-            continue;
+        let model_uv = match model_uv.as_ref() {
+            Ok(Some(u)) => u,
+            // The file brings UV1 everywhere after all (Bevy's meshes said otherwise).
+            Ok(None) if m.attribute(Mesh::ATTRIBUTE_UV_1).is_some() => {
+                commands.entity(e).insert(lightmap.clone());
+                continue;
+            }
+            _ => continue,
         };
         let key = parent
             .and_then(|p| names.get(p.parent()).ok())

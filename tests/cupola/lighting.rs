@@ -193,8 +193,8 @@ fn l_steps_through_the_presets_and_shift_l_turns_to_real_time() {
     assert_eq!(choice(&app), Some((0, false)));
 }
 
-/// A scene in `dir` whose one model is the hall as a user's model might come: no
-/// TEXCOORD_1, and half its nodes without normals too (Bevy then gives each triangle its own
+/// A scene in `dir` whose one model is the hall as a user's model might come: TEXCOORD_1 on
+/// a third of its nodes only, and half its nodes without normals (Bevy then gives each triangle its own
 /// vertices); its lightmaps go to `dir`, none baked yet.
 fn plain_hall_scene(dir: &std::path::Path) -> cupola_core::io::scene::SceneDef {
     use cupola_core::io::gltf::{Document, Material, Node, write_glb};
@@ -205,7 +205,10 @@ fn plain_hall_scene(dir: &std::path::Path) -> cupola_core::io::scene::SceneDef {
         .enumerate()
         .map(|(i, n)| {
             let mut mesh = n.mesh.clone();
-            mesh.uv1.clear();
+            // A third of the nodes keep their UV1: charts the unwrap must repack.
+            if i % 3 != 1 {
+                mesh.uv1.clear();
+            }
             if i % 2 == 0 {
                 mesh.normals.clear();
             }
@@ -300,7 +303,7 @@ fn drawn(app: &mut App) -> Vec<(Handle<Mesh>, String, Option<Handle<Image>>)> {
 }
 
 #[test]
-fn a_model_without_lightmap_coordinates_gets_the_bakes_unwrap_and_its_lightmap() {
+fn a_model_without_lightmap_coordinates_everywhere_gets_the_bakes_unwrap_and_its_lightmap() {
     use bevy::mesh::{Indices, VertexAttributeValues};
     let dir = super::temp_dir("unwrap-app");
     let scene = plain_hall_scene(dir.path());

@@ -1,7 +1,7 @@
 //! Lightmap coordinates (UV1) for a model that brings none.
 //!
-//! A model whose every triangle primitive carries `TEXCOORD_1` keeps it. Any other model is
-//! unwrapped whole by [`uvunwrap`], a pure-Rust unwrapper in the manner of xatlas:
+//! A model whose every triangle primitive carries `TEXCOORD_1` keeps it as it is. Any other
+//! model is unwrapped by [`uvunwrap`], a pure-Rust unwrapper in the manner of xatlas:
 //! - charts grow over the surface within a cone of normals, so they split at creases and
 //!   where the surface turns;
 //! - each chart is flattened by least-squares conformal maps refined as-rigid-as-possible
@@ -17,9 +17,13 @@
 //! ([`with_corner_uv1`]). The unwrap is bit-identical from run to run and machine to machine
 //! (no platform maths, no thread-order effects), so both sides agree.
 //!
+//! A model with `TEXCOORD_1` on some primitives but not all keeps the charts it brings:
+//! each island of those primitives' UV1 becomes one chart (scaled to its surface, so the
+//! density stays even; unwrapped afresh where it folds or overlaps), packed with the charts
+//! made for the others.
+//!
 //! Limits: the atlas is one page, at most [`MAX_SIDE`](super::atlas::MAX_SIDE) texels
-//! a side, and a model too large for that at its density gets a lower one. A model with
-//! `TEXCOORD_1` on some primitives but not all is unwrapped whole, its own UV1 ignored.
+//! a side, and a model too large for that at its density gets a lower one.
 
 use crate::geometry::mesh::Mesh;
 use crate::io::gltf::Primitive;
@@ -77,11 +81,21 @@ pub fn unwrap(
                 .collect()
         })
         .collect();
+    // A primitive's own UV1 islands are kept as charts, repacked with the rest.
+    let own: Vec<Option<Vec<[f32; 2]>>> = prims
+        .iter()
+        .map(|p| {
+            (p.mesh.uv1.len() == p.mesh.positions.len())
+                .then(|| p.mesh.uv1.iter().map(|u| u.to_array()).collect())
+        })
+        .collect();
     let inputs: Vec<uvunwrap::MeshInput> = prims
         .iter()
         .zip(&positions)
-        .map(|(p, pos)| uvunwrap::MeshInput {
+        .zip(&own)
+        .map(|((p, pos), own)| uvunwrap::MeshInput {
             scale,
+            existing_uvs: own.as_deref(),
             ..uvunwrap::MeshInput::new(pos, &p.mesh.indices)
         })
         .collect();

@@ -160,17 +160,20 @@ fn the_unwrap_is_the_same_on_one_thread_and_on_many() {
 }
 
 #[test]
-fn a_model_without_lightmap_coordinates_is_baked_on_its_unwrapped_atlas() {
+fn a_model_without_lightmap_coordinates_everywhere_is_baked_on_its_unwrapped_atlas() {
     use cupola_core::io::gltf::{Document, Material, Node, write_glb};
     let dir = super::temp_dir("unwrap");
-    // The hall as a user's model might come: no TEXCOORD_1.
+    // The hall as a user's model might come: TEXCOORD_1 on a third of its nodes only.
     let hall = read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
     let nodes: Vec<Node> = hall
         .iter()
         .filter(|n| n.name != "sea")
-        .map(|n| {
+        .enumerate()
+        .map(|(i, n)| {
             let mut mesh = n.mesh.clone();
-            mesh.uv1.clear();
+            if i % 3 != 1 {
+                mesh.uv1.clear();
+            }
             Node {
                 name: n.name.clone(),
                 mesh,
@@ -233,7 +236,7 @@ fn a_model_without_lightmap_coordinates_is_baked_on_its_unwrapped_atlas() {
         (uv.width, uv.height)
     );
     println!(
-        "hall without UV1: {charts} charts, {}×{}, utilisation {:.3} (unwrapper) {:.3} (texels)",
+        "hall with a third of its UV1: {charts} charts, {}×{}, utilisation {:.3} (unwrapper) {:.3} (texels)",
         uv.width, uv.height, uv.utilisation, main.utilisation
     );
     assert!(main.utilisation > 0.6, "{}", main.utilisation);
