@@ -27,6 +27,7 @@ fn main() -> ExitCode {
             side_by_side,
             lighting,
             realtime,
+            exposure,
         }) => view(
             path,
             ViewOptions {
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
                 tour,
                 hotspot: None,
                 lighting: None,
+                exposure,
             },
             lighting.map(|name| (name, !realtime)),
             hotspot.map(|id| StartAt {
@@ -149,8 +151,9 @@ fn main() -> ExitCode {
             preset,
             all: _,
             quality,
+            proposals,
         }) => scene_with_warnings(&scene)
-            .and_then(|s| cupola::cli::bake::run(&s, preset.as_deref(), quality)),
+            .and_then(|s| cupola::cli::bake::run(&s, preset.as_deref(), quality, proposals)),
         Some(Command::Hotspots { scene }) => {
             scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
         }
@@ -168,6 +171,7 @@ fn main() -> ExitCode {
             state,
             lighting,
             realtime,
+            exposure,
         }) => {
             let start = std::time::Instant::now();
             let mut overlays = RenderOverlays {
@@ -176,6 +180,7 @@ fn main() -> ExitCode {
                 dome: dome.map(Into::into),
                 directions,
                 reconstruct,
+                exposure,
                 ..Default::default()
             };
             scene_with_warnings(&scene)

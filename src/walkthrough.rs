@@ -37,6 +37,8 @@ pub struct RenderOverlays {
     /// The lighting presets (index, baked) to render under, in turn, each to its file (the
     /// first to the output itself); the scene's first, baked, when empty.
     pub lighting: Vec<capture::LightingShot>,
+    /// Exposure compensation, stops (+ brighter).
+    pub exposure: f32,
 }
 
 /// Options of the windowed walkthrough.
@@ -59,6 +61,20 @@ pub struct ViewOptions {
     pub hotspot: Option<HotspotStart>,
     /// The lighting preset (its index) and whether baked; the scene's first, baked, if `None`.
     pub lighting: Option<(usize, bool)>,
+    /// Exposure compensation, stops (+ brighter).
+    pub exposure: f32,
+}
+
+/// The exposure compensation asked for on the command line, from the first frame.
+fn compensate_at_start(app: &mut App, stops: f32) {
+    if stops != 0.0 {
+        app.add_systems(
+            Startup,
+            move |mut m: MessageWriter<lighting::CompensateExposure>| {
+                m.write(lighting::CompensateExposure(stops));
+            },
+        );
+    }
 }
 
 /// The lighting asked for on the command line.
@@ -215,6 +231,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         app.insert_resource(StartLighting(preset, baked))
             .add_systems(Update, lighting_at_start);
     }
+    compensate_at_start(&mut app, options.exposure);
     app.add_systems(Startup, move |mut commands: Commands| {
         commands.spawn((
             Camera3d::default(),
@@ -346,6 +363,7 @@ pub fn render_to_png(
             .add_systems(Update, lighting_at_start)
             .insert_resource(capture::LightingShots(overlays.lighting[1..].to_vec()));
     }
+    compensate_at_start(&mut app, overlays.exposure);
     app.add_systems(
         Startup,
         move |mut commands: Commands, mut images: ResMut<Assets<Image>>| {

@@ -1,12 +1,12 @@
-//! `cupola bake`: a scene's lightmaps under one preset or all, on every core with a progress
-//! bar; prints each lightmap's size, the share of the atlas its charts use, and the rays
+//! `cupola bake`: a scene's lightmaps under one preset or all (and, with `--proposals`, with
+//! each proposal built), on every core with a progress bar; prints each lightmap's size, the share of the atlas its charts use, and the rays
 //! traced per second. The app's Bake action runs the same core function.
 
 use super::progress_bar::run_with_bar;
 use cupola_core::io::scene::SceneDef;
 use cupola_core::lighting::bake::BakeOptions;
 use cupola_core::lighting::files::write_lightmap;
-use cupola_core::lighting::scene_bake::bake_scene;
+use cupola_core::lighting::scene_bake::{bake_scene_as, lit_proposals};
 use cupola_core::progress::Progress;
 
 /// The quality of a bake.
@@ -25,8 +25,14 @@ impl Quality {
     }
 }
 
-/// Bakes the named preset (or every preset) of `scene` and writes its lightmaps.
-pub fn run(scene: &SceneDef, preset: Option<&str>, quality: Quality) -> Result<(), String> {
+/// Bakes the named preset (or every preset) of `scene` and writes its lightmaps; with
+/// `proposals`, each proposal shown as built too.
+pub fn run(
+    scene: &SceneDef,
+    preset: Option<&str>,
+    quality: Quality,
+    proposals: bool,
+) -> Result<(), String> {
     let lighting = scene
         .lighting
         .as_ref()
@@ -43,12 +49,30 @@ pub fn run(scene: &SceneDef, preset: Option<&str>, quality: Quality) -> Result<(
     };
     let options = quality.options();
     let mut total = 0.0;
-    for p in presets {
+    let mut variants = vec![None];
+    if proposals {
+        variants.extend(lit_proposals(scene).into_iter().map(Some));
+    }
+    for (p, proposal) in presets
+        .iter()
+        .flat_map(|p| variants.iter().map(move |v| (*p, *v)))
+    {
         let progress = Progress::default();
-        let (baked, seconds) =
-            run_with_bar(&format!("bake {}", p.name), "trace", &progress, || {
-                bake_scene(scene, p, &options, &progress)
-            })?;
+        let label = match proposal {
+            None => format!("bake {}", p.name),
+            Some(v) => {
+                let h = &scene.hotspots[v.hotspot];
+                format!(
+                    "bake {}, {}: {}",
+                    p.name,
+                    h.id,
+                    h.alternatives[v.state - 1].name
+                )
+            }
+        };
+        let (baked, seconds) = run_with_bar(&label, "trace", &progress, || {
+            bake_scene_as(scene, p, proposal, &options, &progress)
+        })?;
         total += seconds;
         for m in baked? {
             write_lightmap(&m.path, &m.lightmap)?;

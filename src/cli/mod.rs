@@ -68,6 +68,9 @@ pub enum Command {
         /// Light the preset in real time instead of with its baked lightmaps.
         #[arg(long)]
         realtime: bool,
+        /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        exposure: f32,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
@@ -131,6 +134,10 @@ pub enum Command {
         /// Draft (quick, noisier) or final (what ships).
         #[arg(long, value_enum, default_value = "final")]
         quality: bake::Quality,
+        /// Also bake each proposal shown as built (one at a time, the rest as today), for
+        /// the light it changes round it.
+        #[arg(long)]
+        proposals: bool,
     },
     /// List a scene's hotspots: ids, titles and state names.
     Hotspots {
@@ -179,6 +186,9 @@ pub enum Command {
         /// Light the preset in real time instead of with its baked lightmaps.
         #[arg(long)]
         realtime: bool,
+        /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        exposure: f32,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {

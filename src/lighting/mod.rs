@@ -42,6 +42,7 @@ use bevy::prelude::*;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use cupola_core::lighting::bake::{BakeOptions, Lightmap as CoreLightmap};
 use cupola_core::lighting::presets::LightingPreset;
+use cupola_core::lighting::scene_bake::{Proposal, lightmap_path, lit_proposals};
 use cupola_core::progress::Progress;
 
 pub struct LightingPlugin;
@@ -51,6 +52,7 @@ impl Plugin for LightingPlugin {
         app.add_message::<ChooseLighting>()
             .add_message::<RunBake>()
             .add_message::<CancelBake>()
+            .add_message::<CompensateExposure>()
             .init_resource::<BakedLighting>()
             .init_resource::<Bakes>()
             .add_observer(light_new_instance)
@@ -93,6 +95,14 @@ pub struct RunBake {
 #[derive(Message, Clone, Copy, Debug, PartialEq)]
 pub struct CancelBake;
 
+/// Brighten (+) or darken (−) the picture by this many stops on every preset's exposure, as
+/// a photographer exposes for the inside of a dark hall.
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct CompensateExposure(pub f32);
+
+/// The most exposure compensation, in stops either way.
+pub const MAX_COMPENSATION: f32 = 5.0;
+
 /// The lighting shown.
 #[derive(Resource, Clone, Debug, Default)]
 pub struct BakedLighting {
@@ -107,6 +117,12 @@ pub struct BakedLighting {
     pub baked_models: usize,
     /// The choice whose light the images hold.
     applied: Option<(usize, bool)>,
+    /// The proposal whose light the images hold (`None`: today's fabric).
+    pub proposal: Option<Proposal>,
+    /// Stops added to every preset's exposure ([`CompensateExposure`]).
+    pub exposure_compensation: f32,
+    /// The proposal the hotspots call for when the images were last written.
+    wanted: Option<Proposal>,
     /// Each model's unwrap, when it brings no lightmap coordinates (made with its image).
     unwraps: Vec<Option<std::sync::Arc<ModelUnwrapResult>>>,
 }
@@ -160,9 +176,16 @@ fn lighting_keys(
 
 fn choose_lighting(
     mut choose: MessageReader<ChooseLighting>,
+    mut compensate: MessageReader<CompensateExposure>,
     scene: Option<Res<CurrentScene>>,
     mut lighting: ResMut<BakedLighting>,
 ) {
+    for c in compensate.read() {
+        let ev = c.0.clamp(-MAX_COMPENSATION, MAX_COMPENSATION);
+        if lighting.exposure_compensation != ev {
+            lighting.exposure_compensation = ev;
+        }
+    }
     let Some(scene) = scene else { return };
     let n = presets(&scene).len();
     if scene.is_changed() {
@@ -356,6 +379,7 @@ fn light_new_instance(
 /// format), when the choice changes or a bake of it ends.
 fn swap_lightmaps(
     scene: Option<Res<CurrentScene>>,
+    states: Option<Res<crate::hotspots::HotspotStates>>,
     mut lighting: ResMut<BakedLighting>,
     mut images: ResMut<Assets<Image>>,
 ) {
@@ -366,15 +390,29 @@ fn swap_lightmaps(
     let Some(choice) = lighting.choice else {
         return;
     };
-    if lighting.applied == Some(choice) {
+    let (wanted, note) = proposal_shown(&scene.0, states.as_deref());
+    if lighting.applied == Some(choice) && lighting.wanted == wanted {
         return;
     }
     let Some(l) = &scene.0.lighting else { return };
     let preset = &l.presets[choice.0];
+    // The proposal's light where it is baked, today's otherwise.
+    let proposal = wanted.filter(|p| {
+        (0..scene.0.models.len())
+            .all(|m| lightmap_path(&scene.0, preset, Some(*p), m).is_some_and(|path| path.exists()))
+    });
+    let note = note.or_else(|| {
+        (wanted.is_some() && proposal.is_none() && choice.1).then(|| {
+            "the light of the proposal shown is not baked (`cupola bake --proposals`): today's light"
+                .to_owned()
+        })
+    });
     let mut missing = Vec::new();
     let mut shown = 0;
-    for (m, handle) in scene.0.models.iter().zip(lighting.images.clone()) {
-        let path = l.lightmap_path(&scene.0.base_dir, preset, &m.path);
+    for (mi, handle) in lighting.images.clone().into_iter().enumerate() {
+        let Some(path) = lightmap_path(&scene.0, preset, proposal, mi) else {
+            continue;
+        };
         let Some(mut image) = handle.and_then(|h| images.get_mut(&h)) else {
             if choice.1 {
                 missing.push(format!("{} is not baked yet", path.display()));
@@ -418,17 +456,47 @@ fn swap_lightmaps(
         image.data = Some(lightmap_texels(&map));
     }
     lighting.baked_models = if missing.is_empty() { shown } else { 0 };
-    lighting.message = (!missing.is_empty()).then(|| {
-        format!(
-            "{}: run `cupola bake` or Bake (lit in real time meanwhile)",
-            missing.join("; ")
-        )
-    });
+    lighting.message = (!missing.is_empty())
+        .then(|| {
+            format!(
+                "{}: run `cupola bake` or Bake (lit in real time meanwhile)",
+                missing.join("; ")
+            )
+        })
+        .or(note);
     lighting.applied = Some(choice);
+    lighting.proposal = proposal;
+    lighting.wanted = wanted;
 }
 
-/// The sun, the ambient light and the exposure of the chosen preset.
-#[allow(clippy::too_many_arguments)]
+/// The proposal whose light the hotspots' states call for: the one hotspot showing a built
+/// proposal that changes the fabric ([`lit_proposals`]); `None` with none, or with two (and
+/// then a note: one proposal's light at a time).
+fn proposal_shown(
+    scene: &cupola_core::io::scene::SceneDef,
+    states: Option<&crate::hotspots::HotspotStates>,
+) -> (Option<Proposal>, Option<String>) {
+    let Some(states) = states else {
+        return (None, None);
+    };
+    let lit = lit_proposals(scene);
+    let shown: Vec<Proposal> = states
+        .choices
+        .iter()
+        .enumerate()
+        .map(|(hotspot, &state)| Proposal { hotspot, state })
+        .filter(|p| lit.contains(p))
+        .collect();
+    match shown[..] {
+        [] => (None, None),
+        [one] => (Some(one), None),
+        _ => (
+            None,
+            Some("two proposals are built: today's light (one proposal's light at a time)".into()),
+        ),
+    }
+}
+
 /// The clear sky of the walkthrough's days.
 pub const DAY_SKY: Color = Color::srgb(0.56, 0.71, 0.86);
 
@@ -448,6 +516,8 @@ pub fn background(preset: &LightingPreset, sun_up: bool) -> Color {
     }
 }
 
+/// The sun, the ambient light and the exposure of the chosen preset.
+#[allow(clippy::too_many_arguments)]
 fn place_lights(
     scene: Option<Res<CurrentScene>>,
     lighting: Res<BakedLighting>,
@@ -539,8 +609,9 @@ fn place_lights(
         ambient.affects_lightmapped_meshes = !lightmapped;
     }
     for (e, exposure) in &mut cameras {
+        // One stop brighter is one EV less.
         let want = Exposure {
-            ev100: preset.exposure_ev100 as f32,
+            ev100: preset.exposure_ev100 as f32 - lighting.exposure_compensation,
         };
         match exposure {
             Some(mut x) => *x = want,

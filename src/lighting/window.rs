@@ -1,10 +1,13 @@
 //! The Lighting window: the scene's presets (one click swaps every lightmap), baked or real
-//! time, and Bake with its progress, Cancel and the rays per second of the last bake.
+//! time, exposure compensation, and Bake with its progress, Cancel and the rays per second of
+//! the last bake.
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through the lighting
 //! plugin's messages and resources.
 
-use super::{BakedLighting, Bakes, CancelBake, ChooseLighting, RunBake};
+use super::{
+    BakedLighting, Bakes, CancelBake, ChooseLighting, CompensateExposure, MAX_COMPENSATION, RunBake,
+};
 use crate::navigation::PointerOverUi;
 use crate::scene::CurrentScene;
 use crate::tasks::RunStatus;
@@ -32,6 +35,7 @@ pub struct LightingUi<'w> {
     choose: MessageWriter<'w, ChooseLighting>,
     run: MessageWriter<'w, RunBake>,
     cancel: MessageWriter<'w, CancelBake>,
+    compensate: MessageWriter<'w, CompensateExposure>,
 }
 
 fn draw_lighting_window(
@@ -84,6 +88,18 @@ fn draw_lighting_window(
                     "Sun at azimuth {:.1}°, elevation {:.1}° · exposure EV {:.1}",
                     sun.azimuth_deg, sun.elevation_deg, p.exposure_ev100
                 ));
+            }
+            let mut ev = l.lighting.exposure_compensation;
+            let slider = egui::Slider::new(&mut ev, -MAX_COMPENSATION..=MAX_COMPENSATION)
+                .step_by(0.5)
+                .suffix(" EV")
+                .text("exposure");
+            if ui
+                .add(slider)
+                .on_hover_text("Brighter (+) or darker (−) than the preset's exposure, as for the inside of a dark hall")
+                .changed()
+            {
+                l.compensate.write(CompensateExposure(ev));
             }
             if let Some(m) = &l.lighting.message {
                 ui.colored_label(egui::Color32::from_rgb(220, 160, 60), m);

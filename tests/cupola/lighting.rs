@@ -461,3 +461,95 @@ fn the_sky_beyond_the_model_follows_the_preset() {
         "night {night:?}"
     );
 }
+
+#[test]
+fn a_proposal_built_in_stone_shows_its_own_light_and_a_drawing_today_s() {
+    let (mut app, surfaces) = app();
+    let n = app.world().resource::<CurrentScene>().0.hotspots.len();
+    app.world_mut()
+        .insert_resource(cupola::hotspots::HotspotStates {
+            choices: vec![0; n],
+            open: None,
+        });
+    choose(&mut app, 0, true);
+    let today = lightmap_bytes(&app, &surfaces)[0].clone();
+    let scene = app.world().resource::<CurrentScene>().0.clone();
+    let morning = &scene.lighting.as_ref().unwrap().presets[0];
+    let file = |p: Option<cupola_core::lighting::scene_bake::Proposal>| {
+        let path = cupola_core::lighting::scene_bake::lightmap_path(&scene, morning, p, 0).unwrap();
+        cupola::lighting::lightmap_texels(
+            &cupola_core::lighting::files::read_lightmap(&path).unwrap(),
+        )
+    };
+    assert_eq!(today, file(None));
+    let set = |app: &mut App, hotspot: usize, state: usize| {
+        app.world_mut()
+            .resource_mut::<cupola::hotspots::HotspotStates>()
+            .choices[hotspot] = state;
+        app.update();
+        app.update();
+    };
+    // The crown in stone: every surface shows the light of the hall with its crown.
+    let crown = cupola_core::lighting::scene_bake::Proposal {
+        hotspot: 0,
+        state: 2,
+    };
+    set(&mut app, 0, 2);
+    let built = lightmap_bytes(&app, &surfaces);
+    assert!(
+        built.iter().all(|b| *b == file(Some(crown))),
+        "not the crown's light"
+    );
+    assert_ne!(built[0], today);
+    let lighting = app.world().resource::<BakedLighting>();
+    assert_eq!(lighting.proposal, Some(crown));
+    assert_eq!(lighting.message, None);
+    // Drawn, it is not built: today's light.
+    set(&mut app, 0, 1);
+    assert_eq!(lightmap_bytes(&app, &surfaces)[0], today);
+    assert_eq!(app.world().resource::<BakedLighting>().proposal, None);
+    // Two built at once: today's light, and the user is told why.
+    set(&mut app, 0, 2);
+    set(&mut app, 1, 2);
+    assert_eq!(lightmap_bytes(&app, &surfaces)[0], today);
+    let message = app.world().resource::<BakedLighting>().message.clone();
+    assert!(
+        message
+            .as_deref()
+            .is_some_and(|m| m.contains("two proposals")),
+        "{message:?}"
+    );
+}
+
+#[test]
+fn exposure_compensation_brightens_every_preset_by_its_stops() {
+    let (mut app, _) = app();
+    let ev = |app: &mut App| {
+        let mut q = app
+            .world_mut()
+            .query_filtered::<&bevy::camera::Exposure, With<cupola::navigation::NavCamera>>();
+        q.single(app.world()).unwrap().ev100
+    };
+    choose(&mut app, 1, true);
+    let noon = ev(&mut app);
+    app.world_mut()
+        .write_message(cupola::lighting::CompensateExposure(2.5));
+    app.update();
+    assert_eq!(ev(&mut app), noon - 2.5);
+    // It stays with the next preset, and is held within bounds.
+    choose(&mut app, 2, true);
+    let evening = app
+        .world()
+        .resource::<CurrentScene>()
+        .0
+        .lighting
+        .as_ref()
+        .unwrap()
+        .presets[2]
+        .exposure_ev100 as f32;
+    assert_eq!(ev(&mut app), evening - 2.5);
+    app.world_mut()
+        .write_message(cupola::lighting::CompensateExposure(40.0));
+    app.update();
+    assert_eq!(ev(&mut app), evening - cupola::lighting::MAX_COMPENSATION);
+}

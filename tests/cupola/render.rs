@@ -513,7 +513,7 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
             if sky(t) {
                 gap += 1;
                 filled_red += restoration_red(d) as u32;
-                filled_stone += stone(s) as u32;
+                filled_stone += (!sky(s) && !restoration_red(s)) as u32;
             } else if restoration_red(d) {
                 red_elsewhere += 1;
             }
@@ -525,14 +525,24 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
         filled_red as f32 > 0.95 * gap as f32,
         "{filled_red} of {gap} gap pixels red"
     );
+    // Built, the crown closes the gap (no sky, no red), in the dark its own light leaves the
+    // hall in at the preset's exposure.
     assert!(
         filled_stone as f32 > 0.95 * gap as f32,
-        "{filled_stone} of {gap} in stone"
+        "{filled_stone} of {gap} filled"
     );
     // Off the gap only the broken edge, which the new crown covers too.
     assert!(
         (red_elsewhere as f32) < 0.5 * gap as f32,
         "{red_elsewhere} red pixels off a gap of {gap}"
+    );
+    // The morning sun falls through the gap onto the vault's west side. Built in stone, the
+    // crown stops it (its own baked light, `cupola bake --proposals`); drawn, it does not.
+    let patch = |shot: &Shot| luminance(shot, 0.33, 0.62, 0.40, 0.80);
+    let (sunlit, drawing, closed) = (patch(&today), patch(&drawn), patch(&built));
+    assert!(
+        closed < 0.5 * sunlit && drawing > 0.8 * sunlit,
+        "the patch of sun: {sunlit:.0} today, {drawing:.0} drawn, {closed:.0} built"
     );
 }
 

@@ -248,9 +248,9 @@ impl Bvh {
             // nearest comes off first.
             let mut kids = [(0u32, 0u32, 0f32); 4];
             let mut k = 0;
-            for c in 0..4 {
+            for (c, &d) in dist.iter().enumerate() {
                 if hit & (1 << c) != 0 {
-                    kids[k] = (n.first[c], n.count[c], dist[c]);
+                    kids[k] = (n.first[c], n.count[c], d);
                     k += 1;
                 }
             }

@@ -139,7 +139,7 @@ fn fract64(x: f64) -> f64 {
 /// `x − ⌊x⌋` without a call to the maths library (baseline x86-64 has no rounding instruction).
 #[inline]
 fn fract(x: f32) -> f32 {
-    if !(x.abs() < 8.0e6) {
+    if x.is_nan() || x.abs() >= 8.0e6 {
         return if x.is_finite() { 0.0 } else { 0.5 };
     }
     let f = x - (x as i32) as f32;

@@ -141,15 +141,7 @@ pub struct LightingPreset {
 impl LightingPreset {
     /// The folder name of the preset's lightmaps: its name in lower case, words joined by `-`.
     pub fn file_name(&self) -> String {
-        let mut out = String::new();
-        for c in self.name.chars() {
-            if c.is_alphanumeric() {
-                out.extend(c.to_lowercase());
-            } else if !out.ends_with('-') && !out.is_empty() {
-                out.push('-');
-            }
-        }
-        out.trim_end_matches('-').to_owned()
+        slug(&self.name)
     }
 
     /// Where the sun stands, if the preset has one.
@@ -214,6 +206,19 @@ impl LightingPreset {
     }
 }
 
+/// A name as a file name: lower case, words joined by `-`.
+pub fn slug(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars() {
+        if c.is_alphanumeric() {
+            out.extend(c.to_lowercase());
+        } else if !out.ends_with('-') && !out.is_empty() {
+            out.push('-');
+        }
+    }
+    out.trim_end_matches('-').to_owned()
+}
+
 impl LightingDef {
     pub fn preset(&self, name: &str) -> Option<&LightingPreset> {
         self.presets
@@ -230,6 +235,24 @@ impl LightingDef {
             .join(&self.folder)
             .join(preset.file_name())
             .join(format!("{stem}.hdr"))
+    }
+
+    /// The lightmap of model file `model` under `preset` with hotspot `hotspot` showing its
+    /// alternative `alternative` (its name), every other hotspot as it is today:
+    /// `<preset>/<hotspot id>--<alternative>/<model>.hdr`.
+    pub fn proposal_lightmap_path(
+        &self,
+        base_dir: &Path,
+        preset: &LightingPreset,
+        hotspot: &str,
+        alternative: &str,
+        model: &Path,
+    ) -> PathBuf {
+        let today = self.lightmap_path(base_dir, preset, model);
+        let file = today.file_name().map(ToOwned::to_owned).unwrap_or_default();
+        today
+            .with_file_name(format!("{}--{}", slug(hotspot), slug(alternative)))
+            .join(file)
     }
 
     /// The direction towards a sun at azimuth/elevation (local frame), for the real-time light.

@@ -1,15 +1,18 @@
 //! A scene's bake: every model's lightmap under one preset.
 //!
 //! The light is cast by the fabric as it stands today (every node shown at start; the
-//! proposals a scene's hotspots hide do not shadow it). Every node of a model — proposals
-//! included — has texels in the model's atlas, so a proposal shown later is lit too. Each
+//! proposals a scene's hotspots hide do not shadow it), or with one proposal built
+//! ([`bake_scene_as`], [`lit_proposals`]: its own lightmaps beside today's, which the
+//! walkthrough shows while that proposal is shown as built). Every node of a model —
+//! proposals included — has texels in the model's atlas, so a proposal shown later is lit
+//! too. Each
 //! mesh bounces light with its own colour and texture ([`crate::io::gltf::surface_materials`]). The
 //! atlas's resolution follows the scene's texels per metre on the walls
 //! ([`super::texels::atlas_metres`]); a model without lightmap coordinates is unwrapped
 //! first, at that density ([`lightmapped_model`]).
 //!
-//! Limits: a proposal does not change the light round it (the floor under a rebuilt crown
-//! keeps the sun that falls through today's gap).
+//! Limits: one proposal at a time: with two shown as built, the walkthrough shows today's
+//! light.
 
 use super::bake::{AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, Surface, bake};
 use super::presets::LightingPreset;
@@ -20,6 +23,7 @@ use crate::geometry::mesh::Mesh;
 use crate::io::gltf::{node_meshes, read_primitives};
 use crate::io::scene::{ModelDef, SceneDef};
 use crate::progress::Progress;
+use crate::restoration::hotspots::Presentation;
 use glam::Vec3;
 use std::path::PathBuf;
 
@@ -45,10 +49,72 @@ pub fn lightmap_side(metres: f32, texels_per_metre: f64) -> u32 {
     side.clamp(16, MAX_SIDE).next_multiple_of(4)
 }
 
-/// Bakes every model of `scene` under `preset`. Progress runs from 0 to 1 over the models.
+/// Bakes every model of `scene` under `preset`, as it stands today. Progress runs from 0 to 1
+/// over the models.
 pub fn bake_scene(
     scene: &SceneDef,
     preset: &LightingPreset,
+    options: &BakeOptions,
+    progress: &Progress,
+) -> Result<Vec<ModelLightmap>, String> {
+    bake_scene_as(scene, preset, None, options, progress)
+}
+
+/// A proposal whose light is baked: hotspot `hotspot` (its index) in state `state` (its
+/// alternative `state − 1`), every other hotspot as it is today.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Proposal {
+    pub hotspot: usize,
+    pub state: usize,
+}
+
+/// The proposals of `scene` that change the fabric the light falls on: the alternatives
+/// shown as built ([`Presentation::AsBuilt`]) whose nodes differ from today's. A drawing
+/// (red or see-through) is not built, so it keeps today's light.
+pub fn lit_proposals(scene: &SceneDef) -> Vec<Proposal> {
+    let mut out = Vec::new();
+    for (h, hotspot) in scene.hotspots.iter().enumerate() {
+        let today: std::collections::BTreeSet<&str> =
+            hotspot.today.iter().map(String::as_str).collect();
+        for (k, a) in hotspot.alternatives.iter().enumerate() {
+            let nodes: std::collections::BTreeSet<&str> =
+                a.nodes.iter().map(String::as_str).collect();
+            if a.presentation == Presentation::AsBuilt && nodes != today {
+                out.push(Proposal {
+                    hotspot: h,
+                    state: k + 1,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Where model `model`'s lightmap under `preset` is, today or with `proposal`.
+pub fn lightmap_path(
+    scene: &SceneDef,
+    preset: &LightingPreset,
+    proposal: Option<Proposal>,
+    model: usize,
+) -> Option<PathBuf> {
+    let lighting = scene.lighting.as_ref()?;
+    let m = &scene.models.get(model)?.path;
+    Some(match proposal {
+        None => lighting.lightmap_path(&scene.base_dir, preset, m),
+        Some(p) => {
+            let h = scene.hotspots.get(p.hotspot)?;
+            let a = h.alternatives.get(p.state.checked_sub(1)?)?;
+            lighting.proposal_lightmap_path(&scene.base_dir, preset, &h.id, &a.name, m)
+        }
+    })
+}
+
+/// [`bake_scene`] with `proposal` built (the light it casts and the light it stops), or
+/// today's fabric for `None`.
+pub fn bake_scene_as(
+    scene: &SceneDef,
+    preset: &LightingPreset,
+    proposal: Option<Proposal>,
     options: &BakeOptions,
     progress: &Progress,
 ) -> Result<Vec<ModelLightmap>, String> {
@@ -57,7 +123,26 @@ pub fn bake_scene(
         .as_ref()
         .ok_or_else(|| format!("scene `{}` has no `lighting` to bake", scene.name))?;
     let lights = preset.lights(lighting.site, &scene.georeference)?;
-    let hidden = scene.hidden_at_start();
+    let mut hidden = scene.hidden_at_start();
+    if let Some(p) = proposal {
+        let hotspot = scene
+            .hotspots
+            .get(p.hotspot)
+            .filter(|h| (1..=h.alternatives.len()).contains(&p.state))
+            .ok_or_else(|| {
+                format!(
+                    "the scene has no proposal {} at hotspot {}",
+                    p.state, p.hotspot
+                )
+            })?;
+        for (node, shown) in hotspot.visibility(p.state) {
+            if shown.is_some() {
+                hidden.remove(node);
+            } else {
+                hidden.insert(node.to_owned());
+            }
+        }
+    }
     let mut models: Vec<Vec<(Mesh, Surface)>> = Vec::new();
     let mut sizes = Vec::new();
     let mut occluders: Vec<(usize, usize)> = Vec::new();
@@ -118,7 +203,7 @@ pub fn bake_scene(
         })?;
         out.push(ModelLightmap {
             model: mi,
-            path: lighting.lightmap_path(&scene.base_dir, preset, &scene.models[mi].path),
+            path: lightmap_path(scene, preset, proposal, mi).expect("the scene's own model"),
             utilisation: map.utilisation(),
             unwrapped_charts,
             lightmap,

@@ -502,3 +502,91 @@ fn bounced_light_takes_the_colour_of_the_texture_where_it_bounces() {
         "red / blue: {west:.2} west, {east:.2} east"
     );
 }
+
+#[test]
+fn a_crown_rebuilt_in_stone_takes_the_sun_off_the_vault_beneath_the_gap() {
+    use cupola_core::lighting::scene_bake::{
+        Proposal, bake_scene_as, lightmap_path, lightmapped_model, lit_proposals,
+    };
+    let scene = cupola_core::io::scene::load(&super::root().join("scenes/neoria.ron")).unwrap();
+    // Built proposals that change the fabric have light of their own; drawings do not.
+    let lit = lit_proposals(&scene);
+    let names: Vec<String> = lit
+        .iter()
+        .map(|p| {
+            let h = &scene.hotspots[p.hotspot];
+            format!("{}: {}", h.id, h.alternatives[p.state - 1].name)
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "vault_crown: Rebuilt crown in stone",
+            "west_door: Reopened, timber leaves",
+            "east_patches: Stone masonry"
+        ]
+    );
+    let lighting = scene.lighting.as_ref().unwrap();
+    let morning = lighting.preset("Morning").unwrap();
+    let crown = lit[0];
+    let path = lightmap_path(&scene, morning, Some(crown), 0).unwrap();
+    assert!(
+        path.ends_with("morning/vault-crown--rebuilt-crown-in-stone/hall.hdr"),
+        "{}",
+        path.display()
+    );
+    // Direct light only, quickly: the vault's texels today and with the crown built.
+    let options = BakeOptions {
+        samples: 1,
+        bounces: 0,
+        sun_samples: 2,
+        seed: 7,
+        denoise_radius: 0,
+        dilate: 0,
+    };
+    let bake = |p: Option<Proposal>| {
+        bake_scene_as(&scene, morning, p, &options, &Progress::default()).unwrap()[0]
+            .lightmap
+            .clone()
+    };
+    let (today, built) = (bake(None), bake(Some(crown)));
+    let model = lightmapped_model(
+        &scene,
+        &scene.models[0],
+        lighting.texels_per_metre,
+        &Progress::default(),
+    )
+    .unwrap();
+    let vault = model.meshes.iter().position(|m| m.name == "vault").unwrap();
+    let refs: Vec<&Mesh> = model.meshes.iter().map(|m| &m.mesh).collect();
+    let map = rasterize(&refs, today.width, today.height);
+    // The inside of the vault (its faces turned down): lit by the sun through the gap today,
+    // by the doors' and windows' light only once the gap is closed.
+    let inside_vault = |lm: &Lightmap| -> f32 {
+        map.texels
+            .iter()
+            .zip(&lm.texels)
+            .filter(|(t, _)| t.is_some_and(|t| t.mesh as usize == vault && t.normal.y < -0.2))
+            .map(|(_, e)| e.y)
+            .sum()
+    };
+    let (sunlit, closed) = (inside_vault(&today), inside_vault(&built));
+    assert!(
+        closed < 0.5 * sunlit,
+        "{closed} lux·texels with the crown, {sunlit} today"
+    );
+    // A state the hotspot does not have is refused.
+    assert!(
+        bake_scene_as(
+            &scene,
+            morning,
+            Some(Proposal {
+                hotspot: 0,
+                state: 9
+            }),
+            &options,
+            &Progress::default()
+        )
+        .is_err()
+    );
+}
