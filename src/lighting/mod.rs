@@ -4,30 +4,37 @@
 //!
 //! [`ChooseLighting`] picks a preset and whether its baked light or the real-time one shows
 //! (the Lighting window, or L for the next preset and Shift+L for baked / real time).
-//! Baked: every mesh of a model that has lightmap coordinates gets the model's lightmap for
-//! the preset (the `.hdr` files `cupola bake` writes, read by the core, converted to
-//! Rgba16Float: the value is `E/π`, the radiance a white Lambertian surface under `E` lux
-//! shows, which Bevy multiplies by the surface's colour and the camera's exposure as it does
-//! its lights, so a lightmapped wall reads as the same wall under the same sun in real time).
-//! The sun stays, for specular light, but no longer lights lightmapped diffuse
-//! (`affects_lightmapped_mesh_diffuse`), nor does the ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional light
-//! and its sky as ambient light. The preset's lamps are Bevy point and spot lights either way
-//! ([`PresetLamp`]; over baked light they add only their highlights). The camera takes the
-//! preset's exposure either way.
+//! Baked: every mesh of a model gets the model's lightmap for the preset (the `.hdr` files
+//! `cupola bake` writes, read by the core, converted to Rgba16Float: the value is `E/π`, the
+//! radiance a white Lambertian surface under `E` lux shows, which Bevy multiplies by the
+//! surface's colour and the camera's exposure as it does its lights, so a lightmapped wall
+//! reads as the same wall under the same sun in real time); a model without lightmap
+//! coordinates takes the bake's unwrap first ([`unwrap`]). The sun stays, for specular
+//! light, but no longer lights lightmapped diffuse (`affects_lightmapped_mesh_diffuse`), nor
+//! does the ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional
+//! light and its sky as ambient light. The preset's lamps are Bevy point and spot lights
+//! either way ([`PresetLamp`]; over baked light they add only their highlights). The camera
+//! takes the preset's exposure either way, less any [`CompensateExposure`], and the sky
+//! beyond the model follows the preset ([`background`]).
+//!
+//! A proposal shown as built (the one proposal of the scene's hotspots that is, read from
+//! [`crate::hotspots::HotspotStates`]) shows its own light where `cupola bake --proposals`
+//! baked it ([`BakedLighting::proposal`]); a drawing keeps today's.
 //!
 //! Swapping: Bevy 0.19 takes a `Lightmap` in only when it first draws an entity; one changed
 //! or inserted later is ignored, or worse, drawn with a pipeline made without it (bevy
 //! issue 20299). So each model has one lightmap image from the moment its instance appears
-//! ([`light_new_instance`]), and a switch of preset writes the new light into that image in
-//! place, at the same size and format; real time is the same image, black, with the sun and
-//! the ambient light lighting the lightmapped meshes again.
+//! ([`light_new_instance`]), even before any bake, and a switch of preset or proposal writes
+//! the new light into that image in place, at the same size and format; real time is the same
+//! image, black, with the sun and the ambient light lighting the lightmapped meshes again.
 //!
 //! [`RunBake`] bakes a preset on the `AsyncComputeTaskPool` ([`crate::tasks::Job`]) with
 //! progress and cancel ([`CancelBake`]); its lightmaps are written where `cupola bake` writes
 //! them and appear when it ends.
 //!
-//! Limits: one lightmap per model (its whole UV1 atlas); the light is today's fabric's (see
-//! [`cupola_core::lighting::scene_bake`]).
+//! Limits: one lightmap per model (its whole UV1 atlas); one proposal's light at a time; the
+//! Bake action bakes today's light only; a switch reads the preset's `.hdr` files on the main
+//! thread (about 10 ms for the hall).
 
 pub mod unwrap;
 pub mod window;

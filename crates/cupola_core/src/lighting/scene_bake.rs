@@ -5,9 +5,9 @@
 //! ([`bake_scene_as`], [`lit_proposals`]: its own lightmaps beside today's, which the
 //! walkthrough shows while that proposal is shown as built). Every node of a model —
 //! proposals included — has texels in the model's atlas, so a proposal shown later is lit
-//! too. Each
-//! mesh bounces light with its own colour and texture ([`crate::io::gltf::surface_materials`]). The
-//! atlas's resolution follows the scene's texels per metre on the walls
+//! too. Each mesh bounces light with its own colour and texture
+//! ([`crate::io::gltf::surface_materials`]). The atlas's resolution follows the scene's
+//! texels per metre on the walls
 //! ([`super::texels::atlas_metres`]); a model without lightmap coordinates is unwrapped
 //! first, at that density ([`lightmapped_model`]).
 //!
@@ -36,7 +36,7 @@ pub struct ModelLightmap {
     pub lightmap: Lightmap,
     /// Share of the atlas's texels the charts cover.
     pub utilisation: f32,
-    /// How many charts Cupola unwrapped the model into, when it brings no UV1.
+    /// How many charts Cupola unwrapped the model into, when not all of it brings UV1.
     pub unwrapped_charts: Option<u32>,
     pub stats: BakeStats,
 }
