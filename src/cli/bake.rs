@@ -1,6 +1,7 @@
 //! `cupola bake`: a scene's lightmaps under one preset or all (and, with `--proposals`, with
-//! each proposal built), on every core with a progress bar; prints each lightmap's size, the share of the atlas its charts use, and the rays
-//! traced per second. The app's Bake action runs the same core function.
+//! each proposal built), on every core with a progress bar; prints each lightmap's size, the
+//! share of the atlas its charts use, and the rays traced per second. The app's Bake action
+//! runs the same core function.
 
 use super::progress_bar::run_with_bar;
 use cupola_core::io::scene::SceneDef;

@@ -551,3 +551,46 @@ fn render_lighting_takes_a_preset_whose_name_holds_a_comma_and_lists_of_presets(
     let e = cupola::cli::lighting_shots(&scene, "Interior, moon", out, true).unwrap_err();
     assert!(e.contains("Interior"), "{e}");
 }
+
+#[test]
+fn cupola_bake_writes_a_preset_s_lightmaps_and_with_proposals_theirs() {
+    let dir = temp_dir("bake-cli");
+    // The hall's scene, its lightmaps written here.
+    let text = std::fs::read_to_string(root().join("scenes/neoria.ron"))
+        .unwrap()
+        .replace(
+            "../assets/neoria/lightmaps",
+            &dir.path().display().to_string(),
+        )
+        .replace("\"../", &format!("\"{}/", root().display()));
+    let scene = dir.path().join("hall.ron");
+    std::fs::write(&scene, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .args(["bake", scene.to_str().unwrap(), "--preset", "noon"])
+        .args(["--quality", "draft", "--proposals"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Today's lightmap and one for each proposal built, each reported with its rays.
+    let noon = dir.path().join("noon");
+    let today = noon.join("hall.hdr");
+    let crown = noon.join("vault-crown--rebuilt-crown-in-stone/hall.hdr");
+    for f in [
+        &today,
+        &crown,
+        &noon.join("west-door--reopened-timber-leaves/hall.hdr"),
+        &noon.join("east-patches--stone-masonry/hall.hdr"),
+    ] {
+        assert!(f.is_file(), "{} missing", f.display());
+        assert!(said.contains(&f.display().to_string()), "{said}");
+    }
+    assert_eq!(said.matches("M rays/s").count(), 4, "{said}");
+    assert!(!noon.join("vault-crown--rebuilt-crown-drawing").exists());
+    let read = |p: &std::path::Path| cupola_core::lighting::files::read_lightmap(p).unwrap();
+    assert_ne!(read(&today).texels, read(&crown).texels);
+}
