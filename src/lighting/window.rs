@@ -89,6 +89,12 @@ fn draw_lighting_window(
                     sun.azimuth_deg, sun.elevation_deg, p.exposure_ev100
                 ));
             }
+            if let Some(p) = l.lighting.proposal
+                && let Some(h) = scene.0.hotspots.get(p.hotspot)
+                && let Some(a) = h.alternatives.get(p.state.wrapping_sub(1))
+            {
+                ui.small(format!("The light of the proposal built: {} ({})", a.name, h.title));
+            }
             let mut ev = l.lighting.exposure_compensation;
             let slider = egui::Slider::new(&mut ev, -MAX_COMPENSATION..=MAX_COMPENSATION)
                 .step_by(0.5)
