@@ -8,16 +8,20 @@
 //! node's name and its glTF mesh and primitive indices (the `Mesh{m}/Primitive{p}` label of
 //! its mesh asset).
 //!
-//! Limits: the unwrap runs on the main thread when the model's instance appears (a fraction
-//! of a second for the demo hall, longer for millions of triangles); two nodes with the same
-//! name and the same mesh cannot be told apart, and are left to real-time light.
+//! The unwrap comes from the cache `cupola bake` leaves beside the lightmaps
+//! ([`cupola_core::lighting::unwrap::cached_unwrap`]), in milliseconds.
+//!
+//! Limits: without that cache (a model changed since its bake) the unwrap runs on the main
+//! thread when the model's instance appears, seconds for tens of thousands of triangles; two
+//! nodes with the same name and the same mesh cannot be told apart, and are left to
+//! real-time light.
 
 use bevy::asset::AssetPath;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use cupola_core::io::gltf::read_primitives;
 use cupola_core::io::scene::SceneDef;
-use cupola_core::lighting::unwrap::{LightmapUv, brings_uv1, corner_vertices, unwrap};
+use cupola_core::lighting::unwrap::{LightmapUv, brings_uv1, cached_unwrap, corner_vertices};
 use cupola_core::progress::Progress;
 use std::collections::HashMap;
 
@@ -52,10 +56,12 @@ pub fn unwrap_model(scene: &SceneDef, model: usize) -> Result<Option<ModelUnwrap
     if brings_uv1(&prims) {
         return Ok(None);
     }
-    let uv = unwrap(
+    let uv = cached_unwrap(
+        &path,
         &prims,
         m.scale as f32,
         lighting.texels_per_metre,
+        &scene.base_dir.join(&lighting.folder),
         &Progress::default(),
     )
     .map_err(at)?;

@@ -17,7 +17,7 @@
 use super::bake::{AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, Surface, bake};
 use super::presets::LightingPreset;
 use super::texels::{TexelMap, atlas_metres, rasterize};
-use super::unwrap::{LightmapUv, brings_uv1, unwrap, with_corner_uv1};
+use super::unwrap::{LightmapUv, brings_uv1, cached_unwrap, with_corner_uv1};
 use crate::geometry::bvh::Bvh;
 use crate::geometry::mesh::Mesh;
 use crate::io::gltf::{node_meshes, read_primitives};
@@ -258,7 +258,19 @@ pub fn lightmapped_model(
             unwrapped: None,
         });
     }
-    let uv = unwrap(&prims, m.scale as f32, texels_per_metre, progress).map_err(at)?;
+    let folder = scene.lighting.as_ref().map_or_else(
+        || scene.base_dir.clone(),
+        |l| scene.base_dir.join(&l.folder),
+    );
+    let uv = cached_unwrap(
+        &path,
+        &prims,
+        m.scale as f32,
+        texels_per_metre,
+        &folder,
+        progress,
+    )
+    .map_err(at)?;
     let meshes = place(node_meshes(&prims, |i, p| {
         shaded(with_corner_uv1(&p.mesh, &uv.corners[i]).expect("one coordinate per corner"))
     }));

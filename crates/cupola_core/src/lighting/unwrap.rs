@@ -22,6 +22,12 @@
 //! density stays even; unwrapped afresh where it folds or overlaps), packed with the charts
 //! made for the others.
 //!
+//! Unwrapping takes seconds for a model of tens of thousands of triangles (5 s for the demo
+//! dome), so [`cached_unwrap`] keeps the result beside the lightmaps (`<model>.uv1`, written
+//! atomically), keyed by the model file's bytes, its scale, the density and the unwrapper's
+//! version; the walkthrough then reads it in milliseconds when the model appears, and unwraps
+//! again only when the file or the density changed.
+//!
 //! Limits: the atlas is one page, at most [`MAX_SIDE`](super::atlas::MAX_SIDE) texels
 //! a side, and a model too large for that at its density gets a lower one.
 
@@ -159,6 +165,130 @@ pub fn unwrap(
     })
 }
 
+/// The file beside a model's lightmaps that keeps its unwrap.
+pub fn cache_path(
+    lightmap_folder: &std::path::Path,
+    model: &std::path::Path,
+) -> std::path::PathBuf {
+    let stem = model
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
+    lightmap_folder.join(format!("{stem}.uv1"))
+}
+
+/// What an unwrap depends on: the model file's bytes, its scale, the density, the options
+/// here and the unwrapper's version (FNV-1a, 64 bits).
+pub fn unwrap_key(model: &[u8], scale: f32, texels_per_metre: f64) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    eat(b"uvunwrap 0.3; padding 2; max chart 512; cupola uv1 cache 1");
+    eat(&scale.to_le_bytes());
+    eat(&texels_per_metre.to_le_bytes());
+    eat(model);
+    h
+}
+
+const CACHE_MAGIC: &[u8; 8] = b"CUPOLUV1";
+
+/// `uv` as the cache file's bytes, under `key`.
+pub fn cache_bytes(key: u64, uv: &LightmapUv) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(CACHE_MAGIC);
+    out.extend_from_slice(&key.to_le_bytes());
+    for v in [uv.width, uv.height, uv.charts, uv.corners.len() as u32] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(&uv.utilisation.to_le_bytes());
+    for c in &uv.corners {
+        out.extend_from_slice(&(c.len() as u32).to_le_bytes());
+        for p in c {
+            out.extend_from_slice(&p.x.to_le_bytes());
+            out.extend_from_slice(&p.y.to_le_bytes());
+        }
+    }
+    out
+}
+
+/// The unwrap a cache file holds, if it is one, whole, for `key`, with `corners[i]` entries
+/// for primitive `i`.
+pub fn from_cache_bytes(bytes: &[u8], key: u64, corners: &[usize]) -> Option<LightmapUv> {
+    let mut at = 0usize;
+    let mut take = |n: usize| -> Option<&[u8]> {
+        let b = bytes.get(at..at.checked_add(n)?)?;
+        at += n;
+        Some(b)
+    };
+    if take(8)? != CACHE_MAGIC || u64::from_le_bytes(take(8)?.try_into().ok()?) != key {
+        return None;
+    }
+    let mut u32_at = || Some(u32::from_le_bytes(take(4)?.try_into().ok()?));
+    let (width, height, charts, prims) = (u32_at()?, u32_at()?, u32_at()?, u32_at()? as usize);
+    let utilisation = f32::from_le_bytes(take(4)?.try_into().ok()?);
+    if prims != corners.len() {
+        return None;
+    }
+    let mut out = Vec::with_capacity(prims);
+    for &want in corners {
+        let n = u32::from_le_bytes(take(4)?.try_into().ok()?) as usize;
+        if n != want {
+            return None;
+        }
+        let raw = take(n.checked_mul(8)?)?;
+        let c: Vec<Vec2> = raw
+            .chunks_exact(8)
+            .map(|b| {
+                Vec2::new(
+                    f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                    f32::from_le_bytes([b[4], b[5], b[6], b[7]]),
+                )
+            })
+            .collect();
+        if !c.iter().all(|p| p.is_finite()) {
+            return None;
+        }
+        out.push(c);
+    }
+    (at == bytes.len()).then_some(LightmapUv {
+        width,
+        height,
+        utilisation,
+        charts,
+        corners: out,
+    })
+}
+
+/// [`unwrap`] of the primitives of model file `model`, read from the cache in
+/// `lightmap_folder` when it holds this unwrap, else made and written there (a cache that
+/// cannot be written is only slower next time).
+pub fn cached_unwrap(
+    model: &std::path::Path,
+    prims: &[Primitive],
+    scale: f32,
+    texels_per_metre: f64,
+    lightmap_folder: &std::path::Path,
+    progress: &Progress,
+) -> Result<LightmapUv, String> {
+    let bytes = std::fs::read(model).map_err(|e| format!("{}: {e}", model.display()))?;
+    let key = unwrap_key(&bytes, scale, texels_per_metre);
+    let cache = cache_path(lightmap_folder, model);
+    let corners: Vec<usize> = prims.iter().map(|p| p.mesh.indices.len()).collect();
+    if let Some(uv) = std::fs::read(&cache)
+        .ok()
+        .and_then(|b| from_cache_bytes(&b, key, &corners))
+    {
+        progress.set(1.0);
+        return Ok(uv);
+    }
+    let uv = unwrap(prims, scale, texels_per_metre, progress)?;
+    let _ = crate::io::atomic::write_atomic(&cache, &cache_bytes(key, &uv));
+    Ok(uv)
+}
+
 /// `mesh` with `uv1` set from one coordinate per entry of its index list: a vertex whose
 /// corners have different coordinates (a chart's seam) is split, the copies keeping its
 /// position, normal and `uv0`. `None` when `corners` does not match the index list.
@@ -243,5 +373,34 @@ mod tests {
         let joined = [a, b, a + Vec2::Y, a + Vec2::Y, b, Vec2::ONE * 0.9];
         assert_eq!(with_corner_uv1(&mesh, &joined).unwrap().positions.len(), 4);
         assert!(with_corner_uv1(&mesh, &corners[..3]).is_none());
+    }
+
+    #[test]
+    fn the_cache_gives_back_the_unwrap_for_its_key_only_and_refuses_damage() {
+        let uv = LightmapUv {
+            width: 40,
+            height: 24,
+            utilisation: 0.7,
+            charts: 2,
+            corners: vec![vec![Vec2::new(0.1, 0.2); 6], vec![Vec2::new(0.5, 0.25); 3]],
+        };
+        let key = unwrap_key(b"model bytes", 1.0, 5.0);
+        let bytes = cache_bytes(key, &uv);
+        assert_eq!(from_cache_bytes(&bytes, key, &[6, 3]), Some(uv.clone()));
+        // Another model, scale or density; other primitives; a cut or altered file.
+        assert_ne!(unwrap_key(b"model bytes", 2.0, 5.0), key);
+        assert_ne!(unwrap_key(b"model bytes", 1.0, 8.0), key);
+        assert_ne!(unwrap_key(b"model bytez", 1.0, 5.0), key);
+        assert_eq!(from_cache_bytes(&bytes, key ^ 1, &[6, 3]), None);
+        assert_eq!(from_cache_bytes(&bytes, key, &[6, 6]), None);
+        assert_eq!(
+            from_cache_bytes(&bytes[..bytes.len() - 1], key, &[6, 3]),
+            None
+        );
+        let mut nan = bytes.clone();
+        let last = nan.len() - 4;
+        nan[last..].copy_from_slice(&f32::NAN.to_le_bytes());
+        assert_eq!(from_cache_bytes(&nan, key, &[6, 3]), None);
+        assert_eq!(from_cache_bytes(b"", key, &[]), None);
     }
 }

@@ -231,6 +231,23 @@ fn a_model_without_lightmap_coordinates_everywhere_is_baked_on_its_unwrapped_atl
     )
     .unwrap();
     assert_eq!(charts, uv.charts);
+    // The bake left its unwrap beside the lightmaps, for the walkthrough to read.
+    let cache = cupola_core::lighting::unwrap::cache_path(dir.path(), &model);
+    let key = cupola_core::lighting::unwrap::unwrap_key(
+        &std::fs::read(&model).unwrap(),
+        scene.models[main.model].scale as f32,
+        lighting.texels_per_metre,
+    );
+    let corners: Vec<usize> = prims.iter().map(|p| p.mesh.indices.len()).collect();
+    let kept = cupola_core::lighting::unwrap::from_cache_bytes(
+        &std::fs::read(&cache).unwrap(),
+        key,
+        &corners,
+    );
+    assert!(
+        kept.as_ref() == Some(&uv),
+        "the cache differs from the unwrap"
+    );
     assert_eq!(
         (main.lightmap.width, main.lightmap.height),
         (uv.width, uv.height)
