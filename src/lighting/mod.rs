@@ -397,6 +397,11 @@ fn swap_lightmaps(
     let Some(choice) = lighting.choice else {
         return;
     };
+    // The hotspots' states are read again only when they change.
+    let states_changed = states.as_ref().is_none_or(|s| s.is_changed());
+    if lighting.applied == Some(choice) && !states_changed {
+        return;
+    }
     let (wanted, note) = proposal_shown(&scene.0, states.as_deref());
     if lighting.applied == Some(choice) && lighting.wanted == wanted {
         return;
