@@ -19,7 +19,7 @@
 use bevy::asset::AssetPath;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
-use cupola_core::io::gltf::read_primitives;
+use cupola_core::io::gltf::primitives_from_bytes;
 use cupola_core::io::scene::SceneDef;
 use cupola_core::lighting::unwrap::{LightmapUv, brings_uv1, cached_unwrap, corner_vertices};
 use cupola_core::progress::Progress;
@@ -52,12 +52,14 @@ pub fn unwrap_model(scene: &SceneDef, model: usize) -> Result<Option<ModelUnwrap
     };
     let path = scene.resolve(&m.path);
     let at = |e: String| format!("{}: {e}", path.display());
-    let prims = read_primitives(&path).map_err(at)?;
+    let bytes = std::fs::read(&path).map_err(|e| at(e.to_string()))?;
+    let prims = primitives_from_bytes(&bytes, &path).map_err(at)?;
     if brings_uv1(&prims) {
         return Ok(None);
     }
     let uv = cached_unwrap(
         &path,
+        &bytes,
         &prims,
         m.scale as f32,
         lighting.texels_per_metre,

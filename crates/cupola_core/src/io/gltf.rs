@@ -363,6 +363,14 @@ pub fn read_primitives(path: &Path) -> Result<Vec<Primitive>, String> {
     primitives_of(&open(path)?, path)
 }
 
+/// [`read_primitives`] of a file already read into `bytes` (`path` locates the files beside
+/// it), for a caller that needs the bytes too.
+pub fn primitives_from_bytes(bytes: &[u8], path: &Path) -> Result<Vec<Primitive>, String> {
+    let gltf =
+        gltf::Gltf::from_slice(bytes).map_err(|e| format!("not a valid glTF 2.0 file: {e}"))?;
+    primitives_of(&gltf, path)
+}
+
 /// One mesh per node in the scene frame, sorted by name: each primitive made by `part`
 /// (from the primitive's index and itself, in its node's frame), then transformed and merged.
 pub fn node_meshes(

@@ -20,7 +20,7 @@ use super::texels::{TexelMap, atlas_metres, rasterize};
 use super::unwrap::{LightmapUv, brings_uv1, cached_unwrap, with_corner_uv1};
 use crate::geometry::bvh::Bvh;
 use crate::geometry::mesh::Mesh;
-use crate::io::gltf::{node_meshes, read_primitives};
+use crate::io::gltf::{node_meshes, primitives_from_bytes};
 use crate::io::scene::{ModelDef, SceneDef};
 use crate::progress::Progress;
 use crate::restoration::hotspots::Presentation;
@@ -235,7 +235,8 @@ pub fn lightmapped_model(
 ) -> Result<LightmappedModel, String> {
     let path = scene.resolve(&m.path);
     let at = |e: String| format!("{}: {e}", path.display());
-    let prims = read_primitives(&path).map_err(at)?;
+    let bytes = std::fs::read(&path).map_err(|e| at(e.to_string()))?;
+    let prims = primitives_from_bytes(&bytes, &path).map_err(at)?;
     let placed = scene.placement(m);
     let place = |meshes: Vec<crate::io::gltf::NamedMesh>| {
         meshes
@@ -264,6 +265,7 @@ pub fn lightmapped_model(
     );
     let uv = cached_unwrap(
         &path,
+        &bytes,
         &prims,
         m.scale as f32,
         texels_per_metre,

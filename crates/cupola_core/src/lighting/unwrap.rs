@@ -262,19 +262,19 @@ pub fn from_cache_bytes(bytes: &[u8], key: u64, corners: &[usize]) -> Option<Lig
     })
 }
 
-/// [`unwrap`] of the primitives of model file `model`, read from the cache in
-/// `lightmap_folder` when it holds this unwrap, else made and written there (a cache that
-/// cannot be written is only slower next time).
+/// [`unwrap`] of the primitives of model file `model` (whose bytes are `bytes`), read from
+/// the cache in `lightmap_folder` when it holds this unwrap, else made and written there (a
+/// cache that cannot be written is only slower next time).
 pub fn cached_unwrap(
     model: &std::path::Path,
+    bytes: &[u8],
     prims: &[Primitive],
     scale: f32,
     texels_per_metre: f64,
     lightmap_folder: &std::path::Path,
     progress: &Progress,
 ) -> Result<LightmapUv, String> {
-    let bytes = std::fs::read(model).map_err(|e| format!("{}: {e}", model.display()))?;
-    let key = unwrap_key(&bytes, scale, texels_per_metre);
+    let key = unwrap_key(bytes, scale, texels_per_metre);
     let cache = cache_path(lightmap_folder, model);
     let corners: Vec<usize> = prims.iter().map(|p| p.mesh.indices.len()).collect();
     if let Some(uv) = std::fs::read(&cache)
