@@ -193,53 +193,12 @@ fn l_steps_through_the_presets_and_shift_l_turns_to_real_time() {
     assert_eq!(choice(&app), Some((0, false)));
 }
 
-/// A scene in `dir` whose one model is the hall as a user's model might come: TEXCOORD_1 on
-/// a third of its nodes only, and half its nodes without normals (Bevy then gives each triangle its own
-/// vertices); its lightmaps go to `dir`, none baked yet.
+#[path = "../../crates/cupola_core/tests/core/plain_hall.rs"]
+mod plain_hall;
+
+/// The hall as a user's model might come (see [`plain_hall`]), half its nodes without normals.
 fn plain_hall_scene(dir: &std::path::Path) -> cupola_core::io::scene::SceneDef {
-    use cupola_core::io::gltf::{Document, Material, Node, write_glb};
-    let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
-    let nodes: Vec<Node> = hall
-        .iter()
-        .filter(|n| n.name != "sea")
-        .enumerate()
-        .map(|(i, n)| {
-            let mut mesh = n.mesh.clone();
-            // A third of the nodes keep their UV1: charts the unwrap must repack.
-            if i % 3 != 1 {
-                mesh.uv1.clear();
-            }
-            if i % 2 == 0 {
-                mesh.normals.clear();
-            }
-            Node {
-                name: n.name.clone(),
-                mesh,
-                material: 0,
-            }
-        })
-        .collect();
-    let doc = Document {
-        root_name: "hall".into(),
-        nodes,
-        materials: vec![Material::matte(
-            "stone",
-            [0.7, 0.65, 0.55, 1.0],
-            None,
-            false,
-        )],
-        images: Vec::new(),
-    };
-    let model = dir.join("plain.glb");
-    std::fs::write(&model, write_glb(&doc)).unwrap();
-    let text = std::fs::read_to_string(root().join("scenes/neoria.ron"))
-        .unwrap()
-        .replace("../assets/neoria/hall.glb", &model.display().to_string())
-        .replace("../assets/neoria/lightmaps", &dir.display().to_string())
-        .replace("\"../", &format!("\"{}/", root().display()));
-    let scene_path = dir.join("plain.ron");
-    std::fs::write(&scene_path, text).unwrap();
-    cupola_core::io::scene::load(&scene_path).unwrap()
+    plain_hall::plain_hall_scene(dir, true)
 }
 
 /// The scene and lighting plugins over Bevy's own glTF loader, headless, once the scene's

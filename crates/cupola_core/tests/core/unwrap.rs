@@ -4,7 +4,7 @@
 
 use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
 use cupola_core::geometry::mesh::Mesh;
-use cupola_core::io::gltf::{Primitive, read_meshes, read_primitives};
+use cupola_core::io::gltf::{Primitive, read_primitives};
 use cupola_core::lighting::texels::rasterize;
 use cupola_core::lighting::unwrap::{LightmapUv, brings_uv1, unwrap, with_corner_uv1};
 use cupola_core::progress::Progress;
@@ -161,52 +161,11 @@ fn the_unwrap_is_the_same_on_one_thread_and_on_many() {
 
 #[test]
 fn a_model_without_lightmap_coordinates_everywhere_is_baked_on_its_unwrapped_atlas() {
-    use cupola_core::io::gltf::{Document, Material, Node, write_glb};
     let dir = super::temp_dir("unwrap");
-    // The hall as a user's model might come: TEXCOORD_1 on a third of its nodes only.
-    let hall = read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
-    let nodes: Vec<Node> = hall
-        .iter()
-        .filter(|n| n.name != "sea")
-        .enumerate()
-        .map(|(i, n)| {
-            let mut mesh = n.mesh.clone();
-            if i % 3 != 1 {
-                mesh.uv1.clear();
-            }
-            Node {
-                name: n.name.clone(),
-                mesh,
-                material: 0,
-            }
-        })
-        .collect();
-    let doc = Document {
-        root_name: "hall".into(),
-        nodes,
-        materials: vec![Material::matte(
-            "stone",
-            [0.7, 0.65, 0.55, 1.0],
-            None,
-            false,
-        )],
-        images: Vec::new(),
-    };
-    let model = dir.path().join("hall_plain.glb");
-    std::fs::write(&model, write_glb(&doc)).unwrap();
+    let scene = super::plain_hall::plain_hall_scene(dir.path(), false);
+    let model = scene.resolve(&scene.models[0].path);
     let prims = read_primitives(&model).unwrap();
     assert!(!brings_uv1(&prims));
-    let scene_text = std::fs::read_to_string(super::root().join("scenes/neoria.ron"))
-        .unwrap()
-        .replace("../assets/neoria/hall.glb", &model.display().to_string())
-        .replace(
-            "../assets/neoria/lightmaps",
-            &dir.path().display().to_string(),
-        )
-        .replace("\"../", &format!("\"{}/", super::root().display()));
-    let scene_path = dir.path().join("plain.ron");
-    std::fs::write(&scene_path, scene_text).unwrap();
-    let scene = cupola_core::io::scene::load(&scene_path).unwrap();
     let lighting = scene.lighting.as_ref().unwrap();
     let noon = lighting.preset("Noon").unwrap();
     let options = cupola_core::lighting::bake::BakeOptions {
@@ -220,7 +179,7 @@ fn a_model_without_lightmap_coordinates_everywhere_is_baked_on_its_unwrapped_atl
             .unwrap();
     let main = baked
         .iter()
-        .find(|b| scene.models[b.model].path.ends_with("hall_plain.glb"))
+        .find(|b| scene.models[b.model].path.ends_with("plain.glb"))
         .unwrap();
     let charts = main.unwrapped_charts.expect("the model was unwrapped");
     let uv = unwrap(
