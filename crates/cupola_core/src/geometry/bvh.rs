@@ -7,11 +7,15 @@
 //! of four triangles each side takes, as leaves test four at once), unless a leaf is
 //! cheaper. Queries use Möller–Trumbore ray/triangle tests (two-sided) and visit the nearer
 //! child first, so the closest hit prunes the rest of the tree. Rays ([`Bvh::cast`], and
-//! [`Bvh::occluded`], the any-hit query of shadow rays) go down the same tree folded four-wide
-//! (every other level opened), four boxes a SIMD slab test and four triangles a SIMD packet,
-//! the ray splatted across the lanes once; the closest-hit walk keeps leaves on its stack
-//! with the nodes, nearest first, so a leaf behind a nearer hit is never tested. The packet
-//! test is the two-way walk's ([`Bvh::cast_binary`]) lane by lane, bit for bit.
+//! [`Bvh::occluded`], the any-hit query of shadow rays) go down the same tree folded
+//! eight-wide (two levels of every three opened), four boxes a SIMD slab test and four
+//! triangles a SIMD packet, the ray splatted across the lanes once. The closest-hit walk
+//! keeps leaves on its stack with the nodes, nearest first, so a leaf behind a nearer hit is
+//! never tested, and goes on to a node's nearest child without the stack. Both walks ask for
+//! the memory of the children they defer ahead of time: on a large scene a ray's time goes
+//! to waiting for nodes, one dependent fetch a level, which is why the tree is wide and a
+//! hit is answered from its packet alone. The packet test is the two-way walk's
+//! ([`Bvh::cast_binary`]) lane by lane, bit for bit.
 //! [`Bvh::closest_point`] answers the nearest point of the triangles to a point (deviation
 //! maps, distance to a ground truth).
 //!
@@ -108,35 +112,58 @@ struct Tri {
 /// A wide node's slot that holds no child.
 const EMPTY_SLOT: u32 = u32::MAX;
 
-/// Four children's boxes side by side (structure of arrays), so one pass of the slab test
-/// runs on all four in SIMD lanes. An empty slot is marked [`EMPTY_SLOT`].
+/// Children of a wide node.
+const WIDTH: usize = 8;
+/// Groups of four children, one SIMD slab test each.
+const GROUPS: usize = WIDTH / 4;
+
+/// Eight children's boxes side by side (structure of arrays), so the slab test runs on four
+/// at a time in SIMD lanes. An empty slot is marked [`EMPTY_SLOT`]. Incoherent rays wait on
+/// memory far more than they compute, so the node is as wide as one cache-line-aligned
+/// fetch of four lines, which halves the levels (each a dependent miss) of a four-wide tree.
 #[derive(Clone, Copy, Debug)]
-struct Node4 {
-    /// `min[axis]` holds the four children's minima on that axis (SIMD lanes), and so on.
-    min: [glam::Vec4; 3],
-    max: [glam::Vec4; 3],
-    /// For a leaf the first triangle, otherwise the child's `Node4` index.
-    first: [u32; 4],
-    /// Triangles of a leaf; 0 for an inner child.
-    count: [u32; 4],
+#[repr(C, align(64))]
+struct NodeW {
+    /// `min[axis][group]` holds four children's minima on that axis (SIMD lanes), and so on.
+    min: [[glam::Vec4; GROUPS]; 3],
+    max: [[glam::Vec4; GROUPS]; 3],
+    /// For a leaf the first packet, otherwise the child's `NodeW` index.
+    first: [u32; WIDTH],
+    /// Packets of a leaf; 0 for an inner child.
+    count: [u32; WIDTH],
 }
 
 /// Four triangles side by side (structure of arrays) for one Möller–Trumbore test in SIMD
-/// lanes; `index` is each lane's triangle (in `Bvh::tris`), [`EMPTY_SLOT`] for padding.
+/// lanes, with each lane's (mesh, triangle), [`EMPTY_SLOT`] for padding: a hit is answered
+/// from the packet alone, without a further miss into `Bvh::tris` and `Bvh::owners`.
 #[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
 struct Tri4 {
     a: [glam::Vec4; 3],
     e1: [glam::Vec4; 3],
     e2: [glam::Vec4; 3],
-    index: [u32; 4],
+    mesh: [u32; 4],
+    triangle: [u32; 4],
+}
+
+impl Tri4 {
+    /// The lane's triangle as its corner and two edges.
+    fn lane(&self, l: usize) -> Tri {
+        let v = |x: &[glam::Vec4; 3]| Vec3::new(x[0][l], x[1][l], x[2][l]);
+        Tri {
+            a: v(&self.a),
+            e1: v(&self.e1),
+            e2: v(&self.e2),
+        }
+    }
 }
 
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
-    /// The same tree with every other level folded in: four children a node, for rays. A
-    /// leaf child's `first` and `count` are its packets in `packets`.
-    wide: Vec<Node4>,
+    /// The same tree with two levels of every three folded in: eight children a node, for
+    /// rays. A leaf child's `first` and `count` are its packets in `packets`.
+    wide: Vec<NodeW>,
     packets: Vec<Tri4>,
     tris: Vec<Tri>,
     /// (mesh, triangle) of each stored triangle.
@@ -180,8 +207,8 @@ impl Bvh {
         // not depend on the number of threads.
         let nodes = build_parallel(&mut order, &boxes, &centroids, 0, PARALLEL_DEPTH);
         let tris_ordered: Vec<Tri> = order.iter().map(|&i| tris[i as usize]).collect();
-        let owners_ordered = order.iter().map(|&i| owners[i as usize]).collect();
-        let (wide, packets) = widen(&nodes, &tris_ordered);
+        let owners_ordered: Vec<(u32, u32)> = order.iter().map(|&i| owners[i as usize]).collect();
+        let (wide, packets) = widen(&nodes, &tris_ordered, &owners_ordered);
         Bvh {
             nodes,
             wide,
@@ -208,7 +235,7 @@ impl Bvh {
         self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
     }
 
-    /// The closest hit with `t_min < t < t_max`, if any: down the four-wide tree, nearest
+    /// The closest hit with `t_min < t < t_max`, if any: down the eight-wide tree, nearest
     /// boxes first, each box tested against the best hit so far.
     pub fn cast(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         if self.wide.is_empty() {
@@ -216,45 +243,76 @@ impl Bvh {
         }
         let lanes = Lanes::new(ray);
         let mut best_t = t_max;
-        let mut best: Option<(usize, f32, f32)> = None;
-        // (wide node, or first packet of a leaf; the leaf's packets, 0 for a node; entry).
-        let mut stack = [(0u32, 0u32, 0f32); 96];
-        let mut sp = 1usize;
-        stack[0] = (0, 0, t_min);
-        while sp > 0 {
-            sp -= 1;
-            let (index, count, near) = stack[sp];
-            if near > best_t {
-                continue;
-            }
+        // (packet, lane, u, v)
+        let mut best: Option<(usize, usize, f32, f32)> = None;
+        // Subtrees still to visit: (wide node, or first packet of a leaf; the leaf's packets,
+        // 0 for a node; where the ray enters it).
+        let mut stack = Stack::<(u32, u32, f32), 64>::empty();
+        let mut next = Some((0u32, 0u32));
+        // Each turn visits `next`, or else the nearest subtree on the stack that a hit found
+        // so far does not hide. Most nodes have one child on the ray, or two, and the loop
+        // goes straight on to the nearest without the stack: the turns' branches are what a
+        // small scene's rays spend their time on.
+        loop {
+            let (index, count) = match next.take() {
+                Some(visit) => visit,
+                None => loop {
+                    match stack.pop() {
+                        Some((index, count, near)) if near <= best_t => break (index, count),
+                        Some(_) => {}
+                        None => {
+                            return best.map(|(p, l, u, v)| {
+                                let packet = &self.packets[p];
+                                let owner = (packet.mesh[l], packet.triangle[l]);
+                                hit_on(&packet.lane(l), owner, ray, best_t, u, v)
+                            });
+                        }
+                    }
+                },
+            };
             if count > 0 {
                 let first = index as usize;
-                for p in &self.packets[first..first + count as usize] {
+                for (k, p) in self.packets[first..first + count as usize]
+                    .iter()
+                    .enumerate()
+                {
                     let (bits, t, u, v) = intersect4(p, &lanes, t_min, best_t);
                     // In lane order, as one triangle after another would.
-                    for l in 0..4 {
-                        if bits & (1 << l) != 0 && t[l] < best_t {
+                    let mut bits = bits;
+                    while bits != 0 {
+                        let l = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        if t[l] < best_t {
                             best_t = t[l];
-                            best = Some((p.index[l] as usize, u[l], v[l]));
+                            best = Some((first + k, l, u[l], v[l]));
                         }
                     }
                 }
                 continue;
             }
             let n = &self.wide[index as usize];
-            let (hit, dist) = slab4(n, &lanes, t_min, best_t);
-            let dist = dist.to_array();
-            // The children hit, leaves and nodes alike, pushed farthest first so that the
-            // nearest comes off first.
-            let mut kids = [(0u32, 0u32, 0f32); 4];
-            let mut k = 0;
-            for (c, &d) in dist.iter().enumerate() {
-                if hit & (1 << c) != 0 {
-                    kids[k] = (n.first[c], n.count[c], d);
-                    k += 1;
-                }
+            let (mut hit, dist) = slab_wide(n, &lanes, t_min, best_t);
+            if hit == 0 {
+                continue;
             }
-            // Insertion sort, farthest first (at most four).
+            let c = hit.trailing_zeros() as usize;
+            hit &= hit - 1;
+            if hit == 0 {
+                next = Some((n.first[c], n.count[c]));
+                continue;
+            }
+            // Two or more: every one but the nearest onto the stack, farthest first, so that
+            // the nearer come off first.
+            let mut kids = [(0u32, 0u32, 0f32); WIDTH];
+            kids[0] = (n.first[c], n.count[c], dist[c]);
+            let mut k = 1;
+            while hit != 0 {
+                let c = hit.trailing_zeros() as usize;
+                hit &= hit - 1;
+                kids[k] = (n.first[c], n.count[c], dist[c]);
+                k += 1;
+            }
+            // Insertion sort, farthest first (at most eight, mostly two or three).
             for i in 1..k {
                 let mut j = i;
                 while j > 0 && kids[j - 1].2 < kids[j].2 {
@@ -262,17 +320,16 @@ impl Bvh {
                     j -= 1;
                 }
             }
-            for &kid in &kids[..k] {
-                if sp < stack.len() {
-                    stack[sp] = kid;
-                    sp += 1;
-                }
+            for &kid in &kids[..k - 1] {
+                self.prefetch(kid.0, kid.1);
+                stack.push(kid);
             }
+            let nearest = kids[k - 1];
+            next = Some((nearest.0, nearest.1));
         }
-        best.map(|(i, u, v)| self.hit(i, ray, best_t, u, v))
     }
 
-    /// [`Bvh::cast`] down the two-way tree: the reference the four-wide one is benched and
+    /// [`Bvh::cast`] down the two-way tree: the reference the eight-wide one is benched and
     /// tested against.
     pub fn cast_binary(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         if self.nodes.is_empty() {
@@ -280,8 +337,7 @@ impl Bvh {
         }
         let mut best_t = t_max;
         let mut best: Option<(usize, f32, f32)> = None;
-        let mut stack = [0u32; 64];
-        let mut sp = 0usize;
+        let mut stack = Stack::<u32, 64>::empty();
         let mut node = 0usize;
         slab(&self.nodes[0].bounds, ray, t_min, best_t)?;
         loop {
@@ -300,10 +356,7 @@ impl Bvh {
                 match (tl, tr) {
                     (Some(a), Some(b)) => {
                         let (near, far) = if a <= b { (l, r) } else { (r, l) };
-                        if sp < stack.len() {
-                            stack[sp] = far as u32;
-                            sp += 1;
-                        }
+                        stack.push(far as u32);
                         node = near;
                         continue;
                     }
@@ -320,11 +373,11 @@ impl Bvh {
             }
             // Pop the next node whose box is still nearer than the best hit.
             loop {
-                if sp == 0 {
-                    return best.map(|(i, u, v)| self.hit(i, ray, best_t, u, v));
-                }
-                sp -= 1;
-                let cand = stack[sp] as usize;
+                let Some(cand) = stack.pop() else {
+                    return best
+                        .map(|(i, u, v)| hit_on(&self.tris[i], self.owners[i], ray, best_t, u, v));
+                };
+                let cand = cand as usize;
                 if slab(&self.nodes[cand].bounds, ray, t_min, best_t).is_some() {
                     node = cand;
                     break;
@@ -335,19 +388,23 @@ impl Bvh {
 
     /// Whether anything lies on the ray with `t_min < t < t_max`: the any-hit query of
     /// shadow rays, which stops at the first triangle found instead of the nearest; down the
-    /// four-wide tree.
+    /// eight-wide tree.
     pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if self.wide.is_empty() {
             return false;
         }
         let lanes = Lanes::new(ray);
-        let mut stack = [0u32; 96];
-        let mut sp = 1usize;
-        while sp > 0 {
-            sp -= 1;
-            let n = &self.wide[stack[sp] as usize];
-            let (hit, _) = slab4(n, &lanes, t_min, t_max);
-            for c in (0..4).filter(|c| hit & (1 << c) != 0) {
+        let mut stack = Stack::<u32, 64>::empty();
+        let mut node = 0u32;
+        loop {
+            let n = &self.wide[node as usize];
+            let (mut hit, _) = slab_wide(n, &lanes, t_min, t_max);
+            // Leaves on the ray are tested at once; of the inner children the last goes on
+            // without the stack.
+            let mut next = None;
+            while hit != 0 {
+                let c = hit.trailing_zeros() as usize;
+                hit &= hit - 1;
                 if n.count[c] > 0 {
                     let first = n.first[c] as usize;
                     let packets = &self.packets[first..first + n.count[c] as usize];
@@ -357,13 +414,16 @@ impl Bvh {
                     {
                         return true;
                     }
-                } else if sp < stack.len() {
-                    stack[sp] = n.first[c];
-                    sp += 1;
+                } else if let Some(earlier) = next.replace(n.first[c]) {
+                    self.prefetch(earlier, 0);
+                    stack.push(earlier);
                 }
             }
+            match next.or_else(|| stack.pop()) {
+                Some(child) => node = child,
+                None => return false,
+            }
         }
-        false
     }
 
     /// [`Bvh::occluded`] down the two-way tree, the benches' reference.
@@ -371,8 +431,7 @@ impl Bvh {
         if self.nodes.is_empty() || slab(&self.nodes[0].bounds, ray, t_min, t_max).is_none() {
             return false;
         }
-        let mut stack = [0u32; 64];
-        let mut sp = 0usize;
+        let mut stack = Stack::<u32, 64>::empty();
         let mut node = 0usize;
         loop {
             let n = self.nodes[node];
@@ -390,10 +449,7 @@ impl Bvh {
                 let hit_r = slab(&self.nodes[r].bounds, ray, t_min, t_max).is_some();
                 match (hit_l, hit_r) {
                     (true, true) => {
-                        if sp < stack.len() {
-                            stack[sp] = r as u32;
-                            sp += 1;
-                        }
+                        stack.push(r as u32);
                         node = l;
                         continue;
                     }
@@ -408,11 +464,10 @@ impl Bvh {
                     (false, false) => {}
                 }
             }
-            if sp == 0 {
-                return false;
+            match stack.pop() {
+                Some(next) => node = next as usize,
+                None => return false,
             }
-            sp -= 1;
-            node = stack[sp] as usize;
         }
     }
 
@@ -471,22 +526,91 @@ impl Bvh {
         })
     }
 
-    fn hit(&self, i: usize, ray: &Ray, t: f32, u: f32, v: f32) -> Hit {
-        let tri = &self.tris[i];
-        let mut normal = tri.e1.cross(tri.e2).normalize_or_zero();
-        if normal.dot(ray.dir) > 0.0 {
-            normal = -normal;
+    /// Asks for a child's memory ahead of its turn on the stack: a wide node's four cache
+    /// lines, or a leaf's first two packets' six. Rays spend most of their time waiting on
+    /// these, and the farther children's wait then overlaps the nearer one's work.
+    #[inline]
+    fn prefetch(&self, first: u32, packets: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let (start, lines) = if packets > 0 {
+                let lines = 3 * packets.min(2) as usize;
+                (
+                    self.packets
+                        .as_ptr()
+                        .wrapping_add(first as usize)
+                        .cast::<i8>(),
+                    lines,
+                )
+            } else {
+                (
+                    self.wide.as_ptr().wrapping_add(first as usize).cast::<i8>(),
+                    4,
+                )
+            };
+            for line in 0..lines {
+                // SAFETY: a prefetch is only a hint to the cache: it never faults and reads
+                // nothing the program sees, whatever the address (`wrapping_add` makes the
+                // address without any claim that it is in bounds).
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(start.wrapping_add(64 * line)) };
+            }
         }
-        let (mesh, triangle) = self.owners[i];
-        Hit {
-            mesh,
-            triangle,
-            t,
-            u,
-            v,
-            normal,
-            corners: [tri.a, tri.a + tri.e1, tri.a + tri.e2],
+    }
+}
+
+/// A ray's stack of subtrees still to visit: `N` entries in place, which real trees never
+/// fill, and the heap past them, so that even a degenerate tree skips no subtree.
+struct Stack<T: Copy, const N: usize> {
+    fixed: [T; N],
+    len: usize,
+    spilled: Vec<T>,
+}
+
+impl<T: Copy + Default, const N: usize> Stack<T, N> {
+    fn empty() -> Self {
+        Stack {
+            fixed: [T::default(); N],
+            len: 0,
+            spilled: Vec::new(),
         }
+    }
+
+    #[inline]
+    fn push(&mut self, item: T) {
+        if self.len < N {
+            self.fixed[self.len] = item;
+            self.len += 1;
+        } else {
+            self.spilled.push(item);
+        }
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<T> {
+        // What spilled was pushed last.
+        if let Some(item) = self.spilled.pop() {
+            return Some(item);
+        }
+        self.len = self.len.checked_sub(1)?;
+        Some(self.fixed[self.len])
+    }
+}
+
+/// The hit on triangle `tri`, owned by (mesh, triangle), at `t` with barycentrics `u`, `v`.
+fn hit_on(tri: &Tri, (mesh, triangle): (u32, u32), ray: &Ray, t: f32, u: f32, v: f32) -> Hit {
+    let mut normal = tri.e1.cross(tri.e2).normalize_or_zero();
+    if normal.dot(ray.dir) > 0.0 {
+        normal = -normal;
+    }
+    Hit {
+        mesh,
+        triangle,
+        t,
+        u,
+        v,
+        normal,
+        corners: [tri.a, tri.a + tri.e1, tri.a + tri.e2],
     }
 }
 
@@ -785,38 +909,44 @@ impl Lanes {
     }
 }
 
-/// The slab test of a wide node's four boxes at once: the bits of those hit within
+/// The slab test of a wide node's boxes, four at a time: the bits of those hit within
 /// `[t_min, t_max]` (empty slots never are), and where each is entered.
 #[inline]
-fn slab4(n: &Node4, ray: &Lanes, t_min: f32, t_max: f32) -> (u32, glam::Vec4) {
+fn slab_wide(n: &NodeW, ray: &Lanes, t_min: f32, t_max: f32) -> (u32, [f32; WIDTH]) {
     use glam::Vec4;
-    let mut near = Vec4::splat(t_min);
-    let mut far = Vec4::splat(t_max);
-    for a in 0..3 {
-        let (enter, leave) = if ray.negative[a] {
-            (n.max[a], n.min[a])
-        } else {
-            (n.min[a], n.max[a])
-        };
-        near = near.max(enter * ray.inv[a] - ray.origin_inv[a]);
-        far = far.min(leave * ray.inv[a] - ray.origin_inv[a]);
+    let mut bits = 0;
+    let mut entry = [0.0; WIDTH];
+    for g in 0..GROUPS {
+        let mut near = Vec4::splat(t_min);
+        let mut far = Vec4::splat(t_max);
+        for a in 0..3 {
+            let (enter, leave) = if ray.negative[a] {
+                (n.max[a][g], n.min[a][g])
+            } else {
+                (n.min[a][g], n.max[a][g])
+            };
+            near = near.max(enter * ray.inv[a] - ray.origin_inv[a]);
+            far = far.min(leave * ray.inv[a] - ray.origin_inv[a]);
+        }
+        // Empty slots have inverted boxes (min +∞, max −∞), so they are never hit.
+        bits |= near.cmple(far).bitmask() << (4 * g);
+        entry[4 * g..4 * g + 4].copy_from_slice(&near.to_array());
     }
-    // Empty slots have inverted boxes (min +∞, max −∞), so they are never hit.
-    (near.cmple(far).bitmask(), near)
+    (bits, entry)
 }
 
-/// Folds the two-way tree into a four-wide one: each wide node takes its binary node's
-/// children, and opens the inner child with the largest box until it has four.
-fn widen(nodes: &[Node], tris: &[Tri]) -> (Vec<Node4>, Vec<Tri4>) {
+/// Folds the two-way tree into an eight-wide one: each wide node takes its binary node's
+/// children, and opens the inner child with the largest box until it has eight.
+fn widen(nodes: &[Node], tris: &[Tri], owners: &[(u32, u32)]) -> (Vec<NodeW>, Vec<Tri4>) {
     if nodes.is_empty() {
         return (Vec::new(), Vec::new());
     }
     let mut packets = Vec::new();
-    let empty = Node4 {
-        min: [glam::Vec4::INFINITY; 3],
-        max: [glam::Vec4::NEG_INFINITY; 3],
-        first: [EMPTY_SLOT; 4],
-        count: [0; 4],
+    let empty = NodeW {
+        min: [[glam::Vec4::INFINITY; GROUPS]; 3],
+        max: [[glam::Vec4::NEG_INFINITY; GROUPS]; 3],
+        first: [EMPTY_SLOT; WIDTH],
+        count: [0; WIDTH],
     };
     let area = |b: &Aabb| {
         let d = (b.max - b.min).max(Vec3::ZERO);
@@ -832,7 +962,7 @@ fn widen(nodes: &[Node], tris: &[Tri]) -> (Vec<Node4>, Vec<Tri4>) {
         } else {
             vec![root.first as usize, root.first as usize + 1]
         };
-        while kids.len() < 4 {
+        while kids.len() < WIDTH {
             let open = kids
                 .iter()
                 .enumerate()
@@ -847,15 +977,15 @@ fn widen(nodes: &[Node], tris: &[Tri]) -> (Vec<Node4>, Vec<Tri4>) {
         for (c, &k) in kids.iter().enumerate() {
             let n = nodes[k];
             for a in 0..3 {
-                wide[w].min[a][c] = n.bounds.min[a];
-                wide[w].max[a][c] = n.bounds.max[a];
+                wide[w].min[a][c / 4][c % 4] = n.bounds.min[a];
+                wide[w].max[a][c / 4][c % 4] = n.bounds.max[a];
             }
             if n.count > 0 {
-                let leaf = &tris[n.first as usize..(n.first + n.count) as usize];
+                let leaf = n.first as usize..(n.first + n.count) as usize;
                 wide[w].first[c] = packets.len() as u32;
                 wide[w].count[c] = leaf.len().div_ceil(4) as u32;
-                for (k, four) in leaf.chunks(4).enumerate() {
-                    packets.push(pack4(four, n.first + 4 * k as u32));
+                for (four, owned) in tris[leaf.clone()].chunks(4).zip(owners[leaf].chunks(4)) {
+                    packets.push(pack4(four, owned));
                 }
             } else {
                 wide.push(empty);
@@ -869,9 +999,9 @@ fn widen(nodes: &[Node], tris: &[Tri]) -> (Vec<Node4>, Vec<Tri4>) {
     (wide, packets)
 }
 
-/// Up to four triangles (the first is triangle `first`) as one packet; missing lanes are
-/// degenerate and never hit.
-fn pack4(four: &[Tri], first: u32) -> Tri4 {
+/// Up to four triangles and their owners as one packet; missing lanes are degenerate and
+/// never hit.
+fn pack4(four: &[Tri], owners: &[(u32, u32)]) -> Tri4 {
     let lane = |k: usize, f: fn(&Tri) -> Vec3| four.get(k).map_or(Vec3::ZERO, f);
     let axes = |f: fn(&Tri) -> Vec3| {
         let v: [Vec3; 4] = [lane(0, f), lane(1, f), lane(2, f), lane(3, f)];
@@ -881,15 +1011,18 @@ fn pack4(four: &[Tri], first: u32) -> Tri4 {
             glam::Vec4::new(v[0].z, v[1].z, v[2].z, v[3].z),
         ]
     };
-    let mut index = [EMPTY_SLOT; 4];
-    for (k, slot) in index.iter_mut().enumerate().take(four.len()) {
-        *slot = first + k as u32;
+    let mut mesh = [EMPTY_SLOT; 4];
+    let mut triangle = [EMPTY_SLOT; 4];
+    for (k, &(m, t)) in owners.iter().enumerate() {
+        mesh[k] = m;
+        triangle[k] = t;
     }
     Tri4 {
         a: axes(|t| t.a),
         e1: axes(|t| t.e1),
         e2: axes(|t| t.e2),
-        index,
+        mesh,
+        triangle,
     }
 }
 
@@ -928,13 +1061,8 @@ fn intersect4(
         & (u + v).cmple(Vec4::ONE)
         & t.cmpgt(Vec4::splat(t_min))
         & t.cmplt(Vec4::splat(t_max));
-    let mut bits = ok.bitmask();
-    for (l, i) in p.index.iter().enumerate() {
-        if *i == EMPTY_SLOT {
-            bits &= !(1 << l);
-        }
-    }
-    (bits, t.to_array(), u.to_array(), v.to_array())
+    // A padding lane's edges are zero, so its determinant fails the first test.
+    (ok.bitmask(), t.to_array(), u.to_array(), v.to_array())
 }
 
 fn slab(b: &Aabb, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
@@ -1055,6 +1183,23 @@ mod tests {
         let big = random_mesh(&mut rng, 3 * PARALLEL_MIN);
         assert_eq!(Bvh::build(&[&big]).triangle_count(), 3 * PARALLEL_MIN);
         check_against_brute_force(&[&big], &mut rng, 200, 0);
+    }
+
+    #[test]
+    fn a_full_stack_spills_to_the_heap_and_pops_in_order() {
+        let mut stack = Stack::<u32, 4>::empty();
+        for i in 0..100 {
+            stack.push(i);
+        }
+        for i in (50..100).rev() {
+            assert_eq!(stack.pop(), Some(i));
+        }
+        stack.push(1000);
+        assert_eq!(stack.pop(), Some(1000));
+        for i in (0..50).rev() {
+            assert_eq!(stack.pop(), Some(i));
+        }
+        assert_eq!(stack.pop(), None);
     }
 
     #[test]
