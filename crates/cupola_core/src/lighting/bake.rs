@@ -593,6 +593,14 @@ pub fn denoise(map: &TexelMap, valid: &[bool], values: &[Vec3], radius: u32) -> 
     let (w, h) = (map.width as i64, map.height as i64);
     let r = radius as i64;
     let sigma_s = (radius as f32 / 2.0).max(0.5);
+    // The spatial weight of each offset in the window, row by row.
+    let side = 2 * r + 1;
+    let spatial: Vec<f32> = (0..side * side)
+        .map(|k| {
+            let (dx, dy) = (k % side - r, k / side - r);
+            (-((dx * dx + dy * dy) as f32) / (2.0 * sigma_s * sigma_s)).exp()
+        })
+        .collect();
     (0..map.texels.len())
         .into_par_iter()
         .map(|i| {
@@ -625,9 +633,8 @@ pub fn denoise(map: &TexelMap, valid: &[bool], values: &[Vec3], radius: u32) -> 
                     if off_plane > 0.2 * apart + 0.01 {
                         continue;
                     }
-                    let d2 = (dx * dx + dy * dy) as f32;
-                    let weight =
-                        (-d2 / (2.0 * sigma_s * sigma_s)).exp() * ((alike - 0.9) / 0.1).powi(2);
+                    let weight = spatial[((dy + r) * side + dx + r) as usize]
+                        * ((alike - 0.9) / 0.1).powi(2);
                     sum += values[j] * weight;
                     total += weight;
                 }
