@@ -379,6 +379,91 @@ fn incoherent_rays(count: usize, seed: u64, lo: Vec3, hi: Vec3) -> Vec<Ray> {
         .collect()
 }
 
+/// The oval dome's rays through Embree 4 (`benches/embree_anchor.py`, run by the Python that
+/// `CUPOLA_EMBREE_PYTHON` names) and through the BVH, in the same run, one thread each and
+/// timed alike (best of five passes over every ray): the ratio to the anchor.
+fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray]) {
+    let folder = tempfile::tempdir().expect("a temporary folder");
+    let write = |name: &str, values: &mut dyn Iterator<Item = [u8; 4]>| {
+        let bytes: Vec<u8> = values.flatten().collect();
+        std::fs::write(folder.path().join(name), bytes).expect("the anchor's input");
+    };
+    let floats = |v: &[Vec3]| -> Vec<[u8; 4]> {
+        v.iter()
+            .flat_map(|p| p.to_array())
+            .map(f32::to_le_bytes)
+            .collect()
+    };
+    write("positions.f32", &mut floats(&mesh.positions).into_iter());
+    write(
+        "indices.u32",
+        &mut mesh.indices.iter().map(|i| i.to_le_bytes()),
+    );
+    let origins: Vec<Vec3> = rays.iter().map(|r| r.origin).collect();
+    let directions: Vec<Vec3> = rays.iter().map(|r| r.dir).collect();
+    write("origins.f32", &mut floats(&origins).into_iter());
+    write("directions.f32", &mut floats(&directions).into_iter());
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/embree_anchor.py");
+    let out = match std::process::Command::new(python)
+        .arg(&script)
+        .arg(folder.path())
+        .output()
+    {
+        Ok(out) if out.status.success() => out,
+        Ok(out) => {
+            eprintln!(
+                "Embree anchor: {} failed: {}",
+                script.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            return;
+        }
+        Err(e) => {
+            eprintln!(
+                "Embree anchor: cannot run {}: {e}",
+                python.to_string_lossy()
+            );
+            return;
+        }
+    };
+    let embree: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("the anchor's line of JSON");
+    let best_of_five = |query: &dyn Fn(&Ray) -> bool| {
+        (0..5)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                black_box(rays.iter().filter(|r| query(r)).count());
+                rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
+            })
+            .fold(0.0, f64::max)
+    };
+    let closest = best_of_five(&|r| bvh.cast(r, 0.0, f32::INFINITY).is_some());
+    let any = best_of_five(&|r| bvh.occluded(r, 0.0, f32::INFINITY));
+    let hits = rays
+        .iter()
+        .filter(|r| bvh.cast(r, 0.0, f32::INFINITY).is_some())
+        .count();
+    println!(
+        "Embree anchor: oval dome of {} triangles, {} incoherent rays, one thread, best of 5",
+        bvh.triangle_count(),
+        rays.len()
+    );
+    for (name, ours) in [("closest hit", closest), ("any hit", any)] {
+        let key = if name == "closest hit" {
+            "closest"
+        } else {
+            "any"
+        };
+        let theirs = embree[key].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "  {name:<11}  Cupola {ours:.3} M rays/s  Embree {theirs:.3} M rays/s (threads {})  ratio {:.2}",
+            embree[format!("{key}_threads")],
+            ours / theirs
+        );
+    }
+    println!("  rays hit     Cupola {hits}  Embree {}", embree["hits"]);
+}
+
 /// Rays per second of the baker's two queries, one thread: closest hit (paths) and any hit
 /// (shadow rays), incoherent, on the arsenal and on a 2 M-triangle oval dome; and a whole
 /// draft bake of the arsenal at noon on all cores (rays counted by the baker).
@@ -395,6 +480,9 @@ fn bench_lighting(c: &mut Criterion) {
         Vec3::new(-6.0, 0.5, -4.5),
         Vec3::new(6.0, 8.0, 4.5),
     );
+    if let Some(python) = std::env::var_os("CUPOLA_EMBREE_PYTHON") {
+        embree_anchor(&python, &oval, &oval_bvh, &oval_rays);
+    }
     let mut group = c.benchmark_group("lighting");
     group.throughput(criterion::Throughput::Elements(1024));
     for (name, bvh, rays) in [
