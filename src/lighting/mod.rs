@@ -29,12 +29,12 @@
 //! image, black, with the sun and the ambient light lighting the lightmapped meshes again.
 //!
 //! [`RunBake`] bakes a preset on the `AsyncComputeTaskPool` ([`crate::tasks::Job`]) with
-//! progress and cancel ([`CancelBake`]); its lightmaps are written where `cupola bake` writes
-//! them and appear when it ends.
+//! progress and cancel ([`CancelBake`]), today's light or a proposal's (the Bake buttons bake
+//! what the hotspots show: [`BakedLighting::proposal_built`]); its lightmaps are written
+//! where `cupola bake` writes them and appear when it ends.
 //!
-//! Limits: one lightmap per model (its whole UV1 atlas); one proposal's light at a time; the
-//! Bake action bakes today's light only; a switch reads the preset's `.hdr` files on the main
-//! thread (about 10 ms for the hall).
+//! Limits: one lightmap per model (its whole UV1 atlas); one proposal's light at a time; a
+//! switch reads the preset's `.hdr` files on the main thread (about 10 ms for the hall).
 
 pub mod unwrap;
 pub mod window;
@@ -92,11 +92,13 @@ pub struct ChooseLighting {
     pub baked: bool,
 }
 
-/// Bake preset `preset` again, in the background.
+/// Bake preset `preset` again, in the background: today's light, or `proposal`'s (one of
+/// the scene's [`lit_proposals`]).
 #[derive(Message, Clone, Copy, Debug, PartialEq)]
 pub struct RunBake {
     pub preset: usize,
     pub options: BakeOptions,
+    pub proposal: Option<Proposal>,
 }
 
 #[derive(Message, Clone, Copy, Debug, PartialEq)]
@@ -128,7 +130,8 @@ pub struct BakedLighting {
     pub proposal: Option<Proposal>,
     /// Stops added to every preset's exposure ([`CompensateExposure`]).
     pub exposure_compensation: f32,
-    /// The proposal the hotspots call for when the images were last written.
+    /// The proposal the hotspots call for when the images were last written
+    /// ([`BakedLighting::proposal_built`]).
     wanted: Option<Proposal>,
     /// Each model's unwrap, when it brings no lightmap coordinates (made with its image).
     unwraps: Vec<Option<std::sync::Arc<ModelUnwrapResult>>>,
@@ -136,11 +139,21 @@ pub struct BakedLighting {
 
 type ModelUnwrapResult = Result<Option<unwrap::ModelUnwrap>, String>;
 
+impl BakedLighting {
+    /// The proposal the hotspots show built, whose light a bake would give: the one built
+    /// proposal that changes the fabric, whether its light is baked yet or not.
+    pub fn proposal_built(&self) -> Option<Proposal> {
+        self.wanted
+    }
+}
+
 /// The bake under way, and how the last one ended.
 #[derive(Resource, Default)]
 pub struct Bakes {
     pub job: Option<Job<Result<Vec<cupola_core::lighting::scene_bake::ModelLightmap>, String>>>,
     pub preset: Option<usize>,
+    /// The proposal whose light it bakes (`None`: today's).
+    pub proposal: Option<Proposal>,
     pub status: RunStatus,
     /// The last bake's summary (rays per second, texels, seconds).
     pub summary: Option<String>,
@@ -650,20 +663,32 @@ fn start_bake(
         if bakes.job.is_some() || r.preset >= presets(&scene).len() {
             continue;
         }
+        if let Some(p) = r.proposal
+            && !lit_proposals(&scene.0).contains(&p)
+        {
+            bakes.status = RunStatus::Failed(format!(
+                "hotspot {} in state {} is no proposal built that changes the fabric: nothing to bake",
+                p.hotspot, p.state
+            ));
+            continue;
+        }
         let def = scene.0.clone();
-        let options = r.options;
+        let (options, proposal) = (r.options, r.proposal);
         let i = r.preset;
         let progress = Progress::default();
         let p = progress.clone();
         bakes.job = Some(Job::spawn(progress, move || {
             let preset = &def.lighting.as_ref().expect("checked above").presets[i];
-            let baked = cupola_core::lighting::scene_bake::bake_scene(&def, preset, &options, &p)?;
+            let baked = cupola_core::lighting::scene_bake::bake_scene_as(
+                &def, preset, proposal, &options, &p,
+            )?;
             for m in &baked {
                 cupola_core::lighting::files::write_lightmap(&m.path, &m.lightmap)?;
             }
             Ok(baked)
         }));
         bakes.preset = Some(i);
+        bakes.proposal = proposal;
         bakes.status = RunStatus::Running;
         bakes.started = Some(std::time::Instant::now());
     }

@@ -125,24 +125,45 @@ fn draw_lighting_window(
                     });
                 }
                 (None, status) => {
+                    // What the hotspots show is what is baked: today's fabric or the one
+                    // proposal built.
+                    let proposal = l.lighting.proposal_built();
+                    let what = proposal
+                        .and_then(|p| {
+                            let h = scene.0.hotspots.get(p.hotspot)?;
+                            let a = h.alternatives.get(p.state.wrapping_sub(1))?;
+                            Some(format!("the light of {} ({})", a.name, h.title))
+                        })
+                        .unwrap_or_else(|| "today's light".to_owned());
                     ui.horizontal(|ui| {
                         if ui
                             .button("Bake (draft)")
-                            .on_hover_text("This preset, quickly: enough to judge the light")
+                            .on_hover_text(format!(
+                                "This preset, {what}, quickly: enough to judge the light"
+                            ))
                             .clicked()
                         {
                             l.run.write(RunBake {
                                 preset: shown,
                                 options: BakeOptions::draft(),
+                                proposal,
                             });
                         }
-                        if ui.button("Bake (final)").clicked() {
+                        if ui
+                            .button("Bake (final)")
+                            .on_hover_text(format!("This preset, {what}, as it ships"))
+                            .clicked()
+                        {
                             l.run.write(RunBake {
                                 preset: shown,
                                 options: BakeOptions::final_quality(),
+                                proposal,
                             });
                         }
                     });
+                    if proposal.is_some() {
+                        ui.small(format!("Bake bakes {what}."));
+                    }
                     match status {
                         RunStatus::Done => {
                             ui.label(format!(

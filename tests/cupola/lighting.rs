@@ -323,25 +323,9 @@ fn a_model_without_lightmap_coordinates_everywhere_gets_the_bakes_unwrap_and_its
     }
 }
 
-#[test]
-fn the_first_bake_of_a_scene_shows_without_reopening_it() {
-    let dir = super::temp_dir("first-bake");
-    let mut app = gltf_app(plain_hall_scene(dir.path()));
-    // Nothing baked yet: every surface already has its (black) lightmap, and the user is told.
-    let before = drawn(&mut app);
-    assert!(
-        before.iter().all(|(_, _, l)| l.is_some()),
-        "a surface without lightmap"
-    );
-    let message = app.world().resource::<BakedLighting>().message.clone();
-    assert!(
-        message
-            .as_deref()
-            .is_some_and(|m| m.contains("not baked yet")),
-        "{message:?}"
-    );
-    assert_eq!(app.world().resource::<BakedLighting>().baked_models, 0);
-    // A quick bake of the preset shown, in the background.
+/// Bakes preset 0 quickly, today's light or `proposal`'s, in the background as the Bake
+/// button does, and runs the app until the bake has ended and shows.
+fn quick_bake(app: &mut App, proposal: Option<cupola_core::lighting::scene_bake::Proposal>) {
     app.world_mut().write_message(cupola::lighting::RunBake {
         preset: 0,
         options: cupola_core::lighting::bake::BakeOptions {
@@ -350,6 +334,7 @@ fn the_first_bake_of_a_scene_shows_without_reopening_it() {
             sun_samples: 1,
             ..cupola_core::lighting::bake::BakeOptions::draft()
         },
+        proposal,
     });
     let mut frames = 0;
     loop {
@@ -370,6 +355,103 @@ fn the_first_bake_of_a_scene_shows_without_reopening_it() {
     }
     app.update();
     app.update();
+}
+
+#[test]
+fn the_bake_button_bakes_the_light_of_the_proposal_built_and_shows_it() {
+    use cupola_core::lighting::scene_bake::{Proposal, lightmap_path};
+    let dir = super::temp_dir("proposal-bake");
+    let mut app = gltf_app(plain_hall_scene(dir.path()));
+    let n = app.world().resource::<CurrentScene>().0.hotspots.len();
+    // The crown built in stone.
+    let crown = Proposal {
+        hotspot: 0,
+        state: 2,
+    };
+    let mut choices = vec![0; n];
+    choices[crown.hotspot] = crown.state;
+    app.world_mut()
+        .insert_resource(cupola::hotspots::HotspotStates {
+            choices,
+            open: None,
+        });
+    app.update();
+    app.update();
+    let lighting = app.world().resource::<BakedLighting>();
+    assert_eq!(lighting.proposal_built(), Some(crown));
+    assert_eq!(lighting.proposal, None, "its light is not baked yet");
+    let built = lighting.proposal_built();
+    quick_bake(&mut app, built);
+    // The crown's light is written where `cupola bake --proposals` writes it, today's is not
+    // touched, and the crown's shows.
+    let scene = app.world().resource::<CurrentScene>().0.clone();
+    let preset = &scene.lighting.as_ref().unwrap().presets[0];
+    let path = |p| lightmap_path(&scene, preset, p, 0).unwrap();
+    assert!(
+        path(Some(crown)).exists(),
+        "{}",
+        path(Some(crown)).display()
+    );
+    assert!(!path(None).exists(), "today's light was baked instead");
+    let lighting = app.world().resource::<BakedLighting>();
+    assert_eq!(lighting.proposal, Some(crown));
+    assert_eq!(lighting.baked_models, 1);
+    assert_eq!(lighting.message, None);
+    let baked = cupola_core::lighting::files::read_lightmap(&path(Some(crown))).unwrap();
+    let shown = drawn(&mut app);
+    let images = app.world().resource::<Assets<Image>>();
+    for (_, node, image) in shown {
+        let data = images
+            .get(image.as_ref().unwrap())
+            .unwrap()
+            .data
+            .as_ref()
+            .unwrap();
+        assert_eq!(
+            data,
+            &cupola::lighting::lightmap_texels(&baked),
+            "`{node}` does not show the crown's light"
+        );
+    }
+    // A state that is no built proposal is refused with a reason, and nothing is baked.
+    app.world_mut().write_message(cupola::lighting::RunBake {
+        preset: 0,
+        options: cupola_core::lighting::bake::BakeOptions::draft(),
+        proposal: Some(Proposal {
+            hotspot: 0,
+            state: 1,
+        }),
+    });
+    app.update();
+    let bakes = app.world().resource::<cupola::lighting::Bakes>();
+    assert!(bakes.job.is_none());
+    assert!(
+        matches!(&bakes.status, cupola::tasks::RunStatus::Failed(e) if e.contains("no proposal built")),
+        "{:?}",
+        bakes.status
+    );
+}
+
+#[test]
+fn the_first_bake_of_a_scene_shows_without_reopening_it() {
+    let dir = super::temp_dir("first-bake");
+    let mut app = gltf_app(plain_hall_scene(dir.path()));
+    // Nothing baked yet: every surface already has its (black) lightmap, and the user is told.
+    let before = drawn(&mut app);
+    assert!(
+        before.iter().all(|(_, _, l)| l.is_some()),
+        "a surface without lightmap"
+    );
+    let message = app.world().resource::<BakedLighting>().message.clone();
+    assert!(
+        message
+            .as_deref()
+            .is_some_and(|m| m.contains("not baked yet")),
+        "{message:?}"
+    );
+    assert_eq!(app.world().resource::<BakedLighting>().baked_models, 0);
+    // A quick bake of the preset shown, in the background.
+    quick_bake(&mut app, None);
     let lighting = app.world().resource::<BakedLighting>();
     assert_eq!(lighting.message, None);
     assert_eq!(lighting.baked_models, 1);
