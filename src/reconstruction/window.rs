@@ -56,9 +56,11 @@ fn draw_survey_window(
             .map(|v| tidy(&scene.0.resolve(&v.file)).display().to_string())
             .unwrap_or_default();
     }
-    // Open from the start when the command line asked for a reconstruction.
+    // Open from the start when the command line asked for a reconstruction. Its title sits
+    // on the top row with Measure's and Lighting's, and open it clears the Hotspots and Dome
+    // windows below them.
     egui::Window::new("Survey")
-        .default_pos(egui::pos2(285.0, 120.0))
+        .default_pos(egui::pos2(690.0, 40.0))
         .default_open(on_start.is_some())
         .resizable(true)
         .show(&ctx, |ui| {

@@ -468,12 +468,14 @@ fn the_survey_window_shows_the_reconstruction_under_xvfb() {
         "survey_window.png",
         &["--reconstruct", "assets/neoria/survey.csv"],
     );
-    // The Survey window (egui's grey, in the 3D view's top left) with its table of surfaces,
-    // and the reconstructed hall around it.
-    let window = shot.fraction(0.24, 0.2, 0.6, 0.75, egui_grey);
+    // The Survey window (egui's grey, right of the Hotspots window, which it leaves clear)
+    // with its table of surfaces, and the reconstructed hall's floor below it.
+    let window = shot.fraction(0.55, 0.2, 0.9, 0.68, egui_grey);
     assert!(window > 0.5, "no Survey window: {window:.2}");
-    let view = shot.fraction(0.65, 0.6, 0.95, 0.9, stone);
-    assert!(view > 0.5, "no hall beside the window: {view:.2}");
+    let hotspots = shot.fraction(0.24, 0.26, 0.5, 0.42, egui_grey);
+    assert!(hotspots > 0.5, "no Hotspots window: {hotspots:.2}");
+    let view = shot.fraction(0.3, 0.78, 0.95, 0.95, stone);
+    assert!(view > 0.5, "no hall below the window: {view:.2}");
 }
 
 #[test]
