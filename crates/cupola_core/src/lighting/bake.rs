@@ -295,6 +295,7 @@ pub fn bake(
         surfaces,
         lights,
         options,
+        glows: surfaces.iter().any(|s| s.emission.max_element() > 0.0),
     };
     // Each row (`None` once cancelled) of texels (`None` inside the geometry).
     type Row = Option<Vec<Option<(Vec3, Vec3)>>>;
@@ -352,6 +353,8 @@ struct Tracer<'a> {
     surfaces: &'a [Surface],
     lights: &'a Lights,
     options: &'a BakeOptions,
+    /// Whether any surface emits light.
+    glows: bool,
 }
 
 impl Tracer<'_> {
@@ -471,12 +474,24 @@ impl Tracer<'_> {
     ) -> Vec3 {
         *rays += 1;
         let ray = Ray::new(p, dir);
-        let Some(hit) = self.bvh.cast(&ray, 0.0, f32::INFINITY) else {
+        let sky = || {
             let to_sun = self.lights.sun.map_or(Vec3::Y, |s| s.to_sun);
-            return self
-                .lights
+            self.lights
                 .sky
-                .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun));
+                .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun))
+        };
+        // A path's last vertex past the first, where nothing glows, brings only the sky's
+        // light, if the ray gets out (its back-face flag counts at the first vertex only):
+        // the any-hit query answers that, and costs less than the closest hit.
+        if depth > 0 && depth >= self.options.bounces && !self.glows {
+            return if self.bvh.occluded(&ray, 0.0, f32::INFINITY) {
+                Vec3::ZERO
+            } else {
+                sky()
+            };
+        }
+        let Some(hit) = self.bvh.cast(&ray, 0.0, f32::INFINITY) else {
+            return sky();
         };
         let [a, b, c] = hit.corners;
         if (b - a).cross(c - a).dot(dir) > 0.0 {

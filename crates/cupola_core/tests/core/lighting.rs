@@ -146,13 +146,27 @@ fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
         };
         let lm = run(
             &[&sphere],
-            &[surface],
+            &[surface.clone()],
             &map,
             &Lights::default(),
             &options(16, 60),
         );
         let want = std::f32::consts::PI / (1.0 - albedo);
         all_near(&lm, want, 1e-3, &format!("albedo {albedo}"));
+        // Cut after `b` bounces, it is the series' first b + 1 terms: the glow met at a
+        // path's last vertex counts.
+        for b in [1, 2] {
+            let lm = run(
+                &[&sphere],
+                &[surface.clone()],
+                &map,
+                &Lights::default(),
+                &options(4, b),
+            );
+            let series: f32 = (0..=b).map(|k| albedo.powi(k as i32)).sum();
+            let want = std::f32::consts::PI * series;
+            all_near(&lm, want, 1e-3, &format!("albedo {albedo}, {b} bounces"));
+        }
     }
 }
 
@@ -313,6 +327,57 @@ fn after_dilation_no_texel_sampled_at_a_chart_edge_is_black() {
     let raw = alone(&plane, &map, &lights, &options(4, 1));
     let dark = raw.texels.iter().filter(|v| v.y == 0.0).count();
     assert!(dark > 0 && lm.texels.iter().filter(|v| v.y == 0.0).count() < dark);
+}
+
+#[test]
+fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light() {
+    // A courtyard under a roof with the sky beyond: paths bounce off ground, wall and roof,
+    // and their last vertex brings the sky's light where it gets out. The same bake with a
+    // roof glowing too faintly to show takes every last vertex by the closest hit instead.
+    let ground = square(Vec3::ZERO, 10.0, (Vec2::ZERO, Vec2::new(0.5, 1.0)));
+    let mut wall = square(
+        Vec3::new(0.0, 5.0, -5.0),
+        10.0,
+        (Vec2::new(0.5, 0.0), Vec2::ONE),
+    );
+    for p in &mut wall.positions {
+        *p = Vec3::new(p.x, 5.0 + (p.z + 5.0) - 5.0, -5.0);
+    }
+    wall.normals = vec![Vec3::Z; 4];
+    let mut roof = square(Vec3::new(2.0, 3.0, 0.0), 6.0, (Vec2::ZERO, Vec2::ZERO));
+    flip(&mut roof);
+    let map = rasterize(&[&ground, &wall], 32, 16);
+    let lights = Lights {
+        sun: Some(sun_at(35.0, 50_000.0)),
+        sky: Some(Sky {
+            model: SkyModel::CieClear,
+            zenith: Vec3::splat(3000.0),
+        }),
+        points: vec![],
+    };
+    let with_roof = |glow: f32| {
+        let roof_surface = Surface {
+            emission: Vec3::splat(glow),
+            ..Surface::of(Vec3::splat(0.6))
+        };
+        run(
+            &[&ground, &wall, &roof],
+            &[Surface::default(), Surface::default(), roof_surface],
+            &map,
+            &lights,
+            &options(16, 2),
+        )
+    };
+    let (dark, faint) = (with_roof(0.0), with_roof(1e-30));
+    let mut lit = 0;
+    for (a, b) in dark.texels.iter().zip(&faint.texels) {
+        assert!(
+            (*a - *b).abs().max_element() <= 1e-5 * a.max_element().max(1.0),
+            "{a} against {b}"
+        );
+        lit += (a.max_element() > 0.0) as usize;
+    }
+    assert!(lit > dark.texels.len() / 2, "{lit} texels lit");
 }
 
 #[test]
