@@ -472,8 +472,6 @@ impl Tracer<'_> {
         rays: &mut u64,
         back: &mut bool,
     ) -> Vec3 {
-        *rays += 1;
-        let ray = Ray::new(p, dir);
         let sky = || {
             let to_sun = self.lights.sun.map_or(Vec3::Y, |s| s.to_sun);
             self.lights
@@ -482,14 +480,18 @@ impl Tracer<'_> {
         };
         // A path's last vertex past the first, where nothing glows, brings only the sky's
         // light, if the ray gets out (its back-face flag counts at the first vertex only):
-        // the any-hit query answers that, and costs less than the closest hit.
+        // the any-hit query answers that, and costs less than the closest hit; under no sky
+        // (a night) it brings nothing, and no ray is cast.
         if depth > 0 && depth >= self.options.bounces && !self.glows {
-            return if self.bvh.occluded(&ray, 0.0, f32::INFINITY) {
-                Vec3::ZERO
-            } else {
-                sky()
-            };
+            if self.lights.sky.is_none() {
+                return Vec3::ZERO;
+            }
+            *rays += 1;
+            let out = !self.bvh.occluded(&Ray::new(p, dir), 0.0, f32::INFINITY);
+            return if out { sky() } else { Vec3::ZERO };
         }
+        *rays += 1;
+        let ray = Ray::new(p, dir);
         let Some(hit) = self.bvh.cast(&ray, 0.0, f32::INFINITY) else {
             return sky();
         };

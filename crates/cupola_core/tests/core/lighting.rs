@@ -347,12 +347,28 @@ fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light
     let mut roof = square(Vec3::new(2.0, 3.0, 0.0), 6.0, (Vec2::ZERO, Vec2::ZERO));
     flip(&mut roof);
     let map = rasterize(&[&ground, &wall], 32, 16);
-    let lights = Lights {
-        sun: Some(sun_at(35.0, 50_000.0)),
-        sky: Some(Sky {
+    // Under a clear sky, and at night under no sky at all.
+    for sky in [
+        Some(Sky {
             model: SkyModel::CieClear,
             zenith: Vec3::splat(3000.0),
         }),
+        None,
+    ] {
+        compare_glowing_and_not(&ground, &wall, &roof, &map, sky);
+    }
+}
+
+fn compare_glowing_and_not(
+    ground: &Mesh,
+    wall: &Mesh,
+    roof: &Mesh,
+    map: &TexelMap,
+    sky: Option<Sky>,
+) {
+    let lights = Lights {
+        sun: Some(sun_at(35.0, 50_000.0)),
+        sky,
         points: vec![],
     };
     let with_roof = |glow: f32| {
@@ -361,9 +377,9 @@ fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light
             ..Surface::of(Vec3::splat(0.6))
         };
         run(
-            &[&ground, &wall, &roof],
+            &[ground, wall, roof],
             &[Surface::default(), Surface::default(), roof_surface],
-            &map,
+            map,
             &lights,
             &options(16, 2),
         )
@@ -377,7 +393,9 @@ fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light
         );
         lit += (a.max_element() > 0.0) as usize;
     }
-    assert!(lit > dark.texels.len() / 2, "{lit} texels lit");
+    // The sun lights the open ground, and the sky every texel on a chart.
+    let want = if sky.is_some() { 256 } else { 48 };
+    assert!(lit > want, "{lit} texels lit under {sky:?}");
 }
 
 #[test]
