@@ -404,30 +404,30 @@ fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray])
     write("origins.f32", &mut floats(&origins).into_iter());
     write("directions.f32", &mut floats(&directions).into_iter());
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/embree_anchor.py");
-    let out = match std::process::Command::new(python)
-        .arg(&script)
-        .arg(folder.path())
-        .output()
-    {
-        Ok(out) if out.status.success() => out,
-        Ok(out) => {
-            eprintln!(
-                "Embree anchor: {} failed: {}",
-                script.display(),
-                String::from_utf8_lossy(&out.stderr)
-            );
-            return;
-        }
-        Err(e) => {
-            eprintln!(
-                "Embree anchor: cannot run {}: {e}",
-                python.to_string_lossy()
-            );
-            return;
+    let embree_once = || -> Option<serde_json::Value> {
+        match std::process::Command::new(python)
+            .arg(&script)
+            .arg(folder.path())
+            .output()
+        {
+            Ok(out) if out.status.success() => serde_json::from_slice(&out.stdout).ok(),
+            Ok(out) => {
+                eprintln!(
+                    "Embree anchor: {} failed: {}",
+                    script.display(),
+                    String::from_utf8_lossy(&out.stderr)
+                );
+                None
+            }
+            Err(e) => {
+                eprintln!(
+                    "Embree anchor: cannot run {}: {e}",
+                    python.to_string_lossy()
+                );
+                None
+            }
         }
     };
-    let embree: serde_json::Value =
-        serde_json::from_slice(&out.stdout).expect("the anchor's line of JSON");
     let best_of_five = |query: &dyn Fn(&Ray) -> bool| {
         (0..5)
             .map(|_| {
@@ -437,31 +437,50 @@ fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray])
             })
             .fold(0.0, f64::max)
     };
-    let closest = best_of_five(&|r| bvh.cast(r, 0.0, f32::INFINITY).is_some());
-    let any = best_of_five(&|r| bvh.occluded(r, 0.0, f32::INFINITY));
     let hits = rays
         .iter()
         .filter(|r| bvh.cast(r, 0.0, f32::INFINITY).is_some())
         .count();
     println!(
-        "Embree anchor: oval dome of {} triangles, {} incoherent rays, one thread, best of 5",
+        "Embree anchor: oval dome of {} triangles, {} incoherent rays, one thread, best of 5 \
+         passes; Embree then Cupola, three rounds (this VM's speed drifts within a run)",
         bvh.triangle_count(),
         rays.len()
     );
-    for (name, ours) in [("closest hit", closest), ("any hit", any)] {
-        let key = if name == "closest hit" {
-            "closest"
-        } else {
-            "any"
-        };
-        let theirs = embree[key].as_f64().unwrap_or(f64::NAN);
+    // (ours, Embree's) best over the rounds, closest hit then any hit.
+    let mut best = [(0.0f64, 0.0f64); 2];
+    for round in 1..=3 {
+        let Some(embree) = embree_once() else { return };
+        let ours = [
+            best_of_five(&|r| bvh.cast(r, 0.0, f32::INFINITY).is_some()),
+            best_of_five(&|r| bvh.occluded(r, 0.0, f32::INFINITY)),
+        ];
+        for (k, (name, key)) in [("closest hit", "closest"), ("any hit", "any")]
+            .into_iter()
+            .enumerate()
+        {
+            let theirs = embree[key].as_f64().unwrap_or(f64::NAN);
+            best[k] = (best[k].0.max(ours[k]), best[k].1.max(theirs));
+            println!(
+                "  round {round}  {name:<11}  Cupola {:.3} M rays/s  Embree {theirs:.3} M rays/s \
+                 (threads {})  ratio {:.2}",
+                ours[k],
+                embree[format!("{key}_threads")],
+                ours[k] / theirs
+            );
+        }
+        if round == 1 {
+            println!("  rays hit  Cupola {hits}  Embree {}", embree["hits"]);
+        }
+    }
+    for (k, name) in ["closest hit", "any hit"].into_iter().enumerate() {
         println!(
-            "  {name:<11}  Cupola {ours:.3} M rays/s  Embree {theirs:.3} M rays/s (threads {})  ratio {:.2}",
-            embree[format!("{key}_threads")],
-            ours / theirs
+            "  best       {name:<11}  Cupola {:.3} M rays/s  Embree {:.3} M rays/s  ratio {:.2}",
+            best[k].0,
+            best[k].1,
+            best[k].0 / best[k].1
         );
     }
-    println!("  rays hit     Cupola {hits}  Embree {}", embree["hits"]);
 }
 
 /// Rays per second of the baker's two queries, one thread: closest hit (paths) and any hit
