@@ -301,18 +301,29 @@ impl Bvh {
                 next = Some((n.first[c], n.count[c]));
                 continue;
             }
-            // Two or more: every one but the nearest onto the stack, farthest first, so that
-            // the nearer come off first.
+            let d = hit.trailing_zeros() as usize;
+            hit &= hit - 1;
+            if hit == 0 {
+                // Two: the farther onto the stack, without the sort.
+                let (near, far) = if dist[d] < dist[c] { (d, c) } else { (c, d) };
+                self.prefetch(n.first[far], n.count[far]);
+                stack.push((n.first[far], n.count[far], dist[far]));
+                next = Some((n.first[near], n.count[near]));
+                continue;
+            }
+            // Three or more: every one but the nearest onto the stack, farthest first, so
+            // that the nearer come off first.
             let mut kids = [(0u32, 0u32, 0f32); WIDTH];
             kids[0] = (n.first[c], n.count[c], dist[c]);
-            let mut k = 1;
+            kids[1] = (n.first[d], n.count[d], dist[d]);
+            let mut k = 2;
             while hit != 0 {
                 let c = hit.trailing_zeros() as usize;
                 hit &= hit - 1;
                 kids[k] = (n.first[c], n.count[c], dist[c]);
                 k += 1;
             }
-            // Insertion sort, farthest first (at most eight, mostly two or three).
+            // Insertion sort, farthest first (at most eight, mostly three).
             for i in 1..k {
                 let mut j = i;
                 while j > 0 && kids[j - 1].2 < kids[j].2 {
