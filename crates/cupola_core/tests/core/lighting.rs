@@ -146,7 +146,7 @@ fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
         };
         let lm = run(
             &[&sphere],
-            &[surface.clone()],
+            std::slice::from_ref(&surface),
             &map,
             &Lights::default(),
             &options(16, 60),
@@ -158,7 +158,7 @@ fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
         for b in [1, 2] {
             let lm = run(
                 &[&sphere],
-                &[surface.clone()],
+                std::slice::from_ref(&surface),
                 &map,
                 &Lights::default(),
                 &options(4, b),
