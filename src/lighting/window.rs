@@ -15,6 +15,7 @@ use crate::ui::UiSystems;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::lighting::bake::BakeOptions;
+use cupola_core::lighting::scene_bake::Proposal;
 
 /// Adds the Lighting window to the UI.
 pub struct LightingWindowPlugin;
@@ -128,13 +129,15 @@ fn draw_lighting_window(
                     // What the hotspots show is what is baked: today's fabric or the one
                     // proposal built.
                     let proposal = l.lighting.proposal_built();
-                    let what = proposal
-                        .and_then(|p| {
+                    let light_of = |p: Option<Proposal>| {
+                        p.and_then(|p| {
                             let h = scene.0.hotspots.get(p.hotspot)?;
                             let a = h.alternatives.get(p.state.wrapping_sub(1))?;
                             Some(format!("the light of {} ({})", a.name, h.title))
                         })
-                        .unwrap_or_else(|| "today's light".to_owned());
+                        .unwrap_or_else(|| "today's light".to_owned())
+                    };
+                    let what = light_of(proposal);
                     ui.horizontal(|ui| {
                         if ui
                             .button("Bake (draft)")
@@ -167,7 +170,8 @@ fn draw_lighting_window(
                     match status {
                         RunStatus::Done => {
                             ui.label(format!(
-                                "Baked: {}",
+                                "Baked {}: {}",
+                                light_of(l.bakes.proposal),
                                 l.bakes.summary.as_deref().unwrap_or("")
                             ));
                         }
