@@ -6,8 +6,9 @@
 //! together at 250 k, 1 M and 4 M quads; survey reconstruction and the distance to a ground
 //! truth; the baker's closest-hit and any-hit rays, incoherent, on the arsenal and a
 //! 2 M-triangle oval dome, and a draft bake of the arsenal (`cargo bench --bench geometry --
-//! lighting` / `-- bake`). Run with `cargo bench --bench geometry`; ray figures are per ray,
-//! one thread, unless they say all cores.
+//! lighting` / `-- bake`), beside Embree 4 on the same dome and rays when
+//! `CUPOLA_EMBREE_PYTHON` names a Python with embreex. Run with `cargo bench --bench geometry`;
+//! ray figures are per ray, one thread, unless they say all cores.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -381,7 +382,8 @@ fn incoherent_rays(count: usize, seed: u64, lo: Vec3, hi: Vec3) -> Vec<Ray> {
 
 /// The oval dome's rays through Embree 4 (`benches/embree_anchor.py`, run by the Python that
 /// `CUPOLA_EMBREE_PYTHON` names) and through the BVH, in the same run, one thread each and
-/// timed alike (best of five passes over every ray): the ratio to the anchor.
+/// timed alike (best of five passes over every ray, in three rounds of both): the ratio to the
+/// issue's anchor.
 fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray]) {
     let folder = tempfile::tempdir().expect("a temporary folder");
     let write = |name: &str, values: &mut dyn Iterator<Item = [u8; 4]>| {
