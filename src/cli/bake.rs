@@ -62,13 +62,8 @@ pub fn run(
         let label = match proposal {
             None => format!("bake {}", p.name),
             Some(v) => {
-                let h = &scene.hotspots[v.hotspot];
-                format!(
-                    "bake {}, {}: {}",
-                    p.name,
-                    h.id,
-                    h.alternatives[v.state - 1].name
-                )
+                let (h, a) = v.in_scene(scene).expect("one of the scene's proposals");
+                format!("bake {}, {}: {}", p.name, h.id, a.name)
             }
         };
         let (baked, seconds) = run_with_bar(&label, "trace", &progress, || {

@@ -102,7 +102,7 @@ pub(super) fn start_deviation(
     let Some(h) = scene.0.hotspots.get(hotspot) else {
         return;
     };
-    let Some(alt) = state.checked_sub(1).and_then(|k| h.alternatives.get(k)) else {
+    let Some(alt) = h.alternative(state) else {
         runs.status = RunStatus::Failed("choose an alternative: today has no deviation".into());
         return;
     };

@@ -666,20 +666,14 @@ fn start_bake(
         if let Some(p) = r.proposal
             && !lit_proposals(&scene.0).contains(&p)
         {
-            let (hotspot, state) = scene.0.hotspots.get(p.hotspot).map_or_else(
-                || {
-                    (
-                        format!("hotspot {}", p.hotspot),
-                        format!("state {}", p.state),
-                    )
-                },
-                |h| {
-                    let state = h.alternatives.get(p.state.wrapping_sub(1));
-                    (
-                        h.id.clone(),
-                        state.map_or_else(|| format!("state {}", p.state), |a| a.name.clone()),
-                    )
-                },
+            let (hotspot, state) = (
+                scene
+                    .0
+                    .hotspots
+                    .get(p.hotspot)
+                    .map_or_else(|| format!("hotspot {}", p.hotspot), |h| h.id.clone()),
+                p.in_scene(&scene.0)
+                    .map_or_else(|| format!("state {}", p.state), |(_, a)| a.name.clone()),
             );
             bakes.status = RunStatus::Failed(format!(
                 "`{hotspot}`: `{state}` is no proposal built that changes the fabric, so it has no light of its own to bake"

@@ -90,10 +90,7 @@ fn draw_lighting_window(
                     sun.azimuth_deg, sun.elevation_deg, p.exposure_ev100
                 ));
             }
-            if let Some(p) = l.lighting.proposal
-                && let Some(h) = scene.0.hotspots.get(p.hotspot)
-                && let Some(a) = h.alternatives.get(p.state.wrapping_sub(1))
-            {
+            if let Some((h, a)) = l.lighting.proposal.and_then(|p| p.in_scene(&scene.0)) {
                 ui.small(format!("The light of the proposal built: {} ({})", a.name, h.title));
             }
             let mut ev = l.lighting.exposure_compensation;
@@ -130,12 +127,10 @@ fn draw_lighting_window(
                     // proposal built.
                     let proposal = l.lighting.proposal_built();
                     let light_of = |p: Option<Proposal>| {
-                        p.and_then(|p| {
-                            let h = scene.0.hotspots.get(p.hotspot)?;
-                            let a = h.alternatives.get(p.state.wrapping_sub(1))?;
-                            Some(format!("the light of {} ({})", a.name, h.title))
-                        })
-                        .unwrap_or_else(|| "today's light".to_owned())
+                        p.and_then(|p| p.in_scene(&scene.0)).map_or_else(
+                            || "today's light".to_owned(),
+                            |(h, a)| format!("the light of {} ({})", a.name, h.title),
+                        )
                     };
                     let what = light_of(proposal);
                     ui.horizontal(|ui| {

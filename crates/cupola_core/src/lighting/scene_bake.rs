@@ -23,7 +23,7 @@ use crate::geometry::mesh::Mesh;
 use crate::io::gltf::{node_meshes, primitives_from_bytes};
 use crate::io::scene::{ModelDef, SceneDef};
 use crate::progress::Progress;
-use crate::restoration::hotspots::Presentation;
+use crate::restoration::hotspots::{Alternative, Hotspot, Presentation};
 use glam::Vec3;
 use std::path::PathBuf;
 
@@ -68,6 +68,14 @@ pub struct Proposal {
     pub state: usize,
 }
 
+impl Proposal {
+    /// Its hotspot and alternative in `scene`, if it names them.
+    pub fn in_scene<'a>(&self, scene: &'a SceneDef) -> Option<(&'a Hotspot, &'a Alternative)> {
+        let h = scene.hotspots.get(self.hotspot)?;
+        Some((h, h.alternative(self.state)?))
+    }
+}
+
 /// The proposals of `scene` that change the fabric the light falls on: the alternatives
 /// shown as built ([`Presentation::AsBuilt`]) whose nodes differ from today's. A drawing
 /// (red or see-through) is not built, so it keeps today's light.
@@ -102,8 +110,7 @@ pub fn lightmap_path(
     Some(match proposal {
         None => lighting.lightmap_path(&scene.base_dir, preset, m),
         Some(p) => {
-            let h = scene.hotspots.get(p.hotspot)?;
-            let a = h.alternatives.get(p.state.checked_sub(1)?)?;
+            let (h, a) = p.in_scene(scene)?;
             lighting.proposal_lightmap_path(&scene.base_dir, preset, &h.id, &a.name, m)
         }
     })

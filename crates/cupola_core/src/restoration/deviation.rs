@@ -138,9 +138,8 @@ pub fn scene_deviation(
         .hotspots
         .get(hotspot)
         .ok_or_else(|| format!("the scene has no hotspot {hotspot}"))?;
-    let alt = state
-        .checked_sub(1)
-        .and_then(|k| h.alternatives.get(k))
+    let alt = h
+        .alternative(state)
         .ok_or_else(|| format!("hotspot `{}` has no alternative {state}", h.id))?;
     let hidden = scene.hidden_at_start();
     let is_today = |n: &str| h.today.iter().any(|t| t == n);

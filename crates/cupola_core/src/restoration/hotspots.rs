@@ -83,6 +83,12 @@ impl Hotspot {
             .collect()
     }
 
+    /// The alternative state `state` shows (1 the first; `None` for today, 0, or past the
+    /// last).
+    pub fn alternative(&self, state: usize) -> Option<&Alternative> {
+        self.alternatives.get(state.checked_sub(1)?)
+    }
+
     /// The state of that name (0 is today), matched ignoring case.
     pub fn state_index(&self, name: &str) -> Option<usize> {
         self.state_names()
@@ -114,15 +120,11 @@ impl Hotspot {
         let shown: BTreeSet<&str> = match state {
             0 => self.today.iter().map(String::as_str).collect(),
             k => self
-                .alternatives
-                .get(k - 1)
+                .alternative(k)
                 .map(|a| a.nodes.iter().map(String::as_str).collect())
                 .unwrap_or_default(),
         };
-        let presentation = state
-            .checked_sub(1)
-            .and_then(|k| self.alternatives.get(k))
-            .map(|a| a.presentation);
+        let presentation = self.alternative(state).map(|a| a.presentation);
         self.nodes()
             .into_iter()
             .map(|n| {
@@ -229,6 +231,9 @@ mod tests {
         let h = hotspot();
         assert_eq!(h.state_names(), ["today", "Reopened", "Glazed"]);
         assert_eq!(h.state_index("glazed"), Some(2));
+        // State k is the k-th alternative; today and past the last are none.
+        assert_eq!(h.alternative(2).map(|a| a.name.as_str()), Some("Glazed"));
+        assert!(h.alternative(0).is_none() && h.alternative(3).is_none());
         let today = h.visibility(0);
         assert_eq!(today["cement"], Some(Presentation::AsBuilt));
         assert!(today["leaves"].is_none() && today["glass"].is_none());
