@@ -63,7 +63,7 @@ pub fn unwrap_model(scene: &SceneDef, model: usize) -> Result<Option<ModelUnwrap
         &prims,
         m.scale as f32,
         lighting.texels_per_metre,
-        &scene.base_dir.join(&lighting.folder),
+        &lighting.lightmap_folder(&scene.base_dir),
         &Progress::default(),
     )
     .map_err(at)?;

@@ -206,6 +206,13 @@ impl LightingPreset {
     }
 }
 
+/// The name a model's lightmaps and unwrap take: its file's stem.
+pub fn model_stem(model: &Path) -> String {
+    model
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned())
+}
+
 /// A name as a file name: lower case, words joined by `-`.
 pub fn slug(name: &str) -> String {
     let mut out = String::new();
@@ -228,13 +235,15 @@ impl LightingDef {
 
     /// The lightmap of model file `model` under `preset`, for a scene in `base_dir`.
     pub fn lightmap_path(&self, base_dir: &Path, preset: &LightingPreset, model: &Path) -> PathBuf {
-        let stem = model
-            .file_stem()
-            .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
-        base_dir
-            .join(&self.folder)
+        self.lightmap_folder(base_dir)
             .join(preset.file_name())
-            .join(format!("{stem}.hdr"))
+            .join(format!("{}.hdr", model_stem(model)))
+    }
+
+    /// The folder of the scene's lightmaps (and of its models' unwraps), for a scene in
+    /// `base_dir`.
+    pub fn lightmap_folder(&self, base_dir: &Path) -> PathBuf {
+        base_dir.join(&self.folder)
     }
 
     /// The lightmap of model file `model` under `preset` with hotspot `hotspot` showing its

@@ -268,7 +268,7 @@ pub fn lightmapped_model(
     }
     let folder = scene.lighting.as_ref().map_or_else(
         || scene.base_dir.clone(),
-        |l| scene.base_dir.join(&l.folder),
+        |l| l.lightmap_folder(&scene.base_dir),
     );
     let uv = cached_unwrap(
         &path,

@@ -170,10 +170,7 @@ pub fn cache_path(
     lightmap_folder: &std::path::Path,
     model: &std::path::Path,
 ) -> std::path::PathBuf {
-    let stem = model
-        .file_stem()
-        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
-    lightmap_folder.join(format!("{stem}.uv1"))
+    lightmap_folder.join(format!("{}.uv1", super::presets::model_stem(model)))
 }
 
 /// What an unwrap depends on: the model file's bytes, its scale, the density, the options
