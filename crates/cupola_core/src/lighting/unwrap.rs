@@ -183,7 +183,11 @@ pub fn unwrap_key(model: &[u8], scale: f32, texels_per_metre: f64) -> u64 {
             h = h.wrapping_mul(0x0100_0000_01b3);
         }
     };
-    eat(b"uvunwrap 0.3; padding 2; max chart 512; cupola uv1 cache 1");
+    // The options from their constants, so that a change of one is a change of key.
+    eat(format!(
+        "uvunwrap 0.3; padding {PADDING_TEXELS}; max chart {MAX_CHART_TEXELS}; cupola uv1 cache 1"
+    )
+    .as_bytes());
     eat(&scale.to_le_bytes());
     eat(&texels_per_metre.to_le_bytes());
     eat(model);
