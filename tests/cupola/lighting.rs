@@ -56,9 +56,14 @@ fn app() -> (App, Vec<Entity>) {
     (app, surfaces)
 }
 
-/// The texels (half floats, as bytes) of the image each surface's lightmap shows.
-fn lightmap_bytes(app: &App, surfaces: &[Entity]) -> Vec<Vec<u8>> {
+/// The texels (half floats, as bytes) of lightmap image `image`.
+fn image_bytes<'a>(app: &'a App, image: &Handle<Image>) -> &'a [u8] {
     let images = app.world().resource::<Assets<Image>>();
+    images.get(image).unwrap().data.as_deref().unwrap()
+}
+
+/// The texels of the image each surface's lightmap shows.
+fn lightmap_bytes(app: &App, surfaces: &[Entity]) -> Vec<Vec<u8>> {
     surfaces
         .iter()
         .map(|s| {
@@ -66,7 +71,7 @@ fn lightmap_bytes(app: &App, surfaces: &[Entity]) -> Vec<Vec<u8>> {
                 .world()
                 .get::<Lightmap>(*s)
                 .expect("every surface has a lightmap");
-            images.get(&l.image).unwrap().data.clone().unwrap()
+            image_bytes(app, &l.image).to_vec()
         })
         .collect()
 }
@@ -398,18 +403,10 @@ fn the_bake_button_bakes_the_light_of_the_proposal_built_and_shows_it() {
     assert_eq!(lighting.baked_models, 1);
     assert_eq!(lighting.message, None);
     let baked = cupola_core::lighting::files::read_lightmap(&path(Some(crown))).unwrap();
-    let shown = drawn(&mut app);
-    let images = app.world().resource::<Assets<Image>>();
-    for (_, node, image) in shown {
-        let data = images
-            .get(image.as_ref().unwrap())
-            .unwrap()
-            .data
-            .as_ref()
-            .unwrap();
+    for (_, node, image) in drawn(&mut app) {
         assert_eq!(
-            data,
-            &cupola::lighting::lightmap_texels(&baked),
+            image_bytes(&app, image.as_ref().unwrap()),
+            &cupola::lighting::lightmap_texels(&baked)[..],
             "`{node}` does not show the crown's light"
         );
     }
@@ -457,15 +454,9 @@ fn the_first_bake_of_a_scene_shows_without_reopening_it() {
     assert_eq!(lighting.baked_models, 1);
     // The same images, now holding light, on the same surfaces.
     let after = drawn(&mut app);
-    let images = app.world().resource::<Assets<Image>>();
     for ((_, node, was), (_, _, now)) in before.iter().zip(&after) {
         assert_eq!(was, now, "`{node}` has another lightmap");
-        let data = images
-            .get(now.as_ref().unwrap())
-            .unwrap()
-            .data
-            .as_ref()
-            .unwrap();
+        let data = image_bytes(&app, now.as_ref().unwrap());
         assert!(data.iter().any(|&b| b != 0), "`{node}`: a black lightmap");
     }
 }

@@ -329,11 +329,9 @@ fn after_dilation_no_texel_sampled_at_a_chart_edge_is_black() {
     assert!(dark > 0 && lm.texels.iter().filter(|v| v.y == 0.0).count() < dark);
 }
 
-#[test]
-fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light() {
-    // A courtyard under a roof with the sky beyond: paths bounce off ground, wall and roof,
-    // and their last vertex brings the sky's light where it gets out. The same bake with a
-    // roof glowing too faintly to show takes every last vertex by the closest hit instead.
+/// A courtyard's ground, 10 m square, and a wall 10 m high standing on its far edge, each on
+/// its half of the atlas.
+fn courtyard() -> (Mesh, Mesh) {
     let ground = square(Vec3::ZERO, 10.0, (Vec2::ZERO, Vec2::new(0.5, 1.0)));
     let mut wall = square(
         Vec3::new(0.0, 5.0, -5.0),
@@ -344,17 +342,28 @@ fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light
         *p = Vec3::new(p.x, 5.0 + (p.z + 5.0) - 5.0, -5.0);
     }
     wall.normals = vec![Vec3::Z; 4];
+    (ground, wall)
+}
+
+/// A clear sky of 3000 cd/m² at the zenith.
+fn clear_sky() -> Sky {
+    Sky {
+        model: SkyModel::CieClear,
+        zenith: Vec3::splat(3000.0),
+    }
+}
+
+#[test]
+fn where_nothing_glows_the_last_bounce_by_the_any_hit_query_gives_the_same_light() {
+    // A courtyard under a roof with the sky beyond: paths bounce off ground, wall and roof,
+    // and their last vertex brings the sky's light where it gets out. The same bake with a
+    // roof glowing too faintly to show takes every last vertex by the closest hit instead.
+    let (ground, wall) = courtyard();
     let mut roof = square(Vec3::new(2.0, 3.0, 0.0), 6.0, (Vec2::ZERO, Vec2::ZERO));
     flip(&mut roof);
     let map = rasterize(&[&ground, &wall], 32, 16);
     // Under a clear sky, and at night under no sky at all.
-    for sky in [
-        Some(Sky {
-            model: SkyModel::CieClear,
-            zenith: Vec3::splat(3000.0),
-        }),
-        None,
-    ] {
+    for sky in [Some(clear_sky()), None] {
         compare_glowing_and_not(&ground, &wall, &roof, &map, sky);
     }
 }
@@ -402,24 +411,12 @@ fn compare_glowing_and_not(
 fn a_bake_depends_on_its_seed_only_not_on_the_threads() {
     // A courtyard: ground and a wall, sun and clear sky, two bounces: noisy, so a change of
     // seed shows.
-    let ground = square(Vec3::ZERO, 10.0, (Vec2::ZERO, Vec2::new(0.5, 1.0)));
-    let mut wall = square(
-        Vec3::new(0.0, 5.0, -5.0),
-        10.0,
-        (Vec2::new(0.5, 0.0), Vec2::ONE),
-    );
-    for p in &mut wall.positions {
-        *p = Vec3::new(p.x, 5.0 + (p.z + 5.0) - 5.0, -5.0);
-    }
-    wall.normals = vec![Vec3::Z; 4];
+    let (ground, wall) = courtyard();
     let map = rasterize(&[&ground, &wall], 32, 16);
     let sun = sun_at(35.0, 50_000.0);
     let lights = Lights {
         sun: Some(sun),
-        sky: Some(Sky {
-            model: SkyModel::CieClear,
-            zenith: Vec3::splat(3000.0),
-        }),
+        sky: Some(clear_sky()),
         points: vec![],
     };
     let o = BakeOptions {
