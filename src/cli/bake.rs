@@ -94,7 +94,7 @@ pub fn run(
     }
     println!(
         "baked in {total:.1} s on {} threads ({} samples a texel, {} bounces)",
-        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        cupola_core::lighting::bake::threads(),
         options.samples,
         options.bounces
     );

@@ -87,12 +87,20 @@ pub struct AlbedoTexture {
     pub corners: Vec<Vec2>,
 }
 
-/// An image in linear RGB, row by row from the top.
+/// A base-colour image as the baker reads it: sRGB bytes, row by row from the top, read
+/// in linear light through a table.
+///
+/// Four bytes a texel, where linear `f32` colours took twelve: a bounce's texel fetch is a
+/// cache miss into a random place of the image, and the smaller image misses less. Eight
+/// bits of sRGB are what the texture brought, and what any mip level of it holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearImage {
-    pub width: u32,
-    pub height: u32,
-    pub texels: Vec<Vec3>,
+    width: u32,
+    height: u32,
+    /// R, G, B (and one unused byte) of each texel.
+    texels: Vec<[u8; 4]>,
+    /// Linear value of each sRGB byte.
+    table: [f32; 256],
 }
 
 /// The longest side of a texture as the baker reads it: bounced light needs the texture's
@@ -100,34 +108,65 @@ pub struct LinearImage {
 pub const ALBEDO_TEXELS: u32 = 256;
 
 impl LinearImage {
-    /// An sRGB image in linear light, box-filtered down to at most [`ALBEDO_TEXELS`] a side.
+    /// An sRGB image, box-filtered in linear light down to at most [`ALBEDO_TEXELS`] a side.
     pub fn from_srgb(img: &image::RgbImage) -> LinearImage {
-        let table: Vec<f32> = (0..=255)
-            .map(|c| crate::raster::mips::srgb_to_linear(c as f32 / 255.0))
-            .collect();
+        let table = srgb_table();
         let (w, h) = (img.width().max(1), img.height().max(1));
         let step = w.max(h).div_ceil(ALBEDO_TEXELS).max(1);
         let (width, height) = (w.div_ceil(step), h.div_ceil(step));
-        let mut texels = vec![Vec3::ZERO; (width * height) as usize];
-        let mut counts = vec![0u32; texels.len()];
+        let mut sums = vec![Vec3::ZERO; (width * height) as usize];
+        let mut counts = vec![0u32; sums.len()];
         for (x, y, p) in img.enumerate_pixels() {
             let k = ((y / step) * width + x / step) as usize;
-            texels[k] += Vec3::new(
+            sums[k] += Vec3::new(
                 table[p[0] as usize],
                 table[p[1] as usize],
                 table[p[2] as usize],
             );
             counts[k] += 1;
         }
-        for (t, n) in texels.iter_mut().zip(counts) {
+        for (t, n) in sums.iter_mut().zip(counts) {
             *t /= n.max(1) as f32;
         }
+        LinearImage::from_linear(width, height, &sums)
+    }
+
+    /// An image of `width × height` linear colours (0–1, clamped), row by row from the top.
+    ///
+    /// # Panics
+    /// If `colours` does not hold `width × height` of them.
+    pub fn from_linear(width: u32, height: u32, colours: &[Vec3]) -> LinearImage {
+        assert_eq!(
+            colours.len(),
+            (width * height) as usize,
+            "one colour a texel"
+        );
+        let byte = |c: f32| (crate::raster::mips::linear_to_srgb(c) * 255.0 + 0.5) as u8;
         LinearImage {
             width,
             height,
-            texels,
+            texels: colours
+                .iter()
+                .map(|c| [byte(c.x), byte(c.y), byte(c.z), 0])
+                .collect(),
+            table: srgb_table(),
         }
     }
+
+    /// The linear colour of texel `(x, y)`.
+    pub fn texel(&self, x: u32, y: u32) -> Vec3 {
+        let [r, g, b, _] = self.texels[(y * self.width + x) as usize];
+        Vec3::new(
+            self.table[r as usize],
+            self.table[g as usize],
+            self.table[b as usize],
+        )
+    }
+}
+
+/// The linear value of each sRGB byte.
+fn srgb_table() -> [f32; 256] {
+    std::array::from_fn(|c| crate::raster::mips::srgb_to_linear(c as f32 / 255.0))
 }
 
 /// The fractional part of a non-negative `x` below 2⁶³, without a call to the maths library.
@@ -169,11 +208,10 @@ impl AlbedoTexture {
         let img = &*self.image;
         let x = fract(uv.x) * img.width as f32;
         let y = fract(uv.y) * img.height as f32;
-        let (x, y) = (
+        img.texel(
             (x as u32).min(img.width - 1),
             (y as u32).min(img.height - 1),
-        );
-        img.texels[(y * img.width + x) as usize]
+        )
     }
 }
 
@@ -276,6 +314,11 @@ const EPSILON: f32 = 1e-3;
 /// A texel more than this share of whose paths meet the back of a surface first is inside the
 /// geometry (Unity's "backface tolerance" is the same idea).
 pub const INSIDE_SHARE: f32 = 0.25;
+
+/// The threads a bake runs on: rayon's pool, all cores unless `RAYON_NUM_THREADS` says less.
+pub fn threads() -> usize {
+    rayon::current_num_threads()
+}
 
 /// Bakes the lightmap of `map` (texels over meshes of `bvh`, `surfaces` by mesh index).
 pub fn bake(
@@ -544,15 +587,40 @@ impl Frame {
 /// A cosine-weighted direction about +Z for a point of the unit square (Malley's method).
 fn cosine_hemisphere(u: Vec2) -> Vec3 {
     let r = u.x.sqrt();
-    let phi = std::f32::consts::TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u.x).max(0.0).sqrt())
+    let (sin, cos) = turn_sin_cos(u.y);
+    Vec3::new(r * cos, r * sin, (1.0 - u.x).max(0.0).sqrt())
 }
 
 /// A direction about +Z uniform over a disc of angular radius `radius`.
 fn disc_direction(u: Vec2, radius: f32) -> Vec3 {
     let r = radius * u.x.sqrt();
-    let phi = std::f32::consts::TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), 1.0).normalize()
+    let (sin, cos) = turn_sin_cos(u.y);
+    Vec3::new(r * cos, r * sin, 1.0).normalize()
+}
+
+/// `(sin 2πt, cos 2πt)` for `t` in `[0, 1]`, to a few units in the last place of an `f32`.
+///
+/// Every path vertex turns a sample by an angle, and the maths library's `sincosf` took a
+/// fifteenth of a bake. Here the turn is cut into quarters, and each quarter's angle is
+/// taken about its middle (`x` within ±π/4), where the Taylor series of degree 9 (sine) and
+/// 8 (cosine) leave less than 3·10⁻⁸ out; then `sin(x + π/4) = (sin x + cos x)/√2`, and so
+/// on. Plain arithmetic, so a bake is the same on every machine.
+fn turn_sin_cos(t: f32) -> (f32, f32) {
+    let q = 4.0 * t.clamp(0.0, 1.0);
+    let quarter = (q as u32).min(3);
+    let x = (q - quarter as f32 - 0.5) * std::f32::consts::FRAC_PI_2;
+    let x2 = x * x;
+    let s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+    let c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    // The angle within its quarter, x + π/4, in [0, π/2].
+    let (sin, cos) = ((s + c) * h, (c - s) * h);
+    match quarter {
+        0 => (sin, cos),
+        1 => (cos, -sin),
+        2 => (-sin, -cos),
+        _ => (-cos, sin),
+    }
 }
 
 /// Point `i` of the R2 sequence (Roberts 2018), turned by `turn` (Cranley–Patterson).
@@ -707,5 +775,28 @@ pub fn dilate(valid: &[bool], lightmap: &mut Lightmap, rings: u32) {
             lightmap.texels[i] = v;
             filled[i] = true;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_turn_s_sine_and_cosine_agree_with_the_maths_library() {
+        let mut worst = 0.0f64;
+        for k in 0..=100_000 {
+            let t = k as f32 / 100_000.0;
+            let (s, c) = turn_sin_cos(t);
+            let a = std::f64::consts::TAU * t as f64;
+            worst = worst
+                .max((s as f64 - a.sin()).abs())
+                .max((c as f64 - a.cos()).abs());
+            assert!((s * s + c * c - 1.0).abs() < 1e-6, "t = {t}");
+        }
+        assert!(worst < 3e-7, "worst error {worst}");
+        // The quarters meet where they should.
+        assert!(turn_sin_cos(0.25).1.abs() < 1e-7);
+        assert!((turn_sin_cos(0.5).1 + 1.0).abs() < 1e-7);
     }
 }

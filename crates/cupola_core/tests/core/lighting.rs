@@ -546,11 +546,11 @@ fn bounced_light_takes_the_colour_of_the_texture_where_it_bounces() {
     let mut ceiling = square(Vec3::new(0.0, 1.0, 0.0), 4.0, (Vec2::ZERO, Vec2::ZERO));
     ceiling.uv0 = vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
     flip(&mut ceiling);
-    let paint = std::sync::Arc::new(LinearImage {
-        width: 2,
-        height: 1,
-        texels: vec![Vec3::new(0.9, 0.05, 0.05), Vec3::new(0.05, 0.05, 0.9)],
-    });
+    let paint = std::sync::Arc::new(LinearImage::from_linear(
+        2,
+        1,
+        &[Vec3::new(0.9, 0.05, 0.05), Vec3::new(0.05, 0.05, 0.9)],
+    ));
     let painted = Surface {
         texture: AlbedoTexture::new(paint, &ceiling),
         ..Surface::of(Vec3::ONE)
