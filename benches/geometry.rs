@@ -7,8 +7,11 @@
 //! truth; the baker's closest-hit and any-hit rays, incoherent, on the arsenal and a
 //! 2 M-triangle oval dome, and a draft bake of the arsenal (`cargo bench --bench geometry --
 //! lighting` / `-- bake`), beside Embree 4 on the same dome and rays when
-//! `CUPOLA_EMBREE_PYTHON` names a Python with embreex. Run with `cargo bench --bench geometry`;
-//! ray figures are per ray, one thread, unless they say all cores.
+//! `CUPOLA_EMBREE_PYTHON` names a Python with embreex; the lightmap unwrap of an oval dome and
+//! of the hall without its UV1 (`-- unwrap`), beside xatlas on the same meshes (and on the
+//! shipped dome) when `CUPOLA_XATLAS_PYTHON` names a Python with its bindings. Run with
+//! `cargo bench --bench geometry`; ray figures are per ray, one thread, unless they say all
+//! cores.
 
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
@@ -16,6 +19,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use cupola_core::generate::rng::Rng;
 use cupola_core::geometry::bvh::{Bvh, Ray};
 use cupola_core::geometry::mesh::Mesh;
+use cupola_core::io::gltf::Primitive;
 use glam::Vec3;
 use std::hint::black_box;
 
@@ -575,6 +579,209 @@ fn bench_lighting(c: &mut Criterion) {
     group.finish();
 }
 
+/// The models the unwrap is benched on: (name, its primitives with no UV1, texels a metre).
+fn unwrap_cases(root: &std::path::Path, shipped_dome: bool) -> Vec<(String, Vec<Primitive>, f64)> {
+    use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
+    let bare = |mut prims: Vec<Primitive>| {
+        for p in &mut prims {
+            p.mesh.uv1.clear();
+        }
+        prims
+    };
+    let read = |path: &str| {
+        bare(cupola_core::io::gltf::read_primitives(&root.join(path)).expect("a bundled model"))
+    };
+    let oval = Primitive {
+        node: "dome".into(),
+        node_index: 0,
+        mesh_index: 0,
+        primitive: 0,
+        mesh: shell_with(&DomeSpec::default(), Variant::Quads, 96, 24),
+        world: glam::Mat4::IDENTITY,
+    };
+    let mut cases = vec![
+        ("oval dome 96 × 24 cells".to_owned(), bare(vec![oval]), 8.0),
+        ("hall".to_owned(), read("assets/neoria/hall.glb"), 5.0),
+    ];
+    if shipped_dome {
+        cases.push((
+            "shipped dome".to_owned(),
+            read("assets/pisa/dome_quads.glb"),
+            8.0,
+        ));
+    }
+    cases
+}
+
+/// One mesh of every primitive, placed in the scene, for xatlas and for counting texels.
+fn placed(prims: &[Primitive]) -> Mesh {
+    let mut all = Mesh::default();
+    for p in prims {
+        all.append(&p.mesh.transformed(&p.world));
+    }
+    all
+}
+
+/// The shares of an atlas of `width × height` that a model's charts (`corners`: one UV1 per
+/// entry of the index list) take: their area, and the texels the baker lights (those a chart
+/// touches, as [`cupola_core::lighting::texels::rasterize`] finds them).
+fn atlas_shares(mesh: &Mesh, corners: &[glam::Vec2], width: u32, height: u32) -> (f64, f64) {
+    let size = glam::Vec2::new(width as f32, height as f32);
+    let area: f64 = corners
+        .chunks_exact(3)
+        .map(|t| {
+            let [a, b, c] = [t[0] * size, t[1] * size, t[2] * size];
+            ((b - a).perp_dot(c - a).abs() / 2.0) as f64
+        })
+        .sum();
+    let charted = cupola_core::lighting::unwrap::with_corner_uv1(mesh, corners)
+        .expect("one coordinate a corner");
+    let lit = cupola_core::lighting::texels::rasterize(&[&charted], width, height).utilisation();
+    (area / (width as f64 * height as f64), lit as f64)
+}
+
+/// The unwrap beside xatlas (`benches/xatlas_anchor.py`, run by the Python that
+/// `CUPOLA_XATLAS_PYTHON` names) on the same meshes, at the same density, padding and largest
+/// chart: the atlas each makes, the share of it their charts cover (by area, and in texels
+/// the baker lights, counted alike for both) and the time each took, both on all cores.
+/// xatlas's own utilisation is printed too: it counts its own way, and reads higher than
+/// either count here.
+fn xatlas_anchor(python: &std::ffi::OsStr, root: &std::path::Path) {
+    use cupola_core::lighting::unwrap::{MAX_CHART_TEXELS, PADDING_TEXELS, unwrap};
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/xatlas_anchor.py");
+    println!(
+        "xatlas anchor: the same meshes, density, padding ({PADDING_TEXELS} texels) and largest \
+         chart ({MAX_CHART_TEXELS} texels); shares of the atlas by chart area, and in texels lit \
+         (counted alike)"
+    );
+    for (name, prims, tpm) in unwrap_cases(root, true) {
+        let mesh = placed(&prims);
+        let start = std::time::Instant::now();
+        let ours = unwrap(
+            &prims,
+            1.0,
+            tpm,
+            &cupola_core::progress::Progress::default(),
+        )
+        .expect("the unwrap");
+        let seconds = start.elapsed().as_secs_f64();
+        let corners: Vec<glam::Vec2> = ours.corners.concat();
+        let (area, lit) = atlas_shares(&mesh, &corners, ours.width, ours.height);
+        println!(
+            "  {name}, {} triangles, {tpm} texels a metre",
+            mesh.triangle_count()
+        );
+        println!(
+            "    Cupola  {:>4} charts  {:>4} × {:<4}  area {area:.3}  lit {lit:.3}  {seconds:.2} s",
+            ours.charts, ours.width, ours.height
+        );
+        for brute_force in [false, true] {
+            let folder = tempfile::tempdir().expect("a temporary folder");
+            let bytes = |v: &mut dyn Iterator<Item = [u8; 4]>| v.flatten().collect::<Vec<u8>>();
+            let floats = mesh
+                .positions
+                .iter()
+                .flat_map(|p| p.to_array())
+                .map(f32::to_le_bytes);
+            std::fs::write(folder.path().join("positions.f32"), bytes(&mut { floats }))
+                .expect("the anchor's input");
+            std::fs::write(
+                folder.path().join("indices.u32"),
+                bytes(&mut mesh.indices.iter().map(|i| i.to_le_bytes())),
+            )
+            .expect("the anchor's input");
+            let settings = serde_json::json!({
+                "texels_per_metre": tpm,
+                "padding": PADDING_TEXELS,
+                "max_chart_size": MAX_CHART_TEXELS,
+                "brute_force": brute_force,
+            });
+            std::fs::write(folder.path().join("settings.json"), settings.to_string())
+                .expect("the anchor's input");
+            let out = match std::process::Command::new(python)
+                .arg(&script)
+                .arg(folder.path())
+                .output()
+            {
+                Ok(out) if out.status.success() => out,
+                Ok(out) => {
+                    eprintln!(
+                        "xatlas anchor: {} failed: {}",
+                        script.display(),
+                        String::from_utf8_lossy(&out.stderr)
+                    );
+                    return;
+                }
+                Err(e) => {
+                    eprintln!(
+                        "xatlas anchor: cannot run {}: {e}",
+                        python.to_string_lossy()
+                    );
+                    return;
+                }
+            };
+            let Ok(theirs) = serde_json::from_slice::<serde_json::Value>(&out.stdout) else {
+                eprintln!("xatlas anchor: no JSON from {}", script.display());
+                return;
+            };
+            let corners: Vec<glam::Vec2> = std::fs::read(folder.path().join("corners.f32"))
+                .expect("xatlas's coordinates")
+                .chunks_exact(8)
+                .map(|c| {
+                    let f = |k: usize| f32::from_le_bytes(c[k..k + 4].try_into().unwrap());
+                    glam::Vec2::new(f(0), f(4))
+                })
+                .collect();
+            let (w, h) = (
+                theirs["width"].as_u64().unwrap_or(0) as u32,
+                theirs["height"].as_u64().unwrap_or(0) as u32,
+            );
+            let (their_area, their_lit) = atlas_shares(&mesh, &corners, w, h);
+            println!(
+                "    xatlas  {:>4} charts  {w:>4} × {h:<4}  area {their_area:.3}  lit {their_lit:.3}  \
+                 {:.2} s  (its own figure {:.3}{})  Cupola ÷ xatlas: area {:.2}, lit {:.2}",
+                theirs["charts"],
+                theirs["seconds"].as_f64().unwrap_or(f64::NAN),
+                theirs["utilization"].as_f64().unwrap_or(f64::NAN),
+                if brute_force {
+                    ", brute-force packing"
+                } else {
+                    ""
+                },
+                area / their_area,
+                lit / their_lit
+            );
+        }
+    }
+}
+
+/// The lightmap unwrap of models without UV1 (one thread's worth of uvunwrap, which runs on
+/// all cores), beside xatlas when `CUPOLA_XATLAS_PYTHON` is set.
+fn bench_unwrap(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    if let Some(python) = std::env::var_os("CUPOLA_XATLAS_PYTHON") {
+        xatlas_anchor(&python, root);
+    }
+    let mut group = c.benchmark_group("unwrap");
+    group.sample_size(10);
+    for (name, prims, tpm) in unwrap_cases(root, false) {
+        group.bench_function(format!("{name}, {tpm} texels a metre, all cores"), |b| {
+            b.iter(|| {
+                black_box(
+                    cupola_core::lighting::unwrap::unwrap(
+                        &prims,
+                        1.0,
+                        tpm,
+                        &cupola_core::progress::Progress::default(),
+                    )
+                    .expect("the unwrap"),
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
@@ -582,6 +789,7 @@ criterion_group!(
     bench_segmentation,
     bench_development,
     bench_reconstruction,
-    bench_lighting
+    bench_lighting,
+    bench_unwrap
 );
 criterion_main!(benches);
