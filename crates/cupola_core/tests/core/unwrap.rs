@@ -127,9 +127,9 @@ fn an_unwrapped_dome_gives_every_triangle_its_own_texels_on_three_fifths_of_the_
         unlit.len(),
         &unlit[..unlit.len().min(4)]
     );
-    // The charts fill three fifths of the atlas or more. xatlas is said to reach 0.79 on a
-    // dome; the four curved charts here, 4 texels apart on an atlas of about 200, leave
-    // more room round them.
+    // The charts fill three fifths of the atlas or more: the four curved charts, 4 texels
+    // apart on an atlas of about 200, leave room round them. xatlas, on the same mesh and
+    // settings, fills half (the unwrap bench's anchor).
     assert!(
         uv.utilisation >= 0.6,
         "{:.3} of {}×{}",
