@@ -571,17 +571,19 @@ impl Bvh {
 }
 
 /// A ray's stack of subtrees still to visit: `N` entries in place, which real trees never
-/// fill, and the heap past them, so that even a degenerate tree skips no subtree.
+/// fill, and the heap past them, so that even a degenerate tree skips no subtree. The
+/// entries in place start uninitialised: zeroing them cost every ray a `memset`.
 struct Stack<T: Copy, const N: usize> {
-    fixed: [T; N],
+    /// Entries `0..len` are written; the rest are not.
+    fixed: [std::mem::MaybeUninit<T>; N],
     len: usize,
     spilled: Vec<T>,
 }
 
-impl<T: Copy + Default, const N: usize> Stack<T, N> {
+impl<T: Copy, const N: usize> Stack<T, N> {
     fn empty() -> Self {
         Stack {
-            fixed: [T::default(); N],
+            fixed: [const { std::mem::MaybeUninit::uninit() }; N],
             len: 0,
             spilled: Vec::new(),
         }
@@ -590,7 +592,7 @@ impl<T: Copy + Default, const N: usize> Stack<T, N> {
     #[inline]
     fn push(&mut self, item: T) {
         if self.len < N {
-            self.fixed[self.len] = item;
+            self.fixed[self.len].write(item);
             self.len += 1;
         } else {
             self.spilled.push(item);
@@ -604,7 +606,10 @@ impl<T: Copy + Default, const N: usize> Stack<T, N> {
             return Some(item);
         }
         self.len = self.len.checked_sub(1)?;
-        Some(self.fixed[self.len])
+        // SAFETY: entries below the old `len` are written (`push` writes entry `len` before
+        // raising `len`, and nothing else changes `len` but this decrement), so entry `len`
+        // now is; `T: Copy`, so copying it out leaves nothing to drop twice.
+        Some(unsafe { self.fixed[self.len].assume_init() })
     }
 }
 
