@@ -42,11 +42,15 @@ impl Sky {
             SkyModel::Uniform => 1.0,
             SkyModel::CieOvercast => (1.0 + 2.0 * cos_theta) / 3.0,
             SkyModel::CieClear => {
-                let f = |x: f32| 0.91 + 10.0 * (-3.0 * x).exp() + 0.45 * x.cos().powi(2);
+                // The indicatrix of an angle given by its cosine: the cosine is at hand, so
+                // only the exponential asks for the angle (a bake calls this for every ray
+                // that gets out).
+                let f = |cos: f32| {
+                    let cos = cos.clamp(-1.0, 1.0);
+                    0.91 + 10.0 * (-3.0 * cos.acos()).exp() + 0.45 * cos * cos
+                };
                 let phi = |c: f32| 1.0 - (-0.32 / c.max(1e-3)).exp();
-                let gamma = dir.dot(to_sun).clamp(-1.0, 1.0).acos();
-                let zs = to_sun.y.clamp(-1.0, 1.0).acos();
-                f(gamma) * phi(cos_theta) / (f(zs) * phi(1.0))
+                f(dir.dot(to_sun)) * phi(cos_theta) / (f(to_sun.y) * phi(1.0))
             }
         };
         self.zenith * relative
