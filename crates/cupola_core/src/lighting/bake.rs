@@ -339,6 +339,7 @@ pub fn bake(
         lights,
         options,
         glows: surfaces.iter().any(|s| s.emission.max_element() > 0.0),
+        sun_frame: lights.sun.map(|s| Frame::new(s.to_sun)),
     };
     // Each row (`None` once cancelled) of texels (`None` inside the geometry).
     type Row = Option<Vec<Option<(Vec3, Vec3)>>>;
@@ -398,6 +399,8 @@ struct Tracer<'a> {
     options: &'a BakeOptions,
     /// Whether any surface emits light.
     glows: bool,
+    /// The frame round the direction to the sun, where its disc is sampled.
+    sun_frame: Option<Frame>,
 }
 
 impl Tracer<'_> {
@@ -454,11 +457,16 @@ impl Tracer<'_> {
     ) -> Vec3 {
         let mut e = Vec3::ZERO;
         let origin = p + lift;
-        if let Some(sun) = &self.lights.sun {
-            let frame = Frame::new(sun.to_sun);
+        if let (Some(sun), Some(frame)) = (&self.lights.sun, &self.sun_frame) {
+            // Drawn even where the sun cannot reach, so that the path's later numbers (and so
+            // the bake) do not depend on it.
             let turn = Vec2::new(rng.next_f32(), rng.next_f32());
+            // A point that faces away from the whole disc, by a margin past rounding, has no
+            // sample with a positive cosine: none is drawn.
+            let faces_away = n.dot(sun.to_sun) < -sun.angular_radius.sin() - 1e-4;
+            let drawn = if faces_away { 0 } else { sun_samples };
             let mut sum = 0.0;
-            for s in 0..sun_samples {
+            for s in 0..drawn {
                 let d = frame.to_world(disc_direction(r2(s, turn), sun.angular_radius));
                 let cos = n.dot(d);
                 if cos <= 0.0 {
