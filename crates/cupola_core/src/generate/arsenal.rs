@@ -15,7 +15,8 @@
 //! Everything is a pure function of [`HallSpec`]; [`survey_points`] measures the same
 //! analytic surfaces the meshes are built from, so tests know the ground truth. [`build`] makes
 //! that truth procedurally; the shipped model ([`model`]) is reconstructed from the survey, as
-//! a user's would be, with only what a survey does not outline made procedurally.
+//! a user's would be, with only what a survey does not outline made procedurally (the rebuilt
+//! crown among them, fitted to the hole the survey left in the vault).
 
 use super::rng::{Rng, hash01};
 use super::surface::{
@@ -377,7 +378,6 @@ pub fn model(
     let keep = [
         "quay",
         "sea",
-        "restoration_vault_crown",
         "damage_cement_west_door",
         "restoration_west_door",
         "damage_cement_patches_east",
@@ -388,8 +388,217 @@ pub fn model(
             .into_iter()
             .filter(|p| keep.contains(&p.name.as_str())),
     );
+    let vault = parts
+        .iter()
+        .find(|p| p.name == "vault")
+        .ok_or_else(|| ReconstructError::NothingBuilt("the survey outlines no vault".to_owned()))?;
+    let crown = crown_in_hole(spec, &vault.mesh, MODEL_DETAIL.cell).map_err(|message| {
+        ReconstructError::Surface {
+            surface: "restoration_vault_crown".to_owned(),
+            message,
+        }
+    })?;
+    parts.push(crown);
     layout_lightmaps(&mut parts);
     Ok((parts, rec))
+}
+
+/// The rebuilt crown of the shipped model, fitted to the hole the survey left in its
+/// reconstructed `vault`: each outline of the hole (the intrados's and the extrados's) is
+/// taken as it is, vertex for vertex, and filled by a constrained Delaunay triangulation of
+/// the outline and the design grid's points within it, on the vault's cylinder.
+///
+/// The procedural crown follows the design's outline, which the surveyed hole only
+/// approaches: where the two differed, slivers opened between crown and vault, and the sun
+/// shone through them in dotted lines. Sharing the hole's vertices, the crown closes it
+/// exactly, for the rasteriser and for the baker's rays.
+fn crown_in_hole(
+    spec: &HallSpec,
+    vault: &crate::geometry::mesh::Mesh,
+    cell: f32,
+) -> Result<Part, String> {
+    use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
+    let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
+    // The vault's boundary: its edges used by one triangle, vertices welded by position.
+    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    let mut first = std::collections::HashMap::new();
+    let welded: Vec<u32> = vault
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| *first.entry(key(*p)).or_insert(i as u32))
+        .collect();
+    let mut uses = std::collections::HashMap::<(u32, u32), u32>::new();
+    let mut directed = Vec::new();
+    for tri in vault.indices.chunks_exact(3) {
+        for k in 0..3 {
+            let (a, b) = (welded[tri[k] as usize], welded[tri[(k + 1) % 3] as usize]);
+            directed.push((a, b));
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    directed.retain(|(a, b)| uses[&((*a).min(*b), (*a).max(*b))] == 1);
+    // (ψ, z) of a point on the vault: ψ from the east springing over the crown.
+    let on_vault = |p: Vec3| Vec2::new((p.y - spec.spring).atan2(p.x), p.z);
+    let inside = |ring: &[Vec2], q: Vec2| {
+        let mut odd = false;
+        for k in 0..ring.len() {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            if (a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                odd = !odd;
+            }
+        }
+        odd
+    };
+    // Of the outlines round the collapse's centre, each shell's smallest is its hole (the
+    // others run round the whole vault).
+    let centre = Vec2::new(PI / 2.0, spec.collapse_z);
+    let radius = |i: u32| {
+        let p = vault.positions[i as usize];
+        Vec2::new(p.x, p.y - spec.spring).length()
+    };
+    let mut holes: [Option<(f32, Vec<u32>)>; 2] = [None, None];
+    for ring in crate::geometry::boundary::chain_loops(directed) {
+        let flat: Vec<Vec2> = ring
+            .iter()
+            .map(|&i| on_vault(vault.positions[i as usize]))
+            .collect();
+        if ring.len() < 3 || !inside(&flat, centre) {
+            continue;
+        }
+        // Its extent in (ψ, z): a loop round the whole vault need not be a simple polygon.
+        let (lo, hi) = flat
+            .iter()
+            .fold((flat[0], flat[0]), |(lo, hi), q| (lo.min(*q), hi.max(*q)));
+        let area = (hi - lo).x * (hi - lo).y;
+        let shell = (radius(ring[0]) >= hw + t / 2.0) as usize;
+        if holes[shell].as_ref().is_none_or(|(a, _)| area < *a) {
+            holes[shell] = Some((area, ring));
+        }
+    }
+    let [Some((_, intrados)), Some((_, extrados))] = holes else {
+        return Err(
+            "the reconstructed vault has no hole round the collapse in both its shells".to_owned(),
+        );
+    };
+    let n_psi =
+        (PI * hw / cell / COLLAPSE_ARC_CELLS as f32).ceil().max(1.0) as usize * COLLAPSE_ARC_CELLS;
+    let mut crown = Part::new("restoration_vault_crown", RESTORATION);
+    for ring in [intrados, extrados] {
+        let points: Vec<Vec3> = ring.iter().map(|&i| vault.positions[i as usize]).collect();
+        let mean_r = points
+            .iter()
+            .map(|p| Vec2::new(p.x, p.y - spec.spring).length())
+            .sum::<f32>()
+            / points.len() as f32;
+        // The intrados faces the hall (normals to the axis), the extrados the sky.
+        let (r, z0, z1, sign) = if mean_r < hw + t / 2.0 {
+            (hw, -l, 0.0, -1.0)
+        } else {
+            (hw + t, -l - t, t, 1.0)
+        };
+        // Flattened in metres, (r ψ, z), so Delaunay's angles are the surface's.
+        let flat = |q: Vec2| Vec2::new(r * q.x, q.y);
+        let outline: Vec<Vec2> = points.iter().map(|p| flat(on_vault(*p))).collect();
+        // The design grid's points well inside the outline (no sliver against it).
+        let nz = ((z1 - z0) / cell).round().max(1.0) as usize;
+        let near_outline = |q: Vec2| {
+            (0..outline.len()).any(|k| {
+                let (a, b) = (outline[k], outline[(k + 1) % outline.len()]);
+                let ab = b - a;
+                let s = ((q - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+                (a + ab * s - q).length() < 0.3 * cell
+            })
+        };
+        let mut grid = Vec::new();
+        for i in 0..=n_psi {
+            for j in 0..=nz {
+                let q = Vec2::new(
+                    PI * i as f32 / n_psi as f32,
+                    z0 + (z1 - z0) * j as f32 / nz as f32,
+                );
+                if inside(&outline, flat(q)) && !near_outline(flat(q)) {
+                    grid.push(q);
+                }
+            }
+        }
+        // The outline's points, then the grid's, flattened.
+        let all: Vec<Vec2> = outline
+            .iter()
+            .copied()
+            .chain(grid.iter().map(|q| flat(*q)))
+            .collect();
+        let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
+        let mut handles = Vec::new();
+        for &q in &all {
+            let h = cdt
+                .insert(Point2::new(q.x as f64, q.y as f64))
+                .map_err(|e| format!("point {q:?} of the crown: {e:?}"))?;
+            handles.push(h);
+        }
+        if cdt.num_vertices() != handles.len() {
+            return Err("two points of the crown's outline coincide".to_owned());
+        }
+        for k in 0..outline.len() {
+            let (a, b) = (handles[k], handles[(k + 1) % outline.len()]);
+            if !cdt.can_add_constraint(a, b) {
+                return Err(format!(
+                    "the crown's outline crosses itself at its point {k}"
+                ));
+            }
+            cdt.add_constraint(a, b);
+        }
+        crown.begin_chart();
+        let vertex_of: std::collections::HashMap<_, usize> =
+            handles.iter().enumerate().map(|(k, h)| (*h, k)).collect();
+        let ids: Vec<u32> = (0..handles.len())
+            .map(|k| {
+                let (p, n, q) = if k < outline.len() {
+                    // The vault's own vertex, bit for bit, and its normal, so the two shade
+                    // alike across the seam.
+                    let i = ring[k] as usize;
+                    let n = vault.normals.get(i).copied().unwrap_or(Vec3::Y);
+                    (points[k], n, on_vault(points[k]))
+                } else {
+                    let q = grid[k - outline.len()];
+                    let n = Vec3::new(q.x.cos(), q.x.sin(), 0.0) * sign;
+                    (spec.vault_point(q.x, q.y, r), n, q)
+                };
+                let local = Vec2::new(r * q.x, q.y - z0);
+                crown.vertex(p, n, local / TEXTURE_TILE_M, local)
+            })
+            .collect();
+        // The triangulation covers the points' convex hull: the faces outside the outline
+        // are those reached from the hull without crossing it. Told apart by the outline's
+        // edges, not by a point test, which a sliver along a straight run of the outline fails.
+        let mut outside = std::collections::HashSet::new();
+        let mut todo: Vec<_> = cdt
+            .inner_faces()
+            .filter(|f| {
+                f.adjacent_edges()
+                    .iter()
+                    .any(|e| e.rev().face().is_outer() && !e.is_constraint_edge())
+            })
+            .map(|f| f.fix())
+            .collect();
+        while let Some(f) = todo.pop() {
+            if !outside.insert(f) {
+                continue;
+            }
+            for e in cdt.face(f).adjacent_edges() {
+                if let Some(next) = e.rev().face().as_inner()
+                    && !e.is_constraint_edge()
+                {
+                    todo.push(next.fix());
+                }
+            }
+        }
+        for face in cdt.inner_faces().filter(|f| !outside.contains(&f.fix())) {
+            let [a, b, c] = face.vertices().map(|v| vertex_of[&v.fix()]);
+            crown.triangle(ids[a], ids[b], ids[c]);
+        }
+    }
+    Ok(crown)
 }
 
 /// The hall made procedurally at the given detail, charts not yet packed.

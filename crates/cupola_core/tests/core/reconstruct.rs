@@ -147,6 +147,64 @@ fn the_hall_is_closed_where_its_surfaces_meet() {
     assert!(uses.values().all(|n| *n <= 2), "an edge has three faces");
 }
 
+#[test]
+fn the_rebuilt_crown_closes_the_vault_s_hole_without_a_crack() {
+    // Built as the shipped model is, and as shipped: the crown's outline is the hole's own,
+    // edge for edge and bit for bit, in both shells, so neither the rasteriser nor a ray
+    // finds a gap between them (a crown drawn on the design's outline left slivers open,
+    // and the sun showed through them in dotted lines).
+    let survey = points::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
+    let (parts, _) = arsenal::model(
+        &arsenal::HallSpec::default(),
+        &survey,
+        &generate::neoria_georef(),
+    )
+    .unwrap();
+    let part = |name: &str| &parts.iter().find(|p| p.name == name).unwrap().mesh;
+    let shipped = gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let node = |name: &str| &shipped.iter().find(|m| m.name == name).unwrap().mesh;
+    type Key = [u32; 3];
+    let boundary = |m: &Mesh| {
+        let key = |i: u32| m.positions[i as usize].to_array().map(f32::to_bits);
+        let mut uses: HashMap<(Key, Key), u32> = HashMap::new();
+        for t in m.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (key(t[k]), key(t[(k + 1) % 3]));
+                *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        uses.into_iter()
+            .filter(|(_, n)| *n == 1)
+            .map(|(e, _)| e)
+            .collect::<std::collections::HashSet<_>>()
+    };
+    for (crown, vault) in [
+        (part("restoration_vault_crown"), part("vault")),
+        (node("restoration_vault_crown"), node("vault")),
+    ] {
+        let (c, v) = (boundary(crown), boundary(vault));
+        // Two outlines (intrados and extrados) of the ragged hole.
+        assert!(c.len() >= 16, "{} edges round the crown", c.len());
+        let open: Vec<_> = c.difference(&v).collect();
+        assert!(
+            open.is_empty(),
+            "crown edges the vault does not share: {open:?}"
+        );
+        // And the crown covers the hole: no vault edge round it is left unmatched.
+        let on_crown: std::collections::HashSet<Key> = crown
+            .positions
+            .iter()
+            .map(|p| p.to_array().map(f32::to_bits))
+            .collect();
+        let unmatched = v
+            .iter()
+            .filter(|e| on_crown.contains(&e.0) && on_crown.contains(&e.1) && !c.contains(e))
+            .count();
+        assert_eq!(unmatched, 0);
+    }
+    assert_eq!(part("vault").positions, node("vault").positions);
+}
+
 /// A 6 × 4 m wall in the plane x = 2 (facing −x, inside), its outline every metre and a
 /// 1.5 × 1.5 m window, noise-free.
 fn wall_with_window(tilt: f64) -> Vec<SurveyPoint> {
