@@ -5,13 +5,14 @@
 //! with the best-short-side-fit rule (Jylänki 2010, "A Thousand Ways to Pack the Bin"):
 //! largest first, each into the free rectangle it leaves least room in, turned a quarter
 //! (its axes swapped) when that fits better; the free space is kept as the maximal empty
-//! rectangles. The atlas side is grown until everything fits; a gutter of [`GUTTER_TEXELS`]
+//! rectangles. The atlas side is grown by half a percent until everything fits (steps of 2 %
+//! left the hall's atlas a step too large when one chart changed); a gutter of [`GUTTER_TEXELS`]
 //! texels separates charts at the intended resolution so filtering stays inside each chart.
 
 /// Texels of empty space around each chart at [`ATLAS_TEXELS`]: dilation fills half of it
 /// from either side, and Bevy's bicubic lightmap filter reads two texels past a chart's edge.
 pub const GUTTER_TEXELS: f32 = 4.0;
-/// The atlas resolution the gutters are sized for (the bundled hall bakes at 476 texels).
+/// The atlas resolution the gutters are sized for.
 pub const ATLAS_TEXELS: f32 = 512.0;
 
 /// The largest lightmap side Cupola bakes.
@@ -53,7 +54,7 @@ pub fn pack(sizes: &[(f32, f32)]) -> Vec<Placement> {
                 })
                 .collect();
         }
-        side *= 1.02;
+        side *= 1.005;
     }
 }
 

@@ -515,7 +515,7 @@ fn a_wall_s_foot_keeps_the_light_of_its_own_side() {
 
 #[test]
 fn the_bundled_hall_s_lightmap_atlas_uses_four_fifths_of_its_texels() {
-    // Its charts are packed by MaxRects; xatlas reaches 0.79 on a dome.
+    // Its charts are packed by MaxRects, each chart a rectangle (it was 0.45 on shelves).
     let hall =
         cupola_core::io::gltf::read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
     let meshes: Vec<&Mesh> = hall.iter().map(|m| &m.mesh).collect();
