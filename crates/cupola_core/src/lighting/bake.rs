@@ -339,7 +339,9 @@ pub fn bake(
         lights,
         options,
         glows: surfaces.iter().any(|s| s.emission.max_element() > 0.0),
-        sun_frame: lights.sun.map(|s| Frame::new(s.to_sun)),
+        sun_frame: lights
+            .sun
+            .map(|s| (Frame::new(s.to_sun), -s.angular_radius.sin() - 1e-4)),
     };
     // Each row (`None` once cancelled) of texels (`None` inside the geometry).
     type Row = Option<Vec<Option<(Vec3, Vec3)>>>;
@@ -399,8 +401,10 @@ struct Tracer<'a> {
     options: &'a BakeOptions,
     /// Whether any surface emits light.
     glows: bool,
-    /// The frame round the direction to the sun, where its disc is sampled.
-    sun_frame: Option<Frame>,
+    /// The frame round the direction to the sun, where its disc is sampled, and the cosine
+    /// to the sun below which a normal faces away from the whole disc (by a margin past
+    /// rounding).
+    sun_frame: Option<(Frame, f32)>,
 }
 
 impl Tracer<'_> {
@@ -457,14 +461,17 @@ impl Tracer<'_> {
     ) -> Vec3 {
         let mut e = Vec3::ZERO;
         let origin = p + lift;
-        if let (Some(sun), Some(frame)) = (&self.lights.sun, &self.sun_frame) {
+        if let (Some(sun), Some((frame, away))) = (&self.lights.sun, &self.sun_frame) {
             // Drawn even where the sun cannot reach, so that the path's later numbers (and so
             // the bake) do not depend on it.
             let turn = Vec2::new(rng.next_f32(), rng.next_f32());
-            // A point that faces away from the whole disc, by a margin past rounding, has no
-            // sample with a positive cosine: none is drawn.
-            let faces_away = n.dot(sun.to_sun) < -sun.angular_radius.sin() - 1e-4;
-            let drawn = if faces_away { 0 } else { sun_samples };
+            // A point that faces away from the whole disc has no sample with a positive
+            // cosine: none is drawn.
+            let drawn = if n.dot(sun.to_sun) < *away {
+                0
+            } else {
+                sun_samples
+            };
             let mut sum = 0.0;
             for s in 0..drawn {
                 let d = frame.to_world(disc_direction(r2(s, turn), sun.angular_radius));
@@ -608,8 +615,8 @@ fn disc_direction(u: Vec2, radius: f32) -> Vec3 {
 
 /// `(sin 2πt, cos 2πt)` for `t` in `[0, 1]`, to a few units in the last place of an `f32`.
 ///
-/// Every path vertex turns a sample by an angle, and the maths library's `sincosf` took a
-/// fifteenth of a bake. Here the turn is cut into quarters, and each quarter's angle is
+/// Every path vertex turns a sample by an angle, and the maths library's `sincosf` stood
+/// out in a bake's profile. Here the turn is cut into quarters, and each quarter's angle is
 /// taken about its middle (`x` within ±π/4), where the Taylor series of degree 9 (sine) and
 /// 8 (cosine) leave less than 3·10⁻⁸ out; then `sin(x + π/4) = (sin x + cos x)/√2`, and so
 /// on. Plain arithmetic, so a bake is the same on every machine.
