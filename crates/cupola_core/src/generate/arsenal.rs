@@ -484,19 +484,12 @@ fn crown_in_hole(
     let n_psi =
         (PI * hw / cell / COLLAPSE_ARC_CELLS as f32).ceil().max(1.0) as usize * COLLAPSE_ARC_CELLS;
     let mut crown = Part::new("restoration_vault_crown", RESTORATION);
-    for ring in [intrados, extrados] {
+    // The intrados faces the hall (normals to the axis), the extrados the sky.
+    for (ring, (r, z0, z1, sign)) in [
+        (intrados, (hw, -l, 0.0, -1.0)),
+        (extrados, (hw + t, -l - t, t, 1.0)),
+    ] {
         let points: Vec<Vec3> = ring.iter().map(|&i| vault.positions[i as usize]).collect();
-        let mean_r = points
-            .iter()
-            .map(|p| Vec2::new(p.x, p.y - spec.spring).length())
-            .sum::<f32>()
-            / points.len() as f32;
-        // The intrados faces the hall (normals to the axis), the extrados the sky.
-        let (r, z0, z1, sign) = if mean_r < hw + t / 2.0 {
-            (hw, -l, 0.0, -1.0)
-        } else {
-            (hw + t, -l - t, t, 1.0)
-        };
         // Flattened in metres, (r ψ, z), so Delaunay's angles are the surface's.
         let flat = |q: Vec2| Vec2::new(r * q.x, q.y);
         let outline: Vec<Vec2> = points.iter().map(|p| flat(on_vault(*p))).collect();
