@@ -92,9 +92,10 @@ pub fn run(
             );
         }
     }
+    let threads = cupola_core::lighting::bake::threads();
     println!(
-        "baked in {total:.1} s on {} threads ({} samples a texel, {} bounces)",
-        cupola_core::lighting::bake::threads(),
+        "baked in {total:.1} s on {threads} thread{} ({} samples a texel, {} bounces)",
+        if threads == 1 { "" } else { "s" },
         options.samples,
         options.bounces
     );
