@@ -798,6 +798,33 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_texture_is_read_in_linear_light_to_within_a_step_of_its_bytes() {
+        // Black and white columns, twice the largest side: each texel the baker reads is the
+        // mean of one of each in linear light (0.5), not in sRGB (0.21).
+        let w = 2 * ALBEDO_TEXELS;
+        let img = image::RgbImage::from_fn(w, 2, |x, _| image::Rgb([255 * (x % 2) as u8; 3]));
+        let read = LinearImage::from_srgb(&img);
+        assert_eq!((read.width, read.height), (ALBEDO_TEXELS, 1));
+        for x in [0, 1, ALBEDO_TEXELS - 1] {
+            let c = read.texel(x, 0);
+            assert!((c - Vec3::splat(0.5)).abs().max_element() < 0.003, "{c}");
+        }
+        // A linear colour comes back within half a step of its sRGB byte.
+        for v in [0.0, 0.002, 0.05, 0.18, 0.5, 0.9, 1.0] {
+            let back = LinearImage::from_linear(1, 1, &[Vec3::splat(v)])
+                .texel(0, 0)
+                .x;
+            let step = crate::raster::mips::srgb_to_linear(
+                (crate::raster::mips::linear_to_srgb(v) + 1.0 / 255.0).min(1.0),
+            ) - v;
+            assert!(
+                (back - v).abs() <= step.max(1e-4),
+                "{v} read back as {back}"
+            );
+        }
+    }
+
+    #[test]
     fn a_turn_s_sine_and_cosine_agree_with_the_maths_library() {
         let mut worst = 0.0f64;
         for k in 0..=100_000 {
