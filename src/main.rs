@@ -26,8 +26,7 @@ fn main() -> ExitCode {
             compare,
             side_by_side,
             lighting,
-            realtime,
-            exposure,
+            light: cupola::cli::LightArgs { realtime, exposure },
         }) => view(
             path,
             ViewOptions {
@@ -170,8 +169,7 @@ fn main() -> ExitCode {
             hotspot,
             state,
             lighting,
-            realtime,
-            exposure,
+            light: cupola::cli::LightArgs { realtime, exposure },
         }) => {
             let start = std::time::Instant::now();
             let mut overlays = RenderOverlays {

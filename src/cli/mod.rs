@@ -21,6 +21,18 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
+/// How the walkthrough and its renders are lit, beside the preset: what `view` and `render`
+/// share.
+#[derive(clap::Args, Debug, Clone, Copy, PartialEq)]
+pub struct LightArgs {
+    /// Light the preset in real time instead of with its baked lightmaps.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Open the walkthrough on a scene (.ron) or on any glTF 2.0 model (.glb, .gltf).
@@ -65,12 +77,8 @@ pub enum Command {
         /// Start under this lighting preset (its name; the scene's first when absent).
         #[arg(long)]
         lighting: Option<String>,
-        /// Light the preset in real time instead of with its baked lightmaps.
-        #[arg(long)]
-        realtime: bool,
-        /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        exposure: f32,
+        #[command(flatten)]
+        light: LightArgs,
     },
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
@@ -183,12 +191,8 @@ pub enum Command {
         /// to `OUTPUT-<preset>.png`.
         #[arg(long)]
         lighting: Option<String>,
-        /// Light the preset in real time instead of with its baked lightmaps.
-        #[arg(long)]
-        realtime: bool,
-        /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        exposure: f32,
+        #[command(flatten)]
+        light: LightArgs,
     },
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment {
