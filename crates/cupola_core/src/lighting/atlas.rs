@@ -5,9 +5,10 @@
 //! with the best-short-side-fit rule (Jylänki 2010, "A Thousand Ways to Pack the Bin"):
 //! largest first, each into the free rectangle it leaves least room in, turned a quarter
 //! (its axes swapped) when that fits better; the free space is kept as the maximal empty
-//! rectangles. The atlas side is grown by half a percent until everything fits (steps of 2 %
-//! left the hall's atlas a step too large when one chart changed); a gutter of [`GUTTER_TEXELS`]
-//! texels separates charts at the intended resolution so filtering stays inside each chart.
+//! rectangles. The atlas side is grown half a percent at a time until everything fits (a
+//! coarser step can leave the atlas a whole step larger than it needs); a gutter of
+//! [`GUTTER_TEXELS`] texels separates charts at the intended resolution so filtering stays
+//! inside each chart.
 
 /// Texels of empty space around each chart at [`ATLAS_TEXELS`]: dilation fills half of it
 /// from either side, and Bevy's bicubic lightmap filter reads two texels past a chart's edge.
