@@ -22,13 +22,14 @@ use super::rng::{Rng, hash01};
 use super::surface::{
     Curve, Opening, Part, TEXTURE_TILE_M, WallFrame, cuboid, layout_lightmaps, reveal, wall_face,
 };
+use crate::geometry::boundary::{boundary_loops, encloses};
 use crate::georef::Georef;
 use crate::progress::Progress;
 use crate::survey::points::SurveyPoint;
 use crate::survey::reconstruct::{
     ReconstructError, ReconstructOptions, Reconstruction, reconstruct,
 };
-use glam::{Vec2, Vec3};
+use glam::{DVec2, Vec2, Vec3};
 use std::f32::consts::PI;
 
 /// Material slots of the hall's glTF, in order. Proposed restorations are in the materials they
@@ -419,7 +420,7 @@ fn crown_in_hole(
 ) -> Result<Part, String> {
     use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
     let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
-    // The vault's boundary: its edges used by one triangle, vertices welded by position.
+    // The vault's boundary loops, its vertices welded by position first (bit for bit).
     let key = |p: Vec3| p.to_array().map(f32::to_bits);
     let mut first = std::collections::HashMap::new();
     let welded: Vec<u32> = vault
@@ -428,42 +429,28 @@ fn crown_in_hole(
         .enumerate()
         .map(|(i, p)| *first.entry(key(*p)).or_insert(i as u32))
         .collect();
-    let mut uses = std::collections::HashMap::<(u32, u32), u32>::new();
-    let mut directed = Vec::new();
-    for tri in vault.indices.chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (welded[tri[k] as usize], welded[tri[(k + 1) % 3] as usize]);
-            directed.push((a, b));
-            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
-    directed.retain(|(a, b)| uses[&((*a).min(*b), (*a).max(*b))] == 1);
+    let triangles: Vec<[u32; 3]> = vault
+        .indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]].map(|i| welded[i as usize]))
+        .collect();
     // (ψ, z) of a point on the vault: ψ from the east springing over the crown.
     let on_vault = |p: Vec3| Vec2::new((p.y - spec.spring).atan2(p.x), p.z);
-    let inside = |ring: &[Vec2], q: Vec2| {
-        let mut odd = false;
-        for k in 0..ring.len() {
-            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-            if (a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) / (b.y - a.y) * (b.x - a.x) {
-                odd = !odd;
-            }
-        }
-        odd
-    };
+    let wide = |q: Vec2| DVec2::new(q.x as f64, q.y as f64);
     // Of the outlines round the collapse's centre, each shell's smallest is its hole (the
     // others run round the whole vault).
-    let centre = Vec2::new(PI / 2.0, spec.collapse_z);
+    let centre = DVec2::new(std::f64::consts::FRAC_PI_2, spec.collapse_z as f64);
     let radius = |i: u32| {
         let p = vault.positions[i as usize];
         Vec2::new(p.x, p.y - spec.spring).length()
     };
-    let mut holes: [Option<(f32, Vec<u32>)>; 2] = [None, None];
-    for ring in crate::geometry::boundary::chain_loops(directed) {
-        let flat: Vec<Vec2> = ring
+    let mut holes: [Option<(f64, Vec<u32>)>; 2] = [None, None];
+    for ring in boundary_loops(&triangles) {
+        let flat: Vec<DVec2> = ring
             .iter()
-            .map(|&i| on_vault(vault.positions[i as usize]))
+            .map(|&i| wide(on_vault(vault.positions[i as usize])))
             .collect();
-        if ring.len() < 3 || !inside(&flat, centre) {
+        if ring.len() < 3 || !encloses(&flat, centre) {
             continue;
         }
         // Its extent in (ψ, z): a loop round the whole vault need not be a simple polygon.
@@ -491,16 +478,16 @@ fn crown_in_hole(
     ] {
         let points: Vec<Vec3> = ring.iter().map(|&i| vault.positions[i as usize]).collect();
         // Flattened in metres, (r ψ, z), so Delaunay's angles are the surface's.
-        let flat = |q: Vec2| Vec2::new(r * q.x, q.y);
-        let outline: Vec<Vec2> = points.iter().map(|p| flat(on_vault(*p))).collect();
+        let flat = |q: Vec2| wide(Vec2::new(r * q.x, q.y));
+        let outline: Vec<DVec2> = points.iter().map(|p| flat(on_vault(*p))).collect();
         // The design grid's points well inside the outline (no sliver against it).
         let nz = ((z1 - z0) / cell).round().max(1.0) as usize;
-        let near_outline = |q: Vec2| {
+        let near_outline = |q: DVec2| {
             (0..outline.len()).any(|k| {
                 let (a, b) = (outline[k], outline[(k + 1) % outline.len()]);
                 let ab = b - a;
                 let s = ((q - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
-                (a + ab * s - q).length() < 0.3 * cell
+                (a + ab * s - q).length() < 0.3 * cell as f64
             })
         };
         let mut grid = Vec::new();
@@ -510,13 +497,13 @@ fn crown_in_hole(
                     PI * i as f32 / n_psi as f32,
                     z0 + (z1 - z0) * j as f32 / nz as f32,
                 );
-                if inside(&outline, flat(q)) && !near_outline(flat(q)) {
+                if encloses(&outline, flat(q)) && !near_outline(flat(q)) {
                     grid.push(q);
                 }
             }
         }
         // The outline's points, then the grid's, flattened.
-        let all: Vec<Vec2> = outline
+        let all: Vec<DVec2> = outline
             .iter()
             .copied()
             .chain(grid.iter().map(|q| flat(*q)))
@@ -525,7 +512,7 @@ fn crown_in_hole(
         let mut handles = Vec::new();
         for &q in &all {
             let h = cdt
-                .insert(Point2::new(q.x as f64, q.y as f64))
+                .insert(Point2::new(q.x, q.y))
                 .map_err(|e| format!("point {q:?} of the crown: {e:?}"))?;
             handles.push(h);
         }

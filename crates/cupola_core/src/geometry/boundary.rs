@@ -1,5 +1,5 @@
 //! Boundary loops: directed edges chained into loops, as the boundary of a set of triangles
-//! (a zone, an island) is traced.
+//! (a zone, an island) is traced; and whether a point lies inside a loop.
 
 /// Chains directed edges into loops, each edge used once: from a→b, on along an unused edge
 /// from b (the first in id order where several leave b), until the loop closes or no edge
@@ -33,6 +33,38 @@ pub fn chain_loops(mut edges: Vec<(u32, u32)>) -> Vec<Vec<u32>> {
         loops.push(chain);
     }
     loops
+}
+
+/// Boundary loops of a triangle mesh: its edges that no triangle shares in the opposite
+/// direction, chained in the triangles' winding (counter-clockwise around the outside of a
+/// well-oriented island). Loops that do not close (a non-manifold vertex) come out open.
+pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
+    let mut edges: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .filter(|(a, b)| a != b)
+        .collect();
+    edges.sort_unstable();
+    let inner = |(a, b): (u32, u32)| edges.binary_search(&(b, a)).is_ok();
+    let mut list: Vec<(u32, u32)> = edges.iter().copied().filter(|e| !inner(*e)).collect();
+    list.dedup();
+    chain_loops(list)
+}
+
+/// Whether `p` lies inside the closed polygon `ring` (even–odd rule: a ray from `p` crosses
+/// its edges an odd number of times).
+pub fn encloses(ring: &[glam::DVec2], p: glam::DVec2) -> bool {
+    let mut inside = false;
+    for k in 0..ring.len() {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
 }
 
 #[cfg(test)]

@@ -7,24 +7,8 @@
 //! one, and with a simple boundary it is one to one everywhere. Both are checked rather than
 //! every pair of triangles.
 
-use crate::geometry::boundary::chain_loops;
+pub use crate::geometry::boundary::boundary_loops;
 use glam::{DVec2, DVec3};
-
-/// Boundary loops of a triangle mesh: its edges that no triangle shares in the opposite
-/// direction, chained in the triangles' winding (counter-clockwise around the outside of a
-/// well-oriented island). Loops that do not close (a non-manifold vertex) come out open.
-pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let mut edges: Vec<(u32, u32)> = triangles
-        .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .filter(|(a, b)| a != b)
-        .collect();
-    edges.sort_unstable();
-    let inner = |(a, b): (u32, u32)| edges.binary_search(&(b, a)).is_ok();
-    let mut list: Vec<(u32, u32)> = edges.iter().copied().filter(|e| !inner(*e)).collect();
-    list.dedup();
-    chain_loops(list)
-}
 
 /// Signed area of a closed polygon.
 pub fn signed_area(points: &[DVec2]) -> f64 {

@@ -16,6 +16,7 @@
 //!
 //! Limits: a surface whose points are all on one line, or fewer than three, has no triangles.
 
+use crate::geometry::boundary::encloses;
 use glam::DVec2;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
@@ -105,6 +106,9 @@ pub fn triangulate(
         }
     }
     let scale = extent2(points, &kept);
+    let ring_points = |ring: &[usize]| ring.iter().map(|&i| points[i]).collect::<Vec<_>>();
+    let outline_points = ring_points(&outline);
+    let opening_points: Vec<Vec<DVec2>> = openings.iter().map(|o| ring_points(o)).collect();
     for face in cdt.inner_faces() {
         let v = face.vertices().map(|v| v.fix().index());
         let Some(ids) = v
@@ -121,8 +125,8 @@ pub fn triangulate(
             continue;
         }
         let centroid = (pa + pb + pc) / 3.0;
-        if !inside(points, &outline, centroid)
-            || openings.iter().any(|o| inside(points, o, centroid))
+        if !encloses(&outline_points, centroid)
+            || opening_points.iter().any(|o| encloses(o, centroid))
         {
             continue;
         }
@@ -329,21 +333,6 @@ fn extent2(points: &[DVec2], ids: &[usize]) -> f64 {
         hi = hi.max(points[i]);
     }
     (hi - lo).length_squared().max(f64::MIN_POSITIVE)
-}
-
-/// Even–odd point-in-polygon test.
-fn inside(points: &[DVec2], ring: &[usize], p: DVec2) -> bool {
-    let mut inside = false;
-    for k in 0..ring.len() {
-        let (a, b) = (points[ring[k]], points[ring[(k + 1) % ring.len()]]);
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if p.x < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
 }
 
 #[cfg(test)]
