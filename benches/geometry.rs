@@ -384,56 +384,83 @@ fn incoherent_rays(count: usize, seed: u64, lo: Vec3, hi: Vec3) -> Vec<Ray> {
         .collect()
 }
 
+/// Writes 4-byte little-endian words to `path`: the anchor scripts' input.
+fn write_words(path: &std::path::Path, words: impl Iterator<Item = [u8; 4]>) {
+    let bytes: Vec<u8> = words.flatten().collect();
+    std::fs::write(path, bytes).expect("the anchor's input");
+}
+
+/// The coordinates of `points` as little-endian `f32` words, x, y, z in turn.
+fn vec3_words(points: &[Vec3]) -> impl Iterator<Item = [u8; 4]> + '_ {
+    points
+        .iter()
+        .flat_map(|p| p.to_array())
+        .map(f32::to_le_bytes)
+}
+
+/// A mesh for an anchor script: `positions.f32` and `indices.u32` in `folder`.
+fn write_anchor_mesh(folder: &std::path::Path, mesh: &Mesh) {
+    write_words(&folder.join("positions.f32"), vec3_words(&mesh.positions));
+    write_words(
+        &folder.join("indices.u32"),
+        mesh.indices.iter().map(|i| i.to_le_bytes()),
+    );
+}
+
+/// Runs the anchor script `script` on `folder` with `python`: the one line of JSON it prints,
+/// or `None`, said on standard error, when it cannot run or fails.
+fn run_anchor(
+    anchor: &str,
+    python: &std::ffi::OsStr,
+    script: &std::path::Path,
+    folder: &std::path::Path,
+) -> Option<serde_json::Value> {
+    match std::process::Command::new(python)
+        .arg(script)
+        .arg(folder)
+        .output()
+    {
+        Ok(out) if out.status.success() => {
+            let json = serde_json::from_slice(&out.stdout).ok();
+            if json.is_none() {
+                eprintln!("{anchor} anchor: no JSON from {}", script.display());
+            }
+            json
+        }
+        Ok(out) => {
+            eprintln!(
+                "{anchor} anchor: {} failed: {}",
+                script.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            None
+        }
+        Err(e) => {
+            eprintln!(
+                "{anchor} anchor: cannot run {}: {e}",
+                python.to_string_lossy()
+            );
+            None
+        }
+    }
+}
+
 /// The oval dome's rays through Embree 4 (`benches/embree_anchor.py`, run by the Python that
 /// `CUPOLA_EMBREE_PYTHON` names) and through the BVH, in the same run, one thread each and
 /// timed alike (best of five passes over every ray, in three rounds of both): the ratio to the
 /// issue's anchor.
 fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray]) {
     let folder = tempfile::tempdir().expect("a temporary folder");
-    let write = |name: &str, values: &mut dyn Iterator<Item = [u8; 4]>| {
-        let bytes: Vec<u8> = values.flatten().collect();
-        std::fs::write(folder.path().join(name), bytes).expect("the anchor's input");
-    };
-    let floats = |v: &[Vec3]| -> Vec<[u8; 4]> {
-        v.iter()
-            .flat_map(|p| p.to_array())
-            .map(f32::to_le_bytes)
-            .collect()
-    };
-    write("positions.f32", &mut floats(&mesh.positions).into_iter());
-    write(
-        "indices.u32",
-        &mut mesh.indices.iter().map(|i| i.to_le_bytes()),
-    );
+    write_anchor_mesh(folder.path(), mesh);
     let origins: Vec<Vec3> = rays.iter().map(|r| r.origin).collect();
     let directions: Vec<Vec3> = rays.iter().map(|r| r.dir).collect();
-    write("origins.f32", &mut floats(&origins).into_iter());
-    write("directions.f32", &mut floats(&directions).into_iter());
+    write_words(&folder.path().join("origins.f32"), vec3_words(&origins));
+    write_words(
+        &folder.path().join("directions.f32"),
+        vec3_words(&directions),
+    );
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/embree_anchor.py");
-    let embree_once = || -> Option<serde_json::Value> {
-        match std::process::Command::new(python)
-            .arg(&script)
-            .arg(folder.path())
-            .output()
-        {
-            Ok(out) if out.status.success() => serde_json::from_slice(&out.stdout).ok(),
-            Ok(out) => {
-                eprintln!(
-                    "Embree anchor: {} failed: {}",
-                    script.display(),
-                    String::from_utf8_lossy(&out.stderr)
-                );
-                None
-            }
-            Err(e) => {
-                eprintln!(
-                    "Embree anchor: cannot run {}: {e}",
-                    python.to_string_lossy()
-                );
-                None
-            }
-        }
-    };
+    let embree_once = || run_anchor("Embree", python, &script, folder.path());
     let best_of_five = |query: &dyn Fn(&Ray) -> bool| {
         (0..5)
             .map(|_| {
@@ -675,21 +702,9 @@ fn xatlas_anchor(python: &std::ffi::OsStr, root: &std::path::Path) {
             "    Cupola  {:>4} charts  {:>4} × {:<4}  area {area:.3}  lit {lit:.3}  {seconds:.2} s",
             ours.charts, ours.width, ours.height
         );
+        let folder = tempfile::tempdir().expect("a temporary folder");
+        write_anchor_mesh(folder.path(), &mesh);
         for brute_force in [false, true] {
-            let folder = tempfile::tempdir().expect("a temporary folder");
-            let bytes = |v: &mut dyn Iterator<Item = [u8; 4]>| v.flatten().collect::<Vec<u8>>();
-            let floats = mesh
-                .positions
-                .iter()
-                .flat_map(|p| p.to_array())
-                .map(f32::to_le_bytes);
-            std::fs::write(folder.path().join("positions.f32"), bytes(&mut { floats }))
-                .expect("the anchor's input");
-            std::fs::write(
-                folder.path().join("indices.u32"),
-                bytes(&mut mesh.indices.iter().map(|i| i.to_le_bytes())),
-            )
-            .expect("the anchor's input");
             let settings = serde_json::json!({
                 "texels_per_metre": tpm,
                 "padding": PADDING_TEXELS,
@@ -698,30 +713,7 @@ fn xatlas_anchor(python: &std::ffi::OsStr, root: &std::path::Path) {
             });
             std::fs::write(folder.path().join("settings.json"), settings.to_string())
                 .expect("the anchor's input");
-            let out = match std::process::Command::new(python)
-                .arg(&script)
-                .arg(folder.path())
-                .output()
-            {
-                Ok(out) if out.status.success() => out,
-                Ok(out) => {
-                    eprintln!(
-                        "xatlas anchor: {} failed: {}",
-                        script.display(),
-                        String::from_utf8_lossy(&out.stderr)
-                    );
-                    return;
-                }
-                Err(e) => {
-                    eprintln!(
-                        "xatlas anchor: cannot run {}: {e}",
-                        python.to_string_lossy()
-                    );
-                    return;
-                }
-            };
-            let Ok(theirs) = serde_json::from_slice::<serde_json::Value>(&out.stdout) else {
-                eprintln!("xatlas anchor: no JSON from {}", script.display());
+            let Some(theirs) = run_anchor("xatlas", python, &script, folder.path()) else {
                 return;
             };
             let corners: Vec<glam::Vec2> = std::fs::read(folder.path().join("corners.f32"))
@@ -755,8 +747,8 @@ fn xatlas_anchor(python: &std::ffi::OsStr, root: &std::path::Path) {
     }
 }
 
-/// The lightmap unwrap of models without UV1 (one thread's worth of uvunwrap, which runs on
-/// all cores), beside xatlas when `CUPOLA_XATLAS_PYTHON` is set.
+/// The lightmap unwrap of models without UV1 (uvunwrap, on all cores), beside xatlas when
+/// `CUPOLA_XATLAS_PYTHON` is set.
 fn bench_unwrap(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     if let Some(python) = std::env::var_os("CUPOLA_XATLAS_PYTHON") {
