@@ -4,9 +4,10 @@
 //! with its smoothing, and the whole segmentation
 //! of the demo dome at those sizes, to check that both grow linearly; segmentation and AMOP
 //! together at 250 k, 1 M and 4 M quads; survey reconstruction and the distance to a ground
-//! truth; the baker's closest-hit and any-hit rays, incoherent, on the arsenal and a
-//! 2 M-triangle oval dome, and a draft bake of the arsenal (`cargo bench --bench geometry --
-//! lighting` / `-- bake`), beside Embree 4 on the same dome and rays when
+//! truth; the baker's closest-hit and any-hit rays, incoherent, one by one and as streams, on
+//! the arsenal and a 2 M-triangle oval dome, and draft bakes of the arsenal and of that dome's
+//! inside (`cargo bench --bench geometry -- lighting` / `-- bake`), beside Embree 4 on the
+//! same dome and rays when
 //! `CUPOLA_EMBREE_PYTHON` names a Python with embreex; the lightmap unwrap of an oval dome and
 //! of the hall without its UV1 (`-- unwrap`), beside xatlas on the same meshes (and on the
 //! shipped dome) when `CUPOLA_XATLAS_PYTHON` names a Python with its bindings. Run with
@@ -17,9 +18,11 @@ use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
 use criterion::{Criterion, criterion_group, criterion_main};
 use cupola_core::generate::rng::Rng;
-use cupola_core::geometry::bvh::{Bvh, Ray};
+use cupola_core::geometry::bvh::{Bvh, Ray, Segment};
 use cupola_core::geometry::mesh::Mesh;
 use cupola_core::io::gltf::Primitive;
+use cupola_core::lighting::bake::{Lights, SunLight, Surface};
+use cupola_core::lighting::sky::{Sky, SkyModel};
 use glam::Vec3;
 use std::hint::black_box;
 
@@ -384,6 +387,17 @@ fn incoherent_rays(count: usize, seed: u64, lo: Vec3, hi: Vec3) -> Vec<Ray> {
         .collect()
 }
 
+/// The rays as whole segments (`0 < t < ∞`), for the streams.
+fn segments_of(rays: &[Ray]) -> Vec<Segment> {
+    rays.iter()
+        .map(|&ray| Segment {
+            ray,
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        })
+        .collect()
+}
+
 /// Writes 4-byte little-endian words to `path`: the anchor scripts' input.
 fn write_words(path: &std::path::Path, words: impl Iterator<Item = [u8; 4]>) {
     let bytes: Vec<u8> = words.flatten().collect();
@@ -470,6 +484,18 @@ fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray])
             })
             .fold(0.0, f64::max)
     };
+    let segments = segments_of(rays);
+    let mut stream_hits = vec![None; rays.len()];
+    let mut stream_blocked = vec![false; rays.len()];
+    let best_stream = |query: &mut dyn FnMut()| {
+        (0..5)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                query();
+                rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6
+            })
+            .fold(0.0, f64::max)
+    };
     let hits = rays
         .iter()
         .filter(|r| bvh.cast(r, 0.0, f32::INFINITY).is_some())
@@ -480,26 +506,42 @@ fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray])
         bvh.triangle_count(),
         rays.len()
     );
-    // (ours, Embree's) best over the rounds, closest hit then any hit.
-    let mut best = [(0.0f64, 0.0f64); 2];
+    // (ours, Embree's, our streams') best over the rounds, closest hit then any hit.
+    let mut best = [(0.0f64, 0.0f64, 0.0f64); 2];
     for round in 1..=3 {
         let Some(embree) = embree_once() else { return };
         let ours = [
             best_of_five(&|r| bvh.cast(r, 0.0, f32::INFINITY).is_some()),
             best_of_five(&|r| bvh.occluded(r, 0.0, f32::INFINITY)),
         ];
+        let streams = [
+            best_stream(&mut || {
+                bvh.cast_stream(&segments, &mut stream_hits);
+                black_box(&stream_hits);
+            }),
+            best_stream(&mut || {
+                bvh.occluded_stream(&segments, &mut stream_blocked);
+                black_box(&stream_blocked);
+            }),
+        ];
         for (k, (name, key)) in [("closest hit", "closest"), ("any hit", "any")]
             .into_iter()
             .enumerate()
         {
             let theirs = embree[key].as_f64().unwrap_or(f64::NAN);
-            best[k] = (best[k].0.max(ours[k]), best[k].1.max(theirs));
+            best[k] = (
+                best[k].0.max(ours[k]),
+                best[k].1.max(theirs),
+                best[k].2.max(streams[k]),
+            );
             println!(
                 "  round {round}  {name:<11}  Cupola {:.3} M rays/s  Embree {theirs:.3} M rays/s \
-                 (threads {})  ratio {:.2}",
+                 (threads {})  ratio {:.2}; Cupola's streams {:.3} M rays/s, ratio {:.2}",
                 ours[k],
                 embree[format!("{key}_threads")],
-                ours[k] / theirs
+                ours[k] / theirs,
+                streams[k],
+                streams[k] / theirs
             );
         }
         if round == 1 {
@@ -508,10 +550,13 @@ fn embree_anchor(python: &std::ffi::OsStr, mesh: &Mesh, bvh: &Bvh, rays: &[Ray])
     }
     for (k, name) in ["closest hit", "any hit"].into_iter().enumerate() {
         println!(
-            "  best       {name:<11}  Cupola {:.3} M rays/s  Embree {:.3} M rays/s  ratio {:.2}",
+            "  best       {name:<11}  Cupola {:.3} M rays/s  Embree {:.3} M rays/s  ratio {:.2}; \
+             Cupola's streams {:.3} M rays/s, ratio {:.2}",
             best[k].0,
             best[k].1,
-            best[k].0 / best[k].1
+            best[k].0 / best[k].1,
+            best[k].2,
+            best[k].2 / best[k].1
         );
     }
 }
@@ -580,6 +625,32 @@ fn bench_lighting(c: &mut Criterion) {
             });
         }
     }
+    // The same rays as streams of 1024 (`Bvh::cast_stream`), each walk taking turns with
+    // eleven others.
+    for (name, bvh, rays) in [
+        ("arsenal", &hall_bvh, &hall_rays),
+        ("oval dome", &oval_bvh, &oval_rays),
+    ] {
+        let segments = segments_of(rays);
+        let chunks: Vec<&[Segment]> = segments.chunks(1024).collect();
+        let mut hits = vec![None; 1024];
+        let mut blocked = vec![false; 1024];
+        let mut k = 0;
+        group.bench_function(format!("closest hit, streams of 1024, {name}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % chunks.len();
+                bvh.cast_stream(chunks[k], &mut hits);
+                black_box(&hits);
+            })
+        });
+        group.bench_function(format!("any hit, streams of 1024, {name}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % chunks.len();
+                bvh.occluded_stream(chunks[k], &mut blocked);
+                black_box(&blocked);
+            })
+        });
+    }
     group.finish();
     let scene =
         cupola_core::io::scene::load(&root.join("scenes/neoria.ron")).expect("the bundled scene");
@@ -603,7 +674,47 @@ fn bench_lighting(c: &mut Criterion) {
             )
         })
     });
+    // A large model: the 2 M-triangle oval dome, lightmapped inside (its UV1 the grid's,
+    // 512² texels), under a high sun that only its shadow rays meet and a clear sky seen
+    // through its open base. Its tree outgrows the caches, so the rays go as streams.
+    let oval = lit_oval_dome(1000);
+    let oval_bvh = Bvh::build(&[&oval]);
+    let map = cupola_core::lighting::texels::rasterize(&[&oval], 512, 512);
+    let lights = Lights {
+        sun: Some(SunLight {
+            to_sun: Vec3::new(0.3, 0.7, 0.2).normalize(),
+            illuminance: Vec3::splat(100_000.0),
+            angular_radius: cupola_core::lighting::sun::ANGULAR_RADIUS,
+        }),
+        sky: Some(Sky {
+            model: SkyModel::CieClear,
+            zenith: Vec3::splat(3000.0),
+        }),
+        points: vec![],
+    };
+    let surfaces = [Surface::of(Vec3::splat(0.6))];
+    let bake_dome = || {
+        cupola_core::lighting::bake::bake(&oval_bvh, &surfaces, &map, &lights, &options, &progress)
+            .expect("the bake")
+    };
+    group.throughput(criterion::Throughput::Elements(bake_dome().1.rays));
+    group.bench_function(
+        "oval dome of 2 M triangles, inside, draft, all cores (rays)",
+        |b| b.iter(|| black_box(bake_dome())),
+    );
     group.finish();
+}
+
+/// [`oval_dome`] with lightmap coordinates from its grid and normals facing in, as it is
+/// wound, for a bake of its inside.
+fn lit_oval_dome(n: usize) -> Mesh {
+    let mut m = oval_dome(n);
+    m.uv1 = (0..=n)
+        .flat_map(|i| (0..=n).map(move |j| glam::Vec2::new(j as f32, i as f32) / n as f32))
+        .map(|uv| uv * 0.98 + 0.01)
+        .collect();
+    m.compute_normals();
+    m
 }
 
 /// The models the unwrap is benched on: (name, its primitives with no UV1, texels a metre).

@@ -79,7 +79,7 @@ pub fn run(
                 );
             }
             println!(
-                "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit ({} inside the geometry, filled), {:.1} M rays in {:.1} s ({:.2} M rays/s)",
+                "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit ({} inside the geometry, filled), {:.1} M rays in {:.1} s ({:.2} M rays/s{})",
                 m.path.display(),
                 m.lightmap.width,
                 m.lightmap.height,
@@ -88,7 +88,8 @@ pub fn run(
                 m.stats.inside,
                 m.stats.rays as f64 / 1e6,
                 seconds,
-                m.stats.rays as f64 / 1e6 / seconds.max(1e-3) as f64
+                m.stats.rays as f64 / 1e6 / seconds.max(1e-3) as f64,
+                if m.stats.streams { ", as streams" } else { "" }
             );
         }
     }

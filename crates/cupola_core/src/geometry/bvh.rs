@@ -16,6 +16,14 @@
 //! to waiting for nodes, one dependent fetch a level, which is why the tree is wide and a
 //! hit is answered from its packet alone. The packet test is the two-way walk's
 //! ([`Bvh::cast_binary`]) lane by lane, bit for bit.
+//!
+//! Streams ([`Bvh::cast_stream`], [`Bvh::occluded_stream`]) answer many rays at once: a dozen
+//! walks take turns, a node or a leaf a turn, each asking for its next visit's memory before
+//! it yields, so that one ray's wait is spent on the others' work. On a tree larger than a
+//! core's caches (a scanned monument, the benches' 2 M-triangle dome) that is several times
+//! the speed of one ray at a time; on a tree that fits, the turns cost more than the waits
+//! they hide, and one ray at a time is faster. A stream's walks are the lone ray's, step for
+//! step, so its answers are the same, bit for bit.
 //! [`Bvh::closest_point`] answers the nearest point of the triangles to a point (deviation
 //! maps, distance to a ground truth).
 //!
@@ -231,6 +239,11 @@ impl Bvh {
         self.tris.len()
     }
 
+    /// Bytes a ray's walk reads from: the wide tree's nodes and its packets of triangles.
+    pub fn walked_bytes(&self) -> usize {
+        std::mem::size_of_val(self.wide.as_slice()) + std::mem::size_of_val(self.packets.as_slice())
+    }
+
     pub fn bounds(&self) -> Aabb {
         self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
     }
@@ -241,102 +254,51 @@ impl Bvh {
         if self.wide.is_empty() {
             return None;
         }
-        let lanes = Lanes::new(ray);
-        let mut best_t = t_max;
-        // (packet, lane, u, v)
-        let mut best: Option<(usize, usize, f32, f32)> = None;
-        // Subtrees still to visit: (wide node, or first packet of a leaf; the leaf's packets,
-        // 0 for a node; where the ray enters it).
-        let mut stack = Stack::<(u32, u32, f32), 64>::empty();
-        let mut next = Some((0u32, 0u32));
-        // Each turn visits `next`, or else the nearest subtree on the stack that a hit found
-        // so far does not hide. Most nodes have one child on the ray, or two, and the loop
-        // goes straight on to the nearest without the stack: the turns' branches are what a
-        // small scene's rays spend their time on.
+        let mut walk = ClosestWalk::new(ray, t_min, t_max);
+        while walk.step::<true>(self) {}
+        walk.hit(self, ray)
+    }
+
+    /// [`Bvh::cast`] of every segment, its closest hit into `hits` at the same place. The
+    /// rays take turns, a node or a leaf each, and each asks for the memory of its next
+    /// visit before the next ray's turn: one ray's wait for memory is spent on the others'
+    /// work. Each walk is [`Bvh::cast`]'s, step for step, so the hits are the same, bit for
+    /// bit, whatever the order of the segments.
+    pub fn cast_stream(&self, segments: &[Segment], hits: &mut [Option<Hit>]) {
+        assert_eq!(segments.len(), hits.len(), "a hit for every segment");
+        if self.wide.is_empty() {
+            hits.fill(None);
+            return;
+        }
+        let mut walks: [(usize, ClosestWalk); IN_FLIGHT] = std::array::from_fn(|_| {
+            (
+                usize::MAX,
+                ClosestWalk::new(&Ray::new(Vec3::ZERO, Vec3::X), 0.0, 0.0),
+            )
+        });
+        let mut fed = 0;
         loop {
-            let (index, count) = match next.take() {
-                Some(visit) => visit,
-                None => loop {
-                    match stack.pop() {
-                        Some((index, count, near)) if near <= best_t => break (index, count),
-                        Some(_) => {}
-                        None => {
-                            return best.map(|(p, l, u, v)| {
-                                let packet = &self.packets[p];
-                                let owner = (packet.mesh[l], packet.triangle[l]);
-                                hit_on(&packet.lane(l), owner, ray, best_t, u, v)
-                            });
-                        }
+            let mut busy = false;
+            for (i, walk) in &mut walks {
+                if *i != usize::MAX {
+                    if walk.step::<false>(self) {
+                        walk.prefetch_next(self);
+                        busy = true;
+                        continue;
                     }
-                },
-            };
-            if count > 0 {
-                let first = index as usize;
-                for (k, p) in self.packets[first..first + count as usize]
-                    .iter()
-                    .enumerate()
-                {
-                    let (bits, t, u, v) = intersect4(p, &lanes, t_min, best_t);
-                    // In lane order, as one triangle after another would.
-                    let mut bits = bits;
-                    while bits != 0 {
-                        let l = bits.trailing_zeros() as usize;
-                        bits &= bits - 1;
-                        if t[l] < best_t {
-                            best_t = t[l];
-                            best = Some((first + k, l, u[l], v[l]));
-                        }
-                    }
+                    hits[*i] = walk.hit(self, &segments[*i].ray);
+                    *i = usize::MAX;
                 }
-                continue;
-            }
-            let n = &self.wide[index as usize];
-            let (mut hit, dist) = slab_wide(n, &lanes, t_min, best_t);
-            if hit == 0 {
-                continue;
-            }
-            let c = hit.trailing_zeros() as usize;
-            hit &= hit - 1;
-            if hit == 0 {
-                next = Some((n.first[c], n.count[c]));
-                continue;
-            }
-            let d = hit.trailing_zeros() as usize;
-            hit &= hit - 1;
-            if hit == 0 {
-                // Two: the farther onto the stack, without the sort.
-                let (near, far) = if dist[d] < dist[c] { (d, c) } else { (c, d) };
-                self.prefetch(n.first[far], n.count[far]);
-                stack.push((n.first[far], n.count[far], dist[far]));
-                next = Some((n.first[near], n.count[near]));
-                continue;
-            }
-            // Three or more: every one but the nearest onto the stack, farthest first, so
-            // that the nearer come off first.
-            let mut kids = [(0u32, 0u32, 0f32); WIDTH];
-            kids[0] = (n.first[c], n.count[c], dist[c]);
-            kids[1] = (n.first[d], n.count[d], dist[d]);
-            let mut k = 2;
-            while hit != 0 {
-                let c = hit.trailing_zeros() as usize;
-                hit &= hit - 1;
-                kids[k] = (n.first[c], n.count[c], dist[c]);
-                k += 1;
-            }
-            // Insertion sort, farthest first (at most eight, mostly three).
-            for i in 1..k {
-                let mut j = i;
-                while j > 0 && kids[j - 1].2 < kids[j].2 {
-                    kids.swap(j - 1, j);
-                    j -= 1;
+                if let Some(s) = segments.get(fed) {
+                    *walk = ClosestWalk::new(&s.ray, s.t_min, s.t_max);
+                    *i = fed;
+                    fed += 1;
+                    busy = true;
                 }
             }
-            for &kid in &kids[..k - 1] {
-                self.prefetch(kid.0, kid.1);
-                stack.push(kid);
+            if !busy {
+                return;
             }
-            let nearest = kids[k - 1];
-            next = Some((nearest.0, nearest.1));
         }
     }
 
@@ -404,35 +366,59 @@ impl Bvh {
         if self.wide.is_empty() {
             return false;
         }
+        // The walk's state in locals, not an `AnyWalk`, so that it stays in registers: on
+        // the arsenal that makes shadow rays 40 % faster.
         let lanes = Lanes::new(ray);
         let mut stack = Stack::<u32, 64>::empty();
         let mut node = 0u32;
         loop {
-            let n = &self.wide[node as usize];
-            let (mut hit, _) = slab_wide(n, &lanes, t_min, t_max);
-            // Leaves on the ray are tested at once; of the inner children the last goes on
-            // without the stack.
             let mut next = None;
-            while hit != 0 {
-                let c = hit.trailing_zeros() as usize;
-                hit &= hit - 1;
-                if n.count[c] > 0 {
-                    let first = n.first[c] as usize;
-                    let packets = &self.packets[first..first + n.count[c] as usize];
-                    if packets
-                        .iter()
-                        .any(|p| intersect4(p, &lanes, t_min, t_max).0 != 0)
-                    {
-                        return true;
-                    }
-                } else if let Some(earlier) = next.replace(n.first[c]) {
-                    self.prefetch(earlier, 0);
-                    stack.push(earlier);
-                }
+            if any_visit(self, node, &lanes, (t_min, t_max), &mut next, &mut stack) {
+                return true;
             }
             match next.or_else(|| stack.pop()) {
                 Some(child) => node = child,
                 None => return false,
+            }
+        }
+    }
+
+    /// [`Bvh::occluded`] of every segment into `blocked` at the same place, the rays taking
+    /// turns as in [`Bvh::cast_stream`].
+    pub fn occluded_stream(&self, segments: &[Segment], blocked: &mut [bool]) {
+        assert_eq!(segments.len(), blocked.len(), "an answer for every segment");
+        if self.wide.is_empty() {
+            blocked.fill(false);
+            return;
+        }
+        let mut walks: [(usize, AnyWalk); IN_FLIGHT] = std::array::from_fn(|_| {
+            (
+                usize::MAX,
+                AnyWalk::new(&Ray::new(Vec3::ZERO, Vec3::X), 0.0, 0.0),
+            )
+        });
+        let mut fed = 0;
+        loop {
+            let mut busy = false;
+            for (i, walk) in &mut walks {
+                if *i != usize::MAX {
+                    if walk.step(self) {
+                        walk.prefetch_next(self);
+                        busy = true;
+                        continue;
+                    }
+                    blocked[*i] = walk.found;
+                    *i = usize::MAX;
+                }
+                if let Some(s) = segments.get(fed) {
+                    *walk = AnyWalk::new(&s.ray, s.t_min, s.t_max);
+                    *i = fed;
+                    fed += 1;
+                    busy = true;
+                }
+            }
+            if !busy {
+                return;
             }
         }
     }
@@ -568,6 +554,267 @@ impl Bvh {
             }
         }
     }
+}
+
+/// Rays a stream keeps in flight ([`Bvh::cast_stream`]): enough to cover a fetch from
+/// memory with the others' work.
+const IN_FLIGHT: usize = 12;
+
+/// A ray and the stretch of it a stream's query looks along (`t_min < t < t_max`).
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    pub ray: Ray,
+    pub t_min: f32,
+    pub t_max: f32,
+}
+
+/// A closest-hit walk down the wide tree, one subtree a [`ClosestWalk::step`]. It keeps
+/// leaves on its stack with the nodes, nearest first, so a leaf behind a nearer hit is
+/// never tested, and goes on to a node's nearest child without the stack.
+struct ClosestWalk {
+    lanes: Lanes,
+    t_min: f32,
+    best_t: f32,
+    /// (packet, lane, u, v) of the nearest hit so far.
+    best: Option<(usize, usize, f32, f32)>,
+    /// Subtrees still to visit: (wide node, or first packet of a leaf; the leaf's packets,
+    /// 0 for a node; where the ray enters it).
+    stack: Stack<(u32, u32, f32), 64>,
+    /// The subtree the next step visits before any on the stack.
+    next: Option<(u32, u32)>,
+}
+
+impl ClosestWalk {
+    fn new(ray: &Ray, t_min: f32, t_max: f32) -> ClosestWalk {
+        ClosestWalk {
+            lanes: Lanes::new(ray),
+            t_min,
+            best_t: t_max,
+            best: None,
+            stack: Stack::empty(),
+            next: Some((0, 0)),
+        }
+    }
+
+    /// Visits `next`, then picks the subtree to visit after it: the nearest child on the ray,
+    /// or else the nearest on the stack that a hit found so far does not hide. Most nodes
+    /// have one child on the ray, or two, and the walk goes straight on to the nearest
+    /// without the stack: the steps' branches are what a small scene's rays spend their
+    /// time on. A lone ray (`ALONE`) asks for the memory of the children it defers as it
+    /// pushes them; a stream asks only for its next visit's ([`ClosestWalk::prefetch_next`]),
+    /// as most deferred children are never visited and a stream's fetches already fill the
+    /// memory's queue. False once nothing is left to visit.
+    #[inline(always)]
+    fn step<const ALONE: bool>(&mut self, bvh: &Bvh) -> bool {
+        let Some((index, count)) = self.next.take() else {
+            return false;
+        };
+        if count > 0 {
+            let first = index as usize;
+            for (k, p) in bvh.packets[first..first + count as usize]
+                .iter()
+                .enumerate()
+            {
+                let (bits, t, u, v) = intersect4(p, &self.lanes, self.t_min, self.best_t);
+                // In lane order, as one triangle after another would.
+                let mut bits = bits;
+                while bits != 0 {
+                    let l = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    if t[l] < self.best_t {
+                        self.best_t = t[l];
+                        self.best = Some((first + k, l, u[l], v[l]));
+                    }
+                }
+            }
+        } else {
+            self.open::<ALONE>(bvh, &bvh.wide[index as usize]);
+        }
+        if self.next.is_none() {
+            self.next = loop {
+                match self.stack.pop() {
+                    Some((index, count, near)) if near <= self.best_t => {
+                        break Some((index, count));
+                    }
+                    Some(_) => {}
+                    None => break None,
+                }
+            };
+        }
+        self.next.is_some()
+    }
+
+    /// The children of node `n` on the ray: the nearest becomes `next`, the others go onto
+    /// the stack, farthest first, so that the nearer come off first.
+    #[inline(always)]
+    fn open<const ALONE: bool>(&mut self, bvh: &Bvh, n: &NodeW) {
+        let (mut hit, dist) = slab_wide(n, &self.lanes, self.t_min, self.best_t);
+        let defer = |stack: &mut Stack<(u32, u32, f32), 64>, kid: (u32, u32, f32)| {
+            if ALONE {
+                bvh.prefetch(kid.0, kid.1);
+            }
+            stack.push(kid);
+        };
+        if hit == 0 {
+            return;
+        }
+        let c = hit.trailing_zeros() as usize;
+        hit &= hit - 1;
+        if hit == 0 {
+            self.next = Some((n.first[c], n.count[c]));
+            return;
+        }
+        let d = hit.trailing_zeros() as usize;
+        hit &= hit - 1;
+        if hit == 0 {
+            // Two: the farther onto the stack, without the sort.
+            let (near, far) = if dist[d] < dist[c] { (d, c) } else { (c, d) };
+            defer(&mut self.stack, (n.first[far], n.count[far], dist[far]));
+            self.next = Some((n.first[near], n.count[near]));
+            return;
+        }
+        let mut kids = [(0u32, 0u32, 0f32); WIDTH];
+        kids[0] = (n.first[c], n.count[c], dist[c]);
+        kids[1] = (n.first[d], n.count[d], dist[d]);
+        let mut k = 2;
+        while hit != 0 {
+            let c = hit.trailing_zeros() as usize;
+            hit &= hit - 1;
+            kids[k] = (n.first[c], n.count[c], dist[c]);
+            k += 1;
+        }
+        // Insertion sort, farthest first (at most eight, mostly three).
+        for i in 1..k {
+            let mut j = i;
+            while j > 0 && kids[j - 1].2 < kids[j].2 {
+                kids.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        for &kid in &kids[..k - 1] {
+            defer(&mut self.stack, kid);
+        }
+        let nearest = kids[k - 1];
+        self.next = Some((nearest.0, nearest.1));
+    }
+
+    /// Asks for the memory the next step visits, when it is known.
+    #[inline]
+    fn prefetch_next(&self, bvh: &Bvh) {
+        if let Some((index, count)) = self.next {
+            bvh.prefetch(index, count);
+        }
+    }
+
+    /// The walk's answer, once it has nothing left to visit.
+    fn hit(&self, bvh: &Bvh, ray: &Ray) -> Option<Hit> {
+        self.best.map(|(p, l, u, v)| {
+            let packet = &bvh.packets[p];
+            let owner = (packet.mesh[l], packet.triangle[l]);
+            hit_on(&packet.lane(l), owner, ray, self.best_t, u, v)
+        })
+    }
+}
+
+/// A stream's any-hit walk down the wide tree, one subtree a [`AnyWalk::step`]. Unlike
+/// [`Bvh::occluded`]'s walk it defers leaves as well as nodes, so that each visit's memory
+/// has been asked for a step ahead.
+struct AnyWalk {
+    lanes: Lanes,
+    t_min: f32,
+    t_max: f32,
+    /// Subtrees still to visit: (wide node, or first packet of a leaf; the leaf's packets,
+    /// 0 for a node).
+    stack: Stack<(u32, u32), 64>,
+    next: Option<(u32, u32)>,
+    /// Whether a triangle on the segment has been found.
+    found: bool,
+}
+
+impl AnyWalk {
+    fn new(ray: &Ray, t_min: f32, t_max: f32) -> AnyWalk {
+        AnyWalk {
+            lanes: Lanes::new(ray),
+            t_min,
+            t_max,
+            stack: Stack::empty(),
+            next: Some((0, 0)),
+            found: false,
+        }
+    }
+
+    /// Visits `next`, and picks the next visit; false once a triangle is found or nothing
+    /// is left.
+    #[inline(always)]
+    fn step(&mut self, bvh: &Bvh) -> bool {
+        let Some((index, count)) = self.next.take() else {
+            return false;
+        };
+        if count > 0 {
+            let first = index as usize;
+            self.found = bvh.packets[first..first + count as usize]
+                .iter()
+                .any(|p| intersect4(p, &self.lanes, self.t_min, self.t_max).0 != 0);
+            if self.found {
+                return false;
+            }
+        } else {
+            let n = &bvh.wide[index as usize];
+            let (mut hit, _) = slab_wide(n, &self.lanes, self.t_min, self.t_max);
+            while hit != 0 {
+                let c = hit.trailing_zeros() as usize;
+                hit &= hit - 1;
+                if let Some(earlier) = self.next.replace((n.first[c], n.count[c])) {
+                    self.stack.push(earlier);
+                }
+            }
+        }
+        if self.next.is_none() {
+            self.next = self.stack.pop();
+        }
+        self.next.is_some()
+    }
+
+    #[inline]
+    fn prefetch_next(&self, bvh: &Bvh) {
+        if let Some((index, count)) = self.next {
+            bvh.prefetch(index, count);
+        }
+    }
+}
+
+/// One node of an any-hit walk: the leaves its boxes let through are tested at once (true
+/// when one holds a triangle on the segment), and of its inner children on the ray the last
+/// becomes `next`, the others (and an earlier `next`) going onto the stack.
+#[inline(always)]
+fn any_visit(
+    bvh: &Bvh,
+    node: u32,
+    lanes: &Lanes,
+    (t_min, t_max): (f32, f32),
+    next: &mut Option<u32>,
+    stack: &mut Stack<u32, 64>,
+) -> bool {
+    let n = &bvh.wide[node as usize];
+    let (mut hit, _) = slab_wide(n, lanes, t_min, t_max);
+    while hit != 0 {
+        let c = hit.trailing_zeros() as usize;
+        hit &= hit - 1;
+        if n.count[c] > 0 {
+            let first = n.first[c] as usize;
+            let packets = &bvh.packets[first..first + n.count[c] as usize];
+            if packets
+                .iter()
+                .any(|p| intersect4(p, lanes, t_min, t_max).0 != 0)
+            {
+                return true;
+            }
+        } else if let Some(earlier) = next.replace(n.first[c]) {
+            bvh.prefetch(earlier, 0);
+            stack.push(earlier);
+        }
+    }
+    false
 }
 
 /// A ray's stack of subtrees still to visit: `N` entries in place, which real trees never
@@ -1144,11 +1391,13 @@ mod tests {
         Ray::new(origin, v(1.0))
     }
 
-    /// Casts `rays` random rays with the BVH and by brute force; the closest hits must agree.
+    /// Casts `rays` random rays with the BVH and by brute force; the closest hits must agree,
+    /// and the streams must answer as the rays one by one.
     fn check_against_brute_force(meshes: &[&Mesh], rng: &mut Rng, rays: usize, case: usize) {
         let bvh = Bvh::build(meshes);
-        for _ in 0..rays {
-            let ray = random_ray(rng);
+        let rays: Vec<Ray> = (0..rays).map(|_| random_ray(rng)).collect();
+        check_streams(&bvh, &rays, case);
+        for &ray in &rays {
             let fast = bvh.cast(&ray, 0.0, f32::INFINITY);
             let slow = cast_brute_force(meshes, &ray, 0.0, f32::INFINITY);
             // The two-way tree agrees exactly, and so do both any-hit queries, to the hit and
@@ -1180,6 +1429,61 @@ mod tests {
                 other => panic!("case {case}: bvh and brute force disagree: {other:?}"),
             }
         }
+    }
+
+    /// The streams' answers, for segments ending short of the hit and past it, in an order
+    /// that mixes short walks among long ones: each must be what the ray alone gets, hit for
+    /// hit and bit for bit.
+    fn check_streams(bvh: &Bvh, rays: &[Ray], case: usize) {
+        let mut segments = Vec::new();
+        for (k, &ray) in rays.iter().enumerate() {
+            let t = bvh.cast(&ray, 0.0, f32::INFINITY).map_or(1.0, |h| h.t);
+            let t_max = [f32::INFINITY, t * 1.001, t * 0.999][k % 3];
+            segments.push(Segment {
+                ray,
+                t_min: [0.0, 0.1 * t][k % 2],
+                t_max,
+            });
+        }
+        let mut hits = vec![None; segments.len()];
+        bvh.cast_stream(&segments, &mut hits);
+        let mut blocked = vec![false; segments.len()];
+        bvh.occluded_stream(&segments, &mut blocked);
+        for (k, s) in segments.iter().enumerate() {
+            assert_eq!(
+                hits[k],
+                bvh.cast(&s.ray, s.t_min, s.t_max),
+                "case {case}, segment {k}"
+            );
+            assert_eq!(
+                blocked[k],
+                bvh.occluded(&s.ray, s.t_min, s.t_max),
+                "case {case}, segment {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn streams_of_rays_answer_as_the_rays_one_by_one_on_an_empty_tree_too() {
+        let bvh = Bvh::build(&[]);
+        let segment = Segment {
+            ray: Ray::new(Vec3::ZERO, Vec3::X),
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        };
+        let mut hits = vec![None; 3];
+        bvh.cast_stream(&[segment; 3], &mut hits);
+        assert_eq!(hits, vec![None; 3]);
+        let mut blocked = vec![true; 3];
+        bvh.occluded_stream(&[segment; 3], &mut blocked);
+        assert_eq!(blocked, vec![false; 3]);
+        // A stream shorter than the rays it keeps in flight, and none at all.
+        let wall = random_mesh(&mut Rng::new(3), 200);
+        let bvh = Bvh::build(&[&wall]);
+        let mut rng = Rng::new(5);
+        let rays: Vec<Ray> = (0..IN_FLIGHT / 2).map(|_| random_ray(&mut rng)).collect();
+        check_streams(&bvh, &rays, 0);
+        check_streams(&bvh, &[], 1);
     }
 
     #[test]

@@ -19,6 +19,13 @@
 //! from a PCG stream seeded by the texel and the sample, so a bake depends on its seed only:
 //! not on the number of threads or their order. Rows of texels run in parallel on rayon.
 //!
+//! Within a row, texels are traced in batches of about [`BATCH_PATHS`] paths that advance
+//! together, a ray each a round, so that each round's rays, and at the end the batch's
+//! shadow rays, go down the BVH together: as streams ([`Bvh::cast_stream`]) where the tree is
+//! too large for a core's caches, one by one where it fits. Each path keeps its own random
+//! numbers and arithmetic, in its own order, so a batch gives the light the same to the bit
+//! as tracing each path alone.
+//!
 //! Then the bounced part (indirect light is the noisy one) is filtered with a joint
 //! bilateral filter that only averages texels of the same surface with like normals and
 //! positions, so creases and shadow edges stay sharp ([`denoise`]); and every chart is
@@ -32,7 +39,7 @@
 
 use super::sky::Sky;
 use super::texels::TexelMap;
-use crate::geometry::bvh::{Bvh, Ray};
+use crate::geometry::bvh::{Bvh, Hit, Ray, Segment};
 use crate::progress::Progress;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -300,6 +307,9 @@ pub struct BakeStats {
     /// Texels found inside the geometry (under a wall's foot, say), filled from their
     /// neighbours instead.
     pub inside: usize,
+    /// Whether the rays went down the BVH as streams ([`Bvh::cast_stream`]): the tree was
+    /// too large for a core's caches.
+    pub streams: bool,
 }
 
 /// The bake was cancelled through its [`Progress`].
@@ -329,6 +339,26 @@ pub fn bake(
     options: &BakeOptions,
     progress: &Progress,
 ) -> Result<(Lightmap, BakeStats), Cancelled> {
+    let interleave = bvh.walked_bytes() > STREAM_ABOVE_BYTES;
+    bake_with(bvh, surfaces, map, lights, options, progress, interleave)
+}
+
+/// Above this many bytes of nodes and triangles a tree no longer sits in a core's own
+/// caches, and rays go down it as streams ([`Bvh::cast_stream`]): the light is the same
+/// either way, only the speed differs. Where the tree fits, one ray at a time is faster,
+/// as the stream's turns cost more than the memory waits they hide.
+const STREAM_ABOVE_BYTES: usize = 4 << 20;
+
+/// [`bake`], with rays cast as streams (`interleave`) or one at a time.
+fn bake_with(
+    bvh: &Bvh,
+    surfaces: &[Surface],
+    map: &TexelMap,
+    lights: &Lights,
+    options: &BakeOptions,
+    progress: &Progress,
+    interleave: bool,
+) -> Result<(Lightmap, BakeStats), Cancelled> {
     let w = map.width as usize;
     let rays = AtomicU64::new(0);
     let rows_done = AtomicUsize::new(0);
@@ -342,6 +372,7 @@ pub fn bake(
         sun_frame: lights
             .sun
             .map(|s| (Frame::new(s.to_sun), -s.angular_radius.sin() - 1e-4)),
+        interleave,
     };
     // Each row (`None` once cancelled) of texels (`None` inside the geometry).
     type Row = Option<Vec<Option<(Vec3, Vec3)>>>;
@@ -352,12 +383,17 @@ pub fn bake(
                 return None;
             }
             let mut n = 0u64;
-            let row: Vec<Option<(Vec3, Vec3)>> = (0..w)
-                .map(|x| {
-                    let t = map.texels[y * w + x].as_ref()?;
-                    tracer.texel(t, (y * w + x) as u64, &mut n)
-                })
+            let mut row: Vec<Option<(Vec3, Vec3)>> = vec![None; w];
+            // The row's texels in batches of about [`BATCH_PATHS`] paths.
+            let covered: Vec<(u64, &super::texels::Texel)> = (0..w)
+                .filter_map(|x| Some(((y * w + x) as u64, map.texels[y * w + x].as_ref()?)))
                 .collect();
+            let per_batch = (BATCH_PATHS / options.samples.max(1) as usize).max(1);
+            for batch in covered.chunks(per_batch) {
+                for (&(index, _), light) in batch.iter().zip(tracer.texels(batch, &mut n)) {
+                    row[index as usize - y * w] = light;
+                }
+            }
             rays.fetch_add(n, Ordering::Relaxed);
             let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
             progress.set(0.95 * done as f32 / rows as f32);
@@ -390,6 +426,7 @@ pub fn bake(
             rays: rays.into_inner(),
             texels: lit,
             inside: map.covered() - lit,
+            streams: interleave,
         },
     ))
 }
@@ -405,62 +442,316 @@ struct Tracer<'a> {
     /// to the sun below which a normal faces away from the whole disc (by a margin past
     /// rounding).
     sun_frame: Option<(Frame, f32)>,
+    /// Whether rays go down the BVH as streams ([`Bvh::cast_stream`]).
+    interleave: bool,
+}
+
+/// Paths a batch of texels traces together: each round's rays go down the BVH as one
+/// stream ([`Bvh::cast_stream`]), so that one ray's wait for memory is spent on others.
+const BATCH_PATHS: usize = 256;
+
+/// A shadow ray waiting for its answer, and what it brings where nothing blocks it.
+struct Shadow {
+    segment: Segment,
+    gain: Gain,
+}
+
+enum Gain {
+    /// A sample of the sun's disc, at this cosine to the normal.
+    Sun(f32),
+    /// A lamp's irradiance.
+    Lamp(Vec3),
+}
+
+/// The shadow rays of one point's direct light ([`Tracer::direct_rays`]): `shadows[first..
+/// first + count]`, over `sun_samples` samples of the sun's disc.
+#[derive(Clone, Copy)]
+struct Direct {
+    first: usize,
+    count: usize,
+    sun_samples: u32,
+}
+
+/// A point a path met, and what it gives back once the light arriving from beyond it is
+/// known: `L = Le + ρ/π · (E_direct + π L_beyond)`.
+struct Vertex {
+    emission: Vec3,
+    albedo: Vec3,
+    direct: Direct,
+    /// The path's vertex before it.
+    before: Option<usize>,
+}
+
+/// A path of a texel's sample, traced a ray a round.
+struct Path {
+    /// The texel's place in its batch.
+    texel: usize,
+    rng: Pcg,
+    /// Bounces so far: the depth of the point its ray leaves.
+    depth: u32,
+    ray: Ray,
+    /// What its ray asks, or the light it ended with.
+    state: PathState,
+    /// Its last vertex.
+    last: Option<usize>,
+    /// Whether its first ray met the back of a surface.
+    back: bool,
+}
+
+#[derive(Clone, Copy)]
+enum PathState {
+    /// The closest hit along the ray.
+    Cast,
+    /// Only whether the ray gets out to the sky.
+    Escapes,
+    Ended(Vec3),
 }
 
 impl Tracer<'_> {
-    /// The direct (sun and lamps) and the bounced (sky and surfaces) irradiance of a texel;
-    /// `None` for a texel inside the geometry: one more than [`INSIDE_SHARE`] of whose paths
-    /// meet the back of a surface first (a floor's texel under a wall, say), whose light would
-    /// leak into its neighbours'.
-    fn texel(&self, t: &super::texels::Texel, index: u64, rays: &mut u64) -> Option<(Vec3, Vec3)> {
+    /// Each texel's direct (sun and lamps) and bounced (sky and surfaces) irradiance, for
+    /// the texels `(index, texel)` of a batch; `None` for a texel inside the geometry: one
+    /// more than [`INSIDE_SHARE`] of whose paths meet the back of a surface first (a
+    /// floor's texel under a wall, say), whose light would leak into its neighbours'.
+    ///
+    /// The batch's paths advance together, a ray each a round, and every round's rays are
+    /// cast as one stream; shadow rays wait to the end and go as one stream too. Each
+    /// path's arithmetic and random numbers are those of tracing it alone, in the same
+    /// order, so the light is the same to the bit whatever the batch.
+    fn texels(
+        &self,
+        batch: &[(u64, &super::texels::Texel)],
+        rays: &mut u64,
+    ) -> Vec<Option<(Vec3, Vec3)>> {
         let o = self.options;
-        let origin = t.position + t.face_normal * EPSILON;
-        let mut rng = Pcg::new(o.seed, index);
-        let lift = t.face_normal * EPSILON;
-        let direct = self.direct(
-            t.position,
-            lift,
-            t.normal,
-            &mut rng,
-            o.sun_samples.max(1),
-            rays,
-        );
-        let mut bounced = Vec3::ZERO;
-        let turn = Vec2::new(rng.next_f32(), rng.next_f32());
-        let frame = Frame::new(t.normal);
         let n = o.samples.max(1);
-        let mut backs = 0;
-        for s in 0..n {
-            let u = r2(s, turn);
-            let dir = frame.to_world(cosine_hemisphere(u));
-            // Below the face (a shading normal tilted past it): no light from there.
-            if dir.dot(t.face_normal) <= 0.0 {
-                continue;
+        let mut shadows = Vec::new();
+        let mut directs = Vec::with_capacity(batch.len());
+        let mut paths = Vec::with_capacity(batch.len() * n as usize);
+        for (k, &(index, t)) in batch.iter().enumerate() {
+            let origin = t.position + t.face_normal * EPSILON;
+            let mut rng = Pcg::new(o.seed, index);
+            let lift = t.face_normal * EPSILON;
+            let sun_samples = o.sun_samples.max(1);
+            directs.push(self.direct_rays(
+                t.position,
+                lift,
+                t.normal,
+                &mut rng,
+                sun_samples,
+                &mut shadows,
+            ));
+            let turn = Vec2::new(rng.next_f32(), rng.next_f32());
+            let frame = Frame::new(t.normal);
+            for s in 0..n {
+                let dir = frame.to_world(cosine_hemisphere(r2(s, turn)));
+                // Below the face (a shading normal tilted past it): no light from there.
+                if dir.dot(t.face_normal) <= 0.0 {
+                    continue;
+                }
+                paths.push(Path {
+                    texel: k,
+                    rng: Pcg::new(o.seed ^ 0x9e37_79b9_7f4a_7c15, index * 65_537 + s as u64),
+                    depth: 0,
+                    ray: Ray::new(origin, dir),
+                    state: PathState::Cast,
+                    last: None,
+                    back: false,
+                });
             }
-            let mut path = Pcg::new(o.seed ^ 0x9e37_79b9_7f4a_7c15, index * 65_537 + s as u64);
-            let mut back = false;
-            bounced += self.radiance(origin, dir, 0, &mut path, rays, &mut back);
-            backs += back as u32;
         }
-        if backs as f32 > INSIDE_SHARE * n as f32 {
-            return None;
+        let mut vertices = Vec::new();
+        let (mut casts, mut hits, mut escapes, mut out) = (vec![], vec![], vec![], vec![]);
+        loop {
+            casts.clear();
+            escapes.clear();
+            for (i, p) in paths.iter().enumerate() {
+                let segment = Segment {
+                    ray: p.ray,
+                    t_min: 0.0,
+                    t_max: f32::INFINITY,
+                };
+                match p.state {
+                    PathState::Cast => casts.push((i, segment)),
+                    PathState::Escapes => escapes.push((i, segment)),
+                    PathState::Ended(_) => {}
+                }
+            }
+            if casts.is_empty() && escapes.is_empty() {
+                break;
+            }
+            *rays += (casts.len() + escapes.len()) as u64;
+            let segments: Vec<Segment> = escapes.iter().map(|e| e.1).collect();
+            out.resize(segments.len(), false);
+            self.occluded_all(&segments, &mut out);
+            for (&(i, _), &blocked) in escapes.iter().zip(&out) {
+                let p = &mut paths[i];
+                let light = if blocked {
+                    Vec3::ZERO
+                } else {
+                    self.sky(p.ray.dir)
+                };
+                p.state = PathState::Ended(light);
+            }
+            let segments: Vec<Segment> = casts.iter().map(|c| c.1).collect();
+            hits.resize(segments.len(), None);
+            self.cast_all(&segments, &mut hits);
+            for (&(i, _), hit) in casts.iter().zip(&hits) {
+                self.advance(&mut paths[i], hit.as_ref(), &mut vertices, &mut shadows);
+            }
         }
-        Some((direct, bounced * (std::f32::consts::PI / n as f32)))
+        // Every shadow ray as one stream.
+        *rays += shadows.len() as u64;
+        let segments: Vec<Segment> = shadows.iter().map(|s| s.segment).collect();
+        let mut blocked = vec![false; segments.len()];
+        self.occluded_all(&segments, &mut blocked);
+        let mut bounced = vec![Vec3::ZERO; batch.len()];
+        let mut backs = vec![0u32; batch.len()];
+        // Paths are in their texel's sample order, so each texel sums them as one loop would.
+        for p in &paths {
+            let PathState::Ended(mut light) = p.state else {
+                unreachable!("every path ends before its texel is summed");
+            };
+            let mut at = p.last;
+            while let Some(v) = at {
+                let v = &vertices[v];
+                let e =
+                    self.direct_sum(&v.direct, &shadows, &blocked) + light * std::f32::consts::PI;
+                light = v.emission + v.albedo * e * std::f32::consts::FRAC_1_PI;
+                at = v.before;
+            }
+            bounced[p.texel] += light;
+            backs[p.texel] += p.back as u32;
+        }
+        (0..batch.len())
+            .map(|k| {
+                if backs[k] as f32 > INSIDE_SHARE * n as f32 {
+                    return None;
+                }
+                let direct = self.direct_sum(&directs[k], &shadows, &blocked);
+                Some((direct, bounced[k] * (std::f32::consts::PI / n as f32)))
+            })
+            .collect()
     }
 
-    /// Irradiance at surface point `p` (normal `n`) from the sun (over `sun_samples` points
-    /// of its disc) and from the lamps; shadow rays leave from `p + lift`.
-    fn direct(
+    /// The closest hit of each segment: as one stream on a tree too large for the caches,
+    /// else one by one, which is faster where the tree's nodes are at hand.
+    fn cast_all(&self, segments: &[Segment], hits: &mut [Option<Hit>]) {
+        if self.interleave {
+            self.bvh.cast_stream(segments, hits);
+        } else {
+            for (s, h) in segments.iter().zip(hits) {
+                *h = self.bvh.cast(&s.ray, s.t_min, s.t_max);
+            }
+        }
+    }
+
+    /// Whether something blocks each segment, as [`Tracer::cast_all`] goes.
+    fn occluded_all(&self, segments: &[Segment], blocked: &mut [bool]) {
+        if self.interleave {
+            self.bvh.occluded_stream(segments, blocked);
+        } else {
+            for (s, b) in segments.iter().zip(blocked) {
+                *b = self.bvh.occluded(&s.ray, s.t_min, s.t_max);
+            }
+        }
+    }
+
+    /// The sky's radiance from direction `dir`.
+    fn sky(&self, dir: Vec3) -> Vec3 {
+        let to_sun = self.lights.sun.map_or(Vec3::Y, |s| s.to_sun);
+        self.lights
+            .sky
+            .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun))
+    }
+
+    /// Takes a path's cast ray to what it met. A path that meets the back of a surface
+    /// (its winding's back; glTF's front faces are counter-clockwise) is inside the
+    /// geometry: no light, and `back` is set if that was its first ray. At a surface it
+    /// gathers the emission, and unless it has bounced enough, the direct light (shadow rays
+    /// for later) and its next ray. A path's last ray past the first, where nothing glows,
+    /// brings only the sky's light, if the ray gets out: the any-hit query answers that, and
+    /// costs less than the closest hit; under no sky (a night) it brings nothing, and no ray
+    /// is cast.
+    fn advance(
+        &self,
+        p: &mut Path,
+        hit: Option<&Hit>,
+        vertices: &mut Vec<Vertex>,
+        shadows: &mut Vec<Shadow>,
+    ) {
+        let dir = p.ray.dir;
+        let Some(hit) = hit else {
+            p.state = PathState::Ended(self.sky(dir));
+            return;
+        };
+        let [a, b, c] = hit.corners;
+        if (b - a).cross(c - a).dot(dir) > 0.0 {
+            p.back |= p.depth == 0;
+            p.state = PathState::Ended(Vec3::ZERO);
+            return;
+        }
+        const GREY: Surface = Surface {
+            albedo: Vec3::splat(0.5),
+            emission: Vec3::ZERO,
+            texture: None,
+        };
+        let surface = self.surfaces.get(hit.mesh as usize).unwrap_or(&GREY);
+        if p.depth >= self.options.bounces || surface.albedo.max_element() <= 0.0 {
+            p.state = PathState::Ended(surface.emission);
+            return;
+        }
+        let n = hit.normal;
+        let point = p.ray.at(hit.t);
+        let at = point + n * EPSILON;
+        let direct = self.direct_rays(point, n * EPSILON, n, &mut p.rng, 1, shadows);
+        let d = Frame::new(n).to_world(cosine_hemisphere(Vec2::new(
+            p.rng.next_f32(),
+            p.rng.next_f32(),
+        )));
+        vertices.push(Vertex {
+            emission: surface.emission,
+            albedo: surface.albedo_at(hit.triangle, hit.u, hit.v),
+            direct,
+            before: p.last,
+        });
+        p.last = Some(vertices.len() - 1);
+        p.depth += 1;
+        p.ray = Ray::new(at, d);
+        p.state = if p.depth >= self.options.bounces && !self.glows {
+            if self.lights.sky.is_none() {
+                PathState::Ended(Vec3::ZERO)
+            } else {
+                PathState::Escapes
+            }
+        } else {
+            PathState::Cast
+        };
+    }
+
+    /// The shadow rays of the irradiance at surface point `p` (normal `n`) from the sun
+    /// (over `sun_samples` points of its disc) and from the lamps, leaving from `p + lift`,
+    /// onto `shadows`; [`Tracer::direct_sum`] adds their light once they are answered.
+    fn direct_rays(
         &self,
         p: Vec3,
         lift: Vec3,
         n: Vec3,
         rng: &mut Pcg,
         sun_samples: u32,
-        rays: &mut u64,
-    ) -> Vec3 {
-        let mut e = Vec3::ZERO;
+        shadows: &mut Vec<Shadow>,
+    ) -> Direct {
+        let first = shadows.len();
         let origin = p + lift;
+        let mut shadow = |d: Vec3, t_max: f32, gain: Gain| {
+            shadows.push(Shadow {
+                segment: Segment {
+                    ray: Ray::new(origin, d),
+                    t_min: 0.0,
+                    t_max,
+                },
+                gain,
+            })
+        };
         if let (Some(sun), Some((frame, away))) = (&self.lights.sun, &self.sun_frame) {
             // Drawn even where the sun cannot reach, so that the path's later numbers (and so
             // the bake) do not depend on it.
@@ -472,19 +763,13 @@ impl Tracer<'_> {
             } else {
                 sun_samples
             };
-            let mut sum = 0.0;
             for s in 0..drawn {
                 let d = frame.to_world(disc_direction(r2(s, turn), sun.angular_radius));
                 let cos = n.dot(d);
-                if cos <= 0.0 {
-                    continue;
-                }
-                *rays += 1;
-                if !self.bvh.occluded(&Ray::new(origin, d), 0.0, f32::INFINITY) {
-                    sum += cos;
+                if cos > 0.0 {
+                    shadow(d, f32::INFINITY, Gain::Sun(cos));
                 }
             }
-            e += sun.illuminance * (sum / sun_samples as f32);
         }
         for l in &self.lights.points {
             let to = l.position - p;
@@ -507,77 +792,44 @@ impl Tracer<'_> {
             if cone <= 0.0 {
                 continue;
             }
-            *rays += 1;
-            if !self
-                .bvh
-                .occluded(&Ray::new(origin, d), 0.0, d2.sqrt() - 2.0 * EPSILON)
+            let gain = l.intensity * (cos * cone / d2);
+            shadow(d, d2.sqrt() - 2.0 * EPSILON, Gain::Lamp(gain));
+        }
+        Direct {
+            first,
+            count: shadows.len() - first,
+            sun_samples,
+        }
+    }
+
+    /// The irradiance of a point's shadow rays ([`Tracer::direct_rays`]), `blocked` holding
+    /// each shadow ray's answer.
+    fn direct_sum(&self, direct: &Direct, shadows: &[Shadow], blocked: &[bool]) -> Vec3 {
+        let range = direct.first..direct.first + direct.count;
+        let mut e = Vec3::ZERO;
+        if let Some(sun) = &self.lights.sun {
+            let mut sum = 0.0;
+            for (s, _) in shadows[range.clone()]
+                .iter()
+                .zip(&blocked[range.clone()])
+                .filter(|(_, b)| !**b)
             {
-                e += l.intensity * (cos * cone / d2);
+                if let Gain::Sun(cos) = s.gain {
+                    sum += cos;
+                }
+            }
+            e += sun.illuminance * (sum / direct.sun_samples as f32);
+        }
+        for (s, _) in shadows[range.clone()]
+            .iter()
+            .zip(&blocked[range])
+            .filter(|(_, b)| !**b)
+        {
+            if let Gain::Lamp(gain) = s.gain {
+                e += gain;
             }
         }
         e
-    }
-
-    /// Radiance arriving at `p` from direction `dir`, through `depth` bounces so far. A path
-    /// that meets the back of a surface (its winding's back; glTF's front faces are
-    /// counter-clockwise) is inside the geometry: no light, and `back` is set.
-    fn radiance(
-        &self,
-        p: Vec3,
-        dir: Vec3,
-        depth: u32,
-        rng: &mut Pcg,
-        rays: &mut u64,
-        back: &mut bool,
-    ) -> Vec3 {
-        let sky = || {
-            let to_sun = self.lights.sun.map_or(Vec3::Y, |s| s.to_sun);
-            self.lights
-                .sky
-                .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun))
-        };
-        // A path's last vertex past the first, where nothing glows, brings only the sky's
-        // light, if the ray gets out (its back-face flag counts at the first vertex only):
-        // the any-hit query answers that, and costs less than the closest hit; under no sky
-        // (a night) it brings nothing, and no ray is cast.
-        if depth > 0 && depth >= self.options.bounces && !self.glows {
-            if self.lights.sky.is_none() {
-                return Vec3::ZERO;
-            }
-            *rays += 1;
-            let out = !self.bvh.occluded(&Ray::new(p, dir), 0.0, f32::INFINITY);
-            return if out { sky() } else { Vec3::ZERO };
-        }
-        *rays += 1;
-        let ray = Ray::new(p, dir);
-        let Some(hit) = self.bvh.cast(&ray, 0.0, f32::INFINITY) else {
-            return sky();
-        };
-        let [a, b, c] = hit.corners;
-        if (b - a).cross(c - a).dot(dir) > 0.0 {
-            *back = true;
-            return Vec3::ZERO;
-        }
-        const GREY: Surface = Surface {
-            albedo: Vec3::splat(0.5),
-            emission: Vec3::ZERO,
-            texture: None,
-        };
-        let surface = self.surfaces.get(hit.mesh as usize).unwrap_or(&GREY);
-        let mut l = surface.emission;
-        if depth >= self.options.bounces || surface.albedo.max_element() <= 0.0 {
-            return l;
-        }
-        let n = hit.normal;
-        let point = ray.at(hit.t);
-        let at = point + n * EPSILON;
-        let mut e = self.direct(point, n * EPSILON, n, rng, 1, rays);
-        let d =
-            Frame::new(n).to_world(cosine_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32())));
-        let mut deeper = false;
-        e += self.radiance(at, d, depth + 1, rng, rays, &mut deeper) * std::f32::consts::PI;
-        l += surface.albedo_at(hit.triangle, hit.u, hit.v) * e * std::f32::consts::FRAC_1_PI;
-        l
     }
 }
 
@@ -796,6 +1048,115 @@ pub fn dilate(valid: &[bool], lightmap: &mut Lightmap, rings: u32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::mesh::Mesh;
+
+    /// A 10 m square at height `y`, facing up, its UV1 spread over `uv` (left, right).
+    fn square(y: f32, uv: (f32, f32)) -> Mesh {
+        let corner = |x: f32, z: f32| Vec3::new(x, y, z);
+        Mesh {
+            positions: vec![
+                corner(-5.0, -5.0),
+                corner(5.0, -5.0),
+                corner(5.0, 5.0),
+                corner(-5.0, 5.0),
+            ],
+            normals: vec![Vec3::Y; 4],
+            uv0: vec![],
+            uv1: vec![
+                Vec2::new(uv.0, 0.0),
+                Vec2::new(uv.1, 0.0),
+                Vec2::new(uv.1, 1.0),
+                Vec2::new(uv.0, 1.0),
+            ],
+            indices: vec![0, 2, 1, 0, 3, 2],
+        }
+    }
+
+    #[test]
+    fn a_bake_casting_its_rays_as_streams_gives_the_light_of_one_ray_at_a_time() {
+        // A floor under a roof half as large, seen from both sides (the roof's top is
+        // lightmapped too): sun shadows with their penumbra, a lamp and a spot under the roof,
+        // the sky past its edge, bounces between the two; then the roof's underside glowing,
+        // so that every last vertex is found by the closest hit, not the any-hit query.
+        let floor = square(0.0, (0.0, 0.5));
+        let mut roof = square(3.0, (0.5, 1.0));
+        for p in &mut roof.positions {
+            p.x *= 0.5;
+        }
+        let mut underside = roof.clone();
+        underside.uv1.clear();
+        underside.positions.iter_mut().for_each(|p| p.y -= 0.01);
+        underside.normals = vec![Vec3::NEG_Y; 4];
+        for t in underside.indices.chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+        let meshes = [&floor, &roof, &underside];
+        let bvh = Bvh::build(&meshes);
+        let map = crate::lighting::texels::rasterize(&meshes, 48, 24);
+        let lights = Lights {
+            sun: Some(SunLight {
+                to_sun: Vec3::new(0.6, 0.7, 0.2).normalize(),
+                illuminance: Vec3::splat(100_000.0),
+                angular_radius: super::super::sun::ANGULAR_RADIUS,
+            }),
+            sky: Some(Sky {
+                model: super::super::sky::SkyModel::CieClear,
+                zenith: Vec3::splat(3000.0),
+            }),
+            points: vec![
+                PointLight {
+                    position: Vec3::new(0.5, 2.5, 1.0),
+                    intensity: Vec3::splat(800.0),
+                    spot: None,
+                },
+                PointLight {
+                    position: Vec3::new(-1.0, 2.5, -1.0),
+                    intensity: Vec3::splat(2000.0),
+                    spot: Some((Vec3::NEG_Y, 0.3, 0.6)),
+                },
+            ],
+        };
+        let options = BakeOptions {
+            samples: 24,
+            bounces: 3,
+            sun_samples: 6,
+            seed: 5,
+            denoise_radius: 0,
+            dilate: 0,
+        };
+        for glow in [Vec3::ZERO, Vec3::splat(0.5)] {
+            let surfaces = [
+                Surface::of(Vec3::splat(0.6)),
+                Surface::of(Vec3::new(0.7, 0.4, 0.3)),
+                Surface {
+                    emission: glow,
+                    ..Surface::of(Vec3::splat(0.5))
+                },
+            ];
+            let bake = |interleave| {
+                let progress = Progress::default();
+                bake_with(
+                    &bvh, &surfaces, &map, &lights, &options, &progress, interleave,
+                )
+                .expect("not cancelled")
+            };
+            let (streamed, streamed_stats) = bake(true);
+            let (alone, alone_stats) = bake(false);
+            assert!(streamed_stats.streams && !alone_stats.streams);
+            let cost = |s: BakeStats| (s.rays, s.texels, s.inside);
+            assert_eq!(cost(streamed_stats), cost(alone_stats), "glow {glow}");
+            assert_eq!(streamed, alone, "glow {glow}");
+            // A real bake: lit texels, shade under the roof, light from both lamps.
+            let lux: Vec<f32> = streamed.texels.iter().map(|t| t.x).collect();
+            let brightest = lux.iter().copied().fold(0.0, f32::max);
+            let darkest = lux.iter().copied().fold(f32::INFINITY, f32::min);
+            assert!(
+                brightest > 50_000.0 && darkest < 0.2 * brightest,
+                "{darkest}–{brightest}"
+            );
+            assert!(streamed_stats.rays > 40 * map.covered() as u64);
+        }
+    }
 
     #[test]
     fn a_texture_is_read_in_linear_light_to_within_a_step_of_its_bytes() {
