@@ -361,7 +361,7 @@ impl Bvh {
 
     /// Whether anything lies on the ray with `t_min < t < t_max`: the any-hit query of
     /// shadow rays, which stops at the first triangle found instead of the nearest; down the
-    /// eight-wide tree.
+    /// eight-wide tree, into the child the ray enters last first.
     pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if self.wide.is_empty() {
             return false;
@@ -718,7 +718,7 @@ impl ClosestWalk {
 
 /// A stream's any-hit walk down the wide tree, one subtree a [`AnyWalk::step`]. Unlike
 /// [`Bvh::occluded`]'s walk it defers leaves as well as nodes, so that each visit's memory
-/// has been asked for a step ahead.
+/// has been asked for a step ahead; like it, it goes on to the child the ray enters last.
 struct AnyWalk {
     lanes: Lanes,
     t_min: f32,
@@ -759,15 +759,23 @@ impl AnyWalk {
                 return false;
             }
         } else {
+            // The child the ray enters last goes next, as in `any_visit`.
             let n = &bvh.wide[index as usize];
-            let (mut hit, _) = slab_wide(n, &self.lanes, self.t_min, self.t_max);
+            let (mut hit, dist) = slab_wide(n, &self.lanes, self.t_min, self.t_max);
+            let mut farthest: Option<((u32, u32), f32)> = None;
             while hit != 0 {
                 let c = hit.trailing_zeros() as usize;
                 hit &= hit - 1;
-                if let Some(earlier) = self.next.replace((n.first[c], n.count[c])) {
-                    self.stack.push(earlier);
+                let kid = ((n.first[c], n.count[c]), dist[c]);
+                let deferred = match farthest {
+                    Some(f) if f.1 >= kid.1 => Some(kid),
+                    _ => farthest.replace(kid),
+                };
+                if let Some((subtree, _)) = deferred {
+                    self.stack.push(subtree);
                 }
             }
+            self.next = farthest.map(|f| f.0);
         }
         if self.next.is_none() {
             self.next = self.stack.pop();
@@ -784,8 +792,14 @@ impl AnyWalk {
 }
 
 /// One node of an any-hit walk: the leaves its boxes let through are tested at once (true
-/// when one holds a triangle on the segment), and of its inner children on the ray the last
-/// becomes `next`, the others (and an earlier `next`) going onto the stack.
+/// when one holds a triangle on the segment), and of its inner children on the ray the one
+/// it enters last becomes `next`, the others going onto the stack.
+///
+/// The farthest first, because a shadow ray leaves a surface: the boxes it enters first
+/// hold that surface, which it does not meet again, and what blocks it lies farther on. On
+/// the baker's rays that is a third fewer visits on the arsenal and a sixth fewer on the
+/// domes; the full order, farthest to nearest, helps the domes a little more and the
+/// arsenal less.
 #[inline(always)]
 fn any_visit(
     bvh: &Bvh,
@@ -796,7 +810,8 @@ fn any_visit(
     stack: &mut Stack<u32, 64>,
 ) -> bool {
     let n = &bvh.wide[node as usize];
-    let (mut hit, _) = slab_wide(n, lanes, t_min, t_max);
+    let (mut hit, dist) = slab_wide(n, lanes, t_min, t_max);
+    let mut farthest: Option<(u32, f32)> = None;
     while hit != 0 {
         let c = hit.trailing_zeros() as usize;
         hit &= hit - 1;
@@ -809,11 +824,19 @@ fn any_visit(
             {
                 return true;
             }
-        } else if let Some(earlier) = next.replace(n.first[c]) {
-            bvh.prefetch(earlier, 0);
-            stack.push(earlier);
+            continue;
+        }
+        let kid = (n.first[c], dist[c]);
+        let deferred = match farthest {
+            Some(f) if f.1 >= kid.1 => Some(kid),
+            _ => farthest.replace(kid),
+        };
+        if let Some((node, _)) = deferred {
+            bvh.prefetch(node, 0);
+            stack.push(node);
         }
     }
+    *next = farthest.map(|f| f.0);
     false
 }
 
