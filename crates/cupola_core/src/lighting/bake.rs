@@ -561,6 +561,7 @@ impl Tracer<'_> {
         }
         let mut vertices = Vec::new();
         let (mut casts, mut hits, mut escapes, mut out) = (vec![], vec![], vec![], vec![]);
+        let mut albedos = Vec::new();
         loop {
             casts.clear();
             escapes.clear();
@@ -595,8 +596,18 @@ impl Tracer<'_> {
             let segments: Vec<Segment> = casts.iter().map(|c| c.1).collect();
             hits.resize(segments.len(), None);
             self.cast_all(&segments, &mut hits);
-            for (&(i, _), hit) in casts.iter().zip(&hits) {
-                self.advance(&mut paths[i], hit.as_ref(), &mut vertices, &mut shadows);
+            // The reflectance at every hit first, in a loop of its own: each is a texture
+            // fetch that misses the cache, and there the misses overlap instead of waiting
+            // one by one inside the paths' longer work.
+            albedos.clear();
+            albedos.extend(hits.iter().map(|h| {
+                h.as_ref().map_or(Vec3::ZERO, |h| {
+                    self.surface(h.mesh).albedo_at(h.triangle, h.u, h.v)
+                })
+            }));
+            for ((&(i, _), hit), &albedo) in casts.iter().zip(&hits).zip(&albedos) {
+                let hit = hit.as_ref().map(|h| (h, albedo));
+                self.advance(&mut paths[i], hit, &mut vertices, &mut shadows);
             }
         }
         // Every shadow ray as one stream.
@@ -656,6 +667,16 @@ impl Tracer<'_> {
         }
     }
 
+    /// The surface of mesh `mesh`; a grey one for a mesh the scene gave none.
+    fn surface(&self, mesh: u32) -> &Surface {
+        const GREY: Surface = Surface {
+            albedo: Vec3::splat(0.5),
+            emission: Vec3::ZERO,
+            texture: None,
+        };
+        self.surfaces.get(mesh as usize).unwrap_or(&GREY)
+    }
+
     /// The sky's radiance from direction `dir`.
     fn sky(&self, dir: Vec3) -> Vec3 {
         let to_sun = self.lights.sun.map_or(Vec3::Y, |s| s.to_sun);
@@ -664,7 +685,8 @@ impl Tracer<'_> {
             .map_or(Vec3::ZERO, |s| s.radiance(dir, to_sun))
     }
 
-    /// Takes a path's cast ray to what it met. A path that meets the back of a surface
+    /// Takes a path's cast ray to what it met (`hit`, with the reflectance there). A path
+    /// that meets the back of a surface
     /// (its winding's back; glTF's front faces are counter-clockwise) is inside the
     /// geometry: no light, and `back` is set if that was its first ray. At a surface it
     /// gathers the emission, and unless it has bounced enough, the direct light (shadow rays
@@ -675,12 +697,12 @@ impl Tracer<'_> {
     fn advance(
         &self,
         p: &mut Path,
-        hit: Option<&Hit>,
+        hit: Option<(&Hit, Vec3)>,
         vertices: &mut Vec<Vertex>,
         shadows: &mut Vec<Shadow>,
     ) {
         let dir = p.ray.dir;
-        let Some(hit) = hit else {
+        let Some((hit, albedo)) = hit else {
             p.state = PathState::Ended(self.sky(dir));
             return;
         };
@@ -690,12 +712,7 @@ impl Tracer<'_> {
             p.state = PathState::Ended(Vec3::ZERO);
             return;
         }
-        const GREY: Surface = Surface {
-            albedo: Vec3::splat(0.5),
-            emission: Vec3::ZERO,
-            texture: None,
-        };
-        let surface = self.surfaces.get(hit.mesh as usize).unwrap_or(&GREY);
+        let surface = self.surface(hit.mesh);
         if p.depth >= self.options.bounces || surface.albedo.max_element() <= 0.0 {
             p.state = PathState::Ended(surface.emission);
             return;
@@ -710,7 +727,7 @@ impl Tracer<'_> {
         )));
         vertices.push(Vertex {
             emission: surface.emission,
-            albedo: surface.albedo_at(hit.triangle, hit.u, hit.v),
+            albedo,
             direct,
             before: p.last,
         });
