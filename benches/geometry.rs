@@ -5,7 +5,7 @@
 //! of the demo dome at those sizes, to check that both grow linearly; segmentation and AMOP
 //! together at 250 k, 1 M and 4 M quads; survey reconstruction and the distance to a ground
 //! truth; the baker's closest-hit and any-hit rays, incoherent, one by one and as streams, on
-//! the arsenal and a 2 M-triangle oval dome, and draft bakes of the arsenal and of that dome's
+//! the arsenal and a 2 M-triangle oval dome (its streams on all cores too), and draft bakes of the arsenal and of that dome's
 //! inside (`cargo bench --bench geometry -- lighting` / `-- bake`), beside Embree 4 on the
 //! same dome and rays when
 //! `CUPOLA_EMBREE_PYTHON` names a Python with embreex; the lightmap unwrap of an oval dome and
@@ -24,6 +24,7 @@ use cupola_core::io::gltf::Primitive;
 use cupola_core::lighting::bake::{Lights, SunLight, Surface};
 use cupola_core::lighting::sky::{Sky, SkyModel};
 use glam::Vec3;
+use rayon::prelude::*;
 use std::hint::black_box;
 
 /// A hemisphere of radius 10 m as an n × n grid of quads (2·n² triangles).
@@ -651,6 +652,30 @@ fn bench_lighting(c: &mut Criterion) {
             })
         });
     }
+    group.finish();
+    // The oval dome's streams on all cores: every ray once an iteration, a stream of 1024
+    // each rayon task.
+    let mut group = c.benchmark_group("lighting, all cores");
+    group.throughput(criterion::Throughput::Elements(oval_rays.len() as u64));
+    let segments = segments_of(&oval_rays);
+    group.bench_function("closest hit, streams of 1024, oval dome", |b| {
+        b.iter(|| {
+            segments.par_chunks(1024).for_each(|chunk| {
+                let mut hits = vec![None; chunk.len()];
+                oval_bvh.cast_stream(chunk, &mut hits);
+                black_box(&hits);
+            })
+        })
+    });
+    group.bench_function("any hit, streams of 1024, oval dome", |b| {
+        b.iter(|| {
+            segments.par_chunks(1024).for_each(|chunk| {
+                let mut blocked = vec![false; chunk.len()];
+                oval_bvh.occluded_stream(chunk, &mut blocked);
+                black_box(&blocked);
+            })
+        })
+    });
     group.finish();
     let scene =
         cupola_core::io::scene::load(&root.join("scenes/neoria.ron")).expect("the bundled scene");

@@ -513,10 +513,10 @@ impl Tracer<'_> {
     /// more than [`INSIDE_SHARE`] of whose paths meet the back of a surface first (a
     /// floor's texel under a wall, say), whose light would leak into its neighbours'.
     ///
-    /// The batch's paths advance together, a ray each a round, and every round's rays are
-    /// cast as one stream; shadow rays wait to the end and go as one stream too. Each
-    /// path's arithmetic and random numbers are those of tracing it alone, in the same
-    /// order, so the light is the same to the bit whatever the batch.
+    /// The batch's paths advance together, a ray each a round, and every round's rays go
+    /// down the BVH together ([`Tracer::cast_all`]); shadow rays wait to the end and go
+    /// together too. Each path's arithmetic and random numbers are those of tracing it
+    /// alone, in the same order, so the light is the same to the bit whatever the batch.
     fn texels(
         &self,
         batch: &[(u64, &super::texels::Texel)],
@@ -560,10 +560,15 @@ impl Tracer<'_> {
             }
         }
         let mut vertices = Vec::new();
-        let (mut casts, mut hits, mut escapes, mut out) = (vec![], vec![], vec![], vec![]);
+        // This round's rays: the paths that cast, their rays and hits; the paths that ask
+        // whether they escape, their rays and answers.
+        let (mut casting, mut casts, mut hits) = (vec![], vec![], vec![]);
+        let (mut escaping, mut escapes, mut stopped) = (vec![], vec![], vec![]);
         let mut albedos = Vec::new();
         loop {
+            casting.clear();
             casts.clear();
+            escaping.clear();
             escapes.clear();
             for (i, p) in paths.iter().enumerate() {
                 let segment = Segment {
@@ -572,8 +577,14 @@ impl Tracer<'_> {
                     t_max: f32::INFINITY,
                 };
                 match p.state {
-                    PathState::Cast => casts.push((i, segment)),
-                    PathState::Escapes => escapes.push((i, segment)),
+                    PathState::Cast => {
+                        casting.push(i);
+                        casts.push(segment);
+                    }
+                    PathState::Escapes => {
+                        escaping.push(i);
+                        escapes.push(segment);
+                    }
                     PathState::Ended(_) => {}
                 }
             }
@@ -581,10 +592,9 @@ impl Tracer<'_> {
                 break;
             }
             *rays += (casts.len() + escapes.len()) as u64;
-            let segments: Vec<Segment> = escapes.iter().map(|e| e.1).collect();
-            out.resize(segments.len(), false);
-            self.occluded_all(&segments, &mut out);
-            for (&(i, _), &blocked) in escapes.iter().zip(&out) {
+            stopped.resize(escapes.len(), false);
+            self.occluded_all(&escapes, &mut stopped);
+            for (&i, &blocked) in escaping.iter().zip(&stopped) {
                 let p = &mut paths[i];
                 let light = if blocked {
                     Vec3::ZERO
@@ -593,9 +603,8 @@ impl Tracer<'_> {
                 };
                 p.state = PathState::Ended(light);
             }
-            let segments: Vec<Segment> = casts.iter().map(|c| c.1).collect();
-            hits.resize(segments.len(), None);
-            self.cast_all(&segments, &mut hits);
+            hits.resize(casts.len(), None);
+            self.cast_all(&casts, &mut hits);
             // The reflectance at every hit first, in a loop of its own: each is a texture
             // fetch that misses the cache, and there the misses overlap instead of waiting
             // one by one inside the paths' longer work.
@@ -605,12 +614,12 @@ impl Tracer<'_> {
                     self.surface(h.mesh).albedo_at(h.triangle, h.u, h.v)
                 })
             }));
-            for ((&(i, _), hit), &albedo) in casts.iter().zip(&hits).zip(&albedos) {
+            for ((&i, hit), &albedo) in casting.iter().zip(&hits).zip(&albedos) {
                 let hit = hit.as_ref().map(|h| (h, albedo));
                 self.advance(&mut paths[i], hit, &mut vertices, &mut shadows);
             }
         }
-        // Every shadow ray as one stream.
+        // Every shadow ray of the batch together, now that the paths have ended.
         *rays += shadows.len() as u64;
         let segments: Vec<Segment> = shadows.iter().map(|s| s.segment).collect();
         let mut blocked = vec![false; segments.len()];
@@ -686,14 +695,13 @@ impl Tracer<'_> {
     }
 
     /// Takes a path's cast ray to what it met (`hit`, with the reflectance there). A path
-    /// that meets the back of a surface
-    /// (its winding's back; glTF's front faces are counter-clockwise) is inside the
-    /// geometry: no light, and `back` is set if that was its first ray. At a surface it
-    /// gathers the emission, and unless it has bounced enough, the direct light (shadow rays
-    /// for later) and its next ray. A path's last ray past the first, where nothing glows,
-    /// brings only the sky's light, if the ray gets out: the any-hit query answers that, and
-    /// costs less than the closest hit; under no sky (a night) it brings nothing, and no ray
-    /// is cast.
+    /// that meets the back of a surface (its winding's back; glTF's front faces are
+    /// counter-clockwise) is inside the geometry: no light, and `back` is set if that was
+    /// its first ray. At a surface it gathers the emission, and unless it has bounced
+    /// enough, the direct light (shadow rays for later) and its next ray. A path's last ray
+    /// past the first, where nothing glows, brings only the sky's light, if the ray gets
+    /// out: the any-hit query answers that, and costs less than the closest hit; under no
+    /// sky (a night) it brings nothing, and no ray is cast.
     fn advance(
         &self,
         p: &mut Path,
