@@ -266,40 +266,7 @@ impl Bvh {
     /// bit, whatever the order of the segments.
     pub fn cast_stream(&self, segments: &[Segment], hits: &mut [Option<Hit>]) {
         assert_eq!(segments.len(), hits.len(), "a hit for every segment");
-        if self.wide.is_empty() {
-            hits.fill(None);
-            return;
-        }
-        let mut walks: [(usize, ClosestWalk); IN_FLIGHT] = std::array::from_fn(|_| {
-            (
-                usize::MAX,
-                ClosestWalk::new(&Ray::new(Vec3::ZERO, Vec3::X), 0.0, 0.0),
-            )
-        });
-        let mut fed = 0;
-        loop {
-            let mut busy = false;
-            for (i, walk) in &mut walks {
-                if *i != usize::MAX {
-                    if walk.step::<false>(self) {
-                        walk.prefetch_next(self);
-                        busy = true;
-                        continue;
-                    }
-                    hits[*i] = walk.hit(self, &segments[*i].ray);
-                    *i = usize::MAX;
-                }
-                if let Some(s) = segments.get(fed) {
-                    *walk = ClosestWalk::new(&s.ray, s.t_min, s.t_max);
-                    *i = fed;
-                    fed += 1;
-                    busy = true;
-                }
-            }
-            if !busy {
-                return;
-            }
-        }
+        self.stream::<ClosestWalk>(segments, hits);
     }
 
     /// [`Bvh::cast`] down the two-way tree: the reference the eight-wide one is benched and
@@ -387,16 +354,27 @@ impl Bvh {
     /// turns as in [`Bvh::cast_stream`].
     pub fn occluded_stream(&self, segments: &[Segment], blocked: &mut [bool]) {
         assert_eq!(segments.len(), blocked.len(), "an answer for every segment");
+        self.stream::<AnyWalk>(segments, blocked);
+    }
+
+    /// The walks of `segments` taking turns, a dozen in flight, each answer into `answers`
+    /// at its segment's place. Inlined into each query: as a function of its own the
+    /// arsenal's streams ran 15 % slower.
+    #[inline(always)]
+    fn stream<W: Walk>(&self, segments: &[Segment], answers: &mut [W::Answer]) {
         if self.wide.is_empty() {
-            blocked.fill(false);
+            answers.fill(W::Answer::default());
             return;
         }
-        let mut walks: [(usize, AnyWalk); IN_FLIGHT] = std::array::from_fn(|_| {
-            (
-                usize::MAX,
-                AnyWalk::new(&Ray::new(Vec3::ZERO, Vec3::X), 0.0, 0.0),
-            )
-        });
+        // (segment, its walk) in each slot, `usize::MAX` for none. A slot's walk is made
+        // again in place for each segment: moving one in would copy its whole stack.
+        let idle = Segment {
+            ray: Ray::new(Vec3::ZERO, Vec3::X),
+            t_min: 0.0,
+            t_max: 0.0,
+        };
+        let mut walks: [(usize, W); IN_FLIGHT] =
+            std::array::from_fn(|_| (usize::MAX, W::new(&idle)));
         let mut fed = 0;
         loop {
             let mut busy = false;
@@ -407,11 +385,11 @@ impl Bvh {
                         busy = true;
                         continue;
                     }
-                    blocked[*i] = walk.found;
+                    answers[*i] = walk.answer(self, &segments[*i].ray);
                     *i = usize::MAX;
                 }
                 if let Some(s) = segments.get(fed) {
-                    *walk = AnyWalk::new(&s.ray, s.t_min, s.t_max);
+                    *walk = W::new(s);
                     *i = fed;
                     fed += 1;
                     busy = true;
@@ -568,6 +546,41 @@ pub struct Segment {
     pub t_max: f32,
 }
 
+/// A walk a stream drives ([`Bvh::stream`]): one subtree a step.
+trait Walk {
+    type Answer: Clone + Default;
+    fn new(segment: &Segment) -> Self;
+    /// Visits the next subtree; false once the walk has its answer.
+    fn step(&mut self, bvh: &Bvh) -> bool;
+    /// Asks for the memory the next step visits.
+    fn prefetch_next(&self, bvh: &Bvh);
+    fn answer(&self, bvh: &Bvh, ray: &Ray) -> Self::Answer;
+}
+
+impl Walk for ClosestWalk {
+    type Answer = Option<Hit>;
+
+    fn new(s: &Segment) -> Self {
+        ClosestWalk::new(&s.ray, s.t_min, s.t_max)
+    }
+
+    #[inline(always)]
+    fn step(&mut self, bvh: &Bvh) -> bool {
+        ClosestWalk::step::<false>(self, bvh)
+    }
+
+    #[inline(always)]
+    fn prefetch_next(&self, bvh: &Bvh) {
+        if let Some((index, count)) = self.next {
+            bvh.prefetch(index, count);
+        }
+    }
+
+    fn answer(&self, bvh: &Bvh, ray: &Ray) -> Option<Hit> {
+        self.hit(bvh, ray)
+    }
+}
+
 /// A closest-hit walk down the wide tree, one subtree a [`ClosestWalk::step`]. It keeps
 /// leaves on its stack with the nodes, nearest first, so a leaf behind a nearer hit is
 /// never tested, and goes on to a node's nearest child without the stack.
@@ -698,14 +711,6 @@ impl ClosestWalk {
         self.next = Some((nearest.0, nearest.1));
     }
 
-    /// Asks for the memory the next step visits, when it is known.
-    #[inline]
-    fn prefetch_next(&self, bvh: &Bvh) {
-        if let Some((index, count)) = self.next {
-            bvh.prefetch(index, count);
-        }
-    }
-
     /// The walk's answer, once it has nothing left to visit.
     fn hit(&self, bvh: &Bvh, ray: &Ray) -> Option<Hit> {
         self.best.map(|(p, l, u, v)| {
@@ -731,12 +736,14 @@ struct AnyWalk {
     found: bool,
 }
 
-impl AnyWalk {
-    fn new(ray: &Ray, t_min: f32, t_max: f32) -> AnyWalk {
+impl Walk for AnyWalk {
+    type Answer = bool;
+
+    fn new(s: &Segment) -> AnyWalk {
         AnyWalk {
-            lanes: Lanes::new(ray),
-            t_min,
-            t_max,
+            lanes: Lanes::new(&s.ray),
+            t_min: s.t_min,
+            t_max: s.t_max,
             stack: Stack::empty(),
             next: Some((0, 0)),
             found: false,
@@ -783,11 +790,15 @@ impl AnyWalk {
         self.next.is_some()
     }
 
-    #[inline]
+    #[inline(always)]
     fn prefetch_next(&self, bvh: &Bvh) {
         if let Some((index, count)) = self.next {
             bvh.prefetch(index, count);
         }
+    }
+
+    fn answer(&self, _: &Bvh, _: &Ray) -> bool {
+        self.found
     }
 }
 
