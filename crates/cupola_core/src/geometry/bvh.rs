@@ -24,6 +24,7 @@
 //! the speed of one ray at a time; on a tree that fits, the turns cost more than the waits
 //! they hide, and one ray at a time is faster. A stream's walks are the lone ray's, step for
 //! step, so its answers are the same, bit for bit.
+//!
 //! [`Bvh::closest_point`] answers the nearest point of the triangles to a point (deviation
 //! maps, distance to a ground truth).
 //!
