@@ -615,7 +615,7 @@ impl ClosestWalk {
     /// have one child on the ray, or two, and the walk goes straight on to the nearest
     /// without the stack: the steps' branches are what a small scene's rays spend their
     /// time on. A lone ray (`ALONE`) asks for the memory of the children it defers as it
-    /// pushes them; a stream asks only for its next visit's ([`ClosestWalk::prefetch_next`]),
+    /// pushes them; a stream asks only for its next visit's ([`Walk::prefetch_next`]),
     /// as most deferred children are never visited and a stream's fetches already fill the
     /// memory's queue. False once nothing is left to visit.
     #[inline(always)]

@@ -450,10 +450,12 @@ struct Tracer<'a> {
 /// stream ([`Bvh::cast_stream`]), so that one ray's wait for memory is spent on others.
 const BATCH_PATHS: usize = 256;
 
-/// A shadow ray waiting for its answer, and what it brings where nothing blocks it.
-struct Shadow {
-    segment: Segment,
-    gain: Gain,
+/// A batch's shadow rays waiting for their answers, and what each brings where nothing
+/// blocks it; side by side, so the rays go to the BVH as they are.
+#[derive(Default)]
+struct Shadows {
+    segments: Vec<Segment>,
+    gains: Vec<Gain>,
 }
 
 enum Gain {
@@ -463,8 +465,9 @@ enum Gain {
     Lamp(Vec3),
 }
 
-/// The shadow rays of one point's direct light ([`Tracer::direct_rays`]): `shadows[first..
-/// first + count]`, over `sun_samples` samples of the sun's disc.
+/// The shadow rays of one point's direct light ([`Tracer::direct_rays`]): those at
+/// `first..first + count` of the batch's [`Shadows`], over `sun_samples` samples of the
+/// sun's disc.
 #[derive(Clone, Copy)]
 struct Direct {
     first: usize,
@@ -524,7 +527,7 @@ impl Tracer<'_> {
     ) -> Vec<Option<(Vec3, Vec3)>> {
         let o = self.options;
         let n = o.samples.max(1);
-        let mut shadows = Vec::new();
+        let mut shadows = Shadows::default();
         let mut directs = Vec::with_capacity(batch.len());
         let mut paths = Vec::with_capacity(batch.len() * n as usize);
         for (k, &(index, t)) in batch.iter().enumerate() {
@@ -571,22 +574,17 @@ impl Tracer<'_> {
             escaping.clear();
             escapes.clear();
             for (i, p) in paths.iter().enumerate() {
-                let segment = Segment {
+                let (paths, segments) = match p.state {
+                    PathState::Cast => (&mut casting, &mut casts),
+                    PathState::Escapes => (&mut escaping, &mut escapes),
+                    PathState::Ended(_) => continue,
+                };
+                paths.push(i);
+                segments.push(Segment {
                     ray: p.ray,
                     t_min: 0.0,
                     t_max: f32::INFINITY,
-                };
-                match p.state {
-                    PathState::Cast => {
-                        casting.push(i);
-                        casts.push(segment);
-                    }
-                    PathState::Escapes => {
-                        escaping.push(i);
-                        escapes.push(segment);
-                    }
-                    PathState::Ended(_) => {}
-                }
+                });
             }
             if casts.is_empty() && escapes.is_empty() {
                 break;
@@ -620,10 +618,9 @@ impl Tracer<'_> {
             }
         }
         // Every shadow ray of the batch together, now that the paths have ended.
-        *rays += shadows.len() as u64;
-        let segments: Vec<Segment> = shadows.iter().map(|s| s.segment).collect();
-        let mut blocked = vec![false; segments.len()];
-        self.occluded_all(&segments, &mut blocked);
+        *rays += shadows.segments.len() as u64;
+        let mut blocked = vec![false; shadows.segments.len()];
+        self.occluded_all(&shadows.segments, &mut blocked);
         let mut bounced = vec![Vec3::ZERO; batch.len()];
         let mut backs = vec![0u32; batch.len()];
         // Paths are in their texel's sample order, so each texel sums them as one loop would.
@@ -707,7 +704,7 @@ impl Tracer<'_> {
         p: &mut Path,
         hit: Option<(&Hit, Vec3)>,
         vertices: &mut Vec<Vertex>,
-        shadows: &mut Vec<Shadow>,
+        shadows: &mut Shadows,
     ) {
         let dir = p.ray.dir;
         let Some((hit, albedo)) = hit else {
@@ -763,19 +760,17 @@ impl Tracer<'_> {
         n: Vec3,
         rng: &mut Pcg,
         sun_samples: u32,
-        shadows: &mut Vec<Shadow>,
+        shadows: &mut Shadows,
     ) -> Direct {
-        let first = shadows.len();
+        let first = shadows.segments.len();
         let origin = p + lift;
         let mut shadow = |d: Vec3, t_max: f32, gain: Gain| {
-            shadows.push(Shadow {
-                segment: Segment {
-                    ray: Ray::new(origin, d),
-                    t_min: 0.0,
-                    t_max,
-                },
-                gain,
-            })
+            shadows.segments.push(Segment {
+                ray: Ray::new(origin, d),
+                t_min: 0.0,
+                t_max,
+            });
+            shadows.gains.push(gain);
         };
         if let (Some(sun), Some((frame, away))) = (&self.lights.sun, &self.sun_frame) {
             // Drawn even where the sun cannot reach, so that the path's later numbers (and so
@@ -822,36 +817,35 @@ impl Tracer<'_> {
         }
         Direct {
             first,
-            count: shadows.len() - first,
+            count: shadows.segments.len() - first,
             sun_samples,
         }
     }
 
     /// The irradiance of a point's shadow rays ([`Tracer::direct_rays`]), `blocked` holding
     /// each shadow ray's answer.
-    fn direct_sum(&self, direct: &Direct, shadows: &[Shadow], blocked: &[bool]) -> Vec3 {
+    fn direct_sum(&self, direct: &Direct, shadows: &Shadows, blocked: &[bool]) -> Vec3 {
         let range = direct.first..direct.first + direct.count;
+        // The gains of the point's shadow rays that nothing blocks, in the order cast.
+        let open = || {
+            shadows.gains[range.clone()]
+                .iter()
+                .zip(&blocked[range.clone()])
+                .filter_map(|(gain, blocked)| (!blocked).then_some(gain))
+        };
         let mut e = Vec3::ZERO;
         if let Some(sun) = &self.lights.sun {
             let mut sum = 0.0;
-            for (s, _) in shadows[range.clone()]
-                .iter()
-                .zip(&blocked[range.clone()])
-                .filter(|(_, b)| !**b)
-            {
-                if let Gain::Sun(cos) = s.gain {
+            for gain in open() {
+                if let Gain::Sun(cos) = gain {
                     sum += cos;
                 }
             }
             e += sun.illuminance * (sum / direct.sun_samples as f32);
         }
-        for (s, _) in shadows[range.clone()]
-            .iter()
-            .zip(&blocked[range])
-            .filter(|(_, b)| !**b)
-        {
-            if let Gain::Lamp(gain) = s.gain {
-                e += gain;
+        for gain in open() {
+            if let Gain::Lamp(gain) = gain {
+                e += *gain;
             }
         }
         e
