@@ -17,12 +17,12 @@
 use bevy::camera::primitives::MeshAabb;
 use bevy::prelude::AssetApp;
 use criterion::{Criterion, criterion_group, criterion_main};
-use cupola_core::generate::rng::Rng;
-use cupola_core::geometry::bvh::{Bvh, Ray, Segment};
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::generate::Rng;
+use cupola_core::geometry::Mesh;
+use cupola_core::geometry::{Bvh, Ray, Segment};
 use cupola_core::io::gltf::Primitive;
-use cupola_core::lighting::bake::{Lights, SunLight, Surface};
-use cupola_core::lighting::sky::{Sky, SkyModel};
+use cupola_core::lighting::{Lights, SunLight, Surface};
+use cupola_core::lighting::{Sky, SkyModel};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -244,14 +244,14 @@ fn bench_segmentation(c: &mut Criterion) {
     let mut group = c.benchmark_group("segmentation");
     group.sample_size(10);
     let spec = DomeSpec::default();
-    let options = cupola_core::dome::zones::SegmentOptions::default();
+    let options = cupola_core::dome::SegmentOptions::default();
     for (columns, rows) in [(1000, 250), (2000, 500), (4000, 1000)] {
         let m = shell_with(&spec, Variant::Quads, columns, rows);
         let progress = cupola_core::progress::Progress::default();
         group.bench_function(format!("demo dome {} vertices", m.positions.len()), |b| {
             b.iter(|| {
                 black_box(
-                    cupola_core::dome::zones::segment_dome(&m, &options, &progress)
+                    cupola_core::dome::segment_dome(&m, &options, &progress)
                         .expect("the demo dome segments"),
                 )
             })
@@ -265,7 +265,7 @@ fn bench_segmentation(c: &mut Criterion) {
 /// development alone at 1 M.
 fn bench_development(c: &mut Criterion) {
     use cupola_core::dome::development::{DevelopOptions, develop};
-    use cupola_core::dome::zones::{SegmentOptions, segment_dome};
+    use cupola_core::dome::{SegmentOptions, segment_dome};
     use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
     let mut group = c.benchmark_group("development");
     group.sample_size(10);
@@ -298,12 +298,12 @@ fn bench_development(c: &mut Criterion) {
 /// subdivision, of a dense survey (a 100 × 100 grid of points on one wall), and the hall's
 /// distance to its ground truth as `cupola reconstruct --truth` measures it.
 fn bench_reconstruction(c: &mut Criterion) {
-    use cupola_core::survey::points::SurveyPoint;
+    use cupola_core::survey::SurveyPoint;
     use cupola_core::survey::reconstruct::{ReconstructOptions, reconstruct};
     let mut group = c.benchmark_group("reconstruction");
     group.sample_size(20);
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let survey = cupola_core::survey::points::read_csv(&root.join("assets/neoria/survey.csv"))
+    let survey = cupola_core::survey::read_csv(&root.join("assets/neoria/survey.csv"))
         .expect("the bundled survey");
     let georef = cupola_core::generate::neoria_georef();
     let progress = cupola_core::progress::Progress::default();
@@ -344,11 +344,7 @@ fn bench_reconstruction(c: &mut Criterion) {
             .expect("the truth");
     let model: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
     group.bench_function("hall against its truth, every 10 cm", |b| {
-        b.iter(|| {
-            black_box(cupola_core::geometry::deviation::deviation(
-                &model, &bvh, 0.1, 1.0,
-            ))
-        })
+        b.iter(|| black_box(cupola_core::geometry::deviation(&model, &bvh, 0.1, 1.0)))
     });
     group.finish();
 }
@@ -678,12 +674,12 @@ fn bench_lighting(c: &mut Criterion) {
     });
     group.finish();
     let scene =
-        cupola_core::io::scene::load(&root.join("scenes/neoria.ron")).expect("the bundled scene");
+        cupola_core::scene::load(&root.join("scenes/neoria.ron")).expect("the bundled scene");
     let lighting = scene.lighting.clone().expect("the hall has presets");
     let noon = lighting.preset("noon").expect("a noon preset");
-    let options = cupola_core::lighting::bake::BakeOptions::draft();
+    let options = cupola_core::lighting::BakeOptions::draft();
     let progress = cupola_core::progress::Progress::default();
-    let rays = cupola_core::lighting::scene_bake::bake_scene(&scene, noon, &options, &progress)
+    let rays = cupola_core::lighting::bake_scene(&scene, noon, &options, &progress)
         .expect("the bake")
         .iter()
         .map(|m| m.stats.rays)
@@ -694,7 +690,7 @@ fn bench_lighting(c: &mut Criterion) {
     group.bench_function("arsenal at noon, draft, all cores (rays)", |b| {
         b.iter(|| {
             black_box(
-                cupola_core::lighting::scene_bake::bake_scene(&scene, noon, &options, &progress)
+                cupola_core::lighting::bake_scene(&scene, noon, &options, &progress)
                     .expect("the bake"),
             )
         })
@@ -704,12 +700,12 @@ fn bench_lighting(c: &mut Criterion) {
     // through its open base. Its tree outgrows the caches, so the rays go as streams.
     let oval = lit_oval_dome(1000);
     let oval_bvh = Bvh::build(&[&oval]);
-    let map = cupola_core::lighting::texels::rasterize(&[&oval], 512, 512);
+    let map = cupola_core::lighting::rasterize(&[&oval], 512, 512);
     let lights = Lights {
         sun: Some(SunLight {
             to_sun: Vec3::new(0.3, 0.7, 0.2).normalize(),
             illuminance: Vec3::splat(100_000.0),
-            angular_radius: cupola_core::lighting::sun::ANGULAR_RADIUS,
+            angular_radius: cupola_core::lighting::SUN_ANGULAR_RADIUS,
         }),
         sky: Some(Sky {
             model: SkyModel::CieClear,
@@ -719,7 +715,7 @@ fn bench_lighting(c: &mut Criterion) {
     };
     let surfaces = [Surface::of(Vec3::splat(0.6))];
     let bake_dome = || {
-        cupola_core::lighting::bake::bake(&oval_bvh, &surfaces, &map, &lights, &options, &progress)
+        cupola_core::lighting::bake(&oval_bvh, &surfaces, &map, &lights, &options, &progress)
             .expect("the bake")
     };
     group.throughput(criterion::Throughput::Elements(bake_dome().1.rays));
@@ -787,7 +783,7 @@ fn placed(prims: &[Primitive]) -> Mesh {
 
 /// The shares of an atlas of `width × height` that a model's charts (`corners`: one UV1 per
 /// entry of the index list) take: their area, and the texels the baker lights (those a chart
-/// touches, as [`cupola_core::lighting::texels::rasterize`] finds them).
+/// touches, as [`cupola_core::lighting::rasterize`] finds them).
 fn atlas_shares(mesh: &Mesh, corners: &[glam::Vec2], width: u32, height: u32) -> (f64, f64) {
     let size = glam::Vec2::new(width as f32, height as f32);
     let area: f64 = corners
@@ -797,9 +793,9 @@ fn atlas_shares(mesh: &Mesh, corners: &[glam::Vec2], width: u32, height: u32) ->
             ((b - a).perp_dot(c - a).abs() / 2.0) as f64
         })
         .sum();
-    let charted = cupola_core::lighting::unwrap::with_corner_uv1(mesh, corners)
-        .expect("one coordinate a corner");
-    let lit = cupola_core::lighting::texels::rasterize(&[&charted], width, height).utilisation();
+    let charted =
+        cupola_core::lighting::with_corner_uv1(mesh, corners).expect("one coordinate a corner");
+    let lit = cupola_core::lighting::rasterize(&[&charted], width, height).utilisation();
     (area / (width as f64 * height as f64), lit as f64)
 }
 
@@ -810,7 +806,7 @@ fn atlas_shares(mesh: &Mesh, corners: &[glam::Vec2], width: u32, height: u32) ->
 /// xatlas's own utilisation is printed too: it counts its own way, and reads higher than
 /// either count here.
 fn xatlas_anchor(python: &std::ffi::OsStr, root: &std::path::Path) {
-    use cupola_core::lighting::unwrap::{MAX_CHART_TEXELS, PADDING_TEXELS, unwrap};
+    use cupola_core::lighting::{MAX_CHART_TEXELS, PADDING_TEXELS, unwrap};
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/xatlas_anchor.py");
     println!(
         "xatlas anchor: the same meshes, density, padding ({PADDING_TEXELS} texels) and largest \
@@ -896,7 +892,7 @@ fn bench_unwrap(c: &mut Criterion) {
         group.bench_function(format!("{name}, {tpm} texels a metre, all cores"), |b| {
             b.iter(|| {
                 black_box(
-                    cupola_core::lighting::unwrap::unwrap(
+                    cupola_core::lighting::unwrap(
                         &prims,
                         1.0,
                         tpm,

@@ -124,23 +124,23 @@ fn capture_when_ready(
         let shown = overlay.as_ref().is_some_and(|o| o.needs_segmentation());
         if shown || development.is_some() {
             runs.push(run_done(
-                &dome.status,
-                dome.is_running() || dome.result.is_none(),
+                &dome.run.status,
+                dome.run.is_running() || dome.result.is_none(),
                 "segment the dome",
             ));
         }
     }
     if let Some((developments, _)) = &development {
         runs.push(run_done(
-            &developments.status,
-            developments.is_running() || developments.result.is_none(),
+            &developments.run.status,
+            developments.run.is_running() || developments.result.is_none(),
             "develop the dome",
         ));
     }
     if let Some((r, _)) = &reconstruction {
         runs.push(run_done(
-            &r.status,
-            r.is_running() || !r.shown,
+            &r.run.status,
+            r.run.is_running() || !r.shown,
             "reconstruct the survey",
         ));
     }
@@ -214,9 +214,9 @@ fn switch_lighting_for_next_shot(
 
 /// Whether a background run the shot waits for is done: what to say when it failed, else
 /// whether it has finished with a result (`pending` while it runs or has none yet).
-fn run_done(status: &crate::dome::DomeStatus, pending: bool, what: &str) -> Result<bool, String> {
+fn run_done(status: &crate::tasks::RunStatus, pending: bool, what: &str) -> Result<bool, String> {
     match status {
-        crate::dome::DomeStatus::Failed(e) => Err(format!("cannot {what}: {e}")),
+        crate::tasks::RunStatus::Failed(e) => Err(format!("cannot {what}: {e}")),
         _ => Ok(!pending),
     }
 }
@@ -227,11 +227,6 @@ fn save_png(image: &Image, path: &std::path::Path) -> Result<(), String> {
         .try_into_dynamic()
         .map_err(|e| format!("cannot convert the screenshot: {e}"))?
         .to_rgb8();
-    let img = cupola_core::generate::texture::Rgb8 {
-        width: rgb.width(),
-        height: rgb.height(),
-        data: rgb.into_raw(),
-    };
-    cupola_core::io::atomic::write_atomic(path, &img.to_png())
+    cupola_core::io::write_atomic(path, &cupola_core::raster::encode_rgb(&rgb))
         .map_err(|e| format!("cannot write the screenshot: {e}"))
 }

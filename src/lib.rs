@@ -3,11 +3,14 @@
 //!
 //! - [`scene::ScenePlugin`]: loads a scene's models, sun and collision world.
 //! - [`navigation::NavigationPlugin`]: orbit, walk and fly; viewpoints.
-//! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements, session.
+//! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements.
+//! - [`session::SessionPlugin`]: each scene's measurements and hotspot states kept between
+//!   runs, and where exports go.
 //! - [`picking::BvhPickingPlugin`]: bevy_picking's pointer events from Cupola's BVH.
-//! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green.
+//! - [`survey::SurveyPlugin`]: the scene's survey points, drawn in green, and the density view
+//!   ([`survey::window`] is the Survey window).
 //! - [`reconstruction::ReconstructionPlugin`]: a survey CSV rebuilt into the model in the
-//!   background and swapped in ([`reconstruction::window`] is the Survey window).
+//!   background and swapped in.
 //! - [`dome::DomePlugin`]: curvature and zones of a dome in the background, false-colour
 //!   overlays, contours and zone boundaries ([`dome::window`] is its window).
 //! - [`dome::development::DevelopmentPlugin`]: the dome's development (AMOP) in the
@@ -15,7 +18,8 @@
 //! - [`hotspots::HotspotPlugin`]: today's fabric and the proposed restorations at each
 //!   hotspot, shown in turn ([`hotspots::window`]: the Hotspots window and the markers).
 //! - [`look::LookPlugin`]: the one owner of a surface's look; features ask it for overrides.
-//! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop.
+//! - [`ui::UiPlugin`]: panels, help, Open dialog, drag and drop; [`ui::widgets`], what every
+//!   feature window shares.
 //! - [`capture::CapturePlugin`]: screenshots once the scene is ready (render tests, `render`).
 //! - [`textures::TextureMipsPlugin`]: mipmaps for textures loaded without them.
 //! - [`tasks::Job`]: background work with progress, cancel and a contained panic.
@@ -36,6 +40,7 @@ pub mod picking;
 pub mod placement;
 pub mod reconstruction;
 pub mod scene;
+pub mod session;
 pub mod survey;
 pub mod tasks;
 pub mod textures;

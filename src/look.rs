@@ -1,7 +1,7 @@
 //! The look plugin: the one owner of how a surface looks.
 //!
-//! Several features recolour surfaces: the dome's false-colour overlays, the survey density
-//! view, and next hotspot highlights, deviation maps and lightmaps. None of them touches a
+//! Several features recolour surfaces: lightmaps, hotspot highlights, the survey density
+//! view, deviation maps and the dome's false-colour overlays. None of them touches a
 //! mesh entity's `Mesh3d` or material, nor another feature's components: each asks this
 //! plugin with a [`LookRequest`], naming itself as the [`LookLayer`] asking. The plugin keeps
 //! every surface's original mesh and material in [`Look`] the first time anyone asks, and

@@ -3,121 +3,20 @@
 
 use clap::Parser;
 use cupola::cli::progress_bar::Bar;
-use cupola::cli::{Cli, Command, default_scene_path};
+use cupola::cli::{
+    Cli, Command, DevelopArgs, LightArgs, RenderArgs, SegmentArgs, ViewArgs, default_scene_path,
+};
 use cupola::{RenderOverlays, ViewOptions, render_to_png, run_walkthrough};
-use cupola_core::io::scene::scene_for_path;
+use cupola_core::scene::scene_for_path;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
+    let result = match Cli::parse().command {
         None => view(None, ViewOptions::default(), None, None),
-        Some(Command::View {
-            path,
-            screenshot,
-            size,
-            dome,
-            directions,
-            develop,
-            reconstruct,
-            tour,
-            hotspot,
-            state,
-            compare,
-            side_by_side,
-            lighting,
-            light: cupola::cli::LightArgs { realtime, exposure },
-        }) => view(
-            path,
-            ViewOptions {
-                screenshot,
-                size,
-                dome: dome.map(Into::into),
-                directions,
-                develop,
-                reconstruct,
-                tour,
-                hotspot: None,
-                lighting: None,
-                exposure,
-            },
-            lighting.map(|name| (name, !realtime)),
-            hotspot.map(|id| StartAt {
-                id,
-                state,
-                compare,
-                side_by_side,
-            }),
-        ),
-        Some(Command::Generate { root }) => {
-            let bar = Bar::new("generate", cupola_core::generate::STEPS);
-            let written = cupola_core::generate::write_all(&root, &mut |i, what| bar.step(i, what));
-            bar.finish();
-            written
-                .map(|files| {
-                    for f in files {
-                        println!("wrote {}", f.display());
-                    }
-                })
-                .map_err(|e| e.to_string())
-        }
-        Some(Command::Segment {
-            model,
-            scale,
-            tolerance_mm,
-            band,
-            node,
-            output,
-        }) => {
-            let options = cupola_core::dome::zones::SegmentOptions {
-                scale,
-                graphic_tolerance_mm: tolerance_mm,
-                band_m: band,
-                ..Default::default()
-            };
-            cupola::cli::segment(&model, node.as_deref(), &options, &output).map(|_| ())
-        }
-        Some(Command::Develop {
-            model,
-            scale,
-            dpi,
-            tolerance_mm,
-            band,
-            method,
-            cap_above,
-            cap_projection,
-            fresco,
-            node,
-            no_zone_sheets,
-            output,
-        }) => {
-            use cupola_core::dome::development::{CapOptions, DevelopOptions};
-            cupola::cli::develop::run(&cupola::cli::develop::Request {
-                model: &model,
-                node: node.as_deref(),
-                fresco: fresco.as_deref(),
-                segment: cupola_core::dome::zones::SegmentOptions {
-                    scale,
-                    graphic_tolerance_mm: tolerance_mm,
-                    band_m: band,
-                    ..Default::default()
-                },
-                develop: DevelopOptions {
-                    band_m: None,
-                    method: method.into(),
-                    cap: cap_above.map(|above_m| CapOptions {
-                        above_m,
-                        projection: cap_projection.into(),
-                    }),
-                },
-                print: cupola_core::dome::development::sheets::Print { scale, dpi },
-                outputs: cupola_core::dome::development::files::Outputs {
-                    zone_sheets: !no_zone_sheets,
-                    collage: true,
-                },
-                output: &output,
-            })
-        }
+        Some(Command::View(args)) => view_command(args),
+        Some(Command::Generate { root }) => generate(&root),
+        Some(Command::Segment(args)) => segment(args),
+        Some(Command::Develop(args)) => develop(args),
         Some(Command::Reconstruct {
             survey,
             output,
@@ -156,63 +55,7 @@ fn main() -> ExitCode {
         Some(Command::Hotspots { scene }) => {
             scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
         }
-        Some(Command::Render {
-            scene,
-            viewpoint,
-            size,
-            output,
-            survey_points,
-            density,
-            dome,
-            directions,
-            reconstruct,
-            hotspot,
-            state,
-            lighting,
-            light: cupola::cli::LightArgs { realtime, exposure },
-        }) => {
-            let start = std::time::Instant::now();
-            let mut overlays = RenderOverlays {
-                survey_points,
-                density,
-                dome: dome.map(Into::into),
-                directions,
-                reconstruct,
-                exposure,
-                ..Default::default()
-            };
-            scene_with_warnings(&scene)
-                .and_then(|mut s| {
-                    if let Some(names) = &lighting {
-                        overlays.lighting =
-                            cupola::cli::lighting_shots(&s, names, &output, !realtime)?;
-                    }
-                    let viewpoint = match &hotspot {
-                        Some(id) => {
-                            let name = cupola::cli::hotspot_view(&mut s, id, &state)?;
-                            overlays.hotspot_states.insert(id.clone(), state.clone());
-                            Some(name)
-                        }
-                        None => viewpoint,
-                    };
-                    // Under several presets, each shot has its own file, the first included.
-                    let files: Vec<std::path::PathBuf> = match overlays.lighting.len() {
-                        0 => vec![output.clone()],
-                        _ => overlays.lighting.iter().map(|(p, _)| p.clone()).collect(),
-                    };
-                    render_to_png(s, viewpoint, size, files[0].clone(), overlays)?;
-                    Ok(files)
-                })
-                .map(|files| {
-                    for f in files {
-                        println!(
-                            "wrote {} in {:.1} s",
-                            f.display(),
-                            start.elapsed().as_secs_f32()
-                        );
-                    }
-                })
-        }
+        Some(Command::Render(args)) => render(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -221,6 +64,136 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `cupola view`: the walkthrough, started as the arguments ask.
+fn view_command(args: ViewArgs) -> Result<(), String> {
+    let ViewArgs {
+        path,
+        screenshot,
+        size,
+        dome,
+        directions,
+        develop,
+        reconstruct,
+        tour,
+        hotspot,
+        state,
+        compare,
+        side_by_side,
+        lighting,
+        light: LightArgs { realtime, exposure },
+    } = args;
+    view(
+        path,
+        ViewOptions {
+            screenshot,
+            size,
+            dome: dome.map(Into::into),
+            directions,
+            develop,
+            reconstruct,
+            tour,
+            hotspot: None,
+            lighting: None,
+            exposure,
+        },
+        lighting.map(|name| (name, !realtime)),
+        hotspot.map(|id| StartAt {
+            id,
+            state,
+            compare,
+            side_by_side,
+        }),
+    )
+}
+
+/// `cupola generate`: the bundled demos rebuilt under `root`.
+fn generate(root: &std::path::Path) -> Result<(), String> {
+    let bar = Bar::new("generate", cupola_core::generate::STEPS);
+    let written = cupola_core::generate::write_all(root, &mut |i, what| bar.step(i, what));
+    bar.finish();
+    for f in written.map_err(|e| e.to_string())? {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// `cupola segment`: a dome's zones and their report.
+fn segment(args: SegmentArgs) -> Result<(), String> {
+    let options = args.zones.segment_options();
+    cupola::cli::segment(&args.model, args.node.as_deref(), &options, &args.output).map(|_| ())
+}
+
+/// `cupola develop`: a dome's development, printed at its scale.
+fn develop(args: DevelopArgs) -> Result<(), String> {
+    use cupola_core::dome::development::{CapOptions, DevelopOptions};
+    cupola::cli::develop::run(&cupola::cli::develop::Request {
+        model: &args.model,
+        node: args.node.as_deref(),
+        fresco: args.fresco.as_deref(),
+        segment: args.zones.segment_options(),
+        develop: DevelopOptions {
+            band_m: None,
+            method: args.method.into(),
+            cap: args.cap_above.map(|above_m| CapOptions {
+                above_m,
+                projection: args.cap_projection.into(),
+            }),
+        },
+        print: cupola_core::dome::development::Print {
+            scale: args.zones.scale,
+            dpi: args.dpi,
+        },
+        outputs: cupola_core::dome::development::Outputs {
+            zone_sheets: !args.no_zone_sheets,
+            collage: true,
+        },
+        output: &args.output,
+    })
+}
+
+/// `cupola render`: one frame (or one a preset) offscreen, its files and time printed.
+fn render(args: RenderArgs) -> Result<(), String> {
+    let start = std::time::Instant::now();
+    let mut overlays = RenderOverlays {
+        survey_points: args.survey_points,
+        density: args.density,
+        dome: args.dome.map(Into::into),
+        directions: args.directions,
+        reconstruct: args.reconstruct,
+        exposure: args.light.exposure,
+        ..Default::default()
+    };
+    let mut scene = scene_with_warnings(&args.scene)?;
+    if let Some(names) = &args.lighting {
+        overlays.lighting =
+            cupola::cli::lighting_shots(&scene, names, &args.output, !args.light.realtime)?;
+    }
+    let viewpoint = match &args.hotspot {
+        Some(id) => {
+            let name = cupola::cli::hotspot_view(&mut scene, id, &args.state)?;
+            overlays
+                .hotspot_states
+                .insert(id.clone(), args.state.clone());
+            Some(name)
+        }
+        None => args.viewpoint,
+    };
+    // Under several presets, each shot has its own file, the first included.
+    let files: Vec<std::path::PathBuf> = match overlays.lighting.len() {
+        0 => vec![args.output.clone()],
+        _ => overlays.lighting.iter().map(|(p, _)| p.clone()).collect(),
+    };
+    render_to_png(scene, viewpoint, args.size, files[0].clone(), overlays)?;
+    for f in files {
+        println!(
+            "wrote {} in {:.1} s",
+            f.display(),
+            start.elapsed().as_secs_f32()
+        );
+    }
+    Ok(())
 }
 
 /// `view --hotspot ID --state S [--compare T [--side-by-side]]`, before the scene is read.
@@ -284,7 +257,7 @@ fn view(
 }
 
 /// The scene or model at `path`, its warnings printed on stderr.
-fn scene_with_warnings(path: &std::path::Path) -> Result<cupola_core::io::scene::SceneDef, String> {
+fn scene_with_warnings(path: &std::path::Path) -> Result<cupola_core::scene::SceneDef, String> {
     let scene = scene_for_path(path)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");

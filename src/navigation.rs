@@ -3,7 +3,7 @@
 //! - **Orbit** inspects around a target: drag to turn, right- or middle-drag to pan, wheel to
 //!   zoom.
 //! - **Walk** is a visitor of eye height 1.7 m under gravity, who climbs steps up to 0.3 m
-//!   and cannot pass through walls ([`cupola_core::visit::walk`] over the scene's [`CollisionWorld`]).
+//!   and cannot pass through walls ([`cupola_core::visit::step`] over the scene's [`CollisionWorld`]).
 //! - **Fly** moves freely, through walls, for overviews.
 //!
 //! Input is read into [`NavInput`] first (keyboard and mouse, unless the pointer is over the
@@ -13,7 +13,7 @@
 use crate::scene::{CollisionWorld, CurrentScene, SceneStatus, SceneSystems};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
-use cupola_core::visit::walk::{self, WalkParams, Walker};
+use cupola_core::visit::{self, WalkParams, Walker};
 
 pub struct NavigationPlugin;
 
@@ -342,7 +342,7 @@ pub fn set_mode(
     }
     match mode {
         NavMode::Orbit => {
-            let ray = cupola_core::geometry::bvh::Ray::new(cam.eye, cam.forward());
+            let ray = cupola_core::geometry::Ray::new(cam.eye, cam.forward());
             let d = world
                 .and_then(|w| w.bvh.cast(&ray, 0.0, 500.0))
                 .map_or(cam.distance, |h| h.t);
@@ -352,7 +352,7 @@ pub fn set_mode(
         }
         NavMode::Walk => {
             let p = settings.walk;
-            let down = cupola_core::geometry::bvh::Ray::new(cam.eye, Vec3::NEG_Y);
+            let down = cupola_core::geometry::Ray::new(cam.eye, Vec3::NEG_Y);
             let feet = match world.and_then(|w| w.bvh.cast(&down, 0.0, 1000.0)) {
                 Some(hit) => down.at(hit.t),
                 None => cam.eye - Vec3::Y * p.eye_height,
@@ -532,7 +532,7 @@ fn navigate(
                         .clamp_length_max(1.0)
                         * speed
                         * dt;
-                    let next = walk::step(&world.bvh, &p, walker, wish, dt);
+                    let next = visit::step(&world.bvh, &p, walker, wish, dt);
                     cam.walker = Some(next);
                     cam.eye = next.eye(&p);
                 }

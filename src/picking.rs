@@ -26,7 +26,7 @@ use bevy::picking::backend::{HitData, PointerHits};
 use bevy::picking::events::{Drag, Pointer, Press};
 use bevy::picking::pointer::{PointerId, PointerLocation};
 use bevy::prelude::*;
-use cupola_core::visit::camera::CameraView;
+use cupola_core::visit::CameraView;
 
 /// How far, in pixels, a pointer may move between press and release for a click.
 pub const CLICK_SLOP_PX: f32 = 4.0;

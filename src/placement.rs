@@ -11,7 +11,7 @@
 //! a fixed share of the monitor; a size asked for on the command line (`--size`) is taken as
 //! it is and neither fitted nor saved.
 
-use crate::measure::SessionDir;
+use crate::session::SessionDir;
 use bevy::prelude::*;
 use bevy::window::{
     Monitor, PrimaryMonitor, PrimaryWindow, WindowMoved, WindowPosition, WindowResized,
@@ -143,7 +143,7 @@ fn remember_window(
     };
     if let Ok(text) = ron::to_string(&state) {
         // A failed save only loses the window's place; the next change tries again.
-        let _ = cupola_core::io::atomic::write_atomic(&state_path(&dir.0), text.as_bytes());
+        let _ = cupola_core::io::write_atomic(&state_path(&dir.0), text.as_bytes());
     }
     placement.pending = None;
     placement.last_save = Some(std::time::Instant::now());

@@ -14,9 +14,9 @@ use bevy::light::CascadeShadowConfigBuilder;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy::world_serialization::WorldInstanceReady;
-use cupola_core::geometry::bvh::Bvh;
-use cupola_core::geometry::mesh::Mesh as CoreMesh;
-use cupola_core::io::scene::SceneDef;
+use cupola_core::geometry::Bvh;
+use cupola_core::geometry::Mesh as CoreMesh;
+use cupola_core::scene::SceneDef;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -97,7 +97,7 @@ impl CollisionWorld {
     }
 
     /// The entity a hit belongs to.
-    pub fn entity(&self, hit: &cupola_core::geometry::bvh::Hit) -> Option<Entity> {
+    pub fn entity(&self, hit: &cupola_core::geometry::Hit) -> Option<Entity> {
         self.entities.get(hit.mesh as usize).copied()
     }
 }
@@ -129,7 +129,7 @@ fn open_requested_scene(
     mut status: ResMut<SceneStatus>,
 ) {
     for OpenScene(path) in requests.read() {
-        match cupola_core::io::scene::scene_for_path(path) {
+        match cupola_core::scene::scene_for_path(path) {
             Ok(scene) => commands.insert_resource(CurrentScene(scene)),
             Err(e) => *status = SceneStatus::Failed(e),
         }
@@ -357,7 +357,7 @@ pub fn core_mesh(mesh: &Mesh) -> Option<CoreMesh> {
 
 /// A core mesh as a Bevy mesh ([`core_mesh`] the other way), kept in main memory too (the
 /// collision world reads it).
-pub fn bevy_mesh(m: &cupola_core::geometry::mesh::Mesh) -> Mesh {
+pub fn bevy_mesh(m: &cupola_core::geometry::Mesh) -> Mesh {
     let mut mesh = Mesh::new(
         bevy::mesh::PrimitiveTopology::TriangleList,
         bevy::asset::RenderAssetUsages::default(),

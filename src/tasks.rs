@@ -4,9 +4,14 @@
 //! [`Job::spawn`] takes plain synchronous work (the core's functions are); [`Job::poll`]
 //! gives its outcome once it is done. Work that panics does not take the app down: its
 //! outcome is [`JobPanicked`] with the panic's message, which the feature reports in its
-//! window as a failed run. The scene's collision world and the dome's segmentation and
-//! development run as jobs; exports, which nobody waits on, run through
-//! [`export_in_background`], which contains a panic the same way.
+//! window as a failed run. The scene's collision world is a bare job.
+//!
+//! A feature's run that the user starts and cancels is a [`Run`]: the job in flight and the
+//! [`RunStatus`] of the last one, with one lifecycle for every feature (the dome's
+//! segmentation and development, the survey's reconstruction, a proposal's deviation map,
+//! the bake): a new start cancels the run in flight, Cancel ends it at once (the work stops
+//! at its next check of the flag), and a finished run gives its result once. Exports, which
+//! nobody waits on, run through [`export_in_background`], which contains a panic the same way.
 
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use cupola_core::progress::Progress;
@@ -90,5 +95,94 @@ impl<T: Send + 'static> Job<T> {
         let outcome = check_ready(&mut slot.as_mut()?.task)?;
         *slot = None;
         Some(outcome)
+    }
+}
+
+/// A feature's background run: the job in flight, if any, and how the last one stands.
+pub struct Run<T, E = String> {
+    pub status: RunStatus,
+    job: Option<Job<Result<T, E>>>,
+}
+
+impl<T, E> Default for Run<T, E> {
+    fn default() -> Self {
+        Run {
+            status: RunStatus::Idle,
+            job: None,
+        }
+    }
+}
+
+impl<T: Send + 'static, E: std::fmt::Display + Send + 'static> Run<T, E> {
+    /// Starts `work`, reporting through `progress`; a run in flight is cancelled first.
+    pub fn start(
+        &mut self,
+        progress: Progress,
+        work: impl FnOnce() -> Result<T, E> + Send + 'static,
+    ) {
+        self.stop();
+        self.job = Some(Job::spawn(progress, work));
+        self.status = RunStatus::Running;
+    }
+
+    /// A run that cannot start, and why; a run in flight is cancelled.
+    pub fn fail(&mut self, why: impl Into<String>) {
+        self.stop();
+        self.status = RunStatus::Failed(why.into());
+    }
+
+    /// Cancels the run in flight, if any: it ends now as cancelled, and nothing of it is kept.
+    pub fn cancel(&mut self) {
+        if self.stop() {
+            self.status = RunStatus::Cancelled;
+        }
+    }
+
+    /// Cancels the run in flight, if any, and forgets how the last one ended (another scene).
+    pub fn reset(&mut self) {
+        self.stop();
+        self.status = RunStatus::Idle;
+    }
+
+    /// Signals the job in flight to stop and lets it go; whether there was one.
+    fn stop(&mut self) -> bool {
+        let job = self.job.take();
+        if let Some(job) = &job {
+            job.progress.cancel();
+        }
+        job.is_some()
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// The fraction done of the run in flight.
+    pub fn progress(&self) -> Option<f32> {
+        self.job.as_ref().map(|j| j.progress.fraction())
+    }
+
+    /// The result of the run once it has finished, given once; the status says how it ended
+    /// (work that returned an error after its progress was cancelled counts as cancelled).
+    pub fn finish(&mut self) -> Option<T> {
+        let cancelled = self.job.as_ref()?.progress.clone();
+        match Job::poll(&mut self.job)? {
+            Ok(Ok(result)) => {
+                self.status = RunStatus::Done;
+                Some(result)
+            }
+            Ok(Err(_)) if cancelled.is_cancelled() => {
+                self.status = RunStatus::Cancelled;
+                None
+            }
+            Ok(Err(e)) => {
+                self.status = RunStatus::Failed(e.to_string());
+                None
+            }
+            Err(panicked) => {
+                self.status = RunStatus::Failed(panicked.to_string());
+                None
+            }
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! Texture mipmaps: every loaded 2D RGBA8 image that came with a single level (PNG and JPEG
 //! textures of glTF models, ours and users') gets its full mip chain from
-//! [`cupola_core::raster::mips::mip_chain_rgba8`], so distant masonry does not shimmer, and linear
+//! [`cupola_core::raster::mip_chain_rgba8`], so distant masonry does not shimmer, and linear
 //! samplers get 16× anisotropic filtering so walls seen at grazing angles stay sharp.
 //! Render targets and compressed or already mipmapped textures are left as they are.
 
@@ -46,7 +46,7 @@ fn add_mipmaps(mut events: MessageReader<AssetEvent<Image>>, mut images: ResMut<
         if data.len() != (w * h * 4) as usize {
             continue;
         }
-        let (chain, levels) = cupola_core::raster::mips::mip_chain_rgba8(w, h, data, srgb);
+        let (chain, levels) = cupola_core::raster::mip_chain_rgba8(w, h, data, srgb);
         let mut sampler = match &image.sampler {
             ImageSampler::Descriptor(d) => d.clone(),
             ImageSampler::Default => ImageSamplerDescriptor::linear(),

@@ -4,7 +4,7 @@
 
 use crate::navigation::{NavCamera, NavMode};
 use crate::{
-    capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, survey,
+    capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, session, survey,
     textures, ui,
 };
 use bevy::app::ScheduleRunnerPlugin;
@@ -15,7 +15,7 @@ use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use bevy::window::{ExitCondition, WindowResolution};
 use bevy::winit::WinitPlugin;
 use bevy_egui::PrimaryEguiContext;
-use cupola_core::io::scene::SceneDef;
+use cupola_core::scene::SceneDef;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -209,20 +209,22 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         navigation::NavigationPlugin,
         survey::SurveyPlugin,
         measure::MeasurePlugin,
+        session::SessionPlugin,
         dome::DomePlugin,
         dome::development::DevelopmentPlugin,
         reconstruction::ReconstructionPlugin,
         hotspots::HotspotPlugin,
+        lighting::LightingPlugin,
         textures::TextureMipsPlugin,
+    ))
+    // The windows, over the 3D view.
+    .add_plugins((
         ui::UiPlugin,
         measure::window::MeasureWindowPlugin,
+        survey::window::SurveyWindowPlugin,
+        hotspots::window::HotspotWindowPlugin,
         dome::window::DomeWindowPlugin,
         dome::development_window::DevelopmentWindowPlugin,
-        reconstruction::window::SurveyWindowPlugin,
-        hotspots::window::HotspotWindowPlugin,
-    ))
-    .add_plugins((
-        lighting::LightingPlugin,
         lighting::window::LightingWindowPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
@@ -353,7 +355,7 @@ pub fn render_to_png(
         hotspots::HotspotPlugin,
         lighting::LightingPlugin,
     ))
-    .insert_resource(measure::session::SessionHotspotStates(
+    .insert_resource(session::SessionHotspotStates(
         overlays.hotspot_states.clone(),
     ))
     .insert_resource(overlay)

@@ -4,11 +4,11 @@
 //! runs the same core function.
 
 use super::progress_bar::run_with_bar;
-use cupola_core::io::scene::SceneDef;
-use cupola_core::lighting::bake::BakeOptions;
-use cupola_core::lighting::files::write_lightmap;
-use cupola_core::lighting::scene_bake::{bake_scene_as, lit_proposals};
+use cupola_core::lighting::BakeOptions;
+use cupola_core::lighting::write_lightmap;
+use cupola_core::lighting::{bake_scene_as, lit_proposals};
 use cupola_core::progress::Progress;
+use cupola_core::scene::SceneDef;
 
 /// The quality of a bake.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -93,7 +93,7 @@ pub fn run(
             );
         }
     }
-    let threads = cupola_core::lighting::bake::threads();
+    let threads = cupola_core::lighting::bake_threads();
     println!(
         "baked in {total:.1} s on {threads} thread{} ({} samples a texel, {} bounces)",
         if threads == 1 { "" } else { "s" },

@@ -4,10 +4,8 @@
 
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;
-use cupola_core::dome::development::files::{Outputs, write_all};
-use cupola_core::dome::development::sheets::Print;
-use cupola_core::dome::development::{DevelopOptions, develop};
-use cupola_core::dome::zones::{SegmentOptions, segment_dome};
+use cupola_core::dome::development::{DevelopOptions, Outputs, Print, develop, write_development};
+use cupola_core::dome::{SegmentOptions, segment_dome};
 use cupola_core::progress::Progress;
 use std::path::Path;
 
@@ -68,7 +66,7 @@ pub fn run(r: &Request) -> Result<(), String> {
         })?;
     let dev = dev.map_err(|e| format!("{}: {e}", r.model.display()))?;
     let bar = super::progress_bar::Bar::new("write", r.outputs.count(&dev));
-    let written = write_all(
+    let written = write_development(
         &dev,
         &mesh,
         &fresco,

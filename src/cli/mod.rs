@@ -33,53 +33,37 @@ pub struct LightArgs {
     pub exposure: f32,
 }
 
+/// How a dome is cut into zones at a drawing scale: what `segment` and `develop` share.
+#[derive(clap::Args, Debug, Clone, Copy, PartialEq)]
+pub struct ZoneArgs {
+    /// Drawing scale denominator N (1:N).
+    #[arg(long, default_value_t = 100.0)]
+    pub scale: f64,
+    /// Graphic tolerance on paper, mm; each zone's projection error on the dome keeps within
+    /// this × N.
+    #[arg(long, default_value_t = 0.2)]
+    pub tolerance_mm: f64,
+    /// Height of the projection bands, m.
+    #[arg(long, default_value_t = 0.25)]
+    pub band: f64,
+}
+
+impl ZoneArgs {
+    /// The segmentation these arguments ask for.
+    pub fn segment_options(&self) -> cupola_core::dome::SegmentOptions {
+        cupola_core::dome::SegmentOptions {
+            scale: self.scale,
+            graphic_tolerance_mm: self.tolerance_mm,
+            band_m: self.band,
+            ..Default::default()
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Open the walkthrough on a scene (.ron) or on any glTF 2.0 model (.glb, .gltf).
-    View {
-        /// Scene or model; the bundled Neoria scene when absent.
-        path: Option<PathBuf>,
-        /// Capture the window to this PNG once the scene is ready, then exit.
-        #[arg(long)]
-        screenshot: Option<PathBuf>,
-        /// Window size, e.g. 1600x900.
-        #[arg(long, value_parser = parse_size)]
-        size: Option<(u32, u32)>,
-        /// Start on the dome's Gaussian or mean curvature, or its zones.
-        #[arg(long, value_enum)]
-        dome: Option<DomeViewArg>,
-        /// Start with strokes along the dome's principal directions (strongest bending).
-        #[arg(long)]
-        directions: bool,
-        /// Develop the dome (AMOP) once it is segmented, and show the development.
-        #[arg(long)]
-        develop: bool,
-        /// Rebuild the model from this survey CSV once the scene is in place (as the Survey
-        /// window's Reconstruct does).
-        #[arg(long)]
-        reconstruct: Option<PathBuf>,
-        /// Play the scene's tour, full screen, once the scene is in place.
-        #[arg(long)]
-        tour: bool,
-        /// Start at this hotspot's view with its card open (its id; `cupola hotspots SCENE`
-        /// lists them).
-        #[arg(long)]
-        hotspot: Option<String>,
-        /// The state to show at the hotspot (`today` or an alternative's name).
-        #[arg(long, requires = "hotspot", default_value = "today")]
-        state: String,
-        /// Compare the state with this one: the view split at a divider (a swipe).
-        #[arg(long, requires = "hotspot")]
-        compare: Option<String>,
-        /// Show the comparison as two whole views side by side instead of a swipe.
-        #[arg(long, requires = "compare")]
-        side_by_side: bool,
-        /// Start under this lighting preset (its name; the scene's first when absent).
-        #[arg(long)]
-        lighting: Option<String>,
-        #[command(flatten)]
-        light: LightArgs,
-    },
+    View(ViewArgs),
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
         /// Repository root to write assets/ under.
@@ -153,106 +137,151 @@ pub enum Command {
         scene: PathBuf,
     },
     /// Render one frame of a scene offscreen (no window needed) to a PNG.
-    Render {
-        /// Scene (.ron) or model (.glb, .gltf).
-        scene: PathBuf,
-        /// Viewpoint name; the spawn viewpoint when absent.
-        #[arg(long)]
-        viewpoint: Option<String>,
-        /// Image size, e.g. 1280x720.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: (u32, u32),
-        /// Output PNG.
-        #[arg(short, long)]
-        output: PathBuf,
-        /// Draw the survey points (green).
-        #[arg(long)]
-        survey_points: bool,
-        /// Colour the surfaces by survey points per m².
-        #[arg(long)]
-        density: bool,
-        /// Segment the dome and show its Gaussian or mean curvature, or its zones.
-        #[arg(long, value_enum)]
-        dome: Option<DomeViewArg>,
-        /// Segment the dome and draw strokes along its principal directions.
-        #[arg(long)]
-        directions: bool,
-        /// Rebuild the model from this survey CSV first and render the reconstruction.
-        #[arg(long)]
-        reconstruct: Option<PathBuf>,
-        /// Render from this hotspot's view (its id; `cupola hotspots SCENE` lists them).
-        #[arg(long)]
-        hotspot: Option<String>,
-        /// The state to show at the hotspot (`today` or an alternative's name).
-        #[arg(long, requires = "hotspot", default_value = "today")]
-        state: String,
-        /// Render under this lighting preset (its name; the scene's first when absent); several,
-        /// comma-separated, render one after another in the same run, switched in place, each
-        /// to `OUTPUT-<preset>.png`.
-        #[arg(long)]
-        lighting: Option<String>,
-        #[command(flatten)]
-        light: LightArgs,
-    },
+    Render(RenderArgs),
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
-    Segment {
-        /// The dome (.glb, .gltf), Y up.
-        model: PathBuf,
-        /// Drawing scale denominator N (1:N).
-        #[arg(long, default_value_t = 100.0)]
-        scale: f64,
-        /// Graphic tolerance on paper, mm; the tolerance on the dome is this × N.
-        #[arg(long, default_value_t = 0.2)]
-        tolerance_mm: f64,
-        /// Height of the projection bands, m.
-        #[arg(long, default_value_t = 0.25)]
-        band: f64,
-        /// The mesh node to segment; the one with the most triangles when absent.
-        #[arg(long)]
-        node: Option<String>,
-        /// Output folder for zones.ron, zones.csv and the images.
-        #[arg(short, long, default_value = "zones")]
-        output: PathBuf,
-    },
+    Segment(SegmentArgs),
     /// Develop a dome into a true-size, printable plan (AMOP): zone sheets, the collage, the
     /// developed model and the accuracy report.
-    Develop {
-        /// The dome (.glb, .gltf), Y up, textured with its fresco.
-        model: PathBuf,
-        /// Drawing scale denominator N (1:N).
-        #[arg(long, default_value_t = 100.0)]
-        scale: f64,
-        /// Print resolution, dots per inch.
-        #[arg(long, default_value_t = 300.0)]
-        dpi: f64,
-        /// Graphic tolerance on paper, mm; the zones keep within this × N.
-        #[arg(long, default_value_t = 0.2)]
-        tolerance_mm: f64,
-        /// Height of the projection bands, m.
-        #[arg(long, default_value_t = 0.25)]
-        band: f64,
-        /// How bands are projected and joined.
-        #[arg(long, value_enum, default_value = "true-length")]
-        method: MethodArg,
-        /// Develop the summit cap above this height over the impost (m) in one piece.
-        #[arg(long)]
-        cap_above: Option<f64>,
-        /// The cap's projection.
-        #[arg(long, value_enum, default_value = "stereographic")]
-        cap_projection: CapArg,
-        /// The fresco image; the model's own base-colour texture when absent.
-        #[arg(long)]
-        fresco: Option<PathBuf>,
-        /// The mesh node to develop; the one with the most triangles when absent.
-        #[arg(long)]
-        node: Option<String>,
-        /// Write only the collage, not one sheet per zone.
-        #[arg(long)]
-        no_zone_sheets: bool,
-        /// Output folder.
-        #[arg(short, long, default_value = "development")]
-        output: PathBuf,
-    },
+    Develop(DevelopArgs),
+}
+
+/// `cupola view`: the walkthrough's scene and how it starts.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ViewArgs {
+    /// Scene or model; the bundled Neoria scene when absent.
+    pub path: Option<PathBuf>,
+    /// Capture the window to this PNG once the scene is ready, then exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Window size, e.g. 1600x900.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Start on the dome's Gaussian or mean curvature, or its zones.
+    #[arg(long, value_enum)]
+    pub dome: Option<DomeViewArg>,
+    /// Start with strokes along the dome's principal directions (strongest bending).
+    #[arg(long)]
+    pub directions: bool,
+    /// Develop the dome (AMOP) once it is segmented, and show the development.
+    #[arg(long)]
+    pub develop: bool,
+    /// Rebuild the model from this survey CSV once the scene is in place (as the Survey
+    /// window's Reconstruct does).
+    #[arg(long)]
+    pub reconstruct: Option<PathBuf>,
+    /// Play the scene's tour, full screen, once the scene is in place.
+    #[arg(long)]
+    pub tour: bool,
+    /// Start at this hotspot's view with its card open (its id; `cupola hotspots SCENE`
+    /// lists them).
+    #[arg(long)]
+    pub hotspot: Option<String>,
+    /// The state to show at the hotspot (`today` or an alternative's name).
+    #[arg(long, requires = "hotspot", default_value = "today")]
+    pub state: String,
+    /// Compare the state with this one: the view split at a divider (a swipe).
+    #[arg(long, requires = "hotspot")]
+    pub compare: Option<String>,
+    /// Show the comparison as two whole views side by side instead of a swipe.
+    #[arg(long, requires = "compare")]
+    pub side_by_side: bool,
+    /// Start under this lighting preset (its name; the scene's first when absent).
+    #[arg(long)]
+    pub lighting: Option<String>,
+    #[command(flatten)]
+    pub light: LightArgs,
+}
+
+/// `cupola segment`: the dome and where its zones go.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SegmentArgs {
+    /// The dome (.glb, .gltf), Y up.
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub zones: ZoneArgs,
+    /// The mesh node to segment; the one with the most triangles when absent.
+    #[arg(long)]
+    pub node: Option<String>,
+    /// Output folder for zones.ron, zones.csv and the images.
+    #[arg(short, long, default_value = "zones")]
+    pub output: PathBuf,
+}
+
+/// `cupola develop`: the dome, its fresco, the development's options and its print.
+#[derive(clap::Args, Debug, Clone)]
+pub struct DevelopArgs {
+    /// The dome (.glb, .gltf), Y up, textured with its fresco.
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub zones: ZoneArgs,
+    /// Print resolution, dots per inch.
+    #[arg(long, default_value_t = 300.0)]
+    pub dpi: f64,
+    /// How bands are projected and joined.
+    #[arg(long, value_enum, default_value = "true-length")]
+    pub method: MethodArg,
+    /// Develop the summit cap above this height over the impost (m) in one piece.
+    #[arg(long)]
+    pub cap_above: Option<f64>,
+    /// The cap's projection.
+    #[arg(long, value_enum, default_value = "stereographic")]
+    pub cap_projection: CapArg,
+    /// The fresco image; the model's own base-colour texture when absent.
+    #[arg(long)]
+    pub fresco: Option<PathBuf>,
+    /// The mesh node to develop; the one with the most triangles when absent.
+    #[arg(long)]
+    pub node: Option<String>,
+    /// Write only the collage, not one sheet per zone.
+    #[arg(long)]
+    pub no_zone_sheets: bool,
+    /// Output folder.
+    #[arg(short, long, default_value = "development")]
+    pub output: PathBuf,
+}
+
+/// `cupola render`: the scene, the view, the overlays and the image.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// Scene (.ron) or model (.glb, .gltf).
+    pub scene: PathBuf,
+    /// Viewpoint name; the spawn viewpoint when absent.
+    #[arg(long)]
+    pub viewpoint: Option<String>,
+    /// Image size, e.g. 1280x720.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Output PNG.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Draw the survey points (green).
+    #[arg(long)]
+    pub survey_points: bool,
+    /// Colour the surfaces by survey points per m².
+    #[arg(long)]
+    pub density: bool,
+    /// Segment the dome and show its Gaussian or mean curvature, or its zones.
+    #[arg(long, value_enum)]
+    pub dome: Option<DomeViewArg>,
+    /// Segment the dome and draw strokes along its principal directions.
+    #[arg(long)]
+    pub directions: bool,
+    /// Rebuild the model from this survey CSV first and render the reconstruction.
+    #[arg(long)]
+    pub reconstruct: Option<PathBuf>,
+    /// Render from this hotspot's view (its id; `cupola hotspots SCENE` lists them).
+    #[arg(long)]
+    pub hotspot: Option<String>,
+    /// The state to show at the hotspot (`today` or an alternative's name).
+    #[arg(long, requires = "hotspot", default_value = "today")]
+    pub state: String,
+    /// Render under this lighting preset (its name; the scene's first when absent); several,
+    /// comma-separated, render one after another in the same run, switched in place, each
+    /// to `OUTPUT-<preset>.png`.
+    #[arg(long)]
+    pub lighting: Option<String>,
+    #[command(flatten)]
+    pub light: LightArgs,
 }
 
 /// How `develop` projects and joins the bands.
@@ -267,7 +296,7 @@ pub enum MethodArg {
     Study,
 }
 
-impl From<MethodArg> for cupola_core::dome::development::stitch::Method {
+impl From<MethodArg> for cupola_core::dome::development::Method {
     fn from(m: MethodArg) -> Self {
         match m {
             MethodArg::TrueLength => Self::TrueLength,
@@ -284,7 +313,7 @@ pub enum CapArg {
     Orthographic,
 }
 
-impl From<CapArg> for cupola_core::dome::development::cap::CapProjection {
+impl From<CapArg> for cupola_core::dome::development::CapProjection {
     fn from(c: CapArg) -> Self {
         match c {
             CapArg::Stereographic => Self::Stereographic,
@@ -316,7 +345,7 @@ impl From<DomeViewArg> for crate::dome::DomeView {
 pub fn dome_mesh(
     path: &Path,
     node: Option<&str>,
-) -> Result<(String, cupola_core::geometry::mesh::Mesh), String> {
+) -> Result<(String, cupola_core::geometry::Mesh), String> {
     // The model as a whole first, as the walkthrough reads it: its faults, and its warnings.
     let checked =
         cupola_core::io::gltf::check_model(path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -342,9 +371,9 @@ pub fn dome_mesh(
 pub fn segment(
     model: &Path,
     node: Option<&str>,
-    options: &cupola_core::dome::zones::SegmentOptions,
+    options: &cupola_core::dome::SegmentOptions,
     out: &Path,
-) -> Result<cupola_core::dome::zones::Segmentation, String> {
+) -> Result<cupola_core::dome::Segmentation, String> {
     let start = std::time::Instant::now();
     let (name, mesh) = dome_mesh(model, node)?;
     println!(
@@ -358,10 +387,10 @@ pub fn segment(
     let progress = cupola_core::progress::Progress::default();
     let (seg, seconds) =
         progress_bar::run_with_bar("segment", "curvature, sectors, zones", &progress, || {
-            cupola_core::dome::zones::segment_dome(&mesh, options, &progress)
+            cupola_core::dome::segment_dome(&mesh, options, &progress)
         })?;
     let seg = seg.map_err(|e| format!("{}: {e}", model.display()))?;
-    let written = cupola_core::dome::report::write_all(&mesh, &seg, out)?;
+    let written = cupola_core::dome::write_zone_report(&mesh, &seg, out)?;
     let c = &seg.curvature_options;
     println!(
         "curvature: {:?}, smoothing {:.2} m; {} main sectors; K changes sign at {}",
@@ -429,10 +458,7 @@ pub fn default_scene_path() -> PathBuf {
 }
 
 /// The index of lighting preset `name` in `scene` (`--lighting`), or why there is none.
-pub fn lighting_preset(
-    scene: &cupola_core::io::scene::SceneDef,
-    name: &str,
-) -> Result<usize, String> {
+pub fn lighting_preset(scene: &cupola_core::scene::SceneDef, name: &str) -> Result<usize, String> {
     let presets = scene.lighting.as_ref().map_or(&[][..], |l| &l.presets);
     presets
         .iter()
@@ -453,7 +479,7 @@ pub fn lighting_preset(
 /// `render --lighting a,b,…` (a name, or names split at commas): each preset's index and its file — `output` itself for one
 /// preset, `output` with `-<preset>` before its extension for several.
 pub fn lighting_shots(
-    scene: &cupola_core::io::scene::SceneDef,
+    scene: &cupola_core::scene::SceneDef,
     names: &str,
     output: &std::path::Path,
     baked: bool,
@@ -487,7 +513,7 @@ pub fn lighting_shots(
 }
 
 /// The hotspots of a scene as `cupola hotspots` prints them: number, id, title, states.
-pub fn hotspot_list(scene: &cupola_core::io::scene::SceneDef) -> String {
+pub fn hotspot_list(scene: &cupola_core::scene::SceneDef) -> String {
     if scene.hotspots.is_empty() {
         return format!("{}: no hotspots\n", scene.name);
     }
@@ -504,7 +530,7 @@ pub fn hotspot_list(scene: &cupola_core::io::scene::SceneDef) -> String {
 /// Adds hotspot `id`'s view to the scene as a viewpoint and checks `state` is one of its
 /// states; returns the viewpoint's name.
 pub fn hotspot_view(
-    scene: &mut cupola_core::io::scene::SceneDef,
+    scene: &mut cupola_core::scene::SceneDef,
     id: &str,
     state: &str,
 ) -> Result<String, String> {
@@ -526,7 +552,7 @@ pub fn hotspot_view(
         ));
     }
     let name = format!("hotspot {id}");
-    let view = cupola_core::io::scene::Viewpoint {
+    let view = cupola_core::scene::Viewpoint {
         name: name.clone(),
         eye: h.view.eye,
         target: h.view.target,

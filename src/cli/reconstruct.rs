@@ -3,10 +3,10 @@
 //! The same core function runs in the app's Survey window.
 
 use super::progress_bar::run_with_bar;
-use cupola_core::geometry::deviation::deviation;
+use cupola_core::geometry::deviation;
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::progress::Progress;
-use cupola_core::survey::points::read_survey;
+use cupola_core::survey::read_survey;
 use cupola_core::survey::reconstruct::{ReconstructOptions, reconstruct};
 use std::path::Path;
 
@@ -113,7 +113,7 @@ pub fn run(r: &Request) -> Result<(), String> {
             s.to_string_lossy().into_owned()
         });
     let bytes = cupola_core::io::gltf::write_glb(&rec.to_document(&root_name, texture));
-    cupola_core::io::atomic::write_atomic(r.output, &bytes)
+    cupola_core::io::write_atomic(r.output, &bytes)
         .map_err(|e| format!("{}: {e}", r.output.display()))?;
     println!(
         "wrote {}: {} nodes ({} reveals), {} triangles after {} subdivision level{}; {} of {} points are vertices; {:.2} s",
@@ -129,8 +129,7 @@ pub fn run(r: &Request) -> Result<(), String> {
     );
     if let Some(truth) = r.truth {
         let bvh = cupola_core::survey::reconstruct::truth_today(truth)?;
-        let model: Vec<&cupola_core::geometry::mesh::Mesh> =
-            rec.nodes.iter().map(|n| &n.mesh).collect();
+        let model: Vec<&cupola_core::geometry::Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
         let d = deviation(&model, &bvh, TRUTH_STEP_M, TRUTH_SEARCH_M);
         let at = georef.to_crs(d.max_at);
         println!(
@@ -156,12 +155,9 @@ pub fn run(r: &Request) -> Result<(), String> {
 }
 
 /// The frame the model is written in.
-fn frame(
-    r: &Request,
-    points: &[cupola_core::survey::points::SurveyPoint],
-) -> Result<Georef, String> {
+fn frame(r: &Request, points: &[cupola_core::survey::SurveyPoint]) -> Result<Georef, String> {
     if let Some(scene) = r.scene {
-        let def = cupola_core::io::scene::load(scene).map_err(|e| e.to_string())?;
+        let def = cupola_core::scene::load(scene).map_err(|e| e.to_string())?;
         return Ok(def.georeference);
     }
     if let Some(text) = r.origin {

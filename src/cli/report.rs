@@ -6,8 +6,8 @@
 //! browser.
 
 use super::progress_bar::Bar;
-use cupola_core::io::scene::SceneDef;
-use cupola_core::restoration::deviation::{placed_meshes, scene_deviation};
+use cupola_core::restoration::{placed_meshes, scene_deviation};
+use cupola_core::scene::SceneDef;
 use std::path::Path;
 use std::process::Command;
 
@@ -119,7 +119,7 @@ pub fn run(
         count = scene.hotspots.len(),
     );
     let index = out.join("index.html");
-    cupola_core::io::atomic::write_atomic(&index, html.as_bytes())
+    cupola_core::io::write_atomic(&index, html.as_bytes())
         .map_err(|e| format!("{}: {e}", index.display()))?;
     let seconds = bar.finish();
     println!(

@@ -17,12 +17,12 @@
 //! Limits: one development at a time, of the last segmentation; without a fresco in memory
 //! the zones are shown in their colours.
 
-use crate::dome::{DomeAnalysis, DomeResult, DomeStatus};
-use crate::tasks::Job;
+use crate::dome::{DomeAnalysis, DomeResult};
+use crate::tasks::{Run, RunStatus};
 use bevy::prelude::*;
-use cupola_core::dome::development::files::corner_uvs;
-use cupola_core::dome::development::sheets::{Fresco, Layout, Print, collage_layout, render_image};
+use cupola_core::dome::development::corner_uvs;
 use cupola_core::dome::development::{DevelopError, DevelopOptions, Development, develop};
+use cupola_core::dome::development::{Fresco, Layout, Print, collage_layout, render_image};
 use cupola_core::progress::Progress;
 use glam::DVec2;
 use std::sync::Arc;
@@ -86,22 +86,10 @@ pub struct DevelopedDome {
 #[derive(Resource, Default)]
 pub struct Developments {
     pub options: DevelopOptions,
-    pub status: DomeStatus,
+    pub run: Run<DevelopedDome, DevelopError>,
     pub result: Option<Arc<DevelopedDome>>,
     /// Counts finished results, so views know when to redraw.
     pub generation: u64,
-    running: Option<Job<Result<DevelopedDome, DevelopError>>>,
-}
-
-impl Developments {
-    /// Progress of the run in progress, 0–1.
-    pub fn progress(&self) -> Option<f32> {
-        self.running.as_ref().map(|r| r.progress.fraction())
-    }
-
-    pub fn is_running(&self) -> bool {
-        self.running.is_some()
-    }
 }
 
 /// The point both views mark: on the development (metres on the collage's drawing) and on
@@ -162,7 +150,7 @@ fn forget_stale(
     if stale {
         developments.result = None;
         developments.generation += 1;
-        developments.status = DomeStatus::Idle;
+        developments.run.status = RunStatus::Idle;
         *hover = DevelopmentHover::default();
     }
 }
@@ -226,11 +214,8 @@ fn start_development(
     if requests.read().count() == 0 {
         return;
     }
-    if let Some(old) = developments.running.take() {
-        old.progress.cancel();
-    }
     let Some(dome) = analysis.result.clone() else {
-        developments.status = DomeStatus::Failed("segment the dome first".into());
+        developments.run.fail("segment the dome first");
         return;
     };
     let fresco = fresco_of(
@@ -245,7 +230,7 @@ fn start_development(
     let of_segmentation = analysis.generation;
     let progress = Progress::default();
     let shared = progress.clone();
-    let job = Job::spawn(progress, move || {
+    developments.run.start(progress, move || {
         let start = std::time::Instant::now();
         let development = develop(&dome.mesh, &dome.segmentation, &options, &shared)?;
         // A print whose pixels per metre are the screen's.
@@ -275,34 +260,21 @@ fn start_development(
             fresco,
         })
     });
-    developments.running = Some(job);
-    developments.status = DomeStatus::Running;
 }
 
 fn cancel_development(
     mut requests: MessageReader<CancelDevelopment>,
-    developments: Res<Developments>,
+    mut developments: ResMut<Developments>,
 ) {
-    if requests.read().count() > 0
-        && let Some(r) = &developments.running
-    {
-        r.progress.cancel();
+    if requests.read().count() > 0 {
+        developments.run.cancel();
     }
 }
 
 fn finish_development(mut developments: ResMut<Developments>) {
-    let Some(outcome) = Job::poll(&mut developments.running) else {
-        return;
-    };
-    match outcome {
-        Ok(Ok(result)) => {
-            developments.result = Some(Arc::new(result));
-            developments.generation += 1;
-            developments.status = DomeStatus::Done;
-        }
-        Ok(Err(DevelopError::Cancelled)) => developments.status = DomeStatus::Cancelled,
-        Ok(Err(e)) => developments.status = DomeStatus::Failed(e.to_string()),
-        Err(panicked) => developments.status = DomeStatus::Failed(panicked.to_string()),
+    if let Some(result) = developments.run.finish() {
+        developments.result = Some(Arc::new(result));
+        developments.generation += 1;
     }
 }
 
@@ -370,11 +342,11 @@ pub fn export_development(
         return;
     };
     crate::tasks::export_in_background(dir, status, move |dir| {
-        let outputs = cupola_core::dome::development::files::Outputs {
+        let outputs = cupola_core::dome::development::Outputs {
             zone_sheets: true,
             collage: true,
         };
-        cupola_core::dome::development::files::write_all(
+        cupola_core::dome::development::write_development(
             &result.development,
             &result.dome.mesh,
             &fresco,

@@ -8,15 +8,16 @@ use crate::dome::development::{
     CancelDevelopment, DevelopedDome, DevelopmentHover, Developments, RunDevelopment,
     SCREEN_PX_PER_M, export_development,
 };
-use crate::dome::window::{export_folder, progress_or_start, run_status};
 use crate::navigation::PointerOverUi;
+use crate::session::export_folder;
 use crate::ui::UiSystems;
+use crate::ui::widgets::{RunRequest, run_row, run_status};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
-use cupola_core::dome::development::cap::CapProjection;
-use cupola_core::dome::development::sheets::{Print, drawing_to_px, px_to_drawing};
-use cupola_core::dome::development::stitch::Method;
+use cupola_core::dome::development::CapProjection;
+use cupola_core::dome::development::Method;
 use cupola_core::dome::development::{CapOptions, DevelopOptions};
+use cupola_core::dome::development::{Print, drawing_to_px, px_to_drawing};
 use glam::DVec2;
 
 /// Adds the Development window to the UI.
@@ -74,7 +75,7 @@ fn draw_development_ui(
     mut contexts: EguiContexts,
     mut viewer: Local<Viewer>,
     mut dev: DevelopmentUi,
-    session: Option<Res<crate::measure::SessionDir>>,
+    session: Option<Res<crate::session::SessionDir>>,
     scene: Option<Res<crate::scene::CurrentScene>>,
     mut over: ResMut<PointerOverUi>,
 ) -> Result {
@@ -169,20 +170,22 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi) {
         options.cap = cap.then_some(c);
     });
     let ready = dev.analysis.result.is_some();
-    let progress = dev.developments.progress();
-    ui.horizontal(|ui| {
-        if progress_or_start(ui, progress, "Develop the dome", ready) {
+    let progress = dev.developments.run.progress();
+    match run_row(ui, progress, "Develop the dome", ready) {
+        RunRequest::Start => {
             dev.run.write(RunDevelopment);
-        } else if progress.is_some() && ui.button("Cancel").clicked() {
+        }
+        RunRequest::Cancel => {
             dev.cancel.write(CancelDevelopment);
         }
-    });
+        RunRequest::None => {}
+    }
     let idle = if ready {
         "Each zone developed band by band into one true-size island, in the background."
     } else {
         "Segment the dome first (Dome window)."
     };
-    run_status(ui, &dev.developments.status, idle);
+    run_status(ui, &dev.developments.run.status, idle);
 }
 
 /// What the last run found: the largest boundary error, distortion, checks.

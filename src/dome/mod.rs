@@ -5,14 +5,14 @@
 //! its models are in place. Otherwise send [`RunSegmentation`] and the plugin takes the
 //! dome's surface (the entity marked [`DomeSurface`], else the mesh with the most
 //! triangles: the shell, not its drum), copies
-//! it into the scene's local frame and runs [`cupola_core::dome::zones::segment_dome`] on the
+//! it into the scene's local frame and runs [`cupola_core::dome::segment_dome`] on the
 //! `AsyncComputeTaskPool`, so the walkthrough keeps its frame rate. [`DomeAnalysis`] holds
 //! the options, the task's progress and the last finished result; [`CancelSegmentation`]
 //! stops a run, and a cancelled or failed run leaves the previous result as it was, never a
 //! partial one.
 //!
 //! [`DomeOverlay`] chooses what the surface shows: its own material, the Gaussian or mean
-//! curvature in the study's diverging map ([`cupola_core::raster::colour::ColourScale`], |v|≈0 in
+//! curvature in the study's diverging map ([`cupola_core::raster::ColourScale`], |v|≈0 in
 //! green), or the zones in distinct colours; and whether the contours, the sign-change
 //! contour and the zone boundaries are drawn (retained gizmos, no per-frame cost). The
 //! Dome window in [`crate::dome::window`] drives all of it and writes the zone names.
@@ -33,11 +33,11 @@ pub mod window;
 
 use crate::look::{Look, LookLayer, LookRequest, original_mesh};
 use crate::scene::SceneSystems;
-use crate::tasks::Job;
+use crate::tasks::Run;
 use bevy::prelude::*;
-use cupola_core::dome::zones::{SegmentError, SegmentOptions, Segmentation, segment_dome};
+use cupola_core::dome::{SegmentError, SegmentOptions, Segmentation, segment_dome};
 use cupola_core::progress::Progress;
-use cupola_core::raster::colour::{ColourScale, rgba, zone_colour};
+use cupola_core::raster::{ColourScale, rgba, zone_colour};
 use std::sync::Arc;
 
 pub struct DomePlugin;
@@ -91,32 +91,17 @@ pub struct DomeResult {
     /// Seconds the background task took.
     pub seconds: f32,
     /// The surface as it was segmented (local frame), for exports.
-    pub mesh: Arc<cupola_core::geometry::mesh::Mesh>,
+    pub mesh: Arc<cupola_core::geometry::Mesh>,
 }
-
-/// Where the analysis stands.
-pub use crate::tasks::RunStatus as DomeStatus;
 
 /// The analysis: options, the run in progress, the last result.
 #[derive(Resource, Default)]
 pub struct DomeAnalysis {
     pub options: SegmentOptions,
-    pub status: DomeStatus,
+    pub run: Run<DomeResult, SegmentError>,
     pub result: Option<Arc<DomeResult>>,
     /// Counts finished results, so views know when to redraw.
     pub generation: u64,
-    running: Option<Job<Result<DomeResult, SegmentError>>>,
-}
-
-impl DomeAnalysis {
-    /// Progress of the run in progress, 0–1.
-    pub fn progress(&self) -> Option<f32> {
-        self.running.as_ref().map(|r| r.progress.fraction())
-    }
-
-    pub fn is_running(&self) -> bool {
-        self.running.is_some()
-    }
 }
 
 /// Writes the result's zone file, zone table and images into `dir` on the async compute
@@ -127,7 +112,7 @@ pub fn export_zones(
     status: Arc<std::sync::Mutex<String>>,
 ) {
     crate::tasks::export_in_background(dir, status, move |dir| {
-        cupola_core::dome::report::write_all(&result.mesh, &result.segmentation, dir)
+        cupola_core::dome::write_zone_report(&result.mesh, &result.segmentation, dir)
     });
 }
 
@@ -195,13 +180,10 @@ fn follow_scene_dome(
     };
     if scene.is_changed() {
         // Another scene: the last one's dome analysis no longer applies.
-        if let Some(old) = analysis.running.take() {
-            old.progress.cancel();
-        }
+        analysis.run.reset();
         if analysis.result.take().is_some() {
             analysis.generation += 1;
         }
-        analysis.status = DomeStatus::Idle;
         *started = false;
     }
     let Some(dome) = &scene.0.dome else {
@@ -227,8 +209,8 @@ fn follow_scene_dome(
 fn dome_surface(
     surfaces: &Query<(Entity, &Mesh3d, &GlobalTransform, Has<DomeSurface>)>,
     meshes: &Assets<Mesh>,
-) -> Option<(Entity, cupola_core::geometry::mesh::Mesh)> {
-    let mut best: Option<(Entity, cupola_core::geometry::mesh::Mesh, bool)> = None;
+) -> Option<(Entity, cupola_core::geometry::Mesh)> {
+    let mut best: Option<(Entity, cupola_core::geometry::Mesh, bool)> = None;
     for (e, mesh, transform, marked) in surfaces {
         let Some(m) = meshes.get(&mesh.0) else {
             continue;
@@ -264,11 +246,8 @@ fn start_segmentation(
     if requests.read().count() == 0 {
         return;
     }
-    if let Some(old) = analysis.running.take() {
-        old.progress.cancel();
-    }
     let Some((entity, mesh)) = meshes.as_deref().and_then(|m| dome_surface(&surfaces, m)) else {
-        analysis.status = DomeStatus::Failed("no surface to segment in this scene".into());
+        analysis.run.fail("no surface to segment in this scene");
         return;
     };
     // glTF primitives are children of the named node ("node.material" names the primitive).
@@ -284,7 +263,7 @@ fn start_segmentation(
     };
     let progress = Progress::default();
     let shared = progress.clone();
-    let job = Job::spawn(progress, move || {
+    analysis.run.start(progress, move || {
         let start = std::time::Instant::now();
         let segmentation = segment_dome(&mesh, &options, &shared)?;
         let area = &segmentation.curvature.area;
@@ -298,34 +277,21 @@ fn start_segmentation(
             mesh: Arc::new(mesh),
         })
     });
-    analysis.running = Some(job);
-    analysis.status = DomeStatus::Running;
 }
 
 fn cancel_segmentation(
     mut requests: MessageReader<CancelSegmentation>,
-    analysis: ResMut<DomeAnalysis>,
+    mut analysis: ResMut<DomeAnalysis>,
 ) {
-    if requests.read().count() > 0
-        && let Some(r) = &analysis.running
-    {
-        r.progress.cancel();
+    if requests.read().count() > 0 {
+        analysis.run.cancel();
     }
 }
 
 fn finish_segmentation(mut analysis: ResMut<DomeAnalysis>) {
-    let Some(outcome) = Job::poll(&mut analysis.running) else {
-        return;
-    };
-    match outcome {
-        Ok(Ok(result)) => {
-            analysis.result = Some(Arc::new(result));
-            analysis.generation += 1;
-            analysis.status = DomeStatus::Done;
-        }
-        Ok(Err(SegmentError::Cancelled)) => analysis.status = DomeStatus::Cancelled,
-        Ok(Err(e)) => analysis.status = DomeStatus::Failed(e.to_string()),
-        Err(panicked) => analysis.status = DomeStatus::Failed(panicked.to_string()),
+    if let Some(result) = analysis.run.finish() {
+        analysis.result = Some(Arc::new(result));
+        analysis.generation += 1;
     }
 }
 
@@ -500,7 +466,7 @@ pub const DIRECTION_STROKES: usize = 3000;
 /// Near-umbilic vertices (|κ₁ − κ₂| under a tenth of |κ₁| + |κ₂|), where the direction means
 /// nothing, get none.
 fn direction_strokes(
-    mesh: &cupola_core::geometry::mesh::Mesh,
+    mesh: &cupola_core::geometry::Mesh,
     k: &cupola_core::dome::curvature::Curvature,
 ) -> GizmoAsset {
     let mut g = GizmoAsset::default();

@@ -1,14 +1,14 @@
 //! The Dome window: scale and tolerance, the segmentation run with its progress and Cancel,
 //! the overlay with its legend, the zone table, and the zone names written on the model.
 
-use crate::dome::{
-    CancelSegmentation, DomeAnalysis, DomeOverlay, DomeStatus, DomeView, RunSegmentation,
-};
+use crate::dome::{CancelSegmentation, DomeAnalysis, DomeOverlay, DomeView, RunSegmentation};
 use crate::navigation::{NavCamera, PointerOverUi};
+use crate::session::export_folder;
 use crate::ui::UiSystems;
+use crate::ui::widgets::{RunRequest, colour_ramp, run_row, run_status};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
-use cupola_core::raster::colour::ColourScale;
+use cupola_core::raster::ColourScale;
 
 /// Adds the Dome window to the UI.
 pub struct DomeWindowPlugin;
@@ -22,47 +22,20 @@ impl Plugin for DomeWindowPlugin {
     }
 }
 
-/// A linear colour as egui's sRGB.
-pub fn colour32(c: [f32; 3]) -> egui::Color32 {
-    let s = c.map(|v| {
-        (cupola_core::raster::mips::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0).round() as u8
-    });
-    egui::Color32::from_rgb(s[0], s[1], s[2])
-}
-
-/// The diverging ramp from −max to +max, `width` points wide (the labels are the caller's).
-pub fn colour_ramp(ui: &mut egui::Ui, scale: &ColourScale, width: f32) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 14.0), egui::Sense::hover());
-    let steps = 120;
-    for i in 0..steps {
-        let v = scale.max * (2.0 * (i as f64 + 0.5) / steps as f64 - 1.0);
-        let x0 = rect.left() + rect.width() * i as f32 / steps as f32;
-        let x1 = rect.left() + rect.width() * (i + 1) as f32 / steps as f32;
-        ui.painter().rect_filled(
-            egui::Rect::from_min_max(
-                egui::pos2(x0, rect.top()),
-                egui::pos2(x1 + 0.5, rect.bottom()),
-            ),
-            0.0,
-            colour32(scale.colour(v)),
-        );
-    }
-}
-
 /// The diverging ramp with its ends and the developable band.
 fn legend(ui: &mut egui::Ui, scale: &ColourScale, unit: &str) {
     colour_ramp(ui, scale, 240.0);
     ui.horizontal(|ui| {
-        ui.small(cupola_core::raster::canvas::format_value(-scale.max));
+        ui.small(cupola_core::raster::format_value(-scale.max));
         ui.add_space(40.0);
         ui.small(format!(
             "green |v| ≤ {}",
-            cupola_core::raster::canvas::format_value(scale.developable)
+            cupola_core::raster::format_value(scale.developable)
         ));
         ui.add_space(20.0);
         ui.small(format!(
             "{} {unit}",
-            cupola_core::raster::canvas::format_value(scale.max)
+            cupola_core::raster::format_value(scale.max)
         ));
     });
 }
@@ -92,7 +65,7 @@ pub struct ZoneNameView<'w, 's> {
 fn draw_dome_ui(
     mut contexts: EguiContexts,
     export: Local<ExportStatus>,
-    session: Option<Res<crate::measure::SessionDir>>,
+    session: Option<Res<crate::session::SessionDir>>,
     scene: Option<Res<crate::scene::CurrentScene>>,
     mut dome: DomeUi,
     names: ZoneNameView,
@@ -158,72 +131,21 @@ fn segmentation_controls(ui: &mut egui::Ui, dome: &mut DomeUi) {
         "Every zone's projection error Δ = R·sin α·(1 − cos α) stays within {:.1} mm on the dome.",
         analysis.options.tolerance_m() * 1e3
     ));
-    let (progress, status) = (analysis.progress(), analysis.status.clone());
-    ui.horizontal(|ui| {
-        if progress_or_start(ui, progress, "Segment the dome", true) {
+    let (progress, status) = (analysis.run.progress(), analysis.run.status.clone());
+    match run_row(ui, progress, "Segment the dome", true) {
+        RunRequest::Start => {
             dome.run.write(RunSegmentation);
-        } else if progress.is_some() && ui.button("Cancel").clicked() {
+        }
+        RunRequest::Cancel => {
             dome.cancel.write(CancelSegmentation);
         }
-    });
+        RunRequest::None => {}
+    }
     run_status(
         ui,
         &status,
         "Curvature, sectors and zones of the largest surface, in the background.",
     );
-}
-
-/// Where a window's exports go: `<session folder>/<scene>-<what>`.
-pub fn export_folder(
-    session: Option<&crate::measure::SessionDir>,
-    scene: Option<&crate::scene::CurrentScene>,
-    what: &str,
-) -> std::path::PathBuf {
-    let base = session.map_or_else(crate::measure::session_dir, |d| d.0.clone());
-    let name = scene.map_or("dome".to_string(), |s| {
-        s.0.name.replace([' ', '/'], "_").to_lowercase()
-    });
-    base.join(format!("{name}-{what}"))
-}
-
-/// A background run's row: its progress bar while it runs (the caller adds Cancel beside
-/// it), else the button that starts it. Returns whether the button was clicked.
-pub fn progress_or_start(
-    ui: &mut egui::Ui,
-    progress: Option<f32>,
-    start: &str,
-    enabled: bool,
-) -> bool {
-    match progress {
-        Some(f) => {
-            ui.add(
-                egui::ProgressBar::new(f)
-                    .desired_width(160.0)
-                    .show_percentage(),
-            );
-            false
-        }
-        None => ui.add_enabled(enabled, egui::Button::new(start)).clicked(),
-    }
-}
-
-/// How a background run stands or ended, in a line.
-pub fn run_status(ui: &mut egui::Ui, status: &DomeStatus, idle: &str) {
-    match status {
-        DomeStatus::Idle => {
-            ui.weak(idle);
-        }
-        DomeStatus::Running => {
-            ui.weak("Working in the background; the walkthrough stays live.");
-        }
-        DomeStatus::Cancelled => {
-            ui.weak("Cancelled; nothing was kept from that run.");
-        }
-        DomeStatus::Failed(e) => {
-            ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e);
-        }
-        DomeStatus::Done => {}
-    }
 }
 
 /// What the last run found: zones, sectors, the largest error, the estimator, the sign change.
@@ -333,7 +255,7 @@ fn zone_names(ctx: &egui::Context, names: &ZoneNameView, result: &crate::dome::D
             return true;
         };
         let d = p - eye;
-        let ray = cupola_core::geometry::bvh::Ray::new(eye, d);
+        let ray = cupola_core::geometry::Ray::new(eye, d);
         // Hit distances are in units of d: anything before 0.98 of the way is in front.
         world
             .bvh

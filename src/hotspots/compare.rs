@@ -28,7 +28,7 @@ use bevy::camera::visibility::RenderLayers;
 use bevy::camera::{SubCameraView, Viewport};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
-use cupola_core::restoration::hotspots::Presentation;
+use cupola_core::restoration::Presentation;
 
 /// The render layer of the left state's nodes.
 pub const LEFT: usize = 1;

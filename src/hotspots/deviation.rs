@@ -8,12 +8,12 @@
 
 use crate::look::{Look, LookLayer, LookRequest, original_mesh};
 use crate::scene::CurrentScene;
-use crate::tasks::{Job, RunStatus};
+use crate::tasks::Run;
 use bevy::prelude::*;
-use cupola_core::geometry::bvh::Bvh;
-use cupola_core::geometry::mesh::Mesh as CoreMesh;
+use cupola_core::geometry::Bvh;
+use cupola_core::geometry::Mesh as CoreMesh;
 use cupola_core::progress::Progress;
-use cupola_core::restoration::deviation::{DeviationMap, deviation_map};
+use cupola_core::restoration::{DeviationMap, deviation_map};
 
 /// Colour an alternative by its distance to today (`state` ≥ 1 of hotspot `hotspot`).
 #[derive(Message, Clone, Copy, Debug, PartialEq)]
@@ -29,23 +29,18 @@ pub struct HideDeviation;
 /// The run and the map shown.
 #[derive(Resource, Default)]
 pub struct Deviations {
-    pub status: RunStatus,
+    pub run: Run<DeviationMap>,
     /// `(hotspot, state)` of the map shown, and the map.
     pub shown: Option<((usize, usize), DeviationMap)>,
     /// The run's alternative and the surfaces it colours.
     pending: Option<((usize, usize), Vec<Entity>)>,
-    job: Option<Job<Option<DeviationMap>>>,
 }
 
 impl Deviations {
-    pub fn is_running(&self) -> bool {
-        self.job.is_some()
-    }
-
     /// The run's progress, and which alternative it is for.
     pub fn progress(&self) -> Option<((usize, usize), f32)> {
         let (key, _) = self.pending.as_ref()?;
-        self.job.as_ref().map(|j| (*key, j.progress.fraction()))
+        self.run.progress().map(|f| (*key, f))
     }
 }
 
@@ -87,12 +82,9 @@ pub(super) fn start_deviation(
     mut looks: MessageWriter<LookRequest>,
 ) {
     if hide.read().last().is_some() {
-        if let Some(job) = runs.job.take() {
-            job.progress.cancel();
-        }
+        runs.run.reset();
         runs.pending = None;
         runs.shown = None;
-        runs.status = RunStatus::Idle;
         looks.write(LookRequest::clear_layer(LookLayer::DeviationMap));
     }
     let Some(&ShowDeviation { hotspot, state }) = requests.read().last() else {
@@ -103,7 +95,8 @@ pub(super) fn start_deviation(
         return;
     };
     let Some(alt) = h.alternative(state) else {
-        runs.status = RunStatus::Failed("choose an alternative: today has no deviation".into());
+        runs.run
+            .fail("choose an alternative: today has no deviation");
         return;
     };
     let today_nodes: std::collections::BTreeSet<&str> =
@@ -140,20 +133,17 @@ pub(super) fn start_deviation(
         }
     }
     if mine.is_empty() {
-        runs.status = RunStatus::Failed(format!("`{}` has no surface loaded", alt.name));
+        runs.run
+            .fail(format!("`{}` has no surface loaded", alt.name));
         return;
     }
     let progress = Progress::default();
     let p = progress.clone();
-    let job = Job::spawn(progress, move || {
+    runs.run.start(progress, move || {
         let refs: Vec<&CoreMesh> = today.iter().collect();
         let bvh = Bvh::build(&refs);
-        deviation_map(&mine, &bvh, &p)
+        deviation_map(&mine, &bvh, &p).ok_or_else(|| "cancelled".to_owned())
     });
-    if let Some(old) = runs.job.replace(job) {
-        old.progress.cancel();
-    }
-    runs.status = RunStatus::Running;
     runs.pending = Some(((hotspot, state), entities));
 }
 
@@ -164,22 +154,12 @@ pub(super) fn finish_deviation(
     surfaces: Query<(&Mesh3d, Option<&Look>)>,
     mut looks: MessageWriter<LookRequest>,
 ) {
-    let Some(outcome) = Job::poll(&mut runs.job) else {
+    // A run that ended without a map leaves `pending` to the next start, which replaces it.
+    let Some(map) = runs.run.finish() else {
         return;
     };
     let Some((key, entities)) = runs.pending.take() else {
         return;
-    };
-    let map = match outcome {
-        Ok(Some(map)) => map,
-        Ok(None) => {
-            runs.status = RunStatus::Cancelled;
-            return;
-        }
-        Err(panicked) => {
-            runs.status = RunStatus::Failed(panicked.to_string());
-            return;
-        }
     };
     looks.write(LookRequest::clear_layer(LookLayer::DeviationMap));
     let unlit = materials.add(StandardMaterial {
@@ -196,7 +176,7 @@ pub(super) fn finish_deviation(
         };
         let colours: Vec<[f32; 4]> = d
             .iter()
-            .map(|v| cupola_core::raster::colour::rgba(map.scale.colour(*v as f64)))
+            .map(|v| cupola_core::raster::rgba(map.scale.colour(*v as f64)))
             .collect();
         let mut coloured = original.clone();
         coloured.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
@@ -208,6 +188,5 @@ pub(super) fn finish_deviation(
             unlit.clone(),
         ));
     }
-    runs.status = RunStatus::Done;
     runs.shown = Some((key, map));
 }

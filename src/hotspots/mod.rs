@@ -8,7 +8,7 @@
 //! (the [`LookLayer::HotspotHighlight`] layer; see-through when their opacity is below 1).
 //! [`ChooseState`] picks a state, [`AllStates`] sets every hotspot to today or to its first
 //! alternative, [`FlyToHotspot`] glides the camera to a hotspot's view. The choices are kept
-//! in the session file ([`crate::measure::session::SessionHotspotStates`]) and restored when
+//! in the session file ([`crate::session::SessionHotspotStates`]) and restored when
 //! the scene opens. [`deviation::ShowDeviation`] colours an alternative by how far it departs
 //! from today's fabric ([`deviation`]). [`compare`] splits the view between two states of a
 //! hotspot, from one camera. Each hotspot's marker is a bevy_picking target ([`markers`]): a
@@ -24,10 +24,10 @@ pub mod tour;
 pub mod window;
 
 use crate::look::{LookLayer, LookRequest};
-use crate::measure::session::SessionHotspotStates;
 use crate::scene::CurrentScene;
+use crate::session::SessionHotspotStates;
 use bevy::prelude::*;
-use cupola_core::restoration::hotspots::{Presentation, visibility_for};
+use cupola_core::restoration::{Presentation, visibility_for};
 use std::collections::BTreeMap;
 
 pub struct HotspotPlugin;

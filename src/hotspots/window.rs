@@ -15,6 +15,7 @@ use super::tour::{Presentation, StartTour};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::{CollisionWorld, CurrentScene};
+use crate::ui::widgets::progress_with_cancel;
 use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -172,7 +173,7 @@ fn draw_hotspots_ui(
 /// clicks are bevy_picking's ([`super::markers`]). The title shows while the pointer is on it.
 fn draw_markers(
     ctx: &egui::Context,
-    scene: &cupola_core::io::scene::SceneDef,
+    scene: &cupola_core::scene::SceneDef,
     transform: &Transform,
     projection: Option<&Projection>,
     world: Option<&CollisionWorld>,
@@ -201,11 +202,7 @@ fn draw_markers(
             let d = to.length();
             d > 0.5
                 && w.bvh
-                    .cast(
-                        &cupola_core::geometry::bvh::Ray::new(eye, to / d),
-                        0.0,
-                        d - 0.3,
-                    )
+                    .cast(&cupola_core::geometry::Ray::new(eye, to / d), 0.0, d - 0.3)
                     .is_some()
         });
         let alpha = if hidden { 90 } else { 255 };
@@ -285,7 +282,7 @@ fn compare_row(
 }
 
 /// The comparison's divider (dragged in a swipe) and each side's label.
-fn draw_compare(ctx: &egui::Context, h: &mut HotspotUi, scene: &cupola_core::io::scene::SceneDef) {
+fn draw_compare(ctx: &egui::Context, h: &mut HotspotUi, scene: &cupola_core::scene::SceneDef) {
     let Some(c) = h.compare.on else { return };
     let Some(spot) = scene.hotspots.get(c.hotspot) else {
         return;
@@ -377,12 +374,7 @@ fn deviation_row(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: us
     let key = (hotspot, state);
     ui.horizontal(|ui| match h.deviations.progress() {
         Some((k, f)) if k == key => {
-            ui.add(
-                egui::ProgressBar::new(f)
-                    .desired_width(160.0)
-                    .show_percentage(),
-            );
-            if ui.button("Cancel").clicked() {
+            if progress_with_cancel(ui, f, 160.0) {
                 h.hide_map.write(HideDeviation);
             }
         }
@@ -401,7 +393,7 @@ fn deviation_row(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: us
             }
         }
     });
-    if let crate::tasks::RunStatus::Failed(e) = &h.deviations.status {
+    if let crate::tasks::RunStatus::Failed(e) = &h.deviations.run.status {
         ui.colored_label(RED, e);
     }
     let Some((k, map)) = &h.deviations.shown else {
@@ -411,7 +403,7 @@ fn deviation_row(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: us
         return;
     }
     ui.label(format!("Departs from today {}.", map.figures.summary()));
-    crate::dome::window::colour_ramp(ui, &map.scale, 260.0);
+    crate::ui::widgets::colour_ramp(ui, &map.scale, 260.0);
     ui.horizontal(|ui| {
         ui.small(format!("−{:.1} cm (behind)", map.scale.max * 100.0));
         ui.add_space(30.0);

@@ -10,7 +10,7 @@
 //! surface's colour and the camera's exposure as it does its lights, so a lightmapped wall
 //! reads as the same wall under the same sun in real time); a model without lightmap
 //! coordinates takes the bake's unwrap first ([`unwrap`]). The sun stays, for specular
-//! light, but no longer lights lightmapped diffuse (`affects_lightmapped_mesh_diffuse`), nor
+//! light, but does not light lightmapped diffuse (`affects_lightmapped_mesh_diffuse`), nor
 //! does the ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional
 //! light and its sky as ambient light. The preset's lamps are Bevy point and spot lights
 //! either way ([`PresetLamp`]; over baked light they add only their highlights). The camera
@@ -28,7 +28,7 @@
 //! the new light into that image in place, at the same size and format; real time is the same
 //! image, black, with the sun and the ambient light lighting the lightmapped meshes again.
 //!
-//! [`RunBake`] bakes a preset on the `AsyncComputeTaskPool` ([`crate::tasks::Job`]) with
+//! [`RunBake`] bakes a preset on the `AsyncComputeTaskPool` ([`crate::tasks::Run`]) with
 //! progress and cancel ([`CancelBake`]), today's light or a proposal's (the Bake buttons bake
 //! what the hotspots show: [`BakedLighting::proposal_built`]); its lightmaps are written
 //! where `cupola bake` writes them and appear when it ends.
@@ -41,15 +41,15 @@ pub mod window;
 
 use crate::navigation::NavCamera;
 use crate::scene::{CurrentScene, SceneLight, SceneModel};
-use crate::tasks::{Job, RunStatus};
+use crate::tasks::Run;
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::Exposure;
 use bevy::pbr::Lightmap;
 use bevy::prelude::*;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
-use cupola_core::lighting::bake::{BakeOptions, Lightmap as CoreLightmap};
-use cupola_core::lighting::presets::LightingPreset;
-use cupola_core::lighting::scene_bake::{Proposal, lightmap_path, lit_proposals};
+use cupola_core::lighting::LightingPreset;
+use cupola_core::lighting::{BakeOptions, Lightmap as CoreLightmap};
+use cupola_core::lighting::{Proposal, lightmap_path, lit_proposals};
 use cupola_core::progress::Progress;
 
 pub struct LightingPlugin;
@@ -150,11 +150,10 @@ impl BakedLighting {
 /// The bake under way, and how the last one ended.
 #[derive(Resource, Default)]
 pub struct Bakes {
-    pub job: Option<Job<Result<Vec<cupola_core::lighting::scene_bake::ModelLightmap>, String>>>,
+    pub run: Run<Vec<cupola_core::lighting::ModelLightmap>>,
     pub preset: Option<usize>,
     /// The proposal whose light it bakes (`None`: today's).
     pub proposal: Option<Proposal>,
-    pub status: RunStatus,
     /// The last bake's summary (rays per second, texels, seconds).
     pub summary: Option<String>,
     started: Option<std::time::Instant>,
@@ -264,7 +263,7 @@ fn make_images(scene: &CurrentScene, lighting: &mut BakedLighting, images: &mut 
     for (mi, m) in scene.0.models.iter().enumerate() {
         let baked = l.presets.iter().find_map(|p| {
             let path = l.lightmap_path(&scene.0.base_dir, p, &m.path);
-            cupola_core::lighting::files::lightmap_size(&path).ok()
+            cupola_core::lighting::lightmap_size(&path).ok()
         });
         let mut unwrapped = None;
         let size = baked.or_else(|| match unwrap::unwrap_model(&scene.0, mi) {
@@ -273,7 +272,7 @@ fn make_images(scene: &CurrentScene, lighting: &mut BakedLighting, images: &mut 
                 unwrapped = Some(std::sync::Arc::new(Ok(Some(u))));
                 Some(size)
             }
-            Ok(None) => cupola_core::lighting::scene_bake::lightmapped_model(
+            Ok(None) => cupola_core::lighting::lightmapped_model(
                 &scene.0,
                 m,
                 l.texels_per_metre,
@@ -447,7 +446,7 @@ fn swap_lightmaps(
         let size = image.texture_descriptor.size;
         let texels = (size.width * size.height) as usize;
         let map = if choice.1 {
-            match cupola_core::lighting::files::read_lightmap(&path) {
+            match cupola_core::lighting::read_lightmap(&path) {
                 Ok(map) if (map.width, map.height) == (size.width, size.height) => Some(map),
                 Ok(map) => {
                     missing.push(format!(
@@ -498,7 +497,7 @@ fn swap_lightmaps(
 /// proposal that changes the fabric ([`lit_proposals`]); `None` with none, or with two (and
 /// then a note: one proposal's light at a time).
 fn proposal_shown(
-    scene: &cupola_core::io::scene::SceneDef,
+    scene: &cupola_core::scene::SceneDef,
     states: Option<&crate::hotspots::HotspotStates>,
 ) -> (Option<Proposal>, Option<String>) {
     let Some(states) = states else {
@@ -529,7 +528,7 @@ pub const DAY_SKY: Color = Color::srgb(0.56, 0.71, 0.86);
 /// an overcast one (each tinted by the sky's colour), and the night's dark blue when neither
 /// the sun is up nor a sky is given.
 pub fn background(preset: &LightingPreset, sun_up: bool) -> Color {
-    use cupola_core::lighting::sky::SkyModel;
+    use cupola_core::lighting::SkyModel;
     let tint = |base: [f32; 3], c: [f32; 3]| {
         let m = c.iter().copied().fold(f32::MIN, f32::max).max(1e-3);
         Color::srgb(base[0] * c[0] / m, base[1] * c[1] / m, base[2] * c[2] / m)
@@ -653,14 +652,12 @@ fn start_bake(
     scene: Option<Res<CurrentScene>>,
     mut bakes: ResMut<Bakes>,
 ) {
-    if cancel.read().count() > 0
-        && let Some(job) = &bakes.job
-    {
-        job.progress.cancel();
+    if cancel.read().count() > 0 {
+        bakes.run.cancel();
     }
     let Some(scene) = scene else { return };
     for r in runs.read() {
-        if bakes.job.is_some() || r.preset >= presets(&scene).len() {
+        if bakes.run.is_running() || r.preset >= presets(&scene).len() {
             continue;
         }
         if let Some(p) = r.proposal
@@ -675,7 +672,7 @@ fn start_bake(
                 p.in_scene(&scene.0)
                     .map_or_else(|| format!("state {}", p.state), |(_, a)| a.name.clone()),
             );
-            bakes.status = RunStatus::Failed(format!(
+            bakes.run.fail(format!(
                 "`{hotspot}`: `{state}` is no proposal built that changes the fabric, so it has no light of its own to bake"
             ));
             continue;
@@ -685,44 +682,33 @@ fn start_bake(
         let i = r.preset;
         let progress = Progress::default();
         let p = progress.clone();
-        bakes.job = Some(Job::spawn(progress, move || {
+        bakes.run.start(progress, move || {
             let preset = &def.lighting.as_ref().expect("checked above").presets[i];
-            let baked = cupola_core::lighting::scene_bake::bake_scene_as(
-                &def, preset, proposal, &options, &p,
-            )?;
+            let baked = cupola_core::lighting::bake_scene_as(&def, preset, proposal, &options, &p)?;
             for m in &baked {
-                cupola_core::lighting::files::write_lightmap(&m.path, &m.lightmap)?;
+                cupola_core::lighting::write_lightmap(&m.path, &m.lightmap)?;
             }
             Ok(baked)
-        }));
+        });
         bakes.preset = Some(i);
         bakes.proposal = proposal;
-        bakes.status = RunStatus::Running;
         bakes.started = Some(std::time::Instant::now());
     }
 }
 
 fn finish_bake(mut bakes: ResMut<Bakes>, mut lighting: ResMut<BakedLighting>) {
-    let Some(outcome) = Job::poll(&mut bakes.job) else {
+    let Some(models) = bakes.run.finish() else {
         return;
     };
     let seconds = bakes.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
-    bakes.status = match outcome {
-        Ok(Ok(models)) => {
-            let rays: u64 = models.iter().map(|m| m.stats.rays).sum();
-            bakes.summary = Some(format!(
-                "{:.1} M rays in {seconds:.1} s ({:.2} M rays/s)",
-                rays as f64 / 1e6,
-                rays as f64 / 1e6 / seconds.max(1e-3)
-            ));
-            // Shown at once if it is the preset on screen.
-            if lighting.choice.map(|c| c.0) == bakes.preset {
-                lighting.applied = None;
-            }
-            RunStatus::Done
-        }
-        Ok(Err(e)) if e.contains("cancelled") => RunStatus::Cancelled,
-        Ok(Err(e)) => RunStatus::Failed(e),
-        Err(panic) => RunStatus::Failed(panic.to_string()),
-    };
+    let rays: u64 = models.iter().map(|m| m.stats.rays).sum();
+    bakes.summary = Some(format!(
+        "{:.1} M rays in {seconds:.1} s ({:.2} M rays/s)",
+        rays as f64 / 1e6,
+        rays as f64 / 1e6 / seconds.max(1e-3)
+    ));
+    // Shown at once if it is the preset on screen.
+    if lighting.choice.map(|c| c.0) == bakes.preset {
+        lighting.applied = None;
+    }
 }

@@ -9,7 +9,7 @@
 //! its mesh asset).
 //!
 //! The unwrap comes from the cache `cupola bake` leaves beside the lightmaps
-//! ([`cupola_core::lighting::unwrap::cached_unwrap`]), in milliseconds.
+//! ([`cupola_core::lighting::cached_unwrap`]), in milliseconds.
 //!
 //! Limits: without that cache (a model changed since its bake) the unwrap runs on the main
 //! thread when the model's instance appears, seconds for tens of thousands of triangles; two
@@ -20,9 +20,9 @@ use bevy::asset::AssetPath;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use cupola_core::io::gltf::primitives_from_bytes;
-use cupola_core::io::scene::SceneDef;
-use cupola_core::lighting::unwrap::{LightmapUv, brings_uv1, cached_unwrap, corner_vertices};
+use cupola_core::lighting::{LightmapUv, brings_uv1, cached_unwrap, corner_vertices};
 use cupola_core::progress::Progress;
+use cupola_core::scene::SceneDef;
 use std::collections::HashMap;
 
 /// A primitive of a model: its node's name, its glTF mesh and its index in that mesh.

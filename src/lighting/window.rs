@@ -12,10 +12,11 @@ use crate::navigation::PointerOverUi;
 use crate::scene::CurrentScene;
 use crate::tasks::RunStatus;
 use crate::ui::UiSystems;
+use crate::ui::widgets::progress_with_cancel;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
-use cupola_core::lighting::bake::BakeOptions;
-use cupola_core::lighting::scene_bake::Proposal;
+use cupola_core::lighting::BakeOptions;
+use cupola_core::lighting::Proposal;
 
 /// Adds the Lighting window to the UI.
 pub struct LightingWindowPlugin;
@@ -109,15 +110,10 @@ fn draw_lighting_window(
                 ui.colored_label(egui::Color32::from_rgb(220, 160, 60), m);
             }
             ui.separator();
-            match (&l.bakes.job, &l.bakes.status) {
-                (Some(job), _) => {
+            match (l.bakes.run.progress(), &l.bakes.run.status) {
+                (Some(fraction), _) => {
                     ui.horizontal(|ui| {
-                        ui.add(
-                            egui::ProgressBar::new(job.progress.fraction())
-                                .desired_width(220.0)
-                                .show_percentage(),
-                        );
-                        if ui.button("Cancel").clicked() {
+                        if progress_with_cancel(ui, fraction, 220.0) {
                             l.cancel.write(CancelBake);
                         }
                     });

@@ -1,16 +1,13 @@
-//! Measuring: the point tool and the distance tool, snapping, the measurements list and the
-//! session that keeps it.
+//! Measuring: the point tool and the distance tool, snapping, and the measurements list.
 //!
 //! Choose a [`ToolMode`]; a click on the model (bevy_picking's `Pointer<Click>`, fed by the
 //! BVH backend of [`crate::picking`]; a drag is not a click, and the UI blocks clicks under
-//! it) becomes a [`PickAt`] message, which [`cupola_core::visit::picking::pick_at`] resolves:
+//! it) becomes a [`PickAt`] message, which [`cupola_core::visit::pick_at`] resolves:
 //! with snapping on, a pick within `SNAP_PIXELS` of a survey point takes the surveyed
 //! coordinates, else within reach of a vertex takes the vertex. The point tool stores each pick; the distance tool pairs them. A pick into the
 //! sky stores nothing and says so in [`MeasureStatus`].
 //!
-//! Measurements are kept in a session file (RON, written atomically) per scene under the
-//! user's state directory (`$CUPOLA_SESSION_DIR`, else `$XDG_STATE_HOME/cupola`, else
-//! `~/.local/state/cupola`) and restored when the scene opens again.
+//! [`crate::session::SessionPlugin`] keeps the measurements of each scene between runs.
 
 use crate::navigation::NavCamera;
 use crate::picking::{BvhPickingPlugin, DragDistance, camera_view};
@@ -22,17 +19,13 @@ use bevy::gizmos::config::GizmoConfigStore;
 use bevy::picking::events::{Click, Pointer};
 use bevy::picking::pointer::PointerButton;
 use bevy::prelude::*;
-use cupola_core::visit::measurement::{
-    self, Measurement, MeasurementKind, PickedPoint, PointSource,
+use cupola_core::visit::{
+    self, Measurement, MeasurementKind, PickedPoint, PointSource, measurements_to_csv,
 };
-use cupola_core::visit::picking::{Pick, SnapTargets, pick_at};
+use cupola_core::visit::{Pick, SnapTargets, pick_at};
 use serde::{Deserialize, Serialize};
 
-pub mod session;
 pub mod window;
-
-pub use session::{SessionDir, read_session, session_dir, session_path, write_session};
-use session::{restore_session, save_session};
 
 pub struct MeasurePlugin;
 
@@ -44,23 +37,17 @@ impl Plugin for MeasurePlugin {
         app.add_message::<PickAt>()
             .init_resource::<MeasureTool>()
             .init_resource::<Measurements>()
-            .init_resource::<session::SessionHotspotStates>()
             .init_resource::<MeasureStatus>()
             .init_resource::<crate::navigation::PointerOverUi>()
             .add_observer(click_to_pick)
-            .insert_resource(SessionDir(session_dir()))
             .add_systems(
                 Update,
                 (
-                    restore_session.run_if(resource_exists_and_changed::<CurrentScene>),
                     measure_shortcuts.run_if(resource_exists::<ButtonInput<KeyCode>>),
                     pick_points,
-                    save_session.run_if(
-                        resource_changed::<Measurements>
-                            .or_eager(resource_changed::<session::SessionHotspotStates>),
-                    ),
                 )
-                    .chain(),
+                    .chain()
+                    .in_set(MeasureSystems),
             )
             .add_systems(
                 Update,
@@ -68,6 +55,11 @@ impl Plugin for MeasurePlugin {
             );
     }
 }
+
+/// The systems that take picks into measurements; the session is read before them and
+/// written after them.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MeasureSystems;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ToolMode {
@@ -245,7 +237,7 @@ fn pick_points(
                     tool.pending = Some(point);
                 }
                 Some(a) => {
-                    let reading = measurement::distance(&a, &point);
+                    let reading = visit::distance(&a, &point);
                     list.next += 1;
                     let name = format!("Distance {}", list.next);
                     status.0 = format!("{name}: {:.3} m ({what})", reading.distance_3d);
@@ -298,6 +290,6 @@ fn draw_measurements(
 
 /// Writes the measurements as CSV (atomically).
 pub fn export_csv(list: &Measurements, path: &std::path::Path) -> Result<(), String> {
-    cupola_core::io::atomic::write_atomic(path, measurement::to_csv(&list.items).as_bytes())
+    cupola_core::io::write_atomic(path, measurements_to_csv(&list.items).as_bytes())
         .map_err(|e| e.to_string())
 }

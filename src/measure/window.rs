@@ -1,18 +1,18 @@
-//! The Measure window: the tools, the measurements list (rename, delete, export CSV), the
-//! survey points (show, filter by code, the one under the cursor) and the density legend;
-//! and the labels of measurements in the 3D view.
+//! The Measure window: the tools, snapping, the measurements list (rename, delete, export
+//! CSV); and the labels of measurements in the 3D view.
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through the
-//! measure and survey resources it edits.
+//! measure resources it edits.
 
 use crate::measure::ToolMode;
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::CurrentScene;
+use crate::ui::widgets::InView;
 use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
-use cupola_core::visit::measurement::{MeasurementKind, PickedPoint};
+use cupola_core::visit::{MeasurementKind, PickedPoint};
 use std::path::PathBuf;
 
 /// Adds the Measure window to the UI.
@@ -27,20 +27,16 @@ impl Plugin for MeasureWindowPlugin {
     }
 }
 
-/// The measuring and survey resources the Measure window shows and edits.
+/// The measuring resources the Measure window shows and edits.
 #[derive(bevy::ecs::system::SystemParam)]
 pub struct MeasureUi<'w, 's> {
     tool: ResMut<'w, crate::measure::MeasureTool>,
     list: ResMut<'w, crate::measure::Measurements>,
     status: ResMut<'w, crate::measure::MeasureStatus>,
-    survey: Res<'w, crate::survey::SceneSurvey>,
-    display: ResMut<'w, crate::survey::SurveyDisplay>,
-    legend: Res<'w, crate::survey::DensityLegend>,
     export: Local<'s, String>,
 }
 
-/// The Measure window, the labels of measurements in the 3D view and the survey point under
-/// the cursor.
+/// The Measure window and the labels of measurements in the 3D view.
 fn draw_measure_ui(
     mut contexts: EguiContexts,
     mut m: MeasureUi,
@@ -69,29 +65,16 @@ fn draw_measure_ui(
             ui.separator();
             measurement_list(ui, &mut m);
             export_row(ui, &mut m);
-            egui::CollapsingHeader::new("Survey points").show(ui, |ui| survey_list(ui, &mut m));
         });
     if let Some((transform, projection)) = cameras.iter().next() {
-        let viewport = ctx.content_rect();
-        let size = Vec2::new(viewport.width(), viewport.height());
-        let view = InView {
-            ctx: &ctx,
-            georef: &scene.0.georeference,
-            camera: crate::picking::camera_view(transform.to_matrix(), projection, size),
-        };
+        let view = InView::new(&ctx, &scene.0.georeference, transform, projection);
         measurement_labels(&view, &m, view_rect.0);
-        if m.display.show
-            && let Some(pointer) = ctx.pointer_hover_pos()
-            && !over.pointer
-        {
-            survey_point_under(&view, &m, pointer);
-        }
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
 }
 
-/// The tool, snapping, the survey points' display and the density view with its legend.
+/// The tool and snapping.
 fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
     ui.horizontal(|ui| {
         for (mode, label) in [
@@ -106,27 +89,6 @@ fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
         }
     });
     ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
-    ui.checkbox(
-        &mut m.display.show,
-        format!("Show survey points ({})", m.survey.points.len()),
-    );
-    ui.checkbox(&mut m.display.density, "Density view: survey points per m²");
-    if m.display.density {
-        ui.horizontal(|ui| {
-            for k in 0..=4 {
-                let d = m.legend.full * k as f32 / 4.0;
-                let [r, g, b] = cupola_core::survey::density::colour(d, m.legend.full);
-                let c = egui::Color32::from_rgb(
-                    (cupola_core::raster::mips::linear_to_srgb(r) * 255.0) as u8,
-                    (cupola_core::raster::mips::linear_to_srgb(g) * 255.0) as u8,
-                    (cupola_core::raster::mips::linear_to_srgb(b) * 255.0) as u8,
-                );
-                ui.colored_label(c, "■");
-                ui.small(format!("{d:.2}"));
-            }
-            ui.small("pts/m²");
-        });
-    }
 }
 
 /// Every measurement: its name (editable), its readings and points, Delete.
@@ -192,48 +154,6 @@ fn export_row(ui: &mut egui::Ui, m: &mut MeasureUi) {
     });
 }
 
-/// The survey points whose code contains the filter, with their coordinates.
-fn survey_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
-    ui.horizontal(|ui| {
-        ui.label("Code contains:");
-        ui.text_edit_singleline(&mut m.display.code_filter);
-    });
-    egui::ScrollArea::vertical()
-        .max_height(200.0)
-        .show(ui, |ui| {
-            egui::Grid::new("survey_points")
-                .striped(true)
-                .show(ui, |ui| {
-                    for p in m.survey.points.iter().filter(|p| m.display.shows(p)) {
-                        ui.monospace(&p.id);
-                        ui.label(&p.code);
-                        ui.monospace(format!(
-                            "{} {} {}",
-                            format_mm(p.position.e),
-                            format_mm(p.position.n),
-                            format_mm(p.position.h)
-                        ));
-                        ui.end_row();
-                    }
-                });
-        });
-}
-
-/// How CRS points land on the screen this frame.
-struct InView<'a> {
-    ctx: &'a egui::Context,
-    georef: &'a cupola_core::georef::Georef,
-    camera: cupola_core::visit::camera::CameraView,
-}
-
-impl InView<'_> {
-    fn screen(&self, p: cupola_core::georef::Enh) -> Option<egui::Pos2> {
-        self.camera
-            .project(self.georef.to_local(p))
-            .map(|s| egui::pos2(s.x, s.y))
-    }
-}
-
 /// Each measurement's name, or a distance's length at its middle, in the 3D view (never
 /// over the panels).
 fn measurement_labels(view: &InView, m: &MeasureUi, view_rect: Option<egui::Rect>) {
@@ -272,34 +192,5 @@ fn measurement_labels(view: &InView, m: &MeasureUi, view_rect: Option<egui::Rect
                 }
             }
         }
-    }
-}
-
-/// The id, code and coordinates of the survey point under the cursor, in a tooltip.
-fn survey_point_under(view: &InView, m: &MeasureUi, pointer: egui::Pos2) {
-    let ctx = view.ctx;
-    let screen = |p| view.screen(p);
-    let near = m
-        .survey
-        .points
-        .iter()
-        .filter(|p| m.display.shows(p))
-        .filter_map(|p| screen(p.position).map(|s| (p, s.distance(pointer))))
-        .filter(|(_, d)| *d <= cupola_core::visit::picking::SNAP_PIXELS)
-        .min_by(|a, b| a.1.total_cmp(&b.1));
-    if let Some((p, _)) = near {
-        egui::Area::new(egui::Id::new("survey_hover"))
-            .fixed_pos(pointer + egui::vec2(14.0, 10.0))
-            .show(ctx, |ui| {
-                egui::Frame::popup(ui.style()).show(ui, |ui| {
-                    ui.strong(format!("{} · {}", p.id, p.code));
-                    ui.monospace(format!(
-                        "E {}\nN {}\nH {}",
-                        format_mm(p.position.e),
-                        format_mm(p.position.n),
-                        format_mm(p.position.h)
-                    ));
-                });
-            });
     }
 }

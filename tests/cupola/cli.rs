@@ -127,7 +127,7 @@ fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
         "{stdout}"
     );
     let text = std::fs::read_to_string(dir.path().join("zones.ron")).unwrap();
-    let seg: cupola_core::dome::zones::Segmentation = ron::from_str(&text).unwrap();
+    let seg: cupola_core::dome::Segmentation = ron::from_str(&text).unwrap();
     assert_eq!(seg.sectors.len(), 8);
     // The zone of every triangle comes back from its runs: as many as the dome has, each
     // zone with the triangles its row of the table counts.
@@ -532,7 +532,7 @@ fn cupola_report_writes_a_page_that_references_only_its_own_files() {
 
 #[test]
 fn render_lighting_takes_a_preset_whose_name_holds_a_comma_and_lists_of_presets() {
-    let scene = cupola_core::io::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
+    let scene = cupola_core::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
     let out = std::path::Path::new("/tmp/dome.png");
     let one = cupola::cli::lighting_shots(&scene, "Interior, lamps", out, true).unwrap();
     assert_eq!(one.len(), 1);
@@ -591,6 +591,6 @@ fn cupola_bake_writes_a_preset_s_lightmaps_and_with_proposals_theirs() {
     }
     assert_eq!(said.matches("M rays/s").count(), 4, "{said}");
     assert!(!noon.join("vault-crown--rebuilt-crown-drawing").exists());
-    let read = |p: &std::path::Path| cupola_core::lighting::files::read_lightmap(p).unwrap();
+    let read = |p: &std::path::Path| cupola_core::lighting::read_lightmap(p).unwrap();
     assert_ne!(read(&today).texels, read(&crown).texels);
 }

@@ -3,10 +3,10 @@
 
 use super::dome_plugin::{app_with, request, run_until_finished, update_while};
 use bevy::prelude::*;
-use cupola::dome::DomeStatus;
 use cupola::dome::development::{
     CancelDevelopment, DevelopmentHover, DevelopmentPlugin, Developments, RunDevelopment,
 };
+use cupola::tasks::RunStatus;
 use glam::DVec3;
 
 /// A 64 × 32 fresco in two colours, RGBA8 sRGB.
@@ -37,7 +37,7 @@ fn fresco() -> Image {
 /// Updates until the development ends; returns the frames that passed while it ran.
 fn develop_until_finished(app: &mut App) -> usize {
     update_while(app, "the development", |w| {
-        w.resource::<Developments>().is_running()
+        w.resource::<Developments>().run.is_running()
     })
 }
 
@@ -50,18 +50,18 @@ fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
     app.world_mut().write_message(RunDevelopment);
     app.update();
     assert_eq!(
-        app.world().resource::<Developments>().status,
-        DomeStatus::Failed("segment the dome first".into())
+        app.world().resource::<Developments>().run.status,
+        RunStatus::Failed("segment the dome first".into())
     );
     request(&mut app);
     run_until_finished(&mut app);
     app.world_mut().write_message(RunDevelopment);
     app.update();
-    assert!(app.world().resource::<Developments>().is_running());
+    assert!(app.world().resource::<Developments>().run.is_running());
     let frames = develop_until_finished(&mut app);
     assert!(frames > 1, "finished within {frames} frames");
     let developments = app.world().resource::<Developments>();
-    assert_eq!(developments.status, DomeStatus::Done);
+    assert_eq!(developments.run.status, RunStatus::Done);
     let result = developments.result.clone().expect("a development");
     assert_eq!(result.dome.entity, shell);
     let dev = &result.development;
@@ -116,7 +116,7 @@ fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
     // Export: the report, the model, the collage and every zone's sheet, in the background.
     let dir = super::temp_dir("development-export");
     let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
-    let print = cupola_core::dome::development::sheets::Print {
+    let print = cupola_core::dome::development::Print {
         scale: 100.0,
         dpi: 50.0,
     };
@@ -170,14 +170,14 @@ fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it
     app.update();
     develop_until_finished(&mut app);
     let developments = app.world().resource::<Developments>();
-    assert_eq!(developments.status, DomeStatus::Cancelled);
+    assert_eq!(developments.run.status, RunStatus::Cancelled);
     assert!(std::sync::Arc::ptr_eq(
         developments.result.as_ref().unwrap(),
         &first
     ));
     // Export without a fresco says why it cannot print.
     let status = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
-    let print = cupola_core::dome::development::sheets::Print {
+    let print = cupola_core::dome::development::Print {
         scale: 100.0,
         dpi: 50.0,
     };

@@ -3,10 +3,10 @@
 
 use bevy::prelude::*;
 use cupola::dome::{
-    CancelSegmentation, DomeAnalysis, DomeOverlay, DomePlugin, DomeStatus, DomeView,
-    RunSegmentation,
+    CancelSegmentation, DomeAnalysis, DomeOverlay, DomePlugin, DomeView, RunSegmentation,
 };
 use cupola::look::{Look, LookLayer};
+use cupola::tasks::RunStatus;
 use cupola_core::generate::dome::{self, DomeSpec, Variant};
 
 /// The app, the shell's entity and its mesh handle.
@@ -33,7 +33,7 @@ pub fn app_with(fresco: Option<Image>) -> (App, Entity, Handle<Mesh>) {
             base_color_texture: texture,
             ..default()
         });
-    let spawn = |app: &mut App, m: &cupola_core::geometry::mesh::Mesh| {
+    let spawn = |app: &mut App, m: &cupola_core::geometry::Mesh| {
         let handle = app
             .world_mut()
             .resource_mut::<Assets<Mesh>>()
@@ -64,7 +64,7 @@ pub fn request(app: &mut App) {
 /// Updates until the run ends; returns the frames that passed while it ran.
 pub fn run_until_finished(app: &mut App) -> usize {
     update_while(app, "the segmentation", |w| {
-        w.resource::<DomeAnalysis>().is_running()
+        w.resource::<DomeAnalysis>().run.is_running()
     })
 }
 
@@ -85,16 +85,16 @@ pub fn update_while(app: &mut App, what: &str, busy: impl Fn(&World) -> bool) ->
 fn a_segmentation_finishes_in_the_background_while_frames_go_on() {
     let (mut app, shell, handle) = app();
     request(&mut app);
-    assert!(app.world().resource::<DomeAnalysis>().is_running());
+    assert!(app.world().resource::<DomeAnalysis>().run.is_running());
     assert_eq!(
-        app.world().resource::<DomeAnalysis>().status,
-        DomeStatus::Running
+        app.world().resource::<DomeAnalysis>().run.status,
+        RunStatus::Running
     );
     let frames = run_until_finished(&mut app);
     // The work took many frames: it ran beside them, not inside one.
     assert!(frames > 3, "finished within {frames} frames");
     let analysis = app.world().resource::<DomeAnalysis>();
-    assert_eq!(analysis.status, DomeStatus::Done);
+    assert_eq!(analysis.run.status, RunStatus::Done);
     let result = analysis.result.clone().expect("a result");
     assert_eq!(
         result.entity, shell,
@@ -230,8 +230,8 @@ fn the_density_view_and_the_dome_overlay_hand_the_surface_back_in_any_order() {
     use cupola::survey::{SceneSurvey, SurveyDisplay, SurveyPlugin};
     let (mut app, shell, own) = app();
     app.add_plugins(SurveyPlugin);
-    let points: Vec<cupola_core::survey::points::SurveyPoint> = (0..12)
-        .map(|k| cupola_core::survey::points::SurveyPoint {
+    let points: Vec<cupola_core::survey::SurveyPoint> = (0..12)
+        .map(|k| cupola_core::survey::SurveyPoint {
             id: format!("P{k}"),
             position: cupola_core::georef::Enh::new(k as f64 - 6.0, 0.0, 4.0),
             code: "DOME".into(),
@@ -324,7 +324,7 @@ fn a_cancelled_segmentation_leaves_no_partial_result() {
     app.world_mut().write_message(CancelSegmentation);
     run_until_finished(&mut app);
     let analysis = app.world().resource::<DomeAnalysis>();
-    assert_eq!(analysis.status, DomeStatus::Cancelled);
+    assert_eq!(analysis.run.status, RunStatus::Cancelled);
     assert!(analysis.result.is_none());
     assert_eq!(analysis.generation, 0);
 
@@ -344,7 +344,7 @@ fn a_cancelled_segmentation_leaves_no_partial_result() {
     app.world_mut().write_message(CancelSegmentation);
     run_until_finished(&mut app);
     let analysis = app.world().resource::<DomeAnalysis>();
-    assert_eq!(analysis.status, DomeStatus::Cancelled);
+    assert_eq!(analysis.run.status, RunStatus::Cancelled);
     assert!(std::sync::Arc::ptr_eq(
         analysis.result.as_ref().unwrap(),
         &first
@@ -362,8 +362,8 @@ fn a_scene_without_surfaces_reports_it() {
     app.world_mut().write_message(RunSegmentation);
     app.update();
     let analysis = app.world().resource::<DomeAnalysis>();
-    assert!(matches!(analysis.status, DomeStatus::Failed(_)));
-    assert!(!analysis.is_running());
+    assert!(matches!(analysis.run.status, RunStatus::Failed(_)));
+    assert!(!analysis.run.is_running());
 }
 
 #[test]
@@ -383,20 +383,19 @@ fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
         .world_mut()
         .spawn((Mesh3d(handle), GlobalTransform::IDENTITY, ChildOf(node)))
         .id();
-    let mut scene =
-        cupola_core::io::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
+    let mut scene = cupola_core::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
     scene.dome.as_mut().unwrap().scale = 200.0;
     app.insert_resource(CurrentScene(scene))
         .insert_resource(SceneStatus::Loading { ready: 0, total: 1 });
     app.update();
     assert!(
-        !app.world().resource::<DomeAnalysis>().is_running(),
+        !app.world().resource::<DomeAnalysis>().run.is_running(),
         "not before it is loaded"
     );
     app.insert_resource(SceneStatus::Ready { triangles: 1 });
     app.update();
     assert!(app.world().get::<DomeSurface>(primitive).is_some());
-    assert!(app.world().resource::<DomeAnalysis>().is_running());
+    assert!(app.world().resource::<DomeAnalysis>().run.is_running());
     assert_eq!(app.world().resource::<DomeAnalysis>().options.scale, 200.0);
     run_until_finished(&mut app);
     let analysis = app.world().resource::<DomeAnalysis>();
@@ -409,5 +408,5 @@ fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
     assert_eq!(result.segmentation.options.scale, 200.0);
     // It runs once, not every frame.
     app.update();
-    assert!(!app.world().resource::<DomeAnalysis>().is_running());
+    assert!(!app.world().resource::<DomeAnalysis>().run.is_running());
 }

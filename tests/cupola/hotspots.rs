@@ -12,9 +12,9 @@ use cupola::hotspots::compare::{
 use cupola::hotspots::deviation::{Deviations, ShowDeviation};
 use cupola::hotspots::markers::MARKER_RADIUS_PX;
 use cupola::hotspots::{AllStates, ChooseState, FlyToHotspot, HotspotPlugin, HotspotStates};
-use cupola::measure::SessionDir;
 use cupola::navigation::{NavCamera, NavMode, NavigationPlugin, TRANSITION_SECS};
 use cupola::scene::{CollisionWorld, CurrentScene, SceneStatus};
+use cupola::session::SessionDir;
 use std::collections::BTreeMap;
 use std::time::Duration;
 
@@ -22,7 +22,7 @@ const DT: f32 = 1.0 / 60.0;
 
 /// The app and each hall node's entity (a named node with one child surface).
 fn app(session: Option<&std::path::Path>) -> (App, BTreeMap<String, Entity>) {
-    let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
@@ -34,8 +34,12 @@ fn app(session: Option<&std::path::Path>) -> (App, BTreeMap<String, Entity>) {
         .insert_resource(SceneStatus::Ready { triangles: 0 })
         .insert_resource(CollisionWorld::new(super::hall_today()));
     if let Some(dir) = session {
-        app.add_plugins((cupola::survey::SurveyPlugin, cupola::measure::MeasurePlugin))
-            .insert_resource(SessionDir(dir.to_owned()));
+        app.add_plugins((
+            cupola::survey::SurveyPlugin,
+            cupola::measure::MeasurePlugin,
+            cupola::session::SessionPlugin,
+        ))
+        .insert_resource(SessionDir(dir.to_owned()));
     }
     app.insert_resource(CurrentScene(scene));
     app.world_mut().spawn((
@@ -218,12 +222,12 @@ fn the_deviation_map_measures_how_far_the_new_masonry_stands_from_the_cement() {
     });
     app.update();
     assert!(
-        app.world().resource::<Deviations>().is_running(),
+        app.world().resource::<Deviations>().run.is_running(),
         "{:?}",
-        app.world().resource::<Deviations>().status
+        app.world().resource::<Deviations>().run.status
     );
     let mut frames = 0;
-    while app.world().resource::<Deviations>().is_running() {
+    while app.world().resource::<Deviations>().run.is_running() {
         app.update();
         std::thread::sleep(Duration::from_millis(2));
         frames += 1;

@@ -9,7 +9,7 @@ use cupola::scene::{CurrentScene, ModelInstanced, SceneLight, SceneModel};
 
 /// The app, the model's root and its surfaces (one per hall node).
 fn app() -> (App, Vec<Entity>) {
-    let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
         .init_asset::<Mesh>()
@@ -148,7 +148,7 @@ fn switching_preset_changes_the_lightmap_of_every_lightmapped_surface() {
             &lighting.presets[i],
             std::path::Path::new("../assets/neoria/hall.glb"),
         );
-        let file = cupola_core::lighting::files::read_lightmap(&path).unwrap();
+        let file = cupola_core::lighting::read_lightmap(&path).unwrap();
         assert_eq!(after[0], cupola::lighting::lightmap_texels(&file));
     }
     // Noon has its own exposure on the camera.
@@ -202,13 +202,13 @@ fn l_steps_through_the_presets_and_shift_l_turns_to_real_time() {
 mod plain_hall;
 
 /// The hall as a user's model might come (see [`plain_hall`]), half its nodes without normals.
-fn plain_hall_scene(dir: &std::path::Path) -> cupola_core::io::scene::SceneDef {
+fn plain_hall_scene(dir: &std::path::Path) -> cupola_core::scene::SceneDef {
     plain_hall::plain_hall_scene(dir, true)
 }
 
 /// The scene and lighting plugins over Bevy's own glTF loader, headless, once the scene's
 /// models have appeared.
-fn gltf_app(scene: cupola_core::io::scene::SceneDef) -> App {
+fn gltf_app(scene: cupola_core::scene::SceneDef) -> App {
     use bevy::asset::{AssetPlugin, UnapprovedPathMode};
     let mut app = App::new();
     app.add_plugins((
@@ -275,7 +275,7 @@ fn a_model_without_lightmap_coordinates_everywhere_gets_the_bakes_unwrap_and_its
     let model = scene.resolve(&scene.models[0].path);
     let prims = cupola_core::io::gltf::read_primitives(&model).unwrap();
     let lighting = scene.lighting.clone().unwrap();
-    let uv = cupola_core::lighting::unwrap::unwrap(
+    let uv = cupola_core::lighting::unwrap(
         &prims,
         1.0,
         lighting.texels_per_metre,
@@ -283,13 +283,13 @@ fn a_model_without_lightmap_coordinates_everywhere_gets_the_bakes_unwrap_and_its
     )
     .unwrap();
     for p in &lighting.presets {
-        let map = cupola_core::lighting::bake::Lightmap {
+        let map = cupola_core::lighting::Lightmap {
             width: uv.width,
             height: uv.height,
             texels: vec![Vec3::new(2000.0, 1800.0, 1500.0); (uv.width * uv.height) as usize],
         };
         let path = lighting.lightmap_path(&scene.base_dir, p, &scene.models[0].path);
-        cupola_core::lighting::files::write_lightmap(&path, &map).unwrap();
+        cupola_core::lighting::write_lightmap(&path, &map).unwrap();
     }
     let mut app = gltf_app(scene);
     assert_eq!(app.world().resource::<BakedLighting>().message, None);
@@ -330,14 +330,14 @@ fn a_model_without_lightmap_coordinates_everywhere_gets_the_bakes_unwrap_and_its
 
 /// Bakes preset 0 quickly, today's light or `proposal`'s, in the background as the Bake
 /// button does, and runs the app until the bake has ended and shows.
-fn quick_bake(app: &mut App, proposal: Option<cupola_core::lighting::scene_bake::Proposal>) {
+fn quick_bake(app: &mut App, proposal: Option<cupola_core::lighting::Proposal>) {
     app.world_mut().write_message(cupola::lighting::RunBake {
         preset: 0,
-        options: cupola_core::lighting::bake::BakeOptions {
+        options: cupola_core::lighting::BakeOptions {
             samples: 4,
             bounces: 0,
             sun_samples: 1,
-            ..cupola_core::lighting::bake::BakeOptions::draft()
+            ..cupola_core::lighting::BakeOptions::draft()
         },
         proposal,
     });
@@ -347,6 +347,7 @@ fn quick_bake(app: &mut App, proposal: Option<cupola_core::lighting::scene_bake:
         let status = app
             .world()
             .resource::<cupola::lighting::Bakes>()
+            .run
             .status
             .clone();
         match status {
@@ -364,7 +365,7 @@ fn quick_bake(app: &mut App, proposal: Option<cupola_core::lighting::scene_bake:
 
 #[test]
 fn the_bake_button_bakes_the_light_of_the_proposal_built_and_shows_it() {
-    use cupola_core::lighting::scene_bake::{Proposal, lightmap_path};
+    use cupola_core::lighting::{Proposal, lightmap_path};
     let dir = super::temp_dir("proposal-bake");
     let mut app = gltf_app(plain_hall_scene(dir.path()));
     let n = app.world().resource::<CurrentScene>().0.hotspots.len();
@@ -402,7 +403,7 @@ fn the_bake_button_bakes_the_light_of_the_proposal_built_and_shows_it() {
     assert_eq!(lighting.proposal, Some(crown));
     assert_eq!(lighting.baked_models, 1);
     assert_eq!(lighting.message, None);
-    let baked = cupola_core::lighting::files::read_lightmap(&path(Some(crown))).unwrap();
+    let baked = cupola_core::lighting::read_lightmap(&path(Some(crown))).unwrap();
     for (_, node, image) in drawn(&mut app) {
         assert_eq!(
             image_bytes(&app, image.as_ref().unwrap()),
@@ -413,7 +414,7 @@ fn the_bake_button_bakes_the_light_of_the_proposal_built_and_shows_it() {
     // A state that is no built proposal is refused with a reason, and nothing is baked.
     app.world_mut().write_message(cupola::lighting::RunBake {
         preset: 0,
-        options: cupola_core::lighting::bake::BakeOptions::draft(),
+        options: cupola_core::lighting::BakeOptions::draft(),
         proposal: Some(Proposal {
             hotspot: 0,
             state: 1,
@@ -421,11 +422,11 @@ fn the_bake_button_bakes_the_light_of_the_proposal_built_and_shows_it() {
     });
     app.update();
     let bakes = app.world().resource::<cupola::lighting::Bakes>();
-    assert!(bakes.job.is_none());
+    assert!(!bakes.run.is_running());
     assert!(
-        matches!(&bakes.status, cupola::tasks::RunStatus::Failed(e) if e.contains("no proposal built")),
+        matches!(&bakes.run.status, cupola::tasks::RunStatus::Failed(e) if e.contains("no proposal built")),
         "{:?}",
-        bakes.status
+        bakes.run.status
     );
 }
 
@@ -471,7 +472,7 @@ fn the_sky_beyond_the_model_follows_the_preset() {
         let l = scene.0.lighting.as_mut().unwrap();
         let mut night = l.presets[1].clone();
         night.name = "Night".into();
-        night.sun = cupola_core::lighting::presets::SunDef::Off;
+        night.sun = cupola_core::lighting::SunDef::Off;
         night.sky = None;
         l.presets.push(night);
     }
@@ -507,11 +508,9 @@ fn a_proposal_built_in_stone_shows_its_own_light_and_a_drawing_today_s() {
     let today = lightmap_bytes(&app, &surfaces)[0].clone();
     let scene = app.world().resource::<CurrentScene>().0.clone();
     let morning = &scene.lighting.as_ref().unwrap().presets[0];
-    let file = |p: Option<cupola_core::lighting::scene_bake::Proposal>| {
-        let path = cupola_core::lighting::scene_bake::lightmap_path(&scene, morning, p, 0).unwrap();
-        cupola::lighting::lightmap_texels(
-            &cupola_core::lighting::files::read_lightmap(&path).unwrap(),
-        )
+    let file = |p: Option<cupola_core::lighting::Proposal>| {
+        let path = cupola_core::lighting::lightmap_path(&scene, morning, p, 0).unwrap();
+        cupola::lighting::lightmap_texels(&cupola_core::lighting::read_lightmap(&path).unwrap())
     };
     assert_eq!(today, file(None));
     let set = |app: &mut App, hotspot: usize, state: usize| {
@@ -522,7 +521,7 @@ fn a_proposal_built_in_stone_shows_its_own_light_and_a_drawing_today_s() {
         app.update();
     };
     // The crown in stone: every surface shows the light of the hall with its crown.
-    let crown = cupola_core::lighting::scene_bake::Proposal {
+    let crown = cupola_core::lighting::Proposal {
         hotspot: 0,
         state: 2,
     };

@@ -80,6 +80,6 @@ pub fn render_dir() -> PathBuf {
 
 /// The bundled hall as it stands today (proposed restorations left out), as one BVH: what
 /// the app walks on and picks against.
-pub fn hall_today() -> cupola_core::geometry::bvh::Bvh {
+pub fn hall_today() -> cupola_core::geometry::Bvh {
     cupola_core::survey::reconstruct::truth_today(&root().join("assets/neoria/hall.glb")).unwrap()
 }

@@ -3,23 +3,22 @@
 
 use super::{root, temp_dir};
 use bevy::prelude::*;
-use cupola::measure::{
-    MeasurePlugin, MeasureStatus, MeasureTool, Measurements, PickAt, SessionDir, ToolMode,
-};
+use cupola::measure::{MeasurePlugin, MeasureStatus, MeasureTool, Measurements, PickAt, ToolMode};
 use cupola::navigation::NavCamera;
 use cupola::scene::{CollisionWorld, CurrentScene};
+use cupola::session::{SessionDir, SessionPlugin};
 use cupola::survey::{SceneSurvey, SurveyPlugin};
 use cupola_core::georef::format_mm;
-use cupola_core::visit::measurement::{MeasurementKind, PointSource};
+use cupola_core::visit::{MeasurementKind, PointSource};
 use std::path::Path;
 
 const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
 
 fn app(session: &Path, eye: Vec3, target: Vec3) -> App {
-    let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     let mut app = App::new();
     app.add_plugins(MinimalPlugins)
-        .add_plugins((SurveyPlugin, MeasurePlugin))
+        .add_plugins((SurveyPlugin, MeasurePlugin, SessionPlugin))
         .insert_resource(SessionDir(session.to_owned()))
         .insert_resource(CurrentScene(scene))
         .insert_resource(CollisionWorld::new(super::hall_today()));
@@ -107,8 +106,8 @@ fn the_distance_between_two_survey_points_is_the_surveyed_one() {
     let cam = camera_matrix(&mut app);
     let fov = std::f32::consts::FRAC_PI_4;
     for i in [ia, ib] {
-        let pixel = cupola_core::visit::camera::project(&cam, fov, VIEWPORT, survey.local[i])
-            .expect("in view");
+        let pixel =
+            cupola_core::visit::project(&cam, fov, VIEWPORT, survey.local[i]).expect("in view");
         // A click a few pixels off still snaps.
         click(&mut app, pixel + Vec2::new(3.0, -2.0));
     }
@@ -206,7 +205,7 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
     // A broken session file is set aside, not overwritten.
     std::fs::write(&session, "this is not RON").unwrap();
     again.insert_resource(CurrentScene(
-        cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap(),
+        cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap(),
     ));
     again.update();
     assert!(
@@ -314,8 +313,7 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
         (corner(w, sill), corner(w, spring)),
     ] {
         for p in [a, b] {
-            let pixel =
-                cupola_core::visit::camera::project(&cam, fov, VIEWPORT, p).expect("in view");
+            let pixel = cupola_core::visit::project(&cam, fov, VIEWPORT, p).expect("in view");
             click(&mut app, pixel + Vec2::new(2.0, 2.0));
         }
     }
@@ -344,8 +342,7 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
     // reading is the distance between the two surveyed corners to a tenth of a millimetre, and
     // the design's 1.2 m and 1.4 m within the survey's accuracy (5 mm a point).
     let survey =
-        cupola_core::survey::points::read_csv(&super::root().join("assets/neoria/survey.csv"))
-            .unwrap();
+        cupola_core::survey::read_csv(&super::root().join("assets/neoria/survey.csv")).unwrap();
     let g = cupola_core::generate::neoria_georef();
     let surveyed = |p: Vec3| {
         survey
@@ -402,7 +399,7 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
 
 /// A session of `count` point measurements, each named by its number.
 fn numbered_session(count: u32) -> Measurements {
-    use cupola_core::visit::measurement::{Measurement, PickedPoint};
+    use cupola_core::visit::{Measurement, PickedPoint};
     Measurements {
         items: (0..count)
             .map(|k| Measurement {
@@ -428,7 +425,7 @@ fn session_writer_until_killed() {
         return;
     };
     for count in 1.. {
-        cupola::measure::write_session(Path::new(&path), "kill test", &numbered_session(count))
+        cupola::session::write_session(Path::new(&path), "kill test", &numbered_session(count))
             .unwrap();
     }
 }
@@ -437,7 +434,7 @@ fn session_writer_until_killed() {
 fn a_session_survives_a_kill_at_any_moment_of_a_save() {
     let dir = temp_dir("session-kill");
     let path = dir.path().join("kill.session.ron");
-    cupola::measure::write_session(&path, "kill test", &numbered_session(0)).unwrap();
+    cupola::session::write_session(&path, "kill test", &numbered_session(0)).unwrap();
     let mut seen = Vec::new();
     for round in 0..10u64 {
         let mut child = std::process::Command::new(std::env::current_exe().unwrap())
@@ -457,7 +454,7 @@ fn a_session_survives_a_kill_at_any_moment_of_a_save() {
         child.kill().unwrap();
         child.wait().unwrap();
         // Whole, and consistent with itself: the last save that finished, never half of one.
-        let m = cupola::measure::read_session(&path)
+        let m = cupola::session::read_session(&path)
             .expect("the session reads after a kill")
             .expect("the session is there");
         assert_eq!(m.next as usize, m.items.len());

@@ -7,10 +7,10 @@ use cupola::navigation::{
     GoToViewpoint, NavCamera, NavInput, NavMode, NavigationPlugin, SetNavMode, TRANSITION_SECS,
 };
 use cupola::scene::{CollisionWorld, CurrentScene, SceneStatus};
-use cupola_core::geometry::bvh::Bvh;
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::geometry::Bvh;
+use cupola_core::geometry::Mesh;
 use cupola_core::georef::{Enh, Georef};
-use cupola_core::io::scene::{SceneDef, Sun, Viewpoint};
+use cupola_core::scene::{SceneDef, Sun, Viewpoint};
 use std::time::Duration;
 
 const DT: f32 = 1.0 / 60.0;
@@ -173,7 +173,7 @@ fn walking_into_a_wall_stops_at_the_wall() {
     // 8 s at 1.4 m/s would carry the visitor 11 m north, through the wall 6 m ahead.
     run(&mut app, forward(), 8.0);
     let (cam, t) = camera(&mut app);
-    let r = cupola_core::visit::walk::WalkParams::default().radius;
+    let r = cupola_core::visit::WalkParams::default().radius;
     assert!(
         t.translation.z >= -6.0 + r - 1e-3,
         "walked through the wall: {t:?}"
@@ -190,7 +190,7 @@ fn gravity_keeps_the_eye_at_eye_height_above_the_floor() {
         let mut q = app.world_mut().query::<&mut NavCamera>();
         let mut cam = q.single_mut(app.world_mut()).unwrap();
         let feet = cam.walker.unwrap().feet + Vec3::Y * 4.0;
-        cam.walker = Some(cupola_core::visit::walk::Walker {
+        cam.walker = Some(cupola_core::visit::Walker {
             feet,
             vertical_speed: 0.0,
             grounded: false,
@@ -316,15 +316,15 @@ fn mode_keys_switch_modes_and_orbit_turns_around_its_target() {
     assert_eq!(camera(&mut app).0.mode, NavMode::Fly);
 }
 
-fn walk_for(world: &Bvh, feet: Vec3, dir: Vec3, seconds: f32) -> cupola_core::visit::walk::Walker {
-    let p = cupola_core::visit::walk::WalkParams::default();
-    let mut w = cupola_core::visit::walk::Walker {
+fn walk_for(world: &Bvh, feet: Vec3, dir: Vec3, seconds: f32) -> cupola_core::visit::Walker {
+    let p = cupola_core::visit::WalkParams::default();
+    let mut w = cupola_core::visit::Walker {
         feet,
         vertical_speed: 0.0,
         grounded: false,
     };
     for _ in 0..(seconds / DT) as usize {
-        w = cupola_core::visit::walk::step(world, &p, w, dir * 1.4 * DT, DT);
+        w = cupola_core::visit::step(world, &p, w, dir * 1.4 * DT, DT);
     }
     w
 }
@@ -333,7 +333,7 @@ fn walk_for(world: &Bvh, feet: Vec3, dir: Vec3, seconds: f32) -> cupola_core::vi
 fn in_the_bundled_hall_walls_and_the_blocked_door_stop_the_visitor() {
     let world = super::hall_today();
     let spec = cupola_core::generate::arsenal::HallSpec::default();
-    let r = cupola_core::visit::walk::WalkParams::default().radius;
+    let r = cupola_core::visit::WalkParams::default().radius;
     // West from the entrance: the west wall.
     let w = walk_for(&world, Vec3::new(0.0, 0.0, -3.0), Vec3::NEG_X, 8.0);
     assert!(

@@ -3,8 +3,8 @@
 
 use bevy::prelude::*;
 use bevy::window::{Monitor, PrimaryMonitor, PrimaryWindow, WindowPosition, WindowResized};
-use cupola::measure::SessionDir;
 use cupola::placement::{WindowPlacementPlugin, fit_window, state_path};
+use cupola::session::SessionDir;
 
 fn placed(session: &std::path::Path, monitor: (u32, u32)) -> (App, Entity) {
     let mut app = App::new();

@@ -3,12 +3,12 @@
 
 use super::{root, temp_dir};
 use bevy::prelude::*;
-use cupola::measure::SessionDir;
 use cupola::reconstruction::{
     CancelReconstruction, ReconstructedPart, ReconstructionPlugin, Reconstructions,
     ReplacedByReconstruction, RevertReconstruction, RunReconstruction,
 };
 use cupola::scene::{CurrentScene, SceneStatus};
+use cupola::session::SessionDir;
 use cupola::survey::SceneSurvey;
 use cupola::tasks::RunStatus;
 
@@ -21,7 +21,7 @@ fn app(session: &std::path::Path) -> (App, Entity, Handle<StandardMaterial>, Ent
         .add_plugins(ReconstructionPlugin)
         .insert_resource(SessionDir(session.to_owned()))
         .insert_resource(SceneStatus::Ready { triangles: 0 });
-    let scene = cupola_core::io::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     app.insert_resource(CurrentScene(scene));
     let material = app
         .world_mut()
@@ -45,7 +45,7 @@ fn app(session: &std::path::Path) -> (App, Entity, Handle<StandardMaterial>, Ent
 
 fn run_until_done(app: &mut App) {
     let mut frames = 0;
-    while app.world().resource::<Reconstructions>().is_running() {
+    while app.world().resource::<Reconstructions>().run.is_running() {
         app.update();
         std::thread::sleep(std::time::Duration::from_millis(2));
         frames += 1;
@@ -74,14 +74,14 @@ fn a_survey_is_rebuilt_in_the_background_and_swapped_in_then_out() {
     app.world_mut()
         .write_message(RunReconstruction(csv.clone()));
     app.update();
-    assert!(app.world().resource::<Reconstructions>().is_running());
+    assert!(app.world().resource::<Reconstructions>().run.is_running());
     assert_eq!(
-        app.world().resource::<Reconstructions>().status,
+        app.world().resource::<Reconstructions>().run.status,
         RunStatus::Running
     );
     run_until_done(&mut app);
     let runs = app.world().resource::<Reconstructions>();
-    assert_eq!(runs.status, RunStatus::Done);
+    assert_eq!(runs.run.status, RunStatus::Done);
     assert!(runs.shown);
     let last = runs.last.clone().unwrap();
     assert_eq!(last.model.points_used, last.points.len());
@@ -144,7 +144,7 @@ fn a_survey_is_rebuilt_in_the_background_and_swapped_in_then_out() {
     app.update();
     run_until_done(&mut app);
     assert!(!parts(&mut app).is_empty());
-    let other = cupola_core::io::scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
+    let other = cupola_core::scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
     app.insert_resource(CurrentScene(other));
     app.update();
     app.update();
@@ -163,11 +163,11 @@ fn a_run_asked_for_before_the_scene_is_ready_says_so() {
         .write_message(RunReconstruction(root().join("assets/neoria/survey.csv")));
     app.update();
     let runs = app.world().resource::<Reconstructions>();
-    assert!(!runs.is_running());
+    assert!(!runs.run.is_running());
     assert!(
-        matches!(&runs.status, RunStatus::Failed(e) if e.contains("ready")),
+        matches!(&runs.run.status, RunStatus::Failed(e) if e.contains("ready")),
         "{:?}",
-        runs.status
+        runs.run.status
     );
 }
 
@@ -185,7 +185,7 @@ fn a_cancelled_or_failed_run_changes_nothing() {
         app.update();
     }
     assert_eq!(
-        app.world().resource::<Reconstructions>().status,
+        app.world().resource::<Reconstructions>().run.status,
         RunStatus::Cancelled
     );
     assert!(parts(&mut app).is_empty());
@@ -204,7 +204,7 @@ fn a_cancelled_or_failed_run_changes_nothing() {
         .write_message(RunReconstruction(bad.clone()));
     app.update();
     run_until_done(&mut app);
-    match &app.world().resource::<Reconstructions>().status {
+    match &app.world().resource::<Reconstructions>().run.status {
         RunStatus::Failed(e) => assert!(e.contains("bad.csv:3") && e.contains("column `E`"), "{e}"),
         other => panic!("{other:?}"),
     }

@@ -67,7 +67,7 @@ fn the_collision_world_is_built_in_the_background_from_visible_meshes_only() {
     // The transform is applied: the first triangle stands at z = -2.
     let hit = world
         .cast(
-            &cupola_core::geometry::bvh::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::NEG_Z),
+            &cupola_core::geometry::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::NEG_Z),
             0.0,
             10.0,
         )
@@ -77,7 +77,7 @@ fn the_collision_world_is_built_in_the_background_from_visible_meshes_only() {
     assert!(
         world
             .cast(
-                &cupola_core::geometry::bvh::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::Z),
+                &cupola_core::geometry::Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::Z),
                 0.0,
                 10.0
             )

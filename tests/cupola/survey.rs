@@ -4,7 +4,7 @@ use bevy::prelude::*;
 use cupola::look::{Look, LookLayer};
 use cupola::survey::{DensityLegend, SceneSurvey, SurveyDisplay, SurveyPlugin};
 use cupola_core::georef::{Enh, Georef};
-use cupola_core::survey::points::SurveyPoint;
+use cupola_core::survey::SurveyPoint;
 
 /// A 20 m strip of wall along x, 3 m high, spawned at the origin: the entity, its mesh and
 /// its plain material.

@@ -1,7 +1,7 @@
 //! Background jobs: a job that panics or fails is reported, and the app lives on.
 
 use bevy::prelude::*;
-use cupola::tasks::{Job, JobPanicked};
+use cupola::tasks::{Job, JobPanicked, Run, RunStatus};
 use cupola_core::progress::Progress;
 
 /// Updates `app` until the job in `slot` is done; its outcome.
@@ -41,7 +41,6 @@ fn a_job_that_panics_is_reported_with_its_message_and_the_app_lives_on() {
 
 #[test]
 fn a_development_that_fails_is_reported_in_its_window_and_keeps_nothing() {
-    use cupola::dome::DomeStatus;
     use cupola::dome::development::{DevelopmentPlugin, Developments, RunDevelopment};
     let (mut app, _, _) = super::dome_plugin::app_with(None);
     app.add_plugins(DevelopmentPlugin);
@@ -66,11 +65,11 @@ fn a_development_that_fails_is_reported_in_its_window_and_keeps_nothing() {
     app.world_mut().write_message(RunDevelopment);
     app.update();
     super::dome_plugin::update_while(&mut app, "the development", |w| {
-        w.resource::<Developments>().is_running()
+        w.resource::<Developments>().run.is_running()
     });
     let developments = app.world().resource::<Developments>();
-    match &developments.status {
-        DomeStatus::Failed(e) => assert!(e.contains("triangles"), "{e}"),
+    match &developments.run.status {
+        RunStatus::Failed(e) => assert!(e.contains("triangles"), "{e}"),
         other => panic!("{other:?}"),
     }
     assert!(developments.result.is_none());
@@ -113,4 +112,92 @@ fn an_export_that_panics_says_so_and_one_that_works_counts_its_files() {
         format!("wrote 1 files to {}", dir.path().display())
     );
     app.update();
+}
+
+/// Updates `app` until `run` has finished; what it gave.
+fn finish_run<T: Send + 'static>(app: &mut App, run: &mut Run<T>) -> Option<T> {
+    for _ in 0..20_000 {
+        app.update();
+        let result = run.finish();
+        if !run.is_running() {
+            return result;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    panic!("the run never finished");
+}
+
+#[test]
+fn a_run_starts_cancels_fails_and_finishes_the_same_way_for_every_feature() {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins);
+    app.update();
+    let mut run: Run<u32> = Run::default();
+    assert_eq!(run.status, RunStatus::Idle);
+    assert_eq!(run.finish(), None, "nothing to finish before a start");
+
+    // A finished run gives its result once.
+    run.start(Progress::default(), || Ok(42));
+    assert_eq!(run.status, RunStatus::Running);
+    assert!(run.progress().is_some());
+    assert_eq!(finish_run(&mut app, &mut run), Some(42));
+    assert_eq!(run.status, RunStatus::Done);
+    assert_eq!(run.finish(), None);
+    assert_eq!(run.progress(), None);
+
+    // Cancel ends a run at once, and its work sees the flag.
+    let (release, wait) = std::sync::mpsc::channel::<()>();
+    let progress = Progress::default();
+    let seen = progress.clone();
+    run.start(progress, move || {
+        wait.recv().ok();
+        if seen.is_cancelled() {
+            Err("cancelled".into())
+        } else {
+            Ok(1)
+        }
+    });
+    run.cancel();
+    assert_eq!(run.status, RunStatus::Cancelled);
+    assert!(!run.is_running());
+    release.send(()).ok();
+
+    // A new start cancels the run in flight; the new one's result is the one given.
+    let first = Progress::default();
+    let first_seen = first.clone();
+    run.start(first, || {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        Ok(1)
+    });
+    run.start(Progress::default(), || Ok(2));
+    assert!(first_seen.is_cancelled());
+    assert_eq!(finish_run(&mut app, &mut run), Some(2));
+
+    // Work that returns an error fails with its message, unless it was cancelled; a panic
+    // fails too, with what it said; a run that cannot start says why.
+    run.start(Progress::default(), || Err("no surface".into()));
+    assert_eq!(finish_run(&mut app, &mut run), None);
+    assert_eq!(run.status, RunStatus::Failed("no surface".into()));
+    let progress = Progress::default();
+    let inside = progress.clone();
+    run.start(progress, move || {
+        inside.cancel();
+        Err("stopped".into())
+    });
+    assert_eq!(finish_run(&mut app, &mut run), None);
+    assert_eq!(run.status, RunStatus::Cancelled);
+    run.start(Progress::default(), || panic!("injected fault"));
+    assert_eq!(finish_run(&mut app, &mut run), None);
+    assert!(
+        matches!(&run.status, RunStatus::Failed(e) if e.contains("injected fault")),
+        "{:?}",
+        run.status
+    );
+    run.fail("segment the dome first");
+    assert_eq!(
+        run.status,
+        RunStatus::Failed("segment the dome first".into())
+    );
+    run.reset();
+    assert_eq!(run.status, RunStatus::Idle);
 }

@@ -11,7 +11,9 @@
 //! - [`dome`]: curvature, contours, sectors, zones and their report;
 //! - [`lighting`]: the lightmap atlas;
 //! - [`raster`]: printed images — canvas, colour scales, font, mip chains;
-//! - [`io`]: glTF, scene files, atomic writes;
+//! - [`scene`]: scene files — the models, georeference, viewpoints, hotspots, tour, survey,
+//!   sun, dome and lighting of a monument — read and validated in one go;
+//! - [`io`]: file formats — glTF, CSV tables, atomic writes;
 //! - [`generate`]: the bundled demo monuments;
 //! - [`georef`]: the CRS and the `f64` local origin; [`progress`]: progress and cancel of
 //!   long jobs.
@@ -28,5 +30,6 @@ pub mod lighting;
 pub mod progress;
 pub mod raster;
 pub mod restoration;
+pub mod scene;
 pub mod survey;
 pub mod visit;

@@ -2,9 +2,16 @@
 //! horizontal contours, the main sectors, the zones fit for the drawing scale, and the
 //! report (`zones.ron`, `zones.csv`, false-colour images) of them.
 
-pub mod contour;
+pub(crate) mod contour;
 pub mod curvature;
 pub mod development;
-pub mod report;
-pub mod sectors;
-pub mod zones;
+pub(crate) mod report;
+pub(crate) mod sectors;
+pub(crate) mod zones;
+
+pub use contour::{contours, plan_curvature};
+pub use report::write_zone_report;
+pub use sectors::main_sectors;
+pub use zones::{
+    SectorKind, SegmentError, SegmentOptions, Segmentation, projection_error, segment_dome,
+};

@@ -479,7 +479,11 @@ fn draw_legend(
 }
 
 /// Writes the zone file, the zone table and the six images into `dir`; returns the paths.
-pub fn write_all(mesh: &Mesh, seg: &Segmentation, dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_zone_report(
+    mesh: &Mesh,
+    seg: &Segmentation,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut written = Vec::new();
     let mut put = |name: &str, bytes: &[u8]| -> Result<(), String> {

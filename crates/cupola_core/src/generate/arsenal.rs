@@ -23,6 +23,7 @@ use super::surface::{
     Curve, Opening, Part, TEXTURE_TILE_M, WallFrame, cuboid, layout_lightmaps, reveal, wall_face,
 };
 use crate::geometry::boundary::{boundary_loops, encloses};
+use crate::geometry::mesh::Mesh;
 use crate::georef::Georef;
 use crate::progress::Progress;
 use crate::survey::points::SurveyPoint;
@@ -30,6 +31,8 @@ use crate::survey::reconstruct::{
     ReconstructError, ReconstructOptions, Reconstruction, reconstruct,
 };
 use glam::{DVec2, Vec2, Vec3};
+use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
+use std::collections::{HashMap, HashSet};
 use std::f32::consts::PI;
 
 /// Material slots of the hall's glTF, in order. Proposed restorations are in the materials they
@@ -240,6 +243,11 @@ impl HallSpec {
         Vec3::new(r * psi.cos(), self.spring + r * psi.sin(), z)
     }
 
+    /// The (`psi`, z) of a point on the vault, `psi` as [`HallSpec::vault_point`] has it.
+    fn vault_coordinates(&self, p: Vec3) -> Vec2 {
+        Vec2::new((p.y - self.spring).atan2(p.x), p.z)
+    }
+
     /// Whether the masonry of collapse cell `(i, j)` has fallen: `i` counts [`COLLAPSE_ARC_CELLS`]
     /// steps of the vault's angle from the east springing, `j` metres along z from the north
     /// gable. The hole's edge is ragged but deterministic, and lies on this coarse grid at every
@@ -409,46 +417,63 @@ pub fn model(
 /// taken as it is, vertex for vertex, and filled by a constrained Delaunay triangulation of
 /// the outline and the design grid's points within it, on the vault's cylinder.
 ///
-/// The procedural crown follows the design's outline, which the surveyed hole only
-/// approaches: where the two differed, slivers opened between crown and vault, and the sun
-/// shone through them in dotted lines. Sharing the hole's vertices, the crown closes it
-/// exactly, for the rasteriser and for the baker's rays.
-fn crown_in_hole(
-    spec: &HallSpec,
-    vault: &crate::geometry::mesh::Mesh,
-    cell: f32,
-) -> Result<Part, String> {
-    use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
-    let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
-    // The vault's boundary loops, its vertices welded by position first (bit for bit).
+/// The surveyed hole only approaches the design's outline, so a crown made to the design would
+/// leave slivers between crown and vault for the sun to shine through. Sharing the hole's
+/// vertices, the crown closes it exactly, for the rasteriser and for the baker's rays. It is not
+/// the survey's TIN ([`crate::survey::reconstruct::tin`]), which bounds a surface by its convex
+/// hull: here the outline itself, which is not convex, is the edge.
+fn crown_in_hole(spec: &HallSpec, vault: &Mesh, cell: f32) -> Result<Part, String> {
+    let triangles = welded_triangles(vault);
+    let [intrados, extrados] = hole_outlines(spec, vault, &triangles)?;
+    let mut crown = Part::new("restoration_vault_crown", RESTORATION);
+    for (ring, shell) in [
+        (intrados, Shell::intrados(spec, cell)),
+        (extrados, Shell::extrados(spec, cell)),
+    ] {
+        fill_shell(&mut crown, spec, vault, &ring, &shell)?;
+    }
+    Ok(crown)
+}
+
+/// The vault's triangles over its vertices welded by position, bit for bit, so that a vertex
+/// split in two (a seam) makes no outline of its own. The first vertex at a position stands for
+/// the others, so its index still reaches the vault's normals.
+fn welded_triangles(vault: &Mesh) -> Vec<[u32; 3]> {
     let key = |p: Vec3| p.to_array().map(f32::to_bits);
-    let mut first = std::collections::HashMap::new();
+    let mut first = HashMap::new();
     let welded: Vec<u32> = vault
         .positions
         .iter()
         .enumerate()
         .map(|(i, p)| *first.entry(key(*p)).or_insert(i as u32))
         .collect();
-    let triangles: Vec<[u32; 3]> = vault
+    vault
         .indices
         .chunks_exact(3)
         .map(|t| [t[0], t[1], t[2]].map(|i| welded[i as usize]))
-        .collect();
-    // (ψ, z) of a point on the vault: ψ from the east springing over the crown.
-    let on_vault = |p: Vec3| Vec2::new((p.y - spec.spring).atan2(p.x), p.z);
-    let wide = |q: Vec2| DVec2::new(q.x as f64, q.y as f64);
-    // Of the outlines round the collapse's centre, each shell's smallest is its hole (the
-    // others run round the whole vault).
+        .collect()
+}
+
+/// The outlines of the hole in the vault's intrados and extrados, in that order, as vertices of
+/// `vault`. Of the outlines of `triangles` round the collapse's centre, each shell's smallest is
+/// its hole (the others run round the whole vault).
+fn hole_outlines(
+    spec: &HallSpec,
+    vault: &Mesh,
+    triangles: &[[u32; 3]],
+) -> Result<[Vec<u32>; 2], String> {
+    let (hw, t) = (spec.half_width, spec.wall);
     let centre = DVec2::new(std::f64::consts::FRAC_PI_2, spec.collapse_z as f64);
     let radius = |i: u32| {
         let p = vault.positions[i as usize];
         Vec2::new(p.x, p.y - spec.spring).length()
     };
     let mut holes: [Option<(f64, Vec<u32>)>; 2] = [None, None];
-    for ring in boundary_loops(&triangles) {
+    for ring in boundary_loops(triangles) {
         let flat: Vec<DVec2> = ring
             .iter()
-            .map(|&i| wide(on_vault(vault.positions[i as usize])))
+            .map(|&i| spec.vault_coordinates(vault.positions[i as usize]))
+            .map(|q| q.as_dvec2())
             .collect();
         if ring.len() < 3 || !encloses(&flat, centre) {
             continue;
@@ -468,117 +493,214 @@ fn crown_in_hole(
             "the reconstructed vault has no hole round the collapse in both its shells".to_owned(),
         );
     };
-    let n_psi =
-        (PI * hw / cell / COLLAPSE_ARC_CELLS as f32).ceil().max(1.0) as usize * COLLAPSE_ARC_CELLS;
-    let mut crown = Part::new("restoration_vault_crown", RESTORATION);
-    // The intrados faces the hall (normals to the axis), the extrados the sky.
-    for (ring, (r, z0, z1, sign)) in [
-        (intrados, (hw, -l, 0.0, -1.0)),
-        (extrados, (hw + t, -l - t, t, 1.0)),
-    ] {
-        let points: Vec<Vec3> = ring.iter().map(|&i| vault.positions[i as usize]).collect();
-        // Flattened in metres, (r ψ, z), so Delaunay's angles are the surface's.
-        let flat = |q: Vec2| wide(Vec2::new(r * q.x, q.y));
-        let outline: Vec<DVec2> = points.iter().map(|p| flat(on_vault(*p))).collect();
-        // The design grid's points well inside the outline (no sliver against it).
-        let nz = ((z1 - z0) / cell).round().max(1.0) as usize;
-        let near_outline = |q: DVec2| {
-            (0..outline.len()).any(|k| {
-                let (a, b) = (outline[k], outline[(k + 1) % outline.len()]);
-                let ab = b - a;
-                let s = ((q - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
-                (a + ab * s - q).length() < 0.3 * cell as f64
-            })
-        };
-        let mut grid = Vec::new();
-        for i in 0..=n_psi {
-            for j in 0..=nz {
-                let q = Vec2::new(
-                    PI * i as f32 / n_psi as f32,
-                    z0 + (z1 - z0) * j as f32 / nz as f32,
-                );
-                if encloses(&outline, flat(q)) && !near_outline(flat(q)) {
-                    grid.push(q);
-                }
-            }
-        }
-        // The outline's points, then the grid's, flattened.
-        let all: Vec<DVec2> = outline
-            .iter()
-            .copied()
-            .chain(grid.iter().map(|q| flat(*q)))
-            .collect();
-        let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-        let mut handles = Vec::new();
-        for &q in &all {
-            let h = cdt
-                .insert(Point2::new(q.x, q.y))
-                .map_err(|e| format!("point {q:?} of the crown: {e:?}"))?;
-            handles.push(h);
-        }
-        if cdt.num_vertices() != handles.len() {
-            return Err("two points of the crown's outline coincide".to_owned());
-        }
-        for k in 0..outline.len() {
-            let (a, b) = (handles[k], handles[(k + 1) % outline.len()]);
-            if !cdt.can_add_constraint(a, b) {
-                return Err(format!(
-                    "the crown's outline crosses itself at its point {k}"
-                ));
-            }
-            cdt.add_constraint(a, b);
-        }
-        crown.begin_chart();
-        let vertex_of: std::collections::HashMap<_, usize> =
-            handles.iter().enumerate().map(|(k, h)| (*h, k)).collect();
-        let ids: Vec<u32> = (0..handles.len())
-            .map(|k| {
-                let (p, n, q) = if k < outline.len() {
-                    // The vault's own vertex, bit for bit, and its normal, so the two shade
-                    // alike across the seam.
-                    let i = ring[k] as usize;
-                    let n = vault.normals.get(i).copied().unwrap_or(Vec3::Y);
-                    (points[k], n, on_vault(points[k]))
-                } else {
-                    let q = grid[k - outline.len()];
-                    let n = Vec3::new(q.x.cos(), q.x.sin(), 0.0) * sign;
-                    (spec.vault_point(q.x, q.y, r), n, q)
-                };
-                let local = Vec2::new(r * q.x, q.y - z0);
-                crown.vertex(p, n, local / TEXTURE_TILE_M, local)
-            })
-            .collect();
-        // The triangulation covers the points' convex hull: the faces outside the outline
-        // are those reached from the hull without crossing it. Told apart by the outline's
-        // edges, not by a point test, which a sliver along a straight run of the outline fails.
-        let mut outside = std::collections::HashSet::new();
-        let mut todo: Vec<_> = cdt
-            .inner_faces()
-            .filter(|f| {
-                f.adjacent_edges()
-                    .iter()
-                    .any(|e| e.rev().face().is_outer() && !e.is_constraint_edge())
-            })
-            .map(|f| f.fix())
-            .collect();
-        while let Some(f) = todo.pop() {
-            if !outside.insert(f) {
-                continue;
-            }
-            for e in cdt.face(f).adjacent_edges() {
-                if let Some(next) = e.rev().face().as_inner()
-                    && !e.is_constraint_edge()
-                {
-                    todo.push(next.fix());
-                }
-            }
-        }
-        for face in cdt.inner_faces().filter(|f| !outside.contains(&f.fix())) {
-            let [a, b, c] = face.vertices().map(|v| vertex_of[&v.fix()]);
-            crown.triangle(ids[a], ids[b], ids[c]);
+    Ok([intrados, extrados])
+}
+
+/// One shell of the rebuilt crown, and the design grid over it.
+struct Shell {
+    /// Radius of the shell's cylinder, metres.
+    radius: f32,
+    /// Where the design grid starts along the hall (z), metres.
+    z0: f32,
+    /// Where it ends.
+    z1: f32,
+    /// The design grid's columns over the half turn.
+    n_psi: usize,
+    /// The design grid's spacing along z, metres.
+    cell: f32,
+    /// The side the normals face: -1 the axis, 1 away from it.
+    sign: f32,
+}
+
+impl Shell {
+    /// The intrados: it faces the hall and runs between the gables' inner faces.
+    fn intrados(spec: &HallSpec, cell: f32) -> Shell {
+        Shell {
+            radius: spec.half_width,
+            z0: -spec.length,
+            z1: 0.0,
+            n_psi: vault_columns(spec, cell),
+            cell,
+            sign: -1.0,
         }
     }
-    Ok(crown)
+
+    /// The extrados: it faces the sky and runs over the gables.
+    fn extrados(spec: &HallSpec, cell: f32) -> Shell {
+        Shell {
+            radius: spec.half_width + spec.wall,
+            z0: -spec.length - spec.wall,
+            z1: spec.wall,
+            n_psi: vault_columns(spec, cell),
+            cell,
+            sign: 1.0,
+        }
+    }
+
+    /// A point (ψ, z) of the shell flattened in metres, (r ψ, z), so that Delaunay's angles are
+    /// the surface's.
+    fn flat(&self, q: Vec2) -> DVec2 {
+        Vec2::new(self.radius * q.x, q.y).as_dvec2()
+    }
+
+    /// The lightmap chart's coordinates of a point (ψ, z) of the shell, metres.
+    fn chart(&self, q: Vec2) -> Vec2 {
+        Vec2::new(self.radius * q.x, q.y - self.z0)
+    }
+}
+
+/// Fills the hole's outline `ring` (vertices of `vault`, in order) in one shell of the crown, as
+/// one lightmap chart: the outline and the design grid's points within it, triangulated
+/// flattened.
+fn fill_shell(
+    crown: &mut Part,
+    spec: &HallSpec,
+    vault: &Mesh,
+    ring: &[u32],
+    shell: &Shell,
+) -> Result<(), String> {
+    let outline: Vec<DVec2> = ring
+        .iter()
+        .map(|&i| shell.flat(spec.vault_coordinates(vault.positions[i as usize])))
+        .collect();
+    let grid = design_grid_inside(&outline, shell);
+    let flat_grid: Vec<DVec2> = grid.iter().map(|&q| shell.flat(q)).collect();
+    let faces = triangulate_inside(&outline, &flat_grid)?;
+    crown.begin_chart();
+    let ids = crown_vertices(crown, spec, vault, ring, &grid, shell);
+    for [a, b, c] in faces {
+        crown.triangle(ids[a], ids[b], ids[c]);
+    }
+    Ok(())
+}
+
+/// The design grid's points (ψ, z) well inside the flattened `outline`: none within 0.3 cells
+/// of it, where it would make a sliver against it.
+fn design_grid_inside(outline: &[DVec2], shell: &Shell) -> Vec<Vec2> {
+    let (z0, z1, n_psi, cell) = (shell.z0, shell.z1, shell.n_psi, shell.cell);
+    let nz = ((z1 - z0) / cell).round().max(1.0) as usize;
+    let near_outline = |q: DVec2| {
+        (0..outline.len()).any(|k| {
+            let (a, b) = (outline[k], outline[(k + 1) % outline.len()]);
+            let ab = b - a;
+            let s = ((q - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+            (a + ab * s - q).length() < 0.3 * cell as f64
+        })
+    };
+    let mut grid = Vec::new();
+    for i in 0..=n_psi {
+        for j in 0..=nz {
+            let q = Vec2::new(
+                PI * i as f32 / n_psi as f32,
+                z0 + (z1 - z0) * j as f32 / nz as f32,
+            );
+            if encloses(outline, shell.flat(q)) && !near_outline(shell.flat(q)) {
+                grid.push(q);
+            }
+        }
+    }
+    grid
+}
+
+/// The crown's triangulation, in a shell's flattened metres.
+type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+
+/// A face of the crown's triangulation.
+type Face = spade::handles::FixedFaceHandle<spade::handles::InnerTag>;
+
+/// The constrained Delaunay triangulation of the closed, flattened `outline` and the `inner`
+/// points within it: triangles over the indices of the outline's points and then the inner
+/// ones', in the triangulation's order. Two points in one place, or an outline that crosses
+/// itself, are refused.
+fn triangulate_inside(outline: &[DVec2], inner: &[DVec2]) -> Result<Vec<[usize; 3]>, String> {
+    let mut cdt = Cdt::new();
+    let mut handles = Vec::new();
+    for &q in outline.iter().chain(inner) {
+        let h = cdt
+            .insert(Point2::new(q.x, q.y))
+            .map_err(|e| format!("point {q:?} of the crown: {e:?}"))?;
+        handles.push(h);
+    }
+    if cdt.num_vertices() != handles.len() {
+        return Err("two points of the crown's outline coincide".to_owned());
+    }
+    for k in 0..outline.len() {
+        let (a, b) = (handles[k], handles[(k + 1) % outline.len()]);
+        if !cdt.can_add_constraint(a, b) {
+            return Err(format!(
+                "the crown's outline crosses itself at its point {k}"
+            ));
+        }
+        cdt.add_constraint(a, b);
+    }
+    let index_of: HashMap<_, usize> = handles.iter().enumerate().map(|(k, h)| (*h, k)).collect();
+    let outside = faces_outside(&cdt);
+    let faces: Vec<[usize; 3]> = cdt
+        .inner_faces()
+        .filter(|f| !outside.contains(&f.fix()))
+        .map(|f| f.vertices().map(|v| index_of[&v.fix()]))
+        .collect();
+    Ok(faces)
+}
+
+/// The faces of `cdt` outside its outline. The triangulation covers the points' convex hull:
+/// the faces outside the outline are those reached from the hull without crossing it. Told
+/// apart by the outline's edges, not by a point test, which a sliver along a straight run of
+/// the outline fails.
+fn faces_outside(cdt: &Cdt) -> HashSet<Face> {
+    let mut outside = HashSet::new();
+    let mut todo: Vec<_> = cdt
+        .inner_faces()
+        .filter(|f| {
+            f.adjacent_edges()
+                .iter()
+                .any(|e| e.rev().face().is_outer() && !e.is_constraint_edge())
+        })
+        .map(|f| f.fix())
+        .collect();
+    while let Some(f) = todo.pop() {
+        if !outside.insert(f) {
+            continue;
+        }
+        for e in cdt.face(f).adjacent_edges() {
+            if let Some(next) = e.rev().face().as_inner()
+                && !e.is_constraint_edge()
+            {
+                todo.push(next.fix());
+            }
+        }
+    }
+    outside
+}
+
+/// The crown's vertices of one shell: the hole's outline `ring`, then the design `grid`'s
+/// points.
+fn crown_vertices(
+    crown: &mut Part,
+    spec: &HallSpec,
+    vault: &Mesh,
+    ring: &[u32],
+    grid: &[Vec2],
+    shell: &Shell,
+) -> Vec<u32> {
+    (0..ring.len() + grid.len())
+        .map(|k| {
+            let (p, n, q) = if k < ring.len() {
+                // The vault's own vertex, bit for bit, and its normal, so the two shade alike
+                // across the seam.
+                let i = ring[k] as usize;
+                let p = vault.positions[i];
+                let n = vault.normals.get(i).copied().unwrap_or(Vec3::Y);
+                (p, n, spec.vault_coordinates(p))
+            } else {
+                let q = grid[k - ring.len()];
+                let n = Vec3::new(q.x.cos(), q.x.sin(), 0.0) * shell.sign;
+                (spec.vault_point(q.x, q.y, shell.radius), n, q)
+            };
+            let chart = shell.chart(q);
+            crown.vertex(p, n, chart / TEXTURE_TILE_M, chart)
+        })
+        .collect()
 }
 
 /// The hall made procedurally at the given detail, charts not yet packed.
@@ -623,12 +745,17 @@ fn procedural_parts(spec: &HallSpec, detail: Detail) -> Vec<Part> {
     parts
 }
 
+/// The vault's mesh columns over its half turn at grid spacing `cell`: a whole number per
+/// collapse cell, so the hole's edge is a mesh edge.
+fn vault_columns(spec: &HallSpec, cell: f32) -> usize {
+    let hw = spec.half_width;
+    (PI * hw / cell / COLLAPSE_ARC_CELLS as f32).ceil().max(1.0) as usize * COLLAPSE_ARC_CELLS
+}
+
 /// Vault intrados and extrados with the collapse cut out; its broken edges; its restoration.
 fn vault(spec: &HallSpec, cell: f32) -> [Part; 3] {
     let (hw, t, l) = (spec.half_width, spec.wall, spec.length);
-    // A whole number of mesh columns per collapse cell, so the hole's edge is a mesh edge.
-    let n_psi =
-        (PI * hw / cell / COLLAPSE_ARC_CELLS as f32).ceil().max(1.0) as usize * COLLAPSE_ARC_CELLS;
+    let n_psi = vault_columns(spec, cell);
     let psi = |i: usize| PI * i as f32 / n_psi as f32;
     // The intrados runs between the gables' inner faces, the extrados over them.
     let z_cells = |z0: f32, z1: f32| ((z1 - z0) / cell).round().max(1.0) as usize;

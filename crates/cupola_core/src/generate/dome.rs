@@ -18,7 +18,6 @@
 //! quad grid, irregular triangles, and the quad grid with 2 mm of scan noise.
 
 use super::rng::Rng;
-use super::texture::Rgb8;
 use crate::geometry::mesh::Mesh;
 use glam::{DVec2, Vec2, Vec3};
 use std::f64::consts::PI;
@@ -363,7 +362,7 @@ pub fn drum_and_floor(spec: &DomeSpec) -> (Mesh, Mesh) {
 }
 
 /// The fresco: a painted sky of figures over an ornamental band, with the metric grid.
-pub fn fresco(spec: &DomeSpec, width_px: u32) -> Rgb8 {
+pub fn fresco(spec: &DomeSpec, width_px: u32) -> image::RgbImage {
     let (w_m, h_m) = texture_extent(spec);
     let px_m = w_m / width_px as f64;
     let height_px = (h_m / px_m).ceil() as u32;
@@ -433,9 +432,5 @@ pub fn fresco(spec: &DomeSpec, width_px: u32) -> Rgb8 {
             }
         }
     }
-    Rgb8 {
-        width: width_px,
-        height: height_px,
-        data,
-    }
+    image::RgbImage::from_raw(width_px, height_px, data).expect("three bytes a pixel")
 }

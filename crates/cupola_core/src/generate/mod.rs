@@ -7,9 +7,12 @@
 
 pub mod arsenal;
 pub mod dome;
-pub mod rng;
-pub mod surface;
-pub mod texture;
+pub(crate) mod rng;
+pub(crate) mod surface;
+pub(crate) mod texture;
+
+pub use rng::Rng;
+pub use surface::TEXTURE_TILE_M;
 
 use crate::georef::{Enh, Georef};
 use crate::io::gltf::{self, Document, Image, Material, Node};
@@ -45,7 +48,7 @@ pub fn outputs(step: &mut dyn FnMut(usize, &str)) -> Vec<Output> {
     ] {
         out.push(Output {
             path: dir.join(name),
-            bytes: img.to_png(),
+            bytes: crate::raster::png::encode_rgb(img),
         });
     }
     let spec = arsenal::HallSpec::default();
@@ -80,7 +83,7 @@ pub fn outputs(step: &mut dyn FnMut(usize, &str)) -> Vec<Output> {
     let pisa = PathBuf::from("assets/pisa");
     out.push(Output {
         path: pisa.join("fresco.png"),
-        bytes: dome::fresco(&dome_spec, FRESCO_PX).to_png(),
+        bytes: crate::raster::png::encode_rgb(&dome::fresco(&dome_spec, FRESCO_PX)),
     });
     for (i, (variant, name)) in [
         (dome::Variant::Quads, "dome_quads.glb"),

@@ -8,6 +8,7 @@
 //! (OpenGL convention, +Y up, as glTF expects).
 
 use super::rng::{Rng, hash01};
+use image::RgbImage;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Masonry {
@@ -57,30 +58,6 @@ pub fn paving() -> Masonry {
     }
 }
 
-/// An RGB8 image, row-major, top row first.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rgb8 {
-    pub width: u32,
-    pub height: u32,
-    pub data: Vec<u8>,
-}
-
-impl Rgb8 {
-    pub fn to_png(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        let enc = image::codecs::png::PngEncoder::new(&mut out);
-        image::ImageEncoder::write_image(
-            enc,
-            &self.data,
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .expect("encoding a PNG into memory cannot fail");
-        out
-    }
-}
-
 /// Joint lines of one course: block start positions in [0, tile), sorted, after the stagger.
 fn course_joints(m: &Masonry, course: i64) -> Vec<f32> {
     let mut rng = Rng::new(m.seed ^ (course as u64).wrapping_mul(0x2545_F491_4F6C_DD1D));
@@ -126,7 +103,7 @@ fn grain(u: f32, v: f32, seed: u64) -> f32 {
 }
 
 /// Renders the colour and normal maps of a masonry tile.
-pub fn render(m: &Masonry) -> (Rgb8, Rgb8) {
+pub fn render(m: &Masonry) -> (RgbImage, RgbImage) {
     let n = m.pixels as usize;
     let courses = (m.tile_m / m.course_m).round().max(1.0) as i64;
     let course_h = m.tile_m / courses as f32;
@@ -192,16 +169,6 @@ pub fn render(m: &Masonry) -> (Rgb8, Rgb8) {
             }
         }
     }
-    (
-        Rgb8 {
-            width: m.pixels,
-            height: m.pixels,
-            data: colour,
-        },
-        Rgb8 {
-            width: m.pixels,
-            height: m.pixels,
-            data: normal,
-        },
-    )
+    let tile = |data| RgbImage::from_raw(m.pixels, m.pixels, data).expect("n × n pixels");
+    (tile(colour), tile(normal))
 }

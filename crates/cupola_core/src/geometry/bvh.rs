@@ -19,11 +19,11 @@
 //!
 //! Streams ([`Bvh::cast_stream`], [`Bvh::occluded_stream`]) answer many rays at once: a dozen
 //! walks take turns, a node or a leaf a turn, each asking for its next visit's memory before
-//! it yields, so that one ray's wait is spent on the others' work. On a tree larger than a
-//! core's caches (a scanned monument, the benches' 2 M-triangle dome) that is several times
-//! the speed of one ray at a time; on a tree that fits, the turns cost more than the waits
-//! they hide, and one ray at a time is faster. A stream's walks are the lone ray's, step for
-//! step, so its answers are the same, bit for bit.
+//! it yields, so that one ray's wait is spent on the others' work. That pays on a tree
+//! larger than a core's caches (a scanned monument), where a ray mostly waits for memory;
+//! on a tree that fits, the turns cost more than the waits they hide, and one ray at a time
+//! is faster. A stream's walks are the lone ray's, step for step, so its answers are the
+//! same, bit for bit.
 //!
 //! [`Bvh::closest_point`] answers the nearest point of the triangles to a point (deviation
 //! maps, distance to a ground truth).
@@ -334,8 +334,8 @@ impl Bvh {
         if self.wide.is_empty() {
             return false;
         }
-        // The walk's state in locals, not an `AnyWalk`, so that it stays in registers: on
-        // the arsenal that makes shadow rays 40 % faster.
+        // The walk's state in locals, not an `AnyWalk`, so that the compiler keeps it in
+        // registers rather than in a struct in memory.
         let lanes = Lanes::new(ray);
         let mut stack = Stack::<u32, 64>::empty();
         let mut node = 0u32;
@@ -359,8 +359,8 @@ impl Bvh {
     }
 
     /// The walks of `segments` taking turns, a dozen in flight, each answer into `answers`
-    /// at its segment's place. Inlined into each query: as a function of its own the
-    /// arsenal's streams ran 15 % slower.
+    /// at its segment's place. Inlined into each query, so that the turn-taking loop is
+    /// compiled together with that query's steps rather than calling them across a boundary.
     #[inline(always)]
     fn stream<W: Walk>(&self, segments: &[Segment], answers: &mut [W::Answer]) {
         if self.wide.is_empty() {
@@ -808,10 +808,10 @@ impl Walk for AnyWalk {
 /// it enters last becomes `next`, the others going onto the stack.
 ///
 /// The farthest first, because a shadow ray leaves a surface: the boxes it enters first
-/// hold that surface, which it does not meet again, and what blocks it lies farther on. On
-/// the baker's rays that is a third fewer visits on the arsenal and a sixth fewer on the
-/// domes; the full order, farthest to nearest, helps the domes a little more and the
-/// arsenal less.
+/// hold that surface, which it does not meet again, and what blocks it lies farther on, so
+/// the walk meets a blocker sooner. Only the farthest is picked out, not the children sorted
+/// farthest to nearest: one pick costs a compare a child, and the order of the rest matters
+/// little once the likeliest blocker goes first.
 #[inline(always)]
 fn any_visit(
     bvh: &Bvh,
@@ -1023,7 +1023,8 @@ fn build_subtree(order: &mut [u32], boxes: &[Aabb], centroids: &[Vec3], base: us
     nodes
 }
 
-/// Brute force reference for tests and benchmarks: the closest hit over all triangles.
+#[cfg(test)]
+/// Brute force reference for tests: the closest hit over all triangles.
 pub fn cast_brute_force(meshes: &[&Mesh], ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
     let mut best: Option<Hit> = None;
     let mut best_t = t_max;

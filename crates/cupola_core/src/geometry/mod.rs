@@ -3,9 +3,14 @@
 //! against (and that finds nearest points), one triangle's nearest point, and the deviation
 //! of one surface from another.
 
-pub mod boundary;
-pub mod bvh;
-pub mod deviation;
-pub mod incidence;
-pub mod mesh;
-pub mod triangle;
+pub(crate) mod boundary;
+pub(crate) mod bvh;
+pub(crate) mod deviation;
+pub(crate) mod incidence;
+pub(crate) mod mesh;
+pub(crate) mod triangle;
+
+pub use bvh::{Bvh, Hit, Ray, Segment};
+pub use deviation::deviation;
+pub use mesh::{Aabb, Mesh, MeshError};
+pub use triangle::closest_point;

@@ -1,7 +1,10 @@
-//! Files: glTF models, scene files, the CSV tables Cupola writes, and the atomic write every
-//! file Cupola writes goes through.
+//! File formats: glTF models, the CSV tables Cupola writes, and the atomic write every file
+//! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
+//! whose fields name those rooms, is [`crate::scene`].
 
-pub mod atomic;
+pub(crate) mod atomic;
 pub mod gltf;
-pub mod scene;
-pub mod table;
+pub(crate) mod table;
+
+pub use atomic::{write_atomic, write_atomic_with};
+pub use table::csv_text;

@@ -4,7 +4,7 @@
 //! surface point it stands for:
 //!
 //! - **the sun**: shadow rays towards points spread over its 0.53° disc
-//!   ([`super::sun::ANGULAR_RADIUS`]), so shadows have their true penumbra;
+//!   ([`super::sun::SUN_ANGULAR_RADIUS`]), so shadows have their true penumbra;
 //!   `E = E⊥ · cos θ` where unoccluded;
 //! - **point and spot lights**: one shadow ray each, `E = I cos θ / d²` (spots fade between
 //!   their inner and outer cone);
@@ -117,7 +117,7 @@ pub const ALBEDO_TEXELS: u32 = 256;
 impl LinearImage {
     /// An sRGB image, box-filtered in linear light down to at most [`ALBEDO_TEXELS`] a side.
     pub fn from_srgb(img: &image::RgbImage) -> LinearImage {
-        let table = srgb_table();
+        let table = crate::raster::srgb::decode_table();
         let (w, h) = (img.width().max(1), img.height().max(1));
         let step = w.max(h).div_ceil(ALBEDO_TEXELS).max(1);
         let (width, height) = (w.div_ceil(step), h.div_ceil(step));
@@ -148,7 +148,7 @@ impl LinearImage {
             (width * height) as usize,
             "one colour a texel"
         );
-        let byte = |c: f32| (crate::raster::mips::linear_to_srgb(c) * 255.0 + 0.5) as u8;
+        let byte = |c: f32| (crate::raster::srgb::linear_to_srgb(c) * 255.0 + 0.5) as u8;
         LinearImage {
             width,
             height,
@@ -156,7 +156,7 @@ impl LinearImage {
                 .iter()
                 .map(|c| [byte(c.x), byte(c.y), byte(c.z), 0])
                 .collect(),
-            table: srgb_table(),
+            table: crate::raster::srgb::decode_table(),
         }
     }
 
@@ -169,11 +169,6 @@ impl LinearImage {
             self.table[b as usize],
         )
     }
-}
-
-/// The linear value of each sRGB byte.
-fn srgb_table() -> [f32; 256] {
-    std::array::from_fn(|c| crate::raster::mips::srgb_to_linear(c as f32 / 255.0))
 }
 
 /// The fractional part of a non-negative `x` below 2⁶³, without a call to the maths library.
@@ -326,7 +321,7 @@ const EPSILON: f32 = 1e-3;
 pub const INSIDE_SHARE: f32 = 0.25;
 
 /// The threads a bake runs on: rayon's pool, all cores unless `RAYON_NUM_THREADS` says less.
-pub fn threads() -> usize {
+pub fn bake_threads() -> usize {
     rayon::current_num_threads()
 }
 
@@ -886,11 +881,12 @@ fn disc_direction(u: Vec2, radius: f32) -> Vec3 {
 
 /// `(sin 2πt, cos 2πt)` for `t` in `[0, 1]`, to a few units in the last place of an `f32`.
 ///
-/// Every path vertex turns a sample by an angle, and the maths library's `sincosf` stood
-/// out in a bake's profile. Here the turn is cut into quarters, and each quarter's angle is
-/// taken about its middle (`x` within ±π/4), where the Taylor series of degree 9 (sine) and
-/// 8 (cosine) leave less than 3·10⁻⁸ out; then `sin(x + π/4) = (sin x + cos x)/√2`, and so
-/// on. Plain arithmetic, so a bake is the same on every machine.
+/// Every path vertex turns a sample by an angle, so this is on the bake's hottest path, where a
+/// call of the maths library's `sincosf` costs more than a short polynomial inlined. Here the turn
+/// is cut into quarters, and each quarter's angle is taken about its middle (`x` within ±π/4),
+/// where the Taylor series of degree 9 (sine) and 8 (cosine) leave less than 3·10⁻⁸ out; then
+/// `sin(x + π/4) = (sin x + cos x)/√2`, and so on. Plain arithmetic, so a bake is the same on every
+/// machine.
 fn turn_sin_cos(t: f32) -> (f32, f32) {
     let q = 4.0 * t.clamp(0.0, 1.0);
     let quarter = (q as u32).min(3);
@@ -1116,7 +1112,7 @@ mod tests {
             sun: Some(SunLight {
                 to_sun: Vec3::new(0.6, 0.7, 0.2).normalize(),
                 illuminance: Vec3::splat(100_000.0),
-                angular_radius: super::super::sun::ANGULAR_RADIUS,
+                angular_radius: super::super::sun::SUN_ANGULAR_RADIUS,
             }),
             sky: Some(Sky {
                 model: super::super::sky::SkyModel::CieClear,
@@ -1194,8 +1190,8 @@ mod tests {
             let back = LinearImage::from_linear(1, 1, &[Vec3::splat(v)])
                 .texel(0, 0)
                 .x;
-            let step = crate::raster::mips::srgb_to_linear(
-                (crate::raster::mips::linear_to_srgb(v) + 1.0 / 255.0).min(1.0),
+            let step = crate::raster::srgb::srgb_to_linear(
+                (crate::raster::srgb::linear_to_srgb(v) + 1.0 / 255.0).min(1.0),
             ) - v;
             assert!(
                 (back - v).abs() <= step.max(1e-4),

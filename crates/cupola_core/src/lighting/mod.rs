@@ -3,12 +3,30 @@
 //! sun and sky, the texels of a lightmap on the model, and the baker that fills them with
 //! direct and bounced light.
 
-pub mod atlas;
-pub mod bake;
-pub mod files;
-pub mod presets;
-pub mod scene_bake;
-pub mod sky;
-pub mod sun;
-pub mod texels;
-pub mod unwrap;
+pub(crate) mod atlas;
+pub(crate) mod bake;
+pub(crate) mod files;
+pub(crate) mod presets;
+pub(crate) mod scene_bake;
+pub(crate) mod sky;
+pub(crate) mod sun;
+pub(crate) mod texels;
+pub(crate) mod unwrap;
+
+pub use bake::{
+    AlbedoTexture, BakeOptions, Lightmap, Lights, LinearImage, PointLight, SunLight, Surface, bake,
+    bake_threads,
+};
+pub use files::{lightmap_size, read_lightmap, write_lightmap};
+pub use presets::{LightingPreset, SunDef};
+pub use scene_bake::{
+    ModelLightmap, Proposal, bake_scene, bake_scene_as, lightmap_path, lightmap_side,
+    lightmapped_model, lit_proposals,
+};
+pub use sky::{Sky, SkyModel};
+pub use sun::SUN_ANGULAR_RADIUS;
+pub use texels::{Texel, TexelMap, atlas_metres, rasterize};
+pub use unwrap::{
+    LightmapUv, MAX_CHART_TEXELS, PADDING_TEXELS, brings_uv1, cache_path, cached_unwrap,
+    corner_vertices, from_cache_bytes, unwrap, unwrap_key, with_corner_uv1,
+};

@@ -21,7 +21,7 @@
 
 use super::bake::{Lights, PointLight, SunLight};
 use super::sky::{Sky, SkyModel};
-use super::sun::{ANGULAR_RADIUS, SiteTime, SunPosition, direction, solar_position};
+use super::sun::{SUN_ANGULAR_RADIUS, SiteTime, SunPosition, direction, solar_position};
 use crate::georef::{Enh, Georef};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -174,7 +174,7 @@ impl LightingPreset {
         let sun = sun.map(|p| SunLight {
             to_sun: p.direction(),
             illuminance: Vec3::from(self.sun_colour) * self.sun_lux as f32,
-            angular_radius: ANGULAR_RADIUS,
+            angular_radius: SUN_ANGULAR_RADIUS,
         });
         let sky = self.sky.map(|s| {
             Sky {

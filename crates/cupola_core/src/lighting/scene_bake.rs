@@ -21,9 +21,9 @@ use super::unwrap::{LightmapUv, brings_uv1, cached_unwrap, with_corner_uv1};
 use crate::geometry::bvh::Bvh;
 use crate::geometry::mesh::Mesh;
 use crate::io::gltf::{node_meshes, primitives_from_bytes};
-use crate::io::scene::{ModelDef, SceneDef};
 use crate::progress::Progress;
 use crate::restoration::hotspots::{Alternative, Hotspot, Presentation};
+use crate::scene::{ModelDef, SceneDef};
 use glam::Vec3;
 use std::path::PathBuf;
 
@@ -162,7 +162,7 @@ pub fn bake_scene_as(
             .map_err(|e| format!("{}: {e}", path.display()))?;
         // Unwrapping takes the first tenth of a model's share of the progress.
         let lo = mi as f32 / n;
-        let model = forward(progress, lo, lo + 0.1 / n, |part| {
+        let model = phase(progress, lo, 0.1 / n, |part| {
             lightmapped_model(scene, m, lighting.texels_per_metre, part)
         })?;
         sizes.push((model.size, model.unwrapped.map(|u| u.charts)));
@@ -205,7 +205,7 @@ pub fn bake_scene_as(
         let ((width, height), unwrapped_charts) = sizes[mi];
         let map: TexelMap = rasterize(&refs, width, height);
         let lo = (mi as f32 + 0.1) / n;
-        let (lightmap, stats) = forward(progress, lo, (mi + 1) as f32 / n, |part| {
+        let (lightmap, stats) = phase(progress, lo, 0.9 / n, |part| {
             bake(&bvh, &surfaces, &map, &lights, options, part).map_err(|e| e.to_string())
         })?;
         out.push(ModelLightmap {
@@ -315,28 +315,19 @@ fn shaded(mesh: Mesh) -> Mesh {
     flat
 }
 
-/// Runs `work` with a progress of its own, shown as `lo`..`hi` of `progress`, and passes a
-/// cancel of `progress` on to it.
-fn forward<T: Send>(
+/// Runs `work`, a phase of the bake, reporting as `span` of `progress` from `start` on (a
+/// [`Progress::child`], so the phase sees a cancel of the bake); a panic in it is an error.
+fn phase<T>(
     progress: &Progress,
-    lo: f32,
-    hi: f32,
-    work: impl FnOnce(&Progress) -> Result<T, String> + Send,
+    start: f32,
+    span: f32,
+    work: impl FnOnce(&Progress) -> Result<T, String>,
 ) -> Result<T, String> {
     if progress.is_cancelled() {
         return Err("the bake was cancelled".into());
     }
-    let part = Progress::default();
-    std::thread::scope(|s| {
-        let job = s.spawn(|| work(&part));
-        while !job.is_finished() {
-            if progress.is_cancelled() {
-                part.cancel();
-            }
-            progress.set(lo + (hi - lo) * part.fraction());
-            std::thread::sleep(std::time::Duration::from_millis(50));
-        }
-        job.join()
-    })
-    .map_err(|_| "the baker stopped on an internal error".to_owned())?
+    let part = progress.child(start, span);
+    part.set(0.0);
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(&part)))
+        .map_err(|_| "the baker stopped on an internal error".to_owned())?
 }

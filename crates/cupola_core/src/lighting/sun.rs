@@ -12,7 +12,7 @@ use solar_positioning::{
 };
 
 /// The sun's disc seen from the earth, radians of radius (0.53° across).
-pub const ANGULAR_RADIUS: f32 = 0.265 * std::f32::consts::PI / 180.0;
+pub const SUN_ANGULAR_RADIUS: f32 = 0.265 * std::f32::consts::PI / 180.0;
 
 /// A moment at the site: a calendar date and a local clock time, with the clock's offset
 /// from UTC in hours (e.g. +2 for Crete in winter, +3 in summer).

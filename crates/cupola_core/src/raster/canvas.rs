@@ -7,7 +7,9 @@
 
 use crate::raster::colour::{ColourScale, DEVELOPABLE_SHARE};
 use crate::raster::font;
+use crate::raster::srgb::linear_to_srgb8;
 use glam::DVec2;
+use image::RgbImage;
 
 /// Em size of legend labels and titles, pixels.
 pub const LABEL_SIZE: f32 = 18.0;
@@ -186,27 +188,20 @@ impl Canvas {
         );
     }
 
-    /// 8-bit sRGB PNG bytes.
-    pub fn png(&self) -> Vec<u8> {
+    /// The canvas as an 8-bit sRGB image.
+    pub fn image(&self) -> RgbImage {
         let mut rgb = Vec::with_capacity(self.pixels.len() * 3);
         for p in &self.pixels {
-            for c in p {
-                rgb.push(
-                    (crate::raster::mips::linear_to_srgb(c.clamp(0.0, 1.0)) * 255.0).round() as u8,
-                );
+            for &c in p {
+                rgb.push(linear_to_srgb8(c));
             }
         }
-        let mut out = Vec::new();
-        let encoder = image::codecs::png::PngEncoder::new(&mut out);
-        image::ImageEncoder::write_image(
-            encoder,
-            &rgb,
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .expect("encoding an in-memory RGB image cannot fail");
-        out
+        RgbImage::from_raw(self.width, self.height, rgb).expect("three bytes a pixel")
+    }
+
+    /// 8-bit sRGB PNG bytes.
+    pub fn png(&self) -> Vec<u8> {
+        crate::raster::png::encode_rgb(&self.image())
     }
 
     /// The colour at a pixel (for tests).

@@ -5,6 +5,8 @@
 //! down to 1×1 by 2×2 box filtering. For sRGB textures the average is taken in linear light
 //! (averaging encoded values darkens fine detail), and alpha is averaged linearly.
 
+use super::srgb::{decode_table, linear_to_srgb};
+
 /// The whole mip chain of an RGBA8 image, level 0 first, levels concatenated; returns the
 /// bytes and the number of levels.
 pub fn mip_chain_rgba8(width: u32, height: u32, level0: &[u8], srgb: bool) -> (Vec<u8>, u32) {
@@ -13,12 +15,11 @@ pub fn mip_chain_rgba8(width: u32, height: u32, level0: &[u8], srgb: bool) -> (V
         (width * height * 4) as usize,
         "RGBA8 data of the wrong size"
     );
-    let to_linear: Vec<f32> = (0..256)
-        .map(|v| {
-            let c = v as f32 / 255.0;
-            if srgb { srgb_to_linear(c) } else { c }
-        })
-        .collect();
+    let to_linear: [f32; 256] = if srgb {
+        decode_table()
+    } else {
+        std::array::from_fn(|v| v as f32 / 255.0)
+    };
     let encode = |c: f32| -> u8 {
         let c = c.clamp(0.0, 1.0);
         let e = if srgb { linear_to_srgb(c) } else { c };
@@ -57,25 +58,6 @@ pub fn mip_chain_rgba8(width: u32, height: u32, level0: &[u8], srgb: bool) -> (V
         levels += 1;
     }
     (out, levels)
-}
-
-/// The sRGB transfer function (IEC 61966-2-1), decoding: encoded 0..1 to linear light.
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The sRGB transfer function, encoding: linear light 0..1 to encoded.
-pub fn linear_to_srgb(c: f32) -> f32 {
-    let c = c.clamp(0.0, 1.0);
-    if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
 }
 
 #[cfg(test)]

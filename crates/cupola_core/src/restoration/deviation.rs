@@ -115,7 +115,7 @@ pub fn deviation_map(proposal: &[Mesh], today: &Bvh, progress: &Progress) -> Opt
 /// Every mesh of the scene's models, named by its node and placed as the scene places its
 /// model: read once, then given to [`scene_deviation`] for each alternative.
 pub fn placed_meshes(
-    scene: &crate::io::scene::SceneDef,
+    scene: &crate::scene::SceneDef,
 ) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
     let mut out = Vec::new();
     for m in &scene.models {
@@ -129,7 +129,7 @@ pub fn placed_meshes(
 /// node shown at start, the hotspot's today nodes included, less the nodes only the
 /// alternative names.
 pub fn scene_deviation(
-    scene: &crate::io::scene::SceneDef,
+    scene: &crate::scene::SceneDef,
     meshes: &[crate::io::gltf::NamedMesh],
     hotspot: usize,
     state: usize,

@@ -42,7 +42,7 @@ pub fn survey_density(vertices: &[Vec3], points: &[Vec3], radius: f32) -> Vec<f3
 }
 
 /// Linear RGB colour for a density, `full` points per m² and above being the top of the ramp.
-pub fn colour(density: f32, full: f32) -> [f32; 3] {
+pub fn density_colour(density: f32, full: f32) -> [f32; 3] {
     // A few stops of a viridis-like ramp, interpolated.
     const STOPS: [[f32; 3]; 5] = [
         [0.05, 0.03, 0.25],
@@ -81,7 +81,7 @@ mod tests {
         );
         assert_eq!(d[1], 0.0);
         assert!(d[2] < d[0] && d[2] > 0.0);
-        assert_eq!(colour(0.0, 1.0), [0.05, 0.03, 0.25]);
-        assert_eq!(colour(5.0, 1.0), [0.99, 0.90, 0.15]);
+        assert_eq!(density_colour(0.0, 1.0), [0.05, 0.03, 0.25]);
+        assert_eq!(density_colour(5.0, 1.0), [0.99, 0.90, 0.15]);
     }
 }

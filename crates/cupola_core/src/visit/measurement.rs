@@ -205,7 +205,7 @@ impl MeasurementRow {
 }
 
 /// Measurements as CSV: one row each ([`MeasurementRow`]), text fields quoted where needed.
-pub fn to_csv(items: &[Measurement]) -> String {
+pub fn measurements_to_csv(items: &[Measurement]) -> String {
     crate::io::table::csv_text(
         items.iter().map(MeasurementRow::of),
         &[
@@ -236,8 +236,8 @@ pub struct MeasurementCsvError {
     pub message: String,
 }
 
-/// Reads a measurement CSV (as [`to_csv`] writes it) back into its rows.
-pub fn parse_csv(text: &str) -> Result<Vec<MeasurementRow>, MeasurementCsvError> {
+/// Reads a measurement CSV (as [`measurements_to_csv`] writes it) back into its rows.
+pub fn parse_measurements_csv(text: &str) -> Result<Vec<MeasurementRow>, MeasurementCsvError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -308,8 +308,8 @@ mod tests {
                 },
             },
         ];
-        let text = to_csv(&items);
-        let rows = parse_csv(&text).unwrap();
+        let text = measurements_to_csv(&items);
+        let rows = parse_measurements_csv(&text).unwrap();
         let want: Vec<MeasurementRow> = items.iter().map(MeasurementRow::of).collect();
         assert_eq!(rows, want);
         assert_eq!(rows[0].name, "Door, west");
@@ -322,7 +322,7 @@ mod tests {
             tenth_mm(((2.421_06f64).powi(2) + 3.8544f64.powi(2)).sqrt())
         );
         // The survey reader takes the quoted fields Cupola writes too.
-        let e = parse_csv("name,kind\n\"x\",point,oops\n").unwrap_err();
+        let e = parse_measurements_csv("name,kind\n\"x\",point,oops\n").unwrap_err();
         assert_eq!(e.line, 2, "{e}");
     }
 }

@@ -1,8 +1,8 @@
 //! Surfaces with known geometry, made in the tests: spheres, spheroids and cylinders as
 //! surfaces of revolution about Y, and what the analysis must read off them.
 
-use cupola_core::dome::zones::{SegmentOptions, Segmentation, segment_dome};
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::dome::{SegmentOptions, Segmentation, segment_dome};
+use cupola_core::geometry::Mesh;
 use cupola_core::progress::Progress;
 use glam::{Vec2, Vec3};
 

@@ -4,7 +4,7 @@
 //! have (`super::root`, `cupola_core`, `serde_json`).
 
 use super::root;
-use cupola_core::generate::rng::Rng;
+use cupola_core::generate::Rng;
 use serde_json::Value;
 
 /// The JSON and binary chunks of a `.glb`.

@@ -3,15 +3,15 @@
 
 use super::analytic::{revolution, segment, spheroid};
 use super::temp_dir;
-use cupola_core::dome::development::cap::CapProjection;
-use cupola_core::dome::development::files::{DevelopmentFile, Outputs, write_all};
-use cupola_core::dome::development::sheets::Print;
-use cupola_core::dome::development::stitch::Method;
+use cupola_core::dome::development::CapProjection;
+use cupola_core::dome::development::Method;
+use cupola_core::dome::development::Print;
 use cupola_core::dome::development::{
     CapOptions, DevelopError, DevelopOptions, Development, develop,
 };
+use cupola_core::dome::development::{DevelopmentFile, Outputs, write_development};
 use cupola_core::generate::dome::{self, DomeSpec, Variant};
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::geometry::Mesh;
 use cupola_core::progress::Progress;
 use glam::DVec2;
 
@@ -111,7 +111,7 @@ fn a_spherical_zone_loses_what_equation_3_predicts() {
             "{}: {measured} vs {loss}",
             i.name
         );
-        let eq3 = cupola_core::dome::zones::projection_error(radius, beta);
+        let eq3 = cupola_core::dome::projection_error(radius, beta);
         assert!(
             measured / 2.0 <= eq3,
             "{}: {measured} vs eq. 3 {eq3}",
@@ -249,7 +249,7 @@ fn the_report_agrees_with_the_files_it_describes() {
         collage: true,
     };
     let mut reported = 0;
-    let written = write_all(
+    let written = write_development(
         &d,
         &shell,
         &image,
@@ -331,15 +331,12 @@ fn zone_sheet(
     d: &Development,
     k: usize,
     print: &Print,
-) -> (
-    cupola_core::dome::development::sheets::Layout,
-    image::RgbImage,
-) {
-    use cupola_core::dome::development::sheets::{Fresco, write_sheet, zone_layout};
+) -> (cupola_core::dome::development::Layout, image::RgbImage) {
+    use cupola_core::dome::development::{Fresco, write_sheet, zone_layout};
     let image = image::open(super::root().join("assets/pisa/fresco.png"))
         .unwrap()
         .to_rgb8();
-    let corner_uv = cupola_core::dome::development::files::corner_uvs(shell);
+    let corner_uv = cupola_core::dome::development::corner_uvs(shell);
     let fresco = Fresco::new(&image, &corner_uv);
     let layout = zone_layout(d, k, print);
     let dir = temp_dir("develop-sheet");
@@ -383,11 +380,11 @@ fn the_fresco_grid_keeps_ten_centimetres_in_the_developed_sheet() {
         dpi: 150.0,
     };
     let (layout, sheet) = zone_sheet(&shell, &d, k, &print);
-    let corner_uv = cupola_core::dome::development::files::corner_uvs(&shell);
+    let corner_uv = cupola_core::dome::development::corner_uvs(&shell);
 
     let ppm = print.px_per_m();
     // A point inside a cell (off the 1 m lines) 2 m up the island, at its middle.
-    let middle = cupola_core::dome::development::sheets::drawing_to_px(
+    let middle = cupola_core::dome::development::drawing_to_px(
         DVec2::new(0.5 * island.size_m.x + 0.05, 2.05),
         &layout,
         ppm,
@@ -623,7 +620,7 @@ fn a_cancelled_development_returns_nothing() {
 
 #[test]
 fn a_point_of_the_development_and_its_point_on_the_dome_find_each_other() {
-    use cupola_core::dome::development::sheets::{collage_layout, drawing_to_px, px_to_drawing};
+    use cupola_core::dome::development::{collage_layout, drawing_to_px, px_to_drawing};
     // The scan with noise: no two triangles of it overlap on the dome (the irregular mesh has
     // folds, where one point of the dome has two places).
     let shell = dome::shell(&DomeSpec::default(), Variant::Noisy);
@@ -678,7 +675,7 @@ fn a_coarse_print_averages_the_fresco_instead_of_aliasing_its_grid() {
                 island.size_m.x * (0.3 + 0.4 * i as f64 / 12.0),
                 1.0 + 2.0 * j as f64 / 40.0,
             );
-            let px = cupola_core::dome::development::sheets::drawing_to_px(p, &layout, ppm);
+            let px = cupola_core::dome::development::drawing_to_px(p, &layout, ppm);
             let c = sheet.get_pixel(px.x as u32, px.y as u32).0;
             0.3 * c[0] as f64 + 0.59 * c[1] as f64 + 0.11 * c[2] as f64
         })

@@ -1,10 +1,10 @@
 //! The demo dome: its design, and what the curvature and contour analysis read off it.
 
 use super::root;
-use cupola_core::dome::contour::{contours, plan_curvature};
 use cupola_core::dome::curvature::{
     CurvatureOptions, GaussianEstimator, curvature, sign_change_heights,
 };
+use cupola_core::dome::{contours, plan_curvature};
 use cupola_core::generate::dome::{self, DomeSpec, Plan, Variant};
 
 #[test]
@@ -60,7 +60,7 @@ fn the_committed_dome_models_and_fresco_are_there() {
         fresco.width(),
         fresco.height()
     );
-    cupola_core::io::scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
+    cupola_core::scene::load(&root().join("scenes/pisa_dome.ron")).unwrap();
 }
 
 /// Mean Gaussian curvature by height over the arc sectors of a variant, and the height above
@@ -205,7 +205,7 @@ fn the_main_sectors_are_found_at_the_designed_transitions() {
             .into_iter()
             .filter(|c| c.height - spec.impost < spec.inflection)
             .collect();
-        let cuts = cupola_core::dome::sectors::main_sectors(&cs, window, 0.3);
+        let cuts = cupola_core::dome::main_sectors(&cs, window, 0.3);
         assert_eq!(cuts.len(), 8, "{variant:?}: {cuts:?}");
         for d in &designed {
             let nearest = cuts
@@ -227,11 +227,11 @@ fn the_main_sectors_are_found_at_the_designed_transitions() {
 #[test]
 fn every_variant_segments_into_zones_within_the_tolerance_of_1_100() {
     let spec = DomeSpec::default();
-    let options = cupola_core::dome::zones::SegmentOptions::default();
+    let options = cupola_core::dome::SegmentOptions::default();
     for variant in [Variant::Quads, Variant::Noisy, Variant::Irregular] {
         let shell = dome::shell(&spec, variant);
         let progress = cupola_core::progress::Progress::default();
-        let seg = cupola_core::dome::zones::segment_dome(&shell, &options, &progress).unwrap();
+        let seg = cupola_core::dome::segment_dome(&shell, &options, &progress).unwrap();
         println!(
             "{variant:?}: {} zones, options {:?}",
             seg.zones.len(),
@@ -250,7 +250,7 @@ fn every_variant_segments_into_zones_within_the_tolerance_of_1_100() {
         // The eight main sectors: four joints, two of each curvature.
         let kinds: Vec<_> = seg.sectors.iter().map(|s| s.kind).collect();
         assert_eq!(kinds.len(), 8, "{variant:?}: {kinds:?}");
-        use cupola_core::dome::zones::SectorKind::*;
+        use cupola_core::dome::SectorKind::*;
         for (kind, count) in [(Joint, 4), (LowerCurvature, 2), (HigherCurvature, 2)] {
             assert_eq!(
                 kinds.iter().filter(|k| **k == kind).count(),
@@ -292,18 +292,18 @@ fn a_coarser_scale_needs_fewer_zones_and_each_stays_within_its_tolerance() {
     let shell = dome::shell(&spec, Variant::Quads);
     let progress = cupola_core::progress::Progress::default();
     let count = |scale: f64| {
-        let options = cupola_core::dome::zones::SegmentOptions {
+        let options = cupola_core::dome::SegmentOptions {
             scale,
             ..Default::default()
         };
-        let seg = cupola_core::dome::zones::segment_dome(&shell, &options, &progress).unwrap();
+        let seg = cupola_core::dome::segment_dome(&shell, &options, &progress).unwrap();
         assert!((seg.tolerance_mm - 0.2 * scale).abs() < 1e-9);
         for z in &seg.zones {
             assert!(z.delta_max_mm <= seg.tolerance_mm, "1:{scale}: {z:?}");
             // The table's Δ is eq. (3) at the zone's worst point.
             if z.radius_m.is_finite() && z.delta_max_mm > 1.0 {
                 let alpha = z.alpha_max_deg.to_radians();
-                let bound = cupola_core::dome::zones::projection_error(z.radius_m, alpha) * 1e3;
+                let bound = cupola_core::dome::projection_error(z.radius_m, alpha) * 1e3;
                 assert!(bound > 0.0 && z.delta_max_mm <= 1.5 * bound + 0.5, "{z:?}");
             }
         }
@@ -319,7 +319,7 @@ fn a_coarser_scale_needs_fewer_zones_and_each_stays_within_its_tolerance() {
 
 #[test]
 fn bad_meshes_give_errors_or_results_never_a_panic() {
-    use cupola_core::dome::zones::{SegmentOptions, segment_dome};
+    use cupola_core::dome::{SegmentOptions, segment_dome};
     let progress = cupola_core::progress::Progress::default();
     let options = SegmentOptions::default();
     // A flat floor is no dome.
@@ -353,6 +353,6 @@ fn bad_meshes_give_errors_or_results_never_a_panic() {
     cancelled.cancel();
     assert_eq!(
         segment_dome(&shell, &options, &cancelled).unwrap_err(),
-        cupola_core::dome::zones::SegmentError::Cancelled
+        cupola_core::dome::SegmentError::Cancelled
     );
 }

@@ -2,7 +2,7 @@
 
 use super::root;
 use cupola_core::generate::{self, arsenal};
-use cupola_core::geometry::bvh::{Bvh, Ray};
+use cupola_core::geometry::{Bvh, Ray};
 use cupola_core::io::gltf;
 use glam::Vec3;
 
@@ -75,7 +75,7 @@ fn the_hall_has_every_named_node_with_lightmap_uvs() {
 }
 
 fn bvh_of(meshes: &[gltf::NamedMesh], keep: impl Fn(&str) -> bool) -> Bvh {
-    let refs: Vec<&cupola_core::geometry::mesh::Mesh> = meshes
+    let refs: Vec<&cupola_core::geometry::Mesh> = meshes
         .iter()
         .filter(|m| keep(&m.name))
         .map(|m| &m.mesh)
@@ -142,8 +142,7 @@ fn the_vault_is_open_where_it_collapsed_and_closed_when_restored() {
 
 #[test]
 fn the_survey_measures_the_hall_within_its_stated_accuracy() {
-    let points =
-        cupola_core::survey::points::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
+    let points = cupola_core::survey::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
     assert!(
         (700..=860).contains(&points.len()),
         "{} survey points",
@@ -188,5 +187,5 @@ fn the_survey_measures_the_hall_within_its_stated_accuracy() {
 
 /// Distance from `p` to a triangle.
 fn point_triangle_distance(p: Vec3, t: &[Vec3; 3]) -> f32 {
-    cupola_core::geometry::triangle::closest_point(p, *t).distance(p)
+    cupola_core::geometry::closest_point(p, *t).distance(p)
 }

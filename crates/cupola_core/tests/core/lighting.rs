@@ -1,13 +1,11 @@
 //! The baker against light with known answers: the white furnace, a plane under the sun, a
 //! shadow, a lamp, the sky; dilation at chart edges; a bake that depends on its seed only.
 
-use cupola_core::geometry::bvh::Bvh;
-use cupola_core::geometry::mesh::Mesh;
-use cupola_core::lighting::bake::{
-    BakeOptions, Lightmap, Lights, PointLight, SunLight, Surface, bake,
-};
-use cupola_core::lighting::sky::{Sky, SkyModel};
-use cupola_core::lighting::texels::{Texel, TexelMap, rasterize};
+use cupola_core::geometry::Bvh;
+use cupola_core::geometry::Mesh;
+use cupola_core::lighting::{BakeOptions, Lightmap, Lights, PointLight, SunLight, Surface, bake};
+use cupola_core::lighting::{Sky, SkyModel};
+use cupola_core::lighting::{Texel, TexelMap, rasterize};
 use cupola_core::progress::Progress;
 use glam::{Vec2, Vec3};
 
@@ -84,7 +82,7 @@ fn sun_at(elevation_deg: f32, lux: f32) -> SunLight {
     SunLight {
         to_sun: Vec3::new(0.0, el.sin(), -el.cos()),
         illuminance: Vec3::splat(lux),
-        angular_radius: cupola_core::lighting::sun::ANGULAR_RADIUS,
+        angular_radius: cupola_core::lighting::SUN_ANGULAR_RADIUS,
     }
 }
 
@@ -480,7 +478,7 @@ fn a_wall_s_foot_keeps_the_light_of_its_own_side() {
         sun: Some(SunLight {
             to_sun: Vec3::new(1.0, 1.0, 0.0).normalize(),
             illuminance: Vec3::splat(1000.0),
-            angular_radius: cupola_core::lighting::sun::ANGULAR_RADIUS,
+            angular_radius: cupola_core::lighting::SUN_ANGULAR_RADIUS,
         }),
         ..Default::default()
     };
@@ -519,10 +517,10 @@ fn the_bundled_hall_s_lightmap_atlas_uses_four_fifths_of_its_texels() {
     let hall =
         cupola_core::io::gltf::read_meshes(&super::root().join("assets/neoria/hall.glb")).unwrap();
     let meshes: Vec<&Mesh> = hall.iter().map(|m| &m.mesh).collect();
-    let scene = cupola_core::io::scene::load(&super::root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::scene::load(&super::root().join("scenes/neoria.ron")).unwrap();
     let tpm = scene.lighting.unwrap().texels_per_metre;
-    let metres = cupola_core::lighting::texels::atlas_metres(&meshes).unwrap();
-    let side = cupola_core::lighting::scene_bake::lightmap_side(metres, tpm);
+    let metres = cupola_core::lighting::atlas_metres(&meshes).unwrap();
+    let side = cupola_core::lighting::lightmap_side(metres, tpm);
     let map = rasterize(&meshes, side, side);
     assert!(
         map.utilisation() >= 0.79,
@@ -530,7 +528,7 @@ fn the_bundled_hall_s_lightmap_atlas_uses_four_fifths_of_its_texels() {
         map.utilisation()
     );
     // The shipped lightmaps are of this atlas.
-    let lm = cupola_core::lighting::files::read_lightmap(
+    let lm = cupola_core::lighting::read_lightmap(
         &super::root().join("assets/neoria/lightmaps/noon/hall.hdr"),
     )
     .unwrap();
@@ -539,7 +537,7 @@ fn the_bundled_hall_s_lightmap_atlas_uses_four_fifths_of_its_texels() {
 
 #[test]
 fn bounced_light_takes_the_colour_of_the_texture_where_it_bounces() {
-    use cupola_core::lighting::bake::{AlbedoTexture, LinearImage};
+    use cupola_core::lighting::{AlbedoTexture, LinearImage};
     // A floor under a ceiling painted red on its west half and blue on its east, a lamp
     // between them.
     let floor = square(Vec3::ZERO, 4.0, (Vec2::ZERO, Vec2::ONE));
@@ -585,10 +583,10 @@ fn bounced_light_takes_the_colour_of_the_texture_where_it_bounces() {
 
 #[test]
 fn a_crown_rebuilt_in_stone_takes_the_sun_off_the_vault_beneath_the_gap() {
-    use cupola_core::lighting::scene_bake::{
+    use cupola_core::lighting::{
         Proposal, bake_scene_as, lightmap_path, lightmapped_model, lit_proposals,
     };
-    let scene = cupola_core::io::scene::load(&super::root().join("scenes/neoria.ron")).unwrap();
+    let scene = cupola_core::scene::load(&super::root().join("scenes/neoria.ron")).unwrap();
     // Built proposals that change the fabric have light of their own; drawings do not.
     let lit = lit_proposals(&scene);
     let names: Vec<String> = lit

@@ -4,7 +4,7 @@
 
 use super::corpus::model_cases;
 use super::{root, temp_dir};
-use cupola_core::generate::rng::Rng;
+use cupola_core::generate::Rng;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
 
@@ -108,7 +108,7 @@ fn broken_scenes_are_read_or_refused_never_a_panic() {
     for (k, (what, t)) in cases.iter().enumerate() {
         let path = dir.path().join(format!("case{k}.ron"));
         std::fs::write(&path, t).unwrap();
-        match survive(what, || cupola_core::io::scene::load(&path)) {
+        match survive(what, || cupola_core::scene::load(&path)) {
             Ok(_) => read += 1,
             Err(e) => {
                 let shown = e.to_string();

@@ -5,7 +5,7 @@
 
 use super::root;
 use cupola_core::io::gltf::{Document, Material, Node, read_meshes, write_glb};
-use cupola_core::io::scene::SceneDef;
+use cupola_core::scene::SceneDef;
 
 /// The scene in `dir` (`plain.ron`, its model `plain.glb`), nothing baked yet.
 pub fn plain_hall_scene(dir: &std::path::Path, without_normals: bool) -> SceneDef {
@@ -51,5 +51,5 @@ pub fn plain_hall_scene(dir: &std::path::Path, without_normals: bool) -> SceneDe
         .replace("\"../", &format!("\"{}/", root().display()));
     let scene_path = dir.join("plain.ron");
     std::fs::write(&scene_path, text).unwrap();
-    cupola_core::io::scene::load(&scene_path).unwrap()
+    cupola_core::scene::load(&scene_path).unwrap()
 }

@@ -2,18 +2,18 @@
 //! truth, and synthetic surveys with known answers.
 
 use super::root;
-use cupola_core::generate::rng::Rng;
+use cupola_core::generate::Rng;
 use cupola_core::generate::{self, arsenal};
-use cupola_core::geometry::bvh::{Bvh, Ray};
-use cupola_core::geometry::deviation::deviation;
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::geometry::Mesh;
+use cupola_core::geometry::deviation;
+use cupola_core::geometry::{Bvh, Ray};
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::io::gltf;
 use cupola_core::progress::Progress;
-use cupola_core::survey::points::{self, SurveyPoint};
 use cupola_core::survey::reconstruct::{
     FittedShape, ReconstructError, ReconstructOptions, Reconstruction, reconstruct,
 };
+use cupola_core::survey::{self, SurveyPoint};
 use glam::{DVec3, Vec3};
 use std::collections::HashMap;
 
@@ -61,7 +61,7 @@ fn area(mesh: &Mesh) -> f64 {
 
 #[test]
 fn the_bundled_hall_is_rebuilt_from_its_survey_within_a_centimetre() {
-    let survey = points::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
+    let survey = survey::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
     let georef = generate::neoria_georef();
     let rec = reconstruct(
         &survey,
@@ -109,7 +109,7 @@ fn the_bundled_hall_is_rebuilt_from_its_survey_within_a_centimetre() {
 
 #[test]
 fn the_hall_is_closed_where_its_surfaces_meet() {
-    let survey = points::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
+    let survey = survey::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
     let rec = reconstruct(
         &survey,
         &generate::neoria_georef(),
@@ -153,7 +153,7 @@ fn the_rebuilt_crown_closes_the_vault_s_hole_without_a_crack() {
     // edge for edge and bit for bit, in both shells, so neither the rasteriser nor a ray
     // finds a gap between them (a crown drawn on the design's outline left slivers open,
     // and the sun showed through them in dotted lines).
-    let survey = points::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
+    let survey = survey::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
     let (parts, _) = arsenal::model(
         &arsenal::HallSpec::default(),
         &survey,

@@ -1,7 +1,7 @@
 //! Scene files: the bundled ones load, and each kind of bad file gets a precise message.
 
 use super::{root, temp_dir};
-use cupola_core::io::scene::{self, SceneError};
+use cupola_core::scene::{self, SceneError};
 use std::path::PathBuf;
 
 #[test]
@@ -397,7 +397,7 @@ fn the_dome_node_must_exist_and_its_scale_be_a_scale() {
 /// temporary folder; the folder and the scene file.
 fn scene_of(
     name: &str,
-    mesh: cupola_core::geometry::mesh::Mesh,
+    mesh: cupola_core::geometry::Mesh,
     texture: Option<&str>,
 ) -> (tempfile::TempDir, std::path::PathBuf) {
     use cupola_core::io::gltf::{Document, Image, Material, Node, write_glb};
@@ -427,8 +427,8 @@ fn scene_of(
     (dir, scene)
 }
 
-fn triangles(points: &[[f32; 3]], indices: &[u32]) -> cupola_core::geometry::mesh::Mesh {
-    cupola_core::geometry::mesh::Mesh {
+fn triangles(points: &[[f32; 3]], indices: &[u32]) -> cupola_core::geometry::Mesh {
+    cupola_core::geometry::Mesh {
         positions: points.iter().map(|p| glam::Vec3::from_array(*p)).collect(),
         uv0: points.iter().map(|_| glam::Vec2::ZERO).collect(),
         indices: indices.to_vec(),
@@ -528,7 +528,7 @@ fn every_model_goes_through_cupolas_reader_when_the_scene_loads() {
 
 #[test]
 fn the_bundled_hotspots_depart_from_today_as_designed() {
-    use cupola_core::restoration::deviation::{placed_meshes, scene_deviation};
+    use cupola_core::restoration::{placed_meshes, scene_deviation};
     let s = scene::load(&root().join("scenes/neoria.ron")).unwrap();
     let meshes = placed_meshes(&s).unwrap();
     // The new masonry 1.5 cm in front of today's cement, over the patches' 4.59 m².
@@ -641,6 +641,6 @@ fn bad_lighting_presets_are_named_with_their_reason() {
         b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 4\n\x02",
     )
     .unwrap();
-    let e = cupola_core::lighting::files::read_lightmap(&path).unwrap_err();
+    let e = cupola_core::lighting::read_lightmap(&path).unwrap_err();
     assert!(e.contains("hall.hdr"), "{e}");
 }

@@ -3,10 +3,10 @@
 //! many tasks, and the results are compared bit for bit.
 
 use cupola_core::dome::curvature::{Curvature, CurvatureOptions, GaussianEstimator, curvature};
-use cupola_core::dome::zones::{SegmentOptions, segment_dome};
+use cupola_core::dome::{SegmentOptions, segment_dome};
 use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
-use cupola_core::geometry::bvh::{Bvh, Ray};
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::geometry::Mesh;
+use cupola_core::geometry::{Bvh, Ray};
 use cupola_core::progress::Progress;
 use glam::Vec3;
 
@@ -98,7 +98,7 @@ fn the_bvh_answers_the_same_built_on_one_thread_or_several() {
     let m = dome(Variant::Irregular);
     let one = on_threads(1, || Bvh::build(&[&m]));
     let many = on_threads(4, || Bvh::build(&[&m]));
-    let mut rng = cupola_core::generate::rng::Rng::new(7);
+    let mut rng = cupola_core::generate::Rng::new(7);
     for _ in 0..2000 {
         let origin = Vec3::new(0.0, 8.0, 0.0);
         let dir = Vec3::new(
@@ -122,8 +122,7 @@ fn the_bvh_answers_the_same_built_on_one_thread_or_several() {
 #[test]
 fn the_reconstruction_and_its_deviation_are_the_same_on_one_thread_and_on_several() {
     let survey =
-        cupola_core::survey::points::read_csv(&super::root().join("assets/neoria/survey.csv"))
-            .unwrap();
+        cupola_core::survey::read_csv(&super::root().join("assets/neoria/survey.csv")).unwrap();
     let georef = cupola_core::generate::neoria_georef();
     let run = || {
         let rec = cupola_core::survey::reconstruct::reconstruct(
@@ -135,7 +134,7 @@ fn the_reconstruction_and_its_deviation_are_the_same_on_one_thread_and_on_severa
         .unwrap();
         let meshes: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
         let bvh = Bvh::build(&meshes);
-        let d = cupola_core::geometry::deviation::deviation(&meshes, &bvh, 0.5, 1.0);
+        let d = cupola_core::geometry::deviation(&meshes, &bvh, 0.5, 1.0);
         (rec, d.rms.to_bits(), d.area.to_bits())
     };
     let one = on_threads(1, run);

@@ -3,10 +3,10 @@
 //! whose model has no `TEXCOORD_1` bakes on it.
 
 use cupola_core::generate::dome::{DomeSpec, Variant, shell_with};
-use cupola_core::geometry::mesh::Mesh;
+use cupola_core::geometry::Mesh;
 use cupola_core::io::gltf::{Primitive, read_primitives};
-use cupola_core::lighting::texels::rasterize;
-use cupola_core::lighting::unwrap::{LightmapUv, brings_uv1, unwrap, with_corner_uv1};
+use cupola_core::lighting::rasterize;
+use cupola_core::lighting::{LightmapUv, brings_uv1, unwrap, with_corner_uv1};
 use cupola_core::progress::Progress;
 use glam::{Mat4, Vec2};
 
@@ -168,15 +168,14 @@ fn a_model_without_lightmap_coordinates_everywhere_is_baked_on_its_unwrapped_atl
     assert!(!brings_uv1(&prims));
     let lighting = scene.lighting.as_ref().unwrap();
     let noon = lighting.preset("Noon").unwrap();
-    let options = cupola_core::lighting::bake::BakeOptions {
+    let options = cupola_core::lighting::BakeOptions {
         samples: 16,
         bounces: 1,
         sun_samples: 2,
-        ..cupola_core::lighting::bake::BakeOptions::draft()
+        ..cupola_core::lighting::BakeOptions::draft()
     };
     let baked =
-        cupola_core::lighting::scene_bake::bake_scene(&scene, noon, &options, &Progress::default())
-            .unwrap();
+        cupola_core::lighting::bake_scene(&scene, noon, &options, &Progress::default()).unwrap();
     let main = baked
         .iter()
         .find(|b| scene.models[b.model].path.ends_with("plain.glb"))
@@ -191,18 +190,15 @@ fn a_model_without_lightmap_coordinates_everywhere_is_baked_on_its_unwrapped_atl
     .unwrap();
     assert_eq!(charts, uv.charts);
     // The bake left its unwrap beside the lightmaps, for the walkthrough to read.
-    let cache = cupola_core::lighting::unwrap::cache_path(dir.path(), &model);
-    let key = cupola_core::lighting::unwrap::unwrap_key(
+    let cache = cupola_core::lighting::cache_path(dir.path(), &model);
+    let key = cupola_core::lighting::unwrap_key(
         &std::fs::read(&model).unwrap(),
         scene.models[main.model].scale as f32,
         lighting.texels_per_metre,
     );
     let corners: Vec<usize> = prims.iter().map(|p| p.mesh.indices.len()).collect();
-    let kept = cupola_core::lighting::unwrap::from_cache_bytes(
-        &std::fs::read(&cache).unwrap(),
-        key,
-        &corners,
-    );
+    let kept =
+        cupola_core::lighting::from_cache_bytes(&std::fs::read(&cache).unwrap(), key, &corners);
     assert!(
         kept.as_ref() == Some(&uv),
         "the cache differs from the unwrap"

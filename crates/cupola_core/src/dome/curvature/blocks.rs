@@ -21,8 +21,6 @@ use std::f64::consts::PI;
 /// Vertices per block: few enough that a block's running sums, with the directions' edges and
 /// fits, stay in one core's cache.
 const BLOCK: usize = 8192;
-/// Triangles or vertices per task of the linear passes that split a list into runs.
-pub(super) const RUN: usize = 1 << 16;
 
 /// What the triangles at one vertex add up to.
 #[derive(Clone, Copy)]

@@ -7,11 +7,12 @@
 //! radius on a mesh of even edges, and the rounds are capped, so a very large radius on a
 //! fine mesh smooths less than asked.
 
-use super::blocks::RUN;
 use crate::geometry::incidence::Incidence;
 use crate::geometry::mesh::Mesh;
 use rayon::prelude::*;
 
+/// Vertices per task of the pass that lists the neighbours, run by run.
+const RUN: usize = 1 << 16;
 /// Fewest vertices per task of the cheap per-vertex passes (a smoothing round's averages).
 const MIN_TASK: usize = 4096;
 

@@ -321,7 +321,7 @@ impl Outputs {
 /// Writes the report, the development file, the developed model and the sheets into `dir`,
 /// reporting each file to `wrote` as it is done (for a progress bar). The fresco is the
 /// texture `image` on `mesh`'s UV0.
-pub fn write_all(
+pub fn write_development(
     dev: &Development,
     mesh: &Mesh,
     image: &image::RgbImage,

@@ -16,18 +16,26 @@
 //! with the triangulation; a band that shares no vertex with those below is placed through the
 //! plane below and counted in [`Stitching::unlinked`].
 
-pub mod bands;
-pub mod cap;
-pub mod files;
-pub mod quality;
-pub mod sheets;
-pub mod stitch;
+pub(crate) mod bands;
+pub(crate) mod cap;
+pub(crate) mod files;
+pub(crate) mod quality;
+pub(crate) mod sheets;
+pub(crate) mod stitch;
+
+pub use cap::CapProjection;
+pub use files::{DevelopmentFile, Outputs, corner_uvs, write_development};
+pub use sheets::{
+    Fresco, Layout, Print, collage_layout, drawing_to_px, px_to_drawing, render_image, write_sheet,
+    zone_layout,
+};
+pub use stitch::Method;
 
 use crate::dome::zones::{Segmentation, plan_angle};
 use crate::geometry::mesh::{Mesh, MeshError};
 use crate::progress::Progress;
 use bands::{BandMesh, Piece, band_levels, slice};
-use cap::{CapProjection, develop_cap};
+use cap::develop_cap;
 use glam::{DVec2, DVec3};
 use quality::{
     Distortion, Sides, boundary_crossings, boundary_loops, chain_length, distortion, inverted,
@@ -37,7 +45,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-use stitch::{Method, Stitching, develop_bands};
+use stitch::{Stitching, develop_bands};
 
 /// What the user asks of a development.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

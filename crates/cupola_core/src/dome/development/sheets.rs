@@ -17,8 +17,9 @@ use super::{Development, Island};
 use crate::io::atomic::write_atomic_with;
 use crate::raster::colour::zone_colour;
 use crate::raster::font;
+use crate::raster::png::write_srgb_strips;
+use crate::raster::srgb::{decode_table, linear_to_srgb8};
 use glam::{DVec2, DVec3, Vec2, Vec3};
-use std::io::Write;
 use std::path::Path;
 
 /// Scale and resolution of the print.
@@ -50,7 +51,7 @@ pub struct Fresco<'a> {
 
 impl<'a> Fresco<'a> {
     pub fn new(image: &'a image::RgbImage, corner_uv: &'a [Vec2]) -> Fresco<'a> {
-        let lut = srgb_to_linear();
+        let lut = decode_table();
         let mut levels: Vec<(u32, u32, Vec<[f32; 3]>)> = Vec::new();
         let (mut w, mut h) = (image.width(), image.height());
         let texel0 = |x: u32, y: u32| image.get_pixel(x, y).0.map(|c| lut[c as usize]);
@@ -350,7 +351,7 @@ impl<'a> Renderer<'a> {
             print: *print,
             width,
             height,
-            lut: srgb_to_linear(),
+            lut: decode_table(),
             bins,
             corners,
             outlines: outlines(dev, layout, ppm),
@@ -431,17 +432,8 @@ pub fn write_sheet(
 ) -> std::io::Result<(u32, u32)> {
     let r = Renderer::new(dev, layout, Some(fresco), print, true)?;
     write_atomic_with(path, |file| {
-        let mut encoder = png::Encoder::new(file, r.width, r.height);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
-        let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
-        for s in 0..r.bins.len() {
-            stream.write_all(&r.strip(s).bytes())?;
-        }
-        stream.finish().map_err(std::io::Error::other)?;
-        writer.finish().map_err(std::io::Error::other)
+        let strips = (0..r.bins.len()).map(|s| r.strip(s).bytes());
+        write_srgb_strips(file, r.width, r.height, strips)
     })?;
     Ok((r.width, r.height))
 }
@@ -671,28 +663,7 @@ impl Strip {
     fn bytes(&self) -> Vec<u8> {
         self.pixels
             .iter()
-            .flat_map(|p| p.map(linear_to_srgb))
+            .flat_map(|p| p.map(linear_to_srgb8))
             .collect()
     }
-}
-
-fn srgb_to_linear() -> [f32; 256] {
-    std::array::from_fn(|i| {
-        let c = i as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    })
-}
-
-fn linear_to_srgb(c: f32) -> u8 {
-    let c = c.clamp(0.0, 1.0);
-    let s = if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
 }

@@ -310,8 +310,8 @@ fn along(seam: &[(f64, DVec2)], x: f64) -> DVec2 {
 /// polynomial (degree four across, two up), and every point's place across becomes its arc
 /// length along the section at its own height, from the plane's origin. Four degrees follow a
 /// circular section to a tenth of a millimetre of arc over ±0.4 rad; a band too small to fit is
-/// left as projected. (Unrolling up the band as well was tried: within a band the meridian
-/// turns too little for it to help, and the fitted twist made the sides of some zones worse.)
+/// left as projected. Across only, not up the band too: within a band the meridian turns too
+/// little for that to gain length, and the twist its fit would add bends the zones' sides.
 fn unroll(plane: &Plane, vertices: &[u32], mesh: &BandMesh, local: &mut [DVec2]) {
     let depth: Vec<f64> = vertices
         .iter()

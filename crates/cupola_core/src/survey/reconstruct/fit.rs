@@ -28,7 +28,7 @@ pub struct Plane {
 
 impl Plane {
     /// Plane coordinates of `p` (metres).
-    pub fn to_plane(&self, p: DVec3) -> DVec2 {
+    pub fn plane_coordinates(&self, p: DVec3) -> DVec2 {
         let d = p - self.origin;
         DVec2::new(d.dot(self.u), d.dot(self.v))
     }
@@ -120,7 +120,7 @@ pub struct Cylinder {
 
 impl Cylinder {
     /// (angle from `theta0`, position along the axis, distance from the axis) of `p`.
-    pub fn to_cylinder(&self, p: DVec3) -> DVec3 {
+    pub fn cylinder_coordinates(&self, p: DVec3) -> DVec3 {
         let d = p - self.origin;
         let t = d.dot(self.axis);
         let (x, y) = (d.dot(self.e1), d.dot(self.e2));
@@ -128,14 +128,15 @@ impl Cylinder {
         DVec3::new(theta, t, x.hypot(y))
     }
 
-    pub fn from_cylinder(&self, c: DVec3) -> DVec3 {
+    /// The point at cylinder coordinates `c` ([`Cylinder::cylinder_coordinates`]).
+    pub fn point_at(&self, c: DVec3) -> DVec3 {
         let a = c.x + self.theta0;
         self.origin + self.axis * c.y + (self.e1 * a.cos() + self.e2 * a.sin()) * c.z
     }
 
     /// Surface coordinates in metres: arc length on the fitted radius, and length.
-    pub fn to_surface(&self, p: DVec3) -> DVec2 {
-        let c = self.to_cylinder(p);
+    pub fn surface_coordinates(&self, p: DVec3) -> DVec2 {
+        let c = self.cylinder_coordinates(p);
         DVec2::new(c.x * self.radius, c.y)
     }
 
@@ -413,7 +414,7 @@ mod tests {
         // The crown maps to the middle of one unbroken strip of arc length 5π.
         let ends: Vec<f64> = [vault[0], vault[6], vault[12]]
             .iter()
-            .map(|p| c.to_surface(*p).x)
+            .map(|p| c.surface_coordinates(*p).x)
             .collect();
         let span = (ends[2] - ends[0]).abs();
         assert!((span - 5.0 * std::f64::consts::PI).abs() < 0.05, "{ends:?}");
@@ -421,7 +422,7 @@ mod tests {
             (ends[1] - 0.5 * (ends[0] + ends[2])).abs() < 0.05,
             "{ends:?}"
         );
-        let back = c.from_cylinder(c.to_cylinder(vault[20]));
+        let back = c.point_at(c.cylinder_coordinates(vault[20]));
         assert!(back.distance(vault[20]) < 1e-9);
     }
 }

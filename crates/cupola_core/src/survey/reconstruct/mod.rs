@@ -28,9 +28,9 @@
 //! concave); a curved surface is a cylinder or is flattened; rubble, mouldings and anything the
 //! survey does not outline are not made.
 
-pub mod fit;
-pub mod subdivide;
-pub mod tin;
+pub(crate) mod fit;
+pub(crate) mod subdivide;
+pub(crate) mod tin;
 
 use crate::geometry::mesh::Mesh;
 use crate::georef::Georef;
@@ -207,8 +207,8 @@ enum Shape {
 impl Shape {
     fn param(&self, p: DVec3) -> DVec2 {
         match self {
-            Shape::Plane(pl) => pl.to_plane(p),
-            Shape::Cylinder(c) => c.to_surface(p),
+            Shape::Plane(pl) => pl.plane_coordinates(p),
+            Shape::Cylinder(c) => c.surface_coordinates(p),
         }
     }
 
@@ -224,7 +224,7 @@ impl Shape {
     fn offset(&self, p: DVec3) -> f64 {
         match self {
             Shape::Plane(pl) => pl.distance(p),
-            Shape::Cylinder(c) => c.to_cylinder(p).z - c.radius,
+            Shape::Cylinder(c) => c.cylinder_coordinates(p).z - c.radius,
         }
     }
 }
@@ -240,6 +240,53 @@ pub fn reconstruct(
         .iter()
         .map(|p| georef.to_local_f64(p.position))
         .collect();
+    let (inputs, mut left_out) = surfaces_from_codes(points);
+    if inputs.is_empty() {
+        return Err(ReconstructError::NoSurfaces(points.len()));
+    }
+    let centre = monument_centre(&inputs, &local);
+    progress.set(0.05);
+    let fitted = fit_surfaces(&inputs, &local, points, centre, options, progress)?;
+    progress.set(0.4);
+    let (built, mut warnings) = surfaces_with_area(&inputs, fitted, points, &mut left_out)?;
+    warnings.extend(free_surface_warnings(&built));
+    let (representative, merged) = merged_points(&built, points);
+    let mut vertices = Vertices::new(&local);
+    let mut patches = surface_patches(&built, &mut vertices);
+    let reveals = reveal_patches(&built, &representative, &mut vertices, &mut warnings);
+    let reveal_names: Vec<String> = reveals.iter().map(|r| r.node.clone()).collect();
+    patches.extend(reveals);
+    if progress.is_cancelled() {
+        return Err(ReconstructError::Cancelled);
+    }
+    wind_to_face(&mut patches, &vertices.positions, &built);
+    progress.set(0.5);
+    subdivide_patches(&mut vertices.positions, &mut patches, options.subdivide);
+    if progress.is_cancelled() {
+        return Err(ReconstructError::Cancelled);
+    }
+    progress.set(0.8);
+    let nodes = nodes_of(&patches, &vertices.positions, &built, options);
+    let used = points_on_triangles(&patches, &vertices.by_point, points.len());
+    leave_out_points_off_triangles(&built, &used, &representative, points, &mut left_out);
+    let triangles = nodes.iter().map(|n| n.mesh.triangle_count()).sum();
+    progress.set(1.0);
+    Ok(Reconstruction {
+        nodes,
+        surfaces: surface_reports(&built),
+        reveals: reveal_names,
+        points_used: used.iter().filter(|u| **u).count(),
+        left_out,
+        merged,
+        warnings,
+        triangles,
+    })
+}
+
+/// The surfaces the points' codes name, in order of name, each with its points in file order
+/// and its openings' outlines (an opening is in the first surface its points name, as
+/// [`codes`] has it); a point whose code names no surface is left out.
+fn surfaces_from_codes(points: &[SurveyPoint]) -> (Vec<(String, SurfaceInput)>, Vec<LeftOut>) {
     let mut left_out = Vec::new();
     let mut inputs: BTreeMap<String, SurfaceInput> = BTreeMap::new();
     for (i, p) in points.iter().enumerate() {
@@ -262,34 +309,57 @@ pub fn reconstruct(
             }
         }
     }
-    if inputs.is_empty() {
-        return Err(ReconstructError::NoSurfaces(points.len()));
-    }
-    // The monument's middle, which `_IN` faces look towards.
+    (inputs.into_iter().collect(), left_out)
+}
+
+/// The monument's middle, which `_IN` faces look towards: the mean of the surfaces' points (a
+/// point on several surfaces counts for each).
+fn monument_centre(inputs: &[(String, SurfaceInput)], local: &[DVec3]) -> DVec3 {
     let coded: Vec<usize> = inputs
-        .values()
-        .flat_map(|s| s.members.iter().copied())
+        .iter()
+        .flat_map(|(_, s)| s.members.iter().copied())
         .collect();
-    let centre = coded.iter().map(|&i| local[i]).sum::<DVec3>() / coded.len() as f64;
-    progress.set(0.05);
-    let inputs: Vec<(String, SurfaceInput)> = inputs.into_iter().collect();
+    coded.iter().map(|&i| local[i]).sum::<DVec3>() / coded.len() as f64
+}
+
+/// Fits, orients and triangulates every surface ([`build_surface`]), on all cores; `None` for a
+/// surface that spans no area. Where several fail, the first by name is the error, so the
+/// message does not depend on the threads.
+fn fit_surfaces(
+    inputs: &[(String, SurfaceInput)],
+    local: &[DVec3],
+    points: &[SurveyPoint],
+    centre: DVec3,
+    options: &ReconstructOptions,
+    progress: &Progress,
+) -> Result<Vec<Option<Built>>, ReconstructError> {
     let results: Vec<Result<Option<Built>, ReconstructError>> = inputs
         .par_iter()
         .map(|(name, input)| {
             if progress.is_cancelled() {
                 return Err(ReconstructError::Cancelled);
             }
-            build_surface(name, input, &local, points, centre, options)
+            build_surface(name, input, local, points, centre, options)
         })
         .collect();
     if progress.is_cancelled() {
         return Err(ReconstructError::Cancelled);
     }
-    progress.set(0.4);
+    results.into_iter().collect()
+}
+
+/// The surfaces that span an area, and a warning for each that does not, whose points are left
+/// out so the account still names every point. None spanning an area is an error.
+fn surfaces_with_area(
+    inputs: &[(String, SurfaceInput)],
+    fitted: Vec<Option<Built>>,
+    points: &[SurveyPoint],
+    left_out: &mut Vec<LeftOut>,
+) -> Result<(Vec<Built>, Vec<String>), ReconstructError> {
     let mut warnings = Vec::new();
     let mut built = Vec::new();
-    for ((name, input), r) in inputs.iter().zip(results) {
-        match r? {
+    for ((name, input), b) in inputs.iter().zip(fitted) {
+        match b {
             Some(b) => built.push(b),
             None => {
                 warnings.push(format!(
@@ -309,7 +379,14 @@ pub fn reconstruct(
     if built.is_empty() {
         return Err(ReconstructError::NothingBuilt(warnings.join("; ")));
     }
-    for b in &built {
+    Ok((built, warnings))
+}
+
+/// A warning for each surface that is neither flat nor a cylinder: it is triangulated in its
+/// mean plane, which the user should know.
+fn free_surface_warnings(built: &[Built]) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for b in built {
         if let FittedShape::Free { plane_rms } = b.report.shape {
             warnings.push(format!(
                 "surface {}: neither flat nor a cylinder (plane RMS {:.1} mm); triangulated in its mean plane",
@@ -318,55 +395,108 @@ pub fn reconstruct(
             ));
         }
     }
-    // Global vertices: one per survey point (merged points share their first point's).
-    let mut vertex_of: HashMap<usize, u32> = HashMap::new();
-    let mut vertices: Vec<DVec3> = Vec::new();
-    let mut merged_ids = Vec::new();
-    let mut representative: HashMap<usize, usize> = HashMap::new();
-    for b in &built {
+    warnings
+}
+
+/// The points the surfaces' triangulations merged into an earlier one: each one's kept point,
+/// and the pairs of their ids for the account, sorted, once each.
+fn merged_points(
+    built: &[Built],
+    points: &[SurveyPoint],
+) -> (HashMap<usize, usize>, Vec<(String, String)>) {
+    let mut representative = HashMap::new();
+    let mut ids = Vec::new();
+    for b in built {
         for &(m, k) in &b.merged {
             representative.insert(m, k);
-            merged_ids.push((points[m].id.clone(), points[k].id.clone()));
+            ids.push((points[m].id.clone(), points[k].id.clone()));
         }
     }
-    merged_ids.sort();
-    merged_ids.dedup();
-    let mut vid = |i: usize, vertices: &mut Vec<DVec3>| -> u32 {
-        *vertex_of.entry(i).or_insert_with(|| {
-            vertices.push(local[i]);
-            (vertices.len() - 1) as u32
+    ids.sort();
+    ids.dedup();
+    (representative, ids)
+}
+
+/// The model's vertices, which all patches share so that surfaces shot at the same points meet
+/// without cracks: one per survey point, in the order the patches first use them (triangles
+/// use a merged point's kept point), and those made between them.
+struct Vertices<'a> {
+    /// The survey points in the local frame.
+    local: &'a [DVec3],
+    by_point: HashMap<usize, u32>,
+    positions: Vec<DVec3>,
+}
+
+impl<'a> Vertices<'a> {
+    fn new(local: &'a [DVec3]) -> Self {
+        Vertices {
+            local,
+            by_point: HashMap::new(),
+            positions: Vec::new(),
+        }
+    }
+
+    /// The vertex of survey point `i`, made when first asked for.
+    fn of_point(&mut self, i: usize) -> u32 {
+        let (local, positions) = (self.local, &mut self.positions);
+        *self.by_point.entry(i).or_insert_with(|| {
+            positions.push(local[i]);
+            (positions.len() - 1) as u32
         })
-    };
-    // Patches: cylinders first (their midpoints win on shared edges), then planes, then reveals.
+    }
+
+    /// A vertex at `p` that is no survey point.
+    fn add(&mut self, p: DVec3) -> u32 {
+        self.positions.push(p);
+        (self.positions.len() - 1) as u32
+    }
+}
+
+/// One patch per surface, charted in the surface's own coordinates. Cylinders come first, then
+/// planes (reveals follow): subdivided, a vault's midpoints then win on the edges it shares with
+/// a wall, which follows the vault's curve instead of opening a crack.
+fn surface_patches(built: &[Built], vertices: &mut Vertices<'_>) -> Vec<NodePatch> {
     let mut order: Vec<usize> = (0..built.len()).collect();
     order.sort_by_key(|&k| (!matches!(built[k].shape, Shape::Cylinder(_)), k));
-    let mut patches: Vec<(String, Kind, Patch)> = Vec::new();
+    let mut patches = Vec::new();
     for &k in &order {
         let b = &built[k];
         let mut chart = HashMap::new();
         let triangles: Vec<[u32; 3]> = b
             .triangles
             .iter()
-            .map(|t| t.map(|i| vid(i, &mut vertices)))
+            .map(|t| t.map(|i| vertices.of_point(i)))
             .collect();
         for (j, &i) in b.members.iter().enumerate() {
-            chart.insert(vid(i, &mut vertices), b.params[j]);
+            chart.insert(vertices.of_point(i), b.params[j]);
         }
         let rule = match b.shape {
             Shape::Cylinder(c) => Midpoint::Cylinder(c),
             Shape::Plane(_) => Midpoint::Linear,
         };
-        patches.push((
-            b.node.clone(),
-            Kind::Surface(k),
-            Patch {
+        patches.push(NodePatch {
+            node: b.node.clone(),
+            kind: Kind::Surface(k),
+            patch: Patch {
                 triangles,
                 rule,
                 chart,
             },
-        ));
+        });
     }
-    // Reveals.
+    patches
+}
+
+/// The reveal of every opening in a wall whose other face is surveyed, each its own node named
+/// after the opening. Outlined on both faces, it is made once, from the inside face, between
+/// the two outlines; outlined on one face only, through the wall from that outline. An opening
+/// in a wall whose other face is not surveyed gets no reveal but a warning.
+fn reveal_patches(
+    built: &[Built],
+    representative: &HashMap<usize, usize>,
+    vertices: &mut Vertices<'_>,
+    warnings: &mut Vec<String>,
+) -> Vec<NodePatch> {
     let by_name: HashMap<&str, usize> = built
         .iter()
         .enumerate()
@@ -389,85 +519,115 @@ pub fn reconstruct(
             if other_ring.is_some() && b.facing == Facing::Outside {
                 continue; // made from the inside face
             }
-            let ring: Vec<usize> = dedup_ring(ring, &representative);
+            let ring: Vec<usize> = dedup_ring(ring, representative);
             if ring.len() < 3 {
                 continue;
             }
-            let made = match other_ring {
+            let patch = match other_ring {
                 Some(r2) => {
-                    let r2 = dedup_ring(r2, &representative);
+                    let r2 = dedup_ring(r2, representative);
                     if r2.len() < 3 {
                         continue;
                     }
-                    let a: Vec<u32> = ring.iter().map(|&i| vid(i, &mut vertices)).collect();
-                    let c: Vec<u32> = r2.iter().map(|&i| vid(i, &mut vertices)).collect();
-                    loft(&vertices, &a, &c, &b.shape)
+                    reveal_between_outlines(&ring, &r2, &b.shape, vertices)
                 }
-                None => {
-                    let other = &built[o];
-                    let a: Vec<u32> = ring.iter().map(|&i| vid(i, &mut vertices)).collect();
-                    let thickness = ring
-                        .iter()
-                        .map(|&i| other.shape.offset(local[i]).abs())
-                        .sum::<f64>()
-                        / ring.len() as f64;
-                    let c: Vec<u32> = ring
-                        .iter()
-                        .map(|&i| {
-                            let p = local[i];
-                            let n = b.shape.normal(p) * b.sign;
-                            vertices.push(p - n * thickness);
-                            (vertices.len() - 1) as u32
-                        })
-                        .collect();
-                    loft(&vertices, &a, &c, &b.shape)
-                }
+                None => reveal_through_wall(&ring, b, &built[o], vertices),
             };
-            let name = opening.to_ascii_lowercase();
-            reveals.push(name.clone());
-            patches.push((
-                name,
-                Kind::Reveal {
+            let local = vertices.local;
+            reveals.push(NodePatch {
+                node: opening.to_ascii_lowercase(),
+                kind: Kind::Reveal {
                     surface: k,
                     axis_through: ring.iter().map(|&i| local[i]).sum::<DVec3>() / ring.len() as f64,
                 },
-                made,
-            ));
+                patch,
+            });
         }
     }
-    if progress.is_cancelled() {
-        return Err(ReconstructError::Cancelled);
-    }
-    // Wind every triangle to face its side.
-    for (_, kind, patch) in &mut patches {
-        for t in &mut patch.triangles {
+    reveals
+}
+
+/// The reveal of an opening outlined on both faces of its wall: a strip zipped between the
+/// outline `ring` on this face (`shape`) and `other_ring` on the other.
+fn reveal_between_outlines(
+    ring: &[usize],
+    other_ring: &[usize],
+    shape: &Shape,
+    vertices: &mut Vertices<'_>,
+) -> Patch {
+    let a: Vec<u32> = ring.iter().map(|&i| vertices.of_point(i)).collect();
+    let c: Vec<u32> = other_ring.iter().map(|&i| vertices.of_point(i)).collect();
+    loft(&vertices.positions, &a, &c, shape)
+}
+
+/// The reveal of an opening outlined on one face of its wall only: the outline `ring` on `face`
+/// pushed through the wall by its mean distance from the other face's surface, the wall's
+/// thickness there.
+fn reveal_through_wall(
+    ring: &[usize],
+    face: &Built,
+    other_face: &Built,
+    vertices: &mut Vertices<'_>,
+) -> Patch {
+    let a: Vec<u32> = ring.iter().map(|&i| vertices.of_point(i)).collect();
+    let local = vertices.local;
+    let thickness = ring
+        .iter()
+        .map(|&i| other_face.shape.offset(local[i]).abs())
+        .sum::<f64>()
+        / ring.len() as f64;
+    let c: Vec<u32> = ring
+        .iter()
+        .map(|&i| {
+            let p = local[i];
+            let n = face.shape.normal(p) * face.sign;
+            vertices.add(p - n * thickness)
+        })
+        .collect();
+    loft(&vertices.positions, &a, &c, &face.shape)
+}
+
+/// Winds every triangle to face its side ([`facing_at`]), so front faces are the ones the
+/// normals say.
+fn wind_to_face(patches: &mut [NodePatch], vertices: &[DVec3], built: &[Built]) {
+    for p in patches {
+        for t in &mut p.patch.triangles {
             let [a, b, c] = t.map(|i| vertices[i as usize]);
             let face = (b - a).cross(c - a);
-            let want = facing_at(*kind, &built, (a + b + c) / 3.0);
+            let want = facing_at(p.kind, built, (a + b + c) / 3.0);
             if face.dot(want) < 0.0 {
                 t.swap(1, 2);
             }
         }
     }
-    progress.set(0.5);
-    let mut plain: Vec<Patch> = patches.iter().map(|p| p.2.clone()).collect();
-    subdivide::subdivide(&mut vertices, &mut plain, options.subdivide);
+}
+
+/// Subdivides every patch `levels` times ([`subdivide`]), in the patches' order, which decides
+/// whose midpoint a shared edge gets.
+fn subdivide_patches(vertices: &mut Vec<DVec3>, patches: &mut [NodePatch], levels: u32) {
+    let mut plain: Vec<Patch> = patches.iter().map(|p| p.patch.clone()).collect();
+    subdivide::subdivide(vertices, &mut plain, levels);
     for (p, s) in patches.iter_mut().zip(plain) {
-        p.2 = s;
+        p.patch = s;
     }
-    if progress.is_cancelled() {
-        return Err(ReconstructError::Cancelled);
-    }
-    progress.set(0.8);
-    // Nodes, in the order their first patch was made.
+}
+
+/// The model's nodes, in the order their first patch was made: each patch's mesh
+/// ([`patch_mesh`]) appended to its node as one lightmap chart.
+fn nodes_of(
+    patches: &[NodePatch],
+    vertices: &[DVec3],
+    built: &[Built],
+    options: &ReconstructOptions,
+) -> Vec<ReconstructedNode> {
     let mut nodes: Vec<ReconstructedNode> = Vec::new();
-    for (name, kind, patch) in &patches {
-        let mesh = patch_mesh(*kind, patch, &vertices, &built, options);
-        let node = match nodes.iter_mut().position(|n| &n.name == name) {
+    for p in patches {
+        let mesh = patch_mesh(p.kind, &p.patch, vertices, built, options);
+        let node = match nodes.iter_mut().position(|n| n.name == p.node) {
             Some(k) => &mut nodes[k],
             None => {
                 nodes.push(ReconstructedNode {
-                    name: name.clone(),
+                    name: p.node.clone(),
                     mesh: Mesh::default(),
                     charts: Vec::new(),
                 });
@@ -478,20 +638,46 @@ pub fn reconstruct(
         node.mesh.append(&mesh);
         node.charts.push(start..node.mesh.positions.len() as u32);
     }
+    nodes
+}
+
+/// What was made of each surface, its openings in order of name.
+fn surface_reports(built: &[Built]) -> Vec<SurfaceReport> {
     let mut surfaces: Vec<SurfaceReport> = built.iter().map(|b| b.report.clone()).collect();
     for s in &mut surfaces {
         s.openings.sort();
     }
-    // Points inside an opening's outline, or otherwise not on any triangle.
+    surfaces
+}
+
+/// For each survey point, whether its vertex (`vertex_of`) is a corner of a triangle of the
+/// model.
+fn points_on_triangles(
+    patches: &[NodePatch],
+    vertex_of: &HashMap<usize, u32>,
+    count: usize,
+) -> Vec<bool> {
     let on_triangle: std::collections::HashSet<u32> = patches
         .iter()
-        .flat_map(|(_, _, p)| p.triangles.iter().flatten().copied())
+        .flat_map(|p| p.patch.triangles.iter().flatten().copied())
         .collect();
-    let mut used = vec![false; points.len()];
-    for (&i, &v) in &vertex_of {
+    let mut used = vec![false; count];
+    for (&i, &v) in vertex_of {
         used[i] = on_triangle.contains(&v);
     }
-    for b in &built {
+    used
+}
+
+/// Leaves out, once each, the points of a surface that are on no triangle (not `used`), other
+/// than merged ones: points inside an opening's outline, or otherwise not on any triangle.
+fn leave_out_points_off_triangles(
+    built: &[Built],
+    used: &[bool],
+    representative: &HashMap<usize, usize>,
+    points: &[SurveyPoint],
+    left_out: &mut Vec<LeftOut>,
+) {
+    for b in built {
         for &i in &b.members {
             if !used[i]
                 && !representative.contains_key(&i)
@@ -507,18 +693,6 @@ pub fn reconstruct(
             }
         }
     }
-    let triangles = nodes.iter().map(|n| n.mesh.triangle_count()).sum();
-    progress.set(1.0);
-    Ok(Reconstruction {
-        nodes,
-        surfaces,
-        reveals,
-        points_used: used.iter().filter(|u| **u).count(),
-        left_out,
-        merged: merged_ids,
-        warnings,
-        triangles,
-    })
 }
 
 /// What a patch is, for its normals.
@@ -526,6 +700,13 @@ pub fn reconstruct(
 enum Kind {
     Surface(usize),
     Reveal { surface: usize, axis_through: DVec3 },
+}
+
+/// A patch and the node it is part of.
+struct NodePatch {
+    node: String,
+    kind: Kind,
+    patch: Patch,
 }
 
 /// The direction a triangle at `p` should face.

@@ -31,8 +31,8 @@ impl Midpoint {
         match self {
             Midpoint::Linear => (a + b) * 0.5,
             Midpoint::Cylinder(c) => {
-                let (ca, cb) = (c.to_cylinder(a), c.to_cylinder(b));
-                c.from_cylinder((ca + cb) * 0.5)
+                let (ca, cb) = (c.cylinder_coordinates(a), c.cylinder_coordinates(b));
+                c.point_at((ca + cb) * 0.5)
             }
         }
     }

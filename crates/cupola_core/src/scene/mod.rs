@@ -1,11 +1,20 @@
-//! Scenes are data: a monument, where it stands, and how to look at it.
+//! Scene files: a monument, where it stands, and how to look at it.
 //!
 //! A scene file (`scenes/*.ron`, RON via serde) names the models (glTF 2.0 files placed in the
 //! scene's CRS), the georeference, the viewpoints, the spawn viewpoint, the hotspots (today's
 //! nodes and each proposed restoration's: those start hidden, see
-//! [`crate::restoration::hotspots`]), the survey point file and the sun.
-//! Paths are relative to the scene file. [`load`] parses and validates in one go and every
-//! error names the file, line, column and field:
+//! [`crate::restoration::hotspots`]), the guided tour, the survey point file, the sun, the dome
+//! to analyse and the baked lighting (see [`crate::lighting::presets`]). Paths are relative to
+//! the scene file; optional fields are written bare (`spawn: "entrance"`, not
+//! `Some("entrance")`) and a field the schema does not know is an error.
+//!
+//! Use: [`load`] reads, parses and validates a `.ron` file in one go, and reads the survey's
+//! points with it; [`scene_for_path`] takes a `.ron` file or a bare glTF model, around which
+//! it makes a default scene ([`SceneDef::for_model`]); [`parse`] parses text alone, without
+//! touching the disk or checking references. A loaded [`SceneDef`] resolves its paths
+//! ([`SceneDef::resolve`]) and places its models in the local frame
+//! ([`SceneDef::placement`], [`SceneDef::placed_model`]). Every error names the file, line,
+//! column and field:
 //!
 //! ```text
 //! scenes/neoria.ron:12:20: field `viewpoints[1].eye.n`: expected a finite number, found NaN
@@ -22,12 +31,22 @@
 //!     spawn: "entrance",
 //! )
 //! ```
+//!
+//! Limits: loading stops at the first fault, so a file with several is mended one at a time.
+//! The faults found after parsing (a name given twice, a node no model has, …) are located by
+//! searching the text for the field's key and value: best effort, and without a value to look
+//! for the place shown is where the key is first written, which may be in another entry.
+//! Validation reads every model in full through Cupola's reader, so loading a scene costs a
+//! read of each of its models. The fields that are not in the file ([`SceneDef::base_dir`],
+//! [`SceneDef::warnings`], [`SurveyDef::points`]) are not written when a scene is serialised.
+
+mod validate;
 
 use crate::georef::{Enh, Georef, finite};
-use crate::restoration::hotspots::Presentation;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
+use validate::{locate, validate};
 
 /// A validated scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -402,332 +421,6 @@ pub fn expected_form(field: &str) -> Option<&'static str> {
     })
 }
 
-/// Checks what the parser cannot: references between fields and to files, and every model
-/// through Cupola's reader ([`crate::io::gltf::check_model`]). Returns the models' warnings.
-fn validate(scene: &SceneDef, text: &str, file: &Path) -> Result<Vec<String>, SceneError> {
-    let fail = |field: String, needle: Option<&str>, message: String| SceneError {
-        file: file.to_owned(),
-        position: locate(text, &field, needle),
-        field,
-        message,
-    };
-    if scene.models.is_empty() {
-        return Err(fail("models".into(), None, "the scene has no model".into()));
-    }
-    let mut node_names = std::collections::BTreeSet::new();
-    let mut warnings = Vec::new();
-    for (i, m) in scene.models.iter().enumerate() {
-        let path = scene.resolve(&m.path);
-        let shown = m.path.to_string_lossy();
-        let field = format!("models[{i}].path");
-        let checked = crate::io::gltf::check_model(&path).map_err(|e| {
-            fail(
-                field.clone(),
-                Some(&shown),
-                format!("model `{}`: {e}", path.display()),
-            )
-        })?;
-        warnings.extend(
-            checked
-                .warnings
-                .into_iter()
-                .map(|w| format!("{}: {w}", path.display())),
-        );
-        node_names.extend(checked.node_names);
-    }
-    let mut seen = std::collections::BTreeSet::new();
-    for (i, v) in scene.viewpoints.iter().enumerate() {
-        if !seen.insert(v.name.as_str()) {
-            return Err(fail(
-                format!("viewpoints[{i}].name"),
-                Some(&v.name),
-                format!("viewpoint `{}` is defined twice", v.name),
-            ));
-        }
-        if (v.eye.to_dvec3() - v.target.to_dvec3()).length() < 1e-3 {
-            return Err(fail(
-                format!("viewpoints[{i}].target"),
-                None,
-                format!("viewpoint `{}` looks at its own eye point", v.name),
-            ));
-        }
-    }
-    if let Some(spawn) = &scene.spawn
-        && scene.viewpoint(spawn).is_none()
-    {
-        let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
-        return Err(fail(
-            "spawn".into(),
-            Some(spawn),
-            format!(
-                "no viewpoint is named `{spawn}` (the scene has: {})",
-                known.join(", ")
-            ),
-        ));
-    }
-    if let Some(l) = &scene.lighting {
-        let mut names = std::collections::BTreeSet::new();
-        for (i, p) in l.presets.iter().enumerate() {
-            if p.file_name().is_empty() || !names.insert(p.file_name()) {
-                return Err(fail(
-                    format!("lighting.presets[{i}].name"),
-                    Some(&p.name),
-                    format!("preset `{}` is unnamed or named twice", p.name),
-                ));
-            }
-            p.sun_position(l.site)
-                .map_err(|e| fail(format!("lighting.presets[{i}].sun"), None, e))?;
-        }
-        if !(l.texels_per_metre > 0.0 && l.texels_per_metre <= 200.0) {
-            return Err(fail(
-                "lighting.texels_per_metre".into(),
-                None,
-                format!(
-                    "expected 0 < texels per metre ≤ 200, found {}",
-                    l.texels_per_metre
-                ),
-            ));
-        }
-    }
-    let mut ids = std::collections::BTreeSet::new();
-    for (i, h) in scene.hotspots.iter().enumerate() {
-        // Errors inside a hotspot are located from its id on: the offending value, else the
-        // field's key, else the id.
-        let fail_at = |field: String, needle: Option<&str>, message: String| {
-            let start = text.find(&format!("\"{}\"", h.id)).unwrap_or(0);
-            let rest = &text[start..];
-            let at_offset = |offset: usize| {
-                let before = &text[..offset];
-                let line = before.matches('\n').count() + 1;
-                (line, offset - before.rfind('\n').map_or(0, |p| p + 1) + 1)
-            };
-            let position = needle
-                .and_then(|n| rest.find(&format!("\"{n}\"")).map(|p| at_offset(start + p)))
-                .or_else(|| {
-                    let before = &text[..start];
-                    let (line0, col0) = (
-                        before.matches('\n').count(),
-                        start - before.rfind('\n').map_or(0, |p| p + 1),
-                    );
-                    locate(rest, &field, None)
-                        .map(|(l, c)| (l + line0, if l == 1 { c + col0 } else { c }))
-                })
-                .or(Some(at_offset(start)));
-            SceneError {
-                file: file.to_owned(),
-                position,
-                field,
-                message,
-            }
-        };
-        if !ids.insert(h.id.as_str()) {
-            return Err(fail(
-                format!("hotspots[{i}].id"),
-                Some(&h.id),
-                format!("hotspot `{}` is defined twice", h.id),
-            ));
-        }
-        if h.alternatives.is_empty() {
-            return Err(fail_at(
-                format!("hotspots[{i}].alternatives"),
-                None,
-                format!(
-                    "hotspot `{}` has no alternative to compare with today",
-                    h.id
-                ),
-            ));
-        }
-        let mut names = std::collections::BTreeSet::new();
-        for (k, a) in h.alternatives.iter().enumerate() {
-            if a.nodes.is_empty() {
-                return Err(fail_at(
-                    format!("hotspots[{i}].alternatives[{k}].nodes"),
-                    None,
-                    format!(
-                        "alternative `{}` of hotspot `{}` names no node",
-                        a.name, h.id
-                    ),
-                ));
-            }
-            if a.name
-                .eq_ignore_ascii_case(crate::restoration::hotspots::TODAY)
-                || !names.insert(a.name.to_lowercase())
-            {
-                return Err(fail_at(
-                    format!("hotspots[{i}].alternatives[{k}].name"),
-                    Some(&a.name),
-                    format!(
-                        "hotspot `{}` has two states named `{}` (`today` is always the first)",
-                        h.id, a.name
-                    ),
-                ));
-            }
-            if let Presentation::Highlighted { colour, opacity } = a.presentation
-                && !(colour.iter().all(|c| (0.0..=1.0).contains(c))
-                    && opacity > 0.0
-                    && opacity <= 1.0)
-            {
-                return Err(fail_at(
-                    format!("hotspots[{i}].alternatives[{k}].presentation"),
-                    None,
-                    format!(
-                        "a highlight takes colour channels in 0–1 and an opacity in (0, 1], not {colour:?} and {opacity}"
-                    ),
-                ));
-            }
-        }
-        let unknown: Vec<&str> = h
-            .nodes()
-            .into_iter()
-            .filter(|n| !node_names.contains(*n))
-            .collect();
-        if let Some(first) = unknown.first() {
-            let quoted: Vec<String> = unknown.iter().map(|n| format!("`{n}`")).collect();
-            return Err(fail_at(
-                format!("hotspots[{i}]"),
-                Some(first),
-                format!(
-                    "hotspot `{}` names {} that no model of the scene has: {}",
-                    h.id,
-                    if unknown.len() == 1 {
-                        "a node"
-                    } else {
-                        "nodes"
-                    },
-                    quoted.join(", ")
-                ),
-            ));
-        }
-        if (h.view.eye.to_dvec3() - h.view.target.to_dvec3()).length() < 1e-3 {
-            return Err(fail_at(
-                format!("hotspots[{i}].view.target"),
-                None,
-                format!("hotspot `{}` looks at its own eye point", h.id),
-            ));
-        }
-    }
-    for (i, stop) in scene.tour.iter().enumerate() {
-        let field = format!("tour[{i}]");
-        match (&stop.viewpoint, &stop.hotspot) {
-            (Some(v), None) => {
-                if scene.viewpoint(v).is_none() {
-                    return Err(fail(
-                        format!("{field}.viewpoint"),
-                        Some(v),
-                        format!("tour stop {}: no viewpoint is named `{v}`", i + 1),
-                    ));
-                }
-                if stop.state.is_some() {
-                    return Err(fail(
-                        format!("{field}.state"),
-                        None,
-                        format!(
-                            "tour stop {}: a state belongs to a hotspot, not a viewpoint",
-                            i + 1
-                        ),
-                    ));
-                }
-            }
-            (None, Some(id)) => {
-                let Some(h) = scene.hotspot(id) else {
-                    let known: Vec<&str> = scene.hotspots.iter().map(|h| h.id.as_str()).collect();
-                    return Err(fail(
-                        format!("{field}.hotspot"),
-                        Some(id),
-                        format!(
-                            "tour stop {}: no hotspot is named `{id}` (the scene has: {})",
-                            i + 1,
-                            known.join(", ")
-                        ),
-                    ));
-                };
-                if let Some(state) = &stop.state
-                    && h.state_index(state).is_none()
-                {
-                    return Err(fail(
-                        format!("{field}.state"),
-                        Some(state),
-                        format!(
-                            "tour stop {}: hotspot `{id}` has no state `{state}` (it has: {})",
-                            i + 1,
-                            h.state_names().join(", ")
-                        ),
-                    ));
-                }
-            }
-            _ => {
-                return Err(fail(
-                    field.clone(),
-                    None,
-                    format!("tour stop {} must name one viewpoint or one hotspot", i + 1),
-                ));
-            }
-        }
-    }
-    if let Some(dome) = &scene.dome {
-        if !node_names.contains(&dome.node) {
-            return Err(fail(
-                "dome.node".into(),
-                Some(&dome.node),
-                format!("no node of the scene's models is named `{}`", dome.node),
-            ));
-        }
-        if !(dome.scale.is_finite() && dome.scale >= 1.0) {
-            return Err(fail(
-                "dome.scale".into(),
-                None,
-                format!("the drawing scale 1:{} is not a scale", dome.scale),
-            ));
-        }
-    }
-    Ok(warnings)
-}
-
-/// Best-effort position of a field (and of a value inside it) in the scene text, for errors
-/// found after parsing. With a value, prefers `key: "value"` (the last such, which is the
-/// offending one for duplicates), then the value anywhere after the key; else the key.
-fn locate(text: &str, field: &str, needle: Option<&str>) -> Option<(usize, usize)> {
-    let key = field
-        .rsplit('.')
-        .next()
-        .map(|k| k.split('[').next().unwrap_or(k))
-        .filter(|k| !k.is_empty())?;
-    let bytes = text.as_bytes();
-    let keys: Vec<usize> = text
-        .match_indices(key)
-        .map(|(at, _)| at)
-        .filter(|&at| {
-            let boundary =
-                at == 0 || !(bytes[at - 1].is_ascii_alphanumeric() || bytes[at - 1] == b'_');
-            boundary && text[at + key.len()..].trim_start().starts_with(':')
-        })
-        .collect();
-    let offset = match needle {
-        Some(n) => {
-            let quoted = format!("\"{n}\"");
-            let value_after = |at: usize| {
-                let rest = &text[at + key.len()..];
-                let rest_trim = rest.trim_start().strip_prefix(':')?.trim_start();
-                rest_trim
-                    .starts_with(&quoted)
-                    .then(|| text.len() - rest_trim.len())
-            };
-            keys.iter()
-                .filter_map(|&at| value_after(at))
-                .next_back()
-                .or_else(|| {
-                    keys.first()
-                        .and_then(|&at| text[at..].find(&quoted).map(|p| at + p))
-                })
-                .or_else(|| keys.first().copied())?
-        }
-        None => *keys.first()?,
-    };
-    let line = text[..offset].matches('\n').count() + 1;
-    let col = offset - text[..offset].rfind('\n').map_or(0, |p| p + 1) + 1;
-    Some((line, col))
-}
-
 /// A scene for a path: a `.ron` scene file, or a default scene around a glTF model.
 /// Errors name the file and what is wrong with it.
 pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
@@ -752,19 +445,5 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
             "{}: not a scene (.ron) or a glTF 2.0 model (.glb, .gltf)",
             path.display()
         )),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn locate_finds_the_named_value() {
-        let text = "(\n  spawn: \"x\",\n  viewpoints: [(name: \"a\"), (name: \"b\")],\n)";
-        assert_eq!(locate(text, "spawn", Some("x")), Some((2, 10)));
-        assert_eq!(locate(text, "viewpoints[1].name", Some("b")), Some((3, 36)));
-        let dup = "(\n  viewpoints: [\n    (name: \"a\"),\n    (name: \"a\"),\n  ],\n)";
-        assert_eq!(locate(dup, "viewpoints[1].name", Some("a")), Some((4, 12)));
     }
 }

@@ -1,17 +1,23 @@
-//! The Survey window: choose a survey CSV, rebuild the model from it in the background (with
-//! its progress and Cancel), read what each surface's fit found, and switch between the
-//! reconstruction and the scene's own model.
+//! The Survey window: the scene's survey points (shown or not, the density view and its
+//! legend, the list filtered by code, the point under the cursor named in a tooltip); a survey
+//! CSV rebuilt into the model in the background (with its progress and Cancel), what each
+//! surface's fit found, and the switch between the reconstruction and the scene's own model.
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through
-//! [`Reconstructions`] and the plugin's messages.
+//! [`SurveyDisplay`], [`Reconstructions`] and the plugins' messages.
 
-use super::{CancelReconstruction, Reconstructions, RevertReconstruction, RunReconstruction};
-use crate::dome::window::{progress_or_start, run_status};
-use crate::navigation::PointerOverUi;
+use crate::navigation::{NavCamera, PointerOverUi};
+use crate::reconstruction::{
+    CancelReconstruction, Reconstructions, RevertReconstruction, RunReconstruction,
+};
 use crate::scene::CurrentScene;
+use crate::survey::{DensityLegend, SceneSurvey, SurveyDisplay};
 use crate::ui::UiSystems;
+use crate::ui::widgets::{InView, colour32};
+use crate::ui::widgets::{RunRequest, run_row, run_status};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use cupola_core::georef::format_mm;
 
 /// Adds the Survey window to the UI.
 pub struct SurveyWindowPlugin;
@@ -25,9 +31,12 @@ impl Plugin for SurveyWindowPlugin {
     }
 }
 
-/// The run's state and the requests the window sends.
+/// The survey's display, the run's state and the requests the window sends.
 #[derive(bevy::ecs::system::SystemParam)]
 pub struct SurveyUi<'w, 's> {
+    survey: Res<'w, SceneSurvey>,
+    display: ResMut<'w, SurveyDisplay>,
+    legend: Res<'w, DensityLegend>,
     runs: ResMut<'w, Reconstructions>,
     run: MessageWriter<'w, RunReconstruction>,
     cancel: MessageWriter<'w, CancelReconstruction>,
@@ -41,8 +50,9 @@ fn draw_survey_window(
     mut s: SurveyUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
-    on_start: Option<Res<super::ReconstructOnStart>>,
+    on_start: Option<Res<crate::reconstruction::ReconstructOnStart>>,
     status: Res<crate::scene::SceneStatus>,
+    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
@@ -65,6 +75,10 @@ fn draw_survey_window(
         .resizable(true)
         .show(&ctx, |ui| {
             ui.set_min_width(500.0);
+            egui::CollapsingHeader::new(format!("Survey points ({})", s.survey.points.len()))
+                .default_open(true)
+                .show(ui, |ui| survey_points(ui, &mut s));
+            ui.separator();
             ui.label("Rebuild the model from total-station points: a TIN per wall, openings as holes, reveals, midpoint subdivision.");
             ui.horizontal(|ui| {
                 ui.label("Survey CSV:");
@@ -75,19 +89,19 @@ fn draw_survey_window(
                 ui.add(egui::Slider::new(&mut s.runs.options.subdivide, 0..=4));
                 ui.checkbox(&mut s.runs.lenient, "leave out unreadable rows");
             });
-            ui.horizontal(|ui| {
-                let progress = s.runs.progress();
-                let path = s.path.0.trim().to_owned();
-                // The swap replaces the model's nodes: they must be in place.
-                let ready = status.is_ready() && !path.is_empty();
-                if progress_or_start(ui, progress, "Reconstruct", ready) {
+            let path = s.path.0.trim().to_owned();
+            // The swap replaces the model's nodes: they must be in place.
+            let ready = status.is_ready() && !path.is_empty();
+            match run_row(ui, s.runs.run.progress(), "Reconstruct", ready) {
+                RunRequest::Start => {
                     s.run.write(RunReconstruction(path.into()));
                 }
-                if progress.is_some() && ui.button("Cancel").clicked() {
+                RunRequest::Cancel => {
                     s.cancel.write(CancelReconstruction);
                 }
-            });
-            run_status(ui, &s.runs.status, "The walkthrough shows the scene's own model.");
+                RunRequest::None => {}
+            }
+            run_status(ui, &s.runs.run.status, "The walkthrough shows the scene's own model.");
             if let Some(last) = s.runs.last.clone() {
                 ui.separator();
                 let m = &last.model;
@@ -155,8 +169,85 @@ fn draw_survey_window(
                 }
             }
         });
+    if s.display.show
+        && let Some((transform, projection)) = cameras.iter().next()
+        && let Some(pointer) = ctx.pointer_hover_pos()
+        && !over.pointer
+    {
+        let view = InView::new(&ctx, &scene.0.georeference, transform, projection);
+        survey_point_under(&view, &s, pointer);
+    }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
+}
+
+/// The survey points' display, the density view with its legend, and the points whose code
+/// contains the filter, with their coordinates.
+fn survey_points(ui: &mut egui::Ui, s: &mut SurveyUi) {
+    ui.checkbox(&mut s.display.show, "Show survey points");
+    ui.checkbox(&mut s.display.density, "Density view: survey points per m²");
+    if s.display.density {
+        ui.horizontal(|ui| {
+            for k in 0..=4 {
+                let d = s.legend.full * k as f32 / 4.0;
+                let c = cupola_core::survey::density_colour(d, s.legend.full);
+                ui.colored_label(colour32(c), "■");
+                ui.small(format!("{d:.2}"));
+            }
+            ui.small("pts/m²");
+        });
+    }
+    ui.horizontal(|ui| {
+        ui.label("Code contains:");
+        ui.text_edit_singleline(&mut s.display.code_filter);
+    });
+    egui::ScrollArea::vertical()
+        .id_salt("survey_points")
+        .max_height(200.0)
+        .show(ui, |ui| {
+            egui::Grid::new("survey_points")
+                .striped(true)
+                .show(ui, |ui| {
+                    for p in s.survey.points.iter().filter(|p| s.display.shows(p)) {
+                        ui.monospace(&p.id);
+                        ui.label(&p.code);
+                        ui.monospace(format!(
+                            "{} {} {}",
+                            format_mm(p.position.e),
+                            format_mm(p.position.n),
+                            format_mm(p.position.h)
+                        ));
+                        ui.end_row();
+                    }
+                });
+        });
+}
+
+/// The id, code and coordinates of the survey point under the cursor, in a tooltip.
+fn survey_point_under(view: &InView, s: &SurveyUi, pointer: egui::Pos2) {
+    let near = s
+        .survey
+        .points
+        .iter()
+        .filter(|p| s.display.shows(p))
+        .filter_map(|p| view.screen(p.position).map(|at| (p, at.distance(pointer))))
+        .filter(|(_, d)| *d <= cupola_core::visit::SNAP_PIXELS)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((p, _)) = near {
+        egui::Area::new(egui::Id::new("survey_hover"))
+            .fixed_pos(pointer + egui::vec2(14.0, 10.0))
+            .show(view.ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.strong(format!("{} · {}", p.id, p.code));
+                    ui.monospace(format!(
+                        "E {}\nN {}\nH {}",
+                        format_mm(p.position.e),
+                        format_mm(p.position.n),
+                        format_mm(p.position.h)
+                    ));
+                });
+            });
+    }
 }
 
 /// `scenes/../assets/x.csv` as `assets/x.csv`: `..` taken out against the folder before it.

@@ -1,16 +1,53 @@
-//! The session file: the measurements of a scene and the state chosen at each of its hotspots,
-//! kept between runs.
+//! The session: what Cupola keeps of a scene between runs — its measurements and the state
+//! chosen at each of its hotspots — and where a scene's exports go.
 //!
-//! One RON file per scene (`<scene>.session.ron`) under the user's state directory
-//! ([`session_dir`]), written atomically whenever the measurements or a hotspot's state change
-//! and read back when the scene opens. An unreadable file is set aside (`.ron.unreadable`) rather than saved
-//! over, and the user is told.
+//! Add [`SessionPlugin`]: when a scene opens it reads that scene's session file back into
+//! [`Measurements`] and [`SessionHotspotStates`], and it writes the file again whenever
+//! either changes. One RON file per scene (`<scene>.session.ron`) under the user's state
+//! directory ([`session_dir`]: `$CUPOLA_SESSION_DIR`, else `$XDG_STATE_HOME/cupola`, else
+//! `~/.local/state/cupola`), written atomically, so a crash leaves the previous session or the
+//! new one, never half of one. An unreadable file is set aside (`.ron.unreadable`) rather than
+//! saved over, and the user is told in the Measure window's status line.
+//!
+//! Limits: one session per scene name; the session keeps choices and measurements, not the
+//! camera, the lighting preset or the windows' layout ([`crate::placement`] keeps the window).
 
-use super::{MeasureStatus, MeasureTool, Measurements};
+use crate::measure::{MeasureStatus, MeasureSystems, MeasureTool, Measurements};
 use crate::scene::CurrentScene;
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
+
+/// Reads a scene's session when it opens and writes it when it changes.
+pub struct SessionPlugin;
+
+impl Plugin for SessionPlugin {
+    fn build(&self, app: &mut App) {
+        // A test or the command line may have chosen the folder already.
+        if !app.world().contains_resource::<SessionDir>() {
+            app.insert_resource(SessionDir(session_dir()));
+        }
+        app.init_resource::<Measurements>()
+            .init_resource::<MeasureTool>()
+            .init_resource::<MeasureStatus>()
+            .init_resource::<SessionHotspotStates>()
+            .add_systems(
+                Update,
+                restore_session
+                    .run_if(resource_exists_and_changed::<CurrentScene>)
+                    .before(MeasureSystems),
+            )
+            .add_systems(
+                Update,
+                save_session
+                    .run_if(
+                        resource_changed::<Measurements>
+                            .or_eager(resource_changed::<SessionHotspotStates>),
+                    )
+                    .after(MeasureSystems),
+            );
+    }
+}
 
 /// The session file: what Cupola keeps of a scene between runs.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -51,7 +88,7 @@ pub fn write_session_with(
     };
     let text = ron::ser::to_string_pretty(&session, ron::ser::PrettyConfig::default())
         .map_err(|e| e.to_string())?;
-    cupola_core::io::atomic::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
+    cupola_core::io::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
 }
 
 /// The measurements of the session file at `path`; `Ok(None)` when there is none, an error
@@ -106,7 +143,7 @@ pub fn session_path(dir: &std::path::Path, scene_name: &str) -> PathBuf {
     dir.join(format!("{stem}.session.ron"))
 }
 
-pub(super) fn restore_session(
+fn restore_session(
     scene: Res<CurrentScene>,
     dir: Res<SessionDir>,
     mut list: ResMut<Measurements>,
@@ -141,7 +178,7 @@ pub(super) fn restore_session(
     };
 }
 
-pub(super) fn save_session(
+fn save_session(
     scene: Option<Res<CurrentScene>>,
     dir: Res<SessionDir>,
     list: Res<Measurements>,
@@ -156,4 +193,17 @@ pub(super) fn save_session(
     if let Err(e) = write_session_with(&path, &scene.0.name, &list, &hotspots) {
         status.0 = format!("cannot save the session: {e}");
     }
+}
+
+/// Where a window's exports go: `<session folder>/<scene>-<what>`.
+pub fn export_folder(
+    session: Option<&SessionDir>,
+    scene: Option<&CurrentScene>,
+    what: &str,
+) -> PathBuf {
+    let base = session.map_or_else(session_dir, |d| d.0.clone());
+    let name = scene.map_or("dome".to_string(), |s| {
+        s.0.name.replace([' ', '/'], "_").to_lowercase()
+    });
+    base.join(format!("{name}-{what}"))
 }

@@ -2,8 +2,8 @@
 //!
 //! The plugin takes the survey points the scene was loaded with into [`SceneSurvey`]
 //! (coordinates in `f64`, as surveyed) and, while [`SurveyDisplay::show`] is on, draws every
-//! point as a green marker in the local frame. The UI lists them (filterable by code) and
-//! names the one under the cursor.
+//! point as a green marker in the local frame. The Survey window ([`window`]) lists them
+//! (filterable by code), names the one under the cursor and runs the reconstruction.
 //!
 //! The density view ([`SurveyDisplay::density`]) recolours every surface of the scene by
 //! survey points per m² ([`cupola_core::survey::density`]) within [`DENSITY_RADIUS_M`],
@@ -11,12 +11,14 @@
 //! puts each surface's own look back when the view is turned off and decides what shows
 //! where other views colour the same surface (a dome overlay wins on the dome).
 
+pub mod window;
+
 use crate::look::{Look, LookLayer, LookRequest, original_mesh};
 use crate::scene::CurrentScene;
 use bevy::gizmos::config::GizmoConfigStore;
 use bevy::prelude::*;
 use cupola_core::georef::Georef;
-use cupola_core::survey::points::SurveyPoint;
+use cupola_core::survey::SurveyPoint;
 
 /// Radius of the disc survey points are counted in for the density view, metres.
 pub const DENSITY_RADIUS_M: f32 = 2.0;
@@ -84,7 +86,7 @@ impl SurveyDisplay {
     }
 }
 
-/// Takes the points [`cupola_core::io::scene::load`] read with the scene.
+/// Takes the points [`cupola_core::scene::load`] read with the scene.
 fn load_survey(scene: Res<CurrentScene>, mut survey: ResMut<SceneSurvey>) {
     let def = &scene.0;
     *survey = match &def.survey {
@@ -158,8 +160,7 @@ fn apply_density_view(
             .iter()
             .map(|p| transform.transform_point(*p))
             .collect();
-        let density =
-            cupola_core::survey::density::survey_density(&world, &survey.local, DENSITY_RADIUS_M);
+        let density = cupola_core::survey::survey_density(&world, &survey.local, DENSITY_RADIUS_M);
         found.push((e, original.clone(), density));
     }
     // The ramp is set by the first surfaces coloured once the view is on; a surface that
@@ -189,7 +190,7 @@ fn apply_density_view(
         let colours: Vec<[f32; 4]> = density
             .iter()
             .map(|d| {
-                let [r, g, b] = cupola_core::survey::density::colour(*d, full);
+                let [r, g, b] = cupola_core::survey::density_colour(*d, full);
                 [r, g, b, 1.0]
             })
             .collect();

@@ -12,8 +12,10 @@ use crate::scene::{CurrentScene, OpenScene, SceneStatus};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
-use cupola_core::io::scene::SceneDef;
+use cupola_core::scene::SceneDef;
 use std::path::PathBuf;
+
+pub mod widgets;
 
 pub struct UiPlugin;
 

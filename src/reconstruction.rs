@@ -3,7 +3,7 @@
 //!
 //! Send [`RunReconstruction`] with a CSV path: the plugin reads it, runs
 //! [`cupola_core::survey::reconstruct::reconstruct`] in the scene's georeference on the
-//! `AsyncComputeTaskPool` (a [`crate::tasks::Job`], with progress and [`CancelReconstruction`])
+//! `AsyncComputeTaskPool` (a [`crate::tasks::Run`], with progress and [`CancelReconstruction`])
 //! and writes the model beside the session files (`<scene>-reconstruction.glb`, atomically).
 //! When it is done every node it made replaces the scene's node of the same name — the old one
 //! is hidden, the new one takes its material, so a reconstructed wall keeps its stone — the
@@ -16,16 +16,13 @@
 //! Limits: nodes are matched by name (the survey's codes name them); a node the model does not
 //! have is added in a plain stone material; a cancelled or failed run changes nothing.
 
-pub mod window;
-
 use crate::scene::{CurrentScene, SceneStatus};
 use crate::survey::SceneSurvey;
-use crate::tasks::Job;
-use crate::tasks::RunStatus;
+use crate::tasks::Run;
 use bevy::prelude::*;
 use cupola_core::progress::Progress;
-use cupola_core::survey::points::{SkippedRow, SurveyPoint, read_survey};
 use cupola_core::survey::reconstruct::{ReconstructOptions, Reconstruction, reconstruct};
+use cupola_core::survey::{SkippedRow, SurveyPoint, read_survey};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -102,22 +99,10 @@ pub struct Reconstructions {
     pub options: ReconstructOptions,
     /// Leave out unreadable rows instead of failing.
     pub lenient: bool,
-    pub status: RunStatus,
+    pub run: Run<ReconstructionResult>,
     pub last: Option<Arc<ReconstructionResult>>,
     /// Whether the last result is what the walkthrough shows.
     pub shown: bool,
-    job: Option<Job<Result<ReconstructionResult, String>>>,
-}
-
-impl Reconstructions {
-    pub fn is_running(&self) -> bool {
-        self.job.is_some()
-    }
-
-    /// The run's progress while one runs.
-    pub fn progress(&self) -> Option<f32> {
-        self.job.as_ref().map(|j| j.progress.fraction())
-    }
 }
 
 /// Marks the entities a reconstruction added; they go when it is reverted or replaced.
@@ -134,15 +119,12 @@ fn forget_on_new_scene(
     mut commands: Commands,
     added: Query<Entity, With<ReconstructedPart>>,
 ) {
-    if let Some(job) = runs.job.take() {
-        job.progress.cancel();
-    }
+    runs.run.reset();
     for e in &added {
         commands.entity(e).despawn();
     }
     runs.shown = false;
     runs.last = None;
-    runs.status = RunStatus::Idle;
 }
 
 fn start_reconstruction(
@@ -150,7 +132,7 @@ fn start_reconstruction(
     mut runs: ResMut<Reconstructions>,
     scene: Option<Res<CurrentScene>>,
     status: Res<SceneStatus>,
-    session: Option<Res<crate::measure::SessionDir>>,
+    session: Option<Res<crate::session::SessionDir>>,
 ) {
     let Some(RunReconstruction(path)) = requests.read().last().cloned() else {
         return;
@@ -158,27 +140,21 @@ fn start_reconstruction(
     let Some(scene) = scene else { return };
     // The swap replaces nodes that exist: the model must be in place first.
     if !status.is_ready() {
-        runs.status = RunStatus::Failed(
-            "wait until the scene is ready (its models loaded and its collision built)".into(),
-        );
+        runs.run
+            .fail("wait until the scene is ready (its models loaded and its collision built)");
         return;
-    }
-    if let Some(old) = runs.job.take() {
-        old.progress.cancel();
     }
     let georef = scene.0.georeference.clone();
     let options = ReconstructOptions {
-        texture_tile_m: cupola_core::generate::surface::TEXTURE_TILE_M as f64,
+        texture_tile_m: cupola_core::generate::TEXTURE_TILE_M as f64,
         ..runs.options.clone()
     };
     let lenient = runs.lenient;
-    let out =
-        crate::dome::window::export_folder(session.as_deref(), Some(&scene), "reconstruction")
-            .with_extension("glb");
+    let out = crate::session::export_folder(session.as_deref(), Some(&scene), "reconstruction")
+        .with_extension("glb");
     let progress = Progress::default();
     let p = progress.clone();
-    runs.status = RunStatus::Running;
-    runs.job = Some(Job::spawn(progress, move || {
+    runs.run.start(progress, move || {
         let start = std::time::Instant::now();
         let file = read_survey(&path, lenient).map_err(|e| e.to_string())?;
         let mut model = reconstruct(&file.points, &georef, &options, &p)
@@ -188,7 +164,7 @@ fn start_reconstruction(
             s.to_string_lossy().into_owned()
         });
         let bytes = cupola_core::io::gltf::write_glb(&model.to_document(&name, None));
-        let written = cupola_core::io::atomic::write_atomic(&out, &bytes)
+        let written = cupola_core::io::write_atomic(&out, &bytes)
             .map(|_| out.clone())
             .map_err(|e| format!("{}: {e}", out.display()));
         Ok(ReconstructionResult {
@@ -199,7 +175,7 @@ fn start_reconstruction(
             written,
             seconds: start.elapsed().as_secs_f32(),
         })
-    }));
+    });
 }
 
 fn cancel_reconstruction(
@@ -209,10 +185,7 @@ fn cancel_reconstruction(
     if requests.read().last().is_none() {
         return;
     }
-    if let Some(job) = runs.job.take() {
-        job.progress.cancel();
-        runs.status = RunStatus::Cancelled;
-    }
+    runs.run.cancel();
 }
 
 /// The scene's nodes and what the swap needs of them.
@@ -236,27 +209,11 @@ fn finish_reconstruction(
     scene: Option<Res<CurrentScene>>,
     mut targets: SwapTargets,
 ) {
-    let Some(outcome) = Job::poll(&mut runs.job) else {
+    let Some(result) = runs.run.finish() else {
         return;
-    };
-    let result = match outcome {
-        Ok(Ok(r)) => r,
-        Ok(Err(e)) => {
-            runs.status = if e.ends_with("cancelled") {
-                RunStatus::Cancelled
-            } else {
-                RunStatus::Failed(e)
-            };
-            return;
-        }
-        Err(panicked) => {
-            runs.status = RunStatus::Failed(panicked.to_string());
-            return;
-        }
     };
     let Some(scene) = scene else { return };
     show(&result, &scene, &mut targets);
-    runs.status = RunStatus::Done;
     runs.shown = true;
     runs.last = Some(Arc::new(result));
 }
