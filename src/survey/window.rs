@@ -75,8 +75,8 @@ fn draw_survey_window(
         .resizable(true)
         .show(&ctx, |ui| {
             ui.set_min_width(500.0);
+            // Closed at first, so a reconstruction's account shows without scrolling.
             egui::CollapsingHeader::new(format!("Survey points ({})", s.survey.points.len()))
-                .default_open(true)
                 .show(ui, |ui| survey_points(ui, &mut s));
             ui.separator();
             ui.label("Rebuild the model from total-station points: a TIN per wall, openings as holes, reveals, midpoint subdivision.");
