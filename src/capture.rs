@@ -18,7 +18,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub const SETTLE_FRAMES: u32 = 8;
-pub const TIMEOUT_SECS: f32 = 240.0;
+/// Generous: the software renderer on a busy machine (the whole test suite beside it) can take
+/// minutes to compile a scene's pipelines.
+pub const TIMEOUT_SECS: f32 = 480.0;
 
 /// Captures one screenshot of `target` to `path` when the scene is ready, then exits.
 pub struct CapturePlugin {
