@@ -98,7 +98,9 @@ fn view_command(args: ViewArgs) -> Result<(), String> {
             lighting: None,
             exposure,
         },
-        lighting.map(|name| (name, !realtime)),
+        lighting
+            .map(|name| (Some(name), !realtime))
+            .or(realtime.then_some((None, false))),
         hotspot.map(|id| StartAt {
             id,
             state,
@@ -150,6 +152,7 @@ fn develop(args: DevelopArgs) -> Result<(), String> {
             collage: true,
         },
         output: &args.output,
+        max_error_m: args.max_error_mm.map(|mm| mm * 1e-3),
     })
 }
 
@@ -169,6 +172,9 @@ fn render(args: RenderArgs) -> Result<(), String> {
     if let Some(names) = &args.lighting {
         overlays.lighting =
             cupola::cli::lighting_shots(&scene, names, &args.output, !args.light.realtime)?;
+    } else if args.light.realtime && has_presets(&scene) {
+        // `--realtime` alone: the first preset, in real time.
+        overlays.lighting = vec![(args.output.clone(), (0, false))];
     }
     let viewpoint = match &args.hotspot {
         Some(id) => {
@@ -204,16 +210,29 @@ struct StartAt {
     side_by_side: bool,
 }
 
+/// Whether `scene` has lighting presets.
+fn has_presets(scene: &cupola_core::scene::SceneDef) -> bool {
+    scene
+        .lighting
+        .as_ref()
+        .is_some_and(|l| !l.presets.is_empty())
+}
+
 fn view(
     path: Option<std::path::PathBuf>,
     mut options: ViewOptions,
-    lighting: Option<(String, bool)>,
+    lighting: Option<(Option<String>, bool)>,
     start: Option<StartAt>,
 ) -> Result<(), String> {
     let path = path.unwrap_or_else(default_scene_path);
     let mut scene = scene_with_warnings(&path)?;
-    if let Some((name, baked)) = lighting {
-        options.lighting = Some((cupola::cli::lighting_preset(&scene, &name)?, baked));
+    // A preset by name; `--realtime` alone is the scene's first preset in real time.
+    match lighting {
+        Some((Some(name), baked)) => {
+            options.lighting = Some((cupola::cli::lighting_preset(&scene, &name)?, baked));
+        }
+        Some((None, baked)) if has_presets(&scene) => options.lighting = Some((0, baked)),
+        _ => {}
     }
     if let Some(at) = start {
         // Starts at the hotspot's view (a viewpoint made for it), then opens its card.

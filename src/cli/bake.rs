@@ -1,6 +1,8 @@
 //! `cupola bake`: a scene's lightmaps under one preset or all (and, with `--proposals`, with
-//! each proposal built), on every core with a progress bar; prints each lightmap's size, the
-//! share of the atlas its charts use, and the rays traced per second. The app's Bake action
+//! each proposal built), on every core with a progress bar; prints each lightmap's size (one
+//! per model, or one per mesh where a model's meshes bring charts that lie on each other),
+//! the share of it the charts use, and the rays traced per second; warns where a model's
+//! own charts overlap themselves and it is unwrapped instead. The app's Bake action
 //! runs the same core function.
 
 use super::progress_bar::run_with_bar;
@@ -70,16 +72,24 @@ pub fn run(
             bake_scene_as(scene, p, proposal, &options, &progress)
         })?;
         total += seconds;
-        for m in baked? {
+        let baked = baked?;
+        for m in &baked {
             write_lightmap(&m.path, &m.lightmap)?;
-            if let Some(charts) = m.unwrapped_charts {
+            let model = scene.models[m.model].path.display();
+            if let Some(w) = &m.warning {
+                eprintln!("warning: {model}: {w}");
+            }
+            if let Some(charts) = m.unwrapped_charts.filter(|_| m.warning.is_none()) {
                 println!(
-                    "{}: lightmap coordinates unwrapped into {charts} charts (not every mesh brings its own)",
-                    scene.models[m.model].path.display()
+                    "{model}: lightmap coordinates unwrapped into {charts} charts (not every mesh brings its own)"
                 );
             }
+            let on = match &m.mesh {
+                None => "the atlas".to_owned(),
+                Some(owner) => format!("the lightmap of {}", owner.describe()),
+            };
             println!(
-                "{}: {}×{} texels, {:.0} % of the atlas used, {} texels lit ({} inside the geometry, filled), {:.1} M rays in {:.1} s ({:.2} M rays/s{})",
+                "{}: {}×{} texels, {:.0} % of {on} used, {} texels lit ({} inside the geometry, filled), {:.1} M rays{}",
                 m.path.display(),
                 m.lightmap.width,
                 m.lightmap.height,
@@ -87,11 +97,17 @@ pub fn run(
                 m.stats.texels,
                 m.stats.inside,
                 m.stats.rays as f64 / 1e6,
-                seconds,
-                m.stats.rays as f64 / 1e6 / seconds.max(1e-3) as f64,
                 if m.stats.streams { ", as streams" } else { "" }
             );
         }
+        let rays: u64 = baked.iter().map(|m| m.stats.rays).sum();
+        println!(
+            "{label}: {} lightmap{}, {:.1} M rays in {seconds:.1} s ({:.2} M rays/s)",
+            baked.len(),
+            if baked.len() == 1 { "" } else { "s" },
+            rays as f64 / 1e6,
+            rays as f64 / 1e6 / seconds.max(1e-3) as f64,
+        );
     }
     let threads = cupola_core::lighting::bake_threads();
     println!(

@@ -1,11 +1,14 @@
-//! `cupola develop`: segmentation, AMOP and the printed outputs of a dome, each phase with a
-//! progress bar and its time, then the accuracy summary. The same core functions run in the
-//! app's Dome window.
+//! `cupola develop`: segmentation and AMOP within the drawing's error budget
+//! ([`cupola_core::dome::budget`]), then the printed outputs of the dome, each phase with a
+//! progress bar and its time, then the accuracy summary. A dome whose zones cannot meet the
+//! budget is refused, zone by zone, and nothing is written. The app's Dome and Development
+//! windows run the same segmentation and development, once each, without the loop.
 
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;
-use cupola_core::dome::development::{DevelopOptions, Outputs, Print, develop, write_development};
-use cupola_core::dome::{SegmentOptions, segment_dome};
+use cupola_core::dome::SegmentOptions;
+use cupola_core::dome::budget::{WithinBudget, develop_within};
+use cupola_core::dome::development::{DevelopOptions, Outputs, Print, write_development};
 use cupola_core::progress::Progress;
 use std::path::Path;
 
@@ -19,6 +22,9 @@ pub struct Request<'a> {
     pub print: Print,
     pub outputs: Outputs,
     pub output: &'a Path,
+    /// The error allowed on any side of any zone, metres; the scale's graphic tolerance when
+    /// `None`.
+    pub max_error_m: Option<f64>,
 }
 
 pub fn run(r: &Request) -> Result<(), String> {
@@ -55,16 +61,42 @@ pub fn run(r: &Request) -> Result<(), String> {
         r.print.px_per_m()
     );
     let progress = Progress::default();
-    let (seg, segment_s) = run_with_bar("segment", "curvature, sectors, zones", &progress, || {
-        segment_dome(&mesh, &r.segment, &progress)
-    })?;
-    let seg = seg.map_err(|e| format!("{}: {e}", r.model.display()))?;
-    let progress = Progress::default();
-    let (dev, develop_s) =
-        run_with_bar("develop", "bands, projection, stitching", &progress, || {
-            develop(&mesh, &seg, &r.develop, &progress)
-        })?;
-    let dev = dev.map_err(|e| format!("{}: {e}", r.model.display()))?;
+    let (outcome, develop_s) = run_with_bar(
+        "develop",
+        "curvature, zones, bands, projection, stitching; zones that miss the budget divided",
+        &progress,
+        || {
+            develop_within(
+                &mesh,
+                &r.segment,
+                &r.develop,
+                r.max_error_m,
+                &progress,
+                |_| {},
+            )
+        },
+    )?;
+    let WithinBudget {
+        segmentation: seg,
+        development: dev,
+        budget_m,
+        rounds,
+    } = outcome.map_err(|e| format!("{}: {e}; nothing was written", r.model.display()))?;
+    for (k, round) in rounds.iter().enumerate() {
+        let missed: Vec<String> = round.misses.iter().map(|m| m.why(budget_m)).collect();
+        println!(
+            "round {}: {} zones, worst side {:.1} mm against a budget of {:.1} mm{}",
+            k + 1,
+            round.zones,
+            round.worst_m * 1e3,
+            budget_m * 1e3,
+            if missed.is_empty() {
+                String::new()
+            } else {
+                format!("; their cells divided for {}", missed.join("; "))
+            }
+        );
+    }
     let bar = super::progress_bar::Bar::new("write", r.outputs.count(&dev));
     let written = write_development(
         &dev,
@@ -121,7 +153,8 @@ pub fn run(r: &Request) -> Result<(), String> {
             .join(", ")
     };
     println!(
-        "timings: segmentation {segment_s:.2} s ({}); development {develop_s:.2} s ({}); writing {write_s:.2} s; {:.2} s in all",
+        "timings: segmentation and development {develop_s:.2} s in {} round(s) (the last: segmentation {}; development {}); writing {write_s:.2} s; {:.2} s in all",
+        rounds.len(),
         timing(&seg.timings),
         timing(&dev.timings),
         start.elapsed().as_secs_f32()

@@ -25,7 +25,8 @@ pub struct Cli {
 /// share.
 #[derive(clap::Args, Debug, Clone, Copy, PartialEq)]
 pub struct LightArgs {
-    /// Light the preset in real time instead of with its baked lightmaps.
+    /// Light the preset (the scene's first, without `--lighting`) in real time instead of
+    /// with its baked lightmaps.
     #[arg(long)]
     pub realtime: bool,
     /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
@@ -235,6 +236,11 @@ pub struct DevelopArgs {
     /// Write only the collage, not one sheet per zone.
     #[arg(long)]
     pub no_zone_sheets: bool,
+    /// The error allowed on any side of any zone, in millimetres on the dome; zones that miss
+    /// it are divided until none does. The scale's graphic tolerance when absent (0.2 mm on
+    /// paper: 20 mm at 1:100).
+    #[arg(long)]
+    pub max_error_mm: Option<f64>,
     /// Output folder.
     #[arg(short, long, default_value = "development")]
     pub output: PathBuf,

@@ -33,8 +33,13 @@
 //! what the hotspots show: [`BakedLighting::proposal_built`]); its lightmaps are written
 //! where `cupola bake` writes them and appear when it ends.
 //!
-//! Limits: one lightmap per model (its whole UV1 atlas); one proposal's light at a time; a
-//! switch reads the preset's `.hdr` files on the main thread (about 10 ms for the hall).
+//! Lamps reach as far as their light can be seen at the exposure shown ([`lamp_reach`]), so
+//! a lamp lights a hall hundreds of metres across in real time as the bake has it; the
+//! point and spot lights a glTF brings without a range get the same ([`ModelLamp`]).
+//!
+//! Limits: one lightmap per model (its whole UV1 atlas), or one per mesh where the model's
+//! meshes bring charts that lie on each other; one proposal's light at a time; a switch reads
+//! the preset's `.hdr` files on the main thread (about 10 ms for the hall).
 
 pub mod unwrap;
 pub mod window;
@@ -49,7 +54,7 @@ use bevy::prelude::*;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use cupola_core::lighting::LightingPreset;
 use cupola_core::lighting::{BakeOptions, Lightmap as CoreLightmap};
-use cupola_core::lighting::{Proposal, lightmap_path, lit_proposals};
+use cupola_core::lighting::{Proposal, lightmap_path, lit_proposals, mesh_lightmap_path};
 use cupola_core::progress::Progress;
 
 pub struct LightingPlugin;
@@ -72,6 +77,7 @@ impl Plugin for LightingPlugin {
                     finish_bake,
                     swap_lightmaps,
                     place_lights,
+                    reach_model_lights,
                 )
                     .chain()
                     .after(crate::scene::SceneSystems)
@@ -117,12 +123,12 @@ pub const MAX_COMPENSATION: f32 = 5.0;
 pub struct BakedLighting {
     /// The preset shown, and whether baked; `None` until the scene has presets.
     pub choice: Option<(usize, bool)>,
-    /// Each model's lightmap for the preset shown (baked), by model index.
-    pub images: Vec<Option<Handle<Image>>>,
+    /// Each model's lightmap images for the preset shown (baked), by model index.
+    pub models: Vec<ModelLight>,
     /// What the user should know: a preset without lightmaps, a file that cannot be read.
     pub message: Option<String>,
-    /// How many models show baked light (0 when any of the preset's lightmaps is missing:
-    /// then everything is lit in real time, alike).
+    /// How many lightmap images show baked light (0 when any of the preset's lightmaps is
+    /// missing: then everything is lit in real time, alike).
     pub baked_models: usize,
     /// The choice whose light the images hold.
     applied: Option<(usize, bool)>,
@@ -133,11 +139,35 @@ pub struct BakedLighting {
     /// The proposal the hotspots call for when the images were last written
     /// ([`BakedLighting::proposal_built`]).
     wanted: Option<Proposal>,
-    /// Each model's unwrap, when it brings no lightmap coordinates (made with its image).
-    unwraps: Vec<Option<std::sync::Arc<ModelUnwrapResult>>>,
 }
 
-type ModelUnwrapResult = Result<Option<unwrap::ModelUnwrap>, String>;
+/// A model's lightmap images in the walkthrough, made when the scene opens.
+#[derive(Clone, Debug, Default)]
+pub struct ModelLight {
+    /// The model's one atlas: its own UV1, or Cupola's unwrap.
+    pub atlas: Option<Handle<Image>>,
+    /// One image per primitive, where its meshes' own charts lie on each other
+    /// ([`cupola_core::lighting::LightmapLayout::PerMesh`]).
+    pub per_mesh: Vec<(cupola_core::lighting::LightmapOwner, Handle<Image>)>,
+    /// The unwrap, for a model Cupola unwraps.
+    unwrap: Option<std::sync::Arc<unwrap::ModelUnwrap>>,
+    /// What the user should know of its lightmap coordinates.
+    pub warning: Option<String>,
+    /// Why it can show real-time light only.
+    pub error: Option<String>,
+}
+
+impl ModelLight {
+    /// Its images and the lightmap file each shows, for the model's lightmap at `path`.
+    fn files(&self, path: &std::path::Path) -> Vec<(std::path::PathBuf, Handle<Image>)> {
+        let atlas = self.atlas.iter().map(|h| (path.to_owned(), h.clone()));
+        let meshes = self
+            .per_mesh
+            .iter()
+            .map(|(k, h)| (mesh_lightmap_path(path, k), h.clone()));
+        atlas.chain(meshes).collect()
+    }
+}
 
 impl BakedLighting {
     /// The proposal the hotspots show built, whose light a bake would give: the one built
@@ -248,59 +278,69 @@ pub fn lightmap_image(map: &CoreLightmap) -> Image {
     )
 }
 
-/// The lightmap image of each model, made when the scene opens, at the size of any of its
+/// The lightmap images of each model, made when the scene opens, at the size of any of its
 /// baked presets (all are baked at the scene's resolution), or, for a model none is baked for
 /// yet, at the size a bake will give it, so that a first bake shows without reopening the
-/// scene; `None` for a model that cannot be baked. It starts black: real-time light. The
-/// unwraps made on the way are kept for the meshes.
+/// scene: one atlas, or one image per mesh where the model's layout says so. They start
+/// black: real-time light. The unwraps made on the way are kept for the meshes.
 fn make_images(scene: &CurrentScene, lighting: &mut BakedLighting, images: &mut Assets<Image>) {
-    lighting.images.clear();
-    lighting.unwraps.clear();
+    use cupola_core::lighting::LightmapLayout;
+    lighting.models.clear();
     lighting.applied = None;
     let Some(l) = &scene.0.lighting else {
         return;
     };
+    let mut black = |size: (u32, u32)| {
+        images.add(lightmap_image(&CoreLightmap {
+            width: size.0,
+            height: size.1,
+            texels: vec![Vec3::ZERO; (size.0 * size.1) as usize],
+        }))
+    };
     for (mi, m) in scene.0.models.iter().enumerate() {
-        let baked = l.presets.iter().find_map(|p| {
-            let path = l.lightmap_path(&scene.0.base_dir, p, &m.path);
-            cupola_core::lighting::lightmap_size(&path).ok()
-        });
-        let mut unwrapped = None;
-        let size = baked.or_else(|| match unwrap::unwrap_model(&scene.0, mi) {
-            Ok(Some(u)) => {
-                let size = (u.uv.width, u.uv.height);
-                unwrapped = Some(std::sync::Arc::new(Ok(Some(u))));
-                Some(size)
+        let model_file = |p: &LightingPreset| l.lightmap_path(&scene.0.base_dir, p, &m.path);
+        let baked = |file: &dyn Fn(&LightingPreset) -> std::path::PathBuf| {
+            l.presets
+                .iter()
+                .find_map(|p| cupola_core::lighting::lightmap_size(&file(p)).ok())
+        };
+        let mut light = ModelLight::default();
+        match unwrap::model_lighting(&scene.0, mi) {
+            Err(e) => light.error = Some(e),
+            Ok(None) => {}
+            Ok(Some((layout, unwrapped))) => {
+                light.warning = layout.warning();
+                match (&layout, unwrapped) {
+                    (LightmapLayout::PerMesh { sizes }, _) => {
+                        for (key, size) in sizes {
+                            let size = baked(&|p| mesh_lightmap_path(&model_file(p), key))
+                                .unwrap_or(*size);
+                            light.per_mesh.push((key.clone(), black(size)));
+                        }
+                    }
+                    (LightmapLayout::Atlas { size }, _) => {
+                        light.atlas = Some(black(baked(&model_file).unwrap_or(*size)));
+                    }
+                    (LightmapLayout::Unwrap { .. }, Some(u)) => {
+                        let size = baked(&model_file).unwrap_or((u.uv.width, u.uv.height));
+                        light.atlas = Some(black(size));
+                        light.unwrap = Some(std::sync::Arc::new(u));
+                    }
+                    (LightmapLayout::Unwrap { .. }, None) => {
+                        light.error = Some("the model's unwrap is missing".into());
+                    }
+                }
             }
-            Ok(None) => cupola_core::lighting::lightmapped_model(
-                &scene.0,
-                m,
-                l.texels_per_metre,
-                &Progress::default(),
-            )
-            .ok()
-            .map(|lm| lm.size),
-            Err(e) => {
-                unwrapped = Some(std::sync::Arc::new(Err(e)));
-                None
-            }
-        });
-        lighting.unwraps.push(unwrapped);
-        lighting.images.push(size.map(|size| {
-            let black = CoreLightmap {
-                width: size.0,
-                height: size.1,
-                texels: vec![Vec3::ZERO; (size.0 * size.1) as usize],
-            };
-            images.add(lightmap_image(&black))
-        }));
+        }
+        lighting.models.push(light);
     }
 }
 
 /// Gives every mesh of a model instance the model's lightmap, as it appears: before Bevy
 /// first draws it, which is the only time Bevy 0.19 takes a `Lightmap` in (bevy issue
-/// 20299). Presets change the image's texels, not the component. A model without lightmap
-/// coordinates gets those `cupola bake` unwrapped it with first ([`unwrap`]).
+/// 20299). Presets change the image's texels, not the component. A model whose meshes' own
+/// charts lie on each other gives each mesh its own image; a model Cupola unwraps gets the
+/// coordinates `cupola bake` unwrapped it with first ([`unwrap`]).
 #[allow(clippy::too_many_arguments)]
 fn light_new_instance(
     ready: On<crate::scene::ModelInstanced>,
@@ -318,13 +358,17 @@ fn light_new_instance(
     let (Some(scene), Ok(model)) = (scene, models.get(ready.entity)) else {
         return;
     };
-    if lighting.images.len() != scene.0.models.len() {
+    if lighting.models.len() != scene.0.models.len() {
         make_images(&scene, &mut lighting, &mut images);
     }
-    let Some(Some(image)) = lighting.images.get(model.index).cloned() else {
+    let Some(light) = lighting.models.get(model.index).cloned() else {
         return;
     };
-    let lightmap = Lightmap {
+    if let Some(e) = &light.error {
+        lighting.message = Some(format!("real-time light only: {e}"));
+        return;
+    }
+    let on = |image: &Handle<Image>| Lightmap {
         image: image.clone(),
         uv_rect: Rect::new(0.0, 0.0, 1.0, 1.0),
         bicubic_sampling: true,
@@ -333,64 +377,63 @@ fn light_new_instance(
         .iter_descendants(ready.entity)
         .filter_map(|e| surfaces.get(e).ok().map(|(m, p)| (e, m, p)))
         .collect();
-    let own_uv1 = |m: &Mesh3d| {
-        meshes
-            .get(&m.0)
-            .is_some_and(|m| m.attribute(Mesh::ATTRIBUTE_UV_1).is_some())
-    };
-    let mut unwrapped = lighting.unwraps.get(model.index).cloned().flatten();
-    // A model whose every mesh brings UV1 is lit on it; any other takes the bake's unwrap on
-    // every mesh (the charts it brings repacked with the new ones).
-    if unwrapped.is_none() && drawn.iter().all(|(_, m, _)| own_uv1(m)) {
-        for (e, _, _) in &drawn {
-            commands.entity(*e).insert(lightmap.clone());
-        }
-        return;
-    }
-    let model_uv = unwrapped
-        .get_or_insert_with(|| std::sync::Arc::new(unwrap::unwrap_model(&scene.0, model.index)))
-        .clone();
-    let mut left = 0;
-    for (e, mesh, parent) in drawn {
-        let Some(m) = meshes.get(&mesh.0) else {
-            continue;
-        };
-        let model_uv = match model_uv.as_ref() {
-            Ok(Some(u)) => u,
-            // The file brings UV1 everywhere after all (Bevy's meshes said otherwise).
-            Ok(None) if m.attribute(Mesh::ATTRIBUTE_UV_1).is_some() => {
-                commands.entity(e).insert(lightmap.clone());
-                continue;
-            }
-            _ => continue,
-        };
-        let key = parent
+    // A primitive Bevy drew, by its node's name and its `Mesh{m}/Primitive{p}` label.
+    let key_of = |mesh: &Mesh3d, parent: Option<&ChildOf>| {
+        parent
             .and_then(|p| names.get(p.parent()).ok())
             .zip(asset_server.as_ref().and_then(|s| s.get_path(mesh.0.id())))
             .and_then(|(node, path)| {
                 let (mesh, primitive) = unwrap::primitive_indices(&path)?;
                 Some((node.as_str().to_owned(), mesh, primitive))
-            });
-        let made = key
-            .and_then(|k| model_uv.corners(&k))
-            .and_then(|corners| unwrap::with_corner_uv1(m, corners));
-        let Some(made) = made else {
-            left += 1;
-            continue;
-        };
-        commands
-            .entity(e)
-            .insert((Mesh3d(meshes.add(made)), lightmap.clone()));
-    }
-    match unwrapped.as_deref() {
-        Some(Err(e)) => lighting.message = Some(format!("real-time light only: {e}")),
-        _ if left > 0 => {
-            lighting.message = Some(format!(
-                "{left} meshes of {} could not be matched with its unwrap (two nodes of one name?): they are lit in real time",
-                model.path.display()
-            ))
+            })
+    };
+    let mut left = 0;
+    if !light.per_mesh.is_empty() {
+        // Each primitive on its own lightmap; two of one key cannot be told apart.
+        for (e, mesh, parent) in drawn {
+            let mut mine = key_of(mesh, parent)
+                .into_iter()
+                .flat_map(|k| light.per_mesh.iter().filter(move |(o, _)| o.holds(&k)));
+            match (mine.next(), mine.next()) {
+                (Some((_, image)), None) => {
+                    commands.entity(e).insert(on(image));
+                }
+                _ => left += 1,
+            }
         }
-        _ => {}
+    } else if let Some(image) = &light.atlas {
+        match &light.unwrap {
+            // The model's own UV1, on one atlas.
+            None => {
+                for (e, _, _) in &drawn {
+                    commands.entity(*e).insert(on(image));
+                }
+            }
+            // Cupola's unwrap on every mesh (the charts it brings repacked with the new).
+            Some(model_uv) => {
+                for (e, mesh, parent) in drawn {
+                    let Some(m) = meshes.get(&mesh.0) else {
+                        continue;
+                    };
+                    let made = key_of(mesh, parent)
+                        .and_then(|k| model_uv.corners(&k))
+                        .and_then(|corners| unwrap::with_corner_uv1(m, corners));
+                    let Some(made) = made else {
+                        left += 1;
+                        continue;
+                    };
+                    commands
+                        .entity(e)
+                        .insert((Mesh3d(meshes.add(made)), on(image)));
+                }
+            }
+        }
+    }
+    if left > 0 {
+        lighting.message = Some(format!(
+            "{left} meshes of {} could not be matched with their lightmap coordinates (two nodes of one name?): they are lit in real time",
+            model.path.display()
+        ));
     }
 }
 
@@ -420,11 +463,25 @@ fn swap_lightmaps(
     }
     let Some(l) = &scene.0.lighting else { return };
     let preset = &l.presets[choice.0];
+    // Each image with the file it shows, today or with `proposal`; a model without images
+    // (that cannot be baked) with none.
+    let models = lighting.models.clone();
+    let files = |proposal: Option<Proposal>| -> Vec<(std::path::PathBuf, Option<Handle<Image>>)> {
+        let mut out = Vec::new();
+        for (mi, light) in models.iter().enumerate() {
+            let Some(path) = lightmap_path(&scene.0, preset, proposal, mi) else {
+                continue;
+            };
+            let shown = light.files(&path);
+            if shown.is_empty() {
+                out.push((path, None));
+            }
+            out.extend(shown.into_iter().map(|(p, h)| (p, Some(h))));
+        }
+        out
+    };
     // The proposal's light where it is baked, today's otherwise.
-    let proposal = wanted.filter(|p| {
-        (0..scene.0.models.len())
-            .all(|m| lightmap_path(&scene.0, preset, Some(*p), m).is_some_and(|path| path.exists()))
-    });
+    let proposal = wanted.filter(|p| files(Some(*p)).iter().all(|(path, _)| path.exists()));
     let note = note.or_else(|| {
         (wanted.is_some() && proposal.is_none() && choice.1).then(|| {
             "the light of the proposal shown is not baked (`cupola bake --proposals`): today's light"
@@ -433,10 +490,7 @@ fn swap_lightmaps(
     });
     let mut missing = Vec::new();
     let mut shown = 0;
-    for (mi, handle) in lighting.images.clone().into_iter().enumerate() {
-        let Some(path) = lightmap_path(&scene.0, preset, proposal, mi) else {
-            continue;
-        };
+    for (path, handle) in files(proposal) {
         let Some(mut image) = handle.and_then(|h| images.get_mut(&h)) else {
             if choice.1 {
                 missing.push(format!("{} is not baked yet", path.display()));
@@ -479,6 +533,8 @@ fn swap_lightmaps(
         shown += choice.1 as usize;
         image.data = Some(lightmap_texels(&map));
     }
+    let warnings: Vec<String> = models.iter().filter_map(|m| m.warning.clone()).collect();
+    let note = note.or_else(|| (!warnings.is_empty()).then(|| warnings.join("; ")));
     lighting.baked_models = if missing.is_empty() { shown } else { 0 };
     lighting.message = (!missing.is_empty())
         .then(|| {
@@ -550,10 +606,12 @@ fn place_lights(
     ambient: Option<ResMut<GlobalAmbientLight>>,
     mut cameras: Query<(Entity, Option<&mut Exposure>), With<NavCamera>>,
     clear: Option<ResMut<ClearColor>>,
+    world: Option<Res<crate::scene::CollisionWorld>>,
     mut commands: Commands,
 ) {
     let Some(scene) = scene else { return };
-    if !(lighting.is_changed() || scene.is_changed()) {
+    let world_changed = world.as_ref().is_some_and(|w| w.is_changed());
+    if !(lighting.is_changed() || scene.is_changed() || world_changed) {
         return;
     }
     let Some((i, baked)) = lighting.choice else {
@@ -585,8 +643,14 @@ fn place_lights(
     for e in &lamps {
         commands.entity(e).despawn();
     }
+    let ev = shown_ev100(preset, &lighting);
+    let bounds = world.map(|w| w.bvh.bounds()).filter(|b| !b.is_empty());
     for lamp in &preset.lamps {
         let at = scene.0.georeference.to_local(lamp.position);
+        // Shadow maps' texels grow with distance: the depth bias grows with the farthest
+        // fabric the lamp lights, or its shadows speckle a hall hundreds of metres across.
+        let far = bounds.map_or(0.0, |b| at.distance(b.center()) + b.size().length() / 2.0);
+        let bias = (far / SHADOW_BIAS_AT_M).max(1.0);
         let [r, g, b] = lamp.colour;
         let intensity = 4.0 * std::f32::consts::PI * lamp.intensity_cd as f32;
         let place = Transform::from_translation(at);
@@ -597,10 +661,11 @@ fn place_lights(
                     SpotLight {
                         intensity,
                         color: Color::linear_rgb(r, g, b),
-                        range: 60.0,
+                        range: lamp_reach(lamp.intensity_cd as f32, ev),
                         inner_angle: spot.inner_deg.to_radians() as f32,
                         outer_angle: spot.outer_deg.to_radians() as f32,
                         shadow_maps_enabled: true,
+                        shadow_depth_bias: SpotLight::default().shadow_depth_bias * bias,
                         affects_lightmapped_mesh_diffuse: !lightmapped,
                         ..default()
                     },
@@ -614,8 +679,9 @@ fn place_lights(
                     PointLight {
                         intensity,
                         color: Color::linear_rgb(r, g, b),
-                        range: 60.0,
+                        range: lamp_reach(lamp.intensity_cd as f32, ev),
                         shadow_maps_enabled: true,
+                        shadow_depth_bias: PointLight::default().shadow_depth_bias * bias,
                         affects_lightmapped_mesh_diffuse: !lightmapped,
                         ..default()
                     },
@@ -633,15 +699,85 @@ fn place_lights(
         ambient.affects_lightmapped_meshes = !lightmapped;
     }
     for (e, exposure) in &mut cameras {
-        // One stop brighter is one EV less.
-        let want = Exposure {
-            ev100: preset.exposure_ev100 as f32 - lighting.exposure_compensation,
-        };
+        let want = Exposure { ev100: ev };
         match exposure {
             Some(mut x) => *x = want,
             None => {
                 commands.entity(e).insert(want);
             }
+        }
+    }
+}
+
+/// The camera's exposure under `preset`: the preset's, less the compensation (one stop
+/// brighter is one EV less).
+fn shown_ev100(preset: &LightingPreset, lighting: &BakedLighting) -> f32 {
+    preset.exposure_ev100 as f32 - lighting.exposure_compensation
+}
+
+/// The farthest fabric (metres from a lamp) Bevy's default shadow depth bias serves; beyond,
+/// the bias grows in proportion.
+const SHADOW_BIAS_AT_M: f32 = 20.0;
+
+/// The share of display white below which a lamp's light no longer shows.
+const FAINTEST_SHOWN: f32 = 1e-4;
+
+/// How far a lamp of `candela` reaches with the camera at `ev100`: the distance at which a
+/// white wall facing it shows [`FAINTEST_SHOWN`] of display white. Bevy dims a point or spot
+/// light towards its `range` and cuts it there; at this range the dimming is within a few
+/// percent wherever the lamp's light can be seen, so the real-time light matches the baked,
+/// which has no range, at any scale.
+pub fn lamp_reach(candela: f32, ev100: f32) -> f32 {
+    // Bevy shows radiance L as L / (1.2 · 2^EV100) of white; a white wall under E lux has L = E/π.
+    let faintest_lux = std::f32::consts::PI * 1.2 * 2f32.powf(ev100) * FAINTEST_SHOWN;
+    (candela.max(0.0) / faintest_lux).sqrt().max(1.0)
+}
+
+/// The range Bevy's glTF loader gives a `KHR_lights_punctual` light whose file gives none.
+const GLTF_UNSET_RANGE: f32 = 20.0;
+
+/// A light a model brings (`KHR_lights_punctual`, spawned by Bevy's glTF loader) whose
+/// range Cupola sets, as it sets its lamps' ([`lamp_reach`]).
+#[derive(Component, Clone, Copy, Debug)]
+pub struct ModelLamp;
+
+/// Gives the point and spot lights models bring without a range of their own the reach of
+/// Cupola's lamps, at the exposure shown, as they appear and when the exposure changes. A
+/// light whose file gives a range keeps it.
+#[allow(clippy::type_complexity)]
+fn reach_model_lights(
+    mut commands: Commands,
+    scene: Option<Res<CurrentScene>>,
+    lighting: Res<BakedLighting>,
+    mut points: Query<(Entity, &mut PointLight, Has<ModelLamp>), Without<PresetLamp>>,
+    mut spots: Query<(Entity, &mut SpotLight, Has<ModelLamp>), Without<PresetLamp>>,
+) {
+    let ev = scene
+        .as_ref()
+        .and_then(|s| {
+            let (i, _) = lighting.choice?;
+            Some(shown_ev100(
+                s.0.lighting.as_ref()?.presets.get(i)?,
+                &lighting,
+            ))
+        })
+        .unwrap_or(Exposure::default().ev100);
+    // Bevy's intensity is the lumens of an isotropic source, 4π × the candela.
+    let mut reach = |e: Entity, range: f32, lumens: f32, marked: bool| {
+        let due = (marked && lighting.is_changed()) || (!marked && range == GLTF_UNSET_RANGE);
+        if due && !marked {
+            commands.entity(e).insert(ModelLamp);
+        }
+        due.then(|| lamp_reach(lumens / (4.0 * std::f32::consts::PI), ev))
+    };
+    for (e, mut l, marked) in &mut points {
+        if let Some(range) = reach(e, l.range, l.intensity, marked) {
+            l.range = range;
+        }
+    }
+    for (e, mut l, marked) in &mut spots {
+        if let Some(range) = reach(e, l.range, l.intensity, marked) {
+            l.range = range;
         }
     }
 }

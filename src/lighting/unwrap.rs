@@ -1,4 +1,5 @@
-//! Lightmap coordinates in the walkthrough for a model that brings none.
+//! Lightmap coordinates in the walkthrough for a model that brings none (or whose meshes'
+//! charts overlap themselves: [`cupola_core::lighting::LightmapLayout::Unwrap`]).
 //!
 //! `cupola bake` unwraps such a model ([`cupola_core::lighting::unwrap`]) and bakes on the
 //! atlas it makes. The walkthrough unwraps the same file the same way, which gives the same
@@ -20,13 +21,15 @@ use bevy::asset::AssetPath;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use cupola_core::io::gltf::primitives_from_bytes;
-use cupola_core::lighting::{LightmapUv, brings_uv1, cached_unwrap, corner_vertices};
+use cupola_core::lighting::{
+    LightmapLayout, LightmapUv, cached_layout, cached_unwrap, corner_vertices, primitive_key,
+    unwrap_input,
+};
 use cupola_core::progress::Progress;
 use cupola_core::scene::SceneDef;
 use std::collections::HashMap;
 
-/// A primitive of a model: its node's name, its glTF mesh and its index in that mesh.
-pub type PrimitiveKey = (String, usize, usize);
+pub use cupola_core::lighting::PrimitiveKey;
 
 /// The unwrap of one model of the scene, by primitive.
 #[derive(Debug)]
@@ -44,37 +47,61 @@ impl ModelUnwrap {
     }
 }
 
-/// The unwrap of model `model` of `scene` as `cupola bake` makes it, or `None` when the
-/// model brings its own lightmap coordinates.
-pub fn unwrap_model(scene: &SceneDef, model: usize) -> Result<Option<ModelUnwrap>, String> {
+/// How model `model` of `scene` is lightmapped ([`LightmapLayout`], from the cache
+/// `cupola bake` leaves), and
+/// its unwrap as `cupola bake` makes it when it is unwrapped. `None` for a scene without
+/// lighting.
+pub fn model_lighting(
+    scene: &SceneDef,
+    model: usize,
+) -> Result<Option<(LightmapLayout, Option<ModelUnwrap>)>, String> {
     let (Some(m), Some(lighting)) = (scene.models.get(model), &scene.lighting) else {
         return Ok(None);
     };
     let path = scene.resolve(&m.path);
     let at = |e: String| format!("{}: {e}", path.display());
     let bytes = std::fs::read(&path).map_err(|e| at(e.to_string()))?;
-    let prims = primitives_from_bytes(&bytes, &path).map_err(at)?;
-    if brings_uv1(&prims) {
-        return Ok(None);
+    let folder = lighting.lightmap_folder(&scene.base_dir);
+    let mut parsed = None;
+    let layout = cached_layout(
+        &path,
+        &bytes,
+        || {
+            let prims = primitives_from_bytes(&bytes, &path)?;
+            parsed = Some(prims.clone());
+            Ok(prims)
+        },
+        &scene.placement(m),
+        lighting.texels_per_metre,
+        &folder,
+    )
+    .map_err(at)?;
+    if layout.keeps_own_uv1() {
+        return Ok(Some((layout, None)));
     }
+    let prims = match parsed {
+        Some(p) => p,
+        None => primitives_from_bytes(&bytes, &path).map_err(at)?,
+    };
     let uv = cached_unwrap(
         &path,
         &bytes,
-        &prims,
+        &unwrap_input(&prims, &layout),
+        layout.sets_aside_own_uv1(),
         m.scale as f32,
         lighting.texels_per_metre,
-        &lighting.lightmap_folder(&scene.base_dir),
+        &folder,
         &Progress::default(),
     )
     .map_err(at)?;
     let mut by_key = HashMap::new();
     for (i, p) in prims.iter().enumerate() {
         by_key
-            .entry((p.entity_name(), p.mesh_index, p.primitive))
+            .entry(primitive_key(p))
             .and_modify(|e| *e = None)
             .or_insert(Some(i));
     }
-    Ok(Some(ModelUnwrap { uv, by_key }))
+    Ok(Some((layout, Some(ModelUnwrap { uv, by_key }))))
 }
 
 /// The glTF mesh and primitive indices in a primitive's asset path (`…#Mesh3/Primitive1`).

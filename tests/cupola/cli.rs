@@ -203,7 +203,7 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
         .args(["develop"])
         .arg(root().join("assets/pisa/dome_quads.glb"))
-        .args(["--scale", "100", "--dpi", "60", "--cap-above", "10.8", "-o"])
+        .args(["--scale", "100", "--dpi", "60", "-o"])
         .arg(dir.path())
         .output()
         .unwrap();
@@ -217,26 +217,23 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         "overlaps: none",
         "timings: segmentation",
         "fresco 4096",
+        "round 1: ",
+        "against a budget of 20.0 mm",
     ] {
         assert!(stdout.contains(said), "{said}: {stdout}");
     }
-    // Every zone and the cap in the report; the zones within 2 mm at 1:100.
+    // Every zone in the report, within 2 mm at 1:100.
     let csv = std::fs::read_to_string(dir.path().join("development.csv")).unwrap();
     let mut zones = 0;
-    let mut cap = false;
     // Zone names have no commas: the rows split plainly.
     for row in csv.lines().skip(1) {
         let r: Vec<&str> = row.split(',').collect();
         let (dla, dld): (f64, f64) = (r[3].parse().unwrap(), r[6].parse().unwrap());
-        if r[0] == "CAP" {
-            cap = true;
-            continue;
-        }
         assert!(dla.abs() <= 0.002 && dld.abs() <= 0.002, "{:?}", r);
         assert!(dir.path().join(format!("zone_{}.png", r[0])).is_file());
         zones += 1;
     }
-    assert!(cap && zones >= 18, "{zones} zones, cap {cap}");
+    assert!(zones >= 18, "{zones} zones");
     let collage = image::open(dir.path().join("collage.png"))
         .unwrap()
         .to_rgb8();
@@ -246,7 +243,7 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         collage.dimensions()
     );
     let model = cupola_core::io::gltf::read_meshes(&dir.path().join("developed.glb")).unwrap();
-    assert_eq!(model.len(), zones + 1);
+    assert_eq!(model.len(), zones);
     assert!(
         model
             .iter()
@@ -262,6 +259,27 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         dir.path().join("drum").to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("--fresco"), "{err}");
+    // A summit cap above 10.8 m, projected stereographically (about a sphere fitted to the
+    // lantern's flaring ring), misses the budget by metres: refused, zone by zone, and
+    // nothing is written.
+    let tight = dir.path().join("tight");
+    let (ok, err) = cupola(&[
+        "develop",
+        root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
+        "--dpi",
+        "60",
+        "--cap-above",
+        "10.8",
+        "-o",
+        tight.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("miss the budget of 20.0 mm (the summit cap is one piece)")
+            && err.contains("CAP: a side off by")
+            && err.contains("nothing was written"),
+        "{err}"
+    );
+    assert!(!tight.exists(), "a refused development left a folder");
 }
 
 #[test]

@@ -584,3 +584,141 @@ fn exposure_compensation_brightens_every_preset_by_its_stops() {
     app.update();
     assert_eq!(ev(&mut app), evening - cupola::lighting::MAX_COMPENSATION);
 }
+
+/// The lit room (each object's UV1 over the whole square) and its pedestal (charts laid on
+/// each other), written into `dir` with their scene.
+fn lit_room_scene(
+    dir: &std::path::Path,
+    room: &cupola_core::generate::LitRoom,
+) -> cupola_core::scene::SceneDef {
+    use cupola_core::io::gltf::write_glb;
+    std::fs::write(dir.join("room.glb"), write_glb(&room.room())).unwrap();
+    std::fs::write(dir.join("pedestal.glb"), write_glb(&room.pedestal())).unwrap();
+    let path = dir.join("room.ron");
+    std::fs::write(&path, room.scene("room.glb", "pedestal.glb", 4.0)).unwrap();
+    cupola_core::scene::load(&path).unwrap()
+}
+
+#[test]
+fn meshes_that_each_fill_the_square_get_lightmaps_of_their_own_that_presets_fill() {
+    use cupola_core::lighting::{lightmap_path, lightmapped_model, mesh_lightmap_path};
+    let dir = super::temp_dir("per-mesh-app");
+    let room = cupola_core::generate::LitRoom {
+        side_m: 10.0,
+        lamp_cd: 2000.0,
+    };
+    let scene = lit_room_scene(dir.path(), &room);
+    let tpm = scene.lighting.as_ref().unwrap().texels_per_metre;
+    let preset = &scene.lighting.as_ref().unwrap().presets[0];
+    // As `cupola bake` writes them: each mesh's lightmap at its size, each of its own light.
+    let mut want = std::collections::HashMap::new();
+    let write = |path: &std::path::Path, size: (u32, u32), lux: f32| {
+        let map = cupola_core::lighting::Lightmap {
+            width: size.0,
+            height: size.1,
+            texels: vec![Vec3::splat(lux); (size.0 * size.1) as usize],
+        };
+        cupola_core::lighting::write_lightmap(path, &map).unwrap();
+    };
+    let progress = cupola_core::progress::Progress::default();
+    let model = lightmapped_model(&scene, &scene.models[0], tpm, &progress).unwrap();
+    let file = lightmap_path(&scene, preset, None, 0).unwrap();
+    for (k, t) in model.lightmaps.iter().enumerate() {
+        let key = t.mesh.clone().expect("a lightmap per mesh");
+        let lux = 100.0 * (k + 1) as f32;
+        write(&mesh_lightmap_path(&file, &key), t.size, lux);
+        want.insert(key.node.clone(), lux);
+    }
+    let pedestal = lightmapped_model(&scene, &scene.models[1], tpm, &progress).unwrap();
+    let file = lightmap_path(&scene, preset, None, 1).unwrap();
+    write(&file, pedestal.lightmaps[0].size, 50.0);
+    want.insert("pedestal".into(), 50.0);
+    let mut app = gltf_app(scene);
+    let lighting = app.world().resource::<BakedLighting>();
+    assert_eq!(lighting.baked_models, 6, "{:?}", lighting.message);
+    // The pedestal's charts overlap themselves: it is unwrapped, and the user is told.
+    let message = lighting.message.clone().unwrap_or_default();
+    assert!(message.contains("`pedestal`"), "{message}");
+    // Every surface shows the light of its own mesh, each on an image of its own.
+    let found = drawn(&mut app);
+    assert_eq!(found.len(), 6);
+    let mut images = std::collections::HashSet::new();
+    for (_, node, lightmap) in found {
+        let image = lightmap.unwrap_or_else(|| panic!("`{node}` has no lightmap"));
+        let bytes = image_bytes(&app, &image);
+        let shown = half::f16::from_le_bytes([bytes[0], bytes[1]]).to_f32() * std::f32::consts::PI;
+        let lux = want[&node];
+        assert!(
+            (shown - lux).abs() < 0.01 * lux,
+            "`{node}` shows {shown} lux, its lightmap {lux}"
+        );
+        images.insert(image.id());
+    }
+    assert_eq!(images.len(), 6, "two meshes share an image");
+    // Real time: every image black.
+    app.world_mut().write_message(ChooseLighting {
+        preset: 0,
+        baked: false,
+    });
+    app.update();
+    for id in images {
+        let images = app.world().resource::<Assets<Image>>();
+        let bytes = images.get(id).unwrap().data.as_deref().unwrap();
+        assert_eq!(half::f16::from_le_bytes([bytes[0], bytes[1]]).to_f32(), 0.0);
+    }
+}
+
+#[test]
+fn lamps_reach_across_a_hall_hundreds_of_metres_wide_and_model_lights_without_a_range_too() {
+    let dir = super::temp_dir("lamp-reach");
+    let room = cupola_core::generate::LitRoom {
+        side_m: 500.0,
+        lamp_cd: 6.25e6,
+    };
+    let scene = lit_room_scene(dir.path(), &room);
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<Image>()
+        .init_resource::<GlobalAmbientLight>()
+        .add_plugins(LightingPlugin)
+        .insert_resource(CurrentScene(scene));
+    app.world_mut().spawn((
+        cupola::navigation::NavCamera::default(),
+        Transform::default(),
+    ));
+    // Lights a model brought: one without a range (Bevy's loader gives it 20 m), one with.
+    let bare = app
+        .world_mut()
+        .spawn(PointLight {
+            intensity: 4.0 * std::f32::consts::PI * 6.25e6,
+            range: 20.0,
+            ..default()
+        })
+        .id();
+    let ranged = app
+        .world_mut()
+        .spawn(SpotLight {
+            range: 5.0,
+            ..default()
+        })
+        .id();
+    for _ in 0..3 {
+        app.update();
+    }
+    // The room's far corner from the lamp, and Bevy's window (1 − (d/r)⁴)² there.
+    let far = room.lamp().distance(Vec3::new(0.5, 0.0, 0.5) * room.side_m);
+    let mut lamps = app
+        .world_mut()
+        .query_filtered::<&PointLight, With<cupola::lighting::PresetLamp>>();
+    let lamp = lamps.single(app.world()).unwrap();
+    let window = (1.0 - (far / lamp.range).powi(4)).powi(2);
+    assert!(
+        window > 0.98,
+        "range {} m: the far corner, {far} m off, gets {window} of its light",
+        lamp.range
+    );
+    let bare = app.world().get::<PointLight>(bare).unwrap();
+    assert_eq!(bare.range, lamp.range, "the same lamp, the same reach");
+    assert_eq!(app.world().get::<SpotLight>(ranged).unwrap().range, 5.0);
+}

@@ -45,6 +45,22 @@ impl Shot {
         px.iter().filter(|c| f(**c)).count() as f32 / px.len().max(1) as f32
     }
 
+    /// The mean step in luminance from a pixel to the next across, in a rectangle (fractions
+    /// of the frame): a smooth wall steps by a level or two, shadow acne by tens.
+    fn roughness(&self, x0: f32, y0: f32, x1: f32, y1: f32) -> f32 {
+        let l = |x: u32, y: u32| {
+            let c = self.px(x, y);
+            0.2126 * c[0] as f32 + 0.7152 * c[1] as f32 + 0.0722 * c[2] as f32
+        };
+        let (xa, xb) = ((x0 * self.w as f32) as u32, (x1 * self.w as f32) as u32);
+        let (ya, yb) = ((y0 * self.h as f32) as u32, (y1 * self.h as f32) as u32);
+        let steps: Vec<f32> = (ya..yb)
+            .flat_map(|y| (xa..xb - 1).map(move |x| (x, y)))
+            .map(|(x, y)| (l(x + 1, y) - l(x, y)).abs())
+            .collect();
+        steps.iter().sum::<f32>() / steps.len().max(1) as f32
+    }
+
     fn luminance_spread(&self) -> f32 {
         let l: Vec<f32> = self
             .rgb
@@ -683,4 +699,102 @@ fn baked_light_shows_the_sun_of_the_hour_and_the_shade_inside_the_hall() {
         hall < 0.5 * ground,
         "inside {hall:.0}, the quay {ground:.0}"
     );
+}
+
+/// Where point `p` of the lit room shows in a render from its scene's viewpoint (Bevy's
+/// 45° vertical field of view, 16:9), as fractions of the frame across and down.
+fn in_room_frame(room: &cupola_core::generate::LitRoom, p: glam::Vec3) -> (f32, f32) {
+    let (eye, target) = room.eye_and_target();
+    let forward = (target - eye).normalize();
+    let right = forward.cross(glam::Vec3::Y).normalize();
+    let up = right.cross(forward);
+    let d = p - eye;
+    let t = (std::f32::consts::FRAC_PI_4 / 2.0).tan();
+    let (x, y) = (
+        d.dot(right) / d.dot(forward) / (t * 16.0 / 9.0),
+        d.dot(up) / d.dot(forward) / t,
+    );
+    ((x + 1.0) / 2.0, (1.0 - y) / 2.0)
+}
+
+#[test]
+fn a_lamp_lights_a_room_hundreds_of_metres_across_baked_as_in_real_time_each_mesh_on_its_lightmap()
+{
+    use cupola_core::generate::LitRoom;
+    use cupola_core::io::gltf::write_glb;
+    use glam::Vec3;
+    let dir = super::temp_dir("lit-room");
+    let room = LitRoom {
+        side_m: 500.0,
+        lamp_cd: 6.25e6,
+    };
+    std::fs::write(dir.path().join("room.glb"), write_glb(&room.room())).unwrap();
+    std::fs::write(dir.path().join("pedestal.glb"), write_glb(&room.pedestal())).unwrap();
+    let scene = dir.path().join("room.ron");
+    std::fs::write(&scene, room.scene("room.glb", "pedestal.glb", 0.25)).unwrap();
+    // Each object on a lightmap of its own; the pedestal, whose charts overlap, unwrapped.
+    let bake = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .args(["bake", "--quality", "draft"])
+        .arg(&scene)
+        .output()
+        .expect("run cupola bake");
+    let (out, err) = (
+        String::from_utf8_lossy(&bake.stdout),
+        String::from_utf8_lossy(&bake.stderr),
+    );
+    assert!(bake.status.success(), "{out}{err}");
+    assert!(
+        out.contains("of the lightmap of node `floor` (mesh 0) used"),
+        "{out}"
+    );
+    assert!(
+        err.contains("warning:") && err.contains("`pedestal`"),
+        "{err}"
+    );
+    let lightmaps = dir.path().join("lightmaps/lamp");
+    for file in ["room.floor.0.hdr", "room.box.4.hdr", "pedestal.hdr"] {
+        assert!(lightmaps.join(file).exists(), "{file}");
+    }
+    let scene = scene.to_str().unwrap();
+    let baked = render_with(scene, None, "lit_room_baked.png", &[]);
+    let realtime = render_with(scene, None, "lit_room_realtime.png", &["--realtime"]);
+    let around = |shot: &Shot, p: Vec3| {
+        let (x, y) = in_room_frame(&room, p * room.side_m);
+        luminance(shot, x - 0.02, y - 0.02, x + 0.02, y + 0.02)
+    };
+    // The back wall, 250 m from the lamp: lit in real time (a lamp's range reaches it), and
+    // as the bake has it.
+    let wall = Vec3::new(0.15, 0.75, -0.5);
+    let (wall_baked, wall_realtime) = (around(&baked, wall), around(&realtime, wall));
+    assert!(
+        wall_realtime > 60.0,
+        "the wall in real time {wall_realtime:.0}"
+    );
+    assert!(
+        (wall_baked - wall_realtime).abs() < 0.25 * wall_realtime,
+        "the wall baked {wall_baked:.0}, in real time {wall_realtime:.0}"
+    );
+    // Real-time shadows from a lamp 300 m off, without acne: the back wall's far side (where
+    // Bevy's default depth bias speckles it) is smooth.
+    let rough = realtime.roughness(0.6, 0.1, 0.66, 0.55);
+    assert!(
+        rough < 1.5,
+        "the back wall in real time steps by {rough:.2} a pixel"
+    );
+    // The floor, baked: the box's shadow, and as far from the lamp beside it. The shadow is
+    // lit by the room's bounced light where real time (no sky here) leaves it dark.
+    let shadow = around(&baked, room.in_shadow() / room.side_m);
+    let beside = around(&baked, room.beside_shadow() / room.side_m);
+    assert!(
+        shadow < 0.6 * beside && beside > 40.0,
+        "the floor in the box's shadow {shadow:.0}, beside it {beside:.0}"
+    );
+    let dark = around(&realtime, room.in_shadow() / room.side_m);
+    assert!(
+        shadow > dark + 8.0,
+        "the box's shadow baked {shadow:.0}, in real time {dark:.0}: is the bake shown?"
+    );
+    // The pedestal's top, on its unwrap.
+    let top = around(&baked, Vec3::new(0.3, 0.1, -0.3));
+    assert!(top > 40.0, "the pedestal's top {top:.0}");
 }

@@ -2,6 +2,7 @@
 //! horizontal contours, the main sectors, the zones fit for the drawing scale, and the
 //! report (`zones.ron`, `zones.csv`, false-colour images) of them.
 
+pub mod budget;
 pub(crate) mod contour;
 pub mod curvature;
 pub mod development;
@@ -13,5 +14,6 @@ pub use contour::{contours, plan_curvature};
 pub use report::write_zone_report;
 pub use sectors::main_sectors;
 pub use zones::{
-    SectorKind, SegmentError, SegmentOptions, Segmentation, projection_error, segment_dome,
+    CellFuses, SectorKind, SegmentError, SegmentOptions, Segmentation, projection_error,
+    segment_dome,
 };

@@ -66,6 +66,18 @@ pub struct SegmentOptions {
     /// Also fit the principal directions, to show them; the zones do not need them.
     #[serde(default)]
     pub directions: bool,
+    /// Cells to divide into at least so many fuses: what a measured development asked for
+    /// where the prediction fell short ([`crate::dome::budget`]).
+    #[serde(default)]
+    pub fuses_at_least: Vec<CellFuses>,
+}
+
+/// At least `fuses` fuses in the cell of sector `sector` (from 0) and tier `tier`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CellFuses {
+    pub sector: usize,
+    pub tier: usize,
+    pub fuses: usize,
 }
 
 impl Default for SegmentOptions {
@@ -78,6 +90,7 @@ impl Default for SegmentOptions {
             curvature: None,
             max_fuses: 64,
             directions: false,
+            fuses_at_least: Vec::new(),
         }
     }
 }
@@ -533,8 +546,15 @@ fn divide_cells(
             if progress.is_cancelled() {
                 return Some(Err(SegmentError::Cancelled));
             }
-            let out = divide_cell(faces, members, options, tolerance).map_err(|n| {
-                let (sector, tier) = cells.sector_tier(cell);
+            let (sector, tier) = cells.sector_tier(cell);
+            let least = options
+                .fuses_at_least
+                .iter()
+                .filter(|c| (c.sector, c.tier) == (sector, tier))
+                .map(|c| c.fuses)
+                .max()
+                .unwrap_or(1);
+            let out = divide_cell(faces, members, options, tolerance, least).map_err(|n| {
                 SegmentError::NotADome(format!(
                     "sector {} (tier {}) needs more than {n} fuses to stay within {:.1} mm",
                     sector + 1,
@@ -645,18 +665,19 @@ fn unwelded(k: &Curvature, map: &[u32]) -> Curvature {
 /// A cell's fuses: each one's triangles and predicted error.
 type Fuses = Vec<(Vec<usize>, FuseError)>;
 
-/// The fewest fuses of equal arc length that keep a cell within `tolerance`: each fuse's
-/// faces and predicted error. Fails with the most fuses tried.
+/// The fewest fuses of equal arc length, `least` or more, that keep a cell within
+/// `tolerance`: each fuse's faces and predicted error. Fails with the most fuses tried.
 fn divide_cell(
     faces: &[FaceSample],
     members: &[(usize, f64)],
     options: &SegmentOptions,
     tolerance: f64,
+    least: usize,
 ) -> Result<Fuses, usize> {
     // In band order once, so every fuse's faces come out in band order too.
     let mut members = members.to_vec();
     members.sort_unstable_by_key(|&(i, _)| faces[i].band);
-    for n in 1..=options.max_fuses {
+    for n in least.max(1)..=options.max_fuses {
         let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
         for &(i, t) in &members {
             groups[((t * n as f64).floor() as usize).min(n - 1)].push(i);

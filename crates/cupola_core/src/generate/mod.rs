@@ -7,10 +7,12 @@
 
 pub mod arsenal;
 pub mod dome;
+pub(crate) mod lit_room;
 pub(crate) mod rng;
 pub(crate) mod surface;
 pub(crate) mod texture;
 
+pub use lit_room::{LitRoom, ROOM_ORIGIN};
 pub use rng::Rng;
 pub use surface::TEXTURE_TILE_M;
 

@@ -19,6 +19,12 @@ pub const ATLAS_TEXELS: f32 = 512.0;
 /// The largest lightmap side Cupola bakes.
 pub const MAX_SIDE: u32 = 4096;
 
+/// The lightmap side for an atlas `metres` across at `texels_per_metre` (a multiple of 4).
+pub fn lightmap_side(metres: f32, texels_per_metre: f64) -> u32 {
+    let side = (metres as f64 * texels_per_metre).ceil() as u32;
+    side.clamp(16, MAX_SIDE).next_multiple_of(4)
+}
+
 /// A chart's placement: UV1 = (offset + local metres × density) / side, the local axes
 /// swapped first when `swapped`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,19 +8,24 @@
 //! too. Each mesh bounces light with its own colour and texture
 //! ([`crate::io::gltf::surface_materials`]). The atlas's resolution follows the scene's
 //! texels per metre on the walls
-//! ([`super::texels::atlas_metres`]); a model without lightmap coordinates is unwrapped
-//! first, at that density ([`lightmapped_model`]).
+//! ([`super::texels::atlas_metres`]); a model whose meshes' own charts lie on each other
+//! gets a lightmap per mesh, and a model without lightmap coordinates (or whose meshes'
+//! charts overlap themselves) is unwrapped first, at that density ([`lightmapped_model`],
+//! [`super::own_uv1`]).
 //!
 //! Limits: one proposal at a time: with two shown as built, the walkthrough shows today's
 //! light.
 
 use super::bake::{AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, Surface, bake};
+use super::own_uv1::{
+    LightmapLayout, LightmapOwner, cached_layout, mesh_lightmap_path, primitive_key,
+};
 use super::presets::LightingPreset;
-use super::texels::{TexelMap, atlas_metres, rasterize};
-use super::unwrap::{LightmapUv, brings_uv1, cached_unwrap, with_corner_uv1};
+use super::texels::{TexelMap, rasterize};
+use super::unwrap::{LightmapUv, cached_unwrap, with_corner_uv1};
 use crate::geometry::bvh::Bvh;
 use crate::geometry::mesh::Mesh;
-use crate::io::gltf::{node_meshes, primitives_from_bytes};
+use crate::io::gltf::{Primitive, node_meshes, primitives_from_bytes};
 use crate::progress::Progress;
 use crate::restoration::hotspots::{Alternative, Hotspot, Presentation};
 use crate::scene::{ModelDef, SceneDef};
@@ -32,21 +37,18 @@ use std::path::PathBuf;
 pub struct ModelLightmap {
     /// The model's index in the scene.
     pub model: usize,
+    /// The mesh whose lightmap it is, where the model has one per mesh.
+    pub mesh: Option<LightmapOwner>,
     pub path: PathBuf,
     pub lightmap: Lightmap,
     /// Share of the atlas's texels the charts cover.
     pub utilisation: f32,
-    /// How many charts Cupola unwrapped the model into, when not all of it brings UV1.
+    /// How many charts Cupola unwrapped the model into, when it is unwrapped.
     pub unwrapped_charts: Option<u32>,
+    /// What the user should know of the model's lightmap coordinates (its first lightmap
+    /// only): [`LightmapLayout::warning`].
+    pub warning: Option<String>,
     pub stats: BakeStats,
-}
-
-pub use super::atlas::MAX_SIDE;
-
-/// The lightmap side for an atlas `metres` across at `texels_per_metre` (a multiple of 4).
-pub fn lightmap_side(metres: f32, texels_per_metre: f64) -> u32 {
-    let side = (metres as f64 * texels_per_metre).ceil() as u32;
-    side.clamp(16, MAX_SIDE).next_multiple_of(4)
 }
 
 /// Bakes every model of `scene` under `preset`, as it stands today. Progress runs from 0 to 1
@@ -151,7 +153,7 @@ pub fn bake_scene_as(
         }
     }
     let mut models: Vec<Vec<(Mesh, Surface)>> = Vec::new();
-    let mut sizes = Vec::new();
+    let mut layouts = Vec::new();
     let mut occluders: Vec<(usize, usize)> = Vec::new();
     // Each texture in linear light once, for every surface it paints.
     let mut linear: Vec<(*const image::RgbImage, std::sync::Arc<LinearImage>)> = Vec::new();
@@ -162,12 +164,12 @@ pub fn bake_scene_as(
             .map_err(|e| format!("{}: {e}", path.display()))?;
         // Unwrapping takes the first tenth of a model's share of the progress.
         let lo = mi as f32 / n;
-        let model = phase(progress, lo, 0.1 / n, |part| {
+        let mut model = phase(progress, lo, 0.1 / n, |part| {
             lightmapped_model(scene, m, lighting.texels_per_metre, part)
         })?;
-        sizes.push((model.size, model.unwrapped.map(|u| u.charts)));
         let mut meshes = Vec::new();
-        for named in model.meshes {
+        // The meshes move to the bake's world; the layout keeps its lightmaps.
+        for named in std::mem::take(&mut model.meshes) {
             let surface = match materials.get(&named.name) {
                 None => Surface::of(Vec3::splat(0.5)),
                 Some(m) => Surface {
@@ -192,6 +194,7 @@ pub fn bake_scene_as(
             meshes.push((named.mesh, surface));
         }
         models.push(meshes);
+        layouts.push(model);
     }
     let world: Vec<&Mesh> = occluders.iter().map(|&(m, i)| &models[m][i].0).collect();
     let surfaces: Vec<Surface> = occluders
@@ -200,39 +203,82 @@ pub fn bake_scene_as(
         .collect();
     let bvh = Bvh::build(&world);
     let mut out = Vec::new();
-    for (mi, meshes) in models.iter().enumerate() {
-        let refs: Vec<&Mesh> = meshes.iter().map(|(m, _)| m).collect();
-        let ((width, height), unwrapped_charts) = sizes[mi];
-        let map: TexelMap = rasterize(&refs, width, height);
-        let lo = (mi as f32 + 0.1) / n;
-        let (lightmap, stats) = phase(progress, lo, 0.9 / n, |part| {
-            bake(&bvh, &surfaces, &map, &lights, options, part).map_err(|e| e.to_string())
-        })?;
-        out.push(ModelLightmap {
-            model: mi,
-            path: lightmap_path(scene, preset, proposal, mi).expect("the scene's own model"),
-            utilisation: map.utilisation(),
-            unwrapped_charts,
-            lightmap,
-            stats,
-        });
+    for (mi, model) in layouts.iter().enumerate() {
+        let model_path = lightmap_path(scene, preset, proposal, mi).expect("the scene's own model");
+        // The model's share of the progress after its unwrap, split by texels.
+        let texels: Vec<f32> = model
+            .lightmaps
+            .iter()
+            .map(|t| (t.size.0 * t.size.1) as f32)
+            .collect();
+        let all: f32 = texels.iter().sum::<f32>().max(1.0);
+        let mut lo = (mi as f32 + 0.1) / n;
+        for (k, target) in model.lightmaps.iter().enumerate() {
+            let on: Vec<&Mesh> = match &target.placed {
+                Some(m) => m.iter().collect(),
+                None => models[mi].iter().map(|(m, _)| m).collect(),
+            };
+            let map: TexelMap = rasterize(&on, target.size.0, target.size.1);
+            let span = 0.9 / n * texels[k] / all;
+            let (lightmap, stats) = phase(progress, lo, span, |part| {
+                bake(&bvh, &surfaces, &map, &lights, options, part).map_err(|e| e.to_string())
+            })?;
+            lo += span;
+            out.push(ModelLightmap {
+                model: mi,
+                path: match &target.mesh {
+                    None => model_path.clone(),
+                    Some(key) => mesh_lightmap_path(&model_path, key),
+                },
+                mesh: target.mesh.clone(),
+                utilisation: map.utilisation(),
+                unwrapped_charts: model.unwrapped.as_ref().map(|u| u.charts),
+                warning: (k == 0).then(|| model.layout.warning()).flatten(),
+                lightmap,
+                stats,
+            });
+        }
     }
     progress.set(1.0);
     Ok(out)
 }
 
-/// A model's meshes ready to bake, and the lightmap's size.
+/// A model's meshes ready to bake, and the lightmaps to bake them on.
 pub struct LightmappedModel {
-    /// Every node's mesh placed in the scene, with UV1.
+    /// Every node's mesh placed in the scene, with UV1 (the model's own, or the unwrap's).
     pub meshes: Vec<crate::io::gltf::NamedMesh>,
-    /// The lightmap's width and height in texels.
-    pub size: (u32, u32),
-    /// The unwrap, when the model brings no lightmap coordinates of its own.
+    /// How the model is lightmapped ([`super::own_uv1`]).
+    pub layout: LightmapLayout,
+    /// The lightmaps to bake: one atlas, or one per mesh ([`LightmapLayout::PerMesh`]).
+    pub lightmaps: Vec<LightmapTarget>,
+    /// The unwrap, when the model is unwrapped.
     pub unwrapped: Option<LightmapUv>,
 }
 
-/// Model `m` of `scene` with its lightmap coordinates: its own `TEXCOORD_1`, on an atlas
-/// sized by the texel density on its walls ([`atlas_metres`]), or else unwrapped
+/// One lightmap of a model.
+pub struct LightmapTarget {
+    /// The mesh it belongs to; `None` for the model's one atlas.
+    pub mesh: Option<LightmapOwner>,
+    /// Its width and height in texels.
+    pub size: (u32, u32),
+    /// The mesh's primitives placed in the scene, for a per-mesh lightmap (the atlas
+    /// rasterises [`LightmappedModel::meshes`]).
+    placed: Option<Vec<Mesh>>,
+}
+
+impl LightmappedModel {
+    /// The meshes whose UV1 lightmap `target` (one of [`Self::lightmaps`]) covers.
+    pub fn meshes_on<'a>(&'a self, target: &'a LightmapTarget) -> Vec<&'a Mesh> {
+        match &target.placed {
+            Some(m) => m.iter().collect(),
+            None => self.meshes.iter().map(|n| &n.mesh).collect(),
+        }
+    }
+}
+
+/// Model `m` of `scene` with its lightmap coordinates: its own `TEXCOORD_1`, on one atlas
+/// sized by the texel density on its walls ([`super::texels::atlas_metres`]) or, where its meshes' charts
+/// overlap each other, on a lightmap per mesh ([`super::own_uv1`]); else unwrapped
 /// ([`super::unwrap`]) at `texels_per_metre`.
 pub fn lightmapped_model(
     scene: &SceneDef,
@@ -245,6 +291,19 @@ pub fn lightmapped_model(
     let bytes = std::fs::read(&path).map_err(|e| at(e.to_string()))?;
     let prims = primitives_from_bytes(&bytes, &path).map_err(at)?;
     let placed = scene.placement(m);
+    let folder = scene.lighting.as_ref().map_or_else(
+        || scene.base_dir.clone(),
+        |l| l.lightmap_folder(&scene.base_dir),
+    );
+    let layout = cached_layout(
+        &path,
+        &bytes,
+        || Ok(prims.clone()),
+        &placed,
+        texels_per_metre,
+        &folder,
+    )
+    .map_err(at)?;
     let place = |meshes: Vec<crate::io::gltf::NamedMesh>| {
         meshes
             .into_iter()
@@ -254,26 +313,42 @@ pub fn lightmapped_model(
             })
             .collect::<Vec<_>>()
     };
-    if brings_uv1(&prims) {
+    let lightmaps = match &layout {
+        LightmapLayout::Atlas { size } => vec![LightmapTarget {
+            mesh: None,
+            size: *size,
+            placed: None,
+        }],
+        LightmapLayout::PerMesh { sizes } => sizes
+            .iter()
+            .map(|(owner, size)| LightmapTarget {
+                mesh: Some(owner.clone()),
+                size: *size,
+                placed: Some(
+                    prims
+                        .iter()
+                        .filter(|p| owner.holds(&primitive_key(p)))
+                        .map(|p| shaded(p.mesh.clone()).transformed(&(placed * p.world)))
+                        .collect(),
+                ),
+            })
+            .collect(),
+        LightmapLayout::Unwrap { .. } => Vec::new(),
+    };
+    if layout.keeps_own_uv1() {
         let meshes = place(node_meshes(&prims, |_, p| shaded(p.mesh.clone())));
-        let refs: Vec<&Mesh> = meshes.iter().map(|n| &n.mesh).collect();
-        let metres = atlas_metres(&refs)
-            .ok_or_else(|| at("its lightmap coordinates (TEXCOORD_1) cover no area".into()))?;
-        let side = lightmap_side(metres, texels_per_metre);
         return Ok(LightmappedModel {
             meshes,
-            size: (side, side),
+            layout,
+            lightmaps,
             unwrapped: None,
         });
     }
-    let folder = scene.lighting.as_ref().map_or_else(
-        || scene.base_dir.clone(),
-        |l| l.lightmap_folder(&scene.base_dir),
-    );
     let uv = cached_unwrap(
         &path,
         &bytes,
-        &prims,
+        &unwrap_input(&prims, &layout),
+        layout.sets_aside_own_uv1(),
         m.scale as f32,
         texels_per_metre,
         &folder,
@@ -285,9 +360,30 @@ pub fn lightmapped_model(
     }));
     Ok(LightmappedModel {
         meshes,
-        size: (uv.width, uv.height),
+        lightmaps: vec![LightmapTarget {
+            mesh: None,
+            size: (uv.width, uv.height),
+            placed: None,
+        }],
+        layout,
         unwrapped: Some(uv),
     })
+}
+
+/// The primitives the unwrapper is given under `layout`: as they are, or, where the model's
+/// own charts overlap themselves, without their UV1 (unwrapped as a model that brings none).
+pub fn unwrap_input(prims: &[Primitive], layout: &LightmapLayout) -> Vec<Primitive> {
+    let overlapping = layout.sets_aside_own_uv1();
+    prims
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            if overlapping {
+                p.mesh.uv1.clear();
+            }
+            p
+        })
+        .collect()
 }
 
 /// A mesh with normals: its own, or, as Bevy shows a primitive without them, flat ones (each

@@ -265,17 +265,23 @@ pub fn from_cache_bytes(bytes: &[u8], key: u64, corners: &[usize]) -> Option<Lig
 
 /// [`unwrap`] of the primitives of model file `model` (whose bytes are `bytes`), read from
 /// the cache in `lightmap_folder` when it holds this unwrap, else made and written there (a
-/// cache that cannot be written is only slower next time).
+/// cache that cannot be written is only slower next time). `own_uv1_set_aside` says the
+/// primitives are the file's without the UV1 it brings, so that unwrap has a key of its own.
+#[allow(clippy::too_many_arguments)]
 pub fn cached_unwrap(
     model: &std::path::Path,
     bytes: &[u8],
     prims: &[Primitive],
+    own_uv1_set_aside: bool,
     scale: f32,
     texels_per_metre: f64,
     lightmap_folder: &std::path::Path,
     progress: &Progress,
 ) -> Result<LightmapUv, String> {
-    let key = unwrap_key(bytes, scale, texels_per_metre);
+    let mut key = unwrap_key(bytes, scale, texels_per_metre);
+    if own_uv1_set_aside {
+        key = unwrap_key(&key.to_le_bytes(), 0.0, 0.0);
+    }
     let cache = cache_path(lightmap_folder, model);
     let corners: Vec<usize> = prims.iter().map(|p| p.mesh.indices.len()).collect();
     if let Some(uv) = std::fs::read(&cache)

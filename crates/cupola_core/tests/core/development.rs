@@ -79,6 +79,290 @@ fn a_cylindrical_band_develops_with_no_length_error() {
     }
 }
 
+/// A dome of revolution whose true side lengths are known: its profile by a parameter `t`
+/// (distance from the axis, height), and the meridian's arc length between two of them.
+struct KnownDome {
+    name: &'static str,
+    mesh: Mesh,
+    /// (ρ, y) at t.
+    profile: Box<dyn Fn(f64) -> (f64, f64)>,
+    /// The parameter at height y.
+    t_at: Box<dyn Fn(f64) -> f64>,
+}
+
+impl KnownDome {
+    /// Meridian arc length between heights `y0` and `y1` (Simpson's rule, fine enough to be
+    /// exact at a micrometre).
+    fn meridian(&self, y0: f64, y1: f64) -> f64 {
+        let (t0, t1) = ((self.t_at)(y0), (self.t_at)(y1));
+        let n = 2000;
+        let h = (t1 - t0) / n as f64;
+        let speed = |t: f64| {
+            let (a, b) = ((self.profile)(t - 1e-6), (self.profile)(t + 1e-6));
+            ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt() / 2e-6
+        };
+        (0..=n)
+            .map(|k| {
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * speed(t0 + h * k as f64)
+            })
+            .sum::<f64>()
+            * h
+            / 3.0
+    }
+
+    /// The parallel's radius at height `y`.
+    fn radius_at(&self, y: f64) -> f64 {
+        (self.profile)((self.t_at)(y)).0
+    }
+}
+
+/// Domes of revolution on structured grids, intrados and extrados wound, spherical,
+/// oblate and prolate, from the equator or from a higher rim, with an open summit.
+fn known_domes() -> Vec<KnownDome> {
+    use std::f64::consts::FRAC_PI_2;
+    let mut out = Vec::new();
+    // (name, horizontal semi-axis, vertical semi-axis, rim latitude, top latitude, grid).
+    type Shape = (&'static str, f64, f64, f64, f64, (usize, usize));
+    let shapes: [Shape; 4] = [
+        (
+            "sphere R 10 m, equator to 55°",
+            10.0,
+            10.0,
+            0.0,
+            0.96,
+            (400, 200),
+        ),
+        (
+            "sphere R 16 m, 20° to 70°",
+            16.0,
+            16.0,
+            0.35,
+            1.22,
+            (360, 160),
+        ),
+        ("oblate spheroid 9 × 6 m", 9.0, 6.0, 0.0, 1.2, (480, 160)),
+        ("prolate spheroid 5 × 8 m", 5.0, 8.0, 0.0, 1.25, (300, 240)),
+    ];
+    for (name, a, c, lo, hi, (columns, rows)) in shapes {
+        // Parametric latitude t: (a cos t, c sin t).
+        let profile = move |t: f64| (a * t.cos(), c * t.sin());
+        let t_at = move |y: f64| (y / c).clamp(-1.0, 1.0).asin();
+        let mesh = revolution(|u| profile(lo + (hi - lo) * u), columns, rows);
+        assert!(hi < FRAC_PI_2);
+        out.push(KnownDome {
+            name,
+            mesh,
+            profile: Box::new(profile),
+            t_at: Box::new(t_at),
+        });
+    }
+    // The first again, wound the other way (its normals away from the axis, as some scans
+    // come): the development is then seen from the other side, its sides the same.
+    let mut flipped = revolution(
+        |u| (10.0 * (0.96 * u).cos(), 10.0 * (0.96 * u).sin()),
+        400,
+        200,
+    );
+    for t in flipped.indices.chunks_exact_mut(3) {
+        t.swap(1, 2);
+    }
+    flipped.compute_normals();
+    out.push(KnownDome {
+        name: "sphere R 10 m, wound outwards",
+        mesh: flipped,
+        profile: Box::new(|t: f64| (10.0 * t.cos(), 10.0 * t.sin())),
+        t_at: Box::new(|y: f64| (y / 10.0).clamp(-1.0, 1.0).asin()),
+    });
+    out
+}
+
+/// Azimuth of `p` about Y, as [`revolution`] turns (x = ρ cos θ, z = −ρ sin θ), unwrapped
+/// next to `near`.
+fn azimuth(p: glam::DVec3, near: f64) -> f64 {
+    let a = (-p.z).atan2(p.x);
+    near + (a - near + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI
+}
+
+#[test]
+fn every_zone_s_four_sides_are_its_meridians_and_sections_to_a_millimetre() {
+    let mut worst: f64 = 0.0;
+    for dome in known_domes() {
+        let d = developed(&dome.mesh, Method::TrueLength);
+        let mut zones = 0;
+        for i in d.islands.iter().filter(|i| i.zone.is_some()) {
+            let p = &i.mesh.positions;
+            let near = azimuth(p[i.sides.bottom[0] as usize], 0.0);
+            let (mut a0, mut a1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+            for q in p {
+                let a = azimuth(*q, near);
+                (a0, a1, y0, y1) = (a0.min(a), a1.max(a), y0.min(q.y), y1.max(q.y));
+            }
+            // The zone spans [a0, a1] around and [y0, y1] up: its meridians, and its
+            // sections at the bottom and the top, have their lengths in closed form.
+            let meridian = dome.meridian(y0, y1);
+            let (bottom, top) = (
+                dome.radius_at(y0) * (a1 - a0),
+                dome.radius_at(y1) * (a1 - a0),
+            );
+            let l = i.lengths;
+            for (side, measured, truth) in [
+                ("La", l.la, meridian),
+                ("Lr", l.lr, meridian),
+                ("Ld", l.ld, bottom),
+                ("Lt", l.lt, top),
+            ] {
+                let off = (measured - truth).abs();
+                worst = worst.max(off);
+                assert!(
+                    off < 1e-3,
+                    "{}, {}: {side} {measured:.4} m, true {truth:.4} m",
+                    dome.name,
+                    i.name
+                );
+            }
+            // Bottom left to right, seen from inside: it ends where the right side starts.
+            assert_eq!(i.sides.bottom.last(), i.sides.right.first(), "{}", i.name);
+            assert_eq!(i.sides.top.last(), i.sides.left.first(), "{}", i.name);
+            zones += 1;
+        }
+        assert!(zones >= 4, "{}: {zones} zones", dome.name);
+        let dist = d.distortion();
+        println!(
+            "{}: {zones} zones, sides true within {:.3} mm; developed by default: La/Ld {:.2} mm, all four sides {:.2} mm, distortion {:.1} %, angle {:.1}°",
+            dome.name,
+            worst * 1e3,
+            d.worst_boundary_error() * 1e3,
+            d.worst_side_error() * 1e3,
+            dist.max_linear * 100.0,
+            dist.max_angle_deg
+        );
+    }
+}
+
+#[test]
+fn a_hole_in_the_scan_across_a_zone_s_side_leaves_its_corners_where_they_are() {
+    let (columns, rows) = (400, 200);
+    let mut dome = revolution(
+        |u| (10.0 * (0.96 * u).cos(), 10.0 * (0.96 * u).sin()),
+        columns,
+        rows,
+    );
+    // Holes 6 columns wide and 30 rows high half way up, one every 37 columns: narrower
+    // than a fuse (about 14 columns), so each leaves its zones whole, and some lie across the
+    // boundary between two fuses.
+    let in_hole = |i: usize, j: usize| i % 37 < 6 && (80..110).contains(&j);
+    let faces: Vec<u32> = dome
+        .indices
+        .chunks_exact(3)
+        .enumerate()
+        .filter(|(f, _)| !in_hole(f / 2 / rows, f / 2 % rows))
+        .flat_map(|(_, t)| t.to_vec())
+        .collect();
+    dome.indices = faces;
+    let d = developed(&dome, Method::TrueLength);
+    let mut holed = 0;
+    for i in d.islands.iter().filter(|i| i.zone.is_some()) {
+        let p = &i.mesh.positions;
+        let (y0, y1) = p.iter().fold((f64::MAX, f64::MIN), |(lo, hi), q| {
+            (lo.min(q.y), hi.max(q.y))
+        });
+        let y = |v: &u32| p[*v as usize].y;
+        let s = &i.sides;
+        // The bottom and the top are sections; the meridians run from one to the other.
+        assert!(
+            s.bottom.iter().all(|v| (y(v) - y0).abs() < 1e-6),
+            "{}",
+            i.name
+        );
+        assert!(
+            s.top.iter().all(|v| (y(v) - y1).abs() < 1e-6),
+            "{}: {y0}–{y1}, top {:?}, right {:?}, left {:?}",
+            i.name,
+            s.top.iter().map(y).collect::<Vec<_>>(),
+            s.right.iter().map(y).collect::<Vec<_>>(),
+            s.left.iter().map(y).collect::<Vec<_>>()
+        );
+        for side in [&s.left, &s.right] {
+            let ends = [side.first().unwrap(), side.last().unwrap()].map(y);
+            assert!(
+                ends.contains(&y0) && ends.contains(&y1),
+                "{}: {ends:?} of {y0}–{y1}",
+                i.name
+            );
+        }
+        // A side the hole cuts into runs round its rim.
+        holed += (s.left.len().max(s.right.len()) > rows + 1) as usize;
+    }
+    assert!(holed >= 1, "no zone met the hole");
+}
+
+#[test]
+fn zones_that_miss_the_budget_are_divided_until_every_one_meets_it() {
+    use cupola_core::dome::SegmentOptions;
+    use cupola_core::dome::budget::{BudgetError, develop_within, misses};
+    let dome = spheroid(9.0, 6.0, 0.93, 480, 160);
+    let options = SegmentOptions::default();
+    let (none, plain) = (Progress::default(), DevelopOptions::default());
+    let first = develop_within(&dome, &options, &plain, None, &none, |_| {}).unwrap();
+    let worst = first.development.worst_side_error();
+    // Half the error the prediction's zones reach (on their top sides): the loop divides the
+    // cells of the zones that miss it, and measures again, until none does.
+    let budget = 0.5 * worst;
+    let mut heard = 0;
+    let tight =
+        develop_within(&dome, &options, &plain, Some(budget), &none, |_| heard += 1).unwrap();
+    println!(
+        "oblate spheroid 9 × 6 m: {} zones at {:.2} mm; within {:.2} mm: {} zones in {} rounds, worst {:.2} mm",
+        first.segmentation.zones.len(),
+        worst * 1e3,
+        budget * 1e3,
+        tight.segmentation.zones.len(),
+        tight.rounds.len(),
+        tight.development.worst_side_error() * 1e3
+    );
+    assert!(tight.rounds.len() >= 2 && heard == tight.rounds.len());
+    assert!(!tight.rounds[0].misses.is_empty());
+    assert!(tight.segmentation.zones.len() > first.segmentation.zones.len());
+    assert!(tight.development.worst_side_error() <= budget);
+    assert!(misses(&tight.development, budget).is_empty());
+    let print = Print {
+        scale: 100.0,
+        dpi: 50.0,
+    };
+    let report = cupola_core::dome::development::report_markdown(&tight.development, &print);
+    assert!(
+        report.contains(&format!("Budget: **{:.1} mm**", budget * 1e3)),
+        "{report}"
+    );
+    // A budget no number of fuses can meet ends with the zones that miss it, by name.
+    let few = SegmentOptions {
+        max_fuses: 24,
+        ..Default::default()
+    };
+    let err = develop_within(&dome, &few, &plain, Some(1e-6), &none, |_| {}).unwrap_err();
+    let BudgetError::Unmet { misses, .. } = &err else {
+        panic!("{err}")
+    };
+    assert!(!misses.is_empty());
+    let said = err.to_string();
+    let named = misses
+        .iter()
+        .filter(|m| said.contains(&format!("{}: a side off by", m.zone)))
+        .count();
+    assert!(
+        named == misses.len().min(8) && said.contains("the most fuses allowed, 24"),
+        "{said}"
+    );
+}
+
 #[test]
 fn a_spherical_zone_loses_what_equation_3_predicts() {
     // A hemisphere of 10 m with an eye; the zones of its lowest tier stand on the equator,
@@ -322,6 +606,80 @@ fn the_report_agrees_with_the_files_it_describes() {
     assert_eq!(checked, d.islands.len());
     let markdown = std::fs::read_to_string(dir.path().join("development.md")).unwrap();
     assert!(markdown.contains("| S1-A1 |") && markdown.contains("no island overlaps itself"));
+}
+
+#[test]
+fn a_development_is_written_whole_or_not_at_all() {
+    let shell = dome::shell(&DomeSpec::default(), Variant::Quads);
+    let d = developed(&shell, Method::TrueLength);
+    let image = image::open(super::root().join("assets/pisa/fresco.png"))
+        .unwrap()
+        .to_rgb8();
+    let dir = temp_dir("develop-whole");
+    let outputs = Outputs {
+        zone_sheets: true,
+        collage: true,
+    };
+    let write = |d: &Development, print: Print| {
+        write_development(d, &shell, &image, &print, outputs, dir.path(), |_, _, _| {})
+    };
+    let fine = Print {
+        scale: 100.0,
+        dpi: 50.0,
+    };
+    let listing = || {
+        let mut names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let first = write(&d, fine).unwrap();
+    let notes = dir.path().join("notes.txt");
+    std::fs::write(&notes, "the user's own file").unwrap();
+    let before = listing();
+    let report = std::fs::read(dir.path().join("development.md")).unwrap();
+    // At 1:1 and 20 000 dpi the first sheet is far too large: the report, the development
+    // file and the model were made before it, yet none of them replaces the first run's.
+    let failed = write(
+        &d,
+        Print {
+            scale: 1.0,
+            dpi: 20_000.0,
+        },
+    )
+    .unwrap_err();
+    assert!(failed.contains("too large"), "{failed}");
+    assert_eq!(listing(), before, "a failed run changed the folder");
+    assert_eq!(
+        std::fs::read(dir.path().join("development.md")).unwrap(),
+        report
+    );
+    // A development of fewer zones replaces the whole set: the sheets of the zones it no
+    // longer has go, the user's own file stays.
+    let mut fewer = d.clone();
+    let gone: Vec<String> = fewer
+        .islands
+        .split_off(2)
+        .into_iter()
+        .map(|i| i.name)
+        .collect();
+    let second = write(&fewer, fine).unwrap();
+    assert_eq!(second.len(), first.len() - gone.len());
+    for name in &gone {
+        assert!(
+            !dir.path().join(format!("zone_{name}.png")).exists(),
+            "{name}"
+        );
+    }
+    let mut expected: Vec<String> = second
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .chain(["notes.txt".to_string()])
+        .collect();
+    expected.sort();
+    assert_eq!(listing(), expected);
 }
 
 /// The sheet of island `k` of `d` (of the demo dome `shell`, with the bundled fresco) as

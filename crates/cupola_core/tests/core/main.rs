@@ -10,6 +10,7 @@ mod lighting;
 mod modules;
 mod mutations;
 mod no_bevy;
+mod own_uv1;
 mod plain_hall;
 mod reconstruct;
 mod scene_files;

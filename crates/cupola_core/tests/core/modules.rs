@@ -372,6 +372,7 @@ fn grouped_imports_and_code_after_the_tests_are_read() {
 /// offers it re-exports from its `mod.rs`.
 const PUBLIC_MODULES: &[&str] = &[
     "dome",
+    "dome::budget",
     "dome::curvature",
     "dome::development",
     "generate",

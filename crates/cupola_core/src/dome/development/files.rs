@@ -1,6 +1,7 @@
 //! What `cupola develop` writes: the accuracy report (CSV and Markdown, lengths in metres
 //! as in the study's Table 1), the developed model (`.glb`), the development file (RON) and
-//! the printed sheets ([`super::sheets`]). Every file is written atomically.
+//! the printed sheets ([`super::sheets`]), written as one set: all of them or none
+//! ([`write_development`]).
 //!
 //! The developed model has one node per zone: the zone's banded faces in the dome's frame,
 //! TEXCOORD_0 mapping the collage image (so the model shows the printed development painted
@@ -120,20 +121,33 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     );
     let _ = writeln!(
         s,
-        "| Zone | La | Las | La−Las | Ld | Lds | Ld−Lds |\n|---|---:|---:|---:|---:|---:|---:|"
+        "| Zone | La | Las | La−Las | Ld | Lds | Ld−Lds | Worst of 4 sides (mm) |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|"
     );
     for i in &dev.islands {
         let l = i.lengths;
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.3} | {:+.4} | {:.3} | {:.3} | {:+.4} |",
+            "| {} | {:.3} | {:.3} | {:+.4} | {:.3} | {:.3} | {:+.4} | {:.1} |",
             i.name,
             l.la,
             l.las,
             l.la - l.las,
             l.ld,
             l.lds,
-            l.ld - l.lds
+            l.ld - l.lds,
+            l.worst_side() * 1e3
+        );
+    }
+    if let Some(budget) = dev.budget_m {
+        let _ = writeln!(
+            s,
+            "\nBudget: **{:.1} mm** on the dome ({:.2} mm on paper at 1:{}) on every side of \
+             every zone, with no overlap: every zone meets it (its worst side is {:.1} mm off).",
+            budget * 1e3,
+            budget * 1e3 / print.scale,
+            print.scale,
+            dev.worst_side_error() * 1e3
         );
     }
     let _ = writeln!(
@@ -321,6 +335,12 @@ impl Outputs {
 /// Writes the report, the development file, the developed model and the sheets into `dir`,
 /// reporting each file to `wrote` as it is done (for a progress bar). The fresco is the
 /// texture `image` on `mesh`'s UV0.
+///
+/// The files are one set: they are written into a folder of their own inside `dir` and moved
+/// in together once every one of them is whole, so a run that fails part way (a sheet too
+/// large, a full disk) leaves the previous development as it was, or nothing, and says why.
+/// The files of a previous development in `dir` that this one does not write (the sheets of
+/// zones it no longer has) are then removed, so the folder never mixes two developments.
 pub fn write_development(
     dev: &Development,
     mesh: &Mesh,
@@ -330,17 +350,84 @@ pub fn write_development(
     dir: &Path,
     mut wrote: impl FnMut(&Path, usize, usize),
 ) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let total = outputs.count(dev);
-    let mut written: Vec<PathBuf> = Vec::new();
-    let mut done = |path: PathBuf, written: &mut Vec<PathBuf>| {
-        wrote(&path, written.len() + 1, total);
-        written.push(path);
+    let at = |path: &Path, e: std::io::Error| format!("{}: {e}", path.display());
+    std::fs::create_dir_all(dir).map_err(|e| at(dir, e))?;
+    let staging = dir.join(format!(".development.{}.tmp", std::process::id()));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(|e| at(&staging, e))?;
+    }
+    std::fs::create_dir(&staging).map_err(|e| at(&staging, e))?;
+    let names = match write_set(dev, mesh, image, print, outputs, &staging, |name, k, n| {
+        wrote(&dir.join(name), k, n)
+    }) {
+        Ok(names) => names,
+        Err(e) => {
+            std::fs::remove_dir_all(&staging).ok();
+            return Err(e);
+        }
     };
-    let put = |name: &str, bytes: &[u8]| -> Result<PathBuf, String> {
+    let previous = previous_set(dir);
+    let mut written = Vec::with_capacity(names.len());
+    for name in &names {
+        let to = dir.join(name);
+        std::fs::rename(staging.join(name), &to).map_err(|e| at(&to, e))?;
+        written.push(to);
+    }
+    std::fs::remove_dir(&staging).ok();
+    for old in previous.iter().filter(|old| !names.contains(old)) {
+        std::fs::remove_file(dir.join(old)).ok();
+    }
+    Ok(written)
+}
+
+/// The names of the files of the development in `dir`, as its development file lists them
+/// (none where there is none, or it cannot be read).
+fn previous_set(dir: &Path) -> Vec<String> {
+    let Some(file) = std::fs::read_to_string(dir.join("development.ron"))
+        .ok()
+        .and_then(|text| ron::from_str::<DevelopmentFile>(&text).ok())
+    else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = [
+        "development.csv",
+        "development.md",
+        "development.ron",
+        "developed.glb",
+        "collage.png",
+    ]
+    .map(String::from)
+    .into();
+    names.extend(file.islands.iter().map(|i| zone_sheet_name(&i.name)));
+    names
+}
+
+/// The file name of the sheet of the zone (or cap) named `zone`.
+fn zone_sheet_name(zone: &str) -> String {
+    format!("zone_{zone}.png")
+}
+
+/// Writes the set into `dir`, each file as it is done to `wrote` by name; returns the names.
+fn write_set(
+    dev: &Development,
+    mesh: &Mesh,
+    image: &image::RgbImage,
+    print: &Print,
+    outputs: Outputs,
+    dir: &Path,
+    mut wrote: impl FnMut(&str, usize, usize),
+) -> Result<Vec<String>, String> {
+    let total = outputs.count(dev);
+    let mut written: Vec<String> = Vec::new();
+    let mut done = |name: String, written: &mut Vec<String>| {
+        wrote(&name, written.len() + 1, total);
+        written.push(name);
+    };
+    let put = |name: &str, bytes: &[u8]| -> Result<String, String> {
         let path = dir.join(name);
+        // Flushed to disk before the set is moved in, as every file Cupola writes.
         write_atomic(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(path)
+        Ok(name.to_string())
     };
     done(
         put("development.csv", report_csv(dev).as_bytes())?,
@@ -363,10 +450,9 @@ pub fn write_development(
     );
     let corner_uv = corner_uvs(mesh);
     let fresco = Fresco::new(image, &corner_uv);
-    let sheet = |name: String, layout: &Layout| -> Result<PathBuf, String> {
-        let path = dir.join(name);
-        write_sheet(&path, dev, layout, &fresco, print).map_err(|e| e.to_string())?;
-        Ok(path)
+    let sheet = |name: String, layout: &Layout| -> Result<String, String> {
+        write_sheet(&dir.join(&name), dev, layout, &fresco, print).map_err(|e| e.to_string())?;
+        Ok(name)
     };
     if outputs.collage {
         done(sheet("collage.png".into(), &collage)?, &mut written);
@@ -375,7 +461,7 @@ pub fn write_development(
         for k in 0..dev.islands.len() {
             let layout = zone_layout(dev, k, print);
             done(
-                sheet(format!("zone_{}.png", dev.islands[k].name), &layout)?,
+                sheet(zone_sheet_name(&dev.islands[k].name), &layout)?,
                 &mut written,
             );
         }

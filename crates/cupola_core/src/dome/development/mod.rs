@@ -24,7 +24,7 @@ pub(crate) mod sheets;
 pub(crate) mod stitch;
 
 pub use cap::CapProjection;
-pub use files::{DevelopmentFile, Outputs, corner_uvs, write_development};
+pub use files::{DevelopmentFile, Outputs, corner_uvs, report_markdown, write_development};
 pub use sheets::{
     Fresco, Layout, Print, collage_layout, drawing_to_px, px_to_drawing, render_image, write_sheet,
     zone_layout,
@@ -32,14 +32,16 @@ pub use sheets::{
 pub use stitch::Method;
 
 use crate::dome::zones::{Segmentation, plan_angle};
+use crate::geometry::incidence::Incidence;
 use crate::geometry::mesh::{Mesh, MeshError};
 use crate::progress::Progress;
+use bands::Key;
 use bands::{BandMesh, Piece, band_levels, slice};
 use cap::develop_cap;
 use glam::{DVec2, DVec3};
 use quality::{
-    Distortion, Sides, boundary_crossings, boundary_loops, chain_length, distortion, inverted,
-    signed_area,
+    Across, Distortion, Sides, boundary_crossings, boundary_loops, chain_length, distortion,
+    inverted, signed_area,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -262,6 +264,9 @@ pub struct Development {
     pub islands: Vec<Island>,
     /// Seconds each phase took.
     pub timings: Vec<(String, f64)>,
+    /// The error every zone's four sides were held to, metres, where the development was
+    /// made within a budget ([`crate::dome::budget::develop_within`]).
+    pub budget_m: Option<f64>,
 }
 
 impl Development {
@@ -373,6 +378,7 @@ pub fn develop(
             list.push(t as u32);
         }
     }
+    let incidence = Incidence::new(&welded);
     lap("bands", &mut timings);
     let done = AtomicUsize::new(0);
     let count = seg.zones.len();
@@ -401,7 +407,15 @@ pub fn develop(
                     facing,
                     stitching,
                 };
-                finish(zone.name.clone(), Some(z), zone.tier, raw, seg.centre)
+                let across = |a: Key, b: Key| across(&welded, &incidence, seg, z, a, b);
+                finish(
+                    zone.name.clone(),
+                    Some(z),
+                    zone.tier,
+                    raw,
+                    seg.centre,
+                    &across,
+                )
             });
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress.set(0.95 * d as f32 / count.max(1) as f32);
@@ -430,7 +444,8 @@ pub fn develop(
                 plane,
                 stitching,
             };
-            islands.push(finish("CAP".into(), None, tier, raw, seg.centre));
+            let across = |_: Key, _: Key| Across::Section;
+            islands.push(finish("CAP".into(), None, tier, raw, seg.centre, &across));
         }
         lap("cap", &mut timings);
     }
@@ -444,6 +459,7 @@ pub fn develop(
         levels,
         islands,
         timings,
+        budget_m: None,
     })
 }
 
@@ -500,8 +516,47 @@ struct Flat {
     stitching: Stitching,
 }
 
+/// What lies across the boundary edge of zone `zone` between the band mesh's vertices `a`
+/// and `b`: the face on the other side of the input edge it runs along, or nothing.
+fn across(
+    welded: &Mesh,
+    incidence: &Incidence,
+    seg: &Segmentation,
+    zone: usize,
+    a: Key,
+    b: Key,
+) -> Across {
+    let edge = match (a, b) {
+        (Key::Vertex(u), Key::Vertex(v)) => Some((u, v)),
+        (Key::Vertex(u), Key::Cut(p, q, _)) | (Key::Cut(p, q, _), Key::Vertex(u)) => {
+            (u == p || u == q).then_some((p, q))
+        }
+        (Key::Cut(p, q, _), Key::Cut(r, s, _)) => (p == r && q == s).then_some((p, q)),
+    };
+    // An edge across a face runs along a band's level: the summit cap's line.
+    let Some((u, v)) = edge else {
+        return Across::Section;
+    };
+    let tier = seg.zones.get(zone).map(|z| z.tier);
+    let other = incidence.of(u as usize).find(|&t| {
+        let corners = &welded.indices[3 * t as usize..3 * t as usize + 3];
+        corners.contains(&v) && seg.zone_of_face.get(t as usize) != Some(&(zone as u32))
+    });
+    match other.and_then(|t| seg.zone_of_face.get(t as usize)) {
+        Some(&z) if seg.zones.get(z as usize).map(|z| z.tier) == tier => Across::SameTier,
+        _ => Across::Section,
+    }
+}
+
 /// An island from its developed bands: its checks, sides, lengths and distortion.
-fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DVec2) -> Island {
+fn finish(
+    name: String,
+    zone: Option<usize>,
+    tier: usize,
+    flat: Flat,
+    centre: DVec2,
+    across: &dyn Fn(Key, Key) -> Across,
+) -> Island {
     let Flat {
         mesh,
         plane,
@@ -540,7 +595,9 @@ fn finish(name: String, zone: Option<usize>, tier: usize, flat: Flat, centre: DV
         .map(|(a, p)| DVec2::new(-a, p.y))
         .collect();
     let sides = if zone.is_some() {
-        Sides::of(&frame, &outer)
+        Sides::of_zone(&frame, &outer, |a, b| {
+            across(mesh.keys[a as usize], mesh.keys[b as usize])
+        })
     } else {
         // The cap has no meridian sides: its outer circle stands for Ld, its eye for La.
         let closed = |l: &Vec<u32>| l.iter().chain(l.first()).copied().collect::<Vec<u32>>();

@@ -83,12 +83,11 @@ fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
-/// The four sides of an island's outer boundary, as vertex chains in the boundary's
-/// counter-clockwise order: bottom (left to right), right (upwards), top (right to left), left
-/// (downwards). The corners are the boundary vertices nearest the corners of the boundary's
-/// bounds in a frame that says where each vertex lies on the zone — for a zone of a dome its
-/// place around (growing to the right as seen from inside) and its height — so they do not
-/// move with how the development bends.
+/// The four sides of an island's outer boundary, as vertex chains counter-clockwise in a
+/// frame that says where each vertex lies on the zone — for a zone of a dome its place around
+/// (growing to the right as seen from inside) and its height: bottom (left to right), right
+/// (upwards), top (right to left), left (downwards). The frame, not the development, orders
+/// them, so they do not move with how the development bends or which side it is seen from.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Sides {
     pub bottom: Vec<u32>,
@@ -97,13 +96,40 @@ pub struct Sides {
     pub left: Vec<u32>,
 }
 
+/// What lies across an edge of a zone's boundary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Across {
+    /// A zone of the same tier: the edge is on a meridian side (left or right).
+    SameTier,
+    /// A zone of another tier, an open edge of the mesh (its rim, its eye, a hole) or the
+    /// summit cap's line: the edge is on a section side (bottom or top).
+    Section,
+}
+
 impl Sides {
-    /// The sides of `outer`, a counter-clockwise loop, with `frame` the place of each vertex.
-    pub fn of(frame: &[DVec2], outer: &[u32]) -> Sides {
+    /// The sides of `outer`, a boundary loop of a zone, with `frame` the place of each vertex
+    /// and `across` what lies across each of its edges.
+    ///
+    /// The corners are where the zone's sector and tier boundaries meet: a left or right side
+    /// is a run of edges shared with zones of the same tier (rising for the right, falling
+    /// for the left), the bottom and top run between them, whatever the triangulation. A
+    /// hole in the scan that cuts into a side leaves it one side. Where the zone has no two
+    /// such runs (a tier of one zone, a boundary the holes break up), the corners are the
+    /// boundary vertices nearest the corners of the loop's bounds in the frame
+    /// ([`Sides::by_bounds`]).
+    pub fn of_zone(frame: &[DVec2], outer: &[u32], across: impl Fn(u32, u32) -> Across) -> Sides {
+        let ring = counter_clockwise(frame, outer);
+        by_neighbours(frame, &ring, across).unwrap_or_else(|| Sides::by_bounds(frame, &ring))
+    }
+
+    /// The sides of `outer` with its corners at the boundary vertices nearest the corners of
+    /// its bounds in `frame`.
+    pub fn by_bounds(frame: &[DVec2], outer: &[u32]) -> Sides {
         if outer.len() < 4 {
             return Sides::default();
         }
-        let pts: Vec<DVec2> = outer.iter().map(|&v| frame[v as usize]).collect();
+        let ring = counter_clockwise(frame, outer);
+        let pts: Vec<DVec2> = ring.iter().map(|&v| frame[v as usize]).collect();
         let min = pts.iter().fold(DVec2::splat(f64::MAX), |m, p| m.min(*p));
         let max = pts.iter().fold(DVec2::splat(f64::MIN), |m, p| m.max(*p));
         let size = (max - min).max(DVec2::splat(1e-12));
@@ -122,11 +148,16 @@ impl Sides {
             DVec2::new(0.0, 1.0),
         ]
         .map(corner);
+        Sides::between(&ring, [bl, br, tr, tl])
+    }
+
+    /// The sides of `ring` between its corners `[bl, br, tr, tl]` (positions in it).
+    fn between(ring: &[u32], [bl, br, tr, tl]: [usize; 4]) -> Sides {
         let chain = |from: usize, to: usize| {
-            let n = outer.len();
+            let n = ring.len();
             let steps = (to + n - from) % n;
             (0..=steps)
-                .map(|k| outer[(from + k) % n])
+                .map(|k| ring[(from + k) % n])
                 .collect::<Vec<u32>>()
         };
         Sides {
@@ -136,6 +167,77 @@ impl Sides {
             left: chain(tl, bl),
         }
     }
+}
+
+/// `outer` as it runs counter-clockwise in `frame`.
+fn counter_clockwise(frame: &[DVec2], outer: &[u32]) -> Vec<u32> {
+    let pts: Vec<DVec2> = outer.iter().map(|&v| frame[v as usize]).collect();
+    let mut ring = outer.to_vec();
+    if signed_area(&pts) < 0.0 {
+        ring.reverse();
+    }
+    ring
+}
+
+/// The sides of `ring` (counter-clockwise in `frame`) from the runs of its edges that other
+/// zones of the same tier share: the rising ones make the right side, the falling ones the
+/// left. `None` unless they form one block of each.
+fn by_neighbours(
+    frame: &[DVec2],
+    ring: &[u32],
+    across: impl Fn(u32, u32) -> Across,
+) -> Option<Sides> {
+    let n = ring.len();
+    if n < 4 {
+        return None;
+    }
+    let meridian: Vec<bool> = (0..n)
+        .map(|i| across(ring[i], ring[(i + 1) % n]) == Across::SameTier)
+        .collect();
+    // Start where a run starts, so no run wraps past the end.
+    let first = (0..n).find(|&i| meridian[i] != meridian[(i + n - 1) % n])?;
+    let at = |k: usize| (first + k) % n;
+    let height = |k: usize| frame[ring[at(k)] as usize].y;
+    let (lo, hi) = (0..n).fold((f64::MAX, f64::MIN), |(lo, hi), k| {
+        (lo.min(height(k)), hi.max(height(k)))
+    });
+    // Runs of meridian edges as (first vertex, last vertex), offsets from `first`; a run
+    // that hardly rises or falls (a neighbour's corner touching the bottom or top) is not a
+    // side.
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    let mut k = 0;
+    while k < n {
+        if !meridian[at(k)] {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k < n && meridian[at(k)] {
+            k += 1;
+        }
+        if (height(k) - height(start)).abs() > 0.05 * (hi - lo) {
+            runs.push((start, k));
+        }
+    }
+    let up: Vec<bool> = runs.iter().map(|&(s, e)| height(e) > height(s)).collect();
+    let m = runs.len();
+    let changes = (0..m).filter(|&i| up[i] != up[(i + 1) % m]).count();
+    if changes != 2 {
+        return None;
+    }
+    let opens = |rising: bool| (0..m).find(|&i| up[i] == rising && up[(i + m - 1) % m] != rising);
+    let closes = |rising: bool| (0..m).find(|&i| up[i] == rising && up[(i + 1) % m] != rising);
+    let (r0, r1) = (opens(true)?, closes(true)?);
+    let (l0, l1) = (opens(false)?, closes(false)?);
+    Some(Sides::between(
+        ring,
+        [
+            at(runs[l1].1),
+            at(runs[r0].0),
+            at(runs[r1].1),
+            at(runs[l0].0),
+        ],
+    ))
 }
 
 /// Length of a vertex chain over some positions.
@@ -239,17 +341,55 @@ mod tests {
         assert_eq!(loops[0].len(), 8);
         let outer: Vec<DVec2> = loops[0].iter().map(|&v| pts[v as usize]).collect();
         assert!((signed_area(&outer) - 4.0).abs() < 1e-12);
-        let sides = Sides::of(&pts, &loops[0]);
+        let sides = Sides::by_bounds(&pts, &loops[0]);
         assert_eq!(sides.bottom, vec![0, 1, 2]);
         assert_eq!(sides.right, vec![2, 5, 8]);
         assert_eq!(sides.top, vec![8, 7, 6]);
         assert_eq!(sides.left, vec![6, 3, 0]);
+        // The loop's own direction does not matter: the frame orders the sides.
+        let mut reversed = loops[0].clone();
+        reversed.reverse();
+        assert_eq!(Sides::by_bounds(&pts, &reversed), sides);
         let flat: Vec<DVec3> = pts.iter().map(|p| p.extend(0.0)).collect();
         assert_eq!(inverted(&flat, &pts, &tris, |_| DVec3::Z), (0, 0));
         assert_eq!(boundary_crossings(&pts, &loops), 0);
         let d = distortion(&flat, &pts, &tris);
         assert!(d.max_linear < 1e-12 && (d.area_ratio - 1.0).abs() < 1e-12);
         assert!(d.max_angle_deg < 1e-9 && d.edges == 16);
+    }
+
+    #[test]
+    fn the_corners_are_where_the_meridian_sides_meet_the_sections_on_any_outline() {
+        // The grid sheared to the right as it rises (a fuse of an oval dome, whose meridian
+        // sides lean): the bounds' corners would put the bottom right corner on the right
+        // side's middle vertex. The zones beside it put it where it is.
+        let (pts, tris) = grid();
+        let sheared: Vec<DVec2> = pts
+            .iter()
+            .map(|p| DVec2::new(p.x + 1.5 * p.y, p.y))
+            .collect();
+        let loops = boundary_loops(&tris);
+        let column = |v: u32| v % 3;
+        let across = |a: u32, b: u32| {
+            if column(a) == column(b) && column(a) != 1 {
+                Across::SameTier
+            } else {
+                Across::Section
+            }
+        };
+        assert_ne!(Sides::by_bounds(&sheared, &loops[0]).right, vec![2, 5, 8]);
+        let mut reversed = loops[0].clone();
+        reversed.reverse();
+        for outer in [&loops[0], &reversed] {
+            let sides = Sides::of_zone(&sheared, outer, across);
+            assert_eq!(sides.bottom, vec![0, 1, 2]);
+            assert_eq!(sides.right, vec![2, 5, 8]);
+            assert_eq!(sides.top, vec![8, 7, 6]);
+            assert_eq!(sides.left, vec![6, 3, 0]);
+        }
+        // With no zone beside it, the bounds decide.
+        let alone = Sides::of_zone(&pts, &loops[0], |_, _| Across::Section);
+        assert_eq!(alone, Sides::by_bounds(&pts, &loops[0]));
     }
 
     #[test]

@@ -481,6 +481,7 @@ fn surface_patches(built: &[Built], vertices: &mut Vertices<'_>) -> Vec<NodePatc
                 triangles,
                 rule,
                 chart,
+                period: None,
             },
         });
     }
@@ -943,10 +944,12 @@ fn loft(vertices: &[DVec3], a: &[u32], b: &[u32], shape: &Shape) -> Patch {
         }
     }
     triangles.retain(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);
+    // The chart goes once round the opening: its `x` wraps at the ring's length.
     Patch {
         triangles,
         rule: Midpoint::Linear,
         chart,
+        period: Some(ta),
     }
 }
 
@@ -958,14 +961,27 @@ fn patch_mesh(
     built: &[Built],
     options: &ReconstructOptions,
 ) -> Mesh {
-    let mut local_of: HashMap<u32, u32> = HashMap::new();
+    // A vertex, and whether it is the copy at the chart's far end (a wrapping chart's seam).
+    let mut local_of: HashMap<(u32, bool), u32> = HashMap::new();
     let mut mesh = Mesh::default();
     let tile = options.texture_tile_m.max(1e-6);
+    let chart_of = |v: u32| patch.chart.get(&v).copied().unwrap_or_default();
     for t in &patch.triangles {
+        // A triangle across the seam of a wrapping chart takes its vertices near the start
+        // at the far end instead, so that it does not span the chart backwards.
+        let across = patch.period.filter(|&period| {
+            let x = t.map(|v| chart_of(v).x);
+            x.iter().copied().fold(f64::MIN, f64::max) - x.iter().copied().fold(f64::MAX, f64::min)
+                > period / 2.0
+        });
         for &v in t {
-            local_of.entry(v).or_insert_with(|| {
+            let far = across.is_some_and(|period| chart_of(v).x < period / 2.0);
+            local_of.entry((v, far)).or_insert_with(|| {
                 let p = vertices[v as usize];
-                let c = patch.chart.get(&v).copied().unwrap_or_default();
+                let mut c = chart_of(v);
+                if far {
+                    c.x += across.unwrap_or_default();
+                }
                 mesh.positions.push(p.as_vec3());
                 mesh.uv0
                     .push(Vec2::new((c.x / tile) as f32, (-c.y / tile) as f32));
@@ -977,7 +993,10 @@ fn patch_mesh(
                 (mesh.positions.len() - 1) as u32
             });
         }
-        mesh.indices.extend(t.iter().map(|v| local_of[v]));
+        mesh.indices.extend(t.iter().map(|&v| {
+            let far = across.is_some_and(|period| chart_of(v).x < period / 2.0);
+            local_of[&(v, far)]
+        }));
     }
     if let Kind::Reveal { .. } = kind {
         mesh = crease_normals(&mesh, 35f32.to_radians().cos());

@@ -45,6 +45,9 @@ pub struct Patch {
     pub triangles: Vec<[u32; 3]>,
     pub rule: Midpoint,
     pub chart: HashMap<u32, DVec2>,
+    /// The chart's `x` wraps round with this period (a reveal unrolled round its opening):
+    /// a midpoint across the seam is placed by the shorter way, in `[0, period)`.
+    pub period: Option<f64>,
 }
 
 /// Subdivides every patch `levels` times, adding vertices to `vertices`.
@@ -62,8 +65,14 @@ pub fn subdivide(vertices: &mut Vec<DVec3>, patches: &mut [Patch], levels: u32) 
                         (vertices.len() - 1) as u32
                     });
                     if !patch.chart.contains_key(&m) {
-                        let (cx, cy) = (patch.chart[&x], patch.chart[&y]);
-                        patch.chart.insert(m, (cx + cy) * 0.5);
+                        let (cx, mut cy) = (patch.chart[&x], patch.chart[&y]);
+                        let mut at = (cx + cy) * 0.5;
+                        if let Some(t) = patch.period.filter(|t| *t > 0.0) {
+                            cy.x += ((cx.x - cy.x) / t).round() * t;
+                            at = (cx + cy) * 0.5;
+                            at.x = at.x.rem_euclid(t);
+                        }
+                        patch.chart.insert(m, at);
                     }
                     m
                 };
@@ -94,11 +103,13 @@ mod tests {
                 triangles: vec![[0, 1, 2]],
                 rule: Midpoint::Linear,
                 chart: chart.clone(),
+                period: None,
             },
             Patch {
                 triangles: vec![[1, 3, 2]],
                 rule: Midpoint::Linear,
                 chart,
+                period: None,
             },
         ];
         subdivide(&mut v, &mut patches, 2);
