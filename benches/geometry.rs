@@ -757,6 +757,7 @@ fn unwrap_cases(root: &std::path::Path, shipped_dome: bool) -> Vec<(String, Vec<
         primitive: 0,
         mesh: shell_with(&DomeSpec::default(), Variant::Quads, 96, 24),
         world: glam::Mat4::IDENTITY,
+        material: None,
     };
     let mut cases = vec![
         ("oval dome 96 × 24 cells".to_owned(), bare(vec![oval]), 8.0),

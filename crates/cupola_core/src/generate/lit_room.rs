@@ -133,6 +133,89 @@ impl LitRoom {
         }
     }
 
+    /// The room closed (a ceiling and a front wall added, nothing brings UV1) and lit by a
+    /// square panel under the ceiling's middle, [`Self::panel`] wide, facing down and glowing
+    /// with `luminance` cd/m² (`emissiveFactor` × `KHR_materials_emissive_strength`): a
+    /// Cornell box whose only light is a surface's own.
+    pub fn glowing(&self, luminance: f32) -> Document {
+        let mut doc = self.room();
+        let (s, h) = (self.side_m, self.side_m / 2.0);
+        let square = |corners: [Vec3; 4], normal: Vec3| {
+            let mut m = face(corners, normal, (Vec2::ZERO, Vec2::ONE));
+            m.uv1.clear();
+            m
+        };
+        let ceiling = square(
+            [
+                Vec3::new(-h, s, -h),
+                Vec3::new(h, s, -h),
+                Vec3::new(h, s, h),
+                Vec3::new(-h, s, h),
+            ],
+            -Vec3::Y,
+        );
+        let front = square(
+            [
+                Vec3::new(-h, s, h),
+                Vec3::new(h, s, h),
+                Vec3::new(h, 0.0, h),
+                Vec3::new(-h, 0.0, h),
+            ],
+            -Vec3::Z,
+        );
+        let (p, y) = (self.panel() / 2.0, self.panel_height());
+        let panel = square(
+            [
+                Vec3::new(-p, y, -p),
+                Vec3::new(p, y, -p),
+                Vec3::new(p, y, p),
+                Vec3::new(-p, y, p),
+            ],
+            -Vec3::Y,
+        );
+        for n in &mut doc.nodes {
+            n.mesh.uv1.clear();
+        }
+        doc.nodes.push(node("ceiling", ceiling, 0));
+        doc.nodes.push(node("front_wall", front, 0));
+        doc.nodes.push(node("panel", panel, doc.materials.len()));
+        doc.materials.push(Material {
+            emissive: [luminance; 3],
+            ..Material::matte("panel", [0.8, 0.8, 0.8, 1.0], None, false)
+        });
+        doc.root_name = "glowing_room".into();
+        doc
+    }
+
+    /// The glowing panel's side.
+    pub fn panel(&self) -> f32 {
+        0.3 * self.side_m
+    }
+
+    /// The glowing panel's height over the floor: just under the ceiling.
+    pub fn panel_height(&self) -> f32 {
+        0.99 * self.side_m
+    }
+
+    /// The illuminance (lux) the panel of [`Self::glowing`] gives floor point `p` directly,
+    /// nothing in the way: `π L F`, with F the form factor from a point to a parallel
+    /// rectangle, summed over the rectangles from the point's foot to each corner (Howell's
+    /// catalogue of configuration factors, B-3).
+    pub fn panel_on_floor(&self, luminance: f64, p: Vec3) -> f64 {
+        let h = (self.panel_height() - p.y) as f64;
+        // From a point under one corner of an a × b rectangle, both signed.
+        let f = |a: f64, b: f64| {
+            let (x, y) = (a / h, b / h);
+            let (sx, sy) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+            (x / sx * (y / sx).atan() + y / sy * (x / sy).atan()) / std::f64::consts::TAU
+        };
+        let q = self.panel() as f64 / 2.0;
+        let (x0, x1) = (-q - p.x as f64, q - p.x as f64);
+        let (z0, z1) = (-q - p.z as f64, q - p.z as f64);
+        let form = f(x1, z1) - f(x0, z1) - f(x1, z0) + f(x0, z0);
+        std::f64::consts::PI * luminance * form
+    }
+
     /// The pedestal beside the box: a cube whose six faces all take the whole square.
     pub fn pedestal(&self) -> Document {
         let b = 0.1 * self.side_m;

@@ -161,6 +161,7 @@ fn hall_document(parts: Vec<surface::Part>, textured: bool) -> Document {
         base_color_texture: tex.map(|t| t.0),
         normal_texture: tex.map(|t| t.1),
         double_sided: false,
+        emissive: [0.0; 3],
     };
     let (stone, paving) = if textured {
         (Some((0, 1)), Some((2, 3)))

@@ -31,6 +31,9 @@ pub struct Material {
     pub base_color_texture: Option<usize>,
     pub normal_texture: Option<usize>,
     pub double_sided: bool,
+    /// Light the surface gives off, cd/m² (linear RGB): written as `emissiveFactor` and,
+    /// above 1, `KHR_materials_emissive_strength`, as Bevy and Blender read them.
+    pub emissive: [f32; 3],
 }
 
 impl Material {
@@ -50,6 +53,7 @@ impl Material {
             base_color_texture,
             normal_texture: None,
             double_sided,
+            emissive: [0.0; 3],
         }
     }
 }
@@ -110,6 +114,13 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
         "buffers": [{ "byteLength": buffer.bin.len() }],
         "materials": materials,
     });
+    if doc
+        .materials
+        .iter()
+        .any(|m| m.emissive.iter().any(|&c| c > 1.0))
+    {
+        root["extensionsUsed"] = json!(["KHR_materials_emissive_strength"]);
+    }
     if !images.is_empty() {
         root["images"] = json!(images);
         root["textures"] = json!(textures);
@@ -220,6 +231,14 @@ fn material(m: &Material) -> Value {
         json!({ "name": m.name, "pbrMetallicRoughness": pbr, "doubleSided": m.double_sided });
     if let Some(t) = m.normal_texture {
         mat["normalTexture"] = json!({ "index": t, "texCoord": 0 });
+    }
+    let strength = m.emissive.iter().fold(0.0f32, |a, &c| a.max(c));
+    if strength > 0.0 {
+        mat["emissiveFactor"] = json!(m.emissive.map(|c| c / strength.max(1.0)));
+        if strength > 1.0 {
+            mat["extensions"] =
+                json!({ "KHR_materials_emissive_strength": { "emissiveStrength": strength } });
+        }
     }
     mat
 }
@@ -355,6 +374,9 @@ pub struct Primitive {
     pub mesh: Mesh,
     /// The node's transform to the file's scene frame.
     pub world: Mat4,
+    /// Its material: an index into the file's materials ([`surface_materials`]); `None` for
+    /// glTF's default material.
+    pub material: Option<usize>,
 }
 
 /// Every triangle primitive of the file's default scene, node by node in the order of the
@@ -491,6 +513,7 @@ fn primitives_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<Primitive>, Strin
                 primitive: prim.index(),
                 mesh: part,
                 world,
+                material: prim.material().index(),
             });
         }
     }
@@ -517,22 +540,34 @@ fn texture_of(
             p.material()
                 .pbr_metallic_roughness()
                 .base_color_texture()
-                .map(|t| t.texture().source().source())
+                .map(|t| t.texture().source())
         })
     });
-    let bytes = match texture {
-        None => return Ok(None),
-        Some(gltf::image::Source::Uri { uri, .. }) if uri.starts_with("data:") => {
+    match texture {
+        None => Ok(None),
+        Some(image) => decode_image(gltf, path, &image, &format!("node `{node}`")).map(Some),
+    }
+}
+
+/// Image `image` of an open file, decoded: from a file beside the model (`path`) or from its
+/// binary chunk; `whose` names its user in errors.
+fn decode_image(
+    gltf: &gltf::Gltf,
+    path: &Path,
+    image: &gltf::Image,
+    whose: &str,
+) -> Result<image::RgbImage, String> {
+    let bytes = match image.source() {
+        gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
             return Err(format!(
-                "the texture of node `{node}` is embedded as a data URI, which Cupola does not \
-                 read"
+                "the texture of {whose} is embedded as a data URI, which Cupola does not read"
             ));
         }
-        Some(gltf::image::Source::Uri { uri, .. }) => {
+        gltf::image::Source::Uri { uri, .. } => {
             let file = path.parent().unwrap_or(Path::new(".")).join(uri);
             std::fs::read(&file).map_err(|e| format!("texture {}: {e}", file.display()))?
         }
-        Some(gltf::image::Source::View { view, .. }) => {
+        gltf::image::Source::View { view, .. } => {
             let blob = gltf.blob.as_deref().unwrap_or(&[]);
             let (start, len) = (view.offset(), view.length());
             blob.get(start..start.saturating_add(len))
@@ -546,55 +581,56 @@ fn texture_of(
         }
     };
     image::load_from_memory(&bytes)
-        .map(|i| Some(i.to_rgb8()))
-        .map_err(|e| format!("the texture of node `{node}` is not an image Cupola can read: {e}"))
+        .map(|i| i.to_rgb8())
+        .map_err(|e| format!("the texture of {whose} is not an image Cupola can read: {e}"))
 }
 
-/// A node's surface as the baker bounces light off it: its material's base colour factor
-/// (linear RGB) and its base-colour texture (sRGB, decoded once for every node that shares
-/// it), if it has one.
+/// A material as the baker bounces light off it: its base colour factor (linear RGB), its
+/// base-colour texture (sRGB, decoded once for every material that shares it), if it has
+/// one, and the light it gives off.
 #[derive(Clone, Debug)]
 pub struct SurfaceMaterial {
     pub base_colour: [f32; 3],
     pub texture: Option<std::sync::Arc<image::RgbImage>>,
+    /// Emitted luminance, cd/m² (linear RGB): `emissiveFactor` × `emissiveStrength`
+    /// (`KHR_materials_emissive_strength`), as Bevy shows it. An emissive texture is not
+    /// read: the factor stands for the whole surface.
+    pub emission: [f32; 3],
 }
 
-/// The material of each node's surface, by node name (its first primitive's).
-pub fn surface_materials(
-    path: &Path,
-) -> Result<std::collections::BTreeMap<String, SurfaceMaterial>, String> {
+/// The file's materials, in its order ([`Primitive::material`] indexes them).
+pub fn surface_materials(path: &Path) -> Result<Vec<SurfaceMaterial>, String> {
     let gltf = open(path)?;
-    let mut out = std::collections::BTreeMap::new();
-    let mut decoded: std::collections::BTreeMap<usize, Option<std::sync::Arc<image::RgbImage>>> =
+    let mut decoded: std::collections::BTreeMap<usize, std::sync::Arc<image::RgbImage>> =
         std::collections::BTreeMap::new();
-    for node in gltf.nodes() {
-        let (Some(name), Some(mesh)) = (node.name(), node.mesh()) else {
-            continue;
-        };
-        let Some(prim) = mesh.primitives().next() else {
-            continue;
-        };
-        let pbr = prim.material().pbr_metallic_roughness();
+    let mut out = Vec::new();
+    for material in gltf.materials() {
+        let pbr = material.pbr_metallic_roughness();
         let f = pbr.base_color_factor();
         let texture = match pbr.base_color_texture() {
             None => None,
             Some(t) => {
-                let key = t.texture().source().index();
-                match decoded.entry(key) {
+                let image = t.texture().source();
+                let whose = format!("material `{}`", material.name().unwrap_or("(unnamed)"));
+                Some(match decoded.entry(image.index()) {
                     std::collections::btree_map::Entry::Occupied(e) => e.get().clone(),
                     std::collections::btree_map::Entry::Vacant(e) => e
-                        .insert(texture_of(&gltf, path, name)?.map(std::sync::Arc::new))
+                        .insert(std::sync::Arc::new(decode_image(
+                            &gltf, path, &image, &whose,
+                        )?))
                         .clone(),
-                }
+                })
             }
         };
-        out.insert(
-            name.to_owned(),
-            SurfaceMaterial {
-                base_colour: [f[0], f[1], f[2]].map(|c| c.clamp(0.0, 1.0)),
-                texture,
-            },
-        );
+        let strength = material.emissive_strength().unwrap_or(1.0);
+        out.push(SurfaceMaterial {
+            base_colour: [f[0], f[1], f[2]].map(|c| c.clamp(0.0, 1.0)),
+            texture,
+            emission: material
+                .emissive_factor()
+                .map(|c| (c * strength).max(0.0))
+                .map(|c| if c.is_finite() { c } else { 0.0 }),
+        });
     }
     Ok(out)
 }

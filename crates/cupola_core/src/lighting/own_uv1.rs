@@ -435,6 +435,7 @@ mod tests {
             primitive,
             mesh,
             world: Mat4::IDENTITY,
+            material: None,
         };
         // The walls: three primitives (a material each) side by side on one square; the
         // boxes: two primitives laid on each other; everything over the whole square.

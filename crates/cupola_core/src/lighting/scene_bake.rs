@@ -5,8 +5,9 @@
 //! ([`bake_scene_as`], [`lit_proposals`]: its own lightmaps beside today's, which the
 //! walkthrough shows while that proposal is shown as built). Every node of a model —
 //! proposals included — has texels in the model's atlas, so a proposal shown later is lit
-//! too. Each mesh bounces light with its own colour and texture
-//! ([`crate::io::gltf::surface_materials`]). The atlas's resolution follows the scene's
+//! too. Each primitive bounces light with its own material's colour and texture, and one
+//! that glows (`emissiveFactor` × `KHR_materials_emissive_strength`, in cd/m² as Bevy shows
+//! it) lights its surroundings ([`crate::io::gltf::surface_materials`]). The atlas's resolution follows the scene's
 //! texels per metre on the walls
 //! ([`super::texels::atlas_metres`]); a model whose meshes' own charts lie on each other
 //! gets a lightmap per mesh, and a model without lightmap coordinates (or whose meshes'
@@ -25,7 +26,7 @@ use super::texels::{TexelMap, rasterize};
 use super::unwrap::{LightmapUv, cached_unwrap, with_corner_uv1};
 use crate::geometry::bvh::Bvh;
 use crate::geometry::mesh::Mesh;
-use crate::io::gltf::{Primitive, node_meshes, primitives_from_bytes};
+use crate::io::gltf::{Primitive, primitives_from_bytes};
 use crate::progress::Progress;
 use crate::restoration::hotspots::{Alternative, Hotspot, Presentation};
 use crate::scene::{ModelDef, SceneDef};
@@ -169,8 +170,9 @@ pub fn bake_scene_as(
         })?;
         let mut meshes = Vec::new();
         // The meshes move to the bake's world; the layout keeps its lightmaps.
-        for named in std::mem::take(&mut model.meshes) {
-            let surface = match materials.get(&named.name) {
+        let of = std::mem::take(&mut model.materials);
+        for (named, material) in std::mem::take(&mut model.meshes).into_iter().zip(of) {
+            let surface = match material.and_then(|k| materials.get(k)) {
                 None => Surface::of(Vec3::splat(0.5)),
                 Some(m) => Surface {
                     texture: m.texture.as_ref().and_then(|t| {
@@ -185,6 +187,7 @@ pub fn bake_scene_as(
                         };
                         AlbedoTexture::new(image, &named.mesh)
                     }),
+                    emission: Vec3::from(m.emission),
                     ..Surface::of(Vec3::from(m.base_colour))
                 },
             };
@@ -245,8 +248,11 @@ pub fn bake_scene_as(
 
 /// A model's meshes ready to bake, and the lightmaps to bake them on.
 pub struct LightmappedModel {
-    /// Every node's mesh placed in the scene, with UV1 (the model's own, or the unwrap's).
+    /// Every primitive placed in the scene, named after its node, with UV1 (the model's own,
+    /// or the unwrap's).
     pub meshes: Vec<crate::io::gltf::NamedMesh>,
+    /// The material of each of [`Self::meshes`] ([`crate::io::gltf::surface_materials`]).
+    pub materials: Vec<Option<usize>>,
     /// How the model is lightmapped ([`super::own_uv1`]).
     pub layout: LightmapLayout,
     /// The lightmaps to bake: one atlas, or one per mesh ([`LightmapLayout::PerMesh`]).
@@ -304,14 +310,18 @@ pub fn lightmapped_model(
         &folder,
     )
     .map_err(at)?;
-    let place = |meshes: Vec<crate::io::gltf::NamedMesh>| {
-        meshes
-            .into_iter()
-            .map(|n| crate::io::gltf::NamedMesh {
-                mesh: n.mesh.transformed(&placed),
-                name: n.name,
+    // Each primitive on its own, with its material, placed in the scene.
+    let place = |part: &dyn Fn(usize, &Primitive) -> Mesh| {
+        let materials = prims.iter().map(|p| p.material).collect::<Vec<_>>();
+        let meshes = prims
+            .iter()
+            .enumerate()
+            .map(|(i, p)| crate::io::gltf::NamedMesh {
+                mesh: part(i, p).transformed(&(placed * p.world)),
+                name: p.node.clone(),
             })
-            .collect::<Vec<_>>()
+            .collect::<Vec<_>>();
+        (meshes, materials)
     };
     let lightmaps = match &layout {
         LightmapLayout::Atlas { size } => vec![LightmapTarget {
@@ -336,9 +346,10 @@ pub fn lightmapped_model(
         LightmapLayout::Unwrap { .. } => Vec::new(),
     };
     if layout.keeps_own_uv1() {
-        let meshes = place(node_meshes(&prims, |_, p| shaded(p.mesh.clone())));
+        let (meshes, materials) = place(&|_, p| shaded(p.mesh.clone()));
         return Ok(LightmappedModel {
             meshes,
+            materials,
             layout,
             lightmaps,
             unwrapped: None,
@@ -355,11 +366,12 @@ pub fn lightmapped_model(
         progress,
     )
     .map_err(at)?;
-    let meshes = place(node_meshes(&prims, |i, p| {
+    let (meshes, materials) = place(&|i, p| {
         shaded(with_corner_uv1(&p.mesh, &uv.corners[i]).expect("one coordinate per corner"))
-    }));
+    });
     Ok(LightmappedModel {
         meshes,
+        materials,
         lightmaps: vec![LightmapTarget {
             mesh: None,
             size: (uv.width, uv.height),

@@ -8,7 +8,7 @@ use cupola_core::generate::Rng;
 use serde_json::Value;
 
 /// The JSON and binary chunks of a `.glb`.
-fn chunks(glb: &[u8]) -> (Value, Vec<u8>) {
+pub fn chunks(glb: &[u8]) -> (Value, Vec<u8>) {
     let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
     let json: Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
     let bin_start = 20 + json_len + 8;
@@ -16,7 +16,7 @@ fn chunks(glb: &[u8]) -> (Value, Vec<u8>) {
 }
 
 /// A `.glb` from a JSON chunk and a binary chunk (padded as the format wants).
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
+pub fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut j = serde_json::to_vec(json).unwrap();
     while !j.len().is_multiple_of(4) {
         j.push(b' ');

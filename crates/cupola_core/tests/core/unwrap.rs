@@ -19,6 +19,7 @@ fn primitive(node: &str, mut mesh: Mesh) -> Primitive {
         primitive: 0,
         mesh,
         world: Mat4::IDENTITY,
+        material: None,
     }
 }
 

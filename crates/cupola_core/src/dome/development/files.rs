@@ -8,7 +8,10 @@
 //! back on the dome) and TEXCOORD_1 the zone's own development fitted into [0, 1]² with its
 //! aspect kept (`uv.fit`): times `metres_per_uv` from the development file it gives back the
 //! development in metres. The development file names, for every zone, the vertices of its
-//! four sides in the model's vertex order, so anyone can measure La, Las, Ld and Lds again.
+//! four sides in the model's vertex order, so anyone can measure La, Las, Ld and Lds again
+//! (the report measures them smoothed at the drawing's resolution,
+//! [`super::quality::side_lengths`]: on a smooth mesh the raw chains agree to a tenth of a
+//! millimetre).
 
 use super::sheets::{Fresco, Layout, Print, collage_layout, sheet_size, write_sheet, zone_layout};
 use super::{Development, Island};
@@ -299,6 +302,7 @@ pub fn developed_model(
             base_color_texture: Some(0),
             normal_texture: None,
             double_sided: true,
+            emissive: [0.0; 3],
         }],
         images: vec![Image::Uri(collage_png.into())],
     })

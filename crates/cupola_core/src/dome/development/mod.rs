@@ -40,8 +40,8 @@ use bands::{BandMesh, Piece, band_levels, slice};
 use cap::develop_cap;
 use glam::{DVec2, DVec3};
 use quality::{
-    Across, Distortion, Sides, boundary_crossings, boundary_loops, chain_length, distortion,
-    inverted, signed_area,
+    Across, Distortion, Sides, boundary_crossings, boundary_loops, distortion, inverted,
+    side_lengths, side_window, signed_area,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -414,6 +414,7 @@ pub fn develop(
                     zone.tier,
                     raw,
                     seg.centre,
+                    seg.options.tolerance_m(),
                     &across,
                 )
             });
@@ -445,7 +446,16 @@ pub fn develop(
                 stitching,
             };
             let across = |_: Key, _: Key| Across::Section;
-            islands.push(finish("CAP".into(), None, tier, raw, seg.centre, &across));
+            let at = seg.options.tolerance_m();
+            islands.push(finish(
+                "CAP".into(),
+                None,
+                tier,
+                raw,
+                seg.centre,
+                at,
+                &across,
+            ));
         }
         lap("cap", &mut timings);
     }
@@ -555,6 +565,7 @@ fn finish(
     tier: usize,
     flat: Flat,
     centre: DVec2,
+    resolution_m: f64,
     across: &dyn Fn(Key, Key) -> Across,
 ) -> Island {
     let Flat {
@@ -612,24 +623,24 @@ fn finish(
             ..Default::default()
         }
     };
-    let in_3d = |chain: &[u32]| {
-        chain_length(
-            chain,
-            |v| mesh.positions[v as usize],
-            |a: DVec3, b| a.distance(b),
-        )
+    // Each side measured at the drawing's resolution, so that scan noise across it does not
+    // count as length ([`side_lengths`]).
+    let measure = |chain: &[u32]| {
+        let on_dome: Vec<DVec3> = chain.iter().map(|&v| mesh.positions[v as usize]).collect();
+        let in_plane: Vec<DVec2> = chain.iter().map(|&v| plane[v as usize]).collect();
+        side_lengths(&on_dome, &in_plane, side_window(&on_dome, resolution_m))
     };
-    let in_2d =
-        |chain: &[u32]| chain_length(chain, |v| plane[v as usize], |a: DVec2, b| a.distance(b));
+    let ((la, las), (ld, lds)) = (measure(&sides.left), measure(&sides.bottom));
+    let ((lr, lrs), (lt, lts)) = (measure(&sides.right), measure(&sides.top));
     let lengths = Lengths {
-        la: in_3d(&sides.left),
-        las: in_2d(&sides.left),
-        ld: in_3d(&sides.bottom),
-        lds: in_2d(&sides.bottom),
-        lr: in_3d(&sides.right),
-        lrs: in_2d(&sides.right),
-        lt: in_3d(&sides.top),
-        lts: in_2d(&sides.top),
+        la,
+        las,
+        ld,
+        lds,
+        lr,
+        lrs,
+        lt,
+        lts,
     };
     let distortion = distortion(&mesh.positions, &plane, &mesh.triangles);
     let area = mesh

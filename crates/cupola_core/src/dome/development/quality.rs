@@ -240,13 +240,84 @@ fn by_neighbours(
     ))
 }
 
-/// Length of a vertex chain over some positions.
-pub fn chain_length<P: Copy>(
-    chain: &[u32],
-    at: impl Fn(u32) -> P,
-    dist: impl Fn(P, P) -> f64,
-) -> f64 {
-    chain.windows(2).map(|w| dist(at(w[0]), at(w[1]))).sum()
+/// The half-width of the window a side is measured over ([`side_lengths`]): five times the
+/// drawing's resolution `resolution_m`, and at least four of the side's mean edges.
+pub fn side_window(on_dome: &[DVec3], resolution_m: f64) -> f64 {
+    let n = on_dome.len().saturating_sub(1).max(1);
+    let mean = on_dome.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>() / n as f64;
+    (5.0 * resolution_m).max(4.0 * mean)
+}
+
+/// The length of one side on the dome and in the development, measured at a resolution:
+/// every inner vertex of each chain is replaced by the value at it of a quadratic fitted by
+/// least squares, over arc length on the dome, to the vertices within `half_window` of it
+/// (a window shrunk near the ends, so the corners stay where they are, and left alone with
+/// fewer than five vertices in it); the lengths are those of the smoothed chains.
+///
+/// Why: noise across a side adds length, about σ²/spacing per edge for a deviation σ at a
+/// vertex spacing — on a scan at 1 cm with 2 mm of noise a third of a metre over 10 m —
+/// which no development can keep, while a local quadratic follows a smooth side (a circle of
+/// radius R to about h⁴/R³ over a window h), so smooth sides keep their length.
+/// (Savitzky & Golay 1964, over arc length rather than a uniform step.)
+pub fn side_lengths(on_dome: &[DVec3], in_plane: &[DVec2], half_window: f64) -> (f64, f64) {
+    let n = on_dome.len();
+    let lengths = |dome: &[DVec3], plane: &[DVec2]| {
+        (
+            dome.windows(2).map(|w| w[0].distance(w[1])).sum(),
+            plane.windows(2).map(|w| w[0].distance(w[1])).sum(),
+        )
+    };
+    if n < 3 || in_plane.len() != n {
+        return lengths(on_dome, in_plane);
+    }
+    let mut arc = vec![0.0; n];
+    for k in 1..n {
+        arc[k] = arc[k - 1] + on_dome[k].distance(on_dome[k - 1]);
+    }
+    let total = arc[n - 1];
+    let mut dome = on_dome.to_vec();
+    let mut plane = in_plane.to_vec();
+    let (mut lo, mut hi) = (0, 0);
+    for k in 1..n - 1 {
+        let h = half_window.min(arc[k]).min(total - arc[k]);
+        while arc[lo] < arc[k] - h {
+            lo += 1;
+        }
+        while hi + 1 < n && arc[hi + 1] <= arc[k] + h {
+            hi += 1;
+        }
+        let (from, to) = (lo.min(k), hi.max(k));
+        if to - from + 1 < 5 {
+            continue;
+        }
+        // The constant of the quadratic fitted to the window: a weighted sum of its vertices.
+        let mut m = [0.0f64; 5];
+        for j in from..=to {
+            let t = arc[j] - arc[k];
+            let mut p = 1.0;
+            for mk in &mut m {
+                *mk += p;
+                p *= t;
+            }
+        }
+        let normal =
+            glam::DMat3::from_cols_array(&[m[0], m[1], m[2], m[1], m[2], m[3], m[2], m[3], m[4]]);
+        let det = normal.determinant();
+        if !(det.is_finite() && det.abs() > 1e-12 * (m[0] * m[2] * m[4]).abs().max(1e-300)) {
+            continue;
+        }
+        let row = normal.inverse().row(0);
+        let (mut p3, mut p2) = (DVec3::ZERO, DVec2::ZERO);
+        for j in from..=to {
+            let t = arc[j] - arc[k];
+            let w = row.x + row.y * t + row.z * t * t;
+            p3 += on_dome[j] * w;
+            p2 += in_plane[j] * w;
+        }
+        dome[k] = p3;
+        plane[k] = p2;
+    }
+    lengths(&dome, &plane)
 }
 
 /// Distortion of a development over all its edges and corners.

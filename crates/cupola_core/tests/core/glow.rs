@@ -1,0 +1,154 @@
+//! Light a model gives off itself: a Cornell box of Cupola's making whose only light is an
+//! emissive panel under its ceiling, its coloured walls primitives of one node (as Bevy's
+//! CornellBox.glb has them), baked against the panel's form factor and for the colour its
+//! walls bleed.
+
+use super::corpus::{chunks, glb};
+use cupola_core::generate::{LitRoom, ROOM_ORIGIN};
+use cupola_core::geometry::Mesh;
+use cupola_core::io::gltf::write_glb;
+use cupola_core::lighting::{BakeOptions, ModelLightmap, bake_scene, lightmapped_model, rasterize};
+use cupola_core::progress::Progress;
+use glam::Vec3;
+use serde_json::Value;
+
+/// The panel's luminance, cd/m².
+const PANEL_CD_M2: f32 = 3000.0;
+
+/// The glowing room with its back, red and green walls moved into one node of three
+/// primitives (a material each), written into `dir` with a scene lit by nothing else.
+fn glowing_scene(dir: &std::path::Path, room: &LitRoom) -> cupola_core::scene::SceneDef {
+    let (mut json, bin) = chunks(&write_glb(&room.glowing(PANEL_CD_M2)));
+    let node = |json: &Value, name: &str| {
+        json["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|n| n["name"] == name)
+            .unwrap()
+    };
+    let mesh_of = |json: &Value, name: &str| {
+        json["nodes"][node(json, name)]["mesh"].as_u64().unwrap() as usize
+    };
+    let back = mesh_of(&json, "back_wall");
+    for wall in ["red_wall", "green_wall"] {
+        let m = mesh_of(&json, wall);
+        let moved = json["meshes"][m]["primitives"].as_array().unwrap().clone();
+        json["meshes"][back]["primitives"]
+            .as_array_mut()
+            .unwrap()
+            .extend(moved);
+        let n = node(&json, wall);
+        json["nodes"][n].as_object_mut().unwrap().remove("mesh");
+    }
+    std::fs::write(dir.join("glowing.glb"), glb(&json, &bin)).unwrap();
+    let (e, n, h) = ROOM_ORIGIN;
+    let scene = dir.join("glowing.ron");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"(
+    name: "Glowing room",
+    georeference: (crs: "local grid", origin: (e: {e}, n: {n}, h: {h})),
+    models: [(path: "glowing.glb")],
+    lighting: (
+        folder: "lightmaps",
+        texels_per_metre: 8.0,
+        presets: [(name: "Panel", sun: Off, lamps: [], exposure_ev100: 8.0)],
+    ),
+)"#
+        ),
+    )
+    .unwrap();
+    cupola_core::scene::load(&scene).unwrap()
+}
+
+/// The irradiance (lux, linear RGB) a lightmap holds round surface point `p` of `mesh`: the
+/// mean of its texels within `radius` of it.
+fn around(mesh: &Mesh, lm: &ModelLightmap, p: Vec3, radius: f32) -> Vec3 {
+    let map = rasterize(&[mesh], lm.lightmap.width, lm.lightmap.height);
+    let (mut sum, mut count) = (Vec3::ZERO, 0);
+    for (i, t) in map.texels.iter().enumerate() {
+        if let Some(t) = t
+            && t.inside
+            && t.position.distance(p) <= radius
+        {
+            sum += lm.lightmap.texels[i];
+            count += 1;
+        }
+    }
+    assert!(count > 0, "no texel within {radius} m of {p}");
+    sum / count as f32
+}
+
+#[test]
+fn an_emissive_panel_lights_the_floor_as_its_form_factor_says_and_the_walls_bleed_their_colour() {
+    let dir = super::temp_dir("glow");
+    let room = LitRoom {
+        side_m: 4.0,
+        lamp_cd: 0.0,
+    };
+    let scene = glowing_scene(dir.path(), &room);
+    let tpm = 8.0;
+    let model = lightmapped_model(&scene, &scene.models[0], tpm, &Progress::default()).unwrap();
+    // The three walls of one node keep a material each.
+    let walls: Vec<Option<usize>> = model
+        .meshes
+        .iter()
+        .zip(&model.materials)
+        .filter(|(m, _)| m.name == "back_wall")
+        .map(|(_, k)| *k)
+        .collect();
+    assert_eq!(walls, [Some(0), Some(1), Some(2)]);
+    let preset = &scene.lighting.as_ref().unwrap().presets[0];
+    let direct = BakeOptions {
+        samples: 1024,
+        bounces: 0,
+        sun_samples: 1,
+        seed: 5,
+        denoise_radius: 0,
+        dilate: 0,
+    };
+    let baked = bake_scene(&scene, preset, &direct, &Progress::default()).unwrap();
+    let lm = &baked[0];
+    let mesh = |name: &str, material: usize| {
+        let k = (0..model.meshes.len())
+            .find(|&k| model.meshes[k].name == name && model.materials[k] == Some(material))
+            .unwrap();
+        &model.meshes[k].mesh
+    };
+    let s = room.side_m;
+    // Nothing but the panel, seen straight: the floor's irradiance is π L F.
+    for p in [
+        Vec3::new(-0.25, 0.0, 0.25) * s,
+        Vec3::new(0.3, 0.0, -0.3) * s,
+    ] {
+        let truth = room.panel_on_floor(PANEL_CD_M2 as f64, p);
+        let got = around(mesh("floor", 0), lm, p, 0.2).y as f64;
+        println!("floor at {p}: {got:.1} lux, form factor {truth:.1} lux");
+        assert!(
+            (got - truth).abs() < 0.06 * truth,
+            "{got} lux at {p}, the form factor gives {truth}"
+        );
+    }
+    // With the light that bounces, the white back wall takes the red wall's colour beside it
+    // and the green's beside that, and the box each on its facing side.
+    let bounced = BakeOptions {
+        samples: 512,
+        bounces: 3,
+        ..direct
+    };
+    let baked = bake_scene(&scene, preset, &bounced, &Progress::default()).unwrap();
+    let lm = &baked[0];
+    let back = mesh("back_wall", 0);
+    let by_red = around(back, lm, Vec3::new(-0.45, 0.4, -0.5) * s, 0.15);
+    let by_green = around(back, lm, Vec3::new(0.45, 0.4, -0.5) * s, 0.15);
+    let b = room.box_side();
+    let the_box = mesh("box", 0);
+    let box_red = around(the_box, lm, Vec3::new(-b / 2.0, b / 2.0, 0.0), 0.1);
+    let box_green = around(the_box, lm, Vec3::new(b / 2.0, b / 2.0, 0.0), 0.1);
+    println!("back wall by the red {by_red}, by the green {by_green}; box {box_red} / {box_green}");
+    assert!(by_red.x > 1.15 * by_red.y, "{by_red}");
+    assert!(by_green.y > 1.15 * by_green.x, "{by_green}");
+    assert!(box_red.x > 1.15 * box_red.y && box_green.y > 1.15 * box_green.x);
+}
