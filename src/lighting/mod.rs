@@ -170,6 +170,12 @@ impl ModelLight {
 }
 
 impl BakedLighting {
+    /// Whether the preset shown is baked and its lightmaps hold it: the models' diffuse
+    /// light, the sun's, the lamps' and the lamps the models bring, is in them.
+    pub fn lightmapped(&self) -> bool {
+        self.choice.is_some_and(|(_, baked)| baked) && self.baked_models > 0
+    }
+
     /// The proposal the hotspots show built, whose light a bake would give: the one built
     /// proposal that changes the fabric, whether its light is baked yet or not.
     pub fn proposal_built(&self) -> Option<Proposal> {
@@ -614,7 +620,7 @@ fn place_lights(
     if !(lighting.is_changed() || scene.is_changed() || world_changed) {
         return;
     }
-    let Some((i, baked)) = lighting.choice else {
+    let Some((i, _)) = lighting.choice else {
         return;
     };
     let Some(l) = &scene.0.lighting else { return };
@@ -624,7 +630,7 @@ fn place_lights(
         clear.0 = background(preset, sun.is_some_and(|p| p.elevation_deg > 0.0));
     }
     // Baked where the lightmaps hold the preset: the models' diffuse light is in them.
-    let lightmapped = baked && lighting.baked_models > 0;
+    let lightmapped = lighting.lightmapped();
     for (mut light, mut at) in &mut suns {
         match sun.filter(|p| p.elevation_deg > 0.0) {
             Some(p) => {
@@ -742,8 +748,9 @@ const GLTF_UNSET_RANGE: f32 = 20.0;
 pub struct ModelLamp;
 
 /// Gives the point and spot lights models bring without a range of their own the reach of
-/// Cupola's lamps, at the exposure shown, as they appear and when the exposure changes. A
-/// light whose file gives a range keeps it.
+/// Cupola's lamps, at the exposure shown, as they appear and when the exposure changes (a
+/// light whose file gives a range keeps it), and lights lightmapped surfaces' diffuse with
+/// them only where the preset shown is not baked (the bake holds their light).
 #[allow(clippy::type_complexity)]
 fn reach_model_lights(
     mut commands: Commands,
@@ -762,6 +769,10 @@ fn reach_model_lights(
             ))
         })
         .unwrap_or(Exposure::default().ev100);
+    // Their diffuse light is in the lightmaps where the preset shown is baked (the baker
+    // reads them from the file too): there they add only their highlights, as the preset's
+    // own lamps do.
+    let diffuse = !lighting.lightmapped();
     // Bevy's intensity is the lumens of an isotropic source, 4π × the candela.
     let mut reach = |e: Entity, range: f32, lumens: f32, marked: bool| {
         let due = (marked && lighting.is_changed()) || (!marked && range == GLTF_UNSET_RANGE);
@@ -774,10 +785,16 @@ fn reach_model_lights(
         if let Some(range) = reach(e, l.range, l.intensity, marked) {
             l.range = range;
         }
+        if l.affects_lightmapped_mesh_diffuse != diffuse {
+            l.affects_lightmapped_mesh_diffuse = diffuse;
+        }
     }
     for (e, mut l, marked) in &mut spots {
         if let Some(range) = reach(e, l.range, l.intensity, marked) {
             l.range = range;
+        }
+        if l.affects_lightmapped_mesh_diffuse != diffuse {
+            l.affects_lightmapped_mesh_diffuse = diffuse;
         }
     }
 }

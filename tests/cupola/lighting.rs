@@ -693,6 +693,7 @@ fn lamps_reach_across_a_hall_hundreds_of_metres_wide_and_model_lights_without_a_
         .spawn(PointLight {
             intensity: 4.0 * std::f32::consts::PI * 6.25e6,
             range: 20.0,
+            affects_lightmapped_mesh_diffuse: false,
             ..default()
         })
         .id();
@@ -720,5 +721,7 @@ fn lamps_reach_across_a_hall_hundreds_of_metres_wide_and_model_lights_without_a_
     );
     let bare = app.world().get::<PointLight>(bare).unwrap();
     assert_eq!(bare.range, lamp.range, "the same lamp, the same reach");
+    // Nothing baked yet: its diffuse light reaches lightmapped surfaces, as the preset's does.
+    assert!(lamp.affects_lightmapped_mesh_diffuse && bare.affects_lightmapped_mesh_diffuse);
     assert_eq!(app.world().get::<SpotLight>(ranged).unwrap().range, 5.0);
 }

@@ -433,27 +433,10 @@ fn primitives_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<Primitive>, Strin
     let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
         .map_err(|e| format!("cannot read the buffers: {e}"))?;
     let mut out = Vec::new();
-    let scene = gltf.default_scene().or_else(|| gltf.scenes().next());
-    let Some(scene) = scene else {
-        return Ok(out);
-    };
-    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
-    // A node met twice is a cycle (or a node shared by two parents): refused, not walked
-    // forever.
-    let mut seen = vec![false; gltf.nodes().len()];
-    while let Some((node, parent)) = stack.pop() {
-        if std::mem::replace(&mut seen[node.index()], true) {
-            return Err(format!(
-                "node {} (`{}`) appears twice in the scene's hierarchy",
-                node.index(),
-                node.name().unwrap_or("")
-            ));
-        }
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        for child in node.children() {
-            stack.push((child, world));
-        }
-        let Some(mesh) = node.mesh() else { continue };
+    walk_nodes(gltf, |node, world| {
+        let Some(mesh) = node.mesh() else {
+            return Ok(());
+        };
         let name = node.name().unwrap_or("").to_owned();
         for prim in mesh.primitives() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
@@ -516,8 +499,38 @@ fn primitives_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<Primitive>, Strin
                 material: prim.material().index(),
             });
         }
-    }
+        Ok(())
+    })?;
     Ok(out)
+}
+
+/// Calls `visit` with every node of the file's default scene (or its first) and the node's
+/// transform to the scene's frame, parents before children. A node met twice is a cycle (or
+/// a node shared by two parents): refused, not walked forever.
+fn walk_nodes(
+    gltf: &gltf::Gltf,
+    mut visit: impl FnMut(&gltf::Node, Mat4) -> Result<(), String>,
+) -> Result<(), String> {
+    let Some(scene) = gltf.default_scene().or_else(|| gltf.scenes().next()) else {
+        return Ok(());
+    };
+    let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    let mut seen = vec![false; gltf.nodes().len()];
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[node.index()], true) {
+            return Err(format!(
+                "node {} (`{}`) appears twice in the scene's hierarchy",
+                node.index(),
+                node.name().unwrap_or("")
+            ));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        for child in node.children() {
+            stack.push((child, world));
+        }
+        visit(&node, world)?;
+    }
+    Ok(())
 }
 
 /// The base-colour texture of the material on node `node`'s mesh, decoded: from a file beside
@@ -596,6 +609,64 @@ pub struct SurfaceMaterial {
     /// (`KHR_materials_emissive_strength`), as Bevy shows it. An emissive texture is not
     /// read: the factor stands for the whole surface.
     pub emission: [f32; 3],
+}
+
+/// A lamp a model brings (`KHR_lights_punctual`): a point light, or a spot, in the file's
+/// scene frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelLight {
+    /// The node's name.
+    pub node: String,
+    pub position: Vec3,
+    /// Where a spot points: its node's −Z (unit).
+    pub direction: Vec3,
+    /// Luminous intensity, candela (the extension's unit for point and spot lights), times
+    /// its colour (linear RGB).
+    pub intensity_cd: [f32; 3],
+    /// A spot's inner and outer half-angles, radians.
+    pub spot: Option<(f32, f32)>,
+}
+
+/// The point and spot lights of the file's default scene, and how many directional lights it
+/// has (which Cupola leaves to the scene's sun).
+pub fn model_lights(path: &Path) -> Result<(Vec<ModelLight>, usize), String> {
+    let gltf = open(path)?;
+    // The crate unwraps the extension's indices, which its validation has checked; a file
+    // that slips past is an error, not a crash.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| lights_of(&gltf)))
+        .map_err(|_| "its KHR_lights_punctual lights cannot be read".to_owned())?
+}
+
+fn lights_of(gltf: &gltf::Gltf) -> Result<(Vec<ModelLight>, usize), String> {
+    let (mut out, mut directional) = (Vec::new(), 0);
+    walk_nodes(gltf, |node, world| {
+        let Some(light) = node.light() else {
+            return Ok(());
+        };
+        let spot = match light.kind() {
+            gltf::khr_lights_punctual::Kind::Directional => {
+                directional += 1;
+                return Ok(());
+            }
+            gltf::khr_lights_punctual::Kind::Point => None,
+            gltf::khr_lights_punctual::Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => Some((inner_cone_angle, outer_cone_angle)),
+        };
+        let intensity = light.intensity().max(0.0);
+        out.push(ModelLight {
+            node: node.name().unwrap_or("").to_owned(),
+            position: world.transform_point3(Vec3::ZERO),
+            direction: world
+                .transform_vector3(Vec3::NEG_Z)
+                .normalize_or(Vec3::NEG_Y),
+            intensity_cd: light.color().map(|c| c.max(0.0) * intensity),
+            spot,
+        });
+        Ok(())
+    })?;
+    Ok((out, directional))
 }
 
 /// The file's materials, in its order ([`Primitive::material`] indexes them).

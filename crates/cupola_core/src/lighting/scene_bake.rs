@@ -7,7 +7,9 @@
 //! proposals included — has texels in the model's atlas, so a proposal shown later is lit
 //! too. Each primitive bounces light with its own material's colour and texture, and one
 //! that glows (`emissiveFactor` × `KHR_materials_emissive_strength`, in cd/m² as Bevy shows
-//! it) lights its surroundings ([`crate::io::gltf::surface_materials`]). The atlas's resolution follows the scene's
+//! it) lights its surroundings ([`crate::io::gltf::surface_materials`]); the point and spot
+//! lights a model brings (`KHR_lights_punctual`, [`crate::io::gltf::model_lights`]) light
+//! every preset. The atlas's resolution follows the scene's
 //! texels per metre on the walls
 //! ([`super::texels::atlas_metres`]); a model whose meshes' own charts lie on each other
 //! gets a lightmap per mesh, and a model without lightmap coordinates (or whose meshes'
@@ -17,7 +19,9 @@
 //! Limits: one proposal at a time: with two shown as built, the walkthrough shows today's
 //! light.
 
-use super::bake::{AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, Surface, bake};
+use super::bake::{
+    AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, PointLight, Surface, bake,
+};
 use super::own_uv1::{
     LightmapLayout, LightmapOwner, cached_layout, mesh_lightmap_path, primitive_key,
 };
@@ -132,7 +136,24 @@ pub fn bake_scene_as(
         .lighting
         .as_ref()
         .ok_or_else(|| format!("scene `{}` has no `lighting` to bake", scene.name))?;
-    let lights = preset.lights(lighting.site, &scene.georeference)?;
+    let mut lights = preset.lights(lighting.site, &scene.georeference)?;
+    // The lamps the models bring light every preset, as they do in real time.
+    for m in &scene.models {
+        let path = scene.resolve(&m.path);
+        let placed = scene.placement(m);
+        let (brought, _) =
+            crate::io::gltf::model_lights(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        lights.points.extend(brought.iter().map(|l| PointLight {
+            position: placed.transform_point3(l.position),
+            intensity: Vec3::from(l.intensity_cd),
+            spot: l.spot.map(|(inner, outer)| {
+                let axis = placed
+                    .transform_vector3(l.direction)
+                    .normalize_or(Vec3::NEG_Y);
+                (axis, inner, outer)
+            }),
+        }));
+    }
     let mut hidden = scene.hidden_at_start();
     if let Some(p) = proposal {
         let hotspot = scene

@@ -1,7 +1,7 @@
-//! Light a model gives off itself: a Cornell box of Cupola's making whose only light is an
+//! Light a model brings itself: a Cornell box of Cupola's making whose only light is an
 //! emissive panel under its ceiling, its coloured walls primitives of one node (as Bevy's
 //! CornellBox.glb has them), baked against the panel's form factor and for the colour its
-//! walls bleed.
+//! walls bleed; and a room lit by a `KHR_lights_punctual` lamp in its own file.
 
 use super::corpus::{chunks, glb};
 use cupola_core::generate::{LitRoom, ROOM_ORIGIN};
@@ -151,4 +151,91 @@ fn an_emissive_panel_lights_the_floor_as_its_form_factor_says_and_the_walls_blee
     assert!(by_red.x > 1.15 * by_red.y, "{by_red}");
     assert!(by_green.y > 1.15 * by_green.x, "{by_green}");
     assert!(box_red.x > 1.15 * box_red.y && box_green.y > 1.15 * box_green.x);
+}
+
+#[test]
+fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
+    let dir = super::temp_dir("model-lamp");
+    let room = LitRoom {
+        side_m: 6.0,
+        lamp_cd: 1500.0,
+    };
+    // The open room, a KHR_lights_punctual point light where the lit room's lamp hangs, and a
+    // directional light, which Cupola leaves to the scene's sun.
+    let (mut json, bin) = chunks(&write_glb(&room.room()));
+    let at = room.lamp();
+    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+    json["extensions"] = serde_json::json!({ "KHR_lights_punctual": { "lights": [
+        { "type": "point", "intensity": room.lamp_cd, "color": [1.0, 1.0, 1.0] },
+        { "type": "directional", "intensity": 5000.0 },
+    ] } });
+    let nodes = json["nodes"].as_array_mut().unwrap();
+    nodes.push(
+        serde_json::json!({ "name": "lamp", "translation": [at.x, at.y, at.z],
+        "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+    );
+    nodes.push(serde_json::json!({ "name": "sun",
+        "extensions": { "KHR_lights_punctual": { "light": 1 } } }));
+    let count = nodes.len();
+    let root = nodes.iter().position(|n| n["name"] == "lit_room").unwrap();
+    for k in [count - 2, count - 1] {
+        json["nodes"][root]["children"]
+            .as_array_mut()
+            .unwrap()
+            .push(k.into());
+    }
+    let path = dir.path().join("room.glb");
+    std::fs::write(&path, glb(&json, &bin)).unwrap();
+    let (lights, directional) = cupola_core::io::gltf::model_lights(&path).unwrap();
+    assert_eq!((lights.len(), directional), (1, 1));
+    assert!(lights[0].position.distance(at) < 1e-5 && lights[0].spot.is_none());
+    let (e, n, h) = ROOM_ORIGIN;
+    let scene = dir.path().join("room.ron");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"(
+    name: "Room with its own lamp",
+    georeference: (crs: "local grid", origin: (e: {e}, n: {n}, h: {h})),
+    models: [(path: "room.glb")],
+    lighting: (
+        folder: "lightmaps",
+        texels_per_metre: 8.0,
+        presets: [(name: "Night", sun: Off, lamps: [], exposure_ev100: 6.0)],
+    ),
+)"#
+        ),
+    )
+    .unwrap();
+    let scene = cupola_core::scene::load(&scene).unwrap();
+    let preset = &scene.lighting.as_ref().unwrap().presets[0];
+    let direct = BakeOptions {
+        samples: 1,
+        bounces: 0,
+        sun_samples: 1,
+        seed: 3,
+        denoise_radius: 0,
+        dilate: 0,
+    };
+    let baked = bake_scene(&scene, preset, &direct, &Progress::default()).unwrap();
+    let model = lightmapped_model(&scene, &scene.models[0], 8.0, &Progress::default()).unwrap();
+    let floor = model
+        .lightmaps
+        .iter()
+        .position(|t| t.mesh.as_ref().is_some_and(|o| o.node == "floor"))
+        .unwrap();
+    let mesh = model.meshes_on(&model.lightmaps[floor])[0];
+    let lm = baked
+        .iter()
+        .find(|b| b.mesh.as_ref().is_some_and(|o| o.node == "floor"))
+        .unwrap();
+    let lit = room.beside_shadow();
+    let (got, truth) = (
+        around(mesh, lm, lit, 0.1).y as f64,
+        room.direct_on_floor(lit),
+    );
+    println!("floor lit by the model's lamp: {got:.2} lux, inverse square {truth:.2} lux");
+    assert!((got - truth).abs() < 0.03 * truth, "{got} vs {truth}");
+    let shade = around(mesh, lm, room.in_shadow(), 0.1).y as f64;
+    assert!(shade < 0.01 * truth, "{shade} lux in the box's shadow");
 }
