@@ -42,19 +42,25 @@ fn glowing_scene(dir: &std::path::Path, room: &LitRoom) -> cupola_core::scene::S
         json["nodes"][n].as_object_mut().unwrap().remove("mesh");
     }
     std::fs::write(dir.join("glowing.glb"), glb(&json, &bin)).unwrap();
+    lit_by_itself(dir, "glowing.glb")
+}
+
+/// A scene in `dir` of model file `model` alone, whose one preset lights nothing: what lights
+/// it is what the model brings.
+fn lit_by_itself(dir: &std::path::Path, model: &str) -> cupola_core::scene::SceneDef {
     let (e, n, h) = ROOM_ORIGIN;
-    let scene = dir.join("glowing.ron");
+    let scene = dir.join("lit_by_itself.ron");
     std::fs::write(
         &scene,
         format!(
             r#"(
-    name: "Glowing room",
+    name: "Lit by itself",
     georeference: (crs: "local grid", origin: (e: {e}, n: {n}, h: {h})),
-    models: [(path: "glowing.glb")],
+    models: [(path: "{model}")],
     lighting: (
         folder: "lightmaps",
         texels_per_metre: 8.0,
-        presets: [(name: "Panel", sun: Off, lamps: [], exposure_ev100: 8.0)],
+        presets: [(name: "Dark", sun: Off, lamps: [], exposure_ev100: 7.0)],
     ),
 )"#
         ),
@@ -189,25 +195,7 @@ fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
     let (lights, directional) = cupola_core::io::gltf::model_lights(&path).unwrap();
     assert_eq!((lights.len(), directional), (1, 1));
     assert!(lights[0].position.distance(at) < 1e-5 && lights[0].spot.is_none());
-    let (e, n, h) = ROOM_ORIGIN;
-    let scene = dir.path().join("room.ron");
-    std::fs::write(
-        &scene,
-        format!(
-            r#"(
-    name: "Room with its own lamp",
-    georeference: (crs: "local grid", origin: (e: {e}, n: {n}, h: {h})),
-    models: [(path: "room.glb")],
-    lighting: (
-        folder: "lightmaps",
-        texels_per_metre: 8.0,
-        presets: [(name: "Night", sun: Off, lamps: [], exposure_ev100: 6.0)],
-    ),
-)"#
-        ),
-    )
-    .unwrap();
-    let scene = cupola_core::scene::load(&scene).unwrap();
+    let scene = lit_by_itself(dir.path(), "room.glb");
     let preset = &scene.lighting.as_ref().unwrap().presets[0];
     let direct = BakeOptions {
         samples: 1,
