@@ -48,9 +48,8 @@ impl ModelUnwrap {
 }
 
 /// How model `model` of `scene` is lightmapped ([`LightmapLayout`], from the cache
-/// `cupola bake` leaves), and
-/// its unwrap as `cupola bake` makes it when it is unwrapped. `None` for a scene without
-/// lighting.
+/// `cupola bake` leaves), and its unwrap as `cupola bake` makes it when it is unwrapped.
+/// `None` for a scene without lighting.
 pub fn model_lighting(
     scene: &SceneDef,
     model: usize,
