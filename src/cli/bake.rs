@@ -1,7 +1,8 @@
 //! `cupola bake`: a scene's lightmaps under one preset or all (and, with `--proposals`, with
 //! each proposal built), on every core with a progress bar; prints each lightmap's size (one
 //! per model, or one per mesh where a model's meshes bring charts that lie on each other),
-//! the share of it the charts use, and the rays traced per second; warns where a model's
+//! the share of it the charts use, and the rays traced per second; names the lamps models
+//! bring and warns of their directional lights, which are not baked, and where a model's
 //! own charts overlap themselves and it is unwrapped instead. The app's Bake action
 //! runs the same core function.
 
@@ -50,6 +51,26 @@ pub fn run(
         })?],
         None => lighting.presets.iter().collect(),
     };
+    // The lamps the models bring light every preset; say so, and what is left out.
+    for m in &scene.models {
+        let path = scene.resolve(&m.path);
+        let (lamps, directional) = cupola_core::io::gltf::model_lights(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        if !lamps.is_empty() {
+            println!(
+                "{}: {} lamp(s) of its own (KHR_lights_punctual) light every preset",
+                path.display(),
+                lamps.len()
+            );
+        }
+        if directional > 0 {
+            eprintln!(
+                "warning: {}: {directional} directional light(s) of its own are not baked: the \
+                 scene's sun stands for them",
+                path.display()
+            );
+        }
+    }
     let options = quality.options();
     let mut total = 0.0;
     let mut variants = vec![None];

@@ -612,3 +612,80 @@ fn cupola_bake_writes_a_preset_s_lightmaps_and_with_proposals_theirs() {
     let read = |p: &std::path::Path| cupola_core::lighting::read_lightmap(p).unwrap();
     assert_ne!(read(&today).texels, read(&crown).texels);
 }
+
+#[test]
+fn cupola_bake_names_the_lamps_a_model_brings_and_warns_of_its_directional_ones() {
+    use super::loader::corpus::{chunks, glb};
+    let dir = temp_dir("bake-model-lamps");
+    let room = cupola_core::generate::LitRoom {
+        side_m: 4.0,
+        lamp_cd: 500.0,
+    };
+    let (mut json, bin) = chunks(&cupola_core::io::gltf::write_glb(&room.pedestal()));
+    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+    json["extensions"] = serde_json::json!({ "KHR_lights_punctual": { "lights": [
+        { "type": "spot", "intensity": 500.0, "spot": { "outerConeAngle": 0.6 } },
+        { "type": "directional", "intensity": 5000.0 },
+    ] } });
+    let nodes = json["nodes"].as_array_mut().unwrap();
+    // Over the pedestal, turned to look down (a spot shines along its node's −Z).
+    let half = std::f32::consts::FRAC_1_SQRT_2;
+    nodes.push(
+        serde_json::json!({ "name": "lamp", "translation": [1.2, 3.0, -1.2],
+        "rotation": [-half, 0.0, 0.0, half],
+        "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+    );
+    nodes.push(serde_json::json!({ "name": "sun",
+        "extensions": { "KHR_lights_punctual": { "light": 1 } } }));
+    let count = nodes.len();
+    let root_node = nodes
+        .iter()
+        .position(|n| n["name"] == "pedestal" && n.get("children").is_some())
+        .unwrap();
+    for k in [count - 2, count - 1] {
+        json["nodes"][root_node]["children"]
+            .as_array_mut()
+            .unwrap()
+            .push(k.into());
+    }
+    std::fs::write(dir.path().join("pedestal.glb"), glb(&json, &bin)).unwrap();
+    let scene = dir.path().join("pedestal.ron");
+    std::fs::write(
+        &scene,
+        r#"(
+    name: "Pedestal under its own lamp",
+    georeference: (crs: "local grid", origin: (e: 0.0, n: 0.0, h: 0.0)),
+    models: [(path: "pedestal.glb")],
+    lighting: (
+        folder: "lightmaps",
+        texels_per_metre: 8.0,
+        presets: [(name: "Dark", sun: Off, lamps: [], exposure_ev100: 6.0)],
+    ),
+)"#,
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .args(["bake", scene.to_str().unwrap(), "--quality", "draft"])
+        .output()
+        .unwrap();
+    let (said, warned) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{said}{warned}");
+    assert!(
+        said.contains(
+            "pedestal.glb: 1 lamp(s) of its own (KHR_lights_punctual) light every preset"
+        ),
+        "{said}"
+    );
+    assert!(
+        warned.contains("1 directional light(s) of its own are not baked"),
+        "{warned}"
+    );
+    // The spot lights the pedestal's top.
+    let lightmap =
+        cupola_core::lighting::read_lightmap(&dir.path().join("lightmaps/dark/pedestal.hdr"))
+            .unwrap();
+    assert!(lightmap.texels.iter().any(|t| t.y > 1.0), "nothing lit");
+}

@@ -7,7 +7,7 @@ use bevy::asset::{AssetPlugin, LoadState, UnapprovedPathMode};
 use bevy::prelude::*;
 
 #[path = "../../crates/cupola_core/tests/core/corpus.rs"]
-mod corpus;
+pub mod corpus;
 
 /// Panics on the threads that run asset loaders, counted while the test runs.
 static LOADER_PANICS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
