@@ -4,6 +4,7 @@
 //! walls bleed; and a room lit by a `KHR_lights_punctual` lamp in its own file.
 
 use super::corpus::{chunks, glb};
+use super::own_uv1::direct_only;
 use cupola_core::generate::{LitRoom, ROOM_ORIGIN};
 use cupola_core::geometry::Mesh;
 use cupola_core::io::gltf::write_glb;
@@ -109,11 +110,8 @@ fn an_emissive_panel_lights_the_floor_as_its_form_factor_says_and_the_walls_blee
     let preset = &scene.lighting.as_ref().unwrap().presets[0];
     let direct = BakeOptions {
         samples: 1024,
-        bounces: 0,
-        sun_samples: 1,
         seed: 5,
-        denoise_radius: 0,
-        dilate: 0,
+        ..direct_only()
     };
     let baked = bake_scene(&scene, preset, &direct, &Progress::default()).unwrap();
     let lm = &baked[0];
@@ -197,15 +195,7 @@ fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
     assert!(lights[0].position.distance(at) < 1e-5 && lights[0].spot.is_none());
     let scene = lit_by_itself(dir.path(), "room.glb");
     let preset = &scene.lighting.as_ref().unwrap().presets[0];
-    let direct = BakeOptions {
-        samples: 1,
-        bounces: 0,
-        sun_samples: 1,
-        seed: 3,
-        denoise_radius: 0,
-        dilate: 0,
-    };
-    let baked = bake_scene(&scene, preset, &direct, &Progress::default()).unwrap();
+    let baked = bake_scene(&scene, preset, &direct_only(), &Progress::default()).unwrap();
     let model = lightmapped_model(&scene, &scene.models[0], 8.0, &Progress::default()).unwrap();
     let floor = model
         .lightmaps

@@ -46,7 +46,8 @@ fn at(mesh: &Mesh, lm: &ModelLightmap, p: Vec3) -> (f32, f32) {
     (lm.lightmap.texels[i].y, t.position.distance(p))
 }
 
-fn direct_only() -> BakeOptions {
+/// Direct light only, one path a texel, nothing smoothed: for known answers.
+pub fn direct_only() -> BakeOptions {
     BakeOptions {
         samples: 1,
         bounces: 0,
