@@ -40,22 +40,31 @@ pub fn run(r: &Request) -> Result<(), String> {
         Some(path) => image::open(path)
             .map(|i| i.to_rgb8())
             .map_err(|e| format!("{}: {e}", path.display()))?,
-        None => cupola_core::io::gltf::base_color_texture(r.model, &name)
+        None => match cupola_core::io::gltf::base_color_texture(r.model, &name)
             .map_err(|e| format!("{}: {e}; name the fresco with --fresco", r.model.display()))?
-            .ok_or_else(|| {
-                format!(
-                    "{}: node `{name}` has no base-colour texture; name the fresco with --fresco",
+        {
+            Some(image) => image,
+            // A dome rebuilt from a survey has geometry but no painting: its development is
+            // drawn as blank plaster, the zones' outlines and figures still true.
+            None => {
+                eprintln!(
+                    "warning: {}: node `{name}` has no base-colour texture and no --fresco was given: the sheets are drawn blank, with the zones' outlines",
                     r.model.display()
-                )
-            })?,
+                );
+                image::RgbImage::from_pixel(1, 1, image::Rgb([236, 230, 218]))
+            }
+        },
+    };
+    let painted = if fresco.width() * fresco.height() > 1 {
+        format!("fresco {} × {} px", fresco.width(), fresco.height())
+    } else {
+        "no fresco (blank sheets)".to_owned()
     };
     println!(
-        "{}: node `{name}`, {} vertices, {} triangles; fresco {} × {} px; 1:{} at {} dpi ({:.0} px per metre)",
+        "{}: node `{name}`, {} vertices, {} triangles; {painted}; 1:{} at {} dpi ({:.0} px per metre)",
         r.model.display(),
         mesh.positions.len(),
         mesh.triangle_count(),
-        fresco.width(),
-        fresco.height(),
         r.print.scale,
         r.print.dpi,
         r.print.px_per_m()

@@ -79,9 +79,10 @@ pub enum Command {
         /// The model to write (.glb).
         #[arg(short, long, default_value = "reconstruction.glb")]
         output: PathBuf,
-        /// Levels of midpoint subdivision (each triangle into four).
-        #[arg(long, default_value_t = 2)]
-        subdivide: u32,
+        /// Levels of midpoint subdivision (each triangle into four), exactly; by default 2,
+        /// and more on curved surfaces until no facet strays 1 mm from its surface.
+        #[arg(long)]
+        subdivide: Option<u32>,
         /// Report the model's distance (RMS, max) to this true surface (.glb, same frame).
         #[arg(long)]
         truth: Option<PathBuf>,

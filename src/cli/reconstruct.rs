@@ -14,7 +14,8 @@ use std::path::Path;
 pub struct Request<'a> {
     pub survey: &'a Path,
     pub output: &'a Path,
-    pub subdivide: u32,
+    /// Exactly these levels; `None`: the default, more on curved surfaces.
+    pub subdivide: Option<u32>,
     pub truth: Option<&'a Path>,
     pub lenient: bool,
     /// The frame's origin: a scene's georeference, or given, or the survey's middle.
@@ -57,10 +58,15 @@ pub fn run(r: &Request) -> Result<(), String> {
         georef.origin.n,
         georef.origin.h
     );
+    let defaults = ReconstructOptions::default();
     let options = ReconstructOptions {
-        subdivide: r.subdivide,
+        subdivide: r.subdivide.unwrap_or(defaults.subdivide),
+        facet_tolerance_m: match r.subdivide {
+            Some(_) => None,
+            None => defaults.facet_tolerance_m,
+        },
         texture_tile_m: r.tile_m,
-        ..ReconstructOptions::default()
+        ..defaults
     };
     let progress = Progress::default();
     let (rec, seconds) = run_with_bar(
@@ -80,13 +86,13 @@ pub fn run(r: &Request) -> Result<(), String> {
         eprintln!("warning: point {m} is within a millimetre of {k}: taken as {k}");
     }
     println!(
-        "{:<22} {:>6}  {:<22} {:>9} {:>9} {:>6}",
+        "{:<22} {:>6}  {:<30} {:>9} {:>9} {:>6}",
         "surface", "points", "fit", "RMS", "max", "TIN"
     );
     for s in &rec.surfaces {
         let (fit, rms, max) = s.shape.describe();
         println!(
-            "{:<22} {:>6}  {:<22} {:>6.1} mm {:>6.1} mm {:>6}",
+            "{:<22} {:>6}  {:<30} {:>6.1} mm {:>6.1} mm {:>6}",
             s.surface,
             s.points,
             fit,
@@ -94,6 +100,9 @@ pub fn run(r: &Request) -> Result<(), String> {
             max * 1e3,
             s.tin_triangles
         );
+        if let Some(details) = s.shape.details() {
+            println!("{:<22} {:>6}  {details}", "", "");
+        }
     }
     rec.lay_out_lightmaps();
     let texture = match r.texture {
@@ -116,13 +125,22 @@ pub fn run(r: &Request) -> Result<(), String> {
     cupola_core::io::write_atomic(r.output, &bytes)
         .map_err(|e| format!("{}: {e}", r.output.display()))?;
     println!(
-        "wrote {}: {} nodes ({} reveals), {} triangles after {} subdivision level{}; {} of {} points are vertices; {:.2} s",
+        "wrote {}: {} nodes ({} reveals), {} triangles after {} subdivision level{}{}; {} of {} points are vertices; {:.2} s",
         r.output.display(),
         rec.nodes.len(),
         rec.reveals.len(),
         rec.triangles,
-        r.subdivide,
-        if r.subdivide == 1 { "" } else { "s" },
+        rec.levels,
+        if rec.levels == 1 { "" } else { "s" },
+        if rec.levels > options.subdivide {
+            format!(
+                " ({} by default; more for the curved surfaces' facets to keep within {:.1} mm)",
+                options.subdivide,
+                options.facet_tolerance_m.unwrap_or_default() * 1e3
+            )
+        } else {
+            String::new()
+        },
         rec.points_used,
         file.points.len(),
         seconds
@@ -149,6 +167,19 @@ pub fn run(r: &Request) -> Result<(), String> {
                 String::new()
             }
         );
+        let bounds = model
+            .iter()
+            .fold(cupola_core::geometry::Aabb::EMPTY, |b, m| {
+                b.union(m.bounds())
+            });
+        if let Some(hint) = cupola_core::survey::reconstruct::other_frame_hint(
+            &d,
+            TRUTH_SEARCH_M as f64,
+            bounds,
+            bvh.bounds(),
+        ) {
+            eprintln!("warning: {hint}");
+        }
     }
     println!("done in {:.1} s", start.elapsed().as_secs_f32());
     Ok(())

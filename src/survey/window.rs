@@ -132,7 +132,10 @@ fn draw_survey_window(
                             let (fit, rms, max) = f.shape.describe();
                             ui.monospace(&f.surface);
                             ui.label(f.points.to_string());
-                            ui.label(fit);
+                            let fit = ui.label(fit);
+                            if let Some(details) = f.shape.details() {
+                                fit.on_hover_text(details);
+                            }
                             ui.label(format!("{:.1} mm", rms * 1e3));
                             ui.label(if max.is_finite() {
                                 format!("{:.1} mm", max * 1e3)

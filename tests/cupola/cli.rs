@@ -249,16 +249,21 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
             .iter()
             .all(|m| m.mesh.uv0.len() == m.mesh.positions.len())
     );
-    // A model without a texture needs --fresco, and says so.
+    // A model without a texture (a dome rebuilt from a survey, the drum here) develops onto
+    // blank sheets, and says so.
     let (ok, err) = cupola(&[
         "develop",
         root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
         "--node",
         "drum",
+        "--no-zone-sheets",
         "-o",
         dir.path().join("drum").to_str().unwrap(),
     ]);
-    assert!(!ok && err.contains("--fresco"), "{err}");
+    assert!(
+        ok && err.contains("drawn blank") && err.contains("--fresco"),
+        "{err}"
+    );
     // A summit cap above 10.8 m, projected stereographically (about a sphere fitted to the
     // lantern's flaring ring), misses the budget by metres: refused, zone by zone, and
     // nothing is written.
@@ -396,6 +401,58 @@ fn cupola_reconstruct_rebuilds_the_hall_and_reports_its_accuracy() {
             .clone()
     };
     assert_eq!(wall(&nodes), wall(&shipped));
+}
+
+#[test]
+fn a_surveyed_dome_is_reconstructed_then_developed_within_budget_from_the_command_line() {
+    let dir = temp_dir("cli-surveyed-dome");
+    let model = dir.path().join("dome.glb");
+    let (ok, out, err) = cupola_out(&[
+        "reconstruct",
+        "assets/pisa/dome_survey.csv",
+        "--scene",
+        "scenes/pisa_dome.ron",
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}\n{err}");
+    for want in [
+        "free-form (over oval dome)",
+        "spline meridian over an elliptical plan",
+        "624 of 624 points are vertices",
+        "(2 by default; more for the curved surfaces' facets",
+    ] {
+        assert!(out.contains(want), "{want:?} missing from:\n{out}");
+    }
+    assert!(!out.contains("NaN"), "{out}");
+    let developed = dir.path().join("development");
+    let (ok, out, err) = cupola_out(&[
+        "develop",
+        model.to_str().unwrap(),
+        "--scale",
+        "100",
+        "--no-zone-sheets",
+        "-o",
+        developed.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}\n{err}");
+    assert!(err.contains("drawn blank"), "{err}");
+    assert!(out.contains("against a budget of 20.0 mm"), "{out}");
+    assert!(developed.join("collage.png").exists());
+    // A truth in another frame is named as such: the hall's survey about its own middle.
+    let (ok, out, err) = cupola_out(&[
+        "reconstruct",
+        "assets/neoria/survey.csv",
+        "--truth",
+        "assets/neoria/hall_truth.glb",
+        "-o",
+        dir.path().join("hall.glb").to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}\n{err}");
+    assert!(
+        err.contains("probably in another frame") && err.contains("--scene"),
+        "{err}"
+    );
 }
 
 #[test]

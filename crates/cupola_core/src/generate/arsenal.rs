@@ -355,6 +355,8 @@ pub fn model(
     let options = ReconstructOptions {
         subdivide: MODEL_SUBDIVISION,
         texture_tile_m: TEXTURE_TILE_M as f64,
+        // The shipped model keeps its one level everywhere, so its lightmaps stay baked for it.
+        facet_tolerance_m: None,
         ..ReconstructOptions::default()
     };
     let rec = reconstruct(survey, georef, &options, &Progress::default())?;

@@ -15,7 +15,8 @@
 //! bolder), laid out in surface arc length: texture u is arc length along the section from
 //! the east end of the major axis, v arc length along the meridian from the impost, so any
 //! distortion of a development shows in the grid. Three variants of the shell: a structured
-//! quad grid, irregular triangles, and the quad grid with 2 mm of scan noise.
+//! quad grid, irregular triangles, and the quad grid with 2 mm of scan noise. And the shell as
+//! a total station surveys it ([`survey`]), for `cupola reconstruct` to rebuild.
 
 use super::rng::Rng;
 use crate::geometry::mesh::Mesh;
@@ -232,6 +233,41 @@ impl DomeSpec {
             })
             .sum()
     }
+}
+
+/// The shell's intrados as a total station shoots it: `around` points round each ring, at
+/// equal steps of the oval's perimeter, `rings + 1` rings at equal heights from the impost to
+/// the lantern ring, which is coded as the outline of the lantern's eye (`DOME_IN/LANTERN`);
+/// `noise_m` of normal noise on every coordinate; CRS coordinates through `georef`.
+pub fn survey(
+    spec: &DomeSpec,
+    georef: &crate::georef::Georef,
+    around: usize,
+    rings: usize,
+    noise_m: f64,
+    seed: u64,
+) -> Vec<crate::survey::SurveyPoint> {
+    let plan = Plan::new(spec);
+    let mut rng = Rng::new(seed);
+    let mut points = Vec::with_capacity(around * (rings + 1));
+    for j in 0..=rings {
+        let z = spec.height * j as f64 / rings as f64;
+        for i in 0..around {
+            let s = plan.length() * i as f64 / around as f64;
+            let noise = glam::DVec3::new(rng.gaussian(), rng.gaussian(), rng.gaussian());
+            let p = spec.point(&plan, s, z).as_dvec3() + noise * noise_m;
+            points.push(crate::survey::SurveyPoint {
+                id: format!("D{j:02}-{i:02}"),
+                position: georef.to_crs_f64(p),
+                code: if j == rings {
+                    "DOME_IN/LANTERN".to_owned()
+                } else {
+                    "DOME_IN".to_owned()
+                },
+            });
+        }
+    }
+    points
 }
 
 /// Which shell to build.

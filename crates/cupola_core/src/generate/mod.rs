@@ -84,6 +84,18 @@ pub fn outputs(step: &mut dyn FnMut(usize, &str)) -> Vec<Output> {
     let dome_spec = dome::DomeSpec::default();
     let pisa = PathBuf::from("assets/pisa");
     out.push(Output {
+        path: pisa.join("dome_survey.csv"),
+        bytes: crate::survey::points::to_csv(&dome::survey(
+            &dome_spec,
+            &pisa_georef(),
+            DOME_SURVEY_AROUND,
+            DOME_SURVEY_RINGS,
+            0.003,
+            0xD0_5E,
+        ))
+        .into_bytes(),
+    });
+    out.push(Output {
         path: pisa.join("fresco.png"),
         bytes: crate::raster::png::encode_rgb(&dome::fresco(&dome_spec, FRESCO_PX)),
     });
@@ -104,6 +116,11 @@ pub fn outputs(step: &mut dyn FnMut(usize, &str)) -> Vec<Output> {
     step(STEPS, "done");
     out
 }
+
+/// The surveyed dome demo: points round each ring (about one a metre at the impost, which
+/// the oval's tight end arcs need) and rings above the impost (about one a metre).
+pub const DOME_SURVEY_AROUND: usize = 48;
+pub const DOME_SURVEY_RINGS: usize = 12;
 
 /// Width of the dome's fresco texture, pixels.
 pub const FRESCO_PX: u32 = 4096;

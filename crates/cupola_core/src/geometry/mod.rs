@@ -1,16 +1,19 @@
 //! Triangle meshes and what is built over them: the vertex → triangle incidence, boundary
 //! loops, the bounding-volume hierarchy that picking, walking and the dome labels cast rays
 //! against (and that finds nearest points), one triangle's nearest point, and the deviation
-//! of one surface from another.
+//! of one surface from another; the thin-plate spline, the smooth interpolant of scattered
+//! values.
 
 pub(crate) mod boundary;
 pub(crate) mod bvh;
 pub(crate) mod deviation;
 pub(crate) mod incidence;
 pub(crate) mod mesh;
+pub(crate) mod thin_plate;
 pub(crate) mod triangle;
 
 pub use bvh::{Bvh, Hit, Ray, Segment};
-pub use deviation::deviation;
+pub use deviation::{Deviation, deviation};
 pub use mesh::{Aabb, Mesh, MeshError};
+pub use thin_plate::ThinPlate;
 pub use triangle::closest_point;

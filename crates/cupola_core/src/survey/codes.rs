@@ -18,9 +18,15 @@
 //!   the same opening is outlined on the wall's other face, its reveal joins the two outlines.
 //!   An outline whose first point is also on the surface's edge (a door on the floor) opens the
 //!   surface's edge.
+//! * `surface/OUTLINE` ([`OUTLINE`]) is a point of the surface's own edge, shot in order round
+//!   it: the edge of a wall or floor whose outline is not convex (an apse, an L-shaped room, a
+//!   stepped gable). Without one a surface's edge is the convex hull of its points.
 //!
 //! Anything else (an empty code, lowercase remarks) is not a surface and is left out of the
 //! reconstruction, with a warning.
+
+/// The opening name that marks a surface's own outline rather than a hole in it.
+pub const OUTLINE: &str = "OUTLINE";
 
 /// A parsed point code.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -16,6 +16,7 @@ mod own_uv1;
 mod plain_hall;
 mod reconstruct;
 mod scene_files;
+mod surveyed;
 mod threads;
 mod unwrap;
 

@@ -17,9 +17,11 @@ use cupola_core::survey::{self, SurveyPoint};
 use glam::{DVec3, Vec3};
 use std::collections::HashMap;
 
+/// Exactly `levels` of subdivision, whatever the facets.
 fn options(levels: u32) -> ReconstructOptions {
     ReconstructOptions {
         subdivide: levels,
+        facet_tolerance_m: None,
         ..ReconstructOptions::default()
     }
 }

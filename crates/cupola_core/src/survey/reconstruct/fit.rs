@@ -251,14 +251,14 @@ fn circle_about(points: &[DVec3], centroid: DVec3, axis: DVec3) -> Option<Cylind
 }
 
 /// Two unit vectors completing `d` to a right-handed orthonormal frame `(e1, e2, d)`.
-fn frame(d: DVec3) -> (DVec3, DVec3) {
+pub(super) fn frame(d: DVec3) -> (DVec3, DVec3) {
     let helper = if d.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
     let e1 = helper.cross(d).normalize();
     (e1, d.cross(e1))
 }
 
 /// Nelder–Mead on two variables (Nelder & Mead 1965; standard coefficients).
-fn nelder_mead(
+pub(super) fn nelder_mead(
     f: impl Fn([f64; 2]) -> f64,
     start: [f64; 2],
     step: f64,
@@ -305,7 +305,7 @@ fn nelder_mead(
 }
 
 /// Solves a 3 × 3 system by Gaussian elimination with partial pivoting.
-fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+pub(super) fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
     for col in 0..3 {
         let pivot = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
         if a[pivot][col].abs() < 1e-300 {

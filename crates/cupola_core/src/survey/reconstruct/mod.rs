@@ -3,18 +3,23 @@
 //!
 //! For every surface the points' codes name ([`crate::survey::codes`]):
 //!
-//! 1. **Fit** ([`fit`]): the PCA plane, and its RMS. A surface that is not flat within
-//!    [`ReconstructOptions::flat_tolerance_m`] is tried as a cylinder (a barrel vault); one that is
-//!    neither is triangulated in its mean plane, with a warning.
+//! 1. **Fit** ([`fit`], [`swept`]): the PCA plane, and its RMS. A surface that is not flat
+//!    within [`ReconstructOptions::flat_tolerance_m`] is tried as a cylinder (a barrel vault),
+//!    then as a swept vault or dome — pointed, elliptical or any profile along a level axis;
+//!    sphere, two-centred dome, spheroid, cone or any profile about a plumb one — the simplest
+//!    within the tolerance. One that fits none is free-form ([`free_form`]): charted over its
+//!    plane or the nearest swept surface, with a warning.
 //! 2. **Triangulate** ([`tin`]): constrained Delaunay in the surface's own coordinates — the
-//!    plane's, or arc length × length on a cylinder, so a vault is not flattened — each opening
-//!    outline a hole.
+//!    plane's, arc length × length on a vault, arc length from the crown × azimuth on a dome,
+//!    so a vault is not flattened — each opening outline a hole.
 //! 3. **Reveals**: an opening outlined on both faces of a wall gets its reveal, a strip zipped
 //!    between the two outlines by arc length; outlined on one face only, the outline is pushed
 //!    through the wall's thickness (the distance to the other face's surface).
 //! 4. **Join**: points shot once for several surfaces are one vertex of each, so walls, floor and
 //!    vault meet without cracks.
-//! 5. **Subdivide** ([`subdivide`]) `n` levels, every measured vertex bit-exact.
+//! 5. **Subdivide** ([`subdivide`]) `n` levels, every measured vertex bit-exact; on a curved
+//!    surface new vertices follow the fitted surface (on a free-form one, a thin-plate spline
+//!    of the points' offsets), on a plane they stay in it.
 //! 6. **Normals and UVs**: each face towards the side its name says (`_IN` the inside, `_OUT` the
 //!    outside; a floor up), the fitted surface's normal on walls and vaults and crease-split face
 //!    normals on reveals; UV0 in metres over [`ReconstructOptions::texture_tile_m`] for tiling
@@ -24,12 +29,14 @@
 //! Coordinates stay `f64` in the scene's local frame until the mesh is written, in `f32`,
 //! relative to the georeference's origin.
 //!
-//! Limits: a surface's outer edge is its convex hull (openings that reach the edge make it
-//! concave); a curved surface is a cylinder or is flattened; rubble, mouldings and anything the
-//! survey does not outline are not made.
+//! Limits: a surface's outer edge is the outline shot round it (`/OUTLINE`), else its convex
+//! hull in its chart; vault axes are level and dome axes plumb (others are free-form); rubble,
+//! mouldings and anything the survey does not outline are not made.
 
 pub(crate) mod fit;
+pub(crate) mod free_form;
 pub(crate) mod subdivide;
+pub(crate) mod swept;
 pub(crate) mod tin;
 
 use crate::geometry::mesh::Mesh;
@@ -38,11 +45,14 @@ use crate::progress::Progress;
 use crate::survey::codes::{self, Facing, PointCode};
 use crate::survey::points::SurveyPoint;
 use fit::{Cylinder, Plane};
+use free_form::FreeForm;
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
+use std::sync::Arc;
 use subdivide::{Midpoint, Patch};
+use swept::{Model, Profile, Swept, SweptFit};
 
 /// How to reconstruct.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,7 +67,14 @@ pub struct ReconstructOptions {
     pub edge_tolerance_m: f64,
     /// Points of one surface this close are one point.
     pub merge_distance_m: f64,
+    /// Subdivide more than [`ReconstructOptions::subdivide`] levels (up to
+    /// [`MAX_FACET_LEVELS`]) until every facet of a curved surface strays from it by no more
+    /// than this; `None` keeps the levels asked for.
+    pub facet_tolerance_m: Option<f64>,
 }
+
+/// The most levels [`ReconstructOptions::facet_tolerance_m`] subdivides to.
+pub const MAX_FACET_LEVELS: u32 = 4;
 
 impl Default for ReconstructOptions {
     fn default() -> Self {
@@ -67,6 +84,7 @@ impl Default for ReconstructOptions {
             flat_tolerance_m: 0.01,
             edge_tolerance_m: 0.02,
             merge_distance_m: 0.001,
+            facet_tolerance_m: Some(0.001),
         }
     }
 }
@@ -93,32 +111,316 @@ pub enum FittedShape {
         max: f64,
         plane_rms: f64,
     },
-    /// Neither flat nor a cylinder: triangulated in its mean plane.
+    /// A vault or dome swept by a profile.
+    Swept {
+        kind: SweptKind,
+        rms: f64,
+        max: f64,
+        plane_rms: f64,
+    },
+    /// No fit within tolerance: free-form over its `base` (`base_kind` in words where it is
+    /// a vault or dome), through every point; `rms` and `max` are the points' distances from
+    /// that base.
     Free {
+        base: FreeBase,
+        base_kind: Option<SweptKind>,
+        rms: f64,
+        max: f64,
         plane_rms: f64,
     },
 }
 
+/// A vault or a dome in the words of its design. Heights are in the CRS; `bearing` is the
+/// vault axis's, degrees east of north (0–180); `axis` the dome axis's easting and northing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SweptKind {
+    /// Two-centred: each haunch an arc of `radius` about a centre on the springing line on
+    /// the other side of the crown, the centres `centres_offset` apart.
+    PointedVault {
+        radius: f64,
+        centres_offset: f64,
+        span: f64,
+        springing: f64,
+        crown: f64,
+        bearing: f64,
+    },
+    /// Half an ellipse: `span` across, `rise` from the springing to the crown.
+    EllipticalVault {
+        span: f64,
+        rise: f64,
+        springing: f64,
+        crown: f64,
+        bearing: f64,
+    },
+    /// Any other section, a spline profile; `span` at the springing.
+    ProfiledVault {
+        span: f64,
+        springing: f64,
+        crown: f64,
+        bearing: f64,
+    },
+    /// A spherical dome; `springing` is its centre's height.
+    Sphere {
+        radius: f64,
+        springing: f64,
+        crown: f64,
+        axis: [f64; 2],
+    },
+    /// A pointed (two-centred) dome: its meridian arcs of `radius` centred `centres_offset`
+    /// apart across the axis.
+    PointedDome {
+        radius: f64,
+        centres_offset: f64,
+        diameter: f64,
+        springing: f64,
+        crown: f64,
+        axis: [f64; 2],
+    },
+    /// A spheroid about the plumb axis, centred at the springing.
+    Spheroid {
+        horizontal_radius: f64,
+        vertical_radius: f64,
+        springing: f64,
+        crown: f64,
+        axis: [f64; 2],
+    },
+    /// A cone: `half_angle` (degrees) between the axis and its side.
+    Cone {
+        half_angle: f64,
+        base_radius: f64,
+        springing: f64,
+        apex: f64,
+        axis: [f64; 2],
+    },
+    /// Any other profile about a plumb axis, a spline; `base_radius` at the springing.
+    Revolution {
+        base_radius: f64,
+        springing: f64,
+        crown: f64,
+        axis: [f64; 2],
+    },
+    /// An oval dome as an ellipsoid: semi-axes `major` (along `bearing`), `minor` and
+    /// `vertical`, centred at the springing.
+    Ellipsoid {
+        major: f64,
+        minor: f64,
+        vertical: f64,
+        springing: f64,
+        crown: f64,
+        axis: [f64; 2],
+        bearing: f64,
+    },
+    /// An oval dome of any profile (a spline) over an elliptical plan, `major` × `minor` at
+    /// the springing.
+    OvalDome {
+        major: f64,
+        minor: f64,
+        springing: f64,
+        crown: f64,
+        axis: [f64; 2],
+        bearing: f64,
+    },
+}
+
+/// What a free-form surface is charted over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FreeBase {
+    Plane,
+    /// A vault with a spline profile.
+    Vault,
+    /// A surface of revolution with a spline profile.
+    Revolution,
+    /// An oval dome with a spline profile.
+    OvalDome,
+}
+
+impl SweptKind {
+    /// The kind in a few words, with its main dimension.
+    fn name(&self) -> String {
+        match *self {
+            SweptKind::PointedVault { radius, .. } => format!("pointed vault R {radius:.3} m"),
+            SweptKind::EllipticalVault { span, rise, .. } => {
+                format!("elliptical vault {span:.2} × {rise:.2} m")
+            }
+            SweptKind::ProfiledVault { span, .. } => format!("vault, profile, span {span:.2} m"),
+            SweptKind::Sphere { radius, .. } => format!("sphere R {radius:.3} m"),
+            SweptKind::PointedDome { radius, .. } => format!("pointed dome R {radius:.3} m"),
+            SweptKind::Spheroid {
+                horizontal_radius,
+                vertical_radius,
+                ..
+            } => format!("spheroid {horizontal_radius:.2} × {vertical_radius:.2} m"),
+            SweptKind::Cone { half_angle, .. } => format!("cone {half_angle:.1}°"),
+            SweptKind::Revolution { base_radius, .. } => {
+                format!("revolution, profile, R {base_radius:.2} m")
+            }
+            SweptKind::Ellipsoid {
+                major,
+                minor,
+                vertical,
+                ..
+            } => format!("ellipsoid {major:.2} × {minor:.2} × {vertical:.2} m"),
+            SweptKind::OvalDome { major, minor, .. } => {
+                format!("oval dome, profile, {major:.2} × {minor:.2} m")
+            }
+        }
+    }
+
+    /// Every parameter, in words.
+    fn details(&self) -> String {
+        let axis = |a: [f64; 2]| format!("axis at E {:.3}, N {:.3}", a[0], a[1]);
+        match *self {
+            SweptKind::PointedVault {
+                radius,
+                centres_offset,
+                span,
+                springing,
+                crown,
+                bearing,
+            } => format!(
+                "two-centred: arcs of R {radius:.3} m, centres {centres_offset:.3} m apart; span {span:.3} m; springing {springing:.3} m, crown {crown:.3} m; axis bearing {bearing:.1}°"
+            ),
+            SweptKind::EllipticalVault {
+                span,
+                rise,
+                springing,
+                crown,
+                bearing,
+            } => format!(
+                "half-ellipse: span {span:.3} m, rise {rise:.3} m; springing {springing:.3} m, crown {crown:.3} m; axis bearing {bearing:.1}°"
+            ),
+            SweptKind::ProfiledVault {
+                span,
+                springing,
+                crown,
+                bearing,
+            } => format!(
+                "spline profile: span {span:.3} m at the springing {springing:.3} m, crown {crown:.3} m; axis bearing {bearing:.1}°"
+            ),
+            SweptKind::Sphere {
+                radius,
+                springing,
+                crown,
+                axis: a,
+            } => format!(
+                "R {radius:.3} m, centre at {springing:.3} m, crown {crown:.3} m; {}",
+                axis(a)
+            ),
+            SweptKind::PointedDome {
+                radius,
+                centres_offset,
+                diameter,
+                springing,
+                crown,
+                axis: a,
+            } => format!(
+                "two-centred meridian: arcs of R {radius:.3} m, centres {centres_offset:.3} m apart; diameter {diameter:.3} m; springing {springing:.3} m, crown {crown:.3} m; {}",
+                axis(a)
+            ),
+            SweptKind::Spheroid {
+                horizontal_radius,
+                vertical_radius,
+                springing,
+                crown,
+                axis: a,
+            } => format!(
+                "radii {horizontal_radius:.3} m across, {vertical_radius:.3} m up; springing {springing:.3} m, crown {crown:.3} m; {}",
+                axis(a)
+            ),
+            SweptKind::Cone {
+                half_angle,
+                base_radius,
+                springing,
+                apex,
+                axis: a,
+            } => format!(
+                "half-angle {half_angle:.2}°, radius {base_radius:.3} m at {springing:.3} m, apex {apex:.3} m; {}",
+                axis(a)
+            ),
+            SweptKind::Revolution {
+                base_radius,
+                springing,
+                crown,
+                axis: a,
+            } => format!(
+                "spline meridian: radius {base_radius:.3} m at the springing {springing:.3} m, crown {crown:.3} m; {}",
+                axis(a)
+            ),
+            SweptKind::Ellipsoid {
+                major,
+                minor,
+                vertical,
+                springing,
+                crown,
+                axis: a,
+                bearing,
+            } => format!(
+                "semi-axes {major:.3} m (bearing {bearing:.1}°), {minor:.3} m, {vertical:.3} m up; springing {springing:.3} m, crown {crown:.3} m; {}",
+                axis(a)
+            ),
+            SweptKind::OvalDome {
+                major,
+                minor,
+                springing,
+                crown,
+                axis: a,
+                bearing,
+            } => format!(
+                "spline meridian over an elliptical plan {major:.3} × {minor:.3} m (major axis bearing {bearing:.1}°) at the springing {springing:.3} m, crown {crown:.3} m; {}",
+                axis(a)
+            ),
+        }
+    }
+}
+
 impl FittedShape {
-    /// What was fitted, in words ("plane", "cylinder R 5.000 m"), the RMS and the largest
-    /// distance of the points from it (NaN when not a fit), metres.
+    /// What was fitted, in words ("plane", "cylinder R 5.000 m", "pointed vault R 4.000 m"),
+    /// the RMS and the largest distance of the points from it, metres.
     pub fn describe(&self) -> (String, f64, f64) {
         match *self {
             FittedShape::Plane { rms, max } => ("plane".to_owned(), rms, max),
             FittedShape::Cylinder {
                 radius, rms, max, ..
             } => (format!("cylinder R {radius:.3} m"), rms, max),
-            FittedShape::Free { plane_rms } => {
-                ("curved (mean plane)".to_owned(), plane_rms, f64::NAN)
-            }
+            FittedShape::Swept { kind, rms, max, .. } => (kind.name(), rms, max),
+            FittedShape::Free { base, rms, max, .. } => (
+                match base {
+                    FreeBase::Plane => "free-form (over plane)",
+                    FreeBase::Vault => "free-form (over vault)",
+                    FreeBase::Revolution => "free-form (over dome)",
+                    FreeBase::OvalDome => "free-form (over oval dome)",
+                }
+                .to_owned(),
+                rms,
+                max,
+            ),
         }
     }
 
-    /// RMS of the points about the surface the triangulation used, metres.
+    /// The fit's parameters in the user's words, where there are more than its name gives.
+    pub fn details(&self) -> Option<String> {
+        match self {
+            FittedShape::Swept { kind, .. } => Some(kind.details()),
+            FittedShape::Free { base_kind, .. } => Some(format!(
+                "through every point; between them on a thin-plate spline of their offsets from the base{}",
+                base_kind.map_or(String::new(), |k| format!(
+                    ", {}: {}",
+                    k.name(),
+                    k.details()
+                ))
+            )),
+            _ => None,
+        }
+    }
+
+    /// RMS of the points about the surface the triangulation used (a free-form surface's
+    /// base), metres.
     pub fn rms(&self) -> f64 {
         match *self {
-            FittedShape::Plane { rms, .. } | FittedShape::Cylinder { rms, .. } => rms,
-            FittedShape::Free { plane_rms } => plane_rms,
+            FittedShape::Plane { rms, .. }
+            | FittedShape::Cylinder { rms, .. }
+            | FittedShape::Swept { rms, .. }
+            | FittedShape::Free { rms, .. } => rms,
         }
     }
 }
@@ -156,6 +458,8 @@ pub struct Reconstruction {
     pub merged: Vec<(String, String)>,
     pub warnings: Vec<String>,
     pub triangles: usize,
+    /// Levels of subdivision made: those asked for, or more for the curved surfaces' facets.
+    pub levels: u32,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -177,6 +481,9 @@ pub enum ReconstructError {
 struct SurfaceInput {
     members: Vec<usize>,
     openings: BTreeMap<String, Vec<usize>>,
+    /// The surface's own outline, shot in order round it ([`codes::OUTLINE`]); empty where its
+    /// edge is its convex hull.
+    outline: Vec<usize>,
 }
 
 /// A surface after its fit and triangulation.
@@ -198,10 +505,12 @@ struct Built {
     report: SurfaceReport,
 }
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 enum Shape {
     Plane(Plane),
     Cylinder(Cylinder),
+    Swept(Arc<Swept>),
+    Free(Arc<FreeForm>),
 }
 
 impl Shape {
@@ -209,6 +518,8 @@ impl Shape {
         match self {
             Shape::Plane(pl) => pl.plane_coordinates(p),
             Shape::Cylinder(c) => c.surface_coordinates(p),
+            Shape::Swept(s) => s.chart(p),
+            Shape::Free(f) => f.chart(p),
         }
     }
 
@@ -217,6 +528,8 @@ impl Shape {
         match self {
             Shape::Plane(pl) => pl.normal,
             Shape::Cylinder(c) => c.outward(p),
+            Shape::Swept(s) => s.normal(p),
+            Shape::Free(f) => f.normal(p),
         }
     }
 
@@ -225,6 +538,31 @@ impl Shape {
         match self {
             Shape::Plane(pl) => pl.distance(p),
             Shape::Cylinder(c) => c.cylinder_coordinates(p).z - c.radius,
+            Shape::Swept(s) => s.distance(p),
+            Shape::Free(f) => f.offset(p),
+        }
+    }
+
+    /// How a subdivided edge's midpoint is placed on this surface.
+    fn midpoint(&self) -> Midpoint {
+        match self {
+            Shape::Plane(_) => Midpoint::Linear,
+            Shape::Cylinder(c) => Midpoint::Cylinder(*c),
+            Shape::Swept(s) => Midpoint::Swept(s.clone()),
+            Shape::Free(f) => Midpoint::Free(f.clone()),
+        }
+    }
+
+    /// Whether its chart's `x` is arc length across a vault (so TIN edges should run along
+    /// it, not across).
+    fn is_vault(&self) -> bool {
+        match self {
+            Shape::Cylinder(_) => true,
+            Shape::Swept(s) => !s.sweep.is_revolution(),
+            Shape::Free(f) => {
+                matches!(&f.base, free_form::Base::Swept(s) if !s.sweep.is_revolution())
+            }
+            Shape::Plane(_) => false,
         }
     }
 }
@@ -246,10 +584,10 @@ pub fn reconstruct(
     }
     let centre = monument_centre(&inputs, &local);
     progress.set(0.05);
-    let fitted = fit_surfaces(&inputs, &local, points, centre, options, progress)?;
+    let fitted = fit_surfaces(&inputs, &local, points, centre, georef, options, progress)?;
     progress.set(0.4);
     let (built, mut warnings) = surfaces_with_area(&inputs, fitted, points, &mut left_out)?;
-    warnings.extend(free_surface_warnings(&built));
+    warnings.extend(free_surface_warnings(&built, options));
     let (representative, merged) = merged_points(&built, points);
     let mut vertices = Vertices::new(&local);
     let mut patches = surface_patches(&built, &mut vertices);
@@ -261,7 +599,13 @@ pub fn reconstruct(
     }
     wind_to_face(&mut patches, &vertices.positions, &built);
     progress.set(0.5);
-    subdivide_patches(&mut vertices.positions, &mut patches, options.subdivide);
+    let levels = match options.facet_tolerance_m {
+        Some(tolerance) => options
+            .subdivide
+            .max(levels_for_facets(&patches, &vertices.positions, tolerance).min(MAX_FACET_LEVELS)),
+        None => options.subdivide,
+    };
+    subdivide_patches(&mut vertices.positions, &mut patches, levels);
     if progress.is_cancelled() {
         return Err(ReconstructError::Cancelled);
     }
@@ -280,7 +624,30 @@ pub fn reconstruct(
         merged,
         warnings,
         triangles,
+        levels,
     })
+}
+
+/// The levels of subdivision after which no edge of a curved patch is farther from its
+/// surface than `tolerance`: each level halves an edge, which quarters its sagitta (the
+/// distance between its straight and its surface midpoint).
+fn levels_for_facets(patches: &[NodePatch], vertices: &[DVec3], tolerance: f64) -> u32 {
+    let mut worst = 0.0f64;
+    for p in patches.iter().filter(|p| p.patch.rule != Midpoint::Linear) {
+        for t in &p.patch.triangles {
+            for k in 0..3 {
+                let (a, b) = (vertices[t[k] as usize], vertices[t[(k + 1) % 3] as usize]);
+                let sagitta = p.patch.rule.between(a, b).distance((a + b) * 0.5);
+                if sagitta.is_finite() {
+                    worst = worst.max(sagitta);
+                }
+            }
+        }
+    }
+    if worst <= tolerance || tolerance <= 0.0 {
+        return 0;
+    }
+    (worst / tolerance).log(4.0).ceil() as u32
 }
 
 /// The surfaces the points' codes name, in order of name, each with its points in file order
@@ -305,7 +672,11 @@ fn surfaces_from_codes(points: &[SurveyPoint]) -> (Vec<(String, SurfaceInput)>, 
             if k == 0
                 && let Some(o) = &code.opening
             {
-                input.openings.entry(o.clone()).or_default().push(i);
+                if o == codes::OUTLINE {
+                    input.outline.push(i);
+                } else {
+                    input.openings.entry(o.clone()).or_default().push(i);
+                }
             }
         }
     }
@@ -330,6 +701,7 @@ fn fit_surfaces(
     local: &[DVec3],
     points: &[SurveyPoint],
     centre: DVec3,
+    georef: &Georef,
     options: &ReconstructOptions,
     progress: &Progress,
 ) -> Result<Vec<Option<Built>>, ReconstructError> {
@@ -339,7 +711,7 @@ fn fit_surfaces(
             if progress.is_cancelled() {
                 return Err(ReconstructError::Cancelled);
             }
-            build_surface(name, input, local, points, centre, options)
+            build_surface(name, input, local, points, centre, georef, options)
         })
         .collect();
     if progress.is_cancelled() {
@@ -382,16 +754,30 @@ fn surfaces_with_area(
     Ok((built, warnings))
 }
 
-/// A warning for each surface that is neither flat nor a cylinder: it is triangulated in its
-/// mean plane, which the user should know.
-fn free_surface_warnings(built: &[Built]) -> Vec<String> {
+/// A warning for each surface that no fit describes within tolerance: it is modelled
+/// free-form, which the user should know.
+fn free_surface_warnings(built: &[Built], options: &ReconstructOptions) -> Vec<String> {
     let mut warnings = Vec::new();
     for b in built {
-        if let FittedShape::Free { plane_rms } = b.report.shape {
+        if let FittedShape::Free {
+            base,
+            rms,
+            plane_rms,
+            ..
+        } = b.report.shape
+        {
+            let over = match base {
+                FreeBase::Plane => "its plane",
+                FreeBase::Vault => "the nearest vault",
+                FreeBase::Revolution => "the nearest surface of revolution",
+                FreeBase::OvalDome => "the nearest oval dome",
+            };
             warnings.push(format!(
-                "surface {}: neither flat nor a cylinder (plane RMS {:.1} mm); triangulated in its mean plane",
+                "surface {}: no plane, cylinder, vault or dome within {:.1} mm (plane RMS {:.1} mm); modelled free-form over {over} (RMS {:.1} mm from it), through every point",
                 b.name,
-                plane_rms * 1e3
+                options.flat_tolerance_m * 1e3,
+                plane_rms * 1e3,
+                rms * 1e3
             ));
         }
     }
@@ -452,12 +838,12 @@ impl<'a> Vertices<'a> {
     }
 }
 
-/// One patch per surface, charted in the surface's own coordinates. Cylinders come first, then
-/// planes (reveals follow): subdivided, a vault's midpoints then win on the edges it shares with
+/// One patch per surface, charted in the surface's own coordinates. Curved surfaces come first,
+/// then planes (reveals follow): subdivided, a vault's midpoints then win on the edges it shares with
 /// a wall, which follows the vault's curve instead of opening a crack.
 fn surface_patches(built: &[Built], vertices: &mut Vertices<'_>) -> Vec<NodePatch> {
     let mut order: Vec<usize> = (0..built.len()).collect();
-    order.sort_by_key(|&k| (!matches!(built[k].shape, Shape::Cylinder(_)), k));
+    order.sort_by_key(|&k| (matches!(built[k].shape, Shape::Plane(_)), k));
     let mut patches = Vec::new();
     for &k in &order {
         let b = &built[k];
@@ -470,10 +856,7 @@ fn surface_patches(built: &[Built], vertices: &mut Vertices<'_>) -> Vec<NodePatc
         for (j, &i) in b.members.iter().enumerate() {
             chart.insert(vertices.of_point(i), b.params[j]);
         }
-        let rule = match b.shape {
-            Shape::Cylinder(c) => Midpoint::Cylinder(c),
-            Shape::Plane(_) => Midpoint::Linear,
-        };
+        let rule = b.shape.midpoint();
         patches.push(NodePatch {
             node: b.node.clone(),
             kind: Kind::Surface(k),
@@ -510,8 +893,9 @@ fn reveal_patches(
             let Some(o) = other else {
                 if codes::other_face(&b.name).is_some() {
                     warnings.push(format!(
-                        "opening {opening} in {}: the wall's other face is not surveyed, so it has no reveal",
-                        b.name
+                        "opening {opening} in {}: its other face ({}) is not surveyed, so the opening has no reveal",
+                        b.name,
+                        codes::other_face(&b.name).unwrap_or_default()
                     ));
                 }
                 continue;
@@ -687,7 +1071,7 @@ fn leave_out_points_off_triangles(
                 left_out.push(LeftOut {
                     id: points[i].id.clone(),
                     reason: format!(
-                        "it lies inside an opening of {} and is on no triangle",
+                        "it lies inside an opening of {} (or outside its outline) and is on no triangle",
                         b.name
                     ),
                 });
@@ -745,6 +1129,7 @@ fn build_surface(
     local: &[DVec3],
     points: &[SurveyPoint],
     centre: DVec3,
+    georef: &Georef,
     options: &ReconstructOptions,
 ) -> Result<Option<Built>, ReconstructError> {
     let pts: Vec<DVec3> = input.members.iter().map(|&i| local[i]).collect();
@@ -759,10 +1144,8 @@ fn build_surface(
         max: plane.max,
     };
     if plane.rms > options.flat_tolerance_m {
-        fitted = FittedShape::Free {
-            plane_rms: plane.rms,
-        };
-        if let Some(c) = fit::fit_cylinder(&pts)
+        let cylinder = fit::fit_cylinder(&pts);
+        if let Some(c) = cylinder
             && c.rms <= options.flat_tolerance_m
         {
             shape = Shape::Cylinder(c);
@@ -772,6 +1155,14 @@ fn build_surface(
                 max: c.max,
                 plane_rms: plane.rms,
             };
+        } else {
+            (shape, fitted) = curved_surface(
+                &pts,
+                plane,
+                cylinder.map(|c| c.axis),
+                georef,
+                options.flat_tolerance_m,
+            );
         }
     }
     // Which way the surface faces: summed over its points, so one odd point cannot turn it.
@@ -779,7 +1170,7 @@ fn build_surface(
     let mut sign = match facing {
         Facing::Inside => score.signum(),
         Facing::Outside => -score.signum(),
-        Facing::Unsaid => match shape {
+        Facing::Unsaid => match &shape {
             Shape::Plane(p) if p.normal.y.abs() > 0.7 => p.normal.y.signum(),
             _ => score.signum(),
         },
@@ -787,7 +1178,7 @@ fn build_surface(
     if sign == 0.0 {
         sign = 1.0;
     }
-    if let Shape::Plane(p) = shape
+    if let Shape::Plane(p) = &shape
         && sign < 0.0
     {
         plane = p.flipped();
@@ -806,8 +1197,10 @@ fn build_surface(
         .values()
         .map(|ring| ring.iter().map(|i| index_of[i]).collect())
         .collect();
+    let outer: Vec<usize> = input.outline.iter().map(|i| index_of[i]).collect();
     let tin = tin::triangulate(
         &params,
+        (outer.len() >= 3).then_some(outer.as_slice()),
         &openings,
         options.edge_tolerance_m,
         options.merge_distance_m,
@@ -817,11 +1210,15 @@ fn build_surface(
         message: match e {
             tin::TinError::Crossing(a, b) => {
                 let (ga, gb) = (input.members[a], input.members[b]);
-                let of = input
-                    .openings
-                    .iter()
-                    .find(|(_, r)| r.contains(&ga) && r.contains(&gb))
-                    .map_or(String::new(), |(o, _)| format!(" of {o}"));
+                let of = if input.outline.contains(&ga) && input.outline.contains(&gb) {
+                    format!(" of {}", codes::OUTLINE)
+                } else {
+                    input
+                        .openings
+                        .iter()
+                        .find(|(_, r)| r.contains(&ga) && r.contains(&gb))
+                        .map_or(String::new(), |(o, _)| format!(" of {o}"))
+                };
                 format!(
                     "the outline edge{of} from {} to {} crosses another outline or the surface's edge; check the order the points were shot in",
                     points[ga].id, points[gb].id
@@ -831,7 +1228,7 @@ fn build_surface(
         },
     })?;
     let mut tin = tin;
-    if let Shape::Cylinder(_) = shape {
+    if shape.is_vault() {
         // On a vault a chord strays from the arch by its span across it (arc length), not
         // along it.
         tin::flip_edges(&params, &mut tin, &openings, |a, b| {
@@ -871,6 +1268,181 @@ fn build_surface(
         merged,
         sign,
     }))
+}
+
+/// The surface of points that are neither flat nor a cylinder within `tolerance`: the simplest
+/// swept vault or dome within it (fewest parameters, then least RMS), else free-form over the
+/// nearest smooth surface — the spline-profiled sweep where it is clearly nearer than the
+/// `plane`.
+fn curved_surface(
+    pts: &[DVec3],
+    plane: Plane,
+    cylinder_axis: Option<DVec3>,
+    georef: &Georef,
+    tolerance: f64,
+) -> (Shape, FittedShape) {
+    let fits = swept::fit_swept(pts, cylinder_axis);
+    let complexity = |m: Model| match m {
+        Model::CentredCircle | Model::Line => 2,
+        Model::Ellipse | Model::Circle => 3,
+        Model::Spline => 4,
+    };
+    let simplest = fits.iter().filter(|f| f.rms <= tolerance).min_by(|a, b| {
+        complexity(a.model)
+            .cmp(&complexity(b.model))
+            .then(a.rms.total_cmp(&b.rms))
+    });
+    if let Some(f) = simplest {
+        return (
+            Shape::Swept(Arc::new(f.swept.clone())),
+            FittedShape::Swept {
+                kind: swept_kind(f, georef),
+                rms: f.rms,
+                max: f.max,
+                plane_rms: plane.rms,
+            },
+        );
+    }
+    let nearest = fits
+        .iter()
+        .filter(|f| f.model == Model::Spline)
+        .min_by(|a, b| a.rms.total_cmp(&b.rms))
+        .filter(|f| f.rms < 0.5 * plane.rms);
+    let (base, kind, base_kind, rms, max) = match nearest {
+        Some(f) => (
+            free_form::Base::Swept(f.swept.clone()),
+            match f.swept.sweep {
+                _ if !f.swept.sweep.is_revolution() => FreeBase::Vault,
+                s if s.squash() != 1.0 => FreeBase::OvalDome,
+                _ => FreeBase::Revolution,
+            },
+            Some(swept_kind(f, georef)),
+            f.rms,
+            f.max,
+        ),
+        None => (
+            free_form::Base::Plane(plane),
+            FreeBase::Plane,
+            None,
+            plane.rms,
+            plane.max,
+        ),
+    };
+    (
+        Shape::Free(Arc::new(FreeForm::new(base, pts))),
+        FittedShape::Free {
+            base: kind,
+            base_kind,
+            rms,
+            max,
+            plane_rms: plane.rms,
+        },
+    )
+}
+
+/// A swept fit in the words of its design, heights and plan positions in the CRS.
+fn swept_kind(f: &SweptFit, georef: &Georef) -> SweptKind {
+    let star = f.swept.springing_height();
+    let height = |y: f64| georef.to_crs_f64(DVec3::new(0.0, star + y, 0.0)).h;
+    let (spring_r, crown_y) = f.swept.springing_and_crown();
+    match f.swept.sweep {
+        swept::Sweep::Extrusion { axis, .. } => {
+            let bearing = axis.x.atan2(-axis.z).to_degrees().rem_euclid(180.0);
+            match (&f.swept.profile, f.model) {
+                (Profile::Circle { centre, radius }, _) => SweptKind::PointedVault {
+                    radius: *radius,
+                    centres_offset: -2.0 * centre.x,
+                    span: 2.0 * (centre.x + radius),
+                    springing: height(centre.y),
+                    crown: height(
+                        centre.y + (radius * radius - centre.x * centre.x).max(0.0).sqrt(),
+                    ),
+                    bearing,
+                },
+                (Profile::Ellipse { centre_y, a, b }, _) => SweptKind::EllipticalVault {
+                    span: 2.0 * a,
+                    rise: *b,
+                    springing: height(*centre_y),
+                    crown: height(centre_y + b),
+                    bearing,
+                },
+                _ => SweptKind::ProfiledVault {
+                    span: 2.0 * spring_r,
+                    springing: height(0.0),
+                    crown: height(crown_y),
+                    bearing,
+                },
+            }
+        }
+        swept::Sweep::Revolution {
+            origin, e1, squash, ..
+        } if squash != 1.0 => {
+            let en = georef.to_crs_f64(origin);
+            let axis = [en.e, en.n];
+            let bearing = e1.x.atan2(-e1.z).to_degrees().rem_euclid(180.0);
+            match &f.swept.profile {
+                Profile::Ellipse { centre_y, a, b } => SweptKind::Ellipsoid {
+                    major: *a,
+                    minor: a * squash,
+                    vertical: *b,
+                    springing: height(*centre_y),
+                    crown: height(centre_y + b),
+                    axis,
+                    bearing,
+                },
+                _ => SweptKind::OvalDome {
+                    major: spring_r,
+                    minor: spring_r * squash,
+                    springing: height(0.0),
+                    crown: height(crown_y),
+                    axis,
+                    bearing,
+                },
+            }
+        }
+        swept::Sweep::Revolution { origin, .. } => {
+            let en = georef.to_crs_f64(origin);
+            let axis = [en.e, en.n];
+            match (&f.swept.profile, f.model) {
+                (Profile::Circle { centre, radius }, Model::CentredCircle) => SweptKind::Sphere {
+                    radius: *radius,
+                    springing: height(centre.y),
+                    crown: height(centre.y + radius),
+                    axis,
+                },
+                (Profile::Circle { centre, radius }, _) => SweptKind::PointedDome {
+                    radius: *radius,
+                    centres_offset: -2.0 * centre.x,
+                    diameter: 2.0 * (centre.x + radius),
+                    springing: height(centre.y),
+                    crown: height(
+                        centre.y + (radius * radius - centre.x * centre.x).max(0.0).sqrt(),
+                    ),
+                    axis,
+                },
+                (Profile::Ellipse { centre_y, a, b }, _) => SweptKind::Spheroid {
+                    horizontal_radius: *a,
+                    vertical_radius: *b,
+                    springing: height(*centre_y),
+                    crown: height(centre_y + b),
+                    axis,
+                },
+                (Profile::Line { apex, slope }, _) => SweptKind::Cone {
+                    half_angle: (1.0 / slope).atan().to_degrees(),
+                    base_radius: apex / slope,
+                    springing: height(0.0),
+                    apex: height(*apex),
+                    axis,
+                },
+                _ => SweptKind::Revolution {
+                    base_radius: spring_r,
+                    springing: height(0.0),
+                    crown: height(crown_y),
+                    axis,
+                },
+            }
+        }
+    }
 }
 
 /// The reveal between two closed outlines `a` (this face) and `b` (the other face), zipped by
@@ -1056,6 +1628,33 @@ pub fn truth_today(path: &std::path::Path) -> Result<crate::geometry::bvh::Bvh, 
         .map(|m| &m.mesh)
         .collect();
     Ok(crate::geometry::bvh::Bvh::build(&today))
+}
+
+/// When much of a reconstruction is far from its truth — a quarter of its area beyond the
+/// search distance `search_m`, or an RMS of half of it — the truth is probably in another
+/// frame (a survey is metres off only when its frame is): a hint that says how far apart
+/// their middles are (the model's bounds `model`, the truth's `truth`, both in the local
+/// frame) and how to write the model in the truth's frame. `d` is the model against the truth.
+pub fn other_frame_hint(
+    d: &crate::geometry::Deviation,
+    search_m: f64,
+    model: crate::geometry::Aabb,
+    truth: crate::geometry::Aabb,
+) -> Option<String> {
+    let far = d.area > 0.0 && (d.area_beyond >= 0.25 * d.area || d.rms >= 0.5 * search_m);
+    if !far {
+        return None;
+    }
+    let apart = (truth.center() - model.center()).as_dvec3();
+    Some(format!(
+        "{:.0} of {:.0} m² of the model are farther than {search_m} m from the truth (RMS {:.0} mm), whose middle is {:.1} m east, {:.1} m north and {:.1} m up of the model's: the truth is probably in another frame. Write the model in the truth's frame: --scene SCENE.ron (the scene the truth belongs to) or --origin E,N,H (its frame's origin)",
+        d.area_beyond,
+        d.area,
+        d.rms * 1e3,
+        apart.x,
+        -apart.z,
+        apart.y
+    ))
 }
 
 impl Reconstruction {

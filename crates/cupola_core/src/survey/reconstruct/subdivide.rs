@@ -6,7 +6,9 @@
 //! the surface ([`Midpoint`]): on a plane it is the straight midpoint, so the surface does not
 //! change at all and only gains vertices (for lightmaps and deformation); on a vault it is the
 //! midpoint in the fitted cylinder's own coordinates (angle, length, distance from the axis),
-//! so the facets of a sparse TIN round out towards the vault they sample.
+//! or a swept vault's or dome's (arc length, along, offset), so the facets of a sparse TIN
+//! round out towards the vault they sample; on a free-form surface it is on the spline of the
+//! points' offsets.
 //!
 //! Patches share vertices. An edge two patches share (the springing of a vault on its wall,
 //! a window's outline on its reveal) gets one midpoint, made by the first patch in the list
@@ -14,16 +16,23 @@
 //! vault's curve and neither opens a crack.
 
 use super::fit::Cylinder;
+use super::free_form::FreeForm;
+use super::swept::Swept;
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// How a patch places the midpoint of one of its edges.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Midpoint {
     /// The straight midpoint: the piecewise-planar surface is unchanged.
     Linear,
     /// The midpoint in the cylinder's coordinates.
     Cylinder(Cylinder),
+    /// The midpoint in the swept surface's coordinates.
+    Swept(Arc<Swept>),
+    /// Halfway in the chart, on the spline of offsets.
+    Free(Arc<FreeForm>),
 }
 
 impl Midpoint {
@@ -34,6 +43,8 @@ impl Midpoint {
                 let (ca, cb) = (c.cylinder_coordinates(a), c.cylinder_coordinates(b));
                 c.point_at((ca + cb) * 0.5)
             }
+            Midpoint::Swept(s) => s.between(a, b),
+            Midpoint::Free(f) => f.between(a, b),
         }
     }
 }

@@ -2,12 +2,14 @@
 //! (through the `spade` crate) of its points in the surface's own 2D coordinates, bounded by
 //! the points' outline and with every opening a hole.
 //!
-//! * **Outline.** The surface's edge is its convex hull in its own coordinates, and every point
-//!   within `edge_tolerance` of a hull edge is taken to lie on that edge, in order along it. A
-//!   surveyor's points along a straight edge are never exactly collinear; without this a point
-//!   a millimetre inside the hull would leave a sliver between itself and the hull edge. The
-//!   outline is entered as constraint edges and whatever lies outside it is dropped, so a wall
-//!   whose outline is not convex must say so by openings that reach its edge (a door).
+//! * **Outline.** The surface's edge is the outline the surveyor shot round it, in order, where
+//!   there is one (an apse's curved wall, an L-shaped floor: any polygon that does not cross
+//!   itself); else its convex hull in its own coordinates. Every point within `edge_tolerance`
+//!   of an outline edge is taken to lie on that edge, in order along it: a surveyor's points
+//!   along a straight edge are never exactly collinear, and without this a point a millimetre
+//!   inside would leave a sliver between itself and the edge. The outline is entered as
+//!   constraint edges and whatever lies outside it is dropped; openings that reach the edge (a
+//!   door) cut into it as before.
 //! * **Openings.** Each outline, in the order its points were shot, is a closed polygon of
 //!   constraint edges; triangles inside it are dropped. Outlines that cross each other or the
 //!   surface's edge are refused, naming the two points of the edge that crosses.
@@ -40,9 +42,11 @@ pub enum TinError {
     Coordinate(DVec2),
 }
 
-/// Triangulates `points` with the given opening outlines (indices into `points`).
+/// Triangulates `points` within the outline `outer` (its convex hull where `None`) with the
+/// given opening outlines (indices into `points`).
 pub fn triangulate(
     points: &[DVec2],
+    outer: Option<&[usize]>,
     openings: &[Vec<usize>],
     edge_tolerance: f64,
     merge_distance: f64,
@@ -53,7 +57,20 @@ pub fn triangulate(
     if kept.len() < 3 {
         return Ok(tin);
     }
-    let outline = outline(points, &kept, edge_tolerance);
+    let outline = match outer {
+        Some(ring) => {
+            let mut ring: Vec<usize> = ring.iter().map(|&i| rep[i]).collect();
+            ring.dedup();
+            while ring.len() > 1 && ring.first() == ring.last() {
+                ring.pop();
+            }
+            if polygon_area(points, &ring) < 0.0 {
+                ring.reverse();
+            }
+            snap_onto(points, &kept, &ring, edge_tolerance)
+        }
+        None => outline(points, &kept, edge_tolerance),
+    };
     if outline.len() < 3 || polygon_area(points, &outline).abs() <= 1e-12 * extent2(points, &kept) {
         return Ok(tin);
     }
@@ -288,6 +305,12 @@ fn outline(points: &[DVec2], ids: &[usize], tolerance: f64) -> Vec<usize> {
     if hull.len() < 3 {
         return hull;
     }
+    snap_onto(points, ids, &hull, tolerance)
+}
+
+/// `ring` with every other point of `ids` within `tolerance` of one of its edges put on that
+/// edge, in order along it.
+fn snap_onto(points: &[DVec2], ids: &[usize], hull: &[usize], tolerance: f64) -> Vec<usize> {
     let on_hull: std::collections::HashSet<usize> = hull.iter().copied().collect();
     let mut taken = std::collections::HashSet::new();
     let mut ring = Vec::new();
@@ -366,7 +389,7 @@ mod tests {
             DVec2::new(3.5, 3.0),
             DVec2::new(2.0, 3.0),
         ]);
-        let tin = triangulate(&p, &[(w0..w0 + 4).collect()], 0.01, 0.001).unwrap();
+        let tin = triangulate(&p, None, &[(w0..w0 + 4).collect()], 0.01, 0.001).unwrap();
         let area: f64 = tin
             .triangles
             .iter()
@@ -400,17 +423,17 @@ mod tests {
             DVec2::new(2.0, 3.0),
         ]);
         // A bow tie: its own edges cross.
-        let e = triangulate(&p, &[(w0..w0 + 4).collect()], 0.01, 0.001).unwrap_err();
+        let e = triangulate(&p, None, &[(w0..w0 + 4).collect()], 0.01, 0.001).unwrap_err();
         assert!(matches!(e, TinError::Crossing(..)), "{e:?}");
         let line: Vec<DVec2> = (0..5).map(|k| DVec2::splat(k as f64)).collect();
         assert!(
-            triangulate(&line, &[], 0.01, 0.001)
+            triangulate(&line, None, &[], 0.01, 0.001)
                 .unwrap()
                 .triangles
                 .is_empty()
         );
         let dup = vec![DVec2::ZERO, DVec2::X, DVec2::Y, DVec2::new(1e-5, 0.0)];
-        let tin = triangulate(&dup, &[], 0.01, 0.001).unwrap();
+        let tin = triangulate(&dup, None, &[], 0.01, 0.001).unwrap();
         assert_eq!(tin.merged, vec![(3, 0)]);
         assert_eq!(tin.triangles.len(), 1);
     }
