@@ -27,6 +27,7 @@ fn main() -> ExitCode {
             origin,
             texture,
             tile,
+            kinds,
         }) => cupola::cli::reconstruct::run(&cupola::cli::reconstruct::Request {
             survey: &survey,
             output: &output,
@@ -37,6 +38,7 @@ fn main() -> ExitCode {
             origin: origin.as_deref(),
             texture: texture.as_deref(),
             tile_m: tile,
+            kinds: &kinds,
         }),
         Some(Command::Report {
             scene,

@@ -101,6 +101,10 @@ pub enum Command {
         /// Metres of surface per repeat of the texture (UV0 = metres / this).
         #[arg(long, default_value_t = 1.0)]
         tile: f64,
+        /// Make a surface as this kind whatever its fit finds: SURFACE=plane|cylinder|vault|
+        /// dome|free-form (repeat for several).
+        #[arg(long = "kind", value_name = "SURFACE=KIND")]
+        kinds: Vec<String>,
     },
     /// Write an HTML report of a scene's hotspots: each state rendered from its view, with
     /// how far each proposal departs from today.

@@ -7,7 +7,7 @@ use cupola_core::geometry::deviation;
 use cupola_core::georef::{Enh, Georef};
 use cupola_core::progress::Progress;
 use cupola_core::survey::read_survey;
-use cupola_core::survey::reconstruct::{ReconstructOptions, reconstruct};
+use cupola_core::survey::reconstruct::{ReconstructOptions, SurfaceKind, reconstruct};
 use std::path::Path;
 
 /// What `cupola reconstruct` was asked for.
@@ -23,6 +23,8 @@ pub struct Request<'a> {
     pub origin: Option<&'a str>,
     pub texture: Option<&'a Path>,
     pub tile_m: f64,
+    /// `SURFACE=KIND`: surfaces made as a kind whatever their fit finds.
+    pub kinds: &'a [String],
 }
 
 /// Sampling step of the distance to the truth, metres.
@@ -66,6 +68,7 @@ pub fn run(r: &Request) -> Result<(), String> {
             None => defaults.facet_tolerance_m,
         },
         texture_tile_m: r.tile_m,
+        kinds: surface_kinds(r.kinds)?,
         ..defaults
     };
     let progress = Progress::default();
@@ -183,6 +186,30 @@ pub fn run(r: &Request) -> Result<(), String> {
     }
     println!("done in {:.1} s", start.elapsed().as_secs_f32());
     Ok(())
+}
+
+/// The kinds `--kind SURFACE=KIND` asks for.
+fn surface_kinds(
+    asked: &[String],
+) -> Result<std::collections::BTreeMap<String, SurfaceKind>, String> {
+    asked
+        .iter()
+        .map(|a| {
+            let (surface, kind) = a
+                .split_once('=')
+                .ok_or_else(|| format!("--kind must be SURFACE=KIND, not `{a}`"))?;
+            let kind = SurfaceKind::ALL
+                .into_iter()
+                .find(|k| k.label() == kind.trim())
+                .ok_or_else(|| {
+                    format!(
+                        "--kind {a}: the kind must be one of {}",
+                        SurfaceKind::ALL.map(|k| k.label()).join(", ")
+                    )
+                })?;
+            Ok((surface.trim().to_owned(), kind))
+        })
+        .collect()
 }
 
 /// The frame the model is written in.

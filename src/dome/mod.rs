@@ -24,6 +24,11 @@
 //! [`development`] develops the segmented dome (AMOP) in the background and links the
 //! development to the dome; [`development_window`] is its window.
 //!
+//! A dome rebuilt from a survey ([`crate::reconstruction`]) whose node is the scene's dome
+//! takes its place here too: it is marked and segmented as soon as it is swapped in, and when
+//! the reconstruction is put away the scene's own dome is segmented again; a surface hidden by
+//! a reconstruction is never the one segmented.
+//!
 //! Limits: one dome at a time; colours are per vertex, so the curvature map is as fine as
 //! the mesh.
 
@@ -55,6 +60,7 @@ impl Plugin for DomePlugin {
                 Update,
                 (
                     follow_scene_dome,
+                    follow_reconstructed_dome,
                     start_segmentation,
                     cancel_segmentation,
                     finish_segmentation,
@@ -205,13 +211,52 @@ fn follow_scene_dome(
     run.write(RunSegmentation);
 }
 
-/// The surface to segment: the marked one, else the mesh with the most triangles.
+/// A reconstructed node named as the scene's dome is the dome now: marked and segmented when
+/// it is swapped in. When the reconstruction goes (its parts despawned, the scene's dome shown
+/// again), the scene's dome is segmented again.
+fn follow_reconstructed_dome(
+    mut commands: Commands,
+    scene: Option<Res<crate::scene::CurrentScene>>,
+    added: Query<(Entity, &Name), Added<crate::reconstruction::ReconstructedPart>>,
+    mut restored: RemovedComponents<crate::reconstruction::ReplacedByReconstruction>,
+    marked: Query<(), With<DomeSurface>>,
+    children: Query<&Children>,
+    mut run: MessageWriter<RunSegmentation>,
+) {
+    let Some(dome) = scene.as_ref().and_then(|s| s.0.dome.as_ref()) else {
+        restored.clear();
+        return;
+    };
+    let mut segment = false;
+    for (e, name) in &added {
+        if name.as_str() == dome.node {
+            commands.entity(e).insert(DomeSurface);
+            segment = true;
+        }
+    }
+    for e in restored.read() {
+        let holds_dome = std::iter::once(e)
+            .chain(children.iter_descendants(e))
+            .any(|d| marked.contains(d));
+        segment |= holds_dome;
+    }
+    if segment {
+        run.write(RunSegmentation);
+    }
+}
+
+/// The surface to segment: the marked one, else the mesh with the most triangles; never one
+/// a reconstruction hides (`hidden`).
 fn dome_surface(
     surfaces: &Query<(Entity, &Mesh3d, &GlobalTransform, Has<DomeSurface>)>,
     meshes: &Assets<Mesh>,
+    hidden: impl Fn(Entity) -> bool,
 ) -> Option<(Entity, cupola_core::geometry::Mesh)> {
     let mut best: Option<(Entity, cupola_core::geometry::Mesh, bool)> = None;
     for (e, mesh, transform, marked) in surfaces {
+        if hidden(e) {
+            continue;
+        }
         let Some(m) = meshes.get(&mesh.0) else {
             continue;
         };
@@ -241,12 +286,21 @@ fn start_segmentation(
     surfaces: Query<(Entity, &Mesh3d, &GlobalTransform, Has<DomeSurface>)>,
     names: Query<&Name>,
     parents: Query<&ChildOf>,
+    replaced: Query<(), With<crate::reconstruction::ReplacedByReconstruction>>,
     meshes: Option<Res<Assets<Mesh>>>,
 ) {
     if requests.read().count() == 0 {
         return;
     }
-    let Some((entity, mesh)) = meshes.as_deref().and_then(|m| dome_surface(&surfaces, m)) else {
+    let hidden = |e: Entity| {
+        std::iter::once(e)
+            .chain(parents.iter_ancestors(e))
+            .any(|a| replaced.contains(a))
+    };
+    let Some((entity, mesh)) = meshes
+        .as_deref()
+        .and_then(|m| dome_surface(&surfaces, m, hidden))
+    else {
         analysis.run.fail("no surface to segment in this scene");
         return;
     };

@@ -1,7 +1,8 @@
 //! The Survey window: the scene's survey points (shown or not, the density view and its
 //! legend, the list filtered by code, the point under the cursor named in a tooltip); a survey
 //! CSV rebuilt into the model in the background (with its progress and Cancel), what each
-//! surface's fit found, and the switch between the reconstruction and the scene's own model.
+//! surface's fit found (its parameters on hover) and the kind to make it as instead, and the
+//! switch between the reconstruction and the scene's own model.
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through
 //! [`SurveyDisplay`], [`Reconstructions`] and the plugins' messages.
@@ -18,6 +19,7 @@ use crate::ui::widgets::{RunRequest, run_row, run_status};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
+use cupola_core::survey::reconstruct::SurfaceKind;
 
 /// Adds the Survey window to the UI.
 pub struct SurveyWindowPlugin;
@@ -43,6 +45,35 @@ pub struct SurveyUi<'w, 's> {
     revert: MessageWriter<'w, RevertReconstruction>,
     /// The CSV path being edited, and the scene it was filled in for.
     path: Local<'s, (String, String)>,
+}
+
+/// The kind a surface is to be made as — as its fit finds, or one the user picks; whether the
+/// user changed it.
+fn make_as(
+    ui: &mut egui::Ui,
+    kinds: &mut std::collections::BTreeMap<String, SurfaceKind>,
+    surface: &str,
+) -> bool {
+    let current = kinds.get(surface).copied();
+    let mut chosen = current;
+    egui::ComboBox::from_id_salt(("make-as", surface))
+        .selected_text(chosen.map_or("as fitted", |k| k.label()))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut chosen, None, "as fitted");
+            for k in SurfaceKind::ALL {
+                ui.selectable_value(&mut chosen, Some(k), k.label());
+            }
+        })
+        .response
+        .on_hover_text("Make this surface as this kind whatever its fit finds, and rebuild");
+    if chosen == current {
+        return false;
+    }
+    match chosen {
+        Some(k) => kinds.insert(surface.to_owned(), k),
+        None => kinds.remove(surface),
+    };
+    true
 }
 
 fn draw_survey_window(
@@ -94,7 +125,7 @@ fn draw_survey_window(
             let ready = status.is_ready() && !path.is_empty();
             match run_row(ui, s.runs.run.progress(), "Reconstruct", ready) {
                 RunRequest::Start => {
-                    s.run.write(RunReconstruction(path.into()));
+                    s.run.write(RunReconstruction(path.clone().into()));
                 }
                 RunRequest::Cancel => {
                     s.cancel.write(CancelReconstruction);
@@ -123,8 +154,9 @@ fn draw_survey_window(
                     .max_height(220.0)
                     .auto_shrink([false, true])
                     .show(ui, |ui| {
+                    let mut rebuild = false;
                     egui::Grid::new("surfaces").striped(true).show(ui, |ui| {
-                        for h in ["surface", "points", "fit", "RMS", "max"] {
+                        for h in ["surface", "points", "fit", "RMS", "max", "make as"] {
                             ui.strong(h);
                         }
                         ui.end_row();
@@ -142,9 +174,14 @@ fn draw_survey_window(
                             } else {
                                 "—".into()
                             });
+                            rebuild |= make_as(ui, &mut s.runs.options.kinds, &f.surface);
                             ui.end_row();
                         }
                     });
+                    // A kind chosen for a surface rebuilds the model with it at once.
+                    if rebuild && ready {
+                        s.run.write(RunReconstruction(path.clone().into()));
+                    }
                 });
                 let notes = m.warnings.len() + m.left_out.len() + last.skipped.len() + m.merged.len();
                 if notes > 0 {

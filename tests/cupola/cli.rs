@@ -420,7 +420,6 @@ fn a_surveyed_dome_is_reconstructed_then_developed_within_budget_from_the_comman
         "free-form (over oval dome)",
         "spline meridian over an elliptical plan",
         "624 of 624 points are vertices",
-        "(2 by default; more for the curved surfaces' facets",
     ] {
         assert!(out.contains(want), "{want:?} missing from:\n{out}");
     }
@@ -451,6 +450,33 @@ fn a_surveyed_dome_is_reconstructed_then_developed_within_budget_from_the_comman
     assert!(ok, "{out}\n{err}");
     assert!(
         err.contains("probably in another frame") && err.contains("--scene"),
+        "{err}"
+    );
+    // Its vault's 15° chords ask for a level more than the default two.
+    assert!(
+        out.contains("3 subdivision levels (2 by default; more for the curved surfaces' facets"),
+        "{out}"
+    );
+    // A surface made as the kind asked for, and a kind that is none refused by name.
+    let (ok, out, err) = cupola_out(&[
+        "reconstruct",
+        "assets/neoria/survey.csv",
+        "--scene",
+        "scenes/neoria.ron",
+        "--kind",
+        "VAULT_IN=free-form",
+        "-o",
+        dir.path().join("hall.glb").to_str().unwrap(),
+    ]);
+    assert!(ok && out.contains("free-form (over"), "{out}\n{err}");
+    let (ok, _, err) = cupola_out(&[
+        "reconstruct",
+        "assets/neoria/survey.csv",
+        "--kind",
+        "VAULT_IN=gothic",
+    ]);
+    assert!(
+        !ok && err.contains("gothic") && err.contains("free-form"),
         "{err}"
     );
 }

@@ -410,3 +410,78 @@ fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
     app.update();
     assert!(!app.world().resource::<DomeAnalysis>().run.is_running());
 }
+
+#[test]
+fn a_dome_rebuilt_from_its_survey_is_segmented_in_place_of_the_scene_s_and_given_back() {
+    use cupola::dome::DomeSurface;
+    use cupola::reconstruction::{
+        ReconstructedPart, ReconstructionPlugin, Reconstructions, RevertReconstruction,
+        RunReconstruction,
+    };
+    use cupola::scene::{CurrentScene, SceneStatus};
+    let dir = super::temp_dir("dome-reconstructed");
+    let (mut app, _, _) = app();
+    app.add_plugins(ReconstructionPlugin)
+        .insert_resource(cupola::session::SessionDir(dir.path().to_owned()));
+    // The scene's dome: a coarse shell under the node the survey's code names.
+    let spec = DomeSpec::default();
+    let shell = dome::shell_with(&spec, Variant::Quads, 180, 50);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(cupola::scene::bevy_mesh(&shell));
+    let node = app
+        .world_mut()
+        .spawn((Name::new("dome_intrados"), Visibility::Inherited))
+        .id();
+    let primitive = app
+        .world_mut()
+        .spawn((Mesh3d(handle), GlobalTransform::IDENTITY, ChildOf(node)))
+        .id();
+    let scene = cupola_core::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
+    app.insert_resource(CurrentScene(scene))
+        .insert_resource(SceneStatus::Ready { triangles: 1 });
+    app.update();
+    run_until_finished(&mut app);
+    let first = app.world().resource::<DomeAnalysis>().generation;
+    // The surveyed dome rebuilt and swapped in: segmented at once, in the scene's place.
+    app.world_mut().write_message(RunReconstruction(
+        super::root().join("assets/pisa/dome_survey.csv"),
+    ));
+    app.update();
+    update_while(&mut app, "the reconstruction", |w| {
+        w.resource::<Reconstructions>().run.is_running()
+    });
+    app.update();
+    app.update();
+    run_until_finished(&mut app);
+    let status = app.world().resource::<Reconstructions>().run.status.clone();
+    let analysis = app.world().resource::<DomeAnalysis>();
+    assert!(
+        analysis.generation > first,
+        "{status:?} {:?}",
+        analysis.run.status
+    );
+    let result = analysis.result.as_ref().expect("a result");
+    assert_ne!(result.entity, primitive);
+    assert!(
+        app.world()
+            .get::<ReconstructedPart>(result.entity)
+            .is_some()
+            && app.world().get::<DomeSurface>(result.entity).is_some(),
+        "the reconstruction is the dome now"
+    );
+    assert!(!result.segmentation.zones.is_empty());
+    // Put away: the scene's own dome again.
+    app.world_mut().write_message(RevertReconstruction);
+    app.update();
+    app.update();
+    run_until_finished(&mut app);
+    let result = app
+        .world()
+        .resource::<DomeAnalysis>()
+        .result
+        .clone()
+        .unwrap();
+    assert_eq!(result.entity, primitive);
+}

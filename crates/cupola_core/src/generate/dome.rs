@@ -237,7 +237,8 @@ impl DomeSpec {
 
 /// The shell's intrados as a total station shoots it: `around` points round each ring, at
 /// equal steps of the oval's perimeter, `rings + 1` rings at equal heights from the impost to
-/// the lantern ring, which is coded as the outline of the lantern's eye (`DOME_IN/LANTERN`);
+/// the lantern ring, which is coded as the outline of the lantern's eye; the surface is
+/// `DOME_INTRADOS_IN`, so its node is the demo scene's `dome_intrados`;
 /// `noise_m` of normal noise on every coordinate; CRS coordinates through `georef`.
 pub fn survey(
     spec: &DomeSpec,
@@ -260,9 +261,9 @@ pub fn survey(
                 id: format!("D{j:02}-{i:02}"),
                 position: georef.to_crs_f64(p),
                 code: if j == rings {
-                    "DOME_IN/LANTERN".to_owned()
+                    "DOME_INTRADOS_IN/LANTERN".to_owned()
                 } else {
-                    "DOME_IN".to_owned()
+                    "DOME_INTRADOS_IN".to_owned()
                 },
             });
         }

@@ -562,14 +562,14 @@ fn a_surveyed_oval_dome_is_rebuilt_and_developed_within_its_budget() {
     // An oval is no surface of revolution: free-form over the nearest one.
     assert!(
         matches!(
-            shape_of(&rec, "DOME_IN"),
+            shape_of(&rec, "DOME_INTRADOS_IN"),
             FittedShape::Free {
                 base: cupola_core::survey::reconstruct::FreeBase::OvalDome,
                 ..
             }
         ),
         "{:?}",
-        shape_of(&rec, "DOME_IN")
+        shape_of(&rec, "DOME_INTRADOS_IN")
     );
     let model = &rec.nodes[0].mesh;
     // Against the design (the demo's fine shell), both ways.
@@ -764,4 +764,55 @@ fn an_apse_with_its_semi_dome_is_rebuilt_round_and_closed() {
         let edge = |p: Vec3| p.z.abs() < 0.02 || p.y.abs() < 0.02;
         assert!(edge(a) && edge(b), "open edge {a} – {b}");
     }
+}
+
+#[test]
+fn a_surface_is_made_as_the_kind_the_user_asks_for_with_a_warning_where_it_fits_badly() {
+    use cupola_core::survey::reconstruct::SurfaceKind;
+    let vault = pointed_vault("VAULT_IN", 4.0, 1.6, 12.0, 5.0, 9, 7);
+    let points = survey(std::slice::from_ref(&vault), 71);
+    let made = |kind: SurfaceKind| {
+        let options = ReconstructOptions {
+            kinds: [("VAULT_IN".to_owned(), kind), ("NO_SUCH".to_owned(), kind)]
+                .into_iter()
+                .collect(),
+            ..ReconstructOptions::default()
+        };
+        let rec = reconstruct(&points, &georef(), &options, &Progress::default()).unwrap();
+        assert_eq!(rec.points_used + rec.merged.len(), points.len());
+        assert!(
+            rec.warnings.iter().any(|w| w.contains("NO_SUCH")),
+            "{:?}",
+            rec.warnings
+        );
+        (rec.surfaces[0].shape, rec.warnings)
+    };
+    let (shape, _) = made(SurfaceKind::FreeForm);
+    assert!(matches!(shape, FittedShape::Free { .. }), "{shape:?}");
+    let (shape, _) = made(SurfaceKind::Vault);
+    assert!(
+        matches!(
+            shape,
+            FittedShape::Swept {
+                kind: SweptKind::PointedVault { .. },
+                ..
+            }
+        ),
+        "{shape:?}"
+    );
+    // A pointed vault is no cylinder: made one as asked, and told how far off it is.
+    let (shape, warnings) = made(SurfaceKind::Cylinder);
+    assert!(matches!(shape, FittedShape::Cylinder { .. }), "{shape:?}");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("VAULT_IN: made a cylinder as asked") && w.contains("above the")),
+        "{warnings:?}"
+    );
+    let (shape, warnings) = made(SurfaceKind::Plane);
+    assert!(matches!(shape, FittedShape::Plane { .. }), "{shape:?}");
+    assert!(
+        warnings.iter().any(|w| w.contains("made a plane as asked")),
+        "{warnings:?}"
+    );
 }

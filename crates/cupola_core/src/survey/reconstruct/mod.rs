@@ -68,9 +68,45 @@ pub struct ReconstructOptions {
     /// Points of one surface this close are one point.
     pub merge_distance_m: f64,
     /// Subdivide more than [`ReconstructOptions::subdivide`] levels (up to
-    /// [`MAX_FACET_LEVELS`]) until every facet of a curved surface strays from it by no more
-    /// than this; `None` keeps the levels asked for.
+    /// [`MAX_FACET_LEVELS`]) until the edges of curved surfaces stray from them by no more
+    /// than this at their middles (all but the longest twentieth: a few long edges round an
+    /// opening should not multiply the whole model); `None` keeps the levels asked for.
     pub facet_tolerance_m: Option<f64>,
+    /// Surfaces (by code) made as a kind the user chose rather than the one the fit finds.
+    pub kinds: BTreeMap<String, SurfaceKind>,
+}
+
+/// A kind of surface the user can ask a surface to be made as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum SurfaceKind {
+    Plane,
+    Cylinder,
+    /// A vault swept along a level axis, its profile the best fitted.
+    Vault,
+    /// A dome (round or oval) swept round a plumb axis, its profile the best fitted.
+    Dome,
+    /// Free-form through every point.
+    FreeForm,
+}
+
+impl SurfaceKind {
+    pub const ALL: [SurfaceKind; 5] = [
+        SurfaceKind::Plane,
+        SurfaceKind::Cylinder,
+        SurfaceKind::Vault,
+        SurfaceKind::Dome,
+        SurfaceKind::FreeForm,
+    ];
+
+    pub fn label(&self) -> &'static str {
+        match self {
+            SurfaceKind::Plane => "plane",
+            SurfaceKind::Cylinder => "cylinder",
+            SurfaceKind::Vault => "vault",
+            SurfaceKind::Dome => "dome",
+            SurfaceKind::FreeForm => "free-form",
+        }
+    }
 }
 
 /// The most levels [`ReconstructOptions::facet_tolerance_m`] subdivides to.
@@ -84,7 +120,8 @@ impl Default for ReconstructOptions {
             flat_tolerance_m: 0.01,
             edge_tolerance_m: 0.02,
             merge_distance_m: 0.001,
-            facet_tolerance_m: Some(0.001),
+            facet_tolerance_m: Some(0.003),
+            kinds: BTreeMap::new(),
         }
     }
 }
@@ -588,6 +625,7 @@ pub fn reconstruct(
     progress.set(0.4);
     let (built, mut warnings) = surfaces_with_area(&inputs, fitted, points, &mut left_out)?;
     warnings.extend(free_surface_warnings(&built, options));
+    warnings.extend(forced_kind_warnings(&built, options));
     let (representative, merged) = merged_points(&built, points);
     let mut vertices = Vertices::new(&local);
     let mut patches = surface_patches(&built, &mut vertices);
@@ -628,26 +666,31 @@ pub fn reconstruct(
     })
 }
 
-/// The levels of subdivision after which no edge of a curved patch is farther from its
-/// surface than `tolerance`: each level halves an edge, which quarters its sagitta (the
-/// distance between its straight and its surface midpoint).
+/// The levels of subdivision after which the edges of curved patches, all but the longest
+/// twentieth, are no farther from their surface than `tolerance`: each level halves an edge,
+/// which quarters its sagitta (the distance between its straight and its surface midpoint).
 fn levels_for_facets(patches: &[NodePatch], vertices: &[DVec3], tolerance: f64) -> u32 {
-    let mut worst = 0.0f64;
+    let mut sagittas = Vec::new();
     for p in patches.iter().filter(|p| p.patch.rule != Midpoint::Linear) {
         for t in &p.patch.triangles {
             for k in 0..3 {
                 let (a, b) = (vertices[t[k] as usize], vertices[t[(k + 1) % 3] as usize]);
                 let sagitta = p.patch.rule.between(a, b).distance((a + b) * 0.5);
                 if sagitta.is_finite() {
-                    worst = worst.max(sagitta);
+                    sagittas.push(sagitta);
                 }
             }
         }
     }
-    if worst <= tolerance || tolerance <= 0.0 {
+    if sagittas.is_empty() || tolerance <= 0.0 {
         return 0;
     }
-    (worst / tolerance).log(4.0).ceil() as u32
+    sagittas.sort_by(f64::total_cmp);
+    let typical = sagittas[(sagittas.len() * 19 / 20).min(sagittas.len() - 1)];
+    if typical <= tolerance {
+        return 0;
+    }
+    (typical / tolerance).log(4.0).ceil() as u32
 }
 
 /// The surfaces the points' codes name, in order of name, each with its points in file order
@@ -778,6 +821,49 @@ fn free_surface_warnings(built: &[Built], options: &ReconstructOptions) -> Vec<S
                 options.flat_tolerance_m * 1e3,
                 plane_rms * 1e3,
                 rms * 1e3
+            ));
+        }
+    }
+    warnings
+}
+
+/// A warning for each surface made as the kind the user asked for where that kind does not
+/// describe it within tolerance, or could not be fitted; and for each asked-for surface the
+/// survey does not have.
+fn forced_kind_warnings(built: &[Built], options: &ReconstructOptions) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for (name, kind) in &options.kinds {
+        let Some(b) = built.iter().find(|b| &b.name == name) else {
+            warnings.push(format!(
+                "surface {name} was asked to be a {} but the survey has no such surface",
+                kind.label()
+            ));
+            continue;
+        };
+        let made = match b.report.shape {
+            FittedShape::Plane { .. } => SurfaceKind::Plane,
+            FittedShape::Cylinder { .. } => SurfaceKind::Cylinder,
+            FittedShape::Swept { kind, .. } => match kind {
+                SweptKind::PointedVault { .. }
+                | SweptKind::EllipticalVault { .. }
+                | SweptKind::ProfiledVault { .. } => SurfaceKind::Vault,
+                _ => SurfaceKind::Dome,
+            },
+            FittedShape::Free { .. } => SurfaceKind::FreeForm,
+        };
+        let rms = b.report.shape.rms();
+        if made != *kind {
+            warnings.push(format!(
+                "surface {name}: it cannot be fitted as a {}; made {} instead",
+                kind.label(),
+                b.report.shape.describe().0
+            ));
+        } else if *kind != SurfaceKind::FreeForm && rms > options.flat_tolerance_m {
+            warnings.push(format!(
+                "surface {name}: made a {} as asked, {:.1} mm RMS from it (above the {:.1} mm tolerance)",
+                kind.label(),
+                rms * 1e3,
+                options.flat_tolerance_m * 1e3
             ));
         }
     }
@@ -1143,10 +1229,21 @@ fn build_surface(
         rms: plane.rms,
         max: plane.max,
     };
-    if plane.rms > options.flat_tolerance_m {
+    let forced = options.kinds.get(name).copied();
+    let curved = match forced {
+        Some(SurfaceKind::Plane) => false,
+        Some(_) => true,
+        None => plane.rms > options.flat_tolerance_m,
+    };
+    if curved {
         let cylinder = fit::fit_cylinder(&pts);
+        let tolerance = match forced {
+            Some(SurfaceKind::Cylinder) => f64::INFINITY,
+            Some(_) => f64::NEG_INFINITY,
+            None => options.flat_tolerance_m,
+        };
         if let Some(c) = cylinder
-            && c.rms <= options.flat_tolerance_m
+            && c.rms <= tolerance
         {
             shape = Shape::Cylinder(c);
             fitted = FittedShape::Cylinder {
@@ -1162,6 +1259,7 @@ fn build_surface(
                 cylinder.map(|c| c.axis),
                 georef,
                 options.flat_tolerance_m,
+                forced,
             );
         }
     }
@@ -1280,18 +1378,37 @@ fn curved_surface(
     cylinder_axis: Option<DVec3>,
     georef: &Georef,
     tolerance: f64,
+    forced: Option<SurfaceKind>,
 ) -> (Shape, FittedShape) {
-    let fits = swept::fit_swept(pts, cylinder_axis);
+    let mut fits = swept::fit_swept(pts, cylinder_axis);
+    // A vault or dome the user asked for is the best of its kind, within tolerance or not.
+    fits.retain(|f| match forced {
+        Some(SurfaceKind::Vault) => !f.swept.sweep.is_revolution(),
+        Some(SurfaceKind::Dome) => f.swept.sweep.is_revolution(),
+        _ => true,
+    });
     let complexity = |m: Model| match m {
         Model::CentredCircle | Model::Line => 2,
         Model::Ellipse | Model::Circle => 3,
         Model::Spline => 4,
     };
-    let simplest = fits.iter().filter(|f| f.rms <= tolerance).min_by(|a, b| {
+    let by_simplicity = |a: &&SweptFit, b: &&SweptFit| {
         complexity(a.model)
             .cmp(&complexity(b.model))
             .then(a.rms.total_cmp(&b.rms))
-    });
+    };
+    let simplest = match forced {
+        Some(SurfaceKind::FreeForm) => None,
+        Some(SurfaceKind::Vault | SurfaceKind::Dome) => fits
+            .iter()
+            .filter(|f| f.rms <= tolerance)
+            .min_by(by_simplicity)
+            .or_else(|| fits.iter().min_by(|a, b| a.rms.total_cmp(&b.rms))),
+        _ => fits
+            .iter()
+            .filter(|f| f.rms <= tolerance)
+            .min_by(by_simplicity),
+    };
     if let Some(f) = simplest {
         return (
             Shape::Swept(Arc::new(f.swept.clone())),
@@ -1307,7 +1424,7 @@ fn curved_surface(
         .iter()
         .filter(|f| f.model == Model::Spline)
         .min_by(|a, b| a.rms.total_cmp(&b.rms))
-        .filter(|f| f.rms < 0.5 * plane.rms);
+        .filter(|f| f.rms < 0.5 * plane.rms || forced.is_some() && f.rms < plane.rms);
     let (base, kind, base_kind, rms, max) = match nearest {
         Some(f) => (
             free_form::Base::Swept(f.swept.clone()),
