@@ -20,7 +20,12 @@
 //!   surface's edge.
 //! * `surface/OUTLINE` ([`OUTLINE`]) is a point of the surface's own edge, shot in order round
 //!   it: the edge of a wall or floor whose outline is not convex (an apse, an L-shaped room, a
-//!   stepped gable). Without one a surface's edge is the convex hull of its points.
+//!   stepped gable, the web of a groin vault). A point that names several surfaces is also on
+//!   the outline of each later one that has an outline of its own
+//!   (`VAULT_N_IN+VAULT_E_IN/OUTLINE`, a point of the groin between two webs, shot once): a
+//!   surface's outline points are taken in the order shot, run by run (rows shot one after
+//!   another), the runs joined end to nearest end. Without one a surface's edge is the
+//!   convex hull of its points.
 //!
 //! Anything else (an empty code, lowercase remarks) is not a surface and is left out of the
 //! reconstruction, with a warning.

@@ -124,8 +124,14 @@ struct Figures {
 /// every point is a vertex and no figure is NaN; the reconstruction comes back too.
 fn rebuild(name: &str, surfaces: &[Surface], seed: u64) -> (Figures, Reconstruction) {
     let points = survey(surfaces, seed);
+    let designs: Vec<Mesh> = surfaces.iter().map(|s| s.design(240)).collect();
+    measure(name, &points, &designs)
+}
+
+/// Rebuilds `points` and measures the model against `designs` both ways (as [`rebuild`]).
+fn measure(name: &str, points: &[SurveyPoint], designs: &[Mesh]) -> (Figures, Reconstruction) {
     let rec = reconstruct(
-        &points,
+        points,
         &georef(),
         &ReconstructOptions::default(),
         &Progress::default(),
@@ -148,7 +154,6 @@ fn rebuild(name: &str, surfaces: &[Surface], seed: u64) -> (Figures, Reconstruct
         }
     }
     // The model is in the local frame; so is the design.
-    let designs: Vec<Mesh> = surfaces.iter().map(|s| s.design(240)).collect();
     let design_refs: Vec<&Mesh> = designs.iter().collect();
     let model: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
     let (design_bvh, model_bvh) = (Bvh::build(&design_refs), Bvh::build(&model));
@@ -815,4 +820,99 @@ fn a_surface_is_made_as_the_kind_the_user_asks_for_with_a_warning_where_it_fits_
         warnings.iter().any(|w| w.contains("made a plane as asked")),
         "{warnings:?}"
     );
+}
+
+#[test]
+fn a_groin_vault_of_four_webs_meets_along_its_surveyed_groins() {
+    // A square bay 6 m across, two semicircular barrels of R 3 m crossing, springing at 4 m.
+    // The north and south webs belong to the barrel along z, east and west to the one along x;
+    // each web runs from its wall's arch to the groins. Every web's edge is shot in order
+    // round it — its arch, then its groins — with `/OUTLINE`, a groin point once for both
+    // webs; then its inside.
+    let (r, spring) = (3.0f64, 4.0);
+    type Web = (&'static str, fn(f64, f64, f64, f64) -> DVec3);
+    let webs: [Web; 4] = [
+        ("VAULT_N_IN", |r, y0, phi, v| {
+            let x = -r * phi.cos();
+            DVec3::new(x, y0 + r * phi.sin(), -r + v * (r - x.abs()))
+        }),
+        ("VAULT_E_IN", |r, y0, phi, v| {
+            let z = -r * phi.cos();
+            DVec3::new(r - v * (r - z.abs()), y0 + r * phi.sin(), z)
+        }),
+        ("VAULT_S_IN", |r, y0, phi, v| {
+            let x = r * phi.cos();
+            DVec3::new(x, y0 + r * phi.sin(), r - v * (r - x.abs()))
+        }),
+        ("VAULT_W_IN", |r, y0, phi, v| {
+            let z = r * phi.cos();
+            DVec3::new(-r + v * (r - z.abs()), y0 + r * phi.sin(), z)
+        }),
+    ];
+    let (around, across) = (12, 4);
+    let mut shots: Vec<(DVec3, Vec<&str>, bool)> = Vec::new();
+    let mut shoot = |p: DVec3, web: &'static str, outline: bool| match shots
+        .iter_mut()
+        .find(|s| s.0.distance(p) < 1e-6)
+    {
+        Some(s) => {
+            if !s.1.contains(&web) {
+                s.1.push(web);
+            }
+            s.2 |= outline;
+        }
+        None => shots.push((p, vec![web], outline)),
+    };
+    for (name, f) in webs {
+        let phi = |k: usize| PI * k as f64 / around as f64;
+        for k in 0..=around {
+            shoot(f(r, spring, phi(k), 0.0), name, true);
+        }
+        for k in (0..=around).rev() {
+            shoot(f(r, spring, phi(k), 1.0), name, true);
+        }
+        for k in 1..around {
+            for j in 1..across {
+                shoot(f(r, spring, phi(k), j as f64 / across as f64), name, false);
+            }
+        }
+    }
+    let mut rng = Rng::new(81);
+    let g = georef();
+    let points: Vec<SurveyPoint> = shots
+        .iter()
+        .enumerate()
+        .map(|(k, (p, surfaces, outline))| {
+            let noisy = *p + DVec3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * NOISE;
+            SurveyPoint {
+                id: format!("G{k}"),
+                position: g.to_crs_f64(noisy),
+                code: format!(
+                    "{}{}",
+                    surfaces.join("+"),
+                    if *outline { "/OUTLINE" } else { "" }
+                ),
+            }
+        })
+        .collect();
+    let designs: Vec<Mesh> = webs
+        .iter()
+        .map(|&(_, f)| Surface::new("", 2, 2, move |u, v| f(r, spring, PI * u, v)).design(240))
+        .collect();
+    let (f, rec) = measure("groin vault", &points, &designs);
+    for (web, _) in webs {
+        assert!(
+            matches!(shape_of(&rec, web), FittedShape::Cylinder { radius, .. } if (radius - 3.0).abs() < 0.01),
+            "{web}: {:?}",
+            shape_of(&rec, web)
+        );
+    }
+    assert_within_targets("groin vault", &f);
+    // The webs meet along the groins: the only open edges are the four wall arches.
+    let open = open_edges(&rec);
+    assert!(!open.is_empty());
+    for [a, b] in open {
+        let on_wall = |p: Vec3| p.x.abs() > 2.98 || p.z.abs() > 2.98;
+        assert!(on_wall(a) && on_wall(b), "open edge {a} – {b}");
+    }
 }

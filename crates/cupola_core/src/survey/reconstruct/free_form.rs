@@ -79,6 +79,17 @@ impl FreeForm {
         self.point_at(mid.truncate().extend(w))
     }
 
+    /// `p` moved onto the free-form surface along the base's normal: its chart position kept,
+    /// its offset the spline's there (the mean of `a`'s and `b`'s without a spline).
+    pub fn project(&self, p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
+        let c = self.coordinates(p);
+        let w = match &self.offsets {
+            Some(s) => s.value(c.truncate()),
+            None => 0.5 * (self.coordinates(a).z + self.coordinates(b).z),
+        };
+        self.point_at(c.truncate().extend(w))
+    }
+
     /// The base surface's unit normal at `p` (its plane's, or away from the star centre).
     pub fn normal(&self, p: DVec3) -> DVec3 {
         match &self.base {

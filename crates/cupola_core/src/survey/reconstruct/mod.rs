@@ -518,9 +518,12 @@ pub enum ReconstructError {
 struct SurfaceInput {
     members: Vec<usize>,
     openings: BTreeMap<String, Vec<usize>>,
-    /// The surface's own outline, shot in order round it ([`codes::OUTLINE`]); empty where its
-    /// edge is its convex hull.
+    /// The points of the surface's outline ([`codes::OUTLINE`]), in file order.
     outline: Vec<usize>,
+    /// Whether the surveyor traced this surface's outline (it is the first surface of one of
+    /// those points); a surface that only shares outline points (a wall whose foot is on the
+    /// floor's outline) keeps its convex hull.
+    traced: bool,
 }
 
 /// A surface after its fit and triangulation.
@@ -712,14 +715,16 @@ fn surfaces_from_codes(points: &[SurveyPoint]) -> (Vec<(String, SurfaceInput)>, 
             if input.members.last() != Some(&i) {
                 input.members.push(i);
             }
-            if k == 0
-                && let Some(o) = &code.opening
-            {
-                if o == codes::OUTLINE {
+            match &code.opening {
+                // A point on the edge between surfaces (a groin) is on each one's outline.
+                Some(o) if o == codes::OUTLINE => {
                     input.outline.push(i);
-                } else {
+                    input.traced |= k == 0;
+                }
+                Some(o) if k == 0 => {
                     input.openings.entry(o.clone()).or_default().push(i);
                 }
+                _ => {}
             }
         }
     }
@@ -1208,6 +1213,49 @@ fn dedup_ring(ring: &[usize], representative: &HashMap<usize, usize>) -> Vec<usi
     r
 }
 
+/// A surface's outline from its outline points (file indices, in file order) at chart
+/// positions `at`: the runs of rows shot one after another, each in the order shot, joined
+/// from the first, each next run the one whose end is nearest the last point, entered from
+/// that end.
+fn outline_ring(points: &[usize], at: &dyn Fn(usize) -> DVec2) -> Vec<usize> {
+    let mut runs: Vec<Vec<usize>> = Vec::new();
+    for &i in points {
+        match runs.last_mut() {
+            Some(run) if run.last().is_some_and(|&l| l + 1 == i) => run.push(i),
+            _ => runs.push(vec![i]),
+        }
+    }
+    if runs.is_empty() {
+        return Vec::new();
+    }
+    let mut ring = runs.remove(0);
+    while !runs.is_empty() {
+        let end = at(*ring.last().expect("runs are not empty"));
+        let (k, reversed) = runs
+            .iter()
+            .enumerate()
+            .flat_map(|(k, r)| {
+                [
+                    (k, false, at(r[0]).distance(end)),
+                    (
+                        k,
+                        true,
+                        at(*r.last().expect("runs are not empty")).distance(end),
+                    ),
+                ]
+            })
+            .min_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)))
+            .map(|(k, rev, _)| (k, rev))
+            .expect("runs are not empty");
+        let mut run = runs.remove(k);
+        if reversed {
+            run.reverse();
+        }
+        ring.extend(run);
+    }
+    ring
+}
+
 /// Fits, orients and triangulates one surface; `None` if it spans no area.
 fn build_surface(
     name: &str,
@@ -1295,7 +1343,14 @@ fn build_surface(
         .values()
         .map(|ring| ring.iter().map(|i| index_of[i]).collect())
         .collect();
-    let outer: Vec<usize> = input.outline.iter().map(|i| index_of[i]).collect();
+    let outer: Vec<usize> = if input.traced {
+        outline_ring(&input.outline, &|i| params[index_of[&i]])
+            .into_iter()
+            .map(|i| index_of[&i])
+            .collect()
+    } else {
+        Vec::new()
+    };
     let tin = tin::triangulate(
         &params,
         (outer.len() >= 3).then_some(outer.as_slice()),

@@ -13,7 +13,10 @@
 //! Patches share vertices. An edge two patches share (the springing of a vault on its wall,
 //! a window's outline on its reveal) gets one midpoint, made by the first patch in the list
 //! that has it: callers put curved surfaces first, so a wall meeting a vault follows the
-//! vault's curve and neither opens a crack.
+//! vault's curve and neither opens a crack. Where two curved surfaces share an edge (the
+//! groin between two webs of a cross vault) the midpoint is put on both, where they meet, by
+//! projecting it onto each in turn; on one of them only, it would stray from the groin by
+//! the groin's own curvature.
 
 use super::fit::Cylinder;
 use super::free_form::FreeForm;
@@ -36,6 +39,46 @@ pub enum Midpoint {
 }
 
 impl Midpoint {
+    /// `p` moved onto this surface as the edge `a`–`b` sees it (its offset from the fitted
+    /// surface the mean of theirs); `None` on a plane, which has no surface of its own here.
+    fn project(&self, p: DVec3, a: DVec3, b: DVec3) -> Option<DVec3> {
+        match self {
+            Midpoint::Linear => None,
+            Midpoint::Cylinder(c) => {
+                let r = 0.5 * (c.cylinder_coordinates(a).z + c.cylinder_coordinates(b).z);
+                let q = c.cylinder_coordinates(p);
+                Some(c.point_at(DVec3::new(q.x, q.y, r)))
+            }
+            Midpoint::Swept(s) => {
+                let w = 0.5 * (s.coordinates(a).z + s.coordinates(b).z);
+                Some(s.point_at(s.coordinates(p).truncate().extend(w)))
+            }
+            Midpoint::Free(f) => Some(f.project(p, a, b)),
+        }
+    }
+
+    /// The midpoint of `a`–`b` on this surface and, where `other` is a curved surface too, on
+    /// both: alternately projected onto each, which settles where they meet.
+    fn between_both(&self, other: Option<&Midpoint>, a: DVec3, b: DVec3) -> DVec3 {
+        let mut m = self.between(a, b);
+        let Some(other) = other.filter(|o| **o != Midpoint::Linear && *o != self) else {
+            return m;
+        };
+        if *self == Midpoint::Linear {
+            return m;
+        }
+        for _ in 0..12 {
+            let (Some(on_other), true) = (other.project(m, a, b), m.is_finite()) else {
+                break;
+            };
+            match self.project(on_other, a, b) {
+                Some(q) if q.is_finite() => m = q,
+                _ => break,
+            }
+        }
+        m
+    }
+
     pub fn between(&self, a: DVec3, b: DVec3) -> DVec3 {
         match self {
             Midpoint::Linear => (a + b) * 0.5,
@@ -65,6 +108,22 @@ pub struct Patch {
 pub fn subdivide(vertices: &mut Vec<DVec3>, patches: &mut [Patch], levels: u32) {
     for _ in 0..levels {
         let mut midpoints: HashMap<(u32, u32), u32> = HashMap::new();
+        // Which patch's surface, other than the first, each edge also lies on.
+        let mut second: HashMap<(u32, u32), usize> = HashMap::new();
+        let mut first: HashMap<(u32, u32), usize> = HashMap::new();
+        for (k, patch) in patches.iter().enumerate() {
+            for t in &patch.triangles {
+                for j in 0..3 {
+                    let (x, y) = (t[j], t[(j + 1) % 3]);
+                    let key = (x.min(y), x.max(y));
+                    let owner = *first.entry(key).or_insert(k);
+                    if owner != k && patch.rule != Midpoint::Linear {
+                        second.entry(key).or_insert(k);
+                    }
+                }
+            }
+        }
+        let rules: Vec<Midpoint> = patches.iter().map(|p| p.rule.clone()).collect();
         for patch in patches.iter_mut() {
             let mut out = Vec::with_capacity(patch.triangles.len() * 4);
             for &[a, b, c] in &patch.triangles {
@@ -72,7 +131,8 @@ pub fn subdivide(vertices: &mut Vec<DVec3>, patches: &mut [Patch], levels: u32) 
                     let key = (x.min(y), x.max(y));
                     let m = *midpoints.entry(key).or_insert_with(|| {
                         let (p, q) = (vertices[key.0 as usize], vertices[key.1 as usize]);
-                        vertices.push(patch.rule.between(p, q));
+                        let other = second.get(&key).map(|&k| &rules[k]);
+                        vertices.push(patch.rule.between_both(other, p, q));
                         (vertices.len() - 1) as u32
                     });
                     if !patch.chart.contains_key(&m) {

@@ -4,10 +4,10 @@
 //!
 //! * **Outline.** The surface's edge is the outline the surveyor shot round it, in order, where
 //!   there is one (an apse's curved wall, an L-shaped floor: any polygon that does not cross
-//!   itself); else its convex hull in its own coordinates. Every point within `edge_tolerance`
-//!   of an outline edge is taken to lie on that edge, in order along it: a surveyor's points
-//!   along a straight edge are never exactly collinear, and without this a point a millimetre
-//!   inside would leave a sliver between itself and the edge. The outline is entered as
+//!   itself); else its convex hull in its own coordinates, and every point within
+//!   `edge_tolerance` of a hull edge is taken to lie on that edge, in order along it: a
+//!   surveyor's points along a straight edge are never exactly collinear, and without this a
+//!   point a millimetre inside would leave a sliver between itself and the edge. The outline is entered as
 //!   constraint edges and whatever lies outside it is dropped; openings that reach the edge (a
 //!   door) cut into it as before.
 //! * **Openings.** Each outline, in the order its points were shot, is a closed polygon of
@@ -67,7 +67,9 @@ pub fn triangulate(
             if polygon_area(points, &ring) < 0.0 {
                 ring.reverse();
             }
-            snap_onto(points, &kept, &ring, edge_tolerance)
+            // Traced, the edge is the surveyor's: a point near it but not on it (the inside of
+            // a web where it narrows to its springing) stays inside.
+            ring
         }
         None => outline(points, &kept, edge_tolerance),
     };
