@@ -916,3 +916,46 @@ fn a_groin_vault_of_four_webs_meets_along_its_surveyed_groins() {
         assert!(on_wall(a) && on_wall(b), "open edge {a} – {b}");
     }
 }
+
+#[test]
+fn a_hemispherical_dome_on_its_drum_is_round_all_the_way_and_closed() {
+    // A drum of R 5 m, 4 m high, shot every 15° all the way round, under a hemisphere whose
+    // springing ring is the drum's top.
+    let (r, h) = (5.0, 4.0);
+    let drum = Surface::new("DRUM_IN", 25, 5, move |u, v| {
+        let lam = TAU * u;
+        DVec3::new(r * lam.cos(), h * v, -r * lam.sin())
+    });
+    let dome = Surface::new("DOME_IN", 25, 9, move |u, v| {
+        let (lam, phi) = (TAU * u, FRAC_PI_2 * v);
+        DVec3::new(
+            r * phi.cos() * lam.cos(),
+            h + r * phi.sin(),
+            -r * phi.cos() * lam.sin(),
+        )
+    });
+    let (f, rec) = rebuild("dome on a drum", &[drum, dome], 91);
+    assert!(
+        matches!(shape_of(&rec, "DRUM_IN"), FittedShape::Cylinder { radius, .. } if (radius - 5.0).abs() < 0.01),
+        "{:?}",
+        shape_of(&rec, "DRUM_IN")
+    );
+    assert!(
+        matches!(
+            shape_of(&rec, "DOME_IN"),
+            FittedShape::Swept {
+                kind: SweptKind::Sphere { .. },
+                ..
+            }
+        ),
+        "{:?}",
+        shape_of(&rec, "DOME_IN")
+    );
+    assert_within_targets("dome on a drum", &f);
+    // Round all the way, no seam: the only open edges are the drum's foot.
+    let open = open_edges(&rec);
+    assert!(!open.is_empty());
+    for [a, b] in open {
+        assert!(a.y.abs() < 0.02 && b.y.abs() < 0.02, "open edge {a} – {b}");
+    }
+}

@@ -539,6 +539,8 @@ struct Built {
     /// Triangles over global point indices.
     triangles: Vec<[usize; 3]>,
     merged: Vec<(usize, usize)>,
+    /// Where the surface goes all the way round (a drum), its chart's period.
+    period: Option<f64>,
     /// Normal sign: +1 when the surface faces along its shape's normal (plane normal, away from
     /// the cylinder's axis).
     sign: f64,
@@ -955,7 +957,7 @@ fn surface_patches(built: &[Built], vertices: &mut Vertices<'_>) -> Vec<NodePatc
                 triangles,
                 rule,
                 chart,
-                period: None,
+                period: b.period,
             },
         });
     }
@@ -1343,6 +1345,12 @@ fn build_surface(
         .values()
         .map(|ring| ring.iter().map(|i| index_of[i]).collect())
         .collect();
+    let period = match &shape {
+        Shape::Cylinder(c) if goes_round(&params, c.radius) => {
+            Some(std::f64::consts::TAU * c.radius)
+        }
+        _ => None,
+    };
     let outer: Vec<usize> = if input.traced {
         outline_ring(&input.outline, &|i| params[index_of[&i]])
             .into_iter()
@@ -1351,13 +1359,22 @@ fn build_surface(
     } else {
         Vec::new()
     };
-    let tin = tin::triangulate(
-        &params,
-        (outer.len() >= 3).then_some(outer.as_slice()),
-        &openings,
-        options.edge_tolerance_m,
-        options.merge_distance_m,
-    )
+    let tin = match period {
+        Some(p) => tin::triangulate_round(
+            &params,
+            p,
+            &openings,
+            options.edge_tolerance_m,
+            options.merge_distance_m,
+        ),
+        None => tin::triangulate(
+            &params,
+            (outer.len() >= 3).then_some(outer.as_slice()),
+            &openings,
+            options.edge_tolerance_m,
+            options.merge_distance_m,
+        ),
+    }
     .map_err(|e| ReconstructError::Surface {
         surface: name.to_owned(),
         message: match e {
@@ -1381,7 +1398,7 @@ fn build_surface(
         },
     })?;
     let mut tin = tin;
-    if shape.is_vault() {
+    if shape.is_vault() && period.is_none() {
         // On a vault a chord strays from the arch by its span across it (arc length), not
         // along it.
         tin::flip_edges(&params, &mut tin, &openings, |a, b| {
@@ -1419,8 +1436,22 @@ fn build_surface(
         openings: input.openings.clone(),
         triangles,
         merged,
+        period,
         sign,
     }))
+}
+
+/// Whether a cylinder's points go all the way round it (a drum, not a vault): the gap across
+/// its chart's seam is no wider than twice the widest gap between its points' columns.
+fn goes_round(params: &[DVec2], radius: f64) -> bool {
+    let mut x: Vec<f64> = params.iter().map(|p| p.x).collect();
+    if x.len() < 3 {
+        return false;
+    }
+    x.sort_by(f64::total_cmp);
+    let widest = x.windows(2).map(|w| w[1] - w[0]).fold(0.0f64, f64::max);
+    let seam = std::f64::consts::TAU * radius - (x[x.len() - 1] - x[0]);
+    seam <= 2.0 * widest
 }
 
 /// The surface of points that are neither flat nor a cylinder within `tolerance`: the simplest

@@ -83,7 +83,9 @@ impl Midpoint {
         match self {
             Midpoint::Linear => (a + b) * 0.5,
             Midpoint::Cylinder(c) => {
-                let (ca, cb) = (c.cylinder_coordinates(a), c.cylinder_coordinates(b));
+                let (ca, mut cb) = (c.cylinder_coordinates(a), c.cylinder_coordinates(b));
+                // Across the seam of a drum: the short way round.
+                cb.x += ((ca.x - cb.x) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
                 c.point_at((ca + cb) * 0.5)
             }
             Midpoint::Swept(s) => s.between(a, b),

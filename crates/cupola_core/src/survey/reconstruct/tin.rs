@@ -16,7 +16,13 @@
 //! * **Duplicates.** Points closer than `merge_distance` are one vertex: the first shot stands,
 //!   and the others are reported as merged into it.
 //!
-//! Limits: a surface whose points are all on one line, or fewer than three, has no triangles.
+//! * **Round.** A surface that goes all the way round (a drum, a tower: a cylinder whose chart
+//!   wraps with a `period`) is triangulated across its seam too: the points of its first
+//!   quarter are copied one period on, the whole triangulated, one period of triangles kept
+//!   and the copies mapped back.
+//!
+//! Limits: a surface whose points are all on one line, or fewer than three, has no triangles;
+//! an opening across a round surface's seam is not cut.
 
 use crate::geometry::boundary::encloses;
 use glam::DVec2;
@@ -40,6 +46,47 @@ pub enum TinError {
     Crossing(usize, usize),
     #[error("a point has a coordinate the triangulation cannot take ({0:?})")]
     Coordinate(DVec2),
+}
+
+/// Triangulates `points` all the way round a chart whose `x` wraps at `period` (see the
+/// module's doc), with the given opening outlines.
+pub fn triangulate_round(
+    points: &[DVec2],
+    period: f64,
+    openings: &[Vec<usize>],
+    edge_tolerance: f64,
+    merge_distance: f64,
+) -> Result<Tin, TinError> {
+    let start = points.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+    let mut extended = points.to_vec();
+    let mut original: Vec<usize> = (0..points.len()).collect();
+    for (i, p) in points.iter().enumerate() {
+        if p.x < start + 0.25 * period {
+            extended.push(DVec2::new(p.x + period, p.y));
+            original.push(i);
+        }
+    }
+    let tin = triangulate(&extended, None, openings, edge_tolerance, merge_distance)?;
+    let mut round = Tin::default();
+    for t in &tin.triangles {
+        let centroid = (extended[t[0]] + extended[t[1]] + extended[t[2]]) / 3.0;
+        if centroid.x >= start && centroid.x < start + period {
+            let m = t.map(|i| original[i]);
+            if m[0] != m[1] && m[1] != m[2] && m[0] != m[2] {
+                round.triangles.push(m);
+            }
+        }
+    }
+    round.triangles.sort_unstable();
+    round.merged = tin
+        .merged
+        .iter()
+        .map(|&(a, b)| (original[a], original[b]))
+        .filter(|(a, b)| a != b && *a < points.len())
+        .collect();
+    round.merged.sort_unstable();
+    round.merged.dedup();
+    Ok(round)
 }
 
 /// Triangulates `points` within the outline `outer` (its convex hull where `None`) with the
