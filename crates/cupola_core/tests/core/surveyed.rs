@@ -822,62 +822,53 @@ fn a_surface_is_made_as_the_kind_the_user_asks_for_with_a_warning_where_it_fits_
     );
 }
 
-#[test]
-fn a_groin_vault_of_four_webs_meets_along_its_surveyed_groins() {
-    // A square bay 6 m across, two semicircular barrels of R 3 m crossing, springing at 4 m.
-    // The north and south webs belong to the barrel along z, east and west to the one along x;
-    // each web runs from its wall's arch to the groins. Every web's edge is shot in order
-    // round it — its arch, then its groins — with `/OUTLINE`, a groin point once for both
-    // webs; then its inside.
-    let (r, spring) = (3.0f64, 4.0);
-    type Web = (&'static str, fn(f64, f64, f64, f64) -> DVec3);
-    let webs: [Web; 4] = [
-        ("VAULT_N_IN", |r, y0, phi, v| {
-            let x = -r * phi.cos();
-            DVec3::new(x, y0 + r * phi.sin(), -r + v * (r - x.abs()))
-        }),
-        ("VAULT_E_IN", |r, y0, phi, v| {
-            let z = -r * phi.cos();
-            DVec3::new(r - v * (r - z.abs()), y0 + r * phi.sin(), z)
-        }),
-        ("VAULT_S_IN", |r, y0, phi, v| {
-            let x = r * phi.cos();
-            DVec3::new(x, y0 + r * phi.sin(), r - v * (r - x.abs()))
-        }),
-        ("VAULT_W_IN", |r, y0, phi, v| {
-            let z = r * phi.cos();
-            DVec3::new(-r + v * (r - z.abs()), y0 + r * phi.sin(), z)
-        }),
-    ];
-    let (around, across) = (12, 4);
-    let mut shots: Vec<(DVec3, Vec<&str>, bool)> = Vec::new();
-    let mut shoot = |p: DVec3, web: &'static str, outline: bool| match shots
-        .iter_mut()
-        .find(|s| s.0.distance(p) < 1e-6)
-    {
-        Some(s) => {
-            if !s.1.contains(&web) {
-                s.1.push(web);
+/// One web of a bay's vault: `f(s, v)` over `[0, 1]²`, its edges the square's (some shrink
+/// to a point: a groin web's springing corners, a cloister web's crown).
+type Web = (&'static str, Box<dyn Fn(f64, f64) -> DVec3>);
+
+/// A bay whose vault is four `webs`, each shot as a surveyor traces one: round its edge in
+/// order with `/OUTLINE` (a point two webs share shot once, for both), then its inside where
+/// it is wider than a shot's spacing;
+/// rebuilt and measured against the webs' design. `open_at` says where an open edge may be.
+fn bay(name: &str, webs: &[Web], seed: u64, open_at: impl Fn(Vec3) -> bool) -> Reconstruction {
+    let (along, up) = (12, 8);
+    type Shot = (DVec3, Vec<&'static str>, bool);
+    fn shoot(shots: &mut Vec<Shot>, p: DVec3, web: &'static str, outline: bool) {
+        match shots.iter_mut().find(|s| s.0.distance(p) < 1e-6) {
+            Some(s) => {
+                if !s.1.contains(&web) {
+                    s.1.push(web);
+                }
+                s.2 |= outline;
             }
-            s.2 |= outline;
+            None => shots.push((p, vec![web], outline)),
         }
-        None => shots.push((p, vec![web], outline)),
-    };
-    for (name, f) in webs {
-        let phi = |k: usize| PI * k as f64 / around as f64;
-        for k in 0..=around {
-            shoot(f(r, spring, phi(k), 0.0), name, true);
+    }
+    let mut shots: Vec<Shot> = Vec::new();
+    for (web, f) in webs {
+        let (s, v) = (
+            |i: usize| i as f64 / along as f64,
+            |j: usize| j as f64 / up as f64,
+        );
+        let edge = (0..along)
+            .map(|i| (s(i), 0.0))
+            .chain((0..up).map(|j| (1.0, v(j))))
+            .chain((0..along).map(|i| (s(along - i), 1.0)))
+            .chain((0..up).map(|j| (0.0, v(up - j))));
+        for (a, b) in edge {
+            shoot(&mut shots, f(a, b), web, true);
         }
-        for k in (0..=around).rev() {
-            shoot(f(r, spring, phi(k), 1.0), name, true);
-        }
-        for k in 1..around {
-            for j in 1..across {
-                shoot(f(r, spring, phi(k), j as f64 / across as f64), name, false);
+        // Inside, a point every half metre or so: none where the web narrows to a sliver.
+        for i in 1..along {
+            for j in 1..up {
+                let p = f(s(i), v(j));
+                if shots.iter().all(|q| q.0.distance(p) > 0.25) {
+                    shoot(&mut shots, p, web, false);
+                }
             }
         }
     }
-    let mut rng = Rng::new(81);
+    let mut rng = Rng::new(seed);
     let g = georef();
     let points: Vec<SurveyPoint> = shots
         .iter()
@@ -897,24 +888,119 @@ fn a_groin_vault_of_four_webs_meets_along_its_surveyed_groins() {
         .collect();
     let designs: Vec<Mesh> = webs
         .iter()
-        .map(|&(_, f)| Surface::new("", 2, 2, move |u, v| f(r, spring, PI * u, v)).design(240))
+        .map(|(_, f)| {
+            let mut m = Mesh::default();
+            let n = 240;
+            for j in 0..=n {
+                for i in 0..=n {
+                    m.positions
+                        .push(f(i as f64 / n as f64, j as f64 / n as f64).as_vec3());
+                }
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+                    m.indices.extend([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                    m.indices.extend([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+                }
+            }
+            m
+        })
         .collect();
-    let (f, rec) = measure("groin vault", &points, &designs);
+    let (f, rec) = measure(name, &points, &designs);
     for (web, _) in webs {
         assert!(
             matches!(shape_of(&rec, web), FittedShape::Cylinder { radius, .. } if (radius - 3.0).abs() < 0.01),
-            "{web}: {:?}",
+            "{name}, {web}: {:?}",
             shape_of(&rec, web)
         );
     }
-    assert_within_targets("groin vault", &f);
-    // The webs meet along the groins: the only open edges are the four wall arches.
+    assert_within_targets(name, &f);
+    // The webs meet along their groins without a crack.
     let open = open_edges(&rec);
     assert!(!open.is_empty());
     for [a, b] in open {
-        let on_wall = |p: Vec3| p.x.abs() > 2.98 || p.z.abs() > 2.98;
-        assert!(on_wall(a) && on_wall(b), "open edge {a} – {b}");
+        assert!(open_at(a) && open_at(b), "{name}: open edge {a} – {b}");
     }
+    rec
+}
+
+#[test]
+fn groin_and_cloister_vaults_of_four_webs_meet_along_their_surveyed_groins() {
+    // A square bay 6 m across, springing at 4 m, semicircular sections of R 3 m.
+    let (r, y0) = (3.0f64, 4.0f64);
+    // Groin vault: two barrels crossing. The north and south webs are of the barrel along z,
+    // east and west of the one along x; each runs from its wall's arch (v = 0) to the groins.
+    let groin: Vec<Web> = vec![
+        (
+            "VAULT_N_IN",
+            Box::new(move |s: f64, v: f64| {
+                let (x, y) = (-r * (PI * s).cos(), y0 + r * (PI * s).sin());
+                DVec3::new(x, y, -r + v * (r - x.abs()))
+            }),
+        ),
+        (
+            "VAULT_E_IN",
+            Box::new(move |s: f64, v: f64| {
+                let (z, y) = (-r * (PI * s).cos(), y0 + r * (PI * s).sin());
+                DVec3::new(r - v * (r - z.abs()), y, z)
+            }),
+        ),
+        (
+            "VAULT_S_IN",
+            Box::new(move |s: f64, v: f64| {
+                let (x, y) = (r * (PI * s).cos(), y0 + r * (PI * s).sin());
+                DVec3::new(x, y, r - v * (r - x.abs()))
+            }),
+        ),
+        (
+            "VAULT_W_IN",
+            Box::new(move |s: f64, v: f64| {
+                let (z, y) = (r * (PI * s).cos(), y0 + r * (PI * s).sin());
+                DVec3::new(-r + v * (r - z.abs()), y, z)
+            }),
+        ),
+    ];
+    bay("groin vault", &groin, 81, |p| {
+        p.x.abs() > 2.98 || p.z.abs() > 2.98
+    });
+    // Cloister vault: each web rises from its wall's top (v = 0) to the crown, part of the
+    // barrel along its wall, between the two groins over the bay's diagonals.
+    let cloister: Vec<Web> = vec![
+        (
+            "VAULT_N_IN",
+            Box::new(move |s: f64, v: f64| {
+                let phi = FRAC_PI_2 * v;
+                let h = r * phi.cos();
+                DVec3::new((2.0 * s - 1.0) * h, y0 + r * phi.sin(), -h)
+            }),
+        ),
+        (
+            "VAULT_E_IN",
+            Box::new(move |s: f64, v: f64| {
+                let phi = FRAC_PI_2 * v;
+                let h = r * phi.cos();
+                DVec3::new(h, y0 + r * phi.sin(), (2.0 * s - 1.0) * h)
+            }),
+        ),
+        (
+            "VAULT_S_IN",
+            Box::new(move |s: f64, v: f64| {
+                let phi = FRAC_PI_2 * v;
+                let h = r * phi.cos();
+                DVec3::new((1.0 - 2.0 * s) * h, y0 + r * phi.sin(), h)
+            }),
+        ),
+        (
+            "VAULT_W_IN",
+            Box::new(move |s: f64, v: f64| {
+                let phi = FRAC_PI_2 * v;
+                let h = r * phi.cos();
+                DVec3::new(-h, y0 + r * phi.sin(), (1.0 - 2.0 * s) * h)
+            }),
+        ),
+    ];
+    bay("cloister vault", &cloister, 82, |p| p.y < y0 as f32 + 0.02);
 }
 
 #[test]
