@@ -1045,3 +1045,60 @@ fn a_hemispherical_dome_on_its_drum_is_round_all_the_way_and_closed() {
         assert!(a.y.abs() < 0.02 && b.y.abs() < 0.02, "open edge {a} – {b}");
     }
 }
+
+#[test]
+fn a_stepped_gable_traced_round_keeps_its_door_cut_into_its_foot() {
+    // A wall 8 m long whose left half stands 3 m high and right half 6 m: its outline traced
+    // (concave at the step), a door 1.2 × 2.2 m in its foot.
+    let plan = [
+        (0.0, 0.0),
+        (8.0, 0.0),
+        (8.0, 6.0),
+        (4.0, 6.0),
+        (4.0, 3.0),
+        (0.0, 3.0),
+    ];
+    let mut rng = Rng::new(101);
+    let g = georef();
+    let mut points = Vec::new();
+    let mut shoot = |u: f64, v: f64, code: &str, points: &mut Vec<SurveyPoint>| {
+        let p = DVec3::new(u, v, -2.0)
+            + DVec3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * NOISE;
+        points.push(SurveyPoint {
+            id: format!("W{}", points.len()),
+            position: g.to_crs_f64(p),
+            code: code.to_owned(),
+        });
+    };
+    for (u, v) in along(&plan, 4, true) {
+        shoot(u, v, "WALL_G_IN/OUTLINE", &mut points);
+    }
+    for (u, v) in [(1.0, 1.5), (7.2, 1.5), (6.0, 4.5), (1.5, 2.5)] {
+        shoot(u, v, "WALL_G_IN", &mut points);
+    }
+    for (u, v) in [(5.0, 0.0), (5.0, 2.2), (6.2, 2.2), (6.2, 0.0)] {
+        shoot(u, v, "WALL_G_IN/DOOR", &mut points);
+    }
+    let rec = reconstruct(
+        &points,
+        &g,
+        &ReconstructOptions::default(),
+        &Progress::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        rec.points_used + rec.merged.len(),
+        points.len(),
+        "{:?}",
+        rec.left_out
+    );
+    let wall = &rec.nodes.iter().find(|n| n.name == "wall_g").unwrap().mesh;
+    let area: f64 = (0..wall.triangle_count())
+        .map(|t| {
+            let [a, b, c] = wall.triangle(t).map(|p| p.as_dvec3());
+            0.5 * (b - a).cross(c - a).length()
+        })
+        .sum();
+    // 8 × 3 + 4 × 3 less the door's 1.2 × 2.2.
+    assert!((area - (36.0 - 2.64)).abs() < 0.15, "wall {area} m²");
+}

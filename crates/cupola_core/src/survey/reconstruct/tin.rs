@@ -7,7 +7,8 @@
 //!   itself); else its convex hull in its own coordinates, and every point within
 //!   `edge_tolerance` of a hull edge is taken to lie on that edge, in order along it: a
 //!   surveyor's points along a straight edge are never exactly collinear, and without this a
-//!   point a millimetre inside would leave a sliver between itself and the edge. The outline is entered as
+//!   point a millimetre inside would leave a sliver between itself and the edge. On a traced
+//!   outline only openings' points are taken onto it so. The outline is entered as
 //!   constraint edges and whatever lies outside it is dropped; openings that reach the edge (a
 //!   door) cut into it as before.
 //! * **Openings.** Each outline, in the order its points were shot, is a closed polygon of
@@ -115,8 +116,15 @@ pub fn triangulate(
                 ring.reverse();
             }
             // Traced, the edge is the surveyor's: a point near it but not on it (the inside of
-            // a web where it narrows to its springing) stays inside.
-            ring
+            // a web where it narrows to its springing) stays inside; only an opening's points
+            // (a door's feet) join it, so the opening cuts into the edge.
+            let on_openings: Vec<usize> = {
+                let mut ids: Vec<usize> = openings.iter().flatten().map(|&i| rep[i]).collect();
+                ids.sort_unstable();
+                ids.dedup();
+                ids
+            };
+            snap_onto(points, &on_openings, &ring, edge_tolerance)
         }
         None => outline(points, &kept, edge_tolerance),
     };
