@@ -376,7 +376,13 @@ fn cupola_reconstruct_rebuilds_the_hall_and_reports_its_accuracy() {
         .and_then(|s| s.parse().ok())
         .expect("an RMS figure");
     assert!(rms <= 10.0, "RMS {rms} mm");
-    assert!(err.contains("reconstruct"), "no progress bar: {err}");
+    // Into a pipe, progress is lines, not a bar's frames.
+    assert!(
+        err.contains("reconstruct: fit, triangulate, subdivide\n")
+            && err.contains("reconstruct: done in"),
+        "no progress lines: {err}"
+    );
+    assert!(!err.contains('\r'), "progress frames in a log: {err:?}");
     let nodes = cupola_core::io::gltf::read_meshes(&model).unwrap();
     for want in [
         "wall_east",
@@ -436,6 +442,10 @@ fn a_surveyed_dome_is_reconstructed_then_developed_within_budget_from_the_comman
     ]);
     assert!(ok, "{out}\n{err}");
     assert!(err.contains("drawn blank"), "{err}");
+    assert!(
+        !err.contains('\r') && err.contains("write: done in"),
+        "progress frames in a log: {err:?}"
+    );
     assert!(out.contains("against a budget of 20.0 mm"), "{out}");
     assert!(developed.join("collage.png").exists());
     // A truth in another frame is named as such: the hall's survey about its own middle.
