@@ -30,6 +30,7 @@ pub struct ReconstructionPlugin;
 
 impl Plugin for ReconstructionPlugin {
     fn build(&self, app: &mut App) {
+        crate::tasks::list_on_job_board::<Reconstructions>(app);
         app.add_message::<RunReconstruction>()
             .add_message::<CancelReconstruction>()
             .add_message::<RevertReconstruction>()
@@ -304,3 +305,5 @@ fn revert_reconstruction(
     runs.shown = false;
     rebuild_collision(&mut targets.status);
 }
+
+crate::tasks::board_run!(Reconstructions, "Reconstruction");

@@ -12,6 +12,10 @@
 //! the bake): a new start cancels the run in flight, Cancel ends it at once (the work stops
 //! at its next check of the flag), and a finished run gives its result once. Exports, which
 //! nobody waits on, run through [`export_in_background`], which contains a panic the same way.
+//!
+//! Every feature's run also shows in one place, the status bar: a feature lists its resource
+//! with [`list_on_job_board`], the [`JobBoard`] holds what is running each frame (name and
+//! progress) and [`CancelJob`] with a job's name cancels it, as the feature's own Cancel does.
 
 use bevy::tasks::{AsyncComputeTaskPool, Task, futures::check_ready};
 use cupola_core::progress::Progress;
@@ -184,5 +188,77 @@ impl<T: Send + 'static, E: std::fmt::Display + Send + 'static> Run<T, E> {
                 None
             }
         }
+    }
+}
+
+/// What is running in the background this frame, for the status bar: each job's name and
+/// fraction done, in the order the features listed themselves.
+#[derive(bevy::prelude::Resource, Default, Clone, Debug, PartialEq)]
+pub struct JobBoard {
+    pub running: Vec<(&'static str, f32)>,
+}
+
+/// Cancel the running job of this name (a [`JobBoard`] entry's).
+#[derive(bevy::prelude::Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CancelJob(pub &'static str);
+
+/// A feature's resource whose run shows on the [`JobBoard`].
+pub trait BoardRun:
+    bevy::prelude::Resource + bevy::prelude::Component<Mutability = bevy::ecs::component::Mutable>
+{
+    /// The job's name in the user's words ("Segmentation", "Bake").
+    const JOB: &'static str;
+    fn progress(&self) -> Option<f32>;
+    fn cancel(&mut self);
+}
+
+/// Implements [`BoardRun`] for a feature's resource whose run is its field `run`, under the
+/// job name given.
+macro_rules! board_run {
+    ($resource:ty, $job:literal) => {
+        impl $crate::tasks::BoardRun for $resource {
+            const JOB: &'static str = $job;
+            fn progress(&self) -> Option<f32> {
+                self.run.progress()
+            }
+            fn cancel(&mut self) {
+                self.run.cancel();
+            }
+        }
+    };
+}
+pub(crate) use board_run;
+
+/// Lists the run of resource `R` on the [`JobBoard`] and lets [`CancelJob`] stop it.
+pub fn list_on_job_board<R: BoardRun>(app: &mut bevy::prelude::App) {
+    use bevy::prelude::*;
+    if !app.world().contains_resource::<JobBoard>() {
+        app.init_resource::<JobBoard>()
+            .add_systems(First, clear_job_board);
+    }
+    app.add_message::<CancelJob>()
+        .add_systems(Last, (cancel_listed::<R>, list_running::<R>).chain());
+}
+
+fn clear_job_board(mut board: bevy::prelude::ResMut<JobBoard>) {
+    board.running.clear();
+}
+
+fn list_running<R: BoardRun>(
+    run: Option<bevy::prelude::Res<R>>,
+    mut board: bevy::prelude::ResMut<JobBoard>,
+) {
+    if let Some(f) = run.and_then(|r| r.progress()) {
+        board.running.push((R::JOB, f));
+    }
+}
+
+fn cancel_listed<R: BoardRun>(
+    mut requests: bevy::prelude::MessageReader<CancelJob>,
+    run: Option<bevy::prelude::ResMut<R>>,
+) {
+    let asked = requests.read().any(|c| c.0 == R::JOB);
+    if asked && let Some(mut run) = run {
+        run.cancel();
     }
 }

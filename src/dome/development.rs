@@ -31,6 +31,7 @@ pub struct DevelopmentPlugin;
 
 impl Plugin for DevelopmentPlugin {
     fn build(&self, app: &mut App) {
+        crate::tasks::list_on_job_board::<Developments>(app);
         app.add_message::<RunDevelopment>()
             .add_message::<CancelDevelopment>()
             .init_resource::<Developments>()
@@ -357,3 +358,5 @@ pub fn export_development(
         )
     });
 }
+
+crate::tasks::board_run!(Developments, "Development");

@@ -49,6 +49,7 @@ pub struct DomePlugin;
 
 impl Plugin for DomePlugin {
     fn build(&self, app: &mut App) {
+        crate::tasks::list_on_job_board::<DomeAnalysis>(app);
         if !app.is_plugin_added::<crate::look::LookPlugin>() {
             app.add_plugins(crate::look::LookPlugin);
         }
@@ -559,3 +560,5 @@ fn direction_strokes(
     }
     g
 }
+
+crate::tasks::board_run!(DomeAnalysis, "Segmentation");

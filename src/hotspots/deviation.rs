@@ -190,3 +190,5 @@ pub(super) fn finish_deviation(
     }
     runs.shown = Some((key, map));
 }
+
+crate::tasks::board_run!(Deviations, "Deviation map");

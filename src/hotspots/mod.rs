@@ -37,6 +37,7 @@ impl Plugin for HotspotPlugin {
         if !app.is_plugin_added::<crate::look::LookPlugin>() {
             app.add_plugins(crate::look::LookPlugin);
         }
+        crate::tasks::list_on_job_board::<deviation::Deviations>(app);
         app.add_message::<ChooseState>()
             .add_message::<crate::navigation::GlideTo>()
             .init_resource::<crate::navigation::NavigationKeys>()

@@ -61,6 +61,7 @@ pub struct LightingPlugin;
 
 impl Plugin for LightingPlugin {
     fn build(&self, app: &mut App) {
+        crate::tasks::list_on_job_board::<Bakes>(app);
         app.add_message::<ChooseLighting>()
             .add_message::<RunBake>()
             .add_message::<CancelBake>()
@@ -865,3 +866,5 @@ fn finish_bake(mut bakes: ResMut<Bakes>, mut lighting: ResMut<BakedLighting>) {
         lighting.applied = None;
     }
 }
+
+crate::tasks::board_run!(Bakes, "Bake");

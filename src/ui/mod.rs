@@ -1,5 +1,6 @@
 //! The user interface: menu bar, scene panel with georeferenced camera coordinates, status
-//! bar, help overlay and the Open dialog; dropping a `.glb`/`.gltf`/`.ron` file on the window
+//! bar (loading, warnings, and every feature's background job with its progress and Cancel),
+//! help overlay and the Open dialog; dropping a `.glb`/`.gltf`/`.ron` file on the window
 //! opens it.
 //!
 //! Built with egui (bevy_egui). The UI only reads state and sends messages
@@ -30,6 +31,8 @@ impl Plugin for UiPlugin {
             })
             .init_resource::<UiState>()
             .init_resource::<ViewRect>()
+            // The status bar lists the features' jobs (see `tasks::JobBoard`).
+            .add_message::<crate::tasks::CancelJob>()
             .add_systems(Update, (open_dropped_files, ui_shortcuts))
             .configure_sets(
                 EguiPrimaryContextPass,
@@ -164,6 +167,8 @@ pub struct UiRequests<'w> {
     modes: MessageWriter<'w, SetNavMode>,
     frame: MessageWriter<'w, FrameScene>,
     exit: MessageWriter<'w, AppExit>,
+    jobs: Option<Res<'w, crate::tasks::JobBoard>>,
+    cancel_job: MessageWriter<'w, crate::tasks::CancelJob>,
 }
 
 /// The menu bar, status bar and scene panel; the help and Open windows. Sets [`ViewRect`]
@@ -190,7 +195,19 @@ fn draw_ui(
         menu_bar(ui, &mut state, cam, scene, &mut requests)
     });
     let warnings = scene.map_or(&[][..], |s| &s.warnings[..]);
-    egui::Panel::bottom("status").show(&mut root, |ui| status_bar(ui, &status, warnings));
+    egui::Panel::bottom("status").show(&mut root, |ui| {
+        ui.horizontal(|ui| {
+            status_bar(ui, &status, warnings);
+            let running = requests.jobs.as_ref().map(|j| j.running.clone());
+            for (job, fraction) in running.unwrap_or_default() {
+                ui.separator();
+                ui.label(job);
+                if crate::ui::widgets::progress_with_cancel(ui, fraction, 120.0) {
+                    requests.cancel_job.write(crate::tasks::CancelJob(job));
+                }
+            }
+        });
+    });
     egui::Panel::left("scene")
         .default_size(270.0)
         .show(&mut root, |ui| {

@@ -201,3 +201,26 @@ fn a_run_starts_cancels_fails_and_finishes_the_same_way_for_every_feature() {
     run.reset();
     assert_eq!(run.status, RunStatus::Idle);
 }
+
+#[test]
+fn every_feature_s_job_shows_on_the_job_board_and_cancels_from_it() {
+    use cupola::dome::{DomeAnalysis, DomePlugin, RunSegmentation};
+    use cupola::tasks::{CancelJob, JobBoard};
+    let (mut app, _, _) = super::dome_plugin::app_with(None);
+    let _ = DomePlugin;
+    assert!(app.world().resource::<JobBoard>().running.is_empty());
+    app.update();
+    app.world_mut().write_message(RunSegmentation);
+    app.update();
+    let board = app.world().resource::<JobBoard>().clone();
+    assert_eq!(board.running.len(), 1, "{board:?}");
+    assert_eq!(board.running[0].0, "Segmentation");
+    // Cancel from the status bar: the feature's run ends as its own Cancel would end it.
+    app.world_mut().write_message(CancelJob("Segmentation"));
+    app.update();
+    let analysis = app.world().resource::<DomeAnalysis>();
+    assert!(!analysis.run.is_running());
+    assert_eq!(analysis.run.status, cupola::tasks::RunStatus::Cancelled);
+    app.update();
+    assert!(app.world().resource::<JobBoard>().running.is_empty());
+}
