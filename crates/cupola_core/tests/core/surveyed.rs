@@ -732,23 +732,37 @@ fn an_l_shaped_room_keeps_its_concave_outline_where_the_survey_traces_it() {
     assert!(e.contains("OUTLINE") && e.contains("FLOOR"), "{e}");
 }
 
+/// A round wall of radius `r` and height `h` over `sweep` radians of azimuth (π an apse, 2π a
+/// drum), shot every 15°, under the part of a sphere it carries, shot in `rings`: the wall's
+/// and the dome's surfaces, coded `codes`.
+fn wall_under_dome(
+    codes: (&'static str, &'static str),
+    sweep: f64,
+    r: f64,
+    h: f64,
+    rings: usize,
+) -> (Surface, Surface) {
+    let columns = (sweep / 15f64.to_radians()).round() as usize + 1;
+    let wall = Surface::new(codes.0, columns, 5, move |u, v| {
+        let lam = sweep * u;
+        DVec3::new(r * lam.cos(), h * v, -r * lam.sin())
+    });
+    let dome = Surface::new(codes.1, columns, rings, move |u, v| {
+        let (lam, phi) = (sweep * u, FRAC_PI_2 * v);
+        DVec3::new(
+            r * phi.cos() * lam.cos(),
+            h + r * phi.sin(),
+            -r * phi.cos() * lam.sin(),
+        )
+    });
+    (wall, dome)
+}
+
 #[test]
 fn an_apse_with_its_semi_dome_is_rebuilt_round_and_closed() {
     // A semicircular apse of R 3 m, its wall 4 m high, under a quarter sphere; open on its
     // chord (the nave's side), shot every 15°.
-    let (r, wall_h) = (3.0, 4.0);
-    let wall = Surface::new("APSE_WALL_IN", 13, 5, move |u, v| {
-        let lam = PI * u;
-        DVec3::new(r * lam.cos(), wall_h * v, -r * lam.sin())
-    });
-    let dome = Surface::new("APSE_DOME_IN", 13, 7, move |u, v| {
-        let (lam, phi) = (PI * u, FRAC_PI_2 * v);
-        DVec3::new(
-            r * phi.cos() * lam.cos(),
-            wall_h + r * phi.sin(),
-            -r * phi.cos() * lam.sin(),
-        )
-    });
+    let (wall, dome) = wall_under_dome(("APSE_WALL_IN", "APSE_DOME_IN"), PI, 3.0, 4.0, 7);
     let (f, rec) = rebuild("apse", &[wall, dome], 61);
     assert!(
         matches!(shape_of(&rec, "APSE_WALL_IN"), FittedShape::Cylinder { radius, .. } if (radius - 3.0).abs() < 0.01),
@@ -1007,19 +1021,7 @@ fn groin_and_cloister_vaults_of_four_webs_meet_along_their_surveyed_groins() {
 fn a_hemispherical_dome_on_its_drum_is_round_all_the_way_and_closed() {
     // A drum of R 5 m, 4 m high, shot every 15° all the way round, under a hemisphere whose
     // springing ring is the drum's top.
-    let (r, h) = (5.0, 4.0);
-    let drum = Surface::new("DRUM_IN", 25, 5, move |u, v| {
-        let lam = TAU * u;
-        DVec3::new(r * lam.cos(), h * v, -r * lam.sin())
-    });
-    let dome = Surface::new("DOME_IN", 25, 9, move |u, v| {
-        let (lam, phi) = (TAU * u, FRAC_PI_2 * v);
-        DVec3::new(
-            r * phi.cos() * lam.cos(),
-            h + r * phi.sin(),
-            -r * phi.cos() * lam.sin(),
-        )
-    });
+    let (drum, dome) = wall_under_dome(("DRUM_IN", "DOME_IN"), TAU, 5.0, 4.0, 9);
     let (f, rec) = rebuild("dome on a drum", &[drum, dome], 91);
     assert!(
         matches!(shape_of(&rec, "DRUM_IN"), FittedShape::Cylinder { radius, .. } if (radius - 5.0).abs() < 0.01),

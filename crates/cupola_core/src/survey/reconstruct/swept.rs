@@ -643,15 +643,9 @@ fn revolution(x: [f64; 2], height: f64, e1: DVec3, squash: f64) -> Sweep {
 
 /// The plan's major axis (level, unit) and its squash (minor over major), from the spread of
 /// the points in plan: an oval's rings spread as its axes.
-fn plan_oval(points: &[DVec3], spread: &Spread) -> (DVec3, f64) {
-    let (mut cxx, mut cxz, mut czz) = (0.0, 0.0, 0.0);
-    for p in points {
-        let d = *p - spread.mean;
-        cxx += d.x * d.x;
-        cxz += d.x * d.z;
-        czz += d.z * d.z;
-    }
-    let angle = 0.5 * (2.0 * cxz).atan2(cxx - czz);
+fn plan_oval(spread: &Spread) -> (DVec3, f64) {
+    let [cxx, cxz, czz] = spread.plan;
+    let angle = spread.principal_azimuth();
     let mean = 0.5 * (cxx + czz);
     let half = (0.25 * (cxx - czz).powi(2) + cxz * cxz).sqrt();
     let (major, minor) = (mean + half, (mean - half).max(0.0));
@@ -668,11 +662,20 @@ struct Spread {
     mean: DVec3,
     extent: f64,
     springing: f64,
+    /// Their covariance in plan: `[xx, xz, zz]`.
+    plan: [f64; 3],
 }
 
 impl Spread {
     fn of(points: &[DVec3]) -> Spread {
         let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+        let mut plan = [0.0; 3];
+        for p in points {
+            let d = *p - mean;
+            plan[0] += d.x * d.x;
+            plan[1] += d.x * d.z;
+            plan[2] += d.z * d.z;
+        }
         Spread {
             mean,
             extent: points
@@ -681,7 +684,14 @@ impl Spread {
                 .fold(0.0f64, f64::max)
                 .max(1e-3),
             springing: points.iter().map(|p| p.y).fold(f64::INFINITY, f64::min),
+            plan,
         }
+    }
+
+    /// The azimuth of the points' widest spread in plan.
+    fn principal_azimuth(&self) -> f64 {
+        let [cxx, cxz, czz] = self.plan;
+        0.5 * (2.0 * cxz).atan2(cxx - czz)
     }
 }
 
@@ -689,14 +699,7 @@ impl Spread {
 /// and of the points' level principal directions, each with the crown line over the middle
 /// of the span.
 fn extrusion_starts(points: &[DVec3], hint: Option<DVec3>, spread: &Spread) -> Vec<[f64; 2]> {
-    let (mut cxx, mut cxz, mut czz) = (0.0, 0.0, 0.0);
-    for p in points {
-        let d = *p - spread.mean;
-        cxx += d.x * d.x;
-        cxz += d.x * d.z;
-        czz += d.z * d.z;
-    }
-    let principal = 0.5 * (2.0 * cxz).atan2(cxx - czz);
+    let principal = spread.principal_azimuth();
     let mut azimuths = vec![principal, principal + FRAC_PI_2];
     if let Some(h) = hint.filter(|h| h.y.abs() < 0.5) {
         azimuths.insert(0, h.z.atan2(h.x));
@@ -773,7 +776,7 @@ pub fn fit_swept(points: &[DVec3], hint: Option<DVec3>) -> Vec<SweptFit> {
     let step = 0.05 * spread.extent;
     let vault = |x: [f64; 2]| extrusion(x, spread.extent, base);
     let dome = |x: [f64; 2]| revolution(x, spread.springing, DVec3::X, 1.0);
-    let (major, squash) = plan_oval(points, &spread);
+    let (major, squash) = plan_oval(&spread);
     let oval = |x: [f64; 2]| revolution(x, spread.springing, major, squash);
     type Family<'a> = (&'a dyn Fn([f64; 2]) -> Sweep, Vec<[f64; 2]>, &'a [Model]);
     let mut families: Vec<Family> = vec![
