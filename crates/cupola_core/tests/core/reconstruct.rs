@@ -52,7 +52,8 @@ fn node<'a>(rec: &'a Reconstruction, name: &str) -> &'a Mesh {
         .mesh
 }
 
-fn area(mesh: &Mesh) -> f64 {
+/// The area of `mesh`, m² (the surveyed corpus uses it too).
+pub(super) fn area(mesh: &Mesh) -> f64 {
     (0..mesh.triangle_count())
         .map(|t| {
             let [a, b, c] = mesh.triangle(t).map(|p| p.as_dvec3());

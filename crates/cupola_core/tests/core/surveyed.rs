@@ -3,6 +3,7 @@
 //! coordinate), rebuilt, and measured against the design both ways (model → design and
 //! design → model, so a surface missing from the model shows).
 
+use super::reconstruct::area;
 use cupola_core::generate::Rng;
 use cupola_core::geometry::{Bvh, Mesh, deviation};
 use cupola_core::georef::{Enh, Georef};
@@ -50,25 +51,30 @@ impl Surface {
 
     /// The design as a fine mesh.
     fn design(&self, n: usize) -> Mesh {
-        let mut m = Mesh::default();
-        for j in 0..=n {
-            for i in 0..=n {
-                let p = (self.f)(i as f64 / n as f64, j as f64 / n as f64);
-                m.positions.push(p.as_vec3());
-                m.normals.push(Vec3::Y);
-                m.uv0.push(glam::Vec2::ZERO);
-                m.uv1.push(glam::Vec2::ZERO);
-            }
-        }
-        let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        for j in 0..n {
-            for i in 0..n {
-                m.indices.extend([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-                m.indices.extend([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-            }
-        }
-        m
+        design_mesh(&*self.f, n)
     }
+}
+
+/// The design `f` over `[0, 1]²` as a fine mesh of `n × n` quads.
+fn design_mesh(f: &dyn Fn(f64, f64) -> DVec3, n: usize) -> Mesh {
+    let mut m = Mesh::default();
+    for j in 0..=n {
+        for i in 0..=n {
+            let p = f(i as f64 / n as f64, j as f64 / n as f64);
+            m.positions.push(p.as_vec3());
+            m.normals.push(Vec3::Y);
+            m.uv0.push(glam::Vec2::ZERO);
+            m.uv1.push(glam::Vec2::ZERO);
+        }
+    }
+    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            m.indices.extend([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            m.indices.extend([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    m
 }
 
 /// Shoots every surface's grid with `NOISE` on each coordinate; a point two surfaces share
@@ -128,8 +134,9 @@ fn rebuild(name: &str, surfaces: &[Surface], seed: u64) -> (Figures, Reconstruct
     measure(name, &points, &designs)
 }
 
-/// Rebuilds `points` and measures the model against `designs` both ways (as [`rebuild`]).
-fn measure(name: &str, points: &[SurveyPoint], designs: &[Mesh]) -> (Figures, Reconstruction) {
+/// Rebuilds `points` in the test frame with the default options, checking every point is a
+/// vertex and no figure is NaN.
+fn rebuilt(name: &str, points: &[SurveyPoint]) -> Reconstruction {
     let rec = reconstruct(
         points,
         &georef(),
@@ -153,6 +160,12 @@ fn measure(name: &str, points: &[SurveyPoint], designs: &[Mesh]) -> (Figures, Re
             assert!(!d.contains("NaN"), "{name}: {d}");
         }
     }
+    rec
+}
+
+/// Rebuilds `points` and measures the model against `designs` both ways (as [`rebuild`]).
+fn measure(name: &str, points: &[SurveyPoint], designs: &[Mesh]) -> (Figures, Reconstruction) {
+    let rec = rebuilt(name, points);
     // The model is in the local frame; so is the design.
     let design_refs: Vec<&Mesh> = designs.iter().collect();
     let model: Vec<&Mesh> = rec.nodes.iter().map(|n| &n.mesh).collect();
@@ -690,26 +703,9 @@ fn an_l_shaped_room_keeps_its_concave_outline_where_the_survey_traces_it() {
             shoot(DVec3::new(x, h, z), code, &mut points);
         }
     }
-    let rec = reconstruct(
-        &points,
-        &g,
-        &ReconstructOptions::default(),
-        &Progress::default(),
-    )
-    .unwrap();
-    assert_eq!(
-        rec.points_used + rec.merged.len(),
-        points.len(),
-        "{:?}",
-        rec.left_out
-    );
+    let rec = rebuilt("L-shaped room", &points);
     let floor = &rec.nodes.iter().find(|n| n.name == "floor").unwrap().mesh;
-    let area: f64 = (0..floor.triangle_count())
-        .map(|t| {
-            let [a, b, c] = floor.triangle(t).map(|p| p.as_dvec3());
-            0.5 * (b - a).cross(c - a).length()
-        })
-        .sum();
+    let area = area(floor);
     // 12 × 4 + 4 × 6 = 72 m², not the hull's 96.
     assert!((area - 72.0).abs() < 0.3, "floor {area} m²");
     for s in &rec.surfaces {
@@ -900,27 +896,7 @@ fn bay(name: &str, webs: &[Web], seed: u64, open_at: impl Fn(Vec3) -> bool) -> R
             }
         })
         .collect();
-    let designs: Vec<Mesh> = webs
-        .iter()
-        .map(|(_, f)| {
-            let mut m = Mesh::default();
-            let n = 240;
-            for j in 0..=n {
-                for i in 0..=n {
-                    m.positions
-                        .push(f(i as f64 / n as f64, j as f64 / n as f64).as_vec3());
-                }
-            }
-            for j in 0..n {
-                for i in 0..n {
-                    let at = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-                    m.indices.extend([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-                    m.indices.extend([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-                }
-            }
-            m
-        })
-        .collect();
+    let designs: Vec<Mesh> = webs.iter().map(|(_, f)| design_mesh(&**f, 240)).collect();
     let (f, rec) = measure(name, &points, &designs);
     for (web, _) in webs {
         assert!(
@@ -1081,26 +1057,9 @@ fn a_stepped_gable_traced_round_keeps_its_door_cut_into_its_foot() {
     for (u, v) in [(5.0, 0.0), (5.0, 2.2), (6.2, 2.2), (6.2, 0.0)] {
         shoot(u, v, "WALL_G_IN/DOOR", &mut points);
     }
-    let rec = reconstruct(
-        &points,
-        &g,
-        &ReconstructOptions::default(),
-        &Progress::default(),
-    )
-    .unwrap();
-    assert_eq!(
-        rec.points_used + rec.merged.len(),
-        points.len(),
-        "{:?}",
-        rec.left_out
-    );
+    let rec = rebuilt("stepped gable", &points);
     let wall = &rec.nodes.iter().find(|n| n.name == "wall_g").unwrap().mesh;
-    let area: f64 = (0..wall.triangle_count())
-        .map(|t| {
-            let [a, b, c] = wall.triangle(t).map(|p| p.as_dvec3());
-            0.5 * (b - a).cross(c - a).length()
-        })
-        .sum();
+    let area = area(wall);
     // 8 × 3 + 4 × 3 less the door's 1.2 × 2.2.
     assert!((area - (36.0 - 2.64)).abs() < 0.15, "wall {area} m²");
 }

@@ -1547,6 +1547,7 @@ fn curved_surface(
 fn swept_kind(f: &SweptFit, georef: &Georef) -> SweptKind {
     let star = f.swept.springing_height();
     let height = |y: f64| georef.to_crs_f64(DVec3::new(0.0, star + y, 0.0)).h;
+    // The crown is where the profile meets the axis, whatever its shape.
     let (spring_r, crown_y) = f.swept.springing_and_crown();
     match f.swept.sweep {
         swept::Sweep::Extrusion { axis, .. } => {
@@ -1557,16 +1558,14 @@ fn swept_kind(f: &SweptFit, georef: &Georef) -> SweptKind {
                     centres_offset: -2.0 * centre.x,
                     span: 2.0 * (centre.x + radius),
                     springing: height(centre.y),
-                    crown: height(
-                        centre.y + (radius * radius - centre.x * centre.x).max(0.0).sqrt(),
-                    ),
+                    crown: height(crown_y),
                     bearing,
                 },
                 (Profile::Ellipse { centre_y, a, b }, _) => SweptKind::EllipticalVault {
                     span: 2.0 * a,
                     rise: *b,
                     springing: height(*centre_y),
-                    crown: height(centre_y + b),
+                    crown: height(crown_y),
                     bearing,
                 },
                 _ => SweptKind::ProfiledVault {
@@ -1589,7 +1588,7 @@ fn swept_kind(f: &SweptFit, georef: &Georef) -> SweptKind {
                     minor: a * squash,
                     vertical: *b,
                     springing: height(*centre_y),
-                    crown: height(centre_y + b),
+                    crown: height(crown_y),
                     axis,
                     bearing,
                 },
@@ -1610,7 +1609,7 @@ fn swept_kind(f: &SweptFit, georef: &Georef) -> SweptKind {
                 (Profile::Circle { centre, radius }, Model::CentredCircle) => SweptKind::Sphere {
                     radius: *radius,
                     springing: height(centre.y),
-                    crown: height(centre.y + radius),
+                    crown: height(crown_y),
                     axis,
                 },
                 (Profile::Circle { centre, radius }, _) => SweptKind::PointedDome {
@@ -1618,16 +1617,14 @@ fn swept_kind(f: &SweptFit, georef: &Georef) -> SweptKind {
                     centres_offset: -2.0 * centre.x,
                     diameter: 2.0 * (centre.x + radius),
                     springing: height(centre.y),
-                    crown: height(
-                        centre.y + (radius * radius - centre.x * centre.x).max(0.0).sqrt(),
-                    ),
+                    crown: height(crown_y),
                     axis,
                 },
                 (Profile::Ellipse { centre_y, a, b }, _) => SweptKind::Spheroid {
                     horizontal_radius: *a,
                     vertical_radius: *b,
                     springing: height(*centre_y),
-                    crown: height(centre_y + b),
+                    crown: height(crown_y),
                     axis,
                 },
                 (Profile::Line { apex, slope }, _) => SweptKind::Cone {
