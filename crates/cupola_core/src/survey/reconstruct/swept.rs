@@ -464,11 +464,21 @@ fn spline_profile(q: &[DVec2]) -> Option<(Profile, f64)> {
     ))
 }
 
-/// The analytic profiles through half-plane points `q` (algebraic least squares), each with
-/// its model; those the points do not determine are left out.
-fn analytic_profiles(q: &[DVec2], revolution: bool) -> Vec<(Model, Profile)> {
-    let mut out = Vec::new();
-    // r² + y² + D·y + F = 0.
+/// The analytic profile of `model` through half-plane points `q` (algebraic least squares);
+/// `None` where the points do not determine it, or it is a dome's only (a centred circle, a
+/// line) and `revolution` is false. The spline is not analytic: see [`spline_profile`].
+fn analytic_profile(model: Model, q: &[DVec2], revolution: bool) -> Option<Profile> {
+    match model {
+        Model::CentredCircle if revolution => centred_circle(q),
+        Model::Circle => kasa_circle(q),
+        Model::Ellipse => centred_ellipse(q),
+        Model::Line if revolution => cone_line(q),
+        _ => None,
+    }
+}
+
+/// The circle centred on the axis: `r² + y² + D·y + F = 0`.
+fn centred_circle(q: &[DVec2]) -> Option<Profile> {
     let (mut syy, mut sy, mut n, mut sry, mut sr) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for p in q {
         let s = p.length_squared();
@@ -479,22 +489,21 @@ fn analytic_profiles(q: &[DVec2], revolution: bool) -> Vec<(Model, Profile)> {
         sr += s;
     }
     let det = syy * n - sy * sy;
-    if revolution && det.abs() > 1e-12 {
-        let d = (-sry * n + sr * sy) / det;
-        let f = (-sr * syy + sry * sy) / det;
-        let cy = -d / 2.0;
-        let r2 = cy * cy - f;
-        if r2 > 0.0 {
-            out.push((
-                Model::CentredCircle,
-                Profile::Circle {
-                    centre: DVec2::new(0.0, cy),
-                    radius: r2.sqrt(),
-                },
-            ));
-        }
+    if det.abs() <= 1e-12 {
+        return None;
     }
-    // Kåsa: r² + y² + D·r + E·y + F = 0.
+    let d = (-sry * n + sr * sy) / det;
+    let f = (-sr * syy + sry * sy) / det;
+    let cy = -d / 2.0;
+    let r2 = cy * cy - f;
+    (r2 > 0.0).then(|| Profile::Circle {
+        centre: DVec2::new(0.0, cy),
+        radius: r2.sqrt(),
+    })
+}
+
+/// Kåsa's circle: `r² + y² + D·r + E·y + F = 0`.
+fn kasa_circle(q: &[DVec2]) -> Option<Profile> {
     let (mut a, mut b) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
     for p in q {
         let row = [p.x, p.y, 1.0];
@@ -505,20 +514,17 @@ fn analytic_profiles(q: &[DVec2], revolution: bool) -> Vec<(Model, Profile)> {
             b[i] -= row[i] * p.length_squared();
         }
     }
-    if let Some([d, e, f]) = solve3(a, b) {
-        let centre = DVec2::new(-d / 2.0, -e / 2.0);
-        let r2 = centre.length_squared() - f;
-        if r2 > 0.0 {
-            out.push((
-                Model::Circle,
-                Profile::Circle {
-                    centre,
-                    radius: r2.sqrt(),
-                },
-            ));
-        }
-    }
-    // A·r² + B·y² + C·y = 1.
+    let [d, e, f] = solve3(a, b)?;
+    let centre = DVec2::new(-d / 2.0, -e / 2.0);
+    let r2 = centre.length_squared() - f;
+    (r2 > 0.0).then(|| Profile::Circle {
+        centre,
+        radius: r2.sqrt(),
+    })
+}
+
+/// The ellipse centred on the axis: `A·r² + B·y² + C·y = 1`.
+fn centred_ellipse(q: &[DVec2]) -> Option<Profile> {
     let (mut a, mut b) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
     for p in q {
         let row = [p.x * p.x, p.y * p.y, p.y];
@@ -529,41 +535,36 @@ fn analytic_profiles(q: &[DVec2], revolution: bool) -> Vec<(Model, Profile)> {
             b[i] += row[i];
         }
     }
-    if let Some([ca, cb, cc]) = solve3(a, b)
-        && ca > 0.0
-        && cb > 0.0
-    {
-        let centre_y = -cc / (2.0 * cb);
-        let k = 1.0 + cb * centre_y * centre_y;
-        out.push((
-            Model::Ellipse,
-            Profile::Ellipse {
-                centre_y,
-                a: (k / ca).sqrt(),
-                b: (k / cb).sqrt(),
-            },
-        ));
+    let [ca, cb, cc] = solve3(a, b)?;
+    if ca <= 0.0 || cb <= 0.0 {
+        return None;
     }
-    // y = apex − slope·r.
-    if revolution {
-        let (mut sxx, mut sx, mut sxy, mut syv, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for p in q {
-            sxx += p.x * p.x;
-            sx += p.x;
-            sxy += p.x * p.y;
-            syv += p.y;
-            m += 1.0;
-        }
-        let det = sxx * m - sx * sx;
-        if det.abs() > 1e-12 {
-            let k = (sxy * m - sx * syv) / det;
-            let apex = (syv - k * sx) / m;
-            if k < 0.0 && apex > 0.0 {
-                out.push((Model::Line, Profile::Line { apex, slope: -k }));
-            }
-        }
+    let centre_y = -cc / (2.0 * cb);
+    let k = 1.0 + cb * centre_y * centre_y;
+    Some(Profile::Ellipse {
+        centre_y,
+        a: (k / ca).sqrt(),
+        b: (k / cb).sqrt(),
+    })
+}
+
+/// A cone's side: `y = apex − slope·r`, falling away from the axis.
+fn cone_line(q: &[DVec2]) -> Option<Profile> {
+    let (mut sxx, mut sx, mut sxy, mut syv, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for p in q {
+        sxx += p.x * p.x;
+        sx += p.x;
+        sxy += p.x * p.y;
+        syv += p.y;
+        m += 1.0;
     }
-    out
+    let det = sxx * m - sx * sx;
+    if det.abs() <= 1e-12 {
+        return None;
+    }
+    let k = (sxy * m - sx * syv) / det;
+    let apex = (syv - k * sx) / m;
+    (k < 0.0 && apex > 0.0).then_some(Profile::Line { apex, slope: -k })
 }
 
 /// The signed distance of half-plane point `q` from `profile` (positive beyond it): its
@@ -603,10 +604,7 @@ fn profile_of(model: Model, q: &[DVec2], revolution: bool) -> Option<(Profile, f
     if model == Model::Spline {
         return spline_profile(q);
     }
-    analytic_profiles(q, revolution)
-        .into_iter()
-        .find(|(m, _)| *m == model)
-        .map(|(_, p)| (p, (lowest - 0.1).max(-FRAC_PI_2 + 0.01)))
+    analytic_profile(model, q, revolution).map(|p| (p, (lowest - 0.1).max(-FRAC_PI_2 + 0.01)))
 }
 
 /// The RMS of `points` about the best profile of `model` swept by `sweep` (infinite where it
