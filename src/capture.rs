@@ -94,6 +94,7 @@ fn capture_when_ready(
     target: Option<Res<CaptureTarget>>,
     dome: Option<Res<crate::dome::DomeAnalysis>>,
     overlay: Option<Res<crate::dome::DomeOverlay>>,
+    scene: Option<Res<crate::scene::CurrentScene>>,
     development: Option<(
         Res<crate::dome::development::Developments>,
         Res<crate::dome::development::DevelopOnStart>,
@@ -124,7 +125,11 @@ fn capture_when_ready(
     let mut runs = Vec::new();
     if let Some(dome) = &dome {
         let shown = overlay.as_ref().is_some_and(|o| o.needs_segmentation());
-        if shown || development.is_some() {
+        // The scene's own surface (a vault) is developed with no segmentation under it.
+        let own = scene
+            .as_ref()
+            .is_some_and(|s| crate::dome::development::own_surface(&s.0).is_some());
+        if shown || (development.is_some() && !own) {
             runs.push(run_done(
                 &dome.run.status,
                 dome.run.is_running() || dome.result.is_none(),

@@ -129,14 +129,18 @@ fn segment(args: SegmentArgs) -> Result<(), String> {
     cupola::cli::segment(&args.model, args.node.as_deref(), &options, &args.output).map(|_| ())
 }
 
-/// `cupola develop`: a dome's development, printed at its scale.
+/// `cupola develop`: a painted surface's development, printed at its scale. A scene gives
+/// the model holding its `develop` (else its `dome`) node, and that surface's scale.
 fn develop(args: DevelopArgs) -> Result<(), String> {
     use cupola_core::dome::development::{CapOptions, DevelopOptions};
+    let (model, node, scale) = develop_target(&args)?;
+    let mut segment = args.zones.segment_options();
+    segment.scale = scale;
     cupola::cli::develop::run(&cupola::cli::develop::Request {
-        model: &args.model,
-        node: args.node.as_deref(),
+        model: &model,
+        node: node.as_deref(),
         fresco: args.fresco.as_deref(),
-        segment: args.zones.segment_options(),
+        segment,
         develop: DevelopOptions {
             band_m: None,
             method: args.method.into(),
@@ -146,7 +150,7 @@ fn develop(args: DevelopArgs) -> Result<(), String> {
             }),
         },
         print: cupola_core::dome::development::Print {
-            scale: args.zones.scale,
+            scale,
             dpi: args.dpi,
         },
         outputs: cupola_core::dome::development::Outputs {
@@ -155,7 +159,47 @@ fn develop(args: DevelopArgs) -> Result<(), String> {
         },
         output: &args.output,
         max_error_m: args.max_error_mm.map(|mm| mm * 1e-3),
+        surface: args.surface.into(),
     })
+}
+
+/// The model, node and scale `develop` is asked for: the arguments' own, or a scene's
+/// surface to develop, found among its models.
+fn develop_target(args: &DevelopArgs) -> Result<(std::path::PathBuf, Option<String>, f64), String> {
+    let is_scene = args
+        .model
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ron"));
+    if !is_scene {
+        return Ok((
+            args.model.clone(),
+            args.node.clone(),
+            args.zones.scale.unwrap_or(100.0),
+        ));
+    }
+    let scene = cupola_core::scene::load(&args.model).map_err(|e| e.to_string())?;
+    let target = scene.develop.clone().or(scene.dome.clone()).ok_or_else(|| {
+        format!(
+            "{}: the scene names no surface to develop: add `develop: (node: \"…\", scale: 50.0)`",
+            args.model.display()
+        )
+    })?;
+    let node = args.node.clone().unwrap_or(target.node);
+    let model = scene
+        .models
+        .iter()
+        .map(|m| scene.resolve(&m.path))
+        .find(|path| {
+            cupola_core::io::gltf::check_model(path)
+                .is_ok_and(|c| c.meshes.iter().any(|m| m.name == node))
+        })
+        .ok_or_else(|| {
+            format!(
+                "{}: no model of the scene has a node named `{node}`",
+                args.model.display()
+            )
+        })?;
+    Ok((model, Some(node), args.zones.scale.unwrap_or(target.scale)))
 }
 
 /// `cupola render`: one frame (or one a preset) offscreen, its files and time printed.

@@ -132,14 +132,18 @@ fn hotspot_once_ready(
 }
 
 /// Asks for a segmentation once the scene is in place, for `--dome` views of scenes that do
-/// not name their dome (those that do are segmented by the dome plugin itself).
+/// not name their dome (those that do are segmented by the dome plugin itself), and for
+/// `--develop` unless the scene names its own surface to develop (a vault needs none).
 fn segment_once_ready(
     status: Res<scene::SceneStatus>,
     scene: Res<scene::CurrentScene>,
+    overlay: Option<Res<dome::DomeOverlay>>,
     mut sent: Local<bool>,
     mut run: MessageWriter<dome::RunSegmentation>,
 ) {
-    if !*sent && status.is_ready() && scene.0.dome.is_none() {
+    let shown = overlay.is_some_and(|o| o.needs_segmentation());
+    let wanted = shown || dome::development::own_surface(&scene.0).is_none();
+    if !*sent && status.is_ready() && scene.0.dome.is_none() && wanted {
         *sent = true;
         run.write(dome::RunSegmentation);
     }

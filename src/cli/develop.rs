@@ -1,16 +1,34 @@
-//! `cupola develop`: segmentation and AMOP within the drawing's error budget
-//! ([`cupola_core::dome::budget`]), then the printed outputs of the dome, each phase with a
-//! progress bar and its time, then the accuracy summary. A dome whose zones cannot meet the
-//! budget is refused, zone by zone, and nothing is written. The app's Dome and Development
-//! windows run the same segmentation and development, once each, without the loop.
+//! `cupola develop`: a painted surface's development within the drawing's error budget —
+//! a dome by segmentation and AMOP ([`cupola_core::dome::budget`]), a vault or any other
+//! surface web by web ([`cupola_core::dome::vault`]) — then its printed outputs, each phase
+//! with a progress bar and its time, then the accuracy summary. A surface whose zones cannot
+//! meet the budget is refused, zone by zone, and nothing is written. The app's Dome and
+//! Development windows run the same segmentation and development, once each, without the
+//! loop.
 
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;
-use cupola_core::dome::SegmentOptions;
-use cupola_core::dome::budget::{WithinBudget, develop_within};
-use cupola_core::dome::development::{DevelopOptions, Outputs, Print, write_development};
+use cupola_core::dome::budget::{BudgetError, Round, WithinBudget, develop_within};
+use cupola_core::dome::development::{
+    DevelopOptions, Development, Outputs, Print, write_development,
+};
+use cupola_core::dome::vault::{
+    VaultDevelopment, WebKind, ZoneMethod, develop_vault, reads_as_vault,
+};
+use cupola_core::dome::{SegmentError, SegmentOptions};
+use cupola_core::geometry::Mesh;
 use cupola_core::progress::Progress;
 use std::path::Path;
+
+/// What kind of surface to develop it as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SurfaceChoice {
+    /// A vault where most of it lies on level cylinders or it has no closed horizontal
+    /// section; a dome otherwise.
+    Auto,
+    Dome,
+    Vault,
+}
 
 /// What `cupola develop` was asked for.
 pub struct Request<'a> {
@@ -25,6 +43,18 @@ pub struct Request<'a> {
     /// The error allowed on any side of any zone, metres; the scale's graphic tolerance when
     /// `None`.
     pub max_error_m: Option<f64>,
+    pub surface: SurfaceChoice,
+}
+
+/// A development made within its budget, whichever way, and what to say of it.
+struct Made {
+    development: Development,
+    rounds: Vec<Round>,
+    budget_m: f64,
+    /// The zones' line of the summary.
+    zones: String,
+    /// The last round's segmentation phases (a dome's).
+    segment_timings: Vec<(String, f64)>,
 }
 
 pub fn run(r: &Request) -> Result<(), String> {
@@ -70,27 +100,43 @@ pub fn run(r: &Request) -> Result<(), String> {
         r.print.px_per_m()
     );
     let progress = Progress::default();
-    let (outcome, develop_s) = run_with_bar(
-        "develop",
-        "curvature, zones, bands, projection, stitching; zones that miss the budget divided",
-        &progress,
-        || {
-            develop_within(
-                &mesh,
-                &r.segment,
-                &r.develop,
-                r.max_error_m,
-                &progress,
-                |_| {},
-            )
-        },
-    )?;
-    let WithinBudget {
-        segmentation: seg,
+    let as_vault = match r.surface {
+        SurfaceChoice::Vault => true,
+        SurfaceChoice::Dome => false,
+        SurfaceChoice::Auto => reads_as_vault(&mesh),
+    };
+    let fail = |e: BudgetError| format!("{}: {e}; nothing was written", r.model.display());
+    let (outcome, mut develop_s) = if as_vault {
+        run_with_bar("develop", VAULT_PHASES, &progress, || {
+            vault(&mesh, r, &progress)
+        })?
+    } else {
+        run_with_bar("develop", DOME_PHASES, &progress, || {
+            dome(&mesh, r, &progress)
+        })?
+    };
+    let made = match outcome {
+        Ok(made) => made,
+        Err(BudgetError::Segment(SegmentError::NotADome(why)))
+            if !as_vault && r.surface == SurfaceChoice::Auto =>
+        {
+            println!("not a dome ({why}): developed as a vault, web by web");
+            let progress = Progress::default();
+            let (made, s) = run_with_bar("develop", VAULT_PHASES, &progress, || {
+                vault(&mesh, r, &progress)
+            })?;
+            develop_s += s;
+            made.map_err(fail)?
+        }
+        Err(e) => return Err(fail(e)),
+    };
+    let Made {
         development: dev,
-        budget_m,
         rounds,
-    } = outcome.map_err(|e| format!("{}: {e}; nothing was written", r.model.display()))?;
+        budget_m,
+        zones,
+        segment_timings,
+    } = made;
     for (k, round) in rounds.iter().enumerate() {
         let missed: Vec<String> = round.misses.iter().map(|m| m.why(budget_m)).collect();
         println!(
@@ -120,17 +166,7 @@ pub fn run(r: &Request) -> Result<(), String> {
     )?;
     let write_s = bar.finish();
     let d = dev.distortion();
-    println!(
-        "{} zones{}; method {:?}, bands {} m",
-        seg.zones.len(),
-        if dev.islands.len() > seg.zones.len() {
-            " and the summit cap"
-        } else {
-            ""
-        },
-        r.develop.method,
-        dev.band_m
-    );
+    println!("{zones}");
     println!(
         "largest |La − Las| or |Ld − Lds| {:.2} mm ({:.3} mm on paper), over all four sides {:.2} mm; edges: largest linear distortion {:.3} %, RMS {:.3} %; area ratio {:.5}; largest angle change {:.2}°",
         dev.worst_boundary_error() * 1e3,
@@ -161,15 +197,119 @@ pub fn run(r: &Request) -> Result<(), String> {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    let last = if segment_timings.is_empty() {
+        format!("development {}", timing(&dev.timings))
+    } else {
+        format!(
+            "segmentation {}; development {}",
+            timing(&segment_timings),
+            timing(&dev.timings)
+        )
+    };
     println!(
-        "timings: segmentation and development {develop_s:.2} s in {} round(s) (the last: segmentation {}; development {}); writing {write_s:.2} s; {:.2} s in all",
+        "timings: segmentation and development {develop_s:.2} s in {} round(s) (the last: {last}); writing {write_s:.2} s; {:.2} s in all",
         rounds.len(),
-        timing(&seg.timings),
-        timing(&dev.timings),
         start.elapsed().as_secs_f32()
     );
     for f in written {
         println!("wrote {}", f.display());
     }
     Ok(())
+}
+
+/// What the bar says a dome's and a vault's developments go through.
+const DOME_PHASES: &str =
+    "curvature, zones, bands, projection, stitching; zones that miss the budget divided";
+const VAULT_PHASES: &str =
+    "axes, webs, zones unrolled or projected; zones that miss the budget divided";
+
+/// A dome: segmentation and AMOP in the budget's loop.
+fn dome(mesh: &Mesh, r: &Request, progress: &Progress) -> Result<Made, BudgetError> {
+    let outcome = develop_within(
+        mesh,
+        &r.segment,
+        &r.develop,
+        r.max_error_m,
+        progress,
+        |_| {},
+    );
+    outcome.map(|w| {
+        let WithinBudget {
+            segmentation: seg,
+            development,
+            budget_m,
+            rounds,
+        } = w;
+        let zones = format!(
+            "{} zones{}; method {:?}, bands {} m",
+            seg.zones.len(),
+            if development.islands.len() > seg.zones.len() {
+                " and the summit cap"
+            } else {
+                ""
+            },
+            r.develop.method,
+            development.band_m
+        );
+        Made {
+            development,
+            rounds,
+            budget_m,
+            zones,
+            segment_timings: seg.timings,
+        }
+    })
+}
+
+/// A vault or another painted surface: its webs, unrolled or projected zone by zone.
+fn vault(mesh: &Mesh, r: &Request, progress: &Progress) -> Result<Made, BudgetError> {
+    let outcome = develop_vault(mesh, &r.segment, r.max_error_m, progress, |_| {});
+    outcome.map(|v| {
+        let VaultDevelopment {
+            webs,
+            zones,
+            development,
+            budget_m,
+            rounds,
+            left_out,
+        } = v;
+        for (k, w) in webs.iter().enumerate() {
+            // Clockwise from north (−Z), as surveyors count.
+            let bearing = w.axis.x.atan2(-w.axis.z).to_degrees().rem_euclid(180.0);
+            let count = zones.iter().filter(|z| z.web == k).count();
+            println!(
+                "web {}: {}, {} m², {} along bearing {bearing:.1}° (normals {:.2}° off square to it), {count} zone(s)",
+                w.name,
+                match w.kind {
+                    WebKind::Cylindrical => "a cylinder (developable)",
+                    WebKind::DoublyCurved => "curved both ways",
+                },
+                format_args!("{:.2}", w.area_m2),
+                match w.kind {
+                    WebKind::Cylindrical => "axis",
+                    WebKind::DoublyCurved => "spread",
+                },
+                w.spread_deg,
+            );
+        }
+        let unrolled = zones.iter().filter(|z| z.method == ZoneMethod::Unrolled).count();
+        let summary = format!(
+            "{} zones in {} web(s): {unrolled} unrolled exactly, {} projected{}",
+            zones.len(),
+            webs.len(),
+            zones.len() - unrolled,
+            if left_out > 0 {
+                format!("; {left_out} triangles left out (the far side of a thick model, or no area)")
+            } else {
+                String::new()
+            }
+        );
+        Made {
+            development,
+            rounds,
+            budget_m,
+            zones: summary,
+            segment_timings: Vec::new(),
+        }
+    })
 }

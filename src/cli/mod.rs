@@ -37,9 +37,10 @@ pub struct LightArgs {
 /// How a dome is cut into zones at a drawing scale: what `segment` and `develop` share.
 #[derive(clap::Args, Debug, Clone, Copy, PartialEq)]
 pub struct ZoneArgs {
-    /// Drawing scale denominator N (1:N).
-    #[arg(long, default_value_t = 100.0)]
-    pub scale: f64,
+    /// Drawing scale denominator N (1:N): 100 when absent, or the scale a scene gives its
+    /// surface.
+    #[arg(long)]
+    pub scale: Option<f64>,
     /// Graphic tolerance on paper, mm; each zone's projection error on the dome keeps within
     /// this × N.
     #[arg(long, default_value_t = 0.2)]
@@ -53,7 +54,7 @@ impl ZoneArgs {
     /// The segmentation these arguments ask for.
     pub fn segment_options(&self) -> cupola_core::dome::SegmentOptions {
         cupola_core::dome::SegmentOptions {
-            scale: self.scale,
+            scale: self.scale.unwrap_or(100.0),
             graphic_tolerance_mm: self.tolerance_mm,
             band_m: self.band,
             ..Default::default()
@@ -146,8 +147,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
     Segment(SegmentArgs),
-    /// Develop a dome into a true-size, printable plan (AMOP): zone sheets, the collage, the
-    /// developed model and the accuracy report.
+    /// Develop a dome (AMOP) or a vault into a true-size, printable plan: zone sheets, the
+    /// collage, the developed model and the accuracy report.
     Develop(DevelopArgs),
 }
 
@@ -213,11 +214,17 @@ pub struct SegmentArgs {
     pub output: PathBuf,
 }
 
-/// `cupola develop`: the dome, its fresco, the development's options and its print.
+/// `cupola develop`: the painted surface, its fresco, the development's options and its
+/// print.
 #[derive(clap::Args, Debug, Clone)]
 pub struct DevelopArgs {
-    /// The dome (.glb, .gltf), Y up, textured with its fresco.
+    /// The painted surface (.glb, .gltf; Y up, textured with its fresco), or a scene (.ron)
+    /// that names one (its `develop`, else its `dome`).
     pub model: PathBuf,
+    /// Develop it as a dome (segmentation and AMOP) or as a vault (web by web: cylinders
+    /// unrolled exactly, other surfaces projected zone by zone); `auto` reads which.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub surface: SurfaceArg,
     #[command(flatten)]
     pub zones: ZoneArgs,
     /// Print resolution, dots per inch.
@@ -293,6 +300,24 @@ pub struct RenderArgs {
     pub lighting: Option<String>,
     #[command(flatten)]
     pub light: LightArgs,
+}
+
+/// What `develop` takes the surface for.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SurfaceArg {
+    Auto,
+    Dome,
+    Vault,
+}
+
+impl From<SurfaceArg> for develop::SurfaceChoice {
+    fn from(s: SurfaceArg) -> Self {
+        match s {
+            SurfaceArg::Auto => develop::SurfaceChoice::Auto,
+            SurfaceArg::Dome => develop::SurfaceChoice::Dome,
+            SurfaceArg::Vault => develop::SurfaceChoice::Vault,
+        }
+    }
 }
 
 /// How `develop` projects and joins the bands.

@@ -14,15 +14,22 @@
 //! development, and pointing at the dome sets the point of the development under it; both are
 //! marked, on the dome by a sphere and on the development by a ring.
 //!
-//! Limits: one development at a time, of the last segmentation; without a fresco in memory
-//! the zones are shown in their colours.
+//! A scene that names another painted surface to develop (`develop: (node: "vault", …)`,
+//! a vault, a wall) has [`RunDevelopment`] develop that one instead, web by web within the
+//! drawing's budget ([`cupola_core::dome::vault::develop_vault`]), with no segmentation
+//! first; the window, the link between the views and the export are the same.
+//!
+//! Limits: one development at a time, of the last segmentation or of the scene's surface;
+//! without a fresco in memory the zones are shown in their colours.
 
-use crate::dome::{DomeAnalysis, DomeResult};
+use crate::dome::DomeAnalysis;
 use crate::tasks::{Run, RunStatus};
 use bevy::prelude::*;
+use cupola_core::dome::budget::BudgetError;
 use cupola_core::dome::development::corner_uvs;
 use cupola_core::dome::development::{DevelopError, DevelopOptions, Development, develop};
 use cupola_core::dome::development::{Fresco, Layout, Print, collage_layout, render_image};
+use cupola_core::dome::vault::{ZoneMethod, develop_vault};
 use cupola_core::progress::Progress;
 use glam::DVec2;
 use std::sync::Arc;
@@ -68,8 +75,9 @@ pub const SCREEN_PX_PER_M: f64 = 60.0;
 /// A finished development, with the collage rendered for the screen.
 pub struct DevelopedDome {
     pub development: Development,
-    /// The segmentation it was made from ([`DomeAnalysis::generation`]).
-    pub of_segmentation: u64,
+    /// The segmentation it was made from ([`DomeAnalysis::generation`]); `None` for the
+    /// scene's surface to develop, which no segmentation makes stale.
+    pub of_segmentation: Option<u64>,
     pub layout: Layout,
     /// The print the screen image stands for (its pixels per metre).
     pub screen: Print,
@@ -78,9 +86,32 @@ pub struct DevelopedDome {
     /// Whether the image shows the fresco (else the zones' colours).
     pub textured: bool,
     pub seconds: f32,
-    /// The segmented surface and its fresco, for exports.
-    pub dome: Arc<DomeResult>,
+    /// The developed surface and its fresco, for exports.
+    pub surface: DevelopedSurface,
     pub fresco: Option<Arc<image::RgbImage>>,
+}
+
+/// The surface a development was made of.
+#[derive(Clone, Debug)]
+pub struct DevelopedSurface {
+    /// Its entities (a glTF node's primitives) and its node's name.
+    pub entities: Vec<Entity>,
+    pub name: String,
+    /// The surface as it was developed (local frame).
+    pub mesh: Arc<cupola_core::geometry::Mesh>,
+    /// The drawing scale's denominator it was developed for.
+    pub scale: f64,
+    /// How: a dome's segmentation, or a vault's webs.
+    pub kind: SurfaceKind,
+}
+
+/// How a surface was developed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SurfaceKind {
+    /// From the dome's segmentation (AMOP), once.
+    Dome,
+    /// Web by web within the budget: so many webs, and zones unrolled exactly.
+    Vault { webs: usize, unrolled: usize },
 }
 
 /// The development: options, the run in progress, the last result.
@@ -119,19 +150,25 @@ impl DevelopmentHover {
     }
 }
 
-/// With this resource the dome is developed as soon as it is first segmented (`cupola view
-/// --develop`); the flag turns true once asked.
+/// With this resource the dome is developed as soon as it is first segmented, or the scene's
+/// own surface as soon as the scene is in place (`cupola view --develop`); the flag turns
+/// true once asked.
 #[derive(Resource, Clone, Copy, Debug, Default)]
 pub struct DevelopOnStart(pub bool);
 
 fn develop_on_start(
     start: Option<ResMut<DevelopOnStart>>,
     analysis: Res<DomeAnalysis>,
+    target: SurfaceTarget,
+    status: Option<Res<crate::scene::SceneStatus>>,
     mut run: MessageWriter<RunDevelopment>,
 ) {
+    // The dome once it is segmented; the scene's own surface once the scene is in place.
+    let ready = analysis.result.is_some()
+        || (target.scene_surface().is_some() && status.is_some_and(|s| s.is_ready()));
     if let Some(mut start) = start
         && !start.0
-        && analysis.result.is_some()
+        && ready
     {
         start.0 = true;
         run.write(RunDevelopment);
@@ -147,7 +184,7 @@ fn forget_stale(
     let stale = developments
         .result
         .as_ref()
-        .is_some_and(|r| r.of_segmentation != analysis.generation);
+        .is_some_and(|r| r.of_segmentation.is_some_and(|g| g != analysis.generation));
     if stale {
         developments.result = None;
         developments.generation += 1;
@@ -211,8 +248,13 @@ fn start_development(
     analysis: Res<DomeAnalysis>,
     mut developments: ResMut<Developments>,
     source: FrescoSource,
+    target: SurfaceTarget,
 ) {
     if requests.read().count() == 0 {
+        return;
+    }
+    if let Some(def) = target.scene_surface() {
+        start_surface(&def, &target, &mut developments, &source);
         return;
     }
     let Some(dome) = analysis.result.clone() else {
@@ -228,38 +270,167 @@ fn start_development(
     .filter(|_| dome.mesh.uv0.len() == dome.mesh.positions.len())
     .map(Arc::new);
     let options = developments.options.clone();
-    let of_segmentation = analysis.generation;
+    let of_segmentation = Some(analysis.generation);
+    let surface = DevelopedSurface {
+        entities: vec![dome.entity],
+        name: dome.name.clone(),
+        mesh: dome.mesh.clone(),
+        scale: dome.segmentation.options.scale,
+        kind: SurfaceKind::Dome,
+    };
     let progress = Progress::default();
     let shared = progress.clone();
     developments.run.start(progress, move || {
         let start = std::time::Instant::now();
         let development = develop(&dome.mesh, &dome.segmentation, &options, &shared)?;
-        // A print whose pixels per metre are the screen's.
-        let screen = Print {
-            scale: 300.0 / 0.0254 / SCREEN_PX_PER_M,
-            dpi: 300.0,
-        };
-        let layout = collage_layout(&development, &screen);
-        let corner_uv = corner_uvs(&dome.mesh);
-        let painted = fresco
-            .as_deref()
-            .map(|image| Fresco::new(image, &corner_uv));
-        let image = render_image(&development, &layout, painted.as_ref(), &screen)
-            .map_err(|e| DevelopError::Input(e.to_string()))?;
-        if shared.is_cancelled() {
-            return Err(DevelopError::Cancelled);
-        }
-        Ok(DevelopedDome {
+        on_screen(
             development,
             of_segmentation,
-            layout,
-            screen,
-            image,
-            textured: painted.is_some(),
-            seconds: start.elapsed().as_secs_f32(),
-            dome,
+            surface,
             fresco,
-        })
+            &shared,
+            start,
+        )
+    });
+}
+
+/// A finished development with its collage rendered for the screen.
+fn on_screen(
+    development: Development,
+    of_segmentation: Option<u64>,
+    surface: DevelopedSurface,
+    fresco: Option<Arc<image::RgbImage>>,
+    progress: &Progress,
+    start: std::time::Instant,
+) -> Result<DevelopedDome, DevelopError> {
+    // A print whose pixels per metre are the screen's.
+    let screen = Print {
+        scale: 300.0 / 0.0254 / SCREEN_PX_PER_M,
+        dpi: 300.0,
+    };
+    let layout = collage_layout(&development, &screen);
+    let corner_uv = corner_uvs(&surface.mesh);
+    let painted = fresco
+        .as_deref()
+        .map(|image| Fresco::new(image, &corner_uv));
+    let image = render_image(&development, &layout, painted.as_ref(), &screen)
+        .map_err(|e| DevelopError::Input(e.to_string()))?;
+    if progress.is_cancelled() {
+        return Err(DevelopError::Cancelled);
+    }
+    Ok(DevelopedDome {
+        development,
+        of_segmentation,
+        layout,
+        screen,
+        image,
+        textured: painted.is_some(),
+        seconds: start.elapsed().as_secs_f32(),
+        surface,
+        fresco,
+    })
+}
+
+/// The surface a scene names to develop, where it is not its dome (a vault): developed web
+/// by web, with no segmentation.
+pub fn own_surface(scene: &cupola_core::scene::SceneDef) -> Option<&cupola_core::scene::DomeDef> {
+    let def = scene.develop.as_ref()?;
+    let same_as_dome = scene.dome.as_ref().is_some_and(|d| d.node == def.node);
+    (!same_as_dome).then_some(def)
+}
+
+/// What finds the scene's own surface to develop: the scene, and the meshes by name.
+#[derive(bevy::ecs::system::SystemParam)]
+struct SurfaceTarget<'w, 's> {
+    scene: Option<Res<'w, crate::scene::CurrentScene>>,
+    surfaces: Query<'w, 's, (Entity, &'static Mesh3d, &'static GlobalTransform)>,
+    names: Query<'w, 's, &'static Name>,
+    parents: Query<'w, 's, &'static ChildOf>,
+    meshes: Option<Res<'w, Assets<Mesh>>>,
+}
+
+impl SurfaceTarget<'_, '_> {
+    /// The scene's surface to develop, where it names one other than its dome.
+    fn scene_surface(&self) -> Option<cupola_core::scene::DomeDef> {
+        own_surface(&self.scene.as_ref()?.0).cloned()
+    }
+
+    /// The node's primitives, in the scene's local frame, as one mesh.
+    fn mesh_of(&self, node: &str) -> Option<(Vec<Entity>, cupola_core::geometry::Mesh)> {
+        let meshes = self.meshes.as_deref()?;
+        let mut entities = Vec::new();
+        let mut all = cupola_core::geometry::Mesh::default();
+        for (e, mesh, transform) in &self.surfaces {
+            let named = std::iter::once(e)
+                .chain(self.parents.iter_ancestors(e))
+                .any(|a| self.names.get(a).is_ok_and(|n| n.as_str() == node));
+            let Some(mut core) = named
+                .then(|| meshes.get(&mesh.0))
+                .flatten()
+                .and_then(crate::scene::core_mesh)
+            else {
+                continue;
+            };
+            for p in &mut core.positions {
+                *p = transform.transform_point(*p);
+            }
+            all.append(&core);
+            entities.push(e);
+        }
+        (!entities.is_empty()).then_some((entities, all))
+    }
+}
+
+/// Develops the scene's own surface (a vault) web by web within its scale's budget.
+fn start_surface(
+    def: &cupola_core::scene::DomeDef,
+    target: &SurfaceTarget,
+    developments: &mut Developments,
+    source: &FrescoSource,
+) {
+    let Some((entities, mesh)) = target.mesh_of(&def.node) else {
+        developments
+            .run
+            .fail(format!("no surface named `{}` in the scene", def.node));
+        return;
+    };
+    let fresco = fresco_of(
+        entities[0],
+        &source.surfaces,
+        source.materials.as_deref(),
+        source.images.as_deref(),
+    )
+    .filter(|_| mesh.uv0.len() == mesh.positions.len())
+    .map(Arc::new);
+    let (name, scale) = (def.node.clone(), def.scale);
+    let progress = Progress::default();
+    let shared = progress.clone();
+    developments.run.start(progress, move || {
+        let start = std::time::Instant::now();
+        let options = cupola_core::dome::SegmentOptions {
+            scale,
+            ..Default::default()
+        };
+        let vault = develop_vault(&mesh, &options, None, &shared, |_| {}).map_err(|e| match e {
+            BudgetError::Segment(cupola_core::dome::SegmentError::Cancelled)
+            | BudgetError::Develop(DevelopError::Cancelled) => DevelopError::Cancelled,
+            e => DevelopError::Input(e.to_string()),
+        })?;
+        let surface = DevelopedSurface {
+            entities,
+            name,
+            mesh: Arc::new(mesh),
+            scale,
+            kind: SurfaceKind::Vault {
+                webs: vault.webs.len(),
+                unrolled: vault
+                    .zones
+                    .iter()
+                    .filter(|z| z.method == ZoneMethod::Unrolled)
+                    .count(),
+            },
+        };
+        on_screen(vault.development, None, surface, fresco, &shared, start)
     });
 }
 
@@ -288,7 +459,7 @@ fn hover_on_dome(
     let Some(result) = &developments.result else {
         return;
     };
-    if moved.entity != result.dome.entity {
+    if !result.surface.entities.contains(&moved.entity) {
         return;
     }
     let Some(p) = moved.hit.position else {
@@ -306,7 +477,7 @@ fn leave_dome(
     if developments
         .result
         .as_ref()
-        .is_some_and(|r| r.dome.entity == out.entity)
+        .is_some_and(|r| r.surface.entities.contains(&out.entity))
     {
         *hover = DevelopmentHover::default();
     }
@@ -349,7 +520,7 @@ pub fn export_development(
         };
         cupola_core::dome::development::write_development(
             &result.development,
-            &result.dome.mesh,
+            &result.surface.mesh,
             &fresco,
             &print,
             outputs,

@@ -6,7 +6,7 @@
 use crate::dome::DomeAnalysis;
 use crate::dome::development::{
     CancelDevelopment, DevelopedDome, DevelopmentHover, Developments, RunDevelopment,
-    SCREEN_PX_PER_M, export_development,
+    SCREEN_PX_PER_M, SurfaceKind, export_development,
 };
 use crate::navigation::PointerOverUi;
 use crate::session::export_folder;
@@ -77,23 +77,38 @@ fn draw_development_ui(
     mut dev: DevelopmentUi,
     session: Option<Res<crate::session::SessionDir>>,
     scene: Option<Res<crate::scene::CurrentScene>>,
+    // Whether the scene's own surface was asked for: at start, or from the View menu.
+    (on_start, state): (
+        Option<Res<crate::dome::development::DevelopOnStart>>,
+        Option<Res<crate::ui::UiState>>,
+    ),
     mut over: ResMut<PointerOverUi>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
+    // A surface of its own to develop (a vault), other than its dome.
+    let surface = scene
+        .as_ref()
+        .and_then(|s| crate::dome::development::own_surface(&s.0))
+        .map(|d| d.node.clone());
     let export_dir = export_folder(session.as_deref(), scene.as_deref(), "development");
-    // Only where there is a dome to develop: a scene that names one, or a segmented surface.
-    if !has_dome && dev.analysis.result.is_none() {
+    // Only where there is something to develop: a scene that names a dome, or a segmented
+    // surface; the scene's own surface (a vault) once asked for (View menu, `--develop`).
+    let asked = state.as_ref().is_some_and(|s| s.show_development)
+        || on_start.is_some()
+        || dev.developments.result.is_some();
+    let shown = has_dome || (surface.is_some() && asked) || dev.analysis.result.is_some();
+    if !shown {
         return Ok(());
     }
     egui::Window::new("Development")
         // Below the Dome window, within a 1280 × 720 window.
         .default_pos(egui::pos2(285.0, 368.0))
         .default_size(egui::vec2(740.0, 330.0))
-        .default_open(has_dome)
+        .default_open(has_dome || surface.is_some())
         .resizable(true)
         .show(&ctx, |ui| {
-            controls(ui, &mut dev);
+            controls(ui, &mut dev, surface.as_deref());
             let Some(result) = dev.developments.result.clone() else {
                 return;
             };
@@ -106,7 +121,7 @@ fn draw_development_ui(
                         .speed(10.0)
                         .suffix(" dpi"),
                 );
-                let scale = result.dome.segmentation.options.scale;
+                let scale = result.surface.scale;
                 if ui
                     .button("Export development")
                     .on_hover_text(
@@ -132,8 +147,28 @@ fn draw_development_ui(
     Ok(())
 }
 
-/// Method, summit cap, the Develop action with its progress and Cancel, how the run ended.
-fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi) {
+/// Method, summit cap, the Develop action with its progress and Cancel, how the run ended;
+/// for the scene's own `surface` (a vault), the action alone.
+fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
+    if let Some(node) = surface {
+        let progress = dev.developments.run.progress();
+        match run_row(ui, progress, &format!("Develop `{node}`"), true) {
+            RunRequest::Start => {
+                dev.run.write(RunDevelopment);
+            }
+            RunRequest::Cancel => {
+                dev.cancel.write(CancelDevelopment);
+            }
+            RunRequest::None => {}
+        }
+        run_status(
+            ui,
+            &dev.developments.run.status,
+            "Web by web within the drawing's budget: cylinders unrolled exactly, other surfaces \
+             projected zone by zone, in the background.",
+        );
+        return;
+    }
     let options: &mut DevelopOptions = &mut dev.developments.options;
     ui.horizontal(|ui| {
         ui.label("Bands:");
@@ -198,10 +233,15 @@ fn summary(ui: &mut egui::Ui, result: &DevelopedDome) {
         .map(|i| i.check.inverted + i.check.crossings)
         .sum();
     ui.separator();
+    let how = match result.surface.kind {
+        SurfaceKind::Dome => format!("{:?}", dev.options.method),
+        SurfaceKind::Vault { webs, unrolled } => {
+            format!("{webs} webs, {unrolled} zones unrolled exactly")
+        }
+    };
     ui.label(format!(
-        "{} islands ({:?}); largest |La − Las|, |Ld − Lds| {:.1} mm (all sides {:.1} mm); {} ({:.2} s)",
+        "{} islands ({how}); largest |La − Las|, |Ld − Lds| {:.1} mm (all sides {:.1} mm); {} ({:.2} s)",
         dev.islands.len(),
-        dev.options.method,
         dev.worst_boundary_error() * 1e3,
         dev.worst_side_error() * 1e3,
         if faults == 0 {

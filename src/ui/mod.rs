@@ -59,6 +59,9 @@ pub struct UiState {
     pub show_help: bool,
     pub show_open: bool,
     pub open_path: String,
+    /// The Development window of a scene whose surface to develop is not its dome (a
+    /// vault): opened from the View menu, so that it covers nothing until asked for.
+    pub show_development: bool,
 }
 
 impl Default for UiState {
@@ -67,6 +70,7 @@ impl Default for UiState {
             show_help: true,
             show_open: false,
             open_path: String::new(),
+            show_development: false,
         }
     }
 }
@@ -257,6 +261,9 @@ fn menu_bar(
             }
             if ui.button("Help  (F1)").clicked() {
                 state.show_help = !state.show_help;
+            }
+            if scene.is_some_and(|s| s.develop.is_some() && s.dome.is_none()) {
+                ui.checkbox(&mut state.show_development, "Development window");
             }
         });
         if let Some(scene) = scene {

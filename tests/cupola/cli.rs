@@ -4,13 +4,20 @@ use super::{root, temp_dir};
 use std::process::Command;
 
 fn cupola(args: &[&str]) -> (bool, String) {
+    let (ok, _, err) = cupola_says(args);
+    (ok, err)
+}
+
+/// Runs `cupola` with `args`: whether it succeeded, what it printed and what it warned of.
+fn cupola_says(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
         .args(args)
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!err.contains("panicked"), "cupola panicked: {err}");
-    (out.status.success(), err)
+    let said = String::from_utf8_lossy(&out.stdout).into_owned();
+    (out.status.success(), said, err)
 }
 
 #[test]
@@ -200,17 +207,17 @@ fn cupola_segment_writes_the_zone_file_the_table_and_the_images() {
 #[test]
 fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     let dir = temp_dir("develop");
-    let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
-        .args(["develop"])
-        .arg(root().join("assets/pisa/dome_quads.glb"))
-        .args(["--scale", "100", "--dpi", "60", "-o"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stdout}{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let (ok, stdout, stderr) = cupola_says(&[
+        "develop",
+        root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
+        "--scale",
+        "100",
+        "--dpi",
+        "60",
+        "-o",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}{stderr}");
     // The summary, with its phase timings; the fresco was found through the model.
     for said in [
         "largest |La − Las|",
@@ -285,6 +292,71 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         "{err}"
     );
     assert!(!tight.exists(), "a refused development left a folder");
+}
+
+#[test]
+fn cupola_develop_of_the_neoria_scene_unrolls_its_vault() {
+    // The scene names its vault as the surface to develop, at 1:50; `auto` reads it as a
+    // vault (one level axis), keeps its intrados and unrolls it whole.
+    let dir = temp_dir("develop-vault");
+    let (ok, stdout, stderr) = cupola_says(&[
+        "develop",
+        root().join("scenes/neoria.ron").to_str().unwrap(),
+        "--dpi",
+        "20",
+        "-o",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}{stderr}");
+    for said in [
+        "node `vault`",
+        "1:50 at 20 dpi",
+        "web W1: a cylinder (developable)",
+        "1 zones in 1 web(s): 1 unrolled exactly, 0 projected",
+        "triangles left out",
+        "against a budget of 10.0 mm",
+        "overlaps: none",
+    ] {
+        assert!(stdout.contains(said), "{said}: {stdout}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("development.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|r| r.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 1, "{csv}");
+    let r = &rows[0];
+    // Up the profile the half turn of 5 m, along the axis the hall's 50 m.
+    let (la, ld): (f64, f64) = (r[1].parse().unwrap(), r[4].parse().unwrap());
+    assert!(
+        (la - 5.0 * std::f64::consts::PI).abs() < 0.05 && (ld - 50.0).abs() < 0.05,
+        "{r:?}"
+    );
+    let (dla, dld): (f64, f64) = (r[3].parse().unwrap(), r[6].parse().unwrap());
+    assert!(dla.abs() <= 0.01 && dld.abs() <= 0.01, "{r:?}");
+    let report = std::fs::read_to_string(dir.path().join("development.md")).unwrap();
+    assert!(report.contains("# Development of the vault"), "{report}");
+    for file in [
+        "zone_W1.png",
+        "collage.png",
+        "developed.glb",
+        "development.ron",
+    ] {
+        assert!(dir.path().join(file).is_file(), "{file}");
+    }
+    // Asked to read it as a dome, it is refused as one, and nothing is written.
+    let refused = dir.path().join("as-dome");
+    let (ok, err) = cupola(&[
+        "develop",
+        root().join("scenes/neoria.ron").to_str().unwrap(),
+        "--surface",
+        "dome",
+        "-o",
+        refused.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("nothing was written"), "{err}");
+    assert!(!refused.exists());
 }
 
 #[test]

@@ -63,9 +63,16 @@ fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
     let developments = app.world().resource::<Developments>();
     assert_eq!(developments.run.status, RunStatus::Done);
     let result = developments.result.clone().expect("a development");
-    assert_eq!(result.dome.entity, shell);
+    assert_eq!(result.surface.entities, vec![shell]);
     let dev = &result.development;
-    assert_eq!(dev.islands.len(), result.dome.segmentation.zones.len());
+    let segmentation = &app
+        .world()
+        .resource::<cupola::dome::DomeAnalysis>()
+        .result
+        .clone()
+        .unwrap()
+        .segmentation;
+    assert_eq!(dev.islands.len(), segmentation.zones.len());
     assert!(
         dev.worst_boundary_error() < 0.002,
         "{}",
@@ -204,4 +211,77 @@ fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it
         *app.world().resource::<DevelopmentHover>(),
         DevelopmentHover::default()
     );
+}
+
+#[test]
+fn the_scene_s_vault_develops_web_by_web_without_a_segmentation() {
+    use cupola::dome::development::SurfaceKind;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).unwrap();
+    let model = cupola_core::io::gltf::check_model(&scene.resolve(&scene.models[0].path)).unwrap();
+    let vault = model.meshes.iter().find(|m| m.name == "vault").unwrap();
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .init_asset::<Image>()
+        .add_plugins((cupola::dome::DomePlugin, DevelopmentPlugin));
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(cupola::scene::bevy_mesh(&vault.mesh));
+    let e = app
+        .world_mut()
+        .spawn((
+            Name::new("vault"),
+            Mesh3d(handle),
+            GlobalTransform::IDENTITY,
+        ))
+        .id();
+    // A surface the scene names but does not hold: said so.
+    let mut missing = scene.clone();
+    missing.develop.as_mut().unwrap().node = "nothing".into();
+    app.insert_resource(cupola::scene::CurrentScene(missing));
+    app.update();
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    assert_eq!(
+        app.world().resource::<Developments>().run.status,
+        RunStatus::Failed("no surface named `nothing` in the scene".into())
+    );
+    scene.develop.as_mut().unwrap().scale = 50.0;
+    app.insert_resource(cupola::scene::CurrentScene(scene));
+    app.update();
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    assert!(app.world().resource::<Developments>().run.is_running());
+    develop_until_finished(&mut app);
+    let developments = app.world().resource::<Developments>();
+    assert_eq!(developments.run.status, RunStatus::Done);
+    let result = developments.result.clone().expect("a development");
+    assert_eq!(result.surface.entities, vec![e]);
+    assert_eq!(result.surface.scale, 50.0);
+    assert_eq!(
+        result.surface.kind,
+        SurfaceKind::Vault {
+            webs: 1,
+            unrolled: 1
+        }
+    );
+    let dev = &result.development;
+    assert_eq!(dev.islands.len(), 1);
+    assert!(dev.worst_side_error() <= 0.01, "{}", dev.worst_side_error());
+    assert!(dev.islands.iter().all(|i| i.check.is_clean()));
+    // The collage on screen: the 50 m × 15.7 m of the intrados, with no fresco in memory.
+    assert!(!result.textured);
+    let size = dev.islands[0].size_m;
+    assert!(
+        (size.x - 50.0).abs() < 0.05 && (size.y - 15.7).abs() < 0.05,
+        "{size:?}"
+    );
+    // A point of the vault and its place on the development find each other.
+    let p = Vec3::new(0.0, 12.0, -10.0);
+    let on_plan = DevelopmentHover::plan_point(&result, p).expect("the crown is developed");
+    let back = DevelopmentHover::dome_point(&result, on_plan).unwrap();
+    assert!(back.distance(p) < 0.05, "{back} for {p}");
 }

@@ -110,6 +110,7 @@ fn test_scene() -> SceneDef {
         tour: vec![],
         survey: None,
         dome: None,
+        develop: None,
         lighting: None,
         sun: Sun::default(),
         base_dir: Default::default(),

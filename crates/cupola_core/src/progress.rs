@@ -8,6 +8,32 @@
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::time::Instant;
+
+/// Seconds each phase of a job took, in order: what the CLI prints after a run.
+#[derive(Clone, Debug)]
+pub struct Laps {
+    clock: Instant,
+    pub timings: Vec<(String, f64)>,
+}
+
+impl Default for Laps {
+    fn default() -> Laps {
+        Laps {
+            clock: Instant::now(),
+            timings: Vec::new(),
+        }
+    }
+}
+
+impl Laps {
+    /// Ends the phase `what`, started by the last lap (or the start), and starts the next.
+    pub fn lap(&mut self, what: &str) {
+        self.timings
+            .push((what.to_owned(), self.clock.elapsed().as_secs_f64()));
+        self.clock = Instant::now();
+    }
+}
 
 /// Progress of a job in thousandths, and a request to cancel it. Cheap to clone and share.
 ///

@@ -135,6 +135,24 @@ pub fn misses(dev: &Development, budget_m: f64) -> Vec<Miss> {
         .collect()
 }
 
+/// The budget asked for (metres), else the drawing's graphic tolerance at its scale; an
+/// error unless it is a positive number.
+pub(crate) fn budget_of(
+    segment: &SegmentOptions,
+    budget_m: Option<f64>,
+) -> Result<f64, BudgetError> {
+    let budget_m = budget_m.unwrap_or_else(|| segment.tolerance_m());
+    if budget_m.is_finite() && budget_m > 0.0 {
+        Ok(budget_m)
+    } else {
+        Err(SegmentError::Options(format!(
+            "the error budget must be a positive number of millimetres, not {}",
+            budget_m * 1e3
+        ))
+        .into())
+    }
+}
+
 /// Segments `mesh` and develops it, dividing the cells of the zones that miss `budget_m`
 /// (metres on the monument; the segmentation's tolerance when `None`) until none does.
 /// `on_round` hears of each round as it ends. Progress runs from 0 to 1 over the first
@@ -147,14 +165,7 @@ pub fn develop_within(
     progress: &Progress,
     mut on_round: impl FnMut(&Round),
 ) -> Result<WithinBudget, BudgetError> {
-    let budget_m = budget_m.unwrap_or_else(|| segment.tolerance_m());
-    if !(budget_m.is_finite() && budget_m > 0.0) {
-        return Err(SegmentError::Options(format!(
-            "the error budget must be a positive number of millimetres, not {}",
-            budget_m * 1e3
-        ))
-        .into());
-    }
+    let budget_m = budget_of(segment, budget_m)?;
     let mut segment = segment.clone();
     let mut rounds = Vec::new();
     loop {

@@ -1,6 +1,7 @@
 //! Analysis of a frescoed dome for its planar development: curvature of the surface,
 //! horizontal contours, the main sectors, the zones fit for the drawing scale, and the
-//! report (`zones.ron`, `zones.csv`, false-colour images) of them.
+//! report (`zones.ron`, `zones.csv`, false-colour images) of them; and the development of
+//! vaults and the other painted surfaces not closed round a vertical axis ([`vault`]).
 
 pub mod budget;
 pub(crate) mod contour;
@@ -8,6 +9,7 @@ pub mod curvature;
 pub mod development;
 pub(crate) mod report;
 pub(crate) mod sectors;
+pub mod vault;
 pub(crate) mod zones;
 
 pub use contour::{contours, plan_curvature};

@@ -1,12 +1,14 @@
 //! Triangle meshes and what is built over them: the vertex → triangle incidence, boundary
 //! loops, the bounding-volume hierarchy that picking, walking and the dome labels cast rays
 //! against (and that finds nearest points), one triangle's nearest point, and the deviation
-//! of one surface from another; the thin-plate spline, the smooth interpolant of scattered
+//! of one surface from another; the eigen-decomposition of a symmetric 3 × 3 matrix; the
+//! thin-plate spline, the smooth interpolant of scattered
 //! values.
 
 pub(crate) mod boundary;
 pub(crate) mod bvh;
 pub(crate) mod deviation;
+pub(crate) mod eigen;
 pub(crate) mod incidence;
 pub(crate) mod mesh;
 pub(crate) mod thin_plate;

@@ -75,6 +75,10 @@ pub struct SceneDef {
     /// The frescoed dome to analyse, when the scene has one.
     #[serde(default)]
     pub dome: Option<DomeDef>,
+    /// A painted surface to develop — a vault, a wall, or a dome other than the one analysed
+    /// in the walkthrough: `cupola develop SCENE` develops it (the dome when absent).
+    #[serde(default)]
+    pub develop: Option<DomeDef>,
     /// Baked lighting: the site and the presets (see [`crate::lighting::presets`]).
     #[serde(default)]
     pub lighting: Option<crate::lighting::presets::LightingDef>,
@@ -112,7 +116,8 @@ pub struct Viewpoint {
     pub target: Enh,
 }
 
-/// A dome of the scene: its intrados node, segmented as soon as the scene is in place.
+/// A dome of the scene: its intrados node, segmented as soon as the scene is in place; or
+/// the painted surface the scene offers for development.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DomeDef {
@@ -282,6 +287,7 @@ impl SceneDef {
             hotspots: Vec::new(),
             tour: Vec::new(),
             dome: None,
+            develop: None,
             lighting: None,
             survey: None,
             sun: Sun::default(),
@@ -416,7 +422,7 @@ pub fn expected_form(field: &str) -> Option<&'static str> {
         "name" | "spawn" | "node" | "crs" => "text in quotes: `\"entrance\"`",
         "survey" => "`(file: \"…csv\", accuracy_mm: 5.0)`",
         "sun" => "`(azimuth_deg: 235.0, elevation_deg: 38.0, illuminance_lux: 22000.0)`",
-        "dome" => "`(node: \"…\", scale: 100.0)`",
+        "dome" | "develop" => "`(node: \"…\", scale: 100.0)`",
         _ => return None,
     })
 }

@@ -80,7 +80,10 @@ pub(super) fn validate(
     check_hotspots(scene, &node_names, &src)?;
     check_tour(scene, &src)?;
     if let Some(dome) = &scene.dome {
-        check_dome(dome, &node_names, &src)?;
+        check_dome("dome", dome, &node_names, &src)?;
+    }
+    if let Some(develop) = &scene.develop {
+        check_dome("develop", develop, &node_names, &src)?;
     }
     Ok(warnings)
 }
@@ -376,20 +379,21 @@ fn check_tour(scene: &SceneDef, src: &Source) -> Result<(), SceneError> {
 
 /// The dome: a node of the scene's models, drawn at a scale of at least 1:1.
 fn check_dome(
+    field: &str,
     dome: &DomeDef,
     node_names: &BTreeSet<String>,
     src: &Source,
 ) -> Result<(), SceneError> {
     if !node_names.contains(&dome.node) {
         return Err(src.fail(
-            "dome.node".into(),
+            format!("{field}.node"),
             Some(&dome.node),
             format!("no node of the scene's models is named `{}`", dome.node),
         ));
     }
     if !(dome.scale.is_finite() && dome.scale >= 1.0) {
         return Err(src.fail(
-            "dome.scale".into(),
+            format!("{field}.scale"),
             None,
             format!("the drawing scale 1:{} is not a scale", dome.scale),
         ));

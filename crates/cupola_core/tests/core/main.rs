@@ -19,6 +19,7 @@ mod scene_files;
 mod surveyed;
 mod threads;
 mod unwrap;
+mod vault_corpus;
 
 use std::path::Path;
 

@@ -375,6 +375,7 @@ const PUBLIC_MODULES: &[&str] = &[
     "dome::budget",
     "dome::curvature",
     "dome::development",
+    "dome::vault",
     "generate",
     "generate::arsenal",
     "generate::dome",

@@ -14,7 +14,7 @@
 //! millimetre).
 
 use super::sheets::{Fresco, Layout, Print, collage_layout, sheet_size, write_sheet, zone_layout};
-use super::{Development, Island};
+use super::{Development, Island, Surface};
 use crate::geometry::mesh::Mesh;
 use crate::io::atomic::write_atomic;
 use crate::io::gltf::{Document, Image, Material, Node, write_glb};
@@ -114,14 +114,30 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     let tolerance_mm = 0.2 * print.scale;
     let worst = dev.worst_boundary_error();
     let d = dev.distortion();
-    let _ = writeln!(s, "# Development of the dome: accuracy\n");
-    let _ = writeln!(
-        s,
-        "Method `{:?}`, bands {:.3} m, printed at 1:{} and {} dpi. Lengths in metres: La the \
-         left side of a zone along the meridian and Ld its bottom side along the section, on \
-         the dome; Las and Lds the same in the development.\n",
-        dev.options.method, dev.band_m, print.scale, print.dpi
-    );
+    let noun = dev.surface.noun();
+    let _ = writeln!(s, "# Development of the {noun}: accuracy\n");
+    match dev.surface {
+        Surface::Dome => {
+            let _ = writeln!(
+                s,
+                "Method `{:?}`, bands {:.3} m, printed at 1:{} and {} dpi. Lengths in metres: La \
+                 the left side of a zone along the meridian and Ld its bottom side along the \
+                 section, on the dome; Las and Lds the same in the development.\n",
+                dev.options.method, dev.band_m, print.scale, print.dpi
+            );
+        }
+        Surface::Vault => {
+            let _ = writeln!(
+                s,
+                "Each zone unrolled along its web's axis where the web is a cylinder, else \
+                 projected onto the plane of its mean normal and stretched to true length; \
+                 printed at 1:{} and {} dpi. Lengths in metres: La the left side of a zone up \
+                 its profile and Ld its bottom side along the axis, on the vault; Las and Lds \
+                 the same in the development.\n",
+                print.scale, print.dpi
+            );
+        }
+    }
     let _ = writeln!(
         s,
         "| Zone | La | Las | La−Las | Ld | Lds | Ld−Lds | Worst of 4 sides (mm) |\n\
@@ -145,7 +161,7 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     if let Some(budget) = dev.budget_m {
         let _ = writeln!(
             s,
-            "\nBudget: **{:.1} mm** on the dome ({:.2} mm on paper at 1:{}) on every side of \
+            "\nBudget: **{:.1} mm** on the {noun} ({:.2} mm on paper at 1:{}) on every side of \
              every zone, with no overlap: every zone meets it (its worst side is {:.1} mm off).",
             budget * 1e3,
             budget * 1e3 / print.scale,
@@ -156,7 +172,7 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     let _ = writeln!(
         s,
         "\nLargest |ΔL| over the zones: **{:.1} mm** ({:.2} mm on paper at 1:{}; a 0.2 mm line is \
-         {:.0} mm on the dome). Over all four sides of every zone (the right and top sides too, \
+         {:.0} mm on the {noun}). Over all four sides of every zone (the right and top sides too, \
          `Lr-Lrs` and `Lt-Lts` in the CSV): {:.1} mm.\n",
         worst * 1e3,
         worst * 1e3 / print.scale,
@@ -167,7 +183,7 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     let _ = writeln!(
         s,
         "Over all {} edges: largest linear distortion {:.3} %, RMS {:.3} %; area in the plane \
-         over area on the dome {:.5}; largest change of a corner angle {:.2}°.\n",
+         over area on the {noun} {:.5}; largest change of a corner angle {:.2}°.\n",
         d.edges,
         d.max_linear * 100.0,
         d.rms_linear * 100.0,
@@ -181,7 +197,7 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
     let _ = writeln!(
         s,
         "Checks: {inverted} triangles turned over by the development, {crossings} crossings of \
-         an island's boundary ({}); {folded} triangles already folded on the dome itself; \
+         an island's boundary ({}); {folded} triangles already folded on the {noun} itself; \
          {unlinked} bands that shared no vertex with the band below.",
         if inverted + crossings == 0 {
             "no island overlaps itself"

@@ -34,7 +34,7 @@ pub use stitch::Method;
 use crate::dome::zones::{Segmentation, plan_angle};
 use crate::geometry::incidence::Incidence;
 use crate::geometry::mesh::{Mesh, MeshError};
-use crate::progress::Progress;
+use crate::progress::{Laps, Progress};
 use bands::Key;
 use bands::{BandMesh, Piece, band_levels, slice};
 use cap::develop_cap;
@@ -46,7 +46,6 @@ use quality::{
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 use stitch::{Stitching, develop_bands};
 
 /// What the user asks of a development.
@@ -253,9 +252,31 @@ fn barycentric_3d(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> Option<DVec3> {
     Some(DVec3::new(1.0 - v - w, v, w))
 }
 
+/// What kind of painted surface a development is of: the words its report and sheets use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Surface {
+    /// A dome: zones are fuses of sectors in tiers, La runs up a meridian.
+    #[default]
+    Dome,
+    /// A vault or another painted surface not closed round a vertical axis
+    /// ([`crate::dome::vault`]): zones are pieces of its webs, La runs along the profile.
+    Vault,
+}
+
+impl Surface {
+    /// The surface in the report's words.
+    pub fn noun(self) -> &'static str {
+        match self {
+            Surface::Dome => "dome",
+            Surface::Vault => "vault",
+        }
+    }
+}
+
 /// A finished development.
 #[derive(Clone, Debug)]
 pub struct Development {
+    pub surface: Surface,
     pub options: DevelopOptions,
     pub band_m: f64,
     /// Heights of the band boundaries.
@@ -351,12 +372,7 @@ pub fn develop(
             "the band height must be a positive number, not {band_m}"
         )));
     }
-    let mut timings = Vec::new();
-    let mut clock = Instant::now();
-    let mut lap = |what: &str, timings: &mut Vec<(String, f64)>| {
-        timings.push((what.to_owned(), clock.elapsed().as_secs_f64()));
-        clock = Instant::now();
-    };
+    let mut laps = Laps::default();
     progress.set(0.0);
     let (welded, _) = mesh.welded(1e-5);
     let lo = welded
@@ -379,7 +395,7 @@ pub fn develop(
         }
     }
     let incidence = Incidence::new(&welded);
-    lap("bands", &mut timings);
+    laps.lap("bands");
     let done = AtomicUsize::new(0);
     let count = seg.zones.len();
     // Per zone: its island, and its pieces above the cap's line.
@@ -406,14 +422,16 @@ pub fn develop(
                     plane,
                     facing,
                     stitching,
+                    sliver_m: 0.0,
                 };
                 let across = |a: Key, b: Key| across(&welded, &incidence, seg, z, a, b);
+                let place = dome_place(&raw.mesh, seg.centre);
                 finish(
                     zone.name.clone(),
                     Some(z),
                     zone.tier,
                     raw,
-                    seg.centre,
+                    place,
                     seg.options.tolerance_m(),
                     &across,
                 )
@@ -430,7 +448,7 @@ pub fn develop(
         islands.extend(island);
         cap_pieces.extend(pieces);
     }
-    lap("zones", &mut timings);
+    laps.lap("zones");
     if let (Some(cap), false) = (options.cap, cap_pieces.is_empty()) {
         let banded = BandMesh::gather(&welded, &levels, &cap_pieces);
         if let Some((plane, at)) = develop_cap(&banded, cap.projection) {
@@ -444,31 +462,26 @@ pub fn develop(
                 mesh: banded,
                 plane,
                 stitching,
+                sliver_m: 0.0,
             };
             let across = |_: Key, _: Key| Across::Section;
             let at = seg.options.tolerance_m();
-            islands.push(finish(
-                "CAP".into(),
-                None,
-                tier,
-                raw,
-                seg.centre,
-                at,
-                &across,
-            ));
+            let place = dome_place(&raw.mesh, seg.centre);
+            islands.push(finish("CAP".into(), None, tier, raw, place, at, &across));
         }
-        lap("cap", &mut timings);
+        laps.lap("cap");
     }
     if progress.is_cancelled() {
         return Err(DevelopError::Cancelled);
     }
     progress.set(1.0);
     Ok(Development {
+        surface: Surface::Dome,
         options: options.clone(),
         band_m,
         levels,
         islands,
-        timings,
+        timings: laps.timings,
         budget_m: None,
     })
 }
@@ -519,11 +532,37 @@ fn band_normals(mesh: &BandMesh, planes: &[(u32, stitch::Plane)]) -> Vec<DVec3> 
 
 /// A developed island before its checks: the banded mesh, where each vertex went, the
 /// normal each triangle was seen along, and how the stitching went.
-struct Flat {
-    mesh: BandMesh,
-    plane: Vec<DVec2>,
-    facing: Vec<DVec3>,
-    stitching: Stitching,
+pub(crate) struct Flat {
+    pub mesh: BandMesh,
+    pub plane: Vec<DVec2>,
+    pub facing: Vec<DVec3>,
+    pub stitching: Stitching,
+    /// Triangles narrower than this on the surface (the drawing's resolution), turned over by
+    /// less, count with the model's own folds ([`quality::inverted`]), and boundaries that
+    /// cross by less only touch ([`quality::boundary_crossings`]); 0 counts every one.
+    pub sliver_m: f64,
+}
+
+/// Where each vertex of an island lies on the surface (the frame its sides are found in)
+/// and the island's place in the collage.
+pub(crate) struct Place {
+    /// Per vertex: for a dome its place around (clockwise seen from above, to the right seen
+    /// from inside) and its height.
+    pub frame: Vec<DVec2>,
+    /// The collage's order key within a tier: a dome's plan angle of the island's centre.
+    pub angle: f64,
+}
+
+/// The place of a dome's island about the dome's plan centre.
+fn dome_place(mesh: &BandMesh, centre: DVec2) -> Place {
+    Place {
+        frame: meridians(mesh, centre)
+            .iter()
+            .zip(&mesh.positions)
+            .map(|(a, p)| DVec2::new(-a, p.y))
+            .collect(),
+        angle: mesh_angle(mesh, centre),
+    }
 }
 
 /// What lies across the boundary edge of zone `zone` between the band mesh's vertices `a`
@@ -559,12 +598,12 @@ fn across(
 }
 
 /// An island from its developed bands: its checks, sides, lengths and distortion.
-fn finish(
+pub(crate) fn finish(
     name: String,
     zone: Option<usize>,
     tier: usize,
     flat: Flat,
-    centre: DVec2,
+    place: Place,
     resolution_m: f64,
     across: &dyn Fn(Key, Key) -> Across,
 ) -> Island {
@@ -573,6 +612,7 @@ fn finish(
         plane,
         facing,
         stitching,
+        sliver_m,
     } = flat;
     let loops = boundary_loops(&mesh.triangles);
     // Loops by the area they enclose, largest first: the outer boundary, then holes (which
@@ -590,21 +630,19 @@ fn finish(
         .find(|(a, _)| *a > 0.0)
         .map(|(_, l)| (*l).clone())
         .unwrap_or_default();
-    let (folded_on_dome, turned) =
-        inverted(&mesh.positions, &plane, &mesh.triangles, |t| facing[t]);
+    let (folded_on_dome, turned) = inverted(
+        &mesh.positions,
+        &plane,
+        &mesh.triangles,
+        |t| facing[t],
+        sliver_m,
+    );
     let check = Check {
         inverted: turned,
         folded_on_dome,
-        crossings: boundary_crossings(&plane, &loops),
+        crossings: boundary_crossings(&plane, &loops, sliver_m),
     };
-    // Where each vertex lies on the dome: its place around (clockwise seen from above, to the
-    // right seen from inside) and its height.
-    let angle = mesh_angle(&mesh, centre);
-    let frame: Vec<DVec2> = meridians(&mesh, centre)
-        .iter()
-        .zip(&mesh.positions)
-        .map(|(a, p)| DVec2::new(-a, p.y))
-        .collect();
+    let Place { frame, angle } = place;
     let sides = if zone.is_some() {
         Sides::of_zone(&frame, &outer, |a, b| {
             across(mesh.keys[a as usize], mesh.keys[b as usize])

@@ -20,13 +20,17 @@ pub fn signed_area(points: &[DVec2]) -> f64 {
 
 /// Triangles turned over: `(on the dome, by the development)`. On the dome: the triangle
 /// faces away from the side its band is seen from (`facing[t]`, its band's normal), a fold
-/// the model itself has. By the development: any other triangle with area that the
-/// development turns over or flattens to nothing.
+/// the model itself has — or, turned over by the development, is narrower than `sliver_m`
+/// on the model and overlaps its neighbours by less (a sliver along a line of the model,
+/// narrower than the drawing's resolution, whose overlap no print shows). By
+/// the development: any other triangle with area that the development turns over or
+/// flattens to nothing.
 pub fn inverted(
     positions: &[DVec3],
     plane: &[DVec2],
     triangles: &[[u32; 3]],
     facing: impl Fn(usize) -> DVec3,
+    sliver_m: f64,
 ) -> (usize, usize) {
     let (mut on_dome, mut by_development) = (0, 0);
     for (i, t) in triangles.iter().enumerate() {
@@ -41,7 +45,19 @@ pub fn inverted(
         if cross.dot(facing(i)) < 0.0 {
             on_dome += 1;
         } else if area2 <= 1e-9 * area3 {
-            by_development += 1;
+            let longest3 = (0..3)
+                .map(|k| p[k].distance(p[(k + 1) % 3]))
+                .fold(0.0, f64::max);
+            let longest2 = (0..3)
+                .map(|k| q[k].distance(q[(k + 1) % 3]))
+                .fold(0.0, f64::max)
+                .max(1e-300);
+            let (width, overlap) = (2.0 * area3 / longest3, -2.0 * area2 / longest2);
+            if width < sliver_m && overlap < sliver_m {
+                on_dome += 1;
+            } else {
+                by_development += 1;
+            }
         }
     }
     (on_dome, by_development)
@@ -49,7 +65,11 @@ pub fn inverted(
 
 /// Pairs of boundary segments that cross, over all loops (segments that share a vertex
 /// excepted). Sweeps the segments in order of their least x.
-pub fn boundary_crossings(plane: &[DVec2], loops: &[Vec<u32>]) -> usize {
+///
+/// Two segments that cross by less than `touch_m` (an end within it of the other segment)
+/// only touch: a sliver of the model on the boundary, turned over, makes no overlap a drawing
+/// shows. 0 counts every crossing.
+pub fn boundary_crossings(plane: &[DVec2], loops: &[Vec<u32>], touch_m: f64) -> usize {
     let mut segments: Vec<(u32, u32)> = loops
         .iter()
         .flat_map(|l| (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()])))
@@ -68,12 +88,29 @@ pub fn boundary_crossings(plane: &[DVec2], loops: &[Vec<u32>]) -> usize {
                 continue;
             }
             let [a, b, c, d] = [s.0, s.1, t.0, t.1].map(|v| plane[v as usize]);
-            if segments_cross(a, b, c, d) {
+            if segments_cross(a, b, c, d) && !touch(a, b, c, d, touch_m) {
                 count += 1;
             }
         }
     }
     count
+}
+
+/// Whether an end of segment `ab` or `cd` lies within `within` of the other segment.
+fn touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2, within: f64) -> bool {
+    if within <= 0.0 {
+        return false;
+    }
+    let off = |p: DVec2, q: DVec2, r: DVec2| {
+        let e = r - q;
+        let t = ((p - q).dot(e) / e.length_squared().max(1e-300)).clamp(0.0, 1.0);
+        p.distance(q + e * t)
+    };
+    off(a, c, d)
+        .min(off(b, c, d))
+        .min(off(c, a, b))
+        .min(off(d, a, b))
+        < within
 }
 
 fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
@@ -258,8 +295,79 @@ pub fn side_window(on_dome: &[DVec3], resolution_m: f64) -> f64 {
 /// vertex spacing — on a scan at 1 cm with 2 mm of noise a third of a metre over 10 m —
 /// which no development can keep, while a local quadratic follows a smooth side (a circle of
 /// radius R to about h⁴/R³ over a window h), so smooth sides keep their length.
-/// (Savitzky & Golay 1964, over arc length rather than a uniform step.)
+/// (Savitzky & Golay 1964, over arc length rather than a uniform step.) A crease the side
+/// runs over (a pointed vault's apex: the chain turns by more than [`CREASE_DEG`] between the
+/// chords of the window either side) is a corner too: the chain is measured in pieces
+/// between its creases, or a quadratic would cut each one short.
 pub fn side_lengths(on_dome: &[DVec3], in_plane: &[DVec2], half_window: f64) -> (f64, f64) {
+    let creases = creases(on_dome, half_window);
+    if creases.is_empty() || in_plane.len() != on_dome.len() {
+        return smoothed_lengths(on_dome, in_plane, half_window);
+    }
+    let mut total = (0.0, 0.0);
+    let mut from = 0;
+    for k in creases.into_iter().chain([on_dome.len() - 1]) {
+        let (a, b) = smoothed_lengths(&on_dome[from..=k], &in_plane[from..=k], half_window);
+        total = (total.0 + a, total.1 + b);
+        from = k;
+    }
+    total
+}
+
+/// The turn, degrees, between the chords either side of a vertex of a side beyond which the
+/// side has a crease there ([`side_lengths`]): noise of millimetres over a window of
+/// decimetres turns them by a degree or two.
+pub const CREASE_DEG: f64 = 20.0;
+
+/// The inner vertices of a chain where it creases: where the chords to the ends of the
+/// window either side turn by more than [`CREASE_DEG`], the vertex of the largest turn
+/// within a window.
+fn creases(chain: &[DVec3], half_window: f64) -> Vec<usize> {
+    let n = chain.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    let mut arc = vec![0.0; n];
+    for k in 1..n {
+        arc[k] = arc[k - 1] + chain[k].distance(chain[k - 1]);
+    }
+    // The window either side of each vertex: the first vertices half a window away.
+    let reach: Vec<(usize, usize)> = (0..n)
+        .map(|k| {
+            let back = (0..k)
+                .rev()
+                .find(|&j| arc[k] - arc[j] >= half_window)
+                .unwrap_or(0);
+            let ahead = (k + 1..n)
+                .find(|&j| arc[j] - arc[k] >= half_window)
+                .unwrap_or(n - 1);
+            (back, ahead)
+        })
+        .collect();
+    let turn: Vec<f64> = (0..n)
+        .map(|k| {
+            let (back, ahead) = reach[k];
+            let (u, v) = (chain[k] - chain[back], chain[ahead] - chain[k]);
+            if k == 0 || k == n - 1 || u.length() <= 0.0 || v.length() <= 0.0 {
+                0.0
+            } else {
+                u.angle_between(v).to_degrees()
+            }
+        })
+        .collect();
+    (1..n - 1)
+        .filter(|&k| {
+            let (back, ahead) = reach[k];
+            turn[k] > CREASE_DEG
+                && (back..=ahead)
+                    .filter(|&j| j != k)
+                    .all(|j| turn[j] < turn[k] || (turn[j] == turn[k] && j > k))
+        })
+        .collect()
+}
+
+/// [`side_lengths`] of a chain without creases.
+fn smoothed_lengths(on_dome: &[DVec3], in_plane: &[DVec2], half_window: f64) -> (f64, f64) {
     let n = on_dome.len();
     let lengths = |dome: &[DVec3], plane: &[DVec2]| {
         (
@@ -422,8 +530,8 @@ mod tests {
         reversed.reverse();
         assert_eq!(Sides::by_bounds(&pts, &reversed), sides);
         let flat: Vec<DVec3> = pts.iter().map(|p| p.extend(0.0)).collect();
-        assert_eq!(inverted(&flat, &pts, &tris, |_| DVec3::Z), (0, 0));
-        assert_eq!(boundary_crossings(&pts, &loops), 0);
+        assert_eq!(inverted(&flat, &pts, &tris, |_| DVec3::Z, 0.0), (0, 0));
+        assert_eq!(boundary_crossings(&pts, &loops, 0.0), 0);
         let d = distortion(&flat, &pts, &tris);
         assert!(d.max_linear < 1e-12 && (d.area_ratio - 1.0).abs() < 1e-12);
         assert!(d.max_angle_deg < 1e-9 && d.edges == 16);
@@ -469,14 +577,14 @@ mod tests {
         let flat: Vec<DVec3> = pts.iter().map(|p| p.extend(0.0)).collect();
         // Pull the middle vertex beyond the right edge: triangles turn over.
         pts[4] = DVec2::new(2.5, 1.0);
-        let (on_dome, by_development) = inverted(&flat, &pts, &tris, |_| DVec3::Z);
+        let (on_dome, by_development) = inverted(&flat, &pts, &tris, |_| DVec3::Z, 0.0);
         assert!(on_dome == 0 && by_development > 0);
         // A fold of the model is the model's, not the development's.
-        let (on_dome, by_development) = inverted(&flat, &pts, &tris, |_| DVec3::NEG_Z);
+        let (on_dome, by_development) = inverted(&flat, &pts, &tris, |_| DVec3::NEG_Z, 0.0);
         assert!(on_dome == tris.len() && by_development == 0);
         // Push a boundary vertex across the opposite side.
         let (mut pts, _) = grid();
         pts[3] = DVec2::new(2.5, 1.0);
-        assert!(boundary_crossings(&pts, &boundary_loops(&tris)) > 0);
+        assert!(boundary_crossings(&pts, &boundary_loops(&tris), 0.0) > 0);
     }
 }

@@ -103,7 +103,8 @@ impl<'a> Fresco<'a> {
         [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * t)
     }
 
-    /// Bilinear sample of level `level` (0: the image itself), clamped at the edges.
+    /// Bilinear sample of level `level` (0: the image itself), repeated beyond its edges as
+    /// glTF's default sampler repeats it (a masonry texture tiled over a vault).
     fn bilinear(&self, level: usize, uv: Vec2, lut: &[f32; 256]) -> [f32; 3] {
         let (w, h) = match level {
             0 => (self.image.width(), self.image.height()),
@@ -112,11 +113,14 @@ impl<'a> Fresco<'a> {
         if w == 0 || h == 0 {
             return [1.0; 3];
         }
-        let x = (uv.x * w as f32 - 0.5).clamp(0.0, w as f32 - 1.0);
-        let y = (uv.y * h as f32 - 0.5).clamp(0.0, h as f32 - 1.0);
-        let (x0, y0) = (x.floor() as u32, y.floor() as u32);
-        let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
-        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let (x, y) = (uv.x * w as f32 - 0.5, uv.y * h as f32 - 0.5);
+        if !(x.is_finite() && y.is_finite()) {
+            return [1.0; 3];
+        }
+        let (fx, fy) = (x - x.floor(), y - y.floor());
+        let wrap = |v: f32, n: u32| (v.floor() as i64).rem_euclid(n as i64) as u32;
+        let (x0, y0) = (wrap(x, w), wrap(y, h));
+        let (x1, y1) = ((x0 + 1) % w, (y0 + 1) % h);
         let px = |x: u32, y: u32| match level {
             0 => self.image.get_pixel(x, y).0.map(|c| lut[c as usize]),
             l => self.levels[l - 1].2[(y * w + x) as usize],
@@ -226,7 +230,8 @@ pub fn collage_layout(dev: &Development, print: &Print) -> Layout {
         size_m: DVec2::new(width.max(0.0), (base - GAP_M).max(0.0)),
         placements,
         title: format!(
-            "Development of the dome   1:{} at {} dpi   {} zones, seen from inside",
+            "Development of the {}   1:{} at {} dpi   {} zones, seen from inside",
+            dev.surface.noun(),
             print.scale,
             print.dpi,
             dev.islands.iter().filter(|i| i.zone.is_some()).count()
