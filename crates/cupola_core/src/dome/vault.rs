@@ -14,17 +14,20 @@
 //! 2. **Webs**: every face joins the axis its normal is most square to; faces square to two
 //!    (the crowns where a cross vault's barrels meet) join their neighbours; each connected
 //!    part is a web (a cross vault has four, a cloister vault four). A surface with thickness
-//!    (intrados and extrados) keeps the faces that look towards the axis: its intrados. With
-//!    no axis (a sail vault, a pendentive) the surface is one doubly curved web, along the
-//!    level direction it spreads most.
+//!    (intrados and extrados) keeps the faces that look towards the axis: its intrados, with
+//!    every small run of faces (slivers, whose normals mean nothing) on the side round it.
+//!    With no axis (a sail vault, a pendentive) the surface is one doubly curved web, along
+//!    the level direction it spreads most.
 //! 3. **Zones and their development**: a web of a cylinder is developable, and is unrolled
 //!    exactly: along the axis by `t = p·d`, across by the length `s` up its profile, summed
 //!    edge by edge over the mesh (each edge's part along the profile's tangent at its middle,
-//!    square to the axis and to its ends' mean normal): the facets are unrolled as they are,
-//!    so the development's lengths are the mesh's, chords and all. A doubly curved web, or a zone the unrolling does not keep
-//!    within the budget (a deformed barrel), is projected orthographically onto the plane of
-//!    its mean normal, as AMOP does a band, and stretched along and across to its true
-//!    lengths (least squares over its edges). The method that keeps the zone best is kept.
+//!    square to the axis and to its ends' mean normal, or to its own faces' across a crease)
+//!    and settled by Gauss–Seidel sweeps: the facets are unrolled as they are, so the
+//!    development's lengths are the mesh's, chords and all. A doubly curved web, or a zone
+//!    the unrolling does not keep within the budget (a deformed barrel), is projected onto
+//!    the plane of its mean normal with every vertex at its true distance from the zone's
+//!    middle, as AMOP does a band, and stretched along and across to its true lengths (least
+//!    squares over its edges). The method that keeps the zone best is kept.
 //! 4. **The loop**: every zone is measured as a dome's are (its four sides on the surface and
 //!    in the plane, no triangle turned over, a boundary that does not cross itself); a zone
 //!    that misses the budget has its cell of the web's chart halved across its longer side,
@@ -33,11 +36,13 @@
 //!
 //! A zone is named by its web and its place in it: `W2-B1`, web 2, second column along the
 //! axis, first row up the profile (`W2` while the web is one zone). The development is seen
-//! from inside, the axis to the right and the profile up.
+//! from inside (from below; a wall from the side its faces face), the axis across and the
+//! profile up.
 //!
 //! Limits: axes are found among level bearings (a vault's axis may then tilt a little, not a
 //! conical soffit's strongly); a cone is developed by projection, zone by zone, not unrolled;
-//! zones follow mesh edges, so their sides step with the triangulation.
+//! a doubly curved web is divided along its plan's long direction, not along its principal
+//! curvatures; zones follow mesh edges, so their sides step with the triangulation.
 
 use super::budget::{BudgetError, Round, budget_of, misses};
 use super::development::bands::{BandMesh, Key};
@@ -58,6 +63,9 @@ use std::f64::consts::PI;
 /// for it to count as an axis: a sphere puts sin 5° ≈ 9 % there, one web of an octagonal
 /// cloister vault a quarter.
 pub const AXIS_SHARE: f64 = 0.18;
+
+/// The most axes looked for: an octagonal cloister vault has four.
+const MOST_AXES: usize = 6;
 
 /// Where the normals at an edge's two ends turn more than 5° apart, the edge lies across a
 /// crease.
@@ -413,6 +421,9 @@ fn level_axes(surface: &Faces) -> Vec<DVec3> {
         })
         .collect();
     peaks.sort_by(|&a, &b| smooth[b].total_cmp(&smooth[a]));
+    // Each peak tried costs passes over every face: the highest few, which on a dome (no
+    // peak stands out) are as good as any and on a vault hold its axes.
+    peaks.truncate(MOST_AXES);
     let total: f64 = surface.area.iter().sum();
     let square = 5f64.to_radians().sin();
     let mut axes: Vec<(f64, DVec3)> = Vec::new();
