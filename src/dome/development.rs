@@ -361,19 +361,13 @@ impl SurfaceTarget<'_, '_> {
         let mut entities = Vec::new();
         let mut all = cupola_core::geometry::Mesh::default();
         for (e, mesh, transform) in &self.surfaces {
-            let named = std::iter::once(e)
-                .chain(self.parents.iter_ancestors(e))
-                .any(|a| self.names.get(a).is_ok_and(|n| n.as_str() == node));
-            let Some(mut core) = named
+            let Some(core) = crate::dome::is_node(e, node, &self.names, &self.parents)
                 .then(|| meshes.get(&mesh.0))
                 .flatten()
-                .and_then(crate::scene::core_mesh)
+                .and_then(|m| crate::dome::local_mesh(m, transform))
             else {
                 continue;
             };
-            for p in &mut core.positions {
-                *p = transform.transform_point(*p);
-            }
             all.append(&core);
             entities.push(e);
         }

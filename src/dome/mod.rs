@@ -200,10 +200,7 @@ fn follow_scene_dome(
         return;
     }
     for e in &surfaces {
-        let named = std::iter::once(e)
-            .chain(parents.iter_ancestors(e))
-            .any(|a| names.get(a).is_ok_and(|n| n.as_str() == dome.node));
-        if named {
+        if is_node(e, &dome.node, &names, &parents) {
             commands.entity(e).insert(DomeSurface);
         }
     }
@@ -246,6 +243,31 @@ fn follow_reconstructed_dome(
     }
 }
 
+/// Whether entity `e` is, or lies under, the glTF node named `node` (a node's primitives
+/// are its children).
+pub(crate) fn is_node(
+    e: Entity,
+    node: &str,
+    names: &Query<&Name>,
+    parents: &Query<&ChildOf>,
+) -> bool {
+    std::iter::once(e)
+        .chain(parents.iter_ancestors(e))
+        .any(|a| names.get(a).is_ok_and(|n| n.as_str() == node))
+}
+
+/// A Bevy mesh as the core's, placed by `transform` in the scene's local frame.
+pub(crate) fn local_mesh(
+    mesh: &Mesh,
+    transform: &GlobalTransform,
+) -> Option<cupola_core::geometry::Mesh> {
+    let mut core = crate::scene::core_mesh(mesh)?;
+    for p in &mut core.positions {
+        *p = transform.transform_point(*p);
+    }
+    Some(core)
+}
+
 /// The surface to segment: the marked one, else the mesh with the most triangles; never one
 /// a reconstruction hides (`hidden`).
 fn dome_surface(
@@ -261,12 +283,9 @@ fn dome_surface(
         let Some(m) = meshes.get(&mesh.0) else {
             continue;
         };
-        let Some(mut core) = crate::scene::core_mesh(m) else {
+        let Some(core) = local_mesh(m, transform) else {
             continue;
         };
-        for p in &mut core.positions {
-            *p = transform.transform_point(*p);
-        }
         let better = match &best {
             None => true,
             Some((_, b, b_marked)) => {

@@ -49,7 +49,7 @@ use super::development::bands::{BandMesh, Key};
 use super::development::quality::Across;
 use super::development::stitch::Stitching;
 use super::development::{DevelopOptions, Development, Flat, Island, Place, Surface, finish};
-use super::zones::{SegmentError, SegmentOptions};
+use super::zones::{SegmentError, SegmentOptions, fuse_letter};
 use crate::geometry::eigen::symmetric_eigen;
 use crate::geometry::mesh::Mesh;
 use crate::progress::{Laps, Progress};
@@ -160,14 +160,14 @@ pub fn develop_vault(
     progress.set(0.0);
     let (welded, _) = mesh.welded(1e-5);
     let surface = Faces::of(&welded);
-    let (webs, left_out) = find_webs(&welded, &surface);
+    let edges = EdgeFaces::of(&welded);
+    let (webs, left_out) = find_webs(&welded, &surface, &edges);
     if webs.is_empty() {
         return Err(SegmentError::NotADome(
             "the surface has no triangle with area to develop".into(),
         )
         .into());
     }
-    let edges = EdgeFaces::of(&welded);
     let charts: Vec<Vec<DVec2>> = webs
         .par_iter()
         .map(|w| web_chart(&welded, &surface, w))
@@ -226,14 +226,16 @@ pub fn develop_vault(
                 method,
             });
         }
-        laps.lap("zones");
+        // The charts once, then this round's zones: the timings of the round returned.
+        let mut round_laps = laps.clone();
+        round_laps.lap("zones");
         let development = Development {
             surface: Surface::Vault,
             options: DevelopOptions::default(),
             band_m: 0.0,
             levels: Vec::new(),
             islands,
-            timings: laps.timings.clone(),
+            timings: round_laps.timings,
             budget_m: Some(budget_m),
         };
         let round = Round {
@@ -328,7 +330,7 @@ impl Faces {
             Vec::with_capacity(n),
         );
         for t in 0..n {
-            let [a, b, c] = corners(mesh, t);
+            let [a, b, c] = mesh.triangle(t).map(|p| p.as_dvec3());
             let cross = (b - a).cross(c - a);
             let len = cross.length();
             let distinct = {
@@ -346,10 +348,6 @@ impl Faces {
             centroid,
         }
     }
-}
-
-fn corners(mesh: &Mesh, t: usize) -> [DVec3; 3] {
-    [0, 1, 2].map(|k| mesh.positions[mesh.indices[3 * t + k] as usize].as_dvec3())
 }
 
 /// The triangles on each side of every edge of a mesh.
@@ -484,9 +482,8 @@ fn canonical(d: DVec3) -> DVec3 {
 }
 
 /// The webs of a welded mesh (step 2 of the module doc) and the triangles left out.
-fn find_webs(mesh: &Mesh, surface: &Faces) -> (Vec<Web>, usize) {
+fn find_webs(mesh: &Mesh, surface: &Faces, edges: &EdgeFaces) -> (Vec<Web>, usize) {
     let n = surface.area.len();
-    let edges = EdgeFaces::of(mesh);
     let axes = level_axes(surface);
     let square = 8f64.to_radians().sin();
     let margin = 5f64.to_radians().sin();
@@ -556,7 +553,7 @@ fn find_webs(mesh: &Mesh, surface: &Faces) -> (Vec<Web>, usize) {
         // Runs settled smallest first can leave a run on the side of one that turned after
         // it: settled again until none turns.
         for _ in 0..4 {
-            if !settle_small_runs(mesh, &edges, surface, &members, &mut side, 0.01 * total) {
+            if !settle_small_runs(mesh, edges, surface, &members, &mut side, 0.01 * total) {
                 break;
             }
         }
@@ -1117,7 +1114,7 @@ fn zones_of(
             cell_of.insert(t, k);
         }
         for &t in &web.faces {
-            let [a, b, c] = corners(mesh, t as usize);
+            let [a, b, c] = mesh.triangle(t as usize).map(|p| p.as_dvec3());
             let longest = a.distance(b).max(b.distance(c)).max(c.distance(a));
             if 2.0 * surface.area[t as usize] >= sliver_m * longest {
                 continue;
@@ -1161,7 +1158,7 @@ fn zones_of(
             let name = if list.len() == 1 {
                 web.name.clone()
             } else {
-                format!("{}-{}{}", web.name, column_letter(column), row + 1)
+                format!("{}-{}{}", web.name, fuse_letter(column), row + 1)
             };
             zones.push(ZoneCut {
                 name,
@@ -1174,17 +1171,6 @@ fn zones_of(
         }
     }
     zones
-}
-
-/// `A`, `B`, …, `Z`, `AA`, … for columns from 0.
-fn column_letter(i: usize) -> String {
-    let mut s = String::new();
-    let mut i = i + 1;
-    while i > 0 {
-        s.insert(0, (b'A' + ((i - 1) % 26) as u8) as char);
-        i = (i - 1) / 26;
-    }
-    s
 }
 
 /// The collage's row of every zone: one per row of each web, in the webs' order.

@@ -694,7 +694,7 @@ fn divide_cell(
 }
 
 /// The letter(s) of fuse `i` in a zone's name: A to Z, then AA, AB, ….
-fn fuse_letter(i: usize) -> String {
+pub(crate) fn fuse_letter(i: usize) -> String {
     let letters = b"ABCDEFGHIJKLMNOPQRSTUVWXYZ";
     if i < 26 {
         (letters[i] as char).to_string()
