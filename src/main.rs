@@ -156,11 +156,26 @@ fn develop(args: DevelopArgs) -> Result<(), String> {
         outputs: cupola_core::dome::development::Outputs {
             zone_sheets: !args.no_zone_sheets,
             collage: true,
+            paper: args.paper.into(),
+            source: develop_source(&model, node.as_deref()),
         },
         output: &args.output,
         max_error_m: args.max_error_mm.map(|mm| mm * 1e-3),
         surface: args.surface.into(),
     })
+}
+
+/// What a development's prints name as their source: the model's file, and the node when
+/// one is named.
+fn develop_source(model: &std::path::Path, node: Option<&str>) -> String {
+    let file = model.file_name().map_or_else(
+        || model.display().to_string(),
+        |f| f.to_string_lossy().into_owned(),
+    );
+    match node {
+        Some(node) => format!("{file}, node {node}"),
+        None => file,
+    }
 }
 
 /// The model, node and scale `develop` is asked for: the arguments' own, or a scene's

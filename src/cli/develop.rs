@@ -153,15 +153,19 @@ pub fn run(r: &Request) -> Result<(), String> {
         );
     }
     let bar = super::progress_bar::Bar::new("write", r.outputs.count(&dev));
+    // Each file's time: from the one before it to its own end.
+    let mut each = FileTimes::default();
     let written = write_development(
         &dev,
         &mesh,
         &fresco,
         &r.print,
-        r.outputs,
+        r.outputs.clone(),
         r.output,
         |path, k, _| {
-            bar.step(k, &path.file_name().unwrap_or_default().to_string_lossy());
+            let name = path.file_name().unwrap_or_default().to_string_lossy();
+            each.done(&name);
+            bar.step(k, &name);
         },
     )?;
     let write_s = bar.finish();
@@ -207,14 +211,59 @@ pub fn run(r: &Request) -> Result<(), String> {
         )
     };
     println!(
-        "timings: segmentation and development {develop_s:.2} s in {} round(s) (the last: {last}); writing {write_s:.2} s; {:.2} s in all",
+        "timings: segmentation and development {develop_s:.2} s in {} round(s) (the last: {last}); writing {write_s:.2} s ({}); {:.2} s in all",
         rounds.len(),
+        each.summary(),
         start.elapsed().as_secs_f32()
     );
     for f in written {
         println!("wrote {}", f.display());
     }
     Ok(())
+}
+
+/// How long the files of a development took to write: the zone sheets together, the PDF,
+/// the collage, and the rest.
+struct FileTimes {
+    since: std::time::Instant,
+    /// (what, seconds), in the order first written.
+    spent: Vec<(&'static str, f64)>,
+}
+
+impl Default for FileTimes {
+    fn default() -> Self {
+        FileTimes {
+            since: std::time::Instant::now(),
+            spent: Vec::new(),
+        }
+    }
+}
+
+impl FileTimes {
+    /// `name` was just written.
+    fn done(&mut self, name: &str) {
+        let s = self.since.elapsed().as_secs_f64();
+        self.since = std::time::Instant::now();
+        let what = match name {
+            n if n.starts_with("zone_") => "zone sheets",
+            "development.pdf" => "PDF",
+            "collage.png" => "collage",
+            "developed.glb" => "model",
+            _ => "report, RON and DXF",
+        };
+        match self.spent.iter_mut().find(|(w, _)| *w == what) {
+            Some((_, t)) => *t += s,
+            None => self.spent.push((what, s)),
+        }
+    }
+
+    fn summary(&self) -> String {
+        self.spent
+            .iter()
+            .map(|(what, s)| format!("{what} {s:.2} s"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
 }
 
 /// What the bar says a dome's and a vault's developments go through.

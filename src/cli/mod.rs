@@ -236,8 +236,10 @@ pub struct DevelopArgs {
     /// Develop the summit cap above this height over the impost (m) in one piece.
     #[arg(long)]
     pub cap_above: Option<f64>,
-    /// The cap's projection.
-    #[arg(long, value_enum, default_value = "stereographic")]
+    /// The cap's projection: orthographic along the dome's axis keeps every level section
+    /// (the rim, the eye) at its length on any plan; stereographic is conformal and only
+    /// for a spherical cap.
+    #[arg(long, value_enum, default_value = "orthographic")]
     pub cap_projection: CapArg,
     /// The fresco image; the model's own base-colour texture when absent.
     #[arg(long)]
@@ -248,6 +250,10 @@ pub struct DevelopArgs {
     /// Write only the collage, not one sheet per zone.
     #[arg(long)]
     pub no_zone_sheets: bool,
+    /// The paper of `development.pdf`: each zone at the scale, tiled over as many pages as
+    /// it needs.
+    #[arg(long, value_enum, default_value = "a3")]
+    pub paper: PaperArg,
     /// The error allowed on any side of any zone, in millimetres on the dome; zones that miss
     /// it are divided until none does. The scale's graphic tolerance when absent (0.2 mm on
     /// paper: 20 mm at 1:100).
@@ -338,6 +344,28 @@ impl From<MethodArg> for cupola_core::dome::development::Method {
             MethodArg::TrueLength => Self::TrueLength,
             MethodArg::Balanced => Self::Balanced,
             MethodArg::Study => Self::Study,
+        }
+    }
+}
+
+/// The paper sizes `develop --paper` lays the PDF out on (ISO 216).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PaperArg {
+    A4,
+    A3,
+    A2,
+    A1,
+    A0,
+}
+
+impl From<PaperArg> for cupola_core::dome::development::Paper {
+    fn from(p: PaperArg) -> Self {
+        match p {
+            PaperArg::A4 => Self::A4,
+            PaperArg::A3 => Self::A3,
+            PaperArg::A2 => Self::A2,
+            PaperArg::A1 => Self::A1,
+            PaperArg::A0 => Self::A0,
         }
     }
 }

@@ -489,12 +489,20 @@ fn mark_on_dome(hover: Res<DevelopmentHover>, mut gizmos: Gizmos) {
     }
 }
 
-/// Writes the development's report, model, collage and zone sheets at `print` into `dir` on
+/// How an export prints: the scale and resolution, the PDF's paper, and what its title block
+/// names.
+pub struct Export {
+    pub print: Print,
+    pub paper: cupola_core::dome::development::Paper,
+    pub source: String,
+}
+
+/// Writes the development's report, model, collage, zone sheets, PDF and DXF into `dir` on
 /// the async compute pool; `status` says where it stands ("writing…", what was written, or
 /// the error).
 pub fn export_development(
     result: Arc<DevelopedDome>,
-    print: Print,
+    export: Export,
     dir: std::path::PathBuf,
     status: Arc<std::sync::Mutex<String>>,
 ) {
@@ -511,12 +519,14 @@ pub fn export_development(
         let outputs = cupola_core::dome::development::Outputs {
             zone_sheets: true,
             collage: true,
+            paper: export.paper,
+            source: export.source.clone(),
         };
         cupola_core::dome::development::write_development(
             &result.development,
             &result.surface.mesh,
             &fresco,
-            &print,
+            &export.print,
             outputs,
             dir,
             |_, _, _| {},

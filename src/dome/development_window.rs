@@ -5,7 +5,7 @@
 
 use crate::dome::DomeAnalysis;
 use crate::dome::development::{
-    CancelDevelopment, DevelopedDome, DevelopmentHover, Developments, RunDevelopment,
+    CancelDevelopment, DevelopedDome, DevelopmentHover, Developments, Export, RunDevelopment,
     SCREEN_PX_PER_M, SurfaceKind, export_development,
 };
 use crate::navigation::PointerOverUi;
@@ -17,7 +17,7 @@ use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::dome::development::CapProjection;
 use cupola_core::dome::development::Method;
 use cupola_core::dome::development::{CapOptions, DevelopOptions};
-use cupola_core::dome::development::{Print, drawing_to_px, px_to_drawing};
+use cupola_core::dome::development::{Paper, Print, drawing_to_px, px_to_drawing};
 use glam::DVec2;
 
 /// Adds the Development window to the UI.
@@ -44,6 +44,8 @@ struct Viewer {
     /// Whether the pointer marked the dome from here last frame.
     hovering: bool,
     dpi: f64,
+    /// The paper the exported PDF is laid out on.
+    paper: Paper,
     export: std::sync::Arc<std::sync::Mutex<String>>,
 }
 
@@ -56,6 +58,7 @@ impl Default for Viewer {
             measured: Vec::new(),
             hovering: false,
             dpi: 300.0,
+            paper: Paper::default(),
             export: Default::default(),
         }
     }
@@ -121,11 +124,19 @@ fn draw_development_ui(
                         .speed(10.0)
                         .suffix(" dpi"),
                 );
+                egui::ComboBox::from_id_salt("development paper")
+                    .selected_text(format!("PDF on {}", viewer.paper.name()))
+                    .show_ui(ui, |ui| {
+                        for paper in [Paper::A4, Paper::A3, Paper::A2, Paper::A1, Paper::A0] {
+                            ui.selectable_value(&mut viewer.paper, paper, paper.name());
+                        }
+                    });
                 let scale = result.surface.scale;
                 if ui
                     .button("Export development")
                     .on_hover_text(
-                        "Report (CSV, Markdown), developed model, collage and zone sheets",
+                        "Report (CSV, Markdown), developed model, collage, zone sheets, the PDF \
+                         at true scale and the DXF of the outlines",
                     )
                     .clicked()
                 {
@@ -134,7 +145,20 @@ fn draw_development_ui(
                         dpi: viewer.dpi,
                     };
                     let status = viewer.export.clone();
-                    export_development(result.clone(), print, export_dir.clone(), status);
+                    let source = match scene.as_deref() {
+                        Some(scene) => format!("{}, node {}", scene.0.name, result.surface.name),
+                        None => format!("node {}", result.surface.name),
+                    };
+                    export_development(
+                        result.clone(),
+                        Export {
+                            print,
+                            paper: viewer.paper,
+                            source,
+                        },
+                        export_dir.clone(),
+                        status,
+                    );
                 }
                 if let Ok(s) = viewer.export.lock() {
                     ui.small(s.as_str());
@@ -184,7 +208,7 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
         ui.checkbox(&mut cap, "Summit cap in one piece above");
         let mut c = options.cap.unwrap_or(CapOptions {
             above_m: 9.5,
-            projection: CapProjection::Stereographic,
+            projection: CapProjection::default(),
         });
         ui.add(
             egui::DragValue::new(&mut c.above_m)
@@ -194,14 +218,16 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
         );
         ui.radio_value(
             &mut c.projection,
-            CapProjection::Stereographic,
-            "stereographic",
-        );
-        ui.radio_value(
-            &mut c.projection,
             CapProjection::Orthographic,
             "orthographic",
-        );
+        )
+        .on_hover_text("Along the dome's axis: the rim and the eye keep their lengths");
+        ui.radio_value(
+            &mut c.projection,
+            CapProjection::Stereographic,
+            "stereographic",
+        )
+        .on_hover_text("Conformal, for a spherical cap only");
         options.cap = cap.then_some(c);
     });
     let ready = dev.analysis.result.is_some();

@@ -214,6 +214,8 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         "100",
         "--dpi",
         "60",
+        "--paper",
+        "a4",
         "-o",
         dir.path().to_str().unwrap(),
     ]);
@@ -251,6 +253,15 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     );
     let model = cupola_core::io::gltf::read_meshes(&dir.path().join("developed.glb")).unwrap();
     assert_eq!(model.len(), zones);
+    // The vector prints beside the sheets: a PDF on the A4 asked for (its pages 595 × 842
+    // points, either way up), the DXF of the outlines.
+    let pdf = std::fs::read(dir.path().join("development.pdf")).unwrap();
+    assert!(pdf.starts_with(b"%PDF-") && pdf.ends_with(b"%%EOF"));
+    let text = String::from_utf8_lossy(&pdf);
+    assert!(text.contains("/MediaBox [0 0 595.27") || text.contains("/MediaBox [0 0 841.88"));
+    assert!(!text.contains("/MediaBox [0 0 1190"), "an A3 page");
+    let dxf = std::fs::read_to_string(dir.path().join("development.dxf")).unwrap();
+    assert!(dxf.contains("SIDE_LA") && dxf.contains("S1-A1"));
     assert!(
         model
             .iter()
@@ -271,9 +282,25 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         ok && err.contains("drawn blank") && err.contains("--fresco"),
         "{err}"
     );
-    // A summit cap above 10.8 m, projected stereographically (about a sphere fitted to the
-    // lantern's flaring ring), misses the budget by metres: refused, zone by zone, and
+    // A summit cap above 10.8 m (the lantern's flaring ring): seen along the axis, as by
+    // default, its rim and eye keep their lengths and it meets the budget; asked for a
+    // stereographic projection, which it is no sphere for, it is refused with the reason, and
     // nothing is written.
+    let capped = dir.path().join("capped");
+    let (ok, err) = cupola(&[
+        "develop",
+        root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
+        "--dpi",
+        "20",
+        "--no-zone-sheets",
+        "--cap-above",
+        "10.8",
+        "-o",
+        capped.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(capped.join("development.csv")).unwrap();
+    assert!(csv.lines().any(|l| l.starts_with("CAP,")), "{csv}");
     let tight = dir.path().join("tight");
     let (ok, err) = cupola(&[
         "develop",
@@ -282,13 +309,13 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         "60",
         "--cap-above",
         "10.8",
+        "--cap-projection",
+        "stereographic",
         "-o",
         tight.to_str().unwrap(),
     ]);
     assert!(
-        !ok && err.contains("miss the budget of 20.0 mm (the summit cap is one piece)")
-            && err.contains("CAP: a side off by")
-            && err.contains("nothing was written"),
+        !ok && err.contains("the summit cap: the cap is no sphere"),
         "{err}"
     );
     assert!(!tight.exists(), "a refused development left a folder");
@@ -342,6 +369,8 @@ fn cupola_develop_of_the_neoria_scene_unrolls_its_vault() {
         "collage.png",
         "developed.glb",
         "development.ron",
+        "development.pdf",
+        "development.dxf",
     ] {
         assert!(dir.path().join(file).is_file(), "{file}");
     }

@@ -129,7 +129,11 @@ fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
     };
     cupola::dome::development::export_development(
         result.clone(),
-        print,
+        cupola::dome::development::Export {
+            print,
+            paper: cupola_core::dome::development::Paper::A4,
+            source: "the demo dome".into(),
+        },
         dir.path().to_path_buf(),
         status.clone(),
     );
@@ -144,13 +148,20 @@ fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
         said,
         format!(
             "wrote {} files to {}",
-            5 + dev.islands.len(),
+            7 + dev.islands.len(),
             dir.path().display()
         )
     );
-    assert!(
-        dir.path().join("development.md").is_file() && dir.path().join("collage.png").is_file()
-    );
+    for file in [
+        "development.md",
+        "collage.png",
+        "development.pdf",
+        "development.dxf",
+    ] {
+        assert!(dir.path().join(file).is_file(), "{file}");
+    }
+    let pdf = std::fs::read(dir.path().join("development.pdf")).unwrap();
+    assert!(pdf.starts_with(b"%PDF-") && pdf.ends_with(b"%%EOF"));
 }
 
 #[test]
@@ -191,7 +202,11 @@ fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it
     let dir = super::temp_dir("development-no-fresco");
     cupola::dome::development::export_development(
         first.clone(),
-        print,
+        cupola::dome::development::Export {
+            print,
+            paper: Default::default(),
+            source: "the demo dome".into(),
+        },
         dir.path().to_path_buf(),
         status.clone(),
     );

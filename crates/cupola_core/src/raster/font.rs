@@ -12,6 +12,11 @@ use std::sync::OnceLock;
 
 static DEJAVU_SANS: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");
 
+/// The bundled font's file, for documents that embed it (the development's PDF).
+pub fn sans_file() -> &'static [u8] {
+    DEJAVU_SANS
+}
+
 /// The bundled font, parsed once.
 pub fn sans() -> &'static FontRef<'static> {
     static FONT: OnceLock<FontRef<'static>> = OnceLock::new();

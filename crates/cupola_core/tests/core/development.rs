@@ -9,7 +9,7 @@ use cupola_core::dome::development::Print;
 use cupola_core::dome::development::{
     CapOptions, DevelopError, DevelopOptions, Development, develop,
 };
-use cupola_core::dome::development::{DevelopmentFile, Outputs, write_development};
+use cupola_core::dome::development::{DevelopmentFile, Outputs, Paper, write_development};
 use cupola_core::generate::dome::{self, DomeSpec, Variant};
 use cupola_core::geometry::Mesh;
 use cupola_core::progress::Progress;
@@ -531,6 +531,8 @@ fn the_report_agrees_with_the_files_it_describes() {
     let outputs = Outputs {
         zone_sheets: true,
         collage: true,
+        paper: Paper::A3,
+        source: "the demo dome".into(),
     };
     let mut reported = 0;
     let written = write_development(
@@ -547,12 +549,14 @@ fn the_report_agrees_with_the_files_it_describes() {
     )
     .unwrap();
     assert_eq!(reported, written.len());
-    assert_eq!(written.len(), 5 + d.islands.len());
+    assert_eq!(written.len(), 7 + d.islands.len());
     for name in [
         "development.csv",
         "development.md",
         "development.ron",
         "developed.glb",
+        "development.pdf",
+        "development.dxf",
         "collage.png",
     ] {
         assert!(dir.path().join(name).is_file(), "{name}");
@@ -619,9 +623,19 @@ fn a_development_is_written_whole_or_not_at_all() {
     let outputs = Outputs {
         zone_sheets: true,
         collage: true,
+        paper: Paper::A4,
+        source: "the demo dome".into(),
     };
     let write = |d: &Development, print: Print| {
-        write_development(d, &shell, &image, &print, outputs, dir.path(), |_, _, _| {})
+        write_development(
+            d,
+            &shell,
+            &image,
+            &print,
+            outputs.clone(),
+            dir.path(),
+            |_, _, _| {},
+        )
     };
     let fine = Print {
         scale: 100.0,
@@ -892,6 +906,167 @@ fn the_summit_cap_develops_in_one_piece() {
             "{projection:?}: {l:?} {expected}"
         );
     }
+}
+
+/// A triaxial semi-ellipsoid: semi-axes `a` (x) and `b` (z) in plan, `c` high, from its
+/// springing up to `top` of its height (an oculus above; 1: a closed summit).
+fn ellipsoid(a: f64, b: f64, c: f64, top: f64, columns: usize, rows: usize) -> Mesh {
+    let mut m = spheroid(1.0, c, top, columns, rows);
+    for p in &mut m.positions {
+        p.x *= a as f32;
+        p.z *= b as f32;
+    }
+    m.compute_normals();
+    m
+}
+
+/// The perimeter of an ellipse of semi-axes `a`, `b` (Ramanujan's second formula: within
+/// 1e-8 of it for these shapes).
+fn ellipse_perimeter(a: f64, b: f64) -> f64 {
+    let h = ((a - b) / (a + b)).powi(2);
+    std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
+}
+
+#[test]
+fn a_cap_on_a_dome_that_is_no_sphere_keeps_its_rim_and_eye_within_the_budget() {
+    use cupola_core::dome::budget::develop_within;
+    // Caps nobody tuned the projection on: the oval semi-ellipsoid of Pisa's proportions
+    // (semi-axes 8.62 × 6.26 m, 10.4 m high) with an oculus, an oblate spheroid closed at
+    // its summit, a prolate one, and an onion dome whose cap stands over its bulge.
+    let onion = revolution(
+        |t| {
+            let bulge = 1.0 + 0.3 * (std::f64::consts::PI * t).sin();
+            (4.0 * bulge * (1.0 - t).powf(1.5) + 0.4, 9.0 * t)
+        },
+        240,
+        120,
+    );
+    let oval = |top: f64| ellipsoid(8.62, 6.26, 10.4, top, 400, 160);
+    // Each with the cap's height and, where it has one, the ellipsoid's semi-axes, whose
+    // level section at the cap's line is the rim.
+    type Case = (&'static str, Mesh, f64, Option<(f64, f64, f64)>);
+    let cases: Vec<Case> = vec![
+        (
+            "oval semi-ellipsoid, oculus",
+            oval(0.98),
+            8.5,
+            Some((8.62, 6.26, 10.4)),
+        ),
+        (
+            "oblate spheroid 9 × 6 m, closed",
+            spheroid(9.0, 6.0, 1.0, 240, 120),
+            5.0,
+            Some((9.0, 9.0, 6.0)),
+        ),
+        (
+            "prolate spheroid 5 × 8 m",
+            spheroid(5.0, 8.0, 0.97, 240, 120),
+            6.5,
+            Some((5.0, 5.0, 8.0)),
+        ),
+        ("onion dome over its bulge", onion, 6.0, None),
+    ];
+    let budget_m = 0.005;
+    for (name, mesh, above_m, plan) in cases {
+        let options = DevelopOptions {
+            cap: Some(CapOptions {
+                above_m,
+                projection: CapProjection::default(),
+            }),
+            ..Default::default()
+        };
+        let seg = segment(&mesh);
+        let d = develop(&mesh, &seg, &options, &Progress::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let cap = d.islands.iter().find(|i| i.zone.is_none()).unwrap();
+        let l = cap.lengths;
+        println!(
+            "{name}: cap rim {:.4} → {:.4} m, eye {:.4} → {:.4} m, {:?}, {:?}",
+            l.ld, l.lds, l.la, l.las, cap.check, cap.distortion
+        );
+        assert!(cap.check.is_clean(), "{name}: {:?}", cap.check);
+        assert!(
+            (l.ld - l.lds).abs() <= budget_m && (l.la - l.las).abs() <= budget_m,
+            "{name}: {l:?}"
+        );
+        // The rim is the level section at the cap's line: its length from its closed form.
+        if let Some((a, b, c)) = plan {
+            let lowest = cap
+                .mesh
+                .positions
+                .iter()
+                .map(|p| p.y)
+                .fold(f64::MAX, f64::min);
+            let k = (1.0 - (lowest / c).powi(2)).sqrt();
+            let rim = ellipse_perimeter(a * k, b * k);
+            assert!(
+                (l.ld - rim).abs() < 0.002 * rim,
+                "{name}: rim {} vs {rim}",
+                l.ld
+            );
+        }
+        if name.starts_with("oblate") {
+            assert!(
+                l.la == 0.0 && l.las == 0.0,
+                "{name}: a closed summit has no eye: {l:?}"
+            );
+        }
+        // The report says what the cap's inside gives up, and advises a higher cap where
+        // it shrinks by more than a tenth.
+        let report = cupola_core::dome::development::report_markdown(
+            &d,
+            &Print {
+                scale: 100.0,
+                dpi: 100.0,
+            },
+        );
+        let inside = cap.distortion;
+        assert!(
+            report.contains(&format!("up to {:.1} %", inside.max_linear * 100.0)),
+            "{name}: {report}"
+        );
+        assert_eq!(
+            report.contains("a cap starting higher"),
+            inside.max_linear > 0.1,
+            "{name}"
+        );
+    }
+    // A sphere fitted to an oval cap is no projection for it: refused with its reason, not
+    // developed into folds.
+    let oval_mesh = oval(0.98);
+    let stereographic = DevelopOptions {
+        cap: Some(CapOptions {
+            above_m: 8.5,
+            projection: CapProjection::Stereographic,
+        }),
+        ..Default::default()
+    };
+    let e = develop(
+        &oval_mesh,
+        &segment(&oval_mesh),
+        &stereographic,
+        &Progress::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("sphere"), "{e}");
+    // `cupola develop --cap-above 8.5` on it: the whole dome within the default budget at
+    // 1:100 (20 mm), the cap with it.
+    let within = develop_within(
+        &oval_mesh,
+        &cupola_core::dome::SegmentOptions::default(),
+        &DevelopOptions {
+            cap: Some(CapOptions {
+                above_m: 8.5,
+                projection: CapProjection::default(),
+            }),
+            ..Default::default()
+        },
+        None,
+        &Progress::default(),
+        |_| {},
+    )
+    .unwrap_or_else(|e| panic!("the oval dome with its cap: {e}"));
+    assert!(within.development.islands.iter().any(|i| i.zone.is_none()));
 }
 
 #[test]

@@ -14,6 +14,7 @@ mod mutations;
 mod no_bevy;
 mod own_uv1;
 mod plain_hall;
+mod prints;
 mod reconstruct;
 mod scene_files;
 mod surveyed;

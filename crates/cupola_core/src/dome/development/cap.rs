@@ -1,11 +1,18 @@
 //! The summit cap: the part of the dome above the last band, developed in one piece by an
-//! azimuthal projection about its centre — what the study proposes for future work, after
-//! the polar caps of cartography, instead of ever narrower zones.
+//! azimuthal projection about the dome's axis — what the study proposes for future work,
+//! after the polar caps of cartography, instead of ever narrower zones.
 //!
-//! Orthographic: onto the plane of the cap's mean normal, as AMOP does a band. Stereographic:
-//! from the point of the cap's best-fitting sphere opposite the cap onto the sphere's tangent
-//! plane at the cap's centre; conformal, true to scale at the centre and growing as
-//! `1 / cos²(θ/2)` at angle θ from it.
+//! Orthographic (the default): onto the level plane, seen along the dome's axis. Every level
+//! section of the cap — its rim where it meets the zones below, an oculus, a lantern's ring —
+//! lies in a plane parallel to the drawing, so it keeps its length and shape whatever the
+//! dome's plan (circle, oval, ellipse); lengths up the cap shrink by the cosine of its slope,
+//! which the report's distortion shows. A cap that turns under itself (a bulge within it)
+//! folds, and is counted as folded. Stereographic: from the point of the cap's best-fitting
+//! sphere opposite the cap onto the sphere's tangent plane at the cap's centre; conformal,
+//! true to scale at the centre and growing as `1 / cos²(θ/2)` at angle θ from it — for a
+//! spherical cap only: a cap that departs from its sphere by more than
+//! [`SPHERE_TOLERANCE`] of its radius is refused (a sphere fitted to an ellipsoid's cap had
+//! turned 734 000 of its triangles over).
 
 use super::bands::BandMesh;
 use super::stitch::{Plane, fit_plane};
@@ -13,11 +20,16 @@ use glam::{DMat4, DVec2, DVec3, DVec4};
 use serde::{Deserialize, Serialize};
 
 /// How the summit cap is developed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum CapProjection {
+    #[default]
     Orthographic,
     Stereographic,
 }
+
+/// How far (largest distance, as a share of its radius) a cap may depart from its best
+/// sphere and still be developed stereographically.
+pub const SPHERE_TOLERANCE: f64 = 0.005;
 
 /// The centre and radius of the sphere that best fits `points` (algebraic least squares:
 /// `|p|² = 2c·p + k`, `R² = k + |c|²`). `None` when they lie on a plane or a line.
@@ -43,18 +55,45 @@ pub fn fit_sphere(points: &[DVec3]) -> Option<(DVec3, f64)> {
 }
 
 /// Develops the cap: the place of every vertex, metres, north up, the lower left of its
-/// bounds at the origin; and the plane it was projected on.
-pub fn develop_cap(mesh: &BandMesh, projection: CapProjection) -> Option<(Vec<DVec2>, Plane)> {
-    let plane = fit_plane(mesh, 0..mesh.triangles.len())?;
+/// bounds at the origin; and the plane it was projected on. An error says why the cap cannot
+/// be developed so.
+pub fn develop_cap(
+    mesh: &BandMesh,
+    projection: CapProjection,
+) -> Result<(Vec<DVec2>, Plane), String> {
+    let mean = fit_plane(mesh, 0..mesh.triangles.len()).ok_or("the cap has no area")?;
     let (points, plane) = match projection {
-        CapProjection::Orthographic => (
-            mesh.positions.iter().map(|p| plane.project(*p)).collect(),
-            plane,
-        ),
+        CapProjection::Orthographic => {
+            // Along the dome's axis, facing as the cap does; a "cap" steeper than 60° on
+            // average is no summit, and is seen along its own mean normal.
+            let plane = if mean.normal.y.abs() >= 0.5 {
+                Plane::new(mean.origin, DVec3::Y * mean.normal.y.signum())
+            } else {
+                mean
+            };
+            (
+                mesh.positions.iter().map(|p| plane.project(*p)).collect(),
+                plane,
+            )
+        }
         CapProjection::Stereographic => {
-            let (centre, radius) = fit_sphere(&mesh.positions)?;
+            let (centre, radius) =
+                fit_sphere(&mesh.positions).ok_or("the cap is flat: it has no sphere")?;
+            let off = mesh
+                .positions
+                .iter()
+                .map(|p| (p.distance(centre) - radius).abs())
+                .fold(0.0, f64::max);
+            if off > SPHERE_TOLERANCE * radius {
+                return Err(format!(
+                    "the cap is no sphere (it departs from its best one, of radius {radius:.2} m, \
+                     by up to {:.0} mm), so a stereographic projection would not be conformal: \
+                     develop it orthographically",
+                    off * 1e3
+                ));
+            }
             // The normals face the sphere's centre: the cap lies against its mean normal.
-            let n = plane.normal;
+            let n = mean.normal;
             let tangent = centre - n * radius;
             let from = centre + n * radius;
             let at = Plane::new(tangent, n);
@@ -75,7 +114,7 @@ pub fn develop_cap(mesh: &BandMesh, projection: CapProjection) -> Option<(Vec<DV
     for p in &mut points {
         *p -= min;
     }
-    Some((points, plane))
+    Ok((points, plane))
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! What `cupola develop` writes: the accuracy report (CSV and Markdown, lengths in metres
-//! as in the study's Table 1), the developed model (`.glb`), the development file (RON) and
-//! the printed sheets ([`super::sheets`]), written as one set: all of them or none
+//! as in the study's Table 1), the developed model (`.glb`), the development file (RON), the
+//! printed sheets ([`super::sheets`]), the vector print at true scale ([`super::pdf`]) and
+//! the outlines for CAD ([`super::dxf`]), written as one set: all of them or none
 //! ([`write_development`]).
 //!
 //! The developed model has one node per zone: the zone's banded faces in the dome's frame,
@@ -13,6 +14,8 @@
 //! [`super::quality::side_lengths`]: on a smooth mesh the raw chains agree to a tenth of a
 //! millimetre).
 
+use super::dxf::development_dxf;
+use super::pdf::{Paper, TitleBlock, development_pdf};
 use super::sheets::{Fresco, Layout, Print, collage_layout, sheet_size, write_sheet, zone_layout};
 use super::{Development, Island, Surface};
 use crate::geometry::mesh::Mesh;
@@ -205,12 +208,24 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
             "see the CSV for the zones"
         }
     );
-    if dev.islands.iter().any(|i| i.zone.is_none()) {
+    if let Some(cap) = dev.islands.iter().find(|i| i.zone.is_none()) {
+        let d = cap.distortion;
         let _ = writeln!(
             s,
             "\nThe row CAP is the summit cap, developed in one piece ({:?}); its La is its inner \
-             (eye) boundary and its Ld its outer one.",
-            dev.options.cap.map(|c| c.projection)
+             (eye) boundary and its Ld its outer one (its rim). Inside it, edges change length by \
+             up to {:.1} % (RMS {:.1} %) and its area in the plane is {:.0} % of its area on the \
+             {noun}{}",
+            dev.options.cap.map(|c| c.projection).unwrap_or_default(),
+            d.max_linear * 100.0,
+            d.rms_linear * 100.0,
+            d.area_ratio * 100.0,
+            if d.max_linear > 0.1 {
+                ": what runs up the cap shrinks with its slope, so a cap starting higher is \
+                 drawn truer inside."
+            } else {
+                "."
+            }
         );
     }
     s
@@ -332,18 +347,22 @@ pub fn corner_uvs(mesh: &Mesh) -> Vec<Vec2> {
         .collect()
 }
 
-/// Which sheets to print.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Which sheets to print, and how the PDF is laid out.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Outputs {
     /// One image per zone.
     pub zone_sheets: bool,
     pub collage: bool,
+    /// The paper of `development.pdf`.
+    pub paper: Paper,
+    /// What the prints say was developed: the model and its node.
+    pub source: String,
 }
 
 impl Outputs {
-    /// How many files [`write_all`] writes for `dev`.
+    /// How many files [`write_development`] writes for `dev`.
     pub fn count(&self, dev: &Development) -> usize {
-        4 + usize::from(self.collage)
+        6 + usize::from(self.collage)
             + if self.zone_sheets {
                 dev.islands.len()
             } else {
@@ -414,6 +433,8 @@ fn previous_set(dir: &Path) -> Vec<String> {
         "development.md",
         "development.ron",
         "developed.glb",
+        "development.pdf",
+        "development.dxf",
         "collage.png",
     ]
     .map(String::from)
@@ -470,6 +491,21 @@ fn write_set(
     );
     let corner_uv = corner_uvs(mesh);
     let fresco = Fresco::new(image, &corner_uv);
+    let title = TitleBlock {
+        source: outputs.source.clone(),
+        date: chrono::Local::now().format("%Y-%m-%d").to_string(),
+    };
+    done(
+        put(
+            "development.pdf",
+            &development_pdf(dev, Some(&fresco), print, outputs.paper, &title)?,
+        )?,
+        &mut written,
+    );
+    done(
+        put("development.dxf", development_dxf(dev, print).as_bytes())?,
+        &mut written,
+    );
     let sheet = |name: String, layout: &Layout| -> Result<String, String> {
         write_sheet(&dir.join(&name), dev, layout, &fresco, print).map_err(|e| e.to_string())?;
         Ok(name)

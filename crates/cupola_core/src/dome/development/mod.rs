@@ -8,7 +8,8 @@
 //! developed in one piece by an azimuthal projection ([`cap`]). Each island carries its checks
 //! and accuracy ([`quality`]): no triangle turned over, a boundary that does not cross itself,
 //! the boundary lengths La, Las, Ld, Lds of the study's Table 1, and the distortion of every
-//! edge and corner. [`sheets`] prints them and [`files`] writes the report and the model; every island keeps, for each of its
+//! edge and corner. [`sheets`] prints them as images, [`pdf`] as a vector print at true
+//! scale, [`dxf`] as outlines for CAD, and [`files`] writes the report and the model; every island keeps, for each of its
 //! vertices, the point of the dome it came from, so a point of the development and a point of
 //! the dome can always be found from each other.
 //!
@@ -18,13 +19,19 @@
 
 pub(crate) mod bands;
 pub(crate) mod cap;
+pub(crate) mod dxf;
 pub(crate) mod files;
+pub(crate) mod pdf;
 pub(crate) mod quality;
 pub(crate) mod sheets;
 pub(crate) mod stitch;
 
 pub use cap::CapProjection;
+pub use dxf::{LAYERS, development_dxf};
 pub use files::{DevelopmentFile, Outputs, corner_uvs, report_markdown, write_development};
+pub use pdf::{
+    OVERLAP_MM, PT_PER_MM, Paper, Tiling, TitleBlock, development_pdf, tile_name, zone_tiling,
+};
 pub use sheets::{
     Fresco, Layout, Print, collage_layout, drawing_to_px, px_to_drawing, render_image, write_sheet,
     zone_layout,
@@ -451,24 +458,24 @@ pub fn develop(
     laps.lap("zones");
     if let (Some(cap), false) = (options.cap, cap_pieces.is_empty()) {
         let banded = BandMesh::gather(&welded, &levels, &cap_pieces);
-        if let Some((plane, at)) = develop_cap(&banded, cap.projection) {
-            let tier = seg.tiers.len().saturating_sub(1);
-            let stitching = Stitching {
-                bands: 1,
-                ..Default::default()
-            };
-            let raw = Flat {
-                facing: vec![at.normal; banded.triangles.len()],
-                mesh: banded,
-                plane,
-                stitching,
-                sliver_m: 0.0,
-            };
-            let across = |_: Key, _: Key| Across::Section;
-            let at = seg.options.tolerance_m();
-            let place = dome_place(&raw.mesh, seg.centre);
-            islands.push(finish("CAP".into(), None, tier, raw, place, at, &across));
-        }
+        let (plane, at) = develop_cap(&banded, cap.projection)
+            .map_err(|e| DevelopError::Input(format!("the summit cap: {e}")))?;
+        let tier = seg.tiers.len().saturating_sub(1);
+        let stitching = Stitching {
+            bands: 1,
+            ..Default::default()
+        };
+        let raw = Flat {
+            facing: vec![at.normal; banded.triangles.len()],
+            mesh: banded,
+            plane,
+            stitching,
+            sliver_m: 0.0,
+        };
+        let across = |_: Key, _: Key| Across::Section;
+        let at = seg.options.tolerance_m();
+        let place = dome_place(&raw.mesh, seg.centre);
+        islands.push(finish("CAP".into(), None, tier, raw, place, at, &across));
         laps.lap("cap");
     }
     if progress.is_cancelled() {

@@ -457,6 +457,24 @@ pub fn render_image(
     Ok((r.width, r.height, bytes))
 }
 
+/// `layout` rendered as [`render_image`] renders it, its sRGB rows compressed (zlib) strip by
+/// strip as they are drawn, so a print of any size needs one strip of pixels and its
+/// compressed bytes: what a PDF embeds (`FlateDecode`). `(width, height, bytes)`.
+pub fn render_compressed(
+    dev: &Development,
+    layout: &Layout,
+    fresco: Option<&Fresco>,
+    print: &Print,
+) -> std::io::Result<(u32, u32, Vec<u8>)> {
+    use std::io::Write as _;
+    let r = Renderer::new(dev, layout, fresco, print, false)?;
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    for s in 0..r.bins.len() {
+        z.write_all(&r.strip(s).bytes())?;
+    }
+    Ok((r.width, r.height, z.finish()?))
+}
+
 /// The outlines of every placed island (its outer boundary and any holes), pixel segments
 /// with their colour.
 fn outlines(dev: &Development, layout: &Layout, ppm: f64) -> Vec<(DVec2, DVec2, [f32; 3])> {
