@@ -57,6 +57,21 @@ fn main() -> ExitCode {
         Some(Command::Hotspots { scene }) => {
             scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
         }
+        Some(Command::Measure(a)) => scene_with_warnings(&a.scene).and_then(|s| {
+            cupola::cli::measure::run(
+                &s,
+                &cupola::cli::measure::Request {
+                    polylines: &a.polyline,
+                    areas: &a.area,
+                    angles: &a.angle,
+                    heights: &a.height,
+                    level: a.level,
+                    planes: &a.plane,
+                    offsets: &a.offset,
+                    output: a.output.as_deref(),
+                },
+            )
+        }),
         Some(Command::Render(args)) => render(args),
     };
     match result {

@@ -151,7 +151,9 @@ fn restore_session(
     mut tool: ResMut<MeasureTool>,
     mut status: ResMut<MeasureStatus>,
 ) {
-    tool.pending = None;
+    tool.pending.clear();
+    tool.plane = None;
+    tool.level = None;
     let path = session_path(&dir.0, &scene.0.name);
     let found = read_session_with(&path);
     *hotspots = match &found {

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 pub mod bake;
 pub mod develop;
+pub mod measure;
 pub mod progress_bar;
 pub mod reconstruct;
 pub mod report;
@@ -107,8 +108,9 @@ pub enum Command {
         #[arg(long = "kind", value_name = "SURFACE=KIND")]
         kinds: Vec<String>,
     },
-    /// Write an HTML report of a scene's hotspots: each state rendered from its view, with
-    /// how far each proposal departs from today.
+    /// Write an HTML report of a scene's hotspots: each state rendered from its view, each
+    /// proposal with its quantities (area new and over today's fabric, volume added and taken
+    /// away).
     Report {
         /// Scene (.ron).
         scene: PathBuf,
@@ -138,11 +140,15 @@ pub enum Command {
         #[arg(long)]
         proposals: bool,
     },
-    /// List a scene's hotspots: ids, titles and state names.
+    /// List a scene's hotspots: ids, titles, state names and each proposal's quantities (area
+    /// new and over today's fabric, volume added and taken away).
     Hotspots {
         /// Scene (.ron).
         scene: PathBuf,
     },
+    /// Measure on a scene's surfaces from points given in its CRS (E,N,H each, separated by
+    /// spaces or `;`): polylines, areas, angles, heights, offsets from a fitted plane.
+    Measure(MeasureArgs),
     /// Render one frame of a scene offscreen (no window needed) to a PNG.
     Render(RenderArgs),
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
@@ -150,6 +156,38 @@ pub enum Command {
     /// Develop a dome (AMOP) or a vault into a true-size, printable plan: zone sheets, the
     /// collage, the developed model and the accuracy report.
     Develop(DevelopArgs),
+}
+
+/// `cupola measure`: what to read, each option repeatable.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MeasureArgs {
+    /// Scene (.ron) or model.
+    pub scene: PathBuf,
+    /// A polyline's points: its length in 3D and in plan, and its rise.
+    #[arg(long, value_name = "POINTS")]
+    pub polyline: Vec<String>,
+    /// A polygon's corners: its area on the surface and on its best plane, and that plane.
+    #[arg(long, value_name = "POINTS")]
+    pub area: Vec<String>,
+    /// Three points, an arm's end, the vertex, the other end: the angle at the vertex.
+    #[arg(long, value_name = "POINTS")]
+    pub angle: Vec<String>,
+    /// Points whose height above --level is read.
+    #[arg(long, value_name = "POINTS")]
+    pub height: Vec<String>,
+    /// The level of --height, H in the CRS.
+    #[arg(long, allow_negative_numbers = true)]
+    pub level: Option<f64>,
+    /// A region's corners: the plane fitted to the surface inside it (its facing, lean, RMS).
+    #[arg(long, value_name = "POINTS")]
+    pub plane: Vec<String>,
+    /// Points whose offset from the last --plane is read (a wall's out-of-plumb, a sag).
+    #[arg(long, value_name = "POINTS")]
+    pub offset: Vec<String>,
+    /// Also write the readings: .csv (the Measure window's columns), .geojson (in the scene's
+    /// CRS) or .dxf (in its metres).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
 }
 
 /// `cupola view`: the walkthrough's scene and how it starts.
@@ -576,16 +614,32 @@ pub fn lighting_shots(
         .collect()
 }
 
-/// The hotspots of a scene as `cupola hotspots` prints them: number, id, title, states.
+/// The hotspots of a scene as `cupola hotspots` prints them: number, id, title, and each state
+/// with, for an alternative, its quantities (what it fills, what it lays over today's fabric,
+/// the fabric it adds and takes away). A scene whose models cannot be read is listed without
+/// them, with the reason.
 pub fn hotspot_list(scene: &cupola_core::scene::SceneDef) -> String {
+    use cupola_core::restoration::{placed_meshes, scene_quantities};
     if scene.hotspots.is_empty() {
         return format!("{}: no hotspots\n", scene.name);
     }
+    let meshes = placed_meshes(scene);
     let mut out = String::new();
     for (i, h) in scene.hotspots.iter().enumerate() {
         out.push_str(&format!("{:>2}  {:<16} {}\n", i + 1, h.id, h.title));
-        for s in h.state_names() {
+        for (k, s) in h.state_names().iter().enumerate() {
             out.push_str(&format!("      state: {s}\n"));
+            if k == 0 {
+                continue;
+            }
+            let figures = match &meshes {
+                Ok(m) => scene_quantities(scene, m, i, k).map(|q| q.summary()),
+                Err(e) => Err(e.clone()),
+            };
+            match figures {
+                Ok(f) => out.push_str(&format!("             {f}\n")),
+                Err(e) => out.push_str(&format!("             (not measured: {e})\n")),
+            }
         }
     }
     out

@@ -63,22 +63,112 @@ fn node_of<'a>(
     None
 }
 
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+/// The loaded surfaces of alternative `state` of hotspot `hotspot`, in world space: what it
+/// proposes (and their entities), the fabric that stays, and the hotspot's today nodes, which
+/// the proposal takes away.
+pub(super) struct AlternativeSurfaces {
+    pub proposal: Vec<CoreMesh>,
+    pub entities: Vec<Entity>,
+    pub kept: Vec<CoreMesh>,
+    pub taken: Vec<CoreMesh>,
+}
+
+/// What [`alternative_surfaces`] reads: every surface with its look, place and visibility.
+#[derive(bevy::ecs::system::SystemParam)]
+pub(super) struct Surfaces<'w, 's> {
+    meshes: Res<'w, Assets<Mesh>>,
+    #[allow(clippy::type_complexity)]
+    surfaces: Query<
+        'w,
+        's,
+        (
+            Entity,
+            &'static Mesh3d,
+            Option<&'static Look>,
+            Option<&'static GlobalTransform>,
+            Option<&'static InheritedVisibility>,
+        ),
+    >,
+    names: Query<'w, 's, &'static Name>,
+    parents: Query<'w, 's, &'static ChildOf>,
+}
+
+/// Today's fabric is every surface that shows, less the nodes only the hotspot's alternatives
+/// name; the hotspot's today nodes count as today's whether shown or not. `Err` with the reason
+/// when the alternative has no surface loaded (yet).
+pub(super) fn alternative_surfaces(
+    h: &cupola_core::restoration::Hotspot,
+    state: usize,
+    s: &Surfaces,
+) -> Result<AlternativeSurfaces, String> {
+    let Some(alt) = h.alternative(state) else {
+        return Err("choose an alternative: today is not a proposal".to_owned());
+    };
+    let today_nodes: std::collections::BTreeSet<&str> =
+        h.today.iter().map(String::as_str).collect();
+    let proposal: std::collections::BTreeSet<&str> = alt
+        .nodes
+        .iter()
+        .map(String::as_str)
+        .filter(|n| !today_nodes.contains(n))
+        .collect();
+    let named = h.nodes();
+    let mut out = AlternativeSurfaces {
+        proposal: Vec::new(),
+        entities: Vec::new(),
+        kept: Vec::new(),
+        taken: Vec::new(),
+    };
+    // Sorted first, converted after: a proposal not loaded yet costs no copy of the scene.
+    let mut sorted = Vec::new();
+    for (e, _, _, _, visible) in &s.surfaces {
+        let visible = visible.is_none_or(|v| v.get());
+        match node_of(e, &s.names, &s.parents, &named) {
+            Some(n) if proposal.contains(n) => sorted.push((e, 0)),
+            Some(n) if today_nodes.contains(n) => sorted.push((e, 2)),
+            None if visible => sorted.push((e, 1)),
+            _ => {}
+        }
+    }
+    if !sorted.iter().any(|(_, k)| *k == 0) {
+        return Err(format!("`{}` has no surface loaded", alt.name));
+    }
+    for (e, kind) in sorted {
+        let Ok((_, mesh, look, transform, _)) = s.surfaces.get(e) else {
+            continue;
+        };
+        let Some(core) = s
+            .meshes
+            .get(original_mesh(mesh, look))
+            .and_then(crate::scene::core_mesh)
+        else {
+            continue;
+        };
+        let world = match transform {
+            Some(t) => core.transformed(&t.to_matrix()),
+            None => core,
+        };
+        match kind {
+            0 => {
+                out.proposal.push(world);
+                out.entities.push(e);
+            }
+            1 => out.kept.push(world),
+            _ => out.taken.push(world),
+        }
+    }
+    if out.proposal.is_empty() {
+        return Err(format!("`{}` has no surface loaded", alt.name));
+    }
+    Ok(out)
+}
+
 pub(super) fn start_deviation(
     mut requests: MessageReader<ShowDeviation>,
     mut hide: MessageReader<HideDeviation>,
     scene: Option<Res<CurrentScene>>,
     mut runs: ResMut<Deviations>,
-    meshes: Res<Assets<Mesh>>,
-    surfaces: Query<(
-        Entity,
-        &Mesh3d,
-        Option<&Look>,
-        Option<&GlobalTransform>,
-        Option<&InheritedVisibility>,
-    )>,
-    names: Query<&Name>,
-    parents: Query<&ChildOf>,
+    surfaces: Surfaces,
     mut looks: MessageWriter<LookRequest>,
 ) {
     if hide.read().last().is_some() {
@@ -94,55 +184,26 @@ pub(super) fn start_deviation(
     let Some(h) = scene.0.hotspots.get(hotspot) else {
         return;
     };
-    let Some(alt) = h.alternative(state) else {
-        runs.run
-            .fail("choose an alternative: today has no deviation");
-        return;
-    };
-    let today_nodes: std::collections::BTreeSet<&str> =
-        h.today.iter().map(String::as_str).collect();
-    let proposal: std::collections::BTreeSet<&str> = alt
-        .nodes
-        .iter()
-        .map(String::as_str)
-        .filter(|n| !today_nodes.contains(n))
-        .collect();
-    let named = h.nodes();
-    let (mut today, mut mine, mut entities) = (Vec::new(), Vec::new(), Vec::new());
-    for (e, mesh, look, transform, visible) in &surfaces {
-        let Some(core) = meshes
-            .get(original_mesh(mesh, look))
-            .and_then(crate::scene::core_mesh)
-        else {
-            continue;
-        };
-        let world = match transform {
-            Some(t) => core.transformed(&t.to_matrix()),
-            None => core,
-        };
-        let visible = visible.is_none_or(|v| v.get());
-        match node_of(e, &names, &parents, &named) {
-            Some(n) if proposal.contains(n) => {
-                mine.push(world);
-                entities.push(e);
-            }
-            Some(n) if today_nodes.contains(n) => today.push(world),
-            Some(_) => {}
-            None if visible => today.push(world),
-            None => {}
+    let found = match alternative_surfaces(h, state, &surfaces) {
+        Ok(found) => found,
+        Err(e) => {
+            runs.run.fail(e);
+            return;
         }
-    }
-    if mine.is_empty() {
-        runs.run
-            .fail(format!("`{}` has no surface loaded", alt.name));
-        return;
-    }
+    };
+    let AlternativeSurfaces {
+        proposal,
+        entities,
+        mut kept,
+        taken,
+    } = found;
+    kept.extend(taken);
     let progress = Progress::default();
     let p = progress.clone();
     runs.run.start(progress, move || {
-        let refs: Vec<&CoreMesh> = today.iter().collect();
+        let refs: Vec<&CoreMesh> = kept.iter().collect();
         let bvh = Bvh::build(&refs);
-        deviation_map(&mine, &bvh, &p).ok_or_else(|| "cancelled".to_owned())
+        deviation_map(&proposal, &bvh, &p).ok_or_else(|| "cancelled".to_owned())
     });
     runs.pending = Some(((hotspot, state), entities));
 }

@@ -10,7 +10,8 @@
 //! alternative, [`FlyToHotspot`] glides the camera to a hotspot's view. The choices are kept
 //! in the session file ([`crate::session::SessionHotspotStates`]) and restored when
 //! the scene opens. [`deviation::ShowDeviation`] colours an alternative by how far it departs
-//! from today's fabric ([`deviation`]). [`compare`] splits the view between two states of a
+//! from today's fabric ([`deviation`]); [`quantities`] measures how much of it is new work,
+//! in square and cubic metres, as soon as its card shows it. [`compare`] splits the view between two states of a
 //! hotspot, from one camera. Each hotspot's marker is a bevy_picking target ([`markers`]): a
 //! click on it flies there. The Hotspots window and the drawing of the markers are in
 //! [`window`]; the guided presentation of the scene's tour in [`tour`].
@@ -20,6 +21,7 @@
 pub mod compare;
 pub mod deviation;
 pub mod markers;
+pub mod quantities;
 pub mod tour;
 pub mod window;
 
@@ -38,6 +40,7 @@ impl Plugin for HotspotPlugin {
             app.add_plugins(crate::look::LookPlugin);
         }
         crate::tasks::list_on_job_board::<deviation::Deviations>(app);
+        crate::tasks::list_on_job_board::<quantities::ProposalQuantities>(app);
         app.add_message::<ChooseState>()
             .add_message::<crate::navigation::GlideTo>()
             .init_resource::<crate::navigation::NavigationKeys>()
@@ -48,6 +51,7 @@ impl Plugin for HotspotPlugin {
             .add_message::<deviation::ShowDeviation>()
             .add_message::<deviation::HideDeviation>()
             .init_resource::<deviation::Deviations>()
+            .init_resource::<quantities::ProposalQuantities>()
             .add_message::<AllStates>()
             .add_message::<FlyToHotspot>()
             .init_resource::<HotspotStates>()
@@ -91,6 +95,8 @@ impl Plugin for HotspotPlugin {
                     hide_deviation_on_change,
                     deviation::start_deviation,
                     deviation::finish_deviation,
+                    quantities::start_quantities,
+                    quantities::finish_quantities,
                 )
                     .chain()
                     .after(apply_states)

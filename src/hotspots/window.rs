@@ -11,6 +11,7 @@
 
 use super::compare::{Compare, CompareLayout, EndCompare, StartCompare};
 use super::deviation::{Deviations, HideDeviation, ShowDeviation};
+use super::quantities::ProposalQuantities;
 use super::tour::{Presentation, StartTour};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
 use crate::navigation::{NavCamera, PointerOverUi};
@@ -49,6 +50,7 @@ pub struct HotspotUi<'w> {
     all: MessageWriter<'w, AllStates>,
     fly: MessageWriter<'w, FlyToHotspot>,
     deviations: Res<'w, Deviations>,
+    quantities: ResMut<'w, ProposalQuantities>,
     show_map: MessageWriter<'w, ShowDeviation>,
     hide_map: MessageWriter<'w, HideDeviation>,
     start_tour: MessageWriter<'w, StartTour>,
@@ -140,6 +142,7 @@ fn draw_hotspots_ui(
                     }
                 });
                 if current > 0 {
+                    quantities_rows(ui, &mut h, i, current);
                     deviation_row(ui, &mut h, i, current);
                 }
                 compare_row(ui, &mut h, i, current, &spot.state_names());
@@ -366,6 +369,70 @@ fn draw_compare(ctx: &egui::Context, h: &mut HotspotUi, scene: &cupola_core::sce
         egui::Align2::RIGHT_BOTTOM,
         format!("{}: {}", c.hotspot + 1, name(c.right)),
     );
+}
+
+/// How much of the state shown is new work: the area it fills and the area it lays over today's
+/// fabric, the volume it adds and takes away; its progress while measured.
+fn quantities_rows(ui: &mut egui::Ui, h: &mut HotspotUi, hotspot: usize, state: usize) {
+    let key = (hotspot, state);
+    if let Some((k, f)) = h.quantities.progress()
+        && k == key
+    {
+        ui.horizontal(|ui| {
+            ui.label("Measuring the proposal…");
+            if progress_with_cancel(ui, f, 160.0) {
+                h.quantities.run.cancel();
+            }
+        });
+        return;
+    }
+    if let Some(why) = h.quantities.failed.get(&key).cloned() {
+        ui.horizontal(|ui| {
+            ui.colored_label(RED, format!("Not measured: {why}"));
+            if ui.button("Measure").clicked() {
+                h.quantities.retry(key);
+            }
+        });
+        return;
+    }
+    let Some(q) = h.quantities.known.get(&key) else {
+        return;
+    };
+    let reach_cm = cupola_core::restoration::REACH_M * 100.0;
+    egui::Grid::new(("quantities", hotspot, state))
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("New, where today has no fabric").on_hover_text(format!(
+                "The proposal's surface with nothing of today's within {reach_cm:.0} cm behind or before it: a gap it fills"
+            ));
+            ui.label(format!("{:.2} m²", q.new_m2));
+            ui.end_row();
+            ui.label("Over today's fabric").on_hover_text(
+                "The proposal's surface laid over today's (a new facing, a replaced block), and how far from it",
+            );
+            if q.over_today_m2 > 0.005 {
+                ui.label(format!(
+                    "{:.2} m², {:.1} cm from it on average, up to {:.1} cm",
+                    q.over_today_m2,
+                    q.departure_mean_m * 100.0,
+                    q.departure_max_m * 100.0
+                ));
+            } else {
+                ui.label(format!("{:.2} m²", q.over_today_m2));
+            }
+            ui.end_row();
+            ui.label("Fabric added").on_hover_text(
+                "Volume inside the proposal's faces that is not fabric today (the masonry to build)",
+            );
+            ui.label(format!("{:.3} m³", q.added_m3));
+            ui.end_row();
+            ui.label("Fabric taken away").on_hover_text(
+                "Volume of today's fabric the proposal removes (the hotspot's today nodes: cement, rubble, infill)",
+            );
+            ui.label(format!("{:.3} m³", q.removed_m3));
+            ui.end_row();
+        });
 }
 
 /// The deviation map of the state shown: the button (or the run's progress), the figures and

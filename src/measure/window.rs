@@ -1,10 +1,12 @@
-//! The Measure window: the tools, snapping, the measurements list (rename, delete, export
-//! CSV); and the labels of measurements in the 3D view.
+//! The Measure window: the tools, snapping, the level of the height tool, *Finish* for the
+//! tools that gather points, the measurements list (rename, delete, export CSV); and the
+//! labels of measurements in the 3D view, and each note's pin (its text shown while the
+//! pointer is on it).
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through the
 //! measure resources it edits.
 
-use crate::measure::ToolMode;
+use crate::measure::{FinishPath, ToolMode};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::CurrentScene;
 use crate::ui::widgets::InView;
@@ -33,7 +35,9 @@ pub struct MeasureUi<'w, 's> {
     tool: ResMut<'w, crate::measure::MeasureTool>,
     list: ResMut<'w, crate::measure::Measurements>,
     status: ResMut<'w, crate::measure::MeasureStatus>,
+    finish: MessageWriter<'w, FinishPath>,
     export: Local<'s, String>,
+    level_text: Local<'s, String>,
 }
 
 /// The Measure window and the labels of measurements in the 3D view.
@@ -64,7 +68,7 @@ fn draw_measure_ui(
             }
             ui.separator();
             measurement_list(ui, &mut m);
-            export_row(ui, &mut m);
+            export_row(ui, &mut m, &scene.0.georeference.crs);
         });
     if let Some((transform, projection)) = cameras.iter().next() {
         let view = InView::new(&ctx, &scene.0.georeference, transform, projection);
@@ -74,21 +78,85 @@ fn draw_measure_ui(
     Ok(())
 }
 
-/// The tool and snapping.
+/// The tool and snapping; the height tool's level; what a gathering tool has so far.
 fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
-    ui.horizontal(|ui| {
-        for (mode, label) in [
-            (ToolMode::Off, "Off"),
-            (ToolMode::Point, "Point"),
-            (ToolMode::Distance, "Distance"),
-        ] {
-            if ui.selectable_label(m.tool.mode == mode, label).clicked() {
-                m.tool.mode = mode;
-                m.tool.pending = None;
+    ui.horizontal_wrapped(|ui| {
+        for mode in ToolMode::ALL {
+            if ui
+                .selectable_label(m.tool.mode == mode, mode.label())
+                .clicked()
+            {
+                m.tool.choose(mode);
+                m.status.0 = mode.prompt().into();
             }
         }
     });
     ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
+    if m.tool.mode == ToolMode::Height {
+        ui.horizontal(|ui| {
+            ui.label("Level H");
+            if m.level_text.is_empty()
+                && let Some(l) = &m.tool.level
+            {
+                *m.level_text = format_mm(l.h);
+            }
+            ui.add(egui::TextEdit::singleline(&mut *m.level_text).desired_width(90.0));
+            if ui.button("Set").clicked() {
+                match m.level_text.trim().parse::<f64>() {
+                    Ok(h) if h.is_finite() => {
+                        m.tool.level = Some(cupola_core::visit::Level {
+                            name: format!("the level H {}", format_mm(h)),
+                            h,
+                            uncertainty_m: 0.0,
+                        });
+                        m.status.0 = format!("Level set at H {}", format_mm(h));
+                    }
+                    _ => {
+                        m.status.0 = format!("`{}` is not a height in metres", m.level_text.trim())
+                    }
+                }
+            }
+            if ui
+                .button("Pick it")
+                .on_hover_text("The next click on the model sets the level")
+                .clicked()
+            {
+                m.tool.level = None;
+                m.level_text.clear();
+                m.status.0 = "Click the level on the model".into();
+            }
+        });
+        if let Some(l) = &m.tool.level {
+            ui.small(format!("Heights above {}", l.name));
+        }
+    }
+    if m.tool.mode.gathers() && m.tool.plane.is_none() {
+        ui.horizontal(|ui| {
+            ui.label(format!("{} points", m.tool.pending.len()));
+            let label = if m.tool.mode == ToolMode::Plane {
+                "Fit the plane"
+            } else {
+                "Finish"
+            };
+            if ui.button(label).on_hover_text("Enter").clicked() {
+                m.finish.write(FinishPath);
+            }
+            if ui
+                .button("Drop the last")
+                .on_hover_text("Backspace")
+                .clicked()
+            {
+                m.tool.pending.pop();
+            }
+        });
+    }
+    if let Some((_, plane)) = &m.tool.plane {
+        ui.label(format!("Plane: {}", plane.describe()));
+        if ui.button("Fit another plane").clicked() {
+            m.tool.plane = None;
+            m.tool.pending.clear();
+        }
+    }
 }
 
 /// Every measurement: its name (editable), its readings and points, Delete.
@@ -100,6 +168,7 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
             for (i, item) in m.list.items.iter_mut().enumerate() {
                 ui.horizontal(|ui| {
                     ui.add(egui::TextEdit::singleline(&mut item.name).desired_width(120.0));
+                    ui.small(item.kind.label());
                     if ui.small_button("Delete").clicked() {
                         delete = Some(i);
                     }
@@ -113,7 +182,7 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
                         p.uncertainty_m * 1000.0
                     ));
                 };
-                match &item.kind {
+                match &mut item.kind {
                     MeasurementKind::Point(p) => point(ui, p),
                     MeasurementKind::Distance { a, b, reading: r } => {
                         ui.monospace(format!(
@@ -127,6 +196,103 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
                         point(ui, a);
                         point(ui, b);
                     }
+                    MeasurementKind::Polyline { points, reading: r } => {
+                        ui.monospace(format!(
+                            "length {:.3} m   horizontal {:.3} m\nΔH {:+.3} m   ±{:.0} mm   {} points",
+                            r.length_3d,
+                            r.horizontal,
+                            r.delta_h,
+                            r.uncertainty_m * 1000.0,
+                            points.len()
+                        ));
+                    }
+                    MeasurementKind::Area {
+                        points,
+                        reading: r,
+                        plane,
+                    } => {
+                        ui.monospace(format!(
+                            "on the surface {:.3} m²   on its plane {:.3} m²\nperimeter {:.3} m   ±{:.3} m²   {} corners",
+                            r.surface_m2,
+                            r.plane_m2,
+                            r.perimeter_m,
+                            r.uncertainty_m2,
+                            points.len()
+                        ));
+                        if r.coverage < 0.999 {
+                            ui.small(format!(
+                                "surface found over {:.1} % of the polygon (openings, holes)",
+                                r.coverage * 100.0
+                            ));
+                        }
+                        if let Some(p) = plane {
+                            ui.small(format!("its plane {}", p.describe()));
+                        }
+                    }
+                    MeasurementKind::Angle {
+                        vertex, reading: r, ..
+                    } => {
+                        ui.monospace(format!(
+                            "{:.2}°   ±{:.2}°   at",
+                            r.degrees, r.uncertainty_deg
+                        ));
+                        point(ui, vertex);
+                    }
+                    MeasurementKind::Height {
+                        point: p,
+                        level,
+                        reading: r,
+                    } => {
+                        ui.monospace(format!(
+                            "{:+.3} m above {}   ±{:.0} mm",
+                            r.height,
+                            level.name,
+                            r.uncertainty_m * 1000.0
+                        ));
+                        point(ui, p);
+                    }
+                    MeasurementKind::Note { point: p, text, photo } => {
+                        ui.add(
+                            egui::TextEdit::multiline(text)
+                                .hint_text("What is seen here")
+                                .desired_rows(2)
+                                .desired_width(300.0),
+                        );
+                        ui.horizontal(|ui| {
+                            ui.label("Photo");
+                            let mut path = photo.clone().unwrap_or_default();
+                            if ui
+                                .add(
+                                    egui::TextEdit::singleline(&mut path)
+                                        .hint_text("a file's path")
+                                        .desired_width(220.0),
+                                )
+                                .changed()
+                            {
+                                *photo = (!path.trim().is_empty()).then(|| path.trim().to_owned());
+                            }
+                        });
+                        if let Some(f) = photo
+                            && !std::path::Path::new(f).is_file()
+                        {
+                            ui.colored_label(egui::Color32::from_rgb(230, 120, 60), "no such file");
+                        }
+                        point(ui, p);
+                    }
+                    MeasurementKind::PlaneOffset {
+                        plane,
+                        point: p,
+                        reading: r,
+                        ..
+                    } => {
+                        ui.monospace(format!(
+                            "{:+.1} mm from the plane   ±{:.1} mm",
+                            r.offset_m * 1000.0,
+                            r.uncertainty_m * 1000.0
+                        ));
+                        ui.small(format!("the plane {}", plane.describe()));
+                        point(ui, p);
+                    }
                 }
                 ui.separator();
             }
@@ -136,20 +302,27 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
     }
 }
 
-/// The CSV export: a path and the button.
-fn export_row(ui: &mut egui::Ui, m: &mut MeasureUi) {
+/// The export: a path, and a button for each format (CSV, GeoJSON in the scene's CRS, DXF),
+/// each writing the path with its extension.
+fn export_row(ui: &mut egui::Ui, m: &mut MeasureUi, crs: &str) {
     ui.horizontal(|ui| {
         ui.add(egui::TextEdit::singleline(&mut *m.export).desired_width(180.0));
-        if ui.button("Export CSV").clicked() {
-            let path = PathBuf::from(m.export.trim());
-            m.status.0 = match crate::measure::export_csv(&m.list, &path) {
-                Ok(()) => format!(
-                    "Exported {} measurements to {}",
-                    m.list.items.len(),
-                    path.display()
-                ),
-                Err(e) => format!("Export failed: {e}"),
-            };
+        for (label, ext) in [("CSV", "csv"), ("GeoJSON", "geojson"), ("DXF", "dxf")] {
+            if ui
+                .button(label)
+                .on_hover_text(format!("Export the measurements as .{ext}"))
+                .clicked()
+            {
+                let path = PathBuf::from(m.export.trim()).with_extension(ext);
+                m.status.0 = match crate::measure::export(&m.list, &path, crs) {
+                    Ok(()) => format!(
+                        "Exported {} measurements to {}",
+                        m.list.items.len(),
+                        path.display()
+                    ),
+                    Err(e) => format!("Export failed: {e}"),
+                };
+            }
         }
     });
 }
@@ -175,22 +348,79 @@ fn measurement_labels(view: &InView, m: &MeasureUi, view_rect: Option<egui::Rect
         );
     };
     for item in &m.list.items {
-        match &item.kind {
+        if item.kind.points().is_empty() {
+            continue;
+        }
+        // A point's name at it; a distance's or a polyline's reading at its middle; an area's,
+        // an angle's or an offset's at the point it reads.
+        let at = match &item.kind {
             MeasurementKind::Point(p) => {
                 if let Some(s) = view.screen(p.crs) {
                     label(s, item.name.clone());
                 }
+                continue;
             }
-            MeasurementKind::Distance { a, b, reading } => {
-                let mid = cupola_core::georef::Enh::new(
-                    0.5 * (a.crs.e + b.crs.e),
-                    0.5 * (a.crs.n + b.crs.n),
-                    0.5 * (a.crs.h + b.crs.h),
-                );
-                if let Some(s) = view.screen(mid) {
-                    label(s, format!("{:.3} m", reading.distance_3d));
+            MeasurementKind::Distance { a, b, .. } => cupola_core::georef::Enh::new(
+                0.5 * (a.crs.e + b.crs.e),
+                0.5 * (a.crs.n + b.crs.n),
+                0.5 * (a.crs.h + b.crs.h),
+            ),
+            MeasurementKind::Polyline { points, .. } => points[points.len() / 2].crs,
+            MeasurementKind::Area { points, .. } => {
+                let n = points.len() as f64;
+                let sum = points.iter().fold((0.0, 0.0, 0.0), |s, p| {
+                    (s.0 + p.crs.e, s.1 + p.crs.n, s.2 + p.crs.h)
+                });
+                cupola_core::georef::Enh::new(sum.0 / n, sum.1 / n, sum.2 / n)
+            }
+            MeasurementKind::Angle { vertex, .. } => vertex.crs,
+            MeasurementKind::Height { point, .. } | MeasurementKind::PlaneOffset { point, .. } => {
+                point.crs
+            }
+            MeasurementKind::Note { point, text, .. } => {
+                if let Some(s) = view.screen(point.crs) {
+                    note_pin(&painter, view.ctx, s, &item.name, text);
                 }
+                continue;
             }
+        };
+        if let Some(s) = view.screen(at) {
+            label(s, item.kind.headline());
         }
+    }
+}
+
+/// A note's pin: an orange disc with its title beside it, and its text while the pointer is
+/// on the disc.
+fn note_pin(painter: &egui::Painter, ctx: &egui::Context, at: egui::Pos2, title: &str, text: &str) {
+    const RADIUS: f32 = 7.0;
+    let orange = egui::Color32::from_rgb(240, 140, 30);
+    painter.circle(
+        at,
+        RADIUS,
+        orange,
+        egui::Stroke::new(2.0, egui::Color32::WHITE),
+    );
+    painter.text(
+        at + egui::vec2(RADIUS + 4.0, 0.0),
+        egui::Align2::LEFT_CENTER,
+        title,
+        egui::FontId::proportional(14.0),
+        orange,
+    );
+    let hovered = ctx
+        .input(|i| i.pointer.hover_pos())
+        .is_some_and(|p| p.distance(at) <= RADIUS + 2.0);
+    if hovered && !text.is_empty() {
+        let galley = painter.layout(
+            text.to_owned(),
+            egui::FontId::proportional(14.0),
+            egui::Color32::WHITE,
+            320.0,
+        );
+        let corner = at + egui::vec2(RADIUS + 4.0, 10.0);
+        let back = egui::Rect::from_min_size(corner, galley.size()).expand(5.0);
+        painter.rect_filled(back, 4.0, egui::Color32::from_black_alpha(200));
+        painter.galley(corner, galley, egui::Color32::WHITE);
     }
 }

@@ -652,6 +652,9 @@ fn cupola_hotspots_lists_ids_titles_and_states_and_render_checks_them() {
         "west_door",
         "east_patches",
         "state: Stone masonry (drawing)",
+        // Each proposal's quantities: the crown fills its gap, the masonry lies over the cement.
+        "m² of new surface where today has none; adds ",
+        "4.6 m² over today's fabric, 1.5 cm from it on average (up to 1.5 cm); adds 0.069 m³",
     ] {
         assert!(out.contains(want), "{want:?} missing from:\n{out}");
     }
@@ -689,16 +692,46 @@ fn cupola_hotspots_lists_ids_titles_and_states_and_render_checks_them() {
 fn cupola_report_writes_a_page_that_references_only_its_own_files() {
     let dir = temp_dir("cli-report");
     let out = dir.path().join("report");
-    let (ok, stdout, err) = cupola_out(&[
-        "report",
-        "scenes/neoria.ron",
-        "--size",
-        "320x180",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(ok, "{stdout}\n{err}");
-    assert!(stdout.contains("9 images"), "{stdout}");
+    // A note pinned in the scene's session, with a photo: listed in the report, the photo
+    // copied beside the page.
+    let sessions = dir.path().join("sessions");
+    let photo = root().join("assets/neoria/ashlar_color.png");
+    let note = cupola_core::visit::Measurement {
+        name: "Salt bloom <east>".into(),
+        kind: cupola_core::visit::MeasurementKind::Note {
+            point: cupola_core::visit::PickedPoint {
+                crs: cupola_core::georef::Enh::new(502_135.0, 3_929_279.0, 2.4),
+                normal: [-1.0, 0.0, 0.0],
+                source: cupola_core::visit::PointSource::Surface,
+                uncertainty_m: 0.01,
+            },
+            text: "White efflorescence round the patches.\n\nSampled on 3 March.".into(),
+            photo: Some(photo.display().to_string()),
+        },
+    };
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    cupola::session::write_session(
+        &cupola::session::session_path(&sessions, &scene.name),
+        &scene.name,
+        &cupola::measure::Measurements {
+            items: vec![note],
+            next: 1,
+        },
+    )
+    .unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .current_dir(root())
+        .env("CUPOLA_SESSION_DIR", &sessions)
+        .args(["report", "scenes/neoria.ron", "--size", "320x180", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let (stdout, err) = (
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr),
+    );
+    assert!(run.status.success(), "{stdout}\n{err}");
+    assert!(stdout.contains("10 images"), "{stdout}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     // Every hotspot with its description, every state with its image.
     for want in [
@@ -707,7 +740,12 @@ fn cupola_report_writes_a_page_that_references_only_its_own_files() {
         "Cement repairs on the east wall",
         "trap moisture",
         "Rebuilt crown in stone",
-        "departs from today by up to 1.5 cm",
+        "4.6 m² over today's fabric, 1.5 cm from it on average",
+        "adds 0.069 m³ of fabric",
+        "<h2>Notes</h2>",
+        "Salt bloom &lt;east&gt;",
+        "<p>Sampled on 3 March.</p>",
+        "At E 502135.000, N 3929279.000, H 2.400",
     ] {
         assert!(html.contains(want), "{want:?} missing from the report");
     }
@@ -718,20 +756,22 @@ fn cupola_report_writes_a_page_that_references_only_its_own_files() {
         .skip(1)
         .filter_map(|s| s.split('"').next())
         .collect();
-    assert_eq!(sources.len(), 9, "{sources:?}");
+    assert_eq!(sources.len(), 10, "{sources:?}");
     for s in sources {
         assert!(
             !s.contains("://") && !s.contains('/') && !s.contains(".."),
             "{s} is not beside the page"
         );
         let img = image::open(out.join(s)).unwrap_or_else(|e| panic!("{s}: {e}"));
-        assert_eq!((img.width(), img.height()), (320, 180));
+        if !s.starts_with("note-") {
+            assert_eq!((img.width(), img.height()), (320, 180));
+        }
     }
     let written: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
     assert_eq!(
         written.len(),
-        10,
-        "index.html and nine images, nothing else"
+        11,
+        "index.html, nine images and the note's photo, nothing else"
     );
     let (ok, _, err) = cupola_out(&[
         "report",
@@ -882,4 +922,107 @@ fn cupola_bake_names_the_lamps_a_model_brings_and_warns_of_its_directional_ones(
         cupola_core::lighting::read_lightmap(&dir.path().join("lightmaps/dark/pedestal.hdr"))
             .unwrap();
     assert!(lightmap.texels.iter().any(|t| t.y > 1.0), "nothing lit");
+}
+
+#[test]
+fn cupola_measure_reads_an_area_a_plane_an_offset_an_angle_and_heights_from_crs_points() {
+    let spec = cupola_core::generate::arsenal::HallSpec::default();
+    let g = cupola_core::generate::neoria_georef();
+    let crs = |x: f32, y: f32, z: f32| {
+        let p = g.to_crs(bevy::math::Vec3::new(x, y, z));
+        format!("{:.4},{:.4},{:.4}", p.e, p.n, p.h)
+    };
+    let door = spec.west_door;
+    let x = -spec.half_width - 0.1;
+    // The 1 m × 1.2 m rectangle on the west door's cement, as in the window's test.
+    let cement: Vec<String> = [(0.4, -0.5), (0.4, 0.5), (1.6, 0.5), (1.6, -0.5)]
+        .iter()
+        .map(|&(y, dz)| crs(x, y, door.center + dz))
+        .collect();
+    let cement = cement.join(" ");
+    let wall = crs(-spec.half_width, 1.0, door.center - door.half_width - 0.6);
+    let corner = |dz: f32, y: f32| crs(spec.half_width, y, spec.windows[2] + dz);
+    let (w, sill, spring) = (spec.window_half_width, spec.window_sill, spec.window_spring);
+    let angle = [corner(-w, sill), corner(w, sill), corner(w, spring)].join(";");
+    let dir = temp_dir("cli-measure");
+    let csv = dir.path().join("m.csv");
+    let (ok, out, err) = cupola_out(&[
+        "measure",
+        "scenes/neoria.ron",
+        "--area",
+        &cement,
+        "--plane",
+        &cement,
+        "--offset",
+        &wall,
+        "--angle",
+        &angle,
+        "--height",
+        &corner(w, sill),
+        "--level",
+        "0.6",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}\n{err}");
+    assert!(
+        out.contains("Area 1: 1.2000 m² on the surface, 1.2000 m² on its plane"),
+        "{out}"
+    );
+    assert!(out.contains("faces 90.0°"), "{out}");
+    let rows = cupola_core::visit::parse_measurements_csv(&std::fs::read_to_string(&csv).unwrap())
+        .unwrap();
+    let kinds: Vec<&str> = rows.iter().map(|r| r.kind.as_str()).collect();
+    assert_eq!(kinds, ["area", "angle", "height", "plane_offset"]);
+    // The wall's face stands 0.1 m in front of the cement (as rebuilt from a survey good to
+    // 5 mm a point); the sill meets the jamb square; the sill is at its design height above
+    // the floor (H 0.60).
+    assert!(
+        (rows[3].offset.unwrap() - 0.1).abs() < 3e-3,
+        "{:?}",
+        rows[3]
+    );
+    assert!(
+        (rows[1].angle_deg.unwrap() - 90.0).abs() < 1.0,
+        "{:?}",
+        rows[1]
+    );
+    assert!(
+        (rows[2].height.unwrap() - sill as f64).abs() < 0.01,
+        "{:?}",
+        rows[2]
+    );
+    // As GeoJSON, by the file's extension, in the scene's CRS.
+    let geojson = dir.path().join("m.geojson");
+    let (ok, _, err) = cupola_out(&[
+        "measure",
+        "scenes/neoria.ron",
+        "--area",
+        &cement,
+        "-o",
+        geojson.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    assert_eq!(
+        json["crs"]["properties"]["name"],
+        "urn:ogc:def:crs:EPSG::2100"
+    );
+    assert_eq!(json["features"][0]["properties"]["area_plane"], 1.2);
+    // A point off every surface, or not a point, is refused with what is wrong.
+    let (ok, _, err) = cupola_out(&["measure", "scenes/neoria.ron", "--angle", "1,2 3,4,5"]);
+    assert!(!ok && err.contains("`1,2` is not a point"), "{err}");
+    let far = crs(0.0, 30.0, -20.0);
+    let (ok, _, err) = cupola_out(&[
+        "measure",
+        "scenes/neoria.ron",
+        "--height",
+        &far,
+        "--level",
+        "0",
+    ]);
+    assert!(!ok && err.contains("from every surface"), "{err}");
+    let (ok, _, err) = cupola_out(&["measure", "scenes/neoria.ron"]);
+    assert!(!ok && err.contains("nothing to measure"), "{err}");
 }

@@ -263,6 +263,87 @@ fn the_deviation_map_measures_how_far_the_new_masonry_stands_from_the_cement() {
 }
 
 #[test]
+fn an_open_card_measures_its_proposal_in_the_background_and_keeps_the_figures() {
+    use cupola::hotspots::quantities::ProposalQuantities;
+    let (mut app, _) = app(None);
+    let wait = |app: &mut App| {
+        let mut frames = 0;
+        while app
+            .world()
+            .resource::<ProposalQuantities>()
+            .run
+            .is_running()
+        {
+            app.update();
+            std::thread::sleep(Duration::from_millis(2));
+            frames += 1;
+            assert!(frames < 5000, "the quantities never came");
+        }
+        app.update();
+    };
+    // Today's card has nothing to measure.
+    app.world_mut().write_message(FlyToHotspot(2));
+    app.update();
+    app.update();
+    assert!(
+        !app.world()
+            .resource::<ProposalQuantities>()
+            .run
+            .is_running()
+    );
+    app.world_mut().write_message(ChooseState {
+        hotspot: 2,
+        state: 1,
+    });
+    app.update();
+    app.update();
+    assert!(
+        app.world()
+            .resource::<ProposalQuantities>()
+            .run
+            .is_running()
+    );
+    wait(&mut app);
+    let q = app.world().resource::<ProposalQuantities>().known[&(2, 1)];
+    // The masonry lies 1.5 cm in front of the cement over 4.59 m², adding that layer.
+    assert!(
+        (q.over_today_m2 - 4.59).abs() < 0.01 && q.new_m2 < 0.01,
+        "{q:?}"
+    );
+    assert!((q.added_m3 - 4.59 * 0.015).abs() < 0.003, "{q:?}");
+    // Cancelled, it says so and waits for the card to ask again.
+    app.world_mut().write_message(ChooseState {
+        hotspot: 2,
+        state: 2,
+    });
+    app.update();
+    // Polled only by the next frame: still running, whatever the machine.
+    app.world_mut()
+        .resource_mut::<ProposalQuantities>()
+        .run
+        .cancel();
+    app.update();
+    app.update();
+    let runs = app.world().resource::<ProposalQuantities>();
+    assert_eq!(
+        runs.failed.get(&(2, 2)).map(String::as_str),
+        Some("cancelled")
+    );
+    assert!(!runs.run.is_running());
+    app.world_mut()
+        .resource_mut::<ProposalQuantities>()
+        .retry((2, 2));
+    app.update();
+    wait(&mut app);
+    let both = &app.world().resource::<ProposalQuantities>().known;
+    assert_eq!(both.len(), 2);
+    assert!(
+        (both[&(2, 2)].added_m3 - q.added_m3).abs() < 1e-6,
+        "{both:?}"
+    );
+}
+
+#[test]
 fn the_tour_steps_forwards_and_back_and_gives_the_keys_back() {
     use cupola::hotspots::tour::{EndTour, Presentation, StartTour, TourStep};
     use cupola::navigation::NavigationKeys;

@@ -201,7 +201,7 @@ fn measurements_are_kept_in_the_session_and_exported_as_csv() {
         "{}",
         lines[1]
     );
-    assert_eq!(lines[1].split(',').count(), 15);
+    assert_eq!(lines[1].split(',').count(), 26);
     // A broken session file is set aside, not overwritten.
     std::fs::write(&session, "this is not RON").unwrap();
     again.insert_resource(CurrentScene(
@@ -395,6 +395,258 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
         a.crs
     );
     assert!((a.crs.e - (502_130.0 + spec.half_width as f64)).abs() < 0.008);
+}
+
+#[test]
+fn an_angle_a_polyline_and_heights_round_a_window_read_its_design() {
+    use cupola::measure::FinishPath;
+    use cupola_core::visit::Level;
+    let dir = temp_dir("measure-angle");
+    let spec = cupola_core::generate::arsenal::HallSpec::default();
+    let z = spec.windows[2];
+    let mut app = app(
+        dir.path(),
+        Vec3::new(1.0, 1.7, z),
+        Vec3::new(spec.half_width, 4.0, z),
+    );
+    app.insert_resource(SceneSurvey::default());
+    let cam = camera_matrix(&mut app);
+    let fov = std::f32::consts::FRAC_PI_4;
+    let (w, sill, spring) = (spec.window_half_width, spec.window_sill, spec.window_spring);
+    let corner = |dz: f32, y: f32| Vec3::new(spec.half_width, y, z + dz);
+    let pixel = |p: Vec3| cupola_core::visit::project(&cam, fov, VIEWPORT, p).expect("in view");
+    let [left, right, top] = [corner(-w, sill), corner(w, sill), corner(w, spring)];
+    // The sill and the jamb meet square, within the survey's 5 mm over arms of 1.2 m and 1.4 m.
+    set_tool(&mut app, ToolMode::Angle, true);
+    for p in [left, right, top] {
+        click(&mut app, pixel(p) + Vec2::new(2.0, 2.0));
+    }
+    // The polyline along the sill and up the jamb: both lengths.
+    set_tool(&mut app, ToolMode::Polyline, true);
+    for p in [left, right, top] {
+        click(&mut app, pixel(p) + Vec2::new(2.0, 2.0));
+    }
+    app.world_mut().write_message(FinishPath);
+    app.update();
+    // The sill's height above the floor (H 0.60), typed as the level.
+    set_tool(&mut app, ToolMode::Height, true);
+    app.world_mut().resource_mut::<MeasureTool>().level = Some(Level {
+        name: "the floor".into(),
+        h: 0.6,
+        uncertainty_m: 0.0,
+    });
+    click(&mut app, pixel(right) + Vec2::new(2.0, 2.0));
+    let list = app.world().resource::<Measurements>().clone();
+    let status = app.world().resource::<MeasureStatus>().0.clone();
+    assert_eq!(list.items.len(), 3, "{status}: {list:?}");
+    let MeasurementKind::Angle {
+        reading, vertex, ..
+    } = &list.items[0].kind
+    else {
+        panic!("not an angle: {:?}", list.items[0])
+    };
+    assert_eq!(vertex.source, PointSource::Vertex);
+    assert!(
+        (reading.degrees - 90.0).abs() < 1.0 && reading.uncertainty_deg > 0.0,
+        "{reading:?}"
+    );
+    let MeasurementKind::Polyline { points, reading } = &list.items[1].kind else {
+        panic!("not a polyline: {:?}", list.items[1])
+    };
+    assert_eq!(points.len(), 3);
+    let want = (2.0 * w + spring - sill) as f64;
+    assert!(
+        (reading.length_3d - want).abs() < 0.02,
+        "{reading:?} against {want}"
+    );
+    assert!(
+        (reading.delta_h - (spring - sill) as f64).abs() < 0.01,
+        "{reading:?}"
+    );
+    let MeasurementKind::Height { reading, .. } = &list.items[2].kind else {
+        panic!("not a height: {:?}", list.items[2])
+    };
+    assert!((reading.height - sill as f64).abs() < 0.01, "{reading:?}");
+    // Too few points to finish: nothing stored, the points kept, and said why.
+    set_tool(&mut app, ToolMode::Area, true);
+    click(&mut app, pixel(left) + Vec2::new(2.0, 2.0));
+    app.world_mut().write_message(FinishPath);
+    app.update();
+    assert_eq!(app.world().resource::<Measurements>().items.len(), 3);
+    assert_eq!(app.world().resource::<MeasureTool>().pending.len(), 1);
+    assert!(
+        app.world()
+            .resource::<MeasureStatus>()
+            .0
+            .contains("needs 3 points")
+    );
+}
+
+#[test]
+fn an_area_on_the_cement_and_the_wall_s_offset_from_its_plane() {
+    use cupola::measure::FinishPath;
+    let dir = temp_dir("measure-area");
+    let spec = cupola_core::generate::arsenal::HallSpec::default();
+    let door = spec.west_door;
+    let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
+    app.insert_resource(SceneSurvey::default());
+    let cam = camera_matrix(&mut app);
+    let fov = std::f32::consts::FRAC_PI_4;
+    let pixel = |p: Vec3| cupola_core::visit::project(&cam, fov, VIEWPORT, p).expect("in view");
+    // A rectangle on the cement infill, 0.1 m inside the wall's face at x = −5.1: 1 m × 1.2 m,
+    // picked off the mesh's vertices.
+    let x = -spec.half_width - 0.1;
+    let corners = [
+        Vec3::new(x, 0.4, door.center - 0.5),
+        Vec3::new(x, 0.4, door.center + 0.5),
+        Vec3::new(x, 1.6, door.center + 0.5),
+        Vec3::new(x, 1.6, door.center - 0.5),
+    ];
+    for tool in [ToolMode::Area, ToolMode::Plane] {
+        set_tool(&mut app, tool, false);
+        for p in corners {
+            click(&mut app, pixel(p));
+        }
+        app.world_mut().write_message(FinishPath);
+        app.update();
+    }
+    let status = app.world().resource::<MeasureStatus>().0.clone();
+    let list = app.world().resource::<Measurements>().clone();
+    assert_eq!(list.items.len(), 1, "{status}");
+    let MeasurementKind::Area { reading, plane, .. } = &list.items[0].kind else {
+        panic!("not an area: {:?}", list.items[0])
+    };
+    // Picked through pixels, the corners are within a few millimetres of the design's.
+    assert!((reading.plane_m2 - 1.2).abs() < 0.02, "{reading:?}");
+    assert!(
+        (reading.surface_m2 - reading.plane_m2).abs() < 0.002,
+        "{reading:?}"
+    );
+    assert!(
+        reading.coverage > 0.999 && (reading.perimeter_m - 4.4).abs() < 0.02,
+        "{reading:?}"
+    );
+    let plane = plane.clone().expect("a plane");
+    assert!(
+        (plane.azimuth_deg().unwrap() - 90.0).abs() < 0.5,
+        "{}",
+        plane.describe()
+    );
+    assert!(plane.lean_mm_per_m() < 2.0, "{}", plane.describe());
+    // The plane tool fitted the same plane; the wall's face beside the door stands 0.1 m in
+    // front of it.
+    let fitted = app.world().resource::<MeasureTool>().plane.clone();
+    assert!(fitted.is_some(), "{status}");
+    click(
+        &mut app,
+        pixel(Vec3::new(
+            -spec.half_width,
+            1.0,
+            door.center - door.half_width - 0.6,
+        )),
+    );
+    let list = app.world().resource::<Measurements>().clone();
+    assert_eq!(
+        list.items.len(),
+        2,
+        "{:?}",
+        app.world().resource::<MeasureStatus>()
+    );
+    let MeasurementKind::PlaneOffset {
+        reading, region, ..
+    } = &list.items[1].kind
+    else {
+        panic!("not an offset: {:?}", list.items[1])
+    };
+    assert_eq!(region.len(), 4);
+    assert!((reading.offset_m - 0.1).abs() < 0.003, "{reading:?}");
+    // Kept and exported like the rest.
+    let csv_path = dir.path().join("area.csv");
+    cupola::measure::export_csv(&list, &csv_path).unwrap();
+    let rows =
+        cupola_core::visit::parse_measurements_csv(&std::fs::read_to_string(&csv_path).unwrap())
+            .unwrap();
+    assert_eq!(rows[0].kind, "area");
+    assert_eq!(rows[1].kind, "plane_offset");
+    assert!(rows[1].plane.contains("faces 90."), "{}", rows[1].plane);
+    // And as GeoJSON in the scene's CRS and DXF, for GIS and CAD.
+    let crs = app
+        .world()
+        .resource::<CurrentScene>()
+        .0
+        .georeference
+        .crs
+        .clone();
+    let geojson = dir.path().join("area.geojson");
+    cupola::measure::export(&list, &geojson, &crs).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    assert_eq!(
+        json["crs"]["properties"]["name"],
+        "urn:ogc:def:crs:EPSG::2100"
+    );
+    assert_eq!(json["features"][0]["geometry"]["type"], "Polygon");
+    assert_eq!(json["features"][1]["properties"]["kind"], "plane_offset");
+    let dxf = dir.path().join("area.dxf");
+    cupola::measure::export(&list, &dxf, &crs).unwrap();
+    let text = std::fs::read_to_string(&dxf).unwrap();
+    assert!(text.contains("AREA") && text.contains("OFFSET") && text.ends_with("EOF\n"));
+    // Another tool drops the plane.
+    app.world_mut()
+        .resource_mut::<MeasureTool>()
+        .choose(ToolMode::Plane);
+    assert!(app.world().resource::<MeasureTool>().plane.is_none());
+}
+
+#[test]
+fn a_note_pinned_on_the_wall_is_kept_in_the_session_and_exported() {
+    let dir = temp_dir("measure-note");
+    {
+        let mut app = app(dir.path(), DOOR_EYE, DOOR_TARGET);
+        set_tool(&mut app, ToolMode::Note, false);
+        click(&mut app, VIEWPORT / 2.0);
+        let mut list = app.world_mut().resource_mut::<Measurements>();
+        let MeasurementKind::Note { text, photo, point } = &mut list.items[0].kind else {
+            panic!("not a note")
+        };
+        assert!(
+            (point.crs.e - 502_124.9).abs() < 1e-4,
+            "on the cement: {:?}",
+            point.crs
+        );
+        *text = "Cement, hard and grey; the\nreveal's stone behind it is sound.".into();
+        *photo = Some("photos/door, west.jpg".into());
+        list.items[0].name = "Infill".into();
+        app.update();
+    }
+    let again = app(dir.path(), DOOR_EYE, DOOR_TARGET);
+    let list = again.world().resource::<Measurements>().clone();
+    let MeasurementKind::Note { text, photo, .. } = &list.items[0].kind else {
+        panic!("not a note after a restart: {:?}", list.items)
+    };
+    assert!(text.ends_with("is sound.") && photo.as_deref() == Some("photos/door, west.jpg"));
+    let csv = dir.path().join("notes.csv");
+    cupola::measure::export_csv(&list, &csv).unwrap();
+    let rows = cupola_core::visit::parse_measurements_csv(&std::fs::read_to_string(&csv).unwrap())
+        .unwrap();
+    assert_eq!(
+        (rows[0].name.as_str(), rows[0].kind.as_str()),
+        ("Infill", "note")
+    );
+    assert_eq!(
+        rows[0].text,
+        "Cement, hard and grey; the\nreveal's stone behind it is sound."
+    );
+    assert_eq!(rows[0].photo, "photos/door, west.jpg");
+    let geojson = dir.path().join("notes.geojson");
+    cupola::measure::export(&list, &geojson, "GGRS87 / Greek Grid (EPSG:2100)").unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    assert_eq!(json["features"][0]["geometry"]["type"], "Point");
+    assert_eq!(
+        json["features"][0]["properties"]["photo"],
+        "photos/door, west.jpg"
+    );
 }
 
 /// A session of `count` point measurements, each named by its number.

@@ -1,8 +1,10 @@
-//! File formats: glTF models, the CSV tables Cupola writes, and the atomic write every file
+//! File formats: glTF models, the CSV tables and DXF drawings Cupola writes, and the atomic
+//! write every file
 //! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
 //! whose fields name those rooms, is [`crate::scene`].
 
 pub(crate) mod atomic;
+pub(crate) mod dxf;
 pub mod gltf;
 pub(crate) mod table;
 

@@ -124,16 +124,24 @@ pub fn placed_meshes(
     Ok(out)
 }
 
-/// The deviation of alternative `state` (≥ 1) of hotspot `hotspot` among the scene's
-/// [`placed_meshes`]: what `cupola report` gives for each alternative. Today's fabric is every
+/// An alternative's surfaces among the scene's [`placed_meshes`]: what it proposes, today's
+/// fabric that stays, and the hotspot's today nodes, which the proposal takes away (even where
+/// an alternative shows them for reference).
+pub struct AlternativeSurfaces<'a> {
+    pub proposal: Vec<&'a Mesh>,
+    pub kept: Vec<&'a Mesh>,
+    pub taken: Vec<&'a Mesh>,
+}
+
+/// The surfaces of alternative `state` (≥ 1) of hotspot `hotspot`: today's fabric is every
 /// node shown at start, the hotspot's today nodes included, less the nodes only the
 /// alternative names.
-pub fn scene_deviation(
+pub fn alternative_surfaces<'a>(
     scene: &crate::scene::SceneDef,
-    meshes: &[crate::io::gltf::NamedMesh],
+    meshes: &'a [crate::io::gltf::NamedMesh],
     hotspot: usize,
     state: usize,
-) -> Result<DeviationMap, String> {
+) -> Result<AlternativeSurfaces<'a>, String> {
     let h = scene
         .hotspots
         .get(hotspot)
@@ -143,22 +151,54 @@ pub fn scene_deviation(
         .ok_or_else(|| format!("hotspot `{}` has no alternative {state}", h.id))?;
     let hidden = scene.hidden_at_start();
     let is_today = |n: &str| h.today.iter().any(|t| t == n);
-    let mut today = Vec::new();
-    let mut proposal = Vec::new();
+    let mut out = AlternativeSurfaces {
+        proposal: Vec::new(),
+        kept: Vec::new(),
+        taken: Vec::new(),
+    };
     for named in meshes {
-        if alt.nodes.contains(&named.name) && !is_today(&named.name) {
-            proposal.push(named.mesh.clone());
-        } else if is_today(&named.name) || !hidden.contains(&named.name) {
-            today.push(&named.mesh);
+        if is_today(&named.name) {
+            out.taken.push(&named.mesh);
+        } else if alt.nodes.contains(&named.name) {
+            out.proposal.push(&named.mesh);
+        } else if !hidden.contains(&named.name) {
+            out.kept.push(&named.mesh);
         }
     }
-    if proposal.is_empty() {
+    if out.proposal.is_empty() {
         return Err(format!(
             "`{}` of hotspot `{}` has no surface",
             alt.name, h.id
         ));
     }
+    Ok(out)
+}
+
+/// The deviation of alternative `state` (≥ 1) of hotspot `hotspot` among the scene's
+/// [`placed_meshes`]: what `cupola report` colours each alternative by.
+pub fn scene_deviation(
+    scene: &crate::scene::SceneDef,
+    meshes: &[crate::io::gltf::NamedMesh],
+    hotspot: usize,
+    state: usize,
+) -> Result<DeviationMap, String> {
+    let s = alternative_surfaces(scene, meshes, hotspot, state)?;
+    let today: Vec<&Mesh> = s.kept.iter().chain(&s.taken).copied().collect();
+    let proposal: Vec<Mesh> = s.proposal.into_iter().cloned().collect();
     deviation_map(&proposal, &Bvh::build(&today), &Progress::default())
+        .ok_or_else(|| "cancelled".to_owned())
+}
+
+/// The [`Quantities`](super::quantities::Quantities) of alternative `state` (≥ 1) of hotspot
+/// `hotspot`: what the report and `cupola hotspots` give for each alternative.
+pub fn scene_quantities(
+    scene: &crate::scene::SceneDef,
+    meshes: &[crate::io::gltf::NamedMesh],
+    hotspot: usize,
+    state: usize,
+) -> Result<super::quantities::Quantities, String> {
+    let s = alternative_surfaces(scene, meshes, hotspot, state)?;
+    super::quantities::quantities(&s.proposal, &s.kept, &s.taken, &Progress::default())
         .ok_or_else(|| "cancelled".to_owned())
 }
 

@@ -9,7 +9,17 @@
 //!
 //! A [`DistanceReading`] between two points gives the 3D distance, the horizontal distance
 //! √(ΔE² + ΔN²), the vertical difference ΔH and the depth difference along the surface
-//! normal at the first point, as restorers read a wall's relief.
+//! normal at the first point, as restorers read a wall's relief. Beyond two points: a
+//! polyline's length ([`polyline`]), a polygon's area on the surface and on its best plane
+//! ([`area`], over [`super::region`]), the angle at a vertex of three points ([`angle`]), a
+//! point's height above a chosen [`Level`] ([`height`]) and its offset from a plane fitted to
+//! a picked region ([`plane_offset`]: a wall's out-of-plumb, a vault's sag). A note pinned to
+//! a point ([`MeasurementKind::Note`]) is kept, listed and exported with them.
+//!
+//! Uncertainties are one sigma, propagated to first order from the points' own: a length's
+//! from every vertex's (each segment's ends independent), an area's by the shoelace formula's
+//! derivative (|p₊ − p₋|/2 at each vertex, in the plane), an angle's from each arm's end
+//! across its length.
 
 use crate::georef::{Enh, Georef};
 use glam::{DVec3, Vec3};
@@ -93,6 +103,143 @@ pub fn distance(a: &PickedPoint, b: &PickedPoint) -> DistanceReading {
     }
 }
 
+/// Readings along a polyline, metres: its length in 3D and in plan, and the rise from its first
+/// point to its last.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolylineReading {
+    pub length_3d: f64,
+    pub horizontal: f64,
+    pub delta_h: f64,
+    pub uncertainty_m: f64,
+}
+
+/// The readings along the polyline through `points` (in order).
+pub fn polyline(points: &[PickedPoint]) -> PolylineReading {
+    let (mut length_3d, mut horizontal, mut var) = (0.0, 0.0, 0.0);
+    for w in points.windows(2) {
+        let r = distance(&w[0], &w[1]);
+        length_3d += r.distance_3d;
+        horizontal += r.horizontal;
+        var += r.uncertainty_m.powi(2);
+    }
+    PolylineReading {
+        length_3d,
+        horizontal,
+        delta_h: match (points.first(), points.last()) {
+            (Some(a), Some(b)) => b.crs.h - a.crs.h,
+            _ => 0.0,
+        },
+        uncertainty_m: var.sqrt(),
+    }
+}
+
+/// A polygon's readings: its area on the surface it encloses and on its best plane (square
+/// metres), its perimeter (metres), the share of it where surface was found.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AreaReading {
+    pub surface_m2: f64,
+    pub plane_m2: f64,
+    pub perimeter_m: f64,
+    pub coverage: f64,
+    pub uncertainty_m2: f64,
+}
+
+/// The readings of the polygon `points` (closed back to the first) over the surface
+/// `region` found inside it ([`super::region::region`]).
+pub fn area(
+    georef: &Georef,
+    points: &[PickedPoint],
+    region: &super::region::Region,
+) -> AreaReading {
+    let n = points.len();
+    let local: Vec<DVec3> = points.iter().map(|p| p.local(georef)).collect();
+    let mut perimeter_m = 0.0;
+    let mut var = 0.0;
+    for i in 0..n {
+        let next = local[(i + 1) % n];
+        perimeter_m += (next - local[i]).length();
+        // ∂A/∂pᵢ has the size |pᵢ₊₁ − pᵢ₋₁| / 2 in the polygon's plane.
+        let prev = local[(i + n - 1) % n];
+        var += (points[i].uncertainty_m * 0.5 * (next - prev).length()).powi(2);
+    }
+    AreaReading {
+        surface_m2: region.surface_m2,
+        plane_m2: region.plane_m2,
+        perimeter_m,
+        coverage: region.coverage,
+        uncertainty_m2: var.sqrt(),
+    }
+}
+
+/// The angle at a vertex between two arms, degrees (0–180).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AngleReading {
+    pub degrees: f64,
+    pub uncertainty_deg: f64,
+}
+
+/// The angle at `vertex` from `a` to `b`; `None` when an arm has no length.
+pub fn angle(a: &PickedPoint, vertex: &PickedPoint, b: &PickedPoint) -> Option<AngleReading> {
+    let v = vertex.crs.to_dvec3();
+    let (da, db) = (a.crs.to_dvec3() - v, b.crs.to_dvec3() - v);
+    let (la, lb) = (da.length(), db.length());
+    if la < 1e-9 || lb < 1e-9 {
+        return None;
+    }
+    let cos = (da.dot(db) / (la * lb)).clamp(-1.0, 1.0);
+    // Each end moves its arm across by its uncertainty; the vertex moves both.
+    let var = (a.uncertainty_m / la).powi(2)
+        + (b.uncertainty_m / lb).powi(2)
+        + vertex.uncertainty_m.powi(2) * (1.0 / (la * la) + 1.0 / (lb * lb));
+    Some(AngleReading {
+        degrees: cos.acos().to_degrees(),
+        uncertainty_deg: var.sqrt().to_degrees(),
+    })
+}
+
+/// The level heights are read from: a height in the CRS (typed, or a picked point's) and its
+/// uncertainty.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Level {
+    pub name: String,
+    pub h: f64,
+    pub uncertainty_m: f64,
+}
+
+/// A point's height above a [`Level`], metres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeightReading {
+    pub height: f64,
+    pub uncertainty_m: f64,
+}
+
+pub fn height(point: &PickedPoint, level: &Level) -> HeightReading {
+    HeightReading {
+        height: point.crs.h - level.h,
+        uncertainty_m: point.uncertainty_m.hypot(level.uncertainty_m),
+    }
+}
+
+/// A point's signed distance from a fitted plane (positive on the side it faces), metres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlaneOffsetReading {
+    pub offset_m: f64,
+    pub uncertainty_m: f64,
+}
+
+pub fn plane_offset(
+    georef: &Georef,
+    plane: &super::region::FittedPlane,
+    point: &PickedPoint,
+) -> PlaneOffsetReading {
+    // The plane's own uncertainty: its residuals' RMS over the points it was fitted to.
+    let fit = plane.rms_m / (plane.samples.max(1) as f64).sqrt();
+    PlaneOffsetReading {
+        offset_m: plane.offset(georef, point.crs),
+        uncertainty_m: point.uncertainty_m.hypot(fit),
+    }
+}
+
 /// A stored measurement, as listed, exported and kept in the session.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Measurement {
@@ -108,6 +255,102 @@ pub enum MeasurementKind {
         b: PickedPoint,
         reading: DistanceReading,
     },
+    Polyline {
+        points: Vec<PickedPoint>,
+        reading: PolylineReading,
+    },
+    /// A polygon on the surface; the plane fitted to the surface inside it, when found.
+    Area {
+        points: Vec<PickedPoint>,
+        reading: AreaReading,
+        plane: Option<super::region::FittedPlane>,
+    },
+    Angle {
+        a: PickedPoint,
+        vertex: PickedPoint,
+        b: PickedPoint,
+        reading: AngleReading,
+    },
+    Height {
+        point: PickedPoint,
+        level: Level,
+        reading: HeightReading,
+    },
+    /// A point's offset from the plane fitted to the surface inside the polygon `region`.
+    PlaneOffset {
+        region: Vec<PickedPoint>,
+        plane: super::region::FittedPlane,
+        point: PickedPoint,
+        reading: PlaneOffsetReading,
+    },
+    /// A note pinned to a point of the surface (its title is the measurement's name): what a
+    /// restorer saw there, and a photo of it (a file's path), if any.
+    Note {
+        point: PickedPoint,
+        text: String,
+        photo: Option<String>,
+    },
+}
+
+impl MeasurementKind {
+    /// The kind's name, as the CSV's `kind` column has it.
+    pub fn label(&self) -> &'static str {
+        match self {
+            MeasurementKind::Point(_) => "point",
+            MeasurementKind::Distance { .. } => "distance",
+            MeasurementKind::Polyline { .. } => "polyline",
+            MeasurementKind::Area { .. } => "area",
+            MeasurementKind::Angle { .. } => "angle",
+            MeasurementKind::Height { .. } => "height",
+            MeasurementKind::PlaneOffset { .. } => "plane_offset",
+            MeasurementKind::Note { .. } => "note",
+        }
+    }
+
+    /// Every point the measurement was taken from, in order.
+    pub fn points(&self) -> Vec<&PickedPoint> {
+        match self {
+            MeasurementKind::Point(p) => vec![p],
+            MeasurementKind::Distance { a, b, .. } => vec![a, b],
+            MeasurementKind::Polyline { points, .. } | MeasurementKind::Area { points, .. } => {
+                points.iter().collect()
+            }
+            MeasurementKind::Angle { a, vertex, b, .. } => vec![a, vertex, b],
+            MeasurementKind::Height { point, .. } => vec![point],
+            MeasurementKind::PlaneOffset { region, point, .. } => {
+                region.iter().chain(std::iter::once(point)).collect()
+            }
+            MeasurementKind::Note { point, .. } => vec![point],
+        }
+    }
+
+    /// The main reading in words, as the list and the labels in the view show it.
+    pub fn headline(&self) -> String {
+        match self {
+            MeasurementKind::Point(p) => format!(
+                "E {} N {} H {}",
+                crate::georef::format_mm(p.crs.e),
+                crate::georef::format_mm(p.crs.n),
+                crate::georef::format_mm(p.crs.h)
+            ),
+            MeasurementKind::Distance { reading: r, .. } => format!("{:.3} m", r.distance_3d),
+            MeasurementKind::Polyline { reading: r, .. } => format!("{:.3} m", r.length_3d),
+            MeasurementKind::Area { reading: r, .. } => format!("{:.3} m²", r.surface_m2),
+            MeasurementKind::Angle { reading: r, .. } => format!("{:.2}°", r.degrees),
+            MeasurementKind::Height { reading: r, .. } => format!("{:+.3} m", r.height),
+            MeasurementKind::PlaneOffset { reading: r, .. } => {
+                format!("{:+.1} mm", r.offset_m * 1000.0)
+            }
+            MeasurementKind::Note { text, .. } => {
+                let first = text.lines().next().unwrap_or("").trim();
+                if first.chars().count() > 60 {
+                    format!("{}…", first.chars().take(59).collect::<String>())
+                } else {
+                    first.to_owned()
+                }
+            }
+        }
+    }
 }
 
 fn source_label(p: &PickedPoint) -> String {
@@ -134,6 +377,27 @@ pub struct MeasurementRow {
     pub delta_h: Option<f64>,
     #[serde(serialize_with = "fixed_4")]
     pub depth: Option<f64>,
+    /// A polyline's length, or a polygon's perimeter.
+    #[serde(default, serialize_with = "fixed_4")]
+    pub length: Option<f64>,
+    /// A polygon's area on the surface and on its best plane, m².
+    #[serde(default, serialize_with = "fixed_4")]
+    pub area_surface: Option<f64>,
+    #[serde(default, serialize_with = "fixed_4")]
+    pub area_plane: Option<f64>,
+    #[serde(default, serialize_with = "fixed_4")]
+    pub angle_deg: Option<f64>,
+    /// A point's height above the level `level_h` (CRS).
+    #[serde(default, serialize_with = "fixed_4")]
+    pub height: Option<f64>,
+    #[serde(default, serialize_with = "fixed_4")]
+    pub level_h: Option<f64>,
+    /// A point's offset from a fitted plane, described in `plane`.
+    #[serde(default, serialize_with = "fixed_4")]
+    pub offset: Option<f64>,
+    #[serde(default)]
+    pub plane: String,
+    /// The reading's uncertainty, in its own unit (m, m² or degrees).
     #[serde(serialize_with = "fixed_4")]
     pub uncertainty: Option<f64>,
     #[serde(rename = "a_E", serialize_with = "fixed_4")]
@@ -150,6 +414,14 @@ pub struct MeasurementRow {
     #[serde(rename = "b_H", serialize_with = "fixed_4")]
     pub b_h: Option<f64>,
     pub b_source: String,
+    /// Every point of a polyline, polygon, angle or region, `E N H` each, `;` between.
+    #[serde(default)]
+    pub vertices: String,
+    /// A note's text and its photo's path.
+    #[serde(default)]
+    pub text: String,
+    #[serde(default)]
+    pub photo: String,
 }
 
 /// Writes a value with four decimals (`502124.9000`), so columns line up in a spreadsheet;
@@ -161,8 +433,9 @@ fn fixed_4<S: serde::Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Erro
     }
 }
 
-/// A value as the CSV writes it: rounded to the tenth of a millimetre.
-fn tenth_mm(v: f64) -> Option<f64> {
+/// A value as the CSV writes it: to four decimals (a tenth of a millimetre; of a degree, a
+/// ten-thousandth).
+fn four_places(v: f64) -> Option<f64> {
     Some((v * 1e4).round() / 1e4)
 }
 
@@ -176,31 +449,124 @@ impl MeasurementRow {
         match &m.kind {
             MeasurementKind::Point(p) => MeasurementRow {
                 kind: "point".into(),
-                uncertainty: tenth_mm(p.uncertainty_m),
-                a_e: tenth_mm(p.crs.e),
-                a_n: tenth_mm(p.crs.n),
-                a_h: tenth_mm(p.crs.h),
+                uncertainty: four_places(p.uncertainty_m),
+                a_e: four_places(p.crs.e),
+                a_n: four_places(p.crs.n),
+                a_h: four_places(p.crs.h),
                 a_source: source_label(p),
                 ..row
             },
             MeasurementKind::Distance { a, b, reading: r } => MeasurementRow {
                 kind: "distance".into(),
-                distance_3d: tenth_mm(r.distance_3d),
-                horizontal: tenth_mm(r.horizontal),
-                delta_h: tenth_mm(r.delta_h),
-                depth: tenth_mm(r.depth),
-                uncertainty: tenth_mm(r.uncertainty_m),
-                a_e: tenth_mm(a.crs.e),
-                a_n: tenth_mm(a.crs.n),
-                a_h: tenth_mm(a.crs.h),
-                a_source: source_label(a),
-                b_e: tenth_mm(b.crs.e),
-                b_n: tenth_mm(b.crs.n),
-                b_h: tenth_mm(b.crs.h),
-                b_source: source_label(b),
-                ..row
+                distance_3d: four_places(r.distance_3d),
+                horizontal: four_places(r.horizontal),
+                delta_h: four_places(r.delta_h),
+                depth: four_places(r.depth),
+                uncertainty: four_places(r.uncertainty_m),
+                ..row.ends(a, b)
+            },
+            MeasurementKind::Polyline { points, reading: r } => MeasurementRow {
+                kind: "polyline".into(),
+                length: four_places(r.length_3d),
+                horizontal: four_places(r.horizontal),
+                delta_h: four_places(r.delta_h),
+                uncertainty: four_places(r.uncertainty_m),
+                ..row.path(points)
+            },
+            MeasurementKind::Area {
+                points,
+                reading: r,
+                plane,
+            } => MeasurementRow {
+                kind: "area".into(),
+                length: four_places(r.perimeter_m),
+                area_surface: four_places(r.surface_m2),
+                area_plane: four_places(r.plane_m2),
+                uncertainty: four_places(r.uncertainty_m2),
+                plane: plane.as_ref().map_or_else(String::new, |p| p.describe()),
+                ..row.path(points)
+            },
+            MeasurementKind::Angle {
+                a,
+                vertex,
+                b,
+                reading: r,
+            } => MeasurementRow {
+                kind: "angle".into(),
+                angle_deg: four_places(r.degrees),
+                uncertainty: four_places(r.uncertainty_deg),
+                ..row.ends(a, b).vertices([a, vertex, b].into_iter())
+            },
+            MeasurementKind::Height {
+                point,
+                level,
+                reading: r,
+            } => MeasurementRow {
+                kind: "height".into(),
+                height: four_places(r.height),
+                level_h: four_places(level.h),
+                uncertainty: four_places(r.uncertainty_m),
+                plane: format!("above {}", level.name),
+                ..row.point(point)
+            },
+            MeasurementKind::PlaneOffset {
+                region,
+                plane,
+                point,
+                reading: r,
+            } => MeasurementRow {
+                kind: "plane_offset".into(),
+                offset: four_places(r.offset_m),
+                uncertainty: four_places(r.uncertainty_m),
+                plane: plane.describe(),
+                ..row.point(point).vertices(region.iter())
+            },
+            MeasurementKind::Note { point, text, photo } => MeasurementRow {
+                kind: "note".into(),
+                uncertainty: four_places(point.uncertainty_m),
+                text: text.clone(),
+                photo: photo.clone().unwrap_or_default(),
+                ..row.point(point)
             },
         }
+    }
+
+    /// The row with `p` as its first point.
+    fn point(self, p: &PickedPoint) -> MeasurementRow {
+        MeasurementRow {
+            a_e: four_places(p.crs.e),
+            a_n: four_places(p.crs.n),
+            a_h: four_places(p.crs.h),
+            a_source: source_label(p),
+            ..self
+        }
+    }
+
+    /// The row with `a` and `b` as its first and second points.
+    fn ends(self, a: &PickedPoint, b: &PickedPoint) -> MeasurementRow {
+        MeasurementRow {
+            b_e: four_places(b.crs.e),
+            b_n: four_places(b.crs.n),
+            b_h: four_places(b.crs.h),
+            b_source: source_label(b),
+            ..self.point(a)
+        }
+    }
+
+    /// The row of a path of points: its ends and every vertex.
+    fn path(self, points: &[PickedPoint]) -> MeasurementRow {
+        match (points.first(), points.last()) {
+            (Some(a), Some(b)) => self.ends(a, b).vertices(points.iter()),
+            _ => self,
+        }
+    }
+
+    fn vertices<'a>(self, points: impl Iterator<Item = &'a PickedPoint>) -> MeasurementRow {
+        let vertices = points
+            .map(|p| format!("{:.4} {:.4} {:.4}", p.crs.e, p.crs.n, p.crs.h))
+            .collect::<Vec<_>>()
+            .join("; ");
+        MeasurementRow { vertices, ..self }
     }
 }
 
@@ -215,6 +581,14 @@ pub fn measurements_to_csv(items: &[Measurement]) -> String {
             "horizontal",
             "delta_h",
             "depth",
+            "length",
+            "area_surface",
+            "area_plane",
+            "angle_deg",
+            "height",
+            "level_h",
+            "offset",
+            "plane",
             "uncertainty",
             "a_E",
             "a_N",
@@ -224,6 +598,9 @@ pub fn measurements_to_csv(items: &[Measurement]) -> String {
             "b_N",
             "b_H",
             "b_source",
+            "vertices",
+            "text",
+            "photo",
         ],
     )
 }
@@ -319,7 +696,7 @@ mod tests {
         assert_eq!(rows[1].b_source, "vertex");
         assert_eq!(
             rows[1].horizontal,
-            tenth_mm(((2.421_06f64).powi(2) + 3.8544f64.powi(2)).sqrt())
+            four_places(((2.421_06f64).powi(2) + 3.8544f64.powi(2)).sqrt())
         );
         // The survey reader takes the quoted fields Cupola writes too.
         let e = parse_measurements_csv("name,kind\n\"x\",point,oops\n").unwrap_err();

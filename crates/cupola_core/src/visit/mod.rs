@@ -1,15 +1,25 @@
 //! What a visitor of the walkthrough does: walk (collision physics), look through a camera
-//! (pixel ↔ ray), pick points with snapping, and read measurements between them.
+//! (pixel ↔ ray), pick points with snapping, and read measurements between them: distances,
+//! polylines, angles, heights, and regions of the surface (area, fitted plane); and the
+//! measurements as CSV, GeoJSON and DXF.
 
 pub(crate) mod camera;
+pub(crate) mod exports;
 pub(crate) mod measurement;
 pub(crate) mod picking;
+pub(crate) mod region;
 pub(crate) mod walk;
 
 pub use camera::{CameraView, project};
+pub use exports::{
+    MEASUREMENT_LAYERS, crs_urn, measurements_dxf, measurements_for_file, measurements_geojson,
+};
 pub use measurement::{
-    DistanceReading, Measurement, MeasurementCsvError, MeasurementKind, MeasurementRow,
-    PickedPoint, PointSource, distance, measurements_to_csv, parse_measurements_csv,
+    AngleReading, AreaReading, DistanceReading, HeightReading, Level, Measurement,
+    MeasurementCsvError, MeasurementKind, MeasurementRow, PickedPoint, PlaneOffsetReading,
+    PointSource, PolylineReading, angle, area, distance, height, measurements_to_csv,
+    parse_measurements_csv, plane_offset, polyline,
 };
 pub use picking::{Pick, SNAP_PIXELS, SnapTargets, pick_at};
+pub use region::{FittedPlane, REGION_SAMPLES, Region, STEEPEST_DEG, region};
 pub use walk::{WalkParams, Walker, step};

@@ -9,12 +9,14 @@ mod dome_corpus;
 mod generate;
 mod glow;
 mod lighting;
+mod measuring;
 mod modules;
 mod mutations;
 mod no_bevy;
 mod own_uv1;
 mod plain_hall;
 mod prints;
+mod quantities;
 mod reconstruct;
 mod scene_files;
 mod surveyed;
@@ -36,4 +38,23 @@ pub fn temp_dir(name: &str) -> tempfile::TempDir {
         .prefix(&format!("cupola-{name}-"))
         .tempdir()
         .expect("a temporary directory")
+}
+
+/// A DXF's records as any reader splits them: each group `0` starts one (its value the
+/// record's type), the pairs after it are its own. Checks that the file is pairs of lines
+/// ending in `EOF`.
+pub fn dxf_records(text: &str) -> Vec<(String, Vec<(u16, String)>)> {
+    let lines: Vec<&str> = text.lines().map(str::trim).collect();
+    assert!(lines.len().is_multiple_of(2), "a DXF is pairs of lines");
+    let mut records: Vec<(String, Vec<(u16, String)>)> = Vec::new();
+    for pair in lines.chunks(2) {
+        let code: u16 = pair[0].parse().expect("a group code");
+        if code == 0 {
+            records.push((pair[1].to_owned(), Vec::new()));
+        } else if let Some(last) = records.last_mut() {
+            last.1.push((code, pair[1].to_owned()));
+        }
+    }
+    assert_eq!(records.last().map(|r| r.0.as_str()), Some("EOF"));
+    records
 }

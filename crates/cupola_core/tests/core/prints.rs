@@ -258,42 +258,28 @@ struct DxfRead {
 }
 
 fn read_dxf(text: &str) -> DxfRead {
-    let lines: Vec<&str> = text.lines().map(str::trim).collect();
-    assert!(lines.len().is_multiple_of(2), "a DXF is pairs of lines");
-    let pairs: Vec<(u16, &str)> = lines
-        .chunks(2)
-        .map(|p| (p[0].parse().expect("a group code"), p[1]))
-        .collect();
+    let records = super::dxf_records(text);
     let mut read = DxfRead::default();
-    // The entity each pair belongs to: its type and its pairs.
-    let mut records: Vec<(&str, Vec<(u16, &str)>)> = Vec::new();
     let mut section = "";
-    for &(code, value) in &pairs {
-        if code == 0 {
-            records.push((value, Vec::new()));
-        } else if let Some(last) = records.last_mut() {
-            last.1.push((code, value));
-        }
-    }
-    let get = |r: &[(u16, &str)], code: u16| {
+    let get = |r: &[(u16, String)], code: u16| {
         r.iter()
             .find(|p| p.0 == code)
-            .map(|p| p.1.to_string())
+            .map(|p| p.1.clone())
             .unwrap_or_default()
     };
     let xy =
-        |r: &[(u16, &str)]| DVec2::new(get(r, 10).parse().unwrap(), get(r, 20).parse().unwrap());
+        |r: &[(u16, String)]| DVec2::new(get(r, 10).parse().unwrap(), get(r, 20).parse().unwrap());
     for (kind, r) in &records {
-        match *kind {
+        match kind.as_str() {
             "SECTION" => {
-                section = r[0].1;
+                section = &r[0].1;
                 if section == "HEADER" {
                     let mut var = String::new();
-                    for &(code, value) in r.iter().skip(1) {
-                        if code == 9 {
-                            var = value.to_string();
+                    for (code, value) in r.iter().skip(1) {
+                        if *code == 9 {
+                            var = value.clone();
                         } else {
-                            read.header.push((var.clone(), value.to_string()));
+                            read.header.push((var.clone(), value.clone()));
                         }
                     }
                 }
@@ -320,7 +306,6 @@ fn read_dxf(text: &str) -> DxfRead {
             _ => {}
         }
     }
-    assert_eq!(pairs.last(), Some(&(0, "EOF")));
     read
 }
 
