@@ -10,7 +10,8 @@
 //! same dome and rays when
 //! `CUPOLA_EMBREE_PYTHON` names a Python with embreex; the lightmap unwrap of an oval dome and
 //! of the hall without its UV1 (`-- unwrap`), beside xatlas on the same meshes (and on the
-//! shipped dome) when `CUPOLA_XATLAS_PYTHON` names a Python with its bindings. Run with
+//! shipped dome) when `CUPOLA_XATLAS_PYTHON` names a Python with its bindings; the quantities
+//! of the hall's three proposals and a region measured on its west door (`-- measuring`). Run with
 //! `cargo bench --bench geometry`; ray figures are per ray, one thread, unless they say all
 //! cores.
 
@@ -907,6 +908,39 @@ fn bench_unwrap(c: &mut Criterion) {
     group.finish();
 }
 
+fn bench_measuring(c: &mut Criterion) {
+    use cupola_core::restoration::{placed_meshes, scene_quantities};
+    let mut group = c.benchmark_group("measuring");
+    group.sample_size(10);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).expect("the hall");
+    let meshes = placed_meshes(&scene).expect("its model");
+    for (h, name) in [(0, "crown"), (1, "west door"), (2, "east patches")] {
+        group.bench_function(format!("quantities of the {name} (all cores)"), |b| {
+            b.iter(|| black_box(scene_quantities(&scene, &meshes, h, 1).expect("figures")))
+        });
+    }
+    let refs: Vec<&Mesh> = meshes.iter().map(|m| &m.mesh).collect();
+    let bvh = Bvh::build(&refs);
+    let g = &scene.georeference;
+    let corners: Vec<_> = [(1.0, 260.5), (1.0, 259.5), (2.2, 259.5), (2.2, 260.5)]
+        .iter()
+        .map(|&(h, n)| cupola_core::georef::Enh::new(502_124.9, 3_929_000.0 + n, h))
+        .collect();
+    group.bench_function(
+        "a 1.2 m² region on the west door, 40 000 rays (all cores)",
+        |b| {
+            b.iter(|| {
+                black_box(
+                    cupola_core::visit::region(&bvh, g, &corners, glam::DVec3::X)
+                        .expect("a region"),
+                )
+            })
+        },
+    );
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
@@ -915,6 +949,7 @@ criterion_group!(
     bench_development,
     bench_reconstruction,
     bench_lighting,
-    bench_unwrap
+    bench_unwrap,
+    bench_measuring
 );
 criterion_main!(benches);

@@ -35,18 +35,18 @@ impl ProposalQuantities {
         let key = self.pending?;
         self.run.progress().map(|f| (key, f))
     }
-}
 
-impl ProposalQuantities {
     /// Measure `key` again, after a failure or a cancel.
     pub fn retry(&mut self, key: (usize, usize)) {
         self.failed.remove(&key);
     }
 }
 
-/// Starts the quantities of the alternative the open card shows, unless known or running.
+/// Starts the quantities of the alternative the open card shows, unless known or running; only
+/// once every model is in place (today's fabric half loaded would give wrong figures, kept).
 pub(super) fn start_quantities(
     scene: Option<Res<CurrentScene>>,
+    status: Option<Res<crate::scene::SceneStatus>>,
     states: Res<HotspotStates>,
     mut runs: ResMut<ProposalQuantities>,
     surfaces: Surfaces,
@@ -57,6 +57,9 @@ pub(super) fn start_quantities(
         runs.known.clear();
         runs.failed.clear();
         runs.pending = None;
+    }
+    if status.is_some_and(|s| !matches!(*s, crate::scene::SceneStatus::Ready { .. })) {
+        return;
     }
     let Some(i) = states.open else { return };
     let state = states.choices.get(i).copied().unwrap_or(0);

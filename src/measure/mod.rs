@@ -185,6 +185,9 @@ pub struct Measurements {
     pub items: Vec<Measurement>,
     /// Number of the next measurement's default name.
     pub next: u32,
+    /// The unit lengths read in, kept with the scene's measurements.
+    #[serde(default)]
+    pub units: visit::Units,
 }
 
 /// What the last pick did, in words for the status bar.
@@ -324,7 +327,7 @@ fn pick_points(
         let store = |list: &mut Measurements, prefix: &str, kind: MeasurementKind| {
             list.next += 1;
             let name = format!("{prefix} {}", list.next);
-            let said = format!("{name}: {} ({what})", kind.headline());
+            let said = format!("{name}: {} ({what})", kind.headline_in(list.units));
             list.items.push(Measurement { name, kind });
             said
         };
@@ -508,7 +511,7 @@ fn finish_path(
     let prefix = tool.mode.label();
     list.next += 1;
     let name = format!("{prefix} {}", list.next);
-    status.0 = format!("{name}: {}", kind.headline());
+    status.0 = format!("{name}: {}", kind.headline_in(list.units));
     list.items.push(Measurement { name, kind });
 }
 

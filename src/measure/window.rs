@@ -91,7 +91,18 @@ fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
             }
         }
     });
-    ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut m.tool.snapping, "Snap to survey points and vertices");
+        egui::ComboBox::from_id_salt("measure_units")
+            .selected_text(m.list.units.symbol())
+            .show_ui(ui, |ui| {
+                for u in cupola_core::visit::Units::ALL {
+                    ui.selectable_value(&mut m.list.units, u, u.symbol());
+                }
+            })
+            .response
+            .on_hover_text("The unit lengths read in (the exports keep metres)");
+    });
     if m.tool.mode == ToolMode::Height {
         ui.horizontal(|ui| {
             ui.label("Level H");
@@ -162,6 +173,7 @@ fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
 /// Every measurement: its name (editable), its readings and points, Delete.
 fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
     let mut delete = None;
+    let u = m.list.units;
     egui::ScrollArea::vertical()
         .max_height(260.0)
         .show(ui, |ui| {
@@ -186,22 +198,22 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
                     MeasurementKind::Point(p) => point(ui, p),
                     MeasurementKind::Distance { a, b, reading: r } => {
                         ui.monospace(format!(
-                        "3D {:.3} m   horizontal {:.3} m\nΔH {:+.3} m   depth {:+.3} m   ±{:.0} mm",
-                        r.distance_3d,
-                        r.horizontal,
-                        r.delta_h,
-                        r.depth,
-                        r.uncertainty_m * 1000.0
-                    ));
+                            "3D {}   horizontal {}\nΔH {}   depth {}   ±{:.0} mm",
+                            u.length(r.distance_3d),
+                            u.length(r.horizontal),
+                            u.signed(r.delta_h),
+                            u.signed(r.depth),
+                            r.uncertainty_m * 1000.0
+                        ));
                         point(ui, a);
                         point(ui, b);
                     }
                     MeasurementKind::Polyline { points, reading: r } => {
                         ui.monospace(format!(
-                            "length {:.3} m   horizontal {:.3} m\nΔH {:+.3} m   ±{:.0} mm   {} points",
-                            r.length_3d,
-                            r.horizontal,
-                            r.delta_h,
+                            "length {}   horizontal {}\nΔH {}   ±{:.0} mm   {} points",
+                            u.length(r.length_3d),
+                            u.length(r.horizontal),
+                            u.signed(r.delta_h),
                             r.uncertainty_m * 1000.0,
                             points.len()
                         ));
@@ -212,10 +224,10 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
                         plane,
                     } => {
                         ui.monospace(format!(
-                            "on the surface {:.3} m²   on its plane {:.3} m²\nperimeter {:.3} m   ±{:.3} m²   {} corners",
+                            "on the surface {:.3} m²   on its plane {:.3} m²\nperimeter {}   ±{:.3} m²   {} corners",
                             r.surface_m2,
                             r.plane_m2,
-                            r.perimeter_m,
+                            u.length(r.perimeter_m),
                             r.uncertainty_m2,
                             points.len()
                         ));
@@ -244,8 +256,8 @@ fn measurement_list(ui: &mut egui::Ui, m: &mut MeasureUi) {
                         reading: r,
                     } => {
                         ui.monospace(format!(
-                            "{:+.3} m above {}   ±{:.0} mm",
-                            r.height,
+                            "{} above {}   ±{:.0} mm",
+                            u.signed(r.height),
                             level.name,
                             r.uncertainty_m * 1000.0
                         ));
@@ -385,7 +397,7 @@ fn measurement_labels(view: &InView, m: &MeasureUi, view_rect: Option<egui::Rect
             }
         };
         if let Some(s) = view.screen(at) {
-            label(s, item.kind.headline());
+            label(s, item.kind.headline_in(m.list.units));
         }
     }
 }

@@ -90,13 +90,10 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ("Page Down / Page Up", "Next / previous viewpoint"),
     ("Home", "Back to the spawn viewpoint"),
     ("F", "Frame the whole scene (orbit)"),
-    (
-        "M",
-        "Measuring tool: off, point, distance, polyline, area, angle, height, plane, note",
-    ),
+    ("M", "Next measuring tool (point, distance, area, …)"),
     (
         "Enter, Backspace, Esc",
-        "Finish a polyline, area or plane; drop its last point; drop it all",
+        "Finish a path; drop its last point; drop all",
     ),
     ("L, Shift+L", "Next lighting preset; baked / real time"),
     ("Click", "Pick a point (with a measuring tool on)"),

@@ -716,6 +716,7 @@ fn cupola_report_writes_a_page_that_references_only_its_own_files() {
         &cupola::measure::Measurements {
             items: vec![note],
             next: 1,
+            ..Default::default()
         },
     )
     .unwrap();

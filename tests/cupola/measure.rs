@@ -617,9 +617,15 @@ fn a_note_pinned_on_the_wall_is_kept_in_the_session_and_exported() {
         *text = "Cement, hard and grey; the\nreveal's stone behind it is sound.".into();
         *photo = Some("photos/door, west.jpg".into());
         list.items[0].name = "Infill".into();
+        // Lengths in centimetres from now on, and for this scene's next session too.
+        list.units = cupola_core::visit::Units::Centimetres;
         app.update();
     }
     let again = app(dir.path(), DOOR_EYE, DOOR_TARGET);
+    assert_eq!(
+        again.world().resource::<Measurements>().units,
+        cupola_core::visit::Units::Centimetres
+    );
     let list = again.world().resource::<Measurements>().clone();
     let MeasurementKind::Note { text, photo, .. } = &list.items[0].kind else {
         panic!("not a note after a restart: {:?}", list.items)
@@ -665,6 +671,7 @@ fn numbered_session(count: u32) -> Measurements {
             })
             .collect(),
         next: count,
+        ..Default::default()
     }
 }
 

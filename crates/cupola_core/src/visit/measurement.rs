@@ -324,8 +324,14 @@ impl MeasurementKind {
         }
     }
 
-    /// The main reading in words, as the list and the labels in the view show it.
+    /// The main reading in words, in metres, as the CLI and the DXF's labels give it.
     pub fn headline(&self) -> String {
+        self.headline_in(Units::Metres)
+    }
+
+    /// The main reading in words with lengths in `units`, as the list and the labels in the
+    /// view show it (coordinates stay in the CRS's metres, areas in m², angles in degrees).
+    pub fn headline_in(&self, units: Units) -> String {
         match self {
             MeasurementKind::Point(p) => format!(
                 "E {} N {} H {}",
@@ -333,13 +339,13 @@ impl MeasurementKind {
                 crate::georef::format_mm(p.crs.n),
                 crate::georef::format_mm(p.crs.h)
             ),
-            MeasurementKind::Distance { reading: r, .. } => format!("{:.3} m", r.distance_3d),
-            MeasurementKind::Polyline { reading: r, .. } => format!("{:.3} m", r.length_3d),
+            MeasurementKind::Distance { reading: r, .. } => units.length(r.distance_3d),
+            MeasurementKind::Polyline { reading: r, .. } => units.length(r.length_3d),
             MeasurementKind::Area { reading: r, .. } => format!("{:.3} m²", r.surface_m2),
             MeasurementKind::Angle { reading: r, .. } => format!("{:.2}°", r.degrees),
-            MeasurementKind::Height { reading: r, .. } => format!("{:+.3} m", r.height),
+            MeasurementKind::Height { reading: r, .. } => units.signed(r.height),
             MeasurementKind::PlaneOffset { reading: r, .. } => {
-                format!("{:+.1} mm", r.offset_m * 1000.0)
+                Units::Millimetres.signed(r.offset_m)
             }
             MeasurementKind::Note { text, .. } => {
                 let first = text.lines().next().unwrap_or("").trim();
@@ -349,6 +355,47 @@ impl MeasurementKind {
                     first.to_owned()
                 }
             }
+        }
+    }
+}
+
+/// The unit lengths read in: metres to the millimetre, centimetres to the tenth, millimetres
+/// whole. The CSV, GeoJSON and DXF keep metres whatever is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Units {
+    #[default]
+    Metres,
+    Centimetres,
+    Millimetres,
+}
+
+impl Units {
+    pub const ALL: [Units; 3] = [Units::Metres, Units::Centimetres, Units::Millimetres];
+
+    /// The unit's symbol.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Units::Metres => "m",
+            Units::Centimetres => "cm",
+            Units::Millimetres => "mm",
+        }
+    }
+
+    /// `metres` in this unit, with its symbol: "2.345 m", "234.5 cm", "2345 mm".
+    pub fn length(self, metres: f64) -> String {
+        match self {
+            Units::Metres => format!("{metres:.3} m"),
+            Units::Centimetres => format!("{:.1} cm", metres * 100.0),
+            Units::Millimetres => format!("{:.0} mm", metres * 1000.0),
+        }
+    }
+
+    /// [`Units::length`] with its sign always written.
+    pub fn signed(self, metres: f64) -> String {
+        match self {
+            Units::Metres => format!("{metres:+.3} m"),
+            Units::Centimetres => format!("{:+.1} cm", metres * 100.0),
+            Units::Millimetres => format!("{:+.0} mm", metres * 1000.0),
         }
     }
 }
@@ -633,6 +680,14 @@ pub fn parse_measurements_csv(text: &str) -> Result<Vec<MeasurementRow>, Measure
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lengths_read_in_the_chosen_unit() {
+        assert_eq!(Units::Metres.length(2.3456), "2.346 m");
+        assert_eq!(Units::Centimetres.length(2.3456), "234.6 cm");
+        assert_eq!(Units::Millimetres.signed(-0.0123), "-12 mm");
+        assert_eq!(Units::Centimetres.signed(0.5), "+50.0 cm");
+    }
 
     #[test]
     fn readings_are_exact_at_ggrs87_magnitudes() {

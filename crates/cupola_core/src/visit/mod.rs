@@ -17,7 +17,7 @@ pub use exports::{
 pub use measurement::{
     AngleReading, AreaReading, DistanceReading, HeightReading, Level, Measurement,
     MeasurementCsvError, MeasurementKind, MeasurementRow, PickedPoint, PlaneOffsetReading,
-    PointSource, PolylineReading, angle, area, distance, height, measurements_to_csv,
+    PointSource, PolylineReading, Units, angle, area, distance, height, measurements_to_csv,
     parse_measurements_csv, plane_offset, polyline,
 };
 pub use picking::{Pick, SNAP_PIXELS, SnapTargets, pick_at};
