@@ -165,8 +165,9 @@ fn areas(proposal: &[&Mesh], today: &Bvh, progress: &Progress) -> Option<(f64, f
                 let Some(([a, b, c], n, area)) = face(proposal[i], t) else {
                     continue;
                 };
-                let longest = (b - a).length().max((c - b).length()).max((a - c).length());
-                let k = ((longest / spacing).ceil() as usize).clamp(1, 64);
+                // By area, not by the longest edge: a long sliver gets few samples, not
+                // thousands (a right isosceles triangle of leg L has √(2A) = L).
+                let k = (((2.0 * area).sqrt() as f32 / spacing).ceil() as usize).clamp(1, 64);
                 let w = area / (k * k) as f64;
                 for (s, r) in sub_centroids(k) {
                     let p = a + (b - a) * s + (c - a) * r;
