@@ -9,7 +9,7 @@
 use cupola_core::geometry::{Bvh, Mesh};
 use cupola_core::georef::{Enh, Georef, format_mm};
 use cupola_core::scene::SceneDef;
-use cupola_core::visit::{self, Level, Measurement, MeasurementKind, PickedPoint, PointSource};
+use cupola_core::visit::{self, Level, Measurement, MeasurementKind, PickedPoint};
 use glam::DVec3;
 use std::path::Path;
 
@@ -86,20 +86,19 @@ impl Surface {
                     format_mm(p.h)
                 )
             })?;
-        let [a, b, c] = self.meshes[near.mesh as usize].triangle(near.triangle as usize);
-        let longest = a.distance(b).max(b.distance(c)).max(c.distance(a));
+        let corners = self.meshes[near.mesh as usize].triangle(near.triangle as usize);
         // The given point where it lies within a millimetre of the surface, else its foot.
         let on = if near.distance < 1e-3 {
             local
         } else {
             near.point.as_dvec3()
         };
-        Ok(PickedPoint {
-            crs: self.georef.to_crs_f64(on),
-            normal: near.normal.as_dvec3().to_array(),
-            source: PointSource::Surface,
-            uncertainty_m: 0.5 * longest as f64,
-        })
+        Ok(PickedPoint::on_triangle(
+            &self.georef,
+            on,
+            near.normal,
+            &corners,
+        ))
     }
 
     fn picks(&self, text: &str) -> Result<Vec<PickedPoint>, String> {

@@ -50,7 +50,7 @@ use super::development::quality::Across;
 use super::development::stitch::Stitching;
 use super::development::{DevelopOptions, Development, Flat, Island, Place, Surface, finish};
 use super::zones::{SegmentError, SegmentOptions, fuse_letter};
-use crate::geometry::eigen::symmetric_eigen;
+use crate::geometry::eigen::{second_moment, symmetric_eigen};
 use crate::geometry::mesh::Mesh;
 use crate::progress::{Laps, Progress};
 use glam::{DVec2, DVec3, Vec3};
@@ -451,24 +451,17 @@ fn level_axes(surface: &Faces) -> Vec<DVec3> {
 /// The unit direction least seen by the normals of the faces `keep` takes (the smallest
 /// eigenvector of their area-weighted normal covariance).
 fn least_seen(surface: &Faces, keep: impl Fn(DVec3) -> bool) -> Option<DVec3> {
-    let mut c = [[0.0; 3]; 3];
-    let mut any = false;
-    for (n, a) in surface.normal.iter().zip(&surface.area) {
-        if *a <= 0.0 || !keep(*n) {
-            continue;
-        }
-        any = true;
-        let v = n.to_array();
-        for i in 0..3 {
-            for j in 0..3 {
-                c[i][j] += a * v[i] * v[j];
-            }
-        }
-    }
-    if !any {
+    let seen: Vec<(DVec3, f64)> = surface
+        .normal
+        .iter()
+        .zip(&surface.area)
+        .filter(|(n, a)| **a > 0.0 && keep(**n))
+        .map(|(n, a)| (*n, *a))
+        .collect();
+    if seen.is_empty() {
         return None;
     }
-    let (_, vectors) = symmetric_eigen(c);
+    let (_, vectors) = symmetric_eigen(second_moment(seen));
     Some(vectors[0]).filter(|v| v.is_finite() && v.length() > 0.5)
 }
 

@@ -1,5 +1,6 @@
-//! Eigen-decomposition of a symmetric 3 × 3 matrix: the plane, axis and direction fits of
-//! the survey and of the vaults read their normals and spreads from it.
+//! Eigen-decomposition of a symmetric 3 × 3 matrix, and the weighted second moments it is
+//! taken of: the plane, axis and direction fits of the survey, of the vaults, of a measured
+//! region and of a proposal's columns read their normals and spreads from it.
 
 use glam::DVec3;
 
@@ -42,4 +43,34 @@ pub fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [DVec3; 3]) {
     let values = order.map(|i| a[i][i]);
     let vectors = order.map(|i| DVec3::new(v[0][i], v[1][i], v[2][i]).normalize_or_zero());
     (values, vectors)
+}
+
+/// The weighted second moment Σ w·v·vᵀ of `vectors`: of unit normals, the axes they gather
+/// round; of offsets from a centroid, their scatter.
+pub fn second_moment(vectors: impl IntoIterator<Item = (DVec3, f64)>) -> [[f64; 3]; 3] {
+    let mut m = [[0.0f64; 3]; 3];
+    for (v, w) in vectors {
+        let v = v.to_array();
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x += w * v[i] * v[j];
+            }
+        }
+    }
+    m
+}
+
+/// The weighted centroid of `points` and the axes of their scatter about it (eigenvalues
+/// ascending, unit axes: the first is the normal of their least-squares plane); `None` when
+/// they weigh nothing.
+pub fn scatter(points: &[(DVec3, f64)]) -> Option<(DVec3, [f64; 3], [DVec3; 3])> {
+    let weight: f64 = points.iter().map(|p| p.1).sum();
+    if weight.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let centroid = points.iter().map(|(p, w)| *p * *w).sum::<DVec3>() / weight;
+    let (values, axes) = symmetric_eigen(second_moment(
+        points.iter().map(|(p, w)| (*p - centroid, *w)),
+    ));
+    Some((centroid, values, axes))
 }

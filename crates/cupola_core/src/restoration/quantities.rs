@@ -26,6 +26,7 @@
 //! the column spacing (the footprint shared among [`COLUMNS`] columns) is averaged.
 
 use crate::geometry::bvh::{Bvh, Ray};
+use crate::geometry::eigen::{second_moment, symmetric_eigen};
 use crate::geometry::mesh::Mesh;
 use crate::progress::Progress;
 use glam::Vec3;
@@ -241,26 +242,21 @@ fn volumes(
     progress: &Progress,
 ) -> Option<(f64, f64)> {
     // The main axis of the changed surfaces' normals: columns cross them squarely.
-    let mut m = [[0.0f64; 3]; 3];
+    let mut normals = Vec::new();
     let mut changed_points = Vec::new();
     for mesh in proposal.iter().chain(taken) {
         for t in 0..mesh.triangle_count() {
             let Some((c, n, area)) = face(mesh, t) else {
                 continue;
             };
-            let n = n.as_dvec3();
-            for (r, row) in m.iter_mut().enumerate() {
-                for (s, v) in row.iter_mut().enumerate() {
-                    *v += area * n[r] * n[s];
-                }
-            }
+            normals.push((n.as_dvec3(), area));
             changed_points.extend(c);
         }
     }
     if changed_points.is_empty() {
         return Some((0.0, 0.0));
     }
-    let (_, axes) = crate::geometry::eigen::symmetric_eigen(m);
+    let (_, axes) = symmetric_eigen(second_moment(normals));
     let u = axes[2].as_vec3().normalize();
     let e1 = u.any_orthonormal_vector();
     let e2 = u.cross(e1);

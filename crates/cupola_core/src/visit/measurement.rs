@@ -56,11 +56,23 @@ impl PickedPoint {
         let [a, b, c] = hit.corners.map(|p| p.as_dvec3());
         let (u, v) = (hit.u as f64, hit.v as f64);
         let local = a * (1.0 - u - v) + b * u + c * v;
+        PickedPoint::on_triangle(georef, local, hit.normal, &hit.corners)
+    }
+
+    /// A point on the surface at `local`, on the triangle `corners` facing `normal`: its
+    /// uncertainty, as every pick's, half the triangle's longest edge (the mesh's resolution
+    /// there).
+    pub fn on_triangle(
+        georef: &Georef,
+        local: DVec3,
+        normal: Vec3,
+        corners: &[Vec3; 3],
+    ) -> PickedPoint {
         PickedPoint {
             crs: georef.to_crs_f64(local),
-            normal: hit.normal.as_dvec3().to_array(),
+            normal: normal.as_dvec3().to_array(),
             source: PointSource::Surface,
-            uncertainty_m: 0.5 * longest_edge(&hit.corners) as f64,
+            uncertainty_m: 0.5 * longest_edge(corners) as f64,
         }
     }
 

@@ -17,7 +17,7 @@
 //! the nearest sheet only.
 
 use crate::geometry::bvh::{Bvh, Ray};
-use crate::geometry::eigen::symmetric_eigen;
+use crate::geometry::eigen::scatter;
 use crate::georef::{Enh, Georef};
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
@@ -114,17 +114,8 @@ pub struct Region {
 /// The best plane of a polygon's vertices: centroid, unit normal facing `towards`, and the two
 /// axes in it.
 fn polygon_plane(points: &[DVec3], towards: DVec3) -> Option<(DVec3, DVec3, DVec3, DVec3)> {
-    let c = points.iter().copied().sum::<DVec3>() / points.len() as f64;
-    let mut m = [[0.0; 3]; 3];
-    for p in points {
-        let d = *p - c;
-        for (r, row) in m.iter_mut().enumerate() {
-            for (s, v) in row.iter_mut().enumerate() {
-                *v += d[r] * d[s];
-            }
-        }
-    }
-    let (values, axes) = symmetric_eigen(m);
+    let weighed: Vec<(DVec3, f64)> = points.iter().map(|p| (*p, 1.0)).collect();
+    let (c, values, axes) = scatter(&weighed)?;
     // Collinear (or coincident) points span no plane.
     if values[1] <= 1e-12 * values[2].max(1e-300) || values[2] <= 0.0 {
         return None;
@@ -262,21 +253,11 @@ fn nearest_sheet(surface: &Bvh, start: Vec3, dir: Vec3, reach: f64) -> Option<(D
 /// The area-weighted least-squares plane of `points`: centroid, unit normal facing `towards`,
 /// RMS and largest residual.
 fn fit_plane(points: &[(DVec3, f64)], towards: DVec3) -> Option<(DVec3, DVec3, f64, f64)> {
-    let w: f64 = points.iter().map(|p| p.1).sum();
-    if points.len() < 3 || w <= 0.0 {
+    if points.len() < 3 {
         return None;
     }
-    let c = points.iter().map(|(p, a)| *p * *a).sum::<DVec3>() / w;
-    let mut m = [[0.0; 3]; 3];
-    for (p, a) in points {
-        let d = *p - c;
-        for (r, row) in m.iter_mut().enumerate() {
-            for (s, v) in row.iter_mut().enumerate() {
-                *v += a * d[r] * d[s];
-            }
-        }
-    }
-    let (values, axes) = symmetric_eigen(m);
+    let (c, values, axes) = scatter(points)?;
+    let w: f64 = points.iter().map(|p| p.1).sum();
     if values[1] <= 1e-12 * values[2].max(1e-300) {
         return None;
     }

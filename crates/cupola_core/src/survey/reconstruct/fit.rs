@@ -11,7 +11,7 @@
 //!   biased on short arcs with large noise; with millimetre noise on a vault of metres it is
 //!   not measurable, and it needs no starting radius.
 
-use crate::geometry::eigen::symmetric_eigen;
+use crate::geometry::eigen::scatter;
 use glam::{DVec2, DVec3};
 
 /// A fitted plane with an in-plane frame: `v` is the steepest-ascent direction (up the wall),
@@ -58,18 +58,8 @@ pub fn fit_plane(points: &[DVec3]) -> Option<Plane> {
     if points.len() < 3 {
         return None;
     }
-    let n = points.len() as f64;
-    let origin = points.iter().copied().sum::<DVec3>() / n;
-    let mut c = [[0.0f64; 3]; 3];
-    for p in points {
-        let d = (*p - origin).to_array();
-        for (i, row) in c.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v += d[i] * d[j];
-            }
-        }
-    }
-    let (values, vectors) = symmetric_eigen(c);
+    let weighed: Vec<(DVec3, f64)> = points.iter().map(|p| (*p, 1.0)).collect();
+    let (origin, values, vectors) = scatter(&weighed)?;
     let extent = values[2].max(0.0).sqrt();
     // Points on a line: the middle spread vanishes next to the largest.
     if extent.is_nan() || extent <= 0.0 || values[1].max(0.0).sqrt() < 1e-6 * extent.max(1e-3) {
@@ -97,7 +87,7 @@ pub fn fit_plane(points: &[DVec3]) -> Option<Plane> {
         s2 += d * d;
         max = max.max(d);
     }
-    plane.rms = (s2 / n).sqrt();
+    plane.rms = (s2 / points.len() as f64).sqrt();
     plane.max = max;
     Some(plane)
 }
@@ -153,18 +143,8 @@ pub fn fit_cylinder(points: &[DVec3]) -> Option<Cylinder> {
     if points.len() < 6 {
         return None;
     }
-    let n = points.len() as f64;
-    let centroid = points.iter().copied().sum::<DVec3>() / n;
-    let mut c = [[0.0f64; 3]; 3];
-    for p in points {
-        let d = (*p - centroid).to_array();
-        for (i, row) in c.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v += d[i] * d[j];
-            }
-        }
-    }
-    let (_, axes) = symmetric_eigen(c);
+    let weighed: Vec<(DVec3, f64)> = points.iter().map(|p| (*p, 1.0)).collect();
+    let (centroid, _, axes) = scatter(&weighed)?;
     let mut best: Option<(f64, DVec3)> = None;
     for start in axes {
         let (f1, f2) = frame(start);
