@@ -11,9 +11,9 @@
 //! same names and values (numbers as numbers).
 //!
 //! **DXF** ([`measurements_dxf`], R12 through [`crate::io::dxf`]): in the CRS's metres, each
-//! kind on its own layer (`POINT`, `DISTANCE`, `POLYLINE`, `AREA`, `ANGLE`, `HEIGHT`,
-//! `OFFSET`, `NOTE`) as 3D points and polylines, and each measurement's name and reading as text on
-//! `LABEL`, at its reading's place.
+//! kind on its own layer, named as the CSV's `kind` (`POINT`, `DISTANCE`, `POLYLINE`, `AREA`,
+//! `ANGLE`, `HEIGHT`, `PLANE_OFFSET`, `NOTE`) as 3D points and polylines, and each
+//! measurement's name and reading as text on `LABEL`, at its reading's place.
 
 use super::measurement::{Measurement, MeasurementKind, MeasurementRow};
 use crate::georef::Enh;
@@ -29,7 +29,7 @@ pub const MEASUREMENT_LAYERS: [(&str, u8); 9] = [
     ("AREA", 3),
     ("ANGLE", 6),
     ("HEIGHT", 5),
-    ("OFFSET", 1),
+    ("PLANE_OFFSET", 1),
     ("NOTE", 30),
     ("LABEL", 7),
 ];
@@ -151,16 +151,9 @@ pub fn measurements_dxf(items: &[Measurement]) -> String {
         let Some(&first) = crs.first() else {
             continue;
         };
-        let layer = match &m.kind {
-            MeasurementKind::Point(_) => "POINT",
-            MeasurementKind::Distance { .. } => "DISTANCE",
-            MeasurementKind::Polyline { .. } => "POLYLINE",
-            MeasurementKind::Area { .. } => "AREA",
-            MeasurementKind::Angle { .. } => "ANGLE",
-            MeasurementKind::Height { .. } => "HEIGHT",
-            MeasurementKind::PlaneOffset { .. } => "OFFSET",
-            MeasurementKind::Note { .. } => "NOTE",
-        };
+        // A layer per kind, named as the CSV's `kind` column names it.
+        let layer = m.kind.label().to_ascii_uppercase();
+        let layer = layer.as_str();
         let label_at = if kind == "Point" {
             w.point_entity(layer, at(first));
             at(first)

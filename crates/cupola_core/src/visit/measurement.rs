@@ -503,11 +503,11 @@ impl MeasurementRow {
     pub fn of(m: &Measurement) -> MeasurementRow {
         let row = MeasurementRow {
             name: m.name.clone(),
+            kind: m.kind.label().into(),
             ..Default::default()
         };
         match &m.kind {
             MeasurementKind::Point(p) => MeasurementRow {
-                kind: "point".into(),
                 uncertainty: four_places(p.uncertainty_m),
                 a_e: four_places(p.crs.e),
                 a_n: four_places(p.crs.n),
@@ -516,7 +516,6 @@ impl MeasurementRow {
                 ..row
             },
             MeasurementKind::Distance { a, b, reading: r } => MeasurementRow {
-                kind: "distance".into(),
                 distance_3d: four_places(r.distance_3d),
                 horizontal: four_places(r.horizontal),
                 delta_h: four_places(r.delta_h),
@@ -525,7 +524,6 @@ impl MeasurementRow {
                 ..row.ends(a, b)
             },
             MeasurementKind::Polyline { points, reading: r } => MeasurementRow {
-                kind: "polyline".into(),
                 length: four_places(r.length_3d),
                 horizontal: four_places(r.horizontal),
                 delta_h: four_places(r.delta_h),
@@ -537,7 +535,6 @@ impl MeasurementRow {
                 reading: r,
                 plane,
             } => MeasurementRow {
-                kind: "area".into(),
                 length: four_places(r.perimeter_m),
                 area_surface: four_places(r.surface_m2),
                 area_plane: four_places(r.plane_m2),
@@ -551,7 +548,6 @@ impl MeasurementRow {
                 b,
                 reading: r,
             } => MeasurementRow {
-                kind: "angle".into(),
                 angle_deg: four_places(r.degrees),
                 uncertainty: four_places(r.uncertainty_deg),
                 ..row.ends(a, b).vertices([a, vertex, b].into_iter())
@@ -561,7 +557,6 @@ impl MeasurementRow {
                 level,
                 reading: r,
             } => MeasurementRow {
-                kind: "height".into(),
                 height: four_places(r.height),
                 level_h: four_places(level.h),
                 uncertainty: four_places(r.uncertainty_m),
@@ -574,14 +569,12 @@ impl MeasurementRow {
                 point,
                 reading: r,
             } => MeasurementRow {
-                kind: "plane_offset".into(),
                 offset: four_places(r.offset_m),
                 uncertainty: four_places(r.uncertainty_m),
                 plane: plane.describe(),
                 ..row.point(point).vertices(region.iter())
             },
             MeasurementKind::Note { point, text, photo } => MeasurementRow {
-                kind: "note".into(),
                 uncertainty: four_places(point.uncertainty_m),
                 text: text.clone(),
                 photo: photo.clone().unwrap_or_default(),
