@@ -290,19 +290,32 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
     assert_eq!(app.world().resource::<Measurements>().items.len(), 1);
 }
 
-#[test]
-fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
-    let dir = temp_dir("measure-window");
+/// Inside the hall, facing the third east window, snapping to the model's vertices, not to
+/// the (noisy) survey points: the session's folder, the app, the hall's design and the
+/// window's z.
+fn facing_the_third_east_window(
+    name: &str,
+) -> (
+    tempfile::TempDir,
+    App,
+    cupola_core::generate::arsenal::HallSpec,
+    f32,
+) {
+    let dir = temp_dir(name);
     let spec = cupola_core::generate::arsenal::HallSpec::default();
     let z = spec.windows[2];
-    // Inside, facing the third east window.
     let mut app = app(
         dir.path(),
         Vec3::new(1.0, 1.7, z),
         Vec3::new(spec.half_width, 4.0, z),
     );
-    // Snap to the model's vertices, not to the (noisy) survey points.
     app.insert_resource(SceneSurvey::default());
+    (dir, app, spec, z)
+}
+
+#[test]
+fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
+    let (_dir, mut app, spec, z) = facing_the_third_east_window("measure-window");
     set_tool(&mut app, ToolMode::Distance, true);
     let cam = camera_matrix(&mut app);
     let fov = std::f32::consts::FRAC_PI_4;
@@ -401,15 +414,7 @@ fn a_window_measured_corner_to_corner_has_the_designed_width_and_height() {
 fn an_angle_a_polyline_and_heights_round_a_window_read_its_design() {
     use cupola::measure::FinishPath;
     use cupola_core::visit::Level;
-    let dir = temp_dir("measure-angle");
-    let spec = cupola_core::generate::arsenal::HallSpec::default();
-    let z = spec.windows[2];
-    let mut app = app(
-        dir.path(),
-        Vec3::new(1.0, 1.7, z),
-        Vec3::new(spec.half_width, 4.0, z),
-    );
-    app.insert_resource(SceneSurvey::default());
+    let (_dir, mut app, spec, z) = facing_the_third_east_window("measure-angle");
     let cam = camera_matrix(&mut app);
     let fov = std::f32::consts::FRAC_PI_4;
     let (w, sill, spring) = (spec.window_half_width, spec.window_sill, spec.window_spring);
