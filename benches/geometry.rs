@@ -941,9 +941,50 @@ fn bench_measuring(c: &mut Criterion) {
     group.finish();
 }
 
+/// Drawings of the bundled hall: a plan's cut alone, its lines beyond, and the shaded raster.
+fn bench_drawing(c: &mut Criterion) {
+    use cupola_core::drawing::{DrawingOptions, View, drawing, section_outline};
+    use cupola_core::restoration::{placed_meshes, shown_meshes};
+    let mut group = c.benchmark_group("drawing");
+    group.sample_size(10);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).expect("the hall");
+    let placed = placed_meshes(&scene).expect("its model");
+    let shown = shown_meshes(&scene, &placed, None);
+    let meshes: Vec<&Mesh> = shown.iter().map(|m| &m.mesh).collect();
+    let plane = cupola_core::drawing::CutPlane {
+        point: glam::DVec3::new(0.0, 0.9, 0.0),
+        normal: glam::DVec3::Y,
+    };
+    group.bench_function("the hall's outline at H 1.5 m", |b| {
+        b.iter(|| black_box(section_outline(&meshes, &plane, 1e-4)))
+    });
+    let view = View::Plan { height: 1.5 };
+    let progress = cupola_core::progress::Progress::default();
+    for (name, shaded) in [("lines", false), ("lines and raster", true)] {
+        let options = DrawingOptions {
+            shaded,
+            ..Default::default()
+        };
+        group.bench_function(
+            format!("the hall's plan at 1:50, {name} (all cores)"),
+            |b| {
+                b.iter(|| {
+                    black_box(
+                        drawing(&meshes, &scene.georeference, &view, &options, &progress)
+                            .expect("a plan"),
+                    )
+                })
+            },
+        );
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
+    bench_drawing,
     bench_curvature,
     bench_segmentation,
     bench_development,

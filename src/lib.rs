@@ -40,6 +40,7 @@ pub mod picking;
 pub mod placement;
 pub mod reconstruction;
 pub mod scene;
+pub mod section;
 pub mod session;
 pub mod survey;
 pub mod tasks;

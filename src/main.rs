@@ -72,6 +72,8 @@ fn main() -> ExitCode {
                 },
             )
         }),
+        Some(Command::Drawing(a)) => scene_with_warnings(&a.scene)
+            .and_then(|s| a.request().and_then(|r| cupola::cli::drawing::run(&s, &r))),
         Some(Command::Render(args)) => render(args),
     };
     match result {
@@ -99,6 +101,7 @@ fn view_command(args: ViewArgs) -> Result<(), String> {
         compare,
         side_by_side,
         lighting,
+        plan,
         light: LightArgs { realtime, exposure },
     } = args;
     view(
@@ -114,6 +117,7 @@ fn view_command(args: ViewArgs) -> Result<(), String> {
             hotspot: None,
             lighting: None,
             exposure,
+            plan,
         },
         lighting
             .map(|name| (Some(name), !realtime))

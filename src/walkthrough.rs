@@ -4,8 +4,8 @@
 
 use crate::navigation::{NavCamera, NavMode};
 use crate::{
-    capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, session, survey,
-    textures, ui,
+    capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, section,
+    session, survey, textures, ui,
 };
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::asset::{AssetMetaCheck, UnapprovedPathMode};
@@ -63,6 +63,8 @@ pub struct ViewOptions {
     pub lighting: Option<(usize, bool)>,
     /// Exposure compensation, stops (+ brighter).
     pub exposure: f32,
+    /// Open the Section window on a plan cut at this height once the scene is in place.
+    pub plan: Option<f64>,
 }
 
 /// The exposure compensation asked for on the command line, from the first frame.
@@ -220,6 +222,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         hotspots::HotspotPlugin,
         lighting::LightingPlugin,
         textures::TextureMipsPlugin,
+        section::SectionPlugin,
     ))
     // The windows, over the 3D view.
     .add_plugins((
@@ -230,6 +233,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         dome::window::DomeWindowPlugin,
         dome::development_window::DevelopmentWindowPlugin,
         lighting::window::LightingWindowPlugin,
+        section::window::SectionWindowPlugin,
     ))
     .insert_resource(scene::CurrentScene(scene))
     .insert_resource(overlay);
@@ -288,6 +292,24 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     }
     if options.tour {
         app.add_systems(Update, tour_once_ready);
+    }
+    if let Some(height) = options.plan {
+        app.add_systems(
+            Update,
+            move |status: Res<scene::SceneStatus>,
+                  mut sent: Local<bool>,
+                  mut ui: ResMut<ui::UiState>,
+                  mut cut: MessageWriter<section::CutSection>| {
+                if !*sent && status.is_ready() {
+                    *sent = true;
+                    ui.show_section = true;
+                    ui.show_help = false;
+                    cut.write(section::CutSection(cupola_core::drawing::View::Plan {
+                        height,
+                    }));
+                }
+            },
+        );
     }
     // A size asked for is taken as it is; the default one is fitted to the screen and kept.
     if options.size.is_none() {

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 pub mod bake;
 pub mod develop;
+pub mod drawing;
 pub mod measure;
 pub mod progress_bar;
 pub mod reconstruct;
@@ -149,6 +150,10 @@ pub enum Command {
     /// Measure on a scene's surfaces from points given in its CRS (E,N,H each, separated by
     /// spaces or `;`): polylines, areas, angles, heights, offsets from a fitted plane.
     Measure(MeasureArgs),
+    /// Draw a scene orthographically at 1:N: a plan cut at a height, a section along a line,
+    /// an elevation from a side or a cut through three points, with its CRS grid, north arrow,
+    /// scale bar and title block, as PDF, SVG, PNG or DXF.
+    Drawing(DrawingArgs),
     /// Render one frame of a scene offscreen (no window needed) to a PNG.
     Render(RenderArgs),
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.
@@ -188,6 +193,112 @@ pub struct MeasureArgs {
     /// CRS) or .dxf (in its metres).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+}
+
+/// `cupola drawing`: the view, the scale, what to draw and where it goes.
+#[derive(clap::Args, Debug, Clone)]
+#[command(group(clap::ArgGroup::new("view").required(true).args(["plan", "section", "elevation", "through"])))]
+pub struct DrawingArgs {
+    /// Scene (.ron) or model.
+    pub scene: PathBuf,
+    /// A plan: the level cut at this height (H in the CRS, metres), looking down.
+    #[arg(long, allow_negative_numbers = true, value_name = "H")]
+    pub plan: Option<f64>,
+    /// A section: the plumb cut along E1,N1,E2,N2 (CRS), looking to the left of the way
+    /// from the first point to the second.
+    #[arg(long, value_name = "E1,N1,E2,N2", allow_negative_numbers = true)]
+    pub section: Option<String>,
+    /// An elevation from a side: east, west, north, south or the side's azimuth in degrees.
+    #[arg(long, value_name = "SIDE")]
+    pub elevation: Option<String>,
+    /// A cut through three points "E,N,H E,N,H E,N,H".
+    #[arg(long, value_name = "POINTS")]
+    pub through: Option<String>,
+    /// The scale, 1:N.
+    #[arg(long, default_value_t = 50.0)]
+    pub scale: f64,
+    /// The output files; each one's extension gives its format (.pdf, .svg, .png, .dxf).
+    #[arg(short, long, required = true)]
+    pub output: Vec<PathBuf>,
+    /// The paper; the smallest that holds the drawing when absent.
+    #[arg(long, value_enum)]
+    pub paper: Option<PaperArg>,
+    /// Draw the fabric beyond as lines only, without the shaded raster.
+    #[arg(long)]
+    pub no_shade: bool,
+    /// Draw the fabric beyond shaded only, without its lines.
+    #[arg(long)]
+    pub no_lines: bool,
+    /// How far beyond the cut to look, metres.
+    #[arg(long)]
+    pub depth: Option<f64>,
+    /// The part to draw, X1,Y1,X2,Y2 in the drawing's coordinates (a plan's E,N; a
+    /// section's chainage and H); round what the cut crosses when absent.
+    #[arg(long, value_name = "X1,Y1,X2,Y2", allow_negative_numbers = true)]
+    pub window: Option<String>,
+    /// A dimension line X1,Y1,X2,Y2 in the drawing's coordinates (repeatable).
+    #[arg(long, value_name = "X1,Y1,X2,Y2", allow_negative_numbers = true)]
+    pub dimension: Vec<String>,
+    /// Resolution of the shaded raster and of a PNG, dots per inch.
+    #[arg(long, default_value_t = 150.0)]
+    pub dpi: f64,
+    /// Draw this hotspot (its id) in --state instead of as it is today.
+    #[arg(long)]
+    pub hotspot: Option<String>,
+    /// The hotspot's state (`today` or an alternative's name).
+    #[arg(long, requires = "hotspot", default_value = "today")]
+    pub state: String,
+}
+
+impl DrawingArgs {
+    /// The request these arguments make.
+    pub fn request(&self) -> Result<crate::cli::drawing::Request, String> {
+        use crate::cli::drawing::{parse_numbers, parse_pair, parse_side, parse_three};
+        use cupola_core::drawing::View;
+        let view = if let Some(height) = self.plan {
+            View::Plan { height }
+        } else if let Some(s) = &self.section {
+            let v = parse_numbers(s, 4, "a section E1,N1,E2,N2")?;
+            View::Section {
+                from: glam::DVec2::new(v[0], v[1]),
+                to: glam::DVec2::new(v[2], v[3]),
+            }
+        } else if let Some(side) = &self.elevation {
+            View::Elevation {
+                azimuth_deg: parse_side(side)?,
+            }
+        } else if let Some(t) = &self.through {
+            View::Plane {
+                points: parse_three(t)?,
+            }
+        } else {
+            return Err("give --plan, --section, --elevation or --through".into());
+        };
+        let options = cupola_core::drawing::DrawingOptions {
+            scale: self.scale,
+            shaded: !self.no_shade,
+            lines: !self.no_lines,
+            depth: self.depth,
+            dpi: self.dpi,
+            window: self
+                .window
+                .as_deref()
+                .map(|w| parse_pair(w, "a window X1,Y1,X2,Y2"))
+                .transpose()?,
+            dimensions: self
+                .dimension
+                .iter()
+                .map(|d| parse_pair(d, "a dimension X1,Y1,X2,Y2"))
+                .collect::<Result<_, _>>()?,
+        };
+        Ok(crate::cli::drawing::Request {
+            view,
+            options,
+            paper: self.paper.map(Into::into),
+            state: self.hotspot.clone().map(|h| (h, self.state.clone())),
+            outputs: self.output.clone(),
+        })
+    }
 }
 
 /// `cupola view`: the walkthrough's scene and how it starts.
@@ -233,6 +344,10 @@ pub struct ViewArgs {
     /// Start under this lighting preset (its name; the scene's first when absent).
     #[arg(long)]
     pub lighting: Option<String>,
+    /// Open the Section window on a plan cut at this height (H in the CRS, metres) once the
+    /// scene is in place.
+    #[arg(long, allow_negative_numbers = true, value_name = "H")]
+    pub plan: Option<f64>,
     #[command(flatten)]
     pub light: LightArgs,
 }

@@ -62,6 +62,9 @@ pub struct UiState {
     /// The Development window of a scene whose surface to develop is not its dome (a
     /// vault): opened from the View menu, so that it covers nothing until asked for.
     pub show_development: bool,
+    /// The Section window (plans, sections, their drawing and exports), opened from the View
+    /// menu.
+    pub show_section: bool,
 }
 
 impl Default for UiState {
@@ -71,6 +74,7 @@ impl Default for UiState {
             show_open: false,
             open_path: String::new(),
             show_development: false,
+            show_section: false,
         }
     }
 }
@@ -269,6 +273,7 @@ fn menu_bar(
             if scene.is_some_and(|s| s.develop.is_some() && s.dome.is_none()) {
                 ui.checkbox(&mut state.show_development, "Development window");
             }
+            ui.checkbox(&mut state.show_section, "Section window");
         });
         if let Some(scene) = scene {
             ui.menu_button("Viewpoints", |ui| {

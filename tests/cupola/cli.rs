@@ -1027,3 +1027,115 @@ fn cupola_measure_reads_an_area_a_plane_an_offset_an_angle_and_heights_from_crs_
     let (ok, _, err) = cupola_out(&["measure", "scenes/neoria.ron"]);
     assert!(!ok && err.contains("nothing to measure"), "{err}");
 }
+
+#[test]
+fn cupola_drawing_writes_a_plan_in_every_format_and_refuses_what_it_cannot_draw() {
+    let dir = temp_dir("cli-drawing");
+    let out = |name: &str| dir.path().join(name).to_str().unwrap().to_owned();
+    let (pdf, svg, png, dxf) = (out("p.pdf"), out("p.svg"), out("p.png"), out("p.dxf"));
+    let (ok, said, err) = cupola_out(&[
+        "drawing",
+        "scenes/neoria.ron",
+        "--plan",
+        "1.5",
+        "--scale",
+        "100",
+        "-o",
+        &pdf,
+        "-o",
+        &svg,
+        "-o",
+        &png,
+        "-o",
+        &dxf,
+    ]);
+    assert!(ok, "{said}\n{err}");
+    assert!(
+        said.contains("Plan cut at H 1.500 m") && said.contains("at 1:100 on"),
+        "{said}"
+    );
+    assert!(std::fs::read(&pdf).unwrap().starts_with(b"%PDF"));
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains(r#"<g id="CUT">"#)
+    );
+    assert!(image::open(&png).is_ok());
+    let today = std::fs::read_to_string(&dxf).unwrap();
+    assert!(
+        today.contains("CUT") && today.contains("GGRS87"),
+        "the DXF names its CRS"
+    );
+    // The west door reopened: its cement infill is no longer cut.
+    let (ok, reopened, err) = cupola_out(&[
+        "drawing",
+        "scenes/neoria.ron",
+        "--plan",
+        "1.5",
+        "--hotspot",
+        "west_door",
+        "--state",
+        "Reopened, timber leaves",
+        "--no-shade",
+        "-o",
+        &out("reopened.dxf"),
+    ]);
+    assert!(ok, "{err}");
+    let cut = |said: &str| {
+        said.split(" cut lines")
+            .nth(1)
+            .unwrap_or("")
+            .split(')')
+            .next()
+            .unwrap_or("")
+            .to_owned()
+    };
+    assert!(!cut(&said).is_empty(), "{said}");
+    assert_ne!(
+        cut(&said),
+        cut(&reopened),
+        "the reopened door's cut differs from today's"
+    );
+    // Bad requests are refused with what is wrong.
+    let (ok, _, err) = cupola_out(&[
+        "drawing",
+        "scenes/neoria.ron",
+        "--plan",
+        "1.5",
+        "-o",
+        "x.txt",
+    ]);
+    assert!(!ok && err.contains(".pdf, .svg, .png or .dxf"), "{err}");
+    let (ok, _, err) = cupola_out(&[
+        "drawing",
+        "scenes/neoria.ron",
+        "--section",
+        "502130,3929260,502130,3929260",
+        "-o",
+        &pdf,
+    ]);
+    assert!(
+        !ok && err.contains("the section's two ends are the same point"),
+        "{err}"
+    );
+    let (ok, _, err) = cupola_out(&[
+        "drawing",
+        "scenes/neoria.ron",
+        "--elevation",
+        "up",
+        "-o",
+        &pdf,
+    ]);
+    assert!(!ok && err.contains("is not a side"), "{err}");
+    let (ok, _, err) = cupola_out(&[
+        "drawing",
+        "scenes/neoria.ron",
+        "--plan",
+        "1.5",
+        "--paper",
+        "a4",
+        "-o",
+        &pdf,
+    ]);
+    assert!(!ok && err.contains("does not fit A4"), "{err}");
+}

@@ -13,6 +13,7 @@ mod placement;
 mod reconstruction;
 mod render;
 mod scene_plugin;
+mod section;
 mod survey;
 mod tasks;
 

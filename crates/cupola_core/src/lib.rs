@@ -22,6 +22,7 @@
 //! threads and, where stated, whatever the order of the input.
 
 pub mod dome;
+pub mod drawing;
 pub mod generate;
 pub mod geometry;
 pub mod georef;

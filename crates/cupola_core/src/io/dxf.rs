@@ -171,6 +171,20 @@ impl Dxf {
         self.pair(73, 2);
     }
 
+    /// Text `height` metres tall along x, its baseline at `at`, aligned left (0), centred
+    /// (1) or right (2) on it.
+    pub fn text(&mut self, layer: &str, at: DVec2, height: f64, value: &str, align: u8) {
+        self.pair(0, "TEXT");
+        self.pair(8, layer);
+        self.point(10, at);
+        self.pair(40, format!("{height:.6}"));
+        self.pair(1, escaped(value));
+        if align != 0 {
+            self.pair(72, align);
+            self.point(11, at);
+        }
+    }
+
     /// The file, ended.
     pub fn finish(mut self) -> String {
         self.pair(0, "EOF");

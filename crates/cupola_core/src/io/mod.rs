@@ -1,4 +1,4 @@
-//! File formats: glTF models, the CSV tables and DXF drawings Cupola writes, and the atomic
+//! File formats: glTF models, the CSV tables, DXF drawings and PDF pages Cupola writes, and the atomic
 //! write every file
 //! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
 //! whose fields name those rooms, is [`crate::scene`].
@@ -6,6 +6,7 @@
 pub(crate) mod atomic;
 pub(crate) mod dxf;
 pub mod gltf;
+pub(crate) mod pdf;
 pub(crate) mod table;
 
 pub use atomic::{write_atomic, write_atomic_with};

@@ -124,6 +124,26 @@ pub fn placed_meshes(
     Ok(out)
 }
 
+/// The scene's [`placed_meshes`] as they show with every hotspot today, or with hotspot
+/// `state.0` in its state `state.1` (0 is today): what a drawing of that state draws.
+pub fn shown_meshes<'a>(
+    scene: &crate::scene::SceneDef,
+    meshes: &'a [crate::io::gltf::NamedMesh],
+    state: Option<(usize, usize)>,
+) -> Vec<&'a crate::io::gltf::NamedMesh> {
+    let hidden = scene.hidden_at_start();
+    let chosen = state.and_then(|(h, s)| Some(scene.hotspots.get(h)?.visibility(s)));
+    meshes
+        .iter()
+        .filter(
+            |m| match chosen.as_ref().and_then(|v| v.get(m.name.as_str())) {
+                Some(shown) => shown.is_some(),
+                None => !hidden.contains(&m.name),
+            },
+        )
+        .collect()
+}
+
 /// An alternative's surfaces among the scene's [`placed_meshes`]: what it proposes, today's
 /// fabric that stays, and the hotspot's today nodes, which the proposal takes away (even where
 /// an alternative shows them for reference).

@@ -8,7 +8,7 @@ pub(crate) mod quantities;
 
 pub use deviation::{
     AlternativeSurfaces, DeviationMap, alternative_surfaces, deviation_map, placed_meshes,
-    scene_deviation, scene_quantities,
+    scene_deviation, scene_quantities, shown_meshes,
 };
 pub use hotspots::{Hotspot, Presentation, visibility_for};
 pub use quantities::{COLUMNS, PARALLEL_DEG, Quantities, REACH_M, quantities};

@@ -376,6 +376,7 @@ const PUBLIC_MODULES: &[&str] = &[
     "dome::curvature",
     "dome::development",
     "dome::vault",
+    "drawing",
     "generate",
     "generate::arsenal",
     "generate::dome",
