@@ -42,6 +42,8 @@ pub enum LookLayer {
     HotspotHighlight,
     /// Colours by survey points per m².
     Density,
+    /// A surface's signed distance from its best-fit plane or cylinder.
+    LeanMap,
     /// Signed distance of a restoration to today's surface.
     DeviationMap,
     /// Curvature and zones on the dome (highest: the analysis is why the dome is looked at).

@@ -74,6 +74,28 @@ fn main() -> ExitCode {
         }),
         Some(Command::Drawing(a)) => scene_with_warnings(&a.scene)
             .and_then(|s| a.request().and_then(|r| cupola::cli::drawing::run(&s, &r))),
+        Some(Command::Flatness {
+            scene,
+            node,
+            cylinder,
+            region,
+            facing,
+            output,
+        }) => scene_with_warnings(&scene).and_then(|s| {
+            let primitive = if cylinder {
+                cupola_core::visit::Primitive::Cylinder
+            } else {
+                cupola_core::visit::Primitive::Plane
+            };
+            cupola::cli::flatness::run(
+                &s,
+                &node,
+                primitive,
+                region.as_deref(),
+                facing.as_deref(),
+                output.as_deref(),
+            )
+        }),
         Some(Command::Render(args)) => render(args),
     };
     match result {

@@ -223,6 +223,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         lighting::LightingPlugin,
         textures::TextureMipsPlugin,
         section::SectionPlugin,
+        measure::lean::LeanMapPlugin,
     ))
     // The windows, over the 3D view.
     .add_plugins((

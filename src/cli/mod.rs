@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 pub mod bake;
 pub mod develop;
 pub mod drawing;
+pub mod flatness;
 pub mod measure;
 pub mod progress_bar;
 pub mod reconstruct;
@@ -154,6 +155,28 @@ pub enum Command {
     /// an elevation from a side or a cut through three points, with its CRS grid, north arrow,
     /// scale bar and title block, as PDF, SVG, PNG or DXF.
     Drawing(DrawingArgs),
+    /// A surface's lean and flatness: the signed distance of a node (or a region of it) from
+    /// its best-fit plane or cylinder, with the fit, a histogram and a false-colour map.
+    Flatness {
+        /// Scene (.ron) or model.
+        scene: PathBuf,
+        /// The node of the model to read (a wall, a vault).
+        #[arg(long)]
+        node: String,
+        /// Against the best-fit cylinder (a vault) instead of the plane.
+        #[arg(long)]
+        cylinder: bool,
+        /// Only the region inside this polygon of points "E,N,H E,N,H …" on the surface.
+        #[arg(long, value_name = "POINTS")]
+        region: Option<String>,
+        /// Only the faces looking this way: north, east, south, west, an azimuth, up or down
+        /// (a wall's outer face; a vault's intrados is `down`).
+        #[arg(long)]
+        facing: Option<String>,
+        /// Write the map as a PNG.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// Render one frame of a scene offscreen (no window needed) to a PNG.
     Render(RenderArgs),
     /// Segment a dome into zones fit for a drawing scale: curvature maps, sectors, zones.

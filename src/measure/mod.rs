@@ -34,6 +34,7 @@ use cupola_core::visit::{
 use cupola_core::visit::{Pick, SnapTargets, pick_at};
 use serde::{Deserialize, Serialize};
 
+pub mod lean;
 pub mod window;
 
 pub struct MeasurePlugin;

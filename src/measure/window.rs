@@ -36,6 +36,9 @@ pub struct MeasureUi<'w, 's> {
     list: ResMut<'w, crate::measure::Measurements>,
     status: ResMut<'w, crate::measure::MeasureStatus>,
     finish: MessageWriter<'w, FinishPath>,
+    lean: MessageWriter<'w, crate::measure::lean::ShowLeanMap>,
+    hide_lean: MessageWriter<'w, crate::measure::lean::HideLeanMap>,
+    maps: Option<Res<'w, crate::measure::lean::LeanMaps>>,
     export: Local<'s, String>,
     level_text: Local<'s, String>,
 }
@@ -161,12 +164,98 @@ fn tool_controls(ui: &mut egui::Ui, m: &mut MeasureUi) {
             }
         });
     }
-    if let Some((_, plane)) = &m.tool.plane {
+    if let Some((region, plane)) = m.tool.plane.clone() {
         ui.label(format!("Plane: {}", plane.describe()));
+        ui.horizontal_wrapped(|ui| {
+            use cupola_core::visit::Primitive;
+            for (label, only_region, primitive, hover) in [
+                (
+                    "Lean map: region",
+                    true,
+                    Primitive::Plane,
+                    "The region's distances from its plane",
+                ),
+                (
+                    "whole face",
+                    false,
+                    Primitive::Plane,
+                    "The whole face of the surface that looks the region's way, against its plane",
+                ),
+                (
+                    "vault (cylinder)",
+                    false,
+                    Primitive::Cylinder,
+                    "The whole face against its best-fit cylinder: a vault's sag",
+                ),
+            ] {
+                if ui.button(label).on_hover_text(hover).clicked() {
+                    m.lean.write(crate::measure::lean::ShowLeanMap {
+                        region: region.iter().map(|p| p.crs).collect(),
+                        facing: plane.normal,
+                        only_region,
+                        primitive,
+                    });
+                }
+            }
+        });
         if ui.button("Fit another plane").clicked() {
             m.tool.plane = None;
             m.tool.pending.clear();
         }
+    }
+    lean_map(ui, m);
+}
+
+/// The lean map shown: its fit, legend and histogram, and Hide; or its progress.
+fn lean_map(ui: &mut egui::Ui, m: &mut MeasureUi) {
+    let Some(maps) = &m.maps else { return };
+    if let Some(f) = maps.run.progress() {
+        ui.add(
+            egui::ProgressBar::new(f)
+                .desired_width(200.0)
+                .text("lean map…"),
+        );
+    }
+    if !maps.status.is_empty() {
+        ui.weak(&maps.status);
+    }
+    let Some((_, f)) = &maps.shown else { return };
+    ui.label(f.describe());
+    let width = 260.0;
+    crate::ui::widgets::colour_ramp(ui, &f.scale, width);
+    ui.horizontal(|ui| {
+        ui.small(format!("{:+.1} mm", -f.scale.max * 1000.0));
+        ui.add_space(width - 110.0);
+        ui.small(format!("{:+.1} mm (proud)", f.scale.max * 1000.0));
+    });
+    // The histogram: area by distance.
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 50.0), egui::Sense::hover());
+    let most = f
+        .histogram
+        .iter()
+        .map(|b| b.1)
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    let bin = width / f.histogram.len() as f32;
+    for (k, (lo, area)) in f.histogram.iter().enumerate() {
+        let h = (area / most) as f32 * rect.height();
+        let mid = lo + f.range_m / f.histogram.len() as f64;
+        ui.painter().rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(rect.left() + k as f32 * bin + 0.5, rect.bottom() - h),
+                egui::pos2(rect.left() + (k + 1) as f32 * bin - 0.5, rect.bottom()),
+            ),
+            0.0,
+            crate::ui::widgets::colour32(f.scale.colour(mid)),
+        );
+    }
+    ui.small(format!(
+        "area by distance, {:+.1} to {:+.1} mm",
+        -f.range_m * 1000.0,
+        f.range_m * 1000.0
+    ));
+    if ui.button("Hide the lean map").clicked() {
+        m.hide_lean.write(crate::measure::lean::HideLeanMap);
     }
 }
 

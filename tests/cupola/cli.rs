@@ -1139,3 +1139,45 @@ fn cupola_drawing_writes_a_plan_in_every_format_and_refuses_what_it_cannot_draw(
     ]);
     assert!(!ok && err.contains("does not fit A4"), "{err}");
 }
+
+#[test]
+fn cupola_flatness_reads_a_wall_s_face_and_the_vault_against_its_cylinder() {
+    let dir = temp_dir("cli-flatness");
+    let png = dir.path().join("wall.png");
+    let (ok, said, err) = cupola_out(&[
+        "flatness",
+        "scenes/neoria.ron",
+        "--node",
+        "wall_east",
+        "--facing",
+        "west",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        said.contains("faces 270.0°") && said.contains("leans 0.0 mm per m"),
+        "{said}"
+    );
+    assert!(image::open(&png).is_ok());
+    // The vault's intrados: the design's 5 m radius, once its rims are left out.
+    let (ok, said, err) = cupola_out(&[
+        "flatness",
+        "scenes/neoria.ron",
+        "--node",
+        "vault",
+        "--cylinder",
+        "--facing",
+        "down",
+    ]);
+    assert!(ok, "{err}");
+    assert!(said.contains("cylinder of radius 5.000 m"), "{said}");
+    // Both faces at once: warned.
+    let (ok, _, err) = cupola_out(&["flatness", "scenes/neoria.ron", "--node", "wall_east"]);
+    assert!(ok && err.contains("give --facing"), "{err}");
+    let (ok, _, err) = cupola_out(&["flatness", "scenes/neoria.ron", "--node", "nothing"]);
+    assert!(
+        !ok && err.contains("no node `nothing`") && err.contains("wall_east"),
+        "{err}"
+    );
+}

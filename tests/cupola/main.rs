@@ -4,6 +4,7 @@ mod cli;
 mod development;
 mod dome_plugin;
 mod hotspots;
+mod lean;
 mod lighting;
 mod loader;
 mod look;

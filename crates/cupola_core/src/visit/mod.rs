@@ -1,10 +1,12 @@
 //! What a visitor of the walkthrough does: walk (collision physics), look through a camera
 //! (pixel ↔ ray), pick points with snapping, and read measurements between them: distances,
-//! polylines, angles, heights, and regions of the surface (area, fitted plane); and the
-//! measurements as CSV, GeoJSON and DXF.
+//! polylines, angles, heights, and regions of the surface (area, fitted plane), a surface's
+//! lean and flatness against its best plane or cylinder; and the measurements as CSV,
+//! GeoJSON and DXF.
 
 pub(crate) mod camera;
 pub(crate) mod exports;
+pub(crate) mod flatness;
 pub(crate) mod measurement;
 pub(crate) mod picking;
 pub(crate) mod region;
@@ -13,6 +15,9 @@ pub(crate) mod walk;
 pub use camera::{CameraView, project};
 pub use exports::{
     MEASUREMENT_LAYERS, crs_urn, measurements_dxf, measurements_for_file, measurements_geojson,
+};
+pub use flatness::{
+    FittedCylinder, Flatness, HISTOGRAM_BINS, Primitive, REGION_REACH_M, flatness, flatness_png,
 };
 pub use measurement::{
     AngleReading, AreaReading, DistanceReading, HeightReading, Level, Measurement,

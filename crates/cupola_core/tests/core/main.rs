@@ -7,6 +7,7 @@ mod development;
 mod dome;
 mod dome_corpus;
 mod drawings;
+mod flatness;
 mod generate;
 mod glow;
 mod lighting;
