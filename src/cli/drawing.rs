@@ -1,6 +1,6 @@
 //! `cupola drawing`: an orthographic drawing of a scene at 1:N — a plan cut at a height, a
 //! section along a line, an elevation from a side, or a cut through three points — written
-//! as PDF, SVG, PNG or DXF by each output's extension ([`cupola_core::drawing`]). The scene
+//! as PDF, SVG, PNG or DXF by each output's extension, and its cut as GeoJSON in the CRS ([`cupola_core::drawing`]). The scene
 //! is drawn as it is today, or with one hotspot in one of its states.
 
 use super::progress_bar::run_with_bar;
@@ -69,7 +69,7 @@ pub fn parse_pair(text: &str, what: &str) -> Result<(DVec2, DVec2), String> {
 /// phase took.
 pub fn run(scene: &SceneDef, r: &Request) -> Result<(), String> {
     if r.outputs.is_empty() {
-        return Err("no output: give -o drawing.pdf (or .svg, .png, .dxf)".into());
+        return Err("no output: give -o drawing.pdf (or .svg, .png, .dxf, .geojson)".into());
     }
     let formats: Vec<Format> = r
         .outputs
@@ -77,7 +77,7 @@ pub fn run(scene: &SceneDef, r: &Request) -> Result<(), String> {
         .map(|p| {
             Format::of_path(p).ok_or_else(|| {
                 format!(
-                    "{}: a drawing is written as .pdf, .svg, .png or .dxf",
+                    "{}: a drawing is written as .pdf, .svg, .png, .dxf or .geojson",
                     p.display()
                 )
             })
@@ -125,7 +125,10 @@ pub fn run(scene: &SceneDef, r: &Request) -> Result<(), String> {
         },
     )?;
     for (path, format) in r.outputs.iter().zip(formats) {
-        let bytes = sheet.write(format, r.options.dpi);
+        let bytes = match format {
+            Format::GeoJson => drawing::drawing_geojson(&d).into_bytes(),
+            f => sheet.write(f, r.options.dpi),
+        };
         cupola_core::io::write_atomic(path, &bytes)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());

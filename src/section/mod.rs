@@ -2,7 +2,7 @@
 //! height (a plan), plumb along the last distance measured (a section), or through the last
 //! three points measured — drawn in the 3D view, and as a 2D drawing in the Section window
 //! ([`window`]) where dimension lines are picked and which exports it at 1:N as PDF, SVG,
-//! DXF or PNG ([`cupola_core::drawing`]).
+//! DXF or PNG, and its cut as GeoJSON in the CRS ([`cupola_core::drawing`]).
 //!
 //! Ask with [`CutSection`]; the cut and the lines beyond it are drawn in the background
 //! (a [`Run`] on the job board: progress, cancel), from the surfaces shown at that moment
@@ -215,6 +215,7 @@ fn export_section(
                 Format::Svg => "svg",
                 Format::Png => "png",
                 Format::Dxf => "dxf",
+                Format::GeoJson => "geojson",
             };
             dir.join(format!("section.{ext}"))
         });
@@ -226,7 +227,11 @@ fn export_section(
             if let Some(dir) = path.parent() {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             }
-            cupola_core::io::write_atomic(&path, &sheet.write(ask.format, options.dpi))
+            let bytes = match ask.format {
+                Format::GeoJson => drawing::drawing_geojson(&d).into_bytes(),
+                f => sheet.write(f, options.dpi),
+            };
+            cupola_core::io::write_atomic(&path, &bytes)
                 .map_err(|e| format!("{}: {e}", path.display()))
                 .map(|_| sheet.paper_name())
         });

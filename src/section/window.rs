@@ -162,6 +162,7 @@ fn draw_section_window(
                     ("SVG", Format::Svg),
                     ("DXF", Format::Dxf),
                     ("PNG", Format::Png),
+                    ("GeoJSON", Format::GeoJson),
                 ] {
                     if ui
                         .add_enabled(s.section.drawing.is_some(), egui::Button::new(label))

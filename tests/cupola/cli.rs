@@ -1033,6 +1033,7 @@ fn cupola_drawing_writes_a_plan_in_every_format_and_refuses_what_it_cannot_draw(
     let dir = temp_dir("cli-drawing");
     let out = |name: &str| dir.path().join(name).to_str().unwrap().to_owned();
     let (pdf, svg, png, dxf) = (out("p.pdf"), out("p.svg"), out("p.png"), out("p.dxf"));
+    let geojson = out("p.geojson");
     let (ok, said, err) = cupola_out(&[
         "drawing",
         "scenes/neoria.ron",
@@ -1048,8 +1049,21 @@ fn cupola_drawing_writes_a_plan_in_every_format_and_refuses_what_it_cannot_draw(
         &png,
         "-o",
         &dxf,
+        "-o",
+        &geojson,
     ]);
     assert!(ok, "{said}\n{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    assert_eq!(
+        json["crs"]["properties"]["name"],
+        "urn:ogc:def:crs:EPSG::2100"
+    );
+    let first = &json["features"][0]["geometry"]["coordinates"][0];
+    assert!(
+        (first[2].as_f64().unwrap() - 1.5).abs() < 1e-4,
+        "on the plan's plane: {first}"
+    );
     assert!(
         said.contains("Plan cut at H 1.500 m") && said.contains("at 1:100 on"),
         "{said}"
@@ -1105,7 +1119,10 @@ fn cupola_drawing_writes_a_plan_in_every_format_and_refuses_what_it_cannot_draw(
         "-o",
         "x.txt",
     ]);
-    assert!(!ok && err.contains(".pdf, .svg, .png or .dxf"), "{err}");
+    assert!(
+        !ok && err.contains(".pdf, .svg, .png, .dxf or .geojson"),
+        "{err}"
+    );
     let (ok, _, err) = cupola_out(&[
         "drawing",
         "scenes/neoria.ron",

@@ -11,7 +11,8 @@
 //! the loops round air within them.
 //! Its coordinates are true metres in the CRS ([`view`]). [`sheet`] lays it out on ISO paper
 //! at 1:N with a CRS grid, a north arrow, a scale bar, dimension lines and a title block,
-//! and writes it as PDF, SVG, PNG or DXF (the DXF in the drawing's metres, not the paper's).
+//! and writes it as PDF, SVG, PNG or DXF (the DXF in the drawing's metres, not the paper's);
+//! the cut and the dimensions also go out as GeoJSON, in the CRS's E, N, H.
 //!
 //! Limits: the lines beyond are the mesh's own edges (a crease is a turn of more than
 //! [`CREASE_DEG`] between two faces), so a smooth surface shows only its silhouette; only
@@ -24,7 +25,7 @@ pub(crate) mod sheet;
 pub(crate) mod view;
 
 pub use section::{CutPlane, Outline, section_outline};
-pub use sheet::{Format, Sheet, SheetOptions, sheet};
+pub use sheet::{Format, Sheet, SheetOptions, drawing_geojson, sheet, write_drawing};
 pub use view::{Frame, View, compass, enu, heading, local};
 
 use crate::geometry::{Bvh, Mesh, Ray};
@@ -110,6 +111,8 @@ pub struct Drawing {
     pub dimensions: Vec<(DVec2, DVec2)>,
     /// The CRS's name, for the title block.
     pub crs: String,
+    /// The CRS's coordinates of the scene's local origin, which the frame's offsets are from.
+    pub origin: crate::georef::Enh,
 }
 
 /// Why a drawing cannot be made.
@@ -154,7 +157,7 @@ pub fn drawing(
             _ => "no frame".into(),
         })
     })?;
-    let within = |q: DVec3| {
+    let within = |frame: &Frame, q: DVec3| {
         let d = frame.depth(q);
         (!frame.cut || d >= -1e-6) && options.depth.is_none_or(|limit| d <= limit)
     };
@@ -180,6 +183,37 @@ pub fn drawing(
         return Err(DrawingError::Cancelled);
     }
 
+    // What faces the viewer, for an uncut view's size: a sea or a ground plane seen edge on
+    // would stretch the drawing to its horizon.
+    let facing_bounds = |frame: &Frame| {
+        let mut lo = DVec2::splat(f64::INFINITY);
+        let mut hi = DVec2::splat(f64::NEG_INFINITY);
+        for m in meshes {
+            for t in 0..m.triangle_count() {
+                let c = m.triangle(t).map(enu);
+                let n = (c[1] - c[0]).cross(c[2] - c[0]).normalize_or_zero();
+                if n.dot(frame.toward).abs() < EDGE_ON {
+                    continue;
+                }
+                for q in c {
+                    let xy = frame.to_drawing(q);
+                    if within(frame, q) && frame.shows_x(xy.x) {
+                        lo = lo.min(xy);
+                        hi = hi.max(xy);
+                    }
+                }
+            }
+        }
+        (lo, hi)
+    };
+    if matches!(view, View::Elevation { .. }) {
+        // An elevation's distances start at the left end of what faces the viewer.
+        let (lo, _) = facing_bounds(&frame);
+        if lo.x.is_finite() {
+            frame.offset.x -= lo.x;
+        }
+    }
+
     // What is shown: the window asked for, or round the cut (a plan, a section), or the
     // whole of what lies beyond (an elevation).
     let extent = match options.window {
@@ -188,24 +222,7 @@ pub fn drawing(
             let mut lo = DVec2::splat(f64::INFINITY);
             let mut hi = DVec2::splat(f64::NEG_INFINITY);
             if cut.is_empty() {
-                // What faces the viewer: a sea or a ground plane seen edge on would
-                // stretch the drawing to its horizon.
-                for m in meshes {
-                    for t in 0..m.triangle_count() {
-                        let c = m.triangle(t).map(enu);
-                        let n = (c[1] - c[0]).cross(c[2] - c[0]).normalize_or_zero();
-                        if n.dot(frame.toward).abs() < EDGE_ON {
-                            continue;
-                        }
-                        for q in c {
-                            let xy = frame.to_drawing(q);
-                            if within(q) && frame.shows_x(xy.x) {
-                                lo = lo.min(xy);
-                                hi = hi.max(xy);
-                            }
-                        }
-                    }
-                }
+                (lo, hi) = facing_bounds(&frame);
             } else {
                 for p in cut.iter().flat_map(|l| &l.points) {
                     lo = lo.min(*p);
@@ -220,7 +237,7 @@ pub fn drawing(
                         for &p in &m.positions {
                             let q = enu(p);
                             let xy = frame.to_drawing(q);
-                            if within(q) && frame.shows_x(xy.x) {
+                            if within(&frame, q) && frame.shows_x(xy.x) {
                                 lo.y = lo.y.min(xy.y);
                                 hi.y = hi.y.max(xy.y);
                             }
@@ -233,12 +250,6 @@ pub fn drawing(
                     "{} crosses no surface",
                     view.title()
                 )));
-            }
-            if matches!(view, View::Elevation { .. }) {
-                // An elevation's distances start at the model's left end.
-                frame.offset.x -= lo.x;
-                hi.x -= lo.x;
-                lo.x = 0.0;
             }
             let pad = 0.04 * (hi - lo).max_element() + 0.5;
             (lo - DVec2::splat(pad), hi + DVec2::splat(pad))
@@ -293,6 +304,7 @@ pub fn drawing(
         extent,
         dimensions: options.dimensions.clone(),
         crs: georef.crs.clone(),
+        origin: georef.origin,
     })
 }
 
@@ -406,6 +418,9 @@ fn beyond_lines(
     let lines: Vec<Vec<Line>> = edges
         .par_iter()
         .map(|&(a, b, n)| {
+            if progress.is_cancelled() {
+                return Vec::new();
+            }
             let (da, db) = (frame.to_drawing(a), frame.to_drawing(b));
             if da.max(db).cmplt(lo).any() || da.min(db).cmpgt(hi).any() {
                 return Vec::new();

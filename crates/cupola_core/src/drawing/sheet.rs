@@ -10,7 +10,7 @@
 //! and a title block with the scene, the view, the CRS, the scale, the paper and the date.
 //!
 //! Every format draws the same items: the PDF and SVG as vectors with the shaded raster
-//! under them, the PNG at the dpi asked for, the DXF in the drawing's own metres (a plan in
+//! under them, the PNG at the dpi asked for (fewer beyond 70 M pixels), the DXF in the drawing's own metres (a plan in
 //! the CRS's easting and northing), by layer (`CUT`, `BEYOND`, `GRID`, `DIMENSIONS`,
 //! `SHEET`), without the raster.
 
@@ -29,6 +29,8 @@ const MARGIN_MM: f64 = 10.0;
 const TITLE_MM: f64 = 24.0;
 /// Room between the drawing's frame and the sheet's, for the grid's values.
 const PAD_MM: f64 = 8.0;
+/// Pixels of a PNG sheet at most (an A0 at 200 dpi); a larger sheet gets fewer dots per inch.
+const PNG_PIXELS: f64 = 70_000_000.0;
 /// The narrowest sheet the title block fits on.
 const MIN_WIDTH_MM: f64 = 190.0;
 
@@ -39,6 +41,8 @@ pub enum Format {
     Svg,
     Png,
     Dxf,
+    /// The cut and the dimensions in the CRS, for QGIS: not a sheet.
+    GeoJson,
 }
 
 impl Format {
@@ -50,6 +54,7 @@ impl Format {
             "svg" => Format::Svg,
             "png" => Format::Png,
             "dxf" => Format::Dxf,
+            "geojson" => Format::GeoJson,
             _ => return None,
         })
     }
@@ -186,15 +191,87 @@ impl Sheet {
         }
     }
 
-    /// The sheet in `format`.
+    /// The sheet in `format` (GeoJSON is not a sheet: [`write_drawing`] writes it).
     pub fn write(&self, format: Format, dpi: f64) -> Vec<u8> {
         match format {
             Format::Pdf => self.pdf(),
             Format::Svg => self.svg().into_bytes(),
             Format::Png => self.png(dpi),
-            Format::Dxf => self.dxf().into_bytes(),
+            Format::Dxf | Format::GeoJson => self.dxf().into_bytes(),
         }
     }
+}
+
+/// `drawing` in `format`: laid out on its sheet, or as GeoJSON.
+pub fn write_drawing(
+    drawing: &Drawing,
+    format: Format,
+    options: &SheetOptions,
+) -> Result<Vec<u8>, String> {
+    match format {
+        Format::GeoJson => Ok(drawing_geojson(drawing).into_bytes()),
+        _ => Ok(sheet(drawing, options)?.write(format, options.dpi)),
+    }
+}
+
+/// The cut and the dimensions as GeoJSON in the CRS: each a LineString of `[E, N, H]` on the
+/// cut plane (a closed loop's first point repeated), with its layer, the view, its length
+/// and whether it goes round material. The lines beyond are projections, with no place of
+/// their own in the CRS: they stay on the sheets.
+pub fn drawing_geojson(d: &Drawing) -> String {
+    use serde_json::{Value, json};
+    let o = d.origin;
+    let crs = |p: DVec2| {
+        let q = d.frame.from_drawing(p, 0.0);
+        let r = |v: f64| (v * 1e4).round() / 1e4;
+        json!([r(q.x + o.e), r(q.y + o.n), r(q.z + o.h)])
+    };
+    let title = d.view.title();
+    let mut features: Vec<Value> = Vec::new();
+    for l in &d.cut {
+        let mut coordinates: Vec<Value> = l.points.iter().map(|&p| crs(p)).collect();
+        if l.closed
+            && let Some(first) = coordinates.first().cloned()
+        {
+            coordinates.push(first);
+        }
+        let open: f64 = l.points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let length = open
+            + if l.closed && l.points.len() > 2 {
+                l.points[0].distance(l.points[l.points.len() - 1])
+            } else {
+                0.0
+            };
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "LineString", "coordinates": coordinates },
+            "properties": {
+                "layer": "cut",
+                "view": title,
+                "length": (length * 1e4).round() / 1e4,
+                "closed": l.closed,
+                "solid": l.solid,
+            },
+        }));
+    }
+    for &(a, b) in &d.dimensions {
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "LineString", "coordinates": [crs(a), crs(b)] },
+            "properties": {
+                "layer": "dimension",
+                "view": title,
+                "length": (a.distance(b) * 1e4).round() / 1e4,
+            },
+        }));
+    }
+    let collection = json!({
+        "type": "FeatureCollection",
+        "name": format!("Cupola drawing: {title}"),
+        "crs": { "type": "name", "properties": { "name": crate::visit::crs_urn(&d.crs) } },
+        "features": features,
+    });
+    serde_json::to_string_pretty(&collection).unwrap_or_default() + "\n"
 }
 
 /// The part of a polyline inside the box `lo`–`hi`, in pieces (Liang–Barsky on each
@@ -1006,7 +1083,9 @@ impl Sheet {
     }
 
     fn png(&self, dpi: f64) -> Vec<u8> {
-        let ppmm = dpi / 25.4;
+        // A sheet cut to size beyond A0 at a fine dpi would not fit in memory: fewer dots.
+        let most = (PNG_PIXELS / (self.size_mm.x * self.size_mm.y)).sqrt();
+        let ppmm = (dpi / 25.4).min(most);
         let (w, h) = (
             (self.size_mm.x * ppmm).round() as u32,
             (self.size_mm.y * ppmm).round() as u32,

@@ -237,6 +237,21 @@ fn a_section_across_a_barrel_vault_follows_its_circle() {
         "{total} m of arc, not {half_circle}"
     );
     assert!(d.cut.iter().all(|l| !l.closed), "an open shell cuts open");
+    // In the CRS: on the section's line (N + 4), its H the drawing's y.
+    let json: serde_json::Value = serde_json::from_str(&drawing::drawing_geojson(&d)).unwrap();
+    let first_line = d.cut[0].points.clone();
+    let coordinates = json["features"][0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap();
+    for (c, p) in coordinates.iter().zip(&first_line) {
+        let (e, n, h) = (
+            c[0].as_f64().unwrap(),
+            c[1].as_f64().unwrap(),
+            c[2].as_f64().unwrap(),
+        );
+        assert!((n - (N0 + 4.0)).abs() < 1e-4 && (e - (E0 - 6.0 + p.x)).abs() < 1e-4);
+        assert!((h - p.y).abs() < 1e-4);
+    }
     println!(
         "vault section: worst {worst:.4} m off the circle (sag bound {sag:.4}), arc {total:.3} m"
     );
@@ -460,6 +475,34 @@ fn the_sheet_is_true_to_scale_in_every_format() {
             .any(|p| (p.x - E0).abs() < 1e-6 && (p.y - (N0 + 12.0)).abs() < 1e-6),
         "the room's north-west corner at its CRS coordinates"
     );
+
+    // GeoJSON: the cut in the CRS, on the plan's plane, read back where the walls are.
+    let geojson = drawing::write_drawing(&d, Format::GeoJson, &sheet_options).unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&geojson).unwrap();
+    assert_eq!(json["crs"]["properties"]["name"], "test grid");
+    let features = json["features"].as_array().unwrap();
+    let cut: Vec<&serde_json::Value> = features
+        .iter()
+        .filter(|f| f["properties"]["layer"] == "cut")
+        .collect();
+    assert_eq!(cut.len(), 4);
+    for f in &cut {
+        assert_eq!(f["properties"]["solid"], true);
+        for c in f["geometry"]["coordinates"].as_array().unwrap() {
+            let (e, n, h) = (
+                c[0].as_f64().unwrap(),
+                c[1].as_f64().unwrap(),
+                c[2].as_f64().unwrap(),
+            );
+            assert!((h - (H0 + 1.5)).abs() < 1e-4, "H {h}");
+            assert!(off_the_faces(DVec2::new(e, n), &FACES_E, &FACES_N) < 2e-4);
+        }
+    }
+    let dimension = features
+        .iter()
+        .find(|f| f["properties"]["layer"] == "dimension")
+        .unwrap();
+    assert_eq!(dimension["properties"]["length"], 8.0);
 
     // PDF: one page of the paper's size.
     let pdf = sheet.write(Format::Pdf, 150.0);
