@@ -415,6 +415,25 @@ fn the_development_window_shows_the_unrolled_fresco_under_xvfb() {
 }
 
 #[test]
+fn the_section_window_draws_the_hall_s_plan_and_the_cut_shows_in_the_view_under_xvfb() {
+    let shot = window_shot(
+        "scenes/neoria.ron",
+        "section_window.png",
+        &["--plan", "1.5"],
+    );
+    // The Section window's drawing: white paper with the walls' cut lines in black.
+    let (x0, y0, x1, y1) = (0.42, 0.27, 0.69, 0.70);
+    let paper = shot.fraction(x0, y0, x1, y1, |c| c.iter().all(|&v| v > 240));
+    let ink = shot.fraction(x0, y0, x1, y1, |c| c.iter().all(|&v| v < 60));
+    assert!(paper > 0.7 && ink > 0.005, "paper {paper:.2}, ink {ink:.4}");
+    // The cut in the 3D view beside it: an orange line along the walls at 1.5 m.
+    let orange = shot.fraction(0.72, 0.5, 0.99, 0.8, |c| {
+        c[0] > 200 && c[1] > 100 && c[1] < 180 && c[2] < 90
+    });
+    assert!(orange > 0.001, "the cut's outline in the view: {orange:.4}");
+}
+
+#[test]
 fn a_survey_whose_crown_stands_closes_the_sky_once_reconstructed() {
     // The bundled survey as if the crown had not fallen: the collapse's outline left out and
     // the crown shot where the hole is, on the vault's true surfaces.
