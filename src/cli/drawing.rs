@@ -125,10 +125,7 @@ pub fn run(scene: &SceneDef, r: &Request) -> Result<(), String> {
         },
     )?;
     for (path, format) in r.outputs.iter().zip(formats) {
-        let bytes = match format {
-            Format::GeoJson => drawing::drawing_geojson(&d).into_bytes(),
-            f => sheet.write(f, r.options.dpi),
-        };
+        let bytes = sheet.write(format, r.options.dpi);
         cupola_core::io::write_atomic(path, &bytes)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());

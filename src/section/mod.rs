@@ -227,10 +227,7 @@ fn export_section(
             if let Some(dir) = path.parent() {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             }
-            let bytes = match ask.format {
-                Format::GeoJson => drawing::drawing_geojson(&d).into_bytes(),
-                f => sheet.write(f, options.dpi),
-            };
+            let bytes = sheet.write(ask.format, options.dpi);
             cupola_core::io::write_atomic(&path, &bytes)
                 .map_err(|e| format!("{}: {e}", path.display()))
                 .map(|_| sheet.paper_name())

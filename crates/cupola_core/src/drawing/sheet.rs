@@ -166,6 +166,9 @@ pub struct Sheet {
     pub mm_per_m: f64,
     /// The drawing's coordinates at `origin_mm`.
     pub origin: DVec2,
+    /// The cut and the dimensions in the CRS ([`drawing_geojson`]): what `Format::GeoJson`
+    /// writes.
+    pub geojson: String,
 }
 
 impl Sheet {
@@ -191,27 +194,25 @@ impl Sheet {
         }
     }
 
-    /// The sheet in `format` (GeoJSON is not a sheet: [`write_drawing`] writes it).
+    /// The sheet in `format` (GeoJSON: the drawing's cut and dimensions in the CRS).
     pub fn write(&self, format: Format, dpi: f64) -> Vec<u8> {
         match format {
             Format::Pdf => self.pdf(),
             Format::Svg => self.svg().into_bytes(),
             Format::Png => self.png(dpi),
-            Format::Dxf | Format::GeoJson => self.dxf().into_bytes(),
+            Format::Dxf => self.dxf().into_bytes(),
+            Format::GeoJson => self.geojson.clone().into_bytes(),
         }
     }
 }
 
-/// `drawing` in `format`: laid out on its sheet, or as GeoJSON.
+/// `drawing` in `format`, laid out on its sheet.
 pub fn write_drawing(
     drawing: &Drawing,
     format: Format,
     options: &SheetOptions,
 ) -> Result<Vec<u8>, String> {
-    match format {
-        Format::GeoJson => Ok(drawing_geojson(drawing).into_bytes()),
-        _ => Ok(sheet(drawing, options)?.write(format, options.dpi)),
-    }
+    Ok(sheet(drawing, options)?.write(format, options.dpi))
 }
 
 /// The cut and the dimensions as GeoJSON in the CRS: each a LineString of `[E, N, H]` on the
@@ -443,6 +444,7 @@ pub fn sheet(drawing: &Drawing, options: &SheetOptions) -> Result<Sheet, String>
         origin_mm,
         mm_per_m,
         origin: lo,
+        geojson: drawing_geojson(drawing),
     };
     if let Some(shade) = &drawing.shade {
         let at = s.to_mm(shade.min);

@@ -369,9 +369,18 @@ fn bad_views_and_bad_meshes_are_errors_not_panics() {
             .all(|p| p.is_finite())
     );
     let sheet = drawing::sheet(&d, &SheetOptions::default()).unwrap();
-    for f in [Format::Pdf, Format::Svg, Format::Png, Format::Dxf] {
+    for f in [
+        Format::Pdf,
+        Format::Svg,
+        Format::Png,
+        Format::Dxf,
+        Format::GeoJson,
+    ] {
         assert!(!sheet.write(f, 72.0).is_empty());
     }
+    let json: serde_json::Value =
+        serde_json::from_slice(&sheet.write(Format::GeoJson, 72.0)).unwrap();
+    assert_eq!(json["type"], "FeatureCollection");
 }
 
 #[test]
