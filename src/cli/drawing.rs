@@ -131,18 +131,7 @@ pub fn run(scene: &SceneDef, r: &Request) -> Result<(), String> {
         println!("wrote {}", path.display());
     }
     laps.lap("write");
-    let cut_m: f64 = d
-        .cut
-        .iter()
-        .map(|l| {
-            let open: f64 = l.points.windows(2).map(|w| w[0].distance(w[1])).sum();
-            open + if l.closed && l.points.len() > 2 {
-                l.points[0].distance(l.points[l.points.len() - 1])
-            } else {
-                0.0
-            }
-        })
-        .sum();
+    let cut_m: f64 = d.cut.iter().map(drawing::Line::length).sum();
     let size = d.extent.1 - d.extent.0;
     let cut = if d.cut.is_empty() {
         "nothing cut".to_owned()

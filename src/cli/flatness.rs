@@ -49,20 +49,13 @@ pub fn run(
             f.rms_m * 1000.0
         );
     }
-    let most = f
-        .histogram
-        .iter()
-        .map(|b| b.1)
-        .fold(0.0, f64::max)
-        .max(1e-12);
-    let width = 2.0 * f.range_m / f.histogram.len() as f64;
-    for (lo, area) in &f.histogram {
+    for b in f.bins() {
         println!(
             "  {:+7.1} to {:+7.1} mm  {:8.3} m²  {}",
-            lo * 1000.0,
-            (lo + width) * 1000.0,
-            area,
-            "#".repeat((area / most * 40.0).round() as usize)
+            b.lo_m * 1000.0,
+            b.hi_m * 1000.0,
+            b.area_m2,
+            "#".repeat((b.share * 40.0).round() as usize)
         );
     }
     if let Some(path) = output {

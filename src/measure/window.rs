@@ -230,23 +230,17 @@ fn lean_map(ui: &mut egui::Ui, m: &mut MeasureUi) {
     });
     // The histogram: area by distance.
     let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 50.0), egui::Sense::hover());
-    let most = f
-        .histogram
-        .iter()
-        .map(|b| b.1)
-        .fold(0.0, f64::max)
-        .max(1e-12);
-    let bin = width / f.histogram.len() as f32;
-    for (k, (lo, area)) in f.histogram.iter().enumerate() {
-        let h = (area / most) as f32 * rect.height();
-        let mid = lo + f.range_m / f.histogram.len() as f64;
+    let bins = f.bins();
+    let bin = width / bins.len() as f32;
+    for (k, b) in bins.iter().enumerate() {
+        let h = b.share as f32 * rect.height();
         ui.painter().rect_filled(
             egui::Rect::from_min_max(
                 egui::pos2(rect.left() + k as f32 * bin + 0.5, rect.bottom() - h),
                 egui::pos2(rect.left() + (k + 1) as f32 * bin - 0.5, rect.bottom()),
             ),
             0.0,
-            crate::ui::widgets::colour32(f.scale.colour(mid)),
+            crate::ui::widgets::colour32(f.scale.colour(b.mid_m())),
         );
     }
     ui.small(format!(

@@ -12,35 +12,13 @@ use std::time::Duration;
 
 fn app() -> App {
     let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
-    let hidden = scene.hidden_at_start();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
         .add_plugins(LeanMapPlugin)
         .insert_resource(CurrentScene(scene));
-    let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
-    let stone = app
-        .world_mut()
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::default());
-    let (mut cores, mut entities) = (Vec::new(), Vec::new());
-    for m in hall.into_iter().filter(|m| !hidden.contains(&m.name)) {
-        let mesh = app
-            .world_mut()
-            .resource_mut::<Assets<Mesh>>()
-            .add(cupola::scene::bevy_mesh(&m.mesh));
-        let e = app
-            .world_mut()
-            .spawn((
-                Name::new(m.name),
-                Mesh3d(mesh),
-                MeshMaterial3d(stone.clone()),
-            ))
-            .id();
-        cores.push(m.mesh);
-        entities.push(e);
-    }
+    let (entities, cores): (Vec<_>, Vec<_>) = super::spawn_hall_today(&mut app).into_iter().unzip();
     let refs: Vec<_> = cores.iter().collect();
     app.insert_resource(CollisionWorld {
         bvh: std::sync::Arc::new(cupola_core::geometry::Bvh::build(&refs)),

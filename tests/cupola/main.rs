@@ -82,6 +82,40 @@ pub fn render_dir() -> PathBuf {
 
 /// The bundled hall as it stands today (proposed restorations left out), as one BVH: what
 /// the app walks on and picks against.
+/// The bundled hall's meshes as it shows today (its proposals left out), spawned as named
+/// surfaces in stone (the app must have `Assets<Mesh>` and `Assets<StandardMaterial>`): each
+/// entity with its mesh in the local frame.
+pub fn spawn_hall_today(
+    app: &mut bevy::app::App,
+) -> Vec<(bevy::prelude::Entity, cupola_core::geometry::Mesh)> {
+    use bevy::prelude::*;
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let hidden = scene.hidden_at_start();
+    let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
+    let stone = app
+        .world_mut()
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    hall.into_iter()
+        .filter(|m| !hidden.contains(&m.name))
+        .map(|m| {
+            let mesh = app
+                .world_mut()
+                .resource_mut::<Assets<Mesh>>()
+                .add(cupola::scene::bevy_mesh(&m.mesh));
+            let e = app
+                .world_mut()
+                .spawn((
+                    Name::new(m.name),
+                    Mesh3d(mesh),
+                    MeshMaterial3d(stone.clone()),
+                ))
+                .id();
+            (e, m.mesh)
+        })
+        .collect()
+}
+
 pub fn hall_today() -> cupola_core::geometry::Bvh {
     cupola_core::survey::reconstruct::truth_today(&root().join("assets/neoria/hall.glb")).unwrap()
 }

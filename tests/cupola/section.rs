@@ -14,21 +14,14 @@ use std::time::Duration;
 /// The hall as it shows today (the proposals hidden), as mesh entities.
 fn app() -> App {
     let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
-    let hidden = scene.hidden_at_start();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
         .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
         .add_plugins(SectionPlugin)
         .insert_resource(SceneStatus::Ready { triangles: 0 })
         .insert_resource(CurrentScene(scene));
-    let hall = cupola_core::io::gltf::read_meshes(&root().join("assets/neoria/hall.glb")).unwrap();
-    for m in hall.into_iter().filter(|m| !hidden.contains(&m.name)) {
-        let mesh = app
-            .world_mut()
-            .resource_mut::<Assets<Mesh>>()
-            .add(cupola::scene::bevy_mesh(&m.mesh));
-        app.world_mut().spawn((Name::new(m.name), Mesh3d(mesh)));
-    }
+    super::spawn_hall_today(&mut app);
     app.update();
     app
 }
@@ -45,17 +38,7 @@ fn wait(app: &mut App) {
 }
 
 fn cut_length(d: &cupola_core::drawing::Drawing) -> f64 {
-    d.cut
-        .iter()
-        .map(|l| {
-            let open: f64 = l.points.windows(2).map(|w| w[0].distance(w[1])).sum();
-            open + if l.closed {
-                l.points[0].distance(*l.points.last().unwrap())
-            } else {
-                0.0
-            }
-        })
-        .sum()
+    d.cut.iter().map(cupola_core::drawing::Line::length).sum()
 }
 
 #[test]

@@ -52,6 +52,17 @@ pub struct Line {
     pub solid: bool,
 }
 
+impl Line {
+    /// Its length, metres (a closed loop's closing side included).
+    pub fn length(&self) -> f64 {
+        let open: f64 = self.points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        match (self.closed, self.points.first(), self.points.last()) {
+            (true, Some(a), Some(b)) => open + a.distance(*b),
+            _ => open,
+        }
+    }
+}
+
 /// The fabric beyond the cut as a raster: sRGB grey, rows from the top, over `min`–`max`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shade {
@@ -206,12 +217,17 @@ pub fn drawing(
         }
         (lo, hi)
     };
-    if matches!(view, View::Elevation { .. }) {
+    // Uncut, the drawing is sized by what faces the viewer; read once.
+    let mut facing = cut.is_empty().then(|| facing_bounds(&frame));
+    if matches!(view, View::Elevation { .. })
+        && let Some((lo, hi)) = facing.as_mut()
+        && lo.x.is_finite()
+    {
         // An elevation's distances start at the left end of what faces the viewer.
-        let (lo, _) = facing_bounds(&frame);
-        if lo.x.is_finite() {
-            frame.offset.x -= lo.x;
-        }
+        let shift = lo.x;
+        frame.offset.x -= shift;
+        lo.x -= shift;
+        hi.x -= shift;
     }
 
     // What is shown: the window asked for, or round the cut (a plan, a section), or the
@@ -221,8 +237,8 @@ pub fn drawing(
         None => {
             let mut lo = DVec2::splat(f64::INFINITY);
             let mut hi = DVec2::splat(f64::NEG_INFINITY);
-            if cut.is_empty() {
-                (lo, hi) = facing_bounds(&frame);
+            if let Some(bounds) = facing {
+                (lo, hi) = bounds;
             } else {
                 for p in cut.iter().flat_map(|l| &l.points) {
                     lo = lo.min(*p);

@@ -16,7 +16,7 @@
 
 use super::{Drawing, Line, View};
 use crate::io::dxf::Dxf;
-use crate::io::pdf::{Align, PT_PER_MM, Paper, Type, deflate, text};
+use crate::io::pdf::{self, Align, PT_PER_MM, Paper, Type, deflate, text};
 use crate::raster::canvas::Canvas;
 use crate::raster::srgb::srgb_to_linear;
 use base64::Engine as _;
@@ -236,13 +236,7 @@ pub fn drawing_geojson(d: &Drawing) -> String {
         {
             coordinates.push(first);
         }
-        let open: f64 = l.points.windows(2).map(|w| w[0].distance(w[1])).sum();
-        let length = open
-            + if l.closed && l.points.len() > 2 {
-                l.points[0].distance(l.points[l.points.len() - 1])
-            } else {
-                0.0
-            };
+        let length = l.length();
         features.push(json!({
             "type": "Feature",
             "geometry": { "type": "LineString", "coordinates": coordinates },
@@ -878,18 +872,7 @@ impl Sheet {
                 .bits_per_component(8);
             x.color_space().device_gray();
             x.finish();
-            let (at, size) = (*at * PT_PER_MM, *size * PT_PER_MM);
-            c.save_state();
-            c.transform([
-                size.x as f32,
-                0.0,
-                0.0,
-                size.y as f32,
-                at.x as f32,
-                at.y as f32,
-            ]);
-            c.x_object(Name(b"Im0"));
-            c.restore_state();
+            pdf::image(&mut c, Name(b"Im0"), *at, *size);
         }
         c.set_line_join(pdf_writer::types::LineJoinStyle::RoundJoin);
         for item in &self.items {
@@ -904,17 +887,7 @@ impl Sheet {
                 } => {
                     c.set_line_width((width_mm * PT_PER_MM) as f32);
                     c.set_stroke_gray(*grey as f32);
-                    for (k, p) in points.iter().enumerate() {
-                        let p = *p * PT_PER_MM;
-                        if k == 0 {
-                            c.move_to(p.x as f32, p.y as f32);
-                        } else {
-                            c.line_to(p.x as f32, p.y as f32);
-                        }
-                    }
-                    if *closed {
-                        c.close_path();
-                    }
+                    pdf::path(&mut c, points.iter().copied(), *closed);
                     match fill {
                         Some(f) => {
                             c.set_fill_gray(*f as f32);
@@ -928,15 +901,7 @@ impl Sheet {
                 Item::Fill { rings, grey, .. } => {
                     c.set_fill_gray(*grey as f32);
                     for ring in rings {
-                        for (k, p) in ring.iter().enumerate() {
-                            let p = *p * PT_PER_MM;
-                            if k == 0 {
-                                c.move_to(p.x as f32, p.y as f32);
-                            } else {
-                                c.line_to(p.x as f32, p.y as f32);
-                            }
-                        }
-                        c.close_path();
+                        pdf::path(&mut c, ring.iter().copied(), true);
                     }
                     c.fill_even_odd();
                 }

@@ -208,13 +208,13 @@ pub(crate) fn text(
 }
 
 /// A path through `points` (millimetres), closed when asked, stroked.
-pub(crate) fn polyline(c: &mut Content, points: impl IntoIterator<Item = DVec2>, closed: bool) {
-    let mut first = true;
-    for p in points {
+/// A path through `points` (millimetres), closed when asked, left for the caller to paint
+/// (stroke, fill, or both).
+pub(crate) fn path(c: &mut Content, points: impl IntoIterator<Item = DVec2>, closed: bool) {
+    for (k, p) in points.into_iter().enumerate() {
         let p = p * PT_PER_MM;
-        if first {
+        if k == 0 {
             c.move_to(p.x as f32, p.y as f32);
-            first = false;
         } else {
             c.line_to(p.x as f32, p.y as f32);
         }
@@ -222,7 +222,28 @@ pub(crate) fn polyline(c: &mut Content, points: impl IntoIterator<Item = DVec2>,
     if closed {
         c.close_path();
     }
+}
+
+/// A path through `points` (millimetres), closed when asked, stroked.
+pub(crate) fn polyline(c: &mut Content, points: impl IntoIterator<Item = DVec2>, closed: bool) {
+    path(c, points, closed);
     c.stroke();
+}
+
+/// The image XObject `name` drawn over `size` millimetres from `lower_left`.
+pub(crate) fn image(c: &mut Content, name: Name, lower_left: DVec2, size: DVec2) {
+    let (at, size) = (lower_left * PT_PER_MM, size * PT_PER_MM);
+    c.save_state();
+    c.transform([
+        size.x as f32,
+        0.0,
+        0.0,
+        size.y as f32,
+        at.x as f32,
+        at.y as f32,
+    ]);
+    c.x_object(name);
+    c.restore_state();
 }
 
 pub(crate) fn rect(c: &mut Content, lo: DVec2, size: DVec2) {

@@ -9,6 +9,27 @@
 /// Share of the range around zero drawn green, as developable.
 pub const DEVELOPABLE_SHARE: f64 = 0.04;
 
+/// The smallest |v| below which the share `q` of the weight of `values` lies (finite values
+/// with a positive weight only); `None` when there are none.
+pub fn abs_percentile(values: &[f64], weights: &[f64], q: f64) -> Option<f64> {
+    let mut pairs: Vec<(f64, f64)> = values
+        .iter()
+        .zip(weights)
+        .filter(|(v, w)| v.is_finite() && **w > 0.0)
+        .map(|(v, w)| (v.abs(), *w))
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = pairs.iter().map(|p| p.1).sum();
+    let mut acc = 0.0;
+    for (v, w) in &pairs {
+        acc += w;
+        if acc >= q * total {
+            return Some(*v);
+        }
+    }
+    pairs.last().map(|p| p.0)
+}
+
 /// A diverging colour scale for a signed field.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ColourScale {
@@ -21,23 +42,7 @@ pub struct ColourScale {
 impl ColourScale {
     /// The scale for `values` weighted by `weights` (vertex areas): 95th percentile of |v|.
     pub fn for_values(values: &[f64], weights: &[f64]) -> ColourScale {
-        let mut pairs: Vec<(f64, f64)> = values
-            .iter()
-            .zip(weights)
-            .filter(|(v, w)| v.is_finite() && **w > 0.0)
-            .map(|(v, w)| (v.abs(), *w))
-            .collect();
-        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let total: f64 = pairs.iter().map(|p| p.1).sum();
-        let mut acc = 0.0;
-        let mut max = pairs.last().map_or(1.0, |p| p.0);
-        for (v, w) in &pairs {
-            acc += w;
-            if acc >= 0.95 * total {
-                max = *v;
-                break;
-            }
-        }
+        let max = abs_percentile(values, weights, 0.95).unwrap_or(1.0);
         let max = if max > 0.0 { max } else { 1.0 };
         ColourScale {
             max,

@@ -25,7 +25,7 @@ use crate::geometry::Mesh;
 use crate::geometry::boundary::encloses;
 use crate::geometry::eigen::scatter;
 use crate::georef::Georef;
-use crate::raster::colour::ColourScale;
+use crate::raster::colour::{ColourScale, abs_percentile};
 use crate::survey::reconstruct::fit::fit_cylinder;
 use glam::{DVec2, DVec3};
 
@@ -95,7 +95,43 @@ pub struct Flatness {
     pub scale: ColourScale,
 }
 
+/// One bin of a [`Flatness`]'s histogram, as the displays draw it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bin {
+    pub lo_m: f64,
+    pub hi_m: f64,
+    pub area_m2: f64,
+    /// Its area over the largest bin's, for the bar's height.
+    pub share: f64,
+}
+
+impl Bin {
+    pub fn mid_m(&self) -> f64 {
+        0.5 * (self.lo_m + self.hi_m)
+    }
+}
+
 impl Flatness {
+    /// The histogram's bins, lowest first.
+    pub fn bins(&self) -> Vec<Bin> {
+        let most = self
+            .histogram
+            .iter()
+            .map(|b| b.1)
+            .fold(0.0, f64::max)
+            .max(1e-12);
+        let width = 2.0 * self.range_m / self.histogram.len().max(1) as f64;
+        self.histogram
+            .iter()
+            .map(|&(lo_m, area_m2)| Bin {
+                lo_m,
+                hi_m: lo_m + width,
+                area_m2,
+                share: area_m2 / most,
+            })
+            .collect()
+    }
+
     /// The fit and the distances in words, in millimetres.
     pub fn describe(&self) -> String {
         let fit = match (&self.primitive, &self.cylinder) {
@@ -310,24 +346,9 @@ pub fn flatness(
     let rms = (sum2 / total).sqrt();
     let scale = ColourScale::for_values(&values, &value_weights);
     // The histogram spans 99 % of the area; the rest falls in its end bins.
-    let range = {
-        let mut by_size: Vec<(f64, f64)> = values
-            .iter()
-            .zip(&value_weights)
-            .map(|(d, w)| (d.abs(), *w))
-            .collect();
-        by_size.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut acc = 0.0;
-        let mut at = by_size.last().map_or(0.0, |p| p.0);
-        for (d, w) in &by_size {
-            acc += w;
-            if acc >= 0.99 * total {
-                at = *d;
-                break;
-            }
-        }
-        at.max(1e-6)
-    };
+    let range = abs_percentile(&values, &value_weights, 0.99)
+        .unwrap_or(0.0)
+        .max(1e-6);
     let width = 2.0 * range / HISTOGRAM_BINS as f64;
     let mut histogram: Vec<(f64, f64)> = (0..HISTOGRAM_BINS)
         .map(|b| (-range + b as f64 * width, 0.0))
@@ -461,21 +482,15 @@ pub fn flatness_png(meshes: &[&Mesh], f: &Flatness, width: u32) -> Vec<u8> {
     // The histogram: the area in each bin, over the whole range.
     let hist_top = top + 110.0;
     let hist_h = 70.0;
-    let most = f
-        .histogram
-        .iter()
-        .map(|b| b.1)
-        .fold(0.0, f64::max)
-        .max(1e-12);
-    let bin_w = legend_w / f.histogram.len() as f64;
-    for (b, (lo_m, area)) in f.histogram.iter().enumerate() {
-        let h = area / most * hist_h;
-        let x = margin + b as f64 * bin_w;
-        let mid = lo_m + f.range_m / HISTOGRAM_BINS as f64;
+    let bins = f.bins();
+    let bin_w = legend_w / bins.len() as f64;
+    for (k, b) in bins.iter().enumerate() {
+        let h = b.share * hist_h;
+        let x = margin + k as f64 * bin_w;
         canvas.rect(
             DVec2::new(x + 1.0, hist_top + hist_h - h),
             DVec2::new(x + bin_w - 1.0, hist_top + hist_h),
-            f.scale.colour(mid),
+            f.scale.colour(b.mid_m()),
         );
     }
     canvas.line(

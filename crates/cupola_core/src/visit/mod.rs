@@ -17,7 +17,8 @@ pub use exports::{
     MEASUREMENT_LAYERS, crs_urn, measurements_dxf, measurements_for_file, measurements_geojson,
 };
 pub use flatness::{
-    FittedCylinder, Flatness, HISTOGRAM_BINS, Primitive, REGION_REACH_M, flatness, flatness_png,
+    Bin, FittedCylinder, Flatness, HISTOGRAM_BINS, Primitive, REGION_REACH_M, flatness,
+    flatness_png,
 };
 pub use measurement::{
     AngleReading, AreaReading, DistanceReading, HeightReading, Level, Measurement,

@@ -4,8 +4,8 @@
 //! meshes; the sheet true to scale in every format; and the bundled hall's plan against
 //! its survey.
 
-use super::shapes::{cuboid, patch, rect};
-use super::{dxf_records, root};
+use super::shapes::{cuboid, cuboid_with, patch};
+use super::{dxf_number, dxf_records, root};
 use cupola_core::drawing::{
     self, Drawing, DrawingError, DrawingOptions, Format, Line, SheetOptions, View,
 };
@@ -37,30 +37,6 @@ fn lines_only() -> DrawingOptions {
     }
 }
 
-/// A box from `lo` to `hi` (local: x east, y up, z south), its long faces triangulated
-/// irregularly when `rng` is given, each face flat.
-fn block(lo: Vec3, hi: Vec3, rng: Option<&mut Rng>) -> Mesh {
-    let Some(rng) = rng else {
-        return cuboid(lo, hi);
-    };
-    let mut m = Mesh::default();
-    let d = hi - lo;
-    for axis in 0..3 {
-        let (u, v) = match axis {
-            0 => (Vec3::Y * d.y, Vec3::Z * d.z),
-            1 => (Vec3::X * d.x, Vec3::Z * d.z),
-            _ => (Vec3::X * d.x, Vec3::Y * d.y),
-        };
-        let mut n = Vec3::ZERO;
-        n[axis] = 1.0;
-        rect(&mut m, lo, u, v, -n, Some(rng));
-        let mut far = lo;
-        far[axis] = hi[axis];
-        rect(&mut m, far, u, v, n, Some(rng));
-    }
-    m
-}
-
 /// The four walls of a room 8 m (east) by 12 m (north) inside, 0.7 m thick and 5 m high,
 /// each a closed box; the room's inner faces at E 0 and 8, N 0 and 12 from the origin.
 fn room(rng: Option<&mut Rng>) -> Vec<Mesh> {
@@ -74,7 +50,7 @@ fn room(rng: Option<&mut Rng>) -> Vec<Mesh> {
     let mut rng = rng;
     walls
         .into_iter()
-        .map(|(lo, hi)| block(lo, hi, rng.as_deref_mut()))
+        .map(|(lo, hi)| cuboid_with(lo, hi, rng.as_deref_mut()))
         .collect()
 }
 
@@ -89,15 +65,6 @@ fn off_the_faces(p: DVec2, faces_e: &[f64], faces_n: &[f64]) -> f64 {
         .map(|n| (p.y - (N0 + n)).abs())
         .fold(f64::INFINITY, f64::min);
     de.min(dn)
-}
-
-fn length(l: &Line) -> f64 {
-    let open: f64 = l.points.windows(2).map(|w| w[0].distance(w[1])).sum();
-    if l.closed {
-        open + l.points[0].distance(*l.points.last().unwrap())
-    } else {
-        open
-    }
 }
 
 const FACES_E: [f64; 4] = [-0.7, 0.0, 8.0, 8.7];
@@ -122,7 +89,7 @@ fn a_plan_of_a_room_puts_every_wall_face_where_it_was_built() {
             .fold(0.0, f64::max);
         assert!(worst < 1e-4, "{name}: a cut point {worst} m off the faces");
         // Two walls 9.4 × 0.7 m and two 8 × 0.7 m round.
-        let total: f64 = d.cut.iter().map(length).sum();
+        let total: f64 = d.cut.iter().map(Line::length).sum();
         let want = 2.0 * 2.0 * (13.4 + 0.7) + 2.0 * 2.0 * (8.0 + 0.7);
         assert!(
             (total - want).abs() < 1e-3,
@@ -230,7 +197,7 @@ fn a_section_across_a_barrel_vault_follows_its_circle() {
         );
         worst = worst.max((radius - r as f64).abs());
     }
-    let total: f64 = d.cut.iter().map(length).sum();
+    let total: f64 = d.cut.iter().map(Line::length).sum();
     let half_circle = std::f64::consts::PI * r as f64;
     assert!(
         total > half_circle * 0.995 && total <= half_circle,
@@ -308,7 +275,7 @@ fn an_elevation_hides_what_stands_behind_a_nearer_block() {
         .beyond
         .iter()
         .filter(|l| l.points.iter().all(|p| (p.y - (H0 + 3.0)).abs() < 1e-6))
-        .map(length)
+        .map(Line::length)
         .sum::<f64>();
     assert!(front_top >= 2.0 - 1e-6, "front top {front_top}");
 }
@@ -459,18 +426,7 @@ fn the_sheet_is_true_to_scale_in_every_format() {
         .filter(|(kind, pairs)| {
             kind == "VERTEX" && pairs.iter().any(|(c, v)| *c == 8 && v == "CUT")
         })
-        .map(|(_, pairs)| {
-            let get = |code: u16| -> f64 {
-                pairs
-                    .iter()
-                    .find(|(c, _)| *c == code)
-                    .unwrap()
-                    .1
-                    .parse()
-                    .unwrap()
-            };
-            DVec2::new(get(10), get(20))
-        })
+        .map(|(_, pairs)| DVec2::new(dxf_number(pairs, 10), dxf_number(pairs, 20)))
         .collect();
     assert!(!cut_vertices.is_empty());
     let worst = cut_vertices
@@ -567,20 +523,11 @@ fn the_hall_s_plan_puts_its_inner_faces_where_the_survey_does() {
     let mut current: Option<Vec<DVec2>> = None;
     for (kind, pairs) in dxf_records(&dxf) {
         let layer = pairs.iter().find(|(c, _)| *c == 8).map(|(_, v)| v.as_str());
-        let get = |code: u16| -> f64 {
-            pairs
-                .iter()
-                .find(|(c, _)| *c == code)
-                .unwrap()
-                .1
-                .parse()
-                .unwrap()
-        };
         match kind.as_str() {
             "POLYLINE" if layer == Some("CUT") => current = Some(Vec::new()),
             "VERTEX" => {
                 if let Some(c) = current.as_mut() {
-                    c.push(DVec2::new(get(10), get(20)));
+                    c.push(DVec2::new(dxf_number(&pairs, 10), dxf_number(&pairs, 20)));
                 }
             }
             "SEQEND" => lines.extend(current.take()),

@@ -42,6 +42,16 @@ fn wall(lean: f32, noise: f32, bump: impl Fn(f32, f32) -> f32, rng: &mut Rng) ->
     m
 }
 
+/// The vertex standing proudest of the fit.
+fn proudest(m: &Mesh, f: &cupola_core::visit::Flatness) -> Vec3 {
+    *m.positions
+        .iter()
+        .zip(&f.per_vertex[0])
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap()
+        .0
+}
+
 fn bulge(y: f32, z: f32) -> f32 {
     let r2 = (y - 2.0).powi(2) + (z + 3.0).powi(2);
     0.015 * (-r2 / (2.0 * 0.4f32.powi(2))).exp()
@@ -82,12 +92,7 @@ fn a_bulge_reads_its_height_where_it_is_and_a_region_beside_it_is_flat() {
     // The fit moves towards the bulge by its mean over the wall; its rise stays 15 mm.
     let rise = f.max_m - f.min_m;
     assert!((rise - 0.015).abs() < 0.0005, "rise {rise}");
-    let (at, _) = m
-        .positions
-        .iter()
-        .zip(&f.per_vertex[0])
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap();
+    let at = proudest(&m, &f);
     assert!(
         (at.y - 2.0).abs() < 0.25 && (at.z + 3.0).abs() < 0.25,
         "the highest at {at}"
@@ -157,12 +162,7 @@ fn a_vault_s_sagging_crown_reads_proud_against_its_cylinder() {
     );
     let rise = f.max_m - f.min_m;
     assert!((rise - 0.030).abs() < 0.003, "sag {rise}");
-    let (at, _) = m
-        .positions
-        .iter()
-        .zip(&f.per_vertex[0])
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap();
+    let at = proudest(&m, &f);
     assert!(
         at.y > 11.5 && (at.z + 5.0).abs() < 0.5,
         "the sag is proud at the crown: {at}"

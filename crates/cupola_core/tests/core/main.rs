@@ -61,3 +61,14 @@ pub fn dxf_records(text: &str) -> Vec<(String, Vec<(u16, String)>)> {
     assert_eq!(records.last().map(|r| r.0.as_str()), Some("EOF"));
     records
 }
+
+/// The number at group `code` of a DXF record's pairs (a coordinate, a height).
+pub fn dxf_number(pairs: &[(u16, String)], code: u16) -> f64 {
+    pairs
+        .iter()
+        .find(|(c, _)| *c == code)
+        .unwrap_or_else(|| panic!("no group {code} in {pairs:?}"))
+        .1
+        .parse()
+        .unwrap()
+}

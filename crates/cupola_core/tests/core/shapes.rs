@@ -71,6 +71,12 @@ pub fn rect(m: &mut Mesh, corner: Vec3, u: Vec3, v: Vec3, outward: Vec3, rng: Op
 
 /// A closed box, its faces looking out.
 pub fn cuboid(lo: Vec3, hi: Vec3) -> Mesh {
+    cuboid_with(lo, hi, None)
+}
+
+/// A closed box, its faces looking out, each face triangulated irregularly (and still flat)
+/// when `rng` is given.
+pub fn cuboid_with(lo: Vec3, hi: Vec3, mut rng: Option<&mut Rng>) -> Mesh {
     let mut m = Mesh::default();
     let d = hi - lo;
     for axis in 0..3 {
@@ -81,10 +87,10 @@ pub fn cuboid(lo: Vec3, hi: Vec3) -> Mesh {
         };
         let mut n = Vec3::ZERO;
         n[axis] = 1.0;
-        rect(&mut m, lo, u, v, -n, None);
+        rect(&mut m, lo, u, v, -n, rng.as_deref_mut());
         let mut far = lo;
         far[axis] = hi[axis];
-        rect(&mut m, far, u, v, n, None);
+        rect(&mut m, far, u, v, n, rng.as_deref_mut());
     }
     m
 }

@@ -18,7 +18,7 @@
 
 use super::sheets::{Fresco, Print, collage_layout, px_to_drawing, render_compressed, zone_layout};
 use super::{Development, Island};
-use crate::io::pdf::{Align, Type, deflate, polyline, rect, text};
+use crate::io::pdf::{Align, Type, deflate, image as draw_image, polyline, rect, text};
 pub use crate::io::pdf::{PT_PER_MM, Paper};
 use glam::DVec2;
 use pdf_writer::types::LineCapStyle;
@@ -365,21 +365,7 @@ impl ZonePage<'_> {
         c.end_path();
         c.transform([1.0, 0.0, 0.0, 1.0, shift.x as f32, shift.y as f32]);
         if let Some((name, lower_left, size)) = image {
-            let (at, size) = (
-                (lower_left + DVec2::splat(PAD_MM)) * PT_PER_MM,
-                size * PT_PER_MM,
-            );
-            c.save_state();
-            c.transform([
-                size.x as f32,
-                0.0,
-                0.0,
-                size.y as f32,
-                at.x as f32,
-                at.y as f32,
-            ]);
-            c.x_object(name);
-            c.restore_state();
+            draw_image(c, name, lower_left + DVec2::splat(PAD_MM), size);
         }
         let i = self.island;
         let point = |v: &u32| self.at(i.plane[*v as usize]);
