@@ -13,11 +13,14 @@ use bevy::prelude::*;
 use bevy::render::render_resource::PipelineCache;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::render::{Render, RenderApp, RenderSystems};
+use cupola_core::georef::Enh;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub const SETTLE_FRAMES: u32 = 8;
+/// Frames with nothing compiling before a later shot of the same app ([`Shots`]).
+pub const LATER_SETTLE_FRAMES: u32 = 3;
 /// Generous: the software renderer on a busy machine (the whole test suite beside it) can take
 /// minutes to compile a scene's pipelines.
 pub const TIMEOUT_SECS: f32 = 480.0;
@@ -27,14 +30,41 @@ pub struct CapturePlugin {
     pub path: PathBuf,
 }
 
-/// More shots of the same view after the first, each under a lighting preset (its index and
-/// whether baked), switched in place in the running app (`cupola render --lighting a,b`):
-/// each shot's file, and the lighting to show for it.
+/// More shots after the first, each switched in place in the running app: under another
+/// lighting preset (`cupola render --lighting a,b`), another hotspot state, from another
+/// view (`cupola report`: every state of every hotspot from one app).
 #[derive(Resource, Clone, Debug, Default)]
-pub struct LightingShots(pub Vec<LightingShot>);
+pub struct Shots(pub Vec<Shot>);
 
 /// A shot's file and its lighting preset (index, baked).
 pub type LightingShot = (PathBuf, (usize, bool));
+
+/// Told the share of the shots written, as each is (`cupola report`'s progress bar).
+#[derive(Resource, Clone, Debug)]
+pub struct ShotProgress(pub cupola_core::progress::Progress);
+
+/// One shot after the first: its file and what changes before it is taken.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Shot {
+    pub file: PathBuf,
+    /// The lighting preset (index, baked); `None` keeps the one shown.
+    pub lighting: Option<(usize, bool)>,
+    /// The state shown at each hotspot, by id and state name, the others today; `None` keeps
+    /// the states shown.
+    pub hotspot_states: Option<std::collections::BTreeMap<String, String>>,
+    /// The camera's eye and target in the CRS; `None` keeps the camera where it is.
+    pub view: Option<(Enh, Enh)>,
+}
+
+impl From<&LightingShot> for Shot {
+    fn from((file, lighting): &LightingShot) -> Shot {
+        Shot {
+            file: file.clone(),
+            lighting: Some(*lighting),
+            ..Default::default()
+        }
+    }
+}
 
 /// What to capture; the app inserts it (the primary window, or the offscreen image).
 #[derive(Resource, Clone, Debug)]
@@ -50,8 +80,10 @@ struct CaptureProgress {
     settled: u32,
     requested: bool,
     elapsed: f32,
-    /// Shots written so far.
+    /// Shots asked for so far (the one being set up is `done`).
     done: usize,
+    /// Shots written so far.
+    written: usize,
 }
 
 impl Plugin for CapturePlugin {
@@ -64,12 +96,12 @@ impl Plugin for CapturePlugin {
                 requested: false,
                 elapsed: 0.0,
                 done: 0,
+                written: 0,
             })
-            .init_resource::<LightingShots>()
-            .add_systems(
-                Update,
-                (switch_lighting_for_next_shot, capture_when_ready).chain(),
-            );
+            .init_resource::<Shots>()
+            // The next shot is set up before the frame's features run, so they show it at once.
+            .add_systems(PreUpdate, switch_for_next_shot)
+            .add_systems(Update, capture_when_ready);
         if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
             render_app.insert_resource(waiting).add_systems(
                 Render,
@@ -103,7 +135,7 @@ fn capture_when_ready(
         Res<crate::reconstruction::Reconstructions>,
         Res<crate::reconstruction::ReconstructOnStart>,
     )>,
-    (mut progress, shots): (ResMut<CaptureProgress>, Res<LightingShots>),
+    (mut progress, shots): (ResMut<CaptureProgress>, Res<Shots>),
     mut exit: MessageWriter<AppExit>,
 ) {
     progress.elapsed += time.delta_secs();
@@ -168,29 +200,43 @@ fn capture_when_ready(
     } else {
         progress.settled = 0;
     }
-    if progress.settled < SETTLE_FRAMES {
+    // The first shot waits out the scene's pipelines compiling; a later one, drawn with them,
+    // only for its own changes (a material first shown) to be queued and none left waiting.
+    let settle = if progress.done == 0 {
+        SETTLE_FRAMES
+    } else {
+        LATER_SETTLE_FRAMES
+    };
+    if progress.settled < settle {
         return;
     }
-    progress.requested = true;
     let out = if progress.done == 0 {
         progress.path.clone()
     } else {
-        shots.0[progress.done - 1].0.clone()
+        shots.0[progress.done - 1].file.clone()
     };
-    let last = progress.done == shots.0.len();
+    let total = shots.0.len() + 1;
+    // The screenshot holds the frame drawn now: the next shot is set up at once, while this
+    // one is read back and written.
+    if progress.done + 1 == total {
+        progress.requested = true;
+    } else {
+        progress.done += 1;
+        progress.settled = 0;
+    }
     commands.spawn(Screenshot(target.0.clone())).observe(
         move |shot: On<ScreenshotCaptured>,
               mut exit: MessageWriter<AppExit>,
-              mut progress: ResMut<CaptureProgress>| match save_png(&shot.image, &out) {
+              mut progress: ResMut<CaptureProgress>,
+              told: Option<Res<ShotProgress>>| match save_png(&shot.image, &out) {
             Ok(()) => {
                 info!("wrote {}", out.display());
-                if last {
+                progress.written += 1;
+                if let Some(told) = told {
+                    told.0.set(progress.written as f32 / total as f32);
+                }
+                if progress.written == total {
                     exit.write(AppExit::Success);
-                } else {
-                    // The next shot once its light is in and has settled.
-                    progress.done += 1;
-                    progress.requested = false;
-                    progress.settled = 0;
                 }
             }
             Err(e) => {
@@ -201,21 +247,37 @@ fn capture_when_ready(
     );
 }
 
-/// Asks for the next shot's lighting as soon as the previous shot is written.
-fn switch_lighting_for_next_shot(
+/// Sets up the next shot as soon as the previous one is taken: its lighting, its hotspot
+/// states and its view, at once (no glide).
+fn switch_for_next_shot(
     progress: Res<CaptureProgress>,
-    shots: Res<LightingShots>,
+    shots: Res<Shots>,
+    scene: Option<Res<crate::scene::CurrentScene>>,
     mut asked: Local<usize>,
     mut choose: MessageWriter<crate::lighting::ChooseLighting>,
+    states: Option<ResMut<crate::session::SessionHotspotStates>>,
+    mut cameras: Query<&mut crate::navigation::NavCamera>,
 ) {
-    if progress.done > *asked
-        && let Some((_, (preset, baked))) = shots.0.get(progress.done - 1)
-    {
-        *asked = progress.done;
-        choose.write(crate::lighting::ChooseLighting {
-            preset: *preset,
-            baked: *baked,
-        });
+    if progress.done <= *asked {
+        return;
+    }
+    *asked = progress.done;
+    let Some(shot) = shots.0.get(progress.done - 1) else {
+        return;
+    };
+    if let Some((preset, baked)) = shot.lighting {
+        choose.write(crate::lighting::ChooseLighting { preset, baked });
+    }
+    if let (Some(wanted), Some(mut states)) = (&shot.hotspot_states, states) {
+        states.0 = wanted.clone();
+    }
+    if let (Some((eye, target)), Some(scene)) = (shot.view, scene) {
+        let g = &scene.0.georeference;
+        for mut cam in &mut cameras {
+            cam.look(g.to_local(eye), g.to_local(target));
+            cam.walker = None;
+            cam.placed = true;
+        }
     }
 }
 

@@ -124,7 +124,12 @@ fn view_command(args: ViewArgs) -> Result<(), String> {
         side_by_side,
         lighting,
         plan,
-        light: LightArgs { realtime, exposure },
+        light:
+            LightArgs {
+                realtime,
+                exposure,
+                compensate,
+            },
     } = args;
     view(
         path,
@@ -139,6 +144,7 @@ fn view_command(args: ViewArgs) -> Result<(), String> {
             hotspot: None,
             lighting: None,
             exposure,
+            compensation: compensate,
             plan,
         },
         lighting
@@ -268,6 +274,7 @@ fn render(args: RenderArgs) -> Result<(), String> {
         directions: args.directions,
         reconstruct: args.reconstruct,
         exposure: args.light.exposure,
+        compensation: args.light.compensate,
         ..Default::default()
     };
     let mut scene = scene_with_warnings(&args.scene)?;
@@ -278,6 +285,16 @@ fn render(args: RenderArgs) -> Result<(), String> {
         // `--realtime` alone: the first preset, in real time.
         overlays.lighting = vec![(args.output.clone(), (0, false))];
     }
+    // Several viewpoints: a shot from each, in turn, by one app (a walk from one to the next).
+    let views = match &args.viewpoint {
+        Some(names) if args.hotspot.is_none() => {
+            cupola::cli::viewpoint_shots(&scene, names, &args.output)?
+        }
+        _ => Vec::new(),
+    };
+    if views.len() > 1 && overlays.lighting.len() > 1 {
+        return Err("give several viewpoints or several lighting presets, not both".into());
+    }
     let viewpoint = match &args.hotspot {
         Some(id) => {
             let name = cupola::cli::hotspot_view(&mut scene, id, &args.state)?;
@@ -286,12 +303,24 @@ fn render(args: RenderArgs) -> Result<(), String> {
                 .insert(id.clone(), args.state.clone());
             Some(name)
         }
-        None => args.viewpoint,
+        None => views.first().map(|(_, name)| name.clone()),
     };
-    // Under several presets, each shot has its own file, the first included.
-    let files: Vec<std::path::PathBuf> = match overlays.lighting.len() {
-        0 => vec![args.output.clone()],
-        _ => overlays.lighting.iter().map(|(p, _)| p.clone()).collect(),
+    for (file, name) in views.iter().skip(1) {
+        let vp = scene.viewpoint(name).expect("checked by viewpoint_shots");
+        overlays.shots.push(cupola::capture::Shot {
+            file: file.clone(),
+            view: Some((vp.eye, vp.target)),
+            ..Default::default()
+        });
+    }
+    // Under several presets or from several viewpoints, each shot has its own file, the first
+    // included.
+    let files: Vec<std::path::PathBuf> = if views.len() > 1 {
+        views.iter().map(|(f, _)| f.clone()).collect()
+    } else if overlays.lighting.is_empty() {
+        vec![args.output.clone()]
+    } else {
+        overlays.lighting.iter().map(|(p, _)| p.clone()).collect()
     };
     render_to_png(scene, viewpoint, args.size, files[0].clone(), overlays)?;
     for f in files {

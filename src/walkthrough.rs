@@ -2,6 +2,7 @@
 //! offscreen with no window and no X server ([`render_to_png`]), on any Vulkan driver
 //! including Mesa's software lavapipe. Both add the same feature plugins.
 
+use crate::lighting::exposure::{CameraExposure, ExposureMode};
 use crate::navigation::{NavCamera, NavMode};
 use crate::{
     capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, section,
@@ -37,8 +38,14 @@ pub struct RenderOverlays {
     /// The lighting presets (index, baked) to render under, in turn, each to its file (the
     /// first to the output itself); the scene's first, baked, when empty.
     pub lighting: Vec<capture::LightingShot>,
+    /// More shots after those, each with its own file, states and view (`cupola report`).
+    pub shots: Vec<capture::Shot>,
+    /// Told the share of the shots written.
+    pub progress: Option<cupola_core::progress::Progress>,
+    /// How the exposure is chosen (metered for each shot's own view by default).
+    pub exposure: ExposureMode,
     /// Exposure compensation, stops (+ brighter).
-    pub exposure: f32,
+    pub compensation: f32,
 }
 
 /// Options of the windowed walkthrough.
@@ -61,14 +68,22 @@ pub struct ViewOptions {
     pub hotspot: Option<HotspotStart>,
     /// The lighting preset (its index) and whether baked; the scene's first, baked, if `None`.
     pub lighting: Option<(usize, bool)>,
+    /// How the exposure is chosen (metered, adapting as an eye, by default).
+    pub exposure: ExposureMode,
     /// Exposure compensation, stops (+ brighter).
-    pub exposure: f32,
+    pub compensation: f32,
     /// Open the Section window on a plan cut at this height once the scene is in place.
     pub plan: Option<f64>,
 }
 
-/// The exposure compensation asked for on the command line, from the first frame.
-fn compensate_at_start(app: &mut App, stops: f32) {
+/// The exposure and its compensation asked for on the command line, from the first frame;
+/// `instant` meters without adapting (renders).
+fn expose_at_start(app: &mut App, mode: ExposureMode, stops: f32, instant: bool) {
+    app.insert_resource(CameraExposure {
+        mode,
+        instant,
+        ..default()
+    });
     if stops != 0.0 {
         app.add_systems(
             Startup,
@@ -242,7 +257,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
         app.insert_resource(StartLighting(preset, baked))
             .add_systems(Update, lighting_at_start);
     }
-    compensate_at_start(&mut app, options.exposure);
+    expose_at_start(&mut app, options.exposure, options.compensation, false);
     app.add_systems(Startup, move |mut commands: Commands| {
         commands.spawn((
             Camera3d::default(),
@@ -390,9 +405,22 @@ pub fn render_to_png(
     if let Some((_, (preset, baked))) = overlays.lighting.first() {
         app.insert_resource(StartLighting(*preset, *baked))
             .add_systems(Update, lighting_at_start)
-            .insert_resource(capture::LightingShots(overlays.lighting[1..].to_vec()));
+            .insert_resource(capture::Shots(
+                overlays.lighting[1..]
+                    .iter()
+                    .map(capture::Shot::from)
+                    .collect(),
+            ));
     }
-    compensate_at_start(&mut app, overlays.exposure);
+    if let Some(p) = &overlays.progress {
+        app.insert_resource(capture::ShotProgress(p.clone()));
+    }
+    if !overlays.shots.is_empty() {
+        let mut shots = app.world().resource::<capture::Shots>().clone();
+        shots.0.extend(overlays.shots.iter().cloned());
+        app.insert_resource(shots);
+    }
+    expose_at_start(&mut app, overlays.exposure, overlays.compensation, true);
     app.add_systems(
         Startup,
         move |mut commands: Commands, mut images: ResMut<Assets<Image>>| {

@@ -1,9 +1,9 @@
 //! `cupola bake`: a scene's lightmaps under one preset or all (and, with `--proposals`, with
 //! each proposal built), on every core with a progress bar; prints each lightmap's size (one
 //! per model, or one per mesh where a model's meshes bring charts that lie on each other),
-//! the share of it the charts use, and the rays traced per second; names the lamps models
-//! bring and warns of their directional lights, which are not baked, and where a model's
-//! own charts overlap themselves and it is unwrapped instead. The app's Bake action
+//! the share of it the charts use, and the rays traced per second; names the lamps and
+//! directional lights models bring (baked in every preset), and warns where a model's own
+//! charts overlap themselves and it is unwrapped instead. The app's Bake action
 //! runs the same core function.
 
 use super::progress_bar::run_with_bar;
@@ -63,11 +63,12 @@ pub fn run(
                 lamps.len()
             );
         }
-        if directional > 0 {
-            eprintln!(
-                "warning: {}: {directional} directional light(s) of its own are not baked: the \
-                 scene's sun stands for them",
-                path.display()
+        if !directional.is_empty() {
+            println!(
+                "{}: {} directional light(s) of its own (KHR_lights_punctual) light every \
+                 preset, beside its sun",
+                path.display(),
+                directional.len()
             );
         }
     }

@@ -32,9 +32,13 @@ pub struct LightArgs {
     /// with its baked lightmaps.
     #[arg(long)]
     pub realtime: bool,
-    /// Exposure compensation in stops: + brighter (the inside of a dark hall), − darker.
+    /// Exposure: `auto` (metered from the view, as an eye or a camera does: the inside of a
+    /// hall as readable as the sunlit quay), `preset` (the lighting preset's own), or an EV100.
+    #[arg(long, default_value = "auto", allow_negative_numbers = true)]
+    pub exposure: crate::lighting::exposure::ExposureMode,
+    /// Exposure compensation in stops, on any exposure: + brighter, − darker.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
+    pub compensate: f32,
 }
 
 /// How a dome is cut into zones at a drawing scale: what `segment` and `develop` share.
@@ -445,7 +449,8 @@ pub struct DevelopArgs {
 pub struct RenderArgs {
     /// Scene (.ron) or model (.glb, .gltf).
     pub scene: PathBuf,
-    /// Viewpoint name; the spawn viewpoint when absent.
+    /// Viewpoint name, or several split at commas (each to its own file, rendered by one app,
+    /// as a walk from one to the next); the spawn viewpoint when absent.
     #[arg(long)]
     pub viewpoint: Option<String>,
     /// Image size, e.g. 1280x720.
@@ -748,6 +753,50 @@ pub fn lighting_shots(
                 output.with_file_name(format!("{stem}-{}.{ext}", preset.file_name()))
             };
             Ok((path, (i, baked)))
+        })
+        .collect()
+}
+
+/// `render --viewpoint a,b,…` (a name, or names split at commas): each viewpoint's name and
+/// its file — `output` itself for one, `output` with `-<viewpoint>` before its extension for
+/// several.
+pub fn viewpoint_shots(
+    scene: &cupola_core::scene::SceneDef,
+    names: &str,
+    output: &std::path::Path,
+) -> Result<Vec<(std::path::PathBuf, String)>, String> {
+    // A viewpoint's own name may hold a comma: the whole text first.
+    let names: Vec<&str> = if scene.viewpoint(names.trim()).is_some() {
+        vec![names.trim()]
+    } else {
+        names.split(',').map(str::trim).collect()
+    };
+    let one = names.len() == 1;
+    names
+        .into_iter()
+        .map(|name| {
+            if scene.viewpoint(name).is_none() {
+                let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
+                return Err(format!(
+                    "the scene has no viewpoint `{name}` (it has: {})",
+                    known.join(", ")
+                ));
+            }
+            let path = if one {
+                output.to_owned()
+            } else {
+                let stem = output
+                    .file_stem()
+                    .map_or_else(|| "shot".into(), |s| s.to_string_lossy().into_owned());
+                let ext = output
+                    .extension()
+                    .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
+                output.with_file_name(format!(
+                    "{stem}-{}.{ext}",
+                    cupola_core::lighting::slug(name)
+                ))
+            };
+            Ok((path, name.to_owned()))
         })
         .collect()
 }

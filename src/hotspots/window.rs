@@ -343,8 +343,9 @@ fn draw_compare(ctx: &egui::Context, h: &mut HotspotUi, scene: &cupola_core::sce
             .order(egui::Order::Middle)
             .interactable(false)
             .show(ctx, |ui| {
+                // Dark enough to read over a sunlit wall.
                 egui::Frame::new()
-                    .fill(egui::Color32::from_black_alpha(180))
+                    .fill(egui::Color32::from_black_alpha(215))
                     .corner_radius(5.0)
                     .inner_margin(egui::Margin::symmetric(12, 6))
                     .show(ui, |ui| {

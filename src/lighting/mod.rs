@@ -14,8 +14,9 @@
 //! does the ambient term. Real time: no lightmaps, the preset's sun as a shadowed directional
 //! light and its sky as ambient light. The preset's lamps are Bevy point and spot lights
 //! either way ([`PresetLamp`]; over baked light they add only their highlights). The camera
-//! takes the preset's exposure either way, less any [`CompensateExposure`], and the sky
-//! beyond the model follows the preset ([`background`]).
+//! meters the view and adapts to it as an eye does, or takes the preset's exposure
+//! ([`exposure`]), plus any [`CompensateExposure`]; the sky beyond the model follows the
+//! preset ([`background`]).
 //!
 //! A proposal shown as built (the one proposal of the scene's hotspots that is, read from
 //! [`crate::hotspots::HotspotStates`]) shows its own light where `cupola bake --proposals`
@@ -41,10 +42,10 @@
 //! meshes bring charts that lie on each other; one proposal's light at a time; a switch reads
 //! the preset's `.hdr` files on the main thread (about 10 ms for the hall).
 
+pub mod exposure;
 pub mod unwrap;
 pub mod window;
 
-use crate::navigation::NavCamera;
 use crate::scene::{CurrentScene, SceneLight, SceneModel};
 use crate::tasks::Run;
 use bevy::asset::RenderAssetUsages;
@@ -62,6 +63,9 @@ pub struct LightingPlugin;
 impl Plugin for LightingPlugin {
     fn build(&self, app: &mut App) {
         crate::tasks::list_on_job_board::<Bakes>(app);
+        if !app.is_plugin_added::<exposure::ExposurePlugin>() {
+            app.add_plugins(exposure::ExposurePlugin);
+        }
         app.add_message::<ChooseLighting>()
             .add_message::<RunBake>()
             .add_message::<CancelBake>()
@@ -81,12 +85,17 @@ impl Plugin for LightingPlugin {
                     reach_model_lights,
                 )
                     .chain()
+                    .in_set(LightingSystems)
                     .after(crate::scene::SceneSystems)
                     .run_if(resource_exists::<Assets<Image>>)
                     .run_if(resource_exists::<Assets<Mesh>>),
             );
     }
 }
+
+/// The lighting plugin's systems: the preset and its lightmaps in place, its lights placed.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct LightingSystems;
 
 /// A lamp of the preset shown, as a Bevy light (replaced with the preset or the scene).
 #[derive(Component, Clone, Copy, Debug)]
@@ -140,6 +149,40 @@ pub struct BakedLighting {
     /// The proposal the hotspots call for when the images were last written
     /// ([`BakedLighting::proposal_built`]).
     wanted: Option<Proposal>,
+    /// What each lightmap image shows, as luminance, kept here for the exposure meter: the
+    /// images' own texels live only on the GPU once drawn.
+    pub luminance: std::collections::HashMap<AssetId<Image>, LightmapLuminance>,
+}
+
+/// A lightmap as the exposure meter reads it: the luminance (cd/m²) a white diffuse surface
+/// shows at each texel, `E/π`, row by row.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LightmapLuminance {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Vec<f32>,
+}
+
+impl LightmapLuminance {
+    pub fn of(map: &CoreLightmap) -> LightmapLuminance {
+        let luma = Vec3::new(0.2126, 0.7152, 0.0722) / std::f32::consts::PI;
+        LightmapLuminance {
+            width: map.width,
+            height: map.height,
+            texels: map.texels.iter().map(|t| t.dot(luma)).collect(),
+        }
+    }
+
+    /// The texel under lightmap coordinates `uv` (0–1 over the image, y down).
+    pub fn at(&self, uv: Vec2) -> Option<f32> {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 || !uv.is_finite() {
+            return None;
+        }
+        let x = ((uv.x * w as f32) as u32).min(w - 1);
+        let y = ((uv.y * h as f32) as u32).min(h - 1);
+        self.texels.get((y * w + x) as usize).copied()
+    }
 }
 
 /// A model's lightmap images in the walkthrough, made when the scene opens.
@@ -498,6 +541,7 @@ fn swap_lightmaps(
     let mut missing = Vec::new();
     let mut shown = 0;
     for (path, handle) in files(proposal) {
+        let id = handle.as_ref().map(Handle::id);
         let Some(mut image) = handle.and_then(|h| images.get_mut(&h)) else {
             if choice.1 {
                 missing.push(format!("{} is not baked yet", path.display()));
@@ -539,6 +583,9 @@ fn swap_lightmaps(
         });
         shown += choice.1 as usize;
         image.data = Some(lightmap_texels(&map));
+        if let Some(id) = id {
+            lighting.luminance.insert(id, LightmapLuminance::of(&map));
+        }
     }
     let warnings: Vec<String> = models.iter().filter_map(|m| m.warning.clone()).collect();
     let note = note.or_else(|| (!warnings.is_empty()).then(|| warnings.join("; ")));
@@ -603,7 +650,8 @@ pub fn background(preset: &LightingPreset, sun_up: bool) -> Color {
     }
 }
 
-/// The sun, the ambient light and the exposure of the chosen preset.
+/// The sun, the ambient light and the lamps of the chosen preset (the camera's exposure is
+/// [`exposure`]'s).
 #[allow(clippy::too_many_arguments)]
 fn place_lights(
     scene: Option<Res<CurrentScene>>,
@@ -611,7 +659,6 @@ fn place_lights(
     mut suns: Query<(&mut DirectionalLight, &mut Transform), With<SceneLight>>,
     lamps: Query<Entity, With<PresetLamp>>,
     ambient: Option<ResMut<GlobalAmbientLight>>,
-    mut cameras: Query<(Entity, Option<&mut Exposure>), With<NavCamera>>,
     clear: Option<ResMut<ClearColor>>,
     world: Option<Res<crate::scene::CollisionWorld>>,
     mut commands: Commands,
@@ -705,15 +752,6 @@ fn place_lights(
         ambient.brightness = sky / std::f32::consts::PI;
         ambient.affects_lightmapped_meshes = !lightmapped;
     }
-    for (e, exposure) in &mut cameras {
-        let want = Exposure { ev100: ev };
-        match exposure {
-            Some(mut x) => *x = want,
-            None => {
-                commands.entity(e).insert(want);
-            }
-        }
-    }
 }
 
 /// The camera's exposure under `preset`: the preset's, less the compensation (one stop
@@ -751,7 +789,8 @@ pub struct ModelLamp;
 /// Gives the point and spot lights models bring without a range of their own the reach of
 /// Cupola's lamps, at the exposure shown, as they appear and when the exposure changes (a
 /// light whose file gives a range keeps it), and lights lightmapped surfaces' diffuse with
-/// them only where the preset shown is not baked (the bake holds their light).
+/// them and with the models' directional lights only where the preset shown is not baked
+/// (the bake holds their light).
 #[allow(clippy::type_complexity)]
 fn reach_model_lights(
     mut commands: Commands,
@@ -759,6 +798,7 @@ fn reach_model_lights(
     lighting: Res<BakedLighting>,
     mut points: Query<(Entity, &mut PointLight, Has<ModelLamp>), Without<PresetLamp>>,
     mut spots: Query<(Entity, &mut SpotLight, Has<ModelLamp>), Without<PresetLamp>>,
+    mut suns: Query<&mut DirectionalLight, Without<SceneLight>>,
 ) {
     let ev = scene
         .as_ref()
@@ -794,6 +834,12 @@ fn reach_model_lights(
         if let Some(range) = reach(e, l.range, l.intensity, marked) {
             l.range = range;
         }
+        if l.affects_lightmapped_mesh_diffuse != diffuse {
+            l.affects_lightmapped_mesh_diffuse = diffuse;
+        }
+    }
+    // The directional lights a model brings are baked too.
+    for mut l in &mut suns {
         if l.affects_lightmapped_mesh_diffuse != diffuse {
             l.affects_lightmapped_mesh_diffuse = diffuse;
         }

@@ -1,10 +1,11 @@
 //! The Lighting window: the scene's presets (one click swaps every lightmap), baked or real
-//! time, exposure compensation, and Bake with its progress, Cancel and the rays per second of
+//! time, the exposure (auto or the preset's, a lock, compensation), and Bake with its progress, Cancel and the rays per second of
 //! the last bake.
 //!
 //! Part of the UI, so left out of headless tests; everything it does goes through the lighting
 //! plugin's messages and resources.
 
+use super::exposure::{CameraExposure, ExposureMode, LockExposure, SetExposure};
 use super::{
     BakedLighting, Bakes, CancelBake, ChooseLighting, CompensateExposure, MAX_COMPENSATION, RunBake,
 };
@@ -38,6 +39,59 @@ pub struct LightingUi<'w> {
     run: MessageWriter<'w, RunBake>,
     cancel: MessageWriter<'w, CancelBake>,
     compensate: MessageWriter<'w, CompensateExposure>,
+    exposure: Res<'w, CameraExposure>,
+    set_exposure: MessageWriter<'w, SetExposure>,
+    lock: MessageWriter<'w, LockExposure>,
+}
+
+/// Auto (metered, adapting) or the preset's exposure, the lock, what the meter reads, and the
+/// compensation slider.
+fn exposure_controls(ui: &mut egui::Ui, l: &mut LightingUi) {
+    let x = &*l.exposure;
+    ui.horizontal(|ui| {
+        ui.label("Exposure");
+        if ui
+            .selectable_label(x.mode == ExposureMode::Auto, "auto")
+            .on_hover_text("Metered from the view and adapting as an eye does, walking from the sun into a hall")
+            .clicked()
+        {
+            l.set_exposure.write(SetExposure(ExposureMode::Auto));
+        }
+        if ui
+            .selectable_label(x.mode == ExposureMode::Preset, "preset's")
+            .on_hover_text("The lighting preset's own exposure, the same wherever you stand")
+            .clicked()
+        {
+            l.set_exposure.write(SetExposure(ExposureMode::Preset));
+        }
+        let mut locked = x.locked;
+        if ui
+            .checkbox(&mut locked, "lock")
+            .on_hover_text("Hold the exposure shown now")
+            .changed()
+        {
+            l.lock.write(LockExposure(locked));
+        }
+    });
+    let shown = x.shown.map(|ev| ev - l.lighting.exposure_compensation);
+    let reading = match (shown, x.metered, x.mode) {
+        (Some(ev), Some(m), ExposureMode::Auto) => format!("EV {ev:.1} (the meter reads {m:.1})"),
+        (Some(ev), _, _) => format!("EV {ev:.1}"),
+        (None, ..) => "EV: not yet metered".to_owned(),
+    };
+    ui.small(reading);
+    let mut ev = l.lighting.exposure_compensation;
+    let slider = egui::Slider::new(&mut ev, -MAX_COMPENSATION..=MAX_COMPENSATION)
+        .step_by(0.5)
+        .suffix(" EV")
+        .text("compensation");
+    if ui
+        .add(slider)
+        .on_hover_text("Brighter (+) or darker (−) than the exposure chosen")
+        .changed()
+    {
+        l.compensate.write(CompensateExposure(ev));
+    }
 }
 
 fn draw_lighting_window(
@@ -87,25 +141,17 @@ fn draw_lighting_window(
                 && let Ok(Some(sun)) = p.sun_position(lighting.site)
             {
                 ui.small(format!(
-                    "Sun at azimuth {:.1}°, elevation {:.1}° · exposure EV {:.1}",
+                    "Sun at azimuth {:.1}°, elevation {:.1}° · the preset's exposure EV {:.1}",
                     sun.azimuth_deg, sun.elevation_deg, p.exposure_ev100
                 ));
             }
             if let Some((h, a)) = l.lighting.proposal.and_then(|p| p.in_scene(&scene.0)) {
-                ui.small(format!("The light of the proposal built: {} ({})", a.name, h.title));
+                ui.small(format!(
+                    "The light of the proposal built: {} ({})",
+                    a.name, h.title
+                ));
             }
-            let mut ev = l.lighting.exposure_compensation;
-            let slider = egui::Slider::new(&mut ev, -MAX_COMPENSATION..=MAX_COMPENSATION)
-                .step_by(0.5)
-                .suffix(" EV")
-                .text("exposure");
-            if ui
-                .add(slider)
-                .on_hover_text("Brighter (+) or darker (−) than the preset's exposure, as for the inside of a dark hall")
-                .changed()
-            {
-                l.compensate.write(CompensateExposure(ev));
-            }
+            exposure_controls(ui, &mut l);
             if let Some(m) = &l.lighting.message {
                 ui.colored_label(egui::Color32::from_rgb(220, 160, 60), m);
             }

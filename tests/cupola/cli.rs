@@ -766,13 +766,30 @@ fn cupola_report_writes_a_page_that_references_only_its_own_files() {
         let img = image::open(out.join(s)).unwrap_or_else(|e| panic!("{s}: {e}"));
         if !s.starts_with("note-") {
             assert_eq!((img.width(), img.height()), (320, 180));
+            // Each view metered for itself: none all but black (the built crown closes the
+            // hall), none blown out.
+            let rgb = img.to_rgb8();
+            let mean = rgb
+                .pixels()
+                .map(|p| 0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32)
+                .sum::<f32>()
+                / (320.0 * 180.0);
+            assert!((60.0..210.0).contains(&mean), "{s} reads {mean:.0} of 255");
         }
     }
+    // The same report as a PDF: its title, every image (the note's photo too), on A4 pages.
+    let pdf = std::fs::read(out.join("report.pdf")).unwrap();
+    let text = String::from_utf8_lossy(&pdf);
+    assert!(text.starts_with("%PDF-"));
+    assert!(text.contains("Neoria arsenal hall: restoration proposals"));
+    assert_eq!(text.matches("/Subtype /Image").count(), 10);
+    let pages = text.matches("/MediaBox [0 0 595.").count();
+    assert!(pages >= 3, "{pages} A4 pages");
     let written: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
     assert_eq!(
         written.len(),
-        11,
-        "index.html, nine images and the note's photo, nothing else"
+        12,
+        "index.html, report.pdf, nine images and the note's photo, nothing else"
     );
     let (ok, _, err) = cupola_out(&[
         "report",
@@ -849,7 +866,7 @@ fn cupola_bake_writes_a_preset_s_lightmaps_and_with_proposals_theirs() {
 }
 
 #[test]
-fn cupola_bake_names_the_lamps_a_model_brings_and_warns_of_its_directional_ones() {
+fn cupola_bake_names_the_lamps_and_directional_lights_a_model_brings() {
     use super::loader::corpus::{chunks, glb};
     let dir = temp_dir("bake-model-lamps");
     let room = cupola_core::generate::LitRoom {
@@ -915,9 +932,12 @@ fn cupola_bake_names_the_lamps_a_model_brings_and_warns_of_its_directional_ones(
         "{said}"
     );
     assert!(
-        warned.contains("1 directional light(s) of its own are not baked"),
-        "{warned}"
+        said.contains(
+            "pedestal.glb: 1 directional light(s) of its own (KHR_lights_punctual) light every preset"
+        ),
+        "{said}"
     );
+    assert!(!warned.contains("directional"), "{warned}");
     // The spot lights the pedestal's top.
     let lightmap =
         cupola_core::lighting::read_lightmap(&dir.path().join("lightmaps/dark/pedestal.hdr"))

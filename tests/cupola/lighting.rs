@@ -725,3 +725,140 @@ fn lamps_reach_across_a_hall_hundreds_of_metres_wide_and_model_lights_without_a_
     assert!(lamp.affects_lightmapped_mesh_diffuse && bare.affects_lightmapped_mesh_diffuse);
     assert_eq!(app.world().get::<SpotLight>(ranged).unwrap().range, 5.0);
 }
+
+/// The hall's surfaces as the collision world the meter casts through.
+fn collide_with(app: &mut App, surfaces: &[Entity]) {
+    let meshes: Vec<cupola_core::geometry::Mesh> = surfaces
+        .iter()
+        .map(|s| {
+            let handle = &app.world().get::<Mesh3d>(*s).unwrap().0;
+            let mesh = app.world().resource::<Assets<Mesh>>().get(handle).unwrap();
+            cupola::scene::core_mesh(mesh).unwrap()
+        })
+        .collect();
+    let refs: Vec<&cupola_core::geometry::Mesh> = meshes.iter().collect();
+    app.insert_resource(cupola::scene::CollisionWorld {
+        bvh: std::sync::Arc::new(cupola_core::geometry::Bvh::build(&refs)),
+        entities: surfaces.to_vec(),
+    });
+}
+
+/// Puts the camera at the scene's viewpoint `name`.
+fn stand_at(app: &mut App, name: &str) {
+    let scene = &app.world().resource::<CurrentScene>().0;
+    let vp = scene.viewpoint(name).unwrap().clone();
+    let g = scene.georeference.clone();
+    let mut q = app
+        .world_mut()
+        .query::<&mut cupola::navigation::NavCamera>();
+    q.single_mut(app.world_mut())
+        .unwrap()
+        .look(g.to_local(vp.eye), g.to_local(vp.target));
+}
+
+/// Runs `secs` of the app's time in steps of 1/30 s.
+fn run_for(app: &mut App, secs: f32) {
+    for _ in 0..(secs * 30.0).round() as u32 {
+        app.update();
+    }
+}
+
+#[test]
+fn auto_exposure_meters_the_sunlit_quay_and_the_dark_hall_and_adapts_like_an_eye() {
+    use cupola::lighting::exposure::{CameraExposure, ExposureMode, LockExposure, SetExposure};
+    let (mut app, surfaces) = app();
+    app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+        std::time::Duration::from_secs_f32(1.0 / 30.0),
+    ));
+    choose(&mut app, 1, true);
+    // Before the meter can read (no collision world yet): the preset's exposure.
+    let exposure = |app: &App| app.world().resource::<CameraExposure>().clone();
+    assert_eq!(exposure(&app).mode, ExposureMode::Auto);
+    assert_eq!(exposure(&app).shown, Some(12.5));
+    collide_with(&mut app, &surfaces);
+    stand_at(&mut app, "quay");
+    run_for(&mut app, 3.0);
+    let quay = exposure(&app).metered.expect("the quay is metered");
+    assert!(
+        (exposure(&app).shown.unwrap() - quay).abs() < 0.05,
+        "{:?}",
+        exposure(&app)
+    );
+    // The camera shows it, less the compensation.
+    app.world_mut()
+        .write_message(cupola::lighting::CompensateExposure(1.0));
+    app.update();
+    let ev = |app: &mut App| {
+        let mut q = app
+            .world_mut()
+            .query_filtered::<&bevy::camera::Exposure, With<cupola::navigation::NavCamera>>();
+        q.single(app.world()).unwrap().ev100
+    };
+    assert!((ev(&mut app) - (exposure(&app).shown.unwrap() - 1.0)).abs() < 1e-5);
+    app.world_mut()
+        .write_message(cupola::lighting::CompensateExposure(0.0));
+    // Walk into the hall: the meter reads the shade at once, the eye follows over seconds.
+    stand_at(&mut app, "west door");
+    run_for(&mut app, 0.3);
+    let hall = exposure(&app).metered.unwrap();
+    println!("metered baked at noon: the quay EV {quay:.2}, the hall EV {hall:.2}");
+    assert!(
+        quay - hall > 2.0,
+        "the hall meters {hall:.2}, the sunlit quay {quay:.2}"
+    );
+    let early = exposure(&app).shown.unwrap();
+    assert!(
+        early > hall + 1.0,
+        "adapted too fast: {early:.2} → {hall:.2}"
+    );
+    run_for(&mut app, 2.7);
+    let late = exposure(&app).shown.unwrap();
+    assert!(
+        (late - hall).abs() < 0.4,
+        "not adapted in 3 s: {late:.2} → {hall:.2}"
+    );
+    // Locked, it holds while the meter goes on reading.
+    app.world_mut().write_message(LockExposure(true));
+    stand_at(&mut app, "quay");
+    run_for(&mut app, 1.0);
+    assert_eq!(exposure(&app).shown.unwrap(), late);
+    assert!((exposure(&app).metered.unwrap() - quay).abs() < 0.05);
+    // The preset's own exposure, wherever the camera stands.
+    app.world_mut()
+        .write_message(SetExposure(ExposureMode::Preset));
+    run_for(&mut app, 0.1);
+    assert_eq!(ev(&mut app), 12.5);
+    assert!(!exposure(&app).locked);
+}
+
+#[test]
+fn auto_exposure_meters_real_time_light_with_its_shadows() {
+    use cupola::lighting::exposure::CameraExposure;
+    let (mut app, surfaces) = app();
+    app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+        std::time::Duration::from_secs_f32(1.0 / 30.0),
+    ));
+    choose(&mut app, 1, false);
+    collide_with(&mut app, &surfaces);
+    // Real time: the lightmaps are black, so the meter reads Bevy's lights — the noon sun,
+    // shadowed by the hall's roof, and the sky's even ambient light.
+    let read = |app: &mut App, at: &str| {
+        stand_at(app, at);
+        for _ in 0..4 {
+            app.update();
+        }
+        app.world().resource::<CameraExposure>().metered.unwrap()
+    };
+    let quay = read(&mut app, "quay");
+    let hall = read(&mut app, "west door");
+    println!("metered in real time: the quay EV {quay:.2}, the hall EV {hall:.2}");
+    // Inside, the roof shades every metered point from the sun: the ambient light alone
+    // (Bevy's even sky, the same indoors), which the sun outside adds to.
+    let ambient = app.world().resource::<GlobalAmbientLight>().brightness;
+    let alone = cupola_core::lighting::ev100_for(&[(1.0, ambient)]).unwrap();
+    assert!(
+        (hall - alone).abs() < 0.15,
+        "the hall {hall:.2}, ambient alone {alone:.2}"
+    );
+    assert!(quay - hall > 0.8, "quay {quay:.2}, hall {hall:.2}");
+}

@@ -519,7 +519,14 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
         "scenes/neoria.ron",
         None,
         "hotspot_crown_today.png",
-        &["--hotspot", "vault_crown", "--state", "today"],
+        &[
+            "--hotspot",
+            "vault_crown",
+            "--state",
+            "today",
+            "--exposure",
+            "preset",
+        ],
     );
     let drawn = render_with(
         "scenes/neoria.ron",
@@ -530,6 +537,8 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
             "vault_crown",
             "--state",
             "Rebuilt crown (drawing)",
+            "--exposure",
+            "preset",
         ],
     );
     let built = render_with(
@@ -537,6 +546,8 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
         None,
         "hotspot_crown_stone.png",
         &[
+            "--exposure",
+            "preset",
             "--hotspot",
             "vault_crown",
             "--state",
@@ -664,10 +675,70 @@ fn luminance(shot: &Shot, x0: f32, y0: f32, x1: f32, y1: f32) -> f32 {
     sum / px.len().max(1) as f32
 }
 
+/// Mean luminance (0–255) of what is not sky.
+fn fabric_luminance(shot: &Shot) -> f32 {
+    let px: Vec<[u8; 3]> = shot
+        .pixels_in(0.0, 0.0, 1.0, 1.0)
+        .into_iter()
+        .filter(|c| !sky(*c))
+        .collect();
+    let sum: f32 = px
+        .iter()
+        .map(|c| 0.2126 * c[0] as f32 + 0.7152 * c[1] as f32 + 0.0722 * c[2] as f32)
+        .sum();
+    sum / px.len().max(1) as f32
+}
+
+#[test]
+fn a_walk_from_the_sunlit_quay_into_the_hall_stays_readable_with_auto_exposure() {
+    // One app, its camera moved from the quay in the noon sun to the west door inside the
+    // hall, each view metered (the default exposure); the same two at the preset's exposure.
+    let walk = |name: &str, extra: &[&str]| {
+        let out = render_dir().join(name);
+        let status = Command::new(env!("CARGO_BIN_EXE_cupola"))
+            .current_dir(root())
+            .args(["render", "scenes/neoria.ron", "--size", "640x360"])
+            .args(["--viewpoint", "quay,west door", "--lighting", "noon", "-o"])
+            .arg(&out)
+            .args(extra)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let stem = name.trim_end_matches(".png");
+        (
+            Shot::load(&render_dir().join(format!("{stem}-quay.png"))),
+            Shot::load(&render_dir().join(format!("{stem}-west-door.png"))),
+        )
+    };
+    let (quay, hall) = walk("walk_auto.png", &[]);
+    let (quay_preset, hall_preset) = walk("walk_preset.png", &["--exposure", "preset"]);
+    let (q, h) = (fabric_luminance(&quay), fabric_luminance(&hall));
+    let (qp, hp) = (
+        fabric_luminance(&quay_preset),
+        fabric_luminance(&hall_preset),
+    );
+    // Readable: neither dark nor blown out, outside and in.
+    for (what, l) in [("the quay", q), ("the hall", h)] {
+        assert!((70.0..200.0).contains(&l), "{what} reads {l:.0} of 255");
+    }
+    // At the noon preset's exposure the hall is the dark picture the meter corrects.
+    assert!(
+        hp < 0.6 * h,
+        "the hall at the preset's exposure {hp:.0}, metered {h:.0}"
+    );
+    assert!(
+        (q - qp).abs() < 0.35 * qp,
+        "the quay metered {q:.0}, at the preset's {qp:.0}"
+    );
+}
+
 #[test]
 fn baked_light_shows_the_sun_of_the_hour_and_the_shade_inside_the_hall() {
-    let quay =
-        |name: &str, extra: &[&str]| render_with("scenes/neoria.ron", Some("quay"), name, extra);
+    // The light compared between shots, at the presets' own exposures (not metered).
+    let quay = |name: &str, extra: &[&str]| {
+        let extra = [extra, &["--exposure", "preset"]].concat();
+        render_with("scenes/neoria.ron", Some("quay"), name, &extra)
+    };
     // Noon, then evening switched in place in the same run (the lightmap image rewritten, as
     // the Lighting window does), and evening alone from the start: the switch shows the same.
     quay("lit_quay.png", &["--lighting", "noon,evening"]);
@@ -697,7 +768,7 @@ fn baked_light_shows_the_sun_of_the_hour_and_the_shade_inside_the_hall() {
         "scenes/neoria.ron",
         Some("entrance"),
         "lit_entrance_noon.png",
-        &["--lighting", "noon"],
+        &["--lighting", "noon", "--exposure", "preset"],
     );
     // The south gable, left of the door: in the noon sun, in the evening sun grazing it.
     let gable = |s: &Shot| luminance(s, 0.37, 0.55, 0.44, 0.75);
@@ -775,8 +846,13 @@ fn a_lamp_lights_a_room_hundreds_of_metres_across_baked_as_in_real_time_each_mes
         assert!(lightmaps.join(file).exists(), "{file}");
     }
     let scene = scene.to_str().unwrap();
-    let baked = render_with(scene, None, "lit_room_baked.png", &[]);
-    let realtime = render_with(scene, None, "lit_room_realtime.png", &["--realtime"]);
+    let baked = render_with(scene, None, "lit_room_baked.png", &["--exposure", "preset"]);
+    let realtime = render_with(
+        scene,
+        None,
+        "lit_room_realtime.png",
+        &["--realtime", "--exposure", "preset"],
+    );
     let around = |shot: &Shot, p: Vec3| {
         let (x, y) = in_room_frame(&room, p * room.side_m);
         luminance(shot, x - 0.02, y - 0.02, x + 0.02, y + 0.02)

@@ -606,9 +606,11 @@ pub struct SurfaceMaterial {
     pub base_colour: [f32; 3],
     pub texture: Option<std::sync::Arc<image::RgbImage>>,
     /// Emitted luminance, cd/m² (linear RGB): `emissiveFactor` × `emissiveStrength`
-    /// (`KHR_materials_emissive_strength`), as Bevy shows it. An emissive texture is not
-    /// read: the factor stands for the whole surface.
+    /// (`KHR_materials_emissive_strength`), as Bevy shows it, times `emissive_texture`.
     pub emission: [f32; 3],
+    /// The emissive texture (sRGB), if it has one, read on the base colour's coordinates
+    /// (`TEXCOORD_0`).
+    pub emissive_texture: Option<std::sync::Arc<image::RgbImage>>,
 }
 
 /// A lamp a model brings (`KHR_lights_punctual`): a point light, or a spot, in the file's
@@ -627,9 +629,21 @@ pub struct ModelLight {
     pub spot: Option<(f32, f32)>,
 }
 
-/// The point and spot lights of the file's default scene, and how many directional lights it
-/// has (which Cupola leaves to the scene's sun).
-pub fn model_lights(path: &Path) -> Result<(Vec<ModelLight>, usize), String> {
+/// A directional light a model brings (`KHR_lights_punctual`), in the file's scene frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelSun {
+    /// The node's name.
+    pub node: String,
+    /// The way its light travels: its node's −Z (unit).
+    pub direction: Vec3,
+    /// Illuminance on a surface facing it, lux (the extension's unit for directional
+    /// lights), times its colour (linear RGB).
+    pub illuminance_lux: [f32; 3],
+}
+
+/// The lights of the file's default scene: its point and spot lights, and its directional
+/// lights.
+pub fn model_lights(path: &Path) -> Result<(Vec<ModelLight>, Vec<ModelSun>), String> {
     let gltf = open(path)?;
     // The crate unwraps the extension's indices, which its validation has checked; a file
     // that slips past is an error, not a crash.
@@ -637,15 +651,22 @@ pub fn model_lights(path: &Path) -> Result<(Vec<ModelLight>, usize), String> {
         .map_err(|_| "its KHR_lights_punctual lights cannot be read".to_owned())?
 }
 
-fn lights_of(gltf: &gltf::Gltf) -> Result<(Vec<ModelLight>, usize), String> {
-    let (mut out, mut directional) = (Vec::new(), 0);
+fn lights_of(gltf: &gltf::Gltf) -> Result<(Vec<ModelLight>, Vec<ModelSun>), String> {
+    let (mut out, mut directional) = (Vec::new(), Vec::new());
     walk_nodes(gltf, |node, world| {
         let Some(light) = node.light() else {
             return Ok(());
         };
         let spot = match light.kind() {
             gltf::khr_lights_punctual::Kind::Directional => {
-                directional += 1;
+                let lux = light.intensity().max(0.0);
+                directional.push(ModelSun {
+                    node: node.name().unwrap_or("").to_owned(),
+                    direction: world
+                        .transform_vector3(Vec3::NEG_Z)
+                        .normalize_or(Vec3::NEG_Y),
+                    illuminance_lux: light.color().map(|c| c.max(0.0) * lux),
+                });
                 return Ok(());
             }
             gltf::khr_lights_punctual::Kind::Point => None,
@@ -678,21 +699,22 @@ pub fn surface_materials(path: &Path) -> Result<Vec<SurfaceMaterial>, String> {
     for material in gltf.materials() {
         let pbr = material.pbr_metallic_roughness();
         let f = pbr.base_color_factor();
-        let texture = match pbr.base_color_texture() {
-            None => None,
-            Some(t) => {
-                let image = t.texture().source();
-                let whose = format!("material `{}`", material.name().unwrap_or("(unnamed)"));
-                Some(match decoded.entry(image.index()) {
-                    std::collections::btree_map::Entry::Occupied(e) => e.get().clone(),
-                    std::collections::btree_map::Entry::Vacant(e) => e
-                        .insert(std::sync::Arc::new(decode_image(
-                            &gltf, path, &image, &whose,
-                        )?))
-                        .clone(),
-                })
-            }
+        let whose = format!("material `{}`", material.name().unwrap_or("(unnamed)"));
+        // Each image decoded once, whichever materials and slots share it.
+        let mut decode = |t: Option<gltf::texture::Info>| -> Result<_, String> {
+            let Some(t) = t else { return Ok(None) };
+            let image = t.texture().source();
+            Ok(Some(match decoded.entry(image.index()) {
+                std::collections::btree_map::Entry::Occupied(e) => e.get().clone(),
+                std::collections::btree_map::Entry::Vacant(e) => e
+                    .insert(std::sync::Arc::new(decode_image(
+                        &gltf, path, &image, &whose,
+                    )?))
+                    .clone(),
+            }))
         };
+        let texture = decode(pbr.base_color_texture())?;
+        let emissive_texture = decode(material.emissive_texture())?;
         let strength = material.emissive_strength().unwrap_or(1.0);
         out.push(SurfaceMaterial {
             base_colour: [f[0], f[1], f[2]].map(|c| c.clamp(0.0, 1.0)),
@@ -701,6 +723,7 @@ pub fn surface_materials(path: &Path) -> Result<Vec<SurfaceMaterial>, String> {
                 .emissive_factor()
                 .map(|c| (c * strength).max(0.0))
                 .map(|c| if c.is_finite() { c } else { 0.0 }),
+            emissive_texture,
         });
     }
     Ok(out)

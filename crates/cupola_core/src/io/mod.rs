@@ -1,13 +1,16 @@
-//! File formats: glTF models, the CSV tables, DXF drawings and PDF pages Cupola writes, and the atomic
+//! File formats: glTF models, the CSV tables, DXF drawings, PDF pages and documents Cupola
+//! writes, and the atomic
 //! write every file
 //! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
 //! whose fields name those rooms, is [`crate::scene`].
 
 pub(crate) mod atomic;
+pub(crate) mod document;
 pub(crate) mod dxf;
 pub mod gltf;
 pub(crate) mod pdf;
 pub(crate) mod table;
 
 pub use atomic::{write_atomic, write_atomic_with};
+pub use document::{Block, Document, Figure, document_pdf, wrap};
 pub use table::csv_text;

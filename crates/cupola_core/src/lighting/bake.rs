@@ -51,9 +51,12 @@ pub struct Surface {
     /// Diffuse reflectance per channel, linear, 0–1: the base colour, times the texture at
     /// the point when there is one.
     pub albedo: Vec3,
-    /// Emitted radiance, cd/m².
+    /// Emitted radiance, cd/m²: the emissive factor, times the emissive texture at the point
+    /// when there is one.
     pub emission: Vec3,
     pub texture: Option<AlbedoTexture>,
+    /// The emissive texture (glTF's `emissiveTexture`), over the mesh as the base colour's.
+    pub emission_texture: Option<AlbedoTexture>,
 }
 
 impl Default for Surface {
@@ -62,6 +65,7 @@ impl Default for Surface {
             albedo: Vec3::splat(0.5),
             emission: Vec3::ZERO,
             texture: None,
+            emission_texture: None,
         }
     }
 }
@@ -72,6 +76,14 @@ impl Surface {
         Surface {
             albedo,
             ..Surface::default()
+        }
+    }
+
+    /// The emitted radiance at barycentric `(u, v)` of triangle `triangle`.
+    pub fn emission_at(&self, triangle: u32, u: f32, v: f32) -> Vec3 {
+        match &self.emission_texture {
+            Some(t) if self.emission != Vec3::ZERO => self.emission * t.at(triangle, u, v),
+            _ => self.emission,
         }
     }
 
@@ -243,6 +255,9 @@ pub struct Lights {
     pub sun: Option<SunLight>,
     pub sky: Option<Sky>,
     pub points: Vec<PointLight>,
+    /// Directional lights other than the sun (those a model brings): parallel light of their
+    /// illuminance towards `to_sun`, hard-edged (their disc is not sampled).
+    pub directional: Vec<SunLight>,
 }
 
 /// How hard the baker works.
@@ -674,6 +689,7 @@ impl Tracer<'_> {
             albedo: Vec3::splat(0.5),
             emission: Vec3::ZERO,
             texture: None,
+            emission_texture: None,
         };
         self.surfaces.get(mesh as usize).unwrap_or(&GREY)
     }
@@ -713,8 +729,9 @@ impl Tracer<'_> {
             return;
         }
         let surface = self.surface(hit.mesh);
+        let emission = surface.emission_at(hit.triangle, hit.u, hit.v);
         if p.depth >= self.options.bounces || surface.albedo.max_element() <= 0.0 {
-            p.state = PathState::Ended(surface.emission);
+            p.state = PathState::Ended(emission);
             return;
         }
         let n = hit.normal;
@@ -726,7 +743,7 @@ impl Tracer<'_> {
             p.rng.next_f32(),
         )));
         vertices.push(Vertex {
-            emission: surface.emission,
+            emission,
             albedo,
             direct,
             before: p.last,
@@ -784,6 +801,12 @@ impl Tracer<'_> {
                 if cos > 0.0 {
                     shadow(d, f32::INFINITY, Gain::Sun(cos));
                 }
+            }
+        }
+        for l in &self.lights.directional {
+            let cos = n.dot(l.to_sun);
+            if cos > 0.0 {
+                shadow(l.to_sun, f32::INFINITY, Gain::Lamp(l.illuminance * cos));
             }
         }
         for l in &self.lights.points {
@@ -1130,6 +1153,11 @@ mod tests {
                     spot: Some((Vec3::NEG_Y, 0.3, 0.6)),
                 },
             ],
+            directional: vec![SunLight {
+                to_sun: Vec3::new(-0.3, 0.8, 0.5).normalize(),
+                illuminance: Vec3::splat(2000.0),
+                angular_radius: 0.0,
+            }],
         };
         let options = BakeOptions {
             samples: 24,

@@ -2,10 +2,11 @@
 //! unwrapped for a model that brings none), a model's own UV1 checked for shared texels
 //! (one lightmap per mesh where its meshes' charts lie on each other), the
 //! sun and sky, the texels of a lightmap on the model, and the baker that fills them with
-//! direct and bounced light.
+//! direct and bounced light; and the exposure an eye or a camera takes of it.
 
 pub(crate) mod atlas;
 pub(crate) mod bake;
+pub(crate) mod exposure;
 pub(crate) mod files;
 pub(crate) mod own_uv1;
 pub(crate) mod presets;
@@ -20,12 +21,16 @@ pub use bake::{
     AlbedoTexture, BakeOptions, Lightmap, Lights, LinearImage, PointLight, SunLight, Surface, bake,
     bake_threads,
 };
+pub use exposure::{
+    BRIGHTENING_SECS, DARKENING_SECS, EV100_RANGE, KEY, ShownLights, adapt, direct_luminance,
+    ev100_for, key, meter, metering_pattern,
+};
 pub use files::{lightmap_size, read_lightmap, write_lightmap};
 pub use own_uv1::{
     CHECK_SIDE, LightmapLayout, LightmapOwner, PrimitiveKey, Uv1Overlaps, cached_layout,
     layout_cache_path, layout_of, lightmap_owners, mesh_lightmap_path, primitive_key, uv1_overlaps,
 };
-pub use presets::{LightingPreset, SunDef};
+pub use presets::{LightingPreset, SunDef, slug};
 pub use scene_bake::{
     LightmapTarget, LightmappedModel, ModelLightmap, Proposal, bake_scene, bake_scene_as,
     lightmap_path, lightmapped_model, lit_proposals, unwrap_input,

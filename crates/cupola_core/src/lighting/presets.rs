@@ -202,7 +202,12 @@ impl LightingPreset {
                 }
             })
             .collect();
-        Ok(Lights { sun, sky, points })
+        Ok(Lights {
+            sun,
+            sky,
+            points,
+            directional: Vec::new(),
+        })
     }
 }
 

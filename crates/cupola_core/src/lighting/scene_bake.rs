@@ -6,10 +6,10 @@
 //! walkthrough shows while that proposal is shown as built). Every node of a model —
 //! proposals included — has texels in the model's atlas, so a proposal shown later is lit
 //! too. Each primitive bounces light with its own material's colour and texture, and one
-//! that glows (`emissiveFactor` × `KHR_materials_emissive_strength`, in cd/m² as Bevy shows
-//! it) lights its surroundings ([`crate::io::gltf::surface_materials`]); the point and spot
-//! lights a model brings (`KHR_lights_punctual`, [`crate::io::gltf::model_lights`]) light
-//! every preset. The atlas's resolution follows the scene's
+//! that glows (`emissiveFactor` × `KHR_materials_emissive_strength` × its emissive texture,
+//! in cd/m² as Bevy shows it) lights its surroundings ([`crate::io::gltf::surface_materials`]); the point and spot
+//! and directional lights a model brings (`KHR_lights_punctual`,
+//! [`crate::io::gltf::model_lights`]) light every preset. The atlas's resolution follows the scene's
 //! texels per metre on the walls
 //! ([`super::texels::atlas_metres`]); a model whose meshes' own charts lie on each other
 //! gets a lightmap per mesh, and a model without lightmap coordinates (or whose meshes'
@@ -20,7 +20,8 @@
 //! light.
 
 use super::bake::{
-    AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, PointLight, Surface, bake,
+    AlbedoTexture, BakeOptions, BakeStats, Lightmap, LinearImage, PointLight, SunLight, Surface,
+    bake,
 };
 use super::own_uv1::{
     LightmapLayout, LightmapOwner, cached_layout, mesh_lightmap_path, primitive_key,
@@ -141,8 +142,17 @@ pub fn bake_scene_as(
     for m in &scene.models {
         let path = scene.resolve(&m.path);
         let placed = scene.placement(m);
-        let (brought, _) =
+        let (brought, suns) =
             crate::io::gltf::model_lights(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        lights.directional.extend(suns.iter().map(|s| {
+            SunLight {
+                to_sun: -placed
+                    .transform_vector3(s.direction)
+                    .normalize_or(Vec3::NEG_Y),
+                illuminance: Vec3::from(s.illuminance_lux),
+                angular_radius: 0.0,
+            }
+        }));
         lights.points.extend(brought.iter().map(|l| PointLight {
             position: placed.transform_point3(l.position),
             intensity: Vec3::from(l.intensity_cd),
@@ -195,22 +205,29 @@ pub fn bake_scene_as(
         for (named, material) in std::mem::take(&mut model.meshes).into_iter().zip(of) {
             let surface = match material.and_then(|k| materials.get(k)) {
                 None => Surface::of(Vec3::splat(0.5)),
-                Some(m) => Surface {
-                    texture: m.texture.as_ref().and_then(|t| {
-                        let key = std::sync::Arc::as_ptr(t);
-                        let image = match linear.iter().find(|(k, _)| *k == key) {
-                            Some((_, image)) => image.clone(),
-                            None => {
-                                let image = std::sync::Arc::new(LinearImage::from_srgb(t));
-                                linear.push((key, image.clone()));
-                                image
-                            }
-                        };
-                        AlbedoTexture::new(image, &named.mesh)
-                    }),
-                    emission: Vec3::from(m.emission),
-                    ..Surface::of(Vec3::from(m.base_colour))
-                },
+                Some(m) => {
+                    // Each texture in linear light once, whichever meshes and slots share it.
+                    let mut over_mesh = |t: &Option<std::sync::Arc<image::RgbImage>>| {
+                        t.as_ref().and_then(|t| {
+                            let key = std::sync::Arc::as_ptr(t);
+                            let image = match linear.iter().find(|(k, _)| *k == key) {
+                                Some((_, image)) => image.clone(),
+                                None => {
+                                    let image = std::sync::Arc::new(LinearImage::from_srgb(t));
+                                    linear.push((key, image.clone()));
+                                    image
+                                }
+                            };
+                            AlbedoTexture::new(image, &named.mesh)
+                        })
+                    };
+                    Surface {
+                        texture: over_mesh(&m.texture),
+                        emission_texture: over_mesh(&m.emissive_texture),
+                        emission: Vec3::from(m.emission),
+                        ..Surface::of(Vec3::from(m.base_colour))
+                    }
+                }
             };
             if !hidden.contains(&named.name) {
                 occluders.push((mi, meshes.len()));

@@ -165,7 +165,7 @@ fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
         lamp_cd: 1500.0,
     };
     // The open room, a KHR_lights_punctual point light where the lit room's lamp hangs, and a
-    // directional light, which Cupola leaves to the scene's sun.
+    // directional light shining level.
     let (mut json, bin) = chunks(&write_glb(&room.room()));
     let at = room.lamp();
     json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
@@ -191,7 +191,11 @@ fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
     let path = dir.path().join("room.glb");
     std::fs::write(&path, glb(&json, &bin)).unwrap();
     let (lights, directional) = cupola_core::io::gltf::model_lights(&path).unwrap();
-    assert_eq!((lights.len(), directional), (1, 1));
+    assert_eq!((lights.len(), directional.len()), (1, 1));
+    // Its node unturned: the directional light travels along −Z, level, and so lights none
+    // of the floor below.
+    assert!(directional[0].direction.distance(Vec3::NEG_Z) < 1e-6);
+    assert_eq!(directional[0].illuminance_lux, [5000.0; 3]);
     assert!(lights[0].position.distance(at) < 1e-5 && lights[0].spot.is_none());
     let scene = lit_by_itself(dir.path(), "room.glb");
     let preset = &scene.lighting.as_ref().unwrap().presets[0];
@@ -216,4 +220,131 @@ fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
     assert!((got - truth).abs() < 0.03 * truth, "{got} vs {truth}");
     let shade = around(mesh, lm, room.in_shadow(), 0.1).y as f64;
     assert!(shade < 0.01 * truth, "{shade} lux in the box's shadow");
+}
+
+#[test]
+fn a_directional_light_the_model_brings_lights_the_floor_by_its_cosine_and_casts_shadows() {
+    let dir = super::temp_dir("model-sun");
+    let room = LitRoom {
+        side_m: 6.0,
+        lamp_cd: 1500.0,
+    };
+    // The open room (no roof) and a directional light of 8000 lux, its node turned to shine
+    // down at 60° from the horizontal towards +X.
+    let (mut json, bin) = chunks(&write_glb(&room.room()));
+    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+    json["extensions"] = serde_json::json!({ "KHR_lights_punctual": { "lights": [
+        { "type": "directional", "intensity": 8000.0, "color": [1.0, 0.9, 0.8] },
+    ] } });
+    // −Z turned to (cos 60°, −sin 60°, 0): about Y by −90°, then down by 60°.
+    let way = Vec3::new(0.5, -(3.0f32).sqrt() / 2.0, 0.0);
+    let q = glam::Quat::from_rotation_arc(Vec3::NEG_Z, way);
+    let nodes = json["nodes"].as_array_mut().unwrap();
+    nodes.push(
+        serde_json::json!({ "name": "sun", "rotation": [q.x, q.y, q.z, q.w],
+        "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+    );
+    let count = nodes.len();
+    let root = nodes.iter().position(|n| n["name"] == "lit_room").unwrap();
+    json["nodes"][root]["children"]
+        .as_array_mut()
+        .unwrap()
+        .push((count - 1).into());
+    let path = dir.path().join("room.glb");
+    std::fs::write(&path, glb(&json, &bin)).unwrap();
+    let (_, suns) = cupola_core::io::gltf::model_lights(&path).unwrap();
+    assert!(
+        suns[0].direction.distance(way) < 1e-5,
+        "{:?}",
+        suns[0].direction
+    );
+    let scene = lit_by_itself(dir.path(), "room.glb");
+    let preset = &scene.lighting.as_ref().unwrap().presets[0];
+    let baked = bake_scene(&scene, preset, &direct_only(), &Progress::default()).unwrap();
+    let model = lightmapped_model(&scene, &scene.models[0], 8.0, &Progress::default()).unwrap();
+    let on = |node: &str| {
+        let k = model
+            .lightmaps
+            .iter()
+            .position(|t| t.mesh.as_ref().is_some_and(|o| o.node == node))
+            .unwrap();
+        let lm = baked
+            .iter()
+            .find(|b| b.mesh.as_ref().is_some_and(|o| o.node == node))
+            .unwrap();
+        (model.meshes_on(&model.lightmaps[k])[0], lm)
+    };
+    let (floor, lm) = on("floor");
+    // Well away from the box and the walls' shadows: E = 8000 · sin 60° (green channel 0.9).
+    let s = room.side_m;
+    let open = Vec3::new(0.3 * s, 0.0, 0.3 * s);
+    let got = around(floor, lm, open, 0.1);
+    let truth = 8000.0 * (3.0f32).sqrt() / 2.0;
+    println!("floor under the model's directional light: {got} lux, truth {truth:.1} (× colour)");
+    assert!((got.x - truth).abs() < 0.01 * truth, "{got}");
+    assert!((got.y - 0.9 * truth).abs() < 0.01 * truth, "{got}");
+    // Its shadow: the floor past the box's +X side, in the box's lee (which reaches
+    // b / tan 60° beyond it), is dark.
+    let b = room.box_side();
+    let lee = Vec3::new(b / 2.0 + 0.3, 0.0, 0.0);
+    let shade = around(floor, lm, lee, 0.1);
+    assert!(shade.x < 0.02 * truth, "{shade} lux in the box's lee");
+}
+
+#[test]
+fn an_emissive_texture_scales_the_panel_s_light_by_its_value() {
+    let dir = super::temp_dir("glow-texture");
+    let room = LitRoom {
+        side_m: 4.0,
+        lamp_cd: 0.0,
+    };
+    // The panel's emissive texture: a 2 × 2 image of sRGB 188 (linear 0.5029) beside the file.
+    let (mut json, bin) = chunks(&write_glb(&room.glowing(PANEL_CD_M2)));
+    image::RgbImage::from_pixel(2, 2, image::Rgb([188, 188, 188]))
+        .save(dir.path().join("glow.png"))
+        .unwrap();
+    let push = |json: &mut Value, key: &str, item: Value| {
+        if json.get(key).is_none() {
+            json[key] = serde_json::json!([]);
+        }
+        let list = json[key].as_array_mut().unwrap();
+        list.push(item);
+        list.len() - 1
+    };
+    let image = push(
+        &mut json,
+        "images",
+        serde_json::json!({ "uri": "glow.png" }),
+    );
+    let texture = push(
+        &mut json,
+        "textures",
+        serde_json::json!({ "source": image }),
+    );
+    let panel = json["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|m| m["name"] == "panel")
+        .unwrap();
+    json["materials"][panel]["emissiveTexture"] = serde_json::json!({ "index": texture });
+    std::fs::write(dir.path().join("glowing.glb"), glb(&json, &bin)).unwrap();
+    let scene = lit_by_itself(dir.path(), "glowing.glb");
+    let preset = &scene.lighting.as_ref().unwrap().presets[0];
+    let direct = BakeOptions {
+        samples: 1024,
+        seed: 5,
+        ..direct_only()
+    };
+    let baked = bake_scene(&scene, preset, &direct, &Progress::default()).unwrap();
+    let model = lightmapped_model(&scene, &scene.models[0], 8.0, &Progress::default()).unwrap();
+    let k = (0..model.meshes.len())
+        .find(|&k| model.meshes[k].name == "floor")
+        .unwrap();
+    // Clear of the box, as the untextured panel's test reads it.
+    let p = Vec3::new(-0.25, 0.0, 0.25) * room.side_m;
+    let got = around(&model.meshes[k].mesh, &baked[0], p, 0.2).y as f64;
+    let truth = 0.5029 * room.panel_on_floor(PANEL_CD_M2 as f64, p);
+    println!("floor under the textured panel: {got:.1} lux, 0.5029 × π L F = {truth:.1} lux");
+    assert!((got - truth).abs() < 0.06 * truth, "{got} vs {truth}");
 }

@@ -138,9 +138,8 @@ fn the_white_furnace_converges_to_one_over_one_minus_the_albedo() {
     };
     for albedo in [0.3f32, 0.5, 0.8] {
         let surface = Surface {
-            albedo: Vec3::splat(albedo),
             emission: Vec3::ONE,
-            texture: None,
+            ..Surface::of(Vec3::splat(albedo))
         };
         let lm = run(
             &[&sphere],
@@ -377,6 +376,7 @@ fn compare_glowing_and_not(
         sun: Some(sun_at(35.0, 50_000.0)),
         sky,
         points: vec![],
+        directional: vec![],
     };
     let with_roof = |glow: f32| {
         let roof_surface = Surface {
@@ -416,6 +416,7 @@ fn a_bake_depends_on_its_seed_only_not_on_the_threads() {
         sun: Some(sun),
         sky: Some(clear_sky()),
         points: vec![],
+        directional: vec![],
     };
     let o = BakeOptions {
         denoise_radius: 2,
