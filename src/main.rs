@@ -54,6 +54,9 @@ fn main() -> ExitCode {
             proposals,
         }) => scene_with_warnings(&scene)
             .and_then(|s| cupola::cli::bake::run(&s, preset.as_deref(), quality, proposals)),
+        Some(Command::Info { file }) => {
+            cupola::cli::info::describe(&file).map(|text| print!("{text}"))
+        }
         Some(Command::Hotspots { scene }) => {
             scene_with_warnings(&scene).map(|s| print!("{}", cupola::cli::hotspot_list(&s)))
         }

@@ -8,6 +8,7 @@ pub mod bake;
 pub mod develop;
 pub mod drawing;
 pub mod flatness;
+pub mod info;
 pub mod measure;
 pub mod progress_bar;
 pub mod reconstruct;
@@ -152,6 +153,10 @@ pub enum Command {
         /// Scene (.ron).
         scene: PathBuf,
     },
+    /// What a file holds: its kind, elements, attributes, bounds (in the CRS too), the files
+    /// it needs found or missing, and its warnings. A scene (.ron), a glTF model (.glb,
+    /// .gltf), a survey (.csv) or a lightmap (.hdr).
+    Info { file: PathBuf },
     /// Measure on a scene's surfaces from points given in its CRS (E,N,H each, separated by
     /// spaces or `;`): polylines, areas, angles, heights, offsets from a fitted plane.
     Measure(MeasureArgs),

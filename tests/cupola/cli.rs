@@ -1218,3 +1218,97 @@ fn cupola_flatness_reads_a_wall_s_face_and_the_vault_against_its_cylinder() {
         "{err}"
     );
 }
+
+#[test]
+fn cupola_info_says_what_a_scene_a_model_a_survey_and_a_lightmap_hold() {
+    let info = |f: &str| {
+        let (ok, out, err) = cupola_out(&["info", f]);
+        assert!(ok, "{f}: {err}");
+        out
+    };
+    let scene = info("scenes/neoria.ron");
+    for want in [
+        "scene `Neoria arsenal hall`",
+        "CRS GGRS87 / Greek Grid (EPSG:2100), local origin E 502130.000 N 3929240.000 H 0.600",
+        "hall.glb: 28 nodes, 32012 triangles",
+        "survey.csv: 810 points, stated accuracy 5 mm",
+        "6 viewpoints (spawn: entrance), 3 hotspots, a tour of 10 stops",
+        "lighting preset `Noon`: 1 of 1 model lightmaps baked, and the light of 3 of 3 proposals built",
+    ] {
+        assert!(scene.contains(want), "{want:?} missing:\n{scene}");
+    }
+    // The survey's own bounds, to the millimetre, inside the model's in the CRS.
+    let survey = info("assets/neoria/survey.csv");
+    assert!(survey.contains("810 points"), "{survey}");
+    let bounds = |text: &str| -> Vec<f64> {
+        let line = text
+            .lines()
+            .find(|l| l.contains("bounds in the CRS"))
+            .unwrap();
+        line.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+            .filter_map(|w| w.parse::<f64>().ok())
+            .filter(|v| v.abs() > 0.5)
+            .collect()
+    };
+    let points = cupola_core::survey::read_csv(&root().join("assets/neoria/survey.csv")).unwrap();
+    let min_e = points.iter().map(|p| p.position.e).fold(f64::MAX, f64::min);
+    let max_h = points.iter().map(|p| p.position.h).fold(f64::MIN, f64::max);
+    let b = bounds(&survey);
+    assert!(
+        (b[0] - min_e).abs() < 5e-4 && (b[5] - max_h).abs() < 5e-4,
+        "{b:?}"
+    );
+    let m = bounds(&scene);
+    assert!(
+        m[0] <= b[0] && m[1] >= b[1] && m[2] <= b[2] && m[3] >= b[3],
+        "{m:?} ⊉ {b:?}"
+    );
+    let model = info("assets/neoria/hall.glb");
+    for want in [
+        "glTF 2.0 model",
+        "28 nodes with meshes",
+        "TEXCOORD_1 on 28 of 28 meshes",
+        "6 materials",
+        "texture 1024×1024",
+    ] {
+        assert!(model.contains(want), "{want:?} missing:\n{model}");
+    }
+    let lightmap = info("assets/neoria/lightmaps/noon/hall.hdr");
+    assert!(lightmap.contains("396 × 396 texels"), "{lightmap}");
+    // A model's lights and glow.
+    let dir = temp_dir("cli-info");
+    let room = cupola_core::generate::LitRoom {
+        side_m: 4.0,
+        lamp_cd: 0.0,
+    };
+    let glowing = dir.path().join("glowing.glb");
+    std::fs::write(
+        &glowing,
+        cupola_core::io::gltf::write_glb(&room.glowing(3000.0)),
+    )
+    .unwrap();
+    let lit = info(glowing.to_str().unwrap());
+    assert!(lit.contains("glows 3000.0 3000.0 3000.0 cd/m²"), "{lit}");
+    // Bad input: an error naming the file, no panic.
+    let cut = dir.path().join("cut.glb");
+    let bytes = std::fs::read(root().join("assets/neoria/hall.glb")).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let notes = dir.path().join("notes.txt");
+    std::fs::write(&notes, "not a model").unwrap();
+    let bad_csv = dir.path().join("bad.csv");
+    std::fs::write(&bad_csv, "id,E,N,H,code\nP1,502130.0,north,1.0,W1\n").unwrap();
+    for (f, says) in [
+        (cut.to_str().unwrap(), "cut.glb"),
+        (notes.to_str().unwrap(), "not a file Cupola reads"),
+        ("no/such/file.ron", "no such file"),
+    ] {
+        let (ok, _, err) = cupola_out(&["info", f]);
+        assert!(!ok && err.contains(says), "{f}: {err}");
+    }
+    // A survey row that cannot be read is left out and said, with its line.
+    let (ok, out, _) = cupola_out(&["info", bad_csv.to_str().unwrap()]);
+    assert!(
+        ok && out.contains("0 points") && out.contains("line 2"),
+        "{out}"
+    );
+}

@@ -853,6 +853,13 @@ fn a_lamp_lights_a_room_hundreds_of_metres_across_baked_as_in_real_time_each_mes
         "lit_room_realtime.png",
         &["--realtime", "--exposure", "preset"],
     );
+    // Metered, a room nobody tuned an exposure for (300 m across, one lamp) reads well too.
+    let auto = render_with(scene, None, "lit_room_auto.png", &[]);
+    let metered = fabric_luminance(&auto);
+    assert!(
+        (70.0..200.0).contains(&metered),
+        "the lamp-lit room metered reads {metered:.0} of 255"
+    );
     let around = |shot: &Shot, p: Vec3| {
         let (x, y) = in_room_frame(&room, p * room.side_m);
         luminance(shot, x - 0.02, y - 0.02, x + 0.02, y + 0.02)

@@ -1,0 +1,343 @@
+//! `cupola info FILE`: what a file Cupola reads holds, in plain lines — its kind, its
+//! elements, its attributes, its bounds (in the file's frame, and in the CRS where the file
+//! is a scene or is georeferenced), the files it needs found or missing, and its warnings.
+//!
+//! Kinds: a scene (`.ron`: its models, each with its triangles and bounds in the CRS, its
+//! survey, viewpoints, hotspots, tour, and each lighting preset's lightmaps found or
+//! missing), a glTF model (`.glb`, `.gltf`: nodes, vertices, triangles, the attributes its
+//! meshes bring, materials and their textures, the lights it brings), a survey (`.csv`:
+//! points, codes, bounds in the CRS, rows that cannot be read), a lightmap (`.hdr`: size and
+//! the irradiance it holds). A file that cannot be read is an error naming it and the place.
+//!
+//! Limits: point clouds and scanned meshes (E57, LAS/LAZ, OBJ, PLY) are not read yet.
+
+use cupola_core::georef::Enh;
+use cupola_core::scene::SceneDef;
+use glam::{Mat4, Vec3};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// What `path` holds, as `cupola info` prints it.
+pub fn describe(path: &Path) -> Result<String, String> {
+    if !path.exists() {
+        return Err(format!("{}: no such file", path.display()));
+    }
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    match ext.as_str() {
+        "ron" => scene(path),
+        "glb" | "gltf" => model(path),
+        "csv" => survey(path),
+        "hdr" => lightmap(path),
+        _ => Err(format!(
+            "{}: not a file Cupola reads (a scene .ron, a glTF model .glb or .gltf, a survey \
+             .csv, a lightmap .hdr)",
+            path.display()
+        )),
+    }
+}
+
+/// Bounds of points, as min and max.
+fn bounds(points: impl IntoIterator<Item = Vec3>) -> Option<(Vec3, Vec3)> {
+    points.into_iter().fold(None, |b, p| match b {
+        None => Some((p, p)),
+        Some((lo, hi)) => Some((lo.min(p), hi.max(p))),
+    })
+}
+
+fn enh_line(lo: Enh, hi: Enh) -> String {
+    format!(
+        "E {:.3} – {:.3}, N {:.3} – {:.3}, H {:.3} – {:.3}",
+        lo.e, hi.e, lo.n, hi.n, lo.h, hi.h
+    )
+}
+
+/// A glTF model's nodes, elements, attributes, bounds, materials and lights.
+fn model(path: &Path) -> Result<String, String> {
+    use cupola_core::io::gltf;
+    let at = |e: String| format!("{}: {e}", path.display());
+    let check = gltf::check_model(path).map_err(at)?;
+    let mut out = String::new();
+    let vertices: usize = check.meshes.iter().map(|m| m.mesh.positions.len()).sum();
+    writeln!(out, "{}: glTF 2.0 model", path.display()).ok();
+    writeln!(
+        out,
+        "  {} nodes with meshes, {vertices} vertices, {} triangles",
+        check.meshes.len(),
+        check.triangles
+    )
+    .ok();
+    let count = |f: &dyn Fn(&cupola_core::geometry::Mesh) -> bool| {
+        check.meshes.iter().filter(|m| f(&m.mesh)).count()
+    };
+    let n = check.meshes.len();
+    writeln!(
+        out,
+        "  attributes: POSITION on {n}, NORMAL on {}, TEXCOORD_0 on {}, TEXCOORD_1 on {} of {n} meshes",
+        count(&|m| m.normals.len() == m.positions.len()),
+        count(&|m| m.uv0.len() == m.positions.len()),
+        count(&|m| m.uv1.len() == m.positions.len()),
+    )
+    .ok();
+    if let Some((lo, hi)) = bounds(check.meshes.iter().flat_map(|m| m.mesh.positions.clone())) {
+        let size = hi - lo;
+        writeln!(
+            out,
+            "  bounds in the file's frame (m): x {:.3} – {:.3}, y {:.3} – {:.3}, z {:.3} – {:.3} ({:.3} × {:.3} × {:.3})",
+            lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, size.x, size.y, size.z
+        )
+        .ok();
+    }
+    let materials = gltf::surface_materials(path).map_err(at)?;
+    writeln!(out, "  {} materials", materials.len()).ok();
+    for (k, m) in materials.iter().enumerate() {
+        let c = m.base_colour;
+        let mut line = format!(
+            "    {k}: base colour ({:.2}, {:.2}, {:.2})",
+            c[0], c[1], c[2]
+        );
+        if let Some(t) = &m.texture {
+            line.push_str(&format!(", texture {}×{}", t.width(), t.height()));
+        }
+        if m.emission.iter().any(|&e| e > 0.0) {
+            let e = m.emission;
+            line.push_str(&format!(
+                ", glows {:.1} {:.1} {:.1} cd/m²",
+                e[0], e[1], e[2]
+            ));
+            if m.emissive_texture.is_some() {
+                line.push_str(" × its texture");
+            }
+        }
+        writeln!(out, "{line}").ok();
+    }
+    let (lamps, suns) = gltf::model_lights(path).map_err(at)?;
+    if !lamps.is_empty() || !suns.is_empty() {
+        writeln!(
+            out,
+            "  lights (KHR_lights_punctual): {} point or spot, {} directional",
+            lamps.len(),
+            suns.len()
+        )
+        .ok();
+    }
+    for w in &check.warnings {
+        writeln!(out, "  warning: {w}").ok();
+    }
+    Ok(out)
+}
+
+/// A scene's CRS, models in the CRS, survey, viewpoints, hotspots and lightmaps.
+fn scene(path: &Path) -> Result<String, String> {
+    let s: SceneDef = cupola_core::scene::load(path).map_err(|e| e.to_string())?;
+    let g = &s.georeference;
+    let mut out = String::new();
+    writeln!(out, "{}: scene `{}`", path.display(), s.name).ok();
+    writeln!(
+        out,
+        "  CRS {}, local origin E {:.3} N {:.3} H {:.3}",
+        g.crs, g.origin.e, g.origin.n, g.origin.h
+    )
+    .ok();
+    for m in &s.models {
+        let file = s.resolve(&m.path);
+        match cupola_core::io::gltf::check_model(&file) {
+            Err(e) if !file.exists() => {
+                writeln!(out, "  model {}: missing ({e})", file.display()).ok();
+            }
+            Err(e) => {
+                writeln!(out, "  model {}: cannot be read: {e}", file.display()).ok();
+            }
+            Ok(check) => {
+                let placed: Mat4 = s.placement(m);
+                let crs = |p: Vec3| g.to_crs_f64(placed.transform_point3(p).as_dvec3());
+                let corners = bounds(check.meshes.iter().flat_map(|n| n.mesh.positions.clone()));
+                writeln!(
+                    out,
+                    "  model {}: {} nodes, {} triangles",
+                    file.display(),
+                    check.meshes.len(),
+                    check.triangles
+                )
+                .ok();
+                if let Some((lo, hi)) = corners {
+                    let box_corners = (0..8).map(|k| {
+                        Vec3::new(
+                            if k & 1 == 0 { lo.x } else { hi.x },
+                            if k & 2 == 0 { lo.y } else { hi.y },
+                            if k & 4 == 0 { lo.z } else { hi.z },
+                        )
+                    });
+                    let (mut a, mut b) = (
+                        Enh::new(f64::MAX, f64::MAX, f64::MAX),
+                        Enh::new(f64::MIN, f64::MIN, f64::MIN),
+                    );
+                    for c in box_corners.map(crs) {
+                        a = Enh::new(a.e.min(c.e), a.n.min(c.n), a.h.min(c.h));
+                        b = Enh::new(b.e.max(c.e), b.n.max(c.n), b.h.max(c.h));
+                    }
+                    writeln!(out, "    bounds in the CRS: {}", enh_line(a, b)).ok();
+                }
+                for w in &check.warnings {
+                    writeln!(out, "    warning: {w}").ok();
+                }
+            }
+        }
+    }
+    if let Some(survey) = &s.survey {
+        writeln!(
+            out,
+            "  survey {}: {} points, stated accuracy {} mm",
+            s.resolve(&survey.file).display(),
+            survey.points.len(),
+            survey.accuracy_mm
+        )
+        .ok();
+    }
+    writeln!(
+        out,
+        "  {} viewpoints{}, {} hotspots, a tour of {} stops",
+        s.viewpoints.len(),
+        s.spawn
+            .as_ref()
+            .map_or(String::new(), |v| format!(" (spawn: {v})")),
+        s.hotspots.len(),
+        s.tour.len()
+    )
+    .ok();
+    for (what, target) in [("dome", &s.dome), ("surface to develop", &s.develop)] {
+        if let Some(d) = target {
+            writeln!(out, "  {what}: node `{}` at 1:{}", d.node, d.scale).ok();
+        }
+    }
+    if let Some(l) = &s.lighting {
+        use cupola_core::lighting::{lightmap_path, lit_proposals};
+        let proposals = lit_proposals(&s);
+        for p in &l.presets {
+            // Each model's lightmaps today, and with each proposal that changes the fabric.
+            let baked_of = |proposal| {
+                let files: Vec<_> = (0..s.models.len())
+                    .filter_map(|mi| lightmap_path(&s, p, proposal, mi))
+                    .collect();
+                (files.iter().filter(|f| baked(f)).count(), files.len())
+            };
+            let (found, all) = baked_of(None);
+            let mut line = format!(
+                "  lighting preset `{}`: {found} of {all} model lightmaps baked",
+                p.name
+            );
+            if !proposals.is_empty() {
+                let done = proposals
+                    .iter()
+                    .filter(|q| {
+                        let (f, a) = baked_of(Some(**q));
+                        f == a
+                    })
+                    .count();
+                line.push_str(&format!(
+                    ", and the light of {done} of {} proposals built",
+                    proposals.len()
+                ));
+            }
+            if found < all {
+                line.push_str(" (run `cupola bake`)");
+            }
+            writeln!(out, "{line}").ok();
+        }
+    }
+    for w in &s.warnings {
+        writeln!(out, "  warning: {w}").ok();
+    }
+    Ok(out)
+}
+
+/// Whether a model's lightmap `path` is baked: its one atlas, or a lightmap per mesh beside
+/// it (`<model>.<node>.<mesh>.hdr`).
+fn baked(path: &Path) -> bool {
+    if path.exists() {
+        return true;
+    }
+    let (Some(dir), Some(stem)) = (path.parent(), path.file_stem()) else {
+        return false;
+    };
+    let prefix = format!("{}.", stem.to_string_lossy());
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        entries.filter_map(Result::ok).any(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with(&prefix) && name.ends_with(".hdr")
+        })
+    })
+}
+
+/// A survey's points, codes and bounds in the CRS, and the rows that cannot be read.
+fn survey(path: &Path) -> Result<String, String> {
+    let file = cupola_core::survey::read_survey(path, true).map_err(|e| e.to_string())?;
+    let mut out = String::new();
+    writeln!(
+        out,
+        "{}: survey CSV (id, E, N, H, code){}",
+        path.display(),
+        if file.had_header { "" } else { ", no header" }
+    )
+    .ok();
+    let mut codes: Vec<&str> = file.points.iter().map(|p| p.code.as_str()).collect();
+    codes.sort_unstable();
+    codes.dedup();
+    writeln!(out, "  {} points, {} codes", file.points.len(), codes.len()).ok();
+    if let Some(first) = file.points.first() {
+        let (mut a, mut b) = (first.position, first.position);
+        for p in &file.points {
+            let q = p.position;
+            a = Enh::new(a.e.min(q.e), a.n.min(q.n), a.h.min(q.h));
+            b = Enh::new(b.e.max(q.e), b.n.max(q.n), b.h.max(q.h));
+        }
+        writeln!(out, "  bounds in the CRS: {}", enh_line(a, b)).ok();
+    }
+    for s in &file.skipped {
+        writeln!(
+            out,
+            "  warning: line {}{}: {} (row left out)",
+            s.line,
+            s.column
+                .map_or(String::new(), |c| format!(", column `{c}`")),
+            s.message
+        )
+        .ok();
+    }
+    Ok(out)
+}
+
+/// A lightmap's size and the irradiance it holds.
+fn lightmap(path: &Path) -> Result<String, String> {
+    let map = cupola_core::lighting::read_lightmap(path)?;
+    let luma = |t: &Vec3| t.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+    let lit: Vec<f32> = map.texels.iter().map(luma).filter(|&l| l > 0.0).collect();
+    let mut out = String::new();
+    writeln!(
+        out,
+        "{}: lightmap (Radiance .hdr, linear irradiance in lux)",
+        path.display()
+    )
+    .ok();
+    writeln!(
+        out,
+        "  {} × {} texels, {} lit ({:.0} %)",
+        map.width,
+        map.height,
+        lit.len(),
+        100.0 * lit.len() as f64 / map.texels.len().max(1) as f64
+    )
+    .ok();
+    if !lit.is_empty() {
+        let max = lit.iter().copied().fold(0.0f32, f32::max);
+        let mean = lit.iter().sum::<f32>() / lit.len() as f32;
+        writeln!(
+            out,
+            "  irradiance of the lit texels: mean {mean:.1} lux, brightest {max:.1} lux"
+        )
+        .ok();
+    }
+    Ok(out)
+}
