@@ -713,6 +713,7 @@ fn bench_lighting(c: &mut Criterion) {
             zenith: Vec3::splat(3000.0),
         }),
         points: vec![],
+        directional: vec![],
     };
     let surfaces = [Surface::of(Vec3::splat(0.6))];
     let bake_dome = || {
@@ -981,9 +982,56 @@ fn bench_drawing(c: &mut Criterion) {
     group.finish();
 }
 
+/// One reading of the exposure meter in the hall, from the quay and from inside: the rays of
+/// the metering pattern, each lit in real time by the noon sun with its shadow ray (the
+/// walkthrough's most expensive reading; a baked one looks a texel up instead).
+fn bench_exposure(c: &mut Criterion) {
+    use cupola_core::lighting::{ShownLights, SunLight, direct_luminance, meter};
+    use cupola_core::visit::CameraView;
+    let mut group = c.benchmark_group("exposure");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).expect("the hall");
+    let bvh = hall_bvh(root);
+    let g = &scene.georeference;
+    let lights = ShownLights {
+        suns: vec![SunLight {
+            to_sun: Vec3::new(0.2, 0.8, 0.5).normalize(),
+            illuminance: Vec3::splat(85_000.0),
+            angular_radius: 0.0,
+        }],
+        lamps: Vec::new(),
+        ambient: 5000.0,
+    };
+    for name in ["quay", "west door"] {
+        let vp = scene.viewpoint(name).expect("a viewpoint");
+        let camera =
+            glam::Mat4::look_at_rh(g.to_local(vp.eye), g.to_local(vp.target), Vec3::Y).inverse();
+        let view = CameraView {
+            camera,
+            fov_y: std::f32::consts::FRAC_PI_4,
+            viewport: glam::Vec2::new(1280.0, 720.0),
+        };
+        group.bench_function(format!("a reading from the {name}, real time"), |b| {
+            b.iter(|| {
+                black_box(meter(&view, |ray| {
+                    let hit = bvh.cast(ray, 0.0, f32::INFINITY)?;
+                    let n = if hit.normal.dot(ray.dir) > 0.0 {
+                        -hit.normal
+                    } else {
+                        hit.normal
+                    };
+                    Some(direct_luminance(&bvh, ray.at(hit.t), n, &lights))
+                }))
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     bench,
+    bench_exposure,
     bench_drawing,
     bench_curvature,
     bench_segmentation,

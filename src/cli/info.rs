@@ -47,6 +47,17 @@ fn bounds(points: impl IntoIterator<Item = Vec3>) -> Option<(Vec3, Vec3)> {
     })
 }
 
+/// Bounds of CRS points, as min and max.
+fn enh_bounds(points: impl IntoIterator<Item = Enh>) -> Option<(Enh, Enh)> {
+    points.into_iter().fold(None, |b, q| match b {
+        None => Some((q, q)),
+        Some((a, b)) => Some((
+            Enh::new(a.e.min(q.e), a.n.min(q.n), a.h.min(q.h)),
+            Enh::new(b.e.max(q.e), b.n.max(q.n), b.h.max(q.h)),
+        )),
+    })
+}
+
 fn enh_line(lo: Enh, hi: Enh) -> String {
     format!(
         "E {:.3} – {:.3}, N {:.3} – {:.3}, H {:.3} – {:.3}",
@@ -170,15 +181,9 @@ fn scene(path: &Path) -> Result<String, String> {
                             if k & 4 == 0 { lo.z } else { hi.z },
                         )
                     });
-                    let (mut a, mut b) = (
-                        Enh::new(f64::MAX, f64::MAX, f64::MAX),
-                        Enh::new(f64::MIN, f64::MIN, f64::MIN),
-                    );
-                    for c in box_corners.map(crs) {
-                        a = Enh::new(a.e.min(c.e), a.n.min(c.n), a.h.min(c.h));
-                        b = Enh::new(b.e.max(c.e), b.n.max(c.n), b.h.max(c.h));
+                    if let Some((a, b)) = enh_bounds(box_corners.map(crs)) {
+                        writeln!(out, "    bounds in the CRS: {}", enh_line(a, b)).ok();
                     }
-                    writeln!(out, "    bounds in the CRS: {}", enh_line(a, b)).ok();
                 }
                 for w in &check.warnings {
                     writeln!(out, "    warning: {w}").ok();
@@ -286,13 +291,7 @@ fn survey(path: &Path) -> Result<String, String> {
     codes.sort_unstable();
     codes.dedup();
     writeln!(out, "  {} points, {} codes", file.points.len(), codes.len()).ok();
-    if let Some(first) = file.points.first() {
-        let (mut a, mut b) = (first.position, first.position);
-        for p in &file.points {
-            let q = p.position;
-            a = Enh::new(a.e.min(q.e), a.n.min(q.n), a.h.min(q.h));
-            b = Enh::new(b.e.max(q.e), b.n.max(q.n), b.h.max(q.h));
-        }
+    if let Some((a, b)) = enh_bounds(file.points.iter().map(|p| p.position)) {
         writeln!(out, "  bounds in the CRS: {}", enh_line(a, b)).ok();
     }
     for s in &file.skipped {
@@ -312,8 +311,12 @@ fn survey(path: &Path) -> Result<String, String> {
 /// A lightmap's size and the irradiance it holds.
 fn lightmap(path: &Path) -> Result<String, String> {
     let map = cupola_core::lighting::read_lightmap(path)?;
-    let luma = |t: &Vec3| t.dot(Vec3::new(0.2126, 0.7152, 0.0722));
-    let lit: Vec<f32> = map.texels.iter().map(luma).filter(|&l| l > 0.0).collect();
+    let lit: Vec<f32> = map
+        .texels
+        .iter()
+        .map(|t| cupola_core::lighting::luminance(*t))
+        .filter(|&l| l > 0.0)
+        .collect();
     let mut out = String::new();
     writeln!(
         out,

@@ -749,17 +749,22 @@ pub fn lighting_shots(
                 output.to_owned()
             } else {
                 let preset = &scene.lighting.as_ref().expect("found above").presets[i];
-                let stem = output
-                    .file_stem()
-                    .map_or_else(|| "shot".into(), |s| s.to_string_lossy().into_owned());
-                let ext = output
-                    .extension()
-                    .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
-                output.with_file_name(format!("{stem}-{}.{ext}", preset.file_name()))
+                shot_file(output, &preset.file_name())
             };
             Ok((path, (i, baked)))
         })
         .collect()
+}
+
+/// One of several shots' files: `output` with `-<part>` before its extension.
+fn shot_file(output: &std::path::Path, part: &str) -> std::path::PathBuf {
+    let stem = output
+        .file_stem()
+        .map_or_else(|| "shot".into(), |s| s.to_string_lossy().into_owned());
+    let ext = output
+        .extension()
+        .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
+    output.with_file_name(format!("{stem}-{part}.{ext}"))
 }
 
 /// `render --viewpoint a,b,…` (a name, or names split at commas): each viewpoint's name and
@@ -790,16 +795,7 @@ pub fn viewpoint_shots(
             let path = if one {
                 output.to_owned()
             } else {
-                let stem = output
-                    .file_stem()
-                    .map_or_else(|| "shot".into(), |s| s.to_string_lossy().into_owned());
-                let ext = output
-                    .extension()
-                    .map_or_else(|| "png".into(), |e| e.to_string_lossy().into_owned());
-                output.with_file_name(format!(
-                    "{stem}-{}.{ext}",
-                    cupola_core::lighting::slug(name)
-                ))
+                shot_file(output, &cupola_core::lighting::slug(name))
             };
             Ok((path, name.to_owned()))
         })

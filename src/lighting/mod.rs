@@ -165,11 +165,11 @@ pub struct LightmapLuminance {
 
 impl LightmapLuminance {
     pub fn of(map: &CoreLightmap) -> LightmapLuminance {
-        let luma = Vec3::new(0.2126, 0.7152, 0.0722) / std::f32::consts::PI;
+        let shown = |e: &Vec3| cupola_core::lighting::luminance(*e) / std::f32::consts::PI;
         LightmapLuminance {
             width: map.width,
             height: map.height,
-            texels: map.texels.iter().map(|t| t.dot(luma)).collect(),
+            texels: map.texels.iter().map(shown).collect(),
         }
     }
 

@@ -127,6 +127,11 @@ pub fn adapt(shown: f32, target: f32, dt: f32) -> f32 {
     shown + (target - shown) * k
 }
 
+/// The luminance of a linear RGB colour: its Rec. 709 weighting.
+pub fn luminance(c: Vec3) -> f32 {
+    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
+}
+
 /// The lights a real-time renderer shows, as the meter reads them: directional lights (the
 /// sun, and any a model brings), point and spot lamps, and an even ambient light.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -139,10 +144,9 @@ pub struct ShownLights {
 
 /// The luminance (cd/m², `E/π`) a white diffuse surface at `p` with unit normal `n` shows
 /// under `lights` as a real-time renderer lights it: the directional lights and the lamps
-/// direct, with their shadows (rays through `bvh`), and the ambient light even. Luminance is
-/// the Rec. 709 weighting of linear RGB.
+/// direct, with their shadows (rays through `bvh`), and the ambient light even ([`luminance`]
+/// of their colour).
 pub fn direct_luminance(bvh: &Bvh, p: Vec3, n: Vec3, lights: &ShownLights) -> f32 {
-    const LUMA: Vec3 = Vec3::new(0.2126, 0.7152, 0.0722);
     // Off the surface, so the ray does not hit the face it leaves.
     let reach = bvh.bounds().size().length().max(1.0);
     let from = p + n * (1e-4 * reach).max(1e-3);
@@ -150,7 +154,7 @@ pub fn direct_luminance(bvh: &Bvh, p: Vec3, n: Vec3, lights: &ShownLights) -> f3
     for sun in &lights.suns {
         let cos = n.dot(sun.to_sun);
         if cos > 0.0 && !bvh.occluded(&Ray::new(from, sun.to_sun), 0.0, 2.0 * reach) {
-            lux += cos * sun.illuminance.dot(LUMA);
+            lux += cos * luminance(sun.illuminance);
         }
     }
     for lamp in &lights.lamps {
@@ -165,7 +169,7 @@ pub fn direct_luminance(bvh: &Bvh, p: Vec3, n: Vec3, lights: &ShownLights) -> f3
             let a = (-dir).dot(axis).clamp(-1.0, 1.0).acos();
             ((outer - a) / (outer - inner).max(1e-6)).clamp(0.0, 1.0)
         });
-        lux += lamp.intensity.dot(LUMA) * cos * cone / (r * r);
+        lux += luminance(lamp.intensity) * cos * cone / (r * r);
     }
     lux / std::f32::consts::PI + lights.ambient
 }

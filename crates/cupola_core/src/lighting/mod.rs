@@ -23,7 +23,7 @@ pub use bake::{
 };
 pub use exposure::{
     BRIGHTENING_SECS, DARKENING_SECS, EV100_RANGE, KEY, ShownLights, adapt, direct_luminance,
-    ev100_for, key, meter, metering_pattern,
+    ev100_for, key, luminance, meter, metering_pattern,
 };
 pub use files::{lightmap_size, read_lightmap, write_lightmap};
 pub use own_uv1::{
