@@ -50,7 +50,7 @@ pub fn parse_points(text: &str) -> Result<Vec<Enh>, String> {
         .collect()
 }
 
-/// The scene's surfaces, for snapping and for regions.
+/// The scene's surfaces as they show today, for snapping and for regions.
 struct Surface {
     meshes: Vec<Mesh>,
     bvh: Bvh,
@@ -58,10 +58,13 @@ struct Surface {
 }
 
 impl Surface {
+    /// What shows with every hotspot today: a proposal the scene hides is not there to snap
+    /// to, as in the walkthrough.
     fn of(scene: &SceneDef) -> Result<Surface, String> {
-        let meshes: Vec<Mesh> = cupola_core::restoration::placed_meshes(scene)?
+        let placed = cupola_core::restoration::placed_meshes(scene)?;
+        let meshes: Vec<Mesh> = cupola_core::restoration::shown_meshes(scene, &placed, None)
             .into_iter()
-            .map(|m| m.mesh)
+            .map(|m| m.mesh.clone())
             .collect();
         let refs: Vec<&Mesh> = meshes.iter().collect();
         let bvh = Bvh::build(&refs);

@@ -1312,3 +1312,51 @@ fn cupola_info_says_what_a_scene_a_model_a_survey_and_a_lightmap_hold() {
         "{out}"
     );
 }
+
+#[test]
+fn cupola_measure_snaps_to_today_s_fabric_not_to_a_hidden_proposal() {
+    // A point 4 mm off the east wall's proposed masonry, which lies 1.5 cm from today's
+    // cement: measured today, it falls on the cement, not on the hidden proposal.
+    let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
+    let placed = cupola_core::restoration::placed_meshes(&scene).unwrap();
+    let proposal = placed
+        .iter()
+        .find(|m| m.name == "restoration_masonry_patches_east")
+        .unwrap();
+    let t = proposal.mesh.triangle(0);
+    let centre = (t[0] + t[1] + t[2]) / 3.0;
+    let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+    // Towards the hall's inside (−X: the east wall's inner face looks west).
+    let n = if n.x > 0.0 { -n } else { n };
+    let g = &scene.georeference;
+    let at = |p: glam::Vec3| {
+        let c = g.to_crs(p);
+        format!("{:.4},{:.4},{:.4}", c.e, c.n, c.h)
+    };
+    let near = centre + n * 0.004;
+    let line = vec![format!("{} {}", at(near), at(near + glam::Vec3::Y * 0.3))];
+    let got = cupola::cli::measure::measure(
+        &scene,
+        &cupola::cli::measure::Request {
+            polylines: &line,
+            areas: &[],
+            angles: &[],
+            heights: &[],
+            level: None,
+            planes: &[],
+            offsets: &[],
+            output: None,
+        },
+    )
+    .unwrap();
+    let cupola_core::visit::MeasurementKind::Polyline { points, .. } = &got[0].kind else {
+        panic!("{got:?}");
+    };
+    let picked = g.to_local_f64(points[0].crs).as_vec3();
+    // On the proposal's face it would be 0 (the foot of the point 4 mm off it).
+    let from_proposal = (picked - centre).dot(n);
+    assert!(
+        from_proposal.abs() > 0.005,
+        "snapped {from_proposal:.4} m from the proposal's face: to the proposal, not today's cement"
+    );
+}

@@ -692,7 +692,7 @@ fn fabric_luminance(shot: &Shot) -> f32 {
 #[test]
 fn a_walk_from_the_sunlit_quay_into_the_hall_stays_readable_with_auto_exposure() {
     // One app, its camera moved from the quay in the noon sun to the west door inside the
-    // hall, each view metered (the default exposure); the same two at the preset's exposure.
+    // hall, each view metered (the default exposure).
     let walk = |name: &str, extra: &[&str]| {
         let out = render_dir().join(name);
         let status = Command::new(env!("CARGO_BIN_EXE_cupola"))
@@ -711,25 +711,12 @@ fn a_walk_from_the_sunlit_quay_into_the_hall_stays_readable_with_auto_exposure()
         )
     };
     let (quay, hall) = walk("walk_auto.png", &[]);
-    let (quay_preset, hall_preset) = walk("walk_preset.png", &["--exposure", "preset"]);
     let (q, h) = (fabric_luminance(&quay), fabric_luminance(&hall));
-    let (qp, hp) = (
-        fabric_luminance(&quay_preset),
-        fabric_luminance(&hall_preset),
-    );
-    // Readable: neither dark nor blown out, outside and in.
+    // Readable: neither dark nor blown out, outside and in. (At the noon preset's exposure the
+    // hall is 7 stops darker than metered: the lighting tests' headless walk.)
     for (what, l) in [("the quay", q), ("the hall", h)] {
         assert!((70.0..200.0).contains(&l), "{what} reads {l:.0} of 255");
     }
-    // At the noon preset's exposure the hall is the dark picture the meter corrects.
-    assert!(
-        hp < 0.6 * h,
-        "the hall at the preset's exposure {hp:.0}, metered {h:.0}"
-    );
-    assert!(
-        (q - qp).abs() < 0.35 * qp,
-        "the quay metered {q:.0}, at the preset's {qp:.0}"
-    );
 }
 
 #[test]
