@@ -4,8 +4,11 @@
 //! "Ready" means: every model loaded and spawned, collision built, and the render world's
 //! pipeline cache with nothing left to compile for [`SETTLE_FRAMES`] frames in a row. A fixed
 //! frame count is not enough: software Vulkan (lavapipe) compiles pipelines for seconds and
-//! draws black until it is done. The PNG is written atomically, then the app exits; a scene
-//! that fails to load, or never gets ready within [`TIMEOUT_SECS`], exits with an error.
+//! draws black until it is done. More shots ([`Shots`]: another preset, other hotspot
+//! states, another view) follow in the same app, each switched in place and taken once
+//! [`LATER_SETTLE_FRAMES`] frames have nothing compiling; the next is set up while the last is
+//! read back. Each PNG is written atomically, then the app exits; a scene that fails to load,
+//! or a shot that never gets ready within [`TIMEOUT_SECS`], exits with an error.
 
 use crate::scene::SceneStatus;
 use bevy::camera::RenderTarget;
@@ -216,6 +219,8 @@ fn capture_when_ready(
         shots.0[progress.done - 1].file.clone()
     };
     let total = shots.0.len() + 1;
+    // Each shot has the whole time to get ready: a report of many shots is not cut short.
+    progress.elapsed = 0.0;
     // The screenshot holds the frame drawn now: the next shot is set up at once, while this
     // one is read back and written.
     if progress.done + 1 == total {
