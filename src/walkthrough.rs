@@ -340,6 +340,15 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     app.run()
 }
 
+/// What to say of a viewpoint `name` the scene does not have: the ones it has.
+pub fn unknown_viewpoint(scene: &SceneDef, name: &str) -> String {
+    let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
+    format!(
+        "the scene has no viewpoint `{name}` (it has: {})",
+        known.join(", ")
+    )
+}
+
 /// Renders the scene from a viewpoint (the spawn viewpoint when `None`; a framing of the
 /// whole scene when it has none) to a PNG, offscreen.
 pub fn render_to_png(
@@ -356,11 +365,7 @@ pub fn render_to_png(
     };
     if let Some(name) = viewpoint {
         if scene.viewpoint(&name).is_none() {
-            let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
-            return Err(format!(
-                "the scene has no viewpoint `{name}` (it has: {})",
-                known.join(", ")
-            ));
+            return Err(unknown_viewpoint(&scene, &name));
         }
         // The camera is placed at the spawn viewpoint, so make the requested one the spawn.
         scene.spawn = Some(name);

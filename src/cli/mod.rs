@@ -726,38 +726,43 @@ pub fn lighting_preset(scene: &cupola_core::scene::SceneDef, name: &str) -> Resu
         })
 }
 
-/// `render --lighting a,b,…` (a name, or names split at commas): each preset's index and its file — `output` itself for one
-/// preset, `output` with `-<preset>` before its extension for several.
+/// `render --lighting a,b,…` (a name, or names split at commas): each preset's index and its
+/// file ([`shot_file`]).
 pub fn lighting_shots(
     scene: &cupola_core::scene::SceneDef,
     names: &str,
     output: &std::path::Path,
     baked: bool,
 ) -> Result<Vec<crate::capture::LightingShot>, String> {
-    // A preset's own name may hold a comma ("Interior, lamps"): the whole text first.
-    let names: Vec<&str> = if lighting_preset(scene, names.trim()).is_ok() {
-        vec![names.trim()]
-    } else {
-        names.split(',').map(str::trim).collect()
-    };
+    // A preset's own name may hold a comma ("Interior, lamps").
+    let names = names_in(names, |n| lighting_preset(scene, n).is_ok());
     let one = names.len() == 1;
     names
         .into_iter()
         .map(|name| {
             let i = lighting_preset(scene, name)?;
-            let path = if one {
-                output.to_owned()
-            } else {
-                let preset = &scene.lighting.as_ref().expect("found above").presets[i];
-                shot_file(output, &preset.file_name())
-            };
-            Ok((path, (i, baked)))
+            let preset = &scene.lighting.as_ref().expect("found above").presets[i];
+            Ok((shot_file(output, one, &preset.file_name()), (i, baked)))
         })
         .collect()
 }
 
-/// One of several shots' files: `output` with `-<part>` before its extension.
-fn shot_file(output: &std::path::Path, part: &str) -> std::path::PathBuf {
+/// The names one argument gives: the whole text when it is itself a name (a name may hold a
+/// comma), else its parts split at commas.
+fn names_in(text: &str, is_name: impl Fn(&str) -> bool) -> Vec<&str> {
+    if is_name(text.trim()) {
+        vec![text.trim()]
+    } else {
+        text.split(',').map(str::trim).collect()
+    }
+}
+
+/// A shot's file: `output` itself when it is the `one` shot, else `output` with `-<part>`
+/// before its extension.
+fn shot_file(output: &std::path::Path, one: bool, part: &str) -> std::path::PathBuf {
+    if one {
+        return output.to_owned();
+    }
     let stem = output
         .file_stem()
         .map_or_else(|| "shot".into(), |s| s.to_string_lossy().into_owned());
@@ -768,36 +773,22 @@ fn shot_file(output: &std::path::Path, part: &str) -> std::path::PathBuf {
 }
 
 /// `render --viewpoint a,b,…` (a name, or names split at commas): each viewpoint's name and
-/// its file — `output` itself for one, `output` with `-<viewpoint>` before its extension for
-/// several.
+/// its file ([`shot_file`]).
 pub fn viewpoint_shots(
     scene: &cupola_core::scene::SceneDef,
     names: &str,
     output: &std::path::Path,
 ) -> Result<Vec<(std::path::PathBuf, String)>, String> {
-    // A viewpoint's own name may hold a comma: the whole text first.
-    let names: Vec<&str> = if scene.viewpoint(names.trim()).is_some() {
-        vec![names.trim()]
-    } else {
-        names.split(',').map(str::trim).collect()
-    };
+    let names = names_in(names, |n| scene.viewpoint(n).is_some());
     let one = names.len() == 1;
     names
         .into_iter()
         .map(|name| {
             if scene.viewpoint(name).is_none() {
-                let known: Vec<&str> = scene.viewpoints.iter().map(|v| v.name.as_str()).collect();
-                return Err(format!(
-                    "the scene has no viewpoint `{name}` (it has: {})",
-                    known.join(", ")
-                ));
+                return Err(crate::walkthrough::unknown_viewpoint(scene, name));
             }
-            let path = if one {
-                output.to_owned()
-            } else {
-                shot_file(output, &cupola_core::lighting::slug(name))
-            };
-            Ok((path, name.to_owned()))
+            let file = shot_file(output, one, &cupola_core::lighting::slug(name));
+            Ok((file, name.to_owned()))
         })
         .collect()
 }

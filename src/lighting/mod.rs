@@ -336,6 +336,8 @@ pub fn lightmap_image(map: &CoreLightmap) -> Image {
 fn make_images(scene: &CurrentScene, lighting: &mut BakedLighting, images: &mut Assets<Image>) {
     use cupola_core::lighting::LightmapLayout;
     lighting.models.clear();
+    // The meter's copies belong to the images made here; the last scene's go with them.
+    lighting.luminance.clear();
     lighting.applied = None;
     let Some(l) = &scene.0.lighting else {
         return;

@@ -21,7 +21,7 @@ use crate::raster::canvas::Canvas;
 use crate::raster::srgb::srgb_to_linear;
 use base64::Engine as _;
 use glam::{DVec2, DVec3};
-use pdf_writer::{Content, Filter, Finish, Name, Pdf, Rect, Ref, TextStr};
+use pdf_writer::{Content, Name, Pdf, Ref, TextStr};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -865,13 +865,13 @@ impl Sheet {
         let mut c = Content::new();
         if let Some((shade, at, size)) = &self.image {
             let bytes = deflate(&shade.grey);
-            let mut x = pdf.image_xobject(image_ref, &bytes);
-            x.filter(Filter::FlateDecode);
-            x.width(shade.width as i32)
-                .height(shade.height as i32)
-                .bits_per_component(8);
-            x.color_space().device_gray();
-            x.finish();
+            pdf::image_xobject(
+                &mut pdf,
+                image_ref,
+                (shade.width, shade.height),
+                &bytes,
+                false,
+            );
             pdf::image(&mut c, Name(b"Im0"), *at, *size);
         }
         c.set_line_join(pdf_writer::types::LineJoinStyle::RoundJoin);
@@ -918,23 +918,19 @@ impl Sheet {
                 }
             }
         }
-        let mut p = pdf.page(page);
-        p.media_box(Rect::new(
-            0.0,
-            0.0,
-            (self.size_mm.x * PT_PER_MM) as f32,
-            (self.size_mm.y * PT_PER_MM) as f32,
-        ));
-        p.parent(tree).contents(stream);
-        let mut resources = p.resources();
-        resources.fonts().pair(Name(b"F1"), fonts[0]);
-        if self.image.is_some() {
-            resources.x_objects().pair(Name(b"Im0"), image_ref);
-        }
-        resources.finish();
-        p.finish();
-        pdf.stream(stream, &deflate(&c.finish()))
-            .filter(Filter::FlateDecode);
+        let images: &[(Name, Ref)] = match self.image {
+            Some(_) => &[(Name(b"Im0"), image_ref)],
+            None => &[],
+        };
+        pdf::page(
+            &mut pdf,
+            [page, stream],
+            tree,
+            self.size_mm,
+            c,
+            fonts[0],
+            images,
+        );
         pdf.pages(tree).kids([page]).count(1);
         pdf.catalog(catalog).pages(tree);
         pdf.document_info(info).creator(TextStr("Cupola"));

@@ -12,7 +12,7 @@
 
 use super::pdf::{self, PT_PER_MM, Paper, Type, deflate, text};
 use glam::DVec2;
-use pdf_writer::{Content, Filter, Finish, Name, Pdf, Rect, Ref, TextStr};
+use pdf_writer::{Content, Name, Pdf, Ref, TextStr};
 
 /// A document: its title (on the first page, and over every page) and its blocks in order.
 #[derive(Clone, Debug, Default)]
@@ -291,35 +291,24 @@ fn write(
     let page_refs: Vec<(Ref, Ref)> = pages.iter().map(|_| (alloc(), alloc())).collect();
     for (img, r) in images.iter().zip(&image_refs) {
         let bytes = deflate(img.as_raw());
-        let mut x = pdf.image_xobject(*r, &bytes);
-        x.filter(Filter::FlateDecode);
-        x.width(img.width() as i32)
-            .height(img.height() as i32)
-            .bits_per_component(8);
-        x.color_space().device_rgb();
-        x.finish();
+        pdf::image_xobject(&mut pdf, *r, img.dimensions(), &bytes, true);
     }
     for (page, (page_ref, stream)) in pages.into_iter().zip(&page_refs) {
-        let mut p = pdf.page(*page_ref);
-        p.media_box(Rect::new(
-            0.0,
-            0.0,
-            (paper.x * PT_PER_MM) as f32,
-            (paper.y * PT_PER_MM) as f32,
-        ));
-        p.parent(tree).contents(*stream);
-        let mut resources = p.resources();
-        resources.fonts().pair(Name(b"F1"), fonts[0]);
-        let mut x = resources.x_objects();
-        for i in &page.images {
-            let name = format!("Im{i}");
-            x.pair(Name(name.as_bytes()), image_refs[*i]);
-        }
-        x.finish();
-        resources.finish();
-        p.finish();
-        pdf.stream(*stream, &deflate(&page.content.finish()))
-            .filter(Filter::FlateDecode);
+        let names: Vec<String> = page.images.iter().map(|i| format!("Im{i}")).collect();
+        let drawn: Vec<(Name, Ref)> = names
+            .iter()
+            .zip(&page.images)
+            .map(|(name, i)| (Name(name.as_bytes()), image_refs[*i]))
+            .collect();
+        pdf::page(
+            &mut pdf,
+            [*page_ref, *stream],
+            tree,
+            paper,
+            page.content,
+            fonts[0],
+            &drawn,
+        );
     }
     ty.write(&mut pdf, fonts);
     pdf.pages(tree)

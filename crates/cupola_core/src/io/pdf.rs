@@ -246,6 +246,60 @@ pub(crate) fn image(c: &mut Content, name: Name, lower_left: DVec2, size: DVec2)
     c.restore_state();
 }
 
+/// An image XObject of 8-bit samples, `deflated` (Flate): RGB, three a pixel, or grey, one.
+pub(crate) fn image_xobject(
+    pdf: &mut Pdf,
+    id: Ref,
+    (width, height): (u32, u32),
+    deflated: &[u8],
+    rgb: bool,
+) {
+    let mut x = pdf.image_xobject(id, deflated);
+    x.filter(Filter::FlateDecode);
+    x.width(width as i32)
+        .height(height as i32)
+        .bits_per_component(8);
+    if rgb {
+        x.color_space().device_rgb();
+    } else {
+        x.color_space().device_gray();
+    }
+    x.finish();
+}
+
+/// A page `size_mm` large under the page tree `tree`, drawing `content` (deflated into the
+/// stream `stream`) with the embedded font as `F1` and the image XObjects `images`.
+pub(crate) fn page(
+    pdf: &mut Pdf,
+    [page, stream]: [Ref; 2],
+    tree: Ref,
+    size_mm: DVec2,
+    content: Content,
+    font: Ref,
+    images: &[(Name, Ref)],
+) {
+    let mut p = pdf.page(page);
+    p.media_box(Rect::new(
+        0.0,
+        0.0,
+        (size_mm.x * PT_PER_MM) as f32,
+        (size_mm.y * PT_PER_MM) as f32,
+    ));
+    p.parent(tree).contents(stream);
+    let mut resources = p.resources();
+    resources.fonts().pair(Name(b"F1"), font);
+    if !images.is_empty() {
+        let mut x = resources.x_objects();
+        for (name, id) in images {
+            x.pair(*name, *id);
+        }
+    }
+    resources.finish();
+    p.finish();
+    pdf.stream(stream, &deflate(&content.finish()))
+        .filter(Filter::FlateDecode);
+}
+
 pub(crate) fn rect(c: &mut Content, lo: DVec2, size: DVec2) {
     let (lo, size) = (lo * PT_PER_MM, size * PT_PER_MM);
     c.rect(lo.x as f32, lo.y as f32, size.x as f32, size.y as f32);

@@ -46,6 +46,24 @@ fn glowing_scene(dir: &std::path::Path, room: &LitRoom) -> cupola_core::scene::S
     lit_by_itself(dir, "glowing.glb")
 }
 
+/// The lit room's glTF `json` given `KHR_lights_punctual` lights and the nodes that hold
+/// them, as children of its root.
+fn with_lights(json: &mut Value, lights: Value, nodes: Vec<Value>) {
+    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+    json["extensions"] = serde_json::json!({ "KHR_lights_punctual": { "lights": lights } });
+    let list = json["nodes"].as_array_mut().unwrap();
+    let first = list.len();
+    list.extend(nodes);
+    let count = list.len();
+    let root = list.iter().position(|n| n["name"] == "lit_room").unwrap();
+    for k in first..count {
+        json["nodes"][root]["children"]
+            .as_array_mut()
+            .unwrap()
+            .push(k.into());
+    }
+}
+
 /// A scene in `dir` of model file `model` alone, whose one preset lights nothing: what lights
 /// it is what the model brings.
 fn lit_by_itself(dir: &std::path::Path, model: &str) -> cupola_core::scene::SceneDef {
@@ -168,26 +186,19 @@ fn a_lamp_the_model_brings_lights_every_preset_by_the_inverse_square() {
     // directional light shining level.
     let (mut json, bin) = chunks(&write_glb(&room.room()));
     let at = room.lamp();
-    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
-    json["extensions"] = serde_json::json!({ "KHR_lights_punctual": { "lights": [
-        { "type": "point", "intensity": room.lamp_cd, "color": [1.0, 1.0, 1.0] },
-        { "type": "directional", "intensity": 5000.0 },
-    ] } });
-    let nodes = json["nodes"].as_array_mut().unwrap();
-    nodes.push(
-        serde_json::json!({ "name": "lamp", "translation": [at.x, at.y, at.z],
-        "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+    with_lights(
+        &mut json,
+        serde_json::json!([
+            { "type": "point", "intensity": room.lamp_cd, "color": [1.0, 1.0, 1.0] },
+            { "type": "directional", "intensity": 5000.0 },
+        ]),
+        vec![
+            serde_json::json!({ "name": "lamp", "translation": [at.x, at.y, at.z],
+                "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+            serde_json::json!({ "name": "sun",
+                "extensions": { "KHR_lights_punctual": { "light": 1 } } }),
+        ],
     );
-    nodes.push(serde_json::json!({ "name": "sun",
-        "extensions": { "KHR_lights_punctual": { "light": 1 } } }));
-    let count = nodes.len();
-    let root = nodes.iter().position(|n| n["name"] == "lit_room").unwrap();
-    for k in [count - 2, count - 1] {
-        json["nodes"][root]["children"]
-            .as_array_mut()
-            .unwrap()
-            .push(k.into());
-    }
     let path = dir.path().join("room.glb");
     std::fs::write(&path, glb(&json, &bin)).unwrap();
     let (lights, directional) = cupola_core::io::gltf::model_lights(&path).unwrap();
@@ -232,24 +243,19 @@ fn a_directional_light_the_model_brings_lights_the_floor_by_its_cosine_and_casts
     // The open room (no roof) and a directional light of 8000 lux, its node turned to shine
     // down at 60° from the horizontal towards +X.
     let (mut json, bin) = chunks(&write_glb(&room.room()));
-    json["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
-    json["extensions"] = serde_json::json!({ "KHR_lights_punctual": { "lights": [
-        { "type": "directional", "intensity": 8000.0, "color": [1.0, 0.9, 0.8] },
-    ] } });
     // −Z turned to (cos 60°, −sin 60°, 0): about Y by −90°, then down by 60°.
     let way = Vec3::new(0.5, -(3.0f32).sqrt() / 2.0, 0.0);
     let q = glam::Quat::from_rotation_arc(Vec3::NEG_Z, way);
-    let nodes = json["nodes"].as_array_mut().unwrap();
-    nodes.push(
-        serde_json::json!({ "name": "sun", "rotation": [q.x, q.y, q.z, q.w],
-        "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+    with_lights(
+        &mut json,
+        serde_json::json!([
+            { "type": "directional", "intensity": 8000.0, "color": [1.0, 0.9, 0.8] },
+        ]),
+        vec![
+            serde_json::json!({ "name": "sun", "rotation": [q.x, q.y, q.z, q.w],
+                "extensions": { "KHR_lights_punctual": { "light": 0 } } }),
+        ],
     );
-    let count = nodes.len();
-    let root = nodes.iter().position(|n| n["name"] == "lit_room").unwrap();
-    json["nodes"][root]["children"]
-        .as_array_mut()
-        .unwrap()
-        .push((count - 1).into());
     let path = dir.path().join("room.glb");
     std::fs::write(&path, glb(&json, &bin)).unwrap();
     let (_, suns) = cupola_core::io::gltf::model_lights(&path).unwrap();

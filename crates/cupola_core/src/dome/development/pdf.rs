@@ -18,11 +18,11 @@
 
 use super::sheets::{Fresco, Print, collage_layout, px_to_drawing, render_compressed, zone_layout};
 use super::{Development, Island};
-use crate::io::pdf::{Align, Type, deflate, image as draw_image, polyline, rect, text};
+use crate::io::pdf::{Align, Type, image as draw_image, polyline, rect, text};
 pub use crate::io::pdf::{PT_PER_MM, Paper};
 use glam::DVec2;
 use pdf_writer::types::LineCapStyle;
-use pdf_writer::{Content, Filter, Finish, Name, Pdf, Rect, Ref, TextStr};
+use pdf_writer::{Content, Finish, Name, Pdf, Ref, TextStr};
 
 /// Margin round every page; the title block sits inside it, under the drawing.
 const MARGIN_MM: f64 = 10.0;
@@ -206,23 +206,8 @@ pub fn development_pdf(
                         content: Content,
                         image: Option<(Name, Ref)>| {
         let (page, stream) = (alloc(), alloc());
-        let mut p = pdf.page(page);
-        p.media_box(Rect::new(
-            0.0,
-            0.0,
-            (size_mm.x * PT_PER_MM) as f32,
-            (size_mm.y * PT_PER_MM) as f32,
-        ));
-        p.parent(tree).contents(stream);
-        let mut resources = p.resources();
-        resources.fonts().pair(Name(b"F1"), type0);
-        if let Some((name, id)) = image {
-            resources.x_objects().pair(name, id);
-        }
-        resources.finish();
-        p.finish();
-        let compressed = deflate(&content.finish());
-        pdf.stream(stream, &compressed).filter(Filter::FlateDecode);
+        let images: Vec<(Name, Ref)> = image.into_iter().collect();
+        crate::io::pdf::page(pdf, [page, stream], tree, size_mm, content, type0, &images);
         pages.push(page);
     };
 
@@ -251,11 +236,7 @@ pub fn development_pdf(
                 let (w, h, bytes) = render_compressed(dev, &layout, Some(f), print)
                     .map_err(|e| format!("the PDF's raster of {}: {e}", island.name))?;
                 let id = alloc();
-                let mut x = pdf.image_xobject(id, &bytes);
-                x.filter(Filter::FlateDecode);
-                x.width(w as i32).height(h as i32).bits_per_component(8);
-                x.color_space().device_rgb();
-                x.finish();
+                crate::io::pdf::image_xobject(&mut pdf, id, (w, h), &bytes, true);
                 let ppm = print.px_per_m();
                 // The raster's corners in the drawing's millimetres.
                 let lower_left = px_to_drawing(DVec2::new(0.0, h as f64), &layout, ppm);
