@@ -139,6 +139,7 @@ fn capture_when_ready(
         Res<crate::reconstruction::ReconstructOnStart>,
     )>,
     (mut progress, shots): (ResMut<CaptureProgress>, Res<Shots>),
+    ui: Option<Res<crate::ui::UiLayout>>,
     mut exit: MessageWriter<AppExit>,
 ) {
     progress.elapsed += time.delta_secs();
@@ -219,6 +220,18 @@ fn capture_when_ready(
         shots.0[progress.done - 1].file.clone()
     };
     let total = shots.0.len() + 1;
+    // A window's shot says where its panels are, for the tests that check nothing covers
+    // anything.
+    if let Some(ui) = ui.filter(|u| u.window[2] > 0.0) {
+        let text = ron::ser::to_string_pretty(&*ui, ron::ser::PrettyConfig::default());
+        let written = text.map_err(|e| e.to_string()).and_then(|t| {
+            cupola_core::io::write_atomic(&layout_file(&out), t.as_bytes())
+                .map_err(|e| e.to_string())
+        });
+        if let Err(e) = written {
+            warn!("cannot write the layout beside {}: {e}", out.display());
+        }
+    }
     // Each shot has the whole time to get ready: a report of many shots is not cut short.
     progress.elapsed = 0.0;
     // The screenshot holds the frame drawn now: the next shot is set up at once, while this
@@ -250,6 +263,11 @@ fn capture_when_ready(
             }
         },
     );
+}
+
+/// Where a window's shot `png` has its panels' layout written: `<name>.layout.ron`.
+pub fn layout_file(png: &std::path::Path) -> PathBuf {
+    png.with_extension("layout.ron")
 }
 
 /// Sets up the next shot as soon as the previous one is taken: its lighting, its hotspot

@@ -114,8 +114,8 @@ pub struct PickFrom;
 pub struct ViewArea {
     /// The pixels it draws: its viewport, or the whole window.
     pub drawn: Rect,
-    /// The frame its projection spans: the whole window for a camera that draws a part of a
-    /// whole-window frame (`sub_camera_view`), else what it draws.
+    /// The frame its projection spans: for a camera that draws a part of a larger frame
+    /// (`sub_camera_view`, a swipe's half of the 3D view) that frame, else what it draws.
     pub frame: Rect,
 }
 
@@ -142,11 +142,13 @@ pub fn view_area(camera: Option<&Camera>, window: &Window) -> ViewArea {
     let scale = window.scale_factor();
     let min = viewport.physical_position.as_vec2() / scale;
     let drawn = Rect::from_corners(min, min + viewport.physical_size.as_vec2() / scale);
-    let sub = camera.is_some_and(|c| c.sub_camera_view.is_some());
-    ViewArea {
-        drawn,
-        frame: if sub { whole } else { drawn },
-    }
+    let frame = camera
+        .and_then(|c| c.sub_camera_view.as_ref())
+        .map_or(drawn, |sub| {
+            let min = (viewport.physical_position.as_vec2() - sub.offset) / scale;
+            Rect::from_corners(min, min + sub.full_size.as_vec2() / scale)
+        });
+    ViewArea { drawn, frame }
 }
 
 /// The cameras that pick: the navigated one and those marked [`PickFrom`].

@@ -1,16 +1,17 @@
-//! The session: what Cupola keeps of a scene between runs — its measurements and the state
-//! chosen at each of its hotspots — and where a scene's exports go.
+//! The session: what Cupola keeps of a scene between runs — its measurements, the state
+//! chosen at each of its hotspots and the workspace's layout — and where a scene's exports go.
 //!
 //! Add [`SessionPlugin`]: when a scene opens it reads that scene's session file back into
-//! [`Measurements`] and [`SessionHotspotStates`], and it writes the file again whenever
-//! either changes. One RON file per scene (`<scene>.session.ron`) under the user's state
+//! [`Measurements`], [`SessionHotspotStates`] and [`SessionLayout`], and it writes the file
+//! again whenever one changes. One RON file per scene (`<scene>.session.ron`) under the user's state
 //! directory ([`session_dir`]: `$CUPOLA_SESSION_DIR`, else `$XDG_STATE_HOME/cupola`, else
 //! `~/.local/state/cupola`), written atomically, so a crash leaves the previous session or the
 //! new one, never half of one. An unreadable file is set aside (`.ron.unreadable`) rather than
 //! saved over, and the user is told in the Measure window's status line.
 //!
-//! Limits: one session per scene name; the session keeps choices and measurements, not the
-//! camera, the lighting preset or the windows' layout ([`crate::placement`] keeps the window).
+//! Limits: one session per scene name; the session keeps choices, measurements and the
+//! panels' layout, not the camera or the lighting preset ([`crate::placement`] keeps the
+//! window).
 
 use crate::measure::{MeasureStatus, MeasureSystems, MeasureTool, Measurements};
 use crate::scene::CurrentScene;
@@ -31,10 +32,12 @@ impl Plugin for SessionPlugin {
             .init_resource::<MeasureTool>()
             .init_resource::<MeasureStatus>()
             .init_resource::<SessionHotspotStates>()
+            .init_resource::<SessionLayout>()
             .add_systems(
                 Update,
                 restore_session
                     .run_if(resource_exists_and_changed::<CurrentScene>)
+                    .in_set(SessionSystems::Restore)
                     .before(MeasureSystems),
             )
             .add_systems(
@@ -42,11 +45,18 @@ impl Plugin for SessionPlugin {
                 save_session
                     .run_if(
                         resource_changed::<Measurements>
-                            .or_eager(resource_changed::<SessionHotspotStates>),
+                            .or_eager(resource_changed::<SessionHotspotStates>)
+                            .or_eager(resource_changed::<SessionLayout>),
                     )
                     .after(MeasureSystems),
             );
     }
+}
+
+/// Where a scene's session is read back, for the features that take from it.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SessionSystems {
+    Restore,
 }
 
 /// The session file: what Cupola keeps of a scene between runs.
@@ -57,12 +67,21 @@ struct Session {
     /// The state shown at each hotspot, by hotspot id (older sessions have none).
     #[serde(default)]
     hotspot_states: std::collections::BTreeMap<String, String>,
+    /// The workspace's layout (older sessions have none: the first layout), kept as plain
+    /// RON: a layout the workspace cannot read is its business, never the measurements' loss.
+    #[serde(default)]
+    layout: Option<Box<ron::value::RawValue>>,
 }
 
 /// The state chosen at each hotspot (id → state name), kept in the session file with the
 /// measurements; the hotspot plugin reads and sets it.
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct SessionHotspotStates(pub std::collections::BTreeMap<String, String>);
+
+/// The workspace's layout as the session keeps it, as RON the session does not read; the
+/// workspace reads and sets it.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct SessionLayout(pub Option<Box<ron::value::RawValue>>);
 
 /// Writes the session of scene `scene` with `measurements` to `path`, atomically: a crash or
 /// a kill at any moment leaves the previous session or this one, never half of one.
@@ -81,12 +100,19 @@ pub fn write_session_with(
     measurements: &Measurements,
     hotspots: &SessionHotspotStates,
 ) -> Result<(), String> {
-    let session = Session {
-        scene: scene.to_owned(),
-        measurements: measurements.clone(),
-        hotspot_states: hotspots.0.clone(),
-    };
-    let text = ron::ser::to_string_pretty(&session, ron::ser::PrettyConfig::default())
+    write_whole_session(
+        path,
+        &Session {
+            scene: scene.to_owned(),
+            measurements: measurements.clone(),
+            hotspot_states: hotspots.0.clone(),
+            layout: None,
+        },
+    )
+}
+
+fn write_whole_session(path: &std::path::Path, session: &Session) -> Result<(), String> {
+    let text = ron::ser::to_string_pretty(session, ron::ser::PrettyConfig::default())
         .map_err(|e| e.to_string())?;
     cupola_core::io::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
 }
@@ -101,9 +127,14 @@ pub fn read_session(path: &std::path::Path) -> Result<Option<Measurements>, Stri
 pub fn read_session_with(
     path: &std::path::Path,
 ) -> Result<Option<(Measurements, SessionHotspotStates)>, String> {
+    read_whole_session(path)
+        .map(|s| s.map(|s| (s.measurements, SessionHotspotStates(s.hotspot_states))))
+}
+
+fn read_whole_session(path: &std::path::Path) -> Result<Option<Session>, String> {
     match std::fs::read_to_string(path) {
         Ok(text) => ron::from_str::<Session>(&text)
-            .map(|s| Some((s.measurements, SessionHotspotStates(s.hotspot_states))))
+            .map(Some)
             .map_err(|e| e.to_string()),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(e.to_string()),
@@ -148,6 +179,7 @@ fn restore_session(
     dir: Res<SessionDir>,
     mut list: ResMut<Measurements>,
     mut hotspots: ResMut<SessionHotspotStates>,
+    mut layout: ResMut<SessionLayout>,
     mut tool: ResMut<MeasureTool>,
     mut status: ResMut<MeasureStatus>,
 ) {
@@ -155,12 +187,13 @@ fn restore_session(
     tool.plane = None;
     tool.level = None;
     let path = session_path(&dir.0, &scene.0.name);
-    let found = read_session_with(&path);
+    let found = read_whole_session(&path);
     *hotspots = match &found {
-        Ok(Some((_, h))) => h.clone(),
+        Ok(Some(s)) => SessionHotspotStates(s.hotspot_states.clone()),
         _ => SessionHotspotStates::default(),
     };
-    *list = match found.map(|f| f.map(|f| f.0)) {
+    *layout = SessionLayout(found.as_ref().ok().and_then(|s| s.as_ref()?.layout.clone()));
+    *list = match found.map(|f| f.map(|f| f.measurements)) {
         Ok(found) => found.unwrap_or_default(),
         Err(e) => {
             // Keep the unreadable file for the user instead of saving over it.
@@ -185,14 +218,21 @@ fn save_session(
     dir: Res<SessionDir>,
     list: Res<Measurements>,
     hotspots: Res<SessionHotspotStates>,
+    layout: Res<SessionLayout>,
     mut status: ResMut<MeasureStatus>,
 ) {
     let Some(scene) = scene else { return };
-    if list.is_added() && hotspots.is_added() {
+    if list.is_added() && hotspots.is_added() && layout.is_added() {
         return;
     }
     let path = session_path(&dir.0, &scene.0.name);
-    if let Err(e) = write_session_with(&path, &scene.0.name, &list, &hotspots) {
+    let session = Session {
+        scene: scene.0.name.clone(),
+        measurements: list.clone(),
+        hotspot_states: hotspots.0.clone(),
+        layout: layout.0.clone(),
+    };
+    if let Err(e) = write_whole_session(&path, &session) {
         status.0 = format!("cannot save the session: {e}");
     }
 }

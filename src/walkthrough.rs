@@ -288,41 +288,52 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
             PrimaryEguiContext,
         ));
     });
+    // What the command line asks for, in front in the workspace once the scene is ready.
+    let mut tabs = Vec::new();
     if let Some(start) = options.hotspot {
-        // Asked for a hotspot: its view and card, not the help over them.
         app.insert_resource(start)
-            .insert_resource(ui::UiState {
-                show_help: false,
-                ..default()
-            })
             .add_systems(Update, hotspot_once_ready);
+        tabs.push(ui::workspace::Tab::Hotspots);
     }
     if overlay.needs_segmentation() || options.develop {
         app.add_systems(Update, segment_once_ready);
     }
     if options.develop {
         app.insert_resource(dome::development::DevelopOnStart::default());
+        tabs.push(ui::workspace::Tab::Development);
     }
     if let Some(csv) = options.reconstruct {
         app.insert_resource(reconstruction::ReconstructOnStart(csv));
+        tabs.push(ui::workspace::Tab::Survey);
     }
     if options.tour {
         app.add_systems(Update, tour_once_ready);
     }
     if let Some(height) = options.plan {
+        tabs.push(ui::workspace::Tab::Section);
         app.add_systems(
             Update,
             move |status: Res<scene::SceneStatus>,
                   mut sent: Local<bool>,
-                  mut ui: ResMut<ui::UiState>,
                   mut cut: MessageWriter<section::CutSection>| {
                 if !*sent && status.is_ready() {
                     *sent = true;
-                    ui.show_section = true;
-                    ui.show_help = false;
                     cut.write(section::CutSection(cupola_core::drawing::View::Plan {
                         height,
                     }));
+                }
+            },
+        );
+    }
+    if !tabs.is_empty() {
+        app.add_systems(
+            Update,
+            move |status: Res<scene::SceneStatus>,
+                  mut sent: Local<bool>,
+                  mut show: MessageWriter<ui::workspace::ShowTab>| {
+                if !*sent && status.is_ready() {
+                    *sent = true;
+                    show.write_batch(tabs.iter().map(|t| ui::workspace::ShowTab(*t)));
                 }
             },
         );

@@ -1,4 +1,4 @@
-//! The Development window: the Develop action with its options, progress and Cancel; the
+//! The Development tab of the workspace ([`crate::ui::workspace`]): the Develop action with its options, progress and Cancel; the
 //! accuracy summary; a viewer of the development (scroll to zoom, drag to pan) with the zone
 //! names and a scale bar, where the point under the pointer is marked on the dome and the
 //! point pointed at on the dome is ringed; distances measured on it in true metres; export.
@@ -12,6 +12,7 @@ use crate::navigation::PointerOverUi;
 use crate::session::export_folder;
 use crate::ui::UiSystems;
 use crate::ui::widgets::{RunRequest, run_row, run_status};
+use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::dome::development::CapProjection;
@@ -20,7 +21,7 @@ use cupola_core::dome::development::{CapOptions, DevelopOptions};
 use cupola_core::dome::development::{Paper, Print, drawing_to_px, px_to_drawing};
 use glam::DVec2;
 
-/// Adds the Development window to the UI.
+/// Adds the Development tab to the UI.
 pub struct DevelopmentWindowPlugin;
 
 impl Plugin for DevelopmentWindowPlugin {
@@ -75,98 +76,78 @@ struct DevelopmentUi<'w> {
 }
 
 fn draw_development_ui(
+    tab_areas: Res<TabAreas>,
     mut contexts: EguiContexts,
     mut viewer: Local<Viewer>,
     mut dev: DevelopmentUi,
     session: Option<Res<crate::session::SessionDir>>,
     scene: Option<Res<crate::scene::CurrentScene>>,
-    // Whether the scene's own surface was asked for: at start, or from the View menu.
-    (on_start, state): (
-        Option<Res<crate::dome::development::DevelopOnStart>>,
-        Option<Res<crate::ui::UiState>>,
-    ),
     mut over: ResMut<PointerOverUi>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
-    let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
     // A surface of its own to develop (a vault), other than its dome.
     let surface = scene
         .as_ref()
         .and_then(|s| crate::dome::development::own_surface(&s.0))
         .map(|d| d.node.clone());
     let export_dir = export_folder(session.as_deref(), scene.as_deref(), "development");
-    // Only where there is something to develop: a scene that names a dome, or a segmented
-    // surface; the scene's own surface (a vault) once asked for (View menu, `--develop`).
-    let asked = state.as_ref().is_some_and(|s| s.show_development)
-        || on_start.is_some()
-        || dev.developments.result.is_some();
-    let shown = has_dome || (surface.is_some() && asked) || dev.analysis.result.is_some();
-    if !shown {
-        return Ok(());
-    }
-    egui::Window::new("Development")
-        // Below the Dome window, within a 1280 × 720 window.
-        .default_pos(egui::pos2(285.0, 368.0))
-        .default_size(egui::vec2(740.0, 330.0))
-        .default_open(has_dome || surface.is_some())
-        .resizable(true)
-        .show(&ctx, |ui| {
-            controls(ui, &mut dev, surface.as_deref());
-            let Some(result) = dev.developments.result.clone() else {
-                return;
-            };
-            summary(ui, &result);
-            ui.horizontal(|ui| {
-                ui.label("Print at");
-                ui.add(
-                    egui::DragValue::new(&mut viewer.dpi)
-                        .range(30.0..=1200.0)
-                        .speed(10.0)
-                        .suffix(" dpi"),
-                );
-                egui::ComboBox::from_id_salt("development paper")
-                    .selected_text(format!("PDF on {}", viewer.paper.name()))
-                    .show_ui(ui, |ui| {
-                        for paper in [Paper::A4, Paper::A3, Paper::A2, Paper::A1, Paper::A0] {
-                            ui.selectable_value(&mut viewer.paper, paper, paper.name());
-                        }
-                    });
-                let scale = result.surface.scale;
-                if ui
-                    .button("Export development")
-                    .on_hover_text(
-                        "Report (CSV, Markdown), developed model, collage, zone sheets, the PDF \
+    show_tab(&ctx, &tab_areas, Tab::Development, |ui| {
+        controls(ui, &mut dev, surface.as_deref());
+        let Some(result) = dev.developments.result.clone() else {
+            return;
+        };
+        summary(ui, &result);
+        ui.horizontal(|ui| {
+            ui.label("Print at");
+            ui.add(
+                egui::DragValue::new(&mut viewer.dpi)
+                    .range(30.0..=1200.0)
+                    .speed(10.0)
+                    .suffix(" dpi"),
+            );
+            egui::ComboBox::from_id_salt("development paper")
+                .selected_text(format!("PDF on {}", viewer.paper.name()))
+                .show_ui(ui, |ui| {
+                    for paper in [Paper::A4, Paper::A3, Paper::A2, Paper::A1, Paper::A0] {
+                        ui.selectable_value(&mut viewer.paper, paper, paper.name());
+                    }
+                });
+            let scale = result.surface.scale;
+            if ui
+                .button("Export development")
+                .on_hover_text(
+                    "Report (CSV, Markdown), developed model, collage, zone sheets, the PDF \
                          at true scale and the DXF of the outlines",
-                    )
-                    .clicked()
-                {
-                    let print = Print {
-                        scale,
-                        dpi: viewer.dpi,
-                    };
-                    let status = viewer.export.clone();
-                    let source = match scene.as_deref() {
-                        Some(scene) => format!("{}, node {}", scene.0.name, result.surface.name),
-                        None => format!("node {}", result.surface.name),
-                    };
-                    export_development(
-                        result.clone(),
-                        Export {
-                            print,
-                            paper: viewer.paper,
-                            source,
-                        },
-                        export_dir.clone(),
-                        status,
-                    );
-                }
-                if let Ok(s) = viewer.export.lock() {
-                    ui.small(s.as_str());
-                }
-            });
-            let generation = dev.developments.generation;
-            view(ui, &mut viewer, &result, generation, &mut dev.hover);
+                )
+                .clicked()
+            {
+                let print = Print {
+                    scale,
+                    dpi: viewer.dpi,
+                };
+                let status = viewer.export.clone();
+                let source = match scene.as_deref() {
+                    Some(scene) => format!("{}, node {}", scene.0.name, result.surface.name),
+                    None => format!("node {}", result.surface.name),
+                };
+                export_development(
+                    result.clone(),
+                    Export {
+                        print,
+                        paper: viewer.paper,
+                        source,
+                    },
+                    export_dir.clone(),
+                    status,
+                );
+            }
+            if let Ok(s) = viewer.export.lock() {
+                ui.small(s.as_str());
+            }
         });
+        let generation = dev.developments.generation;
+        view(ui, &mut viewer, &result, generation, &mut dev.hover);
+    });
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
 }

@@ -1,16 +1,17 @@
-//! The Dome window: scale and tolerance, the segmentation run with its progress and Cancel,
+//! The Dome tab of the workspace ([`crate::ui::workspace`]): scale and tolerance, the segmentation run with its progress and Cancel,
 //! the overlay with its legend, the zone table, and the zone names written on the model.
 
 use crate::dome::{CancelSegmentation, DomeAnalysis, DomeOverlay, DomeView, RunSegmentation};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::session::export_folder;
 use crate::ui::UiSystems;
-use crate::ui::widgets::{RunRequest, colour_ramp, run_row, run_status};
+use crate::ui::widgets::{InView, RunRequest, colour_ramp, run_row, run_status};
+use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::raster::ColourScale;
 
-/// Adds the Dome window to the UI.
+/// Adds the Dome tab to the UI.
 pub struct DomeWindowPlugin;
 
 impl Plugin for DomeWindowPlugin {
@@ -63,7 +64,8 @@ pub struct ZoneNameView<'w, 's> {
 }
 
 fn draw_dome_ui(
-    mut contexts: EguiContexts,
+    // The egui context and where the workspace shows this feature's tab.
+    (mut contexts, tab_areas): (EguiContexts, Res<TabAreas>),
     export: Local<ExportStatus>,
     session: Option<Res<crate::session::SessionDir>>,
     scene: Option<Res<crate::scene::CurrentScene>>,
@@ -72,38 +74,34 @@ fn draw_dome_ui(
     mut over: ResMut<PointerOverUi>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
-    let has_dome = scene.as_ref().is_some_and(|s| s.0.dome.is_some());
     let export_dir = export_folder(session.as_deref(), scene.as_deref(), "zones");
-    egui::Window::new("Dome")
-        .default_pos(egui::pos2(285.0, 80.0))
-        .default_open(has_dome)
-        .resizable(true)
-        .show(&ctx, |ui| {
-            segmentation_controls(ui, &mut dome);
-            let Some(result) = dome.analysis.result.clone() else {
-                return;
-            };
-            result_summary(ui, &result);
-            view_controls(ui, &mut dome.overlay, &result);
-            ui.horizontal(|ui| {
-                if ui
-                    .button("Export zones")
-                    .on_hover_text("zones.ron, zones.csv and the false-colour images")
-                    .clicked()
-                {
-                    crate::dome::export_zones(result.clone(), export_dir.clone(), export.0.clone());
-                }
-                if let Ok(s) = export.0.lock() {
-                    ui.small(s.as_str());
-                }
-            });
-            egui::CollapsingHeader::new("Zone table").show(ui, |ui| zone_table(ui, &result));
+    show_tab(&ctx, &tab_areas, Tab::Dome, |ui| {
+        segmentation_controls(ui, &mut dome);
+        let Some(result) = dome.analysis.result.clone() else {
+            return;
+        };
+        result_summary(ui, &result);
+        view_controls(ui, &mut dome.overlay, &result);
+        ui.horizontal(|ui| {
+            if ui
+                .button("Export zones")
+                .on_hover_text("zones.ron, zones.csv and the false-colour images")
+                .clicked()
+            {
+                crate::dome::export_zones(result.clone(), export_dir.clone(), export.0.clone());
+            }
+            if let Ok(s) = export.0.lock() {
+                ui.small(s.as_str());
+            }
         });
+        egui::CollapsingHeader::new("Zone table").show(ui, |ui| zone_table(ui, &result));
+    });
     if dome.overlay.labels
         && dome.overlay.view != DomeView::Surface
         && let Some(result) = &dome.analysis.result
+        && let Some(scene) = &scene
     {
-        zone_names(&ctx, &names, result);
+        zone_names(&ctx, &names, result, &scene.0.georeference);
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
@@ -236,19 +234,22 @@ fn zone_table(ui: &mut egui::Ui, result: &crate::dome::DomeResult) {
 
 /// The zone names written on the model, inside the 3D view only, and only where the dome
 /// itself does not hide the zone.
-fn zone_names(ctx: &egui::Context, names: &ZoneNameView, result: &crate::dome::DomeResult) {
+fn zone_names(
+    ctx: &egui::Context,
+    names: &ZoneNameView,
+    result: &crate::dome::DomeResult,
+    georef: &cupola_core::georef::Georef,
+) {
     let Some((transform, projection)) = names.cameras.iter().next() else {
         return;
     };
-    let viewport = ctx.content_rect();
-    let size = Vec2::new(viewport.width(), viewport.height());
-    let view = crate::picking::camera_view(transform.to_matrix(), projection, size);
+    let view = InView::new(ctx, georef, transform, projection, &names.view_rect);
     let painter = ctx
         .layer_painter(egui::LayerId::new(
             egui::Order::Background,
             egui::Id::new("zone_labels"),
         ))
-        .with_clip_rect(names.view_rect.0.unwrap_or(viewport));
+        .with_clip_rect(view.clip);
     let eye = transform.translation;
     let visible = |p: Vec3| {
         let Some(world) = &names.collision else {
@@ -267,9 +268,9 @@ fn zone_names(ctx: &egui::Context, names: &ZoneNameView, result: &crate::dome::D
         if !visible(at) {
             continue;
         }
-        if let Some(s) = view.project(at) {
+        if let Some(s) = view.local(at) {
             painter.text(
-                egui::pos2(s.x, s.y),
+                s,
                 egui::Align2::CENTER_CENTER,
                 &z.name,
                 egui::FontId::monospace(13.0),

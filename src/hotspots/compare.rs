@@ -24,6 +24,7 @@ use super::{HighlightMaterials, HotspotStates};
 use crate::look::Look;
 use crate::navigation::NavCamera;
 use crate::scene::CurrentScene;
+use crate::ui::ViewRect;
 use bevy::camera::visibility::RenderLayers;
 use bevy::camera::{SubCameraView, Viewport};
 use bevy::prelude::*;
@@ -57,22 +58,16 @@ pub struct Comparison {
     pub divide: f32,
 }
 
-/// The comparison shown, if any, and the part of the window the 3D view has.
+/// The comparison shown, if any.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Compare {
     pub on: Option<Comparison>,
-    /// The 3D view between the panels, in logical pixels; the whole window when `None`.
-    pub area: Option<Rect>,
 }
 
 impl Compare {
-    /// The left and right viewports in logical pixels, for a window of `size`.
-    pub fn viewports(&self, size: Vec2) -> Option<(Rect, Rect)> {
+    /// The left and right viewports in logical pixels, in the 3D view's `area`.
+    pub fn viewports(&self, area: Rect) -> Option<(Rect, Rect)> {
         let c = self.on?;
-        let area = self
-            .area
-            .unwrap_or(Rect::from_corners(Vec2::ZERO, size))
-            .intersect(Rect::from_corners(Vec2::ZERO, size));
         if area.width() < 2.0 || area.height() < 1.0 {
             return None;
         }
@@ -256,11 +251,43 @@ type NavView = (
     Option<&'static RenderLayers>,
 );
 
-/// Keeps the left camera on the navigated camera's eye and lens, and both cameras on their
-/// viewports and layers. Runs before transforms propagate, after navigation moved the eye.
+/// Where a camera draws: `rect` (logical pixels) of a window of `full` physical pixels at
+/// `scale`, and in a swipe the part it shows of one frame spanning the 3D view `frame`.
+fn place(camera: &mut Camera, rect: Rect, scale: f32, full: UVec2, frame: Option<Rect>) {
+    let position = (rect.min * scale).round().as_uvec2().min(full - 1);
+    let size = ((rect.max * scale).round().as_uvec2().min(full) - position).max(UVec2::ONE);
+    let viewport = Viewport {
+        physical_position: position,
+        physical_size: size,
+        ..default()
+    };
+    let sub = frame.map(|f| {
+        let min = (f.min * scale).round();
+        SubCameraView {
+            full_size: ((f.max * scale).round() - min).max(Vec2::ONE).as_uvec2(),
+            offset: position.as_vec2() - min,
+            size,
+        }
+    });
+    let same = camera.viewport.as_ref().is_some_and(|v| {
+        v.physical_position == viewport.physical_position
+            && v.physical_size == viewport.physical_size
+    });
+    if !same {
+        camera.viewport = Some(viewport);
+    }
+    if camera.sub_camera_view != sub {
+        camera.sub_camera_view = sub;
+    }
+}
+
+/// Keeps the navigated camera on the 3D view between the panels ([`ViewRect`]; the whole
+/// window without a UI), and in a comparison the left camera on its eye and lens and both on
+/// their halves and layers. Runs before transforms propagate, after navigation moved the eye.
 pub(super) fn follow_camera(
     mut commands: Commands,
     compare: Res<Compare>,
+    view: Option<Res<ViewRect>>,
     window: Option<Single<&Window, With<PrimaryWindow>>>,
     mut nav: Query<NavView, (With<NavCamera>, Without<CompareCamera>)>,
     mut left: Query<(Entity, &mut Transform, &mut Projection, &mut Camera), With<CompareCamera>>,
@@ -268,6 +295,16 @@ pub(super) fn follow_camera(
     let Ok((nav_entity, eye, projection, mut nav_camera, nav_layers)) = nav.single_mut() else {
         return;
     };
+    // The 3D view in the window: logical rectangle, scale, physical size.
+    let area = window.as_deref().and_then(|w| {
+        let whole = Rect::new(0.0, 0.0, w.width(), w.height());
+        let shown = view
+            .as_ref()
+            .and_then(|v| v.0)
+            .map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y).intersect(whole));
+        let full = w.physical_size();
+        (full.x > 1 && full.y > 1).then_some((shown, whole, w.scale_factor(), full))
+    });
     if compare.on.is_none() {
         for (e, ..) in &left {
             commands.entity(e).despawn();
@@ -275,11 +312,18 @@ pub(super) fn follow_camera(
         if nav_layers.is_some() {
             commands.entity(nav_entity).remove::<RenderLayers>();
         }
-        if let Some(camera) = nav_camera.as_deref_mut()
-            && (camera.viewport.is_some() || camera.sub_camera_view.is_some())
-        {
-            camera.viewport = None;
-            camera.sub_camera_view = None;
+        let Some(camera) = nav_camera.as_deref_mut() else {
+            return;
+        };
+        match area {
+            Some((Some(shown), whole, scale, full)) if shown != whole && !shown.is_empty() => {
+                place(camera, shown, scale, full, None);
+            }
+            _ if camera.viewport.is_some() || camera.sub_camera_view.is_some() => {
+                camera.viewport = None;
+                camera.sub_camera_view = None;
+            }
+            _ => {}
         }
         return;
     }
@@ -288,46 +332,19 @@ pub(super) fn follow_camera(
         commands.entity(nav_entity).insert(right_layers);
     }
     let projection = projection.cloned().unwrap_or_default();
-    let views = window.as_deref().and_then(|w| {
-        let size = Vec2::new(w.width(), w.height());
-        compare
-            .viewports(size)
-            .map(|v| (v, w.scale_factor(), w.physical_size()))
-            .filter(|(_, _, full)| full.x > 1 && full.y > 1)
+    let views = area.and_then(|(shown, whole, scale, full)| {
+        let shown = shown.unwrap_or(whole);
+        compare.viewports(shown).map(|v| (v, scale, full, shown))
     });
     let swipe = compare.on.is_some_and(|c| c.layout == CompareLayout::Swipe);
-    let place = |camera: &mut Camera, rect: Rect, scale: f32, full: UVec2| {
-        let position = (rect.min * scale).round().as_uvec2().min(full - 1);
-        let size = ((rect.max * scale).round().as_uvec2().min(full) - position).max(UVec2::ONE);
-        let viewport = Viewport {
-            physical_position: position,
-            physical_size: size,
-            ..default()
-        };
-        let sub = swipe.then_some(SubCameraView {
-            full_size: full,
-            offset: position.as_vec2(),
-            size,
-        });
-        let same = camera.viewport.as_ref().is_some_and(|v| {
-            v.physical_position == viewport.physical_position
-                && v.physical_size == viewport.physical_size
-        });
-        if !same {
-            camera.viewport = Some(viewport);
-        }
-        if camera.sub_camera_view != sub {
-            camera.sub_camera_view = sub;
-        }
-    };
     match left.single_mut() {
         Ok((_, mut t, mut p, mut camera)) => {
             if *t != *eye {
                 *t = *eye;
             }
             *p = projection;
-            if let Some(((l, _), scale, full)) = views {
-                place(&mut camera, l, scale, full);
+            if let Some(((l, _), scale, full, shown)) = views {
+                place(&mut camera, l, scale, full, swipe.then_some(shown));
             }
         }
         Err(_) => {
@@ -346,7 +363,7 @@ pub(super) fn follow_camera(
             ));
         }
     }
-    if let (Some(camera), Some(((_, r), scale, full))) = (nav_camera.as_deref_mut(), views) {
-        place(camera, r, scale, full);
+    if let (Some(camera), Some(((_, r), scale, full, shown))) = (nav_camera.as_deref_mut(), views) {
+        place(camera, r, scale, full, swipe.then_some(shown));
     }
 }

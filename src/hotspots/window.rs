@@ -1,4 +1,4 @@
-//! The Hotspots window and the numbered markers: the list of the scene's hotspots, the card
+//! The Hotspots tab of the workspace ([`crate::ui::workspace`]) and the numbered markers: the list of the scene's hotspots, the card
 //! of the open one (its title, description, states, deviation map and comparison), the
 //! global toggles, and a numbered marker at each anchor in the 3D view — a fixed size on
 //! screen, so readable at any distance, dimmed when the fabric hides it. Clicking a list
@@ -16,12 +16,14 @@ use super::tour::{Presentation, StartTour};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::{CollisionWorld, CurrentScene};
+use crate::ui::widgets::InView;
 use crate::ui::widgets::progress_with_cancel;
+use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 
-/// Adds the Hotspots window and the markers to the UI.
+/// Adds the Hotspots tab and the markers to the UI.
 pub struct HotspotWindowPlugin;
 
 impl Plugin for HotspotWindowPlugin {
@@ -37,7 +39,18 @@ impl Plugin for HotspotWindowPlugin {
                 draw_hotspots_ui.in_set(UiSystems::Windows),
                 draw_caption.run_if(|p: Res<Presentation>| p.is_on()),
             ),
-        );
+        )
+        .add_systems(Update, show_the_card);
+    }
+}
+
+/// A hotspot flown to (its marker or its entry clicked) has its card in front.
+fn show_the_card(
+    mut fly: MessageReader<super::FlyToHotspot>,
+    mut show: MessageWriter<crate::ui::workspace::ShowTab>,
+) {
+    if fly.read().count() > 0 {
+        show.write(crate::ui::workspace::ShowTab(Tab::Hotspots));
     }
 }
 
@@ -64,7 +77,8 @@ pub struct HotspotUi<'w> {
 const RED: egui::Color32 = egui::Color32::from_rgb(200, 40, 30);
 
 fn draw_hotspots_ui(
-    mut contexts: EguiContexts,
+    // The egui context and where the workspace shows this feature's tab.
+    (mut contexts, tab_areas): (EguiContexts, Res<TabAreas>),
     mut h: HotspotUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
@@ -78,76 +92,70 @@ fn draw_hotspots_ui(
     if hotspots.is_empty() {
         return Ok(());
     }
-    // Open from the start: hotspots are what a scene that has them is presented for.
-    egui::Window::new("Hotspots")
-        .default_pos(egui::pos2(285.0, 160.0))
-        .default_open(true)
-        .resizable(true)
-        .show(&ctx, |ui| {
-            ui.set_min_width(380.0);
-            if !scene.0.tour.is_empty()
-                && ui
-                    .button(format!(
-                        "▶ Play the tour ({} stops, full screen)",
-                        scene.0.tour.len()
-                    ))
-                    .on_hover_text("Page Down / Page Up (or a clicker) to move, Esc to leave")
-                    .clicked()
-            {
-                h.start_tour.write(StartTour);
+    show_tab(&ctx, &tab_areas, Tab::Hotspots, |ui| {
+        if !scene.0.tour.is_empty()
+            && ui
+                .button(format!(
+                    "▶ Play the tour ({} stops, full screen)",
+                    scene.0.tour.len()
+                ))
+                .on_hover_text("Page Down / Page Up (or a clicker) to move, Esc to leave")
+                .clicked()
+        {
+            h.start_tour.write(StartTour);
+        }
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut h.display.markers, "markers");
+            if ui.button("Everything as today").clicked() {
+                h.all.write(AllStates::Today);
             }
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut h.display.markers, "markers");
-                if ui.button("Everything as today").clicked() {
-                    h.all.write(AllStates::Today);
-                }
-                if ui.button("Everything restored").clicked() {
-                    h.all.write(AllStates::Restored);
-                }
-            });
-            ui.separator();
-            for (i, spot) in hotspots.iter().enumerate() {
-                let state = h.states.choices.get(i).copied().unwrap_or(0);
-                let label = format!(
-                    "{}  {}  — {}",
-                    i + 1,
-                    spot.title,
-                    spot.state_names()[state.min(spot.alternatives.len())]
-                );
-                if ui
-                    .selectable_label(h.states.open == Some(i), label)
-                    .clicked()
-                {
-                    h.fly.write(FlyToHotspot(i));
-                }
-            }
-            if let Some(i) = h.states.open
-                && let Some(spot) = hotspots.get(i)
-            {
-                ui.separator();
-                ui.heading(egui::RichText::new(&spot.title).color(RED));
-                for paragraph in spot.paragraphs() {
-                    ui.label(paragraph);
-                }
-                let current = h.states.choices.get(i).copied().unwrap_or(0);
-                ui.horizontal_wrapped(|ui| {
-                    for (k, name) in spot.state_names().iter().enumerate() {
-                        let label = if k == 0 { "Today" } else { name };
-                        if ui.selectable_label(current == k, label).clicked() {
-                            h.choose.write(ChooseState {
-                                hotspot: i,
-                                state: k,
-                            });
-                        }
-                    }
-                });
-                if current > 0 {
-                    quantities_rows(ui, &mut h, i, current);
-                    deviation_row(ui, &mut h, i, current);
-                }
-                compare_row(ui, &mut h, i, current, &spot.state_names());
+            if ui.button("Everything restored").clicked() {
+                h.all.write(AllStates::Restored);
             }
         });
+        ui.separator();
+        for (i, spot) in hotspots.iter().enumerate() {
+            let state = h.states.choices.get(i).copied().unwrap_or(0);
+            let label = format!(
+                "{}  {}  — {}",
+                i + 1,
+                spot.title,
+                spot.state_names()[state.min(spot.alternatives.len())]
+            );
+            if ui
+                .selectable_label(h.states.open == Some(i), label)
+                .clicked()
+            {
+                h.fly.write(FlyToHotspot(i));
+            }
+        }
+        if let Some(i) = h.states.open
+            && let Some(spot) = hotspots.get(i)
+        {
+            ui.separator();
+            ui.heading(egui::RichText::new(&spot.title).color(RED));
+            for paragraph in spot.paragraphs() {
+                ui.label(paragraph);
+            }
+            let current = h.states.choices.get(i).copied().unwrap_or(0);
+            ui.horizontal_wrapped(|ui| {
+                for (k, name) in spot.state_names().iter().enumerate() {
+                    let label = if k == 0 { "Today" } else { name };
+                    if ui.selectable_label(current == k, label).clicked() {
+                        h.choose.write(ChooseState {
+                            hotspot: i,
+                            state: k,
+                        });
+                    }
+                }
+            });
+            if current > 0 {
+                quantities_rows(ui, &mut h, i, current);
+                deviation_row(ui, &mut h, i, current);
+            }
+            compare_row(ui, &mut h, i, current, &spot.state_names());
+        }
+    });
     let markers = super::markers::markers_shown(&h.display, &h.presentation, &h.compare);
     if markers && let Some((transform, projection)) = cameras.iter().next() {
         draw_markers(
@@ -159,14 +167,8 @@ fn draw_hotspots_ui(
             &view_rect,
         );
     }
-    let area = view_rect
-        .0
-        .map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y));
-    if h.compare.area != area {
-        h.compare.area = area;
-    }
     if h.compare.on.is_some() {
-        draw_compare(&ctx, &mut h, &scene.0);
+        draw_compare(&ctx, &mut h, &scene.0, &view_rect);
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
@@ -182,20 +184,17 @@ fn draw_markers(
     world: Option<&CollisionWorld>,
     view_rect: &ViewRect,
 ) {
-    let viewport = ctx.content_rect();
-    let size = Vec2::new(viewport.width(), viewport.height());
-    let camera = crate::picking::camera_view(transform.to_matrix(), projection, size);
+    let view = InView::new(ctx, &scene.georeference, transform, projection, view_rect);
     let eye = transform.translation;
-    let clip = view_rect.0.unwrap_or(viewport);
+    let clip = view.clip;
     let painter = ctx.layer_painter(egui::LayerId::background());
     let pointer = ctx.input(|i| i.pointer.hover_pos());
     let radius = super::markers::MARKER_RADIUS_PX;
     for (i, spot) in scene.hotspots.iter().enumerate() {
         let anchor = scene.georeference.to_local(spot.anchor);
-        let Some(s) = camera.project(anchor) else {
+        let Some(at) = view.local(anchor) else {
             continue;
         };
-        let at = egui::pos2(s.x, s.y);
         if !clip.contains(at) {
             continue;
         }
@@ -285,15 +284,20 @@ fn compare_row(
 }
 
 /// The comparison's divider (dragged in a swipe) and each side's label.
-fn draw_compare(ctx: &egui::Context, h: &mut HotspotUi, scene: &cupola_core::scene::SceneDef) {
+fn draw_compare(
+    ctx: &egui::Context,
+    h: &mut HotspotUi,
+    scene: &cupola_core::scene::SceneDef,
+    view_rect: &ViewRect,
+) {
     let Some(c) = h.compare.on else { return };
     let Some(spot) = scene.hotspots.get(c.hotspot) else {
         return;
     };
-    let screen = ctx.content_rect();
+    let r = view_rect.0.unwrap_or(ctx.content_rect());
     let Some((left, right)) = h
         .compare
-        .viewports(Vec2::new(screen.width(), screen.height()))
+        .viewports(Rect::new(r.min.x, r.min.y, r.max.x, r.max.y))
     else {
         return;
     };
@@ -489,8 +493,23 @@ fn draw_caption(
     mut contexts: EguiContexts,
     presentation: Res<Presentation>,
     scene: Option<Res<CurrentScene>>,
+    mut view_rect: ResMut<ViewRect>,
+    mut layout: ResMut<crate::ui::UiLayout>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
+    // No panels: the 3D view has the whole screen.
+    if view_rect.0.is_some() {
+        view_rect.0 = None;
+    }
+    let screen = ctx.viewport_rect();
+    let whole = [screen.min.x, screen.min.y, screen.max.x, screen.max.y];
+    if layout.view != whole || !layout.panels.is_empty() {
+        *layout = crate::ui::UiLayout {
+            window: whole,
+            view: whole,
+            panels: Vec::new(),
+        };
+    }
     let (Some(scene), Some(s)) = (scene, presentation.stop) else {
         return Ok(());
     };

@@ -1,4 +1,4 @@
-//! The Measure window: the tools, snapping, the level of the height tool, *Finish* for the
+//! The Measure tab of the workspace ([`crate::ui::workspace`]): the tools, snapping, the level of the height tool, *Finish* for the
 //! tools that gather points, the measurements list (rename, delete, export CSV); and the
 //! labels of measurements in the 3D view, and each note's pin (its text shown while the
 //! pointer is on it).
@@ -10,6 +10,7 @@ use crate::measure::{FinishPath, ToolMode};
 use crate::navigation::{NavCamera, PointerOverUi};
 use crate::scene::CurrentScene;
 use crate::ui::widgets::InView;
+use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -17,7 +18,7 @@ use cupola_core::georef::format_mm;
 use cupola_core::visit::{MeasurementKind, PickedPoint};
 use std::path::PathBuf;
 
-/// Adds the Measure window to the UI.
+/// Adds the Measure tab to the UI.
 pub struct MeasureWindowPlugin;
 
 impl Plugin for MeasureWindowPlugin {
@@ -25,8 +26,21 @@ impl Plugin for MeasureWindowPlugin {
         app.add_systems(
             EguiPrimaryContextPass,
             draw_measure_ui.in_set(UiSystems::Windows),
-        );
+        )
+        .add_systems(Update, show_the_tool);
     }
+}
+
+/// A tool chosen (M steps through them) has its tab in front, with what it reads.
+fn show_the_tool(
+    tool: Res<crate::measure::MeasureTool>,
+    mut last: Local<Option<ToolMode>>,
+    mut show: MessageWriter<crate::ui::workspace::ShowTab>,
+) {
+    if last.is_some_and(|m| m != tool.mode) && tool.mode != ToolMode::Off {
+        show.write(crate::ui::workspace::ShowTab(Tab::Measure));
+    }
+    *last = Some(tool.mode);
 }
 
 /// The measuring resources the Measure window shows and edits.
@@ -45,6 +59,7 @@ pub struct MeasureUi<'w, 's> {
 
 /// The Measure window and the labels of measurements in the 3D view.
 fn draw_measure_ui(
+    tab_areas: Res<TabAreas>,
     mut contexts: EguiContexts,
     mut m: MeasureUi,
     mut over: ResMut<PointerOverUi>,
@@ -60,22 +75,24 @@ fn draw_measure_ui(
             scene.0.name.replace(' ', "_").to_lowercase()
         );
     }
-    egui::Window::new("Measure")
-        .default_pos(egui::pos2(285.0, 40.0))
-        .default_open(false)
-        .resizable(true)
-        .show(&ctx, |ui| {
-            tool_controls(ui, &mut m);
-            if !m.status.0.is_empty() {
-                ui.label(egui::RichText::new(&m.status.0).italics());
-            }
-            ui.separator();
-            measurement_list(ui, &mut m);
-            export_row(ui, &mut m, &scene.0.georeference.crs);
-        });
+    show_tab(&ctx, &tab_areas, Tab::Measure, |ui| {
+        tool_controls(ui, &mut m);
+        if !m.status.0.is_empty() {
+            ui.label(egui::RichText::new(&m.status.0).italics());
+        }
+        ui.separator();
+        measurement_list(ui, &mut m);
+        export_row(ui, &mut m, &scene.0.georeference.crs);
+    });
     if let Some((transform, projection)) = cameras.iter().next() {
-        let view = InView::new(&ctx, &scene.0.georeference, transform, projection);
-        measurement_labels(&view, &m, view_rect.0);
+        let view = InView::new(
+            &ctx,
+            &scene.0.georeference,
+            transform,
+            projection,
+            &view_rect,
+        );
+        measurement_labels(&view, &m);
     }
     over.pointer |= ctx.is_pointer_over_egui();
     Ok(())
@@ -424,15 +441,14 @@ fn export_row(ui: &mut egui::Ui, m: &mut MeasureUi, crs: &str) {
 
 /// Each measurement's name, or a distance's length at its middle, in the 3D view (never
 /// over the panels).
-fn measurement_labels(view: &InView, m: &MeasureUi, view_rect: Option<egui::Rect>) {
-    let viewport = view.ctx.content_rect();
+fn measurement_labels(view: &InView, m: &MeasureUi) {
     let painter = view
         .ctx
         .layer_painter(egui::LayerId::new(
             egui::Order::Background,
             egui::Id::new("measure_labels"),
         ))
-        .with_clip_rect(view_rect.unwrap_or(viewport));
+        .with_clip_rect(view.clip);
     let label = |at: egui::Pos2, text: String| {
         painter.text(
             at,

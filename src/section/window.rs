@@ -1,4 +1,4 @@
-//! The Section window: choose the cutting plane (a plan at a height, a section along the
+//! The Section tab of the workspace ([`crate::ui::workspace`]): choose the cutting plane (a plan at a height, a section along the
 //! last distance measured, a cut through the last three points), see the drawing in 2D — the
 //! cut heavy, the fabric beyond light, a scale bar and the CRS's ticks —, pan it (drag) and
 //! zoom it (wheel), read the drawing's coordinates under the pointer, pick dimension lines
@@ -12,6 +12,7 @@ use crate::measure::Measurements;
 use crate::scene::{CollisionWorld, CurrentScene};
 use crate::ui::UiSystems;
 use crate::ui::widgets::progress_with_cancel;
+use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::drawing::{Drawing, Format, View};
@@ -19,7 +20,7 @@ use cupola_core::visit::MeasurementKind;
 use glam::DVec2;
 use std::sync::Arc;
 
-/// Adds the Section window to the UI.
+/// Adds the Section tab to the UI.
 pub struct SectionWindowPlugin;
 
 impl Plugin for SectionWindowPlugin {
@@ -53,18 +54,15 @@ pub struct SectionUi<'w> {
     export: MessageWriter<'w, ExportSection>,
     measurements: Option<Res<'w, Measurements>>,
     world: Option<Res<'w, CollisionWorld>>,
-    ui_state: Res<'w, crate::ui::UiState>,
 }
 
 fn draw_section_window(
+    tab_areas: Res<TabAreas>,
     mut contexts: EguiContexts,
     mut s: SectionUi,
     scene: Option<Res<CurrentScene>>,
     mut view: Local<DrawingView>,
 ) -> Result {
-    if !s.ui_state.show_section {
-        return Ok(());
-    }
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
     let georef = &scene.0.georeference;
@@ -105,86 +103,83 @@ fn draw_section_window(
         .rev()
         .take(3)
         .collect();
-    egui::Window::new("Section")
-        .default_pos(egui::pos2(520.0, 60.0))
-        .resizable(true)
-        .show(&ctx, |ui| {
-            ui.horizontal(|ui| {
-                ui.label("Plan at H");
-                ui.add(
-                    egui::DragValue::new(&mut height)
-                        .speed(0.05)
-                        .suffix(" m")
-                        .max_decimals(3),
-                );
-                if ui.button("Cut").clicked() {
-                    s.cut.write(CutSection(View::Plan { height }));
-                }
-            });
-            ui.horizontal(|ui| {
-                let along = ui
-                    .add_enabled(
-                        last_distance.is_some(),
-                        egui::Button::new("Section along the last distance"),
-                    )
-                    .on_disabled_hover_text(
-                        "Measure a distance first: its ends give the section's line",
-                    );
-                if along.clicked()
-                    && let Some((a, b)) = last_distance
-                {
-                    s.cut.write(CutSection(View::Section {
-                        from: DVec2::new(a.e, a.n),
-                        to: DVec2::new(b.e, b.n),
-                    }));
-                }
-                let through = ui
-                    .add_enabled(
-                        last_three.len() == 3,
-                        egui::Button::new("Through the last three points"),
-                    )
-                    .on_disabled_hover_text("Pick three points first (any measuring tool)");
-                if through.clicked() {
-                    s.cut.write(CutSection(View::Plane {
-                        points: [last_three[2], last_three[1], last_three[0]],
-                    }));
-                }
-            });
-            ui.horizontal(|ui| {
-                ui.label("Scale 1:");
-                ui.add(
-                    egui::DragValue::new(&mut s.section.scale)
-                        .range(1.0..=5000.0)
-                        .speed(1.0),
-                );
-                for (label, format) in [
-                    ("PDF", Format::Pdf),
-                    ("SVG", Format::Svg),
-                    ("DXF", Format::Dxf),
-                    ("PNG", Format::Png),
-                    ("GeoJSON", Format::GeoJson),
-                ] {
-                    if ui
-                        .add_enabled(s.section.drawing.is_some(), egui::Button::new(label))
-                        .on_hover_text("Export the drawing at the scale, with its dimensions")
-                        .clicked()
-                    {
-                        s.export.write(ExportSection { format, path: None });
-                    }
-                }
-            });
-            if let Some(f) = s.section.run.progress()
-                && progress_with_cancel(ui, f, 200.0)
-            {
-                s.section.run.cancel();
-            }
-            if !s.section.status.is_empty() {
-                ui.weak(&s.section.status);
-            }
-            if let Some(d) = s.section.drawing.clone() {
-                drawing_view(ui, &d, &mut view, &mut s);
+    show_tab(&ctx, &tab_areas, Tab::Section, |ui| {
+        ui.horizontal(|ui| {
+            ui.label("Plan at H");
+            ui.add(
+                egui::DragValue::new(&mut height)
+                    .speed(0.05)
+                    .suffix(" m")
+                    .max_decimals(3),
+            );
+            if ui.button("Cut").clicked() {
+                s.cut.write(CutSection(View::Plan { height }));
             }
         });
+        ui.horizontal(|ui| {
+            let along = ui
+                .add_enabled(
+                    last_distance.is_some(),
+                    egui::Button::new("Section along the last distance"),
+                )
+                .on_disabled_hover_text(
+                    "Measure a distance first: its ends give the section's line",
+                );
+            if along.clicked()
+                && let Some((a, b)) = last_distance
+            {
+                s.cut.write(CutSection(View::Section {
+                    from: DVec2::new(a.e, a.n),
+                    to: DVec2::new(b.e, b.n),
+                }));
+            }
+            let through = ui
+                .add_enabled(
+                    last_three.len() == 3,
+                    egui::Button::new("Through the last three points"),
+                )
+                .on_disabled_hover_text("Pick three points first (any measuring tool)");
+            if through.clicked() {
+                s.cut.write(CutSection(View::Plane {
+                    points: [last_three[2], last_three[1], last_three[0]],
+                }));
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Scale 1:");
+            ui.add(
+                egui::DragValue::new(&mut s.section.scale)
+                    .range(1.0..=5000.0)
+                    .speed(1.0),
+            );
+            for (label, format) in [
+                ("PDF", Format::Pdf),
+                ("SVG", Format::Svg),
+                ("DXF", Format::Dxf),
+                ("PNG", Format::Png),
+                ("GeoJSON", Format::GeoJson),
+            ] {
+                if ui
+                    .add_enabled(s.section.drawing.is_some(), egui::Button::new(label))
+                    .on_hover_text("Export the drawing at the scale, with its dimensions")
+                    .clicked()
+                {
+                    s.export.write(ExportSection { format, path: None });
+                }
+            }
+        });
+        if let Some(f) = s.section.run.progress()
+            && progress_with_cancel(ui, f, 200.0)
+        {
+            s.section.run.cancel();
+        }
+        if !s.section.status.is_empty() {
+            ui.weak(&s.section.status);
+        }
+        if let Some(d) = s.section.drawing.clone() {
+            drawing_view(ui, &d, &mut view, &mut s);
+        }
+    });
     if let Some(h) = view.plan_h.as_mut() {
         *h = height;
     }

@@ -1,4 +1,4 @@
-//! The Survey window: the scene's survey points (shown or not, the density view and its
+//! The Survey tab of the workspace ([`crate::ui::workspace`]): the scene's survey points (shown or not, the density view and its
 //! legend, the list filtered by code, the point under the cursor named in a tooltip); a survey
 //! CSV rebuilt into the model in the background (with its progress and Cancel), what each
 //! surface's fit found (its parameters on hover) and the kind to make it as instead, and the
@@ -16,12 +16,13 @@ use crate::survey::{DensityLegend, SceneSurvey, SurveyDisplay};
 use crate::ui::UiSystems;
 use crate::ui::widgets::{InView, colour32};
 use crate::ui::widgets::{RunRequest, run_row, run_status};
+use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
 use cupola_core::survey::reconstruct::SurfaceKind;
 
-/// Adds the Survey window to the UI.
+/// Adds the Survey tab to the UI.
 pub struct SurveyWindowPlugin;
 
 impl Plugin for SurveyWindowPlugin {
@@ -77,11 +78,12 @@ fn make_as(
 }
 
 fn draw_survey_window(
-    mut contexts: EguiContexts,
+    view_rect: Res<crate::ui::ViewRect>,
+    // The egui context and where the workspace shows this feature's tab.
+    (mut contexts, tab_areas): (EguiContexts, Res<TabAreas>),
     mut s: SurveyUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
-    on_start: Option<Res<crate::reconstruction::ReconstructOnStart>>,
     status: Res<crate::scene::SceneStatus>,
     cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
 ) -> Result {
@@ -97,63 +99,59 @@ fn draw_survey_window(
             .map(|v| tidy(&scene.0.resolve(&v.file)).display().to_string())
             .unwrap_or_default();
     }
-    // Open from the start when the command line asked for a reconstruction. Its title sits
-    // on the top row with Measure's and Lighting's, and open it clears the Hotspots and Dome
-    // windows below them.
-    egui::Window::new("Survey")
-        .default_pos(egui::pos2(690.0, 40.0))
-        .default_open(on_start.is_some())
-        .resizable(true)
-        .show(&ctx, |ui| {
-            ui.set_min_width(500.0);
-            // Closed at first, so a reconstruction's account shows without scrolling.
-            egui::CollapsingHeader::new(format!("Survey points ({})", s.survey.points.len()))
-                .show(ui, |ui| survey_points(ui, &mut s));
-            ui.separator();
-            ui.label("Rebuild the model from total-station points: a TIN per wall, openings as holes, reveals, midpoint subdivision.");
-            ui.horizontal(|ui| {
-                ui.label("Survey CSV:");
-                ui.add(egui::TextEdit::singleline(&mut s.path.0).desired_width(300.0));
-            });
-            ui.horizontal(|ui| {
-                ui.label("Subdivision levels:");
-                ui.add(egui::Slider::new(&mut s.runs.options.subdivide, 0..=4));
-                ui.checkbox(&mut s.runs.lenient, "leave out unreadable rows");
-            });
-            let path = s.path.0.trim().to_owned();
-            // The swap replaces the model's nodes: they must be in place.
-            let ready = status.is_ready() && !path.is_empty();
-            match run_row(ui, s.runs.run.progress(), "Reconstruct", ready) {
-                RunRequest::Start => {
-                    s.run.write(RunReconstruction(path.clone().into()));
-                }
-                RunRequest::Cancel => {
-                    s.cancel.write(CancelReconstruction);
-                }
-                RunRequest::None => {}
+    show_tab(&ctx, &tab_areas, Tab::Survey, |ui| {
+        // Closed at first, so a reconstruction's account shows without scrolling.
+        egui::CollapsingHeader::new(format!("Survey points ({})", s.survey.points.len()))
+            .show(ui, |ui| survey_points(ui, &mut s));
+        ui.separator();
+        ui.label("Rebuild the model from total-station points: a TIN per wall, openings as holes, reveals, midpoint subdivision.");
+        ui.horizontal(|ui| {
+            ui.label("Survey CSV:");
+            ui.add(egui::TextEdit::singleline(&mut s.path.0).desired_width(300.0));
+        });
+        ui.horizontal(|ui| {
+            ui.label("Subdivision levels:");
+            ui.add(egui::Slider::new(&mut s.runs.options.subdivide, 0..=4));
+            ui.checkbox(&mut s.runs.lenient, "leave out unreadable rows");
+        });
+        let path = s.path.0.trim().to_owned();
+        // The swap replaces the model's nodes: they must be in place.
+        let ready = status.is_ready() && !path.is_empty();
+        match run_row(ui, s.runs.run.progress(), "Reconstruct", ready) {
+            RunRequest::Start => {
+                s.run.write(RunReconstruction(path.clone().into()));
             }
-            run_status(ui, &s.runs.run.status, "The walkthrough shows the scene's own model.");
-            if let Some(last) = s.runs.last.clone() {
-                ui.separator();
-                let m = &last.model;
-                ui.label(format!(
-                    "{}: {} of {} points are vertices; {} nodes ({} reveals), {} triangles; {:.2} s",
-                    last.survey.display(),
-                    m.points_used,
-                    last.points.len(),
-                    m.nodes.len(),
-                    m.reveals.len(),
-                    m.triangles,
-                    last.seconds
-                ));
-                match &last.written {
-                    Ok(p) => ui.weak(format!("written to {}", p.display())),
-                    Err(e) => ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e),
-                };
-                egui::ScrollArea::vertical()
-                    .max_height(220.0)
-                    .auto_shrink([false, true])
-                    .show(ui, |ui| {
+            RunRequest::Cancel => {
+                s.cancel.write(CancelReconstruction);
+            }
+            RunRequest::None => {}
+        }
+        run_status(
+            ui,
+            &s.runs.run.status,
+            "The walkthrough shows the scene's own model.",
+        );
+        if let Some(last) = s.runs.last.clone() {
+            ui.separator();
+            let m = &last.model;
+            ui.label(format!(
+                "{}: {} of {} points are vertices; {} nodes ({} reveals), {} triangles; {:.2} s",
+                last.survey.display(),
+                m.points_used,
+                last.points.len(),
+                m.nodes.len(),
+                m.reveals.len(),
+                m.triangles,
+                last.seconds
+            ));
+            match &last.written {
+                Ok(p) => ui.weak(format!("written to {}", p.display())),
+                Err(e) => ui.colored_label(egui::Color32::from_rgb(200, 60, 40), e),
+            };
+            egui::ScrollArea::vertical()
+                .max_height(220.0)
+                .auto_shrink([false, true])
+                .show(ui, |ui| {
                     let mut rebuild = false;
                     egui::Grid::new("surfaces").striped(true).show(ui, |ui| {
                         for h in ["surface", "points", "fit", "RMS", "max", "make as"] {
@@ -183,38 +181,44 @@ fn draw_survey_window(
                         s.run.write(RunReconstruction(path.clone().into()));
                     }
                 });
-                let notes = m.warnings.len() + m.left_out.len() + last.skipped.len() + m.merged.len();
-                if notes > 0 {
-                    egui::CollapsingHeader::new(format!("{notes} notes")).show(ui, |ui| {
-                        for w in &m.warnings {
-                            ui.label(w);
-                        }
-                        for r in &last.skipped {
-                            ui.label(format!("line {}: left out: {}", r.line, r.message));
-                        }
-                        for l in &m.left_out {
-                            ui.label(format!("{} left out: {}", l.id, l.reason));
-                        }
-                        for (a, b) in &m.merged {
-                            ui.label(format!("{a} taken as {b} (within a millimetre)"));
-                        }
-                    });
-                }
-                if s.runs.shown {
-                    if ui.button("Show the scene's own model").clicked() {
-                        s.revert.write(RevertReconstruction);
+            let notes = m.warnings.len() + m.left_out.len() + last.skipped.len() + m.merged.len();
+            if notes > 0 {
+                egui::CollapsingHeader::new(format!("{notes} notes")).show(ui, |ui| {
+                    for w in &m.warnings {
+                        ui.label(w);
                     }
-                } else if ui.button("Show the reconstruction again").clicked() {
-                    s.run.write(RunReconstruction(last.survey.clone()));
-                }
+                    for r in &last.skipped {
+                        ui.label(format!("line {}: left out: {}", r.line, r.message));
+                    }
+                    for l in &m.left_out {
+                        ui.label(format!("{} left out: {}", l.id, l.reason));
+                    }
+                    for (a, b) in &m.merged {
+                        ui.label(format!("{a} taken as {b} (within a millimetre)"));
+                    }
+                });
             }
-        });
+            if s.runs.shown {
+                if ui.button("Show the scene's own model").clicked() {
+                    s.revert.write(RevertReconstruction);
+                }
+            } else if ui.button("Show the reconstruction again").clicked() {
+                s.run.write(RunReconstruction(last.survey.clone()));
+            }
+        }
+    });
     if s.display.show
         && let Some((transform, projection)) = cameras.iter().next()
         && let Some(pointer) = ctx.pointer_hover_pos()
         && !over.pointer
     {
-        let view = InView::new(&ctx, &scene.0.georeference, transform, projection);
+        let view = InView::new(
+            &ctx,
+            &scene.0.georeference,
+            transform,
+            projection,
+            &view_rect,
+        );
         survey_point_under(&view, &s, pointer);
     }
     over.pointer |= ctx.is_pointer_over_egui();

@@ -1,12 +1,13 @@
-//! The user interface: menu bar, scene panel with georeferenced camera coordinates, status
-//! bar (loading, warnings, and every feature's background job with its progress and Cancel),
-//! help overlay and the Open dialog; dropping a `.glb`/`.gltf`/`.ron` file on the window
-//! opens it.
+//! The user interface: menu bar, status bar (loading, warnings, and every feature's
+//! background job with its progress and Cancel), the docked [`workspace`] beside the 3D view
+//! with the Scene tab (georeferenced camera coordinates, viewpoints) and the Help tab, and the
+//! Open dialog; dropping a `.glb`/`.gltf`/`.ron` file on the window opens it.
 //!
 //! Built with egui (bevy_egui). The UI only reads state and sends messages
 //! ([`OpenScene`], [`GoToViewpoint`], [`SetNavMode`]); it owns no behaviour a headless test
 //! would need. It tells navigation when it holds the pointer or keyboard ([`PointerOverUi`]),
-//! because bevy_egui does not report pointers over panels.
+//! because bevy_egui does not report pointers over panels, and it tells the cameras where the
+//! 3D view is between the panels ([`ViewRect`]).
 
 use crate::navigation::{FrameScene, GoToViewpoint, NavCamera, NavMode, PointerOverUi, SetNavMode};
 use crate::scene::{CurrentScene, OpenScene, SceneStatus};
@@ -14,15 +15,19 @@ use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
 use cupola_core::scene::SceneDef;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 pub mod widgets;
+pub mod workspace;
+
+use workspace::{CloseTab, ResetLayout, ShowTab, Tab, TabAreas, Workspace};
 
 pub struct UiPlugin;
 
 impl Plugin for UiPlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins(EguiPlugin::default())
+        app.add_plugins((EguiPlugin::default(), workspace::WorkspacePlugin))
             // The walkthrough camera gets the context explicitly (`PrimaryEguiContext` in
             // `walkthrough::run_walkthrough`).
             .insert_resource(EguiGlobalSettings {
@@ -31,6 +36,7 @@ impl Plugin for UiPlugin {
             })
             .init_resource::<UiState>()
             .init_resource::<ViewRect>()
+            .init_resource::<UiLayout>()
             // The status bar lists the features' jobs (see `tasks::JobBoard`).
             .add_message::<crate::tasks::CancelJob>()
             .add_systems(Update, (open_dropped_files, ui_shortcuts))
@@ -42,41 +48,38 @@ impl Plugin for UiPlugin {
     }
 }
 
-/// The order the UI is drawn in: the panels first (they set [`ViewRect`]), then each
-/// feature's windows over the 3D view, each feature scheduling its own.
+/// The order the UI is drawn in: the panels first (they set [`ViewRect`] and
+/// [`TabAreas`]), then each feature's tab and its labels over the 3D view, each feature
+/// scheduling its own.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum UiSystems {
     Panels,
     Windows,
 }
 
-/// The part of the window the 3D view shows through, between the panels.
+/// The part of the window the 3D view has, between the panels, in logical pixels (`None`:
+/// the whole window, as in a presentation). The cameras draw there.
 #[derive(Resource, Clone, Copy, Debug, Default)]
 pub struct ViewRect(pub Option<egui::Rect>);
 
-#[derive(Resource, Clone, Debug)]
-pub struct UiState {
-    pub show_help: bool,
-    pub show_open: bool,
-    pub open_path: String,
-    /// The Development window of a scene whose surface to develop is not its dome (a
-    /// vault): opened from the View menu, so that it covers nothing until asked for.
-    pub show_development: bool,
-    /// The Section window (plans, sections, their drawing and exports), opened from the View
-    /// menu.
-    pub show_section: bool,
+/// Where the UI's parts were drawn in the last frame, logical pixels: the window, the 3D view,
+/// and each panel (menu bar, status bar, each stack of tabs and each window by its title).
+/// Written beside a `--screenshot`, for the tests that check nothing covers anything.
+#[derive(Resource, Clone, Debug, Default, Serialize, Deserialize)]
+pub struct UiLayout {
+    pub window: [f32; 4],
+    pub view: [f32; 4],
+    pub panels: Vec<(String, [f32; 4])>,
 }
 
-impl Default for UiState {
-    fn default() -> Self {
-        UiState {
-            show_help: true,
-            show_open: false,
-            open_path: String::new(),
-            show_development: false,
-            show_section: false,
-        }
-    }
+fn corners(r: egui::Rect) -> [f32; 4] {
+    [r.min.x, r.min.y, r.max.x, r.max.y]
+}
+
+#[derive(Resource, Clone, Debug, Default)]
+pub struct UiState {
+    pub show_open: bool,
+    pub open_path: String,
 }
 
 /// Every control, shown in the help overlay (and in the README).
@@ -126,13 +129,23 @@ fn ui_shortcuts(
     keys: Res<ButtonInput<KeyCode>>,
     over: Res<PointerOverUi>,
     mut state: ResMut<UiState>,
+    workspace: Res<Workspace>,
+    mut tabs: (MessageWriter<ShowTab>, MessageWriter<CloseTab>),
     mut exit: MessageWriter<AppExit>,
 ) {
     let ctrl = keys.any_pressed([KeyCode::ControlLeft, KeyCode::ControlRight]);
     if keys.just_pressed(KeyCode::F1)
         || (!over.keyboard && !ctrl && keys.just_pressed(KeyCode::KeyH))
     {
-        state.show_help = !state.show_help;
+        if workspace
+            .layout
+            .as_ref()
+            .is_some_and(|l| l.shows(Tab::Help))
+        {
+            tabs.1.write(CloseTab(Tab::Help));
+        } else {
+            tabs.0.write(ShowTab(Tab::Help));
+        }
     }
     if ctrl && keys.just_pressed(KeyCode::KeyO) {
         state.show_open = true;
@@ -142,7 +155,6 @@ fn ui_shortcuts(
     }
     if keys.just_pressed(KeyCode::Escape) {
         state.show_open = false;
-        state.show_help = false;
     }
 }
 
@@ -181,9 +193,16 @@ pub struct UiRequests<'w> {
     exit: MessageWriter<'w, AppExit>,
     jobs: Option<Res<'w, crate::tasks::JobBoard>>,
     cancel_job: MessageWriter<'w, crate::tasks::CancelJob>,
+    workspace: ResMut<'w, Workspace>,
+    areas: ResMut<'w, TabAreas>,
+    layout: ResMut<'w, UiLayout>,
+    show_tab: MessageWriter<'w, ShowTab>,
+    close_tab: MessageWriter<'w, CloseTab>,
+    reset_layout: MessageWriter<'w, ResetLayout>,
 }
 
-/// The menu bar, status bar and scene panel; the help and Open windows. Sets [`ViewRect`]
+/// The menu bar, status bar and the workspace (the Scene and Help tabs drawn here, the
+/// others' places recorded); the Open window. Sets [`ViewRect`], [`TabAreas`], [`UiLayout`]
 /// and [`PointerOverUi`] for the features drawn after it.
 fn draw_ui(
     mut contexts: EguiContexts,
@@ -203,11 +222,11 @@ fn draw_ui(
     );
     let cam = cameras.iter().next();
     let scene = scene.as_deref().map(|s| &s.0);
-    egui::Panel::top("menu").show(&mut root, |ui| {
+    let menu = egui::Panel::top("menu").show(&mut root, |ui| {
         menu_bar(ui, &mut state, cam, scene, &mut requests)
     });
     let warnings = scene.map_or(&[][..], |s| &s.warnings[..]);
-    egui::Panel::bottom("status").show(&mut root, |ui| {
+    let status = egui::Panel::bottom("status").show(&mut root, |ui| {
         ui.horizontal(|ui| {
             status_bar(ui, &status, warnings);
             let running = requests.jobs.as_ref().map(|j| j.running.clone());
@@ -220,22 +239,88 @@ fn draw_ui(
             }
         });
     });
-    egui::Panel::left("scene")
-        .default_size(270.0)
-        .show(&mut root, |ui| {
-            scene_panel(ui, &ctx, scene, cam, &mut requests)
-        });
+    let mut panels = vec![
+        ("menu".to_owned(), menu.response.rect),
+        ("status".to_owned(), status.response.rect),
+    ];
+    requests.areas.0.clear();
+    let window = ctx.viewport_rect();
+    let mut workspace = std::mem::take(&mut *requests.workspace);
+    if let Some(layout) = workspace.layout.as_mut() {
+        panels.extend(dock_panel(
+            &mut root,
+            &ctx,
+            layout,
+            scene,
+            cam,
+            &mut requests,
+        ));
+    }
+    *requests.workspace = workspace;
     let free = root.available_rect_before_wrap();
     requests.view_rect.0 = Some(free);
-    help_window(&ctx, &mut state);
-    if let Some(path) = open_window(&ctx, &mut state) {
-        requests.open.write(OpenScene(path));
+    if let Some((path, rect)) = open_window(&ctx, &mut state) {
+        panels.push(("Open".to_owned(), rect));
+        if let Some(path) = path {
+            requests.open.write(OpenScene(path));
+        }
     }
+    *requests.layout = UiLayout {
+        window: corners(window),
+        view: corners(free),
+        panels: panels.into_iter().map(|(n, r)| (n, corners(r))).collect(),
+    };
     requests.over.pointer = ctx.egui_wants_pointer_input()
         || ctx.is_pointer_over_egui()
         || ctx.pointer_latest_pos().is_some_and(|p| !free.contains(p));
     requests.over.keyboard = ctx.egui_wants_keyboard_input();
     Ok(())
+}
+
+/// The workspace's panel on the right: its stacks of tabs, the Scene and Help tabs drawn, the
+/// others' places recorded in [`TabAreas`]; floating tabs as windows. The stacks' rectangles,
+/// for [`UiLayout`].
+fn dock_panel(
+    root: &mut egui::Ui,
+    ctx: &egui::Context,
+    layout: &mut workspace::Layout,
+    scene: Option<&SceneDef>,
+    cam: Option<&NavCamera>,
+    requests: &mut UiRequests,
+) -> Vec<(String, egui::Rect)> {
+    let window = ctx.viewport_rect();
+    let width = layout
+        .width
+        .unwrap_or_else(|| workspace::first_width(window.width()));
+    let frame = egui::Frame::side_top_panel(root.style()).inner_margin(0.0);
+    let panel = egui::Panel::right("workspace")
+        .default_size(width)
+        .size_range(220.0..=(0.7 * window.width()).max(220.0))
+        .resizable(true)
+        .frame(frame)
+        .show(root, |ui| {
+            let (goto, modes) = (&mut requests.goto, &mut requests.modes);
+            workspace::dock(
+                ui,
+                layout,
+                &mut requests.areas,
+                |tab, ui: &mut egui::Ui| match tab {
+                    Tab::Help => help_tab(ui),
+                    _ => scene_tab(ui, ctx, scene, cam, goto, modes),
+                },
+            )
+        });
+    for tab in panel.inner {
+        if !layout.closed.contains(&tab) {
+            layout.closed.push(tab);
+        }
+    }
+    // Kept once the user has moved the edge; until then it follows the window's size.
+    let drawn = panel.response.rect.width();
+    if (drawn - width).abs() > 0.5 {
+        layout.width = Some(drawn);
+    }
+    workspace::stacks(layout)
 }
 
 fn menu_bar(
@@ -268,12 +353,10 @@ fn menu_bar(
                 requests.frame.write(FrameScene);
             }
             if ui.button("Help  (F1)").clicked() {
-                state.show_help = !state.show_help;
+                requests.show_tab.write(ShowTab(Tab::Help));
             }
-            if scene.is_some_and(|s| s.develop.is_some() && s.dome.is_none()) {
-                ui.checkbox(&mut state.show_development, "Development window");
-            }
-            ui.checkbox(&mut state.show_section, "Section window");
+            ui.separator();
+            ui.menu_button("Panels", |ui| panels_menu(ui, scene, requests));
         });
         if let Some(scene) = scene {
             ui.menu_button("Viewpoints", |ui| {
@@ -288,6 +371,38 @@ fn menu_bar(
             });
         }
     });
+}
+
+/// Each tab the scene offers, ticked where it is docked (a click docks or closes it), and
+/// the first layout back.
+fn panels_menu(ui: &mut egui::Ui, scene: Option<&SceneDef>, requests: &mut UiRequests) {
+    let Some(scene) = scene else {
+        ui.weak("No scene open");
+        return;
+    };
+    for tab in workspace::offered_tabs(scene) {
+        let docked = requests
+            .workspace
+            .layout
+            .as_ref()
+            .is_some_and(|l| l.dock.find_tab(&tab).is_some());
+        let mut ticked = docked;
+        if ui.checkbox(&mut ticked, tab.title()).changed() {
+            if ticked {
+                requests.show_tab.write(ShowTab(tab));
+            } else {
+                requests.close_tab.write(CloseTab(tab));
+            }
+        }
+    }
+    ui.separator();
+    if ui
+        .button("Reset layout")
+        .on_hover_text("Every panel back where it was on the first run")
+        .clicked()
+    {
+        requests.reset_layout.write(ResetLayout);
+    }
 }
 
 /// Where loading stands, and what it warned of (the first warning in full, the rest counted).
@@ -319,14 +434,15 @@ fn status_bar(ui: &mut egui::Ui, status: &SceneStatus, warnings: &[String]) {
     });
 }
 
-/// The scene, its CRS, the camera's position in it (to the millimetre, with Copy), the
-/// navigation mode and the viewpoints.
-fn scene_panel(
+/// The Scene tab: the scene, its CRS, the camera's position in it (to the millimetre, with
+/// Copy), the navigation mode and the viewpoints.
+fn scene_tab(
     ui: &mut egui::Ui,
     ctx: &egui::Context,
     scene: Option<&SceneDef>,
     cam: Option<&NavCamera>,
-    requests: &mut UiRequests,
+    goto: &mut MessageWriter<GoToViewpoint>,
+    modes: &mut MessageWriter<SetNavMode>,
 ) {
     let Some(def) = scene else {
         ui.label("No scene open");
@@ -360,7 +476,7 @@ fn scene_panel(
             ui.label("Mode:");
             for m in NavMode::ALL {
                 if ui.selectable_label(cam.mode == m, m.label()).clicked() {
-                    requests.modes.write(SetNavMode(m));
+                    modes.write(SetNavMode(m));
                 }
             }
         });
@@ -369,7 +485,7 @@ fn scene_panel(
     ui.strong("Viewpoints");
     for v in &def.viewpoints {
         if ui.button(&v.name).clicked() {
-            requests.goto.write(GoToViewpoint(v.name.clone()));
+            goto.write(GoToViewpoint(v.name.clone()));
         }
     }
     ui.separator();
@@ -382,33 +498,19 @@ fn scene_panel(
     ui.small("F1: help");
 }
 
-fn help_window(ctx: &egui::Context, state: &mut UiState) {
-    let mut show_help = state.show_help;
-    egui::Window::new("Controls")
-        .open(&mut show_help)
-        .anchor(egui::Align2::RIGHT_TOP, egui::vec2(-12.0, 36.0))
-        .resizable(false)
-        .collapsible(false)
-        .show(ctx, |ui| {
-            egui::Grid::new("controls")
-                .num_columns(2)
-                .striped(true)
-                .show(ui, |ui| {
-                    for (k, what) in CONTROLS {
-                        ui.monospace(*k);
-                        ui.label(*what);
-                        ui.end_row();
-                    }
-                });
-        });
-    state.show_help = show_help;
+/// The Help tab: every control, the keys above what they do (the tab may be narrow).
+fn help_tab(ui: &mut egui::Ui) {
+    for (k, what) in CONTROLS {
+        ui.add(egui::Label::new(egui::RichText::new(*k).monospace().strong()).wrap());
+        ui.indent(k, |ui| ui.add(egui::Label::new(*what).wrap()));
+    }
 }
 
-/// The Open dialog; the file chosen, if any (the dialog then closes).
-fn open_window(ctx: &egui::Context, state: &mut UiState) -> Option<PathBuf> {
+/// The Open dialog, where it is drawn, and the file chosen, if any (the dialog then closes).
+fn open_window(ctx: &egui::Context, state: &mut UiState) -> Option<(Option<PathBuf>, egui::Rect)> {
     let mut show_open = state.show_open;
     let mut chosen: Option<PathBuf> = None;
-    egui::Window::new("Open")
+    let shown = egui::Window::new("Open")
         .open(&mut show_open)
         .collapsible(false)
         .show(ctx, |ui| {
@@ -435,5 +537,5 @@ fn open_window(ctx: &egui::Context, state: &mut UiState) -> Option<PathBuf> {
         show_open = false;
     }
     state.show_open = show_open;
-    chosen
+    shown.map(|r| (chosen, r.response.rect))
 }

@@ -90,29 +90,39 @@ pub struct InView<'a> {
     pub ctx: &'a egui::Context,
     georef: &'a cupola_core::georef::Georef,
     camera: cupola_core::visit::CameraView,
+    /// The 3D view between the panels, where the camera draws: labels stay inside it.
+    pub clip: egui::Rect,
 }
 
 impl<'a> InView<'a> {
-    /// The view of the navigated camera at `transform` over the whole window.
+    /// The view of the navigated camera at `transform`, drawing in the 3D view `view` (the
+    /// whole window when there is none).
     pub fn new(
         ctx: &'a egui::Context,
         georef: &'a cupola_core::georef::Georef,
         transform: &bevy::prelude::Transform,
         projection: Option<&bevy::prelude::Projection>,
+        view: &super::ViewRect,
     ) -> Self {
-        let viewport = ctx.content_rect();
-        let size = bevy::math::Vec2::new(viewport.width(), viewport.height());
+        let clip = view.0.unwrap_or(ctx.content_rect());
+        let size = bevy::math::Vec2::new(clip.width(), clip.height());
         InView {
             ctx,
             georef,
             camera: crate::picking::camera_view(transform.to_matrix(), projection, size),
+            clip,
         }
     }
 
     /// Where `p` is on the screen, if in front of the camera.
     pub fn screen(&self, p: cupola_core::georef::Enh) -> Option<egui::Pos2> {
+        self.local(self.georef.to_local(p))
+    }
+
+    /// Where the scene's point `p` (local metres) is on the screen, if in front of the camera.
+    pub fn local(&self, p: bevy::math::Vec3) -> Option<egui::Pos2> {
         self.camera
-            .project(self.georef.to_local(p))
-            .map(|s| egui::pos2(s.x, s.y))
+            .project(p)
+            .map(|s| self.clip.min + egui::vec2(s.x, s.y))
     }
 }

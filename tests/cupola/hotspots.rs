@@ -577,33 +577,50 @@ fn the_divider_cuts_the_view_and_each_camera_draws_its_side_of_one_frame() {
             layout: CompareLayout::Swipe,
             divide: 0.25,
         }),
-        area: Some(Rect::new(270.0, 22.0, 1280.0, 697.0)),
     };
-    let (l, r) = compare.viewports(Vec2::new(1280.0, 720.0)).unwrap();
-    assert_eq!(l, Rect::new(270.0, 22.0, 522.5, 697.0));
-    assert_eq!(r, Rect::new(522.5, 22.0, 1280.0, 697.0));
+    let area = Rect::new(0.0, 22.0, 1010.0, 697.0);
+    let (l, r) = compare.viewports(area).unwrap();
+    assert_eq!(l, Rect::new(0.0, 22.0, 252.5, 697.0));
+    assert_eq!(r, Rect::new(252.5, 22.0, 1010.0, 697.0));
     // Dragged to an edge, each side keeps a pixel.
     compare.on.as_mut().unwrap().divide = 0.0;
-    let (l, _) = compare.viewports(Vec2::new(1280.0, 720.0)).unwrap();
+    let (l, _) = compare.viewports(area).unwrap();
     assert_eq!(l.width(), 1.0);
     compare.on.as_mut().unwrap().layout = CompareLayout::SideBySide;
-    let (l, r) = compare.viewports(Vec2::new(1280.0, 720.0)).unwrap();
+    let (l, r) = compare.viewports(area).unwrap();
     assert_eq!(l.width(), r.width());
-    // In the app: the cameras' viewports and, in a swipe, the frame each draws part of.
+    // In the app: the 3D view between the panels, the cameras' viewports there and, in a
+    // swipe, the one frame of that view each draws part of.
     let (mut app, _) = app(None);
     super::spawn_window(&mut app);
     let mut nav = app.world_mut().query_filtered::<Entity, With<NavCamera>>();
     let nav = nav.single(app.world()).unwrap();
     app.world_mut().entity_mut(nav).insert(Camera::default());
-    app.world_mut().resource_mut::<Compare>().area = Some(Rect::new(200.0, 0.0, 1280.0, 720.0));
+    app.update();
+    // No UI: the whole window.
+    assert!(app.world().get::<Camera>(nav).unwrap().viewport.is_none());
+    app.insert_resource(cupola::ui::ViewRect(Some(
+        bevy_egui::egui::Rect::from_min_max(
+            bevy_egui::egui::pos2(200.0, 0.0),
+            bevy_egui::egui::pos2(1280.0, 720.0),
+        ),
+    )));
+    app.update();
+    let alone = app.world().get::<Camera>(nav).unwrap().clone();
+    let v = alone.viewport.unwrap();
+    assert_eq!(
+        (v.physical_position, v.physical_size),
+        (UVec2::new(200, 0), UVec2::new(1080, 720))
+    );
+    assert!(alone.sub_camera_view.is_none());
     compare_crown(&mut app, 1, CompareLayout::Swipe);
     let right = app.world().get::<Camera>(nav).unwrap().clone();
     let viewport = right.viewport.clone().unwrap();
     assert_eq!(viewport.physical_position, UVec2::new(740, 0));
     assert_eq!(viewport.physical_size, UVec2::new(540, 720));
     let sub = right.sub_camera_view.unwrap();
-    assert_eq!(sub.full_size, UVec2::new(1280, 720));
-    assert_eq!(sub.offset, Vec2::new(740.0, 0.0));
+    assert_eq!(sub.full_size, UVec2::new(1080, 720));
+    assert_eq!(sub.offset, Vec2::new(540.0, 0.0));
     let mut left = app
         .world_mut()
         .query_filtered::<&Camera, With<CompareCamera>>();
@@ -613,7 +630,7 @@ fn the_divider_cuts_the_view_and_each_camera_draws_its_side_of_one_frame() {
         (lv.physical_position, lv.physical_size),
         (UVec2::new(200, 0), UVec2::new(540, 720))
     );
-    assert_eq!(left.sub_camera_view.unwrap().offset, Vec2::new(200.0, 0.0));
+    assert_eq!(left.sub_camera_view.unwrap().offset, Vec2::ZERO);
     assert!(left.order < right.order);
     // Side by side: two whole views, no shared frame.
     compare_crown(&mut app, 1, CompareLayout::SideBySide);
@@ -623,8 +640,11 @@ fn the_divider_cuts_the_view_and_each_camera_draws_its_side_of_one_frame() {
     app.world_mut().write_message(EndCompare);
     app.update();
     app.update();
+    // Back to the one view between the panels.
     let right = app.world().get::<Camera>(nav).unwrap();
-    assert!(right.viewport.is_none() && right.sub_camera_view.is_none());
+    let v = right.viewport.as_ref().unwrap();
+    assert_eq!(v.physical_position, UVec2::new(200, 0));
+    assert!(right.sub_camera_view.is_none());
 }
 
 #[test]

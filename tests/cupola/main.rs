@@ -17,6 +17,7 @@ mod scene_plugin;
 mod section;
 mod survey;
 mod tasks;
+mod workspace;
 
 use std::path::{Path, PathBuf};
 

@@ -259,19 +259,24 @@ fn a_bad_viewpoint_is_an_error_not_a_crash() {
     );
 }
 
-/// The real window under Xvfb at 1280×720, captured once the scene is ready.
-fn window_shot(scene: &str, name: &str, extra: &[&str]) -> Shot {
+/// The real window under Xvfb at `size` (e.g. `1280x720`), captured once the scene is ready,
+/// and where its panels were ([`cupola::ui::UiLayout`], written beside the PNG).
+fn window_shot(scene: &str, name: &str, size: &str, extra: &[&str]) -> (Shot, UiLayout) {
     let out = render_dir().join(name);
+    let layout = cupola::capture::layout_file(&out);
     let _ = std::fs::remove_file(&out);
+    let _ = std::fs::remove_file(&layout);
     let session = super::temp_dir(&format!("window-{name}"));
+    let (w, h) = size.split_once('x').unwrap();
+    let screen = format!("-screen 0 {w}x{}x24", h.parse::<u32>().unwrap() + 120);
     let status = Command::new("xvfb-run")
         .current_dir(root())
         .env("CUPOLA_SESSION_DIR", session.path())
-        .args(["-a", "-s", "-screen 0 1280x800x24"])
+        .args(["-a", "-s", &screen])
         .arg(env!("CARGO_BIN_EXE_cupola"))
         .args(["view", scene])
         .args(extra)
-        .args(["--size", "1280x720", "--screenshot"])
+        .args(["--size", size, "--screenshot"])
         .arg(&out)
         .status()
         .expect("xvfb-run is needed for this test: apt-get install xvfb xauth");
@@ -279,30 +284,93 @@ fn window_shot(scene: &str, name: &str, extra: &[&str]) -> Shot {
         status.success(),
         "cupola view --screenshot failed: {status}"
     );
-    Shot::load(&out)
+    let text =
+        std::fs::read_to_string(&layout).unwrap_or_else(|e| panic!("{}: {e}", layout.display()));
+    let layout: UiLayout = ron::from_str(&text).unwrap();
+    (Shot::load(&out), layout)
 }
+
+use cupola::ui::UiLayout;
 
 /// egui's dark grey panels.
 fn egui_grey(c: [u8; 3]) -> bool {
     c.iter().all(|&v| v < 70) && (c[0] as i32 - c[2] as i32).abs() < 8
 }
 
+/// The rectangle of the panel `name` (a stack by the tab it shows), in fractions of the
+/// window, for [`Shot::fraction`].
+fn panel(l: &UiLayout, name: &str) -> [f32; 4] {
+    let (_, r) = l
+        .panels
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no {name} panel in {:?}", l.panels));
+    let [_, _, w, h] = l.window;
+    [r[0] / w, r[1] / h, r[2] / w, r[3] / h]
+}
+
+/// A part of the 3D view given in fractions of it, in fractions of the window.
+fn in_view(l: &UiLayout, x0: f32, y0: f32, x1: f32, y1: f32) -> [f32; 4] {
+    let [a, b, c, d] = l.view;
+    let [_, _, w, h] = l.window;
+    let x = |f: f32| (a + f * (c - a)) / w;
+    let y = |f: f32| (b + f * (d - b)) / h;
+    [x(x0), y(y0), x(x1), y(y1)]
+}
+
+impl Shot {
+    fn share(&self, r: [f32; 4], f: impl Fn([u8; 3]) -> bool) -> f32 {
+        self.fraction(r[0], r[1], r[2], r[3], f)
+    }
+}
+
+/// No panel covers another or the 3D view, each lies inside the window, and the view keeps
+/// most of it.
+fn assert_nothing_covers(l: &UiLayout) {
+    let area = |r: &[f32; 4]| (r[2] - r[0]).max(0.0) * (r[3] - r[1]).max(0.0);
+    let overlap = |a: &[f32; 4], b: &[f32; 4]| {
+        area(&[
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+            a[2].min(b[2]),
+            a[3].min(b[3]),
+        ])
+    };
+    let w = l.window;
+    let mut all: Vec<(&str, &[f32; 4])> = l.panels.iter().map(|(n, r)| (n.as_str(), r)).collect();
+    all.push(("3D view", &l.view));
+    for (i, (a, ra)) in all.iter().enumerate() {
+        assert!(area(ra) > 0.0, "{a} is empty: {ra:?}");
+        assert!(
+            ra[0] >= w[0] && ra[1] >= w[1] && ra[2] <= w[2] && ra[3] <= w[3],
+            "{a} {ra:?} leaves the window {w:?}"
+        );
+        for (b, rb) in &all[i + 1..] {
+            // A shared edge (a pixel's antialiasing) is no cover.
+            assert!(overlap(ra, rb) < 1.0, "{a} {ra:?} covers {b} {rb:?}");
+        }
+    }
+    let share = area(&l.view) / area(&w);
+    assert!(share > 0.6, "the 3D view keeps {share:.2} of the window");
+}
+
 #[test]
-fn the_window_shows_the_panel_and_the_help_under_xvfb() {
-    let shot = window_shot("scenes/neoria.ron", "neoria_window.png", &[]);
+fn the_window_shows_the_panels_beside_the_view_and_the_help_under_xvfb() {
+    let (shot, layout) = window_shot("scenes/neoria.ron", "neoria_window.png", "1280x720", &[]);
     assert_eq!((shot.w, shot.h), (1280, 720));
-    // The scene panel on the left is egui's dark grey, the 3D view beside it is stone.
-    let panel = shot.fraction(0.01, 0.2, 0.15, 0.9, egui_grey);
-    assert!(panel > 0.6, "no scene panel: {panel:.2}");
-    let view = shot.fraction(0.3, 0.3, 0.6, 0.9, stone);
+    assert_nothing_covers(&layout);
+    // Two stacks docked beside the view: the hotspots above, the help below, in egui's grey.
+    for name in ["Hotspots", "Help"] {
+        let grey = shot.share(panel(&layout, name), egui_grey);
+        assert!(grey > 0.6, "no {name} panel: {grey:.2}");
+    }
+    let view = shot.share(in_view(&layout, 0.3, 0.4, 0.7, 0.95), stone);
     assert!(view > 0.5, "no hall in the 3D view: {view:.2}");
-    // The Hotspots window is open, and the numbered markers stand in the view: the crown's
-    // in the gap, the west door's and the east wall's lower down.
-    let window = shot.fraction(0.24, 0.23, 0.52, 0.4, egui_grey);
-    assert!(window > 0.5, "no Hotspots window: {window:.2}");
+    // The numbered markers stand in the view, which the camera fills: the crown's in the
+    // gap at the top middle, the west door's and the east wall's lower down.
     let marker = |c: [u8; 3]| c[0] > 170 && c[1] < 70 && c[2] < 60;
-    let upper = shot.fraction(0.45, 0.05, 0.55, 0.15, marker);
-    let lower = shot.fraction(0.25, 0.5, 0.7, 0.7, marker);
+    let upper = shot.share(in_view(&layout, 0.4, 0.02, 0.6, 0.18), marker);
+    let lower = shot.share(in_view(&layout, 0.15, 0.5, 0.75, 0.7), marker);
     assert!(
         upper > 0.01 && lower > 0.001,
         "markers: {upper:.4} {lower:.4}"
@@ -373,19 +441,23 @@ fn the_dome_shows_its_principal_directions_as_strokes() {
 }
 
 #[test]
-fn the_dome_window_and_the_zones_show_in_the_walkthrough_under_xvfb() {
-    let shot = window_shot(
+fn the_dome_tab_and_the_zones_show_in_the_walkthrough_at_1920_by_1080_under_xvfb() {
+    let (shot, layout) = window_shot(
         "scenes/pisa_dome.ron",
         "dome_window.png",
+        "1920x1080",
         &["--dome", "zones"],
     );
-    // The Dome window opens with a scene that names its dome (egui's dark grey, top left of
-    // the 3D view), and the 3D view shows the zones in their colours.
-    let window = shot.fraction(0.23, 0.13, 0.42, 0.33, egui_grey);
-    assert!(window > 0.5, "no Dome window: {window:.2}");
+    assert_eq!((shot.w, shot.h), (1920, 1080));
+    assert_nothing_covers(&layout);
+    // The Dome tab in front below the Scene tab, for a scene that names its dome, and the
+    // 3D view beside them shows the zones in their colours.
+    let dome = shot.share(panel(&layout, "Dome"), egui_grey);
+    assert!(dome > 0.6, "no Dome panel: {dome:.2}");
+    let [x0, y0, x1, y1] = in_view(&layout, 0.0, 0.5, 1.0, 1.0);
     let mut counts = std::collections::HashMap::<[u8; 3], usize>::new();
-    for y in (shot.h / 2)..shot.h {
-        for x in (shot.w / 4)..shot.w {
+    for y in (y0 * shot.h as f32) as u32..(y1 * shot.h as f32) as u32 {
+        for x in (x0 * shot.w as f32) as u32..(x1 * shot.w as f32) as u32 {
             *counts.entry(shot.px(x, y).map(|v| v >> 3)).or_default() += 1;
         }
     }
@@ -394,40 +466,48 @@ fn the_dome_window_and_the_zones_show_in_the_walkthrough_under_xvfb() {
 }
 
 #[test]
-fn the_development_window_shows_the_unrolled_fresco_under_xvfb() {
-    let shot = window_shot(
+fn the_development_tab_shows_the_unrolled_fresco_under_xvfb() {
+    let (shot, layout) = window_shot(
         "scenes/pisa_dome.ron",
         "development_window.png",
+        "1280x720",
         &["--develop"],
     );
-    // The Development window's viewer, under the Dome window: the collage on white paper,
-    // its zones painted with the fresco (ochre near the impost, blue towards the lantern).
-    let (x0, y0, x1, y1) = (0.24, 0.72, 0.78, 0.94);
-    let paper = shot.fraction(x0, y0, x1, y1, |c| c.iter().all(|&v| v > 245));
-    let ochre = shot.fraction(x0, y0, x1, y1, |c| {
+    assert_nothing_covers(&layout);
+    // The Development tab's viewer in the lower half of its stack: the collage on white
+    // paper, its zones painted with the fresco (ochre near the impost, blue towards the
+    // lantern).
+    let [x0, y0, x1, y1] = panel(&layout, "Development");
+    let viewer = [x0, (y0 + y1) / 2.0, x1, y1];
+    let paper = shot.share(viewer, |c| c.iter().all(|&v| v > 245));
+    let ochre = shot.share(viewer, |c| {
         c[0] as i32 > c[2] as i32 + 40 && c[1] as i32 > c[2] as i32 + 20
     });
-    let blue = shot.fraction(x0, y0, x1, y1, |c| c[2] as i32 > c[0] as i32 + 30);
+    let blue = shot.share(viewer, |c| c[2] as i32 > c[0] as i32 + 30);
     assert!(
-        paper > 0.05 && ochre > 0.05 && blue > 0.02,
-        "paper {paper:.2}, ochre {ochre:.2}, blue {blue:.2}"
+        paper > 0.05 && ochre > 0.05 && blue > 0.01,
+        "paper {paper:.2}, ochre {ochre:.2}, blue {blue:.3}"
     );
 }
 
 #[test]
-fn the_section_window_draws_the_hall_s_plan_and_the_cut_shows_in_the_view_under_xvfb() {
-    let shot = window_shot(
+fn the_section_tab_draws_the_hall_s_plan_and_the_cut_shows_in_the_view_under_xvfb() {
+    let (shot, layout) = window_shot(
         "scenes/neoria.ron",
         "section_window.png",
+        "1280x720",
         &["--plan", "1.5"],
     );
-    // The Section window's drawing: white paper with the walls' cut lines in black.
-    let (x0, y0, x1, y1) = (0.42, 0.27, 0.69, 0.70);
-    let paper = shot.fraction(x0, y0, x1, y1, |c| c.iter().all(|&v| v > 240));
-    let ink = shot.fraction(x0, y0, x1, y1, |c| c.iter().all(|&v| v < 60));
-    assert!(paper > 0.7 && ink > 0.005, "paper {paper:.2}, ink {ink:.4}");
+    assert_nothing_covers(&layout);
+    // The Section tab's drawing in the lower half of its stack: white paper with the walls'
+    // cut lines in black.
+    let [x0, y0, x1, y1] = panel(&layout, "Section");
+    let drawing = [x0, (y0 + y1) / 2.0, x1, y1];
+    let paper = shot.share(drawing, |c| c.iter().all(|&v| v > 240));
+    let ink = shot.share(drawing, |c| c.iter().all(|&v| v < 60));
+    assert!(paper > 0.6 && ink > 0.005, "paper {paper:.2}, ink {ink:.4}");
     // The cut in the 3D view beside it: an orange line along the walls at 1.5 m.
-    let orange = shot.fraction(0.72, 0.5, 0.99, 0.8, |c| {
+    let orange = shot.share(in_view(&layout, 0.6, 0.55, 1.0, 0.75), |c| {
         c[0] > 200 && c[1] > 100 && c[1] < 180 && c[2] < 90
     });
     assert!(orange > 0.001, "the cut's outline in the view: {orange:.4}");
@@ -497,20 +577,21 @@ fn a_survey_whose_crown_stands_closes_the_sky_once_reconstructed() {
 }
 
 #[test]
-fn the_survey_window_shows_the_reconstruction_under_xvfb() {
-    let shot = window_shot(
+fn the_survey_tab_shows_the_reconstruction_under_xvfb() {
+    let (shot, layout) = window_shot(
         "scenes/neoria.ron",
         "survey_window.png",
+        "1280x720",
         &["--reconstruct", "assets/neoria/survey.csv"],
     );
-    // The Survey window (egui's grey, right of the Hotspots window, which it leaves clear)
-    // with its table of surfaces, and the reconstructed hall's floor below it.
-    let window = shot.fraction(0.55, 0.2, 0.9, 0.68, egui_grey);
-    assert!(window > 0.5, "no Survey window: {window:.2}");
-    let hotspots = shot.fraction(0.24, 0.26, 0.5, 0.42, egui_grey);
-    assert!(hotspots > 0.5, "no Hotspots window: {hotspots:.2}");
-    let view = shot.fraction(0.3, 0.78, 0.95, 0.95, stone);
-    assert!(view > 0.5, "no hall below the window: {view:.2}");
+    assert_nothing_covers(&layout);
+    // The Survey tab in front of the Hotspots in its stack, with its table of surfaces, and
+    // the reconstructed hall's floor in the view.
+    let survey = shot.share(panel(&layout, "Survey"), egui_grey);
+    assert!(survey > 0.6, "no Survey panel: {survey:.2}");
+    assert!(!layout.panels.iter().any(|(n, _)| n == "Hotspots"));
+    let floor = shot.share(in_view(&layout, 0.1, 0.8, 0.9, 0.98), stone);
+    assert!(floor > 0.5, "no hall floor in the view: {floor:.2}");
 }
 
 #[test]
@@ -596,9 +677,11 @@ fn the_rebuilt_crown_shows_red_where_the_sky_showed_through_the_gap() {
 
 #[test]
 fn the_tour_plays_full_screen_with_its_caption_and_no_panels_under_xvfb() {
-    let shot = window_shot("scenes/neoria.ron", "tour.png", &["--tour"]);
-    // No scene panel on the left: the 3D view fills the window.
-    let panel = shot.fraction(0.01, 0.2, 0.15, 0.8, egui_grey);
+    let (shot, layout) = window_shot("scenes/neoria.ron", "tour.png", "1280x720", &["--tour"]);
+    // No panels: the 3D view fills the window.
+    assert!(layout.panels.is_empty(), "{:?}", layout.panels);
+    assert_eq!(layout.view, layout.window);
+    let panel = shot.fraction(0.72, 0.2, 0.98, 0.8, egui_grey);
     assert!(
         panel < 0.05,
         "the panels show during the presentation: {panel:.2}"
@@ -626,41 +709,50 @@ fn the_compare_view_shows_both_states_with_their_labels_under_xvfb() {
         a.extend_from_slice(layout);
         a
     };
-    // The view between the panels is x 270–1280; its halves meet at x 775 (0.605).
-    let side = window_shot(
+    let (side, layout) = window_shot(
         "scenes/neoria.ron",
         "compare_side_by_side.png",
+        "1280x720",
         &args(&["--side-by-side"]),
     );
+    assert_nothing_covers(&layout);
     // Left, today: the sky through the gap. Right, the drawing: red where the gap is, no sky.
-    let sky_left = side.fraction(0.33, 0.15, 0.46, 0.22, sky);
-    let sky_right = side.fraction(0.62, 0.04, 0.99, 0.9, sky);
-    let red_right = side.fraction(0.65, 0.15, 0.95, 0.65, restoration_red);
+    // The 3D view is split in halves, each a whole view of the crown.
+    let sky_left = side.share(in_view(&layout, 0.15, 0.26, 0.3, 0.41), sky);
+    let sky_right = side.share(in_view(&layout, 0.51, 0.02, 0.99, 0.9), sky);
+    let red_right = side.share(in_view(&layout, 0.6, 0.19, 0.85, 0.56), restoration_red);
     assert!(
         sky_left > 0.3 && sky_right < 0.005 && red_right > 0.2,
         "sky left {sky_left:.2}, sky right {sky_right:.3}, red right {red_right:.2}"
     );
-    let divider = side.fraction(0.6047, 0.1, 0.6063, 0.9, |c| c.iter().all(|&v| v > 220));
+    let white = |c: [u8; 3]| c.iter().all(|&v| v > 220);
+    let divider = side.share(in_view(&layout, 0.4995, 0.1, 0.5005, 0.9), white);
     assert!(divider > 0.8, "no divider: {divider:.2}");
     // Each side's label at its foot: white words on a dark tag.
     let label = |shot: &Shot, x0: f32, x1: f32| {
-        let white = shot.fraction(x0, 0.91, x1, 0.95, |c| c.iter().all(|&v| v > 200));
-        let dark = shot.fraction(x0, 0.91, x1, 0.95, |c| c.iter().all(|&v| v < 90));
+        let [a, _, b, _] = in_view(&layout, x0, 0.0, x1, 1.0);
+        let white = shot.fraction(a, 0.91, b, 0.95, |c| c.iter().all(|&v| v > 200));
+        let dark = shot.fraction(a, 0.91, b, 0.95, |c| c.iter().all(|&v| v < 90));
         white > 0.05 && dark > 0.3
     };
-    assert!(label(&side, 0.225, 0.285), "no label on the left");
-    assert!(label(&side, 0.82, 0.98), "no label on the right");
-    // A swipe: one picture cut at the divider, the gap's sky on its left and the new crown's
-    // red on its right, in the same rows.
-    let swipe = window_shot("scenes/neoria.ron", "compare_swipe.png", &args(&[]));
-    let sky_before = swipe.fraction(0.56, 0.3, 0.6, 0.45, sky);
-    let red_after = swipe.fraction(0.608, 0.46, 0.63, 0.54, restoration_red);
+    assert!(label(&side, 0.02, 0.1), "no label on the left");
+    assert!(label(&side, 0.75, 0.97), "no label on the right");
+    // A swipe: one picture of the 3D view cut at the divider, the gap's sky on its left and
+    // the new crown's red on its right, in the same rows.
+    let (swipe, layout) = window_shot(
+        "scenes/neoria.ron",
+        "compare_swipe.png",
+        "1280x720",
+        &args(&[]),
+    );
+    let sky_before = swipe.share(in_view(&layout, 0.42, 0.19, 0.49, 0.4), sky);
+    let red_after = swipe.share(in_view(&layout, 0.505, 0.19, 0.56, 0.4), restoration_red);
     assert!(
         sky_before > 0.3 && red_after > 0.2,
         "sky before the divider {sky_before:.2}, red after it {red_after:.2}"
     );
     assert!(
-        label(&swipe, 0.225, 0.285) && label(&swipe, 0.82, 0.98),
+        label(&swipe, 0.02, 0.1) && label(&swipe, 0.75, 0.97),
         "no labels"
     );
 }
