@@ -300,8 +300,8 @@ pub(super) fn follow_camera(
         let whole = Rect::new(0.0, 0.0, w.width(), w.height());
         let shown = view
             .as_ref()
-            .and_then(|v| v.0)
-            .map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y).intersect(whole));
+            .and_then(|v| v.area())
+            .map(|r| r.intersect(whole));
         let full = w.physical_size();
         (full.x > 1 && full.y > 1).then_some((shown, whole, w.scale_factor(), full))
     });

@@ -294,11 +294,9 @@ fn draw_compare(
     let Some(spot) = scene.hotspots.get(c.hotspot) else {
         return;
     };
-    let r = view_rect.0.unwrap_or(ctx.content_rect());
-    let Some((left, right)) = h
-        .compare
-        .viewports(Rect::new(r.min.x, r.min.y, r.max.x, r.max.y))
-    else {
+    let screen = ctx.content_rect();
+    let whole = Rect::new(screen.min.x, screen.min.y, screen.max.x, screen.max.y);
+    let Some((left, right)) = h.compare.viewports(view_rect.area().unwrap_or(whole)) else {
         return;
     };
     let names = spot.state_names();
@@ -361,7 +359,7 @@ fn draw_compare(
                     });
             });
     };
-    // At the foot of each side, where the windows seldom are.
+    // At the foot of each side, clear of the panels beside the view.
     tag(
         "left",
         egui::pos2(left.min.x + 12.0, left.max.y - 12.0),
@@ -501,14 +499,9 @@ fn draw_caption(
     if view_rect.0.is_some() {
         view_rect.0 = None;
     }
-    let screen = ctx.viewport_rect();
-    let whole = [screen.min.x, screen.min.y, screen.max.x, screen.max.y];
-    if layout.view != whole || !layout.panels.is_empty() {
-        *layout = crate::ui::UiLayout {
-            window: whole,
-            view: whole,
-            panels: Vec::new(),
-        };
+    let bare = crate::ui::UiLayout::no_panels(ctx.viewport_rect());
+    if layout.view != bare.view || !layout.panels.is_empty() {
+        *layout = bare;
     }
     let (Some(scene), Some(s)) = (scene, presentation.stop) else {
         return Ok(());

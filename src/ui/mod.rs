@@ -62,6 +62,14 @@ pub enum UiSystems {
 #[derive(Resource, Clone, Copy, Debug, Default)]
 pub struct ViewRect(pub Option<egui::Rect>);
 
+impl ViewRect {
+    /// The view's rectangle as Bevy has rectangles, if the panels left one.
+    pub fn area(&self) -> Option<Rect> {
+        self.0
+            .map(|r| Rect::new(r.min.x, r.min.y, r.max.x, r.max.y))
+    }
+}
+
 /// Where the UI's parts were drawn in the last frame, logical pixels: the window, the 3D view,
 /// and each panel (menu bar, status bar, each stack of tabs and each window by its title).
 /// Written beside a `--screenshot`, for the tests that check nothing covers anything.
@@ -70,6 +78,17 @@ pub struct UiLayout {
     pub window: [f32; 4],
     pub view: [f32; 4],
     pub panels: Vec<(String, [f32; 4])>,
+}
+
+impl UiLayout {
+    /// A presentation's: no panels, the 3D view is the whole window.
+    pub fn no_panels(window: egui::Rect) -> Self {
+        UiLayout {
+            window: corners(window),
+            view: corners(window),
+            panels: Vec::new(),
+        }
+    }
 }
 
 fn corners(r: egui::Rect) -> [f32; 4] {
@@ -82,7 +101,7 @@ pub struct UiState {
     pub open_path: String,
 }
 
-/// Every control, shown in the help overlay (and in the README).
+/// Every control, shown in the Help tab (and in the README).
 pub const CONTROLS: &[(&str, &str)] = &[
     ("1 / 2 / 3, Tab", "Orbit / Walk / Fly mode; Tab cycles"),
     ("W A S D", "Move (orbit: move the target)"),
