@@ -312,7 +312,10 @@ fn dock_panel(
         .width
         .unwrap_or_else(|| workspace::first_width(window.width()));
     let frame = egui::Frame::side_top_panel(root.style()).inner_margin(0.0);
-    let panel = egui::Panel::right("workspace")
+    // One panel per scene, so that egui's memory of a width does not carry over to a scene
+    // whose session kept another.
+    let id = egui::Id::new(("workspace", scene.map(|s| s.name.as_str())));
+    let panel = egui::Panel::right(id)
         .default_size(width)
         .size_range(220.0..=(0.7 * window.width()).max(220.0))
         .resizable(true)

@@ -179,3 +179,35 @@ fn a_feature_s_tab_drawn_in_its_place_takes_the_clicks_and_a_hidden_one_draws_no
     let (clicked, _) = frame_with_a_button(&ctx, &mut layout, vec![press(false)]);
     assert!(clicked, "the click on the tab's button did not reach it");
 }
+
+#[test]
+fn a_hotspot_flown_to_and_a_tool_chosen_bring_their_tabs_to_the_front() {
+    let dir = super::temp_dir("workspace-fronts");
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .insert_resource(SessionDir(dir.path().to_owned()))
+        .add_plugins((cupola::session::SessionPlugin, WorkspacePlugin))
+        .add_message::<cupola::hotspots::FlyToHotspot>()
+        // Their tabs' drawing runs in egui's pass, which a headless app never runs.
+        .add_plugins((
+            cupola::hotspots::window::HotspotWindowPlugin,
+            cupola::measure::window::MeasureWindowPlugin,
+        ))
+        .insert_resource(CurrentScene(scene("neoria.ron")));
+    app.update();
+    app.world_mut().write_message(ShowTab(Tab::Scene));
+    app.update();
+    assert!(layout(&app).shows(Tab::Scene) && !layout(&app).shows(Tab::Hotspots));
+    app.world_mut()
+        .write_message(cupola::hotspots::FlyToHotspot(1));
+    app.update();
+    app.update();
+    assert!(layout(&app).shows(Tab::Hotspots));
+    // The measure tool stepped on (M): its tab comes to the front of the same stack.
+    app.world_mut()
+        .resource_mut::<cupola::measure::MeasureTool>()
+        .mode = cupola::measure::ToolMode::Distance;
+    app.update();
+    app.update();
+    assert!(layout(&app).shows(Tab::Measure) && !layout(&app).shows(Tab::Hotspots));
+}
