@@ -217,6 +217,9 @@ impl Layout {
 #[derive(Resource, Clone, Debug, Default)]
 pub struct Workspace {
     pub layout: Option<Layout>,
+    /// Changed by a request or a scene opened: to be compared with the session's at once,
+    /// not at the next look.
+    asked: bool,
 }
 
 /// Brings a tab to the front of its stack (docking it if it was closed).
@@ -270,6 +273,9 @@ pub fn show_tab<R>(
     )
 }
 
+/// How often a layout changed by hand is compared with the session's.
+const LOOK_SECS: f32 = 0.5;
+
 /// Lays the workspace out for each scene opened, takes the tabs' requests and keeps the
 /// layout in the session.
 pub struct WorkspacePlugin;
@@ -308,6 +314,7 @@ fn arrange_for_scene(
         Some(layout) => layout.fitted(&scene.0),
         None => Layout::first(&scene.0),
     });
+    workspace.asked = true;
 }
 
 fn take_requests(
@@ -331,28 +338,39 @@ fn take_requests(
         close.clear();
         return;
     };
+    let mut asked = false;
     for CloseTab(t) in close.read() {
         layout.close(*t);
+        asked = true;
     }
     for ShowTab(t) in show.read() {
         layout.show(*t);
+        asked = true;
     }
+    workspace.asked |= asked;
 }
 
-/// Hands a changed layout to the session, once the pointer is released (a drag of the
-/// panel's edge is not a change per frame).
+/// Hands a changed layout to the session: at once after a request, else a few times a second
+/// once the pointer is released (a drag of the panel's edge is not a change per frame, and the
+/// layout is not compared every frame).
 fn keep_in_session(
-    workspace: Res<Workspace>,
+    mut workspace: ResMut<Workspace>,
     mut kept: ResMut<crate::session::SessionLayout>,
     mouse: Option<Res<ButtonInput<MouseButton>>>,
-    mut last: Local<String>,
+    time: Res<Time<Real>>,
+    (mut last, mut since): (Local<String>, Local<f32>),
 ) {
+    *since += time.delta_secs();
+    if mouse.is_some_and(|m| m.get_pressed().next().is_some())
+        || (!workspace.asked && *since < LOOK_SECS)
+    {
+        return;
+    }
+    *since = 0.0;
+    workspace.bypass_change_detection().asked = false;
     let Some(layout) = &workspace.layout else {
         return;
     };
-    if mouse.is_some_and(|m| m.get_pressed().next().is_some()) {
-        return;
-    }
     // Compared as text: egui_dock's state has no equality; it is a few hundred bytes.
     let Ok(text) = ron::to_string(layout) else {
         return;
