@@ -2,10 +2,10 @@
 //! the overlay with its legend, the zone table, and the zone names written on the model.
 
 use crate::dome::{CancelSegmentation, DomeAnalysis, DomeOverlay, DomeView, RunSegmentation};
-use crate::navigation::{NavCamera, PointerOverUi};
+use crate::navigation::PointerOverUi;
 use crate::session::export_folder;
 use crate::ui::UiSystems;
-use crate::ui::widgets::{InView, RunRequest, colour_ramp, run_row, run_status};
+use crate::ui::widgets::{RunRequest, colour_ramp, run_row, run_status};
 use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -58,9 +58,8 @@ pub struct DomeUi<'w> {
 /// behind the dome) and the part of the window the 3D view shows through.
 #[derive(bevy::ecs::system::SystemParam)]
 pub struct ZoneNameView<'w, 's> {
-    cameras: Query<'w, 's, (&'static Transform, Option<&'static Projection>), With<NavCamera>>,
+    camera: crate::ui::widgets::ViewCamera<'w, 's>,
     collision: Option<Res<'w, crate::scene::CollisionWorld>>,
-    view_rect: Res<'w, crate::ui::ViewRect>,
 }
 
 fn draw_dome_ui(
@@ -240,17 +239,16 @@ fn zone_names(
     result: &crate::dome::DomeResult,
     georef: &cupola_core::georef::Georef,
 ) {
-    let Some((transform, projection)) = names.cameras.iter().next() else {
+    let Some(view) = names.camera.in_view(ctx, georef) else {
         return;
     };
-    let view = InView::new(ctx, georef, transform, projection, &names.view_rect);
     let painter = ctx
         .layer_painter(egui::LayerId::new(
             egui::Order::Background,
             egui::Id::new("zone_labels"),
         ))
         .with_clip_rect(view.clip);
-    let eye = transform.translation;
+    let eye = view.eye;
     let visible = |p: Vec3| {
         let Some(world) = &names.collision else {
             return true;

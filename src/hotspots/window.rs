@@ -14,10 +14,10 @@ use super::deviation::{Deviations, HideDeviation, ShowDeviation};
 use super::quantities::ProposalQuantities;
 use super::tour::{Presentation, StartTour};
 use super::{AllStates, ChooseState, FlyToHotspot, HotspotDisplay, HotspotStates};
-use crate::navigation::{NavCamera, PointerOverUi};
+use crate::navigation::PointerOverUi;
 use crate::scene::{CollisionWorld, CurrentScene};
-use crate::ui::widgets::InView;
 use crate::ui::widgets::progress_with_cancel;
+use crate::ui::widgets::{InView, ViewCamera};
 use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
@@ -82,7 +82,7 @@ fn draw_hotspots_ui(
     mut h: HotspotUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
-    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
+    camera: ViewCamera,
     world: Option<Res<CollisionWorld>>,
     view_rect: Res<ViewRect>,
 ) -> Result {
@@ -157,15 +157,8 @@ fn draw_hotspots_ui(
         }
     });
     let markers = super::markers::markers_shown(&h.display, &h.presentation, &h.compare);
-    if markers && let Some((transform, projection)) = cameras.iter().next() {
-        draw_markers(
-            &ctx,
-            &scene.0,
-            transform,
-            projection,
-            world.as_deref(),
-            &view_rect,
-        );
+    if markers && let Some(view) = camera.in_view(&ctx, &scene.0.georeference) {
+        draw_markers(&view, &scene.0, world.as_deref());
     }
     if h.compare.on.is_some() {
         draw_compare(&ctx, &mut h, &scene.0, &view_rect);
@@ -177,15 +170,12 @@ fn draw_hotspots_ui(
 /// The numbered disc at each anchor, painted under every window and taking no input: the
 /// clicks are bevy_picking's ([`super::markers`]). The title shows while the pointer is on it.
 fn draw_markers(
-    ctx: &egui::Context,
+    view: &InView,
     scene: &cupola_core::scene::SceneDef,
-    transform: &Transform,
-    projection: Option<&Projection>,
     world: Option<&CollisionWorld>,
-    view_rect: &ViewRect,
 ) {
-    let view = InView::new(ctx, &scene.georeference, transform, projection, view_rect);
-    let eye = transform.translation;
+    let ctx = view.ctx;
+    let eye = view.eye;
     let clip = view.clip;
     let painter = ctx.layer_painter(egui::LayerId::background());
     let pointer = ctx.input(|i| i.pointer.hover_pos());

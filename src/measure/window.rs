@@ -7,11 +7,11 @@
 //! measure resources it edits.
 
 use crate::measure::{FinishPath, ToolMode};
-use crate::navigation::{NavCamera, PointerOverUi};
+use crate::navigation::PointerOverUi;
 use crate::scene::CurrentScene;
-use crate::ui::widgets::InView;
+use crate::ui::UiSystems;
+use crate::ui::widgets::{InView, ViewCamera};
 use crate::ui::workspace::{Tab, TabAreas, show_tab};
-use crate::ui::{UiSystems, ViewRect};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 use cupola_core::georef::format_mm;
@@ -64,8 +64,7 @@ fn draw_measure_ui(
     mut m: MeasureUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
-    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
-    view_rect: Res<ViewRect>,
+    camera: ViewCamera,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
@@ -84,14 +83,7 @@ fn draw_measure_ui(
         measurement_list(ui, &mut m);
         export_row(ui, &mut m, &scene.0.georeference.crs);
     });
-    if let Some((transform, projection)) = cameras.iter().next() {
-        let view = InView::new(
-            &ctx,
-            &scene.0.georeference,
-            transform,
-            projection,
-            &view_rect,
-        );
+    if let Some(view) = camera.in_view(&ctx, &scene.0.georeference) {
         measurement_labels(&view, &m);
     }
     over.pointer |= ctx.is_pointer_over_egui();

@@ -7,14 +7,14 @@
 //! Part of the UI, so left out of headless tests; everything it does goes through
 //! [`SurveyDisplay`], [`Reconstructions`] and the plugins' messages.
 
-use crate::navigation::{NavCamera, PointerOverUi};
+use crate::navigation::PointerOverUi;
 use crate::reconstruction::{
     CancelReconstruction, Reconstructions, RevertReconstruction, RunReconstruction,
 };
 use crate::scene::CurrentScene;
 use crate::survey::{DensityLegend, SceneSurvey, SurveyDisplay};
 use crate::ui::UiSystems;
-use crate::ui::widgets::{InView, colour32};
+use crate::ui::widgets::{InView, ViewCamera, colour32};
 use crate::ui::widgets::{RunRequest, run_row, run_status};
 use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
@@ -78,14 +78,13 @@ fn make_as(
 }
 
 fn draw_survey_window(
-    view_rect: Res<crate::ui::ViewRect>,
     // The egui context and where the workspace shows this feature's tab.
     (mut contexts, tab_areas): (EguiContexts, Res<TabAreas>),
     mut s: SurveyUi,
     mut over: ResMut<PointerOverUi>,
     scene: Option<Res<CurrentScene>>,
     status: Res<crate::scene::SceneStatus>,
-    cameras: Query<(&Transform, Option<&Projection>), With<NavCamera>>,
+    camera: ViewCamera,
 ) -> Result {
     let ctx = contexts.ctx_mut()?.clone();
     let Some(scene) = scene else { return Ok(()) };
@@ -208,17 +207,10 @@ fn draw_survey_window(
         }
     });
     if s.display.show
-        && let Some((transform, projection)) = cameras.iter().next()
         && let Some(pointer) = ctx.pointer_hover_pos()
         && !over.pointer
+        && let Some(view) = camera.in_view(&ctx, &scene.0.georeference)
     {
-        let view = InView::new(
-            &ctx,
-            &scene.0.georeference,
-            transform,
-            projection,
-            &view_rect,
-        );
         survey_point_under(&view, &s, pointer);
     }
     over.pointer |= ctx.is_pointer_over_egui();

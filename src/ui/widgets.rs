@@ -85,11 +85,46 @@ pub fn run_status(ui: &mut egui::Ui, status: &RunStatus, idle: &str) {
     }
 }
 
+/// The navigated camera and the 3D view it draws in, for the labels drawn over that view.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct ViewCamera<'w, 's> {
+    cameras: bevy::prelude::Query<
+        'w,
+        's,
+        (
+            &'static bevy::prelude::Transform,
+            Option<&'static bevy::prelude::Projection>,
+        ),
+        bevy::prelude::With<crate::navigation::NavCamera>,
+    >,
+    view_rect: bevy::prelude::Res<'w, super::ViewRect>,
+}
+
+impl ViewCamera<'_, '_> {
+    /// How the scene's points land on the screen this frame, if there is a navigated camera.
+    pub fn in_view<'a>(
+        &self,
+        ctx: &'a egui::Context,
+        georef: &'a cupola_core::georef::Georef,
+    ) -> Option<InView<'a>> {
+        let (transform, projection) = self.cameras.iter().next()?;
+        Some(InView::new(
+            ctx,
+            georef,
+            transform,
+            projection,
+            &self.view_rect,
+        ))
+    }
+}
+
 /// How CRS points land on the screen this frame, for labels drawn over the 3D view.
 pub struct InView<'a> {
     pub ctx: &'a egui::Context,
     georef: &'a cupola_core::georef::Georef,
     camera: cupola_core::visit::CameraView,
+    /// Where the camera is, in the scene's local metres.
+    pub eye: bevy::math::Vec3,
     /// The 3D view between the panels, where the camera draws: labels stay inside it.
     pub clip: egui::Rect,
 }
@@ -110,6 +145,7 @@ impl<'a> InView<'a> {
             ctx,
             georef,
             camera: crate::picking::camera_view(transform.to_matrix(), projection, size),
+            eye: transform.translation,
             clip,
         }
     }

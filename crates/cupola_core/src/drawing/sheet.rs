@@ -852,12 +852,7 @@ fn scale_bar(items: &mut Vec<Item>, left: DVec2, room_mm: f64, scale: f64) {
 impl Sheet {
     fn pdf(&self) -> Vec<u8> {
         let mut pdf = Pdf::new();
-        let mut next = 1;
-        let mut alloc = || {
-            let r = Ref::new(next);
-            next += 1;
-            r
-        };
+        let mut alloc = crate::io::pdf::refs();
         let (catalog, tree, info, page, stream) = (alloc(), alloc(), alloc(), alloc(), alloc());
         let fonts = [alloc(), alloc(), alloc(), alloc(), alloc()];
         let image_ref = alloc();

@@ -279,12 +279,7 @@ fn write(
     ty: &Type,
 ) -> Vec<u8> {
     let mut pdf = Pdf::new();
-    let mut next = 1;
-    let mut alloc = || {
-        let r = Ref::new(next);
-        next += 1;
-        r
-    };
+    let mut alloc = super::pdf::refs();
     let (catalog, tree, info) = (alloc(), alloc(), alloc());
     let fonts = [alloc(), alloc(), alloc(), alloc(), alloc()];
     let image_refs: Vec<Ref> = images.iter().map(|_| alloc()).collect();

@@ -11,6 +11,15 @@ use pdf_writer::{Content, Filter, Finish, Name, Pdf, Rect, Ref, Str};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// A PDF's object numbers, from 1 on: each call the next.
+pub fn refs() -> impl FnMut() -> Ref {
+    let mut last = 0;
+    move || {
+        last += 1;
+        Ref::new(last)
+    }
+}
+
 /// The paper the PDF is laid out on (ISO 216).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Paper {

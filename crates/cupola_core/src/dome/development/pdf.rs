@@ -187,12 +187,7 @@ pub fn development_pdf(
     let total_pages = cover.pages() + tilings.iter().map(Tiling::pages).sum::<usize>();
 
     let mut pdf = Pdf::new();
-    let mut next = 1;
-    let mut alloc = || {
-        let r = Ref::new(next);
-        next += 1;
-        r
-    };
+    let mut alloc = crate::io::pdf::refs();
     let (catalog, tree, info) = (alloc(), alloc(), alloc());
     let (type0, cid, descriptor, file, cmap) = (alloc(), alloc(), alloc(), alloc(), alloc());
     let mut ty = Type::default();
