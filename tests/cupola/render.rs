@@ -273,6 +273,9 @@ fn window_shot(scene: &str, name: &str, size: &str, extra: &[&str]) -> (Shot, Ui
         .current_dir(root())
         .env("CUPOLA_SESSION_DIR", session.path())
         .args(["-a", "-s", &screen])
+        // A software renderer that stops in a draw never reaches the app's own readiness
+        // timeout: ended here, so a hang is a failure and not a stalled suite.
+        .args(["timeout", "--kill-after=10", "600"])
         .arg(env!("CARGO_BIN_EXE_cupola"))
         .args(["view", scene])
         .args(extra)
