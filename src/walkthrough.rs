@@ -180,13 +180,36 @@ fn tour_once_ready(
 
 /// Sky and ambient light shared by the window and offscreen renders.
 fn environment(app: &mut App) {
-    app.insert_resource(ClearColor(crate::lighting::DAY_SKY))
+    app.add_plugins(CpuLightClustering)
+        .insert_resource(ClearColor(crate::lighting::DAY_SKY))
         .insert_resource(GlobalAmbientLight {
             // Warm: until baked lighting lands, ambient stands in for light bounced off limestone.
             color: Color::srgb(1.0, 0.95, 0.88),
             brightness: 900.0,
             ..default()
         });
+}
+
+/// Assigns lights to clusters on the CPU, not with Bevy's compute passes. Under Mesa's
+/// software Vulkan a window whose 3D view changed size (a presentation starting) now and
+/// then read cluster lists the compute pass had not written, and the fragment shaders looped
+/// over them without end (both rasteriser threads spinning in shader code, the frame never
+/// done: one tour in six with two running at once). The scenes have few lights, whose
+/// clustering costs the CPU next to nothing.
+struct CpuLightClustering;
+
+impl Plugin for CpuLightClustering {
+    fn build(&self, _: &mut App) {}
+
+    /// After the PBR plugin's `finish`, which chooses GPU clustering where it can run.
+    fn finish(&self, app: &mut App) {
+        if let Some(mut settings) = app
+            .world_mut()
+            .get_resource_mut::<bevy::light::cluster::GlobalClusterSettings>()
+        {
+            settings.gpu_clustering = None;
+        }
+    }
 }
 
 fn asset_plugin() -> AssetPlugin {
