@@ -253,7 +253,7 @@ fn develop_target(args: &DevelopArgs) -> Result<(std::path::PathBuf, Option<Stri
     let model = scene
         .models
         .iter()
-        .map(|m| scene.resolve(&m.path))
+        .filter_map(|m| scene.model_file(m).ok())
         .find(|path| {
             cupola_core::io::gltf::check_model(path)
                 .is_ok_and(|c| c.meshes.iter().any(|m| m.name == node))

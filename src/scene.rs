@@ -149,7 +149,14 @@ fn spawn_scene(
     commands.remove_resource::<CollisionWorld>();
     let def = &scene.0;
     for (index, m) in def.models.iter().enumerate() {
-        let path = def.resolve(&m.path);
+        // An OBJ or PLY is read as the glTF it was turned into when the scene was opened.
+        let path = match def.model_file(m) {
+            Ok(p) => p,
+            Err(e) => {
+                *status = SceneStatus::Failed(e);
+                return;
+            }
+        };
         let abs = std::path::absolute(&path).unwrap_or(path.clone());
         let handle: Handle<WorldAsset> =
             assets.load(GltfAssetLabel::Scene(0).from_asset(abs.clone()));

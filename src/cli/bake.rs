@@ -53,7 +53,7 @@ pub fn run(
     };
     // The lamps the models bring light every preset; say so, and what is left out.
     for m in &scene.models {
-        let path = scene.resolve(&m.path);
+        let path = scene.model_file(m)?;
         let (lamps, directional) = cupola_core::io::gltf::model_lights(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         if !lamps.is_empty() {

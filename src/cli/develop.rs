@@ -65,12 +65,12 @@ pub fn run(r: &Request) -> Result<(), String> {
             r.print.dpi
         ));
     }
-    let (name, mesh) = dome_mesh(r.model, r.node)?;
+    let super::DomeMesh { glb, name, mesh } = dome_mesh(r.model, r.node)?;
     let fresco = match r.fresco {
         Some(path) => image::open(path)
             .map(|i| i.to_rgb8())
             .map_err(|e| format!("{}: {e}", path.display()))?,
-        None => match cupola_core::io::gltf::base_color_texture(r.model, &name)
+        None => match cupola_core::io::gltf::base_color_texture(&glb, &name)
             .map_err(|e| format!("{}: {e}; name the fresco with --fresco", r.model.display()))?
         {
             Some(image) => image,

@@ -9,7 +9,12 @@
 //! points, codes, bounds in the CRS, rows that cannot be read), a lightmap (`.hdr`: size and
 //! the irradiance it holds). A file that cannot be read is an error naming it and the place.
 //!
-//! Limits: point clouds and scanned meshes (E57, LAS/LAZ, OBJ, PLY) are not read yet.
+//! A scanned mesh (`.obj` with its MTL, `.ply`): its format, meshes, vertices, triangles,
+//! the attributes it brings (normals, texture coordinates, vertex colours), its bounds in the
+//! file's frame (`f64`, as written) and how Cupola reads that frame — CRS coordinates (E, N,
+//! H) or local metres with z up — its materials and their textures found or missing.
+//!
+//! Limits: point clouds (E57, LAS/LAZ) are not read yet.
 
 use cupola_core::georef::Enh;
 use cupola_core::scene::SceneDef;
@@ -29,11 +34,12 @@ pub fn describe(path: &Path) -> Result<String, String> {
     match ext.as_str() {
         "ron" => scene(path),
         "glb" | "gltf" => model(path),
+        "obj" | "ply" => scan(path),
         "csv" => survey(path),
         "hdr" => lightmap(path),
         _ => Err(format!(
-            "{}: not a file Cupola reads (a scene .ron, a glTF model .glb or .gltf, a survey \
-             .csv, a lightmap .hdr)",
+            "{}: not a file Cupola reads (a scene .ron, a model .glb, .gltf, .obj or .ply, a \
+             survey .csv, a lightmap .hdr)",
             path.display()
         )),
     }
@@ -140,6 +146,82 @@ fn model(path: &Path) -> Result<String, String> {
     Ok(out)
 }
 
+/// A scanned mesh as its file holds it, and how Cupola places it.
+fn scan(path: &Path) -> Result<String, String> {
+    use cupola_core::io::model::{self, Coordinates};
+    let at = |e: String| format!("{}: {e}", path.display());
+    let m = model::read(path).map_err(at)?;
+    let mut out = String::new();
+    writeln!(out, "{}: {} mesh", path.display(), m.format).ok();
+    let n = m.meshes.len();
+    writeln!(
+        out,
+        "  {n} meshes, {} vertices, {} triangles",
+        m.vertex_count(),
+        m.triangle_count()
+    )
+    .ok();
+    let count = |f: &dyn Fn(&cupola_core::io::imported::ImportedMesh) -> bool| {
+        m.meshes.iter().filter(|x| f(x)).count()
+    };
+    writeln!(
+        out,
+        "  attributes: normals on {}, texture coordinates on {}, vertex colours on {} of {n} meshes",
+        count(&|x| x.normals.len() == x.positions.len()),
+        count(&|x| x.uv.len() == x.positions.len()),
+        count(&|x| x.colors.len() == x.positions.len()),
+    )
+    .ok();
+    if let Some((lo, hi)) = m.bounds() {
+        let size = hi - lo;
+        writeln!(
+            out,
+            "  bounds in the file's frame: x {:.3} – {:.3}, y {:.3} – {:.3}, z {:.3} – {:.3} ({:.3} × {:.3} × {:.3})",
+            lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, size.x, size.y, size.z
+        )
+        .ok();
+        match model::detect(&m) {
+            Coordinates::Crs => {
+                let o = model::origin_for(&m);
+                writeln!(
+                    out,
+                    "  coordinates: a CRS's (x, y, z = E, N, H): {}; opened alone, its local \
+                     origin is E {:.0} N {:.0} H {:.0}",
+                    enh_line(Enh::new(lo.x, lo.y, lo.z), Enh::new(hi.x, hi.y, hi.z)),
+                    o.e,
+                    o.n,
+                    o.h
+                )
+                .ok();
+            }
+            _ => {
+                writeln!(
+                    out,
+                    "  coordinates: local metres, z up (a scene's `models` entry places them; \
+                     `coordinates: Some(YUp)` if y is up)"
+                )
+                .ok();
+            }
+        }
+    }
+    writeln!(out, "  {} materials", m.materials.len()).ok();
+    for (k, mat) in m.materials.iter().enumerate() {
+        let c = mat.base_color;
+        let mut line = format!(
+            "    {k}: `{}`, base colour ({:.2}, {:.2}, {:.2})",
+            mat.name, c[0], c[1], c[2]
+        );
+        if let Some(t) = &mat.texture {
+            line.push_str(&format!(", texture {}", t.display()));
+        }
+        writeln!(out, "{line}").ok();
+    }
+    for w in &m.warnings {
+        writeln!(out, "  warning: {w}").ok();
+    }
+    Ok(out)
+}
+
 /// A scene's CRS, models in the CRS, survey, viewpoints, hotspots and lightmaps.
 fn scene(path: &Path) -> Result<String, String> {
     let s: SceneDef = cupola_core::scene::load(path).map_err(|e| e.to_string())?;
@@ -154,7 +236,10 @@ fn scene(path: &Path) -> Result<String, String> {
     .ok();
     for m in &s.models {
         let file = s.resolve(&m.path);
-        match cupola_core::io::gltf::check_model(&file) {
+        match s
+            .model_file(m)
+            .and_then(|glb| cupola_core::io::gltf::check_model(&glb))
+        {
             Err(e) if !file.exists() => {
                 writeln!(out, "  model {}: missing ({e})", file.display()).ok();
             }

@@ -72,7 +72,8 @@ impl ZoneArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Open the walkthrough on a scene (.ron) or on any glTF 2.0 model (.glb, .gltf).
+    /// Open the walkthrough on a scene (.ron) or on a model (glTF 2.0 .glb or .gltf, OBJ,
+    /// PLY).
     View(ViewArgs),
     /// Rebuild the bundled demo assets deterministically (byte for byte).
     Generate {
@@ -154,8 +155,8 @@ pub enum Command {
         scene: PathBuf,
     },
     /// What a file holds: its kind, elements, attributes, bounds (in the CRS too), the files
-    /// it needs found or missing, and its warnings. A scene (.ron), a glTF model (.glb,
-    /// .gltf), a survey (.csv) or a lightmap (.hdr).
+    /// it needs found or missing, and its warnings. A scene (.ron), a model (.glb, .gltf,
+    /// .obj, .ply), a survey (.csv) or a lightmap (.hdr).
     Info { file: PathBuf },
     /// Measure on a scene's surfaces from points given in its CRS (E,N,H each, separated by
     /// spaces or `;`): polylines, areas, angles, heights, offsets from a fitted plane.
@@ -387,7 +388,7 @@ pub struct ViewArgs {
 /// `cupola segment`: the dome and where its zones go.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SegmentArgs {
-    /// The dome (.glb, .gltf), Y up.
+    /// The dome (.glb, .gltf, Y up; .obj, .ply, z up or in CRS coordinates).
     pub model: PathBuf,
     #[command(flatten)]
     pub zones: ZoneArgs,
@@ -403,7 +404,7 @@ pub struct SegmentArgs {
 /// print.
 #[derive(clap::Args, Debug, Clone)]
 pub struct DevelopArgs {
-    /// The painted surface (.glb, .gltf; Y up, textured with its fresco), or a scene (.ron)
+    /// The painted surface (.glb, .gltf, .obj, .ply; textured with its fresco), or a scene (.ron)
     /// that names one (its `develop`, else its `dome`).
     pub model: PathBuf,
     /// Develop it as a dome (segmentation and AMOP) or as a vault (web by web: cylinders
@@ -452,7 +453,7 @@ pub struct DevelopArgs {
 /// `cupola render`: the scene, the view, the overlays and the image.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RenderArgs {
-    /// Scene (.ron) or model (.glb, .gltf).
+    /// Scene (.ron) or model (.glb, .gltf, .obj, .ply).
     pub scene: PathBuf,
     /// Viewpoint name, or several split at commas (each to its own file, rendered by one app,
     /// as a walk from one to the next); the spawn viewpoint when absent.
@@ -590,17 +591,42 @@ impl From<DomeViewArg> for crate::dome::DomeView {
     }
 }
 
-/// Reads the dome mesh to segment from a glTF: the node named `node`, else the mesh with the
-/// most triangles (the shell, not its drum or floor).
-pub fn dome_mesh(
-    path: &Path,
-    node: Option<&str>,
-) -> Result<(String, cupola_core::geometry::Mesh), String> {
-    // The model as a whole first, as the walkthrough reads it: its faults, and its warnings.
+/// The glTF file a model is read as: a glTF itself, an OBJ or PLY converted as the
+/// walkthrough opens it alone (its own layout; CRS coordinates about its middle), its
+/// warnings printed.
+pub fn model_glb(path: &Path) -> Result<std::path::PathBuf, String> {
+    match cupola_core::io::model::kind(path) {
+        Some(cupola_core::io::model::Kind::Obj | cupola_core::io::model::Kind::Ply) => {
+            let scene = cupola_core::scene::scene_for_path(path)?;
+            for w in &scene.warnings {
+                eprintln!("warning: {w}");
+            }
+            scene.model_file(&scene.models[0])
+        }
+        _ => Ok(path.to_owned()),
+    }
+}
+
+/// A dome's mesh as `segment` and `develop` read it: the glTF it is read from
+/// ([`model_glb`]), its node's name and its mesh.
+pub struct DomeMesh {
+    pub glb: std::path::PathBuf,
+    pub name: String,
+    pub mesh: cupola_core::geometry::Mesh,
+}
+
+/// Reads the dome mesh to segment from a model (glTF, OBJ or PLY): the node named `node`,
+/// else the mesh with the most triangles (the shell, not its drum or floor).
+pub fn dome_mesh(path: &Path, node: Option<&str>) -> Result<DomeMesh, String> {
+    let glb = model_glb(path)?;
+    // The model as a whole first, as the walkthrough reads it: its faults, and its warnings
+    // (a scan's were printed with its reading).
     let checked =
-        cupola_core::io::gltf::check_model(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    for w in &checked.warnings {
-        eprintln!("warning: {}: {w}", path.display());
+        cupola_core::io::gltf::check_model(&glb).map_err(|e| format!("{}: {e}", path.display()))?;
+    if glb == path {
+        for w in &checked.warnings {
+            eprintln!("warning: {}: {w}", path.display());
+        }
     }
     let meshes = checked.meshes;
     let chosen = match node {
@@ -613,7 +639,11 @@ pub fn dome_mesh(
             .max_by_key(|m| m.mesh.triangle_count())
             .ok_or_else(|| format!("{}: the file has no triangle mesh", path.display()))?,
     };
-    Ok((chosen.name, chosen.mesh))
+    Ok(DomeMesh {
+        glb,
+        name: chosen.name,
+        mesh: chosen.mesh,
+    })
 }
 
 /// `cupola segment`: segments the dome, draws the progress bar, writes the outputs and a
@@ -625,7 +655,7 @@ pub fn segment(
     out: &Path,
 ) -> Result<cupola_core::dome::Segmentation, String> {
     let start = std::time::Instant::now();
-    let (name, mesh) = dome_mesh(model, node)?;
+    let DomeMesh { name, mesh, .. } = dome_mesh(model, node)?;
     println!(
         "{}: node `{name}`, {} vertices, {} triangles; 1:{} → tolerance {:.1} mm",
         model.display(),

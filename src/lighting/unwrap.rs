@@ -57,7 +57,7 @@ pub fn model_lighting(
     let (Some(m), Some(lighting)) = (scene.models.get(model), &scene.lighting) else {
         return Ok(None);
     };
-    let path = scene.resolve(&m.path);
+    let path = scene.model_file(m)?;
     let at = |e: String| format!("{}: {e}", path.display());
     let bytes = std::fs::read(&path).map_err(|e| at(e.to_string()))?;
     let folder = lighting.lightmap_folder(&scene.base_dir);

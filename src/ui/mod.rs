@@ -536,7 +536,7 @@ fn open_window(ctx: &egui::Context, state: &mut UiState) -> Option<(Option<PathB
         .open(&mut show_open)
         .collapsible(false)
         .show(ctx, |ui| {
-            ui.label("A scene (.ron) or a glTF 2.0 model (.glb, .gltf):");
+            ui.label("A scene (.ron) or a model (.glb, .gltf, .obj, .ply):");
             let edit = ui.text_edit_singleline(&mut state.open_path);
             let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if (ui.button("Open").clicked() || enter) && !state.open_path.trim().is_empty() {

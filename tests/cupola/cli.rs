@@ -1,6 +1,7 @@
 //! The command line refuses bad input with a message naming the file, and never panics.
 
 use super::{root, temp_dir};
+use std::path::Path;
 use std::process::Command;
 
 fn cupola(args: &[&str]) -> (bool, String) {
@@ -426,8 +427,14 @@ fn an_empty_survey_is_a_warning_that_names_the_file() {
 }
 
 fn cupola_out(args: &[&str]) -> (bool, String, String) {
+    cupola_with(&[], args)
+}
+
+/// [`cupola_out`] with environment variables set (a model cache of the test's own).
+pub(super) fn cupola_with(env: &[(&str, &Path)], args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_cupola"))
         .current_dir(root())
+        .envs(env.iter().copied())
         .args(args)
         .output()
         .unwrap();

@@ -13,6 +13,7 @@ mod navigation;
 mod placement;
 mod reconstruction;
 mod render;
+mod scans;
 mod scene_plugin;
 mod section;
 mod survey;

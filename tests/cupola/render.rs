@@ -186,6 +186,80 @@ fn a_bare_gltf_model_is_framed_in_a_default_scene() {
 }
 
 #[test]
+fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() {
+    // Two walls 4 m wide, 3 m high, 0.5 m apart, facing south: an OBJ in local metres (z up)
+    // painted with a green texture, placed by the scene; a PLY in the CRS itself, blue by
+    // its vertex colours.
+    let dir = super::temp_dir("render-scans");
+    let d = dir.path();
+    std::fs::write(
+        d.join("left.obj"),
+        "mtllib left.mtl\no left\nv 0 0 0\nv 4 0 0\nv 4 0 3\nv 0 0 3\n\
+         vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl painted\nf 1/1 2/2 3/3 4/4\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("left.mtl"),
+        "newmtl painted\nKd 1 1 1\nmap_Kd green.png\n",
+    )
+    .unwrap();
+    image::RgbImage::from_pixel(8, 8, image::Rgb([30, 190, 40]))
+        .save(d.join("green.png"))
+        .unwrap();
+    let (e0, n0) = (502_000.0f64, 3_929_000.0f64);
+    let mut ply = String::from(
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\n\
+         property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+         element face 1\nproperty list uchar int vertex_indices\nend_header\n",
+    );
+    for (x, z) in [(4.5, 0.0), (8.5, 0.0), (8.5, 3.0), (4.5, 3.0)] {
+        ply.push_str(&format!("{:.4} {:.4} {z} 40 60 220\n", e0 + x, n0));
+    }
+    ply.push_str("4 0 1 2 3\n");
+    std::fs::write(d.join("right.ply"), ply).unwrap();
+    std::fs::write(
+        d.join("walls.ron"),
+        format!(
+            "(name: \"Two scans\", georeference: (crs: \"GGRS87\", origin: (e: {e0}, n: {n0}, h: 0.0)),\n\
+             models: [(path: \"left.obj\", position: Some((e: {e0}, n: {n0}, h: 0.0))), (path: \"right.ply\")],\n\
+             viewpoints: [(name: \"front\", eye: (e: {}, n: {}, h: 1.5), target: (e: {}, n: {n0}, h: 1.5))])",
+            e0 + 4.25,
+            n0 - 9.0,
+            e0 + 4.25
+        ),
+    )
+    .unwrap();
+    let out = render_dir().join("scans_side_by_side.png");
+    let _ = std::fs::remove_file(&out);
+    let status = Command::new(env!("CARGO_BIN_EXE_cupola"))
+        .env("CUPOLA_CACHE_DIR", d.join("cache"))
+        .args(["render"])
+        .arg(d.join("walls.ron"))
+        .args(["--size", "640x360", "-o"])
+        .arg(&out)
+        .status()
+        .expect("run cupola render");
+    assert!(status.success(), "cupola render failed: {status}");
+    let shot = Shot::load(&out);
+    let green = |c: [u8; 3]| c[1] as i32 > c[0] as i32 + 40 && c[1] as i32 > c[2] as i32 + 40;
+    let blue = |c: [u8; 3]| c[2] as i32 > c[0] as i32 + 60 && c[2] as i32 > c[1] as i32 + 40;
+    let (lg, lb) = (
+        shot.fraction(0.22, 0.35, 0.44, 0.65, green),
+        shot.fraction(0.22, 0.35, 0.44, 0.65, blue),
+    );
+    let (rg, rb) = (
+        shot.fraction(0.56, 0.35, 0.78, 0.65, green),
+        shot.fraction(0.56, 0.35, 0.78, 0.65, blue),
+    );
+    assert!(lg > 0.6 && lb < 0.05, "left: green {lg:.2}, blue {lb:.2}");
+    assert!(rb > 0.6 && rg < 0.05, "right: blue {rb:.2}, green {rg:.2}");
+    // The gap between them, half a metre, shows the sky: the CRS scan stands where its
+    // coordinates put it, not a few decimetres off.
+    let gap = shot.fraction(0.49, 0.35, 0.51, 0.65, |c| !green(c) && !blue(c));
+    assert!(gap > 0.8, "the gap between the walls: {gap:.2}");
+}
+
+#[test]
 fn the_entrance_view_shows_the_hall_down_its_length() {
     // The hall's shape and fabric, lit in real time (the baked light has its own test below:
     // inside it is, rightly, much darker than the quay).

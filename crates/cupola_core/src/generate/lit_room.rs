@@ -285,6 +285,7 @@ fn node(name: &str, mesh: Mesh, material: usize) -> Node {
         name: name.into(),
         mesh,
         material,
+        colors: Vec::new(),
     }
 }
 

@@ -146,16 +146,19 @@ fn dome_document(spec: &dome::DomeSpec, variant: dome::Variant) -> Document {
                 name: "dome_intrados".into(),
                 mesh: dome::shell(spec, variant),
                 material: 0,
+                colors: Vec::new(),
             },
             Node {
                 name: "drum".into(),
                 mesh: drum,
                 material: 1,
+                colors: Vec::new(),
             },
             Node {
                 name: "floor".into(),
                 mesh: floor,
                 material: 2,
+                colors: Vec::new(),
             },
         ],
         materials: vec![
@@ -221,6 +224,7 @@ fn hall_document(parts: Vec<surface::Part>, textured: bool) -> Document {
                 name: p.name,
                 mesh,
                 material: p.material,
+                colors: Vec::new(),
             }
         })
         .collect();

@@ -19,6 +19,10 @@ pub struct Node {
     pub mesh: Mesh,
     /// Index into [`Document::materials`].
     pub material: usize,
+    /// sRGB vertex colours with alpha, one per position, or none: written as `COLOR_0`
+    /// (linear, 16 bits a channel, as glTF wants it), which a renderer multiplies into the
+    /// material's colour.
+    pub colors: Vec<[u8; 4]>,
 }
 
 #[derive(Clone, Debug)]
@@ -64,6 +68,8 @@ pub enum Image {
     Uri(String),
     /// PNG bytes stored in the binary chunk.
     Embedded(Vec<u8>),
+    /// JPEG bytes stored in the binary chunk.
+    EmbeddedJpeg(Vec<u8>),
 }
 
 #[derive(Clone, Debug, Default)]
@@ -86,6 +92,9 @@ pub fn write_glb(doc: &Document) -> Vec<u8> {
             Image::Uri(uri) => json!({ "uri": uri }),
             Image::Embedded(png) => {
                 json!({ "bufferView": buffer.view(png, None), "mimeType": "image/png" })
+            }
+            Image::EmbeddedJpeg(jpeg) => {
+                json!({ "bufferView": buffer.view(jpeg, None), "mimeType": "image/jpeg" })
             }
         })
         .collect();
@@ -135,6 +144,7 @@ const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 const FLOAT: u32 = 5126;
 const UNSIGNED_INT: u32 = 5125;
+const UNSIGNED_SHORT: u32 = 5123;
 
 /// The binary chunk being laid out, with its buffer views and accessors.
 #[derive(Default)]
@@ -207,6 +217,24 @@ impl Buffer {
                 let uvs = self.attribute(uv.iter().flat_map(|p| p.to_array()), "VEC2", uv.len());
                 attributes.insert(name.into(), json!(uvs));
             }
+        }
+        if node.colors.len() == m.positions.len() {
+            let linear = |c: u8| {
+                let v = super::imported::srgb_to_linear(c as f32 / 255.0);
+                (v * 65535.0).round() as u16
+            };
+            let bytes: Vec<u8> = node
+                .colors
+                .iter()
+                .flat_map(|c| [linear(c[0]), linear(c[1]), linear(c[2]), c[3] as u16 * 257])
+                .flat_map(u16::to_le_bytes)
+                .collect();
+            let colors = self.accessor(
+                &bytes,
+                ARRAY_BUFFER,
+                json!({ "componentType": UNSIGNED_SHORT, "normalized": true, "count": m.positions.len(), "type": "VEC4" }),
+            );
+            attributes.insert("COLOR_0".into(), json!(colors));
         }
         let idx_bytes: Vec<u8> = m.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
         let indices = self.accessor(
@@ -307,26 +335,12 @@ pub fn check_model(path: &Path) -> Result<ModelCheck, String> {
         for t in 0..m.mesh.triangle_count() {
             let [a, b, c] = m.mesh.triangle(t);
             triangles += 1;
-            if (b - a).cross(c - a).length_squared() <= 0.0 {
-                degenerate += 1;
-            }
+            degenerate += ((b - a).cross(c - a).length_squared() <= 0.0) as usize;
         }
     }
-    if triangles == 0 {
-        return Err("the model has no triangles".into());
-    }
-    if degenerate == triangles {
-        return Err(format!(
-            "all {triangles} triangles of the model are degenerate (no area)"
-        ));
-    }
-    let mut warnings = Vec::new();
-    if degenerate > 0 {
-        warnings.push(format!(
-            "{degenerate} of {triangles} triangles are degenerate (no area): they show nothing \
-             and cannot be picked"
-        ));
-    }
+    let mut warnings: Vec<String> = super::imported::degenerate_triangles(triangles, degenerate)?
+        .into_iter()
+        .collect();
     let base = path.parent().unwrap_or(Path::new("."));
     for image in gltf.images() {
         if let gltf::image::Source::Uri { uri, .. } = image.source()
@@ -757,6 +771,7 @@ mod tests {
             name: name.into(),
             mesh: mesh.clone(),
             material,
+            colors: Vec::new(),
         };
         let doc = Document {
             root_name: "root".into(),
@@ -800,6 +815,7 @@ mod tests {
                 name: "wall".into(),
                 mesh: mesh.clone(),
                 material: 0,
+                colors: Vec::new(),
             }],
             materials: vec![Material::matte("stone", [1.0; 4], None, false)],
             images: vec![],

@@ -1,4 +1,5 @@
-//! File formats: glTF models, the CSV tables, DXF drawings, PDF pages and documents Cupola
+//! File formats: glTF models, the OBJ and PLY meshes scans come in (turned into glTF by
+//! [`model`]), the CSV tables, DXF drawings, PDF pages and documents Cupola
 //! writes, and the atomic
 //! write every file
 //! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
@@ -8,7 +9,11 @@ pub(crate) mod atomic;
 pub(crate) mod document;
 pub(crate) mod dxf;
 pub mod gltf;
+pub mod imported;
+pub mod model;
+pub mod obj;
 pub(crate) mod pdf;
+pub mod ply;
 pub(crate) mod table;
 
 pub use atomic::{write_atomic, write_atomic_with};

@@ -140,7 +140,7 @@ pub fn bake_scene_as(
     let mut lights = preset.lights(lighting.site, &scene.georeference)?;
     // The lamps the models bring light every preset, as they do in real time.
     for m in &scene.models {
-        let path = scene.resolve(&m.path);
+        let path = scene.model_file(m)?;
         let placed = scene.placement(m);
         let (brought, suns) =
             crate::io::gltf::model_lights(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -191,7 +191,7 @@ pub fn bake_scene_as(
     let mut linear: Vec<(*const image::RgbImage, std::sync::Arc<LinearImage>)> = Vec::new();
     let n = scene.models.len() as f32;
     for (mi, m) in scene.models.iter().enumerate() {
-        let path = scene.resolve(&m.path);
+        let path = scene.model_file(m)?;
         let materials = crate::io::gltf::surface_materials(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         // Unwrapping takes the first tenth of a model's share of the progress.
@@ -330,7 +330,7 @@ pub fn lightmapped_model(
     texels_per_metre: f64,
     progress: &Progress,
 ) -> Result<LightmappedModel, String> {
-    let path = scene.resolve(&m.path);
+    let path = scene.model_file(m)?;
     let at = |e: String| format!("{}: {e}", path.display());
     let bytes = std::fs::read(&path).map_err(|e| at(e.to_string()))?;
     let prims = primitives_from_bytes(&bytes, &path).map_err(at)?;

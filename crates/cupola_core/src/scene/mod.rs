@@ -91,12 +91,17 @@ pub struct SceneDef {
     pub warnings: Vec<String>,
 }
 
-/// One glTF model placed in the scene.
+/// One model placed in the scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelDef {
-    /// Path of the `.glb` or `.gltf` file, relative to the scene file.
+    /// Path of the `.glb`, `.gltf`, `.obj` or `.ply` file, relative to the scene file.
     pub path: PathBuf,
+    /// How an OBJ's or PLY's coordinates are laid out (`Crs`, `ZUp`, `YUp`); read from the
+    /// file when absent ([`crate::io::model::detect`]). A model in CRS coordinates is placed
+    /// by them: it takes no `position`, `heading_deg` or `scale`.
+    #[serde(default)]
+    pub coordinates: Option<crate::io::model::Coordinates>,
     /// CRS position of the model's own origin; the scene's origin when absent.
     #[serde(default)]
     pub position: Option<Enh>,
@@ -223,9 +228,19 @@ impl SceneDef {
         )
     }
 
+    /// The glTF file every door reads for model `m`: the file itself, or an OBJ or PLY
+    /// converted into the model cache in the scene's frame ([`crate::io::model`]). Errors
+    /// name the model's file.
+    pub fn model_file(&self, m: &ModelDef) -> Result<PathBuf, String> {
+        let path = self.resolve(&m.path);
+        crate::io::model::glb_for(&path, m.coordinates, self.georeference.origin)
+            .map(|c| c.glb)
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
     /// Every mesh of model `m`, named by its node, placed as the scene places it.
     pub fn placed_model(&self, m: &ModelDef) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
-        let path = self.resolve(&m.path);
+        let path = self.model_file(m)?;
         let placed = self.placement(m);
         Ok(crate::io::gltf::read_meshes(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?
@@ -278,6 +293,7 @@ impl SceneDef {
             georeference: Georef::local(),
             models: vec![ModelDef {
                 path: abs.clone(),
+                coordinates: None,
                 position: None,
                 heading_deg: 0.0,
                 scale: 1.0,
@@ -447,9 +463,28 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
                 .collect();
             Ok(scene)
         }
+        Some("obj") | Some("ply") => {
+            let at = |e: String| format!("{}: {e}", path.display());
+            let scan = crate::io::model::read(path).map_err(at)?;
+            let coordinates = crate::io::model::detect(&scan);
+            let mut scene = SceneDef::for_model(path);
+            if coordinates == crate::io::model::Coordinates::Crs {
+                scene.georeference = Georef {
+                    crs: "the model's own (E, N, H)".into(),
+                    origin: crate::io::model::origin_for(&scan),
+                };
+            }
+            scene.models[0].coordinates = Some(coordinates);
+            let (_, checked) =
+                crate::io::model::check_model(path, Some(coordinates), scene.georeference.origin)
+                    .map_err(at)?;
+            scene.warnings = checked.warnings.into_iter().map(at).collect();
+            Ok(scene)
+        }
         _ => Err(format!(
-            "{}: not a scene (.ron) or a glTF 2.0 model (.glb, .gltf)",
-            path.display()
+            "{}: not a scene (.ron) or {}",
+            path.display(),
+            crate::io::model::FORMATS
         )),
     }
 }

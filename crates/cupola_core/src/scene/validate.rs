@@ -64,7 +64,7 @@ impl Source<'_> {
 }
 
 /// Checks what the parser cannot: references between fields and to files, and every model
-/// through Cupola's reader ([`crate::io::gltf::check_model`]). Returns the models' warnings.
+/// through Cupola's reader ([`crate::io::model::check_model`]). Returns the models' warnings.
 pub(super) fn validate(
     scene: &SceneDef,
     text: &str,
@@ -103,13 +103,40 @@ fn check_models(
         let path = scene.resolve(&m.path);
         let shown = m.path.to_string_lossy();
         let field = format!("models[{i}].path");
-        let checked = crate::io::gltf::check_model(&path).map_err(|e| {
-            src.fail(
-                field.clone(),
-                Some(&shown),
-                format!("model `{}`: {e}", path.display()),
-            )
-        })?;
+        let (converted, checked) =
+            crate::io::model::check_model(&path, m.coordinates, scene.georeference.origin)
+                .map_err(|e| {
+                    src.fail(
+                        field.clone(),
+                        Some(&shown),
+                        format!("model `{}`: {e}", path.display()),
+                    )
+                })?;
+        if m.coordinates.is_some()
+            && crate::io::model::kind(&path) == Some(crate::io::model::Kind::Gltf)
+        {
+            return Err(src.fail(
+                format!("models[{i}].coordinates"),
+                None,
+                format!(
+                    "model `{}` is glTF, whose coordinates are always local metres, y up: \
+                     remove its `coordinates`",
+                    path.display()
+                ),
+            ));
+        }
+        let placed = m.position.is_some() || m.heading_deg != 0.0 || m.scale != 1.0;
+        if converted.coordinates == crate::io::model::Coordinates::Crs && placed {
+            return Err(src.fail(
+                format!("models[{i}].position"),
+                None,
+                format!(
+                    "model `{}` is in CRS coordinates, which place it: remove its \
+                     `position`, `heading_deg` and `scale`",
+                    path.display()
+                ),
+            ));
+        }
         warnings.extend(
             checked
                 .warnings

@@ -20,6 +20,7 @@ mod plain_hall;
 mod prints;
 mod quantities;
 mod reconstruct;
+mod scans;
 mod scene_files;
 mod shapes;
 mod surveyed;

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 const PER_CASE: Duration = Duration::from_secs(5);
 
 /// Runs `read` on a case; fails the test, naming the case, on a panic or a case too slow.
-fn survive<T>(what: &str, read: impl FnOnce() -> T) -> T {
+pub(super) fn survive<T>(what: &str, read: impl FnOnce() -> T) -> T {
     let start = Instant::now();
     let out = catch_unwind(AssertUnwindSafe(read))
         .unwrap_or_else(|_| panic!("{what}: the reader panicked"));

@@ -28,6 +28,7 @@ pub fn plain_hall_scene(dir: &std::path::Path, without_normals: bool) -> SceneDe
                 name: n.name.clone(),
                 mesh,
                 material: 0,
+                colors: Vec::new(),
             }
         })
         .collect();

@@ -408,6 +408,7 @@ fn scene_of(
             name: "wall".into(),
             mesh,
             material: 0,
+            colors: Vec::new(),
         }],
         materials: vec![Material::matte(
             "stone",

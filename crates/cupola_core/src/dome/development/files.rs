@@ -320,6 +320,7 @@ pub fn developed_model(
             name: i.name.clone(),
             mesh,
             material: 0,
+            colors: Vec::new(),
         });
     }
     write_glb(&Document {

@@ -1891,6 +1891,7 @@ impl Reconstruction {
                     name: n.name.clone(),
                     mesh: n.mesh.clone(),
                     material: 0,
+                    colors: Vec::new(),
                 })
                 .collect(),
             materials: vec![Material::matte(

@@ -1,0 +1,503 @@
+//! Reading PLY meshes, ASCII and binary, as scanners, MeshLab and CloudCompare write them:
+//! positions in `float` or `double`, normals, vertex colours, texture coordinates per vertex
+//! (`u v`, `s t`, `texture_u texture_v`) or per face corner (MeshLab's `texcoord` list, with its
+//! `comment TextureFile`), polygons fanned into triangles. Elements other than `vertex` and
+//! `face` (edges, materials, range grids) are read past.
+//!
+//! The header is parsed by [ply-rs](https://docs.rs/ply-rs-bw); the payload is read here.
+//! ply-rs's payload reader reserves room for as many elements, and as long a list, as the
+//! file says before reading them, so a file that lies about a count stops the process for
+//! want of memory instead of failing; here every count is checked against the bytes the file
+//! has left before anything is reserved, and a fault names the element, its number and the
+//! line (ASCII) or byte (binary) it is at.
+
+use super::imported::{Imported, ImportedMaterial, ImportedMesh, check_triangles, texture_fault};
+use glam::{DVec3, Vec2, Vec3};
+use ply_rs_bw::parser::Parser;
+use ply_rs_bw::ply::{DefaultElement, ElementDef, Encoding, PropertyType, ScalarType};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Reads a PLY file. Fails with the place of the first fault; what a user can live with comes
+/// back in [`Imported::warnings`].
+pub fn read(path: &Path) -> Result<Imported, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    from_bytes(&bytes, path)
+}
+
+/// [`read`] of a file's bytes; `path` names the mesh and locates its texture.
+pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Imported, String> {
+    if !bytes.starts_with(b"ply") {
+        return Err("not a PLY file: it does not begin with `ply`".into());
+    }
+    let mut rest: &[u8] = bytes;
+    let header = Parser::<DefaultElement>::new()
+        .read_header(&mut rest)
+        .map_err(|e| format!("the header: {}", first_line_of(&e.to_string())))?;
+    let start = bytes.len() - rest.len();
+    let header_lines = bytes[..start].iter().filter(|&&b| b == b'\n').count();
+    let mut payload = Payload {
+        bytes,
+        at: start,
+        line: header_lines + 1,
+        encoding: header.encoding,
+    };
+    let mut model = Imported {
+        format: match header.encoding {
+            Encoding::Ascii => "PLY ASCII",
+            Encoding::BinaryLittleEndian => "PLY binary little-endian",
+            Encoding::BinaryBigEndian => "PLY binary big-endian",
+        }
+        .into(),
+        ..Default::default()
+    };
+    let name = path
+        .file_stem()
+        .map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+    let mut mesh = ImportedMesh {
+        name,
+        ..Default::default()
+    };
+    let mut wedge_uv: Vec<Vec2> = Vec::new();
+    let mut wedge_corners: Vec<u32> = Vec::new();
+    let mut saw_vertices = false;
+    for (_, element) in &header.elements {
+        payload.fits(element)?;
+        match element.name.as_str() {
+            "vertex" => {
+                saw_vertices = true;
+                read_vertices(&mut payload, element, &mut mesh)?;
+            }
+            "face" => read_faces(
+                &mut payload,
+                element,
+                mesh.positions.len(),
+                &mut mesh.indices,
+                &mut wedge_uv,
+                &mut wedge_corners,
+            )?,
+            _ => {
+                for k in 0..element.count {
+                    for p in element.properties.values() {
+                        payload.skip(&p.data_type).map_err(|e| {
+                            format!("{} {k} of {}: {e}", element.name, element.count)
+                        })?;
+                    }
+                }
+            }
+        }
+    }
+    if !saw_vertices {
+        return Err("the header declares no `vertex` element".into());
+    }
+    if mesh.uv.is_empty() && !wedge_uv.is_empty() {
+        corners_to_vertices(&mut mesh, &wedge_uv, &wedge_corners);
+    }
+    if let Some(bad) = mesh.positions.iter().position(|p| !p.is_finite()) {
+        return Err(format!("vertex {bad}: its position is not a finite number"));
+    }
+    if !mesh.normals.iter().all(|n| n.is_finite()) {
+        mesh.normals.clear();
+        model
+            .warnings
+            .push("some normals are not finite numbers: normals are computed instead".into());
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+    let texture = header.comments.iter().find_map(|c| {
+        let c = c.trim();
+        c.strip_prefix("TextureFile").map(|f| f.trim().to_owned())
+    });
+    if let Some(t) = texture.filter(|_| !mesh.uv.is_empty()) {
+        let file = base.join(t.replace('\\', "/"));
+        match texture_fault(&file, &t) {
+            Some(fault) => model
+                .warnings
+                .push(format!("{fault}: the surface shows its base colour")),
+            None => {
+                model.materials.push(ImportedMaterial {
+                    name: t.clone(),
+                    base_color: [1.0; 4],
+                    texture: Some(file),
+                });
+                mesh.material = Some(0);
+            }
+        }
+    }
+    model.meshes.push(mesh);
+    check_triangles(&mut model)?;
+    Ok(model)
+}
+
+/// Where the payload reader is.
+struct Payload<'a> {
+    bytes: &'a [u8],
+    at: usize,
+    /// The line `at` is on (ASCII).
+    line: usize,
+    encoding: Encoding,
+}
+
+impl<'a> Payload<'a> {
+    /// Fails when `element.count` of the element cannot fit in what the file has left: each
+    /// takes at least its scalars' bytes (binary) or a character and a separator per
+    /// property (ASCII).
+    fn fits(&self, element: &ElementDef) -> Result<(), String> {
+        let least: usize = element
+            .properties
+            .values()
+            .map(|p| match (&self.encoding, &p.data_type) {
+                (Encoding::Ascii, _) => 2,
+                (_, PropertyType::Scalar(s)) => size(s),
+                (_, PropertyType::List(i, _)) => size(i),
+            })
+            .sum::<usize>()
+            .max(1);
+        let left = self.bytes.len() - self.at;
+        if element.count > left / least {
+            return Err(format!(
+                "the header declares {} `{}` elements, but the {left} bytes after it hold at \
+                 most {}",
+                element.count,
+                element.name,
+                left / least
+            ));
+        }
+        Ok(())
+    }
+
+    fn place(&self) -> String {
+        match self.encoding {
+            Encoding::Ascii => format!("line {}", self.line),
+            _ => format!("byte {}", self.at),
+        }
+    }
+
+    /// The next number, as `f64` whatever its type.
+    fn scalar(&mut self, ty: &ScalarType) -> Result<f64, String> {
+        match self.encoding {
+            Encoding::Ascii => {
+                let word = self.word()?;
+                word.parse::<f64>()
+                    .ok()
+                    .filter(|v| is_float(ty) || v.fract() == 0.0)
+                    .ok_or_else(|| format!("{}: `{word}` is not a {}", self.place(), type_name(ty)))
+            }
+            _ => {
+                let n = size(ty);
+                let Some(raw) = self.bytes.get(self.at..self.at + n) else {
+                    return Err(format!(
+                        "byte {}: the file ends inside the data",
+                        self.bytes.len()
+                    ));
+                };
+                self.at += n;
+                let big = matches!(self.encoding, Encoding::BinaryBigEndian);
+                let mut b = [0u8; 8];
+                b[..n].copy_from_slice(raw);
+                if big {
+                    b[..n].reverse();
+                }
+                Ok(match ty {
+                    ScalarType::Char => b[0] as i8 as f64,
+                    ScalarType::UChar => b[0] as f64,
+                    ScalarType::Short => i16::from_le_bytes([b[0], b[1]]) as f64,
+                    ScalarType::UShort => u16::from_le_bytes([b[0], b[1]]) as f64,
+                    ScalarType::Int => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                    ScalarType::UInt => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                    ScalarType::Float => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                    ScalarType::Double => f64::from_le_bytes(b),
+                })
+            }
+        }
+    }
+
+    /// The next ASCII word, counting lines as it passes them.
+    fn word(&mut self) -> Result<&'a str, String> {
+        while let Some(&c) = self.bytes.get(self.at) {
+            if c == b'\n' {
+                self.line += 1;
+            } else if !c.is_ascii_whitespace() {
+                break;
+            }
+            self.at += 1;
+        }
+        let start = self.at;
+        while self
+            .bytes
+            .get(self.at)
+            .is_some_and(|c| !c.is_ascii_whitespace())
+        {
+            self.at += 1;
+        }
+        if start == self.at {
+            return Err(format!("line {}: the file ends inside the data", self.line));
+        }
+        let bytes: &'a [u8] = self.bytes;
+        std::str::from_utf8(&bytes[start..self.at])
+            .map_err(|_| format!("line {}: the data is not text", self.line))
+    }
+
+    /// A list's length, checked against what the file has left.
+    fn list_len(&mut self, index: &ScalarType, item: &ScalarType) -> Result<usize, String> {
+        let place = self.place();
+        let len = self.scalar(index)?;
+        let least = match self.encoding {
+            Encoding::Ascii => 2,
+            _ => size(item),
+        };
+        let left = self.bytes.len() - self.at;
+        if len < 0.0 || len as usize > left / least {
+            return Err(format!(
+                "{place}: a list of {len} entries, more than the file has left"
+            ));
+        }
+        Ok(len as usize)
+    }
+
+    fn skip(&mut self, ty: &PropertyType) -> Result<(), String> {
+        match ty {
+            PropertyType::Scalar(s) => self.scalar(s).map(drop),
+            PropertyType::List(i, s) => {
+                let n = self.list_len(i, s)?;
+                (0..n).try_for_each(|_| self.scalar(s).map(drop))
+            }
+        }
+    }
+}
+
+/// What a vertex property is to Cupola.
+#[derive(Clone, Copy, PartialEq)]
+enum Role {
+    Position(usize),
+    Normal(usize),
+    Color(usize),
+    Uv(usize),
+    Other,
+}
+
+fn role(name: &str) -> Role {
+    match name {
+        "x" => Role::Position(0),
+        "y" => Role::Position(1),
+        "z" => Role::Position(2),
+        "nx" => Role::Normal(0),
+        "ny" => Role::Normal(1),
+        "nz" => Role::Normal(2),
+        "red" | "r" | "diffuse_red" => Role::Color(0),
+        "green" | "g" | "diffuse_green" => Role::Color(1),
+        "blue" | "b" | "diffuse_blue" => Role::Color(2),
+        "alpha" | "a" => Role::Color(3),
+        "u" | "s" | "texture_u" | "texture_s" => Role::Uv(0),
+        "v" | "t" | "texture_v" | "texture_t" => Role::Uv(1),
+        _ => Role::Other,
+    }
+}
+
+fn read_vertices(
+    payload: &mut Payload,
+    element: &ElementDef,
+    mesh: &mut ImportedMesh,
+) -> Result<(), String> {
+    let props: Vec<(Role, &PropertyType)> = element
+        .properties
+        .values()
+        .map(|p| (role(&p.name), &p.data_type))
+        .collect();
+    let has = |f: fn(Role) -> bool| props.iter().any(|(r, _)| f(*r));
+    for axis in 0..3 {
+        if !props.iter().any(|(r, _)| *r == Role::Position(axis)) {
+            return Err(format!(
+                "the `vertex` element has no `{}` property",
+                ["x", "y", "z"][axis]
+            ));
+        }
+    }
+    let (normals, colors, uvs) = (
+        has(|r| matches!(r, Role::Normal(_))),
+        has(|r| matches!(r, Role::Color(_))),
+        has(|r| matches!(r, Role::Uv(_))),
+    );
+    let n = element.count;
+    mesh.positions.reserve(n);
+    for k in 0..n {
+        let (mut p, mut nrm, mut c, mut uv) = ([0.0f64; 3], [0.0f32; 3], [255u8; 4], [0.0f32; 2]);
+        for (r, ty) in &props {
+            let at = |e: String| format!("vertex {k} of {n}: {e}");
+            match (r, ty) {
+                (_, PropertyType::List(i, s)) => {
+                    let len = payload.list_len(i, s).map_err(at)?;
+                    for _ in 0..len {
+                        payload.scalar(s).map_err(at)?;
+                    }
+                }
+                (Role::Position(a), PropertyType::Scalar(s)) => {
+                    let place = payload.place();
+                    p[*a] = payload.scalar(s).map_err(at)?;
+                    if !p[*a].is_finite() {
+                        return Err(at(format!("{place}: the position is not a finite number")));
+                    }
+                }
+                (Role::Normal(a), PropertyType::Scalar(s)) => {
+                    nrm[*a] = payload.scalar(s).map_err(at)? as f32
+                }
+                (Role::Color(a), PropertyType::Scalar(s)) => {
+                    let v = payload.scalar(s).map_err(at)?;
+                    c[*a] = color_channel(v, s);
+                }
+                (Role::Uv(a), PropertyType::Scalar(s)) => {
+                    uv[*a] = payload.scalar(s).map_err(at)? as f32
+                }
+                (Role::Other, PropertyType::Scalar(s)) => {
+                    payload.scalar(s).map_err(at)?;
+                }
+            }
+        }
+        mesh.positions.push(DVec3::from_array(p));
+        if normals {
+            mesh.normals.push(Vec3::from_array(nrm));
+        }
+        if colors {
+            mesh.colors.push(c);
+        }
+        if uvs {
+            // PLY's v runs up the image, glTF's down.
+            mesh.uv.push(Vec2::new(uv[0], 1.0 - uv[1]));
+        }
+    }
+    Ok(())
+}
+
+fn read_faces(
+    payload: &mut Payload,
+    element: &ElementDef,
+    vertices: usize,
+    indices: &mut Vec<u32>,
+    wedge_uv: &mut Vec<Vec2>,
+    wedge_corners: &mut Vec<u32>,
+) -> Result<(), String> {
+    let n = element.count;
+    let mut has_indices = false;
+    let mut polygon: Vec<u32> = Vec::new();
+    let mut corner_uv: Vec<Vec2> = Vec::new();
+    indices.reserve(3 * n);
+    for k in 0..n {
+        polygon.clear();
+        corner_uv.clear();
+        let at = |e: String| format!("face {k} of {n}: {e}");
+        for p in element.properties.values() {
+            match (p.name.as_str(), &p.data_type) {
+                ("vertex_indices" | "vertex_index", PropertyType::List(i, s)) => {
+                    has_indices = true;
+                    let place = payload.place();
+                    let len = payload.list_len(i, s).map_err(at)?;
+                    for _ in 0..len {
+                        let v = payload.scalar(s).map_err(at)?;
+                        if v < 0.0 || v as usize >= vertices {
+                            return Err(at(format!(
+                                "{place}: vertex {v} of a file with {vertices} vertices"
+                            )));
+                        }
+                        polygon.push(v as u32);
+                    }
+                }
+                ("texcoord", PropertyType::List(i, s)) => {
+                    let len = payload.list_len(i, s).map_err(at)?;
+                    let mut uv = [0.0f32; 2];
+                    for j in 0..len {
+                        uv[j % 2] = payload.scalar(s).map_err(at)? as f32;
+                        if j % 2 == 1 {
+                            corner_uv.push(Vec2::new(uv[0], 1.0 - uv[1]));
+                        }
+                    }
+                }
+                (_, ty) => payload.skip(ty).map_err(at)?,
+            }
+        }
+        let wedges = corner_uv.len() == polygon.len();
+        for j in 1..polygon.len().saturating_sub(1) {
+            for c in [0, j, j + 1] {
+                indices.push(polygon[c]);
+                if wedges {
+                    wedge_uv.push(corner_uv[c]);
+                    wedge_corners.push(polygon[c]);
+                }
+            }
+        }
+    }
+    if n > 0 && !has_indices {
+        return Err("the `face` element has no `vertex_indices` list".into());
+    }
+    Ok(())
+}
+
+/// Gives every distinct (vertex, texture coordinate) pair of the face corners its own vertex,
+/// so per-corner texture coordinates become per-vertex ones.
+fn corners_to_vertices(mesh: &mut ImportedMesh, uv: &[Vec2], corners: &[u32]) {
+    if corners.len() != mesh.indices.len() {
+        return;
+    }
+    let mut seen: HashMap<(u32, [u32; 2]), u32> = HashMap::new();
+    let mut out = ImportedMesh {
+        name: std::mem::take(&mut mesh.name),
+        material: mesh.material,
+        ..Default::default()
+    };
+    for (&v, t) in corners.iter().zip(uv) {
+        let key = (v, [t.x.to_bits(), t.y.to_bits()]);
+        let next = out.positions.len() as u32;
+        let i = *seen.entry(key).or_insert_with(|| {
+            let s = v as usize;
+            out.positions.push(mesh.positions[s]);
+            if let Some(n) = mesh.normals.get(s) {
+                out.normals.push(*n);
+            }
+            if let Some(c) = mesh.colors.get(s) {
+                out.colors.push(*c);
+            }
+            out.uv.push(*t);
+            next
+        });
+        out.indices.push(i);
+    }
+    *mesh = out;
+}
+
+fn color_channel(v: f64, ty: &ScalarType) -> u8 {
+    let unit = match ty {
+        ScalarType::Float | ScalarType::Double => v,
+        ScalarType::UShort | ScalarType::Short => v / 65535.0,
+        _ => v / 255.0,
+    };
+    (unit.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+fn size(ty: &ScalarType) -> usize {
+    match ty {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    }
+}
+
+fn is_float(ty: &ScalarType) -> bool {
+    matches!(ty, ScalarType::Float | ScalarType::Double)
+}
+
+fn type_name(ty: &ScalarType) -> &'static str {
+    match ty {
+        ScalarType::Char => "char",
+        ScalarType::UChar => "uchar",
+        ScalarType::Short => "short",
+        ScalarType::UShort => "ushort",
+        ScalarType::Int => "int",
+        ScalarType::UInt => "uint",
+        ScalarType::Float => "float",
+        ScalarType::Double => "double",
+    }
+}
+
+/// ply-rs's messages spread over lines with the offending text; the first says what.
+fn first_line_of(message: &str) -> String {
+    message.lines().next().unwrap_or(message).trim().to_owned()
+}

@@ -1,0 +1,248 @@
+//! Scans as offices hold them (OBJ, PLY) come in through the command line's doors: `info`
+//! describes them, `develop` and `segment` read them — a dome exported in its CRS develops
+//! as its glTF twin does — and a broken one is refused by name and line.
+
+use super::temp_dir;
+use cupola_core::geometry::Mesh;
+use glam::DVec3;
+use std::path::Path;
+
+/// Runs `cupola` with its model cache in `cache`: success, what it printed, what it warned.
+fn cupola_in(cache: &Path, args: &[&str]) -> (bool, String, String) {
+    super::cli::cupola_with(&[("CUPOLA_CACHE_DIR", cache)], args)
+}
+
+/// A hemispherical dome of radius `r` open at 60° up (an oculus), `segments` round and `rings`
+/// up, y up about the origin, in f64.
+fn dome_cap(r: f64, segments: u32, rings: u32) -> (Vec<DVec3>, Vec<u32>) {
+    let mut points = Vec::new();
+    for i in 0..=rings {
+        let phi = (60.0f64).to_radians() * i as f64 / rings as f64;
+        for j in 0..segments {
+            let lambda = std::f64::consts::TAU * j as f64 / segments as f64;
+            points.push(DVec3::new(
+                r * phi.cos() * lambda.cos(),
+                r * phi.sin(),
+                r * phi.cos() * lambda.sin(),
+            ));
+        }
+    }
+    let mut indices = Vec::new();
+    for i in 0..rings {
+        for j in 0..segments {
+            let a = i * segments + j;
+            let b = i * segments + (j + 1) % segments;
+            let (c, d) = (a + segments, b + segments);
+            indices.extend([a, c, b, b, c, d]);
+        }
+    }
+    (points, indices)
+}
+
+/// A binary little-endian PLY of doubles.
+fn ply_bytes(points: &[DVec3], indices: &[u32]) -> Vec<u8> {
+    let mut out = format!(
+        "ply\nformat binary_little_endian 1.0\ncomment a dome in GGRS87\nelement vertex {}\n\
+         property double x\nproperty double y\nproperty double z\nelement face {}\n\
+         property list uchar uint vertex_indices\nend_header\n",
+        points.len(),
+        indices.len() / 3
+    )
+    .into_bytes();
+    for p in points {
+        for c in p.to_array() {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for t in indices.chunks_exact(3) {
+        out.push(3);
+        for &i in t {
+            out.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    out
+}
+
+#[test]
+fn a_dome_scanned_in_its_crs_develops_as_its_gltf_twin_and_info_describes_it() {
+    let dir = temp_dir("scan-dome");
+    let cache = dir.path().join("cache");
+    let (points, indices) = dome_cap(7.0, 96, 24);
+    // The twin in glTF: local, y up.
+    let mut mesh = Mesh {
+        positions: points.iter().map(|p| p.as_vec3()).collect(),
+        indices: indices.clone(),
+        ..Default::default()
+    };
+    mesh.compute_normals();
+    let doc = cupola_core::io::gltf::Document {
+        root_name: "dome".into(),
+        nodes: vec![cupola_core::io::gltf::Node {
+            name: "dome_intrados".into(),
+            mesh,
+            material: 0,
+            colors: Vec::new(),
+        }],
+        materials: vec![cupola_core::io::gltf::Material::matte(
+            "plaster",
+            [0.9, 0.9, 0.85, 1.0],
+            None,
+            true,
+        )],
+        images: Vec::new(),
+    };
+    let glb = dir.path().join("dome.glb");
+    std::fs::write(&glb, cupola_core::io::gltf::write_glb(&doc)).unwrap();
+    // The scan: the same dome in GGRS87, x y z = E N H.
+    let (e0, n0, h0) = (502_130.0, 3_929_240.0, 12.0);
+    let crs: Vec<DVec3> = points
+        .iter()
+        .map(|p| DVec3::new(e0 + p.x, n0 - p.z, h0 + p.y))
+        .collect();
+    let ply = dir.path().join("dome_scan.ply");
+    std::fs::write(&ply, ply_bytes(&crs, &indices)).unwrap();
+
+    let (ok, info, err) = cupola_in(&cache, &["info", ply.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for want in [
+        "PLY binary little-endian mesh",
+        &format!(
+            "1 meshes, {} vertices, {} triangles",
+            crs.len(),
+            indices.len() / 3
+        ),
+        "coordinates: a CRS's (x, y, z = E, N, H): E 502123.000 – 502137.000",
+        "its local origin is E 502130 N 3929240 H 12",
+    ] {
+        assert!(info.contains(want), "{want:?} missing:\n{info}");
+    }
+
+    let develop = |model: &Path, out: &str| {
+        let out = dir.path().join(out);
+        let (ok, said, err) = cupola_in(
+            &cache,
+            &[
+                "develop",
+                model.to_str().unwrap(),
+                "--scale",
+                "100",
+                "--dpi",
+                "20",
+                "--paper",
+                "a4",
+                "-o",
+                out.to_str().unwrap(),
+            ],
+        );
+        assert!(ok, "{}: {said}{err}", model.display());
+        std::fs::read_to_string(out.join("development.csv")).unwrap()
+    };
+    let twin = develop(&glb, "from-gltf");
+    let scan = develop(&ply, "from-ply");
+    let (twin, scan): (Vec<&str>, Vec<&str>) = (twin.lines().collect(), scan.lines().collect());
+    assert_eq!(
+        twin.len(),
+        scan.len(),
+        "zones:\n{}\n--\n{}",
+        twin.join("\n"),
+        scan.join("\n")
+    );
+    assert!(twin.len() > 4, "{} rows", twin.len());
+    for (a, b) in twin.iter().zip(&scan).skip(1) {
+        for (x, y) in a.split(',').zip(b.split(',')) {
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                // Lengths in metres: the scan's millimetres survived the CRS.
+                (Ok(x), Ok(y)) => assert!((x - y).abs() < 0.5e-3, "{a}\n{b}"),
+                _ => assert_eq!(x, y, "{a}\n{b}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn an_obj_is_described_and_a_broken_one_refused_by_name_and_line() {
+    let dir = temp_dir("scan-obj");
+    let cache = dir.path().join("cache");
+    let obj = dir.path().join("niche.obj");
+    std::fs::write(
+        &obj,
+        "mtllib niche.mtl\no niche\nv 0 0 0\nv 1 0 0\nv 1 0 2\nv 0 0 2\nusemtl fresco\nf 1 2 3 4\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("niche.mtl"),
+        "newmtl fresco\nKd 0.7 0.2 0.2\nmap_Kd saint.jpg\n",
+    )
+    .unwrap();
+    let (ok, info, err) = cupola_in(&cache, &["info", obj.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for want in [
+        "niche.obj: OBJ mesh",
+        "1 meshes, 4 vertices, 2 triangles",
+        "bounds in the file's frame: x 0.000 – 1.000, y 0.000 – 0.000, z 0.000 – 2.000",
+        "coordinates: local metres, z up",
+        "0: `fresco`, base colour (0.70, 0.20, 0.20)",
+        "warning: material `fresco`: texture `saint.jpg` is not there",
+    ] {
+        assert!(info.contains(want), "{want:?} missing:\n{info}");
+    }
+    let broken = dir.path().join("broken.obj");
+    std::fs::write(&broken, "v 0 0 0\nv 1 0 0\nv 1 zero 2\nf 1 2 3\n").unwrap();
+    for cmd in ["view", "info", "segment"] {
+        let (ok, _, err) = cupola_in(&cache, &[cmd, broken.to_str().unwrap()]);
+        assert!(
+            !ok && err.contains("broken.obj") && err.contains("line 3"),
+            "{cmd}: {err}"
+        );
+    }
+    // A scan in its CRS is placed by its coordinates; glTF is always local, y up.
+    let crs = dir.path().join("crs.ply");
+    std::fs::write(
+        &crs,
+        ply_bytes(
+            &[
+                DVec3::new(502_000.0, 3_929_000.0, 1.0),
+                DVec3::new(502_001.0, 3_929_000.0, 1.0),
+                DVec3::new(502_000.0, 3_929_000.0, 2.0),
+            ],
+            &[0, 1, 2],
+        ),
+    )
+    .unwrap();
+    let glb = super::root().join("assets/neoria/hall_truth.glb");
+    for (model, field, says) in [
+        (
+            "(path: \"crs.ply\", position: Some((e: 502000.0, n: 3929000.0, h: 0.0)))".to_owned(),
+            "models[0].position",
+            "in CRS coordinates",
+        ),
+        (
+            format!("(path: \"{}\", coordinates: Some(ZUp))", glb.display()),
+            "models[0].coordinates",
+            "always local metres, y up",
+        ),
+    ] {
+        let scene = dir.path().join("placed.ron");
+        std::fs::write(
+            &scene,
+            format!(
+                "(name: \"placed\", georeference: (crs: \"GGRS87\", origin: (e: 502000.0, n: 3929000.0, h: 0.0)), models: [{model}])"
+            ),
+        )
+        .unwrap();
+        let (ok, _, err) = cupola_in(&cache, &["info", scene.to_str().unwrap()]);
+        assert!(!ok && err.contains(field) && err.contains(says), "{err}");
+    }
+    let lying = dir.path().join("lying.ply");
+    std::fs::write(
+        &lying,
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 3000000000\nproperty float x\n\
+          property float y\nproperty float z\nend_header\n\0\0\0\0",
+    )
+    .unwrap();
+    let (ok, _, err) = cupola_in(&cache, &["view", lying.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains("lying.ply") && err.contains("declares 3000000000"),
+        "{err}"
+    );
+}
