@@ -247,6 +247,27 @@ pub fn glb_in(
     coordinates: Option<Coordinates>,
     origin: Enh,
 ) -> Result<Converted, String> {
+    converted(dir, path, coordinates, origin, || read(path))
+}
+
+/// [`glb_for`] of a scan already read (`model`, as [`read`] read `path`), so a file read to
+/// find its layout and origin is not read again to be converted.
+pub fn glb_of(
+    path: &Path,
+    model: Imported,
+    coordinates: Option<Coordinates>,
+    origin: Enh,
+) -> Result<Converted, String> {
+    converted(&cache_dir(), path, coordinates, origin, move || Ok(model))
+}
+
+fn converted(
+    dir: &Path,
+    path: &Path,
+    coordinates: Option<Coordinates>,
+    origin: Enh,
+    read: impl FnOnce() -> Result<Imported, String>,
+) -> Result<Converted, String> {
     match kind(path) {
         Some(Kind::Gltf) => {
             return Ok(Converted {
@@ -293,7 +314,7 @@ pub fn glb_in(
             warnings: manifest.warnings,
         });
     }
-    let model = read(path)?;
+    let model = read()?;
     let c = coordinates.unwrap_or_else(|| detect(&model));
     let doc = to_document(&model, c, origin)?;
     let mut uses = vec![source.clone()];
@@ -361,9 +382,15 @@ pub fn check_model(
     origin: Enh,
 ) -> Result<(Converted, ModelCheck), String> {
     let converted = glb_for(path, coordinates, origin)?;
+    let check = check_converted(&converted)?;
+    Ok((converted, check))
+}
+
+/// [`super::gltf::check_model`] of a converted model, the reader's warnings first.
+pub fn check_converted(converted: &Converted) -> Result<ModelCheck, String> {
     let mut check = super::gltf::check_model(&converted.glb)?;
     let mut warnings = converted.warnings.clone();
     warnings.append(&mut check.warnings);
     check.warnings = warnings;
-    Ok((converted, check))
+    Ok(check)
 }

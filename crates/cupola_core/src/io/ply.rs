@@ -93,9 +93,6 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Imported, String> {
     if mesh.uv.is_empty() && !wedge_uv.is_empty() {
         corners_to_vertices(&mut mesh, &wedge_uv, &wedge_corners);
     }
-    if let Some(bad) = mesh.positions.iter().position(|p| !p.is_finite()) {
-        return Err(format!("vertex {bad}: its position is not a finite number"));
-    }
     if !mesh.normals.iter().all(|n| n.is_finite()) {
         mesh.normals.clear();
         model

@@ -475,9 +475,10 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
                 };
             }
             scene.models[0].coordinates = Some(coordinates);
-            let (_, checked) =
-                crate::io::model::check_model(path, Some(coordinates), scene.georeference.origin)
+            let converted =
+                crate::io::model::glb_of(path, scan, Some(coordinates), scene.georeference.origin)
                     .map_err(at)?;
+            let checked = crate::io::model::check_converted(&converted).map_err(at)?;
             scene.warnings = checked.warnings.into_iter().map(at).collect();
             Ok(scene)
         }
