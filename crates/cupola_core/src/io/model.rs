@@ -250,15 +250,70 @@ pub fn glb_in(
     converted(dir, path, coordinates, origin, || read(path))
 }
 
-/// [`glb_for`] of a scan already read (`model`, as [`read`] read `path`), so a file read to
-/// find its layout and origin is not read again to be converted.
-pub fn glb_of(
-    path: &Path,
-    model: Imported,
-    coordinates: Option<Coordinates>,
-    origin: Enh,
-) -> Result<Converted, String> {
-    converted(&cache_dir(), path, coordinates, origin, move || Ok(model))
+/// How a scan opened without a scene is placed, and the file to read: its layout read from
+/// it ([`detect`]) and, for CRS coordinates, the local origin [`origin_for`] gives it. Both
+/// are kept in the cache, so opening the scan again reads it no more than a scene would.
+pub fn alone(path: &Path) -> Result<(Converted, Enh), String> {
+    alone_in(&cache_dir(), path)
+}
+
+/// [`alone`] with the cache in `dir`.
+pub fn alone_in(dir: &Path, path: &Path) -> Result<(Converted, Enh), String> {
+    let zero = Enh::new(0.0, 0.0, 0.0);
+    if kind(path) == Some(Kind::Gltf) {
+        return Ok((glb_in(dir, path, None, zero)?, zero));
+    }
+    let source = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
+    let own = stamp(&source).ok_or_else(|| "the file does not exist".to_owned())?;
+    let record = dir.join(format!(
+        "{}-{}.alone.ron",
+        stem(&source),
+        key(&(CONVERTER, &source, own))
+    ));
+    let kept = std::fs::read_to_string(&record)
+        .ok()
+        .and_then(|t| ron::from_str::<(Coordinates, Enh)>(&t).ok());
+    if let Some((c, origin)) = kept
+        && let Ok(converted) = glb_in(dir, path, Some(c), origin)
+    {
+        return Ok((converted, origin));
+    }
+    let scan = read(path)?;
+    let c = detect(&scan);
+    let origin = match c {
+        Coordinates::Crs => origin_for(&scan),
+        _ => zero,
+    };
+    let converted = converted(dir, path, Some(c), origin, move || Ok(scan))?;
+    let text = ron::to_string(&(c, origin)).map_err(|e| e.to_string())?;
+    super::atomic::write_atomic(&record, text.as_bytes())
+        .map_err(|e| format!("cannot keep the converted model: {e}"))?;
+    Ok((converted, origin))
+}
+
+/// The size and modification time of a file, to tell when a converted model is stale.
+fn stamp(p: &Path) -> Option<(u64, u64)> {
+    let m = std::fs::metadata(p).ok()?;
+    let t = m
+        .modified()
+        .ok()?
+        .duration_since(std::time::UNIX_EPOCH)
+        .ok()?;
+    Some((m.len(), t.as_nanos() as u64))
+}
+
+/// A cache file's name part for `parts`.
+fn key(parts: &impl std::hash::Hash) -> String {
+    use std::hash::Hasher;
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    parts.hash(&mut h);
+    format!("{:016x}", h.finish())
+}
+
+fn stem(source: &Path) -> String {
+    source
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned())
 }
 
 fn converted(
@@ -280,34 +335,21 @@ fn converted(
         _ => {}
     }
     let source = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
-    let stamp = |p: &Path| -> Option<(u64, u64)> {
-        let m = std::fs::metadata(p).ok()?;
-        let t = m
-            .modified()
-            .ok()?
-            .duration_since(std::time::UNIX_EPOCH)
-            .ok()?;
-        Some((m.len(), t.as_nanos() as u64))
-    };
     let own = stamp(&source).ok_or_else(|| "the file does not exist".to_owned())?;
     // The layout given (or `None`, read from the file) and the origin where it matters
     // name the converted file, so a file opened again is found without reading the scan.
-    let key = {
-        use std::hash::{Hash, Hasher};
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        (CONVERTER, &source, own, coordinates).hash(&mut h);
-        if coordinates != Some(Coordinates::ZUp) && coordinates != Some(Coordinates::YUp) {
-            [origin.e, origin.n, origin.h]
-                .map(f64::to_bits)
-                .hash(&mut h);
-        }
-        format!("{:016x}", h.finish())
-    };
-    let stem = source
-        .file_stem()
-        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
+    let origin_bits = [origin.e, origin.n, origin.h].map(f64::to_bits);
+    let located = !matches!(coordinates, Some(Coordinates::ZUp | Coordinates::YUp));
+    let key = key(&(
+        CONVERTER,
+        &source,
+        own,
+        coordinates,
+        located.then_some(origin_bits),
+    ));
+    let stem = stem(&source);
     let glb = dir.join(format!("{stem}-{key}.glb"));
-    if let Some(manifest) = fresh(&glb, stamp) {
+    if let Some(manifest) = fresh(&glb) {
         return Ok(Converted {
             glb,
             coordinates: manifest.coordinates,
@@ -361,7 +403,7 @@ struct Manifest {
 }
 
 /// The record of a converted file still up to date with everything it was made from.
-fn fresh(glb: &Path, stamp: impl Fn(&Path) -> Option<(u64, u64)>) -> Option<Manifest> {
+fn fresh(glb: &Path) -> Option<Manifest> {
     if !glb.is_file() {
         return None;
     }

@@ -465,19 +465,15 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
         }
         Some("obj") | Some("ply") => {
             let at = |e: String| format!("{}: {e}", path.display());
-            let scan = crate::io::model::read(path).map_err(at)?;
-            let coordinates = crate::io::model::detect(&scan);
+            let (converted, origin) = crate::io::model::alone(path).map_err(at)?;
             let mut scene = SceneDef::for_model(path);
-            if coordinates == crate::io::model::Coordinates::Crs {
+            if converted.coordinates == crate::io::model::Coordinates::Crs {
                 scene.georeference = Georef {
                     crs: "the model's own (E, N, H)".into(),
-                    origin: crate::io::model::origin_for(&scan),
+                    origin,
                 };
             }
-            scene.models[0].coordinates = Some(coordinates);
-            let converted =
-                crate::io::model::glb_of(path, scan, Some(coordinates), scene.georeference.origin)
-                    .map_err(at)?;
+            scene.models[0].coordinates = Some(converted.coordinates);
             let checked = crate::io::model::check_converted(&converted).map_err(at)?;
             scene.warnings = checked.warnings.into_iter().map(at).collect();
             Ok(scene)

@@ -314,6 +314,23 @@ fn a_scan_in_its_crs_keeps_its_millimetres() {
         naive > 0.01,
         "the test's coordinates are large enough to matter"
     );
+    // Opened alone, the layout and origin are found once and kept: opened again, the scan is
+    // not read (here it was spoiled behind the cache's back, its size and time kept), until
+    // it changes.
+    let alone = temp_dir("ply-crs-alone");
+    let (first, o) = model::alone_in(alone.path(), &path).unwrap();
+    assert_eq!((first.coordinates, o), (Coordinates::Crs, origin));
+    let time = std::fs::metadata(&path).unwrap().modified().unwrap();
+    let size = std::fs::metadata(&path).unwrap().len() as usize;
+    std::fs::write(&path, vec![b'x'; size]).unwrap();
+    let file = std::fs::File::options().write(true).open(&path).unwrap();
+    file.set_modified(time).unwrap();
+    drop(file);
+    assert_eq!(model::alone_in(alone.path(), &path).unwrap(), (first, o));
+    std::fs::write(&path, vec![b'x'; size + 1]).unwrap();
+    let e = model::alone_in(alone.path(), &path).unwrap_err();
+    assert!(e.contains("not a PLY"), "{e}");
+    std::fs::write(&path, binary_ply(&truth, &triangles, false, false)).unwrap();
     // The scene's origin moved: the file is placed again.
     let moved = Enh::new(origin.e + 100.0, origin.n, origin.h);
     let c2 = model::glb_in(cache.path(), &path, None, moved).unwrap();
