@@ -64,6 +64,15 @@ fn enh_bounds(points: impl IntoIterator<Item = Enh>) -> Option<(Enh, Enh)> {
     })
 }
 
+/// A model's box in the file's own frame, and its size.
+fn frame_bounds(lo: glam::DVec3, hi: glam::DVec3) -> String {
+    let size = hi - lo;
+    format!(
+        "  bounds in the file's frame (m): x {:.3} – {:.3}, y {:.3} – {:.3}, z {:.3} – {:.3} ({:.3} × {:.3} × {:.3})",
+        lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, size.x, size.y, size.z
+    )
+}
+
 fn enh_line(lo: Enh, hi: Enh) -> String {
     format!(
         "E {:.3} – {:.3}, N {:.3} – {:.3}, H {:.3} – {:.3}",
@@ -99,13 +108,7 @@ fn model(path: &Path) -> Result<String, String> {
     )
     .ok();
     if let Some((lo, hi)) = bounds(check.meshes.iter().flat_map(|m| m.mesh.positions.clone())) {
-        let size = hi - lo;
-        writeln!(
-            out,
-            "  bounds in the file's frame (m): x {:.3} – {:.3}, y {:.3} – {:.3}, z {:.3} – {:.3} ({:.3} × {:.3} × {:.3})",
-            lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, size.x, size.y, size.z
-        )
-        .ok();
+        writeln!(out, "{}", frame_bounds(lo.as_dvec3(), hi.as_dvec3())).ok();
     }
     let materials = gltf::surface_materials(path).map_err(at)?;
     writeln!(out, "  {} materials", materials.len()).ok();
@@ -173,13 +176,7 @@ fn scan(path: &Path) -> Result<String, String> {
     )
     .ok();
     if let Some((lo, hi)) = m.bounds() {
-        let size = hi - lo;
-        writeln!(
-            out,
-            "  bounds in the file's frame: x {:.3} – {:.3}, y {:.3} – {:.3}, z {:.3} – {:.3} ({:.3} × {:.3} × {:.3})",
-            lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, size.x, size.y, size.z
-        )
-        .ok();
+        writeln!(out, "{}", frame_bounds(lo, hi)).ok();
         match model::detect(&m) {
             Coordinates::Crs => {
                 let o = model::origin_for(&m);

@@ -179,7 +179,7 @@ fn an_obj_is_described_and_a_broken_one_refused_by_name_and_line() {
     for want in [
         "niche.obj: OBJ mesh",
         "1 meshes, 4 vertices, 2 triangles",
-        "bounds in the file's frame: x 0.000 – 1.000, y 0.000 – 0.000, z 0.000 – 2.000",
+        "bounds in the file's frame (m): x 0.000 – 1.000, y 0.000 – 0.000, z 0.000 – 2.000",
         "coordinates: local metres, z up",
         "0: `fresco`, base colour (0.70, 0.20, 0.20)",
         "warning: material `fresco`: texture `saint.jpg` is not there",
