@@ -46,6 +46,9 @@ pub struct Imported {
     pub materials: Vec<ImportedMaterial>,
     /// Faults a user can live with, each in a sentence.
     pub warnings: Vec<String>,
+    /// The other files the reader read or looked for (material libraries, textures), found
+    /// or not: a copy made from the model is stale once any of them changes or appears.
+    pub uses: Vec<PathBuf>,
 }
 
 impl Imported {

@@ -360,10 +360,7 @@ fn converted(
     let c = coordinates.unwrap_or_else(|| detect(&model));
     let doc = to_document(&model, c, origin)?;
     let mut uses = vec![source.clone()];
-    uses.extend(model.materials.iter().filter_map(|m| m.texture.clone()));
-    if kind(path) == Some(Kind::Obj) {
-        uses.extend(super::obj::libraries(path));
-    }
+    uses.extend(model.uses.iter().cloned());
     let manifest = Manifest {
         uses: uses.iter().map(|p| (p.clone(), stamp(p))).collect(),
         coordinates: c,

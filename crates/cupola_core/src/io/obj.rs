@@ -36,8 +36,10 @@ pub fn from_bytes(bytes: &[u8], base: &Path) -> Result<Imported, String> {
         ignore_lines: true,
     };
     let missing_libraries = std::cell::RefCell::new(Vec::new());
+    let libraries = std::cell::RefCell::new(Vec::new());
     let loaded = tobj::load_obj_buf(&mut reader, &options, |lib| {
         let file = base.join(lib);
+        libraries.borrow_mut().push(file.clone());
         let result = tobj::load_mtl(&file);
         if let Err(e) = &result {
             missing_libraries
@@ -61,6 +63,7 @@ pub fn from_bytes(bytes: &[u8], base: &Path) -> Result<Imported, String> {
     };
     let mut model = Imported {
         format: "OBJ".into(),
+        uses: libraries.into_inner(),
         ..Default::default()
     };
     for w in missing_libraries.into_inner() {
@@ -72,7 +75,7 @@ pub fn from_bytes(bytes: &[u8], base: &Path) -> Result<Imported, String> {
     for m in &materials {
         model
             .materials
-            .push(material(m, &base, &mut model.warnings));
+            .push(material(m, &base, &mut model.warnings, &mut model.uses));
     }
     for (k, m) in models.iter().enumerate() {
         let mesh = &m.mesh;
@@ -138,11 +141,17 @@ pub fn from_bytes(bytes: &[u8], base: &Path) -> Result<Imported, String> {
     Ok(model)
 }
 
-fn material(m: &tobj::Material, base: &Path, warnings: &mut Vec<String>) -> ImportedMaterial {
+fn material(
+    m: &tobj::Material,
+    base: &Path,
+    warnings: &mut Vec<String>,
+    uses: &mut Vec<PathBuf>,
+) -> ImportedMaterial {
     let kd = m.diffuse.unwrap_or([0.8, 0.8, 0.8]);
     let alpha = m.dissolve.unwrap_or(1.0).clamp(0.0, 1.0);
     let texture = m.diffuse_texture.as_deref().and_then(|t| {
         let file = texture_file(base, t);
+        uses.push(file.clone());
         match texture_fault(&file, t) {
             Some(fault) => {
                 warnings.push(format!(
@@ -236,20 +245,4 @@ impl<R: BufRead> BufRead for Counting<'_, R> {
         }
         self.inner.consume(amt);
     }
-}
-
-/// The material libraries (`mtllib`) an OBJ file names, against its folder.
-pub fn libraries(path: &Path) -> Vec<PathBuf> {
-    let base = path.parent().unwrap_or(Path::new("."));
-    let Ok(bytes) = std::fs::read(path) else {
-        return Vec::new();
-    };
-    bytes
-        .split(|&b| b == b'\n')
-        .filter_map(|l| {
-            let l = String::from_utf8_lossy(l);
-            let rest = l.trim().strip_prefix("mtllib")?.trim().to_owned();
-            (!rest.is_empty()).then(|| base.join(rest.replace('\\', "/")))
-        })
-        .collect()
 }

@@ -106,6 +106,7 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Imported, String> {
     });
     if let Some(t) = texture.filter(|_| !mesh.uv.is_empty()) {
         let file = base.join(t.replace('\\', "/"));
+        model.uses.push(file.clone());
         match texture_fault(&file, &t) {
             Some(fault) => model
                 .warnings

@@ -219,6 +219,19 @@ fn a_texture_or_material_library_that_is_not_there_is_a_warning() {
         "{:?}",
         m.warnings
     );
+    // The converted copy keeps the warning until the texture appears, then is made anew.
+    let cache = temp_dir("obj-missing-cache");
+    let zero = Enh::new(0.0, 0.0, 0.0);
+    let without = model::glb_in(cache.path(), &path, None, zero).unwrap();
+    assert_eq!(without.warnings, m.warnings);
+    let kept = model::glb_in(cache.path(), &path, None, zero).unwrap();
+    assert_eq!(kept, without);
+    image::RgbImage::from_pixel(4, 4, image::Rgb([200, 150, 100]))
+        .save(dir.path().join("stone.png"))
+        .unwrap();
+    let with = model::glb_in(cache.path(), &path, None, zero).unwrap();
+    assert!(with.warnings.is_empty(), "{:?}", with.warnings);
+    std::fs::remove_file(dir.path().join("stone.png")).unwrap();
     std::fs::remove_file(dir.path().join("wall.mtl")).unwrap();
     let m = obj::read(&path).unwrap();
     assert!(
