@@ -84,10 +84,22 @@ fn enh_line(lo: Enh, hi: Enh) -> String {
 fn model(path: &Path) -> Result<String, String> {
     use cupola_core::io::gltf;
     let at = |e: String| format!("{}: {e}", path.display());
-    let check = gltf::check_model(path).map_err(at)?;
+    let (converted, _) = cupola_core::io::model::alone(path).map_err(at)?;
+    let check = cupola_core::io::model::check_converted(&converted).map_err(at)?;
+    let glb = converted.glb.as_path();
     let mut out = String::new();
     let vertices: usize = check.meshes.iter().map(|m| m.mesh.positions.len()).sum();
     writeln!(out, "{}: glTF 2.0 model", path.display()).ok();
+    if glb != path {
+        let packing = cupola_core::io::unpack::packing(path).map_err(at)?;
+        writeln!(
+            out,
+            "  packed ({}): read through its plain copy {}",
+            packing.join(", "),
+            glb.display()
+        )
+        .ok();
+    }
     writeln!(
         out,
         "  {} nodes with meshes, {vertices} vertices, {} triangles",
@@ -110,7 +122,7 @@ fn model(path: &Path) -> Result<String, String> {
     if let Some((lo, hi)) = bounds(check.meshes.iter().flat_map(|m| m.mesh.positions.clone())) {
         writeln!(out, "{}", frame_bounds(lo.as_dvec3(), hi.as_dvec3())).ok();
     }
-    let materials = gltf::surface_materials(path).map_err(at)?;
+    let materials = gltf::surface_materials(glb).map_err(at)?;
     writeln!(out, "  {} materials", materials.len()).ok();
     for (k, m) in materials.iter().enumerate() {
         let c = m.base_colour;
@@ -133,7 +145,7 @@ fn model(path: &Path) -> Result<String, String> {
         }
         writeln!(out, "{line}").ok();
     }
-    let (lamps, suns) = gltf::model_lights(path).map_err(at)?;
+    let (lamps, suns) = gltf::model_lights(glb).map_err(at)?;
     if !lamps.is_empty() || !suns.is_empty() {
         writeln!(
             out,

@@ -591,20 +591,19 @@ impl From<DomeViewArg> for crate::dome::DomeView {
     }
 }
 
-/// The glTF file a model is read as: a glTF itself, an OBJ or PLY converted as the
-/// walkthrough opens it alone (its own layout; CRS coordinates about its middle), its
-/// warnings printed.
+/// The glTF file a model is read as: a plain glTF itself, a packed glTF's plain copy, an OBJ
+/// or PLY converted as the walkthrough opens it alone (its own layout; CRS coordinates about
+/// its middle); the reader's warnings printed.
 pub fn model_glb(path: &Path) -> Result<std::path::PathBuf, String> {
-    match cupola_core::io::model::kind(path) {
-        Some(cupola_core::io::model::Kind::Obj | cupola_core::io::model::Kind::Ply) => {
-            let scene = cupola_core::scene::scene_for_path(path)?;
-            for w in &scene.warnings {
-                eprintln!("warning: {w}");
-            }
-            scene.model_file(&scene.models[0])
-        }
-        _ => Ok(path.to_owned()),
+    if cupola_core::io::model::kind(path).is_none() {
+        return Ok(path.to_owned());
     }
+    let (converted, _) =
+        cupola_core::io::model::alone(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    for w in &converted.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(converted.glb)
 }
 
 /// A dome's mesh as `segment` and `develop` read it: the glTF it is read from
@@ -620,13 +619,11 @@ pub struct DomeMesh {
 pub fn dome_mesh(path: &Path, node: Option<&str>) -> Result<DomeMesh, String> {
     let glb = model_glb(path)?;
     // The model as a whole first, as the walkthrough reads it: its faults, and its warnings
-    // (a scan's were printed with its reading).
+    // (the reader's were printed with its reading).
     let checked =
         cupola_core::io::gltf::check_model(&glb).map_err(|e| format!("{}: {e}", path.display()))?;
-    if glb == path {
-        for w in &checked.warnings {
-            eprintln!("warning: {}: {w}", path.display());
-        }
+    for w in &checked.warnings {
+        eprintln!("warning: {}: {w}", path.display());
     }
     let meshes = checked.meshes;
     let chosen = match node {

@@ -217,12 +217,15 @@ fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() 
     }
     ply.push_str("4 0 1 2 3\n");
     std::fs::write(d.join("right.ply"), ply).unwrap();
+    packed_lintel(d);
     std::fs::write(
         d.join("walls.ron"),
         format!(
             "(name: \"Two scans\", georeference: (crs: \"GGRS87\", origin: (e: {e0}, n: {n0}, h: 0.0)),\n\
-             models: [(path: \"left.obj\", position: Some((e: {e0}, n: {n0}, h: 0.0))), (path: \"right.ply\")],\n\
+             models: [(path: \"left.obj\", position: Some((e: {e0}, n: {n0}, h: 0.0))), (path: \"right.ply\"),\n\
+             (path: \"lintel.gltf\", position: Some((e: {}, n: {n0}, h: 3.3)))],\n\
              viewpoints: [(name: \"front\", eye: (e: {}, n: {}, h: 1.5), target: (e: {}, n: {n0}, h: 1.5))])",
+            e0 + 1.5,
             e0 + 4.25,
             n0 - 9.0,
             e0 + 4.25
@@ -257,6 +260,72 @@ fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() 
     // coordinates put it, not a few decimetres off.
     let gap = shot.fraction(0.49, 0.35, 0.51, 0.65, |c| !green(c) && !blue(c));
     assert!(gap > 0.8, "the gap between the walls: {gap:.2}");
+    // Above them the packed lintel shows only the red half of its texture, as its texture
+    // transform maps it (drawn plain, half of it would be white).
+    let red = |c: [u8; 3]| c[0] as i32 > c[1] as i32 + 60 && c[0] as i32 > c[2] as i32 + 60;
+    let lintel = shot.fraction(0.42, 0.13, 0.66, 0.23, red);
+    assert!(lintel > 0.8, "the packed lintel: {lintel:.2} of it red");
+}
+
+/// A lintel 5.5 m × 1.2 m facing south, packed as gltfpack would: 16-bit normalized
+/// positions scaled by its node (KHR_mesh_quantization) and texture coordinates that a
+/// texture transform maps onto the left, red half of its texture.
+fn packed_lintel(d: &std::path::Path) {
+    let mut bin = Vec::new();
+    for [x, y] in [[0i16, 0], [32767, 0], [32767, 32767], [0, 32767]] {
+        for c in [x, y, 0, 0] {
+            bin.extend(c.to_le_bytes());
+        }
+    }
+    for [u, v] in [[0u16, 65535], [65535, 65535], [65535, 0], [0, 0]] {
+        bin.extend(u.to_le_bytes());
+        bin.extend(v.to_le_bytes());
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        bin.extend(i.to_le_bytes());
+    }
+    std::fs::write(d.join("lintel.bin"), &bin).unwrap();
+    image::RgbImage::from_fn(16, 4, |x, _| {
+        image::Rgb(if x < 8 {
+            [220, 30, 30]
+        } else {
+            [250, 250, 250]
+        })
+    })
+    .save(d.join("half_red.png"))
+    .unwrap();
+    let gltf = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "extensionsUsed": ["KHR_mesh_quantization", "KHR_texture_transform"],
+        "extensionsRequired": ["KHR_mesh_quantization"],
+        "scene": 0,
+        "scenes": [{ "nodes": [1] }],
+        "nodes": [
+            { "mesh": 0, "scale": [5.5, 1.2, 1.0] },
+            { "name": "lintel", "children": [0] }
+        ],
+        "meshes": [{ "primitives": [{
+            "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "indices": 2, "material": 0
+        }]}],
+        "materials": [{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0,
+            "extensions": { "KHR_texture_transform": { "offset": [0.05, 0.0], "scale": [0.4, 1.0] } } },
+            "metallicFactor": 0.0 } }],
+        "textures": [{ "source": 0 }],
+        "images": [{ "uri": "half_red.png" }],
+        "buffers": [{ "uri": "lintel.bin", "byteLength": bin.len() }],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": 32, "byteStride": 8 },
+            { "buffer": 0, "byteOffset": 32, "byteLength": 16, "byteStride": 4 },
+            { "buffer": 0, "byteOffset": 48, "byteLength": 12 }
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5122, "normalized": true, "count": 4,
+              "type": "VEC3", "min": [0, 0, 0], "max": [32767, 32767, 0] },
+            { "bufferView": 1, "componentType": 5123, "normalized": true, "count": 4, "type": "VEC2" },
+            { "bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR" }
+        ]
+    });
+    std::fs::write(d.join("lintel.gltf"), serde_json::to_vec(&gltf).unwrap()).unwrap();
 }
 
 #[test]

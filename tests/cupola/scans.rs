@@ -246,3 +246,48 @@ fn an_obj_is_described_and_a_broken_one_refused_by_name_and_line() {
         "{err}"
     );
 }
+
+#[test]
+fn a_packed_gltf_is_described_and_a_scene_finds_its_nodes() {
+    // gltfpack's output (quantized, meshopt-compressed, texture transforms): see the core's
+    // `packed` tests for how it was made and how close it reads to its source.
+    let dir = temp_dir("scan-packed");
+    let cache = dir.path().join("cache");
+    let packed = dir.path().join("chapel.glb");
+    std::fs::copy(
+        super::root().join("crates/cupola_core/tests/data/packed/meshopt_ext.glb"),
+        &packed,
+    )
+    .unwrap();
+    let (ok, info, err) = cupola_in(&cache, &["info", packed.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for want in [
+        "chapel.glb: glTF 2.0 model",
+        "packed (KHR_mesh_quantization, EXT_meshopt_compression, KHR_texture_transform): read \
+         through its plain copy",
+        "2 nodes with meshes, 433 vertices, 770 triangles",
+        "TEXCOORD_0 on 1",
+        "0: base colour (1.00, 1.00, 1.00), texture 16×16",
+        "warning: positions are stored as integers on a grid of 1.2 mm in `dome`, `floor`",
+    ] {
+        assert!(info.contains(want), "{want:?} missing:\n{info}");
+    }
+    // A scene's surface is validated against the nodes of the plain copy.
+    let scene = |node: &str| {
+        let path = dir.path().join("chapel.ron");
+        std::fs::write(
+            &path,
+            format!(
+                "(name: \"chapel\", georeference: (crs: \"local\", origin: (e: 0.0, n: 0.0, h: 0.0)), \
+                 models: [(path: \"chapel.glb\")], develop: (node: \"{node}\", scale: 50.0))"
+            ),
+        )
+        .unwrap();
+        cupola_in(&cache, &["info", path.to_str().unwrap()])
+    };
+    let (ok, info, err) = scene("dome");
+    assert!(ok, "{err}");
+    assert!(info.contains("2 nodes, 770 triangles"), "{info}");
+    let (ok, _, err) = scene("nave");
+    assert!(!ok && err.contains("nave"), "{err}");
+}

@@ -272,7 +272,7 @@ fn material(m: &Material) -> Value {
 }
 
 /// The `.glb` container: header, JSON chunk (padded with spaces), binary chunk.
-fn container(root: &Value, bin: &[u8]) -> Vec<u8> {
+pub(crate) fn container(root: &Value, bin: &[u8]) -> Vec<u8> {
     let mut json_bytes = serde_json::to_vec(root).expect("glTF JSON is always serialisable");
     while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
@@ -479,6 +479,31 @@ fn primitives_of(gltf: &gltf::Gltf, path: &Path) -> Result<Vec<Primitive>, Strin
                         ));
                     }
                     _ => {}
+                }
+            }
+            // The glTF crate's reader stops the program on any other type of these.
+            use gltf::accessor::{DataType, Dimensions};
+            if let Some(a) = prim.indices()
+                && (!matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+                    || a.dimensions() != Dimensions::Scalar)
+            {
+                return Err(format!(
+                    "node `{name}`: indices must be unsigned integers, not {:?} {:?}",
+                    a.dimensions(),
+                    a.data_type()
+                ));
+            }
+            for set in 0..2 {
+                if let Some(a) = prim.get(&gltf::Semantic::TexCoords(set))
+                    && (!matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::F32)
+                        || a.dimensions() != Dimensions::Vec2)
+                {
+                    return Err(format!(
+                        "node `{name}`: TEXCOORD_{set} must be two floats or unsigned normalized \
+                         integers a vertex, not {:?} {:?}",
+                        a.dimensions(),
+                        a.data_type()
+                    ));
                 }
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));

@@ -1,5 +1,5 @@
-//! File formats: glTF models, the OBJ and PLY meshes scans come in (turned into glTF by
-//! [`model`]), the CSV tables, DXF drawings, PDF pages and documents Cupola
+//! File formats: glTF models (packed ones made plain by [`unpack`]), the OBJ and PLY meshes
+//! scans come in (turned into glTF by [`model`]), the CSV tables, DXF drawings, PDF pages and documents Cupola
 //! writes, and the atomic
 //! write every file
 //! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
@@ -15,6 +15,7 @@ pub mod obj;
 pub(crate) mod pdf;
 pub mod ply;
 pub(crate) mod table;
+pub mod unpack;
 
 pub use atomic::{write_atomic, write_atomic_with};
 pub use document::{Block, Document, Figure, document_pdf, wrap};

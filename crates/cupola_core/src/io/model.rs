@@ -1,4 +1,5 @@
-//! The one door every model file comes in by: glTF as it is, OBJ and PLY turned into glTF.
+//! The one door every model file comes in by: plain glTF as it is, packed glTF made plain
+//! ([`super::unpack`]), OBJ and PLY turned into glTF.
 //!
 //! Everything in Cupola that reads a model (the walkthrough through Bevy's asset server, the
 //! bake, the deviation maps, `segment`, `develop`, `info`) reads glTF. An OBJ or PLY file is
@@ -228,10 +229,10 @@ pub fn cache_dir() -> PathBuf {
         .join("models")
 }
 
-/// A model file ready for every door: a glTF file as it is; an OBJ or PLY converted into the
-/// cache (made anew only when it or what it uses changed). `coordinates` as the scene gives
+/// A model file ready for every door: a plain glTF file as it is; a packed glTF, an OBJ or a
+/// PLY converted into the cache (made anew only when it or what it uses changed). `coordinates` as the scene gives
 /// them, else read from the file; `origin`, the scene's, for CRS coordinates. Also returns
-/// the layout used and the reader's warnings (none for glTF).
+/// the layout used and the reader's warnings (none for a plain glTF).
 pub fn glb_for(
     path: &Path,
     coordinates: Option<Coordinates>,
@@ -323,28 +324,30 @@ fn converted(
     origin: Enh,
     read: impl FnOnce() -> Result<Imported, String>,
 ) -> Result<Converted, String> {
-    match kind(path) {
-        Some(Kind::Gltf) => {
-            return Ok(Converted {
-                glb: path.to_owned(),
-                coordinates: Coordinates::YUp,
-                warnings: Vec::new(),
-            });
-        }
-        None => return Err(format!("not {FORMATS}")),
-        _ => {}
+    let kind = kind(path).ok_or_else(|| format!("not {FORMATS}"))?;
+    let packing = match kind {
+        Kind::Gltf => super::unpack::packing(path)?,
+        _ => Vec::new(),
+    };
+    if kind == Kind::Gltf && packing.is_empty() {
+        return Ok(Converted {
+            glb: path.to_owned(),
+            coordinates: Coordinates::YUp,
+            warnings: Vec::new(),
+        });
     }
     let source = std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
     let own = stamp(&source).ok_or_else(|| "the file does not exist".to_owned())?;
     // The layout given (or `None`, read from the file) and the origin where it matters
     // name the converted file, so a file opened again is found without reading the scan.
     let origin_bits = [origin.e, origin.n, origin.h].map(f64::to_bits);
-    let located = !matches!(coordinates, Some(Coordinates::ZUp | Coordinates::YUp));
+    let located =
+        kind != Kind::Gltf && !matches!(coordinates, Some(Coordinates::ZUp | Coordinates::YUp));
     let key = key(&(
         CONVERTER,
         &source,
         own,
-        coordinates,
+        (kind != Kind::Gltf).then_some(coordinates),
         located.then_some(origin_bits),
     ));
     let stem = stem(&source);
@@ -356,18 +359,26 @@ fn converted(
             warnings: manifest.warnings,
         });
     }
-    let model = read()?;
-    let c = coordinates.unwrap_or_else(|| detect(&model));
-    let doc = to_document(&model, c, origin)?;
+    let (bytes, used, warnings, c) = if kind == Kind::Gltf {
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read it: {e}"))?;
+        let plain = super::unpack::unpack(&bytes, path)
+            .map_err(|e| format!("cannot unpack its {}: {e}", packing.join(", ")))?;
+        (plain.glb, plain.uses, plain.warnings, Coordinates::YUp)
+    } else {
+        let model = read()?;
+        let c = coordinates.unwrap_or_else(|| detect(&model));
+        let doc = to_document(&model, c, origin)?;
+        (super::gltf::write_glb(&doc), model.uses, model.warnings, c)
+    };
     let mut uses = vec![source.clone()];
-    uses.extend(model.uses.iter().cloned());
+    uses.extend(used);
     let manifest = Manifest {
         uses: uses.iter().map(|p| (p.clone(), stamp(p))).collect(),
         coordinates: c,
-        warnings: model.warnings.clone(),
+        warnings: warnings.clone(),
     };
     let text = ron::to_string(&manifest).map_err(|e| e.to_string())?;
-    super::atomic::write_atomic(&glb, &super::gltf::write_glb(&doc))
+    super::atomic::write_atomic(&glb, &bytes)
         .and_then(|()| {
             super::atomic::write_atomic(&glb.with_extension("uses.ron"), text.as_bytes())
         })
@@ -375,7 +386,7 @@ fn converted(
     Ok(Converted {
         glb,
         coordinates: c,
-        warnings: model.warnings,
+        warnings,
     })
 }
 

@@ -443,7 +443,7 @@ pub fn expected_form(field: &str) -> Option<&'static str> {
     })
 }
 
-/// A scene for a path: a `.ron` scene file, or a default scene around a glTF model.
+/// A scene for a path: a `.ron` scene file, or a default scene around a model file.
 /// Errors name the file and what is wrong with it.
 pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
     let ext = path
@@ -452,29 +452,22 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("ron") => load(path).map_err(|e| e.to_string()),
-        Some("glb") | Some("gltf") => {
-            let checked = crate::io::gltf::check_model(path)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            let mut scene = SceneDef::for_model(path);
-            scene.warnings = checked
-                .warnings
-                .into_iter()
-                .map(|w| format!("{}: {w}", path.display()))
-                .collect();
-            Ok(scene)
-        }
-        Some("obj") | Some("ply") => {
+        Some("glb" | "gltf" | "obj" | "ply") => {
+            use crate::io::model::{self, Coordinates, Kind};
             let at = |e: String| format!("{}: {e}", path.display());
-            let (converted, origin) = crate::io::model::alone(path).map_err(at)?;
+            // A packed glTF is read through its plain copy, a scan through its conversion.
+            let (converted, origin) = model::alone(path).map_err(at)?;
             let mut scene = SceneDef::for_model(path);
-            if converted.coordinates == crate::io::model::Coordinates::Crs {
+            if converted.coordinates == Coordinates::Crs {
                 scene.georeference = Georef {
                     crs: "the model's own (E, N, H)".into(),
                     origin,
                 };
             }
-            scene.models[0].coordinates = Some(converted.coordinates);
-            let checked = crate::io::model::check_converted(&converted).map_err(at)?;
+            if model::kind(path) != Some(Kind::Gltf) {
+                scene.models[0].coordinates = Some(converted.coordinates);
+            }
+            let checked = model::check_converted(&converted).map_err(at)?;
             scene.warnings = checked.warnings.into_iter().map(at).collect();
             Ok(scene)
         }

@@ -16,6 +16,7 @@ mod modules;
 mod mutations;
 mod no_bevy;
 mod own_uv1;
+mod packed;
 mod plain_hall;
 mod prints;
 mod quantities;

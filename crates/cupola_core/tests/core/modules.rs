@@ -388,6 +388,7 @@ const PUBLIC_MODULES: &[&str] = &[
     "io::model",
     "io::obj",
     "io::ply",
+    "io::unpack",
     "lighting",
     "progress",
     "raster",
