@@ -35,11 +35,12 @@ pub fn describe(path: &Path) -> Result<String, String> {
         "ron" => scene(path),
         "glb" | "gltf" => model(path),
         "obj" | "ply" => scan(path),
+        "las" | "laz" | "e57" => cloud(path),
         "csv" => survey(path),
         "hdr" => lightmap(path),
         _ => Err(format!(
             "{}: not a file Cupola reads (a scene .ron, a model .glb, .gltf, .obj or .ply, a \
-             survey .csv, a lightmap .hdr)",
+             point cloud .las, .laz or .e57, a survey .csv, a lightmap .hdr)",
             path.display()
         )),
     }
@@ -156,6 +157,61 @@ fn model(path: &Path) -> Result<String, String> {
         .ok();
     }
     for w in &check.warnings {
+        writeln!(out, "  warning: {w}").ok();
+    }
+    Ok(out)
+}
+
+/// A point cloud as its file holds it: its points, attributes, bounds (to the millimetre in
+/// the file's frame) and LAS's scale and offset.
+fn cloud(path: &Path) -> Result<String, String> {
+    let at = |e: String| format!("{}: {e}", path.display());
+    let c = cupola_core::io::cloud::read(path).map_err(at)?;
+    let mut out = String::new();
+    writeln!(out, "{}: {} point cloud", path.display(), c.format).ok();
+    let has = |n: usize| if n > 0 { "yes" } else { "no" };
+    writeln!(
+        out,
+        "  {} points; colour: {}, intensity: {}",
+        c.points.len(),
+        has(c.colors.len()),
+        has(c.intensity.len())
+    )
+    .ok();
+    let (lo, hi) = c
+        .points
+        .iter()
+        .fold((c.points[0], c.points[0]), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    writeln!(out, "{}", frame_bounds(lo, hi)).ok();
+    if let Some(so) = c.scale_offset {
+        writeln!(
+            out,
+            "  stored as integers: x {} × n + {}, y {} × n + {}, z {} × n + {} (read in f64)",
+            so[0].0, so[0].1, so[1].0, so[1].1, so[2].0, so[2].1
+        )
+        .ok();
+    }
+    let crs = lo.x.abs().max(hi.x.abs()).max(lo.y.abs().max(hi.y.abs()))
+        > cupola_core::io::model::CRS_BEYOND_M;
+    writeln!(
+        out,
+        "  coordinates: {}",
+        if crs {
+            "a CRS's (x, y, z = E, N, H)"
+        } else {
+            "local metres, z up"
+        }
+    )
+    .ok();
+    writeln!(
+        out,
+        "  the walkthrough does not draw points yet; `cupola segment` and `cupola develop` mesh a \
+         dome's or a vault's cloud"
+    )
+    .ok();
+    for w in &c.warnings {
         writeln!(out, "  warning: {w}").ok();
     }
     Ok(out)

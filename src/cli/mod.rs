@@ -156,7 +156,7 @@ pub enum Command {
     },
     /// What a file holds: its kind, elements, attributes, bounds (in the CRS too), the files
     /// it needs found or missing, and its warnings. A scene (.ron), a model (.glb, .gltf,
-    /// .obj, .ply), a survey (.csv) or a lightmap (.hdr).
+    /// .obj, .ply), a point cloud (.las, .laz, .e57), a survey (.csv) or a lightmap (.hdr).
     Info { file: PathBuf },
     /// Measure on a scene's surfaces from points given in its CRS (E,N,H each, separated by
     /// spaces or `;`): polylines, areas, angles, heights, offsets from a fitted plane.
@@ -388,7 +388,8 @@ pub struct ViewArgs {
 /// `cupola segment`: the dome and where its zones go.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SegmentArgs {
-    /// The dome (.glb, .gltf, Y up; .obj, .ply, z up or in CRS coordinates).
+    /// The dome (.glb, .gltf, Y up; .obj, .ply, z up or in CRS coordinates; a point cloud,
+    /// .las, .laz, .e57, meshed into its surface).
     pub model: PathBuf,
     #[command(flatten)]
     pub zones: ZoneArgs,
@@ -404,7 +405,8 @@ pub struct SegmentArgs {
 /// print.
 #[derive(clap::Args, Debug, Clone)]
 pub struct DevelopArgs {
-    /// The painted surface (.glb, .gltf, .obj, .ply; textured with its fresco), or a scene (.ron)
+    /// The painted surface (.glb, .gltf, .obj, .ply, or a .las, .laz, .e57 cloud meshed;
+    /// textured with its fresco), or a scene (.ron)
     /// that names one (its `develop`, else its `dome`).
     pub model: PathBuf,
     /// Develop it as a dome (segmentation and AMOP) or as a vault (web by web: cylinders
@@ -593,13 +595,16 @@ impl From<DomeViewArg> for crate::dome::DomeView {
 
 /// The glTF file a model is read as: a plain glTF itself, a packed glTF's plain copy, an OBJ
 /// or PLY converted as the walkthrough opens it alone (its own layout; CRS coordinates about
-/// its middle); the reader's warnings printed.
+/// its middle), a point cloud's surface meshed; the reader's warnings printed.
 pub fn model_glb(path: &Path) -> Result<std::path::PathBuf, String> {
-    if cupola_core::io::model::kind(path).is_none() {
-        return Ok(path.to_owned());
+    use cupola_core::io::model::{self, Kind};
+    let (converted, _) = match model::kind(path) {
+        None => return Ok(path.to_owned()),
+        // A dome's or a vault's cloud is meshed into its surface.
+        Some(Kind::Cloud) => model::cloud_surface(path),
+        Some(_) => model::alone(path),
     }
-    let (converted, _) =
-        cupola_core::io::model::alone(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    .map_err(|e| format!("{}: {e}", path.display()))?;
     for w in &converted.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -614,7 +619,7 @@ pub struct DomeMesh {
     pub mesh: cupola_core::geometry::Mesh,
 }
 
-/// Reads the dome mesh to segment from a model (glTF, OBJ or PLY): the node named `node`,
+/// Reads the dome mesh to segment from a model (glTF, OBJ, PLY, a cloud's surface): the node named `node`,
 /// else the mesh with the most triangles (the shell, not its drum or floor).
 pub fn dome_mesh(path: &Path, node: Option<&str>) -> Result<DomeMesh, String> {
     let glb = model_glb(path)?;

@@ -12,6 +12,25 @@ fn cupola_in(cache: &Path, args: &[&str]) -> (bool, String, String) {
     super::cli::cupola_with(&[("CUPOLA_CACHE_DIR", cache)], args)
 }
 
+/// `cupola develop MODEL` at 1:100 into `out`, on small A4 sheets at 20 dpi (quick).
+fn develop_small(cache: &Path, model: &Path, out: &Path) -> (bool, String, String) {
+    cupola_in(
+        cache,
+        &[
+            "develop",
+            model.to_str().unwrap(),
+            "--scale",
+            "100",
+            "--dpi",
+            "20",
+            "--paper",
+            "a4",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    )
+}
+
 /// A hemispherical dome of radius `r` open at 60° up (an oculus), `segments` round and `rings`
 /// up, y up about the origin, in f64.
 fn dome_cap(r: f64, segments: u32, rings: u32) -> (Vec<DVec3>, Vec<u32>) {
@@ -119,21 +138,7 @@ fn a_dome_scanned_in_its_crs_develops_as_its_gltf_twin_and_info_describes_it() {
 
     let develop = |model: &Path, out: &str| {
         let out = dir.path().join(out);
-        let (ok, said, err) = cupola_in(
-            &cache,
-            &[
-                "develop",
-                model.to_str().unwrap(),
-                "--scale",
-                "100",
-                "--dpi",
-                "20",
-                "--paper",
-                "a4",
-                "-o",
-                out.to_str().unwrap(),
-            ],
-        );
+        let (ok, said, err) = develop_small(&cache, model, &out);
         assert!(ok, "{}: {said}{err}", model.display());
         std::fs::read_to_string(out.join("development.csv")).unwrap()
     };
@@ -290,4 +295,78 @@ fn a_packed_gltf_is_described_and_a_scene_finds_its_nodes() {
     assert!(info.contains("2 nodes, 770 triangles"), "{info}");
     let (ok, _, err) = scene("nave");
     assert!(!ok && err.contains("nave"), "{err}");
+}
+
+#[test]
+fn a_dome_s_point_cloud_is_meshed_and_developed_within_its_budget() {
+    // A hemispherical dome of 7 m with an oculus at 60°, scanned as 24 000 points with 2 mm
+    // of noise, in GGRS87, stored as LAZ at a tenth of a millimetre.
+    let dir = temp_dir("scan-cloud");
+    let cache = dir.path().join("cache");
+    let (e0, n0, h0, r) = (502_130.0, 3_929_240.0, 12.0, 7.0f64);
+    let mut rng = cupola_core::generate::Rng::new(0xC1D);
+    let top = r * 60f64.to_radians().sin();
+    let laz = dir.path().join("dome.laz");
+    let mut b = las::Builder::from((1, 4));
+    b.point_format = las::point::Format::new(0).unwrap();
+    let t = |offset: f64| las::Transform {
+        scale: 0.0001,
+        offset,
+    };
+    b.transforms = las::Vector {
+        x: t(e0),
+        y: t(n0),
+        z: t(h0),
+    };
+    let mut w = las::Writer::from_path(&laz, b.into_header().unwrap()).unwrap();
+    for _ in 0..24_000 {
+        // Height uniform is area uniform on a sphere.
+        let z = rng.unit() * top;
+        let lambda = rng.unit() * std::f64::consts::TAU;
+        let rho = (r * r - z * z).sqrt();
+        let n = DVec3::new(rho * lambda.cos(), rho * lambda.sin(), z) / r;
+        let p = n * (r + 0.002 * rng.gaussian());
+        w.write_point(las::Point {
+            x: e0 + p.x,
+            y: n0 + p.y,
+            z: h0 + p.z,
+            ..Default::default()
+        })
+        .unwrap();
+    }
+    w.close().unwrap();
+
+    let (ok, info, err) = cupola_in(&cache, &["info", laz.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for want in [
+        "dome.laz: LAZ 1.4, point format 0 point cloud",
+        "24000 points; colour: no, intensity: no",
+        "stored as integers: x 0.0001 × n + 502130",
+        "coordinates: a CRS's (x, y, z = E, N, H)",
+    ] {
+        assert!(info.contains(want), "{want:?} missing:\n{info}");
+    }
+    // The walkthrough does not draw points: said, not a surface made up.
+    let (ok, _, err) = cupola_in(&cache, &["view", laz.to_str().unwrap()]);
+    assert!(!ok && err.contains("does not draw points yet"), "{err}");
+
+    let out = dir.path().join("development");
+    let (ok, said, err) = develop_small(&cache, &laz, &out);
+    assert!(ok, "{said}{err}");
+    assert!(err.contains("meshed from its 24000 points"), "{err}");
+    let csv = std::fs::read_to_string(out.join("development.csv")).unwrap();
+    println!("{said}\n{csv}");
+    assert!(csv.lines().count() > 4, "{csv}");
+    // The zones cover the dome: their areas add up to the cap's, 2πR·h, within the rim's
+    // and the oculus's ragged edges.
+    let area: f64 = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(10).unwrap().parse::<f64>().unwrap())
+        .sum();
+    let cap = std::f64::consts::TAU * r * top;
+    assert!(
+        (area - cap).abs() < 0.02 * cap,
+        "zones {area:.2} m² against {cap:.2} m²"
+    );
 }

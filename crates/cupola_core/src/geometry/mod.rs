@@ -3,10 +3,11 @@
 //! against (and that finds nearest points), one triangle's nearest point, and the deviation
 //! of one surface from another; the eigen-decomposition of a symmetric 3 × 3 matrix; the
 //! thin-plate spline, the smooth interpolant of scattered
-//! values.
+//! values; and the surface of a dome's or vault's point cloud.
 
 pub(crate) mod boundary;
 pub(crate) mod bvh;
+pub(crate) mod cloud_surface;
 pub(crate) mod deviation;
 pub(crate) mod eigen;
 pub(crate) mod incidence;
@@ -15,6 +16,7 @@ pub(crate) mod thin_plate;
 pub(crate) mod triangle;
 
 pub use bvh::{Bvh, Hit, Ray, Segment};
+pub use cloud_surface::{CloudSurface, GAP_FACTOR, cloud_surface};
 pub use deviation::{Deviation, deviation};
 pub use mesh::{Aabb, Mesh, MeshError};
 pub use thin_plate::ThinPlate;

@@ -1,11 +1,12 @@
 //! File formats: glTF models (packed ones made plain by [`unpack`]), the OBJ and PLY meshes
-//! scans come in (turned into glTF by [`model`]), the CSV tables, DXF drawings, PDF pages and documents Cupola
+//! scans come in (turned into glTF by [`model`]), point clouds ([`cloud`]), the CSV tables, DXF drawings, PDF pages and documents Cupola
 //! writes, and the atomic
 //! write every file
 //! Cupola writes goes through. Helpers only, below the rooms that use them: the scene file,
 //! whose fields name those rooms, is [`crate::scene`].
 
 pub(crate) mod atomic;
+pub mod cloud;
 pub(crate) mod document;
 pub(crate) mod dxf;
 pub mod gltf;

@@ -46,6 +46,9 @@ pub enum Kind {
     Gltf,
     Obj,
     Ply,
+    /// LAS, LAZ, E57: read by [`super::cloud`]; a model only as the surface meshed from it
+    /// ([`cloud_surface`]).
+    Cloud,
 }
 
 pub fn kind(path: &Path) -> Option<Kind> {
@@ -54,6 +57,7 @@ pub fn kind(path: &Path) -> Option<Kind> {
         "glb" | "gltf" => Some(Kind::Gltf),
         "obj" => Some(Kind::Obj),
         "ply" => Some(Kind::Ply),
+        "las" | "laz" | "e57" => Some(Kind::Cloud),
         _ => None,
     }
 }
@@ -66,6 +70,7 @@ pub fn read(path: &Path) -> Result<Imported, String> {
     match kind(path) {
         Some(Kind::Obj) => super::obj::read(path),
         Some(Kind::Ply) => super::ply::read(path),
+        Some(Kind::Cloud) => Err(POINTS_NOT_DRAWN.into()),
         _ => Err(format!("not {FORMATS}")),
     }
 }
@@ -260,6 +265,61 @@ pub fn alone(path: &Path) -> Result<(Converted, Enh), String> {
 
 /// [`alone`] with the cache in `dir`.
 pub fn alone_in(dir: &Path, path: &Path) -> Result<(Converted, Enh), String> {
+    alone_with(dir, path, &|| read(path))
+}
+
+/// What a point cloud is refused with where a surface is wanted.
+pub const POINTS_NOT_DRAWN: &str = "a point cloud: the walkthrough does not draw points yet; \
+     `cupola segment` and `cupola develop` mesh a dome's or a vault's cloud";
+
+/// The surface of a dome's or a vault's point cloud ([`crate::geometry::cloud_surface`]:
+/// every point a vertex), placed and kept in the cache as a scan opened alone is ([`alone`]).
+pub fn cloud_surface(path: &Path) -> Result<(Converted, Enh), String> {
+    cloud_surface_in(&cache_dir(), path)
+}
+
+/// [`cloud_surface`] with the cache in `dir`.
+pub fn cloud_surface_in(dir: &Path, path: &Path) -> Result<(Converted, Enh), String> {
+    alone_with(dir, path, &|| meshed_cloud(path))
+}
+
+/// A cloud read and meshed, as a model of one mesh, `surface`.
+fn meshed_cloud(path: &Path) -> Result<Imported, String> {
+    let cloud = super::cloud::read(path)?;
+    let surface = crate::geometry::cloud_surface(&cloud.points)?;
+    let mut warnings = cloud.warnings;
+    warnings.push(format!(
+        "meshed from its {} points as a dome's or a vault's surface: {} triangles over a \
+         typical spacing of {:.1} mm, {} left out across gaps",
+        cloud.points.len(),
+        surface.triangles.len(),
+        surface.spacing * 1000.0,
+        surface.gaps
+    ));
+    Ok(Imported {
+        format: cloud.format,
+        meshes: vec![super::imported::ImportedMesh {
+            name: "surface".into(),
+            colors: cloud
+                .colors
+                .iter()
+                .map(|c| [c[0], c[1], c[2], 255])
+                .collect(),
+            positions: cloud.points,
+            indices: surface.triangles.into_iter().flatten().collect(),
+            ..Default::default()
+        }],
+        warnings,
+        ..Default::default()
+    })
+}
+
+/// [`alone_in`] with the model read by `read`.
+fn alone_with(
+    dir: &Path,
+    path: &Path,
+    read: &dyn Fn() -> Result<Imported, String>,
+) -> Result<(Converted, Enh), String> {
     let zero = Enh::new(0.0, 0.0, 0.0);
     if kind(path) == Some(Kind::Gltf) {
         return Ok((glb_in(dir, path, None, zero)?, zero));
@@ -275,11 +335,11 @@ pub fn alone_in(dir: &Path, path: &Path) -> Result<(Converted, Enh), String> {
         .ok()
         .and_then(|t| ron::from_str::<(Coordinates, Enh)>(&t).ok());
     if let Some((c, origin)) = kept
-        && let Ok(converted) = glb_in(dir, path, Some(c), origin)
+        && let Ok(converted) = converted(dir, path, Some(c), origin, read)
     {
         return Ok((converted, origin));
     }
-    let scan = read(path)?;
+    let scan = read()?;
     let c = detect(&scan);
     let origin = match c {
         Coordinates::Crs => origin_for(&scan),

@@ -27,6 +27,13 @@ pub fn read(path: &Path) -> Result<Imported, String> {
 
 /// [`read`] of a file's bytes; `path` names the mesh and locates its texture.
 pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Imported, String> {
+    let mut model = points_and_faces(bytes, path)?;
+    check_triangles(&mut model)?;
+    Ok(model)
+}
+
+/// A PLY file's vertices and faces, whether it has faces or not (a point cloud).
+pub(crate) fn points_and_faces(bytes: &[u8], path: &Path) -> Result<Imported, String> {
     if !bytes.starts_with(b"ply") {
         return Err("not a PLY file: it does not begin with `ply`".into());
     }
@@ -122,7 +129,6 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Imported, String> {
         }
     }
     model.meshes.push(mesh);
-    check_triangles(&mut model)?;
     Ok(model)
 }
 

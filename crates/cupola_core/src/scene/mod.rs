@@ -471,6 +471,11 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
             scene.warnings = checked.warnings.into_iter().map(at).collect();
             Ok(scene)
         }
+        Some("las" | "laz" | "e57") => Err(format!(
+            "{}: {}",
+            path.display(),
+            crate::io::model::POINTS_NOT_DRAWN
+        )),
         _ => Err(format!(
             "{}: not a scene (.ron) or {}",
             path.display(),

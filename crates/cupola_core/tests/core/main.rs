@@ -2,6 +2,7 @@
 //! `cargo test -p cupola_core` runs them without compiling it.
 
 mod analytic;
+mod clouds;
 mod corpus;
 mod development;
 mod dome;

@@ -383,6 +383,7 @@ const PUBLIC_MODULES: &[&str] = &[
     "geometry",
     "georef",
     "io",
+    "io::cloud",
     "io::gltf",
     "io::imported",
     "io::model",

@@ -1,0 +1,274 @@
+//! Point clouds as scanners and offices hold them: LAS and LAZ (the `las` crate, with `laz`),
+//! E57 (the `e57` crate), and a PLY with vertices and no faces, read into a [`Cloud`] in
+//! `f64` in the file's frame (LAS's scale and offset applied in `f64`, so coordinates read
+//! back as the file holds them, to its own step).
+//!
+//! What Cupola does with a cloud today: `cupola info` describes it, and `segment` and
+//! `develop` mesh a dome's or a vault's cloud ([`crate::geometry::cloud_surface`], through
+//! [`super::model::cloud_surface`]) and go on as with a mesh. The walkthrough does not draw
+//! points yet.
+
+use glam::DVec3;
+use std::path::Path;
+
+/// The cloud formats, as a user reads them.
+pub const FORMATS: &str =
+    "a LAS or LAZ (.las, .laz), E57 (.e57) or face-less PLY (.ply) point cloud";
+
+/// Points are read this many at a time, so a header that lies about their number takes no
+/// more memory than the points that are there.
+const CHUNK: u64 = 1 << 20;
+
+/// A point cloud read from a file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Cloud {
+    /// The format, as `info` names it (`LAS 1.4, point format 7`, `E57`, `PLY`).
+    pub format: String,
+    /// The points in the file's frame, metres (z up for LAS and E57).
+    pub points: Vec<DVec3>,
+    /// sRGB colours, one per point, or none.
+    pub colors: Vec<[u8; 3]>,
+    /// Intensities in 0..1, one per point, or none.
+    pub intensity: Vec<f32>,
+    /// LAS's scale and offset of x, y, z (`None` for other formats).
+    pub scale_offset: Option<[(f64, f64); 3]>,
+    /// What a user should know.
+    pub warnings: Vec<String>,
+}
+
+/// Reads a LAS, LAZ, E57 or face-less PLY file. Fails naming the point or the part of the
+/// file that is wrong.
+pub fn read(path: &Path) -> Result<Cloud, String> {
+    if !path.exists() {
+        return Err("the file does not exist".into());
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    // The readers are other people's: a file they stumble on is refused, not a crash.
+    let read = || match ext.as_deref() {
+        Some("las" | "laz") => las(path),
+        Some("e57") => e57(path),
+        Some("ply") => ply(path),
+        _ => Err(format!("not {FORMATS}")),
+    };
+    let cloud = std::panic::catch_unwind(std::panic::AssertUnwindSafe(read))
+        .unwrap_or_else(|_| Err("the file's reader failed on it: it is damaged".into()))?;
+    if let Some(k) = cloud.points.iter().position(|p| !p.is_finite()) {
+        return Err(format!("point {k} is not a number ({})", cloud.points[k]));
+    }
+    if cloud.points.is_empty() {
+        return Err("it holds no points".into());
+    }
+    Ok(cloud)
+}
+
+fn las(path: &Path) -> Result<Cloud, String> {
+    check_las_sizes(path)?;
+    let mut reader = las::Reader::from_path(path).map_err(|e| format!("not a LAS file: {e}"))?;
+    let header = reader.header().clone();
+    let format = header.point_format();
+    let t = header.transforms();
+    let mut cloud = Cloud {
+        format: format!(
+            "{} {}.{}, point format {}",
+            if format.is_compressed { "LAZ" } else { "LAS" },
+            header.version().major,
+            header.version().minor,
+            format
+                .to_u8()
+                .map_or_else(|_| "?".into(), |n| n.to_string())
+        ),
+        scale_offset: Some([
+            (t.x.scale, t.x.offset),
+            (t.y.scale, t.y.offset),
+            (t.z.scale, t.z.offset),
+        ]),
+        ..Default::default()
+    };
+    let declared = header.number_of_points();
+    let mut colours: Vec<[u16; 3]> = Vec::new();
+    loop {
+        let data = reader
+            .read_points(CHUNK)
+            .map_err(|e| format!("point {}: {e}", cloud.points.len()))?;
+        if data.is_empty() {
+            break;
+        }
+        for point in data.points() {
+            let point = point.map_err(|e| format!("point {}: {e}", cloud.points.len()))?;
+            cloud.points.push(DVec3::new(point.x, point.y, point.z));
+            cloud.intensity.push(point.intensity as f32 / 65535.0);
+            if let Some(c) = point.color {
+                colours.push([c.red, c.green, c.blue]);
+            }
+        }
+        if cloud.points.len() as u64 >= declared {
+            break;
+        }
+    }
+    // LAS colours are 16-bit; some writers store 8-bit values in them.
+    let wide = colours.iter().flatten().any(|&v| v > 255);
+    cloud.colors = colours
+        .iter()
+        .map(|c| c.map(|v| if wide { (v >> 8) as u8 } else { v as u8 }))
+        .collect();
+    if cloud.intensity.iter().all(|&i| i == 0.0) {
+        cloud.intensity.clear();
+    }
+    if (cloud.points.len() as u64) < declared {
+        cloud.warnings.push(format!(
+            "the header says {declared} points; the file holds {}",
+            cloud.points.len()
+        ));
+    }
+    if cloud.colors.len() != cloud.points.len() {
+        cloud.colors.clear();
+    }
+    Ok(cloud)
+}
+
+/// The sizes a LAS or LAZ header gives, checked against the file's length before the `las`
+/// crate reads it: it reserves what they say, and a lying one (an extended record of 40 GB,
+/// a LAZ chunk table of four billion entries) stops the process for want of memory, which no
+/// error handling can catch.
+fn check_las_sizes(path: &Path) -> Result<(), String> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(path).map_err(|e| format!("cannot open it: {e}"))?;
+    let len = f.metadata().map_err(|e| e.to_string())?.len();
+    let mut at = |offset: u64, n: usize| -> Result<Vec<u8>, String> {
+        if offset.checked_add(n as u64).is_none_or(|end| end > len) {
+            return Err(format!(
+                "it ends before byte {}",
+                offset.saturating_add(n as u64)
+            ));
+        }
+        let mut b = vec![0u8; n];
+        f.seek(SeekFrom::Start(offset))
+            .and_then(|_| f.read_exact(&mut b))
+            .map_err(|e| format!("cannot read byte {offset}: {e}"))?;
+        Ok(b)
+    };
+    let head = at(0, 227).map_err(|e| format!("not a LAS file: {e}"))?;
+    if &head[..4] != b"LASF" {
+        return Err("not a LAS file: it does not begin with `LASF`".into());
+    }
+    let u16_at = |b: &[u8], k: usize| u16::from_le_bytes([b[k], b[k + 1]]) as u64;
+    let u32_at = |b: &[u8], k: usize| u32::from_le_bytes(b[k..k + 4].try_into().expect("4")) as u64;
+    let u64_at = |b: &[u8], k: usize| u64::from_le_bytes(b[k..k + 8].try_into().expect("8"));
+    let (minor, header_size) = (head[25], u16_at(&head, 94));
+    let (data_at, vlrs) = (u32_at(&head, 96), u32_at(&head, 100));
+    if header_size < 227 || data_at < header_size || data_at > len {
+        return Err(format!(
+            "the header says it is {header_size} bytes and the points begin at byte {data_at}, \
+             in a file of {len}"
+        ));
+    }
+    // Each variable-length record has a 54-byte header before the points.
+    if vlrs.saturating_mul(54) > data_at - header_size {
+        return Err(format!(
+            "the header counts {vlrs} variable-length records, more than fit before the points"
+        ));
+    }
+    if minor >= 4 && header_size >= 375 {
+        let ext = at(235, 12)?;
+        let (first, count) = (u64_at(&ext, 0), u32_at(&ext, 8));
+        let mut next = first;
+        for k in 0..count {
+            let record = at(next, 60).map_err(|e| format!("extended record {k}: {e}"))?;
+            next = next.saturating_add(60).saturating_add(u64_at(&record, 20));
+            if next > len {
+                return Err(format!("extended record {k} runs past the file's end"));
+            }
+        }
+    }
+    // A LAZ file's points begin with where its chunk table is; the table with its count.
+    if head[104] & 0x80 != 0 || head[104] & 0x40 != 0 {
+        let table = u64_at(&at(data_at, 8)?, 0);
+        if table != u64::MAX {
+            let entry = at(table, 8).map_err(|e| format!("the LAZ chunk table: {e}"))?;
+            let chunks = u32_at(&entry, 4);
+            if chunks > len {
+                return Err(format!(
+                    "the LAZ chunk table counts {chunks} chunks in a file of {len} bytes"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn e57(path: &Path) -> Result<Cloud, String> {
+    let mut reader =
+        e57::E57Reader::from_file(path).map_err(|e| format!("not an E57 file: {e}"))?;
+    let mut cloud = Cloud {
+        format: "E57".into(),
+        ..Default::default()
+    };
+    let scans = reader.pointclouds();
+    let mut invalid = 0usize;
+    for (s, pc) in scans.iter().enumerate() {
+        let mut points = reader
+            .pointcloud_simple(pc)
+            .map_err(|e| format!("scan {s}: {e}"))?;
+        // Each scan placed by its pose, as the scanner registered it.
+        points.apply_pose(true);
+        for (k, p) in points.enumerate() {
+            let p = p.map_err(|e| format!("scan {s}, point {k}: {e}"))?;
+            let e57::CartesianCoordinate::Valid { x, y, z } = p.cartesian else {
+                invalid += 1;
+                continue;
+            };
+            cloud.points.push(DVec3::new(x, y, z));
+            if let Some(c) = p.color {
+                cloud.colors.push(
+                    [c.red, c.green, c.blue].map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8),
+                );
+            }
+            if let Some(i) = p.intensity {
+                cloud.intensity.push(i.clamp(0.0, 1.0));
+            }
+        }
+    }
+    if scans.len() > 1 {
+        cloud.format = format!("E57, {} scans", scans.len());
+    }
+    if invalid > 0 {
+        cloud.warnings.push(format!(
+            "{invalid} points have no valid position and are left out"
+        ));
+    }
+    if cloud.colors.len() != cloud.points.len() {
+        cloud.colors.clear();
+    }
+    if cloud.intensity.len() != cloud.points.len() {
+        cloud.intensity.clear();
+    }
+    Ok(cloud)
+}
+
+fn ply(path: &Path) -> Result<Cloud, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    let model = super::ply::points_and_faces(&bytes, path)?;
+    let mut cloud = Cloud {
+        format: "PLY".into(),
+        warnings: model.warnings.clone(),
+        ..Default::default()
+    };
+    for m in &model.meshes {
+        if !m.indices.is_empty() {
+            return Err("it has faces: a mesh, not a point cloud".into());
+        }
+        cloud.points.extend(&m.positions);
+        if m.colors.len() == m.positions.len() {
+            cloud
+                .colors
+                .extend(m.colors.iter().map(|c| [c[0], c[1], c[2]]));
+        }
+    }
+    if cloud.colors.len() != cloud.points.len() {
+        cloud.colors.clear();
+    }
+    Ok(cloud)
+}
