@@ -34,6 +34,7 @@ pub fn describe(path: &Path) -> Result<String, String> {
     match ext.as_str() {
         "ron" => scene(path),
         "glb" | "gltf" => model(path),
+        "ply" if !cupola_core::io::ply::has_faces(path).unwrap_or(true) => cloud(path),
         "obj" | "ply" => scan(path),
         "las" | "laz" | "e57" => cloud(path),
         "csv" => survey(path),

@@ -602,6 +602,9 @@ pub fn model_glb(path: &Path) -> Result<std::path::PathBuf, String> {
         None => return Ok(path.to_owned()),
         // A dome's or a vault's cloud is meshed into its surface.
         Some(Kind::Cloud) => model::cloud_surface(path),
+        Some(Kind::Ply) if !cupola_core::io::ply::has_faces(path).unwrap_or(true) => {
+            model::cloud_surface(path)
+        }
         Some(_) => model::alone(path),
     }
     .map_err(|e| format!("{}: {e}", path.display()))?;

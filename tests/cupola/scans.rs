@@ -346,9 +346,24 @@ fn a_dome_s_point_cloud_is_meshed_and_developed_within_its_budget() {
     ] {
         assert!(info.contains(want), "{want:?} missing:\n{info}");
     }
-    // The walkthrough does not draw points: said, not a surface made up.
-    let (ok, _, err) = cupola_in(&cache, &["view", laz.to_str().unwrap()]);
-    assert!(!ok && err.contains("does not draw points yet"), "{err}");
+    // The walkthrough does not draw points: said, not a surface made up; a PLY without faces
+    // is a cloud too.
+    let ply = dir.path().join("few.ply");
+    std::fs::write(
+        &ply,
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n\
+         property double z\nend_header\n502130.5 3929240.25 12 \n502131 3929240 12\n502130 3929241 13\n",
+    )
+    .unwrap();
+    for cloud in [&laz, &ply] {
+        let (ok, _, err) = cupola_in(&cache, &["view", cloud.to_str().unwrap()]);
+        assert!(!ok && err.contains("does not draw points yet"), "{err}");
+    }
+    let (ok, info, err) = cupola_in(&cache, &["info", ply.to_str().unwrap()]);
+    assert!(
+        ok && info.contains("few.ply: PLY point cloud") && info.contains("3 points"),
+        "{info}{err}"
+    );
 
     let out = dir.path().join("development");
     let (ok, said, err) = develop_small(&cache, &laz, &out);

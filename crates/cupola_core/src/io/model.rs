@@ -69,7 +69,17 @@ pub fn read(path: &Path) -> Result<Imported, String> {
     }
     match kind(path) {
         Some(Kind::Obj) => super::obj::read(path),
-        Some(Kind::Ply) => super::ply::read(path),
+        Some(Kind::Ply) => {
+            // Read whole first, so a broken file is refused with its fault; one with no faces
+            // is a point cloud.
+            let bytes = std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))?;
+            let mut model = super::ply::points_and_faces(&bytes, path)?;
+            if model.meshes.iter().all(|m| m.indices.is_empty()) {
+                return Err(POINTS_NOT_DRAWN.into());
+            }
+            super::imported::check_triangles(&mut model)?;
+            Ok(model)
+        }
         Some(Kind::Cloud) => Err(POINTS_NOT_DRAWN.into()),
         _ => Err(format!("not {FORMATS}")),
     }
@@ -235,9 +245,10 @@ pub fn cache_dir() -> PathBuf {
 }
 
 /// A model file ready for every door: a plain glTF file as it is; a packed glTF, an OBJ or a
-/// PLY converted into the cache (made anew only when it or what it uses changed). `coordinates` as the scene gives
-/// them, else read from the file; `origin`, the scene's, for CRS coordinates. Also returns
-/// the layout used and the reader's warnings (none for a plain glTF).
+/// PLY converted into the cache (made anew only when it or what it uses changed).
+/// `coordinates` as the scene gives them, else read from the file; `origin`, the scene's, for
+/// CRS coordinates. Also returns the layout used and the reader's warnings (none for a plain
+/// glTF).
 pub fn glb_for(
     path: &Path,
     coordinates: Option<Coordinates>,

@@ -25,6 +25,26 @@ pub fn read(path: &Path) -> Result<Imported, String> {
     from_bytes(&bytes, path)
 }
 
+/// Whether a PLY file has faces (a mesh) or none (a point cloud), from its header alone.
+pub fn has_faces(path: &Path) -> Result<bool, String> {
+    use std::io::Read as _;
+    let mut head = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(1 << 16).read_to_end(&mut head))
+        .map_err(|e| format!("cannot read the file: {e}"))?;
+    let Some(end) = head.windows(10).position(|w| w == b"end_header") else {
+        // Left to the reader, whose message says what is wrong.
+        return Ok(true);
+    };
+    let mut header = head[..end + 10].to_vec();
+    header.push(b'\n');
+    let mut text: &[u8] = &header;
+    Ok(Parser::<DefaultElement>::new()
+        .read_header(&mut text)
+        .map(|h| h.elements.get("face").is_some_and(|f| f.count > 0))
+        .unwrap_or(true))
+}
+
 /// [`read`] of a file's bytes; `path` names the mesh and locates its texture.
 pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Imported, String> {
     let mut model = points_and_faces(bytes, path)?;
