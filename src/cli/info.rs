@@ -194,8 +194,8 @@ fn cloud(path: &Path) -> Result<String, String> {
         )
         .ok();
     }
-    let crs = lo.x.abs().max(hi.x.abs()).max(lo.y.abs().max(hi.y.abs()))
-        > cupola_core::io::model::CRS_BEYOND_M;
+    let crs =
+        cupola_core::io::model::detect_bounds(lo, hi) == cupola_core::io::model::Coordinates::Crs;
     writeln!(
         out,
         "  coordinates: {}",

@@ -88,12 +88,17 @@ pub fn read(path: &Path) -> Result<Imported, String> {
 /// The layout a file's coordinates have when the scene does not say.
 pub fn detect(model: &Imported) -> Coordinates {
     match model.bounds() {
-        Some((lo, hi))
-            if lo.x.abs().max(hi.x.abs()).max(lo.y.abs().max(hi.y.abs())) > CRS_BEYOND_M =>
-        {
-            Coordinates::Crs
-        }
-        _ => Coordinates::ZUp,
+        Some((lo, hi)) => detect_bounds(lo, hi),
+        None => Coordinates::ZUp,
+    }
+}
+
+/// [`detect`] of a box in the file's frame: a CRS's beyond [`CRS_BEYOND_M`] in x or y.
+pub fn detect_bounds(lo: DVec3, hi: DVec3) -> Coordinates {
+    if lo.x.abs().max(hi.x.abs()).max(lo.y.abs().max(hi.y.abs())) > CRS_BEYOND_M {
+        Coordinates::Crs
+    } else {
+        Coordinates::ZUp
     }
 }
 
