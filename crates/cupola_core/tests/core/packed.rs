@@ -124,21 +124,6 @@ fn remake_the_gltfpack_files() {
     std::fs::remove_file(source).unwrap();
 }
 
-fn json_of(path: &Path) -> Value {
-    let bytes = std::fs::read(path).unwrap();
-    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    serde_json::from_slice(&bytes[20..20 + len]).unwrap()
-}
-
-fn area(m: &Mesh) -> f32 {
-    (0..m.triangle_count())
-        .map(|t| {
-            let [a, b, c] = m.triangle(t);
-            (b - a).cross(c - a).length() / 2.0
-        })
-        .sum()
-}
-
 /// The source's vertex at `p` (within `tol`) whose texture coordinates are nearest `uv`
 /// (seams hold two vertices at one place): its distance, and its texture coordinates' and
 /// normal's departures.
@@ -168,7 +153,7 @@ fn gltfpack_files_read_as_the_model_that_was_packed() {
         assert!(gltf::read_meshes(&path).is_err(), "{file}");
         let converted = model::glb_in(cache.path(), &path, None, ZERO).unwrap();
         assert_ne!(converted.glb, path, "{file}: read through a plain copy");
-        let plain = json_of(&converted.glb);
+        let plain = super::scans::glb_json(&converted.glb);
         assert!(
             plain.get("extensionsRequired").is_none(),
             "{file}: {:?}",
@@ -204,7 +189,10 @@ fn gltfpack_files_read_as_the_model_that_was_packed() {
                 node.mesh.triangle_count(),
                 "{file} {name}: triangles"
             );
-            let (a, b) = (area(mesh), area(&node.mesh));
+            let (a, b) = (
+                super::unwrap::surface_area(mesh),
+                super::unwrap::surface_area(&node.mesh),
+            );
             assert!(
                 (a - b).abs() < 2e-3 * b,
                 "{file} {name}: area {a} against {b}"
@@ -382,7 +370,7 @@ fn quantized_values_and_texture_transforms_read_exactly() {
     {
         assert!(got.distance(want) < 1e-5, "{got} against {want}");
     }
-    let json = json_of(&converted.glb);
+    let json = super::scans::glb_json(&converted.glb);
     assert!(
         json.get("extensionsUsed").is_none(),
         "{:?}",
@@ -461,7 +449,7 @@ fn with_json(glb: &[u8], json: &Value) -> Vec<u8> {
 /// Broken packed files with a known fault, each with what its refusal must name.
 fn packed_cases() -> Vec<(String, Vec<u8>, String)> {
     let glb = std::fs::read(data("meshopt_ext.glb")).unwrap();
-    let json = json_of(&data("meshopt_ext.glb"));
+    let json = super::scans::glb_json(&data("meshopt_ext.glb"));
     // The compressed views (the first ones hold the embedded texture, stored plain).
     let packed: Vec<usize> = (0..json["bufferViews"].as_array().unwrap().len())
         .filter(|&k| json["bufferViews"][k]["extensions"]["EXT_meshopt_compression"].is_object())

@@ -381,7 +381,7 @@ fn the_layout_of_a_file_s_axes_is_read_or_given() {
 }
 
 /// The file a glTF binary holds as JSON.
-fn glb_json(path: &Path) -> serde_json::Value {
+pub(super) fn glb_json(path: &Path) -> serde_json::Value {
     let bytes = std::fs::read(path).unwrap();
     let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     serde_json::from_slice(&bytes[20..20 + len]).unwrap()

@@ -50,7 +50,7 @@ fn overlapping_texels(mesh: &Mesh, width: u32, height: u32) -> usize {
     claims.iter().filter(|&&c| c > 1).count()
 }
 
-fn surface_area(mesh: &Mesh) -> f32 {
+pub(super) fn surface_area(mesh: &Mesh) -> f32 {
     (0..mesh.triangle_count())
         .map(|t| {
             let [a, b, c] = mesh.triangle(t);
