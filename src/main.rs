@@ -211,6 +211,7 @@ fn develop(args: DevelopArgs) -> Result<(), String> {
         },
         output: &args.output,
         max_error_m: args.max_error_mm.map(|mm| mm * 1e-3),
+        max_distortion: args.max_distortion.map(|percent| percent / 100.0),
         surface: args.surface.into(),
     })
 }

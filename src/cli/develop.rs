@@ -8,7 +8,7 @@
 
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;
-use cupola_core::dome::budget::{BudgetError, Round, WithinBudget, develop_within};
+use cupola_core::dome::budget::{Budget, BudgetError, Round, WithinBudget, budget, develop_within};
 use cupola_core::dome::development::{
     DevelopOptions, Development, Outputs, Print, write_development,
 };
@@ -43,6 +43,8 @@ pub struct Request<'a> {
     /// The error allowed on any side of any zone, metres; the scale's graphic tolerance when
     /// `None`.
     pub max_error_m: Option<f64>,
+    /// The most a length may stretch, a fraction; 10 % (`budget::MAX_DISTORTION`) when `None`.
+    pub max_distortion: Option<f64>,
     pub surface: SurfaceChoice,
 }
 
@@ -50,9 +52,11 @@ pub struct Request<'a> {
 struct Made {
     development: Development,
     rounds: Vec<Round>,
-    budget_m: f64,
+    budget: Budget,
     /// The zones' line of the summary.
     zones: String,
+    /// Why the summit cap asked for was developed in gores, where it was.
+    cap_in_gores: Option<String>,
     /// The last round's segmentation phases (a dome's).
     segment_timings: Vec<(String, f64)>,
 }
@@ -106,13 +110,14 @@ pub fn run(r: &Request) -> Result<(), String> {
         SurfaceChoice::Auto => reads_as_vault(&mesh),
     };
     let fail = |e: BudgetError| format!("{}: {e}; nothing was written", r.model.display());
+    let budget = budget(&r.segment, r.max_error_m, r.max_distortion).map_err(fail)?;
     let (outcome, mut develop_s) = if as_vault {
         run_with_bar("develop", VAULT_PHASES, &progress, || {
-            vault(&mesh, r, &progress)
+            vault(&mesh, r, &budget, &progress)
         })?
     } else {
         run_with_bar("develop", DOME_PHASES, &progress, || {
-            dome(&mesh, r, &progress)
+            dome(&mesh, r, &budget, &progress)
         })?
     };
     let made = match outcome {
@@ -123,7 +128,7 @@ pub fn run(r: &Request) -> Result<(), String> {
             println!("not a dome ({why}): developed as a vault, web by web");
             let progress = Progress::default();
             let (made, s) = run_with_bar("develop", VAULT_PHASES, &progress, || {
-                vault(&mesh, r, &progress)
+                vault(&mesh, r, &budget, &progress)
             })?;
             develop_s += s;
             made.map_err(fail)?
@@ -133,24 +138,30 @@ pub fn run(r: &Request) -> Result<(), String> {
     let Made {
         development: dev,
         rounds,
-        budget_m,
+        budget,
         zones,
+        cap_in_gores,
         segment_timings,
     } = made;
     for (k, round) in rounds.iter().enumerate() {
-        let missed: Vec<String> = round.misses.iter().map(|m| m.why(budget_m)).collect();
+        let missed: Vec<String> = round.misses.iter().map(|m| m.why(&budget)).collect();
         println!(
-            "round {}: {} zones, worst side {:.1} mm against a budget of {:.1} mm{}",
+            "round {}: {} zones, worst side {:.1} mm against a budget of {:.1} mm, most stretched edge {:.1} % against {:.1} %{}",
             k + 1,
             round.zones,
             round.worst_m * 1e3,
-            budget_m * 1e3,
+            budget.side_m * 1e3,
+            round.distortion * 100.0,
+            budget.distortion * 100.0,
             if missed.is_empty() {
                 String::new()
             } else {
                 format!("; their cells divided for {}", missed.join("; "))
             }
         );
+    }
+    if let Some(why) = cap_in_gores {
+        println!("{why}");
     }
     let bar = super::progress_bar::Bar::new("write", r.outputs.count(&dev));
     // Each file's time: from the one before it to its own end.
@@ -273,22 +284,27 @@ const VAULT_PHASES: &str =
     "axes, webs, zones unrolled or projected; zones that miss the budget divided";
 
 /// A dome: segmentation and AMOP in the budget's loop.
-fn dome(mesh: &Mesh, r: &Request, progress: &Progress) -> Result<Made, BudgetError> {
-    let outcome = develop_within(
-        mesh,
-        &r.segment,
-        &r.develop,
-        r.max_error_m,
-        progress,
-        |_| {},
-    );
+fn dome(
+    mesh: &Mesh,
+    r: &Request,
+    budget: &Budget,
+    progress: &Progress,
+) -> Result<Made, BudgetError> {
+    let outcome = develop_within(mesh, &r.segment, &r.develop, budget, progress, |_| {});
     outcome.map(|w| {
         let WithinBudget {
             segmentation: seg,
             development,
-            budget_m,
+            budget,
             rounds,
+            cap_in_gores,
         } = w;
+        let cap_in_gores = cap_in_gores.map(|cap| {
+            format!(
+                "the summit cap asked for is developed in gores: in one piece it missed the budget ({}), and no flattening of one piece gives back what its curvature takes",
+                cap.why(&budget)
+            )
+        });
         let zones = format!(
             "{} zones{}; method {:?}, bands {} m",
             seg.zones.len(),
@@ -303,22 +319,28 @@ fn dome(mesh: &Mesh, r: &Request, progress: &Progress) -> Result<Made, BudgetErr
         Made {
             development,
             rounds,
-            budget_m,
+            budget,
             zones,
+            cap_in_gores,
             segment_timings: seg.timings,
         }
     })
 }
 
 /// A vault or another painted surface: its webs, unrolled or projected zone by zone.
-fn vault(mesh: &Mesh, r: &Request, progress: &Progress) -> Result<Made, BudgetError> {
-    let outcome = develop_vault(mesh, &r.segment, r.max_error_m, progress, |_| {});
+fn vault(
+    mesh: &Mesh,
+    r: &Request,
+    budget: &Budget,
+    progress: &Progress,
+) -> Result<Made, BudgetError> {
+    let outcome = develop_vault(mesh, &r.segment, budget, progress, |_| {});
     outcome.map(|v| {
         let VaultDevelopment {
             webs,
             zones,
             development,
-            budget_m,
+            budget,
             rounds,
             left_out,
         } = v;
@@ -356,8 +378,9 @@ fn vault(mesh: &Mesh, r: &Request, progress: &Progress) -> Result<Made, BudgetEr
         Made {
             development,
             rounds,
-            budget_m,
+            budget,
             zones: summary,
+            cap_in_gores: None,
             segment_timings: Vec::new(),
         }
     })

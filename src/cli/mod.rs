@@ -447,6 +447,11 @@ pub struct DevelopArgs {
     /// paper: 20 mm at 1:100).
     #[arg(long)]
     pub max_error_mm: Option<f64>,
+    /// The most an edge may be stretched or shrunk, in percent of its length on the dome
+    /// (measured at the drawing's resolution); zones that miss it are divided, and a summit
+    /// cap that misses it is developed in gores. 10 when absent.
+    #[arg(long)]
+    pub max_distortion: Option<f64>,
     /// Output folder.
     #[arg(short, long, default_value = "development")]
     pub output: PathBuf,

@@ -405,11 +405,15 @@ fn start_surface(
             scale,
             ..Default::default()
         };
-        let vault = develop_vault(&mesh, &options, None, &shared, |_| {}).map_err(|e| match e {
+        let to_develop_error = |e| match e {
             BudgetError::Segment(cupola_core::dome::SegmentError::Cancelled)
             | BudgetError::Develop(DevelopError::Cancelled) => DevelopError::Cancelled,
             e => DevelopError::Input(e.to_string()),
-        })?;
+        };
+        let budget =
+            cupola_core::dome::budget::budget(&options, None, None).map_err(to_develop_error)?;
+        let vault =
+            develop_vault(&mesh, &options, &budget, &shared, |_| {}).map_err(to_develop_error)?;
         let surface = DevelopedSurface {
             entities,
             name,

@@ -229,6 +229,7 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         "fresco 4096",
         "round 1: ",
         "against a budget of 20.0 mm",
+        "most stretched edge",
     ] {
         assert!(stdout.contains(said), "{said}: {stdout}");
     }
@@ -284,24 +285,45 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
         "{err}"
     );
     // A summit cap above 10.8 m (the lantern's flaring ring): seen along the axis, as by
-    // default, its rim and eye keep their lengths and it meets the budget; asked for a
-    // stereographic projection, which it is no sphere for, it is refused with the reason, and
-    // nothing is written.
-    let capped = dir.path().join("capped");
-    let (ok, err) = cupola(&[
-        "develop",
-        root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
-        "--dpi",
-        "20",
-        "--no-zone-sheets",
-        "--cap-above",
-        "10.8",
-        "-o",
-        capped.to_str().unwrap(),
-    ]);
-    assert!(ok, "{err}");
-    let csv = std::fs::read_to_string(capped.join("development.csv")).unwrap();
-    assert!(csv.lines().any(|l| l.starts_with("CAP,")), "{csv}");
+    // default, its rim and eye keep their lengths but what runs up it shrinks by half, past
+    // the budget's 10 %: it is developed in gores with the rest, and the run says why. Allowed
+    // that stretch, it stays one piece. Asked for a stereographic projection, which it is no
+    // sphere for, it is refused with the reason, and nothing is written.
+    let capped = |distortion: Option<&str>| {
+        let out = dir
+            .path()
+            .join(format!("capped{}", distortion.unwrap_or("")));
+        let mut args = vec![
+            "develop",
+            root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
+            "--dpi",
+            "20",
+            "--no-zone-sheets",
+            "--cap-above",
+            "10.8",
+            "-o",
+            out.to_str().unwrap(),
+        ]
+        .into_iter()
+        .map(str::to_owned)
+        .collect::<Vec<_>>();
+        if let Some(d) = distortion {
+            args.extend(["--max-distortion".to_owned(), d.to_owned()]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, stdout, stderr) = cupola_says(&args);
+        assert!(ok, "{stdout}{stderr}");
+        let csv = std::fs::read_to_string(out.join("development.csv")).unwrap();
+        (stdout, csv.lines().any(|l| l.starts_with("CAP,")))
+    };
+    let (said, cap) = capped(None);
+    assert!(
+        !cap && said.contains("the summit cap asked for is developed in gores")
+            && said.contains("CAP: edges stretched by"),
+        "{said}"
+    );
+    let (said, cap) = capped(Some("60"));
+    assert!(cap && said.contains("against 60.0 %"), "{said}");
     let tight = dir.path().join("tight");
     let (ok, err) = cupola(&[
         "develop",

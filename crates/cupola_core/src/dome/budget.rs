@@ -2,20 +2,26 @@
 //!
 //! The segmentation sizes each fuse by the study's prediction (eq. 3, band by band); the
 //! development then measures what each zone really keeps. [`develop_within`] checks every
-//! zone against the budget — the largest error on any of its four sides
-//! ([`super::development::Lengths::worst_side`]), and no triangle turned over nor boundary
-//! crossing itself — and where a zone misses it, asks the segmentation for twice the fuses in
-//! that zone's sector × tier cell ([`super::CellFuses`]) and develops again, until every zone
-//! meets it. A cell that misses with [`super::SegmentOptions::max_fuses`] fuses already, or
-//! a summit cap that misses (it is one piece), ends the loop: the error names each zone that
-//! missed, by how much and why, so the caller writes nothing.
+//! zone against the [`Budget`] — the largest error on any of its four sides
+//! ([`super::development::Lengths::worst_side`]), the largest stretch of an edge at the
+//! drawing's resolution ([`super::development::Distortion`]), and no triangle turned over
+//! nor boundary crossing itself — and where a zone misses it, asks the segmentation for twice
+//! the fuses in that zone's sector × tier cell ([`super::CellFuses`]) and develops again,
+//! until every zone meets it. A summit cap that misses is developed in gores in the next
+//! round: it is one piece, and what it misses by is Gauss's (its ∫K dA), which no projection
+//! of one piece can give back. A cell that misses with [`super::SegmentOptions::max_fuses`]
+//! fuses already ends the loop: the error names each zone that missed, by how much and why,
+//! so the caller writes nothing.
 //!
 //! The budget is the drawing's graphic tolerance at its scale (0.2 mm on paper is 20 mm on
-//! the monument at 1:100: [`super::SegmentOptions::tolerance_m`]) unless the user sets it.
+//! the monument at 1:100: [`super::SegmentOptions::tolerance_m`]) on the sides and
+//! [`MAX_DISTORTION`] on the edges unless the user sets them.
 //!
 //! Limits: each round segments the whole dome again, curvature included; a cell is divided
-//! evenly (every fuse of it narrower), not only where it missed.
+//! evenly (every fuse of it narrower), not only where it missed; the shear that distortion
+//! measures builds up with a zone's height, but cells are divided across, not up.
 
+pub use super::development::Budget;
 use super::development::{DevelopError, DevelopOptions, Development, develop};
 use super::zones::{CellFuses, SegmentError, SegmentOptions, Segmentation, segment_dome};
 use crate::geometry::mesh::Mesh;
@@ -25,6 +31,10 @@ use crate::progress::Progress;
 /// this allows a cell 2⁸ times the fuses the prediction chose.
 pub const MAX_ROUNDS: usize = 8;
 
+/// The largest stretch of an edge a development within a budget allows unless the user
+/// sets another: 10 %, the figure a restorer can still trace a fresco's figures across.
+pub const MAX_DISTORTION: f64 = 0.10;
+
 /// A zone that misses the budget.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Miss {
@@ -32,19 +42,28 @@ pub struct Miss {
     pub zone: String,
     /// Its largest error over its four sides, metres.
     pub error_m: f64,
+    /// Its edges' largest stretch, a fraction.
+    pub distortion: f64,
     /// Triangles the development turned over, and boundary crossings.
     pub faults: usize,
 }
 
 impl Miss {
-    /// Why, in the user's words, against a budget of `budget_m`.
-    pub fn why(&self, budget_m: f64) -> String {
+    /// Why, in the user's words, against `budget`.
+    pub fn why(&self, budget: &Budget) -> String {
         let mut parts = Vec::new();
-        if self.error_m > budget_m {
+        if self.error_m > budget.side_m {
             parts.push(format!(
                 "a side off by {} (budget {})",
                 mm(self.error_m),
-                mm(budget_m)
+                mm(budget.side_m)
+            ));
+        }
+        if self.distortion > budget.distortion {
+            parts.push(format!(
+                "edges stretched by {:.1} % (budget {:.1} %)",
+                self.distortion * 100.0,
+                budget.distortion * 100.0
             ));
         }
         if self.faults > 0 {
@@ -63,6 +82,8 @@ pub struct Round {
     pub zones: usize,
     /// The largest error over the four sides of every zone, metres.
     pub worst_m: f64,
+    /// The largest stretch of an edge of any zone, a fraction.
+    pub distortion: f64,
     pub misses: Vec<Miss>,
 }
 
@@ -72,8 +93,11 @@ pub struct Round {
 pub struct WithinBudget {
     pub segmentation: Segmentation,
     pub development: Development,
-    pub budget_m: f64,
+    pub budget: Budget,
     pub rounds: Vec<Round>,
+    /// The summit cap asked for, developed in gores instead because in one piece it missed
+    /// the budget: what it missed by.
+    pub cap_in_gores: Option<Miss>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -83,9 +107,9 @@ pub enum BudgetError {
     #[error(transparent)]
     Develop(#[from] DevelopError),
     /// Zones that still miss the budget when no cell can be divided further.
-    #[error("{}", unmet(.budget_m, .misses, .reason))]
+    #[error("{}", unmet(.budget, .misses, .reason))]
     Unmet {
-        budget_m: f64,
+        budget: Budget,
         misses: Vec<Miss>,
         reason: String,
         rounds: Vec<Round>,
@@ -93,21 +117,22 @@ pub enum BudgetError {
 }
 
 /// The zones that miss, the worst first, eight at most.
-fn unmet(budget_m: &f64, misses: &[Miss], reason: &str) -> String {
+fn unmet(budget: &Budget, misses: &[Miss], reason: &str) -> String {
     let mut worst: Vec<&Miss> = misses.iter().collect();
     worst.sort_by(|a, b| {
-        (b.faults, b.error_m)
-            .partial_cmp(&(a.faults, a.error_m))
+        (b.faults, b.error_m / budget.side_m, b.distortion)
+            .partial_cmp(&(a.faults, a.error_m / budget.side_m, a.distortion))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    let mut list: Vec<String> = worst.iter().take(8).map(|m| m.why(*budget_m)).collect();
+    let mut list: Vec<String> = worst.iter().take(8).map(|m| m.why(budget)).collect();
     if worst.len() > 8 {
         list.push(format!("and {} more", worst.len() - 8));
     }
     format!(
-        "{} zone(s) miss the budget of {} ({reason}): {}",
+        "{} zone(s) miss the budget of {} on a side and {:.1} % on an edge ({reason}): {}",
         misses.len(),
-        mm(*budget_m),
+        mm(budget.side_m),
+        budget.distortion * 100.0,
         list.join("; ")
     )
 }
@@ -121,61 +146,80 @@ fn mm(m: f64) -> String {
     }
 }
 
-/// The zones (and the cap) of `dev` that miss a budget of `budget_m` metres on any side, or
-/// whose development folds.
-pub fn misses(dev: &Development, budget_m: f64) -> Vec<Miss> {
+/// The zones (and the cap) of `dev` that miss `budget`.
+pub fn misses(dev: &Development, budget: &Budget) -> Vec<Miss> {
     dev.islands
         .iter()
+        .filter(|i| budget.missed_by(i))
         .map(|i| Miss {
             zone: i.name.clone(),
             error_m: i.lengths.worst_side(),
+            distortion: i.distortion.max_linear,
             faults: i.check.inverted + i.check.crossings,
         })
-        .filter(|m| m.error_m > budget_m || m.faults > 0)
         .collect()
 }
 
-/// The budget asked for (metres), else the drawing's graphic tolerance at its scale; an
-/// error unless it is a positive number.
-pub(crate) fn budget_of(
+/// The budget asked for: `side_m` metres on every side (the drawing's graphic tolerance at
+/// its scale when `None`) and `distortion` on every edge ([`MAX_DISTORTION`] when `None`);
+/// an error unless both are positive numbers.
+pub fn budget(
     segment: &SegmentOptions,
-    budget_m: Option<f64>,
-) -> Result<f64, BudgetError> {
-    let budget_m = budget_m.unwrap_or_else(|| segment.tolerance_m());
-    if budget_m.is_finite() && budget_m > 0.0 {
-        Ok(budget_m)
-    } else {
-        Err(SegmentError::Options(format!(
+    side_m: Option<f64>,
+    distortion: Option<f64>,
+) -> Result<Budget, BudgetError> {
+    let side_m = side_m.unwrap_or_else(|| segment.tolerance_m());
+    let distortion = distortion.unwrap_or(MAX_DISTORTION);
+    let refuse = |what: String| Err(SegmentError::Options(what).into());
+    if !(side_m.is_finite() && side_m > 0.0) {
+        return refuse(format!(
             "the error budget must be a positive number of millimetres, not {}",
-            budget_m * 1e3
-        ))
-        .into())
+            side_m * 1e3
+        ));
+    }
+    if !(distortion.is_finite() && distortion > 0.0) {
+        return refuse(format!(
+            "the distortion budget must be a positive percentage, not {}",
+            distortion * 100.0
+        ));
+    }
+    Ok(Budget { side_m, distortion })
+}
+
+/// The round's figures from its development.
+pub(crate) fn round_of(dev: &Development, zones: usize, budget: &Budget) -> Round {
+    Round {
+        zones,
+        worst_m: dev.worst_side_error(),
+        distortion: dev
+            .islands
+            .iter()
+            .map(|i| i.distortion.max_linear)
+            .fold(0.0, f64::max),
+        misses: misses(dev, budget),
     }
 }
 
-/// Segments `mesh` and develops it, dividing the cells of the zones that miss `budget_m`
-/// (metres on the monument; the segmentation's tolerance when `None`) until none does.
-/// `on_round` hears of each round as it ends. Progress runs from 0 to 1 over the first
-/// round, then again over each further one.
+/// Segments `mesh` and develops it, dividing the cells of the zones that miss `budget`
+/// ([`budget`]) until none does; a summit cap that misses is developed in gores from the
+/// next round on. `on_round` hears of each round as it ends. Progress runs from 0 to 1 over
+/// the first round, then again over each further one.
 pub fn develop_within(
     mesh: &Mesh,
     segment: &SegmentOptions,
     options: &DevelopOptions,
-    budget_m: Option<f64>,
+    budget: &Budget,
     progress: &Progress,
     mut on_round: impl FnMut(&Round),
 ) -> Result<WithinBudget, BudgetError> {
-    let budget_m = budget_of(segment, budget_m)?;
     let mut segment = segment.clone();
+    let mut options = options.clone();
+    let mut cap_in_gores = None;
     let mut rounds = Vec::new();
     loop {
         let seg = segment_dome(mesh, &segment, &progress.child(0.0, 0.4))?;
-        let dev = develop(mesh, &seg, options, &progress.child(0.4, 0.6))?;
-        let round = Round {
-            zones: seg.zones.len(),
-            worst_m: dev.worst_side_error(),
-            misses: misses(&dev, budget_m),
-        };
+        let dev = develop(mesh, &seg, &options, &progress.child(0.4, 0.6))?;
+        let round = round_of(&dev, seg.zones.len(), budget);
         on_round(&round);
         let missed = round.misses.clone();
         rounds.push(round);
@@ -183,38 +227,43 @@ pub fn develop_within(
             return Ok(WithinBudget {
                 segmentation: seg,
                 development: Development {
-                    budget_m: Some(budget_m),
+                    budget: Some(*budget),
                     ..dev
                 },
-                budget_m,
+                budget: *budget,
                 rounds,
+                cap_in_gores,
             });
         }
         let stop = |reason: String, rounds: Vec<Round>| BudgetError::Unmet {
-            budget_m,
+            budget: *budget,
             misses: missed.clone(),
             reason,
             rounds,
         };
-        if missed
-            .iter()
-            .any(|m| seg.zones.iter().all(|z| z.name != m.zone))
-        {
-            return Err(stop("the summit cap is one piece".into(), rounds));
-        }
         if rounds.len() >= MAX_ROUNDS {
             return Err(stop(format!("after {MAX_ROUNDS} rounds"), rounds));
         }
-        match divided(&seg, &segment, &missed) {
-            Some(more) => segment.fuses_at_least = more,
-            None => {
-                return Err(stop(
-                    format!(
-                        "their cells have the most fuses allowed, {}, already",
-                        segment.max_fuses
-                    ),
-                    rounds,
-                ));
+        let (cap, zones): (Vec<&Miss>, Vec<&Miss>) = missed
+            .iter()
+            .partition(|m| seg.zones.iter().all(|z| z.name != m.zone));
+        if let Some(cap) = cap.first() {
+            cap_in_gores = Some((*cap).clone());
+            options.cap = None;
+        }
+        if !zones.is_empty() {
+            let zones: Vec<Miss> = zones.into_iter().cloned().collect();
+            match divided(&seg, &segment, &zones) {
+                Some(more) => segment.fuses_at_least = more,
+                None => {
+                    return Err(stop(
+                        format!(
+                            "their cells have the most fuses allowed, {}, already",
+                            segment.max_fuses
+                        ),
+                        rounds,
+                    ));
+                }
             }
         }
         progress.set(0.0);

@@ -44,7 +44,7 @@
 //! a doubly curved web is divided along its plan's long direction, not along its principal
 //! curvatures; zones follow mesh edges, so their sides step with the triangulation.
 
-use super::budget::{BudgetError, Round, budget_of, misses};
+use super::budget::{Budget, BudgetError, Round, round_of};
 use super::development::bands::{BandMesh, Key};
 use super::development::quality::Across;
 use super::development::stitch::Stitching;
@@ -129,26 +129,25 @@ pub struct VaultDevelopment {
     /// In the order of the development's islands.
     pub zones: Vec<VaultZone>,
     pub development: Development,
-    pub budget_m: f64,
+    pub budget: Budget,
     pub rounds: Vec<Round>,
     /// Triangles left out: those of a thick surface that look away from its axis (the
     /// extrados, the ends), and those with no area.
     pub left_out: usize,
 }
 
-/// Develops `mesh`, a vault or another painted surface, within `budget_m` metres on every
-/// side of every zone (the drawing's graphic tolerance at `segment.scale` when `None`).
+/// Develops `mesh`, a vault or another painted surface, every zone within `budget`
+/// ([`super::budget::budget`]).
 /// `on_round` hears of each round as it ends. Reports through `progress` and stops with
 /// [`SegmentError::Cancelled`] soon after it is cancelled.
 pub fn develop_vault(
     mesh: &Mesh,
     segment: &SegmentOptions,
-    budget_m: Option<f64>,
+    budget: &Budget,
     progress: &Progress,
     mut on_round: impl FnMut(&Round),
 ) -> Result<VaultDevelopment, BudgetError> {
     mesh.validate().map_err(SegmentError::Mesh)?;
-    let budget_m = budget_of(segment, budget_m)?;
     let cancelled = || -> Result<(), BudgetError> {
         if progress.is_cancelled() {
             Err(SegmentError::Cancelled.into())
@@ -208,7 +207,7 @@ pub fn develop_vault(
                     &zones,
                     &zone_of,
                     segment.tolerance_m(),
-                    budget_m,
+                    budget,
                 )
             })
             .collect();
@@ -236,13 +235,9 @@ pub fn develop_vault(
             levels: Vec::new(),
             islands,
             timings: round_laps.timings,
-            budget_m: Some(budget_m),
+            budget: Some(*budget),
         };
-        let round = Round {
-            zones: named.len(),
-            worst_m: development.worst_side_error(),
-            misses: misses(&development, budget_m),
-        };
+        let round = round_of(&development, named.len(), budget);
         on_round(&round);
         let missed = round.misses.clone();
         rounds.push(round);
@@ -252,13 +247,13 @@ pub fn develop_vault(
                 webs,
                 zones: named,
                 development,
-                budget_m,
+                budget: *budget,
                 rounds,
                 left_out,
             });
         }
         let stop = |reason: String, rounds: Vec<Round>| BudgetError::Unmet {
-            budget_m,
+            budget: *budget,
             misses: missed.clone(),
             reason,
             rounds,
@@ -1192,7 +1187,7 @@ fn develop_zone(
     zones: &[ZoneCut],
     zone_of: &[u32],
     resolution_m: f64,
-    budget_m: f64,
+    budget: &Budget,
 ) -> (Island, ZoneMethod) {
     let build = |method: ZoneMethod| {
         let (banded, local) = zone_mesh(mesh, &zone.faces);
@@ -1218,10 +1213,10 @@ fn develop_zone(
     match web.kind {
         WebKind::Cylindrical => {
             let unrolled = build(ZoneMethod::Unrolled);
-            let (faults, worst) = score(&unrolled.0);
-            if faults == 0 && worst <= budget_m {
+            if !budget.missed_by(&unrolled.0) {
                 return unrolled;
             }
+            let (faults, worst) = score(&unrolled.0);
             let projected = build(ZoneMethod::Projected);
             if score(&projected.0) < (faults, worst) {
                 projected

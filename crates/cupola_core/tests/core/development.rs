@@ -307,18 +307,22 @@ fn a_hole_in_the_scan_across_a_zone_s_side_leaves_its_corners_where_they_are() {
 #[test]
 fn zones_that_miss_the_budget_are_divided_until_every_one_meets_it() {
     use cupola_core::dome::SegmentOptions;
-    use cupola_core::dome::budget::{BudgetError, develop_within, misses};
+    use cupola_core::dome::budget::{BudgetError, budget, develop_within, misses};
     let dome = spheroid(9.0, 6.0, 0.93, 480, 160);
     let options = SegmentOptions::default();
     let (none, plain) = (Progress::default(), DevelopOptions::default());
-    let first = develop_within(&dome, &options, &plain, None, &none, |_| {}).unwrap();
+    // Sides only: the edges' stretch is another test's.
+    let sides = |m: Option<f64>| budget(&options, m, Some(1.0)).unwrap();
+    let first = develop_within(&dome, &options, &plain, &sides(None), &none, |_| {}).unwrap();
     let worst = first.development.worst_side_error();
     // Half the error the prediction's zones reach (on their top sides): the loop divides the
     // cells of the zones that miss it, and measures again, until none does.
     let budget = 0.5 * worst;
     let mut heard = 0;
-    let tight =
-        develop_within(&dome, &options, &plain, Some(budget), &none, |_| heard += 1).unwrap();
+    let tight = develop_within(&dome, &options, &plain, &sides(Some(budget)), &none, |_| {
+        heard += 1
+    })
+    .unwrap();
     println!(
         "oblate spheroid 9 × 6 m: {} zones at {:.2} mm; within {:.2} mm: {} zones in {} rounds, worst {:.2} mm",
         first.segmentation.zones.len(),
@@ -332,7 +336,7 @@ fn zones_that_miss_the_budget_are_divided_until_every_one_meets_it() {
     assert!(!tight.rounds[0].misses.is_empty());
     assert!(tight.segmentation.zones.len() > first.segmentation.zones.len());
     assert!(tight.development.worst_side_error() <= budget);
-    assert!(misses(&tight.development, budget).is_empty());
+    assert!(misses(&tight.development, &sides(Some(budget))).is_empty());
     let print = Print {
         scale: 100.0,
         dpi: 50.0,
@@ -347,7 +351,7 @@ fn zones_that_miss_the_budget_are_divided_until_every_one_meets_it() {
         max_fuses: 24,
         ..Default::default()
     };
-    let err = develop_within(&dome, &few, &plain, Some(1e-6), &none, |_| {}).unwrap_err();
+    let err = develop_within(&dome, &few, &plain, &sides(Some(1e-6)), &none, |_| {}).unwrap_err();
     let BudgetError::Unmet { misses, .. } = &err else {
         panic!("{err}")
     };
@@ -929,7 +933,7 @@ fn ellipse_perimeter(a: f64, b: f64) -> f64 {
 
 #[test]
 fn a_cap_on_a_dome_that_is_no_sphere_keeps_its_rim_and_eye_within_the_budget() {
-    use cupola_core::dome::budget::develop_within;
+    use cupola_core::dome::budget::{MAX_DISTORTION, budget, develop_within};
     // Caps nobody tuned the projection on: the oval semi-ellipsoid of Pisa's proportions
     // (semi-axes 8.62 × 6.26 m, 10.4 m high) with an oculus, an oblate spheroid closed at
     // its summit, a prolate one, and an onion dome whose cap stands over its bulge.
@@ -1049,24 +1053,49 @@ fn a_cap_on_a_dome_that_is_no_sphere_keeps_its_rim_and_eye_within_the_budget() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("sphere"), "{e}");
-    // `cupola develop --cap-above 8.5` on it: the whole dome within the default budget at
-    // 1:100 (20 mm), the cap with it.
-    let within = develop_within(
-        &oval_mesh,
-        &cupola_core::dome::SegmentOptions::default(),
-        &DevelopOptions {
-            cap: Some(CapOptions {
-                above_m: 8.5,
-                projection: CapProjection::default(),
-            }),
-            ..Default::default()
-        },
-        None,
-        &Progress::default(),
-        |_| {},
-    )
-    .unwrap_or_else(|e| panic!("the oval dome with its cap: {e}"));
-    assert!(within.development.islands.iter().any(|i| i.zone.is_none()));
+    // `cupola develop --cap-above 8.5` on it: the cap keeps its rim and eye but stretches
+    // its edges by a third, beyond the default budget's 10 %, which no one piece can meet
+    // (its ∫K dA is Gauss's): it is developed in gores with the rest, every zone within the
+    // budget, and the result says so.
+    let with_cap = DevelopOptions {
+        cap: Some(CapOptions {
+            above_m: 8.5,
+            projection: CapProjection::default(),
+        }),
+        ..Default::default()
+    };
+    let options = cupola_core::dome::SegmentOptions::default();
+    let within = |distortion: Option<f64>| {
+        develop_within(
+            &oval_mesh,
+            &options,
+            &with_cap,
+            &budget(&options, None, distortion).unwrap(),
+            &Progress::default(),
+            |_| {},
+        )
+        .unwrap_or_else(|e| panic!("the oval dome with its cap: {e}"))
+    };
+    let gores = within(None);
+    let missed = gores.cap_in_gores.as_ref().expect("the cap in gores");
+    assert!(
+        missed.distortion > 0.3 && missed.zone == "CAP",
+        "{missed:?}"
+    );
+    assert!(gores.development.islands.iter().all(|i| i.zone.is_some()));
+    assert!(gores.development.distortion().max_linear <= MAX_DISTORTION);
+    assert!(gores.development.worst_side_error() <= gores.budget.side_m);
+    assert!(gores.rounds[0].misses.iter().any(|m| m.zone == "CAP"));
+    // A user who takes the cap's stretch (`--max-distortion 40`) keeps it in one piece.
+    let one_piece = within(Some(0.4));
+    assert!(one_piece.cap_in_gores.is_none());
+    assert!(
+        one_piece
+            .development
+            .islands
+            .iter()
+            .any(|i| i.zone.is_none())
+    );
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use super::analytic::revolution;
 use cupola_core::dome::SegmentOptions;
-use cupola_core::dome::budget::{WithinBudget, develop_within};
+use cupola_core::dome::budget::{MAX_DISTORTION, WithinBudget, budget, develop_within};
 use cupola_core::dome::development::DevelopOptions;
 use cupola_core::generate::Rng;
 use cupola_core::geometry::Mesh;
@@ -139,7 +139,7 @@ fn every_dome_of_the_corpus_develops_within_five_millimetres_at_1_100() {
                 &mesh,
                 &SegmentOptions::default(),
                 &DevelopOptions::default(),
-                Some(budget_m),
+                &budget(&SegmentOptions::default(), Some(budget_m), None).unwrap(),
                 &Progress::default(),
                 |_| {},
             );
@@ -169,6 +169,7 @@ fn every_dome_of_the_corpus_develops_within_five_millimetres_at_1_100() {
             println!("{row}");
             table.push(row);
             assert!(development.worst_side_error() <= budget_m && overlaps == 0);
+            assert!(d.max_linear <= MAX_DISTORTION, "{name}, {variant}: {d:?}");
         }
     }
     println!(

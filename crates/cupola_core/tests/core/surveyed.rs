@@ -560,7 +560,7 @@ fn a_pointed_vault_chapel_is_closed_where_its_surfaces_meet() {
 #[test]
 fn a_surveyed_oval_dome_is_rebuilt_and_developed_within_its_budget() {
     use cupola_core::dome::SegmentOptions;
-    use cupola_core::dome::budget::develop_within;
+    use cupola_core::dome::budget::{budget, develop_within};
     use cupola_core::dome::development::DevelopOptions;
     use cupola_core::generate::dome::{DomeSpec, Variant, shell};
     // The shipped survey (`cupola generate`): the demo dome shot every metre or so round its
@@ -612,7 +612,7 @@ fn a_surveyed_oval_dome_is_rebuilt_and_developed_within_its_budget() {
         model,
         &SegmentOptions::default(),
         &DevelopOptions::default(),
-        None,
+        &budget(&SegmentOptions::default(), None, None).unwrap(),
         &Progress::default(),
         |_| {},
     )
@@ -623,9 +623,10 @@ fn a_surveyed_oval_dome_is_rebuilt_and_developed_within_its_budget() {
         within.segmentation.zones.len(),
         within.rounds.len(),
         worst * 1e3,
-        within.budget_m * 1e3
+        within.budget.side_m * 1e3
     );
-    assert!(worst <= within.budget_m);
+    assert!(worst <= within.budget.side_m);
+    assert!(within.development.distortion().max_linear <= within.budget.distortion);
 }
 
 /// A surface shot along a polyline: `corners` joined by straight runs, `per_run` shots each

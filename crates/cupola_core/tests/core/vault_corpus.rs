@@ -6,6 +6,7 @@
 //! with no overlap. The table it prints is the README's.
 
 use cupola_core::dome::SegmentOptions;
+use cupola_core::dome::budget::budget;
 use cupola_core::dome::vault::{
     VaultDevelopment, WebKind, ZoneMethod, develop_vault, reads_as_vault,
 };
@@ -275,7 +276,7 @@ fn developed(case: &str, mesh: &Mesh, budget_m: f64) -> VaultDevelopment {
     match develop_vault(
         mesh,
         &SegmentOptions::default(),
-        Some(budget_m),
+        &budget(&SegmentOptions::default(), Some(budget_m), None).unwrap(),
         &Progress::default(),
         |_| {},
     ) {
@@ -353,7 +354,12 @@ fn every_barrel_unrolls_to_its_true_lengths_clean_noisy_irregular_and_holed() {
             profile.name,
             v.development.worst_side_error() * 1e3
         );
-        assert!(v.development.distortion().max_linear < 1e-3);
+        assert!(
+            v.development.distortion().max_linear < 1e-3,
+            "{}: {:?}",
+            profile.name,
+            v.development.distortion()
+        );
         row(&mut table, &format!("{}, clean", profile.name), &v);
         let cases = [
             ("2 mm noise", noisy(clean.clone(), 2e-3, &mut rng)),
@@ -497,8 +503,9 @@ fn the_neoria_vault_unrolls_web_by_web_as_the_second_demo() {
         scale: target.scale,
         ..Default::default()
     };
-    let v = develop_vault(&vault.mesh, &options, None, &Progress::default(), |_| {}).unwrap();
-    assert_eq!(v.budget_m, 0.2e-3 * target.scale);
+    let asked = budget(&options, None, None).unwrap();
+    let v = develop_vault(&vault.mesh, &options, &asked, &Progress::default(), |_| {}).unwrap();
+    assert_eq!(v.budget.side_m, 0.2e-3 * target.scale);
     assert_eq!(v.webs.len(), 1, "{:?}", v.webs);
     assert_eq!(v.webs[0].kind, WebKind::Cylindrical);
     // The hall runs north–south: its axis along Z.
@@ -521,5 +528,5 @@ fn the_neoria_vault_unrolls_web_by_web_as_the_second_demo() {
     // no exact cylinder; unrolled whole, it keeps every side within the 10 mm of 1:50.
     assert_eq!(v.zones.len(), 1, "{:?}", v.zones);
     assert_eq!(v.zones[0].method, ZoneMethod::Unrolled);
-    assert!(v.development.worst_side_error() <= v.budget_m);
+    assert!(v.development.worst_side_error() <= v.budget.side_m);
 }

@@ -161,15 +161,18 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
             l.worst_side() * 1e3
         );
     }
-    if let Some(budget) = dev.budget_m {
+    if let Some(budget) = dev.budget {
         let _ = writeln!(
             s,
             "\nBudget: **{:.1} mm** on the {noun} ({:.2} mm on paper at 1:{}) on every side of \
-             every zone, with no overlap: every zone meets it (its worst side is {:.1} mm off).",
-            budget * 1e3,
-            budget * 1e3 / print.scale,
+             every zone, edges stretched or shrunk by at most **{:.1} %**, with no overlap: every \
+             zone meets it (its worst side is {:.1} mm off, its most stretched edge {:.1} %).",
+            budget.side_m * 1e3,
+            budget.side_m * 1e3 / print.scale,
             print.scale,
-            dev.worst_side_error() * 1e3
+            budget.distortion * 100.0,
+            dev.worst_side_error() * 1e3,
+            dev.distortion().max_linear * 100.0
         );
     }
     let _ = writeln!(

@@ -48,7 +48,7 @@ use cap::develop_cap;
 use glam::{DVec2, DVec3};
 use quality::{
     Across, Distortion, Sides, boundary_crossings, boundary_loops, distortion, inverted,
-    side_lengths, side_window, signed_area,
+    measure_window, side_lengths, side_window, signed_area,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -292,9 +292,29 @@ pub struct Development {
     pub islands: Vec<Island>,
     /// Seconds each phase took.
     pub timings: Vec<(String, f64)>,
-    /// The error every zone's four sides were held to, metres, where the development was
-    /// made within a budget ([`crate::dome::budget::develop_within`]).
-    pub budget_m: Option<f64>,
+    /// What every zone was held to, where the development was made within a budget
+    /// ([`crate::dome::budget::develop_within`]).
+    pub budget: Option<Budget>,
+}
+
+/// What a development within a budget holds every zone to ([`crate::dome::budget`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Budget {
+    /// The largest error of any of a zone's four sides, metres on the monument.
+    pub side_m: f64,
+    /// The largest change of an edge's length, measured at the drawing's resolution
+    /// ([`quality::distortion`]), as a fraction (0.1 is 10 %).
+    pub distortion: f64,
+}
+
+impl Budget {
+    /// Whether a zone (or the cap) misses it: a side off by more, edges stretched or
+    /// shrunk by more, or any overlap.
+    pub fn missed_by(&self, island: &Island) -> bool {
+        island.lengths.worst_side() > self.side_m
+            || island.distortion.max_linear > self.distortion
+            || island.check.inverted + island.check.crossings > 0
+    }
 }
 
 impl Development {
@@ -489,7 +509,7 @@ pub fn develop(
         levels,
         islands,
         timings: laps.timings,
-        budget_m: None,
+        budget: None,
     })
 }
 
@@ -687,7 +707,13 @@ pub(crate) fn finish(
         lt,
         lts,
     };
-    let distortion = distortion(&mesh.positions, &plane, &mesh.triangles);
+    // At the scale the sides are measured at, for the same reason.
+    let distortion = distortion(
+        &mesh.positions,
+        &plane,
+        &mesh.triangles,
+        measure_window(resolution_m),
+    );
     let area = mesh
         .triangles
         .iter()

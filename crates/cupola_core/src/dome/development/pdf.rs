@@ -635,12 +635,13 @@ impl Cover {
         let noun = dev.surface.noun();
         let zones = dev.islands.iter().filter(|i| i.zone.is_some()).count();
         let worst = dev.worst_side_error() * 1e3;
-        let budget = match dev.budget_m {
+        let budget = match dev.budget {
             Some(b) => format!(
-                "Every side of every zone within {:.1} mm on the {noun} ({:.2} mm on paper); the \
-                 worst is {worst:.1} mm.",
-                b * 1e3,
-                b * 1e3 / print.scale,
+                "Every side of every zone within {:.1} mm on the {noun} ({:.2} mm on paper), \
+                 every edge within {:.1} % of its length; the worst side is {worst:.1} mm off.",
+                b.side_m * 1e3,
+                b.side_m * 1e3 / print.scale,
+                b.distortion * 100.0,
             ),
             None => format!(
                 "The worst side of any zone is {worst:.1} mm off on the {noun} ({:.2} mm on paper).",

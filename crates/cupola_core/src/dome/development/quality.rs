@@ -277,12 +277,18 @@ fn by_neighbours(
     ))
 }
 
-/// The half-width of the window a side is measured over ([`side_lengths`]): five times the
-/// drawing's resolution `resolution_m`, and at least four of the side's mean edges.
+/// The scale a development is measured at: five times the drawing's resolution
+/// `resolution_m` (10 cm on the monument at 1:100), the span of a few strokes on the print.
+pub fn measure_window(resolution_m: f64) -> f64 {
+    5.0 * resolution_m
+}
+
+/// The half-width of the window a side is measured over ([`side_lengths`]): the
+/// [`measure_window`], and at least four of the side's mean edges.
 pub fn side_window(on_dome: &[DVec3], resolution_m: f64) -> f64 {
     let n = on_dome.len().saturating_sub(1).max(1);
     let mean = on_dome.windows(2).map(|w| w[0].distance(w[1])).sum::<f64>() / n as f64;
-    (5.0 * resolution_m).max(4.0 * mean)
+    measure_window(resolution_m).max(4.0 * mean)
 }
 
 /// The length of one side on the dome and in the development, measured at a resolution:
@@ -431,18 +437,47 @@ fn smoothed_lengths(on_dome: &[DVec3], in_plane: &[DVec2], half_window: f64) -> 
 /// Distortion of a development over all its edges and corners.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Distortion {
-    /// Largest and RMS |l₂/l₃ − 1| over the edges.
+    /// Largest and RMS |l₂/l₃ − 1| over the distances measured at the drawing's resolution
+    /// ([`distortion`]).
     pub max_linear: f64,
     pub rms_linear: f64,
     /// Area in the plane over area on the surface.
     pub area_ratio: f64,
     /// Largest change of a triangle's corner angle, degrees.
     pub max_angle_deg: f64,
-    /// Edges measured.
+    /// Distances measured.
     pub edges: usize,
 }
 
-pub fn distortion(positions: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) -> Distortion {
+/// How much a development stretches or shrinks the surface, as a print at the drawing's
+/// resolution can show it: the change |l₂/l₃ − 1| of lengths about `window_m` long, and
+/// every corner's change of angle.
+///
+/// The lengths are every edge at least `window_m` long, and chords about a cube of side
+/// `window_m` long: the surface is cut into such cubes, each represented by its triangle
+/// nearest its centre of area, and the chord between the centres of the representatives of
+/// two neighbouring cubes (at least half a cube long) counts by the smaller of two stretches
+/// along it: the chord's own in the plane, and the mean of its two end triangles' stretches
+/// in its direction (each triangle's linear map applied to the chord's direction laid into
+/// its plane). Why: an edge shorter than the drawing can show reads what no print shows —
+/// scan noise tilts a triangle across the surface, and across an edge of 1 cm a 2 mm step
+/// adds a fifth to its length that a projection drops — while a straight chord reads short
+/// across a crease that the development unrolls exactly (a pointed vault's apex). A stretch
+/// or shear of the zone shows in both; noise only in its triangles; a crease only in the
+/// chord. With `window_m` 0 every edge is measured as it is.
+pub fn distortion(
+    positions: &[DVec3],
+    plane: &[DVec2],
+    triangles: &[[u32; 3]],
+    window_m: f64,
+) -> Distortion {
+    let mut d = Distortion::default();
+    let mut sum_sq = 0.0;
+    let mut measure = |e: f64| {
+        d.max_linear = d.max_linear.max(e);
+        sum_sq += e * e;
+        d.edges += 1;
+    };
     let mut edges: Vec<(u32, u32)> = triangles
         .iter()
         .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
@@ -451,18 +486,16 @@ pub fn distortion(positions: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) 
         .collect();
     edges.sort_unstable();
     edges.dedup();
-    let mut d = Distortion::default();
-    let mut sum_sq = 0.0;
     for &(a, b) in &edges {
         let l3 = positions[a as usize].distance(positions[b as usize]);
-        if l3 <= 1e-12 {
-            continue;
+        if l3 > 1e-12 && l3 >= window_m {
+            measure((plane[a as usize].distance(plane[b as usize]) / l3 - 1.0).abs());
         }
-        let l2 = plane[a as usize].distance(plane[b as usize]);
-        let e = (l2 / l3 - 1.0).abs();
-        d.max_linear = d.max_linear.max(e);
-        sum_sq += e * e;
-        d.edges += 1;
+    }
+    if window_m.is_finite() && window_m > 0.0 {
+        for e in chord_stretches(positions, plane, triangles, window_m) {
+            measure(e);
+        }
     }
     if d.edges > 0 {
         d.rms_linear = (sum_sq / d.edges as f64).sqrt();
@@ -487,6 +520,103 @@ pub fn distortion(positions: &[DVec3], plane: &[DVec2], triangles: &[[u32; 3]]) 
     }
     d.area_ratio = if a3 > 0.0 { a2 / a3 } else { 0.0 };
     d
+}
+
+/// The chords' stretches of [`distortion`], in a fixed order.
+fn chord_stretches(
+    positions: &[DVec3],
+    plane: &[DVec2],
+    triangles: &[[u32; 3]],
+    window_m: f64,
+) -> Vec<f64> {
+    use std::collections::BTreeMap;
+    let centre3 = |t: &[u32; 3]| t.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / 3.0;
+    let centre2 = |t: &[u32; 3]| t.iter().map(|&v| plane[v as usize]).sum::<DVec2>() / 3.0;
+    /// One cube of the surface: Σ area·centre and Σ area, then its representative triangle
+    /// and how far its centre lies from the cube's centre of area.
+    #[derive(Default)]
+    struct Cube {
+        moment: DVec3,
+        area: f64,
+        nearest: Option<(f64, usize)>,
+    }
+    let mut cubes: BTreeMap<(i64, i64, i64), Cube> = BTreeMap::new();
+    let cube_of = |c: DVec3| {
+        let at = (c / window_m).floor();
+        (at.x as i64, at.y as i64, at.z as i64)
+    };
+    let area = |t: &[u32; 3]| {
+        let p = t.map(|v| positions[v as usize]);
+        0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length()
+    };
+    for t in triangles {
+        let a = area(t);
+        if a > 1e-18 {
+            let c = centre3(t);
+            let e = cubes.entry(cube_of(c)).or_default();
+            e.moment += c * a;
+            e.area += a;
+        }
+    }
+    for (k, t) in triangles.iter().enumerate() {
+        if area(t) > 1e-18 {
+            let c = centre3(t);
+            let e = cubes.get_mut(&cube_of(c)).expect("every cube was made");
+            let off = c.distance(e.moment / e.area);
+            if e.nearest.is_none_or(|(best, _)| off < best) {
+                e.nearest = Some((off, k));
+            }
+        }
+    }
+    // The stretch along 3D direction `d` of triangle `k`'s linear map, None where `d` has
+    // next to nothing in its plane.
+    let stretch = |k: usize, d: DVec3| -> Option<f64> {
+        let t = &triangles[k];
+        let p = t.map(|v| positions[v as usize]);
+        let q = t.map(|v| plane[v as usize]);
+        let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+        let n = e1.cross(e2).normalize_or_zero();
+        let along = d - n * d.dot(n);
+        if along.length() < 0.5 * d.length() {
+            return None;
+        }
+        let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let det = g11 * g22 - g12 * g12;
+        if det.abs() <= 1e-24 {
+            return None;
+        }
+        let (b1, b2) = (along.dot(e1), along.dot(e2));
+        let (x, y) = ((g22 * b1 - g12 * b2) / det, (g11 * b2 - g12 * b1) / det);
+        let image = (q[1] - q[0]) * x + (q[2] - q[0]) * y;
+        Some((image.length() / along.length() - 1.0).abs())
+    };
+    let mut out = Vec::new();
+    for (&(x, y, z), cube) in &cubes {
+        let Some((_, a)) = cube.nearest else { continue };
+        // Each pair once: the neighbours after this cube in the lexicographic order.
+        for (dx, dy, dz) in (-1..=1)
+            .flat_map(|dx| (-1..=1).flat_map(move |dy| (-1..=1).map(move |dz| (dx, dy, dz))))
+            .filter(|&o| o > (0, 0, 0))
+        {
+            let Some((_, b)) = cubes.get(&(x + dx, y + dy, z + dz)).and_then(|c| c.nearest) else {
+                continue;
+            };
+            let (a3, b3) = (centre3(&triangles[a]), centre3(&triangles[b]));
+            let l3 = a3.distance(b3);
+            if l3 < 0.5 * window_m {
+                continue;
+            }
+            let chord = (centre2(&triangles[a]).distance(centre2(&triangles[b])) / l3 - 1.0).abs();
+            let d = b3 - a3;
+            let local = match (stretch(a, d), stretch(b, d)) {
+                (Some(u), Some(v)) => 0.5 * (u + v),
+                (Some(u), None) | (None, Some(u)) => u,
+                (None, None) => 0.0,
+            };
+            out.push(chord.min(local));
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -532,9 +662,67 @@ mod tests {
         let flat: Vec<DVec3> = pts.iter().map(|p| p.extend(0.0)).collect();
         assert_eq!(inverted(&flat, &pts, &tris, |_| DVec3::Z, 0.0), (0, 0));
         assert_eq!(boundary_crossings(&pts, &loops, 0.0), 0);
-        let d = distortion(&flat, &pts, &tris);
+        let d = distortion(&flat, &pts, &tris, 0.0);
         assert!(d.max_linear < 1e-12 && (d.area_ratio - 1.0).abs() < 1e-12);
         assert!(d.max_angle_deg < 1e-9 && d.edges == 16);
+    }
+
+    /// A square of `n` × `n` cells of `cell` metres, counter-clockwise: corners and triangles.
+    fn fine_grid(n: u32, cell: f64) -> (Vec<DVec2>, Vec<[u32; 3]>) {
+        let pts = (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| DVec2::new(i as f64, j as f64) * cell))
+            .collect();
+        let id = |i: u32, j: u32| j * (n + 1) + i;
+        let tris = (0..n)
+            .flat_map(|j| {
+                (0..n).flat_map(move |i| {
+                    [
+                        [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                        [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                    ]
+                })
+            })
+            .collect();
+        (pts, tris)
+    }
+
+    #[test]
+    fn distortion_reads_what_a_print_shows_not_the_noise_nor_a_crease() {
+        // A metre of wall at 1 cm with 2 mm of scan noise across it, projected flat: edge by
+        // edge it reads the noise; at 10 cm nearly nothing.
+        let (flat, tris) = fine_grid(100, 0.01);
+        let mut rng = crate::generate::Rng::new(7);
+        let noisy: Vec<DVec3> = flat
+            .iter()
+            .map(|p| p.extend(0.002 * rng.gaussian()))
+            .collect();
+        let raw = distortion(&noisy, &flat, &tris, 0.0);
+        let seen = distortion(&noisy, &flat, &tris, 0.1);
+        assert!(raw.max_linear > 0.2, "{raw:?}");
+        assert!(seen.max_linear < 0.01, "{seen:?}");
+        // A shear of a fifth in the plane is a stretch of a tenth along its diagonal: read.
+        let sheared: Vec<DVec2> = flat
+            .iter()
+            .map(|p| DVec2::new(p.x + 0.2 * p.y, p.y))
+            .collect();
+        let on_wall: Vec<DVec3> = flat.iter().map(|p| p.extend(0.0)).collect();
+        let shear = distortion(&on_wall, &sheared, &tris, 0.1);
+        assert!(
+            shear.max_linear > 0.09 && shear.max_linear < 0.11,
+            "{shear:?}"
+        );
+        // Folded by 30° along its middle (a pointed vault's apex) and unrolled exactly: the
+        // straight chords across the fold read short, the development keeps every length.
+        let fold = 15f64.to_radians();
+        let folded: Vec<DVec3> = flat
+            .iter()
+            .map(|p| {
+                let d = p.x - 0.5;
+                DVec3::new(0.5 + d * fold.cos(), p.y, -d.abs() * fold.sin())
+            })
+            .collect();
+        let crease = distortion(&folded, &flat, &tris, 0.1);
+        assert!(crease.max_linear < 1e-9, "{crease:?}");
     }
 
     #[test]
