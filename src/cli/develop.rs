@@ -9,6 +9,7 @@
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;
 use cupola_core::dome::budget::{Budget, BudgetError, Round, WithinBudget, budget, develop_within};
+use cupola_core::dome::cone::{ConeDevelopment, develop_cone, reads_as_cone};
 use cupola_core::dome::development::{
     DevelopOptions, Development, Outputs, Print, write_development,
 };
@@ -23,11 +24,13 @@ use std::path::Path;
 /// What kind of surface to develop it as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SurfaceChoice {
-    /// A vault where most of it lies on level cylinders or it has no closed horizontal
-    /// section; a dome otherwise.
+    /// A drum, cone or frustum where its profile is straight and it unrolls within the
+    /// budget; else a vault where most of it lies on level cylinders or it has no closed
+    /// horizontal section; a dome otherwise.
     Auto,
     Dome,
     Vault,
+    Cone,
 }
 
 /// What `cupola develop` was asked for.
@@ -104,13 +107,30 @@ pub fn run(r: &Request) -> Result<(), String> {
         r.print.px_per_m()
     );
     let progress = Progress::default();
-    let as_vault = match r.surface {
-        SurfaceChoice::Vault => true,
-        SurfaceChoice::Dome => false,
-        SurfaceChoice::Auto => reads_as_vault(&mesh),
-    };
     let fail = |e: BudgetError| format!("{}: {e}; nothing was written", r.model.display());
     let budget = budget(&r.segment, r.max_error_m, r.max_distortion).map_err(fail)?;
+    let cone_first = match r.surface {
+        SurfaceChoice::Cone => true,
+        SurfaceChoice::Auto => reads_as_cone(&mesh, budget.side_m).is_some(),
+        _ => false,
+    };
+    if cone_first {
+        let (outcome, s) = run_with_bar("develop", CONE_PHASES, &progress, || {
+            cone(&mesh, r, &budget, &progress)
+        })?;
+        match outcome {
+            Ok(made) => return write(r, &mesh, &fresco, made, s, start),
+            Err(e) if r.surface == SurfaceChoice::Auto => {
+                println!("a drum, cone or frustum, but not in one piece: {e}; developed as a dome")
+            }
+            Err(e) => return Err(fail(e)),
+        }
+    }
+    let as_vault = match r.surface {
+        SurfaceChoice::Vault => true,
+        SurfaceChoice::Dome | SurfaceChoice::Cone => false,
+        SurfaceChoice::Auto => reads_as_vault(&mesh),
+    };
     let (outcome, mut develop_s) = if as_vault {
         run_with_bar("develop", VAULT_PHASES, &progress, || {
             vault(&mesh, r, &budget, &progress)
@@ -135,6 +155,18 @@ pub fn run(r: &Request) -> Result<(), String> {
         }
         Err(e) => return Err(fail(e)),
     };
+    write(r, &mesh, &fresco, made, develop_s, start)
+}
+
+/// Writes a development made, and says what it is and how long each part took.
+fn write(
+    r: &Request,
+    mesh: &Mesh,
+    fresco: &image::RgbImage,
+    made: Made,
+    develop_s: f32,
+    start: std::time::Instant,
+) -> Result<(), String> {
     let Made {
         development: dev,
         rounds,
@@ -168,8 +200,8 @@ pub fn run(r: &Request) -> Result<(), String> {
     let mut each = FileTimes::default();
     let written = write_development(
         &dev,
-        &mesh,
-        &fresco,
+        mesh,
+        fresco,
         &r.print,
         r.outputs.clone(),
         r.output,
@@ -280,6 +312,7 @@ impl FileTimes {
 /// What the bar says a dome's and a vault's developments go through.
 const DOME_PHASES: &str =
     "curvature, zones, bands, projection, stitching; zones that miss the budget divided";
+const CONE_PHASES: &str = "axis and straight profile, unrolled, measured";
 const VAULT_PHASES: &str =
     "axes, webs, zones unrolled or projected; zones that miss the budget divided";
 
@@ -323,6 +356,35 @@ fn dome(
             zones,
             cap_in_gores,
             segment_timings: seg.timings,
+        }
+    })
+}
+
+/// A drum, cone or frustum: unrolled whole.
+fn cone(
+    mesh: &Mesh,
+    r: &Request,
+    budget: &Budget,
+    progress: &Progress,
+) -> Result<Made, BudgetError> {
+    develop_cone(mesh, &r.segment, budget, progress).map(|c| {
+        let ConeDevelopment {
+            profile,
+            development,
+            budget,
+            rounds,
+        } = c;
+        Made {
+            zones: format!(
+                "1 zone: {}, its vertices {:.1} mm RMS off it, unrolled exactly",
+                profile.describe(),
+                profile.rms_m * 1e3
+            ),
+            development,
+            rounds,
+            budget,
+            cap_in_gores: None,
+            segment_timings: Vec::new(),
         }
     })
 }

@@ -409,8 +409,9 @@ pub struct DevelopArgs {
     /// textured with its fresco), or a scene (.ron)
     /// that names one (its `develop`, else its `dome`).
     pub model: PathBuf,
-    /// Develop it as a dome (segmentation and AMOP) or as a vault (web by web: cylinders
-    /// unrolled exactly, other surfaces projected zone by zone); `auto` reads which.
+    /// Develop it as a dome (segmentation and AMOP), as a vault (web by web: cylinders
+    /// unrolled exactly, other surfaces projected zone by zone) or as a drum, cone or
+    /// frustum (its straight profile unrolled exactly, whole); `auto` reads which.
     #[arg(long, value_enum, default_value = "auto")]
     pub surface: SurfaceArg,
     #[command(flatten)]
@@ -508,6 +509,7 @@ pub enum SurfaceArg {
     Auto,
     Dome,
     Vault,
+    Cone,
 }
 
 impl From<SurfaceArg> for develop::SurfaceChoice {
@@ -516,6 +518,7 @@ impl From<SurfaceArg> for develop::SurfaceChoice {
             SurfaceArg::Auto => develop::SurfaceChoice::Auto,
             SurfaceArg::Dome => develop::SurfaceChoice::Dome,
             SurfaceArg::Vault => develop::SurfaceChoice::Vault,
+            SurfaceArg::Cone => develop::SurfaceChoice::Cone,
         }
     }
 }

@@ -345,6 +345,105 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
 }
 
 #[test]
+fn cupola_develop_unrolls_a_conical_roof_whole_and_exactly() {
+    use cupola_core::geometry::Mesh;
+    // A frustum of a cone, R 5 m at its rim, 2.5 m at the top, 6 m high, painted inside:
+    // 180 × 40 quads, made here.
+    let (columns, rows) = (180u32, 40u32);
+    let mut mesh = Mesh::default();
+    for i in 0..=columns {
+        let theta = std::f64::consts::TAU * i as f64 / columns as f64;
+        for j in 0..=rows {
+            let t = j as f64 / rows as f64;
+            let (rho, y) = (5.0 - 2.5 * t, 6.0 * t);
+            mesh.positions.push(glam::Vec3::new(
+                (rho * theta.cos()) as f32,
+                y as f32,
+                (-rho * theta.sin()) as f32,
+            ));
+        }
+    }
+    let id = |i: u32, j: u32| i * (rows + 1) + j;
+    for i in 0..columns {
+        for j in 0..rows {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            mesh.indices.extend([a, d, c, a, c, b]);
+        }
+    }
+    mesh.compute_normals();
+    let doc = cupola_core::io::gltf::Document {
+        root_name: "roof".into(),
+        nodes: vec![cupola_core::io::gltf::Node {
+            name: "roof_intrados".into(),
+            mesh,
+            material: 0,
+            colors: Vec::new(),
+        }],
+        materials: vec![cupola_core::io::gltf::Material::matte(
+            "plaster",
+            [0.9, 0.9, 0.85, 1.0],
+            None,
+            true,
+        )],
+        images: Vec::new(),
+    };
+    let dir = temp_dir("develop-cone");
+    let glb = dir.path().join("roof.glb");
+    std::fs::write(&glb, cupola_core::io::gltf::write_glb(&doc)).unwrap();
+    let out = dir.path().join("development");
+    let (ok, stdout, stderr) = cupola_says(&[
+        "develop",
+        glb.to_str().unwrap(),
+        "--scale",
+        "50",
+        "--dpi",
+        "20",
+        "--no-zone-sheets",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}{stderr}");
+    assert!(
+        stdout.contains("1 zone: a cone, half-angle 22.6°, apex at 12.00 m")
+            && stdout.contains("unrolled exactly"),
+        "{stdout}"
+    );
+    // One row: the generator where it is cut (6.5 m) and the rim, the mesh's polygon of
+    // 180 chords, both kept to a hundredth of a millimetre.
+    let csv = std::fs::read_to_string(out.join("development.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 1, "{csv}");
+    let number = |k: usize| rows[0][k].parse::<f64>().unwrap();
+    let rim = 2.0 * 180.0 * 5.0 * (std::f64::consts::PI / 180.0).sin();
+    assert!(
+        (number(1) - 6.5).abs() < 1e-3 && (number(4) - rim).abs() < 1e-3,
+        "{csv}"
+    );
+    assert!(number(3).abs() < 1e-5 && number(6).abs() < 1e-5, "{csv}");
+    let report = std::fs::read_to_string(out.join("development.md")).unwrap();
+    assert!(report.contains("unrolled exactly in one zone"), "{report}");
+    // The Pisa dome is no cone: asked to unroll it as one, it is refused, nothing written.
+    let refused = dir.path().join("refused");
+    let (ok, stdout, stderr) = cupola_says(&[
+        "develop",
+        root().join("assets/pisa/dome_quads.glb").to_str().unwrap(),
+        "--surface",
+        "cone",
+        "-o",
+        refused.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && stderr.contains("its profile is no straight line"),
+        "{stdout}{stderr}"
+    );
+    assert!(!refused.exists());
+}
+
+#[test]
 fn cupola_develop_of_the_neoria_scene_unrolls_its_vault() {
     // The scene names its vault as the surface to develop, at 1:50; `auto` reads it as a
     // vault (one level axis), keeps its intrados and unrolls it whole.

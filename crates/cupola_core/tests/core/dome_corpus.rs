@@ -12,7 +12,7 @@ use cupola_core::progress::Progress;
 use glam::Vec3;
 
 /// A dome's profile: (distance from the axis, height) at t in [0, 1] from the rim up.
-type Profile = fn(f64) -> (f64, f64);
+pub(super) type Profile = fn(f64) -> (f64, f64);
 
 /// The shapes: name and profile.
 fn shapes() -> Vec<(&'static str, Profile)> {
@@ -48,7 +48,7 @@ fn shapes() -> Vec<(&'static str, Profile)> {
 /// `profile` on a grid of `columns` × `rows`, its vertices moved within their cells (up to
 /// a quarter of a cell along and around, so every quad stays convex; rim and top rows kept) and each quad split along a
 /// random diagonal: an irregular triangulation of the same surface.
-fn irregular(profile: Profile, columns: usize, rows: usize, rng: &mut Rng) -> Mesh {
+pub(super) fn irregular(profile: Profile, columns: usize, rows: usize, rng: &mut Rng) -> Mesh {
     let mut jitter = vec![(0.0, 0.0); (columns + 1) * (rows + 1)];
     for i in 0..columns {
         for j in 1..rows {
@@ -88,7 +88,7 @@ fn irregular(profile: Profile, columns: usize, rows: usize, rng: &mut Rng) -> Me
 }
 
 /// `mesh` with every vertex moved along its normal by a normal deviate of `sigma_m`.
-fn noisy(mut mesh: Mesh, sigma_m: f64, rng: &mut Rng) -> Mesh {
+pub(super) fn noisy(mut mesh: Mesh, sigma_m: f64, rng: &mut Rng) -> Mesh {
     let (mut welded, map) = mesh.welded(1e-5);
     welded.compute_normals();
     // One displacement per welded vertex, along its normal there, so the seam stays closed.
@@ -104,7 +104,7 @@ fn noisy(mut mesh: Mesh, sigma_m: f64, rng: &mut Rng) -> Mesh {
 
 /// `mesh` of a `columns` × `rows` grid without a patch of faces a tenth of it around and
 /// up, half way up: a hole in the scan.
-fn holed(mut mesh: Mesh, columns: usize, rows: usize) -> Mesh {
+pub(super) fn holed(mut mesh: Mesh, columns: usize, rows: usize) -> Mesh {
     let (i0, j0) = (columns / 3, rows * 2 / 5);
     let hole = |f: usize| {
         let (i, j) = (f / 2 / rows, f / 2 % rows);

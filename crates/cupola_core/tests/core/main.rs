@@ -75,3 +75,4 @@ pub fn dxf_number(pairs: &[(u16, String)], code: u16) -> f64 {
         .parse()
         .unwrap()
 }
+mod cone_corpus;

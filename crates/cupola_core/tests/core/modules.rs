@@ -373,6 +373,7 @@ fn grouped_imports_and_code_after_the_tests_are_read() {
 const PUBLIC_MODULES: &[&str] = &[
     "dome",
     "dome::budget",
+    "dome::cone",
     "dome::curvature",
     "dome::development",
     "dome::vault",

@@ -140,6 +140,16 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
                 print.scale, print.dpi
             );
         }
+        Surface::Developable => {
+            let _ = writeln!(
+                s,
+                "A drum, cone or frustum, developable: cut open along one generator and unrolled \
+                 exactly in one zone about its apex; printed at 1:{} and {} dpi. Lengths in \
+                 metres: La the left side along the generator where it is cut, Ld the bottom \
+                 side along the rim, on the surface; Las and Lds the same in the development.\n",
+                print.scale, print.dpi
+            );
+        }
     }
     let _ = writeln!(
         s,

@@ -268,6 +268,9 @@ pub enum Surface {
     /// A vault or another painted surface not closed round a vertical axis
     /// ([`crate::dome::vault`]): zones are pieces of its webs, La runs along the profile.
     Vault,
+    /// A drum, cone or frustum ([`crate::dome::cone`]): one zone unrolled exactly, La along
+    /// the generator where it is cut open.
+    Developable,
 }
 
 impl Surface {
@@ -276,6 +279,7 @@ impl Surface {
         match self {
             Surface::Dome => "dome",
             Surface::Vault => "vault",
+            Surface::Developable => "surface",
         }
     }
 }

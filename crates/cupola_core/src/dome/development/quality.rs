@@ -252,8 +252,18 @@ fn by_neighbours(
         while k < n && meridian[at(k)] {
             k += 1;
         }
-        if (height(k) - height(start)).abs() > 0.05 * (hi - lo) {
-            runs.push((start, k));
+        // Up one side and down the other with no top between (a closed apex or summit,
+        // where both meet in one point): two runs, split at the point.
+        let top = (start..=k).max_by(|&i, &j| height(i).total_cmp(&height(j)))?;
+        let sides = if height(top) - height(start).max(height(k)) > 0.05 * (hi - lo) {
+            vec![(start, top), (top, k)]
+        } else {
+            vec![(start, k)]
+        };
+        for (s, e) in sides {
+            if (height(e) - height(s)).abs() > 0.05 * (hi - lo) {
+                runs.push((s, e));
+            }
         }
     }
     let up: Vec<bool> = runs.iter().map(|&(s, e)| height(e) > height(s)).collect();
@@ -538,6 +548,8 @@ fn chord_stretches(
     struct Cube {
         moment: DVec3,
         area: f64,
+        /// Σ area·normal.
+        facing: DVec3,
         nearest: Option<(f64, usize)>,
     }
     let mut cubes: BTreeMap<(i64, i64, i64), Cube> = BTreeMap::new();
@@ -553,9 +565,11 @@ fn chord_stretches(
         let a = area(t);
         if a > 1e-18 {
             let c = centre3(t);
+            let p = t.map(|v| positions[v as usize]);
             let e = cubes.entry(cube_of(c)).or_default();
             e.moment += c * a;
             e.area += a;
+            e.facing += 0.5 * (p[1] - p[0]).cross(p[2] - p[0]);
         }
     }
     for (k, t) in triangles.iter().enumerate() {
@@ -568,9 +582,9 @@ fn chord_stretches(
             }
         }
     }
-    // The stretch along 3D direction `d` of triangle `k`'s linear map, None where `d` has
-    // next to nothing in its plane.
-    let stretch = |k: usize, d: DVec3| -> Option<f64> {
+    // Triangle `k`'s linear map applied to 3D vector `d` laid into its plane, and the
+    // stretch along it; None where `d` has next to nothing in its plane.
+    let image = |k: usize, d: DVec3| -> Option<(DVec2, f64)> {
         let t = &triangles[k];
         let p = t.map(|v| positions[v as usize]);
         let q = t.map(|v| plane[v as usize]);
@@ -588,17 +602,28 @@ fn chord_stretches(
         let (b1, b2) = (along.dot(e1), along.dot(e2));
         let (x, y) = ((g22 * b1 - g12 * b2) / det, (g11 * b2 - g12 * b1) / det);
         let image = (q[1] - q[0]) * x + (q[2] - q[0]) * y;
-        Some((image.length() / along.length() - 1.0).abs())
+        Some((image, (image.length() / along.length() - 1.0).abs()))
     };
+    // A cube the surface turns through (the tip of a cone, a ridge) has no one tangent
+    // plane: a chord from it cuts through the air, not along the surface; so has a chord
+    // between cubes whose surfaces face apart by more than this.
+    let flat = |c: &Cube| c.facing.length() >= 0.7 * c.area;
+    let apart = 30f64.to_radians().cos();
     let mut out = Vec::new();
     for (&(x, y, z), cube) in &cubes {
-        let Some((_, a)) = cube.nearest else { continue };
+        let Some((_, a)) = cube.nearest.filter(|_| flat(cube)) else {
+            continue;
+        };
         // Each pair once: the neighbours after this cube in the lexicographic order.
         for (dx, dy, dz) in (-1..=1)
             .flat_map(|dx| (-1..=1).flat_map(move |dy| (-1..=1).map(move |dz| (dx, dy, dz))))
             .filter(|&o| o > (0, 0, 0))
         {
-            let Some((_, b)) = cubes.get(&(x + dx, y + dy, z + dz)).and_then(|c| c.nearest) else {
+            let Some((_, b)) = cubes
+                .get(&(x + dx, y + dy, z + dz))
+                .filter(|c| flat(c) && c.facing.normalize().dot(cube.facing.normalize()) >= apart)
+                .and_then(|c| c.nearest)
+            else {
                 continue;
             };
             let (a3, b3) = (centre3(&triangles[a]), centre3(&triangles[b]));
@@ -606,13 +631,19 @@ fn chord_stretches(
             if l3 < 0.5 * window_m {
                 continue;
             }
-            let chord = (centre2(&triangles[a]).distance(centre2(&triangles[b])) / l3 - 1.0).abs();
+            let in_plane = centre2(&triangles[b]) - centre2(&triangles[a]);
+            let chord = (in_plane.length() / l3 - 1.0).abs();
             let d = b3 - a3;
-            let local = match (stretch(a, d), stretch(b, d)) {
-                (Some(u), Some(v)) => 0.5 * (u + v),
+            let (image, local) = match (image(a, d), image(b, d)) {
+                (Some(u), Some(v)) => (0.5 * (u.0 + v.0), 0.5 * (u.1 + v.1)),
                 (Some(u), None) | (None, Some(u)) => u,
-                (None, None) => 0.0,
+                (None, None) => continue,
             };
+            // Where the chord lands in the plane nowhere near where its ends' triangles take
+            // it, it crosses a cut the development opened (a cone's seam): no length of it.
+            if in_plane.distance(image) > 0.5 * image.length() {
+                continue;
+            }
             out.push(chord.min(local));
         }
     }

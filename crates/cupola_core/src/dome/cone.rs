@@ -1,0 +1,504 @@
+//! Drums, cones and frustums: surfaces of revolution about a plumb axis whose profile is a
+//! straight line, which are developable, unrolled exactly in one zone.
+//!
+//! Call [`straight_profile`] to read whether a surface is one (the axis and the profile line
+//! fitted to its vertices, and how far they lie from it), then [`develop_cone`] to unroll it
+//! within a [`Budget`]: every vertex at distance `s` from the apex along its generator and
+//! at angle `θ` about the axis goes to the point at distance `s` and angle `θ·sin β` from the
+//! apex in the plane (β the half-angle at the apex, the profile's slope from the axis); a drum
+//! (β = 0) goes to `(ρθ, height)`. The surface is cut open along the generator where its
+//! vertices leave the widest gap about the axis (any one, on a whole revolution). Points on
+//! the fitted cone keep every length along it, so a clean cone's sides and edges come out as
+//! they are on the mesh, to its chords. The result is one [`Island`] in a [`Development`] of
+//! kind [`Surface::Developable`], measured like any zone (four sides — the rim, the two
+//! edges of the cut, the top ring or the apex —, stretch, overlaps) against the budget.
+//!
+//! Limits: the axis must be plumb (a dome's frame); a flat ring (a level ceiling) is left to
+//! [`super::vault`]; a surface that misses the budget unrolled (a cone too rough for its
+//! scale) is refused here so the caller can segment it as a dome; the whole surface is one
+//! zone, so a drum 40 m round is one strip 40 m long, tiled over pages by the PDF.
+
+use super::budget::{Budget, BudgetError, Round, round_of};
+use super::development::bands::{BandMesh, Key};
+use super::development::quality::Across;
+use super::development::stitch::Stitching;
+use super::development::{DevelopOptions, Development, Flat, Island, Place, Surface, finish};
+use super::zones::{SegmentError, SegmentOptions};
+use crate::geometry::mesh::Mesh;
+use crate::progress::{Laps, Progress};
+use glam::{DVec2, DVec3, Vec3};
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+
+/// A straight profile swept about a plumb axis, fitted to a surface's vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StraightProfile {
+    /// Where the axis meets the level `y = 0`: `(x, z)`, metres.
+    pub axis: DVec2,
+    /// A point of the profile line, `(ρ, y)`: distance from the axis and height.
+    pub through: DVec2,
+    /// The line's unit direction, rising (`y ≥ 0`): `(sin β, cos β)`, β its half-angle at
+    /// the apex.
+    pub direction: DVec2,
+    /// RMS and largest distance of the vertices from the fitted surface, metres.
+    pub rms_m: f64,
+    pub max_m: f64,
+}
+
+impl StraightProfile {
+    /// The half-angle at the apex, degrees: 0 for a drum.
+    pub fn half_angle_deg(&self) -> f64 {
+        self.direction.x.abs().asin().to_degrees()
+    }
+
+    /// The apex's height, where the line meets the axis; `None` for a drum.
+    pub fn apex_y(&self) -> Option<f64> {
+        (self.direction.x.abs() > DRUM)
+            .then(|| self.through.y - self.through.x / self.direction.x * self.direction.y)
+    }
+
+    /// In the words of a report: "a drum R 6.000 m" or "a cone, half-angle 36.9°, apex at
+    /// 8.00 m".
+    pub fn describe(&self) -> String {
+        match self.apex_y().filter(|_| self.half_angle_deg() >= 0.05) {
+            None => format!("a drum R {:.3} m", self.through.x),
+            Some(apex) => format!(
+                "a cone, half-angle {:.1}°, apex at {apex:.2} m",
+                self.half_angle_deg()
+            ),
+        }
+    }
+}
+
+/// Below this |sin β| a profile is a drum's: a cone so slender that the flat development
+/// of a drum differs from its own by less than a micrometre over 10 m.
+const DRUM: f64 = 1e-7;
+
+/// The axis and straight profile that fit `mesh`'s vertices best, or `None` where none
+/// does: a level surface (its profile no steeper than 1 in 20 from the level, left to
+/// [`super::vault`]), an axis farther than twice the surface's plan extent (a plane wall
+/// reads as a cylinder of enormous radius), or too few vertices. Least squares twice: the
+/// axis from `x² + z² = 2ax + 2cz + α + βy + γy²` (a level circle at every height whose
+/// radius squared is quadratic in it, as a cone's is), then the line through the vertices'
+/// `(ρ, y)` by principal axes.
+pub fn straight_profile(mesh: &Mesh) -> Option<StraightProfile> {
+    let points: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    if points.len() < 6 || !points.iter().all(|p| p.is_finite()) {
+        return None;
+    }
+    let n = points.len() as f64;
+    let mean = points.iter().sum::<DVec3>() / n;
+    let (lo, hi) = points.iter().fold(
+        (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let extent = (hi - lo).length().max(1e-9);
+    // In units of the extent about the mean, so the normal equations stay well scaled.
+    let mut ata = [[0.0f64; 5]; 5];
+    let mut atb = [0.0f64; 5];
+    for p in &points {
+        let q = (*p - mean) / extent;
+        let row = [2.0 * q.x, 2.0 * q.z, 1.0, q.y, q.y * q.y];
+        let rhs = q.x * q.x + q.z * q.z;
+        for i in 0..5 {
+            for j in 0..5 {
+                ata[i][j] += row[i] * row[j];
+            }
+            atb[i] += row[i] * rhs;
+        }
+    }
+    let [a, c, ..] = solve(ata, atb)?;
+    let axis = DVec2::new(mean.x + a * extent, mean.z + c * extent);
+    let profile: Vec<DVec2> = points
+        .iter()
+        .map(|p| DVec2::new(DVec2::new(p.x, p.z).distance(axis), p.y))
+        .collect();
+    let through = profile.iter().sum::<DVec2>() / n;
+    if through.x > 2.0 * extent {
+        return None;
+    }
+    let (mut xx, mut xy, mut yy) = (0.0, 0.0, 0.0);
+    for q in &profile {
+        let d = *q - through;
+        xx += d.x * d.x;
+        xy += d.x * d.y;
+        yy += d.y * d.y;
+    }
+    // The larger eigenvector of [[xx, xy], [xy, yy]].
+    let half = 0.5 * (xx - yy);
+    let root = (half * half + xy * xy).sqrt();
+    let mut direction = if xy.abs() > 1e-300 {
+        DVec2::new(xy, root - half).normalize()
+    } else if xx >= yy {
+        DVec2::X
+    } else {
+        DVec2::Y
+    };
+    if direction.y < 0.0 {
+        direction = -direction;
+    }
+    if direction.y < 0.05 {
+        return None;
+    }
+    let across = direction.perp();
+    let off: Vec<f64> = profile.iter().map(|q| (*q - through).dot(across)).collect();
+    let rms_m = (off.iter().map(|d| d * d).sum::<f64>() / n).sqrt();
+    let max_m = off.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    Some(StraightProfile {
+        axis,
+        through,
+        direction,
+        rms_m,
+        max_m,
+    })
+}
+
+/// `x` with `a x = b`, by Gaussian elimination with partial pivoting; `None` where `a` is
+/// singular to working precision.
+fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    let scale = a
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-300);
+    for col in 0..N {
+        let pivot = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col].abs() <= 1e-12 * scale {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..N {
+            let f = a[row][col] / a[col][col];
+            for k in col..N {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; N];
+    for row in (0..N).rev() {
+        let rest: f64 = (row + 1..N).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - rest) / a[row][row];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Whether `mesh` reads as a drum, cone or frustum for a budget of `side_m` on its sides:
+/// its vertices within `side_m / 2` RMS of a [`straight_profile`].
+pub fn reads_as_cone(mesh: &Mesh, side_m: f64) -> Option<StraightProfile> {
+    straight_profile(mesh).filter(|p| p.rms_m <= 0.5 * side_m)
+}
+
+/// A drum, cone or frustum unrolled within its budget.
+#[derive(Clone, Debug)]
+pub struct ConeDevelopment {
+    pub profile: StraightProfile,
+    /// One island, the whole surface.
+    pub development: Development,
+    pub budget: Budget,
+    /// The one round, as the other developments report theirs.
+    pub rounds: Vec<Round>,
+}
+
+/// Unrolls `mesh`, a drum, cone or frustum about a plumb axis (Y up), in one zone
+/// (module doc). Refused with [`SegmentError::NotADome`] where its profile is not straight
+/// ([`reads_as_cone`] for `budget`), and with [`BudgetError::Unmet`] where the unrolled
+/// zone misses `budget`. `segment.scale` gives the drawing's resolution the zone is
+/// measured at.
+pub fn develop_cone(
+    mesh: &Mesh,
+    segment: &SegmentOptions,
+    budget: &Budget,
+    progress: &Progress,
+) -> Result<ConeDevelopment, BudgetError> {
+    mesh.validate().map_err(SegmentError::Mesh)?;
+    let mut laps = Laps::default();
+    progress.set(0.0);
+    let (welded, _) = mesh.welded(1e-5);
+    let profile = reads_as_cone(&welded, budget.side_m).ok_or_else(|| {
+        SegmentError::NotADome(match straight_profile(&welded) {
+            Some(p) => format!(
+                "its profile is no straight line: the vertices lie {:.1} mm RMS from the best \
+                 cone ({})",
+                p.rms_m * 1e3,
+                p.describe()
+            ),
+            None => "it is no drum, cone or frustum about a plumb axis".into(),
+        })
+    })?;
+    laps.lap("axis and profile");
+    progress.set(0.3);
+    let resolution_m = segment.tolerance_m();
+    let Unrolled {
+        banded,
+        plane,
+        frame,
+        facing,
+    } = unrolled(&welded, &profile);
+    laps.lap("unrolled");
+    if progress.is_cancelled() {
+        return Err(SegmentError::Cancelled.into());
+    }
+    let island = island(&welded, banded, plane, frame, facing, resolution_m);
+    laps.lap("zone measured");
+    let development = Development {
+        surface: Surface::Developable,
+        options: DevelopOptions::default(),
+        band_m: 0.0,
+        levels: Vec::new(),
+        islands: vec![island],
+        timings: laps.timings,
+        budget: Some(*budget),
+    };
+    let round = round_of(&development, 1, budget);
+    progress.set(1.0);
+    if !round.misses.is_empty() {
+        return Err(BudgetError::Unmet {
+            budget: *budget,
+            misses: round.misses.clone(),
+            reason: "unrolled in one piece".into(),
+            rounds: vec![round],
+        });
+    }
+    Ok(ConeDevelopment {
+        profile,
+        development,
+        budget: *budget,
+        rounds: vec![round],
+    })
+}
+
+/// The surface cut open and unrolled.
+struct Unrolled {
+    /// One band, every piece a whole face; a vertex on the cut twice.
+    banded: BandMesh,
+    /// Each vertex's place in the development.
+    plane: Vec<DVec2>,
+    /// Each vertex's place on the surface: the angle past the cut and the distance up the
+    /// generator, which order the zone's sides however far round the development turns.
+    frame: Vec<DVec2>,
+    /// Each face's normal of the fitted surface, on the side the mesh's faces look to.
+    facing: Vec<DVec3>,
+}
+
+fn unrolled(mesh: &Mesh, profile: &StraightProfile) -> Unrolled {
+    let at = |v: u32| mesh.positions[v as usize].as_dvec3();
+    let about = |p: DVec3| DVec2::new(p.x - profile.axis.x, p.z - profile.axis.y);
+    let azimuth = |p: DVec3| {
+        let d = about(p);
+        d.y.atan2(d.x).rem_euclid(TAU)
+    };
+    // The cut: the middle of the widest gap between the vertices' azimuths (of those off
+    // the axis, where the azimuth means something).
+    let mut around: Vec<f64> = (0..mesh.positions.len() as u32)
+        .map(at)
+        .filter(|p| about(*p).length() > 1e-6)
+        .map(azimuth)
+        .collect();
+    around.sort_by(f64::total_cmp);
+    let cut = match around.len() {
+        0 => 0.0,
+        k => {
+            let (mut widest, mut cut) = (TAU - around[k - 1] + around[0], around[k - 1]);
+            for w in around.windows(2) {
+                if w[1] - w[0] > widest {
+                    (widest, cut) = (w[1] - w[0], w[0]);
+                }
+            }
+            cut + 0.5 * widest
+        }
+    };
+    let sin_beta = profile.direction.x;
+    let apex_s = (sin_beta.abs() > DRUM).then(|| -profile.through.x / sin_beta);
+    // Along the generator from the profile's point, and the angle past the cut (times `k`).
+    let place = |p: DVec3, theta: f64, k: f64| -> DVec2 {
+        let q = DVec2::new(about(p).length(), p.y);
+        let t = (q - profile.through).dot(profile.direction);
+        match apex_s {
+            // ρ = s·sin β on the line: a parallel of length ρθ is an arc of radius |s|.
+            Some(apex) => {
+                let s = t - apex;
+                let phi = k * theta * sin_beta.abs();
+                DVec2::new(s * phi.sin(), s * phi.cos())
+            }
+            None => DVec2::new(profile.through.x * k * theta, t),
+        }
+    };
+    let mut out = BandMesh::default();
+    let mut angle = Vec::new();
+    let mut index: HashMap<(u32, bool), u32> = HashMap::new();
+    let identity = [Vec3::X, Vec3::Y, Vec3::Z];
+    let mut facing = Vec::with_capacity(mesh.triangle_count());
+    let mut agree = 0.0;
+    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+        // A face whose corners the welding merged (a grid's row meeting at an apex) is none.
+        if tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] {
+            continue;
+        }
+        let p = [tri[0], tri[1], tri[2]].map(at);
+        let on_axis = p.map(|p| about(p).length() <= 1e-6);
+        let past = p.map(|p| (azimuth(p) - cut).rem_euclid(TAU));
+        // A face across the cut takes its corners past it to the far side.
+        let off: Vec<f64> = (0..3).filter(|&k| !on_axis[k]).map(|k| past[k]).collect();
+        let spread =
+            off.iter().fold(0.0f64, |m, a| m.max(*a)) - off.iter().fold(TAU, |m, a| m.min(*a));
+        let far = spread > std::f64::consts::PI;
+        let theta = |k: usize| {
+            if on_axis[k] {
+                // On the axis the development is the apex whatever the angle.
+                off.iter().sum::<f64>() / off.len().max(1) as f64
+            } else if far && past[k] < std::f64::consts::PI {
+                past[k] + TAU
+            } else {
+                past[k]
+            }
+        };
+        let corners = [0, 1, 2].map(|k| {
+            let v = tri[k];
+            let wrapped = far && !on_axis[k] && past[k] < std::f64::consts::PI;
+            *index.entry((v, wrapped)).or_insert_with(|| {
+                out.keys.push(Key::Vertex(v));
+                out.positions.push(p[k]);
+                angle.push(theta(k));
+                out.keys.len() as u32 - 1
+            })
+        });
+        out.triangles.push(corners);
+        out.band.push(0);
+        out.parent.push(t as u32);
+        out.bary.push(identity);
+        // The fitted surface's normal: square to the generator, in the plane of the axis.
+        let c = (p[0] + p[1] + p[2]) / 3.0;
+        let radial = about(c).normalize_or_zero();
+        let outward = DVec3::new(radial.x, 0.0, radial.y);
+        let n = outward * profile.direction.y - DVec3::Y * profile.direction.x;
+        let own = (p[1] - p[0]).cross(p[2] - p[0]);
+        agree += own.dot(n);
+        facing.push(n);
+    }
+    // Seen from the side the faces look to, as every development is.
+    if agree < 0.0 {
+        for n in &mut facing {
+            *n = -*n;
+        }
+    }
+    // The mesh's edges round the axis are chords, shorter than the arcs the map keeps (by
+    // Δθ²/24 on a drum): the angles are scaled by the chord's share of the arc, so that on a
+    // grid of equal steps the development is that of its facets (isosceles trapezoids, laid
+    // flat exactly) — from the steps' angles, which scan noise across the surface leaves
+    // alone, not from the edges' lengths, which it lengthens.
+    let chord = |step: f64| {
+        let half = 0.5 * step;
+        if sin_beta.abs() > DRUM {
+            (sin_beta.abs() * half.sin()).asin() / (sin_beta.abs() * half)
+        } else {
+            half.sin() / half
+        }
+    };
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for t in &out.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let step = (angle[b] - angle[a]).abs();
+            let rho = 0.5 * (about(out.positions[a]).length() + about(out.positions[b]).length());
+            let rise = (out.positions[b].y - out.positions[a].y).abs();
+            // Edges mostly round the axis.
+            if step > 1e-12 && rise < 0.3 * rho * step {
+                sum += rho * step * chord(step);
+                weight += rho * step;
+            }
+        }
+    }
+    let k = if weight > 0.0 { sum / weight } else { 1.0 };
+    let plane = (0..angle.len())
+        .map(|v| place(out.positions[v], angle[v], k))
+        .collect();
+    let frame = (0..angle.len())
+        .map(|v| {
+            let p = out.positions[v];
+            let q = DVec2::new(about(p).length(), p.y);
+            DVec2::new(angle[v], (q - profile.through).dot(profile.direction))
+        })
+        .collect();
+    Unrolled {
+        banded: out,
+        plane,
+        frame,
+        facing,
+    }
+}
+
+/// The one island: turned so that the faces keep their winding seen from the side they
+/// look to, moved to the origin, its sides the rim, the two edges of the cut and the top.
+fn island(
+    mesh: &Mesh,
+    banded: BandMesh,
+    mut plane: Vec<DVec2>,
+    mut frame: Vec<DVec2>,
+    facing: Vec<DVec3>,
+    resolution_m: f64,
+) -> Island {
+    let signed = |points: &[DVec2]| -> f64 {
+        banded
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| points[v as usize]);
+                (b - a).perp_dot(c - a)
+            })
+            .sum()
+    };
+    // The faces keep their winding in the plane, and the frame runs round the same way.
+    for points in [&mut plane, &mut frame] {
+        if signed(points) < 0.0 {
+            for p in points.iter_mut() {
+                p.x = -p.x;
+            }
+        }
+    }
+    let lo = plane.iter().fold(DVec2::splat(f64::MAX), |m, p| m.min(*p));
+    for p in &mut plane {
+        *p -= lo;
+    }
+    // An edge of the model's own boundary is the rim, the top or a hole's; an edge inside
+    // the model on the island's boundary is the cut, the zone's left and right sides.
+    let mut faces_of: HashMap<(u32, u32), u8> = HashMap::new();
+    for tri in mesh.indices.chunks_exact(3) {
+        if tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] {
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            *faces_of.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let across = |a: Key, b: Key| -> Across {
+        match (a, b) {
+            (Key::Vertex(u), Key::Vertex(v)) if faces_of.get(&(u.min(v), u.max(v))) == Some(&2) => {
+                Across::SameTier
+            }
+            _ => Across::Section,
+        }
+    };
+    let flat = Flat {
+        mesh: banded,
+        plane: plane.clone(),
+        facing,
+        stitching: Stitching {
+            bands: 1,
+            ..Default::default()
+        },
+        sliver_m: 0.0,
+    };
+    let place = Place { frame, angle: 0.0 };
+    finish(
+        "S1-A1".to_string(),
+        Some(0),
+        0,
+        flat,
+        place,
+        resolution_m,
+        &across,
+    )
+}
