@@ -9,7 +9,7 @@
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;
 use cupola_core::dome::budget::{Budget, BudgetError, Round, WithinBudget, budget, develop_within};
-use cupola_core::dome::cone::{ConeDevelopment, develop_cone, reads_as_cone};
+use cupola_core::dome::cone::{ConeDevelopment, develop_cone, reads_as_developable};
 use cupola_core::dome::development::{
     DevelopOptions, Development, Outputs, Print, write_development,
 };
@@ -111,7 +111,7 @@ pub fn run(r: &Request) -> Result<(), String> {
     let budget = budget(&r.segment, r.max_error_m, r.max_distortion).map_err(fail)?;
     let cone_first = match r.surface {
         SurfaceChoice::Cone => true,
-        SurfaceChoice::Auto => reads_as_cone(&mesh, budget.side_m).is_some(),
+        SurfaceChoice::Auto => reads_as_developable(&mesh, budget.side_m).is_some(),
         _ => false,
     };
     if cone_first {
@@ -369,7 +369,7 @@ fn cone(
 ) -> Result<Made, BudgetError> {
     develop_cone(mesh, &r.segment, budget, progress).map(|c| {
         let ConeDevelopment {
-            profile,
+            shape,
             development,
             budget,
             rounds,
@@ -377,8 +377,8 @@ fn cone(
         Made {
             zones: format!(
                 "1 zone: {}, its vertices {:.1} mm RMS off it, unrolled exactly",
-                profile.describe(),
-                profile.rms_m * 1e3
+                shape.describe(),
+                shape.rms_m() * 1e3
             ),
             development,
             rounds,

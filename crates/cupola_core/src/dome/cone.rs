@@ -1,22 +1,29 @@
-//! Drums, cones and frustums: surfaces of revolution about a plumb axis whose profile is a
-//! straight line, which are developable, unrolled exactly in one zone.
+//! Drums, cones and frustums: developable surfaces with plumb generators or a plumb axis,
+//! unrolled exactly in one zone.
 //!
-//! Call [`straight_profile`] to read whether a surface is one (the axis and the profile line
-//! fitted to its vertices, and how far they lie from it), then [`develop_cone`] to unroll it
-//! within a [`Budget`]: every vertex at distance `s` from the apex along its generator and
-//! at angle `θ` about the axis goes to the point at distance `s` and angle `θ·sin β` from the
-//! apex in the plane (β the half-angle at the apex, the profile's slope from the axis); a drum
-//! (β = 0) goes to `(ρθ, height)`. The surface is cut open along the generator where its
+//! Two shapes are read ([`reads_as_developable`]): a straight profile swept about a plumb
+//! axis — a cone, a frustum, a round drum ([`straight_profile`]) — and a drum of any plan,
+//! round, oval or any other curve seen from the axis's middle, its generators plumb
+//! ([`plan_curve`]: the plan's radius as a Fourier series of the angle about it). Then
+//! [`develop_cone`] unrolls it within a [`Budget`]. On a cone every vertex at distance `s`
+//! from the apex along its generator and at angle `θ` about the axis goes to the point at
+//! distance `s` and angle `θ·sin β` from the apex in the plane (β the half-angle at the apex,
+//! the profile's slope from the axis); on a drum to `(u, height)`, `u` the length of the plan
+//! curve from the cut to its angle. The surface is cut open along the generator where its
 //! vertices leave the widest gap about the axis (any one, on a whole revolution). Points on
 //! the fitted cone keep every length along it, so a clean cone's sides and edges come out as
 //! they are on the mesh, to its chords. The result is one [`Island`] in a [`Development`] of
 //! kind [`Surface::Developable`], measured like any zone (four sides — the rim, the two
 //! edges of the cut, the top ring or the apex —, stretch, overlaps) against the budget.
 //!
-//! Limits: the axis must be plumb (a dome's frame); a flat ring (a level ceiling) is left to
-//! [`super::vault`]; a surface that misses the budget unrolled (a cone too rough for its
-//! scale) is refused here so the caller can segment it as a dome; the whole surface is one
-//! zone, so a drum 40 m round is one strip 40 m long, tiled over pages by the PDF.
+//! Limits: the axis or generators must be plumb (a dome's frame); an oval cone is no shape
+//! read here (it goes through the dome's segmentation); a flat ring (a level ceiling) is left
+//! to [`super::vault`]; a drum's plan must be seen whole from its middle (star-shaped); a
+//! surface that misses the budget unrolled (too rough for its scale) is refused here so the
+//! caller can segment it as a dome; the whole surface is one zone, so a drum 40 m round is one
+//! strip 40 m long, tiled over pages by the PDF; on an irregular mesh the cut follows the
+//! triangles' edges, so its sides zigzag about the generator (as long on the surface as in the
+//! plane).
 
 use super::budget::{Budget, BudgetError, Round, round_of};
 use super::development::bands::{BandMesh, Key};
@@ -68,6 +75,168 @@ impl StraightProfile {
             ),
         }
     }
+}
+
+/// A drum of any plan: plumb generators over a plan curve `r(θ)` about `centre`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanCurve {
+    /// The plan's middle, `(x, z)`, metres: the vertices' mean.
+    pub centre: DVec2,
+    /// `r(θ) = a₀ + Σₖ aₖ cos kθ + bₖ sin kθ`: `[(a₀, 0), (a₁, b₁), …]`, metres, θ from +x
+    /// towards +z.
+    pub harmonics: Vec<(f64, f64)>,
+    /// RMS and largest distance of the vertices from the fitted surface, in plan, metres.
+    pub rms_m: f64,
+    pub max_m: f64,
+}
+
+impl PlanCurve {
+    /// The plan's radius at `theta` and its derivative.
+    fn radius(&self, theta: f64) -> (f64, f64) {
+        let (mut r, mut dr) = (self.harmonics[0].0, 0.0);
+        for (k, (a, b)) in self.harmonics.iter().enumerate().skip(1) {
+            let (s, c) = (k as f64 * theta).sin_cos();
+            r += a * c + b * s;
+            dr += k as f64 * (b * c - a * s);
+        }
+        (r, dr)
+    }
+
+    /// The plan's point at `theta`, about the centre.
+    fn point(&self, theta: f64) -> DVec2 {
+        let (s, c) = theta.sin_cos();
+        DVec2::new(c, s) * self.radius(theta).0
+    }
+
+    /// The outward normal of the plan at `theta`, in 3D.
+    fn normal(&self, theta: f64) -> DVec3 {
+        let (r, dr) = self.radius(theta);
+        let (s, c) = theta.sin_cos();
+        let tangent = DVec2::new(dr * c - r * s, dr * s + r * c);
+        let n = DVec2::new(tangent.y, -tangent.x).normalize_or_zero();
+        DVec3::new(n.x, 0.0, n.y)
+    }
+
+    /// The plan's widest and narrowest breadth through its middle.
+    fn breadths(&self) -> (f64, f64) {
+        (0..720)
+            .map(|i| {
+                let theta = std::f64::consts::PI * i as f64 / 720.0;
+                self.radius(theta).0 + self.radius(theta + std::f64::consts::PI).0
+            })
+            .fold((f64::MIN, f64::MAX), |(hi, lo), w| (hi.max(w), lo.min(w)))
+    }
+}
+
+/// What developable shape a surface was read as.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Developable {
+    /// A cone, a frustum or a round drum: a straight profile about a plumb axis.
+    Revolution(StraightProfile),
+    /// A drum of any plan.
+    Drum(PlanCurve),
+}
+
+impl Developable {
+    /// The axis (or the plan's middle), `(x, z)`.
+    fn centre(&self) -> DVec2 {
+        match self {
+            Developable::Revolution(p) => p.axis,
+            Developable::Drum(c) => c.centre,
+        }
+    }
+
+    /// RMS distance of the vertices from the shape, metres.
+    pub fn rms_m(&self) -> f64 {
+        match self {
+            Developable::Revolution(p) => p.rms_m,
+            Developable::Drum(c) => c.rms_m,
+        }
+    }
+
+    /// In the words of a report.
+    pub fn describe(&self) -> String {
+        match self {
+            Developable::Revolution(p) => p.describe(),
+            Developable::Drum(c) => {
+                let (wide, narrow) = c.breadths();
+                format!("a drum of oval plan, {wide:.3} × {narrow:.3} m across")
+            }
+        }
+    }
+}
+
+/// The plan curve that fits `mesh`'s vertices best as a drum with plumb generators, or `None`
+/// where none does (too few vertices, no plan to speak of). Least squares of the vertices'
+/// distance from their mean in plan against their angle about it, by a Fourier series of
+/// [`PLAN_HARMONICS`] terms (fewer where the vertices span too little of the round to fix
+/// them): an ellipse of Pisa's proportions to a micrometre, heights ignored, so a cone or a
+/// dome reads far off.
+pub fn plan_curve(mesh: &Mesh) -> Option<PlanCurve> {
+    let points: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    if points.len() < 4 * PLAN_HARMONICS + 2 || !points.iter().all(|p| p.is_finite()) {
+        return None;
+    }
+    let n = points.len() as f64;
+    let centre = points.iter().map(|p| DVec2::new(p.x, p.z)).sum::<DVec2>() / n;
+    let polar: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| {
+            let d = DVec2::new(p.x, p.z) - centre;
+            (d.y.atan2(d.x), d.length())
+        })
+        .collect();
+    let fitted = fit_harmonics::<{ 2 * PLAN_HARMONICS + 1 }>(&polar)
+        .or_else(|| fit_harmonics::<9>(&polar))
+        .or_else(|| fit_harmonics::<5>(&polar))?;
+    let curve = PlanCurve {
+        centre,
+        harmonics: fitted,
+        rms_m: 0.0,
+        max_m: 0.0,
+    };
+    let off: Vec<f64> = polar
+        .iter()
+        .map(|&(theta, r)| r - curve.radius(theta).0)
+        .collect();
+    let rms_m = (off.iter().map(|d| d * d).sum::<f64>() / n).sqrt();
+    let max_m = off.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    (curve.harmonics[0].0 > 0.0).then_some(PlanCurve {
+        rms_m,
+        max_m,
+        ..curve
+    })
+}
+
+/// Terms of a drum's plan curve beyond the mean radius.
+pub const PLAN_HARMONICS: usize = 12;
+
+/// The Fourier series of `N` = 2K + 1 terms fitted to `(θ, r)` in least squares, as
+/// `[(a₀, 0), (a₁, b₁), …, (a_K, b_K)]`.
+fn fit_harmonics<const N: usize>(polar: &[(f64, f64)]) -> Option<Vec<(f64, f64)>> {
+    let mut ata = [[0.0f64; N]; N];
+    let mut atb = [0.0f64; N];
+    let mut row = [0.0f64; N];
+    for &(theta, r) in polar {
+        row[0] = 1.0;
+        for k in 1..=N / 2 {
+            let (s, c) = (k as f64 * theta).sin_cos();
+            row[2 * k - 1] = c;
+            row[2 * k] = s;
+        }
+        for i in 0..N {
+            for j in 0..N {
+                ata[i][j] += row[i] * row[j];
+            }
+            atb[i] += row[i] * r;
+        }
+    }
+    let x = solve(ata, atb)?;
+    Some(
+        std::iter::once((x[0], 0.0))
+            .chain((1..=N / 2).map(|k| (x[2 * k - 1], x[2 * k])))
+            .collect(),
+    )
 }
 
 /// Below this |sin β| a profile is a drum's: a cone so slender that the flat development
@@ -168,12 +337,14 @@ fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; 
         }
         a.swap(col, pivot);
         b.swap(col, pivot);
-        for row in col + 1..N {
-            let f = a[row][col] / a[col][col];
-            for k in col..N {
-                a[row][k] -= f * a[col][k];
+        let (done, below) = a.split_at_mut(col + 1);
+        let pivot_row = &done[col];
+        for (r, row) in below.iter_mut().enumerate() {
+            let f = row[col] / pivot_row[col];
+            for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * p;
             }
-            b[row] -= f * b[col];
+            b[col + 1 + r] -= f * b[col];
         }
     }
     let mut x = [0.0; N];
@@ -185,15 +356,21 @@ fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; 
 }
 
 /// Whether `mesh` reads as a drum, cone or frustum for a budget of `side_m` on its sides:
-/// its vertices within `side_m / 2` RMS of a [`straight_profile`].
-pub fn reads_as_cone(mesh: &Mesh, side_m: f64) -> Option<StraightProfile> {
-    straight_profile(mesh).filter(|p| p.rms_m <= 0.5 * side_m)
+/// its vertices within `side_m / 2` RMS of a [`straight_profile`], else of a [`plan_curve`].
+pub fn reads_as_developable(mesh: &Mesh, side_m: f64) -> Option<Developable> {
+    let fits = |rms_m: f64| rms_m <= 0.5 * side_m;
+    match straight_profile(mesh) {
+        Some(p) if fits(p.rms_m) => Some(Developable::Revolution(p)),
+        _ => plan_curve(mesh)
+            .filter(|c| fits(c.rms_m))
+            .map(Developable::Drum),
+    }
 }
 
 /// A drum, cone or frustum unrolled within its budget.
 #[derive(Clone, Debug)]
 pub struct ConeDevelopment {
-    pub profile: StraightProfile,
+    pub shape: Developable,
     /// One island, the whole surface.
     pub development: Development,
     pub budget: Budget,
@@ -202,8 +379,8 @@ pub struct ConeDevelopment {
 }
 
 /// Unrolls `mesh`, a drum, cone or frustum about a plumb axis (Y up), in one zone
-/// (module doc). Refused with [`SegmentError::NotADome`] where its profile is not straight
-/// ([`reads_as_cone`] for `budget`), and with [`BudgetError::Unmet`] where the unrolled
+/// (module doc). Refused with [`SegmentError::NotADome`] where it is none of those
+/// ([`reads_as_developable`] for `budget`), and with [`BudgetError::Unmet`] where the unrolled
 /// zone misses `budget`. `segment.scale` gives the drawing's resolution the zone is
 /// measured at.
 pub fn develop_cone(
@@ -216,15 +393,18 @@ pub fn develop_cone(
     let mut laps = Laps::default();
     progress.set(0.0);
     let (welded, _) = mesh.welded(1e-5);
-    let profile = reads_as_cone(&welded, budget.side_m).ok_or_else(|| {
+    let shape = reads_as_developable(&welded, budget.side_m).ok_or_else(|| {
+        let drum = plan_curve(&welded)
+            .map(|c| format!("; {:.1} mm from the best drum", c.rms_m * 1e3))
+            .unwrap_or_default();
         SegmentError::NotADome(match straight_profile(&welded) {
             Some(p) => format!(
                 "its profile is no straight line: the vertices lie {:.1} mm RMS from the best \
-                 cone ({})",
+                 cone ({}){drum}",
                 p.rms_m * 1e3,
                 p.describe()
             ),
-            None => "it is no drum, cone or frustum about a plumb axis".into(),
+            None => format!("it is no drum, cone or frustum with a plumb axis{drum}"),
         })
     })?;
     laps.lap("axis and profile");
@@ -235,7 +415,7 @@ pub fn develop_cone(
         plane,
         frame,
         facing,
-    } = unrolled(&welded, &profile);
+    } = unrolled(&welded, &shape);
     laps.lap("unrolled");
     if progress.is_cancelled() {
         return Err(SegmentError::Cancelled.into());
@@ -262,7 +442,7 @@ pub fn develop_cone(
         });
     }
     Ok(ConeDevelopment {
-        profile,
+        shape,
         development,
         budget: *budget,
         rounds: vec![round],
@@ -282,9 +462,10 @@ struct Unrolled {
     facing: Vec<DVec3>,
 }
 
-fn unrolled(mesh: &Mesh, profile: &StraightProfile) -> Unrolled {
+fn unrolled(mesh: &Mesh, shape: &Developable) -> Unrolled {
     let at = |v: u32| mesh.positions[v as usize].as_dvec3();
-    let about = |p: DVec3| DVec2::new(p.x - profile.axis.x, p.z - profile.axis.y);
+    let centre = shape.centre();
+    let about = |p: DVec3| DVec2::new(p.x - centre.x, p.z - centre.y);
     let azimuth = |p: DVec3| {
         let d = about(p);
         d.y.atan2(d.x).rem_euclid(TAU)
@@ -309,22 +490,7 @@ fn unrolled(mesh: &Mesh, profile: &StraightProfile) -> Unrolled {
             cut + 0.5 * widest
         }
     };
-    let sin_beta = profile.direction.x;
-    let apex_s = (sin_beta.abs() > DRUM).then(|| -profile.through.x / sin_beta);
-    // Along the generator from the profile's point, and the angle past the cut (times `k`).
-    let place = |p: DVec3, theta: f64, k: f64| -> DVec2 {
-        let q = DVec2::new(about(p).length(), p.y);
-        let t = (q - profile.through).dot(profile.direction);
-        match apex_s {
-            // ρ = s·sin β on the line: a parallel of length ρθ is an arc of radius |s|.
-            Some(apex) => {
-                let s = t - apex;
-                let phi = k * theta * sin_beta.abs();
-                DVec2::new(s * phi.sin(), s * phi.cos())
-            }
-            None => DVec2::new(profile.through.x * k * theta, t),
-        }
-    };
+    let along = Along::new(shape, cut);
     let mut out = BandMesh::default();
     let mut angle = Vec::new();
     let mut index: HashMap<(u32, bool), u32> = HashMap::new();
@@ -368,11 +534,8 @@ fn unrolled(mesh: &Mesh, profile: &StraightProfile) -> Unrolled {
         out.band.push(0);
         out.parent.push(t as u32);
         out.bary.push(identity);
-        // The fitted surface's normal: square to the generator, in the plane of the axis.
         let c = (p[0] + p[1] + p[2]) / 3.0;
-        let radial = about(c).normalize_or_zero();
-        let outward = DVec3::new(radial.x, 0.0, radial.y);
-        let n = outward * profile.direction.y - DVec3::Y * profile.direction.x;
+        let n = along.normal(about(c), azimuth(c));
         let own = (p[1] - p[0]).cross(p[2] - p[0]);
         agree += own.dot(n);
         facing.push(n);
@@ -384,41 +547,51 @@ fn unrolled(mesh: &Mesh, profile: &StraightProfile) -> Unrolled {
         }
     }
     // The mesh's edges round the axis are chords, shorter than the arcs the map keeps (by
-    // Δθ²/24 on a drum): the angles are scaled by the chord's share of the arc, so that on a
-    // grid of equal steps the development is that of its facets (isosceles trapezoids, laid
-    // flat exactly) — from the steps' angles, which scan noise across the surface leaves
-    // alone, not from the edges' lengths, which it lengthens.
-    let chord = |step: f64| {
-        let half = 0.5 * step;
-        if sin_beta.abs() > DRUM {
-            (sin_beta.abs() * half.sin()).asin() / (sin_beta.abs() * half)
-        } else {
-            half.sin() / half
-        }
-    };
-    let (mut sum, mut weight) = (0.0, 0.0);
+    // Δθ²/24 on a round drum): the angles are scaled by the chords' share of the arcs, so that
+    // on a round grid of equal steps the development is that of its facets (isosceles
+    // trapezoids, laid flat exactly) — from the fitted shape at the steps' angles, which scan
+    // noise across the surface leaves alone, not from the edges' lengths, which it lengthens.
+    let (mut chords, mut arcs) = (0.0, 0.0);
     for t in &out.triangles {
         for k in 0..3 {
             let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let (pa, pb) = (out.positions[a], out.positions[b]);
             let step = (angle[b] - angle[a]).abs();
-            let rho = 0.5 * (about(out.positions[a]).length() + about(out.positions[b]).length());
-            let rise = (out.positions[b].y - out.positions[a].y).abs();
+            let rho = 0.5 * (about(pa).length() + about(pb).length());
             // Edges mostly round the axis.
-            if step > 1e-12 && rise < 0.3 * rho * step {
-                sum += rho * step * chord(step);
-                weight += rho * step;
+            if step > 1e-12 && (pb.y - pa.y).abs() < 0.3 * rho * step {
+                let (chord, arc) = along.chord_and_arc(rho, angle[a], angle[b]);
+                chords += chord;
+                arcs += arc;
             }
         }
     }
-    let k = if weight > 0.0 { sum / weight } else { 1.0 };
+    let k = if arcs > 0.0 && chords > 0.0 {
+        chords / arcs
+    } else {
+        1.0
+    };
+    // A cone's development turned so that its middle generator stands plumb, apex up (down
+    // for a funnel), as a dome's fuses stand.
+    let (lo, hi) = angle
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), a| (lo.min(*a), hi.max(*a)));
+    let middle = if lo <= hi { 0.5 * (lo + hi) } else { 0.0 };
     let plane = (0..angle.len())
-        .map(|v| place(out.positions[v], angle[v], k))
+        .map(|v| {
+            along.place(
+                out.positions[v],
+                about(out.positions[v]),
+                angle[v],
+                k,
+                middle,
+            )
+        })
         .collect();
     let frame = (0..angle.len())
         .map(|v| {
             let p = out.positions[v];
-            let q = DVec2::new(about(p).length(), p.y);
-            DVec2::new(angle[v], (q - profile.through).dot(profile.direction))
+            DVec2::new(angle[v], along.up(p, about(p)))
         })
         .collect();
     Unrolled {
@@ -426,6 +599,137 @@ fn unrolled(mesh: &Mesh, profile: &StraightProfile) -> Unrolled {
         plane,
         frame,
         facing,
+    }
+}
+
+/// The unrolling of a shape cut open at angle `cut`: where each point goes.
+enum Along<'a> {
+    /// A cone (`apex_s` its apex's place along the profile line) or a round drum (`None`).
+    Revolution {
+        profile: &'a StraightProfile,
+        apex_s: Option<f64>,
+    },
+    /// A drum of any plan, with the length of its plan curve from the cut at `STEPS`
+    /// angles round.
+    Drum {
+        curve: &'a PlanCurve,
+        cut: f64,
+        length: Vec<f64>,
+    },
+}
+
+/// Steps a drum's plan curve is measured in from the cut round.
+const STEPS: usize = 8192;
+
+impl<'a> Along<'a> {
+    fn new(shape: &'a Developable, cut: f64) -> Along<'a> {
+        match shape {
+            Developable::Revolution(profile) => {
+                let sin_beta = profile.direction.x;
+                Along::Revolution {
+                    profile,
+                    apex_s: (sin_beta.abs() > DRUM).then(|| -profile.through.x / sin_beta),
+                }
+            }
+            Developable::Drum(curve) => {
+                let h = TAU / STEPS as f64;
+                let speed = |psi: f64| {
+                    let (r, dr) = curve.radius(cut + psi);
+                    r.hypot(dr)
+                };
+                let mut length = vec![0.0; STEPS + 1];
+                for i in 1..=STEPS {
+                    // Simpson's rule on each step.
+                    let a = (i - 1) as f64 * h;
+                    length[i] = length[i - 1]
+                        + h / 6.0 * (speed(a) + 4.0 * speed(a + 0.5 * h) + speed(a + h));
+                }
+                Along::Drum { curve, cut, length }
+            }
+        }
+    }
+
+    /// The length of a drum's plan curve from the cut to `psi` past it (up to two rounds).
+    fn plan_length(length: &[f64], psi: f64) -> f64 {
+        let round = length[STEPS];
+        let (laps, rest) = if psi >= TAU {
+            (round, psi - TAU)
+        } else {
+            (0.0, psi.max(0.0))
+        };
+        let x = rest / TAU * STEPS as f64;
+        let i = (x.floor() as usize).min(STEPS - 1);
+        let f = x - i as f64;
+        laps + length[i] * (1.0 - f) + length[i + 1] * f
+    }
+
+    /// How far up the surface a point is: along the generator from the profile's point, or
+    /// its height on a drum.
+    fn up(&self, p: DVec3, about: DVec2) -> f64 {
+        match self {
+            Along::Revolution { profile, .. } => {
+                (DVec2::new(about.length(), p.y) - profile.through).dot(profile.direction)
+            }
+            Along::Drum { .. } => p.y,
+        }
+    }
+
+    /// The development of point `p` (`about` the axis) at angle `psi` past the cut, the
+    /// angles scaled by `k`, a cone's generator at `middle` plumb.
+    fn place(&self, p: DVec3, about: DVec2, psi: f64, k: f64, middle: f64) -> DVec2 {
+        let t = self.up(p, about);
+        match self {
+            // ρ = s·sin β on the line: a parallel of length ρθ is an arc of radius |s|.
+            Along::Revolution {
+                profile,
+                apex_s: Some(apex),
+            } => {
+                let s = t - apex;
+                let phi = k * (psi - middle) * profile.direction.x.abs();
+                DVec2::new(s * phi.sin(), s * phi.cos())
+            }
+            Along::Revolution {
+                profile,
+                apex_s: None,
+            } => DVec2::new(profile.through.x * k * psi, t),
+            Along::Drum { length, .. } => DVec2::new(k * Self::plan_length(length, psi), t),
+        }
+    }
+
+    /// The shape's outward normal at a point `about` the axis at azimuth `theta`.
+    fn normal(&self, about: DVec2, theta: f64) -> DVec3 {
+        match self {
+            Along::Revolution { profile, .. } => {
+                let radial = about.normalize_or_zero();
+                DVec3::new(radial.x, 0.0, radial.y) * profile.direction.y
+                    - DVec3::Y * profile.direction.x
+            }
+            Along::Drum { curve, .. } => curve.normal(theta),
+        }
+    }
+
+    /// An edge round the axis, `rho` from it, from `psi_a` past the cut to `psi_b`, on the
+    /// fitted shape: its chord and the arc the development gives it (at `k` = 1).
+    fn chord_and_arc(&self, rho: f64, psi_a: f64, psi_b: f64) -> (f64, f64) {
+        let step = (psi_b - psi_a).abs();
+        match self {
+            Along::Revolution { profile, apex_s } => {
+                let sin_beta = profile.direction.x.abs();
+                let half = 0.5 * step;
+                let factor = if apex_s.is_some() {
+                    (sin_beta * half.sin()).asin() / (sin_beta * half)
+                } else {
+                    half.sin() / half
+                };
+                (rho * step * factor, rho * step)
+            }
+            Along::Drum { curve, cut, length } => {
+                let chord = curve.point(cut + psi_a).distance(curve.point(cut + psi_b));
+                let arc =
+                    (Self::plan_length(length, psi_b) - Self::plan_length(length, psi_a)).abs();
+                (chord, arc)
+            }
+        }
     }
 }
 

@@ -40,7 +40,8 @@
 //! profile up.
 //!
 //! Limits: axes are found among level bearings (a vault's axis may then tilt a little, not a
-//! conical soffit's strongly); a cone is developed by projection, zone by zone, not unrolled;
+//! conical soffit's strongly); a cone with a level axis is developed by projection, zone by
+//! zone, not unrolled (one with a plumb axis is [`super::cone`]'s);
 //! a doubly curved web is divided along its plan's long direction, not along its principal
 //! curvatures; zones follow mesh edges, so their sides step with the triangulation.
 

@@ -6,9 +6,13 @@ use super::analytic::revolution;
 use super::dome_corpus::{Profile, holed, irregular, noisy};
 use cupola_core::dome::SegmentOptions;
 use cupola_core::dome::budget::budget;
-use cupola_core::dome::cone::{develop_cone, reads_as_cone, straight_profile};
+use cupola_core::dome::cone::{
+    Developable, develop_cone, plan_curve, reads_as_developable, straight_profile,
+};
 use cupola_core::generate::Rng;
+use cupola_core::geometry::Mesh;
 use cupola_core::progress::Progress;
+use glam::Vec3;
 use std::f64::consts::{PI, TAU};
 
 /// The shapes: name, profile, the generator's length from the rim up and the rim's radius.
@@ -54,7 +58,7 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
             ("a hole", holed(clean, columns, rows)),
         ];
         for (variant, mesh) in cases {
-            let fit = reads_as_cone(&mesh, asked.side_m)
+            let fit = reads_as_developable(&mesh, asked.side_m)
                 .unwrap_or_else(|| panic!("{name}, {variant}: {:?}", straight_profile(&mesh)));
             let c = develop_cone(&mesh, &segment, &asked, &Progress::default())
                 .unwrap_or_else(|e| panic!("{name}, {variant}: {e}"));
@@ -65,7 +69,7 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
             let row = format!(
                 "| {name} | {variant} | {} | {:.1} | {:.3} | {:.3} | {:.4} | {:.4} | {} |",
                 fit.describe(),
-                fit.rms_m * 1e3,
+                fit.rms_m() * 1e3,
                 l.la,
                 l.ld,
                 dev.worst_side_error() * 1e3,
@@ -102,10 +106,57 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
                 // Unrolled, not projected: nothing to see but rounding.
                 assert!(dev.worst_side_error() < 1e-4, "{name}: {l:?}");
                 assert!(d.max_linear < 1e-4, "{name}: {d:?}");
-                assert!((fit.rms_m) < 1e-5, "{name}: {fit:?}");
-                let expected = if name.starts_with("drum") { 0.0 } else { 1.0 };
-                assert_eq!(fit.apex_y().is_some() as i32 as f64, expected, "{name}");
+                let Developable::Revolution(profile) = &fit else {
+                    panic!("{name}: {fit:?}")
+                };
+                assert!(profile.rms_m < 1e-5, "{name}: {fit:?}");
+                assert_eq!(
+                    profile.apex_y().is_none(),
+                    name.starts_with("drum"),
+                    "{name}"
+                );
             }
+        }
+    }
+    // An oval drum of Pisa's proportions, 18 × 13.5 m, 5 m high: no surface of revolution,
+    // but developable all the same.
+    let (a, b, height) = (9.0, 6.75, 5.0);
+    let clean = oval_drum(a, b, height, columns, rows / 2);
+    let rim = polygon(a, b, columns);
+    for (variant, mesh) in [
+        ("clean", clean.clone()),
+        ("2 mm noise", noisy(clean.clone(), 2e-3, &mut rng)),
+        ("a hole", holed(clean, columns, rows / 2)),
+    ] {
+        let name = "oval drum 18 × 13.5 m, 5 m high";
+        let fit = reads_as_developable(&mesh, asked.side_m)
+            .unwrap_or_else(|| panic!("{variant}: {:?}", plan_curve(&mesh)));
+        assert!(matches!(fit, Developable::Drum(_)), "{variant}: {fit:?}");
+        let c = develop_cone(&mesh, &segment, &asked, &Progress::default())
+            .unwrap_or_else(|e| panic!("{name}, {variant}: {e}"));
+        let dev = &c.development;
+        let island = &dev.islands[0];
+        let (l, d) = (island.lengths, dev.distortion());
+        let row = format!(
+            "| {name} | {variant} | {} | {:.1} | {:.3} | {:.3} | {:.4} | {:.4} | {} |",
+            fit.describe(),
+            fit.rms_m() * 1e3,
+            l.la,
+            l.ld,
+            dev.worst_side_error() * 1e3,
+            d.max_linear * 100.0,
+            island.check.inverted + island.check.crossings,
+        );
+        println!("{row}");
+        table.push(row);
+        assert!(island.check.is_clean(), "{variant}: {:?}", island.check);
+        assert!(dev.worst_side_error() <= asked.side_m, "{variant}: {l:?}");
+        assert!(d.max_linear <= asked.distortion, "{variant}: {d:?}");
+        if variant == "clean" {
+            assert!((l.ld - rim).abs() < 1e-3, "Ld {} vs {rim}", l.ld);
+            assert!((l.la - height).abs() < 1e-3, "La {}", l.la);
+            assert!(dev.worst_side_error() < 1e-4, "{l:?}");
+            assert!(d.max_linear < 1e-4, "{d:?}");
         }
     }
     println!(
@@ -120,7 +171,7 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
         240,
         120,
     );
-    assert!(reads_as_cone(&cap, 0.02).is_none());
+    assert!(reads_as_developable(&cap, 0.02).is_none());
     let barrel = revolution(|t| (5.0, 10.0 * t), 120, 40);
     let lying: cupola_core::geometry::Mesh = cupola_core::geometry::Mesh {
         positions: barrel
@@ -130,6 +181,42 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
             .collect(),
         ..barrel.clone()
     };
-    assert!(reads_as_cone(&lying, 0.02).is_none());
+    assert!(reads_as_developable(&lying, 0.02).is_none());
     assert!((TAU * 5.0 - 31.4159).abs() < 1e-3);
+}
+
+/// An elliptic drum of semi-axes `a` (x) and `b` (z), `height` high, on a grid of
+/// `columns` × `rows` laid out as [`revolution`]'s (columns of `rows + 1` vertices), its
+/// columns at equal steps of the ellipse's parameter.
+fn oval_drum(a: f64, b: f64, height: f64, columns: usize, rows: usize) -> Mesh {
+    let mut m = Mesh::default();
+    for i in 0..=columns {
+        let t = TAU * i as f64 / columns as f64;
+        for j in 0..=rows {
+            m.positions.push(Vec3::new(
+                (a * t.cos()) as f32,
+                (height * j as f64 / rows as f64) as f32,
+                (-b * t.sin()) as f32,
+            ));
+        }
+    }
+    let id = |i: usize, j: usize| (i * (rows + 1) + j) as u32;
+    for i in 0..columns {
+        for j in 0..rows {
+            let (p, q, r, s) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            m.indices.extend([p, s, r, p, r, q]);
+        }
+    }
+    m.compute_normals();
+    m
+}
+
+/// The perimeter of the polygon of `columns` chords of the ellipse at equal steps of its
+/// parameter: the rim of [`oval_drum`] as its mesh has it.
+fn polygon(a: f64, b: f64, columns: usize) -> f64 {
+    let at = |i: usize| {
+        let t = TAU * i as f64 / columns as f64;
+        glam::DVec2::new(a * t.cos(), b * t.sin())
+    };
+    (0..columns).map(|i| at(i).distance(at(i + 1))).sum()
 }
