@@ -332,12 +332,8 @@ fn dome(
             rounds,
             cap_in_gores,
         } = w;
-        let cap_in_gores = cap_in_gores.map(|cap| {
-            format!(
-                "the summit cap asked for is developed in gores: in one piece it missed the budget ({}), and no flattening of one piece gives back what its curvature takes",
-                cap.why(&budget)
-            )
-        });
+        // Said in the report too.
+        let cap_in_gores = cap_in_gores.and(development.cap_in_gores.clone());
         let zones = format!(
             "{} zones{}; method {:?}, bands {} m",
             seg.zones.len(),

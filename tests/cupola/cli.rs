@@ -318,10 +318,12 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     };
     let (said, cap) = capped(None);
     assert!(
-        !cap && said.contains("the summit cap asked for is developed in gores")
+        !cap && said.contains("The summit cap asked for is developed in gores")
             && said.contains("CAP: edges stretched by"),
         "{said}"
     );
+    let report = std::fs::read_to_string(dir.path().join("capped/development.md")).unwrap();
+    assert!(report.contains("developed in gores"), "{report}");
     let (said, cap) = capped(Some("60"));
     assert!(cap && said.contains("against 60.0 %"), "{said}");
     let tight = dir.path().join("tight");

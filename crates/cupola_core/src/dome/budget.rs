@@ -32,7 +32,7 @@ use crate::progress::Progress;
 pub const MAX_ROUNDS: usize = 8;
 
 /// The largest stretch of an edge a development within a budget allows unless the user
-/// sets another: 10 %, the figure a restorer can still trace a fresco's figures across.
+/// sets another: 10 %, the target the dome corpus holds every zone to (README).
 pub const MAX_DISTORTION: f64 = 0.10;
 
 /// A zone that misses the budget.
@@ -82,7 +82,7 @@ pub struct Round {
     pub zones: usize,
     /// The largest error over the four sides of every zone, metres.
     pub worst_m: f64,
-    /// The largest stretch of an edge of any zone, a fraction.
+    /// The largest stretch of an edge of any zone or the cap, a fraction.
     pub distortion: f64,
     pub misses: Vec<Miss>,
 }
@@ -228,6 +228,14 @@ pub fn develop_within(
                 segmentation: seg,
                 development: Development {
                     budget: Some(*budget),
+                    cap_in_gores: cap_in_gores.as_ref().map(|m: &Miss| {
+                        format!(
+                            "The summit cap asked for is developed in gores with the zones below: \
+                             in one piece it missed the budget ({}), and no flattening of one \
+                             piece gives back what its curvature takes.",
+                            m.why(budget)
+                        )
+                    }),
                     ..dev
                 },
                 budget: *budget,

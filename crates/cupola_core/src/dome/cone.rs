@@ -10,9 +10,11 @@
 //! distance `s` and angle `θ·sin β` from the apex in the plane (β the half-angle at the apex,
 //! the profile's slope from the axis); on a drum to `(u, height)`, `u` the length of the plan
 //! curve from the cut to its angle. The surface is cut open along the generator where its
-//! vertices leave the widest gap about the axis (any one, on a whole revolution). Points on
-//! the fitted cone keep every length along it, so a clean cone's sides and edges come out as
-//! they are on the mesh, to its chords. The result is one [`Island`] in a [`Development`] of
+//! vertices leave the widest gap about the axis (any one, on a whole revolution), and a
+//! cone's sector is turned so that its middle generator stands plumb. The map keeps every
+//! length on the fitted shape; the angles are then scaled by the share the mesh's chords
+//! round the axis take of their arcs, so that a clean grid's facets lie flat exactly. The
+//! result is one [`Island`] in a [`Development`] of
 //! kind [`Surface::Developable`], measured like any zone (four sides — the rim, the two
 //! edges of the cut, the top ring or the apex —, stretch, overlaps) against the budget.
 //!
@@ -173,7 +175,7 @@ impl Developable {
 /// them): an ellipse of Pisa's proportions to a micrometre, heights ignored, so a cone or a
 /// dome reads far off.
 pub fn plan_curve(mesh: &Mesh) -> Option<PlanCurve> {
-    let points: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    let points = sample(mesh);
     if points.len() < 4 * PLAN_HARMONICS + 2 || !points.iter().all(|p| p.is_finite()) {
         return None;
     }
@@ -207,6 +209,20 @@ pub fn plan_curve(mesh: &Mesh) -> Option<PlanCurve> {
         ..curve
     })
 }
+
+/// The vertices the shapes are fitted to: every one, or on a large mesh an even stride of
+/// [`FITTED`] of them, so that reading whether a scan of millions is a cone costs little.
+fn sample(mesh: &Mesh) -> Vec<DVec3> {
+    let stride = mesh.positions.len().div_ceil(FITTED).max(1);
+    mesh.positions
+        .iter()
+        .step_by(stride)
+        .map(|p| p.as_dvec3())
+        .collect()
+}
+
+/// The most vertices a shape is fitted to.
+const FITTED: usize = 200_000;
 
 /// Terms of a drum's plan curve beyond the mean radius.
 pub const PLAN_HARMONICS: usize = 12;
@@ -251,7 +267,7 @@ const DRUM: f64 = 1e-7;
 /// radius squared is quadratic in it, as a cone's is), then the line through the vertices'
 /// `(ρ, y)` by principal axes.
 pub fn straight_profile(mesh: &Mesh) -> Option<StraightProfile> {
-    let points: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    let points = sample(mesh);
     if points.len() < 6 || !points.iter().all(|p| p.is_finite()) {
         return None;
     }
@@ -430,6 +446,7 @@ pub fn develop_cone(
         islands: vec![island],
         timings: laps.timings,
         budget: Some(*budget),
+        cap_in_gores: None,
     };
     let round = round_of(&development, 1, budget);
     progress.set(1.0);

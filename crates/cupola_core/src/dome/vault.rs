@@ -237,6 +237,7 @@ pub fn develop_vault(
             islands,
             timings: round_laps.timings,
             budget: Some(*budget),
+            cap_in_gores: None,
         };
         let round = round_of(&development, named.len(), budget);
         on_round(&round);

@@ -1252,3 +1252,54 @@ fn a_coarse_print_averages_the_fresco_instead_of_aliasing_its_grid() {
         dark * 100.0
     );
 }
+
+#[test]
+fn the_issue_s_two_million_triangle_oval_dome_develops_within_five_millimetres_and_ten_percent() {
+    use cupola_core::dome::budget::{MAX_DISTORTION, budget, develop_within};
+    // The semi-ellipsoid of Pisa's proportions with an oculus on 1000 × 1000 quads, as a user
+    // brought it (issue 31: 75.4 mm and 60 overlap faults by default; with `--cap-above 8.5`
+    // 734 000 triangles turned over in the cap): at 1:100 within 5 mm on every side and the
+    // default stretch, the cap asked for included.
+    let mesh = ellipsoid(8.62, 6.26, 10.4, 0.98, 1000, 1000);
+    assert_eq!(mesh.triangle_count(), 2_000_000);
+    let options = cupola_core::dome::SegmentOptions::default();
+    let with_cap = DevelopOptions {
+        cap: Some(CapOptions {
+            above_m: 8.5,
+            projection: CapProjection::default(),
+        }),
+        ..Default::default()
+    };
+    let asked = budget(&options, Some(5e-3), None).unwrap();
+    let w = develop_within(
+        &mesh,
+        &options,
+        &with_cap,
+        &asked,
+        &Progress::default(),
+        |_| {},
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let d = w.development.distortion();
+    let faults: usize = w
+        .development
+        .islands
+        .iter()
+        .map(|i| i.check.inverted + i.check.crossings)
+        .sum();
+    println!(
+        "2 M oval dome: {} zones in {} rounds, worst side {:.2} mm, stretch {:.2} %, angle {:.1}°, cap in gores: {:?}",
+        w.segmentation.zones.len(),
+        w.rounds.len(),
+        w.development.worst_side_error() * 1e3,
+        d.max_linear * 100.0,
+        d.max_angle_deg,
+        w.cap_in_gores.as_ref().map(|m| m.distortion)
+    );
+    assert!(w.development.worst_side_error() <= 5e-3);
+    assert!(
+        d.max_linear <= MAX_DISTORTION && faults == 0,
+        "{d:?} {faults}"
+    );
+    assert!(w.cap_in_gores.is_some());
+}

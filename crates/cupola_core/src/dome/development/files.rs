@@ -185,6 +185,9 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
             dev.distortion().max_linear * 100.0
         );
     }
+    if let Some(why) = &dev.cap_in_gores {
+        let _ = writeln!(s, "\n{why}");
+    }
     let _ = writeln!(
         s,
         "\nLargest |ΔL| over the zones: **{:.1} mm** ({:.2} mm on paper at 1:{}; a 0.2 mm line is \

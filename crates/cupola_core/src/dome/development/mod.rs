@@ -299,6 +299,8 @@ pub struct Development {
     /// What every zone was held to, where the development was made within a budget
     /// ([`crate::dome::budget::develop_within`]).
     pub budget: Option<Budget>,
+    /// Why the summit cap asked for was developed in gores, where it was.
+    pub cap_in_gores: Option<String>,
 }
 
 /// What a development within a budget holds every zone to ([`crate::dome::budget`]).
@@ -514,6 +516,7 @@ pub fn develop(
         islands,
         timings: laps.timings,
         budget: None,
+        cap_in_gores: None,
     })
 }
 

@@ -288,7 +288,7 @@ fn by_neighbours(
 }
 
 /// The scale a development is measured at: five times the drawing's resolution
-/// `resolution_m` (10 cm on the monument at 1:100), the span of a few strokes on the print.
+/// `resolution_m` (10 cm on the monument at 1:100, a millimetre on the print).
 pub fn measure_window(resolution_m: f64) -> f64 {
     5.0 * resolution_m
 }
@@ -474,7 +474,11 @@ pub struct Distortion {
 /// adds a fifth to its length that a projection drops — while a straight chord reads short
 /// across a crease that the development unrolls exactly (a pointed vault's apex). A stretch
 /// or shear of the zone shows in both; noise only in its triangles; a crease only in the
-/// chord. With `window_m` 0 every edge is measured as it is.
+/// chord. No chord is measured from a cube the surface turns through (its triangles' normals
+/// summed by area less than 0.7 of its area: a cone's tip), between cubes that face more than
+/// 30° apart (through the air, not along the surface), nor where the chord lands in the plane
+/// more than half its length from where its ends' triangles take it (across a cut the
+/// development opened, a cone's seam). With `window_m` 0 every edge is measured as it is.
 pub fn distortion(
     positions: &[DVec3],
     plane: &[DVec2],
