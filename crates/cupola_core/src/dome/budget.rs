@@ -17,13 +17,16 @@
 //! the monument at 1:100: [`super::SegmentOptions::tolerance_m`]) on the sides and
 //! [`MAX_DISTORTION`] on the edges unless the user sets them.
 //!
-//! Limits: each round segments the whole dome again, curvature included; a cell is divided
-//! evenly (every fuse of it narrower), not only where it missed; the shear that distortion
-//! measures builds up with a zone's height, but cells are divided across, not up.
+//! Limits: the mesh's curvature, contours, sectors and tiers are read once, but each round
+//! divides every cell and develops every zone again, not only those that missed; a cell is
+//! divided evenly (every fuse of it narrower), not only where it missed; the shear that
+//! distortion measures builds up with a zone's height, but cells are divided across, not up.
 
 pub use super::development::Budget;
 use super::development::{DevelopError, DevelopOptions, Development, develop};
-use super::zones::{CellFuses, SegmentError, SegmentOptions, Segmentation, segment_dome};
+use super::zones::{
+    CellFuses, SegmentError, SegmentOptions, Segmentation, analyse, segment_analysed,
+};
 use crate::geometry::mesh::Mesh;
 use crate::progress::Progress;
 
@@ -216,8 +219,10 @@ pub fn develop_within(
     let mut options = options.clone();
     let mut cap_in_gores = None;
     let mut rounds = Vec::new();
+    // What the segmentation reads from the mesh is the same every round: read once.
+    let analysis = analyse(mesh, &segment, &progress.child(0.0, 0.4))?;
     loop {
-        let seg = segment_dome(mesh, &segment, &progress.child(0.0, 0.4))?;
+        let seg = segment_analysed(&analysis, &segment, &progress.child(0.0, 0.4))?;
         let dev = develop(mesh, &seg, &options, &progress.child(0.4, 0.6))?;
         let round = round_of(&dev, seg.zones.len(), budget);
         on_round(&round);

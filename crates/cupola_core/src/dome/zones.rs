@@ -256,6 +256,38 @@ pub fn segment_dome(
     options: &SegmentOptions,
     progress: &Progress,
 ) -> Result<Segmentation, SegmentError> {
+    let analysis = analyse(mesh, options, progress)?;
+    segment_analysed(&analysis, options, progress)
+}
+
+/// What a segmentation reads from the mesh before it divides the cells into fuses: its
+/// curvature, contours, sectors, tiers and cells. It depends on the options but for the
+/// fuses asked of each cell ([`SegmentOptions::fuses_at_least`]), so a development within a
+/// budget reads it once for all its rounds ([`crate::dome::budget::develop_within`]).
+pub(crate) struct Analysis {
+    welded: Mesh,
+    map: Vec<u32>,
+    curvature_options: CurvatureOptions,
+    character: MeshCharacter,
+    k: Curvature,
+    signs: Vec<f64>,
+    sign_change_lines: Vec<Polyline>,
+    contours: Vec<Contour>,
+    centre: DVec2,
+    sectors: Vec<Sector>,
+    tiers: Vec<f64>,
+    faces: Vec<FaceSample>,
+    cells: Cells,
+    /// The seconds each phase took.
+    timings: Vec<(String, f64)>,
+}
+
+/// The first phases of [`segment_dome`], to 0.55 of `progress`.
+pub(crate) fn analyse(
+    mesh: &Mesh,
+    options: &SegmentOptions,
+    progress: &Progress,
+) -> Result<Analysis, SegmentError> {
     check_input(mesh, options)?;
     let mut phases = Phases::new(progress);
     phases.step(0.0)?;
@@ -271,43 +303,79 @@ pub fn segment_dome(
     let sign_change_lines = sign_change_contours(&welded, &signs, lo, hi);
     phases.end("sign change", 0.45)?;
     let spacing = options.contour_spacing_m;
-    let all_contours = contours(&welded, lo + 0.5 * spacing, spacing);
-    let lowest = lowest_section(&all_contours)?;
+    let contours = contours(&welded, lo + 0.5 * spacing, spacing);
+    let lowest = lowest_section(&contours)?;
     let centre = plan_centroid(&lowest.points);
     let window = plan_window(&curvature_options, &character);
     let cuts = sector_cuts(&welded, &signs, lo, hi, spacing, window);
     phases.end("contours and main sectors", 0.55)?;
-    let mut sectors = sectors_from_cuts(&cuts, lowest, centre, window);
+    let sectors = sectors_from_cuts(&cuts, lowest, centre, window);
     let tiers = tier_heights(lo, &signs, hi);
     let faces = face_samples(&welded, centre, lo, options.band_m);
     let params = tier_params(&welded, &tiers, lowest, centre);
     let cells = faces_by_cell(&faces, &sectors, &tiers, &params);
+    Ok(Analysis {
+        welded,
+        map,
+        curvature_options,
+        character,
+        k,
+        signs,
+        sign_change_lines,
+        contours,
+        centre,
+        sectors,
+        tiers,
+        faces,
+        cells,
+        timings: phases.timings,
+    })
+}
+
+/// The last phases of [`segment_dome`] on what [`analyse`] read, from 0.55 of `progress`:
+/// the cells divided into fuses as `options` asks, the zones and their boundaries.
+pub(crate) fn segment_analysed(
+    analysis: &Analysis,
+    options: &SegmentOptions,
+    progress: &Progress,
+) -> Result<Segmentation, SegmentError> {
+    let mut phases = Phases::new(progress);
+    phases.timings = analysis.timings.clone();
+    phases.step(0.55)?;
+    let Analysis {
+        welded,
+        map,
+        faces,
+        cells,
+        ..
+    } = analysis;
     let tolerance = options.tolerance_m();
-    let fuses = divide_cells(&faces, &cells, options, tolerance, progress);
-    let (mut zones, mut zone_of_face) = zones_of_fuses(&faces, &cells, fuses)?;
+    let fuses = divide_cells(faces, cells, options, tolerance, progress);
+    let (mut zones, mut zone_of_face) = zones_of_fuses(faces, cells, fuses)?;
     phases.step(0.9)?;
     // Degenerate triangles (no area) join the zone of a neighbour, or the first zone.
-    fill_unassigned(&welded, &mut zone_of_face);
+    fill_unassigned(welded, &mut zone_of_face);
     phases.end("zones", 0.92)?;
-    attach_boundaries(&welded, &zone_of_face, &mut zones);
+    attach_boundaries(welded, &zone_of_face, &mut zones);
+    let mut sectors = analysis.sectors.clone();
     wrap_angles(&mut sectors);
-    let curvature = unwelded(&k, &map);
+    let curvature = unwelded(&analysis.k, map);
     phases.end("boundaries", 1.0)?;
     Ok(Segmentation {
         timings: phases.timings,
         options: options.clone(),
-        curvature_options,
-        mesh_character: character,
+        curvature_options: analysis.curvature_options,
+        mesh_character: analysis.character,
         tolerance_mm: tolerance * 1e3,
-        centre,
-        sign_change_heights: signs,
-        tiers,
+        centre: analysis.centre,
+        sign_change_heights: analysis.signs.clone(),
+        tiers: analysis.tiers.clone(),
         sectors,
         zones,
         zone_of_face,
         curvature,
-        contours: all_contours,
-        sign_change_lines,
+        contours: analysis.contours.clone(),
+        sign_change_lines: analysis.sign_change_lines.clone(),
     })
 }
 
