@@ -144,7 +144,8 @@ pub fn report_markdown(dev: &Development, print: &Print) -> String {
             let _ = writeln!(
                 s,
                 "A drum, cone or frustum, developable: cut open along one generator and unrolled \
-                 exactly in one zone about its apex; printed at 1:{} and {} dpi. Lengths in \
+                 exactly in one zone (a cone about its apex, a drum along its plan); printed at \
+                 1:{} and {} dpi. Lengths in \
                  metres: La the left side along the generator where it is cut, Ld the bottom \
                  side along the rim, on the surface; Las and Lds the same in the development.\n",
                 print.scale, print.dpi
