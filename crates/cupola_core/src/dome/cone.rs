@@ -34,6 +34,7 @@ use super::development::stitch::Stitching;
 use super::development::{DevelopOptions, Development, Flat, Island, Place, Surface, finish};
 use super::zones::{SegmentError, SegmentOptions};
 use crate::geometry::mesh::Mesh;
+use crate::geometry::thin_plate;
 use crate::progress::{Laps, Progress};
 use glam::{DVec2, DVec3, Vec3};
 use std::collections::HashMap;
@@ -338,37 +339,11 @@ pub fn straight_profile(mesh: &Mesh) -> Option<StraightProfile> {
     })
 }
 
-/// `x` with `a x = b`, by Gaussian elimination with partial pivoting; `None` where `a` is
-/// singular to working precision.
-fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
-    let scale = a
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, v| m.max(v.abs()))
-        .max(1e-300);
-    for col in 0..N {
-        let pivot = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[pivot][col].abs() <= 1e-12 * scale {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        let (done, below) = a.split_at_mut(col + 1);
-        let pivot_row = &done[col];
-        for (r, row) in below.iter_mut().enumerate() {
-            let f = row[col] / pivot_row[col];
-            for (x, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
-                *x -= f * p;
-            }
-            b[col + 1 + r] -= f * b[col];
-        }
-    }
-    let mut x = [0.0; N];
-    for row in (0..N).rev() {
-        let rest: f64 = (row + 1..N).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - rest) / a[row][row];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
+/// `x` with `a x = b` for the normal equations of a fit ([`thin_plate::solve`]).
+fn solve<const N: usize>(a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    let mut flat: Vec<f64> = a.iter().flatten().copied().collect();
+    let x = thin_plate::solve(&mut flat, &mut b, N)?;
+    x.try_into().ok()
 }
 
 /// Whether `mesh` reads as a drum, cone or frustum for a budget of `side_m` on its sides:
