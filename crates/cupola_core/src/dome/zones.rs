@@ -13,7 +13,8 @@
 //!    joint, lower or higher curvature;
 //! 4. the division of every sector × tier cell into fuses of equal contour arc length, as few
 //!    as keep every fuse within the tolerance of the drawing scale: `0.2 mm × N` at 1:N;
-//! 5. the zone of every triangle, and each zone's boundary along mesh edges.
+//! 5. the zone of every triangle, each zone's boundary along mesh edges, and the meridians
+//!    it runs between.
 //!
 //! The error of a fuse is predicted with the study's equation (3), `Δ = R·sin α·(1 − cos α)`,
 //! for an orthographic projection onto the plane of a mean normal. AMOP projects each band
@@ -28,8 +29,9 @@
 //! Limits: Y is up and the dome is star-shaped in plan about the centre of its lowest
 //! contour (each ray from the centre meets each contour once), as a dome on an oval or
 //! polygonal drum is. A cell that needs more than [`SegmentOptions::max_fuses`] fuses fails
-//! the whole segmentation. Zones follow mesh edges, so their boundaries step with the
-//! triangulation.
+//! the whole segmentation. A zone's faces follow mesh edges, so their boundaries step with
+//! the triangulation; its [`Zone::meridians`] do not, and the development cuts the mesh
+//! along them ([`crate::dome::development`]).
 
 use crate::dome::contour::{Contour, Polyline, contours, plan, plan_curvature};
 use crate::dome::curvature::{
@@ -157,6 +159,13 @@ pub struct Zone {
     pub label_at: DVec3,
     /// Boundary loops along mesh edges, in the mesh's frame.
     pub boundary: Vec<Vec<DVec3>>,
+    /// The plan angles (radians from east, anticlockwise, about [`Segmentation::centre`])
+    /// of the meridians the zone runs between, the second the greater: its fuse's cuts.
+    /// The development cuts the mesh along them, so a zone's sides are meridians whatever
+    /// the triangulation. Equal but for a turn where the zone rings its tier; `None` in zone
+    /// files written before they were kept (their zones are developed along mesh edges).
+    #[serde(default)]
+    pub meridians: Option<[f64; 2]>,
 }
 
 /// `zone_of_face` as runs of equal zones, `[(zone, count), …]`, in the zone file.
@@ -277,6 +286,7 @@ pub(crate) struct Analysis {
     sectors: Vec<Sector>,
     tiers: Vec<f64>,
     faces: Vec<FaceSample>,
+    params: Vec<ArcParam>,
     cells: Cells,
     /// The seconds each phase took.
     timings: Vec<(String, f64)>,
@@ -327,6 +337,7 @@ pub(crate) fn analyse(
         sectors,
         tiers,
         faces,
+        params,
         cells,
         timings: phases.timings,
     })
@@ -351,7 +362,7 @@ pub(crate) fn segment_analysed(
     } = analysis;
     let tolerance = options.tolerance_m();
     let fuses = divide_cells(faces, cells, options, tolerance, progress);
-    let (mut zones, mut zone_of_face) = zones_of_fuses(faces, cells, fuses)?;
+    let (mut zones, mut zone_of_face) = zones_of_fuses(analysis, fuses)?;
     phases.step(0.9)?;
     // Degenerate triangles (no area) join the zone of a neighbour, or the first zone.
     fill_unassigned(welded, &mut zone_of_face);
@@ -640,16 +651,22 @@ fn divide_cells(
 /// The zone table and the zone of every face, fuse by fuse in cell order; the first cell
 /// that failed gives the error. Faces in no fuse keep `u32::MAX`.
 fn zones_of_fuses(
-    faces: &[FaceSample],
-    cells: &Cells,
+    analysis: &Analysis,
     fuses: Vec<Option<Result<Fuses, SegmentError>>>,
 ) -> Result<(Vec<Zone>, Vec<u32>), SegmentError> {
+    let (faces, cells) = (&analysis.faces, &analysis.cells);
     let mut zone_of_face = vec![u32::MAX; faces.len()];
     let mut zones: Vec<Zone> = Vec::new();
     for (cell, outcome) in fuses.into_iter().enumerate() {
         let Some(outcome) = outcome else { continue };
         let (sector, tier) = cells.sector_tier(cell);
-        for (fuse, (group, error)) in outcome?.into_iter().enumerate() {
+        let outcome = outcome?;
+        let cuts = fuse_meridians(
+            &analysis.sectors[sector],
+            &analysis.params[tier],
+            outcome.len(),
+        );
+        for (fuse, (group, error)) in outcome.into_iter().enumerate() {
             if group.is_empty() {
                 continue;
             }
@@ -657,10 +674,32 @@ fn zones_of_fuses(
             for &f in &group {
                 zone_of_face[f] = id;
             }
-            zones.push(fuse_zone(faces, &group, error, sector, tier, fuse));
+            let mut zone = fuse_zone(faces, &group, error, sector, tier, fuse);
+            zone.meridians = Some([cuts[fuse], cuts[fuse + 1]]);
+            zones.push(zone);
         }
     }
     Ok((zones, zone_of_face))
+}
+
+/// The plan angles of the `n + 1` meridians that divide `sector` into `n` fuses of equal arc
+/// length on `param` (as [`faces_by_cell`] places faces), increasing from the sector's first.
+fn fuse_meridians(sector: &Sector, param: &ArcParam, n: usize) -> Vec<f64> {
+    let from = sector.from_angle;
+    let span = (sector.to_angle - from).rem_euclid(TAU);
+    let to = from + if span > 1e-12 { span } else { TAU };
+    let (l0, arc) = param.span(sector.from_angle, sector.to_angle);
+    let mut cuts = Vec::with_capacity(n + 1);
+    cuts.push(from);
+    for k in 1..n {
+        let a = param.angle_at(l0 + arc * k as f64 / n as f64);
+        // Unwrapped next to where an even division would put it.
+        let guess = from + (to - from) * k as f64 / n as f64;
+        let a = guess + ((a - guess + PI).rem_euclid(TAU) - PI);
+        cuts.push(a.clamp(cuts[k - 1], to));
+    }
+    cuts.push(to);
+    cuts
 }
 
 /// The zone of one fuse, its boundary still empty.
@@ -694,6 +733,7 @@ fn fuse_zone(
         delta_max_mm: error.delta * 1e3,
         label_at,
         boundary: Vec::new(),
+        meridians: None,
     }
 }
 
@@ -942,6 +982,21 @@ impl ArcParam {
             }
         };
         s.rem_euclid(self.length.max(1e-12))
+    }
+
+    /// The plan angle at arc length `s` (taken round the contour), the inverse of [`Self::at`].
+    pub(crate) fn angle_at(&self, s: f64) -> f64 {
+        let s = s.rem_euclid(self.length.max(1e-12));
+        let i = self
+            .table
+            .partition_point(|e| e.1 <= s)
+            .clamp(1, self.table.len() - 1);
+        let ((a0, s0), (a1, s1)) = (self.table[i - 1], self.table[i]);
+        if s1 > s0 {
+            a0 + (a1 - a0) * (s - s0) / (s1 - s0)
+        } else {
+            a0
+        }
     }
 
     /// Start and length of the arc from angle `a0` anticlockwise to `a1`.

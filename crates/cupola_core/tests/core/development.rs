@@ -1151,6 +1151,9 @@ fn holes_single_face_bands_and_non_manifold_edges_give_results_or_errors() {
     let mut tiny = seg.clone();
     tiny.zone_of_face = vec![0];
     tiny.zones.truncate(1);
+    // Without its meridians (a zone file from before they were kept), so developed as its
+    // faces are: the triangle lies outside the dome's zone it is given.
+    tiny.zones[0].meridians = None;
     let d = develop(&one, &tiny, &DevelopOptions::default(), &progress).unwrap();
     let i = &d.islands[0];
     assert!(!i.mesh.triangles.is_empty());

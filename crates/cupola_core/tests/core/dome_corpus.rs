@@ -212,3 +212,102 @@ fn the_demo_dome_s_table_every_variant_and_method_without_an_overlap() {
         }
     }
 }
+
+/// The parameter of `profile` at height `y` (its heights rise with t), by bisection.
+fn t_at(profile: Profile, y: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if profile(mid).1 < y {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The meridian's arc length of `profile` between heights `y0` and `y1` (Simpson's rule).
+fn meridian(profile: Profile, y0: f64, y1: f64) -> f64 {
+    let (t0, t1) = (t_at(profile, y0), t_at(profile, y1));
+    let n = 2000;
+    let h = (t1 - t0) / n as f64;
+    let speed = |t: f64| {
+        let (t0, t1) = ((t - 1e-6).max(0.0), (t + 1e-6).min(1.0));
+        let (a, b) = (profile(t0), profile(t1));
+        ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt() / (t1 - t0)
+    };
+    let weight = |k: usize| match k {
+        0 => 1.0,
+        k if k == n => 1.0,
+        k if k % 2 == 1 => 4.0,
+        _ => 2.0,
+    };
+    (0..=n)
+        .map(|k| weight(k) * speed(t0 + h * k as f64))
+        .sum::<f64>()
+        * h
+        / 3.0
+}
+
+#[test]
+fn on_irregular_meshes_every_zone_s_sides_are_its_meridians_and_sections_to_a_millimetre() {
+    // The development cuts each zone out along its meridians and tier levels, so its sides
+    // are sections of the surface whatever the triangulation (structured grids: the test in
+    // `development`).
+    let (columns, rows) = (240, 120);
+    let mut rng = Rng::new(0x51_DE);
+    let mut worst: f64 = 0.0;
+    for (name, profile) in shapes() {
+        let mesh = irregular(profile, columns, rows, &mut rng);
+        let options = SegmentOptions::default();
+        let outcome = develop_within(
+            &mesh,
+            &options,
+            &DevelopOptions::default(),
+            &budget(&options, Some(5e-3), None).unwrap(),
+            &Progress::default(),
+            |_| {},
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (seg, dev) = (&outcome.segmentation, &outcome.development);
+        let mut zones = 0;
+        for island in dev.islands.iter().filter(|i| i.zone.is_some()) {
+            let zone = &seg.zones[island.zone.unwrap()];
+            let [a0, a1] = zone
+                .meridians
+                .expect("a new segmentation keeps its meridians");
+            // Rim and top rows are kept in `irregular`, tiers are cut at their levels: the
+            // zone's heights are its island's.
+            let (y0, y1) = island
+                .mesh
+                .positions
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(lo, hi), q| {
+                    (lo.min(q.y), hi.max(q.y))
+                });
+            let radius = |y: f64| profile(t_at(profile, y)).0;
+            let l = island.lengths;
+            for (side, measured, true_m) in [
+                ("La", l.la, meridian(profile, y0, y1)),
+                ("Lr", l.lr, meridian(profile, y0, y1)),
+                ("Ld", l.ld, radius(y0) * (a1 - a0)),
+                ("Lt", l.lt, radius(y1) * (a1 - a0)),
+            ] {
+                let off = (measured - true_m).abs();
+                worst = worst.max(off);
+                assert!(
+                    off < 1e-3,
+                    "{name}, {}: {side} {measured:.4} m, true {true_m:.4} m",
+                    island.name
+                );
+            }
+            zones += 1;
+        }
+        assert!(zones >= 4, "{name}: {zones} zones");
+    }
+    println!(
+        "irregular meshes: every side within {:.2} mm of its closed form",
+        worst * 1e3
+    );
+}

@@ -2,7 +2,8 @@
 //! segmented dome to a true-size planar development, zone by zone.
 //!
 //! Call [`develop`] with the dome's mesh, its [`Segmentation`] and [`DevelopOptions`]; every
-//! zone becomes one [`Island`]: its faces cut into horizontal bands ([`bands`]), each band
+//! zone becomes one [`Island`]: its part of the mesh cut out along its meridians and tier
+//! levels ([`regions`]) and into horizontal bands ([`bands`]), each band
 //! projected onto the plane of its own mean normal and the bands stitched upwards into one
 //! island, meridian up, in metres ([`stitch`]); optionally the summit cap above a height is
 //! developed in one piece by an azimuthal projection ([`cap`]). Each island carries its checks
@@ -13,9 +14,9 @@
 //! vertices, the point of the dome it came from, so a point of the development and a point of
 //! the dome can always be found from each other.
 //!
-//! Limits: zones follow the segmentation's mesh edges, so their left and right sides step
-//! with the triangulation; a band that shares no vertex with those below is placed through the
-//! plane below and counted in [`Stitching::unlinked`].
+//! Limits: a zone from a zone file without meridians follows the segmentation's mesh edges,
+//! so its left and right sides step with the triangulation; a band that shares no vertex with
+//! those below is placed through the plane below and counted in [`Stitching::unlinked`].
 
 pub(crate) mod bands;
 pub(crate) mod cap;
@@ -23,6 +24,7 @@ pub(crate) mod dxf;
 pub(crate) mod files;
 pub(crate) mod pdf;
 pub(crate) mod quality;
+pub(crate) mod regions;
 pub(crate) mod sheets;
 pub(crate) mod stitch;
 
@@ -43,7 +45,7 @@ use crate::geometry::incidence::Incidence;
 use crate::geometry::mesh::{Mesh, MeshError};
 use crate::progress::{Laps, Progress};
 use bands::Key;
-use bands::{BandMesh, Piece, band_levels, slice};
+use bands::{BandMesh, Cuts, Piece, band_levels, slice};
 use cap::develop_cap;
 use glam::{DVec2, DVec3};
 use quality::{
@@ -414,19 +416,37 @@ pub fn develop(
         .map(|p| p.y as f64)
         .fold(f64::MAX, f64::min);
     let cap_height = options.cap.map(|c| lo + c.above_m);
-    let levels = band_levels(&welded, band_m, cap_height.as_slice());
+    // Zones are cut out along their meridians and tier levels where the segmentation kept
+    // them ([`regions`]), along mesh edges where it did not.
+    let exact = !seg.zones.is_empty() && seg.zones.iter().all(|z| z.meridians.is_some());
+    let mut extra: Vec<f64> = cap_height.into_iter().collect();
+    if exact && seg.tiers.len() > 2 {
+        extra.extend_from_slice(&seg.tiers[1..seg.tiers.len() - 1]);
+    }
+    let levels = band_levels(&welded, band_m, &extra);
     // The cap starts at the level nearest its height (a row, on a quad grid).
     let cap_band = cap_height.map(|h| {
         (0..levels.len())
             .min_by(|&a, &b| (levels[a] - h).abs().total_cmp(&(levels[b] - h).abs()))
             .unwrap_or(levels.len() - 1) as u32
     });
-    let mut by_zone: Vec<Vec<u32>> = vec![Vec::new(); seg.zones.len()];
-    for (t, &z) in seg.zone_of_face.iter().enumerate() {
-        if let Some(list) = by_zone.get_mut(z as usize) {
-            list.push(t as u32);
+    let zoned = if exact {
+        regions::zone_cuts(&welded, seg, levels.clone())
+    } else {
+        None
+    };
+    let (cuts, by_zone) = match &zoned {
+        Some(z) => (z.cuts.clone(), z.candidates.clone()),
+        None => {
+            let mut by_zone: Vec<Vec<u32>> = vec![Vec::new(); seg.zones.len()];
+            for (t, &z) in seg.zone_of_face.iter().enumerate() {
+                if let Some(list) = by_zone.get_mut(z as usize) {
+                    list.push(t as u32);
+                }
+            }
+            (Cuts::levels(levels.clone()).for_mesh(&welded), by_zone)
         }
-    }
+    };
     let incidence = Incidence::new(&welded);
     laps.lap("bands");
     let done = AtomicUsize::new(0);
@@ -439,14 +459,15 @@ pub fn develop(
             if progress.is_cancelled() {
                 return Err(DevelopError::Cancelled);
             }
-            let pieces = slice(&welded, &levels, &by_zone[z]);
+            let region = zoned.as_ref().map(|c| &c.regions[z]);
+            let pieces = slice(&welded, &cuts, &by_zone[z], region);
             let (zone_pieces, cap_pieces): (Vec<Piece>, Vec<Piece>) = match cap_band {
                 Some(b) => pieces.into_iter().partition(|p| p.band < b),
                 None => (pieces, Vec::new()),
             };
             let zone = &seg.zones[z];
             let island = (!zone_pieces.is_empty()).then(|| {
-                let banded = BandMesh::gather(&welded, &levels, &zone_pieces);
+                let banded = BandMesh::gather(&welded, &cuts, &zone_pieces);
                 let around = meridians(&banded, seg.centre);
                 let (plane, planes, stitching) = develop_bands(&banded, &around, options.method);
                 let facing = band_normals(&banded, &planes);
@@ -455,9 +476,12 @@ pub fn develop(
                     plane,
                     facing,
                     stitching,
-                    sliver_m: 0.0,
+                    sliver_m: if zoned.is_some() { CUT_SLIVER_M } else { 0.0 },
                 };
-                let across = |a: Key, b: Key| across(&welded, &incidence, seg, z, a, b);
+                let across = |a: Key, b: Key| match &zoned {
+                    Some(c) => across_cut(&welded, &c.cuts, c.sides[z], a, b),
+                    None => across(&welded, &incidence, seg, z, a, b),
+                };
                 let place = dome_place(&raw.mesh, seg.centre);
                 finish(
                     zone.name.clone(),
@@ -483,7 +507,7 @@ pub fn develop(
     }
     laps.lap("zones");
     if let (Some(cap), false) = (options.cap, cap_pieces.is_empty()) {
-        let banded = BandMesh::gather(&welded, &levels, &cap_pieces);
+        let banded = BandMesh::gather(&welded, &cuts, &cap_pieces);
         let (plane, at) = develop_cap(&banded, cap.projection)
             .map_err(|e| DevelopError::Input(format!("the summit cap: {e}")))?;
         let tier = seg.tiers.len().saturating_sub(1);
@@ -615,6 +639,7 @@ fn across(
             (u == p || u == q).then_some((p, q))
         }
         (Key::Cut(p, q, _), Key::Cut(r, s, _)) => (p == r && q == s).then_some((p, q)),
+        (Key::Inner(..), _) | (_, Key::Inner(..)) => None,
     };
     // An edge across a face runs along a band's level: the summit cap's line.
     let Some((u, v)) = edge else {
@@ -628,6 +653,34 @@ fn across(
     match other.and_then(|t| seg.zone_of_face.get(t as usize)) {
         Some(&z) if seg.zones.get(z as usize).map(|z| z.tier) == tier => Across::SameTier,
         _ => Across::Section,
+    }
+}
+
+/// Where a level and a meridian cross next to an edge of the mesh, cutting leaves pieces a
+/// few micrometres wide that rounding may turn over: they overlap their neighbours by less
+/// than their width, so a piece narrower than this, metres, counts as a sliver of the model
+/// ([`Flat::sliver_m`]), not as a fault of the development.
+const CUT_SLIVER_M: f64 = quality::SLIVER_WIDTH_M;
+
+/// What lies across the boundary edge between the band mesh's vertices `a` and `b` of a
+/// zone cut out between meridians `sides` ([`regions`]): another zone of its tier where both
+/// lie on one of them, else a section (a level, the rim, a hole's edge).
+fn across_cut(welded: &Mesh, cuts: &Cuts, sides: [u32; 2], a: Key, b: Key) -> Across {
+    let vertex_on = |cut: u32, v: u32| cuts.distance(cut, welded, v) == 0.0;
+    // A cut point on an edge that lies in the meridian (both its ends moved onto it) is on
+    // it too.
+    let on = |cut: u32, key: Key| match key {
+        Key::Vertex(v) => vertex_on(cut, v),
+        Key::Cut(u, v, c) => c == cut || (vertex_on(cut, u) && vertex_on(cut, v)),
+        Key::Inner(_, p, q) => p == cut || q == cut,
+    };
+    let meridian = sides
+        .into_iter()
+        .any(|m| m != bands::NO_CUT && on(m, a) && on(m, b));
+    if meridian {
+        Across::SameTier
+    } else {
+        Across::Section
     }
 }
 

@@ -461,7 +461,7 @@ pub struct Distortion {
 
 /// How much a development stretches or shrinks the surface, as a print at the drawing's
 /// resolution can show it: the change |l₂/l₃ − 1| of lengths about `window_m` long, and
-/// every corner's change of angle.
+/// every corner's change of angle (but a sliver's, [`SLIVER_WIDTH_M`]).
 ///
 /// The lengths are every edge at least `window_m` long, and chords about a cube of side
 /// `window_m` long: the surface is cut into such cubes, each represented by its triangle
@@ -518,8 +518,15 @@ pub fn distortion(
     for t in triangles {
         let p = t.map(|v| positions[v as usize]);
         let q = t.map(|v| plane[v as usize]);
-        a3 += 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        let area3 = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length();
+        a3 += area3;
         a2 += 0.5 * (q[1] - q[0]).perp_dot(q[2] - q[0]);
+        let longest = (0..3)
+            .map(|k| p[k].distance(p[(k + 1) % 3]))
+            .fold(0.0, f64::max);
+        if 2.0 * area3 < SLIVER_WIDTH_M * longest {
+            continue;
+        }
         for k in 0..3 {
             let (i, j) = ((k + 1) % 3, (k + 2) % 3);
             let u3 = (p[i] - p[k], p[j] - p[k]);
@@ -535,6 +542,12 @@ pub fn distortion(
     d.area_ratio = if a3 > 0.0 { a2 / a3 } else { 0.0 };
     d
 }
+
+/// Triangles narrower than this, metres, have no corner angles [`distortion`] reads: the
+/// slivers a cut leaves next to a vertex or where two cuts cross near an edge, whose
+/// angles no print shows (and a sliver of a millimetre turns its angles by tens of degrees
+/// for a tenth of a millimetre).
+pub const SLIVER_WIDTH_M: f64 = 0.001;
 
 /// The chords' stretches of [`distortion`], in a fixed order.
 fn chord_stretches(
