@@ -6,7 +6,9 @@
 //! the nearest row, so bands are whole loops of faces and no face is cut. On any other mesh
 //! the faces that straddle a level are split along it ([`slice`]): the triangle's part within
 //! each band becomes triangles of that band, and the points where edges cross a level are
-//! shared by both sides, so neighbouring bands meet on one common contour.
+//! shared by both sides, so neighbouring bands meet on one common contour. The same cutting
+//! takes a zone's part out between its meridians ([`Region`], [`super::regions`]): [`Cuts`]
+//! holds both kinds, and a vertex near a cut moves onto it ([`Cuts::place`]).
 
 use crate::geometry::mesh::Mesh;
 use glam::{DVec2, DVec3, Vec3};
@@ -274,12 +276,13 @@ pub fn position(mesh: &Mesh, cuts: &Cuts, key: Key) -> Option<DVec3> {
 pub const NO_CUT: u32 = u32::MAX;
 
 /// A corner of a triangle's part while it is being cut: its key, barycentric coordinates in
-/// the triangle and the cuts it lies on.
+/// the triangle and the cuts it lies on (a level and the meridians near it: three at most
+/// where two meridians pass within a vertex's reach).
 #[derive(Clone, Copy, Debug)]
 struct Corner {
     key: Key,
     bary: DVec3,
-    on: [u32; 2],
+    on: [u32; 3],
 }
 
 impl Corner {
@@ -288,9 +291,10 @@ impl Corner {
     }
 
     fn mark(&mut self, cut: u32) {
-        if !self.lies_on(cut) {
-            let slot = if self.on[0] == NO_CUT { 0 } else { 1 };
-            self.on[slot] = cut;
+        if !self.lies_on(cut)
+            && let Some(slot) = self.on.iter_mut().find(|c| **c == NO_CUT)
+        {
+            *slot = cut;
         }
     }
 }
@@ -364,7 +368,7 @@ impl Cutting<'_> {
             return Corner {
                 key: Key::Cut(u, v, cut),
                 bary,
-                on: [cut, NO_CUT],
+                on: [cut, NO_CUT, NO_CUT],
             };
         }
         let along =
@@ -374,7 +378,7 @@ impl Cutting<'_> {
         Corner {
             key: Key::Inner(self.t, other.min(cut), other.max(cut)),
             bary: a.bary + (b.bary - a.bary) * (da / (da - db)),
-            on: [cut, along.unwrap_or(NO_CUT)],
+            on: [cut, along.unwrap_or(NO_CUT), NO_CUT],
         }
     }
 }
@@ -424,7 +428,7 @@ pub fn slice(mesh: &Mesh, cuts: &Cuts, triangles: &[u32], region: Option<&Region
             .map(|i| Corner {
                 key: Key::Vertex(ids[i]),
                 bary: DVec3::from(unit(i)),
-                on: [NO_CUT; 2],
+                on: [NO_CUT; 3],
             })
             .collect();
         for &[a, b] in wedges {

@@ -4,15 +4,14 @@
 //! A segmentation divides each sector × tier cell into fuses between meridians (plan angles
 //! about the dome's centre, [`crate::dome::Zone::meridians`]) and the tiers at levels. Its
 //! zones are sets of whole triangles, so on an irregular triangulation their boundaries step
-//! from triangle to triangle and a zone's sides measure the zigzag, not the meridian (an
-//! irregular mesh's meridian read several centimetres long over ten metres). Here every
+//! from triangle to triangle and a zone's sides measure the zigzag, not the meridian. Here every
 //! triangle a zone's meridian or tier level runs through is cut along it, as bands are cut
 //! at their levels ([`super::bands::slice`]): each zone takes exactly its part, neighbours
 //! share the cut points, and a side is a section of the surface by the meridian's plane.
 //!
 //! Where the mesh stands in columns about the centre (a grid of revolution), each meridian is
 //! moved onto the first column at or after it, where the segmentation's faces put the zone's
-//! edge anyway: such a mesh is not cut at all. Limits: a zone of half a turn or more is cut
+//! edge anyway: such a mesh is not cut along its meridians. Limits: a zone of half a turn or more is cut
 //! in two wedges about its middle meridian (the wedges share their cut, so its island stays
 //! whole); a triangle within a centimetre of the axis is offered to every zone of its tier.
 
