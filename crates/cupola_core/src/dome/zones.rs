@@ -812,7 +812,7 @@ pub(crate) fn fuse_letter(i: usize) -> String {
 }
 
 /// Angle into (−π, π].
-fn wrap(a: f64) -> f64 {
+pub(crate) fn wrap(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(TAU) - PI;
     if w <= -PI { w + TAU } else { w }
 }

@@ -121,3 +121,31 @@ fn a_spheroid_zone_reads_its_largest_radius_within_two_percent() {
         worst * 100.0
     );
 }
+
+/// The arc length of a plane curve `profile` (ρ, y) from parameter `t0` to `t1` (Simpson's
+/// rule over 2000 steps, exact at a micrometre on the corpus's domes); the curve is only
+/// read between the two.
+pub fn arc_length(profile: impl Fn(f64) -> (f64, f64), t0: f64, t1: f64) -> f64 {
+    if t1 == t0 {
+        return 0.0;
+    }
+    let (lo, hi) = (t0.min(t1), t0.max(t1));
+    let n = 2000;
+    let h = (t1 - t0) / n as f64;
+    let speed = |t: f64| {
+        let (a, b) = ((t - 1e-6).max(lo), (t + 1e-6).min(hi));
+        let (p, q) = (profile(a), profile(b));
+        ((q.0 - p.0).powi(2) + (q.1 - p.1).powi(2)).sqrt() / (b - a)
+    };
+    let weight = |k: usize| match k {
+        0 => 1.0,
+        k if k == n => 1.0,
+        k if k % 2 == 1 => 4.0,
+        _ => 2.0,
+    };
+    (0..=n)
+        .map(|k| weight(k) * speed(t0 + h * k as f64))
+        .sum::<f64>()
+        * h
+        / 3.0
+}

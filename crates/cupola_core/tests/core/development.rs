@@ -94,27 +94,7 @@ impl KnownDome {
     /// Meridian arc length between heights `y0` and `y1` (Simpson's rule, fine enough to be
     /// exact at a micrometre).
     fn meridian(&self, y0: f64, y1: f64) -> f64 {
-        let (t0, t1) = ((self.t_at)(y0), (self.t_at)(y1));
-        let n = 2000;
-        let h = (t1 - t0) / n as f64;
-        let speed = |t: f64| {
-            let (a, b) = ((self.profile)(t - 1e-6), (self.profile)(t + 1e-6));
-            ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt() / 2e-6
-        };
-        (0..=n)
-            .map(|k| {
-                let w = if k == 0 || k == n {
-                    1.0
-                } else if k % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                w * speed(t0 + h * k as f64)
-            })
-            .sum::<f64>()
-            * h
-            / 3.0
+        super::analytic::arc_length(&self.profile, (self.t_at)(y0), (self.t_at)(y1))
     }
 
     /// The parallel's radius at height `y`.

@@ -227,27 +227,9 @@ fn t_at(profile: Profile, y: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// The meridian's arc length of `profile` between heights `y0` and `y1` (Simpson's rule).
+/// The meridian's arc length of `profile` between heights `y0` and `y1`.
 fn meridian(profile: Profile, y0: f64, y1: f64) -> f64 {
-    let (t0, t1) = (t_at(profile, y0), t_at(profile, y1));
-    let n = 2000;
-    let h = (t1 - t0) / n as f64;
-    let speed = |t: f64| {
-        let (t0, t1) = ((t - 1e-6).max(0.0), (t + 1e-6).min(1.0));
-        let (a, b) = (profile(t0), profile(t1));
-        ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt() / (t1 - t0)
-    };
-    let weight = |k: usize| match k {
-        0 => 1.0,
-        k if k == n => 1.0,
-        k if k % 2 == 1 => 4.0,
-        _ => 2.0,
-    };
-    (0..=n)
-        .map(|k| weight(k) * speed(t0 + h * k as f64))
-        .sum::<f64>()
-        * h
-        / 3.0
+    super::analytic::arc_length(profile, t_at(profile, y0), t_at(profile, y1))
 }
 
 #[test]

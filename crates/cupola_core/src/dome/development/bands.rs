@@ -10,6 +10,8 @@
 //! takes a zone's part out between its meridians ([`Region`], [`super::regions`]): [`Cuts`]
 //! holds both kinds, and a vertex near a cut moves onto it ([`Cuts::place`]).
 
+use crate::dome::contour::plan;
+use crate::dome::zones::plan_angle;
 use crate::geometry::mesh::Mesh;
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
@@ -115,7 +117,7 @@ impl Cuts {
     }
 
     fn meridian_distance(&self, i: usize, p: DVec3) -> f64 {
-        self.directions[i].perp_dot(DVec2::new(p.x, -p.z) - self.centre)
+        self.directions[i].perp_dot(plan(p) - self.centre)
     }
 
     /// Where vertex `v` of `mesh` is cut from: on the level and the meridian it is within
@@ -132,7 +134,7 @@ impl Cuts {
         if self.round.is_empty() {
             return q;
         }
-        let angle = (-p.z - self.centre.y).atan2(p.x - self.centre.x);
+        let angle = plan_angle(p, self.centre);
         let i = self.round.partition_point(|m| m.0 < angle);
         let n = self.round.len();
         let nearest = [(i + n - 1) % n, i % n]

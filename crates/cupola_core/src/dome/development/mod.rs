@@ -435,8 +435,9 @@ pub fn develop(
     } else {
         None
     };
-    let (cuts, by_zone) = match &zoned {
-        Some(z) => (z.cuts.clone(), z.candidates.clone()),
+    let along_faces;
+    let (cuts, by_zone): (&Cuts, &[Vec<u32>]) = match &zoned {
+        Some(z) => (&z.cuts, &z.candidates),
         None => {
             let mut by_zone: Vec<Vec<u32>> = vec![Vec::new(); seg.zones.len()];
             for (t, &z) in seg.zone_of_face.iter().enumerate() {
@@ -444,7 +445,8 @@ pub fn develop(
                     list.push(t as u32);
                 }
             }
-            (Cuts::levels(levels.clone()).for_mesh(&welded), by_zone)
+            along_faces = (Cuts::levels(levels.clone()).for_mesh(&welded), by_zone);
+            (&along_faces.0, &along_faces.1)
         }
     };
     let incidence = Incidence::new(&welded);
@@ -460,14 +462,14 @@ pub fn develop(
                 return Err(DevelopError::Cancelled);
             }
             let region = zoned.as_ref().map(|c| &c.regions[z]);
-            let pieces = slice(&welded, &cuts, &by_zone[z], region);
+            let pieces = slice(&welded, cuts, &by_zone[z], region);
             let (zone_pieces, cap_pieces): (Vec<Piece>, Vec<Piece>) = match cap_band {
                 Some(b) => pieces.into_iter().partition(|p| p.band < b),
                 None => (pieces, Vec::new()),
             };
             let zone = &seg.zones[z];
             let island = (!zone_pieces.is_empty()).then(|| {
-                let banded = BandMesh::gather(&welded, &cuts, &zone_pieces);
+                let banded = BandMesh::gather(&welded, cuts, &zone_pieces);
                 let around = meridians(&banded, seg.centre);
                 let (plane, planes, stitching) = develop_bands(&banded, &around, options.method);
                 let facing = band_normals(&banded, &planes);
@@ -507,7 +509,7 @@ pub fn develop(
     }
     laps.lap("zones");
     if let (Some(cap), false) = (options.cap, cap_pieces.is_empty()) {
-        let banded = BandMesh::gather(&welded, &cuts, &cap_pieces);
+        let banded = BandMesh::gather(&welded, cuts, &cap_pieces);
         let (plane, at) = develop_cap(&banded, cap.projection)
             .map_err(|e| DevelopError::Input(format!("the summit cap: {e}")))?;
         let tier = seg.tiers.len().saturating_sub(1);

@@ -17,7 +17,7 @@
 
 use super::bands::{Cuts, NO_CUT, Region, SNAP_M};
 use crate::dome::contour::plan;
-use crate::dome::zones::{Segmentation, plan_angle};
+use crate::dome::zones::{Segmentation, plan_angle, wrap};
 use crate::geometry::mesh::Mesh;
 use glam::DVec2;
 use rayon::prelude::*;
@@ -151,12 +151,6 @@ fn next_column(columns: &[f64], a: f64) -> f64 {
     let i = columns.partition_point(|&c| c < w - 1e-9);
     let c = columns.get(i).copied().unwrap_or(columns[0] + TAU);
     a + (c - w).max(0.0)
-}
-
-/// Angle into (−π, π].
-fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
-    if w <= -PI { w + TAU } else { w }
 }
 
 /// Buckets round a turn in which zones are looked up.
