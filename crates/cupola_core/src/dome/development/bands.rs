@@ -11,7 +11,7 @@
 //! holds both kinds, and a vertex near a cut moves onto it ([`Cuts::place`]).
 
 use crate::dome::contour::plan;
-use crate::dome::zones::plan_angle;
+use crate::dome::zones::{plan_angle, wrap};
 use crate::geometry::mesh::Mesh;
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
@@ -58,7 +58,7 @@ impl Cuts {
         let mut round: Vec<(f64, usize)> = meridians
             .iter()
             .enumerate()
-            .map(|(i, a)| (DVec2::from_angle(*a).to_angle(), i))
+            .map(|(i, a)| (wrap(*a), i))
             .collect();
         round.sort_by(|a, b| a.0.total_cmp(&b.0));
         Cuts {
