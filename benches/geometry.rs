@@ -11,7 +11,8 @@
 //! `CUPOLA_EMBREE_PYTHON` names a Python with embreex; the lightmap unwrap of an oval dome and
 //! of the hall without its UV1 (`-- unwrap`), beside xatlas on the same meshes (and on the
 //! shipped dome) when `CUPOLA_XATLAS_PYTHON` names a Python with its bindings; the quantities
-//! of the hall's three proposals and a region measured on its west door (`-- measuring`). Run with
+//! of the hall's three proposals and a region measured on its west door (`-- measuring`); a
+//! scanned dome's point cloud made ready for the walkthrough and picked (`-- clouds`). Run with
 //! `cargo bench --bench geometry`; ray figures are per ray, one thread, unless they say all
 //! cores.
 
@@ -942,6 +943,86 @@ fn bench_measuring(c: &mut Criterion) {
     group.finish();
 }
 
+/// A point cloud of `n` points scanned off a 10 m hemisphere with 2 mm of noise, in GGRS87.
+fn dome_cloud(n: usize) -> cupola_core::io::cloud::Cloud {
+    let mut rng = Rng::new(0xC10D);
+    let points = (0..n)
+        .map(|_| {
+            let z = rng.unit() * 10.0;
+            let lambda = rng.unit() * std::f64::consts::TAU;
+            let rho = (100.0 - z * z).sqrt();
+            let r = 1.0 + 0.0002 * rng.gaussian();
+            glam::DVec3::new(
+                502_130.0 + rho * lambda.cos() * r,
+                3_929_240.0 + rho * lambda.sin() * r,
+                12.0 + z * r,
+            )
+        })
+        .collect();
+    cupola_core::io::cloud::Cloud {
+        points,
+        ..Default::default()
+    }
+}
+
+/// A scanned dome's cloud made ready for the walkthrough (placed, indexed, its colours and
+/// pieces), its pieces' meshes, and a pick of the point under the cursor, at 1 M and 5 M
+/// points (`-- clouds`).
+fn bench_clouds(c: &mut Criterion) {
+    use cupola_core::georef::{Enh, Georef};
+    use cupola_core::visit::{CameraView, ScanPoints, cloud_spread};
+    let mut group = c.benchmark_group("clouds");
+    group.sample_size(10);
+    let georef = Georef {
+        crs: "GGRS87".into(),
+        origin: Enh::new(502_130.0, 3_929_240.0, 12.0),
+    };
+    for n in [1_000_000, 5_000_000] {
+        let cloud = dome_cloud(n);
+        let prepare = || {
+            ScanPoints::prepare(
+                cloud.clone(),
+                "dome.laz".into(),
+                cupola_core::io::model::Coordinates::Crs,
+                &georef,
+                glam::Mat4::IDENTITY,
+            )
+        };
+        group.bench_function(
+            format!("prepare {} M points (all cores)", n / 1_000_000),
+            |b| b.iter(|| black_box(prepare())),
+        );
+        let scan = prepare();
+        group.bench_function(format!("piece meshes of {} M points", n / 1_000_000), |b| {
+            b.iter(|| black_box(cupola::cloud_pieces::piece_meshes(&scan)))
+        });
+        // From the floor's middle, 1.6 m up, looking up at the dome through the cursor.
+        let view = CameraView {
+            camera: bevy::math::Mat4::look_at_rh(
+                Vec3::new(0.0, 1.6, 0.0),
+                Vec3::new(3.0, 8.0, -2.0),
+                Vec3::Y,
+            )
+            .inverse(),
+            fov_y: std::f32::consts::FRAC_PI_4,
+            viewport: glam::Vec2::new(1920.0, 1080.0),
+        };
+        let spread = cloud_spread(&view);
+        let mut rng = Rng::new(7);
+        let pixels: Vec<glam::Vec2> = (0..256)
+            .map(|_| glam::Vec2::new(rng.unit() as f32 * 1920.0, rng.unit() as f32 * 1080.0))
+            .collect();
+        let mut k = 0;
+        group.bench_function(format!("pick a point of {} M", n / 1_000_000), |b| {
+            b.iter(|| {
+                k = (k + 1) % pixels.len();
+                black_box(scan.pick(&view.ray(pixels[k]), spread, f32::INFINITY))
+            })
+        });
+    }
+    group.finish();
+}
+
 /// Drawings of the bundled hall: a plan's cut alone, its lines beyond, and the shaded raster.
 fn bench_drawing(c: &mut Criterion) {
     use cupola_core::drawing::{DrawingOptions, View, drawing, section_outline};
@@ -1039,6 +1120,7 @@ criterion_group!(
     bench_reconstruction,
     bench_lighting,
     bench_unwrap,
-    bench_measuring
+    bench_measuring,
+    bench_clouds
 );
 criterion_main!(benches);

@@ -2,6 +2,9 @@
 //! plugin per user feature, and the command line that drives both.
 //!
 //! - [`scene::ScenePlugin`]: loads a scene's models, sun and collision world.
+//! - [`clouds::PointCloudPlugin`]: point clouds drawn as points with levels of detail
+//!   ([`cloud_pieces`]: read and drawn as one of the scene's models), picked point by point,
+//!   and in the density view.
 //! - [`navigation::NavigationPlugin`]: orbit, walk and fly; viewpoints.
 //! - [`measure::MeasurePlugin`]: point and distance tools, snapping, measurements.
 //! - [`session::SessionPlugin`]: each scene's measurements and hotspot states kept between
@@ -30,6 +33,8 @@
 
 pub mod capture;
 pub mod cli;
+pub mod cloud_pieces;
+pub mod clouds;
 pub mod dome;
 pub mod hotspots;
 pub mod lighting;

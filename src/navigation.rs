@@ -458,7 +458,7 @@ fn frame_scene(
 
 /// Orbit view of the whole scene from the south-east, above.
 pub fn frame_bounds(cam: &mut NavCamera, world: &CollisionWorld) {
-    let b = world.bvh.bounds();
+    let b = world.bounds();
     if b.is_empty() {
         return;
     }

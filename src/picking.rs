@@ -15,6 +15,9 @@
 //! The navigated camera and any camera marked [`PickFrom`] (the left view of a comparison)
 //! pick, each over the part of the window it draws ([`view_area`]).
 //!
+//! A point cloud's point within [`cupola_core::visit::CLOUD_PICK_PIXELS`] of the pointer and
+//! in front of the surface is the hit: the cloud's entity is what the pointer is over.
+//!
 //! Limits: one BVH for the whole scene.
 
 use crate::navigation::NavCamera;
@@ -197,16 +200,26 @@ pub fn bvh_backend(
             };
             let view = camera_view(transform.to_matrix(), projection, size);
             let ray = view.ray(pixel);
-            let Some(hit) = world.bvh.cast(&ray, 0.0, f32::INFINITY) else {
+            let surface = world
+                .bvh
+                .cast(&ray, 0.0, f32::INFINITY)
+                .and_then(|hit| Some((world.entity(&hit)?, hit.t, hit.normal)));
+            // A cloud's point under the cursor, in front of the surface: the cloud is hit.
+            let reach = surface.map_or(f32::INFINITY, |s| s.1);
+            let spread = cupola_core::visit::cloud_spread(&view);
+            let point = world
+                .clouds
+                .iter()
+                .filter_map(|(e, c)| Some((*e, c.pick(&ray, spread, reach * (1.0 + spread))?)))
+                .min_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t))
+                .map(|(e, h)| (e, h.hit.t, -ray.dir));
+            let Some((what, t, normal)) = point.or(surface) else {
                 continue;
             };
-            let Some(surface) = world.entity(&hit) else {
-                continue;
-            };
-            let data = HitData::new(entity, hit.t, Some(ray.at(hit.t)), Some(hit.normal));
+            let data = HitData::new(entity, t, Some(ray.at(t)), Some(normal));
             hits.write(PointerHits::new(
                 pointer,
-                vec![(surface, data)],
+                vec![(what, data)],
                 camera.map_or(0, |c| c.order) as f32,
             ));
         }

@@ -5,9 +5,11 @@
 //! scene's local origin (georeferenced coordinates never reach `f32` unreduced, see
 //! [`cupola_core::georef`]), hides the nodes the scene hides, lights it with the scene's sun, and
 //! once the meshes are in place builds the [`CollisionWorld`] (a BVH over every visible
-//! triangle) on the async compute pool. [`SceneStatus`] tells the rest of the app where
+//! triangle, and the point clouds' indexes: a cloud among the models is read and drawn by
+//! [`crate::cloud_pieces`]) on the async compute pool. [`SceneStatus`] tells the rest of the app where
 //! loading stands; a model that fails to load is reported there, never by a panic.
 
+use crate::cloud_pieces::SceneCloud;
 use crate::tasks::Job;
 use bevy::asset::{LoadState, RecursiveDependencyLoadState};
 use bevy::light::CascadeShadowConfigBuilder;
@@ -17,6 +19,7 @@ use bevy::world_serialization::WorldInstanceReady;
 use cupola_core::geometry::Bvh;
 use cupola_core::geometry::Mesh as CoreMesh;
 use cupola_core::scene::SceneDef;
+use cupola_core::visit::ScanPoints;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -32,6 +35,7 @@ impl Plugin for ScenePlugin {
                 (
                     open_requested_scene,
                     spawn_scene.run_if(resource_exists_and_changed::<CurrentScene>),
+                    crate::cloud_pieces::spawn_pieces,
                     track_loading,
                     start_collision_build,
                     finish_collision_build,
@@ -69,6 +73,8 @@ pub enum SceneStatus {
     /// Everything is in place.
     Ready {
         triangles: usize,
+        /// Points of the scene's point clouds.
+        points: usize,
     },
     Failed(String),
 }
@@ -79,12 +85,15 @@ impl SceneStatus {
     }
 }
 
-/// The BVH over every visible triangle of the scene, in the local frame.
+/// The BVH over every visible triangle of the scene, in the local frame, and the scene's
+/// point clouds.
 #[derive(Resource, Clone, Debug)]
 pub struct CollisionWorld {
     pub bvh: Arc<Bvh>,
     /// The entity of each mesh the BVH was built from, so a hit names what it hit.
     pub entities: Vec<Entity>,
+    /// Each point cloud ([`SceneCloud`]'s entity) and its points, indexed.
+    pub clouds: Vec<(Entity, Arc<ScanPoints>)>,
 }
 
 impl CollisionWorld {
@@ -93,7 +102,20 @@ impl CollisionWorld {
         CollisionWorld {
             bvh: Arc::new(bvh),
             entities: Vec::new(),
+            clouds: Vec::new(),
         }
+    }
+
+    /// The box of every triangle and every point.
+    pub fn bounds(&self) -> cupola_core::geometry::Aabb {
+        self.clouds
+            .iter()
+            .fold(self.bvh.bounds(), |b, (_, c)| b.union(c.bounds()))
+    }
+
+    /// The clouds' points, for [`cupola_core::visit::pick_at`].
+    pub fn scans(&self) -> Vec<&ScanPoints> {
+        self.clouds.iter().map(|(_, c)| c.as_ref()).collect()
     }
 
     /// The entity a hit belongs to.
@@ -117,10 +139,18 @@ pub struct SceneModel {
 pub struct SceneLight;
 
 #[derive(Component)]
-struct CollisionTask(Option<Job<(Bvh, Vec<Entity>)>>);
+struct CollisionTask(Option<Job<CollisionParts>>);
+
+/// What the collision world is made of: the BVH, its meshes' entities and the clouds.
+type CollisionParts = (Bvh, Vec<Entity>, Vec<(Entity, Arc<ScanPoints>)>);
 
 /// Entities that belong to the current scene and go with it.
-type OwnedByScene = Or<(With<SceneModel>, With<SceneLight>, With<CollisionTask>)>;
+type OwnedByScene = Or<(
+    With<SceneModel>,
+    With<SceneCloud>,
+    With<SceneLight>,
+    With<CollisionTask>,
+)>;
 
 /// Opens what the user asked for; a bad file leaves the current scene and says why.
 fn open_requested_scene(
@@ -149,6 +179,16 @@ fn spawn_scene(
     commands.remove_resource::<CollisionWorld>();
     let def = &scene.0;
     for (index, m) in def.models.iter().enumerate() {
+        if def.is_cloud(m) {
+            // Read, placed and indexed in the background; drawn by the point-cloud plugin.
+            commands.spawn((
+                SceneCloud::load(def, index),
+                Transform::default(),
+                Visibility::default(),
+                Name::new(format!("point cloud {}", m.path.display())),
+            ));
+            continue;
+        }
         // An OBJ or PLY is read as the glTF it was turned into when the scene was opened.
         let path = match def.model_file(m) {
             Ok(p) => p,
@@ -239,12 +279,20 @@ fn hide_scene_nodes(
 fn track_loading(
     assets: Res<AssetServer>,
     models: Query<&SceneModel>,
+    clouds: Query<&SceneCloud>,
     mut status: ResMut<SceneStatus>,
 ) {
     let SceneStatus::Loading { total, .. } = *status else {
         return;
     };
     let mut ready = 0;
+    for c in &clouds {
+        if let Some(e) = &c.error {
+            *status = SceneStatus::Failed(e.clone());
+            return;
+        }
+        ready += usize::from(c.points.is_some());
+    }
     for m in &models {
         if let Some(LoadState::Failed(e)) = assets.get_load_state(&m.handle) {
             *status = SceneStatus::Failed(format!("{}: {e}", m.path.display()));
@@ -276,6 +324,7 @@ fn start_collision_build(
     tasks: Query<(), With<CollisionTask>>,
     meshes: Res<Assets<Mesh>>,
     parts: Query<(Entity, &Mesh3d, &GlobalTransform, &InheritedVisibility)>,
+    clouds: Query<(Entity, &SceneCloud)>,
 ) {
     if *status != SceneStatus::BuildingCollision || !tasks.is_empty() {
         *waited = 0;
@@ -296,9 +345,13 @@ fn start_collision_build(
             entities.push(entity);
         }
     }
+    let clouds: Vec<_> = clouds
+        .iter()
+        .filter_map(|(e, c)| Some((e, c.points.clone()?)))
+        .collect();
     let job = Job::spawn(cupola_core::progress::Progress::default(), move || {
         let refs: Vec<&CoreMesh> = collected.iter().collect();
-        (Bvh::build(&refs), entities)
+        (Bvh::build(&refs), entities, clouds)
     });
     commands.spawn(CollisionTask(Some(job)));
 }
@@ -314,13 +367,15 @@ fn finish_collision_build(
         };
         commands.entity(e).despawn();
         match outcome {
-            Ok((bvh, entities)) => {
+            Ok((bvh, entities, clouds)) => {
                 *status = SceneStatus::Ready {
                     triangles: bvh.triangle_count(),
+                    points: clouds.iter().map(|(_, c)| c.len()).sum(),
                 };
                 commands.insert_resource(CollisionWorld {
                     bvh: Arc::new(bvh),
                     entities,
+                    clouds,
                 });
             }
             Err(panicked) => {

@@ -5,7 +5,7 @@
 use crate::lighting::exposure::{CameraExposure, ExposureMode};
 use crate::navigation::{NavCamera, NavMode};
 use crate::{
-    capture, dome, hotspots, lighting, measure, navigation, reconstruction, scene, section,
+    capture, clouds, dome, hotspots, lighting, measure, navigation, reconstruction, scene, section,
     session, survey, textures, ui,
 };
 use bevy::app::ScheduleRunnerPlugin;
@@ -250,6 +250,7 @@ pub fn run_walkthrough(scene: SceneDef, options: ViewOptions) -> AppExit {
     };
     app.add_plugins((
         scene::ScenePlugin,
+        clouds::PointCloudPlugin,
         navigation::NavigationPlugin,
         survey::SurveyPlugin,
         measure::MeasurePlugin,
@@ -420,6 +421,7 @@ pub fn render_to_png(
     environment(&mut app);
     app.add_plugins((
         scene::ScenePlugin,
+        clouds::PointCloudPlugin,
         navigation::NavigationPlugin,
         textures::TextureMipsPlugin,
         survey::SurveyPlugin,

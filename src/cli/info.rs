@@ -14,7 +14,8 @@
 //! file's frame (`f64`, as written) and how Cupola reads that frame — CRS coordinates (E, N,
 //! H) or local metres with z up — its materials and their textures found or missing.
 //!
-//! Limits: point clouds (E57, LAS/LAZ) are not read yet.
+//! A point cloud (LAS, LAZ, E57, a PLY without faces): its points, colour and intensity,
+//! bounds, LAS's scale and offset, and its frame.
 
 use cupola_core::georef::Enh;
 use cupola_core::scene::SceneDef;
@@ -208,8 +209,8 @@ fn cloud(path: &Path) -> Result<String, String> {
     .ok();
     writeln!(
         out,
-        "  the walkthrough does not draw points yet; `cupola segment` and `cupola develop` mesh a \
-         dome's or a vault's cloud"
+        "  the walkthrough draws it as points (`cupola view`, or a scene's `models`); `cupola \
+         segment` and `cupola develop` mesh a dome's or a vault's cloud"
     )
     .ok();
     for w in &c.warnings {
@@ -302,6 +303,25 @@ fn scene(path: &Path) -> Result<String, String> {
     .ok();
     for m in &s.models {
         let file = s.resolve(&m.path);
+        if s.is_cloud(m) {
+            match cupola_core::io::cloud::bounds(&file) {
+                Ok((lo, hi)) => writeln!(
+                    out,
+                    "  model {}: a point cloud, drawn as points; bounds in its file's frame \
+                     {:.3} {:.3} {:.3} to {:.3} {:.3} {:.3}",
+                    file.display(),
+                    lo.x,
+                    lo.y,
+                    lo.z,
+                    hi.x,
+                    hi.y,
+                    hi.z
+                ),
+                Err(e) => writeln!(out, "  model {}: cannot be read: {e}", file.display()),
+            }
+            .ok();
+            continue;
+        }
         match s
             .model_file(m)
             .and_then(|glb| cupola_core::io::gltf::check_model(&glb))

@@ -700,7 +700,7 @@ fn place_lights(
         commands.entity(e).despawn();
     }
     let ev = shown_ev100(preset, &lighting);
-    let bounds = world.map(|w| w.bvh.bounds()).filter(|b| !b.is_empty());
+    let bounds = world.map(|w| w.bounds()).filter(|b| !b.is_empty());
     for lamp in &preset.lamps {
         let at = scene.0.georeference.to_local(lamp.position);
         // Shadow maps' texels grow with distance: the depth bias grows with the farthest

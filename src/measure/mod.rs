@@ -239,6 +239,9 @@ fn measure_shortcuts(
     }
 }
 
+/// What a click may land on to pick: a surface or a point cloud.
+type ClickTarget = Or<(With<Mesh3d>, With<crate::cloud_pieces::SceneCloud>)>;
+
 /// A click on the model (or into the sky) with a measuring tool on becomes a [`PickAt`].
 /// Clicks on the UI never reach here: bevy_egui's hits block the model under its windows.
 fn click_to_pick(
@@ -247,7 +250,7 @@ fn click_to_pick(
     drags: Res<DragDistance>,
     windows: Query<&Window>,
     cameras: Query<&Camera>,
-    surfaces: Query<(), With<Mesh3d>>,
+    surfaces: Query<(), ClickTarget>,
     mut picks: MessageWriter<PickAt>,
 ) {
     // Observers see the click once per entity it bubbles through; take it once.
@@ -264,7 +267,8 @@ fn click_to_pick(
     let Ok(window) = windows.get(window_ref.entity()) else {
         return;
     };
-    // The model, or the window itself (a click into the sky, said to be one).
+    // The model (a surface or a point cloud), or the window itself (a click into the sky,
+    // said to be one).
     if !(surfaces.contains(click.entity) || click.entity == window_ref.entity()) {
         return;
     }
@@ -309,9 +313,14 @@ fn pick_points(
             local: &survey.local,
             accuracy_mm: survey.accuracy_mm,
         });
-        let Some(Pick { point, hit }) =
-            pick_at(&world.bvh, &scene.0.georeference, &view, pick.pixel, snap)
-        else {
+        let Some(Pick { point, hit }) = pick_at(
+            &world.bvh,
+            &world.scans(),
+            &scene.0.georeference,
+            &view,
+            pick.pixel,
+            snap,
+        ) else {
             status.0 = "Nothing under the cursor: pick a point on the model".into();
             continue;
         };
@@ -324,6 +333,7 @@ fn pick_points(
             PointSource::Surface => format!("surface{on}"),
             PointSource::Vertex => "snapped to a vertex".to_owned(),
             PointSource::SurveyPoint { id } => format!("snapped to survey point {id}"),
+            PointSource::ScanPoint { cloud, index } => format!("point {index} of {cloud}"),
         };
         let store = |list: &mut Measurements, prefix: &str, kind: MeasurementKind| {
             list.next += 1;

@@ -81,7 +81,7 @@ fn draw_section_window(
         .or_else(|| {
             s.world
                 .as_ref()
-                .map(|w| w.bvh.bounds().min.y as f64 + georef.origin.h + 1.5)
+                .map(|w| w.bounds().min.y as f64 + georef.origin.h + 1.5)
         })
         .unwrap_or(georef.origin.h + 1.5);
     let mut height = *view.plan_h.get_or_insert(default_h);

@@ -9,7 +9,8 @@
 //! survey points per m² ([`cupola_core::survey::density`]) within [`DENSITY_RADIUS_M`],
 //! unlit, as the [`LookLayer::Density`] layer of the look plugin ([`crate::look`]), which
 //! puts each surface's own look back when the view is turned off and decides what shows
-//! where other views colour the same surface (a dome overlay wins on the dome).
+//! where other views colour the same surface (a dome overlay wins on the dome). A point
+//! cloud's points are coloured on the same ramp by [`crate::clouds`].
 
 pub mod window;
 
@@ -39,7 +40,8 @@ impl Plugin for SurveyPlugin {
                     load_survey.run_if(resource_exists_and_changed::<CurrentScene>),
                     apply_density_view.run_if(resource_exists::<Assets<StandardMaterial>>),
                 )
-                    .chain(),
+                    .chain()
+                    .in_set(SurveySystems),
             )
             .add_systems(
                 Update,
@@ -47,6 +49,11 @@ impl Plugin for SurveyPlugin {
             );
     }
 }
+
+/// The survey plugin's systems: the points taken in, the density view's surfaces coloured
+/// (and its ramp set).
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct SurveySystems;
 
 /// The current scene's survey points and their stated accuracy.
 #[derive(Resource, Clone, Debug, Default)]
@@ -125,7 +132,10 @@ fn apply_density_view(
     mut materials: ResMut<Assets<StandardMaterial>>,
     surfaces: Query<
         (Entity, &Mesh3d, Option<&Look>, &GlobalTransform),
-        With<MeshMaterial3d<StandardMaterial>>,
+        (
+            With<MeshMaterial3d<StandardMaterial>>,
+            Without<crate::cloud_pieces::CloudPiece>,
+        ),
     >,
     mut looks: MessageWriter<LookRequest>,
 ) {

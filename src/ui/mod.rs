@@ -125,7 +125,7 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ("Click", "Pick a point (with a measuring tool on)"),
     (
         "Ctrl+O, drop a file",
-        "Open a scene (.ron) or a glTF model (.glb, .gltf)",
+        "Open a scene (.ron), a model (.glb, .gltf, .obj, .ply) or a cloud (.las, .laz, .e57)",
     ),
     ("F1 or H", "Show or hide the help"),
     ("Page Down / Page Up (tour)", "Next / previous stop"),
@@ -434,7 +434,17 @@ fn status_bar(ui: &mut egui::Ui, status: &SceneStatus, warnings: &[String]) {
             SceneStatus::Empty => "No scene".to_owned(),
             SceneStatus::Loading { ready, total } => format!("Loading models… {ready}/{total}"),
             SceneStatus::BuildingCollision => "Preparing collision geometry…".to_owned(),
-            SceneStatus::Ready { triangles } => format!("Ready · {triangles} triangles"),
+            SceneStatus::Ready {
+                triangles,
+                points: 0,
+            } => format!("Ready · {triangles} triangles"),
+            SceneStatus::Ready {
+                triangles: 0,
+                points,
+            } => format!("Ready · {points} points"),
+            SceneStatus::Ready { triangles, points } => {
+                format!("Ready · {triangles} triangles, {points} points")
+            }
             SceneStatus::Failed(e) => format!("Error: {e}"),
         };
         if matches!(status, SceneStatus::Failed(_)) {
@@ -536,7 +546,10 @@ fn open_window(ctx: &egui::Context, state: &mut UiState) -> Option<(Option<PathB
         .open(&mut show_open)
         .collapsible(false)
         .show(ctx, |ui| {
-            ui.label("A scene (.ron) or a model (.glb, .gltf, .obj, .ply):");
+            ui.label(
+                "A scene (.ron), a model (.glb, .gltf, .obj, .ply) or a point cloud \
+                 (.las, .laz, .e57):",
+            );
             let edit = ui.text_edit_singleline(&mut state.open_path);
             let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if (ui.button("Open").clicked() || enter) && !state.open_path.trim().is_empty() {

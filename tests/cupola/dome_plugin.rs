@@ -392,7 +392,10 @@ fn a_scene_that_names_its_dome_has_it_segmented_once_loaded() {
         !app.world().resource::<DomeAnalysis>().run.is_running(),
         "not before it is loaded"
     );
-    app.insert_resource(SceneStatus::Ready { triangles: 1 });
+    app.insert_resource(SceneStatus::Ready {
+        triangles: 1,
+        points: 0,
+    });
     app.update();
     assert!(app.world().get::<DomeSurface>(primitive).is_some());
     assert!(app.world().resource::<DomeAnalysis>().run.is_running());
@@ -440,7 +443,10 @@ fn a_dome_rebuilt_from_its_survey_is_segmented_in_place_of_the_scene_s_and_given
         .id();
     let scene = cupola_core::scene::load(&super::root().join("scenes/pisa_dome.ron")).unwrap();
     app.insert_resource(CurrentScene(scene))
-        .insert_resource(SceneStatus::Ready { triangles: 1 });
+        .insert_resource(SceneStatus::Ready {
+            triangles: 1,
+            points: 0,
+        });
     app.update();
     run_until_finished(&mut app);
     let first = app.world().resource::<DomeAnalysis>().generation;

@@ -31,7 +31,10 @@ fn app(session: Option<&std::path::Path>) -> (App, BTreeMap<String, Entity>) {
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
         .add_plugins((HotspotPlugin, NavigationPlugin))
-        .insert_resource(SceneStatus::Ready { triangles: 0 })
+        .insert_resource(SceneStatus::Ready {
+            triangles: 0,
+            points: 0,
+        })
         .insert_resource(CollisionWorld::new(super::hall_today()));
     if let Some(dir) = session {
         app.add_plugins((

@@ -23,6 +23,7 @@ fn app() -> App {
     app.insert_resource(CollisionWorld {
         bvh: std::sync::Arc::new(cupola_core::geometry::Bvh::build(&refs)),
         entities,
+        clouds: Vec::new(),
     });
     app.update();
     app

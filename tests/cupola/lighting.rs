@@ -740,6 +740,7 @@ fn collide_with(app: &mut App, surfaces: &[Entity]) {
     app.insert_resource(cupola::scene::CollisionWorld {
         bvh: std::sync::Arc::new(cupola_core::geometry::Bvh::build(&refs)),
         entities: surfaces.to_vec(),
+        clouds: Vec::new(),
     });
 }
 

@@ -1,6 +1,7 @@
 //! Cupola's integration tests, one binary (every test binary links Bevy again).
 
 mod cli;
+mod clouds;
 mod development;
 mod dome_plugin;
 mod hotspots;

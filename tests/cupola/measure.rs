@@ -238,6 +238,7 @@ fn a_pointer_click_through_bevy_picking_becomes_a_measurement_and_a_drag_does_no
     app.insert_resource(CollisionWorld {
         bvh: std::sync::Arc::new(bvh),
         entities: vec![wall; meshes],
+        clouds: Vec::new(),
     });
     let window = super::window_with_pointer(&mut app);
     let at = |position: Vec2| super::pointer_at(window, position);

@@ -126,7 +126,10 @@ fn app(mode: NavMode) -> App {
         )))
         .add_plugins(NavigationPlugin)
         .insert_resource(CurrentScene(test_scene()))
-        .insert_resource(SceneStatus::Ready { triangles: 0 })
+        .insert_resource(SceneStatus::Ready {
+            triangles: 0,
+            points: 0,
+        })
         .insert_resource(test_world());
     app.world_mut()
         .spawn((NavCamera { mode, ..default() }, Transform::default()));

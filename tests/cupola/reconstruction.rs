@@ -20,7 +20,10 @@ fn app(session: &std::path::Path) -> (App, Entity, Handle<StandardMaterial>, Ent
         .init_asset::<StandardMaterial>()
         .add_plugins(ReconstructionPlugin)
         .insert_resource(SessionDir(session.to_owned()))
-        .insert_resource(SceneStatus::Ready { triangles: 0 });
+        .insert_resource(SceneStatus::Ready {
+            triangles: 0,
+            points: 0,
+        });
     let scene = cupola_core::scene::load(&root().join("scenes/neoria.ron")).unwrap();
     app.insert_resource(CurrentScene(scene));
     let material = app
@@ -139,7 +142,10 @@ fn a_survey_is_rebuilt_in_the_background_and_swapped_in_then_out() {
     assert!(app.world().get::<ReplacedByReconstruction>(wall).is_none());
     assert!(!app.world().resource::<Reconstructions>().shown);
     // Swapped in again, then another scene opens: the reconstruction goes with the old one.
-    *app.world_mut().resource_mut::<SceneStatus>() = SceneStatus::Ready { triangles: 0 };
+    *app.world_mut().resource_mut::<SceneStatus>() = SceneStatus::Ready {
+        triangles: 0,
+        points: 0,
+    };
     app.world_mut().write_message(RunReconstruction(csv));
     app.update();
     run_until_done(&mut app);

@@ -189,7 +189,7 @@ fn a_bare_gltf_model_is_framed_in_a_default_scene() {
 fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() {
     // Two walls 4 m wide, 3 m high, 0.5 m apart, facing south: an OBJ in local metres (z up)
     // painted with a green texture, placed by the scene; a PLY in the CRS itself, blue by
-    // its vertex colours.
+    // its vertex colours; and a point cloud beside them.
     let dir = super::temp_dir("render-scans");
     let d = dir.path();
     std::fs::write(
@@ -218,12 +218,44 @@ fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() 
     ply.push_str("4 0 1 2 3\n");
     std::fs::write(d.join("right.ply"), ply).unwrap();
     packed_lintel(d);
+    // West of them, a scan of a third wall as an orange point cloud in the CRS (LAZ, 1 cm
+    // apart, 45 600 points).
+    let mut b = las::Builder::from((1, 4));
+    b.point_format = las::point::Format::new(2).unwrap();
+    b.point_format.is_compressed = true;
+    let t = |offset: f64| las::Transform {
+        scale: 0.001,
+        offset,
+    };
+    b.transforms = las::Vector {
+        x: t(e0),
+        y: t(n0),
+        z: t(0.0),
+    };
+    let mut w = las::Writer::from_path(d.join("scan.laz"), b.into_header().unwrap()).unwrap();
+    for i in 0..190 {
+        for j in 0..240 {
+            w.write_point(las::Point {
+                x: e0 - 2.3 + i as f64 * 0.01,
+                y: n0,
+                z: 0.3 + j as f64 * 0.01,
+                color: Some(las::Color {
+                    red: 0xF000,
+                    green: 0x8C00,
+                    blue: 0x1400,
+                }),
+                ..Default::default()
+            })
+            .unwrap();
+        }
+    }
+    w.close().unwrap();
     std::fs::write(
         d.join("walls.ron"),
         format!(
             "(name: \"Two scans\", georeference: (crs: \"GGRS87\", origin: (e: {e0}, n: {n0}, h: 0.0)),\n\
              models: [(path: \"left.obj\", position: Some((e: {e0}, n: {n0}, h: 0.0))), (path: \"right.ply\"),\n\
-             (path: \"lintel.gltf\", position: Some((e: {}, n: {n0}, h: 3.3)))],\n\
+             (path: \"lintel.gltf\", position: Some((e: {}, n: {n0}, h: 3.3))), (path: \"scan.laz\")],\n\
              viewpoints: [(name: \"front\", eye: (e: {}, n: {}, h: 1.5), target: (e: {}, n: {n0}, h: 1.5))])",
             e0 + 1.5,
             e0 + 4.25,
@@ -265,6 +297,14 @@ fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() 
     let red = |c: [u8; 3]| c[0] as i32 > c[1] as i32 + 60 && c[0] as i32 > c[2] as i32 + 60;
     let lintel = shot.fraction(0.42, 0.13, 0.66, 0.23, red);
     assert!(lintel > 0.8, "the packed lintel: {lintel:.2} of it red");
+    // The scanned wall's points cover it in their own orange, where its coordinates put it,
+    // and the sky shows between it and the textured wall.
+    let orange =
+        |c: [u8; 3]| c[0] as i32 > c[1] as i32 + 50 && c[1] as i32 > c[2] as i32 + 50 && c[0] > 180;
+    let scan = shot.fraction(0.02, 0.37, 0.13, 0.63, orange);
+    assert!(scan > 0.9, "the scanned wall: {scan:.2} of it orange");
+    let between = shot.fraction(0.16, 0.37, 0.17, 0.63, |c| !orange(c) && !green(c));
+    assert!(between > 0.9, "between the scan and the wall: {between:.2}");
 }
 
 /// A lintel 5.5 m × 1.2 m facing south, packed as gltfpack would: 16-bit normalized

@@ -355,10 +355,39 @@ fn a_dome_s_point_cloud_is_meshed_and_developed_within_its_budget() {
          property double z\nend_header\n502130.5 3929240.25 12 \n502131 3929240 12\n502130 3929241 13\n",
     )
     .unwrap();
-    for cloud in [&laz, &ply] {
-        let (ok, _, err) = cupola_in(&cache, &["view", cloud.to_str().unwrap()]);
-        assert!(!ok && err.contains("does not draw points yet"), "{err}");
-    }
+    // Drawn as points, alone: framed from above the south-east, each point a whole pixel of
+    // its stone tone (no colour or intensity in the file) against the sky.
+    let shot = super::render_dir().join("dome_cloud.png");
+    let _ = std::fs::remove_file(&shot);
+    let (ok, said, err) = cupola_in(
+        &cache,
+        &[
+            "render",
+            laz.to_str().unwrap(),
+            "--size",
+            "640x360",
+            "-o",
+            shot.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{said}{err}");
+    let image = image::open(&shot).unwrap().to_rgb8();
+    let stone = |x0: u32, y0: u32, x1: u32, y1: u32| {
+        let (mut hit, mut all) = (0, 0);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let [r, g, b] = image.get_pixel(x, y).0;
+                hit += usize::from(r > g && g > b && r > b + 10 && r > 140);
+                all += 1;
+            }
+        }
+        hit as f32 / all as f32
+    };
+    let (middle, corner) = (stone(220, 120, 420, 240), stone(0, 0, 60, 40));
+    assert!(
+        middle > 0.15 && corner < 0.01,
+        "stone: {middle:.2} mid, {corner:.2} corner"
+    );
     let (ok, info, err) = cupola_in(&cache, &["info", ply.to_str().unwrap()]);
     assert!(
         ok && info.contains("few.ply: PLY point cloud") && info.contains("3 points"),

@@ -59,7 +59,10 @@ fn the_collision_world_is_built_in_the_background_from_visible_meshes_only() {
     }
     assert_eq!(
         *app.world().resource::<SceneStatus>(),
-        SceneStatus::Ready { triangles: 2 }
+        SceneStatus::Ready {
+            triangles: 2,
+            points: 0
+        }
     );
     let collision = app.world().resource::<CollisionWorld>();
     assert_eq!(collision.entities.len(), 2, "one entity per visible mesh");

@@ -19,7 +19,10 @@ fn app() -> App {
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
         .add_plugins(SectionPlugin)
-        .insert_resource(SceneStatus::Ready { triangles: 0 })
+        .insert_resource(SceneStatus::Ready {
+            triangles: 0,
+            points: 0,
+        })
         .insert_resource(CurrentScene(scene));
     super::spawn_hall_today(&mut app);
     app.update();

@@ -3,10 +3,10 @@
 //! `f64` in the file's frame (LAS's scale and offset applied in `f64`, so coordinates read
 //! back as the file holds them, to its own step).
 //!
-//! What Cupola does with a cloud today: `cupola info` describes it, and `segment` and
-//! `develop` mesh a dome's or a vault's cloud ([`crate::geometry::cloud_surface`], through
-//! [`super::model::cloud_surface`]) and go on as with a mesh. The walkthrough does not draw
-//! points yet.
+//! What Cupola does with a cloud: `cupola info` describes it, the walkthrough draws and
+//! measures it as points ([`crate::visit::point_cloud`]), and `segment` and `develop` mesh a
+//! dome's or a vault's cloud ([`crate::geometry::cloud_surface`], through
+//! [`super::model::cloud_surface`]) and go on as with a mesh.
 
 use glam::DVec3;
 use std::path::Path;
@@ -62,6 +62,50 @@ pub fn read(path: &Path) -> Result<Cloud, String> {
         return Err("it holds no points".into());
     }
     Ok(cloud)
+}
+
+/// Whether a file is a point cloud: a LAS, LAZ or E57, or a PLY with no faces.
+pub fn is_cloud(path: &Path) -> bool {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("las" | "laz" | "e57") => true,
+        Some("ply") => super::ply::has_faces(path).is_ok_and(|faces| !faces),
+        _ => false,
+    }
+}
+
+/// The box of a cloud's points in the file's frame: a LAS or LAZ header's, when it is a box
+/// of finite numbers; else the points', read.
+pub fn bounds(path: &Path) -> Result<(DVec3, DVec3), String> {
+    let is_las = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("las") || e.eq_ignore_ascii_case("laz"));
+    if is_las {
+        check_las_sizes(path)?;
+        let header =
+            std::panic::catch_unwind(|| las::Reader::from_path(path).map(|r| r.header().bounds()));
+        if let Ok(Ok(b)) = header {
+            let (lo, hi) = (
+                DVec3::new(b.min.x, b.min.y, b.min.z),
+                DVec3::new(b.max.x, b.max.y, b.max.z),
+            );
+            if lo.is_finite() && hi.is_finite() && lo.cmple(hi).all() {
+                return Ok((lo, hi));
+            }
+        }
+    }
+    let cloud = read(path)?;
+    Ok(cloud
+        .points
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        }))
 }
 
 fn las(path: &Path) -> Result<Cloud, String> {
@@ -253,18 +297,23 @@ fn ply(path: &Path) -> Result<Cloud, String> {
     let model = super::ply::points_and_faces(&bytes, path)?;
     let mut cloud = Cloud {
         format: "PLY".into(),
-        warnings: model.warnings.clone(),
+        warnings: model.warnings,
         ..Default::default()
     };
-    for m in &model.meshes {
+    for m in model.meshes {
         if !m.indices.is_empty() {
             return Err("it has faces: a mesh, not a point cloud".into());
         }
-        cloud.points.extend(&m.positions);
         if m.colors.len() == m.positions.len() {
             cloud
                 .colors
                 .extend(m.colors.iter().map(|c| [c[0], c[1], c[2]]));
+        }
+        // Moved, not copied, when the file holds one element of vertices (as they all do).
+        if cloud.points.is_empty() {
+            cloud.points = m.positions;
+        } else {
+            cloud.points.extend(m.positions);
         }
     }
     if cloud.colors.len() != cloud.points.len() {

@@ -112,11 +112,16 @@ pub fn origin_for(model: &Imported) -> Enh {
 
 /// The point of the scene's local frame (y up, metres) of a file's point.
 pub fn to_local(p: DVec3, coordinates: Coordinates, origin: Enh) -> Vec3 {
+    // Taken off in f64, so millimetres at E ≈ 500 000 m survive the f32.
+    to_local_f64(p, coordinates, origin).as_vec3()
+}
+
+/// [`to_local`] kept in `f64`.
+pub fn to_local_f64(p: DVec3, coordinates: Coordinates, origin: Enh) -> DVec3 {
     match coordinates {
-        // Taken off in f64, so millimetres at E ≈ 500 000 m survive the f32.
-        Coordinates::Crs => DVec3::new(p.x - origin.e, p.z - origin.h, -(p.y - origin.n)).as_vec3(),
-        Coordinates::ZUp => DVec3::new(p.x, p.z, -p.y).as_vec3(),
-        Coordinates::YUp => p.as_vec3(),
+        Coordinates::Crs => DVec3::new(p.x - origin.e, p.z - origin.h, -(p.y - origin.n)),
+        Coordinates::ZUp => DVec3::new(p.x, p.z, -p.y),
+        Coordinates::YUp => p,
     }
 }
 
@@ -285,8 +290,8 @@ pub fn alone_in(dir: &Path, path: &Path) -> Result<(Converted, Enh), String> {
 }
 
 /// What a point cloud is refused with where a surface is wanted.
-pub const POINTS_NOT_DRAWN: &str = "a point cloud: the walkthrough does not draw points yet; \
-     `cupola segment` and `cupola develop` mesh a dome's or a vault's cloud";
+pub const POINTS_NOT_DRAWN: &str = "a point cloud, not a surface: the walkthrough draws it as \
+     points, and `cupola segment` and `cupola develop` mesh a dome's or a vault's cloud";
 
 /// The surface of a dome's or a vault's point cloud ([`crate::geometry::cloud_surface`]:
 /// every point a vertex), placed and kept in the cache as a scan opened alone is ([`alone`]).

@@ -152,6 +152,13 @@ pub(crate) fn points_and_faces(bytes: &[u8], path: &Path) -> Result<Imported, St
     Ok(model)
 }
 
+/// A place in the payload ([`Payload::mark`]).
+#[derive(Clone, Copy)]
+struct Mark {
+    at: usize,
+    line: usize,
+}
+
 /// Where the payload reader is.
 struct Payload<'a> {
     bytes: &'a [u8],
@@ -190,9 +197,22 @@ impl<'a> Payload<'a> {
     }
 
     fn place(&self) -> String {
+        self.place_of(self.mark())
+    }
+
+    /// Where the reader stands, kept cheaply: a place is written out only for an error
+    /// (writing it for every number took a quarter of a large file's reading).
+    fn mark(&self) -> Mark {
+        Mark {
+            at: self.at,
+            line: self.line,
+        }
+    }
+
+    fn place_of(&self, mark: Mark) -> String {
         match self.encoding {
-            Encoding::Ascii => format!("line {}", self.line),
-            _ => format!("byte {}", self.at),
+            Encoding::Ascii => format!("line {}", mark.line),
+            _ => format!("byte {}", mark.at),
         }
     }
 
@@ -263,7 +283,7 @@ impl<'a> Payload<'a> {
 
     /// A list's length, checked against what the file has left.
     fn list_len(&mut self, index: &ScalarType, item: &ScalarType) -> Result<usize, String> {
-        let place = self.place();
+        let mark = self.mark();
         let len = self.scalar(index)?;
         let least = match self.encoding {
             Encoding::Ascii => 2,
@@ -272,7 +292,8 @@ impl<'a> Payload<'a> {
         let left = self.bytes.len() - self.at;
         if len < 0.0 || len as usize > left / least {
             return Err(format!(
-                "{place}: a list of {len} entries, more than the file has left"
+                "{}: a list of {len} entries, more than the file has left",
+                self.place_of(mark)
             ));
         }
         Ok(len as usize)
@@ -355,10 +376,13 @@ fn read_vertices(
                     }
                 }
                 (Role::Position(a), PropertyType::Scalar(s)) => {
-                    let place = payload.place();
+                    let mark = payload.mark();
                     p[*a] = payload.scalar(s).map_err(at)?;
                     if !p[*a].is_finite() {
-                        return Err(at(format!("{place}: the position is not a finite number")));
+                        return Err(at(format!(
+                            "{}: the position is not a finite number",
+                            payload.place_of(mark)
+                        )));
                     }
                 }
                 (Role::Normal(a), PropertyType::Scalar(s)) => {
@@ -412,13 +436,14 @@ fn read_faces(
             match (p.name.as_str(), &p.data_type) {
                 ("vertex_indices" | "vertex_index", PropertyType::List(i, s)) => {
                     has_indices = true;
-                    let place = payload.place();
+                    let mark = payload.mark();
                     let len = payload.list_len(i, s).map_err(at)?;
                     for _ in 0..len {
                         let v = payload.scalar(s).map_err(at)?;
                         if v < 0.0 || v as usize >= vertices {
                             return Err(at(format!(
-                                "{place}: vertex {v} of a file with {vertices} vertices"
+                                "{}: vertex {v} of a file with {vertices} vertices",
+                                payload.place_of(mark)
                             )));
                         }
                         polygon.push(v as u32);

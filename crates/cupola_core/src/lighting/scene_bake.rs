@@ -139,7 +139,7 @@ pub fn bake_scene_as(
         .ok_or_else(|| format!("scene `{}` has no `lighting` to bake", scene.name))?;
     let mut lights = preset.lights(lighting.site, &scene.georeference)?;
     // The lamps the models bring light every preset, as they do in real time.
-    for m in &scene.models {
+    for m in scene.models.iter().filter(|m| !scene.is_cloud(m)) {
         let path = scene.model_file(m)?;
         let placed = scene.placement(m);
         let (brought, suns) =
@@ -191,6 +191,18 @@ pub fn bake_scene_as(
     let mut linear: Vec<(*const image::RgbImage, std::sync::Arc<LinearImage>)> = Vec::new();
     let n = scene.models.len() as f32;
     for (mi, m) in scene.models.iter().enumerate() {
+        if scene.is_cloud(m) {
+            // Points have no surface to take light or to stop it.
+            models.push(Vec::new());
+            layouts.push(LightmappedModel {
+                meshes: Vec::new(),
+                materials: Vec::new(),
+                layout: LightmapLayout::PerMesh { sizes: Vec::new() },
+                lightmaps: Vec::new(),
+                unwrapped: None,
+            });
+            continue;
+        }
         let path = scene.model_file(m)?;
         let materials = crate::io::gltf::surface_materials(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;

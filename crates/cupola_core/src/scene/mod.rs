@@ -238,6 +238,43 @@ impl SceneDef {
             .map_err(|e| format!("{}: {e}", path.display()))
     }
 
+    /// Whether model `m` is a point cloud ([`crate::io::cloud::is_cloud`]): drawn and picked
+    /// as points ([`Self::placed_cloud`]), with no surface to bake, cut or develop.
+    pub fn is_cloud(&self, m: &ModelDef) -> bool {
+        crate::io::cloud::is_cloud(&self.resolve(&m.path))
+    }
+
+    /// Point cloud `m` read and placed in the scene's frame, ready for the walkthrough. Errors
+    /// name the file.
+    pub fn placed_cloud(&self, m: &ModelDef) -> Result<crate::visit::ScanPoints, String> {
+        use crate::io::model::{Coordinates, detect_bounds};
+        let path = self.resolve(&m.path);
+        let at = |e: String| format!("{}: {e}", path.display());
+        let cloud = crate::io::cloud::read(&path).map_err(at)?;
+        let coordinates = m.coordinates.unwrap_or_else(|| {
+            let (lo, hi) = cloud.points.iter().fold(
+                (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+            );
+            detect_bounds(lo, hi)
+        });
+        let placement = self.placement(m);
+        if coordinates == Coordinates::Crs && placement != glam::Mat4::IDENTITY {
+            return Err(at(
+                "a cloud in CRS coordinates is placed by them: remove its \
+                 `position`, `heading_deg` and `scale`"
+                    .into(),
+            ));
+        }
+        Ok(crate::visit::ScanPoints::prepare(
+            cloud,
+            m.path.clone(),
+            coordinates,
+            &self.georeference,
+            placement,
+        ))
+    }
+
     /// Every mesh of model `m`, named by its node, placed as the scene places it.
     pub fn placed_model(&self, m: &ModelDef) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
         let path = self.model_file(m)?;
@@ -452,6 +489,7 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("ron") => load(path).map_err(|e| e.to_string()),
+        Some("ply") if crate::io::cloud::is_cloud(path) => cloud_scene(path),
         Some("glb" | "gltf" | "obj" | "ply") => {
             use crate::io::model::{self, Coordinates, Kind};
             let at = |e: String| format!("{}: {e}", path.display());
@@ -471,15 +509,30 @@ pub fn scene_for_path(path: &Path) -> Result<SceneDef, String> {
             scene.warnings = checked.warnings.into_iter().map(at).collect();
             Ok(scene)
         }
-        Some("las" | "laz" | "e57") => Err(format!(
-            "{}: {}",
-            path.display(),
-            crate::io::model::POINTS_NOT_DRAWN
-        )),
+        Some("las" | "laz" | "e57") => cloud_scene(path),
         _ => Err(format!(
             "{}: not a scene (.ron) or {}",
             path.display(),
             crate::io::model::FORMATS
         )),
     }
+}
+
+/// A scene around a point cloud opened alone: in its CRS when its coordinates are a CRS's,
+/// about the middle of its plan and its lowest point (rounded to the metre).
+fn cloud_scene(path: &Path) -> Result<SceneDef, String> {
+    use crate::io::model::{self, Coordinates};
+    let (lo, hi) =
+        crate::io::cloud::bounds(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut scene = SceneDef::for_model(path);
+    let coordinates = model::detect_bounds(lo, hi);
+    if coordinates == Coordinates::Crs {
+        let c = (lo + hi) / 2.0;
+        scene.georeference = Georef {
+            crs: "the cloud's own (E, N, H)".into(),
+            origin: Enh::new(c.x.round(), c.y.round(), lo.z.round()),
+        };
+    }
+    scene.models[0].coordinates = Some(coordinates);
+    Ok(scene)
 }

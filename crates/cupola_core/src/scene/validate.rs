@@ -103,6 +103,18 @@ fn check_models(
         let path = scene.resolve(&m.path);
         let shown = m.path.to_string_lossy();
         let field = format!("models[{i}].path");
+        if crate::io::cloud::is_cloud(&path) {
+            // Read when the walkthrough draws it (a cloud's points are many: once is enough);
+            // its header is checked here.
+            crate::io::cloud::bounds(&path).map_err(|e| {
+                src.fail(
+                    field.clone(),
+                    Some(&shown),
+                    format!("point cloud `{}`: {e}", path.display()),
+                )
+            })?;
+            continue;
+        }
         let (converted, checked) =
             crate::io::model::check_model(&path, m.coordinates, scene.georeference.origin)
                 .map_err(|e| {

@@ -34,6 +34,8 @@ pub enum PointSource {
     Vertex,
     /// Snapped to a total-station survey point.
     SurveyPoint { id: String },
+    /// A point of a scan's point cloud: its file's name and the point's index there.
+    ScanPoint { cloud: String, index: u64 },
 }
 
 /// A point picked on the model.
@@ -417,6 +419,7 @@ fn source_label(p: &PickedPoint) -> String {
         PointSource::Surface => "surface".to_owned(),
         PointSource::Vertex => "vertex".to_owned(),
         PointSource::SurveyPoint { id } => format!("survey {id}"),
+        PointSource::ScanPoint { cloud, index } => format!("point {index} of {cloud}"),
     }
 }
 

@@ -1,5 +1,6 @@
 //! What a visitor of the walkthrough does: walk (collision physics), look through a camera
-//! (pixel ↔ ray), pick points with snapping, and read measurements between them: distances,
+//! (pixel ↔ ray), see a point cloud (placed, indexed, thinned with distance), pick points
+//! with snapping, and read measurements between them: distances,
 //! polylines, angles, heights, and regions of the surface (area, fitted plane), a surface's
 //! lean and flatness against its best plane or cylinder; and the measurements as CSV,
 //! GeoJSON and DXF.
@@ -9,6 +10,7 @@ pub(crate) mod exports;
 pub(crate) mod flatness;
 pub(crate) mod measurement;
 pub(crate) mod picking;
+pub(crate) mod point_cloud;
 pub(crate) mod region;
 pub(crate) mod walk;
 
@@ -26,6 +28,9 @@ pub use measurement::{
     PointSource, PolylineReading, Units, angle, area, distance, height, measurements_to_csv,
     parse_measurements_csv, plane_offset, polyline,
 };
-pub use picking::{Pick, SNAP_PIXELS, SnapTargets, pick_at};
+pub use picking::{CLOUD_PICK_PIXELS, Pick, SNAP_PIXELS, SnapTargets, cloud_spread, pick_at};
+pub use point_cloud::{
+    DetailLevel, MAX_LEVEL, PIECE_POINTS, PIXELS_PER_RADIAN, STONE, ScanHit, ScanPiece, ScanPoints,
+};
 pub use region::{FittedPlane, REGION_SAMPLES, Region, STEEPEST_DEG, region};
 pub use walk::{WalkParams, Walker, step};

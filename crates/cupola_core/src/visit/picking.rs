@@ -5,20 +5,62 @@
 //! wins and keeps its surveyed coordinates; else a model vertex within reach takes the
 //! vertex. Vertices are gathered from the triangles seen at the pixel and on a ring around
 //! it, not only from the one under the cursor, since a corner is shared by triangles on all
-//! its sides. A click into the sky designates nothing.
+//! its sides. A point of a scene's point cloud within [`CLOUD_PICK_PIXELS`] of the cursor
+//! and in front of the surface is picked before a surface or a vertex (a survey point still
+//! wins, with snapping on): the point itself, its CRS coordinates as its file holds them. A
+//! click into the sky designates nothing.
 //!
 //! Pure function over plain data: the app calls it from its click observer, tests call it
 //! directly.
 
-use crate::geometry::bvh::{Bvh, Hit};
+use crate::geometry::bvh::{Bvh, Hit, Ray};
 use crate::georef::Georef;
 use crate::survey::points::SurveyPoint;
 use crate::visit::camera::CameraView;
 use crate::visit::measurement::{PickedPoint, PointSource};
+use crate::visit::point_cloud::ScanPoints;
 use glam::{Vec2, Vec3};
 
 /// How close on screen, in pixels, a pick must be to snap to a survey point or vertex.
 pub const SNAP_PIXELS: f32 = 10.0;
+
+/// How close on screen, in pixels, a point of a cloud must be to the cursor to be picked.
+pub const CLOUD_PICK_PIXELS: f32 = 4.0;
+
+/// The tangent of the cone a cloud's points are picked in: [`CLOUD_PICK_PIXELS`] of `view`.
+pub fn cloud_spread(view: &CameraView) -> f32 {
+    CLOUD_PICK_PIXELS * 2.0 * (0.5 * view.fov_y).tan() / view.viewport.y.max(1.0)
+}
+
+/// The point of a cloud under the cursor, in front of the surface hit at `surface_t` (or
+/// within a cone's radius behind it: a scan of the same wall lies on it), and its distance.
+fn scan_point(
+    clouds: &[&ScanPoints],
+    view: &CameraView,
+    ray: &Ray,
+    surface_t: f32,
+) -> Option<(PickedPoint, f32)> {
+    let spread = cloud_spread(view);
+    let reach = surface_t * (1.0 + spread);
+    let (cloud, hit) = clouds
+        .iter()
+        .filter_map(|c| c.pick(ray, spread, reach).map(|h| (c, h)))
+        .min_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t))?;
+    let name = cloud.file.file_name().map_or_else(
+        || cloud.file.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let point = PickedPoint {
+        crs: hit.crs,
+        normal: (-ray.dir.normalize_or_zero()).as_dvec3().to_array(),
+        source: PointSource::ScanPoint {
+            cloud: name,
+            index: hit.index as u64,
+        },
+        uncertainty_m: 0.0,
+    };
+    Some((point, hit.hit.t))
+}
 
 /// The survey points a pick may snap to: their records, their positions in the local frame
 /// (same order) and the survey's stated accuracy.
@@ -41,6 +83,7 @@ pub struct Pick {
 /// snapping off.
 pub fn pick_at(
     bvh: &Bvh,
+    clouds: &[&ScanPoints],
     georef: &Georef,
     view: &CameraView,
     pixel: Vec2,
@@ -49,10 +92,16 @@ pub fn pick_at(
     let ray = view.ray(pixel);
     let hit = bvh.cast(&ray, 0.0, f32::INFINITY);
     let surface = hit.as_ref().map(|h| PickedPoint::from_hit(georef, h));
+    let surface_t = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
+    let scan = scan_point(clouds, view, &ray, surface_t);
     let Some(snap) = snap else {
-        return surface.map(|point| Pick { point, hit });
+        return match scan {
+            Some((point, _)) => Some(Pick { point, hit: None }),
+            None => surface.map(|point| Pick { point, hit }),
+        };
     };
-    let hit_t = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
+    // What the cursor sees first: a survey point behind it is hidden.
+    let hit_t = scan.as_ref().map_or(surface_t, |(_, t)| surface_t.min(*t));
     let on_screen = |p: Vec3| view.project(p).map(|s| s.distance(pixel));
     // A survey point in reach and not hidden behind the surface hit (10 cm of slack: a
     // survey point lies on the surface, give or take the survey's noise).
@@ -77,6 +126,9 @@ pub fn pick_at(
             },
             hit,
         });
+    }
+    if let Some((point, _)) = scan {
+        return Some(Pick { point, hit: None });
     }
     let surface = surface?;
     let ring = (0..8).map(|k| {
@@ -141,7 +193,7 @@ mod tests {
         let bvh = Bvh::build(&[&wall()]);
         let v = view(Vec3::new(1.0, 1.5, 0.0));
         // Pixel (960, 180): ndc (0.5, 0.5).
-        let p = pick_at(&bvh, &georef(), &v, Vec2::new(960.0, 180.0), None).unwrap();
+        let p = pick_at(&bvh, &[], &georef(), &v, Vec2::new(960.0, 180.0), None).unwrap();
         let half_h = (v.fov_y / 2.0).tan() as f64;
         let want_local = DVec3::new(
             1.0 + 10.0 * 0.5 * half_h * 1280.0 / 720.0,
@@ -160,7 +212,7 @@ mod tests {
         let mut v = view(Vec3::ZERO);
         // Looking away from the wall.
         v.camera = Mat4::from_rotation_y(std::f32::consts::PI);
-        assert!(pick_at(&bvh, &georef(), &v, Vec2::new(640.0, 360.0), None).is_none());
+        assert!(pick_at(&bvh, &[], &georef(), &v, Vec2::new(640.0, 360.0), None).is_none());
     }
 
     #[test]
@@ -183,12 +235,12 @@ mod tests {
             local: &locals,
             accuracy_mm: 3.0,
         };
-        let p = pick_at(&bvh, &g, &v, centre, Some(snap)).unwrap();
+        let p = pick_at(&bvh, &[], &g, &v, centre, Some(snap)).unwrap();
         assert_eq!(p.point.source, PointSource::SurveyPoint { id: "P7".into() });
         assert_eq!(p.point.crs, surveyed);
         assert_eq!(p.point.uncertainty_m, 0.003);
         // Out of reach (30 px away), the pick falls back to the surface or a vertex.
-        let far = pick_at(&bvh, &g, &v, centre - Vec2::new(30.0, 0.0), Some(snap)).unwrap();
+        let far = pick_at(&bvh, &[], &g, &v, centre - Vec2::new(30.0, 0.0), Some(snap)).unwrap();
         assert!(!matches!(far.point.source, PointSource::SurveyPoint { .. }));
         // Hidden behind the wall: a survey point 5 m further is not taken.
         let behind = [v.ray(centre + Vec2::new(5.0, 0.0)).at(15.0)];
@@ -196,7 +248,7 @@ mod tests {
             local: &behind,
             ..snap
         };
-        let p = pick_at(&bvh, &g, &v, centre, Some(hidden)).unwrap();
+        let p = pick_at(&bvh, &[], &g, &v, centre, Some(hidden)).unwrap();
         assert_eq!(p.point.source, PointSource::Surface);
     }
 
@@ -213,12 +265,12 @@ mod tests {
             local: &[],
             accuracy_mm: 3.0,
         };
-        let p = pick_at(&bvh, &g, &v, click, Some(snap)).unwrap();
+        let p = pick_at(&bvh, &[], &g, &v, click, Some(snap)).unwrap();
         assert_eq!(p.point.source, PointSource::Vertex);
         let want = g.to_crs(Vec3::new(50.0, 50.0, -10.0));
         assert!((p.point.crs.to_dvec3() - want.to_dvec3()).length() < 1e-6);
         // Without snapping the same click stays on the surface.
-        let p = pick_at(&bvh, &g, &v, click, None).unwrap();
+        let p = pick_at(&bvh, &[], &g, &v, click, None).unwrap();
         assert_eq!(p.point.source, PointSource::Surface);
     }
 }

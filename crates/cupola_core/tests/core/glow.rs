@@ -354,3 +354,46 @@ fn an_emissive_texture_scales_the_panel_s_light_by_its_value() {
     println!("floor under the textured panel: {got:.1} lux, 0.5029 × π L F = {truth:.1} lux");
     assert!((got - truth).abs() < 0.06 * truth, "{got} vs {truth}");
 }
+
+#[test]
+fn a_point_cloud_in_a_lit_scene_takes_no_lightmap_and_stops_no_light() {
+    let dir = super::temp_dir("glow-cloud");
+    let room = LitRoom {
+        side_m: 4.0,
+        lamp_cd: 0.0,
+    };
+    let mut scene = glowing_scene(dir.path(), &room);
+    let preset = scene.lighting.as_ref().unwrap().presets[0].clone();
+    let options = BakeOptions {
+        samples: 64,
+        seed: 5,
+        ..direct_only()
+    };
+    let alone = bake_scene(&scene, &preset, &options, &Progress::default()).unwrap();
+    // A scan of a wall across the room's middle, in the scene's CRS, as a second model.
+    let (e, n, h) = ROOM_ORIGIN;
+    let points: Vec<glam::DVec3> = (0..2000)
+        .map(|k| {
+            glam::DVec3::new(
+                e - 2.0 + (k % 50) as f64 * 0.08,
+                n,
+                h + (k / 50) as f64 * 0.08,
+            )
+        })
+        .collect();
+    // At a centimetre: the helper's offset is a GGRS87 one, far from the room's grid.
+    super::clouds::write_las(&dir.path().join("scan.las"), &points, 0.01);
+    let mut cloud = scene.models[0].clone();
+    cloud.path = "scan.las".into();
+    // The room's grid is near zero: the scan says its coordinates are the grid's.
+    cloud.coordinates = Some(cupola_core::io::model::Coordinates::Crs);
+    scene.models.push(cloud);
+    assert!(scene.is_cloud(&scene.models[1]));
+    let with = bake_scene(&scene, &preset, &options, &Progress::default()).unwrap();
+    assert_eq!(with.len(), alone.len());
+    assert!(with.iter().all(|lm| lm.model == 0));
+    // The points stop no light: the same lightmaps, texel for texel.
+    for (a, b) in alone.iter().zip(&with) {
+        assert_eq!(a.lightmap.texels, b.lightmap.texels);
+    }
+}

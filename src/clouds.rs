@@ -1,0 +1,159 @@
+//! Point clouds in the walkthrough: a scene's LAS, LAZ, E57 or face-less PLY model drawn as
+//! points ([`crate::cloud_pieces`]: read in the background, one point-list mesh per level of
+//! detail of each piece, so what a frame draws is bounded by the pixels it covers), picked
+//! point by point, and coloured by the density view.
+//!
+//! The collision world keeps each cloud's index beside the BVH
+//! ([`crate::scene::CollisionWorld::clouds`]): picks and pointer hits meet its points, and a
+//! measurement on a cloud reads the point's own CRS coordinates. This module's
+//! [`PointCloudPlugin`] adds what the walkthrough does with the points: while a cloud shows,
+//! the views draw without MSAA ([`PointsAntiAliasing`]), and with the density view on
+//! ([`crate::survey::SurveyDisplay::density`]) every level of every piece is recoloured by
+//! survey points per m² on the ramp surfaces share, through the look plugin's density layer.
+//!
+//! Limits: points are one pixel wide; the walking camera does not stand on a cloud (it has
+//! no surface); a cloud casts no shadow and takes no baked light.
+
+use crate::cloud_pieces::{CloudPiece, SceneCloud, level_slots, point_mesh};
+use crate::look::{LookLayer, LookRequest};
+use crate::scene::CurrentScene;
+use crate::survey::{DENSITY_RADIUS_M, DensityLegend, SceneSurvey, SurveyDisplay};
+use bevy::prelude::*;
+use cupola_core::visit::ScanPoints;
+
+pub struct PointCloudPlugin;
+
+impl Plugin for PointCloudPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<crate::look::LookPlugin>() {
+            app.add_plugins(crate::look::LookPlugin);
+        }
+        app.add_systems(Update, points_without_msaa).add_systems(
+            Update,
+            colour_by_density
+                .after(crate::survey::SurveySystems)
+                .after(crate::scene::SceneSystems)
+                .run_if(resource_exists::<Assets<StandardMaterial>>)
+                .run_if(resource_exists::<SurveyDisplay>),
+        );
+    }
+}
+
+/// The cameras that draw the scene: the navigated one and a comparison's other side.
+type ViewCameras = (
+    With<Camera3d>,
+    Or<(
+        With<crate::navigation::NavCamera>,
+        With<crate::picking::PickFrom>,
+    )>,
+);
+
+/// Marks a camera whose multisampling [`points_without_msaa`] turned off.
+#[derive(Component)]
+pub struct PointsAntiAliasing;
+
+/// While the scene has a point cloud, its views draw without multisampling, anti-aliased by
+/// FXAA instead: under MSAA a one-pixel point covers a part of each of the pixels it
+/// straddles and a sparse scan reads as a haze; without it every point is a whole pixel.
+fn points_without_msaa(
+    mut commands: Commands,
+    clouds: Query<(), With<SceneCloud>>,
+    cameras: Query<(Entity, Has<PointsAntiAliasing>), ViewCameras>,
+) {
+    let points = !clouds.is_empty();
+    for (camera, ours) in &cameras {
+        if points && !ours {
+            commands.entity(camera).insert((
+                Msaa::Off,
+                bevy::anti_alias::fxaa::Fxaa::default(),
+                PointsAntiAliasing,
+            ));
+        } else if !points && ours {
+            commands
+                .entity(camera)
+                .insert(Msaa::default())
+                .remove::<(bevy::anti_alias::fxaa::Fxaa, PointsAntiAliasing)>();
+        }
+    }
+}
+
+/// The density view on clouds: each level's points coloured by survey points per m².
+#[allow(clippy::too_many_arguments)]
+fn colour_by_density(
+    display: Res<SurveyDisplay>,
+    survey: Res<SceneSurvey>,
+    scene: Option<Res<CurrentScene>>,
+    mut legend: ResMut<DensityLegend>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+    clouds: Query<&SceneCloud>,
+    pieces: Query<(Entity, &CloudPiece, &ChildOf, Option<&crate::look::Look>)>,
+    mut looks: MessageWriter<LookRequest>,
+) {
+    let coloured =
+        |look: Option<&crate::look::Look>| look.is_some_and(|l| l.has(LookLayer::Density));
+    if !display.density || scene.is_none() {
+        for (e, _, _, look) in &pieces {
+            if coloured(look) {
+                looks.write(LookRequest::clear(e, LookLayer::Density));
+            }
+        }
+        return;
+    }
+    let todo: Vec<_> = pieces
+        .iter()
+        .filter(|(.., look)| !coloured(*look))
+        .filter_map(|(e, p, parent, _)| {
+            let scan = clouds.get(parent.parent()).ok()?.points.clone()?;
+            Some((e, *p, scan))
+        })
+        .collect();
+    if todo.is_empty() {
+        return;
+    }
+    let density = |scan: &ScanPoints, p: &CloudPiece| {
+        let points: Vec<Vec3> = level_slots(scan, p.piece, p.level)
+            .map(|s| scan.index.points[s])
+            .collect();
+        let d = cupola_core::survey::survey_density(&points, &survey.local, DENSITY_RADIUS_M);
+        (points, d)
+    };
+    let found: Vec<_> = todo
+        .into_iter()
+        .map(|(e, p, scan)| (e, density(&scan, &p)))
+        .collect();
+    // A scene of clouds alone sets the ramp from its points, as surfaces set it.
+    if legend.full <= 0.0 {
+        let mut all: Vec<f32> = found
+            .iter()
+            .flat_map(|(_, (_, d))| d.iter().copied())
+            .collect();
+        all.sort_by(f32::total_cmp);
+        legend.full = all
+            .get(all.len() * 95 / 100)
+            .copied()
+            .unwrap_or(0.0)
+            .max(0.05);
+    }
+    let unlit = materials.add(StandardMaterial {
+        base_color: Color::WHITE,
+        unlit: true,
+        ..default()
+    });
+    for (e, (points, d)) in found {
+        let colours = d
+            .iter()
+            .map(|d| {
+                let [r, g, b] = cupola_core::survey::density_colour(*d, legend.full);
+                [r, g, b, 1.0]
+            })
+            .collect();
+        let mesh = meshes.add(point_mesh(points, colours));
+        looks.write(LookRequest::set(
+            e,
+            LookLayer::Density,
+            Some(mesh),
+            unlit.clone(),
+        ));
+    }
+}
