@@ -88,6 +88,7 @@ fn colour_by_density(
     mut materials: ResMut<Assets<StandardMaterial>>,
     clouds: Query<&SceneCloud>,
     pieces: Query<(Entity, &CloudPiece, &ChildOf, Option<&crate::look::Look>)>,
+    surfaces: Query<&crate::look::Look, Without<CloudPiece>>,
     mut looks: MessageWriter<LookRequest>,
 ) {
     let coloured =
@@ -100,6 +101,7 @@ fn colour_by_density(
         }
         return;
     }
+    let fresh = pieces.iter().all(|(.., look)| !coloured(look));
     let todo: Vec<_> = pieces
         .iter()
         .filter(|(.., look)| !coloured(*look))
@@ -122,8 +124,10 @@ fn colour_by_density(
         .into_iter()
         .map(|(e, p, scan)| (e, density(&scan, &p)))
         .collect();
-    // A scene of clouds alone sets the ramp from its points, as surfaces set it.
-    if legend.full <= 0.0 {
+    // The ramp is the surfaces' where they have set it (this frame, or coloured before);
+    // else the clouds set it from their points, as surfaces do, each time the view comes on.
+    let surfaces_set = legend.is_changed() || surfaces.iter().any(|l| l.has(LookLayer::Density));
+    if legend.full <= 0.0 || (fresh && !surfaces_set) {
         let mut all: Vec<f32> = found
             .iter()
             .flat_map(|(_, (_, d))| d.iter().copied())

@@ -206,13 +206,8 @@ pub fn bvh_backend(
                 .and_then(|hit| Some((world.entity(&hit)?, hit.t, hit.normal)));
             // A cloud's point under the cursor, in front of the surface: the cloud is hit.
             let reach = surface.map_or(f32::INFINITY, |s| s.1);
-            let spread = cupola_core::visit::cloud_spread(&view);
-            let point = world
-                .clouds
-                .iter()
-                .filter_map(|(e, c)| Some((*e, c.pick(&ray, spread, reach * (1.0 + spread))?)))
-                .min_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t))
-                .map(|(e, h)| (e, h.hit.t, -ray.dir));
+            let point = cupola_core::visit::cloud_hit(&world.scans(), &view, &ray, reach)
+                .map(|(k, h)| (world.clouds[k].0, h.hit.t, -ray.dir));
             let Some((what, t, normal)) = point.or(surface) else {
                 continue;
             };

@@ -67,12 +67,50 @@ fn write_wall(path: &Path) {
 
 const VIEWPORT: Vec2 = Vec2::new(1280.0, 720.0);
 
+/// The same wall as an E57 scan, its coordinates as doubles and its intensities.
+fn write_wall_e57(path: &Path) {
+    use e57::{Record, RecordDataType, RecordName, RecordValue};
+    let mut w = e57::E57Writer::from_file(path, "cupola-test").unwrap();
+    let record = |name| Record {
+        name,
+        data_type: RecordDataType::F64,
+    };
+    let proto = vec![
+        record(RecordName::CartesianX),
+        record(RecordName::CartesianY),
+        record(RecordName::CartesianZ),
+        Record {
+            name: RecordName::Intensity,
+            data_type: RecordDataType::UNIT_F32,
+        },
+    ];
+    let mut pc = w.add_pointcloud("wall", proto).unwrap();
+    for i in 0..ACROSS {
+        for j in 0..UP {
+            pc.add_point(vec![
+                RecordValue::Double(E0 - 2.0 + i as f64 * 0.01),
+                RecordValue::Double(N0 + 5.0),
+                RecordValue::Double(H0 + j as f64 * 0.01),
+                RecordValue::Single((j % 10) as f32 / 10.0),
+            ])
+            .unwrap();
+        }
+    }
+    pc.finalize().unwrap();
+    w.finalize().unwrap();
+}
+
 /// The scene plugin, the survey, measure and point-cloud plugins and bevy_picking, with a
 /// window, a pointer and a camera 5 m south of the wall's middle, looking at it; the wall
 /// opened as a scene and loaded.
 fn open_wall(dir: &Path) -> App {
     let laz = dir.join("wall.laz");
     write_wall(&laz);
+    open(dir, &laz)
+}
+
+/// [`open_wall`] of the scan at `file`.
+fn open(dir: &Path, file: &Path) -> App {
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, AssetPlugin::default(), TransformPlugin))
         .init_asset::<Mesh>()
@@ -88,7 +126,7 @@ fn open_wall(dir: &Path) -> App {
         ))
         .insert_resource(SessionDir(dir.join("session")));
     super::window_with_pointer(&mut app);
-    app.world_mut().write_message(OpenScene(laz));
+    app.world_mut().write_message(OpenScene(file.to_owned()));
     let mut frames = 0;
     while !app.world().resource::<SceneStatus>().is_ready() {
         app.update();
@@ -113,10 +151,8 @@ fn open_wall(dir: &Path) -> App {
 }
 
 /// The file's points, as Cupola reads them.
-fn file_points(dir: &Path) -> Vec<DVec3> {
-    cupola_core::io::cloud::read(&dir.join("wall.laz"))
-        .unwrap()
-        .points
+fn file_points(file: &Path) -> Vec<DVec3> {
+    cupola_core::io::cloud::read(file).unwrap().points
 }
 
 fn click(app: &mut App, window: Entity, at: Vec2) {
@@ -247,7 +283,7 @@ fn a_click_on_a_scan_reads_its_point_s_file_coordinates_and_two_give_their_dista
     let MeasurementKind::Distance { a, b, reading } = &list.items[0].kind else {
         panic!("not a distance: {:?}", list.items[0].kind)
     };
-    let points = file_points(dir.path());
+    let points = file_points(&dir.path().join("wall.laz"));
     // The first is the point at the wall's middle, 1 m up: its index and its coordinates
     // exactly as the file gives them.
     let k = ACROSS / 2 * UP + UP / 2;
@@ -354,4 +390,44 @@ fn the_density_view_colours_a_scan_s_points_and_gives_them_back() {
     app.update();
     assert_eq!(app.world().get::<Msaa>(view), Some(&Msaa::default()));
     assert!(app.world().get::<Fxaa>(view).is_none());
+}
+
+#[test]
+fn an_e57_scan_opens_the_same_way_and_a_click_reads_its_point_exactly() {
+    let dir = temp_dir("cloud-e57");
+    let e57 = dir.path().join("wall.e57");
+    write_wall_e57(&e57);
+    let mut app = open(dir.path(), &e57);
+    assert_eq!(
+        *app.world().resource::<SceneStatus>(),
+        SceneStatus::Ready {
+            triangles: 0,
+            points: ACROSS * UP
+        }
+    );
+    // Its intensities drawn as greys.
+    let world = app.world().resource::<CollisionWorld>();
+    let greys: std::collections::BTreeSet<[u8; 3]> =
+        world.clouds[0].1.colors.iter().copied().collect();
+    assert_eq!(greys.len(), 10, "{greys:?}");
+    assert!(greys.iter().all(|c| c[0] == c[1] && c[1] == c[2]));
+    app.world_mut().resource_mut::<MeasureTool>().mode = ToolMode::Point;
+    let window = window(&mut app);
+    click(&mut app, window, VIEWPORT / 2.0);
+    let list = app.world().resource::<Measurements>().clone();
+    let MeasurementKind::Point(p) = &list.items[0].kind else {
+        panic!("not a point: {:?}", list.items)
+    };
+    let k = ACROSS / 2 * UP + UP / 2;
+    let points = file_points(&e57);
+    assert_eq!(
+        p.source,
+        PointSource::ScanPoint {
+            cloud: "wall.e57".into(),
+            index: k as u64
+        }
+    );
+    assert_eq!(p.crs, Enh::new(points[k].x, points[k].y, points[k].z));
+    // Doubles in the file: the numbers written, to the last bit.
+    assert_eq!(p.crs, Enh::new(E0, N0 + 5.0, H0 + 1.0));
 }

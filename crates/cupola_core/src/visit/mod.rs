@@ -28,7 +28,9 @@ pub use measurement::{
     PointSource, PolylineReading, Units, angle, area, distance, height, measurements_to_csv,
     parse_measurements_csv, plane_offset, polyline,
 };
-pub use picking::{CLOUD_PICK_PIXELS, Pick, SNAP_PIXELS, SnapTargets, cloud_spread, pick_at};
+pub use picking::{
+    CLOUD_PICK_PIXELS, Pick, SNAP_PIXELS, SnapTargets, cloud_hit, cloud_spread, pick_at,
+};
 pub use point_cloud::{
     DetailLevel, MAX_LEVEL, PIECE_POINTS, PIXELS_PER_RADIAN, STONE, ScanHit, ScanPiece, ScanPoints,
 };

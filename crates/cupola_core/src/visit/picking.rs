@@ -18,7 +18,7 @@ use crate::georef::Georef;
 use crate::survey::points::SurveyPoint;
 use crate::visit::camera::CameraView;
 use crate::visit::measurement::{PickedPoint, PointSource};
-use crate::visit::point_cloud::ScanPoints;
+use crate::visit::point_cloud::{ScanHit, ScanPoints};
 use glam::{Vec2, Vec3};
 
 /// How close on screen, in pixels, a pick must be to snap to a survey point or vertex.
@@ -32,20 +32,33 @@ pub fn cloud_spread(view: &CameraView) -> f32 {
     CLOUD_PICK_PIXELS * 2.0 * (0.5 * view.fov_y).tan() / view.viewport.y.max(1.0)
 }
 
-/// The point of a cloud under the cursor, in front of the surface hit at `surface_t` (or
-/// within a cone's radius behind it: a scan of the same wall lies on it), and its distance.
+/// The point of a cloud that `ray` (through a pixel of `view`) meets, in front of the surface
+/// hit at `surface_t` or within a cone's radius behind it (a scan of the same wall lies on
+/// it): which of `clouds` and its point. What the app's pointer hits and a pick both ask.
+pub fn cloud_hit(
+    clouds: &[&ScanPoints],
+    view: &CameraView,
+    ray: &Ray,
+    surface_t: f32,
+) -> Option<(usize, ScanHit)> {
+    let spread = cloud_spread(view);
+    let reach = surface_t * (1.0 + spread);
+    clouds
+        .iter()
+        .enumerate()
+        .filter_map(|(k, c)| c.pick(ray, spread, reach).map(|h| (k, h)))
+        .min_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t))
+}
+
+/// [`cloud_hit`] as a picked point, and its distance.
 fn scan_point(
     clouds: &[&ScanPoints],
     view: &CameraView,
     ray: &Ray,
     surface_t: f32,
 ) -> Option<(PickedPoint, f32)> {
-    let spread = cloud_spread(view);
-    let reach = surface_t * (1.0 + spread);
-    let (cloud, hit) = clouds
-        .iter()
-        .filter_map(|c| c.pick(ray, spread, reach).map(|h| (c, h)))
-        .min_by(|a, b| a.1.hit.t.total_cmp(&b.1.hit.t))?;
+    let (k, hit) = cloud_hit(clouds, view, ray, surface_t)?;
+    let cloud = clouds[k];
     let name = cloud.file.file_name().map_or_else(
         || cloud.file.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -178,6 +191,76 @@ mod tests {
             indices: vec![0, 1, 2, 0, 2, 3],
             ..Default::default()
         }
+    }
+
+    /// A cloud of `points` (local, in the frame of [`georef`]) as a scene would give it.
+    fn scan(points: &[Vec3]) -> ScanPoints {
+        let g = georef();
+        let cloud = crate::io::cloud::Cloud {
+            points: points.iter().map(|p| g.to_crs(*p).to_dvec3()).collect(),
+            ..Default::default()
+        };
+        ScanPoints::prepare(
+            cloud,
+            "scan.laz".into(),
+            crate::io::model::Coordinates::Crs,
+            &g,
+            Mat4::IDENTITY,
+        )
+    }
+
+    #[test]
+    fn a_scan_point_in_front_of_the_surface_is_picked_and_one_behind_it_is_not() {
+        let bvh = Bvh::build(&[&wall()]);
+        let v = view(Vec3::ZERO);
+        let centre = Vec2::new(640.0, 360.0);
+        // A point 2 px off the cursor's ray 5 m away, in front of the wall at 10 m; another
+        // behind the wall.
+        let pixel = 2.0 * 2.0 * (v.fov_y / 2.0).tan() / 720.0;
+        let front = Vec3::new(5.0 * pixel, 0.0, -5.0);
+        let clouds = scan(&[front, Vec3::new(0.0, 0.0, -12.0)]);
+        let p = pick_at(&bvh, &[&clouds], &georef(), &v, centre, None).unwrap();
+        assert_eq!(
+            p.point.source,
+            PointSource::ScanPoint {
+                cloud: "scan.laz".into(),
+                index: 0
+            }
+        );
+        assert_eq!(
+            p.point.crs,
+            clouds.crs[clouds.index.order.iter().position(|&i| i == 0).unwrap()]
+        );
+        assert!(p.hit.is_none());
+        // Six pixels off, the point is out of reach: the wall behind it is picked.
+        let off = pick_at(
+            &bvh,
+            &[&clouds],
+            &georef(),
+            &v,
+            centre + Vec2::new(8.0, 0.0),
+            None,
+        );
+        assert_eq!(off.unwrap().point.source, PointSource::Surface);
+        // A scan behind the wall is hidden by it.
+        let hidden = scan(&[Vec3::new(0.0, 0.0, -12.0)]);
+        let p = pick_at(&bvh, &[&hidden], &georef(), &v, centre, None).unwrap();
+        assert_eq!(p.point.source, PointSource::Surface);
+        // With snapping on, a survey point at the cursor, in front, still wins over the scan.
+        let surveyed = Enh::new(502_000.0, 3_929_004.0, 2.0);
+        let locals = [georef().to_local(surveyed)];
+        let survey = [SurveyPoint {
+            id: "S1".into(),
+            position: surveyed,
+            code: String::new(),
+        }];
+        let snap = SnapTargets {
+            points: &survey,
+            local: &locals,
+            accuracy_mm: 3.0,
+        };
+        let p = pick_at(&bvh, &[&clouds], &georef(), &v, centre, Some(snap)).unwrap();
+        assert_eq!(p.point.source, PointSource::SurveyPoint { id: "S1".into() });
     }
 
     fn view(eye: Vec3) -> CameraView {
