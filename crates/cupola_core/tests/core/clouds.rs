@@ -126,6 +126,37 @@ fn las_and_laz_read_back_to_the_file_s_step_in_the_crs() {
     }
 }
 
+/// Writes `points` as an E57 scan of doubles with an intensity each.
+pub fn write_e57(path: &Path, points: &[DVec3]) {
+    use e57::{Record, RecordDataType, RecordName, RecordValue};
+    let mut w = e57::E57Writer::from_file(path, "cupola-test").unwrap();
+    let double = |name| Record {
+        name,
+        data_type: RecordDataType::F64,
+    };
+    let proto = vec![
+        double(RecordName::CartesianX),
+        double(RecordName::CartesianY),
+        double(RecordName::CartesianZ),
+        Record {
+            name: RecordName::Intensity,
+            data_type: RecordDataType::UNIT_F32,
+        },
+    ];
+    let mut pc = w.add_pointcloud("scan-0", proto).unwrap();
+    for (k, p) in points.iter().enumerate() {
+        pc.add_point(vec![
+            RecordValue::Double(p.x),
+            RecordValue::Double(p.y),
+            RecordValue::Double(p.z),
+            RecordValue::Single((k % 100) as f32 / 100.0),
+        ])
+        .unwrap();
+    }
+    pc.finalize().unwrap();
+    w.finalize().unwrap();
+}
+
 #[test]
 fn an_e57_and_a_face_less_ply_read_as_clouds() {
     let dir = temp_dir("clouds-e57");
@@ -271,9 +302,13 @@ fn broken_clouds_are_refused_never_a_panic() {
     let mut rng = Rng::new(0xC10D);
     let points = sampled_dome(2000, 6.0, 60.0, 0.0, None, &mut rng);
     let (mut read, mut refused) = (0, 0);
-    for file in ["seed.las", "seed.laz"] {
+    for file in ["seed.las", "seed.laz", "seed.e57"] {
         let seed = dir.path().join(file);
-        write_las(&seed, &points, 0.001);
+        if file.ends_with("e57") {
+            write_e57(&seed, &points);
+        } else {
+            write_las(&seed, &points, 0.001);
+        }
         let bytes = std::fs::read(&seed).unwrap();
         let ext = file.rsplit('.').next().unwrap();
         let mut cases: Vec<(String, Vec<u8>)> = (1..30)
@@ -283,7 +318,12 @@ fn broken_clouds_are_refused_never_a_panic() {
             })
             .collect();
         // The header's point counts (legacy at 107, 1.4's at 247) made to lie.
-        for (at, width) in [(107usize, 4usize), (247, 8)] {
+        let counts: &[(usize, usize)] = if ext == "e57" {
+            &[]
+        } else {
+            &[(107, 4), (247, 8)]
+        };
+        for &(at, width) in counts {
             let mut b = bytes.clone();
             b[at..at + width].fill(0xEE);
             cases.push((format!("{file} claiming too many points at byte {at}"), b));
@@ -299,9 +339,19 @@ fn broken_clouds_are_refused_never_a_panic() {
         for (what, b) in cases {
             let path = dir.path().join(format!("case.{ext}"));
             std::fs::write(&path, &b).unwrap();
+            // The bounds a scene is opened with survive it too, and agree with the points.
+            let bounds = super::mutations::survive(&what, || cloud::bounds(&path));
             match super::mutations::survive(&what, || cloud::read(&path)) {
                 Ok(c) => {
                     assert!(c.points.iter().all(|p| p.is_finite()), "{what}");
+                    if ext == "e57" {
+                        let (lo, hi) = bounds.unwrap();
+                        assert!(
+                            c.points
+                                .iter()
+                                .all(|p| p.cmpge(lo).all() && p.cmple(hi).all())
+                        );
+                    }
                     read += 1;
                 }
                 Err(e) => {
@@ -311,6 +361,6 @@ fn broken_clouds_are_refused_never_a_panic() {
             }
         }
     }
-    println!("broken clouds: {read} read, {refused} refused");
-    assert!(refused > 30, "{refused}");
+    println!("broken clouds (LAS, LAZ, E57): {read} read, {refused} refused");
+    assert!(refused > 50, "{refused}");
 }
