@@ -79,7 +79,8 @@ pub fn is_cloud(path: &Path) -> bool {
 }
 
 /// The box of a cloud's points in the file's frame: a LAS or LAZ header's, when it is a box
-/// of finite numbers; else the points', read.
+/// of finite numbers that holds the first point (some writers leave it at zero, which would
+/// read a CRS's cloud as local metres); else the points', read.
 pub fn bounds(path: &Path) -> Result<(DVec3, DVec3), String> {
     let is_las = path
         .extension()
@@ -87,14 +88,21 @@ pub fn bounds(path: &Path) -> Result<(DVec3, DVec3), String> {
         .is_some_and(|e| e.eq_ignore_ascii_case("las") || e.eq_ignore_ascii_case("laz"));
     if is_las {
         check_las_sizes(path)?;
-        let header =
-            std::panic::catch_unwind(|| las::Reader::from_path(path).map(|r| r.header().bounds()));
-        if let Ok(Ok(b)) = header {
+        let header = std::panic::catch_unwind(|| {
+            let mut reader = las::Reader::from_path(path).ok()?;
+            let b = reader.header().bounds();
+            let data = reader.read_points(1).ok()?;
+            let first = data.points().next()?.ok()?;
+            Some((b, DVec3::new(first.x, first.y, first.z)))
+        });
+        if let Ok(Some((b, first))) = header {
             let (lo, hi) = (
                 DVec3::new(b.min.x, b.min.y, b.min.z),
                 DVec3::new(b.max.x, b.max.y, b.max.z),
             );
-            if lo.is_finite() && hi.is_finite() && lo.cmple(hi).all() {
+            // A header's box is written to its own step: a point may stand that far outside.
+            let holds = first.cmpge(lo - 0.01).all() && first.cmple(hi + 0.01).all();
+            if lo.is_finite() && hi.is_finite() && lo.cmple(hi).all() && holds {
                 return Ok((lo, hi));
             }
         }

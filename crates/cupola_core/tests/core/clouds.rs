@@ -123,6 +123,25 @@ fn las_and_laz_read_back_to_the_file_s_step_in_the_crs() {
             worst * 1e3,
             scale * 1e3
         );
+        // A scene opened on it takes its bounds from the header; one whose header's box was
+        // left at zero by its writer (so it would read as local metres) from its points.
+        let (lo, hi) = cloud::bounds(&path).unwrap();
+        assert!(lo.x > E0 + 340.0 && hi.y < N0 + 228.0, "{lo} {hi}");
+        if file.ends_with("las") {
+            let mut bytes = std::fs::read(&path).unwrap();
+            // Max and min of x, y, z: six doubles from byte 179.
+            bytes[179..179 + 48].fill(0);
+            let zeroed = dir.path().join("zeroed.las");
+            std::fs::write(&zeroed, bytes).unwrap();
+            let (lo, hi) = cloud::bounds(&zeroed).unwrap();
+            let want = c
+                .points
+                .iter()
+                .fold((c.points[0], c.points[0]), |(lo, hi), p| {
+                    (lo.min(*p), hi.max(*p))
+                });
+            assert_eq!((lo, hi), want);
+        }
     }
 }
 
