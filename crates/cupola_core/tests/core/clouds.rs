@@ -231,6 +231,20 @@ fn an_e57_and_a_face_less_ply_read_as_clouds() {
     let c = cloud::read(&ply).unwrap();
     assert_eq!(c.points[0], DVec3::new(502000.001, 3929000.002, 1.5));
     assert_eq!(c.colors[0], [10, 20, 30]);
+    // Opened alone, either is a scene of one cloud in its CRS, its points as the file has them.
+    for path in [&path, &ply] {
+        let scene = cupola_core::scene::scene_for_path(path).unwrap();
+        assert!(scene.is_cloud(&scene.models[0]), "{}", path.display());
+        let scan = scene.placed_cloud(&scene.models[0]).unwrap();
+        let c = cloud::read(path).unwrap();
+        assert_eq!(scan.len(), c.points.len());
+        for (slot, &i) in scan.index.order.iter().enumerate() {
+            let p = c.points[i as usize];
+            assert_eq!(scan.crs[slot], cupola_core::georef::Enh::new(p.x, p.y, p.z));
+        }
+        let o = scene.georeference.origin;
+        assert!((o.e - E0).abs() < 3.0 && (o.n - N0).abs() < 3.0, "{o:?}");
+    }
 }
 
 /// The sphere's centre for [`sampled_dome`].
