@@ -244,6 +244,15 @@ fn an_e57_and_a_face_less_ply_read_as_clouds() {
         }
         let o = scene.georeference.origin;
         assert!((o.e - E0).abs() < 3.0 && (o.n - N0).abs() < 3.0, "{o:?}");
+        // A cloud in a CRS's coordinates is placed by them: a position besides is refused.
+        let mut placed = scene.clone();
+        placed.models[0].position = Some(o);
+        placed.models[0].heading_deg = 10.0;
+        let e = placed.placed_cloud(&placed.models[0]).unwrap_err();
+        assert!(
+            e.contains("remove its `position`") && e.contains(&path.display().to_string()),
+            "{e}"
+        );
     }
 }
 
