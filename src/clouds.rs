@@ -14,7 +14,7 @@
 //! Limits: points are one pixel wide; the walking camera does not stand on a cloud (it has
 //! no surface); a cloud casts no shadow and takes no baked light.
 
-use crate::cloud_pieces::{CloudPiece, SceneCloud, level_slots, point_mesh};
+use crate::cloud_pieces::{CloudMaterial, CloudPiece, SceneCloud, level_slots, point_mesh};
 use crate::look::{LookLayer, LookRequest};
 use crate::scene::CurrentScene;
 use crate::survey::{DENSITY_RADIUS_M, DensityLegend, SceneSurvey, SurveyDisplay};
@@ -33,7 +33,7 @@ impl Plugin for PointCloudPlugin {
             colour_by_density
                 .after(crate::survey::SurveySystems)
                 .after(crate::scene::SceneSystems)
-                .run_if(resource_exists::<Assets<StandardMaterial>>)
+                .run_if(resource_exists::<CloudMaterial>)
                 .run_if(resource_exists::<SurveyDisplay>),
         );
     }
@@ -85,7 +85,7 @@ fn colour_by_density(
     scene: Option<Res<CurrentScene>>,
     mut legend: ResMut<DensityLegend>,
     mut meshes: ResMut<Assets<Mesh>>,
-    mut materials: ResMut<Assets<StandardMaterial>>,
+    material: Res<CloudMaterial>,
     clouds: Query<&SceneCloud>,
     pieces: Query<(Entity, &CloudPiece, &ChildOf, Option<&crate::look::Look>)>,
     surfaces: Query<&crate::look::Look, Without<CloudPiece>>,
@@ -128,36 +128,16 @@ fn colour_by_density(
     // else the clouds set it from their points, as surfaces do, each time the view comes on.
     let surfaces_set = legend.is_changed() || surfaces.iter().any(|l| l.has(LookLayer::Density));
     if legend.full <= 0.0 || (fresh && !surfaces_set) {
-        let mut all: Vec<f32> = found
-            .iter()
-            .flat_map(|(_, (_, d))| d.iter().copied())
-            .collect();
-        all.sort_by(f32::total_cmp);
-        legend.full = all
-            .get(all.len() * 95 / 100)
-            .copied()
-            .unwrap_or(0.0)
-            .max(0.05);
+        *legend = DensityLegend::of(found.iter().flat_map(|(_, (_, d))| d.iter().copied()));
     }
-    let unlit = materials.add(StandardMaterial {
-        base_color: Color::WHITE,
-        unlit: true,
-        ..default()
-    });
+    // The points' own material: white and unlit, so they show the colours given them.
     for (e, (points, d)) in found {
-        let colours = d
-            .iter()
-            .map(|d| {
-                let [r, g, b] = cupola_core::survey::density_colour(*d, legend.full);
-                [r, g, b, 1.0]
-            })
-            .collect();
-        let mesh = meshes.add(point_mesh(points, colours));
+        let mesh = meshes.add(point_mesh(points, legend.colours(&d)));
         looks.write(LookRequest::set(
             e,
             LookLayer::Density,
             Some(mesh),
-            unlit.clone(),
+            material.0.clone(),
         ));
     }
 }

@@ -52,7 +52,7 @@ pub fn run(
         None => lighting.presets.iter().collect(),
     };
     // The lamps the models bring light every preset; say so, and what is left out.
-    for m in scene.models.iter().filter(|m| !scene.is_cloud(m)) {
+    for m in scene.surface_models() {
         let path = scene.model_file(m)?;
         let (lamps, directional) = cupola_core::io::gltf::model_lights(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;

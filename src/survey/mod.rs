@@ -123,6 +123,32 @@ pub struct DensityLegend {
     pub full: f32,
 }
 
+impl DensityLegend {
+    /// The ramp for these densities: its top their 95th percentile (at least 0.05 per m²).
+    pub fn of(densities: impl Iterator<Item = f32>) -> DensityLegend {
+        let mut all: Vec<f32> = densities.collect();
+        all.sort_by(f32::total_cmp);
+        DensityLegend {
+            full: all
+                .get(all.len() * 95 / 100)
+                .copied()
+                .unwrap_or(0.0)
+                .max(0.05),
+        }
+    }
+
+    /// Vertex colours (linear RGBA) of these densities on the ramp.
+    pub fn colours(&self, densities: &[f32]) -> Vec<[f32; 4]> {
+        densities
+            .iter()
+            .map(|d| {
+                let [r, g, b] = cupola_core::survey::density_colour(*d, self.full);
+                [r, g, b, 1.0]
+            })
+            .collect()
+    }
+}
+
 #[allow(clippy::type_complexity)]
 fn apply_density_view(
     display: Res<SurveyDisplay>,
@@ -179,15 +205,8 @@ fn apply_density_view(
         return;
     }
     if !any_coloured {
-        let mut all: Vec<f32> = found.iter().flat_map(|(.., d)| d.iter().copied()).collect();
-        all.sort_by(f32::total_cmp);
-        legend.full = all
-            .get(all.len() * 95 / 100)
-            .copied()
-            .unwrap_or(0.0)
-            .max(0.05);
+        *legend = DensityLegend::of(found.iter().flat_map(|(.., d)| d.iter().copied()));
     }
-    let full = legend.full;
     let unlit = materials.add(StandardMaterial {
         base_color: Color::WHITE,
         unlit: true,
@@ -197,15 +216,8 @@ fn apply_density_view(
         let Some(original) = meshes.get(&original) else {
             continue;
         };
-        let colours: Vec<[f32; 4]> = density
-            .iter()
-            .map(|d| {
-                let [r, g, b] = cupola_core::survey::density_colour(*d, full);
-                [r, g, b, 1.0]
-            })
-            .collect();
         let mut coloured = original.clone();
-        coloured.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        coloured.insert_attribute(Mesh::ATTRIBUTE_COLOR, legend.colours(&density));
         let coloured = meshes.add(coloured);
         looks.write(LookRequest::set(
             e,

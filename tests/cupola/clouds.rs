@@ -32,19 +32,7 @@ const UP: usize = 200;
 /// A wall facing south in GGRS87, 4 m × 2 m, scanned every centimetre (80 000 points) at a
 /// millimetre's step, its west half orange and its east half blue, as LAZ.
 fn write_wall(path: &Path) {
-    let mut b = las::Builder::from((1, 4));
-    b.point_format = las::point::Format::new(2).unwrap();
-    b.point_format.is_compressed = true;
-    let t = |offset: f64| las::Transform {
-        scale: 0.001,
-        offset,
-    };
-    b.transforms = las::Vector {
-        x: t(E0),
-        y: t(N0),
-        z: t(H0),
-    };
-    let mut w = las::Writer::from_path(path, b.into_header().unwrap()).unwrap();
+    let mut w = super::las_writer(path, 2, 0.001, [E0, N0, H0]);
     for i in 0..ACROSS {
         for j in 0..UP {
             let (red, green, blue) = if i < ACROSS / 2 {

@@ -122,3 +122,23 @@ pub fn spawn_hall_today(
 pub fn hall_today() -> cupola_core::geometry::Bvh {
     cupola_core::survey::reconstruct::truth_today(&root().join("assets/neoria/hall.glb")).unwrap()
 }
+
+/// A LAS writer (a LAZ one for a `.laz` path) of point format `format`, its coordinates
+/// stored as integers of `scale` metres about `offset` (E, N, H).
+pub fn las_writer(
+    path: &Path,
+    format: u8,
+    scale: f64,
+    offset: [f64; 3],
+) -> las::Writer<std::io::BufWriter<std::fs::File>> {
+    let mut b = las::Builder::from((1, 4));
+    b.point_format = las::point::Format::new(format).unwrap();
+    b.point_format.is_compressed = path.extension().is_some_and(|e| e == "laz");
+    let t = |offset: f64| las::Transform { scale, offset };
+    b.transforms = las::Vector {
+        x: t(offset[0]),
+        y: t(offset[1]),
+        z: t(offset[2]),
+    };
+    las::Writer::from_path(path, b.into_header().unwrap()).unwrap()
+}

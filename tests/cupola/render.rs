@@ -220,19 +220,7 @@ fn a_textured_obj_and_a_coloured_ply_in_its_crs_stand_side_by_side_in_a_scene() 
     packed_lintel(d);
     // West of them, a scan of a third wall as an orange point cloud in the CRS (LAZ, 1 cm
     // apart, 45 600 points).
-    let mut b = las::Builder::from((1, 4));
-    b.point_format = las::point::Format::new(2).unwrap();
-    b.point_format.is_compressed = true;
-    let t = |offset: f64| las::Transform {
-        scale: 0.001,
-        offset,
-    };
-    b.transforms = las::Vector {
-        x: t(e0),
-        y: t(n0),
-        z: t(0.0),
-    };
-    let mut w = las::Writer::from_path(d.join("scan.laz"), b.into_header().unwrap()).unwrap();
+    let mut w = super::las_writer(&d.join("scan.laz"), 2, 0.001, [e0, n0, 0.0]);
     for i in 0..190 {
         for j in 0..240 {
             w.write_point(las::Point {

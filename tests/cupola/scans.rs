@@ -307,18 +307,7 @@ fn a_dome_s_point_cloud_is_meshed_and_developed_within_its_budget() {
     let mut rng = cupola_core::generate::Rng::new(0xC1D);
     let top = r * 60f64.to_radians().sin();
     let laz = dir.path().join("dome.laz");
-    let mut b = las::Builder::from((1, 4));
-    b.point_format = las::point::Format::new(0).unwrap();
-    let t = |offset: f64| las::Transform {
-        scale: 0.0001,
-        offset,
-    };
-    b.transforms = las::Vector {
-        x: t(e0),
-        y: t(n0),
-        z: t(h0),
-    };
-    let mut w = las::Writer::from_path(&laz, b.into_header().unwrap()).unwrap();
+    let mut w = super::las_writer(&laz, 0, 0.0001, [e0, n0, h0]);
     for _ in 0..24_000 {
         // Height uniform is area uniform on a sphere.
         let z = rng.unit() * top;

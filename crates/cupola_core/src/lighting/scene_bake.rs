@@ -139,7 +139,7 @@ pub fn bake_scene_as(
         .ok_or_else(|| format!("scene `{}` has no `lighting` to bake", scene.name))?;
     let mut lights = preset.lights(lighting.site, &scene.georeference)?;
     // The lamps the models bring light every preset, as they do in real time.
-    for m in scene.models.iter().filter(|m| !scene.is_cloud(m)) {
+    for m in scene.surface_models() {
         let path = scene.model_file(m)?;
         let placed = scene.placement(m);
         let (brought, suns) =

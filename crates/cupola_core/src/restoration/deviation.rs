@@ -118,8 +118,7 @@ pub fn placed_meshes(
     scene: &crate::scene::SceneDef,
 ) -> Result<Vec<crate::io::gltf::NamedMesh>, String> {
     let mut out = Vec::new();
-    // A point cloud has no surface to measure a restoration against.
-    for m in scene.models.iter().filter(|m| !scene.is_cloud(m)) {
+    for m in scene.surface_models() {
         out.extend(scene.placed_model(m)?);
     }
     Ok(out)

@@ -244,6 +244,12 @@ impl SceneDef {
         crate::io::cloud::is_cloud(&self.resolve(&m.path))
     }
 
+    /// The models that are surfaces, not point clouds: what is baked, lit by the lamps it
+    /// brings, and measured against.
+    pub fn surface_models(&self) -> impl Iterator<Item = &ModelDef> {
+        self.models.iter().filter(|m| !self.is_cloud(m))
+    }
+
     /// Point cloud `m` read and placed in the scene's frame, ready for the walkthrough. Errors
     /// name the file.
     pub fn placed_cloud(&self, m: &ModelDef) -> Result<crate::visit::ScanPoints, String> {

@@ -249,8 +249,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn points_keep_their_file_coordinates_and_levels_thin_them_with_distance() {
+    /// [`wall`], its frame and its scan made ready.
+    fn wall_scan() -> (Cloud, Georef, ScanPoints) {
         let cloud = wall();
         let georef = Georef {
             crs: "GGRS87".into(),
@@ -263,6 +263,12 @@ mod tests {
             &georef,
             Mat4::IDENTITY,
         );
+        (cloud, georef, scan)
+    }
+
+    #[test]
+    fn points_keep_their_file_coordinates_and_levels_thin_them_with_distance() {
+        let (cloud, georef, scan) = wall_scan();
         assert_eq!(scan.len(), cloud.points.len());
         for slot in (0..scan.len()).step_by(997) {
             let p = cloud.points[scan.index.order[slot] as usize];
@@ -296,18 +302,7 @@ mod tests {
 
     #[test]
     fn a_pick_names_the_point_of_the_file_and_its_exact_coordinates() {
-        let cloud = wall();
-        let georef = Georef {
-            crs: "GGRS87".into(),
-            origin: Enh::new(502_350.0, 3_929_200.0, 10.0),
-        };
-        let scan = ScanPoints::prepare(
-            cloud.clone(),
-            "wall.laz".into(),
-            Coordinates::Crs,
-            &georef,
-            Mat4::IDENTITY,
-        );
+        let (cloud, georef, scan) = wall_scan();
         // Looking north at the point 200 × 2 cm east and 100 × 2 cm up, from 10 m south.
         let k = 200 * 500 + 100;
         let target = georef.to_local(Enh::new(
