@@ -127,13 +127,7 @@ fn open(dir: &Path, file: &Path) -> App {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     // The origin is the plan's middle, rounded to the metre: the wall is the local z = 0 plane.
-    let mut nav = NavCamera::default();
-    nav.look(Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, 1.0, 0.0));
-    app.world_mut().spawn((
-        nav.transform(),
-        nav,
-        Projection::Perspective(PerspectiveProjection::default()),
-    ));
+    super::spawn_nav_camera(&mut app, Vec3::new(0.0, 1.0, 5.0), Vec3::new(0.0, 1.0, 0.0));
     app.update();
     app
 }

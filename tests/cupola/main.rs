@@ -142,3 +142,15 @@ pub fn las_writer(
     };
     las::Writer::from_path(path, b.into_header().unwrap()).unwrap()
 }
+
+/// The navigated camera at `eye` looking at `target`, with Bevy's default perspective: what
+/// picks read (tests without the navigation plugin).
+pub fn spawn_nav_camera(app: &mut bevy::app::App, eye: bevy::math::Vec3, target: bevy::math::Vec3) {
+    let mut nav = cupola::navigation::NavCamera::default();
+    nav.look(eye, target);
+    app.world_mut().spawn((
+        nav.transform(),
+        nav,
+        bevy::prelude::Projection::Perspective(bevy::prelude::PerspectiveProjection::default()),
+    ));
+}

@@ -22,13 +22,7 @@ fn app(session: &Path, eye: Vec3, target: Vec3) -> App {
         .insert_resource(SessionDir(session.to_owned()))
         .insert_resource(CurrentScene(scene))
         .insert_resource(CollisionWorld::new(super::hall_today()));
-    let mut nav = NavCamera::default();
-    nav.look(eye, target);
-    app.world_mut().spawn((
-        nav.transform(),
-        nav,
-        Projection::Perspective(PerspectiveProjection::default()),
-    ));
+    super::spawn_nav_camera(&mut app, eye, target);
     app.update();
     app
 }
