@@ -73,6 +73,7 @@ pub fn run(r: &Request) -> Result<(), String> {
         ));
     }
     let super::DomeMesh { glb, name, mesh } = dome_mesh(r.model, r.node)?;
+    let read_s = start.elapsed().as_secs_f64();
     let fresco = match r.fresco {
         Some(path) => image::open(path)
             .map(|i| i.to_rgb8())
@@ -109,28 +110,37 @@ pub fn run(r: &Request) -> Result<(), String> {
     let progress = Progress::default();
     let fail = |e: BudgetError| format!("{}: {e}; nothing was written", r.model.display());
     let budget = budget(&r.segment, r.max_error_m, r.max_distortion).map_err(fail)?;
+    let choosing = std::time::Instant::now();
     let cone_first = match r.surface {
         SurfaceChoice::Cone => true,
         SurfaceChoice::Auto => reads_as_developable(&mesh, budget.side_m).is_some(),
         _ => false,
     };
+    // What the surface is, for `auto`: a cone's reading of the mesh, then a vault's.
+    let mut surface_s = choosing.elapsed().as_secs_f64();
     if cone_first {
         let (outcome, s) = run_with_bar("develop", CONE_PHASES, &progress, || {
             cone(&mesh, r, &budget, &progress)
         })?;
         match outcome {
-            Ok(made) => return write(r, &mesh, &fresco, made, s, start),
+            Ok(made) => {
+                let before = [("read", read_s), ("surface", surface_s)];
+                return write(r, &mesh, &fresco, made, before, s, start);
+            }
             Err(e) if r.surface == SurfaceChoice::Auto => {
                 println!("a drum, cone or frustum, but not in one piece: {e}; developed as a dome")
             }
             Err(e) => return Err(fail(e)),
         }
     }
+    let choosing = std::time::Instant::now();
     let as_vault = match r.surface {
         SurfaceChoice::Vault => true,
         SurfaceChoice::Dome | SurfaceChoice::Cone => false,
         SurfaceChoice::Auto => reads_as_vault(&mesh),
     };
+    surface_s += choosing.elapsed().as_secs_f64();
+    let before = [("read", read_s), ("surface", surface_s)];
     let (outcome, mut develop_s) = if as_vault {
         run_with_bar("develop", VAULT_PHASES, &progress, || {
             vault(&mesh, r, &budget, &progress)
@@ -155,7 +165,7 @@ pub fn run(r: &Request) -> Result<(), String> {
         }
         Err(e) => return Err(fail(e)),
     };
-    write(r, &mesh, &fresco, made, develop_s, start)
+    write(r, &mesh, &fresco, made, before, develop_s, start)
 }
 
 /// Writes a development made, and says what it is and how long each part took.
@@ -164,6 +174,7 @@ fn write(
     mesh: &Mesh,
     fresco: &image::RgbImage,
     made: Made,
+    before: [(&str, f64); 2],
     develop_s: f32,
     start: std::time::Instant,
 ) -> Result<(), String> {
@@ -178,9 +189,15 @@ fn write(
     for (k, round) in rounds.iter().enumerate() {
         let missed: Vec<String> = round.misses.iter().map(|m| m.why(&budget)).collect();
         println!(
-            "round {}: {} zones, worst side {:.1} mm against a budget of {:.1} mm, most stretched edge {:.1} % against {:.1} %{}",
+            "round {} ({:.1} s): {} zones{}, worst side {:.1} mm against a budget of {:.1} mm, most stretched edge {:.1} % against {:.1} %{}",
             k + 1,
+            round.seconds,
             round.zones,
+            if round.taken > 0 {
+                format!(" ({} as the last round developed them)", round.taken)
+            } else {
+                String::new()
+            },
             round.worst_m * 1e3,
             budget.side_m * 1e3,
             round.distortion * 100.0,
@@ -205,9 +222,9 @@ fn write(
         &r.print,
         r.outputs.clone(),
         r.output,
-        |path, k, _| {
+        |path, k, _, seconds| {
             let name = path.file_name().unwrap_or_default().to_string_lossy();
-            each.done(&name);
+            each.done(&name, seconds);
             bar.step(k, &name);
         },
     )?;
@@ -254,8 +271,14 @@ fn write(
         )
     };
     println!(
-        "timings: segmentation and development {develop_s:.2} s in {} round(s) (the last: {last}); writing {write_s:.2} s ({}); {:.2} s in all",
+        "timings: {}; segmentation and development {develop_s:.2} s in {} round(s) (the last: {last}); writing {write_s:.2} s on {} cores (each file's own time: {}); {:.2} s in all",
+        before
+            .iter()
+            .map(|(what, s)| format!("{what} {s:.2} s"))
+            .collect::<Vec<_>>()
+            .join(", "),
         rounds.len(),
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
         each.summary(),
         start.elapsed().as_secs_f32()
     );
@@ -265,28 +288,17 @@ fn write(
     Ok(())
 }
 
-/// How long the files of a development took to write: the zone sheets together, the PDF,
-/// the collage, and the rest.
+/// How long the files of a development took to make and write, each on its core: the zone
+/// sheets together, the PDF, the collage, and the rest.
+#[derive(Default)]
 struct FileTimes {
-    since: std::time::Instant,
     /// (what, seconds), in the order first written.
     spent: Vec<(&'static str, f64)>,
 }
 
-impl Default for FileTimes {
-    fn default() -> Self {
-        FileTimes {
-            since: std::time::Instant::now(),
-            spent: Vec::new(),
-        }
-    }
-}
-
 impl FileTimes {
-    /// `name` was just written.
-    fn done(&mut self, name: &str) {
-        let s = self.since.elapsed().as_secs_f64();
-        self.since = std::time::Instant::now();
+    /// `name` was just written, in `s` seconds.
+    fn done(&mut self, name: &str, s: f64) {
         let what = match name {
             n if n.starts_with("zone_") => "zone sheets",
             "development.pdf" => "PDF",

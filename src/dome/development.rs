@@ -533,7 +533,7 @@ pub fn export_development(
             &export.print,
             outputs,
             dir,
-            |_, _, _| {},
+            |_, _, _, _| {},
         )
     });
 }

@@ -225,9 +225,11 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     for said in [
         "largest |La − Las|",
         "overlaps: none",
-        "timings: segmentation",
+        "timings: read ",
+        "; segmentation and development ",
+        "writing ",
         "fresco 4096",
-        "round 1: ",
+        "round 1 (",
         "against a budget of 20.0 mm",
         "most stretched edge",
     ] {

@@ -23,7 +23,9 @@
 //! distortion measures builds up with a zone's height, but cells are divided across, not up.
 
 pub use super::development::Budget;
-use super::development::{DevelopError, DevelopOptions, Development, develop};
+use super::development::{
+    DevelopError, DevelopOptions, Developed, Development, LastRound, develop_welded,
+};
 use super::zones::{
     CellFuses, SegmentError, SegmentOptions, Segmentation, analyse, segment_analysed,
 };
@@ -88,6 +90,11 @@ pub struct Round {
     /// The largest stretch of an edge of any zone or the cap, a fraction.
     pub distortion: f64,
     pub misses: Vec<Miss>,
+    /// How many of its zones were the last round's, taken as they were developed there.
+    pub taken: usize,
+    /// What the round took, seconds: its segmentation (the first round's reading of the mesh
+    /// included) and its development.
+    pub seconds: f64,
 }
 
 /// A development every zone of which meets the budget, with the segmentation it was made
@@ -190,8 +197,15 @@ pub fn budget(
 }
 
 /// The round's figures from its development.
-pub(crate) fn round_of(dev: &Development, zones: usize, budget: &Budget) -> Round {
+pub(crate) fn round_of(
+    dev: &Development,
+    zones: usize,
+    budget: &Budget,
+    started: std::time::Instant,
+) -> Round {
     Round {
+        taken: 0,
+        seconds: started.elapsed().as_secs_f64(),
         zones,
         worst_m: dev.worst_side_error(),
         distortion: dev
@@ -220,11 +234,28 @@ pub fn develop_within(
     let mut cap_in_gores = None;
     let mut rounds = Vec::new();
     // What the segmentation reads from the mesh is the same every round: read once.
+    let mut started = std::time::Instant::now();
     let analysis = analyse(mesh, &segment, &progress.child(0.0, 0.4))?;
+    // The zones a round leaves as they were are taken from the last, not developed again.
+    let mut last: Option<LastRound> = None;
     loop {
         let seg = segment_analysed(&analysis, &segment, &progress.child(0.0, 0.4))?;
-        let dev = develop(mesh, &seg, &options, &progress.child(0.4, 0.6))?;
-        let round = round_of(&dev, seg.zones.len(), budget);
+        let Developed {
+            development: dev,
+            cutout,
+            taken,
+        } = develop_welded(
+            analysis.welded(),
+            &seg,
+            &options,
+            last.take(),
+            &progress.child(0.4, 0.6),
+        )?;
+        let round = Round {
+            taken,
+            ..round_of(&dev, seg.zones.len(), budget, started)
+        };
+        started = std::time::Instant::now();
         on_round(&round);
         let missed = round.misses.clone();
         rounds.push(round);
@@ -264,6 +295,12 @@ pub fn develop_within(
             cap_in_gores = Some((*cap).clone());
             options.cap = None;
         }
+        // The cells divided; the zones of the others may be taken back next round.
+        let changed: Vec<(usize, usize)> = zones
+            .iter()
+            .filter_map(|m| seg.zones.iter().find(|z| z.name == m.zone))
+            .map(|z| (z.sector, z.tier))
+            .collect();
         if !zones.is_empty() {
             let zones: Vec<Miss> = zones.into_iter().cloned().collect();
             match divided(&seg, &segment, &zones) {
@@ -279,6 +316,9 @@ pub fn develop_within(
                 }
             }
         }
+        last = cutout.and_then(|c| {
+            LastRound::keep(&seg, dev, c, |z| !changed.contains(&(z.sector, z.tier)))
+        });
         progress.set(0.0);
     }
 }

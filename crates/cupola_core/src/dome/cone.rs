@@ -380,6 +380,7 @@ pub fn develop_cone(
     budget: &Budget,
     progress: &Progress,
 ) -> Result<ConeDevelopment, BudgetError> {
+    let started = std::time::Instant::now();
     mesh.validate().map_err(SegmentError::Mesh)?;
     let mut laps = Laps::default();
     progress.set(0.0);
@@ -423,7 +424,7 @@ pub fn develop_cone(
         budget: Some(*budget),
         cap_in_gores: None,
     };
-    let round = round_of(&development, 1, budget);
+    let round = round_of(&development, 1, budget, started);
     progress.set(1.0);
     if !round.misses.is_empty() {
         return Err(BudgetError::Unmet {

@@ -184,6 +184,7 @@ pub fn develop_vault(
     let sliver_m = segment.tolerance_m();
     let mut rounds = Vec::new();
     loop {
+        let started = std::time::Instant::now();
         let zones = zones_of(&welded, &surface, &edges, &webs, &charts, &cells, sliver_m);
         let tiers = tiers_of(&zones);
         let mut zone_of = vec![u32::MAX; welded.triangle_count()];
@@ -239,7 +240,7 @@ pub fn develop_vault(
             budget: Some(*budget),
             cap_in_gores: None,
         };
-        let round = round_of(&development, named.len(), budget);
+        let round = round_of(&development, named.len(), budget, started);
         on_round(&round);
         let missed = round.misses.clone();
         rounds.push(round);

@@ -292,6 +292,13 @@ pub(crate) struct Analysis {
     timings: Vec<(String, f64)>,
 }
 
+impl Analysis {
+    /// The mesh as it was read: coincident vertices welded, triangles in the input's order.
+    pub(crate) fn welded(&self) -> &Mesh {
+        &self.welded
+    }
+}
+
 /// The first phases of [`segment_dome`], to 0.55 of `progress`.
 pub(crate) fn analyse(
     mesh: &Mesh,
@@ -318,12 +325,14 @@ pub(crate) fn analyse(
     let centre = plan_centroid(&lowest.points);
     let window = plan_window(&curvature_options, &character);
     let cuts = sector_cuts(&welded, &signs, lo, hi, spacing, window);
-    phases.end("contours and main sectors", 0.55)?;
+    phases.end("contours and main sectors", 0.5)?;
     let sectors = sectors_from_cuts(&cuts, lowest, centre, window);
     let tiers = tier_heights(lo, &signs, hi);
     let faces = face_samples(&welded, centre, lo, options.band_m);
+    phases.lap("face samples");
     let params = tier_params(&welded, &tiers, lowest, centre);
     let cells = faces_by_cell(&faces, &sectors, &tiers, &params);
+    phases.end("cells", 0.55)?;
     Ok(Analysis {
         welded,
         map,

@@ -39,15 +39,47 @@ pub fn chain_loops(mut edges: Vec<(u32, u32)>) -> Vec<Vec<u32>> {
 /// direction, chained in the triangles' winding (counter-clockwise around the outside of a
 /// well-oriented island). Loops that do not close (a non-manifold vertex) come out open.
 pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let mut edges: Vec<(u32, u32)> = triangles
+    // Each vertex's outgoing edges, counted then filled in (linear, where a sort of every
+    // edge of an island was most of the time it took to trace it): an edge lies on the
+    // boundary where its end has no edge back.
+    let edges = || {
+        triangles
+            .iter()
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .filter(|(a, b)| a != b)
+    };
+    let vertices = triangles
         .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .filter(|(a, b)| a != b)
-        .collect();
-    edges.sort_unstable();
-    let inner = |(a, b): (u32, u32)| edges.binary_search(&(b, a)).is_ok();
-    let mut list: Vec<(u32, u32)> = edges.iter().copied().filter(|e| !inner(*e)).collect();
-    list.dedup();
+        .flatten()
+        .max()
+        .map_or(0, |&v| v as usize + 1);
+    let mut start = vec![0usize; vertices + 1];
+    for (a, _) in edges() {
+        start[a as usize + 1] += 1;
+    }
+    for v in 0..vertices {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut to = vec![0u32; start[vertices]];
+    for (a, b) in edges() {
+        to[fill[a as usize]] = b;
+        fill[a as usize] += 1;
+    }
+    for v in 0..vertices {
+        to[start[v]..start[v + 1]].sort_unstable();
+    }
+    let out = |v: u32| &to[start[v as usize]..start[v as usize + 1]];
+    let mut list: Vec<(u32, u32)> = Vec::new();
+    for a in 0..vertices as u32 {
+        let targets = out(a);
+        for (k, &b) in targets.iter().enumerate() {
+            let again = k > 0 && targets[k - 1] == b;
+            if !again && out(b).binary_search(&a).is_err() {
+                list.push((a, b));
+            }
+        }
+    }
     chain_loops(list)
 }
 
@@ -89,5 +121,67 @@ mod tests {
             super::chain_loops(vec![(1, 2), (0, 1)]),
             vec![vec![0, 1, 2]]
         );
+    }
+
+    /// The boundary as its definition gives it: every distinct directed edge whose reverse
+    /// no triangle has, by a search of all edges.
+    fn boundary_by_search(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
+        let all: Vec<(u32, u32)> = triangles
+            .iter()
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .filter(|(a, b)| a != b)
+            .collect();
+        let mut list: Vec<(u32, u32)> = all
+            .iter()
+            .copied()
+            .filter(|&(a, b)| !all.contains(&(b, a)))
+            .collect();
+        list.sort_unstable();
+        list.dedup();
+        super::chain_loops(list)
+    }
+
+    #[test]
+    fn boundaries_of_soups_are_the_edges_no_triangle_turns_back() {
+        // Grids with triangles left out, repeated, turned over, collapsed and fanned round
+        // one vertex: holes, non-manifold edges and vertices, degenerate triangles.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |n: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % n
+        };
+        for case in 0..200 {
+            let side = 2 + next(8) as u32;
+            let id = |i: u32, j: u32| i * (side + 1) + j;
+            let mut tris = Vec::new();
+            for i in 0..side {
+                for j in 0..side {
+                    for t in [
+                        [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                        [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                    ] {
+                        match next(12) {
+                            0 => {}
+                            1 => tris.extend([t, t]),
+                            2 => tris.push([t[0], t[2], t[1]]),
+                            3 => tris.push([t[0], t[0], t[1]]),
+                            _ => tris.push(t),
+                        }
+                    }
+                }
+            }
+            if case % 3 == 0 {
+                let hub = id(side / 2, side / 2);
+                tris.extend((0..side).map(|k| [hub, id(side, k), id(side, k + 1)]));
+            }
+            assert_eq!(
+                super::boundary_loops(&tris),
+                boundary_by_search(&tris),
+                "case {case}"
+            );
+        }
+        assert!(super::boundary_loops(&[]).is_empty());
     }
 }

@@ -148,21 +148,40 @@ impl Mesh {
     /// texture seam splits: what geometry analysis needs, as glTF meshes are split at every
     /// seam. Keeps positions and triangles only; returns the map from old to new vertices.
     pub fn welded(&self, tolerance: f32) -> (Mesh, Vec<u32>) {
-        let mut index: std::collections::HashMap<glam::IVec3, u32, CellHash> =
-            std::collections::HashMap::with_capacity_and_hasher(self.positions.len(), CellHash);
-        let mut positions = Vec::new();
-        let map: Vec<u32> = self
+        // The vertices ordered by their cell, then by index, on all cores: where a hash map
+        // of the cells took one core's random walk through memory.
+        let biased = |v: i32| (v as u32 ^ 1 << 31) as u128;
+        let mut order: Vec<u128> = self
             .positions
-            .iter()
-            .map(|p| {
-                let key = (*p / tolerance).round().as_ivec3();
-                *index.entry(key).or_insert_with(|| {
-                    positions.push(*p);
-                    positions.len() as u32 - 1
-                })
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let c = (*p / tolerance).round().as_ivec3();
+                biased(c.x) << 96 | biased(c.y) << 64 | biased(c.z) << 32 | i as u128
             })
             .collect();
-        let indices = self.indices.iter().map(|&i| map[i as usize]).collect();
+        order.par_sort_unstable();
+        // Each vertex's first: the least index in its cell.
+        let mut first = vec![0u32; self.positions.len()];
+        for cell in order.chunk_by(|a, b| a >> 32 == b >> 32) {
+            let least = cell[0] as u32;
+            for &v in cell {
+                first[v as u32 as usize] = least;
+            }
+        }
+        drop(order);
+        // Numbered in the order of their first vertices, which come before the others.
+        let mut positions = Vec::new();
+        let mut map = vec![0u32; self.positions.len()];
+        for (i, &f) in first.iter().enumerate() {
+            map[i] = if f as usize == i {
+                positions.push(self.positions[i]);
+                positions.len() as u32 - 1
+            } else {
+                map[f as usize]
+            };
+        }
+        let indices = self.indices.par_iter().map(|&i| map[i as usize]).collect();
         (
             Mesh {
                 positions,
@@ -260,34 +279,74 @@ pub enum MeshError {
 /// scheduling.
 const CHECK_CHUNK: usize = 1 << 16;
 
-/// A fast hasher for grid cells: the three coordinates mixed by multiplication (the keys are
-/// not chosen by an adversary, so SipHash's protection is not needed here).
-#[derive(Clone, Copy, Default)]
-struct CellHash;
+#[cfg(test)]
+mod tests {
+    use super::Mesh;
+    use glam::Vec3;
 
-impl std::hash::BuildHasher for CellHash {
-    type Hasher = CellHasher;
-    fn build_hasher(&self) -> CellHasher {
-        CellHasher(0)
+    /// What a weld must give: vertices in the same cell merged into the first of them,
+    /// numbered in the order of their first vertices, as a hash map of cells gives it.
+    fn welded_by_map(mesh: &Mesh, tolerance: f32) -> (Vec<Vec3>, Vec<u32>) {
+        let mut cells = std::collections::HashMap::new();
+        let mut positions = Vec::new();
+        let map = mesh
+            .positions
+            .iter()
+            .map(|p| {
+                *cells
+                    .entry((*p / tolerance).round().as_ivec3())
+                    .or_insert_with(|| {
+                        positions.push(*p);
+                        positions.len() as u32 - 1
+                    })
+            })
+            .collect();
+        (positions, map)
     }
-}
 
-struct CellHasher(u64);
-
-impl std::hash::Hasher for CellHasher {
-    fn finish(&self) -> u64 {
-        // Final avalanche (from splitmix64) so the low bits the table uses are mixed.
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 = (self.0.rotate_left(8) ^ *b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    #[test]
+    fn a_weld_merges_each_cell_into_its_first_vertex_in_order() {
+        // Vertices on a coarse lattice, many repeated, some a hair apart across a cell's
+        // edge, negative and positive, NaN and the lattice's extremes among them.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let tolerance = 1e-3;
+        let mut positions: Vec<Vec3> = Vec::new();
+        for _ in 0..20_000 {
+            let r = next();
+            let p = if r % 5 == 0 && !positions.is_empty() {
+                let q = positions[(r >> 8) as usize % positions.len()];
+                q + Vec3::splat(((r >> 40) % 3) as f32 * 0.4e-3)
+            } else {
+                Vec3::new(
+                    ((r >> 8) % 40) as f32 * 0.7e-3 - 0.014,
+                    ((r >> 16) % 40) as f32 * 0.5e-3 - 0.01,
+                    ((r >> 24) % 4) as f32 * 1e4,
+                )
+            };
+            positions.push(p);
         }
-    }
-    fn write_i32(&mut self, v: i32) {
-        self.0 = (self.0.rotate_left(21) ^ v as u32 as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        positions.extend([Vec3::NAN, Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)]);
+        let n = positions.len() as u32;
+        let mesh = Mesh {
+            indices: (0..n).rev().collect::<Vec<u32>>()[..(n as usize / 3) * 3].to_vec(),
+            positions,
+            ..Default::default()
+        };
+        let (welded, map) = mesh.welded(tolerance);
+        let (positions, expected) = welded_by_map(&mesh, tolerance);
+        assert!(positions.len() < mesh.positions.len() / 2, "few merged");
+        assert_eq!(map, expected);
+        assert_eq!(welded.positions.len(), positions.len());
+        for (a, b) in welded.positions.iter().zip(&positions) {
+            assert!(a == b || (a.is_nan() && b.is_nan()), "{a} {b}");
+        }
+        let indices: Vec<u32> = mesh.indices.iter().map(|&i| expected[i as usize]).collect();
+        assert_eq!(welded.indices, indices);
     }
 }

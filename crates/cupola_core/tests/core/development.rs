@@ -526,7 +526,7 @@ fn the_report_agrees_with_the_files_it_describes() {
         &print,
         outputs,
         dir.path(),
-        |_, k, n| {
+        |_, k, n, _| {
             assert!(k <= n);
             reported += 1;
         },
@@ -618,7 +618,7 @@ fn a_development_is_written_whole_or_not_at_all() {
             &print,
             outputs.clone(),
             dir.path(),
-            |_, _, _| {},
+            |_, _, _, _| {},
         )
     };
     let fine = Print {

@@ -293,3 +293,70 @@ fn on_irregular_meshes_every_zone_s_sides_are_its_meridians_and_sections_to_a_mi
         worst * 1e3
     );
 }
+
+#[test]
+fn the_budget_s_loop_takes_back_unchanged_zones_exactly_as_a_fresh_development_makes_them() {
+    use cupola_core::dome::development::{Island, develop};
+    // Each round develops only the zones of the cells it divided; the others are the last
+    // round's islands. The loop's development must be the one its segmentation gives when
+    // developed afresh: every figure and vertex the same (the keys aside, which name each
+    // round's own cuts).
+    let mut rng = Rng::new(0x7A_4E);
+    let shape = |name: &str| {
+        shapes()
+            .into_iter()
+            .find(|s| s.0.starts_with(name))
+            .unwrap()
+            .1
+    };
+    let cases = [
+        (
+            "irregular oblate",
+            irregular(shape("oblate"), 240, 120, &mut rng),
+        ),
+        ("clean pointed", revolution(shape("pointed"), 240, 120)),
+        (
+            "noisy sphere",
+            noisy(revolution(shape("sphere"), 240, 120), 2e-3, &mut rng),
+        ),
+    ];
+    let but_keys = |i: &Island| {
+        let mut i = i.clone();
+        i.mesh.keys.clear();
+        format!("{i:?}")
+    };
+    let mut taken = 0;
+    for (name, mesh) in cases {
+        let options = SegmentOptions::default();
+        let w = develop_within(
+            &mesh,
+            &options,
+            &DevelopOptions::default(),
+            &budget(&options, Some(5e-3), None).unwrap(),
+            &Progress::default(),
+            |_| {},
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(w.rounds.len() > 1, "{name}: one round only");
+        taken += w.rounds.iter().map(|r| r.taken).sum::<usize>();
+        let fresh = develop(
+            &mesh,
+            &w.segmentation,
+            &DevelopOptions::default(),
+            &Progress::default(),
+        )
+        .unwrap();
+        assert_eq!(fresh.islands.len(), w.development.islands.len(), "{name}");
+        for (a, b) in fresh.islands.iter().zip(&w.development.islands) {
+            assert_eq!(but_keys(a), but_keys(b), "{name}: {}", a.name);
+        }
+        println!(
+            "{name}: rounds {:?}",
+            w.rounds
+                .iter()
+                .map(|r| (r.zones, r.taken))
+                .collect::<Vec<_>>()
+        );
+    }
+    assert!(taken > 0, "no zone was taken back: the test shows nothing");
+}

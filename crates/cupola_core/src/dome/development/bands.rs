@@ -87,6 +87,11 @@ impl Cuts {
         self
     }
 
+    /// Where each vertex of the mesh is cut from, as [`Cuts::for_mesh`] placed them.
+    pub(crate) fn into_placed(self) -> Vec<DVec3> {
+        self.placed
+    }
+
     pub fn level_heights(&self) -> &[f64] {
         &self.levels
     }

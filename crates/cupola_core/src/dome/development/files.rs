@@ -15,13 +15,18 @@
 //! millimetre).
 
 use super::dxf::development_dxf;
+use super::pdf;
 use super::pdf::{Paper, TitleBlock, development_pdf};
-use super::sheets::{Fresco, Layout, Print, collage_layout, sheet_size, write_sheet, zone_layout};
+use super::sheets::{
+    Fresco, Layout, Print, collage_layout, sheet_size, write_sheet, write_sheet_and_raster,
+    zone_layout,
+};
 use super::{Development, Island, Surface};
 use crate::geometry::mesh::Mesh;
 use crate::io::atomic::write_atomic;
 use crate::io::gltf::{Document, Image, Material, Node, write_glb};
 use glam::Vec2;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -390,8 +395,10 @@ impl Outputs {
 }
 
 /// Writes the report, the development file, the developed model and the sheets into `dir`,
-/// reporting each file to `wrote` as it is done (for a progress bar). The fresco is the
-/// texture `image` on `mesh`'s UV0.
+/// reporting each file to `wrote` as it is done, with how many are and the seconds that file
+/// took (for a progress bar and the timings). The fresco is the texture `image` on `mesh`'s
+/// UV0. The PDF, the collage and the zone sheets are made on all cores at once, so files are
+/// reported in the order they are done.
 ///
 /// The files are one set: they are written into a folder of their own inside `dir` and moved
 /// in together once every one of them is whole, so a run that fails part way (a sheet too
@@ -405,7 +412,7 @@ pub fn write_development(
     print: &Print,
     outputs: Outputs,
     dir: &Path,
-    mut wrote: impl FnMut(&Path, usize, usize),
+    mut wrote: impl FnMut(&Path, usize, usize, f64) + Send,
 ) -> Result<Vec<PathBuf>, String> {
     let at = |path: &Path, e: std::io::Error| format!("{}: {e}", path.display());
     std::fs::create_dir_all(dir).map_err(|e| at(dir, e))?;
@@ -414,9 +421,15 @@ pub fn write_development(
         std::fs::remove_dir_all(&staging).map_err(|e| at(&staging, e))?;
     }
     std::fs::create_dir(&staging).map_err(|e| at(&staging, e))?;
-    let names = match write_set(dev, mesh, image, print, outputs, &staging, |name, k, n| {
-        wrote(&dir.join(name), k, n)
-    }) {
+    let names = match write_set(
+        dev,
+        mesh,
+        image,
+        print,
+        outputs,
+        &staging,
+        |name, k, n, s| wrote(&dir.join(name), k, n, s),
+    ) {
         Ok(names) => names,
         Err(e) => {
             std::fs::remove_dir_all(&staging).ok();
@@ -466,7 +479,8 @@ fn zone_sheet_name(zone: &str) -> String {
     format!("zone_{zone}.png")
 }
 
-/// Writes the set into `dir`, each file as it is done to `wrote` by name; returns the names.
+/// Writes the set into `dir`, each file as it is done to `wrote` by name; returns the names,
+/// in the set's order.
 fn write_set(
     dev: &Development,
     mesh: &Mesh,
@@ -474,71 +488,114 @@ fn write_set(
     print: &Print,
     outputs: Outputs,
     dir: &Path,
-    mut wrote: impl FnMut(&str, usize, usize),
+    wrote: impl FnMut(&str, usize, usize, f64) + Send,
 ) -> Result<Vec<String>, String> {
     let total = outputs.count(dev);
-    let mut written: Vec<String> = Vec::new();
-    let mut done = |name: String, written: &mut Vec<String>| {
-        wrote(&name, written.len() + 1, total);
-        written.push(name);
-    };
-    let put = |name: &str, bytes: &[u8]| -> Result<String, String> {
-        let path = dir.join(name);
+    let reported = std::sync::Mutex::new((0, wrote));
+    // Each file made and written, then reported with the seconds it took.
+    let put = |name: String, bytes: &dyn Fn() -> Result<Vec<u8>, String>| {
+        let start = std::time::Instant::now();
+        let path = dir.join(&name);
         // Flushed to disk before the set is moved in, as every file Cupola writes.
-        write_atomic(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(name.to_string())
+        write_atomic(&path, &bytes()?).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut r = reported.lock().unwrap_or_else(|e| e.into_inner());
+        r.0 += 1;
+        let k = r.0;
+        (r.1)(&name, k, total, start.elapsed().as_secs_f64());
+        Ok::<String, String>(name)
     };
-    done(
-        put("development.csv", report_csv(dev).as_bytes())?,
-        &mut written,
-    );
-    done(
-        put("development.md", report_markdown(dev, print).as_bytes())?,
-        &mut written,
-    );
-    let file = ron::ser::to_string_pretty(&development_file(dev, print), Default::default())
-        .map_err(|e| format!("the development file: {e}"))?;
-    done(put("development.ron", file.as_bytes())?, &mut written);
     let collage = collage_layout(dev, print);
-    done(
-        put(
-            "developed.glb",
-            &developed_model(dev, &collage, print, "collage.png"),
-        )?,
-        &mut written,
-    );
+    let mut written = vec![
+        put("development.csv".into(), &|| {
+            Ok(report_csv(dev).into_bytes())
+        })?,
+        put("development.md".into(), &|| {
+            Ok(report_markdown(dev, print).into_bytes())
+        })?,
+        put("development.ron".into(), &|| {
+            ron::ser::to_string_pretty(&development_file(dev, print), Default::default())
+                .map(String::into_bytes)
+                .map_err(|e| format!("the development file: {e}"))
+        })?,
+        put("developed.glb".into(), &|| {
+            Ok(developed_model(dev, &collage, print, "collage.png"))
+        })?,
+        put("development.dxf".into(), &|| {
+            Ok(development_dxf(dev, print).into_bytes())
+        })?,
+    ];
     let corner_uv = corner_uvs(mesh);
     let fresco = Fresco::new(image, &corner_uv);
     let title = TitleBlock {
         source: outputs.source.clone(),
         date: chrono::Local::now().format("%Y-%m-%d").to_string(),
     };
-    done(
-        put(
-            "development.pdf",
-            &development_pdf(dev, Some(&fresco), print, outputs.paper, &title)?,
-        )?,
-        &mut written,
-    );
-    done(
-        put("development.dxf", development_dxf(dev, print).as_bytes())?,
-        &mut written,
-    );
-    let sheet = |name: String, layout: &Layout| -> Result<String, String> {
-        write_sheet(&dir.join(&name), dev, layout, &fresco, print).map_err(|e| e.to_string())?;
-        Ok(name)
-    };
+    // The rasters, each on a core of its own: the collage and the zone sheets, each sheet
+    // drawn once for its PNG and the PDF's raster of the zone; the PDF's own where there are
+    // no sheets.
+    enum Raster {
+        Pdf,
+        Collage,
+        Zone(usize),
+    }
+    let mut rasters = Vec::new();
+    if !outputs.zone_sheets {
+        rasters.push(Raster::Pdf);
+    }
     if outputs.collage {
-        done(sheet("collage.png".into(), &collage)?, &mut written);
+        rasters.push(Raster::Collage);
     }
     if outputs.zone_sheets {
-        for k in 0..dev.islands.len() {
-            let layout = zone_layout(dev, k, print);
-            done(
-                sheet(zone_sheet_name(&dev.islands[k].name), &layout)?,
-                &mut written,
-            );
-        }
+        rasters.extend((0..dev.islands.len()).map(Raster::Zone));
     }
+    let report = |name: &str, start: std::time::Instant| {
+        let mut r = reported.lock().unwrap_or_else(|e| e.into_inner());
+        r.0 += 1;
+        let k = r.0;
+        (r.1)(name, k, total, start.elapsed().as_secs_f64());
+    };
+    let pdf = |zones: Option<Vec<Option<pdf::Raster>>>| {
+        put("development.pdf".into(), &|| match &zones {
+            Some(zones) => pdf::pdf_with_rasters(dev, zones, print, outputs.paper, &title),
+            None => development_pdf(dev, Some(&fresco), print, outputs.paper, &title),
+        })
+    };
+    let made: Vec<(String, Option<pdf::Raster>)> = rasters
+        .par_iter()
+        .map(|raster| match raster {
+            Raster::Pdf => pdf(None).map(|name| (name, None)),
+            Raster::Collage => {
+                let start = std::time::Instant::now();
+                let name = "collage.png";
+                write_sheet(&dir.join(name), dev, &collage, &fresco, print)
+                    .map_err(|e| e.to_string())?;
+                report(name, start);
+                Ok((name.to_string(), None))
+            }
+            Raster::Zone(k) => {
+                let start = std::time::Instant::now();
+                let name = zone_sheet_name(&dev.islands[*k].name);
+                let layout = zone_layout(dev, *k, print);
+                let raster = write_sheet_and_raster(&dir.join(&name), dev, &layout, &fresco, print)
+                    .map_err(|e| format!("{name}: {e}"))?;
+                report(&name, start);
+                Ok((name, Some(raster)))
+            }
+        })
+        .collect::<Result<_, String>>()?;
+    let (names, zones): (Vec<String>, Vec<Option<pdf::Raster>>) = made.into_iter().unzip();
+    let pdf_name = if outputs.zone_sheets {
+        pdf(Some(
+            zones
+                .into_iter()
+                .skip(usize::from(outputs.collage))
+                .collect(),
+        ))?
+    } else {
+        names[0].clone()
+    };
+    // In the set's order: the PDF after the model, the DXF after it.
+    written.insert(4, pdf_name);
+    written.extend(names.into_iter().skip(usize::from(!outputs.zone_sheets)));
     Ok(written)
 }

@@ -40,7 +40,7 @@ pub use sheets::{
 };
 pub use stitch::Method;
 
-use crate::dome::zones::{Segmentation, plan_angle};
+use crate::dome::zones::{Segmentation, Zone, plan_angle};
 use crate::geometry::incidence::Incidence;
 use crate::geometry::mesh::{Mesh, MeshError};
 use crate::progress::{Laps, Progress};
@@ -401,6 +401,121 @@ pub fn develop(
             mesh.triangle_count()
         )));
     }
+    progress.set(0.0);
+    let (welded, _) = mesh.welded(1e-5);
+    develop_welded(&welded, seg, options, None, progress).map(|r| r.development)
+}
+
+/// What a round of the budget's loop ([`crate::dome::budget`]) keeps for the next: its
+/// zones' islands, the triangles each was cut from and where every vertex was cut from, so
+/// that a zone the next round leaves as it was is taken back, not developed again. Kept only
+/// where zones are cut out along their meridians and there is no summit cap.
+pub(crate) struct LastRound {
+    levels: Vec<f64>,
+    placed: Vec<DVec3>,
+    zones: std::collections::HashMap<ZoneKey, (Vec<u32>, Island)>,
+}
+
+/// A zone as one round and the next know it: its cell, its meridians, its name.
+#[derive(PartialEq, Eq, Hash)]
+struct ZoneKey {
+    sector: usize,
+    tier: usize,
+    meridians: [u64; 2],
+    name: String,
+}
+
+impl ZoneKey {
+    fn of(zone: &Zone) -> Option<ZoneKey> {
+        zone.meridians.map(|m| ZoneKey {
+            sector: zone.sector,
+            tier: zone.tier,
+            meridians: m.map(f64::to_bits),
+            name: zone.name.clone(),
+        })
+    }
+}
+
+/// A round's development by [`develop_welded`].
+pub(crate) struct Developed {
+    pub development: Development,
+    /// What its zones were cut out by, where they were cut along their meridians and there
+    /// is no cap.
+    pub cutout: Option<Cutout>,
+    /// How many of its zones were taken from the last round.
+    pub taken: usize,
+}
+
+/// What [`develop_welded`] cut a round's zones out by, for [`LastRound::keep`].
+pub(crate) struct Cutout {
+    levels: Vec<f64>,
+    placed: Vec<DVec3>,
+    candidates: Vec<Vec<u32>>,
+}
+
+impl LastRound {
+    /// The islands of `dev`, developed from `seg` as `cutout` says, of the zones `again`
+    /// may see again, kept for the next round; `None` where there is none.
+    pub(crate) fn keep(
+        seg: &Segmentation,
+        dev: Development,
+        cutout: Cutout,
+        again: impl Fn(&Zone) -> bool,
+    ) -> Option<LastRound> {
+        let mut candidates = cutout.candidates;
+        let zones: std::collections::HashMap<_, _> = dev
+            .islands
+            .into_iter()
+            .filter_map(|island| {
+                let zone = seg.zones.get(island.zone?).filter(|z| again(z))?;
+                let key = ZoneKey::of(zone)?;
+                let triangles = std::mem::take(candidates.get_mut(island.zone?)?);
+                Some((key, (triangles, island)))
+            })
+            .collect();
+        (!zones.is_empty()).then_some(LastRound {
+            levels: cutout.levels,
+            placed: cutout.placed,
+            zones,
+        })
+    }
+
+    /// Zone `zone`'s island of the last round, where it was cut from the same triangles of
+    /// `welded` at the same levels with every vertex cut from the same place: what this
+    /// round would develop again, bit for bit (the island's keys name the last round's cuts).
+    fn take(
+        &mut self,
+        zone: &Zone,
+        candidates: &[u32],
+        levels: &[f64],
+        cuts: &Cuts,
+        welded: &Mesh,
+    ) -> Option<Island> {
+        let key = ZoneKey::of(zone)?;
+        let (kept, _) = self.zones.get(&key)?;
+        let same = self.levels == levels
+            && kept.as_slice() == candidates
+            && candidates.iter().all(|&t| {
+                (0..3).all(|k| {
+                    let v = welded.indices[3 * t as usize + k];
+                    self.placed.get(v as usize) == Some(&cuts.place(welded, v))
+                })
+            });
+        same.then(|| self.zones.remove(&key).map(|(_, island)| island))
+            .flatten()
+    }
+}
+
+/// [`develop`] on the welded mesh the segmentation read (the budget's loop develops each
+/// round's zones from the one weld), its triangles in the same order; the zones the `last`
+/// round developed as this one would are taken from it.
+pub(crate) fn develop_welded(
+    welded: &Mesh,
+    seg: &Segmentation,
+    options: &DevelopOptions,
+    last: Option<LastRound>,
+    progress: &Progress,
+) -> Result<Developed, DevelopError> {
     let band_m = options.band_m.unwrap_or(seg.options.band_m);
     if !(band_m.is_finite() && band_m > 0.0) {
         return Err(DevelopError::Input(format!(
@@ -408,8 +523,6 @@ pub fn develop(
         )));
     }
     let mut laps = Laps::default();
-    progress.set(0.0);
-    let (welded, _) = mesh.welded(1e-5);
     let lo = welded
         .positions
         .iter()
@@ -423,7 +536,7 @@ pub fn develop(
     if exact && seg.tiers.len() > 2 {
         extra.extend_from_slice(&seg.tiers[1..seg.tiers.len() - 1]);
     }
-    let levels = band_levels(&welded, band_m, &extra);
+    let levels = band_levels(welded, band_m, &extra);
     // The cap starts at the level nearest its height (a row, on a quad grid).
     let cap_band = cap_height.map(|h| {
         (0..levels.len())
@@ -431,7 +544,7 @@ pub fn develop(
             .unwrap_or(levels.len() - 1) as u32
     });
     let zoned = if exact {
-        regions::zone_cuts(&welded, seg, levels.clone())
+        regions::zone_cuts(welded, seg, levels.clone())
     } else {
         None
     };
@@ -445,31 +558,50 @@ pub fn develop(
                     list.push(t as u32);
                 }
             }
-            along_faces = (Cuts::levels(levels.clone()).for_mesh(&welded), by_zone);
+            along_faces = (Cuts::levels(levels.clone()).for_mesh(welded), by_zone);
             (&along_faces.0, &along_faces.1)
         }
     };
-    let incidence = Incidence::new(&welded);
+    // Zones cut out along mesh edges are told their sides by the triangles round each edge.
+    let incidence = std::sync::OnceLock::new();
+    let mut last = last.filter(|_| zoned.is_some() && cap_band.is_none());
+    let again: Vec<Option<Island>> = (0..seg.zones.len())
+        .map(|z| {
+            let last = last.as_mut()?;
+            last.take(&seg.zones[z], &by_zone[z], &levels, cuts, welded)
+        })
+        .collect();
+    let taken = again.iter().flatten().count();
     laps.lap("bands");
     let done = AtomicUsize::new(0);
     let count = seg.zones.len();
     // Per zone: its island, and its pieces above the cap's line.
-    type Developed = Result<(Option<Island>, Vec<Piece>), DevelopError>;
-    let results: Vec<Developed> = (0..count)
+    type ZoneDeveloped = Result<(Option<Island>, Vec<Piece>), DevelopError>;
+    let results: Vec<ZoneDeveloped> = again
         .into_par_iter()
-        .map(|z| {
+        .enumerate()
+        .map(|(z, again)| {
             if progress.is_cancelled() {
                 return Err(DevelopError::Cancelled);
             }
+            let zone = &seg.zones[z];
+            if let Some(island) = again {
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress.set(0.95 * d as f32 / count.max(1) as f32);
+                let island = Island {
+                    zone: Some(z),
+                    ..island
+                };
+                return Ok((Some(island), Vec::new()));
+            }
             let region = zoned.as_ref().map(|c| &c.regions[z]);
-            let pieces = slice(&welded, cuts, &by_zone[z], region);
+            let pieces = slice(welded, cuts, &by_zone[z], region);
             let (zone_pieces, cap_pieces): (Vec<Piece>, Vec<Piece>) = match cap_band {
                 Some(b) => pieces.into_iter().partition(|p| p.band < b),
                 None => (pieces, Vec::new()),
             };
-            let zone = &seg.zones[z];
             let island = (!zone_pieces.is_empty()).then(|| {
-                let banded = BandMesh::gather(&welded, cuts, &zone_pieces);
+                let banded = BandMesh::gather(welded, cuts, &zone_pieces);
                 let around = meridians(&banded, seg.centre);
                 let (plane, planes, stitching) = develop_bands(&banded, &around, options.method);
                 let facing = band_normals(&banded, &planes);
@@ -481,8 +613,11 @@ pub fn develop(
                     sliver_m: if zoned.is_some() { CUT_SLIVER_M } else { 0.0 },
                 };
                 let across = |a: Key, b: Key| match &zoned {
-                    Some(c) => across_cut(&welded, &c.cuts, c.sides[z], a, b),
-                    None => across(&welded, &incidence, seg, z, a, b),
+                    Some(c) => across_cut(welded, &c.cuts, c.sides[z], a, b),
+                    None => {
+                        let incidence = incidence.get_or_init(|| Incidence::new(welded));
+                        across(welded, incidence, seg, z, a, b)
+                    }
                 };
                 let place = dome_place(&raw.mesh, seg.centre);
                 finish(
@@ -509,7 +644,7 @@ pub fn develop(
     }
     laps.lap("zones");
     if let (Some(cap), false) = (options.cap, cap_pieces.is_empty()) {
-        let banded = BandMesh::gather(&welded, cuts, &cap_pieces);
+        let banded = BandMesh::gather(welded, cuts, &cap_pieces);
         let (plane, at) = develop_cap(&banded, cap.projection)
             .map_err(|e| DevelopError::Input(format!("the summit cap: {e}")))?;
         let tier = seg.tiers.len().saturating_sub(1);
@@ -534,7 +669,15 @@ pub fn develop(
         return Err(DevelopError::Cancelled);
     }
     progress.set(1.0);
-    Ok(Development {
+    let cutout = match (zoned, cap_band) {
+        (Some(z), None) => Some(Cutout {
+            levels: levels.clone(),
+            placed: z.cuts.into_placed(),
+            candidates: z.candidates,
+        }),
+        _ => None,
+    };
+    let development = Development {
         surface: Surface::Dome,
         options: options.clone(),
         band_m,
@@ -543,6 +686,11 @@ pub fn develop(
         timings: laps.timings,
         budget: None,
         cap_in_gores: None,
+    };
+    Ok(Developed {
+        development,
+        cutout,
+        taken,
     })
 }
 

@@ -23,6 +23,7 @@ pub use crate::io::pdf::{PT_PER_MM, Paper};
 use glam::DVec2;
 use pdf_writer::types::LineCapStyle;
 use pdf_writer::{Content, Finish, Name, Pdf, Ref, TextStr};
+use rayon::prelude::*;
 
 /// Margin round every page; the title block sits inside it, under the drawing.
 const MARGIN_MM: f64 = 10.0;
@@ -177,6 +178,34 @@ pub fn development_pdf(
     paper: Paper,
     title: &TitleBlock,
 ) -> Result<Vec<u8>, String> {
+    // Every zone's raster drawn on all cores.
+    let rasters: Vec<Option<Raster>> = dev
+        .islands
+        .par_iter()
+        .enumerate()
+        .map(|(k, island)| {
+            fresco
+                .map(|f| {
+                    render_compressed(dev, &zone_layout(dev, k, print), Some(f), print)
+                        .map_err(|e| format!("the PDF's raster of {}: {e}", island.name))
+                })
+                .transpose()
+        })
+        .collect::<Result<_, String>>()?;
+    pdf_with_rasters(dev, &rasters, print, paper, title)
+}
+
+/// A zone's raster as [`render_compressed`] gives it: width, height, compressed rows.
+pub(crate) type Raster = (u32, u32, Vec<u8>);
+
+/// [`development_pdf`] with each island's raster drawn already (`None`: no fresco under it).
+pub(crate) fn pdf_with_rasters(
+    dev: &Development,
+    rasters: &[Option<Raster>],
+    print: &Print,
+    paper: Paper,
+    title: &TitleBlock,
+) -> Result<Vec<u8>, String> {
     let mm_per_m = 1000.0 / print.scale;
     let tilings: Vec<Tiling> = dev
         .islands
@@ -224,14 +253,13 @@ pub fn development_pdf(
     }
 
     // Every zone at scale.
-    for (k, island) in dev.islands.iter().enumerate() {
+    for ((k, island), raster) in dev.islands.iter().enumerate().zip(rasters) {
         let layout = zone_layout(dev, k, print);
-        let image = match fresco {
-            Some(f) => {
-                let (w, h, bytes) = render_compressed(dev, &layout, Some(f), print)
-                    .map_err(|e| format!("the PDF's raster of {}: {e}", island.name))?;
+        let image = match raster {
+            Some((w, h, bytes)) => {
+                let (w, h) = (*w, *h);
                 let id = alloc();
-                crate::io::pdf::image_xobject(&mut pdf, id, (w, h), &bytes, true);
+                crate::io::pdf::image_xobject(&mut pdf, id, (w, h), bytes, true);
                 let ppm = print.px_per_m();
                 // The raster's corners in the drawing's millimetres.
                 let lower_left = px_to_drawing(DVec2::new(0.0, h as f64), &layout, ppm);

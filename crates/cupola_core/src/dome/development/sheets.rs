@@ -371,6 +371,13 @@ impl<'a> Renderer<'a> {
 
     /// Strip `s`, drawn.
     fn strip(&self, s: usize) -> Strip {
+        let mut strip = self.drawing(s);
+        self.furnish(&mut strip);
+        strip
+    }
+
+    /// Strip `s` of the drawing alone: the fresco (or the zones' colours) and the outlines.
+    fn drawing(&self, s: usize) -> Strip {
         let top = s as u32 * STRIP_ROWS;
         let rows = STRIP_ROWS.min(self.height - top);
         let mut strip = Strip::new(self.width, top, rows);
@@ -386,13 +393,18 @@ impl<'a> Renderer<'a> {
         for &(a, b, c) in &self.outlines {
             strip.line(a, b, c);
         }
+        strip
+    }
+
+    /// What is drawn over the drawing: the title and scale bar, where the sheet has them,
+    /// and the names.
+    fn furnish(&self, strip: &mut Strip) {
         if self.furniture {
-            draw_furniture(&mut strip, self.layout, &self.print, self.height);
+            draw_furniture(strip, self.layout, &self.print, self.height);
         }
         for (at, text, size) in &self.labels {
             strip.text(*at, text, *size, true);
         }
-        strip
     }
 }
 
@@ -441,6 +453,34 @@ pub fn write_sheet(
         write_srgb_strips(file, r.width, r.height, strips)
     })?;
     Ok((r.width, r.height))
+}
+
+/// [`write_sheet`], and from the same rendering the raster [`render_compressed`] gives of
+/// `layout`: the sheet without its title, scale bar and names, which the PDF draws itself.
+pub(crate) fn write_sheet_and_raster(
+    path: &Path,
+    dev: &Development,
+    layout: &Layout,
+    fresco: &Fresco,
+    print: &Print,
+) -> std::io::Result<(u32, u32, Vec<u8>)> {
+    use std::io::Write as _;
+    let r = Renderer::new(dev, layout, Some(fresco), print, true)?;
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    write_atomic_with(path, |file| {
+        let mut failed = None;
+        let strips = (0..r.bins.len()).map(|s| {
+            let mut strip = r.drawing(s);
+            if let Err(e) = z.write_all(&strip.bytes()) {
+                failed.get_or_insert(e);
+            }
+            r.furnish(&mut strip);
+            strip.bytes()
+        });
+        write_srgb_strips(file, r.width, r.height, strips)?;
+        failed.map_or(Ok(()), Err)
+    })?;
+    Ok((r.width, r.height, z.finish()?))
 }
 
 /// `layout` rendered in memory for a screen: the fresco (or, without one, each zone in its
@@ -688,5 +728,48 @@ impl Strip {
             .iter()
             .flat_map(|p| p.map(linear_to_srgb8))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dome::development::{DevelopOptions, corner_uvs, develop};
+    use crate::dome::{SegmentOptions, segment_dome};
+    use crate::generate::dome::{DomeSpec, Variant, shell_with};
+    use crate::progress::Progress;
+
+    #[test]
+    fn a_zone_s_sheet_and_the_pdf_s_raster_drawn_together_are_each_as_drawn_alone() {
+        let mesh = shell_with(&DomeSpec::default(), Variant::Quads, 120, 30);
+        let progress = Progress::default();
+        let seg = segment_dome(&mesh, &SegmentOptions::default(), &progress).unwrap();
+        let dev = develop(&mesh, &seg, &DevelopOptions::default(), &progress).unwrap();
+        let image = image::RgbImage::from_fn(64, 64, |x, y| {
+            image::Rgb([(x * 4) as u8, (y * 4) as u8, 90])
+        });
+        let uv = corner_uvs(&mesh);
+        let fresco = Fresco::new(&image, &uv);
+        let print = Print {
+            scale: 50.0,
+            dpi: 60.0,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        for k in [0, dev.islands.len() - 1] {
+            let layout = zone_layout(&dev, k, &print);
+            let (both, alone) = (dir.path().join("both.png"), dir.path().join("alone.png"));
+            let raster = write_sheet_and_raster(&both, &dev, &layout, &fresco, &print).unwrap();
+            write_sheet(&alone, &dev, &layout, &fresco, &print).unwrap();
+            assert_eq!(
+                std::fs::read(&both).unwrap(),
+                std::fs::read(&alone).unwrap()
+            );
+            let drawn = render_compressed(&dev, &layout, Some(&fresco), &print).unwrap();
+            assert_eq!(raster, drawn, "zone {k}");
+            // The PDF's raster has no names: it differs from the sheet's pixels.
+            let sheet = image::open(&both).unwrap().to_rgb8();
+            let plain = render_image(&dev, &layout, Some(&fresco), &print).unwrap();
+            assert_ne!(sheet.as_raw(), &plain.2, "zone {k}");
+        }
     }
 }
