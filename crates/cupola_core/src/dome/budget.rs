@@ -17,10 +17,16 @@
 //! the monument at 1:100: [`super::SegmentOptions::tolerance_m`]) on the sides and
 //! [`MAX_DISTORTION`] on the edges unless the user sets them.
 //!
-//! Limits: the mesh's curvature, contours, sectors and tiers are read once, but each round
-//! divides every cell and develops every zone again, not only those that missed; a cell is
-//! divided evenly (every fuse of it narrower), not only where it missed; the shear that
-//! distortion measures builds up with a zone's height, but cells are divided across, not up.
+//! The mesh is welded and its curvature, contours, sectors and tiers are read once for all
+//! rounds; each round develops only the zones of the cells the last one divided, and takes
+//! the others back as they were developed ([`super::development::LastRound`]: where they are
+//! cut from the same triangles with every vertex cut from the same place, so the result is
+//! the one a fresh development of the last segmentation gives).
+//!
+//! Limits: a cell is divided evenly (every fuse of it narrower), not only where it missed, and
+//! into twice its fuses whatever it missed by; the shear that distortion measures builds up
+//! with a zone's height, but cells are divided across, not up; the zones are not taken back
+//! where there is a summit cap.
 
 pub use super::development::Budget;
 use super::development::{

@@ -321,25 +321,23 @@ struct Faces {
 
 impl Faces {
     fn of(mesh: &Mesh) -> Faces {
-        let n = mesh.triangle_count();
-        let (mut normal, mut area, mut centroid) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
-        for t in 0..n {
-            let [a, b, c] = mesh.triangle(t).map(|p| p.as_dvec3());
-            let cross = (b - a).cross(c - a);
-            let len = cross.length();
-            let distinct = {
+        let (normal, (area, centroid)) = (0..mesh.triangle_count())
+            .into_par_iter()
+            .map(|t| {
+                let [a, b, c] = mesh.triangle(t).map(|p| p.as_dvec3());
+                let cross = (b - a).cross(c - a);
+                let len = cross.length();
                 let i = &mesh.indices[3 * t..3 * t + 3];
-                i[0] != i[1] && i[1] != i[2] && i[0] != i[2]
-            };
-            let ok = distinct && len > 1e-12 && len.is_finite();
-            normal.push(if ok { cross / len } else { DVec3::ZERO });
-            area.push(if ok { 0.5 * len } else { 0.0 });
-            centroid.push((a + b + c) / 3.0);
-        }
+                let distinct = i[0] != i[1] && i[1] != i[2] && i[0] != i[2];
+                let ok = distinct && len > 1e-12 && len.is_finite();
+                let (normal, area) = if ok {
+                    (cross / len, 0.5 * len)
+                } else {
+                    (DVec3::ZERO, 0.0)
+                };
+                (normal, (area, (a + b + c) / 3.0))
+            })
+            .unzip();
         Faces {
             normal,
             area,
