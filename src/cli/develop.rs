@@ -300,7 +300,7 @@ impl FileTimes {
     /// `name` was just written, in `s` seconds.
     fn done(&mut self, name: &str, s: f64) {
         let what = match name {
-            n if n.starts_with("zone_") => "zone sheets",
+            n if n.starts_with("zone_") => "zone sheets with the PDF's rasters",
             "development.pdf" => "PDF",
             "collage.png" => "collage",
             "developed.glb" => "model",

@@ -492,16 +492,20 @@ fn write_set(
 ) -> Result<Vec<String>, String> {
     let total = outputs.count(dev);
     let reported = std::sync::Mutex::new((0, wrote));
-    // Each file made and written, then reported with the seconds it took.
+    // A file done, with the seconds since it was begun.
+    let report = |name: &str, start: std::time::Instant| {
+        let mut r = reported.lock().unwrap_or_else(|e| e.into_inner());
+        r.0 += 1;
+        let k = r.0;
+        (r.1)(name, k, total, start.elapsed().as_secs_f64());
+    };
+    // Each file made and written, then reported.
     let put = |name: String, bytes: &dyn Fn() -> Result<Vec<u8>, String>| {
         let start = std::time::Instant::now();
         let path = dir.join(&name);
         // Flushed to disk before the set is moved in, as every file Cupola writes.
         write_atomic(&path, &bytes()?).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut r = reported.lock().unwrap_or_else(|e| e.into_inner());
-        r.0 += 1;
-        let k = r.0;
-        (r.1)(&name, k, total, start.elapsed().as_secs_f64());
+        report(&name, start);
         Ok::<String, String>(name)
     };
     let collage = collage_layout(dev, print);
@@ -548,12 +552,6 @@ fn write_set(
     if outputs.zone_sheets {
         rasters.extend((0..dev.islands.len()).map(Raster::Zone));
     }
-    let report = |name: &str, start: std::time::Instant| {
-        let mut r = reported.lock().unwrap_or_else(|e| e.into_inner());
-        r.0 += 1;
-        let k = r.0;
-        (r.1)(name, k, total, start.elapsed().as_secs_f64());
-    };
     let pdf = |zones: Option<Vec<Option<pdf::Raster>>>| {
         put("development.pdf".into(), &|| match &zones {
             Some(zones) => pdf::pdf_with_rasters(dev, zones, print, outputs.paper, &title),

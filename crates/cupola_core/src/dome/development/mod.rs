@@ -501,8 +501,10 @@ impl LastRound {
                     self.placed.get(v as usize) == Some(&cuts.place(welded, v))
                 })
             });
-        same.then(|| self.zones.remove(&key).map(|(_, island)| island))
-            .flatten()
+        if !same {
+            return None;
+        }
+        self.zones.remove(&key).map(|(_, island)| island)
     }
 }
 

@@ -448,10 +448,7 @@ pub fn write_sheet(
     print: &Print,
 ) -> std::io::Result<(u32, u32)> {
     let r = Renderer::new(dev, layout, Some(fresco), print, true)?;
-    write_atomic_with(path, |file| {
-        let strips = (0..r.bins.len()).map(|s| r.strip(s).bytes());
-        write_srgb_strips(file, r.width, r.height, strips)
-    })?;
+    write_rendered(path, &r, None)?;
     Ok((r.width, r.height))
 }
 
@@ -464,14 +461,27 @@ pub(crate) fn write_sheet_and_raster(
     fresco: &Fresco,
     print: &Print,
 ) -> std::io::Result<(u32, u32, Vec<u8>)> {
-    use std::io::Write as _;
     let r = Renderer::new(dev, layout, Some(fresco), print, true)?;
     let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    write_rendered(path, &r, Some(&mut z))?;
+    Ok((r.width, r.height, z.finish()?))
+}
+
+/// The sheet `r` renders, written as a PNG at `path` strip by strip; each strip's drawing
+/// alone (before what is drawn over it) also to `drawing`, where given.
+fn write_rendered(
+    path: &Path,
+    r: &Renderer,
+    mut drawing: Option<&mut flate2::write::ZlibEncoder<Vec<u8>>>,
+) -> std::io::Result<()> {
+    use std::io::Write as _;
     write_atomic_with(path, |file| {
         let mut failed = None;
         let strips = (0..r.bins.len()).map(|s| {
             let mut strip = r.drawing(s);
-            if let Err(e) = z.write_all(&strip.bytes()) {
+            if let Some(z) = drawing.as_mut()
+                && let Err(e) = z.write_all(&strip.bytes())
+            {
                 failed.get_or_insert(e);
             }
             r.furnish(&mut strip);
@@ -479,8 +489,7 @@ pub(crate) fn write_sheet_and_raster(
         });
         write_srgb_strips(file, r.width, r.height, strips)?;
         failed.map_or(Ok(()), Err)
-    })?;
-    Ok((r.width, r.height, z.finish()?))
+    })
 }
 
 /// `layout` rendered in memory for a screen: the fresco (or, without one, each zone in its
