@@ -1047,14 +1047,10 @@ fn face_samples(mesh: &Mesh, centre: DVec2, lo: f64, band_m: f64) -> Vec<FaceSam
             // direction (triangles are small next to the dome: that angle stays under 90°).
             let from_centre = |p: DVec3| plan(p) - centre;
             let mid = from_centre(centroid).normalize_or_zero();
-            let clockwise = corners
-                .iter()
-                .copied()
-                .min_by(|a, b| {
-                    let sin = |p: DVec3| mid.perp_dot(from_centre(p).normalize_or_zero());
-                    sin(*a).total_cmp(&sin(*b))
-                })
-                .unwrap_or(centroid);
+            let sin = corners.map(|p| mid.perp_dot(from_centre(p).normalize_or_zero()));
+            let clockwise = (0..3)
+                .min_by(|&a, &b| sin[a].total_cmp(&sin[b]))
+                .map_or(centroid, |k| corners[k]);
             let angle = plan_angle(clockwise, centre);
             let lowest = corners.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
             FaceSample {
