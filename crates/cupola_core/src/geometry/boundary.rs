@@ -1,6 +1,8 @@
 //! Boundary loops: directed edges chained into loops, as the boundary of a set of triangles
 //! (a zone, an island) is traced; and whether a point lies inside a loop.
 
+use crate::geometry::incidence::Incidence;
+
 /// Chains directed edges into loops, each edge used once: from a→b, on along an unused edge
 /// from b (the first in id order where several leave b), until the loop closes or no edge
 /// goes on. Loops come out in the order of their least edge.
@@ -39,43 +41,24 @@ pub fn chain_loops(mut edges: Vec<(u32, u32)>) -> Vec<Vec<u32>> {
 /// direction, chained in the triangles' winding (counter-clockwise around the outside of a
 /// well-oriented island). Loops that do not close (a non-manifold vertex) come out open.
 pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    // Each vertex's outgoing edges, counted then filled in (linear, where a sort of every
-    // edge of an island was most of the time it took to trace it): an edge lies on the
-    // boundary where its end has no edge back.
-    let edges = || {
-        triangles
-            .iter()
-            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-            .filter(|(a, b)| a != b)
-    };
-    let vertices = triangles
-        .iter()
-        .flatten()
-        .max()
-        .map_or(0, |&v| v as usize + 1);
-    let mut start = vec![0usize; vertices + 1];
-    for (a, _) in edges() {
-        start[a as usize + 1] += 1;
-    }
-    for v in 0..vertices {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut to = vec![0u32; start[vertices]];
-    for (a, b) in edges() {
-        to[fill[a as usize]] = b;
-        fill[a as usize] += 1;
-    }
-    for v in 0..vertices {
-        to[start[v]..start[v + 1]].sort_unstable();
-    }
-    let out = |v: u32| &to[start[v as usize]..start[v as usize + 1]];
+    // Each vertex's edges out, from the triangles at it (linear, where a sort of every edge
+    // of an island was most of the time it took to trace it): an edge lies on the boundary
+    // where its end has no edge back.
+    let indices = triangles.as_flattened();
+    let vertices = indices.iter().max().map_or(0, |&v| v as usize + 1);
+    let at = Incidence::of_indices(indices, vertices);
+    // The far end of the edge that leaves corner `c` in its triangle's winding.
+    let next = |c: u32| indices[(c - c % 3 + (c + 1) % 3) as usize];
     let mut list: Vec<(u32, u32)> = Vec::new();
+    let mut ends: Vec<u32> = Vec::new();
     for a in 0..vertices as u32 {
-        let targets = out(a);
-        for (k, &b) in targets.iter().enumerate() {
-            let again = k > 0 && targets[k - 1] == b;
-            if !again && out(b).binary_search(&a).is_err() {
+        ends.clear();
+        ends.extend(at.corners(a as usize).iter().map(|&c| next(c)));
+        ends.retain(|&b| b != a);
+        ends.sort_unstable();
+        ends.dedup();
+        for &b in &ends {
+            if !at.corners(b as usize).iter().any(|&c| next(c) == a) {
                 list.push((a, b));
             }
         }

@@ -11,17 +11,21 @@ pub struct Incidence {
 
 impl Incidence {
     pub fn new(mesh: &Mesh) -> Incidence {
-        let n = mesh.positions.len();
+        Incidence::of_indices(&mesh.indices, mesh.positions.len())
+    }
+
+    /// The incidence of a triangle list `indices` over `n` vertices (every index below `n`).
+    pub fn of_indices(indices: &[u32], n: usize) -> Incidence {
         let mut count = vec![0u32; n + 1];
-        for &i in &mesh.indices {
+        for &i in indices {
             count[i as usize + 1] += 1;
         }
         for v in 0..n {
             count[v + 1] += count[v];
         }
         let mut fill = count.clone();
-        let mut corners = vec![0u32; mesh.indices.len()];
-        for (k, &i) in mesh.indices.iter().enumerate() {
+        let mut corners = vec![0u32; indices.len()];
+        for (k, &i) in indices.iter().enumerate() {
             let slot = &mut fill[i as usize];
             corners[*slot as usize] = k as u32;
             *slot += 1;
