@@ -232,6 +232,20 @@ fn meridian(profile: Profile, y0: f64, y1: f64) -> f64 {
     super::analytic::arc_length(profile, t_at(profile, y0), t_at(profile, y1))
 }
 
+/// `mesh` developed by the default command's loop at 1:100 within 5 mm on every side.
+fn within_five_millimetres(mesh: &Mesh, name: &str) -> WithinBudget {
+    let options = SegmentOptions::default();
+    develop_within(
+        mesh,
+        &options,
+        &DevelopOptions::default(),
+        &budget(&options, Some(5e-3), None).unwrap(),
+        &Progress::default(),
+        |_| {},
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
 #[test]
 fn on_irregular_meshes_every_zone_s_sides_are_its_meridians_and_sections_to_a_millimetre() {
     // The development cuts each zone out along its meridians and tier levels, so its sides
@@ -242,16 +256,7 @@ fn on_irregular_meshes_every_zone_s_sides_are_its_meridians_and_sections_to_a_mi
     let mut worst: f64 = 0.0;
     for (name, profile) in shapes() {
         let mesh = irregular(profile, columns, rows, &mut rng);
-        let options = SegmentOptions::default();
-        let outcome = develop_within(
-            &mesh,
-            &options,
-            &DevelopOptions::default(),
-            &budget(&options, Some(5e-3), None).unwrap(),
-            &Progress::default(),
-            |_| {},
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let outcome = within_five_millimetres(&mesh, name);
         let (seg, dev) = (&outcome.segmentation, &outcome.development);
         let mut zones = 0;
         for island in dev.islands.iter().filter(|i| i.zone.is_some()) {
@@ -327,16 +332,7 @@ fn the_budget_s_loop_takes_back_unchanged_zones_exactly_as_a_fresh_development_m
     };
     let mut taken = 0;
     for (name, mesh) in cases {
-        let options = SegmentOptions::default();
-        let w = develop_within(
-            &mesh,
-            &options,
-            &DevelopOptions::default(),
-            &budget(&options, Some(5e-3), None).unwrap(),
-            &Progress::default(),
-            |_| {},
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let w = within_five_millimetres(&mesh, name);
         assert!(w.rounds.len() > 1, "{name}: one round only");
         taken += w.rounds.iter().map(|r| r.taken).sum::<usize>();
         let fresh = develop(
