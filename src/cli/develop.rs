@@ -2,9 +2,8 @@
 //! a dome by segmentation and AMOP ([`cupola_core::dome::budget`]), a vault or any other
 //! surface web by web ([`cupola_core::dome::vault`]) — then its printed outputs, each phase
 //! with a progress bar and its time, then the accuracy summary. A surface whose zones cannot
-//! meet the budget is refused, zone by zone, and nothing is written. The app's Dome and
-//! Development windows run the same segmentation and development, once each, without the
-//! loop.
+//! meet the budget is refused, zone by zone, and nothing is written. The app's Development
+//! tab runs the same loop ([`crate::dome::development`]).
 
 use super::dome_mesh;
 use super::progress_bar::run_with_bar;

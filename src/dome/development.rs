@@ -1,13 +1,20 @@
-//! The development plugin: AMOP of the segmented dome in the background, and the link
-//! between each point of the development and its point on the dome.
+//! The development plugin: the segmented dome developed within the drawing's budget in the
+//! background, and the link between each point of the development and its point on the dome.
 //!
 //! Send [`RunDevelopment`] once the dome plugin has a segmentation ([`DomeAnalysis`]): the
 //! plugin takes the segmented surface, its fresco (the base-colour texture of the surface's
-//! own material, when it has one in memory) and runs
-//! [`cupola_core::dome::development::develop`] on the `AsyncComputeTaskPool`, then renders
-//! the collage for the screen in the same task. [`Developments`] holds the options, the run's
+//! own material, when it has one in memory) and, on the `AsyncComputeTaskPool`, develops it as
+//! `cupola develop` does: a drum, cone or frustum unrolled exactly in one zone
+//! ([`cupola_core::dome::cone::develop_cone`]), any other dome segmented and developed in one
+//! loop ([`cupola_core::dome::budget::develop_within`]) that divides the cells of the zones
+//! missing the budget until none does. The budget is [`Developments::max_error_m`] on a side
+//! and [`Developments::max_distortion`] on an edge, the drawing's graphic tolerance and 10 %
+//! unless set. Where the loop divided cells, the dome's analysis takes the segmentation it
+//! ended with, so the zones shown on the dome are the zones developed. The collage for the
+//! screen is rendered in the same task. [`Developments`] holds the options, the run's
 //! progress and the last finished result; [`CancelDevelopment`] stops a run, and a cancelled
-//! or failed run keeps the previous result, never a partial one.
+//! or failed run (one whose zones cannot meet the budget among them: it says which and why)
+//! keeps the previous result, never a partial one.
 //!
 //! [`DevelopmentHover`] links the two views: the Development window
 //! ([`crate::dome::development_window`]) sets the point of the dome under the pointer on the
@@ -15,19 +22,23 @@
 //! marked, on the dome by a sphere and on the development by a ring.
 //!
 //! A scene that names another painted surface to develop (`develop: (node: "vault", …)`,
-//! a vault, a wall) has [`RunDevelopment`] develop that one instead, web by web within the
-//! drawing's budget ([`cupola_core::dome::vault::develop_vault`]), with no segmentation
-//! first; the window, the link between the views and the export are the same.
+//! a vault, a wall, a conical roof) has [`RunDevelopment`] develop that one instead, with no
+//! segmentation first: unrolled whole where it is a drum or cone, else web by web
+//! ([`cupola_core::dome::vault::develop_vault`]), within the same budget; the window, the link
+//! between the views and the export are the same.
 //!
 //! Limits: one development at a time, of the last segmentation or of the scene's surface;
-//! without a fresco in memory the zones are shown in their colours.
+//! the loop reads the mesh again rather than starting from the dome's segmentation; without a
+//! fresco in memory the zones are shown in their colours.
 
 use crate::dome::DomeAnalysis;
 use crate::tasks::{Run, RunStatus};
 use bevy::prelude::*;
-use cupola_core::dome::budget::BudgetError;
+use cupola_core::dome::Segmentation;
+use cupola_core::dome::budget::{Budget, BudgetError, Round, budget, develop_within};
+use cupola_core::dome::cone::{develop_cone, reads_as_developable};
 use cupola_core::dome::development::corner_uvs;
-use cupola_core::dome::development::{DevelopError, DevelopOptions, Development, develop};
+use cupola_core::dome::development::{DevelopError, DevelopOptions, Development};
 use cupola_core::dome::development::{Fresco, Layout, Print, collage_layout, render_image};
 use cupola_core::dome::vault::{ZoneMethod, develop_vault};
 use cupola_core::progress::Progress;
@@ -86,6 +97,12 @@ pub struct DevelopedDome {
     /// Whether the image shows the fresco (else the zones' colours).
     pub textured: bool,
     pub seconds: f32,
+    /// The budget every zone met, and the rounds it took.
+    pub budget: Budget,
+    pub rounds: Vec<Round>,
+    /// The segmentation the loop ended with, where it divided cells: handed to the dome's
+    /// analysis when the run finishes (and `None` from then on).
+    pub divided: Option<Segmentation>,
     /// The developed surface and its fresco, for exports.
     pub surface: DevelopedSurface,
     pub fresco: Option<Arc<image::RgbImage>>,
@@ -106,18 +123,25 @@ pub struct DevelopedSurface {
 }
 
 /// How a surface was developed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum SurfaceKind {
-    /// From the dome's segmentation (AMOP), once.
+    /// Segmented and developed (AMOP) in the budget's loop.
     Dome,
     /// Web by web within the budget: so many webs, and zones unrolled exactly.
     Vault { webs: usize, unrolled: usize },
+    /// A drum, cone or frustum unrolled exactly in one zone: what it was read as.
+    Cone { shape: String },
 }
 
 /// The development: options, the run in progress, the last result.
 #[derive(Resource, Default)]
 pub struct Developments {
     pub options: DevelopOptions,
+    /// The error allowed on any side of any zone, metres; the drawing's graphic tolerance at
+    /// its scale when `None` (`cupola develop --max-error-mm`).
+    pub max_error_m: Option<f64>,
+    /// The most an edge may stretch, a fraction; 10 % when `None` (`--max-distortion`).
+    pub max_distortion: Option<f64>,
     pub run: Run<DevelopedDome, DevelopError>,
     pub result: Option<Arc<DevelopedDome>>,
     /// Counts finished results, so views know when to redraw.
@@ -270,39 +294,106 @@ fn start_development(
     .filter(|_| dome.mesh.uv0.len() == dome.mesh.positions.len())
     .map(Arc::new);
     let options = developments.options.clone();
+    let asked = (developments.max_error_m, developments.max_distortion);
     let of_segmentation = Some(analysis.generation);
-    let surface = DevelopedSurface {
-        entities: vec![dome.entity],
-        name: dome.name.clone(),
-        mesh: dome.mesh.clone(),
-        scale: dome.segmentation.options.scale,
-        kind: SurfaceKind::Dome,
-    };
     let progress = Progress::default();
     let shared = progress.clone();
     developments.run.start(progress, move || {
         let start = std::time::Instant::now();
-        let development = develop(&dome.mesh, &dome.segmentation, &options, &shared)?;
-        on_screen(
-            development,
-            of_segmentation,
-            surface,
-            fresco,
-            &shared,
-            start,
-        )
+        let segment = &dome.segmentation.options;
+        let budget = budget(segment, asked.0, asked.1).map_err(develop_error)?;
+        let made = match as_cone(&dome.mesh, segment, &budget, &shared)? {
+            Some(made) => made,
+            None => {
+                let within =
+                    develop_within(&dome.mesh, segment, &options, &budget, &shared, |_| {})
+                        .map_err(develop_error)?;
+                Made {
+                    kind: SurfaceKind::Dome,
+                    budget: within.budget,
+                    // The first round is the dome's own segmentation.
+                    divided: (within.rounds.len() > 1).then_some(within.segmentation),
+                    development: within.development,
+                    rounds: within.rounds,
+                }
+            }
+        };
+        let surface = DevelopedSurface {
+            entities: vec![dome.entity],
+            name: dome.name.clone(),
+            mesh: dome.mesh.clone(),
+            scale: segment.scale,
+            kind: made.kind.clone(),
+        };
+        on_screen(made, of_segmentation, surface, fresco, &shared, start)
     });
+}
+
+/// A development made within its budget, before the screen's collage.
+struct Made {
+    development: Development,
+    kind: SurfaceKind,
+    budget: Budget,
+    rounds: Vec<Round>,
+    divided: Option<Segmentation>,
+}
+
+/// A run's error as the window says it: a cancel as a cancel, the rest with its reasons (the
+/// zones that miss the budget, by how much and why).
+fn develop_error(e: BudgetError) -> DevelopError {
+    match e {
+        BudgetError::Segment(cupola_core::dome::SegmentError::Cancelled)
+        | BudgetError::Develop(DevelopError::Cancelled) => DevelopError::Cancelled,
+        e => DevelopError::Input(e.to_string()),
+    }
+}
+
+/// The surface unrolled whole where it reads as a drum, cone or frustum and so meets the
+/// budget in one zone, as `cupola develop` does first; `None` where it is none of those or
+/// its one zone misses, for the other way to develop it.
+fn as_cone(
+    mesh: &cupola_core::geometry::Mesh,
+    segment: &cupola_core::dome::SegmentOptions,
+    budget: &Budget,
+    progress: &Progress,
+) -> Result<Option<Made>, DevelopError> {
+    if reads_as_developable(mesh, budget.side_m).is_none() {
+        return Ok(None);
+    }
+    match develop_cone(mesh, segment, budget, progress).map_err(develop_error) {
+        Ok(cone) => Ok(Some(Made {
+            kind: SurfaceKind::Cone {
+                shape: cone.shape.describe(),
+            },
+            development: cone.development,
+            budget: cone.budget,
+            rounds: cone.rounds,
+            divided: None,
+        })),
+        Err(DevelopError::Cancelled) => Err(DevelopError::Cancelled),
+        Err(_) => {
+            progress.set(0.0);
+            Ok(None)
+        }
+    }
 }
 
 /// A finished development with its collage rendered for the screen.
 fn on_screen(
-    development: Development,
+    made: Made,
     of_segmentation: Option<u64>,
     surface: DevelopedSurface,
     fresco: Option<Arc<image::RgbImage>>,
     progress: &Progress,
     start: std::time::Instant,
 ) -> Result<DevelopedDome, DevelopError> {
+    let Made {
+        development,
+        budget,
+        rounds,
+        divided,
+        ..
+    } = made;
     // A print whose pixels per metre are the screen's.
     let screen = Print {
         scale: 300.0 / 0.0254 / SCREEN_PX_PER_M,
@@ -326,6 +417,9 @@ fn on_screen(
         image,
         textured: painted.is_some(),
         seconds: start.elapsed().as_secs_f32(),
+        budget,
+        rounds,
+        divided,
         surface,
         fresco,
     })
@@ -397,6 +491,7 @@ fn start_surface(
     .filter(|_| mesh.uv0.len() == mesh.positions.len())
     .map(Arc::new);
     let (name, scale) = (def.node.clone(), def.scale);
+    let asked = (developments.max_error_m, developments.max_distortion);
     let progress = Progress::default();
     let shared = progress.clone();
     developments.run.start(progress, move || {
@@ -405,30 +500,36 @@ fn start_surface(
             scale,
             ..Default::default()
         };
-        let to_develop_error = |e| match e {
-            BudgetError::Segment(cupola_core::dome::SegmentError::Cancelled)
-            | BudgetError::Develop(DevelopError::Cancelled) => DevelopError::Cancelled,
-            e => DevelopError::Input(e.to_string()),
+        let budget = budget(&options, asked.0, asked.1).map_err(develop_error)?;
+        let made = match as_cone(&mesh, &options, &budget, &shared)? {
+            Some(made) => made,
+            None => {
+                let vault = develop_vault(&mesh, &options, &budget, &shared, |_| {})
+                    .map_err(develop_error)?;
+                Made {
+                    kind: SurfaceKind::Vault {
+                        webs: vault.webs.len(),
+                        unrolled: vault
+                            .zones
+                            .iter()
+                            .filter(|z| z.method == ZoneMethod::Unrolled)
+                            .count(),
+                    },
+                    development: vault.development,
+                    budget: vault.budget,
+                    rounds: vault.rounds,
+                    divided: None,
+                }
+            }
         };
-        let budget =
-            cupola_core::dome::budget::budget(&options, None, None).map_err(to_develop_error)?;
-        let vault =
-            develop_vault(&mesh, &options, &budget, &shared, |_| {}).map_err(to_develop_error)?;
         let surface = DevelopedSurface {
             entities,
             name,
             mesh: Arc::new(mesh),
             scale,
-            kind: SurfaceKind::Vault {
-                webs: vault.webs.len(),
-                unrolled: vault
-                    .zones
-                    .iter()
-                    .filter(|z| z.method == ZoneMethod::Unrolled)
-                    .count(),
-            },
+            kind: made.kind.clone(),
         };
-        on_screen(vault.development, None, surface, fresco, &shared, start)
+        on_screen(made, None, surface, fresco, &shared, start)
     });
 }
 
@@ -441,8 +542,15 @@ fn cancel_development(
     }
 }
 
-fn finish_development(mut developments: ResMut<Developments>) {
-    if let Some(result) = developments.run.finish() {
+/// A finished run becomes the result; where its loop divided cells of the segmentation it
+/// started from, and that is still the dome's, the dome's analysis takes the loop's.
+fn finish_development(mut developments: ResMut<Developments>, mut analysis: ResMut<DomeAnalysis>) {
+    if let Some(mut result) = developments.run.finish() {
+        if let (Some(segmentation), Some(of)) = (result.divided.take(), result.of_segmentation)
+            && of == analysis.generation
+        {
+            result.of_segmentation = Some(analysis.adopt(segmentation));
+        }
         developments.result = Some(Arc::new(result));
         developments.generation += 1;
     }

@@ -15,6 +15,7 @@ use crate::ui::widgets::{RunRequest, run_row, run_status};
 use crate::ui::workspace::{Tab, TabAreas, show_tab};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+use cupola_core::dome::budget::MAX_DISTORTION;
 use cupola_core::dome::development::CapProjection;
 use cupola_core::dome::development::Method;
 use cupola_core::dome::development::{CapOptions, DevelopOptions};
@@ -89,10 +90,14 @@ fn draw_development_ui(
     let surface = scene
         .as_ref()
         .and_then(|s| crate::dome::development::own_surface(&s.0))
-        .map(|d| d.node.clone());
+        .map(|d| (d.node.clone(), d.scale));
     let export_dir = export_folder(session.as_deref(), scene.as_deref(), "development");
     show_tab(&ctx, &tab_areas, Tab::Development, |ui| {
-        controls(ui, &mut dev, surface.as_deref());
+        controls(
+            ui,
+            &mut dev,
+            surface.as_ref().map(|(n, s)| (n.as_str(), *s)),
+        );
         let Some(result) = dev.developments.result.clone() else {
             return;
         };
@@ -152,10 +157,21 @@ fn draw_development_ui(
     Ok(())
 }
 
-/// Method, summit cap, the Develop action with its progress and Cancel, how the run ended;
-/// for the scene's own `surface` (a vault), the action alone.
-fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
-    if let Some(node) = surface {
+/// Method, summit cap and the budget under one header that says what they are set to; the
+/// Develop action with its progress and Cancel, how the run ended. For the scene's own
+/// `surface` (a vault), the budget and the action.
+fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<(&str, f64)>) {
+    let scale = surface.map_or(dev.analysis.options.scale, |(_, scale)| scale);
+    egui::CollapsingHeader::new(options_header(&dev.developments, scale, surface.is_none()))
+        .id_salt("development options")
+        .default_open(false)
+        .show(ui, |ui| {
+            if surface.is_none() {
+                method_and_cap(ui, &mut dev.developments.options);
+            }
+            budget_controls(ui, &mut dev.developments, scale);
+        });
+    if let Some((node, _)) = surface {
         let progress = dev.developments.run.progress();
         match run_row(ui, progress, &format!("Develop `{node}`"), true) {
             RunRequest::Start => {
@@ -169,12 +185,65 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
         run_status(
             ui,
             &dev.developments.run.status,
-            "Web by web within the drawing's budget: cylinders unrolled exactly, other surfaces \
-             projected zone by zone, in the background.",
+            "Within the budget, in the background: a drum or cone unrolled exactly in one \
+             zone, other surfaces web by web, cylinders unrolled exactly, the rest projected \
+             zone by zone.",
         );
         return;
     }
-    let options: &mut DevelopOptions = &mut dev.developments.options;
+    let ready = dev.analysis.result.is_some();
+    let progress = dev.developments.run.progress();
+    match run_row(ui, progress, "Develop the dome", ready) {
+        RunRequest::Start => {
+            dev.run.write(RunDevelopment);
+        }
+        RunRequest::Cancel => {
+            dev.cancel.write(CancelDevelopment);
+        }
+        RunRequest::None => {}
+    }
+    let idle = if ready {
+        "Each zone developed band by band into one true-size island, and the cells of the \
+         zones that miss the budget divided until none does, in the background; a drum or \
+         cone unrolled exactly in one zone."
+    } else {
+        "Segment the dome first (Dome window)."
+    };
+    run_status(ui, &dev.developments.run.status, idle);
+}
+
+/// What the options are set to, for their header.
+fn options_header(developments: &Developments, scale: f64, dome: bool) -> String {
+    let side_m = developments.max_error_m.unwrap_or_else(|| {
+        cupola_core::dome::SegmentOptions {
+            scale,
+            ..Default::default()
+        }
+        .tolerance_m()
+    });
+    let budget = format!(
+        "{:.1} mm, {:.1} %",
+        side_m * 1e3,
+        developments.max_distortion.unwrap_or(MAX_DISTORTION) * 100.0
+    );
+    if !dome {
+        return format!("Budget: {budget}");
+    }
+    let options = &developments.options;
+    let method = match options.method {
+        Method::TrueLength => "true length",
+        Method::Balanced => "balanced",
+        Method::Study => "as in the study",
+    };
+    let cap = match options.cap {
+        Some(c) => format!("a cap above {:.2} m", c.above_m),
+        None => "no cap".to_string(),
+    };
+    format!("Options: {method}, {cap}, budget {budget}")
+}
+
+/// The bands' method and the summit cap.
+fn method_and_cap(ui: &mut egui::Ui, options: &mut DevelopOptions) {
     ui.horizontal(|ui| {
         ui.label("Bands:");
         ui.radio_value(&mut options.method, Method::TrueLength, "true length")
@@ -184,7 +253,7 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
         ui.radio_value(&mut options.method, Method::Study, "as in the study")
             .on_hover_text("Orthographic projection, rigid fit, shared vertices merged");
     });
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let mut cap = options.cap.is_some();
         ui.checkbox(&mut cap, "Summit cap in one piece above");
         let mut c = options.cap.unwrap_or(CapOptions {
@@ -211,26 +280,66 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<&str>) {
         .on_hover_text("Conformal, for a spherical cap only");
         options.cap = cap.then_some(c);
     });
-    let ready = dev.analysis.result.is_some();
-    let progress = dev.developments.run.progress();
-    match run_row(ui, progress, "Develop the dome", ready) {
-        RunRequest::Start => {
-            dev.run.write(RunDevelopment);
-        }
-        RunRequest::Cancel => {
-            dev.cancel.write(CancelDevelopment);
-        }
-        RunRequest::None => {}
-    }
-    let idle = if ready {
-        "Each zone developed band by band into one true-size island, in the background."
-    } else {
-        "Segment the dome first (Dome window)."
-    };
-    run_status(ui, &dev.developments.run.status, idle);
 }
 
-/// What the last run found: the largest boundary error, distortion, checks.
+/// The budget every zone is developed within: the error on a side (the drawing's graphic
+/// tolerance at 1:`scale` until set) and the stretch of an edge.
+fn budget_controls(ui: &mut egui::Ui, developments: &mut Developments, scale: f64) {
+    let tolerance_m = cupola_core::dome::SegmentOptions {
+        scale,
+        ..Default::default()
+    }
+    .tolerance_m();
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Budget: sides within");
+        let mut mm = developments.max_error_m.unwrap_or(tolerance_m) * 1e3;
+        let side = ui
+            .add(
+                egui::DragValue::new(&mut mm)
+                    .range(0.1..=1000.0)
+                    .speed(0.1)
+                    .max_decimals(1)
+                    .suffix(" mm"),
+            )
+            .on_hover_text(
+                "The most any side of any zone may differ from its length on the surface",
+            );
+        if side.changed() {
+            developments.max_error_m = Some(mm * 1e-3);
+        }
+        match developments.max_error_m {
+            None => {
+                ui.small(format!("(the 1:{scale} drawing's tolerance)"));
+            }
+            Some(_) => {
+                if ui
+                    .small_button(format!("1:{scale} tolerance"))
+                    .on_hover_text("Back to the drawing's graphic tolerance, 0.2 mm on paper")
+                    .clicked()
+                {
+                    developments.max_error_m = None;
+                }
+            }
+        }
+        ui.label("edges stretched at most");
+        let mut percent = developments.max_distortion.unwrap_or(MAX_DISTORTION) * 100.0;
+        if ui
+            .add(
+                egui::DragValue::new(&mut percent)
+                    .range(0.5..=100.0)
+                    .speed(0.1)
+                    .max_decimals(1)
+                    .suffix(" %"),
+            )
+            .changed()
+        {
+            developments.max_distortion = Some(percent / 100.0);
+        }
+    });
+}
+
+/// What the last run found: the budget and the rounds it took, the largest boundary error,
+/// distortion, checks.
 fn summary(ui: &mut egui::Ui, result: &DevelopedDome) {
     let dev = &result.development;
     let d = dev.distortion();
@@ -240,12 +349,17 @@ fn summary(ui: &mut egui::Ui, result: &DevelopedDome) {
         .map(|i| i.check.inverted + i.check.crossings)
         .sum();
     ui.separator();
-    let how = match result.surface.kind {
+    let how = match &result.surface.kind {
         SurfaceKind::Dome => format!("{:?}", dev.options.method),
         SurfaceKind::Vault { webs, unrolled } => {
             format!("{webs} webs, {unrolled} zones unrolled exactly")
         }
+        SurfaceKind::Cone { shape } => format!("{shape}, unrolled exactly"),
     };
+    ui.label(rounds_text(result));
+    if let Some(why) = &dev.cap_in_gores {
+        ui.small(why);
+    }
     ui.label(format!(
         "{} islands ({how}); largest |La − Las|, |Ld − Lds| {:.1} mm (all sides {:.1} mm); {} ({:.2} s)",
         dev.islands.len(),
@@ -270,6 +384,28 @@ fn summary(ui: &mut egui::Ui, result: &DevelopedDome) {
             " No fresco in memory: zones in their colours."
         }
     ));
+}
+
+/// The budget the development met and the rounds it took, in words.
+pub fn rounds_text(result: &DevelopedDome) -> String {
+    let budget = &result.budget;
+    let rounds = match result.rounds.len() {
+        0 | 1 => "in one round".to_string(),
+        n => format!(
+            "in {n} rounds: {} zones, then {} (the cells of the zones that missed divided)",
+            result.rounds[0].zones,
+            result.rounds[1..]
+                .iter()
+                .map(|r| r.zones.to_string())
+                .collect::<Vec<_>>()
+                .join(", then ")
+        ),
+    };
+    format!(
+        "Every zone within the budget of {:.1} mm on a side and {:.1} % on an edge, {rounds}.",
+        budget.side_m * 1e3,
+        budget.distortion * 100.0
+    )
 }
 
 /// A length for a scale bar at least `min` long: 1, 2 or 5 × a power of ten.

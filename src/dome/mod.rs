@@ -111,6 +111,28 @@ pub struct DomeAnalysis {
     pub generation: u64,
 }
 
+impl DomeAnalysis {
+    /// Takes `segmentation` of the same surface in place of the last result's (the zones a
+    /// development's budget loop ended with: the curvature is the same, some cells have more
+    /// fuses), so the overlays and the zone table show it; returns the new generation.
+    /// Nothing changes without a result.
+    pub fn adopt(&mut self, segmentation: Segmentation) -> u64 {
+        if let Some(old) = self.result.take() {
+            self.result = Some(Arc::new(DomeResult {
+                entity: old.entity,
+                name: old.name.clone(),
+                segmentation,
+                gaussian_scale: old.gaussian_scale,
+                mean_scale: old.mean_scale,
+                seconds: old.seconds,
+                mesh: old.mesh.clone(),
+            }));
+            self.generation += 1;
+        }
+        self.generation
+    }
+}
+
 /// Writes the result's zone file, zone table and images into `dir` on the async compute
 /// pool; `status` says where it stands ("writing…", the folder, or the error).
 pub fn export_zones(

@@ -348,13 +348,11 @@ fn cupola_develop_writes_the_sheets_the_model_and_the_report_within_target() {
     assert!(!tight.exists(), "a refused development left a folder");
 }
 
-#[test]
-fn cupola_develop_unrolls_a_conical_roof_whole_and_exactly() {
-    use cupola_core::geometry::Mesh;
-    // A frustum of a cone, R 5 m at its rim, 2.5 m at the top, 6 m high, painted inside:
-    // 180 × 40 quads, made here.
+/// A frustum of a cone, R 5 m at its rim, 2.5 m at the top, 6 m high (its generator 6.5 m,
+/// its apex at 12 m), painted inside: 180 × 40 quads.
+pub fn conical_roof() -> cupola_core::geometry::Mesh {
     let (columns, rows) = (180u32, 40u32);
-    let mut mesh = Mesh::default();
+    let mut mesh = cupola_core::geometry::Mesh::default();
     for i in 0..=columns {
         let theta = std::f64::consts::TAU * i as f64 / columns as f64;
         for j in 0..=rows {
@@ -375,11 +373,16 @@ fn cupola_develop_unrolls_a_conical_roof_whole_and_exactly() {
         }
     }
     mesh.compute_normals();
+    mesh
+}
+
+#[test]
+fn cupola_develop_unrolls_a_conical_roof_whole_and_exactly() {
     let doc = cupola_core::io::gltf::Document {
         root_name: "roof".into(),
         nodes: vec![cupola_core::io::gltf::Node {
             name: "roof_intrados".into(),
-            mesh,
+            mesh: conical_roof(),
             material: 0,
             colors: Vec::new(),
         }],

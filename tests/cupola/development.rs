@@ -78,6 +78,38 @@ fn the_dome_develops_in_the_background_and_each_view_finds_the_others_point() {
         "{}",
         dev.worst_boundary_error()
     );
+    // Within the budget, as `cupola develop` makes it: the dome's first segmentation leaves
+    // zones of the lowest tier stretched past 10 %, so the loop divides their cells, and the
+    // dome's analysis takes the zones developed (the table above) in place of its own.
+    let budget = result.budget;
+    assert_eq!((budget.side_m, budget.distortion), (0.02, 0.10));
+    assert!(dev.islands.iter().all(|i| !budget.missed_by(i)));
+    assert!(result.rounds.len() >= 2, "{:?}", result.rounds);
+    assert!(!result.rounds[0].misses.is_empty());
+    assert!(result.rounds[0].zones < segmentation.zones.len());
+    assert_eq!(
+        result.rounds.last().unwrap().zones,
+        segmentation.zones.len()
+    );
+    assert!(result.divided.is_none(), "handed over");
+    let generation = app
+        .world()
+        .resource::<cupola::dome::DomeAnalysis>()
+        .generation;
+    assert_eq!(result.of_segmentation, Some(generation));
+    let said = cupola::dome::development_window::rounds_text(&result);
+    assert!(
+        said.contains("budget of 20.0 mm on a side and 10.0 % on an edge")
+            && said.contains(&format!(
+                "in {} rounds: {} zones, then ",
+                result.rounds.len(),
+                result.rounds[0].zones
+            )),
+        "{said}"
+    );
+    // The development of the zones it handed over is not stale.
+    app.update();
+    assert!(app.world().resource::<Developments>().result.is_some());
     // The collage on screen shows the fresco: both of its colours, and white paper.
     assert!(result.textured);
     let (w, h, bytes) = &result.image;
@@ -170,6 +202,15 @@ fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it
     app.add_plugins(DevelopmentPlugin);
     request(&mut app);
     run_until_finished(&mut app);
+    // Edges may stretch by 20 % here: the dome's own segmentation meets that at once, and
+    // stays the dome's.
+    app.world_mut()
+        .resource_mut::<Developments>()
+        .max_distortion = Some(0.2);
+    let segmented = app
+        .world()
+        .resource::<cupola::dome::DomeAnalysis>()
+        .generation;
     app.world_mut().write_message(RunDevelopment);
     app.update();
     develop_until_finished(&mut app);
@@ -179,6 +220,15 @@ fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it
         .result
         .clone()
         .unwrap();
+    assert_eq!(first.rounds.len(), 1);
+    assert_eq!(first.budget.distortion, 0.2);
+    assert_eq!(first.of_segmentation, Some(segmented));
+    assert_eq!(
+        app.world()
+            .resource::<cupola::dome::DomeAnalysis>()
+            .generation,
+        segmented
+    );
     // Without a fresco in memory the zones show in their colours.
     assert!(!first.textured);
     // Run again and cancel at once: nothing partial, the first result stays.
@@ -228,13 +278,14 @@ fn a_cancelled_development_keeps_the_last_result_and_a_new_segmentation_drops_it
     );
 }
 
-#[test]
-fn the_scene_s_vault_develops_web_by_web_without_a_segmentation() {
-    use cupola::dome::development::SurfaceKind;
+/// The dome and development plugins with one surface, `mesh` named `name`, in the
+/// scene's local frame, and the Neoria scene (whose `develop` names its vault).
+fn app_with_surface(
+    name: &str,
+    mesh: &cupola_core::geometry::Mesh,
+) -> (App, Entity, cupola_core::scene::SceneDef) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).unwrap();
-    let model = cupola_core::io::gltf::check_model(&scene.resolve(&scene.models[0].path)).unwrap();
-    let vault = model.meshes.iter().find(|m| m.name == "vault").unwrap();
+    let scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).unwrap();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, bevy::asset::AssetPlugin::default()))
         .init_asset::<Mesh>()
@@ -244,15 +295,26 @@ fn the_scene_s_vault_develops_web_by_web_without_a_segmentation() {
     let handle = app
         .world_mut()
         .resource_mut::<Assets<Mesh>>()
-        .add(cupola::scene::bevy_mesh(&vault.mesh));
+        .add(cupola::scene::bevy_mesh(mesh));
     let e = app
         .world_mut()
         .spawn((
-            Name::new("vault"),
+            Name::new(name.to_owned()),
             Mesh3d(handle),
             GlobalTransform::IDENTITY,
         ))
         .id();
+    (app, e, scene)
+}
+
+#[test]
+fn the_scene_s_vault_develops_web_by_web_without_a_segmentation() {
+    use cupola::dome::development::SurfaceKind;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = cupola_core::scene::load(&root.join("scenes/neoria.ron")).unwrap();
+    let model = cupola_core::io::gltf::check_model(&scene.resolve(&scene.models[0].path)).unwrap();
+    let vault = model.meshes.iter().find(|m| m.name == "vault").unwrap();
+    let (mut app, e, mut scene) = app_with_surface("vault", &vault.mesh);
     // A surface the scene names but does not hold: said so.
     let mut missing = scene.clone();
     missing.develop.as_mut().unwrap().node = "nothing".into();
@@ -299,4 +361,55 @@ fn the_scene_s_vault_develops_web_by_web_without_a_segmentation() {
     let on_plan = DevelopmentHover::plan_point(&result, p).expect("the crown is developed");
     let back = DevelopmentHover::dome_point(&result, on_plan).unwrap();
     assert!(back.distance(p) < 0.05, "{back} for {p}");
+}
+
+#[test]
+fn the_scene_s_conical_roof_unrolls_whole_and_exactly_within_the_budget_set() {
+    use cupola::dome::development::SurfaceKind;
+    let (mut app, e, mut scene) = app_with_surface("roof", &super::cli::conical_roof());
+    scene.develop.as_mut().unwrap().node = "roof".into();
+    app.insert_resource(cupola::scene::CurrentScene(scene));
+    // A budget of its own: 2 mm on a side, 5 % on an edge.
+    {
+        let mut developments = app.world_mut().resource_mut::<Developments>();
+        developments.max_error_m = Some(0.002);
+        developments.max_distortion = Some(0.05);
+    }
+    app.update();
+    app.world_mut().write_message(RunDevelopment);
+    app.update();
+    develop_until_finished(&mut app);
+    let developments = app.world().resource::<Developments>();
+    assert_eq!(developments.run.status, RunStatus::Done);
+    let result = developments.result.clone().expect("a development");
+    assert_eq!(result.surface.entities, vec![e]);
+    assert_eq!(
+        result.surface.kind,
+        SurfaceKind::Cone {
+            shape: "a cone, half-angle 22.6°, apex at 12.00 m".into()
+        }
+    );
+    assert_eq!(
+        (result.budget.side_m, result.budget.distortion),
+        (0.002, 0.05)
+    );
+    assert_eq!(result.rounds.len(), 1);
+    // One zone, its sides kept: the generator where it is cut, 6.5 m, and the rim, the
+    // mesh's polygon of 180 chords.
+    let dev = &result.development;
+    assert_eq!(dev.islands.len(), 1);
+    let lengths = &dev.islands[0].lengths;
+    let rim = 2.0 * 180.0 * 5.0 * (std::f64::consts::PI / 180.0).sin();
+    assert!(
+        (lengths.la - 6.5).abs() < 1e-3 && (lengths.ld - rim).abs() < 1e-3,
+        "{lengths:?}"
+    );
+    // Zero within numerical noise on all four sides.
+    assert!(dev.worst_side_error() < 1e-4, "{lengths:?}");
+    assert!(dev.islands[0].check.is_clean());
+    let said = cupola::dome::development_window::rounds_text(&result);
+    assert!(
+        said.contains("budget of 2.0 mm on a side and 5.0 % on an edge, in one round"),
+        "{said}"
+    );
 }

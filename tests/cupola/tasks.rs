@@ -46,12 +46,12 @@ fn a_development_that_fails_is_reported_in_its_window_and_keeps_nothing() {
     app.add_plugins(DevelopmentPlugin);
     super::dome_plugin::request(&mut app);
     super::dome_plugin::run_until_finished(&mut app);
-    // Inject a fault: the segmentation now names a mesh it was not made of.
+    // Inject a fault: the segmented surface now has a vertex nowhere.
     {
         let mut analysis = app.world_mut().resource_mut::<cupola::dome::DomeAnalysis>();
         let old = analysis.result.clone().unwrap();
         let mut mesh = (*old.mesh).clone();
-        mesh.indices.truncate(mesh.indices.len() / 2);
+        mesh.positions[7] = Vec3::NAN;
         analysis.result = Some(std::sync::Arc::new(cupola::dome::DomeResult {
             entity: old.entity,
             name: old.name.clone(),
@@ -69,7 +69,7 @@ fn a_development_that_fails_is_reported_in_its_window_and_keeps_nothing() {
     });
     let developments = app.world().resource::<Developments>();
     match &developments.run.status {
-        RunStatus::Failed(e) => assert!(e.contains("triangles"), "{e}"),
+        RunStatus::Failed(e) => assert!(e.contains("vertex 7 has a non-finite position"), "{e}"),
         other => panic!("{other:?}"),
     }
     assert!(developments.result.is_none());

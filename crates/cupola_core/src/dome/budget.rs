@@ -5,9 +5,9 @@
 //! zone against the [`Budget`] — the largest error on any of its four sides
 //! ([`super::development::Lengths::worst_side`]), the largest stretch of an edge at the
 //! drawing's resolution ([`super::development::Distortion`]), and no triangle turned over
-//! nor boundary crossing itself — and where a zone misses it, asks the segmentation for twice
-//! the fuses in that zone's sector × tier cell ([`super::CellFuses`]) and develops again,
-//! until every zone meets it. A summit cap that misses is developed in gores in the next
+//! nor boundary crossing itself — and where a zone misses it, asks the segmentation for more
+//! fuses in that zone's sector × tier cell ([`super::CellFuses`]), as many more as what it
+//! missed by asks for ([`division`]), and develops again, until every zone meets it. A summit cap that misses is developed in gores in the next
 //! round: it is one piece, and what it misses by is Gauss's (its ∫K dA), which no projection
 //! of one piece can give back. A cell that misses with [`super::SegmentOptions::max_fuses`]
 //! fuses already ends the loop: the error names each zone that missed, by how much and why,
@@ -24,7 +24,7 @@
 //! the one a fresh development of the last segmentation gives).
 //!
 //! Limits: a cell is divided evenly (every fuse of it narrower), not only where it missed, and
-//! into twice its fuses whatever it missed by; the shear that distortion measures builds up
+//! by powers of the width measured on one dome, not on each; the shear that distortion measures builds up
 //! with a zone's height, but cells are divided across, not up; the zones are not taken back
 //! where there is a summit cap.
 
@@ -38,8 +38,8 @@ use super::zones::{
 use crate::geometry::mesh::Mesh;
 use crate::progress::Progress;
 
-/// The most rounds [`develop_within`] runs: each at least doubles a failing cell's fuses, so
-/// this allows a cell 2⁸ times the fuses the prediction chose.
+/// The most rounds [`develop_within`] runs: each gives a failing cell a quarter more fuses at
+/// least ([`LEAST_DIVISION`]) and four times at most.
 pub const MAX_ROUNDS: usize = 8;
 
 /// The largest stretch of an edge a development within a budget allows unless the user
@@ -309,7 +309,7 @@ pub fn develop_within(
             .collect();
         if !zones.is_empty() {
             let zones: Vec<Miss> = zones.into_iter().cloned().collect();
-            match divided(&seg, &segment, &zones) {
+            match divided(&seg, &segment, budget, &zones) {
                 Some(more) => segment.fuses_at_least = more,
                 None => {
                     return Err(stop(
@@ -329,11 +329,48 @@ pub fn develop_within(
     }
 }
 
-/// The cells to divide further for the zones `missed` of `seg`: twice the fuses each has, or
-/// the most allowed. `None` when one has the most allowed already.
+/// How much narrower a miss asks its cell's fuses to be: each measure's ratio to its budget
+/// under the power it falls with the fuse's width, the larger, with a tenth to spare, between
+/// [`LEAST_DIVISION`] and [`MOST_DIVISION`]; a fold, or a figure that is no number, asks for
+/// twice the fuses.
+///
+/// The powers are below what was measured, so a division errs on the side of one more fuse: a
+/// side's error (the study's Δ = R·sin α·(1 − cos α), about R·α³/2 for a fuse of angle α)
+/// falls as the width squared here ([`SIDE_POWER`]); the stretch, the shear that builds up
+/// across a true-length band, fell by 2.54 when the semi-ellipsoid's fuses halved (27.4 →
+/// 10.8 %: a power of 1.34), and is taken to fall as the width to [`STRETCH_POWER`].
+fn division(miss: &Miss, budget: &Budget) -> f64 {
+    if miss.faults > 0 || !(miss.error_m.is_finite() && miss.distortion.is_finite()) {
+        return 2.0;
+    }
+    let side = (miss.error_m / budget.side_m)
+        .max(0.0)
+        .powf(1.0 / SIDE_POWER);
+    let stretch = (miss.distortion / budget.distortion)
+        .max(0.0)
+        .powf(1.0 / STRETCH_POWER);
+    (1.1 * side.max(stretch)).clamp(LEAST_DIVISION, MOST_DIVISION)
+}
+
+/// The power of a fuse's width a side's error falls with, taken for dividing cells
+/// ([`division`]).
+const SIDE_POWER: f64 = 2.0;
+/// The power of a fuse's width the stretch falls with, taken for dividing cells.
+const STRETCH_POWER: f64 = 1.25;
+/// The least and the most a division narrows a cell's fuses by in one round: a quarter more
+/// (and a fuse more, see [`divided`]) at least, so a zone just over does not take round
+/// after round, and four times the fuses at most, so one badly measured zone does not shred
+/// its cell.
+const LEAST_DIVISION: f64 = 1.25;
+const MOST_DIVISION: f64 = 4.0;
+
+/// The cells to divide further for the zones `missed` of `seg`: each cell's fuses times the
+/// largest [`division`] its zones ask for, one more at least, and no more than the most
+/// allowed. `None` when one has the most allowed already.
 fn divided(
     seg: &Segmentation,
     options: &SegmentOptions,
+    budget: &Budget,
     missed: &[Miss],
 ) -> Option<Vec<CellFuses>> {
     let mut cells = options.fuses_at_least.clone();
@@ -350,7 +387,8 @@ fn divided(
         if now >= options.max_fuses {
             return None;
         }
-        let fuses = (2 * now).min(options.max_fuses);
+        let wanted = (now as f64 * division(m, budget)).ceil() as usize;
+        let fuses = wanted.max(now + 1).min(options.max_fuses);
         match cells
             .iter_mut()
             .find(|c| (c.sector, c.tier) == (sector, tier))
@@ -364,4 +402,39 @@ fn divided(
         }
     }
     Some(cells)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn miss(error_m: f64, distortion: f64, faults: usize) -> Miss {
+        Miss {
+            zone: "S1-A1".into(),
+            error_m,
+            distortion,
+            faults,
+        }
+    }
+
+    #[test]
+    fn a_cell_is_divided_by_what_its_zone_missed_by() {
+        let budget = Budget {
+            side_m: 0.02,
+            distortion: 0.10,
+        };
+        // The semi-ellipsoid's first round: 27.4 % where 10 % is allowed.
+        let d = division(&miss(0.001, 0.274, 0), &budget);
+        assert!((d - 1.1 * 2.74f64.powf(0.8)).abs() < 1e-12, "{d}");
+        // A side twice its budget: the width's square root of 2, with a tenth to spare.
+        let d = division(&miss(0.04, 0.05, 0), &budget);
+        assert!((d - 1.1 * 2f64.sqrt()).abs() < 1e-12, "{d}");
+        // Just over: a quarter more fuses at least; far over: four times at most.
+        assert_eq!(division(&miss(0.0201, 0.05, 0), &budget), LEAST_DIVISION);
+        assert_eq!(division(&miss(0.001, 5.0, 0), &budget), MOST_DIVISION);
+        // A fold, or figures that are no numbers: twice.
+        assert_eq!(division(&miss(0.001, 0.05, 3), &budget), 2.0);
+        assert_eq!(division(&miss(f64::NAN, 0.05, 0), &budget), 2.0);
+        assert_eq!(division(&miss(f64::INFINITY, 0.05, 0), &budget), 2.0);
+    }
 }
