@@ -9,13 +9,16 @@
 //! from the apex along its generator and at angle `θ` about the axis goes to the point at
 //! distance `s` and angle `θ·sin β` from the apex in the plane (β the half-angle at the apex,
 //! the profile's slope from the axis); on a drum to `(u, height)`, `u` the length of the plan
-//! curve from the cut to its angle. The surface is cut open along the generator where its
-//! vertices leave the widest gap about the axis (any one, on a whole revolution), and a
-//! cone's sector is turned so that its middle generator stands plumb. The map keeps every
-//! length on the fitted shape; the angles are then scaled by the share the mesh's chords
-//! round the axis take of their arcs, so that a clean grid's facets lie flat exactly. The
-//! result is one [`Island`] in a [`Development`] of
-//! kind [`Surface::Developable`], measured like any zone (four sides — the rim, the two
+//! curve from the cut to its angle. The surface is cut open along a generator: in the middle
+//! of its opening, where no face spans it; on a whole revolution, through the vertex after the
+//! widest gap between the vertices' angles (on a grid a column, which cuts no face), the faces
+//! across it cut along its plane (the faces about the axis of a closed apex excepted: they
+//! keep their corners, a turn on), so that both edges of the cut are the generator whatever
+//! the triangulation; a cone's sector is turned so that its middle generator stands plumb.
+//! The map keeps every length on the fitted shape; the angles are then scaled by the share
+//! the mesh's chords round the axis take of their arcs, so that a clean grid's facets lie
+//! flat exactly. The result is one [`Island`] in a [`Development`] of kind
+//! [`Surface::Developable`], measured like any zone (four sides — the rim, the two
 //! edges of the cut, the top ring or the apex —, stretch, overlaps) against the budget.
 //!
 //! Limits: the axis or generators must be plumb (a dome's frame); an oval cone is no shape
@@ -23,9 +26,8 @@
 //! to [`super::vault`]; a drum's plan must be seen whole from its middle (star-shaped); a
 //! surface that misses the budget unrolled (too rough for its scale) is refused here so the
 //! caller can segment it as a dome; the whole surface is one zone, so a drum 40 m round is one
-//! strip 40 m long, tiled over pages by the PDF; on an irregular mesh the cut follows the
-//! triangles' edges, so its sides zigzag about the generator (as long on the surface as in the
-//! plane).
+//! strip 40 m long, tiled over pages by the PDF; with scan noise, the cut's edges on the
+//! surface read the noise across them, which the plane does not.
 
 use super::budget::{Budget, BudgetError, Round, round_of};
 use super::development::bands::{BandMesh, Key};
@@ -36,9 +38,9 @@ use super::zones::{SegmentError, SegmentOptions};
 use crate::geometry::mesh::Mesh;
 use crate::geometry::thin_plate;
 use crate::progress::{Laps, Progress};
-use glam::{DVec2, DVec3, Vec3};
-use std::collections::HashMap;
-use std::f64::consts::TAU;
+use glam::{DVec2, DVec3};
+use std::collections::{HashMap, HashSet};
+use std::f64::consts::{PI, TAU};
 
 /// A straight profile swept about a plumb axis, fitted to a surface's vertices.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -407,12 +409,13 @@ pub fn develop_cone(
         plane,
         frame,
         facing,
+        on_cut,
     } = unrolled(&welded, &shape);
     laps.lap("unrolled");
     if progress.is_cancelled() {
         return Err(SegmentError::Cancelled.into());
     }
-    let island = island(&welded, banded, plane, frame, facing, resolution_m);
+    let island = island(&welded, banded, plane, frame, facing, &on_cut, resolution_m);
     laps.lap("zone measured");
     let development = Development {
         surface: Surface::Developable,
@@ -444,7 +447,7 @@ pub fn develop_cone(
 
 /// The surface cut open and unrolled.
 struct Unrolled {
-    /// One band, every piece a whole face; a vertex on the cut twice.
+    /// One band: the faces, those across the cut in two; a vertex on the cut twice.
     banded: BandMesh,
     /// Each vertex's place in the development.
     plane: Vec<DVec2>,
@@ -453,6 +456,9 @@ struct Unrolled {
     frame: Vec<DVec2>,
     /// Each face's normal of the fitted surface, on the side the mesh's faces look to.
     facing: Vec<DVec3>,
+    /// The vertices on the cut where it cuts faces: the cut points, the mesh's own and an
+    /// apex (on every generator).
+    on_cut: HashSet<Key>,
 }
 
 fn unrolled(mesh: &Mesh, shape: &Developable) -> Unrolled {
@@ -463,75 +469,90 @@ fn unrolled(mesh: &Mesh, shape: &Developable) -> Unrolled {
         let d = about(p);
         d.y.atan2(d.x).rem_euclid(TAU)
     };
-    // The cut: the middle of the widest gap between the vertices' azimuths (of those off
-    // the axis, where the azimuth means something).
+    // The widest gap between the vertices' azimuths (of those off the axis, where the
+    // azimuth means something): an open surface's opening, or any gap of a whole one.
     let mut around: Vec<f64> = (0..mesh.positions.len() as u32)
         .map(at)
         .filter(|p| about(*p).length() > 1e-6)
         .map(azimuth)
         .collect();
     around.sort_by(f64::total_cmp);
-    let cut = match around.len() {
-        0 => 0.0,
+    let (gap_start, gap) = match around.len() {
+        0 => (0.0, TAU),
         k => {
-            let (mut widest, mut cut) = (TAU - around[k - 1] + around[0], around[k - 1]);
+            let (mut widest, mut start) = (TAU - around[k - 1] + around[0], around[k - 1]);
             for w in around.windows(2) {
                 if w[1] - w[0] > widest {
-                    (widest, cut) = (w[1] - w[0], w[0]);
+                    (widest, start) = (w[1] - w[0], w[0]);
                 }
             }
-            cut + 0.5 * widest
+            (start, widest)
         }
     };
+    let faces: Vec<[u32; 3]> = mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
+    let spread = |angles: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = angles.fold((TAU, 0.0f64), |(lo, hi), a| (lo.min(a), hi.max(a)));
+        hi - lo
+    };
+    // Where no face spans the gap's middle, the surface is cut open there and no face is cut;
+    // else (a whole revolution) it is cut along the generator through the vertex after the
+    // gap — on a grid a column of vertices, which cuts no face — and the faces across that
+    // generator are cut along its plane, so both edges of the cut are the generator whatever
+    // the triangulation.
+    let middle = gap_start + 0.5 * gap;
+    let whole = faces.iter().any(|t| {
+        let off = t
+            .map(at)
+            .map(|p| (about(p).length() > 1e-6).then(|| azimuth(p)));
+        spread(&mut off.iter().flatten().map(|a| (a - middle).rem_euclid(TAU))) > PI
+    });
+    let cut = if whole {
+        (gap_start + gap).rem_euclid(TAU)
+    } else {
+        middle
+    };
+    let seam = Seam::new(cut, centre, whole);
     let along = Along::new(shape, cut);
     let mut out = BandMesh::default();
     let mut angle = Vec::new();
-    let mut index: HashMap<(u32, bool), u32> = HashMap::new();
-    let identity = [Vec3::X, Vec3::Y, Vec3::Z];
+    // A band vertex by its key and, on the cut, the edge it is on: its start (false) or its
+    // end, a turn on.
+    let mut index: HashMap<(Key, bool), u32> = HashMap::new();
     let mut facing = Vec::with_capacity(mesh.triangle_count());
     let mut agree = 0.0;
-    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+    let mut pieces = Vec::new();
+    for (t, tri) in faces.iter().enumerate() {
         // A face whose corners the welding merged (a grid's row meeting at an apex) is none.
         if tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] {
             continue;
         }
-        let p = [tri[0], tri[1], tri[2]].map(at);
-        let on_axis = p.map(|p| about(p).length() <= 1e-6);
-        let past = p.map(|p| (azimuth(p) - cut).rem_euclid(TAU));
-        // A face across the cut takes its corners past it to the far side.
-        let off: Vec<f64> = (0..3).filter(|&k| !on_axis[k]).map(|k| past[k]).collect();
-        let spread =
-            off.iter().fold(0.0f64, |m, a| m.max(*a)) - off.iter().fold(TAU, |m, a| m.min(*a));
-        let far = spread > std::f64::consts::PI;
-        let theta = |k: usize| {
-            if on_axis[k] {
-                // On the axis the development is the apex whatever the angle.
-                off.iter().sum::<f64>() / off.len().max(1) as f64
-            } else if far && past[k] < std::f64::consts::PI {
-                past[k] + TAU
-            } else {
-                past[k]
-            }
-        };
-        let corners = [0, 1, 2].map(|k| {
-            let v = tri[k];
-            let wrapped = far && !on_axis[k] && past[k] < std::f64::consts::PI;
-            *index.entry((v, wrapped)).or_insert_with(|| {
-                out.keys.push(Key::Vertex(v));
-                out.positions.push(p[k]);
-                angle.push(theta(k));
-                out.keys.len() as u32 - 1
-            })
-        });
-        out.triangles.push(corners);
-        out.band.push(0);
-        out.parent.push(t as u32);
-        out.bary.push(identity);
+        let p = tri.map(|v| seam.onto(at(v)));
         let c = (p[0] + p[1] + p[2]) / 3.0;
         let n = along.normal(about(c), azimuth(c));
-        let own = (p[1] - p[0]).cross(p[2] - p[0]);
-        agree += own.dot(n);
-        facing.push(n);
+        seam.pieces(tri, p, &mut pieces);
+        for piece in pieces.drain(..) {
+            let corners = [0, 1, 2].map(|k| {
+                let corner = &piece[k];
+                *index
+                    .entry((corner.key, corner.theta >= TAU))
+                    .or_insert_with(|| {
+                        out.keys.push(corner.key);
+                        out.positions.push(corner.at);
+                        angle.push(corner.theta);
+                        out.keys.len() as u32 - 1
+                    })
+            });
+            out.triangles.push(corners);
+            out.band.push(0);
+            out.parent.push(t as u32);
+            out.bary.push(piece.map(|c| c.bary.as_vec3()));
+            facing.push(n);
+        }
+        agree += (p[1] - p[0]).cross(p[2] - p[0]).dot(n);
     }
     // Seen from the side the faces look to, as every development is.
     if agree < 0.0 {
@@ -587,11 +608,201 @@ fn unrolled(mesh: &Mesh, shape: &Developable) -> Unrolled {
             DVec2::new(angle[v], along.up(p, about(p)))
         })
         .collect();
+    let on_cut = out
+        .keys
+        .iter()
+        .zip(&out.positions)
+        .filter(|(k, p)| {
+            matches!(k, Key::Cut(..))
+                || seam.on_cut(**p)
+                || (seam.cuts_faces && seam.about(**p).length() <= 1e-6)
+        })
+        .map(|(k, _)| *k)
+        .collect();
     Unrolled {
         banded: out,
         plane,
         frame,
         facing,
+        on_cut,
+    }
+}
+
+/// Where a surface is cut open: the generator at azimuth `cut` about `centre` (in `(x, z)`),
+/// and on a whole revolution the faces across it cut along its plane.
+struct Seam {
+    cut: f64,
+    centre: DVec2,
+    /// The cut's direction from the axis, and the normal of its plane towards the angles
+    /// past it.
+    direction: DVec2,
+    normal: DVec2,
+    /// Whether faces span it (a whole revolution), so that it cuts them.
+    cuts_faces: bool,
+}
+
+/// A corner of a piece of a face: its key, place, barycentric coordinates in the face and
+/// angle past the cut (`TAU` on the cut's far edge).
+#[derive(Clone, Copy)]
+struct Corner {
+    key: Key,
+    at: DVec3,
+    bary: DVec3,
+    theta: f64,
+}
+
+/// Vertices this close to the cut's plane, metres, are taken onto it rather than cut off by
+/// a sliver: rounding, no more.
+const ON_SEAM_M: f64 = 1e-6;
+
+impl Seam {
+    fn new(cut: f64, centre: DVec2, cuts_faces: bool) -> Seam {
+        let direction = DVec2::from_angle(cut);
+        Seam {
+            cut,
+            centre,
+            direction,
+            normal: direction.perp(),
+            cuts_faces,
+        }
+    }
+
+    fn about(&self, p: DVec3) -> DVec2 {
+        DVec2::new(p.x - self.centre.x, p.z - self.centre.y)
+    }
+
+    /// Signed distance from the cut's plane, positive past it.
+    fn side(&self, p: DVec3) -> f64 {
+        self.normal.dot(self.about(p))
+    }
+
+    /// Whether `p` is on the cut: on its plane and its side of the axis, where it cuts faces.
+    fn on_cut(&self, p: DVec3) -> bool {
+        self.cuts_faces && self.about(p).dot(self.direction) > 1e-6 && self.side(p).abs() <= 1e-12
+    }
+
+    /// `p`, taken onto the cut's plane where it is within [`ON_SEAM_M`] of the cut.
+    fn onto(&self, p: DVec3) -> DVec3 {
+        let d = self.side(p);
+        if self.cuts_faces && self.about(p).dot(self.direction) > 1e-6 && d.abs() <= ON_SEAM_M {
+            p - DVec3::new(self.normal.x, 0.0, self.normal.y) * d
+        } else {
+            p
+        }
+    }
+
+    /// The angle past the cut of a point off the axis and off the cut.
+    fn past(&self, p: DVec3) -> f64 {
+        let d = self.about(p);
+        (d.y.atan2(d.x) - self.cut).rem_euclid(TAU)
+    }
+
+    /// Face `tri` at `p` (its corners taken onto the cut) as pieces on either side of the
+    /// cut: itself where it does not cross it, else its parts past the cut's plane and
+    /// before it, fanned. A corner on the cut gets angle 0 in a piece past it and `TAU` in
+    /// one before it; a corner on the axis, the mean of its piece's others.
+    fn pieces(&self, tri: &[u32; 3], p: [DVec3; 3], out: &mut Vec<[Corner; 3]>) {
+        let on_axis = p.map(|q| self.about(q).length() <= 1e-6);
+        let on_cut = p.map(|q| self.on_cut(q));
+        let past = p.map(|q| self.past(q));
+        let off: Vec<f64> = (0..3)
+            .filter(|&k| !on_axis[k] && !on_cut[k])
+            .map(|k| past[k])
+            .collect();
+        if off.is_empty() {
+            // All its corners on the cut or the axis: no area unrolled.
+            return;
+        }
+        let (lo, hi) = off
+            .iter()
+            .fold((TAU, 0.0f64), |(l, h), a| (l.min(*a), h.max(*a)));
+        let unit = |k: usize| {
+            let mut e = DVec3::ZERO;
+            e[k] = 1.0;
+            e
+        };
+        // A piece's corners: a corner on the cut at 0 past it, at a turn before it.
+        let theta = |k: usize, before: bool| match (on_cut[k], before) {
+            (true, true) => TAU,
+            (true, false) => 0.0,
+            _ => past[k],
+        };
+        let corner = |k: usize, before: bool| Corner {
+            key: Key::Vertex(tri[k]),
+            at: p[k],
+            bary: unit(k),
+            theta: theta(k, before),
+        };
+        let mut polygons: Vec<Vec<Corner>> = Vec::with_capacity(2);
+        // Only a face on the cut's side of the axis is cut along the plane, which runs on
+        // through the axis; one about the axis (a cone's apex under noise) takes its corners
+        // just past the cut a turn on instead, whole.
+        let beside = (0..3).all(|k| on_axis[k] || self.about(p[k]).dot(self.direction) > 0.0);
+        if hi - lo > PI && !beside {
+            polygons.push(
+                (0..3)
+                    .map(|k| Corner {
+                        theta: if on_cut[k] || past[k] < PI {
+                            past[k] + TAU
+                        } else {
+                            past[k]
+                        },
+                        ..corner(k, false)
+                    })
+                    .collect(),
+            );
+        } else if hi - lo > PI {
+            // Across the cut: its part past the cut's plane, then its part before it.
+            let side = |k: usize| {
+                if on_axis[k] || on_cut[k] {
+                    0.0
+                } else {
+                    self.side(p[k])
+                }
+            };
+            for before in [false, true] {
+                let d = |k: usize| if before { -side(k) } else { side(k) };
+                let mut poly = Vec::with_capacity(4);
+                for k in 0..3 {
+                    let j = (k + 1) % 3;
+                    if d(k) >= 0.0 {
+                        poly.push(corner(k, before));
+                    }
+                    if d(k) * d(j) < 0.0 {
+                        let w = d(k) / (d(k) - d(j));
+                        poly.push(Corner {
+                            key: Key::Cut(tri[k].min(tri[j]), tri[k].max(tri[j]), 0),
+                            at: p[k] + (p[j] - p[k]) * w,
+                            bary: unit(k) + (unit(j) - unit(k)) * w,
+                            theta: if before { TAU } else { 0.0 },
+                        });
+                    }
+                }
+                polygons.push(poly);
+            }
+        } else {
+            let before = lo > PI;
+            polygons.push((0..3).map(|k| corner(k, before)).collect());
+        }
+        for mut poly in polygons {
+            if poly.len() < 3 {
+                continue;
+            }
+            // On the axis the development is the apex whatever the angle: the mean of the
+            // piece's other corners.
+            let axis = |c: &Corner| self.about(c.at).length() <= 1e-6;
+            let others: Vec<f64> = poly.iter().filter(|c| !axis(c)).map(|c| c.theta).collect();
+            let mean = others.iter().sum::<f64>() / others.len().max(1) as f64;
+            for c in poly.iter_mut().filter(|c| axis(c)) {
+                c.theta = mean;
+            }
+            for m in 1..poly.len() - 1 {
+                let (a, b, c) = (poly[0], poly[m], poly[m + 1]);
+                if (b.at - a.at).cross(c.at - a.at).length_squared() > 1e-24 {
+                    out.push([a, b, c]);
+                }
+            }
+        }
     }
 }
 
@@ -734,6 +945,7 @@ fn island(
     mut plane: Vec<DVec2>,
     mut frame: Vec<DVec2>,
     facing: Vec<DVec3>,
+    on_cut: &HashSet<Key>,
     resolution_m: f64,
 ) -> Island {
     let signed = |points: &[DVec2]| -> f64 {
@@ -759,7 +971,8 @@ fn island(
         *p -= lo;
     }
     // An edge of the model's own boundary is the rim, the top or a hole's; an edge inside
-    // the model on the island's boundary is the cut, the zone's left and right sides.
+    // the model on the island's boundary (or along the cut, where it cuts faces) is the cut,
+    // the zone's left and right sides.
     let mut faces_of: HashMap<(u32, u32), u8> = HashMap::new();
     for tri in mesh.indices.chunks_exact(3) {
         if tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0] {
@@ -771,6 +984,9 @@ fn island(
         }
     }
     let across = |a: Key, b: Key| -> Across {
+        if on_cut.contains(&a) && on_cut.contains(&b) {
+            return Across::SameTier;
+        }
         match (a, b) {
             (Key::Vertex(u), Key::Vertex(v)) if faces_of.get(&(u.min(v), u.max(v))) == Some(&2) => {
                 Across::SameTier

@@ -89,8 +89,10 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
                 "{name}, {variant}: {l:?}"
             );
             assert!(d.max_linear <= asked.distortion, "{name}, {variant}: {d:?}");
-            if variant == "clean" {
-                // The rim is the mesh's polygon of `columns` chords; the cut its generator.
+            if variant == "clean" || variant == "irregular" {
+                // The rim is the mesh's polygon of `columns` chords (an irregular mesh's rim
+                // is the clean one's); the cut, both its edges, the generator, whatever the
+                // triangulation.
                 let polygon = 2.0 * columns as f64 * rim_r * (PI / columns as f64).sin();
                 assert!(
                     (l.ld - polygon).abs() < 1e-3,
@@ -103,6 +105,8 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
                     l.la
                 );
                 assert!((l.lr - generator_m).abs() < 1e-3, "{name}: Lr {}", l.lr);
+            }
+            if variant == "clean" {
                 // Unrolled, not projected: nothing to see but rounding.
                 assert!(dev.worst_side_error() < 1e-4, "{name}: {l:?}");
                 assert!(d.max_linear < 1e-4, "{name}: {d:?}");
