@@ -515,6 +515,9 @@ pub fn distortion(
         d.rms_linear = (sum_sq / d.edges as f64).sqrt();
     }
     let (mut a3, mut a2) = (0.0, 0.0);
+    // The sine of half the largest angle change so far, less a margin for rounding: a
+    // triangle whose map cannot turn an angle by more is not looked at corner by corner.
+    let mut skip_below = -1.0;
     for t in triangles {
         let p = t.map(|v| positions[v as usize]);
         let q = t.map(|v| plane[v as usize]);
@@ -525,6 +528,9 @@ pub fn distortion(
             .map(|k| p[k].distance(p[(k + 1) % 3]))
             .fold(0.0, f64::max);
         if 2.0 * area3 < SLIVER_WIDTH_M * longest {
+            continue;
+        }
+        if most_turn_sin(p, q) < skip_below {
             continue;
         }
         for k in 0..3 {
@@ -538,9 +544,33 @@ pub fn distortion(
             let angle2 = u2.0.angle_to(u2.1).abs();
             d.max_angle_deg = d.max_angle_deg.max((angle2 - angle3).abs().to_degrees());
         }
+        skip_below = (0.5 * d.max_angle_deg.to_radians() - 1e-9).sin();
     }
     d.area_ratio = if a3 > 0.0 { a2 / a3 } else { 0.0 };
     d
+}
+
+/// The sine of half the most a triangle's map from the surface (corners `p`) to the plane
+/// (corners `q`) can change an angle between two directions: with σ₁ ≥ σ₂ its singular
+/// values, an angle changes by at most 2·asin((σ₁ − σ₂)/(σ₁ + σ₂)), so this is
+/// (σ₁ − σ₂)/(σ₁ + σ₂); 1 where the map collapses the triangle. The σ² are the eigenvalues of
+/// G₃⁻¹·G₂, the Gram matrices of the two edges from the first corner on the surface and in
+/// the plane.
+fn most_turn_sin(p: [DVec3; 3], q: [DVec2; 3]) -> f64 {
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    let (f1, f2) = (q[1] - q[0], q[2] - q[0]);
+    let g3 = [e1.dot(e1), e1.dot(e2), e2.dot(e2)];
+    let g2 = [f1.dot(f1), f1.dot(f2), f2.dot(f2)];
+    let det3 = g3[0] * g3[2] - g3[1] * g3[1];
+    if det3 <= 0.0 {
+        return 1.0;
+    }
+    let product = (g2[0] * g2[2] - g2[1] * g2[1]) / det3;
+    let sum = (g3[2] * g2[0] - 2.0 * g3[1] * g2[1] + g3[0] * g2[2]) / det3;
+    let root = (0.25 * sum * sum - product).max(0.0).sqrt();
+    let (l1, l2) = (0.5 * sum + root, (0.5 * sum - root).max(0.0));
+    let (s1, s2) = (l1.sqrt(), l2.sqrt());
+    if s2 > 0.0 { (s1 - s2) / (s1 + s2) } else { 1.0 }
 }
 
 /// Triangles narrower than this, metres, have no corner angles [`distortion`] reads: the
@@ -670,6 +700,34 @@ fn chord_stretches(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn no_corner_of_a_triangle_turns_more_than_its_map_allows() {
+        let mut rng = crate::generate::Rng::new(31);
+        let mut r = || rng.unit() * 2.0 - 1.0;
+        let mut tight = 0.0f64;
+        for _ in 0..20_000 {
+            let p = [0, 1, 2].map(|_| DVec3::new(r(), r(), r()));
+            let q = [0, 1, 2].map(|_| DVec2::new(r(), r()));
+            let most = 2.0 * most_turn_sin(p, q).clamp(-1.0, 1.0).asin();
+            for k in 0..3 {
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let angle3 = (p[i] - p[k]).angle_between(p[j] - p[k]);
+                let angle2 = (q[i] - q[k]).angle_to(q[j] - q[k]).abs();
+                let turn = (angle2 - angle3).abs();
+                assert!(turn <= most + 1e-9, "{turn} > {most}: {p:?} {q:?}");
+                tight = tight.max(turn / most.max(1e-12));
+            }
+        }
+        // The bound is the map's, not loose: some corner comes near it.
+        assert!(tight > 0.99, "{tight}");
+        // A rigid motion turns nothing; a shear of a fifth at most 2·asin(0.0995).
+        let p = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let q = [DVec2::ZERO, DVec2::X, DVec2::Y];
+        assert!(most_turn_sin(p, q).abs() < 1e-12);
+        let sheared = [DVec2::ZERO, DVec2::X, DVec2::new(0.2, 1.0)];
+        assert!((most_turn_sin(p, sheared) - 0.099_503_7).abs() < 1e-6);
+    }
 
     /// A 2 × 2 grid of squares, counter-clockwise.
     fn grid() -> (Vec<DVec2>, Vec<[u32; 3]>) {
