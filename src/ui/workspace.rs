@@ -256,12 +256,13 @@ pub fn show_tab<R>(
     add: impl FnOnce(&mut egui::Ui) -> R,
 ) -> Option<R> {
     let area = areas.0.get(&tab)?;
+    // Laid out within what shows of the tab's body, so that text wraps where it is cut.
     let mut ui = egui::Ui::new(
         ctx.clone(),
         egui::Id::new(("cupola_tab", tab)),
         egui::UiBuilder::new()
             .layer_id(area.layer)
-            .max_rect(area.rect),
+            .max_rect(area.rect.intersect(area.clip)),
     );
     ui.set_clip_rect(area.clip);
     Some(
