@@ -26,8 +26,7 @@
 //! to [`super::vault`]; a drum's plan must be seen whole from its middle (star-shaped); a
 //! surface that misses the budget unrolled (too rough for its scale) is refused here so the
 //! caller can segment it as a dome; the whole surface is one zone, so a drum 40 m round is one
-//! strip 40 m long, tiled over pages by the PDF; with scan noise, the cut's edges on the
-//! surface read the noise across them, which the plane does not.
+//! strip 40 m long, tiled over pages by the PDF.
 
 use super::budget::{Budget, BudgetError, Round, round_of};
 use super::development::bands::{BandMesh, Key};
@@ -537,8 +536,10 @@ fn unrolled(mesh: &Mesh, shape: &Developable) -> Unrolled {
         for piece in pieces.drain(..) {
             let corners = [0, 1, 2].map(|k| {
                 let corner = &piece[k];
+                // An apex is one vertex, whatever angle its pieces give it.
+                let on_axis = seam.about(corner.at).length() <= 1e-6;
                 *index
-                    .entry((corner.key, corner.theta >= TAU))
+                    .entry((corner.key, corner.theta >= TAU && !on_axis))
                     .or_insert_with(|| {
                         out.keys.push(corner.key);
                         out.positions.push(corner.at);
@@ -652,8 +653,9 @@ struct Corner {
 }
 
 /// Vertices this close to the cut's plane, metres, are taken onto it rather than cut off by
-/// a sliver: rounding, no more.
-const ON_SEAM_M: f64 = 1e-6;
+/// a sliver: a tenth of a millimetre, which no print shows and which holds the rounding of
+/// single-precision positions tens of metres from the origin.
+const ON_SEAM_M: f64 = 1e-4;
 
 impl Seam {
     fn new(cut: f64, centre: DVec2, cuts_faces: bool) -> Seam {

@@ -122,6 +122,32 @@ fn every_drum_cone_and_frustum_unrolls_whole_within_its_budget_and_exactly_when_
             }
         }
     }
+    // A drum 40 m across whose axis stands 29 m from the origin, where single-precision
+    // positions round by micrometres: the cut still runs through a column of the grid, and
+    // along the generator on an irregular mesh.
+    for (variant, mut mesh) in [
+        ("clean", revolution(|t| (20.0, 4.0 * t), 480, 40)),
+        (
+            "irregular",
+            irregular(|t| (20.0, 4.0 * t), 480, 40, &mut Rng::new(0xD2_0E)),
+        ),
+    ] {
+        for p in &mut mesh.positions {
+            *p += Vec3::new(25.0, 0.0, -15.0);
+        }
+        let c = develop_cone(&mesh, &segment, &asked, &Progress::default())
+            .unwrap_or_else(|e| panic!("the wide drum, {variant}: {e}"));
+        let island = &c.development.islands[0];
+        let l = island.lengths;
+        assert!(island.check.is_clean(), "{variant}: {:?}", island.check);
+        assert!(
+            (l.la - 4.0).abs() < 1e-3 && (l.lr - 4.0).abs() < 1e-3,
+            "{variant}: {l:?}"
+        );
+        if variant == "clean" {
+            assert!(c.development.worst_side_error() < 1e-4, "{l:?}");
+        }
+    }
     // An oval drum of Pisa's proportions, 18 × 13.5 m, 5 m high: no surface of revolution,
     // but developable all the same.
     let (a, b, height) = (9.0, 6.75, 5.0);
