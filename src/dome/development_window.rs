@@ -161,16 +161,34 @@ fn draw_development_ui(
 /// Develop action with its progress and Cancel, how the run ended. For the scene's own
 /// `surface` (a vault), the budget and the action.
 fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<(&str, f64)>) {
-    let scale = surface.map_or(dev.analysis.options.scale, |(_, scale)| scale);
-    egui::CollapsingHeader::new(options_header(&dev.developments, scale, surface.is_none()))
-        .id_salt("development options")
-        .default_open(false)
-        .show(ui, |ui| {
-            if surface.is_none() {
-                method_and_cap(ui, &mut dev.developments.options);
-            }
-            budget_controls(ui, &mut dev.developments, scale);
-        });
+    // The drawing the budget's default is the tolerance of: the scene's surface's, or the
+    // last segmentation's (which the run develops), else the next one's.
+    let segment = match surface {
+        Some((_, scale)) => cupola_core::dome::SegmentOptions {
+            scale,
+            ..Default::default()
+        },
+        None => dev
+            .analysis
+            .result
+            .as_ref()
+            .map_or(&dev.analysis.options, |r| &r.segmentation.options)
+            .clone(),
+    };
+    let tolerance = (segment.scale, segment.tolerance_m());
+    egui::CollapsingHeader::new(options_header(
+        &dev.developments,
+        tolerance,
+        surface.is_none(),
+    ))
+    .id_salt("development options")
+    .default_open(false)
+    .show(ui, |ui| {
+        if surface.is_none() {
+            method_and_cap(ui, &mut dev.developments.options);
+        }
+        budget_controls(ui, &mut dev.developments, tolerance);
+    });
     if let Some((node, _)) = surface {
         let progress = dev.developments.run.progress();
         match run_row(ui, progress, &format!("Develop `{node}`"), true) {
@@ -212,15 +230,10 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<(&str, f
     run_status(ui, &dev.developments.run.status, idle);
 }
 
-/// What the options are set to, for their header.
-fn options_header(developments: &Developments, scale: f64, dome: bool) -> String {
-    let side_m = developments.max_error_m.unwrap_or_else(|| {
-        cupola_core::dome::SegmentOptions {
-            scale,
-            ..Default::default()
-        }
-        .tolerance_m()
-    });
+/// What the options are set to, for their header; `tolerance` is the drawing's scale and its
+/// graphic tolerance, metres.
+fn options_header(developments: &Developments, tolerance: (f64, f64), dome: bool) -> String {
+    let side_m = developments.max_error_m.unwrap_or(tolerance.1);
     let budget = format!(
         "{:.1} mm, {:.1} %",
         side_m * 1e3,
@@ -282,14 +295,13 @@ fn method_and_cap(ui: &mut egui::Ui, options: &mut DevelopOptions) {
     });
 }
 
-/// The budget every zone is developed within: the error on a side (the drawing's graphic
-/// tolerance at 1:`scale` until set) and the stretch of an edge.
-fn budget_controls(ui: &mut egui::Ui, developments: &mut Developments, scale: f64) {
-    let tolerance_m = cupola_core::dome::SegmentOptions {
-        scale,
-        ..Default::default()
-    }
-    .tolerance_m();
+/// The budget every zone is developed within: the error on a side (the graphic tolerance of
+/// the drawing at `scale`, `tolerance_m`, until set) and the stretch of an edge.
+fn budget_controls(
+    ui: &mut egui::Ui,
+    developments: &mut Developments,
+    (scale, tolerance_m): (f64, f64),
+) {
     ui.horizontal_wrapped(|ui| {
         ui.label("Budget: sides within");
         let mut mm = developments.max_error_m.unwrap_or(tolerance_m) * 1e3;
@@ -314,7 +326,7 @@ fn budget_controls(ui: &mut egui::Ui, developments: &mut Developments, scale: f6
             Some(_) => {
                 if ui
                     .small_button(format!("1:{scale} tolerance"))
-                    .on_hover_text("Back to the drawing's graphic tolerance, 0.2 mm on paper")
+                    .on_hover_text("Back to the drawing's graphic tolerance")
                     .clicked()
                 {
                     developments.max_error_m = None;
