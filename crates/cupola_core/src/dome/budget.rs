@@ -7,8 +7,8 @@
 //! drawing's resolution ([`super::development::Distortion`]), and no triangle turned over
 //! nor boundary crossing itself — and where a zone misses it, asks the segmentation for more
 //! fuses in that zone's sector × tier cell ([`super::CellFuses`]), as many more as what it
-//! missed by asks for ([`division`]), and develops again, until every zone meets it. A summit cap that misses is developed in gores in the next
-//! round: it is one piece, and what it misses by is Gauss's (its ∫K dA), which no projection
+//! missed by asks for ([`division`]), and develops again, until every zone meets it. A
+//! summit cap that misses is developed in gores in the next round: it is one piece, and what it misses by is Gauss's (its ∫K dA), which no projection
 //! of one piece can give back. A cell that misses with [`super::SegmentOptions::max_fuses`]
 //! fuses already ends the loop: the error names each zone that missed, by how much and why,
 //! so the caller writes nothing.
@@ -24,9 +24,9 @@
 //! the one a fresh development of the last segmentation gives).
 //!
 //! Limits: a cell is divided evenly (every fuse of it narrower), not only where it missed, and
-//! by powers of the width measured on one dome, not on each; the shear that distortion measures builds up
-//! with a zone's height, but cells are divided across, not up; the zones are not taken back
-//! where there is a summit cap.
+//! by powers of the width measured on one dome, not on each; the shear that distortion
+//! measures builds up with a zone's height, but cells are divided across, not up; the zones
+//! are not taken back where there is a summit cap.
 
 pub use super::development::Budget;
 use super::development::{
@@ -337,8 +337,8 @@ pub fn develop_within(
 /// The powers are below what was measured, so a division errs on the side of one more fuse: a
 /// side's error (the study's Δ = R·sin α·(1 − cos α), about R·α³/2 for a fuse of angle α)
 /// falls as the width squared here ([`SIDE_POWER`]); the stretch, the shear that builds up
-/// across a true-length band, fell by 2.54 when the semi-ellipsoid's fuses halved (27.4 →
-/// 10.8 %: a power of 1.34), and is taken to fall as the width to [`STRETCH_POWER`].
+/// across a true-length band, fell faster than the width to [`STRETCH_POWER`] when the
+/// README's 8 M semi-ellipsoid had its fuses halved.
 fn division(miss: &Miss, budget: &Budget) -> f64 {
     if miss.faults > 0 || !(miss.error_m.is_finite() && miss.distortion.is_finite()) {
         return 2.0;

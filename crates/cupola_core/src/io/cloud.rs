@@ -78,10 +78,19 @@ pub fn is_cloud(path: &Path) -> bool {
     }
 }
 
-/// The box of a cloud's points in the file's frame: a LAS or LAZ header's, when it is a box
-/// of finite numbers that holds the first point (some writers leave it at zero, which would
-/// read a CRS's cloud as local metres); else the points', read.
+/// The box of a cloud's points in the file's frame: a LAS or LAZ header's, or the box of an
+/// E57's scans' own boxes placed by their poses (which holds the points, a little more than
+/// them where a pose turns its scan), when it is a box of finite numbers that holds the first
+/// point (some writers leave it at zero, which would read a CRS's cloud as local metres);
+/// else the points', read.
 pub fn bounds(path: &Path) -> Result<(DVec3, DVec3), String> {
+    let is_e57 = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("e57"));
+    if is_e57 && let Ok(Some(b)) = std::panic::catch_unwind(|| e57_header_bounds(path)) {
+        return Ok(b);
+    }
     let is_las = path
         .extension()
         .and_then(|e| e.to_str())
@@ -249,6 +258,49 @@ fn check_las_sizes(path: &Path) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The box an E57's headers give its points ([`bounds`]); `None` where a scan
+/// has none, or not of finite numbers, or it misses the first point.
+fn e57_header_bounds(path: &Path) -> Option<(DVec3, DVec3)> {
+    let mut reader = e57::E57Reader::from_file(path).ok()?;
+    let scans = reader.pointclouds();
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for pc in &scans {
+        let b = pc.cartesian_bounds.as_ref()?;
+        let min = DVec3::new(b.x_min?, b.y_min?, b.z_min?);
+        let max = DVec3::new(b.x_max?, b.y_max?, b.z_max?);
+        if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
+            return None;
+        }
+        // The scan's box is in its own frame: its corners go where its pose takes them.
+        let pose = |p: DVec3| match &pc.transform {
+            Some(t) => {
+                let (q, d) = (&t.rotation, &t.translation);
+                glam::DQuat::from_xyzw(q.x, q.y, q.z, q.w).normalize() * p
+                    + DVec3::new(d.x, d.y, d.z)
+            }
+            None => p,
+        };
+        for k in 0..8 {
+            let corner = DVec3::select(
+                glam::BVec3::new(k & 1 != 0, k & 2 != 0, k & 4 != 0),
+                max,
+                min,
+            );
+            let q = pose(corner);
+            (lo, hi) = (lo.min(q), hi.max(q));
+        }
+    }
+    // The first valid point of the first scan, placed, within the box.
+    let mut points = reader.pointcloud_simple(scans.first()?).ok()?;
+    points.apply_pose(true);
+    let first = points.take(1000).find_map(|p| match p.ok()?.cartesian {
+        e57::CartesianCoordinate::Valid { x, y, z } => Some(DVec3::new(x, y, z)),
+        _ => None,
+    })?;
+    let holds = first.cmpge(lo - 0.01).all() && first.cmple(hi + 0.01).all();
+    (lo.is_finite() && hi.is_finite() && holds).then_some((lo, hi))
 }
 
 fn e57(path: &Path) -> Result<Cloud, String> {

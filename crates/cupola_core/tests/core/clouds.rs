@@ -219,6 +219,74 @@ fn an_e57_and_a_face_less_ply_read_as_clouds() {
     assert_eq!((c.format.as_str(), c.points.len()), ("E57", 300));
     assert_eq!(c.points[123], DVec3::new(E0 + 1.23, N0 + 0.5, 2.123));
     assert_eq!(c.intensity.len(), 300);
+    // Its box, from its header, is its points' own.
+    let tight = |points: &[DVec3]| {
+        points.iter().fold((points[0], points[0]), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        })
+    };
+    assert_eq!(cloud::bounds(&path).unwrap(), tight(&c.points));
+    // A scan registered by a pose (turned 45° about the vertical, moved into the CRS) has its
+    // header's box in its own frame: placed by the pose, it holds the placed points, and is
+    // the header's, not the points' (the box of a line in its own frame, turned, is wider
+    // than the box of the turned line).
+    let posed = dir.path().join("posed.e57");
+    {
+        use e57::{Record, RecordDataType, RecordName, RecordValue};
+        let mut w = e57::E57Writer::from_file(&posed, "cupola-test").unwrap();
+        let proto = ["x", "y", "z"].map(|_| RecordDataType::F64);
+        let names = [
+            RecordName::CartesianX,
+            RecordName::CartesianY,
+            RecordName::CartesianZ,
+        ];
+        let proto: Vec<Record> = names
+            .into_iter()
+            .zip(proto)
+            .map(|(name, data_type)| Record { name, data_type })
+            .collect();
+        let mut pc = w.add_pointcloud("scan-0", proto).unwrap();
+        let half = 22.5f64.to_radians();
+        pc.set_transform(Some(e57::Transform {
+            rotation: e57::Quaternion {
+                w: half.cos(),
+                x: 0.0,
+                y: 0.0,
+                z: half.sin(),
+            },
+            translation: e57::Translation {
+                x: E0,
+                y: N0,
+                z: 10.0,
+            },
+        }));
+        for k in 0..100 {
+            let k = k as f64;
+            pc.add_point(vec![
+                RecordValue::Double(k * 0.1),
+                RecordValue::Double(k * 0.05),
+                RecordValue::Double(1.0),
+            ])
+            .unwrap();
+        }
+        pc.finalize().unwrap();
+        w.finalize().unwrap();
+    }
+    let placed = cloud::read(&posed).unwrap().points;
+    let (lo, hi) = cloud::bounds(&posed).unwrap();
+    let (tlo, thi) = tight(&placed);
+    assert!(
+        (tlo - lo).min_element() > -1e-6 && (hi - thi).min_element() > -1e-6,
+        "{lo} {hi} against {tlo} {thi}"
+    );
+    // Its own box, 9.9 × 4.95 m, turned: its corners at 45°.
+    let r = std::f64::consts::FRAC_1_SQRT_2;
+    assert!(
+        (lo - DVec3::new(E0 - 4.95 * r, N0, 11.0)).length() < 1e-6
+            && (hi - DVec3::new(E0 + 9.9 * r, N0 + 14.85 * r, 11.0)).length() < 1e-6,
+        "{lo} {hi}"
+    );
+    assert!(lo.x < tlo.x - 3.0 && hi.x > thi.x + 3.0, "{lo} {hi}");
     let ply = dir.path().join("cloud.ply");
     std::fs::write(
         &ply,
