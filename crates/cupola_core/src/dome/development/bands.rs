@@ -16,6 +16,7 @@ use crate::geometry::mesh::Mesh;
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::f64::consts::PI;
 use std::hash::{BuildHasherDefault, Hasher};
 
 /// A vertex of a band mesh: a vertex of the (welded) input, the point where the edge
@@ -37,7 +38,8 @@ pub enum Key {
 /// A vertex near a cut is moved onto it ([`Cuts::place`]) rather than cut off by a sliver,
 /// so every side a cut makes lies on it: a vertex within its reach — [`SNAP_M`], or a
 /// quarter of the least height of its triangles where that is less, so that the move turns
-/// none of them over — moves by at most that, which no print shows.
+/// none of them over — moves by at most that, which no print shows. A meridian given the
+/// heights of the tiers it bounds ([`Cuts::with_spans`]) moves no vertex of another tier.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Cuts {
     levels: Vec<f64>,
@@ -46,6 +48,10 @@ pub struct Cuts {
     round: Vec<(f64, usize)>,
     /// Each meridian's direction in plan, (cos, sin) of its angle.
     directions: Vec<DVec2>,
+    /// Each meridian's heights: the lowest and highest of the tiers it bounds a zone of, a
+    /// vertex further than its reach above or below is neither moved onto it nor on it;
+    /// everywhere where empty.
+    spans: Vec<(f64, f64)>,
     /// Per vertex of the mesh, how far it may move onto a cut; [`SNAP_M`] where empty.
     reach: Vec<f32>,
     /// Per vertex of the mesh, where it is cut from ([`Cuts::place`]); computed on demand
@@ -66,9 +72,24 @@ impl Cuts {
             levels,
             centre,
             round,
+            spans: Vec::new(),
             reach: Vec::new(),
             placed: Vec::new(),
         }
+    }
+
+    /// The same cuts, each meridian `i` cutting only between the heights `spans[i]` (the
+    /// tiers whose zones it bounds): a vertex of another tier near it stays where it is.
+    pub fn with_spans(mut self, spans: Vec<(f64, f64)>) -> Cuts {
+        self.spans = spans;
+        self
+    }
+
+    /// Whether meridian `i` cuts at height `y`, for a vertex of reach `reach`.
+    fn spans(&self, i: usize, y: f64, reach: f64) -> bool {
+        self.spans
+            .get(i)
+            .is_none_or(|&(lo, hi)| y >= lo - reach && y <= hi + reach)
     }
 
     /// Levels only: bands, no meridian cut.
@@ -114,11 +135,14 @@ impl Cuts {
 
     fn distance_at(&self, cut: u32, p: DVec3, reach: f64) -> f64 {
         let cut = cut as usize;
-        let d = match self.levels.get(cut) {
-            Some(h) => p.y - h,
-            None => self.meridian_distance(cut - self.levels.len(), p),
+        let (d, here) = match self.levels.get(cut) {
+            Some(h) => (p.y - h, true),
+            None => {
+                let i = cut - self.levels.len();
+                (self.meridian_distance(i, p), self.spans(i, p.y, reach))
+            }
         };
-        if d.abs() <= reach { 0.0 } else { d }
+        if here && d.abs() <= reach { 0.0 } else { d }
     }
 
     fn meridian_distance(&self, i: usize, p: DVec3) -> f64 {
@@ -142,10 +166,25 @@ impl Cuts {
         let angle = plan_angle(p, self.centre);
         let i = self.round.partition_point(|m| m.0 < angle);
         let n = self.round.len();
-        let nearest = [(i + n - 1) % n, i % n]
-            .map(|k| self.round[k].1)
-            .map(|m| (m, self.meridian_distance(m, p)))
+        // The nearest meridian that cuts at this height, each way round: past those that
+        // do not, as long as they are within reach (the next one cannot be nearer then).
+        let rho = (plan(p) - self.centre).length();
+        let nearest_way = |step: usize, first: usize| {
+            for s in 0..n {
+                let k = (first + s * step) % n;
+                let (a, m) = self.round[k];
+                if self.spans(m, q.y, reach) {
+                    return Some((m, self.meridian_distance(m, p)));
+                }
+                if rho * wrap(a - angle).abs().min(PI / 2.0).sin() > reach {
+                    return None;
+                }
+            }
+            None
+        };
+        let nearest = [nearest_way(n - 1, (i + n - 1) % n), nearest_way(1, i % n)]
             .into_iter()
+            .flatten()
             .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
         if let Some((m, d)) = nearest
             && d.abs() <= reach
@@ -642,6 +681,39 @@ mod tests {
         let on_row = |l: f64| (0..=10).any(|j| (l - (0.115 * j as f32) as f64).abs() < 1e-9);
         assert!(levels.iter().all(|l| on_row(*l)), "{levels:?}");
         assert!(levels.len() >= 4 && levels.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn a_meridian_moves_and_holds_only_the_vertices_of_the_tiers_it_bounds() {
+        // Two vertices 2 mm from the meridian at plan angle 0.3 on a cylinder of radius 5:
+        // one within the heights it cuts (0 to 1 m), one above them (2 m).
+        let at =
+            |a: f64, y: f64| Vec3::new((5.0 * a.cos()) as f32, y as f32, (-5.0 * a.sin()) as f32);
+        let off = 0.3 + 0.002 / 5.0;
+        let mesh = Mesh {
+            positions: vec![at(off, 0.5), at(off, 2.0)],
+            ..Default::default()
+        };
+        let everywhere = Cuts::new(vec![0.0, 1.0, 3.0], vec![0.3], DVec2::ZERO);
+        let tiered = everywhere.clone().with_spans(vec![(0.0, 1.0)]);
+        let m = everywhere.meridian(0);
+        let on = |cuts: &Cuts, v: u32| {
+            let p = cuts.place(&mesh, v);
+            (cuts.distance(m, &mesh, v), plan_angle(p, DVec2::ZERO))
+        };
+        // Without heights it takes both onto it.
+        for v in [0, 1] {
+            let (d, a) = on(&everywhere, v);
+            assert!(d == 0.0 && (a - 0.3).abs() < 1e-9, "{v}: {d} {a}");
+        }
+        // With them, only the one in its tiers; the other stays where it is, 2 mm off.
+        let (d, a) = on(&tiered, 0);
+        assert!(d == 0.0 && (a - 0.3).abs() < 1e-9, "{d} {a}");
+        let (d, a) = on(&tiered, 1);
+        assert!(
+            (d.abs() - 0.002).abs() < 1e-6 && (a - off).abs() < 1e-6,
+            "{d} {a}"
+        );
     }
 
     #[test]

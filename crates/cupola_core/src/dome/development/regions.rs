@@ -101,7 +101,18 @@ pub(crate) fn zone_cuts(mesh: &Mesh, seg: &Segmentation, levels: Vec<f64>) -> Op
         wedge_angles.push((!ring).then_some((a, b)));
         regions.push(Region { lo, hi, wedges });
     }
-    let cuts = Cuts::new(levels, angles, seg.centre).for_mesh(mesh);
+    // Each meridian cuts the tiers of the zones it bounds, not the others.
+    let mut spans = vec![(f64::MAX, f64::MIN); angles.len()];
+    for region in &regions {
+        let (lo, hi) = (levels[region.lo as usize], levels[region.hi as usize]);
+        for &id in region.wedges.iter().flatten() {
+            let span = &mut spans[id as usize - levels.len()];
+            *span = (span.0.min(lo), span.1.max(hi));
+        }
+    }
+    let cuts = Cuts::new(levels, angles, seg.centre)
+        .with_spans(spans)
+        .for_mesh(mesh);
     let candidates = candidates(mesh, &cuts, seg, &regions, &wedge_angles);
     Some(ZoneCuts {
         cuts,
