@@ -234,17 +234,17 @@ fn an_e57_and_a_face_less_ply_read_as_clouds() {
     {
         use e57::{Record, RecordDataType, RecordName, RecordValue};
         let mut w = e57::E57Writer::from_file(&posed, "cupola-test").unwrap();
-        let proto = ["x", "y", "z"].map(|_| RecordDataType::F64);
-        let names = [
+        let proto: Vec<Record> = [
             RecordName::CartesianX,
             RecordName::CartesianY,
             RecordName::CartesianZ,
-        ];
-        let proto: Vec<Record> = names
-            .into_iter()
-            .zip(proto)
-            .map(|(name, data_type)| Record { name, data_type })
-            .collect();
+        ]
+        .into_iter()
+        .map(|name| Record {
+            name,
+            data_type: RecordDataType::F64,
+        })
+        .collect();
         let mut pc = w.add_pointcloud("scan-0", proto).unwrap();
         let half = 22.5f64.to_radians();
         pc.set_transform(Some(e57::Transform {
