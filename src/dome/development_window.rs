@@ -189,29 +189,30 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<(&str, f
         }
         budget_controls(ui, &mut dev.developments, tolerance);
     });
-    if let Some((node, _)) = surface {
-        let progress = dev.developments.run.progress();
-        match run_row(ui, progress, &format!("Develop `{node}`"), true) {
-            RunRequest::Start => {
-                dev.run.write(RunDevelopment);
-            }
-            RunRequest::Cancel => {
-                dev.cancel.write(CancelDevelopment);
-            }
-            RunRequest::None => {}
-        }
-        run_status(
-            ui,
-            &dev.developments.run.status,
+    // The scene's own surface is always there to develop; the dome once it is segmented.
+    let (action, ready, idle) = match surface {
+        Some((node, _)) => (
+            format!("Develop `{node}`"),
+            true,
             "Within the budget, in the background: a drum or cone unrolled exactly in one \
              zone, other surfaces web by web, cylinders unrolled exactly, the rest projected \
              zone by zone.",
-        );
-        return;
-    }
-    let ready = dev.analysis.result.is_some();
+        ),
+        None if dev.analysis.result.is_some() => (
+            "Develop the dome".to_string(),
+            true,
+            "Each zone developed band by band into one true-size island, and the cells of the \
+             zones that miss the budget divided until none does, in the background; a drum or \
+             cone unrolled exactly in one zone.",
+        ),
+        None => (
+            "Develop the dome".to_string(),
+            false,
+            "Segment the dome first (Dome window).",
+        ),
+    };
     let progress = dev.developments.run.progress();
-    match run_row(ui, progress, "Develop the dome", ready) {
+    match run_row(ui, progress, &action, ready) {
         RunRequest::Start => {
             dev.run.write(RunDevelopment);
         }
@@ -220,13 +221,6 @@ fn controls(ui: &mut egui::Ui, dev: &mut DevelopmentUi, surface: Option<(&str, f
         }
         RunRequest::None => {}
     }
-    let idle = if ready {
-        "Each zone developed band by band into one true-size island, and the cells of the \
-         zones that miss the budget divided until none does, in the background; a drum or \
-         cone unrolled exactly in one zone."
-    } else {
-        "Segment the dome first (Dome window)."
-    };
     run_status(ui, &dev.developments.run.status, idle);
 }
 
