@@ -3,7 +3,8 @@
 //! - **Orbit** inspects around a target: drag to turn, right- or middle-drag to pan, wheel to
 //!   zoom.
 //! - **Walk** is a visitor of eye height 1.7 m under gravity, who climbs steps up to 0.3 m
-//!   and cannot pass through walls ([`cupola_core::visit::step`] over the scene's [`CollisionWorld`]).
+//!   and cannot pass through walls ([`cupola_core::visit::step`] over the scene's [`CollisionWorld`]:
+//!   its surfaces and its scans' points alike), nor step where nothing lies under the feet.
 //! - **Fly** moves freely, through walls, for overviews.
 //!
 //! Input is read into [`NavInput`] first (keyboard and mouse, unless the pointer is over the
@@ -13,7 +14,7 @@
 use crate::scene::{CollisionWorld, CurrentScene, SceneStatus, SceneSystems};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
-use cupola_core::visit::{self, WalkParams, Walker};
+use cupola_core::visit::{self, Solid, WalkParams, Walker};
 
 pub struct NavigationPlugin;
 
@@ -344,8 +345,8 @@ pub fn set_mode(
         NavMode::Orbit => {
             let ray = cupola_core::geometry::Ray::new(cam.eye, cam.forward());
             let d = world
-                .and_then(|w| w.bvh.cast(&ray, 0.0, 500.0))
-                .map_or(cam.distance, |h| h.t);
+                .and_then(|w| w.solids().contact(&ray, 500.0))
+                .map_or(cam.distance, |(t, _)| t);
             cam.distance = d.max(0.5);
             cam.target = cam.eye + cam.forward() * cam.distance;
             cam.walker = None;
@@ -353,8 +354,8 @@ pub fn set_mode(
         NavMode::Walk => {
             let p = settings.walk;
             let down = cupola_core::geometry::Ray::new(cam.eye, Vec3::NEG_Y);
-            let feet = match world.and_then(|w| w.bvh.cast(&down, 0.0, 1000.0)) {
-                Some(hit) => down.at(hit.t),
+            let feet = match world.and_then(|w| w.solids().contact(&down, 1000.0)) {
+                Some((t, _)) => down.at(t),
                 None => cam.eye - Vec3::Y * p.eye_height,
             };
             cam.walker = Some(Walker {
@@ -532,7 +533,7 @@ fn navigate(
                         .clamp_length_max(1.0)
                         * speed
                         * dt;
-                    let next = visit::step(&world.bvh, &p, walker, wish, dt);
+                    let next = visit::step(&world.solids(), &p, walker, wish, dt);
                     cam.walker = Some(next);
                     cam.eye = next.eye(&p);
                 }

@@ -118,6 +118,14 @@ impl CollisionWorld {
         self.clouds.iter().map(|(_, c)| c.as_ref()).collect()
     }
 
+    /// Its surfaces and clouds as what a walker meets ([`cupola_core::visit::step`]).
+    pub fn solids(&self) -> cupola_core::visit::Solids<'_> {
+        cupola_core::visit::Solids {
+            surfaces: Some(&self.bvh),
+            clouds: self.clouds.iter().map(|(_, c)| c.solid()).collect(),
+        }
+    }
+
     /// The entity a hit belongs to.
     pub fn entity(&self, hit: &cupola_core::geometry::Hit) -> Option<Entity> {
         self.entities.get(hit.mesh as usize).copied()

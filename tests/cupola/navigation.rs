@@ -119,6 +119,11 @@ fn test_scene() -> SceneDef {
 }
 
 fn app(mode: NavMode) -> App {
+    app_in(mode, test_world())
+}
+
+/// The navigation plugin over `world`, the camera of `mode` at the spawn viewpoint.
+fn app_in(mode: NavMode, world: CollisionWorld) -> App {
     let mut app = App::new();
     app.add_plugins(MinimalPlugins)
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
@@ -130,7 +135,7 @@ fn app(mode: NavMode) -> App {
             triangles: 0,
             points: 0,
         })
-        .insert_resource(test_world());
+        .insert_resource(world);
     app.world_mut()
         .spawn((NavCamera { mode, ..default() }, Transform::default()));
     // The first update only starts the clock; the second places the camera.
@@ -184,6 +189,85 @@ fn walking_into_a_wall_stops_at_the_wall() {
     );
     assert!(t.translation.z < -5.0, "stopped short of the wall: {t:?}");
     assert_eq!(cam.mode, NavMode::Walk);
+}
+
+/// [`test_world`]'s floor and north wall as a scan only, a point every 3 cm: a floor over
+/// x ∈ [-5, 5], z ∈ [-6, 4] and a wall at z = -6, 4 m high.
+fn scanned_world() -> CollisionWorld {
+    let mut points = Vec::new();
+    for i in 0..=333 {
+        let x = -5.0 + i as f64 * 0.03;
+        for k in 0..=333 {
+            points.push(glam::DVec3::new(x, 0.0, -6.0 + k as f64 * 0.03));
+        }
+        for j in 1..=133 {
+            points.push(glam::DVec3::new(x, j as f64 * 0.03, -6.0));
+        }
+    }
+    let cloud = cupola_core::io::cloud::Cloud {
+        format: "PLY".into(),
+        points,
+        colors: Vec::new(),
+        intensity: Vec::new(),
+        scale_offset: None,
+        warnings: Vec::new(),
+    };
+    let scan = cupola_core::visit::ScanPoints::prepare(
+        cloud,
+        "hall.ply".into(),
+        cupola_core::io::model::Coordinates::YUp,
+        &test_scene().georeference,
+        Mat4::IDENTITY,
+    );
+    let mut world = CollisionWorld::new(Bvh::build(&[]));
+    world
+        .clouds
+        .push((Entity::PLACEHOLDER, std::sync::Arc::new(scan)));
+    world
+}
+
+#[test]
+fn a_visitor_walks_on_a_scan_s_floor_and_stops_at_its_wall() {
+    let mut app = app_in(NavMode::Walk, scanned_world());
+    run(&mut app, forward(), 8.0);
+    let (cam, t) = camera(&mut app);
+    let r = cupola_core::visit::WalkParams::default().radius;
+    assert!(
+        t.translation.z >= -6.0 + r - 0.1 && t.translation.z < -5.0,
+        "walked through the scanned wall or stopped short: {t:?}"
+    );
+    assert!(
+        (t.translation.y - 1.7).abs() < 1e-3,
+        "eye at {}",
+        t.translation.y
+    );
+    assert!(cam.walker.unwrap().grounded);
+    // Flying up and back to walking lands on the scan's floor, under the eye.
+    app.world_mut().write_message(SetNavMode(NavMode::Fly));
+    app.update();
+    {
+        let mut q = app.world_mut().query::<&mut NavCamera>();
+        q.single_mut(app.world_mut()).unwrap().eye = Vec3::new(2.0, 6.0, -1.0);
+    }
+    app.world_mut().write_message(SetNavMode(NavMode::Walk));
+    run(&mut app, NavInput::default(), 0.5);
+    let (_, t) = camera(&mut app);
+    assert!(
+        t.translation.distance(Vec3::new(2.0, 1.7, -1.0)) < 1e-3,
+        "{t:?}"
+    );
+    // Past the scan's western edge there is nothing to stand on: the visitor stays on it.
+    app.world_mut()
+        .query::<&mut NavCamera>()
+        .single_mut(app.world_mut())
+        .unwrap()
+        .yaw = std::f32::consts::FRAC_PI_2;
+    run(&mut app, forward(), 6.0);
+    let (_, t) = camera(&mut app);
+    assert!(
+        t.translation.x > -5.2 && t.translation.x < -4.5 && (t.translation.y - 1.7).abs() < 1e-3,
+        "{t:?}"
+    );
 }
 
 #[test]

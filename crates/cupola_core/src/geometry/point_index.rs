@@ -227,6 +227,130 @@ impl PointIndex {
                 off_axis,
             })
     }
+    /// The first point along `ray` within `reach` of its axis, from its origin up to `t_max`:
+    /// its slot and its distance along the ray (in the ray's units). What a ray meets on a
+    /// cloud taken as a surface `reach` thick: the walker's probes ([`crate::visit::step`]).
+    pub fn first_along(&self, ray: &Ray, reach: f32, t_max: f32) -> Option<(usize, f32)> {
+        let len = ray.dir.length();
+        if self.nodes.is_empty() || len == 0.0 || !len.is_finite() {
+            return None;
+        }
+        let (o, d) = (ray.origin, ray.dir / len);
+        let mut best: Option<(usize, f32)> = None;
+        let mut limit = t_max * len;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let n = self.nodes[i];
+            let c = (n.bounds.min + n.bounds.max) * 0.5;
+            let r = (n.bounds.max - n.bounds.min).length() * 0.5;
+            let to = c - o;
+            let tc = to.dot(d);
+            if tc + r < 0.0 || tc - r > limit || (to - d * tc).length() - r > reach {
+                continue;
+            }
+            if n.right == 0 {
+                for slot in n.start as usize..n.end as usize {
+                    let to = self.points[slot] - o;
+                    let t = to.dot(d);
+                    if (0.0..=limit).contains(&t) && (to - d * t).length() <= reach {
+                        limit = t;
+                        best = Some((slot, t / len));
+                    }
+                }
+                continue;
+            }
+            let (l, rt) = (i + 1, n.right as usize);
+            let centre = |k: usize| {
+                let b = self.nodes[k].bounds;
+                ((b.min + b.max) * 0.5 - o).dot(d)
+            };
+            // The nearer child is visited first, so the limit prunes the farther.
+            if centre(l) <= centre(rt) {
+                stack.push(rt);
+                stack.push(l);
+            } else {
+                stack.push(l);
+                stack.push(rt);
+            }
+        }
+        best
+    }
+
+    /// Appends to `out` the slots of the points within `radius` of `centre`.
+    pub fn within(&self, centre: Vec3, radius: f32, out: &mut Vec<usize>) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let n = self.nodes[i];
+            if box_distance(&n.bounds, centre) > radius {
+                continue;
+            }
+            if n.right == 0 {
+                out.extend(
+                    (n.start as usize..n.end as usize)
+                        .filter(|&s| self.points[s].distance(centre) <= radius),
+                );
+            } else {
+                stack.push(n.right as usize);
+                stack.push(i + 1);
+            }
+        }
+    }
+
+    /// The distance from the point in `slot` to the nearest other point (`None` for a cloud
+    /// of one).
+    pub fn nearest_other(&self, slot: usize) -> Option<f32> {
+        let p = *self.points.get(slot)?;
+        let mut best = f32::INFINITY;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let n = self.nodes[i];
+            if box_distance(&n.bounds, p) >= best {
+                continue;
+            }
+            if n.right == 0 {
+                for s in n.start as usize..n.end as usize {
+                    if s != slot {
+                        best = best.min(self.points[s].distance(p));
+                    }
+                }
+                continue;
+            }
+            let (l, rt) = (i + 1, n.right as usize);
+            if box_distance(&self.nodes[l].bounds, p) <= box_distance(&self.nodes[rt].bounds, p) {
+                stack.push(rt);
+                stack.push(l);
+            } else {
+                stack.push(l);
+                stack.push(rt);
+            }
+        }
+        best.is_finite().then_some(best)
+    }
+
+    /// The points' typical spacing: the median distance to the nearest other point, over an
+    /// even sample of at most `sample` points (`None` below two points).
+    pub fn spacing(&self, sample: usize) -> Option<f32> {
+        let n = self.points.len();
+        if n < 2 {
+            return None;
+        }
+        let step = n.div_ceil(sample.max(1));
+        let mut gaps: Vec<f32> = (0..n)
+            .step_by(step)
+            .filter_map(|s| self.nearest_other(s))
+            .collect();
+        let mid = gaps.len() / 2;
+        gaps.select_nth_unstable_by(mid, f32::total_cmp);
+        Some(gaps[mid])
+    }
+}
+
+/// The distance from `p` to the box (zero inside).
+fn box_distance(b: &Aabb, p: Vec3) -> f32 {
+    (b.min - p).max(p - b.max).max(Vec3::ZERO).length()
 }
 
 /// Orders `items` into the tree's order: halves at the median of the longest side.
@@ -347,6 +471,71 @@ mod tests {
             }
         }
         assert!(hits > 150, "{hits} of 400 rays met a point");
+    }
+
+    #[test]
+    fn first_along_within_and_nearest_are_what_looking_at_every_point_finds() {
+        let points = cloud(20_000, 17);
+        let index = PointIndex::build(&points);
+        let mut rng = Rng::new(23);
+        let mut met = 0;
+        for _ in 0..300 {
+            let origin = Vec3::new(
+                rng.unit() as f32 * 10.0 - 5.0,
+                rng.unit() as f32 * 4.0,
+                rng.unit() as f32 * 6.0 - 3.0,
+            );
+            let a = rng.unit() as f32 * std::f32::consts::TAU;
+            let ray = Ray::new(
+                origin,
+                Vec3::new(a.cos(), rng.unit() as f32 - 0.5, a.sin()) * 2.0,
+            );
+            let (reach, t_max) = (0.05, 1.5);
+            let len = ray.dir.length();
+            let d = ray.dir / len;
+            let want = points
+                .iter()
+                .enumerate()
+                .filter_map(|(i, p)| {
+                    let to = *p - origin;
+                    let t = to.dot(d);
+                    ((0.0..=t_max * len).contains(&t) && (to - d * t).length() <= reach)
+                        .then_some((i, t))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let got = index.first_along(&ray, reach, t_max);
+            assert_eq!(got.map(|g| index.order[g.0] as usize), want.map(|w| w.0));
+            if let (Some(g), Some(w)) = (got, want) {
+                met += 1;
+                // In the ray's units.
+                assert!((g.1 * len - w.1).abs() < 1e-5);
+            }
+
+            let mut near = Vec::new();
+            index.within(origin, 0.2, &mut near);
+            let mut near: Vec<usize> = near.iter().map(|&s| index.order[s] as usize).collect();
+            near.sort();
+            let all: Vec<usize> = (0..points.len())
+                .filter(|&i| points[i].distance(origin) <= 0.2)
+                .collect();
+            assert_eq!(near, all);
+        }
+        assert!(met > 30, "{met} of 300 rays met a point");
+        for slot in (0..points.len()).step_by(97) {
+            let p = index.points[slot];
+            let want = (0..points.len())
+                .filter(|&s| s != slot)
+                .map(|s| index.points[s].distance(p))
+                .fold(f32::INFINITY, f32::min);
+            assert_eq!(index.nearest_other(slot), Some(want));
+        }
+        // A grid 2 cm apart is 2 cm apart.
+        let grid: Vec<Vec3> = (0..10_000)
+            .map(|i| Vec3::new((i % 100) as f32 * 0.02, 0.0, (i / 100) as f32 * 0.02))
+            .collect();
+        let spacing = PointIndex::build(&grid).spacing(500).unwrap();
+        assert!((spacing - 0.02).abs() < 1e-5, "{spacing}");
+        assert_eq!(PointIndex::build(&grid[..1]).spacing(10), None);
     }
 
     #[test]

@@ -35,4 +35,4 @@ pub use point_cloud::{
     DetailLevel, MAX_LEVEL, PIECE_POINTS, PIXELS_PER_RADIAN, STONE, ScanHit, ScanPiece, ScanPoints,
 };
 pub use region::{FittedPlane, REGION_SAMPLES, Region, STEEPEST_DEG, region};
-pub use walk::{WalkParams, Walker, step};
+pub use walk::{CloudSolid, Solid, Solids, WalkParams, Walker, step};

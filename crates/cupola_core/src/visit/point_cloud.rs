@@ -23,6 +23,7 @@ use crate::geometry::point_index::{Piece, PointHit, PointIndex};
 use crate::georef::{Enh, Georef};
 use crate::io::cloud::Cloud;
 use crate::io::model::{Coordinates, to_local_f64};
+use crate::visit::walk::CloudSolid;
 use glam::{DMat4, Mat4, Vec3};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -35,6 +36,8 @@ pub const PIXELS_PER_RADIAN: f32 = 1303.6;
 pub const MAX_LEVEL: u32 = 3;
 /// A level is kept only while it draws at least this many of a piece's points.
 const LEVEL_POINTS: usize = 64;
+/// Points whose nearest neighbours give the cloud's spacing.
+const SPACING_SAMPLE: usize = 4096;
 /// The colour of points a scan gives no colour or intensity: a light stone.
 pub const STONE: [u8; 3] = [196, 188, 172];
 
@@ -72,6 +75,8 @@ pub struct ScanPoints {
     /// Each point's sRGB colour, in the index's order.
     pub colors: Vec<[u8; 3]>,
     pub pieces: Vec<ScanPiece>,
+    /// The points' typical spacing, metres ([`PointIndex::spacing`]; 0 below two points).
+    pub spacing_m: f32,
     pub warnings: Vec<String>,
 }
 
@@ -121,6 +126,7 @@ impl ScanPoints {
             .collect();
         let colors = point_colours(&cloud, &index.order);
         let pieces = index.pieces(PIECE_POINTS).into_iter().map(detail).collect();
+        let spacing_m = index.spacing(SPACING_SAMPLE).unwrap_or(0.0);
         ScanPoints {
             file,
             format: cloud.format,
@@ -129,6 +135,7 @@ impl ScanPoints {
             crs,
             colors,
             pieces,
+            spacing_m,
             warnings: cloud.warnings,
         }
     }
@@ -155,6 +162,11 @@ impl ScanPoints {
             crs: self.crs[hit.slot],
             index: self.index.order[hit.slot],
         })
+    }
+
+    /// The cloud as something to walk on and bump into.
+    pub fn solid(&self) -> CloudSolid<'_> {
+        CloudSolid::new(&self.index, self.spacing_m)
     }
 
     /// Bytes held in main memory.
