@@ -7,6 +7,10 @@
 //! measures it as points ([`crate::visit::point_cloud`]), and `segment` and `develop` mesh a
 //! dome's or a vault's cloud ([`crate::geometry::cloud_surface`], through
 //! [`super::model::cloud_surface`]) and go on as with a mesh.
+//!
+//! A cloud whose [`bounds`] needs its points (a face-less PLY, an E57 without its scans'
+//! boxes) is read once for them and kept for the [`read`] that draws it, while the file stays
+//! as it was.
 
 use glam::DVec3;
 use std::path::Path;
@@ -42,6 +46,13 @@ pub fn read(path: &Path) -> Result<Cloud, String> {
     if !path.exists() {
         return Err("the file does not exist".into());
     }
+    if let Some(cloud) = FileStamp::of(path).and_then(|stamp| READ_FOR_BOUNDS.take(&stamp)) {
+        return Ok(cloud);
+    }
+    read_file(path)
+}
+
+fn read_file(path: &Path) -> Result<Cloud, String> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -116,13 +127,116 @@ pub fn bounds(path: &Path) -> Result<(DVec3, DVec3), String> {
             }
         }
     }
+    let points_box = |cloud: &Cloud| {
+        cloud
+            .points
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            })
+    };
+    let stamp = FileStamp::of(path);
+    if let Some(b) = stamp
+        .as_ref()
+        .and_then(|s| READ_FOR_BOUNDS.with(s, points_box))
+    {
+        return Ok(b);
+    }
     let cloud = read(path)?;
-    Ok(cloud
-        .points
-        .iter()
-        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        }))
+    let b = points_box(&cloud);
+    if let Some(stamp) = stamp {
+        READ_FOR_BOUNDS.keep(stamp, cloud, std::time::SystemTime::now());
+    }
+    Ok(b)
+}
+
+/// The cloud [`bounds`] last had to read whole, kept for the [`read`] that follows it: a scene
+/// around a face-less PLY (or an E57 without its scans' boxes) is checked, then drawn, and its
+/// points would otherwise be read twice. One cloud at most, given to the first `read` of the
+/// same file unchanged and dropped from here then.
+static READ_FOR_BOUNDS: Kept = Kept(std::sync::Mutex::new(None));
+
+/// How long a file must have been left alone before its read is kept: a write within the
+/// file system's clock step could change its bytes and leave its stamp as it was (git's
+/// "racy" files); a file untouched for longer is told changed by its stamp.
+const STEADY: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// What tells a file unchanged: its place, length, modification and (on Unix) its inode and
+/// status-change time, which no program sets back.
+#[derive(Clone, Debug, PartialEq)]
+struct FileStamp {
+    path: std::path::PathBuf,
+    len: u64,
+    modified: std::time::SystemTime,
+    /// The inode, and the status change in nanoseconds since 1970 (Unix only).
+    node: Option<(u64, i128)>,
+}
+
+impl FileStamp {
+    fn of(path: &Path) -> Option<FileStamp> {
+        let meta = std::fs::metadata(path).ok()?;
+        #[cfg(unix)]
+        let node = {
+            use std::os::unix::fs::MetadataExt;
+            Some((
+                meta.ino(),
+                meta.ctime() as i128 * 1_000_000_000 + meta.ctime_nsec() as i128,
+            ))
+        };
+        #[cfg(not(unix))]
+        let node = None;
+        Some(FileStamp {
+            path: std::fs::canonicalize(path).ok()?,
+            len: meta.len(),
+            modified: meta.modified().ok()?,
+            node,
+        })
+    }
+
+    /// Whether the file was last touched at least [`STEADY`] before `now`.
+    fn steady_at(&self, now: std::time::SystemTime) -> bool {
+        let changed = self.node.map_or(self.modified, |(_, ns)| {
+            let since = std::time::Duration::from_nanos(ns.clamp(0, u64::MAX as i128) as u64);
+            self.modified.max(std::time::UNIX_EPOCH + since)
+        });
+        now.duration_since(changed).is_ok_and(|d| d >= STEADY)
+    }
+}
+
+struct Kept(std::sync::Mutex<Option<(FileStamp, Cloud)>>);
+
+impl Kept {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<(FileStamp, Cloud)>> {
+        // A reader's panic is caught in `read`, never while this is held: the data is whole.
+        self.0
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// Keeps `cloud`, read from the file `stamp` describes, if that file was steady at `now`.
+    fn keep(&self, stamp: FileStamp, cloud: Cloud, now: std::time::SystemTime) {
+        if stamp.steady_at(now) {
+            *self.lock() = Some((stamp, cloud));
+        }
+    }
+
+    /// `f` of the kept cloud, if it was read from the file as `stamp` finds it.
+    fn with<R>(&self, stamp: &FileStamp, f: impl FnOnce(&Cloud) -> R) -> Option<R> {
+        match &*self.lock() {
+            Some((kept, cloud)) if kept == stamp => Some(f(cloud)),
+            _ => None,
+        }
+    }
+
+    /// The kept cloud, if it was read from the file as `stamp` finds it; it is kept no more.
+    fn take(&self, stamp: &FileStamp) -> Option<Cloud> {
+        let mut kept = self.lock();
+        if kept.as_ref().is_some_and(|(k, _)| k == stamp) {
+            kept.take().map(|(_, cloud)| cloud)
+        } else {
+            None
+        }
+    }
 }
 
 fn las(path: &Path) -> Result<Cloud, String> {
@@ -380,4 +494,87 @@ fn ply(path: &Path) -> Result<Cloud, String> {
         cloud.colors.clear();
     }
     Ok(cloud)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, SystemTime};
+
+    fn face_less_ply(path: &Path, points: &[[f32; 3]]) {
+        let mut text = format!(
+            "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\n\
+             property float y\nproperty float z\nend_header\n",
+            points.len()
+        );
+        for p in points {
+            text += &format!("{} {} {}\n", p[0], p[1], p[2]);
+        }
+        std::fs::write(path, text).unwrap();
+    }
+
+    #[test]
+    fn a_cloud_read_for_its_bounds_is_given_once_to_the_read_of_the_same_file_unchanged() {
+        let dir = std::env::temp_dir().join(format!("cupola-kept-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("scan.ply");
+        face_less_ply(&path, &[[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]]);
+        // Modified well before the rewrite below, which the clock's step could not hide.
+        let file = std::fs::File::options().write(true).open(&path).unwrap();
+        file.set_modified(SystemTime::now() - Duration::from_secs(10))
+            .unwrap();
+        drop(file);
+        let cloud = read_file(&path).unwrap();
+        let stamp = FileStamp::of(&path).unwrap();
+        let kept = Kept(std::sync::Mutex::new(None));
+
+        // Just written: within the clock's step of a change, so not kept.
+        let now = SystemTime::now();
+        assert!(!stamp.steady_at(now));
+        kept.keep(stamp.clone(), cloud.clone(), now);
+        assert_eq!(kept.take(&stamp), None);
+
+        // Left alone long enough: kept, seen by `with`, then taken once.
+        let later = now + STEADY + Duration::from_millis(10);
+        assert!(stamp.steady_at(later));
+        kept.keep(stamp.clone(), cloud.clone(), later);
+        assert_eq!(kept.with(&stamp, |c| c.points.len()), Some(2));
+        assert_eq!(kept.take(&stamp), Some(cloud.clone()));
+        assert_eq!(kept.take(&stamp), None);
+
+        // Rewritten with as many bytes: its stamp is another, so the kept read is not given.
+        kept.keep(stamp.clone(), cloud.clone(), later);
+        face_less_ply(&path, &[[9.0, 0.0, 0.0], [1.0, 2.0, 3.0]]);
+        let rewritten = FileStamp::of(&path).unwrap();
+        assert_eq!(rewritten.len, stamp.len);
+        assert_ne!(rewritten, stamp);
+        assert_eq!(kept.take(&rewritten), None);
+        assert_eq!(read(&path).unwrap().points[0], DVec3::new(9.0, 0.0, 0.0));
+
+        // The same file by another name is the same file.
+        let other_name = dir.join(".").join("scan.ply");
+        assert_eq!(FileStamp::of(&other_name), Some(rewritten));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_face_less_ply_checked_for_its_bounds_then_drawn_is_read_once() {
+        let dir = std::env::temp_dir().join(format!("cupola-once-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("scan.ply");
+        face_less_ply(
+            &path,
+            &[[-1.0, 0.5, 0.0], [1.0, 2.0, 3.0], [0.0, 0.0, -2.0]],
+        );
+        // Only a file left alone is kept (its status-change time cannot be set back).
+        std::thread::sleep(STEADY + Duration::from_millis(100));
+        let stamp = FileStamp::of(&path).unwrap();
+        let b = bounds(&path).unwrap();
+        assert_eq!(b, (DVec3::new(-1.0, 0.0, -2.0), DVec3::new(1.0, 2.0, 3.0)));
+        assert_eq!(READ_FOR_BOUNDS.with(&stamp, |c| c.points.len()), Some(3));
+        assert_eq!(bounds(&path).unwrap(), b);
+        assert_eq!(read(&path).unwrap(), read_file(&path).unwrap());
+        assert_eq!(READ_FOR_BOUNDS.with(&stamp, |c| c.points.len()), None);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
