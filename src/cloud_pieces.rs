@@ -10,7 +10,7 @@ use crate::tasks::Job;
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::VisibilityRange;
 use bevy::light::NotShadowCaster;
-use bevy::mesh::PrimitiveTopology;
+use bevy::mesh::{MeshVertexAttribute, PrimitiveTopology, VertexAttributeValues, VertexFormat};
 use bevy::prelude::*;
 use cupola_core::visit::ScanPoints;
 use std::path::PathBuf;
@@ -85,14 +85,16 @@ pub fn level_slots(scan: &ScanPoints, piece: usize, level: usize) -> impl Iterat
 
 /// Every level of every piece of `scan` as a point-list mesh with the scan's colours.
 pub fn piece_meshes(scan: &ScanPoints) -> Vec<PieceMesh> {
+    let linear: [u16; 256] =
+        std::array::from_fn(|c| unorm16(Color::srgb_u8(c as u8, 0, 0).to_linear().red));
     let mut out = Vec::new();
     for (i, p) in scan.pieces.iter().enumerate() {
         for (k, level) in p.levels.iter().enumerate() {
             let slots: Vec<usize> = level_slots(scan, i, k).collect();
             let colours = slots
                 .iter()
-                .map(|&s| Color::srgb_u8(scan.colors[s][0], scan.colors[s][1], scan.colors[s][2]))
-                .map(|c| c.to_linear().to_f32_array())
+                .map(|&s| scan.colors[s].map(|c| linear[c as usize]))
+                .map(|[r, g, b]| [r, g, b, u16::MAX])
                 .collect();
             out.push(PieceMesh {
                 mesh: point_mesh(
@@ -112,15 +114,26 @@ pub fn piece_meshes(scan: &ScanPoints) -> Vec<PieceMesh> {
     out
 }
 
+/// A point's colour as the GPU reads it: Bevy's vertex colour (the same attribute, which its
+/// shaders read as four floats), stored as four 16-bit fractions of linear light — half the
+/// bytes of four floats, and finer than the 8-bit sRGB a scan's colours come in.
+pub const POINT_COLOUR: MeshVertexAttribute =
+    MeshVertexAttribute::new("Vertex_Color", 5, VertexFormat::Unorm16x4);
+
+/// A fraction in 0..1 as a 16-bit unsigned normalised number.
+pub fn unorm16(v: f32) -> u16 {
+    (v.clamp(0.0, 1.0) * 65535.0).round() as u16
+}
+
 /// A point-list mesh, on the GPU only (the points stay in the cloud's index, which the
-/// density view recolours from).
-pub fn point_mesh(positions: Vec<Vec3>, colours: Vec<[f32; 4]>) -> Mesh {
+/// density view recolours from); `colours` linear RGBA in [`unorm16`]s.
+pub fn point_mesh(positions: Vec<Vec3>, colours: Vec<[u16; 4]>) -> Mesh {
     Mesh::new(
         PrimitiveTopology::PointList,
         RenderAssetUsages::RENDER_WORLD,
     )
     .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
-    .with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, colours)
+    .with_inserted_attribute(POINT_COLOUR, VertexAttributeValues::Unorm16x4(colours))
 }
 
 /// The material every cloud shares: white, unlit, so the points show their own colours.
@@ -187,5 +200,31 @@ pub fn spawn_pieces(
             scan.pieces.len()
         );
         cloud.points = Some(scan);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_point_s_colour_is_bevy_s_vertex_colour_in_half_the_bytes() {
+        // The same attribute, so Bevy's shaders take it as the vertex colour they read.
+        assert_eq!(POINT_COLOUR.id, Mesh::ATTRIBUTE_COLOR.id);
+        assert_eq!(POINT_COLOUR.format.size(), 8);
+        assert_eq!(Mesh::ATTRIBUTE_COLOR.format.size(), 16);
+        assert_eq!(
+            [unorm16(0.0), unorm16(1.0), unorm16(0.5)],
+            [0, 65535, 32768]
+        );
+        assert_eq!(
+            [unorm16(-1.0), unorm16(2.0), unorm16(f32::NAN)],
+            [0, 65535, 0]
+        );
+        let mesh = point_mesh(vec![Vec3::ZERO], vec![[1, 2, 3, 4]]);
+        assert_eq!(
+            mesh.attribute(Mesh::ATTRIBUTE_COLOR),
+            Some(&VertexAttributeValues::Unorm16x4(vec![[1, 2, 3, 4]]))
+        );
     }
 }

@@ -14,7 +14,9 @@
 //! Limits: points are one pixel wide; the walking camera does not stand on a cloud (it has
 //! no surface); a cloud casts no shadow and takes no baked light.
 
-use crate::cloud_pieces::{CloudMaterial, CloudPiece, SceneCloud, level_slots, point_mesh};
+use crate::cloud_pieces::{
+    CloudMaterial, CloudPiece, SceneCloud, level_slots, point_mesh, unorm16,
+};
 use crate::look::{LookLayer, LookRequest};
 use crate::scene::CurrentScene;
 use crate::survey::{DENSITY_RADIUS_M, DensityLegend, SceneSurvey, SurveyDisplay};
@@ -132,7 +134,8 @@ fn colour_by_density(
     }
     // The points' own material: white and unlit, so they show the colours given them.
     for (e, (points, d)) in found {
-        let mesh = meshes.add(point_mesh(points, legend.colours(&d)));
+        let colours = legend.colours(&d).iter().map(|c| c.map(unorm16)).collect();
+        let mesh = meshes.add(point_mesh(points, colours));
         looks.write(LookRequest::set(
             e,
             LookLayer::Density,

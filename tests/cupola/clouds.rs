@@ -196,12 +196,13 @@ fn a_laz_scan_opens_as_points_in_pieces_with_levels_of_detail_in_its_crs() {
             assert!(count <= cupola_core::visit::PIECE_POINTS);
             assert_eq!(range.start_margin.end, 0.0);
         }
-        let Some(VertexAttributeValues::Float32x4(colours)) = m.attribute(Mesh::ATTRIBUTE_COLOR)
+        let Some(VertexAttributeValues::Unorm16x4(colours)) = m.attribute(Mesh::ATTRIBUTE_COLOR)
         else {
             panic!("no colours")
         };
         // The scan's own colours: orange or blue, nothing else.
         for c in colours.iter().step_by(97) {
+            let c = c.map(|v| v as f32 / 65535.0);
             let orange = c[0] > 0.8 && c[2] < 0.01;
             let blue = c[2] > 0.7 && c[0] < 0.02;
             assert!(orange || blue, "{c:?}");
@@ -342,11 +343,12 @@ fn the_density_view_colours_a_scan_s_points_and_gives_them_back() {
     let (mut bare, mut covered) = (0, 0);
     for (_, mesh) in q.iter(app.world()) {
         let m = meshes.get(&mesh.0).unwrap();
-        let Some(VertexAttributeValues::Float32x4(colours)) = m.attribute(Mesh::ATTRIBUTE_COLOR)
+        let Some(VertexAttributeValues::Unorm16x4(colours)) = m.attribute(Mesh::ATTRIBUTE_COLOR)
         else {
             panic!("no colours")
         };
         for c in colours {
+            let c = c.map(|v| v as f32 / 65535.0);
             if (c[0] - none[0]).abs() + (c[1] - none[1]).abs() + (c[2] - none[2]).abs() < 1e-4 {
                 bare += 1;
             } else {
