@@ -9,7 +9,9 @@
 //! file says before reading them, so a file that lies about a count stops the process for
 //! want of memory instead of failing; here every count is checked against the bytes the file
 //! has left before anything is reserved, and a fault names the element, its number and the
-//! line (ASCII) or byte (binary) it is at.
+//! line (ASCII) or byte (binary) it is at. Binary vertices that hold no list (as scanners
+//! write their clouds) are fixed-size records, decoded on all cores; any fault among them is
+//! found again one by one, for its place.
 
 use super::imported::{Imported, ImportedMaterial, ImportedMesh, check_triangles, texture_fault};
 use glam::{DVec3, Vec2, Vec3};
@@ -93,7 +95,9 @@ pub(crate) fn points_and_faces(bytes: &[u8], path: &Path) -> Result<Imported, St
         match element.name.as_str() {
             "vertex" => {
                 saw_vertices = true;
-                read_vertices(&mut payload, element, &mut mesh)?;
+                if !read_vertex_records(&mut payload, element, &mut mesh) {
+                    read_vertices(&mut payload, element, &mut mesh)?;
+                }
             }
             "face" => read_faces(
                 &mut payload,
@@ -235,22 +239,11 @@ impl<'a> Payload<'a> {
                     ));
                 };
                 self.at += n;
-                let big = matches!(self.encoding, Encoding::BinaryBigEndian);
-                let mut b = [0u8; 8];
-                b[..n].copy_from_slice(raw);
-                if big {
-                    b[..n].reverse();
-                }
-                Ok(match ty {
-                    ScalarType::Char => b[0] as i8 as f64,
-                    ScalarType::UChar => b[0] as f64,
-                    ScalarType::Short => i16::from_le_bytes([b[0], b[1]]) as f64,
-                    ScalarType::UShort => u16::from_le_bytes([b[0], b[1]]) as f64,
-                    ScalarType::Int => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-                    ScalarType::UInt => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-                    ScalarType::Float => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-                    ScalarType::Double => f64::from_le_bytes(b),
-                })
+                Ok(decode(
+                    raw,
+                    ty,
+                    matches!(self.encoding, Encoding::BinaryBigEndian),
+                ))
             }
         }
     }
@@ -307,6 +300,165 @@ impl<'a> Payload<'a> {
                 (0..n).try_for_each(|_| self.scalar(s).map(drop))
             }
         }
+    }
+}
+
+/// A binary scalar of type `ty` from its `size(ty)` bytes, as `f64`.
+fn decode(raw: &[u8], ty: &ScalarType, big: bool) -> f64 {
+    let n = size(ty);
+    let mut b = [0u8; 8];
+    b[..n].copy_from_slice(&raw[..n]);
+    if big {
+        b[..n].reverse();
+    }
+    match ty {
+        ScalarType::Char => b[0] as i8 as f64,
+        ScalarType::UChar => b[0] as f64,
+        ScalarType::Short => i16::from_le_bytes([b[0], b[1]]) as f64,
+        ScalarType::UShort => u16::from_le_bytes([b[0], b[1]]) as f64,
+        ScalarType::Int => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        ScalarType::UInt => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        ScalarType::Float => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        ScalarType::Double => f64::from_le_bytes(b),
+    }
+}
+
+/// A binary `vertex` element of scalars only (as scanners write their clouds): every record
+/// the same size and each property at its own offset in it, so the records are decoded on
+/// all cores, with no reader's state between them.
+struct Records {
+    stride: usize,
+    /// Each property's role, type and offset in its record, in the header's order.
+    fields: Vec<(Role, ScalarType, usize)>,
+    big: bool,
+}
+
+impl Records {
+    /// The layout of `element`'s records, if they are binary and hold no list.
+    fn of(element: &ElementDef, encoding: Encoding) -> Option<Records> {
+        if matches!(encoding, Encoding::Ascii) {
+            return None;
+        }
+        let mut fields = Vec::new();
+        let mut stride = 0;
+        for p in element.properties.values() {
+            let PropertyType::Scalar(ty) = &p.data_type else {
+                return None;
+            };
+            fields.push((role(&p.name), ty.clone(), stride));
+            stride += size(ty);
+        }
+        Some(Records {
+            stride,
+            fields,
+            big: matches!(encoding, Encoding::BinaryBigEndian),
+        })
+    }
+
+    /// Every record's value of each field whose role `pick` maps to a slot, in `D` slots
+    /// starting from `init` (a later property of the same role wins, as one by one).
+    fn values<const D: usize, T: Copy + Send + Sync, U: Send>(
+        &self,
+        records: &[u8],
+        init: [T; D],
+        pick: impl Fn(Role) -> Option<usize> + Sync,
+        convert: impl Fn(f64, &ScalarType) -> T + Sync,
+        make: impl Fn([T; D]) -> U + Sync,
+    ) -> Vec<U> {
+        use rayon::prelude::*;
+        let fields: Vec<(usize, &ScalarType, usize)> = self
+            .fields
+            .iter()
+            .filter_map(|(r, ty, at)| pick(*r).map(|slot| (slot, ty, *at)))
+            .collect();
+        records
+            .par_chunks_exact(self.stride.max(1))
+            .with_min_len(4096)
+            .map(|record| {
+                let mut v = init;
+                for &(slot, ty, at) in &fields {
+                    v[slot] = convert(decode(&record[at..], ty, self.big), ty);
+                }
+                make(v)
+            })
+            .collect()
+    }
+}
+
+/// [`read_vertices`] on all cores, for a binary element of scalars only ([`Records`]).
+/// Returns `false`, having read nothing, where the element is not such or a position is not a
+/// finite number: [`read_vertices`] then reads it one by one and says where.
+fn read_vertex_records(
+    payload: &mut Payload,
+    element: &ElementDef,
+    mesh: &mut ImportedMesh,
+) -> bool {
+    use rayon::prelude::*;
+    let Some(layout) = Records::of(element, payload.encoding) else {
+        return false;
+    };
+    let roles: Vec<Role> = layout.fields.iter().map(|f| f.0).collect();
+    let has = |f: fn(&Role) -> bool| roles.iter().any(f);
+    if (0..3).any(|a| !roles.contains(&Role::Position(a))) || layout.stride == 0 {
+        return false;
+    }
+    let Some(records) = element
+        .count
+        .checked_mul(layout.stride)
+        .and_then(|len| payload.bytes.get(payload.at..payload.at + len))
+    else {
+        return false;
+    };
+    let positions = layout.values(
+        records,
+        [0.0f64; 3],
+        |r| match r {
+            Role::Position(a) => Some(a),
+            _ => None,
+        },
+        |v, _| v,
+        DVec3::from_array,
+    );
+    if positions.par_iter().any(|p| !p.is_finite()) {
+        return false;
+    }
+    put(&mut mesh.positions, positions);
+    if has(|r| matches!(r, Role::Normal(_))) {
+        let pick = |r| match r {
+            Role::Normal(a) => Some(a),
+            _ => None,
+        };
+        let normals = layout.values(records, [0.0; 3], pick, |v, _| v as f32, Vec3::from_array);
+        put(&mut mesh.normals, normals);
+    }
+    if has(|r| matches!(r, Role::Color(_))) {
+        let pick = |r| match r {
+            Role::Color(a) => Some(a),
+            _ => None,
+        };
+        let colours = layout.values(records, [255u8; 4], pick, color_channel, |c| c);
+        put(&mut mesh.colors, colours);
+    }
+    if has(|r| matches!(r, Role::Uv(_))) {
+        let pick = |r| match r {
+            Role::Uv(a) => Some(a),
+            _ => None,
+        };
+        // PLY's v runs up the image, glTF's down.
+        let flip = |[u, v]: [f32; 2]| Vec2::new(u, 1.0 - v);
+        let uv = layout.values(records, [0.0; 2], pick, |v, _| v as f32, flip);
+        put(&mut mesh.uv, uv);
+    }
+    payload.at += records.len();
+    true
+}
+
+/// `values` after what `into` holds, moved where it holds nothing (a file's one vertex element).
+fn put<T>(into: &mut Vec<T>, values: Vec<T>) {
+    if into.is_empty() {
+        *into = values;
+    } else {
+        into.extend(values);
     }
 }
 
@@ -513,6 +665,8 @@ fn corners_to_vertices(mesh: &mut ImportedMesh, uv: &[Vec2], corners: &[u32]) {
 
 fn color_channel(v: f64, ty: &ScalarType) -> u8 {
     let unit = match ty {
+        // Already a byte: the same as the division and rounding below, without them.
+        ScalarType::UChar => return v as u8,
         ScalarType::Float | ScalarType::Double => v,
         ScalarType::UShort | ScalarType::Short => v / 65535.0,
         _ => v / 255.0,
@@ -549,4 +703,138 @@ fn type_name(ty: &ScalarType) -> &'static str {
 /// ply-rs's messages spread over lines with the offending text; the first says what.
 fn first_line_of(message: &str) -> String {
     message.lines().next().unwrap_or(message).trim().to_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::rng::Rng;
+
+    /// A random binary PLY of `n` vertices: positions of any type, and some of normals,
+    /// colours (bytes, shorts or floats), texture coordinates and other properties, in any
+    /// order; a position now and then not a number.
+    fn random_ply(rng: &mut Rng, n: usize) -> Vec<u8> {
+        let types = [
+            "char", "uchar", "short", "ushort", "int", "uint", "float", "double",
+        ];
+        let pick =
+            |rng: &mut Rng, of: &[&'static str]| of[(rng.next_u64() % of.len() as u64) as usize];
+        let mut props: Vec<(&str, &str)> = Vec::new();
+        for axis in ["x", "y", "z"] {
+            props.push((
+                axis,
+                pick(rng, &["float", "double", "int", "short", "uchar"]),
+            ));
+        }
+        if rng.unit() < 0.5 {
+            props.extend([("nx", "float"), ("ny", "float"), ("nz", "float")]);
+        }
+        if rng.unit() < 0.7 {
+            let ty = pick(rng, &["uchar", "ushort", "float"]);
+            props.extend([("red", ty), ("green", ty), ("blue", ty)]);
+            if rng.unit() < 0.5 {
+                props.push(("alpha", ty));
+            }
+        }
+        if rng.unit() < 0.4 {
+            props.extend([("u", "float"), ("v", "float")]);
+        }
+        for k in 0..(rng.next_u64() % 3) {
+            props.push((
+                ["confidence", "intensity", "scalar_x"][k as usize],
+                pick(rng, &types),
+            ));
+        }
+        if rng.unit() < 0.2 {
+            // Two of the same role: the later wins, either way.
+            props.push((pick(rng, &["r", "s", "diffuse_red"]), "uchar"));
+        }
+        for i in (1..props.len()).rev() {
+            props.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+        }
+        let big = rng.unit() < 0.3;
+        let mut out = format!(
+            "ply\nformat binary_{}_endian 1.0\nelement vertex {n}\n",
+            if big { "big" } else { "little" }
+        );
+        for (name, ty) in &props {
+            out += &format!("property {ty} {name}\n");
+        }
+        out += "end_header\n";
+        let mut bytes = out.into_bytes();
+        let faulty = rng.unit() < 0.2;
+        for _ in 0..n {
+            for (name, ty) in &props {
+                let v = rng.unit() * 2.0 - 1.0;
+                let mut raw: Vec<u8> = match *ty {
+                    "char" => vec![(v * 127.0) as i8 as u8],
+                    "uchar" => vec![(rng.unit() * 255.0) as u8],
+                    "short" => ((v * 30000.0) as i16).to_le_bytes().to_vec(),
+                    "ushort" => ((rng.unit() * 65535.0) as u16).to_le_bytes().to_vec(),
+                    "int" => ((v * 2e9) as i32).to_le_bytes().to_vec(),
+                    "uint" => ((rng.unit() * 4e9) as u32).to_le_bytes().to_vec(),
+                    "float" if faulty && name.len() == 1 && rng.unit() < 0.05 => {
+                        f32::NAN.to_le_bytes().to_vec()
+                    }
+                    "float" => ((v * 1e3) as f32).to_le_bytes().to_vec(),
+                    _ if faulty && name.len() == 1 && rng.unit() < 0.05 => {
+                        f64::INFINITY.to_le_bytes().to_vec()
+                    }
+                    _ => (v * 5e5 + 3.9e6).to_le_bytes().to_vec(),
+                };
+                if big {
+                    raw.reverse();
+                }
+                bytes.extend(raw);
+            }
+        }
+        bytes
+    }
+
+    #[test]
+    fn records_read_on_all_cores_are_what_reading_them_one_by_one_gives() {
+        let mut rng = Rng::new(11);
+        let (mut fast, mut declined) = (0, 0);
+        for case in 0..300 {
+            let n = [0, 1, 7, 100, 5000][case % 5];
+            let bytes = random_ply(&mut rng, n);
+            let mut rest: &[u8] = &bytes;
+            let header = Parser::<DefaultElement>::new()
+                .read_header(&mut rest)
+                .unwrap();
+            let element = &header.elements["vertex"];
+            let start = bytes.len() - rest.len();
+            let payload = || Payload {
+                bytes: &bytes,
+                at: start,
+                line: 1,
+                encoding: header.encoding,
+            };
+            let (mut one, mut all) = (payload(), payload());
+            let (mut by_one, mut by_all) = (ImportedMesh::default(), ImportedMesh::default());
+            let one_by_one = read_vertices(&mut one, element, &mut by_one);
+            if read_vertex_records(&mut all, element, &mut by_all) {
+                fast += 1;
+                assert_eq!(one_by_one, Ok(()), "case {case}");
+                // Compared as printed, so a texture coordinate not a number equals itself.
+                assert_eq!(format!("{by_all:?}"), format!("{by_one:?}"), "case {case}");
+                assert_eq!(all.at, one.at, "case {case}");
+                assert_eq!(all.at, bytes.len(), "case {case}");
+            } else {
+                // Declined only where a position is not a number, having read nothing.
+                declined += 1;
+                assert!(
+                    one_by_one
+                        .as_ref()
+                        .is_err_and(|e| e.contains("not a finite number")),
+                    "case {case}: {one_by_one:?}"
+                );
+                assert_eq!((all.at, by_all), (start, ImportedMesh::default()));
+            }
+        }
+        assert!(
+            fast > 200 && declined > 10,
+            "{fast} read on all cores, {declined} declined"
+        );
+    }
 }
