@@ -227,6 +227,7 @@ impl PointIndex {
                 off_axis,
             })
     }
+
     /// The first point along `ray` within `reach` of its axis, from its origin up to `t_max`:
     /// its slot and its distance along the ray (in the ray's units). What a ray meets on a
     /// cloud taken as a surface `reach` thick: the walker's probes ([`crate::visit::step`]).

@@ -64,6 +64,7 @@ pub(crate) fn points_and_faces(bytes: &[u8], path: &Path) -> Result<Imported, St
         .read_header(&mut rest)
         .map_err(|e| format!("the header: {}", first_line_of(&e.to_string())))?;
     let start = bytes.len() - rest.len();
+    repeated_property(&bytes[..start])?;
     let header_lines = bytes[..start].iter().filter(|&&b| b == b'\n').count();
     let mut payload = Payload {
         bytes,
@@ -154,6 +155,34 @@ pub(crate) fn points_and_faces(bytes: &[u8], path: &Path) -> Result<Imported, St
     }
     model.meshes.push(mesh);
     Ok(model)
+}
+
+/// Fails where an element names a property twice: ply-rs keeps one of the two, so every
+/// value after it would be read as the next property's.
+fn repeated_property(header: &[u8]) -> Result<(), String> {
+    let text = String::from_utf8_lossy(header);
+    let mut element = "";
+    let mut names: Vec<&str> = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["element", name, ..] => {
+                element = name;
+                names.clear();
+            }
+            ["property", .., name] => {
+                if names.contains(name) {
+                    return Err(format!(
+                        "the header, line {}: the `{element}` element names its property                          `{name}` twice",
+                        k + 1
+                    ));
+                }
+                names.push(name);
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// A place in the payload ([`Payload::mark`]).
@@ -789,6 +818,24 @@ mod tests {
             }
         }
         bytes
+    }
+
+    #[test]
+    fn an_element_that_names_a_property_twice_is_refused_with_its_line() {
+        let ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n\
+                    property float y\nproperty float z\nproperty double x\nend_header\n\
+                    aaaabbbbccccdddddddd";
+        let e = points_and_faces(ply, Path::new("twice.ply")).unwrap_err();
+        assert!(
+            e.contains("line 7") && e.contains("`vertex`") && e.contains("`x` twice"),
+            "{e}"
+        );
+        // The same name in two elements is two properties.
+        let ply = b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n\
+                    property float y\nproperty float z\nelement marker 1\nproperty float x\n\
+                    end_header\n0 0 0\n1\n";
+        let m = points_and_faces(ply, Path::new("two.ply")).unwrap();
+        assert_eq!(m.meshes[0].positions.len(), 1);
     }
 
     #[test]
