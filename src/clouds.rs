@@ -5,14 +5,14 @@
 //!
 //! The collision world keeps each cloud's index beside the BVH
 //! ([`crate::scene::CollisionWorld::clouds`]): picks and pointer hits meet its points, and a
-//! measurement on a cloud reads the point's own CRS coordinates. This module's
+//! measurement on a cloud reads the point's own CRS coordinates, and Walk mode stands on its
+//! points as on a surface ([`crate::scene::CollisionWorld::solids`]). This module's
 //! [`PointCloudPlugin`] adds what the walkthrough does with the points: while a cloud shows,
 //! the views draw without MSAA ([`PointsAntiAliasing`]), and with the density view on
 //! ([`crate::survey::SurveyDisplay::density`]) every level of every piece is recoloured by
 //! survey points per m² on the ramp surfaces share, through the look plugin's density layer.
 //!
-//! Limits: points are one pixel wide; the walking camera does not stand on a cloud (it has
-//! no surface); a cloud casts no shadow and takes no baked light.
+//! Limits: points are one pixel wide; a cloud casts no shadow and takes no baked light.
 
 use crate::cloud_pieces::{
     CloudMaterial, CloudPiece, SceneCloud, level_slots, point_mesh, unorm16,

@@ -104,8 +104,8 @@ fn check_models(
         let shown = m.path.to_string_lossy();
         let field = format!("models[{i}].path");
         if crate::io::cloud::is_cloud(&path) {
-            // Read when the walkthrough draws it (a cloud's points are many: once is enough);
-            // its header is checked here.
+            // Read when the walkthrough draws it; its header is checked here (where its bounds
+            // need its points, that read is kept for the drawing: `io::cloud::bounds`).
             crate::io::cloud::bounds(&path).map_err(|e| {
                 src.fail(
                     field.clone(),
