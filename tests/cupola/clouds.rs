@@ -323,8 +323,46 @@ fn the_density_view_colours_a_scan_s_points_and_gives_them_back() {
     app.update();
     assert_eq!(app.world().get::<Msaa>(view), Some(&Msaa::Off));
     assert!(app.world().get::<Fxaa>(view).is_some());
+    let coloured = |app: &mut App| {
+        let mut q = app
+            .world_mut()
+            .query_filtered::<Option<&Look>, With<CloudPiece>>();
+        q.iter(app.world())
+            .all(|l| l.is_some_and(|l| l.has(LookLayer::Density)))
+    };
+    // Cancelled (as the status bar does), the colouring stays off until the view comes on
+    // again.
     app.world_mut().resource_mut::<SurveyDisplay>().density = true;
     app.update();
+    app.world_mut()
+        .resource_mut::<cupola::clouds::CloudDensities>()
+        .run
+        .cancel();
+    for _ in 0..20 {
+        app.update();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(!coloured(&mut app));
+    app.world_mut().resource_mut::<SurveyDisplay>().density = false;
+    app.update();
+    app.world_mut().resource_mut::<SurveyDisplay>().density = true;
+    // Worked out in the background: the first frame starts it and colours nothing, the
+    // frames go on meanwhile, then every piece is coloured.
+    app.update();
+    assert!(
+        app.world()
+            .resource::<cupola::clouds::CloudDensities>()
+            .run
+            .is_running()
+    );
+    assert!(!coloured(&mut app));
+    for _ in 0..2000 {
+        app.update();
+        if coloured(&mut app) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
     app.update();
     let mut q = app.world_mut().query::<(&CloudPiece, Option<&Look>)>();
     let all: Vec<_> = q.iter(app.world()).map(|(p, l)| (*p, l.cloned())).collect();
