@@ -204,18 +204,7 @@ impl PointIndex {
                 continue;
             }
             // The nearer child is visited first.
-            let (l, rt) = (i + 1, n.right as usize);
-            let centre = |k: usize| {
-                let b = self.nodes[k].bounds;
-                ((b.min + b.max) * 0.5 - o).dot(d)
-            };
-            if centre(l) <= centre(rt) {
-                stack.push(rt);
-                stack.push(l);
-            } else {
-                stack.push(l);
-                stack.push(rt);
-            }
+            self.push_children(&mut stack, i, |b| ((b.min + b.max) * 0.5 - o).dot(d));
         }
         let behind = front * (1.0 + spread);
         near.into_iter()
@@ -260,19 +249,8 @@ impl PointIndex {
                 }
                 continue;
             }
-            let (l, rt) = (i + 1, n.right as usize);
-            let centre = |k: usize| {
-                let b = self.nodes[k].bounds;
-                ((b.min + b.max) * 0.5 - o).dot(d)
-            };
             // The nearer child is visited first, so the limit prunes the farther.
-            if centre(l) <= centre(rt) {
-                stack.push(rt);
-                stack.push(l);
-            } else {
-                stack.push(l);
-                stack.push(rt);
-            }
+            self.push_children(&mut stack, i, |b| ((b.min + b.max) * 0.5 - o).dot(d));
         }
         best
     }
@@ -319,14 +297,7 @@ impl PointIndex {
                 }
                 continue;
             }
-            let (l, rt) = (i + 1, n.right as usize);
-            if box_distance(&self.nodes[l].bounds, p) <= box_distance(&self.nodes[rt].bounds, p) {
-                stack.push(rt);
-                stack.push(l);
-            } else {
-                stack.push(l);
-                stack.push(rt);
-            }
+            self.push_children(&mut stack, i, |b| box_distance(b, p));
         }
         best.is_finite().then_some(best)
     }
@@ -346,6 +317,17 @@ impl PointIndex {
         let mid = gaps.len() / 2;
         gaps.select_nth_unstable_by(mid, f32::total_cmp);
         Some(gaps[mid])
+    }
+
+    /// Pushes inner node `i`'s two children on a depth-first `stack`, the one of least `key`
+    /// (of its box) last, so that it is visited first.
+    fn push_children(&self, stack: &mut Vec<usize>, i: usize, key: impl Fn(&Aabb) -> f32) {
+        let (l, r) = (i + 1, self.nodes[i].right as usize);
+        if key(&self.nodes[l].bounds) <= key(&self.nodes[r].bounds) {
+            stack.extend([r, l]);
+        } else {
+            stack.extend([l, r]);
+        }
     }
 }
 

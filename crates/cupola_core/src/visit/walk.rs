@@ -407,25 +407,17 @@ mod tests {
                 ));
             }
         }
-        for j in 0..=150 {
-            for k in 0..=n {
-                let (y, z) = (j as f32 * 0.02, -4.0 + k as f32 * 0.02);
-                points.push(Vec3::new(
-                    3.0 + jitter(0.002),
-                    y + jitter(0.005),
-                    z + jitter(0.005),
-                ));
-            }
-        }
-        // The platform's face.
-        for j in 0..=12 {
-            for k in 0..=n {
-                let (y, z) = (j as f32 * 0.02, -4.0 + k as f32 * 0.02);
-                points.push(Vec3::new(
-                    -2.0 + jitter(0.002),
-                    y + jitter(0.005),
-                    z + jitter(0.005),
-                ));
+        // The wall, and the platform's face.
+        for (x, rows) in [(3.0, 150), (-2.0, 12)] {
+            for j in 0..=rows {
+                for k in 0..=n {
+                    let (y, z) = (j as f32 * 0.02, -4.0 + k as f32 * 0.02);
+                    points.push(Vec3::new(
+                        x + jitter(0.002),
+                        y + jitter(0.005),
+                        z + jitter(0.005),
+                    ));
+                }
             }
         }
         PointIndex::build(&points)
