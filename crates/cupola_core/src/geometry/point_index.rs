@@ -175,16 +175,11 @@ impl PointIndex {
         let mut stack = vec![0usize];
         while let Some(i) = stack.pop() {
             let n = self.nodes[i];
-            let c = (n.bounds.min + n.bounds.max) * 0.5;
-            let r = (n.bounds.max - n.bounds.min).length() * 0.5;
-            let to = c - o;
-            let tc = to.dot(d);
-            let axis = (to - d * tc).length();
-            let (t_near, t_far) = (tc - r, tc + r);
+            let (t_near, t_far, axis) = along(&n.bounds, o, d);
             if t_far <= 0.0 || t_near > t_max || t_near > front * (1.0 + spread) {
                 continue;
             }
-            if axis - r > spread * t_far {
+            if axis > spread * t_far {
                 continue;
             }
             if n.right == 0 {
@@ -231,11 +226,8 @@ impl PointIndex {
         let mut stack = vec![0usize];
         while let Some(i) = stack.pop() {
             let n = self.nodes[i];
-            let c = (n.bounds.min + n.bounds.max) * 0.5;
-            let r = (n.bounds.max - n.bounds.min).length() * 0.5;
-            let to = c - o;
-            let tc = to.dot(d);
-            if tc + r < 0.0 || tc - r > limit || (to - d * tc).length() - r > reach {
+            let (t_near, t_far, axis) = along(&n.bounds, o, d);
+            if t_far < 0.0 || t_near > limit || axis > reach {
                 continue;
             }
             if n.right == 0 {
@@ -329,6 +321,16 @@ impl PointIndex {
             stack.extend([l, r]);
         }
     }
+}
+
+/// Where the sphere round box `b` lies along the line from `o` in unit direction `d`: the
+/// nearest and farthest distances along it that the sphere spans, and how far the sphere
+/// stands off it (its centre's distance from the line less its radius).
+fn along(b: &Aabb, o: Vec3, d: Vec3) -> (f32, f32, f32) {
+    let r = (b.max - b.min).length() * 0.5;
+    let to = (b.min + b.max) * 0.5 - o;
+    let tc = to.dot(d);
+    (tc - r, tc + r, (to - d * tc).length() - r)
 }
 
 /// The distance from `p` to the box (zero inside).
